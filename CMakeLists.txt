@@ -1,0 +1,68 @@
+cmake_minimum_required(VERSION 3.22)
+project(ascento VERSION 0.1.0 LANGUAGES C CXX)
+
+# The software stack of the Ascento two-wheeled jumping robot: IDL messages over Fast DDS,
+# components (pure core + node), hardware drivers, the Bullet simulator and the launcher.
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "Build type" FORCE)
+endif()
+
+option(ASCENTO_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(ASCENTO_BUILD_TESTS "Build the tests" ON)
+option(ASCENTO_BUILD_BENCHMARKS "Build the benchmarks under test/bench" ON)
+option(ASCENTO_BUILD_HARDWARE "Build the hardware drivers" ON)
+option(ASCENTO_BUILD_SIM "Build the Bullet simulator" ON)
+option(ASCENTO_BUILD_GUI "Build the operator GUI clients" OFF)
+
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+set(CMAKE_LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
+set(CMAKE_ARCHIVE_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
+set(ASCENTO_CONFIG_DIR ${CMAKE_SOURCE_DIR}/config)
+
+add_compile_options(-Wall -Wextra)
+if(ASCENTO_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+list(APPEND CMAKE_MODULE_PATH ${CMAKE_SOURCE_DIR}/cmake)
+include(AscentoHelpers)
+
+find_package(Threads REQUIRED)
+find_package(fastcdr REQUIRED)
+find_package(fastrtps REQUIRED)
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(yaml-cpp REQUIRED)
+find_package(PkgConfig REQUIRED)
+
+if(ASCENTO_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+endif()
+if(ASCENTO_BUILD_BENCHMARKS)
+  find_package(benchmark REQUIRED)
+  add_custom_target(bench
+    COMMAND ${CMAKE_SOURCE_DIR}/test/bench/run_benchmarks.sh ${CMAKE_BINARY_DIR}
+    WORKING_DIRECTORY ${CMAKE_BINARY_DIR}
+    USES_TERMINAL
+    COMMENT "Running every benchmark (one JSON object each)")
+endif()
+
+add_subdirectory(idl)
+add_subdirectory(components)
+if(ASCENTO_BUILD_HARDWARE AND (NOT ASCENTO_ONLY OR "hardware" MATCHES "^(${ASCENTO_ONLY})"))
+  add_subdirectory(hardware)
+endif()
+if(ASCENTO_BUILD_SIM AND EXISTS ${CMAKE_SOURCE_DIR}/sim/CMakeLists.txt
+   AND (NOT ASCENTO_ONLY OR "sim" MATCHES "^(${ASCENTO_ONLY})$"))
+  add_subdirectory(sim)
+endif()
+add_subdirectory(orchestration)
+add_subdirectory(test)
+
+ascento_check_cores()

@@ -1,0 +1,43 @@
+# The component framework: parameters (no DDS), and the node runtime every component uses.
+
+# Parameters: YAML into validated structs. No DDS, so cores and tools may use it.
+ascento_core_library(NAME ascento_params SOURCES src/params.cpp LIBS yaml-cpp)
+
+# Time sources and loop statistics: no DDS either.
+ascento_core_library(NAME ascento_clock SOURCES src/clock.cpp src/loop_stats.cpp)
+
+# The topic manifest (config/topics.yaml), embedded at build time so a deployed node needs no path
+# to find it; `--manifest FILE` still overrides it.
+set(embedded ${CMAKE_CURRENT_BINARY_DIR}/embedded_config.cpp)
+add_custom_command(
+  OUTPUT ${embedded}
+  COMMAND ${CMAKE_COMMAND} -DOUT=${embedded}
+          -DMANIFEST=${ASCENTO_CONFIG_DIR}/topics.yaml -DQOS=${ASCENTO_CONFIG_DIR}/dds_profiles.xml
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/embed_config.cmake
+  DEPENDS ${ASCENTO_CONFIG_DIR}/topics.yaml ${ASCENTO_CONFIG_DIR}/dds_profiles.xml
+          ${CMAKE_CURRENT_SOURCE_DIR}/embed_config.cmake
+  COMMENT "Embedding the topic manifest and QoS profiles"
+  VERBATIM)
+add_library(ascento_manifest STATIC src/manifest.cpp ${embedded})
+target_include_directories(ascento_manifest PUBLIC include)
+target_link_libraries(ascento_manifest PUBLIC ascento_params)
+
+# The DDS node runtime.
+add_library(ascento_framework STATIC
+  src/context.cpp
+  src/node.cpp
+  src/registry.cpp
+  src/runtime.cpp
+  src/signals.cpp
+  src/shm_cleanup.cpp)
+target_include_directories(ascento_framework PUBLIC include)
+target_link_libraries(ascento_framework PUBLIC ascento_msgs ascento_manifest ascento_params
+                      ascento_clock fastrtps fastcdr Threads::Threads)
+
+# The example nodes (ping / pong): the framework's own demo and its latency benchmark's peers.
+add_library(ascento_example_nodes OBJECT examples/ping_pong_nodes.cpp)
+target_link_libraries(ascento_example_nodes PUBLIC ascento_framework)
+ascento_node_executable(NAME ascento_ping NODES ascento_example_nodes)
+ascento_node_executable(NAME ascento_pong NODES ascento_example_nodes)
+
+add_subdirectory(test)

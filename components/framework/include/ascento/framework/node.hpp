@@ -1,0 +1,301 @@
+// A node binds a component's core to topics: typed publishers and subscriptions by manifest name,
+// a heartbeat, loop statistics and a lifecycle (configuring -> active -> shutting down).
+//
+// Delivery: a subscription's callback runs on the DDS receive thread that got the sample (the
+// data-sharing or shared-memory listener thread between processes, the writer's own thread for
+// intra-process delivery in a container). Nothing is queued in between: every extra thread
+// wake-up costs tens of microseconds on a 2-core machine, more than the whole hop otherwise.
+// Callbacks of one node are serialised by the node's callback mutex, so a core sees one input at
+// a time even when its topics arrive on different DDS threads.
+#pragma once
+
+#include <fastdds/dds/core/status/DeadlineMissedStatus.hpp>
+#include <fastdds/dds/core/status/LivelinessChangedStatus.hpp>
+#include <fastdds/dds/publisher/DataWriter.hpp>
+#include <fastdds/dds/publisher/Publisher.hpp>
+#include <fastdds/dds/subscriber/DataReader.hpp>
+#include <fastdds/dds/subscriber/DataReaderListener.hpp>
+#include <fastdds/dds/subscriber/SampleInfo.hpp>
+#include <fastdds/dds/subscriber/Subscriber.hpp>
+
+#include <atomic>
+#include <cmath>
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "ascento/framework/context.hpp"
+#include "ascento/framework/loop_stats.hpp"
+#include "ascento/msg/msg_traits.hpp"
+#include "ascento/msg/system.h"
+
+namespace ascento::fw {
+
+// FNV-1a 32-bit hash: a node's source_id in every header it writes.
+std::uint32_t source_id_of(std::string_view node_name);
+
+// What DDS says about a received sample, beside the sample's own header.
+struct SampleMeta {
+  std::int64_t source_timestamp_ns = 0;     // writer's clock at write()
+  std::int64_t reception_timestamp_ns = 0;  // reader's clock at reception
+};
+
+struct SubscribeOptions {
+  // This topic drives the node's control loop: callbacks are timed into the loop statistics
+  // (heartbeat), with the manifest rate as the expected period.
+  bool drives_loop = false;
+  // Deadline QoS missed (real time and hardware, `rt` QoS variant): an input stopped.
+  std::function<void(const std::string& topic, std::uint32_t total_missed)> on_deadline_missed;
+  // Liveliness of a writer lost.
+  std::function<void(const std::string& topic)> on_liveliness_lost;
+  // Take "tm/<name>" (the telemetry copy) instead of the full-rate topic: remote readers.
+  bool telemetry = false;
+
+  // The options of the topic that drives the node's loop.
+  static SubscribeOptions loop_driver() {
+    SubscribeOptions o;
+    o.drives_loop = true;
+    return o;
+  }
+};
+
+class Node;
+
+class PublisherBase {
+ public:
+  virtual ~PublisherBase() = default;
+  // Readers currently matched on the full-rate topic.
+  virtual int matched_readers() const = 0;
+  virtual const std::string& topic() const = 0;
+};
+
+// A typed writer on a manifest topic. publish() fills header.seq and header.source_id; the
+// caller sets header.stamp_ns (the sample's time). Never blocks on a slow reader (QoS profiles).
+template <class T>
+class Publisher final : public PublisherBase {
+ public:
+  // Returns false if DDS refused the sample (logged by the caller, never thrown).
+  bool publish(T& msg) {
+    msg.header().seq(seq_++);
+    msg.header().source_id(source_id_);
+    const bool ok = writer_->write(&msg);
+    if (telemetry_writer_ && ++since_telemetry_ >= decimation_) {
+      since_telemetry_ = 0;
+      telemetry_writer_->write(&msg);
+    }
+    if (!ok) failed_.fetch_add(1, std::memory_order_relaxed);
+    return ok;
+  }
+  int matched_readers() const override {
+    fdds::PublicationMatchedStatus st;
+    writer_->get_publication_matched_status(st);
+    return st.current_count;
+  }
+  const std::string& topic() const override { return topic_; }
+  std::uint64_t failed_writes() const { return failed_.load(std::memory_order_relaxed); }
+  std::uint32_t next_seq() const { return seq_; }
+
+ private:
+  friend class Node;
+  std::string topic_;
+  fdds::DataWriter* writer_ = nullptr;
+  fdds::DataWriter* telemetry_writer_ = nullptr;
+  std::uint32_t decimation_ = 1;
+  std::uint32_t since_telemetry_ = 0;
+  std::uint32_t seq_ = 0;
+  std::uint32_t source_id_ = 0;
+  std::atomic<std::uint64_t> failed_{0};
+};
+
+class SubscriptionBase : public fdds::DataReaderListener {
+ public:
+  ~SubscriptionBase() override = default;
+  int matched_writers() const { return matched_.load(); }
+  const std::string& topic() const { return topic_; }
+  std::uint64_t received() const { return received_.load(std::memory_order_relaxed); }
+
+ protected:
+  friend class Node;
+  void on_subscription_matched(fdds::DataReader*,
+                               const fdds::SubscriptionMatchedStatus& s) override {
+    matched_.store(s.current_count);
+  }
+  void on_requested_deadline_missed(fdds::DataReader*,
+                                    const fdds::RequestedDeadlineMissedStatus& s) override {
+    if (options_.on_deadline_missed) options_.on_deadline_missed(topic_, s.total_count);
+  }
+  void on_liveliness_changed(fdds::DataReader*, const fdds::LivelinessChangedStatus& s) override {
+    if (s.not_alive_count_change > 0 && options_.on_liveliness_lost) {
+      options_.on_liveliness_lost(topic_);
+    }
+  }
+
+  Node* node_ = nullptr;
+  std::string topic_;
+  SubscribeOptions options_;
+  fdds::DataReader* reader_ = nullptr;
+  std::atomic<int> matched_{0};
+  std::atomic<std::uint64_t> received_{0};
+};
+
+template <class T>
+class Subscription final : public SubscriptionBase {
+ public:
+  using Callback = std::function<void(const T&, const SampleMeta&)>;
+
+ private:
+  friend class Node;
+  void on_data_available(fdds::DataReader* reader) override;
+  Callback callback_;
+  T sample_{};  // taken into, so the callback path does not allocate
+};
+
+class Node {
+ public:
+  // Registers with the context's heartbeat; `name` is unique within the deployment.
+  Node(Context& context, std::string name);
+  virtual ~Node();
+  Node(const Node&) = delete;
+  Node& operator=(const Node&) = delete;
+
+  const std::string& name() const { return name_; }
+  std::uint32_t source_id() const { return source_id_; }
+  Context& context() { return context_; }
+  Clock& clock() { return context_.clock(); }
+  std::uint8_t state() const { return state_.load(); }
+  LoopStats& loop_stats() { return loop_stats_; }
+  void count_rejected_input() { loop_stats_.count_rejected_input(); }
+
+  // Called by the runtime once every node of the process is configured; samples that arrive
+  // before are dropped (counted in dropped_before_active()).
+  void activate();
+  // Called by the runtime before entities are deleted; runs on_shutdown() first.
+  void shutdown();
+  std::uint64_t dropped_before_active() const { return dropped_inactive_.load(); }
+
+  // A writer on the manifest topic `topic`; T must be the manifest's type for it. Throws
+  // std::invalid_argument (unknown topic, wrong type) or std::runtime_error (DDS refused).
+  template <class T>
+  Publisher<T>& create_publisher(std::string_view topic);
+
+  // A reader on the manifest topic `topic` calling `callback` per valid sample.
+  template <class T>
+  Subscription<T>& subscribe(std::string_view topic, typename Subscription<T>::Callback callback,
+                             SubscribeOptions options = {});
+
+  // The heartbeat sample this node would publish now.
+  msg::Heartbeat make_heartbeat();
+  void publish_heartbeat();
+
+ protected:
+  // Lifecycle hooks of the component.
+  virtual void on_activate() {}
+  // Write stop commands here (safe stop is the default): the writers still exist.
+  virtual void on_shutdown() {}
+  std::recursive_mutex& callback_mutex() { return callback_mutex_; }
+
+ private:
+  template <class T>
+  friend class Subscription;
+  const TopicInfo& checked_topic(std::string_view topic, const char* idl_name) const;
+  fdds::DataWriter* make_writer(const TopicInfo& info, const std::string& dds_name,
+                                const std::string& family, fdds::TypeSupport type);
+  fdds::DataReader* make_reader(const TopicInfo& info, const std::string& dds_name,
+                                const std::string& family, fdds::TypeSupport type,
+                                fdds::DataReaderListener* listener);
+  bool accepts_samples() const { return active_.load(std::memory_order_acquire); }
+
+  Context& context_;
+  std::string name_;
+  std::uint32_t source_id_;
+  std::atomic<std::uint8_t> state_{msg::NODE_STATE_CONFIGURING};
+  std::atomic<bool> active_{false};
+  std::atomic<std::uint64_t> dropped_inactive_{0};
+  fdds::Publisher* publisher_ = nullptr;
+  fdds::Subscriber* subscriber_ = nullptr;
+  std::vector<std::unique_ptr<PublisherBase>> publishers_;
+  std::vector<std::unique_ptr<SubscriptionBase>> subscriptions_;
+  std::vector<fdds::DataWriter*> writers_;
+  std::recursive_mutex callback_mutex_;
+  LoopStats loop_stats_;
+  Publisher<msg::Heartbeat>* heartbeat_ = nullptr;
+  std::uint32_t heartbeat_seq_ = 0;
+};
+
+// ---- templates ----
+
+template <class T>
+Publisher<T>& Node::create_publisher(std::string_view topic) {
+  using Traits = msg::PubSubTypeOf<T>;
+  const TopicInfo& info = checked_topic(topic, Traits::kIdlName);
+  auto pub = std::make_unique<Publisher<T>>();
+  pub->topic_ = info.name;
+  pub->source_id_ = source_id_;
+  pub->writer_ = make_writer(info, info.dds_name, info.qos,
+                             fdds::TypeSupport(new typename Traits::type()));
+  if (!info.telemetry_dds_name.empty()) {
+    pub->telemetry_writer_ = make_writer(info, info.telemetry_dds_name, "telemetry",
+                                         fdds::TypeSupport(new typename Traits::type()));
+    pub->decimation_ = static_cast<std::uint32_t>(std::lround(info.rate_hz / info.telemetry_hz));
+    if (pub->decimation_ == 0) pub->decimation_ = 1;
+  }
+  auto& ref = *pub;
+  publishers_.push_back(std::move(pub));
+  return ref;
+}
+
+template <class T>
+Subscription<T>& Node::subscribe(std::string_view topic,
+                                 typename Subscription<T>::Callback callback,
+                                 SubscribeOptions options) {
+  using Traits = msg::PubSubTypeOf<T>;
+  const TopicInfo& info = checked_topic(topic, Traits::kIdlName);
+  auto sub = std::make_unique<Subscription<T>>();
+  sub->node_ = this;
+  sub->topic_ = info.name;
+  sub->options_ = std::move(options);
+  sub->callback_ = std::move(callback);
+  if (sub->options_.drives_loop && info.rate_hz > 0) {
+    loop_stats_.set_expected_period_ns(static_cast<std::int64_t>(1e9 / info.rate_hz));
+  }
+  const bool tm = sub->options_.telemetry;
+  if (tm && info.telemetry_dds_name.empty()) {
+    throw std::invalid_argument("topic '" + info.name + "' has no telemetry copy (manifest)");
+  }
+  auto& ref = *sub;
+  sub->reader_ = make_reader(info, tm ? info.telemetry_dds_name : info.dds_name,
+                             tm ? "telemetry" : info.qos,
+                             fdds::TypeSupport(new typename Traits::type()), sub.get());
+  subscriptions_.push_back(std::move(sub));
+  return ref;
+}
+
+template <class T>
+void Subscription<T>::on_data_available(fdds::DataReader* reader) {
+  fdds::SampleInfo info;
+  while (reader->take_next_sample(&sample_, &info) == ReturnCode_t::RETCODE_OK) {
+    if (!info.valid_data) continue;
+    received_.fetch_add(1, std::memory_order_relaxed);
+    if (!node_->accepts_samples()) {
+      node_->dropped_inactive_.fetch_add(1, std::memory_order_relaxed);
+      continue;
+    }
+    SampleMeta meta;
+    meta.source_timestamp_ns = info.source_timestamp.to_ns();
+    meta.reception_timestamp_ns = info.reception_timestamp.to_ns();
+    std::lock_guard<std::recursive_mutex> lock(node_->callback_mutex_);
+    if (options_.drives_loop) {
+      const std::int64_t start = monotonic_ns();
+      callback_(sample_, meta);
+      node_->loop_stats_.record(start, monotonic_ns());
+    } else {
+      callback_(sample_, meta);
+    }
+  }
+}
+
+}  // namespace ascento::fw

@@ -1,0 +1,134 @@
+#include "ascento/framework/node.hpp"
+
+#include <unistd.h>
+
+#include <stdexcept>
+
+#include "ascento/msg/idl_info.hpp"
+
+namespace ascento::fw {
+
+std::uint32_t source_id_of(std::string_view node_name) {
+  std::uint32_t h = 2166136261u;
+  for (const char c : node_name) {
+    h ^= static_cast<std::uint8_t>(c);
+    h *= 16777619u;
+  }
+  return h;
+}
+
+Node::Node(Context& context, std::string name)
+    : context_(context), name_(std::move(name)), source_id_(source_id_of(name_)) {
+  publisher_ = context_.participant()->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
+  subscriber_ = context_.participant()->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT);
+  if (!publisher_ || !subscriber_) {
+    throw std::runtime_error("node " + name_ + ": could not create DDS publisher/subscriber");
+  }
+  heartbeat_ = &create_publisher<msg::Heartbeat>("heartbeat");
+  context_.register_node(this);
+}
+
+Node::~Node() {
+  context_.unregister_node(this);
+  active_.store(false);
+  // Readers first (their listeners are the subscriptions), then writers.
+  for (auto& s : subscriptions_) {
+    if (s->reader_) subscriber_->delete_datareader(s->reader_);
+    s->reader_ = nullptr;
+  }
+  subscriptions_.clear();
+  for (auto* w : writers_) publisher_->delete_datawriter(w);
+  writers_.clear();
+  publishers_.clear();
+  context_.participant()->delete_subscriber(subscriber_);
+  context_.participant()->delete_publisher(publisher_);
+}
+
+void Node::activate() {
+  on_activate();
+  active_.store(true, std::memory_order_release);
+  state_.store(msg::NODE_STATE_ACTIVE);
+}
+
+void Node::shutdown() {
+  state_.store(msg::NODE_STATE_SHUTTING_DOWN);
+  {
+    std::lock_guard<std::recursive_mutex> lock(callback_mutex_);
+    active_.store(false, std::memory_order_release);
+    on_shutdown();
+  }
+  publish_heartbeat();
+}
+
+const TopicInfo& Node::checked_topic(std::string_view topic, const char* idl_name) const {
+  const TopicInfo* info = context_.manifest().find(topic);
+  if (!info) {
+    throw std::invalid_argument("node " + name_ + ": topic '" + std::string(topic) +
+                                "' is not in the topic manifest");
+  }
+  if (info->type != idl_name) {
+    throw std::invalid_argument("node " + name_ + ": topic '" + info->name + "' carries " +
+                                info->type + ", not " + idl_name);
+  }
+  return *info;
+}
+
+fdds::DataWriter* Node::make_writer(const TopicInfo& info, const std::string& dds_name,
+                                    const std::string& family, fdds::TypeSupport type) {
+  fdds::Topic* topic = context_.topic(dds_name, type);
+  const std::string profile = context_.writer_profile(family);
+  if (profile.empty()) {
+    throw std::runtime_error("node " + name_ + ": no writer profile for QoS family '" + family +
+                             "' (topic " + info.name + ")");
+  }
+  fdds::DataWriter* w = publisher_->create_datawriter_with_profile(topic, profile);
+  if (!w) throw std::runtime_error("node " + name_ + ": could not create a writer on " + dds_name);
+  writers_.push_back(w);
+  return w;
+}
+
+fdds::DataReader* Node::make_reader(const TopicInfo& info, const std::string& dds_name,
+                                    const std::string& family, fdds::TypeSupport type,
+                                    fdds::DataReaderListener* listener) {
+  fdds::Topic* topic = context_.topic(dds_name, type);
+  const std::string profile = context_.reader_profile(family);
+  if (profile.empty()) {
+    throw std::runtime_error("node " + name_ + ": no reader profile for QoS family '" + family +
+                             "' (topic " + info.name + ")");
+  }
+  fdds::DataReader* r =
+      subscriber_->create_datareader_with_profile(topic, profile, listener, fdds::StatusMask::all());
+  if (!r) throw std::runtime_error("node " + name_ + ": could not create a reader on " + dds_name);
+  return r;
+}
+
+msg::Heartbeat Node::make_heartbeat() {
+  msg::Heartbeat hb;
+  hb.header().stamp_ns(clock().now_ns());
+  hb.name(name_);
+  char host[64] = {};
+  gethostname(host, sizeof(host) - 1);
+  hb.host(host);
+  hb.pid(static_cast<std::uint32_t>(getpid()));
+  hb.state(state_.load());
+  hb.idl_hash(msg::kIdlHash);
+  const LoopStatsSnapshot s = loop_stats_.snapshot_and_reset();
+  auto& l = hb.loop();
+  l.cycles(s.cycles);
+  l.period_mean_us(s.period_mean_us);
+  l.period_jitter_us(s.period_jitter_us);
+  l.period_max_us(s.period_max_us);
+  l.exec_mean_us(s.exec_mean_us);
+  l.exec_max_us(s.exec_max_us);
+  l.overruns(s.overruns);
+  l.rejected_inputs(s.rejected_inputs);
+  return hb;
+}
+
+void Node::publish_heartbeat() {
+  if (!heartbeat_) return;
+  msg::Heartbeat hb = make_heartbeat();
+  heartbeat_->publish(hb);
+}
+
+}  // namespace ascento::fw

@@ -1,0 +1,275 @@
+#include "ascento/framework/params.hpp"
+
+#include <cmath>
+#include <sstream>
+
+namespace ascento::params {
+
+ConfigError::ConfigError(std::string location, std::string key, std::string reason)
+    : std::runtime_error(location + ": " + key + ": " + reason),
+      location_(std::move(location)),
+      key_(std::move(key)),
+      reason_(std::move(reason)) {}
+
+namespace {
+std::string fmt(double x) {
+  std::ostringstream s;
+  s << x;
+  return s.str();
+}
+}  // namespace
+
+Check<double> positive() {
+  return [](const double& x) -> std::optional<std::string> {
+    if (std::isfinite(x) && x > 0) return std::nullopt;
+    return "must be > 0 (got " + fmt(x) + ")";
+  };
+}
+Check<double> non_negative() {
+  return [](const double& x) -> std::optional<std::string> {
+    if (std::isfinite(x) && x >= 0) return std::nullopt;
+    return "must be >= 0 (got " + fmt(x) + ")";
+  };
+}
+Check<double> in_range(double lo, double hi) {
+  return [lo, hi](const double& x) -> std::optional<std::string> {
+    if (std::isfinite(x) && x >= lo && x <= hi) return std::nullopt;
+    return "must be in [" + fmt(lo) + ", " + fmt(hi) + "] (got " + fmt(x) + ")";
+  };
+}
+Check<int> int_in_range(int lo, int hi) {
+  return [lo, hi](const int& x) -> std::optional<std::string> {
+    if (x >= lo && x <= hi) return std::nullopt;
+    return "must be in [" + std::to_string(lo) + ", " + std::to_string(hi) + "] (got " +
+           std::to_string(x) + ")";
+  };
+}
+
+Node::Node(YAML::Node node, std::string path, std::shared_ptr<const std::string> file,
+           std::shared_ptr<const std::set<std::string>> overridden)
+    : node_(std::move(node)),
+      path_(std::move(path)),
+      file_(std::move(file)),
+      overridden_(std::move(overridden)),
+      read_(std::make_shared<std::set<std::string>>()) {}
+
+bool Node::has(std::string_view key) const {
+  if (!node_.IsMap()) return false;
+  return static_cast<bool>(node_[std::string(key)]);
+}
+
+std::vector<std::string> Node::keys() const {
+  std::vector<std::string> out;
+  if (!node_.IsMap()) return out;
+  for (const auto& kv : node_) out.push_back(kv.first.as<std::string>());
+  return out;
+}
+
+std::string Node::key_path(std::string_view key) const {
+  return path_.empty() ? std::string(key) : path_ + "." + std::string(key);
+}
+
+std::string Node::location_of(const YAML::Node& n, std::string_view key) const {
+  const std::string full = key_path(key);
+  for (const auto& o : *overridden_) {
+    if (full == o || full.rfind(o + ".", 0) == 0 || full.rfind(o + "[", 0) == 0) {
+      return "command line (-p " + o + ")";
+    }
+  }
+  const YAML::Mark m = n.IsDefined() ? n.Mark() : node_.Mark();
+  if (m.line < 0) return *file_;
+  return *file_ + ":" + std::to_string(m.line + 1);
+}
+
+std::string Node::location() const {
+  const YAML::Mark m = node_.Mark();
+  if (m.line < 0) return *file_;
+  return *file_ + ":" + std::to_string(m.line + 1);
+}
+
+void Node::fail_at(const YAML::Node& n, std::string_view key, const std::string& reason) const {
+  throw ConfigError(location_of(n, key), key_path(key), reason);
+}
+
+void Node::fail(std::string_view key, const std::string& reason) const {
+  YAML::Node n;
+  if (has(key)) n = node_[std::string(key)];
+  fail_at(n, key, reason);
+}
+
+std::string Node::scalar_text(const YAML::Node& n) {
+  if (n.IsScalar()) return n.Scalar();
+  if (n.IsSequence()) return "<sequence>";
+  if (n.IsMap()) return "<mapping>";
+  return "<null>";
+}
+
+void Node::mark_read(std::string_view key) const { read_->emplace(key); }
+
+YAML::Node Node::value_of(std::string_view key) const {
+  mark_read(key);
+  if (!has(key)) fail_at(YAML::Node(), key, "missing (required)");
+  return node_[std::string(key)];
+}
+
+Node Node::require_child(std::string_view key) const {
+  const YAML::Node v = value_of(key);
+  if (!v.IsMap()) fail_at(v, key, "expected a mapping");
+  return Node(v, key_path(key), file_, overridden_);
+}
+
+Node Node::child(std::string_view key) const {
+  mark_read(key);
+  if (!has(key)) return Node(YAML::Node(YAML::NodeType::Map), key_path(key), file_, overridden_);
+  return require_child(key);
+}
+
+std::vector<Node> Node::require_children(std::string_view key) const {
+  const YAML::Node v = value_of(key);
+  if (!v.IsSequence()) fail_at(v, key, "expected a sequence of mappings");
+  std::vector<Node> out;
+  for (std::size_t i = 0; i < v.size(); ++i) {
+    const std::string k = std::string(key) + "[" + std::to_string(i) + "]";
+    if (!v[i].IsMap()) fail_at(v[i], k, "expected a mapping");
+    out.emplace_back(v[i], key_path(k), file_, overridden_);
+  }
+  return out;
+}
+
+void Node::reject_unknown_keys() const {
+  if (!node_.IsMap()) return;
+  for (const auto& kv : node_) {
+    const std::string k = kv.first.as<std::string>();
+    if (!read_->count(k)) {
+      throw ConfigError(location_of(kv.first, k), key_path(k), "unknown key (misspelt?)");
+    }
+  }
+}
+
+// ---- Tree ----
+
+void Tree::add(const YAML::Node& doc, const std::string& file) {
+  auto name = std::make_shared<const std::string>(file);
+  if (!doc || doc.IsNull()) return;  // an empty file contributes nothing
+  if (!doc.IsMap()) {
+    throw ConfigError(file + ":" + std::to_string(doc.Mark().line + 1), "<top level>",
+                      "expected a mapping of sections");
+  }
+  for (const auto& kv : doc) {
+    const std::string key = kv.first.as<std::string>();
+    for (const auto& [k, s] : sections_) {
+      if (k == key) {
+        throw ConfigError(file + ":" + std::to_string(kv.first.Mark().line + 1), key,
+                          "section also defined in " + *s.file);
+      }
+    }
+    sections_.emplace_back(key, Section{kv.second, name});
+  }
+}
+
+Tree Tree::load(const std::vector<std::string>& files, const std::vector<std::string>& overrides) {
+  Tree t;
+  for (const auto& f : files) {
+    YAML::Node doc;
+    try {
+      doc = YAML::LoadFile(f);
+    } catch (const YAML::BadFile&) {
+      throw ConfigError(f, "<file>", "cannot be read");
+    } catch (const YAML::ParserException& e) {
+      throw ConfigError(f + ":" + std::to_string(e.mark.line + 1), "<syntax>", e.msg);
+    }
+    t.add(doc, f);
+    t.files_.push_back(f);
+  }
+  for (const auto& o : overrides) t.apply_override(o);
+  return t;
+}
+
+Tree Tree::from_string(const std::string& yaml_text, const std::string& name,
+                       const std::vector<std::string>& overrides) {
+  Tree t;
+  YAML::Node doc;
+  try {
+    doc = YAML::Load(yaml_text);
+  } catch (const YAML::ParserException& e) {
+    throw ConfigError(name + ":" + std::to_string(e.mark.line + 1), "<syntax>", e.msg);
+  }
+  t.add(doc, name);
+  t.files_.push_back(name);
+  for (const auto& o : overrides) t.apply_override(o);
+  return t;
+}
+
+void Tree::apply_override(const std::string& text) {
+  const auto eq = text.find('=');
+  if (eq == std::string::npos || eq == 0) {
+    throw ConfigError("command line", text, "an override is key.sub=value");
+  }
+  const std::string path = text.substr(0, eq);
+  const std::string value = text.substr(eq + 1);
+  std::vector<std::string> parts;
+  std::size_t start = 0;
+  while (true) {
+    const auto dot = path.find('.', start);
+    parts.push_back(path.substr(start, dot - start));
+    if (dot == std::string::npos) break;
+    start = dot + 1;
+  }
+  if (parts.size() < 2) {
+    throw ConfigError("command line", path, "an override names a section and a key (section.key)");
+  }
+  Section* section = nullptr;
+  for (auto& [k, s] : sections_) {
+    if (k == parts[0]) section = &s;
+  }
+  if (!section) {
+    throw ConfigError("command line", path, "no file defines section '" + parts[0] + "'");
+  }
+  YAML::Node value_node;
+  try {
+    value_node = YAML::Load(value);
+  } catch (const YAML::ParserException& e) {
+    throw ConfigError("command line", path, "value is not valid YAML: " + e.msg);
+  }
+  // Walk to the parent mapping; create nothing that does not exist, so a misspelt path fails here.
+  YAML::Node cur = section->node;
+  for (std::size_t i = 1; i + 1 < parts.size(); ++i) {
+    if (!cur.IsMap() || !cur[parts[i]]) {
+      throw ConfigError("command line", path, "no key '" + parts[i] + "' to override");
+    }
+    cur = cur[parts[i]];
+  }
+  if (!cur.IsMap()) {
+    throw ConfigError("command line", path, "'" + path.substr(0, path.rfind('.')) +
+                                                "' is not a mapping");
+  }
+  // A new leaf is allowed (a default the file leaves out); a misspelt one is then caught by the
+  // reader's reject_unknown_keys().
+  cur[parts.back()] = value_node;
+  overridden_->insert(path);
+}
+
+bool Tree::has_section(std::string_view name) const {
+  for (const auto& [k, s] : sections_) {
+    if (k == name) return true;
+  }
+  return false;
+}
+
+Node Tree::section(std::string_view name) const {
+  for (const auto& [k, s] : sections_) {
+    if (k == name) return Node(s.node, k, s.file, overridden_);
+  }
+  std::string searched;
+  for (const auto& f : files_) searched += (searched.empty() ? "" : ", ") + f;
+  throw ConfigError(searched.empty() ? "<no parameter files>" : searched, std::string(name),
+                    "section missing");
+}
+
+Node Tree::optional_section(std::string_view name) const {
+  if (has_section(name)) return section(name);
+  return Node(YAML::Node(YAML::NodeType::Map), std::string(name),
+              std::make_shared<const std::string>("<defaults>"), overridden_);
+}
+
+}  // namespace ascento::params

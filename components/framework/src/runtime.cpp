@@ -1,0 +1,179 @@
+#include "ascento/framework/runtime.hpp"
+
+#include <unistd.h>
+
+#include <any>
+#include <cstdio>
+#include <cstdlib>
+#include <iostream>
+#include <memory>
+#include <stdexcept>
+
+#include "ascento/framework/context.hpp"
+#include "ascento/framework/registry.hpp"
+#include "ascento/framework/signals.hpp"
+
+namespace ascento::fw {
+namespace {
+
+struct Args {
+  std::vector<std::pair<std::string, std::string>> nodes;  // (type, name)
+  std::vector<std::string> configs;
+  std::vector<std::string> overrides;
+  ContextOptions ctx;
+  bool domain_given = false;
+  bool list = false;
+  bool help = false;
+};
+
+void usage(const char* exe, const std::string& def) {
+  std::cout
+      << "usage: " << exe << " [options]\n"
+      << "Runs node(s) of the Ascento stack (default node type: " << def << ").\n\n"
+      << "  --node TYPE[:NAME]        a node to host (repeat to compose several in this process)\n"
+      << "  --config FILE             a parameter file (repeatable; sections merge)\n"
+      << "  -p SECTION.KEY=VALUE      override one parameter (repeatable)\n"
+      << "  --domain N                DDS domain (default: $ASCENTO_DOMAIN_ID or 0)\n"
+      << "  --qos FILE                QoS profile XML (default: embedded config/dds_profiles.xml)\n"
+      << "  --participant-profile P   participant profile in that XML (discovery, transports)\n"
+      << "  --qos-variant V           take <family>.V.reader profiles where they exist (rt)\n"
+      << "  --manifest FILE           topic manifest (default: embedded config/topics.yaml)\n"
+      << "  --sim-time                follow the `clock` topic\n"
+      << "  --name NAME               process (participant) name\n"
+      << "  --list-nodes              list the node types this executable hosts\n"
+      << "Exit status: 0 clean shutdown, 1 runtime error, 2 configuration error, 64 usage.\n";
+}
+
+Args parse(int argc, char** argv, const std::string& def) {
+  Args a;
+  a.ctx.process_name = def;
+  auto need = [&](int& i) -> std::string {
+    if (i + 1 >= argc) throw std::invalid_argument(std::string(argv[i]) + " needs a value");
+    return argv[++i];
+  };
+  for (int i = 1; i < argc; ++i) {
+    const std::string s = argv[i];
+    if (s == "--help" || s == "-h") {
+      a.help = true;
+    } else if (s == "--list-nodes") {
+      a.list = true;
+    } else if (s == "--node") {
+      const std::string v = need(i);
+      const auto c = v.find(':');
+      a.nodes.emplace_back(v.substr(0, c), c == std::string::npos ? v.substr(0, c) : v.substr(c + 1));
+    } else if (s == "--config") {
+      a.configs.push_back(need(i));
+    } else if (s == "-p" || s == "--param") {
+      a.overrides.push_back(need(i));
+    } else if (s == "--domain") {
+      const std::string v = need(i);
+      char* end = nullptr;
+      const long d = std::strtol(v.c_str(), &end, 10);
+      if (*end || d < 0 || d > 232) throw std::invalid_argument("--domain: expected 0..232, got " + v);
+      a.ctx.domain_id = static_cast<int>(d);
+      a.domain_given = true;
+    } else if (s == "--qos") {
+      a.ctx.qos_file = need(i);
+    } else if (s == "--participant-profile") {
+      a.ctx.participant_profile = need(i);
+    } else if (s == "--qos-variant") {
+      a.ctx.qos_variant = need(i);
+    } else if (s == "--manifest") {
+      a.ctx.manifest_file = need(i);
+    } else if (s == "--sim-time") {
+      a.ctx.use_sim_time = true;
+    } else if (s == "--name") {
+      a.ctx.process_name = need(i);
+    } else {
+      throw std::invalid_argument("unknown argument '" + s + "'");
+    }
+  }
+  if (a.nodes.empty()) a.nodes.emplace_back(def, def);
+  if (!a.domain_given) a.ctx.domain_id = resolve_domain_id(0);
+  if (const char* v = std::getenv("ASCENTO_QOS_VARIANT"); v && a.ctx.qos_variant.empty()) {
+    a.ctx.qos_variant = v;
+  }
+  return a;
+}
+
+}  // namespace
+
+int run_main(int argc, char** argv, const std::string& default_node_type) {
+  Args args;
+  try {
+    args = parse(argc, argv, default_node_type);
+  } catch (const std::exception& e) {
+    std::cerr << argv[0] << ": " << e.what() << " (see --help)\n";
+    return kExitUsage;
+  }
+  if (args.help) {
+    usage(argv[0], default_node_type);
+    return kExitOk;
+  }
+  if (args.list) {
+    for (const auto* t : NodeRegistry::all()) std::cout << t->type << "\t" << t->summary << "\n";
+    return kExitOk;
+  }
+
+  // 1. Every parameter of every node, before any thread exists.
+  std::vector<std::any> node_params;
+  std::vector<const NodeType*> node_types;
+  try {
+    const auto tree = params::Tree::load(args.configs, args.overrides);
+    for (const auto& [type, name] : args.nodes) {
+      const NodeType* t = NodeRegistry::find(type);
+      if (!t) {
+        std::string known;
+        for (const auto* k : NodeRegistry::all()) known += " " + k->type;
+        std::cerr << argv[0] << ": unknown node type '" << type << "' (this executable hosts:"
+                  << known << ")\n";
+        return kExitUsage;
+      }
+      node_types.push_back(t);
+      node_params.push_back(t->load(tree, name));
+    }
+  } catch (const params::ConfigError& e) {
+    std::cerr << e.what() << "\n";
+    return kExitConfigError;
+  } catch (const std::exception& e) {
+    std::cerr << argv[0] << ": configuration: " << e.what() << "\n";
+    return kExitConfigError;
+  }
+
+  // 2. Signals blocked before the participant starts its threads, so they inherit the mask and
+  //    only the main thread ever takes SIGINT/SIGTERM.
+  block_shutdown_signals();
+
+  int code = kExitOk;
+  try {
+    Context ctx(args.ctx);
+    std::vector<std::unique_ptr<Node>> nodes;
+    for (std::size_t i = 0; i < node_types.size(); ++i) {
+      nodes.push_back(node_types[i]->create(ctx, args.nodes[i].second, node_params[i]));
+    }
+    for (auto& n : nodes) n->activate();
+    ctx.start_heartbeats();
+    std::fprintf(stderr, "[%s] %zu node(s) active on domain %d (pid %d)\n",
+                 args.ctx.process_name.c_str(), nodes.size(), args.ctx.domain_id, getpid());
+    while (!ctx.shutdown_requested()) {
+      const int sig = wait_for_shutdown_signal(50'000'000);
+      if (sig) {
+        std::fprintf(stderr, "[%s] signal %d: shutting down\n", args.ctx.process_name.c_str(), sig);
+        ctx.request_shutdown(kExitOk);
+      }
+    }
+    code = ctx.exit_code();
+    ctx.stop_heartbeats();
+    for (auto it = nodes.rbegin(); it != nodes.rend(); ++it) (*it)->shutdown();
+    nodes.clear();
+  } catch (const params::ConfigError& e) {
+    std::cerr << e.what() << "\n";
+    return kExitConfigError;
+  } catch (const std::exception& e) {
+    std::cerr << argv[0] << ": " << e.what() << "\n";
+    return kExitRuntimeError;
+  }
+  return code;
+}
+
+}  // namespace ascento::fw

@@ -1,0 +1,1 @@
+# The launcher, the `ascento` command and the deployment tooling.
