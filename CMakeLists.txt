@@ -24,7 +24,8 @@ set(CMAKE_LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
 set(CMAKE_ARCHIVE_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
 set(ASCENTO_CONFIG_DIR ${CMAKE_SOURCE_DIR}/config)
 
-add_compile_options(-Wall -Wextra)
+# Designated initializers that leave members at their defaults are intended, not a slip.
+add_compile_options(-Wall -Wextra -Wno-missing-field-initializers)
 if(ASCENTO_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)

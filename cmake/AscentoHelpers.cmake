@@ -81,12 +81,14 @@ function(ascento_next_domain out)
 endfunction()
 
 # ascento_add_test(NAME <name> LABELS <area>... (SOURCES ... [LIBS ...] | COMMAND ...)
-#                  [DDS] [LOCKSTEP] [TIMEOUT s] [ENV VAR=value...] [WORKING_DIRECTORY dir])
+#                  [DDS] [LOCKSTEP] [PRIVATE_SHM] [TIMEOUT s] [ENV VAR=value...]
+#                  [WORKING_DIRECTORY dir])
 # SOURCES builds a GoogleTest executable; COMMAND registers an arbitrary command.
 # DDS gives the test its own ASCENTO_DOMAIN_ID; LOCKSTEP takes the `lockstep` resource lock so two
-# lockstep simulations never share the two cores.
+# lockstep simulations never share the two cores. PRIVATE_SHM runs the test with a /dev/shm of
+# its own (cmake/private_shm.sh), so it can check that nothing is left behind.
 function(ascento_add_test)
-  cmake_parse_arguments(A "DDS;LOCKSTEP" "NAME;TIMEOUT;WORKING_DIRECTORY"
+  cmake_parse_arguments(A "DDS;LOCKSTEP;PRIVATE_SHM" "NAME;TIMEOUT;WORKING_DIRECTORY"
                         "SOURCES;LIBS;LABELS;COMMAND;ENV;DEPENDS" ${ARGN})
   if(NOT ASCENTO_BUILD_TESTS)
     return()
@@ -98,6 +100,9 @@ function(ascento_add_test)
     set(cmd $<TARGET_FILE:${A_NAME}>)
   else()
     set(cmd ${A_COMMAND})
+  endif()
+  if(A_PRIVATE_SHM)
+    set(cmd ${PROJECT_SOURCE_DIR}/cmake/private_shm.sh ${cmd})
   endif()
   if(NOT A_WORKING_DIRECTORY)
     set(A_WORKING_DIRECTORY ${CMAKE_BINARY_DIR})

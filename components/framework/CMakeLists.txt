@@ -40,4 +40,5 @@ target_link_libraries(ascento_example_nodes PUBLIC ascento_framework)
 ascento_node_executable(NAME ascento_ping NODES ascento_example_nodes)
 ascento_node_executable(NAME ascento_pong NODES ascento_example_nodes)
 
+add_subdirectory(testing)
 add_subdirectory(test)

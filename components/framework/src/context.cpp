@@ -31,6 +31,13 @@ std::string g_loaded_profiles;  // what this process has loaded, so a second Con
 }  // namespace
 
 Context::Context(ContextOptions options) : options_(std::move(options)) {
+  // Deployments may choose profiles through the environment (the launcher sets these).
+  if (const char* f = std::getenv("ASCENTO_QOS_FILE"); f && *f && options_.qos_file.empty()) {
+    options_.qos_file = f;
+  }
+  if (const char* p = std::getenv("ASCENTO_PARTICIPANT_PROFILE"); p && *p) {
+    options_.participant_profile = p;
+  }
   manifest_ = std::make_unique<TopicManifest>(options_.manifest_file.empty()
                                                   ? TopicManifest::embedded()
                                                   : TopicManifest::load_file(options_.manifest_file));

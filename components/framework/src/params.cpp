@@ -223,7 +223,11 @@ void Tree::apply_override(const std::string& text) {
     if (k == parts[0]) section = &s;
   }
   if (!section) {
-    throw ConfigError("command line", path, "no file defines section '" + parts[0] + "'");
+    // A section no file has: the node's defaults apply with this value. A section nobody reads
+    // is reported by unread_overridden_sections().
+    sections_.emplace_back(parts[0], Section{YAML::Node(YAML::NodeType::Map),
+                                             std::make_shared<const std::string>("command line")});
+    section = &sections_.back().second;
   }
   YAML::Node value_node;
   try {
@@ -232,12 +236,15 @@ void Tree::apply_override(const std::string& text) {
     throw ConfigError("command line", path, "value is not valid YAML: " + e.msg);
   }
   // Walk to the parent mapping; create nothing that does not exist, so a misspelt path fails here.
-  YAML::Node cur = section->node;
+  // yaml-cpp: `node = other` assigns the value into the referenced node; reset() rebinds.
+  YAML::Node cur;
+  cur.reset(section->node);
   for (std::size_t i = 1; i + 1 < parts.size(); ++i) {
     if (!cur.IsMap() || !cur[parts[i]]) {
       throw ConfigError("command line", path, "no key '" + parts[i] + "' to override");
     }
-    cur = cur[parts[i]];
+    const YAML::Node next = cur[parts[i]];
+    cur.reset(next);
   }
   if (!cur.IsMap()) {
     throw ConfigError("command line", path, "'" + path.substr(0, path.rfind('.')) +
@@ -256,7 +263,17 @@ bool Tree::has_section(std::string_view name) const {
   return false;
 }
 
+std::vector<std::string> Tree::unread_overridden_sections() const {
+  std::vector<std::string> out;
+  for (const auto& o : *overridden_) {
+    const std::string sec = o.substr(0, o.find('.'));
+    if (!read_sections_->count(sec)) out.push_back(o);
+  }
+  return out;
+}
+
 Node Tree::section(std::string_view name) const {
+  read_sections_->emplace(name);
   for (const auto& [k, s] : sections_) {
     if (k == name) return Node(s.node, k, s.file, overridden_);
   }
@@ -267,6 +284,7 @@ Node Tree::section(std::string_view name) const {
 }
 
 Node Tree::optional_section(std::string_view name) const {
+  read_sections_->emplace(name);
   if (has_section(name)) return section(name);
   return Node(YAML::Node(YAML::NodeType::Map), std::string(name),
               std::make_shared<const std::string>("<defaults>"), overridden_);

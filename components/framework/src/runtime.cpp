@@ -132,6 +132,11 @@ int run_main(int argc, char** argv, const std::string& default_node_type) {
       node_types.push_back(t);
       node_params.push_back(t->load(tree, name));
     }
+    for (const auto& o : tree.unread_overridden_sections()) {
+      std::cerr << "command line (-p " << o << "): no node of this process reads section '"
+                << o.substr(0, o.find('.')) << "'\n";
+      return kExitConfigError;
+    }
   } catch (const params::ConfigError& e) {
     std::cerr << e.what() << "\n";
     return kExitConfigError;

@@ -1,1 +1,10 @@
+ascento_add_test(NAME framework_unit_test
+  SOURCES params_test.cpp manifest_clock_test.cpp
+  LIBS ascento_params ascento_manifest ascento_clock ascento_msgs ascento_testing
+  LABELS framework)
 
+ascento_add_test(NAME framework_dds_functional_test
+  SOURCES dds_functional_test.cpp
+  LIBS ascento_framework ascento_testing
+  LABELS framework DDS PRIVATE_SHM TIMEOUT 180)
+add_dependencies(framework_dds_functional_test ascento_ping ascento_pong)

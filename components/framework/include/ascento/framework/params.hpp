@@ -182,6 +182,9 @@ class Tree {
   // A section, or an empty mapping if no file has it (all defaults apply).
   Node optional_section(std::string_view name) const;
   const std::vector<std::string>& files() const { return files_; }
+  // Overrides ("section.key") whose section no section()/optional_section() call has asked for:
+  // after every reader ran, these are typos (e.g. -p pnig.count=5).
+  std::vector<std::string> unread_overridden_sections() const;
 
  private:
   void add(const YAML::Node& doc, const std::string& file);
@@ -194,6 +197,8 @@ class Tree {
   std::vector<std::pair<std::string, Section>> sections_;
   std::vector<std::string> files_;
   std::shared_ptr<std::set<std::string>> overridden_ = std::make_shared<std::set<std::string>>();
+  std::shared_ptr<std::set<std::string, std::less<>>> read_sections_ =
+      std::make_shared<std::set<std::string, std::less<>>>();
 };
 
 }  // namespace ascento::params

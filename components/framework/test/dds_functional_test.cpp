@@ -1,0 +1,210 @@
+// Functional tests of the framework over real Fast DDS between real processes.
+#include <gtest/gtest.h>
+#include <signal.h>
+
+#include <algorithm>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <regex>
+
+#include "ascento/framework/context.hpp"
+#include "ascento/framework/node.hpp"
+#include "ascento/framework/shm_cleanup.hpp"
+#include "ascento/msg/idl_info.hpp"
+#include "ascento/msg/sensors.h"
+#include "ascento/testing/process.hpp"
+
+namespace fw = ascento::fw;
+namespace msg = ascento::msg;
+using ascento::testing::bin_path;
+using ascento::testing::ChildProcess;
+using ascento::testing::wait_until;
+
+namespace {
+
+bool shared_shm() { return std::getenv("ASCENTO_SHARED_SHM") != nullptr; }
+
+// Fast DDS files in /dev/shm (all of them: the test runs with a private /dev/shm).
+std::vector<std::string> fastdds_shm_files() {
+  std::vector<std::string> out;
+  for (const auto& e : std::filesystem::directory_iterator("/dev/shm")) {
+    const auto n = e.path().filename().string();
+    if (n.find("fastrtps") != std::string::npos || n.find("fast_datasharing") != std::string::npos)
+      out.push_back(n);
+  }
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+std::string joined(const std::vector<std::string>& v) {
+  std::string s;
+  for (const auto& x : v) s += x + " ";
+  return s;
+}
+
+double json_number(const std::string& json, const std::string& key) {
+  const std::regex re("\"" + key + "\": ([-0-9.]+)");
+  std::smatch m;
+  if (!std::regex_search(json, m, re)) return std::nan("");
+  return std::stod(m[1]);
+}
+
+class TestNode : public fw::Node {
+ public:
+  using Node::Node;
+};
+
+}  // namespace
+
+TEST(DdsFunctional, TwoProcessesExchangeTypedTopicsInOrderAndShutDownCleanly) {
+  // This process watches heartbeats of both peers while they run.
+  std::vector<msg::Heartbeat> beats;
+  std::mutex beats_mutex;
+  {
+    fw::Context ctx(fw::ContextOptions{.process_name = "observer", .domain_id = fw::resolve_domain_id()});
+    TestNode observer(ctx, "observer");
+    observer.subscribe<msg::Heartbeat>("heartbeat", [&](const msg::Heartbeat& hb, const fw::SampleMeta&) {
+      std::lock_guard<std::mutex> l(beats_mutex);
+      beats.push_back(hb);
+    });
+    observer.activate();
+
+    auto pong = ChildProcess::spawn({bin_path("ascento_pong")});
+    auto ping = ChildProcess::spawn({bin_path("ascento_ping"), "-p", "ping.count=3000"});
+    const auto ping_rc = ping.wait_for_exit(60);
+    ASSERT_TRUE(ping_rc.has_value()) << "ping did not finish\n" << ping.stderr_text();
+    EXPECT_EQ(*ping_rc, 0) << ping.stderr_text();
+    const std::string report = ping.stdout_text();
+    EXPECT_EQ(json_number(report, "round_trips"), 3000) << report;
+    EXPECT_EQ(json_number(report, "content_errors"), 0) << report;
+    EXPECT_EQ(json_number(report, "order_errors"), 0) << report;
+
+    pong.send_signal(SIGINT);
+    const auto pong_rc = pong.wait_for_exit(10);
+    ASSERT_TRUE(pong_rc.has_value()) << "pong ignored SIGINT";
+    EXPECT_EQ(*pong_rc, 0) << pong.stderr_text();
+    observer.shutdown();
+  }
+  // Heartbeats: both peers, with this build's IDL hash, active, with loop statistics.
+  bool saw_ping = false, saw_pong_active = false;
+  for (const auto& hb : beats) {
+    EXPECT_EQ(hb.idl_hash(), msg::kIdlHash);
+    if (hb.name() == "ping") saw_ping = true;
+    if (hb.name() == "pong" && hb.state() == msg::NODE_STATE_ACTIVE && hb.loop().cycles() > 0) {
+      saw_pong_active = true;
+      EXPECT_GT(hb.pid(), 0u);
+    }
+  }
+  EXPECT_TRUE(saw_ping);
+  EXPECT_TRUE(saw_pong_active);
+  if (!shared_shm()) {
+    EXPECT_EQ(joined(fastdds_shm_files()), "") << "shared-memory files left behind";
+  }
+}
+
+TEST(DdsFunctional, BadConfigExitsNonZeroWithFileLineBeforeStarting) {
+  const auto dir = ascento::testing::make_temp_dir("badcfg");
+  const std::string f = dir + "/ping.yaml";
+  std::ofstream(f) << "# ping parameters\nping:\n  count: -5\n";
+  auto ping = ChildProcess::spawn({bin_path("ascento_ping"), "--config", f});
+  const auto rc = ping.wait_for_exit(20);
+  ASSERT_TRUE(rc.has_value());
+  EXPECT_EQ(*rc, 2);
+  EXPECT_NE(ping.stderr_text().find(f + ":3: ping.count: must be in [1, 10000000] (got -5)"),
+            std::string::npos)
+      << ping.stderr_text();
+  // Nothing was started: no participant, no node.
+  EXPECT_EQ(ping.stderr_text().find("active"), std::string::npos);
+
+  std::ofstream(f) << "ping:\n  count: 10\n  mdoe: rate\n";
+  auto ping2 = ChildProcess::spawn({bin_path("ascento_ping"), "--config", f});
+  ASSERT_EQ(ping2.wait_for_exit(20), 2);
+  EXPECT_NE(ping2.stderr_text().find(f + ":3: ping.mdoe: unknown key"), std::string::npos)
+      << ping2.stderr_text();
+
+  auto ping3 = ChildProcess::spawn({bin_path("ascento_ping"), "-p", "ping.count"});
+  ASSERT_EQ(ping3.wait_for_exit(20), 2);
+  EXPECT_NE(ping3.stderr_text().find("key.sub=value"), std::string::npos) << ping3.stderr_text();
+
+  auto ping4 = ChildProcess::spawn({bin_path("ascento_ping"), "--frobnicate"});
+  ASSERT_EQ(ping4.wait_for_exit(20), 64);
+  EXPECT_NE(ping4.stderr_text().find("unknown argument '--frobnicate'"), std::string::npos);
+}
+
+TEST(DdsFunctional, PausedReaderDoesNotSlowAControlPathWriter) {
+  auto pong = ChildProcess::spawn({bin_path("ascento_pong")});
+  fw::Context ctx(fw::ContextOptions{.process_name = "flood", .domain_id = fw::resolve_domain_id()});
+  TestNode node(ctx, "flood");
+  auto& pub = node.create_publisher<msg::Imu>("imu");
+  node.activate();
+  ASSERT_TRUE(wait_until([&] { return pub.matched_readers() >= 1; }, 20)) << "pong never matched";
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  pong.send_signal(SIGSTOP);  // the reader stops taking samples and acknowledging
+
+  constexpr int kSamples = 20000;
+  std::vector<std::int64_t> dt;
+  dt.reserve(kSamples);
+  msg::Imu m;
+  const auto start = fw::monotonic_ns();
+  for (int i = 0; i < kSamples; ++i) {
+    m.header().stamp_ns(i);
+    const auto t0 = fw::monotonic_ns();
+    pub.publish(m);
+    dt.push_back(fw::monotonic_ns() - t0);
+  }
+  const double total_s = (fw::monotonic_ns() - start) / 1e9;
+  std::sort(dt.begin(), dt.end());
+  std::printf("paused reader: %d writes in %.3f s, p50 %.1f us, p99 %.1f us, max %.1f us\n",
+              kSamples, total_s, dt[kSamples / 2] / 1e3, dt[kSamples * 99 / 100] / 1e3, dt.back() / 1e3);
+  // A writer that waited for the paused reader would time out (max_blocking_time 1 ms) on each
+  // write once its history filled: failed writes, and at least kSamples ms in all.
+  EXPECT_EQ(pub.failed_writes(), 0u);
+  EXPECT_LT(total_s, kSamples * 1e-3 / 4);
+  EXPECT_EQ(pub.matched_readers(), 1);  // still matched: the reader was not dropped to make room
+
+  pong.send_signal(SIGCONT);
+  pong.send_signal(SIGINT);
+  EXPECT_EQ(pong.wait_for_exit(10), 0);
+  node.shutdown();
+}
+
+TEST(DdsFunctional, SegmentsOfAKilledProcessAreRemoved) {
+  // With the data-sharing variant, so that both kinds of files are left: shared-memory transport
+  // segments (reclaimed only by a later participant) and data-sharing segments (by nobody).
+  auto pong = ChildProcess::spawn({bin_path("ascento_pong")}, {"ASCENTO_QOS_VARIANT=ds"});
+  const pid_t pid = pong.pid();
+  ASSERT_TRUE(wait_until([&] { return !fw::datasharing_segments_of(pid).empty(); }, 20))
+      << pong.stderr_text();
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  pong.send_signal(SIGKILL);
+  ASSERT_EQ(pong.wait_for_exit(10), 128 + SIGKILL);
+  EXPECT_FALSE(fw::datasharing_segments_of(pid).empty());
+  if (!shared_shm()) {
+    EXPECT_NE(joined(fastdds_shm_files()).find("fastrtps_"), std::string::npos);
+  }
+  const auto removed = fw::remove_stale_fastdds_shm({.dir = "/dev/shm", .min_age_s = 0});
+  EXPECT_FALSE(removed.empty());
+  EXPECT_TRUE(fw::datasharing_segments_of(pid).empty());
+  if (!shared_shm()) {
+    EXPECT_EQ(joined(fastdds_shm_files()), "") << "left after cleanup";
+  }
+}
+
+TEST(DdsFunctional, CleanupLeavesTheSegmentsOfLiveProcessesAlone) {
+  auto pong = ChildProcess::spawn({bin_path("ascento_pong")}, {"ASCENTO_QOS_VARIANT=ds"});
+  ASSERT_TRUE(wait_until([&] { return !fw::datasharing_segments_of(pong.pid()).empty(); }, 20));
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  const auto before = fastdds_shm_files();
+  fw::remove_stale_fastdds_shm({.dir = "/dev/shm", .min_age_s = 0});
+  EXPECT_FALSE(fw::datasharing_segments_of(pong.pid()).empty());
+  if (!shared_shm()) {
+    EXPECT_EQ(joined(fastdds_shm_files()), joined(before));
+  }
+  // And the live process still shuts down cleanly, removing its own.
+  pong.send_signal(SIGINT);
+  EXPECT_EQ(pong.wait_for_exit(10), 0);
+  if (!shared_shm()) {
+    EXPECT_EQ(joined(fastdds_shm_files()), "");
+  }
+}
