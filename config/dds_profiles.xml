@@ -1,23 +1,33 @@
 <?xml version="1.0" encoding="UTF-8" ?>
 <!--
   QoS profiles of the stack (Fast DDS 2.9 XML). Every topic of config/topics.yaml names a family;
-  writers use "<family>.writer", readers "<family>.reader". With ASCENTO_QOS_VARIANT=rt the
-  "<family>.rt.reader" profile is taken where one exists: Deadline and Liveliness for real time and
-  hardware (in lockstep, staleness is counted in sim steps instead, see ARCHITECTURE.md).
+  writers use "<family>.writer", readers "<family>.reader". A variant (ASCENTO_QOS_VARIANT, or the
+  qos-variant option of a node) takes "<family>.V.writer" / "<family>.V.reader" where they exist:
+    rt        Deadline and Liveliness on control readers, for real time and hardware (in
+              lockstep, staleness is counted in sim steps instead, see ARCHITECTURE.md);
+    ds        data-sharing on the control path (for comparison, see below);
+    reliable  a reliable control path (for comparison, see below).
 
-  control:   1 kHz control path. Reliable KEEP_LAST: a writer never blocks on a slow or paused
-             reader (the oldest unacknowledged sample is dropped instead), synchronous publication
-             (no extra thread hop). Data-sharing is OFF: with it, a reader process stopped (SIGSTOP,
-             a debugger) while holding the notification mutex in its shared segment made writers
-             time out with "Interprocess mutex timeout" and kept the reader from shutting down
-             (framework_dds_functional_test, 2 runs in 5); the shared-memory transport alone
-             showed neither and measured the same hop latency (test/bench/bench_hop_latency).
-             The "ds" variant (ASCENTO_QOS_VARIANT=ds) turns data-sharing on for comparison.
+  control:   the 1 kHz control path: best effort, latest values, synchronous publication (no
+             extra thread hop). A control sample is superseded 1 ms later, so a retransmission is
+             worth nothing, and reliability cost 70 us of the round trip here (bench_hop_latency:
+             framework ping-pong p50 about 110 us reliable, 30-45 us best effort). A best-effort
+             writer never waits for a slow or paused reader. Data-sharing is off: with it, a
+             reader stopped (SIGSTOP, a debugger) while holding the notification mutex of its
+             shared segment made writers throw "Interprocess mutex timeout" and kept the reader
+             from shutting down (2 runs in 5 of framework_dds_functional_test).
   command:   operator and harness commands: reliable, a short history.
   state:     latest-value topics (mode, jump parameters, goal): reliable, transient local, so a
              late joiner gets the current value.
   event:     heartbeats, maneuver status, disturbances: reliable, a longer history.
   telemetry: downsampled copies "tm/<name>" for remote readers on WiFi: best effort, latest only.
+  Reliable writers block for at most 1 ms (max_blocking_time) and then drop the sample.
+
+  Participants: "ascento.participant" (default) uses UDPv4 only: on this 2-core machine loopback
+  UDP measured a lower hop latency than Fast DDS's shared-memory transport (p50 about 30 us against
+  45 us, best effort), and leaves nothing in /dev/shm when a process is killed.
+  "ascento.participant.shm" keeps Fast DDS's builtin transports (shared memory plus UDPv4).
+  Discovery variants (initial peers, discovery server) are in the deployments' own XML files.
 -->
 <dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
   <profiles>
@@ -28,33 +38,26 @@
       </transport_descriptor>
     </transport_descriptors>
 
-    <!-- Default: Fast DDS's builtin transports (shared memory on one host, UDPv4 between hosts),
-         multicast discovery. -->
     <participant profile_name="ascento.participant">
-      <rtps>
-        <name>ascento</name>
-      </rtps>
-    </participant>
-    <!-- UDPv4 only (no shared memory): nothing in /dev/shm, for comparison and for hosts where
-         /dev/shm is not shared. -->
-    <participant profile_name="ascento.participant.udp">
       <rtps>
         <name>ascento</name>
         <userTransports><transport_id>ascento.udp</transport_id></userTransports>
         <useBuiltinTransports>false</useBuiltinTransports>
       </rtps>
     </participant>
+    <participant profile_name="ascento.participant.shm">
+      <rtps>
+        <name>ascento</name>
+      </rtps>
+    </participant>
 
     <!-- control -->
     <data_writer profile_name="control.writer">
       <topic>
-        <historyQos><kind>KEEP_LAST</kind><depth>4</depth></historyQos>
+        <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
       </topic>
       <qos>
-        <reliability>
-          <kind>RELIABLE</kind>
-          <max_blocking_time><sec>0</sec><nanosec>1000000</nanosec></max_blocking_time>
-        </reliability>
+        <reliability><kind>BEST_EFFORT</kind></reliability>
         <durability><kind>VOLATILE</kind></durability>
         <publishMode><kind>SYNCHRONOUS</kind></publishMode>
         <data_sharing><kind>OFF</kind></data_sharing>
@@ -65,20 +68,33 @@
         <historyQos><kind>KEEP_LAST</kind><depth>4</depth></historyQos>
       </topic>
       <qos>
-        <reliability><kind>RELIABLE</kind></reliability>
+        <reliability><kind>BEST_EFFORT</kind></reliability>
         <durability><kind>VOLATILE</kind></durability>
         <data_sharing><kind>OFF</kind></data_sharing>
       </qos>
     </data_reader>
-    <data_writer profile_name="control.ds.writer">
+    <data_reader profile_name="control.rt.reader">
       <topic>
         <historyQos><kind>KEEP_LAST</kind><depth>4</depth></historyQos>
       </topic>
       <qos>
-        <reliability>
-          <kind>RELIABLE</kind>
-          <max_blocking_time><sec>0</sec><nanosec>1000000</nanosec></max_blocking_time>
-        </reliability>
+        <reliability><kind>BEST_EFFORT</kind></reliability>
+        <durability><kind>VOLATILE</kind></durability>
+        <data_sharing><kind>OFF</kind></data_sharing>
+        <!-- 1 kHz topics: 10 missed periods is a dead input. -->
+        <deadline><period><sec>0</sec><nanosec>10000000</nanosec></period></deadline>
+        <liveliness>
+          <kind>AUTOMATIC</kind>
+          <lease_duration><sec>1</sec><nanosec>0</nanosec></lease_duration>
+        </liveliness>
+      </qos>
+    </data_reader>
+    <data_writer profile_name="control.ds.writer">
+      <topic>
+        <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
+      </topic>
+      <qos>
+        <reliability><kind>BEST_EFFORT</kind></reliability>
         <durability><kind>VOLATILE</kind></durability>
         <publishMode><kind>SYNCHRONOUS</kind></publishMode>
         <data_sharing><kind>AUTOMATIC</kind></data_sharing>
@@ -89,12 +105,26 @@
         <historyQos><kind>KEEP_LAST</kind><depth>4</depth></historyQos>
       </topic>
       <qos>
-        <reliability><kind>RELIABLE</kind></reliability>
+        <reliability><kind>BEST_EFFORT</kind></reliability>
         <durability><kind>VOLATILE</kind></durability>
         <data_sharing><kind>AUTOMATIC</kind></data_sharing>
       </qos>
     </data_reader>
-    <data_reader profile_name="control.rt.reader">
+    <data_writer profile_name="control.reliable.writer">
+      <topic>
+        <historyQos><kind>KEEP_LAST</kind><depth>4</depth></historyQos>
+      </topic>
+      <qos>
+        <reliability>
+          <kind>RELIABLE</kind>
+          <max_blocking_time><sec>0</sec><nanosec>1000000</nanosec></max_blocking_time>
+        </reliability>
+        <durability><kind>VOLATILE</kind></durability>
+        <publishMode><kind>SYNCHRONOUS</kind></publishMode>
+        <data_sharing><kind>OFF</kind></data_sharing>
+      </qos>
+    </data_writer>
+    <data_reader profile_name="control.reliable.reader">
       <topic>
         <historyQos><kind>KEEP_LAST</kind><depth>4</depth></historyQos>
       </topic>
@@ -102,12 +132,6 @@
         <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>VOLATILE</kind></durability>
         <data_sharing><kind>OFF</kind></data_sharing>
-        <!-- 1 kHz topics: 10 missed periods is a dead input. -->
-        <deadline><period><sec>0</sec><nanosec>10000000</nanosec></period></deadline>
-        <liveliness>
-          <kind>AUTOMATIC</kind>
-          <lease_duration><sec>1</sec><nanosec>0</nanosec></lease_duration>
-        </liveliness>
       </qos>
     </data_reader>
 
@@ -122,6 +146,7 @@
           <max_blocking_time><sec>0</sec><nanosec>1000000</nanosec></max_blocking_time>
         </reliability>
         <durability><kind>VOLATILE</kind></durability>
+        <publishMode><kind>SYNCHRONOUS</kind></publishMode>
         <data_sharing><kind>OFF</kind></data_sharing>
       </qos>
     </data_writer>
@@ -147,6 +172,7 @@
           <max_blocking_time><sec>0</sec><nanosec>1000000</nanosec></max_blocking_time>
         </reliability>
         <durability><kind>TRANSIENT_LOCAL</kind></durability>
+        <publishMode><kind>SYNCHRONOUS</kind></publishMode>
         <data_sharing><kind>OFF</kind></data_sharing>
       </qos>
     </data_writer>
@@ -172,6 +198,7 @@
           <max_blocking_time><sec>0</sec><nanosec>1000000</nanosec></max_blocking_time>
         </reliability>
         <durability><kind>VOLATILE</kind></durability>
+        <publishMode><kind>SYNCHRONOUS</kind></publishMode>
         <data_sharing><kind>OFF</kind></data_sharing>
       </qos>
     </data_writer>
