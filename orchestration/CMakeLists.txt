@@ -1,1 +1,14 @@
 # The launcher, the `ascento` command and the deployment tooling.
+
+# The `ascento` entry point and the script subcommands, copied into build/bin beside the
+# executables they run.
+file(GLOB cli_scripts CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/ascento*)
+set(cli_outputs "")
+foreach(s ${cli_scripts})
+  get_filename_component(n ${s} NAME)
+  add_custom_command(OUTPUT ${CMAKE_BINARY_DIR}/bin/${n}
+    COMMAND ${CMAKE_COMMAND} -E copy ${s} ${CMAKE_BINARY_DIR}/bin/${n}
+    DEPENDS ${s} VERBATIM)
+  list(APPEND cli_outputs ${CMAKE_BINARY_DIR}/bin/${n})
+endforeach()
+add_custom_target(ascento_cli ALL DEPENDS ${cli_outputs})

@@ -6,7 +6,7 @@ set -euo pipefail
 
 packages=(
   # toolchain and test frameworks
-  build-essential cmake ninja-build pkg-config git
+  build-essential cmake ninja-build pkg-config git python3 procps util-linux
   libgtest-dev libgmock-dev libbenchmark-dev
   # middleware and code generation
   libfastrtps-dev libfastcdr-dev fastddsgen fastdds-tools default-jre-headless
