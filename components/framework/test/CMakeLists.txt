@@ -8,3 +8,7 @@ ascento_add_test(NAME framework_dds_functional_test
   LIBS ascento_framework ascento_testing
   LABELS framework DDS PRIVATE_SHM TIMEOUT 180)
 add_dependencies(framework_dds_functional_test ascento_ping ascento_pong)
+
+ascento_add_test(NAME framework_cli_test
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh ${CMAKE_BINARY_DIR}/bin
+  LABELS framework DDS TIMEOUT 60)
