@@ -172,7 +172,7 @@ TEST(DdsFunctional, PausedReaderDoesNotSlowAControlPathWriter) {
 TEST(DdsFunctional, SegmentsOfAKilledProcessAreRemoved) {
   // With the data-sharing variant, so that both kinds of files are left: shared-memory transport
   // segments (reclaimed only by a later participant) and data-sharing segments (by nobody).
-  auto pong = ChildProcess::spawn({bin_path("ascento_pong")}, {"ASCENTO_QOS_VARIANT=ds"});
+  auto pong = ChildProcess::spawn({bin_path("ascento_pong")}, {"ASCENTO_QOS_VARIANT=ds", "ASCENTO_PARTICIPANT_PROFILE=ascento.participant.shm"});
   const pid_t pid = pong.pid();
   ASSERT_TRUE(wait_until([&] { return !fw::datasharing_segments_of(pid).empty(); }, 20))
       << pong.stderr_text();
@@ -192,7 +192,7 @@ TEST(DdsFunctional, SegmentsOfAKilledProcessAreRemoved) {
 }
 
 TEST(DdsFunctional, CleanupLeavesTheSegmentsOfLiveProcessesAlone) {
-  auto pong = ChildProcess::spawn({bin_path("ascento_pong")}, {"ASCENTO_QOS_VARIANT=ds"});
+  auto pong = ChildProcess::spawn({bin_path("ascento_pong")}, {"ASCENTO_QOS_VARIANT=ds", "ASCENTO_PARTICIPANT_PROFILE=ascento.participant.shm"});
   ASSERT_TRUE(wait_until([&] { return !fw::datasharing_segments_of(pong.pid()).empty(); }, 20));
   std::this_thread::sleep_for(std::chrono::milliseconds(300));
   const auto before = fastdds_shm_files();
