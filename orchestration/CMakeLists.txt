@@ -12,3 +12,5 @@ foreach(s ${cli_scripts})
   list(APPEND cli_outputs ${CMAKE_BINARY_DIR}/bin/${n})
 endforeach()
 add_custom_target(ascento_cli ALL DEPENDS ${cli_outputs})
+
+add_subdirectory(launcher)

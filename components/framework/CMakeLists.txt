@@ -31,8 +31,9 @@ add_library(ascento_framework STATIC
   src/signals.cpp
   src/shm_cleanup.cpp)
 target_include_directories(ascento_framework PUBLIC include)
+pkg_check_modules(SYSTEMD REQUIRED IMPORTED_TARGET libsystemd)
 target_link_libraries(ascento_framework PUBLIC ascento_msgs ascento_manifest ascento_params
-                      ascento_clock fastrtps fastcdr Threads::Threads)
+                      ascento_clock fastrtps fastcdr Threads::Threads PkgConfig::SYSTEMD)
 
 # The example nodes (ping / pong): the framework's own demo and its latency benchmark's peers.
 add_library(ascento_example_nodes OBJECT examples/ping_pong_nodes.cpp)

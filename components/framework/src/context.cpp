@@ -2,6 +2,7 @@
 
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastrtps/xmlparser/XMLProfileManager.h>
+#include <systemd/sd-daemon.h>
 #include <unistd.h>
 
 #include <cstdlib>
@@ -187,11 +188,14 @@ void Context::heartbeat_loop() {
   // 10 Hz on the machine's clock: heartbeats are monitoring, not control, and must keep beating
   // when sim time is paused.
   std::int64_t next = monotonic_ns();
+  std::uint64_t watchdog_usec = 0;
+  const bool watchdog = sd_watchdog_enabled(0, &watchdog_usec) > 0;
   while (heartbeats_running_.load()) {
     {
       std::lock_guard<std::mutex> l(nodes_mutex_);
       for (Node* n : nodes_) n->publish_heartbeat();
     }
+    if (watchdog) sd_notify(0, "WATCHDOG=1");
     next += 100'000'000;
     std::unique_lock<std::mutex> l(shutdown_mutex_);
     const auto wait = std::chrono::nanoseconds(std::max<std::int64_t>(0, next - monotonic_ns()));

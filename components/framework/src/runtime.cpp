@@ -1,6 +1,11 @@
 #include "ascento/framework/runtime.hpp"
 
+#include <sys/mman.h>
+#include <systemd/sd-daemon.h>
 #include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
 
 #include <any>
 #include <cstdio>
@@ -148,6 +153,13 @@ int run_main(int argc, char** argv, const std::string& default_node_type) {
   // 2. Signals blocked before the participant starts its threads, so they inherit the mask and
   //    only the main thread ever takes SIGINT/SIGTERM.
   block_shutdown_signals();
+  if (const char* m = std::getenv("ASCENTO_MLOCKALL"); m && std::string(m) == "1") {
+    // Asked for by the deployment (real-time settings): reported if refused, never skipped silently.
+    if (mlockall(MCL_CURRENT | MCL_FUTURE) != 0) {
+      std::fprintf(stderr, "[%s] realtime: mlockall refused: %s\n", args.ctx.process_name.c_str(),
+                   std::strerror(errno));
+    }
+  }
 
   int code = kExitOk;
   try {
@@ -158,6 +170,8 @@ int run_main(int argc, char** argv, const std::string& default_node_type) {
     }
     for (auto& n : nodes) n->activate();
     ctx.start_heartbeats();
+    // Under systemd (Type=notify): ready now; the heartbeat thread sends WATCHDOG=1.
+    sd_notify(0, "READY=1");
     std::fprintf(stderr, "[%s] %zu node(s) active on domain %d (pid %d)\n",
                  args.ctx.process_name.c_str(), nodes.size(), args.ctx.domain_id, getpid());
     while (!ctx.shutdown_requested()) {
@@ -168,6 +182,7 @@ int run_main(int argc, char** argv, const std::string& default_node_type) {
       }
     }
     code = ctx.exit_code();
+    sd_notify(0, "STOPPING=1");
     ctx.stop_heartbeats();
     for (auto it = nodes.rbegin(); it != nodes.rend(); ++it) (*it)->shutdown();
     nodes.clear();

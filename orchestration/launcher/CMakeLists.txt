@@ -1,0 +1,11 @@
+# `ascento launch`: deployments, the process supervisor, discovery profiles and systemd units.
+pkg_check_modules(SYSTEMD REQUIRED IMPORTED_TARGET libsystemd)
+add_library(ascento_launch STATIC src/deployment.cpp src/launcher.cpp src/discovery.cpp src/systemd.cpp)
+target_include_directories(ascento_launch PUBLIC include)
+target_link_libraries(ascento_launch PUBLIC ascento_framework ascento_params PkgConfig::SYSTEMD)
+
+add_executable(ascento-launch src/main.cpp)
+target_link_libraries(ascento-launch PRIVATE ascento_launch)
+target_compile_definitions(ascento-launch PRIVATE ASCENTO_SOURCE_ROOT="${PROJECT_SOURCE_DIR}")
+
+add_subdirectory(test)

@@ -1,0 +1,8 @@
+add_executable(launch_test_process test_process.cpp)
+set_target_properties(launch_test_process PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/test_bin)
+
+ascento_add_test(NAME launcher_test
+  SOURCES launcher_test.cpp
+  LIBS ascento_launch ascento_testing
+  LABELS orchestration DDS PRIVATE_SHM TIMEOUT 300)
+add_dependencies(launcher_test launch_test_process ascento-launch ascento_ping ascento_pong)
