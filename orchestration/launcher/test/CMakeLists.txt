@@ -6,3 +6,9 @@ ascento_add_test(NAME launcher_test
   LIBS ascento_launch ascento_testing
   LABELS orchestration DDS PRIVATE_SHM TIMEOUT 300)
 add_dependencies(launcher_test launch_test_process ascento-launch ascento_ping ascento_pong)
+
+ascento_add_test(NAME systemd_test
+  SOURCES systemd_test.cpp
+  LIBS ascento_launch ascento_testing
+  LABELS orchestration DDS TIMEOUT 120)
+add_dependencies(systemd_test ascento-launch ascento_ping ascento_pong)
