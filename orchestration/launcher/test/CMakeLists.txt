@@ -12,3 +12,7 @@ ascento_add_test(NAME systemd_test
   LIBS ascento_launch ascento_testing
   LABELS orchestration DDS TIMEOUT 120)
 add_dependencies(systemd_test ascento-launch ascento_ping ascento_pong)
+
+ascento_add_test(NAME two_hosts_test
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/two_hosts_test.sh ${CMAKE_BINARY_DIR}/bin ${PROJECT_SOURCE_DIR}
+  LABELS orchestration DDS TIMEOUT 120)
