@@ -278,3 +278,23 @@ TEST(Launcher, BadDeploymentFilesAreRefusedWithFileAndLine) {
   check("deployment:\n  name: x\n  processes:\n    - {name: a, executable: no_such_program}\n",
         "deployment.processes[0]: no such executable");
 }
+
+TEST(Launcher, DiscoveryServerDeploymentFindsPeersThroughTheServer) {
+  // Port from the domain, so parallel runs do not collide.
+  const int port = 20000 + std::atoi(std::getenv("ASCENTO_DOMAIN_ID"));
+  auto r = launch("dserver", R"(deployment:
+  name: dserver
+  discovery: {mode: server, server: "127.0.0.1:)" + std::to_string(port) + R"("}
+  processes:
+    - {name: server, executable: /usr/bin/fastdds, args: [discovery, -i, "0", -l, 127.0.0.1, -p, ")" +
+                                   std::to_string(port) + R"("], ready: started}
+    - {name: pong, executable: ascento_pong, after: [server]}
+    - {name: ping, executable: ascento_ping, after: [pong], ends_deployment: true, params: {ping.count: "300"}}
+)");
+  const auto rc = r.launcher.wait_for_exit(60);
+  ASSERT_TRUE(rc.has_value()) << r.log();
+  EXPECT_EQ(*rc, 0) << r.log();
+  EXPECT_NE(r.process_log("ping").find("\"round_trips\": 300"), std::string::npos);
+  const std::string xml = read(r.dir + "/log/dds_profiles.xml");
+  EXPECT_NE(xml.find("<discoveryProtocol>CLIENT</discoveryProtocol>"), std::string::npos);
+}
