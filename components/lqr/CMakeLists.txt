@@ -1,0 +1,33 @@
+# The stabilising LQR: DARE, gain schedule over the leg height, the saturated update with
+# references, and the height controller's hip targets. Pure core; the DDS node comes separately.
+ascento_core_library(NAME ascento_lqr
+  SOURCES src/dare.cpp src/lqr_config.cpp src/gain_schedule.cpp src/lqr_controller.cpp
+          src/height_controller.cpp
+  LIBS ascento_model)
+
+# Design tool: A, B, Q, R, K and closed-loop eigenvalues per height as YAML.
+add_executable(ascento_lqr_design tools/lqr_design.cpp)
+target_link_libraries(ascento_lqr_design PRIVATE ascento_lqr)
+
+set(lqr_test_defs ASCENTO_TEST_CONFIG_DIR="${ASCENTO_CONFIG_DIR}")
+ascento_add_test(NAME lqr_dare_test SOURCES test/dare_test.cpp LIBS ascento_lqr LABELS lqr TIMEOUT 30)
+ascento_add_test(NAME lqr_schedule_test SOURCES test/schedule_test.cpp LIBS ascento_lqr
+  LABELS lqr TIMEOUT 30)
+ascento_add_test(NAME lqr_closed_loop_test SOURCES test/closed_loop_test.cpp LIBS ascento_lqr
+  LABELS lqr TIMEOUT 60)
+ascento_add_test(NAME lqr_design_tool_test
+  COMMAND ${CMAKE_COMMAND} -DTOOL=$<TARGET_FILE:ascento_lqr_design> -DCONFIG=${ASCENTO_CONFIG_DIR}
+          -DOUT=${CMAKE_CURRENT_BINARY_DIR}/lqr_design_test.yaml
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/test/design_tool_test.cmake
+  LABELS lqr TIMEOUT 30)
+foreach(t lqr_dare_test lqr_schedule_test lqr_closed_loop_test)
+  if(TARGET ${t})
+    target_compile_definitions(${t} PRIVATE ${lqr_test_defs})
+    target_include_directories(${t} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/test)
+  endif()
+endforeach()
+
+ascento_add_benchmark(NAME bench_lqr SOURCES bench/bench_lqr.cpp LIBS ascento_lqr)
+if(TARGET bench_lqr)
+  target_compile_definitions(bench_lqr PRIVATE ASCENTO_BENCH_CONFIG_DIR="${ASCENTO_CONFIG_DIR}")
+endif()

@@ -1,0 +1,32 @@
+// Loading config/robot.yaml and config/controllers.yaml in the LQR tests.
+#pragma once
+
+#include <cstdlib>
+#include <string>
+
+#include "ascento/framework/params.hpp"
+#include "ascento/lqr/lqr_config.hpp"
+#include "ascento/model/robot_params.hpp"
+
+namespace ascento::lqr::testing {
+
+inline std::string config_dir() {
+  const char* d = std::getenv("ASCENTO_CONFIG_DIR");
+  return d ? d : ASCENTO_TEST_CONFIG_DIR;
+}
+
+struct Configs {
+  model::RobotParams robot;
+  LqrConfig lqr;
+};
+
+inline Configs load_configs() {
+  const auto tree = ascento::params::Tree::load(
+      {config_dir() + "/robot.yaml", config_dir() + "/controllers.yaml"});
+  Configs c;
+  c.robot = model::load_robot_params(tree.section("robot"));
+  c.lqr = load_lqr_config(tree.section("lqr"), c.robot);
+  return c;
+}
+
+}  // namespace ascento::lqr::testing
