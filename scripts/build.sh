@@ -7,3 +7,5 @@ build=${ASCENTO_BUILD:-$root/build}
 bash "$root/scripts/setup.sh"
 cmake -S "$root" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DASCENTO_ONLY= "$@" >/dev/null
 cmake --build "$build" -j"$(nproc)"
+# The MCAP interoperability test's npm packages (exact versions from the committed lock file).
+bash "$root/test/interop/npm_setup.sh" "$build/interop_node" >/dev/null

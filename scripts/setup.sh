@@ -16,8 +16,9 @@ packages=(
   libeigen3-dev libbullet-dev libyaml-cpp-dev
   # recording compression, systemd integration
   libzstd-dev liblz4-dev libsystemd-dev systemd
-  # networking and CAN tooling
-  iproute2 can-utils
+  # networking and CAN tooling; QEMU and busybox boot a kernel with a real CAN stack for the
+  # hardware tests (this machine's own kernel has none)
+  iproute2 can-utils qemu-system-x86 busybox-static
 )
 
 missing=()
@@ -34,4 +35,18 @@ if [ ${#missing[@]} -gt 0 ]; then
   $SUDO apt-get update -qq
   DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
 fi
-echo "setup: all ${#packages[@]} packages present"
+# Node.js and npm run the MCAP interoperability test. A machine may carry a Node.js build of its
+# own that bundles npm; Debian's npm package would conflict with it, so install only if absent.
+if ! command -v node >/dev/null 2>&1 || ! command -v npm >/dev/null 2>&1; then
+  echo "setup: installing nodejs npm"
+  SUDO=""
+  [ "$(id -u)" -ne 0 ] && SUDO="sudo"
+  $SUDO apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends nodejs npm >/dev/null
+fi
+
+# The Debian kernel (vmlinuz and CAN modules) that the QEMU CAN test boots; kept in
+# /var/cache/ascento, never installed on the host.
+bash "$(dirname "$0")/../hardware/qemu/prepare.sh" kernel >/dev/null
+
+echo "setup: all ${#packages[@]} packages present, node $(node --version), kernel for the CAN tests ready"

@@ -1,0 +1,129 @@
+// Cost of one 1 kHz cycle of each driver core (frames in, frames out) and the wheel bus load,
+// against the in-process emulators. Prints one JSON object.
+#include <chrono>
+#include <cstdio>
+
+#include "ascento/hardware/can/fake_bus.hpp"
+#include "ascento/hardware/hips/hip_driver.hpp"
+#include "ascento/hardware/hips/hip_emulator.hpp"
+#include "ascento/hardware/serial/imu_bridge.hpp"
+#include "ascento/hardware/wheels/epos4_driver.hpp"
+#include "ascento/hardware/wheels/epos4_emulator.hpp"
+
+using namespace ascento::hardware;
+using Clock = std::chrono::steady_clock;
+constexpr std::int64_t kMs = 1'000'000;
+
+int main() {
+  // Wheels: bring up, then time driver-side work only (receive + command + step).
+  can::FakeBus bus;
+  auto& host = bus.add_endpoint();
+  auto& dev = bus.add_endpoint();
+  wheels::Epos4EmulatorConfig ec;
+  ec.product_code = 0x65520000;
+  wheels::Epos4Emulator e1(ec);
+  ec.node_id = 2;
+  wheels::Epos4Emulator e2(ec);
+  wheels::Epos4Config dc;
+  dc.product_code = 0x65520000;
+  wheels::Epos4Driver drv(dc);
+  drv.start(0);
+  double driver_ns = 0;
+  long timed = 0, bits = 0;
+  wheels::WheelCommand cmd;
+  cmd.mode = 1;
+  cmd.torque_nm = {0.2, 0.2};
+  for (std::int64_t k = 0, t = 0; k < 21000; ++k, t += kMs) {
+    bus.set_time(t);
+    const auto a = Clock::now();
+    can::StampedFrame f;
+    while (host.receive(f)) drv.on_frame(f);
+    drv.set_command(cmd, t);
+    can::OutQueue q;
+    drv.step(t, q);
+    const auto b = Clock::now();
+    can::send_all(host, q);
+    can::OutQueue dq;
+    while (dev.receive(f)) {
+      e1.on_frame(f.frame, t, dq);
+      e2.on_frame(f.frame, t, dq);
+    }
+    e1.poll(t, dq);
+    e2.poll(t, dq);
+    can::send_all(dev, dq);
+    if (k == 1000) bus.clear_log();
+    if (k > 1000 && drv.phase() == wheels::Phase::kOperational) {
+      driver_ns += std::chrono::duration<double, std::nano>(b - a).count();
+      ++timed;
+    }
+  }
+  for (const auto& l : bus.log()) bits += can::worst_case_bits(l.frame);
+  const double seconds = 20.0;
+
+  // Hips.
+  can::FakeBus hbus;
+  auto& hh = hbus.add_endpoint();
+  auto& hd = hbus.add_endpoint();
+  hips::SeaCanProtocol proto;
+  hips::HipEmulatorConfig hc;
+  hips::HipEmulator h1(hc);
+  hc.actuator_id = 2;
+  hc.start_raw_rad = 0.9;
+  hips::HipEmulator h2(hc);
+  hips::HipDriver hdrv(hips::HipConfig{}, proto);
+  hdrv.start(0);
+  hips::HipCommand hcmd;
+  hcmd.mode = {3, 3};
+  hcmd.position_rad = {0.5, 0.5};
+  hcmd.kp_nm_rad = {50, 50};
+  hcmd.kd_nm_s_rad = {1, 1};
+  double hip_ns = 0;
+  long hip_timed = 0;
+  for (std::int64_t k = 0, t = 0; k < 20000; ++k, t += kMs) {
+    hbus.set_time(t);
+    const auto a = Clock::now();
+    can::StampedFrame f;
+    while (hh.receive(f)) hdrv.on_frame(f);
+    hdrv.set_command(hcmd, t);
+    can::OutQueue q;
+    hdrv.step(t, q);
+    const auto b = Clock::now();
+    can::send_all(hh, q);
+    can::OutQueue dq;
+    while (hd.receive(f)) {
+      h1.on_frame(f.frame, dq);
+      h2.on_frame(f.frame, dq);
+    }
+    h1.poll(t + kMs, dq);
+    h2.poll(t + kMs, dq);
+    can::send_all(hd, dq);
+    if (hdrv.phase() == hips::HipPhase::kReady) {
+      hip_ns += std::chrono::duration<double, std::nano>(b - a).count();
+      ++hip_timed;
+    }
+  }
+
+  // IMU parser: frames per second of CPU.
+  serial::ImuParser p;
+  serial::ImuRaw r;
+  const int n = 200000;
+  const auto a = Clock::now();
+  for (int i = 0; i < n; ++i) {
+    r.counter = static_cast<std::uint32_t>(i);
+    const auto f = serial::encode_imu_frame(r);
+    p.feed(f.data(), f.size(), i);
+    serial::ImuSample s;
+    while (p.next(s)) {
+    }
+  }
+  const double imu_ns = std::chrono::duration<double, std::nano>(Clock::now() - a).count() / n;
+
+  std::printf(
+      "{\"name\":\"hardware_cycle\",\"epos4_cycle_ns\":%.0f,\"hip_cycle_ns\":%.0f,"
+      "\"imu_encode_parse_ns\":%.0f,\"wheel_bus_load_worst_case\":%.4f,\"wheel_bus_load_budget\":%."
+      "2f,"
+      "\"hip_ready\":%s}\n",
+      timed ? driver_ns / timed : -1.0, hip_timed ? hip_ns / hip_timed : -1.0, imu_ns,
+      bits / (seconds * 1e6), wheels::kBusLoadBudget, hip_timed ? "true" : "false");
+  return 0;
+}

@@ -1,0 +1,322 @@
+// Hip driver core against two emulated actuators on a fake bus.
+#include <gtest/gtest.h>
+
+#include <ascento/framework/params.hpp>
+#include <cmath>
+
+#include "ascento/hardware/can/fake_bus.hpp"
+#include "ascento/hardware/hips/hip_driver.hpp"
+#include "ascento/hardware/hips/hip_emulator.hpp"
+
+namespace {
+
+using namespace ascento::hardware;
+using can::make_frame;
+using hips::HipMode;
+using hips::HipPhase;
+
+constexpr std::int64_t kMs = 1'000'000;
+
+hips::HipEmulatorConfig emu(std::uint8_t id) {
+  hips::HipEmulatorConfig e;
+  e.actuator_id = id;
+  e.start_raw_rad = id == 1 ? 0.2 : 0.9;
+  return e;
+}
+
+struct Rig {
+  explicit Rig(hips::HipEmulatorConfig a = emu(1), hips::HipEmulatorConfig b = emu(2),
+               hips::HipConfig c = hips::HipConfig{})
+      : host(bus.add_endpoint()),
+        dev(bus.add_endpoint()),
+        e{hips::HipEmulator(a), hips::HipEmulator(b)},
+        drv(c, proto) {
+    drv.start(0);
+  }
+  void cycle() {
+    bus.set_time(t);
+    can::StampedFrame f;
+    while (host.receive(f)) drv.on_frame(f);
+    if (command) drv.set_command(cmd, t);
+    can::OutQueue q;
+    drv.step(t, q);
+    can::send_all(host, q);
+    can::OutQueue dq;
+    while (dev.receive(f)) {
+      for (auto& x : e) x.on_frame(f.frame, dq);
+    }
+    for (auto& x : e) x.poll(t + kMs, dq);
+    can::send_all(dev, dq);
+    t += kMs;
+  }
+  bool run_until(HipPhase p, int max_cycles) {
+    for (int i = 0; i < max_cycles && drv.phase() != p; ++i) cycle();
+    return drv.phase() == p;
+  }
+  can::FakeBus bus;
+  can::FakeBus::Endpoint& host;
+  can::FakeBus::Endpoint& dev;
+  hips::SeaCanProtocol proto;
+  hips::HipEmulator e[2];
+  hips::HipDriver drv;
+  std::int64_t t = 0;
+  bool command = false;
+  hips::HipCommand cmd;
+};
+
+TEST(SeaCanProtocol, FrameLayoutIsAsDocumented) {
+  hips::SeaCanProtocol p;
+  can::OutQueue q;
+  hips::HipSetpoint s;
+  s.mode = HipMode::kImpedance;
+  s.position_rad = 0.5;     // 5000 x 1e-4
+  s.velocity_rad_s = -1.0;  // -1000 x 1e-3
+  s.torque_ff_nm = 2.5;     // 250 x 1e-2
+  p.send_setpoint(2, s, 7, q);
+  p.send_gains(2, {100.0, 2.0, 3}, q);
+  p.set_enabled(1, true, q);
+  p.request_identity(1, q);
+  ASSERT_EQ(q.size(), 4u);
+  EXPECT_EQ(q[0], make_frame(0x102, {0x03, 0x88, 0x13, 0x18, 0xFC, 0xFA, 0x00, 0x07}));
+  EXPECT_EQ(q[1], make_frame(0x142, {0x10, 0x27, 0xD0, 0x07, 0x03}));
+  EXPECT_EQ(q[2], make_frame(0x161, {0x02}));
+  EXPECT_EQ(q[3], make_frame(0x161, {0x01}));
+  const auto fb = p.decode(make_frame(0x182, {0x10, 0x27, 0x0C, 0xFE, 0xE8, 0x03, 0x13, 0x05}));
+  EXPECT_EQ(fb.kind, hips::HipMessage::Kind::kFeedback);
+  EXPECT_EQ(fb.actuator, 2);
+  EXPECT_DOUBLE_EQ(fb.position_rad, 1.0);
+  EXPECT_DOUBLE_EQ(fb.velocity_rad_s, -0.5);
+  EXPECT_DOUBLE_EQ(fb.torque_nm, 10.0);
+  EXPECT_EQ(fb.mode, HipMode::kImpedance);
+  EXPECT_EQ(fb.state, hips::ActuatorState::kEnabled);
+  EXPECT_EQ(fb.gains_generation, 5);
+  // Unknown mode/state nibbles and wrong lengths are not taken as feedback.
+  EXPECT_EQ(p.decode(make_frame(0x182, {0, 0, 0, 0, 0, 0, 0x09, 0})).kind,
+            hips::HipMessage::Kind::kNone);
+  EXPECT_EQ(p.decode(make_frame(0x182, {0, 0, 0})).kind, hips::HipMessage::Kind::kNone);
+  // Saturation instead of wrap-around.
+  EXPECT_EQ(hips::to_fixed16(5.0, 1e-4), 32767);
+  EXPECT_EQ(hips::to_fixed16(-5.0, 1e-4), -32768);
+  EXPECT_EQ(hips::to_fixed16(NAN, 1e-4), 0);
+}
+
+TEST(HipDriver, ZeroesAgainstTheEndStops) {
+  Rig rig;
+  ASSERT_TRUE(rig.run_until(HipPhase::kReady, 8000))
+      << hips::to_string(rig.drv.phase()) << " " << rig.drv.error();
+  EXPECT_TRUE(rig.drv.zeroed());
+  // Left (direction +1) hits raw -1.0, right (-1) hits raw +1.5; both are joint angle -0.1 there.
+  EXPECT_NEAR(rig.drv.zero_offset_rad(0), -1.0 + 0.1, 0.01);
+  EXPECT_NEAR(rig.drv.zero_offset_rad(1), -1.5 + 0.1, 0.01);
+  EXPECT_NEAR(rig.drv.state().position_rad[0], -0.1, 0.01);
+  EXPECT_NEAR(rig.drv.state().position_rad[1], -0.1, 0.01);
+  // Zeroing never pushed harder than the search torque.
+  EXPECT_LE(std::fabs(rig.e[0].torque_nm()), 4.0 + 0.01);
+}
+
+TEST(HipDriver, OffsetZeroingSkipsTheSearch) {
+  hips::HipConfig c;
+  c.zeroing = hips::ZeroingMethod::kOffset;
+  c.zero_offset_rad = {0.1, -0.2};
+  Rig rig(emu(1), emu(2), c);
+  ASSERT_TRUE(rig.run_until(HipPhase::kReady, 100));
+  rig.cycle();
+  rig.cycle();
+  EXPECT_NEAR(rig.drv.state().position_rad[0], 0.2 - 0.1, 1e-3);
+  EXPECT_NEAR(rig.drv.state().position_rad[1], -0.9 + 0.2, 1e-3);
+}
+
+struct ReadyRig : Rig {
+  ReadyRig() {
+    EXPECT_TRUE(run_until(HipPhase::kReady, 8000)) << drv.error();
+    command = true;
+  }
+};
+
+TEST(HipDriver, PositionModeTracksTheTargetOnBothSides) {
+  ReadyRig rig;
+  rig.cmd.mode = {1, 1};
+  rig.cmd.position_rad = {0.8, 0.6};
+  for (int i = 0; i < 1500; ++i) rig.cycle();
+  EXPECT_NEAR(rig.drv.state().position_rad[0], 0.8, 0.02);
+  EXPECT_NEAR(rig.drv.state().position_rad[1], 0.6, 0.02);
+  EXPECT_EQ(rig.e[0].mode(), HipMode::kPosition);
+  EXPECT_DOUBLE_EQ(rig.e[0].gains().kp_nm_rad, 100.0);
+  EXPECT_EQ(rig.drv.state().mode[1], 1);
+  EXPECT_EQ(rig.drv.state().drive_state[1], 3);
+}
+
+TEST(HipDriver, TorqueAndImpedanceModes) {
+  ReadyRig rig;
+  rig.cmd.mode = {2, 2};
+  rig.cmd.torque_ff_nm = {1.5, 1.5};
+  for (int i = 0; i < 3; ++i) rig.cycle();
+  EXPECT_NEAR(rig.e[0].torque_nm(), 1.5, 1e-9);
+  EXPECT_NEAR(rig.e[1].torque_nm(), -1.5, 1e-9);  // mirrored actuator
+  rig.cmd.mode = {3, 3};
+  rig.cmd.position_rad = {0.5, 0.5};
+  rig.cmd.kp_nm_rad = {50.0, 60.0};
+  rig.cmd.kd_nm_s_rad = {1.0, 1.5};
+  rig.cmd.torque_ff_nm = {0.0, 0.0};
+  const auto gen = rig.e[1].gains().generation;
+  for (int i = 0; i < 1500; ++i) rig.cycle();
+  EXPECT_DOUBLE_EQ(rig.e[1].gains().kp_nm_rad, 60.0);
+  EXPECT_DOUBLE_EQ(rig.e[1].gains().kd_nm_s_rad, 1.5);
+  EXPECT_EQ(rig.e[1].gains().generation, static_cast<std::uint8_t>(gen + 1));
+  EXPECT_NEAR(rig.drv.state().position_rad[1], 0.5, 0.02);
+  EXPECT_EQ(rig.e[0].generation_mismatches(), 0u);
+  // Out-of-range targets are clamped to the joint limits and gain limits.
+  rig.cmd.position_rad = {5.0, -5.0};
+  rig.cmd.kp_nm_rad = {1000.0, 50.0};
+  EXPECT_TRUE(rig.drv.set_command(rig.cmd, rig.t));
+  rig.cycle();
+  EXPECT_DOUBLE_EQ(rig.e[0].gains().kp_nm_rad, 400.0);
+  EXPECT_GT(rig.drv.counters().clamped, 0u);
+  EXPECT_NEAR(rig.drv.setpoint_sent(0).position_rad, 2.0 + rig.drv.zero_offset_rad(0), 1e-9);
+}
+
+TEST(HipDriver, LostGainsFrameNeverRunsNewTargetsWithOldGains) {
+  ReadyRig rig;
+  rig.cmd.mode = {3, 3};
+  rig.cmd.position_rad = {0.3, 0.3};
+  rig.cmd.kp_nm_rad = {20.0, 20.0};
+  rig.cmd.kd_nm_s_rad = {1.0, 1.0};
+  for (int i = 0; i < 10; ++i) rig.cycle();
+  rig.cmd.kp_nm_rad = {80.0, 20.0};  // new gains for the left hip only
+  rig.bus.drop_next(1);              // ... and its gains frame is lost
+  rig.cycle();
+  EXPECT_EQ(rig.e[0].generation_mismatches(), 1u);
+  EXPECT_EQ(rig.e[0].mode(), HipMode::kDamping);
+  for (int i = 0; i < 150; ++i) rig.cycle();  // the periodic gains refresh repairs it
+  EXPECT_DOUBLE_EQ(rig.e[0].gains().kp_nm_rad, 80.0);
+  EXPECT_EQ(rig.e[0].mode(), HipMode::kImpedance);
+}
+
+TEST(HipDriver, WatchdogFallsBackToDamping) {
+  ReadyRig rig;
+  rig.cmd.mode = {2, 2};
+  rig.cmd.torque_ff_nm = {2.0, 2.0};
+  for (int i = 0; i < 5; ++i) rig.cycle();
+  rig.command = false;
+  for (int i = 0; i < 19; ++i) rig.cycle();
+  EXPECT_EQ(rig.e[0].mode(), HipMode::kTorque) << "tripped before 20 ms";
+  for (int i = 0; i < 3; ++i) rig.cycle();
+  EXPECT_TRUE(rig.drv.watchdog_active());
+  EXPECT_EQ(rig.e[0].mode(), HipMode::kDamping);
+  EXPECT_EQ(rig.e[1].mode(), HipMode::kDamping);
+  EXPECT_DOUBLE_EQ(rig.e[0].gains().kd_nm_s_rad, 3.0);
+  EXPECT_EQ(rig.drv.counters().watchdog_trips, 1u);
+}
+
+TEST(HipDriver, MalformedCommandsAreRejected) {
+  ReadyRig rig;
+  rig.cmd.mode = {2, 2};
+  rig.cmd.torque_ff_nm = {1.0, 1.0};
+  for (int i = 0; i < 3; ++i) rig.cycle();
+  rig.command = false;
+  hips::HipCommand bad = rig.cmd;
+  bad.torque_ff_nm[1] = NAN;
+  EXPECT_FALSE(rig.drv.set_command(bad, rig.t));
+  bad = rig.cmd;
+  bad.mode[0] = 7;
+  EXPECT_FALSE(rig.drv.set_command(bad, rig.t));
+  bad = rig.cmd;
+  bad.kd_nm_s_rad[0] = -1;
+  EXPECT_FALSE(rig.drv.set_command(bad, rig.t));
+  rig.cycle();
+  EXPECT_NEAR(rig.e[1].torque_nm(), -1.0, 1e-9);
+  EXPECT_EQ(rig.drv.counters().commands_rejected, 3u);
+}
+
+TEST(HipDriver, IdentityMismatchNeverEnables) {
+  auto b = emu(2);
+  b.identity.product = 0x0041;
+  Rig rig(emu(1), b);
+  for (int i = 0; i < 300; ++i) rig.cycle();
+  EXPECT_EQ(rig.drv.phase(), HipPhase::kIdentityMismatch);
+  EXPECT_NE(std::string(rig.drv.error()).find("actuator 2"), std::string::npos) << rig.drv.error();
+  for (const auto& l : rig.bus.log()) {
+    if (l.sender != 0) continue;
+    EXPECT_FALSE((l.frame.id & ~0x1Fu) == 0x160 && l.frame.data[0] == 0x02) << "enable sent";
+    EXPECT_NE(l.frame.id & ~0x1Fu, 0x100u) << "setpoint sent";
+  }
+  EXPECT_EQ(rig.e[0].state(), hips::ActuatorState::kDisabled);
+}
+
+TEST(HipDriver, SilentActuatorFaultsAndDampsTheOther) {
+  ReadyRig rig;
+  rig.cmd.mode = {2, 2};
+  rig.cmd.torque_ff_nm = {2.0, 2.0};
+  for (int i = 0; i < 5; ++i) rig.cycle();
+  rig.e[1].set_silent(true);
+  ASSERT_TRUE(rig.run_until(HipPhase::kFault, 30));
+  EXPECT_EQ(rig.drv.state().drive_state[1], 6);
+  rig.cycle();
+  EXPECT_EQ(rig.e[0].mode(), HipMode::kDamping);
+  rig.e[1].set_silent(false);
+  rig.drv.fault_reset(rig.t);
+  for (int i = 0; i < 5; ++i) rig.cycle();
+  EXPECT_EQ(rig.drv.phase(), HipPhase::kReady);
+  EXPECT_EQ(rig.e[1].mode(), HipMode::kTorque);
+}
+
+TEST(HipDriver, ActuatorResetFaultsAndIsZeroedAgain) {
+  ReadyRig rig;
+  rig.cmd.mode = {4, 4};
+  rig.cmd.kd_nm_s_rad = {1.0, 1.0};
+  for (int i = 0; i < 5; ++i) rig.cycle();
+  can::OutQueue ignored;
+  rig.e[0].on_frame(make_frame(0x161, {0x03}), ignored);  // the actuator drops out (reset)
+  ASSERT_TRUE(rig.run_until(HipPhase::kFault, 30));
+  EXPECT_NE(std::string(rig.drv.error()).find("disabled itself"), std::string::npos);
+  EXPECT_FALSE(rig.drv.zeroed());
+  rig.drv.fault_reset(rig.t);
+  for (int i = 0; i < 3; ++i) rig.cycle();
+  EXPECT_EQ(rig.drv.phase(), HipPhase::kZeroing);
+  ASSERT_TRUE(rig.run_until(HipPhase::kReady, 8000)) << rig.drv.error();
+  EXPECT_NEAR(rig.drv.zero_offset_rad(0), -0.9, 0.01);
+}
+
+TEST(HipDriver, LowVoltageRequestsSitDownAndShutdownDisables) {
+  ReadyRig rig;
+  rig.cmd.mode = {4, 4};
+  rig.cmd.kd_nm_s_rad = {1.0, 1.0};
+  rig.e[0].set_bus_voltage(37.0);
+  for (int i = 0; i < 300; ++i) rig.cycle();
+  EXPECT_FALSE(rig.drv.sit_down_requested());
+  for (int i = 0; i < 400; ++i) rig.cycle();
+  EXPECT_TRUE(rig.drv.sit_down_requested());
+  can::OutQueue q;
+  rig.drv.shutdown(q);
+  ASSERT_GE(q.size(), 4u);
+  EXPECT_EQ(q[q.size() - 2], make_frame(0x161, {0x03}));
+  EXPECT_EQ(q[q.size() - 1], make_frame(0x162, {0x03}));
+  EXPECT_EQ(rig.drv.setpoint_sent(0).mode, HipMode::kDamping);
+  can::send_all(rig.host, q);
+  can::StampedFrame f;
+  can::OutQueue dq;
+  while (rig.dev.receive(f)) {
+    for (auto& x : rig.e) x.on_frame(f.frame, dq);
+  }
+  EXPECT_EQ(rig.e[0].state(), hips::ActuatorState::kDisabled);
+  EXPECT_EQ(rig.e[1].state(), hips::ActuatorState::kDisabled);
+}
+
+TEST(HipConfig, LoadsAndRejects) {
+  using ascento::params::ConfigError;
+  using ascento::params::Tree;
+  const auto ok = Tree::from_string(
+      "hips:\n  actuator_id: [1, 2]\n  zeroing: offset\n  zero_offset_rad: [0.1, 0.2]\n", "h.yaml");
+  const auto c = hips::load_hip_config(ok.section("hips"));
+  EXPECT_EQ(c.zeroing, hips::ZeroingMethod::kOffset);
+  EXPECT_DOUBLE_EQ(c.zero_offset_rad[1], 0.2);
+  const auto bad = Tree::from_string("hips:\n  actuator_id: [1, 2]\n  zeroing: magic\n", "h.yaml");
+  try {
+    hips::load_hip_config(bad.section("hips"));
+    FAIL();
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("h.yaml:3"), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
