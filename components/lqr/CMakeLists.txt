@@ -1,19 +1,19 @@
 # The stabilising LQR: DARE, gain schedule over the leg height, the saturated update with
 # references, and the height controller's hip targets. Pure core; the DDS node comes separately.
-ascento_core_library(NAME ascento_lqr
+ascento_core_library(NAME ascento_lqr_core
   SOURCES src/dare.cpp src/lqr_config.cpp src/gain_schedule.cpp src/lqr_controller.cpp
           src/height_controller.cpp
   LIBS ascento_model)
 
 # Design tool: A, B, Q, R, K and closed-loop eigenvalues per height as YAML.
 add_executable(ascento_lqr_design tools/lqr_design.cpp)
-target_link_libraries(ascento_lqr_design PRIVATE ascento_lqr)
+target_link_libraries(ascento_lqr_design PRIVATE ascento_lqr_core)
 
 set(lqr_test_defs ASCENTO_TEST_CONFIG_DIR="${ASCENTO_CONFIG_DIR}")
-ascento_add_test(NAME lqr_dare_test SOURCES test/dare_test.cpp LIBS ascento_lqr LABELS lqr TIMEOUT 30)
-ascento_add_test(NAME lqr_schedule_test SOURCES test/schedule_test.cpp LIBS ascento_lqr
+ascento_add_test(NAME lqr_dare_test SOURCES test/dare_test.cpp LIBS ascento_lqr_core LABELS lqr TIMEOUT 30)
+ascento_add_test(NAME lqr_schedule_test SOURCES test/schedule_test.cpp LIBS ascento_lqr_core
   LABELS lqr TIMEOUT 30)
-ascento_add_test(NAME lqr_closed_loop_test SOURCES test/closed_loop_test.cpp LIBS ascento_lqr
+ascento_add_test(NAME lqr_closed_loop_test SOURCES test/closed_loop_test.cpp LIBS ascento_lqr_core
   LABELS lqr TIMEOUT 60)
 ascento_add_test(NAME lqr_design_tool_test
   COMMAND ${CMAKE_COMMAND} -DTOOL=$<TARGET_FILE:ascento_lqr_design> -DCONFIG=${ASCENTO_CONFIG_DIR}
@@ -27,7 +27,18 @@ foreach(t lqr_dare_test lqr_schedule_test lqr_closed_loop_test)
   endif()
 endforeach()
 
-ascento_add_benchmark(NAME bench_lqr SOURCES bench/bench_lqr.cpp LIBS ascento_lqr)
+ascento_add_benchmark(NAME bench_lqr SOURCES bench/bench_lqr.cpp LIBS ascento_lqr_core)
 if(TARGET bench_lqr)
   target_compile_definitions(bench_lqr PRIVATE ASCENTO_BENCH_CONFIG_DIR="${ASCENTO_CONFIG_DIR}")
+endif()
+
+# The node: state_estimate + setpoint in, ctrl/lqr out.
+add_library(lqr_node OBJECT node/lqr_node.cpp)
+target_link_libraries(lqr_node PUBLIC ascento_lqr_core ascento_framework)
+ascento_node_executable(NAME ascento_lqr NODES lqr_node)
+
+ascento_add_test(NAME lqr_node_test SOURCES test/lqr_node_test.cpp
+  LIBS ascento_lqr_core ascento_framework ascento_testing LABELS lqr DDS TIMEOUT 120)
+if(TARGET lqr_node_test)
+  add_dependencies(lqr_node_test ascento_lqr)
 endif()
