@@ -20,7 +20,11 @@ std::uint32_t source_id_of(std::string_view node_name) {
 Node::Node(Context& context, std::string name)
     : context_(context), name_(std::move(name)), source_id_(source_id_of(name_)) {
   publisher_ = context_.participant()->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
-  subscriber_ = context_.participant()->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT);
+  // Readers are created disabled and enabled by activate(): a writer that sees a reader matched
+  // knows the node behind it takes samples (the lockstep simulator's step 0 relies on this).
+  fdds::SubscriberQos sq = fdds::SUBSCRIBER_QOS_DEFAULT;
+  sq.entity_factory().autoenable_created_entities = false;
+  subscriber_ = context_.participant()->create_subscriber(sq);
   if (!publisher_ || !subscriber_) {
     throw std::runtime_error("node " + name_ + ": could not create DDS publisher/subscriber");
   }
@@ -47,6 +51,11 @@ Node::~Node() {
 void Node::activate() {
   on_activate();
   active_.store(true, std::memory_order_release);
+  for (auto& s : subscriptions_) {
+    if (s->reader_ && s->reader_->enable() != ReturnCode_t::RETCODE_OK) {
+      throw std::runtime_error("node " + name_ + ": could not enable the reader of " + s->topic_);
+    }
+  }
   state_.store(msg::NODE_STATE_ACTIVE);
 }
 

@@ -170,8 +170,9 @@ class Node {
   LoopStats& loop_stats() { return loop_stats_; }
   void count_rejected_input() { loop_stats_.count_rejected_input(); }
 
-  // Called by the runtime once every node of the process is configured; samples that arrive
-  // before are dropped (counted in dropped_before_active()).
+  // Called by the runtime once every node of the process is configured. Readers are created
+  // disabled and enabled here, so no writer matches them (or sends them samples) before; samples
+  // that still arrive before activation are dropped (counted in dropped_before_active()).
   void activate();
   // Called by the runtime before entities are deleted; runs on_shutdown() first.
   void shutdown();
