@@ -80,6 +80,15 @@ class HeartbeatBoard {
     if (it == beats_.end()) return std::nullopt;
     return it->second;
   }
+  // The latest heartbeat of any node of process `pid`, and that node's name.
+  std::optional<std::pair<std::string, Beat>> by_pid(std::uint32_t pid) {
+    std::lock_guard<std::mutex> l(m_);
+    std::optional<std::pair<std::string, Beat>> out;
+    for (const auto& [n, b] : beats_) {
+      if (b.pid == pid && (!out || b.time > out->second.time)) out = std::make_pair(n, b);
+    }
+    return out;
+  }
 
  private:
   std::mutex m_;
@@ -354,6 +363,16 @@ void Launcher::bring_down(int code, const std::string& why) {
   stopping_ = true;
 }
 
+// The nodes whose heartbeats stand for the process: those it lists, or, for a local process that
+// lists none, whichever node beats with its pid (a single-node executable names its node itself).
+std::vector<std::string> beat_names(const Child& c, HeartbeatBoard& board) {
+  if (!c.spec.nodes.empty() || !c.local) return c.spec.heartbeat_names();
+  if (c.pid > 0) {
+    if (const auto b = board.by_pid(static_cast<std::uint32_t>(c.pid))) return {b->first};
+  }
+  return {c.spec.name + " (no heartbeat yet)"};
+}
+
 void Launcher::check_readiness_and_health(HeartbeatBoard& board) {
   const double t = now_s();
   for (auto& cp : children_) {
@@ -363,7 +382,7 @@ void Launcher::check_readiness_and_health(HeartbeatBoard& board) {
         // Ready when it exits with status 0 (handled in on_exit); time-out below.
       } else {
         bool all = true;
-        for (const auto& n : c.spec.heartbeat_names()) {
+        for (const auto& n : beat_names(c, board)) {
           const auto b = board.get(n);
           const bool mine = c.local ? (b && b->pid == static_cast<std::uint32_t>(c.pid)) : b.has_value();
           if (!mine || b->state != msg::NODE_STATE_ACTIVE || b->time < c.start_time) all = false;
@@ -382,7 +401,7 @@ void Launcher::check_readiness_and_health(HeartbeatBoard& board) {
       }
     }
     if (c.state == State::kReady && c.local && c.spec.ready == Readiness::kHeartbeat && c.pid > 0) {
-      for (const auto& n : c.spec.heartbeat_names()) {
+      for (const auto& n : beat_names(c, board)) {
         const auto b = board.get(n);
         if (b && t - b->time > c.spec.heartbeat_timeout_s && !c.stall_reported) {
           c.stall_reported = true;
