@@ -14,3 +14,11 @@ endforeach()
 add_custom_target(ascento_cli ALL DEPENDS ${cli_outputs})
 
 add_subdirectory(launcher)
+
+# The container: one executable hosting every node type of the build, for composed deployments
+# (`ascento_container --node estimator --node lqr --node supervisor`).
+get_property(node_libs GLOBAL PROPERTY ASCENTO_NODE_LIBRARIES)
+list(REMOVE_DUPLICATES node_libs)
+if(node_libs)
+  ascento_node_executable(NAME ascento_container NODES ${node_libs} DEFAULT supervisor)
+endif()

@@ -5,3 +5,7 @@ ascento_add_benchmark(NAME bench_hop_latency SOURCES hop_latency.cpp LIBS ascent
 if(TARGET bench_hop_latency)
   add_dependencies(bench_hop_latency bench_raw_pingpong ascento_ping ascento_pong)
 endif()
+if(TARGET ascento_sim)
+  ascento_add_benchmark(NAME bench_sim_lockstep SOURCES sim_lockstep.cpp LIBS ascento_testing)
+  add_dependencies(bench_sim_lockstep bench_sim ascento_sim ascento_sim_standin ascento_container)
+endif()

@@ -1,0 +1,69 @@
+# The Bullet simulator's own parameters (sim/README.md). The robot itself is config/robot.yaml.
+# Sources: [D] a datasheet figure of the part named; [A] an assumption of the simulator, with its
+# reasoning. SI units; body frame B: x forward, y left, z up, origin at the hip axis centre.
+sim:
+  control_rate_hz: 1000          # one SimCore::step = one control period (ARCHITECTURE: 1 kHz)
+  # [A] Physics substeps: 4 kHz keeps the leg-loop closure below 0.1 mm and the hip PD stable.
+  physics_rate_hz: 4000
+  solver_iterations: 20
+  linkage_erp: 0.2               # closure error removed per physics step
+  # [A] Rolling resistance (robot.yaml) builds up over this rolling speed, like tyre hysteresis.
+  rolling_resistance_smooth_m_s: 0.02
+
+  geometry:
+    # [A] Collision geometry that robot.yaml does not give.
+    body_box_size_m: [0.25, 0.32, 0.18]   # the box robot.yaml's body inertia was computed from
+    body_box_center_m: [-0.019, 0.0, 0.02]
+    leg_plane_y_m: 0.17                    # legs just outside the 0.32 m body
+    wheel_width_m: 0.03                    # tyre width; wheel centres at +-track_width/2
+    tyre_edge_radius_m: 0.012              # rounded tyre profile
+    link_thickness_m: 0.025                # leg bars
+    body_friction: 0.6                     # PA12 parts on a floor
+
+  hip_drive:
+    # [A] ANYdrive position mode with its own gains (HIP_MODE_POSITION).
+    position_kp_nm_rad: 400.0
+    position_kd_nm_s_rad: 8.0
+    # [A] Torque bandwidth of the series-elastic torque loop, ~80 Hz: the delivered torque lags
+    # the demand by this time constant.
+    torque_time_constant_s: 0.002
+
+  wheel_drive:
+    # [A] EPOS4 current loop, well above 1 kHz.
+    torque_time_constant_s: 0.0003
+
+  imu:
+    # ADIS16460-class figures [D, rounded]: gyro +-100 deg/s, 0.075 deg/s rms output noise,
+    # in-run bias stability 8 deg/h; accelerometer +-5 g, ~1 mg rms noise, 0.2 mg stability.
+    position_body_m: [0.0, 0.0, 0.05]      # [A] on the body, above the hip axis centre
+    gyro_noise_std_rad_s: 0.0013
+    gyro_bias_std_rad_s: 0.0009            # [A] residual after start-up calibration (0.05 deg/s)
+    gyro_bias_walk_rad_s_sqrt_s: 0.00001
+    accel_noise_std_m_s2: 0.01
+    accel_bias_std_m_s2: 0.02              # [A] ~2 mg residual
+    accel_bias_walk_m_s2_sqrt_s: 0.0001
+    gyro_range_rad_s: 1.745                # 100 deg/s
+    accel_range_m_s2: 49.0                 # 5 g
+    temperature_c: 30.0
+
+  wheel_encoder:
+    counts_per_rev: 20000                  # [D] AEDL-5810: 5000 CPR, x4 quadrature
+    velocity_window_steps: 4               # [A] EPOS4 velocity from the position over 4 ms
+    torque_noise_std_nm: 0.02              # [A] current measurement
+    bus_voltage_v: 44.4                    # 12S LiPo nominal (robot.yaml wheel motor)
+
+  hip_sensor:
+    counts_per_rev: 131072                 # [A] 17-bit joint encoder
+    velocity_noise_std_rad_s: 0.01         # [A]
+    torque_noise_std_nm: 0.1               # [A] from the series-elastic spring's deflection
+    temperature_c: 40.0
+
+  tof:
+    rate_hz: 100                           # topic manifest rate
+    min_range_m: 0.02                      # [A] TeraRanger Multiflex class
+    max_range_m: 2.0
+    noise_std_m: 0.01
+    sensors:
+      # [A] Next to the wheels at the body's front bottom, looking forward, 10 deg down.
+      - {position_body_m: [0.12, 0.15, -0.07], direction_body: [0.985, 0.0, -0.174]}
+      - {position_body_m: [0.12, -0.15, -0.07], direction_body: [0.985, 0.0, -0.174]}

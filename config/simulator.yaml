@@ -1,0 +1,19 @@
+# The simulator node (sim/node): how it runs. The physics is config/sim.yaml, the robot
+# config/robot.yaml, the world a sim/worlds/*.yaml file, the initial states sim/initial_states.yaml.
+simulator:
+  mode: lockstep             # lockstep (tests, CI) | realtime (people, GUIs) | freerun (benchmarks)
+  seed: 1                    # every noise source; same seed + same commands = same trajectory
+  initial_state: standing    # a name of sim/initial_states.yaml
+  duration_s: 0              # sim time to run; 0 = until stopped
+  lockstep:
+    # Step 0 starts once these readers have matched (the recorder adds one to each topic it
+    # records) and the command writer (the supervisor) has matched.
+    expect_readers: {imu: 1, wheel_state: 1, hip_state: 1}
+    expect_command_writers: 1
+    ready_timeout_s: 60      # wall time to wait for them
+    # A step whose actuator_command has not come after this wall time is reported and ends the
+    # run with status 3: never hung on, never silently replaced (a loaded 2-core machine stalls
+    # for hundreds of milliseconds now and then, so this is generous).
+    answer_timeout_s: 10
+  realtime:
+    rate_factor: 1.0         # sim seconds per wall second

@@ -1,0 +1,28 @@
+# The Bullet simulator's physics core (no DDS): robot, drives, sensors, ground truth, disturbances.
+pkg_check_modules(BULLET REQUIRED IMPORTED_TARGET bullet-float64)
+
+ascento_core_library(NAME ascento_sim_core
+  SOURCES src/config.cpp src/actuators.cpp src/closure_constraint.cpp src/sim_core.cpp
+          src/setup.cpp
+  LIBS ascento_model ascento_params PkgConfig::BULLET Eigen3::Eigen)
+target_compile_definitions(ascento_sim_core PUBLIC
+  ASCENTO_SIM_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
+
+ascento_add_test(NAME sim_core_test
+  SOURCES test/sim_core_test.cpp test/test_support.cpp
+  LIBS ascento_sim_core LABELS sim TIMEOUT 120)
+ascento_add_test(NAME sim_config_test
+  SOURCES test/config_test.cpp
+  LIBS ascento_sim_core LABELS sim TIMEOUT 30)
+
+ascento_add_benchmark(NAME bench_sim SOURCES bench/bench_sim.cpp test/test_support.cpp
+  LIBS ascento_sim_core)
+ascento_add_test(NAME sim_physics_test
+  SOURCES test/sim_physics_test.cpp test/test_support.cpp
+  LIBS ascento_sim_core LABELS sim TIMEOUT 120)
+ascento_add_test(NAME sim_alloc_test
+  SOURCES test/alloc_test.cpp test/test_support.cpp
+  LIBS ascento_sim_core LABELS sim TIMEOUT 60)
+
+# The DDS node.
+add_subdirectory(node)

@@ -1,0 +1,19 @@
+# Initial states of the robot (sim/README.md). Standing states start on the floor with the wheels
+# touching; resting states (paper IV-C, Fig. 5) are placed near their posture and settle for
+# settle_s with the hips holding their angle and the wheels free, before t = 0.
+initial_states:
+  standing:        {kind: standing, height_m: 0.45}
+  standing_low:    {kind: standing, height_m: 0.33}
+  standing_high:   {kind: standing, height_m: 0.62}
+  # With robot.yaml's linkage the knee points forward and down, so the postures differ from the
+  # paper's photos in which parts touch (sim/README.md, "Resting positions"):
+  # Laying: on its back, legs retracted, wheels off the floor.
+  laying:          {kind: resting, pitch_rad: -1.6, height_m: 0.33, drop_height_m: 0.01, settle_s: 2.0}
+  # Sitting: leaning back on the wheels and the rear edge of the body, legs extended.
+  sitting:         {kind: resting, pitch_rad: -1.2, height_m: 0.62, drop_height_m: 0.01, settle_s: 2.0}
+  # Planking: tipped forward onto the wheels and the front of the legs.
+  planking:        {kind: resting, pitch_rad: 1.2, height_m: 0.45, drop_height_m: 0.01, settle_s: 2.0}
+  # Sideways: on one leg and one wheel.
+  sideways:        {kind: resting, roll_rad: 1.45, height_m: 0.45, drop_height_m: 0.01, settle_s: 2.0}
+  # Held in the air (tests of free fall).
+  airborne:        {kind: free, height_m: 0.45, drop_height_m: 1.0}

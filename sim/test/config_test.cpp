@@ -1,0 +1,103 @@
+// Loading the simulator's parameter files, and their errors.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <fstream>
+#include <string>
+
+#include "ascento/framework/params.hpp"
+#include "ascento/sim/config.hpp"
+#include "ascento/sim/setup.hpp"
+#include "ascento/sim/sim_core.hpp"
+
+namespace ascento::sim {
+namespace {
+
+TEST(SimConfig, RepositoryFilesLoad) {
+  for (const char* state : {"standing", "laying", "sitting", "planking", "sideways", "airborne"}) {
+    EXPECT_NO_THROW(load_sim_setup({}, state)) << state;
+  }
+  for (const char* world : {"flat", "step_10cm", "obstacles", "slippery"}) {
+    SimFiles f;
+    f.world_yaml = default_sim_dir() + "/worlds/" + world + ".yaml";
+    const SimSetup s = load_sim_setup(f, "standing");
+    // Every world builds and steps.
+    SimCore core(s.robot, s.sim, s.world, s.initial, 1);
+    for (int i = 0; i < 20; ++i) core.step(ActuatorTargets{});
+    EXPECT_TRUE(core.state_finite()) << world;
+  }
+  const SimSetup s = load_sim_setup({}, "standing");
+  EXPECT_EQ(s.sim.substeps(), 4);
+  EXPECT_EQ(s.sim.tof.sensors.size(), 2u);
+  EXPECT_NEAR(s.sim.tof.sensors[0].direction_body.norm(), 1.0, 1e-12);
+}
+
+std::string error_of(const std::vector<std::string>& overrides,
+                     const std::string& state = "standing") {
+  try {
+    load_sim_setup({}, state, overrides);
+  } catch (const params::ConfigError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(SimConfig, ErrorsNameFileLineAndKey) {
+  // A physics rate that is no multiple of the control rate.
+  const std::string e1 = error_of({"sim.physics_rate_hz=2500"});
+  EXPECT_NE(e1.find("sim.physics_rate_hz: must be an integer multiple"), std::string::npos) << e1;
+  // A misspelt key is not silently ignored.
+  const std::string e2 = error_of({"sim.solver_iteration=3"});
+  EXPECT_NE(e2.find("solver_iteration"), std::string::npos) << e2;
+  // A ToF rate that does not divide the control rate.
+  EXPECT_NE(error_of({"sim.tof.rate_hz=300"}).find("rate_hz"), std::string::npos);
+  // An unknown initial state.
+  EXPECT_NE(error_of({}, "handstand").find("handstand"), std::string::npos);
+  // A bad world file: the message points at its file and line.
+  const std::string path = ::testing::TempDir() + "bad_world.yaml";
+  {
+    std::ofstream f(path);
+    f << "world:\n  name: bad\n  obstacles:\n    - {type: step, x_m: 1.0, height_m: -0.1}\n";
+  }
+  SimFiles files;
+  files.world_yaml = path;
+  try {
+    load_sim_setup(files, "standing");
+    ADD_FAILURE() << "a negative step height was accepted";
+  } catch (const params::ConfigError& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("bad_world.yaml:4"), std::string::npos) << what;
+    EXPECT_NE(what.find("height_m"), std::string::npos) << what;
+  }
+}
+
+TEST(WorldConfig, ObstacleKindsBecomeBoxes) {
+  const params::Tree t = params::Tree::from_string(R"(
+world:
+  name: test
+  obstacles:
+    - {type: step, x_m: 1.0, height_m: 0.1, depth_m: 2.0, width_m: 3.0}
+    - {type: slope, x_m: 0.0, angle_rad: 0.2, length_m: 1.0}
+    - {type: wall, position_m: [2.0, 0.0], length_m: 1.0, height_m: 0.5}
+)",
+                                                   "inline");
+  const WorldConfig w = load_world_config(t.section("world"));
+  ASSERT_EQ(w.obstacles.size(), 3u);
+  // The step's top is at its height and it starts at x_m.
+  EXPECT_NEAR(w.obstacles[0].center_m.z() + 0.5 * w.obstacles[0].size_m.z(), 0.1, 1e-12);
+  EXPECT_NEAR(w.obstacles[0].center_m.x() - 0.5 * w.obstacles[0].size_m.x(), 1.0, 1e-12);
+  // The slope's top surface passes through (x_m, 0) at its lower end.
+  const Obstacle& sl = w.obstacles[1];
+  const Eigen::Vector3d normal(-std::sin(0.2), 0, std::cos(0.2));
+  const Eigen::Vector3d along(std::cos(0.2), 0, std::sin(0.2));
+  const Eigen::Vector3d low_end =
+      sl.center_m + 0.5 * sl.size_m.z() * normal - 0.5 * sl.size_m.x() * along;
+  EXPECT_NEAR(low_end.x(), 0.0, 1e-12);
+  EXPECT_NEAR(low_end.z(), 0.0, 1e-12);
+  const params::Tree bad =
+      params::Tree::from_string("world:\n  obstacles:\n    - {type: hole}\n", "inline");
+  EXPECT_THROW(load_world_config(bad.section("world")), params::ConfigError);
+}
+
+}  // namespace
+}  // namespace ascento::sim

@@ -1,0 +1,390 @@
+// SimCore as a whole: determinism, contact behaviour, resting positions, sensors, disturbances.
+#include "ascento/sim/sim_core.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <string>
+
+#include "test_support.hpp"
+
+namespace ascento::sim {
+namespace {
+
+using test::hold_hips;
+using test::make_core;
+using test::setup;
+using test::StandInBalancer;
+
+constexpr double kPi = 3.14159265358979323846;
+
+// A closed-loop run with the stand-in balancer, sensor noise on (config/sim.yaml) and a stick
+// hit at 1 s; returns the hash of the whole trajectory (every step's state).
+std::uint64_t balanced_run(std::uint64_t seed, int steps, double* max_tilt = nullptr) {
+  const SimSetup s = setup("standing");
+  auto core = make_core(s, seed);
+  StandInBalancer ctrl(*core, core->leg(0).hip_angle_rad);
+  Disturbance hit;
+  hit.kind = kDisturbanceImpulse;
+  hit.start_ns = 1'000'000'000;
+  hit.vector = {2.0, 0.5, 0.0};
+  hit.point_body_m = {0.1, 0.0, 0.1};
+  EXPECT_TRUE(core->apply_disturbance(hit));
+  std::uint64_t h = 1469598103934665603ull;
+  double tilt = 0;
+  for (int i = 0; i < steps; ++i) {
+    core->step(ctrl.update(*core));
+    h = (h ^ core->state_hash()) * 1099511628211ull;
+    tilt = std::max(tilt, std::abs(core->ground_truth().theta_rad));
+  }
+  if (max_tilt) *max_tilt = tilt;
+  return h;
+}
+
+TEST(Determinism, SameSeedSameTrajectoryOtherSeedOther) {
+  double tilt = 0;
+  const std::uint64_t a = balanced_run(7, 3000, &tilt);
+  const std::uint64_t b = balanced_run(7, 3000);
+  const std::uint64_t c = balanced_run(8, 3000);
+  EXPECT_EQ(a, b);
+  EXPECT_NE(a, c);
+  EXPECT_LT(tilt, 0.3);  // the stand-in kept it upright through the hit
+}
+
+TEST(Contact, NoSpuriousWheelSlipWhileBalancingAtStandstill) {
+  const SimSetup s = setup("standing");
+  auto core = make_core(s, 3);
+  StandInBalancer ctrl(*core, core->leg(0).hip_angle_rad);
+  double slip[2] = {0, 0};
+  double wheel_travel = 0;
+  const int n = 10000;  // 10 s
+  for (int i = 0; i < n; ++i) {
+    core->step(ctrl.update(*core));
+    for (int k = 0; k < 2; ++k) slip[k] += core->leg(k).slip_speed_m_s * s.sim.control_dt();
+    wheel_travel += std::abs(core->ground_truth().v_m_s) * s.sim.control_dt();
+    ASSERT_TRUE(core->ground_truth().wheel_contact[0] && core->ground_truth().wheel_contact[1]);
+  }
+  EXPECT_LT(std::abs(core->ground_truth().theta_rad), 0.1);
+  EXPECT_FALSE(core->ground_truth().body_contact);
+  // The wheels roll: their tread under the axle is at rest on the floor.
+  EXPECT_LT(slip[0], 1e-3) << "wheel travel " << wheel_travel;
+  EXPECT_LT(slip[1], 1e-3);
+  RecordProperty("slip_10s_m", std::to_string(std::max(slip[0], slip[1])));
+}
+
+enum class Resting { kNone, kLaying, kSitting, kPlanking, kSideways };
+
+// The paper's resting positions (IV-C) from the ground truth: tilt and what touches the floor.
+Resting classify(const GroundTruth& g) {
+  if (std::abs(g.roll_rad) > 0.6) {
+    return (g.wheel_contact[0] != g.wheel_contact[1]) ? Resting::kSideways : Resting::kNone;
+  }
+  if (!g.body_contact) return Resting::kNone;
+  const bool wheels = g.wheel_contact[0] && g.wheel_contact[1];
+  if (g.theta_rad > 0.5 && wheels) return Resting::kPlanking;
+  if (g.theta_rad < -0.5) return wheels ? Resting::kSitting : Resting::kLaying;
+  return Resting::kNone;
+}
+
+bool at_rest(const GroundTruth& g) {
+  const double v = std::hypot(g.linear_velocity_m_s[0], g.linear_velocity_m_s[1]);
+  const double w = std::hypot(std::hypot(g.angular_velocity_rad_s[0], g.angular_velocity_rad_s[1]),
+                              g.angular_velocity_rad_s[2]);
+  return v < 0.01 && w < 0.02;
+}
+
+TEST(Resting, ZeroTorqueFromStandingFallsIntoARestingPosition) {
+  const SimSetup s = setup("standing");
+  auto core = make_core(s, 1);
+  const ActuatorTargets off{};  // every drive disabled: no torque anywhere
+  for (int i = 0; i < 6000; ++i) core->step(off);
+  EXPECT_TRUE(core->state_finite());
+  const GroundTruth& g = core->ground_truth();
+  EXPECT_TRUE(at_rest(g));
+  EXPECT_TRUE(g.body_contact);
+  EXPECT_NE(classify(g), Resting::kNone) << "theta " << g.theta_rad << " roll " << g.roll_rad;
+  std::printf("fell to rest: theta %+.3f rad, roll %+.3f rad, class %d\n", g.theta_rad, g.roll_rad,
+              static_cast<int>(classify(g)));
+  EXPECT_LT(g.linkage_closure_error_m, 1e-4);
+}
+
+TEST(Resting, EachInitialRestingPositionIsStable) {
+  const struct {
+    const char* name;
+    Resting expected;
+  } cases[] = {{"laying", Resting::kLaying},
+               {"sitting", Resting::kSitting},
+               {"planking", Resting::kPlanking},
+               {"sideways", Resting::kSideways}};
+  for (const auto& c : cases) {
+    const SimSetup s = setup(c.name);
+    auto core = make_core(s, 1);
+    const GroundTruth g0 = core->ground_truth();
+    EXPECT_EQ(classify(g0), c.expected)
+        << c.name << " theta " << g0.theta_rad << " roll " << g0.roll_rad;
+    const double q = core->leg(0).hip_angle_rad;
+    ActuatorTargets hold = hold_hips(q);
+    hold.wheel_mode = kWheelModeDisabled;
+    for (int i = 0; i < 2000; ++i) core->step(hold);
+    const GroundTruth& g = core->ground_truth();
+    EXPECT_TRUE(at_rest(g)) << c.name;
+    EXPECT_EQ(classify(g), c.expected) << c.name;
+    EXPECT_NEAR(g.theta_rad, g0.theta_rad, 0.03) << c.name;
+    EXPECT_NEAR(g.roll_rad, g0.roll_rad, 0.03) << c.name;
+    EXPECT_NEAR(g.position_m[0], g0.position_m[0], 0.01) << c.name;
+    std::printf("%-9s theta %+.3f rad roll %+.3f rad wheels %d%d body %d\n", c.name, g.theta_rad,
+                g.roll_rad, g.wheel_contact[0], g.wheel_contact[1], g.body_contact);
+  }
+}
+
+TEST(Sensors, ImuAtRestReadsGravityAndNoRotation) {
+  const SimSetup s = setup("laying");  // resting on its back
+  auto core = make_core(s, 5);
+  const double q = core->leg(0).hip_angle_rad;
+  ActuatorTargets hold = hold_hips(q);
+  hold.wheel_mode = kWheelModeDisabled;
+  Eigen::Vector3d acc = Eigen::Vector3d::Zero(), gyro = Eigen::Vector3d::Zero();
+  Eigen::Vector3d truth = Eigen::Vector3d::Zero();
+  const int n = 500;
+  for (int i = 0; i < n; ++i) {
+    core->step(hold);
+    for (int k = 0; k < 3; ++k) truth[k] += core->ground_truth().angular_velocity_rad_s[k] / n;
+    for (int k = 0; k < 3; ++k) {
+      acc[k] += core->imu().linear_acceleration_m_s2[k] / n;
+      gyro[k] += core->imu().angular_velocity_rad_s[k] / n;
+    }
+    EXPECT_EQ(core->imu().sample_counter, core->step_count());
+  }
+  const double theta = core->ground_truth().theta_rad;
+  const double g = s.robot.gravity_m_s2;
+  // Specific force is the floor's reaction to gravity in the body frame: pitched by theta
+  // (+ forward), the body x axis points down by theta, so (-g sin theta, ~0, g cos theta).
+  EXPECT_NEAR(acc.x(), -g * std::sin(theta), 0.08);
+  EXPECT_NEAR(acc.z(), g * std::cos(theta), 0.08);
+  // At rest the gyro reads its bias (drawn per seed with gyro_bias_std per axis) and noise.
+  EXPECT_LT(truth.norm(), 1e-3);
+  EXPECT_LT(gyro.norm(), 5 * std::sqrt(3.0) * s.sim.imu.gyro_bias_std_rad_s);
+  EXPECT_EQ(core->imu().status, kImuStatusOk);
+}
+
+TEST(Sensors, EncodersAreQuantised) {
+  const SimSetup s = setup("airborne", {"sim.fixed_base=true"});
+  auto core = make_core(s, 5);
+  ActuatorTargets c = hold_hips(core->leg(0).hip_angle_rad, 0.5);
+  for (int i = 0; i < 50; ++i) core->step(c);
+  const double res = 2 * kPi / s.sim.wheel_encoder.counts_per_rev;
+  const double counts = core->wheel_state().position_rad[0] / res;
+  EXPECT_NEAR(counts, std::round(counts), 1e-6);
+  EXPECT_NEAR(core->wheel_state().position_rad[0], core->leg(0).wheel_angle_rad, res);
+}
+
+TEST(Sensors, TofSeesTheStepAtItsGeometricDistance) {
+  const SimSetup s = setup("standing", {}, "step_10cm");
+  auto core = make_core(s, 9);
+  ASSERT_TRUE(core->tof_due());
+  const Tof& t = core->tof();
+  ASSERT_EQ(t.num_sensors, 2);
+  // Hand calculation: the ray from the sensor, down its axis, meets either the step's face
+  // (x = 1.5) or its top (z = 0.10) or the floor.
+  const GroundTruth& g = core->ground_truth();
+  for (int i = 0; i < 2; ++i) {
+    const auto& sc = s.sim.tof.sensors[i];
+    const Eigen::Vector3d o = Eigen::Vector3d(g.position_m[0], g.position_m[1], g.position_m[2]) +
+                              sc.position_body_m;  // upright at start, yaw 0
+    const Eigen::Vector3d d = sc.direction_body;
+    double dist = (1.5 - o.x()) / d.x();
+    if (o.z() + dist * d.z() > 0.10) dist = (0.10 - o.z()) / d.z();
+    ASSERT_TRUE(t.valid_mask & (1u << i));
+    EXPECT_NEAR(t.distance_m[i], dist, 4 * s.sim.tof.noise_std_m) << "sensor " << i;
+  }
+  // The next sample comes at the sensor's rate.
+  core->step(hold_hips(core->leg(0).hip_angle_rad));
+  EXPECT_FALSE(core->tof_due());
+  // On a flat floor the rays meet the ground beyond the 2 m range: no valid reading.
+  auto flat = make_core(setup("standing"), 9);
+  EXPECT_EQ(flat->tof().valid_mask, 0);
+}
+
+TEST(World, ObstaclesAreSolid) {
+  // Dropped onto the 0.10 m step of the jump world, the robot ends up resting on its top.
+  SimSetup s = setup("airborne", {}, "step_10cm");
+  s.initial.position_xy_m = {2.5, 0.0};
+  s.initial.drop_height_m = 0.2;
+  auto core = make_core(s, 1);
+  const ActuatorTargets off{};
+  for (int i = 0; i < 2000; ++i) core->step(off);
+  EXPECT_NEAR(core->ground_truth().lowest_point_z_m, 0.10, 0.003);
+  EXPECT_TRUE(core->ground_truth().wheel_contact[0] || core->ground_truth().body_contact);
+}
+
+TEST(Disturbances, ImpulseAndForceChangeMomentumAsStated) {
+  const SimSetup s = setup("airborne");
+  auto core = make_core(s, 1);
+  const double m = core->total_mass();
+  const ActuatorTargets hold = hold_hips(core->leg(0).hip_angle_rad);
+  Disturbance imp;
+  imp.kind = kDisturbanceImpulse;
+  imp.start_ns = 20'000'000;
+  imp.vector = {3.0, 0.0, 0.0};
+  imp.point_body_m = {0.0, 0.0, 0.1};
+  Disturbance push;
+  push.kind = kDisturbanceForce;
+  push.start_ns = 100'000'000;
+  push.duration_ns = 100'000'000;
+  push.vector = {0.0, 20.0, 0.0};
+  ASSERT_TRUE(core->apply_disturbance(imp));
+  ASSERT_TRUE(core->apply_disturbance(push));
+  Eigen::Vector3d c_prev = core->center_of_mass();
+  auto com_velocity = [&](Eigen::Vector3d& prev) {
+    const Eigen::Vector3d c = core->center_of_mass();
+    const Eigen::Vector3d v = (c - prev) / s.sim.control_dt();
+    prev = c;
+    return v;
+  };
+  for (int i = 0; i < 10; ++i) core->step(hold);
+  c_prev = core->center_of_mass();
+  core->step(hold);
+  const Eigen::Vector3d v_before = com_velocity(c_prev);
+  for (int i = 0; i < 20; ++i) core->step(hold);  // through t = 20 ms
+  c_prev = core->center_of_mass();
+  core->step(hold);
+  const Eigen::Vector3d v_after = com_velocity(c_prev);
+  EXPECT_NEAR(v_after.x() - v_before.x(), 3.0 / m, 0.01 * 3.0 / m);
+  bool saw_force = false;
+  for (int i = 0; i < 250; ++i) {
+    core->step(hold);
+    const GroundTruth& g = core->ground_truth();
+    if (g.active_disturbances & (1u << kDisturbanceForce)) {
+      saw_force = true;
+      EXPECT_NEAR(g.external_force_n[1], 20.0, 1e-9);
+    }
+  }
+  EXPECT_TRUE(saw_force);
+  c_prev = core->center_of_mass();
+  core->step(hold);
+  const Eigen::Vector3d v_end = com_velocity(c_prev);
+  EXPECT_NEAR(v_end.y(), 20.0 * 0.1 / m, 0.02 * 2.0 / m);
+}
+
+TEST(Disturbances, PayloadAddsMassAtItsPoint) {
+  const SimSetup s = setup("standing");
+  auto core = make_core(s, 1);
+  const double m0 = core->total_mass();
+  const Eigen::Vector3d c0 = core->center_of_mass();
+  Disturbance p;
+  p.kind = kDisturbancePayload;
+  p.start_ns = 5'000'000;
+  p.magnitude = 2.0;
+  p.point_body_m = {0.1, 0.0, 0.1};
+  ASSERT_TRUE(core->apply_disturbance(p));
+  const ActuatorTargets hold = hold_hips(core->leg(0).hip_angle_rad);
+  for (int i = 0; i < 10; ++i) core->step(hold);
+  EXPECT_NEAR(core->total_mass(), m0 + 2.0, 1e-6);
+  EXPECT_DOUBLE_EQ(core->ground_truth().payload_kg, 2.0);
+  // CoM moves towards the payload: x by 2 / (m0 + 2) of the 0.1 m offset (minus the CoM's).
+  const Eigen::Vector3d c = core->center_of_mass();
+  const Eigen::Vector3d ref(core->ground_truth().position_m[0], core->ground_truth().position_m[1],
+                            core->ground_truth().position_m[2]);
+  const double expected_x = (m0 * c0.x() + 2.0 * (ref.x() + 0.1)) / (m0 + 2);
+  EXPECT_NEAR(c.x(), expected_x, 2e-3);
+}
+
+TEST(Disturbances, SensorFaults) {
+  const SimSetup s = setup("standing");
+  auto core = make_core(s, 1);
+  const ActuatorTargets hold = hold_hips(core->leg(0).hip_angle_rad);
+  Disturbance drop;
+  drop.kind = kDisturbanceSensorDropout;
+  drop.sensor = kSensorWheel;
+  drop.start_ns = 10'000'000;
+  drop.duration_ns = 5'000'000;
+  Disturbance bias;
+  bias.kind = kDisturbanceSensorBias;
+  bias.sensor = kSensorImu;
+  bias.start_ns = 20'000'000;
+  bias.duration_ns = 10'000'000;
+  bias.vector = {0.0, 0.5, 0.0};
+  ASSERT_TRUE(core->apply_disturbance(drop));
+  ASSERT_TRUE(core->apply_disturbance(bias));
+  for (int i = 0; i < 40; ++i) {
+    core->step(hold);
+    const std::int64_t t = core->time_ns();
+    EXPECT_EQ(core->sensor_available(kSensorWheel), !(t >= 10'000'000 && t < 15'000'000)) << t;
+    EXPECT_TRUE(core->sensor_available(kSensorImu));
+    const double gyro_y = core->imu().angular_velocity_rad_s[1];
+    const double truth = core->ground_truth().theta_dot_rad_s;
+    if (t >= 20'000'000 && t < 30'000'000) {
+      EXPECT_NEAR(gyro_y - truth, 0.5, 0.02) << t;
+    } else {
+      EXPECT_NEAR(gyro_y - truth, 0.0, 0.02) << t;
+    }
+  }
+  Disturbance noise;
+  noise.kind = kDisturbanceSensorNoise;
+  noise.sensor = kSensorHip;
+  noise.start_ns = core->time_ns();
+  noise.duration_ns = 100'000'000;
+  noise.magnitude = 0.2;
+  ASSERT_TRUE(core->apply_disturbance(noise));
+  double sq = 0;
+  for (int i = 0; i < 100; ++i) {
+    core->step(hold);
+    const double e = core->hip_state().position_rad[0] - core->leg(0).hip_angle_rad;
+    sq += e * e / 100;
+  }
+  EXPECT_NEAR(std::sqrt(sq), 0.2, 0.05);
+}
+
+TEST(Disturbances, CommandDropHoldsAndDelayShifts) {
+  const SimSetup s = setup("airborne", {"sim.fixed_base=true"});
+  auto core = make_core(s, 1);
+  const double q = core->leg(0).hip_angle_rad;
+  Disturbance drop;
+  drop.kind = kDisturbanceCommandDrop;
+  drop.start_ns = 5'000'000;
+  drop.duration_ns = 5'000'000;
+  Disturbance delay;
+  delay.kind = kDisturbanceCommandDelay;
+  delay.start_ns = 20'000'000;
+  delay.duration_ns = 10'000'000;
+  delay.magnitude = 3;
+  ASSERT_TRUE(core->apply_disturbance(drop));
+  ASSERT_TRUE(core->apply_disturbance(delay));
+  for (int k = 0; k < 35; ++k) {
+    const std::int64_t t = core->time_ns();
+    const double cmd = 0.01 * k;  // a different wheel torque every step
+    core->step(hold_hips(q, cmd));
+    const double applied = core->applied_command().wheel_torque_nm[0];
+    if (t >= 5'000'000 && t < 10'000'000) {
+      EXPECT_NEAR(applied, 0.01 * 4, 1e-12) << t;  // the last command before the drop
+    } else if (t >= 20'000'000 && t < 30'000'000) {
+      EXPECT_NEAR(applied, 0.01 * (k - 3), 1e-12) << t;
+    } else {
+      EXPECT_NEAR(applied, cmd, 1e-12) << t;
+    }
+  }
+}
+
+TEST(Disturbances, MalformedOnesAreRefused) {
+  auto core = make_core(setup("standing"), 1);
+  Disturbance d;
+  d.kind = 42;
+  EXPECT_FALSE(core->apply_disturbance(d));
+  d.kind = kDisturbanceForce;
+  d.duration_ns = 0;  // a force needs a duration
+  EXPECT_FALSE(core->apply_disturbance(d));
+  d.duration_ns = 1000;
+  d.vector[0] = std::nan("");
+  EXPECT_FALSE(core->apply_disturbance(d));
+}
+
+TEST(Commands, NonFiniteCommandsGiveZeroTorque) {
+  auto core = make_core(setup("airborne", {"sim.fixed_base=true"}), 1);
+  ActuatorTargets c = hold_hips(std::nan(""), std::nan(""));
+  core->step(c);
+  EXPECT_EQ(core->leg(0).hip_torque_nm, 0.0);
+  EXPECT_EQ(core->leg(0).wheel_torque_nm, 0.0);
+}
+
+}  // namespace
+}  // namespace ascento::sim

@@ -1,0 +1,78 @@
+// The simulator's speed in one run: bare physics and SimCore control steps per second (the core
+// benchmark bench_sim, run as a child), the simulator node's steps per second with every sensor
+// topic published and nobody to wait for (free run), and the real-time factor of a lockstep loop
+// with a trivial controller in another process and with it composed into the same process. These
+// figures size the scenario suite's CI budget. Prints one JSON object.
+#include <cstdio>
+#include <cstdlib>
+#include <regex>
+#include <string>
+
+#include "ascento/testing/process.hpp"
+
+using ascento::testing::bin_path;
+using ascento::testing::ChildProcess;
+
+namespace {
+std::string field(const std::string& text, const std::string& key) {
+  std::smatch m;
+  if (!std::regex_search(text, m, std::regex("\"" + key + "\": \"?([-0-9a-f.]+)"))) return "null";
+  return m[1];
+}
+
+std::vector<std::string> sim_args(const std::string& mode, double duration) {
+  std::vector<std::string> a;
+  for (const char* c : {"config/robot.yaml", "config/controllers.yaml", "config/sim.yaml", "config/simulator.yaml",
+                        "sim/worlds/flat.yaml", "sim/initial_states.yaml"}) {
+    a.push_back("--config");
+    a.push_back(ascento::testing::source_path(c));
+  }
+  for (const std::string& p : {"simulator.mode=" + mode, "simulator.duration_s=" + std::to_string(duration),
+                               std::string("simulator.lockstep.expect_readers.wheel_state=0"),
+                               std::string("simulator.lockstep.expect_readers.hip_state=0")}) {
+    a.push_back("-p");
+    a.push_back(p);
+  }
+  return a;
+}
+
+std::string run_sim(std::vector<std::string> argv) {
+  auto p = ChildProcess::spawn(argv);
+  if (!p.wait_for_exit(600)) return "";
+  return p.stdout_text();
+}
+}  // namespace
+
+int main(int argc, char** argv) {
+  const double seconds = argc > 1 ? std::atof(argv[1]) : 10.0;
+  const std::string core = run_sim({std::string(std::getenv("ASCENTO_BUILD_DIR")) + "/bench/bench_sim"});
+
+  auto a = sim_args("freerun", seconds);
+  a.insert(a.begin(), bin_path("ascento_sim"));
+  const std::string freerun = run_sim(a);
+
+  auto ctrl = ChildProcess::spawn({bin_path("ascento_sim_standin"), "-p", "standin_controller.mode=trivial"});
+  auto b = sim_args("lockstep", seconds);
+  b.insert(b.begin(), bin_path("ascento_sim"));
+  const std::string lockstep = run_sim(b);
+  ctrl.send_signal(2);
+  ctrl.wait_for_exit(10);
+
+  auto c = sim_args("lockstep", seconds);
+  for (const char* x : {"--node", "simulator", "--node", "standin_controller", "-p", "standin_controller.mode=trivial"}) {
+    c.push_back(x);
+  }
+  c.insert(c.begin(), bin_path("ascento_container"));
+  const std::string composed = run_sim(c);
+
+  std::printf(
+      "{\"benchmark\": \"sim\", \"sim_seconds\": %.1f, \"physics_steps_per_s\": %s, \"core_control_steps_per_s\": %s, "
+      "\"node_freerun_steps_per_s\": %s, \"lockstep_two_process_steps_per_s\": %s, "
+      "\"lockstep_two_process_real_time_factor\": %s, \"lockstep_composed_steps_per_s\": %s, "
+      "\"lockstep_composed_real_time_factor\": %s}\n",
+      seconds, field(core, "physics_steps_per_s").c_str(), field(core, "control_steps_per_s").c_str(),
+      field(freerun, "steps_per_s").c_str(), field(lockstep, "steps_per_s").c_str(),
+      field(lockstep, "real_time_factor").c_str(), field(composed, "steps_per_s").c_str(),
+      field(composed, "real_time_factor").c_str());
+  return 0;
+}
