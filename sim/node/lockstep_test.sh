@@ -83,4 +83,22 @@ pkill -CONT -f "ascento_sim_standin.*$work/d" 2>/dev/null
 grep -q "lockstep: no actuator_command answering step" "$work/d/sim.log" || { cat "$work/d.out"; fail "missing answer not reported"; }
 [ $rc = 3 ] || fail "launcher exited $rc, want the sim's 3"
 echo "stalled controller: $(grep -o 'lockstep: no actuator_command.*' "$work/d/sim.log")"
+# Real time: the same loop on the wall clock never runs ahead of it.
+cat > "$work/rt.yaml" <<YAML
+deployment:
+  name: rt
+  processes:
+    - {name: controller, executable: ascento_sim_standin, config: [config/robot.yaml, config/controllers.yaml]}
+    - name: sim
+      executable: ascento_sim
+      after: [controller]
+      ends_deployment: true
+      config: [config/robot.yaml, config/sim.yaml, config/simulator.yaml, sim/worlds/flat.yaml, sim/initial_states.yaml]
+      params: {simulator.mode: realtime, simulator.duration_s: "2"}
+YAML
+"$bin/ascento-launch" "$work/rt.yaml" --log-dir "$work/rt" --quiet > "$work/rt.out" 2>&1 || fail "real-time run failed"
+rt=$(grep -o '{"sim_time_s".*}' "$work/rt/sim.log")
+echo "real time: $rt"
+awk -v w="$(field "$rt" wall_s)" 'BEGIN { exit !(w >= 1.99) }' || fail "2 s simulated in less than 2 s of wall time"
+[ "$(field "$rt" body_contact_steps)" = 0 ] || fail "fell over in real time"
 echo PASS
