@@ -3,8 +3,10 @@
   QoS profiles of the stack (Fast DDS 2.9 XML). Every topic of config/topics.yaml names a family;
   writers use "<family>.writer", readers "<family>.reader". A variant (ASCENTO_QOS_VARIANT, or the
   qos-variant option of a node) takes "<family>.V.writer" / "<family>.V.reader" where they exist:
-    rt        Deadline and Liveliness on control readers, for real time and hardware (in
-              lockstep, staleness is counted in sim steps instead, see ARCHITECTURE.md);
+    rt        Deadline (50 ms) and Liveliness (1 s) on the control path, for real time and
+              hardware (in lockstep, staleness is counted in sim steps instead, see
+              ARCHITECTURE.md). Writers offer what readers request, so a variant is chosen for a
+              whole deployment (the launcher sets it for every process), never per process;
     ds        data-sharing on the control path (for comparison, see below);
     reliable  a reliable control path (for comparison, see below).
 
@@ -73,6 +75,24 @@
         <data_sharing><kind>OFF</kind></data_sharing>
       </qos>
     </data_reader>
+    <data_writer profile_name="control.rt.writer">
+      <topic>
+        <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
+      </topic>
+      <qos>
+        <reliability><kind>BEST_EFFORT</kind></reliability>
+        <publishMode><kind>SYNCHRONOUS</kind></publishMode>
+        <durability><kind>VOLATILE</kind></durability>
+        <data_sharing><kind>OFF</kind></data_sharing>
+        <!-- 50 ms: 50 periods of the 1 kHz topics, 5 of the ToF. -->
+        <deadline><period><sec>0</sec><nanosec>50000000</nanosec></period></deadline>
+        <liveliness>
+          <kind>AUTOMATIC</kind>
+          <lease_duration><sec>1</sec><nanosec>0</nanosec></lease_duration>
+          <announcement_period><sec>0</sec><nanosec>250000000</nanosec></announcement_period>
+        </liveliness>
+      </qos>
+    </data_writer>
     <data_reader profile_name="control.rt.reader">
       <topic>
         <historyQos><kind>KEEP_LAST</kind><depth>4</depth></historyQos>
@@ -81,8 +101,8 @@
         <reliability><kind>BEST_EFFORT</kind></reliability>
         <durability><kind>VOLATILE</kind></durability>
         <data_sharing><kind>OFF</kind></data_sharing>
-        <!-- 1 kHz topics: 10 missed periods is a dead input. -->
-        <deadline><period><sec>0</sec><nanosec>10000000</nanosec></period></deadline>
+        <!-- 50 ms: 50 periods of the 1 kHz topics, 5 of the ToF. -->
+        <deadline><period><sec>0</sec><nanosec>50000000</nanosec></period></deadline>
         <liveliness>
           <kind>AUTOMATIC</kind>
           <lease_duration><sec>1</sec><nanosec>0</nanosec></lease_duration>

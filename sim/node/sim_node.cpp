@@ -363,11 +363,11 @@ class SimNode final : public fw::Node {
         // One line of figures for scripts and tests.
         std::printf("{\"sim_time_s\": %.3f, \"wall_s\": %.3f, \"steps\": %llu, \"real_time_factor\": %.3f, "
                     "\"steps_per_s\": %.1f, \"state_hash\": \"%016llx\", \"final_theta_rad\": %.5f, "
-                    "\"max_abs_theta_rad\": %.5f, \"final_x_m\": %.4f, \"body_contact_steps\": %llu}\n",
+                    "\"max_abs_theta_rad\": %.5f, \"final_x_m\": %.4f, \"body_contact_steps\": %llu, \"step0_repeats\": %d}\n",
                     t / 1e9, wall, static_cast<unsigned long long>(steps), t / 1e9 / wall, steps / wall,
                     static_cast<unsigned long long>(core_.state_hash()), core_.ground_truth().theta_rad,
                     max_abs_theta_, core_.ground_truth().axle_midpoint_m[0],
-                    static_cast<unsigned long long>(body_contact_steps_));
+                    static_cast<unsigned long long>(body_contact_steps_), step0_repeats_);
         std::fflush(stdout);
         context().request_shutdown(0);
         return;
@@ -376,9 +376,23 @@ class SimNode final : public fw::Node {
       publish_step();
       if (p_.mode == Mode::kLockstep) {
         std::unique_lock<std::mutex> l(mutex_);
-        const bool answered = cv_.wait_for(l, std::chrono::duration<double>(p_.answer_timeout_s), [&] {
-          return stop_.load() || (have_latest_ && latest_.header().stamp_ns() == t);
-        });
+        auto answered_now = [&] { return stop_.load() || (have_latest_ && latest_.header().stamp_ns() == t); };
+        bool answered = false;
+        if (steps == 0) {
+          // Matching completes on the writer's side first: a reader may not yet accept this
+          // writer's first best-effort samples. Step 0 is published again each 0.5 s until
+          // answered (consumers drop a repeated stamp); no later step is ever repeated.
+          const auto until = fw::monotonic_ns() + static_cast<std::int64_t>(p_.answer_timeout_s * 1e9);
+          while (!(answered = cv_.wait_for(l, std::chrono::milliseconds(500), answered_now)) &&
+                 fw::monotonic_ns() < until) {
+            l.unlock();
+            publish_step();
+            ++step0_repeats_;
+            l.lock();
+          }
+        } else {
+          answered = cv_.wait_for(l, std::chrono::duration<double>(p_.answer_timeout_s), answered_now);
+        }
         if (stop_.load()) return;
         if (!answered) {
           l.unlock();
@@ -434,6 +448,7 @@ class SimNode final : public fw::Node {
   std::thread thread_;
   double rtf_ = 0;
   double max_abs_theta_ = 0;
+  int step0_repeats_ = 0;
   std::uint64_t body_contact_steps_ = 0;
 };
 

@@ -17,9 +17,20 @@
 #include "ascento/framework/context.hpp"
 #include "ascento/framework/registry.hpp"
 #include "ascento/framework/signals.hpp"
+#include "ascento/msg/system.h"
 
 namespace ascento::fw {
 namespace {
+
+// With --sim-time, the process's clock follows the `clock` topic (the simulator's or a player's).
+class ClockFollower final : public Node {
+ public:
+  ClockFollower(Context& ctx, std::string name) : Node(ctx, std::move(name)) {
+    subscribe<msg::Clock>("clock", [this](const msg::Clock& c, const SampleMeta&) {
+      if (!context().sim_clock()->update(c.header().stamp_ns())) count_rejected_input();
+    });
+  }
+};
 
 struct Args {
   std::vector<std::pair<std::string, std::string>> nodes;  // (type, name)
@@ -165,6 +176,7 @@ int run_main(int argc, char** argv, const std::string& default_node_type) {
   try {
     Context ctx(args.ctx);
     std::vector<std::unique_ptr<Node>> nodes;
+    if (ctx.sim_clock()) nodes.push_back(std::make_unique<ClockFollower>(ctx, args.ctx.process_name + "/clock"));
     for (std::size_t i = 0; i < node_types.size(); ++i) {
       nodes.push_back(node_types[i]->create(ctx, args.nodes[i].second, node_params[i]));
     }

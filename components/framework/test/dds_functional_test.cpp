@@ -208,3 +208,104 @@ TEST(DdsFunctional, CleanupLeavesTheSegmentsOfLiveProcessesAlone) {
     EXPECT_EQ(joined(fastdds_shm_files()), "");
   }
 }
+
+TEST(DdsFunctional, TelemetryCopiesAreDownsampled) {
+  // imu: 1000 Hz with a 50 Hz telemetry copy (manifest): every 20th sample goes to tm/imu.
+  fw::Context ctx(fw::ContextOptions{.process_name = "tm", .domain_id = fw::resolve_domain_id()});
+  TestNode writer(ctx, "writer");
+  TestNode remote(ctx, "remote");
+  std::atomic<int> full{0}, tm{0};
+  std::vector<std::uint32_t> tm_counters;
+  std::mutex mu;
+  remote.subscribe<msg::Imu>("imu", [&](const msg::Imu&, const fw::SampleMeta&) { ++full; });
+  fw::SubscribeOptions o;
+  o.telemetry = true;
+  remote.subscribe<msg::Imu>("imu", [&](const msg::Imu& m, const fw::SampleMeta&) {
+    std::lock_guard<std::mutex> l(mu);
+    tm_counters.push_back(m.sample_counter());
+    ++tm;
+  }, o);
+  auto& pub = writer.create_publisher<msg::Imu>("imu");
+  writer.activate();
+  remote.activate();
+  ASSERT_TRUE(wait_until([&] { return pub.matched_readers() >= 1; }, 10));
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  msg::Imu m;
+  for (std::uint32_t i = 1; i <= 1000; ++i) {
+    m.sample_counter(i);
+    pub.publish(m);
+    std::this_thread::sleep_for(std::chrono::microseconds(200));
+  }
+  ASSERT_TRUE(wait_until([&] { return full.load() == 1000; }, 10)) << full.load();
+  ASSERT_TRUE(wait_until([&] { return tm.load() == 50; }, 10)) << tm.load();
+  std::lock_guard<std::mutex> l(mu);
+  for (std::size_t k = 0; k < tm_counters.size(); ++k) EXPECT_EQ(tm_counters[k], 20 * (k + 1));
+  remote.shutdown();
+  writer.shutdown();
+}
+
+TEST(DdsFunctional, DeadlineMissedReportsAStoppedInput) {
+  // The rt variant's control readers carry a 10 ms deadline: a writer that stops is reported.
+  fw::ContextOptions co{.process_name = "deadline", .domain_id = fw::resolve_domain_id()};
+  co.qos_variant = "rt";
+  fw::Context ctx(co);
+  TestNode writer(ctx, "writer");
+  TestNode reader(ctx, "reader");
+  std::atomic<int> received{0};
+  std::atomic<std::uint32_t> missed{0};
+  std::string missed_topic;
+  fw::SubscribeOptions o;
+  o.on_deadline_missed = [&](const std::string& t, std::uint32_t total) {
+    missed_topic = t;
+    missed.store(total);
+  };
+  reader.subscribe<msg::Imu>("imu", [&](const msg::Imu&, const fw::SampleMeta&) { ++received; }, o);
+  auto& pub = writer.create_publisher<msg::Imu>("imu");
+  writer.activate();
+  reader.activate();
+  ASSERT_TRUE(wait_until([&] { return pub.matched_readers() >= 1; }, 10));
+  msg::Imu m;
+  // 1 kHz for 0.3 s: no deadline missed while it flows...
+  for (int i = 0; i < 300; ++i) {
+    pub.publish(m);
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
+  const auto while_flowing = missed.load();
+  // ...then silence: reported within a few deadline periods.
+  ASSERT_TRUE(wait_until([&] { return missed.load() > while_flowing; }, 2));
+  EXPECT_EQ(missed_topic, "imu");
+  EXPECT_GT(received.load(), 250);
+  // A loaded machine can stall a 1 ms writer past 10 ms now and then; silence must dominate.
+  EXPECT_LE(while_flowing, 5u);
+  reader.shutdown();
+  writer.shutdown();
+}
+
+TEST(DdsFunctional, SimTimeFollowsTheClockTopic) {
+  auto pong = ChildProcess::spawn({bin_path("ascento_pong"), "--sim-time"});
+  fw::Context ctx(fw::ContextOptions{.process_name = "clocksrc", .domain_id = fw::resolve_domain_id()});
+  TestNode src(ctx, "clocksrc");
+  std::mutex mu;
+  std::vector<std::int64_t> beat_stamps;
+  src.subscribe<msg::Heartbeat>("heartbeat", [&](const msg::Heartbeat& hb, const fw::SampleMeta&) {
+    if (hb.name() == "pong") {
+      std::lock_guard<std::mutex> l(mu);
+      beat_stamps.push_back(hb.header().stamp_ns());
+    }
+  });
+  auto& clock = src.create_publisher<msg::Clock>("clock");
+  src.activate();
+  ASSERT_TRUE(wait_until([&] { return clock.matched_readers() >= 1; }, 20)) << pong.stderr_text();
+  msg::Clock c;
+  c.header().stamp_ns(42'000'000'000LL);
+  // Heartbeats are stamped on the node's clock: sim time once a clock sample arrived. (Best
+  // effort: the reader's side may complete matching after the writer's, so publish until seen.)
+  ASSERT_TRUE(wait_until([&] {
+    clock.publish(c);
+    std::lock_guard<std::mutex> l(mu);
+    return !beat_stamps.empty() && beat_stamps.back() == 42'000'000'000LL;
+  }, 5));
+  pong.send_signal(SIGINT);
+  EXPECT_EQ(pong.wait_for_exit(10), 0);
+  src.shutdown();
+}
