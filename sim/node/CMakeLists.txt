@@ -11,3 +11,9 @@ ascento_node_executable(NAME ascento_sim_standin NODES sim_standin_node DEFAULT 
 ascento_add_test(NAME sim_lockstep_test
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/lockstep_test.sh ${CMAKE_BINARY_DIR}/bin
   LABELS sim LOCKSTEP TIMEOUT 300)
+
+ascento_add_test(NAME sim_disturbance_topic_test SOURCES disturbance_topic_test.cpp
+  LIBS ascento_framework ascento_testing LABELS sim LOCKSTEP TIMEOUT 180)
+if(TARGET sim_disturbance_topic_test)
+  add_dependencies(sim_disturbance_topic_test ascento_container)
+endif()

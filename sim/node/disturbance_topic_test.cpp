@@ -1,0 +1,95 @@
+// Disturbances through the `disturbance` topic, live: a test harness in another process asks for
+// a 2 kg payload from t = 1 s and a 3 N push from t = 1.5 s for 0.5 s; the simulator's ground
+// truth reports them from those sim times on, and not before.
+#include <gtest/gtest.h>
+#include <signal.h>
+
+#include <map>
+#include <mutex>
+
+#include "ascento/framework/context.hpp"
+#include "ascento/framework/node.hpp"
+#include "ascento/msg/sim.h"
+#include "ascento/testing/process.hpp"
+
+namespace fw = ascento::fw;
+namespace msg = ascento::msg;
+using ascento::testing::ChildProcess;
+
+namespace {
+class Harness : public fw::Node {
+ public:
+  using Node::Node;
+};
+}  // namespace
+
+TEST(SimDisturbanceTopic, PayloadAndPushApplyAtTheirSimTimes) {
+  std::vector<std::string> argv = {ascento::testing::bin_path("ascento_container"), "--node", "simulator",
+                                   "--node", "standin_controller"};
+  for (const char* c : {"config/robot.yaml", "config/controllers.yaml", "config/sim.yaml", "config/simulator.yaml",
+                        "sim/worlds/flat.yaml", "sim/initial_states.yaml"}) {
+    argv.push_back("--config");
+    argv.push_back(ascento::testing::source_path(c));
+  }
+  for (const char* p : {"simulator.duration_s=3", "simulator.lockstep.expect_readers.wheel_state=0",
+                        "simulator.lockstep.expect_readers.hip_state=0",
+                        "simulator.lockstep.expect_readers.ground_truth=2"}) {
+    argv.push_back("-p");
+    argv.push_back(p);
+  }
+  auto sim = ChildProcess::spawn(argv);
+
+  fw::Context ctx(fw::ContextOptions{.process_name = "harness", .domain_id = fw::resolve_domain_id()});
+  Harness h(ctx, "harness");
+  std::mutex mu;
+  std::map<std::int64_t, std::pair<double, double>> truth;  // stamp -> (payload, force x)
+  h.subscribe<msg::GroundTruth>("ground_truth", [&](const msg::GroundTruth& g, const fw::SampleMeta&) {
+    std::lock_guard<std::mutex> l(mu);
+    truth[g.header().stamp_ns()] = {g.payload_kg(), g.external_force_n()[0]};
+  });
+  auto& pub = h.create_publisher<msg::Disturbance>("disturbance");
+  h.activate();
+  ASSERT_TRUE(ascento::testing::wait_until([&] { return pub.matched_readers() >= 1; }, 30)) << sim.stderr_text();
+  msg::Disturbance payload;
+  payload.id(1);
+  payload.kind(msg::DISTURBANCE_PAYLOAD);
+  payload.start_ns(1'000'000'000);
+  payload.magnitude(2.0);
+  payload.point_body_m({0.0, 0.0, 0.05});
+  pub.publish(payload);
+  msg::Disturbance push;
+  push.id(2);
+  push.kind(msg::DISTURBANCE_FORCE);
+  push.start_ns(1'500'000'000);
+  push.duration_ns(500'000'000);
+  push.vector({3.0, 0.0, 0.0});
+  push.point_body_m({0.0, 0.0, 0.1});
+  pub.publish(push);
+
+  const auto rc = sim.wait_for_exit(120);
+  ASSERT_TRUE(rc.has_value());
+  ASSERT_EQ(*rc, 0) << sim.stderr_text();
+  std::lock_guard<std::mutex> l(mu);
+  ASSERT_GE(truth.size(), 2900u);  // best effort: nearly all of 3000 steps
+  int before = 0, after = 0, pushed = 0, not_pushed = 0;
+  for (const auto& [t, v] : truth) {
+    if (t < 1'000'000'000) {
+      EXPECT_EQ(v.first, 0.0) << "payload before its start, t = " << t;
+      ++before;
+    } else if (t > 1'010'000'000) {
+      EXPECT_DOUBLE_EQ(v.first, 2.0) << "t = " << t;
+      ++after;
+    }
+    if (t > 1'510'000'000 && t < 1'990'000'000) {
+      EXPECT_NEAR(v.second, 3.0, 1e-9) << "t = " << t;
+      ++pushed;
+    } else if (t < 1'490'000'000 || t > 2'010'000'000) {
+      EXPECT_EQ(v.second, 0.0) << "t = " << t;
+      ++not_pushed;
+    }
+  }
+  EXPECT_GT(before, 900);
+  EXPECT_GT(after, 1900);
+  EXPECT_GT(pushed, 450);
+  h.shutdown();
+}
