@@ -8,7 +8,9 @@
               ARCHITECTURE.md). Writers offer what readers request, so a variant is chosen for a
               whole deployment (the launcher sets it for every process), never per process;
     ds        data-sharing on the control path (for comparison, see below);
-    reliable  a reliable control path (for comparison, see below).
+    reliable  a reliable control path: the lockstep simulation's deployments. There every sample
+              is one step of the loop and a lost one would stall the run (it did, once in a CI
+              run with best effort under load), so lockstep pays the ~2x lower step rate.
 
   control:   the 1 kHz control path: best effort, latest values, synchronous publication (no
              extra thread hop). A control sample is superseded 1 ms later, so a retransmission is

@@ -37,9 +37,11 @@ TEST(SimDisturbanceTopic, PayloadAndPushApplyAtTheirSimTimes) {
     argv.push_back("-p");
     argv.push_back(p);
   }
-  auto sim = ChildProcess::spawn(argv);
+  auto sim = ChildProcess::spawn(argv, {"ASCENTO_QOS_VARIANT=reliable"});
 
-  fw::Context ctx(fw::ContextOptions{.process_name = "harness", .domain_id = fw::resolve_domain_id()});
+  fw::ContextOptions co{.process_name = "harness", .domain_id = fw::resolve_domain_id()};
+  co.qos_variant = "reliable";
+  fw::Context ctx(co);
   Harness h(ctx, "harness");
   std::mutex mu;
   std::map<std::int64_t, std::pair<double, double>> truth;  // stamp -> (payload, force x)
@@ -70,7 +72,7 @@ TEST(SimDisturbanceTopic, PayloadAndPushApplyAtTheirSimTimes) {
   ASSERT_TRUE(rc.has_value());
   ASSERT_EQ(*rc, 0) << sim.stderr_text();
   std::lock_guard<std::mutex> l(mu);
-  ASSERT_GE(truth.size(), 2900u);  // best effort: nearly all of 3000 steps
+  ASSERT_EQ(truth.size(), 3000u);  // reliable in lockstep: every step
   int before = 0, after = 0, pushed = 0, not_pushed = 0;
   for (const auto& [t, v] : truth) {
     if (t < 1'000'000'000) {

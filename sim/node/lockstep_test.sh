@@ -15,6 +15,7 @@ run() {  # NAME SEED DURATION -> the sim's JSON line on stdout, launcher status 
   cat > "$work/$1.yaml" <<YAML
 deployment:
   name: $1
+  qos_variant: reliable
   processes:
     - name: controller
       executable: ascento_sim_standin
@@ -66,6 +67,7 @@ awk -v m="$max" 'BEGIN { exit !(m > 0.01 && m < 0.35) }' || fail "max |theta| $m
 cat > "$work/d.yaml" <<YAML
 deployment:
   name: d
+  qos_variant: reliable
   processes:
     - {name: controller, executable: ascento_sim_standin, config: [config/robot.yaml, config/controllers.yaml],
        args: [--name, "standin-$work/d"]}

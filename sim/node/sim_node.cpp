@@ -12,6 +12,8 @@
 #include <time.h>
 
 #include <algorithm>
+#include <cstdlib>
+#include <string>
 #include <cmath>
 #include <atomic>
 #include <condition_variable>
@@ -345,7 +347,14 @@ class SimNode final : public fw::Node {
   }
 
   void run() {
-    if (p_.mode == Mode::kLockstep && !wait_for_peers()) return;
+    if (p_.mode == Mode::kLockstep) {
+      const char* v = std::getenv("ASCENTO_QOS_VARIANT");
+      if (!v || std::string(v) != "reliable") {
+        std::fprintf(stderr, "[%s] warning: lockstep without the reliable QoS variant: a lost sample ends the run\n",
+                     name().c_str());
+      }
+      if (!wait_for_peers()) return;
+    }
     std::fprintf(stderr, "[%s] %s from '%s', seed %llu\n", name().c_str(),
                  p_.mode == Mode::kLockstep ? "lockstep" : p_.mode == Mode::kRealtime ? "real time" : "free run",
                  p_.initial.name.c_str(),

@@ -36,8 +36,8 @@ std::vector<std::string> sim_args(const std::string& mode, double duration) {
   return a;
 }
 
-std::string run_sim(std::vector<std::string> argv) {
-  auto p = ChildProcess::spawn(argv);
+std::string run_sim(std::vector<std::string> argv, std::vector<std::string> env = {}) {
+  auto p = ChildProcess::spawn(argv, env);
   if (!p.wait_for_exit(600)) return "";
   return p.stdout_text();
 }
@@ -51,28 +51,36 @@ int main(int argc, char** argv) {
   a.insert(a.begin(), bin_path("ascento_sim"));
   const std::string freerun = run_sim(a);
 
-  auto ctrl = ChildProcess::spawn({bin_path("ascento_sim_standin"), "-p", "standin_controller.mode=trivial"});
-  auto b = sim_args("lockstep", seconds);
-  b.insert(b.begin(), bin_path("ascento_sim"));
-  const std::string lockstep = run_sim(b);
-  ctrl.send_signal(2);
-  ctrl.wait_for_exit(10);
+  auto lockstep_run = [&](const std::string& variant) {
+    const std::vector<std::string> env = {"ASCENTO_QOS_VARIANT=" + variant};
+    auto ctrl = ChildProcess::spawn({bin_path("ascento_sim_standin"), "-p", "standin_controller.mode=trivial"}, env);
+    auto b = sim_args("lockstep", seconds);
+    b.insert(b.begin(), bin_path("ascento_sim"));
+    const std::string out = run_sim(b, env);
+    ctrl.send_signal(2);
+    ctrl.wait_for_exit(10);
+    return out;
+  };
+  // Lockstep deployments run the reliable variant (a lost sample would stall the loop); best
+  // effort beside it for the price of that choice.
+  const std::string lockstep = lockstep_run("reliable");
+  const std::string lockstep_be = lockstep_run("");
 
   auto c = sim_args("lockstep", seconds);
   for (const char* x : {"--node", "simulator", "--node", "standin_controller", "-p", "standin_controller.mode=trivial"}) {
     c.push_back(x);
   }
   c.insert(c.begin(), bin_path("ascento_container"));
-  const std::string composed = run_sim(c);
+  const std::string composed = run_sim(c, {"ASCENTO_QOS_VARIANT=reliable"});
 
   std::printf(
       "{\"benchmark\": \"sim\", \"sim_seconds\": %.1f, \"physics_steps_per_s\": %s, \"core_control_steps_per_s\": %s, "
       "\"node_freerun_steps_per_s\": %s, \"lockstep_two_process_steps_per_s\": %s, "
       "\"lockstep_two_process_real_time_factor\": %s, \"lockstep_composed_steps_per_s\": %s, "
-      "\"lockstep_composed_real_time_factor\": %s}\n",
+      "\"lockstep_composed_real_time_factor\": %s, \"lockstep_two_process_best_effort_steps_per_s\": %s}\n",
       seconds, field(core, "physics_steps_per_s").c_str(), field(core, "control_steps_per_s").c_str(),
       field(freerun, "steps_per_s").c_str(), field(lockstep, "steps_per_s").c_str(),
       field(lockstep, "real_time_factor").c_str(), field(composed, "steps_per_s").c_str(),
-      field(composed, "real_time_factor").c_str());
+      field(composed, "real_time_factor").c_str(), field(lockstep_be, "steps_per_s").c_str());
   return 0;
 }
