@@ -16,3 +16,43 @@ lqr:
   height:
     height_rate_m_s: 0.2   # commanded height changes at most this fast
     hip_rate_rad_s: 3.0    # hip targets move at most this fast (ANYdrive limit 12 rad/s)
+
+# State estimator (components/estimator, README there): Kalman filters on imu, wheel_state and
+# hip_state. Every key is optional (defaults in estimator_params.hpp); units SI, noise figures are
+# standard deviations.
+supervisor:
+  period_s: 0.001            # control period, for the reference rate limits
+  fusion:
+    wait_for_lqr: true       # waited for from step 0 (determinism in lockstep); others once seen
+    wait_for_jump: false
+    wait_for_recovery: false
+    estimate_stale_steps: 5  # clock ticks whose estimate never came before SAFE_STOP (1..9)
+    realtime_timeout_s: 0.02 # wall bound on a step's inputs in real time / on hardware
+    lockstep_timeout_s: 2.0  # wall bound in lockstep (a loaded 2-core machine stalls for 100s of ms)
+  setpoint:
+    enable_on_start: false   # true: enabled without an operator (sim scenarios)
+    operator_stale_steps: 250  # silent operator for 0.25 s: v and omega ramp to zero
+    v_max_m_s: 2.2           # paper: 8 km/h
+    omega_max_rad_s: 1.1     # paper: 1.1 rad/s
+    accel_max_m_s2: 1.5
+    yaw_accel_max_rad_s2: 3.0
+    height_rate_m_s: 0.2
+    height_default_m: 0.45   # within robot.leg.height_min_m..height_max_m
+    beta_max_rad: 0.2
+    beta_rate_rad_s: 0.5
+  safety:
+    tilt_limit_rad: 0.7      # |theta| beyond: SAFE_STOP (balancing, jumping)
+    roll_limit_rad: 0.5
+    upright_tilt_rad: 0.15   # |theta| within: balancing may start
+    maneuver_start_timeout_steps: 500
+    mode_publish_period_steps: 100   # robot_mode at 10 Hz of steps
+    # Proposal limits default to robot.yaml's (wheel 3.5 Nm, hip 40 Nm, 12 rad/s); only tighter.
+    hip_kp_max_nm_rad: 500.0
+    hip_kd_max_nm_s_rad: 20.0
+    wheel_damping_max_nm_s_rad: 5.0
+  safe_state:
+    wheels: damping          # damping or zero_torque
+    wheel_damping_nm_s_rad: 0.3
+    hip_damping_nm_s_rad: 2.0
+    hold_hip_kp_nm_rad: 60.0   # hips held while the LQR asks only for the wheels
+    hold_hip_kd_nm_s_rad: 2.0

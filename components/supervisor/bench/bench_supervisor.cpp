@@ -1,0 +1,104 @@
+// bench_supervisor: time of one supervisor step in the balancing mode (clock tick, estimate,
+// LQR proposal, decision with setpoint gating and the command out) and the heap allocations it
+// makes, counted by replacing the global operator new. Prints one JSON object on stdout.
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <new>
+#include <string>
+#include <vector>
+
+#include "ascento/supervisor/supervisor.hpp"
+
+namespace {
+std::atomic<long> g_allocations{0};
+}
+
+void* operator new(std::size_t n) {
+  g_allocations.fetch_add(1, std::memory_order_relaxed);
+  if (void* p = std::malloc(n ? n : 1)) return p;
+  throw std::bad_alloc();
+}
+void* operator new[](std::size_t n) { return operator new(n); }
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete[](void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+
+namespace {
+
+namespace sv = ascento::supervisor;
+
+struct CountingSink final : sv::Sink {
+  double checksum = 0;
+  long modes = 0;
+  void on_step(const sv::StepOutput& o) override { checksum += o.command.wheel_torque_nm[0]; }
+  void on_mode(const sv::ModeReport&) override { ++modes; }
+  void on_log(const char*) override {}
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const char* env = std::getenv("ASCENTO_CONFIG_DIR");
+  std::string dir = env ? env : ASCENTO_BENCH_CONFIG_DIR;
+  if (argc > 1) dir = argv[1];
+  const auto tree = ascento::params::Tree::load({dir + "/robot.yaml", dir + "/controllers.yaml"});
+  sv::SupervisorParams p = sv::load_supervisor_params(tree);
+  p.enable_on_start = true;
+  CountingSink sink;
+  sv::Supervisor sup(p, 0x1234, sink);
+
+  sv::Estimate e;
+  e.h_m = 0.45;
+  e.hip_position_rad = {0.3, 0.3};
+  sv::Proposal q;
+  q.controller = 2;
+  q.active = true;
+  q.ownership = sv::kOwnBoth;
+  q.targets.wheel_mode = sv::kWheelTorque;
+  q.targets.hip_mode = {sv::kHipPosition, sv::kHipPosition};
+  q.targets.hip_position_rad = {0.3, 0.3};
+  sv::OperatorInput op;
+  op.enable = true;
+  op.v_m_s = 1.0;
+  op.h_m = 0.5;
+
+  std::int64_t k = 0;
+  auto one_step = [&] {
+    const std::int64_t t = 1'000'000 * ++k;
+    if (k % 20 == 0) sup.on_operator(op);  // a 50 Hz operator
+    sup.on_clock(t);
+    e.stamp_ns = t;
+    e.theta_rad = 1e-3 * static_cast<double>(k % 7);
+    sup.on_estimate(e);
+    q.stamp_ns = t;
+    q.targets.wheel_torque_nm = {1e-3 * static_cast<double>(k % 11), 0.5};
+    sup.on_proposal(sv::Slot::kLqr, q);
+  };
+  for (int i = 0; i < 10000; ++i) one_step();  // warm-up: into BALANCING
+
+  const int calls = 200000, reps = 7;
+  std::vector<double> t;
+  t.reserve(reps);
+  const long alloc_before = g_allocations.load();
+  for (int r = 0; r < reps; ++r) {
+    const auto t0 = std::chrono::steady_clock::now();
+    for (int i = 0; i < calls; ++i) one_step();
+    const auto t1 = std::chrono::steady_clock::now();
+    t.push_back(std::chrono::duration<double, std::nano>(t1 - t0).count() / calls);
+  }
+  const long allocations = g_allocations.load() - alloc_before;
+  std::sort(t.begin(), t.end());
+  const bool balancing = sup.mode() == sv::Mode::kBalancing;
+  std::printf(
+      "{\"benchmark\": \"supervisor\", \"step_ns_median\": %.1f, \"step_ns_min\": %.1f, "
+      "\"steps\": %d, \"allocations_per_step\": %.6f, \"balancing\": %s, \"answered\": %u, "
+      "\"mode_reports\": %ld, \"checksum\": %.3f}\n",
+      t[t.size() / 2], t.front(), calls * reps,
+      static_cast<double>(allocations) / (static_cast<double>(calls) * reps),
+      balancing ? "true" : "false", sup.counters().answered_steps, sink.modes, sink.checksum);
+  return balancing && allocations == 0 ? 0 : 1;
+}

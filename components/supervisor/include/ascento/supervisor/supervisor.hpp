@@ -1,0 +1,184 @@
+// The supervisor core: the robot's mode manager and the only source of actuator commands.
+//
+// Event-driven and pure: the node feeds it every input as it arrives (estimates, proposals,
+// operator commands, heartbeats, clock ticks, wall-clock time-outs) and the core calls its Sink
+// with what to publish. No DDS, no threads, no clock of its own: stamps come with the inputs.
+// After construction no method throws or allocates.
+//
+// Fusion (ARCHITECTURE.md, "Time and the lockstep simulation"): step k is decided from the
+// estimate stamped k and the proposals stamped k alone, once the estimate and the proposal of
+// every controller waited for have arrived. A controller is waited for from step 0 if the
+// parameters say so (the LQR), else once it has published; one that misses a step is not waited
+// for again until it publishes again. If step k cannot complete (the next estimate or clock tick
+// arrives first, or the node reports a wall-clock time-out) it is decided with what is there and
+// the missing proposals count as stale. Inputs for a step already answered are late and ignored:
+// every step gets exactly one command.
+//
+// Ownership (paper IV-B, IV-C), per mode, from the step-k proposals:
+//   BALANCING     wheels and hips: LQR (hips held by the supervisor if the LQR asks only wheels)
+//   JUMPING       retract, trigger, extract, land: wheels LQR, hips jump; flight: hips jump,
+//                 wheels jump if it asks for them, else zero torque; done: LQR both, same step
+//   STANDING_UP   recovery both until it asks to hand over (HANDOVER, DONE or request_balance),
+//                 then LQR both in that same step
+//   SITTING_DOWN  recovery both; done: RESTING
+//   others        the supervisor's safe command (wheels damped or zero torque, hips damped)
+// A maneuver starts from an operator request (new request_id): the mode changes at once and is
+// published; the controller becomes owner in the first step its proposal is active.
+//
+// Safety: a stale estimate (estimate_stale_steps clock ticks without one, or the wall time-out),
+// a stale or invalid proposal of an owner, tilt beyond the limits while balancing or jumping,
+// an operator disable, or a non-finite command lead to SAFE_STOP; an estimate from a peer built
+// from another IDL leads to FAULT. SAFE_STOP is left by the operator disabling then enabling;
+// FAULT only by a restart. Proposals that are non-finite, out of range, from a second writer on
+// a topic, or from a peer with another IDL hash are refused and counted.
+#pragma once
+
+#include <array>
+#include <cstdint>
+
+#include "ascento/supervisor/supervisor_params.hpp"
+#include "ascento/supervisor/types.hpp"
+
+namespace ascento::supervisor {
+
+// Where the core's outputs go (the node publishes them; tests record them).
+class Sink {
+ public:
+  virtual ~Sink() = default;
+  // One per answered step, in stamp order: actuator_command and setpoint.
+  virtual void on_step(const StepOutput& out) = 0;
+  // robot_mode: on a mode change, on a first-of-its-kind rejection, and every
+  // mode_publish_period_steps answered steps.
+  virtual void on_mode(const ModeReport& report) = 0;
+  // A line to log (mode changes and first rejections: never every cycle).
+  virtual void on_log(const char* line) = 0;
+};
+
+// Counters of what the core refused or missed, since construction.
+struct SupervisorCounters {
+  std::uint32_t rejected_proposals = 0;  // invalid, second writer or IDL mismatch
+  std::uint32_t stale_proposals = 0;     // a controller waited for missed a step
+  std::uint32_t late_inputs = 0;         // estimates or proposals for a step already answered
+  std::uint32_t rejected_estimates = 0;  // non-finite or from a mismatched peer
+  std::uint32_t refused_operator = 0;    // non-finite or from a mismatched peer
+  std::uint32_t safety_trips = 0;        // entries into SAFE_STOP or FAULT
+  std::uint32_t answered_steps = 0;
+};
+
+class Supervisor {
+ public:
+  // `params` as validated by load_supervisor_params; `idl_hash` this build's IDL hash.
+  Supervisor(const SupervisorParams& params, std::uint64_t idl_hash, Sink& sink);
+
+  // A heartbeat of `source_id` announcing `idl_hash`. The latest one per source counts; inputs
+  // from a source without a heartbeat yet are accepted (up to 64 sources are remembered).
+  void on_heartbeat(std::uint32_t source_id, std::uint64_t idl_hash) noexcept;
+  void on_operator(const OperatorInput& cmd) noexcept;
+  void on_proposal(Slot slot, const Proposal& p) noexcept;
+  void on_estimate(const Estimate& e) noexcept;
+  // A clock tick of the simulator (Clock topic): a step has started at `stamp_ns`.
+  void on_clock(std::int64_t stamp_ns) noexcept;
+  // The node's wall-clock bound ran out (or the Deadline QoS fired) while waiting for a step or
+  // for any estimate; `now_ns` stamps a safe command when no step is open.
+  void on_wall_timeout(std::int64_t now_ns) noexcept;
+
+  // True while a step is open: an estimate waits for proposals, or a clock tick for its estimate.
+  bool waiting() const noexcept { return has_pending_ || tick_open_; }
+  bool has_estimate() const noexcept { return ever_estimate_; }
+  Mode mode() const noexcept { return report_.mode; }
+  const ModeReport& report() const noexcept { return report_; }
+  const SupervisorCounters& counters() const noexcept { return counters_; }
+  std::int64_t last_answered_ns() const noexcept { return last_answered_; }
+
+ private:
+  enum class SlotState : std::uint8_t { kAbsent, kValid, kInvalid, kStale };
+  struct Entry {
+    std::int64_t stamp_ns = -1;
+    bool valid = false;
+    Proposal p;
+  };
+  static constexpr int kRing = 8;
+  struct SlotData {
+    bool waited = false;   // alive: expected for the open step
+    bool latched = false;  // writer known
+    std::uint32_t source = 0;
+    bool idl_refused_open = false;  // refused for IDL mismatch since the last decision
+    std::array<Entry, kRing> ring{};
+    int next = 0;
+  };
+  struct StepView {
+    std::array<SlotState, kNumSlots> state{};
+    std::array<const Proposal*, kNumSlots> p{};
+  };
+  struct HashEntry {
+    std::uint32_t source = 0;
+    std::uint64_t hash = 0;
+  };
+
+  bool idl_ok(std::uint32_t source) const noexcept;
+  bool validate(Slot slot, const Proposal& p, char* why, std::size_t n) const noexcept;
+  const Entry* find(int slot, std::int64_t stamp) const noexcept;
+  void try_decide() noexcept;
+  void decide() noexcept;
+  void answer_without_estimate(std::int64_t stamp, const char* why) noexcept;
+  void run_modes(const Estimate& e, const StepView& v, Targets& cmd) noexcept;
+  void update_setpoint(const Estimate* e, std::int64_t stamp) noexcept;
+  void take_request() noexcept;
+  void set_mode(Mode m, Reason r, const char* fmt, ...) noexcept;
+  void emit(std::int64_t stamp, const Targets& cmd) noexcept;
+  void event_once(int kind, const char* fmt, ...) noexcept;
+  void fill_safe(Targets& t) const noexcept;
+  void fill_hold(Targets& t, const Estimate& e) const noexcept;
+  static void take_wheels(Targets& t, const Proposal& p) noexcept;
+  static void take_hips(Targets& t, const Proposal& p) noexcept;
+  bool slot_fault(const StepView& v, int slot, const char* what) noexcept;
+
+  SupervisorParams p_;
+  std::uint64_t idl_hash_;
+  Sink& sink_;
+  SupervisorCounters counters_;
+  ModeReport report_;
+
+  std::array<SlotData, kNumSlots> slots_{};
+  std::array<HashEntry, 64> hashes_{};
+  int num_hashes_ = 0;
+
+  bool has_pending_ = false;
+  Estimate pending_;
+  bool ever_estimate_ = false;
+  std::int64_t last_estimate_stamp_ = -1;
+  std::int64_t last_answered_ = -1;
+  bool tick_open_ = false;
+  std::int64_t open_tick_ = -1;
+  std::int64_t last_tick_ = -1;
+  int missed_steps_ = 0;  // consecutive steps whose estimate never came
+
+  // Operator.
+  bool enabled_ = false;
+  bool need_disable_ = false;  // SAFE_STOP is left after a disable then an enable
+  bool have_operator_ = false;
+  int steps_since_operator_ = 0;
+  OperatorInput op_;
+  std::uint32_t last_request_id_ = 0;
+  bool request_seen_ = false;
+  std::uint8_t request_ = kRequestNone;  // pending one-shot request
+  bool refused_operator_logged_ = false;
+
+  // Maneuver bookkeeping.
+  bool maneuver_started_ = false;
+  int maneuver_wait_ = 0;
+
+  // Setpoint state (rate-limited references).
+  SetpointOut sp_;
+  bool have_h_ref_ = false;
+
+  int steps_since_mode_ = 0;
+  bool mode_dirty_ = true;  // publish robot_mode with the next answered step
+  bool in_decision_ = false;
+  std::array<char, kDetailSize + 1> scratch_{};
+  std::uint64_t logged_ = 0;  // event kinds logged since the last mode change
+  StepOutput out_;
+  std::array<char, 160> line_{};
+};
+
+}  // namespace ascento::supervisor

@@ -1,0 +1,823 @@
+#include "ascento/supervisor/supervisor.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdarg>
+#include <cstdio>
+
+namespace ascento::supervisor {
+namespace {
+
+constexpr const char* kSlotName[kNumSlots] = {"ctrl/lqr", "ctrl/jump", "ctrl/recovery"};
+constexpr std::uint8_t kSlotController[kNumSlots] = {2, 3, 4};
+constexpr std::uint8_t kSlotPhaseMax[kNumSlots] = {kLqrPhaseMax, kJumpAborted, kRecoveryAborted};
+
+// Event kinds for log-once: per slot (slot * 8 + kind), then the others.
+enum : int {
+  kEvInvalid = 0,
+  kEvForeign = 1,
+  kEvIdl = 2,
+  kEvStale = 3,
+  kEvLate = 4,
+  kEvEstimateIdl = 32,
+  kEvEstimateInvalid,
+  kEvEstimateLate,
+  kEvOperatorIdl,
+  kEvOperatorInvalid,
+  kEvRequestRefused,
+  kEvHashTableFull,
+};
+
+const char* mode_name(Mode m) {
+  switch (m) {
+    case Mode::kStartup:
+      return "STARTUP";
+    case Mode::kResting:
+      return "RESTING";
+    case Mode::kStandingUp:
+      return "STANDING_UP";
+    case Mode::kBalancing:
+      return "BALANCING";
+    case Mode::kJumping:
+      return "JUMPING";
+    case Mode::kSittingDown:
+      return "SITTING_DOWN";
+    case Mode::kSafeStop:
+      return "SAFE_STOP";
+    case Mode::kFault:
+      return "FAULT";
+  }
+  return "?";
+}
+
+bool finite2(const std::array<double, 2>& a) { return std::isfinite(a[0]) && std::isfinite(a[1]); }
+
+bool targets_finite(const Targets& t) {
+  return finite2(t.wheel_torque_nm) && std::isfinite(t.wheel_damping_nm_s_rad) &&
+         finite2(t.hip_position_rad) && finite2(t.hip_velocity_rad_s) &&
+         finite2(t.hip_torque_ff_nm) && finite2(t.hip_kp_nm_rad) && finite2(t.hip_kd_nm_s_rad);
+}
+
+double clamp_abs(double x, double limit) { return std::clamp(x, -limit, limit); }
+
+// One rate-limited step of `ref` towards `target`.
+double toward(double ref, double target, double max_step) {
+  return ref + std::clamp(target - ref, -max_step, max_step);
+}
+
+bool owns_wheels(std::uint8_t own) { return own == kOwnWheels || own == kOwnBoth; }
+bool owns_hips(std::uint8_t own) { return own == kOwnHips || own == kOwnBoth; }
+
+}  // namespace
+
+Supervisor::Supervisor(const SupervisorParams& params, std::uint64_t idl_hash, Sink& sink)
+    : p_(params), idl_hash_(idl_hash), sink_(sink) {
+  for (int s = 0; s < kNumSlots; ++s) slots_[s].waited = p_.wait_for[s];
+  enabled_ = p_.enable_on_start;
+  report_.mode = Mode::kStartup;
+  report_.reason = Reason::kStartup;
+  std::snprintf(report_.detail.data(), report_.detail.size(), "starting: waiting for estimates");
+  sp_.h_m = p_.height_default_m;
+}
+
+// ---- inputs ----
+
+void Supervisor::on_heartbeat(std::uint32_t source_id, std::uint64_t idl_hash) noexcept {
+  for (int i = 0; i < num_hashes_; ++i) {
+    if (hashes_[i].source == source_id) {
+      hashes_[i].hash = idl_hash;
+      return;
+    }
+  }
+  if (num_hashes_ < static_cast<int>(hashes_.size())) {
+    hashes_[num_hashes_++] = HashEntry{source_id, idl_hash};
+  } else {
+    event_once(kEvHashTableFull, "more than %zu heartbeat sources: 0x%08x not checked",
+               hashes_.size(), source_id);
+  }
+}
+
+bool Supervisor::idl_ok(std::uint32_t source) const noexcept {
+  for (int i = 0; i < num_hashes_; ++i) {
+    if (hashes_[i].source == source) return hashes_[i].hash == idl_hash_;
+  }
+  // No heartbeat yet: heartbeats come at 10 Hz, the first proposals sooner. Content checks still
+  // apply; a mismatching peer is refused from its first heartbeat on.
+  return true;
+}
+
+void Supervisor::on_operator(const OperatorInput& cmd) noexcept {
+  if (!idl_ok(cmd.source_id)) {
+    ++counters_.refused_operator;
+    event_once(kEvOperatorIdl, "operator_command from 0x%08x built from another IDL: refused",
+               cmd.source_id);
+    return;
+  }
+  const char* bad = nullptr;
+  if (!std::isfinite(cmd.v_m_s))
+    bad = "v_m_s";
+  else if (!std::isfinite(cmd.omega_rad_s))
+    bad = "omega_rad_s";
+  else if (!std::isfinite(cmd.h_m))
+    bad = "h_m";
+  else if (!std::isfinite(cmd.beta_rad))
+    bad = "beta_rad";
+  else if (cmd.request > kRequestSitDown)
+    bad = "request";
+  if (bad) {
+    ++counters_.refused_operator;
+    event_once(kEvOperatorInvalid, "operator_command from 0x%08x refused: %s invalid",
+               cmd.source_id, bad);
+    return;
+  }
+  have_operator_ = true;
+  steps_since_operator_ = 0;
+  // h <= 0 is "no height request": the reference keeps its value.
+  if (cmd.h_m > 0) have_h_ref_ = true;
+  const double keep_h = op_.h_m;
+  op_ = cmd;
+  if (cmd.h_m <= 0) op_.h_m = keep_h;
+  if (cmd.enable) {
+    enabled_ = true;
+  } else {
+    enabled_ = false;
+    need_disable_ = false;
+  }
+  if (cmd.request != kRequestNone && (!request_seen_ || cmd.request_id != last_request_id_)) {
+    request_ = cmd.request;
+    request_seen_ = true;
+    last_request_id_ = cmd.request_id;
+  }
+}
+
+bool Supervisor::validate(Slot slot, const Proposal& p, char* why, std::size_t n) const noexcept {
+  const int s = static_cast<int>(slot);
+  const Targets& t = p.targets;
+  // A tiny tolerance so a controller saturating exactly at the limit is never refused.
+  auto over = [](double x, double limit) { return std::abs(x) > limit * (1 + 1e-9); };
+  if (p.controller != kSlotController[s]) {
+    std::snprintf(why, n, "controller %u on %s", p.controller, kSlotName[s]);
+    return false;
+  }
+  if (p.ownership > kOwnBoth) return std::snprintf(why, n, "ownership %u", p.ownership), false;
+  if (p.phase > kSlotPhaseMax[s]) return std::snprintf(why, n, "phase %u", p.phase), false;
+  if (p.stamp_ns < 0) return std::snprintf(why, n, "negative stamp"), false;
+  if (t.wheel_mode > kWheelDamping)
+    return std::snprintf(why, n, "wheel_mode %u", t.wheel_mode), false;
+  if (!std::isfinite(t.wheel_damping_nm_s_rad) || t.wheel_damping_nm_s_rad < 0 ||
+      t.wheel_damping_nm_s_rad > p_.wheel_damping_max_nm_s_rad) {
+    return std::snprintf(why, n, "wheel_damping %g", t.wheel_damping_nm_s_rad), false;
+  }
+  for (int i = 0; i < 2; ++i) {
+    const double tau = t.wheel_torque_nm[i];
+    if (!std::isfinite(tau) || over(tau, p_.wheel_torque_limit_nm)) {
+      return std::snprintf(why, n, "wheel_torque_nm[%d] = %g", i, tau), false;
+    }
+    if (t.hip_mode[i] > kHipDamping) {
+      return std::snprintf(why, n, "hip_mode[%d] = %u", i, t.hip_mode[i]), false;
+    }
+    const double q = t.hip_position_rad[i];
+    if (!std::isfinite(q) || ((t.hip_mode[i] == kHipPosition || t.hip_mode[i] == kHipImpedance) &&
+                              (q < p_.hip_angle_min_rad || q > p_.hip_angle_max_rad))) {
+      return std::snprintf(why, n, "hip_position_rad[%d] = %g", i, q), false;
+    }
+    const double qd = t.hip_velocity_rad_s[i];
+    if (!std::isfinite(qd) || over(qd, p_.hip_speed_limit_rad_s)) {
+      return std::snprintf(why, n, "hip_velocity_rad_s[%d] = %g", i, qd), false;
+    }
+    const double ff = t.hip_torque_ff_nm[i];
+    if (!std::isfinite(ff) || over(ff, p_.hip_torque_limit_nm)) {
+      return std::snprintf(why, n, "hip_torque_ff_nm[%d] = %g", i, ff), false;
+    }
+    const double kp = t.hip_kp_nm_rad[i];
+    if (!std::isfinite(kp) || kp < 0 || kp > p_.hip_kp_max_nm_rad) {
+      return std::snprintf(why, n, "hip_kp_nm_rad[%d] = %g", i, kp), false;
+    }
+    const double kd = t.hip_kd_nm_s_rad[i];
+    if (!std::isfinite(kd) || kd < 0 || kd > p_.hip_kd_max_nm_s_rad) {
+      return std::snprintf(why, n, "hip_kd_nm_s_rad[%d] = %g", i, kd), false;
+    }
+  }
+  return true;
+}
+
+void Supervisor::on_proposal(Slot slot, const Proposal& p) noexcept {
+  const int s = static_cast<int>(slot);
+  SlotData& sd = slots_[s];
+  if (!idl_ok(p.source_id)) {
+    ++counters_.rejected_proposals;
+    if (!sd.latched || sd.source == p.source_id) sd.idl_refused_open = true;
+    event_once(s * 8 + kEvIdl, "%s from 0x%08x built from another IDL: refused", kSlotName[s],
+               p.source_id);
+    return;
+  }
+  if (sd.latched && p.source_id != sd.source) {
+    ++counters_.rejected_proposals;
+    event_once(s * 8 + kEvForeign, "%s: second writer 0x%08x refused (writer 0x%08x)", kSlotName[s],
+               p.source_id, sd.source);
+    return;
+  }
+  char why[64];
+  const bool valid = validate(slot, p, why, sizeof why);
+  if (!valid) {
+    ++counters_.rejected_proposals;
+    event_once(s * 8 + kEvInvalid, "%s from 0x%08x refused: %s", kSlotName[s], p.source_id, why);
+    // Only the topic's known writer answers a step with an invalid proposal; an unknown writer's
+    // garbage must not take the step's slot.
+    if (!sd.latched) return;
+  }
+  sd.latched = true;
+  sd.source = p.source_id;
+  sd.waited = true;
+  if (p.stamp_ns <= last_answered_) {
+    ++counters_.late_inputs;
+    event_once(s * 8 + kEvLate, "%s: proposal for step %lld came after it was answered",
+               kSlotName[s], static_cast<long long>(p.stamp_ns));
+    return;
+  }
+  if (find(s, p.stamp_ns) != nullptr) {
+    ++counters_.late_inputs;  // a duplicate: the first one stands
+    return;
+  }
+  Entry& e = sd.ring[sd.next];
+  sd.next = (sd.next + 1) % kRing;
+  e.stamp_ns = p.stamp_ns;
+  e.valid = valid;
+  e.p = p;
+  if (has_pending_ && p.stamp_ns == pending_.stamp_ns) try_decide();
+}
+
+void Supervisor::on_estimate(const Estimate& e) noexcept {
+  if (!idl_ok(e.source_id)) {
+    ++counters_.rejected_estimates;
+    event_once(kEvEstimateIdl, "state_estimate from 0x%08x built from another IDL", e.source_id);
+    if (e.stamp_ns > last_answered_) {
+      if (report_.mode != Mode::kFault) {
+        set_mode(Mode::kFault, Reason::kIdlMismatch,
+                 "state_estimate from 0x%08x built from another IDL", e.source_id);
+      }
+      answer_without_estimate(e.stamp_ns, "estimate refused");
+    }
+    return;
+  }
+  missed_steps_ = 0;  // the estimator is alive, whatever this sample's fate
+  if (e.stamp_ns <= last_answered_ || (has_pending_ && e.stamp_ns <= pending_.stamp_ns)) {
+    ++counters_.late_inputs;
+    event_once(kEvEstimateLate, "state_estimate for step %lld came after it was answered",
+               static_cast<long long>(e.stamp_ns));
+    return;
+  }
+  if (has_pending_) decide();  // the newer step closes the older one's window
+  const bool finite = std::isfinite(e.theta_rad) && std::isfinite(e.theta_dot_rad_s) &&
+                      std::isfinite(e.v_m_s) && std::isfinite(e.omega_rad_s) &&
+                      std::isfinite(e.h_m) && std::isfinite(e.roll_rad) &&
+                      finite2(e.hip_position_rad) && finite2(e.hip_velocity_rad_s);
+  if (!finite) {
+    ++counters_.rejected_estimates;
+    event_once(kEvEstimateInvalid, "state_estimate %lld non-finite",
+               static_cast<long long>(e.stamp_ns));
+    answer_without_estimate(e.stamp_ns, "state_estimate non-finite");
+    return;
+  }
+  pending_ = e;
+  has_pending_ = true;
+  ever_estimate_ = true;
+  last_estimate_stamp_ = e.stamp_ns;
+  if (tick_open_ && open_tick_ <= e.stamp_ns) tick_open_ = false;
+  try_decide();
+}
+
+void Supervisor::on_clock(std::int64_t stamp_ns) noexcept {
+  if (stamp_ns <= last_tick_) return;
+  last_tick_ = stamp_ns;
+  if (has_pending_ && stamp_ns > pending_.stamp_ns) decide();
+  // The previous tick's step never got an estimate before this one started.
+  if (tick_open_) ++missed_steps_;
+  tick_open_ = false;
+  if (stamp_ns <= last_answered_ || stamp_ns <= last_estimate_stamp_) return;
+  tick_open_ = true;
+  open_tick_ = stamp_ns;
+  if (missed_steps_ >= p_.estimate_stale_steps) {
+    answer_without_estimate(stamp_ns, "no state_estimate for the last steps");
+  }
+}
+
+void Supervisor::on_wall_timeout(std::int64_t now_ns) noexcept {
+  if (has_pending_) {
+    decide();
+  } else if (tick_open_) {
+    answer_without_estimate(open_tick_, "no state_estimate within the wall-clock bound");
+  } else if (ever_estimate_) {
+    answer_without_estimate(std::max(now_ns, last_answered_ + 1),
+                            "no state_estimate within the wall-clock bound");
+  }
+}
+
+// ---- decisions ----
+
+const Supervisor::Entry* Supervisor::find(int slot, std::int64_t stamp) const noexcept {
+  for (const Entry& e : slots_[slot].ring) {
+    if (e.stamp_ns == stamp) return &e;
+  }
+  return nullptr;
+}
+
+void Supervisor::try_decide() noexcept {
+  if (!has_pending_) return;
+  for (int s = 0; s < kNumSlots; ++s) {
+    if (slots_[s].waited && find(s, pending_.stamp_ns) == nullptr) return;
+  }
+  decide();
+}
+
+void Supervisor::decide() noexcept {
+  in_decision_ = true;
+  has_pending_ = false;
+  const Estimate e = pending_;
+  StepView v;
+  for (int s = 0; s < kNumSlots; ++s) {
+    SlotData& sd = slots_[s];
+    if (const Entry* en = find(s, e.stamp_ns)) {
+      v.state[s] = en->valid ? SlotState::kValid : SlotState::kInvalid;
+      v.p[s] = &en->p;
+      sd.idl_refused_open = false;
+    } else if (sd.waited) {
+      v.state[s] = SlotState::kStale;
+      ++counters_.stale_proposals;
+      sd.waited = false;  // waited for again once it publishes
+      event_once(s * 8 + kEvStale, "%s: no proposal for step %lld", kSlotName[s],
+                 static_cast<long long>(e.stamp_ns));
+    } else {
+      v.state[s] = sd.idl_refused_open ? SlotState::kStale : SlotState::kAbsent;
+    }
+  }
+  ++steps_since_operator_;
+  Targets cmd;
+  run_modes(e, v, cmd);
+  update_setpoint(&e, e.stamp_ns);
+  emit(e.stamp_ns, cmd);
+  for (int s = 0; s < kNumSlots; ++s) slots_[s].idl_refused_open = false;
+  in_decision_ = false;
+}
+
+void Supervisor::answer_without_estimate(std::int64_t stamp, const char* why) noexcept {
+  in_decision_ = true;
+  if (report_.mode != Mode::kSafeStop && report_.mode != Mode::kFault) {
+    set_mode(Mode::kSafeStop, Reason::kEstimateStale, "%s", why);
+  }
+  Targets cmd;
+  fill_safe(cmd);
+  report_.wheel_owner = Controller::kSupervisor;
+  report_.hip_owner = Controller::kSupervisor;
+  report_.phase = 0;
+  ++steps_since_operator_;
+  update_setpoint(nullptr, stamp);
+  tick_open_ = false;
+  emit(stamp, cmd);
+  in_decision_ = false;
+}
+
+bool Supervisor::slot_fault(const StepView& v, int slot, const char* what) noexcept {
+  const SlotState st = v.state[slot];
+  if (st == SlotState::kValid) return false;
+  if (st == SlotState::kInvalid) {
+    set_mode(Mode::kSafeStop, Reason::kProposalInvalid, "%s: invalid proposal (%s)",
+             kSlotName[slot], what);
+  } else if (slots_[slot].idl_refused_open) {
+    set_mode(Mode::kSafeStop, Reason::kIdlMismatch, "%s: writer built from another IDL (%s)",
+             kSlotName[slot], what);
+  } else {
+    set_mode(Mode::kSafeStop, Reason::kProposalStale, "%s: proposal missing (%s)", kSlotName[slot],
+             what);
+  }
+  return true;
+}
+
+void Supervisor::run_modes(const Estimate& e, const StepView& v, Targets& cmd) noexcept {
+  constexpr int kL = static_cast<int>(Slot::kLqr);
+  constexpr int kJ = static_cast<int>(Slot::kJump);
+  constexpr int kR = static_cast<int>(Slot::kRecovery);
+  fill_safe(cmd);
+  Controller wheel_owner = Controller::kSupervisor;
+  Controller hip_owner = Controller::kSupervisor;
+  std::uint8_t phase = 0;
+  report_.resting_position = e.resting_position;
+
+  const std::uint8_t request = request_;
+  request_ = kRequestNone;  // one-shot: acted on (or refused) in this step
+  const bool tilt_ok =
+      std::abs(e.theta_rad) <= p_.tilt_limit_rad && std::abs(e.roll_rad) <= p_.roll_limit_rad;
+  const bool upright =
+      std::abs(e.theta_rad) <= p_.upright_tilt_rad && std::abs(e.roll_rad) <= p_.roll_limit_rad &&
+      e.resting_position == kRestingNone && (e.status & kEstimateInitializing) == 0;
+  auto valid = [&](int s) { return v.state[s] == SlotState::kValid; };
+  const Proposal* lqr = v.p[kL];
+  const bool lqr_ready = valid(kL) && lqr->active && owns_wheels(lqr->ownership);
+
+  // The LQR balancing: its wheels, its hips if it asks for them, else the supervisor's hold.
+  auto balance = [&]() -> bool {
+    if (!lqr_ready) {
+      if (!slot_fault(v, kL, "balancing")) {
+        set_mode(Mode::kSafeStop, Reason::kProposalStale, "ctrl/lqr inactive or not asking wheels");
+      }
+      fill_safe(cmd);
+      wheel_owner = hip_owner = Controller::kSupervisor;
+      return false;
+    }
+    take_wheels(cmd, *lqr);
+    wheel_owner = Controller::kLqr;
+    if (owns_hips(lqr->ownership)) {
+      take_hips(cmd, *lqr);
+      hip_owner = Controller::kLqr;
+    } else {
+      fill_hold(cmd, e);
+      hip_owner = Controller::kSupervisor;
+    }
+    return true;
+  };
+  auto refuse = [&](const char* what) {
+    event_once(kEvRequestRefused, "request refused: %s", what);
+  };
+
+  Mode m = report_.mode;
+  if (m == Mode::kFault) goto done;
+  if (m == Mode::kSafeStop) {
+    if (need_disable_ || !enabled_) goto done;
+    set_mode(Mode::kStartup, Reason::kOperator, "re-enabled by the operator");
+    m = Mode::kStartup;
+  }
+
+  if (m == Mode::kStartup || m == Mode::kResting) {
+    if (m == Mode::kStartup && e.resting_position != kRestingNone) {
+      set_mode(Mode::kResting, Reason::kRestingDetected, "resting position %u detected",
+               e.resting_position);
+      m = Mode::kResting;
+    }
+    if (m == Mode::kResting && request == kRequestStandUp) {
+      if (!enabled_) {
+        refuse("stand-up while disabled");
+      } else if (e.resting_position == kRestingSideways) {
+        refuse("stand-up from sideways: not recoverable");
+      } else if (e.resting_position == kRestingNone) {
+        refuse("stand-up: not resting");
+      } else if (!valid(kR)) {
+        refuse("stand-up: no recovery controller");
+      } else {
+        set_mode(Mode::kStandingUp, Reason::kOperator, "stand-up requested from resting %u",
+                 e.resting_position);
+        m = Mode::kStandingUp;
+      }
+    } else if (request != kRequestNone) {
+      refuse("maneuver not possible in this mode");
+    }
+    if (m != Mode::kStandingUp) {
+      if (enabled_ && upright && lqr_ready) {
+        set_mode(Mode::kBalancing, Reason::kUpright, "upright and enabled: balancing");
+        balance();
+        phase = lqr->phase;
+      }
+      goto done;
+    }
+  }
+
+  // Modes with a controller in charge.
+  if (!enabled_) {
+    set_mode(Mode::kSafeStop, Reason::kDisabled, "disabled by the operator");
+    goto done;
+  }
+  if ((m == Mode::kBalancing || m == Mode::kJumping) && !tilt_ok) {
+    set_mode(Mode::kSafeStop, Reason::kTiltLimit, "tilt %.3f rad, roll %.3f rad beyond limits",
+             e.theta_rad, e.roll_rad);
+    goto done;
+  }
+
+  if (m == Mode::kBalancing) {
+    if (request == kRequestJump) {
+      if (valid(kJ)) {
+        set_mode(Mode::kJumping, Reason::kOperator, "jump requested");
+        m = Mode::kJumping;
+      } else {
+        refuse("jump: no jump controller");
+      }
+    } else if (request == kRequestSitDown) {
+      if (valid(kR)) {
+        set_mode(Mode::kSittingDown, Reason::kOperator, "sit-down requested");
+        m = Mode::kSittingDown;
+      } else {
+        refuse("sit-down: no recovery controller");
+      }
+    } else if (request == kRequestStandUp) {
+      refuse("stand-up while balancing");
+    }
+    if (m == Mode::kBalancing) {
+      if (balance()) phase = lqr->phase;
+      goto done;
+    }
+  }
+
+  if (m == Mode::kJumping) {
+    if (slot_fault(v, kJ, "jumping")) goto done;
+    const Proposal& j = *v.p[kJ];
+    const bool going = j.active && j.phase != kJumpIdle;
+    if (!going && !maneuver_started_) {
+      if (++maneuver_wait_ > p_.maneuver_start_timeout_steps) {
+        set_mode(Mode::kBalancing, Reason::kManeuverAborted, "jump did not start within %d steps",
+                 p_.maneuver_start_timeout_steps);
+      }
+      if (balance()) phase = j.phase;
+      goto done;
+    }
+    if (!going || j.request_balance || j.phase == kJumpDone) {
+      set_mode(Mode::kBalancing, Reason::kManeuverDone, "jump done");
+      if (balance()) phase = lqr->phase;
+      goto done;
+    }
+    if (j.phase == kJumpAborted) {
+      set_mode(Mode::kBalancing, Reason::kManeuverAborted, "jump aborted by the jump controller");
+      if (balance()) phase = lqr->phase;
+      goto done;
+    }
+    maneuver_started_ = true;
+    phase = j.phase;
+    if (j.phase == kJumpFlight) {
+      // In flight the stabiliser is off: the jump controller's wheels if it asks, else zero.
+      if (owns_wheels(j.ownership)) {
+        take_wheels(cmd, j);
+        wheel_owner = Controller::kJump;
+      } else {
+        cmd.wheel_mode = kWheelTorque;
+        cmd.wheel_torque_nm = {0.0, 0.0};
+        cmd.wheel_damping_nm_s_rad = 0;
+        wheel_owner = Controller::kSupervisor;
+      }
+    } else {
+      // Retract, trigger, extract, land: the LQR keeps the wheels.
+      if (!lqr_ready) {
+        if (!slot_fault(v, kL, "jump ground phase")) {
+          set_mode(Mode::kSafeStop, Reason::kProposalStale, "ctrl/lqr inactive during a jump");
+        }
+        fill_safe(cmd);
+        goto done;
+      }
+      take_wheels(cmd, *lqr);
+      wheel_owner = Controller::kLqr;
+    }
+    if (owns_hips(j.ownership)) {
+      take_hips(cmd, j);
+      hip_owner = Controller::kJump;
+    } else {
+      fill_hold(cmd, e);
+      hip_owner = Controller::kSupervisor;
+    }
+    goto done;
+  }
+
+  if (m == Mode::kStandingUp) {
+    if (slot_fault(v, kR, "standing up")) goto done;
+    const Proposal& r = *v.p[kR];
+    const bool going = r.active && r.phase != kRecoveryIdle;
+    const bool handover =
+        (going || maneuver_started_) &&
+        (r.request_balance || r.phase == kRecoveryHandover || r.phase == kRecoveryDone);
+    if (handover) {
+      // Upright: the LQR takes both in this very step.
+      if (lqr_ready) {
+        set_mode(Mode::kBalancing, Reason::kUpright, "stand-up handed over to balancing");
+        balance();
+        phase = lqr->phase;
+      } else if (!slot_fault(v, kL, "stand-up hand-over")) {
+        set_mode(Mode::kSafeStop, Reason::kProposalStale, "ctrl/lqr not ready at hand-over");
+      }
+      goto done;
+    }
+    if (!going) {
+      if (maneuver_started_) {
+        set_mode(Mode::kResting, Reason::kManeuverAborted, "recovery stopped before upright");
+      } else if (++maneuver_wait_ > p_.maneuver_start_timeout_steps) {
+        set_mode(Mode::kResting, Reason::kManeuverAborted, "stand-up did not start within %d steps",
+                 p_.maneuver_start_timeout_steps);
+      }
+      goto done;
+    }
+    if (r.phase == kRecoveryAborted || r.phase == kRecoverySitDown) {
+      set_mode(Mode::kResting, Reason::kManeuverAborted, "stand-up aborted (phase %u)", r.phase);
+      goto done;
+    }
+    maneuver_started_ = true;
+    phase = r.phase;
+    if (owns_wheels(r.ownership)) {
+      take_wheels(cmd, r);
+      wheel_owner = Controller::kRecovery;
+    }
+    if (owns_hips(r.ownership)) {
+      take_hips(cmd, r);
+      hip_owner = Controller::kRecovery;
+    }
+    goto done;
+  }
+
+  if (m == Mode::kSittingDown) {
+    if (slot_fault(v, kR, "sitting down")) goto done;
+    const Proposal& r = *v.p[kR];
+    const bool going = r.active && r.phase != kRecoveryIdle;
+    if (!going && !maneuver_started_) {
+      if (!tilt_ok) {
+        set_mode(Mode::kSafeStop, Reason::kTiltLimit, "tilt %.3f rad beyond limits", e.theta_rad);
+        goto done;
+      }
+      if (++maneuver_wait_ > p_.maneuver_start_timeout_steps) {
+        set_mode(Mode::kBalancing, Reason::kManeuverAborted,
+                 "sit-down did not start within %d steps", p_.maneuver_start_timeout_steps);
+      }
+      if (balance()) phase = r.phase;
+      goto done;
+    }
+    if (!going || r.phase == kRecoveryDone) {
+      set_mode(Mode::kResting, Reason::kManeuverDone, "sat down");
+      goto done;
+    }
+    if (r.phase == kRecoveryAborted) {
+      if (tilt_ok && lqr_ready) {
+        set_mode(Mode::kBalancing, Reason::kManeuverAborted, "sit-down aborted: balancing");
+        balance();
+        phase = lqr->phase;
+      } else {
+        set_mode(Mode::kResting, Reason::kManeuverAborted, "sit-down aborted");
+      }
+      goto done;
+    }
+    maneuver_started_ = true;
+    phase = r.phase;
+    if (owns_wheels(r.ownership)) {
+      take_wheels(cmd, r);
+      wheel_owner = Controller::kRecovery;
+    }
+    if (owns_hips(r.ownership)) {
+      take_hips(cmd, r);
+      hip_owner = Controller::kRecovery;
+    }
+    goto done;
+  }
+
+done:
+  if (report_.mode == Mode::kSafeStop || report_.mode == Mode::kFault ||
+      report_.mode == Mode::kStartup || report_.mode == Mode::kResting) {
+    // Whatever led here, these modes command the safe state.
+    fill_safe(cmd);
+    wheel_owner = hip_owner = Controller::kSupervisor;
+    phase = 0;
+  }
+  if (wheel_owner != report_.wheel_owner || hip_owner != report_.hip_owner ||
+      phase != report_.phase) {
+    mode_dirty_ = true;
+  }
+  report_.wheel_owner = wheel_owner;
+  report_.hip_owner = hip_owner;
+  report_.phase = phase;
+}
+
+void Supervisor::update_setpoint(const Estimate* e, std::int64_t stamp) noexcept {
+  const Mode m = report_.mode;
+  const bool moving = m == Mode::kBalancing || m == Mode::kJumping;
+  const bool fresh = have_operator_ && steps_since_operator_ <= p_.operator_stale_steps;
+  const double dt = p_.period_s;
+  sp_.stamp_ns = stamp;
+  sp_.enabled = enabled_;
+  sp_.source = fresh ? kSourceOperator : kSourceNone;
+  const double h_target =
+      have_h_ref_ ? std::clamp(op_.h_m, p_.height_min_m, p_.height_max_m) : p_.height_default_m;
+  if (!moving) {
+    // No motion references outside balancing; the height follows the robot so a hand-over to
+    // balancing starts from where the legs are.
+    sp_.v_m_s = 0;
+    sp_.omega_rad_s = 0;
+    sp_.beta_rad = 0;
+    if (e != nullptr) sp_.h_m = std::clamp(e->h_m, p_.height_min_m, p_.height_max_m);
+    return;
+  }
+  double v_t = 0, w_t = 0, b_t = 0;
+  if (enabled_ && fresh) {
+    v_t = clamp_abs(op_.v_m_s, p_.v_max_m_s);
+    w_t = clamp_abs(op_.omega_rad_s, p_.omega_max_rad_s);
+    b_t = clamp_abs(op_.beta_rad, p_.beta_max_rad);
+  }
+  sp_.v_m_s = toward(sp_.v_m_s, v_t, p_.accel_max_m_s2 * dt);
+  sp_.omega_rad_s = toward(sp_.omega_rad_s, w_t, p_.yaw_accel_max_rad_s2 * dt);
+  sp_.beta_rad = toward(sp_.beta_rad, b_t, p_.beta_rate_rad_s * dt);
+  sp_.h_m = toward(sp_.h_m, h_target, p_.height_rate_m_s * dt);
+}
+
+// ---- outputs ----
+
+void Supervisor::emit(std::int64_t stamp, const Targets& cmd_in) noexcept {
+  out_.command = cmd_in;
+  if (!targets_finite(out_.command)) {
+    // Cannot happen with validated proposals and parameters; if it does, the command is not sent.
+    fill_safe(out_.command);
+    set_mode(Mode::kFault, Reason::kProposalInvalid, "non-finite command at step %lld",
+             static_cast<long long>(stamp));
+    report_.wheel_owner = report_.hip_owner = Controller::kSupervisor;
+  }
+  out_.stamp_ns = stamp;
+  out_.mode = report_.mode;
+  out_.setpoint = sp_;
+  last_answered_ = stamp;
+  ++counters_.answered_steps;
+  sink_.on_step(out_);
+  if (mode_dirty_ || ++steps_since_mode_ >= p_.mode_publish_period_steps) {
+    report_.stamp_ns = stamp;
+    report_.rejected_proposals = counters_.rejected_proposals;
+    report_.safety_trips = counters_.safety_trips;
+    sink_.on_mode(report_);
+    steps_since_mode_ = 0;
+    mode_dirty_ = false;
+  }
+}
+
+void Supervisor::set_mode(Mode m, Reason r, const char* fmt, ...) noexcept {
+  if (report_.mode == Mode::kFault || report_.mode == m) return;
+  if (m == Mode::kSafeStop || m == Mode::kFault) {
+    ++counters_.safety_trips;
+    need_disable_ = enabled_;  // leaving SAFE_STOP takes a disable, then an enable
+  }
+  std::va_list args;
+  va_start(args, fmt);
+  std::vsnprintf(scratch_.data(), scratch_.size(), fmt, args);
+  va_end(args);
+  std::snprintf(line_.data(), line_.size(), "mode %s -> %s: %s", mode_name(report_.mode),
+                mode_name(m), scratch_.data());
+  report_.detail = scratch_;
+  report_.mode = m;
+  report_.reason = r;
+  maneuver_started_ = false;
+  maneuver_wait_ = 0;
+  logged_ = 0;
+  mode_dirty_ = true;
+  sink_.on_log(line_.data());
+  if (!in_decision_) {
+    report_.rejected_proposals = counters_.rejected_proposals;
+    report_.safety_trips = counters_.safety_trips;
+    sink_.on_mode(report_);
+  }
+}
+
+void Supervisor::event_once(int kind, const char* fmt, ...) noexcept {
+  const std::uint64_t bit = std::uint64_t{1} << kind;
+  if (logged_ & bit) return;
+  logged_ |= bit;
+  std::va_list args;
+  va_start(args, fmt);
+  std::vsnprintf(report_.detail.data(), report_.detail.size(), fmt, args);
+  va_end(args);
+  sink_.on_log(report_.detail.data());
+  report_.rejected_proposals = counters_.rejected_proposals;
+  report_.safety_trips = counters_.safety_trips;
+  if (in_decision_) {
+    mode_dirty_ = true;
+  } else {
+    sink_.on_mode(report_);
+  }
+}
+
+void Supervisor::fill_safe(Targets& t) const noexcept {
+  t = Targets{};
+  if (p_.safe_wheel_damping) {
+    t.wheel_mode = kWheelDamping;
+    t.wheel_damping_nm_s_rad = p_.safe_wheel_damping_nm_s_rad;
+  } else {
+    t.wheel_mode = kWheelTorque;
+  }
+  for (int i = 0; i < 2; ++i) {
+    t.hip_mode[i] = kHipDamping;
+    t.hip_kd_nm_s_rad[i] = p_.safe_hip_damping_nm_s_rad;
+  }
+}
+
+void Supervisor::fill_hold(Targets& t, const Estimate& e) const noexcept {
+  for (int i = 0; i < 2; ++i) {
+    t.hip_mode[i] = kHipImpedance;
+    t.hip_position_rad[i] =
+        std::clamp(e.hip_position_rad[i], p_.hip_angle_min_rad, p_.hip_angle_max_rad);
+    t.hip_velocity_rad_s[i] = 0;
+    t.hip_torque_ff_nm[i] = 0;
+    t.hip_kp_nm_rad[i] = p_.hold_hip_kp_nm_rad;
+    t.hip_kd_nm_s_rad[i] = p_.hold_hip_kd_nm_s_rad;
+  }
+}
+
+void Supervisor::take_wheels(Targets& t, const Proposal& p) noexcept {
+  t.wheel_mode = p.targets.wheel_mode;
+  t.wheel_torque_nm = p.targets.wheel_torque_nm;
+  t.wheel_damping_nm_s_rad = p.targets.wheel_damping_nm_s_rad;
+}
+
+void Supervisor::take_hips(Targets& t, const Proposal& p) noexcept {
+  t.hip_mode = p.targets.hip_mode;
+  t.hip_position_rad = p.targets.hip_position_rad;
+  t.hip_velocity_rad_s = p.targets.hip_velocity_rad_s;
+  t.hip_torque_ff_nm = p.targets.hip_torque_ff_nm;
+  t.hip_kp_nm_rad = p.targets.hip_kp_nm_rad;
+  t.hip_kd_nm_s_rad = p.targets.hip_kd_nm_s_rad;
+}
+
+}  // namespace ascento::supervisor

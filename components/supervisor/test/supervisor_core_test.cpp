@@ -1,0 +1,962 @@
+// Unit tests of the supervisor core: fusion per step, every mode transition, every ownership
+// rule and hand-over (step-exact), setpoint gating, every safety trigger, rejection counting.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include "ascento/supervisor/supervisor.hpp"
+
+namespace sv = ascento::supervisor;
+using sv::Controller;
+using sv::Mode;
+using sv::Reason;
+using sv::Slot;
+
+namespace {
+
+constexpr std::uint64_t kHash = 0xabcdef0123456789ULL;
+constexpr std::uint32_t kEstSrc = 0x11, kLqrSrc = 0x22, kJumpSrc = 0x33, kRecSrc = 0x44,
+                        kOpSrc = 0x55, kRogueSrc = 0x66;
+constexpr double kNan = std::numeric_limits<double>::quiet_NaN();
+
+std::int64_t stamp(int k) { return 1'000'000'000LL + k * 1'000'000LL; }
+
+struct Recorder final : sv::Sink {
+  std::vector<sv::StepOutput> steps;
+  std::vector<sv::ModeReport> modes;
+  std::vector<std::string> logs;
+  void on_step(const sv::StepOutput& o) override { steps.push_back(o); }
+  void on_mode(const sv::ModeReport& r) override { modes.push_back(r); }
+  void on_log(const char* l) override { logs.emplace_back(l); }
+  int logs_containing(const std::string& s) const {
+    int n = 0;
+    for (const auto& l : logs) n += l.find(s) != std::string::npos;
+    return n;
+  }
+};
+
+sv::Estimate est(int k, double theta = 0.0, std::uint8_t resting = sv::kRestingNone) {
+  sv::Estimate e;
+  e.stamp_ns = stamp(k);
+  e.source_id = kEstSrc;
+  e.theta_rad = theta;
+  e.h_m = 0.45;
+  e.hip_position_rad = {0.3, 0.3};
+  e.resting_position = resting;
+  return e;
+}
+
+sv::Proposal lqr(int k, double tau = 1.25, std::uint8_t own = sv::kOwnBoth) {
+  sv::Proposal p;
+  p.stamp_ns = stamp(k);
+  p.source_id = kLqrSrc;
+  p.controller = 2;
+  p.active = true;
+  p.ownership = own;
+  p.targets.wheel_mode = sv::kWheelTorque;
+  p.targets.wheel_torque_nm = {tau, tau + 0.5};
+  p.targets.hip_mode = {sv::kHipPosition, sv::kHipPosition};
+  p.targets.hip_position_rad = {0.31, 0.32};
+  return p;
+}
+
+sv::Proposal jump(int k, bool active, std::uint8_t phase, std::uint8_t own = sv::kOwnHips) {
+  sv::Proposal p;
+  p.stamp_ns = stamp(k);
+  p.source_id = kJumpSrc;
+  p.controller = 3;
+  p.active = active;
+  p.phase = phase;
+  p.ownership = own;
+  p.targets.wheel_mode = sv::kWheelTorque;
+  p.targets.wheel_torque_nm = {-0.7, -0.7};
+  p.targets.hip_mode = {sv::kHipImpedance, sv::kHipImpedance};
+  p.targets.hip_position_rad = {0.8, 0.8};
+  p.targets.hip_kp_nm_rad = {200, 200};
+  p.targets.hip_kd_nm_s_rad = {5, 5};
+  p.targets.hip_torque_ff_nm = {30, 30};
+  return p;
+}
+
+sv::Proposal rec(int k, bool active, std::uint8_t phase, std::uint8_t own = sv::kOwnBoth) {
+  sv::Proposal p;
+  p.stamp_ns = stamp(k);
+  p.source_id = kRecSrc;
+  p.controller = 4;
+  p.active = active;
+  p.phase = phase;
+  p.ownership = own;
+  p.targets.wheel_mode = sv::kWheelTorque;
+  p.targets.wheel_torque_nm = {-2.0, -2.0};
+  p.targets.hip_mode = {sv::kHipPosition, sv::kHipPosition};
+  p.targets.hip_position_rad = {-0.2, -0.2};
+  return p;
+}
+
+sv::OperatorInput op(bool enable, double v = 0, double omega = 0, double h = 0.45,
+                     std::uint8_t request = sv::kRequestNone, std::uint32_t id = 0) {
+  sv::OperatorInput o;
+  o.source_id = kOpSrc;
+  o.enable = enable;
+  o.v_m_s = v;
+  o.omega_rad_s = omega;
+  o.h_m = h;
+  o.request = request;
+  o.request_id = id;
+  return o;
+}
+
+class SupervisorTest : public ::testing::Test {
+ protected:
+  void make(const sv::SupervisorParams& p = {}) {
+    params_ = p;
+    rec_ = Recorder{};
+    sup_ = std::make_unique<sv::Supervisor>(p, kHash, rec_);
+  }
+  void SetUp() override { make(); }
+
+  // One lockstep step: clock tick, estimate, then the proposals given. Returns the outputs the
+  // step produced (expected: exactly one).
+  std::size_t step(const sv::Estimate& e, std::initializer_list<std::pair<Slot, sv::Proposal>> ps) {
+    const std::size_t before = rec_.steps.size();
+    sup_->on_clock(e.stamp_ns);
+    sup_->on_estimate(e);
+    for (const auto& [s, p] : ps) sup_->on_proposal(s, p);
+    return rec_.steps.size() - before;
+  }
+  const sv::StepOutput& last() const { return rec_.steps.back(); }
+  // Balancing at step 0 with an enabled operator.
+  void start_balancing() {
+    sup_->on_operator(op(true));
+    ASSERT_EQ(step(est(0), {{Slot::kLqr, lqr(0)}}), 1u);
+    ASSERT_EQ(sup_->mode(), Mode::kBalancing);
+  }
+  void expect_safe(const sv::StepOutput& o) {
+    EXPECT_EQ(o.command.wheel_mode, sv::kWheelDamping);
+    EXPECT_DOUBLE_EQ(o.command.wheel_damping_nm_s_rad, params_.safe_wheel_damping_nm_s_rad);
+    EXPECT_EQ(o.command.wheel_torque_nm[0], 0.0);
+    EXPECT_EQ(o.command.hip_mode[0], sv::kHipDamping);
+    EXPECT_EQ(o.command.hip_mode[1], sv::kHipDamping);
+    EXPECT_DOUBLE_EQ(o.command.hip_kd_nm_s_rad[0], params_.safe_hip_damping_nm_s_rad);
+    EXPECT_EQ(sup_->report().wheel_owner, Controller::kSupervisor);
+    EXPECT_EQ(sup_->report().hip_owner, Controller::kSupervisor);
+  }
+
+  Recorder rec_;
+  sv::SupervisorParams params_;
+  std::unique_ptr<sv::Supervisor> sup_;
+};
+
+// ---- start-up and resting ----
+
+TEST_F(SupervisorTest, StartupWithoutOperatorCommandsTheSafeState) {
+  ASSERT_EQ(step(est(0), {{Slot::kLqr, lqr(0)}}), 1u);
+  EXPECT_EQ(sup_->mode(), Mode::kStartup);
+  EXPECT_EQ(last().stamp_ns, stamp(0));
+  expect_safe(last());
+  EXPECT_FALSE(last().setpoint.enabled);
+}
+
+TEST_F(SupervisorTest, EnabledAndUprightBalancesInTheSameStepWithTheLqrTorques) {
+  sup_->on_operator(op(true));
+  ASSERT_EQ(step(est(0), {{Slot::kLqr, lqr(0, 1.25)}}), 1u);
+  EXPECT_EQ(sup_->mode(), Mode::kBalancing);
+  EXPECT_EQ(sup_->report().reason, Reason::kUpright);
+  EXPECT_EQ(last().mode, Mode::kBalancing);
+  EXPECT_EQ(last().command.wheel_mode, sv::kWheelTorque);
+  EXPECT_EQ(last().command.wheel_torque_nm[0], 1.25);
+  EXPECT_EQ(last().command.wheel_torque_nm[1], 1.75);
+  EXPECT_EQ(last().command.hip_position_rad[1], 0.32);
+  EXPECT_EQ(sup_->report().wheel_owner, Controller::kLqr);
+  EXPECT_EQ(sup_->report().hip_owner, Controller::kLqr);
+  ASSERT_FALSE(rec_.modes.empty());
+  EXPECT_EQ(rec_.modes.back().mode, Mode::kBalancing);
+}
+
+TEST_F(SupervisorTest, LqrAskingOnlyWheelsGetsTheSupervisorsHipHold) {
+  sup_->on_operator(op(true));
+  step(est(0), {{Slot::kLqr, lqr(0, 1.0, sv::kOwnWheels)}});
+  EXPECT_EQ(sup_->mode(), Mode::kBalancing);
+  EXPECT_EQ(sup_->report().wheel_owner, Controller::kLqr);
+  EXPECT_EQ(sup_->report().hip_owner, Controller::kSupervisor);
+  EXPECT_EQ(last().command.hip_mode[0], sv::kHipImpedance);
+  EXPECT_DOUBLE_EQ(last().command.hip_position_rad[0], 0.3);  // the measured angle
+  EXPECT_DOUBLE_EQ(last().command.hip_kp_nm_rad[0], params_.hold_hip_kp_nm_rad);
+}
+
+TEST_F(SupervisorTest, TiltedOrInitializingDoesNotStartBalancing) {
+  sup_->on_operator(op(true));
+  step(est(0, 0.3), {{Slot::kLqr, lqr(0)}});
+  EXPECT_EQ(sup_->mode(), Mode::kStartup);
+  auto e = est(1);
+  e.status = sv::kEstimateInitializing;
+  step(e, {{Slot::kLqr, lqr(1)}});
+  EXPECT_EQ(sup_->mode(), Mode::kStartup);
+  step(est(2), {{Slot::kLqr, lqr(2)}});
+  EXPECT_EQ(sup_->mode(), Mode::kBalancing);
+}
+
+TEST_F(SupervisorTest, RestingPositionIsDetectedAndPublished) {
+  step(est(0, -1.2, sv::kRestingSitting), {{Slot::kLqr, lqr(0)}});
+  EXPECT_EQ(sup_->mode(), Mode::kResting);
+  EXPECT_EQ(sup_->report().reason, Reason::kRestingDetected);
+  EXPECT_EQ(sup_->report().resting_position, sv::kRestingSitting);
+  expect_safe(last());
+  // Enabled while resting: still resting (the stand-up is a request), safe command.
+  sup_->on_operator(op(true));
+  step(est(1, -1.2, sv::kRestingSitting), {{Slot::kLqr, lqr(1)}});
+  EXPECT_EQ(sup_->mode(), Mode::kResting);
+  expect_safe(last());
+}
+
+// ---- fusion ----
+
+TEST_F(SupervisorTest, WaitsForTheLqrProposalOfTheSameStep) {
+  sup_->on_operator(op(true));
+  sup_->on_clock(stamp(0));
+  sup_->on_estimate(est(0));
+  EXPECT_TRUE(rec_.steps.empty());
+  EXPECT_TRUE(sup_->waiting());
+  sup_->on_proposal(Slot::kLqr, lqr(0, 0.5));
+  ASSERT_EQ(rec_.steps.size(), 1u);
+  EXPECT_EQ(last().stamp_ns, stamp(0));
+  EXPECT_EQ(last().command.wheel_torque_nm[0], 0.5);
+}
+
+TEST_F(SupervisorTest, ProposalArrivingBeforeItsEstimateIsKeptForThatStep) {
+  sup_->on_operator(op(true));
+  sup_->on_proposal(Slot::kLqr, lqr(0, 0.7));
+  sup_->on_proposal(Slot::kLqr, lqr(1, 0.9));  // even a step ahead
+  EXPECT_TRUE(rec_.steps.empty());
+  sup_->on_estimate(est(0));
+  ASSERT_EQ(rec_.steps.size(), 1u);
+  EXPECT_EQ(last().command.wheel_torque_nm[0], 0.7);
+  sup_->on_estimate(est(1));
+  ASSERT_EQ(rec_.steps.size(), 2u);
+  EXPECT_EQ(last().command.wheel_torque_nm[0], 0.9);
+}
+
+TEST_F(SupervisorTest, NextEstimateClosesTheStepAndAMissingOwnerLeadsToSafeStop) {
+  start_balancing();
+  sup_->on_estimate(est(1));  // no LQR for step 1
+  EXPECT_EQ(rec_.steps.size(), 1u);
+  sup_->on_estimate(est(2));         // step 2's estimate closes step 1
+  ASSERT_EQ(rec_.steps.size(), 3u);  // step 1 (stale) and step 2 (LQR no longer waited for)
+  EXPECT_EQ(rec_.steps[1].stamp_ns, stamp(1));
+  EXPECT_EQ(rec_.steps[1].mode, Mode::kSafeStop);
+  expect_safe(rec_.steps[1]);
+  EXPECT_EQ(sup_->report().reason, Reason::kProposalStale);
+  EXPECT_EQ(sup_->counters().stale_proposals, 1u);
+  EXPECT_EQ(sup_->counters().safety_trips, 1u);
+  EXPECT_EQ(rec_.steps[2].stamp_ns, stamp(2));
+}
+
+TEST_F(SupervisorTest, ClockTickOrWallTimeoutClosesAStepLikewise) {
+  start_balancing();
+  sup_->on_estimate(est(1));
+  sup_->on_clock(stamp(2));
+  ASSERT_EQ(rec_.steps.size(), 2u);
+  EXPECT_EQ(rec_.steps[1].stamp_ns, stamp(1));
+  EXPECT_EQ(sup_->mode(), Mode::kSafeStop);
+
+  make();
+  start_balancing();
+  sup_->on_estimate(est(1));
+  sup_->on_wall_timeout(0);
+  ASSERT_EQ(rec_.steps.size(), 2u);
+  EXPECT_EQ(rec_.steps[1].stamp_ns, stamp(1));
+  EXPECT_EQ(sup_->report().reason, Reason::kProposalStale);
+}
+
+TEST_F(SupervisorTest, LateInputsNeverGiveASecondCommandForAStep) {
+  start_balancing();
+  sup_->on_proposal(Slot::kLqr, lqr(0, 3.0));  // again for step 0
+  sup_->on_estimate(est(0));
+  EXPECT_EQ(rec_.steps.size(), 1u);
+  EXPECT_EQ(sup_->counters().late_inputs, 2u);
+  EXPECT_EQ(step(est(1), {{Slot::kLqr, lqr(1, 0.2)}}), 1u);
+  EXPECT_EQ(last().command.wheel_torque_nm[0], 0.2);
+}
+
+TEST_F(SupervisorTest, AbsentControllersAreNotWaitedForUntilTheyPublish) {
+  start_balancing();
+  // The jump controller appears: its first proposal (for step 1) arrives after step 1 was
+  // decided, so it is late; from step 2 on it is waited for.
+  EXPECT_EQ(step(est(1), {{Slot::kLqr, lqr(1)}}), 1u);
+  sup_->on_proposal(Slot::kJump, jump(1, false, sv::kJumpIdle));
+  EXPECT_EQ(step(est(2), {{Slot::kLqr, lqr(2)}}), 0u);
+  sup_->on_proposal(Slot::kJump, jump(2, false, sv::kJumpIdle));
+  EXPECT_EQ(rec_.steps.size(), 3u);
+  // It goes silent: step 3 closes with it stale (it owned nothing: no trip), then it is not
+  // waited for any more.
+  EXPECT_EQ(step(est(3), {{Slot::kLqr, lqr(3)}}), 0u);
+  EXPECT_EQ(step(est(4), {{Slot::kLqr, lqr(4)}}), 2u);
+  EXPECT_EQ(sup_->mode(), Mode::kBalancing);
+  EXPECT_EQ(sup_->counters().stale_proposals, 1u);
+  EXPECT_EQ(sup_->counters().safety_trips, 0u);
+}
+
+TEST_F(SupervisorTest, ConfiguredControllersAreWaitedForFromStepZero) {
+  sv::SupervisorParams p;
+  p.wait_for = {true, true, false};
+  make(p);
+  sup_->on_operator(op(true));
+  EXPECT_EQ(step(est(0), {{Slot::kLqr, lqr(0)}}), 0u);
+  sup_->on_proposal(Slot::kJump, jump(0, false, sv::kJumpIdle));
+  EXPECT_EQ(rec_.steps.size(), 1u);
+}
+
+// ---- jump (paper IV-B) ----
+
+TEST_F(SupervisorTest, JumpPhasesGrantOwnershipStepExactly) {
+  start_balancing();
+  step(est(1), {{Slot::kLqr, lqr(1)}, {Slot::kJump, jump(1, false, sv::kJumpIdle)}});
+  sup_->on_operator(op(true, 0, 0, 0.45, sv::kRequestJump, 7));
+  // The request switches the mode at once; until the jump controller is active the LQR keeps both.
+  ASSERT_EQ(step(est(2), {{Slot::kLqr, lqr(2)}, {Slot::kJump, jump(2, false, sv::kJumpIdle)}}), 1u);
+  EXPECT_EQ(sup_->mode(), Mode::kJumping);
+  EXPECT_EQ(sup_->report().reason, Reason::kOperator);
+  EXPECT_EQ(sup_->report().hip_owner, Controller::kLqr);
+  EXPECT_EQ(last().command.hip_mode[0], sv::kHipPosition);
+
+  int k = 3;
+  for (std::uint8_t ph : {sv::kJumpRetract, sv::kJumpTrigger, sv::kJumpExtract}) {
+    ASSERT_EQ(step(est(k), {{Slot::kLqr, lqr(k, 1.0)}, {Slot::kJump, jump(k, true, ph)}}), 1u);
+    EXPECT_EQ(sup_->report().phase, ph);
+    EXPECT_EQ(sup_->report().wheel_owner, Controller::kLqr) << int(ph);
+    EXPECT_EQ(sup_->report().hip_owner, Controller::kJump) << int(ph);
+    EXPECT_EQ(last().command.wheel_torque_nm[0], 1.0);
+    EXPECT_EQ(last().command.hip_mode[0], sv::kHipImpedance);
+    EXPECT_EQ(last().command.hip_torque_ff_nm[1], 30.0);
+    ++k;
+  }
+  // Flight, jump asking only hips: the stabiliser is off, wheels zero torque.
+  step(est(k), {{Slot::kLqr, lqr(k, 1.0)}, {Slot::kJump, jump(k, true, sv::kJumpFlight)}});
+  EXPECT_EQ(sup_->report().wheel_owner, Controller::kSupervisor);
+  EXPECT_EQ(sup_->report().hip_owner, Controller::kJump);
+  EXPECT_EQ(last().command.wheel_mode, sv::kWheelTorque);
+  EXPECT_EQ(last().command.wheel_torque_nm[0], 0.0);
+  ++k;
+  // Flight, jump asking both: it gets the wheels too.
+  step(est(k),
+       {{Slot::kLqr, lqr(k, 1.0)}, {Slot::kJump, jump(k, true, sv::kJumpFlight, sv::kOwnBoth)}});
+  EXPECT_EQ(sup_->report().wheel_owner, Controller::kJump);
+  EXPECT_EQ(last().command.wheel_torque_nm[0], -0.7);
+  ++k;
+  // Flight without an LQR proposal: not needed, no trip.
+  sup_->on_clock(stamp(k));
+  sup_->on_estimate(est(k));
+  sup_->on_proposal(Slot::kJump, jump(k, true, sv::kJumpFlight));
+  sup_->on_clock(stamp(k + 1));
+  EXPECT_EQ(sup_->mode(), Mode::kJumping);
+  EXPECT_EQ(last().stamp_ns, stamp(k));
+  ++k;
+  // Land: balancing resumes on the wheels, hips stay with the jump controller.
+  step(est(k), {{Slot::kLqr, lqr(k, 2.0)}, {Slot::kJump, jump(k, true, sv::kJumpLand)}});
+  EXPECT_EQ(sup_->report().wheel_owner, Controller::kLqr);
+  EXPECT_EQ(sup_->report().hip_owner, Controller::kJump);
+  EXPECT_EQ(last().command.wheel_torque_nm[0], 2.0);
+  ++k;
+  // Done: the LQR takes both in that very step.
+  step(est(k), {{Slot::kLqr, lqr(k, 2.5)}, {Slot::kJump, jump(k, true, sv::kJumpDone)}});
+  EXPECT_EQ(sup_->mode(), Mode::kBalancing);
+  EXPECT_EQ(sup_->report().reason, Reason::kManeuverDone);
+  EXPECT_EQ(sup_->report().hip_owner, Controller::kLqr);
+  EXPECT_EQ(last().command.hip_mode[0], sv::kHipPosition);
+  EXPECT_EQ(last().command.wheel_torque_nm[0], 2.5);
+  EXPECT_EQ(sup_->counters().safety_trips, 0u);
+  // One command per step throughout.
+  for (std::size_t i = 1; i < rec_.steps.size(); ++i) {
+    EXPECT_EQ(rec_.steps[i].stamp_ns, rec_.steps[i - 1].stamp_ns + 1'000'000);
+  }
+}
+
+TEST_F(SupervisorTest, JumpAbortedOrRequestBalanceReturnsToBalancing) {
+  start_balancing();
+  step(est(1), {{Slot::kLqr, lqr(1)}, {Slot::kJump, jump(1, false, sv::kJumpIdle)}});
+  sup_->on_operator(op(true, 0, 0, 0.45, sv::kRequestJump, 1));
+  step(est(2), {{Slot::kLqr, lqr(2)}, {Slot::kJump, jump(2, true, sv::kJumpRetract)}});
+  EXPECT_EQ(sup_->report().hip_owner, Controller::kJump);
+  step(est(3), {{Slot::kLqr, lqr(3)}, {Slot::kJump, jump(3, true, sv::kJumpAborted)}});
+  EXPECT_EQ(sup_->mode(), Mode::kBalancing);
+  EXPECT_EQ(sup_->report().reason, Reason::kManeuverAborted);
+  EXPECT_EQ(sup_->report().hip_owner, Controller::kLqr);
+
+  // Same request id again: not a new request.
+  sup_->on_operator(op(true, 0, 0, 0.45, sv::kRequestJump, 1));
+  step(est(4), {{Slot::kLqr, lqr(4)}, {Slot::kJump, jump(4, false, sv::kJumpIdle)}});
+  EXPECT_EQ(sup_->mode(), Mode::kBalancing);
+  sup_->on_operator(op(true, 0, 0, 0.45, sv::kRequestJump, 2));
+  step(est(5), {{Slot::kLqr, lqr(5)}, {Slot::kJump, jump(5, true, sv::kJumpExtract)}});
+  EXPECT_EQ(sup_->mode(), Mode::kJumping);
+  auto j = jump(6, true, sv::kJumpLand);
+  j.request_balance = true;
+  step(est(6), {{Slot::kLqr, lqr(6)}, {Slot::kJump, j}});
+  EXPECT_EQ(sup_->mode(), Mode::kBalancing);
+  EXPECT_EQ(sup_->report().reason, Reason::kManeuverDone);
+}
+
+TEST_F(SupervisorTest, JumpRequestWithoutJumpControllerIsRefused) {
+  start_balancing();
+  sup_->on_operator(op(true, 0, 0, 0.45, sv::kRequestJump, 1));
+  step(est(1), {{Slot::kLqr, lqr(1)}});
+  EXPECT_EQ(sup_->mode(), Mode::kBalancing);
+  EXPECT_EQ(rec_.logs_containing("jump: no jump controller"), 1);
+}
+
+TEST_F(SupervisorTest, JumpThatDoesNotStartIsAbortedAfterTheTimeout) {
+  sv::SupervisorParams p;
+  p.maneuver_start_timeout_steps = 3;
+  make(p);
+  start_balancing();
+  step(est(1), {{Slot::kLqr, lqr(1)}, {Slot::kJump, jump(1, false, sv::kJumpIdle)}});
+  sup_->on_operator(op(true, 0, 0, 0.45, sv::kRequestJump, 1));
+  for (int k = 2; k <= 4; ++k) {
+    step(est(k), {{Slot::kLqr, lqr(k)}, {Slot::kJump, jump(k, false, sv::kJumpIdle)}});
+    EXPECT_EQ(sup_->mode(), Mode::kJumping) << k;
+  }
+  step(est(5), {{Slot::kLqr, lqr(5)}, {Slot::kJump, jump(5, false, sv::kJumpIdle)}});
+  EXPECT_EQ(sup_->mode(), Mode::kBalancing);
+  EXPECT_EQ(sup_->report().reason, Reason::kManeuverAborted);
+}
+
+TEST_F(SupervisorTest, ActiveJumpWithoutARequestIsNotGranted) {
+  start_balancing();
+  step(est(1), {{Slot::kLqr, lqr(1)}, {Slot::kJump, jump(1, true, sv::kJumpExtract)}});
+  EXPECT_EQ(sup_->mode(), Mode::kBalancing);
+  EXPECT_EQ(sup_->report().hip_owner, Controller::kLqr);
+  EXPECT_EQ(last().command.hip_mode[0], sv::kHipPosition);
+}
+
+TEST_F(SupervisorTest, JumpControllerMissingDuringAJumpLeadsToSafeStop) {
+  start_balancing();
+  step(est(1), {{Slot::kLqr, lqr(1)}, {Slot::kJump, jump(1, false, sv::kJumpIdle)}});
+  sup_->on_operator(op(true, 0, 0, 0.45, sv::kRequestJump, 1));
+  step(est(2), {{Slot::kLqr, lqr(2)}, {Slot::kJump, jump(2, true, sv::kJumpRetract)}});
+  step(est(3), {{Slot::kLqr, lqr(3)}});
+  sup_->on_clock(stamp(4));
+  EXPECT_EQ(sup_->mode(), Mode::kSafeStop);
+  EXPECT_EQ(sup_->report().reason, Reason::kProposalStale);
+  expect_safe(last());
+}
+
+// ---- stand-up and sit-down (paper IV-C) ----
+
+TEST_F(SupervisorTest, StandUpOwnsBothUntilUprightThenHandsOverInTheSameStep) {
+  sup_->on_operator(op(true));
+  step(est(0, -1.3, sv::kRestingLaying),
+       {{Slot::kLqr, lqr(0)}, {Slot::kRecovery, rec(0, false, sv::kRecoveryIdle)}});
+  EXPECT_EQ(sup_->mode(), Mode::kResting);
+  sup_->on_operator(op(true, 0, 0, 0.45, sv::kRequestStandUp, 1));
+  step(est(1, -1.3, sv::kRestingLaying),
+       {{Slot::kLqr, lqr(1)}, {Slot::kRecovery, rec(1, false, sv::kRecoveryIdle)}});
+  EXPECT_EQ(sup_->mode(), Mode::kStandingUp);
+  expect_safe(last());  // the supervisor holds until the recovery is active
+  int k = 2;
+  for (std::uint8_t ph :
+       {sv::kRecoveryRetract, sv::kRecoveryControlledExtraction, sv::kRecoveryApplyTorque}) {
+    step(est(k, -0.8, sv::kRestingNone),
+         {{Slot::kLqr, lqr(k)}, {Slot::kRecovery, rec(k, true, ph)}});
+    EXPECT_EQ(sup_->mode(), Mode::kStandingUp);
+    EXPECT_EQ(sup_->report().wheel_owner, Controller::kRecovery);
+    EXPECT_EQ(sup_->report().hip_owner, Controller::kRecovery);
+    EXPECT_EQ(sup_->report().phase, ph);
+    EXPECT_EQ(last().command.wheel_torque_nm[0], -2.0);
+    EXPECT_EQ(last().command.hip_position_rad[0], -0.2);
+    ++k;
+  }
+  // Upright: hand-over; the LQR's step-k proposal drives step k.
+  step(est(k, 0.05),
+       {{Slot::kLqr, lqr(k, 0.4)}, {Slot::kRecovery, rec(k, true, sv::kRecoveryHandover)}});
+  EXPECT_EQ(sup_->mode(), Mode::kBalancing);
+  EXPECT_EQ(sup_->report().reason, Reason::kUpright);
+  EXPECT_EQ(sup_->report().wheel_owner, Controller::kLqr);
+  EXPECT_EQ(sup_->report().hip_owner, Controller::kLqr);
+  EXPECT_EQ(last().command.wheel_torque_nm[0], 0.4);
+  EXPECT_EQ(rec_.steps.size(), static_cast<std::size_t>(k + 1));
+}
+
+TEST_F(SupervisorTest, StandUpRefusedFromSidewaysOrWithoutRecoveryController) {
+  sup_->on_operator(op(true));
+  step(est(0, 0, sv::kRestingSideways),
+       {{Slot::kLqr, lqr(0)}, {Slot::kRecovery, rec(0, false, 0)}});
+  sup_->on_operator(op(true, 0, 0, 0.45, sv::kRequestStandUp, 1));
+  step(est(1, 0, sv::kRestingSideways),
+       {{Slot::kLqr, lqr(1)}, {Slot::kRecovery, rec(1, false, 0)}});
+  EXPECT_EQ(sup_->mode(), Mode::kResting);
+  EXPECT_EQ(rec_.logs_containing("sideways"), 1);
+
+  make();
+  sup_->on_operator(op(true));
+  step(est(0, -1.3, sv::kRestingLaying), {{Slot::kLqr, lqr(0)}});
+  sup_->on_operator(op(true, 0, 0, 0.45, sv::kRequestStandUp, 1));
+  step(est(1, -1.3, sv::kRestingLaying), {{Slot::kLqr, lqr(1)}});
+  EXPECT_EQ(sup_->mode(), Mode::kResting);
+  EXPECT_EQ(rec_.logs_containing("no recovery controller"), 1);
+}
+
+TEST_F(SupervisorTest, StandUpHandOverWithoutLqrLeadsToSafeStop) {
+  sup_->on_operator(op(true));
+  step(est(0, -1.3, sv::kRestingPlanking),
+       {{Slot::kLqr, lqr(0)}, {Slot::kRecovery, rec(0, false, 0)}});
+  sup_->on_operator(op(true, 0, 0, 0.45, sv::kRequestStandUp, 1));
+  step(est(1, -1.3, sv::kRestingPlanking),
+       {{Slot::kLqr, lqr(1)}, {Slot::kRecovery, rec(1, true, sv::kRecoveryApplyTorque)}});
+  EXPECT_EQ(sup_->report().wheel_owner, Controller::kRecovery);
+  auto bad = lqr(2);
+  bad.active = false;
+  step(est(2, 0.02), {{Slot::kLqr, bad}, {Slot::kRecovery, rec(2, true, sv::kRecoveryHandover)}});
+  EXPECT_EQ(sup_->mode(), Mode::kSafeStop);
+  expect_safe(last());
+}
+
+TEST_F(SupervisorTest, StandUpAbortedOrRecoveryStoppingReturnsToResting) {
+  sup_->on_operator(op(true));
+  step(est(0, -1.3, sv::kRestingLaying),
+       {{Slot::kLqr, lqr(0)}, {Slot::kRecovery, rec(0, false, 0)}});
+  sup_->on_operator(op(true, 0, 0, 0.45, sv::kRequestStandUp, 1));
+  step(est(1, -1.3, sv::kRestingLaying),
+       {{Slot::kLqr, lqr(1)}, {Slot::kRecovery, rec(1, true, sv::kRecoveryRetract)}});
+  step(est(2, -1.3, sv::kRestingLaying),
+       {{Slot::kLqr, lqr(2)}, {Slot::kRecovery, rec(2, true, sv::kRecoveryAborted)}});
+  EXPECT_EQ(sup_->mode(), Mode::kResting);
+  EXPECT_EQ(sup_->report().reason, Reason::kManeuverAborted);
+  expect_safe(last());
+}
+
+TEST_F(SupervisorTest, SitDownHandsTheRobotToRecoveryAndEndsResting) {
+  start_balancing();
+  step(est(1), {{Slot::kLqr, lqr(1)}, {Slot::kRecovery, rec(1, false, 0)}});
+  sup_->on_operator(op(true, 0, 0, 0.45, sv::kRequestSitDown, 3));
+  step(est(2), {{Slot::kLqr, lqr(2)}, {Slot::kRecovery, rec(2, false, 0)}});
+  EXPECT_EQ(sup_->mode(), Mode::kSittingDown);
+  EXPECT_EQ(sup_->report().wheel_owner, Controller::kLqr);  // balancing until it starts
+  step(est(3, 0.2), {{Slot::kLqr, lqr(3)}, {Slot::kRecovery, rec(3, true, sv::kRecoverySitDown)}});
+  EXPECT_EQ(sup_->report().wheel_owner, Controller::kRecovery);
+  EXPECT_EQ(sup_->report().hip_owner, Controller::kRecovery);
+  EXPECT_EQ(last().command.wheel_torque_nm[0], -2.0);
+  // Far beyond the tilt limit: no trip while sitting down, it is the controlled fall.
+  step(est(4, -1.1), {{Slot::kLqr, lqr(4)}, {Slot::kRecovery, rec(4, true, sv::kRecoverySitDown)}});
+  EXPECT_EQ(sup_->mode(), Mode::kSittingDown);
+  step(est(5, -1.2, sv::kRestingSitting),
+       {{Slot::kLqr, lqr(5)}, {Slot::kRecovery, rec(5, true, sv::kRecoveryDone)}});
+  EXPECT_EQ(sup_->mode(), Mode::kResting);
+  EXPECT_EQ(sup_->report().reason, Reason::kManeuverDone);
+  expect_safe(last());
+  EXPECT_EQ(sup_->counters().safety_trips, 0u);
+}
+
+// ---- safety ----
+
+TEST_F(SupervisorTest, TiltBeyondTheLimitTripsInThatStep) {
+  start_balancing();
+  step(est(1, params_.tilt_limit_rad * 0.99), {{Slot::kLqr, lqr(1)}});
+  EXPECT_EQ(sup_->mode(), Mode::kBalancing);
+  step(est(2, -params_.tilt_limit_rad * 1.01), {{Slot::kLqr, lqr(2)}});
+  EXPECT_EQ(sup_->mode(), Mode::kSafeStop);
+  EXPECT_EQ(sup_->report().reason, Reason::kTiltLimit);
+  EXPECT_EQ(last().stamp_ns, stamp(2));
+  expect_safe(last());
+  EXPECT_EQ(sup_->counters().safety_trips, 1u);
+  ASSERT_FALSE(rec_.modes.empty());
+  EXPECT_EQ(rec_.modes.back().safety_trips, 1u);
+  auto e = est(3);
+  e.roll_rad = params_.roll_limit_rad * 1.01;
+  make();
+  start_balancing();
+  step(e, {{Slot::kLqr, lqr(3)}});
+  EXPECT_EQ(sup_->report().reason, Reason::kTiltLimit);
+}
+
+TEST_F(SupervisorTest, InvalidProposalOfTheOwnerTripsAndIsCounted) {
+  for (double tau : {kNan, 3.6, -1e9, std::numeric_limits<double>::infinity()}) {
+    make();
+    start_balancing();
+    ASSERT_EQ(step(est(1), {{Slot::kLqr, lqr(1, tau)}}), 1u) << tau;
+    EXPECT_EQ(sup_->mode(), Mode::kSafeStop) << tau;
+    EXPECT_EQ(sup_->report().reason, Reason::kProposalInvalid) << tau;
+    EXPECT_EQ(sup_->counters().rejected_proposals, 1u);
+    expect_safe(last());
+  }
+}
+
+TEST_F(SupervisorTest, EveryOutOfRangeFieldIsRefused) {
+  std::vector<sv::Proposal> bad;
+  auto p = lqr(1);
+  p.targets.hip_position_rad[0] = 1.2;  // beyond hip_angle_max_rad in position mode
+  bad.push_back(p);
+  p = lqr(1);
+  p.targets.hip_velocity_rad_s[1] = 13;
+  bad.push_back(p);
+  p = lqr(1);
+  p.targets.hip_torque_ff_nm[0] = -41;
+  bad.push_back(p);
+  p = lqr(1);
+  p.targets.hip_kp_nm_rad[0] = -1;
+  bad.push_back(p);
+  p = lqr(1);
+  p.targets.hip_kd_nm_s_rad[1] = kNan;
+  bad.push_back(p);
+  p = lqr(1);
+  p.targets.wheel_damping_nm_s_rad = 99;
+  bad.push_back(p);
+  p = lqr(1);
+  p.targets.wheel_mode = 9;
+  bad.push_back(p);
+  p = lqr(1);
+  p.targets.hip_mode[1] = 5;
+  bad.push_back(p);
+  p = lqr(1);
+  p.ownership = 4;
+  bad.push_back(p);
+  p = lqr(1);
+  p.phase = 2;
+  bad.push_back(p);
+  p = lqr(1);
+  p.controller = 3;
+  bad.push_back(p);
+  for (std::size_t i = 0; i < bad.size(); ++i) {
+    make();
+    start_balancing();
+    step(est(1), {{Slot::kLqr, bad[i]}});
+    EXPECT_EQ(sup_->report().reason, Reason::kProposalInvalid) << i;
+    EXPECT_EQ(sup_->counters().rejected_proposals, 1u) << i;
+  }
+  // At exactly the limit: accepted.
+  make();
+  start_balancing();
+  step(est(1), {{Slot::kLqr, lqr(1, -3.5)}});
+  EXPECT_EQ(sup_->mode(), Mode::kBalancing);
+  EXPECT_EQ(last().command.wheel_torque_nm[0], -3.5);
+}
+
+TEST_F(SupervisorTest, RogueWriterIsRefusedCountedLoggedOnceAndChangesNothing) {
+  // Reference run without the rogue.
+  std::vector<sv::StepOutput> reference;
+  {
+    start_balancing();
+    for (int k = 1; k <= 100; ++k) step(est(k, 0.001 * k), {{Slot::kLqr, lqr(k, 0.01 * k)}});
+    reference = rec_.steps;
+  }
+  rec_ = Recorder{};
+  make();
+  sup_->on_operator(op(true));
+  // Before the writer is known the rogue's garbage does not take the step's slot.
+  auto r0 = lqr(0, kNan);
+  r0.source_id = kRogueSrc;
+  sup_->on_clock(stamp(0));
+  sup_->on_estimate(est(0));
+  sup_->on_proposal(Slot::kLqr, r0);
+  EXPECT_TRUE(rec_.steps.empty());
+  sup_->on_proposal(Slot::kLqr, lqr(0));
+  for (int k = 1; k <= 100; ++k) {
+    auto r = lqr(k, k % 2 ? kNan : 40.0);
+    r.source_id = kRogueSrc;
+    sup_->on_proposal(Slot::kLqr, r);  // before the genuine one
+    step(est(k, 0.001 * k), {{Slot::kLqr, lqr(k, 0.01 * k)}});
+    auto valid_looking = lqr(k, 0.0);
+    valid_looking.source_id = kRogueSrc;
+    sup_->on_proposal(Slot::kLqr, valid_looking);  // a second writer: refused too
+  }
+  ASSERT_EQ(rec_.steps.size(), reference.size());
+  for (std::size_t i = 0; i < reference.size(); ++i) {
+    EXPECT_EQ(rec_.steps[i].stamp_ns, reference[i].stamp_ns);
+    EXPECT_EQ(rec_.steps[i].command.wheel_torque_nm, reference[i].command.wheel_torque_nm);
+    EXPECT_EQ(rec_.steps[i].mode, reference[i].mode);
+  }
+  EXPECT_EQ(sup_->mode(), Mode::kBalancing);
+  EXPECT_EQ(sup_->counters().rejected_proposals, 1u + 2u * 100u);
+  EXPECT_EQ(sup_->counters().safety_trips, 0u);
+  EXPECT_EQ(rec_.logs_containing("refused"), 2);  // one line per kind, not per sample
+  // The 10 Hz report after step 100 carries the count so far (step 100's second writer follows).
+  EXPECT_EQ(rec_.modes.back().stamp_ns, stamp(100));
+  EXPECT_EQ(rec_.modes.back().rejected_proposals, 200u);
+}
+
+TEST_F(SupervisorTest, PeerWithAnotherIdlHashIsRefused) {
+  // The LQR's writer announces another IDL: its proposals are refused; balancing cannot start.
+  sup_->on_heartbeat(kLqrSrc, kHash ^ 1);
+  sup_->on_heartbeat(kOpSrc, kHash);
+  sup_->on_operator(op(true));
+  sup_->on_estimate(est(0));
+  sup_->on_proposal(Slot::kLqr, lqr(0));
+  EXPECT_TRUE(rec_.steps.empty());
+  sup_->on_clock(stamp(1));
+  ASSERT_EQ(rec_.steps.size(), 1u);
+  EXPECT_EQ(sup_->mode(), Mode::kStartup);
+  expect_safe(last());
+  EXPECT_EQ(sup_->counters().rejected_proposals, 1u);
+  EXPECT_EQ(rec_.logs_containing("another IDL"), 1);
+
+  // While balancing: the trip names the mismatch.
+  make();
+  start_balancing();
+  sup_->on_heartbeat(kLqrSrc, kHash ^ 1);
+  sup_->on_estimate(est(1));
+  sup_->on_proposal(Slot::kLqr, lqr(1));
+  sup_->on_clock(stamp(2));
+  EXPECT_EQ(sup_->mode(), Mode::kSafeStop);
+  EXPECT_EQ(sup_->report().reason, Reason::kIdlMismatch);
+
+  // An operator built from another IDL is not listened to.
+  make();
+  sup_->on_heartbeat(kOpSrc, kHash + 1);
+  sup_->on_operator(op(true));
+  step(est(0), {{Slot::kLqr, lqr(0)}});
+  EXPECT_EQ(sup_->mode(), Mode::kStartup);
+  EXPECT_FALSE(last().setpoint.enabled);
+  EXPECT_EQ(sup_->counters().refused_operator, 1u);
+  sup_->on_heartbeat(kOpSrc, kHash);  // rebuilt: its latest heartbeat counts
+  sup_->on_operator(op(true));
+  step(est(1), {{Slot::kLqr, lqr(1)}});
+  EXPECT_EQ(sup_->mode(), Mode::kBalancing);
+
+  // An estimator built from another IDL: FAULT, answered with the safe command, latched.
+  make();
+  start_balancing();
+  sup_->on_heartbeat(kEstSrc, 0);
+  sup_->on_estimate(est(1));
+  EXPECT_EQ(sup_->mode(), Mode::kFault);
+  EXPECT_EQ(sup_->report().reason, Reason::kIdlMismatch);
+  EXPECT_EQ(last().stamp_ns, stamp(1));
+  expect_safe(last());
+  sup_->on_heartbeat(kEstSrc, kHash);
+  sup_->on_operator(op(false));
+  sup_->on_operator(op(true));
+  step(est(2), {{Slot::kLqr, lqr(2)}});
+  EXPECT_EQ(sup_->mode(), Mode::kFault);
+}
+
+TEST_F(SupervisorTest, EstimateStaleCountedInClockStepsAnswersWithTheSafeState) {
+  start_balancing();
+  step(est(1), {{Slot::kLqr, lqr(1)}});
+  // The estimator dies: the simulator keeps ticking (it steps on without an answer).
+  const int n = params_.estimate_stale_steps;
+  for (int k = 2; k < 2 + n; ++k) {
+    sup_->on_clock(stamp(k));
+    EXPECT_EQ(rec_.steps.size(), 2u) << k;  // steps 2.. not answered yet
+  }
+  sup_->on_clock(stamp(2 + n));  // the n-th missed step is known now
+  ASSERT_EQ(rec_.steps.size(), 3u);
+  EXPECT_EQ(last().stamp_ns, stamp(2 + n));
+  EXPECT_LE(n, 9);  // within 10 steps of the estimator's death
+  EXPECT_EQ(sup_->mode(), Mode::kSafeStop);
+  EXPECT_EQ(sup_->report().reason, Reason::kEstimateStale);
+  expect_safe(last());
+  // From then on every tick is answered at once.
+  sup_->on_clock(stamp(3 + n));
+  EXPECT_EQ(rec_.steps.size(), 4u);
+  EXPECT_EQ(last().stamp_ns, stamp(3 + n));
+  // The estimator is back: answered per estimate again, still in SAFE_STOP until re-enabled.
+  step(est(4 + n), {{Slot::kLqr, lqr(4 + n)}});
+  EXPECT_EQ(last().stamp_ns, stamp(4 + n));
+  EXPECT_EQ(sup_->mode(), Mode::kSafeStop);
+  EXPECT_EQ(rec_.steps.size(), 5u);
+}
+
+TEST_F(SupervisorTest, WallTimeoutAnswersAnOpenTickOrAQuietRealTimeLoop) {
+  start_balancing();
+  sup_->on_clock(stamp(1));  // lockstep: the sim waits for this answer
+  EXPECT_TRUE(sup_->waiting());
+  sup_->on_wall_timeout(stamp(1) + 123);
+  ASSERT_EQ(rec_.steps.size(), 2u);
+  EXPECT_EQ(last().stamp_ns, stamp(1));
+  EXPECT_EQ(sup_->report().reason, Reason::kEstimateStale);
+  EXPECT_FALSE(sup_->waiting());
+
+  make();
+  start_balancing();  // real time, no clock topic
+  sup_->on_wall_timeout(stamp(0) + 20'000'000);
+  ASSERT_EQ(rec_.steps.size(), 2u);
+  EXPECT_EQ(last().stamp_ns, stamp(0) + 20'000'000);
+  EXPECT_EQ(sup_->mode(), Mode::kSafeStop);
+  expect_safe(last());
+
+  make();  // before any estimate there is nothing to time out
+  sup_->on_wall_timeout(5);
+  EXPECT_TRUE(rec_.steps.empty());
+}
+
+TEST_F(SupervisorTest, NonFiniteEstimateAnswersWithTheSafeState) {
+  start_balancing();
+  auto e = est(1);
+  e.theta_dot_rad_s = kNan;
+  sup_->on_estimate(e);
+  ASSERT_EQ(rec_.steps.size(), 2u);
+  EXPECT_EQ(last().stamp_ns, stamp(1));
+  EXPECT_EQ(sup_->mode(), Mode::kSafeStop);
+  EXPECT_EQ(sup_->counters().rejected_estimates, 1u);
+  expect_safe(last());
+}
+
+TEST_F(SupervisorTest, DisableStopsAndSafeStopNeedsADisableThenAnEnable) {
+  start_balancing();
+  sup_->on_operator(op(false));
+  step(est(1), {{Slot::kLqr, lqr(1)}});
+  EXPECT_EQ(sup_->mode(), Mode::kSafeStop);
+  EXPECT_EQ(sup_->report().reason, Reason::kDisabled);
+  expect_safe(last());
+  sup_->on_operator(op(true));
+  step(est(2), {{Slot::kLqr, lqr(2)}});
+  EXPECT_EQ(sup_->mode(), Mode::kBalancing);
+
+  // A tilt trip is not left by an enable that was never withdrawn.
+  step(est(3, 1.0), {{Slot::kLqr, lqr(3)}});
+  EXPECT_EQ(sup_->mode(), Mode::kSafeStop);
+  sup_->on_operator(op(true));
+  step(est(4), {{Slot::kLqr, lqr(4)}});
+  EXPECT_EQ(sup_->mode(), Mode::kSafeStop);
+  sup_->on_operator(op(false));
+  sup_->on_operator(op(true));
+  step(est(5), {{Slot::kLqr, lqr(5)}});
+  EXPECT_EQ(sup_->mode(), Mode::kBalancing);
+  EXPECT_EQ(sup_->counters().safety_trips, 2u);
+}
+
+// ---- setpoint gating ----
+
+TEST_F(SupervisorTest, SetpointIsRangeAndRateLimited) {
+  start_balancing();
+  sup_->on_operator(op(true, 5.0, -3.0, 0.9));
+  const double dv = params_.accel_max_m_s2 * params_.period_s;
+  const double dw = params_.yaw_accel_max_rad_s2 * params_.period_s;
+  double prev_v = last().setpoint.v_m_s;
+  for (int k = 1; k < 3000; ++k) {
+    step(est(k), {{Slot::kLqr, lqr(k)}});
+    if (k % 200 == 0) sup_->on_operator(op(true, 5.0, -3.0, 0.9));  // keep it fresh
+    const auto& s = last().setpoint;
+    EXPECT_EQ(s.stamp_ns, stamp(k));
+    EXPECT_LE(s.v_m_s - prev_v, dv * (1 + 1e-9));
+    prev_v = s.v_m_s;
+    EXPECT_LE(s.v_m_s, params_.v_max_m_s);
+    EXPECT_GE(s.omega_rad_s, -params_.omega_max_rad_s);
+    EXPECT_LE(s.h_m, params_.height_max_m);
+  }
+  const auto& s = last().setpoint;
+  EXPECT_DOUBLE_EQ(s.v_m_s, params_.v_max_m_s);
+  EXPECT_DOUBLE_EQ(s.omega_rad_s, -params_.omega_max_rad_s);
+  EXPECT_DOUBLE_EQ(s.h_m, params_.height_max_m);
+  EXPECT_TRUE(s.enabled);
+  EXPECT_EQ(s.source, sv::kSourceOperator);
+  // The first step after the command moved by exactly one rate step.
+  EXPECT_NEAR(rec_.steps[1].setpoint.v_m_s, dv, 1e-12);
+  EXPECT_NEAR(rec_.steps[1].setpoint.omega_rad_s, -dw, 1e-12);
+  // Height below the range is clamped to the minimum.
+  sup_->on_operator(op(true, 0, 0, 0.1));
+  for (int k = 3000; k < 5000; ++k) step(est(k), {{Slot::kLqr, lqr(k)}});
+  EXPECT_DOUBLE_EQ(last().setpoint.h_m, params_.height_min_m);
+}
+
+TEST_F(SupervisorTest, SilentOperatorRampsVelocityReferencesToZero) {
+  start_balancing();
+  sup_->on_operator(op(true, 1.0, 0.5));
+  int k = 1;
+  for (; k <= params_.operator_stale_steps; ++k) step(est(k), {{Slot::kLqr, lqr(k)}});
+  const double v_at_stale = last().setpoint.v_m_s;
+  EXPECT_GT(v_at_stale, 0.3);
+  EXPECT_EQ(last().setpoint.source, sv::kSourceOperator);
+  step(est(k), {{Slot::kLqr, lqr(k)}});
+  ++k;
+  EXPECT_EQ(last().setpoint.source, sv::kSourceNone);
+  EXPECT_LT(last().setpoint.v_m_s, v_at_stale);  // ramping down, not a jump
+  EXPECT_NEAR(last().setpoint.v_m_s, v_at_stale - params_.accel_max_m_s2 * params_.period_s, 1e-12);
+  for (int i = 0; i < 1000; ++i, ++k) step(est(k), {{Slot::kLqr, lqr(k)}});
+  EXPECT_EQ(last().setpoint.v_m_s, 0.0);
+  EXPECT_EQ(last().setpoint.omega_rad_s, 0.0);
+  EXPECT_TRUE(last().setpoint.enabled);  // silence is zero velocity, not a disable
+  EXPECT_EQ(sup_->mode(), Mode::kBalancing);
+}
+
+TEST_F(SupervisorTest, NoMotionReferencesOutsideBalancingAndNonFiniteOperatorRefused) {
+  sup_->on_operator(op(false, 1.0, 1.0));
+  step(est(0, 0.3), {{Slot::kLqr, lqr(0)}});
+  EXPECT_EQ(last().setpoint.v_m_s, 0.0);
+  EXPECT_DOUBLE_EQ(last().setpoint.h_m, 0.45);  // follows the robot's height
+  EXPECT_FALSE(last().setpoint.enabled);
+  auto o = op(true, kNan);
+  sup_->on_operator(o);
+  EXPECT_EQ(sup_->counters().refused_operator, 1u);
+  step(est(1), {{Slot::kLqr, lqr(1)}});
+  EXPECT_EQ(sup_->mode(), Mode::kStartup);  // the enable in the refused sample did not count
+}
+
+TEST_F(SupervisorTest, RemainingTransitionsAndTimeouts) {
+  sv::SupervisorParams p;
+  p.maneuver_start_timeout_steps = 2;
+  // RESTING -> BALANCING when the robot is set upright while enabled.
+  make(p);
+  sup_->on_operator(op(true));
+  step(est(0, -1.2, sv::kRestingSitting), {{Slot::kLqr, lqr(0)}});
+  EXPECT_EQ(sup_->mode(), Mode::kResting);
+  step(est(1, 0.02), {{Slot::kLqr, lqr(1)}});
+  EXPECT_EQ(sup_->mode(), Mode::kBalancing);
+  EXPECT_EQ(sup_->report().reason, Reason::kUpright);
+
+  // STANDING_UP that never starts -> RESTING.
+  make(p);
+  sup_->on_operator(op(true));
+  step(est(0, -1.3, sv::kRestingLaying),
+       {{Slot::kLqr, lqr(0)}, {Slot::kRecovery, rec(0, false, 0)}});
+  sup_->on_operator(op(true, 0, 0, 0.45, sv::kRequestStandUp, 1));
+  for (int k = 1; k <= 2; ++k) {  // the request's step counts
+    step(est(k, -1.3, sv::kRestingLaying),
+         {{Slot::kLqr, lqr(k)}, {Slot::kRecovery, rec(k, false, 0)}});
+  }
+  EXPECT_EQ(sup_->mode(), Mode::kStandingUp);
+  step(est(4, -1.3, sv::kRestingLaying),
+       {{Slot::kLqr, lqr(4)}, {Slot::kRecovery, rec(4, false, 0)}});
+  EXPECT_EQ(sup_->mode(), Mode::kResting);
+  EXPECT_EQ(sup_->report().reason, Reason::kManeuverAborted);
+
+  // SITTING_DOWN that never starts -> BALANCING; one that aborts upright -> BALANCING.
+  make(p);
+  start_balancing();
+  step(est(1), {{Slot::kLqr, lqr(1)}, {Slot::kRecovery, rec(1, false, 0)}});
+  sup_->on_operator(op(true, 0, 0, 0.45, sv::kRequestSitDown, 1));
+  for (int k = 2; k <= 3; ++k) {
+    step(est(k), {{Slot::kLqr, lqr(k)}, {Slot::kRecovery, rec(k, false, 0)}});
+    EXPECT_EQ(sup_->mode(), Mode::kSittingDown) << k;
+  }
+  step(est(4), {{Slot::kLqr, lqr(4)}, {Slot::kRecovery, rec(4, false, 0)}});
+  EXPECT_EQ(sup_->mode(), Mode::kBalancing);
+  EXPECT_EQ(sup_->report().reason, Reason::kManeuverAborted);
+  sup_->on_operator(op(true, 0, 0, 0.45, sv::kRequestSitDown, 2));
+  step(est(6), {{Slot::kLqr, lqr(6)}, {Slot::kRecovery, rec(6, true, sv::kRecoverySitDown)}});
+  EXPECT_EQ(sup_->report().hip_owner, Controller::kRecovery);
+  step(est(7, 0.1),
+       {{Slot::kLqr, lqr(7, 0.3)}, {Slot::kRecovery, rec(7, true, sv::kRecoveryAborted)}});
+  EXPECT_EQ(sup_->mode(), Mode::kBalancing);
+  EXPECT_EQ(sup_->report().wheel_owner, Controller::kLqr);
+  EXPECT_EQ(last().command.wheel_torque_nm[0], 0.3);
+
+  // A stand-up request while balancing is refused.
+  sup_->on_operator(op(true, 0, 0, 0.45, sv::kRequestStandUp, 3));
+  step(est(8), {{Slot::kLqr, lqr(8)}, {Slot::kRecovery, rec(8, false, 0)}});
+  EXPECT_EQ(sup_->mode(), Mode::kBalancing);
+  EXPECT_EQ(rec_.logs_containing("stand-up while balancing"), 1);
+}
+
+TEST_F(SupervisorTest, LqrGoingInactiveWhileBalancingTrips) {
+  start_balancing();
+  auto p = lqr(1);
+  p.active = false;
+  step(est(1), {{Slot::kLqr, p}});
+  EXPECT_EQ(sup_->mode(), Mode::kSafeStop);
+  EXPECT_EQ(sup_->report().reason, Reason::kProposalStale);
+  expect_safe(last());
+}
+
+// ---- robot_mode publication ----
+
+TEST_F(SupervisorTest, ModeIsPublishedOnChangeAndEveryPeriodOfSteps) {
+  start_balancing();
+  const std::size_t after_change = rec_.modes.size();
+  for (int k = 1; k <= 250; ++k) step(est(k), {{Slot::kLqr, lqr(k)}});
+  EXPECT_EQ(rec_.modes.size() - after_change, 2u);  // at 100 and 200 steps after the change
+  EXPECT_EQ(rec_.modes.back().stamp_ns, stamp(200));
+}
+
+}  // namespace
