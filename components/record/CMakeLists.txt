@@ -13,3 +13,63 @@ ascento_add_test(NAME mcap_test
   LABELS record TIMEOUT 60)
 
 ascento_add_benchmark(NAME bench_mcap SOURCES bench/bench_mcap.cpp LIBS ascento_mcap)
+
+# ---- DDS side (issue 9): IDL-driven CDR codec, recorder, player, topic tools ----
+
+# Pure core: the OMG IDL subset parser, the CDR decoder/encoder driven by it, topic selection and
+# sequence-gap counting. No DDS.
+ascento_core_library(NAME ascento_idl_cdr
+  SOURCES src/idl.cpp src/cdr.cpp src/selection.cpp
+  LIBS yaml-cpp)
+
+# Replay API (for_each<T> over a recording, generated types, Fast CDR only).
+add_library(ascento_replay INTERFACE)
+target_include_directories(ascento_replay INTERFACE include)
+target_link_libraries(ascento_replay INTERFACE ascento_mcap ascento_msgs fastcdr)
+
+# Raw (untyped) DDS samples and the embedded IDL catalogue.
+add_library(ascento_record_dds STATIC src/raw_dds.cpp)
+target_include_directories(ascento_record_dds PUBLIC include)
+target_link_libraries(ascento_record_dds PUBLIC ascento_idl_cdr ascento_mcap ascento_framework)
+
+add_library(recorder_node OBJECT node/recorder_node.cpp)
+target_link_libraries(recorder_node PUBLIC ascento_record_dds)
+add_library(player_node OBJECT node/player_node.cpp)
+target_link_libraries(player_node PUBLIC ascento_record_dds)
+ascento_node_executable(NAME ascento_recorder NODES recorder_node)
+ascento_node_executable(NAME ascento_player NODES player_node)
+
+# `ascento record`, `ascento play`: the nodes behind a ROS 2-like command line.
+add_executable(ascento-record cli/record_main.cpp)
+target_link_libraries(ascento-record PRIVATE recorder_node ascento_record_dds)
+add_executable(ascento-play cli/play_main.cpp)
+target_link_libraries(ascento-play PRIVATE player_node ascento_record_dds)
+add_executable(ascento-topic cli/topic_main.cpp)
+target_link_libraries(ascento-topic PRIVATE ascento_record_dds)
+add_executable(ascento-info cli/info_main.cpp)
+target_link_libraries(ascento-info PRIVATE ascento_mcap)
+set_target_properties(ascento-record ascento-play ascento-topic ascento-info PROPERTIES
+  RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+
+# A publisher of many topics at a fixed rate for the recorder's tests and benchmark.
+add_library(record_test_publisher_node OBJECT test/test_publisher_node.cpp)
+target_link_libraries(record_test_publisher_node PUBLIC ascento_framework ascento_idl_cdr)
+ascento_node_executable(NAME ascento_record_test_publisher NODES record_test_publisher_node)
+
+ascento_add_test(NAME idl_cdr_test
+  SOURCES test/idl_cdr_test.cpp
+  LIBS ascento_record_dds ascento_replay
+  LABELS record TIMEOUT 60)
+
+ascento_add_test(NAME record_dds_test
+  SOURCES test/record_dds_test.cpp
+  LIBS ascento_record_dds ascento_replay ascento_testing
+  LABELS record DDS TIMEOUT 120)
+
+ascento_add_test(NAME record_cli_test
+  SOURCES test/record_cli_test.cpp
+  LIBS ascento_record_dds ascento_replay ascento_testing
+  LABELS record DDS TIMEOUT 120)
+
+ascento_add_benchmark(NAME bench_recorder SOURCES bench/bench_recorder.cpp
+  LIBS ascento_record_dds ascento_replay ascento_testing)

@@ -1,0 +1,532 @@
+#include "ascento/record/idl.hpp"
+
+#include <cctype>
+#include <charconv>
+#include <cstdlib>
+
+namespace ascento::idl {
+
+std::size_t prim_size(Prim p) {
+  switch (p) {
+    case Prim::kBool:
+    case Prim::kChar:
+    case Prim::kOctet:
+    case Prim::kInt8:
+    case Prim::kUint8:
+      return 1;
+    case Prim::kInt16:
+    case Prim::kUint16:
+      return 2;
+    case Prim::kInt32:
+    case Prim::kUint32:
+    case Prim::kFloat:
+      return 4;
+    case Prim::kInt64:
+    case Prim::kUint64:
+    case Prim::kDouble:
+      return 8;
+    case Prim::kString:
+    case Prim::kStruct:
+      return 0;
+  }
+  return 0;
+}
+
+const char* prim_name(Prim p) {
+  switch (p) {
+    case Prim::kBool:
+      return "boolean";
+    case Prim::kChar:
+      return "char";
+    case Prim::kOctet:
+      return "octet";
+    case Prim::kInt8:
+      return "int8";
+    case Prim::kUint8:
+      return "uint8";
+    case Prim::kInt16:
+      return "int16";
+    case Prim::kUint16:
+      return "uint16";
+    case Prim::kInt32:
+      return "int32";
+    case Prim::kUint32:
+      return "uint32";
+    case Prim::kInt64:
+      return "int64";
+    case Prim::kUint64:
+      return "uint64";
+    case Prim::kFloat:
+      return "float";
+    case Prim::kDouble:
+      return "double";
+    case Prim::kString:
+      return "string";
+    case Prim::kStruct:
+      return "struct";
+  }
+  return "?";
+}
+
+std::uint64_t Field::element_count() const {
+  std::uint64_t n = 1;
+  for (auto d : dims) n *= d;
+  return n;
+}
+
+namespace {
+
+struct Token {
+  enum Kind { kIdent, kNumber, kString, kPunct, kEnd } kind = kEnd;
+  std::string text;
+  int line = 1, col = 1;
+};
+
+// Splits the text into identifiers, numbers, string literals and punctuation; drops comments,
+// whitespace and preprocessor lines.
+std::vector<Token> tokenize(std::string_view s, std::string_view source) {
+  std::vector<Token> out;
+  int line = 1, col = 1;
+  std::size_t i = 0;
+  bool line_start = true;
+  auto advance = [&](std::size_t n) {
+    for (std::size_t k = 0; k < n && i < s.size(); ++k, ++i) {
+      if (s[i] == '\n') {
+        ++line;
+        col = 1;
+        line_start = true;
+      } else {
+        ++col;
+      }
+    }
+  };
+  while (i < s.size()) {
+    const char c = s[i];
+    if (c == '\n' || std::isspace(static_cast<unsigned char>(c))) {
+      const bool nl = c == '\n';
+      advance(1);
+      if (!nl && line_start) continue;
+      continue;
+    }
+    if (c == '#' && line_start) {
+      while (i < s.size() && s[i] != '\n') advance(1);
+      continue;
+    }
+    line_start = false;
+    if (c == '/' && i + 1 < s.size() && s[i + 1] == '/') {
+      while (i < s.size() && s[i] != '\n') advance(1);
+      continue;
+    }
+    if (c == '/' && i + 1 < s.size() && s[i + 1] == '*') {
+      const int l0 = line, c0 = col;
+      advance(2);
+      while (i + 1 < s.size() && !(s[i] == '*' && s[i + 1] == '/')) advance(1);
+      if (i + 1 >= s.size()) {
+        throw IdlError(std::string(source) + ":" + std::to_string(l0) + ":" + std::to_string(c0) +
+                       ": unterminated comment");
+      }
+      advance(2);
+      continue;
+    }
+    Token t;
+    t.line = line;
+    t.col = col;
+    const std::size_t start = i;
+    if (std::isalpha(static_cast<unsigned char>(c)) || c == '_') {
+      while (i < s.size() && (std::isalnum(static_cast<unsigned char>(s[i])) || s[i] == '_'))
+        advance(1);
+      t.kind = Token::kIdent;
+    } else if (std::isdigit(static_cast<unsigned char>(c)) ||
+               (c == '.' && i + 1 < s.size() &&
+                std::isdigit(static_cast<unsigned char>(s[i + 1])))) {
+      while (i < s.size() &&
+             (std::isalnum(static_cast<unsigned char>(s[i])) || s[i] == '.' ||
+              ((s[i] == '+' || s[i] == '-') && (s[i - 1] == 'e' || s[i - 1] == 'E')))) {
+        advance(1);
+      }
+      t.kind = Token::kNumber;
+    } else if (c == '"') {
+      advance(1);
+      while (i < s.size() && s[i] != '"' && s[i] != '\n') advance(1);
+      if (i >= s.size() || s[i] != '"') {
+        throw IdlError(std::string(source) + ":" + std::to_string(t.line) + ":" +
+                       std::to_string(t.col) + ": unterminated string literal");
+      }
+      advance(1);
+      t.kind = Token::kString;
+      t.text = std::string(s.substr(start + 1, i - start - 2));
+      out.push_back(std::move(t));
+      continue;
+    } else if (c == ':' && i + 1 < s.size() && s[i + 1] == ':') {
+      advance(2);
+      t.kind = Token::kPunct;
+    } else {
+      advance(1);
+      t.kind = Token::kPunct;
+    }
+    t.text = std::string(s.substr(start, i - start));
+    out.push_back(std::move(t));
+  }
+  Token end;
+  end.line = line;
+  end.col = col;
+  out.push_back(end);
+  return out;
+}
+
+}  // namespace
+
+class Parser {
+ public:
+  Parser(std::string_view text, std::string_view source)
+      : source_(source), tokens_(tokenize(text, source)) {}
+
+  Schema run() {
+    definitions(/*top=*/true);
+    return std::move(schema_);
+  }
+
+ private:
+  [[noreturn]] void fail(const Token& t, const std::string& what) const {
+    throw IdlError(source_ + ":" + std::to_string(t.line) + ":" + std::to_string(t.col) + ": " +
+                   what);
+  }
+  const Token& peek(std::size_t ahead = 0) const {
+    return tokens_[std::min(pos_ + ahead, tokens_.size() - 1)];
+  }
+  const Token& take() {
+    const Token& t = peek();
+    if (pos_ < tokens_.size() - 1) ++pos_;
+    return t;
+  }
+  bool is(const char* text) const { return peek().kind != Token::kEnd && peek().text == text; }
+  void expect(const char* text) {
+    if (!is(text)) {
+      fail(peek(), std::string("expected '") + text + "', got " + describe(peek()));
+    }
+    take();
+  }
+  static std::string describe(const Token& t) {
+    return t.kind == Token::kEnd ? "end of input" : "'" + t.text + "'";
+  }
+  std::string ident() {
+    if (peek().kind != Token::kIdent) fail(peek(), "expected a name, got " + describe(peek()));
+    return take().text;
+  }
+  std::string prefix() const {
+    std::string p;
+    for (const auto& m : modules_) p += m + "::";
+    return p;
+  }
+
+  void definitions(bool top) {
+    while (true) {
+      if (peek().kind == Token::kEnd) {
+        if (!top) fail(peek(), "missing '}' closing module '" + modules_.back() + "'");
+        return;
+      }
+      if (is("}")) {
+        if (top) fail(peek(), "unexpected '}'");
+        return;
+      }
+      annotations();
+      if (is("module")) {
+        take();
+        modules_.push_back(ident());
+        expect("{");
+        definitions(false);
+        expect("}");
+        expect(";");
+        modules_.pop_back();
+      } else if (is("const")) {
+        constant();
+      } else if (is("struct")) {
+        structure();
+      } else if (is(";")) {
+        take();
+      } else {
+        fail(peek(), "unsupported IDL construct " + describe(peek()) +
+                         " (supported: module, const, struct)");
+      }
+    }
+  }
+
+  // Skips annotations; only @extensibility(FINAL) is meaningful here, and others are rejected
+  // where they change the wire format.
+  void annotations() {
+    while (is("@")) {
+      const Token& at = take();
+      const std::string name = ident();
+      std::string arg;
+      if (is("(")) {
+        take();
+        while (!is(")")) {
+          if (peek().kind == Token::kEnd) fail(at, "unterminated annotation");
+          arg += take().text;
+        }
+        take();
+      }
+      if (name == "extensibility" && arg != "FINAL") {
+        fail(at, "@extensibility(" + arg + ") is not supported (only FINAL)");
+      }
+      if (name == "mutable" || name == "appendable" || name == "key") {
+        fail(at, "@" + name + " is not supported");
+      }
+    }
+  }
+
+  // A type specification: primitive, string, or struct name. Sets field.type/nested/bound.
+  void type_spec(Field& f) {
+    const Token& t = peek();
+    std::string w = ident();
+    auto set = [&](Prim p) { f.type = p; };
+    if (w == "unsigned") {
+      std::string w2 = ident();
+      if (w2 == "short") return set(Prim::kUint16);
+      if (w2 == "long") {
+        if (is("long")) {
+          take();
+          return set(Prim::kUint64);
+        }
+        return set(Prim::kUint32);
+      }
+      fail(t, "unknown type 'unsigned " + w2 + "'");
+    }
+    if (w == "long") {
+      if (is("long")) {
+        take();
+        return set(Prim::kInt64);
+      }
+      if (is("double")) fail(t, "long double is not supported");
+      return set(Prim::kInt32);
+    }
+    static const std::map<std::string, Prim> kPrims = {
+        {"boolean", Prim::kBool},  {"char", Prim::kChar},     {"octet", Prim::kOctet},
+        {"int8", Prim::kInt8},     {"uint8", Prim::kUint8},   {"int16", Prim::kInt16},
+        {"uint16", Prim::kUint16}, {"int32", Prim::kInt32},   {"uint32", Prim::kUint32},
+        {"int64", Prim::kInt64},   {"uint64", Prim::kUint64}, {"short", Prim::kInt16},
+        {"float", Prim::kFloat},   {"double", Prim::kDouble}};
+    if (auto it = kPrims.find(w); it != kPrims.end()) return set(it->second);
+    if (w == "string") {
+      f.type = Prim::kString;
+      if (is("<")) {
+        take();
+        f.string_bound = static_cast<std::uint32_t>(positive_integer("string bound"));
+        expect(">");
+      }
+      return;
+    }
+    if (w == "sequence" || w == "map" || w == "wstring" || w == "wchar" || w == "any") {
+      fail(t, "type '" + w + "' is not supported");
+    }
+    // A struct by (possibly qualified) name.
+    std::string name = w;
+    while (is("::")) {
+      take();
+      name += "::" + ident();
+    }
+    const Struct* s = resolve_struct(name);
+    if (!s) fail(t, "unknown type '" + name + "' (structs must be defined before use)");
+    f.type = Prim::kStruct;
+    f.nested = s;
+  }
+
+  const Struct* resolve_struct(const std::string& name) const {
+    // Innermost scope first, as IDL name lookup does.
+    for (std::size_t depth = modules_.size() + 1; depth-- > 0;) {
+      std::string q;
+      for (std::size_t i = 0; i < depth; ++i) q += modules_[i] + "::";
+      q += name;
+      if (auto it = schema_.by_name_.find(q); it != schema_.by_name_.end()) return it->second;
+    }
+    return nullptr;
+  }
+  const Constant* resolve_constant(const std::string& name) const {
+    for (std::size_t depth = modules_.size() + 1; depth-- > 0;) {
+      std::string q;
+      for (std::size_t i = 0; i < depth; ++i) q += modules_[i] + "::";
+      q += name;
+      if (auto it = schema_.constants_.find(q); it != schema_.constants_.end()) return &it->second;
+    }
+    return nullptr;
+  }
+
+  // An integer literal or integer constant, > 0.
+  std::int64_t positive_integer(const char* what) {
+    const Token& t = peek();
+    std::int64_t v = 0;
+    if (t.kind == Token::kNumber) {
+      take();
+      char* end = nullptr;
+      v = std::strtoll(t.text.c_str(), &end, 0);
+      if (*end != '\0') fail(t, std::string(what) + ": '" + t.text + "' is not an integer");
+    } else if (t.kind == Token::kIdent) {
+      std::string name = ident();
+      while (is("::")) {
+        take();
+        name += "::" + ident();
+      }
+      const Constant* c = resolve_constant(name);
+      if (!c || c->type == Prim::kString || c->type == Prim::kFloat || c->type == Prim::kDouble) {
+        fail(t, std::string(what) + ": '" + name + "' is not an integer constant");
+      }
+      v = c->int_value;
+    } else {
+      fail(t, std::string(what) + ": expected an integer, got " + describe(t));
+    }
+    if (v <= 0) fail(t, std::string(what) + " must be positive (got " + std::to_string(v) + ")");
+    return v;
+  }
+
+  void constant() {
+    take();  // const
+    Field type;
+    const Token& tt = peek();
+    type_spec(type);
+    if (type.type == Prim::kStruct) fail(tt, "a constant must have a primitive or string type");
+    Constant c;
+    const Token& nt = peek();
+    c.name = prefix() + ident();
+    c.type = type.type;
+    expect("=");
+    bool negative = false;
+    if (is("-")) {
+      take();
+      negative = true;
+    }
+    const Token& v = take();
+    if (v.kind == Token::kString) {
+      if (c.type != Prim::kString) fail(v, "string literal for a non-string constant");
+      c.string_value = v.text;
+    } else if (v.kind == Token::kNumber) {
+      const bool is_float_type = c.type == Prim::kFloat || c.type == Prim::kDouble;
+      const bool looks_float = v.text.find_first_of(".eE") != std::string::npos &&
+                               v.text.rfind("0x", 0) != 0 && v.text.rfind("0X", 0) != 0;
+      char* end = nullptr;
+      if (is_float_type || looks_float) {
+        c.float_value = std::strtod(v.text.c_str(), &end);
+        c.int_value = static_cast<std::int64_t>(c.float_value);
+      } else {
+        c.int_value = std::strtoll(v.text.c_str(), &end, 0);
+        c.float_value = static_cast<double>(c.int_value);
+      }
+      if (*end != '\0') fail(v, "bad number '" + v.text + "'");
+      if (negative) {
+        c.int_value = -c.int_value;
+        c.float_value = -c.float_value;
+      }
+    } else if (v.kind == Token::kIdent && (v.text == "TRUE" || v.text == "FALSE")) {
+      c.int_value = v.text == "TRUE";
+      c.float_value = static_cast<double>(c.int_value);
+    } else if (v.kind == Token::kIdent) {
+      const Constant* other = resolve_constant(v.text);
+      if (!other) fail(v, "unknown constant '" + v.text + "'");
+      c.int_value = negative ? -other->int_value : other->int_value;
+      c.float_value = negative ? -other->float_value : other->float_value;
+      c.string_value = other->string_value;
+    } else {
+      fail(v, "expected a literal, got " + describe(v));
+    }
+    expect(";");
+    if (schema_.constants_.count(c.name)) fail(nt, "constant '" + c.name + "' defined twice");
+    schema_.constants_.emplace(c.name, std::move(c));
+  }
+
+  void structure() {
+    take();  // struct
+    const Token& nt = peek();
+    Struct s;
+    s.name = prefix() + ident();
+    if (is(":")) fail(peek(), "struct inheritance is not supported");
+    if (is(";")) fail(peek(), "forward declarations are not supported");
+    if (schema_.by_name_.count(s.name)) fail(nt, "struct '" + s.name + "' defined twice");
+    expect("{");
+    while (!is("}")) {
+      if (peek().kind == Token::kEnd) fail(nt, "missing '}' closing struct '" + s.name + "'");
+      annotations();
+      Field proto;
+      type_spec(proto);
+      // One or more declarators: `double a[3], b;`
+      while (true) {
+        const Token& ft = peek();
+        Field f = proto;
+        f.name = ident();
+        while (is("[")) {
+          take();
+          f.dims.push_back(static_cast<std::uint32_t>(positive_integer("array dimension")));
+          expect("]");
+        }
+        for (const auto& other : s.fields) {
+          if (other.name == f.name) fail(ft, "member '" + f.name + "' declared twice in " + s.name);
+        }
+        s.fields.push_back(std::move(f));
+        if (is(",")) {
+          take();
+          continue;
+        }
+        break;
+      }
+      expect(";");
+    }
+    take();  // }
+    expect(";");
+    if (s.fields.empty()) fail(nt, "struct '" + s.name + "' has no members");
+    schema_.structs_.push_back(std::move(s));
+    schema_.by_name_[schema_.structs_.back().name] = &schema_.structs_.back();
+  }
+
+  std::string source_;
+  std::vector<Token> tokens_;
+  std::size_t pos_ = 0;
+  std::vector<std::string> modules_;
+  Schema schema_;
+};
+
+Schema Schema::parse(std::string_view text, std::string_view source_name) {
+  return Parser(text, source_name).run();
+}
+
+const Struct* Schema::find(std::string_view name) const {
+  if (auto it = by_name_.find(std::string(name)); it != by_name_.end()) return it->second;
+  // ROS 2 DDS form: a::b::dds_::Name_ -> a::b::Name
+  const std::string n(name);
+  const auto pos = n.rfind("::dds_::");
+  if (pos != std::string::npos && !n.empty() && n.back() == '_') {
+    const std::string plain = n.substr(0, pos) + "::" + n.substr(pos + 8, n.size() - pos - 9);
+    if (auto it = by_name_.find(plain); it != by_name_.end()) return it->second;
+  }
+  return nullptr;
+}
+
+const Struct& Schema::at(std::string_view name) const {
+  if (const Struct* s = find(name)) return *s;
+  std::string known;
+  for (const auto& s : structs_) known += (known.empty() ? "" : ", ") + s.name;
+  throw std::out_of_range("IDL type '" + std::string(name) + "' is not defined (defined: " + known +
+                          ")");
+}
+
+namespace {
+std::size_t align_to(std::size_t offset, std::size_t a) { return (offset + a - 1) / a * a; }
+
+std::size_t max_size_at(const Struct& s, std::size_t offset) {
+  for (const auto& f : s.fields) {
+    const std::uint64_t n = f.element_count();
+    for (std::uint64_t k = 0; k < n; ++k) {
+      if (f.type == Prim::kStruct) {
+        offset = max_size_at(*f.nested, offset);
+      } else if (f.type == Prim::kString) {
+        offset = align_to(offset, 4) + 4 + f.string_bound + 1;
+      } else {
+        const std::size_t sz = prim_size(f.type);
+        offset = align_to(offset, sz) + sz;
+      }
+    }
+  }
+  return offset;
+}
+}  // namespace
+
+std::size_t max_cdr_size(const Struct& s) { return max_size_at(s, 0); }
+
+}  // namespace ascento::idl
