@@ -20,6 +20,59 @@ lqr:
 # State estimator (components/estimator, README there): Kalman filters on imu, wheel_state and
 # hip_state. Every key is optional (defaults in estimator_params.hpp); units SI, noise figures are
 # standard deviations.
+estimator:
+  period_s: 0.001              # nominal IMU period (s)
+  initializing_s: 0.2          # INITIALIZING this long after start (s)
+  dropout_hold_s: 0.05         # IMU_DROPOUT stays set this long after a gap (s)
+  input_timeout_s: 0.02        # wheel/hip missing longer than this: DEGRADED (s)
+  degraded_theta_sigma_rad: 0.035  # theta sigma above this: DEGRADED (2 deg)
+  imu_position_m: [0.0, 0.0, 0.05] # IMU in the body frame (m): where the simulator mounts it (config/sim.yaml imu.position_body_m); set to the robot's mount on hardware
+  sync:
+    match: exact               # exact (lockstep sim: same stamp) | latest (hardware)
+    max_age_s: 0.005           # latest: wheel/hip samples at most this far from the IMU stamp (s)
+  noise:
+    gyro_rad_s: 0.005          # per-sample gyro noise at period_s (rad/s)
+    gyro_bias_walk_rad_s2: 0.0002  # bias random walk (rad/s per sqrt(s))
+    gyro_bias_initial_rad_s: 0.05  # initial bias uncertainty (rad/s)
+    accel_m_s2: 0.8            # tilt measurement noise incl. unmodelled motion (m/s^2)
+    accel_gate_m_s2: 2.0       # | |f - a_known| - g | above this: no tilt from the accelerometer
+    accel_process_m_s2: 0.5    # velocity prediction noise (m/s^2 per sqrt(Hz))
+    wheel_rad_s: 0.05          # wheel speed noise (rad/s)
+    yaw_rate_rad_s: 0.05       # yaw rate from the wheels (rad/s)
+    hip_rad: 0.002             # hip encoder noise (rad)
+    accel_comp_tau_s: 0.02     # low-pass of the tilt measurement (f, known acceleration, u) (s)
+  slip:
+    gate_sigma: 5.0            # wheel speed innovation beyond this many sigma ...
+    gate_min_m_s: 0.15         # ... and beyond this (m/s): slip, wheels not used
+    yaw_gate_rad_s: 0.6        # wheel vs gyro yaw rate beyond this (rad/s): slip
+    max_duration_s: 0.3        # slip longer than this: re-anchor the velocity to the wheels (s)
+  contact:
+    add_knee_spring: true      # hip_state torque is the actuator's: add the knee spring for the load
+    load_low: 0.10             # leg load / standing load: below = flight evidence
+    load_high: 0.35            # above = contact evidence
+    freefall_low: 0.25         # |accel| / g: below = flight evidence
+    freefall_high: 0.6         # above = contact evidence
+    tau_s: 0.005               # smoothing of the contact probability (s)
+    enter: 0.6                 # contact when the probability rises above this
+    leave: 0.4                 # no contact when it falls below this
+  resting:
+    still_rate_rad_s: 0.15     # |body rate| below this counts as still (rad/s)
+    leave_rate_rad_s: 1.0      # above: no longer resting (rad/s)
+    dwell_s: 0.5               # still in a region this long: resting (s)
+    hysteresis_rad: 0.15       # a region is left only this far outside it (rad)
+    sideways_roll_rad: 0.9     # |roll| above: sideways
+    planking_theta_rad: 0.7    # theta above: planking
+    sitting_theta_rad: -0.7    # theta below: sitting ...
+    laying_theta_rad: -1.35    # ... and below this: laying
+  limits:
+    gyro_max_rad_s: 40.0       # |rate| above: malformed sample
+    accel_max_m_s2: 300.0
+    wheel_speed_max_rad_s: 200.0
+    hip_margin_rad: 0.3        # hip angle this far beyond the mechanical range: malformed
+    max_gap_s: 0.5             # IMU stamps further apart: rejected as an absurd gap
+
+# The supervisor (components/supervisor): modes, ownership, setpoint gating, safety. Steps are
+# control steps (one per state estimate); times in s, angles in rad.
 supervisor:
   period_s: 0.001            # control period, for the reference rate limits
   fusion:

@@ -1,0 +1,72 @@
+// Matches wheel and hip samples to IMU samples: the estimator's input side, pure and
+// deterministic (no clock, no threads; the node serialises the calls).
+//
+// Exact mode (lockstep simulation): an IMU sample of stamp k is handed out once the wheel and hip
+// samples of stamp k have arrived, in whatever order the three came. Whether one of them is
+// missing is decided when it can no longer come: a later stamp of that topic arrived (each topic
+// is delivered in order), or the next IMU sample arrived. Then k is handed out with what is there
+// (has_wheel / has_hip false). Step k is never matched with a sample of another step.
+//
+// Latest mode (hardware): every IMU sample is handed out at once with the latest wheel and hip
+// samples whose stamps lie within max_age_s of it (either side); wheel_new / hip_new say whether
+// the filter has seen that sample before.
+//
+// Rejected (counted, FusedInput::rejected): samples whose stamp does not increase on their topic
+// (time going backwards or a duplicate). Nothing here allocates or throws after construction.
+#pragma once
+
+#include <array>
+#include <cstdint>
+
+#include "ascento/estimator/estimator_params.hpp"
+#include "ascento/estimator/types.hpp"
+
+namespace ascento::estimator {
+
+// Up to two inputs ready after one push (the previous step resolved and the new one complete).
+struct Ready {
+  int count = 0;
+  std::array<FusedInput, 2> items{};
+};
+
+class Synchronizer {
+ public:
+  explicit Synchronizer(const SyncParams& params) noexcept;
+
+  Ready push_imu(const ImuSample& s) noexcept;
+  Ready push_wheel(const WheelSample& s) noexcept;
+  Ready push_hip(const HipSample& s) noexcept;
+
+  std::uint32_t rejected_total() const noexcept { return rejected_total_; }
+  // An IMU sample is waiting for its wheel or hip sample (exact mode).
+  bool pending() const noexcept { return has_pending_; }
+
+ private:
+  static constexpr int kRing = 16;  // wheel/hip samples kept for matching (16 steps)
+  template <class S>
+  struct RingBuffer {
+    std::array<S, kRing> items{};
+    int size = 0, head = 0;  // head: index of the oldest
+    bool any = false;
+    std::int64_t newest = 0;
+    void push(const S& s) noexcept;
+    const S* find(std::int64_t stamp) const noexcept;
+    const S* latest() const noexcept;
+  };
+
+  void try_resolve(Ready& out, bool force) noexcept;
+  void emit(Ready& out) noexcept;
+
+  SyncParams params_;
+  RingBuffer<WheelSample> wheels_;
+  RingBuffer<HipSample> hips_;
+  ImuSample pending_imu_{};
+  bool has_pending_ = false;
+  bool have_imu_ = false;
+  std::int64_t last_imu_stamp_ = 0;
+  std::int64_t last_used_wheel_ = INT64_MIN, last_used_hip_ = INT64_MIN;
+  std::uint32_t rejected_since_ = 0;
+  std::uint32_t rejected_total_ = 0;
+};
+
+}  // namespace ascento::estimator

@@ -1,0 +1,126 @@
+#include "ascento/estimator/synchronizer.hpp"
+
+#include <cstdlib>
+
+namespace ascento::estimator {
+
+template <class S>
+void Synchronizer::RingBuffer<S>::push(const S& s) noexcept {
+  if (size == kRing) {
+    head = (head + 1) % kRing;
+    --size;
+  }
+  items[(head + size) % kRing] = s;
+  ++size;
+  any = true;
+  newest = s.stamp_ns;
+}
+
+template <class S>
+const S* Synchronizer::RingBuffer<S>::find(std::int64_t stamp) const noexcept {
+  for (int i = size - 1; i >= 0; --i) {
+    const S& s = items[(head + i) % kRing];
+    if (s.stamp_ns == stamp) return &s;
+    if (s.stamp_ns < stamp) return nullptr;  // stamps increase along the ring
+  }
+  return nullptr;
+}
+
+template <class S>
+const S* Synchronizer::RingBuffer<S>::latest() const noexcept {
+  return size > 0 ? &items[(head + size - 1) % kRing] : nullptr;
+}
+
+Synchronizer::Synchronizer(const SyncParams& params) noexcept : params_(params) {}
+
+Ready Synchronizer::push_imu(const ImuSample& s) noexcept {
+  Ready out;
+  if (have_imu_ && s.stamp_ns <= last_imu_stamp_) {
+    ++rejected_since_;
+    ++rejected_total_;
+    return out;
+  }
+  have_imu_ = true;
+  last_imu_stamp_ = s.stamp_ns;
+  if (params_.match == MatchMode::kLatest) {
+    pending_imu_ = s;
+    has_pending_ = true;
+    emit(out);
+    return out;
+  }
+  // The previous step can no longer be completed: a newer IMU sample means its wheel and hip
+  // samples, if they ever come, come too late to be used in order.
+  if (has_pending_) try_resolve(out, true);
+  pending_imu_ = s;
+  has_pending_ = true;
+  try_resolve(out, false);
+  return out;
+}
+
+Ready Synchronizer::push_wheel(const WheelSample& s) noexcept {
+  Ready out;
+  if (wheels_.any && s.stamp_ns <= wheels_.newest) {
+    ++rejected_since_;
+    ++rejected_total_;
+    return out;
+  }
+  wheels_.push(s);
+  if (params_.match == MatchMode::kExact && has_pending_) try_resolve(out, false);
+  return out;
+}
+
+Ready Synchronizer::push_hip(const HipSample& s) noexcept {
+  Ready out;
+  if (hips_.any && s.stamp_ns <= hips_.newest) {
+    ++rejected_since_;
+    ++rejected_total_;
+    return out;
+  }
+  hips_.push(s);
+  if (params_.match == MatchMode::kExact && has_pending_) try_resolve(out, false);
+  return out;
+}
+
+void Synchronizer::try_resolve(Ready& out, bool force) noexcept {
+  const std::int64_t k = pending_imu_.stamp_ns;
+  // A topic is settled for step k when its sample k is here or a later stamp came (in order).
+  const bool wheel_settled = wheels_.find(k) != nullptr || (wheels_.any && wheels_.newest > k);
+  const bool hip_settled = hips_.find(k) != nullptr || (hips_.any && hips_.newest > k);
+  if (force || (wheel_settled && hip_settled)) emit(out);
+}
+
+void Synchronizer::emit(Ready& out) noexcept {
+  FusedInput& f = out.items[static_cast<std::size_t>(out.count++)];
+  f = FusedInput{};
+  f.imu = pending_imu_;
+  const std::int64_t k = pending_imu_.stamp_ns;
+  const WheelSample* w = nullptr;
+  const HipSample* h = nullptr;
+  if (params_.match == MatchMode::kExact) {
+    w = wheels_.find(k);
+    h = hips_.find(k);
+  } else {
+    const auto max_age = static_cast<std::int64_t>(params_.max_age_s * 1e9);
+    w = wheels_.latest();
+    h = hips_.latest();
+    if (w && std::llabs(k - w->stamp_ns) > max_age) w = nullptr;
+    if (h && std::llabs(k - h->stamp_ns) > max_age) h = nullptr;
+  }
+  if (w) {
+    f.has_wheel = true;
+    f.wheel = *w;
+    f.wheel_new = w->stamp_ns != last_used_wheel_;
+    last_used_wheel_ = w->stamp_ns;
+  }
+  if (h) {
+    f.has_hip = true;
+    f.hip = *h;
+    f.hip_new = h->stamp_ns != last_used_hip_;
+    last_used_hip_ = h->stamp_ns;
+  }
+  f.rejected = rejected_since_;
+  rejected_since_ = 0;
+  has_pending_ = false;
+}
+
+}  // namespace ascento::estimator

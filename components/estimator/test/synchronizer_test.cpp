@@ -1,0 +1,164 @@
+// The synchronizer: exact stamp matching in any arrival order, missing samples decided by the
+// next stamp, rejection of samples going backwards, and the latest-within-age mode.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <array>
+#include <random>
+#include <vector>
+
+#include "ascento/estimator/synchronizer.hpp"
+
+namespace ascento::estimator {
+namespace {
+
+constexpr std::int64_t kMs = 1'000'000;
+
+ImuSample imu(std::int64_t k) {
+  ImuSample s;
+  s.stamp_ns = k * kMs;
+  s.gyro_rad_s[0] = static_cast<double>(k);  // marks the sample
+  return s;
+}
+WheelSample wheel(std::int64_t k) {
+  WheelSample s;
+  s.stamp_ns = k * kMs;
+  s.velocity_rad_s[0] = static_cast<double>(k);
+  return s;
+}
+HipSample hip(std::int64_t k) {
+  HipSample s;
+  s.stamp_ns = k * kMs;
+  s.position_rad[0] = static_cast<double>(k);
+  return s;
+}
+
+std::vector<FusedInput> collect(std::vector<FusedInput>& out, const Ready& r) {
+  for (int i = 0; i < r.count; ++i) out.push_back(r.items[static_cast<std::size_t>(i)]);
+  return out;
+}
+
+TEST(Synchronizer, ExactMatchesEveryStepInAnyArrivalOrder) {
+  Synchronizer sync(SyncParams{MatchMode::kExact, 0.005});
+  std::mt19937 rng(3);
+  std::vector<FusedInput> out;
+  std::array<int, 3> order{0, 1, 2};
+  for (std::int64_t k = 1; k <= 500; ++k) {
+    std::shuffle(order.begin(), order.end(), rng);
+    std::size_t before = out.size();
+    for (int i = 0; i < 3; ++i) {
+      EXPECT_EQ(out.size(), before) << "step " << k << " handed out before all three arrived";
+      if (order[static_cast<std::size_t>(i)] == 0) collect(out, sync.push_imu(imu(k)));
+      if (order[static_cast<std::size_t>(i)] == 1) collect(out, sync.push_wheel(wheel(k)));
+      if (order[static_cast<std::size_t>(i)] == 2) collect(out, sync.push_hip(hip(k)));
+    }
+    ASSERT_EQ(out.size(), before + 1) << "step " << k << " not handed out once complete";
+    const FusedInput& f = out.back();
+    EXPECT_EQ(f.imu.stamp_ns, k * kMs);
+    EXPECT_TRUE(f.has_wheel && f.has_hip && f.wheel_new && f.hip_new);
+    EXPECT_EQ(f.wheel.velocity_rad_s[0], static_cast<double>(k));
+    EXPECT_EQ(f.hip.position_rad[0], static_cast<double>(k));
+  }
+  EXPECT_FALSE(sync.pending());
+  EXPECT_EQ(sync.rejected_total(), 0u);
+}
+
+TEST(Synchronizer, SensorsAheadOfTheImuAreKeptForTheirStep) {
+  // Wheel and hip samples of steps 1..3 arrive before any IMU sample.
+  Synchronizer sync(SyncParams{});
+  std::vector<FusedInput> out;
+  for (std::int64_t k = 1; k <= 3; ++k) {
+    collect(out, sync.push_wheel(wheel(k)));
+    collect(out, sync.push_hip(hip(k)));
+  }
+  EXPECT_TRUE(out.empty());
+  for (std::int64_t k = 1; k <= 3; ++k) collect(out, sync.push_imu(imu(k)));
+  ASSERT_EQ(out.size(), 3u);
+  for (std::int64_t k = 1; k <= 3; ++k) {
+    EXPECT_EQ(out[static_cast<std::size_t>(k - 1)].wheel.velocity_rad_s[0], static_cast<double>(k));
+    EXPECT_TRUE(out[static_cast<std::size_t>(k - 1)].has_hip);
+  }
+}
+
+TEST(Synchronizer, MissingSampleIsDecidedByTheNextStamp) {
+  Synchronizer sync(SyncParams{});
+  std::vector<FusedInput> out;
+  // Step 1 has no wheel sample; the hip sample came.
+  collect(out, sync.push_imu(imu(1)));
+  collect(out, sync.push_hip(hip(1)));
+  EXPECT_TRUE(out.empty());  // the wheel sample might still come
+  EXPECT_TRUE(sync.pending());
+  // The next IMU stamp decides: step 1 goes out without a wheel sample, never with step 2's.
+  collect(out, sync.push_wheel(wheel(2)));
+  ASSERT_EQ(out.size(), 1u) << "a later wheel stamp already settles step 1";
+  EXPECT_EQ(out[0].imu.stamp_ns, 1 * kMs);
+  EXPECT_FALSE(out[0].has_wheel);
+  EXPECT_TRUE(out[0].has_hip);
+  collect(out, sync.push_hip(hip(2)));
+  collect(out, sync.push_imu(imu(2)));
+  ASSERT_EQ(out.size(), 2u);
+  EXPECT_TRUE(out[1].has_wheel && out[1].has_hip);
+  // Step 3: neither arrives; step 4's IMU sample forces step 3 out, then step 4 completes.
+  collect(out, sync.push_imu(imu(3)));
+  collect(out, sync.push_imu(imu(4)));
+  ASSERT_EQ(out.size(), 3u);
+  EXPECT_EQ(out[2].imu.stamp_ns, 3 * kMs);
+  EXPECT_FALSE(out[2].has_wheel || out[2].has_hip);
+  collect(out, sync.push_wheel(wheel(4)));
+  collect(out, sync.push_hip(hip(4)));
+  ASSERT_EQ(out.size(), 4u);
+  EXPECT_EQ(out[3].imu.stamp_ns, 4 * kMs);
+  EXPECT_TRUE(out[3].has_wheel && out[3].has_hip);
+  // Step 5 waits for its own samples.
+  collect(out, sync.push_imu(imu(5)));
+  EXPECT_EQ(out.size(), 4u);
+}
+
+TEST(Synchronizer, SamplesGoingBackwardsAreRejectedAndCounted) {
+  Synchronizer sync(SyncParams{});
+  std::vector<FusedInput> out;
+  collect(out, sync.push_imu(imu(5)));
+  collect(out, sync.push_wheel(wheel(5)));
+  collect(out, sync.push_hip(hip(5)));
+  ASSERT_EQ(out.size(), 1u);
+  collect(out, sync.push_imu(imu(4)));      // backwards
+  collect(out, sync.push_imu(imu(5)));      // repeated
+  collect(out, sync.push_wheel(wheel(5)));  // repeated
+  collect(out, sync.push_hip(hip(3)));      // backwards
+  EXPECT_EQ(out.size(), 1u);
+  EXPECT_EQ(sync.rejected_total(), 4u);
+  collect(out, sync.push_imu(imu(6)));
+  collect(out, sync.push_wheel(wheel(6)));
+  collect(out, sync.push_hip(hip(6)));
+  ASSERT_EQ(out.size(), 2u);
+  EXPECT_EQ(out[1].rejected, 4u);  // handed to the estimator with the next input, once
+  collect(out, sync.push_imu(imu(7)));
+  collect(out, sync.push_wheel(wheel(7)));
+  collect(out, sync.push_hip(hip(7)));
+  EXPECT_EQ(out[2].rejected, 0u);
+}
+
+TEST(Synchronizer, LatestModeTakesTheNewestSampleWithinItsAge) {
+  Synchronizer sync(SyncParams{MatchMode::kLatest, 0.003});
+  std::vector<FusedInput> out;
+  collect(out, sync.push_wheel(wheel(10)));
+  collect(out, sync.push_hip(hip(9)));
+  collect(out, sync.push_imu(imu(11)));  // handed out at once
+  ASSERT_EQ(out.size(), 1u);
+  EXPECT_TRUE(out[0].has_wheel && out[0].wheel_new);
+  EXPECT_EQ(out[0].wheel.stamp_ns, 10 * kMs);
+  EXPECT_TRUE(out[0].has_hip);
+  collect(out, sync.push_imu(imu(12)));  // same samples again: present, not new
+  ASSERT_EQ(out.size(), 2u);
+  EXPECT_TRUE(out[1].has_wheel && !out[1].wheel_new);
+  EXPECT_TRUE(out[1].has_hip && !out[1].hip_new);
+  collect(out, sync.push_imu(imu(13)));  // hip 9 is now 4 ms old: too old
+  ASSERT_EQ(out.size(), 3u);
+  EXPECT_TRUE(out[2].has_wheel);
+  EXPECT_FALSE(out[2].has_hip);
+  collect(out, sync.push_imu(imu(14)));  // wheel 10 is 4 ms old too
+  EXPECT_FALSE(out[3].has_wheel);
+}
+
+}  // namespace
+}  // namespace ascento::estimator

@@ -1,0 +1,75 @@
+// Synthetic truth and sensor streams for the estimator's tests, replay test and benchmark.
+//
+// The truth is the model's nonlinear pendulum (model::rk4_step) balanced by the project's LQR at a
+// fixed leg height, with a random disturbance torque and velocity / yaw-rate references. Sensors
+// are synthesised from it the way the robot would see them: the gyro is the body rate in the body
+// frame plus bias and noise; the accelerometer is the specific force at the IMU (second
+// difference of the IMU's world position, so pitching and turning accelerations are in it) in
+// the body frame plus noise; wheel speeds are relative to the body; hip angles give the height
+// and hip torques carry the static leg load (minus the knee spring).
+#pragma once
+
+#include <Eigen/Core>
+
+#include <cstdint>
+#include <functional>
+#include <random>
+#include <vector>
+
+#include "ascento/estimator/estimator_params.hpp"
+#include "ascento/estimator/types.hpp"
+#include "ascento/model/leg_kinematics.hpp"
+#include "ascento/model/robot_params.hpp"
+
+namespace ascento::estimator::testing {
+
+struct Config {
+  model::RobotParams robot;
+  EstimatorParams estimator;
+};
+// config/robot.yaml and config/controllers.yaml (ASCENTO_CONFIG_DIR or the source tree's).
+Config load_config();
+
+struct Truth {
+  double theta = 0, theta_dot = 0, v = 0, omega = 0, x = 0, y = 0, gamma = 0, s = 0, h = 0;
+  bool contact = true;
+};
+
+struct Step {
+  Truth truth;
+  FusedInput in;
+};
+
+struct SensorNoise {
+  double gyro_rad_s = 0.003;
+  double accel_m_s2 = 0.05;
+  double wheel_rad_s = 0.02;
+  double hip_rad = 0.0005;
+  double hip_torque_nm = 0.2;
+  Eigen::Vector3d gyro_bias_rad_s = Eigen::Vector3d::Zero();
+  std::uint64_t seed = 1;
+};
+
+struct Scenario {
+  double duration_s = 10;
+  double height_m = 0.45;
+  double disturbance_nm = 0.3;  // std of the low-passed random wheel torque disturbance
+  std::function<double(double)> v_ref = [](double) { return 0.0; };
+  std::function<double(double)> omega_ref = [](double) { return 0.0; };
+  std::int64_t start_stamp_ns = 1'000'000'000;
+};
+
+// The closed-loop trajectory at 1 kHz and its sensor samples (one FusedInput per step, complete).
+std::vector<Step> simulate(const Config& c, const Scenario& s, const SensorNoise& n);
+
+// Sensor samples of a robot lying still at tilt theta (full circle) and roll (+ left side up),
+// legs unloaded at the given height.
+FusedInput static_pose(const Config& c, double theta_rad, double roll_rad, std::int64_t stamp_ns,
+                       const SensorNoise& n, std::mt19937_64& rng);
+
+// The world's up direction in the body frame at (theta, roll): the convention of the estimator.
+Eigen::Vector3d up_in_body(double theta_rad, double roll_rad);
+
+double wrap(double a);  // to (-pi, pi]
+
+}  // namespace ascento::estimator::testing
