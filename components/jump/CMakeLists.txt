@@ -1,0 +1,26 @@
+# The jump controller (paper IV-B): pure core (phase machine, take-off model) and the DDS node.
+ascento_core_library(NAME ascento_jump_core
+  SOURCES src/jump_config.cpp src/takeoff_model.cpp src/jump_controller.cpp
+  LIBS ascento_model)
+
+ascento_add_test(NAME jump_core_test SOURCES test/jump_core_test.cpp LIBS ascento_jump_core
+  LABELS jump TIMEOUT 60)
+ascento_add_test(NAME jump_takeoff_test SOURCES test/takeoff_test.cpp LIBS ascento_jump_core
+  LABELS jump TIMEOUT 60)
+foreach(t jump_core_test jump_takeoff_test)
+  if(TARGET ${t})
+    target_compile_definitions(${t} PRIVATE ASCENTO_TEST_CONFIG_DIR="${ASCENTO_CONFIG_DIR}")
+    target_include_directories(${t} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/test)
+  endif()
+endforeach()
+
+# The node: state_estimate, robot_mode, jump_params, tof in; ctrl/jump, maneuver_status out.
+add_library(jump_node OBJECT node/jump_node.cpp)
+target_link_libraries(jump_node PUBLIC ascento_jump_core ascento_framework)
+ascento_node_executable(NAME ascento_jump NODES jump_node DEFAULT jump)
+
+ascento_add_test(NAME jump_node_test SOURCES test/jump_node_test.cpp
+  LIBS ascento_framework ascento_testing LABELS jump DDS TIMEOUT 120)
+if(TARGET jump_node_test)
+  add_dependencies(jump_node_test ascento_jump)
+endif()

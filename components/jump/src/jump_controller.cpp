@@ -1,0 +1,289 @@
+#include "ascento/jump/jump_controller.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
+namespace ascento::jump {
+namespace {
+
+bool finite_input(const JumpInput& in) {
+  bool ok =
+      std::isfinite(in.theta_rad) && std::isfinite(in.theta_dot_rad_s) && std::isfinite(in.v_m_s);
+  for (int i = 0; i < 2; ++i) {
+    ok = ok && std::isfinite(in.hip_position_rad[i]) && std::isfinite(in.hip_velocity_rad_s[i]) &&
+         std::isfinite(in.hip_torque_nm[i]);
+  }
+  return ok;
+}
+
+bool finite_targets(const Targets& t) {
+  bool ok = std::isfinite(t.wheel_damping_nm_s_rad);
+  for (int i = 0; i < 2; ++i) {
+    ok = ok && std::isfinite(t.wheel_torque_nm[i]) && std::isfinite(t.hip_position_rad[i]) &&
+         std::isfinite(t.hip_velocity_rad_s[i]) && std::isfinite(t.hip_torque_ff_nm[i]) &&
+         std::isfinite(t.hip_kp_nm_rad[i]) && std::isfinite(t.hip_kd_nm_s_rad[i]);
+  }
+  return ok;
+}
+
+// Quintic smooth step: zero velocity and acceleration at both ends, so the retraction does not
+// kick the balancing body.
+double smooth(double s, double* ds) {
+  s = std::clamp(s, 0.0, 1.0);
+  *ds = 30 * s * s * (1 - s) * (1 - s);
+  return s * s * s * (10 - 15 * s + 6 * s * s);
+}
+
+}  // namespace
+
+JumpController::JumpController(const model::RobotParams& robot, const JumpConfig& config)
+    : robot_(robot),
+      cfg_(config),
+      legs_(model::make_leg_kinematics(robot)),
+      takeoff_(robot, legs_, config.retract_height_m, config.takeoff_height_m,
+               config.flight_height_m, config.predict_dt_s),
+      q_retract_(legs_.hip_angle_for_height(config.retract_height_m)),
+      q_takeoff_(legs_.hip_angle_for_height(config.takeoff_height_m)),
+      q_flight_(legs_.hip_angle_for_height(config.flight_height_m)),
+      q_land_(legs_.hip_angle_for_height(config.land_height_m)) {
+  active_ = cfg_.presets[0];
+}
+
+PresetConfig JumpController::resolve(const JumpRequest& r) const noexcept {
+  PresetConfig p = cfg_.presets[static_cast<int>(r.preset)];
+  if (r.height_m > 0) p.height_m = r.height_m;
+  if (r.preset != Preset::kOnSpot) p.forward_velocity_m_s = r.forward_velocity_m_s;
+  if (r.preset == Preset::kOntoStep && r.trigger_distance_m > 0)
+    p.trigger_distance_m = r.trigger_distance_m;
+  return p;
+}
+
+bool JumpController::set_request(const JumpRequest& r) noexcept {
+  const auto preset = static_cast<std::uint8_t>(r.preset);
+  if (preset > 2 || !std::isfinite(r.height_m) || !std::isfinite(r.forward_velocity_m_s) ||
+      !std::isfinite(r.trigger_distance_m) || r.height_m > cfg_.max_height_m ||
+      std::abs(r.forward_velocity_m_s) > 2.2 || r.trigger_distance_m > 5.0) {
+    return false;
+  }
+  request_ = r;
+  return true;
+}
+
+void JumpController::enter(Phase next, const JumpInput& in, JumpOutput& out, Result result,
+                           double value, const char* detail) noexcept {
+  out.has_status = true;
+  out.status.stamp_ns = in.stamp_ns;
+  out.status.previous_phase = phase_;
+  out.status.phase = next;
+  out.status.result = result;
+  out.status.value = value;
+  std::snprintf(out.status.detail.data(), out.status.detail.size(), "%s", detail ? detail : "");
+  phase_ = next;
+  phase_start_ns_ = in.stamp_ns;
+}
+
+void JumpController::abort(const JumpInput& in, JumpOutput& out, const char* detail) noexcept {
+  enter(Phase::kAborted, in, out, Result::kAborted, 0, detail);
+}
+
+void JumpController::impedance(Targets& t, double q_ref, double qd_ref, double kp,
+                               double kd) const noexcept {
+  const double q = std::clamp(q_ref, legs_.hip_angle_min(), legs_.hip_angle_max());
+  for (int i = 0; i < 2; ++i) {
+    t.hip_mode[i] = kHipImpedance;
+    t.hip_position_rad[i] = q;
+    t.hip_velocity_rad_s[i] = qd_ref;
+    t.hip_torque_ff_nm[i] = 0;
+    t.hip_kp_nm_rad[i] = kp;
+    t.hip_kd_nm_s_rad[i] = kd;
+  }
+}
+
+JumpOutput JumpController::update(const JumpInput& in) noexcept {
+  JumpOutput out;
+  double dt = cfg_.period_s;
+  if (have_last_stamp_ && in.stamp_ns > last_stamp_ns_) {
+    dt = std::min(0.05, 1e-9 * static_cast<double>(in.stamp_ns - last_stamp_ns_));
+  }
+  have_last_stamp_ = true;
+  last_stamp_ns_ = in.stamp_ns;
+  const std::uint8_t previous_mode = last_mode_;
+  last_mode_ = in.mode;
+  const bool jumping = in.mode == kModeJumping;
+  const bool finite = finite_input(in);
+  const double q_mean = 0.5 * (in.hip_position_rad[0] + in.hip_position_rad[1]);
+
+  // A jump ends (DONE or ABORTED) for good; the controller waits for the mode to leave JUMPING
+  // before it can start again, so one request never makes two jumps.
+  const bool in_jump =
+      phase_ != Phase::kIdle && phase_ != Phase::kDone && phase_ != Phase::kAborted;
+  if (!jumping) {
+    // Aborted this step: the proposal shows ABORTED once, then the controller is idle.
+    if (in_jump) abort(in, out, "mode left JUMPING");
+    if (!out.has_status) phase_ = Phase::kIdle;
+  } else if (previous_mode != kModeJumping) {
+    // The start of a jump: refused unless the robot was balancing on the ground.
+    char why[96] = {0};
+    if (previous_mode != kModeBalancing) {
+      std::snprintf(why, sizeof why, "not balancing (mode %u before JUMPING)", previous_mode);
+    } else if (!finite) {
+      std::snprintf(why, sizeof why, "non-finite estimate");
+    } else if (!in.ground_contact || in.resting_position != 0) {
+      std::snprintf(why, sizeof why, "not balancing: no ground contact or resting");
+    } else if (std::abs(in.theta_rad) > cfg_.start_tilt_max_rad) {
+      std::snprintf(why, sizeof why, "not balancing: tilt %.3f rad above %.3f", in.theta_rad,
+                    cfg_.start_tilt_max_rad);
+    }
+    if (why[0] != 0) {
+      enter(Phase::kAborted, in, out, Result::kRefused, 0, why);
+    } else {
+      active_ = resolve(request_);
+      // The margin covers what the model leaves out (series spring, leg inertia, the pick-up
+      // impact).
+      scale_ = takeoff_.scale_for_apex(active_.height_m + cfg_.apex_margin_m);
+      predicted_apex_ = takeoff_.apex_for_scale(scale_);
+      retract_from_[0] = in.hip_position_rad[0];
+      retract_from_[1] = in.hip_position_rad[1];
+      sync_integral_ = 0;
+      enter(Phase::kRetract, in, out, Result::kInProgress, predicted_apex_, "");
+    }
+  } else if (in_jump && !finite) {
+    abort(in, out, "non-finite estimate");
+  } else if (in_jump && phase_ != Phase::kFlight && std::abs(in.theta_rad) > cfg_.abort_tilt_rad) {
+    abort(in, out, "tilt beyond abort_tilt_rad");
+  }
+
+  Proposal& p = out.proposal;
+  Targets& t = p.targets;
+  // Phase transitions of the step, then the targets of the (possibly new) phase.
+  const double since = 1e-9 * static_cast<double>(in.stamp_ns - phase_start_ns_);
+  switch (phase_) {
+    case Phase::kRetract: {
+      const bool there =
+          std::abs(in.hip_position_rad[0] - q_retract_) < cfg_.retract_tolerance_rad &&
+          std::abs(in.hip_position_rad[1] - q_retract_) < cfg_.retract_tolerance_rad;
+      if (since >= cfg_.retract_duration_s && there) {
+        enter(Phase::kTrigger, in, out, Result::kInProgress, 0, "");
+      } else if (since > cfg_.retract_duration_s + cfg_.retract_timeout_s) {
+        abort(in, out, "retract: crouch not reached in time");
+      }
+      break;
+    }
+    case Phase::kTrigger: {
+      const bool speed_ok =
+          std::abs(in.v_m_s - active_.forward_velocity_m_s) <= cfg_.velocity_tolerance_m_s;
+      const bool needs_step = request_.preset == Preset::kOntoStep;
+      const bool step_ok = !needs_step || (in.tof_valid && std::isfinite(in.tof_distance_m) &&
+                                           in.tof_distance_m <= active_.trigger_distance_m);
+      if (speed_ok && step_ok) {
+        enter(Phase::kExtract, in, out, Result::kInProgress, scale_, "");
+      } else if (since > cfg_.trigger_timeout_s) {
+        abort(in, out,
+              needs_step ? "trigger: no step within the trigger distance"
+                         : "trigger: take-off velocity not reached");
+      }
+      break;
+    }
+    case Phase::kExtract:
+      if (q_mean >= q_takeoff_) {
+        enter(Phase::kFlight, in, out, Result::kInProgress, predicted_apex_, "");
+      } else if (since > cfg_.extract_timeout_s) {
+        abort(in, out, "extract: take-off height not reached in time");
+      }
+      break;
+    case Phase::kFlight: {
+      const double tau = 0.5 * (in.hip_torque_nm[0] + in.hip_torque_nm[1]);
+      if (since >= cfg_.contact_min_flight_s && tau > cfg_.contact_torque_nm) {
+        enter(Phase::kLand, in, out, Result::kInProgress, 0, "");
+      } else if (since > cfg_.flight_timeout_s) {
+        abort(in, out, "landing not detected in time");
+      }
+      break;
+    }
+    case Phase::kLand:
+      if (since >= cfg_.land_duration_s) enter(Phase::kDone, in, out, Result::kSucceeded, 0, "");
+      break;
+    default:
+      break;
+  }
+
+  const double since_phase = 1e-9 * static_cast<double>(in.stamp_ns - phase_start_ns_);
+  p.phase = phase_;
+  switch (phase_) {
+    case Phase::kRetract: {
+      double ds = 0;
+      const double s = smooth(since_phase / cfg_.retract_duration_s, &ds);
+      const double q0 = 0.5 * (retract_from_[0] + retract_from_[1]);
+      const double q_ref = q0 + (q_retract_ - q0) * s;
+      const double qd_ref = (q_retract_ - q0) * ds / cfg_.retract_duration_s;
+      impedance(t, q_ref, since_phase < cfg_.retract_duration_s ? qd_ref : 0.0, cfg_.hold_kp_nm_rad,
+                cfg_.hold_kd_nm_s_rad);
+      p.active = true;
+      p.ownership = kOwnHips;
+      break;
+    }
+    case Phase::kTrigger:
+      impedance(t, q_retract_, 0, cfg_.hold_kp_nm_rad, cfg_.hold_kd_nm_s_rad);
+      p.active = true;
+      p.ownership = kOwnHips;
+      break;
+    case Phase::kExtract: {
+      // Envelope torque for each hip at its own speed, the synchronising PID on the difference.
+      const double e = in.hip_position_rad[0] - in.hip_position_rad[1];
+      const double ed = in.hip_velocity_rad_s[0] - in.hip_velocity_rad_s[1];
+      sync_integral_ = std::clamp(sync_integral_ + e * dt, -0.05, 0.05);
+      const double u = cfg_.sync_kp_nm_rad * e + cfg_.sync_ki_nm_rad_s * sync_integral_ +
+                       cfg_.sync_kd_nm_s_rad * ed;
+      const double sign[2] = {-1.0, 1.0};
+      for (int i = 0; i < 2; ++i) {
+        const double avail = robot_.hip_motor.available_torque(in.hip_velocity_rad_s[i]);
+        t.hip_mode[i] = kHipTorque;
+        t.hip_position_rad[i] =
+            std::clamp(in.hip_position_rad[i], legs_.hip_angle_min(), legs_.hip_angle_max());
+        t.hip_velocity_rad_s[i] = 0;
+        t.hip_torque_ff_nm[i] = std::clamp(scale_ * avail + sign[i] * u, -avail, avail);
+        t.hip_kp_nm_rad[i] = 0;
+        t.hip_kd_nm_s_rad[i] = 0;
+      }
+      p.active = true;
+      p.ownership = kOwnHips;
+      break;
+    }
+    case Phase::kFlight:
+      impedance(t, q_flight_, 0, cfg_.flight_kp_nm_rad, cfg_.flight_kd_nm_s_rad);
+      p.active = true;
+      p.ownership = kOwnHips;
+      break;
+    case Phase::kLand:
+      impedance(t, q_land_, 0, cfg_.land_kp_nm_rad, cfg_.land_kd_nm_s_rad);
+      p.active = true;
+      p.ownership = kOwnHips;
+      break;
+    case Phase::kDone:
+      // One step asking for the hand-over; the LQR takes both in this step.
+      impedance(t, q_land_, 0, cfg_.land_kp_nm_rad, cfg_.land_kd_nm_s_rad);
+      p.active = true;
+      p.ownership = kOwnHips;
+      p.request_balance = true;
+      break;
+    default:  // idle, aborted: inactive, asking nothing
+      p.active = false;
+      p.ownership = kOwnNone;
+      for (int i = 0; i < 2; ++i) {
+        t.hip_mode[i] = kHipDisabled;
+        t.hip_position_rad[i] =
+            std::clamp(std::isfinite(in.hip_position_rad[i]) ? in.hip_position_rad[i] : 0.0,
+                       legs_.hip_angle_min(), legs_.hip_angle_max());
+      }
+      break;
+  }
+  if (p.active && !finite_targets(t)) {
+    abort(in, out, "non-finite target");
+    p = Proposal{};
+    p.phase = phase_;
+  }
+  return out;
+}
+
+}  // namespace ascento::jump

@@ -1,0 +1,320 @@
+// The jump core's phase machine with synthetic estimates: every transition, every abort path,
+// the refusal of a jump while not balancing, the status events and their stamps.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include "ascento/jump/jump_controller.hpp"
+#include "jump_test_util.hpp"
+
+namespace ascento::jump {
+namespace {
+
+class JumpCore : public ::testing::Test {
+ protected:
+  JumpCore()
+      : c_(testing::load_configs()),
+        legs_(model::make_leg_kinematics(c_.robot)),
+        core_(c_.robot, c_.jump) {
+    in_.hip_position_rad = {legs_.hip_angle_for_height(0.45), legs_.hip_angle_for_height(0.45)};
+  }
+
+  // One 1 ms step in `mode`; collects status events.
+  JumpOutput step(std::uint8_t mode) {
+    stamp_ += 1'000'000;
+    in_.stamp_ns = stamp_;
+    in_.mode = mode;
+    JumpOutput o = core_.update(in_);
+    if (o.has_status) {
+      EXPECT_EQ(o.status.stamp_ns, stamp_);
+      EXPECT_EQ(o.status.phase, o.proposal.phase);
+      events_.push_back(o.status);
+    }
+    return o;
+  }
+  // Steps until the phase is `want` (the hips following position targets), at most n steps.
+  JumpOutput run_until(Phase want, int n, bool follow = true) {
+    JumpOutput o;
+    for (int k = 0; k < n; ++k) {
+      o = step(kModeJumping);
+      if (follow && o.proposal.targets.hip_mode[0] == kHipImpedance) {
+        in_.hip_position_rad = o.proposal.targets.hip_position_rad;
+      }
+      if (o.proposal.phase == want) return o;
+    }
+    ADD_FAILURE() << "phase " << static_cast<int>(want) << " not reached in " << n << " steps";
+    return o;
+  }
+  void start() {
+    step(kModeBalancing);
+    const JumpOutput o = step(kModeJumping);
+    ASSERT_EQ(o.proposal.phase, Phase::kRetract);
+  }
+  void to_flight() {
+    start();
+    run_until(Phase::kExtract, 2000);
+    const double q = legs_.hip_angle_for_height(c_.jump.takeoff_height_m + 0.005);
+    in_.hip_position_rad = {q, q};
+    ASSERT_EQ(step(kModeJumping).proposal.phase, Phase::kFlight);
+  }
+
+  testing::Configs c_;
+  model::LegKinematics legs_;
+  JumpController core_;
+  JumpInput in_;
+  std::int64_t stamp_ = 0;
+  std::vector<StatusEvent> events_;
+};
+
+TEST_F(JumpCore, InactiveWhileBalancing) {
+  for (int k = 0; k < 50; ++k) {
+    const auto o = step(kModeBalancing);
+    EXPECT_FALSE(o.proposal.active);
+    EXPECT_EQ(o.proposal.phase, Phase::kIdle);
+    EXPECT_EQ(o.proposal.ownership, kOwnNone);
+  }
+  EXPECT_TRUE(events_.empty());
+}
+
+TEST_F(JumpCore, FullJumpThroughEveryPhase) {
+  start();
+  auto o = run_until(Phase::kTrigger, 2000);
+  // The retraction reached the crouch while the hips followed the trajectory.
+  EXPECT_NEAR(in_.hip_position_rad[0], legs_.hip_angle_for_height(c_.jump.retract_height_m),
+              c_.jump.retract_tolerance_rad);
+  EXPECT_EQ(o.proposal.ownership, kOwnHips);
+  o = step(kModeJumping);  // on the spot: triggers at once
+  ASSERT_EQ(o.proposal.phase, Phase::kExtract);
+  for (int i = 0; i < 2; ++i) {
+    EXPECT_EQ(o.proposal.targets.hip_mode[i], kHipTorque);
+    EXPECT_GT(o.proposal.targets.hip_torque_ff_nm[i], 0.0);
+    EXPECT_LE(o.proposal.targets.hip_torque_ff_nm[i], c_.robot.hip_motor.peak_torque_nm);
+  }
+  // Still below the take-off height: extracting.
+  EXPECT_EQ(step(kModeJumping).proposal.phase, Phase::kExtract);
+  const double q = legs_.hip_angle_for_height(c_.jump.takeoff_height_m + 0.005);
+  in_.hip_position_rad = {q, q};
+  o = step(kModeJumping);
+  ASSERT_EQ(o.proposal.phase, Phase::kFlight);
+  ASSERT_TRUE(o.has_status);
+  EXPECT_GE(o.status.value, 0.1);             // predicted apex of the on-spot preset
+  EXPECT_EQ(o.proposal.ownership, kOwnHips);  // wheels: the supervisor's zero torque
+  EXPECT_EQ(o.proposal.targets.hip_mode[0], kHipImpedance);
+  EXPECT_NEAR(o.proposal.targets.hip_position_rad[0],
+              legs_.hip_angle_for_height(c_.jump.flight_height_m), 1e-9);
+  in_.hip_torque_nm = {-5, -5};  // tucking in flight
+  for (int k = 0; k < 100; ++k) EXPECT_EQ(step(kModeJumping).proposal.phase, Phase::kFlight);
+  in_.hip_torque_nm = {c_.jump.contact_torque_nm + 2, c_.jump.contact_torque_nm + 2};  // touchdown
+  o = step(kModeJumping);
+  ASSERT_EQ(o.proposal.phase, Phase::kLand);
+  EXPECT_FALSE(o.proposal.request_balance);
+  o = run_until(Phase::kDone, 1000, false);
+  EXPECT_TRUE(o.proposal.active);
+  EXPECT_TRUE(o.proposal.request_balance);
+  EXPECT_EQ(events_.back().result, Result::kSucceeded);
+  // The supervisor hands back to balancing: idle and inactive, no second jump.
+  o = step(kModeBalancing);
+  EXPECT_FALSE(o.proposal.active);
+  EXPECT_EQ(o.proposal.phase, Phase::kIdle);
+  const std::vector<Phase> want{Phase::kRetract, Phase::kTrigger, Phase::kExtract,
+                                Phase::kFlight,  Phase::kLand,    Phase::kDone};
+  ASSERT_EQ(events_.size(), want.size());
+  for (std::size_t i = 0; i < want.size(); ++i) {
+    EXPECT_EQ(events_[i].phase, want[i]) << i;
+    if (i > 0) {
+      EXPECT_EQ(events_[i].previous_phase, want[i - 1]);
+      EXPECT_GT(events_[i].stamp_ns, events_[i - 1].stamp_ns);
+    }
+  }
+}
+
+TEST_F(JumpCore, RefusedWhenNotBalancing) {
+  step(1);  // RESTING
+  auto o = step(kModeJumping);
+  EXPECT_FALSE(o.proposal.active);
+  EXPECT_EQ(o.proposal.phase, Phase::kAborted);
+  ASSERT_TRUE(o.has_status);
+  EXPECT_EQ(o.status.result, Result::kRefused);
+  EXPECT_NE(std::string(o.status.detail.data()).find("not balancing"), std::string::npos);
+  for (int k = 0; k < 100; ++k) EXPECT_FALSE(step(kModeJumping).proposal.active);
+  EXPECT_EQ(events_.size(), 1u);
+}
+
+TEST_F(JumpCore, RefusedWhenTiltedOrAirborne) {
+  in_.theta_rad = 0.3;
+  step(kModeBalancing);
+  auto o = step(kModeJumping);
+  ASSERT_TRUE(o.has_status);
+  EXPECT_EQ(o.status.result, Result::kRefused);
+  EXPECT_NE(std::string(o.status.detail.data()).find("tilt"), std::string::npos);
+  in_.theta_rad = 0;
+  in_.ground_contact = false;
+  step(kModeBalancing);
+  o = step(kModeJumping);
+  ASSERT_TRUE(o.has_status);
+  EXPECT_EQ(o.status.result, Result::kRefused);
+  EXPECT_FALSE(o.proposal.active);
+}
+
+TEST_F(JumpCore, LandingNotDetectedEndsInactiveAborted) {
+  to_flight();
+  const std::int64_t takeoff = stamp_;
+  JumpOutput o;
+  in_.hip_torque_nm = {0, 0};
+  for (int k = 0; k < 2000 && !o.has_status; ++k) o = step(kModeJumping);
+  ASSERT_TRUE(o.has_status);
+  EXPECT_EQ(o.status.result, Result::kAborted);
+  EXPECT_NE(std::string(o.status.detail.data()).find("landing"), std::string::npos);
+  EXPECT_NEAR(1e-9 * static_cast<double>(o.status.stamp_ns - takeoff), c_.jump.flight_timeout_s,
+              0.0015);
+  EXPECT_FALSE(o.proposal.active);
+  EXPECT_EQ(o.proposal.phase, Phase::kAborted);
+  EXPECT_EQ(o.proposal.ownership, kOwnNone);
+  // It stays so until the mode leaves JUMPING, then idles.
+  EXPECT_FALSE(step(kModeJumping).proposal.active);
+  EXPECT_EQ(step(6).proposal.phase, Phase::kIdle);
+}
+
+TEST_F(JumpCore, TakeOffTorqueIsNotTakenForTouchdown) {
+  to_flight();
+  in_.hip_torque_nm = {30, 30};
+  const int early = static_cast<int>(c_.jump.contact_min_flight_s / 1e-3) - 2;
+  for (int k = 0; k < early; ++k) EXPECT_EQ(step(kModeJumping).proposal.phase, Phase::kFlight) << k;
+}
+
+TEST_F(JumpCore, WhileDrivingWaitsForTheVelocity) {
+  JumpRequest r;
+  r.preset = Preset::kWhileDriving;
+  r.forward_velocity_m_s = 1.0;
+  ASSERT_TRUE(core_.set_request(r));
+  start();
+  run_until(Phase::kTrigger, 2000);
+  in_.v_m_s = 0.5;
+  for (int k = 0; k < 200; ++k) EXPECT_EQ(step(kModeJumping).proposal.phase, Phase::kTrigger);
+  in_.v_m_s = 0.95;
+  EXPECT_EQ(step(kModeJumping).proposal.phase, Phase::kExtract);
+}
+
+TEST_F(JumpCore, TriggerTimesOutWithoutVelocity) {
+  JumpRequest r;
+  r.preset = Preset::kWhileDriving;
+  r.forward_velocity_m_s = 1.5;
+  ASSERT_TRUE(core_.set_request(r));
+  start();
+  run_until(Phase::kTrigger, 2000);
+  const auto o =
+      run_until(Phase::kAborted, static_cast<int>(c_.jump.trigger_timeout_s * 1000) + 10);
+  EXPECT_FALSE(o.proposal.active);
+  EXPECT_EQ(events_.back().result, Result::kAborted);
+  EXPECT_NE(std::string(events_.back().detail.data()).find("velocity"), std::string::npos);
+}
+
+TEST_F(JumpCore, OntoStepTriggersOnTheTofDistance) {
+  JumpRequest r;
+  r.preset = Preset::kOntoStep;
+  r.forward_velocity_m_s = 0.8;
+  r.trigger_distance_m = 0.3;
+  ASSERT_TRUE(core_.set_request(r));
+  in_.v_m_s = 0.8;
+  start();
+  run_until(Phase::kTrigger, 2000);
+  in_.tof_valid = true;
+  in_.tof_distance_m = 0.6;
+  for (int k = 0; k < 50; ++k) EXPECT_EQ(step(kModeJumping).proposal.phase, Phase::kTrigger);
+  in_.tof_valid = false;  // stale or invalid: ignored
+  in_.tof_distance_m = 0.2;
+  for (int k = 0; k < 50; ++k) EXPECT_EQ(step(kModeJumping).proposal.phase, Phase::kTrigger);
+  in_.tof_valid = true;
+  EXPECT_EQ(step(kModeJumping).proposal.phase, Phase::kExtract);
+}
+
+TEST_F(JumpCore, NonFiniteEstimateAborts) {
+  start();
+  step(kModeJumping);
+  in_.hip_velocity_rad_s[1] = std::nan("");
+  const auto o = step(kModeJumping);
+  EXPECT_EQ(o.proposal.phase, Phase::kAborted);
+  EXPECT_FALSE(o.proposal.active);
+  ASSERT_TRUE(o.has_status);
+  EXPECT_EQ(o.status.result, Result::kAborted);
+}
+
+TEST_F(JumpCore, TiltOnTheGroundAborts) {
+  start();
+  in_.theta_rad = c_.jump.abort_tilt_rad + 0.05;
+  const auto o = step(kModeJumping);
+  EXPECT_EQ(o.proposal.phase, Phase::kAborted);
+  EXPECT_FALSE(o.proposal.active);
+}
+
+TEST_F(JumpCore, ModeLeavingJumpingAborts) {
+  start();
+  run_until(Phase::kExtract, 2000);
+  auto o = step(6);  // SAFE_STOP
+  EXPECT_EQ(o.proposal.phase, Phase::kAborted);
+  EXPECT_FALSE(o.proposal.active);
+  ASSERT_TRUE(o.has_status);
+  EXPECT_EQ(o.status.previous_phase, Phase::kExtract);
+  EXPECT_EQ(step(6).proposal.phase, Phase::kIdle);
+}
+
+TEST_F(JumpCore, ExtractionTimesOut) {
+  start();
+  run_until(Phase::kExtract, 2000);
+  const auto o =
+      run_until(Phase::kAborted, static_cast<int>(c_.jump.extract_timeout_s * 1000) + 5, false);
+  EXPECT_NE(std::string(events_.back().detail.data()).find("extract"), std::string::npos);
+  EXPECT_FALSE(o.proposal.active);
+}
+
+TEST_F(JumpCore, SynchronisingPidPullsTheLegsTogether) {
+  start();
+  run_until(Phase::kExtract, 2000);
+  in_.hip_position_rad[0] += 0.05;  // left ahead
+  in_.hip_velocity_rad_s = {3.0, 3.0};
+  const auto o = step(kModeJumping);
+  ASSERT_EQ(o.proposal.phase, Phase::kExtract);
+  EXPECT_LT(o.proposal.targets.hip_torque_ff_nm[0], o.proposal.targets.hip_torque_ff_nm[1]);
+}
+
+TEST_F(JumpCore, BadRequestsKeepThePreviousOne) {
+  JumpRequest r;
+  r.height_m = std::nan("");
+  EXPECT_FALSE(core_.set_request(r));
+  r.height_m = c_.jump.max_height_m + 0.1;
+  EXPECT_FALSE(core_.set_request(r));
+  r.height_m = 0.2;
+  r.preset = static_cast<Preset>(7);
+  EXPECT_FALSE(core_.set_request(r));
+  r.preset = Preset::kOnSpot;
+  EXPECT_TRUE(core_.set_request(r));
+  // An on-spot preset ignores a velocity; the height comes from the request.
+  r.forward_velocity_m_s = 1.0;
+  EXPECT_TRUE(core_.set_request(r));
+  const auto p = core_.resolve(r);
+  EXPECT_EQ(p.height_m, 0.2);
+  EXPECT_EQ(p.forward_velocity_m_s, 0.0);
+}
+
+TEST(JumpConfig, BadValuesNameFileAndKey) {
+  const auto robot = testing::load_configs().robot;
+  const auto tree =
+      params::Tree::from_string("jump:\n  flight:\n    contact_torque_nm: -1\n", "bad_jump.yaml");
+  try {
+    load_jump_config(tree.section("jump"), robot);
+    FAIL() << "no error";
+  } catch (const params::ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("bad_jump.yaml:3"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("jump.flight.contact_torque_nm"), std::string::npos)
+        << e.what();
+  }
+  EXPECT_THROW(testing::load_configs({"jump.extract.takeoff_height_m=0.32"}), params::ConfigError);
+  EXPECT_THROW(testing::load_configs({"jump.retract.height_m=0.7"}), params::ConfigError);
+  EXPECT_THROW(testing::load_configs({"jump.land.typo=1"}), params::ConfigError);
+  EXPECT_NO_THROW(testing::load_configs());
+}
+
+}  // namespace
+}  // namespace ascento::jump

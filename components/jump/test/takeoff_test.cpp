@@ -1,0 +1,149 @@
+// The extraction the jump core commands, integrated through the model's leg kinematics on a
+// vertical mass-spring-leg (body and legs on the two legs, wheels on the floor, torque within
+// the envelope), gives a take-off speed whose wheel apex reaches the requested height. Prints
+// the apex for 0.1 m and 0.4 m beside the model's jump budget.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <iostream>
+
+#include "ascento/jump/jump_controller.hpp"
+#include "ascento/model/budget.hpp"
+#include "jump_test_util.hpp"
+
+namespace ascento::jump {
+namespace {
+
+struct Simulated {
+  double takeoff_speed_m_s = 0;
+  double wheel_apex_m = 0;
+  double predicted_apex_m = 0;
+  double peak_torque_nm = 0;
+  double max_sync_error_rad = 0;
+  bool took_off = false;
+};
+
+// Drives the core from balancing at 0.45 m through a jump on the spot. Retract: the hips follow
+// the commanded position. Extract: the commanded torques act on the vertical plant at 20 us
+// substeps. Flight: the CoM flies ballistically while the hips tuck toward the commanded target
+// at the average of the motor's corner and no-load speeds; the wheels rise by the moving mass's
+// share of the tuck (the CoM does not move).
+Simulated simulate(const testing::Configs& c, double apex_m) {
+  JumpController core(c.robot, c.jump);
+  const auto legs = model::make_leg_kinematics(c.robot);
+  JumpRequest r;
+  r.preset = Preset::kOnSpot;
+  r.height_m = apex_m;
+  EXPECT_TRUE(core.set_request(r));
+  const double g = c.robot.gravity_m_s2;
+  const double m = c.robot.total_mass_kg - 2 * c.robot.wheel_mass_kg;
+  JumpInput in;
+  in.hip_position_rad = {legs.hip_angle_for_height(0.45), legs.hip_angle_for_height(0.45)};
+  in.mode = kModeBalancing;
+  std::int64_t t_ns = 1'000'000;
+  in.stamp_ns = t_ns;
+  core.update(in);
+  in.mode = kModeJumping;
+  Simulated s;
+  double h = 0, hd = 0;
+  for (int k = 0; k < 5000; ++k) {
+    t_ns += 1'000'000;
+    in.stamp_ns = t_ns;
+    const JumpOutput o = core.update(in);
+    const Proposal& p = o.proposal;
+    if (p.phase == Phase::kRetract || p.phase == Phase::kTrigger) {
+      in.hip_position_rad = p.targets.hip_position_rad;
+      h = legs.height(in.hip_position_rad[0]);
+      continue;
+    }
+    if (p.phase == Phase::kFlight) {
+      s.took_off = true;
+      s.takeoff_speed_m_s = hd;
+      s.predicted_apex_m = o.status.value;
+      EXPECT_TRUE(o.has_status);
+      const double v_lift = m * hd / c.robot.total_mass_kg;
+      const double t_apex = v_lift / g;
+      const double q_tuck = p.targets.hip_position_rad[0];
+      const double speed =
+          0.5 * (c.robot.hip_motor.corner_speed_rad_s + c.robot.hip_motor.max_speed_rad_s);
+      const double q0 = in.hip_position_rad[0];
+      const double q_apex = std::max(q_tuck, q0 - speed * t_apex);
+      const double tuck = legs.height(q0) - legs.height(q_apex);
+      s.wheel_apex_m = v_lift * v_lift / (2 * g) + tuck * m / c.robot.total_mass_kg;
+      return s;
+    }
+    EXPECT_EQ(p.phase, Phase::kExtract) << k;
+    if (p.phase != Phase::kExtract) return s;
+    for (int i = 0; i < 2; ++i) {
+      EXPECT_EQ(p.targets.hip_mode[i], kHipTorque);
+      EXPECT_LE(std::abs(p.targets.hip_torque_ff_nm[i]),
+                c.robot.hip_motor.available_torque(in.hip_velocity_rad_s[i]) + 1e-9);
+      s.peak_torque_nm = std::max(s.peak_torque_nm, p.targets.hip_torque_ff_nm[i]);
+    }
+    // The plant: both legs carry the moving mass; each hip's torque within its envelope now.
+    for (int sub = 0; sub < 50; ++sub) {
+      const double q = legs.hip_angle_for_height(h);
+      const double ratio = legs.jacobian(q).dh_dq;
+      const double qd = hd / ratio;
+      double force = 0;
+      for (int i = 0; i < 2; ++i) {
+        const double lim = c.robot.hip_motor.available_torque(qd);
+        const double tau = std::clamp(p.targets.hip_torque_ff_nm[i], -lim, lim);
+        force +=
+            (tau + legs.spring_hip_torque(q) - c.robot.hip_motor.viscous_damping_nm_s_rad * qd) /
+            ratio;
+      }
+      hd = std::max(0.0, hd + (force / m - g) * 2e-5);
+      h = std::min(h + hd * 2e-5, legs.reach_max());
+    }
+    const double q = legs.hip_angle_for_height(h);
+    const double qd = hd / legs.jacobian(q).dh_dq;
+    in.hip_position_rad = {q, q};
+    in.hip_velocity_rad_s = {qd, qd};
+  }
+  return s;
+}
+
+TEST(JumpTakeoff, ExtractionReachesTheRequestedApex) {
+  const auto c = testing::load_configs();
+  const auto legs = model::make_leg_kinematics(c.robot);
+  const auto budget = model::jump_budget(c.robot, legs);
+  for (const double apex : {0.1, 0.4}) {
+    const Simulated s = simulate(c, apex);
+    ASSERT_TRUE(s.took_off) << apex;
+    std::cout << "requested apex " << apex << " m: simulated take-off speed " << s.takeoff_speed_m_s
+              << " m/s, wheel apex " << s.wheel_apex_m << " m, core's prediction "
+              << s.predicted_apex_m << " m, peak hip torque " << s.peak_torque_nm
+              << " Nm; model budget (full envelope " << budget.start_height_m << "->"
+              << budget.takeoff_height_m << " m): take-off " << budget.takeoff_speed_m_s
+              << " m/s, wheel clearance " << budget.wheel_clearance_m << " m\n";
+    EXPECT_GE(s.wheel_apex_m, apex);
+    EXPECT_GE(s.predicted_apex_m, apex);
+    // The core's table and this independent integration agree within 10 %.
+    EXPECT_NEAR(s.wheel_apex_m, s.predicted_apex_m, 0.1 * s.predicted_apex_m);
+    // Never more than the full-envelope budget.
+    EXPECT_LE(s.wheel_apex_m, budget.wheel_clearance_m + 1e-6);
+  }
+}
+
+TEST(JumpTakeoff, HigherRequestsUseMoreTorque) {
+  const auto c = testing::load_configs();
+  const JumpController core(c.robot, c.jump);
+  const auto& m = core.takeoff_model();
+  EXPECT_LT(m.scale_for_apex(0.1), m.scale_for_apex(0.4));
+  EXPECT_GT(m.scale_for_apex(0.4), 0.0);
+  EXPECT_LE(m.scale_for_apex(0.4), 1.0);
+  EXPECT_GE(m.apex_for_scale(m.scale_for_apex(0.1)), 0.1);
+  EXPECT_GE(m.apex_for_scale(m.scale_for_apex(0.4)), 0.4);
+  // Full envelope from this crouch to this take-off height: below the budget's 0.31->0.66 m.
+  const auto budget = model::jump_budget(c.robot, model::make_leg_kinematics(c.robot));
+  const auto full = m.predict(1.0);
+  EXPECT_LE(full.takeoff_speed_m_s, budget.takeoff_speed_m_s);
+  EXPECT_GT(full.takeoff_speed_m_s, 0.9 * budget.takeoff_speed_m_s);
+  // Beyond what the hips can give, the scale saturates.
+  EXPECT_EQ(m.scale_for_apex(m.max_apex_m() + 0.5), 1.0);
+}
+
+}  // namespace
+}  // namespace ascento::jump

@@ -1,0 +1,233 @@
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
+#include "ascento/recovery/recovery_controller.hpp"
+
+namespace ascento::recovery {
+namespace {
+
+bool finite_input(const RecoveryInput& in) {
+  bool ok = std::isfinite(in.theta_rad) && std::isfinite(in.theta_dot_rad_s) &&
+            std::isfinite(in.roll_rad);
+  for (int i = 0; i < 2; ++i) {
+    ok = ok && std::isfinite(in.hip_position_rad[i]) && std::isfinite(in.hip_velocity_rad_s[i]);
+  }
+  return ok;
+}
+
+bool finite_targets(const Targets& t) {
+  bool ok = true;
+  for (int i = 0; i < 2; ++i) {
+    ok = ok && std::isfinite(t.wheel_torque_nm[i]) && std::isfinite(t.hip_position_rad[i]) &&
+         std::isfinite(t.hip_velocity_rad_s[i]) && std::isfinite(t.hip_kp_nm_rad[i]) &&
+         std::isfinite(t.hip_kd_nm_s_rad[i]);
+  }
+  return ok;
+}
+
+}  // namespace
+
+RecoveryController::RecoveryController(const model::RobotParams& robot, const RecoveryConfig& c)
+    : cfg_(c),
+      legs_(model::make_leg_kinematics(robot)),
+      wheel_peak_nm_(robot.wheel_motor.peak_torque_nm),
+      q_crouch_(legs_.hip_angle_for_height(c.crouch_height_m)),
+      q_extract_(legs_.hip_angle_for_height(c.extraction_height_m)) {}
+
+void RecoveryController::enter(Phase next, const RecoveryInput& in, RecoveryOutput& out,
+                               Result result, const char* detail) noexcept {
+  out.has_status = true;
+  out.status.stamp_ns = in.stamp_ns;
+  out.status.maneuver = maneuver_;
+  out.status.previous_phase = phase_;
+  out.status.phase = next;
+  out.status.result = result;
+  out.status.value = static_cast<double>(in.resting);
+  std::snprintf(out.status.detail.data(), out.status.detail.size(), "%s", detail ? detail : "");
+  phase_ = next;
+  phase_start_ns_ = in.stamp_ns;
+  q_from_ = 0.5 * (in.hip_position_rad[0] + in.hip_position_rad[1]);
+}
+
+void RecoveryController::start_stand_up(const RecoveryInput& in, RecoveryOutput& out) noexcept {
+  maneuver_ = Maneuver::kStandUp;
+  switch (in.resting) {
+    case Resting::kSideways:
+      enter(Phase::kAborted, in, out, Result::kRefused, "sideways: not recoverable");
+      return;
+    case Resting::kLaying:
+      direction_ = -1;  // ends sitting, then as from sitting
+      enter(Phase::kRetract, in, out, Result::kInProgress, "");
+      return;
+    case Resting::kSitting:
+      direction_ = -1;
+      enter(Phase::kApplyTorque, in, out, Result::kInProgress, "");
+      return;
+    case Resting::kPlanking:
+      direction_ = 1;
+      enter(Phase::kApplyTorque, in, out, Result::kInProgress, "");
+      return;
+    default:
+      if (std::abs(in.theta_rad) < cfg_.handover_tilt_rad) {
+        enter(Phase::kHandover, in, out, Result::kSucceeded, "already upright");
+      } else {
+        enter(Phase::kAborted, in, out, Result::kRefused, "no resting position detected");
+      }
+  }
+}
+
+void RecoveryController::hips_along(Targets& t, double q0, double q1, double duration_s,
+                                    double since_s) const noexcept {
+  // Quintic smooth step: no jerk when the legs start or stop moving the body.
+  const double s = std::clamp(since_s / duration_s, 0.0, 1.0);
+  const double pos = s * s * s * (10 - 15 * s + 6 * s * s);
+  const double vel = since_s < duration_s ? 30 * s * s * (1 - s) * (1 - s) / duration_s : 0.0;
+  const double q = std::clamp(q0 + (q1 - q0) * pos, legs_.hip_angle_min(), legs_.hip_angle_max());
+  for (int i = 0; i < 2; ++i) {
+    t.hip_mode[i] = kHipImpedance;
+    t.hip_position_rad[i] = q;
+    t.hip_velocity_rad_s[i] = (q1 - q0) * vel;
+    t.hip_torque_ff_nm[i] = 0;
+    t.hip_kp_nm_rad[i] = cfg_.hip_kp_nm_rad;
+    t.hip_kd_nm_s_rad[i] = cfg_.hip_kd_nm_s_rad;
+  }
+}
+
+RecoveryOutput RecoveryController::update(const RecoveryInput& in) noexcept {
+  RecoveryOutput out;
+  const std::uint8_t previous_mode = last_mode_;
+  last_mode_ = in.mode;
+  const bool finite = finite_input(in);
+  const bool standing_mode = in.mode == kModeStandingUp;
+  const bool sitting_mode = in.mode == kModeSittingDown;
+  const bool running = phase_ != Phase::kIdle && phase_ != Phase::kDone &&
+                       phase_ != Phase::kAborted && phase_ != Phase::kHandover;
+  const bool mode_ours = maneuver_ == Maneuver::kStandUp ? standing_mode : sitting_mode;
+
+  if (phase_ != Phase::kIdle && !mode_ours) {
+    if (running) enter(Phase::kAborted, in, out, Result::kAborted, "mode left the maneuver's");
+    if (!out.has_status) {
+      phase_ = Phase::kIdle;
+      maneuver_ = Maneuver::kNone;
+    }
+  }
+  if (phase_ == Phase::kIdle && !out.has_status) {
+    if (standing_mode && previous_mode != kModeStandingUp) {
+      maneuver_ = Maneuver::kStandUp;
+      if (!finite) {
+        enter(Phase::kAborted, in, out, Result::kRefused, "non-finite estimate");
+      } else {
+        start_stand_up(in, out);
+      }
+    } else if (sitting_mode && previous_mode != kModeSittingDown) {
+      maneuver_ = Maneuver::kSitDown;
+      if (previous_mode != kModeBalancing) {
+        enter(Phase::kAborted, in, out, Result::kRefused, "sit-down only from balancing");
+      } else if (!finite) {
+        enter(Phase::kAborted, in, out, Result::kRefused, "non-finite estimate");
+      } else {
+        direction_ = cfg_.sit_backward ? 1 : -1;  // + wheel torque pitches the body back
+        enter(Phase::kSitDown, in, out, Result::kInProgress, "");
+      }
+    }
+  } else if (running && !out.has_status) {
+    if (!finite) {
+      enter(Phase::kAborted, in, out, Result::kAborted, "non-finite estimate");
+    } else if (std::abs(in.roll_rad) > cfg_.roll_limit_rad) {
+      enter(Phase::kAborted, in, out, Result::kAborted, "tipping sideways: roll beyond the limit");
+    }
+  }
+
+  // Transitions of the running phase.
+  const double since = 1e-9 * static_cast<double>(in.stamp_ns - phase_start_ns_);
+  const double q_mean = 0.5 * (in.hip_position_rad[0] + in.hip_position_rad[1]);
+  if (!out.has_status) {
+    switch (phase_) {
+      case Phase::kRetract:
+        if (since >= cfg_.retract_duration_s &&
+            std::abs(q_mean - q_crouch_) < cfg_.retract_tolerance_rad) {
+          enter(Phase::kControlledExtraction, in, out, Result::kInProgress, "");
+        } else if (since > cfg_.retract_duration_s + cfg_.retract_timeout_s) {
+          enter(Phase::kAborted, in, out, Result::kAborted, "retract: crouch not reached in time");
+        }
+        break;
+      case Phase::kControlledExtraction:
+        if (in.resting == Resting::kSitting || std::abs(in.theta_rad) < cfg_.sitting_tilt_rad) {
+          enter(Phase::kApplyTorque, in, out, Result::kInProgress, "");
+        } else if (since > cfg_.extraction_duration_s + cfg_.extraction_timeout_s) {
+          enter(Phase::kAborted, in, out, Result::kAborted, "extraction: not sitting in time");
+        }
+        break;
+      case Phase::kApplyTorque:
+        if (std::abs(in.theta_rad) < cfg_.handover_tilt_rad) {
+          enter(Phase::kHandover, in, out, Result::kSucceeded, "");
+        } else if (since > cfg_.apply_timeout_s) {
+          enter(Phase::kAborted, in, out, Result::kAborted, "stand-up: not upright in time");
+        }
+        break;
+      case Phase::kSitDown:
+        if (in.resting != Resting::kNone && std::abs(in.theta_dot_rad_s) < cfg_.rest_rate_rad_s) {
+          enter(Phase::kDone, in, out, Result::kSucceeded, "");
+        } else if (since > cfg_.sit_timeout_s) {
+          enter(Phase::kAborted, in, out, Result::kAborted,
+                "sit-down: no resting position in time");
+        }
+        break;
+      default:
+        break;
+    }
+  }
+
+  Proposal& p = out.proposal;
+  Targets& t = p.targets;
+  const double since_phase = 1e-9 * static_cast<double>(in.stamp_ns - phase_start_ns_);
+  p.phase = phase_;
+  p.active = true;
+  p.ownership = kOwnBoth;
+  t.wheel_mode = kWheelTorque;
+  switch (phase_) {
+    case Phase::kRetract:  // wheels free: the body rests, the legs come in
+      hips_along(t, q_from_, q_crouch_, cfg_.retract_duration_s, since_phase);
+      break;
+    case Phase::kControlledExtraction:
+      hips_along(t, q_from_, q_extract_, cfg_.extraction_duration_s, since_phase);
+      break;
+    case Phase::kApplyTorque: {
+      hips_along(t, q_from_, q_crouch_, cfg_.retract_duration_s, since_phase);
+      const double u =
+          std::abs(in.theta_rad) > cfg_.coast_tilt_rad ? direction_ * cfg_.stand_torque_nm : 0.0;
+      t.wheel_torque_nm = {u, u};
+      break;
+    }
+    case Phase::kHandover:
+      // The LQR takes both in this step; these targets only fill the slot.
+      hips_along(t, q_mean, q_mean, 1.0, 1.0);
+      p.request_balance = true;
+      break;
+    case Phase::kSitDown: {
+      hips_along(t, q_from_, q_crouch_, cfg_.retract_duration_s, since_phase);
+      const double u = direction_ * cfg_.sit_torque_nm;
+      t.wheel_torque_nm = {u, u};
+      break;
+    }
+    case Phase::kDone:
+      hips_along(t, q_mean, q_mean, 1.0, 1.0);
+      break;
+    default:  // idle, aborted: inactive, asking nothing
+      p = Proposal{};
+      p.phase = phase_;
+      break;
+  }
+  for (int i = 0; i < 2; ++i) {
+    t.wheel_torque_nm[i] = std::clamp(t.wheel_torque_nm[i], -wheel_peak_nm_, wheel_peak_nm_);
+  }
+  if (p.active && !finite_targets(t)) {
+    enter(Phase::kAborted, in, out, Result::kAborted, "non-finite target");
+    p = Proposal{};
+    p.phase = phase_;
+  }
+  return out;
+}
+
+}  // namespace ascento::recovery

@@ -1,0 +1,274 @@
+// The recovery core's phase machine with synthetic estimates: stand-up from laying, sitting and
+// planking (torque direction, coasting, hand-over with request_balance), sideways refused,
+// sit-down, and every abort path.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <string>
+#include <vector>
+
+#include "ascento/recovery/recovery_controller.hpp"
+
+namespace ascento::recovery {
+namespace {
+
+constexpr std::uint8_t kResting = 1, kSafeStop = 6;
+
+std::string config_dir() {
+  const char* d = std::getenv("ASCENTO_CONFIG_DIR");
+  return d ? d : ASCENTO_TEST_CONFIG_DIR;
+}
+
+struct Loaded {
+  model::RobotParams robot;
+  RecoveryConfig cfg;
+};
+
+Loaded load(const std::vector<std::string>& overrides = {}) {
+  const auto tree = params::Tree::load(
+      {config_dir() + "/robot.yaml", config_dir() + "/recovery.yaml"}, overrides);
+  Loaded l;
+  l.robot = model::load_robot_params(tree.section("robot"));
+  l.cfg = load_recovery_config(tree.section("recovery"), l.robot);
+  return l;
+}
+
+class RecoveryCore : public ::testing::Test {
+ protected:
+  RecoveryCore()
+      : l_(load()), legs_(model::make_leg_kinematics(l_.robot)), core_(l_.robot, l_.cfg) {
+    in_.hip_position_rad = {0.5, 0.5};
+  }
+  RecoveryOutput step(std::uint8_t mode) {
+    stamp_ += 1'000'000;
+    in_.stamp_ns = stamp_;
+    in_.mode = mode;
+    RecoveryOutput o = core_.update(in_);
+    if (o.has_status) {
+      EXPECT_EQ(o.status.stamp_ns, stamp_);
+      EXPECT_EQ(o.status.phase, o.proposal.phase);
+      events_.push_back(o.status);
+    }
+    return o;
+  }
+  RecoveryOutput run_until(Phase want, std::uint8_t mode, int n) {
+    RecoveryOutput o;
+    for (int k = 0; k < n; ++k) {
+      o = step(mode);
+      if (o.proposal.targets.hip_mode[0] == kHipImpedance)
+        in_.hip_position_rad = o.proposal.targets.hip_position_rad;
+      if (o.proposal.phase == want) return o;
+    }
+    ADD_FAILURE() << "phase " << static_cast<int>(want) << " not reached";
+    return o;
+  }
+
+  Loaded l_;
+  model::LegKinematics legs_;
+  RecoveryController core_;
+  RecoveryInput in_;
+  std::int64_t stamp_ = 0;
+  std::vector<StatusEvent> events_;
+};
+
+TEST_F(RecoveryCore, InactiveOutsideItsModes) {
+  for (std::uint8_t mode : {0, 1, 3, 4, 6}) {
+    in_.resting = Resting::kSitting;
+    const auto o = step(mode);
+    EXPECT_FALSE(o.proposal.active);
+    EXPECT_EQ(o.proposal.phase, Phase::kIdle);
+  }
+  EXPECT_TRUE(events_.empty());
+}
+
+TEST_F(RecoveryCore, FromSittingBackwardTorqueThenHandover) {
+  in_.resting = Resting::kSitting;
+  in_.theta_rad = -1.0;
+  step(kResting);
+  auto o = step(kModeStandingUp);
+  ASSERT_EQ(o.proposal.phase, Phase::kApplyTorque);
+  EXPECT_TRUE(o.proposal.active);
+  EXPECT_EQ(o.proposal.ownership, kOwnBoth);
+  EXPECT_EQ(o.status.maneuver, Maneuver::kStandUp);
+  EXPECT_LT(o.proposal.targets.wheel_torque_nm[0], 0.0);
+  EXPECT_NEAR(o.proposal.targets.wheel_torque_nm[1], -l_.cfg.stand_torque_nm, 1e-12);
+  in_.resting = Resting::kNone;
+  in_.theta_rad = -0.3;  // coasting up: no torque
+  o = step(kModeStandingUp);
+  EXPECT_EQ(o.proposal.phase, Phase::kApplyTorque);
+  EXPECT_EQ(o.proposal.targets.wheel_torque_nm[0], 0.0);
+  in_.theta_rad = -0.1;
+  o = step(kModeStandingUp);
+  ASSERT_EQ(o.proposal.phase, Phase::kHandover);
+  EXPECT_TRUE(o.proposal.active);
+  EXPECT_TRUE(o.proposal.request_balance);
+  EXPECT_EQ(o.status.result, Result::kSucceeded);
+  o = step(kModeBalancing);
+  EXPECT_FALSE(o.proposal.active);
+  EXPECT_EQ(o.proposal.phase, Phase::kIdle);
+}
+
+TEST_F(RecoveryCore, FromPlankingForwardTorque) {
+  in_.resting = Resting::kPlanking;
+  in_.theta_rad = 1.2;
+  step(kResting);
+  const auto o = step(kModeStandingUp);
+  ASSERT_EQ(o.proposal.phase, Phase::kApplyTorque);
+  EXPECT_GT(o.proposal.targets.wheel_torque_nm[0], 0.0);
+  EXPECT_LE(o.proposal.targets.wheel_torque_nm[0], l_.robot.wheel_motor.peak_torque_nm);
+}
+
+TEST_F(RecoveryCore, FromLayingRetractExtractThenTorque) {
+  in_.resting = Resting::kLaying;
+  in_.theta_rad = -1.6;
+  step(kResting);
+  auto o = step(kModeStandingUp);
+  ASSERT_EQ(o.proposal.phase, Phase::kRetract);
+  EXPECT_EQ(o.proposal.targets.wheel_torque_nm[0], 0.0);
+  o = run_until(Phase::kControlledExtraction, kModeStandingUp, 3000);
+  EXPECT_NEAR(in_.hip_position_rad[0], legs_.hip_angle_for_height(l_.cfg.crouch_height_m),
+              l_.cfg.retract_tolerance_rad);
+  // Extraction moves the hips out along the trajectory while the robot is still laying.
+  for (int k = 0; k < 500; ++k) o = run_until(Phase::kControlledExtraction, kModeStandingUp, 1);
+  EXPECT_GT(o.proposal.targets.hip_position_rad[0],
+            legs_.hip_angle_for_height(l_.cfg.crouch_height_m) + 0.1);
+  in_.resting = Resting::kSitting;
+  in_.theta_rad = -1.0;
+  o = step(kModeStandingUp);
+  ASSERT_EQ(o.proposal.phase, Phase::kApplyTorque);
+  EXPECT_LT(o.proposal.targets.wheel_torque_nm[0], 0.0);  // as from sitting
+  const std::vector<Phase> want{Phase::kRetract, Phase::kControlledExtraction, Phase::kApplyTorque};
+  ASSERT_EQ(events_.size(), want.size());
+  for (std::size_t i = 0; i < want.size(); ++i) EXPECT_EQ(events_[i].phase, want[i]);
+}
+
+TEST_F(RecoveryCore, SidewaysRefused) {
+  in_.resting = Resting::kSideways;
+  in_.theta_rad = 0.2;
+  in_.roll_rad = 1.4;
+  step(kResting);
+  const auto o = step(kModeStandingUp);
+  EXPECT_FALSE(o.proposal.active);
+  EXPECT_EQ(o.proposal.phase, Phase::kAborted);
+  ASSERT_TRUE(o.has_status);
+  EXPECT_EQ(o.status.result, Result::kRefused);
+  EXPECT_NE(std::string(o.status.detail.data()).find("not recoverable"), std::string::npos);
+  for (int k = 0; k < 50; ++k) EXPECT_FALSE(step(kModeStandingUp).proposal.active);
+  EXPECT_EQ(events_.size(), 1u);
+}
+
+TEST_F(RecoveryCore, StandUpTimesOut) {
+  in_.resting = Resting::kSitting;
+  in_.theta_rad = -1.0;
+  step(kResting);
+  step(kModeStandingUp);
+  const auto o = run_until(Phase::kAborted, kModeStandingUp,
+                           static_cast<int>(l_.cfg.apply_timeout_s * 1000) + 5);
+  EXPECT_FALSE(o.proposal.active);
+  EXPECT_EQ(events_.back().result, Result::kAborted);
+}
+
+TEST_F(RecoveryCore, NonFiniteAndRollAbort) {
+  in_.resting = Resting::kPlanking;
+  in_.theta_rad = 1.2;
+  step(kResting);
+  step(kModeStandingUp);
+  in_.theta_dot_rad_s = std::nan("");
+  auto o = step(kModeStandingUp);
+  EXPECT_EQ(o.proposal.phase, Phase::kAborted);
+  EXPECT_FALSE(o.proposal.active);
+  step(kResting);
+  step(kResting);
+  in_.theta_dot_rad_s = 0;
+  step(kModeStandingUp);
+  in_.roll_rad = l_.cfg.roll_limit_rad + 0.1;
+  o = step(kModeStandingUp);
+  EXPECT_EQ(o.proposal.phase, Phase::kAborted);
+  EXPECT_NE(std::string(o.status.detail.data()).find("roll"), std::string::npos);
+}
+
+TEST_F(RecoveryCore, ModeLeavingAborts) {
+  in_.resting = Resting::kSitting;
+  in_.theta_rad = -1.0;
+  step(kResting);
+  step(kModeStandingUp);
+  auto o = step(kSafeStop);
+  EXPECT_EQ(o.proposal.phase, Phase::kAborted);
+  EXPECT_FALSE(o.proposal.active);
+  EXPECT_EQ(step(kSafeStop).proposal.phase, Phase::kIdle);
+}
+
+TEST_F(RecoveryCore, SitDownSmallTorqueUntilResting) {
+  step(kModeBalancing);
+  auto o = step(kModeSittingDown);
+  ASSERT_EQ(o.proposal.phase, Phase::kSitDown);
+  EXPECT_EQ(o.status.maneuver, Maneuver::kSitDown);
+  EXPECT_TRUE(o.proposal.active);
+  EXPECT_EQ(o.proposal.ownership, kOwnBoth);
+  // Backward: a small forward wheel torque pitches the body back.
+  EXPECT_NEAR(o.proposal.targets.wheel_torque_nm[0], l_.cfg.sit_torque_nm, 1e-12);
+  EXPECT_LT(o.proposal.targets.wheel_torque_nm[0], l_.robot.wheel_motor.peak_torque_nm / 2);
+  in_.theta_rad = -0.8;
+  in_.theta_dot_rad_s = -1.0;
+  in_.resting = Resting::kSitting;  // still falling: not done
+  EXPECT_EQ(step(kModeSittingDown).proposal.phase, Phase::kSitDown);
+  in_.theta_dot_rad_s = 0.0;
+  o = step(kModeSittingDown);
+  ASSERT_EQ(o.proposal.phase, Phase::kDone);
+  EXPECT_TRUE(o.proposal.active);
+  EXPECT_EQ(o.status.result, Result::kSucceeded);
+  EXPECT_EQ(step(kResting).proposal.phase, Phase::kIdle);
+}
+
+TEST_F(RecoveryCore, SitDownFrontDirectionAndTimeout) {
+  RecoveryConfig cfg = l_.cfg;
+  cfg.sit_backward = false;
+  RecoveryController core(l_.robot, cfg);
+  RecoveryInput in;
+  in.mode = kModeBalancing;
+  in.stamp_ns = 1'000'000;
+  core.update(in);
+  in.mode = kModeSittingDown;
+  RecoveryOutput o;
+  for (int k = 0; k < static_cast<int>(cfg.sit_timeout_s * 1000) + 5; ++k) {
+    in.stamp_ns += 1'000'000;
+    o = core.update(in);
+    if (k == 0) {
+      EXPECT_LT(o.proposal.targets.wheel_torque_nm[0], 0.0);
+    }
+    if (o.proposal.phase == Phase::kAborted) break;
+  }
+  EXPECT_EQ(o.proposal.phase, Phase::kAborted);
+  ASSERT_TRUE(o.has_status);
+  EXPECT_EQ(o.status.result, Result::kAborted);
+}
+
+TEST_F(RecoveryCore, SitDownRefusedUnlessBalancing) {
+  step(kResting);
+  const auto o = step(kModeSittingDown);
+  EXPECT_FALSE(o.proposal.active);
+  ASSERT_TRUE(o.has_status);
+  EXPECT_EQ(o.status.result, Result::kRefused);
+}
+
+TEST(RecoveryConfig, BadValues) {
+  const auto robot = load().robot;
+  const auto tree =
+      params::Tree::from_string("recovery:\n  apply_torque:\n    wheel_torque_nm: 5\n", "bad.yaml");
+  try {
+    load_recovery_config(tree.section("recovery"), robot);
+    FAIL() << "no error";
+  } catch (const params::ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("bad.yaml:3"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("recovery.apply_torque.wheel_torque_nm"),
+              std::string::npos)
+        << e.what();
+  }
+  EXPECT_THROW(load({"recovery.sit_down.direction=left"}), params::ConfigError);
+  EXPECT_THROW(load({"recovery.typo=1"}), params::ConfigError);
+  EXPECT_NO_THROW(load());
+}
+
+}  // namespace
+}  // namespace ascento::recovery

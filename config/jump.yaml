@@ -1,0 +1,43 @@
+# The jump controller (components/jump/README.md). SI units; heights are the leg height h (hip
+# axis above the floor, robot.yaml); apex heights are of the wheels' lowest point above the
+# take-off floor.
+jump:
+  period_s: 0.001
+  max_height_m: 0.5              # largest apex accepted from jump_params
+  presets:                       # JumpParams.preset; a request's non-zero fields override these
+    on_spot: {height_m: 0.10, forward_velocity_m_s: 0.0}
+    while_driving: {height_m: 0.10, forward_velocity_m_s: 1.0}
+    onto_step: {height_m: 0.15, forward_velocity_m_s: 0.8, trigger_distance_m: 0.35}
+  start_tilt_max_rad: 0.15       # a jump needs |theta| below this when it starts
+  abort_tilt_rad: 0.6            # |theta| beyond this on the ground aborts
+  retract:
+    height_m: 0.31               # crouch before take-off
+    duration_s: 0.6              # quintic trajectory from the balancing height
+    tolerance_rad: 0.05
+    timeout_s: 1.5
+    kp_nm_rad: 150
+    kd_nm_s_rad: 4
+  trigger:
+    velocity_tolerance_m_s: 0.15
+    timeout_s: 6.0
+    tof_max_age_s: 0.1
+  extract:
+    takeoff_height_m: 0.65       # take-off when the mean hip angle reaches this height's
+    sync_kp_nm_rad: 200          # PID on the left-right hip difference
+    sync_ki_nm_rad_s: 400
+    sync_kd_nm_s_rad: 5
+    timeout_s: 0.5
+    apex_margin_m: 0.05          # added to the requested apex: what the take-off model leaves out
+    predict_dt_s: 1.0e-4
+  flight:
+    height_m: 0.35               # tucked posture (virtual spring-damper target)
+    kp_nm_rad: 60
+    kd_nm_s_rad: 2.5
+    contact_min_flight_s: 0.05
+    contact_torque_nm: 8.0       # mean hip torque toward extension that means touchdown
+    timeout_s: 1.2               # no touchdown by then: aborted
+  land:
+    height_m: 0.40
+    kp_nm_rad: 80
+    kd_nm_s_rad: 4
+    duration_s: 0.25

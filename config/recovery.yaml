@@ -1,0 +1,27 @@
+# The fall-recovery controller (components/recovery/README.md). SI units; heights are the leg
+# height h (robot.yaml); tilts are |theta| from upright.
+recovery:
+  period_s: 0.001
+  hip_kp_nm_rad: 120             # impedance of the hip targets
+  hip_kd_nm_s_rad: 4
+  crouch_height_m: 0.31          # legs in while the wheels act
+  roll_limit_rad: 0.6            # tipping sideways aborts
+  retract:                       # from laying: legs in first
+    duration_s: 0.5
+    timeout_s: 2.0
+    tolerance_rad: 0.08
+  controlled_extraction:         # from laying: extending tilts the robot onto its wheels
+    height_m: 0.60
+    duration_s: 1.5
+    timeout_s: 3.0
+    sitting_tilt_rad: 1.1        # below this the robot sits
+  apply_torque:                  # from sitting (backward) or planking (forward)
+    wheel_torque_nm: 3.0         # per wheel
+    coast_tilt_rad: 0.45         # no torque below this: the body coasts up
+    handover_tilt_rad: 0.2       # the LQR takes over below this
+    timeout_s: 4.0
+  sit_down:
+    wheel_torque_nm: 0.6         # small torque that picks the direction
+    direction: back              # back: sitting, front: planking
+    timeout_s: 5.0
+    rest_rate_rad_s: 0.2         # resting and slower than this: done
