@@ -16,3 +16,9 @@ add_dependencies(systemd_test ascento-launch ascento_ping ascento_pong)
 ascento_add_test(NAME two_hosts_test
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/two_hosts_test.sh ${CMAKE_BINARY_DIR}/bin ${PROJECT_SOURCE_DIR}
   LABELS orchestration DDS TIMEOUT 120)
+
+if(TARGET ascento_estimator AND TARGET ascento_supervisor AND TARGET ascento_sim AND TARGET ascento_wheel_driver)
+  ascento_add_test(NAME deployments_test
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/deployments_test.sh ${CMAKE_BINARY_DIR}/bin ${PROJECT_SOURCE_DIR}
+    LABELS orchestration TIMEOUT 120)
+endif()

@@ -1,5 +1,5 @@
 # The robot: the four hardware drivers and the control stack on the onboard NUC, one process
-# each, real-time scheduled. Proposed content of config/deployments/robot.yaml.
+# each, real-time scheduled.
 #   ascento launch config/deployments/robot.yaml --host nuc
 #   ascento launch config/deployments/robot.yaml --systemd-units /etc/systemd/system
 # CPU plan (4 cores): 0-1 for the OS, DDS discovery, logging and the operator link; 2 for the
