@@ -306,6 +306,10 @@ void Supervisor::on_wall_timeout(std::int64_t now_ns) noexcept {
   if (has_pending_) {
     decide();
   } else if (tick_open_) {
+    // The estimate of this tick never came within the generous wall bound: the estimator is gone
+    // (or hung). Later ticks without an estimate are answered with the safe command at once, not
+    // after another wall wait each.
+    missed_steps_ = std::max(missed_steps_ + 1, p_.estimate_stale_steps);
     answer_without_estimate(open_tick_, "no state_estimate within the wall-clock bound");
   } else if (ever_estimate_) {
     answer_without_estimate(std::max(now_ns, last_answered_ + 1),
