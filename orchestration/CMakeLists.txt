@@ -22,3 +22,10 @@ list(REMOVE_DUPLICATES node_libs)
 if(node_libs)
   ascento_node_executable(NAME ascento_container NODES ${node_libs} DEFAULT supervisor)
 endif()
+
+# The main job as a test: the showcase must keep the robot up.
+if(TARGET ascento_estimator AND TARGET ascento_supervisor AND TARGET ascento_sim)
+  ascento_add_test(NAME showcase_test
+    COMMAND ${CMAKE_BINARY_DIR}/bin/ascento showcase --log-dir ${CMAKE_BINARY_DIR}/showcase_test_log
+    LABELS scenario LOCKSTEP TIMEOUT 300)
+endif()

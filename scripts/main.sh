@@ -5,4 +5,4 @@ root=$(cd "$(dirname "$0")/.." && pwd)
 build=${ASCENTO_BUILD:-$root/build}
 bash "$root/scripts/build.sh"
 export SKIP_DEFAULT_XML_FILE=1
-exec "$build/bin/ascento" demo
+exec "$build/bin/ascento" showcase --log-dir "$root/log/showcase"

@@ -1,0 +1,17 @@
+# Closed-loop tests of the stack against the Bullet simulator in lockstep, started by the launcher.
+if(NOT (TARGET ascento_estimator AND TARGET ascento_supervisor AND TARGET ascento_sim))
+  return()
+endif()
+add_executable(closed_loop_rogue rogue.cpp ${PROJECT_SOURCE_DIR}/components/framework/src/node_main.cpp)
+target_compile_definitions(closed_loop_rogue PRIVATE ASCENTO_DEFAULT_NODE="rogue")
+target_link_libraries(closed_loop_rogue PRIVATE ascento_framework)
+set_target_properties(closed_loop_rogue PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/test_bin)
+
+set(closed_loop_deps ascento-launch ascento_estimator ascento_lqr ascento_supervisor ascento_sim
+    ascento_operator_script ascento_container closed_loop_rogue)
+ascento_add_test(NAME supervisor_closed_loop_test SOURCES supervisor_closed_loop_test.cpp
+  LIBS ascento_framework ascento_testing LABELS supervisor LOCKSTEP TIMEOUT 900)
+add_dependencies(supervisor_closed_loop_test ${closed_loop_deps})
+ascento_add_test(NAME estimator_closed_loop_test SOURCES estimator_closed_loop_test.cpp
+  LIBS ascento_framework ascento_testing LABELS estimator LOCKSTEP TIMEOUT 900)
+add_dependencies(estimator_closed_loop_test ${closed_loop_deps})

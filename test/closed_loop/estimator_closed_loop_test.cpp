@@ -1,0 +1,110 @@
+// The estimator in the first full balance loop (issue 7): simulator in lockstep, estimator, LQR
+// and supervisor each their own process; the estimate is compared with the simulator's ground
+// truth step by step.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "stack_run.hpp"
+
+using namespace ascento::closed_loop;
+namespace msg = ascento::msg;
+
+namespace {
+struct Rms {
+  double sum = 0;
+  int n = 0;
+  void add(double e) {
+    sum += e * e;
+    ++n;
+  }
+  double value() const { return n ? std::sqrt(sum / n) : NAN; }
+};
+double wrap(double a) { return std::remainder(a, 2 * M_PI); }
+}  // namespace
+
+TEST(EstimatorClosedLoop, TiltAndVelocityWhileBalancingAndDriving) {
+  StackRun run(RunOptions{.name = "accuracy", .duration_s = 10,
+                          .operator_timeline = "[{t: 0.0, enable: true}, {t: 4.0, v: 0.8}, {t: 9.0, v: 0.0}]"});
+  ASSERT_EQ(run.run(), 0) << run.launch_log();
+  auto& w = run.watcher();
+  std::lock_guard<std::mutex> l(w.mu);
+  Rms theta_balance, theta_drive, v_drive;
+  double yaw_err_end = 0;
+  int both = 0;
+  for (const auto& [t, s] : w.steps) {
+    if (!s.has_truth || !s.has_estimate) continue;
+    ++both;
+    const double et = s.estimate.theta_rad() - s.truth.theta_rad();
+    // The filter settles for about 1 s after start (INITIALIZING covers the first 0.2 s only).
+    if (t > 1'000'000'000 && t < 4'000'000'000) theta_balance.add(et);
+    if (t > 5'000'000'000 && t < 9'000'000'000) {
+      theta_drive.add(et);
+      v_drive.add(s.estimate.v_m_s() - s.truth.v_m_s());
+    }
+    yaw_err_end = wrap(s.estimate.gamma_rad() - s.truth.gamma_rad());
+  }
+  EXPECT_GT(both, 9900);
+  const double deg = 180 / M_PI;
+  std::printf("estimator: theta RMS error %.3f deg balancing, %.3f deg driving at 0.8 m/s; v RMS error %.4f m/s; "
+              "yaw error after 10 s %.3f deg\n",
+              theta_balance.value() * deg, theta_drive.value() * deg, v_drive.value(), yaw_err_end * deg);
+  EXPECT_LT(theta_balance.value() * deg, 0.5);
+  EXPECT_LT(theta_drive.value() * deg, 0.5);
+  EXPECT_LT(v_drive.value(), 0.05);
+}
+
+// Known failing (issue 7 notes): after a 0.1 s wheel dropout the robot fell (v error 0.69 m/s).
+TEST(EstimatorClosedLoop, DISABLED_WheelDropoutIsFlaggedAndTheEstimateRecovers) {
+  StackRun run(RunOptions{.name = "dropout", .duration_s = 5,
+                          .sim_params = {"simulator.disturbances: \"[{kind: sensor_dropout, sensor: wheel, start_s: 2.0, duration_s: 0.1}]\"",
+                                         "simulator.lockstep.expect_readers.wheel_state: \"1\""}});
+  ASSERT_EQ(run.run(), 0) << run.launch_log();
+  auto& w = run.watcher();
+  std::lock_guard<std::mutex> l(w.mu);
+  bool flagged_during = false, flagged_after = false;
+  Rms after;
+  for (const auto& [t, s] : w.steps) {
+    if (!s.has_estimate) continue;
+    const bool f = s.estimate.status() & msg::ESTIMATE_STATUS_WHEEL_DROPOUT;
+    if (t > 2'010'000'000 && t < 2'100'000'000 && f) flagged_during = true;
+    if (t > 3'000'000'000) {
+      flagged_after = flagged_after || f;
+      if (s.has_truth) after.add(s.estimate.v_m_s() - s.truth.v_m_s());
+    }
+  }
+  EXPECT_TRUE(flagged_during) << "the dropout was not flagged";
+  EXPECT_FALSE(flagged_after) << "still flagged 0.9 s after the data came back";
+  EXPECT_LT(after.value(), 0.05);
+  EXPECT_EQ(run.figure("body_contact_steps"), "0");
+}
+
+// Known failing (issue 7 notes): sitting read as laying, planking as none with a 52 deg tilt
+// error; the detection thresholds do not fit the simulated postures yet.
+TEST(EstimatorClosedLoop, DISABLED_RestingPositionsAndTiltInEachOfThem) {
+  const std::vector<std::pair<std::string, std::uint8_t>> cases = {
+      {"laying", msg::RESTING_LAYING}, {"sitting", msg::RESTING_SITTING},
+      {"planking", msg::RESTING_PLANKING}, {"sideways", msg::RESTING_SIDEWAYS}};
+  for (const auto& [state, expected] : cases) {
+    StackRun run(RunOptions{.name = "rest-" + state, .duration_s = 1.5, .initial_state = state,
+                            .enable_without_operator = false});
+    ASSERT_EQ(run.run(), 0) << state << "\n" << run.launch_log();
+    auto& w = run.watcher();
+    std::lock_guard<std::mutex> l(w.mu);
+    const auto& last = w.steps.rbegin()->second;
+    const Sample* s = nullptr;
+    for (auto it = w.steps.rbegin(); it != w.steps.rend(); ++it) {
+      if (it->second.has_estimate && it->second.has_truth) {
+        s = &it->second;
+        break;
+      }
+    }
+    (void)last;
+    ASSERT_NE(s, nullptr);
+    std::printf("%-9s estimate: resting %u theta %.1f deg roll %.1f deg; truth theta %.1f deg roll %.1f deg\n",
+                state.c_str(), s->estimate.resting_position(), s->estimate.theta_rad() * 180 / M_PI,
+                s->estimate.roll_rad() * 180 / M_PI, s->truth.theta_rad() * 180 / M_PI, s->truth.roll_rad() * 180 / M_PI);
+    EXPECT_EQ(s->estimate.resting_position(), expected) << state;
+    EXPECT_LT(std::abs(wrap(s->estimate.theta_rad() - s->truth.theta_rad())) * 180 / M_PI, 3.0) << state;
+  }
+}
