@@ -68,4 +68,40 @@ echo "veth on host a: received $rx packets, sent $tx, multicast received $mc (ho
 [ $rx -ge 1100 ] || fail "fewer packets crossed to host a ($rx) than pings were sent"
 [ $tx -ge 1100 ] || fail "fewer packets crossed to host b ($tx) than answers were sent"
 [ $mc = 0 ] && [ $mcb = 0 ] || fail "multicast crossed the link ($mc, $mcb)"
+
+# The stack split the same way: the simulator on host a, the controllers on host b, in lockstep.
+cat > "$work/stack.yaml" <<YAML
+deployment:
+  name: stack
+  qos_variant: reliable
+  discovery: {mode: initial_peers, peers: [10.231.0.1, 10.231.0.2]}
+  processes:
+    - {name: estimator, executable: ascento_estimator, host: b, config: [config/robot.yaml, config/controllers.yaml]}
+    - {name: lqr, executable: ascento_lqr, host: b, config: [config/robot.yaml, config/controllers.yaml]}
+    - {name: supervisor, executable: ascento_supervisor, host: b, config: [config/robot.yaml, config/controllers.yaml],
+       params: {supervisor.setpoint.enable_on_start: "true"}}
+    - name: simulator
+      executable: ascento_sim
+      host: a
+      after: [estimator, lqr, supervisor]
+      ends_deployment: true
+      ready_timeout_s: 60
+      config: [config/robot.yaml, config/sim.yaml, config/simulator.yaml, sim/worlds/flat.yaml, sim/initial_states.yaml]
+      params: {simulator.duration_s: "2"}
+YAML
+rx0=$(stat "$ns_a" "${tag}va" rx_packets)
+ip netns exec "$ns_b" "$bin/ascento-launch" "$work/stack.yaml" --host b --log-dir "$work/sb" > "$work/sb.out" 2>&1 &
+lb=$!
+ip netns exec "$ns_a" "$bin/ascento-launch" "$work/stack.yaml" --host a --log-dir "$work/sa" > "$work/sa.out" 2>&1
+rc_a=$?
+kill -INT $lb; wait $lb
+echo "--- stack, host a"; cat "$work/sa.out" | grep -v "^\[simulator\] \[" | tail -5
+[ $rc_a = 0 ] || { cat "$work/sb.out"; fail "the split stack's simulator side exited $rc_a"; }
+run=$(grep -o '{"sim_time_s".*}' "$work/sa/simulator.log")
+echo "split stack: $run"
+echo "$run" | grep -q '"steps": 2000,' || fail "not every step answered across the link"
+echo "$run" | grep -q '"body_contact_steps": 0,' || fail "the robot fell"
+rx=$(( $(stat "$ns_a" "${tag}va" rx_packets) - rx0 ))
+echo "veth on host a received $rx packets during the split run"
+[ $rx -ge 2000 ] || fail "fewer packets than steps crossed to the simulator's host"
 echo PASS
