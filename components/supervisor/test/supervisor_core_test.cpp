@@ -766,6 +766,14 @@ TEST_F(SupervisorTest, WallTimeoutAnswersAnOpenTickOrAQuietRealTimeLoop) {
   EXPECT_EQ(last().stamp_ns, stamp(1));
   EXPECT_EQ(sup_->report().reason, Reason::kEstimateStale);
   EXPECT_FALSE(sup_->waiting());
+  // A lockstep simulator that waits for each answer: after one tick missed the wall bound, the
+  // later ticks without an estimate are answered at once, not after a wall wait each.
+  for (int k = 2; k < 6; ++k) {
+    sup_->on_clock(stamp(k));
+    ASSERT_EQ(rec_.steps.size(), static_cast<std::size_t>(k + 1)) << "tick " << k << " not answered at once";
+    EXPECT_EQ(last().stamp_ns, stamp(k));
+    expect_safe(last());
+  }
 
   make();
   start_balancing();  // real time, no clock topic
