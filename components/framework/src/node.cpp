@@ -131,7 +131,23 @@ msg::Heartbeat Node::make_heartbeat() {
   l.exec_max_us(s.exec_max_us);
   l.overruns(s.overruns);
   l.rejected_inputs(s.rejected_inputs);
+  {
+    std::lock_guard<std::mutex> lock(request_mutex_);
+    hb.request(request_);
+    hb.request_reason(request_reason_);
+  }
   return hb;
+}
+
+void Node::set_request(std::uint8_t request, std::string_view reason) {
+  std::lock_guard<std::mutex> lock(request_mutex_);
+  request_ = request;
+  request_reason_.assign(reason.substr(0, 63));
+}
+
+std::uint8_t Node::request() const {
+  std::lock_guard<std::mutex> lock(request_mutex_);
+  return request_;
 }
 
 void Node::publish_heartbeat() {

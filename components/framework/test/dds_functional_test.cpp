@@ -309,3 +309,21 @@ TEST(DdsFunctional, SimTimeFollowsTheClockTopic) {
   EXPECT_EQ(pong.wait_for_exit(10), 0);
   src.shutdown();
 }
+
+TEST(DdsFunctional, NodeRequestIsCarriedByEveryHeartbeatUntilCleared) {
+  fw::Context ctx(fw::ContextOptions{.process_name = "requester", .domain_id = fw::resolve_domain_id()});
+  TestNode node(ctx, "requester");
+  EXPECT_EQ(node.make_heartbeat().request(), msg::NODE_REQUEST_NONE);
+  node.set_request(msg::NODE_REQUEST_SIT_DOWN, "wheel bus voltage 19.8 V below 21.0 V for 2 s");
+  for (int i = 0; i < 2; ++i) {
+    const msg::Heartbeat hb = node.make_heartbeat();
+    EXPECT_EQ(hb.request(), msg::NODE_REQUEST_SIT_DOWN);
+    EXPECT_EQ(hb.request_reason(), "wheel bus voltage 19.8 V below 21.0 V for 2 s");
+  }
+  // string<64>: a longer reason is cut, never refused at publish time.
+  node.set_request(msg::NODE_REQUEST_SAFE_STOP, std::string(100, 'x'));
+  EXPECT_EQ(node.make_heartbeat().request_reason().size(), 63u);
+  node.set_request(msg::NODE_REQUEST_NONE, "");
+  EXPECT_EQ(node.make_heartbeat().request(), msg::NODE_REQUEST_NONE);
+  EXPECT_EQ(node.make_heartbeat().request_reason(), "");
+}

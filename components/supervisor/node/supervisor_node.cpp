@@ -46,6 +46,10 @@ static_assert(static_cast<int>(Reason::kTiltLimit) == m::REASON_TILT_LIMIT);
 static_assert(static_cast<int>(Reason::kProposalInvalid) == m::REASON_PROPOSAL_INVALID);
 static_assert(static_cast<int>(Reason::kIdlMismatch) == m::REASON_IDL_MISMATCH);
 static_assert(static_cast<int>(Reason::kDisabled) == m::REASON_DISABLED);
+static_assert(static_cast<int>(Reason::kNodeRequest) == m::REASON_NODE_REQUEST);
+static_assert(kNodeRequestNone == m::NODE_REQUEST_NONE &&
+              kNodeRequestSitDown == m::NODE_REQUEST_SIT_DOWN &&
+              kNodeRequestSafeStop == m::NODE_REQUEST_SAFE_STOP);
 static_assert(static_cast<int>(Controller::kSupervisor) == m::CONTROLLER_SUPERVISOR);
 static_assert(static_cast<int>(Controller::kLqr) == m::CONTROLLER_LQR);
 static_assert(static_cast<int>(Controller::kJump) == m::CONTROLLER_JUMP);
@@ -119,7 +123,8 @@ class SupervisorNode final : public fw::Node, private Sink {
         sp_pub_(create_publisher<m::Setpoint>("setpoint")),
         mode_pub_(create_publisher<m::RobotMode>("robot_mode")) {
     subscribe<m::Heartbeat>("heartbeat", [this](const m::Heartbeat& hb, const fw::SampleMeta&) {
-      core_.on_heartbeat(hb.header().source_id(), hb.idl_hash());
+      core_.on_heartbeat(hb.header().source_id(), hb.idl_hash(), hb.request(),
+                         hb.request_reason().c_str());
     });
     subscribe<m::OperatorCommand>("operator_command",
                                   [this](const m::OperatorCommand& c, const fw::SampleMeta&) {

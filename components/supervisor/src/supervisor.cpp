@@ -82,19 +82,36 @@ Supervisor::Supervisor(const SupervisorParams& params, std::uint64_t idl_hash, S
 
 // ---- inputs ----
 
-void Supervisor::on_heartbeat(std::uint32_t source_id, std::uint64_t idl_hash) noexcept {
+void Supervisor::on_heartbeat(std::uint32_t source_id, std::uint64_t idl_hash,
+                              std::uint8_t request, const char* reason) noexcept {
+  HashEntry* entry = nullptr;
   for (int i = 0; i < num_hashes_; ++i) {
-    if (hashes_[i].source == source_id) {
-      hashes_[i].hash = idl_hash;
+    if (hashes_[i].source == source_id) entry = &hashes_[i];
+  }
+  if (entry == nullptr) {
+    if (num_hashes_ >= static_cast<int>(hashes_.size())) {
+      event_once(kEvHashTableFull, "more than %zu heartbeat sources: 0x%08x not checked",
+                 hashes_.size(), source_id);
       return;
     }
+    entry = &hashes_[num_hashes_++];
+    entry->source = source_id;
   }
-  if (num_hashes_ < static_cast<int>(hashes_.size())) {
-    hashes_[num_hashes_++] = HashEntry{source_id, idl_hash};
-  } else {
-    event_once(kEvHashTableFull, "more than %zu heartbeat sources: 0x%08x not checked",
-               hashes_.size(), source_id);
+  entry->hash = idl_hash;
+  entry->request = request <= kNodeRequestSafeStop ? request : kNodeRequestSafeStop;
+  std::snprintf(entry->reason.data(), entry->reason.size(), "%s",
+                request > kNodeRequestSafeStop ? "unknown node request" : (reason ? reason : ""));
+}
+
+const Supervisor::HashEntry* Supervisor::node_request() const noexcept {
+  const HashEntry* best = nullptr;
+  for (int i = 0; i < num_hashes_; ++i) {
+    if (hashes_[i].request != kNodeRequestNone &&
+        (best == nullptr || hashes_[i].request > best->request)) {
+      best = &hashes_[i];
+    }
   }
+  return best;
 }
 
 bool Supervisor::idl_ok(std::uint32_t source) const noexcept {
@@ -443,8 +460,16 @@ void Supervisor::run_modes(const Estimate& e, const StepView& v, Targets& cmd) n
     event_once(kEvRequestRefused, "request refused: %s", what);
   };
 
+  const HashEntry* node_req = node_request();
   Mode m = report_.mode;
   if (m == Mode::kFault) goto done;
+  if (node_req != nullptr && node_req->request == kNodeRequestSafeStop) {
+    if (m != Mode::kSafeStop) {
+      set_mode(Mode::kSafeStop, Reason::kNodeRequest, "safe stop asked by 0x%08x: %s",
+               node_req->source, node_req->reason.data());
+    }
+    goto done;
+  }
   if (m == Mode::kSafeStop) {
     if (need_disable_ || !enabled_) goto done;
     set_mode(Mode::kStartup, Reason::kOperator, "re-enabled by the operator");
@@ -460,6 +485,8 @@ void Supervisor::run_modes(const Estimate& e, const StepView& v, Targets& cmd) n
     if (m == Mode::kResting && request == kRequestStandUp) {
       if (!enabled_) {
         refuse("stand-up while disabled");
+      } else if (node_req != nullptr) {
+        refuse("stand-up while a node asks for a sit-down");
       } else if (e.resting_position == kRestingSideways) {
         refuse("stand-up from sideways: not recoverable");
       } else if (e.resting_position == kRestingNone) {
@@ -495,6 +522,16 @@ void Supervisor::run_modes(const Estimate& e, const StepView& v, Targets& cmd) n
     goto done;
   }
 
+  if (m == Mode::kBalancing && node_req != nullptr) {
+    if (valid(kR)) {
+      set_mode(Mode::kSittingDown, Reason::kNodeRequest, "sit-down asked by 0x%08x: %s",
+               node_req->source, node_req->reason.data());
+      m = Mode::kSittingDown;
+    } else {
+      event_once(kEvRequestRefused, "sit-down asked by 0x%08x (%s): no recovery controller",
+                 node_req->source, node_req->reason.data());
+    }
+  }
   if (m == Mode::kBalancing) {
     if (request == kRequestJump) {
       if (valid(kJ)) {
@@ -523,6 +560,15 @@ void Supervisor::run_modes(const Estimate& e, const StepView& v, Targets& cmd) n
     if (slot_fault(v, kJ, "jumping")) goto done;
     const Proposal& j = *v.p[kJ];
     const bool going = j.active && j.phase != kJumpIdle;
+    // ABORTED first: the jump controller publishes it inactive, both for a refusal at the start
+    // and for an abort mid-jump, and it must neither read as "done" nor wait for a start.
+    if (j.phase == kJumpAborted) {
+      set_mode(Mode::kBalancing, Reason::kManeuverAborted,
+               maneuver_started_ ? "jump aborted by the jump controller"
+                                 : "jump refused by the jump controller");
+      if (balance()) phase = lqr->phase;
+      goto done;
+    }
     if (!going && !maneuver_started_) {
       if (++maneuver_wait_ > p_.maneuver_start_timeout_steps) {
         set_mode(Mode::kBalancing, Reason::kManeuverAborted, "jump did not start within %d steps",
@@ -533,11 +579,6 @@ void Supervisor::run_modes(const Estimate& e, const StepView& v, Targets& cmd) n
     }
     if (!going || j.request_balance || j.phase == kJumpDone) {
       set_mode(Mode::kBalancing, Reason::kManeuverDone, "jump done");
-      if (balance()) phase = lqr->phase;
-      goto done;
-    }
-    if (j.phase == kJumpAborted) {
-      set_mode(Mode::kBalancing, Reason::kManeuverAborted, "jump aborted by the jump controller");
       if (balance()) phase = lqr->phase;
       goto done;
     }
@@ -594,6 +635,12 @@ void Supervisor::run_modes(const Estimate& e, const StepView& v, Targets& cmd) n
       }
       goto done;
     }
+    if (r.phase == kRecoveryAborted) {
+      set_mode(Mode::kResting, Reason::kManeuverAborted,
+               maneuver_started_ ? "stand-up aborted by the recovery controller"
+                                 : "stand-up refused by the recovery controller");
+      goto done;
+    }
     if (!going) {
       if (maneuver_started_) {
         set_mode(Mode::kResting, Reason::kManeuverAborted, "recovery stopped before upright");
@@ -603,7 +650,7 @@ void Supervisor::run_modes(const Estimate& e, const StepView& v, Targets& cmd) n
       }
       goto done;
     }
-    if (r.phase == kRecoveryAborted || r.phase == kRecoverySitDown) {
+    if (r.phase == kRecoverySitDown) {
       set_mode(Mode::kResting, Reason::kManeuverAborted, "stand-up aborted (phase %u)", r.phase);
       goto done;
     }
@@ -624,6 +671,17 @@ void Supervisor::run_modes(const Estimate& e, const StepView& v, Targets& cmd) n
     if (slot_fault(v, kR, "sitting down")) goto done;
     const Proposal& r = *v.p[kR];
     const bool going = r.active && r.phase != kRecoveryIdle;
+    if (r.phase == kRecoveryAborted) {
+      // Published inactive by the recovery controller: not a completed sit-down.
+      if (tilt_ok && lqr_ready && e.resting_position == kRestingNone) {
+        set_mode(Mode::kBalancing, Reason::kManeuverAborted, "sit-down aborted: balancing");
+        balance();
+        phase = lqr->phase;
+      } else {
+        set_mode(Mode::kResting, Reason::kManeuverAborted, "sit-down aborted");
+      }
+      goto done;
+    }
     if (!going && !maneuver_started_) {
       if (!tilt_ok) {
         set_mode(Mode::kSafeStop, Reason::kTiltLimit, "tilt %.3f rad beyond limits", e.theta_rad);
@@ -638,16 +696,6 @@ void Supervisor::run_modes(const Estimate& e, const StepView& v, Targets& cmd) n
     }
     if (!going || r.phase == kRecoveryDone) {
       set_mode(Mode::kResting, Reason::kManeuverDone, "sat down");
-      goto done;
-    }
-    if (r.phase == kRecoveryAborted) {
-      if (tilt_ok && lqr_ready) {
-        set_mode(Mode::kBalancing, Reason::kManeuverAborted, "sit-down aborted: balancing");
-        balance();
-        phase = lqr->phase;
-      } else {
-        set_mode(Mode::kResting, Reason::kManeuverAborted, "sit-down aborted");
-      }
       goto done;
     }
     maneuver_started_ = true;

@@ -399,6 +399,38 @@ TEST_F(SupervisorTest, JumpAbortedOrRequestBalanceReturnsToBalancing) {
   EXPECT_EQ(sup_->report().reason, Reason::kManeuverDone);
 }
 
+TEST_F(SupervisorTest, JumpRefusedByTheJumpControllerReturnsToBalancingAtOnce) {
+  // The jump controller refuses (robot not balancing for it): inactive, phase ABORTED. The
+  // supervisor goes back to balancing in that step, not after maneuver_start_timeout_steps, and
+  // does not call it a finished jump.
+  start_balancing();
+  step(est(1), {{Slot::kLqr, lqr(1)}, {Slot::kJump, jump(1, false, sv::kJumpIdle)}});
+  sup_->on_operator(op(true, 0, 0, 0.45, sv::kRequestJump, 1));
+  step(est(2), {{Slot::kLqr, lqr(2)}, {Slot::kJump, jump(2, false, sv::kJumpIdle)}});
+  ASSERT_EQ(sup_->mode(), Mode::kJumping);
+  step(est(3), {{Slot::kLqr, lqr(3)}, {Slot::kJump, jump(3, false, sv::kJumpAborted, sv::kOwnNone)}});
+  EXPECT_EQ(sup_->mode(), Mode::kBalancing);
+  EXPECT_EQ(sup_->report().reason, Reason::kManeuverAborted);
+  EXPECT_EQ(sup_->report().wheel_owner, Controller::kLqr);
+  EXPECT_EQ(sup_->report().hip_owner, Controller::kLqr);
+  EXPECT_NE(std::string(sup_->report().detail.data()).find("refused"), std::string::npos)
+      << sup_->report().detail.data();
+}
+
+TEST_F(SupervisorTest, JumpAbortedInactiveMidJumpIsAnAbortNotADoneJump) {
+  start_balancing();
+  step(est(1), {{Slot::kLqr, lqr(1)}, {Slot::kJump, jump(1, false, sv::kJumpIdle)}});
+  sup_->on_operator(op(true, 0, 0, 0.45, sv::kRequestJump, 1));
+  step(est(2), {{Slot::kLqr, lqr(2)}, {Slot::kJump, jump(2, true, sv::kJumpRetract)}});
+  step(est(3), {{Slot::kLqr, lqr(3)}, {Slot::kJump, jump(3, true, sv::kJumpFlight)}});
+  ASSERT_EQ(sup_->mode(), Mode::kJumping);
+  step(est(4), {{Slot::kLqr, lqr(4)}, {Slot::kJump, jump(4, false, sv::kJumpAborted, sv::kOwnNone)}});
+  EXPECT_EQ(sup_->mode(), Mode::kBalancing);
+  EXPECT_EQ(sup_->report().reason, Reason::kManeuverAborted);
+  EXPECT_EQ(sup_->report().wheel_owner, Controller::kLqr);
+  EXPECT_NE(std::string(sup_->report().detail.data()).find("aborted"), std::string::npos);
+}
+
 TEST_F(SupervisorTest, JumpRequestWithoutJumpControllerIsRefused) {
   start_balancing();
   sup_->on_operator(op(true, 0, 0, 0.45, sv::kRequestJump, 1));
@@ -527,6 +559,36 @@ TEST_F(SupervisorTest, StandUpAbortedOrRecoveryStoppingReturnsToResting) {
   expect_safe(last());
 }
 
+TEST_F(SupervisorTest, StandUpRefusedByTheRecoveryControllerReturnsToRestingAtOnce) {
+  sup_->on_operator(op(true));
+  step(est(0, -1.2, sv::kRestingSitting),
+       {{Slot::kLqr, lqr(0)}, {Slot::kRecovery, rec(0, false, 0)}});
+  sup_->on_operator(op(true, 0, 0, 0.45, sv::kRequestStandUp, 1));
+  step(est(1, -1.2, sv::kRestingSitting),
+       {{Slot::kLqr, lqr(1)}, {Slot::kRecovery, rec(1, false, 0)}});
+  ASSERT_EQ(sup_->mode(), Mode::kStandingUp);
+  step(est(2, -1.2, sv::kRestingSitting),
+       {{Slot::kLqr, lqr(2)}, {Slot::kRecovery, rec(2, false, sv::kRecoveryAborted, sv::kOwnNone)}});
+  EXPECT_EQ(sup_->mode(), Mode::kResting);
+  EXPECT_EQ(sup_->report().reason, Reason::kManeuverAborted);
+  expect_safe(last());
+}
+
+TEST_F(SupervisorTest, SitDownAbortedInactiveIsNotReportedAsSatDown) {
+  start_balancing();
+  step(est(1), {{Slot::kLqr, lqr(1)}, {Slot::kRecovery, rec(1, false, 0)}});
+  sup_->on_operator(op(true, 0, 0, 0.45, sv::kRequestSitDown, 3));
+  step(est(2), {{Slot::kLqr, lqr(2)}, {Slot::kRecovery, rec(2, false, 0)}});
+  step(est(3, 0.1), {{Slot::kLqr, lqr(3)}, {Slot::kRecovery, rec(3, true, sv::kRecoverySitDown)}});
+  ASSERT_EQ(sup_->mode(), Mode::kSittingDown);
+  // Aborted while still near upright: balancing again, the LQR owns both.
+  step(est(4, 0.1),
+       {{Slot::kLqr, lqr(4)}, {Slot::kRecovery, rec(4, false, sv::kRecoveryAborted, sv::kOwnNone)}});
+  EXPECT_EQ(sup_->mode(), Mode::kBalancing);
+  EXPECT_EQ(sup_->report().reason, Reason::kManeuverAborted);
+  EXPECT_EQ(sup_->report().wheel_owner, Controller::kLqr);
+}
+
 TEST_F(SupervisorTest, SitDownHandsTheRobotToRecoveryAndEndsResting) {
   start_balancing();
   step(est(1), {{Slot::kLqr, lqr(1)}, {Slot::kRecovery, rec(1, false, 0)}});
@@ -547,6 +609,68 @@ TEST_F(SupervisorTest, SitDownHandsTheRobotToRecoveryAndEndsResting) {
   EXPECT_EQ(sup_->report().reason, Reason::kManeuverDone);
   expect_safe(last());
   EXPECT_EQ(sup_->counters().safety_trips, 0u);
+}
+
+TEST_F(SupervisorTest, NodeAskingForASitDownSitsTheRobotDownAndBlocksStandUpsUntilCleared) {
+  constexpr std::uint32_t kWheelsSrc = 0x77;
+  start_balancing();
+  step(est(1), {{Slot::kLqr, lqr(1)}, {Slot::kRecovery, rec(1, false, 0)}});  // recovery seen
+  EXPECT_EQ(sup_->mode(), Mode::kBalancing);
+  sup_->on_heartbeat(kWheelsSrc, kHash, sv::kNodeRequestSitDown, "bus voltage 19.1 V < 20.0 V");
+  step(est(2), {{Slot::kLqr, lqr(2)}, {Slot::kRecovery, rec(2, false, 0)}});
+  EXPECT_EQ(sup_->mode(), Mode::kSittingDown);
+  EXPECT_EQ(sup_->report().reason, Reason::kNodeRequest);
+  EXPECT_NE(std::string(sup_->report().detail.data()).find("bus voltage 19.1 V"),
+            std::string::npos);
+  step(est(3, 0.2), {{Slot::kLqr, lqr(3)}, {Slot::kRecovery, rec(3, true, sv::kRecoverySitDown)}});
+  EXPECT_EQ(sup_->report().wheel_owner, Controller::kRecovery);
+  step(est(4, -1.2, sv::kRestingSitting),
+       {{Slot::kLqr, lqr(4)}, {Slot::kRecovery, rec(4, true, sv::kRecoveryDone)}});
+  EXPECT_EQ(sup_->mode(), Mode::kResting);
+  // Still low: a stand-up is refused with the reason.
+  sup_->on_heartbeat(kWheelsSrc, kHash, sv::kNodeRequestSitDown, "bus voltage 19.1 V < 20.0 V");
+  sup_->on_operator(op(true, 0, 0, 0.45, sv::kRequestStandUp, 7));
+  step(est(5, -1.2, sv::kRestingSitting),
+       {{Slot::kLqr, lqr(5)}, {Slot::kRecovery, rec(5, false, 0)}});
+  EXPECT_EQ(sup_->mode(), Mode::kResting);
+  EXPECT_EQ(rec_.logs_containing("node asks for a sit-down"), 1);
+  // Cleared (battery swapped): the next stand-up is taken.
+  sup_->on_heartbeat(kWheelsSrc, kHash, sv::kNodeRequestNone, "");
+  sup_->on_operator(op(true, 0, 0, 0.45, sv::kRequestStandUp, 8));
+  step(est(6, -1.2, sv::kRestingSitting),
+       {{Slot::kLqr, lqr(6)}, {Slot::kRecovery, rec(6, false, 0)}});
+  EXPECT_EQ(sup_->mode(), Mode::kStandingUp);
+}
+
+TEST_F(SupervisorTest, NodeSitDownRequestWithoutRecoveryKeepsBalancingAndSaysSo) {
+  start_balancing();
+  sup_->on_heartbeat(0x78, kHash, sv::kNodeRequestSitDown, "low battery");
+  step(est(1), {{Slot::kLqr, lqr(1)}});
+  EXPECT_EQ(sup_->mode(), Mode::kBalancing);
+  EXPECT_EQ(rec_.logs_containing("no recovery controller"), 1);
+}
+
+TEST_F(SupervisorTest, NodeAskingForASafeStopStopsFromAnyModeAndHoldsIt) {
+  start_balancing();
+  sup_->on_heartbeat(0x79, kHash, sv::kNodeRequestSafeStop, "hip over temperature");
+  step(est(1), {{Slot::kLqr, lqr(1)}});
+  EXPECT_EQ(sup_->mode(), Mode::kSafeStop);
+  EXPECT_EQ(sup_->report().reason, Reason::kNodeRequest);
+  expect_safe(last());
+  // Re-enabling does not leave the safe stop while the request is held.
+  sup_->on_operator(op(false));
+  step(est(2), {{Slot::kLqr, lqr(2)}});
+  sup_->on_operator(op(true));
+  step(est(3), {{Slot::kLqr, lqr(3)}});
+  EXPECT_EQ(sup_->mode(), Mode::kSafeStop);
+  // An unknown request value is taken as the strongest one, not ignored.
+  make();
+  start_balancing();
+  sup_->on_heartbeat(0x79, kHash, 200, "");
+  step(est(1), {{Slot::kLqr, lqr(1)}});
+  EXPECT_EQ(sup_->mode(), Mode::kSafeStop);
+  EXPECT_NE(std::string(sup_->report().detail.data()).find("unknown node request"),
+            std::string::npos);
 }
 
 // ---- safety ----

@@ -188,6 +188,12 @@ class Node {
   Subscription<T>& subscribe(std::string_view topic, typename Subscription<T>::Callback callback,
                              SubscribeOptions options = {});
 
+  // What this node asks the supervisor for (msg::NODE_REQUEST_*), carried by every heartbeat
+  // from now on until changed; `reason` (at most 63 characters kept) becomes the mode detail.
+  // Thread-safe.
+  void set_request(std::uint8_t request, std::string_view reason);
+  std::uint8_t request() const;
+
   // The heartbeat sample this node would publish now.
   msg::Heartbeat make_heartbeat();
   void publish_heartbeat();
@@ -225,6 +231,9 @@ class Node {
   LoopStats loop_stats_;
   Publisher<msg::Heartbeat>* heartbeat_ = nullptr;
   std::uint32_t heartbeat_seq_ = 0;
+  mutable std::mutex request_mutex_;
+  std::uint8_t request_ = msg::NODE_REQUEST_NONE;
+  std::string request_reason_;
 };
 
 // ---- templates ----

@@ -72,7 +72,12 @@ class Supervisor {
 
   // A heartbeat of `source_id` announcing `idl_hash`. The latest one per source counts; inputs
   // from a source without a heartbeat yet are accepted (up to 64 sources are remembered).
-  void on_heartbeat(std::uint32_t source_id, std::uint64_t idl_hash) noexcept;
+  // `request` is the node's NODE_REQUEST_* (held while its condition lasts, cleared by a later
+  // heartbeat with NODE_REQUEST_NONE) and `reason` its text: a sit-down request takes a
+  // balancing robot to a controlled sit-down (a jump finishes first) and refuses stand-ups; a
+  // safe-stop request stops from any mode.
+  void on_heartbeat(std::uint32_t source_id, std::uint64_t idl_hash,
+                    std::uint8_t request = kNodeRequestNone, const char* reason = "") noexcept;
   void on_operator(const OperatorInput& cmd) noexcept;
   void on_proposal(Slot slot, const Proposal& p) noexcept;
   void on_estimate(const Estimate& e) noexcept;
@@ -113,7 +118,11 @@ class Supervisor {
   struct HashEntry {
     std::uint32_t source = 0;
     std::uint64_t hash = 0;
+    std::uint8_t request = 0;
+    std::array<char, 64> reason{};
   };
+  // The strongest request held by any node (safe stop over sit-down); its entry or nullptr.
+  const HashEntry* node_request() const noexcept;
 
   bool idl_ok(std::uint32_t source) const noexcept;
   bool validate(Slot slot, const Proposal& p, char* why, std::size_t n) const noexcept;

@@ -39,6 +39,7 @@ enum class Reason : std::uint16_t {
   kProposalInvalid = 13,
   kIdlMismatch = 14,
   kDisabled = 15,
+  kNodeRequest = 17,  // a node's heartbeat asked for a sit-down or a safe stop
 };
 
 // Controller ids (CONTROLLER_*): owners in the mode report, ControlProposal.controller.
@@ -108,6 +109,11 @@ inline constexpr std::uint8_t kRequestNone = 0;
 inline constexpr std::uint8_t kRequestJump = 1;
 inline constexpr std::uint8_t kRequestStandUp = 2;
 inline constexpr std::uint8_t kRequestSitDown = 3;
+
+// NODE_REQUEST_* (Heartbeat.request)
+inline constexpr std::uint8_t kNodeRequestNone = 0;
+inline constexpr std::uint8_t kNodeRequestSitDown = 1;
+inline constexpr std::uint8_t kNodeRequestSafeStop = 2;
 
 // SETPOINT_SOURCE_*
 inline constexpr std::uint8_t kSourceNone = 0;
