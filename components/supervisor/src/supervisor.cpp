@@ -374,7 +374,9 @@ void Supervisor::decide() noexcept {
   }
   ++steps_since_operator_;
   Targets cmd;
+  held_this_step_ = false;
   run_modes(e, v, cmd);
+  holding_ = held_this_step_;  // a hold not renewed this step latches anew next time
   update_setpoint(&e, e.stamp_ns);
   emit(e.stamp_ns, cmd);
   for (int s = 0; s < kNumSlots; ++s) slots_[s].idl_refused_open = false;
@@ -388,6 +390,7 @@ void Supervisor::answer_without_estimate(std::int64_t stamp, const char* why) no
   }
   Targets cmd;
   fill_safe(cmd);
+  holding_ = false;
   report_.wheel_owner = Controller::kSupervisor;
   report_.hip_owner = Controller::kSupervisor;
   report_.phase = 0;
@@ -714,8 +717,14 @@ void Supervisor::run_modes(const Estimate& e, const StepView& v, Targets& cmd) n
 done:
   if (report_.mode == Mode::kSafeStop || report_.mode == Mode::kFault ||
       report_.mode == Mode::kStartup || report_.mode == Mode::kResting) {
-    // Whatever led here, these modes command the safe state.
+    // Whatever led here, these modes command the safe state. Resting (or starting) and enabled,
+    // the hips hold the posture the robot lies in: damped hips let the legs fold under the
+    // body's weight, and a sitting robot would sink onto its back.
     fill_safe(cmd);
+    if (enabled_ && !need_disable_ &&
+        (report_.mode == Mode::kStartup || report_.mode == Mode::kResting)) {
+      fill_hold(cmd, e);
+    }
     wheel_owner = hip_owner = Controller::kSupervisor;
     phase = 0;
   }
@@ -845,11 +854,17 @@ void Supervisor::fill_safe(Targets& t) const noexcept {
   }
 }
 
-void Supervisor::fill_hold(Targets& t, const Estimate& e) const noexcept {
+void Supervisor::fill_hold(Targets& t, const Estimate& e) noexcept {
+  if (!holding_) {
+    for (int i = 0; i < 2; ++i) {
+      hold_q_[i] = std::clamp(e.hip_position_rad[i], p_.hip_angle_min_rad, p_.hip_angle_max_rad);
+    }
+    holding_ = true;
+  }
+  held_this_step_ = true;
   for (int i = 0; i < 2; ++i) {
     t.hip_mode[i] = kHipImpedance;
-    t.hip_position_rad[i] =
-        std::clamp(e.hip_position_rad[i], p_.hip_angle_min_rad, p_.hip_angle_max_rad);
+    t.hip_position_rad[i] = hold_q_[i];
     t.hip_velocity_rad_s[i] = 0;
     t.hip_torque_ff_nm[i] = 0;
     t.hip_kp_nm_rad[i] = p_.hold_hip_kp_nm_rad;

@@ -145,6 +145,20 @@ class SupervisorTest : public ::testing::Test {
     EXPECT_EQ(sup_->report().hip_owner, Controller::kSupervisor);
   }
 
+  // Resting and enabled: wheels as in the safe state, hips held at the angle latched when the
+  // hold began (not re-read from every estimate, or the legs would creep under the load).
+  void expect_rest_hold(const sv::StepOutput& o, double q = 0.3) {
+    EXPECT_EQ(o.command.wheel_mode, sv::kWheelDamping);
+    EXPECT_DOUBLE_EQ(o.command.wheel_damping_nm_s_rad, params_.safe_wheel_damping_nm_s_rad);
+    for (int i = 0; i < 2; ++i) {
+      EXPECT_EQ(o.command.hip_mode[i], sv::kHipImpedance);
+      EXPECT_DOUBLE_EQ(o.command.hip_position_rad[i], q);
+      EXPECT_DOUBLE_EQ(o.command.hip_kp_nm_rad[i], params_.hold_hip_kp_nm_rad);
+    }
+    EXPECT_EQ(sup_->report().wheel_owner, Controller::kSupervisor);
+    EXPECT_EQ(sup_->report().hip_owner, Controller::kSupervisor);
+  }
+
   Recorder rec_;
   sv::SupervisorParams params_;
   std::unique_ptr<sv::Supervisor> sup_;
@@ -205,10 +219,19 @@ TEST_F(SupervisorTest, RestingPositionIsDetectedAndPublished) {
   EXPECT_EQ(sup_->report().reason, Reason::kRestingDetected);
   EXPECT_EQ(sup_->report().resting_position, sv::kRestingSitting);
   expect_safe(last());
-  // Enabled while resting: still resting (the stand-up is a request), safe command.
+  // Enabled while resting: still resting (the stand-up is a request); the hips hold the
+  // posture at the angle of the first enabled step, whatever the later estimates say.
   sup_->on_operator(op(true));
   step(est(1, -1.2, sv::kRestingSitting), {{Slot::kLqr, lqr(1)}});
   EXPECT_EQ(sup_->mode(), Mode::kResting);
+  expect_rest_hold(last(), 0.3);
+  auto sagging = est(2, -1.2, sv::kRestingSitting);
+  sagging.hip_position_rad = {0.27, 0.26};
+  step(sagging, {{Slot::kLqr, lqr(2)}});
+  expect_rest_hold(last(), 0.3);
+  // Disabled again: damping only.
+  sup_->on_operator(op(false));
+  step(est(3, -1.2, sv::kRestingSitting), {{Slot::kLqr, lqr(3)}});
   expect_safe(last());
 }
 
@@ -556,7 +579,7 @@ TEST_F(SupervisorTest, StandUpAbortedOrRecoveryStoppingReturnsToResting) {
        {{Slot::kLqr, lqr(2)}, {Slot::kRecovery, rec(2, true, sv::kRecoveryAborted)}});
   EXPECT_EQ(sup_->mode(), Mode::kResting);
   EXPECT_EQ(sup_->report().reason, Reason::kManeuverAborted);
-  expect_safe(last());
+  expect_rest_hold(last());
 }
 
 TEST_F(SupervisorTest, StandUpRefusedByTheRecoveryControllerReturnsToRestingAtOnce) {
@@ -571,7 +594,7 @@ TEST_F(SupervisorTest, StandUpRefusedByTheRecoveryControllerReturnsToRestingAtOn
        {{Slot::kLqr, lqr(2)}, {Slot::kRecovery, rec(2, false, sv::kRecoveryAborted, sv::kOwnNone)}});
   EXPECT_EQ(sup_->mode(), Mode::kResting);
   EXPECT_EQ(sup_->report().reason, Reason::kManeuverAborted);
-  expect_safe(last());
+  expect_rest_hold(last());
 }
 
 TEST_F(SupervisorTest, SitDownAbortedInactiveIsNotReportedAsSatDown) {
@@ -607,7 +630,7 @@ TEST_F(SupervisorTest, SitDownHandsTheRobotToRecoveryAndEndsResting) {
        {{Slot::kLqr, lqr(5)}, {Slot::kRecovery, rec(5, true, sv::kRecoveryDone)}});
   EXPECT_EQ(sup_->mode(), Mode::kResting);
   EXPECT_EQ(sup_->report().reason, Reason::kManeuverDone);
-  expect_safe(last());
+  expect_rest_hold(last());
   EXPECT_EQ(sup_->counters().safety_trips, 0u);
 }
 
@@ -811,7 +834,7 @@ TEST_F(SupervisorTest, PeerWithAnotherIdlHashIsRefused) {
   sup_->on_clock(stamp(1));
   ASSERT_EQ(rec_.steps.size(), 1u);
   EXPECT_EQ(sup_->mode(), Mode::kStartup);
-  expect_safe(last());
+  expect_rest_hold(last());
   EXPECT_EQ(sup_->counters().rejected_proposals, 1u);
   EXPECT_EQ(rec_.logs_containing("another IDL"), 1);
 

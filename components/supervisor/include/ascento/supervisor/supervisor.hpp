@@ -137,7 +137,9 @@ class Supervisor {
   void emit(std::int64_t stamp, const Targets& cmd) noexcept;
   void event_once(int kind, const char* fmt, ...) noexcept;
   void fill_safe(Targets& t) const noexcept;
-  void fill_hold(Targets& t, const Estimate& e) const noexcept;
+  // Hips at a latched angle: taken from the estimate when a hold starts, kept while it lasts
+  // (every step that calls fill_hold), so the legs do not creep under load.
+  void fill_hold(Targets& t, const Estimate& e) noexcept;
   static void take_wheels(Targets& t, const Proposal& p) noexcept;
   static void take_hips(Targets& t, const Proposal& p) noexcept;
   bool slot_fault(const StepView& v, int slot, const char* what) noexcept;
@@ -150,6 +152,9 @@ class Supervisor {
 
   std::array<SlotData, kNumSlots> slots_{};
   std::array<HashEntry, 64> hashes_{};
+  std::array<double, 2> hold_q_{};
+  bool holding_ = false;
+  bool held_this_step_ = false;
   int num_hashes_ = 0;
 
   bool has_pending_ = false;
