@@ -3,6 +3,7 @@
 // truth step by step.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "stack_run.hpp"
@@ -21,6 +22,20 @@ struct Rms {
   double value() const { return n ? std::sqrt(sum / n) : NAN; }
 };
 double wrap(double a) { return std::remainder(a, 2 * M_PI); }
+
+// The angle between the estimated and the true up direction in the body frame: the tilt error
+// over the full sphere (theta alone is ill-conditioned near |roll| = 90 degrees, sideways).
+double tilt_error_rad(const msg::StateEstimate& e, const msg::GroundTruth& g) {
+  const double th = e.theta_rad(), ro = e.roll_rad();
+  const double ue[3] = {-std::cos(ro) * std::sin(th), std::sin(ro), std::cos(ro) * std::cos(th)};
+  // Truth: the world z axis in the body frame, R^T e_z, from the body-to-world quaternion.
+  const auto& q = g.orientation_xyzw();
+  const double x = q[0], y = q[1], z = q[2], w = q[3];
+  const double ut[3] = {2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)};
+  double dot = 0;
+  for (int i = 0; i < 3; ++i) dot += ue[i] * ut[i];
+  return std::acos(std::clamp(dot, -1.0, 1.0));
+}
 }  // namespace
 
 TEST(EstimatorClosedLoop, TiltAndVelocityWhileBalancingAndDriving) {
@@ -79,15 +94,15 @@ TEST(EstimatorClosedLoop, DISABLED_WheelDropoutIsFlaggedAndTheEstimateRecovers) 
   EXPECT_EQ(run.figure("body_contact_steps"), "0");
 }
 
-// Known failing (issue 7 notes): sitting read as laying, planking as none with a 52 deg tilt
-// error; the detection thresholds do not fit the simulated postures yet.
-TEST(EstimatorClosedLoop, DISABLED_RestingPositionsAndTiltInEachOfThem) {
+// Each of the paper's four resting positions, the robot enabled (the supervisor holds the
+// posture): the resting position is recognised and the tilt is right.
+TEST(EstimatorClosedLoop, RestingPositionsAndTiltInEachOfThem) {
   const std::vector<std::pair<std::string, std::uint8_t>> cases = {
       {"laying", msg::RESTING_LAYING}, {"sitting", msg::RESTING_SITTING},
       {"planking", msg::RESTING_PLANKING}, {"sideways", msg::RESTING_SIDEWAYS}};
   for (const auto& [state, expected] : cases) {
     StackRun run(RunOptions{.name = "rest-" + state, .duration_s = 1.5, .initial_state = state,
-                            .enable_without_operator = false});
+                            .enable_without_operator = true});
     ASSERT_EQ(run.run(), 0) << state << "\n" << run.launch_log();
     auto& w = run.watcher();
     std::lock_guard<std::mutex> l(w.mu);
@@ -101,10 +116,20 @@ TEST(EstimatorClosedLoop, DISABLED_RestingPositionsAndTiltInEachOfThem) {
     }
     (void)last;
     ASSERT_NE(s, nullptr);
-    std::printf("%-9s estimate: resting %u theta %.1f deg roll %.1f deg; truth theta %.1f deg roll %.1f deg\n",
+    std::printf("%-9s estimate: resting %u theta %.1f deg roll %.1f deg h %.3f m, tilt error %.2f deg; "
+                "truth theta %.1f deg roll %.1f deg, wheels on the floor %d%d, body %d\n",
                 state.c_str(), s->estimate.resting_position(), s->estimate.theta_rad() * 180 / M_PI,
-                s->estimate.roll_rad() * 180 / M_PI, s->truth.theta_rad() * 180 / M_PI, s->truth.roll_rad() * 180 / M_PI);
+                s->estimate.roll_rad() * 180 / M_PI, s->estimate.h_m(),
+                tilt_error_rad(s->estimate, s->truth) * 180 / M_PI, s->truth.theta_rad() * 180 / M_PI,
+                s->truth.roll_rad() * 180 / M_PI, s->truth.wheel_contact()[0], s->truth.wheel_contact()[1],
+                s->truth.body_contact());
+    // The robot really lies in that posture (what touches the floor, as in sim_core_test).
+    const bool w0 = s->truth.wheel_contact()[0], w1 = s->truth.wheel_contact()[1];
+    EXPECT_TRUE(s->truth.body_contact()) << state;
+    if (expected == msg::RESTING_LAYING) EXPECT_TRUE(!w0 && !w1) << state;
+    if (expected == msg::RESTING_SITTING || expected == msg::RESTING_PLANKING) EXPECT_TRUE(w0 && w1) << state;
+    if (expected == msg::RESTING_SIDEWAYS) EXPECT_NE(w0, w1) << state;
     EXPECT_EQ(s->estimate.resting_position(), expected) << state;
-    EXPECT_LT(std::abs(wrap(s->estimate.theta_rad() - s->truth.theta_rad())) * 180 / M_PI, 3.0) << state;
+    EXPECT_LT(tilt_error_rad(s->estimate, s->truth) * 180 / M_PI, 3.0) << state;
   }
 }

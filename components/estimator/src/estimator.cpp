@@ -183,19 +183,25 @@ void Estimator::update_contact(bool hip_ok, double accel_norm, double dt) noexce
   if (!contact_ && contact_p_ > c.enter) contact_ = true;
 }
 
-bool Estimator::in_region(RestingPosition r, double theta, double roll) const noexcept {
+bool Estimator::in_region(RestingPosition r, double theta, double roll, double h) const noexcept {
   const auto& q = p_.resting;
   const double m = q.hysteresis_rad;
   const bool upright_roll = std::abs(roll) < q.sideways_roll_rad + m;
+  // On the back, laying and sitting differ by what touches the floor: far back with the legs
+  // retracted the wheels are in the air (laying); with the legs extended they reach the floor
+  // (sitting), at nearly the same tilt in this linkage (sim/README.md, "Resting positions").
+  const bool legs_short = h < q.laying_max_height_m + q.hysteresis_m;
+  const bool legs_long = h > q.laying_max_height_m - q.hysteresis_m;
   switch (r) {
     case RestingPosition::kSideways:
       return std::abs(roll) > q.sideways_roll_rad - m;
     case RestingPosition::kPlanking:
       return upright_roll && theta > q.planking_theta_rad - m;
     case RestingPosition::kLaying:
-      return upright_roll && theta < q.laying_theta_rad + m;
+      return upright_roll && theta < q.laying_theta_rad + m && legs_short;
     case RestingPosition::kSitting:
-      return upright_roll && theta < q.sitting_theta_rad + m && theta > q.laying_theta_rad - m;
+      return upright_roll && theta < q.sitting_theta_rad + m &&
+             (theta > q.laying_theta_rad - m || legs_long);
     case RestingPosition::kNone:
       return true;
   }
@@ -207,7 +213,7 @@ void Estimator::update_resting(double rate, double dt) noexcept {
   const double theta = out_.theta_rad, roll = out_.roll_rad;
   still_time_ = rate < q.still_rate_rad_s ? still_time_ + dt : 0.0;
   if (resting_ != RestingPosition::kNone) {
-    if (rate > q.leave_rate_rad_s || !in_region(resting_, theta, roll)) {
+    if (rate > q.leave_rate_rad_s || !in_region(resting_, theta, roll, h_)) {
       resting_ = RestingPosition::kNone;
     }
     return;
@@ -217,7 +223,7 @@ void Estimator::update_resting(double rate, double dt) noexcept {
     candidate = RestingPosition::kSideways;
   } else if (theta > q.planking_theta_rad) {
     candidate = RestingPosition::kPlanking;
-  } else if (theta < q.laying_theta_rad) {
+  } else if (theta < q.laying_theta_rad && h_ < q.laying_max_height_m) {
     candidate = RestingPosition::kLaying;
   } else if (theta < q.sitting_theta_rad) {
     candidate = RestingPosition::kSitting;

@@ -78,6 +78,9 @@ EstimatorParams load_estimator_params(const p::Node& n) {
       rest.get<double>("sitting_theta_rad", r.sitting_theta_rad, p::in_range(-3.0, -0.1));
   r.laying_theta_rad =
       rest.get<double>("laying_theta_rad", r.laying_theta_rad, p::in_range(-3.1, -0.1));
+  r.laying_max_height_m =
+      rest.get<double>("laying_max_height_m", r.laying_max_height_m, p::in_range(0.05, 2.0));
+  r.hysteresis_m = rest.get<double>("hysteresis_m", r.hysteresis_m, p::in_range(0, 0.2));
   if (r.leave_rate_rad_s <= r.still_rate_rad_s)
     rest.fail("leave_rate_rad_s", "must be > still_rate_rad_s");
   if (r.laying_theta_rad >= r.sitting_theta_rad)

@@ -319,6 +319,7 @@ struct Pose {
   const char* name;
   double theta, roll;
   RestingPosition expected;
+  bool legs_extended = false;
 };
 
 TEST_F(EstimatorTest, RestingPositionsFromStaticPoses) {
@@ -328,18 +329,25 @@ TEST_F(EstimatorTest, RestingPositionsFromStaticPoses) {
       {"sitting", -1.0, 0.0, RestingPosition::kSitting},
       {"laying", -1.65, 0.05, RestingPosition::kLaying},
       {"laying past the vertical", -2.2, 0.0, RestingPosition::kLaying},
+      // Far back at nearly the laying tilt, but on the wheels: the legs are extended.
+      {"sitting far back on extended legs", -1.48, 0.0, RestingPosition::kSitting, true},
+      {"laying flat, legs retracted", -1.57, 0.0, RestingPosition::kLaying},
       {"planking", 1.25, -0.05, RestingPosition::kPlanking},
       {"sideways left", 0.3, 1.45, RestingPosition::kSideways},
       {"sideways right", -0.5, -1.4, RestingPosition::kSideways},
   };
   SensorNoise n;
   n.gyro_bias_rad_s = {0.002, -0.002, 0.001};
+  const auto legs = model::make_leg_kinematics(c.robot);
+  const double q_extended = legs.hip_angle_max();
+  ASSERT_GT(legs.height(q_extended), c.estimator.resting.laying_max_height_m + 0.05);
   for (const auto& p : poses) {
     Estimator est(c.robot, c.estimator);
     std::mt19937_64 rng(9);
     for (int i = 0; i < 1500; ++i) {
       const auto in =
-          testing::static_pose(c, p.theta, p.roll, 1'000'000'000 + i * 1'000'000LL, n, rng);
+          testing::static_pose(c, p.theta, p.roll, 1'000'000'000 + i * 1'000'000LL, n, rng,
+                               p.legs_extended ? q_extended : std::nan(""));
       const auto& out = est.update(in);
       ASSERT_TRUE(out.valid && finite(out));
       if (i == 300) {

@@ -156,7 +156,7 @@ std::vector<Step> simulate(const Config& c, const Scenario& sc, const SensorNois
 }
 
 FusedInput static_pose(const Config& c, double theta, double roll, std::int64_t stamp,
-                       const SensorNoise& n, std::mt19937_64& rng) {
+                       const SensorNoise& n, std::mt19937_64& rng, double hip_angle_rad) {
   std::normal_distribution<double> gauss(0.0, 1.0);
   const auto legs = model::make_leg_kinematics(c.robot);
   const Eigen::Vector3d u = up_in_body(theta, roll);
@@ -170,7 +170,7 @@ FusedInput static_pose(const Config& c, double theta, double roll, std::int64_t 
   f.wheel.stamp_ns = stamp;
   f.has_hip = f.hip_new = true;
   f.hip.stamp_ns = stamp;
-  const double q = legs.hip_angle_min();
+  const double q = std::isnan(hip_angle_rad) ? legs.hip_angle_min() : hip_angle_rad;
   for (int l = 0; l < 2; ++l) {
     f.wheel.velocity_rad_s[l] = n.wheel_rad_s * gauss(rng);
     f.hip.position_rad[l] = q + n.hip_rad * gauss(rng);

@@ -9,6 +9,8 @@
 // and hip torques carry the static leg load (minus the knee spring).
 #pragma once
 
+#include <limits>
+
 #include <Eigen/Core>
 
 #include <cstdint>
@@ -64,8 +66,10 @@ std::vector<Step> simulate(const Config& c, const Scenario& s, const SensorNoise
 
 // Sensor samples of a robot lying still at tilt theta (full circle) and roll (+ left side up),
 // legs unloaded at the given height.
+// The legs at `hip_angle_rad` (NaN: fully retracted).
 FusedInput static_pose(const Config& c, double theta_rad, double roll_rad, std::int64_t stamp_ns,
-                       const SensorNoise& n, std::mt19937_64& rng);
+                       const SensorNoise& n, std::mt19937_64& rng,
+                       double hip_angle_rad = std::numeric_limits<double>::quiet_NaN());
 
 // The world's up direction in the body frame at (theta, roll): the convention of the estimator.
 Eigen::Vector3d up_in_body(double theta_rad, double roll_rad);

@@ -65,7 +65,7 @@ class Estimator {
   void update_yaw_rate(const Vector3& gyro, double omega_wheels) noexcept;
   void update_contact(bool hip_ok, double accel_norm, double dt) noexcept;
   void update_resting(double rate, double dt) noexcept;
-  bool in_region(RestingPosition r, double theta, double roll) const noexcept;
+  bool in_region(RestingPosition r, double theta, double roll, double h) const noexcept;
 
   model::RobotParams robot_;
   EstimatorParams p_;

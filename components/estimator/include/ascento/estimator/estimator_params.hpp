@@ -58,8 +58,10 @@ struct RestingParams {
   double hysteresis_rad = 0.15;     // a region is left only this far outside it
   double sideways_roll_rad = 0.9;   // |roll| above: sideways
   double planking_theta_rad = 0.7;  // theta above: planking
-  double sitting_theta_rad = -0.7;  // theta below: sitting ...
-  double laying_theta_rad = -1.35;  // ... and below this: laying
+  double sitting_theta_rad = -0.7;  // theta below: on the back, sitting ...
+  double laying_theta_rad = -1.35;  // ... and below this laying, unless the legs are extended:
+  double laying_max_height_m = 0.55;  // leg height from which the wheels reach the floor (sitting)
+  double hysteresis_m = 0.03;         // the height bound is left only this far beyond it
 };
 
 struct LimitParams {
