@@ -69,8 +69,10 @@ TEST(EstimatorClosedLoop, TiltAndVelocityWhileBalancingAndDriving) {
   EXPECT_LT(v_drive.value(), 0.05);
 }
 
-// Known failing (issue 7 notes): after a 0.1 s wheel dropout the robot fell (v error 0.69 m/s).
-TEST(EstimatorClosedLoop, DISABLED_WheelDropoutIsFlaggedAndTheEstimateRecovers) {
+// A 0.1 s wheel-encoder dropout while balancing: flagged while it lasts, cleared after, the
+// velocity estimate recovers and the robot stays up (in lockstep the estimator gives up on a
+// missing sample after sync.exact_wait_s of wall time).
+TEST(EstimatorClosedLoop, WheelDropoutIsFlaggedAndTheEstimateRecovers) {
   StackRun run(RunOptions{.name = "dropout", .duration_s = 5,
                           .sim_params = {"simulator.disturbances: \"[{kind: sensor_dropout, sensor: wheel, start_s: 2.0, duration_s: 0.1}]\"",
                                          "simulator.lockstep.expect_readers.wheel_state: \"1\""}});
@@ -88,6 +90,8 @@ TEST(EstimatorClosedLoop, DISABLED_WheelDropoutIsFlaggedAndTheEstimateRecovers) 
       if (s.has_truth) after.add(s.estimate.v_m_s() - s.truth.v_m_s());
     }
   }
+  std::printf("wheel dropout 0.1 s: v RMS error %.4f m/s from 1 s after it, max |theta| %s rad\n",
+              after.value(), run.figure("max_abs_theta_rad").c_str());
   EXPECT_TRUE(flagged_during) << "the dropout was not flagged";
   EXPECT_FALSE(flagged_after) << "still flagged 0.9 s after the data came back";
   EXPECT_LT(after.value(), 0.05);
@@ -132,4 +136,34 @@ TEST(EstimatorClosedLoop, RestingPositionsAndTiltInEachOfThem) {
     EXPECT_EQ(s->estimate.resting_position(), expected) << state;
     EXPECT_LT(tilt_error_rad(s->estimate, s->truth) * 180 / M_PI, 3.0) << state;
   }
+}
+
+// Yaw drift over 60 s (issue 7 asks for the figure): the heading is integrated from the gyro
+// (its bias estimated at standstill) fused with the wheels' differential speed, so it drifts;
+// the run balances 5 s, then drives a 0.6 m/s loop at 0.4 rad/s and comes back to standstill.
+// Composed deployment: 60 s of simulated time in about 20 s.
+TEST(EstimatorClosedLoop, YawDriftOverSixtySecondsIsReported) {
+  StackRun run(RunOptions{.name = "yaw60", .composed = true, .duration_s = 60,
+                          .operator_timeline = "[{t: 0.0, enable: true}, {t: 5.0, v: 0.6, omega: 0.4}, "
+                                               "{t: 55.0, v: 0.0, omega: 0.0}]"});
+  ASSERT_EQ(run.run(), 0) << run.launch_log();
+  auto& w = run.watcher();
+  std::lock_guard<std::mutex> l(w.mu);
+  double yaw0 = NAN, yaw_end = NAN, turned = 0, last_truth = NAN;
+  for (const auto& [t, s] : w.steps) {
+    if (!s.has_truth || !s.has_estimate) continue;
+    const double err = wrap(s.estimate.gamma_rad() - s.truth.gamma_rad());
+    if (std::isnan(yaw0) && t > 1'000'000'000) yaw0 = err;
+    yaw_end = err;
+    if (!std::isnan(last_truth)) turned += std::abs(wrap(s.truth.gamma_rad() - last_truth));
+    last_truth = s.truth.gamma_rad();
+  }
+  const double drift_deg = wrap(yaw_end - yaw0) * 180 / M_PI;
+  std::printf("yaw drift over 60 s: %.3f deg after turning %.0f deg in total (%.4f deg per turned rad)\n",
+              drift_deg, turned * 180 / M_PI, drift_deg / turned);
+  EXPECT_GT(turned, 15.0) << "the robot did not drive the loop";
+  EXPECT_EQ(run.figure("body_contact_steps"), "0");
+  // A heading error of a few degrees a minute is what the wheels and a calibrated gyro give;
+  // beyond 5 degrees something is wrong with the fusion.
+  EXPECT_LT(std::abs(drift_deg), 5.0);
 }

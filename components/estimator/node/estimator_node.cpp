@@ -1,7 +1,11 @@
 // The estimator node: imu, wheel_state, hip_state in; one state_estimate per IMU sample out,
 // stamped with that sample's stamp. The synchronizer decides which samples belong together
 // (exact stamps in lockstep, latest within an age on hardware); the core does the rest.
+#include <atomic>
+#include <chrono>
 #include <cstdio>
+#include <mutex>
+#include <thread>
 
 #include "ascento/estimator/estimator.hpp"
 #include "ascento/estimator/synchronizer.hpp"
@@ -9,6 +13,7 @@
 #include "ascento/model/robot_params.hpp"
 #include "ascento/msg/estimate.h"
 #include "ascento/msg/sensors.h"
+#include "estimator_msg.hpp"
 
 namespace ascento::estimator {
 namespace {
@@ -48,44 +53,54 @@ class EstimatorNode final : public fw::Node {
 
   EstimatorNode(fw::Context& ctx, std::string name, const Params& p)
       : Node(ctx, std::move(name)),
+        exact_(p.estimator.sync.match == MatchMode::kExact),
+        exact_wait_s_(p.estimator.sync.exact_wait_s),
         sync_(p.estimator.sync),
         core_(p.robot, p.estimator),
         pub_(create_publisher<msg::StateEstimate>("state_estimate")) {
     subscribe<msg::WheelState>("wheel_state",
                                [this](const msg::WheelState& m, const fw::SampleMeta&) {
-                                 WheelSample s;
-                                 s.stamp_ns = m.header().stamp_ns();
-                                 s.position_rad = m.position_rad();
-                                 s.velocity_rad_s = m.velocity_rad_s();
-                                 s.torque_nm = m.torque_nm();
-                                 s.online = m.drive_state()[0] != msg::DRIVE_STATE_OFFLINE &&
-                                            m.drive_state()[1] != msg::DRIVE_STATE_OFFLINE;
-                                 handle(sync_.push_wheel(s));
+                                 handle(sync_.push_wheel(sample_of(m)));
                                });
     subscribe<msg::HipState>("hip_state", [this](const msg::HipState& m, const fw::SampleMeta&) {
-      HipSample s;
-      s.stamp_ns = m.header().stamp_ns();
-      s.position_rad = m.position_rad();
-      s.velocity_rad_s = m.velocity_rad_s();
-      s.torque_nm = m.torque_nm();
-      s.online = m.drive_state()[0] != msg::DRIVE_STATE_OFFLINE &&
-                 m.drive_state()[1] != msg::DRIVE_STATE_OFFLINE;
-      handle(sync_.push_hip(s));
+      handle(sync_.push_hip(sample_of(m)));
     });
     subscribe<msg::Imu>(
-        "imu",
-        [this](const msg::Imu& m, const fw::SampleMeta&) {
-          ImuSample s;
-          s.stamp_ns = m.header().stamp_ns();
-          s.gyro_rad_s = m.angular_velocity_rad_s();
-          s.accel_m_s2 = m.linear_acceleration_m_s2();
-          s.status = m.status();
-          handle(sync_.push_imu(s));
-        },
+        "imu", [this](const msg::Imu& m, const fw::SampleMeta&) { handle(sync_.push_imu(sample_of(m))); },
         fw::SubscribeOptions::loop_driver());
   }
+  ~EstimatorNode() override { stop_timer(); }
+
+ protected:
+  void on_activate() override {
+    if (exact_) timer_ = std::thread([this] { run_timer(); });
+  }
+  void on_shutdown() override { stop_timer(); }
 
  private:
+  // Exact mode: an IMU sample that has waited exact_wait_s of wall time for its wheel or hip
+  // sample is handed out without it (a dropout in lockstep: nothing else comes while it waits).
+  void run_timer() {
+    std::int64_t seen_stamp = 0;
+    auto seen_at = std::chrono::steady_clock::now();
+    while (!stop_.load()) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(2));
+      std::lock_guard<std::recursive_mutex> lock(callback_mutex());
+      if (!sync_.pending()) continue;
+      const auto now = std::chrono::steady_clock::now();
+      if (sync_.pending_stamp() != seen_stamp) {
+        seen_stamp = sync_.pending_stamp();
+        seen_at = now;
+      } else if (std::chrono::duration<double>(now - seen_at).count() >= exact_wait_s_) {
+        handle(sync_.resolve_pending());
+      }
+    }
+  }
+  void stop_timer() {
+    stop_.store(true);
+    if (timer_.joinable()) timer_.join();
+  }
+
   void handle(const Ready& ready) {
     for (int i = 0; i < ready.count; ++i) {
       const Estimate& e = core_.update(ready.items[static_cast<std::size_t>(i)]);
@@ -108,31 +123,14 @@ class EstimatorNode final : public fw::Node {
   }
 
   void publish(const Estimate& e) {
-    out_.header().stamp_ns(e.stamp_ns);
-    out_.theta_rad(e.theta_rad);
-    out_.theta_dot_rad_s(e.theta_dot_rad_s);
-    out_.v_m_s(e.v_m_s);
-    out_.omega_rad_s(e.omega_rad_s);
-    out_.h_m(e.h_m);
-    out_.beta_rad(e.beta_rad);
-    out_.roll_rad(e.roll_rad);
-    out_.x_m(e.x_m);
-    out_.y_m(e.y_m);
-    out_.gamma_rad(e.gamma_rad);
-    out_.s_m(e.s_m);
-    out_.hip_position_rad(e.hip_position_rad);
-    out_.hip_velocity_rad_s(e.hip_velocity_rad_s);
-    out_.hip_torque_nm(e.hip_torque_nm);
-    out_.wheel_velocity_rad_s(e.wheel_velocity_rad_s);
-    out_.contact_probability(e.contact_probability);
-    out_.ground_contact(e.ground_contact);
-    out_.resting_position(static_cast<std::uint8_t>(e.resting_position));
-    out_.covariance_diag(e.covariance_diag);
-    out_.status(e.status);
-    out_.rejected_inputs(e.rejected_inputs);
+    to_msg(e, out_);
     pub_.publish(out_);
   }
 
+  const bool exact_ = true;
+  const double exact_wait_s_ = 0.02;
+  std::atomic<bool> stop_{false};
+  std::thread timer_;
   Synchronizer sync_;
   Estimator core_;
   fw::Publisher<msg::StateEstimate>& pub_;

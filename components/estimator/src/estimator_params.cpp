@@ -106,6 +106,8 @@ EstimatorParams load_estimator_params(const p::Node& n) {
                                            });
   e.sync.match = match == "exact" ? MatchMode::kExact : MatchMode::kLatest;
   e.sync.max_age_s = sync.get<double>("max_age_s", e.sync.max_age_s, p::in_range(1e-5, 1));
+  e.sync.exact_wait_s =
+      sync.get<double>("exact_wait_s", e.sync.exact_wait_s, p::in_range(1e-4, 10));
   sync.reject_unknown_keys();
 
   n.reject_unknown_keys();

@@ -81,6 +81,12 @@ Ready Synchronizer::push_hip(const HipSample& s) noexcept {
   return out;
 }
 
+Ready Synchronizer::resolve_pending() noexcept {
+  Ready out;
+  if (params_.match == MatchMode::kExact && has_pending_) try_resolve(out, true);
+  return out;
+}
+
 void Synchronizer::try_resolve(Ready& out, bool force) noexcept {
   const std::int64_t k = pending_imu_.stamp_ns;
   // A topic is settled for step k when its sample k is here or a later stamp came (in order).

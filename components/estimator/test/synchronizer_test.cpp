@@ -114,6 +114,38 @@ TEST(Synchronizer, MissingSampleIsDecidedByTheNextStamp) {
   EXPECT_EQ(out.size(), 4u);
 }
 
+TEST(Synchronizer, GivingUpOnAWaitingStepHandsItOutWithWhatCame) {
+  // Lockstep: while step 1 waits for its wheel sample nothing else arrives, so the node gives up
+  // after a wall-time bound; a wheel sample of step 1 arriving after that is not used for step 2.
+  Synchronizer sync(SyncParams{});
+  std::vector<FusedInput> out;
+  collect(out, sync.resolve_pending());
+  EXPECT_TRUE(out.empty()) << "nothing waiting: nothing to hand out";
+  collect(out, sync.push_imu(imu(1)));
+  collect(out, sync.push_hip(hip(1)));
+  ASSERT_TRUE(sync.pending());
+  EXPECT_EQ(sync.pending_stamp(), 1 * kMs);
+  collect(out, sync.resolve_pending());
+  ASSERT_EQ(out.size(), 1u);
+  EXPECT_EQ(out[0].imu.stamp_ns, 1 * kMs);
+  EXPECT_FALSE(out[0].has_wheel);
+  EXPECT_TRUE(out[0].has_hip);
+  EXPECT_FALSE(sync.pending());
+  collect(out, sync.push_wheel(wheel(1)));  // late
+  collect(out, sync.push_imu(imu(2)));
+  collect(out, sync.push_hip(hip(2)));
+  EXPECT_EQ(out.size(), 1u) << "step 2 waits for its own wheel sample";
+  collect(out, sync.push_wheel(wheel(2)));
+  ASSERT_EQ(out.size(), 2u);
+  EXPECT_EQ(out[1].wheel.stamp_ns, 2 * kMs);
+  // Latest mode never waits, so there is nothing to give up on.
+  Synchronizer latest(SyncParams{MatchMode::kLatest, 0.005});
+  std::vector<FusedInput> l;
+  collect(l, latest.push_imu(imu(1)));
+  collect(l, latest.resolve_pending());
+  EXPECT_EQ(l.size(), 1u);
+}
+
 TEST(Synchronizer, SamplesGoingBackwardsAreRejectedAndCounted) {
   Synchronizer sync(SyncParams{});
   std::vector<FusedInput> out;

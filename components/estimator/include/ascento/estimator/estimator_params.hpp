@@ -18,6 +18,10 @@ enum class MatchMode {
 struct SyncParams {
   MatchMode match = MatchMode::kExact;
   double max_age_s = 0.005;  // latest mode: |imu stamp - sample stamp| <= this (s), (0, 1]
+  // Exact mode: an IMU sample still waiting for its wheel or hip sample after this much wall
+  // time is handed out without it (the node's timer). In lockstep nothing else arrives while a
+  // step waits, so a sensor dropout would otherwise stall the loop.
+  double exact_wait_s = 0.02;
 };
 
 struct NoiseParams {

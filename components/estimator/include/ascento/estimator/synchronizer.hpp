@@ -5,7 +5,8 @@
 // samples of stamp k have arrived, in whatever order the three came. Whether one of them is
 // missing is decided when it can no longer come: a later stamp of that topic arrived (each topic
 // is delivered in order), or the next IMU sample arrived. Then k is handed out with what is there
-// (has_wheel / has_hip false). Step k is never matched with a sample of another step.
+// (has_wheel / has_hip false), or when the caller gives up on it (resolve_pending: in lockstep
+// nothing else arrives while a step waits). Step k is never matched with a sample of another step.
 //
 // Latest mode (hardware): every IMU sample is handed out at once with the latest wheel and hip
 // samples whose stamps lie within max_age_s of it (either side); wheel_new / hip_new say whether
@@ -40,6 +41,10 @@ class Synchronizer {
   std::uint32_t rejected_total() const noexcept { return rejected_total_; }
   // An IMU sample is waiting for its wheel or hip sample (exact mode).
   bool pending() const noexcept { return has_pending_; }
+  std::int64_t pending_stamp() const noexcept { return has_pending_ ? pending_imu_.stamp_ns : 0; }
+  // Hands the waiting IMU sample out with what has arrived (exact mode): the caller decided that
+  // the rest will not come (the node: after SyncParams::exact_wait_s of wall time).
+  Ready resolve_pending() noexcept;
 
  private:
   static constexpr int kRing = 16;  // wheel/hip samples kept for matching (16 steps)
