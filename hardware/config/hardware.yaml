@@ -12,8 +12,20 @@ wheels:                       # Maxon EPOS4 Compact over CANopen, cyclic synchro
   product_code_mask: 0xFFFF0000
   increments_per_rev: 20000   # AEDL-5810-Z12, 5000 lines, quadrature
   max_torque_nm: 3.5          # EC90 frameless peak (paper II-B)
-  low_voltage_v: 39.6         # 12S LiPo at 3.3 V per cell
-  low_voltage_time_ms: 500
+  # Low battery -> sit-down request (Heartbeat.request; the supervisor sits the robot down and
+  # refuses stand-ups while it is held). The motor pack is four 3S LiPos in series (paper II-B,
+  # 12S: 50.4 V full, 44.4 V nominal), read from the drives' 0x2200:01 at 10 Hz.
+  #  - 39.6 V = 3.3 V per cell under load: the knee of the discharge curve, with the margin a
+  #    sit-down (about 2 s) needs before the 3.0 V per cell damage limit.
+  #  - 2000 ms: a jump or a hard acceleration draws the peak current of four motors and sags the
+  #    pack for a fraction of a second; only a sustained sag is an empty battery.
+  #  - cleared at 45.6 V = 3.8 V per cell for 5000 ms: a pack that sagged to 3.3 V under load
+  #    recovers to about 3.6-3.7 V per cell at rest once the robot sits, which must not clear the
+  #    request (stand up, sag, sit down again); only a charged or exchanged pack does.
+  low_voltage_v: 39.6
+  low_voltage_time_ms: 2000
+  low_voltage_clear_v: 45.6
+  low_voltage_clear_time_ms: 5000
   cycle_ms: 1
   command_timeout_ms: 20
   heartbeat_period_ms: 100
@@ -34,7 +46,11 @@ hips:                         # series-elastic hip actuators on their own bus
   search_torque_nm: 4.0
   command_timeout_ms: 20
   feedback_timeout_ms: 10
+  # Same 12S motor pack as the wheels (bus voltage from the status frame, 10 Hz): same limits.
   low_voltage_v: 39.6
+  low_voltage_time_ms: 2000
+  low_voltage_clear_v: 45.6
+  low_voltage_clear_time_ms: 5000
 
 imu:                          # ADIS16460 through the microcontroller bridge
   device: /dev/ascento-imu

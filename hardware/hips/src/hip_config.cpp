@@ -1,11 +1,29 @@
 #include <ascento/framework/params.hpp>
 
+#include <cstdio>
+
 #include "ascento/hardware/hips/hip_driver.hpp"
 
 namespace ascento::hardware::hips {
 
 namespace {
 std::int64_t ms_to_ns(double ms) { return static_cast<std::int64_t>(ms * 1e6); }
+// The low-battery keys (supply_monitor.hpp): thresholds in V, times in ms.
+SupplyLimits load_supply_limits(const params::Node& n) {
+  SupplyLimits l;
+  l.low_v = n.get<double>("low_voltage_v", l.low_v, params::in_range(0.0, 100.0));
+  l.low_time_ns =
+      ms_to_ns(n.get<double>("low_voltage_time_ms", 2000.0, params::in_range(0, 60000)));
+  l.clear_v = n.get<double>("low_voltage_clear_v", l.clear_v, params::in_range(0.0, 100.0));
+  l.clear_time_ns =
+      ms_to_ns(n.get<double>("low_voltage_clear_time_ms", 5000.0, params::in_range(0, 600000)));
+  if (!(l.clear_v > l.low_v)) {
+    char why[96];
+    std::snprintf(why, sizeof why, "must exceed low_voltage_v (%.2f V): the hysteresis", l.low_v);
+    n.fail("low_voltage_clear_v", why);
+  }
+  return l;
+}
 }  // namespace
 
 HipConfig load_hip_config(const params::Node& n) {
@@ -62,8 +80,7 @@ HipConfig load_hip_config(const params::Node& n) {
   if (c.zeroing == ZeroingMethod::kOffset) {
     c.zero_offset_rad = n.require_array<double, 2>("zero_offset_rad", in_range(-6.3, 6.3));
   }
-  c.low_voltage_v = n.get<double>("low_voltage_v", c.low_voltage_v, in_range(0, 100));
-  c.low_voltage_time_ns = ms_to_ns(n.get<double>("low_voltage_time_ms", 500, in_range(0, 60000)));
+  c.supply = load_supply_limits(n);
   c.command_timeout_ns = ms_to_ns(n.get<double>("command_timeout_ms", 20, in_range(1, 1000)));
   c.feedback_timeout_ns = ms_to_ns(n.get<double>("feedback_timeout_ms", 10, in_range(1, 1000)));
   c.identify_timeout_ns = ms_to_ns(n.get<double>("identify_timeout_ms", 500, in_range(10, 10000)));

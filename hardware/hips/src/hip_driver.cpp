@@ -83,10 +83,11 @@ void validate(const HipConfig& c) {
       c.zeroing_timeout_ns <= 0)
     bad("timeouts must be > 0");
   if (c.gains_refresh_cycles < 1) bad("gains_refresh_cycles must be >= 1");
-  if (!(c.low_voltage_v >= 0)) bad("low_voltage_v must be >= 0");
+  if (const char* e = supply_limits_error(c.supply); *e) bad(e);
 }
 
-HipDriver::HipDriver(const HipConfig& c, HipProtocol& protocol) : c_(c), proto_(protocol) {
+HipDriver::HipDriver(const HipConfig& c, HipProtocol& protocol)
+    : c_(c), proto_(protocol), supply_(c.supply, "hip") {
   validate(c_);
 }
 
@@ -170,12 +171,7 @@ void HipDriver::on_frame(const can::StampedFrame& sf) noexcept {
     case HipMessage::Kind::kStatus:
       state_.error_code[i] = m.error_code;
       state_.temperature_c[i] = m.temperature_c;
-      if (m.bus_voltage_v < c_.low_voltage_v) {
-        if (low_v_since_[i] < 0) low_v_since_[i] = sf.stamp_ns;
-        if (sf.stamp_ns - low_v_since_[i] >= c_.low_voltage_time_ns) sit_down_ = true;
-      } else {
-        low_v_since_[i] = -1;
-      }
+      supply_.add(i, m.bus_voltage_v, sf.stamp_ns);
       break;
     case HipMessage::Kind::kNone:
       break;

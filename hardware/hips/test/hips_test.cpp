@@ -281,10 +281,24 @@ TEST(HipDriver, LowVoltageRequestsSitDownAndShutdownDisables) {
   ReadyRig rig;
   rig.cmd.mode = {4, 4};
   rig.cmd.kd_nm_s_rad = {1.0, 1.0};
-  rig.e[0].set_bus_voltage(37.0);
-  for (int i = 0; i < 300; ++i) rig.cycle();
-  EXPECT_FALSE(rig.drv.sit_down_requested());
+  rig.e[0].set_bus_voltage(37.0);  // status frames at 10 Hz
+  for (int i = 0; i < 1800; ++i) rig.cycle();
+  EXPECT_FALSE(rig.drv.sit_down_requested()) << "the default 2 s have not passed";
   for (int i = 0; i < 400; ++i) rig.cycle();
+  ASSERT_TRUE(rig.drv.sit_down_requested());
+  EXPECT_STREQ(rig.drv.sit_down_reason(), "hip supply 37.0 V below 39.6 V for 2.0 s (left)");
+  EXPECT_EQ(rig.drv.phase(), HipPhase::kReady) << "low battery is a request, not a fault";
+  // Recovered to rest voltage between the thresholds: held; at 46 V on both for 5 s: withdrawn.
+  rig.e[0].set_bus_voltage(43.0);
+  for (int i = 0; i < 2000; ++i) rig.cycle();
+  EXPECT_TRUE(rig.drv.sit_down_requested());
+  rig.e[0].set_bus_voltage(46.0);
+  rig.e[1].set_bus_voltage(46.0);
+  for (int i = 0; i < 5300; ++i) rig.cycle();
+  EXPECT_FALSE(rig.drv.sit_down_requested());
+  EXPECT_STREQ(rig.drv.sit_down_reason(), "");
+  rig.e[0].set_bus_voltage(37.0);
+  for (int i = 0; i < 2200; ++i) rig.cycle();
   EXPECT_TRUE(rig.drv.sit_down_requested());
   can::OutQueue q;
   rig.drv.shutdown(q);

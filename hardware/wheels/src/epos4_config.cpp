@@ -1,11 +1,29 @@
 #include <ascento/framework/params.hpp>
 
+#include <cstdio>
+
 #include "ascento/hardware/wheels/epos4_driver.hpp"
 
 namespace ascento::hardware::wheels {
 
 namespace {
 std::int64_t ms_to_ns(double ms) { return static_cast<std::int64_t>(ms * 1e6); }
+// The low-battery keys (supply_monitor.hpp): thresholds in V, times in ms.
+SupplyLimits load_supply_limits(const params::Node& n) {
+  SupplyLimits l;
+  l.low_v = n.get<double>("low_voltage_v", l.low_v, params::in_range(0.0, 100.0));
+  l.low_time_ns =
+      ms_to_ns(n.get<double>("low_voltage_time_ms", 2000.0, params::in_range(0, 60000)));
+  l.clear_v = n.get<double>("low_voltage_clear_v", l.clear_v, params::in_range(0.0, 100.0));
+  l.clear_time_ns =
+      ms_to_ns(n.get<double>("low_voltage_clear_time_ms", 5000.0, params::in_range(0, 600000)));
+  if (!(l.clear_v > l.low_v)) {
+    char why[96];
+    std::snprintf(why, sizeof why, "must exceed low_voltage_v (%.2f V): the hysteresis", l.low_v);
+    n.fail("low_voltage_clear_v", why);
+  }
+  return l;
+}
 }  // namespace
 
 Epos4Config load_epos4_config(const params::Node& n) {
@@ -33,8 +51,7 @@ Epos4Config load_epos4_config(const params::Node& n) {
   c.increments_per_rev = n.get<double>("increments_per_rev", c.increments_per_rev, positive());
   c.velocity_unit_rad_s = n.get<double>("velocity_unit_rad_s", c.velocity_unit_rad_s, positive());
   c.max_torque_nm = n.get<double>("max_torque_nm", c.max_torque_nm, in_range(0.01, 20.0));
-  c.low_voltage_v = n.get<double>("low_voltage_v", c.low_voltage_v, in_range(0.0, 100.0));
-  c.low_voltage_time_ns = ms_to_ns(n.get<double>("low_voltage_time_ms", 500.0, in_range(0, 60000)));
+  c.supply = load_supply_limits(n);
   c.cycle_ns = 1'000'000LL * n.get<int>("cycle_ms", 1, int_in_range(1, 100));
   c.command_timeout_ns = ms_to_ns(n.get<double>("command_timeout_ms", 20.0, in_range(1.0, 1000.0)));
   c.sdo_timeout_ns = ms_to_ns(n.get<double>("sdo_timeout_ms", 50.0, in_range(1.0, 5000.0)));

@@ -66,7 +66,7 @@ void validate(const Epos4Config& c) {
   if (!(c.velocity_unit_rad_s > 0) || !std::isfinite(c.velocity_unit_rad_s))
     bad("velocity_unit_rad_s must be > 0");
   if (!(c.max_torque_nm > 0 && c.max_torque_nm <= 20)) bad("max_torque_nm must be in (0, 20]");
-  if (!(c.low_voltage_v >= 0) || !std::isfinite(c.low_voltage_v)) bad("low_voltage_v must be >= 0");
+  if (const char* e = supply_limits_error(c.supply); *e) bad(e);
   if (c.cycle_ns < 1'000'000 || c.cycle_ns > 100'000'000 || c.cycle_ns % 1'000'000 != 0)
     bad("cycle_ns must be a whole number of milliseconds, 1..100 (0x60C2 is written in ms)");
   if (c.command_timeout_ns < c.cycle_ns) bad("command_timeout_ns must be >= one cycle");
@@ -135,7 +135,8 @@ std::vector<Epos4Driver::SdoStep> Epos4Driver::bring_up_script(const Epos4Config
   return s;
 }
 
-Epos4Driver::Epos4Driver(const Epos4Config& config) : config_(config) {
+Epos4Driver::Epos4Driver(const Epos4Config& config)
+    : config_(config), supply_(config.supply, "wheel") {
   validate(config_);
   for (int i = 0; i < 2; ++i) {
     motors_[i].node = config_.node_id[i];
@@ -168,7 +169,6 @@ void Epos4Driver::start(std::int64_t now_ns) noexcept {
     m.controlword = kCwDisableVoltage;
     m.fault_resets = 0;
     m.torque_sent_nm = 0.0;
-    m.low_voltage_since_ns = -1;
   }
   phase_ = Phase::kIdentifying;
   phase_since_ns_ = now_ns;
@@ -277,12 +277,7 @@ void Epos4Driver::on_frame(const can::StampedFrame& sf) noexcept {
       const double v = 0.1 * static_cast<std::uint16_t>(f.data[0] | (f.data[1] << 8));
       state_.bus_voltage_v[i] = v;
       state_.error_code[i] = static_cast<std::uint16_t>(f.data[2] | (f.data[3] << 8));
-      if (v < config_.low_voltage_v) {
-        if (m.low_voltage_since_ns < 0) m.low_voltage_since_ns = sf.stamp_ns;
-        if (sf.stamp_ns - m.low_voltage_since_ns >= config_.low_voltage_time_ns) sit_down_ = true;
-      } else {
-        m.low_voltage_since_ns = -1;
-      }
+      supply_.add(i, v, sf.stamp_ns);
     } else if (f.id == kEmcyBase + n && f.len >= 2) {
       ++counters_.emergencies;
       state_.error_code[i] = static_cast<std::uint16_t>(f.data[0] | (f.data[1] << 8));

@@ -456,17 +456,49 @@ TEST(Epos4Driver, ShutdownStopsTheDrives) {
   EXPECT_TRUE(after.empty());
 }
 
-TEST(Epos4Driver, LowBusVoltageRequestsSitDown) {
-  Rig rig;
+TEST(Epos4Driver, LowSupplyVoltageRequestsSitDownWithAReasonAndClearsWithHysteresis) {
+  auto dc = driver_config();
+  dc.supply.low_v = 39.6;
+  dc.supply.low_time_ns = 2000 * kMs;
+  dc.supply.clear_v = 45.6;
+  dc.supply.clear_time_ns = 1000 * kMs;
+  Rig rig(emu_config(1), emu_config(2), dc);
   ASSERT_TRUE(rig.run_until(Phase::kOperational));
   for (int i = 0; i < 1000; ++i) rig.cycle();
   EXPECT_FALSE(rig.drv.sit_down_requested());
-  rig.emu[1].set_supply_voltage(38.0);
+  EXPECT_STREQ(rig.drv.sit_down_reason(), "");
+  EXPECT_NEAR(rig.drv.state().bus_voltage_v[0], 44.4, 1e-9);  // 0x2200:01 in TPDO3, 0.1 V
+  // A sag shorter than the time (a jump) does not request anything.
+  rig.emu[1].set_supply_voltage(36.5);
+  for (int i = 0; i < 1500; ++i) rig.cycle();
+  rig.emu[1].set_supply_voltage(44.0);
   for (int i = 0; i < 300; ++i) rig.cycle();
+  EXPECT_FALSE(rig.drv.sit_down_requested()) << "a 1.5 s sag must not request a sit-down";
+  // The right drive reports 38.0 V (TPDO3 every 100 SYNCs): requested 2 s after the first low one.
+  rig.emu[1].set_supply_voltage(38.0);
+  for (int i = 0; i < 1800; ++i) rig.cycle();
   EXPECT_FALSE(rig.drv.sit_down_requested()) << "must be debounced";
-  for (int i = 0; i < 500; ++i) rig.cycle();
-  EXPECT_TRUE(rig.drv.sit_down_requested());
+  for (int i = 0; i < 400; ++i) rig.cycle();
+  ASSERT_TRUE(rig.drv.sit_down_requested());
+  EXPECT_STREQ(rig.drv.sit_down_reason(), "wheel supply 38.0 V below 39.6 V for 2.0 s (right)");
   EXPECT_NEAR(rig.drv.state().bus_voltage_v[1], 38.0, 1e-9);
+  EXPECT_EQ(rig.drv.phase(), Phase::kOperational) << "low battery is a request, not a fault";
+  // At rest between the thresholds: held.
+  rig.emu[1].set_supply_voltage(43.0);
+  for (int i = 0; i < 3000; ++i) rig.cycle();
+  EXPECT_TRUE(rig.drv.sit_down_requested());
+  // Held across a restart of the bring-up (the battery did not recover by it).
+  rig.drv.restart(rig.t);
+  ASSERT_TRUE(rig.run_until(Phase::kOperational));
+  EXPECT_TRUE(rig.drv.sit_down_requested());
+  // Both drives at 46 V for the clear time: withdrawn.
+  rig.emu[0].set_supply_voltage(46.0);
+  rig.emu[1].set_supply_voltage(46.0);
+  for (int i = 0; i < 800; ++i) rig.cycle();
+  EXPECT_TRUE(rig.drv.sit_down_requested());
+  for (int i = 0; i < 500; ++i) rig.cycle();
+  EXPECT_FALSE(rig.drv.sit_down_requested());
+  EXPECT_STREQ(rig.drv.sit_down_reason(), "");
 }
 
 TEST(Epos4Driver, SdoTimeoutFailsBringUp) {
@@ -524,6 +556,32 @@ TEST(Epos4Config, LoadsAndNamesBadKeys) {
   }
   const auto same = Tree::from_string("wheels:\n  node_id: [3, 3]\n  product_code: 1\n", "w.yaml");
   EXPECT_THROW(wheels::load_epos4_config(same.section("wheels")), ConfigError);
+}
+
+TEST(Epos4Config, LowVoltageKeysLoadAndAClearThresholdWithoutHysteresisIsRefusedAtItsLine) {
+  using ascento::params::ConfigError;
+  using ascento::params::Tree;
+  const auto tree = Tree::from_string(
+      "wheels:\n  node_id: [1, 2]\n  product_code: 1\n  low_voltage_v: 21.0\n"
+      "  low_voltage_time_ms: 1500\n  low_voltage_clear_v: 22.8\n"
+      "  low_voltage_clear_time_ms: 3000\n",
+      "w.yaml");
+  const auto c = wheels::load_epos4_config(tree.section("wheels"));
+  EXPECT_DOUBLE_EQ(c.supply.low_v, 21.0);
+  EXPECT_EQ(c.supply.low_time_ns, 1500 * kMs);
+  EXPECT_DOUBLE_EQ(c.supply.clear_v, 22.8);
+  EXPECT_EQ(c.supply.clear_time_ns, 3000 * kMs);
+  const auto bad = Tree::from_string(
+      "wheels:\n  node_id: [1, 2]\n  product_code: 1\n  low_voltage_v: 40.0\n"
+      "  low_voltage_clear_v: 39.0\n",
+      "w.yaml");
+  try {
+    wheels::load_epos4_config(bad.section("wheels"));
+    FAIL() << "a clear threshold below the request threshold was accepted";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("w.yaml:5"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("low_voltage_clear_v"), std::string::npos) << e.what();
+  }
 }
 
 }  // namespace

@@ -22,6 +22,7 @@
 
 #include "ascento/hardware/can/frame.hpp"
 #include "ascento/hardware/hips/hip_protocol.hpp"
+#include "ascento/hardware/supply_monitor.hpp"
 
 namespace ascento::params {
 class Node;
@@ -51,8 +52,7 @@ struct HipConfig {
   std::int64_t stall_time_ns = 100'000'000;
   std::int64_t zeroing_timeout_ns = 10'000'000'000;
   std::array<double, 2> zero_offset_rad{0.0, 0.0};  // kOffset: joint = dir * raw - offset
-  double low_voltage_v = 39.6;
-  std::int64_t low_voltage_time_ns = 500'000'000;
+  SupplyLimits supply{};  // bus voltage (status frame) -> sit-down request (supply_monitor.hpp)
   std::int64_t command_timeout_ns = 20'000'000;
   std::int64_t feedback_timeout_ns = 10'000'000;
   std::int64_t identify_timeout_ns = 500'000'000;
@@ -116,7 +116,9 @@ class HipDriver {
   const HipStateSample& state() const noexcept { return state_; }
   bool zeroed() const noexcept { return zeroed_[0] && zeroed_[1]; }
   double zero_offset_rad(int i) const noexcept { return offset_[i]; }
-  bool sit_down_requested() const noexcept { return sit_down_; }
+  // Low battery (supply_monitor.hpp): held until the supply recovered.
+  bool sit_down_requested() const noexcept { return supply_.requested(); }
+  const char* sit_down_reason() const noexcept { return supply_.reason(); }
   bool watchdog_active() const noexcept { return watchdog_active_; }
   const HipCounters& counters() const noexcept { return counters_; }
   const char* error() const noexcept { return error_; }
@@ -142,7 +144,6 @@ class HipDriver {
   std::array<ActuatorState, 2> act_state_{};
   std::array<std::int64_t, 2> last_feedback_ns_{};
   std::array<bool, 2> feedback_seen_{};
-  std::array<std::int64_t, 2> low_v_since_{-1, -1};
   std::array<HipSetpoint, 2> sent_{};
   std::array<HipGains, 2> gains_{};
   std::array<bool, 2> gains_valid_{};
@@ -153,7 +154,7 @@ class HipDriver {
   std::int64_t cmd_ns_ = 0;
   bool cmd_seen_ = false;
   bool watchdog_active_ = true;
-  bool sit_down_ = false;
+  SupplyMonitor supply_;
   bool enabled_sent_ = false;
   HipCounters counters_;
   HipStateSample state_{};

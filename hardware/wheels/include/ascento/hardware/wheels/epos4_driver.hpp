@@ -34,6 +34,7 @@
 #include <vector>
 
 #include "ascento/hardware/can/frame.hpp"
+#include "ascento/hardware/supply_monitor.hpp"
 #include "ascento/hardware/wheels/canopen.hpp"
 
 namespace ascento::params {
@@ -69,11 +70,12 @@ struct Epos4Config {
   std::uint32_t product_code_mask = 0xFFFF0000;      // the low word carries the hardware revision
   double increments_per_rev = 20000.0;               // 0x6064 increments per wheel revolution (> 0)
   double velocity_unit_rad_s = 0.10471975511965977;  // one 0x606C unit in rad/s (rpm default)
-  double max_torque_nm = 3.5;   // commands are clamped to +- this (0 < x <= 20)
-  double low_voltage_v = 39.6;  // motor supply below this (12S LiPo at 3.3 V/cell) ...
-  std::int64_t low_voltage_time_ns = 500'000'000;  // ... for this long requests a sit-down
-  std::int64_t cycle_ns = 1'000'000;               // SYNC period, whole ms, 0x1006 [us]
-  std::int64_t command_timeout_ns = 20'000'000;    // watchdog: no valid command -> zero torque
+  double max_torque_nm = 3.5;  // commands are clamped to +- this (0 < x <= 20)
+  // Motor supply (0x2200:01 in TPDO3) -> sit-down request: below low_v (12S LiPo at 3.3 V/cell)
+  // for low_time, cleared at clear_v (3.8 V/cell) for clear_time (supply_monitor.hpp).
+  SupplyLimits supply{};
+  std::int64_t cycle_ns = 1'000'000;             // SYNC period, whole ms, 0x1006 [us]
+  std::int64_t command_timeout_ns = 20'000'000;  // watchdog: no valid command -> zero torque
   std::int64_t sdo_timeout_ns = 50'000'000;
   int sdo_retries = 2;
   std::uint16_t heartbeat_period_ms = 100;          // written to 0x1017
@@ -161,7 +163,10 @@ class Epos4Driver {
 
   Phase phase() const noexcept { return phase_; }
   const WheelStateSample& state() const noexcept { return state_; }
-  bool sit_down_requested() const noexcept { return sit_down_; }
+  // Low battery (supply_monitor.hpp): held until the supply recovered; survives restart().
+  bool sit_down_requested() const noexcept { return supply_.requested(); }
+  // Why ("wheel supply 38.9 V below 39.6 V for 2.0 s (left)"), "" when not requested.
+  const char* sit_down_reason() const noexcept { return supply_.reason(); }
   bool watchdog_active() const noexcept { return watchdog_active_; }
   const Epos4Counters& counters() const noexcept { return counters_; }
   // Why the driver is in kFault/kFailed/kIdentityMismatch ("" otherwise); fixed buffer.
@@ -205,7 +210,6 @@ class Epos4Driver {
     std::uint16_t controlword = 0;
     int fault_resets = 0;
     double torque_sent_nm = 0.0;
-    std::int64_t low_voltage_since_ns = -1;
   };
 
   void fail(Phase p, const char* fmt, ...) noexcept;
@@ -226,7 +230,7 @@ class Epos4Driver {
   bool quick_stop_ = false;
   bool nmt_started_ = false;
   bool needs_bring_up_ = false;
-  bool sit_down_ = false;
+  SupplyMonitor supply_;
   bool preop_sent_ = false;
   Epos4Counters counters_;
   WheelStateSample state_{};
