@@ -77,7 +77,7 @@ class HipDriverNode final : public fw::Node {
   HipDriverNode(fw::Context& ctx, std::string name, const Params& p)
       : Node(ctx, std::move(name)),
         driver_(p.hips, protocol_),
-        low_voltage_v_(p.hips.low_voltage_v),
+        supply_(p.hips.supply),
         bus_(open_bus(this->name(), p.hips)),
         cycle_(driver_, kCycleNs, sample_ids(p.hips)),
         state_pub_(create_publisher<msg::HipState>("hip_state")) {
@@ -158,11 +158,13 @@ class HipDriverNode final : public fw::Node {
     hips::HipStateSample s;
     std::array<double, 2> offset;
     char error[160];
+    char reason[hardware::SupplyMonitor::kReasonSize];
     {
       std::lock_guard<std::mutex> l(mutex_);
       phase = driver_.phase();
       watchdog = driver_.watchdog_active();
       sit_down = driver_.sit_down_requested();
+      std::snprintf(reason, sizeof reason, "%s", driver_.sit_down_reason());
       s = driver_.state();
       offset = {driver_.zero_offset_rad(0), driver_.zero_offset_rad(1)};
       std::snprintf(error, sizeof error, "%s", driver_.error());
@@ -187,10 +189,9 @@ class HipDriverNode final : public fw::Node {
                             : "valid actuator_command: applying hip targets");
     }
     last_watchdog_ = watchdog;
-    if (sit_down && !sit_down_logged_) {
-      std::fprintf(stderr, "[%s] LOW BATTERY: hip bus voltage below %.1f V: sit-down requested\n",
-                   name().c_str(), low_voltage_v_);
-      sit_down_logged_ = true;
+    if (sit_down != sit_down_held_) {
+      hold_sit_down(*this, sit_down, reason, supply_);
+      sit_down_held_ = sit_down;
     }
   }
 
@@ -201,7 +202,7 @@ class HipDriverNode final : public fw::Node {
 
   hips::SeaCanProtocol protocol_;
   hips::HipDriver driver_;
-  double low_voltage_v_;
+  hardware::SupplyLimits supply_;
   std::unique_ptr<can::SocketCanBus> bus_;
   BusCycle<hips::HipDriver> cycle_;
   fw::Publisher<msg::HipState>& state_pub_;
@@ -212,7 +213,7 @@ class HipDriverNode final : public fw::Node {
   std::int64_t last_publish_ns_ = 0;
   hips::HipPhase last_phase_ = hips::HipPhase::kIdle;
   bool last_watchdog_ = true;
-  bool sit_down_logged_ = false;
+  bool sit_down_held_ = false;
   RateLimitedLog rejected_log_;
 };
 

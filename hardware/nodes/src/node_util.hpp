@@ -6,6 +6,10 @@
 #include <cstdio>
 #include <string>
 
+#include "ascento/framework/node.hpp"
+#include "ascento/hardware/supply_monitor.hpp"
+#include "ascento/msg/system.h"
+
 namespace ascento::hardware::nodes {
 
 // The hardware.yaml section of a driver node: `default_section` for the default node name, else
@@ -42,5 +46,21 @@ class RateLimitedLog {
   bool printed_ = false;
   std::uint64_t pending_ = 0;
 };
+
+// The low-battery sit-down request of a CAN driver into the node's heartbeat (Heartbeat.request,
+// which the supervisor acts on), logged once per change.
+inline void hold_sit_down(fw::Node& node, bool requested, const char* reason,
+                          const SupplyLimits& limits) {
+  if (requested) {
+    node.set_request(msg::NODE_REQUEST_SIT_DOWN, reason);
+    std::fprintf(stderr, "[%s] LOW BATTERY: %s: sit-down requested\n", node.name().c_str(), reason);
+  } else {
+    node.set_request(msg::NODE_REQUEST_NONE, "");
+    std::fprintf(stderr,
+                 "[%s] supply at or above %.1f V for %.1f s on both drives: sit-down request "
+                 "withdrawn\n",
+                 node.name().c_str(), limits.clear_v, 1e-9 * limits.clear_time_ns);
+  }
+}
 
 }  // namespace ascento::hardware::nodes

@@ -150,6 +150,7 @@ class WheelDriverNode final : public fw::Node {
     bool watchdog, sit_down;
     wheels::WheelStateSample s;
     char error[160];
+    char reason[hardware::SupplyMonitor::kReasonSize];
     {
       std::lock_guard<std::mutex> l(mutex_);
       phase = driver_.phase();
@@ -157,6 +158,7 @@ class WheelDriverNode final : public fw::Node {
       sit_down = driver_.sit_down_requested();
       s = driver_.state();
       std::snprintf(error, sizeof error, "%s", driver_.error());
+      std::snprintf(reason, sizeof reason, "%s", driver_.sit_down_reason());
     }
     if (now - last_publish_ns_ >= kStatusPeriodNs) {
       // No complete TPDO sample lately: the state as the core knows it, stamped now.
@@ -175,11 +177,9 @@ class WheelDriverNode final : public fw::Node {
                             : "valid actuator_command: applying wheel torques");
     }
     last_watchdog_ = watchdog;
-    if (sit_down && !sit_down_logged_) {
-      std::fprintf(
-          stderr, "[%s] LOW BATTERY: supply %.1f V / %.1f V below %.1f V: sit-down requested\n",
-          name().c_str(), s.bus_voltage_v[0], s.bus_voltage_v[1], driver_.config().low_voltage_v);
-      sit_down_logged_ = true;
+    if (sit_down != sit_down_held_) {
+      hold_sit_down(*this, sit_down, reason, driver_.config().supply);
+      sit_down_held_ = sit_down;
     }
   }
 
@@ -199,7 +199,7 @@ class WheelDriverNode final : public fw::Node {
   std::int64_t last_publish_ns_ = 0;
   wheels::Phase last_phase_ = wheels::Phase::kIdle;
   bool last_watchdog_ = true;
-  bool sit_down_logged_ = false;
+  bool sit_down_held_ = false;
   RateLimitedLog rejected_log_;
 };
 
