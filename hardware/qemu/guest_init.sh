@@ -1,6 +1,8 @@
 #!/bin/sh
 # /init of the QEMU guest: loads the kernel CAN stack, then runs the hardware test programs on
-# vcan0 and on two emulated SJA1000 controllers (kvaser_pci) sharing one QEMU CAN bus.
+# vcan0 and on two emulated SJA1000 controllers (kvaser_pci) sharing one QEMU CAN bus, then (if
+# the initramfs carries them) the wheel_driver node process on the controller pair and the
+# hip_driver node process on vcan0, each with a Fast DDS peer.
 export PATH=/bin
 mount -t proc proc /proc
 mount -t sysfs sys /sys
@@ -56,6 +58,70 @@ if [ -e /sys/class/net/can0 ] && [ -e /sys/class/net/can1 ]; then
   done
 else
   echo "CHECK kvaser_pci_present FAIL no can0/can1"
+fi
+if [ -x /bin/ascento_can_dds_peer ]; then
+  # The driver node processes over Fast DDS: UDP on loopback (discovery is multicast).
+  ip link set lo up
+  ip link set lo multicast on
+  ip route add 224.0.0.0/4 dev lo
+  mount -t tmpfs tmpfs /tmp
+  mount -t tmpfs tmpfs /dev/shm
+  export LD_LIBRARY_PATH=/lib/x86_64-linux-gnu:/usr/lib/x86_64-linux-gnu
+  # Guest-only timing. The emulated CPU runs the node, the peer and the emulator with their
+  # Fast DDS threads (the wheel node's loop reaches 140-700 Hz here), and a loaded host stalls
+  # the whole guest for seconds at times: liveness (PDO, heartbeat, feedback, SDO and identity
+  # answers, which the SJA1000's RX overruns also lose) is the other runs' subject, so here it is
+  # set far above such stalls; the watchdog gets 100 ms (commands come at 200 Hz). The low-battery thresholds are the robot's (hardware.yaml); the clear time
+  # is shortened to keep the run short.
+  CMD_MS=100
+  LOW_MS=2000
+  CLEAR_MS=1000
+  CFG=/etc/ascento/hardware.yaml
+  if [ -e /sys/class/net/can0 ]; then
+    echo "=== wheel_driver node process on can0 over Fast DDS, emulator on can1"
+    $G emulator can1 150 dds &
+    EMU=$!
+    sleep 1
+    ascento_wheel_driver --config $CFG -p wheels.interface=can0 \
+      -p wheels.pdo_timeout_ms=1000 -p wheels.heartbeat_timeout_ms=5000 \
+      -p wheels.enable_timeout_ms=3000 -p wheels.sdo_timeout_ms=500 -p wheels.sdo_retries=5 \
+      -p wheels.command_timeout_ms=$CMD_MS \
+      -p wheels.low_voltage_time_ms=$LOW_MS -p wheels.low_voltage_clear_time_ms=$CLEAR_MS \
+      2>/tmp/wheel_node.log &
+    NODE=$!
+    ascento_can_dds_peer wheels $EMU $CMD_MS $LOW_MS $CLEAR_MS
+    rc=$?
+    [ $rc -eq 0 ] && echo "CHECK dds_peer_exit PASS" || echo "CHECK dds_peer_exit FAIL status $rc"
+    # Stop on shutdown: SIGTERM -> zero torque, controlword 0x06 + SYNC, NMT pre-operational.
+    kill -TERM $NODE
+    wait $NODE
+    rc=$?
+    [ $rc -eq 0 ] && echo "CHECK dds_node_exit PASS" || echo "CHECK dds_node_exit FAIL status $rc"
+    sleep 1
+    kill -TERM $EMU; wait $EMU
+    while read -r line; do echo "node: $line"; done </tmp/wheel_node.log
+  fi
+  echo "=== hip_driver node process on vcan0 over Fast DDS, hip emulators on vcan0"
+  $G hip-emulator vcan0 150 dds &
+  EMU=$!
+  sleep 1
+  ascento_hip_driver --config $CFG -p hips.interface=vcan0 \
+    -p hips.feedback_timeout_ms=1000 -p hips.identify_timeout_ms=5000 \
+    -p hips.command_timeout_ms=$CMD_MS \
+    -p hips.low_voltage_time_ms=$LOW_MS -p hips.low_voltage_clear_time_ms=$CLEAR_MS \
+    2>/tmp/hip_node.log &
+  NODE=$!
+  ascento_can_dds_peer hips $EMU $CMD_MS $LOW_MS $CLEAR_MS
+  rc=$?
+  [ $rc -eq 0 ] && echo "CHECK dds_hip_peer_exit PASS" || echo "CHECK dds_hip_peer_exit FAIL status $rc"
+  # Stop on shutdown: a damping setpoint, then disable.
+  kill -TERM $NODE
+  wait $NODE
+  rc=$?
+  [ $rc -eq 0 ] && echo "CHECK dds_hip_node_exit PASS" || echo "CHECK dds_hip_node_exit FAIL status $rc"
+  sleep 1
+  kill -TERM $EMU; wait $EMU
+  while read -r line; do echo "node: $line"; done </tmp/hip_node.log
 fi
 echo "GUEST_DONE $(cut -d' ' -f1 /proc/uptime)"
 poweroff -f

@@ -2,8 +2,13 @@
 # Prepares what the QEMU CAN test needs.
 #   prepare.sh kernel                      fetch the Debian kernel package and keep vmlinuz and the
 #                                          CAN modules in $ASCENTO_QEMU_KERNEL_DIR (set-up step)
-#   prepare.sh initramfs OUT_DIR GUEST_BIN build OUT_DIR/initramfs.gz (busybox, modules, the
-#                                          guest program, /init); fetches the kernel if missing
+#   prepare.sh initramfs OUT_DIR GUEST_BIN [CONFIG DYNAMIC_BIN...]
+#                                          build OUT_DIR/initramfs.gz (busybox, modules, the
+#                                          guest program, /init); fetches the kernel if missing.
+#                                          With CONFIG (hardware.yaml, as /etc/ascento/) and the
+#                                          dynamic executables (the driver nodes, the DDS peer):
+#                                          each with every shared library `ldd` names (Fast DDS,
+#                                          libstdc++, glibc and its loader) at its host path
 # The kernel is never installed on the host: it only boots inside QEMU (this machine's kernel
 # has no CAN). Needs qemu-system-x86 and busybox-static (scripts/setup.sh installs them).
 set -euo pipefail
@@ -46,8 +51,23 @@ fetch_kernel() {
   echo "prepare.sh: kernel $pkg in $KDIR"
 }
 
+# Copies a dynamic executable and its shared libraries (resolved, at their host paths) into the
+# guest root, so the guest's loader finds them where the host's does.
+copy_dynamic() {
+  local root=$1 bin=$2 lib
+  cp "$bin" "$root/bin/"
+  chmod 755 "$root/bin/$(basename "$bin")"
+  strip --strip-debug "$root/bin/$(basename "$bin")" 2>/dev/null || true  # a smaller initramfs
+  for lib in $(ldd "$bin" | awk '/=> \//{print $3} $1 ~ /^\/.*ld-linux/{print $1}'); do
+    [ -e "$root$lib" ] && continue
+    mkdir -p "$root$(dirname "$lib")"
+    cp -L "$lib" "$root$lib"
+  done
+}
+
 build_initramfs() {
-  local out=$1 guest=$2
+  local out=$1 guest=$2 config=${3:-}
+  local dynamic=("${@:4}")
   fetch_kernel
   local busybox
   busybox=$(command -v busybox || true)
@@ -65,6 +85,12 @@ build_initramfs() {
   done
   cp "$KDIR"/modules/*.ko "$root/lib/modules/"
   cp "$guest" "$root/bin/ascento_can_guest"
+  if [ -n "$config" ]; then
+    mkdir -p "$root/etc/ascento" "$root/dev/shm"
+    cp "$config" "$root/etc/ascento/hardware.yaml"
+    local b
+    for b in "${dynamic[@]}"; do copy_dynamic "$root" "$b"; done
+  fi
   cp "$HERE/guest_init.sh" "$root/init"
   chmod 755 "$root/init" "$root/bin/ascento_can_guest"
   (cd "$root" && find . | "$busybox" cpio -o -H newc 2>/dev/null) | gzip -1 > "$out/initramfs.gz.tmp"
@@ -74,7 +100,8 @@ build_initramfs() {
 
 case "${1:-}" in
   kernel) fetch_kernel ;;
-  initramfs) [ $# -eq 3 ] || { echo "usage: $0 initramfs OUT_DIR GUEST_BIN" >&2; exit 2; }
-             mkdir -p "$2"; build_initramfs "$2" "$3" ;;
-  *) echo "usage: $0 kernel | initramfs OUT_DIR GUEST_BIN" >&2; exit 2 ;;
+  initramfs) [ $# -ge 3 ] ||
+               { echo "usage: $0 initramfs OUT_DIR GUEST_BIN [CONFIG DYNAMIC_BIN...]" >&2; exit 2; }
+             mkdir -p "$2"; build_initramfs "${@:2}" ;;
+  *) echo "usage: $0 kernel | initramfs OUT_DIR GUEST_BIN [CONFIG DYNAMIC_BIN...]" >&2; exit 2 ;;
 esac

@@ -1,10 +1,14 @@
 // The programs the QEMU guest runs against a real kernel CAN stack (statically linked, no
 // libraries in the guest). One binary, one sub-command each:
 //   link <if> <bitrate> <restart_ms>       configure and bring up a real controller (rtnetlink)
-//   emulator <if> <seconds> [product]      two EPOS4 emulators (nodes 1 and 2) on the interface
+//   emulator <if> <seconds> [product] [dds] two EPOS4 emulators (nodes 1 and 2) on the interface;
+//                                          `dds`: the peer of the wheel_driver node (SIGUSR1: node
+//                                          2 reports 38.0 V, SIGUSR2: both 46.0 V; checks at exit
+//                                          that the node stopped the drives)
 //   driver <if> ok|mismatch [link-cycle]   the EPOS4 driver at 1 kHz through SocketCanBus
 //   errors <if>                            receive filters, stamps and error frames (vcan)
-//   hip-emulator <if> <seconds>            two hip actuator emulators (ids 1 and 2)
+//   hip-emulator <if> <seconds> [dds]      two hip actuator emulators (ids 1 and 2); `dds`: as
+//                                          for `emulator` (SIGUSR1: actuator 1 at 37.0 V)
 //   hip-driver <if>                        the hip driver: zeroing, impedance, watchdog
 // Results are printed as "RESULT <name> <value>" and "CHECK <name> PASS|FAIL <detail>" lines,
 // which the host test reads from the serial console.
@@ -16,6 +20,7 @@
 #include <time.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
@@ -84,6 +89,9 @@ struct TxBacklog {
 
 volatile sig_atomic_t g_stop = 0;
 void on_signal(int) { g_stop = 1; }
+// The supply the emulated drives report (0x2200:01), switched by the DDS peer through signals.
+volatile sig_atomic_t g_supply = 0;  // 0: unchanged, 1: node 2 low, 2: both recovered
+void on_supply_signal(int sig) { g_supply = sig == SIGUSR1 ? 1 : 2; }
 
 int cmd_link(const std::string& itf, std::uint32_t bitrate, std::uint32_t restart_ms) {
   can::set_link_up(itf, false);
@@ -94,9 +102,11 @@ int cmd_link(const std::string& itf, std::uint32_t bitrate, std::uint32_t restar
   return failures == 0 ? 0 : 1;
 }
 
-int cmd_emulator(const std::string& itf, double seconds, std::uint32_t product) {
+int cmd_emulator(const std::string& itf, double seconds, std::uint32_t product, bool dds) {
   signal(SIGTERM, on_signal);
   signal(SIGINT, on_signal);
+  signal(SIGUSR1, on_supply_signal);
+  signal(SIGUSR2, on_supply_signal);
   can::SocketCanBus bus(itf);
   wheels::Epos4EmulatorConfig c;
   c.product_code = product;
@@ -115,7 +125,19 @@ int cmd_emulator(const std::string& itf, double seconds, std::uint32_t product) 
   std::uint64_t syncs_seen = 0;
   bool started = false;
   TxBacklog backlog;
+  double max_torque_nm = 0.0;
+  int supply_applied = 0;
   while (!g_stop && now_ns() < end) {
+    if (g_supply != supply_applied) {
+      supply_applied = g_supply;
+      if (supply_applied == 1) b.set_supply_voltage(38.0);
+      if (supply_applied == 2) {
+        a.set_supply_voltage(46.0);
+        b.set_supply_voltage(46.0);
+      }
+      std::printf("EMULATOR_SUPPLY %s\n", supply_applied == 1 ? "node2=38.0V" : "46.0V");
+      std::fflush(stdout);
+    }
     bus.wait_readable(backlog.frames.empty() ? kMs : kMs / 5);
     can::StampedFrame f;
     q.clear();
@@ -138,6 +160,8 @@ int cmd_emulator(const std::string& itf, double seconds, std::uint32_t product) 
     b.poll(t, q);
     backlog.add(q);
     backlog.flush(bus);
+    max_torque_nm = std::max(
+        {max_torque_nm, std::fabs(a.applied_torque_nm()), std::fabs(b.applied_torque_nm())});
   }
   result("emu_tx_deferred_loops", static_cast<double>(backlog.deferred));
   result("emu_tx_dropped", static_cast<double>(backlog.dropped));
@@ -148,6 +172,22 @@ int cmd_emulator(const std::string& itf, double seconds, std::uint32_t product) 
   result("emu_rpdos_applied", static_cast<double>(a.rpdos_applied() + b.rpdos_applied()));
   result("emu_final_cia_state_node1", static_cast<double>(a.cia_state()));
   result("emu_tx_failed", static_cast<double>(bus.stats().tx_failed));
+  result("emu_max_applied_torque_nm", max_torque_nm);
+  if (dds) {
+    // The node's shutdown(): zero torque, controlword 0x06 (output stage off), NMT pre-operational.
+    const bool stopped = a.nmt_state() == canopen::NmtState::kPreOperational &&
+                         b.nmt_state() == canopen::NmtState::kPreOperational &&
+                         a.cia_state() != canopen::Cia402State::kOperationEnabled &&
+                         b.cia_state() != canopen::Cia402State::kOperationEnabled &&
+                         a.applied_torque_nm() == 0.0 && b.applied_torque_nm() == 0.0;
+    check("dds_node_stopped_drives", stopped,
+          "nmt " + std::to_string(static_cast<int>(a.nmt_state())) + "/" +
+              std::to_string(static_cast<int>(b.nmt_state())) + " cia " +
+              std::to_string(static_cast<int>(a.cia_state())) + "/" +
+              std::to_string(static_cast<int>(b.cia_state())));
+    check("dds_torque_reached_emulator", max_torque_nm > 0.3,
+          std::to_string(max_torque_nm) + " Nm");
+  }
   return 0;
 }
 
@@ -198,10 +238,11 @@ int cmd_driver(const std::string& itf, const std::string& expect, bool link_cycl
   cfg.enable_timeout_ns = 3000 * kMs;
   // The guest runs on an emulated CPU (no KVM) shared by the driver, the emulator and the
   // kernel: stalls of 10-20 ms happen there, which the robot's 10 ms PDO timeout would call a
-  // dead node, and the machine running QEMU may be loaded too. The watchdog keeps its robot
-  // value (20 ms): it counts from the last command, which the loop gives in the same cycle.
-  cfg.pdo_timeout_ns = 300 * kMs;
-  cfg.heartbeat_timeout_ns = 1000 * kMs;
+  // dead node, and the machine running QEMU may be loaded too (stalls of 300+ ms were seen with
+  // the host at load 8 on 2 cores). The watchdog keeps its robot value (20 ms): it counts from
+  // the last command, which the loop gives in the same cycle.
+  cfg.pdo_timeout_ns = 1000 * kMs;
+  cfg.heartbeat_timeout_ns = 2000 * kMs;
   wheels::Epos4Driver drv(cfg);
   Loop loop{bus, drv};
   loop.next = now_ns();
@@ -268,6 +309,9 @@ int cmd_driver(const std::string& itf, const std::string& expect, bool link_cycl
   result("watchdog_trips_while_commanded", static_cast<double>(drv.counters().watchdog_trips));
   const std::int64_t tw = now_ns();
   while (now_ns() - tw < 25 * kMs) loop.cycle(nullptr);
+  // One more cycle: its step runs at least 25 ms after the last command even when the guest
+  // stalled in the previous cycle's sleep (the loop above may end without a step that late).
+  loop.cycle(nullptr);
   check("watchdog_zero_torque_sent",
         drv.watchdog_active() && drv.torque_sent_nm(0) == 0.0 && drv.torque_sent_nm(1) == 0.0);
   // The drives' TPDOs confirm it; the guest's emulated CPU decides how long the trip takes.
@@ -317,8 +361,10 @@ int cmd_driver(const std::string& itf, const std::string& expect, bool link_cycl
   return failures == 0 ? 0 : 1;
 }
 
-int cmd_hip_emulator(const std::string& itf, double seconds) {
+int cmd_hip_emulator(const std::string& itf, double seconds, bool dds) {
   signal(SIGTERM, on_signal);
+  signal(SIGUSR1, on_supply_signal);
+  signal(SIGUSR2, on_supply_signal);
   can::SocketCanBus bus(itf);
   hips::HipEmulatorConfig c;
   c.actuator_id = 1;
@@ -328,7 +374,18 @@ int cmd_hip_emulator(const std::string& itf, double seconds) {
   c.start_raw_rad = 1.2;
   hips::HipEmulator b(c);
   const std::int64_t end = now_ns() + static_cast<std::int64_t>(seconds * 1e9);
+  int supply_applied = 0;
   while (!g_stop && now_ns() < end) {
+    if (g_supply != supply_applied) {
+      supply_applied = g_supply;
+      if (supply_applied == 1) a.set_bus_voltage(37.0);
+      if (supply_applied == 2) {
+        a.set_bus_voltage(46.0);
+        b.set_bus_voltage(46.0);
+      }
+      std::printf("HIP_EMULATOR_SUPPLY %s\n", supply_applied == 1 ? "actuator1=37.0V" : "46.0V");
+      std::fflush(stdout);
+    }
     bus.wait_readable(kMs);
     can::OutQueue q;
     can::StampedFrame f;
@@ -342,13 +399,23 @@ int cmd_hip_emulator(const std::string& itf, double seconds) {
     can::send_all(bus, q);
   }
   result("hip_emu_setpoints", static_cast<double>(a.setpoints() + b.setpoints()));
+  if (dds) {
+    // The node's shutdown(): a damping setpoint, then disable.
+    check(
+        "dds_hip_node_stopped_actuators",
+        a.state() == hips::ActuatorState::kDisabled && b.state() == hips::ActuatorState::kDisabled,
+        "states " + std::to_string(static_cast<int>(a.state())) + "/" +
+            std::to_string(static_cast<int>(b.state())));
+  }
   return 0;
 }
 
 int cmd_hip_driver(const std::string& itf) {
   can::SocketCanBus bus(itf, {{0x180, 0x7E0}, {0x1C0, 0x7C0}});  // feedback, status, identity
   hips::HipConfig cfg;
-  cfg.feedback_timeout_ns = 300 * kMs;  // emulated CPU: see cmd_driver
+  // Emulated CPU (see cmd_driver); 300 ms was exceeded by guest stalls on a loaded host, and
+  // liveness is not what this run checks (zeroing, tracking, damping).
+  cfg.feedback_timeout_ns = 1000 * kMs;
   hips::SeaCanProtocol proto;
   hips::HipDriver drv(cfg, proto);
   std::int64_t next = now_ns();
@@ -475,24 +542,31 @@ int main(int argc, char** argv) {
       return cmd_link(argv[2], static_cast<std::uint32_t>(std::strtoul(argv[3], nullptr, 0)),
                       static_cast<std::uint32_t>(std::strtoul(argv[4], nullptr, 0)));
     }
-    if (cmd == "emulator" && (argc == 4 || argc == 5)) {
-      return cmd_emulator(
-          argv[2], std::atof(argv[3]),
-          argc == 5 ? static_cast<std::uint32_t>(std::strtoul(argv[4], nullptr, 0)) : kProduct);
+    if (cmd == "emulator" && argc >= 4 && argc <= 6) {
+      std::uint32_t product = kProduct;
+      bool dds = false;
+      for (int i = 4; i < argc; ++i) {
+        if (std::string(argv[i]) == "dds")
+          dds = true;
+        else
+          product = static_cast<std::uint32_t>(std::strtoul(argv[i], nullptr, 0));
+      }
+      return cmd_emulator(argv[2], std::atof(argv[3]), product, dds);
     }
     if (cmd == "driver" && (argc == 4 || argc == 5)) {
       return cmd_driver(argv[2], argv[3], argc == 5 && std::string(argv[4]) == "link-cycle");
     }
     if (cmd == "errors" && argc == 3) return cmd_errors(argv[2]);
-    if (cmd == "hip-emulator" && argc == 4) return cmd_hip_emulator(argv[2], std::atof(argv[3]));
+    if (cmd == "hip-emulator" && (argc == 4 || (argc == 5 && std::string(argv[4]) == "dds")))
+      return cmd_hip_emulator(argv[2], std::atof(argv[3]), argc == 5);
     if (cmd == "hip-driver" && argc == 3) return cmd_hip_driver(argv[2]);
   } catch (const std::exception& e) {
     std::printf("CHECK %s FAIL exception: %s\n", cmd.c_str(), e.what());
     return 2;
   }
   std::fprintf(stderr,
-               "usage: %s link IF BITRATE RESTART_MS | emulator IF SECONDS [PRODUCT] | "
-               "driver IF ok|mismatch [link-cycle] | errors IF | hip-emulator IF SECONDS | "
+               "usage: %s link IF BITRATE RESTART_MS | emulator IF SECONDS [PRODUCT] [dds] | "
+               "driver IF ok|mismatch [link-cycle] | errors IF | hip-emulator IF SECONDS [dds] | "
                "hip-driver IF\n",
                argv[0]);
   return 2;
