@@ -85,8 +85,9 @@ class EstimatorNode final : public fw::Node {
     auto seen_at = std::chrono::steady_clock::now();
     while (!stop_.load()) {
       std::this_thread::sleep_for(std::chrono::milliseconds(2));
-      std::lock_guard<std::recursive_mutex> lock(callback_mutex());
-      if (!sync_.pending()) continue;
+      // try_lock: shutdown joins this thread while it may hold the callback mutex.
+      std::unique_lock<std::recursive_mutex> lock(callback_mutex(), std::try_to_lock);
+      if (!lock.owns_lock() || !sync_.pending()) continue;
       const auto now = std::chrono::steady_clock::now();
       if (sync_.pending_stamp() != seen_stamp) {
         seen_stamp = sync_.pending_stamp();
