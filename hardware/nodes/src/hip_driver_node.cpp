@@ -20,6 +20,7 @@
 #include "ascento/hardware/can/socketcan_bus.hpp"
 #include "ascento/hardware/hips/hip_driver.hpp"
 #include "ascento/hardware/hips/hip_protocol.hpp"
+#include "ascento/hardware/nodes/bringup_retry.hpp"
 #include "ascento/hardware/nodes/bus_loop.hpp"
 #include "ascento/msg/actuator.h"
 #include "ascento/msg/sensors.h"
@@ -174,6 +175,13 @@ class HipDriverNode final : public fw::Node {
       state_pub_.publish(msg_);
       last_publish_ns_ = now;
     }
+    if (retry_.update(phase == hips::HipPhase::kFailed, phase == hips::HipPhase::kReady, now)) {
+      std::fprintf(stderr, "[%s] bring-up failed (%s): starting it again (attempt %d; the next "
+                   "after %.0f s)\n",
+                   name().c_str(), error, retry_.attempts(), retry_.next_delay_ns() * 1e-9);
+      std::lock_guard<std::mutex> l(mutex_);
+      driver_.start(now);
+    }
     if (phase != last_phase_) {
       std::fprintf(stderr, "[%s] %s -> %s%s%s\n", name().c_str(), hips::to_string(last_phase_),
                    hips::to_string(phase), error[0] ? ": " : "", error);
@@ -209,6 +217,7 @@ class HipDriverNode final : public fw::Node {
   std::mutex mutex_;  // guards driver_ (bus thread vs command callback)
   std::atomic<bool> stop_{false};
   std::thread thread_;
+  BringupRetry retry_;
   msg::HipState msg_;
   std::int64_t last_publish_ns_ = 0;
   hips::HipPhase last_phase_ = hips::HipPhase::kIdle;

@@ -17,6 +17,7 @@
 
 #include "ascento/framework/registry.hpp"
 #include "ascento/hardware/can/socketcan_bus.hpp"
+#include "ascento/hardware/nodes/bringup_retry.hpp"
 #include "ascento/hardware/nodes/bus_loop.hpp"
 #include "ascento/hardware/wheels/epos4_driver.hpp"
 #include "ascento/msg/actuator.h"
@@ -166,6 +167,13 @@ class WheelDriverNode final : public fw::Node {
       state_pub_.publish(msg_);
       last_publish_ns_ = now;
     }
+    if (retry_.update(phase == wheels::Phase::kFailed, phase == wheels::Phase::kOperational, now)) {
+      std::fprintf(stderr, "[%s] bring-up failed (%s): starting it again (attempt %d; the next "
+                   "after %.0f s)\n",
+                   name().c_str(), error, retry_.attempts(), retry_.next_delay_ns() * 1e-9);
+      std::lock_guard<std::mutex> l(mutex_);
+      driver_.start(now);
+    }
     if (phase != last_phase_) {
       std::fprintf(stderr, "[%s] %s -> %s%s%s\n", name().c_str(), wheels::to_string(last_phase_),
                    wheels::to_string(phase), error[0] ? ": " : "", error);
@@ -195,6 +203,7 @@ class WheelDriverNode final : public fw::Node {
   std::mutex mutex_;  // guards driver_ (bus thread vs command callback)
   std::atomic<bool> stop_{false};
   std::thread thread_;
+  BringupRetry retry_;
   msg::WheelState msg_;
   std::int64_t last_publish_ns_ = 0;
   wheels::Phase last_phase_ = wheels::Phase::kIdle;

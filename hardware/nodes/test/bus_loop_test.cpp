@@ -15,6 +15,7 @@
 #include "ascento/hardware/can/fake_bus.hpp"
 #include "ascento/hardware/hips/hip_driver.hpp"
 #include "ascento/hardware/hips/hip_emulator.hpp"
+#include "ascento/hardware/nodes/bringup_retry.hpp"
 #include "ascento/hardware/nodes/bus_loop.hpp"
 #include "ascento/hardware/wheels/epos4_driver.hpp"
 #include "ascento/hardware/wheels/epos4_emulator.hpp"
@@ -282,4 +283,83 @@ TEST(BusLoop, HipDriverZeroesThenTracksAndIsDampedWithoutCommands) {
   }
   EXPECT_EQ(d.emu[0].state(), hips::ActuatorState::kDisabled);
   EXPECT_EQ(d.emu[1].state(), hips::ActuatorState::kDisabled);
+}
+
+TEST(BringupRetry, RetriesAFailedBringUpWithADoublingDelayAndResetsOnceRunning) {
+  nodes::BringupRetry r(100, 350);
+  EXPECT_FALSE(r.update(false, false, 0)) << "nothing failed";
+  EXPECT_FALSE(r.update(true, false, 1000)) << "failure seen: scheduled, not yet due";
+  EXPECT_FALSE(r.update(true, false, 1099));
+  EXPECT_TRUE(r.update(true, false, 1100));
+  EXPECT_EQ(r.attempts(), 1);
+  EXPECT_EQ(r.next_delay_ns(), 200);
+  // Failed again: twice the delay, then capped.
+  EXPECT_FALSE(r.update(true, false, 1200));
+  EXPECT_FALSE(r.update(true, false, 1399));
+  EXPECT_TRUE(r.update(true, false, 1400));
+  EXPECT_FALSE(r.update(true, false, 1500));
+  EXPECT_TRUE(r.update(true, false, 1850));
+  EXPECT_EQ(r.next_delay_ns(), 350);
+  // Recovered: the next failure starts from the first delay again.
+  EXPECT_FALSE(r.update(false, true, 2000));
+  EXPECT_EQ(r.attempts(), 0);
+  EXPECT_FALSE(r.update(true, false, 3000));
+  EXPECT_TRUE(r.update(true, false, 3100));
+}
+
+TEST(BusLoop, HipBringUpThatFailedOnASilentBusIsRetriedAndSucceeds) {
+  // The actuators do not answer at first (still booting): identification times out (kFailed);
+  // the node's retry starts the bring-up again, and once they answer the hips get ready.
+  Devices<hips::HipEmulator> d;
+  for (std::uint8_t id : {1, 2}) {
+    hips::HipEmulatorConfig e;
+    e.actuator_id = id;
+    d.emu.emplace_back(e);
+    d.emu.back().set_silent(true);
+  }
+  hips::HipConfig c;
+  c.feedback_timeout_ns = 300 * kMs;
+  c.identify_timeout_ns = 100 * kMs;
+  hips::SeaCanProtocol protocol;
+  hips::HipDriver driver(c, protocol);
+  nodes::SampleIds ids;
+  for (std::uint32_t id : {0x181u, 0x182u}) ids.id[ids.count++] = id;
+  nodes::BusCycle<hips::HipDriver> cycle(driver, kMs, ids);
+  std::mutex mutex;
+  std::atomic<bool> stop{false};
+  std::atomic<bool> saw_failed{false};
+  nodes::BringupRetry retry(200 * kMs);
+  std::thread loop([&] {
+    nodes::run_bus_loop(
+        d.host, cycle, mutex, stop,
+        [&](can::FakeBus::Endpoint&, std::int64_t t) {
+          d.pump([](hips::HipEmulator& e, const can::Frame& f, std::int64_t,
+                    can::OutQueue& q) { e.on_frame(f, q); },
+                 t);
+        },
+        [&](const hips::HipStateSample&, std::int64_t) {},
+        [&](std::int64_t now) {
+          // What the hip driver node does after every cycle.
+          std::lock_guard<std::mutex> l(mutex);
+          const auto p = driver.phase();
+          if (p == hips::HipPhase::kFailed) saw_failed = true;
+          if (retry.update(p == hips::HipPhase::kFailed, p == hips::HipPhase::kReady, now)) {
+            driver.start(now);
+          }
+        });
+  });
+  StopOnExit guard{stop, loop};
+  ASSERT_TRUE(wait_for([&] { return saw_failed.load(); }, 5)) << "identification did not time out";
+  {
+    std::lock_guard<std::mutex> l(d.mutex);
+    for (auto& e : d.emu) e.set_silent(false);
+  }
+  ASSERT_TRUE(wait_for(
+      [&] {
+        std::lock_guard<std::mutex> l(mutex);
+        return driver.phase() == hips::HipPhase::kReady;
+      },
+      15));
+  std::lock_guard<std::mutex> l(mutex);
+  EXPECT_EQ(retry.attempts(), 0) << "reset once ready";
 }
