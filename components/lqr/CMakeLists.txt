@@ -2,7 +2,7 @@
 # references, and the height controller's hip targets. Pure core; the DDS node comes separately.
 ascento_core_library(NAME ascento_lqr_core
   SOURCES src/dare.cpp src/lqr_config.cpp src/gain_schedule.cpp src/lqr_controller.cpp
-          src/height_controller.cpp
+          src/height_controller.cpp src/lqr_stage.cpp
   LIBS ascento_model)
 
 # Design tool: A, B, Q, R, K and closed-loop eigenvalues per height as YAML.
@@ -15,12 +15,14 @@ ascento_add_test(NAME lqr_schedule_test SOURCES test/schedule_test.cpp LIBS asce
   LABELS lqr TIMEOUT 30)
 ascento_add_test(NAME lqr_closed_loop_test SOURCES test/closed_loop_test.cpp LIBS ascento_lqr_core
   LABELS lqr TIMEOUT 60)
+ascento_add_test(NAME lqr_stage_test SOURCES test/stage_test.cpp LIBS ascento_lqr_core
+  LABELS lqr TIMEOUT 30)
 ascento_add_test(NAME lqr_design_tool_test
   COMMAND ${CMAKE_COMMAND} -DTOOL=$<TARGET_FILE:ascento_lqr_design> -DCONFIG=${ASCENTO_CONFIG_DIR}
           -DOUT=${CMAKE_CURRENT_BINARY_DIR}/lqr_design_test.yaml
           -P ${CMAKE_CURRENT_SOURCE_DIR}/test/design_tool_test.cmake
   LABELS lqr TIMEOUT 30)
-foreach(t lqr_dare_test lqr_schedule_test lqr_closed_loop_test)
+foreach(t lqr_dare_test lqr_schedule_test lqr_closed_loop_test lqr_stage_test)
   if(TARGET ${t})
     target_compile_definitions(${t} PRIVATE ${lqr_test_defs})
     target_include_directories(${t} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/test)
@@ -35,6 +37,10 @@ endif()
 # The node: state_estimate + setpoint in, ctrl/lqr out.
 add_library(lqr_node OBJECT node/lqr_node.cpp)
 target_link_libraries(lqr_node PUBLIC ascento_lqr_core ascento_framework)
+# The node's message mapping (node/lqr_msg.hpp), shared with replay tests: generated types only.
+add_library(ascento_lqr_msg INTERFACE)
+target_include_directories(ascento_lqr_msg INTERFACE node)
+target_link_libraries(ascento_lqr_msg INTERFACE ascento_lqr_core ascento_msgs)
 ascento_node_executable(NAME ascento_lqr NODES lqr_node)
 
 ascento_add_test(NAME lqr_node_test SOURCES test/lqr_node_test.cpp
