@@ -70,6 +70,7 @@ class RecorderNode final : public fw::Node {
     std::string exclude;
     bool telemetry = false;            // also record the tm/ copies
     std::string compression = "zstd";  // zstd | lz4 | none
+    int compression_level = 1;         // zstd 1..19 (1: fastest)
     int chunk_kb = 1024;               // chunk size [KiB], 1..65536
     double chunk_max_s = 0.5;          // chunk duration bound [s], 0 = none
     double split_size_mb = 0;          // [MiB], 0 = one file
@@ -77,6 +78,9 @@ class RecorderNode final : public fw::Node {
     int queue_capacity = 16384;        // samples between the DDS threads and the writer
     int history_depth = 64;            // reader history per topic (KEEP_LAST)
     double duration_s = 0;             // stop after this long [s] (0 = until a signal)
+    // On a stop, samples already on their way are still written: the readers stay until none
+    // has come for 50 ms, at most this long [s] (0: stop at once).
+    double drain_s = 1.0;
     // Report ready only once each of these topics (comma-separated manifest names) has a
     // matched writer, at most ready_timeout_s (then exit 1): a lockstep harness that starts the
     // sim first then knows the recorder hears it.
@@ -101,6 +105,8 @@ class RecorderNode final : public fw::Node {
                                            return std::nullopt;
                                          return "must be zstd, lz4 or none (got '" + s + "')";
                                        });
+    p.compression_level =
+        n.get<int>("compression_level", p.compression_level, params::int_in_range(1, 19));
     p.chunk_kb = n.get<int>("chunk_kb", p.chunk_kb, params::int_in_range(1, 65536));
     p.chunk_max_s = n.get<double>("chunk_max_s", p.chunk_max_s, params::in_range(0, 3600));
     p.split_size_mb = n.get<double>("split_size_mb", p.split_size_mb, params::in_range(0, 1e6));
@@ -110,6 +116,7 @@ class RecorderNode final : public fw::Node {
         n.get<int>("queue_capacity", p.queue_capacity, params::int_in_range(16, 1 << 22));
     p.history_depth = n.get<int>("history_depth", p.history_depth, params::int_in_range(1, 100000));
     p.duration_s = n.get<double>("duration_s", p.duration_s, params::in_range(0, 1e7));
+    p.drain_s = n.get<double>("drain_s", p.drain_s, params::in_range(0, 60));
     p.ready_topics = n.get<std::string>("ready_topics", p.ready_topics);
     p.ready_timeout_s =
         n.get<double>("ready_timeout_s", p.ready_timeout_s, params::in_range(0, 3600));
@@ -124,6 +131,7 @@ class RecorderNode final : public fw::Node {
     selection_.telemetry = p_.telemetry;
     mcap::WriterOptions o;
     o.compression = compression_of(p_.compression);
+    o.compression_level = p_.compression_level;
     o.chunk_size_bytes = static_cast<std::uint64_t>(p_.chunk_kb) * 1024;
     o.chunk_max_duration_ns = static_cast<std::uint64_t>(p_.chunk_max_s * 1e9);
     o.split_size_bytes = static_cast<std::uint64_t>(p_.split_size_mb * 1024 * 1024);
@@ -340,10 +348,37 @@ class RecorderNode final : public fw::Node {
         head_ = (head_ + n) % ring_.size();
         count_ -= n;
       }
-      if (p_.duration_s > 0 && !duration_reached_ &&
+      if (p_.duration_s > 0 && !duration_reached_.load() &&
           fw::monotonic_ns() - start_ns_ > static_cast<std::int64_t>(p_.duration_s * 1e9)) {
-        duration_reached_ = true;
+        duration_reached_.store(true);
         context().request_shutdown(0);
+      }
+    }
+  }
+
+  // A stop usually comes with the run's end (a lockstep deployment brings everything down when
+  // the simulator exits): the last step's samples may still be in the transport or the reader
+  // history, and deleting the readers would lose them.
+  void wait_until_quiet() {
+    // duration_s reached: the recording ends there, not when the traffic stops.
+    if (p_.drain_s <= 0 || !participant_ || duration_reached_.load()) return;
+    auto received = [&] {
+      std::uint64_t n = 0;
+      for (const auto& r : readers_) n += r->received.load();
+      return n;
+    };
+    const std::int64_t end = fw::monotonic_ns() + static_cast<std::int64_t>(p_.drain_s * 1e9);
+    std::uint64_t last = received();
+    std::int64_t last_change = fw::monotonic_ns();
+    while (fw::monotonic_ns() < end) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+      const std::uint64_t n = received();
+      const std::int64_t now = fw::monotonic_ns();
+      if (n != last) {
+        last = n;
+        last_change = now;
+      } else if (now - last_change >= 50'000'000) {
+        return;
       }
     }
   }
@@ -351,6 +386,7 @@ class RecorderNode final : public fw::Node {
   void stop_all() {
     if (stopped_) return;
     stopped_ = true;
+    wait_until_quiet();
     // Stop the producers first, then drain what they queued.
     if (participant_) {
       for (auto& r : readers_) {
@@ -445,7 +481,7 @@ class RecorderNode final : public fw::Node {
 
   std::thread writer_thread_;
   std::atomic<bool> write_failed_{false};
-  bool duration_reached_ = false;
+  std::atomic<bool> duration_reached_{false};
   bool stopped_ = false;
   std::int64_t start_ns_ = 0;
 };
