@@ -14,7 +14,11 @@ add_executable(mcap_interop_writer mcap_interop_writer.cpp)
 target_link_libraries(mcap_interop_writer PRIVATE ascento_mcap ascento_msgs)
 add_executable(mcap_interop_reader mcap_interop_reader.cpp)
 target_link_libraries(mcap_interop_reader PRIVATE ascento_mcap)
-set_target_properties(mcap_interop_writer mcap_interop_reader PROPERTIES
+# The C++ side of a recording made by the recorder from live DDS: every message as the generated
+# types read it, for check_mcap.js.
+add_executable(mcap_interop_dump mcap_interop_dump.cpp)
+target_link_libraries(mcap_interop_dump PRIVATE ascento_replay)
+set_target_properties(mcap_interop_writer mcap_interop_reader mcap_interop_dump PROPERTIES
                       RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/test_bin)
 
 if(NOT ASCENTO_NODE OR NOT ASCENTO_NPM)
@@ -49,3 +53,18 @@ set_tests_properties(mcap_interop_ts_write PROPERTIES
 ascento_add_test(NAME mcap_interop_ts_read LABELS record TIMEOUT 60
   COMMAND $<TARGET_FILE:mcap_interop_reader> ${ASCENTO_INTEROP_DATA_DIR})
 set_tests_properties(mcap_interop_ts_read PROPERTIES FIXTURES_REQUIRED "mcap_interop_data;mcap_interop_ts")
+
+# A file the recorder wrote from live DDS in a lockstep closed-loop run (the replay regression's
+# reference recording, zstd chunks): every message decoded by the TypeScript reader must match
+# what the generated C++ types read from it.
+set(ASCENTO_INTEROP_RECORDED_DIR ${CMAKE_BINARY_DIR}/interop_recorded)
+ascento_add_test(NAME mcap_interop_recorded_dump LABELS record TIMEOUT 60
+  COMMAND $<TARGET_FILE:mcap_interop_dump>
+          ${PROJECT_SOURCE_DIR}/test/replay/data/closed_loop_reference.mcap
+          ${ASCENTO_INTEROP_RECORDED_DIR})
+set_tests_properties(mcap_interop_recorded_dump PROPERTIES FIXTURES_SETUP mcap_interop_recorded)
+ascento_add_test(NAME mcap_interop_recorded LABELS record TIMEOUT 180
+  COMMAND ${ASCENTO_NODE} ${CMAKE_CURRENT_SOURCE_DIR}/check_mcap.js
+          ${ASCENTO_INTEROP_NODE_DIR} ${ASCENTO_INTEROP_RECORDED_DIR})
+set_tests_properties(mcap_interop_recorded PROPERTIES
+                     FIXTURES_REQUIRED "mcap_interop_npm;mcap_interop_recorded")

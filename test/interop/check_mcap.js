@@ -7,6 +7,10 @@
 // Usage: node check_mcap.js NODE_MODULES_PARENT DATA_DIR
 //   NODE_MODULES_PARENT: the folder npm installed package.json's dependencies into
 //   DATA_DIR: holds expected.json and the MCAP files it lists
+// expected.json: {files, messages, and optionally compression: {FILE: "zstd" | "lz4" | ""},
+// match: "topic_sequence" (messages compared per topic in sequence order, for recordings whose
+// messages of one stamp came in any order; default: in log-time order), filter_topic (the topic
+// read alone through the message indexes; default "imu")}.
 // Exit status 0 only if every file decodes and every value matches.
 "use strict";
 
@@ -135,7 +139,7 @@ function checkMessages(label, got, expected) {
   if (mismatches > 5) fail(`${label}: ${mismatches} messages differ in all`);
 }
 
-async function readIndexed(file, compression, expectedCount) {
+async function readIndexed(file, compression, expectedCount, filterTopic) {
   const handle = await fs.promises.open(file, "r");
   try {
     const size = BigInt((await handle.stat()).size);
@@ -173,8 +177,8 @@ async function readIndexed(file, compression, expectedCount) {
     }
     // The message indexes must also allow reading a single topic.
     let imu = 0;
-    for await (const m of reader.readMessages({ topics: ["imu"] })) {
-      if (reader.channelsById.get(m.channelId).topic !== "imu") fail(`${label}: topic filter let another topic through`);
+    for await (const m of reader.readMessages({ topics: [filterTopic] })) {
+      if (reader.channelsById.get(m.channelId).topic !== filterTopic) fail(`${label}: topic filter let another topic through`);
       ++imu;
     }
     return { got, imu };
@@ -216,18 +220,28 @@ async function main() {
   await zstd.isLoaded;
   await decompressLz4.isLoaded;
   const expected = JSON.parse(fs.readFileSync(path.join(dataDir, "expected.json"), "utf8"));
-  const msgs = expected.messages;
+  // Per topic in sequence order: the order both sides agree on whatever the ties in log time.
+  const byTopicSequence = expected.match === "topic_sequence";
+  if (expected.match !== undefined && !byTopicSequence) throw new Error(`expected.json: unknown match ${expected.match}`);
+  const ordered = (list) => (byTopicSequence
+    ? [...list].sort((a, b) => (a.topic < b.topic ? -1 : a.topic > b.topic ? 1 : a.sequence - b.sequence))
+    : list);
+  const msgs = ordered(expected.messages);
   if (msgs.length === 0) throw new Error("expected.json lists no messages");
-  const compressionOf = { "interop_none.mcap": "", "interop_zstd.mcap": "zstd", "interop_lz4.mcap": "lz4" };
+  const compressionOf = { "interop_none.mcap": "", "interop_zstd.mcap": "zstd", "interop_lz4.mcap": "lz4", ...(expected.compression ?? {}) };
+  const filterTopic = expected.filter_topic ?? "imu";
   let firstDecoded = null;
   for (const name of expected.files) {
     const file = path.join(dataDir, name);
-    const { got, imu } = await readIndexed(file, compressionOf[name], msgs.length);
-    checkMessages(`${name} (indexed)`, got, msgs);
-    const imuExpected = msgs.filter((m) => m.topic === "imu").length;
-    if (imu !== imuExpected) fail(`${name} (indexed): ${imu} imu messages with a topic filter, expected ${imuExpected}`);
-    checkMessages(`${name} (streaming)`, readStreaming(file), msgs);
-    firstDecoded = firstDecoded ?? got;
+    if (!(name in compressionOf)) throw new Error(`expected.json: no compression given for ${name}`);
+    const { got, imu } = await readIndexed(file, compressionOf[name], msgs.length, filterTopic);
+    const gotOrdered = ordered(got);
+    checkMessages(`${name} (indexed)`, gotOrdered, msgs);
+    const imuExpected = msgs.filter((m) => m.topic === filterTopic).length;
+    if (imuExpected === 0) fail(`${name}: no ${filterTopic} message expected, the topic filter is not checked`);
+    if (imu !== imuExpected) fail(`${name} (indexed): ${imu} ${filterTopic} messages with a topic filter, expected ${imuExpected}`);
+    checkMessages(`${name} (streaming)`, ordered(readStreaming(file)), msgs);
+    firstDecoded = firstDecoded ?? gotOrdered;
   }
 
   // Negative control: changing any single expected leaf of the first message of every topic must

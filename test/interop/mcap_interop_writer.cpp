@@ -42,6 +42,7 @@
 #include "ascento/msg/simPubSubTypes.h"
 #include "ascento/msg/system.h"
 #include "ascento/msg/systemPubSubTypes.h"
+#include "message_fields.hpp"
 
 namespace {
 
@@ -186,181 +187,6 @@ class Filler {
   bool first_ = true;
 };
 
-#define F(name) f.field(#name, m.name())
-
-void fill(msg::Header& m, Filler& f) {
-  F(stamp_ns);
-  F(seq);
-  F(source_id);
-}
-void fill(msg::Imu& m, Filler& f) {
-  f.nested("header", m.header(), [](auto& h, Filler& ff) { fill(h, ff); });
-  F(angular_velocity_rad_s);
-  F(linear_acceleration_m_s2);
-  F(temperature_c);
-  F(sample_counter);
-  F(status);
-}
-void fill(msg::WheelState& m, Filler& f) {
-  f.nested("header", m.header(), [](auto& h, Filler& ff) { fill(h, ff); });
-  F(position_rad);
-  F(velocity_rad_s);
-  F(torque_nm);
-  F(bus_voltage_v);
-  F(statusword);
-  F(error_code);
-  F(drive_state);
-}
-void fill(msg::HipState& m, Filler& f) {
-  f.nested("header", m.header(), [](auto& h, Filler& ff) { fill(h, ff); });
-  F(position_rad);
-  F(velocity_rad_s);
-  F(torque_nm);
-  F(temperature_c);
-  F(error_code);
-  F(mode);
-  F(drive_state);
-}
-void fill(msg::Tof& m, Filler& f) {
-  f.nested("header", m.header(), [](auto& h, Filler& ff) { fill(h, ff); });
-  F(distance_m);
-  F(valid_mask);
-  F(num_sensors);
-}
-void fill(msg::StateEstimate& m, Filler& f) {
-  f.nested("header", m.header(), [](auto& h, Filler& ff) { fill(h, ff); });
-  F(theta_rad);
-  F(theta_dot_rad_s);
-  F(v_m_s);
-  F(omega_rad_s);
-  F(h_m);
-  F(beta_rad);
-  F(roll_rad);
-  F(x_m);
-  F(y_m);
-  F(gamma_rad);
-  F(s_m);
-  F(hip_position_rad);
-  F(hip_velocity_rad_s);
-  F(hip_torque_nm);
-  F(wheel_velocity_rad_s);
-  F(contact_probability);
-  F(ground_contact);
-  F(resting_position);
-  F(covariance_diag);
-  F(status);
-  F(rejected_inputs);
-}
-void fill(msg::ActuatorTargets& m, Filler& f) {
-  F(wheel_mode);
-  F(wheel_torque_nm);
-  F(wheel_damping_nm_s_rad);
-  F(hip_mode);
-  F(hip_position_rad);
-  F(hip_velocity_rad_s);
-  F(hip_torque_ff_nm);
-  F(hip_kp_nm_rad);
-  F(hip_kd_nm_s_rad);
-}
-void fill(msg::ControlProposal& m, Filler& f) {
-  f.nested("header", m.header(), [](auto& h, Filler& ff) { fill(h, ff); });
-  F(controller);
-  F(active);
-  F(ownership);
-  F(phase);
-  F(request_balance);
-  f.nested("targets", m.targets(), [](auto& t, Filler& ff) { fill(t, ff); });
-}
-void fill(msg::ActuatorCommand& m, Filler& f) {
-  f.nested("header", m.header(), [](auto& h, Filler& ff) { fill(h, ff); });
-  f.nested("targets", m.targets(), [](auto& t, Filler& ff) { fill(t, ff); });
-  F(mode);
-}
-void fill(msg::Setpoint& m, Filler& f) {
-  f.nested("header", m.header(), [](auto& h, Filler& ff) { fill(h, ff); });
-  F(v_m_s);
-  F(omega_rad_s);
-  F(h_m);
-  F(beta_rad);
-  F(enabled);
-  F(source);
-}
-void fill(msg::RobotMode& m, Filler& f) {
-  f.nested("header", m.header(), [](auto& h, Filler& ff) { fill(h, ff); });
-  F(mode);
-  F(phase);
-  F(wheel_owner);
-  F(hip_owner);
-  F(resting_position);
-  F(reason);
-  F(rejected_proposals);
-  F(safety_trips);
-  F(detail);
-}
-void fill(msg::LoopStats& m, Filler& f) {
-  F(cycles);
-  F(period_mean_us);
-  F(period_jitter_us);
-  F(period_max_us);
-  F(exec_mean_us);
-  F(exec_max_us);
-  F(overruns);
-  F(rejected_inputs);
-}
-void fill(msg::Heartbeat& m, Filler& f) {
-  f.nested("header", m.header(), [](auto& h, Filler& ff) { fill(h, ff); });
-  F(name);
-  F(host);
-  F(pid);
-  F(state);
-  F(idl_hash);
-  f.nested("loop", m.loop(), [](auto& l, Filler& ff) { fill(l, ff); });
-}
-void fill(msg::Disturbance& m, Filler& f) {
-  f.nested("header", m.header(), [](auto& h, Filler& ff) { fill(h, ff); });
-  F(id);
-  F(kind);
-  F(sensor);
-  F(start_ns);
-  F(duration_ns);
-  F(vector);
-  F(point_body_m);
-  F(magnitude);
-}
-void fill(msg::Path& m, Filler& f) {
-  f.nested("header", m.header(), [](auto& h, Filler& ff) { fill(h, ff); });
-  F(goal_id);
-  F(num_points);
-  F(x_m);
-  F(y_m);
-  F(speed_m_s);
-}
-void fill(msg::GroundTruth& m, Filler& f) {
-  f.nested("header", m.header(), [](auto& h, Filler& ff) { fill(h, ff); });
-  F(position_m);
-  F(orientation_xyzw);
-  F(linear_velocity_m_s);
-  F(angular_velocity_rad_s);
-  F(theta_rad);
-  F(theta_dot_rad_s);
-  F(v_m_s);
-  F(omega_rad_s);
-  F(h_m);
-  F(roll_rad);
-  F(gamma_rad);
-  F(axle_midpoint_m);
-  F(hip_position_rad);
-  F(wheel_velocity_rad_s);
-  F(wheel_contact);
-  F(body_contact);
-  F(lowest_point_z_m);
-  F(highest_point_z_m);
-  F(external_force_n);
-  F(payload_kg);
-  F(active_disturbances);
-  F(linkage_closure_error_m);
-}
-#undef F
 
 struct Sample {
   std::string topic;
@@ -381,7 +207,7 @@ struct Topic : TopicBase {
   Sample make(Filler& f) override {
     M m;
     f.open('{');
-    fill(m, f);
+    ascento::interop::fields(m, f);
     f.close('}');
     PubSub ps;
     eprosima::fastrtps::rtps::SerializedPayload_t payload(ps.getSerializedSizeProvider(&m)());
