@@ -55,7 +55,7 @@ void help() {
       << "         header.stamp_ns defaults to CLOCK_MONOTONIC, header.seq counts from 0 or the "
          "value given) and publish\n"
       << "         once, or --rate HZ for --count N samples (0: until SIGINT); first waits up to\n"
-      << "         2 s for --wait-readers readers (default 1)\n"
+      << "         --wait-timeout S (default 5) for --wait-readers readers (default 1)\n"
       << "Common: --domain N, --qos FILE, --participant-profile P, --timeout S (echo/hz: give up\n"
       << "after S s without a sample, exit 1).\n"
       << "Exit status: 0 ok, 1 runtime error or time-out, 64 usage.\n";
@@ -68,6 +68,7 @@ struct Options {
   double wait_s = 1.5, timeout_s = 0, rate_hz = 0;
   long count = -1;
   int window = 1000, wait_readers = 1;
+  double wait_readers_s = 5;
 };
 
 [[noreturn]] void usage_error(const std::string& what) {
@@ -112,6 +113,8 @@ Options parse(int argc, char** argv) {
       o.window = std::max(2, static_cast<int>(number()));
     } else if (a == "--wait-readers") {
       o.wait_readers = static_cast<int>(number());
+    } else if (a == "--wait-timeout") {
+      o.wait_readers_s = number();
     } else if (a.size() > 1 && a[0] == '-' && positional.size() < 2) {
       usage_error("unknown option '" + a + "'");
     } else {
@@ -287,7 +290,8 @@ int pub(fw::Context& ctx, const Options& o) {
   fdds::DataWriter* writer =
       publisher->create_datawriter_with_profile(raw_topic(ctx, r), ctx.writer_profile(r.family));
   if (!writer) throw std::runtime_error("could not create a writer on " + r.dds_name);
-  const std::int64_t wait_end = fw::monotonic_ns() + 2'000'000'000;
+  const std::int64_t wait_end =
+      fw::monotonic_ns() + static_cast<std::int64_t>(o.wait_readers_s * 1e9);
   while (o.wait_readers > 0 && !g_stop.load() && fw::monotonic_ns() < wait_end) {
     fdds::PublicationMatchedStatus st;
     writer->get_publication_matched_status(st);
@@ -297,6 +301,15 @@ int pub(fw::Context& ctx, const Options& o) {
       break;
     }
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  if (o.wait_readers > 0) {
+    fdds::PublicationMatchedStatus st;
+    writer->get_publication_matched_status(st);
+    if (st.current_count < o.wait_readers) {
+      std::cerr << "ascento topic: " << st.current_count << " of " << o.wait_readers
+                << " reader(s) matched after " << o.wait_readers_s
+                << " s; publishing anyway (samples may reach nobody)\n";
+    }
   }
   const long count = o.rate_hz > 0 ? (o.count > 0 ? o.count : -1) : 1;  // -1: until SIGINT
   const auto period = o.rate_hz > 0 ? static_cast<std::int64_t>(1e9 / o.rate_hz) : 0;

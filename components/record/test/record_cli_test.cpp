@@ -233,7 +233,8 @@ TEST_F(Cli, RecorderReportsSequenceGapsOfAWriter) {
   for (const char* seq : {"5", "20"}) {
     auto pub =
         spawn_dds({testing::bin_path("ascento-topic"), "pub", "jump_params",
-                   std::string("{header: {seq: ") + seq + "}}", "--rate", "50", "--count", "5"});
+                   std::string("{header: {seq: ") + seq + "}}", "--rate", "50", "--count", "5",
+                   "--wait-timeout", "30"});
     ASSERT_EQ(pub.wait_for_exit(20), 0) << pub.stderr_text();
   }
   ASSERT_TRUE(testing::wait_until([&] { return true; }, 0.3));

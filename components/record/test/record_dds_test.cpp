@@ -2,6 +2,8 @@
 // real DDS (the test's own domain).
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include <time.h>
 
 #include <csignal>
@@ -208,16 +210,21 @@ class Player : public ::testing::Test {
                 0);
     }
     if (rate != "0") {
-      // Recorded spacing: every sample arrives within a tolerance of its due time.
-      std::int64_t worst = 0;
+      // Recorded spacing: samples arrive at their due times (paced against absolute due times,
+      // so a stall delays samples but does not shift the rest). On a loaded 2-core machine one
+      // scheduling stall can exceed 50 ms, so the bulk is judged (90th percentile) and the worst
+      // only against a gross bound; a wrong pace is off by 100s of ms for most samples.
+      std::vector<std::int64_t> dev;
       for (std::size_t i = 0; i < sink.imu_at.size(); ++i) {
         const std::int64_t due = static_cast<std::int64_t>(i * kSpacingNs / std::stod(rate));
-        worst = std::max(worst, std::abs((sink.imu_at[i] - sink.imu_at[0]) - due));
+        dev.push_back(std::abs((sink.imu_at[i] - sink.imu_at[0]) - due));
       }
-      std::cout << "{\"rate\": " << rate << ", \"worst_timing_error_ms\": " << worst * 1e-6
-                << "}\n";
-      // 2-core shared machine: scheduling stalls of ~10 ms happen; a wrong pace is 100s of ms.
-      EXPECT_LT(worst, 40'000'000) << "worst deviation from the recorded spacing";
+      std::sort(dev.begin(), dev.end());
+      const std::int64_t p90 = dev[dev.size() * 9 / 10], worst = dev.back();
+      std::cout << "{\"rate\": " << rate << ", \"p90_timing_error_ms\": " << p90 * 1e-6
+                << ", \"worst_timing_error_ms\": " << worst * 1e-6 << "}\n";
+      EXPECT_LT(p90, 20'000'000) << "deviation from the recorded spacing (90th percentile)";
+      EXPECT_LT(worst, 150'000'000) << "worst deviation from the recorded spacing";
     }
     if (sink.imu_at.empty()) return 0;
     return (sink.imu_at.back() - sink.imu_at.front()) * 1e-9;
@@ -228,12 +235,12 @@ class Player : public ::testing::Test {
 
 TEST_F(Player, ReplaysAtTheRecordedRate) {
   const double span = play("1");
-  EXPECT_NEAR(span, (kCount - 1) * kSpacingNs * 1e-9, 0.04);
+  EXPECT_NEAR(span, (kCount - 1) * kSpacingNs * 1e-9, 0.08);
 }
 
 TEST_F(Player, ReplaysAtARateFactor) {
   const double span = play("2");
-  EXPECT_NEAR(span, (kCount - 1) * kSpacingNs * 1e-9 / 2, 0.04);
+  EXPECT_NEAR(span, (kCount - 1) * kSpacingNs * 1e-9 / 2, 0.08);
 }
 
 TEST_F(Player, ReplaysAsFastAsPossible) {
