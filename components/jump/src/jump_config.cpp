@@ -54,6 +54,8 @@ JumpConfig load_jump_config(const params::Node& n, const model::RobotParams& rob
       t.get<double>("velocity_tolerance_m_s", c.velocity_tolerance_m_s, positive());
   c.trigger_timeout_s = t.get<double>("timeout_s", c.trigger_timeout_s, in_range(0.01, 60.0));
   c.tof_max_age_s = t.get<double>("tof_max_age_s", c.tof_max_age_s, in_range(0.001, 1.0));
+  c.tof_fix_distance_m =
+      t.get<double>("tof_fix_distance_m", c.tof_fix_distance_m, in_range(0.01, 5.0));
   t.reject_unknown_keys();
 
   const params::Node e = n.child("extract");
@@ -65,6 +67,7 @@ JumpConfig load_jump_config(const params::Node& n, const model::RobotParams& rob
   c.extract_timeout_s = e.get<double>("timeout_s", c.extract_timeout_s, in_range(0.01, 5.0));
   c.apex_margin_m = e.get<double>("apex_margin_m", c.apex_margin_m, in_range(0.0, 0.5));
   c.predict_dt_s = e.get<double>("predict_dt_s", c.predict_dt_s, in_range(1e-6, 1e-3));
+  c.min_scale = e.get<double>("min_scale", c.min_scale, in_range(0.0, 1.0));
   e.reject_unknown_keys();
   if (c.takeoff_height_m <= c.retract_height_m + 0.05) {
     e.fail("takeoff_height_m", "must exceed retract.height_m by more than 0.05 m");

@@ -53,7 +53,8 @@ JumpController::JumpController(const model::RobotParams& robot, const JumpConfig
 PresetConfig JumpController::resolve(const JumpRequest& r) const noexcept {
   PresetConfig p = cfg_.presets[static_cast<int>(r.preset)];
   if (r.height_m > 0) p.height_m = r.height_m;
-  if (r.preset != Preset::kOnSpot) p.forward_velocity_m_s = r.forward_velocity_m_s;
+  if (r.preset != Preset::kOnSpot && r.forward_velocity_m_s != 0)
+    p.forward_velocity_m_s = r.forward_velocity_m_s;
   if (r.preset == Preset::kOntoStep && r.trigger_distance_m > 0)
     p.trigger_distance_m = r.trigger_distance_m;
   return p;
@@ -141,11 +142,14 @@ JumpOutput JumpController::update(const JumpInput& in) noexcept {
       active_ = resolve(request_);
       // The margin covers what the model leaves out (series spring, leg inertia, the pick-up
       // impact).
-      scale_ = takeoff_.scale_for_apex(active_.height_m + cfg_.apex_margin_m);
+      scale_ =
+          std::max(cfg_.min_scale, takeoff_.scale_for_apex(active_.height_m + cfg_.apex_margin_m));
       predicted_apex_ = takeoff_.apex_for_scale(scale_);
       retract_from_[0] = in.hip_position_rad[0];
       retract_from_[1] = in.hip_position_rad[1];
       sync_integral_ = 0;
+      step_seen_ = false;
+      step_distance_m_ = 0;
       enter(Phase::kRetract, in, out, Result::kInProgress, predicted_apex_, "");
     }
   } else if (in_jump && !finite) {
@@ -174,8 +178,19 @@ JumpOutput JumpController::update(const JumpInput& in) noexcept {
       const bool speed_ok =
           std::abs(in.v_m_s - active_.forward_velocity_m_s) <= cfg_.velocity_tolerance_m_s;
       const bool needs_step = request_.preset == Preset::kOntoStep;
-      const bool step_ok = !needs_step || (in.tof_valid && std::isfinite(in.tof_distance_m) &&
-                                           in.tof_distance_m <= active_.trigger_distance_m);
+      if (needs_step) {
+        // The latest reading of the face, carried on by the distance driven once the sensor no
+        // longer sees the face (closer than its view reaches, the ray passes over the edge).
+        if (step_seen_) step_distance_m_ -= std::max(0.0, in.v_m_s) * dt;
+        if (in.tof_valid && std::isfinite(in.tof_distance_m) && in.tof_distance_m >= 0 &&
+            in.tof_distance_m <= cfg_.tof_fix_distance_m) {
+          step_distance_m_ =
+              step_seen_ ? std::min(step_distance_m_, in.tof_distance_m) : in.tof_distance_m;
+          step_seen_ = true;
+        }
+      }
+      const bool step_ok =
+          !needs_step || (step_seen_ && step_distance_m_ <= active_.trigger_distance_m);
       if (speed_ok && step_ok) {
         enter(Phase::kExtract, in, out, Result::kInProgress, scale_, "");
       } else if (since > cfg_.trigger_timeout_s) {

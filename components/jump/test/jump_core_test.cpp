@@ -230,6 +230,33 @@ TEST_F(JumpCore, OntoStepTriggersOnTheTofDistance) {
   EXPECT_EQ(step(kModeJumping).proposal.phase, Phase::kExtract);
 }
 
+TEST_F(JumpCore, OntoStepCarriesTheDistanceOnOnceTheStepIsOutOfView) {
+  JumpRequest r;
+  r.preset = Preset::kOntoStep;
+  r.forward_velocity_m_s = 0.8;
+  r.trigger_distance_m = 0.3;
+  ASSERT_TRUE(core_.set_request(r));
+  in_.v_m_s = 0.8;
+  start();
+  run_until(Phase::kTrigger, 2000);
+  // Farther than the fix distance: the floor, not the step.
+  in_.tof_valid = true;
+  in_.tof_distance_m = c_.jump.tof_fix_distance_m + 0.05;
+  if (in_.tof_distance_m <= 5.0) {
+    for (int k = 0; k < 100; ++k) ASSERT_EQ(step(kModeJumping).proposal.phase, Phase::kTrigger);
+  }
+  // One reading of the face 0.1 m beyond the trigger distance, then none: 0.1 m at 0.8 m/s
+  // later is 125 steps.
+  in_.tof_distance_m = 0.4;
+  ASSERT_LE(in_.tof_distance_m, c_.jump.tof_fix_distance_m);
+  ASSERT_EQ(step(kModeJumping).proposal.phase, Phase::kTrigger);
+  in_.tof_valid = false;
+  int n = 1;
+  while (step(kModeJumping).proposal.phase == Phase::kTrigger && n < 1000) ++n;
+  EXPECT_NEAR(n, 125, 2);
+  EXPECT_EQ(core_.phase(), Phase::kExtract);
+}
+
 TEST_F(JumpCore, NonFiniteEstimateAborts) {
   start();
   step(kModeJumping);
@@ -279,6 +306,30 @@ TEST_F(JumpCore, SynchronisingPidPullsTheLegsTogether) {
   EXPECT_LT(o.proposal.targets.hip_torque_ff_nm[0], o.proposal.targets.hip_torque_ff_nm[1]);
 }
 
+TEST(JumpCoreScale, MinimumScaleFloorsTheExtractionAndThePrediction) {
+  // A low jump's scale from the take-off model is below the floor: the floor is used and the
+  // predicted apex is the floor's, so the status reports what the robot will really do.
+  auto c = testing::load_configs({"jump.extract.min_scale=0.0"});
+  JumpController free_core(c.robot, c.jump);
+  c = testing::load_configs({"jump.extract.min_scale=0.5"});
+  JumpController floored(c.robot, c.jump);
+  const auto legs = model::make_leg_kinematics(c.robot);
+  JumpInput in;
+  in.hip_position_rad = {legs.hip_angle_for_height(0.45), legs.hip_angle_for_height(0.45)};
+  for (JumpController* core : {&free_core, &floored}) {
+    in.stamp_ns = 1'000'000;
+    in.mode = kModeBalancing;
+    core->update(in);
+    in.stamp_ns = 2'000'000;
+    in.mode = kModeJumping;
+    ASSERT_EQ(core->update(in).proposal.phase, Phase::kRetract);
+  }
+  EXPECT_LT(free_core.extraction_scale(), 0.5);
+  EXPECT_DOUBLE_EQ(floored.extraction_scale(), 0.5);
+  EXPECT_GT(floored.predicted_apex_m(), free_core.predicted_apex_m());
+  EXPECT_NEAR(floored.predicted_apex_m(), floored.takeoff_model().apex_for_scale(0.5), 1e-9);
+}
+
 TEST_F(JumpCore, BadRequestsKeepThePreviousOne) {
   JumpRequest r;
   r.height_m = std::nan("");
@@ -313,6 +364,7 @@ TEST(JumpConfig, BadValuesNameFileAndKey) {
   EXPECT_THROW(testing::load_configs({"jump.extract.takeoff_height_m=0.32"}), params::ConfigError);
   EXPECT_THROW(testing::load_configs({"jump.retract.height_m=0.7"}), params::ConfigError);
   EXPECT_THROW(testing::load_configs({"jump.land.typo=1"}), params::ConfigError);
+  EXPECT_THROW(testing::load_configs({"jump.extract.min_scale=1.5"}), params::ConfigError);
   EXPECT_NO_THROW(testing::load_configs());
 }
 

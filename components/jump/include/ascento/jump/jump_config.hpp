@@ -36,13 +36,22 @@ struct JumpConfig {
   double velocity_tolerance_m_s = 0.15;
   double trigger_timeout_s = 6.0;  // velocity or step not reached: aborted
   double tof_max_age_s = 0.1;
+  // Onto a step: readings up to this distance are taken as the step's face. Below the distance the
+  // sensor can see the face from (the ray passes over the edge), the distance is carried on with
+  // the distance driven since (the estimate's v): the reading of a tilted sensor shortens by
+  // 1/cos(tilt) of the distance driven, so this errs late by that share (6 % at 20 deg).
+  double tof_fix_distance_m = 5.0;
 
   // Extract: envelope torque scaled by the profile, plus a PID keeping the hips together.
   double takeoff_height_m = 0.65;  // extraction ends when the mean hip angle reaches this height's
   double sync_kp_nm_rad = 200, sync_ki_nm_rad_s = 400, sync_kd_nm_s_rad = 5;
   double extract_timeout_s = 0.5;
   double apex_margin_m = 0.05;  // added to the requested apex when choosing the profile
-  double predict_dt_s = 1e-4;   // integration step of the take-off prediction
+  // Smallest extraction torque scale, [0, 1]: a short extraction keeps the ground phase, in which
+  // the hips' reaction pitches the body and the accelerometer's tilt is disturbed, brief. A low
+  // jump is then higher than asked for (the predicted apex says by how much).
+  double min_scale = 0.0;
+  double predict_dt_s = 1e-4;  // integration step of the take-off prediction
 
   // Flight: spring-damper toward the tucked posture.
   double flight_height_m = 0.35;

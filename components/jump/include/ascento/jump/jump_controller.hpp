@@ -70,6 +70,8 @@ class JumpController {
   double retract_from_[2] = {0, 0};
   double scale_ = 1, predicted_apex_ = 0;
   double sync_integral_ = 0;
+  bool step_seen_ = false;      // onto a step: the ToF has seen the step's face
+  double step_distance_m_ = 0;  // its distance now, from the readings and the distance driven
 };
 
 }  // namespace ascento::jump
