@@ -68,6 +68,7 @@ class RecoveryNode final : public fw::Node {
     in.mode = mode_;
     in.theta_rad = e.theta_rad();
     in.theta_dot_rad_s = e.theta_dot_rad_s();
+    in.v_m_s = e.v_m_s();
     in.roll_rad = e.roll_rad();
     for (int i = 0; i < 2; ++i) {
       in.hip_position_rad[i] = e.hip_position_rad()[i];

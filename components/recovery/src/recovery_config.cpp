@@ -34,6 +34,7 @@ RecoveryConfig load_recovery_config(const params::Node& n, const model::RobotPar
   c.handover_tilt_rad =
       a.get<double>("handover_tilt_rad", c.handover_tilt_rad, in_range(0.01, 0.5));
   c.apply_timeout_s = a.get<double>("timeout_s", c.apply_timeout_s, in_range(0.1, 20.0));
+  c.apply_max_speed_m_s = a.get<double>("max_speed_m_s", c.apply_max_speed_m_s, in_range(0.1, 5.0));
   a.reject_unknown_keys();
   if (c.coast_tilt_rad < c.handover_tilt_rad)
     a.fail("coast_tilt_rad", "must be >= handover_tilt_rad");

@@ -9,7 +9,7 @@ namespace {
 
 bool finite_input(const RecoveryInput& in) {
   bool ok = std::isfinite(in.theta_rad) && std::isfinite(in.theta_dot_rad_s) &&
-            std::isfinite(in.roll_rad);
+            std::isfinite(in.v_m_s) && std::isfinite(in.roll_rad);
   for (int i = 0; i < 2; ++i) {
     ok = ok && std::isfinite(in.hip_position_rad[i]) && std::isfinite(in.hip_velocity_rad_s[i]);
   }
@@ -162,6 +162,9 @@ RecoveryOutput RecoveryController::update(const RecoveryInput& in) noexcept {
       case Phase::kApplyTorque:
         if (std::abs(in.theta_rad) < cfg_.handover_tilt_rad) {
           enter(Phase::kHandover, in, out, Result::kSucceeded, "");
+        } else if (std::abs(in.v_m_s) > cfg_.apply_max_speed_m_s) {
+          // The torque drives the robot along the floor instead of rotating the body up.
+          enter(Phase::kAborted, in, out, Result::kAborted, "stand-up: skidding, not rising");
         } else if (since > cfg_.apply_timeout_s) {
           enter(Phase::kAborted, in, out, Result::kAborted, "stand-up: not upright in time");
         }

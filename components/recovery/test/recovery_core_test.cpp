@@ -169,6 +169,25 @@ TEST_F(RecoveryCore, StandUpTimesOut) {
   EXPECT_EQ(events_.back().result, Result::kAborted);
 }
 
+TEST_F(RecoveryCore, SkiddingInsteadOfRisingAborts) {
+  // Planking, forward torque: a robot that slides along the floor faster than the limit while
+  // its body does not come up is stopped (the simulator's planking robot skidded 10 m).
+  in_.resting = Resting::kPlanking;
+  in_.theta_rad = 1.0;
+  step(kResting);
+  ASSERT_EQ(step(kModeStandingUp).proposal.phase, Phase::kApplyTorque);
+  in_.v_m_s = l_.cfg.apply_max_speed_m_s - 0.01;
+  EXPECT_EQ(step(kModeStandingUp).proposal.phase, Phase::kApplyTorque);
+  in_.v_m_s = l_.cfg.apply_max_speed_m_s + 0.01;
+  const auto o = step(kModeStandingUp);
+  EXPECT_EQ(o.proposal.phase, Phase::kAborted);
+  EXPECT_FALSE(o.proposal.active);
+  EXPECT_EQ(o.proposal.targets.wheel_torque_nm[0], 0.0);
+  ASSERT_FALSE(events_.empty());
+  EXPECT_EQ(events_.back().result, Result::kAborted);
+  EXPECT_NE(std::string(events_.back().detail.data()).find("skidding"), std::string::npos);
+}
+
 TEST_F(RecoveryCore, NonFiniteAndRollAbort) {
   in_.resting = Resting::kPlanking;
   in_.theta_rad = 1.2;

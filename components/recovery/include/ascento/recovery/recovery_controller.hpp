@@ -71,6 +71,7 @@ struct RecoveryConfig {
   double coast_tilt_rad = 0.45;
   double handover_tilt_rad = 0.2;
   double apply_timeout_s = 4.0;
+  double apply_max_speed_m_s = 1.5;  // faster while the torque is on: skidding, not rising (abort)
   double roll_limit_rad = 0.6;
   double sit_torque_nm = 0.6;  // per wheel
   bool sit_backward = true;    // sit (lean back) rather than plank
@@ -86,6 +87,7 @@ struct RecoveryInput {
   std::uint8_t mode = 0;  // RobotMode.mode last received
   double theta_rad = 0;   // full circle (-pi, pi], 0 upright, + forward
   double theta_dot_rad_s = 0;
+  double v_m_s = 0;  // forward velocity of the axle midpoint
   double roll_rad = 0;
   std::array<double, 2> hip_position_rad{};
   std::array<double, 2> hip_velocity_rad_s{};
