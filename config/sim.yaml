@@ -64,6 +64,8 @@ sim:
     max_range_m: 2.0
     noise_std_m: 0.01
     sensors:
-      # [A] Next to the wheels at the body's front bottom, looking forward, 10 deg down.
-      - {position_body_m: [0.12, 0.15, -0.07], direction_body: [0.985, 0.0, -0.174]}
-      - {position_body_m: [0.12, -0.15, -0.07], direction_body: [0.985, 0.0, -0.174]}
+      # [A] Next to the wheels at the body's front bottom, looking forward, 20 deg down: crouched
+      # for a jump (sensors 0.24 m up) they see a 0.10 m step's face 0.38 to 0.66 m ahead; at
+      # 10 deg only 0.79 to 1.36 m ahead, and the paper's 0.9 m run-up starts closer than that.
+      - {position_body_m: [0.12, 0.15, -0.07], direction_body: [0.940, 0.0, -0.342]}
+      - {position_body_m: [0.12, -0.15, -0.07], direction_body: [0.940, 0.0, -0.342]}

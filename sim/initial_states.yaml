@@ -5,6 +5,8 @@ initial_states:
   standing:        {kind: standing, height_m: 0.45}
   standing_low:    {kind: standing, height_m: 0.33}
   standing_high:   {kind: standing, height_m: 0.62}
+  # The paper's step jump (V-B, sim/worlds/step_10cm.yaml): the axle 0.9 m before the step's edge.
+  before_step_10cm: {kind: standing, height_m: 0.45, position_xy_m: [0.579, 0.0]}
   # With robot.yaml's linkage the knee points forward and down, so the postures differ from the
   # paper's photos in which parts touch (sim/README.md, "Resting positions"):
   # Laying: on its back, legs retracted, wheels off the floor.

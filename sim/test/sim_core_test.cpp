@@ -179,13 +179,14 @@ TEST(Sensors, EncodersAreQuantised) {
 }
 
 TEST(Sensors, TofSeesTheStepAtItsGeometricDistance) {
-  const SimSetup s = setup("standing", {}, "step_10cm");
+  // 0.9 m before the step the rays meet its face.
+  const SimSetup s = setup("before_step_10cm", {}, "step_10cm");
   auto core = make_core(s, 9);
   ASSERT_TRUE(core->tof_due());
   const Tof& t = core->tof();
   ASSERT_EQ(t.num_sensors, 2);
-  // Hand calculation: the ray from the sensor, down its axis, meets either the step's face
-  // (x = 1.5) or its top (z = 0.10) or the floor.
+  // Hand calculation: the ray from the sensor, down its axis, meets the floor before the step,
+  // the step's face (x = 1.5) or its top (z = 0.10).
   const GroundTruth& g = core->ground_truth();
   for (int i = 0; i < 2; ++i) {
     const auto& sc = s.sim.tof.sensors[i];
@@ -193,16 +194,24 @@ TEST(Sensors, TofSeesTheStepAtItsGeometricDistance) {
                               sc.position_body_m;  // upright at start, yaw 0
     const Eigen::Vector3d d = sc.direction_body;
     double dist = (1.5 - o.x()) / d.x();
-    if (o.z() + dist * d.z() > 0.10) dist = (0.10 - o.z()) / d.z();
+    if (o.z() + dist * d.z() < 0.0) dist = o.z() / -d.z();
+    else if (o.z() + dist * d.z() > 0.10) dist = (0.10 - o.z()) / d.z();
     ASSERT_TRUE(t.valid_mask & (1u << i));
     EXPECT_NEAR(t.distance_m[i], dist, 4 * s.sim.tof.noise_std_m) << "sensor " << i;
   }
   // The next sample comes at the sensor's rate.
   core->step(hold_hips(core->leg(0).hip_angle_rad));
   EXPECT_FALSE(core->tof_due());
-  // On a flat floor the rays meet the ground beyond the 2 m range: no valid reading.
-  auto flat = make_core(setup("standing"), 9);
-  EXPECT_EQ(flat->tof().valid_mask, 0);
+  // On a flat floor the rays meet the ground.
+  const SimSetup sf = setup("standing");
+  auto flat = make_core(sf, 9);
+  ASSERT_EQ(flat->tof().valid_mask, 3);
+  const GroundTruth& gf = flat->ground_truth();
+  for (int i = 0; i < 2; ++i) {
+    const auto& sc = sf.sim.tof.sensors[i];
+    const double z = gf.position_m[2] + sc.position_body_m.z();
+    EXPECT_NEAR(flat->tof().distance_m[i], z / -sc.direction_body.z(), 4 * sf.sim.tof.noise_std_m);
+  }
 }
 
 TEST(World, ObstaclesAreSolid) {
