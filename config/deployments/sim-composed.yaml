@@ -6,8 +6,11 @@ deployment:
   processes:
     - name: stack
       executable: ascento_container
-      nodes: [estimator, lqr, supervisor]
-      config: [config/robot.yaml, config/controllers.yaml]
+      nodes: [estimator, lqr, jump, recovery, supervisor]
+      config: [config/robot.yaml, config/controllers.yaml, config/jump.yaml, config/recovery.yaml]
+      params:
+        supervisor.fusion.wait_for_jump: "true"
+        supervisor.fusion.wait_for_recovery: "true"
     - name: simulator
       executable: ascento_sim
       after: [stack]
