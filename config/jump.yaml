@@ -7,12 +7,12 @@ jump:
   presets:                       # JumpParams.preset; a request's non-zero fields override these
     on_spot: {height_m: 0.10, forward_velocity_m_s: 0.0}
     while_driving: {height_m: 0.10, forward_velocity_m_s: 1.0}
-    onto_step: {height_m: 0.15, forward_velocity_m_s: 0.8, trigger_distance_m: 0.35}
+    onto_step: {height_m: 0.15, forward_velocity_m_s: 0.65, trigger_distance_m: 0.18}
   start_tilt_max_rad: 0.15       # a jump needs |theta| below this when it starts
   abort_tilt_rad: 0.6            # |theta| beyond this on the ground aborts
   retract:
     height_m: 0.31               # crouch before take-off
-    duration_s: 0.6              # quintic trajectory from the balancing height
+    duration_s: 1.0              # quintic trajectory from the balancing height
     tolerance_rad: 0.05
     timeout_s: 1.5
     kp_nm_rad: 150
@@ -21,6 +21,7 @@ jump:
     velocity_tolerance_m_s: 0.15
     timeout_s: 6.0
     tof_max_age_s: 0.1
+    tof_fix_distance_m: 0.45     # below the floor's reading when crouched and leaning 0.15 rad (sensors 20 deg down)
   extract:
     takeoff_height_m: 0.65       # take-off when the mean hip angle reaches this height's
     sync_kp_nm_rad: 200          # PID on the left-right hip difference
@@ -28,16 +29,17 @@ jump:
     sync_kd_nm_s_rad: 5
     timeout_s: 0.5
     apex_margin_m: 0.05          # added to the requested apex: what the take-off model leaves out
+    min_scale: 0.27              # floor of the torque scale: extraction in ~0.2 s (simulator runs)
     predict_dt_s: 1.0e-4
   flight:
-    height_m: 0.35               # tucked posture (virtual spring-damper target)
-    kp_nm_rad: 60
-    kd_nm_s_rad: 2.5
+    height_m: 0.40               # tucked posture (virtual spring-damper target)
+    kp_nm_rad: 25
+    kd_nm_s_rad: 1.5
     contact_min_flight_s: 0.05
-    contact_torque_nm: 8.0       # mean hip torque toward extension that means touchdown
+    contact_torque_nm: 0.5       # mean hip torque toward extension that means touchdown
     timeout_s: 1.2               # no touchdown by then: aborted
   land:
-    height_m: 0.40
+    height_m: 0.45               # the balancing height: the LQR's hip targets take over smoothly
     kp_nm_rad: 80
     kd_nm_s_rad: 4
     duration_s: 0.25

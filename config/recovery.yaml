@@ -2,7 +2,7 @@
 # height h (robot.yaml); tilts are |theta| from upright.
 recovery:
   period_s: 0.001
-  hip_kp_nm_rad: 120             # impedance of the hip targets
+  hip_kp_nm_rad: 200             # impedance of the hip targets (holds the crouch against the knee spring)
   hip_kd_nm_s_rad: 4
   crouch_height_m: 0.31          # legs in while the wheels act
   roll_limit_rad: 0.6            # tipping sideways aborts
@@ -20,6 +20,7 @@ recovery:
     coast_tilt_rad: 0.45         # no torque below this: the body coasts up
     handover_tilt_rad: 0.2       # the LQR takes over below this
     timeout_s: 4.0
+    max_speed_m_s: 1.5           # faster: skidding along the floor, not rising (aborted)
   sit_down:
     wheel_torque_nm: 0.6         # small torque that picks the direction
     direction: back              # back: sitting, front: planking

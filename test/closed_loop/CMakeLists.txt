@@ -15,3 +15,13 @@ add_dependencies(supervisor_closed_loop_test ${closed_loop_deps})
 ascento_add_test(NAME estimator_closed_loop_test SOURCES estimator_closed_loop_test.cpp
   LIBS ascento_framework ascento_testing LABELS estimator LOCKSTEP TIMEOUT 900)
 add_dependencies(estimator_closed_loop_test ${closed_loop_deps})
+
+# The jump and recovery controllers in the closed loop (issue 8): every component its own process.
+if(TARGET ascento_jump AND TARGET ascento_recovery)
+  ascento_add_test(NAME jump_closed_loop_test SOURCES jump_closed_loop_test.cpp
+    LIBS ascento_framework ascento_testing LABELS jump LOCKSTEP TIMEOUT 600)
+  add_dependencies(jump_closed_loop_test ${closed_loop_deps} ascento_jump ascento_recovery)
+  ascento_add_test(NAME recovery_closed_loop_test SOURCES recovery_closed_loop_test.cpp
+    LIBS ascento_framework ascento_testing LABELS recovery LOCKSTEP TIMEOUT 600)
+  add_dependencies(recovery_closed_loop_test ${closed_loop_deps} ascento_jump ascento_recovery)
+endif()
