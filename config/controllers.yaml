@@ -35,7 +35,8 @@ estimator:
   noise:
     gyro_rad_s: 0.005          # per-sample gyro noise at period_s (rad/s)
     gyro_bias_walk_rad_s2: 0.0002  # bias random walk (rad/s per sqrt(s))
-    gyro_bias_initial_rad_s: 0.05  # initial bias uncertainty (rad/s)
+    gyro_bias_initial_rad_s: 0.005 # initial bias uncertainty (rad/s): the IMU driver calibrates
+                                   # the gyro at standstill (residual ~0.001 rad/s, 0.05 deg/s)
     accel_m_s2: 0.8            # tilt measurement noise incl. unmodelled motion (m/s^2)
     accel_gate_m_s2: 2.0       # | |f - a_known| - g | above this: no tilt from the accelerometer
     accel_process_m_s2: 0.5    # velocity prediction noise (m/s^2 per sqrt(Hz))

@@ -251,8 +251,7 @@ static void step_jump(bool estimator_only) {
 
 TEST(JumpClosedLoop, OntoATenCentimetreStepWithPaperRunUpAndRoom) { step_jump(false); }
 
-// Not met yet: the estimator's theta error through the step jump measured 2.9 deg (0.050 rad).
-// The peak is at 0.5 s, when the run-up starts (the LQR first rolls back to lean forward) while
-// the legs begin to retract; crouched at speed it is below 0.7 deg, in flight 0.7 deg, after
-// landing 1.4 deg. The estimator (components/estimator) is being reworked; enable this with it.
-TEST(JumpClosedLoop, DISABLED_EstimatorThetaErrorThroughTheStepJumpBelowTwoDegrees) { step_jump(true); }
+// The estimator's theta error through the step jump (1.1 deg measured). It was 2.9 deg while
+// the estimator assumed an uncalibrated gyro (initial bias uncertainty 0.05 rad/s): the hard
+// start of the run-up, 0.1 s after power-on, then pulled the bias estimate with it.
+TEST(JumpClosedLoop, EstimatorThetaErrorThroughTheStepJumpBelowTwoDegrees) { step_jump(true); }
