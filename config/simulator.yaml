@@ -15,5 +15,8 @@ simulator:
     # run with status 3: never hung on, never silently replaced (a loaded 2-core machine stalls
     # for hundreds of milliseconds now and then, so this is generous).
     answer_timeout_s: 10
+    # After the last step the writers stay up this long (wall time) before the process ends, so
+    # that a recorder still behind takes every step (scenario runs set it).
+    end_linger_s: 0
   realtime:
     rate_factor: 1.0         # sim seconds per wall second

@@ -151,6 +151,7 @@ class SimNode final : public fw::Node {
     int expect_command_writers = 1;
     double ready_timeout_s = 60;
     double answer_timeout_s = 10;
+    double end_linger_s = 0;  // lockstep: wall time the writers stay up after the last step
     double rate_factor = 1.0;
     std::vector<Disturbance> scripted;  // applied from the start: deterministic timelines
   };
@@ -216,6 +217,7 @@ class SimNode final : public fw::Node {
     p.expect_command_writers = ls.get<int>("expect_command_writers", 1, params::int_in_range(0, 10));
     p.ready_timeout_s = ls.get<double>("ready_timeout_s", 60, params::positive());
     p.answer_timeout_s = ls.get<double>("answer_timeout_s", 10, params::positive());
+    p.end_linger_s = ls.get<double>("end_linger_s", 0, params::in_range(0, 60));
     ls.reject_unknown_keys();
     const auto rt = n.child("realtime");
     p.rate_factor = rt.get<double>("rate_factor", 1.0, params::in_range(0.01, 100));
@@ -378,6 +380,10 @@ class SimNode final : public fw::Node {
                     max_abs_theta_, core_.ground_truth().axle_midpoint_m[0],
                     static_cast<unsigned long long>(body_contact_steps_), step0_repeats_);
         std::fflush(stdout);
+        // A reader still taking the last steps (a recorder) reads them from this process's
+        // writers: they stay up a while before the process ends.
+        const auto linger_end = fw::monotonic_ns() + static_cast<std::int64_t>(p_.end_linger_s * 1e9);
+        while (!stop_.load() && fw::monotonic_ns() < linger_end) std::this_thread::sleep_for(std::chrono::milliseconds(10));
         context().request_shutdown(0);
         return;
       }
