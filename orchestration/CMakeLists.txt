@@ -14,6 +14,7 @@ endforeach()
 add_custom_target(ascento_cli ALL DEPENDS ${cli_outputs})
 
 add_subdirectory(launcher)
+add_subdirectory(scenario)
 
 # The container: one executable hosting every node type of the build, for composed deployments
 # (`ascento_container --node estimator --node lqr --node supervisor`).
@@ -21,11 +22,4 @@ get_property(node_libs GLOBAL PROPERTY ASCENTO_NODE_LIBRARIES)
 list(REMOVE_DUPLICATES node_libs)
 if(node_libs)
   ascento_node_executable(NAME ascento_container NODES ${node_libs} DEFAULT supervisor)
-endif()
-
-# The main job as a test: the showcase must keep the robot up.
-if(TARGET ascento_estimator AND TARGET ascento_supervisor AND TARGET ascento_sim)
-  ascento_add_test(NAME showcase_test
-    COMMAND ${CMAKE_BINARY_DIR}/bin/ascento showcase --log-dir ${CMAKE_BINARY_DIR}/showcase_test_log
-    LABELS scenario LOCKSTEP TIMEOUT 300)
 endif()

@@ -14,6 +14,7 @@ packages=(
   cyclonedds-tools
   # maths, physics, configuration
   libeigen3-dev libbullet-dev libyaml-cpp-dev
+  gnuplot-nox  # scenario plots (PNG through the pngcairo terminal)
   # recording compression, systemd integration
   libzstd-dev liblz4-dev libsystemd-dev systemd
   # networking and CAN tooling; QEMU and busybox boot a kernel with a real CAN stack for the

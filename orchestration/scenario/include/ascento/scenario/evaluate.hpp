@@ -1,0 +1,57 @@
+// The recorded run as named time series, and the pass criteria evaluated over them.
+//
+//   RunData run = read_recording("out/recording.mcap");   // ground truth, states, commands, modes
+//   std::vector<Result> r = evaluate(scenario, run);
+//
+// Time is the sample stamp in seconds of sim time. Signals (signal_names()):
+//   ground truth: theta_deg, theta_dot (rad/s), v (m/s), omega (rad/s), h (m), x, y (axle
+//     midpoint, m), z (body reference point, m), roll_deg, lowest_z, highest_z (m, whole robot),
+//     body_contact (0/1), wheels_on_ground (0..2), distance (m of path of the axle midpoint)
+//   wheel_state: wheel_torque_left/right (Nm, measured); hip_state: hip_angle_left/right (rad),
+//   hip_torque_left/right (Nm, measured); actuator_command: command_wheel_torque_left/right;
+//   state_estimate: estimate_theta_deg, estimate_v; robot_mode: mode (MODE_* number).
+#pragma once
+
+#include <map>
+#include <string>
+#include <vector>
+
+#include "ascento/scenario/scenario.hpp"
+
+namespace ascento::scenario {
+
+struct Series {
+  std::vector<double> t;  // s, non-decreasing
+  std::vector<double> x;
+};
+
+struct ModeSample {
+  double t_s = 0;
+  int mode = 0;
+  std::string detail;
+};
+
+struct RunData {
+  std::map<std::string, Series> signals;
+  std::vector<ModeSample> modes;                     // robot_mode samples in time order
+  std::map<std::string, std::string> recorder_summary;  // ascento.recorder_summary metadata
+  double start_s = 0, end_s = 0;                     // first and last ground-truth stamps
+};
+
+// Reads a recording written by the recorder. Throws std::runtime_error naming the file if it
+// cannot be read or holds no ground truth; damage the reader reports is returned in `problems`.
+RunData read_recording(const std::string& mcap_file, std::vector<std::string>* problems = nullptr);
+
+struct Result {
+  std::string name, why, location;
+  bool pass = false;
+  double value = 0;          // the measured value (NaN for a mode criterion)
+  std::string measured;      // the measured value as text, with its unit
+  std::string expected;      // the bound as text ("< 15 deg")
+};
+
+// One criterion. A signal with no sample in the window fails with "no samples".
+Result evaluate(const Criterion& c, const RunData& run);
+std::vector<Result> evaluate(const Scenario& s, const RunData& run);
+
+}  // namespace ascento::scenario

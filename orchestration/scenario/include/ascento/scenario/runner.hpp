@@ -1,0 +1,32 @@
+// Runs a scenario: writes its deployment (the scenario's base deployment plus the recorder, the
+// scripted operator and the simulator's scenario settings), launches it in lockstep, plays the
+// events, evaluates the criteria on the recording and writes the report, JUnit XML and plots.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "ascento/scenario/report.hpp"
+#include "ascento/scenario/scenario.hpp"
+
+namespace ascento::scenario {
+
+struct RunOptions {
+  std::string source_root;        // repository root (config/, sim/)
+  std::string bin_dir;            // the build's bin/ (ascento-launch, the nodes)
+  std::string out_dir;            // emptied, then holds everything the run writes
+  int domain = 0;                 // DDS domain of the run
+  bool keep = false;              // keep the recording and logs of a passing run too
+  bool progress = true;           // a progress line on stderr
+  std::string command_line;       // how this run was asked for, for the reproduce line
+};
+
+// The deployment file the run launches (written into out_dir with its generated configs).
+// Throws params::ConfigError naming the scenario file for an event naming no process of the
+// deployment, std::runtime_error if a file cannot be written.
+std::string write_deployment(const Scenario& s, const RunOptions& o);
+
+// Runs it to the end. Never throws for a failure of the stack: that is a failed outcome.
+Outcome run_scenario(const Scenario& s, const RunOptions& o);
+
+}  // namespace ascento::scenario

@@ -1,0 +1,250 @@
+#include "ascento/scenario/evaluate.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <stdexcept>
+
+#include "ascento/mcap/reader.hpp"
+#include "ascento/msg/actuator.h"
+#include "ascento/msg/control.h"
+#include "ascento/msg/estimate.h"
+#include "ascento/msg/sensors.h"
+#include "ascento/msg/sim.h"
+#include "ascento/record/replay.hpp"
+
+namespace ascento::scenario {
+namespace {
+
+constexpr double kDeg = 180.0 / M_PI;
+
+std::string fmt(double v, const std::string& unit) {
+  char b[64];
+  if (std::isinf(v)) std::snprintf(b, sizeof b, "%s", v > 0 ? "never" : "-inf");
+  else if (std::abs(v) >= 100) std::snprintf(b, sizeof b, "%.1f", v);
+  else std::snprintf(b, sizeof b, "%.3g", v);
+  return unit.empty() || std::isinf(v) ? std::string(b) : std::string(b) + " " + unit;
+}
+
+const char* compare_text(Compare c) {
+  switch (c) {
+    case Compare::kBelow: return "<";
+    case Compare::kAbove: return ">";
+    case Compare::kAtMost: return "<=";
+    case Compare::kAtLeast: return ">=";
+  }
+  return "?";
+}
+
+std::string default_unit(const std::string& signal, Reduce r) {
+  if (r == Reduce::kSettleTime || r == Reduce::kFirstAbove || r == Reduce::kTimeAbove) return "s";
+  if (signal.find("_deg") != std::string::npos) return "deg";
+  if (signal == "theta_dot" || signal == "omega") return "rad/s";
+  if (signal == "v" || signal == "estimate_v") return "m/s";
+  if (signal.find("torque") != std::string::npos) return "Nm";
+  if (signal.find("hip_angle") != std::string::npos) return "rad";
+  if (signal == "h" || signal == "x" || signal == "y" || signal == "z" || signal == "distance" ||
+      signal == "lowest_z" || signal == "highest_z")
+    return "m";
+  return "";
+}
+
+}  // namespace
+
+const std::vector<std::string>& signal_names() {
+  static const std::vector<std::string> n = {
+      "theta_deg", "theta_dot", "v", "omega", "h", "x", "y", "z", "roll_deg", "lowest_z",
+      "highest_z", "body_contact", "wheels_on_ground", "distance", "wheel_torque_left",
+      "wheel_torque_right", "hip_angle_left", "hip_angle_right", "hip_torque_left",
+      "hip_torque_right", "command_wheel_torque_left", "command_wheel_torque_right",
+      "estimate_theta_deg", "estimate_v", "mode"};
+  return n;
+}
+
+RunData read_recording(const std::string& file, std::vector<std::string>* problems) {
+  auto reader = mcap::Reader::open(file);
+  RunData run;
+  auto& s = run.signals;
+  auto add = [&](const char* name, double t, double x) {
+    auto& q = s[name];
+    q.t.push_back(t);
+    q.x.push_back(x);
+  };
+  double dist = 0, px = 0, py = 0;
+  bool first = true, first_t = true;
+  const auto n_truth = record::for_each<msg::GroundTruth>(
+      reader, "rt/ground_truth", [&](const msg::GroundTruth& g, const mcap::MessageView&) {
+        const double t = g.header().stamp_ns() / 1e9;
+        add("theta_deg", t, g.theta_rad() * kDeg);
+        add("theta_dot", t, g.theta_dot_rad_s());
+        add("v", t, g.v_m_s());
+        add("omega", t, g.omega_rad_s());
+        add("h", t, g.h_m());
+        add("x", t, g.axle_midpoint_m()[0]);
+        add("y", t, g.axle_midpoint_m()[1]);
+        add("z", t, g.position_m()[2]);
+        add("roll_deg", t, g.roll_rad() * kDeg);
+        add("lowest_z", t, g.lowest_point_z_m());
+        add("highest_z", t, g.highest_point_z_m());
+        add("body_contact", t, g.body_contact() ? 1 : 0);
+        add("wheels_on_ground", t, (g.wheel_contact()[0] ? 1 : 0) + (g.wheel_contact()[1] ? 1 : 0));
+        const double x = g.axle_midpoint_m()[0], y = g.axle_midpoint_m()[1];
+        if (!first) dist += std::hypot(x - px, y - py);
+        first = false;
+        px = x;
+        py = y;
+        add("distance", t, dist);
+        if (first_t) run.start_s = t;
+        first_t = false;
+        run.end_s = std::max(run.end_s, t);
+      });
+  if (n_truth == 0) throw std::runtime_error(file + ": no ground_truth samples recorded");
+  record::for_each<msg::WheelState>(reader, "rt/wheel_state", [&](const msg::WheelState& w, const mcap::MessageView&) {
+    const double t = w.header().stamp_ns() / 1e9;
+    add("wheel_torque_left", t, w.torque_nm()[0]);
+    add("wheel_torque_right", t, w.torque_nm()[1]);
+  });
+  record::for_each<msg::HipState>(reader, "rt/hip_state", [&](const msg::HipState& h, const mcap::MessageView&) {
+    const double t = h.header().stamp_ns() / 1e9;
+    add("hip_angle_left", t, h.position_rad()[0]);
+    add("hip_angle_right", t, h.position_rad()[1]);
+    add("hip_torque_left", t, h.torque_nm()[0]);
+    add("hip_torque_right", t, h.torque_nm()[1]);
+  });
+  record::for_each<msg::ActuatorCommand>(
+      reader, "rt/actuator_command", [&](const msg::ActuatorCommand& c, const mcap::MessageView&) {
+        const double t = c.header().stamp_ns() / 1e9;
+        add("command_wheel_torque_left", t, c.targets().wheel_torque_nm()[0]);
+        add("command_wheel_torque_right", t, c.targets().wheel_torque_nm()[1]);
+      });
+  record::for_each<msg::StateEstimate>(
+      reader, "rt/state_estimate", [&](const msg::StateEstimate& e, const mcap::MessageView&) {
+        const double t = e.header().stamp_ns() / 1e9;
+        add("estimate_theta_deg", t, e.theta_rad() * kDeg);
+        add("estimate_v", t, e.v_m_s());
+      });
+  record::for_each<msg::RobotMode>(reader, "rt/robot_mode", [&](const msg::RobotMode& m, const mcap::MessageView&) {
+    const double t = m.header().stamp_ns() / 1e9;
+    run.modes.push_back({t, m.mode(), std::string(m.detail().c_str())});
+    add("mode", t, m.mode());
+  });
+  for (const auto& m : reader.metadata()) {
+    if (m.name == "ascento.recorder_summary") {
+      for (const auto& [k, v] : m.metadata) run.recorder_summary[k] = v;
+    }
+  }
+  if (problems) {
+    for (const auto& p : reader.problems()) problems->push_back(mcap::to_string(p));
+  }
+  return run;
+}
+
+Result evaluate(const Criterion& c, const RunData& run) {
+  Result r;
+  r.name = c.name;
+  r.why = c.why;
+  r.location = c.location;
+  r.value = std::numeric_limits<double>::quiet_NaN();
+  const double from = c.from_s, to = std::min(c.to_s, run.end_s + 1e-9);
+  if (!c.mode.empty()) {
+    const int want = *mode_number(c.mode);
+    static const char* whens[] = {"at the end", "at some time", "never", "throughout"};
+    r.expected = c.mode + " " + whens[static_cast<int>(c.when)];
+    // The mode in force at `from` is the last sample at or before it.
+    std::vector<int> seen;
+    int last_before = -1;
+    for (const auto& m : run.modes) {
+      if (m.t_s <= from) last_before = m.mode;
+      else if (m.t_s <= to) seen.push_back(m.mode);
+    }
+    if (last_before >= 0) seen.insert(seen.begin(), last_before);
+    if (seen.empty()) {
+      r.measured = "no robot_mode sample";
+      r.pass = false;
+      return r;
+    }
+    bool any = false, all = true;
+    std::string path;
+    for (std::size_t i = 0; i < seen.size(); ++i) {
+      any = any || seen[i] == want;
+      all = all && seen[i] == want;
+      if (i == 0 || seen[i] != seen[i - 1]) path += (path.empty() ? "" : " > ") + mode_name(seen[i]);
+    }
+    switch (c.when) {
+      case ModeWhen::kFinal: r.pass = seen.back() == want; break;
+      case ModeWhen::kEver: r.pass = any; break;
+      case ModeWhen::kNever: r.pass = !any; break;
+      case ModeWhen::kThroughout: r.pass = all; break;
+    }
+    r.measured = c.when == ModeWhen::kFinal ? mode_name(seen.back()) + " (" + path + ")" : path;
+    if (r.measured.size() > 160) r.measured = r.measured.substr(0, 157) + "...";
+    return r;
+  }
+  const std::string unit = c.unit.empty() ? default_unit(c.signal, c.reduce) : c.unit;
+  r.expected = std::string(compare_text(c.compare)) + " " + fmt(c.bound, unit);
+  const auto it = run.signals.find(c.signal);
+  std::size_t n = 0;
+  double mx = -INFINITY, mn = INFINITY, mabs = 0, sum = 0, first = 0, last = 0;
+  double last_above_t = -1, first_above_t = -1, time_above = 0, prev_t = -1;
+  bool prev_above = false;
+  if (it != run.signals.end()) {
+    const auto& q = it->second;
+    for (std::size_t i = 0; i < q.t.size(); ++i) {
+      const double t = q.t[i], x = q.x[i];
+      if (t < from || t > to) continue;
+      if (n == 0) first = x;
+      ++n;
+      last = x;
+      mx = std::max(mx, x);
+      mn = std::min(mn, x);
+      mabs = std::max(mabs, std::abs(x));
+      sum += x;
+      if (prev_t >= 0 && prev_above) time_above += t - prev_t;
+      if (std::abs(x) >= c.threshold) last_above_t = t;
+      const bool above = x > c.threshold;
+      if (above && first_above_t < 0) first_above_t = t;
+      prev_above = above;
+      prev_t = t;
+    }
+  }
+  if (n == 0) {
+    r.measured = "no samples of " + c.signal + " in [" + fmt(from, "s") + ", " + fmt(to, "s") + "]";
+    r.pass = false;
+    return r;
+  }
+  double v = 0;
+  switch (c.reduce) {
+    case Reduce::kMax: v = mx; break;
+    case Reduce::kMin: v = mn; break;
+    case Reduce::kMaxAbs: v = mabs; break;
+    case Reduce::kFinal: v = last; break;
+    case Reduce::kMean: v = sum / n; break;
+    case Reduce::kDelta: v = last - first; break;
+    case Reduce::kSettleTime:
+      // Settled from the sample after the last one at or above the threshold; still above at
+      // the window's end means it never settled.
+      if (last_above_t < 0) v = 0;
+      else if (last_above_t >= prev_t) v = INFINITY;
+      else v = last_above_t - from;
+      break;
+    case Reduce::kFirstAbove: v = first_above_t < 0 ? INFINITY : first_above_t - from; break;
+    case Reduce::kTimeAbove: v = time_above; break;
+  }
+  r.value = v;
+  r.measured = fmt(v, unit);
+  switch (c.compare) {
+    case Compare::kBelow: r.pass = v < c.bound; break;
+    case Compare::kAbove: r.pass = v > c.bound; break;
+    case Compare::kAtMost: r.pass = v <= c.bound; break;
+    case Compare::kAtLeast: r.pass = v >= c.bound; break;
+  }
+  return r;
+}
+
+std::vector<Result> evaluate(const Scenario& s, const RunData& run) {
+  std::vector<Result> out;
+  for (const auto& c : s.criteria) out.push_back(evaluate(c, run));
+  return out;
+}
+
+}  // namespace ascento::scenario

@@ -1,0 +1,248 @@
+// ascento scenario: run sim scenarios (test/scenarios/*.yaml) and report on them.
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+
+#include "ascento/framework/context.hpp"
+#include "ascento/framework/params.hpp"
+#include "ascento/scenario/runner.hpp"
+
+namespace fs = std::filesystem;
+using namespace ascento::scenario;
+
+namespace {
+
+void usage() {
+  std::cout << R"(usage: ascento scenario run FILE... [options]
+       ascento scenario check FILE...
+       ascento scenario envelope FILE [options]
+
+run       launches each scenario's deployment with the simulator in lockstep, plays its timeline,
+          records everything to MCAP, evaluates its criteria and writes into OUT/NAME/:
+          report.txt (printed), report.json, junit.xml, plots/*.png; the recording and logs
+          are kept for a failed run (and with --keep). Exit 0 if every scenario passed, 1 if one
+          failed, 2 for a bad scenario file.
+check     reads the files and reports the first error of each (file:line: key: reason).
+envelope  searches the boundary of the scenario's `envelope:` variable by bisection (each probe a
+          run) and prints one JSON object of figures.
+
+  --out DIR        where the runs write (default log/scenarios)
+  --seed N         the simulator's seed instead of the file's
+  --set NAME=V     a value for a variable of the file (${NAME})
+  --keep           keep the recording and logs of passing runs too
+  --junit FILE     also write every run's results into FILE (JUnit XML)
+  --domain N       DDS domain (default $ASCENTO_DOMAIN_ID, else 0)
+  --no-progress    no progress line on stderr
+)";
+}
+
+std::string self_dir() {
+  std::error_code ec;
+  const auto p = fs::read_symlink("/proc/self/exe", ec);
+  return ec ? std::string(".") : p.parent_path().string();
+}
+
+std::string shell_quote(const std::string& s) {
+  if (!s.empty() &&
+      s.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_-./=:,") ==
+          std::string::npos)
+    return s;
+  std::string o = "'";
+  for (char c : s) o += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return o + "'";
+}
+
+struct Args {
+  std::string command;
+  std::vector<std::string> files, sets;
+  std::string out = "log/scenarios", junit;
+  long long seed = -1;
+  bool keep = false, progress = true;
+  int domain = -1;
+};
+
+std::string reproduce_line(const RunOptions& o, const Args& a, const Scenario& s) {
+  std::string c = shell_quote(o.bin_dir + "/ascento") + " scenario run " + shell_quote(fs::absolute(s.file).string()) +
+                  " --seed " + std::to_string(s.seed);
+  for (const auto& v : a.sets) c += " --set " + shell_quote(v);
+  c += " --out " + shell_quote(fs::absolute(a.out).string()) + " --keep";
+  return c;
+}
+
+RunOptions options(const Args& a, const std::string& root) {
+  RunOptions o;
+  o.source_root = root;
+  o.bin_dir = self_dir();
+  o.domain = a.domain >= 0 ? a.domain : ascento::fw::resolve_domain_id();
+  o.keep = a.keep;
+  o.progress = a.progress;
+  return o;
+}
+
+int envelope(const Args& a, const std::string& root) {
+  const Scenario first = load_scenario(a.files[0], root, a.sets);
+  if (!first.envelope) {
+    std::cerr << a.files[0] << ": scenario." << "envelope: missing (an envelope search needs one)\n";
+    return 2;
+  }
+  const Envelope e = *first.envelope;
+  RunOptions o = options(a, root);
+  // Bisection: `good` is the end at which the scenario passes, `bad` the one at which it fails.
+  double good = e.passes_low ? e.low : e.high, bad = e.passes_low ? e.high : e.low;
+  std::vector<std::pair<double, bool>> probes;
+  auto probe = [&](double v) {
+    std::vector<std::string> sets = a.sets;
+    char b[64];
+    std::snprintf(b, sizeof b, "%s=%.6g", e.variable.c_str(), v);
+    sets.push_back(b);
+    Scenario s = load_scenario(a.files[0], root, sets);
+    if (a.seed >= 0) s.seed = static_cast<std::uint64_t>(a.seed);
+    o.out_dir = fs::absolute(a.out).string() + "/" + s.name + "-envelope/" + std::to_string(probes.size());
+    Args with = a;
+    with.sets = sets;
+    o.command_line = reproduce_line(o, with, s);
+    const Outcome r = run_scenario(s, o);
+    std::string failed;
+    for (const auto& c : r.results)
+      if (!c.pass) failed += (failed.empty() ? "" : "; ") + c.name + " " + c.measured;
+    for (const auto& err : r.errors) failed += (failed.empty() ? "" : "; ") + err;
+    std::fprintf(stderr, "[%s] %s = %.4g: %s%s\n", s.name.c_str(), e.variable.c_str(), v, r.pass ? "pass" : "fail",
+                 failed.empty() ? "" : (" (" + failed + ")").c_str());
+    probes.emplace_back(v, r.pass);
+    return r.pass;
+  };
+  const bool good_ok = probe(good);
+  const bool bad_ok = good_ok ? probe(bad) : false;
+  double found = NAN;
+  std::string note;
+  if (!good_ok) {
+    note = "fails already at the passing end of the interval";
+  } else if (bad_ok) {
+    found = bad;
+    note = "passes over the whole interval: the boundary lies beyond it";
+  } else {
+    while (std::abs(bad - good) > e.resolution) {
+      const double mid = 0.5 * (good + bad);
+      (probe(mid) ? good : bad) = mid;
+    }
+    found = good;
+  }
+  std::printf("{\"scenario\": \"%s\", \"figure\": \"%s\", \"variable\": \"%s\", \"value\": %s, "
+              "\"first_failing\": %s, \"resolution\": %g, \"runs\": %zu, \"note\": \"%s\", \"probes\": [",
+              first.name.c_str(), e.figure.c_str(), e.variable.c_str(),
+              std::isfinite(found) ? std::to_string(found).c_str() : "null",
+              std::isfinite(found) && !bad_ok ? std::to_string(bad).c_str() : "null", e.resolution, probes.size(),
+              note.c_str());
+  for (std::size_t i = 0; i < probes.size(); ++i)
+    std::printf("%s[%g, %s]", i ? ", " : "", probes[i].first, probes[i].second ? "true" : "false");
+  std::printf("]}\n");
+  return std::isfinite(found) ? 0 : 1;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  Args a;
+  for (int i = 1; i < argc; ++i) {
+    const std::string s = argv[i];
+    auto need = [&]() -> std::string {
+      if (i + 1 >= argc) {
+        std::cerr << "ascento scenario: " << s << " needs a value\n";
+        std::exit(64);
+      }
+      return argv[++i];
+    };
+    if (s == "--summary") {
+      std::cout << "run sim scenarios in lockstep: criteria, report, plots, JUnit\n";
+      return 0;
+    } else if (s == "-h" || s == "--help") {
+      usage();
+      return 0;
+    } else if (s == "--out") {
+      a.out = need();
+    } else if (s == "--seed") {
+      a.seed = std::atoll(need().c_str());
+    } else if (s == "--set") {
+      a.sets.push_back(need());
+    } else if (s == "--keep") {
+      a.keep = true;
+    } else if (s == "--junit") {
+      a.junit = need();
+    } else if (s == "--domain") {
+      a.domain = std::atoi(need().c_str());
+    } else if (s == "--no-progress") {
+      a.progress = false;
+    } else if (!s.empty() && s[0] == '-') {
+      std::cerr << "ascento scenario: unknown option '" << s << "' (see --help)\n";
+      return 64;
+    } else if (a.command.empty()) {
+      a.command = s;
+    } else {
+      a.files.push_back(s);
+    }
+  }
+  if (a.command != "run" && a.command != "check" && a.command != "envelope") {
+    std::cerr << "ascento scenario: expected run, check or envelope (see --help)\n";
+    return 64;
+  }
+  if (a.files.empty() || (a.command == "envelope" && a.files.size() != 1)) {
+    std::cerr << "ascento scenario " << a.command << ": expected " << (a.command == "envelope" ? "one" : "a")
+              << " scenario file\n";
+    return 64;
+  }
+  const char* src = std::getenv("ASCENTO_SOURCE_DIR");
+  const std::string root = src && *src ? src : ASCENTO_SOURCE_ROOT;
+  try {
+    if (a.command == "check") {
+      int bad = 0;
+      for (const auto& f : a.files) {
+        try {
+          const auto s = load_scenario(f, root, a.sets);
+          std::cout << f << ": ok (" << s.name << ", " << s.criteria.size() << " criteria, " << s.duration_s
+                    << " s on " << s.deployment_kind << ")\n";
+        } catch (const ascento::params::ConfigError& e) {
+          std::cerr << e.what() << "\n";
+          ++bad;
+        }
+      }
+      return bad ? 2 : 0;
+    }
+    if (a.command == "envelope") return envelope(a, root);
+    // Read every file first: a bad one stops the run before anything starts.
+    std::vector<Scenario> scenarios;
+    for (const auto& f : a.files) {
+      scenarios.push_back(load_scenario(f, root, a.sets));
+      if (a.seed >= 0) scenarios.back().seed = static_cast<std::uint64_t>(a.seed);
+    }
+    RunOptions o = options(a, root);
+    std::vector<Outcome> outcomes;
+    bool all = true;
+    for (const auto& s : scenarios) {
+      o.out_dir = fs::absolute(a.out).string() + "/" + s.name;
+      o.command_line = reproduce_line(o, a, s);
+      outcomes.push_back(run_scenario(s, o));
+      std::cout << text_report(outcomes.back()) << std::flush;
+      all = all && outcomes.back().pass;
+    }
+    if (!a.junit.empty()) {
+      std::ofstream j(a.junit);
+      j << junit_xml(outcomes);
+      if (!j) {
+        std::cerr << "ascento scenario: cannot write " << a.junit << "\n";
+        return 1;
+      }
+    }
+    return all ? 0 : 1;
+  } catch (const ascento::params::ConfigError& e) {
+    std::cerr << e.what() << "\n";
+    return 2;
+  } catch (const std::exception& e) {
+    std::cerr << "ascento scenario: " << e.what() << "\n";
+    return 1;
+  }
+}
