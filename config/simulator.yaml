@@ -18,5 +18,8 @@ simulator:
     # After the last step the writers stay up this long (wall time) before the process ends, so
     # that a recorder still behind takes every step (scenario runs set it).
     end_linger_s: 0
+    # Between the last expected match and step 0 (wall time): a writer sees a match before the
+    # reader has matched it back, and a sample sent in between reaches nobody.
+    match_settle_s: 0.25
   realtime:
     rate_factor: 1.0         # sim seconds per wall second

@@ -152,6 +152,7 @@ class SimNode final : public fw::Node {
     double ready_timeout_s = 60;
     double answer_timeout_s = 10;
     double end_linger_s = 0;  // lockstep: wall time the writers stay up after the last step
+    double match_settle_s = 0.25;  // lockstep: wall time between the last match and step 0
     double rate_factor = 1.0;
     std::vector<Disturbance> scripted;  // applied from the start: deterministic timelines
   };
@@ -218,6 +219,7 @@ class SimNode final : public fw::Node {
     p.ready_timeout_s = ls.get<double>("ready_timeout_s", 60, params::positive());
     p.answer_timeout_s = ls.get<double>("answer_timeout_s", 10, params::positive());
     p.end_linger_s = ls.get<double>("end_linger_s", 0, params::in_range(0, 60));
+    p.match_settle_s = ls.get<double>("match_settle_s", 0.25, params::in_range(0, 10));
     ls.reject_unknown_keys();
     const auto rt = n.child("realtime");
     p.rate_factor = rt.get<double>("rate_factor", 1.0, params::in_range(0.01, 100));
@@ -291,7 +293,16 @@ class SimNode final : public fw::Node {
     while (!stop_.load()) {
       bool ok = command_sub_->matched_writers() >= p_.expect_command_writers;
       for (const auto& [t, n] : p_.expect_readers) ok = ok && readers(t) >= n;
-      if (ok) return true;
+      if (ok) {
+        // A writer sees a match before the reader's side has matched it back; a sample sent
+        // in between reaches nobody (a recorder then misses step 0). Give the readers a moment.
+        const auto settle_end =
+            fw::monotonic_ns() + static_cast<std::int64_t>(p_.match_settle_s * 1e9);
+        while (!stop_.load() && fw::monotonic_ns() < settle_end) {
+          std::this_thread::sleep_for(std::chrono::milliseconds(10));
+        }
+        return true;
+      }
       if (fw::monotonic_ns() > deadline) {
         std::string what = "actuator_command writers " + std::to_string(command_sub_->matched_writers()) +
                            "/" + std::to_string(p_.expect_command_writers);
