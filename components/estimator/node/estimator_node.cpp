@@ -87,13 +87,18 @@ class EstimatorNode final : public fw::Node {
       std::this_thread::sleep_for(std::chrono::milliseconds(2));
       // try_lock: shutdown joins this thread while it may hold the callback mutex.
       std::unique_lock<std::recursive_mutex> lock(callback_mutex(), std::try_to_lock);
-      if (!lock.owns_lock() || !sync_.pending()) continue;
+      if (!lock.owns_lock()) continue;
+      // Waiting: an IMU sample for its wheel or hip sample, or (IMU dropout) a step's wheel or
+      // hip sample for its IMU sample.
+      const bool imu_waits = sync_.pending();
+      const std::int64_t waiting = imu_waits ? sync_.pending_stamp() : sync_.orphan_stamp();
+      if (waiting == 0) continue;
       const auto now = std::chrono::steady_clock::now();
-      if (sync_.pending_stamp() != seen_stamp) {
-        seen_stamp = sync_.pending_stamp();
+      if (waiting != seen_stamp) {
+        seen_stamp = waiting;
         seen_at = now;
       } else if (std::chrono::duration<double>(now - seen_at).count() >= exact_wait_s_) {
-        handle(sync_.resolve_pending());
+        handle(imu_waits ? sync_.resolve_pending() : sync_.resolve_missing_imu());
       }
     }
   }

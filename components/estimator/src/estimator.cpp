@@ -243,13 +243,14 @@ const Estimate& Estimator::update(const FusedInput& in) noexcept {
   const ImuSample& imu = in.imu;
   const auto& lim = p_.limits;
 
-  const bool imu_ok = all_finite(imu.gyro_rad_s) && all_finite(imu.accel_m_s2) &&
+  const bool imu_ok = !imu.missing && all_finite(imu.gyro_rad_s) && all_finite(imu.accel_m_s2) &&
                       max_abs(imu.gyro_rad_s) <= lim.gyro_max_rad_s &&
                       max_abs(imu.accel_m_s2) <= lim.accel_max_m_s2;
 
   // ---- time ----
   bool first = false;
   if (!started_) {
+    if (imu.missing) return e;  // nothing to predict from yet
     if (!imu_ok) {
       ++rejected_;
       rejected_pending_ = true;
@@ -296,15 +297,16 @@ const Estimate& Estimator::update(const FusedInput& in) noexcept {
   last_stamp_ = imu.stamp_ns;
   e.stamp_ns = imu.stamp_ns;
 
-  if (dt > 1.5 * p_.period_s || (imu.status & kImuSampleMissed)) {
+  if (dt > 1.5 * p_.period_s || (imu.status & kImuSampleMissed) || imu.missing) {
     had_gap_ = true;
     last_gap_stamp_ = imu.stamp_ns;
   }
-  if (!imu_ok) {
+  if (!imu_ok && !imu.missing) {
     ++rejected_;
     rejected_now = true;
   }
-  // A malformed sample is replaced by the last good rates; the accelerometer is not used then.
+  // A malformed or missing sample is replaced by the last good rates; the accelerometer is not
+  // used then.
   const Vector3 gyro =
       imu_ok ? Vector3(imu.gyro_rad_s[0], imu.gyro_rad_s[1], imu.gyro_rad_s[2]) : last_gyro_;
   const Vector3 f = imu_ok ? Vector3(imu.accel_m_s2[0], imu.accel_m_s2[1], imu.accel_m_s2[2])

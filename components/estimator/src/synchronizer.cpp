@@ -1,5 +1,7 @@
 #include "ascento/estimator/synchronizer.hpp"
 
+#include <algorithm>
+
 #include <cstdlib>
 
 namespace ascento::estimator {
@@ -84,6 +86,29 @@ Ready Synchronizer::push_hip(const HipSample& s) noexcept {
 Ready Synchronizer::resolve_pending() noexcept {
   Ready out;
   if (params_.match == MatchMode::kExact && has_pending_) try_resolve(out, true);
+  return out;
+}
+
+std::int64_t Synchronizer::orphan_stamp() const noexcept {
+  if (params_.match != MatchMode::kExact || has_pending_) return 0;
+  std::int64_t s = 0;
+  if (wheels_.any) s = wheels_.newest;
+  if (hips_.any) s = std::max(s, hips_.newest);
+  return (s != 0 && (!have_imu_ || s > last_imu_stamp_)) ? s : 0;
+}
+
+Ready Synchronizer::resolve_missing_imu() noexcept {
+  Ready out;
+  const std::int64_t s = orphan_stamp();
+  if (s == 0) return out;
+  ImuSample missing;
+  missing.stamp_ns = s;
+  missing.missing = true;
+  have_imu_ = true;
+  last_imu_stamp_ = s;
+  pending_imu_ = missing;
+  has_pending_ = true;
+  emit(out);
   return out;
 }
 

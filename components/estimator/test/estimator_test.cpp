@@ -218,6 +218,36 @@ TEST_F(EstimatorTest, DropoutsAreFlaggedDegradeGracefullyAndRecover) {
   EXPECT_LT(v_err_after, 0.03);
 }
 
+TEST_F(EstimatorTest, StepsWithoutTheirImuSampleArePredictedFlaggedAndNotCountedAsRejected) {
+  // Lockstep IMU dropout: 20 steps whose wheel and hip samples came without their IMU sample.
+  const auto steps = testing::simulate(c, driving(4), SensorNoise{});
+  Estimator est(c.robot, c.estimator);
+  double theta_err = 0;
+  for (std::size_t i = 0; i < steps.size(); ++i) {
+    const double t = static_cast<double>(i) * 1e-3;
+    FusedInput in = steps[i].in;
+    const bool gap = t >= 2.0 && t < 2.02;
+    if (gap) {
+      const std::int64_t stamp = in.imu.stamp_ns;
+      in.imu = ImuSample{};
+      in.imu.stamp_ns = stamp;
+      in.imu.missing = true;
+    }
+    const auto& out = est.update(in);
+    ASSERT_TRUE(out.valid && finite(out)) << "at t = " << t;
+    if (gap) {
+      EXPECT_EQ(out.stamp_ns, in.imu.stamp_ns);
+      EXPECT_NE(out.status & kStatusImuDropout, 0) << "at t = " << t;
+    }
+    if (t >= 2.0 && t < 2.5) {
+      theta_err = std::max(theta_err, std::abs(testing::wrap(out.theta_rad - steps[i].truth.theta)));
+    }
+    if (t > 2.1) EXPECT_EQ(out.status & kStatusImuDropout, 0) << "at t = " << t;
+  }
+  EXPECT_EQ(est.last().rejected_inputs, 0u) << "a missing sample is not a malformed one";
+  EXPECT_LT(theta_err, 0.5 * kDeg);
+}
+
 TEST_F(EstimatorTest, FlightPhaseStopsOdometryAndIsDetected) {
   // Drive at 1 m/s, then 0.3 s of ballistic flight: the accelerometer reads free fall, the legs
   // carry nothing, and the unloaded wheels spin up to 30 rad/s (which would read as 3 m/s).

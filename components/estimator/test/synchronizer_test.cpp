@@ -146,6 +146,40 @@ TEST(Synchronizer, GivingUpOnAWaitingStepHandsItOutWithWhatCame) {
   EXPECT_EQ(l.size(), 1u);
 }
 
+TEST(Synchronizer, AStepWhoseImuSampleNeverCameGoesOutMarkedMissing) {
+  // Lockstep IMU dropout: step 2's wheel and hip samples come, its IMU sample does not.
+  Synchronizer sync(SyncParams{});
+  std::vector<FusedInput> out;
+  for (std::int64_t k : {1, 2}) {
+    collect(out, sync.push_wheel(wheel(k)));
+    collect(out, sync.push_hip(hip(k)));
+    if (k == 1) collect(out, sync.push_imu(imu(k)));
+  }
+  ASSERT_EQ(out.size(), 1u);
+  EXPECT_FALSE(sync.pending());
+  EXPECT_EQ(sync.orphan_stamp(), 2 * kMs);
+  collect(out, sync.resolve_missing_imu());
+  ASSERT_EQ(out.size(), 2u);
+  EXPECT_EQ(out[1].imu.stamp_ns, 2 * kMs);
+  EXPECT_TRUE(out[1].imu.missing);
+  EXPECT_TRUE(out[1].has_wheel && out[1].has_hip);
+  EXPECT_EQ(out[1].wheel.stamp_ns, 2 * kMs);
+  EXPECT_EQ(sync.orphan_stamp(), 0);
+  // The IMU sample of step 2 after all: too late, rejected and counted; step 3 is normal.
+  collect(out, sync.push_imu(imu(2)));
+  EXPECT_EQ(sync.rejected_total(), 1u);
+  collect(out, sync.push_wheel(wheel(3)));
+  collect(out, sync.push_hip(hip(3)));
+  collect(out, sync.push_imu(imu(3)));
+  ASSERT_EQ(out.size(), 3u);
+  EXPECT_FALSE(out[2].imu.missing);
+  EXPECT_EQ(out[2].imu.stamp_ns, 3 * kMs);
+  // Latest mode (hardware) never gives up on an IMU sample: nothing is orphaned.
+  Synchronizer latest(SyncParams{MatchMode::kLatest, 0.005});
+  collect(out, latest.push_wheel(wheel(1)));
+  EXPECT_EQ(latest.orphan_stamp(), 0);
+}
+
 TEST(Synchronizer, SamplesGoingBackwardsAreRejectedAndCounted) {
   Synchronizer sync(SyncParams{});
   std::vector<FusedInput> out;

@@ -45,6 +45,12 @@ class Synchronizer {
   // Hands the waiting IMU sample out with what has arrived (exact mode): the caller decided that
   // the rest will not come (the node: after SyncParams::exact_wait_s of wall time).
   Ready resolve_pending() noexcept;
+  // The newest wheel or hip stamp no IMU sample has come for yet (exact mode; 0 if none): in
+  // lockstep an IMU dropout leaves the step's wheel and hip samples without their IMU sample.
+  std::int64_t orphan_stamp() const noexcept;
+  // Hands that step out with its IMU sample marked missing (ImuSample::missing): the caller
+  // decided it will not come. An IMU sample of that stamp arriving later is rejected (counted).
+  Ready resolve_missing_imu() noexcept;
 
  private:
   static constexpr int kRing = 16;  // wheel/hip samples kept for matching (16 steps)

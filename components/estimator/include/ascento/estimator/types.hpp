@@ -53,6 +53,9 @@ struct ImuSample {
   std::array<double, 3> gyro_rad_s{};  // body frame
   std::array<double, 3> accel_m_s2{};  // specific force (gravity included), body frame
   std::uint16_t status = 0;            // Imu.status bits
+  // No sample came for this step (lockstep: the step's wheel and hip samples did, the IMU's did
+  // not): the filter predicts from the last rates, flags IMU_DROPOUT, counts nothing as rejected.
+  bool missing = false;
 };
 
 struct WheelSample {
