@@ -5,6 +5,7 @@ lqr:
   period_s: 0.001          # control period (s); the 1 kHz chain (ARCHITECTURE.md, Rates)
   heights: 10              # design heights, equally spaced over robot.leg.height_min..max (paper IV-A)
   # Diagonal weights (paper IV-A: six of them). Bryson-style: 1 / (acceptable deviation)^2.
+  # The paper's four-state LQR: what runs while jumping (and in every mode without `integral`).
   weights:
     q_theta: 100.0         # 1/rad^2: 0.1 rad of tilt
     q_theta_dot: 1.0       # s^2/rad^2: 1 rad/s of pitch rate
@@ -12,6 +13,24 @@ lqr:
     q_omega: 4.0           # s^2/rad^2: 0.5 rad/s of yaw rate error
     r_left: 0.33           # 1/Nm^2: ~1.75 Nm, half the wheel motor's 3.5 Nm
     r_right: 0.33
+  # Integral action while balancing: the design augmented by p = integral of (v - v_ref) dt,
+  # with its own weights (components/lqr/README.md: holding 20 N at the top of the body needs a
+  # 20 deg lean reached without giving way at 1 m/s, which takes a stiffer pitch loop; the
+  # pitch-rate weight keeps the response to a stick hit inside the IMU's 100 deg/s gyro range).
+  integral:
+    weights:
+      q_theta: 1000.0      # 1/rad^2: 0.03 rad of tilt
+      q_theta_dot: 16.0    # s^2/rad^2: 0.25 rad/s of pitch rate
+      q_v: 4.0             # s^2/m^2: 0.5 m/s of velocity error
+      q_omega: 4.0         # s^2/rad^2: 0.5 rad/s of yaw rate error
+      r_left: 0.15         # 1/Nm^2: ~2.6 Nm
+      r_right: 0.15
+      q_position: 400.0    # 1/m^2: 0.05 m behind or ahead of the reference's position
+    limit_m: 3.0           # anti-windup: |p| clamped to this (m)
+    hold_above_accel_m_s2: 0.05  # p held while the reference accelerates faster (m/s^2)
+  reference:
+    smoothing_s: 0.25      # the setpoint's v through a critically damped filter (poles -1/this)
+    accel_max_m_s2: 2.0    # its acceleration limit; that acceleration is fed forward (lean, torque)
   torque_limit_nm: 3.5     # per wheel; <= robot.wheel_motor.peak_torque_nm (paper II-B)
   height:
     height_rate_m_s: 0.2   # commanded height changes at most this fast

@@ -2,7 +2,7 @@
 # references, and the height controller's hip targets. Pure core; the DDS node comes separately.
 ascento_core_library(NAME ascento_lqr_core
   SOURCES src/dare.cpp src/lqr_config.cpp src/gain_schedule.cpp src/lqr_controller.cpp
-          src/height_controller.cpp src/lqr_stage.cpp
+          src/height_controller.cpp src/reference_filter.cpp src/lqr_stage.cpp
   LIBS ascento_model)
 
 # Design tool: A, B, Q, R, K and closed-loop eigenvalues per height as YAML.
@@ -17,12 +17,15 @@ ascento_add_test(NAME lqr_closed_loop_test SOURCES test/closed_loop_test.cpp LIB
   LABELS lqr TIMEOUT 60)
 ascento_add_test(NAME lqr_stage_test SOURCES test/stage_test.cpp LIBS ascento_lqr_core
   LABELS lqr TIMEOUT 30)
+ascento_add_test(NAME lqr_integral_test SOURCES test/integral_test.cpp LIBS ascento_lqr_core
+  LABELS lqr TIMEOUT 60)
 ascento_add_test(NAME lqr_design_tool_test
   COMMAND ${CMAKE_COMMAND} -DTOOL=$<TARGET_FILE:ascento_lqr_design> -DCONFIG=${ASCENTO_CONFIG_DIR}
           -DOUT=${CMAKE_CURRENT_BINARY_DIR}/lqr_design_test.yaml
           -P ${CMAKE_CURRENT_SOURCE_DIR}/test/design_tool_test.cmake
   LABELS lqr TIMEOUT 30)
-foreach(t lqr_dare_test lqr_schedule_test lqr_closed_loop_test lqr_stage_test)
+foreach(t lqr_dare_test lqr_schedule_test lqr_closed_loop_test lqr_stage_test
+        lqr_integral_test)
   if(TARGET ${t})
     target_compile_definitions(${t} PRIVATE ${lqr_test_defs})
     target_include_directories(${t} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/test)

@@ -283,7 +283,9 @@ CoreReport replay_lqr(const Recording& r, const StackConfig& c) {
       ++rep.inputs;
     }
     while (next_mode < r.mode.size() && stamp_of(r.mode[next_mode]) < t) {
-      stage.set_in_charge(lqr::lqr_in_charge(r.mode[next_mode++].msg.mode()));
+      const std::uint8_t mode = r.mode[next_mode++].msg.mode();
+      stage.set_in_charge(lqr::lqr_in_charge(mode));
+      stage.set_integral_mode(lqr::lqr_integral_mode(mode));
       ++rep.inputs;
     }
     ++rep.inputs;

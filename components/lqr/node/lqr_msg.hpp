@@ -29,6 +29,14 @@ inline bool lqr_in_charge(std::uint8_t mode) {
   return mode == msg::MODE_BALANCING || mode == msg::MODE_JUMPING;
 }
 
+// Balancing: the integral state integrates; jumping: it is held (wheels in the air say nothing
+// about where the robot is); any other mode: another controller or none, so it is cleared.
+inline IntegralMode lqr_integral_mode(std::uint8_t mode) {
+  if (mode == msg::MODE_BALANCING) return IntegralMode::kIntegrate;
+  if (mode == msg::MODE_JUMPING) return IntegralMode::kHold;
+  return IntegralMode::kReset;
+}
+
 // Every field of the proposal but the header's seq and source_id (the publisher's).
 inline void to_msg(const StageProposal& p, msg::ControlProposal& out) {
   out.header().stamp_ns(p.stamp_ns);

@@ -13,7 +13,15 @@ LqrStage::LqrStage(const model::RobotParams& robot, const LqrConfig& config,
       // Each leg carries half of body and legs standing: the hip feed-forward holds that.
       height_(model::make_leg_kinematics(robot), config.height,
               0.5 * (robot.total_mass_kg - 2 * robot.wheel_mass_kg) * robot.gravity_m_s2),
-      period_s_(config.period_s) {}
+      integrator_(config.integral.limit_m),
+      period_s_(config.period_s),
+      reference_(config.reference),
+      hold_above_accel_m_s2_(config.integral.hold_above_accel_m_s2) {}
+
+void LqrStage::set_integral_mode(IntegralMode m) noexcept {
+  integral_mode_ = m;
+  if (m == IntegralMode::kReset) integrator_.reset();
+}
 
 bool LqrStage::set_setpoint(const StageSetpoint& s) noexcept {
   if (!std::isfinite(s.v_m_s) || !std::isfinite(s.omega_rad_s) || !std::isfinite(s.h_m)) {
@@ -24,14 +32,29 @@ bool LqrStage::set_setpoint(const StageSetpoint& s) noexcept {
 }
 
 const StageProposal& LqrStage::step(const StageEstimate& e) noexcept {
+  double dt = period_s_;
+  if (last_stamp_ns_ && e.stamp_ns > *last_stamp_ns_) {
+    dt = std::min(0.05, 1e-9 * static_cast<double>(e.stamp_ns - *last_stamp_ns_));
+  }
+  last_stamp_ns_ = e.stamp_ns;
+
   LqrInput in;
   in.theta_rad = e.theta_rad;
   in.theta_dot_rad_s = e.theta_dot_rad_s;
   in.v_m_s = e.v_m_s;
   in.omega_rad_s = e.omega_rad_s;
   in.h_m = e.h_m;
-  in.v_ref_m_s = setpoint_ ? setpoint_->v_m_s : 0.0;
+  const double v_set = setpoint_ ? setpoint_->v_m_s : 0.0;
+  if (integral_mode_ == IntegralMode::kIntegrate) {
+    reference_.update(v_set, dt);
+  } else {
+    reference_.reset(v_set);
+  }
+  in.v_ref_m_s = reference_.velocity();
+  in.a_ref_m_s2 = reference_.acceleration();
   in.omega_ref_rad_s = setpoint_ ? setpoint_->omega_rad_s : 0.0;
+  in.position_error_m = integrator_.value();
+  in.plain_gains = integral_mode_ != IntegralMode::kIntegrate;
   const LqrOutput u = controller_.update(in);
 
   // Until balancing (or jumping) is under way the targets follow the measured height: the hand
@@ -41,19 +64,26 @@ const StageProposal& LqrStage::step(const StageEstimate& e) noexcept {
     height_.reset(e.h_m);
     height_started_ = true;
   }
-  double dt = period_s_;
-  if (last_stamp_ns_ && e.stamp_ns > *last_stamp_ns_) {
-    dt = std::min(0.05, 1e-9 * static_cast<double>(e.stamp_ns - *last_stamp_ns_));
-  }
-  last_stamp_ns_ = e.stamp_ns;
   const double h_ref = setpoint_ && in_charge_ ? setpoint_->h_m : height_.commanded_height();
+  const double h_before = height_.commanded_height();
   const HipTargets hips = height_.update(h_ref, dt);
+  // The wheel line is straight only to a few mm (the linkage), so a height change moves the
+  // body's CoM over the wheels and the robot has to roll to follow it: a commanded motion the
+  // integral must not fight, so it is held meanwhile (faster than 1 mm/s).
+  const bool height_moving = std::abs(hips.height_m - h_before) > 1e-3 * dt;
 
   const bool ok = u.status != LqrStatus::kNonFiniteInput &&
                   u.status != LqrStatus::kNonFiniteOutput && finite_h && height_started_;
+  if (ok && integral_mode_ == IntegralMode::kIntegrate && !height_moving &&
+      std::abs(in.a_ref_m_s2) <= hold_above_accel_m_s2_) {
+    integrator_.update(in.v_m_s - in.v_ref_m_s, dt, u.status == LqrStatus::kSaturated);
+  }
   out_.stamp_ns = e.stamp_ns;
   out_.active = ok;
   out_.saturated = u.status == LqrStatus::kSaturated;
+  out_.position_error_m = in.position_error_m;
+  out_.v_ref_m_s = in.v_ref_m_s;
+  out_.a_ref_m_s2 = in.a_ref_m_s2;
   out_.wheel_torque_nm = {ok ? u.wheel_torque_nm[0] : 0.0, ok ? u.wheel_torque_nm[1] : 0.0};
   out_.hips = hips;
   return out_;

@@ -1,6 +1,7 @@
 // The LQR closing the loop on the NONLINEAR pendulum model (RK4, 1 kHz control, torque held over
 // each period, saturation on). The estimate is the true state: this tests the controller and the
-// design, not an estimator.
+// design, not an estimator. The controller is the component's LqrStage as the node runs it while
+// balancing: gain-scheduled LQR with integral action and the filtered, fed-forward reference.
 #include <gtest/gtest.h>
 
 #include <Eigen/LU>
@@ -11,6 +12,7 @@
 #include "ascento/lqr/gain_schedule.hpp"
 #include "ascento/lqr/height_controller.hpp"
 #include "ascento/lqr/lqr_controller.hpp"
+#include "ascento/lqr/lqr_stage.hpp"
 #include "ascento/model/pendulum.hpp"
 #include "lqr_test_config.hpp"
 
@@ -23,7 +25,19 @@ class ClosedLoop : public ::testing::Test {
  protected:
   testing::Configs c = testing::load_configs();
   model::LegKinematics legs = model::make_leg_kinematics(c.robot);
-  LqrController lqr{GainSchedule::design(c.robot, legs, c.lqr), c.lqr.torque_limit_nm};
+  GainSchedule schedule = GainSchedule::design(c.robot, legs, c.lqr);
+  LqrController lqr{schedule, c.lqr.torque_limit_nm};
+  LqrStage stage{c.robot, c.lqr, schedule};
+  std::int64_t stamp_ns_ = 0;
+
+  // A fresh stage, balancing (integrating) from the next step.
+  void restart() {
+    stage = LqrStage(c.robot, c.lqr, schedule);
+    stage.set_in_charge(true);
+    stage.set_integral_mode(IntegralMode::kIntegrate);
+    stamp_ns_ = 0;
+  }
+  void SetUp() override { restart(); }
 
   // The wheel motors cannot exceed their torque-speed envelope either, whatever is asked.
   model::Vector2 motor_envelope(const model::PendulumParams& p, const model::Vector6& x,
@@ -39,22 +53,23 @@ class ClosedLoop : public ::testing::Test {
   }
 
   struct Step {
-    LqrOutput out;
+    StageProposal out;
     model::Vector6 x;
   };
 
   // One control period: controller on the current state, then two RK4 half steps.
   Step step(const model::PendulumParams& p, const model::Vector6& x, double h_est, double v_ref,
-            double omega_ref) const {
-    LqrInput in;
-    in.theta_rad = x(0);
-    in.theta_dot_rad_s = x(3);
-    in.v_m_s = x(4);
-    in.omega_rad_s = x(5);
-    in.h_m = h_est;
-    in.v_ref_m_s = v_ref;
-    in.omega_ref_rad_s = omega_ref;
-    Step s{lqr.update(in), x};
+            double omega_ref) {
+    StageEstimate e;
+    e.stamp_ns = stamp_ns_;
+    stamp_ns_ += static_cast<std::int64_t>(std::llround(c.lqr.period_s * 1e9));
+    e.theta_rad = x(0);
+    e.theta_dot_rad_s = x(3);
+    e.v_m_s = x(4);
+    e.omega_rad_s = x(5);
+    e.h_m = h_est;
+    stage.set_setpoint({v_ref, omega_ref, h_est});
+    Step s{stage.step(e), x};
     const model::Vector2 u = motor_envelope(p, x, s.out.wheel_torque_nm);
     const double dt = c.lqr.period_s;
     s.x = model::rk4_step(p, model::rk4_step(p, x, u, dt / 2), u, dt / 2);
@@ -66,6 +81,7 @@ TEST_F(ClosedLoop, ReturnsUprightFrom10DegreesAtEveryHeight) {
   // Bound: back within 0.5 deg of upright in 2.5 s and at rest (|v| < 2 cm/s) by 6 s, without
   // the tilt ever growing past 20 deg. Checked at the ten design heights and between them.
   for (int i = 0; i <= 18; ++i) {
+    restart();
     const double h = 0.31 + 0.35 * i / 18;
     const model::PendulumParams p = model::make_pendulum(c.robot, legs, h);
     model::Vector6 x = model::Vector6::Zero();
@@ -79,7 +95,7 @@ TEST_F(ClosedLoop, ReturnsUprightFrom10DegreesAtEveryHeight) {
       const double err = std::abs(x(0) - p.theta_eq());
       max_tilt = std::max(max_tilt, err);
       if (err > 0.5 * kDeg) settle = (k + 1) * c.lqr.period_s;
-      if (s.out.status == LqrStatus::kSaturated) sat_time += c.lqr.period_s;
+      if (s.out.saturated) sat_time += c.lqr.period_s;
       max_travel = std::max(max_travel, std::abs(x(1)));
     }
     std::printf(
@@ -94,12 +110,14 @@ TEST_F(ClosedLoop, ReturnsUprightFrom10DegreesAtEveryHeight) {
 }
 
 TEST_F(ClosedLoop, VelocityStepOf2MetresPerSecond) {
-  // Stated bounds for a 0 -> 2 m/s step (the paper's robot reaches 8 km/h = 2.2 m/s):
+  // Stated bounds for a 0 -> 2 m/s setpoint step (the paper's robot reaches 8 km/h = 2.2 m/s):
   //   rise time (10 % -> 90 %) at most 2.0 s, overshoot at most 10 %, at most 0.5 s in torque
-  //   saturation, tilt at most 25 deg. The LQR has no integral action (paper IV-A: position and
-  //   speed are a higher controller's job), so wheel damping leaves a steady speed error: the
-  //   final speed must match the linear design's prediction within 0.5 % and 2 m/s within 3 %.
+  //   saturation, tilt at most 25 deg. The reference filter turns the step into a smooth
+  //   acceleration of at most reference.accel_max_m_s2. Wheel damping needs a steady torque,
+  //   which without integral action costs a steady speed error (the linear design's prediction,
+  //   printed); with it the final speed is the commanded one within 0.5 %.
   for (double h : {0.31, 0.485, 0.66}) {
+    restart();
     const model::PendulumParams p = model::make_pendulum(c.robot, legs, h);
     model::Vector6 x = model::Vector6::Zero();
     x(0) = p.theta_eq();
@@ -116,7 +134,7 @@ TEST_F(ClosedLoop, VelocityStepOf2MetresPerSecond) {
       vmax = std::max(vmax, x(4));
       vmin = std::min(vmin, x(4));
       max_tilt = std::max(max_tilt, std::abs(x(0) - p.theta_eq()));
-      if (s.out.status == LqrStatus::kSaturated) sat += c.lqr.period_s;
+      if (s.out.saturated) sat += c.lqr.period_s;
     }
     const double rise = t90 - t10;
     const double overshoot = (vmax - v_ref) / v_ref;
@@ -130,19 +148,18 @@ TEST_F(ClosedLoop, VelocityStepOf2MetresPerSecond) {
     EXPECT_LE(overshoot, 0.10);
     EXPECT_LE(sat, 0.5);
     EXPECT_LE(max_tilt, 25 * kDeg);
-    // Linear prediction: e_ss = x_ss - x_ref with x_ss = F x_ss - G K (x_ss - x_ref).
+    // Without the integral, x_ss = F x_ss - G K (x_ss - x_ref) (speed and yaw free at steady
+    // state): (I - F + G K) x = G K x_ref; the damping makes x_ss(2) differ from v_ref.
     Matrix24 K;
-    double te;
-    lqr.schedule().interpolate(h, K, te);
+    lqr.schedule().interpolate_plain(h, K);
     const auto lm = model::linearize(p);
     const auto dm = model::discretize_zoh(lm.A, lm.B, c.lqr.period_s);
-    // Speed and yaw are free at steady state; solve (I - F + G K) x = G K x_ref.
     const Vector4 x_ref(0, 0, v_ref, 0);
     const Vector4 x_ss =
         (Matrix4::Identity() - dm.F + dm.G * K).fullPivLu().solve(dm.G * K * x_ref);
-    std::printf("  predicted steady speed %.4f m/s\n", x_ss(2));
-    EXPECT_NEAR(x(4), x_ss(2), 0.005 * v_ref);
-    EXPECT_NEAR(x(4), v_ref, 0.03 * v_ref);
+    std::printf("  steady speed without the integral %.4f m/s, with it %.4f m/s\n", x_ss(2), x(4));
+    EXPECT_GT(std::abs(x_ss(2) - v_ref), 0.002 * v_ref) << "the damping must matter here";
+    EXPECT_NEAR(x(4), v_ref, 0.005 * v_ref);
   }
 }
 
@@ -170,7 +187,7 @@ TEST_F(ClosedLoop, BalancesThroughAHeightSweepUpAndDown) {
   model::PendulumParams p = model::make_pendulum(c.robot, legs, 0.31);
   model::Vector6 x = model::Vector6::Zero();
   x(0) = p.theta_eq();
-  double worst_tilt = 0, worst_v = 0, top = 0;
+  double worst_tilt = 0, worst_v = 0, worst_v_t = 0, top = 0;
   const double dt = c.lqr.period_s;
   for (int k = 0; k < static_cast<int>(5.0 / dt); ++k) {
     const double h_ref = (k * dt < 2.5) ? 0.66 : 0.31;
@@ -179,11 +196,14 @@ TEST_F(ClosedLoop, BalancesThroughAHeightSweepUpAndDown) {
     x = step(p, x, t.height_m, 0, 0).x;
     ASSERT_TRUE(x.allFinite());
     worst_tilt = std::max(worst_tilt, std::abs(x(0) - p.theta_eq()));
-    worst_v = std::max(worst_v, std::abs(x(4)));
+    if (std::abs(x(4)) > worst_v) {
+      worst_v = std::abs(x(4));
+      worst_v_t = k * dt;
+    }
     top = std::max(top, t.height_m);
   }
-  std::printf("height sweep: worst tilt error %.3f deg, worst speed %.4f m/s\n", worst_tilt / kDeg,
-              worst_v);
+  std::printf("height sweep: worst tilt error %.3f deg, worst speed %.4f m/s at %.2f s\n",
+              worst_tilt / kDeg, worst_v, worst_v_t);
   EXPECT_NEAR(top, 0.66, 1e-9);
   EXPECT_NEAR(hc.commanded_height(), 0.31, 1e-9);
   EXPECT_LT(worst_tilt, 1 * kDeg);

@@ -80,6 +80,8 @@ TEST(LqrNode, OneProposalPerEstimateWithTheCoresTorques) {
     EXPECT_EQ(p.controller(), msg::CONTROLLER_LQR);
     EXPECT_EQ(p.ownership(), msg::OWN_BOTH);
     ascento::lqr::LqrInput in{e.theta_rad(), e.theta_dot_rad_s(), e.v_m_s(), e.omega_rad_s(), e.h_m(), 0, 0};
+    // No robot_mode was published: the node is not balancing, so the plain gains run.
+    in.plain_gains = true;
     const auto u = core.update(in);
     if (k == 150) {
       EXPECT_FALSE(p.active());

@@ -42,6 +42,9 @@ TEST_F(Schedule, InterpolatedGainsStabiliseThePlantAtInBetweenHeights) {
     schedule.interpolate(h, K, theta_eq);
     // Within 0.25 mrad of the exact equilibrium: an order below a tilt estimate's accuracy.
     EXPECT_NEAR(theta_eq, lm.theta_eq_rad, 2.5e-4);
+    // The four-state loop is the plain gains' (with integral action K alone is only half of a
+    // design; lqr_integral_test checks that one with K_position).
+    schedule.interpolate_plain(h, K);
     const double rho = closed_loop_spectral_radius(dm, K);
     EXPECT_LT(rho, 1.0) << "h = " << h;
     worst = std::max(worst, rho);
@@ -149,12 +152,13 @@ TEST_F(Controller, SaturatesAtTheLimitKeepingBalanceFirst) {
 TEST_F(Controller, NonFiniteInputGivesZeroTorqueAndAStatus) {
   const double bad[] = {std::nan(""), INFINITY, -INFINITY};
   for (double b : bad) {
-    for (int field = 0; field < 7; ++field) {
+    for (int field = 0; field < 9; ++field) {
       LqrInput in;
       in.h_m = 0.45;
       in.theta_rad = 0.1;
-      double* f[] = {&in.theta_rad, &in.theta_dot_rad_s, &in.v_m_s,          &in.omega_rad_s,
-                     &in.h_m,       &in.v_ref_m_s,       &in.omega_ref_rad_s};
+      double* f[] = {&in.theta_rad,     &in.theta_dot_rad_s,  &in.v_m_s,
+                     &in.omega_rad_s,   &in.h_m,              &in.v_ref_m_s,
+                     &in.omega_ref_rad_s, &in.position_error_m, &in.a_ref_m_s2};
       *f[field] = b;
       const LqrOutput out = lqr.update(in);
       EXPECT_EQ(out.status, LqrStatus::kNonFiniteInput) << field;
@@ -189,6 +193,32 @@ TEST_F(Schedule, BadControllerParametersGiveClearErrors) {
   expect_error("lqr:\n" + w + "r_left: 0.3, r_right: 0.3}\n  height: {hip_rate_rad_s: 20}\n",
                "lqr.height.hip_rate_rad_s", "max_speed");
   expect_error("lqr:\n" + w + "r_left: 0.3, r_right: 0.3}\n  heigths: 10\n", "heigths", "");
+  // Integral action: its own complete set of weights, q_position weighted, a sane clamp.
+  const std::string base = "lqr:\n" + w + "r_left: 0.3, r_right: 0.3}\n";
+  const std::string wi =
+      "  integral:\n    weights: {q_theta: 100, q_theta_dot: 1, q_v: 4, q_omega: 4, r_left: 0.3, "
+      "r_right: 0.3, ";
+  expect_error(base + wi + "q_position: 0}\n", "lqr.integral.weights.q_position", "must be > 0");
+  expect_error(base + wi + "q_position: -1}\n", "lqr.integral.weights.q_position", "");
+  expect_error(base + wi + "q_position: 10}\n    limit_m: 0\n", "lqr.integral.limit_m", "");
+  expect_error(base + wi + "q_position: 10}\n    limit: 1\n", "limit", "");
+  expect_error(base + "  integral:\n    limit_m: 1\n", "lqr.integral.weights", "");
+  expect_error(base + "  integral:\n    weights: {q_theta: 100, q_theta_dot: 1, q_v: 4, "
+                      "q_omega: 4, r_left: 0.3, q_position: 10}\n",
+               "lqr.integral.weights.r_right", "");
+  // The plain weights have no integral state.
+  expect_error("lqr:\n" + w + "r_left: 0.3, r_right: 0.3, q_position: 10}\n", "q_position", "");
+  expect_error(base + "  reference: {smoothing_s: 0.01}\n", "lqr.reference.smoothing_s", "");
+  expect_error(base + "  reference: {accel_max_m_s2: 0}\n", "lqr.reference.accel_max_m_s2", "");
+  // And a complete section loads.
+  const auto tree = ascento::params::Tree::from_string(
+      base + wi + "q_position: 10}\n    limit_m: 1.5\n", "controllers.yaml");
+  const LqrConfig ok = load_lqr_config(tree.section("lqr"), c.robot);
+  EXPECT_TRUE(ok.integral.enabled);
+  EXPECT_DOUBLE_EQ(ok.integral.weights.q_position, 10.0);
+  EXPECT_DOUBLE_EQ(ok.integral.limit_m, 1.5);
+  const auto plain_tree = ascento::params::Tree::from_string(base, "controllers.yaml");
+  EXPECT_FALSE(load_lqr_config(plain_tree.section("lqr"), c.robot).integral.enabled);
 }
 
 TEST_F(Schedule, HeightControllerRateLimitsThroughTheInverseKinematics) {

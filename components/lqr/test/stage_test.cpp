@@ -38,6 +38,7 @@ TEST(LqrStage, MatchesTheControllerAndFollowsTheMeasuredHeightUntilInCharge) {
   in.h_m = 0.45;
   in.v_ref_m_s = 0.5;
   in.omega_ref_rad_s = 0.2;
+  in.plain_gains = true;  // not balancing yet: the integral is not running
   const LqrOutput u = reference.update(in);
   EXPECT_TRUE(p.active);
   EXPECT_EQ(p.stamp_ns, 0);

@@ -1,6 +1,6 @@
 // ascento_lqr_design: designs the gain schedule from config/robot.yaml and
 // config/controllers.yaml and writes, per design height, A, B (continuous), F, G (discrete),
-// Q, R, S, K and the closed-loop eigenvalues as YAML, so other tools can check the design.
+// Q, R, S, K (and K_position with integral action) and the closed-loop eigenvalues as YAML, so other tools can check the design.
 //
 // Usage: ascento_lqr_design [--config-dir DIR] [--out FILE] [-p section.key=value ...]
 //   DIR defaults to $ASCENTO_CONFIG_DIR, else ./config; FILE defaults to stdout.
@@ -68,11 +68,14 @@ int main(int argc, char** argv) {
         << "theta - theta_eq [rad]"
         << "theta_dot [rad/s]"
         << "v [m/s]"
-        << "omega [rad/s]" << YAML::EndSeq;
+        << "omega [rad/s]";
+    if (schedule.has_integral()) out << "p = integral of (v - v_ref) dt [m]";
+    out << YAML::EndSeq;
     out << YAML::Key << "input" << YAML::Value << YAML::Flow << YAML::BeginSeq
         << "wheel torque left [Nm]"
         << "wheel torque right [Nm]" << YAML::EndSeq;
-    out << YAML::Key << "law" << YAML::Value << "u = -K x";
+    out << YAML::Key << "law" << YAML::Value
+        << (schedule.has_integral() ? "u = -K x - K_position p" : "u = -K x");
     out << YAML::Key << "period_s" << YAML::Value << config.period_s;
     out << YAML::Key << "torque_limit_nm" << YAML::Value << config.torque_limit_nm;
     out << YAML::Key << "heights" << YAML::Value << YAML::BeginSeq;
@@ -88,8 +91,12 @@ int main(int argc, char** argv) {
       emit_matrix(out, "R", g.R);
       emit_matrix(out, "S", g.S);
       emit_matrix(out, "K", g.K);
+      if (schedule.has_integral()) {
+        out << YAML::Key << "q_position" << YAML::Value << g.q_position;
+        emit_matrix(out, "K_position", g.K_position);
+      }
       out << YAML::Key << "closed_loop_eigenvalues" << YAML::Value << YAML::BeginSeq;
-      for (int i = 0; i < 4; ++i) {
+      for (int i = 0; i < g.closed_loop_eigenvalues.size(); ++i) {
         out << YAML::Flow << YAML::BeginSeq << g.closed_loop_eigenvalues(i).real()
             << g.closed_loop_eigenvalues(i).imag() << YAML::EndSeq;
       }

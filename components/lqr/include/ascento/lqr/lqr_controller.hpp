@@ -18,6 +18,15 @@ struct LqrInput {
   double h_m = 0;          // estimated leg height (gain interpolation)
   double v_ref_m_s = 0;    // setpoint
   double omega_ref_rad_s = 0;
+  // Integral state p = integral of (v - v_ref) dt (m), from a VelocityIntegrator; ignored (gain
+  // zero) when the schedule has no integral action.
+  double position_error_m = 0;
+  // Acceleration of the velocity reference (m/s^2), already limited by the caller: the
+  // schedule's feed-forward turns it into a reference lean and torque.
+  double a_ref_m_s2 = 0;
+  // true: the schedule's plain four-state gains (K_plain), p ignored: while the integral does
+  // not run. false: K and K_position (the same as K_plain without integral action).
+  bool plain_gains = false;
 };
 
 enum class LqrStatus : std::uint8_t {
@@ -38,8 +47,10 @@ class LqrController {
   // `torque_limit_nm` > 0 (per wheel). The schedule is copied (configure time).
   LqrController(GainSchedule schedule, double torque_limit_nm);
 
-  // One control step. Error state e = [theta - theta_eq(h), theta_dot, v - v_ref,
-  // omega - omega_ref] (the references added to the state, paper IV-A); u = -K(h) e.
+  // One control step. Error state e = [theta - theta_eq(h) - dtheta_ff, theta_dot, v - v_ref,
+  // omega - omega_ref] (the references added to the state, paper IV-A); u = u_ff - K(h) e
+  // - K_position(h) p with the integral state p of the input, where [dtheta_ff; u_ff] =
+  // accel_feedforward(h) a_ref (zero without a reference acceleration).
   // Saturation keeps balance first: the common (pitch and speed) part is limited to the torque
   // limit, the differential (yaw) part gets what is left. Non-finite input or output gives zero
   // torque and a status, never a NaN.
@@ -51,6 +62,28 @@ class LqrController {
  private:
   GainSchedule schedule_;
   double limit_;
+};
+
+// The integral state of the LQR with integral action: p = integral of (v - v_ref) dt (m, + ahead
+// of the position the reference implies), rectangle rule as in the design. Anti-windup: |p| is
+// clamped to `limit_m`, and while the output is saturated p only moves toward zero (conditional
+// integration), so a long saturation or a reference the robot cannot follow does not charge it.
+// noexcept, no allocation.
+class VelocityIntegrator {
+ public:
+  // `limit_m` > 0; throws std::invalid_argument otherwise (configure time).
+  explicit VelocityIntegrator(double limit_m);
+
+  // p += dt v_error unless that moves p away from zero while `saturated`; then clamped. A
+  // non-finite or non-positive dt or error leaves p as it is.
+  void update(double v_error_m_s, double dt_s, bool saturated) noexcept;
+  void reset() noexcept { p_ = 0; }
+  double value() const noexcept { return p_; }
+  double limit() const noexcept { return limit_; }
+
+ private:
+  double limit_;
+  double p_ = 0;
 };
 
 }  // namespace ascento::lqr

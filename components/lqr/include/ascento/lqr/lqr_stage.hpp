@@ -14,6 +14,7 @@
 #include "ascento/lqr/height_controller.hpp"
 #include "ascento/lqr/lqr_config.hpp"
 #include "ascento/lqr/lqr_controller.hpp"
+#include "ascento/lqr/reference_filter.hpp"
 #include "ascento/model/robot_params.hpp"
 
 namespace ascento::lqr {
@@ -35,11 +36,23 @@ struct StageSetpoint {
   double h_m = 0;
 };
 
+// What the integral state does this step (with integral action configured).
+enum class IntegralMode : std::uint8_t {
+  kReset = 0,      // not under this controller (resting, standing up, safe stop): p = 0, plain
+                   // gains
+  kHold = 1,       // under it but not balancing on the floor (jumping): p kept, not integrated
+                   // and not used: the plain four-state gains (GainPoint::K_plain) run
+  kIntegrate = 2,  // balancing: p integrates v - v_ref
+};
+
 struct StageProposal {
   std::int64_t stamp_ns = 0;  // the estimate's stamp
   // false: a non-finite estimate (or no height yet): wheels and hips disabled, torque zero.
   bool active = false;
   bool saturated = false;                           // a wheel torque was limited
+  double position_error_m = 0;  // the integral state p the torques were computed with
+  double v_ref_m_s = 0;         // the filtered velocity reference tracked
+  double a_ref_m_s2 = 0;        // its acceleration, fed forward
   std::array<double, 2> wheel_torque_nm{0.0, 0.0};  // zero when not active
   HipTargets hips;
 };
@@ -54,15 +67,27 @@ class LqrStage {
   // Balancing or jumping: the height follows the setpoint. Otherwise it follows the measured
   // height, so taking the hips back causes no jump in the targets.
   void set_in_charge(bool in_charge) noexcept { in_charge_ = in_charge; }
+  // The integral state's mode (starts in kReset). kReset clears p at once.
+  void set_integral_mode(IntegralMode m) noexcept;
 
-  // One proposal for one estimate. dt of the height controller = the stamp difference to the
-  // previous estimate (at most 0.05 s), else the configured period.
+  // One proposal for one estimate. dt of the height controller and the integrator = the stamp
+  // difference to the previous estimate (at most 0.05 s), else the configured period. The
+  // torques use p as it was before this step; p then integrates this step's v - v_ref (kIntegrate
+  // only, finite estimate, anti-windup of VelocityIntegrator; held while the reference
+  // accelerates faster than integral.hold_above_accel_m_s2 or the commanded height moves faster
+  // than 1 mm/s). The velocity reference is the
+  // setpoint's v through the ReferenceFilter (its acceleration fed forward); outside kIntegrate
+  // the filter sits at the setpoint, so a hand-over starts without a transient.
   const StageProposal& step(const StageEstimate& e) noexcept;
 
  private:
   LqrController controller_;
   HeightController height_;
+  VelocityIntegrator integrator_;
+  IntegralMode integral_mode_ = IntegralMode::kReset;
   double period_s_;
+  ReferenceFilter reference_;
+  double hold_above_accel_m_s2_;
   std::optional<StageSetpoint> setpoint_;
   bool in_charge_ = false;
   bool height_started_ = false;
