@@ -12,14 +12,10 @@ set(needs_recovery stand_up_laying stand_up_sitting stand_up_planking sit_down s
 # Scenarios that do not pass on the current stack: their criteria stand; they carry the label
 # known_failing as well, which scripts/test.sh leaves out (run them with ctest -L known_failing).
 # Measured on the last runs, and why (the issue notes have more):
-#   balance_high       |v| 0.057 m/s (< 0.05), drifts 0.112 m (< 0.1): the LQR at 0.62 m height
-#   drive_8kmh         holds 1.94 m/s (> 2.1), stops in 3.24 s (< 3)
-#   push, pull         20 N for 2 s: tilt 18.7 / 19.0 deg (< 15), gives way at 2.3 m/s (< 1)
 #   sit_down           tilt rate 9.2 rad/s at impact (< 5)
 #   stand_up_*         the recovery controller aborts: in robot.yaml's linkage the resting
 #                      postures lean far more than the paper's (issue 8)
-set(known_failing balance_high drive_8kmh push pull sit_down stand_up_laying
-    stand_up_sitting stand_up_planking)
+set(known_failing sit_down stand_up_laying stand_up_sitting stand_up_planking)
 set(deployment_dir ${PROJECT_SOURCE_DIR}/config/deployments)
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS
              ${deployment_dir}/sim.yaml ${deployment_dir}/sim-composed.yaml)

@@ -35,7 +35,7 @@ scenario:
       from_s: 1.0
       below: 0.05
     - name: stays within 0.1 m
-      why: without a position loop the LQR still keeps v at 0, so the robot stays where it stood
+      why: the LQR's integral action (integral of v - v_ref) holds the robot where it stood
       signal: x
       reduce: max_abs
       below: 0.1
