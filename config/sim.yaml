@@ -19,6 +19,13 @@ sim:
     tyre_edge_radius_m: 0.012              # rounded tyre profile
     link_thickness_m: 0.025                # leg bars
     body_friction: 0.6                     # PA12 parts on a floor
+    # [A] Bumpers (massless boxes on the body, in B): the contour that makes the robot rest at
+    # tilts its wheels can stand it up from (sim/README.md, "Resting positions"). Front bar to
+    # x 0.30 m at the box's bottom; rear bar to x -0.30 m 3 cm lower, with a plate at its end.
+    bumpers:
+      - {center_m: [0.20, 0.0, -0.055], size_m: [0.20, 0.20, 0.03]}
+      - {center_m: [-0.22, 0.0, -0.085], size_m: [0.16, 0.20, 0.03]}
+      - {center_m: [-0.285, 0.0, 0.005], size_m: [0.03, 0.20, 0.21]}
 
   hip_drive:
     # [A] ANYdrive position mode with its own gains (HIP_MODE_POSITION).

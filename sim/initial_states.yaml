@@ -7,13 +7,12 @@ initial_states:
   standing_high:   {kind: standing, height_m: 0.62}
   # The paper's step jump (V-B, sim/worlds/step_10cm.yaml): the axle 0.9 m before the step's edge.
   before_step_10cm: {kind: standing, height_m: 0.45, position_xy_m: [0.579, 0.0]}
-  # With robot.yaml's linkage the knee points forward and down, so the postures differ from the
-  # paper's photos in which parts touch (sim/README.md, "Resting positions"):
-  # Laying: on its back, legs retracted, wheels off the floor.
+  # Where they settle with config/sim.yaml's bumpers: sim/README.md, "Resting positions".
+  # Laying: on its back on the rear plate, legs retracted, wheels off the floor.
   laying:          {kind: resting, pitch_rad: -1.6, height_m: 0.33, drop_height_m: 0.01, settle_s: 2.0}
-  # Sitting: leaning back on the wheels and the rear edge of the body, legs extended.
+  # Sitting: leaning back on the wheels and the rear bar, legs extended.
   sitting:         {kind: resting, pitch_rad: -1.2, height_m: 0.62, drop_height_m: 0.01, settle_s: 2.0}
-  # Planking: tipped forward onto the wheels and the front of the legs.
+  # Planking: tipped forward onto the wheels, the knees and the front bar.
   planking:        {kind: resting, pitch_rad: 1.2, height_m: 0.45, drop_height_m: 0.01, settle_s: 2.0}
   # Sideways: on one leg and one wheel.
   sideways:        {kind: resting, roll_rad: 1.45, height_m: 0.45, drop_height_m: 0.01, settle_s: 2.0}

@@ -50,6 +50,17 @@ SimConfig load_sim_config(const Node& sim) {
   }
   c.geometry.link_thickness_m = g.get<double>("link_thickness_m", 0.025, params::positive());
   c.geometry.body_friction = g.get<double>("body_friction", 0.6, params::non_negative());
+  if (g.has("bumpers")) {
+    for (const Node& b : g.require_children("bumpers")) {
+      SimGeometry::Box box;
+      box.center_m = vec3(b, "center_m", Eigen::Vector3d::Zero());
+      box.size_m = vec3(b, "size_m", Eigen::Vector3d::Zero());
+      if (!(box.size_m.minCoeff() > 0)) b.fail("size_m", "every edge must be > 0");
+      b.reject_unknown_keys();
+      c.geometry.bumpers.push_back(box);
+    }
+    if (c.geometry.bumpers.size() > 8) g.fail("bumpers", "at most 8 bumpers");
+  }
   g.reject_unknown_keys();
 
   const Node hd = sim.child("hip_drive");

@@ -335,8 +335,15 @@ void SimCore::Impl::build_robot() {
     tr.setIdentity();
     tr.setOrigin(bt(g.body_box_center_m - com_b));
     compound->addChildShape(tr, box.get());
-    base_collider = add_collider(-1, compound.get(), g.body_friction);
     shapes.push_back(std::move(box));
+    for (const SimGeometry::Box& b : g.bumpers) {
+      auto bumper = std::make_unique<btBoxShape>(bt(0.5 * b.size_m));
+      bumper->setMargin(0.002);
+      tr.setOrigin(bt(b.center_m - com_b));
+      compound->addChildShape(tr, bumper.get());
+      shapes.push_back(std::move(bumper));
+    }
+    base_collider = add_collider(-1, compound.get(), g.body_friction);
     shapes.push_back(std::move(compound));
   }
   auto bar = [&](double len) {
@@ -585,9 +592,11 @@ void SimCore::Impl::lowest_highest(double& lo, double& hi) const {
   };
   {
     const auto* compound = static_cast<const btCompoundShape*>(base_collider->getCollisionShape());
-    const auto* box = static_cast<const btBoxShape*>(compound->getChildShape(0));
-    box_extent(base_collider->getWorldTransform() * compound->getChildTransform(0),
-               box->getHalfExtentsWithMargin());
+    for (int i = 0; i < compound->getNumChildShapes(); ++i) {
+      const auto* box = static_cast<const btBoxShape*>(compound->getChildShape(i));
+      box_extent(base_collider->getWorldTransform() * compound->getChildTransform(i),
+                 box->getHalfExtentsWithMargin());
+    }
   }
   for (int s = 0; s < 2; ++s) {
     for (int link : {thigh_link(s), shank_link(s), coupler_link(s)}) {

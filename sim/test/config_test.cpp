@@ -29,6 +29,7 @@ TEST(SimConfig, RepositoryFilesLoad) {
   const SimSetup s = load_sim_setup({}, "standing");
   EXPECT_EQ(s.sim.substeps(), 4);
   EXPECT_EQ(s.sim.tof.sensors.size(), 2u);
+  EXPECT_EQ(s.sim.geometry.bumpers.size(), 3u);
   EXPECT_NEAR(s.sim.tof.sensors[0].direction_body.norm(), 1.0, 1e-12);
 }
 
@@ -53,6 +54,9 @@ TEST(SimConfig, ErrorsNameFileLineAndKey) {
   EXPECT_NE(error_of({"sim.tof.rate_hz=300"}).find("rate_hz"), std::string::npos);
   // An unknown initial state.
   EXPECT_NE(error_of({}, "handstand").find("handstand"), std::string::npos);
+  // A bumper with a zero edge: named by its key.
+  const std::string e3 = error_of({"sim.geometry.bumpers=[{center_m: [0.2, 0, 0], size_m: [0.1, 0, 0.03]}]"});
+  EXPECT_NE(e3.find("size_m: every edge must be > 0"), std::string::npos) << e3;
   // A bad world file: the message points at its file and line.
   const std::string path = ::testing::TempDir() + "bad_world.yaml";
   {

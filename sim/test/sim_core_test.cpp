@@ -3,7 +3,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <string>
 
 #include "test_support.hpp"
@@ -135,6 +137,45 @@ TEST(Resting, EachInitialRestingPositionIsStable) {
     std::printf("%-9s theta %+.3f rad roll %+.3f rad wheels %d%d body %d\n", c.name, g.theta_rad,
                 g.roll_rad, g.wheel_contact[0], g.wheel_contact[1], g.body_contact);
   }
+}
+
+// The bumpers (config/sim.yaml) make the crouched robot rest where 2 x 3.5 Nm can swing it up
+// (sim/README.md, "Resting positions"): sitting and planking within 0.85 rad of upright on the
+// wheels and a bumper, laying on its back with the wheels in the air until the legs extend.
+TEST(Resting, CrouchedPosturesAreWithinTheWheelsReach) {
+  for (const char* name : {"sitting", "planking"}) {
+    const SimSetup s = setup(name);
+    auto core = make_core(s, 1);
+    const double q0 = core->leg(0).hip_angle_rad;
+    const double qc = core->kinematics().hip_angle_for_height(0.31);
+    for (int i = 0; i < 1500; ++i) {
+      ActuatorTargets c = hold_hips(q0 + (qc - q0) * std::min(1.0, i / 500.0));
+      c.wheel_mode = kWheelModeDisabled;
+      core->step(c);
+    }
+    const GroundTruth& g = core->ground_truth();
+    EXPECT_TRUE(at_rest(g)) << name;
+    EXPECT_TRUE(g.wheel_contact[0] && g.wheel_contact[1]) << name;
+    EXPECT_TRUE(g.body_contact) << name;
+    EXPECT_GT(std::abs(g.theta_rad), 0.6) << name;
+    EXPECT_LT(std::abs(g.theta_rad), 0.85) << name;
+    std::printf("%-9s crouched: theta %+.3f rad\n", name, g.theta_rad);
+  }
+  // Laying: extending the legs fully tips the robot off its back onto its wheels.
+  const SimSetup s = setup("laying");
+  auto core = make_core(s, 1);
+  EXPECT_FALSE(core->ground_truth().wheel_contact[0] || core->ground_truth().wheel_contact[1]);
+  const double q_out = s.robot.hip_angle_max_rad;
+  const double q0 = core->leg(0).hip_angle_rad;
+  for (int i = 0; i < 2000; ++i) {
+    ActuatorTargets c = hold_hips(i < 600 ? q_out : q0);
+    c.wheel_mode = kWheelModeDisabled;
+    core->step(c);
+  }
+  const GroundTruth& g = core->ground_truth();
+  EXPECT_TRUE(g.wheel_contact[0] && g.wheel_contact[1]);
+  EXPECT_GT(g.theta_rad, -0.85);
+  EXPECT_LT(g.theta_rad, -0.6);
 }
 
 TEST(Sensors, ImuAtRestReadsGravityAndNoRotation) {

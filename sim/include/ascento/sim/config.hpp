@@ -66,6 +66,13 @@ struct SimGeometry {
   double tyre_edge_radius_m = 0.012;  // rounding of the tyre's profile
   double link_thickness_m = 0.025;    // collision cross-section of the leg bars
   double body_friction = 0.6;         // body and leg bars on the floor
+  // Bumpers: boxes fixed to the body (part of its collider, massless), in B. They decide which
+  // tilt the robot rests at when it falls forward or back (sim/README.md, "Resting positions").
+  struct Box {
+    Eigen::Vector3d center_m = Eigen::Vector3d::Zero();
+    Eigen::Vector3d size_m = Eigen::Vector3d::Zero();
+  };
+  std::vector<Box> bumpers;
 };
 
 struct HipDriveConfig {
