@@ -83,12 +83,12 @@ estimator:
     dwell_s: 0.5               # still in a region this long: resting (s)
     hysteresis_rad: 0.15       # a region is left only this far outside it (rad)
     sideways_roll_rad: 0.9     # |roll| above: sideways
-    planking_theta_rad: 0.7    # theta above: planking
-    sitting_theta_rad: -0.7    # theta below: on the back, sitting ...
-    laying_theta_rad: -1.35    # ... and below this laying, if the legs are retracted:
-    # With robot.yaml's linkage a robot on its back has its wheels on the floor (sitting) only
-    # with the legs extended: in the simulator laying rests at theta -1.57 rad with h 0.40 m,
-    # wheels in the air, sitting at -1.47 rad with h 0.67 m on the wheels and the body's edge.
+    # The simulated robot (config/sim.yaml, bumpers) rests crouched at -0.68 rad sitting and
+    # +0.76 rad planking, legs extended at -1.15 / +0.99 rad, and laying on its back at -1.57 rad
+    # with the wheels in the air.
+    planking_theta_rad: 0.5    # theta above: planking
+    sitting_theta_rad: -0.5    # theta below: on the back, sitting ...
+    laying_theta_rad: -1.35    # ... and below this laying, if the legs are retracted
     laying_max_height_m: 0.55  # leg height below which a robot far back is laying (m)
     hysteresis_m: 0.03         # the height bound is left only this far beyond it (m)
   limits:

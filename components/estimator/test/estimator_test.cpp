@@ -397,7 +397,10 @@ TEST_F(EstimatorTest, RestingHasHysteresisAndEndsWithMotion) {
   std::mt19937_64 rng(4);
   SensorNoise n;
   std::int64_t stamp = 1'000'000'000;
-  double theta = -0.75;
+  // From the configured sitting bound and its hysteresis band (config/controllers.yaml).
+  const double bound = c.estimator.resting.sitting_theta_rad;
+  const double band = c.estimator.resting.hysteresis_rad;
+  double theta = bound - 0.05;
   auto feed = [&](double rate, int steps) {
     for (int i = 0; i < steps; ++i) {
       theta += rate * 1e-3;
@@ -409,10 +412,12 @@ TEST_F(EstimatorTest, RestingHasHysteresisAndEndsWithMotion) {
   };
   feed(0, 1000);
   EXPECT_EQ(est.last().resting_position, RestingPosition::kSitting);
-  feed(0.1, 1300);  // slowly up to -0.62: inside the hysteresis band, still sitting
-  EXPECT_NEAR(est.last().theta_rad, -0.62, 0.5 * kDeg);
+  // Slowly up to 0.03 rad short of the band's edge: inside the hysteresis band, still sitting.
+  const int in_band = static_cast<int>(std::lround((0.05 + band - 0.03) / 0.1 * 1000));
+  feed(0.1, in_band);
+  EXPECT_NEAR(est.last().theta_rad, bound + band - 0.03, 0.5 * kDeg);
   EXPECT_EQ(est.last().resting_position, RestingPosition::kSitting);
-  feed(0.1, 1000);  // on to -0.52: out of the band
+  feed(0.1, 1000);  // on by 0.1 rad: out of the band
   EXPECT_EQ(est.last().resting_position, RestingPosition::kNone);
   theta = -1.0;
   Estimator est2(c.robot, c.estimator);
