@@ -748,9 +748,10 @@ void Supervisor::update_setpoint(const Estimate* e, std::int64_t stamp) noexcept
   const double h_target =
       have_h_ref_ ? std::clamp(op_.h_m, p_.height_min_m, p_.height_max_m) : p_.height_default_m;
   if (!moving) {
-    // No motion references outside balancing; the height follows the robot so a hand-over to
-    // balancing starts from where the legs are.
-    sp_.v_m_s = 0;
+    // No motion references outside balancing: the velocity and height references follow the
+    // robot, so a hand-over to balancing starts from where it is (a stand-up hands over a robot
+    // rolling at 1-2 m/s) and the reference then ramps to the operator's at accel_max_m_s2.
+    sp_.v_m_s = e != nullptr ? clamp_abs(e->v_m_s, p_.v_max_m_s) : 0.0;
     sp_.omega_rad_s = 0;
     sp_.beta_rad = 0;
     if (e != nullptr) sp_.h_m = std::clamp(e->h_m, p_.height_min_m, p_.height_max_m);
