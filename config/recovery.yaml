@@ -11,16 +11,20 @@ recovery:
     timeout_s: 2.0
     tolerance_rad: 0.08
   controlled_extraction:         # from laying: extending tilts the robot onto its wheels
-    height_m: 0.60
-    duration_s: 1.5
+    height_m: 0.66               # fully out: the centre of mass passes the rear plate's edge
+    duration_s: 0.6              # out in this time, then in again (retract.duration_s); at 1.5 s
+                                 # to 0.60 m the robot stays on its back (measured)
     timeout_s: 3.0
-    sitting_tilt_rad: 1.1        # below this the robot sits
+    sitting_tilt_rad: 1.1        # below this, legs in again, the robot sits
   apply_torque:                  # from sitting (backward) or planking (forward)
-    wheel_torque_nm: 3.0         # per wheel
-    coast_tilt_rad: 0.45         # no torque below this: the body coasts up
+    wheel_torque_nm: 3.5         # per wheel: the motors' peak, to break away
+    coast_tilt_rad: 0.2          # no torque below this: the body coasts up
+    energy_margin: 1.0           # torque until the body's energy reaches this x the climb left
+    max_rise_rate_rad_s: 1.5     # the body rises no faster (the IMU's gyro saturates at 1.75 rad/s)
+    rate_gain_nm_s_rad: 10.0     # torque taken off per rad/s above that rate (per wheel)
     handover_tilt_rad: 0.2       # the LQR takes over below this
     timeout_s: 4.0
-    max_speed_m_s: 1.5           # faster: skidding along the floor, not rising (aborted)
+    max_speed_m_s: 1.5           # faster while the body is not rising: skidding (aborted)
   sit_down:
     wheel_torque_nm: 0.6         # small torque that picks the direction
     direction: back              # back: sitting, front: planking

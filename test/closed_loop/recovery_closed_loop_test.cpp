@@ -103,9 +103,9 @@ void stand_up(const std::string& initial_state, double request_s, double duratio
 // - planking (theta +1.05 rad): the forward torque makes the robot skid forward on its front edge
 //   with theta staying above 0.95 rad; aborted once faster than apply_torque.max_speed_m_s
 //   (1.5 m/s; without that limit it skidded 10.9 m at up to 5.8 m/s), never upright.
-TEST(RecoveryClosedLoop, DISABLED_StandsUpFromLaying) { stand_up("laying", 1.0, 6.0, msg::RESTING_LAYING); }
-TEST(RecoveryClosedLoop, DISABLED_StandsUpFromSitting) { stand_up("sitting", 1.0, 5.0, msg::RESTING_SITTING); }
-TEST(RecoveryClosedLoop, DISABLED_StandsUpFromPlanking) { stand_up("planking", 2.0, 5.0, msg::RESTING_PLANKING); }
+TEST(RecoveryClosedLoop, StandsUpFromLaying) { stand_up("laying", 2.0, 9.0, msg::RESTING_LAYING); }
+TEST(RecoveryClosedLoop, StandsUpFromSitting) { stand_up("sitting", 1.0, 7.0, msg::RESTING_SITTING); }
+TEST(RecoveryClosedLoop, StandsUpFromPlanking) { stand_up("planking", 2.0, 8.0, msg::RESTING_PLANKING); }
 
 TEST(RecoveryClosedLoop, SidewaysIsRefusedAsNotRecoverable) {
   RunOptions o{.name = "stand-up-sideways",

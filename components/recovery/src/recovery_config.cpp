@@ -31,6 +31,11 @@ RecoveryConfig load_recovery_config(const params::Node& n, const model::RobotPar
   const params::Node a = n.child("apply_torque");
   c.stand_torque_nm = a.get<double>("wheel_torque_nm", c.stand_torque_nm, in_range(0.1, u_max));
   c.coast_tilt_rad = a.get<double>("coast_tilt_rad", c.coast_tilt_rad, in_range(0.0, 1.5));
+  c.energy_margin = a.get<double>("energy_margin", c.energy_margin, in_range(0.5, 3.0));
+  c.max_rise_rate_rad_s =
+      a.get<double>("max_rise_rate_rad_s", c.max_rise_rate_rad_s, in_range(0.1, 10.0));
+  c.rate_gain_nm_s_rad =
+      a.get<double>("rate_gain_nm_s_rad", c.rate_gain_nm_s_rad, in_range(0.0, 1000.0));
   c.handover_tilt_rad =
       a.get<double>("handover_tilt_rad", c.handover_tilt_rad, in_range(0.01, 0.5));
   c.apply_timeout_s = a.get<double>("timeout_s", c.apply_timeout_s, in_range(0.1, 20.0));

@@ -2,6 +2,7 @@
 #include <cmath>
 #include <cstdio>
 
+#include "ascento/model/pendulum.hpp"
 #include "ascento/recovery/recovery_controller.hpp"
 
 namespace ascento::recovery {
@@ -33,7 +34,19 @@ RecoveryController::RecoveryController(const model::RobotParams& robot, const Re
       legs_(model::make_leg_kinematics(robot)),
       wheel_peak_nm_(robot.wheel_motor.peak_torque_nm),
       q_crouch_(legs_.hip_angle_for_height(c.crouch_height_m)),
-      q_extract_(legs_.hip_angle_for_height(c.extraction_height_m)) {}
+      q_extract_(legs_.hip_angle_for_height(c.extraction_height_m)) {
+  const model::PendulumParams p = model::make_pendulum(robot, legs_, c.crouch_height_m);
+  crouch_inertia_kg_m2_ = p.inertia_kg_m2(1, 1) + p.mass_kg * p.com_distance_m * p.com_distance_m;
+  crouch_weight_moment_nm_ = p.mass_kg * p.gravity_m_s2 * p.com_distance_m;
+  crouch_theta_eq_rad_ = p.theta_eq();
+}
+
+double RecoveryController::energy_ratio(double theta_rad, double theta_dot_rad_s) const noexcept {
+  const double kinetic = 0.5 * crouch_inertia_kg_m2_ * theta_dot_rad_s * theta_dot_rad_s;
+  const double climb =
+      crouch_weight_moment_nm_ * (1.0 - std::cos(theta_rad - crouch_theta_eq_rad_));
+  return climb > 1e-9 ? kinetic / climb : 1e9;
+}
 
 void RecoveryController::enter(Phase next, const RecoveryInput& in, RecoveryOutput& out,
                                Result result, const char* detail) noexcept {
@@ -47,6 +60,7 @@ void RecoveryController::enter(Phase next, const RecoveryInput& in, RecoveryOutp
   std::snprintf(out.status.detail.data(), out.status.detail.size(), "%s", detail ? detail : "");
   phase_ = next;
   phase_start_ns_ = in.stamp_ns;
+  coasting_ = false;
   q_from_ = 0.5 * (in.hip_position_rad[0] + in.hip_position_rad[1]);
 }
 
@@ -56,17 +70,22 @@ void RecoveryController::start_stand_up(const RecoveryInput& in, RecoveryOutput&
     case Resting::kSideways:
       enter(Phase::kAborted, in, out, Result::kRefused, "sideways: not recoverable");
       return;
+    // Every stand-up retracts the legs first (paper IV-C, Fig. 6): a low centre of mass needs
+    // the least energy to swing up.
     case Resting::kLaying:
       direction_ = -1;  // ends sitting, then as from sitting
+      from_laying_ = true;
       enter(Phase::kRetract, in, out, Result::kInProgress, "");
       return;
     case Resting::kSitting:
       direction_ = -1;
-      enter(Phase::kApplyTorque, in, out, Result::kInProgress, "");
+      from_laying_ = false;
+      enter(Phase::kRetract, in, out, Result::kInProgress, "");
       return;
     case Resting::kPlanking:
       direction_ = 1;
-      enter(Phase::kApplyTorque, in, out, Result::kInProgress, "");
+      from_laying_ = false;
+      enter(Phase::kRetract, in, out, Result::kInProgress, "");
       return;
     default:
       if (std::abs(in.theta_rad) < cfg_.handover_tilt_rad) {
@@ -147,13 +166,18 @@ RecoveryOutput RecoveryController::update(const RecoveryInput& in) noexcept {
       case Phase::kRetract:
         if (since >= cfg_.retract_duration_s &&
             std::abs(q_mean - q_crouch_) < cfg_.retract_tolerance_rad) {
-          enter(Phase::kControlledExtraction, in, out, Result::kInProgress, "");
+          enter(from_laying_ ? Phase::kControlledExtraction : Phase::kApplyTorque, in, out,
+                Result::kInProgress, "");
         } else if (since > cfg_.retract_duration_s + cfg_.retract_timeout_s) {
           enter(Phase::kAborted, in, out, Result::kAborted, "retract: crouch not reached in time");
         }
         break;
       case Phase::kControlledExtraction:
-        if (in.resting == Resting::kSitting || std::abs(in.theta_rad) < cfg_.sitting_tilt_rad) {
+        // Extending moves the centre of mass over the edge the robot lies on, onto the wheels;
+        // retracting again brings it to the crouched sitting posture (paper IV-C). Judged by the
+        // tilt alone: with the legs out the estimator calls a robot on its back sitting.
+        if (since >= cfg_.extraction_duration_s + cfg_.retract_duration_s &&
+            std::abs(in.theta_rad) < cfg_.sitting_tilt_rad) {
           enter(Phase::kApplyTorque, in, out, Result::kInProgress, "");
         } else if (since > cfg_.extraction_duration_s + cfg_.extraction_timeout_s) {
           enter(Phase::kAborted, in, out, Result::kAborted, "extraction: not sitting in time");
@@ -162,7 +186,8 @@ RecoveryOutput RecoveryController::update(const RecoveryInput& in) noexcept {
       case Phase::kApplyTorque:
         if (std::abs(in.theta_rad) < cfg_.handover_tilt_rad) {
           enter(Phase::kHandover, in, out, Result::kSucceeded, "");
-        } else if (std::abs(in.v_m_s) > cfg_.apply_max_speed_m_s) {
+        } else if (std::abs(in.v_m_s) > cfg_.apply_max_speed_m_s &&
+                   direction_ * in.theta_dot_rad_s >= 0) {
           // The torque drives the robot along the floor instead of rotating the body up.
           enter(Phase::kAborted, in, out, Result::kAborted, "stand-up: skidding, not rising");
         } else if (since > cfg_.apply_timeout_s) {
@@ -194,12 +219,31 @@ RecoveryOutput RecoveryController::update(const RecoveryInput& in) noexcept {
       hips_along(t, q_from_, q_crouch_, cfg_.retract_duration_s, since_phase);
       break;
     case Phase::kControlledExtraction:
-      hips_along(t, q_from_, q_extract_, cfg_.extraction_duration_s, since_phase);
+      if (since_phase < cfg_.extraction_duration_s) {
+        hips_along(t, q_from_, q_extract_, cfg_.extraction_duration_s, since_phase);
+      } else {
+        hips_along(t, q_extract_, q_crouch_, cfg_.retract_duration_s,
+                   since_phase - cfg_.extraction_duration_s);
+      }
       break;
     case Phase::kApplyTorque: {
       hips_along(t, q_from_, q_crouch_, cfg_.retract_duration_s, since_phase);
-      const double u =
-          std::abs(in.theta_rad) > cfg_.coast_tilt_rad ? direction_ * cfg_.stand_torque_nm : 0.0;
+      // Torque once the legs are in, until the body carries enough energy to reach upright
+      // (then it coasts; the LQR catches it at the handover tilt).
+      const bool legs_in = std::abs(q_mean - q_crouch_) < cfg_.retract_tolerance_rad ||
+                           since_phase >= cfg_.retract_duration_s;
+      const bool rising = direction_ * in.theta_dot_rad_s < 0;
+      if (rising && energy_ratio(in.theta_rad, in.theta_dot_rad_s) >= cfg_.energy_margin) {
+        coasting_ = true;
+      }
+      const bool push = legs_in && !coasting_ && std::abs(in.theta_rad) > cfg_.coast_tilt_rad;
+      // Full torque to break away; once the body rises near the rate limit, only what keeps it
+      // there.
+      const double rise_rate = -direction_ * in.theta_dot_rad_s;
+      const double magnitude = std::clamp(
+          cfg_.rate_gain_nm_s_rad * (cfg_.max_rise_rate_rad_s - rise_rate), 0.0,
+          cfg_.stand_torque_nm);
+      const double u = push ? direction_ * magnitude : 0.0;
       t.wheel_torque_nm = {u, u};
       break;
     }

@@ -1,5 +1,5 @@
 // The recovery core's phase machine with synthetic estimates: stand-up from laying, sitting and
-// planking (torque direction, coasting, hand-over with request_balance), sideways refused,
+// planking (legs in first, torque direction, the energy cut-off, hand-over with request_balance), sideways refused,
 // sit-down, and every abort path.
 #include <gtest/gtest.h>
 
@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "ascento/model/pendulum.hpp"
 #include "ascento/recovery/recovery_controller.hpp"
 
 namespace ascento::recovery {
@@ -82,21 +83,38 @@ TEST_F(RecoveryCore, InactiveOutsideItsModes) {
   EXPECT_TRUE(events_.empty());
 }
 
-TEST_F(RecoveryCore, FromSittingBackwardTorqueThenHandover) {
+TEST_F(RecoveryCore, FromSittingRetractThenBackwardTorqueThenHandover) {
   in_.resting = Resting::kSitting;
   in_.theta_rad = -1.0;
+  in_.hip_position_rad = {0.8, 0.8};  // legs extended, as the robot sat down
   step(kResting);
   auto o = step(kModeStandingUp);
-  ASSERT_EQ(o.proposal.phase, Phase::kApplyTorque);
+  ASSERT_EQ(o.proposal.phase, Phase::kRetract);  // legs in first (paper IV-C, Fig. 6)
   EXPECT_TRUE(o.proposal.active);
   EXPECT_EQ(o.proposal.ownership, kOwnBoth);
   EXPECT_EQ(o.status.maneuver, Maneuver::kStandUp);
+  EXPECT_EQ(o.proposal.targets.wheel_torque_nm[0], 0.0);
+  o = run_until(Phase::kApplyTorque, kModeStandingUp, 3000);
+  EXPECT_NEAR(in_.hip_position_rad[0], legs_.hip_angle_for_height(l_.cfg.crouch_height_m),
+              l_.cfg.retract_tolerance_rad);
   EXPECT_LT(o.proposal.targets.wheel_torque_nm[0], 0.0);
   EXPECT_NEAR(o.proposal.targets.wheel_torque_nm[1], -l_.cfg.stand_torque_nm, 1e-12);
+  // Rising, but not yet with the energy to reach upright: the torque stays on.
   in_.resting = Resting::kNone;
-  in_.theta_rad = -0.3;  // coasting up: no torque
+  in_.theta_rad = -0.8;
+  in_.theta_dot_rad_s = 0.5;
+  ASSERT_LT(core_.energy_ratio(in_.theta_rad, in_.theta_dot_rad_s), l_.cfg.energy_margin);
+  o = step(kModeStandingUp);
+  EXPECT_NEAR(o.proposal.targets.wheel_torque_nm[0], -l_.cfg.stand_torque_nm, 1e-12);
+  // Enough energy: the body coasts up, and keeps coasting as it slows on the way.
+  in_.theta_dot_rad_s = 6.0;
+  ASSERT_GE(core_.energy_ratio(in_.theta_rad, in_.theta_dot_rad_s), l_.cfg.energy_margin);
   o = step(kModeStandingUp);
   EXPECT_EQ(o.proposal.phase, Phase::kApplyTorque);
+  EXPECT_EQ(o.proposal.targets.wheel_torque_nm[0], 0.0);
+  in_.theta_rad = -0.6;
+  in_.theta_dot_rad_s = 0.5;
+  o = step(kModeStandingUp);
   EXPECT_EQ(o.proposal.targets.wheel_torque_nm[0], 0.0);
   in_.theta_rad = -0.1;
   o = step(kModeStandingUp);
@@ -109,14 +127,47 @@ TEST_F(RecoveryCore, FromSittingBackwardTorqueThenHandover) {
   EXPECT_EQ(o.proposal.phase, Phase::kIdle);
 }
 
-TEST_F(RecoveryCore, FromPlankingForwardTorque) {
-  in_.resting = Resting::kPlanking;
-  in_.theta_rad = 1.2;
+TEST_F(RecoveryCore, NoTorqueBelowTheCoastTilt) {
+  in_.resting = Resting::kSitting;
+  in_.theta_rad = -1.0;
   step(kResting);
-  const auto o = step(kModeStandingUp);
-  ASSERT_EQ(o.proposal.phase, Phase::kApplyTorque);
+  step(kModeStandingUp);
+  run_until(Phase::kApplyTorque, kModeStandingUp, 3000);
+  in_.resting = Resting::kNone;
+  in_.theta_rad = -(l_.cfg.coast_tilt_rad - 0.01);
+  in_.theta_dot_rad_s = 0.0;  // no energy at all, but already inside the coast tilt
+  EXPECT_EQ(step(kModeStandingUp).proposal.targets.wheel_torque_nm[0], 0.0);
+}
+
+TEST_F(RecoveryCore, EnergyRatioOfTheCrouchedPendulum) {
+  // Zero at rest, quadratic in the rate, and a larger tilt needs a faster swing.
+  EXPECT_EQ(core_.energy_ratio(-0.7, 0.0), 0.0);
+  const double r1 = core_.energy_ratio(-0.7, 1.0);
+  EXPECT_GT(r1, 0.0);
+  EXPECT_NEAR(core_.energy_ratio(-0.7, 2.0), 4.0 * r1, 1e-9 * r1);
+  EXPECT_NEAR(core_.energy_ratio(-0.7, -2.0), 4.0 * r1, 1e-9 * r1);
+  EXPECT_GT(core_.energy_ratio(-0.4, 1.0), r1);
+  // Against the pendulum's own figures: 1/2 J w^2 = M g l (1 - cos(theta - theta_eq)).
+  const model::PendulumParams p =
+      model::make_pendulum(l_.robot, legs_, l_.cfg.crouch_height_m);
+  const double j = p.inertia_kg_m2(1, 1) + p.mass_kg * p.com_distance_m * p.com_distance_m;
+  const double theta = 0.75;
+  const double w = std::sqrt(2 * p.mass_kg * p.gravity_m_s2 * p.com_distance_m *
+                             (1 - std::cos(theta - p.theta_eq())) / j);
+  EXPECT_NEAR(core_.energy_ratio(theta, w), 1.0, 1e-9);
+}
+
+TEST_F(RecoveryCore, FromPlankingRetractThenForwardTorque) {
+  in_.resting = Resting::kPlanking;
+  in_.theta_rad = 1.0;
+  step(kResting);
+  ASSERT_EQ(step(kModeStandingUp).proposal.phase, Phase::kRetract);
+  const auto o = run_until(Phase::kApplyTorque, kModeStandingUp, 3000);
   EXPECT_GT(o.proposal.targets.wheel_torque_nm[0], 0.0);
   EXPECT_LE(o.proposal.targets.wheel_torque_nm[0], l_.robot.wheel_motor.peak_torque_nm);
+  const std::vector<Phase> want{Phase::kRetract, Phase::kApplyTorque};
+  ASSERT_EQ(events_.size(), want.size());
+  for (std::size_t i = 0; i < want.size(); ++i) EXPECT_EQ(events_[i].phase, want[i]);
 }
 
 TEST_F(RecoveryCore, FromLayingRetractExtractThenTorque) {
@@ -129,18 +180,38 @@ TEST_F(RecoveryCore, FromLayingRetractExtractThenTorque) {
   o = run_until(Phase::kControlledExtraction, kModeStandingUp, 3000);
   EXPECT_NEAR(in_.hip_position_rad[0], legs_.hip_angle_for_height(l_.cfg.crouch_height_m),
               l_.cfg.retract_tolerance_rad);
-  // Extraction moves the hips out along the trajectory while the robot is still laying.
-  for (int k = 0; k < 500; ++k) o = run_until(Phase::kControlledExtraction, kModeStandingUp, 1);
-  EXPECT_GT(o.proposal.targets.hip_position_rad[0],
-            legs_.hip_angle_for_height(l_.cfg.crouch_height_m) + 0.1);
+  // Extraction moves the hips out along the trajectory while the robot is still laying ...
+  const int out_steps = static_cast<int>(l_.cfg.extraction_duration_s * 1000);
+  for (int k = 0; k < out_steps; ++k) o = run_until(Phase::kControlledExtraction, kModeStandingUp, 1);
+  EXPECT_NEAR(o.proposal.targets.hip_position_rad[0],
+              legs_.hip_angle_for_height(l_.cfg.extraction_height_m), 0.02);
+  EXPECT_EQ(o.proposal.targets.wheel_torque_nm[0], 0.0);
+  // ... then in again; tipped onto the wheels (sitting) the torque phase starts once they are.
   in_.resting = Resting::kSitting;
   in_.theta_rad = -1.0;
   o = step(kModeStandingUp);
-  ASSERT_EQ(o.proposal.phase, Phase::kApplyTorque);
+  EXPECT_EQ(o.proposal.phase, Phase::kControlledExtraction);
+  o = run_until(Phase::kApplyTorque, kModeStandingUp,
+                static_cast<int>(l_.cfg.retract_duration_s * 1000) + 5);
+  EXPECT_NEAR(in_.hip_position_rad[0], legs_.hip_angle_for_height(l_.cfg.crouch_height_m), 0.02);
   EXPECT_LT(o.proposal.targets.wheel_torque_nm[0], 0.0);  // as from sitting
   const std::vector<Phase> want{Phase::kRetract, Phase::kControlledExtraction, Phase::kApplyTorque};
   ASSERT_EQ(events_.size(), want.size());
   for (std::size_t i = 0; i < want.size(); ++i) EXPECT_EQ(events_[i].phase, want[i]);
+}
+
+TEST_F(RecoveryCore, ExtractionThatDoesNotTipAborts) {
+  in_.resting = Resting::kLaying;
+  in_.theta_rad = -1.6;
+  step(kResting);
+  step(kModeStandingUp);
+  run_until(Phase::kControlledExtraction, kModeStandingUp, 3000);
+  const auto o = run_until(Phase::kAborted, kModeStandingUp,
+                           static_cast<int>((l_.cfg.extraction_duration_s +
+                                             l_.cfg.extraction_timeout_s) * 1000) + 5);
+  EXPECT_FALSE(o.proposal.active);
+  EXPECT_EQ(events_.back().result, Result::kAborted);
+  EXPECT_NE(std::string(events_.back().detail.data()).find("not sitting"), std::string::npos);
 }
 
 TEST_F(RecoveryCore, SidewaysRefused) {
@@ -163,6 +234,7 @@ TEST_F(RecoveryCore, StandUpTimesOut) {
   in_.theta_rad = -1.0;
   step(kResting);
   step(kModeStandingUp);
+  run_until(Phase::kApplyTorque, kModeStandingUp, 3000);
   const auto o = run_until(Phase::kAborted, kModeStandingUp,
                            static_cast<int>(l_.cfg.apply_timeout_s * 1000) + 5);
   EXPECT_FALSE(o.proposal.active);
@@ -175,7 +247,8 @@ TEST_F(RecoveryCore, SkiddingInsteadOfRisingAborts) {
   in_.resting = Resting::kPlanking;
   in_.theta_rad = 1.0;
   step(kResting);
-  ASSERT_EQ(step(kModeStandingUp).proposal.phase, Phase::kApplyTorque);
+  step(kModeStandingUp);
+  run_until(Phase::kApplyTorque, kModeStandingUp, 3000);
   in_.v_m_s = l_.cfg.apply_max_speed_m_s - 0.01;
   EXPECT_EQ(step(kModeStandingUp).proposal.phase, Phase::kApplyTorque);
   in_.v_m_s = l_.cfg.apply_max_speed_m_s + 0.01;

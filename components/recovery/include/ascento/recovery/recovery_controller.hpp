@@ -68,7 +68,16 @@ struct RecoveryConfig {
   double extraction_timeout_s = 3.0;  // after the trajectory ends
   double sitting_tilt_rad = 1.1;      // |theta| below this after extraction = sitting
   double stand_torque_nm = 3.0;       // per wheel, <= the motor's peak
-  double coast_tilt_rad = 0.45;
+  double coast_tilt_rad = 0.45;       // no torque below this tilt
+  // The torque stops once the body's rotational energy about the axle reaches this multiple of
+  // the potential energy still to climb to upright (paper IV-C: "until the robot has enough
+  // rotational energy to reach zero tilt angle").
+  double energy_margin = 1.0;
+  // The body rises at most this fast: the wheel torque falls off above it by rate_gain per
+  // wheel (the paper's IMU, an ADIS16460, saturates at 100 deg/s = 1.75 rad/s, and the tilt
+  // estimate with it).
+  double max_rise_rate_rad_s = 1.2;
+  double rate_gain_nm_s_rad = 10.0;
   double handover_tilt_rad = 0.2;
   double apply_timeout_s = 4.0;
   double apply_max_speed_m_s = 1.5;  // faster while the torque is on: skidding, not rising (abort)
@@ -148,12 +157,21 @@ class RecoveryController {
   model::LegKinematics legs_;
   double wheel_peak_nm_;
   double q_crouch_, q_extract_;
+  // The crouched robot as a pendulum about the axle: inertia J and weight moment M g l, for the
+  // energy the stand-up needs.
+  double crouch_inertia_kg_m2_ = 0, crouch_weight_moment_nm_ = 0, crouch_theta_eq_rad_ = 0;
+  bool from_laying_ = false;  // the stand-up began laying: retract, extract, retract again
+  bool coasting_ = false;     // the torque phase has handed the rise to the body's momentum
   Phase phase_ = Phase::kIdle;
   Maneuver maneuver_ = Maneuver::kNone;
   std::uint8_t last_mode_ = 0;
   std::int64_t phase_start_ns_ = 0;
   double q_from_ = 0;     // mean hip angle where the current trajectory started
   double direction_ = 0;  // sign of the stand-up wheel torque
+ public:
+  // Rotational energy of the body about the axle over the potential energy it still has to
+  // climb to upright, for the crouched robot at tilt theta and rate theta_dot (>= 0).
+  double energy_ratio(double theta_rad, double theta_dot_rad_s) const noexcept;
 };
 
 }  // namespace ascento::recovery
