@@ -30,3 +30,5 @@ recovery:
     direction: back              # back: sitting, front: planking
     timeout_s: 5.0
     rest_rate_rad_s: 0.2         # resting and slower than this: done
+    max_fall_rate_rad_s: 1.2     # falling faster, the wheels brake it (apply_torque.rate_gain_nm_s_rad);
+                                 # below the gyro's 1.75 rad/s range, or the estimate never shows it

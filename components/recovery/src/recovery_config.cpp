@@ -51,6 +51,8 @@ RecoveryConfig load_recovery_config(const params::Node& n, const model::RobotPar
   c.sit_backward = dir == "back";
   c.sit_timeout_s = s.get<double>("timeout_s", c.sit_timeout_s, in_range(0.1, 20.0));
   c.rest_rate_rad_s = s.get<double>("rest_rate_rad_s", c.rest_rate_rad_s, in_range(0.01, 5.0));
+  c.max_fall_rate_rad_s =
+      s.get<double>("max_fall_rate_rad_s", c.max_fall_rate_rad_s, in_range(0.1, 10.0));
   s.reject_unknown_keys();
   n.reject_unknown_keys();
   return c;

@@ -254,7 +254,11 @@ RecoveryOutput RecoveryController::update(const RecoveryInput& in) noexcept {
       break;
     case Phase::kSitDown: {
       hips_along(t, q_from_, q_crouch_, cfg_.retract_duration_s, since_phase);
-      const double u = direction_ * cfg_.sit_torque_nm;
+      // A small torque tips the body the chosen way; once it falls faster than the limit the
+      // wheels run under it (the opposite torque) and brake the fall.
+      const double fall_rate = -direction_ * in.theta_dot_rad_s;
+      const double brake = cfg_.rate_gain_nm_s_rad * std::max(0.0, fall_rate - cfg_.max_fall_rate_rad_s);
+      const double u = direction_ * (cfg_.sit_torque_nm - brake);
       t.wheel_torque_nm = {u, u};
       break;
     }

@@ -301,10 +301,22 @@ TEST_F(RecoveryCore, SitDownSmallTorqueUntilResting) {
   // Backward: a small forward wheel torque pitches the body back.
   EXPECT_NEAR(o.proposal.targets.wheel_torque_nm[0], l_.cfg.sit_torque_nm, 1e-12);
   EXPECT_LT(o.proposal.targets.wheel_torque_nm[0], l_.robot.wheel_motor.peak_torque_nm / 2);
+  // Falling back faster than the limit: the wheels run backward under the body to brake it.
+  in_.theta_rad = -0.4;
+  in_.theta_dot_rad_s = -(l_.cfg.max_fall_rate_rad_s + 0.1);
+  o = step(kModeSittingDown);
+  EXPECT_NEAR(o.proposal.targets.wheel_torque_nm[0],
+              l_.cfg.sit_torque_nm - 0.1 * l_.cfg.rate_gain_nm_s_rad, 1e-9);
+  EXPECT_LT(o.proposal.targets.wheel_torque_nm[1], 0.0);
+  in_.theta_dot_rad_s = -(l_.cfg.max_fall_rate_rad_s + 10.0);  // braking saturates at the peak
+  EXPECT_NEAR(step(kModeSittingDown).proposal.targets.wheel_torque_nm[0],
+              -l_.robot.wheel_motor.peak_torque_nm, 1e-12);
   in_.theta_rad = -0.8;
   in_.theta_dot_rad_s = -1.0;
   in_.resting = Resting::kSitting;  // still falling: not done
-  EXPECT_EQ(step(kModeSittingDown).proposal.phase, Phase::kSitDown);
+  o = step(kModeSittingDown);
+  EXPECT_EQ(o.proposal.phase, Phase::kSitDown);
+  EXPECT_NEAR(o.proposal.targets.wheel_torque_nm[0], l_.cfg.sit_torque_nm, 1e-12);
   in_.theta_dot_rad_s = 0.0;
   o = step(kModeSittingDown);
   ASSERT_EQ(o.proposal.phase, Phase::kDone);

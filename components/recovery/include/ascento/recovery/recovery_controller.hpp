@@ -85,6 +85,9 @@ struct RecoveryConfig {
   double sit_torque_nm = 0.6;  // per wheel
   bool sit_backward = true;    // sit (lean back) rather than plank
   double sit_timeout_s = 5.0;
+  // Falling faster than this, the wheels move under the body to brake it (rate_gain_nm_s_rad
+  // per rad/s above it): the fall ends on the bumper, not with a slam.
+  double max_fall_rate_rad_s = 2.0;
   double rest_rate_rad_s = 0.2;  // |theta_dot| below this = at rest
 };
 
