@@ -10,6 +10,7 @@ recovery:
     duration_s: 0.5
     timeout_s: 2.0
     tolerance_rad: 0.08
+    wheel_damping_nm_s_rad: 2.0  # wheels damped while the legs move: the robot does not roll away
   controlled_extraction:         # from laying: extending tilts the robot onto its wheels
     height_m: 0.66               # fully out: the centre of mass passes the rear plate's edge
     duration_s: 0.6              # out in this time, then in again (retract.duration_s); at 1.5 s

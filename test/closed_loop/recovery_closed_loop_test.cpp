@@ -1,8 +1,9 @@
 // The fall-recovery controller in the closed loop (issue 8, paper IV-C and V-C): the Bullet
 // simulator in lockstep and every component its own process over Fast DDS. From each of the
 // paper's resting positions the scripted operator asks for a stand-up:
-//   - laying, sitting, planking: the robot ends balancing with |v| < 0.05 m/s, and the largest
-//     horizontal excursion of the axle midpoint from where it lay until then is under 2 m;
+//   - laying, sitting, planking: the robot ends balancing with |v| < 0.05 m/s (held 0.5 s), and
+//     the largest horizontal excursion of the axle midpoint from where it lay until then is
+//     under 2 m;
 //   - sideways: refused (not recoverable), the robot is not moved.
 #include <gtest/gtest.h>
 
@@ -19,7 +20,7 @@ namespace {
 
 struct StandUpFigures {
   std::int64_t stand_up_ns = -1;  // first command in STANDING_UP
-  std::int64_t balanced_ns = -1;  // first step balancing with |v| < 0.05 m/s after it
+  std::int64_t balanced_ns = -1;  // first step of 0.5 s balancing with |v| < 0.05 m/s after it
   double excursion_m = -1;        // largest horizontal distance of the axle midpoint from t = 0
   std::uint8_t resting = 0;       // resting position the estimator reported at the request
   std::vector<std::uint8_t> phases;
@@ -36,7 +37,11 @@ StandUpFigures measure(Watcher& w) {
   }
   const auto& first = w.steps.begin()->second.truth;
   const double x0 = first.axle_midpoint_m()[0], y0 = first.axle_midpoint_m()[1];
-  double excursion = 0;
+  // Balanced: in BALANCING with |v| < 0.05 m/s for 0.5 s on end (a speed passing through zero
+  // while the LQR still brakes does not count); the excursion is measured until then.
+  constexpr std::int64_t kHeldNs = 500'000'000;
+  double excursion = 0, excursion_at_start = 0;
+  std::int64_t calm_since = -1;
   for (const auto& [t, s] : w.steps) {
     if (!s.has_truth || !s.has_command) continue;
     if (f.stand_up_ns < 0 && s.command.mode() == msg::MODE_STANDING_UP) {
@@ -44,9 +49,19 @@ StandUpFigures measure(Watcher& w) {
       if (s.has_estimate) f.resting = s.estimate.resting_position();
     }
     excursion = std::max(excursion, std::hypot(s.truth.axle_midpoint_m()[0] - x0, s.truth.axle_midpoint_m()[1] - y0));
-    if (f.stand_up_ns >= 0 && s.command.mode() == msg::MODE_BALANCING && std::abs(s.truth.v_m_s()) < 0.05) {
-      f.balanced_ns = t;
-      f.excursion_m = excursion;
+    const bool calm = f.stand_up_ns >= 0 && s.command.mode() == msg::MODE_BALANCING &&
+                      std::abs(s.truth.v_m_s()) < 0.05;
+    if (!calm) {
+      calm_since = -1;
+      continue;
+    }
+    if (calm_since < 0) {
+      calm_since = t;
+      excursion_at_start = excursion;
+    }
+    if (t - calm_since >= kHeldNs) {
+      f.balanced_ns = calm_since;
+      f.excursion_m = excursion_at_start;
       break;
     }
   }
@@ -104,7 +119,7 @@ void stand_up(const std::string& initial_state, double request_s, double duratio
 //   with theta staying above 0.95 rad; aborted once faster than apply_torque.max_speed_m_s
 //   (1.5 m/s; without that limit it skidded 10.9 m at up to 5.8 m/s), never upright.
 TEST(RecoveryClosedLoop, StandsUpFromLaying) { stand_up("laying", 2.0, 9.0, msg::RESTING_LAYING); }
-TEST(RecoveryClosedLoop, StandsUpFromSitting) { stand_up("sitting", 1.0, 7.0, msg::RESTING_SITTING); }
+TEST(RecoveryClosedLoop, StandsUpFromSitting) { stand_up("sitting", 1.0, 6.0, msg::RESTING_SITTING); }
 TEST(RecoveryClosedLoop, StandsUpFromPlanking) { stand_up("planking", 2.0, 8.0, msg::RESTING_PLANKING); }
 
 TEST(RecoveryClosedLoop, SidewaysIsRefusedAsNotRecoverable) {

@@ -30,6 +30,7 @@ static_assert(static_cast<int>(Result::kRefused) == msg::MANEUVER_RESULT_REFUSED
 static_assert(kModeBalancing == msg::MODE_BALANCING && kModeStandingUp == msg::MODE_STANDING_UP &&
               kModeSittingDown == msg::MODE_SITTING_DOWN);
 static_assert(kOwnBoth == msg::OWN_BOTH && kWheelTorque == msg::WHEEL_MODE_TORQUE &&
+              kWheelDamping == msg::WHEEL_MODE_DAMPING &&
               kHipImpedance == msg::HIP_MODE_IMPEDANCE);
 
 namespace {

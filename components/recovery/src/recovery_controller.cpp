@@ -215,10 +215,14 @@ RecoveryOutput RecoveryController::update(const RecoveryInput& in) noexcept {
   p.ownership = kOwnBoth;
   t.wheel_mode = kWheelTorque;
   switch (phase_) {
-    case Phase::kRetract:  // wheels free: the body rests, the legs come in
+    case Phase::kRetract:  // wheels damped: the body rests, the legs come in
       hips_along(t, q_from_, q_crouch_, cfg_.retract_duration_s, since_phase);
+      t.wheel_mode = kWheelDamping;
+      t.wheel_damping_nm_s_rad = cfg_.retract_wheel_damping_nm_s_rad;
       break;
     case Phase::kControlledExtraction:
+      t.wheel_mode = kWheelDamping;
+      t.wheel_damping_nm_s_rad = cfg_.retract_wheel_damping_nm_s_rad;
       if (since_phase < cfg_.extraction_duration_s) {
         hips_along(t, q_from_, q_extract_, cfg_.extraction_duration_s, since_phase);
       } else {

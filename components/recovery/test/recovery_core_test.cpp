@@ -94,7 +94,11 @@ TEST_F(RecoveryCore, FromSittingRetractThenBackwardTorqueThenHandover) {
   EXPECT_EQ(o.proposal.ownership, kOwnBoth);
   EXPECT_EQ(o.status.maneuver, Maneuver::kStandUp);
   EXPECT_EQ(o.proposal.targets.wheel_torque_nm[0], 0.0);
+  // The wheels are damped while the legs come in, so the robot does not roll away.
+  EXPECT_EQ(o.proposal.targets.wheel_mode, kWheelDamping);
+  EXPECT_EQ(o.proposal.targets.wheel_damping_nm_s_rad, l_.cfg.retract_wheel_damping_nm_s_rad);
   o = run_until(Phase::kApplyTorque, kModeStandingUp, 3000);
+  EXPECT_EQ(o.proposal.targets.wheel_mode, kWheelTorque);
   EXPECT_NEAR(in_.hip_position_rad[0], legs_.hip_angle_for_height(l_.cfg.crouch_height_m),
               l_.cfg.retract_tolerance_rad);
   EXPECT_LT(o.proposal.targets.wheel_torque_nm[0], 0.0);

@@ -53,7 +53,7 @@ enum class Result : std::uint8_t { kInProgress = 0, kSucceeded = 1, kAborted = 2
 
 inline constexpr std::uint8_t kModeBalancing = 3, kModeStandingUp = 2, kModeSittingDown = 5;
 inline constexpr std::uint8_t kOwnNone = 0, kOwnBoth = 3;
-inline constexpr std::uint8_t kWheelDisabled = 0, kWheelTorque = 1;
+inline constexpr std::uint8_t kWheelDisabled = 0, kWheelTorque = 1, kWheelDamping = 2;
 inline constexpr std::uint8_t kHipDisabled = 0, kHipImpedance = 3;
 
 struct RecoveryConfig {
@@ -63,6 +63,9 @@ struct RecoveryConfig {
   double retract_duration_s = 0.5;
   double retract_timeout_s = 2.0;  // after the trajectory ends
   double retract_tolerance_rad = 0.08;
+  // Wheels damped while the legs move (retract, extraction): the robot stays where it lay
+  // instead of rolling as the wheels are pulled in (0.24 m from sitting, measured).
+  double retract_wheel_damping_nm_s_rad = 2.0;
   double extraction_height_m = 0.60;  // controlled extraction target
   double extraction_duration_s = 1.5;
   double extraction_timeout_s = 3.0;  // after the trajectory ends
