@@ -11,11 +11,8 @@ set(needs_jump jump_on_spot jump_while_driving jump_onto_step showcase)
 set(needs_recovery stand_up_laying stand_up_sitting stand_up_planking sit_down showcase)
 # Scenarios that do not pass on the current stack: their criteria stand; they carry the label
 # known_failing as well, which scripts/test.sh leaves out (run them with ctest -L known_failing).
-# Measured on the last runs, and why (the issue notes have more):
-#   sit_down           tilt rate 9.2 rad/s at impact (< 5)
-#   stand_up_*         the recovery controller aborts: in robot.yaml's linkage the resting
-#                      postures lean far more than the paper's (issue 8)
-set(known_failing sit_down stand_up_laying stand_up_sitting stand_up_planking)
+# Each entry names its measured values and why beside it. None at the moment.
+set(known_failing)
 set(deployment_dir ${PROJECT_SOURCE_DIR}/config/deployments)
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS
              ${deployment_dir}/sim.yaml ${deployment_dir}/sim-composed.yaml)

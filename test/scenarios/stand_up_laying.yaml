@@ -2,10 +2,12 @@
 scenario:
   name: stand_up_laying
   description: >
-    The robot lies in the laying position (sim/initial_states.yaml, settled before t = 0). The
-    operator enables it and requests a stand-up: the recovery controller first swings the legs to
-    tip it into sitting, then drives the wheels backwards until the
-    body is upright, and hands over to the LQR, which brakes to rest.
+    The robot lies in the laying position (sim/initial_states.yaml, settled before t = 0: on its
+    back, wheels in the air). The operator enables it and requests a stand-up: the recovery
+    controller retracts the legs, extends them fully and quickly and retracts them again, which
+    tips the robot onto its wheels (sitting), then drives the wheels backwards, the body's rise
+    held near 1.5 rad/s, until it is nearly upright, and hands over to the LQR, which brakes to
+    rest.
   deployment: composed
   world: flat
   initial_state: laying
@@ -32,7 +34,15 @@ scenario:
       from_s: 8.0
       below: 5
     - name: within 2 m
-      why: the paper's stand-up needs less than 2 m of space from every recoverable position
-      signal: distance
+      why: >
+        the paper's stand-up needs less than 2 m of space from every recoverable position (V-C):
+        the axle midpoint's largest distance from where the robot lay
+      signal: excursion
       reduce: max
       below: 2.0
+    - name: at rest, |v| under 0.05 m/s
+      why: the LQR brakes the robot to its upright idle position (paper IV-C) and holds it there
+      signal: v
+      reduce: max_abs
+      from_s: 8.0
+      below: 0.05

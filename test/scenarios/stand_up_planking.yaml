@@ -3,13 +3,14 @@ scenario:
   name: stand_up_planking
   description: >
     The robot lies in the planking position (sim/initial_states.yaml, settled before t = 0). The
-    operator enables it and requests a stand-up: the recovery controller drives the wheels forwards until the
-    body is upright, and hands over to the LQR, which brakes to rest.
+    operator enables it and requests a stand-up: the recovery controller retracts the legs, then
+    drives the wheels forwards, the body's rise held near 1.5 rad/s, until it is nearly upright,
+    and hands over to the LQR, which brakes to rest.
   deployment: composed
   world: flat
   initial_state: planking
   seed: 53
-  duration_s: 6.5
+  duration_s: 7.5
   operator:
     timeline:
       - {t: 0.0, enable: true}
@@ -28,10 +29,18 @@ scenario:
       why: at the end the robot is back at its equilibrium
       signal: theta_deg
       reduce: max_abs
-      from_s: 6.0
+      from_s: 7.0
       below: 5
     - name: within 2 m
-      why: the paper's stand-up needs less than 2 m of space from every recoverable position
-      signal: distance
+      why: >
+        the paper's stand-up needs less than 2 m of space from every recoverable position (V-C):
+        the axle midpoint's largest distance from where the robot lay
+      signal: excursion
       reduce: max
       below: 2.0
+    - name: at rest, |v| under 0.05 m/s
+      why: the LQR brakes the robot to its upright idle position (paper IV-C) and holds it there
+      signal: v
+      reduce: max_abs
+      from_s: 7.0
+      below: 0.05

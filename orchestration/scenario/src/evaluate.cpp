@@ -1,5 +1,6 @@
 #include "ascento/scenario/evaluate.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <limits>
@@ -44,7 +45,7 @@ std::string default_unit(const std::string& signal, Reduce r) {
   if (signal.find("torque") != std::string::npos) return "Nm";
   if (signal.find("hip_angle") != std::string::npos) return "rad";
   if (signal == "h" || signal == "x" || signal == "y" || signal == "z" || signal == "distance" ||
-      signal == "lowest_z" || signal == "highest_z")
+      signal == "excursion" || signal == "lowest_z" || signal == "highest_z")
     return "m";
   return "";
 }
@@ -54,7 +55,7 @@ std::string default_unit(const std::string& signal, Reduce r) {
 const std::vector<std::string>& signal_names() {
   static const std::vector<std::string> n = {
       "theta_deg", "theta_dot", "v", "omega", "h", "x", "y", "z", "roll_deg", "lowest_z",
-      "highest_z", "body_contact", "wheels_on_ground", "distance", "wheel_torque_left",
+      "highest_z", "body_contact", "wheels_on_ground", "distance", "excursion", "wheel_torque_left",
       "wheel_torque_right", "hip_angle_left", "hip_angle_right", "hip_torque_left",
       "hip_torque_right", "command_wheel_torque_left", "command_wheel_torque_right",
       "estimate_theta_deg", "estimate_v", "mode"};
@@ -70,7 +71,7 @@ RunData read_recording(const std::string& file, std::vector<std::string>* proble
     q.t.push_back(t);
     q.x.push_back(x);
   };
-  double dist = 0, px = 0, py = 0;
+  double dist = 0, px = 0, py = 0, x0 = 0, y0 = 0, reach = 0;
   bool first = true, first_t = true;
   const auto n_truth = record::for_each<msg::GroundTruth>(
       reader, "rt/ground_truth", [&](const msg::GroundTruth& g, const mcap::MessageView&) {
@@ -90,10 +91,16 @@ RunData read_recording(const std::string& file, std::vector<std::string>* proble
         add("wheels_on_ground", t, (g.wheel_contact()[0] ? 1 : 0) + (g.wheel_contact()[1] ? 1 : 0));
         const double x = g.axle_midpoint_m()[0], y = g.axle_midpoint_m()[1];
         if (!first) dist += std::hypot(x - px, y - py);
+        if (first) {
+          x0 = x;
+          y0 = y;
+        }
+        reach = std::max(reach, std::hypot(x - x0, y - y0));
         first = false;
         px = x;
         py = y;
         add("distance", t, dist);
+        add("excursion", t, reach);
         if (first_t) run.start_s = t;
         first_t = false;
         run.end_s = std::max(run.end_s, t);

@@ -228,6 +228,9 @@ TEST(Criteria, MeasuredOnARecording) {
   EXPECT_TRUE(std::isinf(value(signal("theta_deg", Reduce::kSettleTime, Compare::kBelow, 3, 1.0, 2.0, 0.5))));
   EXPECT_NEAR(value(signal("x", Reduce::kFinal, Compare::kAbove, 0)), 0.5, 1e-9);
   EXPECT_NEAR(value(signal("distance", Reduce::kDelta, Compare::kBelow, 2, 1.0, 3.0)), 0.2, 1e-9);
+  // The axle moves 0.1 m/s along x from 0: 0.5 m from its start at the end, 0.3 m by 3 s.
+  EXPECT_NEAR(value(signal("excursion", Reduce::kMax, Compare::kBelow, 2)), 0.5, 1e-9);
+  EXPECT_NEAR(value(signal("excursion", Reduce::kMax, Compare::kBelow, 2, 1.0, 3.0)), 0.3, 1e-9);
   EXPECT_NEAR(value(signal("body_contact", Reduce::kTimeAbove, Compare::kBelow, 0.1, 0, INFINITY, 0.5)), 0.25, 1.5e-3);
   EXPECT_NEAR(value(signal("v", Reduce::kFirstAbove, Compare::kBelow, 1, 0.5, INFINITY, 0.1)), 0.5, 1.5e-3);
   EXPECT_NEAR(value(signal("v", Reduce::kMean, Compare::kBelow, 1, 1.0, 2.0)), 0.2, 1e-9);
