@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # The main job: install, build, and run the showcase scenario (test/scenarios/showcase.yaml:
-# balance, drive, turn, jump) against the Bullet simulator headless, printing its report.
+# stand up, balance, drive, turn, jump) against the Bullet simulator headless, printing its report.
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 build=${ASCENTO_BUILD:-$root/build}
