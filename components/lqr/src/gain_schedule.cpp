@@ -132,22 +132,27 @@ void GainSchedule::interpolate(double h, Matrix24& K, double& theta_eq) const no
   interpolate(h, K, k_position, feedforward, theta_eq);
 }
 
-void GainSchedule::interpolate_plain(double h, Matrix24& K) const noexcept {
+void GainSchedule::bracket(double h, int& i, double& a) const noexcept {
   if (!std::isfinite(h)) h = 0.5 * (h_min_ + h_max_);
   const int n = static_cast<int>(points_.size());
   const double t = std::clamp((h - h_min_) / step_, 0.0, static_cast<double>(n - 1));
-  const int i = std::min(static_cast<int>(t), n - 2);
-  const double a = t - i;
+  i = std::min(static_cast<int>(t), n - 2);
+  a = t - i;
+}
+
+void GainSchedule::interpolate_plain(double h, Matrix24& K) const noexcept {
+  int i = 0;
+  double a = 0;
+  bracket(h, i, a);
   K = (1 - a) * points_[i].K_plain + a * points_[i + 1].K_plain;
 }
 
 void GainSchedule::interpolate(double h, Matrix24& K, Eigen::Vector2d& K_position,
                                Eigen::Vector2d& feedforward, double& theta_eq) const noexcept {
   if (!std::isfinite(h)) h = 0.5 * (h_min_ + h_max_);
-  const int n = static_cast<int>(points_.size());
-  const double t = std::clamp((h - h_min_) / step_, 0.0, static_cast<double>(n - 1));
-  const int i = std::min(static_cast<int>(t), n - 2);
-  const double a = t - i;
+  int i = 0;
+  double a = 0;
+  bracket(h, i, a);
   K = (1 - a) * points_[i].K + a * points_[i + 1].K;
   K_position = (1 - a) * points_[i].K_position + a * points_[i + 1].K_position;
   feedforward = (1 - a) * points_[i].accel_feedforward + a * points_[i + 1].accel_feedforward;

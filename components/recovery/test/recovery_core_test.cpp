@@ -53,6 +53,13 @@ class RecoveryCore : public ::testing::Test {
     }
     return o;
   }
+  // Resting at `r` and tilt `theta`, then the mode turns STANDING_UP: the first output.
+  RecoveryOutput request_stand_up(Resting r, double theta) {
+    in_.resting = r;
+    in_.theta_rad = theta;
+    step(kResting);
+    return step(kModeStandingUp);
+  }
   RecoveryOutput run_until(Phase want, std::uint8_t mode, int n) {
     RecoveryOutput o;
     for (int k = 0; k < n; ++k) {
@@ -132,10 +139,7 @@ TEST_F(RecoveryCore, FromSittingRetractThenBackwardTorqueThenHandover) {
 }
 
 TEST_F(RecoveryCore, NoTorqueBelowTheCoastTilt) {
-  in_.resting = Resting::kSitting;
-  in_.theta_rad = -1.0;
-  step(kResting);
-  step(kModeStandingUp);
+  request_stand_up(Resting::kSitting, -1.0);
   run_until(Phase::kApplyTorque, kModeStandingUp, 3000);
   in_.resting = Resting::kNone;
   in_.theta_rad = -(l_.cfg.coast_tilt_rad - 0.01);
@@ -205,10 +209,7 @@ TEST_F(RecoveryCore, FromLayingRetractExtractThenTorque) {
 }
 
 TEST_F(RecoveryCore, ExtractionThatDoesNotTipAborts) {
-  in_.resting = Resting::kLaying;
-  in_.theta_rad = -1.6;
-  step(kResting);
-  step(kModeStandingUp);
+  request_stand_up(Resting::kLaying, -1.6);
   run_until(Phase::kControlledExtraction, kModeStandingUp, 3000);
   const auto o = run_until(Phase::kAborted, kModeStandingUp,
                            static_cast<int>((l_.cfg.extraction_duration_s +
@@ -234,10 +235,7 @@ TEST_F(RecoveryCore, SidewaysRefused) {
 }
 
 TEST_F(RecoveryCore, StandUpTimesOut) {
-  in_.resting = Resting::kSitting;
-  in_.theta_rad = -1.0;
-  step(kResting);
-  step(kModeStandingUp);
+  request_stand_up(Resting::kSitting, -1.0);
   run_until(Phase::kApplyTorque, kModeStandingUp, 3000);
   const auto o = run_until(Phase::kAborted, kModeStandingUp,
                            static_cast<int>(l_.cfg.apply_timeout_s * 1000) + 5);
@@ -248,10 +246,7 @@ TEST_F(RecoveryCore, StandUpTimesOut) {
 TEST_F(RecoveryCore, SkiddingInsteadOfRisingAborts) {
   // Planking, forward torque: a robot that slides along the floor faster than the limit while
   // its body does not come up is stopped (the simulator's planking robot skidded 10 m).
-  in_.resting = Resting::kPlanking;
-  in_.theta_rad = 1.0;
-  step(kResting);
-  step(kModeStandingUp);
+  request_stand_up(Resting::kPlanking, 1.0);
   run_until(Phase::kApplyTorque, kModeStandingUp, 3000);
   in_.v_m_s = l_.cfg.apply_max_speed_m_s - 0.01;
   EXPECT_EQ(step(kModeStandingUp).proposal.phase, Phase::kApplyTorque);
@@ -266,10 +261,7 @@ TEST_F(RecoveryCore, SkiddingInsteadOfRisingAborts) {
 }
 
 TEST_F(RecoveryCore, NonFiniteAndRollAbort) {
-  in_.resting = Resting::kPlanking;
-  in_.theta_rad = 1.2;
-  step(kResting);
-  step(kModeStandingUp);
+  request_stand_up(Resting::kPlanking, 1.2);
   in_.theta_dot_rad_s = std::nan("");
   auto o = step(kModeStandingUp);
   EXPECT_EQ(o.proposal.phase, Phase::kAborted);
@@ -285,10 +277,7 @@ TEST_F(RecoveryCore, NonFiniteAndRollAbort) {
 }
 
 TEST_F(RecoveryCore, ModeLeavingAborts) {
-  in_.resting = Resting::kSitting;
-  in_.theta_rad = -1.0;
-  step(kResting);
-  step(kModeStandingUp);
+  request_stand_up(Resting::kSitting, -1.0);
   auto o = step(kSafeStop);
   EXPECT_EQ(o.proposal.phase, Phase::kAborted);
   EXPECT_FALSE(o.proposal.active);

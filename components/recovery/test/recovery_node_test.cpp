@@ -1,6 +1,6 @@
 // The recovery node over DDS in its own process: exactly one ctrl/recovery proposal per
 // state_estimate, with its stamp; inactive while the mode is not STANDING_UP; a stand-up from
-// sideways refused (status REFUSED); a stand-up from sitting started (APPLY_TORQUE, active, both).
+// sideways refused (status REFUSED); a stand-up from sitting started (RETRACT, wheels damped, active, both).
 #include <gtest/gtest.h>
 
 #include <string>
@@ -47,9 +47,12 @@ TEST(RecoveryNode, OneProposalPerEstimateActiveOnlyInItsMode) {
       EXPECT_FALSE(p.active()) << k;
     } else {
       EXPECT_TRUE(p.active()) << k;
-      EXPECT_EQ(p.phase(), msg::RECOVERY_PHASE_APPLY_TORQUE) << k;
+      // From sitting the legs come in first, the wheels damped (paper Fig. 6).
+      EXPECT_EQ(p.phase(), msg::RECOVERY_PHASE_RETRACT) << k;
       EXPECT_EQ(p.ownership(), msg::OWN_BOTH) << k;
-      EXPECT_LT(p.targets().wheel_torque_nm()[0], 0.0) << k;
+      EXPECT_EQ(p.targets().wheel_mode(), msg::WHEEL_MODE_DAMPING) << k;
+      EXPECT_GT(p.targets().wheel_damping_nm_s_rad(), 0.0) << k;
+      EXPECT_EQ(p.targets().wheel_torque_nm()[0], 0.0) << k;
     }
   }
   EXPECT_EQ(r.proposals.at(1'000'000LL * 41).phase(), msg::RECOVERY_PHASE_ABORTED);
@@ -59,7 +62,7 @@ TEST(RecoveryNode, OneProposalPerEstimateActiveOnlyInItsMode) {
   EXPECT_EQ(r.status[0].header().stamp_ns(), 1'000'000LL * 41);
   EXPECT_NE(std::string(r.status[0].detail().c_str()).find("not recoverable"), std::string::npos);
   EXPECT_EQ(r.status[0].maneuver(), msg::MANEUVER_STAND_UP);
-  EXPECT_EQ(r.status[1].phase(), msg::RECOVERY_PHASE_APPLY_TORQUE);
+  EXPECT_EQ(r.status[1].phase(), msg::RECOVERY_PHASE_RETRACT);
   EXPECT_EQ(r.status[1].header().stamp_ns(), 1'000'000LL * 121);
 }
 

@@ -77,6 +77,9 @@ class GainSchedule {
   double period_s() const noexcept { return period_s_; }
 
  private:
+  // The design point i below h and the fraction a of the way to i + 1 (h clamped to the range,
+  // a non-finite h taken as the range's middle).
+  void bracket(double h, int& i, double& a) const noexcept;
   std::vector<GainPoint> points_;
   std::vector<double> theta_eq_table_;
   double h_min_ = 0, h_max_ = 0, step_ = 0, period_s_ = 0;
