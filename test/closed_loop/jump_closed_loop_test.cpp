@@ -134,6 +134,18 @@ void expect_balancing_after(Watcher& w) {
   EXPECT_TRUE(done) << "no BALANCING with reason MANEUVER_DONE";
 }
 
+// Runs the stack, prints where its trace went and measures the jump: the paper's full phase
+// sequence and a flight in the ground truth (fatal failures end the caller via HasFatalFailure).
+void run_jump(StackRun& run, JumpFigures& f) {
+  ASSERT_EQ(run.run(), 0) << run.launch_log() << run.log("simulator");
+  auto& w = run.watcher();
+  std::lock_guard<std::mutex> l(w.mu);
+  f = measure(w);
+  std::printf("trace: %s\n", run.write_trace().c_str());
+  expect_full_sequence(f);
+  ASSERT_GT(f.touchdown_ns, 0) << "no flight seen in the ground truth";
+}
+
 }  // namespace
 
 TEST(JumpClosedLoop, OnTheSpotClearsTenCentimetresAndBalancesAfterLanding) {
@@ -143,13 +155,11 @@ TEST(JumpClosedLoop, OnTheSpotClearsTenCentimetresAndBalancesAfterLanding) {
                .maneuvers = true,
                .jump_params = {.publish = true, .preset = msg::JUMP_PRESET_ON_SPOT, .height_m = 0.10}};
   StackRun run(o);
-  ASSERT_EQ(run.run(), 0) << run.launch_log() << run.log("simulator");
+  JumpFigures f;
+  run_jump(run, f);
+  if (::testing::Test::HasFatalFailure()) return;
   auto& w = run.watcher();
   std::lock_guard<std::mutex> l(w.mu);
-  const JumpFigures f = measure(w);
-  std::printf("trace: %s\n", run.write_trace().c_str());
-  expect_full_sequence(f);
-  ASSERT_GT(f.touchdown_ns, 0) << "no flight seen in the ground truth";
   std::printf("jump on the spot: apex clearance %.3f m (take-off model %.3f m), take-off %.3f s, "
               "touchdown %.3f s, |theta| 1 s after touchdown %.2f deg, theta error %.2f deg\n",
               f.apex_m, f.predicted_apex_m, f.takeoff_ns / 1e9, f.touchdown_ns / 1e9,
@@ -168,13 +178,11 @@ TEST(JumpClosedLoop, WhileDrivingAtOneMetrePerSecondLandsAndBalances) {
                .jump_params = {.publish = true, .preset = msg::JUMP_PRESET_WHILE_DRIVING, .height_m = 0.10,
                                .forward_velocity_m_s = 1.0}};
   StackRun run(o);
-  ASSERT_EQ(run.run(), 0) << run.launch_log() << run.log("simulator");
+  JumpFigures f;
+  run_jump(run, f);
+  if (::testing::Test::HasFatalFailure()) return;
   auto& w = run.watcher();
   std::lock_guard<std::mutex> l(w.mu);
-  const JumpFigures f = measure(w);
-  std::printf("trace: %s\n", run.write_trace().c_str());
-  expect_full_sequence(f);
-  ASSERT_GT(f.touchdown_ns, 0) << "no flight seen in the ground truth";
   // The velocity the jump was triggered at: the ground truth when the extraction began (at take-off
   // itself the legs' push makes the axle's velocity jump).
   double v_takeoff = 0;
@@ -209,13 +217,11 @@ static void step_jump(bool estimator_only) {
                .world = "step_10cm",
                .jump_params = {.publish = true, .preset = msg::JUMP_PRESET_ONTO_STEP}};
   StackRun run(o);
-  ASSERT_EQ(run.run(), 0) << run.launch_log() << run.log("simulator");
+  JumpFigures f;
+  run_jump(run, f);
+  if (::testing::Test::HasFatalFailure()) return;
   auto& w = run.watcher();
   std::lock_guard<std::mutex> l(w.mu);
-  const JumpFigures f = measure(w);
-  std::printf("trace: %s\n", run.write_trace().c_str());
-  expect_full_sequence(f);
-  ASSERT_GT(f.touchdown_ns, 0) << "no flight seen in the ground truth";
   const double start_x = w.steps.begin()->second.truth.axle_midpoint_m()[0];
   // Wheels on the step: both in contact and their bottom at the step's height; the longest run.
   std::int64_t on_since = -1, on_longest = 0;

@@ -52,6 +52,17 @@ class JumpCore : public ::testing::Test {
     const JumpOutput o = step(kModeJumping);
     ASSERT_EQ(o.proposal.phase, Phase::kRetract);
   }
+  // An onto-step jump at 0.8 m/s with a 0.3 m trigger distance, waiting in TRIGGER.
+  void to_onto_step_trigger() {
+    JumpRequest r;
+    r.preset = Preset::kOntoStep;
+    r.forward_velocity_m_s = 0.8;
+    r.trigger_distance_m = 0.3;
+    ASSERT_TRUE(core_.set_request(r));
+    in_.v_m_s = 0.8;
+    start();
+    run_until(Phase::kTrigger, 2000);
+  }
   void to_flight() {
     start();
     run_until(Phase::kExtract, 2000);
@@ -212,14 +223,8 @@ TEST_F(JumpCore, TriggerTimesOutWithoutVelocity) {
 }
 
 TEST_F(JumpCore, OntoStepTriggersOnTheTofDistance) {
-  JumpRequest r;
-  r.preset = Preset::kOntoStep;
-  r.forward_velocity_m_s = 0.8;
-  r.trigger_distance_m = 0.3;
-  ASSERT_TRUE(core_.set_request(r));
-  in_.v_m_s = 0.8;
-  start();
-  run_until(Phase::kTrigger, 2000);
+  to_onto_step_trigger();
+  if (HasFatalFailure()) return;
   in_.tof_valid = true;
   in_.tof_distance_m = 0.6;
   for (int k = 0; k < 50; ++k) EXPECT_EQ(step(kModeJumping).proposal.phase, Phase::kTrigger);
@@ -231,14 +236,8 @@ TEST_F(JumpCore, OntoStepTriggersOnTheTofDistance) {
 }
 
 TEST_F(JumpCore, OntoStepCarriesTheDistanceOnOnceTheStepIsOutOfView) {
-  JumpRequest r;
-  r.preset = Preset::kOntoStep;
-  r.forward_velocity_m_s = 0.8;
-  r.trigger_distance_m = 0.3;
-  ASSERT_TRUE(core_.set_request(r));
-  in_.v_m_s = 0.8;
-  start();
-  run_until(Phase::kTrigger, 2000);
+  to_onto_step_trigger();
+  if (HasFatalFailure()) return;
   // Farther than the fix distance: the floor, not the step.
   in_.tof_valid = true;
   in_.tof_distance_m = c_.jump.tof_fix_distance_m + 0.05;

@@ -151,6 +151,9 @@ class RecoveryController {
   RecoveryOutput update(const RecoveryInput& in) noexcept;
   Phase phase() const noexcept { return phase_; }
   Maneuver maneuver() const noexcept { return maneuver_; }
+  // Rotational energy of the body about the axle over the potential energy it still has to
+  // climb to upright, for the crouched robot at tilt theta and rate theta_dot (>= 0).
+  double energy_ratio(double theta_rad, double theta_dot_rad_s) const noexcept;
 
  private:
   void enter(Phase next, const RecoveryInput& in, RecoveryOutput& out, Result result,
@@ -174,10 +177,6 @@ class RecoveryController {
   std::int64_t phase_start_ns_ = 0;
   double q_from_ = 0;     // mean hip angle where the current trajectory started
   double direction_ = 0;  // sign of the stand-up wheel torque
- public:
-  // Rotational energy of the body about the axle over the potential energy it still has to
-  // climb to upright, for the crouched robot at tilt theta and rate theta_dot (>= 0).
-  double energy_ratio(double theta_rad, double theta_dot_rad_s) const noexcept;
 };
 
 }  // namespace ascento::recovery
