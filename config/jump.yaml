@@ -7,7 +7,7 @@ jump:
   presets:                       # JumpParams.preset; a request's non-zero fields override these
     on_spot: {height_m: 0.10, forward_velocity_m_s: 0.0}
     while_driving: {height_m: 0.10, forward_velocity_m_s: 1.0}
-    onto_step: {height_m: 0.15, forward_velocity_m_s: 0.65, trigger_distance_m: 0.18}
+    onto_step: {height_m: 0.15, forward_velocity_m_s: 0.65, trigger_distance_m: 0.18}  # face 0.18 m ahead of the wheels
   start_tilt_max_rad: 0.15       # a jump needs |theta| below this when it starts
   abort_tilt_rad: 0.6            # |theta| beyond this on the ground aborts
   retract:
@@ -21,7 +21,15 @@ jump:
     velocity_tolerance_m_s: 0.15
     timeout_s: 6.0
     tof_max_age_s: 0.1
-    tof_fix_distance_m: 0.45     # below the floor's reading when crouched and leaning 0.15 rad (sensors 20 deg down)
+    # Where the ToF sensors sit in the body frame and where they look: the simulator's mount
+    # (config/sim.yaml sim.tof.sensors, both sensors share x and z); set to the robot's on hardware.
+    tof_position_body_m: [0.12, 0.0, -0.07]
+    tof_direction_body: [0.940, 0.0, -0.342]   # 20 deg down
+    # A reading this much shorter than the flat floor's range (from theta and the leg height) is
+    # an obstacle: 6 x the sensors' 0.01 m noise (1 deg of tilt error moves the floor's range
+    # 0.034 m crouched). A face is then seen from 0.06 x sin(20 deg) = 0.021 m up, 0.029 m when
+    # leaning 0.15 rad forward, so a 0.05 m step's face is still seen at every lean of the approach.
+    tof_floor_margin_m: 0.06
   extract:
     takeoff_height_m: 0.65       # take-off when the mean hip angle reaches this height's
     sync_kp_nm_rad: 200          # PID on the left-right hip difference

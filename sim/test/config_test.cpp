@@ -33,6 +33,26 @@ TEST(SimConfig, RepositoryFilesLoad) {
   EXPECT_NEAR(s.sim.tof.sensors[0].direction_body.norm(), 1.0, 1e-12);
 }
 
+// The controllers carry their own copies of the sensors' mounts (on hardware they are set to the
+// robot's); against the simulator they must be the simulator's.
+TEST(SimConfig, ControllersMountTheSensorsWhereTheSimulatorDoes) {
+  const SimSetup s = load_sim_setup({}, "standing");
+  const std::string dir = default_config_dir();
+  const auto tree = params::Tree::load({dir + "/jump.yaml", dir + "/controllers.yaml"});
+  const auto trigger = tree.section("jump").child("trigger");
+  const auto p = trigger.require_array<double, 3>("tof_position_body_m");
+  const auto d = trigger.require_array<double, 3>("tof_direction_body");
+  for (const auto& sensor : s.sim.tof.sensors) {
+    EXPECT_NEAR(sensor.position_body_m.x(), p[0], 1e-9);
+    EXPECT_NEAR(sensor.position_body_m.z(), p[2], 1e-9);
+    EXPECT_NEAR(sensor.direction_body.x(), d[0], 1e-3);  // the simulator normalises
+    EXPECT_NEAR(sensor.direction_body.y(), d[1], 1e-3);
+    EXPECT_NEAR(sensor.direction_body.z(), d[2], 1e-3);
+  }
+  const auto imu = tree.section("estimator").require_array<double, 3>("imu_position_m");
+  for (int i = 0; i < 3; ++i) EXPECT_NEAR(s.sim.imu.position_body_m[i], imu[i], 1e-9) << i;
+}
+
 std::string error_of(const std::vector<std::string>& overrides,
                      const std::string& state = "standing") {
   try {

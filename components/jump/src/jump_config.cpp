@@ -1,5 +1,6 @@
 #include "ascento/jump/jump_config.hpp"
 
+#include <cmath>
 #include <string>
 
 namespace ascento::jump {
@@ -54,8 +55,18 @@ JumpConfig load_jump_config(const params::Node& n, const model::RobotParams& rob
       t.get<double>("velocity_tolerance_m_s", c.velocity_tolerance_m_s, positive());
   c.trigger_timeout_s = t.get<double>("timeout_s", c.trigger_timeout_s, in_range(0.01, 60.0));
   c.tof_max_age_s = t.get<double>("tof_max_age_s", c.tof_max_age_s, in_range(0.001, 1.0));
-  c.tof_fix_distance_m =
-      t.get<double>("tof_fix_distance_m", c.tof_fix_distance_m, in_range(0.01, 5.0));
+  c.tof_position_body_m =
+      t.require_array<double, 3>("tof_position_body_m", in_range(-1.0, 1.0));
+  c.tof_direction_body = t.require_array<double, 3>("tof_direction_body", in_range(-1.0, 1.0));
+  const auto& d = c.tof_direction_body;
+  const double norm = std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+  if (std::abs(norm - 1.0) > 0.01) {
+    t.fail("tof_direction_body", "must be a unit vector (length " + std::to_string(norm) + ")");
+  }
+  if (!(d[0] > 0.1)) t.fail("tof_direction_body", "must look forward (x > 0.1)");
+  for (double& x : c.tof_direction_body) x /= norm;
+  c.tof_floor_margin_m =
+      t.get<double>("tof_floor_margin_m", c.tof_floor_margin_m, in_range(0.005, 1.0));
   t.reject_unknown_keys();
 
   const params::Node e = n.child("extract");

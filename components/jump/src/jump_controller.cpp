@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 
 namespace ascento::jump {
 namespace {
@@ -48,6 +49,32 @@ JumpController::JumpController(const model::RobotParams& robot, const JumpConfig
       q_flight_(legs_.hip_angle_for_height(config.flight_height_m)),
       q_land_(legs_.hip_angle_for_height(config.land_height_m)) {
   active_ = cfg_.presets[0];
+}
+
+JumpController::TofHit JumpController::tof_hit(const JumpInput& in) const noexcept {
+  TofHit hit;
+  const double r = in.tof_distance_m;
+  if (!in.tof_valid || !std::isfinite(r) || r < 0 || !std::isfinite(in.theta_rad)) return hit;
+  // Body frame (x forward, z up, origin at the hip axis) to a level frame at the hip: pitch
+  // theta forward turns +x down. The wheel axle is the mean of the legs' axles.
+  const double c = std::cos(in.theta_rad), s = std::sin(in.theta_rad);
+  const auto level = [c, s](double x, double z) { return Eigen::Vector2d(x * c + z * s, z * c - x * s); };
+  Eigen::Vector2d axle_b = Eigen::Vector2d::Zero();
+  for (int i = 0; i < 2; ++i) {
+    const double q = std::clamp(in.hip_position_rad[i], legs_.hip_angle_min(), legs_.hip_angle_max());
+    axle_b += 0.5 * legs_.pose(q).wheel_w;
+  }
+  const Eigen::Vector2d axle = level(axle_b.x(), axle_b.y());
+  const Eigen::Vector2d sensor = level(cfg_.tof_position_body_m[0], cfg_.tof_position_body_m[2]);
+  const Eigen::Vector2d ray = level(cfg_.tof_direction_body[0], cfg_.tof_direction_body[2]);
+  const double floor_z = axle.y() - robot_.wheel_radius_m;
+  const double above_floor = sensor.y() - floor_z;
+  // The flat floor's range along the ray; a ray level or upward never meets it.
+  const double floor_range =
+      ray.y() < -1e-6 ? above_floor / -ray.y() : std::numeric_limits<double>::infinity();
+  hit.obstacle = r < floor_range - cfg_.tof_floor_margin_m;
+  hit.ahead_m = sensor.x() + r * ray.x() - (axle.x() + robot_.wheel_radius_m);
+  return hit;
 }
 
 PresetConfig JumpController::resolve(const JumpRequest& r) const noexcept {
@@ -182,10 +209,9 @@ JumpOutput JumpController::update(const JumpInput& in) noexcept {
         // The latest reading of the face, carried on by the distance driven once the sensor no
         // longer sees the face (closer than its view reaches, the ray passes over the edge).
         if (step_seen_) step_distance_m_ -= std::max(0.0, in.v_m_s) * dt;
-        if (in.tof_valid && std::isfinite(in.tof_distance_m) && in.tof_distance_m >= 0 &&
-            in.tof_distance_m <= cfg_.tof_fix_distance_m) {
-          step_distance_m_ =
-              step_seen_ ? std::min(step_distance_m_, in.tof_distance_m) : in.tof_distance_m;
+        const TofHit hit = tof_hit(in);
+        if (hit.obstacle) {
+          step_distance_m_ = step_seen_ ? std::min(step_distance_m_, hit.ahead_m) : hit.ahead_m;
           step_seen_ = true;
         }
       }

@@ -2,6 +2,7 @@
 // the refusal of a jump while not balancing, the status events and their stamps.
 #include <gtest/gtest.h>
 
+#include <Eigen/Geometry>
 #include <cmath>
 #include <string>
 #include <vector>
@@ -62,6 +63,37 @@ class JumpCore : public ::testing::Test {
     in_.v_m_s = 0.8;
     start();
     run_until(Phase::kTrigger, 2000);
+  }
+  // The sensor's ray in the world, from the pose in in_ (3-D, pitch as a rotation about +y):
+  // origin relative to the axle's floor contact point, and direction.
+  struct Ray {
+    Eigen::Vector3d origin, direction;
+  };
+  Ray tof_ray() const {
+    const Eigen::Matrix3d R = Eigen::AngleAxisd(in_.theta_rad, Eigen::Vector3d::UnitY()).matrix();
+    const auto& t = c_.jump;
+    const Eigen::Vector2d w = 0.5 * (legs_.pose(in_.hip_position_rad[0]).wheel_w +
+                                     legs_.pose(in_.hip_position_rad[1]).wheel_w);
+    const Eigen::Vector3d contact = R * Eigen::Vector3d(w.x(), 0, w.y()) -
+                                    Eigen::Vector3d(0, 0, c_.robot.wheel_radius_m);
+    const Eigen::Vector3d p(t.tof_position_body_m[0], t.tof_position_body_m[1],
+                            t.tof_position_body_m[2]);
+    const Eigen::Vector3d d(t.tof_direction_body[0], t.tof_direction_body[1],
+                            t.tof_direction_body[2]);
+    return {R * p - contact, R * d};
+  }
+  // The range the sensor reads off the flat floor.
+  double floor_reading() const {
+    const Ray r = tof_ray();
+    return r.origin.z() / -r.direction.z();
+  }
+  // The range it reads off a vertical face `ahead` m in front of the wheels' front, and the
+  // height above the floor where the ray meets the face.
+  double face_reading(double ahead, double* hit_height = nullptr) const {
+    const Ray r = tof_ray();
+    const double range = (c_.robot.wheel_radius_m + ahead - r.origin.x()) / r.direction.x();
+    if (hit_height) *hit_height = r.origin.z() + range * r.direction.z();
+    return range;
   }
   void to_flight() {
     start();
@@ -222,14 +254,42 @@ TEST_F(JumpCore, TriggerTimesOutWithoutVelocity) {
   EXPECT_NE(std::string(events_.back().detail.data()).find("velocity"), std::string::npos);
 }
 
+TEST_F(JumpCore, TofTellsTheFloorFromAStepAtAnyLean) {
+  in_.hip_position_rad = {legs_.hip_angle_for_height(c_.jump.retract_height_m),
+                          legs_.hip_angle_for_height(c_.jump.retract_height_m)};
+  in_.tof_valid = true;
+  // Leaning 0.15 rad forward the floor reads 0.50 m crouched, upright 0.70 m: no fixed range
+  // threshold separates the floor from a 0.05 m step's face (0.56 to 0.70 m upright).
+  for (double theta : {-0.1, 0.0, 0.1, 0.15}) {
+    in_.theta_rad = theta;
+    const double floor = floor_reading();
+    for (double noise : {-0.03, 0.0, 0.03}) {
+      in_.tof_distance_m = floor + noise;
+      EXPECT_FALSE(core_.tof_hit(in_).obstacle) << "theta " << theta << " noise " << noise;
+    }
+    // A 0.05 m step's face where the ray meets it 0.035 m up (its farthest view of the face).
+    const Ray r = tof_ray();
+    const double ahead = r.origin.x() + (r.origin.z() - 0.035) / -r.direction.z() * r.direction.x() -
+                         c_.robot.wheel_radius_m;
+    double z = 0;
+    in_.tof_distance_m = face_reading(ahead, &z);
+    ASSERT_NEAR(z, 0.035, 1e-9);
+    const auto hit = core_.tof_hit(in_);
+    EXPECT_TRUE(hit.obstacle) << "theta " << theta;
+    EXPECT_NEAR(hit.ahead_m, ahead, 1e-9) << "theta " << theta;
+  }
+  in_.tof_valid = false;
+  EXPECT_FALSE(core_.tof_hit(in_).obstacle);
+}
+
 TEST_F(JumpCore, OntoStepTriggersOnTheTofDistance) {
   to_onto_step_trigger();
   if (HasFatalFailure()) return;
   in_.tof_valid = true;
-  in_.tof_distance_m = 0.6;
+  in_.tof_distance_m = face_reading(0.6);
   for (int k = 0; k < 50; ++k) EXPECT_EQ(step(kModeJumping).proposal.phase, Phase::kTrigger);
   in_.tof_valid = false;  // stale or invalid: ignored
-  in_.tof_distance_m = 0.2;
+  in_.tof_distance_m = face_reading(0.2);
   for (int k = 0; k < 50; ++k) EXPECT_EQ(step(kModeJumping).proposal.phase, Phase::kTrigger);
   in_.tof_valid = true;
   EXPECT_EQ(step(kModeJumping).proposal.phase, Phase::kExtract);
@@ -238,19 +298,18 @@ TEST_F(JumpCore, OntoStepTriggersOnTheTofDistance) {
 TEST_F(JumpCore, OntoStepCarriesTheDistanceOnOnceTheStepIsOutOfView) {
   to_onto_step_trigger();
   if (HasFatalFailure()) return;
-  // Farther than the fix distance: the floor, not the step.
+  // The floor, not a step.
   in_.tof_valid = true;
-  in_.tof_distance_m = c_.jump.tof_fix_distance_m + 0.05;
-  if (in_.tof_distance_m <= 5.0) {
-    for (int k = 0; k < 100; ++k) ASSERT_EQ(step(kModeJumping).proposal.phase, Phase::kTrigger);
-  }
-  // One reading of the face 0.1 m beyond the trigger distance, then none: 0.1 m at 0.8 m/s
-  // later is 125 steps.
-  in_.tof_distance_m = 0.4;
-  ASSERT_LE(in_.tof_distance_m, c_.jump.tof_fix_distance_m);
+  in_.tof_distance_m = floor_reading();
+  for (int k = 0; k < 100; ++k) ASSERT_EQ(step(kModeJumping).proposal.phase, Phase::kTrigger);
+  // One reading of the face 0.1 m beyond the trigger distance, then readings off the step's top
+  // (beyond the face, nearer than the floor) and none: 0.1 m at 0.8 m/s later is 125 steps.
+  in_.tof_distance_m = face_reading(0.4);
   ASSERT_EQ(step(kModeJumping).proposal.phase, Phase::kTrigger);
+  in_.tof_distance_m = face_reading(0.5);
+  for (int k = 0; k < 20; ++k) ASSERT_EQ(step(kModeJumping).proposal.phase, Phase::kTrigger);
   in_.tof_valid = false;
-  int n = 1;
+  int n = 21;
   while (step(kModeJumping).proposal.phase == Phase::kTrigger && n < 1000) ++n;
   EXPECT_NEAR(n, 125, 2);
   EXPECT_EQ(core_.phase(), Phase::kExtract);
@@ -351,7 +410,10 @@ TEST_F(JumpCore, BadRequestsKeepThePreviousOne) {
 TEST(JumpConfig, BadValuesNameFileAndKey) {
   const auto robot = testing::load_configs().robot;
   const auto tree =
-      params::Tree::from_string("jump:\n  flight:\n    contact_torque_nm: -1\n", "bad_jump.yaml");
+      params::Tree::from_string("jump:\n  flight:\n    contact_torque_nm: -1\n  trigger:\n"
+                                "    tof_position_body_m: [0.1, 0, 0]\n"
+                                "    tof_direction_body: [1, 0, 0]\n",
+                                "bad_jump.yaml");
   try {
     load_jump_config(tree.section("jump"), robot);
     FAIL() << "no error";
@@ -364,6 +426,10 @@ TEST(JumpConfig, BadValuesNameFileAndKey) {
   EXPECT_THROW(testing::load_configs({"jump.retract.height_m=0.7"}), params::ConfigError);
   EXPECT_THROW(testing::load_configs({"jump.land.typo=1"}), params::ConfigError);
   EXPECT_THROW(testing::load_configs({"jump.extract.min_scale=1.5"}), params::ConfigError);
+  EXPECT_THROW(testing::load_configs({"jump.trigger.tof_direction_body=[0.5, 0, -0.5]"}),
+               params::ConfigError);  // not a unit vector
+  EXPECT_THROW(testing::load_configs({"jump.trigger.tof_direction_body=[0, 0, -1]"}),
+               params::ConfigError);  // not looking forward
   EXPECT_NO_THROW(testing::load_configs());
 }
 

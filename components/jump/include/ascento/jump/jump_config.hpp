@@ -13,7 +13,7 @@ namespace ascento::jump {
 struct PresetConfig {
   double height_m = 0.1;            // wheel apex (m), (0, max_height_m]
   double forward_velocity_m_s = 0;  // |v| <= 2.2 m/s
-  double trigger_distance_m = 0;    // ToF distance that triggers (ONTO_STEP), >= 0
+  double trigger_distance_m = 0;    // step's face ahead of the wheels' front (ONTO_STEP), >= 0
 };
 
 struct JumpConfig {
@@ -36,11 +36,15 @@ struct JumpConfig {
   double velocity_tolerance_m_s = 0.15;
   double trigger_timeout_s = 6.0;  // velocity or step not reached: aborted
   double tof_max_age_s = 0.1;
-  // Onto a step: readings up to this distance are taken as the step's face. Below the distance the
-  // sensor can see the face from (the ray passes over the edge), the distance is carried on with
-  // the distance driven since (the estimate's v): the reading of a tilted sensor shortens by
-  // 1/cos(tilt) of the distance driven, so this errs late by that share (6 % at 20 deg).
-  double tof_fix_distance_m = 5.0;
+  // Onto a step: where the ToF sensors sit on the body and where they look (body frame B: x
+  // forward, z up, origin at the hip axis; both sensors share x and z). A reading shorter than
+  // the flat floor's range from that pose (theta, leg height) by more than the margin hit an
+  // obstacle; its point's horizontal distance ahead of the wheels' front is the step's distance.
+  // Closer than the sensor can see the face from, the ray passes over the edge onto the top
+  // (a point beyond the face), and the distance is carried on with the distance driven.
+  std::array<double, 3> tof_position_body_m{0.12, 0.0, -0.07};
+  std::array<double, 3> tof_direction_body{0.940, 0.0, -0.342};  // unit vector
+  double tof_floor_margin_m = 0.06;
 
   // Extract: envelope torque scaled by the profile, plus a PID keeping the hips together.
   double takeoff_height_m = 0.65;  // extraction ends when the mean hip angle reaches this height's

@@ -47,6 +47,14 @@ class JumpController {
   const JumpConfig& config() const noexcept { return cfg_; }
   // The effective parameters of a request (preset defaults filled in).
   PresetConfig resolve(const JumpRequest& r) const noexcept;
+  // What a ToF reading (in.tof_*) hit, from the pose in `in` (theta, hip angles): an obstacle
+  // when shorter than the flat floor's range by more than trigger.tof_floor_margin_m; ahead_m
+  // is the hit point's horizontal distance ahead of the wheels' front.
+  struct TofHit {
+    bool obstacle = false;
+    double ahead_m = 0;
+  };
+  TofHit tof_hit(const JumpInput& in) const noexcept;
 
  private:
   void enter(Phase next, const JumpInput& in, JumpOutput& out, Result result, double value,
