@@ -9,11 +9,13 @@
 //       - {t: 1.0, v: 0.5}
 //       - {t: 4.0, v: 0.0, omega: 0.8}
 //       - {t: 6.0, request: jump}     # stand_up, sit_down, jump: sent once, with a new id
+//       - {t: 6.5, on_mode: balancing, v: 0.0}  # from t on, once robot_mode changes into it
 //     end_s: 0                        # after this sim time, stop publishing (0: never)
 #include <cmath>
 #include <map>
 
 #include "ascento/framework/registry.hpp"
+#include "ascento/msg/control.h"
 #include "ascento/msg/operator.h"
 #include "ascento/msg/system.h"
 
@@ -25,7 +27,18 @@ struct Entry {
   std::optional<bool> enable;
   std::optional<double> v, omega, h, beta;
   std::uint8_t request = msg::REQUEST_NONE;
+  int on_mode = -1;  // >= 0: waits for robot_mode to change into this MODE_* at or after t
 };
+
+// control.idl MODE_*, by the names the scenario files use.
+const std::map<std::string, std::uint8_t>& mode_names() {
+  static const std::map<std::string, std::uint8_t> m = {
+      {"startup", msg::MODE_STARTUP},         {"resting", msg::MODE_RESTING},
+      {"standing_up", msg::MODE_STANDING_UP}, {"balancing", msg::MODE_BALANCING},
+      {"jumping", msg::MODE_JUMPING},         {"sitting_down", msg::MODE_SITTING_DOWN},
+      {"safe_stop", msg::MODE_SAFE_STOP},     {"fault", msg::MODE_FAULT}};
+  return m;
+}
 
 class OperatorScriptNode final : public fw::Node {
  public:
@@ -59,6 +72,14 @@ class OperatorScriptNode final : public fw::Node {
       const auto r = e.get<std::string>("request", "none");
       if (!requests.count(r)) e.fail("request", "must be none, jump, stand_up or sit_down (got '" + r + "')");
       x.request = requests.at(r);
+      if (e.has("on_mode")) {
+        const auto m = e.require<std::string>("on_mode");
+        if (!mode_names().count(m)) {
+          e.fail("on_mode", "must be a robot mode (startup, resting, standing_up, balancing, "
+                            "jumping, sitting_down, safe_stop, fault), got '" + m + "'");
+        }
+        x.on_mode = mode_names().at(m);
+      }
       e.reject_unknown_keys();
       p.timeline.push_back(x);
     }
@@ -69,6 +90,11 @@ class OperatorScriptNode final : public fw::Node {
   OperatorScriptNode(fw::Context& ctx, std::string name, const Params& p)
       : Node(ctx, std::move(name)), p_(p), pub_(create_publisher<msg::OperatorCommand>("operator_command")) {
     cmd_.h_m(p_.initial_h_m);
+    subscribe<msg::RobotMode>("robot_mode", [this](const msg::RobotMode& m, const fw::SampleMeta&) {
+      if (have_mode_ && m.mode() != mode_) entered_ns_[m.mode()] = m.header().stamp_ns();
+      mode_ = m.mode();
+      have_mode_ = true;
+    });
     subscribe<msg::Clock>("clock", [this](const msg::Clock& c, const fw::SampleMeta&) { on_time(c.header().stamp_ns()); },
                           fw::SubscribeOptions::loop_driver());
   }
@@ -77,8 +103,12 @@ class OperatorScriptNode final : public fw::Node {
   void on_time(std::int64_t t_ns) {
     if (p_.end_s > 0 && t_ns > static_cast<std::int64_t>(p_.end_s * 1e9)) return;
     bool new_request = false;
-    while (next_ < p_.timeline.size() && t_ns >= static_cast<std::int64_t>(p_.timeline[next_].t_s * 1e9)) {
-      const Entry& e = p_.timeline[next_++];
+    while (next_ < p_.timeline.size()) {
+      const Entry& e = p_.timeline[next_];
+      const auto t_e = static_cast<std::int64_t>(e.t_s * 1e9);
+      if (t_ns < t_e) break;
+      if (e.on_mode >= 0 && !(entered_ns_.count(e.on_mode) && entered_ns_.at(e.on_mode) >= t_e)) break;
+      ++next_;
       if (e.enable) cmd_.enable(*e.enable);
       if (e.v) cmd_.v_m_s(*e.v);
       if (e.omega) cmd_.omega_rad_s(*e.omega);
@@ -101,6 +131,9 @@ class OperatorScriptNode final : public fw::Node {
   fw::Publisher<msg::OperatorCommand>& pub_;
   msg::OperatorCommand cmd_;
   std::size_t next_ = 0;
+  bool have_mode_ = false;
+  std::uint8_t mode_ = 0;
+  std::map<int, std::int64_t> entered_ns_;  // MODE_* -> stamp of the latest change into it
   std::int64_t last_sent_ns_ = -1;
 };
 

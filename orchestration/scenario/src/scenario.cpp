@@ -38,6 +38,17 @@ std::string join(const std::vector<std::string>& v) {
   return s;
 }
 
+// A robot mode's name at `key`; an unknown one fails naming the modes.
+std::string require_mode(const params::Node& n, const char* key) {
+  const auto m = n.require<std::string>(key);
+  if (!mode_number(m)) {
+    std::vector<std::string> names;
+    for (const auto& [name, v] : modes()) names.push_back(name);
+    n.fail(key, "unknown robot mode '" + m + "' (modes: " + join(names) + ")");
+  }
+  return m;
+}
+
 std::map<std::string, std::string> string_map(const params::Node& parent, const std::string& key) {
   std::map<std::string, std::string> out;
   if (!parent.has(key)) {
@@ -58,12 +69,7 @@ Criterion read_criterion(const params::Node& c) {
   x.to_s = c.get<double>("to_s", x.to_s, params::non_negative());
   if (x.to_s <= x.from_s) c.fail("to_s", "must be after from_s");
   if (c.has("mode")) {
-    x.mode = c.require<std::string>("mode");
-    if (!mode_number(x.mode)) {
-      std::vector<std::string> names;
-      for (const auto& [n, v] : modes()) names.push_back(n);
-      c.fail("mode", "unknown robot mode '" + x.mode + "' (modes: " + join(names) + ")");
-    }
+    x.mode = require_mode(c, "mode");
     static const std::map<std::string, ModeWhen> whens = {{"final", ModeWhen::kFinal},
                                                           {"ever", ModeWhen::kEver},
                                                           {"never", ModeWhen::kNever},
@@ -126,6 +132,7 @@ void check_timeline(const params::Node& op) {
     e.get<double>("h", 0.45, params::in_range(0.1, 1.0));
     const auto r = e.get<std::string>("request", "none");
     if (!requests.count(r)) e.fail("request", "must be none, jump, stand_up or sit_down (got '" + r + "')");
+    if (e.has("on_mode")) require_mode(e, "on_mode");
     e.reject_unknown_keys();
   }
   op.get<double>("rate_hz", 50, params::in_range(1, 1000));

@@ -189,6 +189,9 @@ TEST(ScenarioFile, BadFilesNameFileLineAndKey) {
          R"(bad\.yaml:20: scenario\.criteria\[0\]\.signal: unknown signal 'thetta')");
   expect(error_of(replace(g, "mode: balancing", "mode: flying")), R"(bad\.yaml:21: .*mode: unknown robot mode 'flying')");
   expect(error_of(replace(g, "{t: 1.0, v: 0.5}", "{t: -1.0, v: 0.5}")), R"(bad\.yaml:15: .*timeline.*\.t: .*>= 0)");
+  expect(error_of(replace(g, "{t: 1.0, v: 0.5}", "{t: 1.0, on_mode: landing, v: 0.5}")),
+         R"(bad\.yaml:15: .*timeline\[1\]\.on_mode: unknown robot mode 'landing')");
+  EXPECT_EQ(error_of(replace(g, "{t: 1.0, v: 0.5}", "{t: 1.0, on_mode: balancing, v: 0.5}")), "");
   expect(error_of(replace(g, "{t: 0.0, enable: true}", "{t: 2.0, enable: true}")),
          R"(bad\.yaml:15: .*timeline\[1\]\.t: the timeline must be sorted by t)");
   expect(error_of(replace(g, "vector: [${impulse}, 0, 0]", "vector: [${impuls}, 0, 0]")),
