@@ -185,6 +185,20 @@ JumpOutput JumpController::update(const JumpInput& in) noexcept {
     abort(in, out, "tilt beyond abort_tilt_rad");
   }
 
+  if (request_.preset == Preset::kOntoStep &&
+      (phase_ == Phase::kRetract || phase_ == Phase::kTrigger)) {
+    // The step is watched from the start of the jump: a short run-up reaches it while the legs
+    // still retract. The latest reading of the face, carried on by the distance driven once the
+    // sensor no longer sees the face (closer than its view reaches, the ray passes over the edge
+    // onto the top, a point beyond the face).
+    if (step_seen_) step_distance_m_ -= std::max(0.0, in.v_m_s) * dt;
+    const TofHit hit = tof_hit(in);
+    if (hit.obstacle) {
+      step_distance_m_ = step_seen_ ? std::min(step_distance_m_, hit.ahead_m) : hit.ahead_m;
+      step_seen_ = true;
+    }
+  }
+
   Proposal& p = out.proposal;
   Targets& t = p.targets;
   // Phase transitions of the step, then the targets of the (possibly new) phase.
@@ -205,16 +219,6 @@ JumpOutput JumpController::update(const JumpInput& in) noexcept {
       const bool speed_ok =
           std::abs(in.v_m_s - active_.forward_velocity_m_s) <= cfg_.velocity_tolerance_m_s;
       const bool needs_step = request_.preset == Preset::kOntoStep;
-      if (needs_step) {
-        // The latest reading of the face, carried on by the distance driven once the sensor no
-        // longer sees the face (closer than its view reaches, the ray passes over the edge).
-        if (step_seen_) step_distance_m_ -= std::max(0.0, in.v_m_s) * dt;
-        const TofHit hit = tof_hit(in);
-        if (hit.obstacle) {
-          step_distance_m_ = step_seen_ ? std::min(step_distance_m_, hit.ahead_m) : hit.ahead_m;
-          step_seen_ = true;
-        }
-      }
       const bool step_ok =
           !needs_step || (step_seen_ && step_distance_m_ <= active_.trigger_distance_m);
       if (speed_ok && step_ok) {

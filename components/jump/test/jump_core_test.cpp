@@ -315,6 +315,26 @@ TEST_F(JumpCore, OntoStepCarriesTheDistanceOnOnceTheStepIsOutOfView) {
   EXPECT_EQ(core_.phase(), Phase::kExtract);
 }
 
+TEST_F(JumpCore, OntoStepWatchesTheStepWhileTheLegsRetract) {
+  // A short run-up: the face is seen 0.5 m ahead right at the start; the 1 s retraction at
+  // 0.8 m/s then drives past the trigger distance (0.3 m), so the extension starts as soon as
+  // the crouch is reached.
+  JumpRequest r;
+  r.preset = Preset::kOntoStep;
+  r.forward_velocity_m_s = 0.8;
+  r.trigger_distance_m = 0.3;
+  ASSERT_TRUE(core_.set_request(r));
+  in_.v_m_s = 0.8;
+  start();
+  if (HasFatalFailure()) return;
+  in_.tof_valid = true;
+  in_.tof_distance_m = face_reading(0.5);
+  step(kModeJumping);
+  in_.tof_valid = false;
+  run_until(Phase::kTrigger, 2000);
+  EXPECT_EQ(run_until(Phase::kExtract, 2).proposal.phase, Phase::kExtract);
+}
+
 TEST_F(JumpCore, NonFiniteEstimateAborts) {
   start();
   step(kModeJumping);

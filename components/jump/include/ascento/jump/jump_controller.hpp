@@ -4,7 +4,8 @@
 // supervisor switches on the operator's REQUEST_JUMP) and works with the latest JumpRequest.
 //   RETRACT  hips follow a smooth trajectory to the crouch height (impedance); the LQR balances.
 //   TRIGGER  hold the crouch; on the spot at once, while driving when |v - v_jump| is within the
-//            tolerance, onto a step when also the ToF distance falls to the trigger distance.
+//            tolerance, onto a step when also the step's face (watched by the ToF from the
+//            start of the jump) is within the trigger distance ahead of the wheels.
 //   EXTRACT  hip torque = scale x the torque-speed envelope (scale chosen from the take-off model
 //            for the requested apex), with a PID on the left-right hip difference keeping the
 //            legs synchronous; ends at the take-off height (status value = predicted apex, m).
