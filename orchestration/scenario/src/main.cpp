@@ -1,5 +1,4 @@
 // ascento scenario: run sim scenarios (test/scenarios/*.yaml) and report on them.
-#include <unistd.h>
 
 #include <cmath>
 #include <cstdio>
@@ -7,6 +6,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <unistd.h>
 
 #include "ascento/framework/context.hpp"
 #include "ascento/framework/params.hpp"
@@ -36,7 +36,8 @@ envelope  searches the boundary of the scenario's `envelope:` variable by bisect
   --set NAME=V     a value for a variable of the file (${NAME})
   --keep           keep the recording and logs of passing runs too
   --junit FILE     also write every run's results into FILE (JUnit XML)
-  --domain N       DDS domain (default $ASCENTO_DOMAIN_ID, else 0)
+  --domain N       DDS domain (default $ASCENTO_DOMAIN_ID, else one of 150..229 from the
+                   process id: runs side by side on one machine do not hear each other)
   --no-progress    no progress line on stderr
 )";
 }
@@ -78,7 +79,11 @@ RunOptions options(const Args& a, const std::string& root) {
   RunOptions o;
   o.source_root = root;
   o.bin_dir = self_dir();
-  o.domain = a.domain >= 0 ? a.domain : ascento::fw::resolve_domain_id();
+  // A run is a closed world (simulator, stack, recorder, operator); a second run or another
+  // deployment on the machine's default domain 0 must not join it. ctest's DDS tests use the
+  // domains from 1 up.
+  o.domain = a.domain >= 0 ? a.domain
+                           : ascento::fw::resolve_domain_id(150 + static_cast<int>(getpid() % 80));
   o.keep = a.keep;
   o.progress = a.progress;
   return o;
