@@ -47,7 +47,7 @@ target_link_libraries(ascento_lqr_msg INTERFACE ascento_lqr_core ascento_msgs)
 ascento_node_executable(NAME ascento_lqr NODES lqr_node)
 
 ascento_add_test(NAME lqr_node_test SOURCES test/lqr_node_test.cpp
-  LIBS ascento_lqr_core ascento_framework ascento_testing LABELS lqr DDS TIMEOUT 120)
+  LIBS ascento_lqr_core ascento_lqr_msg ascento_framework ascento_testing LABELS lqr DDS TIMEOUT 120)
 if(TARGET lqr_node_test)
   add_dependencies(lqr_node_test ascento_lqr)
 endif()

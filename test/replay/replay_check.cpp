@@ -283,9 +283,9 @@ CoreReport replay_lqr(const Recording& r, const StackConfig& c) {
       ++rep.inputs;
     }
     while (next_mode < r.mode.size() && stamp_of(r.mode[next_mode]) < t) {
-      const std::uint8_t mode = r.mode[next_mode++].msg.mode();
-      stage.set_in_charge(lqr::lqr_in_charge(mode));
-      stage.set_integral_mode(lqr::lqr_integral_mode(mode));
+      const msg::RobotMode& m = r.mode[next_mode++].msg;
+      stage.set_in_charge(lqr::lqr_in_charge(m.mode()));
+      stage.set_integral_mode(lqr::lqr_integral_mode(m.mode(), m.phase()));
       ++rep.inputs;
     }
     ++rep.inputs;

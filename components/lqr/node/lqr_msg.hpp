@@ -29,11 +29,16 @@ inline bool lqr_in_charge(std::uint8_t mode) {
   return mode == msg::MODE_BALANCING || mode == msg::MODE_JUMPING;
 }
 
-// Balancing: the integral state integrates; jumping: it is held (wheels in the air say nothing
-// about where the robot is); any other mode: another controller or none, so it is cleared.
-inline IntegralMode lqr_integral_mode(std::uint8_t mode) {
+// Balancing, and a jump's approach on the ground (retract, trigger: the take-off speed has to
+// be reached on a short run-up): the integral state integrates; from the extension on it is
+// held (wheels in the air say nothing about where the robot is); any other mode: another
+// controller or none, so it is cleared. `phase` is RobotMode.phase, the active maneuver's.
+inline IntegralMode lqr_integral_mode(std::uint8_t mode, std::uint8_t phase) {
   if (mode == msg::MODE_BALANCING) return IntegralMode::kIntegrate;
-  if (mode == msg::MODE_JUMPING) return IntegralMode::kHold;
+  if (mode == msg::MODE_JUMPING) {
+    const bool approach = phase == msg::JUMP_PHASE_RETRACT || phase == msg::JUMP_PHASE_TRIGGER;
+    return approach ? IntegralMode::kIntegrate : IntegralMode::kHold;
+  }
   return IntegralMode::kReset;
 }
 

@@ -50,7 +50,7 @@ class LqrNode final : public fw::Node {
     });
     subscribe<msg::RobotMode>("robot_mode", [this](const msg::RobotMode& m, const fw::SampleMeta&) {
       stage_.set_in_charge(lqr_in_charge(m.mode()));
-      stage_.set_integral_mode(lqr_integral_mode(m.mode()));
+      stage_.set_integral_mode(lqr_integral_mode(m.mode(), m.phase()));
     });
     subscribe<msg::StateEstimate>(
         "state_estimate", [this](const msg::StateEstimate& e, const fw::SampleMeta&) { step(e); },

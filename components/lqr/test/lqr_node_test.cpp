@@ -16,6 +16,7 @@
 #include "ascento/msg/control.h"
 #include "ascento/msg/estimate.h"
 #include "ascento/testing/process.hpp"
+#include "lqr_msg.hpp"
 
 namespace fw = ascento::fw;
 namespace msg = ascento::msg;
@@ -109,4 +110,22 @@ TEST(LqrNode, BadWeightsStopTheNodeWithFileAndLine) {
                                    "lqr.weights.r_left=0"});
   ASSERT_EQ(node.wait_for_exit(20), 2);
   EXPECT_NE(node.stderr_text().find("lqr.weights.r_left"), std::string::npos) << node.stderr_text();
+}
+
+// The integral design runs while balancing and in a jump's ground approach; the extension and
+// the flight hold it; every other mode clears it.
+TEST(LqrIntegralMode, FollowsTheModeAndTheJumpPhase) {
+  using ascento::lqr::IntegralMode;
+  using ascento::lqr::lqr_integral_mode;
+  EXPECT_EQ(lqr_integral_mode(msg::MODE_BALANCING, 0), IntegralMode::kIntegrate);
+  EXPECT_EQ(lqr_integral_mode(msg::MODE_JUMPING, msg::JUMP_PHASE_RETRACT), IntegralMode::kIntegrate);
+  EXPECT_EQ(lqr_integral_mode(msg::MODE_JUMPING, msg::JUMP_PHASE_TRIGGER), IntegralMode::kIntegrate);
+  for (const std::uint8_t phase : {msg::JUMP_PHASE_IDLE, msg::JUMP_PHASE_EXTRACT, msg::JUMP_PHASE_FLIGHT,
+                                   msg::JUMP_PHASE_LAND, msg::JUMP_PHASE_DONE, msg::JUMP_PHASE_ABORTED}) {
+    EXPECT_EQ(lqr_integral_mode(msg::MODE_JUMPING, phase), IntegralMode::kHold) << int(phase);
+  }
+  for (const std::uint8_t mode : {msg::MODE_STARTUP, msg::MODE_RESTING, msg::MODE_STANDING_UP,
+                                  msg::MODE_SITTING_DOWN, msg::MODE_SAFE_STOP, msg::MODE_FAULT}) {
+    EXPECT_EQ(lqr_integral_mode(mode, msg::JUMP_PHASE_RETRACT), IntegralMode::kReset) << int(mode);
+  }
 }
