@@ -44,7 +44,7 @@ scenario:
   envelope:
     variable: payload_kg
     low: 0.5
-    high: 12.0
+    high: 40.0   # 12 kg was still carried; at 40 kg the robot falls
     passes: low
     resolution: 0.5
     figure: the largest payload on top of the body the robot carries while balancing [kg]
