@@ -211,8 +211,7 @@ static void step_jump(bool estimator_only) {
                .duration_s = 6.0,
                .initial_state = "before_step_10cm",
                .operator_timeline =
-                   "[{t: 0.0, enable: true}, {t: 0.1, v: 2.0}, {t: 0.25, request: jump}, {t: 1.0, v: 0.65}, "
-                   "{t: 2.5, v: 0.0}]",
+                   "[{t: 0.0, enable: true}, {t: 0.25, v: 0.65, request: jump}, {t: 2.5, v: 0.0}]",
                .maneuvers = true,
                .world = "step_10cm",
                .jump_params = {.publish = true, .preset = msg::JUMP_PRESET_ONTO_STEP}};
