@@ -53,8 +53,8 @@ class JumpCore : public ::testing::Test {
     const JumpOutput o = step(kModeJumping);
     ASSERT_EQ(o.proposal.phase, Phase::kRetract);
   }
-  // An onto-step jump at 0.8 m/s with a 0.3 m trigger distance, waiting in TRIGGER.
-  void to_onto_step_trigger() {
+  // An onto-step jump at 0.8 m/s with a 0.3 m trigger distance, started (RETRACT).
+  void start_onto_step() {
     JumpRequest r;
     r.preset = Preset::kOntoStep;
     r.forward_velocity_m_s = 0.8;
@@ -62,6 +62,11 @@ class JumpCore : public ::testing::Test {
     ASSERT_TRUE(core_.set_request(r));
     in_.v_m_s = 0.8;
     start();
+  }
+  // The same, waiting in TRIGGER.
+  void to_onto_step_trigger() {
+    start_onto_step();
+    if (::testing::Test::HasFatalFailure()) return;
     run_until(Phase::kTrigger, 2000);
   }
   // The sensor's ray in the world, from the pose in in_ (3-D, pitch as a rotation about +y):
@@ -319,13 +324,7 @@ TEST_F(JumpCore, OntoStepWatchesTheStepWhileTheLegsRetract) {
   // A short run-up: the face is seen 0.5 m ahead right at the start; the 1 s retraction at
   // 0.8 m/s then drives past the trigger distance (0.3 m), so the extension starts as soon as
   // the crouch is reached.
-  JumpRequest r;
-  r.preset = Preset::kOntoStep;
-  r.forward_velocity_m_s = 0.8;
-  r.trigger_distance_m = 0.3;
-  ASSERT_TRUE(core_.set_request(r));
-  in_.v_m_s = 0.8;
-  start();
+  start_onto_step();
   if (HasFatalFailure()) return;
   in_.tof_valid = true;
   in_.tof_distance_m = face_reading(0.5);
