@@ -10,7 +10,11 @@
     ds        data-sharing on the control path (for comparison, see below);
     reliable  a reliable control path: the lockstep simulation's deployments. There every sample
               is one step of the loop and a lost one would stall the run (it did, once in a CI
-              run with best effort under load), so lockstep pays the ~2x lower step rate.
+              run with best effort under load), so lockstep pays the ~2x lower step rate. Its
+              writers keep 64 samples, the recorder's reader history: a KEEP_LAST writer drops
+              the oldest sample unacknowledged once its history is full, and with 4 a recorder
+              starved of CPU for a few steps (two lockstep runs beside a build on 2 cores) lost
+              samples, failing the scenario's "recording complete".
 
   control:   the 1 kHz control path: best effort, latest values, synchronous publication (no
              extra thread hop). A control sample is superseded 1 ms later, so a retransmission is
@@ -134,7 +138,7 @@
     </data_reader>
     <data_writer profile_name="control.reliable.writer">
       <topic>
-        <historyQos><kind>KEEP_LAST</kind><depth>4</depth></historyQos>
+        <historyQos><kind>KEEP_LAST</kind><depth>64</depth></historyQos>
       </topic>
       <qos>
         <reliability>
