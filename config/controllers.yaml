@@ -91,6 +91,32 @@ estimator:
     laying_theta_rad: -1.35    # ... and below this laying, if the legs are retracted
     laying_max_height_m: 0.55  # leg height below which a robot far back is laying (m)
     hysteresis_m: 0.03         # the height bound is left only this far beyond it (m)
+  saturation:
+    # The ADIS16460 clips at +-100 deg/s and +-5 g and flags it (IMU_STATUS_GYRO_/ACCEL_SATURATED;
+    # the sim likewise, config/sim.yaml imu.gyro_range_rad_s / accel_range_m_s2). A hard hit makes
+    # the body pitch faster than that: the clipped rate must not be integrated as if exact.
+    gyro_range_rad_s: 1.745    # gyro full scale (rad/s), 100 deg/s; <= limits.gyro_max_rad_s
+    range_margin_rad_s: 0.005  # a flagged axis this close to full scale is the clipped one (rad/s):
+                               # the clip is at full scale exactly, noise below it is 0.0013 rad/s
+    # While the pitch axis clips its rate comes from the wheels and the accelerometer's velocity
+    # (rolling without slip): w = r (wheel + rate_y) + lever arm, solved for rate_y over about
+    # 0.6 m. A velocity error of 1-2 cm/s, persisting over a ~0.1 s saturation, is a tilt error of
+    # ~0.3 deg: a walk of 0.1 rad/sqrt(s) covers it by several sigma.
+    wheel_tilt_walk_rad_sqrt_s: 0.1
+    # Without a substitute (no wheels, in flight, or the accelerometer clipping too) the clipped
+    # value is held: the true rate is beyond it by up to several rad/s (the sim's stick hits reach
+    # 4-6 rad/s), 0.6 rad/sqrt(s) = 11 deg after 0.1 s.
+    held_tilt_walk_rad_sqrt_s: 0.6
+    accel_range_m_s2: 49.0     # accelerometer full scale (m/s^2), 5 g; <= limits.accel_max_m_s2
+    accel_range_margin_m_s2: 0.1  # as range_margin_rad_s (noise 0.01-0.05 m/s^2)
+    # A clipped accelerometer sample hid up to (accel_max - range) * period of velocity, 0.25 m/s
+    # at 1 kHz; the hit of a stick (3-6 N s on 10 kg) is 0.3-0.6 m/s in one sample. The velocity
+    # filter's variance grows by this squared, so the wheels re-anchor it instead of being taken
+    # for slip (m/s per clipped sample).
+    accel_clip_velocity_sigma_m_s: 0.2
+    # The accelerometer's tilt is used again this long after the last clipped sample (s): 3 time
+    # constants of noise.accel_comp_tau_s, when the low-pass keeps 5 % of the clipped samples.
+    tilt_resume_s: 0.06
   limits:
     gyro_max_rad_s: 40.0       # |rate| above: malformed sample
     accel_max_m_s2: 300.0

@@ -27,6 +27,8 @@ static_assert(kStatusWheelSlip == msg::ESTIMATE_STATUS_WHEEL_SLIP);
 static_assert(kStatusNoContact == msg::ESTIMATE_STATUS_NO_CONTACT);
 static_assert(kStatusInputRejected == msg::ESTIMATE_STATUS_INPUT_REJECTED);
 static_assert(kStatusDegraded == msg::ESTIMATE_STATUS_DEGRADED);
+static_assert(kImuGyroSaturated == msg::IMU_STATUS_GYRO_SATURATED);
+static_assert(kImuAccelSaturated == msg::IMU_STATUS_ACCEL_SATURATED);
 static_assert(kImuSampleMissed == msg::IMU_STATUS_SAMPLE_MISSED);
 static_assert(static_cast<int>(RestingPosition::kLaying) == msg::RESTING_LAYING);
 static_assert(static_cast<int>(RestingPosition::kSitting) == msg::RESTING_SITTING);

@@ -87,6 +87,27 @@ EstimatorParams load_estimator_params(const p::Node& n) {
     rest.fail("laying_theta_rad", "must be < sitting_theta_rad");
   rest.reject_unknown_keys();
 
+  const auto sat = n.child("saturation");
+  auto& sa = e.saturation;
+  sa.gyro_range_rad_s =
+      sat.get<double>("gyro_range_rad_s", sa.gyro_range_rad_s, p::in_range(0.1, 100));
+  sa.range_margin_rad_s =
+      sat.get<double>("range_margin_rad_s", sa.range_margin_rad_s, p::in_range(0, 0.5));
+  sa.wheel_tilt_walk_rad_sqrt_s = sat.get<double>(
+      "wheel_tilt_walk_rad_sqrt_s", sa.wheel_tilt_walk_rad_sqrt_s, p::in_range(0, 10));
+  sa.held_tilt_walk_rad_sqrt_s = sat.get<double>(
+      "held_tilt_walk_rad_sqrt_s", sa.held_tilt_walk_rad_sqrt_s, p::in_range(0, 10));
+  sa.accel_range_m_s2 =
+      sat.get<double>("accel_range_m_s2", sa.accel_range_m_s2, p::in_range(10, 2000));
+  sa.accel_range_margin_m_s2 = sat.get<double>("accel_range_margin_m_s2",
+                                               sa.accel_range_margin_m_s2, p::in_range(0, 5));
+  sa.accel_clip_velocity_sigma_m_s = sat.get<double>(
+      "accel_clip_velocity_sigma_m_s", sa.accel_clip_velocity_sigma_m_s, p::in_range(0, 10));
+  sa.tilt_resume_s = sat.get<double>("tilt_resume_s", sa.tilt_resume_s, p::in_range(0, 1));
+  if (sa.range_margin_rad_s >= 0.5 * sa.gyro_range_rad_s)
+    sat.fail("range_margin_rad_s", "must be < gyro_range_rad_s / 2");
+  sat.reject_unknown_keys();
+
   const auto lim = n.child("limits");
   auto& l = e.limits;
   l.gyro_max_rad_s = lim.get<double>("gyro_max_rad_s", l.gyro_max_rad_s, p::positive());
@@ -97,6 +118,12 @@ EstimatorParams load_estimator_params(const p::Node& n) {
   l.max_gap_s = lim.get<double>("max_gap_s", l.max_gap_s, p::in_range(0.001, 3600));
   lim.reject_unknown_keys();
   if (l.max_gap_s <= 2 * e.period_s) lim.fail("max_gap_s", "must be > 2 * period_s");
+  // A reading beyond full scale cannot be a clipped one: a malformed-sample limit below the range
+  // would reject every saturated sample.
+  if (sa.gyro_range_rad_s > l.gyro_max_rad_s)
+    sat.fail("gyro_range_rad_s", "must be <= limits.gyro_max_rad_s");
+  if (sa.accel_range_m_s2 > l.accel_max_m_s2)
+    sat.fail("accel_range_m_s2", "must be <= limits.accel_max_m_s2");
 
   const auto sync = n.child("sync");
   const auto match = sync.get<std::string>("match", "exact",

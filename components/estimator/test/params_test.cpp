@@ -59,5 +59,35 @@ TEST(EstimatorParams, BadValuesNameFileLineAndKey) {
             std::string::npos);
 }
 
+TEST(EstimatorParams, SaturationMatchesTheSimulatedImuAndBadValuesAreErrors) {
+  // The committed ranges are the ADIS16460's, as the simulator clips (config/sim.yaml).
+  const auto c = testing::load_config();
+  EXPECT_DOUBLE_EQ(c.estimator.saturation.gyro_range_rad_s, 1.745);
+  EXPECT_DOUBLE_EQ(c.estimator.saturation.accel_range_m_s2, 49.0);
+  EXPECT_NE(error_of("estimator:\n  saturation:\n    gyro_range_rad_s: 0\n")
+                .find("test.yaml:3: estimator.saturation.gyro_range_rad_s: must be in"),
+            std::string::npos);
+  EXPECT_NE(error_of("estimator:\n  saturation:\n    held_tilt_walk_rad_sqrt_s: -0.1\n")
+                .find("test.yaml:3: estimator.saturation.held_tilt_walk_rad_sqrt_s: must be in"),
+            std::string::npos);
+  EXPECT_NE(error_of("estimator:\n  saturation:\n    tilt_resume_s: 2\n")
+                .find("estimator.saturation.tilt_resume_s: must be in"),
+            std::string::npos);
+  // A full scale above the malformed-sample limit: every clipped sample would be rejected.
+  EXPECT_NE(error_of("estimator:\n  saturation:\n    gyro_range_rad_s: 50\n")
+                .find("estimator.saturation.gyro_range_rad_s: must be <= limits.gyro_max_rad_s"),
+            std::string::npos);
+  EXPECT_NE(error_of("estimator:\n  saturation:\n    accel_range_m_s2: 400\n")
+                .find("estimator.saturation.accel_range_m_s2: must be <= limits.accel_max_m_s2"),
+            std::string::npos);
+  EXPECT_NE(error_of("estimator:\n  saturation:\n    range_margin_rad_s: 0.4\n"
+                     "    gyro_range_rad_s: 0.5\n")
+                .find("estimator.saturation.range_margin_rad_s: must be < gyro_range_rad_s / 2"),
+            std::string::npos);
+  EXPECT_NE(error_of("estimator:\n  saturation:\n    gyro_range: 1.7\n")
+                .find("estimator.saturation.gyro_range: unknown key"),
+            std::string::npos);
+}
+
 }  // namespace
 }  // namespace ascento::estimator

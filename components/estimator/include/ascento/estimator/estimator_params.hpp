@@ -68,6 +68,29 @@ struct RestingParams {
   double hysteresis_m = 0.03;         // the height bound is left only this far beyond it
 };
 
+// Gyro saturation (the ADIS16460 clips at +-100 deg/s and sets IMU_STATUS_GYRO_SATURATED). While
+// the pitch axis is clipped its rate comes from the wheel encoders and the inertial velocity; an
+// axis with no substitute holds the clipped value. Either way the tilt uncertainty grows as a
+// random walk, so the filter re-converges on the accelerometer once the gyro is back in range.
+struct SaturationParams {
+  double gyro_range_rad_s = 1.745;  // the gyro's full scale (rad/s), <= limits.gyro_max_rad_s
+  double range_margin_rad_s = 0.005;  // a flagged axis within this of full scale is clipped (rad/s)
+  // Tilt random walk while the pitch rate comes from the wheels (rad/sqrt(s)): the substitute's
+  // error (mostly the inertial velocity error over the lever arm) persists over a saturation.
+  double wheel_tilt_walk_rad_sqrt_s = 0.1;
+  // ... and while an axis holds its clipped value (no substitute: the true rate is beyond it by an
+  // unknown amount) (rad/sqrt(s)).
+  double held_tilt_walk_rad_sqrt_s = 0.6;
+  // Accelerometer full scale (+-5 g) and margin (m/s^2): a clipped axis is replaced by its
+  // prediction, and the velocity it hid is uncertain by this much per clipped sample (m/s).
+  double accel_range_m_s2 = 49.0;
+  double accel_range_margin_m_s2 = 0.1;
+  double accel_clip_velocity_sigma_m_s = 0.2;
+  // The accelerometer's tilt is used again this long after the last clipped sample (s): the
+  // tilt low-pass (noise.accel_comp_tau_s) has forgotten the clipped samples by then.
+  double tilt_resume_s = 0.06;
+};
+
 struct LimitParams {
   double gyro_max_rad_s = 40.0;  // larger |rate|: the sample is malformed
   double accel_max_m_s2 = 300.0;
@@ -87,6 +110,7 @@ struct EstimatorParams {
   SlipParams slip;
   ContactParams contact;
   RestingParams resting;
+  SaturationParams saturation;
   LimitParams limits;
   SyncParams sync;
 };

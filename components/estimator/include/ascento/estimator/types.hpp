@@ -24,7 +24,9 @@ inline constexpr std::uint16_t kStatusNoContact = 32;
 inline constexpr std::uint16_t kStatusInputRejected = 64;
 inline constexpr std::uint16_t kStatusDegraded = 128;
 
-// Imu.status bit IMU_STATUS_SAMPLE_MISSED.
+// Imu.status bits IMU_STATUS_GYRO_SATURATED, IMU_STATUS_ACCEL_SATURATED, IMU_STATUS_SAMPLE_MISSED.
+inline constexpr std::uint16_t kImuGyroSaturated = 1;
+inline constexpr std::uint16_t kImuAccelSaturated = 2;
 inline constexpr std::uint16_t kImuSampleMissed = 4;
 
 // RESTING_* of idl/estimate.idl.
