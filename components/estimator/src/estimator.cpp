@@ -4,6 +4,7 @@
 #include <Eigen/LU>
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace ascento::estimator {
 
@@ -55,6 +56,9 @@ void Estimator::reset() noexcept {
   bias_.setZero();
   P_.setIdentity();
   last_gyro_.setZero();
+  since_clip_s_ = std::numeric_limits<double>::infinity();
+  recovering_ = false;
+  known_accel_s_ = 0;
   w_ = 0;
   Pw_ = 1;
   slip_time_ = 0;
@@ -103,7 +107,8 @@ void Estimator::initialize(const ImuSample& imu) noexcept {
   started_ = true;
 }
 
-void Estimator::predict_attitude(const Vector3& gyro, double dt) noexcept {
+void Estimator::predict_attitude(const Vector3& gyro, double dt,
+                                 const GyroSaturation* sat) noexcept {
   // A world-fixed vector seen from the body turns against the body's rate: du/dt = u x (w - b).
   const Vector3 rate = gyro - bias_;
   const double angle = rate.norm() * dt;
@@ -122,6 +127,17 @@ void Estimator::predict_attitude(const Vector3& gyro, double dt) noexcept {
   Q.topLeftCorner<3, 3>() = su * su.transpose() * n2 * dt + Matrix3::Identity() * 1e-12 * dt;
   const double bw = p_.noise.gyro_bias_walk_rad_s2;
   Q.bottomRightCorner<3, 3>() = Matrix3::Identity() * bw * bw * dt;
+  if (sat != nullptr) {
+    // A substituted rate does not contain that axis' gyro bias; a held one is off by an unknown
+    // amount. Either way the tilt about the clipped axis walks (rad/sqrt(s)).
+    Vector3 walk2 = Vector3::Zero();
+    for (int i = 0; i < 3; ++i) {
+      if (sat->substituted[static_cast<std::size_t>(i)]) F.block<3, 1>(0, 3 + i).setZero();
+      walk2(i) = sat->walk_rad_sqrt_s[static_cast<std::size_t>(i)] *
+                 sat->walk_rad_sqrt_s[static_cast<std::size_t>(i)];
+    }
+    Q.topLeftCorner<3, 3>() += su * walk2.asDiagonal() * su.transpose() * dt;
+  }
   P_ = F * P_ * F.transpose() + Q;
 }
 
@@ -231,6 +247,63 @@ void Estimator::update_resting(double rate, double dt) noexcept {
   if (candidate != RestingPosition::kNone && still_time_ >= q.dwell_s) resting_ = candidate;
 }
 
+std::array<bool, 3> Estimator::clipped_axes(const Vector3& value, bool flagged, double range,
+                                            double margin) noexcept {
+  // The status bit says that some axis clipped, the value says which: an axis at full scale
+  // (within the margin; the clip includes the sensor's bias and noise). A reading at full scale
+  // counts as clipped even without the bit (a driver that clips without flagging). Should the bit
+  // come with no axis near full scale (a range configured too high), the largest reading is the
+  // clipped one.
+  std::array<bool, 3> clipped{};
+  bool any = false;
+  int largest = 0;
+  for (int i = 0; i < 3; ++i) {
+    const double a = std::abs(value(i));
+    if (a > std::abs(value(largest))) largest = i;
+    clipped[static_cast<std::size_t>(i)] = a >= range || (flagged && a >= range - margin);
+    any = any || clipped[static_cast<std::size_t>(i)];
+  }
+  if (flagged && !any) clipped[static_cast<std::size_t>(largest)] = true;
+  return clipped;
+}
+
+double Estimator::substitute_pitch_rate(Vector3& gyro, const Vector3& f, const WheelSample& wh,
+                                        const Vector3& d, const Vector3& d_dot,
+                                        double dt) const noexcept {
+  // Rolling without slip ties the pitch rate to the IMU's horizontal velocity w:
+  //   w = r (mean wheel rate relative to the body + rate_y) + lever(rate),
+  // the lever arm velocity of the IMU about the axle being linear in the body rate. w itself is
+  // predicted from the accelerometer (the velocity filter without its wheel update), so
+  //   rate_y = (w - r wheel - lever(rate with rate_y = 0)) / (r + dlever/drate_y).
+  // The denominator is about the IMU's height above the floor: an error in w of 1 cm/s is a rate
+  // error of under 2 cm/s per 0.6 m, where the clip drops everything beyond full scale.
+  const Vector3 n = Vector3::UnitY().cross(u_);
+  if (n.norm() <= 0.2) return 0;  // lying on the side: no heading, no forward velocity
+  const Vector3 e_f = n / n.norm();
+  const auto lever = [&](const Vector3& rate) {
+    const Vector3 n_dot = Vector3::UnitY().cross(u_.cross(rate));
+    const Vector3 e_f_dot = (n_dot - e_f * e_f.dot(n_dot)) / n.norm();
+    return d_dot.dot(e_f) + d.dot(e_f_dot);
+  };
+  Vector3 rate = gyro - bias_;
+  rate.y() = 0;
+  const double l0 = lever(rate);
+  const double dl = lever(rate + Vector3::UnitY()) - l0;
+  const double r = robot_.wheel_radius_m;
+  const double denom = r + dl;
+  if (std::abs(denom) < 0.5 * r) return 0;  // ill-conditioned (the IMU near the axle's height)
+  const double w_pred = w_ + f.dot(e_f) * dt;
+  const double wheel = 0.5 * (wh.velocity_rad_s[0] + wh.velocity_rad_s[1]);
+  double rate_y = (w_pred - r * wheel - l0) / denom;
+  // The clip is information too: the true reading is beyond full scale, in its direction.
+  const double at_clip = gyro.y() - bias_.y();
+  rate_y = gyro.y() > 0 ? std::max(rate_y, at_clip) : std::min(rate_y, at_clip);
+  gyro.y() = rate_y + bias_.y();
+  const double var_w = Pw_ + p_.noise.accel_process_m_s2 * p_.noise.accel_process_m_s2 * dt +
+                       0.5 * std::pow(r * p_.noise.wheel_rad_s, 2);
+  return var_w / (denom * denom);
+}
+
 const Estimate& Estimator::update(const FusedInput& in) noexcept {
   Estimate& e = out_;
   e.valid = false;
@@ -307,13 +380,10 @@ const Estimate& Estimator::update(const FusedInput& in) noexcept {
   }
   // A malformed or missing sample is replaced by the last good rates; the accelerometer is not
   // used then.
-  const Vector3 gyro =
+  const Vector3 gyro_in =
       imu_ok ? Vector3(imu.gyro_rad_s[0], imu.gyro_rad_s[1], imu.gyro_rad_s[2]) : last_gyro_;
   const Vector3 f = imu_ok ? Vector3(imu.accel_m_s2[0], imu.accel_m_s2[1], imu.accel_m_s2[2])
                            : Vector3(u_ * robot_.gravity_m_s2);
-  if (imu_ok) last_gyro_ = gyro;
-
-  predict_attitude(gyro, dt);
 
   // ---- legs ----
   const HipSample& hip = in.hip;
@@ -400,6 +470,50 @@ const Estimate& Estimator::update(const FusedInput& in) noexcept {
   const Vector3 d_dot =
       jac.valid ? Vector3(-jac.dwheel_dq.x() * hip_qd_mean_, 0.0, -jac.dwheel_dq.y() * hip_qd_mean_)
                 : Vector3::Zero();
+
+  // ---- gyro saturation ----
+  const auto& sp = p_.saturation;
+  GyroSaturation sat;
+  std::array<bool, 3> accel_clipped{};
+  bool accel_clip = false;
+  if (imu_ok) {
+    sat.clipped = clipped_axes(gyro_in, (imu.status & kImuGyroSaturated) != 0, sp.gyro_range_rad_s,
+                               sp.range_margin_rad_s);
+    sat.any = sat.clipped[0] || sat.clipped[1] || sat.clipped[2];
+    accel_clipped = clipped_axes(f, (imu.status & kImuAccelSaturated) != 0, sp.accel_range_m_s2,
+                                 sp.accel_range_margin_m_s2);
+    accel_clip = accel_clipped[0] || accel_clipped[1] || accel_clipped[2];
+  }
+  Vector3 gyro = gyro_in;
+  double var_pitch_rate = 0;  // variance of a substituted pitch rate
+  if (sat.any) {
+    // The substitute needs the accelerometer's velocity: not from a clipped sample.
+    if (sat.clipped[1] && !accel_clip && wheel_ok && in.wheel_new && contact_ &&
+        contact_evidence_ >= p_.contact.leave && slip_time_ == 0) {
+      var_pitch_rate = substitute_pitch_rate(gyro, f, wh, d, d_dot, dt);
+      if (var_pitch_rate > 0) sat.substituted[1] = true;
+    }
+    for (int i = 0; i < 3; ++i) {
+      const auto k = static_cast<std::size_t>(i);
+      if (!sat.clipped[k]) continue;
+      sat.walk_rad_sqrt_s[k] =
+          sat.substituted[k] ? sp.wheel_tilt_walk_rad_sqrt_s : sp.held_tilt_walk_rad_sqrt_s;
+    }
+  }
+  if (imu_ok) last_gyro_ = gyro;
+  if (sat.any || accel_clip) {
+    since_clip_s_ = 0;
+    recovering_ = true;
+  } else if (since_clip_s_ < sp.tilt_resume_s) {
+    since_clip_s_ += dt;
+  }
+
+  if (sat.any) {
+    predict_attitude(gyro, dt, &sat);
+  } else {
+    predict_attitude(gyro, dt);
+  }
+
   const Vector3 rate = gyro - bias_;
   const Vector3 u_dot = u_.cross(rate);
   const Vector3 n = Vector3::UnitY().cross(u_);
@@ -438,6 +552,7 @@ const Estimate& Estimator::update(const FusedInput& in) noexcept {
     a_known = (kin_h - kin_h_prev_) / dt * e_f + (kin_v - kin_v_prev_) / dt * u_ +
               w_ * u_.dot(rate) * e_l;
   }
+  if (recovering_) known_accel_s_ = wheels_usable && kin_prev_ok_ ? known_accel_s_ + dt : 0.0;
   kin_prev_ok_ = wheels_usable;
   kin_h_prev_ = kin_h;
   kin_v_prev_ = kin_v;
@@ -450,7 +565,29 @@ const Estimate& Estimator::update(const FusedInput& in) noexcept {
   // Not gated on the contact estimate: free fall fails the length tests by itself, and a robot
   // lying unloaded on the floor (no contact evidence from the legs) still needs its tilt.
   const double g = robot_.gravity_m_s2;
-  if (imu_ok) {
+  // A clipped accelerometer axis lost an acceleration of unknown size. The low-pass below would
+  // remember the loss for several time constants as a tilt error, the velocity prediction for
+  // good: the clipped components are replaced by their prediction g u + a_known (which holds the
+  // wheels' view of the acceleration), so the sample adds nothing there.
+  Vector3 f_used = f;
+  if (accel_clip) {
+    const Vector3 predicted = g * u_ + a_known;
+    for (int i = 0; i < 3; ++i) {
+      if (accel_clipped[static_cast<std::size_t>(i)]) f_used(i) = predicted(i);
+    }
+  }
+  if (accel_clip && imu_ok) {
+    const double alpha = dt / (p_.noise.accel_comp_tau_s + dt);
+    if (!lp_started_) {
+      f_lp_ = f_used;
+      a_lp_ = a_known;
+      u_lp_ = u_;
+      lp_started_ = true;
+    }
+    f_lp_ += alpha * (f_used - f_lp_);
+    a_lp_ += alpha * (a_known - a_lp_);
+    u_lp_ += alpha * (u_ - u_lp_);
+  } else if (imu_ok) {
     const double alpha = dt / (p_.noise.accel_comp_tau_s + dt);
     if (!lp_started_) {
       f_lp_ = f;
@@ -463,7 +600,17 @@ const Estimate& Estimator::update(const FusedInput& in) noexcept {
     u_lp_ += alpha * (u_ - u_lp_);
     const Vector3 z = f_lp_ - a_lp_;
     const double dev = std::abs(z.norm() - g * u_lp_.norm());
-    if (dev < p_.noise.accel_gate_m_s2 && std::abs(f.norm() - g) < 0.5 * g) {
+    // Saturation: with a clipped gyro axis the compensation's pitching terms come from a
+    // substitute or a held rate, and a substitute from the wheels already used the
+    // accelerometer: no tilt from it until the gyro is back in range. The low-pass remembers
+    // clipped samples (held or replaced values) for a few time constants: the tilt waits until
+    // they are forgotten. While the covariance is still grown from a clip the gain is high, and
+    // an uncompensated acceleration (no wheels: a_known = 0 while the LQR brakes hard) would be
+    // taken for tilt at once: the window must hold the wheels' acceleration throughout; until
+    // then the tilt stays on the (in range) gyro.
+    const bool resumed =
+        since_clip_s_ >= sp.tilt_resume_s && (!recovering_ || known_accel_s_ >= sp.tilt_resume_s);
+    if (!sat.any && resumed && dev < p_.noise.accel_gate_m_s2 && std::abs(f.norm() - g) < 0.5 * g) {
       // What the compensation leaves over shows as |z| != g: trust it less the more there is.
       update_gravity(z + g * (u_ - u_lp_),
                      std::sqrt(p_.noise.accel_m_s2 * p_.noise.accel_m_s2 + 4.0 * dev * dev));
@@ -472,11 +619,19 @@ const Estimate& Estimator::update(const FusedInput& in) noexcept {
 
   // ---- velocity ----
   const Vector3 rate_post = gyro - bias_;
-  const double a_h = imu_ok && heading_defined ? f.dot(e_f) : 0.0;
+  const double a_h = imu_ok && heading_defined ? f_used.dot(e_f) : 0.0;
   w_ += a_h * dt;
   Pw_ += p_.noise.accel_process_m_s2 * p_.noise.accel_process_m_s2 * dt;
+  if (accel_clip) {
+    // What the clip hid may be more than the wheels' view of it (a hit on the body, not yet
+    // in the wheel speed): the wheels re-anchor w rather than be taken for slipping.
+    Pw_ += sp.accel_clip_velocity_sigma_m_s * sp.accel_clip_velocity_sigma_m_s;
+  }
   bool slip = false;
-  if (wheels_usable) {
+  if (sat.clipped[1]) {
+    // The wheels' ground speed needs the pitch rate: substituted, it was derived from this
+    // velocity (no information left); held at the clip, it is wrong. Predict only.
+  } else if (wheels_usable) {
     const double w_meas = v_wheels + lever_h;
     const double R =
         0.5 * std::pow(r * p_.noise.wheel_rad_s, 2) + std::pow(r * p_.noise.gyro_rad_s, 2);
@@ -491,7 +646,7 @@ const Estimate& Estimator::update(const FusedInput& in) noexcept {
       w_ += K * innovation;
       Pw_ = (1 - K) * Pw_;
       slip_time_ = 0;
-      update_yaw_rate(gyro, omega_wheels);
+      if (!sat.any) update_yaw_rate(gyro, omega_wheels);
     } else {
       slip_time_ += dt;
       if (slip_time_ > p_.slip.max_duration_s) {
@@ -543,7 +698,20 @@ const Estimate& Estimator::update(const FusedInput& in) noexcept {
 
   Eigen::RowVector3d Jt(sag > 1e-9 ? -u_.z() / sag : 0.0, 0.0, sag > 1e-9 ? u_.x() / sag : 0.0);
   e.covariance_diag[kCovTheta] = (Jt * P_.topLeftCorner<3, 3>() * Jt.transpose())(0, 0);
+  // Recovered from a clip once the tilt is as certain as DEGRADED asks.
+  if (recovering_ && !(sat.any || accel_clip) &&
+      e.covariance_diag[kCovTheta] < p_.degraded_theta_sigma_rad * p_.degraded_theta_sigma_rad) {
+    recovering_ = false;
+  }
   e.covariance_diag[kCovThetaDot] = var_gyro + P_(4, 4);
+  if (sat.substituted[1]) {
+    e.covariance_diag[kCovThetaDot] = var_pitch_rate;
+  } else if (sat.clipped[1]) {
+    // Held at the clip: the true rate is beyond it by an unknown amount, taken as of the order
+    // of the full scale itself.
+    e.covariance_diag[kCovThetaDot] =
+        p_.saturation.gyro_range_rad_s * p_.saturation.gyro_range_rad_s;
+  }
   e.covariance_diag[kCovV] = var_v;
   e.covariance_diag[kCovOmega] = var_omega;
   e.covariance_diag[kCovH] = var_h_;

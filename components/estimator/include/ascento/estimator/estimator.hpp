@@ -26,6 +26,7 @@
 
 #include <Eigen/Core>
 
+#include <array>
 #include <cstdint>
 
 #include "ascento/estimator/estimator_params.hpp"
@@ -59,8 +60,25 @@ class Estimator {
   using Matrix3 = Eigen::Matrix3d;
   using Matrix6 = Eigen::Matrix<double, 6, 6>;
 
+  // Which gyro axes are clipped at full scale, which of them got a substitute rate, and the tilt
+  // random walk (rad/sqrt(s)) each adds to the prediction.
+  struct GyroSaturation {
+    bool any = false;
+    std::array<bool, 3> clipped{};
+    std::array<bool, 3> substituted{};
+    std::array<double, 3> walk_rad_sqrt_s{};
+  };
+
   void initialize(const ImuSample& imu) noexcept;
-  void predict_attitude(const Vector3& gyro, double dt) noexcept;
+  void predict_attitude(const Vector3& gyro, double dt,
+                        const GyroSaturation* sat = nullptr) noexcept;
+  // Axes of `value` at the full scale `range` (within `margin` when the status bit `flagged`).
+  static std::array<bool, 3> clipped_axes(const Vector3& value, bool flagged, double range,
+                                          double margin) noexcept;
+  // Replaces gyro.y by the pitch rate from the wheels and the inertial velocity (bias added back);
+  // returns that rate's variance, 0 when it cannot be formed (gyro unchanged then).
+  double substitute_pitch_rate(Vector3& gyro, const Vector3& f, const WheelSample& wh,
+                               const Vector3& d, const Vector3& d_dot, double dt) const noexcept;
   void update_gravity(const Vector3& z, double sigma) noexcept;
   void update_yaw_rate(const Vector3& gyro, double omega_wheels) noexcept;
   void update_contact(bool hip_ok, double accel_norm, double dt) noexcept;
@@ -86,6 +104,9 @@ class Estimator {
   Vector3 bias_ = Vector3::Zero();
   Matrix6 P_ = Matrix6::Identity();
   Vector3 last_gyro_ = Vector3::Zero();
+  double since_clip_s_ = 0;   // time since the last sample with a clipped gyro or accel axis
+  bool recovering_ = false;   // the tilt covariance is still grown from a clip
+  double known_accel_s_ = 0;  // ... and the wheels' acceleration has been known this long
 
   // Velocity KF and its helpers.
   double w_ = 0, Pw_ = 1;
