@@ -16,7 +16,7 @@ target_link_libraries(ascento_estimator_msg INTERFACE ascento_estimator_core asc
 set(estimator_test_defs ASCENTO_TEST_CONFIG_DIR="${ASCENTO_CONFIG_DIR}")
 
 ascento_add_test(NAME estimator_core_test
-  SOURCES test/estimator_test.cpp test/synthetic.cpp
+  SOURCES test/estimator_test.cpp test/saturation_test.cpp test/synthetic.cpp
   LIBS ascento_estimator_core LABELS estimator TIMEOUT 60)
 ascento_add_test(NAME estimator_sync_test
   SOURCES test/synchronizer_test.cpp test/params_test.cpp test/synthetic.cpp

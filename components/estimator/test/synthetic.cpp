@@ -82,7 +82,13 @@ std::vector<Step> simulate(const Config& c, const Scenario& sc, const SensorNois
   double dist = 0;
   const double a_dist = dt / 0.05;  // disturbance low-pass, 50 ms
   double xw = 0, yw = 0;
+  const auto kick_step = sc.kick_at_s < 0 ? std::int64_t{-1} : std::llround(sc.kick_at_s / dt);
+  const auto kick_steps = std::max<std::int64_t>(1, std::llround(sc.kick_duration_s / dt));
   for (std::size_t k = 0; k < X.size(); ++k) {
+    const auto kk = static_cast<std::int64_t>(k);
+    if (kick_step >= 0 && kk >= kick_step && kk < kick_step + kick_steps) {
+      x(3) += sc.kick_rad_s / static_cast<double>(kick_steps);
+    }
     X[k] = x;
     px[k] = xw;
     py[k] = yw;
@@ -131,7 +137,15 @@ std::vector<Step> simulate(const Config& c, const Scenario& sc, const SensorNois
         body_to_world(th, s(2)).transpose() * (acc + Eigen::Vector3d(0, 0, g));
     for (int a = 0; a < 3; ++a) {
       f.imu.gyro_rad_s[a] = w_body(a) + n.gyro_bias_rad_s(a) + n.gyro_rad_s * gauss(rng);
+      if (std::abs(f.imu.gyro_rad_s[a]) > n.gyro_range_rad_s) {
+        f.imu.gyro_rad_s[a] = std::copysign(n.gyro_range_rad_s, f.imu.gyro_rad_s[a]);
+        f.imu.status |= kImuGyroSaturated;
+      }
       f.imu.accel_m_s2[a] = f_body(a) + n.accel_m_s2 * gauss(rng);
+      if (std::abs(f.imu.accel_m_s2[a]) > n.accel_range_m_s2) {
+        f.imu.accel_m_s2[a] = std::copysign(n.accel_range_m_s2, f.imu.accel_m_s2[a]);
+        f.imu.status |= kImuAccelSaturated;
+      }
     }
     f.has_wheel = f.wheel_new = true;
     f.wheel.stamp_ns = stamp;

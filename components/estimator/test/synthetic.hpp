@@ -50,6 +50,11 @@ struct SensorNoise {
   double hip_torque_nm = 0.2;
   Eigen::Vector3d gyro_bias_rad_s = Eigen::Vector3d::Zero();
   std::uint64_t seed = 1;
+  // Gyro full scale: readings beyond it are clipped and flagged IMU_STATUS_GYRO_SATURATED, as the
+  // ADIS16460 does (infinite: never).
+  double gyro_range_rad_s = std::numeric_limits<double>::infinity();
+  // Accelerometer full scale, clipped and flagged IMU_STATUS_ACCEL_SATURATED likewise.
+  double accel_range_m_s2 = std::numeric_limits<double>::infinity();
 };
 
 struct Scenario {
@@ -59,6 +64,11 @@ struct Scenario {
   std::function<double(double)> v_ref = [](double) { return 0.0; };
   std::function<double(double)> omega_ref = [](double) { return 0.0; };
   std::int64_t start_stamp_ns = 1'000'000'000;
+  // A push: from kick_at_s on, the body's pitch rate grows by kick_rad_s in total, evenly over
+  // kick_duration_s (negative kick_at_s: none).
+  double kick_at_s = -1;
+  double kick_rad_s = 0;
+  double kick_duration_s = 0.001;
 };
 
 // The closed-loop trajectory at 1 kHz and its sensor samples (one FusedInput per step, complete).
