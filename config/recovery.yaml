@@ -20,7 +20,10 @@ recovery:
   apply_torque:                  # from sitting (backward) or planking (forward)
     wheel_torque_nm: 3.5         # per wheel: the motors' peak, to break away
     coast_tilt_rad: 0.2          # no torque below this: the body coasts up
-    energy_margin: 1.0           # torque until the body's energy reaches this x the climb left
+    energy_margin: 1.15          # torque until the body's energy reaches this x the climb left: the
+                                 # pendulum model leaves out the wheels' and legs' drag (at 1.0 a
+                                 # planking stand-up stopped rising at 11.1 deg, short of the
+                                 # 11.5 deg hand-over, and fell forward)
     max_rise_rate_rad_s: 1.5     # the body rises no faster (the IMU's gyro saturates at 1.75 rad/s)
     rate_gain_nm_s_rad: 10.0     # torque taken off per rad/s above that rate (per wheel)
     handover_tilt_rad: 0.2       # the LQR takes over below this
