@@ -242,7 +242,9 @@ TEST_F(EstimatorTest, StepsWithoutTheirImuSampleArePredictedFlaggedAndNotCounted
     if (t >= 2.0 && t < 2.5) {
       theta_err = std::max(theta_err, std::abs(testing::wrap(out.theta_rad - steps[i].truth.theta)));
     }
-    if (t > 2.1) EXPECT_EQ(out.status & kStatusImuDropout, 0) << "at t = " << t;
+    if (t > 2.1) {
+      EXPECT_EQ(out.status & kStatusImuDropout, 0) << "at t = " << t;
+    }
   }
   EXPECT_EQ(est.last().rejected_inputs, 0u) << "a missing sample is not a malformed one";
   EXPECT_LT(theta_err, 0.5 * kDeg);
