@@ -36,7 +36,9 @@ jump:
     sync_ki_nm_rad_s: 400
     sync_kd_nm_s_rad: 5
     timeout_s: 0.5
-    apex_margin_m: 0.05          # added to the requested apex: what the take-off model leaves out
+    apex_margin_m: 0.10          # added to the requested apex: what the take-off model leaves out
+                                 # (series spring, leg inertia, the pick-up): closed loop the apex
+                                 # fell short of the model's by 0.095 m at min_scale, 0.11 m at 0.45 m
     min_scale: 0.27              # floor of the torque scale: extraction in ~0.2 s (simulator runs)
     predict_dt_s: 1.0e-4
   flight:

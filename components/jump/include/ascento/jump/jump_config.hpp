@@ -50,7 +50,7 @@ struct JumpConfig {
   double takeoff_height_m = 0.65;  // extraction ends when the mean hip angle reaches this height's
   double sync_kp_nm_rad = 200, sync_ki_nm_rad_s = 400, sync_kd_nm_s_rad = 5;
   double extract_timeout_s = 0.5;
-  double apex_margin_m = 0.05;  // added to the requested apex when choosing the profile
+  double apex_margin_m = 0.10;  // added to the requested apex when choosing the profile
   // Smallest extraction torque scale, [0, 1]: a short extraction keeps the ground phase, in which
   // the hips' reaction pitches the body and the accelerometer's tilt is disturbed, brief. A low
   // jump is then higher than asked for (the predicted apex says by how much).
