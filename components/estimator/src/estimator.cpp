@@ -576,7 +576,7 @@ const Estimate& Estimator::update(const FusedInput& in) noexcept {
       if (accel_clipped[static_cast<std::size_t>(i)]) f_used(i) = predicted(i);
     }
   }
-  if (accel_clip && imu_ok) {
+  if (imu_ok) {
     const double alpha = dt / (p_.noise.accel_comp_tau_s + dt);
     if (!lp_started_) {
       f_lp_ = f_used;
@@ -587,17 +587,8 @@ const Estimate& Estimator::update(const FusedInput& in) noexcept {
     f_lp_ += alpha * (f_used - f_lp_);
     a_lp_ += alpha * (a_known - a_lp_);
     u_lp_ += alpha * (u_ - u_lp_);
-  } else if (imu_ok) {
-    const double alpha = dt / (p_.noise.accel_comp_tau_s + dt);
-    if (!lp_started_) {
-      f_lp_ = f;
-      a_lp_ = a_known;
-      u_lp_ = u_;
-      lp_started_ = true;
-    }
-    f_lp_ += alpha * (f - f_lp_);
-    a_lp_ += alpha * (a_known - a_lp_);
-    u_lp_ += alpha * (u_ - u_lp_);
+  }
+  if (imu_ok && !accel_clip) {  // f_used is f
     const Vector3 z = f_lp_ - a_lp_;
     const double dev = std::abs(z.norm() - g * u_lp_.norm());
     // Saturation: with a clipped gyro axis the compensation's pitching terms come from a
