@@ -508,11 +508,7 @@ const Estimate& Estimator::update(const FusedInput& in) noexcept {
     since_clip_s_ += dt;
   }
 
-  if (sat.any) {
-    predict_attitude(gyro, dt, &sat);
-  } else {
-    predict_attitude(gyro, dt);
-  }
+  predict_attitude(gyro, dt, sat.any ? &sat : nullptr);
 
   const Vector3 rate = gyro - bias_;
   const Vector3 u_dot = u_.cross(rate);

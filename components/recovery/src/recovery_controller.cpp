@@ -236,14 +236,13 @@ RecoveryOutput RecoveryController::update(const RecoveryInput& in) noexcept {
       // (then it coasts; the LQR catches it at the handover tilt).
       const bool legs_in = std::abs(q_mean - q_crouch_) < cfg_.retract_tolerance_rad ||
                            since_phase >= cfg_.retract_duration_s;
-      const bool rising = direction_ * in.theta_dot_rad_s < 0;
-      if (rising && energy_ratio(in.theta_rad, in.theta_dot_rad_s) >= cfg_.energy_margin) {
+      const double rise_rate = -direction_ * in.theta_dot_rad_s;  // > 0: toward upright
+      if (rise_rate > 0 && energy_ratio(in.theta_rad, in.theta_dot_rad_s) >= cfg_.energy_margin) {
         coasting_ = true;
       }
       const bool push = legs_in && !coasting_ && std::abs(in.theta_rad) > cfg_.coast_tilt_rad;
       // Full torque to break away; once the body rises near the rate limit, only what keeps it
       // there.
-      const double rise_rate = -direction_ * in.theta_dot_rad_s;
       const double magnitude = std::clamp(
           cfg_.rate_gain_nm_s_rad * (cfg_.max_rise_rate_rad_s - rise_rate), 0.0,
           cfg_.stand_torque_nm);
