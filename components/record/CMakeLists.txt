@@ -16,11 +16,11 @@ ascento_add_benchmark(NAME bench_mcap SOURCES bench/bench_mcap.cpp LIBS ascento_
 
 # ---- DDS side (issue 9): IDL-driven CDR codec, recorder, player, topic tools ----
 
-# Pure core: the OMG IDL subset parser, the CDR decoder/encoder driven by it, topic selection and
+# Pure core: the CDR decoder/encoder driven by the IDL parser (idl/parser), topic selection and
 # sequence-gap counting. No DDS.
 ascento_core_library(NAME ascento_idl_cdr
-  SOURCES src/idl.cpp src/cdr.cpp src/selection.cpp
-  LIBS yaml-cpp)
+  SOURCES src/cdr.cpp src/selection.cpp
+  LIBS ascento_idl_parser yaml-cpp)
 
 # Replay API (for_each<T> over a recording, generated types, Fast CDR only).
 add_library(ascento_replay INTERFACE)

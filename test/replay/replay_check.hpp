@@ -31,7 +31,7 @@
 #include "ascento/msg/control.h"
 #include "ascento/msg/estimate.h"
 #include "ascento/msg/sensors.h"
-#include "ascento/record/idl.hpp"
+#include "ascento/idl/parser.hpp"
 
 namespace ascento::replay {
 

@@ -18,7 +18,7 @@
 #include <string>
 #include <vector>
 
-#include "ascento/record/idl.hpp"
+#include "ascento/idl/parser.hpp"
 
 namespace ascento::cdr {
 

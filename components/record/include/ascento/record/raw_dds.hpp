@@ -13,7 +13,7 @@
 #include <string>
 #include <vector>
 
-#include "ascento/record/idl.hpp"
+#include "ascento/idl/parser.hpp"
 
 namespace ascento::record {
 

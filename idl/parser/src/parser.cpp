@@ -1,4 +1,4 @@
-#include "ascento/record/idl.hpp"
+#include "ascento/idl/parser.hpp"
 
 #include <cctype>
 #include <charconv>
@@ -80,15 +80,26 @@ struct Token {
   enum Kind { kIdent, kNumber, kString, kPunct, kEnd } kind = kEnd;
   std::string text;
   int line = 1, col = 1;
+  std::string leading;   // `//` lines directly above this token's line
+  std::string trailing;  // the `//` comment after this token on its line
 };
 
-// Splits the text into identifiers, numbers, string literals and punctuation; drops comments,
-// whitespace and preprocessor lines.
+std::string trimmed(std::string_view s) {
+  std::size_t b = 0, e = s.size();
+  while (b < e && std::isspace(static_cast<unsigned char>(s[b]))) ++b;
+  while (e > b && std::isspace(static_cast<unsigned char>(s[e - 1]))) --e;
+  return std::string(s.substr(b, e - b));
+}
+
+// Splits the text into identifiers, numbers, string literals and punctuation; drops whitespace,
+// preprocessor lines and /* */ comments, and keeps `//` comments on the tokens they document.
 std::vector<Token> tokenize(std::string_view s, std::string_view source) {
   std::vector<Token> out;
   int line = 1, col = 1;
   std::size_t i = 0;
   bool line_start = true;
+  std::string pending;   // comment lines waiting for the next token
+  int pending_line = 0;  // line of the last of them
   auto advance = [&](std::size_t n) {
     for (std::size_t k = 0; k < n && i < s.size(); ++k, ++i) {
       if (s[i] == '\n') {
@@ -112,9 +123,20 @@ std::vector<Token> tokenize(std::string_view s, std::string_view source) {
       while (i < s.size() && s[i] != '\n') advance(1);
       continue;
     }
+    const bool first_on_line = line_start;
     line_start = false;
     if (c == '/' && i + 1 < s.size() && s[i + 1] == '/') {
+      const std::size_t from = i + 2;
       while (i < s.size() && s[i] != '\n') advance(1);
+      const std::string text = trimmed(s.substr(from, i - from));
+      if (!first_on_line && !out.empty() && out.back().line == line) {
+        out.back().trailing = text;
+      } else {
+        // A blank line between comment lines starts a new block.
+        if (!pending.empty() && pending_line != line - 1) pending.clear();
+        pending += (pending.empty() ? "" : "\n") + text;
+        pending_line = line;
+      }
       continue;
     }
     if (c == '/' && i + 1 < s.size() && s[i + 1] == '*') {
@@ -131,6 +153,8 @@ std::vector<Token> tokenize(std::string_view s, std::string_view source) {
     Token t;
     t.line = line;
     t.col = col;
+    if (!pending.empty() && pending_line == line - 1) t.leading = std::move(pending);
+    pending.clear();
     const std::size_t start = i;
     if (std::isalpha(static_cast<unsigned char>(c)) || c == '_') {
       while (i < s.size() && (std::isalnum(static_cast<unsigned char>(s[i])) || s[i] == '_'))
@@ -178,8 +202,8 @@ std::vector<Token> tokenize(std::string_view s, std::string_view source) {
 
 class Parser {
  public:
-  Parser(std::string_view text, std::string_view source)
-      : source_(source), tokens_(tokenize(text, source)) {}
+  Parser(std::string_view text, std::string_view source, Schema base = {})
+      : source_(source), tokens_(tokenize(text, source)), schema_(std::move(base)) {}
 
   Schema run() {
     definitions(/*top=*/true);
@@ -229,6 +253,7 @@ class Parser {
         if (top) fail(peek(), "unexpected '}'");
         return;
       }
+      const std::string doc = peek().leading;
       annotations();
       if (is("module")) {
         take();
@@ -239,9 +264,9 @@ class Parser {
         expect(";");
         modules_.pop_back();
       } else if (is("const")) {
-        constant();
+        constant(doc);
       } else if (is("struct")) {
-        structure();
+        structure(doc);
       } else if (is(";")) {
         take();
       } else {
@@ -378,8 +403,8 @@ class Parser {
     return v;
   }
 
-  void constant() {
-    take();  // const
+  void constant(const std::string& doc) {
+    const int line = take().line;  // const
     Field type;
     const Token& tt = peek();
     type_spec(type);
@@ -388,6 +413,9 @@ class Parser {
     const Token& nt = peek();
     c.name = prefix() + ident();
     c.type = type.type;
+    c.source = source_;
+    c.line = line;
+    c.doc = doc;
     expect("=");
     bool negative = false;
     if (is("-")) {
@@ -427,16 +455,20 @@ class Parser {
     } else {
       fail(v, "expected a literal, got " + describe(v));
     }
+    c.comment = peek().trailing;
     expect(";");
     if (schema_.constants_.count(c.name)) fail(nt, "constant '" + c.name + "' defined twice");
-    schema_.constants_.emplace(c.name, std::move(c));
+    const auto it = schema_.constants_.emplace(c.name, std::move(c)).first;
+    schema_.constant_order_.push_back(&it->second);
   }
 
-  void structure() {
+  void structure(const std::string& doc) {
     take();  // struct
     const Token& nt = peek();
     Struct s;
     s.name = prefix() + ident();
+    s.source = source_;
+    s.doc = doc;
     if (is(":")) fail(peek(), "struct inheritance is not supported");
     if (is(";")) fail(peek(), "forward declarations are not supported");
     if (schema_.by_name_.count(s.name)) fail(nt, "struct '" + s.name + "' defined twice");
@@ -446,6 +478,7 @@ class Parser {
       annotations();
       Field proto;
       type_spec(proto);
+      const std::size_t first = s.fields.size();
       // One or more declarators: `double a[3], b;`
       while (true) {
         const Token& ft = peek();
@@ -466,6 +499,8 @@ class Parser {
         }
         break;
       }
+      // The comment on the declaration's line documents every declarator of it.
+      for (std::size_t k = first; k < s.fields.size(); ++k) s.fields[k].comment = peek().trailing;
       expect(";");
     }
     take();  // }
@@ -484,6 +519,12 @@ class Parser {
 
 Schema Schema::parse(std::string_view text, std::string_view source_name) {
   return Parser(text, source_name).run();
+}
+
+Schema Schema::parse_files(const std::vector<std::pair<std::string, std::string>>& files) {
+  Schema schema;
+  for (const auto& [name, text] : files) schema = Parser(text, name, std::move(schema)).run();
+  return schema;
 }
 
 const Struct* Schema::find(std::string_view name) const {

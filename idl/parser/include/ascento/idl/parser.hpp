@@ -8,7 +8,9 @@
 // defined earlier (by simple or qualified name), each optionally with fixed array dimensions
 // (`double x[3]`, `float d[TOF_MAX_SENSORS]`). Preprocessor lines (#include, #ifndef, #define,
 // #endif) are ignored: give flattened IDL (ascento::msg::flattened_idl) when a file includes
-// others. Comments (// and /* */) are skipped.
+// others, or every file to parse_files() in dependency order. `//` comments are kept as
+// documentation: the one on a member's or constant's line (its unit or constant group), and the
+// lines directly above a struct or constant; /* */ comments are skipped.
 //
 // Not accepted (a clear IdlError): sequences, unions, enums, typedefs, maps, keyed or appendable
 // or mutable structs, inheritance.
@@ -21,6 +23,7 @@
 #include <stdexcept>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 namespace ascento::idl {
@@ -61,12 +64,15 @@ struct Field {
   const Struct* nested = nullptr;       // for kStruct
   std::uint32_t string_bound = 0;       // for kString: max characters, 0 = unbounded
   std::vector<std::uint32_t> dims;      // fixed array dimensions, outermost first; empty = scalar
+  std::string comment;                  // the `//` comment on the member's line, trimmed
   std::uint64_t element_count() const;  // product of dims (1 for a scalar)
 };
 
 struct Struct {
   std::string name;  // qualified: "ascento::msg::Imu"
   std::vector<Field> fields;
+  std::string source;  // file (source name) that defines it
+  std::string doc;     // `//` lines directly above the struct (or its annotations), joined by \n
 };
 
 struct Constant {
@@ -75,6 +81,10 @@ struct Constant {
   std::int64_t int_value = 0;  // integer and boolean constants
   double float_value = 0;      // float constants (also set for integers)
   std::string string_value;    // string constants
+  std::string source;          // file (source name) that defines it
+  int line = 0;                // line of its `const` in that file
+  std::string comment;         // the `//` comment on its line
+  std::string doc;             // `//` lines directly above it
 };
 
 // Every struct and constant of one IDL text. Movable, not copyable (fields point at structs).
@@ -83,6 +93,9 @@ class Schema {
   // Throws IdlError "source:line:col: what" on anything outside the subset, an undefined type or
   // constant, a duplicate definition, or a non-positive array dimension.
   static Schema parse(std::string_view text, std::string_view source_name);
+  // Several files into one schema, in the order given (a file may use what an earlier one
+  // defines; `#include` lines are ignored). Each pair: (source name, text). Throws as parse().
+  static Schema parse_files(const std::vector<std::pair<std::string, std::string>>& files);
 
   Schema() = default;
   Schema(Schema&&) = default;
@@ -97,11 +110,14 @@ class Schema {
   const Struct& at(std::string_view name) const;
   const std::deque<Struct>& structs() const { return structs_; }
   const std::map<std::string, Constant>& constants() const { return constants_; }
+  // Every constant in declaration order (file order, then line).
+  const std::vector<const Constant*>& constants_in_order() const { return constant_order_; }
 
  private:
   std::deque<Struct> structs_;  // deque: references stay valid as structs are added
   std::map<std::string, const Struct*> by_name_;
   std::map<std::string, Constant> constants_;
+  std::vector<const Constant*> constant_order_;  // map nodes stay put as constants are added
   friend class Parser;
 };
 
