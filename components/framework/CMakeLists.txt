@@ -20,7 +20,7 @@ add_custom_command(
   VERBATIM)
 add_library(ascento_manifest STATIC src/manifest.cpp ${embedded})
 target_include_directories(ascento_manifest PUBLIC include)
-target_link_libraries(ascento_manifest PUBLIC ascento_params)
+target_link_libraries(ascento_manifest PUBLIC ascento_params ascento_data)
 
 # The DDS node runtime.
 add_library(ascento_framework STATIC

@@ -1,9 +1,9 @@
 #include "ascento/framework/context.hpp"
 
-#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastrtps/xmlparser/XMLProfileManager.h>
 #include <systemd/sd-daemon.h>
 #include <unistd.h>
+#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 
 #include <cstdlib>
 #include <stdexcept>
@@ -20,8 +20,8 @@ int resolve_domain_id(int fallback) {
   char* end = nullptr;
   const long v = std::strtol(env, &end, 10);
   if (*end != '\0' || v < 0 || v > 232) {
-    throw std::invalid_argument(std::string("ASCENTO_DOMAIN_ID: expected an integer in 0..232, got '") +
-                                env + "'");
+    throw std::invalid_argument(
+        std::string("ASCENTO_DOMAIN_ID: expected an integer in 0..232, got '") + env + "'");
   }
   return static_cast<int>(v);
 }
@@ -39,9 +39,12 @@ Context::Context(ContextOptions options) : options_(std::move(options)) {
   if (const char* p = std::getenv("ASCENTO_PARTICIPANT_PROFILE"); p && *p) {
     options_.participant_profile = p;
   }
-  manifest_ = std::make_unique<TopicManifest>(options_.manifest_file.empty()
-                                                  ? TopicManifest::embedded()
-                                                  : TopicManifest::load_file(options_.manifest_file));
+  if (options_.manifest_file.empty()) {
+    manifest_ = std::make_unique<TopicManifest>(TopicManifest::embedded());
+  } else {
+    manifest_ = std::make_unique<TopicManifest>(TopicManifest::load_file(options_.manifest_file));
+    manifest_->require_compiled_topics(options_.manifest_file);
+  }
   if (options_.use_sim_time) {
     auto sc = std::make_unique<SimClock>();
     sim_clock_ = sc.get();
@@ -115,7 +118,8 @@ fdds::Topic* Context::topic(const std::string& dds_name, fdds::TypeSupport type)
       throw std::runtime_error("could not register type " + type.get_type_name());
     }
   }
-  fdds::Topic* t = participant_->create_topic(dds_name, type.get_type_name(), fdds::TOPIC_QOS_DEFAULT);
+  fdds::Topic* t =
+      participant_->create_topic(dds_name, type.get_type_name(), fdds::TOPIC_QOS_DEFAULT);
   if (!t) throw std::runtime_error("could not create topic " + dds_name);
   topics_.emplace(dds_name, t);
   return t;

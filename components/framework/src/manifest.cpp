@@ -5,6 +5,7 @@
 #include <stdexcept>
 
 #include "ascento/framework/params.hpp"
+#include "ascento/topics.hpp"
 
 namespace ascento::fw {
 
@@ -60,6 +61,32 @@ TopicManifest TopicManifest::parse(const std::string& yaml_text, const std::stri
   return out;
 }
 
+void TopicManifest::require_compiled_topics(const std::string& file_name) const {
+  for (const auto& compiled : topics::kAll) {
+    const TopicInfo* t = find(compiled.name);
+    if (!t) {
+      throw params::ConfigError(
+          file_name, "manifest.topics",
+          "topic '" + std::string(compiled.name) + "' is missing (the code was built with it)");
+    }
+    if (t->type != compiled.idl_type) {
+      throw params::ConfigError(file_name, "manifest.topics",
+                                "topic '" + t->name + "' has type " + t->type +
+                                    ", but the code was built with " +
+                                    std::string(compiled.idl_type));
+    }
+  }
+  for (const auto& t : topics_) {
+    bool compiled = false;
+    for (const auto& c : topics::kAll) compiled = compiled || c.name == t.name;
+    if (!compiled) {
+      throw params::ConfigError(
+          file_name, "manifest.topics",
+          "topic '" + t.name + "' is not one the code was built with (config/topics.yaml)");
+    }
+  }
+}
+
 TopicManifest TopicManifest::load_file(const std::string& path) {
   std::ifstream in(path);
   if (!in) throw params::ConfigError(path, "<file>", "cannot be read");
@@ -83,7 +110,8 @@ const TopicInfo* TopicManifest::find(std::string_view name) const {
 
 const TopicInfo* TopicManifest::find_dds(std::string_view dds_name) const {
   for (const auto& t : topics_) {
-    if (t.dds_name == dds_name || (!t.telemetry_dds_name.empty() && t.telemetry_dds_name == dds_name))
+    if (t.dds_name == dds_name ||
+        (!t.telemetry_dds_name.empty() && t.telemetry_dds_name == dds_name))
       return &t;
   }
   return nullptr;
@@ -93,7 +121,8 @@ const TopicInfo& TopicManifest::at(std::string_view name) const {
   if (const auto* t = find(name)) return *t;
   std::string names;
   for (const auto& t : topics_) names += (names.empty() ? "" : ", ") + t.name;
-  throw std::out_of_range("topic '" + std::string(name) + "' is not in the manifest (" + names + ")");
+  throw std::out_of_range("topic '" + std::string(name) + "' is not in the manifest (" + names +
+                          ")");
 }
 
 std::string_view embedded_qos_profiles() { return embedded::kQosProfiles; }

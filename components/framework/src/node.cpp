@@ -28,7 +28,7 @@ Node::Node(Context& context, std::string name)
   if (!publisher_ || !subscriber_) {
     throw std::runtime_error("node " + name_ + ": could not create DDS publisher/subscriber");
   }
-  heartbeat_ = &create_publisher<msg::Heartbeat>("heartbeat");
+  heartbeat_ = &create_publisher<msg::Heartbeat>(topics::kHeartbeat.name);
   context_.register_node(this);
 }
 
@@ -105,8 +105,8 @@ fdds::DataReader* Node::make_reader(const TopicInfo& info, const std::string& dd
     throw std::runtime_error("node " + name_ + ": no reader profile for QoS family '" + family +
                              "' (topic " + info.name + ")");
   }
-  fdds::DataReader* r =
-      subscriber_->create_datareader_with_profile(topic, profile, listener, fdds::StatusMask::all());
+  fdds::DataReader* r = subscriber_->create_datareader_with_profile(topic, profile, listener,
+                                                                    fdds::StatusMask::all());
   if (!r) throw std::runtime_error("node " + name_ + ": could not create a reader on " + dds_name);
   return r;
 }

@@ -9,14 +9,14 @@
 namespace ascento::fw {
 
 struct TopicInfo {
-  std::string name;          // manifest name, e.g. "ctrl/lqr"
-  std::string type;          // IDL-qualified type, e.g. "ascento::msg::ControlProposal"
-  double rate_hz = 0;        // 0: on event
-  std::string qos;           // profile family: "<qos>.writer" / "<qos>.reader" in the XML
-  double telemetry_hz = 0;   // 0: no telemetry copy
-  std::string dds_name;      // name on the wire, e.g. "rt/ctrl/lqr"
+  std::string name;                // manifest name, e.g. "ctrl/lqr"
+  std::string type;                // IDL-qualified type, e.g. "ascento::msg::ControlProposal"
+  double rate_hz = 0;              // 0: on event
+  std::string qos;                 // profile family: "<qos>.writer" / "<qos>.reader" in the XML
+  double telemetry_hz = 0;         // 0: no telemetry copy
+  std::string dds_name;            // name on the wire, e.g. "rt/ctrl/lqr"
   std::string telemetry_dds_name;  // e.g. "tm/ctrl/lqr" (empty if no telemetry copy)
-  std::string dds_type;      // registered type name, e.g. "ascento::msg::dds_::ControlProposal_"
+  std::string dds_type;  // registered type name, e.g. "ascento::msg::dds_::ControlProposal_"
 };
 
 class TopicManifest {
@@ -34,6 +34,11 @@ class TopicManifest {
   // Also finds a topic by its DDS name ("rt/imu" or "tm/imu").
   const TopicInfo* find_dds(std::string_view dds_name) const;
   const std::vector<TopicInfo>& topics() const { return topics_; }
+
+  // Throws params::ConfigError (`file: manifest.topics: reason`) if this manifest drops, adds,
+  // renames or retypes a topic of the one the code was built from (ascento/topics.hpp): a manifest
+  // given at run time may change rates, QoS and telemetry, not names or types.
+  void require_compiled_topics(const std::string& file_name) const;
 
  private:
   std::vector<TopicInfo> topics_;

@@ -30,10 +30,25 @@
 
 #include "ascento/framework/context.hpp"
 #include "ascento/framework/loop_stats.hpp"
+#include "ascento/msg/convert.hpp"
 #include "ascento/msg/msg_traits.hpp"
 #include "ascento/msg/system.h"
+#include "ascento/topics.hpp"
 
 namespace ascento::fw {
+
+// What a node's publishers and subscriptions carry: the plain structs of ascento::data, which
+// cores use, or (for tools that handle the wire form) the fastddsgen types themselves.
+template <class T>
+struct WireType {
+  using type = T;
+};
+template <data::Message T>
+struct WireType<T> {
+  using type = typename msg::WireOf<T>::type;
+};
+template <class T>
+using wire_t = typename WireType<T>::type;
 
 // FNV-1a 32-bit hash: a node's source_id in every header it writes.
 std::uint32_t source_id_of(std::string_view node_name);
@@ -75,20 +90,23 @@ class PublisherBase {
 
 // A typed writer on a manifest topic. publish() fills header.seq and header.source_id; the
 // caller sets header.stamp_ns (the sample's time). Never blocks on a slow reader (QoS profiles).
+// A plain struct is converted into a wire sample the publisher keeps, so publishing allocates
+// nothing.
 template <class T>
 class Publisher final : public PublisherBase {
  public:
   // Returns false if DDS refused the sample (logged by the caller, never thrown).
   bool publish(T& msg) {
-    msg.header().seq(seq_++);
-    msg.header().source_id(source_id_);
-    const bool ok = writer_->write(&msg);
-    if (telemetry_writer_ && ++since_telemetry_ >= decimation_) {
-      since_telemetry_ = 0;
-      telemetry_writer_->write(&msg);
+    if constexpr (data::Message<T>) {
+      msg.header.seq = seq_++;
+      msg.header.source_id = source_id_;
+      msg::to_wire(msg, wire_);
+      return write(wire_);
+    } else {
+      msg.header().seq(seq_++);
+      msg.header().source_id(source_id_);
+      return write(msg);
     }
-    if (!ok) failed_.fetch_add(1, std::memory_order_relaxed);
-    return ok;
   }
   int matched_readers() const override {
     fdds::PublicationMatchedStatus st;
@@ -101,6 +119,17 @@ class Publisher final : public PublisherBase {
 
  private:
   friend class Node;
+  bool write(wire_t<T>& msg) {
+    const bool ok = writer_->write(&msg);
+    if (telemetry_writer_ && ++since_telemetry_ >= decimation_) {
+      since_telemetry_ = 0;
+      telemetry_writer_->write(&msg);
+    }
+    if (!ok) failed_.fetch_add(1, std::memory_order_relaxed);
+    return ok;
+  }
+  struct Empty {};
+  [[no_unique_address]] std::conditional_t<data::Message<T>, wire_t<T>, Empty> wire_{};
   std::string topic_;
   fdds::DataWriter* writer_ = nullptr;
   fdds::DataWriter* telemetry_writer_ = nullptr;
@@ -151,7 +180,9 @@ class Subscription final : public SubscriptionBase {
   friend class Node;
   void on_data_available(fdds::DataReader* reader) override;
   Callback callback_;
-  T sample_{};  // taken into, so the callback path does not allocate
+  wire_t<T> sample_{};  // taken into, so the callback path does not allocate
+  struct Empty {};
+  [[no_unique_address]] std::conditional_t<data::Message<T>, T, Empty> plain_{};
 };
 
 class Node {
@@ -178,12 +209,27 @@ class Node {
   void shutdown();
   std::uint64_t dropped_before_active() const { return dropped_inactive_.load(); }
 
-  // A writer on the manifest topic `topic`; T must be the manifest's type for it. Throws
-  // std::invalid_argument (unknown topic, wrong type) or std::runtime_error (DDS refused).
+  // A writer on a manifest topic (ascento/topics.hpp: topics::kImu, ...), carrying its plain
+  // struct. Throws std::invalid_argument (the run-time manifest lacks it) or std::runtime_error
+  // (DDS refused).
+  template <class T>
+  Publisher<T>& create_publisher(const data::Topic<T>& topic) {
+    return create_publisher<T>(topic.name);
+  }
+
+  // A reader on a manifest topic calling `callback` per valid sample.
+  template <class T>
+  Subscription<T>& subscribe(const data::Topic<T>& topic,
+                             typename Subscription<T>::Callback callback,
+                             SubscribeOptions options = {}) {
+    return subscribe<T>(topic.name, std::move(callback), std::move(options));
+  }
+
+  // By name, for tools whose topics come from their command line: T must be the manifest's type
+  // for it (a plain struct or its fastddsgen type). Throws std::invalid_argument (unknown topic,
+  // wrong type) or std::runtime_error (DDS refused).
   template <class T>
   Publisher<T>& create_publisher(std::string_view topic);
-
-  // A reader on the manifest topic `topic` calling `callback` per valid sample.
   template <class T>
   Subscription<T>& subscribe(std::string_view topic, typename Subscription<T>::Callback callback,
                              SubscribeOptions options = {});
@@ -240,13 +286,13 @@ class Node {
 
 template <class T>
 Publisher<T>& Node::create_publisher(std::string_view topic) {
-  using Traits = msg::PubSubTypeOf<T>;
+  using Traits = msg::PubSubTypeOf<wire_t<T>>;
   const TopicInfo& info = checked_topic(topic, Traits::kIdlName);
   auto pub = std::make_unique<Publisher<T>>();
   pub->topic_ = info.name;
   pub->source_id_ = source_id_;
-  pub->writer_ = make_writer(info, info.dds_name, info.qos,
-                             fdds::TypeSupport(new typename Traits::type()));
+  pub->writer_ =
+      make_writer(info, info.dds_name, info.qos, fdds::TypeSupport(new typename Traits::type()));
   if (!info.telemetry_dds_name.empty()) {
     pub->telemetry_writer_ = make_writer(info, info.telemetry_dds_name, "telemetry",
                                          fdds::TypeSupport(new typename Traits::type()));
@@ -262,7 +308,7 @@ template <class T>
 Subscription<T>& Node::subscribe(std::string_view topic,
                                  typename Subscription<T>::Callback callback,
                                  SubscribeOptions options) {
-  using Traits = msg::PubSubTypeOf<T>;
+  using Traits = msg::PubSubTypeOf<wire_t<T>>;
   const TopicInfo& info = checked_topic(topic, Traits::kIdlName);
   auto sub = std::make_unique<Subscription<T>>();
   sub->node_ = this;
@@ -277,9 +323,9 @@ Subscription<T>& Node::subscribe(std::string_view topic,
     throw std::invalid_argument("topic '" + info.name + "' has no telemetry copy (manifest)");
   }
   auto& ref = *sub;
-  sub->reader_ = make_reader(info, tm ? info.telemetry_dds_name : info.dds_name,
-                             tm ? "telemetry" : info.qos,
-                             fdds::TypeSupport(new typename Traits::type()), sub.get());
+  sub->reader_ =
+      make_reader(info, tm ? info.telemetry_dds_name : info.dds_name, tm ? "telemetry" : info.qos,
+                  fdds::TypeSupport(new typename Traits::type()), sub.get());
   subscriptions_.push_back(std::move(sub));
   return ref;
 }
@@ -298,13 +344,14 @@ void Subscription<T>::on_data_available(fdds::DataReader* reader) {
     meta.source_timestamp_ns = info.source_timestamp.to_ns();
     meta.reception_timestamp_ns = info.reception_timestamp.to_ns();
     std::lock_guard<std::recursive_mutex> lock(node_->callback_mutex_);
-    if (options_.drives_loop) {
-      const std::int64_t start = monotonic_ns();
-      callback_(sample_, meta);
-      node_->loop_stats_.record(start, monotonic_ns());
+    const std::int64_t start = options_.drives_loop ? monotonic_ns() : 0;
+    if constexpr (data::Message<T>) {
+      msg::from_wire(sample_, plain_);
+      callback_(plain_, meta);
     } else {
       callback_(sample_, meta);
     }
+    if (options_.drives_loop) node_->loop_stats_.record(start, monotonic_ns());
   }
 }
 
