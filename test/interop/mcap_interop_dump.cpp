@@ -16,132 +16,45 @@
 #include <map>
 #include <stdexcept>
 #include <string>
+#include <tuple>
 #include <type_traits>
 
+#include "ascento/data/all.hpp"
+#include "ascento/data/json.hpp"
 #include "ascento/mcap/reader.hpp"
+#include "ascento/msg/convert.hpp"
 #include "ascento/record/replay.hpp"
-#include "message_fields.hpp"
 
 namespace {
 
+namespace data = ascento::data;
 namespace msg = ascento::msg;
-
-// The reading counterpart of mcap_interop_writer's Filler: the same JSON for the same values.
-class JsonDumper {
- public:
-  std::string take() { return std::exchange(json_, std::string()); }
-
-  template <typename T>
-  void field(const char* name, const T& v) {
-    key(name);
-    value(v);
-  }
-  template <typename M, typename F>
-  void nested(const char* name, const M& m, F&& fn) {
-    key(name);
-    json_ += '{';
-    first_ = true;
-    fn(m, *this);
-    json_ += '}';
-    first_ = false;
-  }
-  void open() {
-    json_ += '{';
-    first_ = true;
-  }
-  void close() {
-    json_ += '}';
-    first_ = false;
-  }
-
- private:
-  void key(const char* name) {
-    if (!first_) json_ += ',';
-    first_ = false;
-    json_ += '"';
-    json_ += name;
-    json_ += "\":";
-  }
-  void number(double v) {
-    if (!std::isfinite(v)) throw std::runtime_error("a non-finite value (JSON cannot carry it)");
-    char b[40];
-    std::snprintf(b, sizeof b, "%.17g", v);
-    json_ += b;
-  }
-  void value(bool v) { json_ += v ? "true" : "false"; }
-  void value(double v) { number(v); }
-  void value(float v) { number(static_cast<double>(v)); }
-  template <typename T>
-  requires std::is_integral_v<T>
-  void value(T v) {
-    if constexpr (sizeof(T) == 8) {
-      json_ += '"' + std::to_string(v) + '"';
-    } else {
-      json_ += std::to_string(static_cast<std::int64_t>(v));
-    }
-  }
-  template <std::size_t N>
-  void value(const eprosima::fastrtps::fixed_string<N>& v) {
-    json_ += '"';
-    for (char c : v.to_string()) {
-      if (c == '"' || c == '\\') {
-        json_ += '\\';
-        json_ += c;
-      } else if (static_cast<unsigned char>(c) < 0x20) {
-        char b[8];
-        std::snprintf(b, sizeof b, "\\u%04x", static_cast<unsigned>(static_cast<unsigned char>(c)));
-        json_ += b;
-      } else {
-        json_ += c;
-      }
-    }
-    json_ += '"';
-  }
-  template <typename T, std::size_t N>
-  void value(const std::array<T, N>& a) {
-    json_ += '[';
-    for (std::size_t i = 0; i < N; ++i) {
-      if (i) json_ += ',';
-      value(a[i]);
-    }
-    json_ += ']';
-  }
-
-  std::string json_;
-  bool first_ = true;
-};
 
 using Dump = std::function<std::string(std::span<const std::byte>, const std::string& where)>;
 
+// Deserialised with the generated (fastddsgen) type, converted to the plain struct, printed
+// through the generated field visitor.
 template <class T>
 Dump dumper() {
   return [](std::span<const std::byte> payload, const std::string& where) {
-    T m;
+    typename msg::WireOf<T>::type m;
     ascento::record::deserialize_payload(payload, m, where);
-    JsonDumper d;
-    d.open();
-    ascento::interop::fields(static_cast<const T&>(m), d);
-    d.close();
-    return d.take();
+    return data::to_json(msg::from_wire(m));
   };
 }
 
+// Every type of the IDL, by its IDL name.
 const std::map<std::string, Dump>& dumpers() {
-  static const std::map<std::string, Dump> m = {
-      {"ascento::msg::Imu", dumper<msg::Imu>()},
-      {"ascento::msg::WheelState", dumper<msg::WheelState>()},
-      {"ascento::msg::HipState", dumper<msg::HipState>()},
-      {"ascento::msg::Tof", dumper<msg::Tof>()},
-      {"ascento::msg::StateEstimate", dumper<msg::StateEstimate>()},
-      {"ascento::msg::ControlProposal", dumper<msg::ControlProposal>()},
-      {"ascento::msg::ActuatorCommand", dumper<msg::ActuatorCommand>()},
-      {"ascento::msg::Setpoint", dumper<msg::Setpoint>()},
-      {"ascento::msg::RobotMode", dumper<msg::RobotMode>()},
-      {"ascento::msg::Heartbeat", dumper<msg::Heartbeat>()},
-      {"ascento::msg::Disturbance", dumper<msg::Disturbance>()},
-      {"ascento::msg::Path", dumper<msg::Path>()},
-      {"ascento::msg::GroundTruth", dumper<msg::GroundTruth>()},
-  };
+  static const std::map<std::string, Dump> m = [] {
+    std::map<std::string, Dump> out;
+    std::apply(
+        [&](auto... t) {
+          ((out[std::string(data::MessageTraits<decltype(t)>::kIdlName)] = dumper<decltype(t)>()),
+           ...);
+        },
+        data::AllMessages{});
+    return out;
+  }();
   return m;
 }
 

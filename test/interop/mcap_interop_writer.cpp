@@ -26,70 +26,77 @@
 #include <utility>
 #include <vector>
 
+#include "ascento/data/all.hpp"
+#include "ascento/data/json.hpp"
 #include "ascento/mcap/writer.hpp"
-#include "ascento/msg/actuator.h"
-#include "ascento/msg/actuatorPubSubTypes.h"
-#include "ascento/msg/control.h"
-#include "ascento/msg/controlPubSubTypes.h"
-#include "ascento/msg/estimate.h"
-#include "ascento/msg/estimatePubSubTypes.h"
+#include "ascento/msg/convert.hpp"
 #include "ascento/msg/idl_util.hpp"
-#include "ascento/msg/operator.h"
-#include "ascento/msg/operatorPubSubTypes.h"
-#include "ascento/msg/sensors.h"
-#include "ascento/msg/sensorsPubSubTypes.h"
-#include "ascento/msg/sim.h"
-#include "ascento/msg/simPubSubTypes.h"
-#include "ascento/msg/system.h"
-#include "ascento/msg/systemPubSubTypes.h"
-#include "message_fields.hpp"
+#include "ascento/msg/msg_traits.hpp"
+#include "ascento/topics.hpp"
 
 namespace {
 
+namespace data = ascento::data;
 namespace msg = ascento::msg;
 
-// Fills fields with deterministic values and writes them as JSON at the same time, so the JSON
-// is exactly what was serialized.
+template <class T>
+struct IsArray : std::false_type {};
+template <class T, std::size_t N>
+struct IsArray<std::array<T, N>> : std::true_type {};
+template <class T>
+struct IsBounded : std::false_type {};
+template <std::size_t N>
+struct IsBounded<data::BoundedString<N>> : std::true_type {};
+
+// Fills every member of a message, through the generated field visitor, with deterministic
+// pseudo-random values spanning each type's range.
 class Filler {
  public:
   explicit Filler(std::uint64_t seed) : rng_(seed) {}
 
-  std::string take_json() { return std::exchange(json_, std::string()); }
+  template <class V>
+  void operator()(const data::FieldInfo&, V& v) {
+    value(v);
+  }
 
-  template <typename T>
-  void field(const char* name, T& ref) {
-    key(name);
-    value(ref);
-  }
-  template <typename M, typename F>
-  void nested(const char* name, M& m, F&& fill_fn) {
-    key(name);
-    open('{');
-    fill_fn(m, *this);
-    close('}');
-  }
-  void open(char c) {
-    json_ += c;
-    first_ = true;
-  }
-  void close(char c) {
-    json_ += c;
-    first_ = false;
+  template <class V>
+  void value(V& v) {
+    if constexpr (data::Message<V>) {
+      data::for_each_field(v, *this);
+    } else if constexpr (IsArray<V>::value) {
+      for (auto& e : v) value(e);
+    } else if constexpr (IsBounded<V>::value) {
+      static const char kChars[] =
+          "abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789 _-./:\"\\{}[],";
+      const std::size_t len = rng_() % (V::kCapacity + 1);
+      std::string s;
+      for (std::size_t i = 0; i < len; ++i) s += kChars[rng_() % (sizeof kChars - 1)];
+      v = s;
+    } else if constexpr (std::is_same_v<V, bool>) {
+      v = rng_() & 1;
+    } else if constexpr (std::is_same_v<V, double>) {
+      v = random_double();
+    } else if constexpr (std::is_same_v<V, float>) {
+      v = random_float();
+    } else if constexpr (std::is_enum_v<V>) {
+      std::underlying_type_t<V> u{};
+      value(u);  // the whole range: a wire value the IDL does not name must pass unchanged
+      v = static_cast<V>(u);
+    } else {
+      static_assert(std::is_integral_v<V>);
+      // Mostly full range, sometimes the extremes.
+      const auto r = rng_();
+      if (r % 8 == 0) {
+        v = std::numeric_limits<V>::max();
+      } else if (r % 8 == 1) {
+        v = std::numeric_limits<V>::min();
+      } else {
+        v = static_cast<V>(rng_());
+      }
+    }
   }
 
  private:
-  void key(const char* name) {
-    if (!first_) json_ += ',';
-    first_ = false;
-    json_ += '"';
-    json_ += name;
-    json_ += "\":";
-  }
-  void sep() {
-    if (!first_) json_ += ',';
-    first_ = false;
-  }
-
   double random_double() {
     switch (rng_() % 10) {
       case 0:
@@ -120,73 +127,8 @@ class Filler {
     return lo + (hi - lo) * static_cast<double>(rng_() >> 11) * 0x1.0p-53;
   }
 
-  void value(bool& v) {
-    v = rng_() & 1;
-    json_ += v ? "true" : "false";
-  }
-  void value(double& v) {
-    v = random_double();
-    char b[40];
-    std::snprintf(b, sizeof b, "%.17g", v);
-    json_ += b;
-  }
-  void value(float& v) {
-    v = random_float();
-    char b[40];
-    // The float widened to double, printed exactly: what a JSON reader compares with.
-    std::snprintf(b, sizeof b, "%.17g", static_cast<double>(v));
-    json_ += b;
-  }
-  template <typename T>
-  requires std::is_integral_v<T>
-  void value(T& v) {
-    // Mostly full range, sometimes the extremes.
-    const auto r = rng_();
-    if (r % 8 == 0) {
-      v = std::numeric_limits<T>::max();
-    } else if (r % 8 == 1) {
-      v = std::numeric_limits<T>::min();
-    } else {
-      v = static_cast<T>(rng_());
-    }
-    if constexpr (sizeof(T) == 8) {
-      json_ += '"';
-      json_ += std::to_string(v);
-      json_ += '"';
-    } else {
-      json_ += std::to_string(static_cast<std::int64_t>(v));
-    }
-  }
-  template <std::size_t N>
-  void value(eprosima::fastrtps::fixed_string<N>& v) {
-    static const char kChars[] =
-        "abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789 _-./:\"\\{}[],";
-    const std::size_t len = rng_() % (N + 1);
-    std::string s;
-    for (std::size_t i = 0; i < len; ++i) s += kChars[rng_() % (sizeof kChars - 1)];
-    v = s;
-    json_ += '"';
-    for (char c : s) {
-      if (c == '"' || c == '\\') json_ += '\\';
-      json_ += c;
-    }
-    json_ += '"';
-  }
-  template <typename T, std::size_t N>
-  void value(std::array<T, N>& a) {
-    open('[');
-    for (auto& e : a) {
-      sep();
-      value(e);
-    }
-    close(']');
-  }
-
   std::mt19937_64 rng_;
-  std::string json_;
-  bool first_ = true;
 };
-
 
 struct Sample {
   std::string topic;
@@ -202,28 +144,29 @@ struct TopicBase {
   virtual Sample make(Filler& f) = 0;
 };
 
-template <typename M, typename PubSub>
+// The values are filled into the plain struct, converted by the generated conversion and
+// serialized by fastddsgen's code, so the JSON (from the plain struct) is what the wire carries.
+template <typename T>
 struct Topic : TopicBase {
   Sample make(Filler& f) override {
-    M m;
-    f.open('{');
-    ascento::interop::fields(m, f);
-    f.close('}');
-    PubSub ps;
+    T plain;
+    f.value(plain);
+    auto m = msg::to_wire(plain);
+    typename msg::PubSubTypeOf<decltype(m)>::type ps;
     eprosima::fastrtps::rtps::SerializedPayload_t payload(ps.getSerializedSizeProvider(&m)());
     if (!ps.serialize(&m, &payload)) throw std::runtime_error("serialize failed for " + type);
-    Sample s{topic, type, {}, f.take_json()};
+    Sample s{topic, type, {}, data::to_json(plain)};
     const auto* p = reinterpret_cast<const std::byte*>(payload.data);
     s.payload.assign(p, p + payload.length);
     return s;
   }
 };
 
-template <typename M, typename PubSub>
-std::unique_ptr<TopicBase> topic(const char* name, const char* type) {
-  auto t = std::make_unique<Topic<M, PubSub>>();
-  t->topic = name;
-  t->type = type;
+template <typename T>
+std::unique_ptr<TopicBase> topic(const data::Topic<T>& handle) {
+  auto t = std::make_unique<Topic<T>>();
+  t->topic = handle.name;
+  t->type = handle.idl_type();
   return t;
 }
 
@@ -237,32 +180,25 @@ int main(int argc, char** argv) {
   const std::filesystem::path out = argv[1];
   std::filesystem::create_directories(out);
 
+  namespace tp = ascento::topics;
   std::vector<std::unique_ptr<TopicBase>> topics;
-  topics.push_back(topic<msg::Imu, msg::ImuPubSubType>("imu", "ascento::msg::Imu"));
-  topics.push_back(
-      topic<msg::WheelState, msg::WheelStatePubSubType>("wheel_state", "ascento::msg::WheelState"));
-  topics.push_back(
-      topic<msg::HipState, msg::HipStatePubSubType>("hip_state", "ascento::msg::HipState"));
-  topics.push_back(topic<msg::Tof, msg::TofPubSubType>("tof", "ascento::msg::Tof"));
-  topics.push_back(topic<msg::StateEstimate, msg::StateEstimatePubSubType>(
-      "state_estimate", "ascento::msg::StateEstimate"));
-  topics.push_back(topic<msg::ControlProposal, msg::ControlProposalPubSubType>(
-      "ctrl/lqr", "ascento::msg::ControlProposal"));
-  topics.push_back(topic<msg::ControlProposal, msg::ControlProposalPubSubType>(
-      "ctrl/jump", "ascento::msg::ControlProposal"));
-  topics.push_back(topic<msg::ActuatorCommand, msg::ActuatorCommandPubSubType>(
-      "actuator_command", "ascento::msg::ActuatorCommand"));
-  topics.push_back(
-      topic<msg::Setpoint, msg::SetpointPubSubType>("setpoint", "ascento::msg::Setpoint"));
-  topics.push_back(
-      topic<msg::RobotMode, msg::RobotModePubSubType>("robot_mode", "ascento::msg::RobotMode"));
-  topics.push_back(
-      topic<msg::Heartbeat, msg::HeartbeatPubSubType>("heartbeat", "ascento::msg::Heartbeat"));
-  topics.push_back(topic<msg::Disturbance, msg::DisturbancePubSubType>(
-      "disturbance", "ascento::msg::Disturbance"));
-  topics.push_back(topic<msg::Path, msg::PathPubSubType>("path", "ascento::msg::Path"));
-  topics.push_back(topic<msg::GroundTruth, msg::GroundTruthPubSubType>(
-      "ground_truth", "ascento::msg::GroundTruth"));
+  topics.push_back(topic(tp::kImu));
+  topics.push_back(topic(tp::kWheelState));
+  topics.push_back(topic(tp::kHipState));
+  topics.push_back(topic(tp::kTof));
+  topics.push_back(topic(tp::kStateEstimate));
+  topics.push_back(topic(tp::kCtrlLqr));
+  topics.push_back(topic(tp::kCtrlJump));
+  topics.push_back(topic(tp::kActuatorCommand));
+  topics.push_back(topic(tp::kSetpoint));
+  topics.push_back(topic(tp::kRobotMode));
+  topics.push_back(topic(tp::kHeartbeat));
+  topics.push_back(topic(tp::kDisturbance));
+  topics.push_back(topic(tp::kPath));
+  topics.push_back(topic(tp::kGroundTruth));
+  topics.push_back(topic(tp::kManeuverStatus));
+  topics.push_back(topic(tp::kOperatorCommand));
+  topics.push_back(topic(tp::kClock));
 
   // The messages, generated once and written identically into every variant.
   Filler f(20190520);
