@@ -14,8 +14,6 @@
 #include <vector>
 
 #include "ascento/framework/registry.hpp"
-#include "ascento/msg/estimate.h"
-#include "ascento/msg/sensors.h"
 
 namespace ascento::examples {
 namespace {
@@ -25,21 +23,22 @@ double content_of(std::uint32_t counter) { return 0.001 * counter + 0.5; }
 class PingNode final : public fw::Node {
  public:
   struct Params {
-    int count = 1000;         // round trips measured
-    int warmup = 100;         // round trips before measuring
+    int count = 1000;  // round trips measured
+    int warmup = 100;  // round trips before measuring
     std::string mode = "pingpong";
-    double rate_hz = 1000;    // rate mode
-    double timeout_s = 20;    // a missing answer after this long fails the run
+    double rate_hz = 1000;  // rate mode
+    double timeout_s = 20;  // a missing answer after this long fails the run
   };
   static Params load_params(const params::Tree& tree, const std::string& name) {
     const auto n = tree.optional_section(name);
     Params p;
     p.count = n.get<int>("count", p.count, params::int_in_range(1, 10'000'000));
     p.warmup = n.get<int>("warmup", p.warmup, params::int_in_range(0, 1'000'000));
-    p.mode = n.get<std::string>("mode", p.mode, [](const std::string& m) -> std::optional<std::string> {
-      if (m == "pingpong" || m == "rate") return std::nullopt;
-      return "must be pingpong or rate (got '" + m + "')";
-    });
+    p.mode =
+        n.get<std::string>("mode", p.mode, [](const std::string& m) -> std::optional<std::string> {
+          if (m == "pingpong" || m == "rate") return std::nullopt;
+          return "must be pingpong or rate (got '" + m + "')";
+        });
     p.rate_hz = n.get<double>("rate_hz", p.rate_hz, params::in_range(1, 100000));
     p.timeout_s = n.get<double>("timeout_s", p.timeout_s, params::positive());
     n.reject_unknown_keys();
@@ -47,10 +46,11 @@ class PingNode final : public fw::Node {
   }
 
   PingNode(fw::Context& ctx, std::string name, const Params& p)
-      : Node(ctx, std::move(name)), p_(p), pub_(create_publisher<msg::Imu>("imu")) {
+      : Node(ctx, std::move(name)), p_(p), pub_(create_publisher(topics::kImu)) {
     rtt_ns_.reserve(static_cast<std::size_t>(p_.count));
-    subscribe<msg::StateEstimate>(
-        "state_estimate", [this](const msg::StateEstimate& s, const fw::SampleMeta&) { on_pong(s); },
+    subscribe(
+        topics::kStateEstimate,
+        [this](const data::StateEstimate& s, const fw::SampleMeta&) { on_pong(s); },
         fw::SubscribeOptions::loop_driver());
   }
   ~PingNode() override {
@@ -59,22 +59,24 @@ class PingNode final : public fw::Node {
   }
 
  protected:
-  void on_activate() override { driver_ = std::thread([this] { drive(); }); }
+  void on_activate() override {
+    driver_ = std::thread([this] { drive(); });
+  }
 
  private:
   void send(std::uint32_t counter) {
-    msg::Imu m;
-    m.header().stamp_ns(fw::monotonic_ns());
-    m.sample_counter(counter);
-    m.angular_velocity_rad_s({content_of(counter), -content_of(counter), 2 * content_of(counter)});
+    data::Imu m;
+    m.header.stamp_ns = fw::monotonic_ns();
+    m.sample_counter = counter;
+    m.angular_velocity_rad_s = {content_of(counter), -content_of(counter), 2 * content_of(counter)};
     pub_.publish(m);
   }
 
-  void on_pong(const msg::StateEstimate& s) {
+  void on_pong(const data::StateEstimate& s) {
     const std::int64_t now = fw::monotonic_ns();
-    const auto counter = static_cast<std::uint32_t>(std::lround((s.theta_rad() - 0.5) / 0.001));
-    if (std::abs(s.theta_rad() - content_of(counter)) > 1e-12 ||
-        s.theta_dot_rad_s() != -s.theta_rad() || s.v_m_s() != 2 * s.theta_rad()) {
+    const auto counter = static_cast<std::uint32_t>(std::lround((s.theta_rad - 0.5) / 0.001));
+    if (std::abs(s.theta_rad - content_of(counter)) > 1e-12 || s.theta_dot_rad_s != -s.theta_rad ||
+        s.v_m_s != 2 * s.theta_rad) {
       ++content_errors_;
     }
     if (have_last_ && counter <= last_counter_) ++order_errors_;
@@ -82,7 +84,7 @@ class PingNode final : public fw::Node {
     last_counter_ = counter;
     const int n = answered_.fetch_add(1) + 1;
     if (n > p_.warmup && static_cast<int>(rtt_ns_.size()) < p_.count) {
-      rtt_ns_.push_back(now - s.header().stamp_ns());
+      rtt_ns_.push_back(now - s.header.stamp_ns);
     }
     last_answer_ns_.store(now);
     if (p_.mode == "pingpong" && n < p_.warmup + p_.count) send(static_cast<std::uint32_t>(n));
@@ -117,7 +119,8 @@ class PingNode final : public fw::Node {
       }
     }
     while (!stop_.load() && !done_.load()) {
-      if (fw::monotonic_ns() - last_answer_ns_.load() > static_cast<std::int64_t>(p_.timeout_s * 1e9)) {
+      if (fw::monotonic_ns() - last_answer_ns_.load() >
+          static_cast<std::int64_t>(p_.timeout_s * 1e9)) {
         std::fprintf(stderr, "[%s] no answer for %.1f s after %d of %d round trips\n",
                      name().c_str(), p_.timeout_s, answered_.load(), total);
         report(false);
@@ -139,7 +142,9 @@ class PingNode final : public fw::Node {
     std::sort(v.begin(), v.end());
     auto pct = [&](double q) {
       if (v.empty()) return 0.0;
-      return v[std::min(v.size() - 1, static_cast<std::size_t>(q * static_cast<double>(v.size())))] / 1e3;
+      return v[std::min(v.size() - 1,
+                        static_cast<std::size_t>(q * static_cast<double>(v.size())))] /
+             1e3;
     };
     double mean = 0;
     for (auto x : v) mean += static_cast<double>(x);
@@ -155,7 +160,7 @@ class PingNode final : public fw::Node {
   }
 
   Params p_;
-  fw::Publisher<msg::Imu>& pub_;
+  fw::Publisher<data::Imu>& pub_;
   std::vector<std::int64_t> rtt_ns_;
   std::atomic<int> answered_{0};
   std::atomic<std::int64_t> last_answer_ns_{0};
@@ -176,22 +181,22 @@ class PongNode final : public fw::Node {
     return {};
   }
   PongNode(fw::Context& ctx, std::string name, const Params&)
-      : Node(ctx, std::move(name)), pub_(create_publisher<msg::StateEstimate>("state_estimate")) {
-    subscribe<msg::Imu>(
-        "imu",
-        [this](const msg::Imu& imu, const fw::SampleMeta&) {
-          out_.header().stamp_ns(imu.header().stamp_ns());
-          out_.theta_rad(imu.angular_velocity_rad_s()[0]);
-          out_.theta_dot_rad_s(imu.angular_velocity_rad_s()[1]);
-          out_.v_m_s(imu.angular_velocity_rad_s()[2]);
+      : Node(ctx, std::move(name)), pub_(create_publisher(topics::kStateEstimate)) {
+    subscribe(
+        topics::kImu,
+        [this](const data::Imu& imu, const fw::SampleMeta&) {
+          out_.header.stamp_ns = imu.header.stamp_ns;
+          out_.theta_rad = imu.angular_velocity_rad_s[0];
+          out_.theta_dot_rad_s = imu.angular_velocity_rad_s[1];
+          out_.v_m_s = imu.angular_velocity_rad_s[2];
           pub_.publish(out_);
         },
         fw::SubscribeOptions::loop_driver());
   }
 
  private:
-  fw::Publisher<msg::StateEstimate>& pub_;
-  msg::StateEstimate out_;
+  fw::Publisher<data::StateEstimate>& pub_;
+  data::StateEstimate out_;
 };
 
 }  // namespace

@@ -28,7 +28,7 @@ Node::Node(Context& context, std::string name)
   if (!publisher_ || !subscriber_) {
     throw std::runtime_error("node " + name_ + ": could not create DDS publisher/subscriber");
   }
-  heartbeat_ = &create_publisher<msg::Heartbeat>(topics::kHeartbeat.name);
+  heartbeat_ = &create_publisher(topics::kHeartbeat);
   context_.register_node(this);
 }
 
@@ -56,11 +56,11 @@ void Node::activate() {
       throw std::runtime_error("node " + name_ + ": could not enable the reader of " + s->topic_);
     }
   }
-  state_.store(msg::NODE_STATE_ACTIVE);
+  state_.store(data::NodeState::kActive);
 }
 
 void Node::shutdown() {
-  state_.store(msg::NODE_STATE_SHUTTING_DOWN);
+  state_.store(data::NodeState::kShuttingDown);
   {
     std::lock_guard<std::recursive_mutex> lock(callback_mutex_);
     active_.store(false, std::memory_order_release);
@@ -111,48 +111,48 @@ fdds::DataReader* Node::make_reader(const TopicInfo& info, const std::string& dd
   return r;
 }
 
-msg::Heartbeat Node::make_heartbeat() {
-  msg::Heartbeat hb;
-  hb.header().stamp_ns(clock().now_ns());
-  hb.name(name_);
+data::Heartbeat Node::make_heartbeat() {
+  data::Heartbeat hb;
+  hb.header.stamp_ns = clock().now_ns();
+  hb.name = name_;
   char host[64] = {};
   gethostname(host, sizeof(host) - 1);
-  hb.host(host);
-  hb.pid(static_cast<std::uint32_t>(getpid()));
-  hb.state(state_.load());
-  hb.idl_hash(msg::kIdlHash);
+  hb.host = host;
+  hb.pid = static_cast<std::uint32_t>(getpid());
+  hb.state = state_.load();
+  hb.idl_hash = msg::kIdlHash;
   const LoopStatsSnapshot s = loop_stats_.snapshot_and_reset();
-  auto& l = hb.loop();
-  l.cycles(s.cycles);
-  l.period_mean_us(s.period_mean_us);
-  l.period_jitter_us(s.period_jitter_us);
-  l.period_max_us(s.period_max_us);
-  l.exec_mean_us(s.exec_mean_us);
-  l.exec_max_us(s.exec_max_us);
-  l.overruns(s.overruns);
-  l.rejected_inputs(s.rejected_inputs);
+  auto& l = hb.loop;
+  l.cycles = s.cycles;
+  l.period_mean_us = s.period_mean_us;
+  l.period_jitter_us = s.period_jitter_us;
+  l.period_max_us = s.period_max_us;
+  l.exec_mean_us = s.exec_mean_us;
+  l.exec_max_us = s.exec_max_us;
+  l.overruns = s.overruns;
+  l.rejected_inputs = s.rejected_inputs;
   {
     std::lock_guard<std::mutex> lock(request_mutex_);
-    hb.request(request_);
-    hb.request_reason(request_reason_);
+    hb.request = request_;
+    hb.request_reason = request_reason_;
   }
   return hb;
 }
 
-void Node::set_request(std::uint8_t request, std::string_view reason) {
+void Node::set_request(data::NodeRequest request, std::string_view reason) {
   std::lock_guard<std::mutex> lock(request_mutex_);
   request_ = request;
   request_reason_.assign(reason.substr(0, 63));
 }
 
-std::uint8_t Node::request() const {
+data::NodeRequest Node::request() const {
   std::lock_guard<std::mutex> lock(request_mutex_);
   return request_;
 }
 
 void Node::publish_heartbeat() {
   if (!heartbeat_) return;
-  msg::Heartbeat hb = make_heartbeat();
+  data::Heartbeat hb = make_heartbeat();
   heartbeat_->publish(hb);
 }
 

@@ -26,8 +26,8 @@ namespace {
 class ClockFollower final : public Node {
  public:
   ClockFollower(Context& ctx, std::string name) : Node(ctx, std::move(name)) {
-    subscribe<msg::Clock>("clock", [this](const msg::Clock& c, const SampleMeta&) {
-      if (!context().sim_clock()->update(c.header().stamp_ns())) count_rejected_input();
+    subscribe(topics::kClock, [this](const data::Clock& c, const SampleMeta&) {
+      if (!context().sim_clock()->update(c.header.stamp_ns)) count_rejected_input();
     });
   }
 };
@@ -76,7 +76,8 @@ Args parse(int argc, char** argv, const std::string& def) {
     } else if (s == "--node") {
       const std::string v = need(i);
       const auto c = v.find(':');
-      a.nodes.emplace_back(v.substr(0, c), c == std::string::npos ? v.substr(0, c) : v.substr(c + 1));
+      a.nodes.emplace_back(v.substr(0, c),
+                           c == std::string::npos ? v.substr(0, c) : v.substr(c + 1));
     } else if (s == "--config") {
       a.configs.push_back(need(i));
     } else if (s == "-p" || s == "--param") {
@@ -85,7 +86,8 @@ Args parse(int argc, char** argv, const std::string& def) {
       const std::string v = need(i);
       char* end = nullptr;
       const long d = std::strtol(v.c_str(), &end, 10);
-      if (*end || d < 0 || d > 232) throw std::invalid_argument("--domain: expected 0..232, got " + v);
+      if (*end || d < 0 || d > 232)
+        throw std::invalid_argument("--domain: expected 0..232, got " + v);
       a.ctx.domain_id = static_cast<int>(d);
       a.domain_given = true;
     } else if (s == "--qos") {
@@ -141,8 +143,8 @@ int run_main(int argc, char** argv, const std::string& default_node_type) {
       if (!t) {
         std::string known;
         for (const auto* k : NodeRegistry::all()) known += " " + k->type;
-        std::cerr << argv[0] << ": unknown node type '" << type << "' (this executable hosts:"
-                  << known << ")\n";
+        std::cerr << argv[0] << ": unknown node type '" << type
+                  << "' (this executable hosts:" << known << ")\n";
         return kExitUsage;
       }
       node_types.push_back(t);
@@ -165,7 +167,8 @@ int run_main(int argc, char** argv, const std::string& default_node_type) {
   //    only the main thread ever takes SIGINT/SIGTERM.
   block_shutdown_signals();
   if (const char* m = std::getenv("ASCENTO_MLOCKALL"); m && std::string(m) == "1") {
-    // Asked for by the deployment (real-time settings): reported if refused, never skipped silently.
+    // Asked for by the deployment (real-time settings): reported if refused, never skipped
+    // silently.
     if (mlockall(MCL_CURRENT | MCL_FUTURE) != 0) {
       std::fprintf(stderr, "[%s] realtime: mlockall refused: %s\n", args.ctx.process_name.c_str(),
                    std::strerror(errno));
@@ -176,7 +179,8 @@ int run_main(int argc, char** argv, const std::string& default_node_type) {
   try {
     Context ctx(args.ctx);
     std::vector<std::unique_ptr<Node>> nodes;
-    if (ctx.sim_clock()) nodes.push_back(std::make_unique<ClockFollower>(ctx, args.ctx.process_name + "/clock"));
+    if (ctx.sim_clock())
+      nodes.push_back(std::make_unique<ClockFollower>(ctx, args.ctx.process_name + "/clock"));
     for (std::size_t i = 0; i < node_types.size(); ++i) {
       nodes.push_back(node_types[i]->create(ctx, args.nodes[i].second, node_params[i]));
     }

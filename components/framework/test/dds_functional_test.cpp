@@ -21,6 +21,9 @@ using ascento::testing::bin_path;
 using ascento::testing::ChildProcess;
 using ascento::testing::wait_until;
 
+namespace data = ascento::data;
+namespace topics = ascento::topics;
+
 namespace {
 
 bool shared_shm() { return std::getenv("ASCENTO_SHARED_SHM") != nullptr; }
@@ -59,12 +62,13 @@ class TestNode : public fw::Node {
 
 TEST(DdsFunctional, TwoProcessesExchangeTypedTopicsInOrderAndShutDownCleanly) {
   // This process watches heartbeats of both peers while they run.
-  std::vector<msg::Heartbeat> beats;
+  std::vector<data::Heartbeat> beats;
   std::mutex beats_mutex;
   {
-    fw::Context ctx(fw::ContextOptions{.process_name = "observer", .domain_id = fw::resolve_domain_id()});
+    fw::Context ctx(
+        fw::ContextOptions{.process_name = "observer", .domain_id = fw::resolve_domain_id()});
     TestNode observer(ctx, "observer");
-    observer.subscribe<msg::Heartbeat>("heartbeat", [&](const msg::Heartbeat& hb, const fw::SampleMeta&) {
+    observer.subscribe(topics::kHeartbeat, [&](const data::Heartbeat& hb, const fw::SampleMeta&) {
       std::lock_guard<std::mutex> l(beats_mutex);
       beats.push_back(hb);
     });
@@ -89,11 +93,11 @@ TEST(DdsFunctional, TwoProcessesExchangeTypedTopicsInOrderAndShutDownCleanly) {
   // Heartbeats: both peers, with this build's IDL hash, active, with loop statistics.
   bool saw_ping = false, saw_pong_active = false;
   for (const auto& hb : beats) {
-    EXPECT_EQ(hb.idl_hash(), msg::kIdlHash);
-    if (hb.name() == "ping") saw_ping = true;
-    if (hb.name() == "pong" && hb.state() == msg::NODE_STATE_ACTIVE && hb.loop().cycles() > 0) {
+    EXPECT_EQ(hb.idl_hash, msg::kIdlHash);
+    if (hb.name == "ping") saw_ping = true;
+    if (hb.name == "pong" && hb.state == data::NodeState::kActive && hb.loop.cycles > 0) {
       saw_pong_active = true;
-      EXPECT_GT(hb.pid(), 0u);
+      EXPECT_GT(hb.pid, 0u);
     }
   }
   EXPECT_TRUE(saw_ping);
@@ -134,9 +138,10 @@ TEST(DdsFunctional, BadConfigExitsNonZeroWithFileLineBeforeStarting) {
 
 TEST(DdsFunctional, PausedReaderDoesNotSlowAControlPathWriter) {
   auto pong = ChildProcess::spawn({bin_path("ascento_pong")});
-  fw::Context ctx(fw::ContextOptions{.process_name = "flood", .domain_id = fw::resolve_domain_id()});
+  fw::Context ctx(
+      fw::ContextOptions{.process_name = "flood", .domain_id = fw::resolve_domain_id()});
   TestNode node(ctx, "flood");
-  auto& pub = node.create_publisher<msg::Imu>("imu");
+  auto& pub = node.create_publisher(topics::kImu);
   node.activate();
   ASSERT_TRUE(wait_until([&] { return pub.matched_readers() >= 1; }, 20)) << "pong never matched";
   std::this_thread::sleep_for(std::chrono::milliseconds(300));
@@ -145,10 +150,10 @@ TEST(DdsFunctional, PausedReaderDoesNotSlowAControlPathWriter) {
   constexpr int kSamples = 20000;
   std::vector<std::int64_t> dt;
   dt.reserve(kSamples);
-  msg::Imu m;
+  data::Imu m;
   const auto start = fw::monotonic_ns();
   for (int i = 0; i < kSamples; ++i) {
-    m.header().stamp_ns(i);
+    m.header.stamp_ns = i;
     const auto t0 = fw::monotonic_ns();
     pub.publish(m);
     dt.push_back(fw::monotonic_ns() - t0);
@@ -156,7 +161,8 @@ TEST(DdsFunctional, PausedReaderDoesNotSlowAControlPathWriter) {
   const double total_s = (fw::monotonic_ns() - start) / 1e9;
   std::sort(dt.begin(), dt.end());
   std::printf("paused reader: %d writes in %.3f s, p50 %.1f us, p99 %.1f us, max %.1f us\n",
-              kSamples, total_s, dt[kSamples / 2] / 1e3, dt[kSamples * 99 / 100] / 1e3, dt.back() / 1e3);
+              kSamples, total_s, dt[kSamples / 2] / 1e3, dt[kSamples * 99 / 100] / 1e3,
+              dt.back() / 1e3);
   // A writer that waited for the paused reader would time out (max_blocking_time 1 ms) on each
   // write once its history filled: failed writes, and at least kSamples ms in all.
   EXPECT_EQ(pub.failed_writes(), 0u);
@@ -172,7 +178,9 @@ TEST(DdsFunctional, PausedReaderDoesNotSlowAControlPathWriter) {
 TEST(DdsFunctional, SegmentsOfAKilledProcessAreRemoved) {
   // With the data-sharing variant, so that both kinds of files are left: shared-memory transport
   // segments (reclaimed only by a later participant) and data-sharing segments (by nobody).
-  auto pong = ChildProcess::spawn({bin_path("ascento_pong")}, {"ASCENTO_QOS_VARIANT=ds", "ASCENTO_PARTICIPANT_PROFILE=ascento.participant.shm"});
+  auto pong = ChildProcess::spawn(
+      {bin_path("ascento_pong")},
+      {"ASCENTO_QOS_VARIANT=ds", "ASCENTO_PARTICIPANT_PROFILE=ascento.participant.shm"});
   const pid_t pid = pong.pid();
   ASSERT_TRUE(wait_until([&] { return !fw::datasharing_segments_of(pid).empty(); }, 20))
       << pong.stderr_text();
@@ -192,7 +200,9 @@ TEST(DdsFunctional, SegmentsOfAKilledProcessAreRemoved) {
 }
 
 TEST(DdsFunctional, CleanupLeavesTheSegmentsOfLiveProcessesAlone) {
-  auto pong = ChildProcess::spawn({bin_path("ascento_pong")}, {"ASCENTO_QOS_VARIANT=ds", "ASCENTO_PARTICIPANT_PROFILE=ascento.participant.shm"});
+  auto pong = ChildProcess::spawn(
+      {bin_path("ascento_pong")},
+      {"ASCENTO_QOS_VARIANT=ds", "ASCENTO_PARTICIPANT_PROFILE=ascento.participant.shm"});
   ASSERT_TRUE(wait_until([&] { return !fw::datasharing_segments_of(pong.pid()).empty(); }, 20));
   std::this_thread::sleep_for(std::chrono::milliseconds(300));
   const auto before = fastdds_shm_files();
@@ -217,22 +227,25 @@ TEST(DdsFunctional, TelemetryCopiesAreDownsampled) {
   std::atomic<int> full{0}, tm{0};
   std::vector<std::uint32_t> tm_counters;
   std::mutex mu;
-  remote.subscribe<msg::Imu>("imu", [&](const msg::Imu&, const fw::SampleMeta&) { ++full; });
+  remote.subscribe(topics::kImu, [&](const data::Imu&, const fw::SampleMeta&) { ++full; });
   fw::SubscribeOptions o;
   o.telemetry = true;
-  remote.subscribe<msg::Imu>("imu", [&](const msg::Imu& m, const fw::SampleMeta&) {
-    std::lock_guard<std::mutex> l(mu);
-    tm_counters.push_back(m.sample_counter());
-    ++tm;
-  }, o);
-  auto& pub = writer.create_publisher<msg::Imu>("imu");
+  remote.subscribe(
+      topics::kImu,
+      [&](const data::Imu& m, const fw::SampleMeta&) {
+        std::lock_guard<std::mutex> l(mu);
+        tm_counters.push_back(m.sample_counter);
+        ++tm;
+      },
+      o);
+  auto& pub = writer.create_publisher(topics::kImu);
   writer.activate();
   remote.activate();
   ASSERT_TRUE(wait_until([&] { return pub.matched_readers() >= 1; }, 10));
   std::this_thread::sleep_for(std::chrono::milliseconds(200));
-  msg::Imu m;
+  data::Imu m;
   for (std::uint32_t i = 1; i <= 1000; ++i) {
-    m.sample_counter(i);
+    m.sample_counter = i;
     pub.publish(m);
     std::this_thread::sleep_for(std::chrono::microseconds(200));
   }
@@ -259,12 +272,13 @@ TEST(DdsFunctional, DeadlineMissedReportsAStoppedInput) {
     missed_topic = t;
     missed.store(total);
   };
-  reader.subscribe<msg::Imu>("imu", [&](const msg::Imu&, const fw::SampleMeta&) { ++received; }, o);
-  auto& pub = writer.create_publisher<msg::Imu>("imu");
+  reader.subscribe(
+      topics::kImu, [&](const data::Imu&, const fw::SampleMeta&) { ++received; }, o);
+  auto& pub = writer.create_publisher(topics::kImu);
   writer.activate();
   reader.activate();
   ASSERT_TRUE(wait_until([&] { return pub.matched_readers() >= 1; }, 10));
-  msg::Imu m;
+  data::Imu m;
   // 1 kHz for 0.3 s: no deadline missed while it flows...
   for (int i = 0; i < 300; ++i) {
     pub.publish(m);
@@ -283,47 +297,51 @@ TEST(DdsFunctional, DeadlineMissedReportsAStoppedInput) {
 
 TEST(DdsFunctional, SimTimeFollowsTheClockTopic) {
   auto pong = ChildProcess::spawn({bin_path("ascento_pong"), "--sim-time"});
-  fw::Context ctx(fw::ContextOptions{.process_name = "clocksrc", .domain_id = fw::resolve_domain_id()});
+  fw::Context ctx(
+      fw::ContextOptions{.process_name = "clocksrc", .domain_id = fw::resolve_domain_id()});
   TestNode src(ctx, "clocksrc");
   std::mutex mu;
   std::vector<std::int64_t> beat_stamps;
-  src.subscribe<msg::Heartbeat>("heartbeat", [&](const msg::Heartbeat& hb, const fw::SampleMeta&) {
-    if (hb.name() == "pong") {
+  src.subscribe(topics::kHeartbeat, [&](const data::Heartbeat& hb, const fw::SampleMeta&) {
+    if (hb.name == "pong") {
       std::lock_guard<std::mutex> l(mu);
-      beat_stamps.push_back(hb.header().stamp_ns());
+      beat_stamps.push_back(hb.header.stamp_ns);
     }
   });
-  auto& clock = src.create_publisher<msg::Clock>("clock");
+  auto& clock = src.create_publisher(topics::kClock);
   src.activate();
   ASSERT_TRUE(wait_until([&] { return clock.matched_readers() >= 1; }, 20)) << pong.stderr_text();
-  msg::Clock c;
-  c.header().stamp_ns(42'000'000'000LL);
+  data::Clock c;
+  c.header.stamp_ns = 42'000'000'000LL;
   // Heartbeats are stamped on the node's clock: sim time once a clock sample arrived. (Best
   // effort: the reader's side may complete matching after the writer's, so publish until seen.)
-  ASSERT_TRUE(wait_until([&] {
-    clock.publish(c);
-    std::lock_guard<std::mutex> l(mu);
-    return !beat_stamps.empty() && beat_stamps.back() == 42'000'000'000LL;
-  }, 5));
+  ASSERT_TRUE(wait_until(
+      [&] {
+        clock.publish(c);
+        std::lock_guard<std::mutex> l(mu);
+        return !beat_stamps.empty() && beat_stamps.back() == 42'000'000'000LL;
+      },
+      5));
   pong.send_signal(SIGINT);
   EXPECT_EQ(pong.wait_for_exit(10), 0);
   src.shutdown();
 }
 
 TEST(DdsFunctional, NodeRequestIsCarriedByEveryHeartbeatUntilCleared) {
-  fw::Context ctx(fw::ContextOptions{.process_name = "requester", .domain_id = fw::resolve_domain_id()});
+  fw::Context ctx(
+      fw::ContextOptions{.process_name = "requester", .domain_id = fw::resolve_domain_id()});
   TestNode node(ctx, "requester");
-  EXPECT_EQ(node.make_heartbeat().request(), msg::NODE_REQUEST_NONE);
-  node.set_request(msg::NODE_REQUEST_SIT_DOWN, "wheel bus voltage 19.8 V below 21.0 V for 2 s");
+  EXPECT_EQ(node.make_heartbeat().request, data::NodeRequest::kNone);
+  node.set_request(data::NodeRequest::kSitDown, "wheel bus voltage 19.8 V below 21.0 V for 2 s");
   for (int i = 0; i < 2; ++i) {
-    const msg::Heartbeat hb = node.make_heartbeat();
-    EXPECT_EQ(hb.request(), msg::NODE_REQUEST_SIT_DOWN);
-    EXPECT_EQ(hb.request_reason(), "wheel bus voltage 19.8 V below 21.0 V for 2 s");
+    const data::Heartbeat hb = node.make_heartbeat();
+    EXPECT_EQ(hb.request, data::NodeRequest::kSitDown);
+    EXPECT_EQ(hb.request_reason, "wheel bus voltage 19.8 V below 21.0 V for 2 s");
   }
   // string<64>: a longer reason is cut, never refused at publish time.
-  node.set_request(msg::NODE_REQUEST_SAFE_STOP, std::string(100, 'x'));
-  EXPECT_EQ(node.make_heartbeat().request_reason().size(), 63u);
-  node.set_request(msg::NODE_REQUEST_NONE, "");
-  EXPECT_EQ(node.make_heartbeat().request(), msg::NODE_REQUEST_NONE);
-  EXPECT_EQ(node.make_heartbeat().request_reason(), "");
+  node.set_request(data::NodeRequest::kSafeStop, std::string(100, 'x'));
+  EXPECT_EQ(node.make_heartbeat().request_reason.size(), 63u);
+  node.set_request(data::NodeRequest::kNone, "");
+  EXPECT_EQ(node.make_heartbeat().request, data::NodeRequest::kNone);
+  EXPECT_EQ(node.make_heartbeat().request_reason, "");
 }

@@ -58,7 +58,7 @@ class PlayerNode final : public fw::Node {
 
   PlayerNode(fw::Context& ctx, std::string name, const Params& p)
       : Node(ctx, std::move(name)), p_(p), reader_(mcap::Reader::open(p_.input)) {
-    if (p_.publish_clock) clock_ = &create_publisher<msg::Clock>("clock");
+    if (p_.publish_clock) clock_ = &create_publisher(topics::kClock);
     TopicSelection sel;
     sel.include = split_list(p_.include);
     sel.exclude = split_list(p_.exclude);
@@ -179,11 +179,11 @@ class PlayerNode final : public fw::Node {
           if (wait > 0) std::this_thread::sleep_for(std::chrono::nanoseconds(wait));
         }
         if (clock_ && (m->log_time_ns != last_clock || step == 0)) {
-          msg::Clock c;
-          c.header().stamp_ns(static_cast<std::int64_t>(m->log_time_ns));
-          c.step(step++);
-          c.mode(msg::CLOCK_MODE_REPLAY);
-          c.real_time_factor(p_.rate);
+          data::Clock c;
+          c.header.stamp_ns = static_cast<std::int64_t>(m->log_time_ns);
+          c.step = step++;
+          c.mode = data::ClockMode::kReplay;
+          c.real_time_factor = p_.rate;
           clock_->publish(c);
           last_clock = m->log_time_ns;
         }
@@ -228,7 +228,7 @@ class PlayerNode final : public fw::Node {
   Params p_;
   mcap::Reader reader_;
   mcap::ReadFilter filter_;
-  fw::Publisher<msg::Clock>* clock_ = nullptr;
+  fw::Publisher<data::Clock>* clock_ = nullptr;
   std::map<std::uint16_t, Out> outs_;
   fdds::DomainParticipant* participant_ = nullptr;
   fdds::Publisher* publisher_ = nullptr;

@@ -127,20 +127,20 @@ TEST(Recorder, RecordsEverySampleOnceWithStampAndSourceTime) {
 class Sink final : public fw::Node {
  public:
   explicit Sink(fw::Context& ctx) : Node(ctx, "play_sink") {
-    subscribe<msg::Imu>("imu", [this](const msg::Imu& m, const fw::SampleMeta&) {
+    subscribe(topics::kImu, [this](const data::Imu& m, const fw::SampleMeta&) {
       std::lock_guard<std::mutex> l(mutex);
       imu.push_back(m);
       imu_at.push_back(fw::monotonic_ns());
     });
-    subscribe<msg::Clock>("clock", [this](const msg::Clock& c, const fw::SampleMeta&) {
+    subscribe(topics::kClock, [this](const data::Clock& c, const fw::SampleMeta&) {
       std::lock_guard<std::mutex> l(mutex);
       clock.push_back(c);
     });
   }
   std::mutex mutex;
-  std::vector<msg::Imu> imu;
+  std::vector<data::Imu> imu;
   std::vector<std::int64_t> imu_at;
-  std::vector<msg::Clock> clock;
+  std::vector<data::Clock> clock;
 };
 
 std::vector<std::byte> imu_payload(const msg::Imu& m) {
@@ -197,17 +197,16 @@ class Player : public ::testing::Test {
     EXPECT_EQ(sink.imu.size(), static_cast<std::size_t>(kCount)) << player.stdout_text();
     for (std::size_t i = 0; i < sink.imu.size(); ++i) {
       // Same payloads, in order (a lost sample shows as a jump here).
-      EXPECT_EQ(sink.imu[i].sample_counter(), i);
-      EXPECT_EQ(sink.imu[i].temperature_c(), 0.5 * static_cast<double>(i));
-      EXPECT_EQ(sink.imu[i].header().stamp_ns(),
+      EXPECT_EQ(sink.imu[i].sample_counter, i);
+      EXPECT_EQ(sink.imu[i].temperature_c, 0.5 * static_cast<double>(i));
+      EXPECT_EQ(sink.imu[i].header.stamp_ns,
                 static_cast<std::int64_t>(7'000'000'000ull + i * kSpacingNs));
     }
     // The clock follows recorded time.
     EXPECT_GE(sink.clock.size(), 1u);
     for (const auto& c : sink.clock) {
-      EXPECT_EQ(c.mode(), msg::CLOCK_MODE_REPLAY);
-      EXPECT_EQ((c.header().stamp_ns() - 7'000'000'000LL) % static_cast<std::int64_t>(kSpacingNs),
-                0);
+      EXPECT_EQ(c.mode, data::ClockMode::kReplay);
+      EXPECT_EQ((c.header.stamp_ns - 7'000'000'000LL) % static_cast<std::int64_t>(kSpacingNs), 0);
     }
     if (rate != "0") {
       // Recorded spacing: samples arrive at their due times (paced against absolute due times,
@@ -269,7 +268,7 @@ TEST_F(Player, StartOffsetAndTopicFilter) {
   {
     std::lock_guard<std::mutex> l(sink.mutex);
     ASSERT_EQ(sink.imu.size(), 50u);
-    for (std::size_t i = 0; i < 50; ++i) EXPECT_EQ(sink.imu[i].sample_counter(), 50 + i);
+    for (std::size_t i = 0; i < 50; ++i) EXPECT_EQ(sink.imu[i].sample_counter, 50 + i);
   }
   // A filter that leaves nothing to play is an error naming the file.
   auto none = spawn_dds({testing::bin_path("ascento-play"), file_, "-x", "imu"});
@@ -299,7 +298,7 @@ TEST_F(Player, LoopsUntilStopped) {
   EXPECT_EQ(player.wait_for_exit(20), 0) << player.stderr_text();
   sink.shutdown();
   std::lock_guard<std::mutex> l(sink.mutex);
-  for (std::size_t i = 0; i < 250; ++i) EXPECT_EQ(sink.imu[i].sample_counter(), i % kCount) << i;
+  for (std::size_t i = 0; i < 250; ++i) EXPECT_EQ(sink.imu[i].sample_counter, i % kCount) << i;
 }
 
 }  // namespace

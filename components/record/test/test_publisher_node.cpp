@@ -7,13 +7,10 @@
 #include <cstdio>
 #include <thread>
 
+#include <tuple>
+
+#include "ascento/data/all.hpp"
 #include "ascento/framework/registry.hpp"
-#include "ascento/msg/actuator.h"
-#include "ascento/msg/control.h"
-#include "ascento/msg/estimate.h"
-#include "ascento/msg/sensors.h"
-#include "ascento/msg/sim.h"
-#include "ascento/msg/system.h"
 #include "ascento/record/selection.hpp"
 
 namespace ascento::record {
@@ -27,10 +24,10 @@ struct Sender {
 
 template <class T>
 void fill(T&, std::uint32_t) {}
-void fill(msg::Imu& m, std::uint32_t i) {
-  m.angular_velocity_rad_s({0.001 * i, -0.002 * i, 0.5});
-  m.temperature_c(20.0 + 1e-3 * i);
-  m.sample_counter(i);
+void fill(data::Imu& m, std::uint32_t i) {
+  m.angular_velocity_rad_s = {0.001 * i, -0.002 * i, 0.5};
+  m.temperature_c = 20.0 + 1e-3 * i;
+  m.sample_counter = i;
 }
 
 template <class T>
@@ -38,7 +35,7 @@ struct TypedSender final : Sender {
   explicit TypedSender(fw::Publisher<T>& p) : pub(p) {}
   void send(std::uint32_t i, std::int64_t stamp) override {
     T m;
-    m.header().stamp_ns(stamp);
+    m.header.stamp_ns = stamp;
     fill(m, i);
     pub.publish(m);
   }
@@ -72,31 +69,17 @@ class TestPublisherNode final : public fw::Node {
 
   TestPublisherNode(fw::Context& ctx, std::string name, const Params& p)
       : Node(ctx, std::move(name)), p_(p) {
+    // Topics come from the parameters on purpose (the recorder's tests choose them): each is
+    // published with the plain struct of its manifest type.
     for (const auto& topic : split_list(p_.topics)) {
       const auto& type = ctx.manifest().at(topic).type;
-      if (type == "ascento::msg::Imu")
-        add<msg::Imu>(topic);
-      else if (type == "ascento::msg::WheelState")
-        add<msg::WheelState>(topic);
-      else if (type == "ascento::msg::HipState")
-        add<msg::HipState>(topic);
-      else if (type == "ascento::msg::Tof")
-        add<msg::Tof>(topic);
-      else if (type == "ascento::msg::StateEstimate")
-        add<msg::StateEstimate>(topic);
-      else if (type == "ascento::msg::ControlProposal")
-        add<msg::ControlProposal>(topic);
-      else if (type == "ascento::msg::ActuatorCommand")
-        add<msg::ActuatorCommand>(topic);
-      else if (type == "ascento::msg::Setpoint")
-        add<msg::Setpoint>(topic);
-      else if (type == "ascento::msg::GroundTruth")
-        add<msg::GroundTruth>(topic);
-      else if (type == "ascento::msg::Clock")
-        add<msg::Clock>(topic);
-      else
+      bool added = false;
+      std::apply([&](auto... t) { (add_if<decltype(t)>(topic, type, added), ...); },
+                 data::AllMessages{});
+      if (!added) {
         throw std::invalid_argument("test publisher: type " + type + " of " + topic +
                                     " not supported");
+      }
     }
   }
   ~TestPublisherNode() override {
@@ -110,6 +93,16 @@ class TestPublisherNode final : public fw::Node {
   }
 
  private:
+  // Adds a sender of T if `type` is T's IDL name (topics carry stamped messages only).
+  template <class T>
+  void add_if(const std::string& topic, const std::string& type, bool& added) {
+    if constexpr (requires(T m) { m.header.stamp_ns; }) {
+      if (!added && type == data::MessageTraits<T>::kIdlName) {
+        add<T>(topic);
+        added = true;
+      }
+    }
+  }
   template <class T>
   void add(const std::string& topic) {
     senders_.push_back(std::make_unique<TypedSender<T>>(create_publisher<T>(topic)));

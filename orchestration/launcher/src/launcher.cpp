@@ -48,7 +48,7 @@ enum class State { kWaiting, kStarting, kReady, kDone, kFailed, kRemote };
 
 struct Beat {
   double time = 0;
-  std::uint8_t state = 0;
+  data::NodeState state = data::NodeState::kConfiguring;
   std::uint32_t pid = 0;
 };
 
@@ -70,7 +70,7 @@ struct Child {
 // Heartbeats seen, by node name (written on the DDS thread, read by the loop).
 class HeartbeatBoard {
  public:
-  void put(const std::string& name, std::uint8_t state, std::uint32_t pid) {
+  void put(const std::string& name, data::NodeState state, std::uint32_t pid) {
     std::lock_guard<std::mutex> l(m_);
     beats_[name] = {now_s(), state, pid};
   }
@@ -98,8 +98,8 @@ class HeartbeatBoard {
 class Watcher final : public fw::Node {
  public:
   Watcher(fw::Context& ctx, HeartbeatBoard& board) : Node(ctx, "launcher"), board_(board) {
-    subscribe<msg::Heartbeat>("heartbeat", [this](const msg::Heartbeat& hb, const fw::SampleMeta&) {
-      board_.put(hb.name().to_string(), hb.state(), hb.pid());
+    subscribe(topics::kHeartbeat, [this](const data::Heartbeat& hb, const fw::SampleMeta&) {
+      board_.put(std::string(hb.name.view()), hb.state, hb.pid);
     });
   }
 
@@ -213,12 +213,14 @@ bool Launcher::start(Child& c) {
       cpu_set_t set;
       CPU_ZERO(&set);
       for (int cpu : c.spec.realtime.cpus) CPU_SET(cpu, &set);
-      if (sched_setaffinity(0, sizeof(set), &set) != 0) report("realtime: CPU affinity not applied", errno);
+      if (sched_setaffinity(0, sizeof(set), &set) != 0)
+        report("realtime: CPU affinity not applied", errno);
     }
     if (c.spec.realtime.priority > 0) {
       sched_param sp{};
       sp.sched_priority = c.spec.realtime.priority;
-      if (sched_setscheduler(0, SCHED_FIFO, &sp) != 0) report("realtime: SCHED_FIFO not applied", errno);
+      if (sched_setscheduler(0, SCHED_FIFO, &sp) != 0)
+        report("realtime: SCHED_FIFO not applied", errno);
     }
     execve(cargv[0], cargv.data(), cenv.data());
     report("exec failed", errno);
@@ -232,7 +234,8 @@ bool Launcher::start(Child& c) {
   std::string reports;
   char buf[512];
   ssize_t n;
-  while ((n = read(status_pipe[0], buf, sizeof(buf))) > 0) reports.append(buf, static_cast<std::size_t>(n));
+  while ((n = read(status_pipe[0], buf, sizeof(buf))) > 0)
+    reports.append(buf, static_cast<std::size_t>(n));
   close(status_pipe[0]);
   std::istringstream rs(reports);
   for (std::string line; std::getline(rs, line);) say(c.spec.name + ": " + line);
@@ -252,7 +255,8 @@ bool Launcher::start(Child& c) {
   return true;
 }
 
-void Launcher::emit_lines(Child& c, std::string& partial, const char* data, std::size_t n, bool is_err) {
+void Launcher::emit_lines(Child& c, std::string& partial, const char* data, std::size_t n,
+                          bool is_err) {
   partial.append(data, n);
   std::size_t pos;
   while ((pos = partial.find('\n')) != std::string::npos) {
@@ -274,8 +278,8 @@ void Launcher::pump_output(Child& c, bool final_read) {
     while (true) {
       const ssize_t n = read(*fd, buf, sizeof(buf));
       if (n > 0) {
-        emit_lines(c, fd == &c.out_fd ? c.out_partial : c.err_partial, buf, static_cast<std::size_t>(n),
-                   fd == &c.err_fd);
+        emit_lines(c, fd == &c.out_fd ? c.out_partial : c.err_partial, buf,
+                   static_cast<std::size_t>(n), fd == &c.err_fd);
         continue;
       }
       if (n == 0 || (n < 0 && errno != EAGAIN && errno != EINTR) || final_read) {
@@ -321,7 +325,8 @@ void Launcher::on_exit(Child& c, int status) {
   std::string what = c.spec.name + " (pid " + std::to_string(pid) + ") exited with status " +
                      std::to_string(status);
   if (status > 128) what += " (signal " + std::to_string(status - 128) + ")";
-  if (!removed.empty()) what += "; removed " + std::to_string(removed.size()) + " stale shared-memory files";
+  if (!removed.empty())
+    what += "; removed " + std::to_string(removed.size()) + " stale shared-memory files";
   say(what);
   if (stopping_) {
     c.state = State::kDone;
@@ -349,7 +354,9 @@ void Launcher::on_exit(Child& c, int status) {
   c.state = State::kFailed;
   if (c.spec.fatal) {
     bring_down(1, c.spec.name + " failed" +
-                      (c.spec.respawn == RespawnPolicy::kOnFailure ? " after " + std::to_string(c.restarts) + " restarts" : "") +
+                      (c.spec.respawn == RespawnPolicy::kOnFailure
+                           ? " after " + std::to_string(c.restarts) + " restarts"
+                           : "") +
                       " and is fatal to the deployment");
   } else {
     say(c.spec.name + " failed; not fatal, the deployment goes on without it");
@@ -377,15 +384,17 @@ void Launcher::check_readiness_and_health(HeartbeatBoard& board) {
   const double t = now_s();
   for (auto& cp : children_) {
     Child& c = *cp;
-    if (c.state == State::kStarting || (c.state == State::kRemote && c.spec.ready == Readiness::kHeartbeat)) {
+    if (c.state == State::kStarting ||
+        (c.state == State::kRemote && c.spec.ready == Readiness::kHeartbeat)) {
       if (c.spec.ready == Readiness::kExited) {
         // Ready when it exits with status 0 (handled in on_exit); time-out below.
       } else {
         bool all = true;
         for (const auto& n : beat_names(c, board)) {
           const auto b = board.get(n);
-          const bool mine = c.local ? (b && b->pid == static_cast<std::uint32_t>(c.pid)) : b.has_value();
-          if (!mine || b->state != msg::NODE_STATE_ACTIVE || b->time < c.start_time) all = false;
+          const bool mine =
+              c.local ? (b && b->pid == static_cast<std::uint32_t>(c.pid)) : b.has_value();
+          if (!mine || b->state != data::NodeState::kActive || b->time < c.start_time) all = false;
         }
         if (all) {
           c.state = State::kReady;
@@ -394,8 +403,8 @@ void Launcher::check_readiness_and_health(HeartbeatBoard& board) {
         }
       }
       if (c.local && t - c.start_time > c.spec.ready_timeout_s) {
-        say(c.spec.name + " not ready after " + std::to_string(c.spec.ready_timeout_s).substr(0, 5) +
-            " s: killing it");
+        say(c.spec.name + " not ready after " +
+            std::to_string(c.spec.ready_timeout_s).substr(0, 5) + " s: killing it");
         if (c.pid > 0) kill(-c.pid, SIGKILL);
         c.start_time = t + 1e9;  // report once; the exit is handled by reap()
       }
@@ -405,7 +414,8 @@ void Launcher::check_readiness_and_health(HeartbeatBoard& board) {
         const auto b = board.get(n);
         if (b && t - b->time > c.spec.heartbeat_timeout_s && !c.stall_reported) {
           c.stall_reported = true;
-          say(c.spec.name + ": node " + n + " stopped beating (" + std::to_string(t - b->time).substr(0, 5) + " s)");
+          say(c.spec.name + ": node " + n + " stopped beating (" +
+              std::to_string(t - b->time).substr(0, 5) + " s)");
           if (c.spec.respawn == RespawnPolicy::kOnFailure || c.spec.fatal) {
             say("killing " + c.spec.name + " (silent node)");
             kill(-c.pid, SIGKILL);  // its exit is a failure, handled by its policy
@@ -440,7 +450,8 @@ void Launcher::shutdown_all() {
   if (running()) {
     for (auto& c : children_) {
       if (c->pid > 0) {
-        say(c->spec.name + " ignored SIGINT for " + std::to_string(d_.sigint_timeout_s).substr(0, 4) + " s: SIGTERM");
+        say(c->spec.name + " ignored SIGINT for " +
+            std::to_string(d_.sigint_timeout_s).substr(0, 4) + " s: SIGTERM");
         kill(c->pid, SIGTERM);
       }
     }
@@ -497,7 +508,8 @@ int Launcher::run() {
       break;
     }
     for (auto& c : children_) {
-      if (c->local && c->state == State::kWaiting && now_s() >= c->earliest_start && deps_ready(*c)) {
+      if (c->local && c->state == State::kWaiting && now_s() >= c->earliest_start &&
+          deps_ready(*c)) {
         if (!start(*c)) {
           c->state = State::kFailed;
           if (c->spec.fatal) bring_down(1, "could not start " + c->spec.name);
@@ -533,7 +545,8 @@ int Launcher::run() {
     }
     bool any_local_left = false;
     for (auto& c : children_) {
-      any_local_left = any_local_left || (c->local && c->state != State::kDone && c->state != State::kFailed);
+      any_local_left =
+          any_local_left || (c->local && c->state != State::kDone && c->state != State::kFailed);
     }
     if (!any_local_left) bring_down(exit_code_, "no process left to run");
   }
@@ -543,7 +556,8 @@ int Launcher::run() {
   watcher.reset();
   ctx.reset();
   const auto removed = fw::remove_stale_fastdds_shm({.dir = "/dev/shm", .min_age_s = 0});
-  if (!removed.empty()) say("removed " + std::to_string(removed.size()) + " stale shared-memory files");
+  if (!removed.empty())
+    say("removed " + std::to_string(removed.size()) + " stale shared-memory files");
   say("deployment " + d_.name + " down, exit status " + std::to_string(exit_code_));
   return exit_code_;
 }

@@ -197,7 +197,7 @@ class Node {
   std::uint32_t source_id() const { return source_id_; }
   Context& context() { return context_; }
   Clock& clock() { return context_.clock(); }
-  std::uint8_t state() const { return state_.load(); }
+  data::NodeState state() const { return state_.load(); }
   LoopStats& loop_stats() { return loop_stats_; }
   void count_rejected_input() { loop_stats_.count_rejected_input(); }
 
@@ -237,11 +237,11 @@ class Node {
   // What this node asks the supervisor for (msg::NODE_REQUEST_*), carried by every heartbeat
   // from now on until changed; `reason` (at most 63 characters kept) becomes the mode detail.
   // Thread-safe.
-  void set_request(std::uint8_t request, std::string_view reason);
-  std::uint8_t request() const;
+  void set_request(data::NodeRequest request, std::string_view reason);
+  data::NodeRequest request() const;
 
   // The heartbeat sample this node would publish now.
-  msg::Heartbeat make_heartbeat();
+  data::Heartbeat make_heartbeat();
   void publish_heartbeat();
 
  protected:
@@ -265,7 +265,7 @@ class Node {
   Context& context_;
   std::string name_;
   std::uint32_t source_id_;
-  std::atomic<std::uint8_t> state_{msg::NODE_STATE_CONFIGURING};
+  std::atomic<data::NodeState> state_{data::NodeState::kConfiguring};
   std::atomic<bool> active_{false};
   std::atomic<std::uint64_t> dropped_inactive_{0};
   fdds::Publisher* publisher_ = nullptr;
@@ -275,10 +275,10 @@ class Node {
   std::vector<fdds::DataWriter*> writers_;
   std::recursive_mutex callback_mutex_;
   LoopStats loop_stats_;
-  Publisher<msg::Heartbeat>* heartbeat_ = nullptr;
+  Publisher<data::Heartbeat>* heartbeat_ = nullptr;
   std::uint32_t heartbeat_seq_ = 0;
   mutable std::mutex request_mutex_;
-  std::uint8_t request_ = msg::NODE_REQUEST_NONE;
+  data::NodeRequest request_ = data::NodeRequest::kNone;
   std::string request_reason_;
 };
 
