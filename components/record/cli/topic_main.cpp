@@ -13,6 +13,7 @@
 #include <cmath>
 #include <csignal>
 #include <cstdio>
+#include <deque>
 #include <iostream>
 #include <map>
 #include <mutex>
@@ -50,10 +51,12 @@ void help() {
       << "         not in the manifest\n"
       << "  echo   print samples as YAML documents; --count N stops after N\n"
       << "  hz     reception rate [Hz] with min/max/std of the period [ms], every second over the\n"
-      << "         last --window samples (default 1000); --count N stops after N samples\n"
+      << "         last --window samples (default 1000), and the rate of the samples' header\n"
+      << "         stamps; --count N stops after N samples\n"
       << "  pub    encode YAML ('{angular_velocity_rad_s: [0, 0, 1]}'; missing members are 0,\n"
       << "         header.stamp_ns defaults to CLOCK_MONOTONIC, header.seq counts from 0 or the "
          "value given) and publish\n"
+      << "         (with --rate, sample i is stamped stamp + i/HZ: its due time)\n"
       << "         once, or --rate HZ for --count N samples (0: until SIGINT); first waits up to\n"
       << "         --wait-timeout S (default 5) for --wait-readers readers (default 1)\n"
       << "Common: --domain N, --qos FILE, --participant-profile P, --timeout S (echo/hz: give up\n"
@@ -231,35 +234,56 @@ int echo(fw::Context& ctx, const Options& o) {
   });
 }
 
+// Mean period of the differences of `t` [ns], with min, max and standard deviation [ms].
+struct PeriodStats {
+  double mean_ms = 0, min_ms = 0, max_ms = 0, sd_ms = 0;
+};
+PeriodStats period_stats(const std::deque<std::int64_t>& t) {
+  PeriodStats s;
+  const std::size_t n = t.size() - 1;
+  s.min_ms = s.max_ms = static_cast<double>(t[1] - t[0]) * 1e-6;
+  for (std::size_t i = 1; i < t.size(); ++i) {
+    const double p = static_cast<double>(t[i] - t[i - 1]) * 1e-6;
+    s.mean_ms += p;
+    s.min_ms = std::min(s.min_ms, p);
+    s.max_ms = std::max(s.max_ms, p);
+  }
+  s.mean_ms /= static_cast<double>(n);
+  double var = 0;
+  for (std::size_t i = 1; i < t.size(); ++i) {
+    const double p = static_cast<double>(t[i] - t[i - 1]) * 1e-6;
+    var += (p - s.mean_ms) * (p - s.mean_ms);
+  }
+  s.sd_ms = std::sqrt(var / static_cast<double>(n));
+  return s;
+}
+
+// The reception rate (wall clock of this process) and the rate of the samples' own stamps
+// (header.stamp_ns: sim time in a simulation, the sender's schedule for `topic pub --rate`).
 int hz(fw::Context& ctx, const Options& o) {
   const Resolved r = resolve(ctx.manifest(), o.name);
   std::mutex m;
-  std::vector<std::int64_t> times;
+  std::deque<std::int64_t> times, stamps;
   std::int64_t last_print = fw::monotonic_ns();
   auto report = [&](bool final_line) {
     if (times.size() < 2) return;
-    std::vector<double> periods;
-    for (std::size_t i = 1; i < times.size(); ++i)
-      periods.push_back((times[i] - times[i - 1]) * 1e-6);
-    double mean = 0, mn = periods[0], mx = periods[0];
-    for (double p : periods) {
-      mean += p;
-      mn = std::min(mn, p);
-      mx = std::max(mx, p);
-    }
-    mean /= static_cast<double>(periods.size());
-    double var = 0;
-    for (double p : periods) var += (p - mean) * (p - mean);
-    const double sd = std::sqrt(var / static_cast<double>(periods.size()));
+    const PeriodStats rx = period_stats(times);
     std::printf(
-        "%saverage rate: %.3f Hz  min: %.3f ms  max: %.3f ms  std dev: %.3f ms  window: %zu\n",
-        final_line ? "final " : "", 1e3 / mean, mn, mx, sd, times.size());
+        "%saverage rate: %.3f Hz  min: %.3f ms  max: %.3f ms  std dev: %.3f ms  window: %zu",
+        final_line ? "final " : "", 1e3 / rx.mean_ms, rx.min_ms, rx.max_ms, rx.sd_ms, times.size());
+    if (stamps.size() == times.size() && stamps.back() > stamps.front()) {
+      std::printf("  stamp rate: %.3f Hz", 1e3 / period_stats(stamps).mean_ms);
+    }
+    std::printf("\n");
     std::fflush(stdout);
   };
-  const int rc = take_samples(ctx, o, r, [&](const RawSample&, std::int64_t t) {
+  const int rc = take_samples(ctx, o, r, [&](const RawSample& s, std::int64_t t) {
     std::lock_guard<std::mutex> l(m);
     times.push_back(t);
-    if (static_cast<int>(times.size()) > o.window) times.erase(times.begin());
+    const auto h = ascento::cdr::read_header(s.bytes);
+    if (h) stamps.push_back(h->stamp_ns);
+    if (static_cast<int>(times.size()) > o.window) times.pop_front();
+    if (static_cast<int>(stamps.size()) > o.window) stamps.pop_front();
     if (t - last_print > 1'000'000'000) {
       report(false);
       last_print = t;
@@ -313,13 +337,18 @@ int pub(fw::Context& ctx, const Options& o) {
   }
   const long count = o.rate_hz > 0 ? (o.count > 0 ? o.count : -1) : 1;  // -1: until SIGINT
   const auto period = o.rate_hz > 0 ? static_cast<std::int64_t>(1e9 / o.rate_hz) : 0;
-  std::int64_t next = fw::monotonic_ns();
+  const std::int64_t start = fw::monotonic_ns();
+  // Sample i is stamped with its due time: a stamp given in the YAML, or the start, plus i
+  // periods; the stamps say the rate exactly whatever the scheduler did.
+  const std::int64_t first_stamp =
+      own_stamp ? start : static_cast<std::int64_t>(value["header"]["stamp_ns"].as<long long>());
+  std::int64_t next = start;
   const std::uint32_t source = fw::source_id_of("ascento-topic");
   RawSample s;
   long sent = 0;
   for (long i = 0; (count < 0 || i < count) && !g_stop.load(); ++i) {
     YAML::Node v = YAML::Clone(value);
-    if (own_stamp) v["header"]["stamp_ns"] = static_cast<long long>(fw::monotonic_ns());
+    v["header"]["stamp_ns"] = static_cast<long long>(first_stamp + i * period);
     // header.seq counts per sample, from the value given (a gap can be staged on purpose).
     v["header"]["seq"] = static_cast<unsigned>(first_seq + static_cast<std::uint64_t>(i));
     if (!(value["header"] && value["header"]["source_id"])) v["header"]["source_id"] = source;

@@ -13,6 +13,7 @@
 #include "ascento/framework/registry.hpp"
 #include "ascento/mcap/reader.hpp"
 #include "ascento/msg/system.h"
+#include "ascento/record/playback.hpp"
 #include "ascento/record/raw_dds.hpp"
 #include "ascento/record/selection.hpp"
 
@@ -172,10 +173,8 @@ class PlayerNode final : public fw::Node {
           log0 = m->log_time_ns;
           first = false;
         }
-        if (p_.rate > 0) {
-          const auto due = wall0 + static_cast<std::int64_t>(
-                                       static_cast<double>(m->log_time_ns - log0) / p_.rate);
-          const std::int64_t wait = due - fw::monotonic_ns();
+        if (const auto due = playback_due_ns(wall0, log0, m->log_time_ns, p_.rate)) {
+          const std::int64_t wait = *due - fw::monotonic_ns();
           if (wait > 0) std::this_thread::sleep_for(std::chrono::nanoseconds(wait));
         }
         if (clock_ && (m->log_time_ns != last_clock || step == 0)) {

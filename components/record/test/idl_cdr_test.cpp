@@ -14,6 +14,7 @@
 #include "ascento/msg/idl_util.hpp"
 #include "ascento/msg/msg_traits.hpp"
 #include "ascento/record/cdr.hpp"
+#include "ascento/record/playback.hpp"
 #include "ascento/record/raw_dds.hpp"
 #include "ascento/record/replay.hpp"
 #include "ascento/record/selection.hpp"
@@ -383,4 +384,18 @@ TEST(Replay, ForEachDecodesATopicInLogTimeOrder) {
 }
 
 }  // namespace
+TEST(PlaybackSchedule, PacesEveryMessageAgainstTheFirstOnesWallTime) {
+  constexpr std::int64_t kWall0 = 5'000'000'000;
+  constexpr std::uint64_t kLog0 = 7'000'000'000;
+  // Recorded speed: due exactly as far after the first as it was logged after it.
+  EXPECT_EQ(playback_due_ns(kWall0, kLog0, kLog0, 1.0), kWall0);
+  EXPECT_EQ(playback_due_ns(kWall0, kLog0, kLog0 + 495'000'000, 1.0), kWall0 + 495'000'000);
+  // Twice as fast: half the spacing; a quarter as fast: four times.
+  EXPECT_EQ(playback_due_ns(kWall0, kLog0, kLog0 + 495'000'000, 2.0), kWall0 + 247'500'000);
+  EXPECT_EQ(playback_due_ns(kWall0, kLog0, kLog0 + 5'000'000, 0.25), kWall0 + 20'000'000);
+  // As fast as possible: never waits.
+  EXPECT_FALSE(playback_due_ns(kWall0, kLog0, kLog0 + 5'000'000, 0.0).has_value());
+  EXPECT_FALSE(playback_due_ns(kWall0, kLog0, kLog0 + 5'000'000, -1.0).has_value());
+}
+
 }  // namespace ascento::record

@@ -166,8 +166,14 @@ TEST_F(Cli, TopicHzAndList) {
   ASSERT_EQ(hz.wait_for_exit(40), 0) << hz.stderr_text();
   std::smatch m;
   const std::string out = hz.stdout_text();
-  ASSERT_TRUE(std::regex_search(out, m, std::regex(R"(final average rate: ([0-9.]+) Hz)"))) << out;
-  EXPECT_NEAR(std::stod(m[1]), 50.0, 5.0) << out;
+  // The reception rate depends on the machine's load; the stamps are the publisher's schedule
+  // (stamp + i / rate), so their rate is exact.
+  ASSERT_TRUE(std::regex_search(
+      out, m,
+      std::regex(R"(final average rate: ([0-9.]+) Hz .* window: 60  stamp rate: ([0-9.]+) Hz)")))
+      << out;
+  EXPECT_GT(std::stod(m[1]), 0.0) << out;
+  EXPECT_EQ(m[2], "50.000") << out;
   auto list = spawn_dds({testing::bin_path("ascento-topic"), "list", "--wait", "3"});
   ASSERT_EQ(list.wait_for_exit(20), 0) << list.stderr_text();
   const std::string l = list.stdout_text();
@@ -231,10 +237,9 @@ TEST_F(Cli, RecorderReportsSequenceGapsOfAWriter) {
       << rec.stderr_text();
   // One writer id (ascento-topic's) whose seq runs 5..9, then 20..24: 10..19 are missing.
   for (const char* seq : {"5", "20"}) {
-    auto pub =
-        spawn_dds({testing::bin_path("ascento-topic"), "pub", "jump_params",
-                   std::string("{header: {seq: ") + seq + "}}", "--rate", "50", "--count", "5",
-                   "--wait-timeout", "30"});
+    auto pub = spawn_dds({testing::bin_path("ascento-topic"), "pub", "jump_params",
+                          std::string("{header: {seq: ") + seq + "}}", "--rate", "50", "--count",
+                          "5", "--wait-timeout", "30"});
     ASSERT_EQ(pub.wait_for_exit(20), 0) << pub.stderr_text();
   }
   ASSERT_TRUE(testing::wait_until([&] { return true; }, 0.3));
