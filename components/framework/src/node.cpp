@@ -111,6 +111,29 @@ fdds::DataReader* Node::make_reader(const TopicInfo& info, const std::string& dd
   return r;
 }
 
+std::vector<std::string> Node::publications() const {
+  std::vector<std::string> out;
+  for (const auto& p : publishers_) out.push_back(p->topic());
+  out.insert(out.end(), raw_publications_.begin(), raw_publications_.end());
+  return out;
+}
+
+std::vector<std::string> Node::subscriptions() const {
+  std::vector<std::string> out;
+  for (const auto& s : subscriptions_) {
+    out.push_back(
+        (s->options_.telemetry ? context_.manifest().at(s->topic_).telemetry_dds_name : s->topic_));
+  }
+  out.insert(out.end(), raw_subscriptions_.begin(), raw_subscriptions_.end());
+  return out;
+}
+
+void Node::declare_raw_topics(std::vector<std::string> publishes,
+                              std::vector<std::string> subscribes) {
+  raw_publications_.insert(raw_publications_.end(), publishes.begin(), publishes.end());
+  raw_subscriptions_.insert(raw_subscriptions_.end(), subscribes.begin(), subscribes.end());
+}
+
 data::Heartbeat Node::make_heartbeat() {
   data::Heartbeat hb;
   hb.header.stamp_ns = clock().now_ns();

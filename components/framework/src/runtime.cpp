@@ -32,6 +32,23 @@ class ClockFollower final : public Node {
   }
 };
 
+// {"process": P, "nodes": [{"name": N, "publishes": [...], "subscribes": [...]}]}: what the
+// deployment graph (`ascento graph`) is drawn from.
+std::string describe(const std::string& process, const std::vector<std::unique_ptr<Node>>& nodes) {
+  auto list = [](const std::vector<std::string>& v) {
+    std::string s = "[";
+    for (std::size_t i = 0; i < v.size(); ++i) s += (i ? ", \"" : "\"") + v[i] + "\"";
+    return s + "]";
+  };
+  std::string out = "{\"process\": \"" + process + "\", \"nodes\": [";
+  for (std::size_t i = 0; i < nodes.size(); ++i) {
+    out += std::string(i ? ", " : "") + "{\"name\": \"" + nodes[i]->name() +
+           "\", \"publishes\": " + list(nodes[i]->publications()) +
+           ", \"subscribes\": " + list(nodes[i]->subscriptions()) + "}";
+  }
+  return out + "]}";
+}
+
 struct Args {
   std::vector<std::pair<std::string, std::string>> nodes;  // (type, name)
   std::vector<std::string> configs;
@@ -39,6 +56,7 @@ struct Args {
   ContextOptions ctx;
   bool domain_given = false;
   bool list = false;
+  bool describe = false;
   bool help = false;
 };
 
@@ -57,6 +75,8 @@ void usage(const char* exe, const std::string& def) {
       << "  --sim-time                follow the `clock` topic\n"
       << "  --name NAME               process (participant) name\n"
       << "  --list-nodes              list the node types this executable hosts\n"
+      << "  --describe                configure the nodes, print what each publishes and\n"
+      << "                            subscribes to (one JSON line), exit without activating\n"
       << "Exit status: 0 clean shutdown, 1 runtime error, 2 configuration error, 64 usage.\n";
 }
 
@@ -73,6 +93,8 @@ Args parse(int argc, char** argv, const std::string& def) {
       a.help = true;
     } else if (s == "--list-nodes") {
       a.list = true;
+    } else if (s == "--describe") {
+      a.describe = true;
     } else if (s == "--node") {
       const std::string v = need(i);
       const auto c = v.find(':');
@@ -183,6 +205,10 @@ int run_main(int argc, char** argv, const std::string& default_node_type) {
       nodes.push_back(std::make_unique<ClockFollower>(ctx, args.ctx.process_name + "/clock"));
     for (std::size_t i = 0; i < node_types.size(); ++i) {
       nodes.push_back(node_types[i]->create(ctx, args.nodes[i].second, node_params[i]));
+    }
+    if (args.describe) {
+      std::cout << describe(args.ctx.process_name, nodes) << std::endl;
+      return kExitOk;
     }
     for (auto& n : nodes) n->activate();
     ctx.start_heartbeats();

@@ -73,7 +73,9 @@ class PlayerNode final : public fw::Node {
       }
       const bool tm = ch.topic == t->telemetry_dds_name;
       if (!sel.selects(t->name, ch.topic, tm)) continue;
-      if (p_.publish_clock && ch.topic == t->dds_name && t->name == "clock") continue;  // ours
+      if (p_.publish_clock && ch.topic == t->dds_name && t->name == topics::kClock.name) {
+        continue;  // the player publishes its own
+      }
       Out o;
       o.topic_name = t->name;
       o.dds_name = ch.topic;
@@ -85,6 +87,11 @@ class PlayerNode final : public fw::Node {
     if (outs_.empty()) {
       throw std::invalid_argument("player: " + p_.input + " has no selected manifest topic");
     }
+    std::vector<std::string> played;
+    for (const auto& [id, o] : outs_) {
+      played.push_back(o.family == "telemetry" ? o.dds_name : o.topic_name);
+    }
+    declare_raw_topics(played, {});
   }
 
   ~PlayerNode() override { stop(); }

@@ -168,6 +168,9 @@ class RecorderNode final : public fw::Node {
       throw std::invalid_argument("recorder '" + this->name() + "': include '" + p_.include +
                                   "' / exclude '" + p_.exclude + "' select no manifest topic");
     }
+    std::vector<std::string> recorded;
+    for (const auto& r : readers_) recorded.push_back(r->telemetry ? r->dds_name : r->name);
+    declare_raw_topics({}, recorded);
     std::ostringstream hash;
     hash << std::hex << msg::kIdlHash;
     writer_->add_metadata("ascento.recording", {{"idl_hash", hash.str()},

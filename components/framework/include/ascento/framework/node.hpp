@@ -240,6 +240,12 @@ class Node {
   void set_request(data::NodeRequest request, std::string_view reason);
   data::NodeRequest request() const;
 
+  // What this node publishes and subscribes to (manifest names; a telemetry subscription as
+  // "tm/NAME"), in the order declared: its typed publishers and subscriptions, and the topics it
+  // declared it handles itself (declare_raw_topics). `ascento_NODE --describe` prints these.
+  std::vector<std::string> publications() const;
+  std::vector<std::string> subscriptions() const;
+
   // The heartbeat sample this node would publish now.
   data::Heartbeat make_heartbeat();
   void publish_heartbeat();
@@ -250,6 +256,9 @@ class Node {
   // Write stop commands here (safe stop is the default): the writers still exist.
   virtual void on_shutdown() {}
   std::recursive_mutex& callback_mutex() { return callback_mutex_; }
+  // For a node with readers or writers of its own outside the typed API (the recorder, the
+  // player): the manifest topics they carry, so the deployment graph shows them.
+  void declare_raw_topics(std::vector<std::string> publishes, std::vector<std::string> subscribes);
 
  private:
   template <class T>
@@ -273,6 +282,7 @@ class Node {
   std::vector<std::unique_ptr<PublisherBase>> publishers_;
   std::vector<std::unique_ptr<SubscriptionBase>> subscriptions_;
   std::vector<fdds::DataWriter*> writers_;
+  std::vector<std::string> raw_publications_, raw_subscriptions_;
   std::recursive_mutex callback_mutex_;
   LoopStats loop_stats_;
   Publisher<data::Heartbeat>* heartbeat_ = nullptr;
