@@ -15,6 +15,8 @@ packages=(
   # maths, physics, configuration
   libeigen3-dev libbullet-dev libyaml-cpp-dev
   gnuplot-nox  # scenario plots (PNG through the pngcairo terminal)
+  graphviz     # `ascento graph` renders deployments with dot
+  clang-format  # the format check (scripts/check_format.sh, ctest format_check)
   # recording compression, systemd integration
   libzstd-dev liblz4-dev libsystemd-dev systemd
   # networking and CAN tooling; QEMU and busybox boot a kernel with a real CAN stack for the
