@@ -22,3 +22,9 @@ if(TARGET ascento_estimator AND TARGET ascento_supervisor AND TARGET ascento_sim
     COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/deployments_test.sh ${CMAKE_BINARY_DIR}/bin ${PROJECT_SOURCE_DIR}
     LABELS orchestration TIMEOUT 120)
 endif()
+
+if(TARGET ascento_sim)
+  ascento_add_test(NAME graph_test
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/graph_test.sh ${CMAKE_BINARY_DIR}/bin ${PROJECT_SOURCE_DIR}
+    LABELS orchestration TIMEOUT 120)
+endif()
