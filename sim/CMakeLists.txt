@@ -4,7 +4,7 @@ pkg_check_modules(BULLET REQUIRED IMPORTED_TARGET bullet-float64)
 ascento_core_library(NAME ascento_sim_core
   SOURCES src/config.cpp src/actuators.cpp src/closure_constraint.cpp src/sim_core.cpp
           src/setup.cpp
-  LIBS ascento_model ascento_params PkgConfig::BULLET Eigen3::Eigen)
+  LIBS ascento_data ascento_model ascento_params PkgConfig::BULLET Eigen3::Eigen)
 target_compile_definitions(ascento_sim_core PUBLIC
   ASCENTO_SIM_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
 

@@ -9,11 +9,12 @@
 
 #include "ascento/framework/context.hpp"
 #include "ascento/framework/node.hpp"
-#include "ascento/msg/sim.h"
 #include "ascento/testing/process.hpp"
+#include "ascento/topics.hpp"
 
 namespace fw = ascento::fw;
-namespace msg = ascento::msg;
+namespace data = ascento::data;
+namespace topics = ascento::topics;
 using ascento::testing::ChildProcess;
 
 namespace {
@@ -24,10 +25,11 @@ class Harness : public fw::Node {
 }  // namespace
 
 TEST(SimDisturbanceTopic, PayloadAndPushApplyAtTheirSimTimes) {
-  std::vector<std::string> argv = {ascento::testing::bin_path("ascento_container"), "--node", "simulator",
-                                   "--node", "standin_controller"};
-  for (const char* c : {"config/robot.yaml", "config/controllers.yaml", "config/sim.yaml", "config/simulator.yaml",
-                        "sim/worlds/flat.yaml", "sim/initial_states.yaml"}) {
+  std::vector<std::string> argv = {ascento::testing::bin_path("ascento_container"), "--node",
+                                   "simulator", "--node", "standin_controller"};
+  for (const char* c :
+       {"config/robot.yaml", "config/controllers.yaml", "config/sim.yaml", "config/simulator.yaml",
+        "sim/worlds/flat.yaml", "sim/initial_states.yaml"}) {
     argv.push_back("--config");
     argv.push_back(ascento::testing::source_path(c));
   }
@@ -45,27 +47,28 @@ TEST(SimDisturbanceTopic, PayloadAndPushApplyAtTheirSimTimes) {
   Harness h(ctx, "harness");
   std::mutex mu;
   std::map<std::int64_t, std::pair<double, double>> truth;  // stamp -> (payload, force x)
-  h.subscribe<msg::GroundTruth>("ground_truth", [&](const msg::GroundTruth& g, const fw::SampleMeta&) {
+  h.subscribe(topics::kGroundTruth, [&](const data::GroundTruth& g, const fw::SampleMeta&) {
     std::lock_guard<std::mutex> l(mu);
-    truth[g.header().stamp_ns()] = {g.payload_kg(), g.external_force_n()[0]};
+    truth[g.header.stamp_ns] = {g.payload_kg, g.external_force_n[0]};
   });
-  auto& pub = h.create_publisher<msg::Disturbance>("disturbance");
+  auto& pub = h.create_publisher(topics::kDisturbance);
   h.activate();
-  ASSERT_TRUE(ascento::testing::wait_until([&] { return pub.matched_readers() >= 1; }, 30)) << sim.stderr_text();
-  msg::Disturbance payload;
-  payload.id(1);
-  payload.kind(msg::DISTURBANCE_PAYLOAD);
-  payload.start_ns(1'000'000'000);
-  payload.magnitude(2.0);
-  payload.point_body_m({0.0, 0.0, 0.05});
+  ASSERT_TRUE(ascento::testing::wait_until([&] { return pub.matched_readers() >= 1; }, 30))
+      << sim.stderr_text();
+  data::Disturbance payload;
+  payload.id = 1;
+  payload.kind = data::DisturbanceKind::kPayload;
+  payload.start_ns = 1'000'000'000;
+  payload.magnitude = 2.0;
+  payload.point_body_m = {0.0, 0.0, 0.05};
   pub.publish(payload);
-  msg::Disturbance push;
-  push.id(2);
-  push.kind(msg::DISTURBANCE_FORCE);
-  push.start_ns(1'500'000'000);
-  push.duration_ns(500'000'000);
-  push.vector({3.0, 0.0, 0.0});
-  push.point_body_m({0.0, 0.0, 0.1});
+  data::Disturbance push;
+  push.id = 2;
+  push.kind = data::DisturbanceKind::kForce;
+  push.start_ns = 1'500'000'000;
+  push.duration_ns = 500'000'000;
+  push.vector = {3.0, 0.0, 0.0};
+  push.point_body_m = {0.0, 0.0, 0.1};
   pub.publish(push);
 
   const auto rc = sim.wait_for_exit(120);

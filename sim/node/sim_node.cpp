@@ -12,27 +12,25 @@
 #include <time.h>
 
 #include <algorithm>
-#include <cstdlib>
-#include <string>
-#include <cmath>
+#include <array>
 #include <atomic>
+#include <cmath>
 #include <condition_variable>
 #include <cstdio>
+#include <cstdlib>
 #include <deque>
 #include <map>
-#include <stdexcept>
-#include <vector>
 #include <mutex>
+#include <stdexcept>
+#include <string>
 #include <thread>
+#include <vector>
 
 #include "ascento/framework/registry.hpp"
 #include "ascento/model/robot_params.hpp"
-#include "ascento/msg/actuator.h"
-#include "ascento/msg/sensors.h"
-#include "ascento/msg/sim.h"
-#include "ascento/msg/system.h"
 #include "ascento/sim/config.hpp"
 #include "ascento/sim/sim_core.hpp"
+#include "ascento/topics.hpp"
 
 namespace ascento::sim {
 namespace {
@@ -40,101 +38,12 @@ namespace {
 // kFreerun: as fast as possible with the latest command (benchmarks of the node itself).
 enum class Mode { kLockstep, kRealtime, kFreerun };
 
-template <class Dst, class Src>
-void copy_header(Dst& dst, const Src& src) {
-  dst.header().stamp_ns(src.header.stamp_ns);
-}
-
-void to_msg(const Imu& s, msg::Imu& m) {
-  copy_header(m, s);
-  m.angular_velocity_rad_s(s.angular_velocity_rad_s);
-  m.linear_acceleration_m_s2(s.linear_acceleration_m_s2);
-  m.temperature_c(s.temperature_c);
-  m.sample_counter(s.sample_counter);
-  m.status(s.status);
-}
-
-void to_msg(const WheelState& s, msg::WheelState& m) {
-  copy_header(m, s);
-  m.position_rad(s.position_rad);
-  m.velocity_rad_s(s.velocity_rad_s);
-  m.torque_nm(s.torque_nm);
-  m.bus_voltage_v(s.bus_voltage_v);
-  m.statusword(s.statusword);
-  m.error_code(s.error_code);
-  m.drive_state(s.drive_state);
-}
-
-void to_msg(const HipState& s, msg::HipState& m) {
-  copy_header(m, s);
-  m.position_rad(s.position_rad);
-  m.velocity_rad_s(s.velocity_rad_s);
-  m.torque_nm(s.torque_nm);
-  m.temperature_c(s.temperature_c);
-  m.error_code(s.error_code);
-  m.mode(s.mode);
-  m.drive_state(s.drive_state);
-}
-
-void to_msg(const Tof& s, msg::Tof& m) {
-  copy_header(m, s);
-  m.distance_m(s.distance_m);
-  m.valid_mask(s.valid_mask);
-  m.num_sensors(s.num_sensors);
-}
-
-void to_msg(const GroundTruth& s, msg::GroundTruth& m) {
-  copy_header(m, s);
-  m.position_m(s.position_m);
-  m.orientation_xyzw(s.orientation_xyzw);
-  m.linear_velocity_m_s(s.linear_velocity_m_s);
-  m.angular_velocity_rad_s(s.angular_velocity_rad_s);
-  m.theta_rad(s.theta_rad);
-  m.theta_dot_rad_s(s.theta_dot_rad_s);
-  m.v_m_s(s.v_m_s);
-  m.omega_rad_s(s.omega_rad_s);
-  m.h_m(s.h_m);
-  m.roll_rad(s.roll_rad);
-  m.gamma_rad(s.gamma_rad);
-  m.axle_midpoint_m(s.axle_midpoint_m);
-  m.hip_position_rad(s.hip_position_rad);
-  m.wheel_velocity_rad_s(s.wheel_velocity_rad_s);
-  m.wheel_contact(s.wheel_contact);
-  m.body_contact(s.body_contact);
-  m.lowest_point_z_m(s.lowest_point_z_m);
-  m.highest_point_z_m(s.highest_point_z_m);
-  m.external_force_n(s.external_force_n);
-  m.payload_kg(s.payload_kg);
-  m.active_disturbances(s.active_disturbances);
-  m.linkage_closure_error_m(s.linkage_closure_error_m);
-}
-
-ActuatorTargets from_msg(const msg::ActuatorTargets& m) {
-  ActuatorTargets t;
-  t.wheel_mode = m.wheel_mode();
-  t.wheel_torque_nm = m.wheel_torque_nm();
-  t.wheel_damping_nm_s_rad = m.wheel_damping_nm_s_rad();
-  t.hip_mode = m.hip_mode();
-  t.hip_position_rad = m.hip_position_rad();
-  t.hip_velocity_rad_s = m.hip_velocity_rad_s();
-  t.hip_torque_ff_nm = m.hip_torque_ff_nm();
-  t.hip_kp_nm_rad = m.hip_kp_nm_rad();
-  t.hip_kd_nm_s_rad = m.hip_kd_nm_s_rad();
-  return t;
-}
-
-Disturbance from_msg(const msg::Disturbance& m) {
-  Disturbance d;
-  d.header.stamp_ns = m.header().stamp_ns();
-  d.id = m.id();
-  d.kind = m.kind();
-  d.sensor = m.sensor();
-  d.start_ns = m.start_ns();
-  d.duration_ns = m.duration_ns();
-  d.vector = m.vector();
-  d.point_body_m = m.point_body_m();
-  d.magnitude = m.magnitude();
-  return d;
+// Publisher::publish() writes seq and source_id into the sample it is given; the core's samples
+// are const, so each is published from a copy (on the stack: no allocation).
+template <class T>
+void publish_copy(fw::Publisher<T>& pub, const T& sample) {
+  T s = sample;
+  pub.publish(s);
 }
 
 class SimNode final : public fw::Node {
@@ -151,42 +60,42 @@ class SimNode final : public fw::Node {
     int expect_command_writers = 1;
     double ready_timeout_s = 60;
     double answer_timeout_s = 10;
-    double end_linger_s = 0;  // lockstep: wall time the writers stay up after the last step
+    double end_linger_s = 0;       // lockstep: wall time the writers stay up after the last step
     double match_settle_s = 0.25;  // lockstep: wall time between the last match and step 0
     double rate_factor = 1.0;
-    std::vector<Disturbance> scripted;  // applied from the start: deterministic timelines
+    std::vector<data::Disturbance> scripted;  // applied from the start: deterministic timelines
   };
 
   // simulator.disturbances: [{kind: impulse, start_s: 2.0, vector: [0, 3, 0], point_body_m: [...]}]
-  static std::vector<Disturbance> load_disturbances(const params::Node& n) {
-    static const std::map<std::string, std::uint8_t> kinds = {
-        {"impulse", kDisturbanceImpulse}, {"force", kDisturbanceForce},
-        {"payload", kDisturbancePayload}, {"sensor_dropout", kDisturbanceSensorDropout},
-        {"sensor_bias", kDisturbanceSensorBias}, {"sensor_noise", kDisturbanceSensorNoise},
-        {"command_drop", kDisturbanceCommandDrop}, {"command_delay", kDisturbanceCommandDelay}};
-    static const std::map<std::string, std::uint8_t> sensors = {
-        {"imu", kSensorImu}, {"wheel", kSensorWheel}, {"hip", kSensorHip}, {"tof", kSensorTof}};
-    std::vector<Disturbance> out;
+  // Kind and sensor are the IDL's names (DISTURBANCE_*, SENSOR_* in lower case).
+  static std::vector<data::Disturbance> load_disturbances(const params::Node& n) {
+    std::vector<data::Disturbance> out;
     if (!n.has("disturbances")) {
       n.get<int>("disturbances", 0);
       return out;
     }
     std::uint32_t id = 1;
     for (const auto& d : n.require_children("disturbances")) {
-      Disturbance x;
+      data::Disturbance x;
       x.id = id++;
       const auto kind = d.require<std::string>("kind");
-      if (!kinds.count(kind)) d.fail("kind", "unknown disturbance kind '" + kind + "'");
-      x.kind = kinds.at(kind);
+      if (!data::from_string(kind, x.kind))
+        d.fail("kind", "unknown disturbance kind '" + kind + "'");
       const auto sensor = d.get<std::string>("sensor", "imu");
-      if (!sensors.count(sensor)) d.fail("sensor", "must be imu, wheel, hip or tof (got '" + sensor + "')");
-      x.sensor = sensors.at(sensor);
-      x.start_ns = static_cast<std::int64_t>(d.require<double>("start_s", params::non_negative()) * 1e9);
-      x.duration_ns = static_cast<std::int64_t>(d.get<double>("duration_s", 0, params::non_negative()) * 1e9);
-      if (d.has("vector")) x.vector = d.require_array<double, 3>("vector");
-      else d.get<int>("vector", 0);
-      if (d.has("point_body_m")) x.point_body_m = d.require_array<double, 3>("point_body_m");
-      else d.get<int>("point_body_m", 0);
+      if (!data::from_string(sensor, x.sensor))
+        d.fail("sensor", "must be imu, wheel, hip or tof (got '" + sensor + "')");
+      x.start_ns =
+          static_cast<std::int64_t>(d.require<double>("start_s", params::non_negative()) * 1e9);
+      x.duration_ns =
+          static_cast<std::int64_t>(d.get<double>("duration_s", 0, params::non_negative()) * 1e9);
+      if (d.has("vector"))
+        x.vector = d.require_array<double, 3>("vector");
+      else
+        d.get<int>("vector", 0);
+      if (d.has("point_body_m"))
+        x.point_body_m = d.require_array<double, 3>("point_body_m");
+      else
+        d.get<int>("point_body_m", 0);
       x.magnitude = d.get<double>("magnitude", 0.0);
       d.reject_unknown_keys();
       out.push_back(x);
@@ -199,14 +108,19 @@ class SimNode final : public fw::Node {
     p.robot = model::load_robot_params(tree.section("robot"));
     p.sim = load_sim_config(tree.section("sim"));
     p.world = load_world_config(tree.section("world"));
-    const auto n = tree.section(name == "simulator" ? "simulator" : name);
+    const auto n = tree.section(name);
     const auto mode = n.get<std::string>("mode", "lockstep");
-    if (mode == "lockstep") p.mode = Mode::kLockstep;
-    else if (mode == "realtime") p.mode = Mode::kRealtime;
-    else if (mode == "freerun") p.mode = Mode::kFreerun;
-    else n.fail("mode", "must be lockstep, realtime or freerun (got '" + mode + "')");
+    if (mode == "lockstep")
+      p.mode = Mode::kLockstep;
+    else if (mode == "realtime")
+      p.mode = Mode::kRealtime;
+    else if (mode == "freerun")
+      p.mode = Mode::kFreerun;
+    else
+      n.fail("mode", "must be lockstep, realtime or freerun (got '" + mode + "')");
     p.seed = static_cast<std::uint64_t>(n.get<long long>("seed", 1));
-    p.initial = load_initial_state(tree.section("initial_states"), n.get<std::string>("initial_state", "standing"));
+    p.initial = load_initial_state(tree.section("initial_states"),
+                                   n.get<std::string>("initial_state", "standing"));
     p.duration_s = n.get<double>("duration_s", 0, params::non_negative());
     const auto ls = n.child("lockstep");
     const auto er = ls.child("expect_readers");
@@ -215,7 +129,8 @@ class SimNode final : public fw::Node {
       if (!manifest.find(k)) er.fail(k, "not a topic of the manifest");
       p.expect_readers[k] = er.require<int>(k, params::int_in_range(0, 100));
     }
-    p.expect_command_writers = ls.get<int>("expect_command_writers", 1, params::int_in_range(0, 10));
+    p.expect_command_writers =
+        ls.get<int>("expect_command_writers", 1, params::int_in_range(0, 10));
     p.ready_timeout_s = ls.get<double>("ready_timeout_s", 60, params::positive());
     p.answer_timeout_s = ls.get<double>("answer_timeout_s", 10, params::positive());
     p.end_linger_s = ls.get<double>("end_linger_s", 0, params::in_range(0, 60));
@@ -233,28 +148,28 @@ class SimNode final : public fw::Node {
       : Node(ctx, std::move(name)),
         p_(p),
         core_(p.robot, p.sim, p.world, p.initial, p.seed),
-        imu_pub_(create_publisher<msg::Imu>("imu")),
-        wheel_pub_(create_publisher<msg::WheelState>("wheel_state")),
-        hip_pub_(create_publisher<msg::HipState>("hip_state")),
-        tof_pub_(create_publisher<msg::Tof>("tof")),
-        truth_pub_(create_publisher<msg::GroundTruth>("ground_truth")),
-        clock_pub_(create_publisher<msg::Clock>("clock")) {
-    command_sub_ = &subscribe<msg::ActuatorCommand>(
-        "actuator_command", [this](const msg::ActuatorCommand& c, const fw::SampleMeta&) {
-          std::lock_guard<std::mutex> l(mutex_);
-          latest_ = c;
-          have_latest_ = true;
-          cv_.notify_all();
-        });
+        imu_pub_(create_publisher(topics::kImu)),
+        wheel_pub_(create_publisher(topics::kWheelState)),
+        hip_pub_(create_publisher(topics::kHipState)),
+        tof_pub_(create_publisher(topics::kTof)),
+        truth_pub_(create_publisher(topics::kGroundTruth)),
+        clock_pub_(create_publisher(topics::kClock)) {
+    command_sub_ = &subscribe(topics::kActuatorCommand,
+                              [this](const data::ActuatorCommand& c, const fw::SampleMeta&) {
+                                std::lock_guard<std::mutex> l(mutex_);
+                                latest_ = c;
+                                have_latest_ = true;
+                                cv_.notify_all();
+                              });
     for (const auto& d : p.scripted) {
       if (!core_.apply_disturbance(d)) {
         throw std::invalid_argument("simulator.disturbances: entry " + std::to_string(d.id) +
                                     " refused by the simulator (malformed)");
       }
     }
-    subscribe<msg::Disturbance>("disturbance", [this](const msg::Disturbance& d, const fw::SampleMeta&) {
+    subscribe(topics::kDisturbance, [this](const data::Disturbance& d, const fw::SampleMeta&) {
       std::lock_guard<std::mutex> l(mutex_);
-      disturbances_.push_back(from_msg(d));
+      disturbances_.push_back(d);
     });
   }
 
@@ -281,13 +196,12 @@ class SimNode final : public fw::Node {
 
   bool wait_for_peers() {
     const auto deadline = fw::monotonic_ns() + static_cast<std::int64_t>(p_.ready_timeout_s * 1e9);
+    const std::array<const fw::PublisherBase*, 6> pubs{&imu_pub_, &wheel_pub_, &hip_pub_,
+                                                       &tof_pub_, &truth_pub_, &clock_pub_};
     auto readers = [&](const std::string& t) {
-      if (t == "imu") return imu_pub_.matched_readers();
-      if (t == "wheel_state") return wheel_pub_.matched_readers();
-      if (t == "hip_state") return hip_pub_.matched_readers();
-      if (t == "tof") return tof_pub_.matched_readers();
-      if (t == "ground_truth") return truth_pub_.matched_readers();
-      if (t == "clock") return clock_pub_.matched_readers();
+      for (const fw::PublisherBase* pub : pubs) {
+        if (pub->topic() == t) return pub->matched_readers();
+      }
       return 0;
     };
     while (!stop_.load()) {
@@ -304,12 +218,14 @@ class SimNode final : public fw::Node {
         return true;
       }
       if (fw::monotonic_ns() > deadline) {
-        std::string what = "actuator_command writers " + std::to_string(command_sub_->matched_writers()) +
-                           "/" + std::to_string(p_.expect_command_writers);
+        std::string what = "actuator_command writers " +
+                           std::to_string(command_sub_->matched_writers()) + "/" +
+                           std::to_string(p_.expect_command_writers);
         for (const auto& [t, n] : p_.expect_readers) {
           what += ", " + t + " readers " + std::to_string(readers(t)) + "/" + std::to_string(n);
         }
-        fail(3, "lockstep: peers missing after " + std::to_string(p_.ready_timeout_s) + " s: " + what);
+        fail(3,
+             "lockstep: peers missing after " + std::to_string(p_.ready_timeout_s) + " s: " + what);
         return false;
       }
       std::this_thread::sleep_for(std::chrono::milliseconds(10));
@@ -319,41 +235,32 @@ class SimNode final : public fw::Node {
 
   void publish_step() {
     const std::int64_t t = core_.time_ns();
-    clock_.header().stamp_ns(t);
-    clock_.step(core_.step_count());
-    clock_.mode(p_.mode == Mode::kLockstep ? msg::CLOCK_MODE_LOCKSTEP : msg::CLOCK_MODE_REALTIME);
-    clock_.real_time_factor(rtf_);
-    clock_pub_.publish(clock_);
-    to_msg(core_.ground_truth(), truth_);
-    truth_pub_.publish(truth_);
+    data::Clock clock;
+    clock.header.stamp_ns = t;
+    clock.step = core_.step_count();
+    clock.mode =
+        p_.mode == Mode::kLockstep ? data::ClockMode::kLockstep : data::ClockMode::kRealtime;
+    clock.real_time_factor = rtf_;
+    clock_pub_.publish(clock);
+    publish_copy(truth_pub_, core_.ground_truth());
     // The sensors last: their arrival starts the control chain.
-    if (core_.tof_due() && core_.sensor_available(kSensorTof)) {
-      to_msg(core_.tof(), tof_);
-      tof_pub_.publish(tof_);
-    }
-    if (core_.sensor_available(kSensorWheel)) {
-      to_msg(core_.wheel_state(), wheel_);
-      wheel_pub_.publish(wheel_);
-    }
-    if (core_.sensor_available(kSensorHip)) {
-      to_msg(core_.hip_state(), hip_);
-      hip_pub_.publish(hip_);
-    }
-    if (core_.sensor_available(kSensorImu)) {
-      to_msg(core_.imu(), imu_);
-      imu_pub_.publish(imu_);
-    }
+    if (core_.tof_due() && core_.sensor_available(data::Sensor::kTof))
+      publish_copy(tof_pub_, core_.tof());
+    if (core_.sensor_available(data::Sensor::kWheel)) publish_copy(wheel_pub_, core_.wheel_state());
+    if (core_.sensor_available(data::Sensor::kHip)) publish_copy(hip_pub_, core_.hip_state());
+    if (core_.sensor_available(data::Sensor::kImu)) publish_copy(imu_pub_, core_.imu());
   }
 
   void take_disturbances() {
-    std::deque<Disturbance> d;
+    std::deque<data::Disturbance> d;
     {
       std::lock_guard<std::mutex> l(mutex_);
       d.swap(disturbances_);
     }
     for (const auto& x : d) {
       if (!core_.apply_disturbance(x)) {
-        std::fprintf(stderr, "[%s] disturbance %u refused (malformed or queue full)\n", name().c_str(), x.id);
+        std::fprintf(stderr, "[%s] disturbance %u refused (malformed or queue full)\n",
+                     name().c_str(), x.id);
         count_rejected_input();
       }
     }
@@ -363,38 +270,45 @@ class SimNode final : public fw::Node {
     if (p_.mode == Mode::kLockstep) {
       const char* v = std::getenv("ASCENTO_QOS_VARIANT");
       if (!v || std::string(v) != "reliable") {
-        std::fprintf(stderr, "[%s] warning: lockstep without the reliable QoS variant: a lost sample ends the run\n",
-                     name().c_str());
+        std::fprintf(
+            stderr,
+            "[%s] warning: lockstep without the reliable QoS variant: a lost sample ends the run\n",
+            name().c_str());
       }
       if (!wait_for_peers()) return;
     }
     std::fprintf(stderr, "[%s] %s from '%s', seed %llu\n", name().c_str(),
-                 p_.mode == Mode::kLockstep ? "lockstep" : p_.mode == Mode::kRealtime ? "real time" : "free run",
-                 p_.initial.name.c_str(),
-                 static_cast<unsigned long long>(p_.seed));
+                 p_.mode == Mode::kLockstep   ? "lockstep"
+                 : p_.mode == Mode::kRealtime ? "real time"
+                                              : "free run",
+                 p_.initial.name.c_str(), static_cast<unsigned long long>(p_.seed));
     const std::int64_t end_ns = static_cast<std::int64_t>(p_.duration_s * 1e9);
     const std::int64_t wall0 = fw::monotonic_ns();
     std::int64_t next_wall = wall0;
     const auto period_ns = static_cast<std::int64_t>(1e9 / p_.sim.control_rate_hz);
-    ActuatorTargets cmd;  // disabled until the first command
+    data::ActuatorTargets cmd;  // disabled until the first command
     std::uint64_t steps = 0;
     while (!stop_.load()) {
       const std::int64_t t = core_.time_ns();
       if (end_ns > 0 && t >= end_ns) {
         const double wall = (fw::monotonic_ns() - wall0) / 1e9;
         // One line of figures for scripts and tests.
-        std::printf("{\"sim_time_s\": %.3f, \"wall_s\": %.3f, \"steps\": %llu, \"real_time_factor\": %.3f, "
-                    "\"steps_per_s\": %.1f, \"state_hash\": \"%016llx\", \"final_theta_rad\": %.5f, "
-                    "\"max_abs_theta_rad\": %.5f, \"final_x_m\": %.4f, \"body_contact_steps\": %llu, \"step0_repeats\": %d}\n",
-                    t / 1e9, wall, static_cast<unsigned long long>(steps), t / 1e9 / wall, steps / wall,
-                    static_cast<unsigned long long>(core_.state_hash()), core_.ground_truth().theta_rad,
-                    max_abs_theta_, core_.ground_truth().axle_midpoint_m[0],
-                    static_cast<unsigned long long>(body_contact_steps_), step0_repeats_);
+        std::printf(
+            "{\"sim_time_s\": %.3f, \"wall_s\": %.3f, \"steps\": %llu, \"real_time_factor\": %.3f, "
+            "\"steps_per_s\": %.1f, \"state_hash\": \"%016llx\", \"final_theta_rad\": %.5f, "
+            "\"max_abs_theta_rad\": %.5f, \"final_x_m\": %.4f, \"body_contact_steps\": %llu, "
+            "\"step0_repeats\": %d}\n",
+            t / 1e9, wall, static_cast<unsigned long long>(steps), t / 1e9 / wall, steps / wall,
+            static_cast<unsigned long long>(core_.state_hash()), core_.ground_truth().theta_rad,
+            max_abs_theta_, core_.ground_truth().axle_midpoint_m[0],
+            static_cast<unsigned long long>(body_contact_steps_), step0_repeats_);
         std::fflush(stdout);
         // A reader still taking the last steps (a recorder) reads them from this process's
         // writers: they stay up a while before the process ends.
-        const auto linger_end = fw::monotonic_ns() + static_cast<std::int64_t>(p_.end_linger_s * 1e9);
-        while (!stop_.load() && fw::monotonic_ns() < linger_end) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+        const auto linger_end =
+            fw::monotonic_ns() + static_cast<std::int64_t>(p_.end_linger_s * 1e9);
+        while (!stop_.load() && fw::monotonic_ns() < linger_end)
+          std::this_thread::sleep_for(std::chrono::milliseconds(10));
         context().request_shutdown(0);
         return;
       }
@@ -402,13 +316,16 @@ class SimNode final : public fw::Node {
       publish_step();
       if (p_.mode == Mode::kLockstep) {
         std::unique_lock<std::mutex> l(mutex_);
-        auto answered_now = [&] { return stop_.load() || (have_latest_ && latest_.header().stamp_ns() == t); };
+        auto answered_now = [&] {
+          return stop_.load() || (have_latest_ && latest_.header.stamp_ns == t);
+        };
         bool answered = false;
         if (steps == 0) {
           // Matching completes on the writer's side first: a reader may not yet accept this
           // writer's first best-effort samples. Step 0 is published again each 0.5 s until
           // answered (consumers drop a repeated stamp); no later step is ever repeated.
-          const auto until = fw::monotonic_ns() + static_cast<std::int64_t>(p_.answer_timeout_s * 1e9);
+          const auto until =
+              fw::monotonic_ns() + static_cast<std::int64_t>(p_.answer_timeout_s * 1e9);
           while (!(answered = cv_.wait_for(l, std::chrono::milliseconds(500), answered_now)) &&
                  fw::monotonic_ns() < until) {
             l.unlock();
@@ -417,34 +334,37 @@ class SimNode final : public fw::Node {
             l.lock();
           }
         } else {
-          answered = cv_.wait_for(l, std::chrono::duration<double>(p_.answer_timeout_s), answered_now);
+          answered =
+              cv_.wait_for(l, std::chrono::duration<double>(p_.answer_timeout_s), answered_now);
         }
         if (stop_.load()) return;
         if (!answered) {
           l.unlock();
-          fail(3, "lockstep: no actuator_command answering step " + std::to_string(core_.step_count()) +
-                      " (t = " + std::to_string(t / 1e9) + " s) after " + std::to_string(p_.answer_timeout_s) +
-                      " s wall");
+          fail(3, "lockstep: no actuator_command answering step " +
+                      std::to_string(core_.step_count()) + " (t = " + std::to_string(t / 1e9) +
+                      " s) after " + std::to_string(p_.answer_timeout_s) + " s wall");
           return;
         }
-        cmd = from_msg(latest_.targets());
+        cmd = latest_.targets;
       } else {
         std::lock_guard<std::mutex> l(mutex_);
-        if (have_latest_) cmd = from_msg(latest_.targets());
+        if (have_latest_) cmd = latest_.targets;
       }
       core_.step(cmd);
       ++steps;
       max_abs_theta_ = std::max(max_abs_theta_, std::abs(core_.ground_truth().theta_rad));
       body_contact_steps_ += core_.ground_truth().body_contact ? 1 : 0;
       if (!core_.state_finite()) {
-        fail(4, "physics state not finite at t = " + std::to_string(core_.time_ns() / 1e9) + " s: stopping");
+        fail(4, "physics state not finite at t = " + std::to_string(core_.time_ns() / 1e9) +
+                    " s: stopping");
         return;
       }
       const double wall = (fw::monotonic_ns() - wall0) / 1e9;
       rtf_ = wall > 0 ? core_.time_ns() / 1e9 / wall : 0;
       if (p_.mode == Mode::kRealtime) {
         next_wall += static_cast<std::int64_t>(period_ns / p_.rate_factor);
-        timespec ts{static_cast<time_t>(next_wall / 1'000'000'000), static_cast<long>(next_wall % 1'000'000'000)};
+        timespec ts{static_cast<time_t>(next_wall / 1'000'000'000),
+                    static_cast<long>(next_wall % 1'000'000'000)};
         clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr);
       }
     }
@@ -452,24 +372,18 @@ class SimNode final : public fw::Node {
 
   Params p_;
   SimCore core_;
-  fw::Publisher<msg::Imu>& imu_pub_;
-  fw::Publisher<msg::WheelState>& wheel_pub_;
-  fw::Publisher<msg::HipState>& hip_pub_;
-  fw::Publisher<msg::Tof>& tof_pub_;
-  fw::Publisher<msg::GroundTruth>& truth_pub_;
-  fw::Publisher<msg::Clock>& clock_pub_;
+  fw::Publisher<data::Imu>& imu_pub_;
+  fw::Publisher<data::WheelState>& wheel_pub_;
+  fw::Publisher<data::HipState>& hip_pub_;
+  fw::Publisher<data::Tof>& tof_pub_;
+  fw::Publisher<data::GroundTruth>& truth_pub_;
+  fw::Publisher<data::Clock>& clock_pub_;
   fw::SubscriptionBase* command_sub_ = nullptr;
-  msg::Imu imu_;
-  msg::WheelState wheel_;
-  msg::HipState hip_;
-  msg::Tof tof_;
-  msg::GroundTruth truth_;
-  msg::Clock clock_;
   std::mutex mutex_;
   std::condition_variable cv_;
-  msg::ActuatorCommand latest_;
+  data::ActuatorCommand latest_;
   bool have_latest_ = false;
-  std::deque<Disturbance> disturbances_;
+  std::deque<data::Disturbance> disturbances_;
   std::atomic<bool> stop_{false};
   std::thread thread_;
   double rtf_ = 0;
@@ -480,6 +394,7 @@ class SimNode final : public fw::Node {
 
 }  // namespace
 
-ASCENTO_REGISTER_NODE(SimNode, "simulator", "Bullet simulator: sensors, ground truth and clock; obeys actuator_command");
+ASCENTO_REGISTER_NODE(SimNode, "simulator",
+                      "Bullet simulator: sensors, ground truth and clock; obeys actuator_command");
 
 }  // namespace ascento::sim

@@ -12,9 +12,7 @@
 #include "ascento/lqr/lqr_config.hpp"
 #include "ascento/lqr/lqr_controller.hpp"
 #include "ascento/model/robot_params.hpp"
-#include "ascento/msg/actuator.h"
-#include "ascento/msg/sensors.h"
-#include "ascento/msg/sim.h"
+#include "ascento/topics.hpp"
 
 namespace ascento::sim {
 namespace {
@@ -34,22 +32,23 @@ class StandInController final : public fw::Node {
       const auto robot = model::load_robot_params(tree.section("robot"));
       const auto cfg = lqr::load_lqr_config(tree.section("lqr"), robot);
       p.lqr = std::make_shared<const lqr::LqrController>(
-          lqr::GainSchedule::design(robot, model::make_leg_kinematics(robot), cfg), cfg.torque_limit_nm);
+          lqr::GainSchedule::design(robot, model::make_leg_kinematics(robot), cfg),
+          cfg.torque_limit_nm);
     }
     return p;
   }
 
   StandInController(fw::Context& ctx, std::string name, const Params& p)
-      : Node(ctx, std::move(name)), p_(p), pub_(create_publisher<msg::ActuatorCommand>("actuator_command")) {
-    subscribe<msg::GroundTruth>("ground_truth", [this](const msg::GroundTruth& g, const fw::SampleMeta&) {
-      truth_[g.header().stamp_ns()] = g;
-      try_answer(g.header().stamp_ns());
+      : Node(ctx, std::move(name)), p_(p), pub_(create_publisher(topics::kActuatorCommand)) {
+    subscribe(topics::kGroundTruth, [this](const data::GroundTruth& g, const fw::SampleMeta&) {
+      truth_[g.header.stamp_ns] = g;
+      try_answer(g.header.stamp_ns);
     });
-    subscribe<msg::Imu>(
-        "imu",
-        [this](const msg::Imu& m, const fw::SampleMeta&) {
-          imu_[m.header().stamp_ns()] = m;
-          try_answer(m.header().stamp_ns());
+    subscribe(
+        topics::kImu,
+        [this](const data::Imu& m, const fw::SampleMeta&) {
+          imu_[m.header.stamp_ns] = m;
+          try_answer(m.header.stamp_ns);
         },
         fw::SubscribeOptions::loop_driver());
   }
@@ -59,38 +58,39 @@ class StandInController final : public fw::Node {
     auto g = truth_.find(t);
     auto i = imu_.find(t);
     if (g == truth_.end() || i == imu_.end()) return;
-    if (!hold_) hold_ = g->second.hip_position_rad();
-    auto& tg = cmd_.targets();
-    tg.hip_mode({msg::HIP_MODE_POSITION, msg::HIP_MODE_POSITION});
-    tg.hip_position_rad(*hold_);
-    tg.wheel_mode(msg::WHEEL_MODE_TORQUE);
+    if (!hold_) hold_ = g->second.hip_position_rad;
+    auto& tg = cmd_.targets;
+    tg.hip_mode = {data::HipMode::kPosition, data::HipMode::kPosition};
+    tg.hip_position_rad = *hold_;
+    tg.wheel_mode = data::WheelMode::kTorque;
     if (p_.trivial) {
-      tg.wheel_torque_nm({0.0, 0.0});
+      tg.wheel_torque_nm = {0.0, 0.0};
     } else {
       lqr::LqrInput in;
-      in.theta_rad = g->second.theta_rad();
-      in.theta_dot_rad_s = i->second.angular_velocity_rad_s()[1];
-      in.v_m_s = g->second.v_m_s();
-      in.omega_rad_s = g->second.omega_rad_s();
-      in.h_m = g->second.h_m();
-      tg.wheel_torque_nm(p_.lqr->update(in).wheel_torque_nm);
+      in.theta_rad = g->second.theta_rad;
+      in.theta_dot_rad_s = i->second.angular_velocity_rad_s[1];
+      in.v_m_s = g->second.v_m_s;
+      in.omega_rad_s = g->second.omega_rad_s;
+      in.h_m = g->second.h_m;
+      tg.wheel_torque_nm = p_.lqr->update(in).wheel_torque_nm;
     }
-    cmd_.header().stamp_ns(t);
+    cmd_.header.stamp_ns = t;
     pub_.publish(cmd_);
     truth_.erase(truth_.begin(), std::next(g));
     imu_.erase(imu_.begin(), std::next(i));
   }
 
   Params p_;
-  fw::Publisher<msg::ActuatorCommand>& pub_;
-  std::map<std::int64_t, msg::GroundTruth> truth_;
-  std::map<std::int64_t, msg::Imu> imu_;
+  fw::Publisher<data::ActuatorCommand>& pub_;
+  std::map<std::int64_t, data::GroundTruth> truth_;
+  std::map<std::int64_t, data::Imu> imu_;
   std::optional<std::array<double, 2>> hold_;
-  msg::ActuatorCommand cmd_;
+  data::ActuatorCommand cmd_;
 };
 
 }  // namespace
 
-ASCENTO_REGISTER_NODE(StandInController, "standin_controller", "simulator test peer: balances on ground truth");
+ASCENTO_REGISTER_NODE(StandInController, "standin_controller",
+                      "simulator test peer: balances on ground truth");
 
 }  // namespace ascento::sim

@@ -28,14 +28,14 @@ double limit_motor_torque(double requested, double speed,
   return tau;
 }
 
-double wheel_drive_torque(const ActuatorTargets& cmd, int side, double speed,
+double wheel_drive_torque(const data::ActuatorTargets& cmd, int side, double speed,
                           const model::MotorLimits& limits) noexcept {
   double tau = 0;
   switch (cmd.wheel_mode) {
-    case kWheelModeTorque:
+    case data::WheelMode::kTorque:
       tau = cmd.wheel_torque_nm[side];
       break;
-    case kWheelModeDamping:
+    case data::WheelMode::kDamping:
       tau = -cmd.wheel_damping_nm_s_rad * speed;
       break;
     default:
@@ -44,23 +44,23 @@ double wheel_drive_torque(const ActuatorTargets& cmd, int side, double speed,
   return limit_motor_torque(tau, speed, limits);
 }
 
-double hip_drive_torque(const ActuatorTargets& cmd, int side, double q, double qd,
+double hip_drive_torque(const data::ActuatorTargets& cmd, int side, double q, double qd,
                         const HipDriveConfig& drive, const model::MotorLimits& limits) noexcept {
   double tau = 0;
   switch (cmd.hip_mode[side]) {
-    case kHipModePosition:
+    case data::HipMode::kPosition:
       tau = drive.position_kp_nm_rad * (cmd.hip_position_rad[side] - q) +
             drive.position_kd_nm_s_rad * (cmd.hip_velocity_rad_s[side] - qd);
       break;
-    case kHipModeTorque:
+    case data::HipMode::kTorque:
       tau = cmd.hip_torque_ff_nm[side];
       break;
-    case kHipModeImpedance:
+    case data::HipMode::kImpedance:
       tau = cmd.hip_kp_nm_rad[side] * (cmd.hip_position_rad[side] - q) +
             cmd.hip_kd_nm_s_rad[side] * (cmd.hip_velocity_rad_s[side] - qd) +
             cmd.hip_torque_ff_nm[side];
       break;
-    case kHipModeDamping:
+    case data::HipMode::kDamping:
       tau = -cmd.hip_kd_nm_s_rad[side] * qd;
       break;
     default:

@@ -41,6 +41,12 @@ constexpr int shank_link(int s) { return 4 * s + 1; }
 constexpr int wheel_link(int s) { return 4 * s + 2; }
 constexpr int coupler_link(int s) { return 4 * s + 3; }
 
+using Kind = data::DisturbanceKind;
+using data::Sensor;
+// GroundTruth.active_disturbances has one bit per kind; sensor faults are kept per sensor.
+constexpr std::uint32_t kind_bit(Kind k) { return 1u << data::to_underlying(k); }
+constexpr std::size_t sensor_index(Sensor s) { return data::to_underlying(s); }
+
 double wrap(double a) {
   while (a > kPi) a -= 2 * kPi;
   while (a <= -kPi) a += 2 * kPi;
@@ -90,7 +96,7 @@ class ReservedSolver : public btMultiBodyConstraintSolver {
 struct DisturbanceSlot {
   bool used = false;
   bool applied = false;  // impulse given / payload placed
-  Disturbance d;
+  data::Disturbance d;
 };
 
 }  // namespace
@@ -130,9 +136,9 @@ struct SimCore::Impl {
   std::int64_t control_dt_ns = 1000000;
   int substeps = 4;
   double dt_sub = 0.00025;
-  std::array<ActuatorTargets, kCommandHistory> history{};
+  std::array<data::ActuatorTargets, kCommandHistory> history{};
   std::uint64_t history_count = 0;
-  ActuatorTargets applied{};  // the command the drives execute
+  data::ActuatorTargets applied{};  // the command the drives execute
 
   // Drive outputs of the last substep.
   std::array<double, 2> hip_tau{}, wheel_tau{}, spring_tau{};
@@ -158,11 +164,11 @@ struct SimCore::Impl {
   std::array<double, 2> wheel_prev_abs_angle{};
   std::array<double, 2> slip_speed{};
   int tof_every = 10;
-  Imu imu;
-  WheelState wheel;
-  HipState hip;
-  Tof tof;
-  GroundTruth gt;
+  data::Imu imu;
+  data::WheelState wheel;
+  data::HipState hip;
+  data::Tof tof;
+  data::GroundTruth gt;
   ContactSet contact_set;
   std::uint32_t seq = 0;
 
@@ -178,15 +184,15 @@ struct SimCore::Impl {
   void build_world();
   void build_robot();
   void place(const InitialState& init);
-  void settle(double seconds, const ActuatorTargets& hold);
+  void settle(double seconds, const data::ActuatorTargets& hold);
 
   // ---- stepping
-  void substep(const ActuatorTargets& cmd);
+  void substep(const data::ActuatorTargets& cmd);
   void update_closure_targets();
   void apply_disturbance_forces(double t);
   void update_sensors(bool new_step);
   void update_ground_truth();
-  bool active(const Disturbance& d, std::int64_t t) const {
+  bool active(const data::Disturbance& d, std::int64_t t) const {
     return t >= d.start_ns && (d.duration_ns <= 0 || t < d.start_ns + d.duration_ns);
   }
 
@@ -441,7 +447,7 @@ void SimCore::Impl::place(const InitialState& init) {
   update_closure_targets();
 }
 
-void SimCore::Impl::settle(double seconds, const ActuatorTargets& hold) {
+void SimCore::Impl::settle(double seconds, const data::ActuatorTargets& hold) {
   const long n = std::lround(seconds / dt_sub);
   for (long i = 0; i < n; ++i) substep(hold);
 }
@@ -478,22 +484,22 @@ void SimCore::Impl::apply_disturbance_forces(double t_s) {
   const Eigen::Matrix3d R = base_rot();
   for (auto& slot : dist) {
     if (!slot.used) continue;
-    const Disturbance& d = slot.d;
+    const data::Disturbance& d = slot.d;
     const Eigen::Vector3d v(d.vector[0], d.vector[1], d.vector[2]);
     const Eigen::Vector3d p(d.point_body_m[0], d.point_body_m[1], d.point_body_m[2]);
     Eigen::Vector3d f = Eigen::Vector3d::Zero();
-    if (d.kind == kDisturbanceImpulse) {
+    if (d.kind == Kind::kImpulse) {
       if (t >= d.start_ns && !slot.applied) {
         f = v / dt_sub;
         slot.applied = true;
-        step_active |= 1u << d.kind;
+        step_active |= kind_bit(d.kind);
       }
-    } else if (d.kind == kDisturbanceForce) {
+    } else if (d.kind == Kind::kForce) {
       if (active(d, t)) {
         f = v;
-        step_active |= 1u << d.kind;
+        step_active |= kind_bit(d.kind);
       }
-    } else if (d.kind == kDisturbancePayload) {
+    } else if (d.kind == Kind::kPayload) {
       const bool on = active(d, t);
       if (on && !slot.applied) {
         const double i = 1e-4 * d.magnitude;  // a compact mass: small own inertia
@@ -508,7 +514,7 @@ void SimCore::Impl::apply_disturbance_forces(double t_s) {
         payload_kg = 0;
         slot.used = false;
       }
-      if (on) step_active |= 1u << d.kind;
+      if (on) step_active |= kind_bit(d.kind);
     }
     if (f.squaredNorm() > 0) {
       mb->addBaseForce(bt(f));
@@ -518,7 +524,7 @@ void SimCore::Impl::apply_disturbance_forces(double t_s) {
   }
 }
 
-void SimCore::Impl::substep(const ActuatorTargets& cmd) {
+void SimCore::Impl::substep(const data::ActuatorTargets& cmd) {
   update_closure_targets();
   for (int s = 0; s < 2; ++s) {
     const double q = hip_q(s), qd = hip_qd(s);
@@ -629,7 +635,7 @@ double SimCore::Impl::closure_error(int s) const {
 }
 
 void SimCore::Impl::update_ground_truth() {
-  GroundTruth& g = gt;
+  data::GroundTruth& g = gt;
   g.header.stamp_ns = t_ns;
   g.header.seq = seq;
   const Eigen::Matrix3d R = base_rot();
@@ -726,17 +732,18 @@ void SimCore::Impl::update_sensors(bool new_step) {
   for (auto& b : bias_vec) b.setZero();
   for (const auto& slot : dist) {
     if (!slot.used) continue;
-    const Disturbance& d = slot.d;
-    if (d.kind < kDisturbanceSensorDropout || d.kind > kDisturbanceSensorNoise) continue;
-    if (d.sensor > kSensorTof || !active(d, t_ns)) continue;
-    step_active |= 1u << d.kind;
-    if (d.kind == kDisturbanceSensorDropout && d.sensor == kSensorImu) imu_dropped = true;
-    if (d.kind == kDisturbanceSensorBias) {
-      bias_vec[d.sensor] += Eigen::Vector3d(d.vector[0], d.vector[1], d.vector[2]);
-      bias_mag[d.sensor] += d.magnitude;
+    const data::Disturbance& d = slot.d;
+    if (d.kind < Kind::kSensorDropout || d.kind > Kind::kSensorNoise) continue;
+    if (d.sensor > Sensor::kTof || !active(d, t_ns)) continue;
+    step_active |= kind_bit(d.kind);
+    if (d.kind == Kind::kSensorDropout && d.sensor == Sensor::kImu) imu_dropped = true;
+    if (d.kind == Kind::kSensorBias) {
+      bias_vec[sensor_index(d.sensor)] += Eigen::Vector3d(d.vector[0], d.vector[1], d.vector[2]);
+      bias_mag[sensor_index(d.sensor)] += d.magnitude;
     }
-    if (d.kind == kDisturbanceSensorNoise) {
-      extra_noise[d.sensor] = std::max(extra_noise[d.sensor], d.magnitude);
+    if (d.kind == Kind::kSensorNoise) {
+      extra_noise[sensor_index(d.sensor)] =
+          std::max(extra_noise[sensor_index(d.sensor)], d.magnitude);
     }
   }
   const double dt = 1e-9 * static_cast<double>(control_dt_ns);
@@ -762,20 +769,23 @@ void SimCore::Impl::update_sensors(bool new_step) {
     imu.header.stamp_ns = t_ns;
     imu.header.seq = seq;
     // The first sample after a dropout tells the reader that samples were lost.
-    imu.status = imu_dropout_prev && !imu_dropped ? kImuStatusSampleMissed : kImuStatusOk;
+    imu.status =
+        imu_dropout_prev && !imu_dropped ? data::ImuStatus::kSampleMissed : data::ImuStatus::kOk;
     imu_dropout_prev = imu_dropped;
     for (int i = 0; i < 3; ++i) {
       double g = w[i] + gyro_bias[i] + rng.normal(cfg.imu.gyro_noise_std_rad_s) +
-                 bias_vec[kSensorImu][i] + rng.normal(extra_noise[kSensorImu]);
+                 bias_vec[sensor_index(Sensor::kImu)][i] +
+                 rng.normal(extra_noise[sensor_index(Sensor::kImu)]);
       double a = f[i] + accel_bias[i] + rng.normal(cfg.imu.accel_noise_std_m_s2) +
-                 bias_mag[kSensorImu] + rng.normal(extra_noise[kSensorImu]);
+                 bias_mag[sensor_index(Sensor::kImu)] +
+                 rng.normal(extra_noise[sensor_index(Sensor::kImu)]);
       if (std::abs(g) > cfg.imu.gyro_range_rad_s) {
         g = std::copysign(cfg.imu.gyro_range_rad_s, g);
-        imu.status |= kImuStatusGyroSaturated;
+        imu.status |= data::ImuStatus::kGyroSaturated;
       }
       if (std::abs(a) > cfg.imu.accel_range_m_s2) {
         a = std::copysign(cfg.imu.accel_range_m_s2, a);
-        imu.status |= kImuStatusAccelSaturated;
+        imu.status |= data::ImuStatus::kAccelSaturated;
       }
       imu.angular_velocity_rad_s[i] = g;
       imu.linear_acceleration_m_s2[i] = a;
@@ -798,13 +808,13 @@ void SimCore::Impl::update_sensors(bool new_step) {
       for (int i = win; i > 0; --i) h[i] = h[i - 1];
       h[0] = quant;
       const double vel = (h[0] - h[win]) / (win * dt);
-      const double n = extra_noise[kSensorWheel];
+      const double n = extra_noise[sensor_index(Sensor::kWheel)];
       wheel.position_rad[s] = quant + rng.normal(n);
-      wheel.velocity_rad_s[s] = vel + bias_vec[kSensorWheel][s] + rng.normal(n);
+      wheel.velocity_rad_s[s] = vel + bias_vec[sensor_index(Sensor::kWheel)][s] + rng.normal(n);
       wheel.torque_nm[s] = wheel_tau[s] + rng.normal(cfg.wheel_encoder.torque_noise_std_nm);
       wheel.bus_voltage_v[s] = cfg.wheel_encoder.bus_voltage_v;
-      const bool enabled = applied.wheel_mode != kWheelModeDisabled;
-      wheel.drive_state[s] = enabled ? kDriveStateEnabled : kDriveStateDisabled;
+      const bool enabled = applied.wheel_mode != data::WheelMode::kDisabled;
+      wheel.drive_state[s] = enabled ? data::DriveState::kEnabled : data::DriveState::kDisabled;
       wheel.statusword[s] = enabled ? 0x0037 : 0x0040;
       wheel.error_code[s] = 0;
     }
@@ -816,18 +826,23 @@ void SimCore::Impl::update_sensors(bool new_step) {
     hip.header.stamp_ns = t_ns;
     hip.header.seq = seq;
     for (int s = 0; s < 2; ++s) {
-      const double n = extra_noise[kSensorHip];
-      hip.position_rad[s] =
-          std::round(hip_q(s) / res) * res + bias_vec[kSensorHip][s] + rng.normal(n);
+      const double n = extra_noise[sensor_index(Sensor::kHip)];
+      hip.position_rad[s] = std::round(hip_q(s) / res) * res +
+                            bias_vec[sensor_index(Sensor::kHip)][s] + rng.normal(n);
       hip.velocity_rad_s[s] =
           hip_qd(s) + rng.normal(cfg.hip_sensor.velocity_noise_std_rad_s) + rng.normal(n);
       hip.torque_nm[s] =
           hip_tau[s] + rng.normal(cfg.hip_sensor.torque_noise_std_nm) + rng.normal(n);
       hip.temperature_c[s] = cfg.hip_sensor.temperature_c;
       hip.error_code[s] = 0;
-      hip.mode[s] = applied.hip_mode[s] <= kHipModeDamping ? applied.hip_mode[s] : kHipModeDisabled;
-      hip.drive_state[s] =
-          hip.mode[s] == kHipModeDisabled ? kDriveStateDisabled : kDriveStateEnabled;
+      // HipState.mode is the integer of the mode executed; an unknown commanded mode acts as
+      // DISABLED (actuators.hpp).
+      hip.mode[s] = data::to_underlying(applied.hip_mode[s] <= data::HipMode::kDamping
+                                            ? applied.hip_mode[s]
+                                            : data::HipMode::kDisabled);
+      hip.drive_state[s] = hip.mode[s] == data::to_underlying(data::HipMode::kDisabled)
+                               ? data::DriveState::kDisabled
+                               : data::DriveState::kEnabled;
     }
   }
 
@@ -848,11 +863,12 @@ void SimCore::Impl::update_sensors(bool new_step) {
       world->rayTest(bt(from), bt(to), cb);
       // Noise is drawn for every sensor every sample so the random sequence does not depend on
       // what the rays hit.
-      const double noise = rng.normal(cfg.tof.noise_std_m) + rng.normal(extra_noise[kSensorTof]);
+      const double noise =
+          rng.normal(cfg.tof.noise_std_m) + rng.normal(extra_noise[sensor_index(Sensor::kTof)]);
       tof.distance_m[i] = 0;
       if (cb.hasHit()) {
         const double d = cb.m_closestHitFraction * cfg.tof.max_range_m + noise +
-                         (i < 3 ? bias_vec[kSensorTof][i] : 0.0);
+                         (i < 3 ? bias_vec[sensor_index(Sensor::kTof)][i] : 0.0);
         if (d >= cfg.tof.min_range_m && d <= cfg.tof.max_range_m) {
           tof.distance_m[i] = static_cast<float>(d);
           tof.valid_mask |= static_cast<std::uint8_t>(1u << i);
@@ -886,9 +902,9 @@ SimCore::SimCore(const model::RobotParams& robot, const SimConfig& sim, const Wo
   m.place(initial);
   if (initial.settle_s > 0) {
     // Resting states settle with the hips holding their angle and the wheels free.
-    ActuatorTargets hold{};
+    data::ActuatorTargets hold{};
     const double q = m.hip_q(0);
-    hold.hip_mode = {kHipModePosition, kHipModePosition};
+    hold.hip_mode = {data::HipMode::kPosition, data::HipMode::kPosition};
     hold.hip_position_rad = {q, q};
     m.settle(initial.settle_s, hold);
     for (int s = 0; s < 2; ++s) m.mb->setJointPos(wheel_link(s), 0);
@@ -907,7 +923,7 @@ SimCore::~SimCore() {
   for (auto& s : m.statics) m.world->removeCollisionObject(s.get());
 }
 
-void SimCore::step(const ActuatorTargets& cmd) noexcept {
+void SimCore::step(const data::ActuatorTargets& cmd) noexcept {
   Impl& m = *impl_;
   m.history[m.history_count % kCommandHistory] = cmd;
   ++m.history_count;
@@ -916,17 +932,17 @@ void SimCore::step(const ActuatorTargets& cmd) noexcept {
   int delay = 0;
   for (const auto& slot : m.dist) {
     if (!slot.used || !m.active(slot.d, m.t_ns)) continue;
-    if (slot.d.kind == kDisturbanceCommandDrop) drop = true;
-    if (slot.d.kind == kDisturbanceCommandDelay) {
+    if (slot.d.kind == Kind::kCommandDrop) drop = true;
+    if (slot.d.kind == Kind::kCommandDelay) {
       delay = std::max(delay,
                        static_cast<int>(std::clamp(slot.d.magnitude, 0.0, kCommandHistory - 1.0)));
     }
   }
   m.step_active = 0;
   if (drop) {
-    m.step_active |= 1u << kDisturbanceCommandDrop;  // the drives keep the last command
+    m.step_active |= kind_bit(Kind::kCommandDrop);  // the drives keep the last command
   } else if (delay > 0) {
-    m.step_active |= 1u << kDisturbanceCommandDelay;
+    m.step_active |= kind_bit(Kind::kCommandDelay);
     if (m.history_count > static_cast<std::uint64_t>(delay)) {
       m.applied = m.history[(m.history_count - 1 - delay) % kCommandHistory];
     }
@@ -941,8 +957,8 @@ void SimCore::step(const ActuatorTargets& cmd) noexcept {
   // Free the slots of finished disturbances.
   for (auto& slot : m.dist) {
     if (!slot.used) continue;
-    const Disturbance& d = slot.d;
-    const bool once = d.kind == kDisturbanceImpulse || d.kind == kDisturbancePayload;
+    const data::Disturbance& d = slot.d;
+    const bool once = d.kind == Kind::kImpulse || d.kind == Kind::kPayload;
     if (once ? (slot.applied && d.duration_ns <= 0)
              : (d.duration_ns > 0 && m.t_ns >= d.start_ns + d.duration_ns)) {
       slot.used = false;
@@ -963,21 +979,21 @@ void SimCore::step_physics_only() noexcept {
 
 std::int64_t SimCore::time_ns() const noexcept { return impl_->t_ns; }
 std::uint64_t SimCore::step_count() const noexcept { return impl_->steps; }
-const Imu& SimCore::imu() const noexcept { return impl_->imu; }
-const WheelState& SimCore::wheel_state() const noexcept { return impl_->wheel; }
-const HipState& SimCore::hip_state() const noexcept { return impl_->hip; }
-const Tof& SimCore::tof() const noexcept { return impl_->tof; }
+const data::Imu& SimCore::imu() const noexcept { return impl_->imu; }
+const data::WheelState& SimCore::wheel_state() const noexcept { return impl_->wheel; }
+const data::HipState& SimCore::hip_state() const noexcept { return impl_->hip; }
+const data::Tof& SimCore::tof() const noexcept { return impl_->tof; }
 bool SimCore::tof_due() const noexcept {
   return impl_->steps % static_cast<std::uint64_t>(impl_->tof_every) == 0;
 }
-const GroundTruth& SimCore::ground_truth() const noexcept { return impl_->gt; }
+const data::GroundTruth& SimCore::ground_truth() const noexcept { return impl_->gt; }
 const model::LegKinematics& SimCore::kinematics() const noexcept { return impl_->kin; }
 const model::RobotParams& SimCore::robot() const noexcept { return impl_->robot; }
 const SimConfig& SimCore::config() const noexcept { return impl_->cfg; }
 
-bool SimCore::sensor_available(std::uint8_t sensor) const noexcept {
+bool SimCore::sensor_available(data::Sensor sensor) const noexcept {
   for (const auto& slot : impl_->dist) {
-    if (slot.used && slot.d.kind == kDisturbanceSensorDropout && slot.d.sensor == sensor &&
+    if (slot.used && slot.d.kind == Kind::kSensorDropout && slot.d.sensor == sensor &&
         impl_->active(slot.d, impl_->t_ns)) {
       return false;
     }
@@ -985,19 +1001,18 @@ bool SimCore::sensor_available(std::uint8_t sensor) const noexcept {
   return true;
 }
 
-bool SimCore::apply_disturbance(const Disturbance& d) noexcept {
-  if (d.kind > kDisturbanceCommandDelay) return false;
+bool SimCore::apply_disturbance(const data::Disturbance& d) noexcept {
+  if (d.kind > Kind::kCommandDelay) return false;
   for (double v : d.vector)
     if (!std::isfinite(v)) return false;
   for (double v : d.point_body_m)
     if (!std::isfinite(v)) return false;
   if (!std::isfinite(d.magnitude) || d.duration_ns < 0) return false;
-  if (d.kind >= kDisturbanceSensorDropout && d.kind <= kDisturbanceSensorNoise &&
-      d.sensor > kSensorTof) {
+  if (d.kind >= Kind::kSensorDropout && d.kind <= Kind::kSensorNoise && d.sensor > Sensor::kTof) {
     return false;
   }
-  if (d.kind == kDisturbancePayload && !(d.magnitude > 0)) return false;
-  if (d.kind == kDisturbanceForce && d.duration_ns <= 0) return false;
+  if (d.kind == Kind::kPayload && !(d.magnitude > 0)) return false;
+  if (d.kind == Kind::kForce && d.duration_ns <= 0) return false;
   for (auto& slot : impl_->dist) {
     if (!slot.used) {
       slot.used = true;
@@ -1075,7 +1090,7 @@ LegDebug SimCore::leg(int side) const noexcept {
   return d;
 }
 
-const ActuatorTargets& SimCore::applied_command() const noexcept { return impl_->applied; }
+const data::ActuatorTargets& SimCore::applied_command() const noexcept { return impl_->applied; }
 
 const ContactSet& SimCore::contacts() const noexcept { return impl_->contact_set; }
 

@@ -41,8 +41,8 @@ TEST(Allocation, StepDoesNotAllocateOnceWarm) {
   const SimSetup s = test::setup("standing");
   auto core = test::make_core(s, 2);
   test::StandInBalancer ctrl(*core, core->leg(0).hip_angle_rad);
-  Disturbance push;
-  push.kind = kDisturbanceForce;
+  data::Disturbance push;
+  push.kind = data::DisturbanceKind::kForce;
   push.start_ns = 600'000'000;
   push.duration_ns = 200'000'000;
   push.vector = {5.0, 0.0, 0.0};

@@ -23,7 +23,7 @@ TEST(SimConfig, RepositoryFilesLoad) {
     const SimSetup s = load_sim_setup(f, "standing");
     // Every world builds and steps.
     SimCore core(s.robot, s.sim, s.world, s.initial, 1);
-    for (int i = 0; i < 20; ++i) core.step(ActuatorTargets{});
+    for (int i = 0; i < 20; ++i) core.step(data::ActuatorTargets{});
     EXPECT_TRUE(core.state_finite()) << world;
   }
   const SimSetup s = load_sim_setup({}, "standing");
@@ -75,7 +75,8 @@ TEST(SimConfig, ErrorsNameFileLineAndKey) {
   // An unknown initial state.
   EXPECT_NE(error_of({}, "handstand").find("handstand"), std::string::npos);
   // A bumper with a zero edge: named by its key.
-  const std::string e3 = error_of({"sim.geometry.bumpers=[{center_m: [0.2, 0, 0], size_m: [0.1, 0, 0.03]}]"});
+  const std::string e3 =
+      error_of({"sim.geometry.bumpers=[{center_m: [0.2, 0, 0], size_m: [0.1, 0, 0.03]}]"});
   EXPECT_NE(e3.find("size_m: every edge must be > 0"), std::string::npos) << e3;
   // A bad world file: the message points at its file and line.
   const std::string path = ::testing::TempDir() + "bad_world.yaml";

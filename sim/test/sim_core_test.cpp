@@ -26,8 +26,8 @@ std::uint64_t balanced_run(std::uint64_t seed, int steps, double* max_tilt = nul
   const SimSetup s = setup("standing");
   auto core = make_core(s, seed);
   StandInBalancer ctrl(*core, core->leg(0).hip_angle_rad);
-  Disturbance hit;
-  hit.kind = kDisturbanceImpulse;
+  data::Disturbance hit;
+  hit.kind = data::DisturbanceKind::kImpulse;
   hit.start_ns = 1'000'000'000;
   hit.vector = {2.0, 0.5, 0.0};
   hit.point_body_m = {0.1, 0.0, 0.1};
@@ -77,7 +77,7 @@ TEST(Contact, NoSpuriousWheelSlipWhileBalancingAtStandstill) {
 enum class Resting { kNone, kLaying, kSitting, kPlanking, kSideways };
 
 // The paper's resting positions (IV-C) from the ground truth: tilt and what touches the floor.
-Resting classify(const GroundTruth& g) {
+Resting classify(const data::GroundTruth& g) {
   if (std::abs(g.roll_rad) > 0.6) {
     return (g.wheel_contact[0] != g.wheel_contact[1]) ? Resting::kSideways : Resting::kNone;
   }
@@ -88,7 +88,7 @@ Resting classify(const GroundTruth& g) {
   return Resting::kNone;
 }
 
-bool at_rest(const GroundTruth& g) {
+bool at_rest(const data::GroundTruth& g) {
   const double v = std::hypot(g.linear_velocity_m_s[0], g.linear_velocity_m_s[1]);
   const double w = std::hypot(std::hypot(g.angular_velocity_rad_s[0], g.angular_velocity_rad_s[1]),
                               g.angular_velocity_rad_s[2]);
@@ -98,10 +98,10 @@ bool at_rest(const GroundTruth& g) {
 TEST(Resting, ZeroTorqueFromStandingFallsIntoARestingPosition) {
   const SimSetup s = setup("standing");
   auto core = make_core(s, 1);
-  const ActuatorTargets off{};  // every drive disabled: no torque anywhere
+  const data::ActuatorTargets off{};  // every drive disabled: no torque anywhere
   for (int i = 0; i < 6000; ++i) core->step(off);
   EXPECT_TRUE(core->state_finite());
-  const GroundTruth& g = core->ground_truth();
+  const data::GroundTruth& g = core->ground_truth();
   EXPECT_TRUE(at_rest(g));
   EXPECT_TRUE(g.body_contact);
   EXPECT_NE(classify(g), Resting::kNone) << "theta " << g.theta_rad << " roll " << g.roll_rad;
@@ -121,14 +121,14 @@ TEST(Resting, EachInitialRestingPositionIsStable) {
   for (const auto& c : cases) {
     const SimSetup s = setup(c.name);
     auto core = make_core(s, 1);
-    const GroundTruth g0 = core->ground_truth();
+    const data::GroundTruth g0 = core->ground_truth();
     EXPECT_EQ(classify(g0), c.expected)
         << c.name << " theta " << g0.theta_rad << " roll " << g0.roll_rad;
     const double q = core->leg(0).hip_angle_rad;
-    ActuatorTargets hold = hold_hips(q);
-    hold.wheel_mode = kWheelModeDisabled;
+    data::ActuatorTargets hold = hold_hips(q);
+    hold.wheel_mode = data::WheelMode::kDisabled;
     for (int i = 0; i < 2000; ++i) core->step(hold);
-    const GroundTruth& g = core->ground_truth();
+    const data::GroundTruth& g = core->ground_truth();
     EXPECT_TRUE(at_rest(g)) << c.name;
     EXPECT_EQ(classify(g), c.expected) << c.name;
     EXPECT_NEAR(g.theta_rad, g0.theta_rad, 0.03) << c.name;
@@ -149,11 +149,11 @@ TEST(Resting, CrouchedPosturesAreWithinTheWheelsReach) {
     const double q0 = core->leg(0).hip_angle_rad;
     const double qc = core->kinematics().hip_angle_for_height(0.31);
     for (int i = 0; i < 1500; ++i) {
-      ActuatorTargets c = hold_hips(q0 + (qc - q0) * std::min(1.0, i / 500.0));
-      c.wheel_mode = kWheelModeDisabled;
+      data::ActuatorTargets c = hold_hips(q0 + (qc - q0) * std::min(1.0, i / 500.0));
+      c.wheel_mode = data::WheelMode::kDisabled;
       core->step(c);
     }
-    const GroundTruth& g = core->ground_truth();
+    const data::GroundTruth& g = core->ground_truth();
     EXPECT_TRUE(at_rest(g)) << name;
     EXPECT_TRUE(g.wheel_contact[0] && g.wheel_contact[1]) << name;
     EXPECT_TRUE(g.body_contact) << name;
@@ -168,11 +168,11 @@ TEST(Resting, CrouchedPosturesAreWithinTheWheelsReach) {
   const double q_out = s.robot.hip_angle_max_rad;
   const double q0 = core->leg(0).hip_angle_rad;
   for (int i = 0; i < 2000; ++i) {
-    ActuatorTargets c = hold_hips(i < 600 ? q_out : q0);
-    c.wheel_mode = kWheelModeDisabled;
+    data::ActuatorTargets c = hold_hips(i < 600 ? q_out : q0);
+    c.wheel_mode = data::WheelMode::kDisabled;
     core->step(c);
   }
-  const GroundTruth& g = core->ground_truth();
+  const data::GroundTruth& g = core->ground_truth();
   EXPECT_TRUE(g.wheel_contact[0] && g.wheel_contact[1]);
   EXPECT_GT(g.theta_rad, -0.85);
   EXPECT_LT(g.theta_rad, -0.6);
@@ -182,8 +182,8 @@ TEST(Sensors, ImuAtRestReadsGravityAndNoRotation) {
   const SimSetup s = setup("laying");  // resting on its back
   auto core = make_core(s, 5);
   const double q = core->leg(0).hip_angle_rad;
-  ActuatorTargets hold = hold_hips(q);
-  hold.wheel_mode = kWheelModeDisabled;
+  data::ActuatorTargets hold = hold_hips(q);
+  hold.wheel_mode = data::WheelMode::kDisabled;
   Eigen::Vector3d acc = Eigen::Vector3d::Zero(), gyro = Eigen::Vector3d::Zero();
   Eigen::Vector3d truth = Eigen::Vector3d::Zero();
   const int n = 500;
@@ -205,13 +205,13 @@ TEST(Sensors, ImuAtRestReadsGravityAndNoRotation) {
   // At rest the gyro reads its bias (drawn per seed with gyro_bias_std per axis) and noise.
   EXPECT_LT(truth.norm(), 1e-3);
   EXPECT_LT(gyro.norm(), 5 * std::sqrt(3.0) * s.sim.imu.gyro_bias_std_rad_s);
-  EXPECT_EQ(core->imu().status, kImuStatusOk);
+  EXPECT_EQ(core->imu().status, data::ImuStatus::kOk);
 }
 
 TEST(Sensors, EncodersAreQuantised) {
   const SimSetup s = setup("airborne", {"sim.fixed_base=true"});
   auto core = make_core(s, 5);
-  ActuatorTargets c = hold_hips(core->leg(0).hip_angle_rad, 0.5);
+  data::ActuatorTargets c = hold_hips(core->leg(0).hip_angle_rad, 0.5);
   for (int i = 0; i < 50; ++i) core->step(c);
   const double res = 2 * kPi / s.sim.wheel_encoder.counts_per_rev;
   const double counts = core->wheel_state().position_rad[0] / res;
@@ -224,19 +224,21 @@ TEST(Sensors, TofSeesTheStepAtItsGeometricDistance) {
   const SimSetup s = setup("before_step_10cm", {}, "step_10cm");
   auto core = make_core(s, 9);
   ASSERT_TRUE(core->tof_due());
-  const Tof& t = core->tof();
+  const data::Tof& t = core->tof();
   ASSERT_EQ(t.num_sensors, 2);
   // Hand calculation: the ray from the sensor, down its axis, meets the floor before the step,
   // the step's face (x = 1.5) or its top (z = 0.10).
-  const GroundTruth& g = core->ground_truth();
+  const data::GroundTruth& g = core->ground_truth();
   for (int i = 0; i < 2; ++i) {
     const auto& sc = s.sim.tof.sensors[i];
     const Eigen::Vector3d o = Eigen::Vector3d(g.position_m[0], g.position_m[1], g.position_m[2]) +
                               sc.position_body_m;  // upright at start, yaw 0
     const Eigen::Vector3d d = sc.direction_body;
     double dist = (1.5 - o.x()) / d.x();
-    if (o.z() + dist * d.z() < 0.0) dist = o.z() / -d.z();
-    else if (o.z() + dist * d.z() > 0.10) dist = (0.10 - o.z()) / d.z();
+    if (o.z() + dist * d.z() < 0.0)
+      dist = o.z() / -d.z();
+    else if (o.z() + dist * d.z() > 0.10)
+      dist = (0.10 - o.z()) / d.z();
     ASSERT_TRUE(t.valid_mask & (1u << i));
     EXPECT_NEAR(t.distance_m[i], dist, 4 * s.sim.tof.noise_std_m) << "sensor " << i;
   }
@@ -247,7 +249,7 @@ TEST(Sensors, TofSeesTheStepAtItsGeometricDistance) {
   const SimSetup sf = setup("standing");
   auto flat = make_core(sf, 9);
   ASSERT_EQ(flat->tof().valid_mask, 3);
-  const GroundTruth& gf = flat->ground_truth();
+  const data::GroundTruth& gf = flat->ground_truth();
   for (int i = 0; i < 2; ++i) {
     const auto& sc = sf.sim.tof.sensors[i];
     const double z = gf.position_m[2] + sc.position_body_m.z();
@@ -261,7 +263,7 @@ TEST(World, ObstaclesAreSolid) {
   s.initial.position_xy_m = {2.5, 0.0};
   s.initial.drop_height_m = 0.2;
   auto core = make_core(s, 1);
-  const ActuatorTargets off{};
+  const data::ActuatorTargets off{};
   for (int i = 0; i < 2000; ++i) core->step(off);
   EXPECT_NEAR(core->ground_truth().lowest_point_z_m, 0.10, 0.003);
   EXPECT_TRUE(core->ground_truth().wheel_contact[0] || core->ground_truth().body_contact);
@@ -271,14 +273,14 @@ TEST(Disturbances, ImpulseAndForceChangeMomentumAsStated) {
   const SimSetup s = setup("airborne");
   auto core = make_core(s, 1);
   const double m = core->total_mass();
-  const ActuatorTargets hold = hold_hips(core->leg(0).hip_angle_rad);
-  Disturbance imp;
-  imp.kind = kDisturbanceImpulse;
+  const data::ActuatorTargets hold = hold_hips(core->leg(0).hip_angle_rad);
+  data::Disturbance imp;
+  imp.kind = data::DisturbanceKind::kImpulse;
   imp.start_ns = 20'000'000;
   imp.vector = {3.0, 0.0, 0.0};
   imp.point_body_m = {0.0, 0.0, 0.1};
-  Disturbance push;
-  push.kind = kDisturbanceForce;
+  data::Disturbance push;
+  push.kind = data::DisturbanceKind::kForce;
   push.start_ns = 100'000'000;
   push.duration_ns = 100'000'000;
   push.vector = {0.0, 20.0, 0.0};
@@ -303,8 +305,8 @@ TEST(Disturbances, ImpulseAndForceChangeMomentumAsStated) {
   bool saw_force = false;
   for (int i = 0; i < 250; ++i) {
     core->step(hold);
-    const GroundTruth& g = core->ground_truth();
-    if (g.active_disturbances & (1u << kDisturbanceForce)) {
+    const data::GroundTruth& g = core->ground_truth();
+    if (g.active_disturbances & (1u << data::to_underlying(data::DisturbanceKind::kForce))) {
       saw_force = true;
       EXPECT_NEAR(g.external_force_n[1], 20.0, 1e-9);
     }
@@ -321,13 +323,13 @@ TEST(Disturbances, PayloadAddsMassAtItsPoint) {
   auto core = make_core(s, 1);
   const double m0 = core->total_mass();
   const Eigen::Vector3d c0 = core->center_of_mass();
-  Disturbance p;
-  p.kind = kDisturbancePayload;
+  data::Disturbance p;
+  p.kind = data::DisturbanceKind::kPayload;
   p.start_ns = 5'000'000;
   p.magnitude = 2.0;
   p.point_body_m = {0.1, 0.0, 0.1};
   ASSERT_TRUE(core->apply_disturbance(p));
-  const ActuatorTargets hold = hold_hips(core->leg(0).hip_angle_rad);
+  const data::ActuatorTargets hold = hold_hips(core->leg(0).hip_angle_rad);
   for (int i = 0; i < 10; ++i) core->step(hold);
   EXPECT_NEAR(core->total_mass(), m0 + 2.0, 1e-6);
   EXPECT_DOUBLE_EQ(core->ground_truth().payload_kg, 2.0);
@@ -342,15 +344,15 @@ TEST(Disturbances, PayloadAddsMassAtItsPoint) {
 TEST(Disturbances, SensorFaults) {
   const SimSetup s = setup("standing");
   auto core = make_core(s, 1);
-  const ActuatorTargets hold = hold_hips(core->leg(0).hip_angle_rad);
-  Disturbance drop;
-  drop.kind = kDisturbanceSensorDropout;
-  drop.sensor = kSensorWheel;
+  const data::ActuatorTargets hold = hold_hips(core->leg(0).hip_angle_rad);
+  data::Disturbance drop;
+  drop.kind = data::DisturbanceKind::kSensorDropout;
+  drop.sensor = data::Sensor::kWheel;
   drop.start_ns = 10'000'000;
   drop.duration_ns = 5'000'000;
-  Disturbance bias;
-  bias.kind = kDisturbanceSensorBias;
-  bias.sensor = kSensorImu;
+  data::Disturbance bias;
+  bias.kind = data::DisturbanceKind::kSensorBias;
+  bias.sensor = data::Sensor::kImu;
   bias.start_ns = 20'000'000;
   bias.duration_ns = 10'000'000;
   bias.vector = {0.0, 0.5, 0.0};
@@ -359,8 +361,9 @@ TEST(Disturbances, SensorFaults) {
   for (int i = 0; i < 40; ++i) {
     core->step(hold);
     const std::int64_t t = core->time_ns();
-    EXPECT_EQ(core->sensor_available(kSensorWheel), !(t >= 10'000'000 && t < 15'000'000)) << t;
-    EXPECT_TRUE(core->sensor_available(kSensorImu));
+    EXPECT_EQ(core->sensor_available(data::Sensor::kWheel), !(t >= 10'000'000 && t < 15'000'000))
+        << t;
+    EXPECT_TRUE(core->sensor_available(data::Sensor::kImu));
     const double gyro_y = core->imu().angular_velocity_rad_s[1];
     const double truth = core->ground_truth().theta_dot_rad_s;
     if (t >= 20'000'000 && t < 30'000'000) {
@@ -369,9 +372,9 @@ TEST(Disturbances, SensorFaults) {
       EXPECT_NEAR(gyro_y - truth, 0.0, 0.02) << t;
     }
   }
-  Disturbance noise;
-  noise.kind = kDisturbanceSensorNoise;
-  noise.sensor = kSensorHip;
+  data::Disturbance noise;
+  noise.kind = data::DisturbanceKind::kSensorNoise;
+  noise.sensor = data::Sensor::kHip;
   noise.start_ns = core->time_ns();
   noise.duration_ns = 100'000'000;
   noise.magnitude = 0.2;
@@ -389,12 +392,12 @@ TEST(Disturbances, CommandDropHoldsAndDelayShifts) {
   const SimSetup s = setup("airborne", {"sim.fixed_base=true"});
   auto core = make_core(s, 1);
   const double q = core->leg(0).hip_angle_rad;
-  Disturbance drop;
-  drop.kind = kDisturbanceCommandDrop;
+  data::Disturbance drop;
+  drop.kind = data::DisturbanceKind::kCommandDrop;
   drop.start_ns = 5'000'000;
   drop.duration_ns = 5'000'000;
-  Disturbance delay;
-  delay.kind = kDisturbanceCommandDelay;
+  data::Disturbance delay;
+  delay.kind = data::DisturbanceKind::kCommandDelay;
   delay.start_ns = 20'000'000;
   delay.duration_ns = 10'000'000;
   delay.magnitude = 3;
@@ -417,10 +420,10 @@ TEST(Disturbances, CommandDropHoldsAndDelayShifts) {
 
 TEST(Disturbances, MalformedOnesAreRefused) {
   auto core = make_core(setup("standing"), 1);
-  Disturbance d;
-  d.kind = 42;
+  data::Disturbance d;
+  d.kind = static_cast<data::DisturbanceKind>(42);
   EXPECT_FALSE(core->apply_disturbance(d));
-  d.kind = kDisturbanceForce;
+  d.kind = data::DisturbanceKind::kForce;
   d.duration_ns = 0;  // a force needs a duration
   EXPECT_FALSE(core->apply_disturbance(d));
   d.duration_ns = 1000;
@@ -430,7 +433,7 @@ TEST(Disturbances, MalformedOnesAreRefused) {
 
 TEST(Commands, NonFiniteCommandsGiveZeroTorque) {
   auto core = make_core(setup("airborne", {"sim.fixed_base=true"}), 1);
-  ActuatorTargets c = hold_hips(std::nan(""), std::nan(""));
+  data::ActuatorTargets c = hold_hips(std::nan(""), std::nan(""));
   core->step(c);
   EXPECT_EQ(core->leg(0).hip_torque_nm, 0.0);
   EXPECT_EQ(core->leg(0).wheel_torque_nm, 0.0);

@@ -60,7 +60,7 @@ TEST(WheelDrive, TorqueAcceleratesWheelAsItsInertiaSays) {
   const SimSetup s = rig();
   auto core = make_core(s);
   const double q = core->leg(0).hip_angle_rad;
-  ActuatorTargets c = hold_hips(q);
+  data::ActuatorTargets c = hold_hips(q);
   for (int i = 0; i < 300; ++i) core->step(c);  // let the legs settle on the hip drives
   c.wheel_torque_nm = {2.0, -1.0};
   const int n = 20;
@@ -80,7 +80,7 @@ TEST(WheelDrive, TorqueAndSpeedLimitsHold) {
   const SimSetup s = rig();
   auto core = make_core(s);
   const double q = core->leg(0).hip_angle_rad;
-  ActuatorTargets c = hold_hips(q);
+  data::ActuatorTargets c = hold_hips(q);
   c.wheel_torque_nm = {10.0, 10.0};           // far beyond the 3.5 Nm motor
   for (int i = 0; i < 5; ++i) core->step(c);  // past the drive's torque lag
   EXPECT_NEAR(core->leg(0).wheel_torque_nm, s.robot.wheel_motor.peak_torque_nm, 1e-3);
@@ -111,7 +111,7 @@ TEST(HipDrive, PositionModeReachesTarget) {
   auto core = make_core(s);
   const double start = core->leg(0).hip_angle_rad;
   for (double target : {start - 0.4, start + 0.2}) {
-    ActuatorTargets c = hold_hips(target);
+    data::ActuatorTargets c = hold_hips(target);
     for (int i = 0; i < 600; ++i) core->step(c);
     // tau_pd + spring + gravity = 0 at rest: q = target + (spring(q) + gravity(q)) / kp.
     const auto& kin = core->kinematics();
@@ -131,8 +131,8 @@ TEST(HipDrive, TorqueAndSpeedLimitsHold) {
   s.initial.has_hip_angle = true;
   s.initial.hip_angle_rad = s.robot.hip_angle_max_rad - 0.02;
   auto core = make_core(s);
-  ActuatorTargets c{};
-  c.hip_mode = {kHipModeTorque, kHipModeTorque};
+  data::ActuatorTargets c{};
+  c.hip_mode = {data::HipMode::kTorque, data::HipMode::kTorque};
   c.hip_torque_ff_nm = {-100.0, -100.0};  // retract, against the knee spring
   for (int i = 0; i < 25; ++i) {  // past the drive's torque lag, still below the corner speed
     core->step(c);
@@ -221,13 +221,13 @@ TEST(Leg, ClosureHoldsThroughAHardLanding) {
   s.initial.drop_height_m = 0.5;
   auto core = make_core(s);
   const double q = core->leg(0).hip_angle_rad;
-  ActuatorTargets c = hold_hips(q);
-  c.wheel_mode = kWheelModeDisabled;
+  data::ActuatorTargets c = hold_hips(q);
+  c.wheel_mode = data::WheelMode::kDisabled;
   double worst = 0, peak_hip = 0;
   bool landed = false;
   for (int i = 0; i < 700; ++i) {
     core->step(c);
-    const GroundTruth& g = core->ground_truth();
+    const data::GroundTruth& g = core->ground_truth();
     worst = std::max(worst, g.linkage_closure_error_m);
     peak_hip = std::max(peak_hip, std::abs(core->leg(0).hip_torque_nm));
     landed = landed || g.wheel_contact[0];

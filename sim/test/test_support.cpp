@@ -21,11 +21,11 @@ std::unique_ptr<SimCore> make_core(const SimSetup& s, std::uint64_t seed) {
   return std::make_unique<SimCore>(s.robot, s.sim, s.world, s.initial, seed);
 }
 
-ActuatorTargets hold_hips(double q, double wheel_nm) {
-  ActuatorTargets c;
-  c.wheel_mode = kWheelModeTorque;
+data::ActuatorTargets hold_hips(double q, double wheel_nm) {
+  data::ActuatorTargets c;
+  c.wheel_mode = data::WheelMode::kTorque;
   c.wheel_torque_nm = {wheel_nm, wheel_nm};
-  c.hip_mode = {kHipModePosition, kHipModePosition};
+  c.hip_mode = {data::HipMode::kPosition, data::HipMode::kPosition};
   c.hip_position_rad = {q, q};
   return c;
 }
@@ -51,9 +51,9 @@ StandInBalancer::StandInBalancer(const SimCore& core, double hip_angle)
   K_ = (R + d.G.transpose() * P * d.G).ldlt().solve(d.G.transpose() * P * d.F);
 }
 
-ActuatorTargets StandInBalancer::update(const SimCore& core) {
-  const Imu& imu = core.imu();
-  const WheelState& w = core.wheel_state();
+data::ActuatorTargets StandInBalancer::update(const SimCore& core) {
+  const data::Imu& imu = core.imu();
+  const data::WheelState& w = core.wheel_state();
   const double rate = imu.angular_velocity_rad_s[1];
   const double acc_tilt =
       std::atan2(-imu.linear_acceleration_m_s2[0], imu.linear_acceleration_m_s2[2]);
@@ -63,7 +63,7 @@ ActuatorTargets StandInBalancer::update(const SimCore& core) {
   const double v = r_ * (0.5 * (w.velocity_rad_s[0] + w.velocity_rad_s[1]) + rate);
   const Eigen::Vector4d x(theta_ - theta_eq_, rate, v, imu.angular_velocity_rad_s[2]);
   const Eigen::Vector2d u = -K_ * x;
-  ActuatorTargets c = hold_hips(q_);
+  data::ActuatorTargets c = hold_hips(q_);
   c.wheel_torque_nm = {u[0], u[1]};
   return c;
 }

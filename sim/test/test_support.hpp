@@ -16,7 +16,7 @@ SimSetup setup(const std::string& initial_state, const std::vector<std::string>&
 std::unique_ptr<SimCore> make_core(const SimSetup& s, std::uint64_t seed = 1);
 
 // Hips holding angle q in the drive's position mode, wheels in torque mode with `wheel_nm`.
-ActuatorTargets hold_hips(double q, double wheel_nm = 0.0);
+data::ActuatorTargets hold_hips(double q, double wheel_nm = 0.0);
 
 // A stand-in balancing controller: wheel torques from tilt, tilt rate, forward velocity and yaw
 // rate with gains from a discrete LQR of the model's linearisation at the current height, hips
@@ -26,7 +26,7 @@ ActuatorTargets hold_hips(double q, double wheel_nm = 0.0);
 class StandInBalancer {
  public:
   StandInBalancer(const SimCore& core, double hip_angle);
-  ActuatorTargets update(const SimCore& core);
+  data::ActuatorTargets update(const SimCore& core);
   double tilt_estimate() const { return theta_; }
 
  private:

@@ -2,9 +2,9 @@
 // loops run faster than the 1 kHz command rate). Pure functions: no Bullet, no state.
 #pragma once
 
+#include "ascento/data/actuator.hpp"
 #include "ascento/model/robot_params.hpp"
 #include "ascento/sim/config.hpp"
-#include "ascento/sim/messages.hpp"
 
 namespace ascento::sim {
 
@@ -19,13 +19,13 @@ double limit_motor_torque(double requested_nm, double speed_rad_s,
 
 // Torque (Nm, positive drives forward) the wheel drive `side` (0 left, 1 right) applies for
 // command `cmd` at wheel speed `speed_rad_s` (relative to the leg), after limits.
-double wheel_drive_torque(const ActuatorTargets& cmd, int side, double speed_rad_s,
+double wheel_drive_torque(const data::ActuatorTargets& cmd, int side, double speed_rad_s,
                           const model::MotorLimits& limits) noexcept;
 
 // Torque (Nm, positive extends the leg) the hip drive `side` applies in the commanded mode at
 // hip angle q (rad) and speed qd (rad/s), after limits. HIP_MODE_POSITION uses the drive's own
 // gains `drive`; IMPEDANCE and DAMPING the commanded ones. Unknown modes act as DISABLED.
-double hip_drive_torque(const ActuatorTargets& cmd, int side, double q, double qd,
+double hip_drive_torque(const data::ActuatorTargets& cmd, int side, double q, double qd,
                         const HipDriveConfig& drive, const model::MotorLimits& limits) noexcept;
 
 }  // namespace ascento::sim

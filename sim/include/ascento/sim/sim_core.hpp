@@ -22,10 +22,12 @@
 #include <cstdint>
 #include <memory>
 
+#include "ascento/data/actuator.hpp"
+#include "ascento/data/sensors.hpp"
+#include "ascento/data/sim.hpp"
 #include "ascento/model/leg_kinematics.hpp"
 #include "ascento/model/robot_params.hpp"
 #include "ascento/sim/config.hpp"
-#include "ascento/sim/messages.hpp"
 
 namespace ascento::sim {
 
@@ -68,27 +70,27 @@ class SimCore {
 
   // One control period with `cmd` (subject to command drop/delay disturbances). Does not
   // allocate; non-finite command fields are treated as zero torque.
-  void step(const ActuatorTargets& cmd) noexcept;
+  void step(const data::ActuatorTargets& cmd) noexcept;
 
   std::int64_t time_ns() const noexcept;  // sim time of the current samples
   std::uint64_t step_count() const noexcept;
 
   // The samples of the current step (stamp = time_ns()). A sensor under a dropout disturbance
   // still has a sample here; sensor_available() says whether the driver would publish it.
-  const Imu& imu() const noexcept;
-  const WheelState& wheel_state() const noexcept;
-  const HipState& hip_state() const noexcept;
-  const Tof& tof() const noexcept;
+  const data::Imu& imu() const noexcept;
+  const data::WheelState& wheel_state() const noexcept;
+  const data::HipState& hip_state() const noexcept;
+  const data::Tof& tof() const noexcept;
   bool tof_due() const noexcept;  // a new ToF sample was taken at this step (sensor rate)
-  bool sensor_available(std::uint8_t sensor) const noexcept;  // kSensor*
-  const GroundTruth& ground_truth() const noexcept;
+  bool sensor_available(data::Sensor sensor) const noexcept;
+  const data::GroundTruth& ground_truth() const noexcept;
   // The command the drives executed in the last step (after command drop/delay faults).
-  const ActuatorTargets& applied_command() const noexcept;
+  const data::ActuatorTargets& applied_command() const noexcept;
 
   // Queues a disturbance (kinds of sim.idl) to apply at its start_ns. Returns false (and
   // ignores it) if it is malformed or the queue (64 entries) is full. Expired entries free their
   // slot. Impulses are applied as a force over the first physics substep at or after start_ns.
-  bool apply_disturbance(const Disturbance& d) noexcept;
+  bool apply_disturbance(const data::Disturbance& d) noexcept;
 
   // False once any body or joint state is not finite (the physics has failed): the caller
   // should stop and report rather than publish.
