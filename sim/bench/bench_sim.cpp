@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cstdio>
 
+#include "../src/sim_core_test_access.hpp"
 #include "../test/test_support.hpp"
 
 using namespace ascento::sim;
@@ -24,7 +25,7 @@ int main() {
       auto core = test::make_core(s, 1);
       core->step(test::hold_hips(core->leg(0).hip_angle_rad));
       const auto t0 = Clock::now();
-      for (int i = 0; i < n; ++i) core->step_physics_only();
+      for (int i = 0; i < n; ++i) SimCoreTestAccess::step_physics_only(*core);
       wall += std::chrono::duration<double>(Clock::now() - t0).count();
     }
     physics_rate = 4 * n / wall;

@@ -23,6 +23,7 @@
 #include "ascento/sim/actuators.hpp"
 #include "ascento/sim/rng.hpp"
 #include "closure_constraint.hpp"
+#include "sim_core_test_access.hpp"
 
 namespace ascento::sim {
 namespace {
@@ -971,12 +972,6 @@ void SimCore::step(const data::ActuatorTargets& cmd) noexcept {
   m.update_ground_truth();
 }
 
-void SimCore::step_physics_only() noexcept {
-  Impl& m = *impl_;
-  m.substep(m.applied);
-  m.t_ns += m.control_dt_ns / m.substeps;
-}
-
 std::int64_t SimCore::time_ns() const noexcept { return impl_->t_ns; }
 std::uint64_t SimCore::step_count() const noexcept { return impl_->steps; }
 const data::Imu& SimCore::imu() const noexcept { return impl_->imu; }
@@ -1094,8 +1089,18 @@ const data::ActuatorTargets& SimCore::applied_command() const noexcept { return 
 
 const ContactSet& SimCore::contacts() const noexcept { return impl_->contact_set; }
 
-void SimCore::set_wheel_test_force(int side, const Eigen::Vector3d& f) noexcept {
-  impl_->wheel_test_force[side == 0 ? 0 : 1] = f;
+// ------------------------------------------------------------------------------------------
+// Test access (src/sim_core_test_access.hpp)
+
+void SimCoreTestAccess::step_physics_only(SimCore& core) noexcept {
+  SimCore::Impl& m = *core.impl_;
+  m.substep(m.applied);
+  m.t_ns += m.control_dt_ns / m.substeps;
+}
+
+void SimCoreTestAccess::set_wheel_test_force(SimCore& core, int side,
+                                             const Eigen::Vector3d& f) noexcept {
+  core.impl_->wheel_test_force[side == 0 ? 0 : 1] = f;
 }
 
 double SimCore::total_mass() const noexcept {

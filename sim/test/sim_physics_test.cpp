@@ -6,6 +6,7 @@
 #include <cmath>
 #include <vector>
 
+#include "../src/sim_core_test_access.hpp"
 #include "ascento/model/linearize.hpp"
 #include "ascento/model/pendulum.hpp"
 #include "ascento/sim/actuators.hpp"
@@ -195,7 +196,7 @@ TEST(Leg, HipTorqueToWheelForceMatchesModelJacobian) {
   const auto& kin = core->kinematics();
   for (double q : {-0.15, 0.1, 0.35, 0.6, 0.8}) {
     const double force = 120.0;  // upward on the wheel, as a ground reaction
-    core->set_wheel_test_force(0, Eigen::Vector3d(0, 0, force));
+    SimCoreTestAccess::set_wheel_test_force(*core, 0, Eigen::Vector3d(0, 0, force));
     for (int i = 0; i < 400; ++i) core->step(hold_hips(q));
     double tau = 0;
     for (int i = 0; i < 100; ++i) {
@@ -212,7 +213,7 @@ TEST(Leg, HipTorqueToWheelForceMatchesModelJacobian) {
                 q_sim, force, transmitted, model);
     EXPECT_LT(core->leg(0).closure_error_m, 1e-4);
   }
-  core->set_wheel_test_force(0, Eigen::Vector3d::Zero());
+  SimCoreTestAccess::set_wheel_test_force(*core, 0, Eigen::Vector3d::Zero());
 }
 
 TEST(Leg, ClosureHoldsThroughAHardLanding) {

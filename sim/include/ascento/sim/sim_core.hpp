@@ -58,6 +58,8 @@ struct ContactSet {
   }
 };
 
+class SimCoreTestAccess;
+
 class SimCore {
  public:
   // Throws std::invalid_argument for an inconsistent set-up (e.g. an initial height outside the
@@ -106,16 +108,14 @@ class SimCore {
   const model::LegKinematics& kinematics() const noexcept;
   const model::RobotParams& robot() const noexcept;
   const SimConfig& config() const noexcept;
-  // An extra force (N, world frame) on a wheel centre, held until changed (test rigs).
-  void set_wheel_test_force(int side, const Eigen::Vector3d& force_world_n) noexcept;
   // Total mass of the simulated multibody (kg), payload included, and its centre of mass (W).
   double total_mass() const noexcept;
   Eigen::Vector3d center_of_mass() const noexcept;
-  // Physics only: one physics substep (drives, closure, disturbances, Bullet) with the last
-  // applied command; no sensors, no ground truth, step_count() unchanged (benchmarks).
-  void step_physics_only() noexcept;
 
  private:
+  // Test rigs and benchmarks reach inside through this (src/sim_core_test_access.hpp, not part of
+  // this interface).
+  friend class SimCoreTestAccess;
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };
