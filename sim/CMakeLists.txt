@@ -2,7 +2,8 @@
 pkg_check_modules(BULLET REQUIRED IMPORTED_TARGET bullet-float64)
 
 ascento_core_library(NAME ascento_sim_core
-  SOURCES src/config.cpp src/actuators.cpp src/closure_constraint.cpp src/sim_core.cpp
+  SOURCES src/config.cpp src/actuators.cpp src/closure_constraint.cpp src/disturbance_queue.cpp
+          src/sim_core.cpp
           src/setup.cpp
   LIBS ascento_data ascento_model ascento_params PkgConfig::BULLET Eigen3::Eigen)
 target_compile_definitions(ascento_sim_core PUBLIC
@@ -11,6 +12,9 @@ target_compile_definitions(ascento_sim_core PUBLIC
 ascento_add_test(NAME sim_core_test
   SOURCES test/sim_core_test.cpp test/test_support.cpp
   LIBS ascento_sim_core LABELS sim TIMEOUT 120)
+ascento_add_test(NAME sim_disturbance_queue_test
+  SOURCES test/disturbance_queue_test.cpp
+  LIBS ascento_sim_core LABELS sim TIMEOUT 30)
 ascento_add_test(NAME sim_config_test
   SOURCES test/config_test.cpp
   LIBS ascento_sim_core LABELS sim TIMEOUT 30)

@@ -23,6 +23,7 @@
 #include "ascento/sim/actuators.hpp"
 #include "ascento/sim/rng.hpp"
 #include "closure_constraint.hpp"
+#include "disturbance_queue.hpp"
 #include "sim_core_test_access.hpp"
 
 namespace ascento::sim {
@@ -31,8 +32,7 @@ namespace {
 constexpr double kPi = 3.14159265358979323846;
 constexpr int kNumLinks = 9;  // per leg: thigh, shank, wheel, coupler; then the payload
 constexpr int kPayloadLink = 8;
-constexpr int kMaxDisturbances = 64;
-constexpr int kCommandHistory = 128;
+constexpr int kCommandHistory = detail::DisturbanceQueue::kCommandHistory;
 constexpr int kMaxVelocityWindow = 64;
 // Collision filter group of every robot part, so that the ToF rays ignore the robot itself.
 constexpr int kRobotGroup = 0x40;
@@ -94,12 +94,6 @@ class ReservedSolver : public btMultiBodyConstraintSolver {
   }
 };
 
-struct DisturbanceSlot {
-  bool used = false;
-  bool applied = false;  // impulse given / payload placed
-  data::Disturbance d;
-};
-
 }  // namespace
 
 struct SimCore::Impl {
@@ -150,7 +144,7 @@ struct SimCore::Impl {
   std::array<Eigen::Vector3d, 2> wheel_test_force{Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};
 
   // Disturbances.
-  std::array<DisturbanceSlot, kMaxDisturbances> dist{};
+  detail::DisturbanceQueue dist;
   Eigen::Vector3d step_force_sum = Eigen::Vector3d::Zero();
   std::uint32_t step_active = 0;
   double payload_kg = 0;
@@ -193,8 +187,8 @@ struct SimCore::Impl {
   void apply_disturbance_forces(double t);
   void update_sensors(bool new_step);
   void update_ground_truth();
-  bool active(const data::Disturbance& d, std::int64_t t) const {
-    return t >= d.start_ns && (d.duration_ns <= 0 || t < d.start_ns + d.duration_ns);
+  static bool active(const data::Disturbance& d, std::int64_t t) {
+    return detail::DisturbanceQueue::active(d, t);
   }
 
   // ---- geometry helpers
@@ -483,7 +477,7 @@ void SimCore::Impl::update_closure_targets() {
 void SimCore::Impl::apply_disturbance_forces(double t_s) {
   const std::int64_t t = static_cast<std::int64_t>(std::llround(t_s * 1e9));
   const Eigen::Matrix3d R = base_rot();
-  for (auto& slot : dist) {
+  for (auto& slot : dist.slots()) {
     if (!slot.used) continue;
     const data::Disturbance& d = slot.d;
     const Eigen::Vector3d v(d.vector[0], d.vector[1], d.vector[2]);
@@ -726,27 +720,12 @@ void SimCore::Impl::update_ground_truth() {
 
 void SimCore::Impl::update_sensors(bool new_step) {
   // Sensor faults active at this sample time.
-  std::array<double, 4> extra_noise{};
-  bool imu_dropped = false;
-  std::array<Eigen::Vector3d, 4> bias_vec;
-  std::array<double, 4> bias_mag{};
-  for (auto& b : bias_vec) b.setZero();
-  for (const auto& slot : dist) {
-    if (!slot.used) continue;
-    const data::Disturbance& d = slot.d;
-    if (d.kind < Kind::kSensorDropout || d.kind > Kind::kSensorNoise) continue;
-    if (d.sensor > Sensor::kTof || !active(d, t_ns)) continue;
-    step_active |= kind_bit(d.kind);
-    if (d.kind == Kind::kSensorDropout && d.sensor == Sensor::kImu) imu_dropped = true;
-    if (d.kind == Kind::kSensorBias) {
-      bias_vec[sensor_index(d.sensor)] += Eigen::Vector3d(d.vector[0], d.vector[1], d.vector[2]);
-      bias_mag[sensor_index(d.sensor)] += d.magnitude;
-    }
-    if (d.kind == Kind::kSensorNoise) {
-      extra_noise[sensor_index(d.sensor)] =
-          std::max(extra_noise[sensor_index(d.sensor)], d.magnitude);
-    }
-  }
+  const detail::DisturbanceQueue::SensorFaults faults = dist.sensor_faults(t_ns);
+  step_active |= faults.active_kinds;
+  const auto& extra_noise = faults.extra_noise;
+  const auto& bias_vec = faults.bias_vector;
+  const auto& bias_mag = faults.bias_magnitude;
+  const bool imu_dropped = faults.imu_dropped;
   const double dt = 1e-9 * static_cast<double>(control_dt_ns);
   const Eigen::Matrix3d R = base_rot();
 
@@ -929,16 +908,9 @@ void SimCore::step(const data::ActuatorTargets& cmd) noexcept {
   m.history[m.history_count % kCommandHistory] = cmd;
   ++m.history_count;
   // Command faults active at this step decide what the drives execute.
-  bool drop = false;
-  int delay = 0;
-  for (const auto& slot : m.dist) {
-    if (!slot.used || !m.active(slot.d, m.t_ns)) continue;
-    if (slot.d.kind == Kind::kCommandDrop) drop = true;
-    if (slot.d.kind == Kind::kCommandDelay) {
-      delay = std::max(delay,
-                       static_cast<int>(std::clamp(slot.d.magnitude, 0.0, kCommandHistory - 1.0)));
-    }
-  }
+  const detail::DisturbanceQueue::CommandFaults faults = m.dist.command_faults(m.t_ns);
+  const bool drop = faults.drop;
+  const int delay = faults.delay_steps;
   m.step_active = 0;
   if (drop) {
     m.step_active |= kind_bit(Kind::kCommandDrop);  // the drives keep the last command
@@ -955,16 +927,7 @@ void SimCore::step(const data::ActuatorTargets& cmd) noexcept {
     m.substep(m.applied);
     m.t_ns += m.control_dt_ns / m.substeps;
   }
-  // Free the slots of finished disturbances.
-  for (auto& slot : m.dist) {
-    if (!slot.used) continue;
-    const data::Disturbance& d = slot.d;
-    const bool once = d.kind == Kind::kImpulse || d.kind == Kind::kPayload;
-    if (once ? (slot.applied && d.duration_ns <= 0)
-             : (d.duration_ns > 0 && m.t_ns >= d.start_ns + d.duration_ns)) {
-      slot.used = false;
-    }
-  }
+  m.dist.expire(m.t_ns);
   ++m.steps;
   ++m.seq;
   m.t_ns = static_cast<std::int64_t>(m.steps) * m.control_dt_ns;
@@ -987,37 +950,10 @@ const model::RobotParams& SimCore::robot() const noexcept { return impl_->robot;
 const SimConfig& SimCore::config() const noexcept { return impl_->cfg; }
 
 bool SimCore::sensor_available(data::Sensor sensor) const noexcept {
-  for (const auto& slot : impl_->dist) {
-    if (slot.used && slot.d.kind == Kind::kSensorDropout && slot.d.sensor == sensor &&
-        impl_->active(slot.d, impl_->t_ns)) {
-      return false;
-    }
-  }
-  return true;
+  return impl_->dist.sensor_available(sensor, impl_->t_ns);
 }
 
-bool SimCore::apply_disturbance(const data::Disturbance& d) noexcept {
-  if (d.kind > Kind::kCommandDelay) return false;
-  for (double v : d.vector)
-    if (!std::isfinite(v)) return false;
-  for (double v : d.point_body_m)
-    if (!std::isfinite(v)) return false;
-  if (!std::isfinite(d.magnitude) || d.duration_ns < 0) return false;
-  if (d.kind >= Kind::kSensorDropout && d.kind <= Kind::kSensorNoise && d.sensor > Sensor::kTof) {
-    return false;
-  }
-  if (d.kind == Kind::kPayload && !(d.magnitude > 0)) return false;
-  if (d.kind == Kind::kForce && d.duration_ns <= 0) return false;
-  for (auto& slot : impl_->dist) {
-    if (!slot.used) {
-      slot.used = true;
-      slot.applied = false;
-      slot.d = d;
-      return true;
-    }
-  }
-  return false;
-}
+bool SimCore::apply_disturbance(const data::Disturbance& d) noexcept { return impl_->dist.add(d); }
 
 bool SimCore::state_finite() const noexcept {
   const Impl& m = *impl_;
