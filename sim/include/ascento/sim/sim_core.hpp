@@ -22,10 +22,12 @@
 #include <cstdint>
 #include <memory>
 
+#include "ascento/data/actuator.hpp"
+#include "ascento/data/sensors.hpp"
+#include "ascento/data/sim.hpp"
 #include "ascento/model/leg_kinematics.hpp"
 #include "ascento/model/robot_params.hpp"
 #include "ascento/sim/config.hpp"
-#include "ascento/sim/messages.hpp"
 
 namespace ascento::sim {
 
@@ -56,6 +58,8 @@ struct ContactSet {
   }
 };
 
+class SimCoreTestAccess;
+
 class SimCore {
  public:
   // Throws std::invalid_argument for an inconsistent set-up (e.g. an initial height outside the
@@ -68,27 +72,27 @@ class SimCore {
 
   // One control period with `cmd` (subject to command drop/delay disturbances). Does not
   // allocate; non-finite command fields are treated as zero torque.
-  void step(const ActuatorTargets& cmd) noexcept;
+  void step(const data::ActuatorTargets& cmd) noexcept;
 
   std::int64_t time_ns() const noexcept;  // sim time of the current samples
   std::uint64_t step_count() const noexcept;
 
   // The samples of the current step (stamp = time_ns()). A sensor under a dropout disturbance
   // still has a sample here; sensor_available() says whether the driver would publish it.
-  const Imu& imu() const noexcept;
-  const WheelState& wheel_state() const noexcept;
-  const HipState& hip_state() const noexcept;
-  const Tof& tof() const noexcept;
+  const data::Imu& imu() const noexcept;
+  const data::WheelState& wheel_state() const noexcept;
+  const data::HipState& hip_state() const noexcept;
+  const data::Tof& tof() const noexcept;
   bool tof_due() const noexcept;  // a new ToF sample was taken at this step (sensor rate)
-  bool sensor_available(std::uint8_t sensor) const noexcept;  // kSensor*
-  const GroundTruth& ground_truth() const noexcept;
+  bool sensor_available(data::Sensor sensor) const noexcept;
+  const data::GroundTruth& ground_truth() const noexcept;
   // The command the drives executed in the last step (after command drop/delay faults).
-  const ActuatorTargets& applied_command() const noexcept;
+  const data::ActuatorTargets& applied_command() const noexcept;
 
   // Queues a disturbance (kinds of sim.idl) to apply at its start_ns. Returns false (and
   // ignores it) if it is malformed or the queue (64 entries) is full. Expired entries free their
   // slot. Impulses are applied as a force over the first physics substep at or after start_ns.
-  bool apply_disturbance(const Disturbance& d) noexcept;
+  bool apply_disturbance(const data::Disturbance& d) noexcept;
 
   // False once any body or joint state is not finite (the physics has failed): the caller
   // should stop and report rather than publish.
@@ -104,16 +108,14 @@ class SimCore {
   const model::LegKinematics& kinematics() const noexcept;
   const model::RobotParams& robot() const noexcept;
   const SimConfig& config() const noexcept;
-  // An extra force (N, world frame) on a wheel centre, held until changed (test rigs).
-  void set_wheel_test_force(int side, const Eigen::Vector3d& force_world_n) noexcept;
   // Total mass of the simulated multibody (kg), payload included, and its centre of mass (W).
   double total_mass() const noexcept;
   Eigen::Vector3d center_of_mass() const noexcept;
-  // Physics only: one physics substep (drives, closure, disturbances, Bullet) with the last
-  // applied command; no sensors, no ground truth, step_count() unchanged (benchmarks).
-  void step_physics_only() noexcept;
 
  private:
+  // Test rigs and benchmarks reach inside through this (src/sim_core_test_access.hpp, not part of
+  // this interface).
+  friend class SimCoreTestAccess;
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };
