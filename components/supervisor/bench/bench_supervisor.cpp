@@ -34,8 +34,10 @@ namespace sv = ascento::supervisor;
 struct CountingSink final : sv::Sink {
   double checksum = 0;
   long modes = 0;
-  void on_step(const sv::StepOutput& o) override { checksum += o.command.wheel_torque_nm[0]; }
-  void on_mode(const sv::ModeReport&) override { ++modes; }
+  void on_step(const sv::StepOutput& o) override {
+    checksum += o.command.targets.wheel_torque_nm[0];
+  }
+  void on_mode(const ascento::data::RobotMode&) override { ++modes; }
   void on_log(const char*) override {}
 };
 
@@ -51,17 +53,19 @@ int main(int argc, char** argv) {
   CountingSink sink;
   sv::Supervisor sup(p, 0x1234, sink);
 
-  sv::Estimate e;
+  namespace data = ascento::data;
+  data::StateEstimate e;
   e.h_m = 0.45;
   e.hip_position_rad = {0.3, 0.3};
-  sv::Proposal q;
-  q.controller = 2;
+  e.ground_contact = true;
+  data::ControlProposal q;
+  q.controller = data::Controller::kLqr;
   q.active = true;
-  q.ownership = sv::kOwnBoth;
-  q.targets.wheel_mode = sv::kWheelTorque;
-  q.targets.hip_mode = {sv::kHipPosition, sv::kHipPosition};
+  q.ownership = data::Own::kBoth;
+  q.targets.wheel_mode = data::WheelMode::kTorque;
+  q.targets.hip_mode = {data::HipMode::kPosition, data::HipMode::kPosition};
   q.targets.hip_position_rad = {0.3, 0.3};
-  sv::OperatorInput op;
+  data::OperatorCommand op;
   op.enable = true;
   op.v_m_s = 1.0;
   op.h_m = 0.5;
@@ -71,10 +75,10 @@ int main(int argc, char** argv) {
     const std::int64_t t = 1'000'000 * ++k;
     if (k % 20 == 0) sup.on_operator(op);  // a 50 Hz operator
     sup.on_clock(t);
-    e.stamp_ns = t;
+    e.header.stamp_ns = t;
     e.theta_rad = 1e-3 * static_cast<double>(k % 7);
     sup.on_estimate(e);
-    q.stamp_ns = t;
+    q.header.stamp_ns = t;
     q.targets.wheel_torque_nm = {1e-3 * static_cast<double>(k % 11), 0.5};
     sup.on_proposal(sv::Slot::kLqr, q);
   };
@@ -92,7 +96,7 @@ int main(int argc, char** argv) {
   }
   const long allocations = g_allocations.load() - alloc_before;
   std::sort(t.begin(), t.end());
-  const bool balancing = sup.mode() == sv::Mode::kBalancing;
+  const bool balancing = sup.mode() == data::Mode::kBalancing;
   std::printf(
       "{\"benchmark\": \"supervisor\", \"step_ns_median\": %.1f, \"step_ns_min\": %.1f, "
       "\"steps\": %d, \"allocations_per_step\": %.6f, \"balancing\": %s, \"answered\": %u, "

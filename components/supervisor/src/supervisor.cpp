@@ -1,6 +1,7 @@
 #include "ascento/supervisor/supervisor.hpp"
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <cstdarg>
 #include <cstdio>
@@ -9,8 +10,22 @@ namespace ascento::supervisor {
 namespace {
 
 constexpr const char* kSlotName[kNumSlots] = {"ctrl/lqr", "ctrl/jump", "ctrl/recovery"};
-constexpr std::uint8_t kSlotController[kNumSlots] = {2, 3, 4};
-constexpr std::uint8_t kSlotPhaseMax[kNumSlots] = {kLqrPhaseMax, kJumpAborted, kRecoveryAborted};
+using data::Controller;
+using data::HipMode;
+using data::JumpPhase;
+using data::Mode;
+using data::Own;
+using data::Reason;
+using data::RecoveryPhase;
+using data::Request;
+using data::Resting;
+using data::WheelMode;
+
+constexpr Controller kSlotController[kNumSlots] = {Controller::kLqr, Controller::kJump,
+                                                   Controller::kRecovery};
+// The highest phase each controller's IDL group names.
+constexpr std::uint8_t kSlotPhaseMax[kNumSlots] = {data::LqrPhase::kSaturated, JumpPhase::kAborted,
+                                                   RecoveryPhase::kAborted};
 
 // Event kinds for log-once: per slot (slot * 8 + kind), then the others.
 enum : int {
@@ -28,31 +43,28 @@ enum : int {
   kEvHashTableFull,
 };
 
-const char* mode_name(Mode m) {
-  switch (m) {
-    case Mode::kStartup:
-      return "STARTUP";
-    case Mode::kResting:
-      return "RESTING";
-    case Mode::kStandingUp:
-      return "STANDING_UP";
-    case Mode::kBalancing:
-      return "BALANCING";
-    case Mode::kJumping:
-      return "JUMPING";
-    case Mode::kSittingDown:
-      return "SITTING_DOWN";
-    case Mode::kSafeStop:
-      return "SAFE_STOP";
-    case Mode::kFault:
-      return "FAULT";
+// The IDL's name of `m` in capitals, as the log lines write modes ("SAFE_STOP").
+struct ModeName {
+  explicit ModeName(Mode m) {
+    const std::string_view n = data::to_string(m);
+    std::size_t i = 0;
+    for (; i < n.size() && i + 1 < text.size(); ++i) {
+      text[i] = static_cast<char>(std::toupper(static_cast<unsigned char>(n[i])));
+    }
+    if (n.empty()) text[i++] = '?';
+    text[i] = '\0';
   }
-  return "?";
+  std::array<char, 16> text{};
+};
+
+template <data::IdlEnum E>
+unsigned u(E e) {
+  return static_cast<unsigned>(data::to_underlying(e));
 }
 
 bool finite2(const std::array<double, 2>& a) { return std::isfinite(a[0]) && std::isfinite(a[1]); }
 
-bool targets_finite(const Targets& t) {
+bool targets_finite(const data::ActuatorTargets& t) {
   return finite2(t.wheel_torque_nm) && std::isfinite(t.wheel_damping_nm_s_rad) &&
          finite2(t.hip_position_rad) && finite2(t.hip_velocity_rad_s) &&
          finite2(t.hip_torque_ff_nm) && finite2(t.hip_kp_nm_rad) && finite2(t.hip_kd_nm_s_rad);
@@ -65,8 +77,8 @@ double toward(double ref, double target, double max_step) {
   return ref + std::clamp(target - ref, -max_step, max_step);
 }
 
-bool owns_wheels(std::uint8_t own) { return own == kOwnWheels || own == kOwnBoth; }
-bool owns_hips(std::uint8_t own) { return own == kOwnHips || own == kOwnBoth; }
+bool owns_wheels(Own own) { return own == Own::kWheels || own == Own::kBoth; }
+bool owns_hips(Own own) { return own == Own::kHips || own == Own::kBoth; }
 
 }  // namespace
 
@@ -76,14 +88,17 @@ Supervisor::Supervisor(const SupervisorParams& params, std::uint64_t idl_hash, S
   enabled_ = p_.enable_on_start;
   report_.mode = Mode::kStartup;
   report_.reason = Reason::kStartup;
-  std::snprintf(report_.detail.data(), report_.detail.size(), "starting: waiting for estimates");
+  report_.wheel_owner = Controller::kSupervisor;
+  report_.hip_owner = Controller::kSupervisor;
+  report_.resting_position = data::to_underlying(Resting::kNone);
+  report_.detail = "starting: waiting for estimates";
   sp_.h_m = p_.height_default_m;
 }
 
 // ---- inputs ----
 
-void Supervisor::on_heartbeat(std::uint32_t source_id, std::uint64_t idl_hash,
-                              std::uint8_t request, const char* reason) noexcept {
+void Supervisor::on_heartbeat(const data::Heartbeat& hb) noexcept {
+  const std::uint32_t source_id = hb.header.source_id;
   HashEntry* entry = nullptr;
   for (int i = 0; i < num_hashes_; ++i) {
     if (hashes_[i].source == source_id) entry = &hashes_[i];
@@ -97,17 +112,19 @@ void Supervisor::on_heartbeat(std::uint32_t source_id, std::uint64_t idl_hash,
     entry = &hashes_[num_hashes_++];
     entry->source = source_id;
   }
-  entry->hash = idl_hash;
-  entry->request = request <= kNodeRequestSafeStop ? request : kNodeRequestSafeStop;
-  std::snprintf(entry->reason.data(), entry->reason.size(), "%s",
-                request > kNodeRequestSafeStop ? "unknown node request" : (reason ? reason : ""));
+  entry->hash = hb.idl_hash;
+  // A request this build does not know is taken as the strongest: stopping is the safe reading.
+  const bool known = data::is_known(hb.request);
+  entry->request = known ? hb.request : data::NodeRequest::kSafeStop;
+  entry->reason = known ? hb.request_reason.view() : std::string_view("unknown node request");
 }
 
 const Supervisor::HashEntry* Supervisor::node_request() const noexcept {
   const HashEntry* best = nullptr;
   for (int i = 0; i < num_hashes_; ++i) {
-    if (hashes_[i].request != kNodeRequestNone &&
-        (best == nullptr || hashes_[i].request > best->request)) {
+    if (hashes_[i].request != data::NodeRequest::kNone &&
+        (best == nullptr ||
+         data::to_underlying(hashes_[i].request) > data::to_underlying(best->request))) {
       best = &hashes_[i];
     }
   }
@@ -123,11 +140,12 @@ bool Supervisor::idl_ok(std::uint32_t source) const noexcept {
   return true;
 }
 
-void Supervisor::on_operator(const OperatorInput& cmd) noexcept {
-  if (!idl_ok(cmd.source_id)) {
+void Supervisor::on_operator(const data::OperatorCommand& cmd) noexcept {
+  const std::uint32_t source_id = cmd.header.source_id;
+  if (!idl_ok(source_id)) {
     ++counters_.refused_operator;
     event_once(kEvOperatorIdl, "operator_command from 0x%08x built from another IDL: refused",
-               cmd.source_id);
+               source_id);
     return;
   }
   const char* bad = nullptr;
@@ -139,12 +157,12 @@ void Supervisor::on_operator(const OperatorInput& cmd) noexcept {
     bad = "h_m";
   else if (!std::isfinite(cmd.beta_rad))
     bad = "beta_rad";
-  else if (cmd.request > kRequestSitDown)
+  else if (!data::is_known(cmd.request))
     bad = "request";
   if (bad) {
     ++counters_.refused_operator;
-    event_once(kEvOperatorInvalid, "operator_command from 0x%08x refused: %s invalid",
-               cmd.source_id, bad);
+    event_once(kEvOperatorInvalid, "operator_command from 0x%08x refused: %s invalid", source_id,
+               bad);
     return;
   }
   have_operator_ = true;
@@ -160,27 +178,31 @@ void Supervisor::on_operator(const OperatorInput& cmd) noexcept {
     enabled_ = false;
     need_disable_ = false;
   }
-  if (cmd.request != kRequestNone && (!request_seen_ || cmd.request_id != last_request_id_)) {
+  if (cmd.request != Request::kNone && (!request_seen_ || cmd.request_id != last_request_id_)) {
     request_ = cmd.request;
     request_seen_ = true;
     last_request_id_ = cmd.request_id;
   }
 }
 
-bool Supervisor::validate(Slot slot, const Proposal& p, char* why, std::size_t n) const noexcept {
+bool Supervisor::validate(Slot slot, const data::ControlProposal& p, char* why,
+                          std::size_t n) const noexcept {
   const int s = static_cast<int>(slot);
-  const Targets& t = p.targets;
+  const data::ActuatorTargets& t = p.targets;
   // A tiny tolerance so a controller saturating exactly at the limit is never refused.
   auto over = [](double x, double limit) { return std::abs(x) > limit * (1 + 1e-9); };
   if (p.controller != kSlotController[s]) {
-    std::snprintf(why, n, "controller %u on %s", p.controller, kSlotName[s]);
+    std::snprintf(why, n, "controller %u on %s", u(p.controller), kSlotName[s]);
     return false;
   }
-  if (p.ownership > kOwnBoth) return std::snprintf(why, n, "ownership %u", p.ownership), false;
+  if (!data::is_known(p.ownership)) {
+    return std::snprintf(why, n, "ownership %u", u(p.ownership)), false;
+  }
   if (p.phase > kSlotPhaseMax[s]) return std::snprintf(why, n, "phase %u", p.phase), false;
-  if (p.stamp_ns < 0) return std::snprintf(why, n, "negative stamp"), false;
-  if (t.wheel_mode > kWheelDamping)
-    return std::snprintf(why, n, "wheel_mode %u", t.wheel_mode), false;
+  if (p.header.stamp_ns < 0) return std::snprintf(why, n, "negative stamp"), false;
+  if (!data::is_known(t.wheel_mode)) {
+    return std::snprintf(why, n, "wheel_mode %u", u(t.wheel_mode)), false;
+  }
   if (!std::isfinite(t.wheel_damping_nm_s_rad) || t.wheel_damping_nm_s_rad < 0 ||
       t.wheel_damping_nm_s_rad > p_.wheel_damping_max_nm_s_rad) {
     return std::snprintf(why, n, "wheel_damping %g", t.wheel_damping_nm_s_rad), false;
@@ -190,12 +212,13 @@ bool Supervisor::validate(Slot slot, const Proposal& p, char* why, std::size_t n
     if (!std::isfinite(tau) || over(tau, p_.wheel_torque_limit_nm)) {
       return std::snprintf(why, n, "wheel_torque_nm[%d] = %g", i, tau), false;
     }
-    if (t.hip_mode[i] > kHipDamping) {
-      return std::snprintf(why, n, "hip_mode[%d] = %u", i, t.hip_mode[i]), false;
+    if (!data::is_known(t.hip_mode[i])) {
+      return std::snprintf(why, n, "hip_mode[%d] = %u", i, u(t.hip_mode[i])), false;
     }
     const double q = t.hip_position_rad[i];
-    if (!std::isfinite(q) || ((t.hip_mode[i] == kHipPosition || t.hip_mode[i] == kHipImpedance) &&
-                              (q < p_.hip_angle_min_rad || q > p_.hip_angle_max_rad))) {
+    if (!std::isfinite(q) ||
+        ((t.hip_mode[i] == HipMode::kPosition || t.hip_mode[i] == HipMode::kImpedance) &&
+         (q < p_.hip_angle_min_rad || q > p_.hip_angle_max_rad))) {
       return std::snprintf(why, n, "hip_position_rad[%d] = %g", i, q), false;
     }
     const double qd = t.hip_velocity_rad_s[i];
@@ -218,70 +241,74 @@ bool Supervisor::validate(Slot slot, const Proposal& p, char* why, std::size_t n
   return true;
 }
 
-void Supervisor::on_proposal(Slot slot, const Proposal& p) noexcept {
+void Supervisor::on_proposal(Slot slot, const data::ControlProposal& p) noexcept {
   const int s = static_cast<int>(slot);
   SlotData& sd = slots_[s];
-  if (!idl_ok(p.source_id)) {
+  const std::uint32_t source_id = p.header.source_id;
+  const std::int64_t stamp_ns = p.header.stamp_ns;
+  if (!idl_ok(source_id)) {
     ++counters_.rejected_proposals;
-    if (!sd.latched || sd.source == p.source_id) sd.idl_refused_open = true;
+    if (!sd.latched || sd.source == source_id) sd.idl_refused_open = true;
     event_once(s * 8 + kEvIdl, "%s from 0x%08x built from another IDL: refused", kSlotName[s],
-               p.source_id);
+               source_id);
     return;
   }
-  if (sd.latched && p.source_id != sd.source) {
+  if (sd.latched && source_id != sd.source) {
     ++counters_.rejected_proposals;
     event_once(s * 8 + kEvForeign, "%s: second writer 0x%08x refused (writer 0x%08x)", kSlotName[s],
-               p.source_id, sd.source);
+               source_id, sd.source);
     return;
   }
   char why[64];
   const bool valid = validate(slot, p, why, sizeof why);
   if (!valid) {
     ++counters_.rejected_proposals;
-    event_once(s * 8 + kEvInvalid, "%s from 0x%08x refused: %s", kSlotName[s], p.source_id, why);
+    event_once(s * 8 + kEvInvalid, "%s from 0x%08x refused: %s", kSlotName[s], source_id, why);
     // Only the topic's known writer answers a step with an invalid proposal; an unknown writer's
     // garbage must not take the step's slot.
     if (!sd.latched) return;
   }
   sd.latched = true;
-  sd.source = p.source_id;
+  sd.source = source_id;
   sd.waited = true;
-  if (p.stamp_ns <= last_answered_) {
+  if (stamp_ns <= last_answered_) {
     ++counters_.late_inputs;
     event_once(s * 8 + kEvLate, "%s: proposal for step %lld came after it was answered",
-               kSlotName[s], static_cast<long long>(p.stamp_ns));
+               kSlotName[s], static_cast<long long>(stamp_ns));
     return;
   }
-  if (find(s, p.stamp_ns) != nullptr) {
+  if (find(s, stamp_ns) != nullptr) {
     ++counters_.late_inputs;  // a duplicate: the first one stands
     return;
   }
   Entry& e = sd.ring[sd.next];
   sd.next = (sd.next + 1) % kRing;
-  e.stamp_ns = p.stamp_ns;
+  e.stamp_ns = stamp_ns;
   e.valid = valid;
   e.p = p;
-  if (has_pending_ && p.stamp_ns == pending_.stamp_ns) try_decide();
+  if (has_pending_ && stamp_ns == pending_.header.stamp_ns) try_decide();
 }
 
-void Supervisor::on_estimate(const Estimate& e) noexcept {
-  if (!idl_ok(e.source_id)) {
+void Supervisor::on_estimate(const data::StateEstimate& e) noexcept {
+  const std::uint32_t source_id = e.header.source_id;
+  const std::int64_t stamp_ns = e.header.stamp_ns;
+  if (!idl_ok(source_id)) {
     ++counters_.rejected_estimates;
-    event_once(kEvEstimateIdl, "state_estimate from 0x%08x built from another IDL", e.source_id);
-    if (e.stamp_ns > last_answered_) {
+    event_once(kEvEstimateIdl, "state_estimate from 0x%08x built from another IDL", source_id);
+    if (stamp_ns > last_answered_) {
       if (report_.mode != Mode::kFault) {
         set_mode(Mode::kFault, Reason::kIdlMismatch,
-                 "state_estimate from 0x%08x built from another IDL", e.source_id);
+                 "state_estimate from 0x%08x built from another IDL", source_id);
       }
-      answer_without_estimate(e.stamp_ns, "estimate refused");
+      answer_without_estimate(stamp_ns, "estimate refused");
     }
     return;
   }
   missed_steps_ = 0;  // the estimator is alive, whatever this sample's fate
-  if (e.stamp_ns <= last_answered_ || (has_pending_ && e.stamp_ns <= pending_.stamp_ns)) {
+  if (stamp_ns <= last_answered_ || (has_pending_ && stamp_ns <= pending_.header.stamp_ns)) {
     ++counters_.late_inputs;
     event_once(kEvEstimateLate, "state_estimate for step %lld came after it was answered",
-               static_cast<long long>(e.stamp_ns));
+               static_cast<long long>(stamp_ns));
     return;
   }
   if (has_pending_) decide();  // the newer step closes the older one's window
@@ -292,22 +319,22 @@ void Supervisor::on_estimate(const Estimate& e) noexcept {
   if (!finite) {
     ++counters_.rejected_estimates;
     event_once(kEvEstimateInvalid, "state_estimate %lld non-finite",
-               static_cast<long long>(e.stamp_ns));
-    answer_without_estimate(e.stamp_ns, "state_estimate non-finite");
+               static_cast<long long>(stamp_ns));
+    answer_without_estimate(stamp_ns, "state_estimate non-finite");
     return;
   }
   pending_ = e;
   has_pending_ = true;
   ever_estimate_ = true;
-  last_estimate_stamp_ = e.stamp_ns;
-  if (tick_open_ && open_tick_ <= e.stamp_ns) tick_open_ = false;
+  last_estimate_stamp_ = stamp_ns;
+  if (tick_open_ && open_tick_ <= stamp_ns) tick_open_ = false;
   try_decide();
 }
 
 void Supervisor::on_clock(std::int64_t stamp_ns) noexcept {
   if (stamp_ns <= last_tick_) return;
   last_tick_ = stamp_ns;
-  if (has_pending_ && stamp_ns > pending_.stamp_ns) decide();
+  if (has_pending_ && stamp_ns > pending_.header.stamp_ns) decide();
   // The previous tick's step never got an estimate before this one started.
   if (tick_open_) ++missed_steps_;
   tick_open_ = false;
@@ -346,7 +373,7 @@ const Supervisor::Entry* Supervisor::find(int slot, std::int64_t stamp) const no
 void Supervisor::try_decide() noexcept {
   if (!has_pending_) return;
   for (int s = 0; s < kNumSlots; ++s) {
-    if (slots_[s].waited && find(s, pending_.stamp_ns) == nullptr) return;
+    if (slots_[s].waited && find(s, pending_.header.stamp_ns) == nullptr) return;
   }
   decide();
 }
@@ -354,11 +381,12 @@ void Supervisor::try_decide() noexcept {
 void Supervisor::decide() noexcept {
   in_decision_ = true;
   has_pending_ = false;
-  const Estimate e = pending_;
+  const data::StateEstimate e = pending_;
+  const std::int64_t stamp_ns = e.header.stamp_ns;
   StepView v;
   for (int s = 0; s < kNumSlots; ++s) {
     SlotData& sd = slots_[s];
-    if (const Entry* en = find(s, e.stamp_ns)) {
+    if (const Entry* en = find(s, stamp_ns)) {
       v.state[s] = en->valid ? SlotState::kValid : SlotState::kInvalid;
       v.p[s] = &en->p;
       sd.idl_refused_open = false;
@@ -367,18 +395,18 @@ void Supervisor::decide() noexcept {
       ++counters_.stale_proposals;
       sd.waited = false;  // waited for again once it publishes
       event_once(s * 8 + kEvStale, "%s: no proposal for step %lld", kSlotName[s],
-                 static_cast<long long>(e.stamp_ns));
+                 static_cast<long long>(stamp_ns));
     } else {
       v.state[s] = sd.idl_refused_open ? SlotState::kStale : SlotState::kAbsent;
     }
   }
   ++steps_since_operator_;
-  Targets cmd;
+  data::ActuatorTargets cmd;
   held_this_step_ = false;
   run_modes(e, v, cmd);
   holding_ = held_this_step_;  // a hold not renewed this step latches anew next time
-  update_setpoint(&e, e.stamp_ns);
-  emit(e.stamp_ns, cmd);
+  update_setpoint(&e, stamp_ns);
+  emit(stamp_ns, cmd);
   for (int s = 0; s < kNumSlots; ++s) slots_[s].idl_refused_open = false;
   in_decision_ = false;
 }
@@ -388,7 +416,7 @@ void Supervisor::answer_without_estimate(std::int64_t stamp, const char* why) no
   if (report_.mode != Mode::kSafeStop && report_.mode != Mode::kFault) {
     set_mode(Mode::kSafeStop, Reason::kEstimateStale, "%s", why);
   }
-  Targets cmd;
+  data::ActuatorTargets cmd;
   fill_safe(cmd);
   holding_ = false;
   report_.wheel_owner = Controller::kSupervisor;
@@ -417,7 +445,8 @@ bool Supervisor::slot_fault(const StepView& v, int slot, const char* what) noexc
   return true;
 }
 
-void Supervisor::run_modes(const Estimate& e, const StepView& v, Targets& cmd) noexcept {
+void Supervisor::run_modes(const data::StateEstimate& e, const StepView& v,
+                           data::ActuatorTargets& cmd) noexcept {
   constexpr int kL = static_cast<int>(Slot::kLqr);
   constexpr int kJ = static_cast<int>(Slot::kJump);
   constexpr int kR = static_cast<int>(Slot::kRecovery);
@@ -425,17 +454,17 @@ void Supervisor::run_modes(const Estimate& e, const StepView& v, Targets& cmd) n
   Controller wheel_owner = Controller::kSupervisor;
   Controller hip_owner = Controller::kSupervisor;
   std::uint8_t phase = 0;
-  report_.resting_position = e.resting_position;
+  report_.resting_position = data::to_underlying(e.resting_position);
 
-  const std::uint8_t request = request_;
-  request_ = kRequestNone;  // one-shot: acted on (or refused) in this step
+  const Request request = request_;
+  request_ = Request::kNone;  // one-shot: acted on (or refused) in this step
   const bool tilt_ok =
       std::abs(e.theta_rad) <= p_.tilt_limit_rad && std::abs(e.roll_rad) <= p_.roll_limit_rad;
   const bool upright =
       std::abs(e.theta_rad) <= p_.upright_tilt_rad && std::abs(e.roll_rad) <= p_.roll_limit_rad &&
-      e.resting_position == kRestingNone && (e.status & kEstimateInitializing) == 0;
+      e.resting_position == Resting::kNone && (e.status & data::EstimateStatus::kInitializing) == 0;
   auto valid = [&](int s) { return v.state[s] == SlotState::kValid; };
-  const Proposal* lqr = v.p[kL];
+  const data::ControlProposal* lqr = v.p[kL];
   const bool lqr_ready = valid(kL) && lqr->active && owns_wheels(lqr->ownership);
 
   // The LQR balancing: its wheels, its hips if it asks for them, else the supervisor's hold.
@@ -466,10 +495,10 @@ void Supervisor::run_modes(const Estimate& e, const StepView& v, Targets& cmd) n
   const HashEntry* node_req = node_request();
   Mode m = report_.mode;
   if (m == Mode::kFault) goto done;
-  if (node_req != nullptr && node_req->request == kNodeRequestSafeStop) {
+  if (node_req != nullptr && node_req->request == data::NodeRequest::kSafeStop) {
     if (m != Mode::kSafeStop) {
       set_mode(Mode::kSafeStop, Reason::kNodeRequest, "safe stop asked by 0x%08x: %s",
-               node_req->source, node_req->reason.data());
+               node_req->source, node_req->reason.c_str());
     }
     goto done;
   }
@@ -480,28 +509,28 @@ void Supervisor::run_modes(const Estimate& e, const StepView& v, Targets& cmd) n
   }
 
   if (m == Mode::kStartup || m == Mode::kResting) {
-    if (m == Mode::kStartup && e.resting_position != kRestingNone) {
+    if (m == Mode::kStartup && e.resting_position != Resting::kNone) {
       set_mode(Mode::kResting, Reason::kRestingDetected, "resting position %u detected",
-               e.resting_position);
+               u(e.resting_position));
       m = Mode::kResting;
     }
-    if (m == Mode::kResting && request == kRequestStandUp) {
+    if (m == Mode::kResting && request == Request::kStandUp) {
       if (!enabled_) {
         refuse("stand-up while disabled");
       } else if (node_req != nullptr) {
         refuse("stand-up while a node asks for a sit-down");
-      } else if (e.resting_position == kRestingSideways) {
+      } else if (e.resting_position == Resting::kSideways) {
         refuse("stand-up from sideways: not recoverable");
-      } else if (e.resting_position == kRestingNone) {
+      } else if (e.resting_position == Resting::kNone) {
         refuse("stand-up: not resting");
       } else if (!valid(kR)) {
         refuse("stand-up: no recovery controller");
       } else {
         set_mode(Mode::kStandingUp, Reason::kOperator, "stand-up requested from resting %u",
-                 e.resting_position);
+                 u(e.resting_position));
         m = Mode::kStandingUp;
       }
-    } else if (request != kRequestNone) {
+    } else if (request != Request::kNone) {
       refuse("maneuver not possible in this mode");
     }
     if (m != Mode::kStandingUp) {
@@ -528,29 +557,29 @@ void Supervisor::run_modes(const Estimate& e, const StepView& v, Targets& cmd) n
   if (m == Mode::kBalancing && node_req != nullptr) {
     if (valid(kR)) {
       set_mode(Mode::kSittingDown, Reason::kNodeRequest, "sit-down asked by 0x%08x: %s",
-               node_req->source, node_req->reason.data());
+               node_req->source, node_req->reason.c_str());
       m = Mode::kSittingDown;
     } else {
       event_once(kEvRequestRefused, "sit-down asked by 0x%08x (%s): no recovery controller",
-                 node_req->source, node_req->reason.data());
+                 node_req->source, node_req->reason.c_str());
     }
   }
   if (m == Mode::kBalancing) {
-    if (request == kRequestJump) {
+    if (request == Request::kJump) {
       if (valid(kJ)) {
         set_mode(Mode::kJumping, Reason::kOperator, "jump requested");
         m = Mode::kJumping;
       } else {
         refuse("jump: no jump controller");
       }
-    } else if (request == kRequestSitDown) {
+    } else if (request == Request::kSitDown) {
       if (valid(kR)) {
         set_mode(Mode::kSittingDown, Reason::kOperator, "sit-down requested");
         m = Mode::kSittingDown;
       } else {
         refuse("sit-down: no recovery controller");
       }
-    } else if (request == kRequestStandUp) {
+    } else if (request == Request::kStandUp) {
       refuse("stand-up while balancing");
     }
     if (m == Mode::kBalancing) {
@@ -561,11 +590,11 @@ void Supervisor::run_modes(const Estimate& e, const StepView& v, Targets& cmd) n
 
   if (m == Mode::kJumping) {
     if (slot_fault(v, kJ, "jumping")) goto done;
-    const Proposal& j = *v.p[kJ];
-    const bool going = j.active && j.phase != kJumpIdle;
+    const data::ControlProposal& j = *v.p[kJ];
+    const bool going = j.active && j.phase != JumpPhase::kIdle;
     // ABORTED first: the jump controller publishes it inactive, both for a refusal at the start
     // and for an abort mid-jump, and it must neither read as "done" nor wait for a start.
-    if (j.phase == kJumpAborted) {
+    if (j.phase == JumpPhase::kAborted) {
       set_mode(Mode::kBalancing, Reason::kManeuverAborted,
                maneuver_started_ ? "jump aborted by the jump controller"
                                  : "jump refused by the jump controller");
@@ -580,20 +609,20 @@ void Supervisor::run_modes(const Estimate& e, const StepView& v, Targets& cmd) n
       if (balance()) phase = j.phase;
       goto done;
     }
-    if (!going || j.request_balance || j.phase == kJumpDone) {
+    if (!going || j.request_balance || j.phase == JumpPhase::kDone) {
       set_mode(Mode::kBalancing, Reason::kManeuverDone, "jump done");
       if (balance()) phase = lqr->phase;
       goto done;
     }
     maneuver_started_ = true;
     phase = j.phase;
-    if (j.phase == kJumpFlight) {
+    if (j.phase == JumpPhase::kFlight) {
       // In flight the stabiliser is off: the jump controller's wheels if it asks, else zero.
       if (owns_wheels(j.ownership)) {
         take_wheels(cmd, j);
         wheel_owner = Controller::kJump;
       } else {
-        cmd.wheel_mode = kWheelTorque;
+        cmd.wheel_mode = WheelMode::kTorque;
         cmd.wheel_torque_nm = {0.0, 0.0};
         cmd.wheel_damping_nm_s_rad = 0;
         wheel_owner = Controller::kSupervisor;
@@ -622,11 +651,11 @@ void Supervisor::run_modes(const Estimate& e, const StepView& v, Targets& cmd) n
 
   if (m == Mode::kStandingUp) {
     if (slot_fault(v, kR, "standing up")) goto done;
-    const Proposal& r = *v.p[kR];
-    const bool going = r.active && r.phase != kRecoveryIdle;
+    const data::ControlProposal& r = *v.p[kR];
+    const bool going = r.active && r.phase != RecoveryPhase::kIdle;
     const bool handover =
-        (going || maneuver_started_) &&
-        (r.request_balance || r.phase == kRecoveryHandover || r.phase == kRecoveryDone);
+        (going || maneuver_started_) && (r.request_balance || r.phase == RecoveryPhase::kHandover ||
+                                         r.phase == RecoveryPhase::kDone);
     if (handover) {
       // Upright: the LQR takes both in this very step.
       if (lqr_ready) {
@@ -638,7 +667,7 @@ void Supervisor::run_modes(const Estimate& e, const StepView& v, Targets& cmd) n
       }
       goto done;
     }
-    if (r.phase == kRecoveryAborted) {
+    if (r.phase == RecoveryPhase::kAborted) {
       set_mode(Mode::kResting, Reason::kManeuverAborted,
                maneuver_started_ ? "stand-up aborted by the recovery controller"
                                  : "stand-up refused by the recovery controller");
@@ -653,7 +682,7 @@ void Supervisor::run_modes(const Estimate& e, const StepView& v, Targets& cmd) n
       }
       goto done;
     }
-    if (r.phase == kRecoverySitDown) {
+    if (r.phase == RecoveryPhase::kSitDown) {
       set_mode(Mode::kResting, Reason::kManeuverAborted, "stand-up aborted (phase %u)", r.phase);
       goto done;
     }
@@ -672,11 +701,11 @@ void Supervisor::run_modes(const Estimate& e, const StepView& v, Targets& cmd) n
 
   if (m == Mode::kSittingDown) {
     if (slot_fault(v, kR, "sitting down")) goto done;
-    const Proposal& r = *v.p[kR];
-    const bool going = r.active && r.phase != kRecoveryIdle;
-    if (r.phase == kRecoveryAborted) {
+    const data::ControlProposal& r = *v.p[kR];
+    const bool going = r.active && r.phase != RecoveryPhase::kIdle;
+    if (r.phase == RecoveryPhase::kAborted) {
       // Published inactive by the recovery controller: not a completed sit-down.
-      if (tilt_ok && lqr_ready && e.resting_position == kRestingNone) {
+      if (tilt_ok && lqr_ready && e.resting_position == Resting::kNone) {
         set_mode(Mode::kBalancing, Reason::kManeuverAborted, "sit-down aborted: balancing");
         balance();
         phase = lqr->phase;
@@ -697,7 +726,7 @@ void Supervisor::run_modes(const Estimate& e, const StepView& v, Targets& cmd) n
       if (balance()) phase = r.phase;
       goto done;
     }
-    if (!going || r.phase == kRecoveryDone) {
+    if (!going || r.phase == RecoveryPhase::kDone) {
       set_mode(Mode::kResting, Reason::kManeuverDone, "sat down");
       goto done;
     }
@@ -737,14 +766,14 @@ done:
   report_.phase = phase;
 }
 
-void Supervisor::update_setpoint(const Estimate* e, std::int64_t stamp) noexcept {
+void Supervisor::update_setpoint(const data::StateEstimate* e, std::int64_t stamp) noexcept {
   const Mode m = report_.mode;
   const bool moving = m == Mode::kBalancing || m == Mode::kJumping;
   const bool fresh = have_operator_ && steps_since_operator_ <= p_.operator_stale_steps;
   const double dt = p_.period_s;
-  sp_.stamp_ns = stamp;
+  sp_.header.stamp_ns = stamp;
   sp_.enabled = enabled_;
-  sp_.source = fresh ? kSourceOperator : kSourceNone;
+  sp_.source = fresh ? data::SetpointSource::kOperator : data::SetpointSource::kNone;
   const double h_target =
       have_h_ref_ ? std::clamp(op_.h_m, p_.height_min_m, p_.height_max_m) : p_.height_default_m;
   if (!moving) {
@@ -771,23 +800,23 @@ void Supervisor::update_setpoint(const Estimate* e, std::int64_t stamp) noexcept
 
 // ---- outputs ----
 
-void Supervisor::emit(std::int64_t stamp, const Targets& cmd_in) noexcept {
-  out_.command = cmd_in;
-  if (!targets_finite(out_.command)) {
+void Supervisor::emit(std::int64_t stamp, const data::ActuatorTargets& cmd_in) noexcept {
+  out_.command.targets = cmd_in;
+  if (!targets_finite(out_.command.targets)) {
     // Cannot happen with validated proposals and parameters; if it does, the command is not sent.
-    fill_safe(out_.command);
+    fill_safe(out_.command.targets);
     set_mode(Mode::kFault, Reason::kProposalInvalid, "non-finite command at step %lld",
              static_cast<long long>(stamp));
     report_.wheel_owner = report_.hip_owner = Controller::kSupervisor;
   }
-  out_.stamp_ns = stamp;
-  out_.mode = report_.mode;
+  out_.command.header.stamp_ns = stamp;
+  out_.command.mode = data::to_underlying(report_.mode);
   out_.setpoint = sp_;
   last_answered_ = stamp;
   ++counters_.answered_steps;
   sink_.on_step(out_);
   if (mode_dirty_ || ++steps_since_mode_ >= p_.mode_publish_period_steps) {
-    report_.stamp_ns = stamp;
+    report_.header.stamp_ns = stamp;
     report_.rejected_proposals = counters_.rejected_proposals;
     report_.safety_trips = counters_.safety_trips;
     sink_.on_mode(report_);
@@ -806,9 +835,9 @@ void Supervisor::set_mode(Mode m, Reason r, const char* fmt, ...) noexcept {
   va_start(args, fmt);
   std::vsnprintf(scratch_.data(), scratch_.size(), fmt, args);
   va_end(args);
-  std::snprintf(line_.data(), line_.size(), "mode %s -> %s: %s", mode_name(report_.mode),
-                mode_name(m), scratch_.data());
-  report_.detail = scratch_;
+  std::snprintf(line_.data(), line_.size(), "mode %s -> %s: %s", ModeName(report_.mode).text.data(),
+                ModeName(m).text.data(), scratch_.data());
+  report_.detail = std::string_view(scratch_.data());
   report_.mode = m;
   report_.reason = r;
   maneuver_started_ = false;
@@ -829,9 +858,10 @@ void Supervisor::event_once(int kind, const char* fmt, ...) noexcept {
   logged_ |= bit;
   std::va_list args;
   va_start(args, fmt);
-  std::vsnprintf(report_.detail.data(), report_.detail.size(), fmt, args);
+  std::vsnprintf(scratch_.data(), scratch_.size(), fmt, args);
   va_end(args);
-  sink_.on_log(report_.detail.data());
+  report_.detail = std::string_view(scratch_.data());
+  sink_.on_log(scratch_.data());
   report_.rejected_proposals = counters_.rejected_proposals;
   report_.safety_trips = counters_.safety_trips;
   if (in_decision_) {
@@ -841,21 +871,21 @@ void Supervisor::event_once(int kind, const char* fmt, ...) noexcept {
   }
 }
 
-void Supervisor::fill_safe(Targets& t) const noexcept {
-  t = Targets{};
+void Supervisor::fill_safe(data::ActuatorTargets& t) const noexcept {
+  t = data::ActuatorTargets{};
   if (p_.safe_wheel_damping) {
-    t.wheel_mode = kWheelDamping;
+    t.wheel_mode = WheelMode::kDamping;
     t.wheel_damping_nm_s_rad = p_.safe_wheel_damping_nm_s_rad;
   } else {
-    t.wheel_mode = kWheelTorque;
+    t.wheel_mode = WheelMode::kTorque;
   }
   for (int i = 0; i < 2; ++i) {
-    t.hip_mode[i] = kHipDamping;
+    t.hip_mode[i] = HipMode::kDamping;
     t.hip_kd_nm_s_rad[i] = p_.safe_hip_damping_nm_s_rad;
   }
 }
 
-void Supervisor::fill_hold(Targets& t, const Estimate& e) noexcept {
+void Supervisor::fill_hold(data::ActuatorTargets& t, const data::StateEstimate& e) noexcept {
   if (!holding_) {
     for (int i = 0; i < 2; ++i) {
       hold_q_[i] = std::clamp(e.hip_position_rad[i], p_.hip_angle_min_rad, p_.hip_angle_max_rad);
@@ -864,7 +894,7 @@ void Supervisor::fill_hold(Targets& t, const Estimate& e) noexcept {
   }
   held_this_step_ = true;
   for (int i = 0; i < 2; ++i) {
-    t.hip_mode[i] = kHipImpedance;
+    t.hip_mode[i] = HipMode::kImpedance;
     t.hip_position_rad[i] = hold_q_[i];
     t.hip_velocity_rad_s[i] = 0;
     t.hip_torque_ff_nm[i] = 0;
@@ -873,19 +903,27 @@ void Supervisor::fill_hold(Targets& t, const Estimate& e) noexcept {
   }
 }
 
-void Supervisor::take_wheels(Targets& t, const Proposal& p) noexcept {
+void Supervisor::take_wheels(data::ActuatorTargets& t, const data::ControlProposal& p) noexcept {
   t.wheel_mode = p.targets.wheel_mode;
   t.wheel_torque_nm = p.targets.wheel_torque_nm;
   t.wheel_damping_nm_s_rad = p.targets.wheel_damping_nm_s_rad;
 }
 
-void Supervisor::take_hips(Targets& t, const Proposal& p) noexcept {
+void Supervisor::take_hips(data::ActuatorTargets& t, const data::ControlProposal& p) noexcept {
   t.hip_mode = p.targets.hip_mode;
   t.hip_position_rad = p.targets.hip_position_rad;
   t.hip_velocity_rad_s = p.targets.hip_velocity_rad_s;
   t.hip_torque_ff_nm = p.targets.hip_torque_ff_nm;
   t.hip_kp_nm_rad = p.targets.hip_kp_nm_rad;
   t.hip_kd_nm_s_rad = p.targets.hip_kd_nm_s_rad;
+}
+
+data::ActuatorCommand Supervisor::shutdown_command() const noexcept {
+  data::ActuatorCommand c;
+  c.header.stamp_ns = last_answered_ + 1;
+  fill_safe(c.targets);
+  c.mode = data::to_underlying(Mode::kSafeStop);
+  return c;
 }
 
 }  // namespace ascento::supervisor

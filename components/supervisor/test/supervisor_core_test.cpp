@@ -10,9 +10,17 @@
 #include "ascento/supervisor/supervisor.hpp"
 
 namespace sv = ascento::supervisor;
-using sv::Controller;
-using sv::Mode;
-using sv::Reason;
+namespace data = ascento::data;
+using data::Controller;
+using data::HipMode;
+using data::JumpPhase;
+using data::Mode;
+using data::Own;
+using data::Reason;
+using data::RecoveryPhase;
+using data::Request;
+using data::Resting;
+using data::WheelMode;
 using sv::Slot;
 
 namespace {
@@ -26,10 +34,10 @@ std::int64_t stamp(int k) { return 1'000'000'000LL + k * 1'000'000LL; }
 
 struct Recorder final : sv::Sink {
   std::vector<sv::StepOutput> steps;
-  std::vector<sv::ModeReport> modes;
+  std::vector<data::RobotMode> modes;
   std::vector<std::string> logs;
   void on_step(const sv::StepOutput& o) override { steps.push_back(o); }
-  void on_mode(const sv::ModeReport& r) override { modes.push_back(r); }
+  void on_mode(const data::RobotMode& r) override { modes.push_back(r); }
   void on_log(const char* l) override { logs.emplace_back(l); }
   int logs_containing(const std::string& s) const {
     int n = 0;
@@ -38,42 +46,43 @@ struct Recorder final : sv::Sink {
   }
 };
 
-sv::Estimate est(int k, double theta = 0.0, std::uint8_t resting = sv::kRestingNone) {
-  sv::Estimate e;
-  e.stamp_ns = stamp(k);
-  e.source_id = kEstSrc;
+data::StateEstimate est(int k, double theta = 0.0, Resting resting = Resting::kNone) {
+  data::StateEstimate e;
+  e.header.stamp_ns = stamp(k);
+  e.header.source_id = kEstSrc;
   e.theta_rad = theta;
   e.h_m = 0.45;
   e.hip_position_rad = {0.3, 0.3};
+  e.ground_contact = true;
   e.resting_position = resting;
   return e;
 }
 
-sv::Proposal lqr(int k, double tau = 1.25, std::uint8_t own = sv::kOwnBoth) {
-  sv::Proposal p;
-  p.stamp_ns = stamp(k);
-  p.source_id = kLqrSrc;
-  p.controller = 2;
+data::ControlProposal lqr(int k, double tau = 1.25, Own own = Own::kBoth) {
+  data::ControlProposal p;
+  p.header.stamp_ns = stamp(k);
+  p.header.source_id = kLqrSrc;
+  p.controller = Controller::kLqr;
   p.active = true;
   p.ownership = own;
-  p.targets.wheel_mode = sv::kWheelTorque;
+  p.targets.wheel_mode = WheelMode::kTorque;
   p.targets.wheel_torque_nm = {tau, tau + 0.5};
-  p.targets.hip_mode = {sv::kHipPosition, sv::kHipPosition};
+  p.targets.hip_mode = {HipMode::kPosition, HipMode::kPosition};
   p.targets.hip_position_rad = {0.31, 0.32};
   return p;
 }
 
-sv::Proposal jump(int k, bool active, std::uint8_t phase, std::uint8_t own = sv::kOwnHips) {
-  sv::Proposal p;
-  p.stamp_ns = stamp(k);
-  p.source_id = kJumpSrc;
-  p.controller = 3;
+data::ControlProposal jump(int k, bool active, std::uint8_t phase, Own own = Own::kHips) {
+  data::ControlProposal p;
+  p.header.stamp_ns = stamp(k);
+  p.header.source_id = kJumpSrc;
+  p.controller = Controller::kJump;
   p.active = active;
   p.phase = phase;
   p.ownership = own;
-  p.targets.wheel_mode = sv::kWheelTorque;
+  p.targets.wheel_mode = WheelMode::kTorque;
   p.targets.wheel_torque_nm = {-0.7, -0.7};
-  p.targets.hip_mode = {sv::kHipImpedance, sv::kHipImpedance};
+  p.targets.hip_mode = {HipMode::kImpedance, HipMode::kImpedance};
   p.targets.hip_position_rad = {0.8, 0.8};
   p.targets.hip_kp_nm_rad = {200, 200};
   p.targets.hip_kd_nm_s_rad = {5, 5};
@@ -81,25 +90,25 @@ sv::Proposal jump(int k, bool active, std::uint8_t phase, std::uint8_t own = sv:
   return p;
 }
 
-sv::Proposal rec(int k, bool active, std::uint8_t phase, std::uint8_t own = sv::kOwnBoth) {
-  sv::Proposal p;
-  p.stamp_ns = stamp(k);
-  p.source_id = kRecSrc;
-  p.controller = 4;
+data::ControlProposal rec(int k, bool active, std::uint8_t phase, Own own = Own::kBoth) {
+  data::ControlProposal p;
+  p.header.stamp_ns = stamp(k);
+  p.header.source_id = kRecSrc;
+  p.controller = Controller::kRecovery;
   p.active = active;
   p.phase = phase;
   p.ownership = own;
-  p.targets.wheel_mode = sv::kWheelTorque;
+  p.targets.wheel_mode = WheelMode::kTorque;
   p.targets.wheel_torque_nm = {-2.0, -2.0};
-  p.targets.hip_mode = {sv::kHipPosition, sv::kHipPosition};
+  p.targets.hip_mode = {HipMode::kPosition, HipMode::kPosition};
   p.targets.hip_position_rad = {-0.2, -0.2};
   return p;
 }
 
-sv::OperatorInput op(bool enable, double v = 0, double omega = 0, double h = 0.45,
-                     std::uint8_t request = sv::kRequestNone, std::uint32_t id = 0) {
-  sv::OperatorInput o;
-  o.source_id = kOpSrc;
+data::OperatorCommand op(bool enable, double v = 0, double omega = 0, double h = 0.45,
+                         Request request = Request::kNone, std::uint32_t id = 0) {
+  data::OperatorCommand o;
+  o.header.source_id = kOpSrc;
   o.enable = enable;
   o.v_m_s = v;
   o.omega_rad_s = omega;
@@ -108,6 +117,19 @@ sv::OperatorInput op(bool enable, double v = 0, double omega = 0, double h = 0.4
   o.request_id = id;
   return o;
 }
+
+data::Heartbeat hb(std::uint32_t source_id, std::uint64_t idl_hash,
+                   data::NodeRequest request = data::NodeRequest::kNone, const char* reason = "") {
+  data::Heartbeat h;
+  h.header.source_id = source_id;
+  h.idl_hash = idl_hash;
+  h.request = request;
+  h.request_reason = reason;
+  return h;
+}
+
+// The mode a step was decided in (ActuatorCommand.mode carries it as an integer).
+Mode mode_of(const sv::StepOutput& o) { return static_cast<Mode>(o.command.mode); }
 
 class SupervisorTest : public ::testing::Test {
  protected:
@@ -120,9 +142,10 @@ class SupervisorTest : public ::testing::Test {
 
   // One lockstep step: clock tick, estimate, then the proposals given. Returns the outputs the
   // step produced (expected: exactly one).
-  std::size_t step(const sv::Estimate& e, std::initializer_list<std::pair<Slot, sv::Proposal>> ps) {
+  std::size_t step(const data::StateEstimate& e,
+                   std::initializer_list<std::pair<Slot, data::ControlProposal>> ps) {
     const std::size_t before = rec_.steps.size();
-    sup_->on_clock(e.stamp_ns);
+    sup_->on_clock(e.header.stamp_ns);
     sup_->on_estimate(e);
     for (const auto& [s, p] : ps) sup_->on_proposal(s, p);
     return rec_.steps.size() - before;
@@ -135,12 +158,12 @@ class SupervisorTest : public ::testing::Test {
     ASSERT_EQ(sup_->mode(), Mode::kBalancing);
   }
   void expect_safe(const sv::StepOutput& o) {
-    EXPECT_EQ(o.command.wheel_mode, sv::kWheelDamping);
-    EXPECT_DOUBLE_EQ(o.command.wheel_damping_nm_s_rad, params_.safe_wheel_damping_nm_s_rad);
-    EXPECT_EQ(o.command.wheel_torque_nm[0], 0.0);
-    EXPECT_EQ(o.command.hip_mode[0], sv::kHipDamping);
-    EXPECT_EQ(o.command.hip_mode[1], sv::kHipDamping);
-    EXPECT_DOUBLE_EQ(o.command.hip_kd_nm_s_rad[0], params_.safe_hip_damping_nm_s_rad);
+    EXPECT_EQ(o.command.targets.wheel_mode, WheelMode::kDamping);
+    EXPECT_DOUBLE_EQ(o.command.targets.wheel_damping_nm_s_rad, params_.safe_wheel_damping_nm_s_rad);
+    EXPECT_EQ(o.command.targets.wheel_torque_nm[0], 0.0);
+    EXPECT_EQ(o.command.targets.hip_mode[0], HipMode::kDamping);
+    EXPECT_EQ(o.command.targets.hip_mode[1], HipMode::kDamping);
+    EXPECT_DOUBLE_EQ(o.command.targets.hip_kd_nm_s_rad[0], params_.safe_hip_damping_nm_s_rad);
     EXPECT_EQ(sup_->report().wheel_owner, Controller::kSupervisor);
     EXPECT_EQ(sup_->report().hip_owner, Controller::kSupervisor);
   }
@@ -148,12 +171,12 @@ class SupervisorTest : public ::testing::Test {
   // Resting and enabled: wheels as in the safe state, hips held at the angle latched when the
   // hold began (not re-read from every estimate, or the legs would creep under the load).
   void expect_rest_hold(const sv::StepOutput& o, double q = 0.3) {
-    EXPECT_EQ(o.command.wheel_mode, sv::kWheelDamping);
-    EXPECT_DOUBLE_EQ(o.command.wheel_damping_nm_s_rad, params_.safe_wheel_damping_nm_s_rad);
+    EXPECT_EQ(o.command.targets.wheel_mode, WheelMode::kDamping);
+    EXPECT_DOUBLE_EQ(o.command.targets.wheel_damping_nm_s_rad, params_.safe_wheel_damping_nm_s_rad);
     for (int i = 0; i < 2; ++i) {
-      EXPECT_EQ(o.command.hip_mode[i], sv::kHipImpedance);
-      EXPECT_DOUBLE_EQ(o.command.hip_position_rad[i], q);
-      EXPECT_DOUBLE_EQ(o.command.hip_kp_nm_rad[i], params_.hold_hip_kp_nm_rad);
+      EXPECT_EQ(o.command.targets.hip_mode[i], HipMode::kImpedance);
+      EXPECT_DOUBLE_EQ(o.command.targets.hip_position_rad[i], q);
+      EXPECT_DOUBLE_EQ(o.command.targets.hip_kp_nm_rad[i], params_.hold_hip_kp_nm_rad);
     }
     EXPECT_EQ(sup_->report().wheel_owner, Controller::kSupervisor);
     EXPECT_EQ(sup_->report().hip_owner, Controller::kSupervisor);
@@ -169,7 +192,7 @@ class SupervisorTest : public ::testing::Test {
 TEST_F(SupervisorTest, StartupWithoutOperatorCommandsTheSafeState) {
   ASSERT_EQ(step(est(0), {{Slot::kLqr, lqr(0)}}), 1u);
   EXPECT_EQ(sup_->mode(), Mode::kStartup);
-  EXPECT_EQ(last().stamp_ns, stamp(0));
+  EXPECT_EQ(last().command.header.stamp_ns, stamp(0));
   expect_safe(last());
   EXPECT_FALSE(last().setpoint.enabled);
 }
@@ -179,11 +202,11 @@ TEST_F(SupervisorTest, EnabledAndUprightBalancesInTheSameStepWithTheLqrTorques) 
   ASSERT_EQ(step(est(0), {{Slot::kLqr, lqr(0, 1.25)}}), 1u);
   EXPECT_EQ(sup_->mode(), Mode::kBalancing);
   EXPECT_EQ(sup_->report().reason, Reason::kUpright);
-  EXPECT_EQ(last().mode, Mode::kBalancing);
-  EXPECT_EQ(last().command.wheel_mode, sv::kWheelTorque);
-  EXPECT_EQ(last().command.wheel_torque_nm[0], 1.25);
-  EXPECT_EQ(last().command.wheel_torque_nm[1], 1.75);
-  EXPECT_EQ(last().command.hip_position_rad[1], 0.32);
+  EXPECT_EQ(mode_of(last()), Mode::kBalancing);
+  EXPECT_EQ(last().command.targets.wheel_mode, WheelMode::kTorque);
+  EXPECT_EQ(last().command.targets.wheel_torque_nm[0], 1.25);
+  EXPECT_EQ(last().command.targets.wheel_torque_nm[1], 1.75);
+  EXPECT_EQ(last().command.targets.hip_position_rad[1], 0.32);
   EXPECT_EQ(sup_->report().wheel_owner, Controller::kLqr);
   EXPECT_EQ(sup_->report().hip_owner, Controller::kLqr);
   ASSERT_FALSE(rec_.modes.empty());
@@ -192,13 +215,13 @@ TEST_F(SupervisorTest, EnabledAndUprightBalancesInTheSameStepWithTheLqrTorques) 
 
 TEST_F(SupervisorTest, LqrAskingOnlyWheelsGetsTheSupervisorsHipHold) {
   sup_->on_operator(op(true));
-  step(est(0), {{Slot::kLqr, lqr(0, 1.0, sv::kOwnWheels)}});
+  step(est(0), {{Slot::kLqr, lqr(0, 1.0, Own::kWheels)}});
   EXPECT_EQ(sup_->mode(), Mode::kBalancing);
   EXPECT_EQ(sup_->report().wheel_owner, Controller::kLqr);
   EXPECT_EQ(sup_->report().hip_owner, Controller::kSupervisor);
-  EXPECT_EQ(last().command.hip_mode[0], sv::kHipImpedance);
-  EXPECT_DOUBLE_EQ(last().command.hip_position_rad[0], 0.3);  // the measured angle
-  EXPECT_DOUBLE_EQ(last().command.hip_kp_nm_rad[0], params_.hold_hip_kp_nm_rad);
+  EXPECT_EQ(last().command.targets.hip_mode[0], HipMode::kImpedance);
+  EXPECT_DOUBLE_EQ(last().command.targets.hip_position_rad[0], 0.3);  // the measured angle
+  EXPECT_DOUBLE_EQ(last().command.targets.hip_kp_nm_rad[0], params_.hold_hip_kp_nm_rad);
 }
 
 TEST_F(SupervisorTest, TiltedOrInitializingDoesNotStartBalancing) {
@@ -206,7 +229,7 @@ TEST_F(SupervisorTest, TiltedOrInitializingDoesNotStartBalancing) {
   step(est(0, 0.3), {{Slot::kLqr, lqr(0)}});
   EXPECT_EQ(sup_->mode(), Mode::kStartup);
   auto e = est(1);
-  e.status = sv::kEstimateInitializing;
+  e.status = data::EstimateStatus::kInitializing;
   step(e, {{Slot::kLqr, lqr(1)}});
   EXPECT_EQ(sup_->mode(), Mode::kStartup);
   step(est(2), {{Slot::kLqr, lqr(2)}});
@@ -214,24 +237,24 @@ TEST_F(SupervisorTest, TiltedOrInitializingDoesNotStartBalancing) {
 }
 
 TEST_F(SupervisorTest, RestingPositionIsDetectedAndPublished) {
-  step(est(0, -1.2, sv::kRestingSitting), {{Slot::kLqr, lqr(0)}});
+  step(est(0, -1.2, Resting::kSitting), {{Slot::kLqr, lqr(0)}});
   EXPECT_EQ(sup_->mode(), Mode::kResting);
   EXPECT_EQ(sup_->report().reason, Reason::kRestingDetected);
-  EXPECT_EQ(sup_->report().resting_position, sv::kRestingSitting);
+  EXPECT_EQ(sup_->report().resting_position, data::to_underlying(Resting::kSitting));
   expect_safe(last());
   // Enabled while resting: still resting (the stand-up is a request); the hips hold the
   // posture at the angle of the first enabled step, whatever the later estimates say.
   sup_->on_operator(op(true));
-  step(est(1, -1.2, sv::kRestingSitting), {{Slot::kLqr, lqr(1)}});
+  step(est(1, -1.2, Resting::kSitting), {{Slot::kLqr, lqr(1)}});
   EXPECT_EQ(sup_->mode(), Mode::kResting);
   expect_rest_hold(last(), 0.3);
-  auto sagging = est(2, -1.2, sv::kRestingSitting);
+  auto sagging = est(2, -1.2, Resting::kSitting);
   sagging.hip_position_rad = {0.27, 0.26};
   step(sagging, {{Slot::kLqr, lqr(2)}});
   expect_rest_hold(last(), 0.3);
   // Disabled again: damping only.
   sup_->on_operator(op(false));
-  step(est(3, -1.2, sv::kRestingSitting), {{Slot::kLqr, lqr(3)}});
+  step(est(3, -1.2, Resting::kSitting), {{Slot::kLqr, lqr(3)}});
   expect_safe(last());
 }
 
@@ -245,8 +268,8 @@ TEST_F(SupervisorTest, WaitsForTheLqrProposalOfTheSameStep) {
   EXPECT_TRUE(sup_->waiting());
   sup_->on_proposal(Slot::kLqr, lqr(0, 0.5));
   ASSERT_EQ(rec_.steps.size(), 1u);
-  EXPECT_EQ(last().stamp_ns, stamp(0));
-  EXPECT_EQ(last().command.wheel_torque_nm[0], 0.5);
+  EXPECT_EQ(last().command.header.stamp_ns, stamp(0));
+  EXPECT_EQ(last().command.targets.wheel_torque_nm[0], 0.5);
 }
 
 TEST_F(SupervisorTest, ProposalArrivingBeforeItsEstimateIsKeptForThatStep) {
@@ -256,10 +279,10 @@ TEST_F(SupervisorTest, ProposalArrivingBeforeItsEstimateIsKeptForThatStep) {
   EXPECT_TRUE(rec_.steps.empty());
   sup_->on_estimate(est(0));
   ASSERT_EQ(rec_.steps.size(), 1u);
-  EXPECT_EQ(last().command.wheel_torque_nm[0], 0.7);
+  EXPECT_EQ(last().command.targets.wheel_torque_nm[0], 0.7);
   sup_->on_estimate(est(1));
   ASSERT_EQ(rec_.steps.size(), 2u);
-  EXPECT_EQ(last().command.wheel_torque_nm[0], 0.9);
+  EXPECT_EQ(last().command.targets.wheel_torque_nm[0], 0.9);
 }
 
 TEST_F(SupervisorTest, NextEstimateClosesTheStepAndAMissingOwnerLeadsToSafeStop) {
@@ -268,13 +291,13 @@ TEST_F(SupervisorTest, NextEstimateClosesTheStepAndAMissingOwnerLeadsToSafeStop)
   EXPECT_EQ(rec_.steps.size(), 1u);
   sup_->on_estimate(est(2));         // step 2's estimate closes step 1
   ASSERT_EQ(rec_.steps.size(), 3u);  // step 1 (stale) and step 2 (LQR no longer waited for)
-  EXPECT_EQ(rec_.steps[1].stamp_ns, stamp(1));
-  EXPECT_EQ(rec_.steps[1].mode, Mode::kSafeStop);
+  EXPECT_EQ(rec_.steps[1].command.header.stamp_ns, stamp(1));
+  EXPECT_EQ(mode_of(rec_.steps[1]), Mode::kSafeStop);
   expect_safe(rec_.steps[1]);
   EXPECT_EQ(sup_->report().reason, Reason::kProposalStale);
   EXPECT_EQ(sup_->counters().stale_proposals, 1u);
   EXPECT_EQ(sup_->counters().safety_trips, 1u);
-  EXPECT_EQ(rec_.steps[2].stamp_ns, stamp(2));
+  EXPECT_EQ(rec_.steps[2].command.header.stamp_ns, stamp(2));
 }
 
 TEST_F(SupervisorTest, ClockTickOrWallTimeoutClosesAStepLikewise) {
@@ -282,7 +305,7 @@ TEST_F(SupervisorTest, ClockTickOrWallTimeoutClosesAStepLikewise) {
   sup_->on_estimate(est(1));
   sup_->on_clock(stamp(2));
   ASSERT_EQ(rec_.steps.size(), 2u);
-  EXPECT_EQ(rec_.steps[1].stamp_ns, stamp(1));
+  EXPECT_EQ(rec_.steps[1].command.header.stamp_ns, stamp(1));
   EXPECT_EQ(sup_->mode(), Mode::kSafeStop);
 
   make();
@@ -290,7 +313,7 @@ TEST_F(SupervisorTest, ClockTickOrWallTimeoutClosesAStepLikewise) {
   sup_->on_estimate(est(1));
   sup_->on_wall_timeout(0);
   ASSERT_EQ(rec_.steps.size(), 2u);
-  EXPECT_EQ(rec_.steps[1].stamp_ns, stamp(1));
+  EXPECT_EQ(rec_.steps[1].command.header.stamp_ns, stamp(1));
   EXPECT_EQ(sup_->report().reason, Reason::kProposalStale);
 }
 
@@ -301,7 +324,7 @@ TEST_F(SupervisorTest, LateInputsNeverGiveASecondCommandForAStep) {
   EXPECT_EQ(rec_.steps.size(), 1u);
   EXPECT_EQ(sup_->counters().late_inputs, 2u);
   EXPECT_EQ(step(est(1), {{Slot::kLqr, lqr(1, 0.2)}}), 1u);
-  EXPECT_EQ(last().command.wheel_torque_nm[0], 0.2);
+  EXPECT_EQ(last().command.targets.wheel_torque_nm[0], 0.2);
 }
 
 TEST_F(SupervisorTest, AbsentControllersAreNotWaitedForUntilTheyPublish) {
@@ -309,9 +332,9 @@ TEST_F(SupervisorTest, AbsentControllersAreNotWaitedForUntilTheyPublish) {
   // The jump controller appears: its first proposal (for step 1) arrives after step 1 was
   // decided, so it is late; from step 2 on it is waited for.
   EXPECT_EQ(step(est(1), {{Slot::kLqr, lqr(1)}}), 1u);
-  sup_->on_proposal(Slot::kJump, jump(1, false, sv::kJumpIdle));
+  sup_->on_proposal(Slot::kJump, jump(1, false, JumpPhase::kIdle));
   EXPECT_EQ(step(est(2), {{Slot::kLqr, lqr(2)}}), 0u);
-  sup_->on_proposal(Slot::kJump, jump(2, false, sv::kJumpIdle));
+  sup_->on_proposal(Slot::kJump, jump(2, false, JumpPhase::kIdle));
   EXPECT_EQ(rec_.steps.size(), 3u);
   // It goes silent: step 3 closes with it stale (it owned nothing: no trip), then it is not
   // waited for any more.
@@ -328,7 +351,7 @@ TEST_F(SupervisorTest, ConfiguredControllersAreWaitedForFromStepZero) {
   make(p);
   sup_->on_operator(op(true));
   EXPECT_EQ(step(est(0), {{Slot::kLqr, lqr(0)}}), 0u);
-  sup_->on_proposal(Slot::kJump, jump(0, false, sv::kJumpIdle));
+  sup_->on_proposal(Slot::kJump, jump(0, false, JumpPhase::kIdle));
   EXPECT_EQ(rec_.steps.size(), 1u);
 }
 
@@ -336,86 +359,88 @@ TEST_F(SupervisorTest, ConfiguredControllersAreWaitedForFromStepZero) {
 
 TEST_F(SupervisorTest, JumpPhasesGrantOwnershipStepExactly) {
   start_balancing();
-  step(est(1), {{Slot::kLqr, lqr(1)}, {Slot::kJump, jump(1, false, sv::kJumpIdle)}});
-  sup_->on_operator(op(true, 0, 0, 0.45, sv::kRequestJump, 7));
+  step(est(1), {{Slot::kLqr, lqr(1)}, {Slot::kJump, jump(1, false, JumpPhase::kIdle)}});
+  sup_->on_operator(op(true, 0, 0, 0.45, Request::kJump, 7));
   // The request switches the mode at once; until the jump controller is active the LQR keeps both.
-  ASSERT_EQ(step(est(2), {{Slot::kLqr, lqr(2)}, {Slot::kJump, jump(2, false, sv::kJumpIdle)}}), 1u);
+  ASSERT_EQ(step(est(2), {{Slot::kLqr, lqr(2)}, {Slot::kJump, jump(2, false, JumpPhase::kIdle)}}),
+            1u);
   EXPECT_EQ(sup_->mode(), Mode::kJumping);
   EXPECT_EQ(sup_->report().reason, Reason::kOperator);
   EXPECT_EQ(sup_->report().hip_owner, Controller::kLqr);
-  EXPECT_EQ(last().command.hip_mode[0], sv::kHipPosition);
+  EXPECT_EQ(last().command.targets.hip_mode[0], HipMode::kPosition);
 
   int k = 3;
-  for (std::uint8_t ph : {sv::kJumpRetract, sv::kJumpTrigger, sv::kJumpExtract}) {
+  for (std::uint8_t ph : {JumpPhase::kRetract, JumpPhase::kTrigger, JumpPhase::kExtract}) {
     ASSERT_EQ(step(est(k), {{Slot::kLqr, lqr(k, 1.0)}, {Slot::kJump, jump(k, true, ph)}}), 1u);
     EXPECT_EQ(sup_->report().phase, ph);
     EXPECT_EQ(sup_->report().wheel_owner, Controller::kLqr) << int(ph);
     EXPECT_EQ(sup_->report().hip_owner, Controller::kJump) << int(ph);
-    EXPECT_EQ(last().command.wheel_torque_nm[0], 1.0);
-    EXPECT_EQ(last().command.hip_mode[0], sv::kHipImpedance);
-    EXPECT_EQ(last().command.hip_torque_ff_nm[1], 30.0);
+    EXPECT_EQ(last().command.targets.wheel_torque_nm[0], 1.0);
+    EXPECT_EQ(last().command.targets.hip_mode[0], HipMode::kImpedance);
+    EXPECT_EQ(last().command.targets.hip_torque_ff_nm[1], 30.0);
     ++k;
   }
   // Flight, jump asking only hips: the stabiliser is off, wheels zero torque.
-  step(est(k), {{Slot::kLqr, lqr(k, 1.0)}, {Slot::kJump, jump(k, true, sv::kJumpFlight)}});
+  step(est(k), {{Slot::kLqr, lqr(k, 1.0)}, {Slot::kJump, jump(k, true, JumpPhase::kFlight)}});
   EXPECT_EQ(sup_->report().wheel_owner, Controller::kSupervisor);
   EXPECT_EQ(sup_->report().hip_owner, Controller::kJump);
-  EXPECT_EQ(last().command.wheel_mode, sv::kWheelTorque);
-  EXPECT_EQ(last().command.wheel_torque_nm[0], 0.0);
+  EXPECT_EQ(last().command.targets.wheel_mode, WheelMode::kTorque);
+  EXPECT_EQ(last().command.targets.wheel_torque_nm[0], 0.0);
   ++k;
   // Flight, jump asking both: it gets the wheels too.
   step(est(k),
-       {{Slot::kLqr, lqr(k, 1.0)}, {Slot::kJump, jump(k, true, sv::kJumpFlight, sv::kOwnBoth)}});
+       {{Slot::kLqr, lqr(k, 1.0)}, {Slot::kJump, jump(k, true, JumpPhase::kFlight, Own::kBoth)}});
   EXPECT_EQ(sup_->report().wheel_owner, Controller::kJump);
-  EXPECT_EQ(last().command.wheel_torque_nm[0], -0.7);
+  EXPECT_EQ(last().command.targets.wheel_torque_nm[0], -0.7);
   ++k;
   // Flight without an LQR proposal: not needed, no trip.
   sup_->on_clock(stamp(k));
   sup_->on_estimate(est(k));
-  sup_->on_proposal(Slot::kJump, jump(k, true, sv::kJumpFlight));
+  sup_->on_proposal(Slot::kJump, jump(k, true, JumpPhase::kFlight));
   sup_->on_clock(stamp(k + 1));
   EXPECT_EQ(sup_->mode(), Mode::kJumping);
-  EXPECT_EQ(last().stamp_ns, stamp(k));
+  EXPECT_EQ(last().command.header.stamp_ns, stamp(k));
   ++k;
   // Land: balancing resumes on the wheels, hips stay with the jump controller.
-  step(est(k), {{Slot::kLqr, lqr(k, 2.0)}, {Slot::kJump, jump(k, true, sv::kJumpLand)}});
+  step(est(k), {{Slot::kLqr, lqr(k, 2.0)}, {Slot::kJump, jump(k, true, JumpPhase::kLand)}});
   EXPECT_EQ(sup_->report().wheel_owner, Controller::kLqr);
   EXPECT_EQ(sup_->report().hip_owner, Controller::kJump);
-  EXPECT_EQ(last().command.wheel_torque_nm[0], 2.0);
+  EXPECT_EQ(last().command.targets.wheel_torque_nm[0], 2.0);
   ++k;
   // Done: the LQR takes both in that very step.
-  step(est(k), {{Slot::kLqr, lqr(k, 2.5)}, {Slot::kJump, jump(k, true, sv::kJumpDone)}});
+  step(est(k), {{Slot::kLqr, lqr(k, 2.5)}, {Slot::kJump, jump(k, true, JumpPhase::kDone)}});
   EXPECT_EQ(sup_->mode(), Mode::kBalancing);
   EXPECT_EQ(sup_->report().reason, Reason::kManeuverDone);
   EXPECT_EQ(sup_->report().hip_owner, Controller::kLqr);
-  EXPECT_EQ(last().command.hip_mode[0], sv::kHipPosition);
-  EXPECT_EQ(last().command.wheel_torque_nm[0], 2.5);
+  EXPECT_EQ(last().command.targets.hip_mode[0], HipMode::kPosition);
+  EXPECT_EQ(last().command.targets.wheel_torque_nm[0], 2.5);
   EXPECT_EQ(sup_->counters().safety_trips, 0u);
   // One command per step throughout.
   for (std::size_t i = 1; i < rec_.steps.size(); ++i) {
-    EXPECT_EQ(rec_.steps[i].stamp_ns, rec_.steps[i - 1].stamp_ns + 1'000'000);
+    EXPECT_EQ(rec_.steps[i].command.header.stamp_ns,
+              rec_.steps[i - 1].command.header.stamp_ns + 1'000'000);
   }
 }
 
 TEST_F(SupervisorTest, JumpAbortedOrRequestBalanceReturnsToBalancing) {
   start_balancing();
-  step(est(1), {{Slot::kLqr, lqr(1)}, {Slot::kJump, jump(1, false, sv::kJumpIdle)}});
-  sup_->on_operator(op(true, 0, 0, 0.45, sv::kRequestJump, 1));
-  step(est(2), {{Slot::kLqr, lqr(2)}, {Slot::kJump, jump(2, true, sv::kJumpRetract)}});
+  step(est(1), {{Slot::kLqr, lqr(1)}, {Slot::kJump, jump(1, false, JumpPhase::kIdle)}});
+  sup_->on_operator(op(true, 0, 0, 0.45, Request::kJump, 1));
+  step(est(2), {{Slot::kLqr, lqr(2)}, {Slot::kJump, jump(2, true, JumpPhase::kRetract)}});
   EXPECT_EQ(sup_->report().hip_owner, Controller::kJump);
-  step(est(3), {{Slot::kLqr, lqr(3)}, {Slot::kJump, jump(3, true, sv::kJumpAborted)}});
+  step(est(3), {{Slot::kLqr, lqr(3)}, {Slot::kJump, jump(3, true, JumpPhase::kAborted)}});
   EXPECT_EQ(sup_->mode(), Mode::kBalancing);
   EXPECT_EQ(sup_->report().reason, Reason::kManeuverAborted);
   EXPECT_EQ(sup_->report().hip_owner, Controller::kLqr);
 
   // Same request id again: not a new request.
-  sup_->on_operator(op(true, 0, 0, 0.45, sv::kRequestJump, 1));
-  step(est(4), {{Slot::kLqr, lqr(4)}, {Slot::kJump, jump(4, false, sv::kJumpIdle)}});
+  sup_->on_operator(op(true, 0, 0, 0.45, Request::kJump, 1));
+  step(est(4), {{Slot::kLqr, lqr(4)}, {Slot::kJump, jump(4, false, JumpPhase::kIdle)}});
   EXPECT_EQ(sup_->mode(), Mode::kBalancing);
-  sup_->on_operator(op(true, 0, 0, 0.45, sv::kRequestJump, 2));
-  step(est(5), {{Slot::kLqr, lqr(5)}, {Slot::kJump, jump(5, true, sv::kJumpExtract)}});
+  sup_->on_operator(op(true, 0, 0, 0.45, Request::kJump, 2));
+  step(est(5), {{Slot::kLqr, lqr(5)}, {Slot::kJump, jump(5, true, JumpPhase::kExtract)}});
   EXPECT_EQ(sup_->mode(), Mode::kJumping);
-  auto j = jump(6, true, sv::kJumpLand);
+  auto j = jump(6, true, JumpPhase::kLand);
   j.request_balance = true;
   step(est(6), {{Slot::kLqr, lqr(6)}, {Slot::kJump, j}});
   EXPECT_EQ(sup_->mode(), Mode::kBalancing);
@@ -427,36 +452,38 @@ TEST_F(SupervisorTest, JumpRefusedByTheJumpControllerReturnsToBalancingAtOnce) {
   // supervisor goes back to balancing in that step, not after maneuver_start_timeout_steps, and
   // does not call it a finished jump.
   start_balancing();
-  step(est(1), {{Slot::kLqr, lqr(1)}, {Slot::kJump, jump(1, false, sv::kJumpIdle)}});
-  sup_->on_operator(op(true, 0, 0, 0.45, sv::kRequestJump, 1));
-  step(est(2), {{Slot::kLqr, lqr(2)}, {Slot::kJump, jump(2, false, sv::kJumpIdle)}});
+  step(est(1), {{Slot::kLqr, lqr(1)}, {Slot::kJump, jump(1, false, JumpPhase::kIdle)}});
+  sup_->on_operator(op(true, 0, 0, 0.45, Request::kJump, 1));
+  step(est(2), {{Slot::kLqr, lqr(2)}, {Slot::kJump, jump(2, false, JumpPhase::kIdle)}});
   ASSERT_EQ(sup_->mode(), Mode::kJumping);
-  step(est(3), {{Slot::kLqr, lqr(3)}, {Slot::kJump, jump(3, false, sv::kJumpAborted, sv::kOwnNone)}});
+  step(est(3),
+       {{Slot::kLqr, lqr(3)}, {Slot::kJump, jump(3, false, JumpPhase::kAborted, Own::kNone)}});
   EXPECT_EQ(sup_->mode(), Mode::kBalancing);
   EXPECT_EQ(sup_->report().reason, Reason::kManeuverAborted);
   EXPECT_EQ(sup_->report().wheel_owner, Controller::kLqr);
   EXPECT_EQ(sup_->report().hip_owner, Controller::kLqr);
-  EXPECT_NE(std::string(sup_->report().detail.data()).find("refused"), std::string::npos)
-      << sup_->report().detail.data();
+  EXPECT_NE(std::string(sup_->report().detail.view()).find("refused"), std::string::npos)
+      << sup_->report().detail.c_str();
 }
 
 TEST_F(SupervisorTest, JumpAbortedInactiveMidJumpIsAnAbortNotADoneJump) {
   start_balancing();
-  step(est(1), {{Slot::kLqr, lqr(1)}, {Slot::kJump, jump(1, false, sv::kJumpIdle)}});
-  sup_->on_operator(op(true, 0, 0, 0.45, sv::kRequestJump, 1));
-  step(est(2), {{Slot::kLqr, lqr(2)}, {Slot::kJump, jump(2, true, sv::kJumpRetract)}});
-  step(est(3), {{Slot::kLqr, lqr(3)}, {Slot::kJump, jump(3, true, sv::kJumpFlight)}});
+  step(est(1), {{Slot::kLqr, lqr(1)}, {Slot::kJump, jump(1, false, JumpPhase::kIdle)}});
+  sup_->on_operator(op(true, 0, 0, 0.45, Request::kJump, 1));
+  step(est(2), {{Slot::kLqr, lqr(2)}, {Slot::kJump, jump(2, true, JumpPhase::kRetract)}});
+  step(est(3), {{Slot::kLqr, lqr(3)}, {Slot::kJump, jump(3, true, JumpPhase::kFlight)}});
   ASSERT_EQ(sup_->mode(), Mode::kJumping);
-  step(est(4), {{Slot::kLqr, lqr(4)}, {Slot::kJump, jump(4, false, sv::kJumpAborted, sv::kOwnNone)}});
+  step(est(4),
+       {{Slot::kLqr, lqr(4)}, {Slot::kJump, jump(4, false, JumpPhase::kAborted, Own::kNone)}});
   EXPECT_EQ(sup_->mode(), Mode::kBalancing);
   EXPECT_EQ(sup_->report().reason, Reason::kManeuverAborted);
   EXPECT_EQ(sup_->report().wheel_owner, Controller::kLqr);
-  EXPECT_NE(std::string(sup_->report().detail.data()).find("aborted"), std::string::npos);
+  EXPECT_NE(std::string(sup_->report().detail.view()).find("aborted"), std::string::npos);
 }
 
 TEST_F(SupervisorTest, JumpRequestWithoutJumpControllerIsRefused) {
   start_balancing();
-  sup_->on_operator(op(true, 0, 0, 0.45, sv::kRequestJump, 1));
+  sup_->on_operator(op(true, 0, 0, 0.45, Request::kJump, 1));
   step(est(1), {{Slot::kLqr, lqr(1)}});
   EXPECT_EQ(sup_->mode(), Mode::kBalancing);
   EXPECT_EQ(rec_.logs_containing("jump: no jump controller"), 1);
@@ -467,30 +494,30 @@ TEST_F(SupervisorTest, JumpThatDoesNotStartIsAbortedAfterTheTimeout) {
   p.maneuver_start_timeout_steps = 3;
   make(p);
   start_balancing();
-  step(est(1), {{Slot::kLqr, lqr(1)}, {Slot::kJump, jump(1, false, sv::kJumpIdle)}});
-  sup_->on_operator(op(true, 0, 0, 0.45, sv::kRequestJump, 1));
+  step(est(1), {{Slot::kLqr, lqr(1)}, {Slot::kJump, jump(1, false, JumpPhase::kIdle)}});
+  sup_->on_operator(op(true, 0, 0, 0.45, Request::kJump, 1));
   for (int k = 2; k <= 4; ++k) {
-    step(est(k), {{Slot::kLqr, lqr(k)}, {Slot::kJump, jump(k, false, sv::kJumpIdle)}});
+    step(est(k), {{Slot::kLqr, lqr(k)}, {Slot::kJump, jump(k, false, JumpPhase::kIdle)}});
     EXPECT_EQ(sup_->mode(), Mode::kJumping) << k;
   }
-  step(est(5), {{Slot::kLqr, lqr(5)}, {Slot::kJump, jump(5, false, sv::kJumpIdle)}});
+  step(est(5), {{Slot::kLqr, lqr(5)}, {Slot::kJump, jump(5, false, JumpPhase::kIdle)}});
   EXPECT_EQ(sup_->mode(), Mode::kBalancing);
   EXPECT_EQ(sup_->report().reason, Reason::kManeuverAborted);
 }
 
 TEST_F(SupervisorTest, ActiveJumpWithoutARequestIsNotGranted) {
   start_balancing();
-  step(est(1), {{Slot::kLqr, lqr(1)}, {Slot::kJump, jump(1, true, sv::kJumpExtract)}});
+  step(est(1), {{Slot::kLqr, lqr(1)}, {Slot::kJump, jump(1, true, JumpPhase::kExtract)}});
   EXPECT_EQ(sup_->mode(), Mode::kBalancing);
   EXPECT_EQ(sup_->report().hip_owner, Controller::kLqr);
-  EXPECT_EQ(last().command.hip_mode[0], sv::kHipPosition);
+  EXPECT_EQ(last().command.targets.hip_mode[0], HipMode::kPosition);
 }
 
 TEST_F(SupervisorTest, JumpControllerMissingDuringAJumpLeadsToSafeStop) {
   start_balancing();
-  step(est(1), {{Slot::kLqr, lqr(1)}, {Slot::kJump, jump(1, false, sv::kJumpIdle)}});
-  sup_->on_operator(op(true, 0, 0, 0.45, sv::kRequestJump, 1));
-  step(est(2), {{Slot::kLqr, lqr(2)}, {Slot::kJump, jump(2, true, sv::kJumpRetract)}});
+  step(est(1), {{Slot::kLqr, lqr(1)}, {Slot::kJump, jump(1, false, JumpPhase::kIdle)}});
+  sup_->on_operator(op(true, 0, 0, 0.45, Request::kJump, 1));
+  step(est(2), {{Slot::kLqr, lqr(2)}, {Slot::kJump, jump(2, true, JumpPhase::kRetract)}});
   step(est(3), {{Slot::kLqr, lqr(3)}});
   sup_->on_clock(stamp(4));
   EXPECT_EQ(sup_->mode(), Mode::kSafeStop);
@@ -502,81 +529,78 @@ TEST_F(SupervisorTest, JumpControllerMissingDuringAJumpLeadsToSafeStop) {
 
 TEST_F(SupervisorTest, StandUpOwnsBothUntilUprightThenHandsOverInTheSameStep) {
   sup_->on_operator(op(true));
-  step(est(0, -1.3, sv::kRestingLaying),
-       {{Slot::kLqr, lqr(0)}, {Slot::kRecovery, rec(0, false, sv::kRecoveryIdle)}});
+  step(est(0, -1.3, Resting::kLaying),
+       {{Slot::kLqr, lqr(0)}, {Slot::kRecovery, rec(0, false, RecoveryPhase::kIdle)}});
   EXPECT_EQ(sup_->mode(), Mode::kResting);
-  sup_->on_operator(op(true, 0, 0, 0.45, sv::kRequestStandUp, 1));
-  step(est(1, -1.3, sv::kRestingLaying),
-       {{Slot::kLqr, lqr(1)}, {Slot::kRecovery, rec(1, false, sv::kRecoveryIdle)}});
+  sup_->on_operator(op(true, 0, 0, 0.45, Request::kStandUp, 1));
+  step(est(1, -1.3, Resting::kLaying),
+       {{Slot::kLqr, lqr(1)}, {Slot::kRecovery, rec(1, false, RecoveryPhase::kIdle)}});
   EXPECT_EQ(sup_->mode(), Mode::kStandingUp);
   expect_safe(last());  // the supervisor holds until the recovery is active
   int k = 2;
-  for (std::uint8_t ph :
-       {sv::kRecoveryRetract, sv::kRecoveryControlledExtraction, sv::kRecoveryApplyTorque}) {
-    step(est(k, -0.8, sv::kRestingNone),
-         {{Slot::kLqr, lqr(k)}, {Slot::kRecovery, rec(k, true, ph)}});
+  for (std::uint8_t ph : {RecoveryPhase::kRetract, RecoveryPhase::kControlledExtraction,
+                          RecoveryPhase::kApplyTorque}) {
+    step(est(k, -0.8, Resting::kNone), {{Slot::kLqr, lqr(k)}, {Slot::kRecovery, rec(k, true, ph)}});
     EXPECT_EQ(sup_->mode(), Mode::kStandingUp);
     EXPECT_EQ(sup_->report().wheel_owner, Controller::kRecovery);
     EXPECT_EQ(sup_->report().hip_owner, Controller::kRecovery);
     EXPECT_EQ(sup_->report().phase, ph);
-    EXPECT_EQ(last().command.wheel_torque_nm[0], -2.0);
-    EXPECT_EQ(last().command.hip_position_rad[0], -0.2);
+    EXPECT_EQ(last().command.targets.wheel_torque_nm[0], -2.0);
+    EXPECT_EQ(last().command.targets.hip_position_rad[0], -0.2);
     ++k;
   }
   // Upright: hand-over; the LQR's step-k proposal drives step k.
   step(est(k, 0.05),
-       {{Slot::kLqr, lqr(k, 0.4)}, {Slot::kRecovery, rec(k, true, sv::kRecoveryHandover)}});
+       {{Slot::kLqr, lqr(k, 0.4)}, {Slot::kRecovery, rec(k, true, RecoveryPhase::kHandover)}});
   EXPECT_EQ(sup_->mode(), Mode::kBalancing);
   EXPECT_EQ(sup_->report().reason, Reason::kUpright);
   EXPECT_EQ(sup_->report().wheel_owner, Controller::kLqr);
   EXPECT_EQ(sup_->report().hip_owner, Controller::kLqr);
-  EXPECT_EQ(last().command.wheel_torque_nm[0], 0.4);
+  EXPECT_EQ(last().command.targets.wheel_torque_nm[0], 0.4);
   EXPECT_EQ(rec_.steps.size(), static_cast<std::size_t>(k + 1));
 }
 
 TEST_F(SupervisorTest, StandUpRefusedFromSidewaysOrWithoutRecoveryController) {
   sup_->on_operator(op(true));
-  step(est(0, 0, sv::kRestingSideways),
-       {{Slot::kLqr, lqr(0)}, {Slot::kRecovery, rec(0, false, 0)}});
-  sup_->on_operator(op(true, 0, 0, 0.45, sv::kRequestStandUp, 1));
-  step(est(1, 0, sv::kRestingSideways),
-       {{Slot::kLqr, lqr(1)}, {Slot::kRecovery, rec(1, false, 0)}});
+  step(est(0, 0, Resting::kSideways), {{Slot::kLqr, lqr(0)}, {Slot::kRecovery, rec(0, false, 0)}});
+  sup_->on_operator(op(true, 0, 0, 0.45, Request::kStandUp, 1));
+  step(est(1, 0, Resting::kSideways), {{Slot::kLqr, lqr(1)}, {Slot::kRecovery, rec(1, false, 0)}});
   EXPECT_EQ(sup_->mode(), Mode::kResting);
   EXPECT_EQ(rec_.logs_containing("sideways"), 1);
 
   make();
   sup_->on_operator(op(true));
-  step(est(0, -1.3, sv::kRestingLaying), {{Slot::kLqr, lqr(0)}});
-  sup_->on_operator(op(true, 0, 0, 0.45, sv::kRequestStandUp, 1));
-  step(est(1, -1.3, sv::kRestingLaying), {{Slot::kLqr, lqr(1)}});
+  step(est(0, -1.3, Resting::kLaying), {{Slot::kLqr, lqr(0)}});
+  sup_->on_operator(op(true, 0, 0, 0.45, Request::kStandUp, 1));
+  step(est(1, -1.3, Resting::kLaying), {{Slot::kLqr, lqr(1)}});
   EXPECT_EQ(sup_->mode(), Mode::kResting);
   EXPECT_EQ(rec_.logs_containing("no recovery controller"), 1);
 }
 
 TEST_F(SupervisorTest, StandUpHandOverWithoutLqrLeadsToSafeStop) {
   sup_->on_operator(op(true));
-  step(est(0, -1.3, sv::kRestingPlanking),
+  step(est(0, -1.3, Resting::kPlanking),
        {{Slot::kLqr, lqr(0)}, {Slot::kRecovery, rec(0, false, 0)}});
-  sup_->on_operator(op(true, 0, 0, 0.45, sv::kRequestStandUp, 1));
-  step(est(1, -1.3, sv::kRestingPlanking),
-       {{Slot::kLqr, lqr(1)}, {Slot::kRecovery, rec(1, true, sv::kRecoveryApplyTorque)}});
+  sup_->on_operator(op(true, 0, 0, 0.45, Request::kStandUp, 1));
+  step(est(1, -1.3, Resting::kPlanking),
+       {{Slot::kLqr, lqr(1)}, {Slot::kRecovery, rec(1, true, RecoveryPhase::kApplyTorque)}});
   EXPECT_EQ(sup_->report().wheel_owner, Controller::kRecovery);
   auto bad = lqr(2);
   bad.active = false;
-  step(est(2, 0.02), {{Slot::kLqr, bad}, {Slot::kRecovery, rec(2, true, sv::kRecoveryHandover)}});
+  step(est(2, 0.02),
+       {{Slot::kLqr, bad}, {Slot::kRecovery, rec(2, true, RecoveryPhase::kHandover)}});
   EXPECT_EQ(sup_->mode(), Mode::kSafeStop);
   expect_safe(last());
 }
 
 TEST_F(SupervisorTest, StandUpAbortedOrRecoveryStoppingReturnsToResting) {
   sup_->on_operator(op(true));
-  step(est(0, -1.3, sv::kRestingLaying),
-       {{Slot::kLqr, lqr(0)}, {Slot::kRecovery, rec(0, false, 0)}});
-  sup_->on_operator(op(true, 0, 0, 0.45, sv::kRequestStandUp, 1));
-  step(est(1, -1.3, sv::kRestingLaying),
-       {{Slot::kLqr, lqr(1)}, {Slot::kRecovery, rec(1, true, sv::kRecoveryRetract)}});
-  step(est(2, -1.3, sv::kRestingLaying),
-       {{Slot::kLqr, lqr(2)}, {Slot::kRecovery, rec(2, true, sv::kRecoveryAborted)}});
+  step(est(0, -1.3, Resting::kLaying), {{Slot::kLqr, lqr(0)}, {Slot::kRecovery, rec(0, false, 0)}});
+  sup_->on_operator(op(true, 0, 0, 0.45, Request::kStandUp, 1));
+  step(est(1, -1.3, Resting::kLaying),
+       {{Slot::kLqr, lqr(1)}, {Slot::kRecovery, rec(1, true, RecoveryPhase::kRetract)}});
+  step(est(2, -1.3, Resting::kLaying),
+       {{Slot::kLqr, lqr(2)}, {Slot::kRecovery, rec(2, true, RecoveryPhase::kAborted)}});
   EXPECT_EQ(sup_->mode(), Mode::kResting);
   EXPECT_EQ(sup_->report().reason, Reason::kManeuverAborted);
   expect_rest_hold(last());
@@ -584,14 +608,15 @@ TEST_F(SupervisorTest, StandUpAbortedOrRecoveryStoppingReturnsToResting) {
 
 TEST_F(SupervisorTest, StandUpRefusedByTheRecoveryControllerReturnsToRestingAtOnce) {
   sup_->on_operator(op(true));
-  step(est(0, -1.2, sv::kRestingSitting),
+  step(est(0, -1.2, Resting::kSitting),
        {{Slot::kLqr, lqr(0)}, {Slot::kRecovery, rec(0, false, 0)}});
-  sup_->on_operator(op(true, 0, 0, 0.45, sv::kRequestStandUp, 1));
-  step(est(1, -1.2, sv::kRestingSitting),
+  sup_->on_operator(op(true, 0, 0, 0.45, Request::kStandUp, 1));
+  step(est(1, -1.2, Resting::kSitting),
        {{Slot::kLqr, lqr(1)}, {Slot::kRecovery, rec(1, false, 0)}});
   ASSERT_EQ(sup_->mode(), Mode::kStandingUp);
-  step(est(2, -1.2, sv::kRestingSitting),
-       {{Slot::kLqr, lqr(2)}, {Slot::kRecovery, rec(2, false, sv::kRecoveryAborted, sv::kOwnNone)}});
+  step(est(2, -1.2, Resting::kSitting),
+       {{Slot::kLqr, lqr(2)},
+        {Slot::kRecovery, rec(2, false, RecoveryPhase::kAborted, Own::kNone)}});
   EXPECT_EQ(sup_->mode(), Mode::kResting);
   EXPECT_EQ(sup_->report().reason, Reason::kManeuverAborted);
   expect_rest_hold(last());
@@ -600,13 +625,14 @@ TEST_F(SupervisorTest, StandUpRefusedByTheRecoveryControllerReturnsToRestingAtOn
 TEST_F(SupervisorTest, SitDownAbortedInactiveIsNotReportedAsSatDown) {
   start_balancing();
   step(est(1), {{Slot::kLqr, lqr(1)}, {Slot::kRecovery, rec(1, false, 0)}});
-  sup_->on_operator(op(true, 0, 0, 0.45, sv::kRequestSitDown, 3));
+  sup_->on_operator(op(true, 0, 0, 0.45, Request::kSitDown, 3));
   step(est(2), {{Slot::kLqr, lqr(2)}, {Slot::kRecovery, rec(2, false, 0)}});
-  step(est(3, 0.1), {{Slot::kLqr, lqr(3)}, {Slot::kRecovery, rec(3, true, sv::kRecoverySitDown)}});
+  step(est(3, 0.1),
+       {{Slot::kLqr, lqr(3)}, {Slot::kRecovery, rec(3, true, RecoveryPhase::kSitDown)}});
   ASSERT_EQ(sup_->mode(), Mode::kSittingDown);
   // Aborted while still near upright: balancing again, the LQR owns both.
-  step(est(4, 0.1),
-       {{Slot::kLqr, lqr(4)}, {Slot::kRecovery, rec(4, false, sv::kRecoveryAborted, sv::kOwnNone)}});
+  step(est(4, 0.1), {{Slot::kLqr, lqr(4)},
+                     {Slot::kRecovery, rec(4, false, RecoveryPhase::kAborted, Own::kNone)}});
   EXPECT_EQ(sup_->mode(), Mode::kBalancing);
   EXPECT_EQ(sup_->report().reason, Reason::kManeuverAborted);
   EXPECT_EQ(sup_->report().wheel_owner, Controller::kLqr);
@@ -615,19 +641,21 @@ TEST_F(SupervisorTest, SitDownAbortedInactiveIsNotReportedAsSatDown) {
 TEST_F(SupervisorTest, SitDownHandsTheRobotToRecoveryAndEndsResting) {
   start_balancing();
   step(est(1), {{Slot::kLqr, lqr(1)}, {Slot::kRecovery, rec(1, false, 0)}});
-  sup_->on_operator(op(true, 0, 0, 0.45, sv::kRequestSitDown, 3));
+  sup_->on_operator(op(true, 0, 0, 0.45, Request::kSitDown, 3));
   step(est(2), {{Slot::kLqr, lqr(2)}, {Slot::kRecovery, rec(2, false, 0)}});
   EXPECT_EQ(sup_->mode(), Mode::kSittingDown);
   EXPECT_EQ(sup_->report().wheel_owner, Controller::kLqr);  // balancing until it starts
-  step(est(3, 0.2), {{Slot::kLqr, lqr(3)}, {Slot::kRecovery, rec(3, true, sv::kRecoverySitDown)}});
+  step(est(3, 0.2),
+       {{Slot::kLqr, lqr(3)}, {Slot::kRecovery, rec(3, true, RecoveryPhase::kSitDown)}});
   EXPECT_EQ(sup_->report().wheel_owner, Controller::kRecovery);
   EXPECT_EQ(sup_->report().hip_owner, Controller::kRecovery);
-  EXPECT_EQ(last().command.wheel_torque_nm[0], -2.0);
+  EXPECT_EQ(last().command.targets.wheel_torque_nm[0], -2.0);
   // Far beyond the tilt limit: no trip while sitting down, it is the controlled fall.
-  step(est(4, -1.1), {{Slot::kLqr, lqr(4)}, {Slot::kRecovery, rec(4, true, sv::kRecoverySitDown)}});
+  step(est(4, -1.1),
+       {{Slot::kLqr, lqr(4)}, {Slot::kRecovery, rec(4, true, RecoveryPhase::kSitDown)}});
   EXPECT_EQ(sup_->mode(), Mode::kSittingDown);
-  step(est(5, -1.2, sv::kRestingSitting),
-       {{Slot::kLqr, lqr(5)}, {Slot::kRecovery, rec(5, true, sv::kRecoveryDone)}});
+  step(est(5, -1.2, Resting::kSitting),
+       {{Slot::kLqr, lqr(5)}, {Slot::kRecovery, rec(5, true, RecoveryPhase::kDone)}});
   EXPECT_EQ(sup_->mode(), Mode::kResting);
   EXPECT_EQ(sup_->report().reason, Reason::kManeuverDone);
   expect_rest_hold(last());
@@ -639,35 +667,38 @@ TEST_F(SupervisorTest, NodeAskingForASitDownSitsTheRobotDownAndBlocksStandUpsUnt
   start_balancing();
   step(est(1), {{Slot::kLqr, lqr(1)}, {Slot::kRecovery, rec(1, false, 0)}});  // recovery seen
   EXPECT_EQ(sup_->mode(), Mode::kBalancing);
-  sup_->on_heartbeat(kWheelsSrc, kHash, sv::kNodeRequestSitDown, "bus voltage 19.1 V < 20.0 V");
+  sup_->on_heartbeat(
+      hb(kWheelsSrc, kHash, data::NodeRequest::kSitDown, "bus voltage 19.1 V < 20.0 V"));
   step(est(2), {{Slot::kLqr, lqr(2)}, {Slot::kRecovery, rec(2, false, 0)}});
   EXPECT_EQ(sup_->mode(), Mode::kSittingDown);
   EXPECT_EQ(sup_->report().reason, Reason::kNodeRequest);
-  EXPECT_NE(std::string(sup_->report().detail.data()).find("bus voltage 19.1 V"),
+  EXPECT_NE(std::string(sup_->report().detail.view()).find("bus voltage 19.1 V"),
             std::string::npos);
-  step(est(3, 0.2), {{Slot::kLqr, lqr(3)}, {Slot::kRecovery, rec(3, true, sv::kRecoverySitDown)}});
+  step(est(3, 0.2),
+       {{Slot::kLqr, lqr(3)}, {Slot::kRecovery, rec(3, true, RecoveryPhase::kSitDown)}});
   EXPECT_EQ(sup_->report().wheel_owner, Controller::kRecovery);
-  step(est(4, -1.2, sv::kRestingSitting),
-       {{Slot::kLqr, lqr(4)}, {Slot::kRecovery, rec(4, true, sv::kRecoveryDone)}});
+  step(est(4, -1.2, Resting::kSitting),
+       {{Slot::kLqr, lqr(4)}, {Slot::kRecovery, rec(4, true, RecoveryPhase::kDone)}});
   EXPECT_EQ(sup_->mode(), Mode::kResting);
   // Still low: a stand-up is refused with the reason.
-  sup_->on_heartbeat(kWheelsSrc, kHash, sv::kNodeRequestSitDown, "bus voltage 19.1 V < 20.0 V");
-  sup_->on_operator(op(true, 0, 0, 0.45, sv::kRequestStandUp, 7));
-  step(est(5, -1.2, sv::kRestingSitting),
+  sup_->on_heartbeat(
+      hb(kWheelsSrc, kHash, data::NodeRequest::kSitDown, "bus voltage 19.1 V < 20.0 V"));
+  sup_->on_operator(op(true, 0, 0, 0.45, Request::kStandUp, 7));
+  step(est(5, -1.2, Resting::kSitting),
        {{Slot::kLqr, lqr(5)}, {Slot::kRecovery, rec(5, false, 0)}});
   EXPECT_EQ(sup_->mode(), Mode::kResting);
   EXPECT_EQ(rec_.logs_containing("node asks for a sit-down"), 1);
   // Cleared (battery swapped): the next stand-up is taken.
-  sup_->on_heartbeat(kWheelsSrc, kHash, sv::kNodeRequestNone, "");
-  sup_->on_operator(op(true, 0, 0, 0.45, sv::kRequestStandUp, 8));
-  step(est(6, -1.2, sv::kRestingSitting),
+  sup_->on_heartbeat(hb(kWheelsSrc, kHash, data::NodeRequest::kNone, ""));
+  sup_->on_operator(op(true, 0, 0, 0.45, Request::kStandUp, 8));
+  step(est(6, -1.2, Resting::kSitting),
        {{Slot::kLqr, lqr(6)}, {Slot::kRecovery, rec(6, false, 0)}});
   EXPECT_EQ(sup_->mode(), Mode::kStandingUp);
 }
 
 TEST_F(SupervisorTest, NodeSitDownRequestWithoutRecoveryKeepsBalancingAndSaysSo) {
   start_balancing();
-  sup_->on_heartbeat(0x78, kHash, sv::kNodeRequestSitDown, "low battery");
+  sup_->on_heartbeat(hb(0x78, kHash, data::NodeRequest::kSitDown, "low battery"));
   step(est(1), {{Slot::kLqr, lqr(1)}});
   EXPECT_EQ(sup_->mode(), Mode::kBalancing);
   EXPECT_EQ(rec_.logs_containing("no recovery controller"), 1);
@@ -675,7 +706,7 @@ TEST_F(SupervisorTest, NodeSitDownRequestWithoutRecoveryKeepsBalancingAndSaysSo)
 
 TEST_F(SupervisorTest, NodeAskingForASafeStopStopsFromAnyModeAndHoldsIt) {
   start_balancing();
-  sup_->on_heartbeat(0x79, kHash, sv::kNodeRequestSafeStop, "hip over temperature");
+  sup_->on_heartbeat(hb(0x79, kHash, data::NodeRequest::kSafeStop, "hip over temperature"));
   step(est(1), {{Slot::kLqr, lqr(1)}});
   EXPECT_EQ(sup_->mode(), Mode::kSafeStop);
   EXPECT_EQ(sup_->report().reason, Reason::kNodeRequest);
@@ -689,10 +720,10 @@ TEST_F(SupervisorTest, NodeAskingForASafeStopStopsFromAnyModeAndHoldsIt) {
   // An unknown request value is taken as the strongest one, not ignored.
   make();
   start_balancing();
-  sup_->on_heartbeat(0x79, kHash, 200, "");
+  sup_->on_heartbeat(hb(0x79, kHash, static_cast<data::NodeRequest>(200), ""));
   step(est(1), {{Slot::kLqr, lqr(1)}});
   EXPECT_EQ(sup_->mode(), Mode::kSafeStop);
-  EXPECT_NE(std::string(sup_->report().detail.data()).find("unknown node request"),
+  EXPECT_NE(std::string(sup_->report().detail.view()).find("unknown node request"),
             std::string::npos);
 }
 
@@ -705,7 +736,7 @@ TEST_F(SupervisorTest, TiltBeyondTheLimitTripsInThatStep) {
   step(est(2, -params_.tilt_limit_rad * 1.01), {{Slot::kLqr, lqr(2)}});
   EXPECT_EQ(sup_->mode(), Mode::kSafeStop);
   EXPECT_EQ(sup_->report().reason, Reason::kTiltLimit);
-  EXPECT_EQ(last().stamp_ns, stamp(2));
+  EXPECT_EQ(last().command.header.stamp_ns, stamp(2));
   expect_safe(last());
   EXPECT_EQ(sup_->counters().safety_trips, 1u);
   ASSERT_FALSE(rec_.modes.empty());
@@ -731,7 +762,7 @@ TEST_F(SupervisorTest, InvalidProposalOfTheOwnerTripsAndIsCounted) {
 }
 
 TEST_F(SupervisorTest, EveryOutOfRangeFieldIsRefused) {
-  std::vector<sv::Proposal> bad;
+  std::vector<data::ControlProposal> bad;
   auto p = lqr(1);
   p.targets.hip_position_rad[0] = 1.2;  // beyond hip_angle_max_rad in position mode
   bad.push_back(p);
@@ -751,19 +782,19 @@ TEST_F(SupervisorTest, EveryOutOfRangeFieldIsRefused) {
   p.targets.wheel_damping_nm_s_rad = 99;
   bad.push_back(p);
   p = lqr(1);
-  p.targets.wheel_mode = 9;
+  p.targets.wheel_mode = static_cast<WheelMode>(9);
   bad.push_back(p);
   p = lqr(1);
-  p.targets.hip_mode[1] = 5;
+  p.targets.hip_mode[1] = static_cast<HipMode>(5);
   bad.push_back(p);
   p = lqr(1);
-  p.ownership = 4;
+  p.ownership = static_cast<Own>(4);
   bad.push_back(p);
   p = lqr(1);
   p.phase = 2;
   bad.push_back(p);
   p = lqr(1);
-  p.controller = 3;
+  p.controller = Controller::kJump;
   bad.push_back(p);
   for (std::size_t i = 0; i < bad.size(); ++i) {
     make();
@@ -777,7 +808,7 @@ TEST_F(SupervisorTest, EveryOutOfRangeFieldIsRefused) {
   start_balancing();
   step(est(1), {{Slot::kLqr, lqr(1, -3.5)}});
   EXPECT_EQ(sup_->mode(), Mode::kBalancing);
-  EXPECT_EQ(last().command.wheel_torque_nm[0], -3.5);
+  EXPECT_EQ(last().command.targets.wheel_torque_nm[0], -3.5);
 }
 
 TEST_F(SupervisorTest, RogueWriterIsRefusedCountedLoggedOnceAndChangesNothing) {
@@ -793,7 +824,7 @@ TEST_F(SupervisorTest, RogueWriterIsRefusedCountedLoggedOnceAndChangesNothing) {
   sup_->on_operator(op(true));
   // Before the writer is known the rogue's garbage does not take the step's slot.
   auto r0 = lqr(0, kNan);
-  r0.source_id = kRogueSrc;
+  r0.header.source_id = kRogueSrc;
   sup_->on_clock(stamp(0));
   sup_->on_estimate(est(0));
   sup_->on_proposal(Slot::kLqr, r0);
@@ -801,32 +832,33 @@ TEST_F(SupervisorTest, RogueWriterIsRefusedCountedLoggedOnceAndChangesNothing) {
   sup_->on_proposal(Slot::kLqr, lqr(0));
   for (int k = 1; k <= 100; ++k) {
     auto r = lqr(k, k % 2 ? kNan : 40.0);
-    r.source_id = kRogueSrc;
+    r.header.source_id = kRogueSrc;
     sup_->on_proposal(Slot::kLqr, r);  // before the genuine one
     step(est(k, 0.001 * k), {{Slot::kLqr, lqr(k, 0.01 * k)}});
     auto valid_looking = lqr(k, 0.0);
-    valid_looking.source_id = kRogueSrc;
+    valid_looking.header.source_id = kRogueSrc;
     sup_->on_proposal(Slot::kLqr, valid_looking);  // a second writer: refused too
   }
   ASSERT_EQ(rec_.steps.size(), reference.size());
   for (std::size_t i = 0; i < reference.size(); ++i) {
-    EXPECT_EQ(rec_.steps[i].stamp_ns, reference[i].stamp_ns);
-    EXPECT_EQ(rec_.steps[i].command.wheel_torque_nm, reference[i].command.wheel_torque_nm);
-    EXPECT_EQ(rec_.steps[i].mode, reference[i].mode);
+    EXPECT_EQ(rec_.steps[i].command.header.stamp_ns, reference[i].command.header.stamp_ns);
+    EXPECT_EQ(rec_.steps[i].command.targets.wheel_torque_nm,
+              reference[i].command.targets.wheel_torque_nm);
+    EXPECT_EQ(mode_of(rec_.steps[i]), mode_of(reference[i]));
   }
   EXPECT_EQ(sup_->mode(), Mode::kBalancing);
   EXPECT_EQ(sup_->counters().rejected_proposals, 1u + 2u * 100u);
   EXPECT_EQ(sup_->counters().safety_trips, 0u);
   EXPECT_EQ(rec_.logs_containing("refused"), 2);  // one line per kind, not per sample
   // The 10 Hz report after step 100 carries the count so far (step 100's second writer follows).
-  EXPECT_EQ(rec_.modes.back().stamp_ns, stamp(100));
+  EXPECT_EQ(rec_.modes.back().header.stamp_ns, stamp(100));
   EXPECT_EQ(rec_.modes.back().rejected_proposals, 200u);
 }
 
 TEST_F(SupervisorTest, PeerWithAnotherIdlHashIsRefused) {
   // The LQR's writer announces another IDL: its proposals are refused; balancing cannot start.
-  sup_->on_heartbeat(kLqrSrc, kHash ^ 1);
-  sup_->on_heartbeat(kOpSrc, kHash);
+  sup_->on_heartbeat(hb(kLqrSrc, kHash ^ 1));
+  sup_->on_heartbeat(hb(kOpSrc, kHash));
   sup_->on_operator(op(true));
   sup_->on_estimate(est(0));
   sup_->on_proposal(Slot::kLqr, lqr(0));
@@ -841,7 +873,7 @@ TEST_F(SupervisorTest, PeerWithAnotherIdlHashIsRefused) {
   // While balancing: the trip names the mismatch.
   make();
   start_balancing();
-  sup_->on_heartbeat(kLqrSrc, kHash ^ 1);
+  sup_->on_heartbeat(hb(kLqrSrc, kHash ^ 1));
   sup_->on_estimate(est(1));
   sup_->on_proposal(Slot::kLqr, lqr(1));
   sup_->on_clock(stamp(2));
@@ -850,13 +882,13 @@ TEST_F(SupervisorTest, PeerWithAnotherIdlHashIsRefused) {
 
   // An operator built from another IDL is not listened to.
   make();
-  sup_->on_heartbeat(kOpSrc, kHash + 1);
+  sup_->on_heartbeat(hb(kOpSrc, kHash + 1));
   sup_->on_operator(op(true));
   step(est(0), {{Slot::kLqr, lqr(0)}});
   EXPECT_EQ(sup_->mode(), Mode::kStartup);
   EXPECT_FALSE(last().setpoint.enabled);
   EXPECT_EQ(sup_->counters().refused_operator, 1u);
-  sup_->on_heartbeat(kOpSrc, kHash);  // rebuilt: its latest heartbeat counts
+  sup_->on_heartbeat(hb(kOpSrc, kHash));  // rebuilt: its latest heartbeat counts
   sup_->on_operator(op(true));
   step(est(1), {{Slot::kLqr, lqr(1)}});
   EXPECT_EQ(sup_->mode(), Mode::kBalancing);
@@ -864,13 +896,13 @@ TEST_F(SupervisorTest, PeerWithAnotherIdlHashIsRefused) {
   // An estimator built from another IDL: FAULT, answered with the safe command, latched.
   make();
   start_balancing();
-  sup_->on_heartbeat(kEstSrc, 0);
+  sup_->on_heartbeat(hb(kEstSrc, 0));
   sup_->on_estimate(est(1));
   EXPECT_EQ(sup_->mode(), Mode::kFault);
   EXPECT_EQ(sup_->report().reason, Reason::kIdlMismatch);
-  EXPECT_EQ(last().stamp_ns, stamp(1));
+  EXPECT_EQ(last().command.header.stamp_ns, stamp(1));
   expect_safe(last());
-  sup_->on_heartbeat(kEstSrc, kHash);
+  sup_->on_heartbeat(hb(kEstSrc, kHash));
   sup_->on_operator(op(false));
   sup_->on_operator(op(true));
   step(est(2), {{Slot::kLqr, lqr(2)}});
@@ -888,7 +920,7 @@ TEST_F(SupervisorTest, EstimateStaleCountedInClockStepsAnswersWithTheSafeState) 
   }
   sup_->on_clock(stamp(2 + n));  // the n-th missed step is known now
   ASSERT_EQ(rec_.steps.size(), 3u);
-  EXPECT_EQ(last().stamp_ns, stamp(2 + n));
+  EXPECT_EQ(last().command.header.stamp_ns, stamp(2 + n));
   EXPECT_LE(n, 9);  // within 10 steps of the estimator's death
   EXPECT_EQ(sup_->mode(), Mode::kSafeStop);
   EXPECT_EQ(sup_->report().reason, Reason::kEstimateStale);
@@ -896,10 +928,10 @@ TEST_F(SupervisorTest, EstimateStaleCountedInClockStepsAnswersWithTheSafeState) 
   // From then on every tick is answered at once.
   sup_->on_clock(stamp(3 + n));
   EXPECT_EQ(rec_.steps.size(), 4u);
-  EXPECT_EQ(last().stamp_ns, stamp(3 + n));
+  EXPECT_EQ(last().command.header.stamp_ns, stamp(3 + n));
   // The estimator is back: answered per estimate again, still in SAFE_STOP until re-enabled.
   step(est(4 + n), {{Slot::kLqr, lqr(4 + n)}});
-  EXPECT_EQ(last().stamp_ns, stamp(4 + n));
+  EXPECT_EQ(last().command.header.stamp_ns, stamp(4 + n));
   EXPECT_EQ(sup_->mode(), Mode::kSafeStop);
   EXPECT_EQ(rec_.steps.size(), 5u);
 }
@@ -910,15 +942,16 @@ TEST_F(SupervisorTest, WallTimeoutAnswersAnOpenTickOrAQuietRealTimeLoop) {
   EXPECT_TRUE(sup_->waiting());
   sup_->on_wall_timeout(stamp(1) + 123);
   ASSERT_EQ(rec_.steps.size(), 2u);
-  EXPECT_EQ(last().stamp_ns, stamp(1));
+  EXPECT_EQ(last().command.header.stamp_ns, stamp(1));
   EXPECT_EQ(sup_->report().reason, Reason::kEstimateStale);
   EXPECT_FALSE(sup_->waiting());
   // A lockstep simulator that waits for each answer: after one tick missed the wall bound, the
   // later ticks without an estimate are answered at once, not after a wall wait each.
   for (int k = 2; k < 6; ++k) {
     sup_->on_clock(stamp(k));
-    ASSERT_EQ(rec_.steps.size(), static_cast<std::size_t>(k + 1)) << "tick " << k << " not answered at once";
-    EXPECT_EQ(last().stamp_ns, stamp(k));
+    ASSERT_EQ(rec_.steps.size(), static_cast<std::size_t>(k + 1))
+        << "tick " << k << " not answered at once";
+    EXPECT_EQ(last().command.header.stamp_ns, stamp(k));
     expect_safe(last());
   }
 
@@ -926,7 +959,7 @@ TEST_F(SupervisorTest, WallTimeoutAnswersAnOpenTickOrAQuietRealTimeLoop) {
   start_balancing();  // real time, no clock topic
   sup_->on_wall_timeout(stamp(0) + 20'000'000);
   ASSERT_EQ(rec_.steps.size(), 2u);
-  EXPECT_EQ(last().stamp_ns, stamp(0) + 20'000'000);
+  EXPECT_EQ(last().command.header.stamp_ns, stamp(0) + 20'000'000);
   EXPECT_EQ(sup_->mode(), Mode::kSafeStop);
   expect_safe(last());
 
@@ -941,7 +974,7 @@ TEST_F(SupervisorTest, NonFiniteEstimateAnswersWithTheSafeState) {
   e.theta_dot_rad_s = kNan;
   sup_->on_estimate(e);
   ASSERT_EQ(rec_.steps.size(), 2u);
-  EXPECT_EQ(last().stamp_ns, stamp(1));
+  EXPECT_EQ(last().command.header.stamp_ns, stamp(1));
   EXPECT_EQ(sup_->mode(), Mode::kSafeStop);
   EXPECT_EQ(sup_->counters().rejected_estimates, 1u);
   expect_safe(last());
@@ -983,7 +1016,7 @@ TEST_F(SupervisorTest, SetpointIsRangeAndRateLimited) {
     step(est(k), {{Slot::kLqr, lqr(k)}});
     if (k % 200 == 0) sup_->on_operator(op(true, 5.0, -3.0, 0.9));  // keep it fresh
     const auto& s = last().setpoint;
-    EXPECT_EQ(s.stamp_ns, stamp(k));
+    EXPECT_EQ(s.header.stamp_ns, stamp(k));
     EXPECT_LE(s.v_m_s - prev_v, dv * (1 + 1e-9));
     prev_v = s.v_m_s;
     EXPECT_LE(s.v_m_s, params_.v_max_m_s);
@@ -995,7 +1028,7 @@ TEST_F(SupervisorTest, SetpointIsRangeAndRateLimited) {
   EXPECT_DOUBLE_EQ(s.omega_rad_s, -params_.omega_max_rad_s);
   EXPECT_DOUBLE_EQ(s.h_m, params_.height_max_m);
   EXPECT_TRUE(s.enabled);
-  EXPECT_EQ(s.source, sv::kSourceOperator);
+  EXPECT_EQ(s.source, data::SetpointSource::kOperator);
   // The first step after the command moved by exactly one rate step.
   EXPECT_NEAR(rec_.steps[1].setpoint.v_m_s, dv, 1e-12);
   EXPECT_NEAR(rec_.steps[1].setpoint.omega_rad_s, -dw, 1e-12);
@@ -1012,10 +1045,10 @@ TEST_F(SupervisorTest, SilentOperatorRampsVelocityReferencesToZero) {
   for (; k <= params_.operator_stale_steps; ++k) step(est(k), {{Slot::kLqr, lqr(k)}});
   const double v_at_stale = last().setpoint.v_m_s;
   EXPECT_GT(v_at_stale, 0.3);
-  EXPECT_EQ(last().setpoint.source, sv::kSourceOperator);
+  EXPECT_EQ(last().setpoint.source, data::SetpointSource::kOperator);
   step(est(k), {{Slot::kLqr, lqr(k)}});
   ++k;
-  EXPECT_EQ(last().setpoint.source, sv::kSourceNone);
+  EXPECT_EQ(last().setpoint.source, data::SetpointSource::kNone);
   EXPECT_LT(last().setpoint.v_m_s, v_at_stale);  // ramping down, not a jump
   EXPECT_NEAR(last().setpoint.v_m_s, v_at_stale - params_.accel_max_m_s2 * params_.period_s, 1e-12);
   for (int i = 0; i < 1000; ++i, ++k) step(est(k), {{Slot::kLqr, lqr(k)}});
@@ -1044,7 +1077,7 @@ TEST_F(SupervisorTest, RemainingTransitionsAndTimeouts) {
   // RESTING -> BALANCING when the robot is set upright while enabled.
   make(p);
   sup_->on_operator(op(true));
-  step(est(0, -1.2, sv::kRestingSitting), {{Slot::kLqr, lqr(0)}});
+  step(est(0, -1.2, Resting::kSitting), {{Slot::kLqr, lqr(0)}});
   EXPECT_EQ(sup_->mode(), Mode::kResting);
   step(est(1, 0.02), {{Slot::kLqr, lqr(1)}});
   EXPECT_EQ(sup_->mode(), Mode::kBalancing);
@@ -1053,16 +1086,14 @@ TEST_F(SupervisorTest, RemainingTransitionsAndTimeouts) {
   // STANDING_UP that never starts -> RESTING.
   make(p);
   sup_->on_operator(op(true));
-  step(est(0, -1.3, sv::kRestingLaying),
-       {{Slot::kLqr, lqr(0)}, {Slot::kRecovery, rec(0, false, 0)}});
-  sup_->on_operator(op(true, 0, 0, 0.45, sv::kRequestStandUp, 1));
+  step(est(0, -1.3, Resting::kLaying), {{Slot::kLqr, lqr(0)}, {Slot::kRecovery, rec(0, false, 0)}});
+  sup_->on_operator(op(true, 0, 0, 0.45, Request::kStandUp, 1));
   for (int k = 1; k <= 2; ++k) {  // the request's step counts
-    step(est(k, -1.3, sv::kRestingLaying),
+    step(est(k, -1.3, Resting::kLaying),
          {{Slot::kLqr, lqr(k)}, {Slot::kRecovery, rec(k, false, 0)}});
   }
   EXPECT_EQ(sup_->mode(), Mode::kStandingUp);
-  step(est(4, -1.3, sv::kRestingLaying),
-       {{Slot::kLqr, lqr(4)}, {Slot::kRecovery, rec(4, false, 0)}});
+  step(est(4, -1.3, Resting::kLaying), {{Slot::kLqr, lqr(4)}, {Slot::kRecovery, rec(4, false, 0)}});
   EXPECT_EQ(sup_->mode(), Mode::kResting);
   EXPECT_EQ(sup_->report().reason, Reason::kManeuverAborted);
 
@@ -1070,7 +1101,7 @@ TEST_F(SupervisorTest, RemainingTransitionsAndTimeouts) {
   make(p);
   start_balancing();
   step(est(1), {{Slot::kLqr, lqr(1)}, {Slot::kRecovery, rec(1, false, 0)}});
-  sup_->on_operator(op(true, 0, 0, 0.45, sv::kRequestSitDown, 1));
+  sup_->on_operator(op(true, 0, 0, 0.45, Request::kSitDown, 1));
   for (int k = 2; k <= 3; ++k) {
     step(est(k), {{Slot::kLqr, lqr(k)}, {Slot::kRecovery, rec(k, false, 0)}});
     EXPECT_EQ(sup_->mode(), Mode::kSittingDown) << k;
@@ -1078,17 +1109,17 @@ TEST_F(SupervisorTest, RemainingTransitionsAndTimeouts) {
   step(est(4), {{Slot::kLqr, lqr(4)}, {Slot::kRecovery, rec(4, false, 0)}});
   EXPECT_EQ(sup_->mode(), Mode::kBalancing);
   EXPECT_EQ(sup_->report().reason, Reason::kManeuverAborted);
-  sup_->on_operator(op(true, 0, 0, 0.45, sv::kRequestSitDown, 2));
-  step(est(6), {{Slot::kLqr, lqr(6)}, {Slot::kRecovery, rec(6, true, sv::kRecoverySitDown)}});
+  sup_->on_operator(op(true, 0, 0, 0.45, Request::kSitDown, 2));
+  step(est(6), {{Slot::kLqr, lqr(6)}, {Slot::kRecovery, rec(6, true, RecoveryPhase::kSitDown)}});
   EXPECT_EQ(sup_->report().hip_owner, Controller::kRecovery);
   step(est(7, 0.1),
-       {{Slot::kLqr, lqr(7, 0.3)}, {Slot::kRecovery, rec(7, true, sv::kRecoveryAborted)}});
+       {{Slot::kLqr, lqr(7, 0.3)}, {Slot::kRecovery, rec(7, true, RecoveryPhase::kAborted)}});
   EXPECT_EQ(sup_->mode(), Mode::kBalancing);
   EXPECT_EQ(sup_->report().wheel_owner, Controller::kLqr);
-  EXPECT_EQ(last().command.wheel_torque_nm[0], 0.3);
+  EXPECT_EQ(last().command.targets.wheel_torque_nm[0], 0.3);
 
   // A stand-up request while balancing is refused.
-  sup_->on_operator(op(true, 0, 0, 0.45, sv::kRequestStandUp, 3));
+  sup_->on_operator(op(true, 0, 0, 0.45, Request::kStandUp, 3));
   step(est(8), {{Slot::kLqr, lqr(8)}, {Slot::kRecovery, rec(8, false, 0)}});
   EXPECT_EQ(sup_->mode(), Mode::kBalancing);
   EXPECT_EQ(rec_.logs_containing("stand-up while balancing"), 1);
@@ -1111,7 +1142,7 @@ TEST_F(SupervisorTest, ModeIsPublishedOnChangeAndEveryPeriodOfSteps) {
   const std::size_t after_change = rec_.modes.size();
   for (int k = 1; k <= 250; ++k) step(est(k), {{Slot::kLqr, lqr(k)}});
   EXPECT_EQ(rec_.modes.size() - after_change, 2u);  // at 100 and 200 steps after the change
-  EXPECT_EQ(rec_.modes.back().stamp_ns, stamp(200));
+  EXPECT_EQ(rec_.modes.back().header.stamp_ns, stamp(200));
 }
 
 }  // namespace

@@ -22,17 +22,14 @@
 
 #include "ascento/framework/context.hpp"
 #include "ascento/framework/node.hpp"
-#include "ascento/msg/actuator.h"
-#include "ascento/msg/control.h"
-#include "ascento/msg/estimate.h"
 #include "ascento/msg/idl_info.hpp"
-#include "ascento/msg/operator.h"
-#include "ascento/msg/system.h"
 #include "ascento/testing/process.hpp"
+#include "ascento/topics.hpp"
 #include "stand_in.hpp"
 
 namespace fw = ascento::fw;
-namespace m = ascento::msg;
+namespace data = ascento::data;
+namespace topics = ascento::topics;
 using ascento::testing::bin_path;
 using ascento::testing::ChildProcess;
 using ascento::testing::source_path;
@@ -60,32 +57,31 @@ class Peers {
         good_op_(ctx_, "operator"),
         old_op_(ctx_, "old_operator"),
         observer_(ctx_, "observer"),
-        clock_pub_(sim_.create_publisher<m::Clock>("clock")),
-        est_pub_(estimator_.create_publisher<m::StateEstimate>("state_estimate")),
-        lqr_pub_(lqr_.create_publisher<m::ControlProposal>("ctrl/lqr")),
-        rogue_pub_(rogue_.create_publisher<m::ControlProposal>("ctrl/lqr")),
-        good_op_pub_(good_op_.create_publisher<m::OperatorCommand>("operator_command")),
-        old_op_pub_(old_op_.create_publisher<m::OperatorCommand>("operator_command")),
-        old_hb_pub_(old_op_.create_publisher<m::Heartbeat>("heartbeat")) {
-    cmd_sub_ = &observer_.subscribe<m::ActuatorCommand>(
-        "actuator_command", [this](const m::ActuatorCommand& c, const fw::SampleMeta&) {
-          std::lock_guard<std::mutex> l(mu_);
-          ++commands_per_stamp_[c.header().stamp_ns()];
-          commands_[c.header().stamp_ns()] = c;
-          last_ = c;
-          ++received_;
-          cv_.notify_all();
-        });
-    observer_.subscribe<m::RobotMode>("robot_mode",
-                                      [this](const m::RobotMode& r, const fw::SampleMeta&) {
-                                        std::lock_guard<std::mutex> l(mu_);
-                                        mode_ = r;
-                                      });
-    observer_.subscribe<m::Setpoint>("setpoint",
-                                     [this](const m::Setpoint& s, const fw::SampleMeta&) {
-                                       std::lock_guard<std::mutex> l(mu_);
-                                       setpoint_ = s;
-                                     });
+        clock_pub_(sim_.create_publisher(topics::kClock)),
+        est_pub_(estimator_.create_publisher(topics::kStateEstimate)),
+        lqr_pub_(lqr_.create_publisher(topics::kCtrlLqr)),
+        rogue_pub_(rogue_.create_publisher(topics::kCtrlLqr)),
+        good_op_pub_(good_op_.create_publisher(topics::kOperatorCommand)),
+        old_op_pub_(old_op_.create_publisher(topics::kOperatorCommand)),
+        old_hb_pub_(old_op_.create_publisher(topics::kHeartbeat)) {
+    cmd_sub_ = &observer_.subscribe(topics::kActuatorCommand,
+                                    [this](const data::ActuatorCommand& c, const fw::SampleMeta&) {
+                                      std::lock_guard<std::mutex> l(mu_);
+                                      ++commands_per_stamp_[c.header.stamp_ns];
+                                      commands_[c.header.stamp_ns] = c;
+                                      last_ = c;
+                                      ++received_;
+                                      cv_.notify_all();
+                                    });
+    observer_.subscribe(topics::kRobotMode,
+                        [this](const data::RobotMode& r, const fw::SampleMeta&) {
+                          std::lock_guard<std::mutex> l(mu_);
+                          mode_ = r;
+                        });
+    observer_.subscribe(topics::kSetpoint, [this](const data::Setpoint& s, const fw::SampleMeta&) {
+      std::lock_guard<std::mutex> l(mu_);
+      setpoint_ = s;
+    });
     for (fw::Node* n : {&sim_, &estimator_, &lqr_, &rogue_, &good_op_, &old_op_, &observer_}) {
       n->activate();
     }
@@ -110,33 +106,33 @@ class Peers {
   }
 
   void tick(int k) {
-    m::Clock c;
-    c.header().stamp_ns(stamp(k));
-    c.step(static_cast<std::uint64_t>(k));
-    c.mode(m::CLOCK_MODE_LOCKSTEP);
+    data::Clock c;
+    c.header.stamp_ns = stamp(k);
+    c.step = static_cast<std::uint64_t>(k);
+    c.mode = data::ClockMode::kLockstep;
     clock_pub_.publish(c);
   }
   void estimate(int k) {
-    m::StateEstimate e;
-    e.header().stamp_ns(stamp(k));
-    e.theta_rad(0.001 * std::sin(0.01 * k));
-    e.h_m(0.45);
-    e.hip_position_rad({0.3, 0.3});
-    e.ground_contact(true);
-    e.contact_probability(1.0);
+    data::StateEstimate e;
+    e.header.stamp_ns = stamp(k);
+    e.theta_rad = 0.001 * std::sin(0.01 * k);
+    e.h_m = 0.45;
+    e.hip_position_rad = {0.3, 0.3};
+    e.ground_contact = true;
+    e.contact_probability = 1.0;
     est_pub_.publish(e);
   }
-  static m::ControlProposal proposal(int k, double tau) {
-    m::ControlProposal p;
-    p.header().stamp_ns(stamp(k));
-    p.controller(m::CONTROLLER_LQR);
-    p.active(true);
-    p.ownership(m::OWN_BOTH);
-    p.phase(m::LQR_PHASE_BALANCING);
-    p.targets().wheel_mode(m::WHEEL_MODE_TORQUE);
-    p.targets().wheel_torque_nm({tau, -tau});
-    p.targets().hip_mode({m::HIP_MODE_POSITION, m::HIP_MODE_POSITION});
-    p.targets().hip_position_rad({0.3, 0.3});
+  static data::ControlProposal proposal(int k, double tau) {
+    data::ControlProposal p;
+    p.header.stamp_ns = stamp(k);
+    p.controller = data::Controller::kLqr;
+    p.active = true;
+    p.ownership = data::Own::kBoth;
+    p.phase = data::LqrPhase::kBalancing;
+    p.targets.wheel_mode = data::WheelMode::kTorque;
+    p.targets.wheel_torque_nm = {tau, -tau};
+    p.targets.hip_mode = {data::HipMode::kPosition, data::HipMode::kPosition};
+    p.targets.hip_position_rad = {0.3, 0.3};
     return p;
   }
   void lqr(int k) {
@@ -147,30 +143,30 @@ class Peers {
   void rogue(int k) {
     auto p = proposal(k, 0.0);
     if (k % 2) {
-      p.targets().wheel_torque_nm({std::nan(""), 0.0});
+      p.targets.wheel_torque_nm = {std::nan(""), 0.0};
     } else {
-      p.targets().wheel_torque_nm({50.0, -50.0});
-      p.targets().hip_kp_nm_rad({-10.0, -10.0});
+      p.targets.wheel_torque_nm = {50.0, -50.0};
+      p.targets.hip_kp_nm_rad = {-10.0, -10.0};
     }
     rogue_pub_.publish(p);
   }
   void operator_command(bool old, bool enable, double v) {
-    m::OperatorCommand c;
-    c.enable(enable);
-    c.v_m_s(v);
-    c.h_m(0.45);
+    data::OperatorCommand c;
+    c.enable = enable;
+    c.v_m_s = v;
+    c.h_m = 0.45;
     (old ? old_op_pub_ : good_op_pub_).publish(c);
   }
   void old_heartbeat() {
-    m::Heartbeat hb;
-    hb.name("old_operator");
-    hb.state(m::NODE_STATE_ACTIVE);
-    hb.idl_hash(m::kIdlHash ^ 0x1ULL);
+    data::Heartbeat hb;
+    hb.name = "old_operator";
+    hb.state = data::NodeState::kActive;
+    hb.idl_hash = ascento::msg::kIdlHash ^ 0x1ULL;
     old_hb_pub_.publish(hb);
   }
 
   // The command answering step k, waiting up to `timeout_s` of wall time.
-  std::optional<m::ActuatorCommand> command(int k, double timeout_s) {
+  std::optional<data::ActuatorCommand> command(int k, double timeout_s) {
     std::unique_lock<std::mutex> l(mu_);
     const bool got = cv_.wait_for(l, std::chrono::duration<double>(timeout_s),
                                   [&] { return commands_.count(stamp(k)) > 0; });
@@ -183,15 +179,15 @@ class Peers {
     return it == commands_per_stamp_.end() ? 0 : it->second;
   }
   // The latest command received, and how many came so far.
-  std::pair<m::ActuatorCommand, int> latest() {
+  std::pair<data::ActuatorCommand, int> latest() {
     std::lock_guard<std::mutex> l(mu_);
     return {last_, received_};
   }
-  m::RobotMode mode() {
+  data::RobotMode mode() {
     std::lock_guard<std::mutex> l(mu_);
     return mode_;
   }
-  m::Setpoint setpoint() {
+  data::Setpoint setpoint() {
     std::lock_guard<std::mutex> l(mu_);
     return setpoint_;
   }
@@ -199,21 +195,21 @@ class Peers {
  private:
   fw::Context ctx_;
   StandIn sim_, estimator_, lqr_, rogue_, good_op_, old_op_, observer_;
-  fw::Publisher<m::Clock>& clock_pub_;
-  fw::Publisher<m::StateEstimate>& est_pub_;
-  fw::Publisher<m::ControlProposal>& lqr_pub_;
-  fw::Publisher<m::ControlProposal>& rogue_pub_;
-  fw::Publisher<m::OperatorCommand>& good_op_pub_;
-  fw::Publisher<m::OperatorCommand>& old_op_pub_;
-  fw::Publisher<m::Heartbeat>& old_hb_pub_;
-  fw::Subscription<m::ActuatorCommand>* cmd_sub_ = nullptr;
+  fw::Publisher<data::Clock>& clock_pub_;
+  fw::Publisher<data::StateEstimate>& est_pub_;
+  fw::Publisher<data::ControlProposal>& lqr_pub_;
+  fw::Publisher<data::ControlProposal>& rogue_pub_;
+  fw::Publisher<data::OperatorCommand>& good_op_pub_;
+  fw::Publisher<data::OperatorCommand>& old_op_pub_;
+  fw::Publisher<data::Heartbeat>& old_hb_pub_;
+  fw::Subscription<data::ActuatorCommand>* cmd_sub_ = nullptr;
   std::mutex mu_;
   std::condition_variable cv_;
-  std::map<std::int64_t, m::ActuatorCommand> commands_;
+  std::map<std::int64_t, data::ActuatorCommand> commands_;
   std::map<std::int64_t, int> commands_per_stamp_;
-  m::RobotMode mode_;
-  m::Setpoint setpoint_;
-  m::ActuatorCommand last_;
+  data::RobotMode mode_;
+  data::Setpoint setpoint_;
+  data::ActuatorCommand last_;
   int received_ = 0;
 };
 
@@ -229,11 +225,13 @@ ChildProcess spawn_supervisor(const std::vector<std::string>& extra) {
   return ChildProcess::spawn(argv);
 }
 
-bool is_safe(const m::ActuatorCommand& c) {
-  return c.mode() == m::MODE_SAFE_STOP && c.targets().wheel_mode() == m::WHEEL_MODE_DAMPING &&
-         c.targets().wheel_torque_nm()[0] == 0.0 &&
-         c.targets().hip_mode()[0] == m::HIP_MODE_DAMPING &&
-         c.targets().hip_mode()[1] == m::HIP_MODE_DAMPING;
+// ActuatorCommand.mode as the supervisor's mode (an integer on the message).
+data::Mode mode_of(const data::ActuatorCommand& c) { return static_cast<data::Mode>(c.mode); }
+
+bool is_safe(const data::ActuatorCommand& c) {
+  return mode_of(c) == data::Mode::kSafeStop && c.targets.wheel_mode == data::WheelMode::kDamping &&
+         c.targets.wheel_torque_nm[0] == 0.0 && c.targets.hip_mode[0] == data::HipMode::kDamping &&
+         c.targets.hip_mode[1] == data::HipMode::kDamping;
 }
 
 }  // namespace
@@ -259,18 +257,18 @@ TEST(SupervisorNode, AnswersEachStepWithTheLqrRefusesRogueAndMismatchedPeersAndS
     peers.lqr(k);
     const auto c = peers.command(k, 5.0);
     ASSERT_TRUE(c.has_value()) << "no command for step " << k << "\n" << sup.stderr_text();
-    ASSERT_EQ(c->mode(), m::MODE_BALANCING) << k << "\n" << sup.stderr_text();
-    ASSERT_EQ(c->targets().wheel_mode(), m::WHEEL_MODE_TORQUE) << k;
-    ASSERT_EQ(c->targets().wheel_torque_nm()[0], lqr_torque(k)) << k;
-    ASSERT_EQ(c->targets().wheel_torque_nm()[1], -lqr_torque(k)) << k;
+    ASSERT_EQ(mode_of(*c), data::Mode::kBalancing) << k << "\n" << sup.stderr_text();
+    ASSERT_EQ(c->targets.wheel_mode, data::WheelMode::kTorque) << k;
+    ASSERT_EQ(c->targets.wheel_torque_nm[0], lqr_torque(k)) << k;
+    ASSERT_EQ(c->targets.wheel_torque_nm[1], -lqr_torque(k)) << k;
   }
-  ASSERT_TRUE(wait_until([&] { return peers.mode().rejected_proposals() >= 1; }, 2));
+  ASSERT_TRUE(wait_until([&] { return peers.mode().rejected_proposals >= 1; }, 2));
   // robot_mode at 10 Hz of steps: the latest report is step 200's.
-  ASSERT_TRUE(wait_until([&] { return peers.mode().header().stamp_ns() == stamp(200); }, 2));
-  EXPECT_EQ(peers.mode().mode(), m::MODE_BALANCING);
-  EXPECT_EQ(peers.mode().wheel_owner(), m::CONTROLLER_LQR);
-  EXPECT_EQ(peers.mode().rejected_proposals(), static_cast<std::uint32_t>(rogue_sent));
-  EXPECT_EQ(peers.mode().safety_trips(), 0u);
+  ASSERT_TRUE(wait_until([&] { return peers.mode().header.stamp_ns == stamp(200); }, 2));
+  EXPECT_EQ(peers.mode().mode, data::Mode::kBalancing);
+  EXPECT_EQ(peers.mode().wheel_owner, data::Controller::kLqr);
+  EXPECT_EQ(peers.mode().rejected_proposals, static_cast<std::uint32_t>(rogue_sent));
+  EXPECT_EQ(peers.mode().safety_trips, 0u);
 
   // 2. An operator: the good one drives (its setpoint ramps up), one built from another IDL
   // (its heartbeat says so) is refused: it would disable the robot and reverse it.
@@ -285,12 +283,12 @@ TEST(SupervisorNode, AnswersEachStepWithTheLqrRefusesRogueAndMismatchedPeersAndS
     peers.lqr(k);
     const auto c = peers.command(k, 5.0);
     ASSERT_TRUE(c.has_value()) << "no command for step " << k << "\n" << sup.stderr_text();
-    ASSERT_EQ(c->mode(), m::MODE_BALANCING) << k << "\n" << sup.stderr_text();
-    ASSERT_EQ(c->targets().wheel_torque_nm()[0], lqr_torque(k)) << k;
+    ASSERT_EQ(mode_of(*c), data::Mode::kBalancing) << k << "\n" << sup.stderr_text();
+    ASSERT_EQ(c->targets.wheel_torque_nm[0], lqr_torque(k)) << k;
   }
-  ASSERT_TRUE(wait_until([&] { return peers.setpoint().header().stamp_ns() == stamp(300); }, 2));
-  EXPECT_TRUE(peers.setpoint().enabled());
-  EXPECT_NEAR(peers.setpoint().v_m_s(), 100 * 1.5e-3, 1e-9);  // 100 steps at 1.5 m/s^2
+  ASSERT_TRUE(wait_until([&] { return peers.setpoint().header.stamp_ns == stamp(300); }, 2));
+  EXPECT_TRUE(peers.setpoint().enabled);
+  EXPECT_NEAR(peers.setpoint().v_m_s, 100 * 1.5e-3, 1e-9);  // 100 steps at 1.5 m/s^2
   EXPECT_NE(sup.stderr_text().find("operator_command from"), std::string::npos);
   EXPECT_NE(sup.stderr_text().find("another IDL"), std::string::npos) << sup.stderr_text();
 
@@ -309,9 +307,9 @@ TEST(SupervisorNode, AnswersEachStepWithTheLqrRefusesRogueAndMismatchedPeersAndS
   }
   ASSERT_GE(first_safe, 0) << sup.stderr_text();
   EXPECT_LE(first_safe - killed, 10);
-  ASSERT_TRUE(wait_until([&] { return peers.mode().mode() == m::MODE_SAFE_STOP; }, 2));
-  EXPECT_EQ(peers.mode().reason(), m::REASON_ESTIMATE_STALE);
-  EXPECT_EQ(peers.mode().safety_trips(), 1u);
+  ASSERT_TRUE(wait_until([&] { return peers.mode().mode == data::Mode::kSafeStop; }, 2));
+  EXPECT_EQ(peers.mode().reason, data::Reason::kEstimateStale);
+  EXPECT_EQ(peers.mode().safety_trips, 1u);
   // Never two commands for one step.
   for (int i = 0; i < k; ++i) ASSERT_LE(peers.commands_for(i), 1) << i;
 
@@ -333,8 +331,8 @@ TEST(SupervisorNode, KilledEstimatorProcessLeadsToTheSafeStateWithinTenSteps) {
     peers.tick(k);
     const auto c = peers.command(k, 5.0);
     ASSERT_TRUE(c.has_value()) << "step " << k << "\n" << sup.stderr_text() << peer.stderr_text();
-    ASSERT_EQ(c->mode(), m::MODE_BALANCING) << k;
-    ASSERT_EQ(c->targets().wheel_torque_nm()[0], lqr_torque(k)) << k;
+    ASSERT_EQ(mode_of(*c), data::Mode::kBalancing) << k;
+    ASSERT_EQ(c->targets.wheel_torque_nm[0], lqr_torque(k)) << k;
   }
   peer.send_signal(SIGKILL);
   ASSERT_TRUE(peer.wait_for_exit(5).has_value());
@@ -391,20 +389,20 @@ TEST(SupervisorNode, RealTimeSilentEstimatorLeadsToTheSafeStateOnTheWallClock) {
     peers.lqr(k);
     const auto c = peers.command(k, 5.0);
     ASSERT_TRUE(c.has_value()) << k << "\n" << sup.stderr_text();
-    ASSERT_EQ(c->mode(), m::MODE_BALANCING) << k;
+    ASSERT_EQ(mode_of(*c), data::Mode::kBalancing) << k;
   }
   const auto t0 = std::chrono::steady_clock::now();
-  ASSERT_TRUE(wait_until([&] { return peers.latest().first.mode() == m::MODE_SAFE_STOP; }, 2))
+  ASSERT_TRUE(wait_until([&] { return mode_of(peers.latest().first) == data::Mode::kSafeStop; }, 2))
       << sup.stderr_text();
   const double waited_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   EXPECT_TRUE(is_safe(peers.latest().first));
-  EXPECT_GT(peers.latest().first.header().stamp_ns(), stamp(49));  // stamped with the node's clock
+  EXPECT_GT(peers.latest().first.header.stamp_ns, stamp(49));  // stamped with the node's clock
   // The safe command is repeated while the estimator stays silent.
   const int n = peers.latest().second;
   EXPECT_TRUE(wait_until([&] { return peers.latest().second >= n + 3; }, 2));
-  ASSERT_TRUE(wait_until([&] { return peers.mode().mode() == m::MODE_SAFE_STOP; }, 2));
-  EXPECT_EQ(peers.mode().reason(), m::REASON_ESTIMATE_STALE);
+  ASSERT_TRUE(wait_until([&] { return peers.mode().mode == data::Mode::kSafeStop; }, 2));
+  EXPECT_EQ(peers.mode().reason, data::Reason::kEstimateStale);
   std::printf("{\"realtime_silence_to_safe_s\": %.3f}\n", waited_s);
   sup.send_signal(SIGTERM);
   EXPECT_TRUE(sup.wait_for_exit(10).has_value());

@@ -4,15 +4,11 @@
 #include <cmath>
 
 #include "ascento/framework/registry.hpp"
-#include "ascento/msg/control.h"
-#include "ascento/msg/estimate.h"
-#include "ascento/msg/system.h"
+#include "ascento/topics.hpp"
 #include "stand_in.hpp"
 
 namespace ascento::supervisor {
 namespace {
-
-namespace m = ascento::msg;
 
 class TestPeerNode final : public fw::Node {
  public:
@@ -23,39 +19,39 @@ class TestPeerNode final : public fw::Node {
   }
   TestPeerNode(fw::Context& ctx, std::string name, const Params&)
       : Node(ctx, std::move(name)),
-        est_pub_(create_publisher<m::StateEstimate>("state_estimate")),
-        lqr_pub_(create_publisher<m::ControlProposal>("ctrl/lqr")) {
-    subscribe<m::Clock>(
-        "clock",
-        [this](const m::Clock& c, const fw::SampleMeta&) { answer(c.header().stamp_ns()); },
+        est_pub_(create_publisher(topics::kStateEstimate)),
+        lqr_pub_(create_publisher(topics::kCtrlLqr)) {
+    subscribe(
+        topics::kClock,
+        [this](const data::Clock& c, const fw::SampleMeta&) { answer(c.header.stamp_ns); },
         fw::SubscribeOptions::loop_driver());
   }
 
  private:
   void answer(std::int64_t stamp) {
     const int k = stand_in::step_of(stamp);
-    est_.header().stamp_ns(stamp);
-    est_.theta_rad(0.001 * std::sin(0.01 * k));
-    est_.h_m(0.45);
-    est_.hip_position_rad({0.3, 0.3});
-    est_.ground_contact(true);
+    est_.header.stamp_ns = stamp;
+    est_.theta_rad = 0.001 * std::sin(0.01 * k);
+    est_.h_m = 0.45;
+    est_.hip_position_rad = {0.3, 0.3};
+    est_.ground_contact = true;
     est_pub_.publish(est_);
-    p_.header().stamp_ns(stamp);
-    p_.controller(m::CONTROLLER_LQR);
-    p_.active(true);
-    p_.ownership(m::OWN_BOTH);
-    p_.targets().wheel_mode(m::WHEEL_MODE_TORQUE);
+    p_.header.stamp_ns = stamp;
+    p_.controller = data::Controller::kLqr;
+    p_.active = true;
+    p_.ownership = data::Own::kBoth;
+    p_.targets.wheel_mode = data::WheelMode::kTorque;
     const double tau = stand_in::lqr_torque(k);
-    p_.targets().wheel_torque_nm({tau, -tau});
-    p_.targets().hip_mode({m::HIP_MODE_POSITION, m::HIP_MODE_POSITION});
-    p_.targets().hip_position_rad({0.3, 0.3});
+    p_.targets.wheel_torque_nm = {tau, -tau};
+    p_.targets.hip_mode = {data::HipMode::kPosition, data::HipMode::kPosition};
+    p_.targets.hip_position_rad = {0.3, 0.3};
     lqr_pub_.publish(p_);
   }
 
-  fw::Publisher<m::StateEstimate>& est_pub_;
-  fw::Publisher<m::ControlProposal>& lqr_pub_;
-  m::StateEstimate est_;
-  m::ControlProposal p_;
+  fw::Publisher<data::StateEstimate>& est_pub_;
+  fw::Publisher<data::ControlProposal>& lqr_pub_;
+  data::StateEstimate est_;
+  data::ControlProposal p_;
 };
 
 }  // namespace

@@ -36,6 +36,9 @@
 #include <array>
 #include <cstdint>
 
+#include "ascento/data/estimate.hpp"
+#include "ascento/data/operator.hpp"
+#include "ascento/data/system.hpp"
 #include "ascento/supervisor/supervisor_params.hpp"
 #include "ascento/supervisor/types.hpp"
 
@@ -49,7 +52,7 @@ class Sink {
   virtual void on_step(const StepOutput& out) = 0;
   // robot_mode: on a mode change, on a first-of-its-kind rejection, and every
   // mode_publish_period_steps answered steps.
-  virtual void on_mode(const ModeReport& report) = 0;
+  virtual void on_mode(const data::RobotMode& report) = 0;
   // A line to log (mode changes and first rejections: never every cycle).
   virtual void on_log(const char* line) = 0;
 };
@@ -70,17 +73,23 @@ class Supervisor {
   // `params` as validated by load_supervisor_params; `idl_hash` this build's IDL hash.
   Supervisor(const SupervisorParams& params, std::uint64_t idl_hash, Sink& sink);
 
-  // A heartbeat of `source_id` announcing `idl_hash`. The latest one per source counts; inputs
-  // from a source without a heartbeat yet are accepted (up to 64 sources are remembered).
-  // `request` is the node's NODE_REQUEST_* (held while its condition lasts, cleared by a later
-  // heartbeat with NODE_REQUEST_NONE) and `reason` its text: a sit-down request takes a
-  // balancing robot to a controlled sit-down (a jump finishes first) and refuses stand-ups; a
-  // safe-stop request stops from any mode.
-  void on_heartbeat(std::uint32_t source_id, std::uint64_t idl_hash,
-                    std::uint8_t request = kNodeRequestNone, const char* reason = "") noexcept;
-  void on_operator(const OperatorInput& cmd) noexcept;
-  void on_proposal(Slot slot, const Proposal& p) noexcept;
-  void on_estimate(const Estimate& e) noexcept;
+  // A heartbeat of header.source_id announcing idl_hash. The latest one per source counts;
+  // inputs from a source without a heartbeat yet are accepted (up to 64 sources are remembered).
+  // `request` is held while its condition lasts (cleared by a later heartbeat with
+  // NodeRequest::kNone), `request_reason` its text: a sit-down request takes a balancing robot
+  // to a controlled sit-down (a jump finishes first) and refuses stand-ups; a safe-stop request,
+  // or a value the IDL does not name, stops from any mode.
+  void on_heartbeat(const data::Heartbeat& hb) noexcept;
+  // Refused (counted) if non-finite, with a request the IDL does not name, or from a peer with
+  // another IDL hash. h_m <= 0 is "no height request".
+  void on_operator(const data::OperatorCommand& cmd) noexcept;
+  // The proposal on `slot`'s topic; header.stamp_ns is the estimate it answers. Refused
+  // (counted) if its controller is not the slot's, any enum or phase is one the IDL does not
+  // name, or a value is non-finite or out of range.
+  void on_proposal(Slot slot, const data::ControlProposal& p) noexcept;
+  // Opens the step header.stamp_ns. Read: theta, theta_dot, v, omega, h, roll, hip positions
+  // and velocities, resting_position and status (EstimateStatus::kInitializing).
+  void on_estimate(const data::StateEstimate& e) noexcept;
   // A clock tick of the simulator (Clock topic): a step has started at `stamp_ns`.
   void on_clock(std::int64_t stamp_ns) noexcept;
   // The node's wall-clock bound ran out (or the Deadline QoS fired) while waiting for a step or
@@ -90,17 +99,20 @@ class Supervisor {
   // True while a step is open: an estimate waits for proposals, or a clock tick for its estimate.
   bool waiting() const noexcept { return has_pending_ || tick_open_; }
   bool has_estimate() const noexcept { return ever_estimate_; }
-  Mode mode() const noexcept { return report_.mode; }
-  const ModeReport& report() const noexcept { return report_; }
+  data::Mode mode() const noexcept { return report_.mode; }
+  const data::RobotMode& report() const noexcept { return report_; }
   const SupervisorCounters& counters() const noexcept { return counters_; }
   std::int64_t last_answered_ns() const noexcept { return last_answered_; }
+  // The last word to the drives on shutdown: the safe command in SAFE_STOP, stamped 1 ns after
+  // the last answered step.
+  data::ActuatorCommand shutdown_command() const noexcept;
 
  private:
   enum class SlotState : std::uint8_t { kAbsent, kValid, kInvalid, kStale };
   struct Entry {
     std::int64_t stamp_ns = -1;
     bool valid = false;
-    Proposal p;
+    data::ControlProposal p;
   };
   static constexpr int kRing = 8;
   struct SlotData {
@@ -113,42 +125,43 @@ class Supervisor {
   };
   struct StepView {
     std::array<SlotState, kNumSlots> state{};
-    std::array<const Proposal*, kNumSlots> p{};
+    std::array<const data::ControlProposal*, kNumSlots> p{};
   };
   struct HashEntry {
     std::uint32_t source = 0;
     std::uint64_t hash = 0;
-    std::uint8_t request = 0;
-    std::array<char, 64> reason{};
+    data::NodeRequest request = data::NodeRequest::kNone;
+    data::BoundedString<63> reason;  // Heartbeat.request_reason as the mode detail quotes it
   };
   // The strongest request held by any node (safe stop over sit-down); its entry or nullptr.
   const HashEntry* node_request() const noexcept;
 
   bool idl_ok(std::uint32_t source) const noexcept;
-  bool validate(Slot slot, const Proposal& p, char* why, std::size_t n) const noexcept;
+  bool validate(Slot slot, const data::ControlProposal& p, char* why, std::size_t n) const noexcept;
   const Entry* find(int slot, std::int64_t stamp) const noexcept;
   void try_decide() noexcept;
   void decide() noexcept;
   void answer_without_estimate(std::int64_t stamp, const char* why) noexcept;
-  void run_modes(const Estimate& e, const StepView& v, Targets& cmd) noexcept;
-  void update_setpoint(const Estimate* e, std::int64_t stamp) noexcept;
+  void run_modes(const data::StateEstimate& e, const StepView& v,
+                 data::ActuatorTargets& cmd) noexcept;
+  void update_setpoint(const data::StateEstimate* e, std::int64_t stamp) noexcept;
   void take_request() noexcept;
-  void set_mode(Mode m, Reason r, const char* fmt, ...) noexcept;
-  void emit(std::int64_t stamp, const Targets& cmd) noexcept;
+  void set_mode(data::Mode m, data::Reason r, const char* fmt, ...) noexcept;
+  void emit(std::int64_t stamp, const data::ActuatorTargets& cmd) noexcept;
   void event_once(int kind, const char* fmt, ...) noexcept;
-  void fill_safe(Targets& t) const noexcept;
+  void fill_safe(data::ActuatorTargets& t) const noexcept;
   // Hips at a latched angle: taken from the estimate when a hold starts, kept while it lasts
   // (every step that calls fill_hold), so the legs do not creep under load.
-  void fill_hold(Targets& t, const Estimate& e) noexcept;
-  static void take_wheels(Targets& t, const Proposal& p) noexcept;
-  static void take_hips(Targets& t, const Proposal& p) noexcept;
+  void fill_hold(data::ActuatorTargets& t, const data::StateEstimate& e) noexcept;
+  static void take_wheels(data::ActuatorTargets& t, const data::ControlProposal& p) noexcept;
+  static void take_hips(data::ActuatorTargets& t, const data::ControlProposal& p) noexcept;
   bool slot_fault(const StepView& v, int slot, const char* what) noexcept;
 
   SupervisorParams p_;
   std::uint64_t idl_hash_;
   Sink& sink_;
   SupervisorCounters counters_;
-  ModeReport report_;
+  data::RobotMode report_;
 
   std::array<SlotData, kNumSlots> slots_{};
   std::array<HashEntry, 64> hashes_{};
@@ -158,7 +171,7 @@ class Supervisor {
   int num_hashes_ = 0;
 
   bool has_pending_ = false;
-  Estimate pending_;
+  data::StateEstimate pending_;
   bool ever_estimate_ = false;
   std::int64_t last_estimate_stamp_ = -1;
   std::int64_t last_answered_ = -1;
@@ -172,10 +185,10 @@ class Supervisor {
   bool need_disable_ = false;  // SAFE_STOP is left after a disable then an enable
   bool have_operator_ = false;
   int steps_since_operator_ = 0;
-  OperatorInput op_;
+  data::OperatorCommand op_;
   std::uint32_t last_request_id_ = 0;
   bool request_seen_ = false;
-  std::uint8_t request_ = kRequestNone;  // pending one-shot request
+  data::Request request_ = data::Request::kNone;  // pending one-shot request
   bool refused_operator_logged_ = false;
 
   // Maneuver bookkeeping.
@@ -183,13 +196,13 @@ class Supervisor {
   int maneuver_wait_ = 0;
 
   // Setpoint state (rate-limited references).
-  SetpointOut sp_;
+  data::Setpoint sp_;
   bool have_h_ref_ = false;
 
   int steps_since_mode_ = 0;
   bool mode_dirty_ = true;  // publish robot_mode with the next answered step
   bool in_decision_ = false;
-  std::array<char, kDetailSize + 1> scratch_{};
+  std::array<char, decltype(data::RobotMode::detail)::kCapacity + 1> scratch_{};
   std::uint64_t logged_ = 0;  // event kinds logged since the last mode change
   StepOutput out_;
   std::array<char, 160> line_{};
