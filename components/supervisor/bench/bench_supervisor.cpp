@@ -31,14 +31,18 @@ namespace {
 
 namespace sv = ascento::supervisor;
 
-struct CountingSink final : sv::Sink {
+struct Counter {
   double checksum = 0;
   long modes = 0;
-  void on_step(const sv::StepOutput& o) override {
-    checksum += o.command.targets.wheel_torque_nm[0];
+  void take(const sv::Output& out) {
+    for (const sv::Publication& p : out.publications()) {
+      if (p.kind == sv::Publication::Kind::kStep) {
+        checksum += p.step.command.targets.wheel_torque_nm[0];
+      } else {
+        ++modes;
+      }
+    }
   }
-  void on_mode(const ascento::data::RobotMode&) override { ++modes; }
-  void on_log(const char*) override {}
 };
 
 }  // namespace
@@ -50,8 +54,8 @@ int main(int argc, char** argv) {
   const auto tree = ascento::params::Tree::load({dir + "/robot.yaml", dir + "/controllers.yaml"});
   sv::SupervisorParams p = sv::load_supervisor_params(tree);
   p.enable_on_start = true;
-  CountingSink sink;
-  sv::Supervisor sup(p, 0x1234, sink);
+  Counter sink;
+  sv::Supervisor sup(p, 0x1234);
 
   namespace data = ascento::data;
   data::StateEstimate e;
@@ -73,14 +77,14 @@ int main(int argc, char** argv) {
   std::int64_t k = 0;
   auto one_step = [&] {
     const std::int64_t t = 1'000'000 * ++k;
-    if (k % 20 == 0) sup.on_operator(op);  // a 50 Hz operator
-    sup.on_clock(t);
+    if (k % 20 == 0) sink.take(sup.on_operator(op));  // a 50 Hz operator
+    sink.take(sup.on_clock(t));
     e.header.stamp_ns = t;
     e.theta_rad = 1e-3 * static_cast<double>(k % 7);
-    sup.on_estimate(e);
+    sink.take(sup.on_estimate(e));
     q.header.stamp_ns = t;
     q.targets.wheel_torque_nm = {1e-3 * static_cast<double>(k % 11), 0.5};
-    sup.on_proposal(sv::Slot::kLqr, q);
+    sink.take(sup.on_proposal(sv::Slot::kLqr, q));
   };
   for (int i = 0; i < 10000; ++i) one_step();  // warm-up: into BALANCING
 

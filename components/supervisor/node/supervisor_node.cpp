@@ -19,7 +19,7 @@
 namespace ascento::supervisor {
 namespace {
 
-class SupervisorNode final : public fw::Node, private Sink {
+class SupervisorNode final : public fw::Node {
  public:
   struct Params {
     SupervisorParams core;
@@ -33,15 +33,16 @@ class SupervisorNode final : public fw::Node, private Sink {
   SupervisorNode(fw::Context& ctx, std::string name, const Params& p)
       : Node(ctx, std::move(name)),
         p_(p),
-        core_(p.core, msg::kIdlHash, *this),
+        core_(p.core, msg::kIdlHash),
         cmd_pub_(create_publisher(topics::kActuatorCommand)),
         sp_pub_(create_publisher(topics::kSetpoint)),
         mode_pub_(create_publisher(topics::kRobotMode)) {
-    subscribe(topics::kHeartbeat,
-              [this](const data::Heartbeat& hb, const fw::SampleMeta&) { core_.on_heartbeat(hb); });
+    subscribe(topics::kHeartbeat, [this](const data::Heartbeat& hb, const fw::SampleMeta&) {
+      put(core_.on_heartbeat(hb));
+    });
     subscribe(topics::kOperatorCommand,
               [this](const data::OperatorCommand& c, const fw::SampleMeta&) {
-                core_.on_operator(c);
+                put(core_.on_operator(c));
                 after_input();
               });
     const data::Topic<data::ControlProposal> proposals[kNumSlots] = {
@@ -49,7 +50,7 @@ class SupervisorNode final : public fw::Node, private Sink {
     for (int s = 0; s < kNumSlots; ++s) {
       subscribe(proposals[s], [this, s](const data::ControlProposal& c, const fw::SampleMeta&) {
         const auto rejected = core_.counters().rejected_proposals;
-        core_.on_proposal(static_cast<Slot>(s), c);
+        put(core_.on_proposal(static_cast<Slot>(s), c));
         if (core_.counters().rejected_proposals != rejected) count_rejected_input();
         after_input();
       });
@@ -63,14 +64,14 @@ class SupervisorNode final : public fw::Node, private Sink {
         topics::kStateEstimate,
         [this](const data::StateEstimate& e, const fw::SampleMeta&) {
           last_estimate_wall_ns_ = fw::monotonic_ns();
-          core_.on_estimate(e);
+          put(core_.on_estimate(e));
           after_input();
         },
         est);
     subscribe(topics::kClock, [this](const data::Clock& c, const fw::SampleMeta&) {
       lockstep_ = c.mode == data::ClockMode::kLockstep;
       if (auto* sc = context().sim_clock()) sc->update(c.header.stamp_ns);
-      core_.on_clock(c.header.stamp_ns);
+      put(core_.on_clock(c.header.stamp_ns));
       after_input();
       // A new step started: a wait for its inputs starts now.
       if (core_.waiting()) wait_since_ns_ = fw::monotonic_ns();
@@ -96,20 +97,24 @@ class SupervisorNode final : public fw::Node, private Sink {
   }
 
  private:
-  // Sink: what the core decided.
-  void on_step(const StepOutput& out) override {
-    // The setpoint first: a lockstep simulator starts step k+1 on the command, and the LQR's
-    // step k+1 uses this setpoint, so it must be on its way before the command is.
-    sp_ = out.setpoint;
-    sp_pub_.publish(sp_);
-    cmd_ = out.command;
-    if (!cmd_pub_.publish(cmd_)) log_line("actuator_command: write refused by DDS");
+  // What the core decided on an input, published in the order it was decided.
+  void put(const Output& out) {
+    for (const Publication& p : out.publications()) {
+      if (p.kind == Publication::Kind::kStep) {
+        // The setpoint first: a lockstep simulator starts step k+1 on the command, and the LQR's
+        // step k+1 uses this setpoint, so it must be on its way before the command is.
+        sp_ = p.step.setpoint;
+        sp_pub_.publish(sp_);
+        cmd_ = p.step.command;
+        if (!cmd_pub_.publish(cmd_)) log_line("actuator_command: write refused by DDS");
+      } else {
+        mode_ = p.mode;
+        mode_pub_.publish(mode_);
+      }
+    }
+    for (const Output::Line& line : out.lines()) log_line(line.data());
+    if (out.dropped() != 0) log_line("supervisor output full: entries dropped");
   }
-  void on_mode(const data::RobotMode& r) override {
-    mode_ = r;
-    mode_pub_.publish(mode_);
-  }
-  void on_log(const char* line) override { log_line(line); }
 
   void log_line(const char* line) {
     std::fprintf(stderr, "[%s] %s\n", name().c_str(), line);
@@ -124,7 +129,7 @@ class SupervisorNode final : public fw::Node, private Sink {
   }
 
   void wall_timeout() {
-    core_.on_wall_timeout(clock().now_ns());
+    put(core_.on_wall_timeout(clock().now_ns()));
     after_input();
   }
 

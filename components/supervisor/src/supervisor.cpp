@@ -82,8 +82,8 @@ bool owns_hips(Own own) { return own == Own::kHips || own == Own::kBoth; }
 
 }  // namespace
 
-Supervisor::Supervisor(const SupervisorParams& params, std::uint64_t idl_hash, Sink& sink)
-    : p_(params), idl_hash_(idl_hash), sink_(sink) {
+Supervisor::Supervisor(const SupervisorParams& params, std::uint64_t idl_hash)
+    : p_(params), idl_hash_(idl_hash) {
   for (int s = 0; s < kNumSlots; ++s) slots_[s].waited = p_.wait_for[s];
   enabled_ = p_.enable_on_start;
   report_.mode = Mode::kStartup;
@@ -97,7 +97,8 @@ Supervisor::Supervisor(const SupervisorParams& params, std::uint64_t idl_hash, S
 
 // ---- inputs ----
 
-void Supervisor::on_heartbeat(const data::Heartbeat& hb) noexcept {
+const Output& Supervisor::on_heartbeat(const data::Heartbeat& hb) noexcept {
+  out_.clear();
   const std::uint32_t source_id = hb.header.source_id;
   HashEntry* entry = nullptr;
   for (int i = 0; i < num_hashes_; ++i) {
@@ -107,7 +108,7 @@ void Supervisor::on_heartbeat(const data::Heartbeat& hb) noexcept {
     if (num_hashes_ >= static_cast<int>(hashes_.size())) {
       event_once(kEvHashTableFull, "more than %zu heartbeat sources: 0x%08x not checked",
                  hashes_.size(), source_id);
-      return;
+      return out_;
     }
     entry = &hashes_[num_hashes_++];
     entry->source = source_id;
@@ -117,6 +118,7 @@ void Supervisor::on_heartbeat(const data::Heartbeat& hb) noexcept {
   const bool known = data::is_known(hb.request);
   entry->request = known ? hb.request : data::NodeRequest::kSafeStop;
   entry->reason = known ? hb.request_reason.view() : std::string_view("unknown node request");
+  return out_;
 }
 
 const Supervisor::HashEntry* Supervisor::node_request() const noexcept {
@@ -140,13 +142,14 @@ bool Supervisor::idl_ok(std::uint32_t source) const noexcept {
   return true;
 }
 
-void Supervisor::on_operator(const data::OperatorCommand& cmd) noexcept {
+const Output& Supervisor::on_operator(const data::OperatorCommand& cmd) noexcept {
+  out_.clear();
   const std::uint32_t source_id = cmd.header.source_id;
   if (!idl_ok(source_id)) {
     ++counters_.refused_operator;
     event_once(kEvOperatorIdl, "operator_command from 0x%08x built from another IDL: refused",
                source_id);
-    return;
+    return out_;
   }
   const char* bad = nullptr;
   if (!std::isfinite(cmd.v_m_s))
@@ -163,7 +166,7 @@ void Supervisor::on_operator(const data::OperatorCommand& cmd) noexcept {
     ++counters_.refused_operator;
     event_once(kEvOperatorInvalid, "operator_command from 0x%08x refused: %s invalid", source_id,
                bad);
-    return;
+    return out_;
   }
   have_operator_ = true;
   steps_since_operator_ = 0;
@@ -183,6 +186,7 @@ void Supervisor::on_operator(const data::OperatorCommand& cmd) noexcept {
     request_seen_ = true;
     last_request_id_ = cmd.request_id;
   }
+  return out_;
 }
 
 bool Supervisor::validate(Slot slot, const data::ControlProposal& p, char* why,
@@ -241,7 +245,8 @@ bool Supervisor::validate(Slot slot, const data::ControlProposal& p, char* why,
   return true;
 }
 
-void Supervisor::on_proposal(Slot slot, const data::ControlProposal& p) noexcept {
+const Output& Supervisor::on_proposal(Slot slot, const data::ControlProposal& p) noexcept {
+  out_.clear();
   const int s = static_cast<int>(slot);
   SlotData& sd = slots_[s];
   const std::uint32_t source_id = p.header.source_id;
@@ -251,13 +256,13 @@ void Supervisor::on_proposal(Slot slot, const data::ControlProposal& p) noexcept
     if (!sd.latched || sd.source == source_id) sd.idl_refused_open = true;
     event_once(s * 8 + kEvIdl, "%s from 0x%08x built from another IDL: refused", kSlotName[s],
                source_id);
-    return;
+    return out_;
   }
   if (sd.latched && source_id != sd.source) {
     ++counters_.rejected_proposals;
     event_once(s * 8 + kEvForeign, "%s: second writer 0x%08x refused (writer 0x%08x)", kSlotName[s],
                source_id, sd.source);
-    return;
+    return out_;
   }
   char why[64];
   const bool valid = validate(slot, p, why, sizeof why);
@@ -266,7 +271,7 @@ void Supervisor::on_proposal(Slot slot, const data::ControlProposal& p) noexcept
     event_once(s * 8 + kEvInvalid, "%s from 0x%08x refused: %s", kSlotName[s], source_id, why);
     // Only the topic's known writer answers a step with an invalid proposal; an unknown writer's
     // garbage must not take the step's slot.
-    if (!sd.latched) return;
+    if (!sd.latched) return out_;
   }
   sd.latched = true;
   sd.source = source_id;
@@ -275,11 +280,11 @@ void Supervisor::on_proposal(Slot slot, const data::ControlProposal& p) noexcept
     ++counters_.late_inputs;
     event_once(s * 8 + kEvLate, "%s: proposal for step %lld came after it was answered",
                kSlotName[s], static_cast<long long>(stamp_ns));
-    return;
+    return out_;
   }
   if (find(s, stamp_ns) != nullptr) {
     ++counters_.late_inputs;  // a duplicate: the first one stands
-    return;
+    return out_;
   }
   Entry& e = sd.ring[sd.next];
   sd.next = (sd.next + 1) % kRing;
@@ -287,9 +292,11 @@ void Supervisor::on_proposal(Slot slot, const data::ControlProposal& p) noexcept
   e.valid = valid;
   e.p = p;
   if (has_pending_ && stamp_ns == pending_.header.stamp_ns) try_decide();
+  return out_;
 }
 
-void Supervisor::on_estimate(const data::StateEstimate& e) noexcept {
+const Output& Supervisor::on_estimate(const data::StateEstimate& e) noexcept {
+  out_.clear();
   const std::uint32_t source_id = e.header.source_id;
   const std::int64_t stamp_ns = e.header.stamp_ns;
   if (!idl_ok(source_id)) {
@@ -302,14 +309,14 @@ void Supervisor::on_estimate(const data::StateEstimate& e) noexcept {
       }
       answer_without_estimate(stamp_ns, "estimate refused");
     }
-    return;
+    return out_;
   }
   missed_steps_ = 0;  // the estimator is alive, whatever this sample's fate
   if (stamp_ns <= last_answered_ || (has_pending_ && stamp_ns <= pending_.header.stamp_ns)) {
     ++counters_.late_inputs;
     event_once(kEvEstimateLate, "state_estimate for step %lld came after it was answered",
                static_cast<long long>(stamp_ns));
-    return;
+    return out_;
   }
   if (has_pending_) decide();  // the newer step closes the older one's window
   const bool finite = std::isfinite(e.theta_rad) && std::isfinite(e.theta_dot_rad_s) &&
@@ -321,7 +328,7 @@ void Supervisor::on_estimate(const data::StateEstimate& e) noexcept {
     event_once(kEvEstimateInvalid, "state_estimate %lld non-finite",
                static_cast<long long>(stamp_ns));
     answer_without_estimate(stamp_ns, "state_estimate non-finite");
-    return;
+    return out_;
   }
   pending_ = e;
   has_pending_ = true;
@@ -329,24 +336,28 @@ void Supervisor::on_estimate(const data::StateEstimate& e) noexcept {
   last_estimate_stamp_ = stamp_ns;
   if (tick_open_ && open_tick_ <= stamp_ns) tick_open_ = false;
   try_decide();
+  return out_;
 }
 
-void Supervisor::on_clock(std::int64_t stamp_ns) noexcept {
-  if (stamp_ns <= last_tick_) return;
+const Output& Supervisor::on_clock(std::int64_t stamp_ns) noexcept {
+  out_.clear();
+  if (stamp_ns <= last_tick_) return out_;
   last_tick_ = stamp_ns;
   if (has_pending_ && stamp_ns > pending_.header.stamp_ns) decide();
   // The previous tick's step never got an estimate before this one started.
   if (tick_open_) ++missed_steps_;
   tick_open_ = false;
-  if (stamp_ns <= last_answered_ || stamp_ns <= last_estimate_stamp_) return;
+  if (stamp_ns <= last_answered_ || stamp_ns <= last_estimate_stamp_) return out_;
   tick_open_ = true;
   open_tick_ = stamp_ns;
   if (missed_steps_ >= p_.estimate_stale_steps) {
     answer_without_estimate(stamp_ns, "no state_estimate for the last steps");
   }
+  return out_;
 }
 
-void Supervisor::on_wall_timeout(std::int64_t now_ns) noexcept {
+const Output& Supervisor::on_wall_timeout(std::int64_t now_ns) noexcept {
+  out_.clear();
   if (has_pending_) {
     decide();
   } else if (tick_open_) {
@@ -359,6 +370,7 @@ void Supervisor::on_wall_timeout(std::int64_t now_ns) noexcept {
     answer_without_estimate(std::max(now_ns, last_answered_ + 1),
                             "no state_estimate within the wall-clock bound");
   }
+  return out_;
 }
 
 // ---- decisions ----
@@ -801,28 +813,33 @@ void Supervisor::update_setpoint(const data::StateEstimate* e, std::int64_t stam
 // ---- outputs ----
 
 void Supervisor::emit(std::int64_t stamp, const data::ActuatorTargets& cmd_in) noexcept {
-  out_.command.targets = cmd_in;
-  if (!targets_finite(out_.command.targets)) {
+  StepOutput step;
+  step.command.targets = cmd_in;
+  if (!targets_finite(step.command.targets)) {
     // Cannot happen with validated proposals and parameters; if it does, the command is not sent.
-    fill_safe(out_.command.targets);
+    fill_safe(step.command.targets);
     set_mode(Mode::kFault, Reason::kProposalInvalid, "non-finite command at step %lld",
              static_cast<long long>(stamp));
     report_.wheel_owner = report_.hip_owner = Controller::kSupervisor;
   }
-  out_.command.header.stamp_ns = stamp;
-  out_.command.mode = data::to_underlying(report_.mode);
-  out_.setpoint = sp_;
+  step.command.header.stamp_ns = stamp;
+  step.command.mode = data::to_underlying(report_.mode);
+  step.setpoint = sp_;
   last_answered_ = stamp;
   ++counters_.answered_steps;
-  sink_.on_step(out_);
+  if (Publication* p = out_.add(Publication::Kind::kStep)) p->step = step;
   if (mode_dirty_ || ++steps_since_mode_ >= p_.mode_publish_period_steps) {
     report_.header.stamp_ns = stamp;
-    report_.rejected_proposals = counters_.rejected_proposals;
-    report_.safety_trips = counters_.safety_trips;
-    sink_.on_mode(report_);
+    publish_mode();
     steps_since_mode_ = 0;
     mode_dirty_ = false;
   }
+}
+
+void Supervisor::publish_mode() noexcept {
+  report_.rejected_proposals = counters_.rejected_proposals;
+  report_.safety_trips = counters_.safety_trips;
+  if (Publication* p = out_.add(Publication::Kind::kMode)) p->mode = report_;
 }
 
 void Supervisor::set_mode(Mode m, Reason r, const char* fmt, ...) noexcept {
@@ -835,8 +852,10 @@ void Supervisor::set_mode(Mode m, Reason r, const char* fmt, ...) noexcept {
   va_start(args, fmt);
   std::vsnprintf(scratch_.data(), scratch_.size(), fmt, args);
   va_end(args);
-  std::snprintf(line_.data(), line_.size(), "mode %s -> %s: %s", ModeName(report_.mode).text.data(),
-                ModeName(m).text.data(), scratch_.data());
+  if (Output::Line* line = out_.add_line()) {
+    std::snprintf(line->data(), line->size(), "mode %s -> %s: %s",
+                  ModeName(report_.mode).text.data(), ModeName(m).text.data(), scratch_.data());
+  }
   report_.detail = std::string_view(scratch_.data());
   report_.mode = m;
   report_.reason = r;
@@ -844,12 +863,7 @@ void Supervisor::set_mode(Mode m, Reason r, const char* fmt, ...) noexcept {
   maneuver_wait_ = 0;
   logged_ = 0;
   mode_dirty_ = true;
-  sink_.on_log(line_.data());
-  if (!in_decision_) {
-    report_.rejected_proposals = counters_.rejected_proposals;
-    report_.safety_trips = counters_.safety_trips;
-    sink_.on_mode(report_);
-  }
+  if (!in_decision_) publish_mode();
 }
 
 void Supervisor::event_once(int kind, const char* fmt, ...) noexcept {
@@ -861,13 +875,15 @@ void Supervisor::event_once(int kind, const char* fmt, ...) noexcept {
   std::vsnprintf(scratch_.data(), scratch_.size(), fmt, args);
   va_end(args);
   report_.detail = std::string_view(scratch_.data());
-  sink_.on_log(scratch_.data());
+  if (Output::Line* line = out_.add_line()) {
+    std::snprintf(line->data(), line->size(), "%s", scratch_.data());
+  }
   report_.rejected_proposals = counters_.rejected_proposals;
   report_.safety_trips = counters_.safety_trips;
   if (in_decision_) {
     mode_dirty_ = true;
   } else {
-    sink_.on_mode(report_);
+    publish_mode();
   }
 }
 

@@ -32,13 +32,24 @@ constexpr double kNan = std::numeric_limits<double>::quiet_NaN();
 
 std::int64_t stamp(int k) { return 1'000'000'000LL + k * 1'000'000LL; }
 
-struct Recorder final : sv::Sink {
+// Every output of the core, input after input.
+struct Recorder {
   std::vector<sv::StepOutput> steps;
   std::vector<data::RobotMode> modes;
+  std::vector<sv::Publication::Kind> order;  // of steps and modes together
   std::vector<std::string> logs;
-  void on_step(const sv::StepOutput& o) override { steps.push_back(o); }
-  void on_mode(const data::RobotMode& r) override { modes.push_back(r); }
-  void on_log(const char* l) override { logs.emplace_back(l); }
+  void take(const sv::Output& out) {
+    EXPECT_EQ(out.dropped(), 0u);
+    for (const sv::Publication& p : out.publications()) {
+      order.push_back(p.kind);
+      if (p.kind == sv::Publication::Kind::kStep) {
+        steps.push_back(p.step);
+      } else {
+        modes.push_back(p.mode);
+      }
+    }
+    for (const auto& l : out.lines()) logs.emplace_back(l.data());
+  }
   int logs_containing(const std::string& s) const {
     int n = 0;
     for (const auto& l : logs) n += l.find(s) != std::string::npos;
@@ -136,7 +147,7 @@ class SupervisorTest : public ::testing::Test {
   void make(const sv::SupervisorParams& p = {}) {
     params_ = p;
     rec_ = Recorder{};
-    sup_ = std::make_unique<sv::Supervisor>(p, kHash, rec_);
+    sup_ = std::make_unique<sv::Supervisor>(p, kHash);
   }
   void SetUp() override { make(); }
 
@@ -145,15 +156,15 @@ class SupervisorTest : public ::testing::Test {
   std::size_t step(const data::StateEstimate& e,
                    std::initializer_list<std::pair<Slot, data::ControlProposal>> ps) {
     const std::size_t before = rec_.steps.size();
-    sup_->on_clock(e.header.stamp_ns);
-    sup_->on_estimate(e);
-    for (const auto& [s, p] : ps) sup_->on_proposal(s, p);
+    rec_.take(sup_->on_clock(e.header.stamp_ns));
+    rec_.take(sup_->on_estimate(e));
+    for (const auto& [s, p] : ps) rec_.take(sup_->on_proposal(s, p));
     return rec_.steps.size() - before;
   }
   const sv::StepOutput& last() const { return rec_.steps.back(); }
   // Balancing at step 0 with an enabled operator.
   void start_balancing() {
-    sup_->on_operator(op(true));
+    rec_.take(sup_->on_operator(op(true)));
     ASSERT_EQ(step(est(0), {{Slot::kLqr, lqr(0)}}), 1u);
     ASSERT_EQ(sup_->mode(), Mode::kBalancing);
   }
@@ -198,7 +209,7 @@ TEST_F(SupervisorTest, StartupWithoutOperatorCommandsTheSafeState) {
 }
 
 TEST_F(SupervisorTest, EnabledAndUprightBalancesInTheSameStepWithTheLqrTorques) {
-  sup_->on_operator(op(true));
+  rec_.take(sup_->on_operator(op(true)));
   ASSERT_EQ(step(est(0), {{Slot::kLqr, lqr(0, 1.25)}}), 1u);
   EXPECT_EQ(sup_->mode(), Mode::kBalancing);
   EXPECT_EQ(sup_->report().reason, Reason::kUpright);
@@ -214,7 +225,7 @@ TEST_F(SupervisorTest, EnabledAndUprightBalancesInTheSameStepWithTheLqrTorques) 
 }
 
 TEST_F(SupervisorTest, LqrAskingOnlyWheelsGetsTheSupervisorsHipHold) {
-  sup_->on_operator(op(true));
+  rec_.take(sup_->on_operator(op(true)));
   step(est(0), {{Slot::kLqr, lqr(0, 1.0, Own::kWheels)}});
   EXPECT_EQ(sup_->mode(), Mode::kBalancing);
   EXPECT_EQ(sup_->report().wheel_owner, Controller::kLqr);
@@ -225,7 +236,7 @@ TEST_F(SupervisorTest, LqrAskingOnlyWheelsGetsTheSupervisorsHipHold) {
 }
 
 TEST_F(SupervisorTest, TiltedOrInitializingDoesNotStartBalancing) {
-  sup_->on_operator(op(true));
+  rec_.take(sup_->on_operator(op(true)));
   step(est(0, 0.3), {{Slot::kLqr, lqr(0)}});
   EXPECT_EQ(sup_->mode(), Mode::kStartup);
   auto e = est(1);
@@ -244,7 +255,7 @@ TEST_F(SupervisorTest, RestingPositionIsDetectedAndPublished) {
   expect_safe(last());
   // Enabled while resting: still resting (the stand-up is a request); the hips hold the
   // posture at the angle of the first enabled step, whatever the later estimates say.
-  sup_->on_operator(op(true));
+  rec_.take(sup_->on_operator(op(true)));
   step(est(1, -1.2, Resting::kSitting), {{Slot::kLqr, lqr(1)}});
   EXPECT_EQ(sup_->mode(), Mode::kResting);
   expect_rest_hold(last(), 0.3);
@@ -253,7 +264,7 @@ TEST_F(SupervisorTest, RestingPositionIsDetectedAndPublished) {
   step(sagging, {{Slot::kLqr, lqr(2)}});
   expect_rest_hold(last(), 0.3);
   // Disabled again: damping only.
-  sup_->on_operator(op(false));
+  rec_.take(sup_->on_operator(op(false)));
   step(est(3, -1.2, Resting::kSitting), {{Slot::kLqr, lqr(3)}});
   expect_safe(last());
 }
@@ -261,36 +272,36 @@ TEST_F(SupervisorTest, RestingPositionIsDetectedAndPublished) {
 // ---- fusion ----
 
 TEST_F(SupervisorTest, WaitsForTheLqrProposalOfTheSameStep) {
-  sup_->on_operator(op(true));
-  sup_->on_clock(stamp(0));
-  sup_->on_estimate(est(0));
+  rec_.take(sup_->on_operator(op(true)));
+  rec_.take(sup_->on_clock(stamp(0)));
+  rec_.take(sup_->on_estimate(est(0)));
   EXPECT_TRUE(rec_.steps.empty());
   EXPECT_TRUE(sup_->waiting());
-  sup_->on_proposal(Slot::kLqr, lqr(0, 0.5));
+  rec_.take(sup_->on_proposal(Slot::kLqr, lqr(0, 0.5)));
   ASSERT_EQ(rec_.steps.size(), 1u);
   EXPECT_EQ(last().command.header.stamp_ns, stamp(0));
   EXPECT_EQ(last().command.targets.wheel_torque_nm[0], 0.5);
 }
 
 TEST_F(SupervisorTest, ProposalArrivingBeforeItsEstimateIsKeptForThatStep) {
-  sup_->on_operator(op(true));
-  sup_->on_proposal(Slot::kLqr, lqr(0, 0.7));
-  sup_->on_proposal(Slot::kLqr, lqr(1, 0.9));  // even a step ahead
+  rec_.take(sup_->on_operator(op(true)));
+  rec_.take(sup_->on_proposal(Slot::kLqr, lqr(0, 0.7)));
+  rec_.take(sup_->on_proposal(Slot::kLqr, lqr(1, 0.9)));  // even a step ahead
   EXPECT_TRUE(rec_.steps.empty());
-  sup_->on_estimate(est(0));
+  rec_.take(sup_->on_estimate(est(0)));
   ASSERT_EQ(rec_.steps.size(), 1u);
   EXPECT_EQ(last().command.targets.wheel_torque_nm[0], 0.7);
-  sup_->on_estimate(est(1));
+  rec_.take(sup_->on_estimate(est(1)));
   ASSERT_EQ(rec_.steps.size(), 2u);
   EXPECT_EQ(last().command.targets.wheel_torque_nm[0], 0.9);
 }
 
 TEST_F(SupervisorTest, NextEstimateClosesTheStepAndAMissingOwnerLeadsToSafeStop) {
   start_balancing();
-  sup_->on_estimate(est(1));  // no LQR for step 1
+  rec_.take(sup_->on_estimate(est(1)));  // no LQR for step 1
   EXPECT_EQ(rec_.steps.size(), 1u);
-  sup_->on_estimate(est(2));         // step 2's estimate closes step 1
-  ASSERT_EQ(rec_.steps.size(), 3u);  // step 1 (stale) and step 2 (LQR no longer waited for)
+  rec_.take(sup_->on_estimate(est(2)));  // step 2's estimate closes step 1
+  ASSERT_EQ(rec_.steps.size(), 3u);      // step 1 (stale) and step 2 (LQR no longer waited for)
   EXPECT_EQ(rec_.steps[1].command.header.stamp_ns, stamp(1));
   EXPECT_EQ(mode_of(rec_.steps[1]), Mode::kSafeStop);
   expect_safe(rec_.steps[1]);
@@ -302,16 +313,16 @@ TEST_F(SupervisorTest, NextEstimateClosesTheStepAndAMissingOwnerLeadsToSafeStop)
 
 TEST_F(SupervisorTest, ClockTickOrWallTimeoutClosesAStepLikewise) {
   start_balancing();
-  sup_->on_estimate(est(1));
-  sup_->on_clock(stamp(2));
+  rec_.take(sup_->on_estimate(est(1)));
+  rec_.take(sup_->on_clock(stamp(2)));
   ASSERT_EQ(rec_.steps.size(), 2u);
   EXPECT_EQ(rec_.steps[1].command.header.stamp_ns, stamp(1));
   EXPECT_EQ(sup_->mode(), Mode::kSafeStop);
 
   make();
   start_balancing();
-  sup_->on_estimate(est(1));
-  sup_->on_wall_timeout(0);
+  rec_.take(sup_->on_estimate(est(1)));
+  rec_.take(sup_->on_wall_timeout(0));
   ASSERT_EQ(rec_.steps.size(), 2u);
   EXPECT_EQ(rec_.steps[1].command.header.stamp_ns, stamp(1));
   EXPECT_EQ(sup_->report().reason, Reason::kProposalStale);
@@ -319,8 +330,8 @@ TEST_F(SupervisorTest, ClockTickOrWallTimeoutClosesAStepLikewise) {
 
 TEST_F(SupervisorTest, LateInputsNeverGiveASecondCommandForAStep) {
   start_balancing();
-  sup_->on_proposal(Slot::kLqr, lqr(0, 3.0));  // again for step 0
-  sup_->on_estimate(est(0));
+  rec_.take(sup_->on_proposal(Slot::kLqr, lqr(0, 3.0)));  // again for step 0
+  rec_.take(sup_->on_estimate(est(0)));
   EXPECT_EQ(rec_.steps.size(), 1u);
   EXPECT_EQ(sup_->counters().late_inputs, 2u);
   EXPECT_EQ(step(est(1), {{Slot::kLqr, lqr(1, 0.2)}}), 1u);
@@ -332,9 +343,9 @@ TEST_F(SupervisorTest, AbsentControllersAreNotWaitedForUntilTheyPublish) {
   // The jump controller appears: its first proposal (for step 1) arrives after step 1 was
   // decided, so it is late; from step 2 on it is waited for.
   EXPECT_EQ(step(est(1), {{Slot::kLqr, lqr(1)}}), 1u);
-  sup_->on_proposal(Slot::kJump, jump(1, false, JumpPhase::kIdle));
+  rec_.take(sup_->on_proposal(Slot::kJump, jump(1, false, JumpPhase::kIdle)));
   EXPECT_EQ(step(est(2), {{Slot::kLqr, lqr(2)}}), 0u);
-  sup_->on_proposal(Slot::kJump, jump(2, false, JumpPhase::kIdle));
+  rec_.take(sup_->on_proposal(Slot::kJump, jump(2, false, JumpPhase::kIdle)));
   EXPECT_EQ(rec_.steps.size(), 3u);
   // It goes silent: step 3 closes with it stale (it owned nothing: no trip), then it is not
   // waited for any more.
@@ -349,9 +360,9 @@ TEST_F(SupervisorTest, ConfiguredControllersAreWaitedForFromStepZero) {
   sv::SupervisorParams p;
   p.wait_for = {true, true, false};
   make(p);
-  sup_->on_operator(op(true));
+  rec_.take(sup_->on_operator(op(true)));
   EXPECT_EQ(step(est(0), {{Slot::kLqr, lqr(0)}}), 0u);
-  sup_->on_proposal(Slot::kJump, jump(0, false, JumpPhase::kIdle));
+  rec_.take(sup_->on_proposal(Slot::kJump, jump(0, false, JumpPhase::kIdle)));
   EXPECT_EQ(rec_.steps.size(), 1u);
 }
 
@@ -360,7 +371,7 @@ TEST_F(SupervisorTest, ConfiguredControllersAreWaitedForFromStepZero) {
 TEST_F(SupervisorTest, JumpPhasesGrantOwnershipStepExactly) {
   start_balancing();
   step(est(1), {{Slot::kLqr, lqr(1)}, {Slot::kJump, jump(1, false, JumpPhase::kIdle)}});
-  sup_->on_operator(op(true, 0, 0, 0.45, Request::kJump, 7));
+  rec_.take(sup_->on_operator(op(true, 0, 0, 0.45, Request::kJump, 7)));
   // The request switches the mode at once; until the jump controller is active the LQR keeps both.
   ASSERT_EQ(step(est(2), {{Slot::kLqr, lqr(2)}, {Slot::kJump, jump(2, false, JumpPhase::kIdle)}}),
             1u);
@@ -394,10 +405,10 @@ TEST_F(SupervisorTest, JumpPhasesGrantOwnershipStepExactly) {
   EXPECT_EQ(last().command.targets.wheel_torque_nm[0], -0.7);
   ++k;
   // Flight without an LQR proposal: not needed, no trip.
-  sup_->on_clock(stamp(k));
-  sup_->on_estimate(est(k));
-  sup_->on_proposal(Slot::kJump, jump(k, true, JumpPhase::kFlight));
-  sup_->on_clock(stamp(k + 1));
+  rec_.take(sup_->on_clock(stamp(k)));
+  rec_.take(sup_->on_estimate(est(k)));
+  rec_.take(sup_->on_proposal(Slot::kJump, jump(k, true, JumpPhase::kFlight)));
+  rec_.take(sup_->on_clock(stamp(k + 1)));
   EXPECT_EQ(sup_->mode(), Mode::kJumping);
   EXPECT_EQ(last().command.header.stamp_ns, stamp(k));
   ++k;
@@ -425,7 +436,7 @@ TEST_F(SupervisorTest, JumpPhasesGrantOwnershipStepExactly) {
 TEST_F(SupervisorTest, JumpAbortedOrRequestBalanceReturnsToBalancing) {
   start_balancing();
   step(est(1), {{Slot::kLqr, lqr(1)}, {Slot::kJump, jump(1, false, JumpPhase::kIdle)}});
-  sup_->on_operator(op(true, 0, 0, 0.45, Request::kJump, 1));
+  rec_.take(sup_->on_operator(op(true, 0, 0, 0.45, Request::kJump, 1)));
   step(est(2), {{Slot::kLqr, lqr(2)}, {Slot::kJump, jump(2, true, JumpPhase::kRetract)}});
   EXPECT_EQ(sup_->report().hip_owner, Controller::kJump);
   step(est(3), {{Slot::kLqr, lqr(3)}, {Slot::kJump, jump(3, true, JumpPhase::kAborted)}});
@@ -434,10 +445,10 @@ TEST_F(SupervisorTest, JumpAbortedOrRequestBalanceReturnsToBalancing) {
   EXPECT_EQ(sup_->report().hip_owner, Controller::kLqr);
 
   // Same request id again: not a new request.
-  sup_->on_operator(op(true, 0, 0, 0.45, Request::kJump, 1));
+  rec_.take(sup_->on_operator(op(true, 0, 0, 0.45, Request::kJump, 1)));
   step(est(4), {{Slot::kLqr, lqr(4)}, {Slot::kJump, jump(4, false, JumpPhase::kIdle)}});
   EXPECT_EQ(sup_->mode(), Mode::kBalancing);
-  sup_->on_operator(op(true, 0, 0, 0.45, Request::kJump, 2));
+  rec_.take(sup_->on_operator(op(true, 0, 0, 0.45, Request::kJump, 2)));
   step(est(5), {{Slot::kLqr, lqr(5)}, {Slot::kJump, jump(5, true, JumpPhase::kExtract)}});
   EXPECT_EQ(sup_->mode(), Mode::kJumping);
   auto j = jump(6, true, JumpPhase::kLand);
@@ -453,7 +464,7 @@ TEST_F(SupervisorTest, JumpRefusedByTheJumpControllerReturnsToBalancingAtOnce) {
   // does not call it a finished jump.
   start_balancing();
   step(est(1), {{Slot::kLqr, lqr(1)}, {Slot::kJump, jump(1, false, JumpPhase::kIdle)}});
-  sup_->on_operator(op(true, 0, 0, 0.45, Request::kJump, 1));
+  rec_.take(sup_->on_operator(op(true, 0, 0, 0.45, Request::kJump, 1)));
   step(est(2), {{Slot::kLqr, lqr(2)}, {Slot::kJump, jump(2, false, JumpPhase::kIdle)}});
   ASSERT_EQ(sup_->mode(), Mode::kJumping);
   step(est(3),
@@ -469,7 +480,7 @@ TEST_F(SupervisorTest, JumpRefusedByTheJumpControllerReturnsToBalancingAtOnce) {
 TEST_F(SupervisorTest, JumpAbortedInactiveMidJumpIsAnAbortNotADoneJump) {
   start_balancing();
   step(est(1), {{Slot::kLqr, lqr(1)}, {Slot::kJump, jump(1, false, JumpPhase::kIdle)}});
-  sup_->on_operator(op(true, 0, 0, 0.45, Request::kJump, 1));
+  rec_.take(sup_->on_operator(op(true, 0, 0, 0.45, Request::kJump, 1)));
   step(est(2), {{Slot::kLqr, lqr(2)}, {Slot::kJump, jump(2, true, JumpPhase::kRetract)}});
   step(est(3), {{Slot::kLqr, lqr(3)}, {Slot::kJump, jump(3, true, JumpPhase::kFlight)}});
   ASSERT_EQ(sup_->mode(), Mode::kJumping);
@@ -483,7 +494,7 @@ TEST_F(SupervisorTest, JumpAbortedInactiveMidJumpIsAnAbortNotADoneJump) {
 
 TEST_F(SupervisorTest, JumpRequestWithoutJumpControllerIsRefused) {
   start_balancing();
-  sup_->on_operator(op(true, 0, 0, 0.45, Request::kJump, 1));
+  rec_.take(sup_->on_operator(op(true, 0, 0, 0.45, Request::kJump, 1)));
   step(est(1), {{Slot::kLqr, lqr(1)}});
   EXPECT_EQ(sup_->mode(), Mode::kBalancing);
   EXPECT_EQ(rec_.logs_containing("jump: no jump controller"), 1);
@@ -495,7 +506,7 @@ TEST_F(SupervisorTest, JumpThatDoesNotStartIsAbortedAfterTheTimeout) {
   make(p);
   start_balancing();
   step(est(1), {{Slot::kLqr, lqr(1)}, {Slot::kJump, jump(1, false, JumpPhase::kIdle)}});
-  sup_->on_operator(op(true, 0, 0, 0.45, Request::kJump, 1));
+  rec_.take(sup_->on_operator(op(true, 0, 0, 0.45, Request::kJump, 1)));
   for (int k = 2; k <= 4; ++k) {
     step(est(k), {{Slot::kLqr, lqr(k)}, {Slot::kJump, jump(k, false, JumpPhase::kIdle)}});
     EXPECT_EQ(sup_->mode(), Mode::kJumping) << k;
@@ -516,10 +527,10 @@ TEST_F(SupervisorTest, ActiveJumpWithoutARequestIsNotGranted) {
 TEST_F(SupervisorTest, JumpControllerMissingDuringAJumpLeadsToSafeStop) {
   start_balancing();
   step(est(1), {{Slot::kLqr, lqr(1)}, {Slot::kJump, jump(1, false, JumpPhase::kIdle)}});
-  sup_->on_operator(op(true, 0, 0, 0.45, Request::kJump, 1));
+  rec_.take(sup_->on_operator(op(true, 0, 0, 0.45, Request::kJump, 1)));
   step(est(2), {{Slot::kLqr, lqr(2)}, {Slot::kJump, jump(2, true, JumpPhase::kRetract)}});
   step(est(3), {{Slot::kLqr, lqr(3)}});
-  sup_->on_clock(stamp(4));
+  rec_.take(sup_->on_clock(stamp(4)));
   EXPECT_EQ(sup_->mode(), Mode::kSafeStop);
   EXPECT_EQ(sup_->report().reason, Reason::kProposalStale);
   expect_safe(last());
@@ -528,11 +539,11 @@ TEST_F(SupervisorTest, JumpControllerMissingDuringAJumpLeadsToSafeStop) {
 // ---- stand-up and sit-down (paper IV-C) ----
 
 TEST_F(SupervisorTest, StandUpOwnsBothUntilUprightThenHandsOverInTheSameStep) {
-  sup_->on_operator(op(true));
+  rec_.take(sup_->on_operator(op(true)));
   step(est(0, -1.3, Resting::kLaying),
        {{Slot::kLqr, lqr(0)}, {Slot::kRecovery, rec(0, false, RecoveryPhase::kIdle)}});
   EXPECT_EQ(sup_->mode(), Mode::kResting);
-  sup_->on_operator(op(true, 0, 0, 0.45, Request::kStandUp, 1));
+  rec_.take(sup_->on_operator(op(true, 0, 0, 0.45, Request::kStandUp, 1)));
   step(est(1, -1.3, Resting::kLaying),
        {{Slot::kLqr, lqr(1)}, {Slot::kRecovery, rec(1, false, RecoveryPhase::kIdle)}});
   EXPECT_EQ(sup_->mode(), Mode::kStandingUp);
@@ -561,27 +572,27 @@ TEST_F(SupervisorTest, StandUpOwnsBothUntilUprightThenHandsOverInTheSameStep) {
 }
 
 TEST_F(SupervisorTest, StandUpRefusedFromSidewaysOrWithoutRecoveryController) {
-  sup_->on_operator(op(true));
+  rec_.take(sup_->on_operator(op(true)));
   step(est(0, 0, Resting::kSideways), {{Slot::kLqr, lqr(0)}, {Slot::kRecovery, rec(0, false, 0)}});
-  sup_->on_operator(op(true, 0, 0, 0.45, Request::kStandUp, 1));
+  rec_.take(sup_->on_operator(op(true, 0, 0, 0.45, Request::kStandUp, 1)));
   step(est(1, 0, Resting::kSideways), {{Slot::kLqr, lqr(1)}, {Slot::kRecovery, rec(1, false, 0)}});
   EXPECT_EQ(sup_->mode(), Mode::kResting);
   EXPECT_EQ(rec_.logs_containing("sideways"), 1);
 
   make();
-  sup_->on_operator(op(true));
+  rec_.take(sup_->on_operator(op(true)));
   step(est(0, -1.3, Resting::kLaying), {{Slot::kLqr, lqr(0)}});
-  sup_->on_operator(op(true, 0, 0, 0.45, Request::kStandUp, 1));
+  rec_.take(sup_->on_operator(op(true, 0, 0, 0.45, Request::kStandUp, 1)));
   step(est(1, -1.3, Resting::kLaying), {{Slot::kLqr, lqr(1)}});
   EXPECT_EQ(sup_->mode(), Mode::kResting);
   EXPECT_EQ(rec_.logs_containing("no recovery controller"), 1);
 }
 
 TEST_F(SupervisorTest, StandUpHandOverWithoutLqrLeadsToSafeStop) {
-  sup_->on_operator(op(true));
+  rec_.take(sup_->on_operator(op(true)));
   step(est(0, -1.3, Resting::kPlanking),
        {{Slot::kLqr, lqr(0)}, {Slot::kRecovery, rec(0, false, 0)}});
-  sup_->on_operator(op(true, 0, 0, 0.45, Request::kStandUp, 1));
+  rec_.take(sup_->on_operator(op(true, 0, 0, 0.45, Request::kStandUp, 1)));
   step(est(1, -1.3, Resting::kPlanking),
        {{Slot::kLqr, lqr(1)}, {Slot::kRecovery, rec(1, true, RecoveryPhase::kApplyTorque)}});
   EXPECT_EQ(sup_->report().wheel_owner, Controller::kRecovery);
@@ -594,9 +605,9 @@ TEST_F(SupervisorTest, StandUpHandOverWithoutLqrLeadsToSafeStop) {
 }
 
 TEST_F(SupervisorTest, StandUpAbortedOrRecoveryStoppingReturnsToResting) {
-  sup_->on_operator(op(true));
+  rec_.take(sup_->on_operator(op(true)));
   step(est(0, -1.3, Resting::kLaying), {{Slot::kLqr, lqr(0)}, {Slot::kRecovery, rec(0, false, 0)}});
-  sup_->on_operator(op(true, 0, 0, 0.45, Request::kStandUp, 1));
+  rec_.take(sup_->on_operator(op(true, 0, 0, 0.45, Request::kStandUp, 1)));
   step(est(1, -1.3, Resting::kLaying),
        {{Slot::kLqr, lqr(1)}, {Slot::kRecovery, rec(1, true, RecoveryPhase::kRetract)}});
   step(est(2, -1.3, Resting::kLaying),
@@ -607,10 +618,10 @@ TEST_F(SupervisorTest, StandUpAbortedOrRecoveryStoppingReturnsToResting) {
 }
 
 TEST_F(SupervisorTest, StandUpRefusedByTheRecoveryControllerReturnsToRestingAtOnce) {
-  sup_->on_operator(op(true));
+  rec_.take(sup_->on_operator(op(true)));
   step(est(0, -1.2, Resting::kSitting),
        {{Slot::kLqr, lqr(0)}, {Slot::kRecovery, rec(0, false, 0)}});
-  sup_->on_operator(op(true, 0, 0, 0.45, Request::kStandUp, 1));
+  rec_.take(sup_->on_operator(op(true, 0, 0, 0.45, Request::kStandUp, 1)));
   step(est(1, -1.2, Resting::kSitting),
        {{Slot::kLqr, lqr(1)}, {Slot::kRecovery, rec(1, false, 0)}});
   ASSERT_EQ(sup_->mode(), Mode::kStandingUp);
@@ -625,7 +636,7 @@ TEST_F(SupervisorTest, StandUpRefusedByTheRecoveryControllerReturnsToRestingAtOn
 TEST_F(SupervisorTest, SitDownAbortedInactiveIsNotReportedAsSatDown) {
   start_balancing();
   step(est(1), {{Slot::kLqr, lqr(1)}, {Slot::kRecovery, rec(1, false, 0)}});
-  sup_->on_operator(op(true, 0, 0, 0.45, Request::kSitDown, 3));
+  rec_.take(sup_->on_operator(op(true, 0, 0, 0.45, Request::kSitDown, 3)));
   step(est(2), {{Slot::kLqr, lqr(2)}, {Slot::kRecovery, rec(2, false, 0)}});
   step(est(3, 0.1),
        {{Slot::kLqr, lqr(3)}, {Slot::kRecovery, rec(3, true, RecoveryPhase::kSitDown)}});
@@ -641,7 +652,7 @@ TEST_F(SupervisorTest, SitDownAbortedInactiveIsNotReportedAsSatDown) {
 TEST_F(SupervisorTest, SitDownHandsTheRobotToRecoveryAndEndsResting) {
   start_balancing();
   step(est(1), {{Slot::kLqr, lqr(1)}, {Slot::kRecovery, rec(1, false, 0)}});
-  sup_->on_operator(op(true, 0, 0, 0.45, Request::kSitDown, 3));
+  rec_.take(sup_->on_operator(op(true, 0, 0, 0.45, Request::kSitDown, 3)));
   step(est(2), {{Slot::kLqr, lqr(2)}, {Slot::kRecovery, rec(2, false, 0)}});
   EXPECT_EQ(sup_->mode(), Mode::kSittingDown);
   EXPECT_EQ(sup_->report().wheel_owner, Controller::kLqr);  // balancing until it starts
@@ -667,8 +678,8 @@ TEST_F(SupervisorTest, NodeAskingForASitDownSitsTheRobotDownAndBlocksStandUpsUnt
   start_balancing();
   step(est(1), {{Slot::kLqr, lqr(1)}, {Slot::kRecovery, rec(1, false, 0)}});  // recovery seen
   EXPECT_EQ(sup_->mode(), Mode::kBalancing);
-  sup_->on_heartbeat(
-      hb(kWheelsSrc, kHash, data::NodeRequest::kSitDown, "bus voltage 19.1 V < 20.0 V"));
+  rec_.take(sup_->on_heartbeat(
+      hb(kWheelsSrc, kHash, data::NodeRequest::kSitDown, "bus voltage 19.1 V < 20.0 V")));
   step(est(2), {{Slot::kLqr, lqr(2)}, {Slot::kRecovery, rec(2, false, 0)}});
   EXPECT_EQ(sup_->mode(), Mode::kSittingDown);
   EXPECT_EQ(sup_->report().reason, Reason::kNodeRequest);
@@ -681,16 +692,16 @@ TEST_F(SupervisorTest, NodeAskingForASitDownSitsTheRobotDownAndBlocksStandUpsUnt
        {{Slot::kLqr, lqr(4)}, {Slot::kRecovery, rec(4, true, RecoveryPhase::kDone)}});
   EXPECT_EQ(sup_->mode(), Mode::kResting);
   // Still low: a stand-up is refused with the reason.
-  sup_->on_heartbeat(
-      hb(kWheelsSrc, kHash, data::NodeRequest::kSitDown, "bus voltage 19.1 V < 20.0 V"));
-  sup_->on_operator(op(true, 0, 0, 0.45, Request::kStandUp, 7));
+  rec_.take(sup_->on_heartbeat(
+      hb(kWheelsSrc, kHash, data::NodeRequest::kSitDown, "bus voltage 19.1 V < 20.0 V")));
+  rec_.take(sup_->on_operator(op(true, 0, 0, 0.45, Request::kStandUp, 7)));
   step(est(5, -1.2, Resting::kSitting),
        {{Slot::kLqr, lqr(5)}, {Slot::kRecovery, rec(5, false, 0)}});
   EXPECT_EQ(sup_->mode(), Mode::kResting);
   EXPECT_EQ(rec_.logs_containing("node asks for a sit-down"), 1);
   // Cleared (battery swapped): the next stand-up is taken.
-  sup_->on_heartbeat(hb(kWheelsSrc, kHash, data::NodeRequest::kNone, ""));
-  sup_->on_operator(op(true, 0, 0, 0.45, Request::kStandUp, 8));
+  rec_.take(sup_->on_heartbeat(hb(kWheelsSrc, kHash, data::NodeRequest::kNone, "")));
+  rec_.take(sup_->on_operator(op(true, 0, 0, 0.45, Request::kStandUp, 8)));
   step(est(6, -1.2, Resting::kSitting),
        {{Slot::kLqr, lqr(6)}, {Slot::kRecovery, rec(6, false, 0)}});
   EXPECT_EQ(sup_->mode(), Mode::kStandingUp);
@@ -698,7 +709,7 @@ TEST_F(SupervisorTest, NodeAskingForASitDownSitsTheRobotDownAndBlocksStandUpsUnt
 
 TEST_F(SupervisorTest, NodeSitDownRequestWithoutRecoveryKeepsBalancingAndSaysSo) {
   start_balancing();
-  sup_->on_heartbeat(hb(0x78, kHash, data::NodeRequest::kSitDown, "low battery"));
+  rec_.take(sup_->on_heartbeat(hb(0x78, kHash, data::NodeRequest::kSitDown, "low battery")));
   step(est(1), {{Slot::kLqr, lqr(1)}});
   EXPECT_EQ(sup_->mode(), Mode::kBalancing);
   EXPECT_EQ(rec_.logs_containing("no recovery controller"), 1);
@@ -706,21 +717,22 @@ TEST_F(SupervisorTest, NodeSitDownRequestWithoutRecoveryKeepsBalancingAndSaysSo)
 
 TEST_F(SupervisorTest, NodeAskingForASafeStopStopsFromAnyModeAndHoldsIt) {
   start_balancing();
-  sup_->on_heartbeat(hb(0x79, kHash, data::NodeRequest::kSafeStop, "hip over temperature"));
+  rec_.take(
+      sup_->on_heartbeat(hb(0x79, kHash, data::NodeRequest::kSafeStop, "hip over temperature")));
   step(est(1), {{Slot::kLqr, lqr(1)}});
   EXPECT_EQ(sup_->mode(), Mode::kSafeStop);
   EXPECT_EQ(sup_->report().reason, Reason::kNodeRequest);
   expect_safe(last());
   // Re-enabling does not leave the safe stop while the request is held.
-  sup_->on_operator(op(false));
+  rec_.take(sup_->on_operator(op(false)));
   step(est(2), {{Slot::kLqr, lqr(2)}});
-  sup_->on_operator(op(true));
+  rec_.take(sup_->on_operator(op(true)));
   step(est(3), {{Slot::kLqr, lqr(3)}});
   EXPECT_EQ(sup_->mode(), Mode::kSafeStop);
   // An unknown request value is taken as the strongest one, not ignored.
   make();
   start_balancing();
-  sup_->on_heartbeat(hb(0x79, kHash, static_cast<data::NodeRequest>(200), ""));
+  rec_.take(sup_->on_heartbeat(hb(0x79, kHash, static_cast<data::NodeRequest>(200), "")));
   step(est(1), {{Slot::kLqr, lqr(1)}});
   EXPECT_EQ(sup_->mode(), Mode::kSafeStop);
   EXPECT_NE(std::string(sup_->report().detail.view()).find("unknown node request"),
@@ -821,23 +833,23 @@ TEST_F(SupervisorTest, RogueWriterIsRefusedCountedLoggedOnceAndChangesNothing) {
   }
   rec_ = Recorder{};
   make();
-  sup_->on_operator(op(true));
+  rec_.take(sup_->on_operator(op(true)));
   // Before the writer is known the rogue's garbage does not take the step's slot.
   auto r0 = lqr(0, kNan);
   r0.header.source_id = kRogueSrc;
-  sup_->on_clock(stamp(0));
-  sup_->on_estimate(est(0));
-  sup_->on_proposal(Slot::kLqr, r0);
+  rec_.take(sup_->on_clock(stamp(0)));
+  rec_.take(sup_->on_estimate(est(0)));
+  rec_.take(sup_->on_proposal(Slot::kLqr, r0));
   EXPECT_TRUE(rec_.steps.empty());
-  sup_->on_proposal(Slot::kLqr, lqr(0));
+  rec_.take(sup_->on_proposal(Slot::kLqr, lqr(0)));
   for (int k = 1; k <= 100; ++k) {
     auto r = lqr(k, k % 2 ? kNan : 40.0);
     r.header.source_id = kRogueSrc;
-    sup_->on_proposal(Slot::kLqr, r);  // before the genuine one
+    rec_.take(sup_->on_proposal(Slot::kLqr, r));  // before the genuine one
     step(est(k, 0.001 * k), {{Slot::kLqr, lqr(k, 0.01 * k)}});
     auto valid_looking = lqr(k, 0.0);
     valid_looking.header.source_id = kRogueSrc;
-    sup_->on_proposal(Slot::kLqr, valid_looking);  // a second writer: refused too
+    rec_.take(sup_->on_proposal(Slot::kLqr, valid_looking));  // a second writer: refused too
   }
   ASSERT_EQ(rec_.steps.size(), reference.size());
   for (std::size_t i = 0; i < reference.size(); ++i) {
@@ -857,13 +869,13 @@ TEST_F(SupervisorTest, RogueWriterIsRefusedCountedLoggedOnceAndChangesNothing) {
 
 TEST_F(SupervisorTest, PeerWithAnotherIdlHashIsRefused) {
   // The LQR's writer announces another IDL: its proposals are refused; balancing cannot start.
-  sup_->on_heartbeat(hb(kLqrSrc, kHash ^ 1));
-  sup_->on_heartbeat(hb(kOpSrc, kHash));
-  sup_->on_operator(op(true));
-  sup_->on_estimate(est(0));
-  sup_->on_proposal(Slot::kLqr, lqr(0));
+  rec_.take(sup_->on_heartbeat(hb(kLqrSrc, kHash ^ 1)));
+  rec_.take(sup_->on_heartbeat(hb(kOpSrc, kHash)));
+  rec_.take(sup_->on_operator(op(true)));
+  rec_.take(sup_->on_estimate(est(0)));
+  rec_.take(sup_->on_proposal(Slot::kLqr, lqr(0)));
   EXPECT_TRUE(rec_.steps.empty());
-  sup_->on_clock(stamp(1));
+  rec_.take(sup_->on_clock(stamp(1)));
   ASSERT_EQ(rec_.steps.size(), 1u);
   EXPECT_EQ(sup_->mode(), Mode::kStartup);
   expect_rest_hold(last());
@@ -873,38 +885,38 @@ TEST_F(SupervisorTest, PeerWithAnotherIdlHashIsRefused) {
   // While balancing: the trip names the mismatch.
   make();
   start_balancing();
-  sup_->on_heartbeat(hb(kLqrSrc, kHash ^ 1));
-  sup_->on_estimate(est(1));
-  sup_->on_proposal(Slot::kLqr, lqr(1));
-  sup_->on_clock(stamp(2));
+  rec_.take(sup_->on_heartbeat(hb(kLqrSrc, kHash ^ 1)));
+  rec_.take(sup_->on_estimate(est(1)));
+  rec_.take(sup_->on_proposal(Slot::kLqr, lqr(1)));
+  rec_.take(sup_->on_clock(stamp(2)));
   EXPECT_EQ(sup_->mode(), Mode::kSafeStop);
   EXPECT_EQ(sup_->report().reason, Reason::kIdlMismatch);
 
   // An operator built from another IDL is not listened to.
   make();
-  sup_->on_heartbeat(hb(kOpSrc, kHash + 1));
-  sup_->on_operator(op(true));
+  rec_.take(sup_->on_heartbeat(hb(kOpSrc, kHash + 1)));
+  rec_.take(sup_->on_operator(op(true)));
   step(est(0), {{Slot::kLqr, lqr(0)}});
   EXPECT_EQ(sup_->mode(), Mode::kStartup);
   EXPECT_FALSE(last().setpoint.enabled);
   EXPECT_EQ(sup_->counters().refused_operator, 1u);
-  sup_->on_heartbeat(hb(kOpSrc, kHash));  // rebuilt: its latest heartbeat counts
-  sup_->on_operator(op(true));
+  rec_.take(sup_->on_heartbeat(hb(kOpSrc, kHash)));  // rebuilt: its latest heartbeat counts
+  rec_.take(sup_->on_operator(op(true)));
   step(est(1), {{Slot::kLqr, lqr(1)}});
   EXPECT_EQ(sup_->mode(), Mode::kBalancing);
 
   // An estimator built from another IDL: FAULT, answered with the safe command, latched.
   make();
   start_balancing();
-  sup_->on_heartbeat(hb(kEstSrc, 0));
-  sup_->on_estimate(est(1));
+  rec_.take(sup_->on_heartbeat(hb(kEstSrc, 0)));
+  rec_.take(sup_->on_estimate(est(1)));
   EXPECT_EQ(sup_->mode(), Mode::kFault);
   EXPECT_EQ(sup_->report().reason, Reason::kIdlMismatch);
   EXPECT_EQ(last().command.header.stamp_ns, stamp(1));
   expect_safe(last());
-  sup_->on_heartbeat(hb(kEstSrc, kHash));
-  sup_->on_operator(op(false));
-  sup_->on_operator(op(true));
+  rec_.take(sup_->on_heartbeat(hb(kEstSrc, kHash)));
+  rec_.take(sup_->on_operator(op(false)));
+  rec_.take(sup_->on_operator(op(true)));
   step(est(2), {{Slot::kLqr, lqr(2)}});
   EXPECT_EQ(sup_->mode(), Mode::kFault);
 }
@@ -915,10 +927,10 @@ TEST_F(SupervisorTest, EstimateStaleCountedInClockStepsAnswersWithTheSafeState) 
   // The estimator dies: the simulator keeps ticking (it steps on without an answer).
   const int n = params_.estimate_stale_steps;
   for (int k = 2; k < 2 + n; ++k) {
-    sup_->on_clock(stamp(k));
+    rec_.take(sup_->on_clock(stamp(k)));
     EXPECT_EQ(rec_.steps.size(), 2u) << k;  // steps 2.. not answered yet
   }
-  sup_->on_clock(stamp(2 + n));  // the n-th missed step is known now
+  rec_.take(sup_->on_clock(stamp(2 + n)));  // the n-th missed step is known now
   ASSERT_EQ(rec_.steps.size(), 3u);
   EXPECT_EQ(last().command.header.stamp_ns, stamp(2 + n));
   EXPECT_LE(n, 9);  // within 10 steps of the estimator's death
@@ -926,7 +938,7 @@ TEST_F(SupervisorTest, EstimateStaleCountedInClockStepsAnswersWithTheSafeState) 
   EXPECT_EQ(sup_->report().reason, Reason::kEstimateStale);
   expect_safe(last());
   // From then on every tick is answered at once.
-  sup_->on_clock(stamp(3 + n));
+  rec_.take(sup_->on_clock(stamp(3 + n)));
   EXPECT_EQ(rec_.steps.size(), 4u);
   EXPECT_EQ(last().command.header.stamp_ns, stamp(3 + n));
   // The estimator is back: answered per estimate again, still in SAFE_STOP until re-enabled.
@@ -938,9 +950,9 @@ TEST_F(SupervisorTest, EstimateStaleCountedInClockStepsAnswersWithTheSafeState) 
 
 TEST_F(SupervisorTest, WallTimeoutAnswersAnOpenTickOrAQuietRealTimeLoop) {
   start_balancing();
-  sup_->on_clock(stamp(1));  // lockstep: the sim waits for this answer
+  rec_.take(sup_->on_clock(stamp(1)));  // lockstep: the sim waits for this answer
   EXPECT_TRUE(sup_->waiting());
-  sup_->on_wall_timeout(stamp(1) + 123);
+  rec_.take(sup_->on_wall_timeout(stamp(1) + 123));
   ASSERT_EQ(rec_.steps.size(), 2u);
   EXPECT_EQ(last().command.header.stamp_ns, stamp(1));
   EXPECT_EQ(sup_->report().reason, Reason::kEstimateStale);
@@ -948,7 +960,7 @@ TEST_F(SupervisorTest, WallTimeoutAnswersAnOpenTickOrAQuietRealTimeLoop) {
   // A lockstep simulator that waits for each answer: after one tick missed the wall bound, the
   // later ticks without an estimate are answered at once, not after a wall wait each.
   for (int k = 2; k < 6; ++k) {
-    sup_->on_clock(stamp(k));
+    rec_.take(sup_->on_clock(stamp(k)));
     ASSERT_EQ(rec_.steps.size(), static_cast<std::size_t>(k + 1))
         << "tick " << k << " not answered at once";
     EXPECT_EQ(last().command.header.stamp_ns, stamp(k));
@@ -957,14 +969,14 @@ TEST_F(SupervisorTest, WallTimeoutAnswersAnOpenTickOrAQuietRealTimeLoop) {
 
   make();
   start_balancing();  // real time, no clock topic
-  sup_->on_wall_timeout(stamp(0) + 20'000'000);
+  rec_.take(sup_->on_wall_timeout(stamp(0) + 20'000'000));
   ASSERT_EQ(rec_.steps.size(), 2u);
   EXPECT_EQ(last().command.header.stamp_ns, stamp(0) + 20'000'000);
   EXPECT_EQ(sup_->mode(), Mode::kSafeStop);
   expect_safe(last());
 
   make();  // before any estimate there is nothing to time out
-  sup_->on_wall_timeout(5);
+  rec_.take(sup_->on_wall_timeout(5));
   EXPECT_TRUE(rec_.steps.empty());
 }
 
@@ -972,7 +984,7 @@ TEST_F(SupervisorTest, NonFiniteEstimateAnswersWithTheSafeState) {
   start_balancing();
   auto e = est(1);
   e.theta_dot_rad_s = kNan;
-  sup_->on_estimate(e);
+  rec_.take(sup_->on_estimate(e));
   ASSERT_EQ(rec_.steps.size(), 2u);
   EXPECT_EQ(last().command.header.stamp_ns, stamp(1));
   EXPECT_EQ(sup_->mode(), Mode::kSafeStop);
@@ -982,23 +994,23 @@ TEST_F(SupervisorTest, NonFiniteEstimateAnswersWithTheSafeState) {
 
 TEST_F(SupervisorTest, DisableStopsAndSafeStopNeedsADisableThenAnEnable) {
   start_balancing();
-  sup_->on_operator(op(false));
+  rec_.take(sup_->on_operator(op(false)));
   step(est(1), {{Slot::kLqr, lqr(1)}});
   EXPECT_EQ(sup_->mode(), Mode::kSafeStop);
   EXPECT_EQ(sup_->report().reason, Reason::kDisabled);
   expect_safe(last());
-  sup_->on_operator(op(true));
+  rec_.take(sup_->on_operator(op(true)));
   step(est(2), {{Slot::kLqr, lqr(2)}});
   EXPECT_EQ(sup_->mode(), Mode::kBalancing);
 
   // A tilt trip is not left by an enable that was never withdrawn.
   step(est(3, 1.0), {{Slot::kLqr, lqr(3)}});
   EXPECT_EQ(sup_->mode(), Mode::kSafeStop);
-  sup_->on_operator(op(true));
+  rec_.take(sup_->on_operator(op(true)));
   step(est(4), {{Slot::kLqr, lqr(4)}});
   EXPECT_EQ(sup_->mode(), Mode::kSafeStop);
-  sup_->on_operator(op(false));
-  sup_->on_operator(op(true));
+  rec_.take(sup_->on_operator(op(false)));
+  rec_.take(sup_->on_operator(op(true)));
   step(est(5), {{Slot::kLqr, lqr(5)}});
   EXPECT_EQ(sup_->mode(), Mode::kBalancing);
   EXPECT_EQ(sup_->counters().safety_trips, 2u);
@@ -1008,13 +1020,13 @@ TEST_F(SupervisorTest, DisableStopsAndSafeStopNeedsADisableThenAnEnable) {
 
 TEST_F(SupervisorTest, SetpointIsRangeAndRateLimited) {
   start_balancing();
-  sup_->on_operator(op(true, 5.0, -3.0, 0.9));
+  rec_.take(sup_->on_operator(op(true, 5.0, -3.0, 0.9)));
   const double dv = params_.accel_max_m_s2 * params_.period_s;
   const double dw = params_.yaw_accel_max_rad_s2 * params_.period_s;
   double prev_v = last().setpoint.v_m_s;
   for (int k = 1; k < 3000; ++k) {
     step(est(k), {{Slot::kLqr, lqr(k)}});
-    if (k % 200 == 0) sup_->on_operator(op(true, 5.0, -3.0, 0.9));  // keep it fresh
+    if (k % 200 == 0) rec_.take(sup_->on_operator(op(true, 5.0, -3.0, 0.9)));  // keep it fresh
     const auto& s = last().setpoint;
     EXPECT_EQ(s.header.stamp_ns, stamp(k));
     EXPECT_LE(s.v_m_s - prev_v, dv * (1 + 1e-9));
@@ -1033,14 +1045,14 @@ TEST_F(SupervisorTest, SetpointIsRangeAndRateLimited) {
   EXPECT_NEAR(rec_.steps[1].setpoint.v_m_s, dv, 1e-12);
   EXPECT_NEAR(rec_.steps[1].setpoint.omega_rad_s, -dw, 1e-12);
   // Height below the range is clamped to the minimum.
-  sup_->on_operator(op(true, 0, 0, 0.1));
+  rec_.take(sup_->on_operator(op(true, 0, 0, 0.1)));
   for (int k = 3000; k < 5000; ++k) step(est(k), {{Slot::kLqr, lqr(k)}});
   EXPECT_DOUBLE_EQ(last().setpoint.h_m, params_.height_min_m);
 }
 
 TEST_F(SupervisorTest, SilentOperatorRampsVelocityReferencesToZero) {
   start_balancing();
-  sup_->on_operator(op(true, 1.0, 0.5));
+  rec_.take(sup_->on_operator(op(true, 1.0, 0.5)));
   int k = 1;
   for (; k <= params_.operator_stale_steps; ++k) step(est(k), {{Slot::kLqr, lqr(k)}});
   const double v_at_stale = last().setpoint.v_m_s;
@@ -1059,13 +1071,13 @@ TEST_F(SupervisorTest, SilentOperatorRampsVelocityReferencesToZero) {
 }
 
 TEST_F(SupervisorTest, NoMotionReferencesOutsideBalancingAndNonFiniteOperatorRefused) {
-  sup_->on_operator(op(false, 1.0, 1.0));
+  rec_.take(sup_->on_operator(op(false, 1.0, 1.0)));
   step(est(0, 0.3), {{Slot::kLqr, lqr(0)}});
   EXPECT_EQ(last().setpoint.v_m_s, 0.0);
   EXPECT_DOUBLE_EQ(last().setpoint.h_m, 0.45);  // follows the robot's height
   EXPECT_FALSE(last().setpoint.enabled);
   auto o = op(true, kNan);
-  sup_->on_operator(o);
+  rec_.take(sup_->on_operator(o));
   EXPECT_EQ(sup_->counters().refused_operator, 1u);
   step(est(1), {{Slot::kLqr, lqr(1)}});
   EXPECT_EQ(sup_->mode(), Mode::kStartup);  // the enable in the refused sample did not count
@@ -1076,7 +1088,7 @@ TEST_F(SupervisorTest, RemainingTransitionsAndTimeouts) {
   p.maneuver_start_timeout_steps = 2;
   // RESTING -> BALANCING when the robot is set upright while enabled.
   make(p);
-  sup_->on_operator(op(true));
+  rec_.take(sup_->on_operator(op(true)));
   step(est(0, -1.2, Resting::kSitting), {{Slot::kLqr, lqr(0)}});
   EXPECT_EQ(sup_->mode(), Mode::kResting);
   step(est(1, 0.02), {{Slot::kLqr, lqr(1)}});
@@ -1085,9 +1097,9 @@ TEST_F(SupervisorTest, RemainingTransitionsAndTimeouts) {
 
   // STANDING_UP that never starts -> RESTING.
   make(p);
-  sup_->on_operator(op(true));
+  rec_.take(sup_->on_operator(op(true)));
   step(est(0, -1.3, Resting::kLaying), {{Slot::kLqr, lqr(0)}, {Slot::kRecovery, rec(0, false, 0)}});
-  sup_->on_operator(op(true, 0, 0, 0.45, Request::kStandUp, 1));
+  rec_.take(sup_->on_operator(op(true, 0, 0, 0.45, Request::kStandUp, 1)));
   for (int k = 1; k <= 2; ++k) {  // the request's step counts
     step(est(k, -1.3, Resting::kLaying),
          {{Slot::kLqr, lqr(k)}, {Slot::kRecovery, rec(k, false, 0)}});
@@ -1101,7 +1113,7 @@ TEST_F(SupervisorTest, RemainingTransitionsAndTimeouts) {
   make(p);
   start_balancing();
   step(est(1), {{Slot::kLqr, lqr(1)}, {Slot::kRecovery, rec(1, false, 0)}});
-  sup_->on_operator(op(true, 0, 0, 0.45, Request::kSitDown, 1));
+  rec_.take(sup_->on_operator(op(true, 0, 0, 0.45, Request::kSitDown, 1)));
   for (int k = 2; k <= 3; ++k) {
     step(est(k), {{Slot::kLqr, lqr(k)}, {Slot::kRecovery, rec(k, false, 0)}});
     EXPECT_EQ(sup_->mode(), Mode::kSittingDown) << k;
@@ -1109,7 +1121,7 @@ TEST_F(SupervisorTest, RemainingTransitionsAndTimeouts) {
   step(est(4), {{Slot::kLqr, lqr(4)}, {Slot::kRecovery, rec(4, false, 0)}});
   EXPECT_EQ(sup_->mode(), Mode::kBalancing);
   EXPECT_EQ(sup_->report().reason, Reason::kManeuverAborted);
-  sup_->on_operator(op(true, 0, 0, 0.45, Request::kSitDown, 2));
+  rec_.take(sup_->on_operator(op(true, 0, 0, 0.45, Request::kSitDown, 2)));
   step(est(6), {{Slot::kLqr, lqr(6)}, {Slot::kRecovery, rec(6, true, RecoveryPhase::kSitDown)}});
   EXPECT_EQ(sup_->report().hip_owner, Controller::kRecovery);
   step(est(7, 0.1),
@@ -1119,7 +1131,7 @@ TEST_F(SupervisorTest, RemainingTransitionsAndTimeouts) {
   EXPECT_EQ(last().command.targets.wheel_torque_nm[0], 0.3);
 
   // A stand-up request while balancing is refused.
-  sup_->on_operator(op(true, 0, 0, 0.45, Request::kStandUp, 3));
+  rec_.take(sup_->on_operator(op(true, 0, 0, 0.45, Request::kStandUp, 3)));
   step(est(8), {{Slot::kLqr, lqr(8)}, {Slot::kRecovery, rec(8, false, 0)}});
   EXPECT_EQ(sup_->mode(), Mode::kBalancing);
   EXPECT_EQ(rec_.logs_containing("stand-up while balancing"), 1);
@@ -1136,6 +1148,40 @@ TEST_F(SupervisorTest, LqrGoingInactiveWhileBalancingTrips) {
 }
 
 // ---- robot_mode publication ----
+
+TEST_F(SupervisorTest, OutputsComeInTheOrderTheyWereDecided) {
+  using Kind = sv::Publication::Kind;
+  rec_.take(sup_->on_operator(op(true)));
+  ASSERT_EQ(step(est(0), {{Slot::kLqr, lqr(0)}}), 1u);
+  // A mode change decided in a step goes out after that step's command, stamped with it.
+  EXPECT_EQ(rec_.order, (std::vector<Kind>{Kind::kStep, Kind::kMode}));
+  EXPECT_EQ(rec_.modes.back().mode, Mode::kBalancing);
+  EXPECT_EQ(rec_.modes.back().header.stamp_ns, stamp(0));
+
+  // A refusal outside a step is reported at once, with its one log line and no command.
+  auto rogue = lqr(1, 0.0);
+  rogue.header.source_id = kRogueSrc;
+  const sv::Output& refused = sup_->on_proposal(Slot::kLqr, rogue);
+  ASSERT_EQ(refused.publications().size(), 1u);
+  EXPECT_EQ(refused.publications()[0].kind, Kind::kMode);
+  EXPECT_EQ(refused.publications()[0].mode.rejected_proposals, 1u);
+  ASSERT_EQ(refused.lines().size(), 1u);
+  EXPECT_NE(std::string(refused.lines()[0].data()).find("second writer"), std::string::npos);
+
+  // One input that closes the open step and answers its own: both steps, in stamp order, with
+  // the first one's mode change between them.
+  rec_.take(sup_->on_estimate(est(1)));  // the LQR misses step 1
+  const sv::Output& both = sup_->on_estimate(est(2));
+  ASSERT_EQ(both.publications().size(), 3u);
+  EXPECT_EQ(both.publications()[0].kind, Kind::kStep);
+  EXPECT_EQ(both.publications()[0].step.command.header.stamp_ns, stamp(1));
+  EXPECT_EQ(both.publications()[1].kind, Kind::kMode);
+  EXPECT_EQ(both.publications()[1].mode.mode, Mode::kSafeStop);
+  EXPECT_EQ(both.publications()[2].kind, Kind::kStep);
+  EXPECT_EQ(both.publications()[2].step.command.header.stamp_ns, stamp(2));
+  EXPECT_EQ(both.publications()[2].step.setpoint.header.stamp_ns, stamp(2));
+  EXPECT_EQ(both.dropped(), 0u);
+}
 
 TEST_F(SupervisorTest, ModeIsPublishedOnChangeAndEveryPeriodOfSteps) {
   start_balancing();

@@ -1,9 +1,14 @@
 // The supervisor core: the robot's mode manager and the only source of actuator commands.
 //
 // Event-driven and pure: the node feeds it every input as it arrives (estimates, proposals,
-// operator commands, heartbeats, clock ticks, wall-clock time-outs) and the core calls its Sink
-// with what to publish. No DDS, no threads, no clock of its own: stamps come with the inputs.
-// After construction no method throws or allocates.
+// operator commands, heartbeats, clock ticks, wall-clock time-outs) and each input returns the
+// Output it produced: the answered steps (actuator_command and setpoint), the robot_mode
+// reports and the lines to log, in order. No DDS, no threads, no clock of its own: stamps come
+// with the inputs. After construction no method throws or allocates.
+//
+// robot_mode is published on a mode change, on a first-of-its-kind rejection, and every
+// mode_publish_period_steps answered steps; a change decided in a step goes out after that
+// step's command, one outside a step (a refused input) at once.
 //
 // Fusion (ARCHITECTURE.md, "Time and the lockstep simulation"): step k is decided from the
 // estimate stamped k and the proposals stamped k alone, once the estimate and the proposal of
@@ -44,19 +49,6 @@
 
 namespace ascento::supervisor {
 
-// Where the core's outputs go (the node publishes them; tests record them).
-class Sink {
- public:
-  virtual ~Sink() = default;
-  // One per answered step, in stamp order: actuator_command and setpoint.
-  virtual void on_step(const StepOutput& out) = 0;
-  // robot_mode: on a mode change, on a first-of-its-kind rejection, and every
-  // mode_publish_period_steps answered steps.
-  virtual void on_mode(const data::RobotMode& report) = 0;
-  // A line to log (mode changes and first rejections: never every cycle).
-  virtual void on_log(const char* line) = 0;
-};
-
 // Counters of what the core refused or missed, since construction.
 struct SupervisorCounters {
   std::uint32_t rejected_proposals = 0;  // invalid, second writer or IDL mismatch
@@ -71,7 +63,10 @@ struct SupervisorCounters {
 class Supervisor {
  public:
   // `params` as validated by load_supervisor_params; `idl_hash` this build's IDL hash.
-  Supervisor(const SupervisorParams& params, std::uint64_t idl_hash, Sink& sink);
+  Supervisor(const SupervisorParams& params, std::uint64_t idl_hash);
+
+  // Every input returns what it produced. The reference is to the core's own buffer: valid
+  // until the next input.
 
   // A heartbeat of header.source_id announcing idl_hash. The latest one per source counts;
   // inputs from a source without a heartbeat yet are accepted (up to 64 sources are remembered).
@@ -79,22 +74,22 @@ class Supervisor {
   // NodeRequest::kNone), `request_reason` its text: a sit-down request takes a balancing robot
   // to a controlled sit-down (a jump finishes first) and refuses stand-ups; a safe-stop request,
   // or a value the IDL does not name, stops from any mode.
-  void on_heartbeat(const data::Heartbeat& hb) noexcept;
+  const Output& on_heartbeat(const data::Heartbeat& hb) noexcept;
   // Refused (counted) if non-finite, with a request the IDL does not name, or from a peer with
   // another IDL hash. h_m <= 0 is "no height request".
-  void on_operator(const data::OperatorCommand& cmd) noexcept;
+  const Output& on_operator(const data::OperatorCommand& cmd) noexcept;
   // The proposal on `slot`'s topic; header.stamp_ns is the estimate it answers. Refused
   // (counted) if its controller is not the slot's, any enum or phase is one the IDL does not
   // name, or a value is non-finite or out of range.
-  void on_proposal(Slot slot, const data::ControlProposal& p) noexcept;
+  const Output& on_proposal(Slot slot, const data::ControlProposal& p) noexcept;
   // Opens the step header.stamp_ns. Read: theta, theta_dot, v, omega, h, roll, hip positions
   // and velocities, resting_position and status (EstimateStatus::kInitializing).
-  void on_estimate(const data::StateEstimate& e) noexcept;
+  const Output& on_estimate(const data::StateEstimate& e) noexcept;
   // A clock tick of the simulator (Clock topic): a step has started at `stamp_ns`.
-  void on_clock(std::int64_t stamp_ns) noexcept;
+  const Output& on_clock(std::int64_t stamp_ns) noexcept;
   // The node's wall-clock bound ran out (or the Deadline QoS fired) while waiting for a step or
   // for any estimate; `now_ns` stamps a safe command when no step is open.
-  void on_wall_timeout(std::int64_t now_ns) noexcept;
+  const Output& on_wall_timeout(std::int64_t now_ns) noexcept;
 
   // True while a step is open: an estimate waits for proposals, or a clock tick for its estimate.
   bool waiting() const noexcept { return has_pending_ || tick_open_; }
@@ -149,6 +144,7 @@ class Supervisor {
   void set_mode(data::Mode m, data::Reason r, const char* fmt, ...) noexcept;
   void emit(std::int64_t stamp, const data::ActuatorTargets& cmd) noexcept;
   void event_once(int kind, const char* fmt, ...) noexcept;
+  void publish_mode() noexcept;
   void fill_safe(data::ActuatorTargets& t) const noexcept;
   // Hips at a latched angle: taken from the estimate when a hold starts, kept while it lasts
   // (every step that calls fill_hold), so the legs do not creep under load.
@@ -159,7 +155,6 @@ class Supervisor {
 
   SupervisorParams p_;
   std::uint64_t idl_hash_;
-  Sink& sink_;
   SupervisorCounters counters_;
   data::RobotMode report_;
 
@@ -204,8 +199,7 @@ class Supervisor {
   bool in_decision_ = false;
   std::array<char, decltype(data::RobotMode::detail)::kCapacity + 1> scratch_{};
   std::uint64_t logged_ = 0;  // event kinds logged since the last mode change
-  StepOutput out_;
-  std::array<char, 160> line_{};
+  Output out_;                // of the input being handled
 };
 
 }  // namespace ascento::supervisor
