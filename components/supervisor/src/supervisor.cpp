@@ -27,6 +27,10 @@ constexpr Controller kSlotController[kNumSlots] = {Controller::kLqr, Controller:
 constexpr std::uint8_t kSlotPhaseMax[kNumSlots] = {data::LqrPhase::kSaturated, JumpPhase::kAborted,
                                                    RecoveryPhase::kAborted};
 
+constexpr int kLqrSlot = static_cast<int>(Slot::kLqr);
+constexpr int kJumpSlot = static_cast<int>(Slot::kJump);
+constexpr int kRecoverySlot = static_cast<int>(Slot::kRecovery);
+
 // Event kinds for log-once: per slot (slot * 8 + kind), then the others.
 enum : int {
   kEvInvalid = 0,
@@ -457,17 +461,23 @@ bool Supervisor::slot_fault(const StepView& v, int slot, const char* what) noexc
   return true;
 }
 
+// ---- modes: one handler per mode (the state diagram of supervisor.hpp) ----
+
+Supervisor::ModeStep Supervisor::safe_step() const noexcept {
+  ModeStep d;
+  fill_safe(d.cmd);
+  return d;
+}
+
+Supervisor::ModeStep Supervisor::chain() const noexcept {
+  ModeStep d = safe_step();
+  d.chain = true;
+  return d;
+}
+
 void Supervisor::run_modes(const data::StateEstimate& e, const StepView& v,
                            data::ActuatorTargets& cmd) noexcept {
-  constexpr int kL = static_cast<int>(Slot::kLqr);
-  constexpr int kJ = static_cast<int>(Slot::kJump);
-  constexpr int kR = static_cast<int>(Slot::kRecovery);
-  fill_safe(cmd);
-  Controller wheel_owner = Controller::kSupervisor;
-  Controller hip_owner = Controller::kSupervisor;
-  std::uint8_t phase = 0;
   report_.resting_position = data::to_underlying(e.resting_position);
-
   const Request request = request_;
   request_ = Request::kNone;  // one-shot: acted on (or refused) in this step
   const bool tilt_ok =
@@ -475,307 +485,351 @@ void Supervisor::run_modes(const data::StateEstimate& e, const StepView& v,
   const bool upright =
       std::abs(e.theta_rad) <= p_.upright_tilt_rad && std::abs(e.roll_rad) <= p_.roll_limit_rad &&
       e.resting_position == Resting::kNone && (e.status & data::EstimateStatus::kInitializing) == 0;
-  auto valid = [&](int s) { return v.state[s] == SlotState::kValid; };
-  const data::ControlProposal* lqr = v.p[kL];
-  const bool lqr_ready = valid(kL) && lqr->active && owns_wheels(lqr->ownership);
+  const data::ControlProposal* lqr = v.p[kLqrSlot];
+  const bool lqr_ready =
+      v.state[kLqrSlot] == SlotState::kValid && lqr->active && owns_wheels(lqr->ownership);
+  const StepContext c{e, v, request, tilt_ok, upright, lqr, lqr_ready, node_request()};
 
-  // The LQR balancing: its wheels, its hips if it asks for them, else the supervisor's hold.
-  auto balance = [&]() -> bool {
-    if (!lqr_ready) {
-      if (!slot_fault(v, kL, "balancing")) {
-        set_mode(Mode::kSafeStop, Reason::kProposalStale, "ctrl/lqr inactive or not asking wheels");
-      }
-      fill_safe(cmd);
-      wheel_owner = hip_owner = Controller::kSupervisor;
-      return false;
-    }
-    take_wheels(cmd, *lqr);
-    wheel_owner = Controller::kLqr;
-    if (owns_hips(lqr->ownership)) {
-      take_hips(cmd, *lqr);
-      hip_owner = Controller::kLqr;
-    } else {
-      fill_hold(cmd, e);
-      hip_owner = Controller::kSupervisor;
-    }
-    return true;
-  };
-  auto refuse = [&](const char* what) {
-    event_once(kEvRequestRefused, "request refused: %s", what);
-  };
-
-  const HashEntry* node_req = node_request();
-  Mode m = report_.mode;
-  if (m == Mode::kFault) goto done;
-  if (node_req != nullptr && node_req->request == data::NodeRequest::kSafeStop) {
-    if (m != Mode::kSafeStop) {
+  ModeStep d = safe_step();
+  if (report_.mode == Mode::kFault) {
+    // Latched: the safe command until a restart.
+  } else if (c.node_req != nullptr && c.node_req->request == data::NodeRequest::kSafeStop) {
+    if (report_.mode != Mode::kSafeStop) {
       set_mode(Mode::kSafeStop, Reason::kNodeRequest, "safe stop asked by 0x%08x: %s",
-               node_req->source, node_req->reason.c_str());
+               c.node_req->source, c.node_req->reason.c_str());
     }
-    goto done;
+  } else {
+    // A handler that changes the mode may hand the step to the new mode's handler (a request
+    // acted on in the step it arrives); the chains are short and end (the modes' diagram has no
+    // cycle of them), the bound is a guard.
+    d = run_mode(c);
+    for (int i = 0; d.chain && i < static_cast<int>(data::EnumTraits<Mode>::kValues.size()); ++i) {
+      d = run_mode(c);
+    }
   }
-  if (m == Mode::kSafeStop) {
-    if (need_disable_ || !enabled_) goto done;
-    set_mode(Mode::kStartup, Reason::kOperator, "re-enabled by the operator");
-    m = Mode::kStartup;
-  }
+  finish_step(e, d);
+  cmd = d.cmd;
+}
 
-  if (m == Mode::kStartup || m == Mode::kResting) {
-    if (m == Mode::kStartup && e.resting_position != Resting::kNone) {
-      set_mode(Mode::kResting, Reason::kRestingDetected, "resting position %u detected",
-               u(e.resting_position));
-      m = Mode::kResting;
-    }
-    if (m == Mode::kResting && request == Request::kStandUp) {
-      if (!enabled_) {
-        refuse("stand-up while disabled");
-      } else if (node_req != nullptr) {
-        refuse("stand-up while a node asks for a sit-down");
-      } else if (e.resting_position == Resting::kSideways) {
-        refuse("stand-up from sideways: not recoverable");
-      } else if (e.resting_position == Resting::kNone) {
-        refuse("stand-up: not resting");
-      } else if (!valid(kR)) {
-        refuse("stand-up: no recovery controller");
-      } else {
-        set_mode(Mode::kStandingUp, Reason::kOperator, "stand-up requested from resting %u",
-                 u(e.resting_position));
-        m = Mode::kStandingUp;
-      }
-    } else if (request != Request::kNone) {
-      refuse("maneuver not possible in this mode");
-    }
-    if (m != Mode::kStandingUp) {
-      if (enabled_ && upright && lqr_ready) {
-        set_mode(Mode::kBalancing, Reason::kUpright, "upright and enabled: balancing");
-        balance();
-        phase = lqr->phase;
-      }
-      goto done;
-    }
+Supervisor::ModeStep Supervisor::run_mode(const StepContext& c) noexcept {
+  switch (report_.mode) {
+    case Mode::kStartup:
+      return startup_step(c);
+    case Mode::kResting:
+      return resting_step(c);
+    case Mode::kStandingUp:
+      return standing_up_step(c);
+    case Mode::kBalancing:
+      return balancing_step(c);
+    case Mode::kJumping:
+      return jumping_step(c);
+    case Mode::kSittingDown:
+      return sitting_down_step(c);
+    case Mode::kSafeStop:
+      return safe_stop_step();
+    case Mode::kFault:
+      break;
   }
+  return safe_step();
+}
 
-  // Modes with a controller in charge.
-  if (!enabled_) {
-    set_mode(Mode::kSafeStop, Reason::kDisabled, "disabled by the operator");
-    goto done;
-  }
-  if ((m == Mode::kBalancing || m == Mode::kJumping) && !tilt_ok) {
-    set_mode(Mode::kSafeStop, Reason::kTiltLimit, "tilt %.3f rad, roll %.3f rad beyond limits",
-             e.theta_rad, e.roll_rad);
-    goto done;
-  }
-
-  if (m == Mode::kBalancing && node_req != nullptr) {
-    if (valid(kR)) {
-      set_mode(Mode::kSittingDown, Reason::kNodeRequest, "sit-down asked by 0x%08x: %s",
-               node_req->source, node_req->reason.c_str());
-      m = Mode::kSittingDown;
-    } else {
-      event_once(kEvRequestRefused, "sit-down asked by 0x%08x (%s): no recovery controller",
-                 node_req->source, node_req->reason.c_str());
-    }
-  }
-  if (m == Mode::kBalancing) {
-    if (request == Request::kJump) {
-      if (valid(kJ)) {
-        set_mode(Mode::kJumping, Reason::kOperator, "jump requested");
-        m = Mode::kJumping;
-      } else {
-        refuse("jump: no jump controller");
-      }
-    } else if (request == Request::kSitDown) {
-      if (valid(kR)) {
-        set_mode(Mode::kSittingDown, Reason::kOperator, "sit-down requested");
-        m = Mode::kSittingDown;
-      } else {
-        refuse("sit-down: no recovery controller");
-      }
-    } else if (request == Request::kStandUp) {
-      refuse("stand-up while balancing");
-    }
-    if (m == Mode::kBalancing) {
-      if (balance()) phase = lqr->phase;
-      goto done;
-    }
-  }
-
-  if (m == Mode::kJumping) {
-    if (slot_fault(v, kJ, "jumping")) goto done;
-    const data::ControlProposal& j = *v.p[kJ];
-    const bool going = j.active && j.phase != JumpPhase::kIdle;
-    // ABORTED first: the jump controller publishes it inactive, both for a refusal at the start
-    // and for an abort mid-jump, and it must neither read as "done" nor wait for a start.
-    if (j.phase == JumpPhase::kAborted) {
-      set_mode(Mode::kBalancing, Reason::kManeuverAborted,
-               maneuver_started_ ? "jump aborted by the jump controller"
-                                 : "jump refused by the jump controller");
-      if (balance()) phase = lqr->phase;
-      goto done;
-    }
-    if (!going && !maneuver_started_) {
-      if (++maneuver_wait_ > p_.maneuver_start_timeout_steps) {
-        set_mode(Mode::kBalancing, Reason::kManeuverAborted, "jump did not start within %d steps",
-                 p_.maneuver_start_timeout_steps);
-      }
-      if (balance()) phase = j.phase;
-      goto done;
-    }
-    if (!going || j.request_balance || j.phase == JumpPhase::kDone) {
-      set_mode(Mode::kBalancing, Reason::kManeuverDone, "jump done");
-      if (balance()) phase = lqr->phase;
-      goto done;
-    }
-    maneuver_started_ = true;
-    phase = j.phase;
-    if (j.phase == JumpPhase::kFlight) {
-      // In flight the stabiliser is off: the jump controller's wheels if it asks, else zero.
-      if (owns_wheels(j.ownership)) {
-        take_wheels(cmd, j);
-        wheel_owner = Controller::kJump;
-      } else {
-        cmd.wheel_mode = WheelMode::kTorque;
-        cmd.wheel_torque_nm = {0.0, 0.0};
-        cmd.wheel_damping_nm_s_rad = 0;
-        wheel_owner = Controller::kSupervisor;
-      }
-    } else {
-      // Retract, trigger, extract, land: the LQR keeps the wheels.
-      if (!lqr_ready) {
-        if (!slot_fault(v, kL, "jump ground phase")) {
-          set_mode(Mode::kSafeStop, Reason::kProposalStale, "ctrl/lqr inactive during a jump");
-        }
-        fill_safe(cmd);
-        goto done;
-      }
-      take_wheels(cmd, *lqr);
-      wheel_owner = Controller::kLqr;
-    }
-    if (owns_hips(j.ownership)) {
-      take_hips(cmd, j);
-      hip_owner = Controller::kJump;
-    } else {
-      fill_hold(cmd, e);
-      hip_owner = Controller::kSupervisor;
-    }
-    goto done;
-  }
-
-  if (m == Mode::kStandingUp) {
-    if (slot_fault(v, kR, "standing up")) goto done;
-    const data::ControlProposal& r = *v.p[kR];
-    const bool going = r.active && r.phase != RecoveryPhase::kIdle;
-    const bool handover =
-        (going || maneuver_started_) && (r.request_balance || r.phase == RecoveryPhase::kHandover ||
-                                         r.phase == RecoveryPhase::kDone);
-    if (handover) {
-      // Upright: the LQR takes both in this very step.
-      if (lqr_ready) {
-        set_mode(Mode::kBalancing, Reason::kUpright, "stand-up handed over to balancing");
-        balance();
-        phase = lqr->phase;
-      } else if (!slot_fault(v, kL, "stand-up hand-over")) {
-        set_mode(Mode::kSafeStop, Reason::kProposalStale, "ctrl/lqr not ready at hand-over");
-      }
-      goto done;
-    }
-    if (r.phase == RecoveryPhase::kAborted) {
-      set_mode(Mode::kResting, Reason::kManeuverAborted,
-               maneuver_started_ ? "stand-up aborted by the recovery controller"
-                                 : "stand-up refused by the recovery controller");
-      goto done;
-    }
-    if (!going) {
-      if (maneuver_started_) {
-        set_mode(Mode::kResting, Reason::kManeuverAborted, "recovery stopped before upright");
-      } else if (++maneuver_wait_ > p_.maneuver_start_timeout_steps) {
-        set_mode(Mode::kResting, Reason::kManeuverAborted, "stand-up did not start within %d steps",
-                 p_.maneuver_start_timeout_steps);
-      }
-      goto done;
-    }
-    if (r.phase == RecoveryPhase::kSitDown) {
-      set_mode(Mode::kResting, Reason::kManeuverAborted, "stand-up aborted (phase %u)", r.phase);
-      goto done;
-    }
-    maneuver_started_ = true;
-    phase = r.phase;
-    if (owns_wheels(r.ownership)) {
-      take_wheels(cmd, r);
-      wheel_owner = Controller::kRecovery;
-    }
-    if (owns_hips(r.ownership)) {
-      take_hips(cmd, r);
-      hip_owner = Controller::kRecovery;
-    }
-    goto done;
-  }
-
-  if (m == Mode::kSittingDown) {
-    if (slot_fault(v, kR, "sitting down")) goto done;
-    const data::ControlProposal& r = *v.p[kR];
-    const bool going = r.active && r.phase != RecoveryPhase::kIdle;
-    if (r.phase == RecoveryPhase::kAborted) {
-      // Published inactive by the recovery controller: not a completed sit-down.
-      if (tilt_ok && lqr_ready && e.resting_position == Resting::kNone) {
-        set_mode(Mode::kBalancing, Reason::kManeuverAborted, "sit-down aborted: balancing");
-        balance();
-        phase = lqr->phase;
-      } else {
-        set_mode(Mode::kResting, Reason::kManeuverAborted, "sit-down aborted");
-      }
-      goto done;
-    }
-    if (!going && !maneuver_started_) {
-      if (!tilt_ok) {
-        set_mode(Mode::kSafeStop, Reason::kTiltLimit, "tilt %.3f rad beyond limits", e.theta_rad);
-        goto done;
-      }
-      if (++maneuver_wait_ > p_.maneuver_start_timeout_steps) {
-        set_mode(Mode::kBalancing, Reason::kManeuverAborted,
-                 "sit-down did not start within %d steps", p_.maneuver_start_timeout_steps);
-      }
-      if (balance()) phase = r.phase;
-      goto done;
-    }
-    if (!going || r.phase == RecoveryPhase::kDone) {
-      set_mode(Mode::kResting, Reason::kManeuverDone, "sat down");
-      goto done;
-    }
-    maneuver_started_ = true;
-    phase = r.phase;
-    if (owns_wheels(r.ownership)) {
-      take_wheels(cmd, r);
-      wheel_owner = Controller::kRecovery;
-    }
-    if (owns_hips(r.ownership)) {
-      take_hips(cmd, r);
-      hip_owner = Controller::kRecovery;
-    }
-    goto done;
-  }
-
-done:
-  if (report_.mode == Mode::kSafeStop || report_.mode == Mode::kFault ||
-      report_.mode == Mode::kStartup || report_.mode == Mode::kResting) {
+void Supervisor::finish_step(const data::StateEstimate& e, ModeStep& d) noexcept {
+  const Mode m = report_.mode;
+  if (m == Mode::kSafeStop || m == Mode::kFault || m == Mode::kStartup || m == Mode::kResting) {
     // Whatever led here, these modes command the safe state. Resting (or starting) and enabled,
     // the hips hold the posture the robot lies in: damped hips let the legs fold under the
     // body's weight, and a sitting robot would sink onto its back.
-    fill_safe(cmd);
-    if (enabled_ && !need_disable_ &&
-        (report_.mode == Mode::kStartup || report_.mode == Mode::kResting)) {
-      fill_hold(cmd, e);
+    fill_safe(d.cmd);
+    if (enabled_ && !need_disable_ && (m == Mode::kStartup || m == Mode::kResting)) {
+      fill_hold(d.cmd, e);
     }
-    wheel_owner = hip_owner = Controller::kSupervisor;
-    phase = 0;
+    d.wheel_owner = d.hip_owner = Controller::kSupervisor;
+    d.phase = 0;
   }
-  if (wheel_owner != report_.wheel_owner || hip_owner != report_.hip_owner ||
-      phase != report_.phase) {
+  if (d.wheel_owner != report_.wheel_owner || d.hip_owner != report_.hip_owner ||
+      d.phase != report_.phase) {
     mode_dirty_ = true;
   }
-  report_.wheel_owner = wheel_owner;
-  report_.hip_owner = hip_owner;
-  report_.phase = phase;
+  report_.wheel_owner = d.wheel_owner;
+  report_.hip_owner = d.hip_owner;
+  report_.phase = d.phase;
+}
+
+bool Supervisor::balance(const StepContext& c, ModeStep& d) noexcept {
+  if (!c.lqr_ready) {
+    if (!slot_fault(c.v, kLqrSlot, "balancing")) {
+      set_mode(Mode::kSafeStop, Reason::kProposalStale, "ctrl/lqr inactive or not asking wheels");
+    }
+    fill_safe(d.cmd);
+    d.wheel_owner = d.hip_owner = Controller::kSupervisor;
+    return false;
+  }
+  take_wheels(d.cmd, *c.lqr);
+  d.wheel_owner = Controller::kLqr;
+  if (owns_hips(c.lqr->ownership)) {
+    take_hips(d.cmd, *c.lqr);
+    d.hip_owner = Controller::kLqr;
+  } else {
+    fill_hold(d.cmd, c.e);
+    d.hip_owner = Controller::kSupervisor;
+  }
+  return true;
+}
+
+void Supervisor::take_recovery(ModeStep& d, const data::ControlProposal& r) noexcept {
+  if (owns_wheels(r.ownership)) {
+    take_wheels(d.cmd, r);
+    d.wheel_owner = Controller::kRecovery;
+  }
+  if (owns_hips(r.ownership)) {
+    take_hips(d.cmd, r);
+    d.hip_owner = Controller::kRecovery;
+  }
+}
+
+void Supervisor::refuse(const char* what) noexcept {
+  event_once(kEvRequestRefused, "request refused: %s", what);
+}
+
+bool Supervisor::stopped(const StepContext& c) noexcept {
+  if (!enabled_) {
+    set_mode(Mode::kSafeStop, Reason::kDisabled, "disabled by the operator");
+    return true;
+  }
+  const Mode m = report_.mode;
+  if ((m == Mode::kBalancing || m == Mode::kJumping) && !c.tilt_ok) {
+    set_mode(Mode::kSafeStop, Reason::kTiltLimit, "tilt %.3f rad, roll %.3f rad beyond limits",
+             c.e.theta_rad, c.e.roll_rad);
+    return true;
+  }
+  return false;
+}
+
+Supervisor::ModeStep Supervisor::safe_stop_step() noexcept {
+  if (need_disable_ || !enabled_) return safe_step();
+  set_mode(Mode::kStartup, Reason::kOperator, "re-enabled by the operator");
+  return chain();
+}
+
+Supervisor::ModeStep Supervisor::startup_step(const StepContext& c) noexcept {
+  if (c.e.resting_position != Resting::kNone) {
+    set_mode(Mode::kResting, Reason::kRestingDetected, "resting position %u detected",
+             u(c.e.resting_position));
+    return chain();
+  }
+  if (c.request != Request::kNone) refuse("maneuver not possible in this mode");
+  return settle(c);
+}
+
+Supervisor::ModeStep Supervisor::resting_step(const StepContext& c) noexcept {
+  if (c.request == Request::kStandUp) {
+    if (!enabled_) {
+      refuse("stand-up while disabled");
+    } else if (c.node_req != nullptr) {
+      refuse("stand-up while a node asks for a sit-down");
+    } else if (c.e.resting_position == Resting::kSideways) {
+      refuse("stand-up from sideways: not recoverable");
+    } else if (c.e.resting_position == Resting::kNone) {
+      refuse("stand-up: not resting");
+    } else if (!c.valid(kRecoverySlot)) {
+      refuse("stand-up: no recovery controller");
+    } else {
+      set_mode(Mode::kStandingUp, Reason::kOperator, "stand-up requested from resting %u",
+               u(c.e.resting_position));
+      return chain();
+    }
+  } else if (c.request != Request::kNone) {
+    refuse("maneuver not possible in this mode");
+  }
+  return settle(c);
+}
+
+Supervisor::ModeStep Supervisor::settle(const StepContext& c) noexcept {
+  ModeStep d = safe_step();
+  if (enabled_ && c.upright && c.lqr_ready) {
+    set_mode(Mode::kBalancing, Reason::kUpright, "upright and enabled: balancing");
+    balance(c, d);
+    d.phase = c.lqr->phase;
+  }
+  return d;
+}
+
+Supervisor::ModeStep Supervisor::balancing_step(const StepContext& c) noexcept {
+  if (stopped(c)) return safe_step();
+  if (c.node_req != nullptr) {
+    if (c.valid(kRecoverySlot)) {
+      set_mode(Mode::kSittingDown, Reason::kNodeRequest, "sit-down asked by 0x%08x: %s",
+               c.node_req->source, c.node_req->reason.c_str());
+      return chain();
+    }
+    event_once(kEvRequestRefused, "sit-down asked by 0x%08x (%s): no recovery controller",
+               c.node_req->source, c.node_req->reason.c_str());
+  }
+  if (c.request == Request::kJump) {
+    if (c.valid(kJumpSlot)) {
+      set_mode(Mode::kJumping, Reason::kOperator, "jump requested");
+      return chain();
+    }
+    refuse("jump: no jump controller");
+  } else if (c.request == Request::kSitDown) {
+    if (c.valid(kRecoverySlot)) {
+      set_mode(Mode::kSittingDown, Reason::kOperator, "sit-down requested");
+      return chain();
+    }
+    refuse("sit-down: no recovery controller");
+  } else if (c.request == Request::kStandUp) {
+    refuse("stand-up while balancing");
+  }
+  ModeStep d = safe_step();
+  if (balance(c, d)) d.phase = c.lqr->phase;
+  return d;
+}
+
+Supervisor::ModeStep Supervisor::jumping_step(const StepContext& c) noexcept {
+  if (stopped(c)) return safe_step();
+  ModeStep d = safe_step();
+  if (slot_fault(c.v, kJumpSlot, "jumping")) return d;
+  const data::ControlProposal& j = *c.v.p[kJumpSlot];
+  const bool going = j.active && j.phase != JumpPhase::kIdle;
+  // ABORTED first: the jump controller publishes it inactive, both for a refusal at the start
+  // and for an abort mid-jump, and it must neither read as "done" nor wait for a start.
+  if (j.phase == JumpPhase::kAborted) {
+    set_mode(Mode::kBalancing, Reason::kManeuverAborted,
+             maneuver_started_ ? "jump aborted by the jump controller"
+                               : "jump refused by the jump controller");
+    if (balance(c, d)) d.phase = c.lqr->phase;
+    return d;
+  }
+  if (!going && !maneuver_started_) {
+    if (++maneuver_wait_ > p_.maneuver_start_timeout_steps) {
+      set_mode(Mode::kBalancing, Reason::kManeuverAborted, "jump did not start within %d steps",
+               p_.maneuver_start_timeout_steps);
+    }
+    if (balance(c, d)) d.phase = j.phase;
+    return d;
+  }
+  if (!going || j.request_balance || j.phase == JumpPhase::kDone) {
+    set_mode(Mode::kBalancing, Reason::kManeuverDone, "jump done");
+    if (balance(c, d)) d.phase = c.lqr->phase;
+    return d;
+  }
+  maneuver_started_ = true;
+  d.phase = j.phase;
+  if (j.phase == JumpPhase::kFlight) {
+    // In flight the stabiliser is off: the jump controller's wheels if it asks, else zero.
+    if (owns_wheels(j.ownership)) {
+      take_wheels(d.cmd, j);
+      d.wheel_owner = Controller::kJump;
+    } else {
+      d.cmd.wheel_mode = WheelMode::kTorque;
+      d.cmd.wheel_torque_nm = {0.0, 0.0};
+      d.cmd.wheel_damping_nm_s_rad = 0;
+      d.wheel_owner = Controller::kSupervisor;
+    }
+  } else if (c.lqr_ready) {
+    // Retract, trigger, extract, land: the LQR keeps the wheels.
+    take_wheels(d.cmd, *c.lqr);
+    d.wheel_owner = Controller::kLqr;
+  } else {
+    if (!slot_fault(c.v, kLqrSlot, "jump ground phase")) {
+      set_mode(Mode::kSafeStop, Reason::kProposalStale, "ctrl/lqr inactive during a jump");
+    }
+    fill_safe(d.cmd);
+    return d;
+  }
+  if (owns_hips(j.ownership)) {
+    take_hips(d.cmd, j);
+    d.hip_owner = Controller::kJump;
+  } else {
+    fill_hold(d.cmd, c.e);
+    d.hip_owner = Controller::kSupervisor;
+  }
+  return d;
+}
+
+Supervisor::ModeStep Supervisor::standing_up_step(const StepContext& c) noexcept {
+  if (stopped(c)) return safe_step();
+  ModeStep d = safe_step();
+  if (slot_fault(c.v, kRecoverySlot, "standing up")) return d;
+  const data::ControlProposal& r = *c.v.p[kRecoverySlot];
+  const bool going = r.active && r.phase != RecoveryPhase::kIdle;
+  const bool handover =
+      (going || maneuver_started_) &&
+      (r.request_balance || r.phase == RecoveryPhase::kHandover || r.phase == RecoveryPhase::kDone);
+  if (handover) {
+    // Upright: the LQR takes both in this very step.
+    if (c.lqr_ready) {
+      set_mode(Mode::kBalancing, Reason::kUpright, "stand-up handed over to balancing");
+      balance(c, d);
+      d.phase = c.lqr->phase;
+    } else if (!slot_fault(c.v, kLqrSlot, "stand-up hand-over")) {
+      set_mode(Mode::kSafeStop, Reason::kProposalStale, "ctrl/lqr not ready at hand-over");
+    }
+    return d;
+  }
+  if (r.phase == RecoveryPhase::kAborted) {
+    set_mode(Mode::kResting, Reason::kManeuverAborted,
+             maneuver_started_ ? "stand-up aborted by the recovery controller"
+                               : "stand-up refused by the recovery controller");
+    return d;
+  }
+  if (!going) {
+    if (maneuver_started_) {
+      set_mode(Mode::kResting, Reason::kManeuverAborted, "recovery stopped before upright");
+    } else if (++maneuver_wait_ > p_.maneuver_start_timeout_steps) {
+      set_mode(Mode::kResting, Reason::kManeuverAborted, "stand-up did not start within %d steps",
+               p_.maneuver_start_timeout_steps);
+    }
+    return d;
+  }
+  if (r.phase == RecoveryPhase::kSitDown) {
+    set_mode(Mode::kResting, Reason::kManeuverAborted, "stand-up aborted (phase %u)", r.phase);
+    return d;
+  }
+  maneuver_started_ = true;
+  d.phase = r.phase;
+  take_recovery(d, r);
+  return d;
+}
+
+Supervisor::ModeStep Supervisor::sitting_down_step(const StepContext& c) noexcept {
+  if (stopped(c)) return safe_step();
+  ModeStep d = safe_step();
+  if (slot_fault(c.v, kRecoverySlot, "sitting down")) return d;
+  const data::ControlProposal& r = *c.v.p[kRecoverySlot];
+  const bool going = r.active && r.phase != RecoveryPhase::kIdle;
+  if (r.phase == RecoveryPhase::kAborted) {
+    // Published inactive by the recovery controller: not a completed sit-down.
+    if (c.tilt_ok && c.lqr_ready && c.e.resting_position == Resting::kNone) {
+      set_mode(Mode::kBalancing, Reason::kManeuverAborted, "sit-down aborted: balancing");
+      balance(c, d);
+      d.phase = c.lqr->phase;
+    } else {
+      set_mode(Mode::kResting, Reason::kManeuverAborted, "sit-down aborted");
+    }
+    return d;
+  }
+  if (!going && !maneuver_started_) {
+    // The LQR balances until the recovery controller starts.
+    if (!c.tilt_ok) {
+      set_mode(Mode::kSafeStop, Reason::kTiltLimit, "tilt %.3f rad beyond limits", c.e.theta_rad);
+      return d;
+    }
+    if (++maneuver_wait_ > p_.maneuver_start_timeout_steps) {
+      set_mode(Mode::kBalancing, Reason::kManeuverAborted, "sit-down did not start within %d steps",
+               p_.maneuver_start_timeout_steps);
+    }
+    if (balance(c, d)) d.phase = r.phase;
+    return d;
+  }
+  if (!going || r.phase == RecoveryPhase::kDone) {
+    set_mode(Mode::kResting, Reason::kManeuverDone, "sat down");
+    return d;
+  }
+  maneuver_started_ = true;
+  d.phase = r.phase;
+  take_recovery(d, r);
+  return d;
 }
 
 void Supervisor::update_setpoint(const data::StateEstimate* e, std::int64_t stamp) noexcept {

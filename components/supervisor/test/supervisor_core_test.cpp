@@ -269,6 +269,45 @@ TEST_F(SupervisorTest, RestingPositionIsDetectedAndPublished) {
   expect_safe(last());
 }
 
+TEST_F(SupervisorTest, StartingRefusesEveryManeuverRequest) {
+  rec_.take(sup_->on_operator(op(true, 0, 0, 0.45, Request::kJump, 1)));
+  step(est(0, 0.3), {{Slot::kLqr, lqr(0)}, {Slot::kJump, jump(0, false, JumpPhase::kIdle)}});
+  EXPECT_EQ(sup_->mode(), Mode::kStartup);
+  EXPECT_EQ(rec_.logs_containing("maneuver not possible in this mode"), 1);
+  expect_rest_hold(last());
+}
+
+TEST_F(SupervisorTest, OneStepGoesFromSafeStopThroughStartingAndRestingToStandingUp) {
+  // Each mode that is left in a step hands that step to the next mode's rules: re-enabled out
+  // of SAFE_STOP, the robot is found resting and the pending stand-up is taken, all in step 2.
+  rec_.take(sup_->on_operator(op(true)));
+  const auto lying = [](int k) { return est(k, -1.3, Resting::kLaying); };
+  step(lying(0), {{Slot::kLqr, lqr(0)}, {Slot::kRecovery, rec(0, false, RecoveryPhase::kIdle)}});
+  EXPECT_EQ(sup_->mode(), Mode::kResting);
+  rec_.take(sup_->on_heartbeat(hb(0x79, kHash, data::NodeRequest::kSafeStop, "hip hot")));
+  step(lying(1), {{Slot::kLqr, lqr(1)}, {Slot::kRecovery, rec(1, false, RecoveryPhase::kIdle)}});
+  EXPECT_EQ(sup_->mode(), Mode::kSafeStop);
+  rec_.take(sup_->on_heartbeat(hb(0x79, kHash)));
+  rec_.take(sup_->on_operator(op(false)));
+  rec_.take(sup_->on_operator(op(true, 0, 0, 0.45, Request::kStandUp, 1)));
+  const std::size_t logs_before = rec_.logs.size();
+  ASSERT_EQ(step(lying(2),
+                 {{Slot::kLqr, lqr(2)}, {Slot::kRecovery, rec(2, false, RecoveryPhase::kIdle)}}),
+            1u);
+  EXPECT_EQ(sup_->mode(), Mode::kStandingUp);
+  EXPECT_EQ(sup_->report().reason, Reason::kOperator);
+  EXPECT_EQ(mode_of(last()), Mode::kStandingUp);
+  ASSERT_EQ(rec_.logs.size() - logs_before, 3u);
+  EXPECT_NE(rec_.logs[logs_before].find("SAFE_STOP -> STARTUP"), std::string::npos);
+  EXPECT_NE(rec_.logs[logs_before + 1].find("STARTUP -> RESTING"), std::string::npos);
+  EXPECT_NE(rec_.logs[logs_before + 2].find("RESTING -> STANDING_UP"), std::string::npos);
+  expect_safe(last());  // the recovery controller has not started yet: damped, not held
+  step(lying(3), {{Slot::kLqr, lqr(3)}, {Slot::kRecovery, rec(3, true, RecoveryPhase::kRetract)}});
+  EXPECT_EQ(sup_->report().wheel_owner, Controller::kRecovery);
+  EXPECT_EQ(sup_->report().hip_owner, Controller::kRecovery);
+  EXPECT_EQ(last().command.targets.hip_position_rad[0], -0.2);
+}
+
 // ---- fusion ----
 
 TEST_F(SupervisorTest, WaitsForTheLqrProposalOfTheSameStep) {

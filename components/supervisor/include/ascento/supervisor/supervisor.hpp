@@ -137,8 +137,52 @@ class Supervisor {
   void try_decide() noexcept;
   void decide() noexcept;
   void answer_without_estimate(std::int64_t stamp, const char* why) noexcept;
+  // Modes (supervisor.hpp's diagram): one handler per mode decides step k's command, owners
+  // and phase, and changes the mode with set_mode.
+  // What every handler reads of step k.
+  struct StepContext {
+    const data::StateEstimate& e;
+    const StepView& v;
+    data::Request request;             // the operator's one-shot request (kNone if none)
+    bool tilt_ok;                      // tilt and roll within the safety limits
+    bool upright;                      // upright enough to balance, not resting, initialised
+    const data::ControlProposal* lqr;  // the LQR's step-k proposal, nullptr if none
+    bool lqr_ready;                    // valid, active and asking for the wheels
+    const HashEntry* node_req;         // the strongest node request held, nullptr if none
+    bool valid(int slot) const noexcept { return v.state[slot] == SlotState::kValid; }
+  };
+  // What a handler decided.
+  struct ModeStep {
+    data::ActuatorTargets cmd;
+    data::Controller wheel_owner = data::Controller::kSupervisor;
+    data::Controller hip_owner = data::Controller::kSupervisor;
+    std::uint8_t phase = 0;  // of the active maneuver, 0 outside one
+    bool chain = false;      // the mode changed: the new mode's handler decides this step
+  };
   void run_modes(const data::StateEstimate& e, const StepView& v,
                  data::ActuatorTargets& cmd) noexcept;
+  ModeStep run_mode(const StepContext& c) noexcept;
+  void finish_step(const data::StateEstimate& e, ModeStep& d) noexcept;
+  ModeStep startup_step(const StepContext& c) noexcept;
+  ModeStep resting_step(const StepContext& c) noexcept;
+  ModeStep standing_up_step(const StepContext& c) noexcept;
+  ModeStep balancing_step(const StepContext& c) noexcept;
+  ModeStep jumping_step(const StepContext& c) noexcept;
+  ModeStep sitting_down_step(const StepContext& c) noexcept;
+  ModeStep safe_stop_step() noexcept;
+  // Starting or resting: balancing once upright and enabled with the LQR ready, else safe.
+  ModeStep settle(const StepContext& c) noexcept;
+  // The controller modes' common exits: a disable, or a tilt beyond the limits while balancing
+  // or jumping, lead to SAFE_STOP (true).
+  bool stopped(const StepContext& c) noexcept;
+  // The LQR balancing: its wheels, its hips if it asks for them, else the supervisor's hold.
+  // False (and SAFE_STOP) if the LQR is not ready.
+  bool balance(const StepContext& c, ModeStep& d) noexcept;
+  // The recovery controller's wheels and hips, as far as it asks for them.
+  static void take_recovery(ModeStep& d, const data::ControlProposal& r) noexcept;
+  void refuse(const char* what) noexcept;
+  ModeStep safe_step() const noexcept;
+  ModeStep chain() const noexcept;
   void update_setpoint(const data::StateEstimate* e, std::int64_t stamp) noexcept;
   void take_request() noexcept;
   void set_mode(data::Mode m, data::Reason r, const char* fmt, ...) noexcept;
