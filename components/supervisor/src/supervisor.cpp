@@ -6,10 +6,15 @@
 #include <cstdarg>
 #include <cstdio>
 
+#include "ascento/topics.hpp"
+
 namespace ascento::supervisor {
 namespace {
 
-constexpr const char* kSlotName[kNumSlots] = {"ctrl/lqr", "ctrl/jump", "ctrl/recovery"};
+// The slots' topic names for log lines (the manifest's string literals, so '\0'-terminated).
+constexpr const char* kSlotName[kNumSlots] = {
+    topics::kCtrlLqr.name.data(), topics::kCtrlJump.name.data(), topics::kCtrlRecovery.name.data()};
+
 using data::Controller;
 using data::HipMode;
 using data::JumpPhase;
@@ -558,7 +563,8 @@ void Supervisor::finish_step(const data::StateEstimate& e, ModeStep& d) noexcept
 bool Supervisor::balance(const StepContext& c, ModeStep& d) noexcept {
   if (!c.lqr_ready) {
     if (!slot_fault(c.v, kLqrSlot, "balancing")) {
-      set_mode(Mode::kSafeStop, Reason::kProposalStale, "ctrl/lqr inactive or not asking wheels");
+      set_mode(Mode::kSafeStop, Reason::kProposalStale, "%s inactive or not asking wheels",
+               kSlotName[kLqrSlot]);
     }
     fill_safe(d.cmd);
     d.wheel_owner = d.hip_owner = Controller::kSupervisor;
@@ -732,7 +738,8 @@ Supervisor::ModeStep Supervisor::jumping_step(const StepContext& c) noexcept {
     d.wheel_owner = Controller::kLqr;
   } else {
     if (!slot_fault(c.v, kLqrSlot, "jump ground phase")) {
-      set_mode(Mode::kSafeStop, Reason::kProposalStale, "ctrl/lqr inactive during a jump");
+      set_mode(Mode::kSafeStop, Reason::kProposalStale, "%s inactive during a jump",
+               kSlotName[kLqrSlot]);
     }
     fill_safe(d.cmd);
     return d;
@@ -763,7 +770,8 @@ Supervisor::ModeStep Supervisor::standing_up_step(const StepContext& c) noexcept
       balance(c, d);
       d.phase = c.lqr->phase;
     } else if (!slot_fault(c.v, kLqrSlot, "stand-up hand-over")) {
-      set_mode(Mode::kSafeStop, Reason::kProposalStale, "ctrl/lqr not ready at hand-over");
+      set_mode(Mode::kSafeStop, Reason::kProposalStale, "%s not ready at hand-over",
+               kSlotName[kLqrSlot]);
     }
     return d;
   }
