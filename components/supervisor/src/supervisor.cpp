@@ -1,16 +1,40 @@
 #include "ascento/supervisor/supervisor.hpp"
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <cstdarg>
 #include <cstdio>
 
+#include "ascento/topics.hpp"
+
 namespace ascento::supervisor {
 namespace {
 
-constexpr const char* kSlotName[kNumSlots] = {"ctrl/lqr", "ctrl/jump", "ctrl/recovery"};
-constexpr std::uint8_t kSlotController[kNumSlots] = {2, 3, 4};
-constexpr std::uint8_t kSlotPhaseMax[kNumSlots] = {kLqrPhaseMax, kJumpAborted, kRecoveryAborted};
+// The slots' topic names for log lines (the manifest's string literals, so '\0'-terminated).
+constexpr const char* kSlotName[kNumSlots] = {
+    topics::kCtrlLqr.name.data(), topics::kCtrlJump.name.data(), topics::kCtrlRecovery.name.data()};
+
+using data::Controller;
+using data::HipMode;
+using data::JumpPhase;
+using data::Mode;
+using data::Own;
+using data::Reason;
+using data::RecoveryPhase;
+using data::Request;
+using data::Resting;
+using data::WheelMode;
+
+constexpr Controller kSlotController[kNumSlots] = {Controller::kLqr, Controller::kJump,
+                                                   Controller::kRecovery};
+// The highest phase each controller's IDL group names.
+constexpr std::uint8_t kSlotPhaseMax[kNumSlots] = {data::LqrPhase::kSaturated, JumpPhase::kAborted,
+                                                   RecoveryPhase::kAborted};
+
+constexpr int kLqrSlot = static_cast<int>(Slot::kLqr);
+constexpr int kJumpSlot = static_cast<int>(Slot::kJump);
+constexpr int kRecoverySlot = static_cast<int>(Slot::kRecovery);
 
 // Event kinds for log-once: per slot (slot * 8 + kind), then the others.
 enum : int {
@@ -28,31 +52,28 @@ enum : int {
   kEvHashTableFull,
 };
 
-const char* mode_name(Mode m) {
-  switch (m) {
-    case Mode::kStartup:
-      return "STARTUP";
-    case Mode::kResting:
-      return "RESTING";
-    case Mode::kStandingUp:
-      return "STANDING_UP";
-    case Mode::kBalancing:
-      return "BALANCING";
-    case Mode::kJumping:
-      return "JUMPING";
-    case Mode::kSittingDown:
-      return "SITTING_DOWN";
-    case Mode::kSafeStop:
-      return "SAFE_STOP";
-    case Mode::kFault:
-      return "FAULT";
+// The IDL's name of `m` in capitals, as the log lines write modes ("SAFE_STOP").
+struct ModeName {
+  explicit ModeName(Mode m) {
+    const std::string_view n = data::to_string(m);
+    std::size_t i = 0;
+    for (; i < n.size() && i + 1 < text.size(); ++i) {
+      text[i] = static_cast<char>(std::toupper(static_cast<unsigned char>(n[i])));
+    }
+    if (n.empty()) text[i++] = '?';
+    text[i] = '\0';
   }
-  return "?";
+  std::array<char, 16> text{};
+};
+
+template <data::IdlEnum E>
+unsigned u(E e) {
+  return static_cast<unsigned>(data::to_underlying(e));
 }
 
 bool finite2(const std::array<double, 2>& a) { return std::isfinite(a[0]) && std::isfinite(a[1]); }
 
-bool targets_finite(const Targets& t) {
+bool targets_finite(const data::ActuatorTargets& t) {
   return finite2(t.wheel_torque_nm) && std::isfinite(t.wheel_damping_nm_s_rad) &&
          finite2(t.hip_position_rad) && finite2(t.hip_velocity_rad_s) &&
          finite2(t.hip_torque_ff_nm) && finite2(t.hip_kp_nm_rad) && finite2(t.hip_kd_nm_s_rad);
@@ -65,25 +86,29 @@ double toward(double ref, double target, double max_step) {
   return ref + std::clamp(target - ref, -max_step, max_step);
 }
 
-bool owns_wheels(std::uint8_t own) { return own == kOwnWheels || own == kOwnBoth; }
-bool owns_hips(std::uint8_t own) { return own == kOwnHips || own == kOwnBoth; }
+bool owns_wheels(Own own) { return own == Own::kWheels || own == Own::kBoth; }
+bool owns_hips(Own own) { return own == Own::kHips || own == Own::kBoth; }
 
 }  // namespace
 
-Supervisor::Supervisor(const SupervisorParams& params, std::uint64_t idl_hash, Sink& sink)
-    : p_(params), idl_hash_(idl_hash), sink_(sink) {
+Supervisor::Supervisor(const SupervisorParams& params, std::uint64_t idl_hash)
+    : p_(params), idl_hash_(idl_hash) {
   for (int s = 0; s < kNumSlots; ++s) slots_[s].waited = p_.wait_for[s];
   enabled_ = p_.enable_on_start;
   report_.mode = Mode::kStartup;
   report_.reason = Reason::kStartup;
-  std::snprintf(report_.detail.data(), report_.detail.size(), "starting: waiting for estimates");
+  report_.wheel_owner = Controller::kSupervisor;
+  report_.hip_owner = Controller::kSupervisor;
+  report_.resting_position = data::to_underlying(Resting::kNone);
+  report_.detail = "starting: waiting for estimates";
   sp_.h_m = p_.height_default_m;
 }
 
 // ---- inputs ----
 
-void Supervisor::on_heartbeat(std::uint32_t source_id, std::uint64_t idl_hash,
-                              std::uint8_t request, const char* reason) noexcept {
+const Output& Supervisor::on_heartbeat(const data::Heartbeat& hb) noexcept {
+  out_.clear();
+  const std::uint32_t source_id = hb.header.source_id;
   HashEntry* entry = nullptr;
   for (int i = 0; i < num_hashes_; ++i) {
     if (hashes_[i].source == source_id) entry = &hashes_[i];
@@ -92,22 +117,25 @@ void Supervisor::on_heartbeat(std::uint32_t source_id, std::uint64_t idl_hash,
     if (num_hashes_ >= static_cast<int>(hashes_.size())) {
       event_once(kEvHashTableFull, "more than %zu heartbeat sources: 0x%08x not checked",
                  hashes_.size(), source_id);
-      return;
+      return out_;
     }
     entry = &hashes_[num_hashes_++];
     entry->source = source_id;
   }
-  entry->hash = idl_hash;
-  entry->request = request <= kNodeRequestSafeStop ? request : kNodeRequestSafeStop;
-  std::snprintf(entry->reason.data(), entry->reason.size(), "%s",
-                request > kNodeRequestSafeStop ? "unknown node request" : (reason ? reason : ""));
+  entry->hash = hb.idl_hash;
+  // A request this build does not know is taken as the strongest: stopping is the safe reading.
+  const bool known = data::is_known(hb.request);
+  entry->request = known ? hb.request : data::NodeRequest::kSafeStop;
+  entry->reason = known ? hb.request_reason.view() : std::string_view("unknown node request");
+  return out_;
 }
 
 const Supervisor::HashEntry* Supervisor::node_request() const noexcept {
   const HashEntry* best = nullptr;
   for (int i = 0; i < num_hashes_; ++i) {
-    if (hashes_[i].request != kNodeRequestNone &&
-        (best == nullptr || hashes_[i].request > best->request)) {
+    if (hashes_[i].request != data::NodeRequest::kNone &&
+        (best == nullptr ||
+         data::to_underlying(hashes_[i].request) > data::to_underlying(best->request))) {
       best = &hashes_[i];
     }
   }
@@ -123,12 +151,14 @@ bool Supervisor::idl_ok(std::uint32_t source) const noexcept {
   return true;
 }
 
-void Supervisor::on_operator(const OperatorInput& cmd) noexcept {
-  if (!idl_ok(cmd.source_id)) {
+const Output& Supervisor::on_operator(const data::OperatorCommand& cmd) noexcept {
+  out_.clear();
+  const std::uint32_t source_id = cmd.header.source_id;
+  if (!idl_ok(source_id)) {
     ++counters_.refused_operator;
     event_once(kEvOperatorIdl, "operator_command from 0x%08x built from another IDL: refused",
-               cmd.source_id);
-    return;
+               source_id);
+    return out_;
   }
   const char* bad = nullptr;
   if (!std::isfinite(cmd.v_m_s))
@@ -139,13 +169,13 @@ void Supervisor::on_operator(const OperatorInput& cmd) noexcept {
     bad = "h_m";
   else if (!std::isfinite(cmd.beta_rad))
     bad = "beta_rad";
-  else if (cmd.request > kRequestSitDown)
+  else if (!data::is_known(cmd.request))
     bad = "request";
   if (bad) {
     ++counters_.refused_operator;
-    event_once(kEvOperatorInvalid, "operator_command from 0x%08x refused: %s invalid",
-               cmd.source_id, bad);
-    return;
+    event_once(kEvOperatorInvalid, "operator_command from 0x%08x refused: %s invalid", source_id,
+               bad);
+    return out_;
   }
   have_operator_ = true;
   steps_since_operator_ = 0;
@@ -160,27 +190,32 @@ void Supervisor::on_operator(const OperatorInput& cmd) noexcept {
     enabled_ = false;
     need_disable_ = false;
   }
-  if (cmd.request != kRequestNone && (!request_seen_ || cmd.request_id != last_request_id_)) {
+  if (cmd.request != Request::kNone && (!request_seen_ || cmd.request_id != last_request_id_)) {
     request_ = cmd.request;
     request_seen_ = true;
     last_request_id_ = cmd.request_id;
   }
+  return out_;
 }
 
-bool Supervisor::validate(Slot slot, const Proposal& p, char* why, std::size_t n) const noexcept {
+bool Supervisor::validate(Slot slot, const data::ControlProposal& p, char* why,
+                          std::size_t n) const noexcept {
   const int s = static_cast<int>(slot);
-  const Targets& t = p.targets;
+  const data::ActuatorTargets& t = p.targets;
   // A tiny tolerance so a controller saturating exactly at the limit is never refused.
   auto over = [](double x, double limit) { return std::abs(x) > limit * (1 + 1e-9); };
   if (p.controller != kSlotController[s]) {
-    std::snprintf(why, n, "controller %u on %s", p.controller, kSlotName[s]);
+    std::snprintf(why, n, "controller %u on %s", u(p.controller), kSlotName[s]);
     return false;
   }
-  if (p.ownership > kOwnBoth) return std::snprintf(why, n, "ownership %u", p.ownership), false;
+  if (!data::is_known(p.ownership)) {
+    return std::snprintf(why, n, "ownership %u", u(p.ownership)), false;
+  }
   if (p.phase > kSlotPhaseMax[s]) return std::snprintf(why, n, "phase %u", p.phase), false;
-  if (p.stamp_ns < 0) return std::snprintf(why, n, "negative stamp"), false;
-  if (t.wheel_mode > kWheelDamping)
-    return std::snprintf(why, n, "wheel_mode %u", t.wheel_mode), false;
+  if (p.header.stamp_ns < 0) return std::snprintf(why, n, "negative stamp"), false;
+  if (!data::is_known(t.wheel_mode)) {
+    return std::snprintf(why, n, "wheel_mode %u", u(t.wheel_mode)), false;
+  }
   if (!std::isfinite(t.wheel_damping_nm_s_rad) || t.wheel_damping_nm_s_rad < 0 ||
       t.wheel_damping_nm_s_rad > p_.wheel_damping_max_nm_s_rad) {
     return std::snprintf(why, n, "wheel_damping %g", t.wheel_damping_nm_s_rad), false;
@@ -190,12 +225,13 @@ bool Supervisor::validate(Slot slot, const Proposal& p, char* why, std::size_t n
     if (!std::isfinite(tau) || over(tau, p_.wheel_torque_limit_nm)) {
       return std::snprintf(why, n, "wheel_torque_nm[%d] = %g", i, tau), false;
     }
-    if (t.hip_mode[i] > kHipDamping) {
-      return std::snprintf(why, n, "hip_mode[%d] = %u", i, t.hip_mode[i]), false;
+    if (!data::is_known(t.hip_mode[i])) {
+      return std::snprintf(why, n, "hip_mode[%d] = %u", i, u(t.hip_mode[i])), false;
     }
     const double q = t.hip_position_rad[i];
-    if (!std::isfinite(q) || ((t.hip_mode[i] == kHipPosition || t.hip_mode[i] == kHipImpedance) &&
-                              (q < p_.hip_angle_min_rad || q > p_.hip_angle_max_rad))) {
+    if (!std::isfinite(q) ||
+        ((t.hip_mode[i] == HipMode::kPosition || t.hip_mode[i] == HipMode::kImpedance) &&
+         (q < p_.hip_angle_min_rad || q > p_.hip_angle_max_rad))) {
       return std::snprintf(why, n, "hip_position_rad[%d] = %g", i, q), false;
     }
     const double qd = t.hip_velocity_rad_s[i];
@@ -218,71 +254,78 @@ bool Supervisor::validate(Slot slot, const Proposal& p, char* why, std::size_t n
   return true;
 }
 
-void Supervisor::on_proposal(Slot slot, const Proposal& p) noexcept {
+const Output& Supervisor::on_proposal(Slot slot, const data::ControlProposal& p) noexcept {
+  out_.clear();
   const int s = static_cast<int>(slot);
   SlotData& sd = slots_[s];
-  if (!idl_ok(p.source_id)) {
+  const std::uint32_t source_id = p.header.source_id;
+  const std::int64_t stamp_ns = p.header.stamp_ns;
+  if (!idl_ok(source_id)) {
     ++counters_.rejected_proposals;
-    if (!sd.latched || sd.source == p.source_id) sd.idl_refused_open = true;
+    if (!sd.latched || sd.source == source_id) sd.idl_refused_open = true;
     event_once(s * 8 + kEvIdl, "%s from 0x%08x built from another IDL: refused", kSlotName[s],
-               p.source_id);
-    return;
+               source_id);
+    return out_;
   }
-  if (sd.latched && p.source_id != sd.source) {
+  if (sd.latched && source_id != sd.source) {
     ++counters_.rejected_proposals;
     event_once(s * 8 + kEvForeign, "%s: second writer 0x%08x refused (writer 0x%08x)", kSlotName[s],
-               p.source_id, sd.source);
-    return;
+               source_id, sd.source);
+    return out_;
   }
   char why[64];
   const bool valid = validate(slot, p, why, sizeof why);
   if (!valid) {
     ++counters_.rejected_proposals;
-    event_once(s * 8 + kEvInvalid, "%s from 0x%08x refused: %s", kSlotName[s], p.source_id, why);
+    event_once(s * 8 + kEvInvalid, "%s from 0x%08x refused: %s", kSlotName[s], source_id, why);
     // Only the topic's known writer answers a step with an invalid proposal; an unknown writer's
     // garbage must not take the step's slot.
-    if (!sd.latched) return;
+    if (!sd.latched) return out_;
   }
   sd.latched = true;
-  sd.source = p.source_id;
+  sd.source = source_id;
   sd.waited = true;
-  if (p.stamp_ns <= last_answered_) {
+  if (stamp_ns <= last_answered_) {
     ++counters_.late_inputs;
     event_once(s * 8 + kEvLate, "%s: proposal for step %lld came after it was answered",
-               kSlotName[s], static_cast<long long>(p.stamp_ns));
-    return;
+               kSlotName[s], static_cast<long long>(stamp_ns));
+    return out_;
   }
-  if (find(s, p.stamp_ns) != nullptr) {
+  if (find(s, stamp_ns) != nullptr) {
     ++counters_.late_inputs;  // a duplicate: the first one stands
-    return;
+    return out_;
   }
   Entry& e = sd.ring[sd.next];
   sd.next = (sd.next + 1) % kRing;
-  e.stamp_ns = p.stamp_ns;
+  e.stamp_ns = stamp_ns;
   e.valid = valid;
   e.p = p;
-  if (has_pending_ && p.stamp_ns == pending_.stamp_ns) try_decide();
+  if (has_pending_ && stamp_ns == pending_.header.stamp_ns) try_decide();
+  return out_;
 }
 
-void Supervisor::on_estimate(const Estimate& e) noexcept {
-  if (!idl_ok(e.source_id)) {
+const Output& Supervisor::on_estimate(const data::StateEstimate& e) noexcept {
+  out_.clear();
+  const std::uint32_t source_id = e.header.source_id;
+  const std::int64_t stamp_ns = e.header.stamp_ns;
+  if (!idl_ok(source_id)) {
     ++counters_.rejected_estimates;
-    event_once(kEvEstimateIdl, "state_estimate from 0x%08x built from another IDL", e.source_id);
-    if (e.stamp_ns > last_answered_) {
+    event_once(kEvEstimateIdl, "state_estimate from 0x%08x built from another IDL", source_id);
+    if (stamp_ns > last_answered_) {
       if (report_.mode != Mode::kFault) {
         set_mode(Mode::kFault, Reason::kIdlMismatch,
-                 "state_estimate from 0x%08x built from another IDL", e.source_id);
+                 "state_estimate from 0x%08x built from another IDL", source_id);
       }
-      answer_without_estimate(e.stamp_ns, "estimate refused");
+      answer_without_estimate(stamp_ns, "estimate refused");
     }
-    return;
+    return out_;
   }
   missed_steps_ = 0;  // the estimator is alive, whatever this sample's fate
-  if (e.stamp_ns <= last_answered_ || (has_pending_ && e.stamp_ns <= pending_.stamp_ns)) {
+  if (stamp_ns <= last_answered_ || (has_pending_ && stamp_ns <= pending_.header.stamp_ns)) {
     ++counters_.late_inputs;
     event_once(kEvEstimateLate, "state_estimate for step %lld came after it was answered",
-               static_cast<long long>(e.stamp_ns));
-    return;
+               static_cast<long long>(stamp_ns));
+    return out_;
   }
   if (has_pending_) decide();  // the newer step closes the older one's window
   const bool finite = std::isfinite(e.theta_rad) && std::isfinite(e.theta_dot_rad_s) &&
@@ -292,34 +335,38 @@ void Supervisor::on_estimate(const Estimate& e) noexcept {
   if (!finite) {
     ++counters_.rejected_estimates;
     event_once(kEvEstimateInvalid, "state_estimate %lld non-finite",
-               static_cast<long long>(e.stamp_ns));
-    answer_without_estimate(e.stamp_ns, "state_estimate non-finite");
-    return;
+               static_cast<long long>(stamp_ns));
+    answer_without_estimate(stamp_ns, "state_estimate non-finite");
+    return out_;
   }
   pending_ = e;
   has_pending_ = true;
   ever_estimate_ = true;
-  last_estimate_stamp_ = e.stamp_ns;
-  if (tick_open_ && open_tick_ <= e.stamp_ns) tick_open_ = false;
+  last_estimate_stamp_ = stamp_ns;
+  if (tick_open_ && open_tick_ <= stamp_ns) tick_open_ = false;
   try_decide();
+  return out_;
 }
 
-void Supervisor::on_clock(std::int64_t stamp_ns) noexcept {
-  if (stamp_ns <= last_tick_) return;
+const Output& Supervisor::on_clock(std::int64_t stamp_ns) noexcept {
+  out_.clear();
+  if (stamp_ns <= last_tick_) return out_;
   last_tick_ = stamp_ns;
-  if (has_pending_ && stamp_ns > pending_.stamp_ns) decide();
+  if (has_pending_ && stamp_ns > pending_.header.stamp_ns) decide();
   // The previous tick's step never got an estimate before this one started.
   if (tick_open_) ++missed_steps_;
   tick_open_ = false;
-  if (stamp_ns <= last_answered_ || stamp_ns <= last_estimate_stamp_) return;
+  if (stamp_ns <= last_answered_ || stamp_ns <= last_estimate_stamp_) return out_;
   tick_open_ = true;
   open_tick_ = stamp_ns;
   if (missed_steps_ >= p_.estimate_stale_steps) {
     answer_without_estimate(stamp_ns, "no state_estimate for the last steps");
   }
+  return out_;
 }
 
-void Supervisor::on_wall_timeout(std::int64_t now_ns) noexcept {
+const Output& Supervisor::on_wall_timeout(std::int64_t now_ns) noexcept {
+  out_.clear();
   if (has_pending_) {
     decide();
   } else if (tick_open_) {
@@ -332,6 +379,7 @@ void Supervisor::on_wall_timeout(std::int64_t now_ns) noexcept {
     answer_without_estimate(std::max(now_ns, last_answered_ + 1),
                             "no state_estimate within the wall-clock bound");
   }
+  return out_;
 }
 
 // ---- decisions ----
@@ -346,7 +394,7 @@ const Supervisor::Entry* Supervisor::find(int slot, std::int64_t stamp) const no
 void Supervisor::try_decide() noexcept {
   if (!has_pending_) return;
   for (int s = 0; s < kNumSlots; ++s) {
-    if (slots_[s].waited && find(s, pending_.stamp_ns) == nullptr) return;
+    if (slots_[s].waited && find(s, pending_.header.stamp_ns) == nullptr) return;
   }
   decide();
 }
@@ -354,11 +402,12 @@ void Supervisor::try_decide() noexcept {
 void Supervisor::decide() noexcept {
   in_decision_ = true;
   has_pending_ = false;
-  const Estimate e = pending_;
+  const data::StateEstimate e = pending_;
+  const std::int64_t stamp_ns = e.header.stamp_ns;
   StepView v;
   for (int s = 0; s < kNumSlots; ++s) {
     SlotData& sd = slots_[s];
-    if (const Entry* en = find(s, e.stamp_ns)) {
+    if (const Entry* en = find(s, stamp_ns)) {
       v.state[s] = en->valid ? SlotState::kValid : SlotState::kInvalid;
       v.p[s] = &en->p;
       sd.idl_refused_open = false;
@@ -367,18 +416,18 @@ void Supervisor::decide() noexcept {
       ++counters_.stale_proposals;
       sd.waited = false;  // waited for again once it publishes
       event_once(s * 8 + kEvStale, "%s: no proposal for step %lld", kSlotName[s],
-                 static_cast<long long>(e.stamp_ns));
+                 static_cast<long long>(stamp_ns));
     } else {
       v.state[s] = sd.idl_refused_open ? SlotState::kStale : SlotState::kAbsent;
     }
   }
   ++steps_since_operator_;
-  Targets cmd;
+  data::ActuatorTargets cmd;
   held_this_step_ = false;
   run_modes(e, v, cmd);
   holding_ = held_this_step_;  // a hold not renewed this step latches anew next time
-  update_setpoint(&e, e.stamp_ns);
-  emit(e.stamp_ns, cmd);
+  update_setpoint(&e, stamp_ns);
+  emit(stamp_ns, cmd);
   for (int s = 0; s < kNumSlots; ++s) slots_[s].idl_refused_open = false;
   in_decision_ = false;
 }
@@ -388,7 +437,7 @@ void Supervisor::answer_without_estimate(std::int64_t stamp, const char* why) no
   if (report_.mode != Mode::kSafeStop && report_.mode != Mode::kFault) {
     set_mode(Mode::kSafeStop, Reason::kEstimateStale, "%s", why);
   }
-  Targets cmd;
+  data::ActuatorTargets cmd;
   fill_safe(cmd);
   holding_ = false;
   report_.wheel_owner = Controller::kSupervisor;
@@ -417,334 +466,388 @@ bool Supervisor::slot_fault(const StepView& v, int slot, const char* what) noexc
   return true;
 }
 
-void Supervisor::run_modes(const Estimate& e, const StepView& v, Targets& cmd) noexcept {
-  constexpr int kL = static_cast<int>(Slot::kLqr);
-  constexpr int kJ = static_cast<int>(Slot::kJump);
-  constexpr int kR = static_cast<int>(Slot::kRecovery);
-  fill_safe(cmd);
-  Controller wheel_owner = Controller::kSupervisor;
-  Controller hip_owner = Controller::kSupervisor;
-  std::uint8_t phase = 0;
-  report_.resting_position = e.resting_position;
+// ---- modes: one handler per mode (the state diagram of supervisor.hpp) ----
 
-  const std::uint8_t request = request_;
-  request_ = kRequestNone;  // one-shot: acted on (or refused) in this step
+Supervisor::ModeStep Supervisor::safe_step() const noexcept {
+  ModeStep d;
+  fill_safe(d.cmd);
+  return d;
+}
+
+Supervisor::ModeStep Supervisor::chain() const noexcept {
+  ModeStep d = safe_step();
+  d.chain = true;
+  return d;
+}
+
+void Supervisor::run_modes(const data::StateEstimate& e, const StepView& v,
+                           data::ActuatorTargets& cmd) noexcept {
+  report_.resting_position = data::to_underlying(e.resting_position);
+  const Request request = request_;
+  request_ = Request::kNone;  // one-shot: acted on (or refused) in this step
   const bool tilt_ok =
       std::abs(e.theta_rad) <= p_.tilt_limit_rad && std::abs(e.roll_rad) <= p_.roll_limit_rad;
   const bool upright =
       std::abs(e.theta_rad) <= p_.upright_tilt_rad && std::abs(e.roll_rad) <= p_.roll_limit_rad &&
-      e.resting_position == kRestingNone && (e.status & kEstimateInitializing) == 0;
-  auto valid = [&](int s) { return v.state[s] == SlotState::kValid; };
-  const Proposal* lqr = v.p[kL];
-  const bool lqr_ready = valid(kL) && lqr->active && owns_wheels(lqr->ownership);
+      e.resting_position == Resting::kNone && (e.status & data::EstimateStatus::kInitializing) == 0;
+  const data::ControlProposal* lqr = v.p[kLqrSlot];
+  const bool lqr_ready =
+      v.state[kLqrSlot] == SlotState::kValid && lqr->active && owns_wheels(lqr->ownership);
+  const StepContext c{e, v, request, tilt_ok, upright, lqr, lqr_ready, node_request()};
 
-  // The LQR balancing: its wheels, its hips if it asks for them, else the supervisor's hold.
-  auto balance = [&]() -> bool {
-    if (!lqr_ready) {
-      if (!slot_fault(v, kL, "balancing")) {
-        set_mode(Mode::kSafeStop, Reason::kProposalStale, "ctrl/lqr inactive or not asking wheels");
-      }
-      fill_safe(cmd);
-      wheel_owner = hip_owner = Controller::kSupervisor;
-      return false;
-    }
-    take_wheels(cmd, *lqr);
-    wheel_owner = Controller::kLqr;
-    if (owns_hips(lqr->ownership)) {
-      take_hips(cmd, *lqr);
-      hip_owner = Controller::kLqr;
-    } else {
-      fill_hold(cmd, e);
-      hip_owner = Controller::kSupervisor;
-    }
-    return true;
-  };
-  auto refuse = [&](const char* what) {
-    event_once(kEvRequestRefused, "request refused: %s", what);
-  };
-
-  const HashEntry* node_req = node_request();
-  Mode m = report_.mode;
-  if (m == Mode::kFault) goto done;
-  if (node_req != nullptr && node_req->request == kNodeRequestSafeStop) {
-    if (m != Mode::kSafeStop) {
+  ModeStep d = safe_step();
+  if (report_.mode == Mode::kFault) {
+    // Latched: the safe command until a restart.
+  } else if (c.node_req != nullptr && c.node_req->request == data::NodeRequest::kSafeStop) {
+    if (report_.mode != Mode::kSafeStop) {
       set_mode(Mode::kSafeStop, Reason::kNodeRequest, "safe stop asked by 0x%08x: %s",
-               node_req->source, node_req->reason.data());
+               c.node_req->source, c.node_req->reason.c_str());
     }
-    goto done;
+  } else {
+    // A handler that changes the mode may hand the step to the new mode's handler (a request
+    // acted on in the step it arrives); the chains are short and end (the modes' diagram has no
+    // cycle of them), the bound is a guard.
+    d = run_mode(c);
+    for (int i = 0; d.chain && i < static_cast<int>(data::EnumTraits<Mode>::kValues.size()); ++i) {
+      d = run_mode(c);
+    }
   }
-  if (m == Mode::kSafeStop) {
-    if (need_disable_ || !enabled_) goto done;
-    set_mode(Mode::kStartup, Reason::kOperator, "re-enabled by the operator");
-    m = Mode::kStartup;
-  }
+  finish_step(e, d);
+  cmd = d.cmd;
+}
 
-  if (m == Mode::kStartup || m == Mode::kResting) {
-    if (m == Mode::kStartup && e.resting_position != kRestingNone) {
-      set_mode(Mode::kResting, Reason::kRestingDetected, "resting position %u detected",
-               e.resting_position);
-      m = Mode::kResting;
-    }
-    if (m == Mode::kResting && request == kRequestStandUp) {
-      if (!enabled_) {
-        refuse("stand-up while disabled");
-      } else if (node_req != nullptr) {
-        refuse("stand-up while a node asks for a sit-down");
-      } else if (e.resting_position == kRestingSideways) {
-        refuse("stand-up from sideways: not recoverable");
-      } else if (e.resting_position == kRestingNone) {
-        refuse("stand-up: not resting");
-      } else if (!valid(kR)) {
-        refuse("stand-up: no recovery controller");
-      } else {
-        set_mode(Mode::kStandingUp, Reason::kOperator, "stand-up requested from resting %u",
-                 e.resting_position);
-        m = Mode::kStandingUp;
-      }
-    } else if (request != kRequestNone) {
-      refuse("maneuver not possible in this mode");
-    }
-    if (m != Mode::kStandingUp) {
-      if (enabled_ && upright && lqr_ready) {
-        set_mode(Mode::kBalancing, Reason::kUpright, "upright and enabled: balancing");
-        balance();
-        phase = lqr->phase;
-      }
-      goto done;
-    }
+Supervisor::ModeStep Supervisor::run_mode(const StepContext& c) noexcept {
+  switch (report_.mode) {
+    case Mode::kStartup:
+      return startup_step(c);
+    case Mode::kResting:
+      return resting_step(c);
+    case Mode::kStandingUp:
+      return standing_up_step(c);
+    case Mode::kBalancing:
+      return balancing_step(c);
+    case Mode::kJumping:
+      return jumping_step(c);
+    case Mode::kSittingDown:
+      return sitting_down_step(c);
+    case Mode::kSafeStop:
+      return safe_stop_step();
+    case Mode::kFault:
+      break;
   }
+  return safe_step();
+}
 
-  // Modes with a controller in charge.
-  if (!enabled_) {
-    set_mode(Mode::kSafeStop, Reason::kDisabled, "disabled by the operator");
-    goto done;
-  }
-  if ((m == Mode::kBalancing || m == Mode::kJumping) && !tilt_ok) {
-    set_mode(Mode::kSafeStop, Reason::kTiltLimit, "tilt %.3f rad, roll %.3f rad beyond limits",
-             e.theta_rad, e.roll_rad);
-    goto done;
-  }
-
-  if (m == Mode::kBalancing && node_req != nullptr) {
-    if (valid(kR)) {
-      set_mode(Mode::kSittingDown, Reason::kNodeRequest, "sit-down asked by 0x%08x: %s",
-               node_req->source, node_req->reason.data());
-      m = Mode::kSittingDown;
-    } else {
-      event_once(kEvRequestRefused, "sit-down asked by 0x%08x (%s): no recovery controller",
-                 node_req->source, node_req->reason.data());
-    }
-  }
-  if (m == Mode::kBalancing) {
-    if (request == kRequestJump) {
-      if (valid(kJ)) {
-        set_mode(Mode::kJumping, Reason::kOperator, "jump requested");
-        m = Mode::kJumping;
-      } else {
-        refuse("jump: no jump controller");
-      }
-    } else if (request == kRequestSitDown) {
-      if (valid(kR)) {
-        set_mode(Mode::kSittingDown, Reason::kOperator, "sit-down requested");
-        m = Mode::kSittingDown;
-      } else {
-        refuse("sit-down: no recovery controller");
-      }
-    } else if (request == kRequestStandUp) {
-      refuse("stand-up while balancing");
-    }
-    if (m == Mode::kBalancing) {
-      if (balance()) phase = lqr->phase;
-      goto done;
-    }
-  }
-
-  if (m == Mode::kJumping) {
-    if (slot_fault(v, kJ, "jumping")) goto done;
-    const Proposal& j = *v.p[kJ];
-    const bool going = j.active && j.phase != kJumpIdle;
-    // ABORTED first: the jump controller publishes it inactive, both for a refusal at the start
-    // and for an abort mid-jump, and it must neither read as "done" nor wait for a start.
-    if (j.phase == kJumpAborted) {
-      set_mode(Mode::kBalancing, Reason::kManeuverAborted,
-               maneuver_started_ ? "jump aborted by the jump controller"
-                                 : "jump refused by the jump controller");
-      if (balance()) phase = lqr->phase;
-      goto done;
-    }
-    if (!going && !maneuver_started_) {
-      if (++maneuver_wait_ > p_.maneuver_start_timeout_steps) {
-        set_mode(Mode::kBalancing, Reason::kManeuverAborted, "jump did not start within %d steps",
-                 p_.maneuver_start_timeout_steps);
-      }
-      if (balance()) phase = j.phase;
-      goto done;
-    }
-    if (!going || j.request_balance || j.phase == kJumpDone) {
-      set_mode(Mode::kBalancing, Reason::kManeuverDone, "jump done");
-      if (balance()) phase = lqr->phase;
-      goto done;
-    }
-    maneuver_started_ = true;
-    phase = j.phase;
-    if (j.phase == kJumpFlight) {
-      // In flight the stabiliser is off: the jump controller's wheels if it asks, else zero.
-      if (owns_wheels(j.ownership)) {
-        take_wheels(cmd, j);
-        wheel_owner = Controller::kJump;
-      } else {
-        cmd.wheel_mode = kWheelTorque;
-        cmd.wheel_torque_nm = {0.0, 0.0};
-        cmd.wheel_damping_nm_s_rad = 0;
-        wheel_owner = Controller::kSupervisor;
-      }
-    } else {
-      // Retract, trigger, extract, land: the LQR keeps the wheels.
-      if (!lqr_ready) {
-        if (!slot_fault(v, kL, "jump ground phase")) {
-          set_mode(Mode::kSafeStop, Reason::kProposalStale, "ctrl/lqr inactive during a jump");
-        }
-        fill_safe(cmd);
-        goto done;
-      }
-      take_wheels(cmd, *lqr);
-      wheel_owner = Controller::kLqr;
-    }
-    if (owns_hips(j.ownership)) {
-      take_hips(cmd, j);
-      hip_owner = Controller::kJump;
-    } else {
-      fill_hold(cmd, e);
-      hip_owner = Controller::kSupervisor;
-    }
-    goto done;
-  }
-
-  if (m == Mode::kStandingUp) {
-    if (slot_fault(v, kR, "standing up")) goto done;
-    const Proposal& r = *v.p[kR];
-    const bool going = r.active && r.phase != kRecoveryIdle;
-    const bool handover =
-        (going || maneuver_started_) &&
-        (r.request_balance || r.phase == kRecoveryHandover || r.phase == kRecoveryDone);
-    if (handover) {
-      // Upright: the LQR takes both in this very step.
-      if (lqr_ready) {
-        set_mode(Mode::kBalancing, Reason::kUpright, "stand-up handed over to balancing");
-        balance();
-        phase = lqr->phase;
-      } else if (!slot_fault(v, kL, "stand-up hand-over")) {
-        set_mode(Mode::kSafeStop, Reason::kProposalStale, "ctrl/lqr not ready at hand-over");
-      }
-      goto done;
-    }
-    if (r.phase == kRecoveryAborted) {
-      set_mode(Mode::kResting, Reason::kManeuverAborted,
-               maneuver_started_ ? "stand-up aborted by the recovery controller"
-                                 : "stand-up refused by the recovery controller");
-      goto done;
-    }
-    if (!going) {
-      if (maneuver_started_) {
-        set_mode(Mode::kResting, Reason::kManeuverAborted, "recovery stopped before upright");
-      } else if (++maneuver_wait_ > p_.maneuver_start_timeout_steps) {
-        set_mode(Mode::kResting, Reason::kManeuverAborted, "stand-up did not start within %d steps",
-                 p_.maneuver_start_timeout_steps);
-      }
-      goto done;
-    }
-    if (r.phase == kRecoverySitDown) {
-      set_mode(Mode::kResting, Reason::kManeuverAborted, "stand-up aborted (phase %u)", r.phase);
-      goto done;
-    }
-    maneuver_started_ = true;
-    phase = r.phase;
-    if (owns_wheels(r.ownership)) {
-      take_wheels(cmd, r);
-      wheel_owner = Controller::kRecovery;
-    }
-    if (owns_hips(r.ownership)) {
-      take_hips(cmd, r);
-      hip_owner = Controller::kRecovery;
-    }
-    goto done;
-  }
-
-  if (m == Mode::kSittingDown) {
-    if (slot_fault(v, kR, "sitting down")) goto done;
-    const Proposal& r = *v.p[kR];
-    const bool going = r.active && r.phase != kRecoveryIdle;
-    if (r.phase == kRecoveryAborted) {
-      // Published inactive by the recovery controller: not a completed sit-down.
-      if (tilt_ok && lqr_ready && e.resting_position == kRestingNone) {
-        set_mode(Mode::kBalancing, Reason::kManeuverAborted, "sit-down aborted: balancing");
-        balance();
-        phase = lqr->phase;
-      } else {
-        set_mode(Mode::kResting, Reason::kManeuverAborted, "sit-down aborted");
-      }
-      goto done;
-    }
-    if (!going && !maneuver_started_) {
-      if (!tilt_ok) {
-        set_mode(Mode::kSafeStop, Reason::kTiltLimit, "tilt %.3f rad beyond limits", e.theta_rad);
-        goto done;
-      }
-      if (++maneuver_wait_ > p_.maneuver_start_timeout_steps) {
-        set_mode(Mode::kBalancing, Reason::kManeuverAborted,
-                 "sit-down did not start within %d steps", p_.maneuver_start_timeout_steps);
-      }
-      if (balance()) phase = r.phase;
-      goto done;
-    }
-    if (!going || r.phase == kRecoveryDone) {
-      set_mode(Mode::kResting, Reason::kManeuverDone, "sat down");
-      goto done;
-    }
-    maneuver_started_ = true;
-    phase = r.phase;
-    if (owns_wheels(r.ownership)) {
-      take_wheels(cmd, r);
-      wheel_owner = Controller::kRecovery;
-    }
-    if (owns_hips(r.ownership)) {
-      take_hips(cmd, r);
-      hip_owner = Controller::kRecovery;
-    }
-    goto done;
-  }
-
-done:
-  if (report_.mode == Mode::kSafeStop || report_.mode == Mode::kFault ||
-      report_.mode == Mode::kStartup || report_.mode == Mode::kResting) {
+void Supervisor::finish_step(const data::StateEstimate& e, ModeStep& d) noexcept {
+  const Mode m = report_.mode;
+  if (m == Mode::kSafeStop || m == Mode::kFault || m == Mode::kStartup || m == Mode::kResting) {
     // Whatever led here, these modes command the safe state. Resting (or starting) and enabled,
     // the hips hold the posture the robot lies in: damped hips let the legs fold under the
     // body's weight, and a sitting robot would sink onto its back.
-    fill_safe(cmd);
-    if (enabled_ && !need_disable_ &&
-        (report_.mode == Mode::kStartup || report_.mode == Mode::kResting)) {
-      fill_hold(cmd, e);
+    fill_safe(d.cmd);
+    if (enabled_ && !need_disable_ && (m == Mode::kStartup || m == Mode::kResting)) {
+      fill_hold(d.cmd, e);
     }
-    wheel_owner = hip_owner = Controller::kSupervisor;
-    phase = 0;
+    d.wheel_owner = d.hip_owner = Controller::kSupervisor;
+    d.phase = 0;
   }
-  if (wheel_owner != report_.wheel_owner || hip_owner != report_.hip_owner ||
-      phase != report_.phase) {
+  if (d.wheel_owner != report_.wheel_owner || d.hip_owner != report_.hip_owner ||
+      d.phase != report_.phase) {
     mode_dirty_ = true;
   }
-  report_.wheel_owner = wheel_owner;
-  report_.hip_owner = hip_owner;
-  report_.phase = phase;
+  report_.wheel_owner = d.wheel_owner;
+  report_.hip_owner = d.hip_owner;
+  report_.phase = d.phase;
 }
 
-void Supervisor::update_setpoint(const Estimate* e, std::int64_t stamp) noexcept {
+bool Supervisor::balance(const StepContext& c, ModeStep& d) noexcept {
+  if (!c.lqr_ready) {
+    if (!slot_fault(c.v, kLqrSlot, "balancing")) {
+      set_mode(Mode::kSafeStop, Reason::kProposalStale, "%s inactive or not asking wheels",
+               kSlotName[kLqrSlot]);
+    }
+    fill_safe(d.cmd);
+    d.wheel_owner = d.hip_owner = Controller::kSupervisor;
+    return false;
+  }
+  take_wheels(d.cmd, *c.lqr);
+  d.wheel_owner = Controller::kLqr;
+  if (owns_hips(c.lqr->ownership)) {
+    take_hips(d.cmd, *c.lqr);
+    d.hip_owner = Controller::kLqr;
+  } else {
+    fill_hold(d.cmd, c.e);
+    d.hip_owner = Controller::kSupervisor;
+  }
+  return true;
+}
+
+void Supervisor::take_recovery(ModeStep& d, const data::ControlProposal& r) noexcept {
+  if (owns_wheels(r.ownership)) {
+    take_wheels(d.cmd, r);
+    d.wheel_owner = Controller::kRecovery;
+  }
+  if (owns_hips(r.ownership)) {
+    take_hips(d.cmd, r);
+    d.hip_owner = Controller::kRecovery;
+  }
+}
+
+void Supervisor::refuse(const char* what) noexcept {
+  event_once(kEvRequestRefused, "request refused: %s", what);
+}
+
+bool Supervisor::stopped(const StepContext& c) noexcept {
+  if (!enabled_) {
+    set_mode(Mode::kSafeStop, Reason::kDisabled, "disabled by the operator");
+    return true;
+  }
+  const Mode m = report_.mode;
+  if ((m == Mode::kBalancing || m == Mode::kJumping) && !c.tilt_ok) {
+    set_mode(Mode::kSafeStop, Reason::kTiltLimit, "tilt %.3f rad, roll %.3f rad beyond limits",
+             c.e.theta_rad, c.e.roll_rad);
+    return true;
+  }
+  return false;
+}
+
+Supervisor::ModeStep Supervisor::safe_stop_step() noexcept {
+  if (need_disable_ || !enabled_) return safe_step();
+  set_mode(Mode::kStartup, Reason::kOperator, "re-enabled by the operator");
+  return chain();
+}
+
+Supervisor::ModeStep Supervisor::startup_step(const StepContext& c) noexcept {
+  if (c.e.resting_position != Resting::kNone) {
+    set_mode(Mode::kResting, Reason::kRestingDetected, "resting position %u detected",
+             u(c.e.resting_position));
+    return chain();
+  }
+  if (c.request != Request::kNone) refuse("maneuver not possible in this mode");
+  return settle(c);
+}
+
+Supervisor::ModeStep Supervisor::resting_step(const StepContext& c) noexcept {
+  if (c.request == Request::kStandUp) {
+    if (!enabled_) {
+      refuse("stand-up while disabled");
+    } else if (c.node_req != nullptr) {
+      refuse("stand-up while a node asks for a sit-down");
+    } else if (c.e.resting_position == Resting::kSideways) {
+      refuse("stand-up from sideways: not recoverable");
+    } else if (c.e.resting_position == Resting::kNone) {
+      refuse("stand-up: not resting");
+    } else if (!c.valid(kRecoverySlot)) {
+      refuse("stand-up: no recovery controller");
+    } else {
+      set_mode(Mode::kStandingUp, Reason::kOperator, "stand-up requested from resting %u",
+               u(c.e.resting_position));
+      return chain();
+    }
+  } else if (c.request != Request::kNone) {
+    refuse("maneuver not possible in this mode");
+  }
+  return settle(c);
+}
+
+Supervisor::ModeStep Supervisor::settle(const StepContext& c) noexcept {
+  ModeStep d = safe_step();
+  if (enabled_ && c.upright && c.lqr_ready) {
+    set_mode(Mode::kBalancing, Reason::kUpright, "upright and enabled: balancing");
+    balance(c, d);
+    d.phase = c.lqr->phase;
+  }
+  return d;
+}
+
+Supervisor::ModeStep Supervisor::balancing_step(const StepContext& c) noexcept {
+  if (stopped(c)) return safe_step();
+  if (c.node_req != nullptr) {
+    if (c.valid(kRecoverySlot)) {
+      set_mode(Mode::kSittingDown, Reason::kNodeRequest, "sit-down asked by 0x%08x: %s",
+               c.node_req->source, c.node_req->reason.c_str());
+      return chain();
+    }
+    event_once(kEvRequestRefused, "sit-down asked by 0x%08x (%s): no recovery controller",
+               c.node_req->source, c.node_req->reason.c_str());
+  }
+  if (c.request == Request::kJump) {
+    if (c.valid(kJumpSlot)) {
+      set_mode(Mode::kJumping, Reason::kOperator, "jump requested");
+      return chain();
+    }
+    refuse("jump: no jump controller");
+  } else if (c.request == Request::kSitDown) {
+    if (c.valid(kRecoverySlot)) {
+      set_mode(Mode::kSittingDown, Reason::kOperator, "sit-down requested");
+      return chain();
+    }
+    refuse("sit-down: no recovery controller");
+  } else if (c.request == Request::kStandUp) {
+    refuse("stand-up while balancing");
+  }
+  ModeStep d = safe_step();
+  if (balance(c, d)) d.phase = c.lqr->phase;
+  return d;
+}
+
+Supervisor::ModeStep Supervisor::jumping_step(const StepContext& c) noexcept {
+  if (stopped(c)) return safe_step();
+  ModeStep d = safe_step();
+  if (slot_fault(c.v, kJumpSlot, "jumping")) return d;
+  const data::ControlProposal& j = *c.v.p[kJumpSlot];
+  const bool going = j.active && j.phase != JumpPhase::kIdle;
+  // ABORTED first: the jump controller publishes it inactive, both for a refusal at the start
+  // and for an abort mid-jump, and it must neither read as "done" nor wait for a start.
+  if (j.phase == JumpPhase::kAborted) {
+    set_mode(Mode::kBalancing, Reason::kManeuverAborted,
+             maneuver_started_ ? "jump aborted by the jump controller"
+                               : "jump refused by the jump controller");
+    if (balance(c, d)) d.phase = c.lqr->phase;
+    return d;
+  }
+  if (!going && !maneuver_started_) {
+    if (++maneuver_wait_ > p_.maneuver_start_timeout_steps) {
+      set_mode(Mode::kBalancing, Reason::kManeuverAborted, "jump did not start within %d steps",
+               p_.maneuver_start_timeout_steps);
+    }
+    if (balance(c, d)) d.phase = j.phase;
+    return d;
+  }
+  if (!going || j.request_balance || j.phase == JumpPhase::kDone) {
+    set_mode(Mode::kBalancing, Reason::kManeuverDone, "jump done");
+    if (balance(c, d)) d.phase = c.lqr->phase;
+    return d;
+  }
+  maneuver_started_ = true;
+  d.phase = j.phase;
+  if (j.phase == JumpPhase::kFlight) {
+    // In flight the stabiliser is off: the jump controller's wheels if it asks, else zero.
+    if (owns_wheels(j.ownership)) {
+      take_wheels(d.cmd, j);
+      d.wheel_owner = Controller::kJump;
+    } else {
+      d.cmd.wheel_mode = WheelMode::kTorque;
+      d.cmd.wheel_torque_nm = {0.0, 0.0};
+      d.cmd.wheel_damping_nm_s_rad = 0;
+      d.wheel_owner = Controller::kSupervisor;
+    }
+  } else if (c.lqr_ready) {
+    // Retract, trigger, extract, land: the LQR keeps the wheels.
+    take_wheels(d.cmd, *c.lqr);
+    d.wheel_owner = Controller::kLqr;
+  } else {
+    if (!slot_fault(c.v, kLqrSlot, "jump ground phase")) {
+      set_mode(Mode::kSafeStop, Reason::kProposalStale, "%s inactive during a jump",
+               kSlotName[kLqrSlot]);
+    }
+    fill_safe(d.cmd);
+    return d;
+  }
+  if (owns_hips(j.ownership)) {
+    take_hips(d.cmd, j);
+    d.hip_owner = Controller::kJump;
+  } else {
+    fill_hold(d.cmd, c.e);
+    d.hip_owner = Controller::kSupervisor;
+  }
+  return d;
+}
+
+Supervisor::ModeStep Supervisor::standing_up_step(const StepContext& c) noexcept {
+  if (stopped(c)) return safe_step();
+  ModeStep d = safe_step();
+  if (slot_fault(c.v, kRecoverySlot, "standing up")) return d;
+  const data::ControlProposal& r = *c.v.p[kRecoverySlot];
+  const bool going = r.active && r.phase != RecoveryPhase::kIdle;
+  const bool handover =
+      (going || maneuver_started_) &&
+      (r.request_balance || r.phase == RecoveryPhase::kHandover || r.phase == RecoveryPhase::kDone);
+  if (handover) {
+    // Upright: the LQR takes both in this very step.
+    if (c.lqr_ready) {
+      set_mode(Mode::kBalancing, Reason::kUpright, "stand-up handed over to balancing");
+      balance(c, d);
+      d.phase = c.lqr->phase;
+    } else if (!slot_fault(c.v, kLqrSlot, "stand-up hand-over")) {
+      set_mode(Mode::kSafeStop, Reason::kProposalStale, "%s not ready at hand-over",
+               kSlotName[kLqrSlot]);
+    }
+    return d;
+  }
+  if (r.phase == RecoveryPhase::kAborted) {
+    set_mode(Mode::kResting, Reason::kManeuverAborted,
+             maneuver_started_ ? "stand-up aborted by the recovery controller"
+                               : "stand-up refused by the recovery controller");
+    return d;
+  }
+  if (!going) {
+    if (maneuver_started_) {
+      set_mode(Mode::kResting, Reason::kManeuverAborted, "recovery stopped before upright");
+    } else if (++maneuver_wait_ > p_.maneuver_start_timeout_steps) {
+      set_mode(Mode::kResting, Reason::kManeuverAborted, "stand-up did not start within %d steps",
+               p_.maneuver_start_timeout_steps);
+    }
+    return d;
+  }
+  if (r.phase == RecoveryPhase::kSitDown) {
+    set_mode(Mode::kResting, Reason::kManeuverAborted, "stand-up aborted (phase %u)", r.phase);
+    return d;
+  }
+  maneuver_started_ = true;
+  d.phase = r.phase;
+  take_recovery(d, r);
+  return d;
+}
+
+Supervisor::ModeStep Supervisor::sitting_down_step(const StepContext& c) noexcept {
+  if (stopped(c)) return safe_step();
+  ModeStep d = safe_step();
+  if (slot_fault(c.v, kRecoverySlot, "sitting down")) return d;
+  const data::ControlProposal& r = *c.v.p[kRecoverySlot];
+  const bool going = r.active && r.phase != RecoveryPhase::kIdle;
+  if (r.phase == RecoveryPhase::kAborted) {
+    // Published inactive by the recovery controller: not a completed sit-down.
+    if (c.tilt_ok && c.lqr_ready && c.e.resting_position == Resting::kNone) {
+      set_mode(Mode::kBalancing, Reason::kManeuverAborted, "sit-down aborted: balancing");
+      balance(c, d);
+      d.phase = c.lqr->phase;
+    } else {
+      set_mode(Mode::kResting, Reason::kManeuverAborted, "sit-down aborted");
+    }
+    return d;
+  }
+  if (!going && !maneuver_started_) {
+    // The LQR balances until the recovery controller starts.
+    if (!c.tilt_ok) {
+      set_mode(Mode::kSafeStop, Reason::kTiltLimit, "tilt %.3f rad beyond limits", c.e.theta_rad);
+      return d;
+    }
+    if (++maneuver_wait_ > p_.maneuver_start_timeout_steps) {
+      set_mode(Mode::kBalancing, Reason::kManeuverAborted, "sit-down did not start within %d steps",
+               p_.maneuver_start_timeout_steps);
+    }
+    if (balance(c, d)) d.phase = r.phase;
+    return d;
+  }
+  if (!going || r.phase == RecoveryPhase::kDone) {
+    set_mode(Mode::kResting, Reason::kManeuverDone, "sat down");
+    return d;
+  }
+  maneuver_started_ = true;
+  d.phase = r.phase;
+  take_recovery(d, r);
+  return d;
+}
+
+void Supervisor::update_setpoint(const data::StateEstimate* e, std::int64_t stamp) noexcept {
   const Mode m = report_.mode;
   const bool moving = m == Mode::kBalancing || m == Mode::kJumping;
   const bool fresh = have_operator_ && steps_since_operator_ <= p_.operator_stale_steps;
   const double dt = p_.period_s;
-  sp_.stamp_ns = stamp;
+  sp_.header.stamp_ns = stamp;
   sp_.enabled = enabled_;
-  sp_.source = fresh ? kSourceOperator : kSourceNone;
+  sp_.source = fresh ? data::SetpointSource::kOperator : data::SetpointSource::kNone;
   const double h_target =
       have_h_ref_ ? std::clamp(op_.h_m, p_.height_min_m, p_.height_max_m) : p_.height_default_m;
   if (!moving) {
@@ -771,29 +874,34 @@ void Supervisor::update_setpoint(const Estimate* e, std::int64_t stamp) noexcept
 
 // ---- outputs ----
 
-void Supervisor::emit(std::int64_t stamp, const Targets& cmd_in) noexcept {
-  out_.command = cmd_in;
-  if (!targets_finite(out_.command)) {
+void Supervisor::emit(std::int64_t stamp, const data::ActuatorTargets& cmd_in) noexcept {
+  StepOutput step;
+  step.command.targets = cmd_in;
+  if (!targets_finite(step.command.targets)) {
     // Cannot happen with validated proposals and parameters; if it does, the command is not sent.
-    fill_safe(out_.command);
+    fill_safe(step.command.targets);
     set_mode(Mode::kFault, Reason::kProposalInvalid, "non-finite command at step %lld",
              static_cast<long long>(stamp));
     report_.wheel_owner = report_.hip_owner = Controller::kSupervisor;
   }
-  out_.stamp_ns = stamp;
-  out_.mode = report_.mode;
-  out_.setpoint = sp_;
+  step.command.header.stamp_ns = stamp;
+  step.command.mode = data::to_underlying(report_.mode);
+  step.setpoint = sp_;
   last_answered_ = stamp;
   ++counters_.answered_steps;
-  sink_.on_step(out_);
+  if (Publication* p = out_.add(Publication::Kind::kStep)) p->step = step;
   if (mode_dirty_ || ++steps_since_mode_ >= p_.mode_publish_period_steps) {
-    report_.stamp_ns = stamp;
-    report_.rejected_proposals = counters_.rejected_proposals;
-    report_.safety_trips = counters_.safety_trips;
-    sink_.on_mode(report_);
+    report_.header.stamp_ns = stamp;
+    publish_mode();
     steps_since_mode_ = 0;
     mode_dirty_ = false;
   }
+}
+
+void Supervisor::publish_mode() noexcept {
+  report_.rejected_proposals = counters_.rejected_proposals;
+  report_.safety_trips = counters_.safety_trips;
+  if (Publication* p = out_.add(Publication::Kind::kMode)) p->mode = report_;
 }
 
 void Supervisor::set_mode(Mode m, Reason r, const char* fmt, ...) noexcept {
@@ -806,21 +914,18 @@ void Supervisor::set_mode(Mode m, Reason r, const char* fmt, ...) noexcept {
   va_start(args, fmt);
   std::vsnprintf(scratch_.data(), scratch_.size(), fmt, args);
   va_end(args);
-  std::snprintf(line_.data(), line_.size(), "mode %s -> %s: %s", mode_name(report_.mode),
-                mode_name(m), scratch_.data());
-  report_.detail = scratch_;
+  if (Output::Line* line = out_.add_line()) {
+    std::snprintf(line->data(), line->size(), "mode %s -> %s: %s",
+                  ModeName(report_.mode).text.data(), ModeName(m).text.data(), scratch_.data());
+  }
+  report_.detail = std::string_view(scratch_.data());
   report_.mode = m;
   report_.reason = r;
   maneuver_started_ = false;
   maneuver_wait_ = 0;
   logged_ = 0;
   mode_dirty_ = true;
-  sink_.on_log(line_.data());
-  if (!in_decision_) {
-    report_.rejected_proposals = counters_.rejected_proposals;
-    report_.safety_trips = counters_.safety_trips;
-    sink_.on_mode(report_);
-  }
+  if (!in_decision_) publish_mode();
 }
 
 void Supervisor::event_once(int kind, const char* fmt, ...) noexcept {
@@ -829,33 +934,36 @@ void Supervisor::event_once(int kind, const char* fmt, ...) noexcept {
   logged_ |= bit;
   std::va_list args;
   va_start(args, fmt);
-  std::vsnprintf(report_.detail.data(), report_.detail.size(), fmt, args);
+  std::vsnprintf(scratch_.data(), scratch_.size(), fmt, args);
   va_end(args);
-  sink_.on_log(report_.detail.data());
+  report_.detail = std::string_view(scratch_.data());
+  if (Output::Line* line = out_.add_line()) {
+    std::snprintf(line->data(), line->size(), "%s", scratch_.data());
+  }
   report_.rejected_proposals = counters_.rejected_proposals;
   report_.safety_trips = counters_.safety_trips;
   if (in_decision_) {
     mode_dirty_ = true;
   } else {
-    sink_.on_mode(report_);
+    publish_mode();
   }
 }
 
-void Supervisor::fill_safe(Targets& t) const noexcept {
-  t = Targets{};
+void Supervisor::fill_safe(data::ActuatorTargets& t) const noexcept {
+  t = data::ActuatorTargets{};
   if (p_.safe_wheel_damping) {
-    t.wheel_mode = kWheelDamping;
+    t.wheel_mode = WheelMode::kDamping;
     t.wheel_damping_nm_s_rad = p_.safe_wheel_damping_nm_s_rad;
   } else {
-    t.wheel_mode = kWheelTorque;
+    t.wheel_mode = WheelMode::kTorque;
   }
   for (int i = 0; i < 2; ++i) {
-    t.hip_mode[i] = kHipDamping;
+    t.hip_mode[i] = HipMode::kDamping;
     t.hip_kd_nm_s_rad[i] = p_.safe_hip_damping_nm_s_rad;
   }
 }
 
-void Supervisor::fill_hold(Targets& t, const Estimate& e) noexcept {
+void Supervisor::fill_hold(data::ActuatorTargets& t, const data::StateEstimate& e) noexcept {
   if (!holding_) {
     for (int i = 0; i < 2; ++i) {
       hold_q_[i] = std::clamp(e.hip_position_rad[i], p_.hip_angle_min_rad, p_.hip_angle_max_rad);
@@ -864,7 +972,7 @@ void Supervisor::fill_hold(Targets& t, const Estimate& e) noexcept {
   }
   held_this_step_ = true;
   for (int i = 0; i < 2; ++i) {
-    t.hip_mode[i] = kHipImpedance;
+    t.hip_mode[i] = HipMode::kImpedance;
     t.hip_position_rad[i] = hold_q_[i];
     t.hip_velocity_rad_s[i] = 0;
     t.hip_torque_ff_nm[i] = 0;
@@ -873,19 +981,27 @@ void Supervisor::fill_hold(Targets& t, const Estimate& e) noexcept {
   }
 }
 
-void Supervisor::take_wheels(Targets& t, const Proposal& p) noexcept {
+void Supervisor::take_wheels(data::ActuatorTargets& t, const data::ControlProposal& p) noexcept {
   t.wheel_mode = p.targets.wheel_mode;
   t.wheel_torque_nm = p.targets.wheel_torque_nm;
   t.wheel_damping_nm_s_rad = p.targets.wheel_damping_nm_s_rad;
 }
 
-void Supervisor::take_hips(Targets& t, const Proposal& p) noexcept {
+void Supervisor::take_hips(data::ActuatorTargets& t, const data::ControlProposal& p) noexcept {
   t.hip_mode = p.targets.hip_mode;
   t.hip_position_rad = p.targets.hip_position_rad;
   t.hip_velocity_rad_s = p.targets.hip_velocity_rad_s;
   t.hip_torque_ff_nm = p.targets.hip_torque_ff_nm;
   t.hip_kp_nm_rad = p.targets.hip_kp_nm_rad;
   t.hip_kd_nm_s_rad = p.targets.hip_kd_nm_s_rad;
+}
+
+data::ActuatorCommand Supervisor::shutdown_command() const noexcept {
+  data::ActuatorCommand c;
+  c.header.stamp_ns = last_answered_ + 1;
+  fill_safe(c.targets);
+  c.mode = data::to_underlying(Mode::kSafeStop);
+  return c;
 }
 
 }  // namespace ascento::supervisor

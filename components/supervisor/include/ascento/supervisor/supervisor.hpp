@@ -1,9 +1,14 @@
 // The supervisor core: the robot's mode manager and the only source of actuator commands.
 //
 // Event-driven and pure: the node feeds it every input as it arrives (estimates, proposals,
-// operator commands, heartbeats, clock ticks, wall-clock time-outs) and the core calls its Sink
-// with what to publish. No DDS, no threads, no clock of its own: stamps come with the inputs.
-// After construction no method throws or allocates.
+// operator commands, heartbeats, clock ticks, wall-clock time-outs) and each input returns the
+// Output it produced: the answered steps (actuator_command and setpoint), the robot_mode
+// reports and the lines to log, in order. No DDS, no threads, no clock of its own: stamps come
+// with the inputs. After construction no method throws or allocates.
+//
+// robot_mode is published on a mode change, on a first-of-its-kind rejection, and every
+// mode_publish_period_steps answered steps; a change decided in a step goes out after that
+// step's command, one outside a step (a refused input) at once.
 //
 // Fusion (ARCHITECTURE.md, "Time and the lockstep simulation"): step k is decided from the
 // estimate stamped k and the proposals stamped k alone, once the estimate and the proposal of
@@ -36,23 +41,13 @@
 #include <array>
 #include <cstdint>
 
+#include "ascento/data/estimate.hpp"
+#include "ascento/data/operator.hpp"
+#include "ascento/data/system.hpp"
 #include "ascento/supervisor/supervisor_params.hpp"
 #include "ascento/supervisor/types.hpp"
 
 namespace ascento::supervisor {
-
-// Where the core's outputs go (the node publishes them; tests record them).
-class Sink {
- public:
-  virtual ~Sink() = default;
-  // One per answered step, in stamp order: actuator_command and setpoint.
-  virtual void on_step(const StepOutput& out) = 0;
-  // robot_mode: on a mode change, on a first-of-its-kind rejection, and every
-  // mode_publish_period_steps answered steps.
-  virtual void on_mode(const ModeReport& report) = 0;
-  // A line to log (mode changes and first rejections: never every cycle).
-  virtual void on_log(const char* line) = 0;
-};
 
 // Counters of what the core refused or missed, since construction.
 struct SupervisorCounters {
@@ -68,39 +63,51 @@ struct SupervisorCounters {
 class Supervisor {
  public:
   // `params` as validated by load_supervisor_params; `idl_hash` this build's IDL hash.
-  Supervisor(const SupervisorParams& params, std::uint64_t idl_hash, Sink& sink);
+  Supervisor(const SupervisorParams& params, std::uint64_t idl_hash);
 
-  // A heartbeat of `source_id` announcing `idl_hash`. The latest one per source counts; inputs
-  // from a source without a heartbeat yet are accepted (up to 64 sources are remembered).
-  // `request` is the node's NODE_REQUEST_* (held while its condition lasts, cleared by a later
-  // heartbeat with NODE_REQUEST_NONE) and `reason` its text: a sit-down request takes a
-  // balancing robot to a controlled sit-down (a jump finishes first) and refuses stand-ups; a
-  // safe-stop request stops from any mode.
-  void on_heartbeat(std::uint32_t source_id, std::uint64_t idl_hash,
-                    std::uint8_t request = kNodeRequestNone, const char* reason = "") noexcept;
-  void on_operator(const OperatorInput& cmd) noexcept;
-  void on_proposal(Slot slot, const Proposal& p) noexcept;
-  void on_estimate(const Estimate& e) noexcept;
+  // Every input returns what it produced. The reference is to the core's own buffer: valid
+  // until the next input.
+
+  // A heartbeat of header.source_id announcing idl_hash. The latest one per source counts;
+  // inputs from a source without a heartbeat yet are accepted (up to 64 sources are remembered).
+  // `request` is held while its condition lasts (cleared by a later heartbeat with
+  // NodeRequest::kNone), `request_reason` its text: a sit-down request takes a balancing robot
+  // to a controlled sit-down (a jump finishes first) and refuses stand-ups; a safe-stop request,
+  // or a value the IDL does not name, stops from any mode.
+  const Output& on_heartbeat(const data::Heartbeat& hb) noexcept;
+  // Refused (counted) if non-finite, with a request the IDL does not name, or from a peer with
+  // another IDL hash. h_m <= 0 is "no height request".
+  const Output& on_operator(const data::OperatorCommand& cmd) noexcept;
+  // The proposal on `slot`'s topic; header.stamp_ns is the estimate it answers. Refused
+  // (counted) if its controller is not the slot's, any enum or phase is one the IDL does not
+  // name, or a value is non-finite or out of range.
+  const Output& on_proposal(Slot slot, const data::ControlProposal& p) noexcept;
+  // Opens the step header.stamp_ns. Read: theta, theta_dot, v, omega, h, roll, hip positions
+  // and velocities, resting_position and status (EstimateStatus::kInitializing).
+  const Output& on_estimate(const data::StateEstimate& e) noexcept;
   // A clock tick of the simulator (Clock topic): a step has started at `stamp_ns`.
-  void on_clock(std::int64_t stamp_ns) noexcept;
+  const Output& on_clock(std::int64_t stamp_ns) noexcept;
   // The node's wall-clock bound ran out (or the Deadline QoS fired) while waiting for a step or
   // for any estimate; `now_ns` stamps a safe command when no step is open.
-  void on_wall_timeout(std::int64_t now_ns) noexcept;
+  const Output& on_wall_timeout(std::int64_t now_ns) noexcept;
 
   // True while a step is open: an estimate waits for proposals, or a clock tick for its estimate.
   bool waiting() const noexcept { return has_pending_ || tick_open_; }
   bool has_estimate() const noexcept { return ever_estimate_; }
-  Mode mode() const noexcept { return report_.mode; }
-  const ModeReport& report() const noexcept { return report_; }
+  data::Mode mode() const noexcept { return report_.mode; }
+  const data::RobotMode& report() const noexcept { return report_; }
   const SupervisorCounters& counters() const noexcept { return counters_; }
   std::int64_t last_answered_ns() const noexcept { return last_answered_; }
+  // The last word to the drives on shutdown: the safe command in SAFE_STOP, stamped 1 ns after
+  // the last answered step.
+  data::ActuatorCommand shutdown_command() const noexcept;
 
  private:
   enum class SlotState : std::uint8_t { kAbsent, kValid, kInvalid, kStale };
   struct Entry {
     std::int64_t stamp_ns = -1;
     bool valid = false;
-    Proposal p;
+    data::ControlProposal p;
   };
   static constexpr int kRing = 8;
   struct SlotData {
@@ -113,42 +120,87 @@ class Supervisor {
   };
   struct StepView {
     std::array<SlotState, kNumSlots> state{};
-    std::array<const Proposal*, kNumSlots> p{};
+    std::array<const data::ControlProposal*, kNumSlots> p{};
   };
   struct HashEntry {
     std::uint32_t source = 0;
     std::uint64_t hash = 0;
-    std::uint8_t request = 0;
-    std::array<char, 64> reason{};
+    data::NodeRequest request = data::NodeRequest::kNone;
+    data::BoundedString<63> reason;  // Heartbeat.request_reason as the mode detail quotes it
   };
   // The strongest request held by any node (safe stop over sit-down); its entry or nullptr.
   const HashEntry* node_request() const noexcept;
 
   bool idl_ok(std::uint32_t source) const noexcept;
-  bool validate(Slot slot, const Proposal& p, char* why, std::size_t n) const noexcept;
+  bool validate(Slot slot, const data::ControlProposal& p, char* why, std::size_t n) const noexcept;
   const Entry* find(int slot, std::int64_t stamp) const noexcept;
   void try_decide() noexcept;
   void decide() noexcept;
   void answer_without_estimate(std::int64_t stamp, const char* why) noexcept;
-  void run_modes(const Estimate& e, const StepView& v, Targets& cmd) noexcept;
-  void update_setpoint(const Estimate* e, std::int64_t stamp) noexcept;
+  // Modes (supervisor.hpp's diagram): one handler per mode decides step k's command, owners
+  // and phase, and changes the mode with set_mode.
+  // What every handler reads of step k.
+  struct StepContext {
+    const data::StateEstimate& e;
+    const StepView& v;
+    data::Request request;             // the operator's one-shot request (kNone if none)
+    bool tilt_ok;                      // tilt and roll within the safety limits
+    bool upright;                      // upright enough to balance, not resting, initialised
+    const data::ControlProposal* lqr;  // the LQR's step-k proposal, nullptr if none
+    bool lqr_ready;                    // valid, active and asking for the wheels
+    const HashEntry* node_req;         // the strongest node request held, nullptr if none
+    bool valid(int slot) const noexcept { return v.state[slot] == SlotState::kValid; }
+  };
+  // What a handler decided.
+  struct ModeStep {
+    data::ActuatorTargets cmd;
+    data::Controller wheel_owner = data::Controller::kSupervisor;
+    data::Controller hip_owner = data::Controller::kSupervisor;
+    std::uint8_t phase = 0;  // of the active maneuver, 0 outside one
+    bool chain = false;      // the mode changed: the new mode's handler decides this step
+  };
+  void run_modes(const data::StateEstimate& e, const StepView& v,
+                 data::ActuatorTargets& cmd) noexcept;
+  ModeStep run_mode(const StepContext& c) noexcept;
+  void finish_step(const data::StateEstimate& e, ModeStep& d) noexcept;
+  ModeStep startup_step(const StepContext& c) noexcept;
+  ModeStep resting_step(const StepContext& c) noexcept;
+  ModeStep standing_up_step(const StepContext& c) noexcept;
+  ModeStep balancing_step(const StepContext& c) noexcept;
+  ModeStep jumping_step(const StepContext& c) noexcept;
+  ModeStep sitting_down_step(const StepContext& c) noexcept;
+  ModeStep safe_stop_step() noexcept;
+  // Starting or resting: balancing once upright and enabled with the LQR ready, else safe.
+  ModeStep settle(const StepContext& c) noexcept;
+  // The controller modes' common exits: a disable, or a tilt beyond the limits while balancing
+  // or jumping, lead to SAFE_STOP (true).
+  bool stopped(const StepContext& c) noexcept;
+  // The LQR balancing: its wheels, its hips if it asks for them, else the supervisor's hold.
+  // False (and SAFE_STOP) if the LQR is not ready.
+  bool balance(const StepContext& c, ModeStep& d) noexcept;
+  // The recovery controller's wheels and hips, as far as it asks for them.
+  static void take_recovery(ModeStep& d, const data::ControlProposal& r) noexcept;
+  void refuse(const char* what) noexcept;
+  ModeStep safe_step() const noexcept;
+  ModeStep chain() const noexcept;
+  void update_setpoint(const data::StateEstimate* e, std::int64_t stamp) noexcept;
   void take_request() noexcept;
-  void set_mode(Mode m, Reason r, const char* fmt, ...) noexcept;
-  void emit(std::int64_t stamp, const Targets& cmd) noexcept;
+  void set_mode(data::Mode m, data::Reason r, const char* fmt, ...) noexcept;
+  void emit(std::int64_t stamp, const data::ActuatorTargets& cmd) noexcept;
   void event_once(int kind, const char* fmt, ...) noexcept;
-  void fill_safe(Targets& t) const noexcept;
+  void publish_mode() noexcept;
+  void fill_safe(data::ActuatorTargets& t) const noexcept;
   // Hips at a latched angle: taken from the estimate when a hold starts, kept while it lasts
   // (every step that calls fill_hold), so the legs do not creep under load.
-  void fill_hold(Targets& t, const Estimate& e) noexcept;
-  static void take_wheels(Targets& t, const Proposal& p) noexcept;
-  static void take_hips(Targets& t, const Proposal& p) noexcept;
+  void fill_hold(data::ActuatorTargets& t, const data::StateEstimate& e) noexcept;
+  static void take_wheels(data::ActuatorTargets& t, const data::ControlProposal& p) noexcept;
+  static void take_hips(data::ActuatorTargets& t, const data::ControlProposal& p) noexcept;
   bool slot_fault(const StepView& v, int slot, const char* what) noexcept;
 
   SupervisorParams p_;
   std::uint64_t idl_hash_;
-  Sink& sink_;
   SupervisorCounters counters_;
-  ModeReport report_;
+  data::RobotMode report_;
 
   std::array<SlotData, kNumSlots> slots_{};
   std::array<HashEntry, 64> hashes_{};
@@ -158,7 +210,7 @@ class Supervisor {
   int num_hashes_ = 0;
 
   bool has_pending_ = false;
-  Estimate pending_;
+  data::StateEstimate pending_;
   bool ever_estimate_ = false;
   std::int64_t last_estimate_stamp_ = -1;
   std::int64_t last_answered_ = -1;
@@ -172,10 +224,10 @@ class Supervisor {
   bool need_disable_ = false;  // SAFE_STOP is left after a disable then an enable
   bool have_operator_ = false;
   int steps_since_operator_ = 0;
-  OperatorInput op_;
+  data::OperatorCommand op_;
   std::uint32_t last_request_id_ = 0;
   bool request_seen_ = false;
-  std::uint8_t request_ = kRequestNone;  // pending one-shot request
+  data::Request request_ = data::Request::kNone;  // pending one-shot request
   bool refused_operator_logged_ = false;
 
   // Maneuver bookkeeping.
@@ -183,16 +235,15 @@ class Supervisor {
   int maneuver_wait_ = 0;
 
   // Setpoint state (rate-limited references).
-  SetpointOut sp_;
+  data::Setpoint sp_;
   bool have_h_ref_ = false;
 
   int steps_since_mode_ = 0;
   bool mode_dirty_ = true;  // publish robot_mode with the next answered step
   bool in_decision_ = false;
-  std::array<char, kDetailSize + 1> scratch_{};
+  std::array<char, decltype(data::RobotMode::detail)::kCapacity + 1> scratch_{};
   std::uint64_t logged_ = 0;  // event kinds logged since the last mode change
-  StepOutput out_;
-  std::array<char, 160> line_{};
+  Output out_;                // of the input being handled
 };
 
 }  // namespace ascento::supervisor
