@@ -2,15 +2,11 @@
 # input synchronizer (exact stamp match for lockstep, latest-within-age for hardware) and the node.
 ascento_core_library(NAME ascento_estimator_core
   SOURCES src/estimator_params.cpp src/estimator.cpp src/synchronizer.cpp
-  LIBS ascento_model ascento_params)
+  LIBS ascento_model ascento_params ascento_data)
 
 add_library(estimator_node OBJECT node/estimator_node.cpp)
 target_link_libraries(estimator_node PUBLIC ascento_framework ascento_estimator_core)
 ascento_node_executable(NAME ascento_estimator NODES estimator_node)
-# The node's message mapping (node/estimator_msg.hpp), shared with replay tests: generated types only.
-add_library(ascento_estimator_msg INTERFACE)
-target_include_directories(ascento_estimator_msg INTERFACE node)
-target_link_libraries(ascento_estimator_msg INTERFACE ascento_estimator_core ascento_msgs)
 
 # Test helpers: synthetic truth and sensors from the pendulum model.
 set(estimator_test_defs ASCENTO_TEST_CONFIG_DIR="${ASCENTO_CONFIG_DIR}")

@@ -3,7 +3,7 @@
 ascento_core_library(NAME ascento_lqr_core
   SOURCES src/dare.cpp src/lqr_config.cpp src/gain_schedule.cpp src/lqr_controller.cpp
           src/height_controller.cpp src/reference_filter.cpp src/lqr_stage.cpp
-  LIBS ascento_model)
+  LIBS ascento_model ascento_data)
 
 # Design tool: A, B, Q, R, K and closed-loop eigenvalues per height as YAML.
 add_executable(ascento_lqr_design tools/lqr_design.cpp)
@@ -40,14 +40,10 @@ endif()
 # The node: state_estimate + setpoint in, ctrl/lqr out.
 add_library(lqr_node OBJECT node/lqr_node.cpp)
 target_link_libraries(lqr_node PUBLIC ascento_lqr_core ascento_framework)
-# The node's message mapping (node/lqr_msg.hpp), shared with replay tests: generated types only.
-add_library(ascento_lqr_msg INTERFACE)
-target_include_directories(ascento_lqr_msg INTERFACE node)
-target_link_libraries(ascento_lqr_msg INTERFACE ascento_lqr_core ascento_msgs)
 ascento_node_executable(NAME ascento_lqr NODES lqr_node)
 
 ascento_add_test(NAME lqr_node_test SOURCES test/lqr_node_test.cpp
-  LIBS ascento_lqr_core ascento_lqr_msg ascento_framework ascento_testing LABELS lqr DDS TIMEOUT 120)
+  LIBS ascento_lqr_core ascento_framework ascento_testing LABELS lqr DDS TIMEOUT 120)
 if(TARGET lqr_node_test)
   add_dependencies(lqr_node_test ascento_lqr)
 endif()

@@ -12,10 +12,9 @@
 #include "ascento/estimator/synchronizer.hpp"
 #include "ascento/lqr/lqr_stage.hpp"
 #include "ascento/model/leg_kinematics.hpp"
+#include "ascento/msg/convert.hpp"
 #include "ascento/record/cdr.hpp"
 #include "ascento/record/replay.hpp"
-#include "estimator_msg.hpp"
-#include "lqr_msg.hpp"
 
 namespace ascento::replay {
 namespace {
@@ -249,19 +248,21 @@ CoreReport replay_estimator(const Recording& r, const StackConfig& c) {
   estimator::Estimator core(c.robot, c.estimator);
   msg::StateEstimate out;
   const std::string type = "ascento::msg::StateEstimate";
+  // As the node: each sample converted from its wire form (what the framework hands the
+  // node's callback), the estimate's message part converted back (what its publisher writes).
   for (const auto& e : events) {
     estimator::Ready ready;
     if (e.topic == 0)
-      ready = sync.push_wheel(estimator::sample_of(r.wheel[e.index].msg));
+      ready = sync.push_wheel(msg::from_wire(r.wheel[e.index].msg));
     else if (e.topic == 1)
-      ready = sync.push_hip(estimator::sample_of(r.hip[e.index].msg));
+      ready = sync.push_hip(msg::from_wire(r.hip[e.index].msg));
     else
-      ready = sync.push_imu(estimator::sample_of(r.imu[e.index].msg));
+      ready = sync.push_imu(msg::from_wire(r.imu[e.index].msg));
     ++rep.inputs;
     for (int i = 0; i < ready.count; ++i) {
       const estimator::Estimate& est = core.update(ready.items[static_cast<std::size_t>(i)]);
       if (!est.valid) continue;  // the node publishes nothing for it
-      estimator::to_msg(est, out);
+      msg::to_wire(static_cast<const data::StateEstimate&>(est), out);
       check_output(rep, kEstimateTopic, type, *r.estimate_schema, r.estimate, out);
     }
   }
@@ -279,17 +280,15 @@ CoreReport replay_lqr(const Recording& r, const StackConfig& c) {
   for (const auto& e : r.estimate) {
     const std::int64_t t = stamp_of(e);
     while (next_setpoint < r.setpoint.size() && stamp_of(r.setpoint[next_setpoint]) < t) {
-      stage.set_setpoint(lqr::stage_setpoint_of(r.setpoint[next_setpoint++].msg));
+      stage.set_setpoint(msg::from_wire(r.setpoint[next_setpoint++].msg));
       ++rep.inputs;
     }
     while (next_mode < r.mode.size() && stamp_of(r.mode[next_mode]) < t) {
-      const msg::RobotMode& m = r.mode[next_mode++].msg;
-      stage.set_in_charge(lqr::lqr_in_charge(m.mode()));
-      stage.set_integral_mode(lqr::lqr_integral_mode(m.mode(), m.phase()));
+      stage.set_robot_mode(msg::from_wire(r.mode[next_mode++].msg));
       ++rep.inputs;
     }
     ++rep.inputs;
-    lqr::to_msg(stage.step(lqr::stage_estimate_of(e.msg)), out);
+    msg::to_wire(lqr::control_proposal(stage.step(msg::from_wire(e.msg))), out);
     check_output(rep, kLqrTopic, type, *r.proposal_schema, r.lqr, out);
   }
   check_all_replayed(rep, kLqrTopic, r.lqr);

@@ -11,33 +11,10 @@
 #include "ascento/estimator/synchronizer.hpp"
 #include "ascento/framework/registry.hpp"
 #include "ascento/model/robot_params.hpp"
-#include "ascento/msg/estimate.h"
-#include "ascento/msg/sensors.h"
-#include "estimator_msg.hpp"
+#include "ascento/topics.hpp"
 
 namespace ascento::estimator {
 namespace {
-
-// The core's constants are copies of the IDL's: keep them equal.
-static_assert(kStatusInitializing == msg::ESTIMATE_STATUS_INITIALIZING);
-static_assert(kStatusImuDropout == msg::ESTIMATE_STATUS_IMU_DROPOUT);
-static_assert(kStatusWheelDropout == msg::ESTIMATE_STATUS_WHEEL_DROPOUT);
-static_assert(kStatusHipDropout == msg::ESTIMATE_STATUS_HIP_DROPOUT);
-static_assert(kStatusWheelSlip == msg::ESTIMATE_STATUS_WHEEL_SLIP);
-static_assert(kStatusNoContact == msg::ESTIMATE_STATUS_NO_CONTACT);
-static_assert(kStatusInputRejected == msg::ESTIMATE_STATUS_INPUT_REJECTED);
-static_assert(kStatusDegraded == msg::ESTIMATE_STATUS_DEGRADED);
-static_assert(kImuGyroSaturated == msg::IMU_STATUS_GYRO_SATURATED);
-static_assert(kImuAccelSaturated == msg::IMU_STATUS_ACCEL_SATURATED);
-static_assert(kImuSampleMissed == msg::IMU_STATUS_SAMPLE_MISSED);
-static_assert(static_cast<int>(RestingPosition::kLaying) == msg::RESTING_LAYING);
-static_assert(static_cast<int>(RestingPosition::kSitting) == msg::RESTING_SITTING);
-static_assert(static_cast<int>(RestingPosition::kPlanking) == msg::RESTING_PLANKING);
-static_assert(static_cast<int>(RestingPosition::kSideways) == msg::RESTING_SIDEWAYS);
-static_assert(kCovTheta == msg::ESTIMATE_COV_THETA && kCovThetaDot == msg::ESTIMATE_COV_THETA_DOT &&
-              kCovV == msg::ESTIMATE_COV_V && kCovOmega == msg::ESTIMATE_COV_OMEGA &&
-              kCovH == msg::ESTIMATE_COV_H && kCovX == msg::ESTIMATE_COV_X &&
-              kCovY == msg::ESTIMATE_COV_Y && kCovGamma == msg::ESTIMATE_COV_GAMMA);
 
 class EstimatorNode final : public fw::Node {
  public:
@@ -59,16 +36,16 @@ class EstimatorNode final : public fw::Node {
         exact_wait_s_(p.estimator.sync.exact_wait_s),
         sync_(p.estimator.sync),
         core_(p.robot, p.estimator),
-        pub_(create_publisher<msg::StateEstimate>("state_estimate")) {
-    subscribe<msg::WheelState>("wheel_state",
-                               [this](const msg::WheelState& m, const fw::SampleMeta&) {
-                                 handle(sync_.push_wheel(sample_of(m)));
-                               });
-    subscribe<msg::HipState>("hip_state", [this](const msg::HipState& m, const fw::SampleMeta&) {
-      handle(sync_.push_hip(sample_of(m)));
+        pub_(create_publisher(topics::kStateEstimate)) {
+    subscribe(topics::kWheelState, [this](const data::WheelState& m, const fw::SampleMeta&) {
+      handle(sync_.push_wheel(m));
     });
-    subscribe<msg::Imu>(
-        "imu", [this](const msg::Imu& m, const fw::SampleMeta&) { handle(sync_.push_imu(sample_of(m))); },
+    subscribe(topics::kHipState, [this](const data::HipState& m, const fw::SampleMeta&) {
+      handle(sync_.push_hip(m));
+    });
+    subscribe(
+        topics::kImu,
+        [this](const data::Imu& m, const fw::SampleMeta&) { handle(sync_.push_imu(m)); },
         fw::SubscribeOptions::loop_driver());
   }
   ~EstimatorNode() override { stop_timer(); }
@@ -119,19 +96,20 @@ class EstimatorNode final : public fw::Node {
       }
       reported_rejected_ = e.rejected_inputs;
       if (!e.valid) continue;
-      const bool degraded = (e.status & kStatusDegraded) != 0;
+      const bool degraded = (e.status & data::EstimateStatus::kDegraded) != 0;
       if (degraded != was_degraded_) {
         std::fprintf(stderr, "[%s] estimate %s (status 0x%02x at stamp %lld)\n", name().c_str(),
                      degraded ? "degraded" : "recovered", e.status,
-                     static_cast<long long>(e.stamp_ns));
+                     static_cast<long long>(e.header.stamp_ns));
         was_degraded_ = degraded;
       }
       publish(e);
     }
   }
 
+  // The message part of the estimate; the publisher fills seq and source_id.
   void publish(const Estimate& e) {
-    to_msg(e, out_);
+    out_ = e;
     pub_.publish(out_);
   }
 
@@ -141,8 +119,8 @@ class EstimatorNode final : public fw::Node {
   std::thread timer_;
   Synchronizer sync_;
   Estimator core_;
-  fw::Publisher<msg::StateEstimate>& pub_;
-  msg::StateEstimate out_;
+  fw::Publisher<data::StateEstimate>& pub_;
+  data::StateEstimate out_;
   std::uint32_t reported_rejected_ = 0;
   bool was_degraded_ = false;
 };

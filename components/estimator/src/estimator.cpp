@@ -77,14 +77,15 @@ void Estimator::reset() noexcept {
   contact_ = true;
   load_ratio_ = 1;
   still_time_ = 0;
-  resting_ = RestingPosition::kNone;
+  resting_ = data::Resting::kNone;
   rejected_pending_ = false;
   rejected_ = rejected;
   out_ = Estimate{};
 }
 
-void Estimator::initialize(const ImuSample& imu) noexcept {
-  const Vector3 f(imu.accel_m_s2[0], imu.accel_m_s2[1], imu.accel_m_s2[2]);
+void Estimator::initialize(const data::Imu& imu) noexcept {
+  const Vector3 f(imu.linear_acceleration_m_s2[0], imu.linear_acceleration_m_s2[1],
+                  imu.linear_acceleration_m_s2[2]);
   const double g = robot_.gravity_m_s2;
   // The first specific force is the best tilt there is; if it is far from g (moving, falling),
   // start upright with a large uncertainty and let the filter find the tilt.
@@ -102,8 +103,8 @@ void Estimator::initialize(const ImuSample& imu) noexcept {
   w_ = 0;
   Pw_ = 1;
   kin_prev_ok_ = false;
-  init_stamp_ = imu.stamp_ns;
-  last_stamp_ = imu.stamp_ns;
+  init_stamp_ = imu.header.stamp_ns;
+  last_stamp_ = imu.header.stamp_ns;
   started_ = true;
 }
 
@@ -199,7 +200,7 @@ void Estimator::update_contact(bool hip_ok, double accel_norm, double dt) noexce
   if (!contact_ && contact_p_ > c.enter) contact_ = true;
 }
 
-bool Estimator::in_region(RestingPosition r, double theta, double roll, double h) const noexcept {
+bool Estimator::in_region(data::Resting r, double theta, double roll, double h) const noexcept {
   const auto& q = p_.resting;
   const double m = q.hysteresis_rad;
   const bool upright_roll = std::abs(roll) < q.sideways_roll_rad + m;
@@ -209,16 +210,16 @@ bool Estimator::in_region(RestingPosition r, double theta, double roll, double h
   const bool legs_short = h < q.laying_max_height_m + q.hysteresis_m;
   const bool legs_long = h > q.laying_max_height_m - q.hysteresis_m;
   switch (r) {
-    case RestingPosition::kSideways:
+    case data::Resting::kSideways:
       return std::abs(roll) > q.sideways_roll_rad - m;
-    case RestingPosition::kPlanking:
+    case data::Resting::kPlanking:
       return upright_roll && theta > q.planking_theta_rad - m;
-    case RestingPosition::kLaying:
+    case data::Resting::kLaying:
       return upright_roll && theta < q.laying_theta_rad + m && legs_short;
-    case RestingPosition::kSitting:
+    case data::Resting::kSitting:
       return upright_roll && theta < q.sitting_theta_rad + m &&
              (theta > q.laying_theta_rad - m || legs_long);
-    case RestingPosition::kNone:
+    case data::Resting::kNone:
       return true;
   }
   return false;
@@ -228,23 +229,23 @@ void Estimator::update_resting(double rate, double dt) noexcept {
   const auto& q = p_.resting;
   const double theta = out_.theta_rad, roll = out_.roll_rad;
   still_time_ = rate < q.still_rate_rad_s ? still_time_ + dt : 0.0;
-  if (resting_ != RestingPosition::kNone) {
+  if (resting_ != data::Resting::kNone) {
     if (rate > q.leave_rate_rad_s || !in_region(resting_, theta, roll, h_)) {
-      resting_ = RestingPosition::kNone;
+      resting_ = data::Resting::kNone;
     }
     return;
   }
-  RestingPosition candidate = RestingPosition::kNone;
+  data::Resting candidate = data::Resting::kNone;
   if (std::abs(roll) > q.sideways_roll_rad) {
-    candidate = RestingPosition::kSideways;
+    candidate = data::Resting::kSideways;
   } else if (theta > q.planking_theta_rad) {
-    candidate = RestingPosition::kPlanking;
+    candidate = data::Resting::kPlanking;
   } else if (theta < q.laying_theta_rad && h_ < q.laying_max_height_m) {
-    candidate = RestingPosition::kLaying;
+    candidate = data::Resting::kLaying;
   } else if (theta < q.sitting_theta_rad) {
-    candidate = RestingPosition::kSitting;
+    candidate = data::Resting::kSitting;
   }
-  if (candidate != RestingPosition::kNone && still_time_ >= q.dwell_s) resting_ = candidate;
+  if (candidate != data::Resting::kNone && still_time_ >= q.dwell_s) resting_ = candidate;
 }
 
 std::array<bool, 3> Estimator::clipped_axes(const Vector3& value, bool flagged, double range,
@@ -267,7 +268,7 @@ std::array<bool, 3> Estimator::clipped_axes(const Vector3& value, bool flagged, 
   return clipped;
 }
 
-double Estimator::substitute_pitch_rate(Vector3& gyro, const Vector3& f, const WheelSample& wh,
+double Estimator::substitute_pitch_rate(Vector3& gyro, const Vector3& f, const data::WheelState& wh,
                                         const Vector3& d, const Vector3& d_dot,
                                         double dt) const noexcept {
   // Rolling without slip ties the pitch rate to the IMU's horizontal velocity w:
@@ -313,17 +314,18 @@ const Estimate& Estimator::update(const FusedInput& in) noexcept {
     rejected_ += in.rejected;
     rejected_now = true;
   }
-  const ImuSample& imu = in.imu;
+  const data::Imu& imu = in.imu;
   const auto& lim = p_.limits;
 
-  const bool imu_ok = !imu.missing && all_finite(imu.gyro_rad_s) && all_finite(imu.accel_m_s2) &&
-                      max_abs(imu.gyro_rad_s) <= lim.gyro_max_rad_s &&
-                      max_abs(imu.accel_m_s2) <= lim.accel_max_m_s2;
+  const bool imu_ok = !in.imu_missing && all_finite(imu.angular_velocity_rad_s) &&
+                      all_finite(imu.linear_acceleration_m_s2) &&
+                      max_abs(imu.angular_velocity_rad_s) <= lim.gyro_max_rad_s &&
+                      max_abs(imu.linear_acceleration_m_s2) <= lim.accel_max_m_s2;
 
   // ---- time ----
   bool first = false;
   if (!started_) {
-    if (imu.missing) return e;  // nothing to predict from yet
+    if (in.imu_missing) return e;  // nothing to predict from yet
     if (!imu_ok) {
       ++rejected_;
       rejected_pending_ = true;
@@ -334,7 +336,7 @@ const Estimate& Estimator::update(const FusedInput& in) noexcept {
     first = true;
   }
   const auto max_gap_ns = static_cast<std::int64_t>(lim.max_gap_s * 1e9);
-  std::int64_t dt_ns = imu.stamp_ns - last_stamp_;
+  std::int64_t dt_ns = imu.header.stamp_ns - last_stamp_;
   if (first) {
     dt_ns = static_cast<std::int64_t>(p_.period_s * 1e9);  // nothing before it: one period
   } else if (dt_ns <= 0) {
@@ -346,11 +348,11 @@ const Estimate& Estimator::update(const FusedInput& in) noexcept {
   } else if (dt_ns > max_gap_ns) {
     // One sample far ahead is a corrupt stamp; a second one continuing from it means the stream
     // really resumed after a long silence: restart from there (keeping odometry and bias).
-    const bool resumes = gap_candidate_ && imu.stamp_ns > gap_candidate_stamp_ &&
-                         imu.stamp_ns - gap_candidate_stamp_ <= max_gap_ns && imu_ok;
+    const bool resumes = gap_candidate_ && imu.header.stamp_ns > gap_candidate_stamp_ &&
+                         imu.header.stamp_ns - gap_candidate_stamp_ <= max_gap_ns && imu_ok;
     if (!resumes) {
       gap_candidate_ = true;
-      gap_candidate_stamp_ = imu.stamp_ns;
+      gap_candidate_stamp_ = imu.header.stamp_ns;
       ++rejected_;
       rejected_pending_ = true;
       e.rejected_inputs = rejected_;
@@ -362,33 +364,37 @@ const Estimate& Estimator::update(const FusedInput& in) noexcept {
     bias_ = bias;
     P_.bottomRightCorner<3, 3>() = Pb;
     had_gap_ = true;
-    last_gap_stamp_ = imu.stamp_ns;
+    last_gap_stamp_ = imu.header.stamp_ns;
     dt_ns = static_cast<std::int64_t>(p_.period_s * 1e9);
   }
   gap_candidate_ = false;
   const double dt = static_cast<double>(dt_ns) * 1e-9;
-  last_stamp_ = imu.stamp_ns;
-  e.stamp_ns = imu.stamp_ns;
+  last_stamp_ = imu.header.stamp_ns;
+  e.header.stamp_ns = imu.header.stamp_ns;
 
-  if (dt > 1.5 * p_.period_s || (imu.status & kImuSampleMissed) || imu.missing) {
+  if (dt > 1.5 * p_.period_s || (imu.status & data::ImuStatus::kSampleMissed) || in.imu_missing) {
     had_gap_ = true;
-    last_gap_stamp_ = imu.stamp_ns;
+    last_gap_stamp_ = imu.header.stamp_ns;
   }
-  if (!imu_ok && !imu.missing) {
+  if (!imu_ok && !in.imu_missing) {
     ++rejected_;
     rejected_now = true;
   }
   // A malformed or missing sample is replaced by the last good rates; the accelerometer is not
   // used then.
   const Vector3 gyro_in =
-      imu_ok ? Vector3(imu.gyro_rad_s[0], imu.gyro_rad_s[1], imu.gyro_rad_s[2]) : last_gyro_;
-  const Vector3 f = imu_ok ? Vector3(imu.accel_m_s2[0], imu.accel_m_s2[1], imu.accel_m_s2[2])
-                           : Vector3(u_ * robot_.gravity_m_s2);
+      imu_ok ? Vector3(imu.angular_velocity_rad_s[0], imu.angular_velocity_rad_s[1],
+                       imu.angular_velocity_rad_s[2])
+             : last_gyro_;
+  const Vector3 f = imu_ok
+                        ? Vector3(imu.linear_acceleration_m_s2[0], imu.linear_acceleration_m_s2[1],
+                                  imu.linear_acceleration_m_s2[2])
+                        : Vector3(u_ * robot_.gravity_m_s2);
 
   // ---- legs ----
-  const HipSample& hip = in.hip;
+  const data::HipState& hip = in.hip;
   bool hip_ok = false;
-  if (in.has_hip && hip.online) {
+  if (in.has_hip && drives_online(hip.drive_state)) {
     hip_ok =
         all_finite(hip.position_rad) && all_finite(hip.velocity_rad_s) && all_finite(hip.torque_nm);
     for (double q : hip.position_rad) {
@@ -424,7 +430,7 @@ const Estimate& Estimator::update(const FusedInput& in) noexcept {
       e.hip_position_rad = hip.position_rad;
       e.hip_velocity_rad_s = hip.velocity_rad_s;
       e.hip_torque_nm = hip.torque_nm;
-      last_hip_stamp_ = imu.stamp_ns;
+      last_hip_stamp_ = imu.header.stamp_ns;
       hip_seen_ = true;
     } else {
       hip_ok = false;
@@ -438,9 +444,9 @@ const Estimate& Estimator::update(const FusedInput& in) noexcept {
   }
 
   // ---- wheels ----
-  const WheelSample& wh = in.wheel;
+  const data::WheelState& wh = in.wheel;
   bool wheel_ok = false;
-  if (in.has_wheel && wh.online) {
+  if (in.has_wheel && drives_online(wh.drive_state)) {
     wheel_ok = all_finite(wh.velocity_rad_s) && all_finite(wh.position_rad) &&
                max_abs(wh.velocity_rad_s) <= lim.wheel_speed_max_rad_s;
     if (!wheel_ok && in.wheel_new) {
@@ -450,7 +456,7 @@ const Estimate& Estimator::update(const FusedInput& in) noexcept {
   }
   if (wheel_ok) {
     e.wheel_velocity_rad_s = wh.velocity_rad_s;
-    last_wheel_stamp_ = imu.stamp_ns;
+    last_wheel_stamp_ = imu.header.stamp_ns;
     wheel_seen_ = true;
   }
 
@@ -477,11 +483,11 @@ const Estimate& Estimator::update(const FusedInput& in) noexcept {
   std::array<bool, 3> accel_clipped{};
   bool accel_clip = false;
   if (imu_ok) {
-    sat.clipped = clipped_axes(gyro_in, (imu.status & kImuGyroSaturated) != 0, sp.gyro_range_rad_s,
-                               sp.range_margin_rad_s);
+    sat.clipped = clipped_axes(gyro_in, (imu.status & data::ImuStatus::kGyroSaturated) != 0,
+                               sp.gyro_range_rad_s, sp.range_margin_rad_s);
     sat.any = sat.clipped[0] || sat.clipped[1] || sat.clipped[2];
-    accel_clipped = clipped_axes(f, (imu.status & kImuAccelSaturated) != 0, sp.accel_range_m_s2,
-                                 sp.accel_range_margin_m_s2);
+    accel_clipped = clipped_axes(f, (imu.status & data::ImuStatus::kAccelSaturated) != 0,
+                                 sp.accel_range_m_s2, sp.accel_range_margin_m_s2);
     accel_clip = accel_clipped[0] || accel_clipped[1] || accel_clipped[2];
   }
   Vector3 gyro = gyro_in;
@@ -684,27 +690,29 @@ const Estimate& Estimator::update(const FusedInput& in) noexcept {
   e.s_m = s_;
 
   Eigen::RowVector3d Jt(sag > 1e-9 ? -u_.z() / sag : 0.0, 0.0, sag > 1e-9 ? u_.x() / sag : 0.0);
-  e.covariance_diag[kCovTheta] = (Jt * P_.topLeftCorner<3, 3>() * Jt.transpose())(0, 0);
+  e.covariance_diag[data::EstimateCov::kTheta] =
+      (Jt * P_.topLeftCorner<3, 3>() * Jt.transpose())(0, 0);
   // Recovered from a clip once the tilt is as certain as DEGRADED asks.
   if (recovering_ && !(sat.any || accel_clip) &&
-      e.covariance_diag[kCovTheta] < p_.degraded_theta_sigma_rad * p_.degraded_theta_sigma_rad) {
+      e.covariance_diag[data::EstimateCov::kTheta] <
+          p_.degraded_theta_sigma_rad * p_.degraded_theta_sigma_rad) {
     recovering_ = false;
   }
-  e.covariance_diag[kCovThetaDot] = var_gyro + P_(4, 4);
+  e.covariance_diag[data::EstimateCov::kThetaDot] = var_gyro + P_(4, 4);
   if (sat.substituted[1]) {
-    e.covariance_diag[kCovThetaDot] = var_pitch_rate;
+    e.covariance_diag[data::EstimateCov::kThetaDot] = var_pitch_rate;
   } else if (sat.clipped[1]) {
     // Held at the clip: the true rate is beyond it by an unknown amount, taken as of the order
     // of the full scale itself.
-    e.covariance_diag[kCovThetaDot] =
+    e.covariance_diag[data::EstimateCov::kThetaDot] =
         p_.saturation.gyro_range_rad_s * p_.saturation.gyro_range_rad_s;
   }
-  e.covariance_diag[kCovV] = var_v;
-  e.covariance_diag[kCovOmega] = var_omega;
-  e.covariance_diag[kCovH] = var_h_;
-  e.covariance_diag[kCovX] = P_odo_(0, 0);
-  e.covariance_diag[kCovY] = P_odo_(1, 1);
-  e.covariance_diag[kCovGamma] = P_odo_(2, 2);
+  e.covariance_diag[data::EstimateCov::kV] = var_v;
+  e.covariance_diag[data::EstimateCov::kOmega] = var_omega;
+  e.covariance_diag[data::EstimateCov::kH] = var_h_;
+  e.covariance_diag[data::EstimateCov::kX] = P_odo_(0, 0);
+  e.covariance_diag[data::EstimateCov::kY] = P_odo_(1, 1);
+  e.covariance_diag[data::EstimateCov::kGamma] = P_odo_(2, 2);
   e.contact_probability = contact_p_;
   e.ground_contact = contact_;
   e.gyro_bias_rad_s = {bias_.x(), bias_.y(), bias_.z()};
@@ -715,20 +723,23 @@ const Estimate& Estimator::update(const FusedInput& in) noexcept {
   // ---- status ----
   std::uint16_t st = 0;
   const auto ns = [](double s) { return static_cast<std::int64_t>(s * 1e9); };
-  if (imu.stamp_ns - init_stamp_ < ns(p_.initializing_s)) st |= kStatusInitializing;
-  const bool imu_gap = had_gap_ && imu.stamp_ns - last_gap_stamp_ < ns(p_.dropout_hold_s);
-  if (imu_gap || !imu_ok) st |= kStatusImuDropout;
-  if (!wheel_ok) st |= kStatusWheelDropout;
-  if (!hip_ok) st |= kStatusHipDropout;
-  if (slip) st |= kStatusWheelSlip;
-  if (!contact_) st |= kStatusNoContact;
-  if (rejected_now) st |= kStatusInputRejected;
+  if (imu.header.stamp_ns - init_stamp_ < ns(p_.initializing_s))
+    st |= data::EstimateStatus::kInitializing;
+  const bool imu_gap = had_gap_ && imu.header.stamp_ns - last_gap_stamp_ < ns(p_.dropout_hold_s);
+  if (imu_gap || !imu_ok) st |= data::EstimateStatus::kImuDropout;
+  if (!wheel_ok) st |= data::EstimateStatus::kWheelDropout;
+  if (!hip_ok) st |= data::EstimateStatus::kHipDropout;
+  if (slip) st |= data::EstimateStatus::kWheelSlip;
+  if (!contact_) st |= data::EstimateStatus::kNoContact;
+  if (rejected_now) st |= data::EstimateStatus::kInputRejected;
   const bool wheel_stale =
-      !wheel_seen_ || imu.stamp_ns - last_wheel_stamp_ > ns(p_.input_timeout_s);
-  const bool hip_stale = !hip_seen_ || imu.stamp_ns - last_hip_stamp_ > ns(p_.input_timeout_s);
+      !wheel_seen_ || imu.header.stamp_ns - last_wheel_stamp_ > ns(p_.input_timeout_s);
+  const bool hip_stale =
+      !hip_seen_ || imu.header.stamp_ns - last_hip_stamp_ > ns(p_.input_timeout_s);
   if (imu_gap || !imu_ok || wheel_stale || hip_stale ||
-      e.covariance_diag[kCovTheta] > p_.degraded_theta_sigma_rad * p_.degraded_theta_sigma_rad) {
-    st |= kStatusDegraded;
+      e.covariance_diag[data::EstimateCov::kTheta] >
+          p_.degraded_theta_sigma_rad * p_.degraded_theta_sigma_rad) {
+    st |= data::EstimateStatus::kDegraded;
   }
 
   // Nothing non-finite leaves: should the filter ever break, start it again from this sample.
@@ -740,12 +751,12 @@ const Estimate& Estimator::update(const FusedInput& in) noexcept {
     const auto rejected = rejected_;
     reset();
     rejected_ = rejected;
-    ImuSample safe = imu;
-    safe.accel_m_s2 = {0, 0, robot_.gravity_m_s2};
+    data::Imu safe = imu;
+    safe.linear_acceleration_m_s2 = {0, 0, robot_.gravity_m_s2};
     initialize(safe);
-    out_.stamp_ns = imu.stamp_ns;
+    out_.header.stamp_ns = imu.header.stamp_ns;
     out_.theta_rad = 0;
-    st = kStatusInitializing | kStatusDegraded;
+    st = data::EstimateStatus::kInitializing | data::EstimateStatus::kDegraded;
   }
   e.status = st;
   e.rejected_inputs = rejected_;

@@ -15,15 +15,15 @@ void Synchronizer::RingBuffer<S>::push(const S& s) noexcept {
   items[(head + size) % kRing] = s;
   ++size;
   any = true;
-  newest = s.stamp_ns;
+  newest = s.header.stamp_ns;
 }
 
 template <class S>
 const S* Synchronizer::RingBuffer<S>::find(std::int64_t stamp) const noexcept {
   for (int i = size - 1; i >= 0; --i) {
     const S& s = items[(head + i) % kRing];
-    if (s.stamp_ns == stamp) return &s;
-    if (s.stamp_ns < stamp) return nullptr;  // stamps increase along the ring
+    if (s.header.stamp_ns == stamp) return &s;
+    if (s.header.stamp_ns < stamp) return nullptr;  // stamps increase along the ring
   }
   return nullptr;
 }
@@ -35,17 +35,18 @@ const S* Synchronizer::RingBuffer<S>::latest() const noexcept {
 
 Synchronizer::Synchronizer(const SyncParams& params) noexcept : params_(params) {}
 
-Ready Synchronizer::push_imu(const ImuSample& s) noexcept {
+Ready Synchronizer::push_imu(const data::Imu& s) noexcept {
   Ready out;
-  if (have_imu_ && s.stamp_ns <= last_imu_stamp_) {
+  if (have_imu_ && s.header.stamp_ns <= last_imu_stamp_) {
     ++rejected_since_;
     ++rejected_total_;
     return out;
   }
   have_imu_ = true;
-  last_imu_stamp_ = s.stamp_ns;
+  last_imu_stamp_ = s.header.stamp_ns;
   if (params_.match == MatchMode::kLatest) {
     pending_imu_ = s;
+    pending_missing_ = false;
     has_pending_ = true;
     emit(out);
     return out;
@@ -54,14 +55,15 @@ Ready Synchronizer::push_imu(const ImuSample& s) noexcept {
   // samples, if they ever come, come too late to be used in order.
   if (has_pending_) try_resolve(out, true);
   pending_imu_ = s;
+  pending_missing_ = false;
   has_pending_ = true;
   try_resolve(out, false);
   return out;
 }
 
-Ready Synchronizer::push_wheel(const WheelSample& s) noexcept {
+Ready Synchronizer::push_wheel(const data::WheelState& s) noexcept {
   Ready out;
-  if (wheels_.any && s.stamp_ns <= wheels_.newest) {
+  if (wheels_.any && s.header.stamp_ns <= wheels_.newest) {
     ++rejected_since_;
     ++rejected_total_;
     return out;
@@ -71,9 +73,9 @@ Ready Synchronizer::push_wheel(const WheelSample& s) noexcept {
   return out;
 }
 
-Ready Synchronizer::push_hip(const HipSample& s) noexcept {
+Ready Synchronizer::push_hip(const data::HipState& s) noexcept {
   Ready out;
-  if (hips_.any && s.stamp_ns <= hips_.newest) {
+  if (hips_.any && s.header.stamp_ns <= hips_.newest) {
     ++rejected_since_;
     ++rejected_total_;
     return out;
@@ -101,19 +103,19 @@ Ready Synchronizer::resolve_missing_imu() noexcept {
   Ready out;
   const std::int64_t s = orphan_stamp();
   if (s == 0) return out;
-  ImuSample missing;
-  missing.stamp_ns = s;
-  missing.missing = true;
+  data::Imu missing;
+  missing.header.stamp_ns = s;
   have_imu_ = true;
   last_imu_stamp_ = s;
   pending_imu_ = missing;
+  pending_missing_ = true;
   has_pending_ = true;
   emit(out);
   return out;
 }
 
 void Synchronizer::try_resolve(Ready& out, bool force) noexcept {
-  const std::int64_t k = pending_imu_.stamp_ns;
+  const std::int64_t k = pending_imu_.header.stamp_ns;
   // A topic is settled for step k when its sample k is here or a later stamp came (in order).
   const bool wheel_settled = wheels_.find(k) != nullptr || (wheels_.any && wheels_.newest > k);
   const bool hip_settled = hips_.find(k) != nullptr || (hips_.any && hips_.newest > k);
@@ -124,9 +126,10 @@ void Synchronizer::emit(Ready& out) noexcept {
   FusedInput& f = out.items[static_cast<std::size_t>(out.count++)];
   f = FusedInput{};
   f.imu = pending_imu_;
-  const std::int64_t k = pending_imu_.stamp_ns;
-  const WheelSample* w = nullptr;
-  const HipSample* h = nullptr;
+  f.imu_missing = pending_missing_;
+  const std::int64_t k = pending_imu_.header.stamp_ns;
+  const data::WheelState* w = nullptr;
+  const data::HipState* h = nullptr;
   if (params_.match == MatchMode::kExact) {
     w = wheels_.find(k);
     h = hips_.find(k);
@@ -134,20 +137,20 @@ void Synchronizer::emit(Ready& out) noexcept {
     const auto max_age = static_cast<std::int64_t>(params_.max_age_s * 1e9);
     w = wheels_.latest();
     h = hips_.latest();
-    if (w && std::llabs(k - w->stamp_ns) > max_age) w = nullptr;
-    if (h && std::llabs(k - h->stamp_ns) > max_age) h = nullptr;
+    if (w && std::llabs(k - w->header.stamp_ns) > max_age) w = nullptr;
+    if (h && std::llabs(k - h->header.stamp_ns) > max_age) h = nullptr;
   }
   if (w) {
     f.has_wheel = true;
     f.wheel = *w;
-    f.wheel_new = w->stamp_ns != last_used_wheel_;
-    last_used_wheel_ = w->stamp_ns;
+    f.wheel_new = w->header.stamp_ns != last_used_wheel_;
+    last_used_wheel_ = w->header.stamp_ns;
   }
   if (h) {
     f.has_hip = true;
     f.hip = *h;
-    f.hip_new = h->stamp_ns != last_used_hip_;
-    last_used_hip_ = h->stamp_ns;
+    f.hip_new = h->header.stamp_ns != last_used_hip_;
+    last_used_hip_ = h->header.stamp_ns;
   }
   f.rejected = rejected_since_;
   rejected_since_ = 0;

@@ -64,7 +64,7 @@ TEST_F(EstimatorTest, BalancingThetaErrorBelowHalfADegreeRms) {
   EXPECT_LT(e.theta_rms, 0.5 * kDeg);
   EXPECT_LT(e.v_rms, 0.05);
   EXPECT_LT(e.h_max, 0.005);
-  EXPECT_EQ(est.last().status & kStatusDegraded, 0);
+  EXPECT_EQ(est.last().status & data::EstimateStatus::kDegraded, 0);
 }
 
 TEST_F(EstimatorTest, DrivingThetaAndVelocityErrors) {
@@ -181,26 +181,28 @@ TEST_F(EstimatorTest, DropoutsAreFlaggedDegradeGracefullyAndRecover) {
     const auto& tr = steps[i].truth;
     if (wheel_gap) {
       ++wheel_steps;
-      wheel_flagged += (out.status & kStatusWheelDropout) != 0;
-      if (t > 3.03) degraded_in_gap += (out.status & kStatusDegraded) != 0;
+      wheel_flagged += (out.status & data::EstimateStatus::kWheelDropout) != 0;
+      if (t > 3.03) degraded_in_gap += (out.status & data::EstimateStatus::kDegraded) != 0;
       v_err_wheel_gap = std::max(v_err_wheel_gap, std::abs(out.v_m_s - tr.v));
     }
     if (hip_gap) {
       ++hip_steps;
-      hip_flagged += (out.status & kStatusHipDropout) != 0;
+      hip_flagged += (out.status & data::EstimateStatus::kHipDropout) != 0;
       EXPECT_NEAR(out.h_m, tr.h, 0.005);
     }
     if (in_window(t, 6.03, 6.031)) {
-      imu_gap_flagged = (out.status & kStatusImuDropout) && (out.status & kStatusDegraded);
+      imu_gap_flagged = (out.status & data::EstimateStatus::kImuDropout) &&
+                        (out.status & data::EstimateStatus::kDegraded);
     }
     if (in_window(t, 6.0, 6.5)) {
       theta_err_imu_gap =
           std::max(theta_err_imu_gap, std::abs(testing::wrap(out.theta_rad - tr.theta)));
     }
     if (in_window(t, 3.35, 4.0) || in_window(t, 5.25, 6.0) || t > 6.1) {
-      EXPECT_EQ(out.status &
-                    (kStatusWheelDropout | kStatusHipDropout | kStatusImuDropout | kStatusDegraded),
-                0)
+      EXPECT_EQ(
+          out.status & (data::EstimateStatus::kWheelDropout | data::EstimateStatus::kHipDropout |
+                        data::EstimateStatus::kImuDropout | data::EstimateStatus::kDegraded),
+          0)
           << "at t = " << t;
       v_err_after = std::max(v_err_after, std::abs(out.v_m_s - tr.v));
     }
@@ -228,22 +230,23 @@ TEST_F(EstimatorTest, StepsWithoutTheirImuSampleArePredictedFlaggedAndNotCounted
     FusedInput in = steps[i].in;
     const bool gap = t >= 2.0 && t < 2.02;
     if (gap) {
-      const std::int64_t stamp = in.imu.stamp_ns;
-      in.imu = ImuSample{};
-      in.imu.stamp_ns = stamp;
-      in.imu.missing = true;
+      const std::int64_t stamp = in.imu.header.stamp_ns;
+      in.imu = data::Imu{};
+      in.imu.header.stamp_ns = stamp;
+      in.imu_missing = true;
     }
     const auto& out = est.update(in);
     ASSERT_TRUE(out.valid && finite(out)) << "at t = " << t;
     if (gap) {
-      EXPECT_EQ(out.stamp_ns, in.imu.stamp_ns);
-      EXPECT_NE(out.status & kStatusImuDropout, 0) << "at t = " << t;
+      EXPECT_EQ(out.header.stamp_ns, in.imu.header.stamp_ns);
+      EXPECT_NE(out.status & data::EstimateStatus::kImuDropout, 0) << "at t = " << t;
     }
     if (t >= 2.0 && t < 2.5) {
-      theta_err = std::max(theta_err, std::abs(testing::wrap(out.theta_rad - steps[i].truth.theta)));
+      theta_err =
+          std::max(theta_err, std::abs(testing::wrap(out.theta_rad - steps[i].truth.theta)));
     }
     if (t > 2.1) {
-      EXPECT_EQ(out.status & kStatusImuDropout, 0) << "at t = " << t;
+      EXPECT_EQ(out.status & data::EstimateStatus::kImuDropout, 0) << "at t = " << t;
     }
   }
   EXPECT_EQ(est.last().rejected_inputs, 0u) << "a missing sample is not a malformed one";
@@ -268,12 +271,12 @@ TEST_F(EstimatorTest, FlightPhaseStopsOdometryAndIsDetected) {
     if (i == k0) {
       for (std::size_t j = 0; j < n_flight; ++j) {
         FusedInput f = ground[k0].in;
-        f.imu.stamp_ns += static_cast<std::int64_t>(j) * 1'000'000;
-        f.wheel.stamp_ns = f.hip.stamp_ns = f.imu.stamp_ns;
+        f.imu.header.stamp_ns += static_cast<std::int64_t>(j) * 1'000'000;
+        f.wheel.header.stamp_ns = f.hip.header.stamp_ns = f.imu.header.stamp_ns;
         // Ballistic: no torque on the body, so it keeps the pitch rate it took off with.
         for (int a = 0; a < 3; ++a) {
-          f.imu.gyro_rad_s[a] = (a == 1 ? thd0 : 0.0) + 0.003 * gauss(rng);
-          f.imu.accel_m_s2[a] = 0.05 * gauss(rng);
+          f.imu.angular_velocity_rad_s[a] = (a == 1 ? thd0 : 0.0) + 0.003 * gauss(rng);
+          f.imu.linear_acceleration_m_s2[a] = 0.05 * gauss(rng);
         }
         for (int w = 0; w < 2; ++w) {
           f.wheel.velocity_rad_s[w] = std::min(30.0, 10.0 + 0.2 * static_cast<double>(j));
@@ -281,7 +284,8 @@ TEST_F(EstimatorTest, FlightPhaseStopsOdometryAndIsDetected) {
         }
         const auto& out = est.update(f);
         ASSERT_TRUE(out.valid && finite(out));
-        if (detected_after < 0 && !out.ground_contact && (out.status & kStatusNoContact)) {
+        if (detected_after < 0 && !out.ground_contact &&
+            (out.status & data::EstimateStatus::kNoContact)) {
           detected_after = static_cast<int>(j);
         }
         if (j > 20) {
@@ -295,8 +299,8 @@ TEST_F(EstimatorTest, FlightPhaseStopsOdometryAndIsDetected) {
       shift = static_cast<std::int64_t>(n_flight) * 1'000'000;
     }
     FusedInput f = ground[i].in;
-    f.imu.stamp_ns += shift;
-    f.wheel.stamp_ns = f.hip.stamp_ns = f.imu.stamp_ns;
+    f.imu.header.stamp_ns += shift;
+    f.wheel.header.stamp_ns = f.hip.header.stamp_ns = f.imu.header.stamp_ns;
     const auto& out = est.update(f);
     ASSERT_TRUE(out.valid && finite(out));
     if (i >= k0) {
@@ -333,11 +337,11 @@ TEST_F(EstimatorTest, WheelSlipIsDetectedAndKeptOutOfTheVelocity) {
     if (one) in.wheel.velocity_rad_s[0] += 15.0;  // the left wheel spins alone
     const auto& out = est.update(in);
     ASSERT_TRUE(out.valid && finite(out));
-    if (both) slip_both += (out.status & kStatusWheelSlip) != 0;
-    if (one) slip_one += (out.status & kStatusWheelSlip) != 0;
+    if (both) slip_both += (out.status & data::EstimateStatus::kWheelSlip) != 0;
+    if (one) slip_one += (out.status & data::EstimateStatus::kWheelSlip) != 0;
     if (t > 1.0) v_err = std::max(v_err, std::abs(out.v_m_s - steps[i].truth.v));
     if ((t > 3.2 && t < 5.0) || t > 5.2) {
-      EXPECT_EQ(out.status & kStatusWheelSlip, 0) << t;
+      EXPECT_EQ(out.status & data::EstimateStatus::kWheelSlip, 0) << t;
     }
   }
   std::printf("slip: flagged %d/150 and %d/100 steps, max v error %.4f m/s\n", slip_both, slip_one,
@@ -350,23 +354,23 @@ TEST_F(EstimatorTest, WheelSlipIsDetectedAndKeptOutOfTheVelocity) {
 struct Pose {
   const char* name;
   double theta, roll;
-  RestingPosition expected;
+  data::Resting expected;
   bool legs_extended = false;
 };
 
 TEST_F(EstimatorTest, RestingPositionsFromStaticPoses) {
   const Pose poses[] = {
-      {"upright", 0.02, 0.0, RestingPosition::kNone},
-      {"leaning", -0.4, 0.1, RestingPosition::kNone},
-      {"sitting", -1.0, 0.0, RestingPosition::kSitting},
-      {"laying", -1.65, 0.05, RestingPosition::kLaying},
-      {"laying past the vertical", -2.2, 0.0, RestingPosition::kLaying},
+      {"upright", 0.02, 0.0, data::Resting::kNone},
+      {"leaning", -0.4, 0.1, data::Resting::kNone},
+      {"sitting", -1.0, 0.0, data::Resting::kSitting},
+      {"laying", -1.65, 0.05, data::Resting::kLaying},
+      {"laying past the vertical", -2.2, 0.0, data::Resting::kLaying},
       // Far back at nearly the laying tilt, but on the wheels: the legs are extended.
-      {"sitting far back on extended legs", -1.48, 0.0, RestingPosition::kSitting, true},
-      {"laying flat, legs retracted", -1.57, 0.0, RestingPosition::kLaying},
-      {"planking", 1.25, -0.05, RestingPosition::kPlanking},
-      {"sideways left", 0.3, 1.45, RestingPosition::kSideways},
-      {"sideways right", -0.5, -1.4, RestingPosition::kSideways},
+      {"sitting far back on extended legs", -1.48, 0.0, data::Resting::kSitting, true},
+      {"laying flat, legs retracted", -1.57, 0.0, data::Resting::kLaying},
+      {"planking", 1.25, -0.05, data::Resting::kPlanking},
+      {"sideways left", 0.3, 1.45, data::Resting::kSideways},
+      {"sideways right", -0.5, -1.4, data::Resting::kSideways},
   };
   SensorNoise n;
   n.gyro_bias_rad_s = {0.002, -0.002, 0.001};
@@ -377,13 +381,12 @@ TEST_F(EstimatorTest, RestingPositionsFromStaticPoses) {
     Estimator est(c.robot, c.estimator);
     std::mt19937_64 rng(9);
     for (int i = 0; i < 1500; ++i) {
-      const auto in =
-          testing::static_pose(c, p.theta, p.roll, 1'000'000'000 + i * 1'000'000LL, n, rng,
-                               p.legs_extended ? q_extended : std::nan(""));
+      const auto in = testing::static_pose(c, p.theta, p.roll, 1'000'000'000 + i * 1'000'000LL, n,
+                                           rng, p.legs_extended ? q_extended : std::nan(""));
       const auto& out = est.update(in);
       ASSERT_TRUE(out.valid && finite(out));
       if (i == 300) {
-        EXPECT_EQ(out.resting_position, RestingPosition::kNone)
+        EXPECT_EQ(out.resting_position, data::Resting::kNone)
             << p.name << ": before the dwell time";
       }
     }
@@ -407,30 +410,30 @@ TEST_F(EstimatorTest, RestingHasHysteresisAndEndsWithMotion) {
     for (int i = 0; i < steps; ++i) {
       theta += rate * 1e-3;
       auto in = testing::static_pose(c, theta, 0.0, stamp, n, rng);
-      in.imu.gyro_rad_s[1] += rate;
+      in.imu.angular_velocity_rad_s[1] += rate;
       stamp += 1'000'000;
       est.update(in);
     }
   };
   feed(0, 1000);
-  EXPECT_EQ(est.last().resting_position, RestingPosition::kSitting);
+  EXPECT_EQ(est.last().resting_position, data::Resting::kSitting);
   // Slowly up to 0.03 rad short of the band's edge: inside the hysteresis band, still sitting.
   const int in_band = static_cast<int>(std::lround((0.05 + band - 0.03) / 0.1 * 1000));
   feed(0.1, in_band);
   EXPECT_NEAR(est.last().theta_rad, bound + band - 0.03, 0.5 * kDeg);
-  EXPECT_EQ(est.last().resting_position, RestingPosition::kSitting);
+  EXPECT_EQ(est.last().resting_position, data::Resting::kSitting);
   feed(0.1, 1000);  // on by 0.1 rad: out of the band
-  EXPECT_EQ(est.last().resting_position, RestingPosition::kNone);
+  EXPECT_EQ(est.last().resting_position, data::Resting::kNone);
   theta = -1.0;
   Estimator est2(c.robot, c.estimator);
   for (int i = 0; i < 1000; ++i) {
     est2.update(testing::static_pose(c, theta, 0, stamp + i * 1'000'000LL, n, rng));
   }
-  EXPECT_EQ(est2.last().resting_position, RestingPosition::kSitting);
+  EXPECT_EQ(est2.last().resting_position, data::Resting::kSitting);
   // The stand-up starts: the body turns at 2 rad/s, no longer resting at once.
   auto in = testing::static_pose(c, theta, 0, stamp + 1000 * 1'000'000LL, n, rng);
-  in.imu.gyro_rad_s[1] = 2.0;
-  EXPECT_EQ(est2.update(in).resting_position, RestingPosition::kNone);
+  in.imu.angular_velocity_rad_s[1] = 2.0;
+  EXPECT_EQ(est2.update(in).resting_position, data::Resting::kNone);
 }
 
 TEST_F(EstimatorTest, MalformedInputIsRejectedCountedAndNeverPropagated) {
@@ -450,30 +453,40 @@ TEST_F(EstimatorTest, MalformedInputIsRejectedCountedAndNeverPropagated) {
   };
   // A NaN gyro and an infinite accelerometer: predicted from the last good rates, flagged.
   FusedInput in = steps[1000].in;
-  in.imu.gyro_rad_s[1] = nan;
+  in.imu.angular_velocity_rad_s[1] = nan;
   ++expected_rejected;
-  expect_flagged(est.update(in), kStatusInputRejected | kStatusImuDropout, "nan gyro");
+  expect_flagged(est.update(in),
+                 data::EstimateStatus::kInputRejected | data::EstimateStatus::kImuDropout,
+                 "nan gyro");
   in = steps[1001].in;
-  in.imu.accel_m_s2[2] = inf;
+  in.imu.linear_acceleration_m_s2[2] = inf;
   ++expected_rejected;
-  expect_flagged(est.update(in), kStatusInputRejected | kStatusImuDropout, "inf accel");
+  expect_flagged(est.update(in),
+                 data::EstimateStatus::kInputRejected | data::EstimateStatus::kImuDropout,
+                 "inf accel");
   in = steps[1002].in;
-  in.imu.gyro_rad_s[0] = 1e6;  // beyond any gyro's range
+  in.imu.angular_velocity_rad_s[0] = 1e6;  // beyond any gyro's range
   ++expected_rejected;
-  expect_flagged(est.update(in), kStatusInputRejected, "absurd rate");
+  expect_flagged(est.update(in), data::EstimateStatus::kInputRejected, "absurd rate");
   // Wheel and hip values.
   in = steps[1003].in;
   in.wheel.velocity_rad_s[1] = nan;
   ++expected_rejected;
-  expect_flagged(est.update(in), kStatusInputRejected | kStatusWheelDropout, "nan wheel");
+  expect_flagged(est.update(in),
+                 data::EstimateStatus::kInputRejected | data::EstimateStatus::kWheelDropout,
+                 "nan wheel");
   in = steps[1004].in;
   in.hip.position_rad[0] = 5.0;  // far outside the mechanical range
   ++expected_rejected;
-  expect_flagged(est.update(in), kStatusInputRejected | kStatusHipDropout, "hip out of range");
+  expect_flagged(est.update(in),
+                 data::EstimateStatus::kInputRejected | data::EstimateStatus::kHipDropout,
+                 "hip out of range");
   in = steps[1005].in;
   in.hip.torque_nm[1] = -inf;
   ++expected_rejected;
-  expect_flagged(est.update(in), kStatusInputRejected | kStatusHipDropout, "inf hip torque");
+  expect_flagged(est.update(in),
+                 data::EstimateStatus::kInputRejected | data::EstimateStatus::kHipDropout,
+                 "inf hip torque");
 
   // Time going backwards and a repeated stamp: no estimate at all.
   in = steps[1000].in;
@@ -484,12 +497,13 @@ TEST_F(EstimatorTest, MalformedInputIsRejectedCountedAndNeverPropagated) {
   EXPECT_FALSE(est.update(in).valid);
   EXPECT_EQ(est.rejected_inputs(), expected_rejected);
   // The next good sample carries the flag once, then it clears.
-  expect_flagged(est.update(steps[1006].in), kStatusInputRejected, "after backwards");
-  EXPECT_EQ(est.update(steps[1007].in).status & kStatusInputRejected, 0);
+  expect_flagged(est.update(steps[1006].in), data::EstimateStatus::kInputRejected,
+                 "after backwards");
+  EXPECT_EQ(est.update(steps[1007].in).status & data::EstimateStatus::kInputRejected, 0);
 
   // One stamp 100 s ahead is a corrupt stamp: rejected, and the stream goes on from before it.
   in = steps[1008].in;
-  in.imu.stamp_ns += 100'000'000'000LL;
+  in.imu.header.stamp_ns += 100'000'000'000LL;
   ++expected_rejected;
   EXPECT_FALSE(est.update(in).valid);
   for (std::size_t i = 1008; i < 1100; ++i) {
@@ -502,21 +516,21 @@ TEST_F(EstimatorTest, MalformedInputIsRejectedCountedAndNeverPropagated) {
 
   // A stream that really resumes 100 s later: the first sample is rejected, the second restarts.
   in = steps[1100].in;
-  in.imu.stamp_ns += 100'000'000'000LL;
+  in.imu.header.stamp_ns += 100'000'000'000LL;
   ++expected_rejected;
   EXPECT_FALSE(est.update(in).valid);
   in = steps[1101].in;
-  in.imu.stamp_ns += 100'000'000'000LL;
+  in.imu.header.stamp_ns += 100'000'000'000LL;
   const auto& restarted = est.update(in);
   EXPECT_TRUE(restarted.valid && finite(restarted));
-  EXPECT_TRUE(restarted.status & kStatusInitializing);
-  EXPECT_TRUE(restarted.status & kStatusImuDropout);
+  EXPECT_TRUE(restarted.status & data::EstimateStatus::kInitializing);
+  EXPECT_TRUE(restarted.status & data::EstimateStatus::kImuDropout);
   EXPECT_EQ(est.rejected_inputs(), expected_rejected);
 
   // A sample that is malformed before anything else: no estimate, counted.
   Estimator fresh(c.robot, c.estimator);
   in = steps[0].in;
-  in.imu.accel_m_s2[0] = nan;
+  in.imu.linear_acceleration_m_s2[0] = nan;
   EXPECT_FALSE(fresh.update(in).valid);
   EXPECT_EQ(fresh.rejected_inputs(), 1u);
   EXPECT_TRUE(fresh.update(steps[1].in).valid);

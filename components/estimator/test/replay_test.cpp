@@ -26,9 +26,9 @@ enum class Topic : std::uint8_t { kImu = 1, kWheel = 2, kHip = 3 };
 // and integers as the machine writes them; the file is read back on the machine that wrote it).
 struct Event {
   Topic topic;
-  ImuSample imu;
-  WheelSample wheel;
-  HipSample hip;
+  data::Imu imu;
+  data::WheelState wheel;
+  data::HipState hip;
 };
 
 template <class T>
@@ -49,16 +49,17 @@ void write_stream(const std::string& path, const std::vector<Event>& events) {
     put(f, e.topic);
     switch (e.topic) {
       case Topic::kImu:
-        put(f, e.imu.stamp_ns), put(f, e.imu.gyro_rad_s), put(f, e.imu.accel_m_s2),
-            put(f, e.imu.status);
+        put(f, e.imu.header.stamp_ns), put(f, e.imu.angular_velocity_rad_s),
+            put(f, e.imu.linear_acceleration_m_s2), put(f, e.imu.status);
         break;
       case Topic::kWheel:
-        put(f, e.wheel.stamp_ns), put(f, e.wheel.position_rad), put(f, e.wheel.velocity_rad_s);
-        put(f, e.wheel.torque_nm), put(f, e.wheel.online);
+        put(f, e.wheel.header.stamp_ns), put(f, e.wheel.position_rad),
+            put(f, e.wheel.velocity_rad_s);
+        put(f, e.wheel.torque_nm), put(f, e.wheel.drive_state);
         break;
       case Topic::kHip:
-        put(f, e.hip.stamp_ns), put(f, e.hip.position_rad), put(f, e.hip.velocity_rad_s);
-        put(f, e.hip.torque_nm), put(f, e.hip.online);
+        put(f, e.hip.header.stamp_ns), put(f, e.hip.position_rad), put(f, e.hip.velocity_rad_s);
+        put(f, e.hip.torque_nm), put(f, e.hip.drive_state);
         break;
     }
   }
@@ -77,16 +78,17 @@ std::vector<Event> read_stream(const std::string& path) {
     get(f, e.topic);
     switch (e.topic) {
       case Topic::kImu:
-        get(f, e.imu.stamp_ns), get(f, e.imu.gyro_rad_s), get(f, e.imu.accel_m_s2),
-            get(f, e.imu.status);
+        get(f, e.imu.header.stamp_ns), get(f, e.imu.angular_velocity_rad_s),
+            get(f, e.imu.linear_acceleration_m_s2), get(f, e.imu.status);
         break;
       case Topic::kWheel:
-        get(f, e.wheel.stamp_ns), get(f, e.wheel.position_rad), get(f, e.wheel.velocity_rad_s);
-        get(f, e.wheel.torque_nm), get(f, e.wheel.online);
+        get(f, e.wheel.header.stamp_ns), get(f, e.wheel.position_rad),
+            get(f, e.wheel.velocity_rad_s);
+        get(f, e.wheel.torque_nm), get(f, e.wheel.drive_state);
         break;
       case Topic::kHip:
-        get(f, e.hip.stamp_ns), get(f, e.hip.position_rad), get(f, e.hip.velocity_rad_s);
-        get(f, e.hip.torque_nm), get(f, e.hip.online);
+        get(f, e.hip.header.stamp_ns), get(f, e.hip.position_rad), get(f, e.hip.velocity_rad_s);
+        get(f, e.hip.torque_nm), get(f, e.hip.drive_state);
         break;
       default:
         throw std::runtime_error("bad topic byte");
@@ -97,7 +99,7 @@ std::vector<Event> read_stream(const std::string& path) {
 
 // The numbers of an estimate that leave the node, as raw bytes for a bitwise comparison.
 std::vector<double> numbers(const Estimate& e) {
-  std::vector<double> v = {static_cast<double>(e.stamp_ns),
+  std::vector<double> v = {static_cast<double>(e.header.stamp_ns),
                            e.theta_rad,
                            e.theta_dot_rad_s,
                            e.v_m_s,
@@ -164,7 +166,7 @@ TEST(Replay, RecordedStreamGivesBitIdenticalEstimates) {
       if (t == 0) {
         e.topic = Topic::kImu;
         e.imu = steps[k].in.imu;
-        if (k == 2500) e.imu.gyro_rad_s[2] = std::nan("");
+        if (k == 2500) e.imu.angular_velocity_rad_s[2] = std::nan("");
         ++imu_samples;
       } else if (t == 1) {
         if (k % 397 == 5) continue;

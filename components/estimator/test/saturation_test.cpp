@@ -70,7 +70,7 @@ class SaturationTest : public ::testing::Test {
       const double err = std::abs(testing::wrap(e.theta_rad - truth.theta));
       r.theta_err_max = std::max(r.theta_err_max, err);
       r.theta_err_end = err;
-      const double sigma = std::sqrt(e.covariance_diag[kCovTheta]);
+      const double sigma = std::sqrt(e.covariance_diag[data::EstimateCov::kTheta]);
       if (err > 3 * sigma + 0.2 * kDeg) r.error_within_3_sigma = false;
       const double excess = std::abs(truth.theta_dot) - kRange;
       if (excess > 0) {
@@ -168,15 +168,15 @@ TEST_F(SaturationTest, StatusBitAloneMarksTheLargestAxisClipped) {
       est.update(testing::static_pose(c, 0, 0, stamp, n, rng));
     }
     FusedInput in = testing::static_pose(c, 0, 0, stamp, n, rng);
-    in.imu.gyro_rad_s = {0.01, 0.5, -0.01};
+    in.imu.angular_velocity_rad_s = {0.01, 0.5, -0.01};
     in.imu.status = status;
     in.has_wheel = in.wheel_new = false;
-    const double before = est.last().covariance_diag[kCovTheta];
-    return est.update(in).covariance_diag[kCovTheta] - before;
+    const double before = est.last().covariance_diag[data::EstimateCov::kTheta];
+    return est.update(in).covariance_diag[data::EstimateCov::kTheta] - before;
   };
   const double walk = c.estimator.saturation.held_tilt_walk_rad_sqrt_s;
   const double expected = walk * walk * c.estimator.period_s;
-  EXPECT_NEAR(variance_growth(kImuGyroSaturated), expected, 0.1 * expected);
+  EXPECT_NEAR(variance_growth(data::ImuStatus::kGyroSaturated), expected, 0.1 * expected);
   EXPECT_LT(variance_growth(0), 0.01 * expected);
 }
 

@@ -20,11 +20,11 @@
 
 #include "ascento/framework/context.hpp"
 #include "ascento/framework/node.hpp"
-#include "ascento/msg/estimate.h"
-#include "ascento/msg/sensors.h"
+#include "ascento/topics.hpp"
 
 namespace fw = ascento::fw;
-namespace msg = ascento::msg;
+namespace data = ascento::data;
+namespace topics = ascento::topics;
 
 namespace {
 
@@ -61,17 +61,17 @@ int main(int argc, char** argv) {
   fw::Context ctx(
       fw::ContextOptions{.process_name = "sensor_stand_in", .domain_id = fw::resolve_domain_id()});
   StandIn node(ctx, "sensor_stand_in");
-  auto& imu_pub = node.create_publisher<msg::Imu>("imu");
-  auto& wheel_pub = node.create_publisher<msg::WheelState>("wheel_state");
-  auto& hip_pub = node.create_publisher<msg::HipState>("hip_state");
+  auto& imu_pub = node.create_publisher(topics::kImu);
+  auto& wheel_pub = node.create_publisher(topics::kWheelState);
+  auto& hip_pub = node.create_publisher(topics::kHipState);
   std::mutex m;
   std::vector<Received> received;
   std::atomic<std::int64_t> last_stamp{-1};
-  auto& sub = node.subscribe<msg::StateEstimate>(
-      "state_estimate", [&](const msg::StateEstimate& e, const fw::SampleMeta&) {
+  auto& sub = node.subscribe(
+      topics::kStateEstimate, [&](const data::StateEstimate& e, const fw::SampleMeta&) {
         std::lock_guard<std::mutex> l(m);
-        received.push_back({e.header().stamp_ns(), e.status(), e.rejected_inputs(), e.theta_rad()});
-        last_stamp.store(e.header().stamp_ns());
+        received.push_back({e.header.stamp_ns, e.status, e.rejected_inputs, e.theta_rad});
+        last_stamp.store(e.header.stamp_ns);
       });
   node.activate();
 
@@ -93,15 +93,15 @@ int main(int argc, char** argv) {
   int warmup = 0;
   for (; warmup < 200 && last_stamp.load() < 0; ++warmup) {
     const std::int64_t stamp = 1'000'000'000LL + static_cast<std::int64_t>(warmup) * 1'000'000;
-    msg::Imu imu;
-    imu.header().stamp_ns(stamp);
-    imu.linear_acceleration_m_s2({0.0, 0.0, g});
-    msg::WheelState wheel;
-    wheel.header().stamp_ns(stamp);
-    msg::HipState hip;
-    hip.header().stamp_ns(stamp);
-    hip.position_rad({0.3, 0.3});
-    hip.torque_nm({5.0, 5.0});
+    data::Imu imu;
+    imu.header.stamp_ns = stamp;
+    imu.linear_acceleration_m_s2 = {0.0, 0.0, g};
+    data::WheelState wheel;
+    wheel.header.stamp_ns = stamp;
+    data::HipState hip;
+    hip.header.stamp_ns = stamp;
+    hip.position_rad = {0.3, 0.3};
+    hip.torque_nm = {5.0, 5.0};
     wheel_pub.publish(wheel);
     hip_pub.publish(hip);
     imu_pub.publish(imu);
@@ -117,19 +117,19 @@ int main(int argc, char** argv) {
   std::printf("base %lld\n", static_cast<long long>(base));
   for (int k = 0; k < steps; ++k) {
     const std::int64_t stamp = base + static_cast<std::int64_t>(k) * 1'000'000;
-    msg::Imu imu;
-    imu.header().stamp_ns(stamp);
-    imu.angular_velocity_rad_s({0.0, 0.001 * (k % 7 - 3), 0.0});  // zero-mean dither
-    imu.linear_acceleration_m_s2({0.0, 0.0, g});
-    imu.sample_counter(static_cast<std::uint32_t>(k));
-    msg::WheelState wheel;
-    wheel.header().stamp_ns(stamp);
-    wheel.drive_state({msg::DRIVE_STATE_ENABLED, msg::DRIVE_STATE_ENABLED});
-    msg::HipState hip;
-    hip.header().stamp_ns(stamp);
-    hip.position_rad({0.3, 0.3});
-    hip.torque_nm({5.0, 5.0});
-    hip.drive_state({msg::DRIVE_STATE_ENABLED, msg::DRIVE_STATE_ENABLED});
+    data::Imu imu;
+    imu.header.stamp_ns = stamp;
+    imu.angular_velocity_rad_s = {0.0, 0.001 * (k % 7 - 3), 0.0};  // zero-mean dither
+    imu.linear_acceleration_m_s2 = {0.0, 0.0, g};
+    imu.sample_counter = static_cast<std::uint32_t>(k);
+    data::WheelState wheel;
+    wheel.header.stamp_ns = stamp;
+    wheel.drive_state = {data::DriveState::kEnabled, data::DriveState::kEnabled};
+    data::HipState hip;
+    hip.header.stamp_ns = stamp;
+    hip.position_rad = {0.3, 0.3};
+    hip.torque_nm = {5.0, 5.0};
+    hip.drive_state = {data::DriveState::kEnabled, data::DriveState::kEnabled};
     // One of the six orders of the three topics, changing every step.
     static const int kOrders[6][3] = {{0, 1, 2}, {2, 1, 0}, {1, 0, 2},
                                       {1, 2, 0}, {2, 0, 1}, {0, 2, 1}};

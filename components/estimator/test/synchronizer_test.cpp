@@ -14,21 +14,21 @@ namespace {
 
 constexpr std::int64_t kMs = 1'000'000;
 
-ImuSample imu(std::int64_t k) {
-  ImuSample s;
-  s.stamp_ns = k * kMs;
-  s.gyro_rad_s[0] = static_cast<double>(k);  // marks the sample
+data::Imu imu(std::int64_t k) {
+  data::Imu s;
+  s.header.stamp_ns = k * kMs;
+  s.angular_velocity_rad_s[0] = static_cast<double>(k);  // marks the sample
   return s;
 }
-WheelSample wheel(std::int64_t k) {
-  WheelSample s;
-  s.stamp_ns = k * kMs;
+data::WheelState wheel(std::int64_t k) {
+  data::WheelState s;
+  s.header.stamp_ns = k * kMs;
   s.velocity_rad_s[0] = static_cast<double>(k);
   return s;
 }
-HipSample hip(std::int64_t k) {
-  HipSample s;
-  s.stamp_ns = k * kMs;
+data::HipState hip(std::int64_t k) {
+  data::HipState s;
+  s.header.stamp_ns = k * kMs;
   s.position_rad[0] = static_cast<double>(k);
   return s;
 }
@@ -54,7 +54,7 @@ TEST(Synchronizer, ExactMatchesEveryStepInAnyArrivalOrder) {
     }
     ASSERT_EQ(out.size(), before + 1) << "step " << k << " not handed out once complete";
     const FusedInput& f = out.back();
-    EXPECT_EQ(f.imu.stamp_ns, k * kMs);
+    EXPECT_EQ(f.imu.header.stamp_ns, k * kMs);
     EXPECT_TRUE(f.has_wheel && f.has_hip && f.wheel_new && f.hip_new);
     EXPECT_EQ(f.wheel.velocity_rad_s[0], static_cast<double>(k));
     EXPECT_EQ(f.hip.position_rad[0], static_cast<double>(k));
@@ -91,7 +91,7 @@ TEST(Synchronizer, MissingSampleIsDecidedByTheNextStamp) {
   // The next IMU stamp decides: step 1 goes out without a wheel sample, never with step 2's.
   collect(out, sync.push_wheel(wheel(2)));
   ASSERT_EQ(out.size(), 1u) << "a later wheel stamp already settles step 1";
-  EXPECT_EQ(out[0].imu.stamp_ns, 1 * kMs);
+  EXPECT_EQ(out[0].imu.header.stamp_ns, 1 * kMs);
   EXPECT_FALSE(out[0].has_wheel);
   EXPECT_TRUE(out[0].has_hip);
   collect(out, sync.push_hip(hip(2)));
@@ -102,12 +102,12 @@ TEST(Synchronizer, MissingSampleIsDecidedByTheNextStamp) {
   collect(out, sync.push_imu(imu(3)));
   collect(out, sync.push_imu(imu(4)));
   ASSERT_EQ(out.size(), 3u);
-  EXPECT_EQ(out[2].imu.stamp_ns, 3 * kMs);
+  EXPECT_EQ(out[2].imu.header.stamp_ns, 3 * kMs);
   EXPECT_FALSE(out[2].has_wheel || out[2].has_hip);
   collect(out, sync.push_wheel(wheel(4)));
   collect(out, sync.push_hip(hip(4)));
   ASSERT_EQ(out.size(), 4u);
-  EXPECT_EQ(out[3].imu.stamp_ns, 4 * kMs);
+  EXPECT_EQ(out[3].imu.header.stamp_ns, 4 * kMs);
   EXPECT_TRUE(out[3].has_wheel && out[3].has_hip);
   // Step 5 waits for its own samples.
   collect(out, sync.push_imu(imu(5)));
@@ -127,7 +127,7 @@ TEST(Synchronizer, GivingUpOnAWaitingStepHandsItOutWithWhatCame) {
   EXPECT_EQ(sync.pending_stamp(), 1 * kMs);
   collect(out, sync.resolve_pending());
   ASSERT_EQ(out.size(), 1u);
-  EXPECT_EQ(out[0].imu.stamp_ns, 1 * kMs);
+  EXPECT_EQ(out[0].imu.header.stamp_ns, 1 * kMs);
   EXPECT_FALSE(out[0].has_wheel);
   EXPECT_TRUE(out[0].has_hip);
   EXPECT_FALSE(sync.pending());
@@ -137,7 +137,7 @@ TEST(Synchronizer, GivingUpOnAWaitingStepHandsItOutWithWhatCame) {
   EXPECT_EQ(out.size(), 1u) << "step 2 waits for its own wheel sample";
   collect(out, sync.push_wheel(wheel(2)));
   ASSERT_EQ(out.size(), 2u);
-  EXPECT_EQ(out[1].wheel.stamp_ns, 2 * kMs);
+  EXPECT_EQ(out[1].wheel.header.stamp_ns, 2 * kMs);
   // Latest mode never waits, so there is nothing to give up on.
   Synchronizer latest(SyncParams{MatchMode::kLatest, 0.005});
   std::vector<FusedInput> l;
@@ -160,10 +160,10 @@ TEST(Synchronizer, AStepWhoseImuSampleNeverCameGoesOutMarkedMissing) {
   EXPECT_EQ(sync.orphan_stamp(), 2 * kMs);
   collect(out, sync.resolve_missing_imu());
   ASSERT_EQ(out.size(), 2u);
-  EXPECT_EQ(out[1].imu.stamp_ns, 2 * kMs);
-  EXPECT_TRUE(out[1].imu.missing);
+  EXPECT_EQ(out[1].imu.header.stamp_ns, 2 * kMs);
+  EXPECT_TRUE(out[1].imu_missing);
   EXPECT_TRUE(out[1].has_wheel && out[1].has_hip);
-  EXPECT_EQ(out[1].wheel.stamp_ns, 2 * kMs);
+  EXPECT_EQ(out[1].wheel.header.stamp_ns, 2 * kMs);
   EXPECT_EQ(sync.orphan_stamp(), 0);
   // The IMU sample of step 2 after all: too late, rejected and counted; step 3 is normal.
   collect(out, sync.push_imu(imu(2)));
@@ -172,8 +172,8 @@ TEST(Synchronizer, AStepWhoseImuSampleNeverCameGoesOutMarkedMissing) {
   collect(out, sync.push_hip(hip(3)));
   collect(out, sync.push_imu(imu(3)));
   ASSERT_EQ(out.size(), 3u);
-  EXPECT_FALSE(out[2].imu.missing);
-  EXPECT_EQ(out[2].imu.stamp_ns, 3 * kMs);
+  EXPECT_FALSE(out[2].imu_missing);
+  EXPECT_EQ(out[2].imu.header.stamp_ns, 3 * kMs);
   // Latest mode (hardware) never gives up on an IMU sample: nothing is orphaned.
   Synchronizer latest(SyncParams{MatchMode::kLatest, 0.005});
   collect(out, latest.push_wheel(wheel(1)));
@@ -212,7 +212,7 @@ TEST(Synchronizer, LatestModeTakesTheNewestSampleWithinItsAge) {
   collect(out, sync.push_imu(imu(11)));  // handed out at once
   ASSERT_EQ(out.size(), 1u);
   EXPECT_TRUE(out[0].has_wheel && out[0].wheel_new);
-  EXPECT_EQ(out[0].wheel.stamp_ns, 10 * kMs);
+  EXPECT_EQ(out[0].wheel.header.stamp_ns, 10 * kMs);
   EXPECT_TRUE(out[0].has_hip);
   collect(out, sync.push_imu(imu(12)));  // same samples again: present, not new
   ASSERT_EQ(out.size(), 2u);

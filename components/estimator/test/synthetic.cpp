@@ -128,7 +128,7 @@ std::vector<Step> simulate(const Config& c, const Scenario& sc, const SensorNois
     st.truth = {s(0), s(3), s(4), s(5), px[k], py[k], s(2), s(1), sc.height_m, true};
     const std::int64_t stamp = sc.start_stamp_ns + static_cast<std::int64_t>(i) * 1'000'000;
     FusedInput& f = st.in;
-    f.imu.stamp_ns = stamp;
+    f.imu.header.stamp_ns = stamp;
     const double th = s(0), thd = s(3), om = s(5);
     const Eigen::Vector3d w_body(-std::sin(th) * om, thd, std::cos(th) * om);
     const Eigen::Vector3d acc =
@@ -136,19 +136,22 @@ std::vector<Step> simulate(const Config& c, const Scenario& sc, const SensorNois
     const Eigen::Vector3d f_body =
         body_to_world(th, s(2)).transpose() * (acc + Eigen::Vector3d(0, 0, g));
     for (int a = 0; a < 3; ++a) {
-      f.imu.gyro_rad_s[a] = w_body(a) + n.gyro_bias_rad_s(a) + n.gyro_rad_s * gauss(rng);
-      if (std::abs(f.imu.gyro_rad_s[a]) > n.gyro_range_rad_s) {
-        f.imu.gyro_rad_s[a] = std::copysign(n.gyro_range_rad_s, f.imu.gyro_rad_s[a]);
-        f.imu.status |= kImuGyroSaturated;
+      f.imu.angular_velocity_rad_s[a] =
+          w_body(a) + n.gyro_bias_rad_s(a) + n.gyro_rad_s * gauss(rng);
+      if (std::abs(f.imu.angular_velocity_rad_s[a]) > n.gyro_range_rad_s) {
+        f.imu.angular_velocity_rad_s[a] =
+            std::copysign(n.gyro_range_rad_s, f.imu.angular_velocity_rad_s[a]);
+        f.imu.status |= data::ImuStatus::kGyroSaturated;
       }
-      f.imu.accel_m_s2[a] = f_body(a) + n.accel_m_s2 * gauss(rng);
-      if (std::abs(f.imu.accel_m_s2[a]) > n.accel_range_m_s2) {
-        f.imu.accel_m_s2[a] = std::copysign(n.accel_range_m_s2, f.imu.accel_m_s2[a]);
-        f.imu.status |= kImuAccelSaturated;
+      f.imu.linear_acceleration_m_s2[a] = f_body(a) + n.accel_m_s2 * gauss(rng);
+      if (std::abs(f.imu.linear_acceleration_m_s2[a]) > n.accel_range_m_s2) {
+        f.imu.linear_acceleration_m_s2[a] =
+            std::copysign(n.accel_range_m_s2, f.imu.linear_acceleration_m_s2[a]);
+        f.imu.status |= data::ImuStatus::kAccelSaturated;
       }
     }
     f.has_wheel = f.wheel_new = true;
-    f.wheel.stamp_ns = stamp;
+    f.wheel.header.stamp_ns = stamp;
     const double rel[2] = {(s(4) - 0.5 * b * om) / r - thd, (s(4) + 0.5 * b * om) / r - thd};
     for (int w = 0; w < 2; ++w) {
       wheel_pos[w] += rel[w] * dt;
@@ -157,7 +160,7 @@ std::vector<Step> simulate(const Config& c, const Scenario& sc, const SensorNois
       f.wheel.torque_nm[w] = 0;
     }
     f.has_hip = f.hip_new = true;
-    f.hip.stamp_ns = stamp;
+    f.hip.header.stamp_ns = stamp;
     for (int l = 0; l < 2; ++l) {
       const double q = q_hip + n.hip_rad * gauss(rng);
       f.hip.position_rad[l] = q;
@@ -175,15 +178,15 @@ FusedInput static_pose(const Config& c, double theta, double roll, std::int64_t 
   const auto legs = model::make_leg_kinematics(c.robot);
   const Eigen::Vector3d u = up_in_body(theta, roll);
   FusedInput f;
-  f.imu.stamp_ns = stamp;
+  f.imu.header.stamp_ns = stamp;
   for (int a = 0; a < 3; ++a) {
-    f.imu.gyro_rad_s[a] = n.gyro_bias_rad_s(a) + n.gyro_rad_s * gauss(rng);
-    f.imu.accel_m_s2[a] = c.robot.gravity_m_s2 * u(a) + n.accel_m_s2 * gauss(rng);
+    f.imu.angular_velocity_rad_s[a] = n.gyro_bias_rad_s(a) + n.gyro_rad_s * gauss(rng);
+    f.imu.linear_acceleration_m_s2[a] = c.robot.gravity_m_s2 * u(a) + n.accel_m_s2 * gauss(rng);
   }
   f.has_wheel = f.wheel_new = true;
-  f.wheel.stamp_ns = stamp;
+  f.wheel.header.stamp_ns = stamp;
   f.has_hip = f.hip_new = true;
-  f.hip.stamp_ns = stamp;
+  f.hip.header.stamp_ns = stamp;
   const double q = std::isnan(hip_angle_rad) ? legs.hip_angle_min() : hip_angle_rad;
   for (int l = 0; l < 2; ++l) {
     f.wheel.velocity_rad_s[l] = n.wheel_rad_s * gauss(rng);

@@ -16,9 +16,7 @@
 #include "ascento/lqr/lqr_config.hpp"
 #include "ascento/lqr/lqr_stage.hpp"
 #include "ascento/model/robot_params.hpp"
-#include "ascento/msg/control.h"
-#include "ascento/msg/estimate.h"
-#include "lqr_msg.hpp"
+#include "ascento/topics.hpp"
 
 namespace ascento::lqr {
 namespace {
@@ -44,30 +42,30 @@ class LqrNode final : public fw::Node {
   LqrNode(fw::Context& ctx, std::string name, const Params& p)
       : Node(ctx, std::move(name)),
         stage_(p.robot, p.config, *p.schedule),
-        out_(create_publisher<msg::ControlProposal>("ctrl/lqr")) {
-    subscribe<msg::Setpoint>("setpoint", [this](const msg::Setpoint& s, const fw::SampleMeta&) {
-      if (!stage_.set_setpoint(stage_setpoint_of(s))) count_rejected_input();
+        out_(create_publisher(topics::kCtrlLqr)) {
+    subscribe(topics::kSetpoint, [this](const data::Setpoint& s, const fw::SampleMeta&) {
+      if (!stage_.set_setpoint(s)) count_rejected_input();
     });
-    subscribe<msg::RobotMode>("robot_mode", [this](const msg::RobotMode& m, const fw::SampleMeta&) {
-      stage_.set_in_charge(lqr_in_charge(m.mode()));
-      stage_.set_integral_mode(lqr_integral_mode(m.mode(), m.phase()));
+    subscribe(topics::kRobotMode, [this](const data::RobotMode& m, const fw::SampleMeta&) {
+      stage_.set_robot_mode(m);
     });
-    subscribe<msg::StateEstimate>(
-        "state_estimate", [this](const msg::StateEstimate& e, const fw::SampleMeta&) { step(e); },
+    subscribe(
+        topics::kStateEstimate,
+        [this](const data::StateEstimate& e, const fw::SampleMeta&) { step(e); },
         fw::SubscribeOptions::loop_driver());
   }
 
  private:
-  void step(const msg::StateEstimate& e) {
-    const StageProposal& p = stage_.step(stage_estimate_of(e));
+  void step(const data::StateEstimate& e) {
+    const StageProposal& p = stage_.step(e);
     if (!p.active) count_rejected_input();
-    to_msg(p, proposal_);
+    proposal_ = control_proposal(p);
     out_.publish(proposal_);
   }
 
   LqrStage stage_;
-  fw::Publisher<msg::ControlProposal>& out_;
-  msg::ControlProposal proposal_;
+  fw::Publisher<data::ControlProposal>& out_;
+  data::ControlProposal proposal_;
 };
 
 }  // namespace

@@ -7,6 +7,41 @@
 
 namespace ascento::lqr {
 
+bool lqr_in_charge(data::Mode mode) noexcept {
+  return mode == data::Mode::kBalancing || mode == data::Mode::kJumping;
+}
+
+IntegralMode lqr_integral_mode(data::Mode mode, std::uint8_t phase) noexcept {
+  if (mode == data::Mode::kBalancing) return IntegralMode::kIntegrate;
+  if (mode == data::Mode::kJumping) {
+    const bool approach = phase == data::JumpPhase::kRetract || phase == data::JumpPhase::kTrigger;
+    return approach ? IntegralMode::kIntegrate : IntegralMode::kHold;
+  }
+  return IntegralMode::kReset;
+}
+
+data::ControlProposal control_proposal(const StageProposal& p) noexcept {
+  data::ControlProposal out;
+  out.header.stamp_ns = p.stamp_ns;
+  out.controller = data::Controller::kLqr;
+  out.active = p.active;
+  out.ownership = data::Own::kBoth;
+  out.phase = p.saturated ? data::LqrPhase::kSaturated : data::LqrPhase::kBalancing;
+  out.request_balance = false;
+  auto& t = out.targets;
+  t.wheel_mode = p.active ? data::WheelMode::kTorque : data::WheelMode::kDisabled;
+  t.wheel_torque_nm = p.wheel_torque_nm;
+  t.wheel_damping_nm_s_rad = 0.0;
+  const data::HipMode hip_mode = p.active ? data::HipMode::kPosition : data::HipMode::kDisabled;
+  t.hip_mode = {hip_mode, hip_mode};
+  t.hip_position_rad = p.hips.position_rad;
+  t.hip_velocity_rad_s = p.hips.velocity_rad_s;
+  t.hip_torque_ff_nm = p.hips.torque_ff_nm;
+  t.hip_kp_nm_rad = {0.0, 0.0};
+  t.hip_kd_nm_s_rad = {0.0, 0.0};
+  return out;
+}
+
 LqrStage::LqrStage(const model::RobotParams& robot, const LqrConfig& config,
                    const GainSchedule& schedule)
     : controller_(schedule, config.torque_limit_nm),
@@ -23,7 +58,12 @@ void LqrStage::set_integral_mode(IntegralMode m) noexcept {
   if (m == IntegralMode::kReset) integrator_.reset();
 }
 
-bool LqrStage::set_setpoint(const StageSetpoint& s) noexcept {
+void LqrStage::set_robot_mode(const data::RobotMode& m) noexcept {
+  set_in_charge(lqr_in_charge(m.mode));
+  set_integral_mode(lqr_integral_mode(m.mode, m.phase));
+}
+
+bool LqrStage::set_setpoint(const data::Setpoint& s) noexcept {
   if (!std::isfinite(s.v_m_s) || !std::isfinite(s.omega_rad_s) || !std::isfinite(s.h_m)) {
     return false;
   }
@@ -31,12 +71,13 @@ bool LqrStage::set_setpoint(const StageSetpoint& s) noexcept {
   return true;
 }
 
-const StageProposal& LqrStage::step(const StageEstimate& e) noexcept {
+const StageProposal& LqrStage::step(const data::StateEstimate& e) noexcept {
+  const std::int64_t stamp_ns = e.header.stamp_ns;
   double dt = period_s_;
-  if (last_stamp_ns_ && e.stamp_ns > *last_stamp_ns_) {
-    dt = std::min(0.05, 1e-9 * static_cast<double>(e.stamp_ns - *last_stamp_ns_));
+  if (last_stamp_ns_ && stamp_ns > *last_stamp_ns_) {
+    dt = std::min(0.05, 1e-9 * static_cast<double>(stamp_ns - *last_stamp_ns_));
   }
-  last_stamp_ns_ = e.stamp_ns;
+  last_stamp_ns_ = stamp_ns;
 
   LqrInput in;
   in.theta_rad = e.theta_rad;
@@ -78,7 +119,7 @@ const StageProposal& LqrStage::step(const StageEstimate& e) noexcept {
       std::abs(in.a_ref_m_s2) <= hold_above_accel_m_s2_) {
     integrator_.update(in.v_m_s - in.v_ref_m_s, dt, u.status == LqrStatus::kSaturated);
   }
-  out_.stamp_ns = e.stamp_ns;
+  out_.stamp_ns = stamp_ns;
   out_.active = ok;
   out_.saturated = u.status == LqrStatus::kSaturated;
   out_.position_error_m = in.position_error_m;

@@ -60,15 +60,15 @@ class ClosedLoop : public ::testing::Test {
   // One control period: controller on the current state, then two RK4 half steps.
   Step step(const model::PendulumParams& p, const model::Vector6& x, double h_est, double v_ref,
             double omega_ref) {
-    StageEstimate e;
-    e.stamp_ns = stamp_ns_;
+    data::StateEstimate e;
+    e.header.stamp_ns = stamp_ns_;
     stamp_ns_ += static_cast<std::int64_t>(std::llround(c.lqr.period_s * 1e9));
     e.theta_rad = x(0);
     e.theta_dot_rad_s = x(3);
     e.v_m_s = x(4);
     e.omega_rad_s = x(5);
     e.h_m = h_est;
-    stage.set_setpoint({v_ref, omega_ref, h_est});
+    stage.set_setpoint(testing::setpoint(v_ref, omega_ref, h_est));
     Step s{stage.step(e), x};
     const model::Vector2 u = motor_envelope(p, x, s.out.wheel_torque_nm);
     const double dt = c.lqr.period_s;

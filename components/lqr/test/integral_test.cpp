@@ -85,9 +85,9 @@ class Integral : public ::testing::Test {
   model::LegKinematics legs = model::make_leg_kinematics(c.robot);
   GainSchedule schedule = GainSchedule::design(c.robot, legs, c.lqr);
 
-  static StageEstimate at_rest(std::int64_t k, double h, double theta, double v) {
-    StageEstimate e;
-    e.stamp_ns = k * 1'000'000;
+  static data::StateEstimate at_rest(std::int64_t k, double h, double theta, double v) {
+    data::StateEstimate e;
+    e.header.stamp_ns = k * 1'000'000;
     e.h_m = h;
     e.theta_rad = theta;
     e.v_m_s = v;
@@ -140,7 +140,7 @@ TEST_F(Integral, AccelerationFeedforwardHoldsTheNonlinearModelAtASteadyLean) {
 
 TEST_F(Integral, StageIntegratesOnlyWhileBalancingHoldsWhileJumpingAndResetsOtherwise) {
   LqrStage stage(c.robot, c.lqr, schedule);
-  ASSERT_TRUE(stage.set_setpoint({0.0, 0.0, 0.45}));
+  ASSERT_TRUE(stage.set_setpoint(testing::setpoint(0.0, 0.0, 0.45)));
   double te;
   Matrix24 K;
   schedule.interpolate(0.45, K, te);
@@ -155,7 +155,7 @@ TEST_F(Integral, StageIntegratesOnlyWhileBalancingHoldsWhileJumpingAndResetsOthe
   EXPECT_NEAR(charged.position_error_m, 0.005, 1e-12);
   LqrStage fresh(c.robot, c.lqr, schedule);
   fresh.set_integral_mode(IntegralMode::kIntegrate);
-  ASSERT_TRUE(fresh.set_setpoint({0.0, 0.0, 0.45}));
+  ASSERT_TRUE(fresh.set_setpoint(testing::setpoint(0.0, 0.0, 0.45)));
   const StageProposal uncharged = fresh.step(at_rest(0, 0.45, te, 0.01));
   Eigen::Vector2d kp, ff;
   schedule.interpolate(0.45, K, kp, ff, te);
@@ -184,7 +184,7 @@ TEST_F(Integral, HeldWhileTheReferenceAcceleratesAndNotChargedInSaturation) {
   double te;
   Matrix24 K;
   schedule.interpolate(0.45, K, te);
-  ASSERT_TRUE(stage.set_setpoint({1.0, 0.0, 0.45}));
+  ASSERT_TRUE(stage.set_setpoint(testing::setpoint(1.0, 0.0, 0.45)));
   // The reference filter starts accelerating toward 1 m/s: the robot standing still is behind,
   // but that is the manoeuvre's business, not the integral's.
   std::int64_t k = 0;
@@ -207,7 +207,7 @@ TEST_F(Integral, HeldWhileTheReferenceAcceleratesAndNotChargedInSaturation) {
   // Saturated (a large tilt): an error that would charge p is refused.
   LqrStage sat(c.robot, c.lqr, schedule);
   sat.set_integral_mode(IntegralMode::kIntegrate);
-  ASSERT_TRUE(sat.set_setpoint({0.0, 0.0, 0.45}));
+  ASSERT_TRUE(sat.set_setpoint(testing::setpoint(0.0, 0.0, 0.45)));
   for (k = 0; k < 100; ++k) {
     const StageProposal p = sat.step(at_rest(k, 0.45, te + 0.4, 0.5));
     ASSERT_TRUE(p.saturated);
@@ -249,15 +249,15 @@ PushResult run_push(const testing::Configs& c, const GainSchedule& schedule, dou
   LqrStage stage(c.robot, c.lqr, schedule);
   stage.set_in_charge(true);
   stage.set_integral_mode(IntegralMode::kIntegrate);
-  stage.set_setpoint({0.0, 0.0, h});
+  stage.set_setpoint(testing::setpoint(0.0, 0.0, h));
   model::Vector6 x = model::Vector6::Zero();
   x(0) = p.theta_eq();
   PushResult res;
   const double dt = c.lqr.period_s;
   for (int k = 0; k < static_cast<int>(8.0 / dt); ++k) {
     const double t = k * dt;
-    StageEstimate e;
-    e.stamp_ns = k * 1'000'000;
+    data::StateEstimate e;
+    e.header.stamp_ns = k * 1'000'000;
     e.theta_rad = x(0);
     e.theta_dot_rad_s = x(3);
     e.v_m_s = x(4);
@@ -288,12 +288,14 @@ TEST_F(Integral, ASustainedForceIsHeldAtTheStaticLeanInsteadOfRunningAway) {
   const auto p = model::make_pendulum(c.robot, legs, 0.45);
   const auto pose = legs.pose(legs.hip_angle_for_height(0.45));
   // The force's height above the floor: wheel radius plus the point's height above the axle.
-  const double z_f = c.robot.wheel_radius_m + (0.11 - pose.wheel_w.y()) * std::cos(with.lean_end_of_push);
+  const double z_f =
+      c.robot.wheel_radius_m + (0.11 - pose.wheel_w.y()) * std::cos(with.lean_end_of_push);
   const double static_lean = -std::asin(20.0 * z_f / (p.mass_kg * 9.81 * p.com_distance_m));
-  std::printf("with integral: v %.4f m/s, lean %.2f deg (moment balance %.2f deg), max |v| %.2f,"
-              " max tilt %.1f deg, back to %.3f m\n",
-              with.v_end_of_push, with.lean_end_of_push / kDeg, static_lean / kDeg, with.max_speed,
-              with.max_tilt / kDeg, with.travel_end);
+  std::printf(
+      "with integral: v %.4f m/s, lean %.2f deg (moment balance %.2f deg), max |v| %.2f,"
+      " max tilt %.1f deg, back to %.3f m\n",
+      with.v_end_of_push, with.lean_end_of_push / kDeg, static_lean / kDeg, with.max_speed,
+      with.max_tilt / kDeg, with.travel_end);
   EXPECT_LT(std::abs(with.v_end_of_push), 0.01);
   EXPECT_NEAR(with.lean_end_of_push, static_lean, 0.5 * kDeg);
   EXPECT_LT(with.max_speed, 1.2);

@@ -13,13 +13,12 @@
 #include "ascento/lqr/lqr_config.hpp"
 #include "ascento/lqr/lqr_controller.hpp"
 #include "ascento/model/robot_params.hpp"
-#include "ascento/msg/control.h"
-#include "ascento/msg/estimate.h"
 #include "ascento/testing/process.hpp"
-#include "lqr_msg.hpp"
+#include "ascento/topics.hpp"
 
 namespace fw = ascento::fw;
-namespace msg = ascento::msg;
+namespace data = ascento::data;
+namespace topics = ascento::topics;
 using ascento::testing::ChildProcess;
 
 namespace {
@@ -39,64 +38,72 @@ TEST(LqrNode, OneProposalPerEstimateWithTheCoresTorques) {
       ascento::lqr::GainSchedule::design(robot, ascento::model::make_leg_kinematics(robot), cfg),
       cfg.torque_limit_nm);
 
-  auto node = ChildProcess::spawn({ascento::testing::bin_path("ascento_lqr"), "--config", robot_yaml,
-                                   "--config", ctrl_yaml});
-  fw::Context ctx(fw::ContextOptions{.process_name = "lqr_test", .domain_id = fw::resolve_domain_id()});
+  auto node = ChildProcess::spawn(
+      {ascento::testing::bin_path("ascento_lqr"), "--config", robot_yaml, "--config", ctrl_yaml});
+  fw::Context ctx(
+      fw::ContextOptions{.process_name = "lqr_test", .domain_id = fw::resolve_domain_id()});
   Peer peer(ctx, "estimator");
   std::mutex m;
-  std::map<std::int64_t, msg::ControlProposal> got;
+  std::map<std::int64_t, data::ControlProposal> got;
   int count = 0;
-  peer.subscribe<msg::ControlProposal>("ctrl/lqr", [&](const msg::ControlProposal& p, const fw::SampleMeta&) {
+  peer.subscribe(topics::kCtrlLqr, [&](const data::ControlProposal& p, const fw::SampleMeta&) {
     std::lock_guard<std::mutex> l(m);
-    got[p.header().stamp_ns()] = p;
+    got[p.header.stamp_ns] = p;
     ++count;
   });
-  auto& pub = peer.create_publisher<msg::StateEstimate>("state_estimate");
+  auto& pub = peer.create_publisher(topics::kStateEstimate);
   peer.activate();
-  ASSERT_TRUE(ascento::testing::wait_until([&] { return pub.matched_readers() >= 1; }, 30)) << node.stderr_text();
+  ASSERT_TRUE(ascento::testing::wait_until([&] { return pub.matched_readers() >= 1; }, 30))
+      << node.stderr_text();
   std::this_thread::sleep_for(std::chrono::milliseconds(300));
 
   constexpr int kSteps = 200;
-  std::vector<msg::StateEstimate> sent;
+  std::vector<data::StateEstimate> sent;
   for (int k = 0; k < kSteps; ++k) {
-    msg::StateEstimate e;
-    e.header().stamp_ns(1'000'000LL * (k + 1));
-    e.theta_rad(0.1 * std::sin(0.05 * k));
-    e.theta_dot_rad_s(0.3 * std::cos(0.05 * k));
-    e.v_m_s(0.2);
-    e.omega_rad_s(-0.1);
-    e.h_m(0.35 + 0.001 * k);
-    if (k == 150) e.theta_rad(std::nan(""));
+    data::StateEstimate e;
+    e.header.stamp_ns = 1'000'000LL * (k + 1);
+    e.theta_rad = 0.1 * std::sin(0.05 * k);
+    e.theta_dot_rad_s = 0.3 * std::cos(0.05 * k);
+    e.v_m_s = 0.2;
+    e.omega_rad_s = -0.1;
+    e.h_m = 0.35 + 0.001 * k;
+    if (k == 150) e.theta_rad = std::nan("");
     sent.push_back(e);
     pub.publish(e);
     // One in flight at a time, as in lockstep.
-    ASSERT_TRUE(ascento::testing::wait_until([&] { std::lock_guard<std::mutex> l(m); return count == k + 1; }, 10))
+    ASSERT_TRUE(ascento::testing::wait_until(
+        [&] {
+          std::lock_guard<std::mutex> l(m);
+          return count == k + 1;
+        },
+        10))
         << "no proposal for step " << k;
   }
   std::lock_guard<std::mutex> l(m);
   ASSERT_EQ(got.size(), static_cast<std::size_t>(kSteps));
   for (int k = 0; k < kSteps; ++k) {
     const auto& e = sent[k];
-    const auto& p = got.at(e.header().stamp_ns());
-    EXPECT_EQ(p.controller(), msg::CONTROLLER_LQR);
-    EXPECT_EQ(p.ownership(), msg::OWN_BOTH);
-    ascento::lqr::LqrInput in{e.theta_rad(), e.theta_dot_rad_s(), e.v_m_s(), e.omega_rad_s(), e.h_m(), 0, 0};
+    const auto& p = got.at(e.header.stamp_ns);
+    EXPECT_EQ(p.controller, data::Controller::kLqr);
+    EXPECT_EQ(p.ownership, data::Own::kBoth);
+    ascento::lqr::LqrInput in{e.theta_rad, e.theta_dot_rad_s, e.v_m_s, e.omega_rad_s, e.h_m, 0, 0};
     // No robot_mode was published: the node is not balancing, so the plain gains run.
     in.plain_gains = true;
     const auto u = core.update(in);
     if (k == 150) {
-      EXPECT_FALSE(p.active());
-      EXPECT_EQ(p.targets().wheel_torque_nm()[0], 0.0);
-      EXPECT_EQ(p.targets().wheel_mode(), msg::WHEEL_MODE_DISABLED);
+      EXPECT_FALSE(p.active);
+      EXPECT_EQ(p.targets.wheel_torque_nm[0], 0.0);
+      EXPECT_EQ(p.targets.wheel_mode, data::WheelMode::kDisabled);
       continue;
     }
-    EXPECT_TRUE(p.active()) << k;
-    EXPECT_EQ(p.targets().wheel_torque_nm()[0], u.wheel_torque_nm[0]) << k;
-    EXPECT_EQ(p.targets().wheel_torque_nm()[1], u.wheel_torque_nm[1]) << k;
-    EXPECT_EQ(p.targets().hip_mode()[0], msg::HIP_MODE_POSITION);
-    EXPECT_TRUE(std::isfinite(p.targets().hip_position_rad()[0]));
-    EXPECT_EQ(p.phase(), u.status == ascento::lqr::LqrStatus::kSaturated ? msg::LQR_PHASE_SATURATED
-                                                                          : msg::LQR_PHASE_BALANCING);
+    EXPECT_TRUE(p.active) << k;
+    EXPECT_EQ(p.targets.wheel_torque_nm[0], u.wheel_torque_nm[0]) << k;
+    EXPECT_EQ(p.targets.wheel_torque_nm[1], u.wheel_torque_nm[1]) << k;
+    EXPECT_EQ(p.targets.hip_mode[0], data::HipMode::kPosition);
+    EXPECT_TRUE(std::isfinite(p.targets.hip_position_rad[0]));
+    EXPECT_EQ(p.phase, u.status == ascento::lqr::LqrStatus::kSaturated
+                           ? data::LqrPhase::kSaturated
+                           : data::LqrPhase::kBalancing);
   }
   node.send_signal(SIGINT);
   EXPECT_EQ(node.wait_for_exit(10), 0);
@@ -110,22 +117,4 @@ TEST(LqrNode, BadWeightsStopTheNodeWithFileAndLine) {
                                    "lqr.weights.r_left=0"});
   ASSERT_EQ(node.wait_for_exit(20), 2);
   EXPECT_NE(node.stderr_text().find("lqr.weights.r_left"), std::string::npos) << node.stderr_text();
-}
-
-// The integral design runs while balancing and in a jump's ground approach; the extension and
-// the flight hold it; every other mode clears it.
-TEST(LqrIntegralMode, FollowsTheModeAndTheJumpPhase) {
-  using ascento::lqr::IntegralMode;
-  using ascento::lqr::lqr_integral_mode;
-  EXPECT_EQ(lqr_integral_mode(msg::MODE_BALANCING, 0), IntegralMode::kIntegrate);
-  EXPECT_EQ(lqr_integral_mode(msg::MODE_JUMPING, msg::JUMP_PHASE_RETRACT), IntegralMode::kIntegrate);
-  EXPECT_EQ(lqr_integral_mode(msg::MODE_JUMPING, msg::JUMP_PHASE_TRIGGER), IntegralMode::kIntegrate);
-  for (const std::uint8_t phase : {msg::JUMP_PHASE_IDLE, msg::JUMP_PHASE_EXTRACT, msg::JUMP_PHASE_FLIGHT,
-                                   msg::JUMP_PHASE_LAND, msg::JUMP_PHASE_DONE, msg::JUMP_PHASE_ABORTED}) {
-    EXPECT_EQ(lqr_integral_mode(msg::MODE_JUMPING, phase), IntegralMode::kHold) << int(phase);
-  }
-  for (const std::uint8_t mode : {msg::MODE_STARTUP, msg::MODE_RESTING, msg::MODE_STANDING_UP,
-                                  msg::MODE_SITTING_DOWN, msg::MODE_SAFE_STOP, msg::MODE_FAULT}) {
-    EXPECT_EQ(lqr_integral_mode(mode, msg::JUMP_PHASE_RETRACT), IntegralMode::kReset) << int(mode);
-  }
 }

@@ -16,9 +16,9 @@ struct Fixture {
   GainSchedule schedule = GainSchedule::design(c.robot, model::make_leg_kinematics(c.robot), c.lqr);
 };
 
-StageEstimate upright(std::int64_t stamp_ns, double h) {
-  StageEstimate e;
-  e.stamp_ns = stamp_ns;
+data::StateEstimate upright(std::int64_t stamp_ns, double h) {
+  data::StateEstimate e;
+  e.header.stamp_ns = stamp_ns;
   e.h_m = h;
   return e;
 }
@@ -27,10 +27,10 @@ TEST(LqrStage, MatchesTheControllerAndFollowsTheMeasuredHeightUntilInCharge) {
   Fixture f;
   LqrStage stage(f.c.robot, f.c.lqr, f.schedule);
   const LqrController reference(f.schedule, f.c.lqr.torque_limit_nm);
-  StageEstimate e = upright(0, 0.45);
+  data::StateEstimate e = upright(0, 0.45);
   e.theta_rad = 0.02;
   e.v_m_s = 0.1;
-  ASSERT_TRUE(stage.set_setpoint({0.5, 0.2, 0.60}));
+  ASSERT_TRUE(stage.set_setpoint(testing::setpoint(0.5, 0.2, 0.60)));
   const StageProposal p = stage.step(e);
   LqrInput in;
   in.theta_rad = 0.02;
@@ -57,12 +57,14 @@ TEST(LqrStage, MatchesTheControllerAndFollowsTheMeasuredHeightUntilInCharge) {
 TEST(LqrStage, RefusesANonFiniteSetpointAndKeepsThePrevious) {
   Fixture f;
   LqrStage stage(f.c.robot, f.c.lqr, f.schedule);
-  ASSERT_TRUE(stage.set_setpoint({0.5, 0.0, 0.45}));
+  ASSERT_TRUE(stage.set_setpoint(testing::setpoint(0.5, 0.0, 0.45)));
   const auto with_ref = stage.step(upright(0, 0.45)).wheel_torque_nm;
-  EXPECT_FALSE(stage.set_setpoint({std::numeric_limits<double>::quiet_NaN(), 0.0, 0.45}));
-  EXPECT_FALSE(stage.set_setpoint({0.0, 0.0, std::numeric_limits<double>::infinity()}));
+  EXPECT_FALSE(
+      stage.set_setpoint(testing::setpoint(std::numeric_limits<double>::quiet_NaN(), 0.0, 0.45)));
+  EXPECT_FALSE(
+      stage.set_setpoint(testing::setpoint(0.0, 0.0, std::numeric_limits<double>::infinity())));
   LqrStage fresh(f.c.robot, f.c.lqr, f.schedule);
-  ASSERT_TRUE(fresh.set_setpoint({0.5, 0.0, 0.45}));
+  ASSERT_TRUE(fresh.set_setpoint(testing::setpoint(0.5, 0.0, 0.45)));
   EXPECT_EQ(stage.step(upright(1'000'000, 0.45)).wheel_torque_nm,
             (fresh.step(upright(0, 0.45)), fresh.step(upright(1'000'000, 0.45)).wheel_torque_nm));
   EXPECT_NE(with_ref[0], 0.0);
@@ -71,7 +73,7 @@ TEST(LqrStage, RefusesANonFiniteSetpointAndKeepsThePrevious) {
 TEST(LqrStage, ANonFiniteEstimateGivesAnInactiveZeroTorqueProposal) {
   Fixture f;
   LqrStage stage(f.c.robot, f.c.lqr, f.schedule);
-  StageEstimate e = upright(0, 0.45);
+  data::StateEstimate e = upright(0, 0.45);
   e.theta_rad = std::numeric_limits<double>::quiet_NaN();
   const StageProposal p = stage.step(e);
   EXPECT_FALSE(p.active);
@@ -80,6 +82,63 @@ TEST(LqrStage, ANonFiniteEstimateGivesAnInactiveZeroTorqueProposal) {
   // No height yet: inactive too, even with a finite attitude.
   LqrStage no_height(f.c.robot, f.c.lqr, f.schedule);
   EXPECT_FALSE(no_height.step(upright(0, std::numeric_limits<double>::quiet_NaN())).active);
+}
+
+// The integral design runs while balancing and in a jump's ground approach; the extension and
+// the flight hold it; every other mode clears it.
+TEST(LqrIntegralMode, FollowsTheModeAndTheJumpPhase) {
+  using data::JumpPhase;
+  using data::Mode;
+  EXPECT_EQ(lqr_integral_mode(Mode::kBalancing, 0), IntegralMode::kIntegrate);
+  EXPECT_EQ(lqr_integral_mode(Mode::kJumping, JumpPhase::kRetract), IntegralMode::kIntegrate);
+  EXPECT_EQ(lqr_integral_mode(Mode::kJumping, JumpPhase::kTrigger), IntegralMode::kIntegrate);
+  for (const std::uint8_t phase : {JumpPhase::kIdle, JumpPhase::kExtract, JumpPhase::kFlight,
+                                   JumpPhase::kLand, JumpPhase::kDone, JumpPhase::kAborted}) {
+    EXPECT_EQ(lqr_integral_mode(Mode::kJumping, phase), IntegralMode::kHold) << int(phase);
+  }
+  for (const Mode mode : {Mode::kStartup, Mode::kResting, Mode::kStandingUp, Mode::kSittingDown,
+                          Mode::kSafeStop, Mode::kFault}) {
+    EXPECT_EQ(lqr_integral_mode(mode, JumpPhase::kRetract), IntegralMode::kReset)
+        << data::to_string(mode);
+    EXPECT_FALSE(lqr_in_charge(mode)) << data::to_string(mode);
+  }
+  EXPECT_TRUE(lqr_in_charge(Mode::kBalancing));
+  EXPECT_TRUE(lqr_in_charge(Mode::kJumping));
+}
+
+// The published proposal: the LQR asks for wheels and hips, torque and position modes while
+// active, both disabled otherwise; the phase says whether a torque was limited.
+TEST(LqrStage, ProposalAsksForBothOwnershipsAndDisablesEverythingWhenInactive) {
+  StageProposal p;
+  p.stamp_ns = 42;
+  p.active = true;
+  p.saturated = true;
+  p.wheel_torque_nm = {1.5, -2.0};
+  p.hips.position_rad = {0.3, 0.31};
+  p.hips.velocity_rad_s = {0.01, 0.02};
+  p.hips.torque_ff_nm = {4.0, 4.5};
+  const data::ControlProposal c = control_proposal(p);
+  EXPECT_EQ(c.header.stamp_ns, 42);
+  EXPECT_EQ(c.controller, data::Controller::kLqr);
+  EXPECT_EQ(c.ownership, data::Own::kBoth);
+  EXPECT_TRUE(c.active);
+  EXPECT_FALSE(c.request_balance);
+  EXPECT_EQ(c.phase, data::LqrPhase::kSaturated);
+  EXPECT_EQ(c.targets.wheel_mode, data::WheelMode::kTorque);
+  EXPECT_EQ(c.targets.wheel_torque_nm, p.wheel_torque_nm);
+  EXPECT_EQ(c.targets.hip_mode[0], data::HipMode::kPosition);
+  EXPECT_EQ(c.targets.hip_mode[1], data::HipMode::kPosition);
+  EXPECT_EQ(c.targets.hip_position_rad, p.hips.position_rad);
+  EXPECT_EQ(c.targets.hip_velocity_rad_s, p.hips.velocity_rad_s);
+  EXPECT_EQ(c.targets.hip_torque_ff_nm, p.hips.torque_ff_nm);
+  p.active = false;
+  p.saturated = false;
+  const data::ControlProposal off = control_proposal(p);
+  EXPECT_FALSE(off.active);
+  EXPECT_EQ(off.phase, data::LqrPhase::kBalancing);
+  EXPECT_EQ(off.targets.wheel_mode, data::WheelMode::kDisabled);
+  EXPECT_EQ(off.targets.hip_mode[0], data::HipMode::kDisabled);
+  EXPECT_EQ(off.targets.hip_mode[1], data::HipMode::kDisabled);
 }
 
 }  // namespace

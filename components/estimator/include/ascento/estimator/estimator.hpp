@@ -69,7 +69,7 @@ class Estimator {
     std::array<double, 3> walk_rad_sqrt_s{};
   };
 
-  void initialize(const ImuSample& imu) noexcept;
+  void initialize(const data::Imu& imu) noexcept;
   void predict_attitude(const Vector3& gyro, double dt,
                         const GyroSaturation* sat = nullptr) noexcept;
   // Axes of `value` at the full scale `range` (within `margin` when the status bit `flagged`).
@@ -77,13 +77,13 @@ class Estimator {
                                           double margin) noexcept;
   // Replaces gyro.y by the pitch rate from the wheels and the inertial velocity (bias added back);
   // returns that rate's variance, 0 when it cannot be formed (gyro unchanged then).
-  double substitute_pitch_rate(Vector3& gyro, const Vector3& f, const WheelSample& wh,
+  double substitute_pitch_rate(Vector3& gyro, const Vector3& f, const data::WheelState& wh,
                                const Vector3& d, const Vector3& d_dot, double dt) const noexcept;
   void update_gravity(const Vector3& z, double sigma) noexcept;
   void update_yaw_rate(const Vector3& gyro, double omega_wheels) noexcept;
   void update_contact(bool hip_ok, double accel_norm, double dt) noexcept;
   void update_resting(double rate, double dt) noexcept;
-  bool in_region(RestingPosition r, double theta, double roll, double h) const noexcept;
+  bool in_region(data::Resting r, double theta, double roll, double h) const noexcept;
 
   model::RobotParams robot_;
   EstimatorParams p_;
@@ -133,7 +133,7 @@ class Estimator {
   bool contact_ = true;
   double load_ratio_ = 1;
   double still_time_ = 0;
-  RestingPosition resting_ = RestingPosition::kNone;
+  data::Resting resting_ = data::Resting::kNone;
 
   bool rejected_pending_ = false;
   std::uint32_t rejected_ = 0;

@@ -34,21 +34,24 @@ class Synchronizer {
  public:
   explicit Synchronizer(const SyncParams& params) noexcept;
 
-  Ready push_imu(const ImuSample& s) noexcept;
-  Ready push_wheel(const WheelSample& s) noexcept;
-  Ready push_hip(const HipSample& s) noexcept;
+  // Samples as received (header.stamp_ns pairs them; the rest is handed on untouched).
+  Ready push_imu(const data::Imu& s) noexcept;
+  Ready push_wheel(const data::WheelState& s) noexcept;
+  Ready push_hip(const data::HipState& s) noexcept;
 
   std::uint32_t rejected_total() const noexcept { return rejected_total_; }
   // An IMU sample is waiting for its wheel or hip sample (exact mode).
   bool pending() const noexcept { return has_pending_; }
-  std::int64_t pending_stamp() const noexcept { return has_pending_ ? pending_imu_.stamp_ns : 0; }
+  std::int64_t pending_stamp() const noexcept {
+    return has_pending_ ? pending_imu_.header.stamp_ns : 0;
+  }
   // Hands the waiting IMU sample out with what has arrived (exact mode): the caller decided that
   // the rest will not come (the node: after SyncParams::exact_wait_s of wall time).
   Ready resolve_pending() noexcept;
   // The newest wheel or hip stamp no IMU sample has come for yet (exact mode; 0 if none): in
   // lockstep an IMU dropout leaves the step's wheel and hip samples without their IMU sample.
   std::int64_t orphan_stamp() const noexcept;
-  // Hands that step out with its IMU sample marked missing (ImuSample::missing): the caller
+  // Hands that step out with its IMU sample marked missing (FusedInput::imu_missing): the caller
   // decided it will not come. An IMU sample of that stamp arriving later is rejected (counted).
   Ready resolve_missing_imu() noexcept;
 
@@ -69,9 +72,10 @@ class Synchronizer {
   void emit(Ready& out) noexcept;
 
   SyncParams params_;
-  RingBuffer<WheelSample> wheels_;
-  RingBuffer<HipSample> hips_;
-  ImuSample pending_imu_{};
+  RingBuffer<data::WheelState> wheels_;
+  RingBuffer<data::HipState> hips_;
+  data::Imu pending_imu_{};
+  bool pending_missing_ = false;  // pending_imu_ stands for a sample that never came
   bool has_pending_ = false;
   bool have_imu_ = false;
   std::int64_t last_imu_stamp_ = 0;

@@ -10,6 +10,8 @@
 #include <memory>
 #include <optional>
 
+#include "ascento/data/control.hpp"
+#include "ascento/data/estimate.hpp"
 #include "ascento/lqr/gain_schedule.hpp"
 #include "ascento/lqr/height_controller.hpp"
 #include "ascento/lqr/lqr_config.hpp"
@@ -18,23 +20,6 @@
 #include "ascento/model/robot_params.hpp"
 
 namespace ascento::lqr {
-
-// The fields of a state estimate the LQR uses.
-struct StageEstimate {
-  std::int64_t stamp_ns = 0;  // sample stamp (sim or robot time)
-  double theta_rad = 0;
-  double theta_dot_rad_s = 0;
-  double v_m_s = 0;
-  double omega_rad_s = 0;
-  double h_m = 0;
-};
-
-// The gated references of the supervisor's setpoint.
-struct StageSetpoint {
-  double v_m_s = 0;
-  double omega_rad_s = 0;
-  double h_m = 0;
-};
 
 // What the integral state does this step (with integral action configured).
 enum class IntegralMode : std::uint8_t {
@@ -49,7 +34,7 @@ struct StageProposal {
   std::int64_t stamp_ns = 0;  // the estimate's stamp
   // false: a non-finite estimate (or no height yet): wheels and hips disabled, torque zero.
   bool active = false;
-  bool saturated = false;                           // a wheel torque was limited
+  bool saturated = false;       // a wheel torque was limited
   double position_error_m = 0;  // the integral state p the torques were computed with
   double v_ref_m_s = 0;         // the filtered velocity reference tracked
   double a_ref_m_s2 = 0;        // its acceleration, fed forward
@@ -57,18 +42,36 @@ struct StageProposal {
   HipTargets hips;
 };
 
+// Balancing or jumping: the modes in which the LQR's height controller follows the setpoint.
+bool lqr_in_charge(data::Mode mode) noexcept;
+
+// Balancing, and a jump's approach on the ground (retract, trigger: the take-off speed has to
+// be reached on a short run-up): the integral state integrates; from the extension on it is
+// held (wheels in the air say nothing about where the robot is); any other mode: another
+// controller or none, so it is cleared. `phase` is RobotMode.phase, the active maneuver's
+// (data::JumpPhase while jumping).
+IntegralMode lqr_integral_mode(data::Mode mode, std::uint8_t phase) noexcept;
+
+// The proposal as the node publishes it on ctrl/lqr: every field but the header's seq and
+// source_id (the publisher's). Active: torque wheels and position hips, asking for both;
+// inactive: both disabled.
+data::ControlProposal control_proposal(const StageProposal& p) noexcept;
+
 class LqrStage {
  public:
   // Throws std::invalid_argument for a bad height-controller configuration (configure time).
   LqrStage(const model::RobotParams& robot, const LqrConfig& config, const GainSchedule& schedule);
 
-  // The latest setpoint. A non-finite one is refused (returns false) and the previous one kept.
-  bool set_setpoint(const StageSetpoint& s) noexcept;
+  // The latest setpoint (v_m_s, omega_rad_s, h_m are used). A non-finite one is refused
+  // (returns false) and the previous one kept.
+  bool set_setpoint(const data::Setpoint& s) noexcept;
   // Balancing or jumping: the height follows the setpoint. Otherwise it follows the measured
   // height, so taking the hips back causes no jump in the targets.
   void set_in_charge(bool in_charge) noexcept { in_charge_ = in_charge; }
   // The integral state's mode (starts in kReset). kReset clears p at once.
   void set_integral_mode(IntegralMode m) noexcept;
+  // Both of the above from the supervisor's robot mode (lqr_in_charge, lqr_integral_mode).
+  void set_robot_mode(const data::RobotMode& m) noexcept;
 
   // One proposal for one estimate. dt of the height controller and the integrator = the stamp
   // difference to the previous estimate (at most 0.05 s), else the configured period. The
@@ -78,7 +81,8 @@ class LqrStage {
   // than 1 mm/s). The velocity reference is the
   // setpoint's v through the ReferenceFilter (its acceleration fed forward); outside kIntegrate
   // the filter sits at the setpoint, so a hand-over starts without a transient.
-  const StageProposal& step(const StageEstimate& e) noexcept;
+  // Of the estimate, header.stamp_ns, theta, theta_dot, v, omega and h are used.
+  const StageProposal& step(const data::StateEstimate& e) noexcept;
 
  private:
   LqrController controller_;
@@ -88,7 +92,7 @@ class LqrStage {
   double period_s_;
   ReferenceFilter reference_;
   double hold_above_accel_m_s2_;
-  std::optional<StageSetpoint> setpoint_;
+  std::optional<data::Setpoint> setpoint_;
   bool in_charge_ = false;
   bool height_started_ = false;
   std::optional<std::int64_t> last_stamp_ns_;
