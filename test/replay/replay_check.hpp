@@ -1,7 +1,7 @@
 // Replay of a closed-loop recording into the estimator core and the LQR core, straight from the
-// MCAP file (no DDS), fed exactly as their nodes feed them (the nodes' own message mappings,
-// components/estimator/node/estimator_msg.hpp and components/lqr/node/lqr_msg.hpp), and every
-// output compared bit for bit with the recorded one.
+// MCAP file (no DDS), fed exactly as their nodes feed them (each sample through the generated
+// msg::from_wire into the core, each output through msg::to_wire, as the framework does for the
+// nodes), and every output compared bit for bit with the recorded one.
 //
 // Estimator: per step (sample stamp), the recorded wheel_state, hip_state and imu samples in the
 // simulator's publishing order go through the Synchronizer; each fused input updates the
