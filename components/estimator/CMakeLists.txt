@@ -1,7 +1,7 @@
 # The state estimator: Kalman filters on the IMU, wheel and hip encoders (pure core), the
 # input synchronizer (exact stamp match for lockstep, latest-within-age for hardware) and the node.
 ascento_core_library(NAME ascento_estimator_core
-  SOURCES src/estimator_params.cpp src/estimator.cpp src/synchronizer.cpp
+  SOURCES src/estimator_params.cpp src/estimator.cpp src/synchronizer.cpp src/resting.cpp
   LIBS ascento_model ascento_params ascento_data)
 
 add_library(estimator_node OBJECT node/estimator_node.cpp)
@@ -16,6 +16,8 @@ ascento_add_test(NAME estimator_core_test
   LIBS ascento_estimator_core LABELS estimator TIMEOUT 60)
 ascento_add_test(NAME estimator_sync_test
   SOURCES test/synchronizer_test.cpp test/params_test.cpp test/synthetic.cpp
+  LIBS ascento_estimator_core LABELS estimator TIMEOUT 30)
+ascento_add_test(NAME estimator_stages_test SOURCES test/resting_test.cpp
   LIBS ascento_estimator_core LABELS estimator TIMEOUT 30)
 ascento_add_test(NAME estimator_replay_test
   SOURCES test/replay_test.cpp test/synthetic.cpp
@@ -37,7 +39,8 @@ if(TARGET estimator_node_dds_test)
     ASCENTO_STAND_IN="$<TARGET_FILE:estimator_sensor_stand_in>")
 endif()
 
-foreach(t estimator_core_test estimator_sync_test estimator_replay_test estimator_node_dds_test)
+foreach(t estimator_core_test estimator_sync_test estimator_stages_test estimator_replay_test
+        estimator_node_dds_test)
   if(TARGET ${t})
     target_compile_definitions(${t} PRIVATE ${estimator_test_defs})
     target_include_directories(${t} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/test)

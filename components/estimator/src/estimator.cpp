@@ -42,7 +42,10 @@ double max_abs(const std::array<double, N>& a) noexcept {
 }  // namespace
 
 Estimator::Estimator(const model::RobotParams& robot, const EstimatorParams& params)
-    : robot_(robot), p_(params), legs_(model::make_leg_kinematics(robot)) {
+    : robot_(robot),
+      p_(params),
+      legs_(model::make_leg_kinematics(robot)),
+      resting_(params.resting) {
   // What the legs carry standing: everything but the wheels, whose weight goes straight down.
   standing_load_n_ = (robot.total_mass_kg - 2 * robot.wheel_mass_kg) * robot.gravity_m_s2;
   reset();
@@ -76,8 +79,7 @@ void Estimator::reset() noexcept {
   contact_evidence_ = 1;
   contact_ = true;
   load_ratio_ = 1;
-  still_time_ = 0;
-  resting_ = data::Resting::kNone;
+  resting_.reset();
   rejected_pending_ = false;
   rejected_ = rejected;
   out_ = Estimate{};
@@ -198,54 +200,6 @@ void Estimator::update_contact(bool hip_ok, double accel_norm, double dt) noexce
   contact_p_ += alpha * (p_raw - contact_p_);
   if (contact_ && contact_p_ < c.leave) contact_ = false;
   if (!contact_ && contact_p_ > c.enter) contact_ = true;
-}
-
-bool Estimator::in_region(data::Resting r, double theta, double roll, double h) const noexcept {
-  const auto& q = p_.resting;
-  const double m = q.hysteresis_rad;
-  const bool upright_roll = std::abs(roll) < q.sideways_roll_rad + m;
-  // On the back, laying and sitting differ by what touches the floor: far back with the legs
-  // retracted the wheels are in the air (laying); with the legs extended they reach the floor
-  // (sitting), at nearly the same tilt in this linkage (sim/README.md, "Resting positions").
-  const bool legs_short = h < q.laying_max_height_m + q.hysteresis_m;
-  const bool legs_long = h > q.laying_max_height_m - q.hysteresis_m;
-  switch (r) {
-    case data::Resting::kSideways:
-      return std::abs(roll) > q.sideways_roll_rad - m;
-    case data::Resting::kPlanking:
-      return upright_roll && theta > q.planking_theta_rad - m;
-    case data::Resting::kLaying:
-      return upright_roll && theta < q.laying_theta_rad + m && legs_short;
-    case data::Resting::kSitting:
-      return upright_roll && theta < q.sitting_theta_rad + m &&
-             (theta > q.laying_theta_rad - m || legs_long);
-    case data::Resting::kNone:
-      return true;
-  }
-  return false;
-}
-
-void Estimator::update_resting(double rate, double dt) noexcept {
-  const auto& q = p_.resting;
-  const double theta = out_.theta_rad, roll = out_.roll_rad;
-  still_time_ = rate < q.still_rate_rad_s ? still_time_ + dt : 0.0;
-  if (resting_ != data::Resting::kNone) {
-    if (rate > q.leave_rate_rad_s || !in_region(resting_, theta, roll, h_)) {
-      resting_ = data::Resting::kNone;
-    }
-    return;
-  }
-  data::Resting candidate = data::Resting::kNone;
-  if (std::abs(roll) > q.sideways_roll_rad) {
-    candidate = data::Resting::kSideways;
-  } else if (theta > q.planking_theta_rad) {
-    candidate = data::Resting::kPlanking;
-  } else if (theta < q.laying_theta_rad && h_ < q.laying_max_height_m) {
-    candidate = data::Resting::kLaying;
-  } else if (theta < q.sitting_theta_rad) {
-    candidate = data::Resting::kSitting;
-  }
-  if (candidate != data::Resting::kNone && still_time_ >= q.dwell_s) resting_ = candidate;
 }
 
 std::array<bool, 3> Estimator::clipped_axes(const Vector3& value, bool flagged, double range,
@@ -717,8 +671,7 @@ const Estimate& Estimator::update(const FusedInput& in) noexcept {
   e.ground_contact = contact_;
   e.gyro_bias_rad_s = {bias_.x(), bias_.y(), bias_.z()};
 
-  update_resting(rate_out.norm(), dt);
-  e.resting_position = resting_;
+  e.resting_position = resting_.update(e.theta_rad, e.roll_rad, h_, rate_out.norm(), dt);
 
   // ---- status ----
   std::uint16_t st = 0;

@@ -30,6 +30,7 @@
 #include <cstdint>
 
 #include "ascento/estimator/estimator_params.hpp"
+#include "ascento/estimator/resting.hpp"
 #include "ascento/estimator/types.hpp"
 #include "ascento/model/leg_kinematics.hpp"
 #include "ascento/model/robot_params.hpp"
@@ -82,8 +83,6 @@ class Estimator {
   void update_gravity(const Vector3& z, double sigma) noexcept;
   void update_yaw_rate(const Vector3& gyro, double omega_wheels) noexcept;
   void update_contact(bool hip_ok, double accel_norm, double dt) noexcept;
-  void update_resting(double rate, double dt) noexcept;
-  bool in_region(data::Resting r, double theta, double roll, double h) const noexcept;
 
   model::RobotParams robot_;
   EstimatorParams p_;
@@ -132,8 +131,7 @@ class Estimator {
   double contact_evidence_ = 1;  // this sample's contact evidence, unsmoothed
   bool contact_ = true;
   double load_ratio_ = 1;
-  double still_time_ = 0;
-  data::Resting resting_ = data::Resting::kNone;
+  RestingClassifier resting_;
 
   bool rejected_pending_ = false;
   std::uint32_t rejected_ = 0;
