@@ -24,6 +24,7 @@
 
 #include "ascento/estimator/estimator_params.hpp"
 #include "ascento/framework/params.hpp"
+#include "ascento/idl/parser.hpp"
 #include "ascento/lqr/gain_schedule.hpp"
 #include "ascento/lqr/lqr_config.hpp"
 #include "ascento/mcap/reader.hpp"
@@ -31,7 +32,6 @@
 #include "ascento/msg/control.h"
 #include "ascento/msg/estimate.h"
 #include "ascento/msg/sensors.h"
-#include "ascento/idl/parser.hpp"
 
 namespace ascento::replay {
 
