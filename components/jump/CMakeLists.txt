@@ -1,7 +1,7 @@
 # The jump controller (paper IV-B): pure core (phase machine, take-off model) and the DDS node.
 ascento_core_library(NAME ascento_jump_core
   SOURCES src/jump_config.cpp src/takeoff_model.cpp src/jump_controller.cpp
-  LIBS ascento_model)
+  LIBS ascento_model ascento_data)
 
 ascento_add_test(NAME jump_core_test SOURCES test/jump_core_test.cpp LIBS ascento_jump_core
   LABELS jump TIMEOUT 60)

@@ -1,7 +1,7 @@
 # The fall-recovery controller (paper IV-C): stand-up and sit-down. Pure core and the DDS node.
 ascento_core_library(NAME ascento_recovery_core
   SOURCES src/recovery_config.cpp src/recovery_controller.cpp
-  LIBS ascento_model)
+  LIBS ascento_model ascento_data)
 
 ascento_add_test(NAME recovery_core_test SOURCES test/recovery_core_test.cpp LIBS ascento_recovery_core
   LABELS recovery TIMEOUT 60)

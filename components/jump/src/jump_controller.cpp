@@ -8,7 +8,7 @@
 namespace ascento::jump {
 namespace {
 
-bool finite_input(const JumpInput& in) {
+bool finite_input(const data::StateEstimate& in) {
   bool ok =
       std::isfinite(in.theta_rad) && std::isfinite(in.theta_dot_rad_s) && std::isfinite(in.v_m_s);
   for (int i = 0; i < 2; ++i) {
@@ -18,7 +18,7 @@ bool finite_input(const JumpInput& in) {
   return ok;
 }
 
-bool finite_targets(const Targets& t) {
+bool finite_targets(const data::ActuatorTargets& t) {
   bool ok = std::isfinite(t.wheel_damping_nm_s_rad);
   for (int i = 0; i < 2; ++i) {
     ok = ok && std::isfinite(t.wheel_torque_nm[i]) && std::isfinite(t.hip_position_rad[i]) &&
@@ -51,17 +51,21 @@ JumpController::JumpController(const model::RobotParams& robot, const JumpConfig
   active_ = cfg_.presets[0];
 }
 
-JumpController::TofHit JumpController::tof_hit(const JumpInput& in) const noexcept {
+JumpController::TofHit JumpController::tof_hit(const JumpInput& step) const noexcept {
   TofHit hit;
-  const double r = in.tof_distance_m;
-  if (!in.tof_valid || !std::isfinite(r) || r < 0 || !std::isfinite(in.theta_rad)) return hit;
+  const double r = step.tof_distance_m;
+  const data::StateEstimate& in = step.estimate;
+  if (!step.tof_valid || !std::isfinite(r) || r < 0 || !std::isfinite(in.theta_rad)) return hit;
   // Body frame (x forward, z up, origin at the hip axis) to a level frame at the hip: pitch
   // theta forward turns +x down. The wheel axle is the mean of the legs' axles.
   const double c = std::cos(in.theta_rad), s = std::sin(in.theta_rad);
-  const auto level = [c, s](double x, double z) { return Eigen::Vector2d(x * c + z * s, z * c - x * s); };
+  const auto level = [c, s](double x, double z) {
+    return Eigen::Vector2d(x * c + z * s, z * c - x * s);
+  };
   Eigen::Vector2d axle_b = Eigen::Vector2d::Zero();
   for (int i = 0; i < 2; ++i) {
-    const double q = std::clamp(in.hip_position_rad[i], legs_.hip_angle_min(), legs_.hip_angle_max());
+    const double q =
+        std::clamp(in.hip_position_rad[i], legs_.hip_angle_min(), legs_.hip_angle_max());
     axle_b += 0.5 * legs_.pose(q).wheel_w;
   }
   const Eigen::Vector2d axle = level(axle_b.x(), axle_b.y());
@@ -77,49 +81,50 @@ JumpController::TofHit JumpController::tof_hit(const JumpInput& in) const noexce
   return hit;
 }
 
-PresetConfig JumpController::resolve(const JumpRequest& r) const noexcept {
-  PresetConfig p = cfg_.presets[static_cast<int>(r.preset)];
+PresetConfig JumpController::resolve(const data::JumpParams& r) const noexcept {
+  PresetConfig p = cfg_.presets[data::to_underlying(r.preset)];
   if (r.height_m > 0) p.height_m = r.height_m;
-  if (r.preset != Preset::kOnSpot && r.forward_velocity_m_s != 0)
+  if (r.preset != data::JumpPreset::kOnSpot && r.forward_velocity_m_s != 0)
     p.forward_velocity_m_s = r.forward_velocity_m_s;
-  if (r.preset == Preset::kOntoStep && r.trigger_distance_m > 0)
+  if (r.preset == data::JumpPreset::kOntoStep && r.trigger_distance_m > 0)
     p.trigger_distance_m = r.trigger_distance_m;
   return p;
 }
 
-bool JumpController::set_request(const JumpRequest& r) noexcept {
-  const auto preset = static_cast<std::uint8_t>(r.preset);
-  if (preset > 2 || !std::isfinite(r.height_m) || !std::isfinite(r.forward_velocity_m_s) ||
-      !std::isfinite(r.trigger_distance_m) || r.height_m > cfg_.max_height_m ||
-      std::abs(r.forward_velocity_m_s) > 2.2 || r.trigger_distance_m > 5.0) {
+bool JumpController::set_request(const data::JumpParams& r) noexcept {
+  if (!data::is_known(r.preset) || !std::isfinite(r.height_m) ||
+      !std::isfinite(r.forward_velocity_m_s) || !std::isfinite(r.trigger_distance_m) ||
+      r.height_m > cfg_.max_height_m || std::abs(r.forward_velocity_m_s) > 2.2 ||
+      r.trigger_distance_m > 5.0) {
     return false;
   }
   request_ = r;
   return true;
 }
 
-void JumpController::enter(Phase next, const JumpInput& in, JumpOutput& out, Result result,
-                           double value, const char* detail) noexcept {
+void JumpController::enter(std::uint8_t next, const JumpInput& in, JumpOutput& out,
+                           data::ManeuverResult result, double value, const char* detail) noexcept {
   out.has_status = true;
-  out.status.stamp_ns = in.stamp_ns;
+  out.status.header.stamp_ns = in.estimate.header.stamp_ns;
+  out.status.maneuver = data::Maneuver::kJump;
   out.status.previous_phase = phase_;
   out.status.phase = next;
   out.status.result = result;
   out.status.value = value;
-  std::snprintf(out.status.detail.data(), out.status.detail.size(), "%s", detail ? detail : "");
+  out.status.detail = detail ? detail : "";
   phase_ = next;
-  phase_start_ns_ = in.stamp_ns;
+  phase_start_ns_ = in.estimate.header.stamp_ns;
 }
 
 void JumpController::abort(const JumpInput& in, JumpOutput& out, const char* detail) noexcept {
-  enter(Phase::kAborted, in, out, Result::kAborted, 0, detail);
+  enter(data::JumpPhase::kAborted, in, out, data::ManeuverResult::kAborted, 0, detail);
 }
 
-void JumpController::impedance(Targets& t, double q_ref, double qd_ref, double kp,
+void JumpController::impedance(data::ActuatorTargets& t, double q_ref, double qd_ref, double kp,
                                double kd) const noexcept {
   const double q = std::clamp(q_ref, legs_.hip_angle_min(), legs_.hip_angle_max());
   for (int i = 0; i < 2; ++i) {
-    t.hip_mode[i] = kHipImpedance;
+    t.hip_mode[i] = data::HipMode::kImpedance;
     t.hip_position_rad[i] = q;
     t.hip_velocity_rad_s[i] = qd_ref;
     t.hip_torque_ff_nm[i] = 0;
@@ -128,43 +133,46 @@ void JumpController::impedance(Targets& t, double q_ref, double qd_ref, double k
   }
 }
 
-JumpOutput JumpController::update(const JumpInput& in) noexcept {
+JumpOutput JumpController::update(const JumpInput& step) noexcept {
   JumpOutput out;
+  const data::StateEstimate& in = step.estimate;
+  const std::int64_t stamp_ns = in.header.stamp_ns;
   double dt = cfg_.period_s;
-  if (have_last_stamp_ && in.stamp_ns > last_stamp_ns_) {
-    dt = std::min(0.05, 1e-9 * static_cast<double>(in.stamp_ns - last_stamp_ns_));
+  if (have_last_stamp_ && stamp_ns > last_stamp_ns_) {
+    dt = std::min(0.05, 1e-9 * static_cast<double>(stamp_ns - last_stamp_ns_));
   }
   have_last_stamp_ = true;
-  last_stamp_ns_ = in.stamp_ns;
-  const std::uint8_t previous_mode = last_mode_;
-  last_mode_ = in.mode;
-  const bool jumping = in.mode == kModeJumping;
+  last_stamp_ns_ = stamp_ns;
+  const data::Mode previous_mode = last_mode_;
+  last_mode_ = step.mode;
+  const bool jumping = step.mode == data::Mode::kJumping;
   const bool finite = finite_input(in);
   const double q_mean = 0.5 * (in.hip_position_rad[0] + in.hip_position_rad[1]);
 
   // A jump ends (DONE or ABORTED) for good; the controller waits for the mode to leave JUMPING
   // before it can start again, so one request never makes two jumps.
-  const bool in_jump =
-      phase_ != Phase::kIdle && phase_ != Phase::kDone && phase_ != Phase::kAborted;
+  const bool in_jump = phase_ != data::JumpPhase::kIdle && phase_ != data::JumpPhase::kDone &&
+                       phase_ != data::JumpPhase::kAborted;
   if (!jumping) {
     // Aborted this step: the proposal shows ABORTED once, then the controller is idle.
-    if (in_jump) abort(in, out, "mode left JUMPING");
-    if (!out.has_status) phase_ = Phase::kIdle;
-  } else if (previous_mode != kModeJumping) {
+    if (in_jump) abort(step, out, "mode left JUMPING");
+    if (!out.has_status) phase_ = data::JumpPhase::kIdle;
+  } else if (previous_mode != data::Mode::kJumping) {
     // The start of a jump: refused unless the robot was balancing on the ground.
     char why[96] = {0};
-    if (previous_mode != kModeBalancing) {
-      std::snprintf(why, sizeof why, "not balancing (mode %u before JUMPING)", previous_mode);
+    if (previous_mode != data::Mode::kBalancing) {
+      std::snprintf(why, sizeof why, "not balancing (mode %u before JUMPING)",
+                    static_cast<unsigned>(data::to_underlying(previous_mode)));
     } else if (!finite) {
       std::snprintf(why, sizeof why, "non-finite estimate");
-    } else if (!in.ground_contact || in.resting_position != 0) {
+    } else if (!in.ground_contact || in.resting_position != data::Resting::kNone) {
       std::snprintf(why, sizeof why, "not balancing: no ground contact or resting");
     } else if (std::abs(in.theta_rad) > cfg_.start_tilt_max_rad) {
       std::snprintf(why, sizeof why, "not balancing: tilt %.3f rad above %.3f", in.theta_rad,
                     cfg_.start_tilt_max_rad);
     }
     if (why[0] != 0) {
-      enter(Phase::kAborted, in, out, Result::kRefused, 0, why);
+      enter(data::JumpPhase::kAborted, step, out, data::ManeuverResult::kRefused, 0, why);
     } else {
       active_ = resolve(request_);
       // The margin covers what the model leaves out (series spring, leg inertia, the pick-up
@@ -177,86 +185,90 @@ JumpOutput JumpController::update(const JumpInput& in) noexcept {
       sync_integral_ = 0;
       step_seen_ = false;
       step_distance_m_ = 0;
-      enter(Phase::kRetract, in, out, Result::kInProgress, predicted_apex_, "");
+      enter(data::JumpPhase::kRetract, step, out, data::ManeuverResult::kInProgress,
+            predicted_apex_, "");
     }
   } else if (in_jump && !finite) {
-    abort(in, out, "non-finite estimate");
-  } else if (in_jump && phase_ != Phase::kFlight && std::abs(in.theta_rad) > cfg_.abort_tilt_rad) {
-    abort(in, out, "tilt beyond abort_tilt_rad");
+    abort(step, out, "non-finite estimate");
+  } else if (in_jump && phase_ != data::JumpPhase::kFlight &&
+             std::abs(in.theta_rad) > cfg_.abort_tilt_rad) {
+    abort(step, out, "tilt beyond abort_tilt_rad");
   }
 
-  if (request_.preset == Preset::kOntoStep &&
-      (phase_ == Phase::kRetract || phase_ == Phase::kTrigger)) {
+  if (request_.preset == data::JumpPreset::kOntoStep &&
+      (phase_ == data::JumpPhase::kRetract || phase_ == data::JumpPhase::kTrigger)) {
     // The step is watched from the start of the jump: a short run-up reaches it while the legs
     // still retract. The latest reading of the face, carried on by the distance driven once the
     // sensor no longer sees the face (closer than its view reaches, the ray passes over the edge
     // onto the top, a point beyond the face).
     if (step_seen_) step_distance_m_ -= std::max(0.0, in.v_m_s) * dt;
-    const TofHit hit = tof_hit(in);
+    const TofHit hit = tof_hit(step);
     if (hit.obstacle) {
       step_distance_m_ = step_seen_ ? std::min(step_distance_m_, hit.ahead_m) : hit.ahead_m;
       step_seen_ = true;
     }
   }
 
-  Proposal& p = out.proposal;
-  Targets& t = p.targets;
+  data::ControlProposal& p = out.proposal;
+  data::ActuatorTargets& t = p.targets;
   // Phase transitions of the step, then the targets of the (possibly new) phase.
-  const double since = 1e-9 * static_cast<double>(in.stamp_ns - phase_start_ns_);
+  const double since = 1e-9 * static_cast<double>(stamp_ns - phase_start_ns_);
   switch (phase_) {
-    case Phase::kRetract: {
+    case data::JumpPhase::kRetract: {
       const bool there =
           std::abs(in.hip_position_rad[0] - q_retract_) < cfg_.retract_tolerance_rad &&
           std::abs(in.hip_position_rad[1] - q_retract_) < cfg_.retract_tolerance_rad;
       if (since >= cfg_.retract_duration_s && there) {
-        enter(Phase::kTrigger, in, out, Result::kInProgress, 0, "");
+        enter(data::JumpPhase::kTrigger, step, out, data::ManeuverResult::kInProgress, 0, "");
       } else if (since > cfg_.retract_duration_s + cfg_.retract_timeout_s) {
-        abort(in, out, "retract: crouch not reached in time");
+        abort(step, out, "retract: crouch not reached in time");
       }
       break;
     }
-    case Phase::kTrigger: {
+    case data::JumpPhase::kTrigger: {
       const bool speed_ok =
           std::abs(in.v_m_s - active_.forward_velocity_m_s) <= cfg_.velocity_tolerance_m_s;
-      const bool needs_step = request_.preset == Preset::kOntoStep;
+      const bool needs_step = request_.preset == data::JumpPreset::kOntoStep;
       const bool step_ok =
           !needs_step || (step_seen_ && step_distance_m_ <= active_.trigger_distance_m);
       if (speed_ok && step_ok) {
-        enter(Phase::kExtract, in, out, Result::kInProgress, scale_, "");
+        enter(data::JumpPhase::kExtract, step, out, data::ManeuverResult::kInProgress, scale_, "");
       } else if (since > cfg_.trigger_timeout_s) {
-        abort(in, out,
+        abort(step, out,
               needs_step ? "trigger: no step within the trigger distance"
                          : "trigger: take-off velocity not reached");
       }
       break;
     }
-    case Phase::kExtract:
+    case data::JumpPhase::kExtract:
       if (q_mean >= q_takeoff_) {
-        enter(Phase::kFlight, in, out, Result::kInProgress, predicted_apex_, "");
+        enter(data::JumpPhase::kFlight, step, out, data::ManeuverResult::kInProgress,
+              predicted_apex_, "");
       } else if (since > cfg_.extract_timeout_s) {
-        abort(in, out, "extract: take-off height not reached in time");
+        abort(step, out, "extract: take-off height not reached in time");
       }
       break;
-    case Phase::kFlight: {
+    case data::JumpPhase::kFlight: {
       const double tau = 0.5 * (in.hip_torque_nm[0] + in.hip_torque_nm[1]);
       if (since >= cfg_.contact_min_flight_s && tau > cfg_.contact_torque_nm) {
-        enter(Phase::kLand, in, out, Result::kInProgress, 0, "");
+        enter(data::JumpPhase::kLand, step, out, data::ManeuverResult::kInProgress, 0, "");
       } else if (since > cfg_.flight_timeout_s) {
-        abort(in, out, "landing not detected in time");
+        abort(step, out, "landing not detected in time");
       }
       break;
     }
-    case Phase::kLand:
-      if (since >= cfg_.land_duration_s) enter(Phase::kDone, in, out, Result::kSucceeded, 0, "");
+    case data::JumpPhase::kLand:
+      if (since >= cfg_.land_duration_s)
+        enter(data::JumpPhase::kDone, step, out, data::ManeuverResult::kSucceeded, 0, "");
       break;
     default:
       break;
   }
 
-  const double since_phase = 1e-9 * static_cast<double>(in.stamp_ns - phase_start_ns_);
+  const double since_phase = 1e-9 * static_cast<double>(stamp_ns - phase_start_ns_);
   p.phase = phase_;
   switch (phase_) {
-    case Phase::kRetract: {
+    case data::JumpPhase::kRetract: {
       double ds = 0;
       const double s = smooth(since_phase / cfg_.retract_duration_s, &ds);
       const double q0 = 0.5 * (retract_from_[0] + retract_from_[1]);
@@ -265,15 +277,15 @@ JumpOutput JumpController::update(const JumpInput& in) noexcept {
       impedance(t, q_ref, since_phase < cfg_.retract_duration_s ? qd_ref : 0.0, cfg_.hold_kp_nm_rad,
                 cfg_.hold_kd_nm_s_rad);
       p.active = true;
-      p.ownership = kOwnHips;
+      p.ownership = data::Own::kHips;
       break;
     }
-    case Phase::kTrigger:
+    case data::JumpPhase::kTrigger:
       impedance(t, q_retract_, 0, cfg_.hold_kp_nm_rad, cfg_.hold_kd_nm_s_rad);
       p.active = true;
-      p.ownership = kOwnHips;
+      p.ownership = data::Own::kHips;
       break;
-    case Phase::kExtract: {
+    case data::JumpPhase::kExtract: {
       // Envelope torque for each hip at its own speed, the synchronising PID on the difference.
       const double e = in.hip_position_rad[0] - in.hip_position_rad[1];
       const double ed = in.hip_velocity_rad_s[0] - in.hip_velocity_rad_s[1];
@@ -283,7 +295,7 @@ JumpOutput JumpController::update(const JumpInput& in) noexcept {
       const double sign[2] = {-1.0, 1.0};
       for (int i = 0; i < 2; ++i) {
         const double avail = robot_.hip_motor.available_torque(in.hip_velocity_rad_s[i]);
-        t.hip_mode[i] = kHipTorque;
+        t.hip_mode[i] = data::HipMode::kTorque;
         t.hip_position_rad[i] =
             std::clamp(in.hip_position_rad[i], legs_.hip_angle_min(), legs_.hip_angle_max());
         t.hip_velocity_rad_s[i] = 0;
@@ -292,31 +304,31 @@ JumpOutput JumpController::update(const JumpInput& in) noexcept {
         t.hip_kd_nm_s_rad[i] = 0;
       }
       p.active = true;
-      p.ownership = kOwnHips;
+      p.ownership = data::Own::kHips;
       break;
     }
-    case Phase::kFlight:
+    case data::JumpPhase::kFlight:
       impedance(t, q_flight_, 0, cfg_.flight_kp_nm_rad, cfg_.flight_kd_nm_s_rad);
       p.active = true;
-      p.ownership = kOwnHips;
+      p.ownership = data::Own::kHips;
       break;
-    case Phase::kLand:
+    case data::JumpPhase::kLand:
       impedance(t, q_land_, 0, cfg_.land_kp_nm_rad, cfg_.land_kd_nm_s_rad);
       p.active = true;
-      p.ownership = kOwnHips;
+      p.ownership = data::Own::kHips;
       break;
-    case Phase::kDone:
+    case data::JumpPhase::kDone:
       // One step asking for the hand-over; the LQR takes both in this step.
       impedance(t, q_land_, 0, cfg_.land_kp_nm_rad, cfg_.land_kd_nm_s_rad);
       p.active = true;
-      p.ownership = kOwnHips;
+      p.ownership = data::Own::kHips;
       p.request_balance = true;
       break;
     default:  // idle, aborted: inactive, asking nothing
       p.active = false;
-      p.ownership = kOwnNone;
+      p.ownership = data::Own::kNone;
       for (int i = 0; i < 2; ++i) {
-        t.hip_mode[i] = kHipDisabled;
+        t.hip_mode[i] = data::HipMode::kDisabled;
         t.hip_position_rad[i] =
             std::clamp(std::isfinite(in.hip_position_rad[i]) ? in.hip_position_rad[i] : 0.0,
                        legs_.hip_angle_min(), legs_.hip_angle_max());
@@ -324,10 +336,12 @@ JumpOutput JumpController::update(const JumpInput& in) noexcept {
       break;
   }
   if (p.active && !finite_targets(t)) {
-    abort(in, out, "non-finite target");
-    p = Proposal{};
+    abort(step, out, "non-finite target");
+    p = data::ControlProposal{};
     p.phase = phase_;
   }
+  p.header.stamp_ns = stamp_ns;
+  p.controller = data::Controller::kJump;
   return out;
 }
 

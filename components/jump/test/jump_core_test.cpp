@@ -19,29 +19,31 @@ class JumpCore : public ::testing::Test {
       : c_(testing::load_configs()),
         legs_(model::make_leg_kinematics(c_.robot)),
         core_(c_.robot, c_.jump) {
-    in_.hip_position_rad = {legs_.hip_angle_for_height(0.45), legs_.hip_angle_for_height(0.45)};
+    in_.estimate.hip_position_rad = {legs_.hip_angle_for_height(0.45),
+                                     legs_.hip_angle_for_height(0.45)};
+    in_.estimate.ground_contact = true;
   }
 
   // One 1 ms step in `mode`; collects status events.
-  JumpOutput step(std::uint8_t mode) {
+  JumpOutput step(data::Mode mode) {
     stamp_ += 1'000'000;
-    in_.stamp_ns = stamp_;
+    in_.estimate.header.stamp_ns = stamp_;
     in_.mode = mode;
     JumpOutput o = core_.update(in_);
     if (o.has_status) {
-      EXPECT_EQ(o.status.stamp_ns, stamp_);
+      EXPECT_EQ(o.status.header.stamp_ns, stamp_);
       EXPECT_EQ(o.status.phase, o.proposal.phase);
       events_.push_back(o.status);
     }
     return o;
   }
   // Steps until the phase is `want` (the hips following position targets), at most n steps.
-  JumpOutput run_until(Phase want, int n, bool follow = true) {
+  JumpOutput run_until(std::uint8_t want, int n, bool follow = true) {
     JumpOutput o;
     for (int k = 0; k < n; ++k) {
-      o = step(kModeJumping);
-      if (follow && o.proposal.targets.hip_mode[0] == kHipImpedance) {
-        in_.hip_position_rad = o.proposal.targets.hip_position_rad;
+      o = step(data::Mode::kJumping);
+      if (follow && o.proposal.targets.hip_mode[0] == data::HipMode::kImpedance) {
+        in_.estimate.hip_position_rad = o.proposal.targets.hip_position_rad;
       }
       if (o.proposal.phase == want) return o;
     }
@@ -49,25 +51,25 @@ class JumpCore : public ::testing::Test {
     return o;
   }
   void start() {
-    step(kModeBalancing);
-    const JumpOutput o = step(kModeJumping);
-    ASSERT_EQ(o.proposal.phase, Phase::kRetract);
+    step(data::Mode::kBalancing);
+    const JumpOutput o = step(data::Mode::kJumping);
+    ASSERT_EQ(o.proposal.phase, data::JumpPhase::kRetract);
   }
   // An onto-step jump at 0.8 m/s with a 0.3 m trigger distance, started (RETRACT).
   void start_onto_step() {
-    JumpRequest r;
-    r.preset = Preset::kOntoStep;
+    data::JumpParams r;
+    r.preset = data::JumpPreset::kOntoStep;
     r.forward_velocity_m_s = 0.8;
     r.trigger_distance_m = 0.3;
     ASSERT_TRUE(core_.set_request(r));
-    in_.v_m_s = 0.8;
+    in_.estimate.v_m_s = 0.8;
     start();
   }
   // The same, waiting in TRIGGER.
   void to_onto_step_trigger() {
     start_onto_step();
     if (::testing::Test::HasFatalFailure()) return;
-    run_until(Phase::kTrigger, 2000);
+    run_until(data::JumpPhase::kTrigger, 2000);
   }
   // The sensor's ray in the world, from the pose in in_ (3-D, pitch as a rotation about +y):
   // origin relative to the axle's floor contact point, and direction.
@@ -75,12 +77,13 @@ class JumpCore : public ::testing::Test {
     Eigen::Vector3d origin, direction;
   };
   Ray tof_ray() const {
-    const Eigen::Matrix3d R = Eigen::AngleAxisd(in_.theta_rad, Eigen::Vector3d::UnitY()).matrix();
+    const Eigen::Matrix3d R =
+        Eigen::AngleAxisd(in_.estimate.theta_rad, Eigen::Vector3d::UnitY()).matrix();
     const auto& t = c_.jump;
-    const Eigen::Vector2d w = 0.5 * (legs_.pose(in_.hip_position_rad[0]).wheel_w +
-                                     legs_.pose(in_.hip_position_rad[1]).wheel_w);
-    const Eigen::Vector3d contact = R * Eigen::Vector3d(w.x(), 0, w.y()) -
-                                    Eigen::Vector3d(0, 0, c_.robot.wheel_radius_m);
+    const Eigen::Vector2d w = 0.5 * (legs_.pose(in_.estimate.hip_position_rad[0]).wheel_w +
+                                     legs_.pose(in_.estimate.hip_position_rad[1]).wheel_w);
+    const Eigen::Vector3d contact =
+        R * Eigen::Vector3d(w.x(), 0, w.y()) - Eigen::Vector3d(0, 0, c_.robot.wheel_radius_m);
     const Eigen::Vector3d p(t.tof_position_body_m[0], t.tof_position_body_m[1],
                             t.tof_position_body_m[2]);
     const Eigen::Vector3d d(t.tof_direction_body[0], t.tof_direction_body[1],
@@ -102,10 +105,10 @@ class JumpCore : public ::testing::Test {
   }
   void to_flight() {
     start();
-    run_until(Phase::kExtract, 2000);
+    run_until(data::JumpPhase::kExtract, 2000);
     const double q = legs_.hip_angle_for_height(c_.jump.takeoff_height_m + 0.005);
-    in_.hip_position_rad = {q, q};
-    ASSERT_EQ(step(kModeJumping).proposal.phase, Phase::kFlight);
+    in_.estimate.hip_position_rad = {q, q};
+    ASSERT_EQ(step(data::Mode::kJumping).proposal.phase, data::JumpPhase::kFlight);
   }
 
   testing::Configs c_;
@@ -113,96 +116,99 @@ class JumpCore : public ::testing::Test {
   JumpController core_;
   JumpInput in_;
   std::int64_t stamp_ = 0;
-  std::vector<StatusEvent> events_;
+  std::vector<data::ManeuverStatus> events_;
 };
 
 TEST_F(JumpCore, InactiveWhileBalancing) {
   for (int k = 0; k < 50; ++k) {
-    const auto o = step(kModeBalancing);
+    const auto o = step(data::Mode::kBalancing);
     EXPECT_FALSE(o.proposal.active);
-    EXPECT_EQ(o.proposal.phase, Phase::kIdle);
-    EXPECT_EQ(o.proposal.ownership, kOwnNone);
+    EXPECT_EQ(o.proposal.phase, data::JumpPhase::kIdle);
+    EXPECT_EQ(o.proposal.ownership, data::Own::kNone);
   }
   EXPECT_TRUE(events_.empty());
 }
 
 TEST_F(JumpCore, FullJumpThroughEveryPhase) {
   start();
-  auto o = run_until(Phase::kTrigger, 2000);
+  auto o = run_until(data::JumpPhase::kTrigger, 2000);
   // The retraction reached the crouch while the hips followed the trajectory.
-  EXPECT_NEAR(in_.hip_position_rad[0], legs_.hip_angle_for_height(c_.jump.retract_height_m),
-              c_.jump.retract_tolerance_rad);
-  EXPECT_EQ(o.proposal.ownership, kOwnHips);
-  o = step(kModeJumping);  // on the spot: triggers at once
-  ASSERT_EQ(o.proposal.phase, Phase::kExtract);
+  EXPECT_NEAR(in_.estimate.hip_position_rad[0],
+              legs_.hip_angle_for_height(c_.jump.retract_height_m), c_.jump.retract_tolerance_rad);
+  EXPECT_EQ(o.proposal.ownership, data::Own::kHips);
+  o = step(data::Mode::kJumping);  // on the spot: triggers at once
+  ASSERT_EQ(o.proposal.phase, data::JumpPhase::kExtract);
   for (int i = 0; i < 2; ++i) {
-    EXPECT_EQ(o.proposal.targets.hip_mode[i], kHipTorque);
+    EXPECT_EQ(o.proposal.targets.hip_mode[i], data::HipMode::kTorque);
     EXPECT_GT(o.proposal.targets.hip_torque_ff_nm[i], 0.0);
     EXPECT_LE(o.proposal.targets.hip_torque_ff_nm[i], c_.robot.hip_motor.peak_torque_nm);
   }
   // Still below the take-off height: extracting.
-  EXPECT_EQ(step(kModeJumping).proposal.phase, Phase::kExtract);
+  EXPECT_EQ(step(data::Mode::kJumping).proposal.phase, data::JumpPhase::kExtract);
   const double q = legs_.hip_angle_for_height(c_.jump.takeoff_height_m + 0.005);
-  in_.hip_position_rad = {q, q};
-  o = step(kModeJumping);
-  ASSERT_EQ(o.proposal.phase, Phase::kFlight);
+  in_.estimate.hip_position_rad = {q, q};
+  o = step(data::Mode::kJumping);
+  ASSERT_EQ(o.proposal.phase, data::JumpPhase::kFlight);
   ASSERT_TRUE(o.has_status);
-  EXPECT_GE(o.status.value, 0.1);             // predicted apex of the on-spot preset
-  EXPECT_EQ(o.proposal.ownership, kOwnHips);  // wheels: the supervisor's zero torque
-  EXPECT_EQ(o.proposal.targets.hip_mode[0], kHipImpedance);
+  EXPECT_GE(o.status.value, 0.1);                     // predicted apex of the on-spot preset
+  EXPECT_EQ(o.proposal.ownership, data::Own::kHips);  // wheels: the supervisor's zero torque
+  EXPECT_EQ(o.proposal.targets.hip_mode[0], data::HipMode::kImpedance);
   EXPECT_NEAR(o.proposal.targets.hip_position_rad[0],
               legs_.hip_angle_for_height(c_.jump.flight_height_m), 1e-9);
-  in_.hip_torque_nm = {-5, -5};  // tucking in flight
-  for (int k = 0; k < 100; ++k) EXPECT_EQ(step(kModeJumping).proposal.phase, Phase::kFlight);
-  in_.hip_torque_nm = {c_.jump.contact_torque_nm + 2, c_.jump.contact_torque_nm + 2};  // touchdown
-  o = step(kModeJumping);
-  ASSERT_EQ(o.proposal.phase, Phase::kLand);
+  in_.estimate.hip_torque_nm = {-5, -5};  // tucking in flight
+  for (int k = 0; k < 100; ++k)
+    EXPECT_EQ(step(data::Mode::kJumping).proposal.phase, data::JumpPhase::kFlight);
+  in_.estimate.hip_torque_nm = {c_.jump.contact_torque_nm + 2,
+                                c_.jump.contact_torque_nm + 2};  // touchdown
+  o = step(data::Mode::kJumping);
+  ASSERT_EQ(o.proposal.phase, data::JumpPhase::kLand);
   EXPECT_FALSE(o.proposal.request_balance);
-  o = run_until(Phase::kDone, 1000, false);
+  o = run_until(data::JumpPhase::kDone, 1000, false);
   EXPECT_TRUE(o.proposal.active);
   EXPECT_TRUE(o.proposal.request_balance);
-  EXPECT_EQ(events_.back().result, Result::kSucceeded);
+  EXPECT_EQ(events_.back().result, data::ManeuverResult::kSucceeded);
   // The supervisor hands back to balancing: idle and inactive, no second jump.
-  o = step(kModeBalancing);
+  o = step(data::Mode::kBalancing);
   EXPECT_FALSE(o.proposal.active);
-  EXPECT_EQ(o.proposal.phase, Phase::kIdle);
-  const std::vector<Phase> want{Phase::kRetract, Phase::kTrigger, Phase::kExtract,
-                                Phase::kFlight,  Phase::kLand,    Phase::kDone};
+  EXPECT_EQ(o.proposal.phase, data::JumpPhase::kIdle);
+  const std::vector<std::uint8_t> want{data::JumpPhase::kRetract, data::JumpPhase::kTrigger,
+                                       data::JumpPhase::kExtract, data::JumpPhase::kFlight,
+                                       data::JumpPhase::kLand,    data::JumpPhase::kDone};
   ASSERT_EQ(events_.size(), want.size());
   for (std::size_t i = 0; i < want.size(); ++i) {
     EXPECT_EQ(events_[i].phase, want[i]) << i;
     if (i > 0) {
       EXPECT_EQ(events_[i].previous_phase, want[i - 1]);
-      EXPECT_GT(events_[i].stamp_ns, events_[i - 1].stamp_ns);
+      EXPECT_GT(events_[i].header.stamp_ns, events_[i - 1].header.stamp_ns);
     }
   }
 }
 
 TEST_F(JumpCore, RefusedWhenNotBalancing) {
-  step(1);  // RESTING
-  auto o = step(kModeJumping);
+  step(data::Mode::kResting);
+  auto o = step(data::Mode::kJumping);
   EXPECT_FALSE(o.proposal.active);
-  EXPECT_EQ(o.proposal.phase, Phase::kAborted);
+  EXPECT_EQ(o.proposal.phase, data::JumpPhase::kAborted);
   ASSERT_TRUE(o.has_status);
-  EXPECT_EQ(o.status.result, Result::kRefused);
-  EXPECT_NE(std::string(o.status.detail.data()).find("not balancing"), std::string::npos);
-  for (int k = 0; k < 100; ++k) EXPECT_FALSE(step(kModeJumping).proposal.active);
+  EXPECT_EQ(o.status.result, data::ManeuverResult::kRefused);
+  EXPECT_NE(std::string(o.status.detail.view()).find("not balancing"), std::string::npos);
+  for (int k = 0; k < 100; ++k) EXPECT_FALSE(step(data::Mode::kJumping).proposal.active);
   EXPECT_EQ(events_.size(), 1u);
 }
 
 TEST_F(JumpCore, RefusedWhenTiltedOrAirborne) {
-  in_.theta_rad = 0.3;
-  step(kModeBalancing);
-  auto o = step(kModeJumping);
+  in_.estimate.theta_rad = 0.3;
+  step(data::Mode::kBalancing);
+  auto o = step(data::Mode::kJumping);
   ASSERT_TRUE(o.has_status);
-  EXPECT_EQ(o.status.result, Result::kRefused);
-  EXPECT_NE(std::string(o.status.detail.data()).find("tilt"), std::string::npos);
-  in_.theta_rad = 0;
-  in_.ground_contact = false;
-  step(kModeBalancing);
-  o = step(kModeJumping);
+  EXPECT_EQ(o.status.result, data::ManeuverResult::kRefused);
+  EXPECT_NE(std::string(o.status.detail.view()).find("tilt"), std::string::npos);
+  in_.estimate.theta_rad = 0;
+  in_.estimate.ground_contact = false;
+  step(data::Mode::kBalancing);
+  o = step(data::Mode::kJumping);
   ASSERT_TRUE(o.has_status);
-  EXPECT_EQ(o.status.result, Result::kRefused);
+  EXPECT_EQ(o.status.result, data::ManeuverResult::kRefused);
   EXPECT_FALSE(o.proposal.active);
 }
 
@@ -210,63 +216,65 @@ TEST_F(JumpCore, LandingNotDetectedEndsInactiveAborted) {
   to_flight();
   const std::int64_t takeoff = stamp_;
   JumpOutput o;
-  in_.hip_torque_nm = {0, 0};
-  for (int k = 0; k < 2000 && !o.has_status; ++k) o = step(kModeJumping);
+  in_.estimate.hip_torque_nm = {0, 0};
+  for (int k = 0; k < 2000 && !o.has_status; ++k) o = step(data::Mode::kJumping);
   ASSERT_TRUE(o.has_status);
-  EXPECT_EQ(o.status.result, Result::kAborted);
-  EXPECT_NE(std::string(o.status.detail.data()).find("landing"), std::string::npos);
-  EXPECT_NEAR(1e-9 * static_cast<double>(o.status.stamp_ns - takeoff), c_.jump.flight_timeout_s,
-              0.0015);
+  EXPECT_EQ(o.status.result, data::ManeuverResult::kAborted);
+  EXPECT_NE(std::string(o.status.detail.view()).find("landing"), std::string::npos);
+  EXPECT_NEAR(1e-9 * static_cast<double>(o.status.header.stamp_ns - takeoff),
+              c_.jump.flight_timeout_s, 0.0015);
   EXPECT_FALSE(o.proposal.active);
-  EXPECT_EQ(o.proposal.phase, Phase::kAborted);
-  EXPECT_EQ(o.proposal.ownership, kOwnNone);
+  EXPECT_EQ(o.proposal.phase, data::JumpPhase::kAborted);
+  EXPECT_EQ(o.proposal.ownership, data::Own::kNone);
   // It stays so until the mode leaves JUMPING, then idles.
-  EXPECT_FALSE(step(kModeJumping).proposal.active);
-  EXPECT_EQ(step(6).proposal.phase, Phase::kIdle);
+  EXPECT_FALSE(step(data::Mode::kJumping).proposal.active);
+  EXPECT_EQ(step(data::Mode::kSafeStop).proposal.phase, data::JumpPhase::kIdle);
 }
 
 TEST_F(JumpCore, TakeOffTorqueIsNotTakenForTouchdown) {
   to_flight();
-  in_.hip_torque_nm = {30, 30};
+  in_.estimate.hip_torque_nm = {30, 30};
   const int early = static_cast<int>(c_.jump.contact_min_flight_s / 1e-3) - 2;
-  for (int k = 0; k < early; ++k) EXPECT_EQ(step(kModeJumping).proposal.phase, Phase::kFlight) << k;
+  for (int k = 0; k < early; ++k)
+    EXPECT_EQ(step(data::Mode::kJumping).proposal.phase, data::JumpPhase::kFlight) << k;
 }
 
 TEST_F(JumpCore, WhileDrivingWaitsForTheVelocity) {
-  JumpRequest r;
-  r.preset = Preset::kWhileDriving;
+  data::JumpParams r;
+  r.preset = data::JumpPreset::kWhileDriving;
   r.forward_velocity_m_s = 1.0;
   ASSERT_TRUE(core_.set_request(r));
   start();
-  run_until(Phase::kTrigger, 2000);
-  in_.v_m_s = 0.5;
-  for (int k = 0; k < 200; ++k) EXPECT_EQ(step(kModeJumping).proposal.phase, Phase::kTrigger);
-  in_.v_m_s = 0.95;
-  EXPECT_EQ(step(kModeJumping).proposal.phase, Phase::kExtract);
+  run_until(data::JumpPhase::kTrigger, 2000);
+  in_.estimate.v_m_s = 0.5;
+  for (int k = 0; k < 200; ++k)
+    EXPECT_EQ(step(data::Mode::kJumping).proposal.phase, data::JumpPhase::kTrigger);
+  in_.estimate.v_m_s = 0.95;
+  EXPECT_EQ(step(data::Mode::kJumping).proposal.phase, data::JumpPhase::kExtract);
 }
 
 TEST_F(JumpCore, TriggerTimesOutWithoutVelocity) {
-  JumpRequest r;
-  r.preset = Preset::kWhileDriving;
+  data::JumpParams r;
+  r.preset = data::JumpPreset::kWhileDriving;
   r.forward_velocity_m_s = 1.5;
   ASSERT_TRUE(core_.set_request(r));
   start();
-  run_until(Phase::kTrigger, 2000);
+  run_until(data::JumpPhase::kTrigger, 2000);
   const auto o =
-      run_until(Phase::kAborted, static_cast<int>(c_.jump.trigger_timeout_s * 1000) + 10);
+      run_until(data::JumpPhase::kAborted, static_cast<int>(c_.jump.trigger_timeout_s * 1000) + 10);
   EXPECT_FALSE(o.proposal.active);
-  EXPECT_EQ(events_.back().result, Result::kAborted);
-  EXPECT_NE(std::string(events_.back().detail.data()).find("velocity"), std::string::npos);
+  EXPECT_EQ(events_.back().result, data::ManeuverResult::kAborted);
+  EXPECT_NE(std::string(events_.back().detail.view()).find("velocity"), std::string::npos);
 }
 
 TEST_F(JumpCore, TofTellsTheFloorFromAStepAtAnyLean) {
-  in_.hip_position_rad = {legs_.hip_angle_for_height(c_.jump.retract_height_m),
-                          legs_.hip_angle_for_height(c_.jump.retract_height_m)};
+  in_.estimate.hip_position_rad = {legs_.hip_angle_for_height(c_.jump.retract_height_m),
+                                   legs_.hip_angle_for_height(c_.jump.retract_height_m)};
   in_.tof_valid = true;
   // Leaning 0.15 rad forward the floor reads 0.50 m crouched, upright 0.70 m: no fixed range
   // threshold separates the floor from a 0.05 m step's face (0.56 to 0.70 m upright).
   for (double theta : {-0.1, 0.0, 0.1, 0.15}) {
-    in_.theta_rad = theta;
+    in_.estimate.theta_rad = theta;
     const double floor = floor_reading();
     for (double noise : {-0.03, 0.0, 0.03}) {
       in_.tof_distance_m = floor + noise;
@@ -274,7 +282,8 @@ TEST_F(JumpCore, TofTellsTheFloorFromAStepAtAnyLean) {
     }
     // A 0.05 m step's face where the ray meets it 0.035 m up (its farthest view of the face).
     const Ray r = tof_ray();
-    const double ahead = r.origin.x() + (r.origin.z() - 0.035) / -r.direction.z() * r.direction.x() -
+    const double ahead = r.origin.x() +
+                         (r.origin.z() - 0.035) / -r.direction.z() * r.direction.x() -
                          c_.robot.wheel_radius_m;
     double z = 0;
     in_.tof_distance_m = face_reading(ahead, &z);
@@ -292,12 +301,14 @@ TEST_F(JumpCore, OntoStepTriggersOnTheTofDistance) {
   if (HasFatalFailure()) return;
   in_.tof_valid = true;
   in_.tof_distance_m = face_reading(0.6);
-  for (int k = 0; k < 50; ++k) EXPECT_EQ(step(kModeJumping).proposal.phase, Phase::kTrigger);
+  for (int k = 0; k < 50; ++k)
+    EXPECT_EQ(step(data::Mode::kJumping).proposal.phase, data::JumpPhase::kTrigger);
   in_.tof_valid = false;  // stale or invalid: ignored
   in_.tof_distance_m = face_reading(0.2);
-  for (int k = 0; k < 50; ++k) EXPECT_EQ(step(kModeJumping).proposal.phase, Phase::kTrigger);
+  for (int k = 0; k < 50; ++k)
+    EXPECT_EQ(step(data::Mode::kJumping).proposal.phase, data::JumpPhase::kTrigger);
   in_.tof_valid = true;
-  EXPECT_EQ(step(kModeJumping).proposal.phase, Phase::kExtract);
+  EXPECT_EQ(step(data::Mode::kJumping).proposal.phase, data::JumpPhase::kExtract);
 }
 
 TEST_F(JumpCore, OntoStepCarriesTheDistanceOnOnceTheStepIsOutOfView) {
@@ -306,18 +317,20 @@ TEST_F(JumpCore, OntoStepCarriesTheDistanceOnOnceTheStepIsOutOfView) {
   // The floor, not a step.
   in_.tof_valid = true;
   in_.tof_distance_m = floor_reading();
-  for (int k = 0; k < 100; ++k) ASSERT_EQ(step(kModeJumping).proposal.phase, Phase::kTrigger);
+  for (int k = 0; k < 100; ++k)
+    ASSERT_EQ(step(data::Mode::kJumping).proposal.phase, data::JumpPhase::kTrigger);
   // One reading of the face 0.1 m beyond the trigger distance, then readings off the step's top
   // (beyond the face, nearer than the floor) and none: 0.1 m at 0.8 m/s later is 125 steps.
   in_.tof_distance_m = face_reading(0.4);
-  ASSERT_EQ(step(kModeJumping).proposal.phase, Phase::kTrigger);
+  ASSERT_EQ(step(data::Mode::kJumping).proposal.phase, data::JumpPhase::kTrigger);
   in_.tof_distance_m = face_reading(0.5);
-  for (int k = 0; k < 20; ++k) ASSERT_EQ(step(kModeJumping).proposal.phase, Phase::kTrigger);
+  for (int k = 0; k < 20; ++k)
+    ASSERT_EQ(step(data::Mode::kJumping).proposal.phase, data::JumpPhase::kTrigger);
   in_.tof_valid = false;
   int n = 21;
-  while (step(kModeJumping).proposal.phase == Phase::kTrigger && n < 1000) ++n;
+  while (step(data::Mode::kJumping).proposal.phase == data::JumpPhase::kTrigger && n < 1000) ++n;
   EXPECT_NEAR(n, 125, 2);
-  EXPECT_EQ(core_.phase(), Phase::kExtract);
+  EXPECT_EQ(core_.phase(), data::JumpPhase::kExtract);
 }
 
 TEST_F(JumpCore, OntoStepWatchesTheStepWhileTheLegsRetract) {
@@ -328,58 +341,58 @@ TEST_F(JumpCore, OntoStepWatchesTheStepWhileTheLegsRetract) {
   if (HasFatalFailure()) return;
   in_.tof_valid = true;
   in_.tof_distance_m = face_reading(0.5);
-  step(kModeJumping);
+  step(data::Mode::kJumping);
   in_.tof_valid = false;
-  run_until(Phase::kTrigger, 2000);
-  EXPECT_EQ(run_until(Phase::kExtract, 2).proposal.phase, Phase::kExtract);
+  run_until(data::JumpPhase::kTrigger, 2000);
+  EXPECT_EQ(run_until(data::JumpPhase::kExtract, 2).proposal.phase, data::JumpPhase::kExtract);
 }
 
 TEST_F(JumpCore, NonFiniteEstimateAborts) {
   start();
-  step(kModeJumping);
-  in_.hip_velocity_rad_s[1] = std::nan("");
-  const auto o = step(kModeJumping);
-  EXPECT_EQ(o.proposal.phase, Phase::kAborted);
+  step(data::Mode::kJumping);
+  in_.estimate.hip_velocity_rad_s[1] = std::nan("");
+  const auto o = step(data::Mode::kJumping);
+  EXPECT_EQ(o.proposal.phase, data::JumpPhase::kAborted);
   EXPECT_FALSE(o.proposal.active);
   ASSERT_TRUE(o.has_status);
-  EXPECT_EQ(o.status.result, Result::kAborted);
+  EXPECT_EQ(o.status.result, data::ManeuverResult::kAborted);
 }
 
 TEST_F(JumpCore, TiltOnTheGroundAborts) {
   start();
-  in_.theta_rad = c_.jump.abort_tilt_rad + 0.05;
-  const auto o = step(kModeJumping);
-  EXPECT_EQ(o.proposal.phase, Phase::kAborted);
+  in_.estimate.theta_rad = c_.jump.abort_tilt_rad + 0.05;
+  const auto o = step(data::Mode::kJumping);
+  EXPECT_EQ(o.proposal.phase, data::JumpPhase::kAborted);
   EXPECT_FALSE(o.proposal.active);
 }
 
 TEST_F(JumpCore, ModeLeavingJumpingAborts) {
   start();
-  run_until(Phase::kExtract, 2000);
-  auto o = step(6);  // SAFE_STOP
-  EXPECT_EQ(o.proposal.phase, Phase::kAborted);
+  run_until(data::JumpPhase::kExtract, 2000);
+  auto o = step(data::Mode::kSafeStop);
+  EXPECT_EQ(o.proposal.phase, data::JumpPhase::kAborted);
   EXPECT_FALSE(o.proposal.active);
   ASSERT_TRUE(o.has_status);
-  EXPECT_EQ(o.status.previous_phase, Phase::kExtract);
-  EXPECT_EQ(step(6).proposal.phase, Phase::kIdle);
+  EXPECT_EQ(o.status.previous_phase, data::JumpPhase::kExtract);
+  EXPECT_EQ(step(data::Mode::kSafeStop).proposal.phase, data::JumpPhase::kIdle);
 }
 
 TEST_F(JumpCore, ExtractionTimesOut) {
   start();
-  run_until(Phase::kExtract, 2000);
-  const auto o =
-      run_until(Phase::kAborted, static_cast<int>(c_.jump.extract_timeout_s * 1000) + 5, false);
-  EXPECT_NE(std::string(events_.back().detail.data()).find("extract"), std::string::npos);
+  run_until(data::JumpPhase::kExtract, 2000);
+  const auto o = run_until(data::JumpPhase::kAborted,
+                           static_cast<int>(c_.jump.extract_timeout_s * 1000) + 5, false);
+  EXPECT_NE(std::string(events_.back().detail.view()).find("extract"), std::string::npos);
   EXPECT_FALSE(o.proposal.active);
 }
 
 TEST_F(JumpCore, SynchronisingPidPullsTheLegsTogether) {
   start();
-  run_until(Phase::kExtract, 2000);
-  in_.hip_position_rad[0] += 0.05;  // left ahead
-  in_.hip_velocity_rad_s = {3.0, 3.0};
-  const auto o = step(kModeJumping);
-  ASSERT_EQ(o.proposal.phase, Phase::kExtract);
+  run_until(data::JumpPhase::kExtract, 2000);
+  in_.estimate.hip_position_rad[0] += 0.05;  // left ahead
+  in_.estimate.hip_velocity_rad_s = {3.0, 3.0};
+  const auto o = step(data::Mode::kJumping);
+  ASSERT_EQ(o.proposal.phase, data::JumpPhase::kExtract);
   EXPECT_LT(o.proposal.targets.hip_torque_ff_nm[0], o.proposal.targets.hip_torque_ff_nm[1]);
 }
 
@@ -392,14 +405,15 @@ TEST(JumpCoreScale, MinimumScaleFloorsTheExtractionAndThePrediction) {
   JumpController floored(c.robot, c.jump);
   const auto legs = model::make_leg_kinematics(c.robot);
   JumpInput in;
-  in.hip_position_rad = {legs.hip_angle_for_height(0.45), legs.hip_angle_for_height(0.45)};
+  in.estimate.ground_contact = true;
+  in.estimate.hip_position_rad = {legs.hip_angle_for_height(0.45), legs.hip_angle_for_height(0.45)};
   for (JumpController* core : {&free_core, &floored}) {
-    in.stamp_ns = 1'000'000;
-    in.mode = kModeBalancing;
+    in.estimate.header.stamp_ns = 1'000'000;
+    in.mode = data::Mode::kBalancing;
     core->update(in);
-    in.stamp_ns = 2'000'000;
-    in.mode = kModeJumping;
-    ASSERT_EQ(core->update(in).proposal.phase, Phase::kRetract);
+    in.estimate.header.stamp_ns = 2'000'000;
+    in.mode = data::Mode::kJumping;
+    ASSERT_EQ(core->update(in).proposal.phase, data::JumpPhase::kRetract);
   }
   EXPECT_LT(free_core.extraction_scale(), 0.5);
   EXPECT_DOUBLE_EQ(floored.extraction_scale(), 0.5);
@@ -408,15 +422,15 @@ TEST(JumpCoreScale, MinimumScaleFloorsTheExtractionAndThePrediction) {
 }
 
 TEST_F(JumpCore, BadRequestsKeepThePreviousOne) {
-  JumpRequest r;
+  data::JumpParams r;
   r.height_m = std::nan("");
   EXPECT_FALSE(core_.set_request(r));
   r.height_m = c_.jump.max_height_m + 0.1;
   EXPECT_FALSE(core_.set_request(r));
   r.height_m = 0.2;
-  r.preset = static_cast<Preset>(7);
+  r.preset = static_cast<data::JumpPreset>(7);
   EXPECT_FALSE(core_.set_request(r));
-  r.preset = Preset::kOnSpot;
+  r.preset = data::JumpPreset::kOnSpot;
   EXPECT_TRUE(core_.set_request(r));
   // An on-spot preset ignores a velocity; the height comes from the request.
   r.forward_velocity_m_s = 1.0;
@@ -428,11 +442,11 @@ TEST_F(JumpCore, BadRequestsKeepThePreviousOne) {
 
 TEST(JumpConfig, BadValuesNameFileAndKey) {
   const auto robot = testing::load_configs().robot;
-  const auto tree =
-      params::Tree::from_string("jump:\n  flight:\n    contact_torque_nm: -1\n  trigger:\n"
-                                "    tof_position_body_m: [0.1, 0, 0]\n"
-                                "    tof_direction_body: [1, 0, 0]\n",
-                                "bad_jump.yaml");
+  const auto tree = params::Tree::from_string(
+      "jump:\n  flight:\n    contact_torque_nm: -1\n  trigger:\n"
+      "    tof_position_body_m: [0.1, 0, 0]\n"
+      "    tof_direction_body: [1, 0, 0]\n",
+      "bad_jump.yaml");
   try {
     load_jump_config(tree.section("jump"), robot);
     FAIL() << "no error";

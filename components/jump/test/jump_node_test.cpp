@@ -5,33 +5,32 @@
 
 #include <string>
 
-#include "ascento/msg/control.h"
-#include "ascento/msg/estimate.h"
 #include "ascento/testing/maneuver_node_run.hpp"
 #include "ascento/testing/process.hpp"
 
-namespace msg = ascento::msg;
+namespace data = ascento::data;
+namespace topics = ascento::topics;
 using ascento::testing::ChildProcess;
 
 namespace {
 
 TEST(JumpNode, OneProposalPerEstimateActiveOnlyInItsMode) {
   // Modes by step: RESTING, then JUMPING (refused: not from balancing), BALANCING, JUMPING.
-  auto mode_at = [](int k) -> std::uint8_t {
-    if (k < 40) return msg::MODE_RESTING;
-    if (k < 80) return msg::MODE_JUMPING;
-    if (k < 120) return msg::MODE_BALANCING;
-    return msg::MODE_JUMPING;
+  auto mode_at = [](int k) -> data::Mode {
+    if (k < 40) return data::Mode::kResting;
+    if (k < 80) return data::Mode::kJumping;
+    if (k < 120) return data::Mode::kBalancing;
+    return data::Mode::kJumping;
   };
   constexpr int kSteps = 200;
   ascento::testing::ManeuverNodeRun r;
   ascento::testing::run_maneuver_node(
-      "ascento_jump", "config/jump.yaml", "ctrl/jump", kSteps, mode_at,
-      [](int k, msg::StateEstimate& e) {
-        e.h_m(0.45);
-        e.hip_position_rad({0.3, 0.3});
-        e.ground_contact(true);
-        e.contact_probability(1.0);
+      "ascento_jump", "config/jump.yaml", topics::kCtrlJump, kSteps, mode_at,
+      [](int k, data::StateEstimate& e) {
+        e.h_m = 0.45;
+        e.hip_position_rad = {0.3, 0.3};
+        e.ground_contact = true;
+        e.contact_probability = 1.0;
         (void)k;
       },
       79, r);
@@ -39,24 +38,24 @@ TEST(JumpNode, OneProposalPerEstimateActiveOnlyInItsMode) {
   ASSERT_EQ(r.proposals.size(), static_cast<std::size_t>(kSteps));
   for (int k = 0; k < kSteps; ++k) {
     const auto& p = r.proposals.at(1'000'000LL * (k + 1));
-    EXPECT_EQ(p.controller(), msg::CONTROLLER_JUMP);
+    EXPECT_EQ(p.controller, data::Controller::kJump);
     if (k < 120) {
-      EXPECT_FALSE(p.active()) << k;
+      EXPECT_FALSE(p.active) << k;
     } else {
-      EXPECT_TRUE(p.active()) << k;
-      EXPECT_EQ(p.phase(), msg::JUMP_PHASE_RETRACT) << k;
-      EXPECT_EQ(p.ownership(), msg::OWN_HIPS) << k;
+      EXPECT_TRUE(p.active) << k;
+      EXPECT_EQ(p.phase, data::JumpPhase::kRetract) << k;
+      EXPECT_EQ(p.ownership, data::Own::kHips) << k;
     }
   }
-  EXPECT_EQ(r.proposals.at(1'000'000LL * 41).phase(), msg::JUMP_PHASE_ABORTED);
+  EXPECT_EQ(r.proposals.at(1'000'000LL * 41).phase, data::JumpPhase::kAborted);
   ASSERT_GE(r.status.size(), 2u);
   EXPECT_EQ(r.status_after_mark, 1u);
-  EXPECT_EQ(r.status[0].result(), msg::MANEUVER_RESULT_REFUSED);
-  EXPECT_EQ(r.status[0].header().stamp_ns(), 1'000'000LL * 41);
-  EXPECT_NE(std::string(r.status[0].detail().c_str()).find("not balancing"), std::string::npos);
-  EXPECT_EQ(r.status[1].phase(), msg::JUMP_PHASE_RETRACT);
-  EXPECT_EQ(r.status[1].header().stamp_ns(), 1'000'000LL * 121);
-  EXPECT_GE(r.status[1].value(), 0.1);
+  EXPECT_EQ(r.status[0].result, data::ManeuverResult::kRefused);
+  EXPECT_EQ(r.status[0].header.stamp_ns, 1'000'000LL * 41);
+  EXPECT_NE(std::string(r.status[0].detail.view()).find("not balancing"), std::string::npos);
+  EXPECT_EQ(r.status[1].phase, data::JumpPhase::kRetract);
+  EXPECT_EQ(r.status[1].header.stamp_ns, 1'000'000LL * 121);
+  EXPECT_GE(r.status[1].value, 0.1);
 }
 
 TEST(JumpNode, BadParameterStopsTheNodeWithFileAndLine) {

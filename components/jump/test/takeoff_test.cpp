@@ -32,32 +32,33 @@ struct Simulated {
 Simulated simulate(const testing::Configs& c, double apex_m) {
   JumpController core(c.robot, c.jump);
   const auto legs = model::make_leg_kinematics(c.robot);
-  JumpRequest r;
-  r.preset = Preset::kOnSpot;
+  data::JumpParams r;
+  r.preset = data::JumpPreset::kOnSpot;
   r.height_m = apex_m;
   EXPECT_TRUE(core.set_request(r));
   const double g = c.robot.gravity_m_s2;
   const double m = c.robot.total_mass_kg - 2 * c.robot.wheel_mass_kg;
   JumpInput in;
-  in.hip_position_rad = {legs.hip_angle_for_height(0.45), legs.hip_angle_for_height(0.45)};
-  in.mode = kModeBalancing;
+  in.estimate.ground_contact = true;
+  in.estimate.hip_position_rad = {legs.hip_angle_for_height(0.45), legs.hip_angle_for_height(0.45)};
+  in.mode = data::Mode::kBalancing;
   std::int64_t t_ns = 1'000'000;
-  in.stamp_ns = t_ns;
+  in.estimate.header.stamp_ns = t_ns;
   core.update(in);
-  in.mode = kModeJumping;
+  in.mode = data::Mode::kJumping;
   Simulated s;
   double h = 0, hd = 0;
   for (int k = 0; k < 5000; ++k) {
     t_ns += 1'000'000;
-    in.stamp_ns = t_ns;
+    in.estimate.header.stamp_ns = t_ns;
     const JumpOutput o = core.update(in);
-    const Proposal& p = o.proposal;
-    if (p.phase == Phase::kRetract || p.phase == Phase::kTrigger) {
-      in.hip_position_rad = p.targets.hip_position_rad;
-      h = legs.height(in.hip_position_rad[0]);
+    const data::ControlProposal& p = o.proposal;
+    if (p.phase == data::JumpPhase::kRetract || p.phase == data::JumpPhase::kTrigger) {
+      in.estimate.hip_position_rad = p.targets.hip_position_rad;
+      h = legs.height(in.estimate.hip_position_rad[0]);
       continue;
     }
-    if (p.phase == Phase::kFlight) {
+    if (p.phase == data::JumpPhase::kFlight) {
       s.took_off = true;
       s.takeoff_speed_m_s = hd;
       s.predicted_apex_m = o.status.value;
@@ -67,18 +68,18 @@ Simulated simulate(const testing::Configs& c, double apex_m) {
       const double q_tuck = p.targets.hip_position_rad[0];
       const double speed =
           0.5 * (c.robot.hip_motor.corner_speed_rad_s + c.robot.hip_motor.max_speed_rad_s);
-      const double q0 = in.hip_position_rad[0];
+      const double q0 = in.estimate.hip_position_rad[0];
       const double q_apex = std::max(q_tuck, q0 - speed * t_apex);
       const double tuck = legs.height(q0) - legs.height(q_apex);
       s.wheel_apex_m = v_lift * v_lift / (2 * g) + tuck * m / c.robot.total_mass_kg;
       return s;
     }
-    EXPECT_EQ(p.phase, Phase::kExtract) << k;
-    if (p.phase != Phase::kExtract) return s;
+    EXPECT_EQ(p.phase, data::JumpPhase::kExtract) << k;
+    if (p.phase != data::JumpPhase::kExtract) return s;
     for (int i = 0; i < 2; ++i) {
-      EXPECT_EQ(p.targets.hip_mode[i], kHipTorque);
+      EXPECT_EQ(p.targets.hip_mode[i], data::HipMode::kTorque);
       EXPECT_LE(std::abs(p.targets.hip_torque_ff_nm[i]),
-                c.robot.hip_motor.available_torque(in.hip_velocity_rad_s[i]) + 1e-9);
+                c.robot.hip_motor.available_torque(in.estimate.hip_velocity_rad_s[i]) + 1e-9);
       s.peak_torque_nm = std::max(s.peak_torque_nm, p.targets.hip_torque_ff_nm[i]);
     }
     // The plant: both legs carry the moving mass; each hip's torque within its envelope now.
@@ -99,8 +100,8 @@ Simulated simulate(const testing::Configs& c, double apex_m) {
     }
     const double q = legs.hip_angle_for_height(h);
     const double qd = hd / legs.jacobian(q).dh_dq;
-    in.hip_position_rad = {q, q};
-    in.hip_velocity_rad_s = {qd, qd};
+    in.estimate.hip_position_rad = {q, q};
+    in.estimate.hip_velocity_rad_s = {qd, qd};
   }
   return s;
 }

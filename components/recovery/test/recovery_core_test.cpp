@@ -1,6 +1,6 @@
 // The recovery core's phase machine with synthetic estimates: stand-up from laying, sitting and
-// planking (legs in first, torque direction, the energy cut-off, hand-over with request_balance), sideways refused,
-// sit-down, and every abort path.
+// planking (legs in first, torque direction, the energy cut-off, hand-over with request_balance),
+// sideways refused, sit-down, and every abort path.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -13,8 +13,6 @@
 
 namespace ascento::recovery {
 namespace {
-
-constexpr std::uint8_t kResting = 1, kSafeStop = 6;
 
 std::string config_dir() {
   const char* d = std::getenv("ASCENTO_CONFIG_DIR");
@@ -39,33 +37,33 @@ class RecoveryCore : public ::testing::Test {
  protected:
   RecoveryCore()
       : l_(load()), legs_(model::make_leg_kinematics(l_.robot)), core_(l_.robot, l_.cfg) {
-    in_.hip_position_rad = {0.5, 0.5};
+    in_.estimate.hip_position_rad = {0.5, 0.5};
   }
-  RecoveryOutput step(std::uint8_t mode) {
+  RecoveryOutput step(data::Mode mode) {
     stamp_ += 1'000'000;
-    in_.stamp_ns = stamp_;
+    in_.estimate.header.stamp_ns = stamp_;
     in_.mode = mode;
     RecoveryOutput o = core_.update(in_);
     if (o.has_status) {
-      EXPECT_EQ(o.status.stamp_ns, stamp_);
+      EXPECT_EQ(o.status.header.stamp_ns, stamp_);
       EXPECT_EQ(o.status.phase, o.proposal.phase);
       events_.push_back(o.status);
     }
     return o;
   }
   // Resting at `r` and tilt `theta`, then the mode turns STANDING_UP: the first output.
-  RecoveryOutput request_stand_up(Resting r, double theta) {
-    in_.resting = r;
-    in_.theta_rad = theta;
-    step(kResting);
-    return step(kModeStandingUp);
+  RecoveryOutput request_stand_up(data::Resting r, double theta) {
+    in_.estimate.resting_position = r;
+    in_.estimate.theta_rad = theta;
+    step(data::Mode::kResting);
+    return step(data::Mode::kStandingUp);
   }
-  RecoveryOutput run_until(Phase want, std::uint8_t mode, int n) {
+  RecoveryOutput run_until(std::uint8_t want, data::Mode mode, int n) {
     RecoveryOutput o;
     for (int k = 0; k < n; ++k) {
       o = step(mode);
-      if (o.proposal.targets.hip_mode[0] == kHipImpedance)
-        in_.hip_position_rad = o.proposal.targets.hip_position_rad;
+      if (o.proposal.targets.hip_mode[0] == data::HipMode::kImpedance)
+        in_.estimate.hip_position_rad = o.proposal.targets.hip_position_rad;
       if (o.proposal.phase == want) return o;
     }
     ADD_FAILURE() << "phase " << static_cast<int>(want) << " not reached";
@@ -77,74 +75,77 @@ class RecoveryCore : public ::testing::Test {
   RecoveryController core_;
   RecoveryInput in_;
   std::int64_t stamp_ = 0;
-  std::vector<StatusEvent> events_;
+  std::vector<data::ManeuverStatus> events_;
 };
 
 TEST_F(RecoveryCore, InactiveOutsideItsModes) {
-  for (std::uint8_t mode : {0, 1, 3, 4, 6}) {
-    in_.resting = Resting::kSitting;
+  for (data::Mode mode : {data::Mode::kStartup, data::Mode::kResting, data::Mode::kBalancing,
+                          data::Mode::kJumping, data::Mode::kSafeStop}) {
+    in_.estimate.resting_position = data::Resting::kSitting;
     const auto o = step(mode);
     EXPECT_FALSE(o.proposal.active);
-    EXPECT_EQ(o.proposal.phase, Phase::kIdle);
+    EXPECT_EQ(o.proposal.phase, data::RecoveryPhase::kIdle);
   }
   EXPECT_TRUE(events_.empty());
 }
 
 TEST_F(RecoveryCore, FromSittingRetractThenBackwardTorqueThenHandover) {
-  in_.resting = Resting::kSitting;
-  in_.theta_rad = -1.0;
-  in_.hip_position_rad = {0.8, 0.8};  // legs extended, as the robot sat down
-  step(kResting);
-  auto o = step(kModeStandingUp);
-  ASSERT_EQ(o.proposal.phase, Phase::kRetract);  // legs in first (paper IV-C, Fig. 6)
+  in_.estimate.resting_position = data::Resting::kSitting;
+  in_.estimate.theta_rad = -1.0;
+  in_.estimate.hip_position_rad = {0.8, 0.8};  // legs extended, as the robot sat down
+  step(data::Mode::kResting);
+  auto o = step(data::Mode::kStandingUp);
+  ASSERT_EQ(o.proposal.phase, data::RecoveryPhase::kRetract);  // legs in first (paper IV-C, Fig. 6)
   EXPECT_TRUE(o.proposal.active);
-  EXPECT_EQ(o.proposal.ownership, kOwnBoth);
-  EXPECT_EQ(o.status.maneuver, Maneuver::kStandUp);
+  EXPECT_EQ(o.proposal.ownership, data::Own::kBoth);
+  EXPECT_EQ(o.status.maneuver, data::Maneuver::kStandUp);
   EXPECT_EQ(o.proposal.targets.wheel_torque_nm[0], 0.0);
   // The wheels are damped while the legs come in, so the robot does not roll away.
-  EXPECT_EQ(o.proposal.targets.wheel_mode, kWheelDamping);
+  EXPECT_EQ(o.proposal.targets.wheel_mode, data::WheelMode::kDamping);
   EXPECT_EQ(o.proposal.targets.wheel_damping_nm_s_rad, l_.cfg.retract_wheel_damping_nm_s_rad);
-  o = run_until(Phase::kApplyTorque, kModeStandingUp, 3000);
-  EXPECT_EQ(o.proposal.targets.wheel_mode, kWheelTorque);
-  EXPECT_NEAR(in_.hip_position_rad[0], legs_.hip_angle_for_height(l_.cfg.crouch_height_m),
+  o = run_until(data::RecoveryPhase::kApplyTorque, data::Mode::kStandingUp, 3000);
+  EXPECT_EQ(o.proposal.targets.wheel_mode, data::WheelMode::kTorque);
+  EXPECT_NEAR(in_.estimate.hip_position_rad[0], legs_.hip_angle_for_height(l_.cfg.crouch_height_m),
               l_.cfg.retract_tolerance_rad);
   EXPECT_LT(o.proposal.targets.wheel_torque_nm[0], 0.0);
   EXPECT_NEAR(o.proposal.targets.wheel_torque_nm[1], -l_.cfg.stand_torque_nm, 1e-12);
   // Rising, but not yet with the energy to reach upright: the torque stays on.
-  in_.resting = Resting::kNone;
-  in_.theta_rad = -0.8;
-  in_.theta_dot_rad_s = 0.5;
-  ASSERT_LT(core_.energy_ratio(in_.theta_rad, in_.theta_dot_rad_s), l_.cfg.energy_margin);
-  o = step(kModeStandingUp);
+  in_.estimate.resting_position = data::Resting::kNone;
+  in_.estimate.theta_rad = -0.8;
+  in_.estimate.theta_dot_rad_s = 0.5;
+  ASSERT_LT(core_.energy_ratio(in_.estimate.theta_rad, in_.estimate.theta_dot_rad_s),
+            l_.cfg.energy_margin);
+  o = step(data::Mode::kStandingUp);
   EXPECT_NEAR(o.proposal.targets.wheel_torque_nm[0], -l_.cfg.stand_torque_nm, 1e-12);
   // Enough energy: the body coasts up, and keeps coasting as it slows on the way.
-  in_.theta_dot_rad_s = 6.0;
-  ASSERT_GE(core_.energy_ratio(in_.theta_rad, in_.theta_dot_rad_s), l_.cfg.energy_margin);
-  o = step(kModeStandingUp);
-  EXPECT_EQ(o.proposal.phase, Phase::kApplyTorque);
+  in_.estimate.theta_dot_rad_s = 6.0;
+  ASSERT_GE(core_.energy_ratio(in_.estimate.theta_rad, in_.estimate.theta_dot_rad_s),
+            l_.cfg.energy_margin);
+  o = step(data::Mode::kStandingUp);
+  EXPECT_EQ(o.proposal.phase, data::RecoveryPhase::kApplyTorque);
   EXPECT_EQ(o.proposal.targets.wheel_torque_nm[0], 0.0);
-  in_.theta_rad = -0.6;
-  in_.theta_dot_rad_s = 0.5;
-  o = step(kModeStandingUp);
+  in_.estimate.theta_rad = -0.6;
+  in_.estimate.theta_dot_rad_s = 0.5;
+  o = step(data::Mode::kStandingUp);
   EXPECT_EQ(o.proposal.targets.wheel_torque_nm[0], 0.0);
-  in_.theta_rad = -0.1;
-  o = step(kModeStandingUp);
-  ASSERT_EQ(o.proposal.phase, Phase::kHandover);
+  in_.estimate.theta_rad = -0.1;
+  o = step(data::Mode::kStandingUp);
+  ASSERT_EQ(o.proposal.phase, data::RecoveryPhase::kHandover);
   EXPECT_TRUE(o.proposal.active);
   EXPECT_TRUE(o.proposal.request_balance);
-  EXPECT_EQ(o.status.result, Result::kSucceeded);
-  o = step(kModeBalancing);
+  EXPECT_EQ(o.status.result, data::ManeuverResult::kSucceeded);
+  o = step(data::Mode::kBalancing);
   EXPECT_FALSE(o.proposal.active);
-  EXPECT_EQ(o.proposal.phase, Phase::kIdle);
+  EXPECT_EQ(o.proposal.phase, data::RecoveryPhase::kIdle);
 }
 
 TEST_F(RecoveryCore, NoTorqueBelowTheCoastTilt) {
-  request_stand_up(Resting::kSitting, -1.0);
-  run_until(Phase::kApplyTorque, kModeStandingUp, 3000);
-  in_.resting = Resting::kNone;
-  in_.theta_rad = -(l_.cfg.coast_tilt_rad - 0.01);
-  in_.theta_dot_rad_s = 0.0;  // no energy at all, but already inside the coast tilt
-  EXPECT_EQ(step(kModeStandingUp).proposal.targets.wheel_torque_nm[0], 0.0);
+  request_stand_up(data::Resting::kSitting, -1.0);
+  run_until(data::RecoveryPhase::kApplyTorque, data::Mode::kStandingUp, 3000);
+  in_.estimate.resting_position = data::Resting::kNone;
+  in_.estimate.theta_rad = -(l_.cfg.coast_tilt_rad - 0.01);
+  in_.estimate.theta_dot_rad_s = 0.0;  // no energy at all, but already inside the coast tilt
+  EXPECT_EQ(step(data::Mode::kStandingUp).proposal.targets.wheel_torque_nm[0], 0.0);
 }
 
 TEST_F(RecoveryCore, EnergyRatioOfTheCrouchedPendulum) {
@@ -156,8 +157,7 @@ TEST_F(RecoveryCore, EnergyRatioOfTheCrouchedPendulum) {
   EXPECT_NEAR(core_.energy_ratio(-0.7, -2.0), 4.0 * r1, 1e-9 * r1);
   EXPECT_GT(core_.energy_ratio(-0.4, 1.0), r1);
   // Against the pendulum's own figures: 1/2 J w^2 = M g l (1 - cos(theta - theta_eq)).
-  const model::PendulumParams p =
-      model::make_pendulum(l_.robot, legs_, l_.cfg.crouch_height_m);
+  const model::PendulumParams p = model::make_pendulum(l_.robot, legs_, l_.cfg.crouch_height_m);
   const double j = p.inertia_kg_m2(1, 1) + p.mass_kg * p.com_distance_m * p.com_distance_m;
   const double theta = 0.75;
   const double w = std::sqrt(2 * p.mass_kg * p.gravity_m_s2 * p.com_distance_m *
@@ -166,156 +166,162 @@ TEST_F(RecoveryCore, EnergyRatioOfTheCrouchedPendulum) {
 }
 
 TEST_F(RecoveryCore, FromPlankingRetractThenForwardTorque) {
-  in_.resting = Resting::kPlanking;
-  in_.theta_rad = 1.0;
-  step(kResting);
-  ASSERT_EQ(step(kModeStandingUp).proposal.phase, Phase::kRetract);
-  const auto o = run_until(Phase::kApplyTorque, kModeStandingUp, 3000);
+  in_.estimate.resting_position = data::Resting::kPlanking;
+  in_.estimate.theta_rad = 1.0;
+  step(data::Mode::kResting);
+  ASSERT_EQ(step(data::Mode::kStandingUp).proposal.phase, data::RecoveryPhase::kRetract);
+  const auto o = run_until(data::RecoveryPhase::kApplyTorque, data::Mode::kStandingUp, 3000);
   EXPECT_GT(o.proposal.targets.wheel_torque_nm[0], 0.0);
   EXPECT_LE(o.proposal.targets.wheel_torque_nm[0], l_.robot.wheel_motor.peak_torque_nm);
-  const std::vector<Phase> want{Phase::kRetract, Phase::kApplyTorque};
+  const std::vector<std::uint8_t> want{data::RecoveryPhase::kRetract,
+                                       data::RecoveryPhase::kApplyTorque};
   ASSERT_EQ(events_.size(), want.size());
   for (std::size_t i = 0; i < want.size(); ++i) EXPECT_EQ(events_[i].phase, want[i]);
 }
 
 TEST_F(RecoveryCore, FromLayingRetractExtractThenTorque) {
-  in_.resting = Resting::kLaying;
-  in_.theta_rad = -1.6;
-  step(kResting);
-  auto o = step(kModeStandingUp);
-  ASSERT_EQ(o.proposal.phase, Phase::kRetract);
+  in_.estimate.resting_position = data::Resting::kLaying;
+  in_.estimate.theta_rad = -1.6;
+  step(data::Mode::kResting);
+  auto o = step(data::Mode::kStandingUp);
+  ASSERT_EQ(o.proposal.phase, data::RecoveryPhase::kRetract);
   EXPECT_EQ(o.proposal.targets.wheel_torque_nm[0], 0.0);
-  o = run_until(Phase::kControlledExtraction, kModeStandingUp, 3000);
-  EXPECT_NEAR(in_.hip_position_rad[0], legs_.hip_angle_for_height(l_.cfg.crouch_height_m),
+  o = run_until(data::RecoveryPhase::kControlledExtraction, data::Mode::kStandingUp, 3000);
+  EXPECT_NEAR(in_.estimate.hip_position_rad[0], legs_.hip_angle_for_height(l_.cfg.crouch_height_m),
               l_.cfg.retract_tolerance_rad);
   // Extraction moves the hips out along the trajectory while the robot is still laying ...
   const int out_steps = static_cast<int>(l_.cfg.extraction_duration_s * 1000);
-  for (int k = 0; k < out_steps; ++k) o = run_until(Phase::kControlledExtraction, kModeStandingUp, 1);
+  for (int k = 0; k < out_steps; ++k)
+    o = run_until(data::RecoveryPhase::kControlledExtraction, data::Mode::kStandingUp, 1);
   EXPECT_NEAR(o.proposal.targets.hip_position_rad[0],
               legs_.hip_angle_for_height(l_.cfg.extraction_height_m), 0.02);
   EXPECT_EQ(o.proposal.targets.wheel_torque_nm[0], 0.0);
   // ... then in again; tipped onto the wheels (sitting) the torque phase starts once they are.
-  in_.resting = Resting::kSitting;
-  in_.theta_rad = -1.0;
-  o = step(kModeStandingUp);
-  EXPECT_EQ(o.proposal.phase, Phase::kControlledExtraction);
-  o = run_until(Phase::kApplyTorque, kModeStandingUp,
+  in_.estimate.resting_position = data::Resting::kSitting;
+  in_.estimate.theta_rad = -1.0;
+  o = step(data::Mode::kStandingUp);
+  EXPECT_EQ(o.proposal.phase, data::RecoveryPhase::kControlledExtraction);
+  o = run_until(data::RecoveryPhase::kApplyTorque, data::Mode::kStandingUp,
                 static_cast<int>(l_.cfg.retract_duration_s * 1000) + 5);
-  EXPECT_NEAR(in_.hip_position_rad[0], legs_.hip_angle_for_height(l_.cfg.crouch_height_m), 0.02);
+  EXPECT_NEAR(in_.estimate.hip_position_rad[0], legs_.hip_angle_for_height(l_.cfg.crouch_height_m),
+              0.02);
   EXPECT_LT(o.proposal.targets.wheel_torque_nm[0], 0.0);  // as from sitting
-  const std::vector<Phase> want{Phase::kRetract, Phase::kControlledExtraction, Phase::kApplyTorque};
+  const std::vector<std::uint8_t> want{data::RecoveryPhase::kRetract,
+                                       data::RecoveryPhase::kControlledExtraction,
+                                       data::RecoveryPhase::kApplyTorque};
   ASSERT_EQ(events_.size(), want.size());
   for (std::size_t i = 0; i < want.size(); ++i) EXPECT_EQ(events_[i].phase, want[i]);
 }
 
 TEST_F(RecoveryCore, ExtractionThatDoesNotTipAborts) {
-  request_stand_up(Resting::kLaying, -1.6);
-  run_until(Phase::kControlledExtraction, kModeStandingUp, 3000);
-  const auto o = run_until(Phase::kAborted, kModeStandingUp,
-                           static_cast<int>((l_.cfg.extraction_duration_s +
-                                             l_.cfg.extraction_timeout_s) * 1000) + 5);
+  request_stand_up(data::Resting::kLaying, -1.6);
+  run_until(data::RecoveryPhase::kControlledExtraction, data::Mode::kStandingUp, 3000);
+  const auto o = run_until(
+      data::RecoveryPhase::kAborted, data::Mode::kStandingUp,
+      static_cast<int>((l_.cfg.extraction_duration_s + l_.cfg.extraction_timeout_s) * 1000) + 5);
   EXPECT_FALSE(o.proposal.active);
-  EXPECT_EQ(events_.back().result, Result::kAborted);
-  EXPECT_NE(std::string(events_.back().detail.data()).find("not sitting"), std::string::npos);
+  EXPECT_EQ(events_.back().result, data::ManeuverResult::kAborted);
+  EXPECT_NE(std::string(events_.back().detail.view()).find("not sitting"), std::string::npos);
 }
 
 TEST_F(RecoveryCore, SidewaysRefused) {
-  in_.resting = Resting::kSideways;
-  in_.theta_rad = 0.2;
-  in_.roll_rad = 1.4;
-  step(kResting);
-  const auto o = step(kModeStandingUp);
+  in_.estimate.resting_position = data::Resting::kSideways;
+  in_.estimate.theta_rad = 0.2;
+  in_.estimate.roll_rad = 1.4;
+  step(data::Mode::kResting);
+  const auto o = step(data::Mode::kStandingUp);
   EXPECT_FALSE(o.proposal.active);
-  EXPECT_EQ(o.proposal.phase, Phase::kAborted);
+  EXPECT_EQ(o.proposal.phase, data::RecoveryPhase::kAborted);
   ASSERT_TRUE(o.has_status);
-  EXPECT_EQ(o.status.result, Result::kRefused);
-  EXPECT_NE(std::string(o.status.detail.data()).find("not recoverable"), std::string::npos);
-  for (int k = 0; k < 50; ++k) EXPECT_FALSE(step(kModeStandingUp).proposal.active);
+  EXPECT_EQ(o.status.result, data::ManeuverResult::kRefused);
+  EXPECT_NE(std::string(o.status.detail.view()).find("not recoverable"), std::string::npos);
+  for (int k = 0; k < 50; ++k) EXPECT_FALSE(step(data::Mode::kStandingUp).proposal.active);
   EXPECT_EQ(events_.size(), 1u);
 }
 
 TEST_F(RecoveryCore, StandUpTimesOut) {
-  request_stand_up(Resting::kSitting, -1.0);
-  run_until(Phase::kApplyTorque, kModeStandingUp, 3000);
-  const auto o = run_until(Phase::kAborted, kModeStandingUp,
+  request_stand_up(data::Resting::kSitting, -1.0);
+  run_until(data::RecoveryPhase::kApplyTorque, data::Mode::kStandingUp, 3000);
+  const auto o = run_until(data::RecoveryPhase::kAborted, data::Mode::kStandingUp,
                            static_cast<int>(l_.cfg.apply_timeout_s * 1000) + 5);
   EXPECT_FALSE(o.proposal.active);
-  EXPECT_EQ(events_.back().result, Result::kAborted);
+  EXPECT_EQ(events_.back().result, data::ManeuverResult::kAborted);
 }
 
 TEST_F(RecoveryCore, SkiddingInsteadOfRisingAborts) {
   // Planking, forward torque: a robot that slides along the floor faster than the limit while
   // its body does not come up is stopped (the simulator's planking robot skidded 10 m).
-  request_stand_up(Resting::kPlanking, 1.0);
-  run_until(Phase::kApplyTorque, kModeStandingUp, 3000);
-  in_.v_m_s = l_.cfg.apply_max_speed_m_s - 0.01;
-  EXPECT_EQ(step(kModeStandingUp).proposal.phase, Phase::kApplyTorque);
-  in_.v_m_s = l_.cfg.apply_max_speed_m_s + 0.01;
-  const auto o = step(kModeStandingUp);
-  EXPECT_EQ(o.proposal.phase, Phase::kAborted);
+  request_stand_up(data::Resting::kPlanking, 1.0);
+  run_until(data::RecoveryPhase::kApplyTorque, data::Mode::kStandingUp, 3000);
+  in_.estimate.v_m_s = l_.cfg.apply_max_speed_m_s - 0.01;
+  EXPECT_EQ(step(data::Mode::kStandingUp).proposal.phase, data::RecoveryPhase::kApplyTorque);
+  in_.estimate.v_m_s = l_.cfg.apply_max_speed_m_s + 0.01;
+  const auto o = step(data::Mode::kStandingUp);
+  EXPECT_EQ(o.proposal.phase, data::RecoveryPhase::kAborted);
   EXPECT_FALSE(o.proposal.active);
   EXPECT_EQ(o.proposal.targets.wheel_torque_nm[0], 0.0);
   ASSERT_FALSE(events_.empty());
-  EXPECT_EQ(events_.back().result, Result::kAborted);
-  EXPECT_NE(std::string(events_.back().detail.data()).find("skidding"), std::string::npos);
+  EXPECT_EQ(events_.back().result, data::ManeuverResult::kAborted);
+  EXPECT_NE(std::string(events_.back().detail.view()).find("skidding"), std::string::npos);
 }
 
 TEST_F(RecoveryCore, NonFiniteAndRollAbort) {
-  request_stand_up(Resting::kPlanking, 1.2);
-  in_.theta_dot_rad_s = std::nan("");
-  auto o = step(kModeStandingUp);
-  EXPECT_EQ(o.proposal.phase, Phase::kAborted);
+  request_stand_up(data::Resting::kPlanking, 1.2);
+  in_.estimate.theta_dot_rad_s = std::nan("");
+  auto o = step(data::Mode::kStandingUp);
+  EXPECT_EQ(o.proposal.phase, data::RecoveryPhase::kAborted);
   EXPECT_FALSE(o.proposal.active);
-  step(kResting);
-  step(kResting);
-  in_.theta_dot_rad_s = 0;
-  step(kModeStandingUp);
-  in_.roll_rad = l_.cfg.roll_limit_rad + 0.1;
-  o = step(kModeStandingUp);
-  EXPECT_EQ(o.proposal.phase, Phase::kAborted);
-  EXPECT_NE(std::string(o.status.detail.data()).find("roll"), std::string::npos);
+  step(data::Mode::kResting);
+  step(data::Mode::kResting);
+  in_.estimate.theta_dot_rad_s = 0;
+  step(data::Mode::kStandingUp);
+  in_.estimate.roll_rad = l_.cfg.roll_limit_rad + 0.1;
+  o = step(data::Mode::kStandingUp);
+  EXPECT_EQ(o.proposal.phase, data::RecoveryPhase::kAborted);
+  EXPECT_NE(std::string(o.status.detail.view()).find("roll"), std::string::npos);
 }
 
 TEST_F(RecoveryCore, ModeLeavingAborts) {
-  request_stand_up(Resting::kSitting, -1.0);
-  auto o = step(kSafeStop);
-  EXPECT_EQ(o.proposal.phase, Phase::kAborted);
+  request_stand_up(data::Resting::kSitting, -1.0);
+  auto o = step(data::Mode::kSafeStop);
+  EXPECT_EQ(o.proposal.phase, data::RecoveryPhase::kAborted);
   EXPECT_FALSE(o.proposal.active);
-  EXPECT_EQ(step(kSafeStop).proposal.phase, Phase::kIdle);
+  EXPECT_EQ(step(data::Mode::kSafeStop).proposal.phase, data::RecoveryPhase::kIdle);
 }
 
 TEST_F(RecoveryCore, SitDownSmallTorqueUntilResting) {
-  step(kModeBalancing);
-  auto o = step(kModeSittingDown);
-  ASSERT_EQ(o.proposal.phase, Phase::kSitDown);
-  EXPECT_EQ(o.status.maneuver, Maneuver::kSitDown);
+  step(data::Mode::kBalancing);
+  auto o = step(data::Mode::kSittingDown);
+  ASSERT_EQ(o.proposal.phase, data::RecoveryPhase::kSitDown);
+  EXPECT_EQ(o.status.maneuver, data::Maneuver::kSitDown);
   EXPECT_TRUE(o.proposal.active);
-  EXPECT_EQ(o.proposal.ownership, kOwnBoth);
+  EXPECT_EQ(o.proposal.ownership, data::Own::kBoth);
   // Backward: a small forward wheel torque pitches the body back.
   EXPECT_NEAR(o.proposal.targets.wheel_torque_nm[0], l_.cfg.sit_torque_nm, 1e-12);
   EXPECT_LT(o.proposal.targets.wheel_torque_nm[0], l_.robot.wheel_motor.peak_torque_nm / 2);
   // Falling back faster than the limit: the wheels run backward under the body to brake it.
-  in_.theta_rad = -0.4;
-  in_.theta_dot_rad_s = -(l_.cfg.max_fall_rate_rad_s + 0.1);
-  o = step(kModeSittingDown);
+  in_.estimate.theta_rad = -0.4;
+  in_.estimate.theta_dot_rad_s = -(l_.cfg.max_fall_rate_rad_s + 0.1);
+  o = step(data::Mode::kSittingDown);
   EXPECT_NEAR(o.proposal.targets.wheel_torque_nm[0],
               l_.cfg.sit_torque_nm - 0.1 * l_.cfg.rate_gain_nm_s_rad, 1e-9);
   EXPECT_LT(o.proposal.targets.wheel_torque_nm[1], 0.0);
-  in_.theta_dot_rad_s = -(l_.cfg.max_fall_rate_rad_s + 10.0);  // braking saturates at the peak
-  EXPECT_NEAR(step(kModeSittingDown).proposal.targets.wheel_torque_nm[0],
+  in_.estimate.theta_dot_rad_s =
+      -(l_.cfg.max_fall_rate_rad_s + 10.0);  // braking saturates at the peak
+  EXPECT_NEAR(step(data::Mode::kSittingDown).proposal.targets.wheel_torque_nm[0],
               -l_.robot.wheel_motor.peak_torque_nm, 1e-12);
-  in_.theta_rad = -0.8;
-  in_.theta_dot_rad_s = -1.0;
-  in_.resting = Resting::kSitting;  // still falling: not done
-  o = step(kModeSittingDown);
-  EXPECT_EQ(o.proposal.phase, Phase::kSitDown);
+  in_.estimate.theta_rad = -0.8;
+  in_.estimate.theta_dot_rad_s = -1.0;
+  in_.estimate.resting_position = data::Resting::kSitting;  // still falling: not done
+  o = step(data::Mode::kSittingDown);
+  EXPECT_EQ(o.proposal.phase, data::RecoveryPhase::kSitDown);
   EXPECT_NEAR(o.proposal.targets.wheel_torque_nm[0], l_.cfg.sit_torque_nm, 1e-12);
-  in_.theta_dot_rad_s = 0.0;
-  o = step(kModeSittingDown);
-  ASSERT_EQ(o.proposal.phase, Phase::kDone);
+  in_.estimate.theta_dot_rad_s = 0.0;
+  o = step(data::Mode::kSittingDown);
+  ASSERT_EQ(o.proposal.phase, data::RecoveryPhase::kDone);
   EXPECT_TRUE(o.proposal.active);
-  EXPECT_EQ(o.status.result, Result::kSucceeded);
-  EXPECT_EQ(step(kResting).proposal.phase, Phase::kIdle);
+  EXPECT_EQ(o.status.result, data::ManeuverResult::kSucceeded);
+  EXPECT_EQ(step(data::Mode::kResting).proposal.phase, data::RecoveryPhase::kIdle);
 }
 
 TEST_F(RecoveryCore, SitDownFrontDirectionAndTimeout) {
@@ -323,30 +329,30 @@ TEST_F(RecoveryCore, SitDownFrontDirectionAndTimeout) {
   cfg.sit_backward = false;
   RecoveryController core(l_.robot, cfg);
   RecoveryInput in;
-  in.mode = kModeBalancing;
-  in.stamp_ns = 1'000'000;
+  in.mode = data::Mode::kBalancing;
+  in.estimate.header.stamp_ns = 1'000'000;
   core.update(in);
-  in.mode = kModeSittingDown;
+  in.mode = data::Mode::kSittingDown;
   RecoveryOutput o;
   for (int k = 0; k < static_cast<int>(cfg.sit_timeout_s * 1000) + 5; ++k) {
-    in.stamp_ns += 1'000'000;
+    in.estimate.header.stamp_ns += 1'000'000;
     o = core.update(in);
     if (k == 0) {
       EXPECT_LT(o.proposal.targets.wheel_torque_nm[0], 0.0);
     }
-    if (o.proposal.phase == Phase::kAborted) break;
+    if (o.proposal.phase == data::RecoveryPhase::kAborted) break;
   }
-  EXPECT_EQ(o.proposal.phase, Phase::kAborted);
+  EXPECT_EQ(o.proposal.phase, data::RecoveryPhase::kAborted);
   ASSERT_TRUE(o.has_status);
-  EXPECT_EQ(o.status.result, Result::kAborted);
+  EXPECT_EQ(o.status.result, data::ManeuverResult::kAborted);
 }
 
 TEST_F(RecoveryCore, SitDownRefusedUnlessBalancing) {
-  step(kResting);
-  const auto o = step(kModeSittingDown);
+  step(data::Mode::kResting);
+  const auto o = step(data::Mode::kSittingDown);
   EXPECT_FALSE(o.proposal.active);
   ASSERT_TRUE(o.has_status);
-  EXPECT_EQ(o.status.result, Result::kRefused);
+  EXPECT_EQ(o.status.result, data::ManeuverResult::kRefused);
 }
 
 TEST(RecoveryConfig, BadValues) {

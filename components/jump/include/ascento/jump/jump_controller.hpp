@@ -1,7 +1,7 @@
 // The jump controller (paper IV-B): a phase machine driving the hips through
 //   IDLE -> RETRACT -> TRIGGER -> EXTRACT -> FLIGHT -> LAND -> DONE -> IDLE
 // with ABORTED on any failure. It starts when the supervisor's mode becomes JUMPING (the
-// supervisor switches on the operator's REQUEST_JUMP) and works with the latest JumpRequest.
+// supervisor switches on the operator's REQUEST_JUMP) and works with the latest JumpParams.
 //   RETRACT  hips follow a smooth trajectory to the crouch height (impedance); the LQR balances.
 //   TRIGGER  hold the crouch; on the spot at once, while driving when |v - v_jump| is within the
 //            tolerance, onto a step when also the step's face (watched by the ToF from the
@@ -35,19 +35,21 @@ class JumpController {
  public:
   JumpController(const model::RobotParams& robot, const JumpConfig& config);
 
-  // The latest operator parameters (validated here: non-finite or out of range values keep the
-  // previous request and return false).
-  bool set_request(const JumpRequest& request) noexcept;
+  // The latest operator parameters (topic `jump_params`; validated here: an unknown preset,
+  // non-finite or out of range values keep the previous request and return false). height_m <= 0
+  // and trigger_distance_m <= 0 take the preset's; forward_velocity_m_s = 0 too, and on the spot
+  // always. The header is not read.
+  bool set_request(const data::JumpParams& request) noexcept;
 
   JumpOutput update(const JumpInput& in) noexcept;
 
-  Phase phase() const noexcept { return phase_; }
+  std::uint8_t phase() const noexcept { return phase_; }       // data::JumpPhase::k*
   double extraction_scale() const noexcept { return scale_; }  // of the jump under way
   double predicted_apex_m() const noexcept { return predicted_apex_; }
   const TakeoffModel& takeoff_model() const noexcept { return takeoff_; }
   const JumpConfig& config() const noexcept { return cfg_; }
   // The effective parameters of a request (preset defaults filled in).
-  PresetConfig resolve(const JumpRequest& r) const noexcept;
+  PresetConfig resolve(const data::JumpParams& r) const noexcept;
   // What a ToF reading (in.tof_*) hit, from the pose in `in` (theta, hip angles): an obstacle
   // when shorter than the flat floor's range by more than trigger.tof_floor_margin_m; ahead_m
   // is the hit point's horizontal distance ahead of the wheels' front.
@@ -58,10 +60,11 @@ class JumpController {
   TofHit tof_hit(const JumpInput& in) const noexcept;
 
  private:
-  void enter(Phase next, const JumpInput& in, JumpOutput& out, Result result, double value,
-             const char* detail) noexcept;
+  void enter(std::uint8_t next, const JumpInput& in, JumpOutput& out, data::ManeuverResult result,
+             double value, const char* detail) noexcept;
   void abort(const JumpInput& in, JumpOutput& out, const char* detail) noexcept;
-  void impedance(Targets& t, double q_ref, double qd_ref, double kp, double kd) const noexcept;
+  void impedance(data::ActuatorTargets& t, double q_ref, double qd_ref, double kp,
+                 double kd) const noexcept;
 
   model::RobotParams robot_;
   JumpConfig cfg_;
@@ -69,10 +72,10 @@ class JumpController {
   TakeoffModel takeoff_;
   double q_retract_, q_takeoff_, q_flight_, q_land_;
 
-  JumpRequest request_;
+  data::JumpParams request_;
   PresetConfig active_;  // parameters of the jump under way
-  Phase phase_ = Phase::kIdle;
-  std::uint8_t last_mode_ = 0;
+  std::uint8_t phase_ = data::JumpPhase::kIdle;
+  data::Mode last_mode_ = data::Mode::kStartup;
   bool have_last_stamp_ = false;
   std::int64_t last_stamp_ns_ = 0;
   std::int64_t phase_start_ns_ = 0;

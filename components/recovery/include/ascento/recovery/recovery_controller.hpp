@@ -1,6 +1,6 @@
 // The fall-recovery controller (paper IV-C): stand-up from a resting position and sit-down.
-// Constants equal the IDL's (idl/control.idl, estimate.idl; checked in the node), so the core
-// needs no generated header. Arrays of two: [0] left, [1] right. SI units throughout.
+// Inputs and outputs are the IDL's plain structs (ascento/data, no DDS), so the node publishes
+// what the core returns. Arrays of two: [0] left, [1] right. SI units throughout.
 //
 // Stand-up, when the supervisor's mode becomes STANDING_UP, from the resting position of the
 // estimate at that step:
@@ -23,38 +23,14 @@
 // update() does not allocate or throw; targets are checked finite before they leave.
 #pragma once
 
-#include <array>
 #include <cstdint>
 
+#include "ascento/data/control.hpp"
+#include "ascento/data/estimate.hpp"
 #include "ascento/framework/params.hpp"
 #include "ascento/model/robot_params.hpp"
 
 namespace ascento::recovery {
-
-enum class Phase : std::uint8_t {
-  kIdle = 0,
-  kRetract = 1,
-  kControlledExtraction = 2,
-  kApplyTorque = 3,
-  kHandover = 4,
-  kSitDown = 5,
-  kDone = 6,
-  kAborted = 7
-};
-enum class Resting : std::uint8_t {
-  kNone = 0,
-  kLaying = 1,
-  kSitting = 2,
-  kPlanking = 3,
-  kSideways = 4
-};
-enum class Maneuver : std::uint8_t { kNone = 0, kStandUp = 2, kSitDown = 3 };  // MANEUVER_*
-enum class Result : std::uint8_t { kInProgress = 0, kSucceeded = 1, kAborted = 2, kRefused = 3 };
-
-inline constexpr std::uint8_t kModeBalancing = 3, kModeStandingUp = 2, kModeSittingDown = 5;
-inline constexpr std::uint8_t kOwnNone = 0, kOwnBoth = 3;
-inline constexpr std::uint8_t kWheelDisabled = 0, kWheelTorque = 1, kWheelDamping = 2;
-inline constexpr std::uint8_t kHipDisabled = 0, kHipImpedance = 3;
 
 struct RecoveryConfig {
   double period_s = 0.001;
@@ -97,69 +73,40 @@ struct RecoveryConfig {
 // Reads `recovery:`; heights inside the robot's range, torques within the wheel motor's.
 RecoveryConfig load_recovery_config(const params::Node& node, const model::RobotParams& robot);
 
+// One step's inputs: the state estimate (its header.stamp_ns stamps the step and everything the
+// step outputs; a resting position the IDL does not name is taken as none, so refused unless
+// upright) and the supervisor's mode.
 struct RecoveryInput {
-  std::int64_t stamp_ns = 0;
-  std::uint8_t mode = 0;  // RobotMode.mode last received
-  double theta_rad = 0;   // full circle (-pi, pi], 0 upright, + forward
-  double theta_dot_rad_s = 0;
-  double v_m_s = 0;  // forward velocity of the axle midpoint
-  double roll_rad = 0;
-  std::array<double, 2> hip_position_rad{};
-  std::array<double, 2> hip_velocity_rad_s{};
-  Resting resting = Resting::kNone;
-};
-
-struct Targets {
-  std::uint8_t wheel_mode = kWheelDisabled;
-  std::array<double, 2> wheel_torque_nm{};
-  double wheel_damping_nm_s_rad = 0;
-  std::array<std::uint8_t, 2> hip_mode{};
-  std::array<double, 2> hip_position_rad{};
-  std::array<double, 2> hip_velocity_rad_s{};
-  std::array<double, 2> hip_torque_ff_nm{};
-  std::array<double, 2> hip_kp_nm_rad{};
-  std::array<double, 2> hip_kd_nm_s_rad{};
-};
-
-struct Proposal {
-  bool active = false;
-  std::uint8_t ownership = kOwnNone;
-  Phase phase = Phase::kIdle;
-  bool request_balance = false;
-  Targets targets;
-};
-
-struct StatusEvent {
-  std::int64_t stamp_ns = 0;
-  Maneuver maneuver = Maneuver::kNone;
-  Phase phase = Phase::kIdle;
-  Phase previous_phase = Phase::kIdle;
-  Result result = Result::kInProgress;
-  double value = 0;  // the resting position stood up from (as a number), else 0
-  std::array<char, 96> detail{};
+  data::StateEstimate estimate;
+  data::Mode mode = data::Mode::kStartup;  // RobotMode.mode last received
 };
 
 struct RecoveryOutput {
-  Proposal proposal;
-  bool has_status = false;
-  StatusEvent status;
+  // `ctrl/recovery`: controller RECOVERY, phase = data::RecoveryPhase::k*, stamped with the
+  // estimate.
+  data::ControlProposal proposal;
+  bool has_status = false;  // a phase changed in this step
+  // `maneuver_status` of that change, stamped with the step: value = the resting position stood
+  // up from (RESTING_* as a number), else 0; detail = reason of a refusal or abort.
+  data::ManeuverStatus status;
 };
 
 class RecoveryController {
  public:
   RecoveryController(const model::RobotParams& robot, const RecoveryConfig& config);
   RecoveryOutput update(const RecoveryInput& in) noexcept;
-  Phase phase() const noexcept { return phase_; }
-  Maneuver maneuver() const noexcept { return maneuver_; }
+  std::uint8_t phase() const noexcept { return phase_; }  // data::RecoveryPhase::k*
+  // The maneuver under way; data::Maneuver{} (0, no IDL name) while idle.
+  data::Maneuver maneuver() const noexcept { return maneuver_; }
   // Rotational energy of the body about the axle over the potential energy it still has to
   // climb to upright, for the crouched robot at tilt theta and rate theta_dot (>= 0).
   double energy_ratio(double theta_rad, double theta_dot_rad_s) const noexcept;
 
  private:
-  void enter(Phase next, const RecoveryInput& in, RecoveryOutput& out, Result result,
-             const char* detail) noexcept;
-  void start_stand_up(const RecoveryInput& in, RecoveryOutput& out) noexcept;
-  void hips_along(Targets& t, double q0, double q1, double duration_s,
+  void enter(std::uint8_t next, const data::StateEstimate& in, RecoveryOutput& out,
+             data::ManeuverResult result, const char* detail) noexcept;
+  void start_stand_up(const data::StateEstimate& in, RecoveryOutput& out) noexcept;
+  void hips_along(data::ActuatorTargets& t, double q0, double q1, double duration_s,
                   double since_s) const noexcept;
 
   RecoveryConfig cfg_;
@@ -171,9 +118,9 @@ class RecoveryController {
   double crouch_inertia_kg_m2_ = 0, crouch_weight_moment_nm_ = 0, crouch_theta_eq_rad_ = 0;
   bool from_laying_ = false;  // the stand-up began laying: retract, extract, retract again
   bool coasting_ = false;     // the torque phase has handed the rise to the body's momentum
-  Phase phase_ = Phase::kIdle;
-  Maneuver maneuver_ = Maneuver::kNone;
-  std::uint8_t last_mode_ = 0;
+  std::uint8_t phase_ = data::RecoveryPhase::kIdle;
+  data::Maneuver maneuver_{};
+  data::Mode last_mode_ = data::Mode::kStartup;
   std::int64_t phase_start_ns_ = 0;
   double q_from_ = 0;     // mean hip angle where the current trajectory started
   double direction_ = 0;  // sign of the stand-up wheel torque

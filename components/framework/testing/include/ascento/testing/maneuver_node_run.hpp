@@ -2,7 +2,8 @@
 // process as its estimator and supervisor. Per step k it publishes robot_mode when mode_at(k)
 // changes (first, then a pause, as the supervisor does after answering a step) and one
 // state_estimate (stamp (k + 1) ms, filled by `fill`), and waits for the node's proposal of that
-// stamp on `topic`. Then it stops the node with SIGINT (exit 0 expected). Header-only.
+// stamp on `topic` (topics::kCtrlJump or kCtrlRecovery). Then it stops the node with SIGINT (exit 0
+// expected). Header-only.
 #pragma once
 
 #include <gtest/gtest.h>
@@ -13,70 +14,69 @@
 #include <functional>
 #include <map>
 #include <mutex>
+#include <optional>
 #include <string>
 #include <thread>
 #include <vector>
 
 #include "ascento/framework/context.hpp"
 #include "ascento/framework/node.hpp"
-#include "ascento/msg/control.h"
-#include "ascento/msg/estimate.h"
 #include "ascento/testing/process.hpp"
+#include "ascento/topics.hpp"
 
 namespace ascento::testing {
 
 struct ManeuverNodeRun {
-  std::map<std::int64_t, msg::ControlProposal> proposals;  // by stamp
-  std::vector<msg::ManeuverStatus> status;                 // in arrival order
-  std::size_t status_after_mark = 0;                       // status count after step `mark_step`
+  std::map<std::int64_t, data::ControlProposal> proposals;  // by stamp
+  std::vector<data::ManeuverStatus> status;                 // in arrival order
+  std::size_t status_after_mark = 0;                        // status count after step `mark_step`
 };
 
 inline void run_maneuver_node(const std::string& executable, const std::string& config,
-                              const std::string& topic, int steps,
-                              const std::function<std::uint8_t(int)>& mode_at,
-                              const std::function<void(int, msg::StateEstimate&)>& fill,
+                              const data::Topic<data::ControlProposal>& topic, int steps,
+                              const std::function<data::Mode(int)>& mode_at,
+                              const std::function<void(int, data::StateEstimate&)>& fill,
                               int mark_step, ManeuverNodeRun& out) {
   struct Peer : fw::Node {
     using Node::Node;
   };
-  auto node = ChildProcess::spawn({bin_path(executable), "--config",
-                                   source_path("config/robot.yaml"), "--config",
-                                   source_path(config)});
+  auto node =
+      ChildProcess::spawn({bin_path(executable), "--config", source_path("config/robot.yaml"),
+                           "--config", source_path(config)});
   fw::Context ctx(fw::ContextOptions{.process_name = executable + "_test",
                                      .domain_id = fw::resolve_domain_id()});
   Peer peer(ctx, "estimator");
   std::mutex m;
   int count = 0;
-  peer.subscribe<msg::ControlProposal>(topic,
-                                       [&](const msg::ControlProposal& p, const fw::SampleMeta&) {
-                                         std::lock_guard<std::mutex> l(m);
-                                         out.proposals[p.header().stamp_ns()] = p;
-                                         ++count;
-                                       });
-  peer.subscribe<msg::ManeuverStatus>("maneuver_status",
-                                      [&](const msg::ManeuverStatus& s, const fw::SampleMeta&) {
-                                        std::lock_guard<std::mutex> l(m);
-                                        out.status.push_back(s);
-                                      });
-  auto& est = peer.create_publisher<msg::StateEstimate>("state_estimate");
-  auto& mode = peer.create_publisher<msg::RobotMode>("robot_mode");
+  peer.subscribe(topic, [&](const data::ControlProposal& p, const fw::SampleMeta&) {
+    std::lock_guard<std::mutex> l(m);
+    out.proposals[p.header.stamp_ns] = p;
+    ++count;
+  });
+  peer.subscribe(topics::kManeuverStatus,
+                 [&](const data::ManeuverStatus& s, const fw::SampleMeta&) {
+                   std::lock_guard<std::mutex> l(m);
+                   out.status.push_back(s);
+                 });
+  auto& est = peer.create_publisher(topics::kStateEstimate);
+  auto& mode = peer.create_publisher(topics::kRobotMode);
   peer.activate();
-  ASSERT_TRUE(wait_until([&] { return est.matched_readers() >= 1 && mode.matched_readers() >= 1; },
-                         30))
+  ASSERT_TRUE(
+      wait_until([&] { return est.matched_readers() >= 1 && mode.matched_readers() >= 1; }, 30))
       << node.stderr_text();
   std::this_thread::sleep_for(std::chrono::milliseconds(300));
-  std::uint8_t last_mode = 255;
+  std::optional<data::Mode> last_mode;
   for (int k = 0; k < steps; ++k) {
     if (mode_at(k) != last_mode) {
-      msg::RobotMode rm;
-      rm.header().stamp_ns(1'000'000LL * k);
-      rm.mode(mode_at(k));
+      data::RobotMode rm;
+      rm.header.stamp_ns = 1'000'000LL * k;
+      rm.mode = mode_at(k);
       mode.publish(rm);
       last_mode = mode_at(k);
       std::this_thread::sleep_for(std::chrono::milliseconds(200));
     }
-    msg::StateEstimate e;
-    e.header().stamp_ns(1'000'000LL * (k + 1));
+    data::StateEstimate e;
+    e.header.stamp_ns = 1'000'000LL * (k + 1);
     fill(k, e);
     est.publish(e);
     ASSERT_TRUE(wait_until(
