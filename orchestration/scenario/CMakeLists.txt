@@ -6,7 +6,8 @@ endif()
 # Scenario files, criteria over recordings, reports and plots: no DDS.
 add_library(ascento_scenario STATIC src/scenario.cpp src/evaluate.cpp src/report.cpp src/plots.cpp)
 target_include_directories(ascento_scenario PUBLIC include)
-target_link_libraries(ascento_scenario PUBLIC ascento_params ascento_replay ascento_sim_core yaml-cpp)
+target_link_libraries(ascento_scenario PUBLIC ascento_params ascento_data ascento_operator_script_core
+  ascento_replay ascento_sim_core yaml-cpp)
 
 add_executable(ascento-scenario src/main.cpp src/runner.cpp)
 target_link_libraries(ascento-scenario PRIVATE ascento_scenario ascento_framework Threads::Threads)

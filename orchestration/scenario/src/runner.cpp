@@ -20,8 +20,7 @@
 #include "ascento/framework/context.hpp"
 #include "ascento/framework/node.hpp"
 #include "ascento/framework/params.hpp"
-#include "ascento/msg/control.h"
-#include "ascento/msg/operator.h"
+#include "ascento/topics.hpp"
 
 namespace fs = std::filesystem;
 
@@ -39,7 +38,8 @@ void write_yaml(const std::string& file, const YAML::Node& n) {
   YAML::Emitter e;
   e << n;
   std::ofstream out(file);
-  out << "# Written by `ascento scenario run` for one run; not to be edited.\n" << e.c_str() << "\n";
+  out << "# Written by `ascento scenario run` for one run; not to be edited.\n"
+      << e.c_str() << "\n";
   if (!out) throw std::runtime_error("cannot write " + file);
 }
 
@@ -48,7 +48,9 @@ std::string absolute(const std::string& root, const std::string& p) {
 }
 
 // The base deployment's processes: the simulator (executable ascento_sim) and the rest.
-bool is_simulator(const YAML::Node& p) { return p["executable"] && p["executable"].as<std::string>() == "ascento_sim"; }
+bool is_simulator(const YAML::Node& p) {
+  return p["executable"] && p["executable"].as<std::string>() == "ascento_sim";
+}
 
 // Whether process `p` hosts the node whose parameter section is `section` (a container lists its
 // node types; a single-node executable is named ascento_<type>).
@@ -57,7 +59,9 @@ bool hosts(const YAML::Node& p, const std::string& section) {
     for (const auto& n : p["nodes"]) {
       const auto v = n.as<std::string>();
       const auto colon = v.find(':');
-      if (v.substr(0, colon) == section || (colon != std::string::npos && v.substr(colon + 1) == section)) return true;
+      if (v.substr(0, colon) == section ||
+          (colon != std::string::npos && v.substr(colon + 1) == section))
+        return true;
     }
     return false;
   }
@@ -68,20 +72,15 @@ bool hosts(const YAML::Node& p, const std::string& section) {
 class Watcher final : public fw::Node {
  public:
   explicit Watcher(fw::Context& ctx)
-      : Node(ctx, "scenario_runner"), jump_params_(create_publisher<msg::JumpParams>("jump_params")) {
-    subscribe<msg::RobotMode>("robot_mode", [this](const msg::RobotMode& m, const fw::SampleMeta&) {
+      : Node(ctx, "scenario_runner"), jump_params_(create_publisher(topics::kJumpParams)) {
+    subscribe(topics::kRobotMode, [this](const data::RobotMode& m, const fw::SampleMeta&) {
       std::lock_guard<std::mutex> l(mu_);
-      t_ns_ = std::max(t_ns_, m.header().stamp_ns());
-      mode_ = m.mode();
+      t_ns_ = std::max(t_ns_, m.header.stamp_ns);
+      mode_ = data::to_underlying(m.mode);
     });
   }
-  void publish(const JumpParamsEvent& e, std::int64_t t_ns) {
-    msg::JumpParams j;
-    j.header().stamp_ns(t_ns);
-    j.preset(static_cast<std::uint8_t>(e.preset));
-    j.height_m(e.height_m);
-    j.forward_velocity_m_s(e.forward_velocity_m_s);
-    j.trigger_distance_m(e.trigger_distance_m);
+  void publish(data::JumpParams j, std::int64_t t_ns) {
+    j.header.stamp_ns = t_ns;
     jump_params_.publish(j);
   }
   std::pair<std::int64_t, int> latest() {
@@ -90,7 +89,7 @@ class Watcher final : public fw::Node {
   }
 
  private:
-  fw::Publisher<msg::JumpParams>& jump_params_;
+  fw::Publisher<data::JumpParams>& jump_params_;
   std::mutex mu_;
   std::int64_t t_ns_ = -1;
   int mode_ = -1;
@@ -133,14 +132,16 @@ std::string json_line(const std::string& text, const std::string& key) {
   std::string line;
   while (std::getline(in, line)) {
     const auto b = line.find('{');
-    if (b != std::string::npos && line.find("\"" + key + "\"") != std::string::npos) found = line.substr(b);
+    if (b != std::string::npos && line.find("\"" + key + "\"") != std::string::npos)
+      found = line.substr(b);
   }
   return found;
 }
 
 double json_number(const std::string& json, const std::string& key, double fallback = NAN) {
   std::smatch m;
-  if (std::regex_search(json, m, std::regex("\"" + key + "\": *\"?(-?[0-9.eE+-]+)"))) return std::stod(m[1]);
+  if (std::regex_search(json, m, std::regex("\"" + key + "\": *\"?(-?[0-9.eE+-]+)")))
+    return std::stod(m[1]);
   return fallback;
 }
 
@@ -152,7 +153,8 @@ std::string write_deployment(const Scenario& s, const RunOptions& o) {
   YAML::Node base = YAML::LoadFile(absolute(root, s.deployment));
   YAML::Node dep = base["deployment"];
   if (!dep || !dep["processes"] || !dep["processes"].IsSequence())
-    throw params::ConfigError(s.file, "scenario.deployment", s.deployment + " has no deployment.processes");
+    throw params::ConfigError(s.file, "scenario.deployment",
+                              s.deployment + " has no deployment.processes");
   dep["name"] = "scenario-" + s.name;
   dep["qos_variant"] = "reliable";  // lockstep: every sample is a step of the loop
   // A run's processes have nothing to save but the recorder (which ends at once on SIGINT):
@@ -196,9 +198,12 @@ std::string write_deployment(const Scenario& s, const RunOptions& o) {
     for (const auto& [k, v] : s.stack_params)
       if (hosts(p, k.substr(0, k.find('.')))) p["params"][k] = v;
     // Without an operator the supervisor enables itself (sim scenarios of the controllers alone).
-    if (!s.operator_section && hosts(p, "supervisor")) p["params"]["supervisor.setpoint.enable_on_start"] = "true";
+    if (!s.operator_section && hosts(p, "supervisor"))
+      p["params"]["supervisor.setpoint.enable_on_start"] = "true";
   }
-  if (!sim_proc) throw params::ConfigError(s.file, "scenario.deployment", s.deployment + " has no ascento_sim process");
+  if (!sim_proc)
+    throw params::ConfigError(s.file, "scenario.deployment",
+                              s.deployment + " has no ascento_sim process");
   for (const auto& e : s.events) {
     if (e.kill.empty()) continue;
     if (!names.count(e.kill)) {
@@ -218,14 +223,17 @@ std::string write_deployment(const Scenario& s, const RunOptions& o) {
   YAML::Node er = sim["lockstep"]["expect_readers"];
   std::map<std::string, int> expect;
   for (const auto& kv : er) expect[kv.first.as<std::string>()] = kv.second.as<int>();
-  for (const char* t : {"imu", "wheel_state", "hip_state"}) expect.emplace(t, 0);
-  expect.emplace("ground_truth", 0);
+  for (const auto t : {topics::kImu.name, topics::kWheelState.name, topics::kHipState.name}) {
+    expect.emplace(t, 0);
+  }
+  expect.emplace(topics::kGroundTruth.name, 0);
   std::map<std::string, int> in_params;
   if (sim_proc["params"]) {
     for (const auto& kv : sim_proc["params"]) {
       const auto k = kv.first.as<std::string>();
       const std::string prefix = "simulator.lockstep.expect_readers.";
-      if (k.rfind(prefix, 0) == 0) in_params[k.substr(prefix.size())] = std::stoi(kv.second.as<std::string>());
+      if (k.rfind(prefix, 0) == 0)
+        in_params[k.substr(prefix.size())] = std::stoi(kv.second.as<std::string>());
     }
   }
   // The clock's readers: the supervisor (its step ticks), the operator and the recorder; the
@@ -235,15 +243,21 @@ std::string write_deployment(const Scenario& s, const RunOptions& o) {
     supervisors += hosts(procs[i], "supervisor") ? 1 : 0;
     jumps += hosts(procs[i], "jump") ? 1 : 0;
   }
-  expect["clock"] = std::max(expect.count("clock") ? expect["clock"] : 0, supervisors + (s.operator_section ? 1 : 0));
-  expect["tof"] = std::max(expect.count("tof") ? expect["tof"] : 0, jumps);
+  const std::string clock(topics::kClock.name), tof(topics::kTof.name);
+  expect[clock] =
+      std::max(expect.count(clock) ? expect[clock] : 0, supervisors + (s.operator_section ? 1 : 0));
+  expect[tof] = std::max(expect.count(tof) ? expect[tof] : 0, jumps);
   for (auto& [t, n] : expect) {
-    if (in_params.count(t)) sim_proc["params"]["simulator.lockstep.expect_readers." + t] = std::to_string(in_params[t] + 1);
-    else er[t] = n + 1;
+    if (in_params.count(t))
+      sim_proc["params"]["simulator.lockstep.expect_readers." + t] =
+          std::to_string(in_params[t] + 1);
+    else
+      er[t] = n + 1;
   }
   // The scenario's values win over the base deployment's overrides of the same keys.
   if (sim_proc["params"]) {
-    for (const char* k : {"simulator.seed", "simulator.initial_state", "simulator.duration_s", "simulator.mode"})
+    for (const char* k :
+         {"simulator.seed", "simulator.initial_state", "simulator.duration_s", "simulator.mode"})
       sim_proc["params"].remove(k);
   }
   for (const auto& [k, v] : s.sim_params) sim_proc["params"][k] = v;
@@ -253,9 +267,12 @@ std::string write_deployment(const Scenario& s, const RunOptions& o) {
   YAML::Node cfg(YAML::NodeType::Sequence);
   for (const auto& c : sim_proc["config"]) {
     const auto path = c.as<std::string>();
-    if (path == "config/simulator.yaml") cfg.push_back(dir + "/simulator.yaml");
-    else if (path.rfind("sim/worlds/", 0) == 0) cfg.push_back(world);
-    else cfg.push_back(absolute(root, path));
+    if (path == "config/simulator.yaml")
+      cfg.push_back(dir + "/simulator.yaml");
+    else if (path.rfind("sim/worlds/", 0) == 0)
+      cfg.push_back(world);
+    else
+      cfg.push_back(absolute(root, path));
   }
   sim_proc["config"] = cfg;
   // The simulator does not end the deployment itself: the runner stops it once the recorder
@@ -321,9 +338,10 @@ Outcome run_scenario(const Scenario& s, const RunOptions& o) {
   auto watcher = std::make_unique<Watcher>(*ctx);
   watcher->activate();
 
-  const pid_t launcher = spawn({o.bin_dir + "/ascento-launch", deployment, "--log-dir", o.out_dir + "/log",
-                                "--quiet", "--domain", std::to_string(o.domain)},
-                               o.out_dir + "/launcher.out");
+  const pid_t launcher =
+      spawn({o.bin_dir + "/ascento-launch", deployment, "--log-dir", o.out_dir + "/log", "--quiet",
+             "--domain", std::to_string(o.domain)},
+            o.out_dir + "/launcher.out");
   // Generous: a loaded 2-core machine runs the split stack at about real time.
   const double wall_limit_s = 90 + 20 * s.duration_s;
   std::size_t next_event = 0;
@@ -368,18 +386,22 @@ Outcome run_scenario(const Scenario& s, const RunOptions& o) {
       const pid_t victim = pid_in_launch_log(o.out_dir + "/log/launch.log", e.kill);
       if (victim > 0) {
         ::kill(victim, SIGKILL);
-        std::fprintf(stderr, "%s[%s] t = %.2f s: killed %s (pid %d)\n", tty ? "\n" : "", s.name.c_str(), t,
-                     e.kill.c_str(), victim);
+        std::fprintf(stderr, "%s[%s] t = %.2f s: killed %s (pid %d)\n", tty ? "\n" : "",
+                     s.name.c_str(), t, e.kill.c_str(), victim);
       } else {
-        out.errors.push_back("event at " + std::to_string(e.t_s) + " s: no pid of '" + e.kill + "' in the launch log");
+        out.errors.push_back("event at " + std::to_string(e.t_s) + " s: no pid of '" + e.kill +
+                             "' in the launch log");
       }
     }
     if (o.progress && (tty || now - last_print > std::chrono::seconds(10))) {
       char line[200];
-      std::snprintf(line, sizeof line, "[%s] sim %5.1f / %.1f s  mode %-12s wall %5.1f s", s.name.c_str(),
-                    std::max(0.0, t), s.duration_s, t_ns < 0 ? "starting" : mode_name(mode).c_str(), wall);
-      if (tty) std::fprintf(stderr, "\r%s", line);
-      else if (line != last_line) std::fprintf(stderr, "%s\n", line);
+      std::snprintf(line, sizeof line, "[%s] sim %5.1f / %.1f s  mode %-12s wall %5.1f s",
+                    s.name.c_str(), std::max(0.0, t), s.duration_s,
+                    t_ns < 0 ? "starting" : mode_name(mode).c_str(), wall);
+      if (tty)
+        std::fprintf(stderr, "\r%s", line);
+      else if (line != last_line)
+        std::fprintf(stderr, "%s\n", line);
       last_line = line;
       last_print = now;
     }
@@ -401,12 +423,13 @@ Outcome run_scenario(const Scenario& s, const RunOptions& o) {
   const std::string rec_json = json_line(read_text(o.out_dir + "/log/recorder.log"), "lost_total");
   out.real_time_factor = json_number(sim_json, "real_time_factor", 0);
   const double sim_end = json_number(sim_json, "sim_time_s", 0);
-  Result done{.name = "run completed", .why = "the simulator ran the whole duration and the launcher ended cleanly",
+  Result done{.name = "run completed",
+              .why = "the simulator ran the whole duration and the launcher ended cleanly",
               .location = s.file};
   done.value = sim_end;
   char b[160];
-  std::snprintf(b, sizeof b, "%.2f s simulated, simulator status %d, launcher status %d", sim_end, sim_status,
-                status);
+  std::snprintf(b, sizeof b, "%.2f s simulated, simulator status %d, launcher status %d", sim_end,
+                sim_status, status);
   done.measured = b;
   std::snprintf(b, sizeof b, "%.2f s, status 0", s.duration_s);
   done.expected = b;
@@ -418,10 +441,12 @@ Outcome run_scenario(const Scenario& s, const RunOptions& o) {
     static const std::regex exited(R"(\] (\S+) \(pid [0-9]+\) exited with status ([0-9]+))");
     std::set<std::string> reported;
     while (std::getline(in, line)) {
-      if (line.find("exited") != std::string::npos || line.find("fail") != std::string::npos) tail = line;
+      if (line.find("exited") != std::string::npos || line.find("fail") != std::string::npos)
+        tail = line;
       // A process that failed by itself (not stopped by the launcher's SIGINT): its last words.
       std::smatch m;
-      if (std::regex_search(line, m, exited) && m[2] != "0" && m[2] != "130" && !reported.count(m[1])) {
+      if (std::regex_search(line, m, exited) && m[2] != "0" && m[2] != "130" &&
+          !reported.count(m[1])) {
         reported.insert(m[1]);
         std::istringstream log(read_text(o.out_dir + "/log/" + m[1].str() + ".log"));
         std::string l, last;
@@ -465,11 +490,15 @@ Outcome run_scenario(const Scenario& s, const RunOptions& o) {
     // reported, not counted.
     const bool whole = run.start_s <= 0.0005 && run.end_s >= s.duration_s - 0.0015;
     static const std::regex lost(R"(dds_lost=([0-9]+) seq_gaps=([0-9]+))");
-    double counted = run.recorder_summary.count("queue_drops") ? std::stod(run.recorder_summary["queue_drops"]) : 0;
+    double counted = run.recorder_summary.count("queue_drops")
+                         ? std::stod(run.recorder_summary["queue_drops"])
+                         : 0;
     std::string where;
     for (const auto& [k, v] : run.recorder_summary) {
       std::smatch m;
-      if (k.rfind("topic.", 0) != 0 || !std::regex_search(v, m, lost) || (m[1] == "0" && m[2] == "0")) continue;
+      if (k.rfind("topic.", 0) != 0 || !std::regex_search(v, m, lost) ||
+          (m[1] == "0" && m[2] == "0"))
+        continue;
       const double n = std::max(std::stod(m[1]), std::stod(m[2]));
       const bool heartbeat = k == "topic.rt/heartbeat";
       if (!heartbeat) counted += n;
@@ -477,13 +506,15 @@ Outcome run_scenario(const Scenario& s, const RunOptions& o) {
     }
     lossless.value = counted;
     char span[96];
-    std::snprintf(span, sizeof span, " lost of %s, ground truth %.3f to %.3f s", run.recorder_summary["received"].c_str(),
-                  run.start_s, run.end_s);
+    std::snprintf(span, sizeof span, " lost of %s, ground truth %.3f to %.3f s",
+                  run.recorder_summary["received"].c_str(), run.start_s, run.end_s);
     lossless.measured = std::to_string(static_cast<long long>(counted)) + span + where;
     lossless.pass = counted == 0 && whole;
   } else {
     lossless.value = NAN;
-    lossless.measured = rec_json.empty() ? "no recorder summary" : "lost_total " + std::to_string(json_number(rec_json, "lost_total"));
+    lossless.measured = rec_json.empty()
+                            ? "no recorder summary"
+                            : "lost_total " + std::to_string(json_number(rec_json, "lost_total"));
     lossless.pass = false;
   }
   char want[96];

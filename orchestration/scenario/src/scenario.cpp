@@ -8,21 +8,17 @@
 #include <set>
 #include <sstream>
 
+#include "ascento/data/control.hpp"
+#include "ascento/data/operator.hpp"
+#include "ascento/data/sim.hpp"
 #include "ascento/framework/params.hpp"
+#include "ascento/operator_script/script.hpp"
 #include "ascento/sim/config.hpp"
 
 namespace fs = std::filesystem;
 
 namespace ascento::scenario {
 namespace {
-
-const std::vector<std::pair<std::string, int>>& modes() {
-  // control.idl MODE_*
-  static const std::vector<std::pair<std::string, int>> m = {
-      {"startup", 0}, {"resting", 1},      {"standing_up", 2}, {"balancing", 3},
-      {"jumping", 4}, {"sitting_down", 5}, {"safe_stop", 6},   {"fault", 7}};
-  return m;
-}
 
 std::string read_text(const std::string& file) {
   std::ifstream in(file);
@@ -40,13 +36,8 @@ std::string join(const std::vector<std::string>& v) {
 
 // A robot mode's name at `key`; an unknown one fails naming the modes.
 std::string require_mode(const params::Node& n, const char* key) {
-  const auto m = n.require<std::string>(key);
-  if (!mode_number(m)) {
-    std::vector<std::string> names;
-    for (const auto& [name, v] : modes()) names.push_back(name);
-    n.fail(key, "unknown robot mode '" + m + "' (modes: " + join(names) + ")");
-  }
-  return m;
+  return std::string(
+      data::to_string(operator_script::require_name<data::Mode>(n, key, "robot mode")));
 }
 
 std::map<std::string, std::string> string_map(const params::Node& parent, const std::string& key) {
@@ -75,7 +66,8 @@ Criterion read_criterion(const params::Node& c) {
                                                           {"never", ModeWhen::kNever},
                                                           {"throughout", ModeWhen::kThroughout}};
     const auto w = c.get<std::string>("when", "final");
-    if (!whens.count(w)) c.fail("when", "must be final, ever, never or throughout (got '" + w + "')");
+    if (!whens.count(w))
+      c.fail("when", "must be final, ever, never or throughout (got '" + w + "')");
     x.when = whens.at(w);
     c.reject_unknown_keys();
     return x;
@@ -85,26 +77,35 @@ Criterion read_criterion(const params::Node& c) {
   if (std::find(names.begin(), names.end(), x.signal) == names.end()) {
     c.fail("signal", "unknown signal '" + x.signal + "' (signals: " + join(names) + ")");
   }
-  static const std::map<std::string, Reduce> reduces = {
-      {"max", Reduce::kMax},     {"min", Reduce::kMin},
-      {"max_abs", Reduce::kMaxAbs}, {"final", Reduce::kFinal},
-      {"mean", Reduce::kMean},   {"delta", Reduce::kDelta},
-      {"settle_time", Reduce::kSettleTime}, {"first_above", Reduce::kFirstAbove},
-      {"time_above", Reduce::kTimeAbove}};
+  static const std::map<std::string, Reduce> reduces = {{"max", Reduce::kMax},
+                                                        {"min", Reduce::kMin},
+                                                        {"max_abs", Reduce::kMaxAbs},
+                                                        {"final", Reduce::kFinal},
+                                                        {"mean", Reduce::kMean},
+                                                        {"delta", Reduce::kDelta},
+                                                        {"settle_time", Reduce::kSettleTime},
+                                                        {"first_above", Reduce::kFirstAbove},
+                                                        {"time_above", Reduce::kTimeAbove}};
   const auto r = c.require<std::string>("reduce");
   if (!reduces.count(r)) {
-    c.fail("reduce", "must be max, min, max_abs, final, mean, delta, settle_time, first_above or "
-                     "time_above (got '" + r + "')");
+    c.fail("reduce",
+           "must be max, min, max_abs, final, mean, delta, settle_time, first_above or "
+           "time_above (got '" +
+               r + "')");
   }
   x.reduce = reduces.at(r);
-  const bool needs_threshold =
-      x.reduce == Reduce::kSettleTime || x.reduce == Reduce::kFirstAbove || x.reduce == Reduce::kTimeAbove;
-  if (needs_threshold) x.threshold = c.require<double>("threshold");
-  else if (c.has("threshold")) c.fail("threshold", "only settle_time, first_above and time_above take a threshold");
+  const bool needs_threshold = x.reduce == Reduce::kSettleTime || x.reduce == Reduce::kFirstAbove ||
+                               x.reduce == Reduce::kTimeAbove;
+  if (needs_threshold)
+    x.threshold = c.require<double>("threshold");
+  else if (c.has("threshold"))
+    c.fail("threshold", "only settle_time, first_above and time_above take a threshold");
   int given = 0;
   static const std::vector<std::pair<std::string, Compare>> compares = {
-      {"below", Compare::kBelow}, {"above", Compare::kAbove},
-      {"at_most", Compare::kAtMost}, {"at_least", Compare::kAtLeast}};
+      {"below", Compare::kBelow},
+      {"above", Compare::kAbove},
+      {"at_most", Compare::kAtMost},
+      {"at_least", Compare::kAtLeast}};
   for (const auto& [k, v] : compares) {
     if (c.has(k)) {
       x.compare = v;
@@ -114,49 +115,29 @@ Criterion read_criterion(const params::Node& c) {
       c.get<double>(k, 0);
     }
   }
-  if (given != 1) c.fail("below", "a signal criterion needs exactly one of below, above, at_most, at_least");
+  if (given != 1)
+    c.fail("below", "a signal criterion needs exactly one of below, above, at_most, at_least");
   x.unit = c.get<std::string>("unit", "");
   c.reject_unknown_keys();
   return x;
 }
 
-void check_timeline(const params::Node& op) {
-  double last = -1;
-  static const std::set<std::string> requests = {"none", "jump", "stand_up", "sit_down"};
-  for (const auto& e : op.require_children("timeline")) {
-    const double t = e.require<double>("t", params::non_negative());
-    if (t < last) e.fail("t", "the timeline must be sorted by t");
-    last = t;
-    if (e.has("enable")) e.require<bool>("enable");
-    for (const char* k : {"v", "omega", "beta"}) e.get<double>(k, 0, params::in_range(-5, 5));
-    e.get<double>("h", 0.45, params::in_range(0.1, 1.0));
-    const auto r = e.get<std::string>("request", "none");
-    if (!requests.count(r)) e.fail("request", "must be none, jump, stand_up or sit_down (got '" + r + "')");
-    if (e.has("on_mode")) require_mode(e, "on_mode");
-    e.reject_unknown_keys();
-  }
-  op.get<double>("rate_hz", 50, params::in_range(1, 1000));
-  op.get<double>("end_s", 0, params::non_negative());
-  op.get<double>("initial_h_m", 0.45, params::positive());
-  op.reject_unknown_keys();
-}
-
 void check_disturbances(const params::Node& s) {
-  static const std::set<std::string> kinds = {"impulse", "force", "payload", "sensor_dropout",
-                                              "sensor_bias", "sensor_noise", "command_drop",
-                                              "command_delay"};
-  static const std::set<std::string> sensors = {"imu", "wheel", "hip", "tof"};
+  using operator_script::require_name;
   for (const auto& d : s.require_children("disturbances")) {
-    const auto k = d.require<std::string>("kind");
-    if (!kinds.count(k)) d.fail("kind", "unknown disturbance kind '" + k + "'");
-    const auto sensor = d.get<std::string>("sensor", "imu");
-    if (!sensors.count(sensor)) d.fail("sensor", "must be imu, wheel, hip or tof (got '" + sensor + "')");
+    const std::string k(
+        data::to_string(require_name<data::DisturbanceKind>(d, "kind", "disturbance kind")));
+    require_name(d, "sensor", "sensor", std::optional(data::Sensor::kImu));
     d.require<double>("start_s", params::non_negative());
     d.get<double>("duration_s", 0, params::non_negative());
-    if (d.has("vector")) d.require_array<double, 3>("vector");
-    else d.get<int>("vector", 0);
-    if (d.has("point_body_m")) d.require_array<double, 3>("point_body_m");
-    else d.get<int>("point_body_m", 0);
+    if (d.has("vector"))
+      d.require_array<double, 3>("vector");
+    else
+      d.get<int>("vector", 0);
+    if (d.has("point_body_m"))
+      d.require_array<double, 3>("point_body_m");
+    else
+      d.get<int>("point_body_m", 0);
     d.get<double>("magnitude", 0.0);
     if ((k == "force" || k == "sensor_dropout") && d.require<double>("duration_s") <= 0) {
       d.fail("duration_s", "a " + k + " needs a duration > 0");
@@ -168,17 +149,14 @@ void check_disturbances(const params::Node& s) {
 }  // namespace
 
 std::optional<int> mode_number(const std::string& name) {
-  for (const auto& [n, v] : modes()) {
-    if (n == name) return v;
-  }
-  return std::nullopt;
+  data::Mode m{};
+  if (!data::from_string(name, m)) return std::nullopt;
+  return data::to_underlying(m);
 }
 
 std::string mode_name(int mode) {
-  for (const auto& [n, v] : modes()) {
-    if (v == mode) return n;
-  }
-  return "mode " + std::to_string(mode);
+  const auto name = mode >= 0 && mode <= 255 ? data::to_string(static_cast<data::Mode>(mode)) : "";
+  return name.empty() ? "mode " + std::to_string(mode) : std::string(name);
 }
 
 std::string substitute_variables(const std::string& text, const std::string& file,
@@ -187,7 +165,8 @@ std::string substitute_variables(const std::string& text, const std::string& fil
   static const std::regex var(R"(\$\{([A-Za-z_][A-Za-z0-9_]*)(([-+*])([0-9]*\.?[0-9]+))?\})");
   std::string out;
   std::size_t line = 1, last = 0;
-  for (auto it = std::sregex_iterator(text.begin(), text.end(), var); it != std::sregex_iterator(); ++it) {
+  for (auto it = std::sregex_iterator(text.begin(), text.end(), var); it != std::sregex_iterator();
+       ++it) {
     const auto& m = *it;
     line += std::count(text.begin() + last, text.begin() + m.position(0), '\n');
     out.append(text, last, m.position(0) - last);
@@ -203,8 +182,9 @@ std::string substitute_variables(const std::string& text, const std::string& fil
         x = std::stod(v->second, &used);
         if (used != v->second.size()) throw std::invalid_argument("");
       } catch (const std::exception&) {
-        throw params::ConfigError(file + ":" + std::to_string(line), m[0].str(),
-                                  "variable '" + m[1].str() + "' is not a number (got '" + v->second + "')");
+        throw params::ConfigError(
+            file + ":" + std::to_string(line), m[0].str(),
+            "variable '" + m[1].str() + "' is not a number (got '" + v->second + "')");
       }
       const double c = std::stod(m[4].str());
       const char op = m[3].str()[0];
@@ -254,7 +234,8 @@ Scenario load_scenario(const std::string& file, const std::string& source_root,
   sc.variables = values;
   s.child("variables");  // read in the first pass
   sc.name = s.require<std::string>("name", [](const std::string& v) -> std::optional<std::string> {
-    if (v.empty() || v.find_first_not_of("abcdefghijklmnopqrstuvwxyz0123456789_-") != std::string::npos)
+    if (v.empty() ||
+        v.find_first_not_of("abcdefghijklmnopqrstuvwxyz0123456789_-") != std::string::npos)
       return "lower-case letters, digits, '_' and '-' only";
     return std::nullopt;
   });
@@ -271,8 +252,9 @@ Scenario load_scenario(const std::string& file, const std::string& source_root,
     sc.deployment_kind = "file";
   }
   {
-    const fs::path p = fs::path(sc.deployment).is_absolute() ? fs::path(sc.deployment)
-                                                             : fs::path(source_root) / sc.deployment;
+    const fs::path p = fs::path(sc.deployment).is_absolute()
+                           ? fs::path(sc.deployment)
+                           : fs::path(source_root) / sc.deployment;
     if (!fs::exists(p)) s.fail("deployment", "no deployment file " + p.string());
   }
   if (s.has("world") && s.yaml()["world"].IsMap()) {
@@ -292,7 +274,8 @@ Scenario load_scenario(const std::string& file, const std::string& source_root,
   }
   sc.initial_state = s.get<std::string>("initial_state", "standing");
   {
-    const auto states = YAML::LoadFile((fs::path(source_root) / "sim/initial_states.yaml").string());
+    const auto states =
+        YAML::LoadFile((fs::path(source_root) / "sim/initial_states.yaml").string());
     if (!states["initial_states"][sc.initial_state]) {
       std::vector<std::string> have;
       for (const auto& kv : states["initial_states"]) have.push_back(kv.first.as<std::string>());
@@ -303,7 +286,7 @@ Scenario load_scenario(const std::string& file, const std::string& source_root,
   sc.seed = static_cast<std::uint64_t>(s.require<long long>("seed"));
   sc.duration_s = s.require<double>("duration_s", params::in_range(0.1, 600));
   if (s.has("operator")) {
-    check_timeline(s.require_child("operator"));
+    operator_script::load_script(s.require_child("operator"));
     sc.operator_section = YAML::Clone(s.yaml()["operator"]);
   } else {
     s.child("operator");
@@ -324,18 +307,16 @@ Scenario load_scenario(const std::string& file, const std::string& source_root,
       ev.t_s = e.require<double>("t", params::non_negative());
       if (ev.t_s < last) e.fail("t", "events must be sorted by t");
       last = ev.t_s;
-      if (e.has("kill") == e.has("jump_params")) e.fail("kill", "an event is either kill: PROCESS or jump_params: {...}");
+      if (e.has("kill") == e.has("jump_params"))
+        e.fail("kill", "an event is either kill: PROCESS or jump_params: {...}");
       if (e.has("kill")) {
         ev.kill = e.require<std::string>("kill");
         e.child("jump_params");
       } else {
         e.get<std::string>("kill", "");
         const auto j = e.require_child("jump_params");
-        static const std::map<std::string, int> presets = {{"on_spot", 0}, {"while_driving", 1}, {"onto_step", 2}};
-        const auto pr = j.require<std::string>("preset");
-        if (!presets.count(pr)) j.fail("preset", "must be on_spot, while_driving or onto_step (got '" + pr + "')");
-        JumpParamsEvent jp;
-        jp.preset = presets.at(pr);
+        data::JumpParams jp;
+        jp.preset = operator_script::require_name<data::JumpPreset>(j, "preset", "jump preset");
         jp.height_m = j.get<double>("height_m", 0, params::in_range(0, 1));
         jp.forward_velocity_m_s = j.get<double>("forward_velocity_m_s", 0, params::in_range(-3, 3));
         jp.trigger_distance_m = j.get<double>("trigger_distance_m", 0, params::in_range(0, 2));
@@ -349,11 +330,13 @@ Scenario load_scenario(const std::string& file, const std::string& source_root,
     s.get<int>("events", 0);
   }
   if (s.has("plots")) {
-    sc.plots = s.require_vector<std::string>("plots", 0, [](const std::string& p) -> std::optional<std::string> {
-      const auto& k = plot_kinds();
-      if (std::find(k.begin(), k.end(), p) == k.end()) return "unknown plot '" + p + "' (plots: " + join(k) + ")";
-      return std::nullopt;
-    });
+    sc.plots = s.require_vector<std::string>(
+        "plots", 0, [](const std::string& p) -> std::optional<std::string> {
+          const auto& k = plot_kinds();
+          if (std::find(k.begin(), k.end(), p) == k.end())
+            return "unknown plot '" + p + "' (plots: " + join(k) + ")";
+          return std::nullopt;
+        });
   } else {
     s.get<int>("plots", 0);
   }
@@ -374,7 +357,8 @@ Scenario load_scenario(const std::string& file, const std::string& source_root,
     en.high = e.require<double>("high");
     if (en.high <= en.low) e.fail("high", "must be above low");
     const auto passes = e.require<std::string>("passes");
-    if (passes != "low" && passes != "high") e.fail("passes", "must be low or high (the end at which the scenario passes)");
+    if (passes != "low" && passes != "high")
+      e.fail("passes", "must be low or high (the end at which the scenario passes)");
     en.passes_low = passes == "low";
     en.resolution = e.require<double>("resolution", params::positive());
     en.figure = e.require<std::string>("figure");

@@ -31,30 +31,37 @@
 #include <string>
 #include <vector>
 
+#include "ascento/data/operator.hpp"
+
 namespace ascento::scenario {
 
 // How a signal's samples in the window become one measured value.
 enum class Reduce {
-  kMax, kMin, kMaxAbs, kFinal, kMean, kDelta,
-  kSettleTime,      // s from from_s until |x| stays below `threshold` to the window's end
-  kFirstAbove,      // s from from_s to the first sample with x > threshold
-  kTimeAbove,       // s spent with x > threshold
+  kMax,
+  kMin,
+  kMaxAbs,
+  kFinal,
+  kMean,
+  kDelta,
+  kSettleTime,  // s from from_s until |x| stays below `threshold` to the window's end
+  kFirstAbove,  // s from from_s to the first sample with x > threshold
+  kTimeAbove,   // s spent with x > threshold
 };
 enum class Compare { kBelow, kAbove, kAtMost, kAtLeast };
 enum class ModeWhen { kFinal, kEver, kNever, kThroughout };
 
 struct Criterion {
   std::string name;
-  std::string why;              // the reason for the numbers, reported with the result
-  std::string location;         // "file:line" of the entry
+  std::string why;       // the reason for the numbers, reported with the result
+  std::string location;  // "file:line" of the entry
   // A signal criterion (mode empty) or a mode criterion.
   std::string signal;
   Reduce reduce = Reduce::kMax;
-  double threshold = 0;         // kSettleTime, kFirstAbove, kTimeAbove
+  double threshold = 0;  // kSettleTime, kFirstAbove, kTimeAbove
   Compare compare = Compare::kBelow;
   double bound = 0;
-  std::string unit;             // of the measured value, for the report
-  std::string mode;             // robot mode name (balancing, safe_stop, ...)
+  std::string unit;  // of the measured value, for the report
+  std::string mode;  // robot mode name (balancing, safe_stop, ...)
   ModeWhen when = ModeWhen::kFinal;
   double from_s = 0;
   double to_s = std::numeric_limits<double>::infinity();
@@ -62,27 +69,24 @@ struct Criterion {
 
 // Sent by the runner at sim time t (seen on robot_mode, so up to about 0.1 s late): give the
 // events room before what depends on them.
-struct JumpParamsEvent {
-  int preset = 0;               // JUMP_PRESET_*: on_spot 0, while_driving 1, onto_step 2
-  double height_m = 0, forward_velocity_m_s = 0, trigger_distance_m = 0;  // 0: the preset's
-};
 struct Event {
   double t_s = 0;
-  std::string kill;             // process of the deployment to SIGKILL at sim time t, or
-  std::optional<JumpParamsEvent> jump_params;  // a jump_params sample to publish then
+  std::string kill;  // process of the deployment to SIGKILL at sim time t, or
+  std::optional<data::JumpParams>
+      jump_params;  // a jump_params sample to publish then (0: the preset's)
   std::string location;
 };
 
 struct Envelope {
   std::string variable;
-  double low = 0, high = 0;     // the search interval
-  bool passes_low = true;       // the scenario passes at `low` and fails at `high` (else reversed)
-  double resolution = 0;        // stop when the interval is this narrow
-  std::string figure;           // what the found boundary means, with its unit
+  double low = 0, high = 0;  // the search interval
+  bool passes_low = true;    // the scenario passes at `low` and fails at `high` (else reversed)
+  double resolution = 0;     // stop when the interval is this narrow
+  std::string figure;        // what the found boundary means, with its unit
 };
 
 struct Scenario {
-  std::string file;             // as given
+  std::string file;  // as given
   std::string name;
   std::string description;
   std::string deployment;       // resolved file path (repository-relative or absolute)
@@ -99,7 +103,7 @@ struct Scenario {
   std::vector<Event> events;
   std::vector<std::string> plots;
   std::vector<Criterion> criteria;
-  std::map<std::string, std::string> variables;     // after --set
+  std::map<std::string, std::string> variables;  // after --set
   std::optional<Envelope> envelope;
 };
 
@@ -107,7 +111,8 @@ struct Scenario {
 const std::vector<std::string>& plot_kinds();
 // The signals a criterion may name (signals.cpp).
 const std::vector<std::string>& signal_names();
-// Robot mode names <-> MODE_* numbers of control.idl.
+// Robot mode names <-> MODE_* numbers of control.idl (data::to_string names; "mode N" for a
+// number the IDL does not name).
 std::optional<int> mode_number(const std::string& name);
 std::string mode_name(int mode);
 
