@@ -18,17 +18,16 @@
 #include "stack_run.hpp"
 
 using namespace ascento::closed_loop;
-namespace msg = ascento::msg;
 
 namespace {
 
-constexpr double kWheelRadius = 0.10;            // robot.yaml wheel.radius_m
+constexpr double kWheelRadius = 0.10;  // robot.yaml wheel.radius_m
 constexpr double kDeg = M_PI / 180.0;
 constexpr std::int64_t kSecond = 1'000'000'000;
 
-double wheel_bottom(const Sample& s) { return s.truth.axle_midpoint_m()[2] - kWheelRadius; }
-bool both_wheels(const Sample& s) { return s.truth.wheel_contact()[0] && s.truth.wheel_contact()[1]; }
-bool any_wheel(const Sample& s) { return s.truth.wheel_contact()[0] || s.truth.wheel_contact()[1]; }
+double wheel_bottom(const Sample& s) { return s.truth.axle_midpoint_m[2] - kWheelRadius; }
+bool both_wheels(const Sample& s) { return s.truth.wheel_contact[0] && s.truth.wheel_contact[1]; }
+bool any_wheel(const Sample& s) { return s.truth.wheel_contact[0] || s.truth.wheel_contact[1]; }
 
 // What one jump did, from the ground truth, the estimates and the jump controller's statuses.
 struct JumpFigures {
@@ -49,20 +48,20 @@ struct JumpFigures {
 JumpFigures measure(Watcher& w) {
   JumpFigures f;
   for (const auto& m : w.maneuvers) {
-    if (m.maneuver() != msg::MANEUVER_JUMP) continue;
-    f.phases.push_back(m.phase());
-    if (m.phase() == msg::JUMP_PHASE_RETRACT && f.start_ns < 0) f.start_ns = m.header().stamp_ns();
-    if (m.phase() == msg::JUMP_PHASE_FLIGHT) f.predicted_apex_m = m.value();
-    if (m.phase() == msg::JUMP_PHASE_DONE) f.done_ns = m.header().stamp_ns();
-    if (m.phase() == msg::JUMP_PHASE_ABORTED) f.abort_detail = m.detail();
+    if (m.maneuver != data::Maneuver::kJump) continue;
+    f.phases.push_back(m.phase);
+    if (m.phase == data::JumpPhase::kRetract && f.start_ns < 0) f.start_ns = m.header.stamp_ns;
+    if (m.phase == data::JumpPhase::kFlight) f.predicted_apex_m = m.value;
+    if (m.phase == data::JumpPhase::kDone) f.done_ns = m.header.stamp_ns;
+    if (m.phase == data::JumpPhase::kAborted) f.abort_detail = m.detail;
   }
   if (f.start_ns < 0) return f;
   // The flight: from the last step with a wheel on the ground after EXTRACT began to the first
   // step with one on the ground again (at least 20 ms later, so a skid of one wheel is no flight).
   std::int64_t extract_ns = -1;
   for (const auto& m : w.maneuvers) {
-    if (m.maneuver() == msg::MANEUVER_JUMP && m.phase() == msg::JUMP_PHASE_EXTRACT) {
-      extract_ns = m.header().stamp_ns();
+    if (m.maneuver == data::Maneuver::kJump && m.phase == data::JumpPhase::kExtract) {
+      extract_ns = m.header.stamp_ns;
       break;
     }
   }
@@ -86,22 +85,24 @@ JumpFigures measure(Watcher& w) {
   const auto& s0 = w.steps.at(f.start_ns);
   const auto& sto = w.steps.at(f.takeoff_ns);
   const auto& std_ = w.steps.at(f.touchdown_ns);
-  f.start_x_m = s0.truth.axle_midpoint_m()[0];
-  f.takeoff_x_m = sto.truth.axle_midpoint_m()[0];
-  f.touchdown_x_m = std_.truth.axle_midpoint_m()[0];
+  f.start_x_m = s0.truth.axle_midpoint_m[0];
+  f.takeoff_x_m = sto.truth.axle_midpoint_m[0];
+  f.touchdown_x_m = std_.truth.axle_midpoint_m[0];
   f.takeoff_floor_m = wheel_bottom(sto);
   for (auto it = w.steps.find(f.takeoff_ns); it != w.steps.find(f.touchdown_ns); ++it) {
-    if (it->second.has_truth) f.apex_m = std::max(f.apex_m, wheel_bottom(it->second) - f.takeoff_floor_m);
+    if (it->second.has_truth)
+      f.apex_m = std::max(f.apex_m, wheel_bottom(it->second) - f.takeoff_floor_m);
   }
   for (const auto& [t, s] : w.steps) {
     if (t < f.start_ns || t > f.touchdown_ns + kSecond) continue;
     if (s.has_truth && s.has_estimate) {
       f.max_theta_error_rad =
-          std::max(f.max_theta_error_rad, std::abs(s.estimate.theta_rad() - s.truth.theta_rad()));
+          std::max(f.max_theta_error_rad, std::abs(s.estimate.theta_rad - s.truth.theta_rad));
     }
   }
   const auto after = w.steps.find(f.touchdown_ns + kSecond);
-  if (after != w.steps.end() && after->second.has_truth) f.theta_1s_after_rad = after->second.truth.theta_rad();
+  if (after != w.steps.end() && after->second.has_truth)
+    f.theta_1s_after_rad = after->second.truth.theta_rad;
   return f;
 }
 
@@ -113,9 +114,9 @@ std::string phase_list(const JumpFigures& f) {
 
 // The paper's phase sequence, each reported once, in order.
 void expect_full_sequence(const JumpFigures& f) {
-  const std::vector<std::uint8_t> want = {msg::JUMP_PHASE_RETRACT, msg::JUMP_PHASE_TRIGGER,
-                                          msg::JUMP_PHASE_EXTRACT, msg::JUMP_PHASE_FLIGHT,
-                                          msg::JUMP_PHASE_LAND,    msg::JUMP_PHASE_DONE};
+  const std::vector<std::uint8_t> want = {data::JumpPhase::kRetract, data::JumpPhase::kTrigger,
+                                          data::JumpPhase::kExtract, data::JumpPhase::kFlight,
+                                          data::JumpPhase::kLand,    data::JumpPhase::kDone};
   ASSERT_GE(f.phases.size(), want.size()) << phase_list(f) << f.abort_detail;
   EXPECT_EQ(std::vector<std::uint8_t>(f.phases.begin(), f.phases.begin() + want.size()), want)
       << phase_list(f) << f.abort_detail;
@@ -125,11 +126,11 @@ void expect_full_sequence(const JumpFigures& f) {
 // BALANCING because the jump was done.
 void expect_balancing_after(Watcher& w) {
   ASSERT_FALSE(w.modes.empty());
-  EXPECT_EQ(w.modes.back().mode(), msg::MODE_BALANCING) << w.modes.back().detail();
-  EXPECT_EQ(w.modes.back().safety_trips(), 0u);
+  EXPECT_EQ(w.modes.back().mode, data::Mode::kBalancing) << w.modes.back().detail.view();
+  EXPECT_EQ(w.modes.back().safety_trips, 0u);
   bool done = false;
   for (const auto& m : w.modes) {
-    done = done || (m.mode() == msg::MODE_BALANCING && m.reason() == msg::REASON_MANEUVER_DONE);
+    done = done || (m.mode == data::Mode::kBalancing && m.reason == data::Reason::kManeuverDone);
   }
   EXPECT_TRUE(done) << "no BALANCING with reason MANEUVER_DONE";
 }
@@ -149,21 +150,23 @@ void run_jump(StackRun& run, JumpFigures& f) {
 }  // namespace
 
 TEST(JumpClosedLoop, OnTheSpotClearsTenCentimetresAndBalancesAfterLanding) {
-  RunOptions o{.name = "jump-on-spot",
-               .duration_s = 4.0,
-               .operator_timeline = "[{t: 0.0, enable: true}, {t: 0.5, request: jump}]",
-               .maneuvers = true,
-               .jump_params = {.publish = true, .preset = msg::JUMP_PRESET_ON_SPOT, .height_m = 0.10}};
+  RunOptions o{
+      .name = "jump-on-spot",
+      .duration_s = 4.0,
+      .operator_timeline = "[{t: 0.0, enable: true}, {t: 0.5, request: jump}]",
+      .maneuvers = true,
+      .jump_params = {.publish = true, .preset = data::JumpPreset::kOnSpot, .height_m = 0.10}};
   StackRun run(o);
   JumpFigures f;
   run_jump(run, f);
   if (::testing::Test::HasFatalFailure()) return;
   auto& w = run.watcher();
   std::lock_guard<std::mutex> l(w.mu);
-  std::printf("jump on the spot: apex clearance %.3f m (take-off model %.3f m), take-off %.3f s, "
-              "touchdown %.3f s, |theta| 1 s after touchdown %.2f deg, theta error %.2f deg\n",
-              f.apex_m, f.predicted_apex_m, f.takeoff_ns / 1e9, f.touchdown_ns / 1e9,
-              std::abs(f.theta_1s_after_rad) / kDeg, f.max_theta_error_rad / kDeg);
+  std::printf(
+      "jump on the spot: apex clearance %.3f m (take-off model %.3f m), take-off %.3f s, "
+      "touchdown %.3f s, |theta| 1 s after touchdown %.2f deg, theta error %.2f deg\n",
+      f.apex_m, f.predicted_apex_m, f.takeoff_ns / 1e9, f.touchdown_ns / 1e9,
+      std::abs(f.theta_1s_after_rad) / kDeg, f.max_theta_error_rad / kDeg);
   EXPECT_GE(f.apex_m, 0.10);
   EXPECT_GT(f.predicted_apex_m, 0.0);
   EXPECT_LT(std::abs(f.theta_1s_after_rad), 5 * kDeg);
@@ -171,12 +174,15 @@ TEST(JumpClosedLoop, OnTheSpotClearsTenCentimetresAndBalancesAfterLanding) {
 }
 
 TEST(JumpClosedLoop, WhileDrivingAtOneMetrePerSecondLandsAndBalances) {
-  RunOptions o{.name = "jump-driving",
-               .duration_s = 5.0,
-               .operator_timeline = "[{t: 0.0, enable: true}, {t: 0.2, v: 1.0}, {t: 1.2, request: jump}]",
-               .maneuvers = true,
-               .jump_params = {.publish = true, .preset = msg::JUMP_PRESET_WHILE_DRIVING, .height_m = 0.10,
-                               .forward_velocity_m_s = 1.0}};
+  RunOptions o{
+      .name = "jump-driving",
+      .duration_s = 5.0,
+      .operator_timeline = "[{t: 0.0, enable: true}, {t: 0.2, v: 1.0}, {t: 1.2, request: jump}]",
+      .maneuvers = true,
+      .jump_params = {.publish = true,
+                      .preset = data::JumpPreset::kWhileDriving,
+                      .height_m = 0.10,
+                      .forward_velocity_m_s = 1.0}};
   StackRun run(o);
   JumpFigures f;
   run_jump(run, f);
@@ -187,14 +193,16 @@ TEST(JumpClosedLoop, WhileDrivingAtOneMetrePerSecondLandsAndBalances) {
   // itself the legs' push makes the axle's velocity jump).
   double v_takeoff = 0;
   for (const auto& m : w.maneuvers) {
-    if (m.maneuver() == msg::MANEUVER_JUMP && m.phase() == msg::JUMP_PHASE_EXTRACT) {
-      v_takeoff = w.steps.at(m.header().stamp_ns()).truth.v_m_s();
+    if (m.maneuver == data::Maneuver::kJump && m.phase == data::JumpPhase::kExtract) {
+      v_takeoff = w.steps.at(m.header.stamp_ns).truth.v_m_s;
     }
   }
-  std::printf("jump while driving: v at the extraction %.2f m/s, apex clearance %.3f m (model %.3f m), flight "
-              "%.3f m, |theta| 1 s after touchdown %.2f deg, estimator theta error %.2f deg\n",
-              v_takeoff, f.apex_m, f.predicted_apex_m, f.touchdown_x_m - f.takeoff_x_m,
-              std::abs(f.theta_1s_after_rad) / kDeg, f.max_theta_error_rad / kDeg);
+  std::printf(
+      "jump while driving: v at the extraction %.2f m/s, apex clearance %.3f m (model %.3f m), "
+      "flight "
+      "%.3f m, |theta| 1 s after touchdown %.2f deg, estimator theta error %.2f deg\n",
+      v_takeoff, f.apex_m, f.predicted_apex_m, f.touchdown_x_m - f.takeoff_x_m,
+      std::abs(f.theta_1s_after_rad) / kDeg, f.max_theta_error_rad / kDeg);
   EXPECT_NEAR(v_takeoff, 1.0, 0.2);
   EXPECT_GT(f.apex_m, 0.0);
   EXPECT_LT(std::abs(f.theta_1s_after_rad), 5 * kDeg);
@@ -214,34 +222,35 @@ static void step_jump(bool estimator_only) {
                    "[{t: 0.0, enable: true}, {t: 0.25, v: 0.65, request: jump}, {t: 2.5, v: 0.0}]",
                .maneuvers = true,
                .world = "step_10cm",
-               .jump_params = {.publish = true, .preset = msg::JUMP_PRESET_ONTO_STEP}};
+               .jump_params = {.publish = true, .preset = data::JumpPreset::kOntoStep}};
   StackRun run(o);
   JumpFigures f;
   run_jump(run, f);
   if (::testing::Test::HasFatalFailure()) return;
   auto& w = run.watcher();
   std::lock_guard<std::mutex> l(w.mu);
-  const double start_x = w.steps.begin()->second.truth.axle_midpoint_m()[0];
+  const double start_x = w.steps.begin()->second.truth.axle_midpoint_m[0];
   // Wheels on the step: both in contact and their bottom at the step's height; the longest run.
   std::int64_t on_since = -1, on_longest = 0;
   double max_x = 0;
   bool body_contact = false;
   for (const auto& [t, s] : w.steps) {
     if (!s.has_truth) continue;
-    max_x = std::max(max_x, s.truth.axle_midpoint_m()[0]);
-    if (t >= f.start_ns) body_contact = body_contact || s.truth.body_contact();
+    max_x = std::max(max_x, s.truth.axle_midpoint_m[0]);
+    if (t >= f.start_ns) body_contact = body_contact || s.truth.body_contact;
     const bool on = both_wheels(s) && std::abs(wheel_bottom(s) - kStepHeight) < 0.02;
     if (on && on_since < 0) on_since = t;
     if (!on) on_since = -1;
     if (on_since >= 0) on_longest = std::max(on_longest, t - on_since);
   }
-  std::printf("jump onto the step: run-up %.3f m from the start to take-off (%.3f m to the edge), "
-              "take-off %.3f m before the edge, landing %.3f m after the edge, furthest %.3f m after it, "
-              "apex clearance %.3f m (model %.3f m), wheels on the step %.2f s, body contact %s, "
-              "|theta| 1 s after landing %.2f deg, estimator theta error %.2f deg\n",
-              f.takeoff_x_m - start_x, kEdge - start_x, kEdge - f.takeoff_x_m, f.touchdown_x_m - kEdge,
-              max_x - kEdge, f.apex_m, f.predicted_apex_m, on_longest / 1e9, body_contact ? "yes" : "no",
-              std::abs(f.theta_1s_after_rad) / kDeg, f.max_theta_error_rad / kDeg);
+  std::printf(
+      "jump onto the step: run-up %.3f m from the start to take-off (%.3f m to the edge), "
+      "take-off %.3f m before the edge, landing %.3f m after the edge, furthest %.3f m after it, "
+      "apex clearance %.3f m (model %.3f m), wheels on the step %.2f s, body contact %s, "
+      "|theta| 1 s after landing %.2f deg, estimator theta error %.2f deg\n",
+      f.takeoff_x_m - start_x, kEdge - start_x, kEdge - f.takeoff_x_m, f.touchdown_x_m - kEdge,
+      max_x - kEdge, f.apex_m, f.predicted_apex_m, on_longest / 1e9, body_contact ? "yes" : "no",
+      std::abs(f.theta_1s_after_rad) / kDeg, f.max_theta_error_rad / kDeg);
   if (estimator_only) {
     EXPECT_LT(f.max_theta_error_rad, 2 * kDeg);
     return;

@@ -15,22 +15,19 @@
 
 #include "ascento/framework/context.hpp"
 #include "ascento/framework/node.hpp"
-#include "ascento/msg/actuator.h"
-#include "ascento/msg/control.h"
-#include "ascento/msg/estimate.h"
-#include "ascento/msg/operator.h"
-#include "ascento/msg/sim.h"
 #include "ascento/testing/process.hpp"
+#include "ascento/topics.hpp"
 
 namespace ascento::closed_loop {
 
 namespace fw = ascento::fw;
-namespace msg = ascento::msg;
+namespace data = ascento::data;
+namespace topics = ascento::topics;
 
 struct Sample {
-  msg::GroundTruth truth;
-  msg::StateEstimate estimate;
-  msg::ActuatorCommand command;
+  data::GroundTruth truth;
+  data::StateEstimate estimate;
+  data::ActuatorCommand command;
   bool has_truth = false, has_estimate = false, has_command = false;
 };
 
@@ -38,7 +35,7 @@ struct Sample {
 // whenever it joins), as an operator client would.
 struct JumpParamsOption {
   bool publish = false;
-  std::uint8_t preset = 0;  // JUMP_PRESET_*
+  data::JumpPreset preset = data::JumpPreset::kOnSpot;
   double height_m = 0;
   double forward_velocity_m_s = 0;
   double trigger_distance_m = 0;
@@ -46,64 +43,66 @@ struct JumpParamsOption {
 
 struct RunOptions {
   std::string name = "run";
-  bool composed = false;              // the components in one container process
+  bool composed = false;  // the components in one container process
   double duration_s = 10;
   std::string initial_state = "standing";
   std::uint64_t seed = 1;
-  std::vector<std::string> sim_params;          // "key: value" lines for the simulator process
-  std::vector<std::string> stack_params;        // for every component process
-  std::string operator_timeline;                // YAML flow sequence; empty: no operator
-  bool enable_without_operator = true;          // supervisor.setpoint.enable_on_start
-  bool estimator_fatal = true;                  // its death brings the deployment down
-  std::vector<std::string> extra_processes;     // YAML process entries, already indented
+  std::vector<std::string> sim_params;       // "key: value" lines for the simulator process
+  std::vector<std::string> stack_params;     // for every component process
+  std::string operator_timeline;             // YAML flow sequence; empty: no operator
+  bool enable_without_operator = true;       // supervisor.setpoint.enable_on_start
+  bool estimator_fatal = true;               // its death brings the deployment down
+  std::vector<std::string> extra_processes;  // YAML process entries, already indented
   // The maneuver controllers (jump, recovery) deployed too, each its own process (or node of the
   // container when composed); the supervisor then waits for their proposals every step.
   bool maneuvers = false;
-  std::string world = "flat";                   // sim/worlds/<world>.yaml
+  std::string world = "flat";  // sim/worlds/<world>.yaml
   JumpParamsOption jump_params;
 };
 
 class Watcher : public fw::Node {
  public:
   Watcher(fw::Context& ctx) : Node(ctx, "closed_loop_test") {
-    subscribe<msg::GroundTruth>("ground_truth", [this](const msg::GroundTruth& g, const fw::SampleMeta&) {
+    subscribe(topics::kGroundTruth, [this](const data::GroundTruth& g, const fw::SampleMeta&) {
       std::lock_guard<std::mutex> l(mu);
-      auto& s = steps[g.header().stamp_ns()];
+      auto& s = steps[g.header.stamp_ns];
       s.truth = g;
       s.has_truth = true;
     });
-    subscribe<msg::StateEstimate>("state_estimate", [this](const msg::StateEstimate& e, const fw::SampleMeta&) {
+    subscribe(topics::kStateEstimate, [this](const data::StateEstimate& e, const fw::SampleMeta&) {
       std::lock_guard<std::mutex> l(mu);
-      auto& s = steps[e.header().stamp_ns()];
+      auto& s = steps[e.header.stamp_ns];
       s.estimate = e;
       s.has_estimate = true;
     });
-    subscribe<msg::ActuatorCommand>("actuator_command", [this](const msg::ActuatorCommand& c, const fw::SampleMeta&) {
-      std::lock_guard<std::mutex> l(mu);
-      auto& s = steps[c.header().stamp_ns()];
-      s.command = c;
-      s.has_command = true;
-    });
-    subscribe<msg::RobotMode>("robot_mode", [this](const msg::RobotMode& m, const fw::SampleMeta&) {
+    subscribe(topics::kActuatorCommand,
+              [this](const data::ActuatorCommand& c, const fw::SampleMeta&) {
+                std::lock_guard<std::mutex> l(mu);
+                auto& s = steps[c.header.stamp_ns];
+                s.command = c;
+                s.has_command = true;
+              });
+    subscribe(topics::kRobotMode, [this](const data::RobotMode& m, const fw::SampleMeta&) {
       std::lock_guard<std::mutex> l(mu);
       modes.push_back(m);
     });
-    subscribe<msg::ManeuverStatus>("maneuver_status", [this](const msg::ManeuverStatus& m, const fw::SampleMeta&) {
-      std::lock_guard<std::mutex> l(mu);
-      maneuvers.push_back(m);
-    });
+    subscribe(topics::kManeuverStatus,
+              [this](const data::ManeuverStatus& m, const fw::SampleMeta&) {
+                std::lock_guard<std::mutex> l(mu);
+                maneuvers.push_back(m);
+              });
   }
   std::mutex mu;
   std::map<std::int64_t, Sample> steps;
-  std::vector<msg::RobotMode> modes;
-  std::vector<msg::ManeuverStatus> maneuvers;
-  fw::Publisher<msg::JumpParams>& jump_params_publisher() {
-    if (jump_params_ == nullptr) jump_params_ = &create_publisher<msg::JumpParams>("jump_params");
+  std::vector<data::RobotMode> modes;
+  std::vector<data::ManeuverStatus> maneuvers;
+  fw::Publisher<data::JumpParams>& jump_params_publisher() {
+    if (jump_params_ == nullptr) jump_params_ = &create_publisher(topics::kJumpParams);
     return *jump_params_;
   }
 
  private:
-  fw::Publisher<msg::JumpParams>* jump_params_ = nullptr;
+  fw::Publisher<data::JumpParams>* jump_params_ = nullptr;
 };
 
 inline std::string read_file(const std::string& p) {
@@ -119,14 +118,16 @@ class StackRun {
   explicit StackRun(const RunOptions& o) : o_(o) {
     dir_ = ascento::testing::make_temp_dir("closed-loop-" + o.name);
     std::ostringstream y;
-    const std::string stack_cfg = o.maneuvers && o.composed
-                                      ? "[config/robot.yaml, config/controllers.yaml, config/jump.yaml, config/recovery.yaml]"
-                                      : "[config/robot.yaml, config/controllers.yaml]";
+    const std::string stack_cfg =
+        o.maneuvers && o.composed
+            ? "[config/robot.yaml, config/controllers.yaml, config/jump.yaml, config/recovery.yaml]"
+            : "[config/robot.yaml, config/controllers.yaml]";
     y << "deployment:\n  name: " << o.name << "\n  qos_variant: reliable\n  processes:\n";
     auto params = [&](const std::vector<std::string>& v) {
-      std::string s = "      params:\n        supervisor.setpoint.enable_on_start: \"" +
-                      std::string(o.operator_timeline.empty() && o.enable_without_operator ? "true" : "false") +
-                      "\"\n";
+      std::string s =
+          "      params:\n        supervisor.setpoint.enable_on_start: \"" +
+          std::string(o.operator_timeline.empty() && o.enable_without_operator ? "true" : "false") +
+          "\"\n";
       if (o.maneuvers) {
         s += "        supervisor.fusion.wait_for_jump: \"true\"\n";
         s += "        supervisor.fusion.wait_for_recovery: \"true\"\n";
@@ -136,36 +137,41 @@ class StackRun {
     };
     std::string after;
     if (o.composed) {
-      y << "    - name: stack\n      executable: ascento_container\n      nodes: [estimator, lqr, supervisor"
+      y << "    - name: stack\n      executable: ascento_container\n      nodes: [estimator, lqr, "
+           "supervisor"
         << (o.maneuvers ? ", jump, recovery" : "") << "]\n"
-        << "      config: " << stack_cfg << "\n" << params(o.stack_params);
+        << "      config: " << stack_cfg << "\n"
+        << params(o.stack_params);
       after = "[stack";
     } else {
       for (const char* n : {"estimator", "lqr", "supervisor"}) {
-        y << "    - name: " << n << "\n      executable: ascento_" << n << "\n      config: " << stack_cfg << "\n";
+        y << "    - name: " << n << "\n      executable: ascento_" << n
+          << "\n      config: " << stack_cfg << "\n";
         if (std::string(n) == "estimator" && !o.estimator_fatal) y << "      fatal: false\n";
         if (std::string(n) == "supervisor") y << params(o.stack_params);
       }
       after = "[estimator, lqr, supervisor";
       if (o.maneuvers) {
         for (const char* n : {"jump", "recovery"}) {
-          y << "    - name: " << n << "\n      executable: ascento_" << n << "\n      config: [config/robot.yaml, config/" << n
-            << ".yaml]\n";
+          y << "    - name: " << n << "\n      executable: ascento_" << n
+            << "\n      config: [config/robot.yaml, config/" << n << ".yaml]\n";
         }
         after += ", jump, recovery";
       }
     }
     if (!o.operator_timeline.empty()) {
-      std::ofstream(dir_ + "/operator.yaml") << "operator_script:\n  timeline: " << o.operator_timeline << "\n";
-      y << "    - name: operator\n      executable: ascento_operator_script\n      args: [--sim-time]\n"
+      std::ofstream(dir_ + "/operator.yaml")
+          << "operator_script:\n  timeline: " << o.operator_timeline << "\n";
+      y << "    - name: operator\n      executable: ascento_operator_script\n      args: "
+           "[--sim-time]\n"
         << "      config: [" << dir_ << "/operator.yaml]\n";
       after += ", operator";
     }
     for (const auto& e : o.extra_processes) y << e;
     y << "    - name: simulator\n      executable: ascento_sim\n      after: " << after << "]\n"
       << "      ends_deployment: true\n"
-      << "      config: [config/robot.yaml, config/sim.yaml, config/simulator.yaml, sim/worlds/" << o.world
-      << ".yaml, sim/initial_states.yaml]\n"
+      << "      config: [config/robot.yaml, config/sim.yaml, config/simulator.yaml, sim/worlds/"
+      << o.world << ".yaml, sim/initial_states.yaml]\n"
       << "      params:\n"
       << "        simulator.duration_s: \"" << o.duration_s << "\"\n"
       << "        simulator.seed: \"" << o.seed << "\"\n"
@@ -185,16 +191,17 @@ class StackRun {
     watcher_ = std::make_unique<Watcher>(*ctx_);
     if (o_.jump_params.publish) {
       auto& pub = watcher_->jump_params_publisher();
-      msg::JumpParams j;
-      j.preset(o_.jump_params.preset);
-      j.height_m(o_.jump_params.height_m);
-      j.forward_velocity_m_s(o_.jump_params.forward_velocity_m_s);
-      j.trigger_distance_m(o_.jump_params.trigger_distance_m);
+      data::JumpParams j;
+      j.preset = o_.jump_params.preset;
+      j.height_m = o_.jump_params.height_m;
+      j.forward_velocity_m_s = o_.jump_params.forward_velocity_m_s;
+      j.trigger_distance_m = o_.jump_params.trigger_distance_m;
       pub.publish(j);
     }
     watcher_->activate();
-    launcher_.emplace(ascento::testing::ChildProcess::spawn(
-        {ascento::testing::bin_path("ascento-launch"), file_, "--log-dir", dir_ + "/log", "--quiet"}));
+    launcher_.emplace(
+        ascento::testing::ChildProcess::spawn({ascento::testing::bin_path("ascento-launch"), file_,
+                                               "--log-dir", dir_ + "/log", "--quiet"}));
     if (during) during(*this);
     const auto rc = launcher_->wait_for_exit(900);
     if (!rc) return -1;
@@ -204,7 +211,9 @@ class StackRun {
   }
 
   Watcher& watcher() { return *watcher_; }
-  std::string log(const std::string& process) const { return read_file(dir_ + "/log/" + process + ".log"); }
+  std::string log(const std::string& process) const {
+    return read_file(dir_ + "/log/" + process + ".log");
+  }
   std::string launch_log() const { return read_file(dir_ + "/log/launch.log"); }
   // The simulator's final JSON figures.
   std::string figure(const std::string& key) const {
@@ -217,7 +226,8 @@ class StackRun {
   pid_t pid_of(const std::string& process) const {
     std::smatch m;
     const std::string s = launch_log();
-    if (!std::regex_search(s, m, std::regex("started " + process + " \\(pid ([0-9]+)\\)"))) return -1;
+    if (!std::regex_search(s, m, std::regex("started " + process + " \\(pid ([0-9]+)\\)")))
+      return -1;
     return std::stoi(m[1]);
   }
   const std::string& dir() const { return dir_; }
@@ -226,21 +236,22 @@ class StackRun {
   std::string write_trace() const {
     const std::string path = dir_ + "/trace.csv";
     std::ofstream f(path);
-    f << "t_s,mode,theta,theta_est,theta_dot,v,v_est,x,axle_z,h,q0,q1,q0_est,tau0_est,tau1_est,contact_l,"
+    f << "t_s,mode,theta,theta_est,theta_dot,v,v_est,x,axle_z,h,q0,q1,q0_est,tau0_est,tau1_est,"
+         "contact_l,"
          "contact_r,body_contact,contact_est,resting_est,wheel_tau0,hip_mode0,hip_q_ref0,hip_ff0\n";
     for (const auto& [t, s] : watcher_->steps) {
       if (!s.has_truth) continue;
       const auto& g = s.truth;
       const auto& e = s.estimate;
-      const auto& c = s.command.targets();
-      f << t / 1e9 << ',' << int(s.has_command ? s.command.mode() : 255) << ',' << g.theta_rad() << ','
-        << e.theta_rad() << ',' << g.theta_dot_rad_s() << ',' << g.v_m_s() << ',' << e.v_m_s() << ','
-        << g.axle_midpoint_m()[0] << ',' << g.axle_midpoint_m()[2] << ',' << g.h_m() << ','
-        << g.hip_position_rad()[0] << ',' << g.hip_position_rad()[1] << ',' << e.hip_position_rad()[0] << ','
-        << e.hip_torque_nm()[0] << ',' << e.hip_torque_nm()[1] << ',' << g.wheel_contact()[0] << ','
-        << g.wheel_contact()[1] << ',' << g.body_contact() << ',' << e.ground_contact() << ','
-        << int(e.resting_position()) << ',' << c.wheel_torque_nm()[0] << ',' << int(c.hip_mode()[0]) << ','
-        << c.hip_position_rad()[0] << ',' << c.hip_torque_ff_nm()[0] << '\n';
+      const auto& c = s.command.targets;
+      f << t / 1e9 << ',' << int(s.has_command ? s.command.mode : 255) << ',' << g.theta_rad << ','
+        << e.theta_rad << ',' << g.theta_dot_rad_s << ',' << g.v_m_s << ',' << e.v_m_s << ','
+        << g.axle_midpoint_m[0] << ',' << g.axle_midpoint_m[2] << ',' << g.h_m << ','
+        << g.hip_position_rad[0] << ',' << g.hip_position_rad[1] << ',' << e.hip_position_rad[0]
+        << ',' << e.hip_torque_nm[0] << ',' << e.hip_torque_nm[1] << ',' << g.wheel_contact[0]
+        << ',' << g.wheel_contact[1] << ',' << g.body_contact << ',' << e.ground_contact << ','
+        << int(e.resting_position) << ',' << c.wheel_torque_nm[0] << ',' << int(c.hip_mode[0])
+        << ',' << c.hip_position_rad[0] << ',' << c.hip_torque_ff_nm[0] << '\n';
     }
     return path;
   }

@@ -14,7 +14,7 @@ using namespace ascento::closed_loop;
 namespace {
 // The safety trips of the last robot_mode; the caller holds w.mu.
 int safety_trips(const Watcher& w) {
-  return w.modes.empty() ? -1 : static_cast<int>(w.modes.back().safety_trips());
+  return w.modes.empty() ? -1 : static_cast<int>(w.modes.back().safety_trips);
 }
 }  // namespace
 
@@ -28,22 +28,25 @@ TEST(SupervisorClosedLoop, BalancesAtStandstill) {
   double max_theta = 0, max_speed = 0;
   for (const auto& [t, s] : w.steps) {
     if (s.has_truth && t > 1'000'000'000) {
-      max_theta = std::max(max_theta, std::abs(s.truth.theta_rad()));
-      max_speed = std::max(max_speed, std::abs(s.truth.v_m_s()));
+      max_theta = std::max(max_theta, std::abs(s.truth.theta_rad));
+      max_speed = std::max(max_speed, std::abs(s.truth.v_m_s));
     }
   }
   EXPECT_LT(max_theta, 0.05);
   EXPECT_LT(max_speed, 0.05);
   EXPECT_EQ(run.figure("body_contact_steps"), "0");
   ASSERT_FALSE(w.modes.empty());
-  EXPECT_EQ(w.modes.back().mode(), ascento::msg::MODE_BALANCING);
-  EXPECT_EQ(w.modes.back().safety_trips(), 0u);
-  std::printf("standstill: max |theta| %.4f rad, max |v| %.4f m/s after 1 s\n", max_theta, max_speed);
+  EXPECT_EQ(w.modes.back().mode, ascento::data::Mode::kBalancing);
+  EXPECT_EQ(w.modes.back().safety_trips, 0u);
+  std::printf("standstill: max |theta| %.4f rad, max |v| %.4f m/s after 1 s\n", max_theta,
+              max_speed);
 }
 
 TEST(SupervisorClosedLoop, FollowsAVelocitySetpoint) {
-  StackRun run(RunOptions{.name = "velocity", .duration_s = 8,
-                          .operator_timeline = "[{t: 0.0, enable: true}, {t: 1.0, v: 0.5}, {t: 6.0, v: 0.0}]"});
+  StackRun run(RunOptions{
+      .name = "velocity",
+      .duration_s = 8,
+      .operator_timeline = "[{t: 0.0, enable: true}, {t: 1.0, v: 0.5}, {t: 6.0, v: 0.0}]"});
   ASSERT_EQ(run.run(), 0) << run.launch_log() << run.log("simulator");
   auto& w = run.watcher();
   std::lock_guard<std::mutex> l(w.mu);
@@ -51,7 +54,7 @@ TEST(SupervisorClosedLoop, FollowsAVelocitySetpoint) {
   int n = 0;
   for (const auto& [t, s] : w.steps) {
     if (s.has_truth && t >= 4'000'000'000 && t < 6'000'000'000) {
-      sum += s.truth.v_m_s();
+      sum += s.truth.v_m_s;
       ++n;
     }
   }
@@ -68,17 +71,19 @@ TEST(SupervisorClosedLoop, KilledEstimatorLeadsToTheSafeStateWithinTenSteps) {
   StackRun run(RunOptions{.name = "killed", .duration_s = 4, .estimator_fatal = false});
   std::int64_t killed_at_sim = 0;
   ASSERT_EQ(run.run([&](StackRun& r) {
-              // Kill the estimator once the simulation is past 2 s.
-              ascento::testing::wait_until([&] {
-                std::lock_guard<std::mutex> l(r.watcher().mu);
-                return !r.watcher().steps.empty() && r.watcher().steps.rbegin()->first > 2'000'000'000;
-              }, 120);
-              {
-                std::lock_guard<std::mutex> l(r.watcher().mu);
-                killed_at_sim = r.watcher().steps.rbegin()->first;
-              }
-              kill(r.pid_of("estimator"), SIGKILL);
-            }),
+    // Kill the estimator once the simulation is past 2 s.
+    ascento::testing::wait_until(
+        [&] {
+          std::lock_guard<std::mutex> l(r.watcher().mu);
+          return !r.watcher().steps.empty() && r.watcher().steps.rbegin()->first > 2'000'000'000;
+        },
+        120);
+    {
+      std::lock_guard<std::mutex> l(r.watcher().mu);
+      killed_at_sim = r.watcher().steps.rbegin()->first;
+    }
+    kill(r.pid_of("estimator"), SIGKILL);
+  }),
             0)
       << run.launch_log();
   auto& w = run.watcher();
@@ -90,7 +95,7 @@ TEST(SupervisorClosedLoop, KilledEstimatorLeadsToTheSafeStateWithinTenSteps) {
   for (const auto& [t, s] : w.steps) {
     // Step stamps only (the supervisor's last command at shutdown is stamped 1 ns after a step).
     if (t > last_estimate && t % 1'000'000 == 0 && s.has_command &&
-        s.command.mode() == ascento::msg::MODE_SAFE_STOP) {
+        s.command.mode == data::to_underlying(data::Mode::kSafeStop)) {
       first_safe = t;
       break;
     }
@@ -98,34 +103,40 @@ TEST(SupervisorClosedLoop, KilledEstimatorLeadsToTheSafeStateWithinTenSteps) {
   ASSERT_GT(last_estimate, 0);
   ASSERT_GT(first_safe, 0) << "no safe command after the last estimate";
   const double steps = (first_safe - last_estimate) / 1e6;
-  std::printf("killed estimator at sim %.3f s: last estimate %.3f s, safe command %.3f s (%.0f steps)\n",
-              killed_at_sim / 1e9, last_estimate / 1e9, first_safe / 1e9, steps);
+  std::printf(
+      "killed estimator at sim %.3f s: last estimate %.3f s, safe command %.3f s (%.0f steps)\n",
+      killed_at_sim / 1e9, last_estimate / 1e9, first_safe / 1e9, steps);
   EXPECT_LE(steps, 10);
   // Wheels damped or unpowered, hips damped.
-  const auto& c = w.steps.at(first_safe).command.targets();
-  EXPECT_NE(c.wheel_mode(), ascento::msg::WHEEL_MODE_TORQUE);
-  EXPECT_EQ(c.hip_mode()[0], ascento::msg::HIP_MODE_DAMPING);
+  const auto& c = w.steps.at(first_safe).command.targets;
+  EXPECT_NE(c.wheel_mode, ascento::data::WheelMode::kTorque);
+  EXPECT_EQ(c.hip_mode[0], ascento::data::HipMode::kDamping);
   bool reported = false;
-  for (const auto& m : w.modes) reported = reported || (m.mode() == ascento::msg::MODE_SAFE_STOP && m.reason() == ascento::msg::REASON_ESTIMATE_STALE);
+  for (const auto& m : w.modes)
+    reported = reported || (m.mode == ascento::data::Mode::kSafeStop &&
+                            m.reason == ascento::data::Reason::kEstimateStale);
   EXPECT_TRUE(reported);
 }
 
 TEST(SupervisorClosedLoop, RogueProposalsAreRejectedAndChangeNothing) {
   StackRun clean(RunOptions{.name = "clean", .duration_s = 3});
   ASSERT_EQ(clean.run(), 0) << clean.launch_log();
-  StackRun rogue(RunOptions{.name = "rogue", .duration_s = 3,
-                            .extra_processes = {"    - {name: rogue, executable: " +
-                                                std::string(std::getenv("ASCENTO_BUILD_DIR")) +
-                                                "/test_bin/closed_loop_rogue, ready: heartbeat, fatal: false}\n"}});
+  StackRun rogue(RunOptions{
+      .name = "rogue",
+      .duration_s = 3,
+      .extra_processes = {
+          "    - {name: rogue, executable: " + std::string(std::getenv("ASCENTO_BUILD_DIR")) +
+          "/test_bin/closed_loop_rogue, ready: heartbeat, fatal: false}\n"}});
   ASSERT_EQ(rogue.run(), 0) << rogue.launch_log();
   const std::string h1 = clean.figure("state_hash"), h2 = rogue.figure("state_hash");
   std::uint32_t rejected = 0;
   {
     std::lock_guard<std::mutex> l(rogue.watcher().mu);
-    for (const auto& m : rogue.watcher().modes) rejected = std::max(rejected, m.rejected_proposals());
-    EXPECT_EQ(rogue.watcher().modes.back().safety_trips(), 0u);
+    for (const auto& m : rogue.watcher().modes) rejected = std::max(rejected, m.rejected_proposals);
+    EXPECT_EQ(rogue.watcher().modes.back().safety_trips, 0u);
   }
-  std::printf("rogue: %u proposals rejected; trajectory hash %s (clean %s)\n", rejected, h2.c_str(), h1.c_str());
+  std::printf("rogue: %u proposals rejected; trajectory hash %s (clean %s)\n", rejected, h2.c_str(),
+              h1.c_str());
   EXPECT_GT(rejected, 100u);
   ASSERT_FALSE(h1.empty());
   EXPECT_EQ(h1, h2) << "the rogue changed the trajectory";
@@ -144,9 +155,10 @@ TEST(SupervisorClosedLoop, SixtySecondsWithTheOtherCoreLoadedGiveNoSafetyTrip) {
   ASSERT_EQ(rc, 0) << run.launch_log();
   auto& w = run.watcher();
   std::lock_guard<std::mutex> l(w.mu);
-  std::printf("60 s loaded: %s steps answered, real-time factor %s, safety trips %u\n", run.figure("steps").c_str(),
-              run.figure("real_time_factor").c_str(), w.modes.back().safety_trips());
+  std::printf("60 s loaded: %s steps answered, real-time factor %s, safety trips %u\n",
+              run.figure("steps").c_str(), run.figure("real_time_factor").c_str(),
+              w.modes.back().safety_trips);
   EXPECT_EQ(run.figure("steps"), "60000");
-  EXPECT_EQ(w.modes.back().safety_trips(), 0u);
-  EXPECT_EQ(w.modes.back().mode(), ascento::msg::MODE_BALANCING);
+  EXPECT_EQ(w.modes.back().safety_trips, 0u);
+  EXPECT_EQ(w.modes.back().mode, ascento::data::Mode::kBalancing);
 }
