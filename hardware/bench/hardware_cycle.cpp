@@ -11,6 +11,7 @@
 #include "ascento/hardware/wheels/epos4_emulator.hpp"
 
 using namespace ascento::hardware;
+namespace data = ascento::data;
 using Clock = std::chrono::steady_clock;
 constexpr std::int64_t kMs = 1'000'000;
 
@@ -30,9 +31,9 @@ int main() {
   drv.start(0);
   double driver_ns = 0;
   long timed = 0, bits = 0;
-  wheels::WheelCommand cmd;
-  cmd.mode = 1;
-  cmd.torque_nm = {0.2, 0.2};
+  data::ActuatorTargets cmd;
+  cmd.wheel_mode = data::WheelMode::kTorque;
+  cmd.wheel_torque_nm = {0.2, 0.2};
   for (std::int64_t k = 0, t = 0; k < 21000; ++k, t += kMs) {
     bus.set_time(t);
     const auto a = Clock::now();
@@ -72,11 +73,11 @@ int main() {
   hips::HipEmulator h2(hc);
   hips::HipDriver hdrv(hips::HipConfig{}, proto);
   hdrv.start(0);
-  hips::HipCommand hcmd;
-  hcmd.mode = {3, 3};
-  hcmd.position_rad = {0.5, 0.5};
-  hcmd.kp_nm_rad = {50, 50};
-  hcmd.kd_nm_s_rad = {1, 1};
+  data::ActuatorTargets hcmd;
+  hcmd.hip_mode = {data::HipMode::kImpedance, data::HipMode::kImpedance};
+  hcmd.hip_position_rad = {0.5, 0.5};
+  hcmd.hip_kp_nm_rad = {50, 50};
+  hcmd.hip_kd_nm_s_rad = {1, 1};
   double hip_ns = 0;
   long hip_timed = 0;
   for (std::int64_t k = 0, t = 0; k < 20000; ++k, t += kMs) {
@@ -112,7 +113,7 @@ int main() {
     r.counter = static_cast<std::uint32_t>(i);
     const auto f = serial::encode_imu_frame(r);
     p.feed(f.data(), f.size(), i);
-    serial::ImuSample s;
+    data::Imu s;
     while (p.next(s)) {
     }
   }

@@ -1,7 +1,7 @@
 # Serial sensors: the IMU bridge protocol and calibration, the TeraRanger Multiflex stream, and
 # the termios serial port.
 ascento_core_library(NAME ascento_serial_protocols SOURCES src/crc.cpp src/imu_bridge.cpp
-                     src/imu_calibration.cpp src/multiflex.cpp)
+                     src/imu_calibration.cpp src/multiflex.cpp LIBS ascento_data)
 add_library(ascento_serial_port STATIC src/serial_port.cpp)
 target_include_directories(ascento_serial_port PUBLIC include)
 ascento_core_library(NAME ascento_serial_config SOURCES src/serial_config.cpp

@@ -1,5 +1,6 @@
 # Wheel motors: Maxon EPOS4 over CANopen (CiA 301 / 402). Core, emulator and tests.
-ascento_core_library(NAME ascento_epos4 SOURCES src/canopen.cpp src/epos4_driver.cpp LIBS ascento_can)
+ascento_core_library(NAME ascento_epos4 SOURCES src/canopen.cpp src/epos4_driver.cpp
+                     LIBS ascento_can ascento_data)
 # The YAML loader lives apart so that static test programs need no yaml-cpp.
 ascento_core_library(NAME ascento_epos4_config SOURCES src/epos4_config.cpp
                      LIBS ascento_epos4 ascento_params)

@@ -113,7 +113,7 @@ void HipDriver::start(std::int64_t now_ns) noexcept {
   enabled_sent_ = false;
   identify_sent_ns_ = -1;
   error_[0] = '\0';
-  state_ = HipStateSample{};
+  state_ = data::HipState{};
 }
 
 void HipDriver::on_frame(const can::StampedFrame& sf) noexcept {
@@ -144,14 +144,14 @@ void HipDriver::on_frame(const can::StampedFrame& sf) noexcept {
       raw_torque_[i] = m.torque_nm;
       act_state_[i] = m.state;
       const double d = c_.direction[i];
-      state_.stamp_ns = sf.stamp_ns;
+      state_.header.stamp_ns = sf.stamp_ns;
       state_.position_rad[i] = d * m.position_rad - offset_[i];
       state_.velocity_rad_s[i] = d * m.velocity_rad_s;
       state_.torque_nm[i] = d * m.torque_nm;
       state_.mode[i] = static_cast<std::uint8_t>(m.mode);
-      state_.drive_state[i] = m.state == ActuatorState::kEnabled ? 3
-                              : m.state == ActuatorState::kFault ? 5
-                                                                 : 1;
+      state_.drive_state[i] = m.state == ActuatorState::kEnabled ? data::DriveState::kEnabled
+                              : m.state == ActuatorState::kFault ? data::DriveState::kFault
+                                                                 : data::DriveState::kDisabled;
       if (m.state == ActuatorState::kDisabled && enabled_sent_ &&
           (phase_ == HipPhase::kZeroing || phase_ == HipPhase::kReady) &&
           sf.stamp_ns - enable_sent_ns_ > c_.feedback_timeout_ns) {
@@ -178,11 +178,12 @@ void HipDriver::on_frame(const can::StampedFrame& sf) noexcept {
   }
 }
 
-bool HipDriver::set_command(const HipCommand& cmd, std::int64_t now_ns) noexcept {
-  bool ok = cmd.mode[0] <= 4 && cmd.mode[1] <= 4 && finite_all(cmd.position_rad) &&
-            finite_all(cmd.velocity_rad_s) && finite_all(cmd.torque_ff_nm) &&
-            finite_all(cmd.kp_nm_rad) && finite_all(cmd.kd_nm_s_rad);
-  for (int i = 0; i < 2 && ok; ++i) ok = cmd.kp_nm_rad[i] >= 0 && cmd.kd_nm_s_rad[i] >= 0;
+bool HipDriver::set_command(const data::ActuatorTargets& cmd, std::int64_t now_ns) noexcept {
+  bool ok = data::is_known(cmd.hip_mode[0]) && data::is_known(cmd.hip_mode[1]) &&
+            finite_all(cmd.hip_position_rad) && finite_all(cmd.hip_velocity_rad_s) &&
+            finite_all(cmd.hip_torque_ff_nm) && finite_all(cmd.hip_kp_nm_rad) &&
+            finite_all(cmd.hip_kd_nm_s_rad);
+  for (int i = 0; i < 2 && ok; ++i) ok = cmd.hip_kp_nm_rad[i] >= 0 && cmd.hip_kd_nm_s_rad[i] >= 0;
   if (!ok) {
     ++counters_.commands_rejected;
     return false;
@@ -190,13 +191,14 @@ bool HipDriver::set_command(const HipCommand& cmd, std::int64_t now_ns) noexcept
   cmd_ = cmd;
   bool clamped = false;
   for (int i = 0; i < 2; ++i) {
-    cmd_.position_rad[i] = clampd(cmd.position_rad[i], c_.min_angle_rad, c_.max_angle_rad, clamped);
-    cmd_.velocity_rad_s[i] =
-        clampd(cmd.velocity_rad_s[i], -kMaxJointSpeed, kMaxJointSpeed, clamped);
-    cmd_.torque_ff_nm[i] =
-        clampd(cmd.torque_ff_nm[i], -c_.max_torque_nm, c_.max_torque_nm, clamped);
-    cmd_.kp_nm_rad[i] = clampd(cmd.kp_nm_rad[i], 0, c_.max_kp_nm_rad, clamped);
-    cmd_.kd_nm_s_rad[i] = clampd(cmd.kd_nm_s_rad[i], 0, c_.max_kd_nm_s_rad, clamped);
+    cmd_.hip_position_rad[i] =
+        clampd(cmd.hip_position_rad[i], c_.min_angle_rad, c_.max_angle_rad, clamped);
+    cmd_.hip_velocity_rad_s[i] =
+        clampd(cmd.hip_velocity_rad_s[i], -kMaxJointSpeed, kMaxJointSpeed, clamped);
+    cmd_.hip_torque_ff_nm[i] =
+        clampd(cmd.hip_torque_ff_nm[i], -c_.max_torque_nm, c_.max_torque_nm, clamped);
+    cmd_.hip_kp_nm_rad[i] = clampd(cmd.hip_kp_nm_rad[i], 0, c_.max_kp_nm_rad, clamped);
+    cmd_.hip_kd_nm_s_rad[i] = clampd(cmd.hip_kd_nm_s_rad[i], 0, c_.max_kd_nm_s_rad, clamped);
   }
   if (clamped) ++counters_.clamped;
   cmd_ns_ = now_ns;
@@ -204,8 +206,8 @@ bool HipDriver::set_command(const HipCommand& cmd, std::int64_t now_ns) noexcept
   return true;
 }
 
-void HipDriver::emit(int i, HipMode mode, double pos, double vel, double tau, double kp, double kd,
-                     can::OutQueue& out) noexcept {
+void HipDriver::emit(int i, data::HipMode mode, double pos, double vel, double tau, double kp,
+                     double kd, can::OutQueue& out) noexcept {
   const double d = c_.direction[i];
   const std::uint8_t id = c_.actuator_id[i];
   // A gain change travels in its own frame, queued before the setpoint that uses it.
@@ -236,7 +238,7 @@ void HipDriver::zeroing_step(int i, std::int64_t now_ns, can::OutQueue& out) noe
   const double d = c_.direction[i];
   const double kd = c_.search_torque_nm / std::fabs(c_.search_velocity_rad_s);
   // kp = 0: the target position does not matter; offset is still 0 here.
-  emit(i, HipMode::kImpedance, d * raw_pos_[i], c_.search_velocity_rad_s, 0.0, 0.0, kd, out);
+  emit(i, data::HipMode::kImpedance, d * raw_pos_[i], c_.search_velocity_rad_s, 0.0, 0.0, kd, out);
   const bool stalled = std::fabs(raw_vel_[i]) < c_.stall_velocity_rad_s &&
                        std::fabs(raw_torque_[i]) > 0.8 * c_.search_torque_nm && feedback_seen_[i];
   if (!stalled) {
@@ -313,14 +315,14 @@ void HipDriver::step(std::int64_t now_ns, can::OutQueue& out) noexcept {
         fail(HipPhase::kFault, "actuator %u: no feedback for %lld ms",
              static_cast<unsigned>(c_.actuator_id[i]),
              static_cast<long long>((now_ns - ref) / 1'000'000));
-        state_.drive_state[i] = 6;  // offline
+        state_.drive_state[i] = data::DriveState::kOffline;
       }
     }
   }
   if (phase_ == HipPhase::kZeroing) {
     for (int i = 0; i < 2; ++i) {
       if (zeroed_[i]) {
-        emit(i, HipMode::kDamping, 0, 0, 0, 0, c_.safe_damping_nm_s_rad, out);
+        emit(i, data::HipMode::kDamping, 0, 0, 0, 0, c_.safe_damping_nm_s_rad, out);
       } else {
         zeroing_step(i, now_ns, out);
       }
@@ -337,33 +339,33 @@ void HipDriver::step(std::int64_t now_ns, can::OutQueue& out) noexcept {
     watchdog_active_ = !fresh;
     for (int i = 0; i < 2; ++i) {
       if (!fresh) {
-        emit(i, HipMode::kDamping, 0, 0, 0, 0, c_.safe_damping_nm_s_rad, out);
+        emit(i, data::HipMode::kDamping, 0, 0, 0, 0, c_.safe_damping_nm_s_rad, out);
         continue;
       }
-      const auto mode = static_cast<HipMode>(cmd_.mode[i]);
+      const auto mode = cmd_.hip_mode[i];
       switch (mode) {
-        case HipMode::kDisabled:
+        case data::HipMode::kDisabled:
           emit(i, mode, 0, 0, 0, 0, 0, out);
           break;
-        case HipMode::kPosition:
-          emit(i, mode, cmd_.position_rad[i], cmd_.velocity_rad_s[i], 0, c_.position_kp_nm_rad,
-               c_.position_kd_nm_s_rad, out);
+        case data::HipMode::kPosition:
+          emit(i, mode, cmd_.hip_position_rad[i], cmd_.hip_velocity_rad_s[i], 0,
+               c_.position_kp_nm_rad, c_.position_kd_nm_s_rad, out);
           break;
-        case HipMode::kTorque:
-          emit(i, mode, 0, 0, cmd_.torque_ff_nm[i], 0, 0, out);
+        case data::HipMode::kTorque:
+          emit(i, mode, 0, 0, cmd_.hip_torque_ff_nm[i], 0, 0, out);
           break;
-        case HipMode::kImpedance:
-          emit(i, mode, cmd_.position_rad[i], cmd_.velocity_rad_s[i], cmd_.torque_ff_nm[i],
-               cmd_.kp_nm_rad[i], cmd_.kd_nm_s_rad[i], out);
+        case data::HipMode::kImpedance:
+          emit(i, mode, cmd_.hip_position_rad[i], cmd_.hip_velocity_rad_s[i],
+               cmd_.hip_torque_ff_nm[i], cmd_.hip_kp_nm_rad[i], cmd_.hip_kd_nm_s_rad[i], out);
           break;
-        case HipMode::kDamping:
-          emit(i, mode, 0, 0, 0, 0, cmd_.kd_nm_s_rad[i], out);
+        case data::HipMode::kDamping:
+          emit(i, mode, 0, 0, 0, 0, cmd_.hip_kd_nm_s_rad[i], out);
           break;
       }
     }
   } else if ((phase_ == HipPhase::kFault || phase_ == HipPhase::kFailed) && enabled_sent_) {
     for (int i = 0; i < 2; ++i)
-      emit(i, HipMode::kDamping, 0, 0, 0, 0, c_.safe_damping_nm_s_rad, out);
+      emit(i, data::HipMode::kDamping, 0, 0, 0, 0, c_.safe_damping_nm_s_rad, out);
   }
   if (cycles_since_gains_ >= c_.gains_refresh_cycles) cycles_since_gains_ = 0;
 }
@@ -371,7 +373,7 @@ void HipDriver::step(std::int64_t now_ns, can::OutQueue& out) noexcept {
 void HipDriver::shutdown(can::OutQueue& out) noexcept {
   if (enabled_sent_) {
     for (int i = 0; i < 2; ++i)
-      emit(i, HipMode::kDamping, 0, 0, 0, 0, c_.safe_damping_nm_s_rad, out);
+      emit(i, data::HipMode::kDamping, 0, 0, 0, 0, c_.safe_damping_nm_s_rad, out);
   }
   for (int i = 0; i < 2; ++i) proto_.set_enabled(c_.actuator_id[i], false, out);
   enabled_sent_ = false;

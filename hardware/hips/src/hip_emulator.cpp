@@ -19,7 +19,7 @@ void HipEmulator::on_frame(const can::Frame& f, can::OutQueue& out) noexcept {
         break;
       case SeaCanProtocol::kCmdDisable:
         state_ = ActuatorState::kDisabled;
-        mode_ = HipMode::kDisabled;
+        mode_ = data::HipMode::kDisabled;
         break;
       default:
         break;
@@ -30,13 +30,13 @@ void HipEmulator::on_frame(const can::Frame& f, can::OutQueue& out) noexcept {
     gains_.generation = f.data[4];
   } else if (f.id == SeaCanProtocol::kSetpointBase + a && f.len == 8) {
     ++setpoints_;
-    const auto mode = static_cast<HipMode>(f.data[0]);
+    const auto mode = static_cast<data::HipMode>(f.data[0]);
     if (f.data[0] > 4) return;
     if (state_ == ActuatorState::kEnabled) {
-      if (f.data[7] != gains_.generation && mode != HipMode::kDisabled &&
-          mode != HipMode::kTorque) {
+      if (f.data[7] != gains_.generation && mode != data::HipMode::kDisabled &&
+          mode != data::HipMode::kTorque) {
         ++mismatches_;
-        mode_ = HipMode::kDamping;  // never run new targets with stale gains
+        mode_ = data::HipMode::kDamping;  // never run new targets with stale gains
         sp_ = HipSetpoint{};
       } else {
         mode_ = mode;
@@ -61,18 +61,18 @@ void HipEmulator::poll(std::int64_t now_ns, can::OutQueue& out) noexcept {
     double tau = 0.0;
     if (state_ == ActuatorState::kEnabled) {
       switch (mode_) {
-        case HipMode::kDisabled:
+        case data::HipMode::kDisabled:
           tau = 0;
           break;
-        case HipMode::kTorque:
+        case data::HipMode::kTorque:
           tau = sp_.torque_ff_nm;
           break;
-        case HipMode::kPosition:
-        case HipMode::kImpedance:
+        case data::HipMode::kPosition:
+        case data::HipMode::kImpedance:
           tau = gains_.kp_nm_rad * (sp_.position_rad - q_) +
                 gains_.kd_nm_s_rad * (sp_.velocity_rad_s - v_) + sp_.torque_ff_nm;
           break;
-        case HipMode::kDamping:
+        case data::HipMode::kDamping:
           tau = -gains_.kd_nm_s_rad * v_;
           break;
       }

@@ -50,7 +50,7 @@ void SeaCanProtocol::send_setpoint(std::uint8_t a, const HipSetpoint& s, std::ui
 }
 
 can::Frame SeaCanProtocol::feedback_frame(std::uint8_t a, double pos, double vel, double torque,
-                                          HipMode mode, ActuatorState state,
+                                          data::HipMode mode, ActuatorState state,
                                           std::uint8_t gen) noexcept {
   const std::int16_t p = to_fixed16(pos, 1e-4), v = to_fixed16(vel, 1e-3),
                      t = to_fixed16(torque, 1e-2);
@@ -88,8 +88,10 @@ HipMessage SeaCanProtocol::decode(const can::Frame& f) const noexcept {
     m.velocity_rad_s = s16(f, 2) * 1e-3;
     m.torque_nm = s16(f, 4) * 1e-2;
     const std::uint8_t mode = f.data[6] & 0x0F, state = f.data[6] >> 4;
-    if (mode > 4 || state > 2) return HipMessage{};  // malformed: ignored
-    m.mode = static_cast<HipMode>(mode);
+    if (!data::is_known(static_cast<data::HipMode>(mode)) || state > 2) {
+      return HipMessage{};  // malformed: ignored
+    }
+    m.mode = static_cast<data::HipMode>(mode);
     m.state = static_cast<ActuatorState>(state);
     m.gains_generation = f.data[7];
   } else if (base == kStatusBase && f.len == 6) {

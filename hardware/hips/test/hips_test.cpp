@@ -12,7 +12,8 @@ namespace {
 
 using namespace ascento::hardware;
 using can::make_frame;
-using hips::HipMode;
+namespace data = ascento::data;
+using data::HipMode;
 using hips::HipPhase;
 
 constexpr std::int64_t kMs = 1'000'000;
@@ -61,14 +62,14 @@ struct Rig {
   hips::HipDriver drv;
   std::int64_t t = 0;
   bool command = false;
-  hips::HipCommand cmd;
+  data::ActuatorTargets cmd;
 };
 
 TEST(SeaCanProtocol, FrameLayoutIsAsDocumented) {
   hips::SeaCanProtocol p;
   can::OutQueue q;
   hips::HipSetpoint s;
-  s.mode = HipMode::kImpedance;
+  s.mode = data::HipMode::kImpedance;
   s.position_rad = 0.5;     // 5000 x 1e-4
   s.velocity_rad_s = -1.0;  // -1000 x 1e-3
   s.torque_ff_nm = 2.5;     // 250 x 1e-2
@@ -87,7 +88,7 @@ TEST(SeaCanProtocol, FrameLayoutIsAsDocumented) {
   EXPECT_DOUBLE_EQ(fb.position_rad, 1.0);
   EXPECT_DOUBLE_EQ(fb.velocity_rad_s, -0.5);
   EXPECT_DOUBLE_EQ(fb.torque_nm, 10.0);
-  EXPECT_EQ(fb.mode, HipMode::kImpedance);
+  EXPECT_EQ(fb.mode, data::HipMode::kImpedance);
   EXPECT_EQ(fb.state, hips::ActuatorState::kEnabled);
   EXPECT_EQ(fb.gains_generation, 5);
   // Unknown mode/state nibbles and wrong lengths are not taken as feedback.
@@ -135,29 +136,29 @@ struct ReadyRig : Rig {
 
 TEST(HipDriver, PositionModeTracksTheTargetOnBothSides) {
   ReadyRig rig;
-  rig.cmd.mode = {1, 1};
-  rig.cmd.position_rad = {0.8, 0.6};
+  rig.cmd.hip_mode = {HipMode::kPosition, HipMode::kPosition};
+  rig.cmd.hip_position_rad = {0.8, 0.6};
   for (int i = 0; i < 1500; ++i) rig.cycle();
   EXPECT_NEAR(rig.drv.state().position_rad[0], 0.8, 0.02);
   EXPECT_NEAR(rig.drv.state().position_rad[1], 0.6, 0.02);
-  EXPECT_EQ(rig.e[0].mode(), HipMode::kPosition);
+  EXPECT_EQ(rig.e[0].mode(), data::HipMode::kPosition);
   EXPECT_DOUBLE_EQ(rig.e[0].gains().kp_nm_rad, 100.0);
-  EXPECT_EQ(rig.drv.state().mode[1], 1);
-  EXPECT_EQ(rig.drv.state().drive_state[1], 3);
+  EXPECT_EQ(rig.drv.state().mode[1], data::to_underlying(HipMode::kPosition));
+  EXPECT_EQ(rig.drv.state().drive_state[1], data::DriveState::kEnabled);
 }
 
 TEST(HipDriver, TorqueAndImpedanceModes) {
   ReadyRig rig;
-  rig.cmd.mode = {2, 2};
-  rig.cmd.torque_ff_nm = {1.5, 1.5};
+  rig.cmd.hip_mode = {HipMode::kTorque, HipMode::kTorque};
+  rig.cmd.hip_torque_ff_nm = {1.5, 1.5};
   for (int i = 0; i < 3; ++i) rig.cycle();
   EXPECT_NEAR(rig.e[0].torque_nm(), 1.5, 1e-9);
   EXPECT_NEAR(rig.e[1].torque_nm(), -1.5, 1e-9);  // mirrored actuator
-  rig.cmd.mode = {3, 3};
-  rig.cmd.position_rad = {0.5, 0.5};
-  rig.cmd.kp_nm_rad = {50.0, 60.0};
-  rig.cmd.kd_nm_s_rad = {1.0, 1.5};
-  rig.cmd.torque_ff_nm = {0.0, 0.0};
+  rig.cmd.hip_mode = {HipMode::kImpedance, HipMode::kImpedance};
+  rig.cmd.hip_position_rad = {0.5, 0.5};
+  rig.cmd.hip_kp_nm_rad = {50.0, 60.0};
+  rig.cmd.hip_kd_nm_s_rad = {1.0, 1.5};
+  rig.cmd.hip_torque_ff_nm = {0.0, 0.0};
   const auto gen = rig.e[1].gains().generation;
   for (int i = 0; i < 1500; ++i) rig.cycle();
   EXPECT_DOUBLE_EQ(rig.e[1].gains().kp_nm_rad, 60.0);
@@ -166,8 +167,8 @@ TEST(HipDriver, TorqueAndImpedanceModes) {
   EXPECT_NEAR(rig.drv.state().position_rad[1], 0.5, 0.02);
   EXPECT_EQ(rig.e[0].generation_mismatches(), 0u);
   // Out-of-range targets are clamped to the joint limits and gain limits.
-  rig.cmd.position_rad = {5.0, -5.0};
-  rig.cmd.kp_nm_rad = {1000.0, 50.0};
+  rig.cmd.hip_position_rad = {5.0, -5.0};
+  rig.cmd.hip_kp_nm_rad = {1000.0, 50.0};
   EXPECT_TRUE(rig.drv.set_command(rig.cmd, rig.t));
   rig.cycle();
   EXPECT_DOUBLE_EQ(rig.e[0].gains().kp_nm_rad, 400.0);
@@ -177,51 +178,51 @@ TEST(HipDriver, TorqueAndImpedanceModes) {
 
 TEST(HipDriver, LostGainsFrameNeverRunsNewTargetsWithOldGains) {
   ReadyRig rig;
-  rig.cmd.mode = {3, 3};
-  rig.cmd.position_rad = {0.3, 0.3};
-  rig.cmd.kp_nm_rad = {20.0, 20.0};
-  rig.cmd.kd_nm_s_rad = {1.0, 1.0};
+  rig.cmd.hip_mode = {HipMode::kImpedance, HipMode::kImpedance};
+  rig.cmd.hip_position_rad = {0.3, 0.3};
+  rig.cmd.hip_kp_nm_rad = {20.0, 20.0};
+  rig.cmd.hip_kd_nm_s_rad = {1.0, 1.0};
   for (int i = 0; i < 10; ++i) rig.cycle();
-  rig.cmd.kp_nm_rad = {80.0, 20.0};  // new gains for the left hip only
-  rig.bus.drop_next(1);              // ... and its gains frame is lost
+  rig.cmd.hip_kp_nm_rad = {80.0, 20.0};  // new gains for the left hip only
+  rig.bus.drop_next(1);                  // ... and its gains frame is lost
   rig.cycle();
   EXPECT_EQ(rig.e[0].generation_mismatches(), 1u);
-  EXPECT_EQ(rig.e[0].mode(), HipMode::kDamping);
+  EXPECT_EQ(rig.e[0].mode(), data::HipMode::kDamping);
   for (int i = 0; i < 150; ++i) rig.cycle();  // the periodic gains refresh repairs it
   EXPECT_DOUBLE_EQ(rig.e[0].gains().kp_nm_rad, 80.0);
-  EXPECT_EQ(rig.e[0].mode(), HipMode::kImpedance);
+  EXPECT_EQ(rig.e[0].mode(), data::HipMode::kImpedance);
 }
 
 TEST(HipDriver, WatchdogFallsBackToDamping) {
   ReadyRig rig;
-  rig.cmd.mode = {2, 2};
-  rig.cmd.torque_ff_nm = {2.0, 2.0};
+  rig.cmd.hip_mode = {HipMode::kTorque, HipMode::kTorque};
+  rig.cmd.hip_torque_ff_nm = {2.0, 2.0};
   for (int i = 0; i < 5; ++i) rig.cycle();
   rig.command = false;
   for (int i = 0; i < 19; ++i) rig.cycle();
-  EXPECT_EQ(rig.e[0].mode(), HipMode::kTorque) << "tripped before 20 ms";
+  EXPECT_EQ(rig.e[0].mode(), data::HipMode::kTorque) << "tripped before 20 ms";
   for (int i = 0; i < 3; ++i) rig.cycle();
   EXPECT_TRUE(rig.drv.watchdog_active());
-  EXPECT_EQ(rig.e[0].mode(), HipMode::kDamping);
-  EXPECT_EQ(rig.e[1].mode(), HipMode::kDamping);
+  EXPECT_EQ(rig.e[0].mode(), data::HipMode::kDamping);
+  EXPECT_EQ(rig.e[1].mode(), data::HipMode::kDamping);
   EXPECT_DOUBLE_EQ(rig.e[0].gains().kd_nm_s_rad, 3.0);
   EXPECT_EQ(rig.drv.counters().watchdog_trips, 1u);
 }
 
 TEST(HipDriver, MalformedCommandsAreRejected) {
   ReadyRig rig;
-  rig.cmd.mode = {2, 2};
-  rig.cmd.torque_ff_nm = {1.0, 1.0};
+  rig.cmd.hip_mode = {HipMode::kTorque, HipMode::kTorque};
+  rig.cmd.hip_torque_ff_nm = {1.0, 1.0};
   for (int i = 0; i < 3; ++i) rig.cycle();
   rig.command = false;
-  hips::HipCommand bad = rig.cmd;
-  bad.torque_ff_nm[1] = NAN;
+  data::ActuatorTargets bad = rig.cmd;
+  bad.hip_torque_ff_nm[1] = NAN;
   EXPECT_FALSE(rig.drv.set_command(bad, rig.t));
   bad = rig.cmd;
-  bad.mode[0] = 7;
+  bad.hip_mode[0] = static_cast<HipMode>(7);
   EXPECT_FALSE(rig.drv.set_command(bad, rig.t));
   bad = rig.cmd;
-  bad.kd_nm_s_rad[0] = -1;
+  bad.hip_kd_nm_s_rad[0] = -1;
   EXPECT_FALSE(rig.drv.set_command(bad, rig.t));
   rig.cycle();
   EXPECT_NEAR(rig.e[1].torque_nm(), -1.0, 1e-9);
@@ -245,25 +246,25 @@ TEST(HipDriver, IdentityMismatchNeverEnables) {
 
 TEST(HipDriver, SilentActuatorFaultsAndDampsTheOther) {
   ReadyRig rig;
-  rig.cmd.mode = {2, 2};
-  rig.cmd.torque_ff_nm = {2.0, 2.0};
+  rig.cmd.hip_mode = {HipMode::kTorque, HipMode::kTorque};
+  rig.cmd.hip_torque_ff_nm = {2.0, 2.0};
   for (int i = 0; i < 5; ++i) rig.cycle();
   rig.e[1].set_silent(true);
   ASSERT_TRUE(rig.run_until(HipPhase::kFault, 30));
-  EXPECT_EQ(rig.drv.state().drive_state[1], 6);
+  EXPECT_EQ(rig.drv.state().drive_state[1], data::DriveState::kOffline);
   rig.cycle();
-  EXPECT_EQ(rig.e[0].mode(), HipMode::kDamping);
+  EXPECT_EQ(rig.e[0].mode(), data::HipMode::kDamping);
   rig.e[1].set_silent(false);
   rig.drv.fault_reset(rig.t);
   for (int i = 0; i < 5; ++i) rig.cycle();
   EXPECT_EQ(rig.drv.phase(), HipPhase::kReady);
-  EXPECT_EQ(rig.e[1].mode(), HipMode::kTorque);
+  EXPECT_EQ(rig.e[1].mode(), data::HipMode::kTorque);
 }
 
 TEST(HipDriver, ActuatorResetFaultsAndIsZeroedAgain) {
   ReadyRig rig;
-  rig.cmd.mode = {4, 4};
-  rig.cmd.kd_nm_s_rad = {1.0, 1.0};
+  rig.cmd.hip_mode = {HipMode::kDamping, HipMode::kDamping};
+  rig.cmd.hip_kd_nm_s_rad = {1.0, 1.0};
   for (int i = 0; i < 5; ++i) rig.cycle();
   can::OutQueue ignored;
   rig.e[0].on_frame(make_frame(0x161, {0x03}), ignored);  // the actuator drops out (reset)
@@ -279,8 +280,8 @@ TEST(HipDriver, ActuatorResetFaultsAndIsZeroedAgain) {
 
 TEST(HipDriver, LowVoltageRequestsSitDownAndShutdownDisables) {
   ReadyRig rig;
-  rig.cmd.mode = {4, 4};
-  rig.cmd.kd_nm_s_rad = {1.0, 1.0};
+  rig.cmd.hip_mode = {HipMode::kDamping, HipMode::kDamping};
+  rig.cmd.hip_kd_nm_s_rad = {1.0, 1.0};
   rig.e[0].set_bus_voltage(37.0);  // status frames at 10 Hz
   for (int i = 0; i < 1800; ++i) rig.cycle();
   EXPECT_FALSE(rig.drv.sit_down_requested()) << "the default 2 s have not passed";
@@ -305,7 +306,7 @@ TEST(HipDriver, LowVoltageRequestsSitDownAndShutdownDisables) {
   ASSERT_GE(q.size(), 4u);
   EXPECT_EQ(q[q.size() - 2], make_frame(0x161, {0x03}));
   EXPECT_EQ(q[q.size() - 1], make_frame(0x162, {0x03}));
-  EXPECT_EQ(rig.drv.setpoint_sent(0).mode, HipMode::kDamping);
+  EXPECT_EQ(rig.drv.setpoint_sent(0).mode, data::HipMode::kDamping);
   can::send_all(rig.host, q);
   can::StampedFrame f;
   can::OutQueue dq;

@@ -22,8 +22,6 @@
 #include "ascento/hardware/hips/hip_protocol.hpp"
 #include "ascento/hardware/nodes/bringup_retry.hpp"
 #include "ascento/hardware/nodes/bus_loop.hpp"
-#include "ascento/msg/actuator.h"
-#include "ascento/msg/sensors.h"
 #include "node_util.hpp"
 
 namespace ascento::hardware::nodes {
@@ -38,28 +36,6 @@ constexpr std::int64_t kCycleNs = 1'000'000;
 // Without a complete feedback sample (start-up, a silent actuator) the state still goes out this
 // often, so the supervisor sees drive_state.
 constexpr std::int64_t kStatusPeriodNs = 100'000'000;
-
-void to_msg(const hips::HipStateSample& s, std::int64_t stamp_ns, msg::HipState& m) {
-  m.header().stamp_ns(stamp_ns);
-  m.position_rad(s.position_rad);
-  m.velocity_rad_s(s.velocity_rad_s);
-  m.torque_nm(s.torque_nm);
-  m.temperature_c(s.temperature_c);
-  m.error_code(s.error_code);
-  m.mode(s.mode);
-  m.drive_state(s.drive_state);
-}
-
-hips::HipCommand from_msg(const msg::ActuatorTargets& t) {
-  hips::HipCommand c;
-  c.mode = t.hip_mode();
-  c.position_rad = t.hip_position_rad();
-  c.velocity_rad_s = t.hip_velocity_rad_s();
-  c.torque_ff_nm = t.hip_torque_ff_nm();
-  c.kp_nm_rad = t.hip_kp_nm_rad();
-  c.kd_nm_s_rad = t.hip_kd_nm_s_rad();
-  return c;
-}
 
 class HipDriverNode final : public fw::Node {
  public:
@@ -81,12 +57,11 @@ class HipDriverNode final : public fw::Node {
         supply_(p.hips.supply),
         bus_(open_bus(this->name(), p.hips)),
         cycle_(driver_, kCycleNs, sample_ids(p.hips)),
-        state_pub_(create_publisher<msg::HipState>("hip_state")) {
+        state_pub_(create_publisher(topics::kHipState)) {
     // The heartbeat's loop statistics are the bus cycle's (period, jitter, overruns).
     loop_stats().set_expected_period_ns(kCycleNs);
-    subscribe<msg::ActuatorCommand>(
-        "actuator_command",
-        [this](const msg::ActuatorCommand& c, const fw::SampleMeta&) { on_command(c); });
+    subscribe(topics::kActuatorCommand,
+              [this](const data::ActuatorCommand& c, const fw::SampleMeta&) { on_command(c); });
   }
 
   ~HipDriverNode() override { stop_thread(); }
@@ -119,12 +94,12 @@ class HipDriverNode final : public fw::Node {
     return ids;
   }
 
-  void on_command(const msg::ActuatorCommand& c) {
+  void on_command(const data::ActuatorCommand& c) {
     const std::int64_t now = monotonic_now_ns();
     bool ok;
     {
       std::lock_guard<std::mutex> l(mutex_);
-      ok = driver_.set_command(from_msg(c.targets()), now);
+      ok = driver_.set_command(c.targets, now);
     }
     if (!ok) {
       count_rejected_input();
@@ -132,8 +107,8 @@ class HipDriverNode final : public fw::Node {
                           "actuator_command seq %u rejected (hip modes %u/%u, malformed or "
                           "non-finite): nothing sent, the last valid command holds until the "
                           "watchdog",
-                          c.header().seq(), unsigned{c.targets().hip_mode()[0]},
-                          unsigned{c.targets().hip_mode()[1]});
+                          c.header.seq, unsigned{data::to_underlying(c.targets.hip_mode[0])},
+                          unsigned{data::to_underlying(c.targets.hip_mode[1])});
     }
   }
 
@@ -141,8 +116,8 @@ class HipDriverNode final : public fw::Node {
     run_bus_loop(
         *bus_, cycle_, mutex_, stop_,
         [](can::SocketCanBus& b, std::int64_t t) { b.wait_readable(t); },
-        [this](const hips::HipStateSample& s, std::int64_t now) {
-          to_msg(s, s.stamp_ns, msg_);
+        [this](const data::HipState& s, std::int64_t now) {
+          msg_ = s;  // stamped by the core: the receive time of the sample's frames
           state_pub_.publish(msg_);
           last_publish_ns_ = now;
         },
@@ -156,7 +131,7 @@ class HipDriverNode final : public fw::Node {
   void after_cycle(std::int64_t now) {
     hips::HipPhase phase;
     bool watchdog, sit_down;
-    hips::HipStateSample s;
+    data::HipState s;
     std::array<double, 2> offset;
     char error[160];
     char reason[hardware::SupplyMonitor::kReasonSize];
@@ -171,12 +146,14 @@ class HipDriverNode final : public fw::Node {
       std::snprintf(error, sizeof error, "%s", driver_.error());
     }
     if (now - last_publish_ns_ >= kStatusPeriodNs) {
-      to_msg(s, now, msg_);
+      msg_ = s;
+      msg_.header.stamp_ns = now;
       state_pub_.publish(msg_);
       last_publish_ns_ = now;
     }
     if (retry_.update(phase == hips::HipPhase::kFailed, phase == hips::HipPhase::kReady, now)) {
-      std::fprintf(stderr, "[%s] bring-up failed (%s): starting it again (attempt %d; the next "
+      std::fprintf(stderr,
+                   "[%s] bring-up failed (%s): starting it again (attempt %d; the next "
                    "after %.0f s)\n",
                    name().c_str(), error, retry_.attempts(), retry_.next_delay_ns() * 1e-9);
       std::lock_guard<std::mutex> l(mutex_);
@@ -213,12 +190,12 @@ class HipDriverNode final : public fw::Node {
   hardware::SupplyLimits supply_;
   std::unique_ptr<can::SocketCanBus> bus_;
   BusCycle<hips::HipDriver> cycle_;
-  fw::Publisher<msg::HipState>& state_pub_;
+  fw::Publisher<data::HipState>& state_pub_;
   std::mutex mutex_;  // guards driver_ (bus thread vs command callback)
   std::atomic<bool> stop_{false};
   std::thread thread_;
   BringupRetry retry_;
-  msg::HipState msg_;
+  data::HipState msg_;
   std::int64_t last_publish_ns_ = 0;
   hips::HipPhase last_phase_ = hips::HipPhase::kIdle;
   bool last_watchdog_ = true;

@@ -23,7 +23,6 @@
 #include "ascento/hardware/serial/imu_driver.hpp"
 #include "ascento/hardware/serial/serial_config.hpp"
 #include "ascento/hardware/serial/serial_port.hpp"
-#include "ascento/msg/sensors.h"
 #include "node_util.hpp"
 
 namespace ascento::hardware::nodes {
@@ -33,15 +32,6 @@ namespace serial = hardware::serial;
 
 // The bridge sends at 1 kHz: this much silence is a stalled sensor, logged once.
 constexpr std::int64_t kSilenceNs = 100'000'000;
-
-void to_msg(const serial::ImuSample& s, msg::Imu& m) {
-  m.header().stamp_ns(s.stamp_ns);
-  m.angular_velocity_rad_s(s.angular_velocity_rad_s);
-  m.linear_acceleration_m_s2(s.linear_acceleration_m_s2);
-  m.temperature_c(s.temperature_c);
-  m.sample_counter(s.sample_counter);
-  m.status(s.status);
-}
 
 class ImuDriverNode final : public fw::Node {
  public:
@@ -59,7 +49,7 @@ class ImuDriverNode final : public fw::Node {
       : Node(ctx, std::move(name)),
         port_(open_port(this->name(), p.imu)),
         driver_(p.imu.calibration),
-        pub_(create_publisher<msg::Imu>("imu")) {
+        pub_(create_publisher(topics::kImu)) {
     loop_stats().set_expected_period_ns(1'000'000);  // the bridge's 1 kHz
   }
 
@@ -114,8 +104,7 @@ class ImuDriverNode final : public fw::Node {
       driver_.feed(buf, static_cast<std::size_t>(n), now);
       const bool was_calibrated = driver_.calibrated();
       while (driver_.next(sample_)) {
-        to_msg(sample_, msg_);
-        pub_.publish(msg_);
+        pub_.publish(sample_);
         loop_stats().record(now, monotonic_now_ns());  // heartbeat: sample period and jitter
       }
       if (!was_calibrated && driver_.calibrated()) {
@@ -155,11 +144,10 @@ class ImuDriverNode final : public fw::Node {
 
   std::unique_ptr<serial::SerialPort> port_;
   serial::ImuDriver driver_;
-  fw::Publisher<msg::Imu>& pub_;
+  fw::Publisher<data::Imu>& pub_;
   std::atomic<bool> stop_{false};
   std::thread thread_;
-  serial::ImuSample sample_;
-  msg::Imu msg_;
+  data::Imu sample_;
   std::uint64_t corrupt_reported_ = 0, dropped_reported_ = 0;
   RateLimitedLog damage_log_;
 };

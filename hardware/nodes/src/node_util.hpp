@@ -6,9 +6,9 @@
 #include <cstdio>
 #include <string>
 
+#include "ascento/data/system.hpp"
 #include "ascento/framework/node.hpp"
 #include "ascento/hardware/supply_monitor.hpp"
-#include "ascento/msg/system.h"
 
 namespace ascento::hardware::nodes {
 
@@ -52,10 +52,10 @@ class RateLimitedLog {
 inline void hold_sit_down(fw::Node& node, bool requested, const char* reason,
                           const SupplyLimits& limits) {
   if (requested) {
-    node.set_request(msg::NODE_REQUEST_SIT_DOWN, reason);
+    node.set_request(data::to_underlying(data::NodeRequest::kSitDown), reason);
     std::fprintf(stderr, "[%s] LOW BATTERY: %s: sit-down requested\n", node.name().c_str(), reason);
   } else {
-    node.set_request(msg::NODE_REQUEST_NONE, "");
+    node.set_request(data::to_underlying(data::NodeRequest::kNone), "");
     std::fprintf(stderr,
                  "[%s] supply at or above %.1f V for %.1f s on both drives: sit-down request "
                  "withdrawn\n",

@@ -22,7 +22,6 @@
 #include "ascento/hardware/serial/multiflex.hpp"
 #include "ascento/hardware/serial/serial_config.hpp"
 #include "ascento/hardware/serial/serial_port.hpp"
-#include "ascento/msg/sensors.h"
 #include "node_util.hpp"
 
 namespace ascento::hardware::nodes {
@@ -32,13 +31,6 @@ namespace serial = hardware::serial;
 
 // The Multiflex streams at tens of Hz: this much silence is a stalled sensor, logged once.
 constexpr std::int64_t kSilenceNs = 500'000'000;
-
-void to_msg(const serial::TofSample& s, msg::Tof& m) {
-  m.header().stamp_ns(s.stamp_ns);
-  m.distance_m(s.distance_m);
-  m.valid_mask(s.valid_mask);
-  m.num_sensors(s.num_sensors);
-}
 
 class TofDriverNode final : public fw::Node {
  public:
@@ -56,7 +48,7 @@ class TofDriverNode final : public fw::Node {
       : Node(ctx, std::move(name)),
         port_(open_port(this->name(), p.tof)),
         parser_(p.tof.tof),
-        pub_(create_publisher<msg::Tof>("tof")) {}
+        pub_(create_publisher(topics::kTof)) {}
 
   ~TofDriverNode() override { stop_thread(); }
 
@@ -108,8 +100,7 @@ class TofDriverNode final : public fw::Node {
       last_data_ns = now;
       parser_.feed(buf, static_cast<std::size_t>(n), now);
       while (parser_.next(sample_)) {
-        to_msg(sample_, msg_);
-        pub_.publish(msg_);
+        pub_.publish(sample_);
         loop_stats().record(now, monotonic_now_ns());  // heartbeat: sample period and jitter
       }
       const auto& k = parser_.counters();
@@ -139,11 +130,10 @@ class TofDriverNode final : public fw::Node {
 
   std::unique_ptr<serial::SerialPort> port_;
   serial::MultiflexParser parser_;
-  fw::Publisher<msg::Tof>& pub_;
+  fw::Publisher<data::Tof>& pub_;
   std::atomic<bool> stop_{false};
   std::thread thread_;
-  serial::TofSample sample_;
-  msg::Tof msg_;
+  data::Tof sample_;
   std::uint64_t corrupt_reported_ = 0;
   RateLimitedLog damage_log_;
 };

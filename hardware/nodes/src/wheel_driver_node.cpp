@@ -20,8 +20,6 @@
 #include "ascento/hardware/nodes/bringup_retry.hpp"
 #include "ascento/hardware/nodes/bus_loop.hpp"
 #include "ascento/hardware/wheels/epos4_driver.hpp"
-#include "ascento/msg/actuator.h"
-#include "ascento/msg/sensors.h"
 #include "node_util.hpp"
 
 namespace ascento::hardware::nodes {
@@ -33,25 +31,6 @@ namespace wheels = hardware::wheels;
 // Without a complete TPDO sample (bring-up, a silent drive) the state still goes out this often,
 // so the supervisor sees drive_state and the bus voltage.
 constexpr std::int64_t kStatusPeriodNs = 100'000'000;
-
-void to_msg(const wheels::WheelStateSample& s, std::int64_t stamp_ns, msg::WheelState& m) {
-  m.header().stamp_ns(stamp_ns);
-  m.position_rad(s.position_rad);
-  m.velocity_rad_s(s.velocity_rad_s);
-  m.torque_nm(s.torque_nm);
-  m.bus_voltage_v(s.bus_voltage_v);
-  m.statusword(s.statusword);
-  m.error_code(s.error_code);
-  m.drive_state(s.drive_state);
-}
-
-wheels::WheelCommand from_msg(const msg::ActuatorTargets& t) {
-  wheels::WheelCommand c;
-  c.mode = t.wheel_mode();
-  c.torque_nm = t.wheel_torque_nm();
-  c.damping_nm_s_rad = t.wheel_damping_nm_s_rad();
-  return c;
-}
 
 class WheelDriverNode final : public fw::Node {
  public:
@@ -72,12 +51,11 @@ class WheelDriverNode final : public fw::Node {
         driver_(p.wheels),
         bus_(open_bus(this->name(), p.wheels)),
         cycle_(driver_, p.wheels.cycle_ns, sample_ids(p.wheels)),
-        state_pub_(create_publisher<msg::WheelState>("wheel_state")) {
+        state_pub_(create_publisher(topics::kWheelState)) {
     // The heartbeat's loop statistics are the bus cycle's (period, jitter, overruns).
     loop_stats().set_expected_period_ns(p.wheels.cycle_ns);
-    subscribe<msg::ActuatorCommand>(
-        "actuator_command",
-        [this](const msg::ActuatorCommand& c, const fw::SampleMeta&) { on_command(c); });
+    subscribe(topics::kActuatorCommand,
+              [this](const data::ActuatorCommand& c, const fw::SampleMeta&) { on_command(c); });
   }
 
   ~WheelDriverNode() override { stop_thread(); }
@@ -113,12 +91,12 @@ class WheelDriverNode final : public fw::Node {
     return ids;
   }
 
-  void on_command(const msg::ActuatorCommand& c) {
+  void on_command(const data::ActuatorCommand& c) {
     const std::int64_t now = monotonic_now_ns();
     bool ok;
     {
       std::lock_guard<std::mutex> l(mutex_);
-      ok = driver_.set_command(from_msg(c.targets()), now);
+      ok = driver_.set_command(c.targets, now);
     }
     if (!ok) {
       count_rejected_input();
@@ -126,7 +104,7 @@ class WheelDriverNode final : public fw::Node {
                           "actuator_command seq %u rejected (wheel mode %u, malformed or "
                           "non-finite): nothing sent, the last valid command holds until the "
                           "watchdog",
-                          c.header().seq(), unsigned{c.targets().wheel_mode()});
+                          c.header.seq, unsigned{data::to_underlying(c.targets.wheel_mode)});
     }
   }
 
@@ -134,8 +112,8 @@ class WheelDriverNode final : public fw::Node {
     run_bus_loop(
         *bus_, cycle_, mutex_, stop_,
         [](can::SocketCanBus& b, std::int64_t t) { b.wait_readable(t); },
-        [this](const wheels::WheelStateSample& s, std::int64_t now) {
-          to_msg(s, s.stamp_ns, msg_);
+        [this](const data::WheelState& s, std::int64_t now) {
+          msg_ = s;  // stamped by the core: the receive time of the sample's frames
           state_pub_.publish(msg_);
           last_publish_ns_ = now;
         },
@@ -149,7 +127,7 @@ class WheelDriverNode final : public fw::Node {
   void after_cycle(std::int64_t now) {
     wheels::Phase phase;
     bool watchdog, sit_down;
-    wheels::WheelStateSample s;
+    data::WheelState s;
     char error[160];
     char reason[hardware::SupplyMonitor::kReasonSize];
     {
@@ -163,12 +141,14 @@ class WheelDriverNode final : public fw::Node {
     }
     if (now - last_publish_ns_ >= kStatusPeriodNs) {
       // No complete TPDO sample lately: the state as the core knows it, stamped now.
-      to_msg(s, now, msg_);
+      msg_ = s;
+      msg_.header.stamp_ns = now;
       state_pub_.publish(msg_);
       last_publish_ns_ = now;
     }
     if (retry_.update(phase == wheels::Phase::kFailed, phase == wheels::Phase::kOperational, now)) {
-      std::fprintf(stderr, "[%s] bring-up failed (%s): starting it again (attempt %d; the next "
+      std::fprintf(stderr,
+                   "[%s] bring-up failed (%s): starting it again (attempt %d; the next "
                    "after %.0f s)\n",
                    name().c_str(), error, retry_.attempts(), retry_.next_delay_ns() * 1e-9);
       std::lock_guard<std::mutex> l(mutex_);
@@ -199,12 +179,12 @@ class WheelDriverNode final : public fw::Node {
   wheels::Epos4Driver driver_;
   std::unique_ptr<can::SocketCanBus> bus_;
   BusCycle<wheels::Epos4Driver> cycle_;
-  fw::Publisher<msg::WheelState>& state_pub_;
+  fw::Publisher<data::WheelState>& state_pub_;
   std::mutex mutex_;  // guards driver_ (bus thread vs command callback)
   std::atomic<bool> stop_{false};
   std::thread thread_;
   BringupRetry retry_;
-  msg::WheelState msg_;
+  data::WheelState msg_;
   std::int64_t last_publish_ns_ = 0;
   wheels::Phase last_phase_ = wheels::Phase::kIdle;
   bool last_watchdog_ = true;

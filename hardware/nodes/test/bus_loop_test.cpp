@@ -24,6 +24,7 @@ namespace can = ascento::hardware::can;
 namespace wheels = ascento::hardware::wheels;
 namespace hips = ascento::hardware::hips;
 namespace nodes = ascento::hardware::nodes;
+namespace data = ascento::data;
 
 namespace {
 
@@ -124,10 +125,10 @@ TEST(BusLoop, WheelDriverRunsBringUpCommandsWatchdogAndShutdownOnItsThread) {
                     can::OutQueue& q) { e.on_frame(f, now, q); },
                  t);
         },
-        [&](const wheels::WheelStateSample& s, std::int64_t now) {
+        [&](const data::WheelState& s, std::int64_t now) {
           // Stamped at reception of the TPDOs: after the last one and never twice the same.
-          if (s.stamp_ns <= last_stamp || s.stamp_ns > now) ++bad_stamps;
-          last_stamp = s.stamp_ns;
+          if (s.header.stamp_ns <= last_stamp || s.header.stamp_ns > now) ++bad_stamps;
+          last_stamp = s.header.stamp_ns;
           ++samples;
         },
         [&](std::int64_t) { ++cycles; });
@@ -142,9 +143,9 @@ TEST(BusLoop, WheelDriverRunsBringUpCommandsWatchdogAndShutdownOnItsThread) {
       << wheels::to_string(phase()) << ": " << driver.error();
 
   // Commands at ~500 Hz for 300 ms, as the DDS callback would offer them.
-  wheels::WheelCommand cmd;
-  cmd.mode = 1;
-  cmd.torque_nm = {1.0, 0.5};
+  data::ActuatorTargets cmd;
+  cmd.wheel_mode = data::WheelMode::kTorque;
+  cmd.wheel_torque_nm = {1.0, 0.5};
   const int samples0 = samples.load(), cycles0 = cycles.load();
   for (int i = 0; i < 150; ++i) {
     {
@@ -167,8 +168,8 @@ TEST(BusLoop, WheelDriverRunsBringUpCommandsWatchdogAndShutdownOnItsThread) {
   EXPECT_EQ(bad_stamps.load(), 0);
 
   // A non-finite command is refused and changes nothing on the bus.
-  wheels::WheelCommand nan_cmd = cmd;
-  nan_cmd.torque_nm[1] = std::nan("");
+  data::ActuatorTargets nan_cmd = cmd;
+  nan_cmd.wheel_torque_nm[1] = std::nan("");
   {
     std::lock_guard<std::mutex> l(mutex);
     EXPECT_FALSE(driver.set_command(nan_cmd, nodes::monotonic_now_ns()));
@@ -232,7 +233,7 @@ TEST(BusLoop, HipDriverZeroesThenTracksAndIsDampedWithoutCommands) {
                     can::OutQueue& q) { e.on_frame(f, q); },
                  t);
         },
-        [&](const hips::HipStateSample&, std::int64_t) { ++samples; }, [](std::int64_t) {});
+        [&](const data::HipState&, std::int64_t) { ++samples; }, [](std::int64_t) {});
   });
   StopOnExit guard{stop, loop};
   auto phase = [&] {
@@ -246,10 +247,9 @@ TEST(BusLoop, HipDriverZeroesThenTracksAndIsDampedWithoutCommands) {
     std::lock_guard<std::mutex> l(mutex);
     EXPECT_TRUE(driver.zeroed());
   }
-  hips::HipCommand cmd;
-  cmd.mode = {static_cast<std::uint8_t>(hips::HipMode::kPosition),
-              static_cast<std::uint8_t>(hips::HipMode::kPosition)};
-  cmd.position_rad = {0.5, 0.5};
+  data::ActuatorTargets cmd;
+  cmd.hip_mode = {data::HipMode::kPosition, data::HipMode::kPosition};
+  cmd.hip_position_rad = {0.5, 0.5};
   bool tracked = false;
   const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(5);
   while (!tracked && std::chrono::steady_clock::now() < end) {
@@ -268,8 +268,8 @@ TEST(BusLoop, HipDriverZeroesThenTracksAndIsDampedWithoutCommands) {
   ASSERT_TRUE(wait_for(
       [&] {
         std::lock_guard<std::mutex> l(d.mutex);
-        return d.emu[0].mode() == hips::HipMode::kDamping &&
-               d.emu[1].mode() == hips::HipMode::kDamping;
+        return d.emu[0].mode() == data::HipMode::kDamping &&
+               d.emu[1].mode() == data::HipMode::kDamping;
       },
       2));
   stop = true;
@@ -337,7 +337,7 @@ TEST(BusLoop, HipBringUpThatFailedOnASilentBusIsRetriedAndSucceeds) {
                     can::OutQueue& q) { e.on_frame(f, q); },
                  t);
         },
-        [&](const hips::HipStateSample&, std::int64_t) {},
+        [&](const data::HipState&, std::int64_t) {},
         [&](std::int64_t now) {
           // What the hip driver node does after every cycle.
           std::lock_guard<std::mutex> l(mutex);

@@ -20,16 +20,18 @@
 #include <thread>
 #include <vector>
 
+#include "ascento/data/sensors.hpp"
+#include "ascento/data/system.hpp"
 #include "ascento/framework/context.hpp"
 #include "ascento/framework/node.hpp"
 #include "ascento/hardware/serial/imu_bridge.hpp"
 #include "ascento/hardware/serial/multiflex.hpp"
-#include "ascento/msg/sensors.h"
-#include "ascento/msg/system.h"
 #include "ascento/testing/process.hpp"
+#include "ascento/topics.hpp"
 
 namespace fw = ascento::fw;
-namespace msg = ascento::msg;
+namespace data = ascento::data;
+namespace topics = ascento::topics;
 namespace serial = ascento::hardware::serial;
 using ascento::testing::bin_path;
 using ascento::testing::ChildProcess;
@@ -92,11 +94,11 @@ std::vector<std::string> node_argv(const std::string& exe, std::vector<std::stri
 // Latest heartbeat of a node, by name.
 struct Heartbeats {
   std::mutex m;
-  std::map<std::string, msg::Heartbeat> last;
+  std::map<std::string, data::Heartbeat> last;
   std::uint32_t rejected(const std::string& name) {
     std::lock_guard<std::mutex> l(m);
     auto it = last.find(name);
-    return it == last.end() ? 0xFFFFFFFF : it->second.loop().rejected_inputs();
+    return it == last.end() ? 0xFFFFFFFF : it->second.loop.rejected_inputs;
   }
 };
 
@@ -122,15 +124,15 @@ TEST(ImuDriverNode, PublishesEveryValidFrameWithCountersAndGapsAndCountsCorruptO
       fw::ContextOptions{.process_name = "observer", .domain_id = fw::resolve_domain_id()});
   Observer obs(ctx, "observer");
   std::mutex m;
-  std::vector<msg::Imu> got;
-  auto& sub = obs.subscribe<msg::Imu>("imu", [&](const msg::Imu& s, const fw::SampleMeta&) {
+  std::vector<data::Imu> got;
+  auto& sub = obs.subscribe(topics::kImu, [&](const data::Imu& s, const fw::SampleMeta&) {
     std::lock_guard<std::mutex> l(m);
     got.push_back(s);
   });
   Heartbeats hb;
-  obs.subscribe<msg::Heartbeat>("heartbeat", [&](const msg::Heartbeat& h, const fw::SampleMeta&) {
+  obs.subscribe(topics::kHeartbeat, [&](const data::Heartbeat& h, const fw::SampleMeta&) {
     std::lock_guard<std::mutex> l(hb.m);
-    hb.last[h.name().to_string()] = h;
+    hb.last[std::string(h.name.view())] = h;
   });
   obs.activate();
 
@@ -199,23 +201,23 @@ TEST(ImuDriverNode, PublishesEveryValidFrameWithCountersAndGapsAndCountsCorruptO
   for (std::size_t i = 0; i < got.size(); ++i) {
     const auto& s = got[i];
     const std::uint32_t k = expected[i];
-    ASSERT_EQ(s.sample_counter(), k) << "sample " << i;
+    ASSERT_EQ(s.sample_counter, k) << "sample " << i;
     // The gyro in 0.005 deg/s, the accelerometer in 0.25 mg, the temperature in 0.05 degC + 25.
     const double lsb_gyro = 0.005 * std::numbers::pi / 180.0;
-    EXPECT_NEAR(s.angular_velocity_rad_s()[0], k * lsb_gyro, 1e-12);
-    EXPECT_NEAR(s.angular_velocity_rad_s()[1], -2.0 * k * lsb_gyro, 1e-12);
-    EXPECT_NEAR(s.angular_velocity_rad_s()[2], 40 * lsb_gyro, 1e-12);
-    EXPECT_NEAR(s.linear_acceleration_m_s2()[0], 3.0 * k * 0.25e-3 * 9.80665, 1e-6);
-    EXPECT_NEAR(s.linear_acceleration_m_s2()[2], 9.80665, 1e-6);
-    EXPECT_NEAR(s.temperature_c(), 26.0, 1e-9);
+    EXPECT_NEAR(s.angular_velocity_rad_s[0], k * lsb_gyro, 1e-12);
+    EXPECT_NEAR(s.angular_velocity_rad_s[1], -2.0 * k * lsb_gyro, 1e-12);
+    EXPECT_NEAR(s.angular_velocity_rad_s[2], 40 * lsb_gyro, 1e-12);
+    EXPECT_NEAR(s.linear_acceleration_m_s2[0], 3.0 * k * 0.25e-3 * 9.80665, 1e-6);
+    EXPECT_NEAR(s.linear_acceleration_m_s2[2], 9.80665, 1e-6);
+    EXPECT_NEAR(s.temperature_c, 26.0, 1e-9);
     // A gap in the bridge's counter (lost or corrupt frame before) is flagged on this sample.
     const bool gap = i > 0 && k != expected[i - 1] + 1;
-    EXPECT_EQ((s.status() & msg::IMU_STATUS_SAMPLE_MISSED) != 0, gap) << "counter " << k;
-    EXPECT_NE(s.status() & msg::IMU_STATUS_NOT_CALIBRATED, 0);
+    EXPECT_EQ((s.status & data::ImuStatus::kSampleMissed) != 0, gap) << "counter " << k;
+    EXPECT_NE(s.status & data::ImuStatus::kNotCalibrated, 0);
     // Stamped at read on this machine's monotonic clock, in order.
-    EXPECT_GE(s.header().stamp_ns(), last_stamp);
-    EXPECT_LE(s.header().stamp_ns(), t1 + 1'000'000'000);
-    last_stamp = s.header().stamp_ns();
+    EXPECT_GE(s.header.stamp_ns, last_stamp);
+    EXPECT_LE(s.header.stamp_ns, t1 + 1'000'000'000);
+    last_stamp = s.header.stamp_ns;
   }
   // The corrupt frames reach the heartbeat's rejected inputs (a 10 Hz sample, so wait for it).
   EXPECT_TRUE(wait_until(
@@ -235,8 +237,8 @@ TEST(ImuDriverNode, CalibratesAtStandstillThenRemovesTheGyroBias) {
       fw::ContextOptions{.process_name = "observer", .domain_id = fw::resolve_domain_id()});
   Observer obs(ctx, "observer");
   std::mutex m;
-  std::vector<msg::Imu> got;
-  auto& sub = obs.subscribe<msg::Imu>("imu", [&](const msg::Imu& s, const fw::SampleMeta&) {
+  std::vector<data::Imu> got;
+  auto& sub = obs.subscribe(topics::kImu, [&](const data::Imu& s, const fw::SampleMeta&) {
     std::lock_guard<std::mutex> l(m);
     got.push_back(s);
   });
@@ -271,16 +273,16 @@ TEST(ImuDriverNode, CalibratesAtStandstillThenRemovesTheGyroBias) {
   ASSERT_GT(got.size(), 100u);
   // Samples before the 100th the node read are uncalibrated; the 100th completes the window.
   int uncalibrated = 0;
-  for (const auto& s : got) uncalibrated += (s.status() & msg::IMU_STATUS_NOT_CALIBRATED) ? 1 : 0;
-  const auto first_calibrated = std::find_if(got.begin(), got.end(), [](const msg::Imu& s) {
-    return (s.status() & msg::IMU_STATUS_NOT_CALIBRATED) == 0;
+  for (const auto& s : got) uncalibrated += (s.status & data::ImuStatus::kNotCalibrated) ? 1 : 0;
+  const auto first_calibrated = std::find_if(got.begin(), got.end(), [](const data::Imu& s) {
+    return (s.status & data::ImuStatus::kNotCalibrated) == 0;
   });
   ASSERT_NE(first_calibrated, got.end());
-  EXPECT_EQ(first_calibrated->sample_counter(), 99u);
+  EXPECT_EQ(first_calibrated->sample_counter, 99u);
   EXPECT_EQ(uncalibrated, first_calibrated - got.begin());
-  EXPECT_NE(got.front().status() & msg::IMU_STATUS_NOT_CALIBRATED, 0);
-  for (int i = 0; i < 3; ++i) EXPECT_NEAR(got.back().angular_velocity_rad_s()[i], 0.0, 1e-9);
-  EXPECT_NEAR(got.back().linear_acceleration_m_s2()[2], 9.80665, 1e-6);
+  EXPECT_NE(got.front().status & data::ImuStatus::kNotCalibrated, 0);
+  for (int i = 0; i < 3; ++i) EXPECT_NEAR(got.back().angular_velocity_rad_s[i], 0.0, 1e-9);
+  EXPECT_NEAR(got.back().linear_acceleration_m_s2[2], 9.80665, 1e-6);
   node.send_signal(SIGTERM);
   EXPECT_EQ(node.wait_for_exit(15), 0) << node.stderr_text();
   EXPECT_NE(node.stderr_text().find("standstill calibration"), std::string::npos);
@@ -291,15 +293,15 @@ TEST(TofDriverNode, PublishesBothSensorsWithValidityAndDropsBadCrcFrames) {
       fw::ContextOptions{.process_name = "observer", .domain_id = fw::resolve_domain_id()});
   Observer obs(ctx, "observer");
   std::mutex m;
-  std::vector<msg::Tof> got;
-  auto& sub = obs.subscribe<msg::Tof>("tof", [&](const msg::Tof& s, const fw::SampleMeta&) {
+  std::vector<data::Tof> got;
+  auto& sub = obs.subscribe(topics::kTof, [&](const data::Tof& s, const fw::SampleMeta&) {
     std::lock_guard<std::mutex> l(m);
     got.push_back(s);
   });
   Heartbeats hb;
-  obs.subscribe<msg::Heartbeat>("heartbeat", [&](const msg::Heartbeat& h, const fw::SampleMeta&) {
+  obs.subscribe(topics::kHeartbeat, [&](const data::Heartbeat& h, const fw::SampleMeta&) {
     std::lock_guard<std::mutex> l(hb.m);
-    hb.last[h.name().to_string()] = h;
+    hb.last[std::string(h.name.view())] = h;
   });
   obs.activate();
   Pty pty;
@@ -360,17 +362,17 @@ TEST(TofDriverNode, PublishesBothSensorsWithValidityAndDropsBadCrcFrames) {
     for (std::size_t i = 0; i < got.size(); ++i) {
       const auto& s = got[i];
       const auto& e = expected[i];
-      EXPECT_EQ(s.num_sensors(), 2);
+      EXPECT_EQ(s.num_sensors, 2);
       const bool left_valid = (e.mask & 0x20) != 0;
       const bool right_valid = e.right_mm <= 2000;
-      EXPECT_EQ((s.valid_mask() & 1) != 0, left_valid) << "frame " << i;
-      EXPECT_EQ((s.valid_mask() & 2) != 0, right_valid) << "frame " << i;
-      EXPECT_EQ(s.valid_mask() & ~3u, 0u);
+      EXPECT_EQ((s.valid_mask & 1) != 0, left_valid) << "frame " << i;
+      EXPECT_EQ((s.valid_mask & 2) != 0, right_valid) << "frame " << i;
+      EXPECT_EQ(s.valid_mask & ~3u, 0u);
       if (left_valid) {
-        EXPECT_NEAR(s.distance_m()[0], e.left_mm / 1000.0, 1e-6);
+        EXPECT_NEAR(s.distance_m[0], e.left_mm / 1000.0, 1e-6);
       }
       if (right_valid) {
-        EXPECT_NEAR(s.distance_m()[1], e.right_mm / 1000.0, 1e-6);
+        EXPECT_NEAR(s.distance_m[1], e.right_mm / 1000.0, 1e-6);
       }
     }
   }

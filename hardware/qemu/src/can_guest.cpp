@@ -38,6 +38,7 @@
 namespace {
 
 using namespace ascento::hardware;
+namespace data = ascento::data;
 
 constexpr std::int64_t kMs = 1'000'000;
 constexpr std::uint32_t kProduct = 0x65520000;
@@ -202,7 +203,7 @@ struct Loop {
   std::int64_t max_inversion_ns = 0;
   int rejected_ = 0;
   // `cmd` is offered, then `after` (a command the driver must reject), then the cycle runs.
-  void cycle(const wheels::WheelCommand* cmd, const wheels::WheelCommand* after = nullptr) {
+  void cycle(const data::ActuatorTargets* cmd, const data::ActuatorTargets* after = nullptr) {
     can::StampedFrame f;
     while (bus.receive(f)) {
       const std::int64_t taken = now_ns();
@@ -266,9 +267,9 @@ int cmd_driver(const std::string& itf, const std::string& expect, bool link_cycl
   if (drv.phase() != wheels::Phase::kOperational) return 1;
 
   // 1 kHz torque commands for two seconds.
-  wheels::WheelCommand cmd;
-  cmd.mode = 1;
-  cmd.torque_nm = {0.5, 0.25};
+  data::ActuatorTargets cmd;
+  cmd.wheel_mode = data::WheelMode::kTorque;
+  cmd.wheel_torque_nm = {0.5, 0.25};
   const std::int64_t c0 = loop.cycles, o0 = loop.overruns, ts0 = now_ns();
   const std::uint64_t hb0 = drv.counters().heartbeats;
   while (now_ns() - ts0 < 2000 * kMs) loop.cycle(&cmd);
@@ -294,8 +295,8 @@ int cmd_driver(const std::string& itf, const std::string& expect, bool link_cycl
   check("rx_no_overflow", bus.stats().rx_overflows == 0, std::to_string(bus.stats().rx_overflows));
 
   // Malformed command: rejected, the previous one stays.
-  wheels::WheelCommand bad = cmd;
-  bad.torque_nm[0] = NAN;
+  data::ActuatorTargets bad = cmd;
+  bad.wheel_torque_nm[0] = NAN;
   bool kept = true;
   for (int i = 0; i < 5; ++i) {
     loop.cycle(&cmd, &bad);
@@ -419,7 +420,7 @@ int cmd_hip_driver(const std::string& itf) {
   hips::SeaCanProtocol proto;
   hips::HipDriver drv(cfg, proto);
   std::int64_t next = now_ns();
-  auto cycle = [&](const hips::HipCommand* cmd) {
+  auto cycle = [&](const data::ActuatorTargets* cmd) {
     can::drain(bus, drv);
     const std::int64_t t = now_ns();
     if (cmd) drv.set_command(*cmd, t);
@@ -442,21 +443,26 @@ int cmd_hip_driver(const std::string& itf) {
             std::fabs(drv.zero_offset_rad(1) - (-1.5 + 0.1)) < 0.02,
         std::to_string(drv.zero_offset_rad(0)) + " " + std::to_string(drv.zero_offset_rad(1)));
   if (drv.phase() != hips::HipPhase::kReady) return 1;
-  hips::HipCommand cmd;
-  cmd.mode = {3, 3};
-  cmd.position_rad = {0.5, 0.7};
-  cmd.kp_nm_rad = {60, 60};
-  cmd.kd_nm_s_rad = {1.5, 1.5};
+  data::ActuatorTargets cmd;
+  cmd.hip_mode = {data::HipMode::kImpedance, data::HipMode::kImpedance};
+  cmd.hip_position_rad = {0.5, 0.7};
+  cmd.hip_kp_nm_rad = {60, 60};
+  cmd.hip_kd_nm_s_rad = {1.5, 1.5};
   const std::int64_t t1 = now_ns();
   while (now_ns() - t1 < 1500 * kMs) cycle(&cmd);
   const auto& s = drv.state();
   check("hip_tracks_target",
         std::fabs(s.position_rad[0] - 0.5) < 0.05 && std::fabs(s.position_rad[1] - 0.7) < 0.05,
         std::to_string(s.position_rad[0]) + " " + std::to_string(s.position_rad[1]));
-  check("hip_reports_impedance", s.mode[0] == 3 && s.mode[1] == 3 && s.drive_state[0] == 3);
+  constexpr auto kImpedance = data::to_underlying(data::HipMode::kImpedance);
+  constexpr auto kDamping = data::to_underlying(data::HipMode::kDamping);
+  check("hip_reports_impedance", s.mode[0] == kImpedance && s.mode[1] == kImpedance &&
+                                     s.drive_state[0] == data::DriveState::kEnabled);
   const std::int64_t t2 = now_ns();
-  while (now_ns() - t2 < 2000 * kMs && !(s.mode[0] == 4 && s.mode[1] == 4)) cycle(nullptr);
-  check("hip_watchdog_damping", drv.watchdog_active() && s.mode[0] == 4 && s.mode[1] == 4);
+  while (now_ns() - t2 < 2000 * kMs && !(s.mode[0] == kDamping && s.mode[1] == kDamping))
+    cycle(nullptr);
+  check("hip_watchdog_damping",
+        drv.watchdog_active() && s.mode[0] == kDamping && s.mode[1] == kDamping);
   can::OutQueue q;
   drv.shutdown(q);
   check("hip_shutdown_sent", can::send_all(bus, q) == static_cast<int>(q.size()));

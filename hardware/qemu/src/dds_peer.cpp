@@ -26,19 +26,21 @@
 #include <string>
 #include <thread>
 
+#include "ascento/data/actuator.hpp"
+#include "ascento/data/sensors.hpp"
+#include "ascento/data/system.hpp"
 #include "ascento/framework/context.hpp"
 #include "ascento/framework/node.hpp"
-#include "ascento/msg/actuator.h"
-#include "ascento/msg/sensors.h"
-#include "ascento/msg/system.h"
+#include "ascento/topics.hpp"
 
 namespace {
 
 namespace fw = ascento::fw;
-namespace msg = ascento::msg;
+namespace data = ascento::data;
+namespace topics = ascento::topics;
 
 constexpr std::int64_t kMs = 1'000'000;
-constexpr std::uint8_t kDriveEnabled = 3;  // sensors.idl DRIVE_STATE_ENABLED
+constexpr auto kDriveEnabled = data::DriveState::kEnabled;
 // 200 Hz, not the supervisor's 1 kHz: the guest's CPU is emulated and shared with the node, the
 // emulator and the kernel; the node's watchdog in the guest is set to match (see guest_init.sh).
 constexpr std::int64_t kCommandPeriodNs = 5 * kMs;
@@ -80,29 +82,29 @@ struct Seen {
   State state;
   std::int64_t state_rx_ns = 0;
   std::uint64_t states = 0;
-  msg::Heartbeat heartbeat;
+  data::Heartbeat heartbeat;
   std::uint64_t heartbeats = 0;
   std::function<void(const State&)> watch;
 };
 
 // Subscribes `peer` to `topic` and to the heartbeats of `node` into `seen`.
 template <class State>
-fw::Subscription<State>& follow(Peer& peer, Seen<State>& seen, const char* topic,
+fw::Subscription<State>& follow(Peer& peer, Seen<State>& seen, const data::Topic<State>& topic,
                                 const std::string& node) {
-  auto& sub = peer.subscribe<State>(topic, [&seen](const State& s, const fw::SampleMeta&) {
+  auto& sub = peer.subscribe(topic, [&seen](const State& s, const fw::SampleMeta&) {
     std::lock_guard<std::mutex> l(seen.m);
     seen.state = s;
     seen.state_rx_ns = now_ns();
     ++seen.states;
     if (seen.watch) seen.watch(s);
   });
-  peer.subscribe<msg::Heartbeat>("heartbeat",
-                                 [&seen, node](const msg::Heartbeat& h, const fw::SampleMeta&) {
-                                   if (h.name().to_string() != node) return;
-                                   std::lock_guard<std::mutex> l(seen.m);
-                                   seen.heartbeat = h;
-                                   ++seen.heartbeats;
-                                 });
+  peer.subscribe(topics::kHeartbeat,
+                 [&seen, node](const data::Heartbeat& h, const fw::SampleMeta&) {
+                   if (h.name.view() != node) return;
+                   std::lock_guard<std::mutex> l(seen.m);
+                   seen.heartbeat = h;
+                   ++seen.heartbeats;
+                 });
   return sub;
 }
 
@@ -120,22 +122,22 @@ bool wait_for(Seen<State>& seen, std::int64_t timeout_ns, const std::function<bo
   return pred();
 }
 
-msg::ActuatorCommand wheel_command(std::uint8_t mode, double left, double right) {
-  msg::ActuatorCommand c;
-  c.targets().wheel_mode(mode);
-  c.targets().wheel_torque_nm({left, right});
-  c.targets().hip_mode({msg::HIP_MODE_DAMPING, msg::HIP_MODE_DAMPING});
-  c.targets().hip_kd_nm_s_rad({1.0, 1.0});
+data::ActuatorCommand wheel_command(data::WheelMode mode, double left, double right) {
+  data::ActuatorCommand c;
+  c.targets.wheel_mode = mode;
+  c.targets.wheel_torque_nm = {left, right};
+  c.targets.hip_mode = {data::HipMode::kDamping, data::HipMode::kDamping};
+  c.targets.hip_kd_nm_s_rad = {1.0, 1.0};
   return c;
 }
 
 // Publishes `c` every `period_ns` for `duration_ns`; returns the time of the last write.
-std::int64_t publish_for(fw::Publisher<msg::ActuatorCommand>& pub, msg::ActuatorCommand c,
+std::int64_t publish_for(fw::Publisher<data::ActuatorCommand>& pub, data::ActuatorCommand c,
                          std::int64_t period_ns, std::int64_t duration_ns, int* count = nullptr) {
   const std::int64_t end = now_ns() + duration_ns;
   std::int64_t next = now_ns(), last = 0;
   while (now_ns() < end) {
-    c.header().stamp_ns(now_ns());
+    c.header.stamp_ns = now_ns();
     pub.publish(c);
     last = now_ns();
     if (count) ++*count;
@@ -149,20 +151,20 @@ std::int64_t publish_for(fw::Publisher<msg::ActuatorCommand>& pub, msg::Actuator
 int run_wheels(pid_t emulator, std::int64_t command_timeout_ns, std::int64_t low_time_ns,
                std::int64_t clear_time_ns) {
   // Declared before the participant: DDS callbacks may run until the node is destroyed.
-  Seen<msg::WheelState> seen;
+  Seen<data::WheelState> seen;
   // Envelope of the wheel torques reported while watching.
   double watched_max_torque = 0.0;
   std::uint64_t watched = 0;
   fw::Context ctx(
       fw::ContextOptions{.process_name = "can_dds_peer", .domain_id = fw::resolve_domain_id()});
   Peer peer(ctx, "can_dds_peer");
-  auto watch_torque = [&](const msg::WheelState& s) {
+  auto watch_torque = [&](const data::WheelState& s) {
     watched_max_torque =
-        std::max({watched_max_torque, std::fabs(s.torque_nm()[0]), std::fabs(s.torque_nm()[1])});
+        std::max({watched_max_torque, std::fabs(s.torque_nm[0]), std::fabs(s.torque_nm[1])});
     ++watched;
   };
-  auto& state_sub = follow(peer, seen, "wheel_state", "wheel_driver");
-  auto& pub = peer.create_publisher<msg::ActuatorCommand>("actuator_command");
+  auto& state_sub = follow(peer, seen, topics::kWheelState, "wheel_driver");
+  auto& pub = peer.create_publisher(topics::kActuatorCommand);
   peer.activate();
   const std::int64_t t0 = now_ns();
 
@@ -173,46 +175,46 @@ int run_wheels(pid_t emulator, std::int64_t command_timeout_ns, std::int64_t low
   check("discovery", matched, "actuator_command readers " + std::to_string(pub.matched_readers()));
   result("discovery_s", (now_ns() - t0) * 1e-9);
   const bool enabled = wait_for(seen, 30'000 * kMs, [&] {
-    return seen.states > 0 && seen.state.drive_state()[0] == kDriveEnabled &&
-           seen.state.drive_state()[1] == kDriveEnabled;
+    return seen.states > 0 && seen.state.drive_state[0] == kDriveEnabled &&
+           seen.state.drive_state[1] == kDriveEnabled;
   });
   check("wheel_state_enabled", enabled, "both drives DRIVE_STATE_ENABLED in wheel_state");
   if (!matched || !enabled) return 1;
   const bool hb = wait_for(seen, 5000 * kMs, [&] {
-    return seen.heartbeats > 0 && seen.heartbeat.state() == msg::NODE_STATE_ACTIVE;
+    return seen.heartbeats > 0 && seen.heartbeat.state == data::NodeState::kActive;
   });
   check("heartbeat_active", hb);
   // The supply comes in TPDO3, every 100 SYNCs: the first one after the drives were enabled.
   wait_for(seen, 5000 * kMs,
-           [&] { return seen.state.bus_voltage_v()[0] > 0 && seen.state.bus_voltage_v()[1] > 0; });
+           [&] { return seen.state.bus_voltage_v[0] > 0 && seen.state.bus_voltage_v[1] > 0; });
   {
     std::lock_guard<std::mutex> l(seen.m);
-    check("no_request_at_start", seen.heartbeat.request() == msg::NODE_REQUEST_NONE,
-          "request " + std::to_string(seen.heartbeat.request()));
+    check("no_request_at_start", seen.heartbeat.request == data::NodeRequest::kNone,
+          "request " + std::to_string(data::to_underlying(seen.heartbeat.request)));
     check("bus_voltage_reported",
-          std::fabs(seen.state.bus_voltage_v()[0] - 44.4) < 0.05 &&
-              std::fabs(seen.state.bus_voltage_v()[1] - 44.4) < 0.05,
-          fmt("%.1f / %.1f V", seen.state.bus_voltage_v()[0], seen.state.bus_voltage_v()[1]));
+          std::fabs(seen.state.bus_voltage_v[0] - 44.4) < 0.05 &&
+              std::fabs(seen.state.bus_voltage_v[1] - 44.4) < 0.05,
+          fmt("%.1f / %.1f V", seen.state.bus_voltage_v[0], seen.state.bus_voltage_v[1]));
   }
 
   // 2. Torque commands through DDS -> node -> RPDO1 -> emulator -> TPDO2 -> wheel_state.
   //    Left forward, right backward: 0x6071 carries the mirrored sign, 0x6077 brings it back.
   const double left = 0.5, right = -0.3;
-  const auto torque = wheel_command(msg::WHEEL_MODE_TORQUE, left, right);
+  const auto torque = wheel_command(data::WheelMode::kTorque, left, right);
   std::uint64_t states_before;
   double pos_before[2];
   {
     std::lock_guard<std::mutex> l(seen.m);
     states_before = seen.states;
-    pos_before[0] = seen.state.position_rad()[0];
-    pos_before[1] = seen.state.position_rad()[1];
+    pos_before[0] = seen.state.position_rad[0];
+    pos_before[1] = seen.state.position_rad[1];
   }
   const std::int64_t tc = now_ns();
   std::int64_t first_match_ns = -1;
   std::thread watcher([&] {
     wait_for(seen, 1500 * kMs, [&] {
-      return std::fabs(seen.state.torque_nm()[0] - left) < 0.002 &&
-             std::fabs(seen.state.torque_nm()[1] - right) < 0.002;
+      return std::fabs(seen.state.torque_nm[0] - left) < 0.002 &&
+             std::fabs(seen.state.torque_nm[1] - right) < 0.002;
     });
     first_match_ns = now_ns();
   });
@@ -224,10 +226,10 @@ int run_wheels(pid_t emulator, std::int64_t command_timeout_ns, std::int64_t low
   {
     const std::int64_t end = now_ns() + 600 * kMs;
     std::int64_t next = now_ns();
-    msg::ActuatorCommand c = torque;
+    data::ActuatorCommand c = torque;
     std::uint64_t last_states = 0;
     while (now_ns() < end) {
-      c.header().stamp_ns(now_ns());
+      c.header.stamp_ns = now_ns();
       pub.publish(c);
       {
         std::lock_guard<std::mutex> l(seen.m);
@@ -235,8 +237,8 @@ int run_wheels(pid_t emulator, std::int64_t command_timeout_ns, std::int64_t low
           last_states = seen.states;
           ++samples;
           for (int i = 0; i < 2; ++i) {
-            min_t[i] = std::min(min_t[i], seen.state.torque_nm()[i]);
-            max_t[i] = std::max(max_t[i], seen.state.torque_nm()[i]);
+            min_t[i] = std::min(min_t[i], seen.state.torque_nm[i]);
+            max_t[i] = std::max(max_t[i], seen.state.torque_nm[i]);
           }
         }
       }
@@ -258,22 +260,21 @@ int run_wheels(pid_t emulator, std::int64_t command_timeout_ns, std::int64_t low
               min_t[1] > right - 0.002 && max_t[1] < right + 0.002,
           fmt("left %.3f..%.3f right %.3f..%.3f Nm", min_t[0], max_t[0], min_t[1], max_t[1]) +
               " over " + std::to_string(samples) + " samples");
-    const double dl = seen.state.position_rad()[0] - pos_before[0];
-    const double dr = seen.state.position_rad()[1] - pos_before[1];
+    const double dl = seen.state.position_rad[0] - pos_before[0];
+    const double dr = seen.state.position_rad[1] - pos_before[1];
     check("wheels_follow_emulator",
-          seen.state.velocity_rad_s()[0] > 0 && seen.state.velocity_rad_s()[1] < 0 && dl > 0 &&
-              dr < 0,
-          fmt("velocity %.2f / %.2f rad/s, moved %.2f / %.2f rad", seen.state.velocity_rad_s()[0],
-              seen.state.velocity_rad_s()[1], dl, dr));
+          seen.state.velocity_rad_s[0] > 0 && seen.state.velocity_rad_s[1] < 0 && dl > 0 && dr < 0,
+          fmt("velocity %.2f / %.2f rad/s, moved %.2f / %.2f rad", seen.state.velocity_rad_s[0],
+              seen.state.velocity_rad_s[1], dl, dr));
     // The stamp is the TPDO1 kernel receive time (CLOCK_MONOTONIC in the guest).
-    const std::int64_t age = seen.state_rx_ns - seen.state.header().stamp_ns();
+    const std::int64_t age = seen.state_rx_ns - seen.state.header.stamp_ns;
     check("state_stamped_at_receive", age >= 0 && age < 200 * kMs,
           fmt("stamp %.2f ms before delivery", age * 1e-6));
   }
 
   // 3. The peer goes silent: the node's watchdog zeroes the torque, the drives stay enabled.
   const bool zeroed = wait_for(seen, command_timeout_ns + 2000 * kMs, [&] {
-    return seen.state.torque_nm()[0] == 0.0 && seen.state.torque_nm()[1] == 0.0;
+    return seen.state.torque_nm[0] == 0.0 && seen.state.torque_nm[1] == 0.0;
   });
   const std::int64_t zero_after = now_ns() - last_cmd;
   result("watchdog_zero_ms", zero_after * 1e-6);
@@ -285,15 +286,15 @@ int run_wheels(pid_t emulator, std::int64_t command_timeout_ns, std::int64_t low
             command_timeout_ns * 1e-6));
   {
     std::lock_guard<std::mutex> l(seen.m);
-    check("watchdog_keeps_enabled", seen.state.drive_state()[0] == kDriveEnabled &&
-                                        seen.state.drive_state()[1] == kDriveEnabled);
+    check("watchdog_keeps_enabled",
+          seen.state.drive_state[0] == kDriveEnabled && seen.state.drive_state[1] == kDriveEnabled);
   }
 
   // 4. Malformed commands: non-finite torques and an unknown mode move nothing.
   std::uint32_t rejected_before;
   {
     std::lock_guard<std::mutex> l(seen.m);
-    rejected_before = seen.heartbeat.loop().rejected_inputs();
+    rejected_before = seen.heartbeat.loop.rejected_inputs;
     watched_max_torque = 0;
     watched = 0;
     seen.watch = watch_torque;
@@ -301,16 +302,17 @@ int run_wheels(pid_t emulator, std::int64_t command_timeout_ns, std::int64_t low
   int bad_sent = 0;
   const double nan = std::numeric_limits<double>::quiet_NaN();
   const double inf = std::numeric_limits<double>::infinity();
-  publish_for(pub, wheel_command(msg::WHEEL_MODE_TORQUE, nan, 2.0), kCommandPeriodNs, 300 * kMs,
+  publish_for(pub, wheel_command(data::WheelMode::kTorque, nan, 2.0), kCommandPeriodNs, 300 * kMs,
               &bad_sent);
-  publish_for(pub, wheel_command(msg::WHEEL_MODE_TORQUE, 1.0, -inf), kCommandPeriodNs, 300 * kMs,
+  publish_for(pub, wheel_command(data::WheelMode::kTorque, 1.0, -inf), kCommandPeriodNs, 300 * kMs,
               &bad_sent);
-  publish_for(pub, wheel_command(7, 1.0, 1.0), kCommandPeriodNs, 300 * kMs, &bad_sent);
+  publish_for(pub, wheel_command(static_cast<data::WheelMode>(7), 1.0, 1.0), kCommandPeriodNs,
+              300 * kMs, &bad_sent);
   std::this_thread::sleep_for(std::chrono::milliseconds(400));  // a heartbeat (10 Hz) after them
   {
     std::lock_guard<std::mutex> l(seen.m);
     seen.watch = nullptr;
-    const std::uint32_t rejected = seen.heartbeat.loop().rejected_inputs() - rejected_before;
+    const std::uint32_t rejected = seen.heartbeat.loop.rejected_inputs - rejected_before;
     result("malformed_sent", bad_sent);
     result("malformed_rejected", rejected);
     check("malformed_moves_nothing", watched > 10 && watched_max_torque == 0.0,
@@ -321,19 +323,19 @@ int run_wheels(pid_t emulator, std::int64_t command_timeout_ns, std::int64_t low
           rejected >= static_cast<std::uint32_t>(bad_sent) * 9 / 10 &&
               rejected <= static_cast<std::uint32_t>(bad_sent),
           std::to_string(rejected) + " of " + std::to_string(bad_sent));
-    check("malformed_keeps_enabled", seen.state.drive_state()[0] == kDriveEnabled &&
-                                         seen.state.drive_state()[1] == kDriveEnabled);
+    check("malformed_keeps_enabled",
+          seen.state.drive_state[0] == kDriveEnabled && seen.state.drive_state[1] == kDriveEnabled);
   }
 
   // 5. Low battery: the right drive reports 38.0 V -> the heartbeat carries a sit-down request.
   kill(emulator, SIGUSR1);
   const std::int64_t tl = now_ns();
   const bool low_seen = wait_for(
-      seen, 3000 * kMs, [&] { return std::fabs(seen.state.bus_voltage_v()[1] - 38.0) < 0.05; });
+      seen, 3000 * kMs, [&] { return std::fabs(seen.state.bus_voltage_v[1] - 38.0) < 0.05; });
   const std::int64_t low_reported = now_ns();
-  check("low_voltage_in_wheel_state", low_seen, fmt("%.1f V", seen.state.bus_voltage_v()[1]));
+  check("low_voltage_in_wheel_state", low_seen, fmt("%.1f V", seen.state.bus_voltage_v[1]));
   const bool requested = wait_for(seen, low_time_ns + 15000 * kMs, [&] {
-    return seen.heartbeat.request() == msg::NODE_REQUEST_SIT_DOWN;
+    return seen.heartbeat.request == data::NodeRequest::kSitDown;
   });
   // From the signal: the first low reading follows it, so the request cannot come sooner than
   // low_voltage_time after it.
@@ -342,7 +344,7 @@ int run_wheels(pid_t emulator, std::int64_t command_timeout_ns, std::int64_t low
   result("low_voltage_seen_after_s", (low_reported - tl) * 1e-9);
   {
     std::lock_guard<std::mutex> l(seen.m);
-    const std::string reason = seen.heartbeat.request_reason().to_string();
+    const std::string reason = seen.heartbeat.request_reason.c_str();
     const std::string head = "wheel supply 38.0 V below 39.6 V for ";
     check("sit_down_requested", requested && req_after >= low_time_ns,
           fmt("%.2f s after the supply dropped (low_voltage_time %.1f s)", req_after * 1e-9,
@@ -351,22 +353,21 @@ int run_wheels(pid_t emulator, std::int64_t command_timeout_ns, std::int64_t low
           reason.compare(0, head.size(), head) == 0 && reason.size() >= 7 &&
               reason.compare(reason.size() - 7, 7, "(right)") == 0,
           "'" + reason + "'");
-    check("sit_down_keeps_enabled", seen.state.drive_state()[0] == kDriveEnabled &&
-                                        seen.state.drive_state()[1] == kDriveEnabled);
+    check("sit_down_keeps_enabled",
+          seen.state.drive_state[0] == kDriveEnabled && seen.state.drive_state[1] == kDriveEnabled);
   }
   // Charged pack: both at 46.0 V for the clear time withdraws the request.
   kill(emulator, SIGUSR2);
   const std::int64_t tr = now_ns();
   const bool withdrawn = wait_for(seen, clear_time_ns + 15000 * kMs, [&] {
-    return seen.heartbeat.request() == msg::NODE_REQUEST_NONE;
+    return seen.heartbeat.request == data::NodeRequest::kNone;
   });
   const std::int64_t wd_after = now_ns() - tr;
   result("request_withdrawn_after_s", wd_after * 1e-9);
   {
     std::lock_guard<std::mutex> l(seen.m);
     check("sit_down_withdrawn",
-          withdrawn && wd_after >= clear_time_ns &&
-              seen.heartbeat.request_reason().to_string().empty(),
+          withdrawn && wd_after >= clear_time_ns && seen.heartbeat.request_reason.view().empty(),
           fmt("%.2f s after the recovery (clear time %.1f s)", wd_after * 1e-9,
               clear_time_ns * 1e-9));
   }
@@ -375,14 +376,14 @@ int run_wheels(pid_t emulator, std::int64_t command_timeout_ns, std::int64_t low
   return failures == 0 ? 0 : 1;
 }
 
-msg::ActuatorCommand hip_command(std::uint8_t mode, std::array<double, 2> position,
-                                 std::array<double, 2> kp, std::array<double, 2> kd) {
-  msg::ActuatorCommand c;
-  c.targets().wheel_mode(msg::WHEEL_MODE_DISABLED);
-  c.targets().hip_mode({mode, mode});
-  c.targets().hip_position_rad(position);
-  c.targets().hip_kp_nm_rad(kp);
-  c.targets().hip_kd_nm_s_rad(kd);
+data::ActuatorCommand hip_command(data::HipMode mode, std::array<double, 2> position,
+                                  std::array<double, 2> kp, std::array<double, 2> kd) {
+  data::ActuatorCommand c;
+  c.targets.wheel_mode = data::WheelMode::kDisabled;
+  c.targets.hip_mode = {mode, mode};
+  c.targets.hip_position_rad = position;
+  c.targets.hip_kp_nm_rad = kp;
+  c.targets.hip_kd_nm_s_rad = kd;
   return c;
 }
 
@@ -390,13 +391,13 @@ msg::ActuatorCommand hip_command(std::uint8_t mode, std::array<double, 2> positi
 // impedance targets through DDS, the watchdog's damping, malformed commands, low battery.
 int run_hips(pid_t emulator, std::int64_t command_timeout_ns, std::int64_t low_time_ns,
              std::int64_t clear_time_ns) {
-  Seen<msg::HipState> seen;  // before the participant, as in run_wheels
+  Seen<data::HipState> seen;  // before the participant, as in run_wheels
   std::uint64_t watched = 0, not_damping = 0;
   fw::Context ctx(
       fw::ContextOptions{.process_name = "can_dds_peer", .domain_id = fw::resolve_domain_id()});
   Peer peer(ctx, "can_dds_peer");
-  auto& state_sub = follow(peer, seen, "hip_state", "hip_driver");
-  auto& pub = peer.create_publisher<msg::ActuatorCommand>("actuator_command");
+  auto& state_sub = follow(peer, seen, topics::kHipState, "hip_driver");
+  auto& pub = peer.create_publisher(topics::kActuatorCommand);
   peer.activate();
   const std::int64_t t0 = now_ns();
   const bool matched = wait_for(seen, 30'000 * kMs, [&] {
@@ -409,25 +410,25 @@ int run_hips(pid_t emulator, std::int64_t command_timeout_ns, std::int64_t low_t
   // Zeroing against the end stops (about a second), then the targets apply: publish impedance
   // targets until both joints are there.
   const std::array<double, 2> target{0.6, 0.4};
-  const auto impedance = hip_command(msg::HIP_MODE_IMPEDANCE, target, {60.0, 60.0}, {2.0, 2.0});
+  const auto impedance = hip_command(data::HipMode::kImpedance, target, {60.0, 60.0}, {2.0, 2.0});
   bool tracking = false;
   std::int64_t last_cmd = 0;
   {
-    msg::ActuatorCommand c = impedance;
+    data::ActuatorCommand c = impedance;
     std::int64_t next = now_ns();
     const std::int64_t end = next + 20'000 * kMs;
     int settled = 0;
     while (now_ns() < end && settled < 50) {
-      c.header().stamp_ns(now_ns());
+      c.header.stamp_ns = now_ns();
       pub.publish(c);
       last_cmd = now_ns();
       {
         std::lock_guard<std::mutex> l(seen.m);
         const bool there = seen.states > 0 &&
-                           std::fabs(seen.state.position_rad()[0] - target[0]) < 0.03 &&
-                           std::fabs(seen.state.position_rad()[1] - target[1]) < 0.03 &&
-                           seen.state.mode()[0] == msg::HIP_MODE_IMPEDANCE &&
-                           seen.state.mode()[1] == msg::HIP_MODE_IMPEDANCE;
+                           std::fabs(seen.state.position_rad[0] - target[0]) < 0.03 &&
+                           std::fabs(seen.state.position_rad[1] - target[1]) < 0.03 &&
+                           seen.state.mode[0] == data::to_underlying(data::HipMode::kImpedance) &&
+                           seen.state.mode[1] == data::to_underlying(data::HipMode::kImpedance);
         settled = there ? settled + 1 : 0;  // 50 commands (250 ms) in a row at the target
       }
       next += kCommandPeriodNs;
@@ -441,17 +442,17 @@ int run_hips(pid_t emulator, std::int64_t command_timeout_ns, std::int64_t low_t
   {
     std::lock_guard<std::mutex> l(seen.m);
     check("hip_zeroed_and_tracking", tracking,
-          fmt("joints %.3f / %.3f rad (targets %.1f / %.1f)", seen.state.position_rad()[0],
-              seen.state.position_rad()[1], target[0], target[1]));
-    check("hip_enabled", seen.state.drive_state()[0] == kDriveEnabled &&
-                             seen.state.drive_state()[1] == kDriveEnabled);
+          fmt("joints %.3f / %.3f rad (targets %.1f / %.1f)", seen.state.position_rad[0],
+              seen.state.position_rad[1], target[0], target[1]));
+    check("hip_enabled",
+          seen.state.drive_state[0] == kDriveEnabled && seen.state.drive_state[1] == kDriveEnabled);
   }
   if (!tracking) return 1;
 
   // Silence: the watchdog puts both hips into damping.
   const bool damped = wait_for(seen, command_timeout_ns + 2000 * kMs, [&] {
-    return seen.state.mode()[0] == msg::HIP_MODE_DAMPING &&
-           seen.state.mode()[1] == msg::HIP_MODE_DAMPING;
+    return seen.state.mode[0] == data::to_underlying(data::HipMode::kDamping) &&
+           seen.state.mode[1] == data::to_underlying(data::HipMode::kDamping);
   });
   const std::int64_t damped_after = now_ns() - last_cmd;
   result("hip_watchdog_damping_ms", damped_after * 1e-6);
@@ -464,29 +465,30 @@ int run_hips(pid_t emulator, std::int64_t command_timeout_ns, std::int64_t low_t
   std::uint32_t rejected_before;
   {
     std::lock_guard<std::mutex> l(seen.m);
-    rejected_before = seen.heartbeat.loop().rejected_inputs();
-    seen.watch = [&](const msg::HipState& h) {
+    rejected_before = seen.heartbeat.loop.rejected_inputs;
+    seen.watch = [&](const data::HipState& h) {
       ++watched;
-      if (h.mode()[0] != msg::HIP_MODE_DAMPING || h.mode()[1] != msg::HIP_MODE_DAMPING)
+      if (h.mode[0] != data::to_underlying(data::HipMode::kDamping) ||
+          h.mode[1] != data::to_underlying(data::HipMode::kDamping))
         ++not_damping;
     };
   }
   const double nan = std::numeric_limits<double>::quiet_NaN();
   const double inf = std::numeric_limits<double>::infinity();
   int bad_sent = 0;
-  publish_for(pub, hip_command(msg::HIP_MODE_IMPEDANCE, {nan, 0.5}, {60, 60}, {2, 2}),
+  publish_for(pub, hip_command(data::HipMode::kImpedance, {nan, 0.5}, {60, 60}, {2, 2}),
               kCommandPeriodNs, 250 * kMs, &bad_sent);
-  publish_for(pub, hip_command(msg::HIP_MODE_IMPEDANCE, {1.0, 1.0}, {inf, 60}, {2, 2}),
+  publish_for(pub, hip_command(data::HipMode::kImpedance, {1.0, 1.0}, {inf, 60}, {2, 2}),
               kCommandPeriodNs, 250 * kMs, &bad_sent);
-  publish_for(pub, hip_command(msg::HIP_MODE_IMPEDANCE, {1.0, 1.0}, {60, 60}, {2, -1}),
+  publish_for(pub, hip_command(data::HipMode::kImpedance, {1.0, 1.0}, {60, 60}, {2, -1}),
               kCommandPeriodNs, 250 * kMs, &bad_sent);
-  publish_for(pub, hip_command(9, {1.0, 1.0}, {60, 60}, {2, 2}), kCommandPeriodNs, 250 * kMs,
-              &bad_sent);
+  publish_for(pub, hip_command(static_cast<data::HipMode>(9), {1.0, 1.0}, {60, 60}, {2, 2}),
+              kCommandPeriodNs, 250 * kMs, &bad_sent);
   std::this_thread::sleep_for(std::chrono::milliseconds(400));
   {
     std::lock_guard<std::mutex> l(seen.m);
     seen.watch = nullptr;
-    const std::uint32_t rejected = seen.heartbeat.loop().rejected_inputs() - rejected_before;
+    const std::uint32_t rejected = seen.heartbeat.loop.rejected_inputs - rejected_before;
     result("hip_malformed_sent", bad_sent);
     result("hip_malformed_rejected", rejected);
     check(
@@ -502,13 +504,13 @@ int run_hips(pid_t emulator, std::int64_t command_timeout_ns, std::int64_t low_t
   kill(emulator, SIGUSR1);
   const std::int64_t tl = now_ns();
   const bool requested = wait_for(seen, low_time_ns + 15000 * kMs, [&] {
-    return seen.heartbeat.request() == msg::NODE_REQUEST_SIT_DOWN;
+    return seen.heartbeat.request == data::NodeRequest::kSitDown;
   });
   const std::int64_t req_after = now_ns() - tl;
   result("hip_sit_down_request_after_s", req_after * 1e-9);
   {
     std::lock_guard<std::mutex> l(seen.m);
-    const std::string reason = seen.heartbeat.request_reason().to_string();
+    const std::string reason = seen.heartbeat.request_reason.c_str();
     const std::string head = "hip supply 37.0 V below 39.6 V for ";
     check("hip_sit_down_requested", requested && req_after >= low_time_ns,
           fmt("%.2f s after the supply dropped (low_voltage_time %.1f s)", req_after * 1e-9,
@@ -521,7 +523,7 @@ int run_hips(pid_t emulator, std::int64_t command_timeout_ns, std::int64_t low_t
   kill(emulator, SIGUSR2);
   const std::int64_t tr = now_ns();
   const bool withdrawn = wait_for(seen, clear_time_ns + 15000 * kMs, [&] {
-    return seen.heartbeat.request() == msg::NODE_REQUEST_NONE;
+    return seen.heartbeat.request == data::NodeRequest::kNone;
   });
   const std::int64_t wd_after = now_ns() - tr;
   result("hip_request_withdrawn_after_s", wd_after * 1e-9);

@@ -35,22 +35,22 @@ std::array<std::uint8_t, kImuFrameSize> encode_imu_frame(const ImuRaw& r) noexce
   return f;
 }
 
-ImuSample decode_imu(const ImuRaw& r, std::int64_t stamp_ns) noexcept {
-  ImuSample s;
-  s.stamp_ns = stamp_ns;
+data::Imu decode_imu(const ImuRaw& r, std::int64_t stamp_ns) noexcept {
+  data::Imu s;
+  s.header.stamp_ns = stamp_ns;
   for (int i = 0; i < 3; ++i) {
     s.angular_velocity_rad_s[i] = r.gyro[i] * kGyroLsbRadS;
     s.linear_acceleration_m_s2[i] = r.accel[i] * kAccelLsbMs2;
   }
   s.temperature_c = 25.0 + r.temperature * kTempLsbC;
   s.sample_counter = r.counter;
-  if (r.flags & 1) s.status |= kImuGyroSaturated;
-  if (r.flags & 2) s.status |= kImuAccelSaturated;
-  if (r.flags & 4) s.status |= kImuSelfTestFailed;
+  if (r.flags & 1) s.status |= data::ImuStatus::kGyroSaturated;
+  if (r.flags & 2) s.status |= data::ImuStatus::kAccelSaturated;
+  if (r.flags & 4) s.status |= data::ImuStatus::kSelfTestFailed;
   // Saturated raw values mean the same, whatever the bridge says.
   for (int i = 0; i < 3; ++i) {
-    if (r.gyro[i] == 32767 || r.gyro[i] == -32768) s.status |= kImuGyroSaturated;
-    if (r.accel[i] == 32767 || r.accel[i] == -32768) s.status |= kImuAccelSaturated;
+    if (r.gyro[i] == 32767 || r.gyro[i] == -32768) s.status |= data::ImuStatus::kGyroSaturated;
+    if (r.accel[i] == 32767 || r.accel[i] == -32768) s.status |= data::ImuStatus::kAccelSaturated;
   }
   return s;
 }
@@ -61,7 +61,7 @@ void ImuParser::feed(const std::uint8_t* data, std::size_t n, std::int64_t stamp
   stamp_ns_ = stamp_ns;
 }
 
-bool ImuParser::next(ImuSample& out) noexcept {
+bool ImuParser::next(data::Imu& out) noexcept {
   for (;;) {
     const std::uint8_t* p = buf_.data();
     const std::size_t n = buf_.size();
@@ -107,7 +107,7 @@ bool ImuParser::next(ImuSample& out) noexcept {
       } else {
         counters_.dropped_samples += gap;
       }
-      out.status |= kImuSampleMissed;
+      out.status |= data::ImuStatus::kSampleMissed;
     }
     have_counter_ = true;
     last_counter_ = r.counter;

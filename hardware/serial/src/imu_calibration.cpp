@@ -24,8 +24,9 @@ void ImuCalibrator::reset() noexcept {
   sum_g_ = sum_g2_ = sum_a_ = {};
 }
 
-bool ImuCalibrator::add(const ImuSample& s) noexcept {
-  if (s.status & (kImuGyroSaturated | kImuAccelSaturated | kImuSelfTestFailed)) {
+bool ImuCalibrator::add(const data::Imu& s) noexcept {
+  if (s.status & (data::ImuStatus::kGyroSaturated | data::ImuStatus::kAccelSaturated |
+                  data::ImuStatus::kSelfTestFailed)) {
     ++rejected_;
     reason_ = "sensor saturated or failed";
     reset();
@@ -77,9 +78,9 @@ bool ImuCalibrator::add(const ImuSample& s) noexcept {
   return true;
 }
 
-void apply_calibration(const ImuCalibration& cal, ImuSample& s) noexcept {
+void apply_calibration(const ImuCalibration& cal, data::Imu& s) noexcept {
   if (!cal.valid) {
-    s.status |= kImuNotCalibrated;
+    s.status |= data::ImuStatus::kNotCalibrated;
     return;
   }
   V3 g = s.angular_velocity_rad_s;

@@ -36,7 +36,7 @@ void MultiflexParser::feed(const std::uint8_t* data, std::size_t n,
   stamp_ns_ = stamp_ns;
 }
 
-bool MultiflexParser::next(TofSample& out) noexcept {
+bool MultiflexParser::next(data::Tof& out) noexcept {
   for (;;) {
     const std::uint8_t* p = buf_.data();
     const std::size_t n = buf_.size();
@@ -58,8 +58,8 @@ bool MultiflexParser::next(TofSample& out) noexcept {
     raw_mask_ = p[18];
     buf_.consume(kMultiflexFrameSize);
     ++counters_.frames;
-    out = TofSample{};
-    out.stamp_ns = stamp_ns_;
+    out = data::Tof{};
+    out.header.stamp_ns = stamp_ns_;
     out.num_sensors = 2;
     for (int k = 0; k < 2; ++k) {
       const int ch = c_.channel[k];

@@ -24,6 +24,7 @@
 namespace {
 
 using namespace ascento::hardware::serial;
+namespace data = ascento::data;
 using Bytes = std::vector<std::uint8_t>;
 
 const std::uint8_t kCheck[] = {'1', '2', '3', '4', '5', '6', '7', '8', '9'};
@@ -63,10 +64,10 @@ TEST(ImuBridge, FrameLayoutAndUnits) {
   EXPECT_EQ(f[26], crc >> 8);
   ImuParser p;
   p.feed(f.data(), f.size(), 777);
-  ImuSample s;
+  data::Imu s;
   ASSERT_TRUE(p.next(s));
   EXPECT_EQ(s.sample_counter, 0x01020304u);
-  EXPECT_EQ(s.stamp_ns, 777);
+  EXPECT_EQ(s.header.stamp_ns, 777);
   EXPECT_NEAR(s.angular_velocity_rad_s[0], M_PI / 180.0, 1e-12);
   EXPECT_NEAR(s.angular_velocity_rad_s[1], -2 * M_PI / 180.0, 1e-12);
   EXPECT_NEAR(s.linear_acceleration_m_s2[2], 9.80665, 1e-9);
@@ -116,10 +117,10 @@ TEST(ImuBridge, ResynchronisesAndCounts) {
   const Bytes b = damaged_stream(200, &valid, &corrupt);
   // Fed in odd-sized pieces, as reads return them.
   ImuParser p;
-  std::vector<ImuSample> got;
+  std::vector<data::Imu> got;
   for (std::size_t i = 0; i < b.size(); i += 7) {
     p.feed(b.data() + i, std::min<std::size_t>(7, b.size() - i), static_cast<std::int64_t>(i));
-    ImuSample s;
+    data::Imu s;
     while (p.next(s)) got.push_back(s);
   }
   ASSERT_EQ(static_cast<int>(got.size()), valid);
@@ -133,7 +134,7 @@ TEST(ImuBridge, ResynchronisesAndCounts) {
     EXPECT_NE(s.sample_counter % 10, 5u);
     EXPECT_NE(s.sample_counter % 10, 7u);
     EXPECT_NEAR(s.angular_velocity_rad_s[0], M_PI / 180.0, 1e-12);  // nothing corrupt got through
-    if (s.status & kImuSampleMissed) ++flagged;
+    if (s.status & data::ImuStatus::kSampleMissed) ++flagged;
   }
   EXPECT_EQ(flagged, 40);  // the sample after each gap carries the flag
 }
@@ -144,12 +145,12 @@ TEST(ImuBridge, BridgeRestartIsNotCountedAsLoss) {
   append(b, encode_imu_frame(raw_sample(5000)));
   append(b, encode_imu_frame(raw_sample(0)));
   p.feed(b.data(), b.size(), 0);
-  ImuSample s;
+  data::Imu s;
   ASSERT_TRUE(p.next(s));
   ASSERT_TRUE(p.next(s));
   EXPECT_EQ(p.counters().dropped_samples, 0u);
   EXPECT_EQ(p.counters().bridge_restarts, 1u);
-  EXPECT_TRUE(s.status & kImuSampleMissed);
+  EXPECT_TRUE(s.status & data::ImuStatus::kSampleMissed);
 }
 
 TEST(ImuBridge, SaturationIsFlagged) {
@@ -158,10 +159,10 @@ TEST(ImuBridge, SaturationIsFlagged) {
   ImuParser p;
   const auto f = encode_imu_frame(r);
   p.feed(f.data(), f.size(), 0);
-  ImuSample s;
+  data::Imu s;
   ASSERT_TRUE(p.next(s));
-  EXPECT_TRUE(s.status & kImuGyroSaturated);
-  EXPECT_FALSE(s.status & kImuAccelSaturated);
+  EXPECT_TRUE(s.status & data::ImuStatus::kGyroSaturated);
+  EXPECT_FALSE(s.status & data::ImuStatus::kAccelSaturated);
 }
 
 using V3 = std::array<double, 3>;
@@ -185,7 +186,7 @@ TEST(ImuCalibration, FindsBiasAndMountingTilt) {
   std::mt19937 rng(3);
   std::normal_distribution<double> noise(0.0, 0.002);
   auto sample = [&](double wobble) {
-    ImuSample s;
+    data::Imu s;
     for (int i = 0; i < 3; ++i) {
       s.angular_velocity_rad_s[i] = bias[i] + noise(rng) + wobble;
       s.linear_acceleration_m_s2[i] = f_imu[i] + 10 * noise(rng);
@@ -203,7 +204,7 @@ TEST(ImuCalibration, FindsBiasAndMountingTilt) {
   const auto& c = cal.calibration();
   for (int i = 0; i < 3; ++i) EXPECT_NEAR(c.gyro_bias_rad_s[i], bias[i], 3e-4);
   // Corrected gravity is the body-frame gravity of the reference pose.
-  ImuSample s;
+  data::Imu s;
   s.linear_acceleration_m_s2 = f_imu;
   s.angular_velocity_rad_s = bias;
   apply_calibration(c, s);
@@ -215,9 +216,9 @@ TEST(ImuCalibration, FindsBiasAndMountingTilt) {
   apply_calibration(c, s);
   EXPECT_NEAR(s.angular_velocity_rad_s[1], 1.0, 1e-3);
   EXPECT_NEAR(s.angular_velocity_rad_s[0], 0.0, 5e-3);
-  ImuSample u;
+  data::Imu u;
   apply_calibration(ImuCalibration{}, u);
-  EXPECT_TRUE(u.status & kImuNotCalibrated);
+  EXPECT_TRUE(u.status & data::ImuStatus::kNotCalibrated);
 }
 
 TEST(ImuDriver, CalibratesAtStartThenCorrects) {
@@ -232,9 +233,9 @@ TEST(ImuDriver, CalibratesAtStartThenCorrects) {
     r.counter = i;
     const auto f = encode_imu_frame(r);
     drv.feed(f.data(), f.size(), 1000 + i);
-    ImuSample s;
+    data::Imu s;
     while (drv.next(s)) {
-      if (s.status & kImuNotCalibrated) {
+      if (s.status & data::ImuStatus::kNotCalibrated) {
         ++uncalibrated;
       } else {
         ++calibrated;
@@ -332,7 +333,7 @@ TEST(SerialPort, ImuStreamThroughAPty) {
   bool ordered = true;
   stream(pty, port, b, [&](const std::uint8_t* d, std::size_t n) {
     p.feed(d, n, 0);
-    ImuSample s;
+    data::Imu s;
     while (p.next(s)) {
       if (got > 0 && s.sample_counter <= last) ordered = false;
       last = s.sample_counter;
@@ -371,7 +372,7 @@ TEST(Multiflex, TwoSensorsMappedAndValidated) {
   mm[5] = 3000;  // beyond 2 m: not valid
   auto f = encode_multiflex_frame(mm, 0x24);
   p.feed(f.data(), f.size(), 5);
-  TofSample s;
+  data::Tof s;
   ASSERT_TRUE(p.next(s));
   EXPECT_FLOAT_EQ(s.distance_m[0], 0.85f);
   EXPECT_EQ(s.valid_mask, 0x01);
@@ -418,7 +419,7 @@ TEST(Multiflex, StreamWithDamageThroughAPty) {
   bool consistent = true;
   stream(pty, port, b, [&](const std::uint8_t* d, std::size_t n) {
     p.feed(d, n, 0);
-    TofSample s;
+    data::Tof s;
     while (p.next(s)) {
       ++got;
       // Each valid frame satisfies mm[0] + mm[1] == 2000: nothing corrupt got through.

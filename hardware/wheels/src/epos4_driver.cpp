@@ -9,7 +9,8 @@ namespace ascento::hardware::wheels {
 
 using namespace canopen;
 
-DriveState drive_state_of(Cia402State s) noexcept {
+data::DriveState drive_state_of(Cia402State s) noexcept {
+  using data::DriveState;
   switch (s) {
     case Cia402State::kNotReadyToSwitchOn:
     case Cia402State::kSwitchOnDisabled:
@@ -177,19 +178,19 @@ void Epos4Driver::start(std::int64_t now_ns) noexcept {
   preop_sent_ = false;
   quick_stop_ = false;
   error_[0] = '\0';
-  state_ = WheelStateSample{};
+  state_ = data::WheelState{};
 }
 
-bool Epos4Driver::set_command(const WheelCommand& cmd, std::int64_t now_ns) noexcept {
-  bool ok = cmd.mode <= static_cast<std::uint8_t>(WheelMode::kDamping);
-  for (double t : cmd.torque_nm) ok = ok && std::isfinite(t);
-  ok = ok && std::isfinite(cmd.damping_nm_s_rad) && cmd.damping_nm_s_rad >= 0.0;
+bool Epos4Driver::set_command(const data::ActuatorTargets& cmd, std::int64_t now_ns) noexcept {
+  bool ok = data::is_known(cmd.wheel_mode);
+  for (double t : cmd.wheel_torque_nm) ok = ok && std::isfinite(t);
+  ok = ok && std::isfinite(cmd.wheel_damping_nm_s_rad) && cmd.wheel_damping_nm_s_rad >= 0.0;
   if (!ok) {
     ++counters_.commands_rejected;
     return false;
   }
-  if (cmd.mode == static_cast<std::uint8_t>(WheelMode::kTorque)) {
-    for (double t : cmd.torque_nm) {
+  if (cmd.wheel_mode == data::WheelMode::kTorque) {
+    for (double t : cmd.wheel_torque_nm) {
       if (std::fabs(t) > config_.max_torque_nm) ++counters_.torque_clamped;
     }
   }
@@ -238,7 +239,7 @@ void Epos4Driver::on_frame(const can::StampedFrame& sf) noexcept {
         if (nmt_started_) {
           fail(Phase::kFault, "node %u rebooted (boot-up message)", static_cast<unsigned>(n));
           needs_bring_up_ = true;  // its configuration is gone: fault_reset() redoes the bring-up
-          state_.drive_state[i] = static_cast<std::uint8_t>(DriveState::kOffline);
+          state_.drive_state[i] = data::DriveState::kOffline;
         } else if (m.step > 0 && (phase_ == Phase::kIdentifying || phase_ == Phase::kConfiguring)) {
           start(sf.stamp_ns);
         }
@@ -263,7 +264,7 @@ void Epos4Driver::on_frame(const can::StampedFrame& sf) noexcept {
       state_.position_rad[i] =
           dir * static_cast<double>(m.unwrapped_pos) / config_.increments_per_rev * 2.0 * M_PI;
       state_.velocity_rad_s[i] = dir * vel * config_.velocity_unit_rad_s;
-      state_.stamp_ns = sf.stamp_ns;
+      state_.header.stamp_ns = sf.stamp_ns;
       m.last_pdo_ns = sf.stamp_ns;
       m.pdo_seen = true;
     } else if (f.id == kTpdo2Base + n && f.len >= 4) {
@@ -272,7 +273,7 @@ void Epos4Driver::on_frame(const can::StampedFrame& sf) noexcept {
       m.cia = decode_statusword(m.statusword);
       state_.torque_nm[i] = config_.direction[i] * permille * m.rated_torque_nm / 1000.0;
       state_.statusword[i] = m.statusword;
-      state_.drive_state[i] = static_cast<std::uint8_t>(drive_state_of(m.cia));
+      state_.drive_state[i] = drive_state_of(m.cia);
     } else if (f.id == kTpdo3Base + n && f.len >= 4) {
       const double v = 0.1 * static_cast<std::uint16_t>(f.data[0] | (f.data[1] << 8));
       state_.bus_voltage_v[i] = v;
@@ -363,7 +364,7 @@ void Epos4Driver::check_liveness(std::int64_t now_ns) noexcept {
            static_cast<long long>((now_ns - m.last_pdo_ns) / 1'000'000));
       offline = true;
     }
-    if (offline) state_.drive_state[i] = static_cast<std::uint8_t>(DriveState::kOffline);
+    if (offline) state_.drive_state[i] = data::DriveState::kOffline;
     if (m.cia == Cia402State::kFault || m.cia == Cia402State::kFaultReactionActive) {
       if (phase_ == Phase::kOperational) {
         fail(Phase::kFault, "node %u: drive fault, error code 0x%04X", n, state_.error_code[i]);
@@ -413,14 +414,14 @@ void Epos4Driver::emit_cyclic(std::int64_t now_ns, can::OutQueue& out) noexcept 
         cw = controlword_towards_enabled(m.cia);
       }
       if (phase_ == Phase::kOperational && fresh && !quick_stop_) {
-        switch (static_cast<WheelMode>(command_.mode)) {
-          case WheelMode::kTorque:
-            torque = command_.torque_nm[i];
+        switch (command_.wheel_mode) {
+          case data::WheelMode::kTorque:
+            torque = command_.wheel_torque_nm[i];
             break;
-          case WheelMode::kDamping:
-            torque = -command_.damping_nm_s_rad * state_.velocity_rad_s[i];
+          case data::WheelMode::kDamping:
+            torque = -command_.wheel_damping_nm_s_rad * state_.velocity_rad_s[i];
             break;
-          case WheelMode::kDisabled:
+          case data::WheelMode::kDisabled:
             torque = 0.0;
             break;
         }

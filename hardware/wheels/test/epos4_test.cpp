@@ -16,6 +16,7 @@
 namespace {
 
 using namespace ascento::hardware;
+namespace data = ascento::data;
 using can::Frame;
 using can::make_frame;
 using wheels::Epos4Driver;
@@ -98,7 +99,7 @@ struct Rig {
   Epos4Driver drv;
   std::int64_t t = 0;
   bool command = false;
-  wheels::WheelCommand cmd;
+  data::ActuatorTargets cmd;
 };
 
 TEST(Canopen, FramesMatchTheSpecification) {
@@ -248,16 +249,16 @@ TEST(Epos4Driver, BringUpFramesArePinnedByteForByte) {
   EXPECT_EQ(rig.drv.rated_torque_nm(0), 1.0);
   EXPECT_EQ(rig.emu[0].mode_of_operation(), 10);
   EXPECT_EQ(rig.emu[1].cia_state(), canopen::Cia402State::kOperationEnabled);
-  EXPECT_EQ(rig.drv.state().drive_state[0], 3);
-  EXPECT_EQ(rig.drv.state().drive_state[1], 3);
+  EXPECT_EQ(rig.drv.state().drive_state[0], data::DriveState::kEnabled);
+  EXPECT_EQ(rig.drv.state().drive_state[1], data::DriveState::kEnabled);
 }
 
 TEST(Epos4Driver, TorqueCommandsReachTheDrivesScaledAndSigned) {
   Rig rig;
   ASSERT_TRUE(rig.run_until(Phase::kOperational)) << rig.drv.error();
   rig.command = true;
-  rig.cmd.mode = 1;
-  rig.cmd.torque_nm = {0.5, 0.25};
+  rig.cmd.wheel_mode = data::WheelMode::kTorque;
+  rig.cmd.wheel_torque_nm = {0.5, 0.25};
   for (int i = 0; i < 200; ++i) rig.cycle();
   // Rated torque 1 Nm: 0.5 Nm is 500 per mille; the right motor is mounted mirrored.
   EXPECT_EQ(rig.emu[0].target_torque_permille(), 500);
@@ -273,7 +274,7 @@ TEST(Epos4Driver, TorqueCommandsReachTheDrivesScaledAndSigned) {
   EXPECT_GT(s.position_rad[1], 0.0);
   EXPECT_NEAR(s.bus_voltage_v[0], 44.4, 1e-9);
   // Clamp at max torque: 10 Nm asked, 3.5 Nm sent.
-  rig.cmd.torque_nm = {10.0, -10.0};
+  rig.cmd.wheel_torque_nm = {10.0, -10.0};
   rig.cycle();
   rig.cycle();
   EXPECT_EQ(rig.emu[0].target_torque_permille(), 3500);
@@ -285,11 +286,11 @@ TEST(Epos4Driver, DampingModeOpposesWheelVelocity) {
   Rig rig;
   ASSERT_TRUE(rig.run_until(Phase::kOperational));
   rig.command = true;
-  rig.cmd.mode = 1;
-  rig.cmd.torque_nm = {0.5, 0.5};
+  rig.cmd.wheel_mode = data::WheelMode::kTorque;
+  rig.cmd.wheel_torque_nm = {0.5, 0.5};
   for (int i = 0; i < 100; ++i) rig.cycle();
-  rig.cmd.mode = 2;
-  rig.cmd.damping_nm_s_rad = 0.05;
+  rig.cmd.wheel_mode = data::WheelMode::kDamping;
+  rig.cmd.wheel_damping_nm_s_rad = 0.05;
   rig.cycle();
   rig.cycle();
   const double v = rig.drv.state().velocity_rad_s[0];
@@ -329,8 +330,8 @@ TEST(Epos4Driver, WatchdogZeroesTorqueWhenCommandsStop) {
   Rig rig;
   ASSERT_TRUE(rig.run_until(Phase::kOperational));
   rig.command = true;
-  rig.cmd.mode = 1;
-  rig.cmd.torque_nm = {1.0, 1.0};
+  rig.cmd.wheel_mode = data::WheelMode::kTorque;
+  rig.cmd.wheel_torque_nm = {1.0, 1.0};
   for (int i = 0; i < 10; ++i) rig.cycle();
   EXPECT_FALSE(rig.drv.watchdog_active());
   EXPECT_EQ(rig.emu[0].target_torque_permille(), 1000);
@@ -352,21 +353,21 @@ TEST(Epos4Driver, WatchdogZeroesTorqueWhenCommandsStop) {
 TEST(Epos4Driver, MalformedCommandsAreRejected) {
   Rig rig;
   ASSERT_TRUE(rig.run_until(Phase::kOperational));
-  wheels::WheelCommand good;
-  good.mode = 1;
-  good.torque_nm = {0.3, 0.3};
+  data::ActuatorTargets good;
+  good.wheel_mode = data::WheelMode::kTorque;
+  good.wheel_torque_nm = {0.3, 0.3};
   ASSERT_TRUE(rig.drv.set_command(good, rig.t));
   for (int i = 0; i < 3; ++i) rig.cycle();
   EXPECT_EQ(rig.emu[0].target_torque_permille(), 300);
   auto nan = good;
-  nan.torque_nm[1] = std::nan("");
+  nan.wheel_torque_nm[1] = std::nan("");
   auto inf = good;
-  inf.torque_nm[0] = INFINITY;
+  inf.wheel_torque_nm[0] = INFINITY;
   auto mode = good;
-  mode.mode = 9;
+  mode.wheel_mode = static_cast<data::WheelMode>(9);
   auto damping = good;
-  damping.mode = 2;
-  damping.damping_nm_s_rad = -1.0;
+  damping.wheel_mode = data::WheelMode::kDamping;
+  damping.wheel_damping_nm_s_rad = -1.0;
   for (const auto& bad : {nan, inf, mode, damping}) {
     EXPECT_FALSE(rig.drv.set_command(bad, rig.t));
     rig.cycle();
@@ -380,13 +381,13 @@ TEST(Epos4Driver, HeartbeatLossFaultsAndZeroesTorque) {
   Rig rig;
   ASSERT_TRUE(rig.run_until(Phase::kOperational));
   rig.command = true;
-  rig.cmd.mode = 1;
-  rig.cmd.torque_nm = {1.0, 1.0};
+  rig.cmd.wheel_mode = data::WheelMode::kTorque;
+  rig.cmd.wheel_torque_nm = {1.0, 1.0};
   for (int i = 0; i < 5; ++i) rig.cycle();
   rig.emu[1].set_silent(true);  // node 2 dies
   ASSERT_TRUE(rig.run_until(Phase::kFault, 400));
   EXPECT_NE(std::string(rig.drv.error()).find("node 2"), std::string::npos) << rig.drv.error();
-  EXPECT_EQ(rig.drv.state().drive_state[1], 6);  // offline
+  EXPECT_EQ(rig.drv.state().drive_state[1], data::DriveState::kOffline);
   rig.cycle();
   rig.cycle();
   EXPECT_EQ(rig.emu[0].target_torque_permille(), 0);  // the healthy wheel gets zero torque too
@@ -400,7 +401,7 @@ TEST(Epos4Driver, DriveFaultThenFaultResetRecovers) {
   can::send_all(rig.dev, q);
   ASSERT_TRUE(rig.run_until(Phase::kFault, 10));
   EXPECT_EQ(rig.drv.state().error_code[0], 0x3210);
-  EXPECT_EQ(rig.drv.state().drive_state[0], 5);
+  EXPECT_EQ(rig.drv.state().drive_state[0], data::DriveState::kFault);
   EXPECT_GE(rig.drv.counters().emergencies, 1u);
   rig.bus.clear_log();
   rig.drv.fault_reset(rig.t);
@@ -516,8 +517,8 @@ TEST(Epos4Driver, BusLoadAtOneKilohertzIsWithinBudget) {
   Rig rig;
   ASSERT_TRUE(rig.run_until(Phase::kOperational));
   rig.command = true;
-  rig.cmd.mode = 1;
-  rig.cmd.torque_nm = {0.1, 0.1};
+  rig.cmd.wheel_mode = data::WheelMode::kTorque;
+  rig.cmd.wheel_torque_nm = {0.1, 0.1};
   for (int i = 0; i < 100; ++i) rig.cycle();
   rig.bus.clear_log();
   for (int i = 0; i < 1000; ++i) rig.cycle();  // one second at 1 kHz

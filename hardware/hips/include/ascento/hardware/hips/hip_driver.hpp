@@ -20,6 +20,8 @@
 #include <cstdint>
 #include <string>
 
+#include "ascento/data/actuator.hpp"
+#include "ascento/data/sensors.hpp"
 #include "ascento/hardware/can/frame.hpp"
 #include "ascento/hardware/hips/hip_protocol.hpp"
 #include "ascento/hardware/supply_monitor.hpp"
@@ -62,28 +64,6 @@ struct HipConfig {
 HipConfig load_hip_config(const params::Node& node);  // throws params::ConfigError
 void validate(const HipConfig& c);                    // throws std::invalid_argument
 
-// Mirrors the hip fields of actuator.idl ActuatorTargets, joint convention.
-struct HipCommand {
-  std::array<std::uint8_t, 2> mode{};  // HipMode values
-  std::array<double, 2> position_rad{};
-  std::array<double, 2> velocity_rad_s{};
-  std::array<double, 2> torque_ff_nm{};
-  std::array<double, 2> kp_nm_rad{};
-  std::array<double, 2> kd_nm_s_rad{};
-};
-
-// Mirrors sensors.idl HipState.
-struct HipStateSample {
-  std::int64_t stamp_ns = 0;
-  std::array<double, 2> position_rad{};
-  std::array<double, 2> velocity_rad_s{};
-  std::array<double, 2> torque_nm{};
-  std::array<double, 2> temperature_c{};
-  std::array<std::uint16_t, 2> error_code{};
-  std::array<std::uint8_t, 2> mode{};
-  std::array<std::uint8_t, 2> drive_state{};  // DRIVE_STATE_* values
-};
-
 enum class HipPhase : std::uint8_t {
   kIdle,
   kIdentifying,
@@ -106,14 +86,19 @@ class HipDriver {
 
   void start(std::int64_t now_ns) noexcept;
   void on_frame(const can::StampedFrame& f) noexcept;
-  bool set_command(const HipCommand& cmd, std::int64_t now_ns) noexcept;
+  // Offers the hip fields of `cmd` (hip_mode, hip_position_rad, ... [left, right], joint
+  // convention); the wheel fields are ignored. False (nothing changes) for an unknown mode, a
+  // non-finite value or a negative gain; accepted values are clamped to the configured limits.
+  bool set_command(const data::ActuatorTargets& cmd, std::int64_t now_ns) noexcept;
   void step(std::int64_t now_ns, can::OutQueue& out) noexcept;
   // From kFault: enable again; keeps the zero unless an actuator reset (then zeroes it again).
   void fault_reset(std::int64_t now_ns) noexcept;
   void shutdown(can::OutQueue& out) noexcept;  // damping setpoint, then disable
 
   HipPhase phase() const noexcept { return phase_; }
-  const HipStateSample& state() const noexcept { return state_; }
+  // The latest state; header.stamp_ns is the receive stamp of the latest feedback frame (the
+  // node fills the header's seq and source), mode the data::HipMode each actuator runs.
+  const data::HipState& state() const noexcept { return state_; }
   bool zeroed() const noexcept { return zeroed_[0] && zeroed_[1]; }
   double zero_offset_rad(int i) const noexcept { return offset_[i]; }
   // Low battery (supply_monitor.hpp): held until the supply recovered.
@@ -128,7 +113,7 @@ class HipDriver {
 
  private:
   void fail(HipPhase p, const char* fmt, ...) noexcept;
-  void emit(int i, HipMode mode, double pos, double vel, double tau, double kp, double kd,
+  void emit(int i, data::HipMode mode, double pos, double vel, double tau, double kp, double kd,
             can::OutQueue& out) noexcept;
   void zeroing_step(int i, std::int64_t now_ns, can::OutQueue& out) noexcept;
 
@@ -150,14 +135,14 @@ class HipDriver {
   int cycles_since_gains_ = 0;
   std::int64_t identify_sent_ns_ = -1;
   std::int64_t enable_sent_ns_ = 0;
-  HipCommand cmd_{};
+  data::ActuatorTargets cmd_{};
   std::int64_t cmd_ns_ = 0;
   bool cmd_seen_ = false;
   bool watchdog_active_ = true;
   SupplyMonitor supply_;
   bool enabled_sent_ = false;
   HipCounters counters_;
-  HipStateSample state_{};
+  data::HipState state_{};
   char error_[160] = "";
 };
 

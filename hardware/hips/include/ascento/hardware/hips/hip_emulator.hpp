@@ -36,7 +36,7 @@ class HipEmulator {
   double position_raw() const noexcept { return q_; }
   double velocity_raw() const noexcept { return v_; }
   double torque_nm() const noexcept { return tau_; }
-  HipMode mode() const noexcept { return mode_; }
+  data::HipMode mode() const noexcept { return mode_; }
   ActuatorState state() const noexcept { return state_; }
   const HipGains& gains() const noexcept { return gains_; }
   std::uint64_t setpoints() const noexcept { return setpoints_; }
@@ -47,7 +47,7 @@ class HipEmulator {
   double q_, v_ = 0.0, tau_ = 0.0;
   HipSetpoint sp_{};
   HipGains gains_{};
-  HipMode mode_ = HipMode::kDisabled;
+  data::HipMode mode_ = data::HipMode::kDisabled;
   ActuatorState state_ = ActuatorState::kDisabled;
   std::uint16_t error_ = 0;
   bool silent_ = false;

@@ -9,24 +9,16 @@
 
 #include <cstdint>
 
+#include "ascento/data/actuator.hpp"
 #include "ascento/hardware/can/frame.hpp"
 
 namespace ascento::hardware::hips {
-
-// actuator.idl HIP_MODE_*.
-enum class HipMode : std::uint8_t {
-  kDisabled = 0,
-  kPosition = 1,
-  kTorque = 2,
-  kImpedance = 3,
-  kDamping = 4
-};
 
 // Power state an actuator reports.
 enum class ActuatorState : std::uint8_t { kDisabled = 0, kEnabled = 1, kFault = 2 };
 
 struct HipSetpoint {
-  HipMode mode = HipMode::kDisabled;
+  data::HipMode mode = data::HipMode::kDisabled;
   double position_rad = 0.0;    // |x| <= 3.2767 (SeaCanProtocol range)
   double velocity_rad_s = 0.0;  // |x| <= 32.767
   double torque_ff_nm = 0.0;    // |x| <= 327.67
@@ -52,7 +44,7 @@ struct HipMessage {
   HipIdentity identity;
   // kFeedback
   double position_rad = 0.0, velocity_rad_s = 0.0, torque_nm = 0.0;
-  HipMode mode = HipMode::kDisabled;
+  data::HipMode mode = data::HipMode::kDisabled;
   ActuatorState state = ActuatorState::kDisabled;
   std::uint8_t gains_generation = 0;
   // kStatus
@@ -76,7 +68,7 @@ class HipProtocol {
 };
 
 // SeaCanProtocol frames (standard ids, little-endian, id = actuator 1..31):
-//   0x100+id host->drive setpoint, 8 B: [0] mode (HipMode), [1..2] position int16 [1e-4 rad],
+//   0x100+id host->drive setpoint, 8 B: [0] mode (data::HipMode), [1..2] position int16 [1e-4 rad],
 //            [3..4] velocity int16 [1e-3 rad/s], [5..6] torque_ff int16 [1e-2 Nm],
 //            [7] gains generation the setpoint was computed with (drive rejects a mismatch
 //            and holds damping: a lost gains frame never runs new targets with old gains)
@@ -104,7 +96,7 @@ class SeaCanProtocol : public HipProtocol {
 
   // Device-side encoders (emulator).
   static can::Frame feedback_frame(std::uint8_t actuator, double position_rad,
-                                   double velocity_rad_s, double torque_nm, HipMode mode,
+                                   double velocity_rad_s, double torque_nm, data::HipMode mode,
                                    ActuatorState state, std::uint8_t gains_generation) noexcept;
   static can::Frame status_frame(std::uint8_t actuator, std::uint16_t error_code,
                                  double bus_voltage_v, double temperature_c) noexcept;

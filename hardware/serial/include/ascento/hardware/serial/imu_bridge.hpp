@@ -22,6 +22,7 @@
 #include <cstddef>
 #include <cstdint>
 
+#include "ascento/data/sensors.hpp"
 #include "ascento/hardware/serial/byte_buffer.hpp"
 
 namespace ascento::hardware::serial {
@@ -42,20 +43,6 @@ struct ImuRaw {
 // Encodes one frame (bridge side; emulator and tests).
 std::array<std::uint8_t, kImuFrameSize> encode_imu_frame(const ImuRaw& r) noexcept;
 
-// Status bits (sensors.idl IMU_STATUS_*).
-inline constexpr std::uint16_t kImuGyroSaturated = 1, kImuAccelSaturated = 2, kImuSampleMissed = 4,
-                               kImuSelfTestFailed = 8, kImuNotCalibrated = 16;
-
-// A decoded sample in SI units, sensor frame (calibration not applied). Mirrors sensors.idl Imu.
-struct ImuSample {
-  std::int64_t stamp_ns = 0;  // time the frame's last byte was read (see ImuParser::feed)
-  std::array<double, 3> angular_velocity_rad_s{};
-  std::array<double, 3> linear_acceleration_m_s2{};
-  double temperature_c = 0.0;
-  std::uint32_t sample_counter = 0;
-  std::uint16_t status = 0;
-};
-
 struct ImuParserCounters {
   std::uint64_t frames = 0;           // valid frames
   std::uint64_t corrupt_frames = 0;   // bad checksum or impossible length (includes truncated)
@@ -65,14 +52,17 @@ struct ImuParserCounters {
   std::uint64_t bridge_restarts = 0;  // the counter went backwards (bridge reset)
 };
 
-ImuSample decode_imu(const ImuRaw& r, std::int64_t stamp_ns) noexcept;
+// A decoded sample in SI units, sensor frame (calibration not applied), header.stamp_ns =
+// `stamp_ns`; status carries data::ImuStatus bits.
+data::Imu decode_imu(const ImuRaw& r, std::int64_t stamp_ns) noexcept;
 
 class ImuParser {
  public:
   // Appends received bytes, read at `stamp_ns`.
   void feed(const std::uint8_t* data, std::size_t n, std::int64_t stamp_ns) noexcept;
-  // Takes the next valid sample, if a complete one is buffered.
-  bool next(ImuSample& out) noexcept;
+  // Takes the next valid sample, if a complete one is buffered: header.stamp_ns is the time the
+  // frame's last byte was read; a gap in the bridge's counter sets data::ImuStatus::kSampleMissed.
+  bool next(data::Imu& out) noexcept;
   const ImuParserCounters& counters() const noexcept { return counters_; }
 
  private:

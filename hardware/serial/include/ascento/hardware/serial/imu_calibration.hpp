@@ -34,7 +34,7 @@ class ImuCalibrator {
  public:
   explicit ImuCalibrator(const ImuCalibrationConfig& c = {});
   // Adds a sample; returns true when a window completed and calibration() is valid.
-  bool add(const ImuSample& s) noexcept;
+  bool add(const data::Imu& s) noexcept;
   const ImuCalibration& calibration() const noexcept { return cal_; }
   int windows_rejected() const noexcept { return rejected_; }
   const char* rejection_reason() const noexcept { return reason_; }
@@ -51,6 +51,6 @@ class ImuCalibrator {
 
 // Applies a calibration in place: bias removed, rotated into the body frame, IMU_STATUS_NOT_
 // CALIBRATED set when `cal` is not valid.
-void apply_calibration(const ImuCalibration& cal, ImuSample& s) noexcept;
+void apply_calibration(const ImuCalibration& cal, data::Imu& s) noexcept;
 
 }  // namespace ascento::hardware::serial

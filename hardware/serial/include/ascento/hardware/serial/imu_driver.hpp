@@ -15,10 +15,10 @@ class ImuDriver {
   void feed(const std::uint8_t* data, std::size_t n, std::int64_t now_ns) noexcept {
     parser_.feed(data, n, now_ns);
   }
-  // The next sample (mirrors sensors.idl Imu), if a complete frame is buffered.
-  bool next(ImuSample& out) noexcept {
+  // The next sample, if a complete frame is buffered (calibrated once the calibration exists).
+  bool next(data::Imu& out) noexcept {
     if (!parser_.next(out)) return false;
-    last_sample_ns_ = out.stamp_ns;
+    last_sample_ns_ = out.header.stamp_ns;
     if (!cal_.valid && calibrator_.add(out)) cal_ = calibrator_.calibration();
     apply_calibration(cal_, out);
     return true;

@@ -9,6 +9,7 @@
 #include <cstddef>
 #include <cstdint>
 
+#include "ascento/data/sensors.hpp"
 #include "ascento/hardware/serial/byte_buffer.hpp"
 
 namespace ascento::hardware::serial {
@@ -24,14 +25,6 @@ struct TofConfig {
   double max_range_m = 2.0;
 };
 
-// Mirrors sensors.idl Tof.
-struct TofSample {
-  std::int64_t stamp_ns = 0;
-  std::array<float, 8> distance_m{};
-  std::uint8_t valid_mask = 0;
-  std::uint8_t num_sensors = 2;
-};
-
 struct TofParserCounters {
   std::uint64_t frames = 0, corrupt_frames = 0, garbage_bytes = 0, overflow_bytes = 0;
 };
@@ -40,7 +33,9 @@ class MultiflexParser {
  public:
   explicit MultiflexParser(const TofConfig& c = {});  // throws std::invalid_argument
   void feed(const std::uint8_t* data, std::size_t n, std::int64_t stamp_ns) noexcept;
-  bool next(TofSample& out) noexcept;
+  // Takes the next valid frame: header.stamp_ns = the read's stamp, [0] left and [1] right of the
+  // configured channels, num_sensors = 2, valid_mask bit i for a valid reading in range.
+  bool next(data::Tof& out) noexcept;
   const TofParserCounters& counters() const noexcept { return counters_; }
   // The raw distances [mm] and mask of the last valid frame (all eight channels).
   const std::array<std::uint16_t, 8>& raw_mm() const noexcept { return raw_; }

@@ -33,6 +33,8 @@
 #include <string>
 #include <vector>
 
+#include "ascento/data/actuator.hpp"
+#include "ascento/data/sensors.hpp"
 #include "ascento/hardware/can/frame.hpp"
 #include "ascento/hardware/supply_monitor.hpp"
 #include "ascento/hardware/wheels/canopen.hpp"
@@ -45,20 +47,8 @@ namespace ascento::hardware::wheels {
 
 inline constexpr double kBusLoadBudget = 0.75;
 
-// Values of WheelState.drive_state / HipState.drive_state (sensors.idl DRIVE_STATE_*).
-enum class DriveState : std::uint8_t {
-  kUnknown = 0,
-  kDisabled = 1,
-  kSwitchedOn = 2,
-  kEnabled = 3,
-  kQuickStop = 4,
-  kFault = 5,
-  kOffline = 6,
-};
-DriveState drive_state_of(canopen::Cia402State s) noexcept;
-
-// Wheel modes (actuator.idl WHEEL_MODE_*).
-enum class WheelMode : std::uint8_t { kDisabled = 0, kTorque = 1, kDamping = 2 };
+// The WheelState.drive_state a CiA 402 state reports.
+data::DriveState drive_state_of(canopen::Cia402State s) noexcept;
 
 struct Epos4Config {
   std::string interface = "can_wheels";       // SocketCAN interface (the node opens it)
@@ -90,25 +80,6 @@ struct Epos4Config {
 Epos4Config load_epos4_config(const params::Node& node);
 // Checks ranges and cross-field rules; throws std::invalid_argument naming the field.
 void validate(const Epos4Config& c);
-
-// What the node copies into actuator_command handling (mirrors ActuatorTargets' wheel fields).
-struct WheelCommand {
-  std::uint8_t mode = 0;              // WheelMode value
-  std::array<double, 2> torque_nm{};  // [left, right], positive drives forward
-  double damping_nm_s_rad = 0.0;      // for kDamping, >= 0
-};
-
-// Mirrors sensors.idl WheelState (the node adds the header's seq and source).
-struct WheelStateSample {
-  std::int64_t stamp_ns = 0;  // receive stamp of the latest TPDO1
-  std::array<double, 2> position_rad{};
-  std::array<double, 2> velocity_rad_s{};
-  std::array<double, 2> torque_nm{};
-  std::array<double, 2> bus_voltage_v{};
-  std::array<std::uint16_t, 2> statusword{};
-  std::array<std::uint16_t, 2> error_code{};
-  std::array<std::uint8_t, 2> drive_state{};
-};
 
 enum class Phase : std::uint8_t {
   kIdle,              // constructed, bring-up not started
@@ -144,9 +115,11 @@ class Epos4Driver {
   // Feeds one received frame (any id; unrelated frames are ignored).
   void on_frame(const can::StampedFrame& f) noexcept;
 
-  // Offers a command. Returns false and leaves everything unchanged if it is malformed (unknown
-  // mode, non-finite or negative values): the previous valid command stays until the watchdog.
-  bool set_command(const WheelCommand& cmd, std::int64_t now_ns) noexcept;
+  // Offers the wheel fields of `cmd` (wheel_mode, wheel_torque_nm [left, right], positive drives
+  // forward, wheel_damping_nm_s_rad >= 0); the hip fields are ignored. Returns false and leaves
+  // everything unchanged if it is malformed (unknown mode, non-finite or negative values): the
+  // previous valid command stays until the watchdog.
+  bool set_command(const data::ActuatorTargets& cmd, std::int64_t now_ns) noexcept;
 
   // One cycle: bring-up progress, or RPDO1 per node then SYNC. Appends to `out`.
   void step(std::int64_t now_ns, can::OutQueue& out) noexcept;
@@ -162,7 +135,9 @@ class Epos4Driver {
   void shutdown(can::OutQueue& out) noexcept;
 
   Phase phase() const noexcept { return phase_; }
-  const WheelStateSample& state() const noexcept { return state_; }
+  // The latest state; header.stamp_ns is the receive stamp of the latest TPDO1 (the node fills
+  // the header's seq and source).
+  const data::WheelState& state() const noexcept { return state_; }
   // Low battery (supply_monitor.hpp): held until the supply recovered; survives restart().
   bool sit_down_requested() const noexcept { return supply_.requested(); }
   // Why ("wheel supply 38.9 V below 39.6 V for 2.0 s (left)"), "" when not requested.
@@ -223,7 +198,7 @@ class Epos4Driver {
   std::array<Motor, 2> motors_;
   Phase phase_ = Phase::kIdle;
   std::int64_t phase_since_ns_ = 0;
-  WheelCommand command_{};
+  data::ActuatorTargets command_{};
   std::int64_t command_ns_ = 0;
   bool command_seen_ = false;
   bool watchdog_active_ = true;
@@ -233,7 +208,7 @@ class Epos4Driver {
   SupplyMonitor supply_;
   bool preop_sent_ = false;
   Epos4Counters counters_;
-  WheelStateSample state_{};
+  data::WheelState state_{};
   char error_[160] = "";
 };
 
