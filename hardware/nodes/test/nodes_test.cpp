@@ -102,6 +102,56 @@ struct Heartbeats {
   }
 };
 
+// An observer node that keeps every sample of one topic (and the latest heartbeat of each node).
+// The containers come first: DDS callbacks may run until the node is destroyed.
+template <class Sample>
+struct Received {
+  explicit Received(const ascento::data::Topic<Sample>& topic)
+      : ctx(fw::ContextOptions{.process_name = "observer", .domain_id = fw::resolve_domain_id()}),
+        obs(ctx, "observer"),
+        sub(obs.subscribe(topic, [this](const Sample& s, const fw::SampleMeta&) {
+          std::lock_guard<std::mutex> l(m);
+          got.push_back(s);
+        })) {
+    obs.subscribe(topics::kHeartbeat, [this](const data::Heartbeat& h, const fw::SampleMeta&) {
+      std::lock_guard<std::mutex> l(hb.m);
+      hb.last[std::string(h.name.view())] = h;
+    });
+    obs.activate();
+  }
+  std::size_t size() {
+    std::lock_guard<std::mutex> l(m);
+    return got.size();
+  }
+  // Best-effort samples written before the node's writer has matched this reader are lost:
+  // `write_one()` until the first sample arrives (at most `timeout_s`).
+  template <class F>
+  bool first_sample(F write_one, double timeout_s) {
+    return wait_until(
+        [&] {
+          write_one();
+          return size() > 0;
+        },
+        timeout_s);
+  }
+  // Waits for the stragglers of the priming frames, then forgets every sample so far.
+  void settle_and_clear() {
+    std::this_thread::sleep_for(std::chrono::milliseconds(300));
+    std::lock_guard<std::mutex> l(m);
+    got.clear();
+  }
+  bool wait_for(std::size_t n, double timeout_s) {
+    return wait_until([&] { return size() >= n; }, timeout_s);
+  }
+
+  std::mutex m;
+  std::vector<Sample> got;
+  Heartbeats hb;
+  fw::Context ctx;
+  Observer obs;
+  fw::Subscription<Sample>& sub;
+};
+
 serial::ImuRaw imu_raw(std::uint32_t k) {
   serial::ImuRaw r;
   r.counter = k;
@@ -120,44 +170,20 @@ std::string file_with(const std::string& dir, const std::string& name, const std
 }  // namespace
 
 TEST(ImuDriverNode, PublishesEveryValidFrameWithCountersAndGapsAndCountsCorruptOnes) {
-  fw::Context ctx(
-      fw::ContextOptions{.process_name = "observer", .domain_id = fw::resolve_domain_id()});
-  Observer obs(ctx, "observer");
-  std::mutex m;
-  std::vector<data::Imu> got;
-  auto& sub = obs.subscribe(topics::kImu, [&](const data::Imu& s, const fw::SampleMeta&) {
-    std::lock_guard<std::mutex> l(m);
-    got.push_back(s);
-  });
-  Heartbeats hb;
-  obs.subscribe(topics::kHeartbeat, [&](const data::Heartbeat& h, const fw::SampleMeta&) {
-    std::lock_guard<std::mutex> l(hb.m);
-    hb.last[std::string(h.name.view())] = h;
-  });
-  obs.activate();
+  Received<data::Imu> rx(topics::kImu);
 
   Pty pty;
   // A calibration window longer than the run: every sample goes out uncalibrated, as decoded.
   auto node =
       ChildProcess::spawn(node_argv("ascento_imu_driver", {"-p", "imu.device=" + pty.slave, "-p",
                                                            "imu.calibration_samples=100000"}));
-  ASSERT_TRUE(wait_until([&] { return sub.matched_writers() >= 1; }, 20)) << node.stderr_text();
-  // Best-effort samples written before the node's writer has matched this reader are lost:
-  // valid frames until the first sample arrives, then the counted stream continues the counter.
+  ASSERT_TRUE(wait_until([&] { return rx.sub.matched_writers() >= 1; }, 20)) << node.stderr_text();
+  // Valid frames until the first sample arrives, then the counted stream continues the counter.
   std::uint32_t base = 0;
-  ASSERT_TRUE(wait_until(
-      [&] {
-        pty.write_bytes(serial::encode_imu_frame(imu_raw(base++)));
-        std::lock_guard<std::mutex> l(m);
-        return !got.empty();
-      },
-      20))
+  ASSERT_TRUE(
+      rx.first_sample([&] { pty.write_bytes(serial::encode_imu_frame(imu_raw(base++))); }, 20))
       << node.stderr_text();
-  std::this_thread::sleep_for(std::chrono::milliseconds(300));
-  {
-    std::lock_guard<std::mutex> l(m);
-    got.clear();
-  }
+  rx.settle_and_clear();
 
   // 300 samples; counters base+100..102 never sent (lost by the bridge), every 40th frame with a
   // flipped payload bit, a truncated frame at 200, garbage (no sync byte in it) every 25th.
@@ -186,20 +212,14 @@ TEST(ImuDriverNode, PublishesEveryValidFrameWithCountersAndGapsAndCountsCorruptO
     std::this_thread::sleep_for(std::chrono::microseconds(1500));
   }
   const std::int64_t t1 = now_ns();
-  ASSERT_TRUE(wait_until(
-      [&] {
-        std::lock_guard<std::mutex> l(m);
-        return got.size() >= expected.size();
-      },
-      10))
-      << got.size() << " of " << expected.size() << "\n"
-      << node.stderr_text();
+  ASSERT_TRUE(rx.wait_for(expected.size(), 10)) << rx.size() << " of " << expected.size() << "\n"
+                                                << node.stderr_text();
   std::this_thread::sleep_for(std::chrono::milliseconds(100));  // nothing more may come
-  std::lock_guard<std::mutex> l(m);
-  ASSERT_EQ(got.size(), expected.size());
+  std::lock_guard<std::mutex> l(rx.m);
+  ASSERT_EQ(rx.got.size(), expected.size());
   std::int64_t last_stamp = t0;
-  for (std::size_t i = 0; i < got.size(); ++i) {
-    const auto& s = got[i];
+  for (std::size_t i = 0; i < rx.got.size(); ++i) {
+    const auto& s = rx.got[i];
     const std::uint32_t k = expected[i];
     ASSERT_EQ(s.sample_counter, k) << "sample " << i;
     // The gyro in 0.005 deg/s, the accelerometer in 0.25 mg, the temperature in 0.05 degC + 25.
@@ -221,8 +241,8 @@ TEST(ImuDriverNode, PublishesEveryValidFrameWithCountersAndGapsAndCountsCorruptO
   }
   // The corrupt frames reach the heartbeat's rejected inputs (a 10 Hz sample, so wait for it).
   EXPECT_TRUE(wait_until(
-      [&] { return hb.rejected("imu_driver") == static_cast<std::uint32_t>(corrupt); }, 5))
-      << "rejected " << hb.rejected("imu_driver") << ", corrupt " << corrupt;
+      [&] { return rx.hb.rejected("imu_driver") == static_cast<std::uint32_t>(corrupt); }, 5))
+      << "rejected " << rx.hb.rejected("imu_driver") << ", corrupt " << corrupt;
 
   // The device goes away (USB serial unplugged): the node ends with status 1, naming the port.
   pty.close_master();
@@ -233,21 +253,12 @@ TEST(ImuDriverNode, PublishesEveryValidFrameWithCountersAndGapsAndCountsCorruptO
 }
 
 TEST(ImuDriverNode, CalibratesAtStandstillThenRemovesTheGyroBias) {
-  fw::Context ctx(
-      fw::ContextOptions{.process_name = "observer", .domain_id = fw::resolve_domain_id()});
-  Observer obs(ctx, "observer");
-  std::mutex m;
-  std::vector<data::Imu> got;
-  auto& sub = obs.subscribe(topics::kImu, [&](const data::Imu& s, const fw::SampleMeta&) {
-    std::lock_guard<std::mutex> l(m);
-    got.push_back(s);
-  });
-  obs.activate();
+  Received<data::Imu> rx(topics::kImu);
   Pty pty;
   auto node =
       ChildProcess::spawn(node_argv("ascento_imu_driver", {"-p", "imu.device=" + pty.slave, "-p",
                                                            "imu.calibration_samples=100"}));
-  ASSERT_TRUE(wait_until([&] { return sub.matched_writers() >= 1; }, 20)) << node.stderr_text();
+  ASSERT_TRUE(wait_until([&] { return rx.sub.matched_writers() >= 1; }, 20)) << node.stderr_text();
   std::uint32_t k = 0;
   auto send = [&] {
     serial::ImuRaw r;
@@ -257,71 +268,42 @@ TEST(ImuDriverNode, CalibratesAtStandstillThenRemovesTheGyroBias) {
     pty.write_bytes(serial::encode_imu_frame(r));
   };
   // Until the first sample arrives (see above), then 150 more; the window counts them all.
-  ASSERT_TRUE(wait_until(
-      [&] {
-        send();
-        std::lock_guard<std::mutex> l(m);
-        return !got.empty();
-      },
-      20));
+  ASSERT_TRUE(rx.first_sample(send, 20));
   for (int i = 0; i < 150; ++i) {
     send();
     std::this_thread::sleep_for(std::chrono::microseconds(1500));
   }
   std::this_thread::sleep_for(std::chrono::milliseconds(300));
-  std::lock_guard<std::mutex> l(m);
-  ASSERT_GT(got.size(), 100u);
+  std::lock_guard<std::mutex> l(rx.m);
+  ASSERT_GT(rx.got.size(), 100u);
   // Samples before the 100th the node read are uncalibrated; the 100th completes the window.
   int uncalibrated = 0;
-  for (const auto& s : got) uncalibrated += (s.status & data::ImuStatus::kNotCalibrated) ? 1 : 0;
-  const auto first_calibrated = std::find_if(got.begin(), got.end(), [](const data::Imu& s) {
+  for (const auto& s : rx.got) uncalibrated += (s.status & data::ImuStatus::kNotCalibrated) ? 1 : 0;
+  const auto first_calibrated = std::find_if(rx.got.begin(), rx.got.end(), [](const data::Imu& s) {
     return (s.status & data::ImuStatus::kNotCalibrated) == 0;
   });
-  ASSERT_NE(first_calibrated, got.end());
+  ASSERT_NE(first_calibrated, rx.got.end());
   EXPECT_EQ(first_calibrated->sample_counter, 99u);
-  EXPECT_EQ(uncalibrated, first_calibrated - got.begin());
-  EXPECT_NE(got.front().status & data::ImuStatus::kNotCalibrated, 0);
-  for (int i = 0; i < 3; ++i) EXPECT_NEAR(got.back().angular_velocity_rad_s[i], 0.0, 1e-9);
-  EXPECT_NEAR(got.back().linear_acceleration_m_s2[2], 9.80665, 1e-6);
+  EXPECT_EQ(uncalibrated, first_calibrated - rx.got.begin());
+  EXPECT_NE(rx.got.front().status & data::ImuStatus::kNotCalibrated, 0);
+  for (int i = 0; i < 3; ++i) EXPECT_NEAR(rx.got.back().angular_velocity_rad_s[i], 0.0, 1e-9);
+  EXPECT_NEAR(rx.got.back().linear_acceleration_m_s2[2], 9.80665, 1e-6);
   node.send_signal(SIGTERM);
   EXPECT_EQ(node.wait_for_exit(15), 0) << node.stderr_text();
   EXPECT_NE(node.stderr_text().find("standstill calibration"), std::string::npos);
 }
 
 TEST(TofDriverNode, PublishesBothSensorsWithValidityAndDropsBadCrcFrames) {
-  fw::Context ctx(
-      fw::ContextOptions{.process_name = "observer", .domain_id = fw::resolve_domain_id()});
-  Observer obs(ctx, "observer");
-  std::mutex m;
-  std::vector<data::Tof> got;
-  auto& sub = obs.subscribe(topics::kTof, [&](const data::Tof& s, const fw::SampleMeta&) {
-    std::lock_guard<std::mutex> l(m);
-    got.push_back(s);
-  });
-  Heartbeats hb;
-  obs.subscribe(topics::kHeartbeat, [&](const data::Heartbeat& h, const fw::SampleMeta&) {
-    std::lock_guard<std::mutex> l(hb.m);
-    hb.last[std::string(h.name.view())] = h;
-  });
-  obs.activate();
+  Received<data::Tof> rx(topics::kTof);
   Pty pty;
   // Left sensor on board channel 5, right on channel 2; range 0.05..2.0 m (hardware.yaml).
   auto node = ChildProcess::spawn(node_argv(
       "ascento_tof_driver", {"-p", "tof.device=" + pty.slave, "-p", "tof.channels=[5, 2]"}));
-  ASSERT_TRUE(wait_until([&] { return sub.matched_writers() >= 1; }, 20)) << node.stderr_text();
+  ASSERT_TRUE(wait_until([&] { return rx.sub.matched_writers() >= 1; }, 20)) << node.stderr_text();
   // Frames until the first sample arrives (see the IMU test), then the counted stream.
-  ASSERT_TRUE(wait_until(
-      [&] {
-        pty.write_bytes(serial::encode_multiflex_frame({}, 0xFF));
-        std::lock_guard<std::mutex> l(m);
-        return !got.empty();
-      },
-      20));
-  std::this_thread::sleep_for(std::chrono::milliseconds(300));
-  {
-    std::lock_guard<std::mutex> l(m);
-    got.clear();
-  }
+  ASSERT_TRUE(
+      rx.first_sample([&] { pty.write_bytes(serial::encode_multiflex_frame({}, 0xFF)); }, 20));
+  rx.settle_and_clear();
 
   struct Sent {
     std::uint16_t left_mm, right_mm;
@@ -347,20 +329,14 @@ TEST(TofDriverNode, PublishesBothSensorsWithValidityAndDropsBadCrcFrames) {
     pty.write_bytes(f);
     std::this_thread::sleep_for(std::chrono::milliseconds(3));
   }
-  ASSERT_TRUE(wait_until(
-      [&] {
-        std::lock_guard<std::mutex> l(m);
-        return got.size() >= expected.size();
-      },
-      10))
-      << got.size() << " of " << expected.size() << "\n"
-      << node.stderr_text();
+  ASSERT_TRUE(rx.wait_for(expected.size(), 10)) << rx.size() << " of " << expected.size() << "\n"
+                                                << node.stderr_text();
   std::this_thread::sleep_for(std::chrono::milliseconds(100));
   {
-    std::lock_guard<std::mutex> l(m);
-    ASSERT_EQ(got.size(), expected.size());
-    for (std::size_t i = 0; i < got.size(); ++i) {
-      const auto& s = got[i];
+    std::lock_guard<std::mutex> l(rx.m);
+    ASSERT_EQ(rx.got.size(), expected.size());
+    for (std::size_t i = 0; i < rx.got.size(); ++i) {
+      const auto& s = rx.got[i];
       const auto& e = expected[i];
       EXPECT_EQ(s.num_sensors, 2);
       const bool left_valid = (e.mask & 0x20) != 0;
@@ -377,8 +353,8 @@ TEST(TofDriverNode, PublishesBothSensorsWithValidityAndDropsBadCrcFrames) {
     }
   }
   EXPECT_TRUE(wait_until(
-      [&] { return hb.rejected("tof_driver") == static_cast<std::uint32_t>(corrupt); }, 5))
-      << "rejected " << hb.rejected("tof_driver") << ", corrupt " << corrupt;
+      [&] { return rx.hb.rejected("tof_driver") == static_cast<std::uint32_t>(corrupt); }, 5))
+      << "rejected " << rx.hb.rejected("tof_driver") << ", corrupt " << corrupt;
   node.send_signal(SIGTERM);
   EXPECT_EQ(node.wait_for_exit(15), 0) << node.stderr_text();
 }
