@@ -91,6 +91,57 @@ wheels::Epos4Config wheel_config() {
   return c;
 }
 
+// Two hip emulators on the fake bus and the hip driver core with its bus cycle, as the hip node
+// runs them (feedback frames 0x181, 0x182 complete a sample); run() starts the loop's thread,
+// which the destructor stops and joins. Whatever the callbacks use must outlive the rig.
+struct HipRig {
+  HipRig(const hips::HipConfig& c, bool silent) : driver(c, protocol), cycle(driver, kMs, ids()) {
+    for (std::uint8_t id : {1, 2}) {
+      hips::HipEmulatorConfig e;
+      e.actuator_id = id;
+      d.emu.emplace_back(e);
+      d.emu.back().set_silent(silent);
+    }
+  }
+  ~HipRig() { stop_loop(); }
+
+  template <class OnSample, class OnCycle>
+  void run(OnSample on_sample, OnCycle on_cycle) {
+    loop = std::thread([this, on_sample, on_cycle] {
+      nodes::run_bus_loop(
+          d.host, cycle, mutex, stop,
+          [this](can::FakeBus::Endpoint&, std::int64_t t) {
+            d.pump([](hips::HipEmulator& e, const can::Frame& f, std::int64_t,
+                      can::OutQueue& q) { e.on_frame(f, q); },
+                   t);
+          },
+          on_sample, on_cycle);
+    });
+  }
+  void stop_loop() {
+    stop = true;
+    if (loop.joinable()) loop.join();
+  }
+  hips::HipPhase phase() {
+    std::lock_guard<std::mutex> l(mutex);
+    return driver.phase();
+  }
+
+  static nodes::SampleIds ids() {
+    nodes::SampleIds ids;
+    for (std::uint32_t id : {0x181u, 0x182u}) ids.id[ids.count++] = id;
+    return ids;
+  }
+
+  Devices<hips::HipEmulator> d;
+  hips::SeaCanProtocol protocol;
+  hips::HipDriver driver;
+  nodes::BusCycle<hips::HipDriver> cycle;
+  std::mutex mutex;  // guards driver, as the node's
+  std::atomic<bool> stop{false};
+  std::thread loop;
+};
+
 }  // namespace
 
 TEST(BusLoop, WheelDriverRunsBringUpCommandsWatchdogAndShutdownOnItsThread) {
@@ -208,44 +259,17 @@ TEST(BusLoop, WheelDriverRunsBringUpCommandsWatchdogAndShutdownOnItsThread) {
 }
 
 TEST(BusLoop, HipDriverZeroesThenTracksAndIsDampedWithoutCommands) {
-  Devices<hips::HipEmulator> d;
-  for (std::uint8_t id : {1, 2}) {
-    hips::HipEmulatorConfig e;
-    e.actuator_id = id;
-    d.emu.emplace_back(e);
-  }
+  std::atomic<int> samples{0};
   hips::HipConfig c;
   c.feedback_timeout_ns = 300 * kMs;  // see wheel_config()
-  hips::SeaCanProtocol protocol;
-  hips::HipDriver driver(c, protocol);
-  nodes::SampleIds ids;
-  for (std::uint32_t id : {0x181u, 0x182u}) ids.id[ids.count++] = id;
-  nodes::BusCycle<hips::HipDriver> cycle(driver, kMs, ids);
-  std::mutex mutex;
-  std::atomic<bool> stop{false};
-  std::atomic<int> samples{0};
-
-  std::thread loop([&] {
-    nodes::run_bus_loop(
-        d.host, cycle, mutex, stop,
-        [&](can::FakeBus::Endpoint&, std::int64_t t) {
-          d.pump([](hips::HipEmulator& e, const can::Frame& f, std::int64_t,
-                    can::OutQueue& q) { e.on_frame(f, q); },
-                 t);
-        },
-        [&](const data::HipState&, std::int64_t) { ++samples; }, [](std::int64_t) {});
-  });
-  StopOnExit guard{stop, loop};
-  auto phase = [&] {
-    std::lock_guard<std::mutex> l(mutex);
-    return driver.phase();
-  };
+  HipRig rig(c, false);
+  rig.run([&](const data::HipState&, std::int64_t) { ++samples; }, [](std::int64_t) {});
   // End-stop zeroing (about 1.2 s of simulated motion) before anything else.
-  ASSERT_TRUE(wait_for([&] { return phase() == hips::HipPhase::kReady; }, 15))
-      << hips::to_string(phase()) << ": " << driver.error();
+  ASSERT_TRUE(wait_for([&] { return rig.phase() == hips::HipPhase::kReady; }, 15))
+      << hips::to_string(rig.phase()) << ": " << rig.driver.error();
   {
-    std::lock_guard<std::mutex> l(mutex);
-    EXPECT_TRUE(driver.zeroed());
+    std::lock_guard<std::mutex> l(rig.mutex);
+    EXPECT_TRUE(rig.driver.zeroed());
   }
   data::ActuatorTargets cmd;
   cmd.hip_mode = {data::HipMode::kPosition, data::HipMode::kPosition};
@@ -254,9 +278,9 @@ TEST(BusLoop, HipDriverZeroesThenTracksAndIsDampedWithoutCommands) {
   const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(5);
   while (!tracked && std::chrono::steady_clock::now() < end) {
     {
-      std::lock_guard<std::mutex> l(mutex);
-      ASSERT_TRUE(driver.set_command(cmd, nodes::monotonic_now_ns()));
-      const auto& s = driver.state();
+      std::lock_guard<std::mutex> l(rig.mutex);
+      ASSERT_TRUE(rig.driver.set_command(cmd, nodes::monotonic_now_ns()));
+      const auto& s = rig.driver.state();
       tracked =
           std::abs(s.position_rad[0] - 0.5) < 0.05 && std::abs(s.position_rad[1] - 0.5) < 0.05;
     }
@@ -267,22 +291,21 @@ TEST(BusLoop, HipDriverZeroesThenTracksAndIsDampedWithoutCommands) {
   // Commands stop: damping, and the watchdog says so.
   ASSERT_TRUE(wait_for(
       [&] {
-        std::lock_guard<std::mutex> l(d.mutex);
-        return d.emu[0].mode() == data::HipMode::kDamping &&
-               d.emu[1].mode() == data::HipMode::kDamping;
+        std::lock_guard<std::mutex> l(rig.d.mutex);
+        return rig.d.emu[0].mode() == data::HipMode::kDamping &&
+               rig.d.emu[1].mode() == data::HipMode::kDamping;
       },
       2));
-  stop = true;
-  loop.join();
+  rig.stop_loop();
   // Shutdown from the loop: damping, then disabled.
-  std::lock_guard<std::mutex> l(d.mutex);
+  std::lock_guard<std::mutex> l(rig.d.mutex);
   can::OutQueue q;
   can::StampedFrame f;
-  while (d.dev.receive(f)) {
-    for (auto& e : d.emu) e.on_frame(f.frame, q);
+  while (rig.d.dev.receive(f)) {
+    for (auto& e : rig.d.emu) e.on_frame(f.frame, q);
   }
-  EXPECT_EQ(d.emu[0].state(), hips::ActuatorState::kDisabled);
-  EXPECT_EQ(d.emu[1].state(), hips::ActuatorState::kDisabled);
+  EXPECT_EQ(rig.d.emu[0].state(), hips::ActuatorState::kDisabled);
+  EXPECT_EQ(rig.d.emu[1].state(), hips::ActuatorState::kDisabled);
 }
 
 TEST(BringupRetry, RetriesAFailedBringUpWithADoublingDelayAndResetsOnceRunning) {
@@ -310,56 +333,28 @@ TEST(BringupRetry, RetriesAFailedBringUpWithADoublingDelayAndResetsOnceRunning) 
 TEST(BusLoop, HipBringUpThatFailedOnASilentBusIsRetriedAndSucceeds) {
   // The actuators do not answer at first (still booting): identification times out (kFailed);
   // the node's retry starts the bring-up again, and once they answer the hips get ready.
-  Devices<hips::HipEmulator> d;
-  for (std::uint8_t id : {1, 2}) {
-    hips::HipEmulatorConfig e;
-    e.actuator_id = id;
-    d.emu.emplace_back(e);
-    d.emu.back().set_silent(true);
-  }
+  std::atomic<bool> saw_failed{false};
+  nodes::BringupRetry retry(200 * kMs);
   hips::HipConfig c;
   c.feedback_timeout_ns = 300 * kMs;
   c.identify_timeout_ns = 100 * kMs;
-  hips::SeaCanProtocol protocol;
-  hips::HipDriver driver(c, protocol);
-  nodes::SampleIds ids;
-  for (std::uint32_t id : {0x181u, 0x182u}) ids.id[ids.count++] = id;
-  nodes::BusCycle<hips::HipDriver> cycle(driver, kMs, ids);
-  std::mutex mutex;
-  std::atomic<bool> stop{false};
-  std::atomic<bool> saw_failed{false};
-  nodes::BringupRetry retry(200 * kMs);
-  std::thread loop([&] {
-    nodes::run_bus_loop(
-        d.host, cycle, mutex, stop,
-        [&](can::FakeBus::Endpoint&, std::int64_t t) {
-          d.pump([](hips::HipEmulator& e, const can::Frame& f, std::int64_t,
-                    can::OutQueue& q) { e.on_frame(f, q); },
-                 t);
-        },
-        [&](const data::HipState&, std::int64_t) {},
-        [&](std::int64_t now) {
-          // What the hip driver node does after every cycle.
-          std::lock_guard<std::mutex> l(mutex);
-          const auto p = driver.phase();
-          if (p == hips::HipPhase::kFailed) saw_failed = true;
-          if (retry.update(p == hips::HipPhase::kFailed, p == hips::HipPhase::kReady, now)) {
-            driver.start(now);
-          }
-        });
-  });
-  StopOnExit guard{stop, loop};
+  HipRig rig(c, true);
+  rig.run([&](const data::HipState&, std::int64_t) {},
+          [&](std::int64_t now) {
+            // What the hip driver node does after every cycle.
+            std::lock_guard<std::mutex> l(rig.mutex);
+            const auto p = rig.driver.phase();
+            if (p == hips::HipPhase::kFailed) saw_failed = true;
+            if (retry.update(p == hips::HipPhase::kFailed, p == hips::HipPhase::kReady, now)) {
+              rig.driver.start(now);
+            }
+          });
   ASSERT_TRUE(wait_for([&] { return saw_failed.load(); }, 5)) << "identification did not time out";
   {
-    std::lock_guard<std::mutex> l(d.mutex);
-    for (auto& e : d.emu) e.set_silent(false);
+    std::lock_guard<std::mutex> l(rig.d.mutex);
+    for (auto& e : rig.d.emu) e.set_silent(false);
   }
-  ASSERT_TRUE(wait_for(
-      [&] {
-        std::lock_guard<std::mutex> l(mutex);
-        return driver.phase() == hips::HipPhase::kReady;
-      },
-      15));
-  std::lock_guard<std::mutex> l(mutex);
+  ASSERT_TRUE(wait_for([&] { return rig.phase() == hips::HipPhase::kReady; }, 15));
+  std::lock_guard<std::mutex> l(rig.mutex);
   EXPECT_EQ(retry.attempts(), 0) << "reset once ready";
 }
