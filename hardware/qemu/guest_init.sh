@@ -77,51 +77,48 @@ if [ -x /bin/ascento_can_dds_peer ]; then
   LOW_MS=2000
   CLEAR_MS=1000
   CFG=/etc/ascento/hardware.yaml
-  if [ -e /sys/class/net/can0 ]; then
-    echo "=== wheel_driver node process on can0 over Fast DDS, emulator on can1"
-    $G emulator can1 150 dds &
+  # A driver node process (the arguments after the first four) against the emulator started as
+  # `$G $3`, with the DDS peer in mode $1 against it; SIGTERM to the node must end it with status
+  # 0 after its core's shutdown frames. Checks dds_$2peer_exit, dds_$2node_exit; stderr in $4.
+  node_with_peer() {
+    peer=$1
+    tag=$2
+    emu_args=$3
+    log=$4
+    shift 4
+    $G $emu_args &
     EMU=$!
     sleep 1
-    ascento_wheel_driver --config $CFG -p wheels.interface=can0 \
-      -p wheels.pdo_timeout_ms=1000 -p wheels.heartbeat_timeout_ms=5000 \
-      -p wheels.enable_timeout_ms=3000 -p wheels.sdo_timeout_ms=500 -p wheels.sdo_retries=5 \
-      -p wheels.command_timeout_ms=$CMD_MS \
-      -p wheels.low_voltage_time_ms=$LOW_MS -p wheels.low_voltage_clear_time_ms=$CLEAR_MS \
-      2>/tmp/wheel_node.log &
+    "$@" 2>$log &
     NODE=$!
-    ascento_can_dds_peer wheels $EMU $CMD_MS $LOW_MS $CLEAR_MS
+    ascento_can_dds_peer $peer $EMU $CMD_MS $LOW_MS $CLEAR_MS
     rc=$?
-    [ $rc -eq 0 ] && echo "CHECK dds_peer_exit PASS" || echo "CHECK dds_peer_exit FAIL status $rc"
-    # Stop on shutdown: SIGTERM -> zero torque, controlword 0x06 + SYNC, NMT pre-operational.
+    [ $rc -eq 0 ] && echo "CHECK dds_${tag}peer_exit PASS" || echo "CHECK dds_${tag}peer_exit FAIL status $rc"
     kill -TERM $NODE
     wait $NODE
     rc=$?
-    [ $rc -eq 0 ] && echo "CHECK dds_node_exit PASS" || echo "CHECK dds_node_exit FAIL status $rc"
+    [ $rc -eq 0 ] && echo "CHECK dds_${tag}node_exit PASS" || echo "CHECK dds_${tag}node_exit FAIL status $rc"
     sleep 1
     kill -TERM $EMU; wait $EMU
-    while read -r line; do echo "node: $line"; done </tmp/wheel_node.log
+    while read -r line; do echo "node: $line"; done <$log
+  }
+  if [ -e /sys/class/net/can0 ]; then
+    echo "=== wheel_driver node process on can0 over Fast DDS, emulator on can1"
+    # Shutdown: zero torque, controlword 0x06 + SYNC, NMT pre-operational.
+    node_with_peer wheels "" "emulator can1 150 dds" /tmp/wheel_node.log \
+      ascento_wheel_driver --config $CFG -p wheels.interface=can0 \
+      -p wheels.pdo_timeout_ms=1000 -p wheels.heartbeat_timeout_ms=5000 \
+      -p wheels.enable_timeout_ms=3000 -p wheels.sdo_timeout_ms=500 -p wheels.sdo_retries=5 \
+      -p wheels.command_timeout_ms=$CMD_MS \
+      -p wheels.low_voltage_time_ms=$LOW_MS -p wheels.low_voltage_clear_time_ms=$CLEAR_MS
   fi
   echo "=== hip_driver node process on vcan0 over Fast DDS, hip emulators on vcan0"
-  $G hip-emulator vcan0 150 dds &
-  EMU=$!
-  sleep 1
-  ascento_hip_driver --config $CFG -p hips.interface=vcan0 \
+  # Shutdown: a damping setpoint, then disable.
+  node_with_peer hips hip_ "hip-emulator vcan0 150 dds" /tmp/hip_node.log \
+    ascento_hip_driver --config $CFG -p hips.interface=vcan0 \
     -p hips.feedback_timeout_ms=1000 -p hips.identify_timeout_ms=5000 \
     -p hips.command_timeout_ms=$CMD_MS \
-    -p hips.low_voltage_time_ms=$LOW_MS -p hips.low_voltage_clear_time_ms=$CLEAR_MS \
-    2>/tmp/hip_node.log &
-  NODE=$!
-  ascento_can_dds_peer hips $EMU $CMD_MS $LOW_MS $CLEAR_MS
-  rc=$?
-  [ $rc -eq 0 ] && echo "CHECK dds_hip_peer_exit PASS" || echo "CHECK dds_hip_peer_exit FAIL status $rc"
-  # Stop on shutdown: a damping setpoint, then disable.
-  kill -TERM $NODE
-  wait $NODE
-  rc=$?
-  [ $rc -eq 0 ] && echo "CHECK dds_hip_node_exit PASS" || echo "CHECK dds_hip_node_exit FAIL status $rc"
-  sleep 1
-  kill -TERM $EMU; wait $EMU
-  while read -r line; do echo "node: $line"; done </tmp/hip_node.log
+    -p hips.low_voltage_time_ms=$LOW_MS -p hips.low_voltage_clear_time_ms=$CLEAR_MS
 fi
 echo "GUEST_DONE $(cut -d' ' -f1 /proc/uptime)"
 poweroff -f
