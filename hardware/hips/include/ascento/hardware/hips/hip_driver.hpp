@@ -97,7 +97,8 @@ class HipDriver {
 
   HipPhase phase() const noexcept { return phase_; }
   // The latest state; header.stamp_ns is the receive stamp of the latest feedback frame (the
-  // node fills the header's seq and source), mode the data::HipMode each actuator runs.
+  // node fills the header's seq and source); mode holds the data::HipMode value each actuator
+  // reports running.
   const data::HipState& state() const noexcept { return state_; }
   bool zeroed() const noexcept { return zeroed_[0] && zeroed_[1]; }
   double zero_offset_rad(int i) const noexcept { return offset_[i]; }
