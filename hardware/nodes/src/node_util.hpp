@@ -52,10 +52,10 @@ class RateLimitedLog {
 inline void hold_sit_down(fw::Node& node, bool requested, const char* reason,
                           const SupplyLimits& limits) {
   if (requested) {
-    node.set_request(data::to_underlying(data::NodeRequest::kSitDown), reason);
+    node.set_request(data::NodeRequest::kSitDown, reason);
     std::fprintf(stderr, "[%s] LOW BATTERY: %s: sit-down requested\n", node.name().c_str(), reason);
   } else {
-    node.set_request(data::to_underlying(data::NodeRequest::kNone), "");
+    node.set_request(data::NodeRequest::kNone, "");
     std::fprintf(stderr,
                  "[%s] supply at or above %.1f V for %.1f s on both drives: sit-down request "
                  "withdrawn\n",
