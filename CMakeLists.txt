@@ -66,4 +66,8 @@ endif()
 add_subdirectory(orchestration)
 add_subdirectory(test)
 
+# Every tracked C++ file matches .clang-format (scripts/check_format.sh --fix formats them).
+ascento_add_test(NAME format_check COMMAND ${CMAKE_SOURCE_DIR}/scripts/check_format.sh
+                 LABELS style TIMEOUT 300)
+
 ascento_check_cores()

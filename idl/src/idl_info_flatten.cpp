@@ -49,7 +49,7 @@ void flatten_into(std::string_view name, std::set<std::string, std::less<>>& don
 std::optional<std::string> idl_file_defining(std::string_view qualified_type_name) {
   const auto pos = qualified_type_name.rfind("::");
   const std::string simple(pos == std::string_view::npos ? qualified_type_name
-                                                          : qualified_type_name.substr(pos + 2));
+                                                         : qualified_type_name.substr(pos + 2));
   const std::regex def_re("struct\\s+" + simple + "\\s*\\{");
   for (const auto& [file, text] : idl_files()) {
     if (std::regex_search(text.begin(), text.end(), def_re)) return std::string(file);
@@ -67,8 +67,8 @@ std::string flattened_idl(std::string_view file_name) {
 std::string ros2_type_name(std::string_view qualified_type_name) {
   const auto pos = qualified_type_name.rfind("::");
   if (pos == std::string_view::npos) return std::string(qualified_type_name);
-  return std::string(qualified_type_name.substr(0, pos)) + "::dds_::" +
-         std::string(qualified_type_name.substr(pos + 2)) + "_";
+  return std::string(qualified_type_name.substr(0, pos)) +
+         "::dds_::" + std::string(qualified_type_name.substr(pos + 2)) + "_";
 }
 
 }  // namespace ascento::msg

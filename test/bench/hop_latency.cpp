@@ -8,11 +8,11 @@
 #include <unistd.h>
 
 #include <algorithm>
-#include <optional>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <map>
+#include <optional>
 #include <regex>
 #include <string>
 #include <thread>
@@ -55,21 +55,34 @@ Figures run(const Config& c, int count) {
   switch (c.kind) {
     case Config::kFramework:
       pong = ChildProcess::spawn({bin_path("ascento_pong"), "--domain", domain}, c.env);
-      ping_argv = {bin_path("ascento_ping"), "--domain", domain, "-p",
-                   "ping.count=" + std::to_string(count), "-p", "ping.warmup=" + std::to_string(warmup)};
+      ping_argv = {bin_path("ascento_ping"),
+                   "--domain",
+                   domain,
+                   "-p",
+                   "ping.count=" + std::to_string(count),
+                   "-p",
+                   "ping.warmup=" + std::to_string(warmup)};
       break;
     case Config::kRaw:
-      pong = ChildProcess::spawn({std::string(std::getenv("ASCENTO_BUILD_DIR")) + "/bench/bench_raw_pingpong",
-                                  "pong", domain, xml, c.profiles[0], c.profiles[1], c.profiles[2]});
-      ping_argv = {std::string(std::getenv("ASCENTO_BUILD_DIR")) + "/bench/bench_raw_pingpong", "ping",
-                   domain, xml, c.profiles[0], c.profiles[1], c.profiles[2], std::to_string(count),
+      pong = ChildProcess::spawn(
+          {std::string(std::getenv("ASCENTO_BUILD_DIR")) + "/bench/bench_raw_pingpong", "pong",
+           domain, xml, c.profiles[0], c.profiles[1], c.profiles[2]});
+      ping_argv = {std::string(std::getenv("ASCENTO_BUILD_DIR")) + "/bench/bench_raw_pingpong",
+                   "ping",
+                   domain,
+                   xml,
+                   c.profiles[0],
+                   c.profiles[1],
+                   c.profiles[2],
+                   std::to_string(count),
                    std::to_string(warmup)};
       break;
     case Config::kCyclone: {
       pong = ChildProcess::spawn({"/usr/bin/ddsperf", "-i", domain, "-T", "OU", "pong"});
       std::this_thread::sleep_for(std::chrono::milliseconds(300));
       // ddsperf runs for a duration and prints statistics once a second; 3 s, the last line.
-      auto ping = ChildProcess::spawn({"/usr/bin/ddsperf", "-i", domain, "-T", "OU", "-D", "4", "ping"});
+      auto ping =
+          ChildProcess::spawn({"/usr/bin/ddsperf", "-i", domain, "-T", "OU", "-D", "4", "ping"});
       ping.wait_for_exit(30);
       pong->send_signal(SIGINT);
       pong->wait_for_exit(5);
@@ -77,7 +90,8 @@ Figures run(const Config& c, int count) {
       std::smatch m;
       Figures f;
       const std::regex re(R"(50% ([0-9.]+)us 90% [0-9.]+us 99% ([0-9.]+)us max ([0-9.]+)us)");
-      for (auto it = std::sregex_iterator(out.begin(), out.end(), re); it != std::sregex_iterator(); ++it) {
+      for (auto it = std::sregex_iterator(out.begin(), out.end(), re); it != std::sregex_iterator();
+           ++it) {
         f = {std::stod((*it)[1]), std::stod((*it)[2]), std::stod((*it)[3])};
       }
       return f;
@@ -110,20 +124,40 @@ int main(int argc, char** argv) {
 
   std::vector<Config> configs = {
       {"framework", "framework, default profiles (UDPv4, best effort)", Config::kFramework, {}, {}},
-      {"raw_fastdds", "raw Fast DDS, same profiles", Config::kRaw, {},
+      {"raw_fastdds",
+       "raw Fast DDS, same profiles",
+       Config::kRaw,
+       {},
        {"ascento.participant", "control.writer", "control.reader"}},
-      {"framework_shm", "framework, shared-memory transport", Config::kFramework,
-       {"ASCENTO_PARTICIPANT_PROFILE=ascento.participant.shm"}, {}},
-      {"raw_fastdds_shm", "raw Fast DDS, shared-memory transport", Config::kRaw, {},
+      {"framework_shm",
+       "framework, shared-memory transport",
+       Config::kFramework,
+       {"ASCENTO_PARTICIPANT_PROFILE=ascento.participant.shm"},
+       {}},
+      {"raw_fastdds_shm",
+       "raw Fast DDS, shared-memory transport",
+       Config::kRaw,
+       {},
        {"ascento.participant.shm", "control.writer", "control.reader"}},
-      {"framework_datasharing", "framework, data-sharing", Config::kFramework,
-       {"ASCENTO_PARTICIPANT_PROFILE=ascento.participant.shm", "ASCENTO_QOS_VARIANT=ds"}, {}},
-      {"framework_reliable", "framework, reliable control path", Config::kFramework,
-       {"ASCENTO_QOS_VARIANT=reliable"}, {}},
-      {"raw_fastdds_reliable", "raw Fast DDS, reliable", Config::kRaw, {},
+      {"framework_datasharing",
+       "framework, data-sharing",
+       Config::kFramework,
+       {"ASCENTO_PARTICIPANT_PROFILE=ascento.participant.shm", "ASCENTO_QOS_VARIANT=ds"},
+       {}},
+      {"framework_reliable",
+       "framework, reliable control path",
+       Config::kFramework,
+       {"ASCENTO_QOS_VARIANT=reliable"},
+       {}},
+      {"raw_fastdds_reliable",
+       "raw Fast DDS, reliable",
+       Config::kRaw,
+       {},
        {"ascento.participant", "control.reliable.writer", "control.reliable.reader"}},
   };
-  if (have_cyclone) configs.push_back({"cyclone_ddsperf", "Cyclone DDS ddsperf -T OU ping/pong", Config::kCyclone, {}, {}});
+  if (have_cyclone)
+    configs.push_back(
+        {"cyclone_ddsperf", "Cyclone DDS ddsperf -T OU ping/pong", Config::kCyclone, {}, {}});
 
   std::map<std::string, std::vector<Figures>> results;
   for (int r = 0; r < rounds; ++r) {
@@ -133,7 +167,8 @@ int main(int argc, char** argv) {
                    results[c.name].back().p50, results[c.name].back().p99);
     }
   }
-  std::printf("{\"benchmark\": \"hop_latency\", \"round_trips_per_run\": %d, \"rounds\": %d", count, rounds);
+  std::printf("{\"benchmark\": \"hop_latency\", \"round_trips_per_run\": %d, \"rounds\": %d", count,
+              rounds);
   std::map<std::string, Figures> med;
   for (const auto& c : configs) {
     std::vector<double> a, b, m;
@@ -144,12 +179,15 @@ int main(int argc, char** argv) {
     }
     med[c.name] = {median(a), median(b), median(m)};
     std::printf(", \"%s_rtt_p50_us\": %.2f, \"%s_rtt_p99_us\": %.2f, \"%s_rtt_max_us\": %.2f",
-                c.name.c_str(), med[c.name].p50, c.name.c_str(), med[c.name].p99, c.name.c_str(), med[c.name].max);
+                c.name.c_str(), med[c.name].p50, c.name.c_str(), med[c.name].p99, c.name.c_str(),
+                med[c.name].max);
   }
   std::printf(", \"framework_over_raw_p50\": %.3f, \"framework_over_raw_p99\": %.3f",
-              med["framework"].p50 / med["raw_fastdds"].p50, med["framework"].p99 / med["raw_fastdds"].p99);
+              med["framework"].p50 / med["raw_fastdds"].p50,
+              med["framework"].p99 / med["raw_fastdds"].p99);
   if (have_cyclone) {
-    std::printf(", \"framework_over_cyclone_p50\": %.3f", med["framework"].p50 / med["cyclone_ddsperf"].p50);
+    std::printf(", \"framework_over_cyclone_p50\": %.3f",
+                med["framework"].p50 / med["cyclone_ddsperf"].p50);
   }
   std::printf("}\n");
   return 0;

@@ -3,8 +3,11 @@
 // (the same XML profiles, created by name with the plain DDS API), listener delivery.
 //
 //   bench_raw_pingpong pong DOMAIN XML PARTICIPANT_PROFILE WRITER_PROFILE READER_PROFILE
-//   bench_raw_pingpong ping DOMAIN XML PARTICIPANT_PROFILE WRITER_PROFILE READER_PROFILE COUNT WARMUP
+//   bench_raw_pingpong ping DOMAIN XML PARTICIPANT_PROFILE WRITER_PROFILE READER_PROFILE COUNT
+//   WARMUP
 //     -> one JSON object on stdout
+#include <signal.h>
+#include <time.h>
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastdds/dds/publisher/DataWriter.hpp>
@@ -14,8 +17,6 @@
 #include <fastdds/dds/subscriber/SampleInfo.hpp>
 #include <fastdds/dds/subscriber/Subscriber.hpp>
 #include <fastdds/dds/topic/Topic.hpp>
-#include <signal.h>
-#include <time.h>
 
 #include <algorithm>
 #include <atomic>
@@ -123,7 +124,9 @@ struct PingListener : fdds::DataReaderListener {
 
 int main(int argc, char** argv) {
   if (argc < 7 || (std::string(argv[1]) == "ping" && argc < 9)) {
-    std::fprintf(stderr, "usage: %s pong|ping DOMAIN XML PARTICIPANT WRITER READER [COUNT WARMUP]\n", argv[0]);
+    std::fprintf(stderr,
+                 "usage: %s pong|ping DOMAIN XML PARTICIPANT WRITER READER [COUNT WARMUP]\n",
+                 argv[0]);
     return 64;
   }
   const std::string mode = argv[1];
@@ -173,10 +176,13 @@ int main(int argc, char** argv) {
   std::vector<std::int64_t> v = l.rtt;
   std::sort(v.begin(), v.end());
   auto pct = [&](double q) {
-    return v.empty() ? 0.0 : v[std::min(v.size() - 1, static_cast<std::size_t>(q * v.size()))] / 1e3;
+    return v.empty() ? 0.0
+                     : v[std::min(v.size() - 1, static_cast<std::size_t>(q * v.size()))] / 1e3;
   };
-  std::printf("{\"round_trips\": %zu, \"rtt_p50_us\": %.2f, \"rtt_p90_us\": %.2f, \"rtt_p99_us\": %.2f, \"rtt_max_us\": %.2f}\n",
-              v.size(), pct(0.5), pct(0.9), pct(0.99), v.empty() ? 0.0 : v.back() / 1e3);
+  std::printf(
+      "{\"round_trips\": %zu, \"rtt_p50_us\": %.2f, \"rtt_p90_us\": %.2f, \"rtt_p99_us\": %.2f, "
+      "\"rtt_max_us\": %.2f}\n",
+      v.size(), pct(0.5), pct(0.9), pct(0.99), v.empty() ? 0.0 : v.back() / 1e3);
   destroy(e);
   return l.answered.load() >= l.total ? 0 : 1;
 }

@@ -22,14 +22,16 @@ std::string field(const std::string& text, const std::string& key) {
 
 std::vector<std::string> sim_args(const std::string& mode, double duration) {
   std::vector<std::string> a;
-  for (const char* c : {"config/robot.yaml", "config/controllers.yaml", "config/sim.yaml", "config/simulator.yaml",
-                        "sim/worlds/flat.yaml", "sim/initial_states.yaml"}) {
+  for (const char* c :
+       {"config/robot.yaml", "config/controllers.yaml", "config/sim.yaml", "config/simulator.yaml",
+        "sim/worlds/flat.yaml", "sim/initial_states.yaml"}) {
     a.push_back("--config");
     a.push_back(ascento::testing::source_path(c));
   }
-  for (const std::string& p : {"simulator.mode=" + mode, "simulator.duration_s=" + std::to_string(duration),
-                               std::string("simulator.lockstep.expect_readers.wheel_state=0"),
-                               std::string("simulator.lockstep.expect_readers.hip_state=0")}) {
+  for (const std::string& p :
+       {"simulator.mode=" + mode, "simulator.duration_s=" + std::to_string(duration),
+        std::string("simulator.lockstep.expect_readers.wheel_state=0"),
+        std::string("simulator.lockstep.expect_readers.hip_state=0")}) {
     a.push_back("-p");
     a.push_back(p);
   }
@@ -45,7 +47,8 @@ std::string run_sim(std::vector<std::string> argv, std::vector<std::string> env 
 
 int main(int argc, char** argv) {
   const double seconds = argc > 1 ? std::atof(argv[1]) : 10.0;
-  const std::string core = run_sim({std::string(std::getenv("ASCENTO_BUILD_DIR")) + "/bench/bench_sim"});
+  const std::string core =
+      run_sim({std::string(std::getenv("ASCENTO_BUILD_DIR")) + "/bench/bench_sim"});
 
   auto a = sim_args("freerun", seconds);
   a.insert(a.begin(), bin_path("ascento_sim"));
@@ -53,7 +56,8 @@ int main(int argc, char** argv) {
 
   auto lockstep_run = [&](const std::string& variant) {
     const std::vector<std::string> env = {"ASCENTO_QOS_VARIANT=" + variant};
-    auto ctrl = ChildProcess::spawn({bin_path("ascento_sim_standin"), "-p", "standin_controller.mode=trivial"}, env);
+    auto ctrl = ChildProcess::spawn(
+        {bin_path("ascento_sim_standin"), "-p", "standin_controller.mode=trivial"}, env);
     auto b = sim_args("lockstep", seconds);
     b.insert(b.begin(), bin_path("ascento_sim"));
     const std::string out = run_sim(b, env);
@@ -67,20 +71,24 @@ int main(int argc, char** argv) {
   const std::string lockstep_be = lockstep_run("");
 
   auto c = sim_args("lockstep", seconds);
-  for (const char* x : {"--node", "simulator", "--node", "standin_controller", "-p", "standin_controller.mode=trivial"}) {
+  for (const char* x : {"--node", "simulator", "--node", "standin_controller", "-p",
+                        "standin_controller.mode=trivial"}) {
     c.push_back(x);
   }
   c.insert(c.begin(), bin_path("ascento_container"));
   const std::string composed = run_sim(c, {"ASCENTO_QOS_VARIANT=reliable"});
 
   std::printf(
-      "{\"benchmark\": \"sim\", \"sim_seconds\": %.1f, \"physics_steps_per_s\": %s, \"core_control_steps_per_s\": %s, "
+      "{\"benchmark\": \"sim\", \"sim_seconds\": %.1f, \"physics_steps_per_s\": %s, "
+      "\"core_control_steps_per_s\": %s, "
       "\"node_freerun_steps_per_s\": %s, \"lockstep_two_process_steps_per_s\": %s, "
       "\"lockstep_two_process_real_time_factor\": %s, \"lockstep_composed_steps_per_s\": %s, "
-      "\"lockstep_composed_real_time_factor\": %s, \"lockstep_two_process_best_effort_steps_per_s\": %s}\n",
-      seconds, field(core, "physics_steps_per_s").c_str(), field(core, "control_steps_per_s").c_str(),
-      field(freerun, "steps_per_s").c_str(), field(lockstep, "steps_per_s").c_str(),
-      field(lockstep, "real_time_factor").c_str(), field(composed, "steps_per_s").c_str(),
-      field(composed, "real_time_factor").c_str(), field(lockstep_be, "steps_per_s").c_str());
+      "\"lockstep_composed_real_time_factor\": %s, "
+      "\"lockstep_two_process_best_effort_steps_per_s\": %s}\n",
+      seconds, field(core, "physics_steps_per_s").c_str(),
+      field(core, "control_steps_per_s").c_str(), field(freerun, "steps_per_s").c_str(),
+      field(lockstep, "steps_per_s").c_str(), field(lockstep, "real_time_factor").c_str(),
+      field(composed, "steps_per_s").c_str(), field(composed, "real_time_factor").c_str(),
+      field(lockstep_be, "steps_per_s").c_str());
   return 0;
 }

@@ -95,12 +95,12 @@ EstimatorParams load_estimator_params(const p::Node& n) {
       sat.get<double>("range_margin_rad_s", sa.range_margin_rad_s, p::in_range(0, 0.5));
   sa.wheel_tilt_walk_rad_sqrt_s = sat.get<double>(
       "wheel_tilt_walk_rad_sqrt_s", sa.wheel_tilt_walk_rad_sqrt_s, p::in_range(0, 10));
-  sa.held_tilt_walk_rad_sqrt_s = sat.get<double>(
-      "held_tilt_walk_rad_sqrt_s", sa.held_tilt_walk_rad_sqrt_s, p::in_range(0, 10));
+  sa.held_tilt_walk_rad_sqrt_s = sat.get<double>("held_tilt_walk_rad_sqrt_s",
+                                                 sa.held_tilt_walk_rad_sqrt_s, p::in_range(0, 10));
   sa.accel_range_m_s2 =
       sat.get<double>("accel_range_m_s2", sa.accel_range_m_s2, p::in_range(10, 2000));
-  sa.accel_range_margin_m_s2 = sat.get<double>("accel_range_margin_m_s2",
-                                               sa.accel_range_margin_m_s2, p::in_range(0, 5));
+  sa.accel_range_margin_m_s2 =
+      sat.get<double>("accel_range_margin_m_s2", sa.accel_range_margin_m_s2, p::in_range(0, 5));
   sa.accel_clip_velocity_sigma_m_s = sat.get<double>(
       "accel_clip_velocity_sigma_m_s", sa.accel_clip_velocity_sigma_m_s, p::in_range(0, 10));
   sa.tilt_resume_s = sat.get<double>("tilt_resume_s", sa.tilt_resume_s, p::in_range(0, 1));

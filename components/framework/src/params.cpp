@@ -247,8 +247,8 @@ void Tree::apply_override(const std::string& text) {
     cur.reset(next);
   }
   if (!cur.IsMap()) {
-    throw ConfigError("command line", path, "'" + path.substr(0, path.rfind('.')) +
-                                                "' is not a mapping");
+    throw ConfigError("command line", path,
+                      "'" + path.substr(0, path.rfind('.')) + "' is not a mapping");
   }
   // A new leaf is allowed (a default the file leaves out); a misspelt one is then caught by the
   // reader's reject_unknown_keys().

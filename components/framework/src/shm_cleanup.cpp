@@ -98,9 +98,11 @@ std::vector<std::string> remove_stale_fastdds_shm(const ShmCleanupOptions& o) {
   // creating the two, or a lock file removed above).
   for (const auto& p : entries) {
     const std::string n = p.filename().string();
-    if (n.rfind("fastrtps_", 0) != 0 || n.size() < 3 || n.compare(n.size() - 3, 3, "_el") == 0) continue;
+    if (n.rfind("fastrtps_", 0) != 0 || n.size() < 3 || n.compare(n.size() - 3, 3, "_el") == 0)
+      continue;
     std::error_code xec;
-    if (fs::exists(p.string() + "_el", xec) || !fs::exists(p, xec) || age_s(p) < o.min_age_s) continue;
+    if (fs::exists(p.string() + "_el", xec) || !fs::exists(p, xec) || age_s(p) < o.min_age_s)
+      continue;
     remove(p);
     if (n.rfind("fastrtps_port", 0) == 0) remove(p.parent_path() / ("sem." + n + "_mutex"));
   }

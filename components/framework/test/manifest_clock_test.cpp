@@ -15,10 +15,26 @@ using ascento::fw::TopicManifest;
 
 TEST(Manifest, EmbeddedManifestHasTheTopicGraph) {
   const auto& m = TopicManifest::embedded();
-  for (const char* t : {"imu", "wheel_state", "hip_state", "tof", "state_estimate", "ctrl/lqr",
-                        "ctrl/jump", "ctrl/recovery", "actuator_command", "setpoint", "robot_mode",
-                        "operator_command", "jump_params", "maneuver_status", "heartbeat",
-                        "ground_truth", "clock", "disturbance", "goal", "path"}) {
+  for (const char* t : {"imu",
+                        "wheel_state",
+                        "hip_state",
+                        "tof",
+                        "state_estimate",
+                        "ctrl/lqr",
+                        "ctrl/jump",
+                        "ctrl/recovery",
+                        "actuator_command",
+                        "setpoint",
+                        "robot_mode",
+                        "operator_command",
+                        "jump_params",
+                        "maneuver_status",
+                        "heartbeat",
+                        "ground_truth",
+                        "clock",
+                        "disturbance",
+                        "goal",
+                        "path"}) {
     EXPECT_NE(m.find(t), nullptr) << t;
   }
   const auto& imu = m.at("imu");
@@ -54,15 +70,20 @@ TEST(Manifest, MalformedEntriesAreClearErrors) {
     }
     return "";
   };
-  EXPECT_EQ(error_of("manifest:\n  topics:\n    - {name: a, type: ascento::msg::Imu, rate_hz: 1, qos: fast}\n"),
+  EXPECT_EQ(error_of("manifest:\n  topics:\n    - {name: a, type: ascento::msg::Imu, rate_hz: 1, "
+                     "qos: fast}\n"),
             "topics.yaml:3: manifest.topics[0].qos: unknown QoS family 'fast'");
-  EXPECT_EQ(error_of("manifest:\n  topics:\n    - {name: a, type: Imu, rate_hz: 1, qos: control}\n"),
-            "topics.yaml:3: manifest.topics[0].type: expected an IDL type ascento::msg::Name (got 'Imu')");
-  EXPECT_NE(error_of("manifest:\n  topics:\n    - {name: a, type: ascento::msg::Imu, rate_hz: 1, qos: control}\n"
+  EXPECT_EQ(
+      error_of("manifest:\n  topics:\n    - {name: a, type: Imu, rate_hz: 1, qos: control}\n"),
+      "topics.yaml:3: manifest.topics[0].type: expected an IDL type ascento::msg::Name (got "
+      "'Imu')");
+  EXPECT_NE(error_of("manifest:\n  topics:\n    - {name: a, type: ascento::msg::Imu, rate_hz: 1, "
+                     "qos: control}\n"
                      "    - {name: a, type: ascento::msg::Imu, rate_hz: 1, qos: control}\n")
                 .find("duplicate topic 'a'"),
             std::string::npos);
-  EXPECT_NE(error_of("manifest:\n  topics:\n    - {name: a, type: ascento::msg::Imu, rate_hz: 1, qos: control, telemetry_hz: 5}\n")
+  EXPECT_NE(error_of("manifest:\n  topics:\n    - {name: a, type: ascento::msg::Imu, rate_hz: 1, "
+                     "qos: control, telemetry_hz: 5}\n")
                 .find("telemetry_hz: needs a rate_hz"),
             std::string::npos);
 }

@@ -29,8 +29,8 @@ std::string error_of(F f) {
 }  // namespace
 
 TEST(Params, ReadsValuesDefaultsAndArrays) {
-  const auto t = Tree::from_string("robot:\n  mass_kg: 10.4\n  name: ascento\n  wheels: [0.1, 0.2]\n",
-                                   "robot.yaml");
+  const auto t = Tree::from_string(
+      "robot:\n  mass_kg: 10.4\n  name: ascento\n  wheels: [0.1, 0.2]\n", "robot.yaml");
   const auto r = t.section("robot");
   EXPECT_DOUBLE_EQ(r.require<double>("mass_kg", p::positive()), 10.4);
   EXPECT_EQ(r.get<std::string>("name", "x"), "ascento");
@@ -42,7 +42,8 @@ TEST(Params, ReadsValuesDefaultsAndArrays) {
 
 TEST(Params, ErrorNamesFileLineKeyAndReason) {
   const auto dir = ascento::testing::make_temp_dir("params");
-  const auto f = write_file(dir, "robot.yaml", "# robot\nrobot:\n  wheel_radius_m: 0.1\n  mass_kg: -1\n");
+  const auto f =
+      write_file(dir, "robot.yaml", "# robot\nrobot:\n  wheel_radius_m: 0.1\n  mass_kg: -1\n");
   const auto t = Tree::load({f});
   const auto msg = error_of([&] { t.section("robot").require<double>("mass_kg", p::positive()); });
   EXPECT_EQ(msg, f + ":4: robot.mass_kg: must be > 0 (got -1)");
@@ -61,12 +62,14 @@ TEST(Params, UnknownKeyIsAnErrorWithItsLine) {
   const auto t = Tree::from_string("lqr:\n  q_theta: 1\n  q_thetta: 2\n", "c.yaml");
   const auto l = t.section("lqr");
   l.require<double>("q_theta");
-  EXPECT_EQ(error_of([&] { l.reject_unknown_keys(); }), "c.yaml:3: lqr.q_thetta: unknown key (misspelt?)");
+  EXPECT_EQ(error_of([&] { l.reject_unknown_keys(); }),
+            "c.yaml:3: lqr.q_thetta: unknown key (misspelt?)");
 }
 
 TEST(Params, NestedChildrenAndSequencesOfMappings) {
   const auto t = Tree::from_string(
-      "world:\n  ground: {friction: 0.9}\n  steps:\n    - {x_m: 1.0, height_m: 0.1}\n    - {x_m: 2.0, height_m: -0.1}\n",
+      "world:\n  ground: {friction: 0.9}\n  steps:\n    - {x_m: 1.0, height_m: 0.1}\n    - {x_m: "
+      "2.0, height_m: -0.1}\n",
       "w.yaml");
   const auto w = t.section("world");
   EXPECT_DOUBLE_EQ(w.require_child("ground").require<double>("friction"), 0.9);
@@ -81,14 +84,16 @@ TEST(Params, CommandLineOverridesWinAndAreNamedInErrors) {
                                    {"lqr.q_theta=250", "lqr.limits.torque_nm=-2"});
   const auto l = t.section("lqr");
   EXPECT_DOUBLE_EQ(l.require<double>("q_theta"), 250);
-  EXPECT_EQ(error_of([&] { l.require_child("limits").require<double>("torque_nm", p::positive()); }),
-            "command line (-p lqr.limits.torque_nm): lqr.limits.torque_nm: must be > 0 (got -2)");
+  EXPECT_EQ(
+      error_of([&] { l.require_child("limits").require<double>("torque_nm", p::positive()); }),
+      "command line (-p lqr.limits.torque_nm): lqr.limits.torque_nm: must be > 0 (got -2)");
 }
 
 TEST(Params, BadOverridesAreRefused) {
   const std::string y = "lqr:\n  q_theta: 1\n";
-  EXPECT_NE(error_of([&] { Tree::from_string(y, "c.yaml", {"lqr.q_theta"}); }).find("key.sub=value"),
-            std::string::npos);
+  EXPECT_NE(
+      error_of([&] { Tree::from_string(y, "c.yaml", {"lqr.q_theta"}); }).find("key.sub=value"),
+      std::string::npos);
   // A section no file has is created for the override; nobody reading it is reported.
   const auto t0 = Tree::from_string(y, "c.yaml", {"nosuch.k=1", "lqr.q_theta=2"});
   t0.section("lqr");
@@ -99,7 +104,8 @@ TEST(Params, BadOverridesAreRefused) {
   const auto t = Tree::from_string(y, "c.yaml", {"lqr.q_thta=3"});
   const auto l = t.section("lqr");
   l.require<double>("q_theta");
-  EXPECT_NE(error_of([&] { l.reject_unknown_keys(); }).find("lqr.q_thta: unknown key"), std::string::npos);
+  EXPECT_NE(error_of([&] { l.reject_unknown_keys(); }).find("lqr.q_thta: unknown key"),
+            std::string::npos);
 }
 
 TEST(Params, FilesMergeSectionsAndRefuseDuplicates) {
@@ -111,7 +117,8 @@ TEST(Params, FilesMergeSectionsAndRefuseDuplicates) {
   EXPECT_TRUE(t.has_section("robot"));
   EXPECT_TRUE(t.has_section("lqr"));
   EXPECT_EQ(error_of([&] { Tree::load({a, c}); }), c + ":2: robot: section also defined in " + a);
-  EXPECT_EQ(error_of([&] { Tree::load({dir + "/none.yaml"}); }), dir + "/none.yaml: <file>: cannot be read");
+  EXPECT_EQ(error_of([&] { Tree::load({dir + "/none.yaml"}); }),
+            dir + "/none.yaml: <file>: cannot be read");
 }
 
 TEST(Params, SyntaxErrorNamesTheLine) {

@@ -55,8 +55,7 @@ JumpConfig load_jump_config(const params::Node& n, const model::RobotParams& rob
       t.get<double>("velocity_tolerance_m_s", c.velocity_tolerance_m_s, positive());
   c.trigger_timeout_s = t.get<double>("timeout_s", c.trigger_timeout_s, in_range(0.01, 60.0));
   c.tof_max_age_s = t.get<double>("tof_max_age_s", c.tof_max_age_s, in_range(0.001, 1.0));
-  c.tof_position_body_m =
-      t.require_array<double, 3>("tof_position_body_m", in_range(-1.0, 1.0));
+  c.tof_position_body_m = t.require_array<double, 3>("tof_position_body_m", in_range(-1.0, 1.0));
   c.tof_direction_body = t.require_array<double, 3>("tof_direction_body", in_range(-1.0, 1.0));
   const auto& d = c.tof_direction_body;
   const double norm = std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);

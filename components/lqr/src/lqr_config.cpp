@@ -55,8 +55,8 @@ LqrConfig load_lqr_config(const Node& n, const model::RobotParams& robot) {
     const Node in = n.require_child("integral");
     c.integral.enabled = true;
     c.integral.weights = load_weights(in.require_child("weights"), true);
-    c.integral.limit_m = in.get<double>("limit_m", c.integral.limit_m,
-                                        ascento::params::in_range(1e-3, 5.0));
+    c.integral.limit_m =
+        in.get<double>("limit_m", c.integral.limit_m, ascento::params::in_range(1e-3, 5.0));
     c.integral.hold_above_accel_m_s2 =
         in.get<double>("hold_above_accel_m_s2", c.integral.hold_above_accel_m_s2,
                        ascento::params::in_range(0.0, 10.0));

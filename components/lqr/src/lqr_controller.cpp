@@ -35,9 +35,8 @@ LqrOutput LqrController::update(const LqrInput& in) const noexcept {
   schedule_.interpolate(in.h_m, K, k_position, feedforward, theta_eq);
   if (in.plain_gains) schedule_.interpolate_plain(in.h_m, K);
   const Eigen::Vector2d ff = feedforward * in.a_ref_m_s2;
-  out.error_state =
-      Vector4(in.theta_rad - theta_eq - ff(0), in.theta_dot_rad_s, in.v_m_s - in.v_ref_m_s,
-              in.omega_rad_s - in.omega_ref_rad_s);
+  out.error_state = Vector4(in.theta_rad - theta_eq - ff(0), in.theta_dot_rad_s,
+                            in.v_m_s - in.v_ref_m_s, in.omega_rad_s - in.omega_ref_rad_s);
   Eigen::Vector2d u = Eigen::Vector2d::Constant(ff(1)) - K * out.error_state;
   if (schedule_.has_integral() && !in.plain_gains) u -= k_position * in.position_error_m;
   if (!u.allFinite()) {

@@ -156,9 +156,9 @@ TEST_F(Controller, NonFiniteInputGivesZeroTorqueAndAStatus) {
       LqrInput in;
       in.h_m = 0.45;
       in.theta_rad = 0.1;
-      double* f[] = {&in.theta_rad,     &in.theta_dot_rad_s,  &in.v_m_s,
-                     &in.omega_rad_s,   &in.h_m,              &in.v_ref_m_s,
-                     &in.omega_ref_rad_s, &in.position_error_m, &in.a_ref_m_s2};
+      double* f[] = {&in.theta_rad, &in.theta_dot_rad_s, &in.v_m_s,           &in.omega_rad_s,
+                     &in.h_m,       &in.v_ref_m_s,       &in.omega_ref_rad_s, &in.position_error_m,
+                     &in.a_ref_m_s2};
       *f[field] = b;
       const LqrOutput out = lqr.update(in);
       EXPECT_EQ(out.status, LqrStatus::kNonFiniteInput) << field;
@@ -203,8 +203,9 @@ TEST_F(Schedule, BadControllerParametersGiveClearErrors) {
   expect_error(base + wi + "q_position: 10}\n    limit_m: 0\n", "lqr.integral.limit_m", "");
   expect_error(base + wi + "q_position: 10}\n    limit: 1\n", "limit", "");
   expect_error(base + "  integral:\n    limit_m: 1\n", "lqr.integral.weights", "");
-  expect_error(base + "  integral:\n    weights: {q_theta: 100, q_theta_dot: 1, q_v: 4, "
-                      "q_omega: 4, r_left: 0.3, q_position: 10}\n",
+  expect_error(base +
+                   "  integral:\n    weights: {q_theta: 100, q_theta_dot: 1, q_v: 4, "
+                   "q_omega: 4, r_left: 0.3, q_position: 10}\n",
                "lqr.integral.weights.r_right", "");
   // The plain weights have no integral state.
   expect_error("lqr:\n" + w + "r_left: 0.3, r_right: 0.3, q_position: 10}\n", "q_position", "");

@@ -1,6 +1,7 @@
 // ascento_lqr_design: designs the gain schedule from config/robot.yaml and
 // config/controllers.yaml and writes, per design height, A, B (continuous), F, G (discrete),
-// Q, R, S, K (and K_position with integral action) and the closed-loop eigenvalues as YAML, so other tools can check the design.
+// Q, R, S, K (and K_position with integral action) and the closed-loop eigenvalues as YAML, so
+// other tools can check the design.
 //
 // Usage: ascento_lqr_design [--config-dir DIR] [--out FILE] [-p section.key=value ...]
 //   DIR defaults to $ASCENTO_CONFIG_DIR, else ./config; FILE defaults to stdout.

@@ -18,8 +18,8 @@ RecoveryConfig load_recovery_config(const params::Node& n, const model::RobotPar
   c.retract_timeout_s = r.get<double>("timeout_s", c.retract_timeout_s, in_range(0.01, 10.0));
   c.retract_tolerance_rad =
       r.get<double>("tolerance_rad", c.retract_tolerance_rad, in_range(0.001, 0.5));
-  c.retract_wheel_damping_nm_s_rad = r.get<double>(
-      "wheel_damping_nm_s_rad", c.retract_wheel_damping_nm_s_rad, in_range(0.0, 5.0));
+  c.retract_wheel_damping_nm_s_rad =
+      r.get<double>("wheel_damping_nm_s_rad", c.retract_wheel_damping_nm_s_rad, in_range(0.0, 5.0));
   r.reject_unknown_keys();
 
   const params::Node e = n.child("controlled_extraction");

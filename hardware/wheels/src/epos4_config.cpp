@@ -2,8 +2,8 @@
 
 #include <cstdio>
 
-#include "ascento/hardware/wheels/epos4_driver.hpp"
 #include "ascento/hardware/supply_params.hpp"
+#include "ascento/hardware/wheels/epos4_driver.hpp"
 
 namespace ascento::hardware::wheels {
 

@@ -44,7 +44,8 @@ ProcessSpec read_process(const params::Node& p, const std::string& root) {
   ProcessSpec s;
   s.location = p.location();
   s.name = p.require<std::string>("name", [](const std::string& v) -> std::optional<std::string> {
-    if (v.empty() || v.find_first_of(" /\t") != std::string::npos) return "a name without spaces or '/'";
+    if (v.empty() || v.find_first_of(" /\t") != std::string::npos)
+      return "a name without spaces or '/'";
     return std::nullopt;
   });
   s.executable = p.require<std::string>("executable");
@@ -59,26 +60,36 @@ ProcessSpec read_process(const params::Node& p, const std::string& root) {
   s.env = string_map(p, "env");
   s.after = strings(p, "after");
   const auto ready = p.get<std::string>("ready", "heartbeat");
-  if (ready == "heartbeat") s.ready = Readiness::kHeartbeat;
-  else if (ready == "started") s.ready = Readiness::kStarted;
-  else if (ready == "exited") s.ready = Readiness::kExited;
-  else p.fail("ready", "must be heartbeat, started or exited (got '" + ready + "')");
+  if (ready == "heartbeat")
+    s.ready = Readiness::kHeartbeat;
+  else if (ready == "started")
+    s.ready = Readiness::kStarted;
+  else if (ready == "exited")
+    s.ready = Readiness::kExited;
+  else
+    p.fail("ready", "must be heartbeat, started or exited (got '" + ready + "')");
   s.ready_timeout_s = p.get<double>("ready_timeout_s", s.ready_timeout_s, params::positive());
   const auto r = p.child("respawn");
   const auto pol = r.get<std::string>("policy", "never");
-  if (pol == "never") s.respawn = RespawnPolicy::kNever;
-  else if (pol == "on_failure") s.respawn = RespawnPolicy::kOnFailure;
-  else r.fail("policy", "must be never or on_failure (got '" + pol + "')");
+  if (pol == "never")
+    s.respawn = RespawnPolicy::kNever;
+  else if (pol == "on_failure")
+    s.respawn = RespawnPolicy::kOnFailure;
+  else
+    r.fail("policy", "must be never or on_failure (got '" + pol + "')");
   s.max_restarts = r.get<int>("max_restarts", s.max_restarts, params::int_in_range(0, 1000));
   s.backoff_s = r.get<double>("backoff_s", s.backoff_s, params::non_negative());
   r.reject_unknown_keys();
   s.fatal = p.get<bool>("fatal", s.fatal);
   s.ends_deployment = p.get<bool>("ends_deployment", s.ends_deployment);
-  s.heartbeat_timeout_s = p.get<double>("heartbeat_timeout_s", s.heartbeat_timeout_s, params::positive());
+  s.heartbeat_timeout_s =
+      p.get<double>("heartbeat_timeout_s", s.heartbeat_timeout_s, params::positive());
   const auto rt = p.child("realtime");
   s.realtime.priority = rt.get<int>("priority", 0, params::int_in_range(0, 99));
-  if (rt.has("cpus")) s.realtime.cpus = rt.require_vector<int>("cpus", 1, params::int_in_range(0, 1023));
-  else rt.get<int>("cpus", 0);
+  if (rt.has("cpus"))
+    s.realtime.cpus = rt.require_vector<int>("cpus", 1, params::int_in_range(0, 1023));
+  else
+    rt.get<int>("cpus", 0);
   s.realtime.mlockall = rt.get<bool>("mlockall", false);
   rt.reject_unknown_keys();
   s.host = p.get<std::string>("host", "");
@@ -108,15 +119,18 @@ Deployment load_deployment(const std::string& file, const std::string& root,
   } else if (mode == "server") {
     out.discovery.mode = DiscoveryMode::kServer;
     out.discovery.server = disc.require<std::string>("server");
-    if (out.discovery.server.find(':') == std::string::npos) disc.fail("server", "expected address:port");
+    if (out.discovery.server.find(':') == std::string::npos)
+      disc.fail("server", "expected address:port");
   } else {
     disc.fail("mode", "must be multicast, initial_peers or server (got '" + mode + "')");
   }
   disc.reject_unknown_keys();
   out.env = string_map(d, "environment");
   const auto sd = d.child("shutdown");
-  out.sigint_timeout_s = sd.get<double>("sigint_timeout_s", out.sigint_timeout_s, params::positive());
-  out.sigterm_timeout_s = sd.get<double>("sigterm_timeout_s", out.sigterm_timeout_s, params::positive());
+  out.sigint_timeout_s =
+      sd.get<double>("sigint_timeout_s", out.sigint_timeout_s, params::positive());
+  out.sigterm_timeout_s =
+      sd.get<double>("sigterm_timeout_s", out.sigterm_timeout_s, params::positive());
   sd.reject_unknown_keys();
 
   const auto procs = d.require_children("processes");
@@ -129,7 +143,8 @@ Deployment load_deployment(const std::string& file, const std::string& root,
   }
   for (std::size_t i = 0; i < specs.size(); ++i) {
     for (const auto& a : specs[i].after) {
-      if (!names.count(a)) procs[i].fail("after", "names no process of this deployment: '" + a + "'");
+      if (!names.count(a))
+        procs[i].fail("after", "names no process of this deployment: '" + a + "'");
       if (a == specs[i].name) procs[i].fail("after", "a process cannot wait for itself");
     }
   }
@@ -161,7 +176,8 @@ Deployment load_deployment(const std::string& file, const std::string& root,
 
 std::vector<std::string> command_line(const ProcessSpec& p, const std::string& bin_dir) {
   std::vector<std::string> argv;
-  argv.push_back(p.executable.find('/') == std::string::npos ? bin_dir + "/" + p.executable : p.executable);
+  argv.push_back(p.executable.find('/') == std::string::npos ? bin_dir + "/" + p.executable
+                                                             : p.executable);
   for (const auto& n : p.nodes) {
     argv.push_back("--node");
     argv.push_back(n);

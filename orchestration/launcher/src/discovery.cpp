@@ -55,7 +55,8 @@ std::string write_discovery_profiles(const Deployment& d, const std::string& pat
             <discoveryServersList>
               <RemoteServer prefix="44.53.00.5f.45.50.52.4f.53.49.4d.41">
                 <metatrafficUnicastLocatorList>
-                  <locator><udpv4><address>)" + addr + "</address><port>" + port + R"(</port></udpv4></locator>
+                  <locator><udpv4><address>)" +
+              addr + "</address><port>" + port + R"(</port></udpv4></locator>
                 </metatrafficUnicastLocatorList>
               </RemoteServer>
             </discoveryServersList>
@@ -67,13 +68,16 @@ std::string write_discovery_profiles(const Deployment& d, const std::string& pat
   }
   std::string xml(fw::embedded_qos_profiles());
   const auto end = xml.rfind("</profiles>");
-  if (end == std::string::npos) throw std::runtime_error("embedded QoS profiles have no </profiles>");
+  if (end == std::string::npos)
+    throw std::runtime_error("embedded QoS profiles have no </profiles>");
   // A second <transport_descriptors> block is not allowed: merge into the existing one.
   const auto td = profile.find("<transport_descriptors>");
   if (td != std::string::npos) {
-    const auto td_end = profile.find("</transport_descriptors>") + std::string("</transport_descriptors>\n").size();
-    const std::string inner = profile.substr(profile.find('\n', td) + 1,
-                                             profile.find("    </transport_descriptors>") - profile.find('\n', td) - 1);
+    const auto td_end =
+        profile.find("</transport_descriptors>") + std::string("</transport_descriptors>\n").size();
+    const std::string inner =
+        profile.substr(profile.find('\n', td) + 1,
+                       profile.find("    </transport_descriptors>") - profile.find('\n', td) - 1);
     profile.erase(td - 4, td_end - (td - 4));
     const auto close = xml.find("</transport_descriptors>");
     xml.insert(close, inner.substr(2) + "    ");

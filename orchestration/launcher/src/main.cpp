@@ -130,7 +130,8 @@ int main(int argc, char** argv) {
   o.quiet = quiet;
   fs::create_directories(o.log_dir);
   if (d.discovery.mode != DiscoveryMode::kMulticast) {
-    o.qos_file = write_discovery_profiles(d, fs::absolute(o.log_dir).string() + "/dds_profiles.xml");
+    o.qos_file =
+        write_discovery_profiles(d, fs::absolute(o.log_dir).string() + "/dds_profiles.xml");
     d.participant_profile = "ascento.deployment";
   }
   try {

@@ -51,7 +51,8 @@ std::vector<std::string> write_systemd_units(const Deployment& d, const std::str
     if (!requires_units.empty()) u << "Requires=" << requires_units << "\n";
     if (p.respawn == RespawnPolicy::kOnFailure) {
       // max_restarts within a window of ten backoffs, then systemd gives up (as the launcher does).
-      u << "StartLimitIntervalSec=" << std::max(10.0, 10 * p.backoff_s * (p.max_restarts + 1)) << "\n";
+      u << "StartLimitIntervalSec=" << std::max(10.0, 10 * p.backoff_s * (p.max_restarts + 1))
+        << "\n";
       u << "StartLimitBurst=" << p.max_restarts + 1 << "\n";
     }
     u << "\n[Service]\nType=notify\nNotifyAccess=main\n";
@@ -66,18 +67,21 @@ std::vector<std::string> write_systemd_units(const Deployment& d, const std::str
     u << "Environment=" << quote("ASCENTO_DOMAIN_ID=" + std::to_string(domain)) << "\n";
     u << "Environment=" << quote("ASCENTO_PARTICIPANT_PROFILE=" + d.participant_profile) << "\n";
     u << "Environment=" << quote("ASCENTO_PROCESS_NAME=" + p.name) << "\n";
-    if (!d.qos_variant.empty()) u << "Environment=" << quote("ASCENTO_QOS_VARIANT=" + d.qos_variant) << "\n";
+    if (!d.qos_variant.empty())
+      u << "Environment=" << quote("ASCENTO_QOS_VARIANT=" + d.qos_variant) << "\n";
     if (p.realtime.mlockall) u << "Environment=" << quote("ASCENTO_MLOCKALL=1") << "\n";
     for (const auto& [k, v] : d.env) u << "Environment=" << quote(k + "=" + v) << "\n";
     for (const auto& [k, v] : p.env) u << "Environment=" << quote(k + "=" + v) << "\n";
     u << "Restart=" << (p.respawn == RespawnPolicy::kOnFailure ? "on-failure" : "no") << "\n";
-    if (p.respawn == RespawnPolicy::kOnFailure) u << "RestartSec=" << std::max(0.1, p.backoff_s) << "\n";
+    if (p.respawn == RespawnPolicy::kOnFailure)
+      u << "RestartSec=" << std::max(0.1, p.backoff_s) << "\n";
     if (p.ready == Readiness::kHeartbeat) {
       // The node sends WATCHDOG=1 with every heartbeat (10 Hz).
       u << "WatchdogSec=" << std::max(1.0, p.heartbeat_timeout_s) << "\n";
     }
     u << "TimeoutStartSec=" << std::ceil(p.ready_timeout_s) << "\n";
-    u << "KillSignal=SIGINT\nTimeoutStopSec=" << std::ceil(d.sigint_timeout_s + d.sigterm_timeout_s) << "\n";
+    u << "KillSignal=SIGINT\nTimeoutStopSec=" << std::ceil(d.sigint_timeout_s + d.sigterm_timeout_s)
+      << "\n";
     u << "FinalKillSignal=SIGKILL\n";
     if (p.realtime.priority > 0) {
       u << "CPUSchedulingPolicy=fifo\nCPUSchedulingPriority=" << p.realtime.priority << "\n";
@@ -86,7 +90,8 @@ std::vector<std::string> write_systemd_units(const Deployment& d, const std::str
     if (p.realtime.mlockall) u << "LimitMEMLOCK=infinity\n";
     if (!p.realtime.cpus.empty()) {
       u << "CPUAffinity=";
-      for (std::size_t i = 0; i < p.realtime.cpus.size(); ++i) u << (i ? " " : "") << p.realtime.cpus[i];
+      for (std::size_t i = 0; i < p.realtime.cpus.size(); ++i)
+        u << (i ? " " : "") << p.realtime.cpus[i];
       u << "\n";
     }
     u << "\n[Install]\nWantedBy=" << target << "\n";

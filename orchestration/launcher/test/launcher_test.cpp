@@ -26,14 +26,18 @@ std::string read(const std::string& path) {
   return ss.str();
 }
 
-std::string test_bin() { return std::string(std::getenv("ASCENTO_BUILD_DIR")) + "/test_bin/launch_test_process"; }
+std::string test_bin() {
+  return std::string(std::getenv("ASCENTO_BUILD_DIR")) + "/test_bin/launch_test_process";
+}
 
 struct Run {
   std::string dir;
   std::string file;
   ChildProcess launcher;
   std::string log() const { return read(dir + "/log/launch.log"); }
-  std::string process_log(const std::string& name) const { return read(dir + "/log/" + name + ".log"); }
+  std::string process_log(const std::string& name) const {
+    return read(dir + "/log/" + name + ".log");
+  }
 };
 
 Run launch(const std::string& tag, const std::string& yaml, std::vector<std::string> extra = {}) {
@@ -50,7 +54,8 @@ bool alive(pid_t pid) { return kill(pid, 0) == 0 || errno != ESRCH; }
 std::vector<pid_t> started_pids(const std::string& log, const std::string& name) {
   std::vector<pid_t> out;
   const std::regex re("started " + name + " \\(pid ([0-9]+)\\)");
-  for (auto it = std::sregex_iterator(log.begin(), log.end(), re); it != std::sregex_iterator(); ++it) {
+  for (auto it = std::sregex_iterator(log.begin(), log.end(), re); it != std::sregex_iterator();
+       ++it) {
     out.push_back(std::stoi((*it)[1]));
   }
   return out;
@@ -60,7 +65,8 @@ std::vector<std::string> fastdds_shm_files() {
   std::vector<std::string> out;
   for (const auto& e : fs::directory_iterator("/dev/shm")) {
     const auto n = e.path().filename().string();
-    if (n.find("fastrtps") != std::string::npos || n.find("fast_datasharing") != std::string::npos) out.push_back(n);
+    if (n.find("fastrtps") != std::string::npos || n.find("fast_datasharing") != std::string::npos)
+      out.push_back(n);
   }
   return out;
 }
@@ -87,7 +93,8 @@ TEST(Launcher, StartsInOrderAfterReadinessAndEndsWithTheEndingProcess) {
   EXPECT_NE(r.launcher.stdout_text().find("[ping] {\"node\": \"ping\""), std::string::npos);
   EXPECT_NE(r.process_log("ping").find("\"round_trips\": 500"), std::string::npos);
   EXPECT_NE(log.find("pong (pid"), std::string::npos);
-  EXPECT_NE(r.process_log("pong").find("signal 2: shutting down"), std::string::npos) << "pong not stopped by SIGINT";
+  EXPECT_NE(r.process_log("pong").find("signal 2: shutting down"), std::string::npos)
+      << "pong not stopped by SIGINT";
 }
 
 TEST(Launcher, RespawnsACrashingProcessUpToItsLimitThenBringsAllDown) {
@@ -97,8 +104,10 @@ TEST(Launcher, RespawnsACrashingProcessUpToItsLimitThenBringsAllDown) {
   processes:
     - {name: pong, executable: ascento_pong}
     - name: crasher
-      executable: )" + test_bin() + R"(
-      args: [crash, "100", "3", ")" + count + R"("]
+      executable: )" + test_bin() +
+                                 R"(
+      args: [crash, "100", "3", ")" +
+                                 count + R"("]
       ready: started
       respawn: {policy: on_failure, max_restarts: 2, backoff_s: 0.1}
 )");
@@ -125,9 +134,13 @@ TEST(Launcher, NonFatalFailureLeavesTheRestRunning) {
   name: nonfatal
   processes:
     - {name: pong, executable: ascento_pong}
-    - {name: helper, executable: )" + test_bin() + R"(, args: [crash, "50", "4", ")" + count + R"("], ready: started, fatal: false}
+    - {name: helper, executable: )" +
+                                  test_bin() + R"(, args: [crash, "50", "4", ")" + count +
+                                  R"("], ready: started, fatal: false}
 )");
-  ASSERT_TRUE(wait_until([&] { return r.log().find("helper failed; not fatal") != std::string::npos; }, 30)) << r.log();
+  ASSERT_TRUE(
+      wait_until([&] { return r.log().find("helper failed; not fatal") != std::string::npos; }, 30))
+      << r.log();
   EXPECT_TRUE(r.launcher.running());
   r.launcher.send_signal(SIGINT);
   EXPECT_EQ(r.launcher.wait_for_exit(30), 0);
@@ -135,15 +148,20 @@ TEST(Launcher, NonFatalFailureLeavesTheRestRunning) {
 
 TEST(Launcher, EscalatesToSigtermAndSigkillAndLeavesNoOrphans) {
   const std::string pidfile = ascento::testing::make_temp_dir("pid") + "/grandchild";
-  auto r = launch("escalate", R"(deployment:
+  auto r =
+      launch("escalate", R"(deployment:
   name: escalate
   shutdown: {sigint_timeout_s: 0.5, sigterm_timeout_s: 0.5}
   processes:
-    - {name: stubborn, executable: )" + test_bin() + R"(, args: [stubborn], ready: started}
-    - {name: parent, executable: )" + test_bin() + R"(, args: [parent, ")" + pidfile + R"("], ready: started}
+    - {name: stubborn, executable: )" +
+                             test_bin() + R"(, args: [stubborn], ready: started}
+    - {name: parent, executable: )" +
+                             test_bin() + R"(, args: [parent, ")" + pidfile + R"("], ready: started}
     - {name: pong, executable: ascento_pong}
 )");
-  ASSERT_TRUE(wait_until([&] { return r.log().find("all processes ready") != std::string::npos; }, 30)) << r.log();
+  ASSERT_TRUE(
+      wait_until([&] { return r.log().find("all processes ready") != std::string::npos; }, 30))
+      << r.log();
   ASSERT_TRUE(wait_until([&] { return !read(pidfile).empty(); }, 10));
   const pid_t grandchild = std::stoi(read(pidfile));
   const auto stubborn = started_pids(r.log(), "stubborn");
@@ -171,14 +189,18 @@ TEST(Launcher, KilledChildrenAndLauncherLeaveNoProcessesOrSharedMemory) {
     - {name: pong, executable: ascento_pong}
     - {name: pong2, executable: ascento_pong, nodes: ["pong:pong2"]}
 )");
-  ASSERT_TRUE(wait_until([&] { return r.log().find("all processes ready") != std::string::npos; }, 30)) << r.log();
+  ASSERT_TRUE(
+      wait_until([&] { return r.log().find("all processes ready") != std::string::npos; }, 30))
+      << r.log();
   const auto pong2 = started_pids(r.log(), "pong2");
   ASSERT_EQ(pong2.size(), 1u);
   kill(pong2[0], SIGKILL);
-  ASSERT_TRUE(wait_until([&] { return r.log().find("exited with status 137") != std::string::npos; }, 10));
+  ASSERT_TRUE(
+      wait_until([&] { return r.log().find("exited with status 137") != std::string::npos; }, 10));
   EXPECT_NE(r.log().find("stale shared-memory files"), std::string::npos) << r.log();
   r.launcher.send_signal(SIGINT);
-  EXPECT_EQ(r.launcher.wait_for_exit(30), 1) << "pong2 failed and is fatal (no respawn)\n" << r.log();
+  EXPECT_EQ(r.launcher.wait_for_exit(30), 1) << "pong2 failed and is fatal (no respawn)\n"
+                                             << r.log();
   for (pid_t p : started_pids(r.log(), "pong")) EXPECT_FALSE(alive(p));
   if (!std::getenv("ASCENTO_SHARED_SHM")) {
     std::string left;
@@ -192,7 +214,8 @@ TEST(Launcher, KilledChildrenAndLauncherLeaveNoProcessesOrSharedMemory) {
   processes:
     - {name: pong, executable: ascento_pong}
 )");
-  ASSERT_TRUE(wait_until([&] { return r2.log().find("all processes ready") != std::string::npos; }, 30));
+  ASSERT_TRUE(
+      wait_until([&] { return r2.log().find("all processes ready") != std::string::npos; }, 30));
   const auto p = started_pids(r2.log(), "pong");
   ASSERT_EQ(p.size(), 1u);
   r2.launcher.send_signal(SIGKILL);
@@ -209,7 +232,9 @@ TEST(Launcher, ASilentNodeIsReportedAndRestarted) {
       heartbeat_timeout_s: 0.5
       respawn: {policy: on_failure, max_restarts: 1, backoff_s: 0.1}
 )");
-  ASSERT_TRUE(wait_until([&] { return r.log().find("all processes ready") != std::string::npos; }, 30)) << r.log();
+  ASSERT_TRUE(
+      wait_until([&] { return r.log().find("all processes ready") != std::string::npos; }, 30))
+      << r.log();
   const auto first = started_pids(r.log(), "pong");
   ASSERT_EQ(first.size(), 1u);
   kill(first[0], SIGSTOP);  // alive, but silent
@@ -230,7 +255,9 @@ TEST(Launcher, AppliesRealtimeSettingsOrReportsThem) {
       executable: ascento_pong
       realtime: {priority: 10, cpus: [0], mlockall: true}
 )");
-  ASSERT_TRUE(wait_until([&] { return r.log().find("all processes ready") != std::string::npos; }, 30)) << r.log();
+  ASSERT_TRUE(
+      wait_until([&] { return r.log().find("all processes ready") != std::string::npos; }, 30))
+      << r.log();
   const auto p = started_pids(r.log(), "pong");
   ASSERT_EQ(p.size(), 1u);
   const std::string log = r.log();
@@ -267,14 +294,22 @@ TEST(Launcher, BadDeploymentFilesAreRefusedWithFileAndLine) {
     EXPECT_NE(err.find(r.file + ":"), std::string::npos) << err;
     EXPECT_NE(err.find(expected_tail), std::string::npos) << err;
   };
-  check("deployment:\n  name: x\n  processes:\n    - {name: a, executable: ascento_pong, respawn: {policy: sometimes}}\n",
-        ":4: deployment.processes[0].respawn.policy: must be never or on_failure (got 'sometimes')");
-  check("deployment:\n  name: x\n  processes:\n    - {name: a, executable: ascento_pong, after: [b]}\n",
-        ":4: deployment.processes[0].after: names no process of this deployment: 'b'");
-  check("deployment:\n  name: x\n  processes:\n    - {name: a, executable: ascento_pong, after: [b]}\n    - {name: b, executable: ascento_pong, after: [a]}\n",
-        "dependency cycle");
-  check("deployment:\n  name: x\n  processes:\n    - {name: a, executable: ascento_pong, restart: always}\n",
-        ":4: deployment.processes[0].restart: unknown key");
+  check(
+      "deployment:\n  name: x\n  processes:\n    - {name: a, executable: ascento_pong, respawn: "
+      "{policy: sometimes}}\n",
+      ":4: deployment.processes[0].respawn.policy: must be never or on_failure (got 'sometimes')");
+  check(
+      "deployment:\n  name: x\n  processes:\n    - {name: a, executable: ascento_pong, after: "
+      "[b]}\n",
+      ":4: deployment.processes[0].after: names no process of this deployment: 'b'");
+  check(
+      "deployment:\n  name: x\n  processes:\n    - {name: a, executable: ascento_pong, after: "
+      "[b]}\n    - {name: b, executable: ascento_pong, after: [a]}\n",
+      "dependency cycle");
+  check(
+      "deployment:\n  name: x\n  processes:\n    - {name: a, executable: ascento_pong, restart: "
+      "always}\n",
+      ":4: deployment.processes[0].restart: unknown key");
   check("deployment:\n  name: x\n  processes:\n    - {name: a, executable: no_such_program}\n",
         "deployment.processes[0]: no such executable");
 }
@@ -284,10 +319,11 @@ TEST(Launcher, DiscoveryServerDeploymentFindsPeersThroughTheServer) {
   const int port = 20000 + std::atoi(std::getenv("ASCENTO_DOMAIN_ID"));
   auto r = launch("dserver", R"(deployment:
   name: dserver
-  discovery: {mode: server, server: "127.0.0.1:)" + std::to_string(port) + R"("}
+  discovery: {mode: server, server: "127.0.0.1:)" +
+                                 std::to_string(port) + R"("}
   processes:
     - {name: server, executable: /usr/bin/fastdds, args: [discovery, -i, "0", -l, 127.0.0.1, -p, ")" +
-                                   std::to_string(port) + R"("], ready: started}
+                                 std::to_string(port) + R"("], ready: started}
     - {name: pong, executable: ascento_pong, after: [server]}
     - {name: ping, executable: ascento_ping, after: [pong], ends_deployment: true, params: {ping.count: "300"}}
 )");

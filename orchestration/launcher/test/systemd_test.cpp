@@ -43,7 +43,8 @@ class NotifySocket {
     sockaddr_un a{};
     a.sun_family = AF_UNIX;
     std::snprintf(a.sun_path, sizeof(a.sun_path), "%s", path_.c_str());
-    if (bind(fd_, reinterpret_cast<sockaddr*>(&a), sizeof(a)) != 0) throw std::runtime_error("bind");
+    if (bind(fd_, reinterpret_cast<sockaddr*>(&a), sizeof(a)) != 0)
+      throw std::runtime_error("bind");
     timeval tv{0, 200'000};
     setsockopt(fd_, SOL_SOCKET, SO_RCVTIMEO, &tv, sizeof(tv));
   }
@@ -85,7 +86,8 @@ TEST(Systemd, GeneratedUnitsPassSystemdAnalyzeVerify) {
     - {name: ping, executable: ascento_ping, after: [pong], params: {ping.count: "100"}}
 )";
   const auto d = ascento::launch::load_deployment(file, ascento::testing::source_path(""));
-  const auto written = ascento::launch::write_systemd_units(d, std::string(std::getenv("ASCENTO_BUILD_DIR")) + "/bin", dir + "/units");
+  const auto written = ascento::launch::write_systemd_units(
+      d, std::string(std::getenv("ASCENTO_BUILD_DIR")) + "/bin", dir + "/units");
   ASSERT_EQ(written.size(), 3u);
   const std::string pong = read(dir + "/units/ascento-robot-pong.service");
   for (const char* line : {"Type=notify", "Restart=on-failure", "RestartSec=0.5", "WatchdogSec=2",
@@ -103,7 +105,8 @@ TEST(Systemd, GeneratedUnitsPassSystemdAnalyzeVerify) {
   EXPECT_EQ(out, "") << "systemd-analyze had remarks";
   // The check can fail: a bad setting is remarked on (and ignored by systemd), which the
   // empty-output expectation above would catch.
-  std::ofstream(dir + "/units/ascento-robot-ping.service", std::ios::app) << "[Service]\nRestart=sometimes\n";
+  std::ofstream(dir + "/units/ascento-robot-ping.service", std::ios::app)
+      << "[Service]\nRestart=sometimes\n";
   run(verify, &out);
   EXPECT_NE(out.find("Failed to parse service restart specifier"), std::string::npos) << out;
 }
@@ -129,14 +132,18 @@ TEST(Systemd, NodeNotifiesReadyWatchdogAndStopping) {
 TEST(Systemd, LauncherNotifiesReadyOnceEveryProcessIsReady) {
   NotifySocket sock;
   const std::string dir = ascento::testing::make_temp_dir("launchnotify");
-  std::ofstream(dir + "/d.yaml") << "deployment:\n  name: n\n  processes:\n    - {name: pong, executable: ascento_pong}\n";
-  auto l = ChildProcess::spawn({bin_path("ascento-launch"), dir + "/d.yaml", "--log-dir", dir + "/log"},
-                               {"NOTIFY_SOCKET=" + sock.path(), "WATCHDOG_USEC=400000"});
+  std::ofstream(dir + "/d.yaml")
+      << "deployment:\n  name: n\n  processes:\n    - {name: pong, executable: ascento_pong}\n";
+  auto l =
+      ChildProcess::spawn({bin_path("ascento-launch"), dir + "/d.yaml", "--log-dir", dir + "/log"},
+                          {"NOTIFY_SOCKET=" + sock.path(), "WATCHDOG_USEC=400000"});
   const auto msgs = sock.receive_for(2.0);
   EXPECT_EQ(count(msgs, "READY=1"), 1);
   EXPECT_GE(count(msgs, "WATCHDOG=1"), 3);
   // The child does not inherit the launcher's socket: every READY is the launcher's.
-  EXPECT_EQ(read(dir + "/log/launch.log").find("pong is ready") < read(dir + "/log/launch.log").find("all processes ready"), true);
+  EXPECT_EQ(read(dir + "/log/launch.log").find("pong is ready") <
+                read(dir + "/log/launch.log").find("all processes ready"),
+            true);
   l.send_signal(SIGINT);
   EXPECT_EQ(l.wait_for_exit(20), 0);
 }

@@ -1,7 +1,8 @@
 // A stand-in process for the launcher's tests (no DDS):
 //   launch_test_process crash MS CODE COUNTFILE   append a line to COUNTFILE, exit CODE after MS ms
 //   launch_test_process stubborn                  ignore SIGINT (SIGTERM ends it)
-//   launch_test_process parent PIDFILE            start a grandchild (pid written to PIDFILE), sleep
+//   launch_test_process parent PIDFILE            start a grandchild (pid written to PIDFILE),
+//   sleep
 #include <signal.h>
 #include <unistd.h>
 

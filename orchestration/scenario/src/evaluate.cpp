@@ -21,18 +21,25 @@ constexpr double kDeg = 180.0 / M_PI;
 
 std::string fmt(double v, const std::string& unit) {
   char b[64];
-  if (std::isinf(v)) std::snprintf(b, sizeof b, "%s", v > 0 ? "never" : "-inf");
-  else if (std::abs(v) >= 100) std::snprintf(b, sizeof b, "%.1f", v);
-  else std::snprintf(b, sizeof b, "%.3g", v);
+  if (std::isinf(v))
+    std::snprintf(b, sizeof b, "%s", v > 0 ? "never" : "-inf");
+  else if (std::abs(v) >= 100)
+    std::snprintf(b, sizeof b, "%.1f", v);
+  else
+    std::snprintf(b, sizeof b, "%.3g", v);
   return unit.empty() || std::isinf(v) ? std::string(b) : std::string(b) + " " + unit;
 }
 
 const char* compare_text(Compare c) {
   switch (c) {
-    case Compare::kBelow: return "<";
-    case Compare::kAbove: return ">";
-    case Compare::kAtMost: return "<=";
-    case Compare::kAtLeast: return ">=";
+    case Compare::kBelow:
+      return "<";
+    case Compare::kAbove:
+      return ">";
+    case Compare::kAtMost:
+      return "<=";
+    case Compare::kAtLeast:
+      return ">=";
   }
   return "?";
 }
@@ -53,12 +60,32 @@ std::string default_unit(const std::string& signal, Reduce r) {
 }  // namespace
 
 const std::vector<std::string>& signal_names() {
-  static const std::vector<std::string> n = {
-      "theta_deg", "theta_dot", "v", "omega", "h", "x", "y", "z", "roll_deg", "lowest_z",
-      "highest_z", "body_contact", "wheels_on_ground", "distance", "excursion", "wheel_torque_left",
-      "wheel_torque_right", "hip_angle_left", "hip_angle_right", "hip_torque_left",
-      "hip_torque_right", "command_wheel_torque_left", "command_wheel_torque_right",
-      "estimate_theta_deg", "estimate_v", "mode"};
+  static const std::vector<std::string> n = {"theta_deg",
+                                             "theta_dot",
+                                             "v",
+                                             "omega",
+                                             "h",
+                                             "x",
+                                             "y",
+                                             "z",
+                                             "roll_deg",
+                                             "lowest_z",
+                                             "highest_z",
+                                             "body_contact",
+                                             "wheels_on_ground",
+                                             "distance",
+                                             "excursion",
+                                             "wheel_torque_left",
+                                             "wheel_torque_right",
+                                             "hip_angle_left",
+                                             "hip_angle_right",
+                                             "hip_torque_left",
+                                             "hip_torque_right",
+                                             "command_wheel_torque_left",
+                                             "command_wheel_torque_right",
+                                             "estimate_theta_deg",
+                                             "estimate_v",
+                                             "mode"};
   return n;
 }
 
@@ -106,35 +133,38 @@ RunData read_recording(const std::string& file, std::vector<std::string>* proble
         run.end_s = std::max(run.end_s, t);
       });
   if (n_truth == 0) throw std::runtime_error(file + ": no ground_truth samples recorded");
-  record::for_each<msg::WheelState>(reader, "rt/wheel_state", [&](const msg::WheelState& w, const mcap::MessageView&) {
-    const double t = w.header().stamp_ns() / 1e9;
-    add("wheel_torque_left", t, w.torque_nm()[0]);
-    add("wheel_torque_right", t, w.torque_nm()[1]);
-  });
-  record::for_each<msg::HipState>(reader, "rt/hip_state", [&](const msg::HipState& h, const mcap::MessageView&) {
-    const double t = h.header().stamp_ns() / 1e9;
-    add("hip_angle_left", t, h.position_rad()[0]);
-    add("hip_angle_right", t, h.position_rad()[1]);
-    add("hip_torque_left", t, h.torque_nm()[0]);
-    add("hip_torque_right", t, h.torque_nm()[1]);
-  });
+  record::for_each<msg::WheelState>(reader, "rt/wheel_state",
+                                    [&](const msg::WheelState& w, const mcap::MessageView&) {
+                                      const double t = w.header().stamp_ns() / 1e9;
+                                      add("wheel_torque_left", t, w.torque_nm()[0]);
+                                      add("wheel_torque_right", t, w.torque_nm()[1]);
+                                    });
+  record::for_each<msg::HipState>(reader, "rt/hip_state",
+                                  [&](const msg::HipState& h, const mcap::MessageView&) {
+                                    const double t = h.header().stamp_ns() / 1e9;
+                                    add("hip_angle_left", t, h.position_rad()[0]);
+                                    add("hip_angle_right", t, h.position_rad()[1]);
+                                    add("hip_torque_left", t, h.torque_nm()[0]);
+                                    add("hip_torque_right", t, h.torque_nm()[1]);
+                                  });
   record::for_each<msg::ActuatorCommand>(
       reader, "rt/actuator_command", [&](const msg::ActuatorCommand& c, const mcap::MessageView&) {
         const double t = c.header().stamp_ns() / 1e9;
         add("command_wheel_torque_left", t, c.targets().wheel_torque_nm()[0]);
         add("command_wheel_torque_right", t, c.targets().wheel_torque_nm()[1]);
       });
-  record::for_each<msg::StateEstimate>(
-      reader, "rt/state_estimate", [&](const msg::StateEstimate& e, const mcap::MessageView&) {
-        const double t = e.header().stamp_ns() / 1e9;
-        add("estimate_theta_deg", t, e.theta_rad() * kDeg);
-        add("estimate_v", t, e.v_m_s());
+  record::for_each<msg::StateEstimate>(reader, "rt/state_estimate",
+                                       [&](const msg::StateEstimate& e, const mcap::MessageView&) {
+                                         const double t = e.header().stamp_ns() / 1e9;
+                                         add("estimate_theta_deg", t, e.theta_rad() * kDeg);
+                                         add("estimate_v", t, e.v_m_s());
+                                       });
+  record::for_each<msg::RobotMode>(
+      reader, "rt/robot_mode", [&](const msg::RobotMode& m, const mcap::MessageView&) {
+        const double t = m.header().stamp_ns() / 1e9;
+        run.modes.push_back({t, m.mode(), std::string(m.detail().c_str())});
+        add("mode", t, m.mode());
       });
-  record::for_each<msg::RobotMode>(reader, "rt/robot_mode", [&](const msg::RobotMode& m, const mcap::MessageView&) {
-    const double t = m.header().stamp_ns() / 1e9;
-    run.modes.push_back({t, m.mode(), std::string(m.detail().c_str())});
-    add("mode", t, m.mode());
-  });
   for (const auto& m : reader.metadata()) {
     if (m.name == "ascento.recorder_summary") {
       for (const auto& [k, v] : m.metadata) run.recorder_summary[k] = v;
@@ -161,8 +191,10 @@ Result evaluate(const Criterion& c, const RunData& run) {
     std::vector<int> seen;
     int last_before = -1;
     for (const auto& m : run.modes) {
-      if (m.t_s <= from) last_before = m.mode;
-      else if (m.t_s <= to) seen.push_back(m.mode);
+      if (m.t_s <= from)
+        last_before = m.mode;
+      else if (m.t_s <= to)
+        seen.push_back(m.mode);
     }
     if (last_before >= 0) seen.insert(seen.begin(), last_before);
     if (seen.empty()) {
@@ -175,13 +207,22 @@ Result evaluate(const Criterion& c, const RunData& run) {
     for (std::size_t i = 0; i < seen.size(); ++i) {
       any = any || seen[i] == want;
       all = all && seen[i] == want;
-      if (i == 0 || seen[i] != seen[i - 1]) path += (path.empty() ? "" : " > ") + mode_name(seen[i]);
+      if (i == 0 || seen[i] != seen[i - 1])
+        path += (path.empty() ? "" : " > ") + mode_name(seen[i]);
     }
     switch (c.when) {
-      case ModeWhen::kFinal: r.pass = seen.back() == want; break;
-      case ModeWhen::kEver: r.pass = any; break;
-      case ModeWhen::kNever: r.pass = !any; break;
-      case ModeWhen::kThroughout: r.pass = all; break;
+      case ModeWhen::kFinal:
+        r.pass = seen.back() == want;
+        break;
+      case ModeWhen::kEver:
+        r.pass = any;
+        break;
+      case ModeWhen::kNever:
+        r.pass = !any;
+        break;
+      case ModeWhen::kThroughout:
+        r.pass = all;
+        break;
     }
     r.measured = c.when == ModeWhen::kFinal ? mode_name(seen.back()) + " (" + path + ")" : path;
     if (r.measured.size() > 160) r.measured = r.measured.substr(0, 157) + "...";
@@ -221,29 +262,56 @@ Result evaluate(const Criterion& c, const RunData& run) {
   }
   double v = 0;
   switch (c.reduce) {
-    case Reduce::kMax: v = mx; break;
-    case Reduce::kMin: v = mn; break;
-    case Reduce::kMaxAbs: v = mabs; break;
-    case Reduce::kFinal: v = last; break;
-    case Reduce::kMean: v = sum / n; break;
-    case Reduce::kDelta: v = last - first; break;
+    case Reduce::kMax:
+      v = mx;
+      break;
+    case Reduce::kMin:
+      v = mn;
+      break;
+    case Reduce::kMaxAbs:
+      v = mabs;
+      break;
+    case Reduce::kFinal:
+      v = last;
+      break;
+    case Reduce::kMean:
+      v = sum / n;
+      break;
+    case Reduce::kDelta:
+      v = last - first;
+      break;
     case Reduce::kSettleTime:
       // Settled from the sample after the last one at or above the threshold; still above at
       // the window's end means it never settled.
-      if (last_above_t < 0) v = 0;
-      else if (last_above_t >= prev_t) v = INFINITY;
-      else v = last_above_t - from;
+      if (last_above_t < 0)
+        v = 0;
+      else if (last_above_t >= prev_t)
+        v = INFINITY;
+      else
+        v = last_above_t - from;
       break;
-    case Reduce::kFirstAbove: v = first_above_t < 0 ? INFINITY : first_above_t - from; break;
-    case Reduce::kTimeAbove: v = time_above; break;
+    case Reduce::kFirstAbove:
+      v = first_above_t < 0 ? INFINITY : first_above_t - from;
+      break;
+    case Reduce::kTimeAbove:
+      v = time_above;
+      break;
   }
   r.value = v;
   r.measured = fmt(v, unit);
   switch (c.compare) {
-    case Compare::kBelow: r.pass = v < c.bound; break;
-    case Compare::kAbove: r.pass = v > c.bound; break;
-    case Compare::kAtMost: r.pass = v <= c.bound; break;
-    case Compare::kAtLeast: r.pass = v >= c.bound; break;
+    case Compare::kBelow:
+      r.pass = v < c.bound;
+      break;
+    case Compare::kAbove:
+      r.pass = v > c.bound;
+      break;
+    case Compare::kAtMost:
+      r.pass = v <= c.bound;
+      break;
+    case Compare::kAtLeast:
+      r.pass = v >= c.bound;
+      break;
   }
   return r;
 }

@@ -1,12 +1,12 @@
 // ascento scenario: run sim scenarios (test/scenarios/*.yaml) and report on them.
 
+#include <unistd.h>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
-#include <unistd.h>
 
 #include "ascento/framework/context.hpp"
 #include "ascento/framework/params.hpp"
@@ -49,9 +49,9 @@ std::string self_dir() {
 }
 
 std::string shell_quote(const std::string& s) {
-  if (!s.empty() &&
-      s.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_-./=:,") ==
-          std::string::npos)
+  if (!s.empty() && s.find_first_not_of(
+                        "abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_-./=:,") ==
+                        std::string::npos)
     return s;
   std::string o = "'";
   for (char c : s) o += c == '\'' ? std::string("'\\''") : std::string(1, c);
@@ -68,8 +68,8 @@ struct Args {
 };
 
 std::string reproduce_line(const RunOptions& o, const Args& a, const Scenario& s) {
-  std::string c = shell_quote(o.bin_dir + "/ascento") + " scenario run " + shell_quote(fs::absolute(s.file).string()) +
-                  " --seed " + std::to_string(s.seed);
+  std::string c = shell_quote(o.bin_dir + "/ascento") + " scenario run " +
+                  shell_quote(fs::absolute(s.file).string()) + " --seed " + std::to_string(s.seed);
   for (const auto& v : a.sets) c += " --set " + shell_quote(v);
   c += " --out " + shell_quote(fs::absolute(a.out).string()) + " --keep";
   return c;
@@ -92,7 +92,8 @@ RunOptions options(const Args& a, const std::string& root) {
 int envelope(const Args& a, const std::string& root) {
   const Scenario first = load_scenario(a.files[0], root, a.sets);
   if (!first.envelope) {
-    std::cerr << a.files[0] << ": scenario." << "envelope: missing (an envelope search needs one)\n";
+    std::cerr << a.files[0] << ": scenario."
+              << "envelope: missing (an envelope search needs one)\n";
     return 2;
   }
   const Envelope e = *first.envelope;
@@ -107,7 +108,8 @@ int envelope(const Args& a, const std::string& root) {
     sets.push_back(b);
     Scenario s = load_scenario(a.files[0], root, sets);
     if (a.seed >= 0) s.seed = static_cast<std::uint64_t>(a.seed);
-    o.out_dir = fs::absolute(a.out).string() + "/" + s.name + "-envelope/" + std::to_string(probes.size());
+    o.out_dir =
+        fs::absolute(a.out).string() + "/" + s.name + "-envelope/" + std::to_string(probes.size());
     Args with = a;
     with.sets = sets;
     o.command_line = reproduce_line(o, with, s);
@@ -116,8 +118,8 @@ int envelope(const Args& a, const std::string& root) {
     for (const auto& c : r.results)
       if (!c.pass) failed += (failed.empty() ? "" : "; ") + c.name + " " + c.measured;
     for (const auto& err : r.errors) failed += (failed.empty() ? "" : "; ") + err;
-    std::fprintf(stderr, "[%s] %s = %.4g: %s%s\n", s.name.c_str(), e.variable.c_str(), v, r.pass ? "pass" : "fail",
-                 failed.empty() ? "" : (" (" + failed + ")").c_str());
+    std::fprintf(stderr, "[%s] %s = %.4g: %s%s\n", s.name.c_str(), e.variable.c_str(), v,
+                 r.pass ? "pass" : "fail", failed.empty() ? "" : (" (" + failed + ")").c_str());
     probes.emplace_back(v, r.pass);
     return r.pass;
   };
@@ -137,12 +139,13 @@ int envelope(const Args& a, const std::string& root) {
     }
     found = good;
   }
-  std::printf("{\"scenario\": \"%s\", \"figure\": \"%s\", \"variable\": \"%s\", \"value\": %s, "
-              "\"first_failing\": %s, \"resolution\": %g, \"runs\": %zu, \"note\": \"%s\", \"probes\": [",
-              first.name.c_str(), e.figure.c_str(), e.variable.c_str(),
-              std::isfinite(found) ? std::to_string(found).c_str() : "null",
-              std::isfinite(found) && !bad_ok ? std::to_string(bad).c_str() : "null", e.resolution, probes.size(),
-              note.c_str());
+  std::printf(
+      "{\"scenario\": \"%s\", \"figure\": \"%s\", \"variable\": \"%s\", \"value\": %s, "
+      "\"first_failing\": %s, \"resolution\": %g, \"runs\": %zu, \"note\": \"%s\", \"probes\": [",
+      first.name.c_str(), e.figure.c_str(), e.variable.c_str(),
+      std::isfinite(found) ? std::to_string(found).c_str() : "null",
+      std::isfinite(found) && !bad_ok ? std::to_string(bad).c_str() : "null", e.resolution,
+      probes.size(), note.c_str());
   for (std::size_t i = 0; i < probes.size(); ++i)
     std::printf("%s[%g, %s]", i ? ", " : "", probes[i].first, probes[i].second ? "true" : "false");
   std::printf("]}\n");
@@ -196,8 +199,8 @@ int main(int argc, char** argv) {
     return 64;
   }
   if (a.files.empty() || (a.command == "envelope" && a.files.size() != 1)) {
-    std::cerr << "ascento scenario " << a.command << ": expected " << (a.command == "envelope" ? "one" : "a")
-              << " scenario file\n";
+    std::cerr << "ascento scenario " << a.command << ": expected "
+              << (a.command == "envelope" ? "one" : "a") << " scenario file\n";
     return 64;
   }
   const char* src = std::getenv("ASCENTO_SOURCE_DIR");
@@ -208,8 +211,8 @@ int main(int argc, char** argv) {
       for (const auto& f : a.files) {
         try {
           const auto s = load_scenario(f, root, a.sets);
-          std::cout << f << ": ok (" << s.name << ", " << s.criteria.size() << " criteria, " << s.duration_s
-                    << " s on " << s.deployment_kind << ")\n";
+          std::cout << f << ": ok (" << s.name << ", " << s.criteria.size() << " criteria, "
+                    << s.duration_s << " s on " << s.deployment_kind << ")\n";
         } catch (const ascento::params::ConfigError& e) {
           std::cerr << e.what() << "\n";
           ++bad;

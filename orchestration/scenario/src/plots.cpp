@@ -26,18 +26,20 @@ struct PlotSpec {
 
 PlotSpec spec(const std::string& kind) {
   if (kind == "stick_hit")
-    return {"stick hit: tilt rate and wheel torques",
-            {{"theta_dot [rad/s]", {{"theta_dot", "theta dot"}}},
-             {"wheel torque [Nm]", {{"wheel_torque_left", "left"}, {"wheel_torque_right", "right"}}}}};
+    return {
+        "stick hit: tilt rate and wheel torques",
+        {{"theta_dot [rad/s]", {{"theta_dot", "theta dot"}}},
+         {"wheel torque [Nm]", {{"wheel_torque_left", "left"}, {"wheel_torque_right", "right"}}}}};
   if (kind == "jump")
     return {"jump: hip torques and the lowest and highest points of the robot",
             {{"hip torque [Nm]", {{"hip_torque_left", "left"}, {"hip_torque_right", "right"}}},
              {"height [m]", {{"lowest_z", "lowest point"}, {"highest_z", "highest point"}}}}};
   if (kind == "stand_up")
-    return {"stand-up: hip angles and wheel torques",
-            {{"hip angle [rad]", {{"hip_angle_left", "left"}, {"hip_angle_right", "right"}}},
-             {"wheel torque [Nm]", {{"wheel_torque_left", "left"}, {"wheel_torque_right", "right"}}}},
-            true};
+    return {
+        "stand-up: hip angles and wheel torques",
+        {{"hip angle [rad]", {{"hip_angle_left", "left"}, {"hip_angle_right", "right"}}},
+         {"wheel torque [Nm]", {{"wheel_torque_left", "left"}, {"wheel_torque_right", "right"}}}},
+        true};
   return {"overview",
           {{"tilt [deg]", {{"theta_deg", "theta"}}},
            {"[m/s], [m]", {{"v", "v"}, {"h", "h"}}},
@@ -125,8 +127,9 @@ std::vector<std::string> write_plots(const Scenario& s, const RunData& run, cons
     const std::string cmd = "gnuplot '" + base + ".gp' > '" + base + ".gnuplot.log' 2>&1";
     const int rc = std::system(cmd.c_str());
     if (rc != 0 || !is_png(base + ".png", 100, 100)) {
-      errors.push_back("plot " + kind + ": gnuplot failed (status " + std::to_string(WEXITSTATUS(rc)) +
-                       "; is gnuplot-nox installed? see " + base + ".gnuplot.log)");
+      errors.push_back("plot " + kind + ": gnuplot failed (status " +
+                       std::to_string(WEXITSTATUS(rc)) + "; is gnuplot-nox installed? see " + base +
+                       ".gnuplot.log)");
       continue;
     }
     out.push_back(base + ".png");

@@ -15,14 +15,26 @@ std::string xml_escape(const std::string& s) {
   std::string o;
   for (char c : s) {
     switch (c) {
-      case '&': o += "&amp;"; break;
-      case '<': o += "&lt;"; break;
-      case '>': o += "&gt;"; break;
-      case '"': o += "&quot;"; break;
-      case '\'': o += "&apos;"; break;
+      case '&':
+        o += "&amp;";
+        break;
+      case '<':
+        o += "&lt;";
+        break;
+      case '>':
+        o += "&gt;";
+        break;
+      case '"':
+        o += "&quot;";
+        break;
+      case '\'':
+        o += "&apos;";
+        break;
       default:
-        if (static_cast<unsigned char>(c) < 0x20 && c != '\n' && c != '\t') o += ' ';
-        else o += c;
+        if (static_cast<unsigned char>(c) < 0x20 && c != '\n' && c != '\t')
+          o += ' ';
+        else
+          o += c;
     }
   }
   return o;
@@ -31,10 +43,14 @@ std::string xml_escape(const std::string& s) {
 std::string json_escape(const std::string& s) {
   std::string o;
   for (char c : s) {
-    if (c == '"' || c == '\\') o += '\\', o += c;
-    else if (c == '\n') o += "\\n";
-    else if (static_cast<unsigned char>(c) < 0x20) o += ' ';
-    else o += c;
+    if (c == '"' || c == '\\')
+      o += '\\', o += c;
+    else if (c == '\n')
+      o += "\\n";
+    else if (static_cast<unsigned char>(c) < 0x20)
+      o += ' ';
+    else
+      o += c;
   }
   return o;
 }
@@ -70,12 +86,12 @@ std::string text_report(const Outcome& o) {
   r << "  " << one_line(s.description) << "\n";
   char line[256];
   std::snprintf(line, sizeof line, "  deployment %s, world %s, initial state %s, seed %llu\n",
-                s.deployment_kind.c_str(),
-                s.world_file.empty() ? "(inline)" : s.world_file.c_str(), s.initial_state.c_str(),
-                static_cast<unsigned long long>(s.seed));
+                s.deployment_kind.c_str(), s.world_file.empty() ? "(inline)" : s.world_file.c_str(),
+                s.initial_state.c_str(), static_cast<unsigned long long>(s.seed));
   r << line;
-  std::snprintf(line, sizeof line, "  simulated %.2f s in %.1f s wall (simulator real-time factor %.2f)\n",
-                o.sim_s, o.wall_s, o.real_time_factor);
+  std::snprintf(line, sizeof line,
+                "  simulated %.2f s in %.1f s wall (simulator real-time factor %.2f)\n", o.sim_s,
+                o.wall_s, o.real_time_factor);
   r << line;
   for (const auto& c : o.results) {
     std::snprintf(line, sizeof line, "  %s  %-34s %-28s (want %s)\n", c.pass ? "PASS" : "FAIL",
@@ -106,12 +122,14 @@ std::string json_report(const Outcome& o) {
     << ", \"real_time_factor\": " << num(o.real_time_factor) << ", \"criteria\": [";
   for (std::size_t i = 0; i < o.results.size(); ++i) {
     const auto& c = o.results[i];
-    j << (i ? ", " : "") << "{\"name\": \"" << json_escape(c.name) << "\", \"pass\": "
-      << (c.pass ? "true" : "false") << ", \"value\": " << num(c.value) << ", \"measured\": \""
-      << json_escape(c.measured) << "\", \"expected\": \"" << json_escape(c.expected) << "\"}";
+    j << (i ? ", " : "") << "{\"name\": \"" << json_escape(c.name)
+      << "\", \"pass\": " << (c.pass ? "true" : "false") << ", \"value\": " << num(c.value)
+      << ", \"measured\": \"" << json_escape(c.measured) << "\", \"expected\": \""
+      << json_escape(c.expected) << "\"}";
   }
   j << "], \"errors\": [";
-  for (std::size_t i = 0; i < o.errors.size(); ++i) j << (i ? ", " : "") << "\"" << json_escape(o.errors[i]) << "\"";
+  for (std::size_t i = 0; i < o.errors.size(); ++i)
+    j << (i ? ", " : "") << "\"" << json_escape(o.errors[i]) << "\"";
   j << "], \"reproduce\": \"" << json_escape(o.reproduce) << "\"}";
   return j.str();
 }
@@ -135,7 +153,8 @@ std::string junit_xml(const std::vector<Outcome>& outcomes) {
       << "\" failures=\"" << f << "\" errors=\"0\" time=\"" << num(o.wall_s) << "\">\n";
     x << "    <properties>\n"
       << "      <property name=\"seed\" value=\"" << o.scenario.seed << "\"/>\n"
-      << "      <property name=\"deployment\" value=\"" << xml_escape(o.scenario.deployment_kind) << "\"/>\n"
+      << "      <property name=\"deployment\" value=\"" << xml_escape(o.scenario.deployment_kind)
+      << "\"/>\n"
       << "      <property name=\"sim_s\" value=\"" << num(o.sim_s) << "\"/>\n"
       << "      <property name=\"real_time_factor\" value=\"" << num(o.real_time_factor) << "\"/>\n"
       << "      <property name=\"reproduce\" value=\"" << xml_escape(o.reproduce) << "\"/>\n"
@@ -147,8 +166,10 @@ std::string junit_xml(const std::vector<Outcome>& outcomes) {
         x << "/>\n";
         continue;
       }
-      x << ">\n      <failure message=\"" << xml_escape("measured " + c.measured + ", want " + c.expected)
-        << "\">" << xml_escape(c.why + (c.why.empty() ? "" : "\n") + c.location + "\nreproduce: " + o.reproduce)
+      x << ">\n      <failure message=\""
+        << xml_escape("measured " + c.measured + ", want " + c.expected) << "\">"
+        << xml_escape(c.why + (c.why.empty() ? "" : "\n") + c.location +
+                      "\nreproduce: " + o.reproduce)
         << "</failure>\n    </testcase>\n";
     }
     if (!o.errors.empty()) {

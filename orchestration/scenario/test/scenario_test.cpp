@@ -3,9 +3,9 @@
 // PNG plots.
 #include <gtest/gtest.h>
 
-#include <cmath>
 #include <fastcdr/Cdr.h>
 #include <fastcdr/FastBuffer.h>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <regex>
@@ -79,7 +79,8 @@ template <class T>
 std::vector<std::byte> cdr_bytes(const T& m) {
   std::vector<char> buf(T::getMaxCdrSerializedSize() + 8);
   eprosima::fastcdr::FastBuffer fb(buf.data(), buf.size());
-  eprosima::fastcdr::Cdr cdr(fb, eprosima::fastcdr::Cdr::DEFAULT_ENDIAN, eprosima::fastcdr::Cdr::DDS_CDR);
+  eprosima::fastcdr::Cdr cdr(fb, eprosima::fastcdr::Cdr::DEFAULT_ENDIAN,
+                             eprosima::fastcdr::Cdr::DDS_CDR);
   cdr.serialize_encapsulation();
   m.serialize(cdr);
   const auto* p = reinterpret_cast<const std::byte*>(buf.data());
@@ -92,8 +93,10 @@ std::vector<std::byte> cdr_bytes(const T& m) {
 std::string write_recording(const std::string& dir, std::uint64_t lost) {
   const std::string f = dir + "/rec.mcap";
   ascento::mcap::Writer w(f);
-  const auto gt_schema = w.add_schema("ascento::msg::GroundTruth", "omgidl", std::string_view("struct GroundTruth {};"));
-  const auto mode_schema = w.add_schema("ascento::msg::RobotMode", "omgidl", std::string_view("struct RobotMode {};"));
+  const auto gt_schema = w.add_schema("ascento::msg::GroundTruth", "omgidl",
+                                      std::string_view("struct GroundTruth {};"));
+  const auto mode_schema =
+      w.add_schema("ascento::msg::RobotMode", "omgidl", std::string_view("struct RobotMode {};"));
   const auto gt = w.add_channel(gt_schema, "rt/ground_truth", "cdr");
   const auto mode = w.add_channel(mode_schema, "rt/robot_mode", "cdr");
   for (int k = 0; k <= 5000; ++k) {
@@ -115,7 +118,8 @@ std::string write_recording(const std::string& dir, std::uint64_t lost) {
       w.write(mode, m.header().stamp_ns(), m.header().stamp_ns(), mb);
     }
   }
-  w.add_metadata("ascento.recorder_summary", {{"lost_total", std::to_string(lost)}, {"received", "5051"}});
+  w.add_metadata("ascento.recorder_summary",
+                 {{"lost_total", std::to_string(lost)}, {"received", "5051"}});
   w.close();
   return f;
 }
@@ -182,13 +186,17 @@ TEST(ScenarioFile, BadFilesNameFileLineAndKey) {
   const std::string g = kGood;
   EXPECT_TRUE(error_of(g).empty()) << error_of(g);
   auto expect = [](const std::string& err, const std::string& pattern) {
-    EXPECT_TRUE(std::regex_search(err, std::regex(pattern))) << "error: '" << err << "'\nwanted: " << pattern;
+    EXPECT_TRUE(std::regex_search(err, std::regex(pattern)))
+        << "error: '" << err << "'\nwanted: " << pattern;
   };
-  expect(error_of(replace(g, "  seed: 11", "  seed: 11\n  sede: 3")), R"(bad\.yaml:10: scenario\.sede: unknown key)");
+  expect(error_of(replace(g, "  seed: 11", "  seed: 11\n  sede: 3")),
+         R"(bad\.yaml:10: scenario\.sede: unknown key)");
   expect(error_of(replace(g, "signal: theta_deg", "signal: thetta")),
          R"(bad\.yaml:20: scenario\.criteria\[0\]\.signal: unknown signal 'thetta')");
-  expect(error_of(replace(g, "mode: balancing", "mode: flying")), R"(bad\.yaml:21: .*mode: unknown robot mode 'flying')");
-  expect(error_of(replace(g, "{t: 1.0, v: 0.5}", "{t: -1.0, v: 0.5}")), R"(bad\.yaml:15: .*timeline.*\.t: .*>= 0)");
+  expect(error_of(replace(g, "mode: balancing", "mode: flying")),
+         R"(bad\.yaml:21: .*mode: unknown robot mode 'flying')");
+  expect(error_of(replace(g, "{t: 1.0, v: 0.5}", "{t: -1.0, v: 0.5}")),
+         R"(bad\.yaml:15: .*timeline.*\.t: .*>= 0)");
   expect(error_of(replace(g, "{t: 1.0, v: 0.5}", "{t: 1.0, on_mode: landing, v: 0.5}")),
          R"(bad\.yaml:15: .*timeline\[1\]\.on_mode: unknown robot mode 'landing')");
   EXPECT_EQ(error_of(replace(g, "{t: 1.0, v: 0.5}", "{t: 1.0, on_mode: balancing, v: 0.5}")), "");
@@ -196,23 +204,35 @@ TEST(ScenarioFile, BadFilesNameFileLineAndKey) {
          R"(bad\.yaml:15: .*timeline\[1\]\.t: the timeline must be sorted by t)");
   expect(error_of(replace(g, "vector: [${impulse}, 0, 0]", "vector: [${impuls}, 0, 0]")),
          R"(bad\.yaml:17: \$\{impuls\}: no such variable)");
-  expect(error_of(replace(g, "world: flat", "world: moon")), R"(bad\.yaml:7: scenario\.world: no world 'moon'.*flat)");
+  expect(error_of(replace(g, "world: flat", "world: moon")),
+         R"(bad\.yaml:7: scenario\.world: no world 'moon'.*flat)");
   expect(error_of(replace(g, "initial_state: standing", "initial_state: hovering")),
          R"(bad\.yaml:8: scenario\.initial_state: no initial state 'hovering')");
-  expect(error_of(replace(g, "kind: impulse", "kind: earthquake")), R"(bad\.yaml:17: .*kind: unknown disturbance kind)");
-  expect(error_of(replace(g, "reduce: max_abs", "reduce: median")), R"(bad\.yaml:20: .*reduce: must be)");
-  expect(error_of(replace(g, "below: 15", "below: 15, above: 1")), R"(bad\.yaml:20: .*exactly one of below)");
-  expect(error_of(replace(g, "below: 15", "below: fifteen")), R"(bad\.yaml:20: .*below: expected a number)");
-  expect(error_of(replace(g, "plots: [stick_hit]", "plots: [fireworks]")), R"(bad\.yaml:18: .*plots\[0\]: unknown plot)");
-  expect(error_of(replace(g, "deployment: composed", "deployment: config/deployments/nowhere.yaml")),
-         R"(bad\.yaml:6: scenario\.deployment: no deployment file)");
-  expect(error_of(replace(g, "duration_s: 4", "duration_s: 0.5")), R"(bad\.yaml:20: .*from_s is not before the end)");
+  expect(error_of(replace(g, "kind: impulse", "kind: earthquake")),
+         R"(bad\.yaml:17: .*kind: unknown disturbance kind)");
+  expect(error_of(replace(g, "reduce: max_abs", "reduce: median")),
+         R"(bad\.yaml:20: .*reduce: must be)");
+  expect(error_of(replace(g, "below: 15", "below: 15, above: 1")),
+         R"(bad\.yaml:20: .*exactly one of below)");
+  expect(error_of(replace(g, "below: 15", "below: fifteen")),
+         R"(bad\.yaml:20: .*below: expected a number)");
+  expect(error_of(replace(g, "plots: [stick_hit]", "plots: [fireworks]")),
+         R"(bad\.yaml:18: .*plots\[0\]: unknown plot)");
+  expect(
+      error_of(replace(g, "deployment: composed", "deployment: config/deployments/nowhere.yaml")),
+      R"(bad\.yaml:6: scenario\.deployment: no deployment file)");
+  expect(error_of(replace(g, "duration_s: 4", "duration_s: 0.5")),
+         R"(bad\.yaml:20: .*from_s is not before the end)");
   expect(error_of(g, {"impulse"}), R"(--set impulse.*expected NAME=VALUE)");
   expect(error_of(g, {"speed=3"}), R"(--set speed=3.*not a variable)");
   expect(error_of("scenario: [1, 2]\n"), R"(bad\.yaml)");
-  expect(error_of("scenario:\n  name: x\n  description: d\n  seed: 1\n  duration_s: 1\n  criteria: []\n"),
-         R"(bad\.yaml:\d+: scenario\.criteria: a scenario needs at least one criterion)");
-  EXPECT_NE(error_of(replace(g, "  world: flat", "  world: {name: w, obstacles: [{type: step, x_m: 1, height_m: -1, depth_m: 1, width_m: 1}]}")),
+  expect(
+      error_of(
+          "scenario:\n  name: x\n  description: d\n  seed: 1\n  duration_s: 1\n  criteria: []\n"),
+      R"(bad\.yaml:\d+: scenario\.criteria: a scenario needs at least one criterion)");
+  EXPECT_NE(error_of(replace(g, "  world: flat",
+                             "  world: {name: w, obstacles: [{type: step, x_m: 1, height_m: -1, "
+                             "depth_m: 1, width_m: 1}]}")),
             "");
 }
 
@@ -222,20 +242,27 @@ TEST(Criteria, MeasuredOnARecording) {
   EXPECT_NEAR(run.end_s, 5.0, 1e-9);
   auto value = [&](const Criterion& c) { return evaluate(c, run).value; };
   EXPECT_NEAR(value(signal("theta_deg", Reduce::kMaxAbs, Compare::kBelow, 15, 1.0)), 10.0, 1e-9);
-  EXPECT_NEAR(value(signal("theta_deg", Reduce::kMaxAbs, Compare::kBelow, 15, 0, 0.999)), 0.0, 1e-12);
+  EXPECT_NEAR(value(signal("theta_deg", Reduce::kMaxAbs, Compare::kBelow, 15, 0, 0.999)), 0.0,
+              1e-12);
   // |theta| < 0.5 deg from ln(20) = 3.0 s after the hit.
-  EXPECT_NEAR(value(signal("theta_deg", Reduce::kSettleTime, Compare::kBelow, 3.5, 1.0, INFINITY, 0.5)),
-              std::log(20.0), 1.5e-3);
-  EXPECT_NEAR(value(signal("v", Reduce::kSettleTime, Compare::kBelow, 3, 1.0, INFINITY, 0.05)), 1.5, 1.5e-3);
+  EXPECT_NEAR(
+      value(signal("theta_deg", Reduce::kSettleTime, Compare::kBelow, 3.5, 1.0, INFINITY, 0.5)),
+      std::log(20.0), 1.5e-3);
+  EXPECT_NEAR(value(signal("v", Reduce::kSettleTime, Compare::kBelow, 3, 1.0, INFINITY, 0.05)), 1.5,
+              1.5e-3);
   // Still above the threshold at the window's end: never settled.
-  EXPECT_TRUE(std::isinf(value(signal("theta_deg", Reduce::kSettleTime, Compare::kBelow, 3, 1.0, 2.0, 0.5))));
+  EXPECT_TRUE(std::isinf(
+      value(signal("theta_deg", Reduce::kSettleTime, Compare::kBelow, 3, 1.0, 2.0, 0.5))));
   EXPECT_NEAR(value(signal("x", Reduce::kFinal, Compare::kAbove, 0)), 0.5, 1e-9);
   EXPECT_NEAR(value(signal("distance", Reduce::kDelta, Compare::kBelow, 2, 1.0, 3.0)), 0.2, 1e-9);
   // The axle moves 0.1 m/s along x from 0: 0.5 m from its start at the end, 0.3 m by 3 s.
   EXPECT_NEAR(value(signal("excursion", Reduce::kMax, Compare::kBelow, 2)), 0.5, 1e-9);
   EXPECT_NEAR(value(signal("excursion", Reduce::kMax, Compare::kBelow, 2, 1.0, 3.0)), 0.3, 1e-9);
-  EXPECT_NEAR(value(signal("body_contact", Reduce::kTimeAbove, Compare::kBelow, 0.1, 0, INFINITY, 0.5)), 0.25, 1.5e-3);
-  EXPECT_NEAR(value(signal("v", Reduce::kFirstAbove, Compare::kBelow, 1, 0.5, INFINITY, 0.1)), 0.5, 1.5e-3);
+  EXPECT_NEAR(
+      value(signal("body_contact", Reduce::kTimeAbove, Compare::kBelow, 0.1, 0, INFINITY, 0.5)),
+      0.25, 1.5e-3);
+  EXPECT_NEAR(value(signal("v", Reduce::kFirstAbove, Compare::kBelow, 1, 0.5, INFINITY, 0.1)), 0.5,
+              1.5e-3);
   EXPECT_NEAR(value(signal("v", Reduce::kMean, Compare::kBelow, 1, 1.0, 2.0)), 0.2, 1e-9);
 
   // Pass and fail follow the bound, in both directions.
@@ -256,7 +283,8 @@ TEST(Criteria, MeasuredOnARecording) {
   EXPECT_FALSE(evaluate(mode("balancing", ModeWhen::kThroughout), run).pass);
   EXPECT_TRUE(evaluate(mode("balancing", ModeWhen::kThroughout, 0, 2.9), run).pass);
   EXPECT_TRUE(evaluate(mode("safe_stop", ModeWhen::kThroughout, 3.05, 3.45), run).pass);
-  EXPECT_EQ(evaluate(mode("balancing", ModeWhen::kFinal), run).measured, "balancing (balancing > safe_stop > balancing)");
+  EXPECT_EQ(evaluate(mode("balancing", ModeWhen::kFinal), run).measured,
+            "balancing (balancing > safe_stop > balancing)");
   EXPECT_EQ(run.recorder_summary.at("lost_total"), "0");
 }
 
@@ -279,24 +307,34 @@ TEST(Report, TextJsonAndJunitSayWhatFailedAndHowToRepeatIt) {
   o.reproduce = "build/bin/ascento scenario run good.yaml --seed 11 --keep";
   const auto text = text_report(o);
   EXPECT_NE(text.find("scenario unit-check: FAIL"), std::string::npos) << text;
-  EXPECT_TRUE(std::regex_search(text, std::regex(R"(PASS  tilt +10 deg +\(want < 15 deg\))"))) << text;
-  EXPECT_TRUE(std::regex_search(text, std::regex(R"(FAIL  tilt <tight> .* +10 deg +\(want < 5 deg\))"))) << text;
+  EXPECT_TRUE(std::regex_search(text, std::regex(R"(PASS  tilt +10 deg +\(want < 15 deg\))")))
+      << text;
+  EXPECT_TRUE(
+      std::regex_search(text, std::regex(R"(FAIL  tilt <tight> .* +10 deg +\(want < 5 deg\))")))
+      << text;
   EXPECT_NE(text.find("why: paper V-A"), std::string::npos);
   EXPECT_NE(text.find("seed 11; kept in " + dir), std::string::npos) << text;
-  EXPECT_NE(text.find("reproduce: build/bin/ascento scenario run good.yaml --seed 11"), std::string::npos);
+  EXPECT_NE(text.find("reproduce: build/bin/ascento scenario run good.yaml --seed 11"),
+            std::string::npos);
 
   const auto json = json_report(o);
   EXPECT_NE(json.find("\"pass\": false"), std::string::npos);
   EXPECT_NE(json.find("\"value\": 10,"), std::string::npos) << json;
 
   const auto xml = junit_xml({o});
-  EXPECT_NE(xml.find("<testsuites name=\"ascento scenarios\" tests=\"3\" failures=\"1\""), std::string::npos) << xml;
-  EXPECT_NE(xml.find("<testcase classname=\"scenario.unit-check\" name=\"tilt\" time=\"0\"/>"), std::string::npos) << xml;
-  EXPECT_NE(xml.find("name=\"tilt &lt;tight&gt; &amp; &quot;strict&quot;\""), std::string::npos) << xml;
-  EXPECT_NE(xml.find("<failure message=\"measured 10 deg, want &lt; 5 deg\">"), std::string::npos) << xml;
+  EXPECT_NE(xml.find("<testsuites name=\"ascento scenarios\" tests=\"3\" failures=\"1\""),
+            std::string::npos)
+      << xml;
+  EXPECT_NE(xml.find("<testcase classname=\"scenario.unit-check\" name=\"tilt\" time=\"0\"/>"),
+            std::string::npos)
+      << xml;
+  EXPECT_NE(xml.find("name=\"tilt &lt;tight&gt; &amp; &quot;strict&quot;\""), std::string::npos)
+      << xml;
+  EXPECT_NE(xml.find("<failure message=\"measured 10 deg, want &lt; 5 deg\">"), std::string::npos)
+      << xml;
   EXPECT_NE(xml.find("<property name=\"seed\" value=\"11\"/>"), std::string::npos);
   // Well formed enough for any consumer: every opened testsuite/testcase with a body is closed.
-  EXPECT_EQ(std::count(xml.begin(), xml.end(), '<') , std::count(xml.begin(), xml.end(), '>'));
+  EXPECT_EQ(std::count(xml.begin(), xml.end(), '<'), std::count(xml.begin(), xml.end(), '>'));
 
   // A passing outcome has no reproduce line.
   o.results.pop_back();
@@ -321,7 +359,8 @@ TEST(Plots, PngFilesAreWritten) {
   }
   // The recording has no wheel states: the stick-hit plot says which curve is missing.
   ASSERT_FALSE(errors.empty());
-  EXPECT_NE(errors[0].find("plot stick_hit: no samples of wheel_torque_left"), std::string::npos) << errors[0];
+  EXPECT_NE(errors[0].find("plot stick_hit: no samples of wheel_torque_left"), std::string::npos)
+      << errors[0];
   // Not a PNG.
   std::ofstream(dir + "/fake.png") << "GIF89a.................";
   EXPECT_FALSE(is_png(dir + "/fake.png"));

@@ -90,7 +90,10 @@ ChildProcess ChildProcess::spawn(const std::vector<std::string>& argv,
 }
 
 ChildProcess::ChildProcess(ChildProcess&& o) noexcept
-    : pid_(o.pid_), status_(o.status_), out_path_(std::move(o.out_path_)), err_path_(std::move(o.err_path_)) {
+    : pid_(o.pid_),
+      status_(o.status_),
+      out_path_(std::move(o.out_path_)),
+      err_path_(std::move(o.err_path_)) {
   o.pid_ = -1;
 }
 

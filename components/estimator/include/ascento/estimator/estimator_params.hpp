@@ -56,14 +56,14 @@ struct ContactParams {
 };
 
 struct RestingParams {
-  double still_rate_rad_s = 0.15;   // |body rate| below this counts as still
-  double leave_rate_rad_s = 1.0;    // above: no longer resting
-  double dwell_s = 0.5;             // still and in a region this long: resting
-  double hysteresis_rad = 0.15;     // a region is left only this far outside it
-  double sideways_roll_rad = 0.9;   // |roll| above: sideways
-  double planking_theta_rad = 0.7;  // theta above: planking
-  double sitting_theta_rad = -0.7;  // theta below: on the back, sitting ...
-  double laying_theta_rad = -1.35;  // ... and below this laying, unless the legs are extended:
+  double still_rate_rad_s = 0.15;     // |body rate| below this counts as still
+  double leave_rate_rad_s = 1.0;      // above: no longer resting
+  double dwell_s = 0.5;               // still and in a region this long: resting
+  double hysteresis_rad = 0.15;       // a region is left only this far outside it
+  double sideways_roll_rad = 0.9;     // |roll| above: sideways
+  double planking_theta_rad = 0.7;    // theta above: planking
+  double sitting_theta_rad = -0.7;    // theta below: on the back, sitting ...
+  double laying_theta_rad = -1.35;    // ... and below this laying, unless the legs are extended:
   double laying_max_height_m = 0.55;  // leg height from which the wheels reach the floor (sitting)
   double hysteresis_m = 0.03;         // the height bound is left only this far beyond it
 };
@@ -73,7 +73,7 @@ struct RestingParams {
 // axis with no substitute holds the clipped value. Either way the tilt uncertainty grows as a
 // random walk, so the filter re-converges on the accelerometer once the gyro is back in range.
 struct SaturationParams {
-  double gyro_range_rad_s = 1.745;  // the gyro's full scale (rad/s), <= limits.gyro_max_rad_s
+  double gyro_range_rad_s = 1.745;    // the gyro's full scale (rad/s), <= limits.gyro_max_rad_s
   double range_margin_rad_s = 0.005;  // a flagged axis within this of full scale is clipped (rad/s)
   // Tilt random walk while the pitch rate comes from the wheels (rad/sqrt(s)): the substitute's
   // error (mostly the inertial velocity error over the lever arm) persists over a saturation.

@@ -8,13 +8,13 @@
 namespace ascento::fw {
 
 struct LoopStatsSnapshot {
-  std::uint64_t cycles = 0;       // since start
-  double period_mean_us = 0;      // over the window since the last snapshot
-  double period_jitter_us = 0;    // standard deviation of the period, same window
+  std::uint64_t cycles = 0;     // since start
+  double period_mean_us = 0;    // over the window since the last snapshot
+  double period_jitter_us = 0;  // standard deviation of the period, same window
   double period_max_us = 0;
   double exec_mean_us = 0;
   double exec_max_us = 0;
-  std::uint32_t overruns = 0;     // since start: periods > 1.5x the expected period
+  std::uint32_t overruns = 0;  // since start: periods > 1.5x the expected period
   std::uint32_t rejected_inputs = 0;
 };
 

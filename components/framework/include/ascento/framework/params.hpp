@@ -36,9 +36,9 @@ class ConfigError : public std::runtime_error {
 template <class T>
 using Check = std::function<std::optional<std::string>(const T&)>;
 
-Check<double> positive();                        // > 0
-Check<double> non_negative();                    // >= 0
-Check<double> in_range(double lo, double hi);    // lo <= x <= hi
+Check<double> positive();                      // > 0
+Check<double> non_negative();                  // >= 0
+Check<double> in_range(double lo, double hi);  // lo <= x <= hi
 Check<int> int_in_range(int lo, int hi);
 
 // A view of one YAML mapping, with the path and file it came from. Reading a key marks it as
@@ -140,8 +140,8 @@ class Node {
     try {
       out = seq[i].as<T>();
     } catch (const YAML::Exception&) {
-      fail_at(seq[i], k, std::string("expected ") + type_name<T>() + ", got '" +
-                             scalar_text(seq[i]) + "'");
+      fail_at(seq[i], k,
+              std::string("expected ") + type_name<T>() + ", got '" + scalar_text(seq[i]) + "'");
     }
     if (check) {
       if (auto why = check(out)) fail_at(seq[i], k, *why);
@@ -151,11 +151,16 @@ class Node {
 
   template <class T>
   static const char* type_name() {
-    if constexpr (std::is_same_v<T, bool>) return "a boolean";
-    else if constexpr (std::is_integral_v<T>) return "an integer";
-    else if constexpr (std::is_floating_point_v<T>) return "a number";
-    else if constexpr (std::is_same_v<T, std::string>) return "a string";
-    else return "a value";
+    if constexpr (std::is_same_v<T, bool>)
+      return "a boolean";
+    else if constexpr (std::is_integral_v<T>)
+      return "an integer";
+    else if constexpr (std::is_floating_point_v<T>)
+      return "a number";
+    else if constexpr (std::is_same_v<T, std::string>)
+      return "a string";
+    else
+      return "a value";
   }
 
   YAML::Node node_;

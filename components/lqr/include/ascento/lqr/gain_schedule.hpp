@@ -30,14 +30,14 @@ struct GainPoint {
   Matrix4 Q = Matrix4::Zero();
   double q_position = 0;  // weight on p (0: no integral action)
   Eigen::Matrix2d R = Eigen::Matrix2d::Zero();
-  Eigen::MatrixXd S;                                         // DARE solution (4 x 4 or 5 x 5)
-  Matrix24 K = Matrix24::Zero();                             // state part: u = -K x - K_position p
-  Eigen::Vector2d K_position = Eigen::Vector2d::Zero();      // Nm/m, per wheel, on p
+  Eigen::MatrixXd S;                                     // DARE solution (4 x 4 or 5 x 5)
+  Matrix24 K = Matrix24::Zero();                         // state part: u = -K x - K_position p
+  Eigen::Vector2d K_position = Eigen::Vector2d::Zero();  // Nm/m, per wheel, on p
   // The four-state design with the same Q and R (no integral state; equal to K without integral
   // action): used while the integral is not running (jumping), where the wheels may be in the
   // air and the integral design's stiffer speed loop would spin the body with them.
   Matrix24 K_plain = Matrix24::Zero();
-  Eigen::VectorXcd closed_loop_eigenvalues;                  // of F - G K (discrete, 4 or 5)
+  Eigen::VectorXcd closed_loop_eigenvalues;  // of F - G K (discrete, 4 or 5)
   // Acceleration feed-forward of the continuous model at rest: the tilt from theta_eq (rad) and
   // the torque per wheel (Nm) that accelerate the robot at 1 m/s^2 with a steady lean
   // (theta_dot = theta_dd = 0): [dtheta; u] = accel_feedforward a.
@@ -98,7 +98,6 @@ double closed_loop_spectral_radius(const model::DiscreteModel& d, const Matrix24
                                    const Eigen::Vector2d& K_position);
 
 // The augmented discrete model [F 0; T e_v' 1], [G; 0] of GainPoint (T = d.dt_s).
-void augment_with_integral(const model::DiscreteModel& d, Eigen::MatrixXd& F5,
-                           Eigen::MatrixXd& G5);
+void augment_with_integral(const model::DiscreteModel& d, Eigen::MatrixXd& F5, Eigen::MatrixXd& G5);
 
 }  // namespace ascento::lqr

@@ -43,18 +43,18 @@ enum class RespawnPolicy { kNever, kOnFailure };
 enum class DiscoveryMode { kMulticast, kInitialPeers, kServer };
 
 struct RealtimeSettings {
-  int priority = 0;           // SCHED_FIFO priority 1..99; 0 = normal scheduling
-  std::vector<int> cpus;      // CPU affinity; empty = any
-  bool mlockall = false;      // lock all memory (done by the process: ASCENTO_MLOCKALL=1)
+  int priority = 0;       // SCHED_FIFO priority 1..99; 0 = normal scheduling
+  std::vector<int> cpus;  // CPU affinity; empty = any
+  bool mlockall = false;  // lock all memory (done by the process: ASCENTO_MLOCKALL=1)
 };
 
 struct ProcessSpec {
   std::string name;
   std::string executable;
   std::vector<std::string> args;
-  std::vector<std::string> config;       // resolved to absolute paths
+  std::vector<std::string> config;  // resolved to absolute paths
   std::vector<std::pair<std::string, std::string>> params;
-  std::vector<std::string> nodes;        // node types, "TYPE[:NAME]"
+  std::vector<std::string> nodes;  // node types, "TYPE[:NAME]"
   std::map<std::string, std::string> env;
   std::vector<std::string> after;
   Readiness ready = Readiness::kHeartbeat;
@@ -66,8 +66,8 @@ struct ProcessSpec {
   bool ends_deployment = false;
   double heartbeat_timeout_s = 2;
   RealtimeSettings realtime;
-  std::string host;                      // empty: every host
-  std::string location;                  // "file:line" of the entry, for messages
+  std::string host;      // empty: every host
+  std::string location;  // "file:line" of the entry, for messages
 
   // The node names whose heartbeats make the process ready: the NAME part of each node, or the
   // process name if it lists no nodes.
@@ -76,21 +76,21 @@ struct ProcessSpec {
 
 struct Discovery {
   DiscoveryMode mode = DiscoveryMode::kMulticast;
-  std::vector<std::string> peers;        // IPv4 addresses (initial_peers)
-  std::string server;                    // "address:port" (server)
+  std::vector<std::string> peers;  // IPv4 addresses (initial_peers)
+  std::string server;              // "address:port" (server)
 };
 
 struct Deployment {
   std::string name;
   std::string file;
-  int domain = -1;                       // -1: not set in the file
+  int domain = -1;  // -1: not set in the file
   std::string participant_profile = "ascento.participant";
   std::string qos_variant;
   Discovery discovery;
   std::map<std::string, std::string> env;
   double sigint_timeout_s = 5;
   double sigterm_timeout_s = 3;
-  std::vector<ProcessSpec> processes;    // in a valid start order (dependencies first)
+  std::vector<ProcessSpec> processes;  // in a valid start order (dependencies first)
 };
 
 // Reads and validates a deployment file. Paths in `config:` are resolved against `root` (the

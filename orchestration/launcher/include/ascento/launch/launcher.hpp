@@ -11,12 +11,12 @@
 namespace ascento::launch {
 
 struct LaunchOptions {
-  std::string bin_dir;        // where executables named without a path are
-  std::string log_dir;        // one <process>.log per process
-  int domain = -1;            // overrides the file's domain; -1: file, then environment, then 0
-  std::string host;           // start only processes of this host (and those with no host)
-  std::string qos_file;       // generated for the discovery mode, or given
-  bool quiet = false;         // do not echo the processes' output on stdout
+  std::string bin_dir;   // where executables named without a path are
+  std::string log_dir;   // one <process>.log per process
+  int domain = -1;       // overrides the file's domain; -1: file, then environment, then 0
+  std::string host;      // start only processes of this host (and those with no host)
+  std::string qos_file;  // generated for the discovery mode, or given
+  bool quiet = false;    // do not echo the processes' output on stdout
 };
 
 // Runs the deployment until it ends; returns the launcher's exit status: 0 when it was shut down

@@ -33,9 +33,9 @@ struct ModeSample {
 
 struct RunData {
   std::map<std::string, Series> signals;
-  std::vector<ModeSample> modes;                     // robot_mode samples in time order
+  std::vector<ModeSample> modes;                        // robot_mode samples in time order
   std::map<std::string, std::string> recorder_summary;  // ascento.recorder_summary metadata
-  double start_s = 0, end_s = 0;                     // first and last ground-truth stamps
+  double start_s = 0, end_s = 0;                        // first and last ground-truth stamps
 };
 
 // Reads a recording written by the recorder. Throws std::runtime_error naming the file if it
@@ -45,9 +45,9 @@ RunData read_recording(const std::string& mcap_file, std::vector<std::string>* p
 struct Result {
   std::string name, why, location;
   bool pass = false;
-  double value = 0;          // the measured value (NaN for a mode criterion)
-  std::string measured;      // the measured value as text, with its unit
-  std::string expected;      // the bound as text ("< 15 deg")
+  double value = 0;      // the measured value (NaN for a mode criterion)
+  std::string measured;  // the measured value as text, with its unit
+  std::string expected;  // the bound as text ("< 15 deg")
 };
 
 // One criterion. A signal with no sample in the window fails with "no samples".

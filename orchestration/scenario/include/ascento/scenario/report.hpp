@@ -11,16 +11,16 @@ namespace ascento::scenario {
 
 struct Outcome {
   Scenario scenario;
-  std::vector<Result> results;       // the file's criteria, then the runner's own checks
+  std::vector<Result> results;  // the file's criteria, then the runner's own checks
   bool pass = false;
-  double wall_s = 0;                 // whole run, launch to report
-  double sim_s = 0;                  // simulated seconds recorded
-  double real_time_factor = 0;       // the simulator's own figure (sim s per wall s of stepping)
+  double wall_s = 0;            // whole run, launch to report
+  double sim_s = 0;             // simulated seconds recorded
+  double real_time_factor = 0;  // the simulator's own figure (sim s per wall s of stepping)
   std::string out_dir;
-  std::string recording;             // kept on failure (and with --keep)
-  std::string reproduce;             // one-line command that repeats the run
-  std::vector<std::string> plots;    // PNG files written
-  std::vector<std::string> errors;   // what went wrong outside the criteria
+  std::string recording;            // kept on failure (and with --keep)
+  std::string reproduce;            // one-line command that repeats the run
+  std::vector<std::string> plots;   // PNG files written
+  std::vector<std::string> errors;  // what went wrong outside the criteria
 };
 
 // Human-readable: one line per criterion with PASS/FAIL, the measured value and the bound, the

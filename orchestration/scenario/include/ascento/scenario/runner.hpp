@@ -12,13 +12,13 @@
 namespace ascento::scenario {
 
 struct RunOptions {
-  std::string source_root;        // repository root (config/, sim/)
-  std::string bin_dir;            // the build's bin/ (ascento-launch, the nodes)
-  std::string out_dir;            // emptied, then holds everything the run writes
-  int domain = 0;                 // DDS domain of the run
-  bool keep = false;              // keep the recording and logs of a passing run too
-  bool progress = true;           // a progress line on stderr
-  std::string command_line;       // how this run was asked for, for the reproduce line
+  std::string source_root;   // repository root (config/, sim/)
+  std::string bin_dir;       // the build's bin/ (ascento-launch, the nodes)
+  std::string out_dir;       // emptied, then holds everything the run writes
+  int domain = 0;            // DDS domain of the run
+  bool keep = false;         // keep the recording and logs of a passing run too
+  bool progress = true;      // a progress line on stderr
+  std::string command_line;  // how this run was asked for, for the reproduce line
 };
 
 // The deployment file the run launches (written into out_dir with its generated configs).

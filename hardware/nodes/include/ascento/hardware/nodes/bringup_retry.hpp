@@ -15,7 +15,8 @@ class BringupRetry {
  public:
   explicit BringupRetry(std::int64_t first_delay_ns = 1'000'000'000,
                         std::int64_t max_delay_ns = 30'000'000'000) noexcept
-      : first_ns_(first_delay_ns), max_ns_(std::max(max_delay_ns, first_delay_ns)),
+      : first_ns_(first_delay_ns),
+        max_ns_(std::max(max_delay_ns, first_delay_ns)),
         delay_ns_(first_delay_ns) {}
 
   // Once per cycle: `failed` the driver is in its failed bring-up phase, `operational` it runs.
