@@ -586,6 +586,12 @@ std::string topics_header(const Model& m, const fs::path& manifest_path) {
   }
   std::ostringstream o, all;
   std::set<std::string> names, constants;
+  const YAML::Node m_node = root["manifest"];
+  const std::string dds_prefix =
+      m_node["dds_prefix"] ? m_node["dds_prefix"].as<std::string>() : std::string("rt/");
+  const std::string tm_prefix = m_node["telemetry_prefix"]
+                                    ? m_node["telemetry_prefix"].as<std::string>()
+                                    : std::string("tm/");
   std::set<std::string> includes;
   std::size_t count = 0;
   for (const auto& t : topics) {
@@ -610,8 +616,10 @@ std::string topics_header(const Model& m, const fs::path& manifest_path) {
       throw Error(where + ": topic " + name + " gives the constant " + c + " of another topic");
     }
     includes.insert(fs::path(s->source).stem().string());
+    const bool telemetry = t["telemetry_hz"] && t["telemetry_hz"].as<double>() > 0;
     o << "inline constexpr data::Topic<data::" << simple_name(s->name) << "> " << c << "{"
-      << literal(name) << "};\n";
+      << literal(name) << ", " << literal(dds_prefix + name) << ", "
+      << literal(telemetry ? tm_prefix + name : std::string()) << "};\n";
     all << "    {" << literal(name) << ", " << literal(s->name) << "},\n";
     ++count;
   }

@@ -28,6 +28,7 @@
 
 #include "ascento/msg/estimatePubSubTypes.h"
 #include "ascento/msg/sensorsPubSubTypes.h"
+#include "ascento/topics.hpp"
 
 namespace fdds = eprosima::fastdds::dds;
 using ascento::msg::Imu;
@@ -145,7 +146,8 @@ int main(int argc, char** argv) {
     pthread_sigmask(SIG_BLOCK, &s, nullptr);
     PongListener l;
     auto e = make<ascento::msg::StateEstimatePubSubType, ascento::msg::ImuPubSubType>(
-        domain, "rt/state_estimate", "rt/imu", prof, &l);
+        domain, ascento::topics::kStateEstimate.dds_name.data(),
+        ascento::topics::kImu.dds_name.data(), prof, &l);
     l.w = e.w;
     int sig = 0;
     sigwait(&s, &sig);
@@ -158,7 +160,8 @@ int main(int argc, char** argv) {
   l.warmup = std::atoi(argv[8]);
   l.rtt.reserve(static_cast<std::size_t>(l.total));
   auto e = make<ascento::msg::ImuPubSubType, ascento::msg::StateEstimatePubSubType>(
-      domain, "rt/imu", "rt/state_estimate", prof, &l);
+      domain, ascento::topics::kImu.dds_name.data(),
+      ascento::topics::kStateEstimate.dds_name.data(), prof, &l);
   l.w = e.w;
   const auto start = now_ns();
   fdds::PublicationMatchedStatus st;

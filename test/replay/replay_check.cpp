@@ -97,13 +97,13 @@ std::int64_t stamp_of(const Recorded<T>& r) {
 
 // Compares one replayed output with recorded output `index` and fills the report.
 template <class T>
-bool check_output(CoreReport& rep, const char* topic, const std::string& type,
+bool check_output(CoreReport& rep, std::string_view topic, const std::string& type,
                   const idl::Schema& schema, const std::vector<Recorded<T>>& recorded, T replayed) {
   const std::size_t index = rep.outputs++;
   if (rep.first_difference) return false;
   if (index >= recorded.size()) {
     rep.first_difference =
-        Difference{topic,
+        Difference{std::string(topic),
                    index,
                    replayed.header().stamp_ns(),
                    "(message not recorded)",
@@ -116,7 +116,7 @@ bool check_output(CoreReport& rep, const char* topic, const std::string& type,
   replayed.header().source_id(rec.msg.header().source_id());
   const auto bytes = serialize(replayed);
   if (auto d = compare_payloads(schema, type, rec.payload, bytes)) {
-    d->topic = topic;
+    d->topic = std::string(topic);
     d->index = index;
     d->stamp_ns = stamp_of(rec);
     rep.first_difference = *d;
@@ -127,14 +127,15 @@ bool check_output(CoreReport& rep, const char* topic, const std::string& type,
 }
 
 template <class T>
-void check_all_replayed(CoreReport& rep, const char* topic, const std::vector<Recorded<T>>& rec) {
+void check_all_replayed(CoreReport& rep, std::string_view topic,
+                        const std::vector<Recorded<T>>& rec) {
   rep.recorded = rec.size();
   if (!rep.first_difference && rep.outputs < rec.size()) {
     const auto& r = rec[rep.outputs];
-    rep.first_difference =
-        Difference{topic,       rep.outputs,
-                   stamp_of(r), "(message not replayed)",
-                   "a message", "nothing after " + std::to_string(rep.outputs) + " messages"};
+    rep.first_difference = Difference{
+        std::string(topic), rep.outputs,
+        stamp_of(r),        "(message not replayed)",
+        "a message",        "nothing after " + std::to_string(rep.outputs) + " messages"};
   }
 }
 
@@ -157,13 +158,13 @@ StackConfig load_stack_config(const std::vector<std::string>& files,
 
 Recording load_recording(const mcap::Reader& reader, const std::string& what) {
   Recording r;
-  r.imu = load_topic<msg::Imu>(reader, kImuTopic, what);
-  r.wheel = load_topic<msg::WheelState>(reader, kWheelTopic, what);
-  r.hip = load_topic<msg::HipState>(reader, kHipTopic, what);
-  r.estimate = load_topic<msg::StateEstimate>(reader, kEstimateTopic, what);
-  r.setpoint = load_topic<msg::Setpoint>(reader, kSetpointTopic, what);
-  r.mode = load_topic<msg::RobotMode>(reader, kModeTopic, what);
-  r.lqr = load_topic<msg::ControlProposal>(reader, kLqrTopic, what);
+  r.imu = load_topic<msg::Imu>(reader, std::string(kImuTopic), what);
+  r.wheel = load_topic<msg::WheelState>(reader, std::string(kWheelTopic), what);
+  r.hip = load_topic<msg::HipState>(reader, std::string(kHipTopic), what);
+  r.estimate = load_topic<msg::StateEstimate>(reader, std::string(kEstimateTopic), what);
+  r.setpoint = load_topic<msg::Setpoint>(reader, std::string(kSetpointTopic), what);
+  r.mode = load_topic<msg::RobotMode>(reader, std::string(kModeTopic), what);
+  r.lqr = load_topic<msg::ControlProposal>(reader, std::string(kLqrTopic), what);
   if (!reader.problems().empty()) {
     std::string s = what + ": damaged recording:";
     for (const auto& p : reader.problems()) s += " " + mcap::to_string(p) + ";";

@@ -20,6 +20,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "ascento/estimator/estimator_params.hpp"
@@ -32,6 +33,7 @@
 #include "ascento/msg/control.h"
 #include "ascento/msg/estimate.h"
 #include "ascento/msg/sensors.h"
+#include "ascento/topics.hpp"
 
 namespace ascento::replay {
 
@@ -67,13 +69,13 @@ struct Recording {
   std::shared_ptr<const idl::Schema> proposal_schema;
 };
 
-inline constexpr const char* kImuTopic = "rt/imu";
-inline constexpr const char* kWheelTopic = "rt/wheel_state";
-inline constexpr const char* kHipTopic = "rt/hip_state";
-inline constexpr const char* kEstimateTopic = "rt/state_estimate";
-inline constexpr const char* kSetpointTopic = "rt/setpoint";
-inline constexpr const char* kModeTopic = "rt/robot_mode";
-inline constexpr const char* kLqrTopic = "rt/ctrl/lqr";
+inline constexpr std::string_view kImuTopic = topics::kImu.dds_name;
+inline constexpr std::string_view kWheelTopic = topics::kWheelState.dds_name;
+inline constexpr std::string_view kHipTopic = topics::kHipState.dds_name;
+inline constexpr std::string_view kEstimateTopic = topics::kStateEstimate.dds_name;
+inline constexpr std::string_view kSetpointTopic = topics::kSetpoint.dds_name;
+inline constexpr std::string_view kModeTopic = topics::kRobotMode.dds_name;
+inline constexpr std::string_view kLqrTopic = topics::kCtrlLqr.dds_name;
 
 // Reads every message of the topics above. Throws std::runtime_error naming the file and what is
 // wrong: a damaged file (the reader's problems), a topic missing, a payload that does not

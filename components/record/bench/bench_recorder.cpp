@@ -18,6 +18,7 @@
 #include "ascento/record/raw_dds.hpp"
 #include "ascento/record/replay.hpp"
 #include "ascento/testing/process.hpp"
+#include "ascento/topics.hpp"
 
 namespace {
 
@@ -89,16 +90,17 @@ int main(int, char** argv) {
   std::size_t n = 0;
   auto t0 = std::chrono::steady_clock::now();
   n += ascento::record::for_each<ascento::msg::Imu>(
-      reader, "rt/imu",
+      reader, std::string(ascento::topics::kImu.dds_name),
       [&](const ascento::msg::Imu& m, const auto&) { checksum += m.angular_velocity_rad_s()[0]; });
   n += ascento::record::for_each<ascento::msg::StateEstimate>(
-      reader, "rt/state_estimate",
+      reader, std::string(ascento::topics::kStateEstimate.dds_name),
       [&](const ascento::msg::StateEstimate& s, const auto&) { checksum += s.theta_rad(); });
   const double typed_s = seconds_since(t0);
   // The same messages through the IDL-driven decoder (what `topic echo` does).
   const auto& cat = ascento::record::TypeCatalog::embedded();
   ascento::mcap::ReadFilter f;
-  f.topics = {"rt/imu", "rt/state_estimate"};
+  f.topics = {std::string(ascento::topics::kImu.dds_name),
+              std::string(ascento::topics::kStateEstimate.dds_name)};
   t0 = std::chrono::steady_clock::now();
   std::size_t dynamic_n = 0;
   auto it = reader.messages(f);

@@ -13,6 +13,7 @@
 #include "ascento/msg/sensors.h"
 #include "ascento/msg/sim.h"
 #include "ascento/record/replay.hpp"
+#include "ascento/topics.hpp"
 
 namespace ascento::scenario {
 namespace {
@@ -101,7 +102,8 @@ RunData read_recording(const std::string& file, std::vector<std::string>* proble
   double dist = 0, px = 0, py = 0, x0 = 0, y0 = 0, reach = 0;
   bool first = true, first_t = true;
   const auto n_truth = record::for_each<msg::GroundTruth>(
-      reader, "rt/ground_truth", [&](const msg::GroundTruth& g, const mcap::MessageView&) {
+      reader, std::string(topics::kGroundTruth.dds_name),
+      [&](const msg::GroundTruth& g, const mcap::MessageView&) {
         const double t = g.header().stamp_ns() / 1e9;
         add("theta_deg", t, g.theta_rad() * kDeg);
         add("theta_dot", t, g.theta_dot_rad_s());
@@ -133,13 +135,13 @@ RunData read_recording(const std::string& file, std::vector<std::string>* proble
         run.end_s = std::max(run.end_s, t);
       });
   if (n_truth == 0) throw std::runtime_error(file + ": no ground_truth samples recorded");
-  record::for_each<msg::WheelState>(reader, "rt/wheel_state",
+  record::for_each<msg::WheelState>(reader, std::string(topics::kWheelState.dds_name),
                                     [&](const msg::WheelState& w, const mcap::MessageView&) {
                                       const double t = w.header().stamp_ns() / 1e9;
                                       add("wheel_torque_left", t, w.torque_nm()[0]);
                                       add("wheel_torque_right", t, w.torque_nm()[1]);
                                     });
-  record::for_each<msg::HipState>(reader, "rt/hip_state",
+  record::for_each<msg::HipState>(reader, std::string(topics::kHipState.dds_name),
                                   [&](const msg::HipState& h, const mcap::MessageView&) {
                                     const double t = h.header().stamp_ns() / 1e9;
                                     add("hip_angle_left", t, h.position_rad()[0]);
@@ -148,19 +150,21 @@ RunData read_recording(const std::string& file, std::vector<std::string>* proble
                                     add("hip_torque_right", t, h.torque_nm()[1]);
                                   });
   record::for_each<msg::ActuatorCommand>(
-      reader, "rt/actuator_command", [&](const msg::ActuatorCommand& c, const mcap::MessageView&) {
+      reader, std::string(topics::kActuatorCommand.dds_name),
+      [&](const msg::ActuatorCommand& c, const mcap::MessageView&) {
         const double t = c.header().stamp_ns() / 1e9;
         add("command_wheel_torque_left", t, c.targets().wheel_torque_nm()[0]);
         add("command_wheel_torque_right", t, c.targets().wheel_torque_nm()[1]);
       });
-  record::for_each<msg::StateEstimate>(reader, "rt/state_estimate",
+  record::for_each<msg::StateEstimate>(reader, std::string(topics::kStateEstimate.dds_name),
                                        [&](const msg::StateEstimate& e, const mcap::MessageView&) {
                                          const double t = e.header().stamp_ns() / 1e9;
                                          add("estimate_theta_deg", t, e.theta_rad() * kDeg);
                                          add("estimate_v", t, e.v_m_s());
                                        });
   record::for_each<msg::RobotMode>(
-      reader, "rt/robot_mode", [&](const msg::RobotMode& m, const mcap::MessageView&) {
+      reader, std::string(topics::kRobotMode.dds_name),
+      [&](const msg::RobotMode& m, const mcap::MessageView&) {
         const double t = m.header().stamp_ns() / 1e9;
         run.modes.push_back({t, m.mode(), std::string(m.detail().c_str())});
         add("mode", t, m.mode());

@@ -101,7 +101,10 @@ constexpr std::underlying_type_t<E> to_underlying(E e) {
 template <class T>
 struct Topic {
   using Type = T;
-  std::string_view name;  // manifest name, e.g. "ctrl/lqr"
+  std::string_view name;                // manifest name, e.g. "ctrl/lqr"
+  std::string_view dds_name;            // on the wire and in recordings, e.g. "rt/ctrl/lqr"
+                                        // (generated from literals: NUL-terminated)
+  std::string_view telemetry_dds_name;  // the telemetry copy, e.g. "tm/imu"; "" if none
   static constexpr std::string_view idl_type() { return MessageTraits<T>::kIdlName; }
 };
 
