@@ -3,6 +3,11 @@
 # Parameters: YAML into validated structs. No DDS, so cores and tools may use it.
 ascento_core_library(NAME ascento_params SOURCES src/params.cpp LIBS yaml-cpp)
 
+# Starting and waiting for child processes (launcher, scenario runner, tests): no DDS.
+add_library(ascento_process STATIC src/process.cpp)
+target_include_directories(ascento_process PUBLIC include)
+target_link_libraries(ascento_process PUBLIC Threads::Threads)
+
 # Time sources and loop statistics: no DDS either.
 ascento_core_library(NAME ascento_clock SOURCES src/clock.cpp src/loop_stats.cpp)
 

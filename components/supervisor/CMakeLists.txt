@@ -10,7 +10,7 @@ ascento_node_executable(NAME ascento_supervisor NODES supervisor_node)
 
 ascento_add_test(NAME supervisor_core_test
   SOURCES test/supervisor_core_test.cpp test/supervisor_params_test.cpp
-  LIBS ascento_supervisor_core
+  LIBS ascento_supervisor_core ascento_process
   LABELS supervisor TIMEOUT 30)
 if(TARGET supervisor_core_test)
   target_compile_definitions(supervisor_core_test PRIVATE

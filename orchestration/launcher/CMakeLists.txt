@@ -2,7 +2,7 @@
 pkg_check_modules(SYSTEMD REQUIRED IMPORTED_TARGET libsystemd)
 add_library(ascento_launch STATIC src/deployment.cpp src/launcher.cpp src/discovery.cpp src/systemd.cpp)
 target_include_directories(ascento_launch PUBLIC include)
-target_link_libraries(ascento_launch PUBLIC ascento_framework ascento_params PkgConfig::SYSTEMD)
+target_link_libraries(ascento_launch PUBLIC ascento_framework ascento_params ascento_process PkgConfig::SYSTEMD)
 
 add_executable(ascento-launch src/main.cpp)
 target_link_libraries(ascento-launch PRIVATE ascento_launch)
@@ -10,7 +10,7 @@ target_compile_definitions(ascento-launch PRIVATE ASCENTO_SOURCE_ROOT="${PROJECT
 
 # `ascento graph`: a deployment's processes, nodes and topics, from the nodes' own declarations.
 add_library(ascento_graph STATIC src/graph.cpp)
-target_link_libraries(ascento_graph PUBLIC ascento_launch ascento_manifest ascento_testing)
+target_link_libraries(ascento_graph PUBLIC ascento_launch ascento_manifest ascento_process)
 add_executable(ascento-graph src/graph_main.cpp)
 target_link_libraries(ascento-graph PRIVATE ascento_graph)
 target_compile_definitions(ascento-graph PRIVATE ASCENTO_SOURCE_ROOT="${PROJECT_SOURCE_DIR}")

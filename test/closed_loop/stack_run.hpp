@@ -105,13 +105,6 @@ class Watcher : public fw::Node {
   fw::Publisher<data::JumpParams>* jump_params_ = nullptr;
 };
 
-inline std::string read_file(const std::string& p) {
-  std::ifstream in(p);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
 // Writes the deployment, starts the launcher; the caller waits for `launcher` to exit.
 class StackRun {
  public:
@@ -212,9 +205,9 @@ class StackRun {
 
   Watcher& watcher() { return *watcher_; }
   std::string log(const std::string& process) const {
-    return read_file(dir_ + "/log/" + process + ".log");
+    return process::read_text_file(dir_ + "/log/" + process + ".log");
   }
-  std::string launch_log() const { return read_file(dir_ + "/log/launch.log"); }
+  std::string launch_log() const { return process::read_text_file(dir_ + "/log/launch.log"); }
   // The simulator's final JSON figures.
   std::string figure(const std::string& key) const {
     std::smatch m;

@@ -21,13 +21,6 @@
 namespace ascento::replay {
 namespace {
 
-std::string read_text(const std::string& p) {
-  std::ifstream in(p);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
 long long figure(const std::string& log, const std::string& key) {
   std::smatch m;
   if (!std::regex_search(log, m, std::regex("\"" + key + "\": ([0-9]+)"))) return -1;
@@ -44,15 +37,15 @@ TEST(RecordedLockstep, EveryStepOfEveryTopicIsRecordedAndReplaysExactly) {
                                                     deployment + "' --log-dir log --quiet"});
   const auto rc = launcher.wait_for_exit(600);
   ASSERT_TRUE(rc.has_value()) << "the deployment did not end";
-  const std::string sim_log = read_text(dir + "/log/simulator.log");
-  ASSERT_EQ(*rc, 0) << read_text(dir + "/log/launch.log") << sim_log;
+  const std::string sim_log = process::read_text_file(dir + "/log/simulator.log");
+  ASSERT_EQ(*rc, 0) << process::read_text_file(dir + "/log/launch.log") << sim_log;
   const long long steps = figure(sim_log, "steps");
   const long long repeats = figure(sim_log, "step0_repeats");
   ASSERT_EQ(steps, 1500) << sim_log;  // simulator.duration_s 1.5 at 1 kHz
   ASSERT_GE(repeats, 0) << sim_log;
 
   const std::string file = dir + "/sim-recorded.mcap";
-  ASSERT_TRUE(std::filesystem::exists(file)) << read_text(dir + "/log/recorder.log");
+  ASSERT_TRUE(std::filesystem::exists(file)) << process::read_text_file(dir + "/log/recorder.log");
   const auto reader = mcap::Reader::open(file);
   std::map<std::string, std::vector<cdr::HeaderFields>> headers;
   {
@@ -71,7 +64,8 @@ TEST(RecordedLockstep, EveryStepOfEveryTopicIsRecordedAndReplaysExactly) {
   std::string counts = "steps " + std::to_string(steps) + ", step-0 repeats " +
                        std::to_string(repeats) + "; recorded:";
   for (const auto& [t, h] : headers) counts += " " + t + "=" + std::to_string(h.size());
-  counts += "\nrecorder: " + read_text(dir + "/log/recorder.log") + "simulator: " + sim_log;
+  counts +=
+      "\nrecorder: " + process::read_text_file(dir + "/log/recorder.log") + "simulator: " + sim_log;
 
   // Sensors: step 0 may have been published again until the chain answered it (the simulator
   // counts the repeats), nothing else twice. The chain's outputs: once per step, from step 0 on.

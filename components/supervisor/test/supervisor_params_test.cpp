@@ -5,6 +5,7 @@
 #include <sstream>
 #include <string>
 
+#include "ascento/framework/process.hpp"
 #include "ascento/supervisor/supervisor_params.hpp"
 
 namespace sv = ascento::supervisor;
@@ -12,14 +13,8 @@ namespace params = ascento::params;
 
 namespace {
 
-std::string read(const std::string& path) {
-  std::ifstream f(path);
-  std::stringstream s;
-  s << f.rdbuf();
-  return s.str();
-}
-
-const std::string kRobot = read(std::string(ASCENTO_TEST_CONFIG_DIR) + "/robot.yaml");
+const std::string kRobot =
+    ascento::process::read_text_file(std::string(ASCENTO_TEST_CONFIG_DIR) + "/robot.yaml");
 
 std::string error_of(const std::string& supervisor_yaml) {
   try {

@@ -9,7 +9,7 @@
 #include <stdexcept>
 
 #include "ascento/framework/manifest.hpp"
-#include "ascento/testing/process.hpp"
+#include "ascento/framework/process.hpp"
 
 namespace ascento::launch {
 namespace {
@@ -57,7 +57,7 @@ std::vector<ProcessGraph> parse_describe(const std::string& process, const std::
 
 std::vector<ProcessGraph> describe_deployment(const Deployment& d, const std::string& bin_dir) {
   namespace fs = std::filesystem;
-  const std::string dir = testing::make_temp_dir("graph-" + d.name);
+  const std::string dir = process::make_temp_dir("graph-" + d.name);
   std::vector<ProcessGraph> out;
   for (const auto& p : d.processes) {
     std::string cmd = "cd " + quoted(dir) + " && exec";
@@ -67,7 +67,7 @@ std::vector<ProcessGraph> describe_deployment(const Deployment& d, const std::st
     for (const auto& [k, v] : d.env) env.push_back(k + "=" + v);
     for (const auto& [k, v] : p.env) env.push_back(k + "=" + v);
     if (!d.qos_variant.empty()) env.push_back("ASCENTO_QOS_VARIANT=" + d.qos_variant);
-    auto child = testing::ChildProcess::spawn({"/bin/sh", "-c", cmd}, env);
+    auto child = process::ChildProcess::spawn({"/bin/sh", "-c", cmd}, env);
     const auto rc = child.wait_for_exit(60);
     if (rc != 0) {
       fs::remove_all(dir);

@@ -3,9 +3,7 @@
 #include <errno.h>
 #include <fcntl.h>
 #include <poll.h>
-#include <sched.h>
 #include <signal.h>
-#include <sys/prctl.h>
 #include <sys/wait.h>
 #include <systemd/sd-daemon.h>
 #include <unistd.h>
@@ -25,6 +23,7 @@
 #include "ascento/framework/clock.hpp"
 #include "ascento/framework/context.hpp"
 #include "ascento/framework/node.hpp"
+#include "ascento/framework/process.hpp"
 #include "ascento/framework/shm_cleanup.hpp"
 #include "ascento/framework/signals.hpp"
 
@@ -175,76 +174,30 @@ bool Launcher::deps_ready(const Child& c) const {
 
 bool Launcher::start(Child& c) {
   const auto argv = command_line(c.spec, o_.bin_dir);
-  const auto env = environment(c);
-  int out_pipe[2], err_pipe[2], status_pipe[2];
-  if (pipe2(out_pipe, O_CLOEXEC) || pipe2(err_pipe, O_CLOEXEC) || pipe2(status_pipe, O_CLOEXEC)) {
-    say("cannot create pipes for " + c.spec.name + ": " + std::strerror(errno));
+  process::SpawnSpec spec;
+  spec.argv = argv;
+  spec.env = environment(c);
+  spec.inherit_env = false;
+  spec.out = process::Stream::pipe();
+  spec.err = process::Stream::pipe();
+  spec.stdin_null = true;
+  spec.own_group = true;
+  spec.die_with_parent = true;
+  spec.cpus = c.spec.realtime.cpus;
+  spec.fifo_priority = c.spec.realtime.priority;
+  const process::Spawned s = process::spawn(spec);
+  for (const auto& w : s.warnings) say(c.spec.name + ": " + w);
+  if (!s.started()) {
+    say(c.spec.name + ": " + s.error);
     return false;
   }
-  std::vector<char*> cargv, cenv;
-  for (const auto& a : argv) cargv.push_back(const_cast<char*>(a.c_str()));
-  cargv.push_back(nullptr);
-  for (const auto& e : env) cenv.push_back(const_cast<char*>(e.c_str()));
-  cenv.push_back(nullptr);
-  const pid_t launcher_pid = getpid();
-  const pid_t pid = fork();
-  if (pid < 0) {
-    say("fork failed for " + c.spec.name + ": " + std::strerror(errno));
-    return false;
-  }
-  if (pid == 0) {
-    // Child: only async-signal-safe calls until exec. Reports go through status_pipe as text.
-    auto report = [&](const char* what, int err) {
-      char buf[256];
-      const int n = std::snprintf(buf, sizeof(buf), "%s: %s\n", what, std::strerror(err));
-      if (n > 0) (void)!write(status_pipe[1], buf, static_cast<std::size_t>(n));
-    };
-    setpgid(0, 0);
-    prctl(PR_SET_PDEATHSIG, SIGKILL);  // no orphans if the launcher itself dies
-    if (getppid() != launcher_pid) _exit(127);
-    sigset_t none;
-    sigemptyset(&none);
-    sigprocmask(SIG_SETMASK, &none, nullptr);
-    dup2(out_pipe[1], 1);
-    dup2(err_pipe[1], 2);
-    const int devnull = open("/dev/null", O_RDONLY);
-    if (devnull >= 0) dup2(devnull, 0);
-    if (!c.spec.realtime.cpus.empty()) {
-      cpu_set_t set;
-      CPU_ZERO(&set);
-      for (int cpu : c.spec.realtime.cpus) CPU_SET(cpu, &set);
-      if (sched_setaffinity(0, sizeof(set), &set) != 0)
-        report("realtime: CPU affinity not applied", errno);
-    }
-    if (c.spec.realtime.priority > 0) {
-      sched_param sp{};
-      sp.sched_priority = c.spec.realtime.priority;
-      if (sched_setscheduler(0, SCHED_FIFO, &sp) != 0)
-        report("realtime: SCHED_FIFO not applied", errno);
-    }
-    execve(cargv[0], cargv.data(), cenv.data());
-    report("exec failed", errno);
-    _exit(127);
-  }
-  close(out_pipe[1]);
-  close(err_pipe[1]);
-  close(status_pipe[1]);
-  // Realtime reports are written before exec; exec closes the pipe (CLOEXEC), so this read ends
-  // at exec or at the child's exit.
-  std::string reports;
-  char buf[512];
-  ssize_t n;
-  while ((n = read(status_pipe[0], buf, sizeof(buf))) > 0)
-    reports.append(buf, static_cast<std::size_t>(n));
-  close(status_pipe[0]);
-  std::istringstream rs(reports);
-  for (std::string line; std::getline(rs, line);) say(c.spec.name + ": " + line);
-  fcntl(out_pipe[0], F_SETFL, O_NONBLOCK);
-  fcntl(err_pipe[0], F_SETFL, O_NONBLOCK);
+  const pid_t pid = s.pid;
+  fcntl(s.out_fd, F_SETFL, O_NONBLOCK);
+  fcntl(s.err_fd, F_SETFL, O_NONBLOCK);
   c.pid = pid;
   c.pgid = pid;
-  c.out_fd = out_pipe[0];
-  c.err_fd = err_pipe[0];
+  c.out_fd = s.out_fd;
+  c.err_fd = s.err_fd;
   c.start_time = now_s();
   c.stall_reported = false;
   c.state = c.spec.ready == Readiness::kStarted ? State::kReady : State::kStarting;
@@ -310,7 +263,7 @@ void Launcher::reap() {
     Child* c = by_pid(pid);
     if (!c) continue;
     pump_output(*c, true);
-    const int status = WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st);
+    const int status = process::exit_code(st);
     on_exit(*c, status);
   }
 }

@@ -15,16 +15,10 @@
 namespace fs = std::filesystem;
 using ascento::testing::bin_path;
 using ascento::testing::ChildProcess;
+using ascento::testing::read_text_file;
 using ascento::testing::wait_until;
 
 namespace {
-
-std::string read(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
 
 std::string test_bin() {
   return std::string(std::getenv("ASCENTO_BUILD_DIR")) + "/test_bin/launch_test_process";
@@ -34,9 +28,9 @@ struct Run {
   std::string dir;
   std::string file;
   ChildProcess launcher;
-  std::string log() const { return read(dir + "/log/launch.log"); }
+  std::string log() const { return read_text_file(dir + "/log/launch.log"); }
   std::string process_log(const std::string& name) const {
-    return read(dir + "/log/" + name + ".log");
+    return read_text_file(dir + "/log/" + name + ".log");
   }
 };
 
@@ -114,7 +108,7 @@ TEST(Launcher, RespawnsACrashingProcessUpToItsLimitThenBringsAllDown) {
   const auto rc = r.launcher.wait_for_exit(60);
   ASSERT_TRUE(rc.has_value());
   EXPECT_EQ(*rc, 1) << r.log();
-  std::istringstream starts(read(count));
+  std::istringstream starts(read_text_file(count));
   int n = 0;
   for (std::string l; std::getline(starts, l);) ++n;
   EXPECT_EQ(n, 3) << "one start and two restarts\n" << r.log();
@@ -162,8 +156,8 @@ TEST(Launcher, EscalatesToSigtermAndSigkillAndLeavesNoOrphans) {
   ASSERT_TRUE(
       wait_until([&] { return r.log().find("all processes ready") != std::string::npos; }, 30))
       << r.log();
-  ASSERT_TRUE(wait_until([&] { return !read(pidfile).empty(); }, 10));
-  const pid_t grandchild = std::stoi(read(pidfile));
+  ASSERT_TRUE(wait_until([&] { return !read_text_file(pidfile).empty(); }, 10));
+  const pid_t grandchild = std::stoi(read_text_file(pidfile));
   const auto stubborn = started_pids(r.log(), "stubborn");
   const auto pong = started_pids(r.log(), "pong");
   ASSERT_EQ(stubborn.size(), 1u);
@@ -273,7 +267,7 @@ TEST(Launcher, AppliesRealtimeSettingsOrReportsThem) {
     EXPECT_EQ(sp.sched_priority, 10);
   }
   // mlockall happens in the process; refused it says so.
-  const std::string status = read("/proc/" + std::to_string(p[0]) + "/status");
+  const std::string status = read_text_file("/proc/" + std::to_string(p[0]) + "/status");
   const std::regex locked("VmLck:\\s+([0-9]+) kB");
   std::smatch m;
   ASSERT_TRUE(std::regex_search(status, m, locked));
@@ -331,6 +325,6 @@ TEST(Launcher, DiscoveryServerDeploymentFindsPeersThroughTheServer) {
   ASSERT_TRUE(rc.has_value()) << r.log();
   EXPECT_EQ(*rc, 0) << r.log();
   EXPECT_NE(r.process_log("ping").find("\"round_trips\": 300"), std::string::npos);
-  const std::string xml = read(r.dir + "/log/dds_profiles.xml");
+  const std::string xml = read_text_file(r.dir + "/log/dds_profiles.xml");
   EXPECT_NE(xml.find("<discoveryProtocol>CLIENT</discoveryProtocol>"), std::string::npos);
 }

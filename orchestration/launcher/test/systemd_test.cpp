@@ -17,15 +17,9 @@
 
 using ascento::testing::bin_path;
 using ascento::testing::ChildProcess;
+using ascento::testing::read_text_file;
 
 namespace {
-
-std::string read(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
 
 int run(const std::string& cmd, std::string* out) {
   FILE* p = popen((cmd + " 2>&1").c_str(), "r");
@@ -89,14 +83,14 @@ TEST(Systemd, GeneratedUnitsPassSystemdAnalyzeVerify) {
   const auto written = ascento::launch::write_systemd_units(
       d, std::string(std::getenv("ASCENTO_BUILD_DIR")) + "/bin", dir + "/units");
   ASSERT_EQ(written.size(), 3u);
-  const std::string pong = read(dir + "/units/ascento-robot-pong.service");
+  const std::string pong = read_text_file(dir + "/units/ascento-robot-pong.service");
   for (const char* line : {"Type=notify", "Restart=on-failure", "RestartSec=0.5", "WatchdogSec=2",
                            "CPUSchedulingPolicy=fifo", "CPUSchedulingPriority=40", "LimitRTPRIO=40",
                            "LimitMEMLOCK=infinity", "CPUAffinity=1", "KillSignal=SIGINT",
                            "Environment=\"ASCENTO_MLOCKALL=1\"", "Environment=\"NOTE=a b\""}) {
     EXPECT_NE(pong.find(std::string(line) + "\n"), std::string::npos) << line << "\n" << pong;
   }
-  const std::string ping = read(dir + "/units/ascento-robot-ping.service");
+  const std::string ping = read_text_file(dir + "/units/ascento-robot-ping.service");
   EXPECT_NE(ping.find("Requires=ascento-robot-pong.service"), std::string::npos);
   std::string out;
   const std::string verify = "SYSTEMD_UNIT_PATH=" + dir + "/units: systemd-analyze verify " + dir +
@@ -141,8 +135,8 @@ TEST(Systemd, LauncherNotifiesReadyOnceEveryProcessIsReady) {
   EXPECT_EQ(count(msgs, "READY=1"), 1);
   EXPECT_GE(count(msgs, "WATCHDOG=1"), 3);
   // The child does not inherit the launcher's socket: every READY is the launcher's.
-  EXPECT_EQ(read(dir + "/log/launch.log").find("pong is ready") <
-                read(dir + "/log/launch.log").find("all processes ready"),
+  EXPECT_EQ(read_text_file(dir + "/log/launch.log").find("pong is ready") <
+                read_text_file(dir + "/log/launch.log").find("all processes ready"),
             true);
   l.send_signal(SIGINT);
   EXPECT_EQ(l.wait_for_exit(20), 0);

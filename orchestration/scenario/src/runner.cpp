@@ -20,19 +20,13 @@
 #include "ascento/framework/context.hpp"
 #include "ascento/framework/node.hpp"
 #include "ascento/framework/params.hpp"
+#include "ascento/framework/process.hpp"
 #include "ascento/topics.hpp"
 
 namespace fs = std::filesystem;
 
 namespace ascento::scenario {
 namespace {
-
-std::string read_text(const std::string& p) {
-  std::ifstream in(p);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
 
 void write_yaml(const std::string& file, const YAML::Node& n) {
   YAML::Emitter e;
@@ -95,29 +89,22 @@ class Watcher final : public fw::Node {
   int mode_ = -1;
 };
 
+// The launcher leads a process group of its own, so signals to the runner's terminal do not
+// reach it twice; its output (and its children's) goes to `out_file`.
 pid_t spawn(const std::vector<std::string>& argv, const std::string& out_file) {
-  std::vector<char*> a;
-  for (const auto& s : argv) a.push_back(const_cast<char*>(s.c_str()));
-  a.push_back(nullptr);
-  const pid_t pid = fork();
-  if (pid == 0) {
-    const int fd = open(out_file.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    if (fd >= 0) {
-      dup2(fd, 1);
-      dup2(fd, 2);
-      close(fd);
-    }
-    setpgid(0, 0);  // signals to the runner's terminal do not reach the launcher twice
-    execv(a[0], a.data());
-    std::fprintf(stderr, "cannot start %s\n", a[0]);
-    _exit(127);
-  }
-  return pid;
+  process::SpawnSpec spec;
+  spec.argv = argv;
+  spec.out = process::Stream::file(out_file);
+  spec.err_to_out = true;
+  spec.own_group = true;
+  const process::Spawned s = process::spawn(spec);
+  if (!s.started()) std::fprintf(stderr, "%s\n", s.error.c_str());
+  return s.pid;
 }
 
 pid_t pid_in_launch_log(const std::string& log, const std::string& process) {
   std::smatch m;
-  const std::string s = read_text(log);
+  const std::string s = process::read_text_file(log);
   pid_t pid = -1;
   const std::regex re("started " + process + " \\(pid ([0-9]+)\\)");
   for (auto it = std::sregex_iterator(s.begin(), s.end(), re); it != std::sregex_iterator(); ++it)
@@ -356,14 +343,14 @@ Outcome run_scenario(const Scenario& s, const RunOptions& o) {
     int st = 0;
     const pid_t r = waitpid(launcher, &st, WNOHANG);
     if (r == launcher) {
-      status = WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st);
+      status = process::exit_code(st);
       break;
     }
     const auto now = std::chrono::steady_clock::now();
     const double wall = std::chrono::duration<double>(now - wall0).count();
     if (sim_status < 0) {
       std::smatch m;
-      const std::string log = read_text(o.out_dir + "/log/launch.log");
+      const std::string log = process::read_text_file(o.out_dir + "/log/launch.log");
       if (std::regex_search(log, m, sim_exit)) {
         sim_status = std::stoi(m[1]);
         sim_exit_seen = now;
@@ -419,8 +406,10 @@ Outcome run_scenario(const Scenario& s, const RunOptions& o) {
   ctx.reset();
 
   // What the processes said at the end.
-  const std::string sim_json = json_line(read_text(o.out_dir + "/log/simulator.log"), "sim_time_s");
-  const std::string rec_json = json_line(read_text(o.out_dir + "/log/recorder.log"), "lost_total");
+  const std::string sim_json =
+      json_line(process::read_text_file(o.out_dir + "/log/simulator.log"), "sim_time_s");
+  const std::string rec_json =
+      json_line(process::read_text_file(o.out_dir + "/log/recorder.log"), "lost_total");
   out.real_time_factor = json_number(sim_json, "real_time_factor", 0);
   const double sim_end = json_number(sim_json, "sim_time_s", 0);
   Result done{.name = "run completed",
@@ -435,7 +424,7 @@ Outcome run_scenario(const Scenario& s, const RunOptions& o) {
   done.expected = b;
   done.pass = status == 0 && sim_status == 0 && !sim_json.empty() && sim_end >= s.duration_s - 1e-6;
   if (!done.pass) {
-    const std::string launch_log = read_text(o.out_dir + "/log/launch.log");
+    const std::string launch_log = process::read_text_file(o.out_dir + "/log/launch.log");
     std::istringstream in(launch_log);
     std::string line, tail;
     static const std::regex exited(R"(\] (\S+) \(pid [0-9]+\) exited with status ([0-9]+))");
@@ -448,7 +437,7 @@ Outcome run_scenario(const Scenario& s, const RunOptions& o) {
       if (std::regex_search(line, m, exited) && m[2] != "0" && m[2] != "130" &&
           !reported.count(m[1])) {
         reported.insert(m[1]);
-        std::istringstream log(read_text(o.out_dir + "/log/" + m[1].str() + ".log"));
+        std::istringstream log(process::read_text_file(o.out_dir + "/log/" + m[1].str() + ".log"));
         std::string l, last;
         while (std::getline(log, l))
           if (!l.empty()) last = l;
