@@ -28,6 +28,7 @@
 #include <fstream>
 #include <functional>
 #include <iostream>
+#include <iterator>
 #include <map>
 #include <regex>
 #include <set>
@@ -107,39 +108,14 @@ std::string literal(std::string_view s) {
   return out + "\"";
 }
 
-const char* cpp_prim(Prim p) {
-  switch (p) {
-    case Prim::kBool:
-      return "bool";
-    case Prim::kChar:
-      return "char";
-    case Prim::kOctet:
-    case Prim::kUint8:
-      return "std::uint8_t";
-    case Prim::kInt8:
-      return "std::int8_t";
-    case Prim::kInt16:
-      return "std::int16_t";
-    case Prim::kUint16:
-      return "std::uint16_t";
-    case Prim::kInt32:
-      return "std::int32_t";
-    case Prim::kUint32:
-      return "std::uint32_t";
-    case Prim::kInt64:
-      return "std::int64_t";
-    case Prim::kUint64:
-      return "std::uint64_t";
-    case Prim::kFloat:
-      return "float";
-    case Prim::kDouble:
-      return "double";
-    case Prim::kString:
-    case Prim::kStruct:
-      break;
-  }
-  return nullptr;
-}
+// The C++ type of each primitive, indexed by Prim (kBool = 0); none for kString and kStruct.
+constexpr const char* kCppPrim[] = {
+    "bool",          "char",          "std::uint8_t", "std::int8_t",   "std::uint8_t",
+    "std::int16_t",  "std::uint16_t", "std::int32_t", "std::uint32_t", "std::int64_t",
+    "std::uint64_t", "float",         "double",       nullptr,         nullptr};
+static_assert(std::size(kCppPrim) == static_cast<std::size_t>(Prim::kStruct) + 1);
+
+const char* cpp_prim(Prim p) { return kCppPrim[static_cast<std::size_t>(p)]; }
 
 bool is_integer(Prim p) {
   return p != Prim::kBool && p != Prim::kFloat && p != Prim::kDouble && p != Prim::kString &&

@@ -5,6 +5,7 @@
 
 #include <array>
 #include <cstring>
+#include <iterator>
 
 namespace ascento::mcap {
 namespace {
@@ -30,16 +31,13 @@ const CrcTables& crc_tables() {
 
 }  // namespace
 
+// The MCAP chunk compression field, indexed by Compression (kNone = 0).
+constexpr const char* kCompressionNames[] = {"", "zstd", "lz4"};
+static_assert(std::size(kCompressionNames) == static_cast<std::size_t>(Compression::kLz4) + 1);
+
 const char* compression_name(Compression c) {
-  switch (c) {
-    case Compression::kZstd:
-      return "zstd";
-    case Compression::kLz4:
-      return "lz4";
-    case Compression::kNone:
-      break;
-  }
-  return "";
+  const auto i = static_cast<std::size_t>(c);
+  return i < std::size(kCompressionNames) ? kCompressionNames[i] : "";
 }
 
 std::string to_string(const Problem& p) {

@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cerrno>
 #include <cstring>
+#include <iterator>
 #include <queue>
 #include <set>
 #include <stdexcept>
@@ -18,40 +19,16 @@
 namespace ascento::mcap {
 namespace {
 
+// The record names of the MCAP specification, indexed by opcode - 1 (Opcode::kHeader = 1).
+constexpr const char* kOpcodeNames[] = {
+    "Header",     "Footer",       "Schema",        "Channel",       "Message",
+    "Chunk",      "MessageIndex", "ChunkIndex",    "Attachment",    "AttachmentIndex",
+    "Statistics", "Metadata",     "MetadataIndex", "SummaryOffset", "DataEnd"};
+static_assert(std::size(kOpcodeNames) == static_cast<std::size_t>(Opcode::kDataEnd));
+
 const char* opcode_name(std::uint8_t op) {
-  switch (static_cast<Opcode>(op)) {
-    case Opcode::kHeader:
-      return "Header";
-    case Opcode::kFooter:
-      return "Footer";
-    case Opcode::kSchema:
-      return "Schema";
-    case Opcode::kChannel:
-      return "Channel";
-    case Opcode::kMessage:
-      return "Message";
-    case Opcode::kChunk:
-      return "Chunk";
-    case Opcode::kMessageIndex:
-      return "MessageIndex";
-    case Opcode::kChunkIndex:
-      return "ChunkIndex";
-    case Opcode::kAttachment:
-      return "Attachment";
-    case Opcode::kAttachmentIndex:
-      return "AttachmentIndex";
-    case Opcode::kStatistics:
-      return "Statistics";
-    case Opcode::kMetadata:
-      return "Metadata";
-    case Opcode::kMetadataIndex:
-      return "MetadataIndex";
-    case Opcode::kSummaryOffset:
-      return "SummaryOffset";
-    case Opcode::kDataEnd:
-      return "DataEnd";
-  }
-  return "unknown";
+  const auto i = static_cast<std::size_t>(op) - 1;
+  return i < std::size(kOpcodeNames) ? kOpcodeNames[i] : "unknown";
 }
 
 std::string hex(std::uint32_t v) {

@@ -1,5 +1,7 @@
 #include "ascento/hardware/can/frame.hpp"
 
+#include <iterator>
+
 #include "ascento/hardware/can/bus.hpp"
 
 namespace ascento::hardware::can {
@@ -32,20 +34,14 @@ int worst_case_bits(const Frame& f) noexcept {
   return nominal_bits(f) + (n - 1) / 4;
 }
 
+// What to_string returns, indexed by the enumerator (BusState::kErrorActive = 0).
+constexpr const char* kBusStateNames[] = {"error-active", "error-warning", "error-passive",
+                                          "bus-off", "down"};
+static_assert(std::size(kBusStateNames) == static_cast<std::size_t>(BusState::kDown) + 1);
+
 const char* to_string(BusState s) noexcept {
-  switch (s) {
-    case BusState::kErrorActive:
-      return "error-active";
-    case BusState::kErrorWarning:
-      return "error-warning";
-    case BusState::kErrorPassive:
-      return "error-passive";
-    case BusState::kBusOff:
-      return "bus-off";
-    case BusState::kDown:
-      return "down";
-  }
-  return "?";
+  const auto i = static_cast<std::size_t>(s);
+  return i < std::size(kBusStateNames) ? kBusStateNames[i] : "?";
 }
 
 }  // namespace ascento::hardware::can

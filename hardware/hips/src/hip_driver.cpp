@@ -3,6 +3,7 @@
 #include <cmath>
 #include <cstdarg>
 #include <cstdio>
+#include <iterator>
 #include <stdexcept>
 #include <string>
 
@@ -26,26 +27,14 @@ double clampd(double x, double lo, double hi, bool& clamped) {
 }
 }  // namespace
 
+// What to_string returns, indexed by the enumerator (HipPhase::kIdle = 0).
+constexpr const char* kHipPhaseNames[] = {"idle",  "identifying",       "zeroing", "ready",
+                                          "fault", "identity mismatch", "failed",  "stopped"};
+static_assert(std::size(kHipPhaseNames) == static_cast<std::size_t>(HipPhase::kStopped) + 1);
+
 const char* to_string(HipPhase p) noexcept {
-  switch (p) {
-    case HipPhase::kIdle:
-      return "idle";
-    case HipPhase::kIdentifying:
-      return "identifying";
-    case HipPhase::kZeroing:
-      return "zeroing";
-    case HipPhase::kReady:
-      return "ready";
-    case HipPhase::kFault:
-      return "fault";
-    case HipPhase::kIdentityMismatch:
-      return "identity mismatch";
-    case HipPhase::kFailed:
-      return "failed";
-    case HipPhase::kStopped:
-      return "stopped";
-  }
-  return "?";
+  const auto i = static_cast<std::size_t>(p);
+  return i < std::size(kHipPhaseNames) ? kHipPhaseNames[i] : "?";
 }
 
 void validate(const HipConfig& c) {

@@ -1,5 +1,7 @@
 #include "ascento/hardware/wheels/canopen.hpp"
 
+#include <iterator>
+
 namespace ascento::hardware::canopen {
 
 namespace {
@@ -110,28 +112,21 @@ Cia402State decode_statusword(std::uint16_t sw) noexcept {
   return Cia402State::kUnknown;
 }
 
+// What to_string returns, indexed by the enumerator (Cia402State::kNotReadyToSwitchOn = 0).
+constexpr const char* kCia402StateNames[] = {"not ready to switch on",
+                                             "switch on disabled",
+                                             "ready to switch on",
+                                             "switched on",
+                                             "operation enabled",
+                                             "quick stop active",
+                                             "fault reaction active",
+                                             "fault",
+                                             "unknown"};
+static_assert(std::size(kCia402StateNames) == static_cast<std::size_t>(Cia402State::kUnknown) + 1);
+
 const char* to_string(Cia402State s) noexcept {
-  switch (s) {
-    case Cia402State::kNotReadyToSwitchOn:
-      return "not ready to switch on";
-    case Cia402State::kSwitchOnDisabled:
-      return "switch on disabled";
-    case Cia402State::kReadyToSwitchOn:
-      return "ready to switch on";
-    case Cia402State::kSwitchedOn:
-      return "switched on";
-    case Cia402State::kOperationEnabled:
-      return "operation enabled";
-    case Cia402State::kQuickStopActive:
-      return "quick stop active";
-    case Cia402State::kFaultReactionActive:
-      return "fault reaction active";
-    case Cia402State::kFault:
-      return "fault";
-    case Cia402State::kUnknown:
-      return "unknown";
-  }
-  return "?";
+  const auto i = static_cast<std::size_t>(s);
+  return i < std::size(kCia402StateNames) ? kCia402StateNames[i] : "?";
 }
 
 std::uint16_t controlword_towards_enabled(Cia402State s) noexcept {

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <cstdarg>
 #include <cstdio>
+#include <iterator>
 #include <stdexcept>
 
 namespace ascento::hardware::wheels {
@@ -31,28 +32,15 @@ data::DriveState drive_state_of(Cia402State s) noexcept {
   return DriveState::kUnknown;
 }
 
+// What to_string returns, indexed by the enumerator (Phase::kIdle = 0).
+constexpr const char* kPhaseNames[] = {
+    "idle",  "identifying",       "configuring", "enabling", "operational",
+    "fault", "identity mismatch", "failed",      "stopped"};
+static_assert(std::size(kPhaseNames) == static_cast<std::size_t>(Phase::kStopped) + 1);
+
 const char* to_string(Phase p) noexcept {
-  switch (p) {
-    case Phase::kIdle:
-      return "idle";
-    case Phase::kIdentifying:
-      return "identifying";
-    case Phase::kConfiguring:
-      return "configuring";
-    case Phase::kEnabling:
-      return "enabling";
-    case Phase::kOperational:
-      return "operational";
-    case Phase::kFault:
-      return "fault";
-    case Phase::kIdentityMismatch:
-      return "identity mismatch";
-    case Phase::kFailed:
-      return "failed";
-    case Phase::kStopped:
-      return "stopped";
-  }
-  return "?";
+  const auto i = static_cast<std::size_t>(p);
+  return i < std::size(kPhaseNames) ? kPhaseNames[i] : "?";
 }
 
 void validate(const Epos4Config& c) {

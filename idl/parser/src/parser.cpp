@@ -3,69 +3,28 @@
 #include <cctype>
 #include <charconv>
 #include <cstdlib>
+#include <iterator>
 
 namespace ascento::idl {
 
+// Size and CDR alignment of each primitive [bytes], indexed by Prim (kBool = 0).
+constexpr std::size_t kPrimSizes[] = {1, 1, 1, 1, 1, 2, 2, 4, 4, 8, 8, 4, 8, 0, 0};
+static_assert(std::size(kPrimSizes) == static_cast<std::size_t>(Prim::kStruct) + 1);
+
 std::size_t prim_size(Prim p) {
-  switch (p) {
-    case Prim::kBool:
-    case Prim::kChar:
-    case Prim::kOctet:
-    case Prim::kInt8:
-    case Prim::kUint8:
-      return 1;
-    case Prim::kInt16:
-    case Prim::kUint16:
-      return 2;
-    case Prim::kInt32:
-    case Prim::kUint32:
-    case Prim::kFloat:
-      return 4;
-    case Prim::kInt64:
-    case Prim::kUint64:
-    case Prim::kDouble:
-      return 8;
-    case Prim::kString:
-    case Prim::kStruct:
-      return 0;
-  }
-  return 0;
+  const auto i = static_cast<std::size_t>(p);
+  return i < std::size(kPrimSizes) ? kPrimSizes[i] : 0;
 }
 
+// The IDL spelling of each primitive, indexed by Prim (kBool = 0).
+constexpr const char* kPrimNames[] = {"boolean", "char",   "octet",  "int8",   "uint8",
+                                      "int16",   "uint16", "int32",  "uint32", "int64",
+                                      "uint64",  "float",  "double", "string", "struct"};
+static_assert(std::size(kPrimNames) == static_cast<std::size_t>(Prim::kStruct) + 1);
+
 const char* prim_name(Prim p) {
-  switch (p) {
-    case Prim::kBool:
-      return "boolean";
-    case Prim::kChar:
-      return "char";
-    case Prim::kOctet:
-      return "octet";
-    case Prim::kInt8:
-      return "int8";
-    case Prim::kUint8:
-      return "uint8";
-    case Prim::kInt16:
-      return "int16";
-    case Prim::kUint16:
-      return "uint16";
-    case Prim::kInt32:
-      return "int32";
-    case Prim::kUint32:
-      return "uint32";
-    case Prim::kInt64:
-      return "int64";
-    case Prim::kUint64:
-      return "uint64";
-    case Prim::kFloat:
-      return "float";
-    case Prim::kDouble:
-      return "double";
-    case Prim::kString:
-      return "string";
-    case Prim::kStruct:
-      return "struct";
-  }
-  return "?";
+  const auto i = static_cast<std::size_t>(p);
+  return i < std::size(kPrimNames) ? kPrimNames[i] : "?";
 }
 
 std::uint64_t Field::element_count() const {
