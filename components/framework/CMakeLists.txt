@@ -8,6 +8,10 @@ add_library(ascento_process STATIC src/process.cpp)
 target_include_directories(ascento_process PUBLIC include)
 target_link_libraries(ascento_process PUBLIC Threads::Threads)
 
+# The command lines of the `ascento` tools: no DDS.
+add_library(ascento_cli_args STATIC src/cli.cpp)
+target_include_directories(ascento_cli_args PUBLIC include)
+
 # Time sources and loop statistics: no DDS either.
 ascento_core_library(NAME ascento_clock SOURCES src/clock.cpp src/loop_stats.cpp)
 

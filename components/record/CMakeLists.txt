@@ -41,13 +41,13 @@ ascento_node_executable(NAME ascento_player NODES player_node)
 
 # `ascento record`, `ascento play`: the nodes behind a ROS 2-like command line.
 add_executable(ascento-record cli/record_main.cpp)
-target_link_libraries(ascento-record PRIVATE recorder_node ascento_record_dds)
+target_link_libraries(ascento-record PRIVATE recorder_node ascento_record_dds ascento_cli_args)
 add_executable(ascento-play cli/play_main.cpp)
-target_link_libraries(ascento-play PRIVATE player_node ascento_record_dds)
+target_link_libraries(ascento-play PRIVATE player_node ascento_record_dds ascento_cli_args)
 add_executable(ascento-topic cli/topic_main.cpp)
-target_link_libraries(ascento-topic PRIVATE ascento_record_dds)
+target_link_libraries(ascento-topic PRIVATE ascento_record_dds ascento_cli_args)
 add_executable(ascento-info cli/info_main.cpp)
-target_link_libraries(ascento-info PRIVATE ascento_mcap)
+target_link_libraries(ascento-info PRIVATE ascento_mcap ascento_cli_args)
 set_target_properties(ascento-record ascento-play ascento-topic ascento-info PROPERTIES
   RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 

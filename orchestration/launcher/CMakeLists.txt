@@ -5,14 +5,14 @@ target_include_directories(ascento_launch PUBLIC include)
 target_link_libraries(ascento_launch PUBLIC ascento_framework ascento_params ascento_process PkgConfig::SYSTEMD)
 
 add_executable(ascento-launch src/main.cpp)
-target_link_libraries(ascento-launch PRIVATE ascento_launch)
+target_link_libraries(ascento-launch PRIVATE ascento_launch ascento_cli_args)
 target_compile_definitions(ascento-launch PRIVATE ASCENTO_SOURCE_ROOT="${PROJECT_SOURCE_DIR}")
 
 # `ascento graph`: a deployment's processes, nodes and topics, from the nodes' own declarations.
 add_library(ascento_graph STATIC src/graph.cpp)
 target_link_libraries(ascento_graph PUBLIC ascento_launch ascento_manifest ascento_process)
 add_executable(ascento-graph src/graph_main.cpp)
-target_link_libraries(ascento-graph PRIVATE ascento_graph)
+target_link_libraries(ascento-graph PRIVATE ascento_graph ascento_cli_args)
 target_compile_definitions(ascento-graph PRIVATE ASCENTO_SOURCE_ROOT="${PROJECT_SOURCE_DIR}")
 
 add_subdirectory(test)

@@ -80,6 +80,24 @@ void usage(const char* exe, const std::string& def) {
       << "Exit status: 0 clean shutdown, 1 runtime error, 2 configuration error, 64 usage.\n";
 }
 
+}  // namespace
+
+const std::vector<std::string>& options_with_value() {
+  static const std::vector<std::string> kValued = {"--node",
+                                                   "--config",
+                                                   "-p",
+                                                   "--param",
+                                                   "--domain",
+                                                   "--qos",
+                                                   "--participant-profile",
+                                                   "--qos-variant",
+                                                   "--manifest",
+                                                   "--name"};
+  return kValued;
+}
+
+namespace {
+
 Args parse(int argc, char** argv, const std::string& def) {
   Args a;
   a.ctx.process_name = def;

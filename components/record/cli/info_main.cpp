@@ -2,46 +2,30 @@
 #include <iostream>
 #include <string>
 
+#include "ascento/framework/cli.hpp"
 #include "ascento/mcap/reader.hpp"
 
 namespace {
 const char* kSummary = "show what an MCAP recording holds (topics, counts, duration, compression)";
+
+void help() {
+  std::cout << "usage: ascento info [--scan] FILE\n"
+            << kSummary << ".\n\n"
+            << "  --scan    ignore the file's summary and read every record (checks all CRCs)\n"
+            << "A damaged or truncated file is still reported up to the damage; the problems\n"
+            << "found (byte offset and what) go to stderr and the exit status is 1.\n"
+            << "Exit status: 0 intact, 1 damaged or unreadable, 64 usage.\n";
 }
+}  // namespace
 
 int main(int argc, char** argv) {
   std::string file;
   bool scan = false;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    if (a == "--summary") {
-      std::cout << kSummary << "\n";
-      return 0;
-    }
-    if (a == "--help" || a == "-h") {
-      std::cout << "usage: ascento info [--scan] FILE\n"
-                << kSummary << ".\n\n"
-                << "  --scan    ignore the file's summary and read every record (checks all CRCs)\n"
-                << "A damaged or truncated file is still reported up to the damage; the problems\n"
-                << "found (byte offset and what) go to stderr and the exit status is 1.\n"
-                << "Exit status: 0 intact, 1 damaged or unreadable, 64 usage.\n";
-      return 0;
-    }
-    if (a == "--scan") {
-      scan = true;
-    } else if (!a.empty() && a[0] == '-') {
-      std::cerr << "ascento info: unknown option '" << a << "' (see --help)\n";
-      return 64;
-    } else if (file.empty()) {
-      file = a;
-    } else {
-      std::cerr << "ascento info: one FILE only (see --help)\n";
-      return 64;
-    }
-  }
-  if (file.empty()) {
-    std::cerr << "ascento info: no FILE given (see --help)\n";
-    return 64;
-  }
+  ascento::cli::Parser cli("ascento info", kSummary, help);
+  cli.flag({"--scan"}, [&] { scan = true; }).positional("FILE", [&](const std::string& f) {
+    file = f;
+  });
+  if (const int rc = cli.parse(argc, argv); rc >= 0) return rc;
   try {
     ascento::mcap::ReaderOptions o;
     o.use_summary = !scan;

@@ -1,11 +1,10 @@
 // `ascento play FILE`: the player node behind a short command line. Options become the node's
 // parameters (-p player.KEY=VALUE); the framework's own options pass through.
 #include <iostream>
-#include <map>
-#include <set>
 #include <string>
 #include <vector>
 
+#include "ascento/framework/cli.hpp"
 #include "ascento/framework/runtime.hpp"
 
 namespace {
@@ -34,63 +33,28 @@ void help() {
 }  // namespace
 
 int main(int argc, char** argv) {
-  const std::map<std::string, std::string> kOptions = {{"-r", "rate"},
-                                                       {"--rate", "rate"},
-                                                       {"-t", "include"},
-                                                       {"--topics", "include"},
-                                                       {"-x", "exclude"},
-                                                       {"--exclude", "exclude"},
-                                                       {"--start-offset", "start_offset_s"},
-                                                       {"--wait-readers", "wait_for_readers"},
-                                                       {"--wait-timeout", "wait_timeout_s"}};
-  // Framework options that take a value (runtime.hpp), passed through with it.
-  const std::set<std::string> kFrameworkValued = {
-      "--config",      "-p",         "--param", "--domain", "--qos", "--participant-profile",
-      "--qos-variant", "--manifest", "--name"};
   std::vector<std::string> args = {argv[0], "--node", "player:player"};
-  bool have_file = false;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    if (a == "--summary") {
-      std::cout << kSummary << "\n";
-      return 0;
-    }
-    if (a == "--help" || a == "-h") {
-      help();
-      return 0;
-    }
-    auto param = [&](const std::string& kv) {
-      args.push_back("-p");
-      args.push_back("player." + kv);
-    };
-    if (a == "--fast") {
-      param("rate=0");
-    } else if (a == "-l" || a == "--loop") {
-      param("loop=true");
-    } else if (a == "--no-clock") {
-      param("publish_clock=false");
-    } else if (auto it = kOptions.find(a); it != kOptions.end()) {
-      if (i + 1 >= argc) {
-        std::cerr << "ascento play: " << a << " needs a value (see --help)\n";
-        return 64;
-      }
-      param(it->second + "=" + argv[++i]);
-    } else if (kFrameworkValued.count(a) && i + 1 < argc) {
-      args.push_back(a);
-      args.push_back(argv[++i]);
-    } else if (!a.empty() && a[0] != '-' && !have_file) {
-      param("input=" + a);
-      have_file = true;
-    } else {
-      args.push_back(a);
-    }
-  }
-  if (!have_file) {
-    std::cerr << "ascento play: no FILE given (see --help)\n";
-    return 64;
-  }
-  std::vector<char*> cargs;
-  for (auto& s : args) cargs.push_back(s.data());
-  cargs.push_back(nullptr);
+  auto param = [&](const std::string& kv) {
+    args.push_back("-p");
+    args.push_back("player." + kv);
+  };
+  auto to_param = [&](const char* key) {
+    return [&param, key](const std::string& v) { param(std::string(key) + "=" + v); };
+  };
+  ascento::cli::Parser cli("ascento play", kSummary, help);
+  cli.flag({"--fast"}, [&] { param("rate=0"); })
+      .flag({"-l", "--loop"}, [&] { param("loop=true"); })
+      .flag({"--no-clock"}, [&] { param("publish_clock=false"); })
+      .value({"-r", "--rate"}, "F", to_param("rate"))
+      .value({"-t", "--topics"}, "LIST", to_param("include"))
+      .value({"-x", "--exclude"}, "LIST", to_param("exclude"))
+      .value({"--start-offset"}, "S", to_param("start_offset_s"))
+      .value({"--wait-readers"}, "N", to_param("wait_for_readers"))
+      .value({"--wait-timeout"}, "S", to_param("wait_timeout_s"))
+      .positional("FILE", to_param("input"))
+      .pass_through([&](const std::string& a) { args.push_back(a); },
+                    ascento::fw::options_with_value());
+  if (const int rc = cli.parse(argc, argv); rc >= 0) return rc;
+  auto cargs = ascento::cli::c_argv(args);
   return ascento::fw::run_main(static_cast<int>(cargs.size() - 1), cargs.data(), "player");
 }

@@ -1,12 +1,10 @@
 // `ascento record`: the recorder node behind a short command line. Options become the node's
 // parameters (-p recorder.KEY=VALUE); the framework's own options pass through.
-#include <cstdio>
-#include <cstring>
 #include <iostream>
-#include <map>
 #include <string>
 #include <vector>
 
+#include "ascento/framework/cli.hpp"
 #include "ascento/framework/runtime.hpp"
 
 namespace {
@@ -38,49 +36,29 @@ void help() {
 }  // namespace
 
 int main(int argc, char** argv) {
-  const std::map<std::string, std::string> kOptions = {{"-o", "output"},
-                                                       {"--output", "output"},
-                                                       {"-t", "include"},
-                                                       {"--topics", "include"},
-                                                       {"-x", "exclude"},
-                                                       {"--exclude", "exclude"},
-                                                       {"--compression", "compression"},
-                                                       {"--chunk-kb", "chunk_kb"},
-                                                       {"--split-size", "split_size_mb"},
-                                                       {"--split-duration", "split_duration_s"},
-                                                       {"--duration", "duration_s"},
-                                                       {"--queue", "queue_capacity"},
-                                                       {"--ready-topics", "ready_topics"},
-                                                       {"--ready-timeout", "ready_timeout_s"}};
   std::vector<std::string> args = {argv[0], "--node", "recorder:recorder"};
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    if (a == "--summary") {
-      std::cout << kSummary << "\n";
-      return 0;
-    }
-    if (a == "--help" || a == "-h") {
-      help();
-      return 0;
-    }
-    if (a == "--telemetry") {
+  auto to_param = [&](const char* key) {
+    return [&args, key](const std::string& v) {
       args.push_back("-p");
-      args.push_back("recorder.telemetry=true");
-      continue;
-    }
-    if (auto it = kOptions.find(a); it != kOptions.end()) {
-      if (i + 1 >= argc) {
-        std::cerr << "ascento record: " << a << " needs a value (see --help)\n";
-        return 64;
-      }
-      args.push_back("-p");
-      args.push_back("recorder." + it->second + "=" + argv[++i]);
-      continue;
-    }
-    args.push_back(a);
-  }
-  std::vector<char*> cargs;
-  for (auto& s : args) cargs.push_back(s.data());
-  cargs.push_back(nullptr);
+      args.push_back(std::string("recorder.") + key + "=" + v);
+    };
+  };
+  ascento::cli::Parser cli("ascento record", kSummary, help);
+  cli.flag({"--telemetry"}, [&] { to_param("telemetry")("true"); })
+      .value({"-o", "--output"}, "FILE", to_param("output"))
+      .value({"-t", "--topics"}, "LIST", to_param("include"))
+      .value({"-x", "--exclude"}, "LIST", to_param("exclude"))
+      .value({"--compression"}, "zstd|lz4|none", to_param("compression"))
+      .value({"--chunk-kb"}, "N", to_param("chunk_kb"))
+      .value({"--split-size"}, "MB", to_param("split_size_mb"))
+      .value({"--split-duration"}, "S", to_param("split_duration_s"))
+      .value({"--duration"}, "S", to_param("duration_s"))
+      .value({"--queue"}, "N", to_param("queue_capacity"))
+      .value({"--ready-topics"}, "LIST", to_param("ready_topics"))
+      .value({"--ready-timeout"}, "S", to_param("ready_timeout_s"))
+      .pass_through([&](const std::string& a) { args.push_back(a); },
+                    ascento::fw::options_with_value());
+  if (const int rc = cli.parse(argc, argv); rc >= 0) return rc;
+  auto cargs = ascento::cli::c_argv(args);
   return ascento::fw::run_main(static_cast<int>(cargs.size() - 1), cargs.data(), "recorder");
 }

@@ -6,6 +6,7 @@
 #include <fstream>
 #include <iostream>
 
+#include "ascento/framework/cli.hpp"
 #include "ascento/launch/graph.hpp"
 
 namespace fs = std::filesystem;
@@ -27,51 +28,18 @@ deployment file, 64 usage.
 )";
 }
 
-std::string self_dir() {
-  std::error_code ec;
-  const auto p = fs::read_symlink("/proc/self/exe", ec);
-  return ec ? std::string(".") : p.parent_path().string();
-}
 }  // namespace
 
 int main(int argc, char** argv) {
   std::string file, out;
   GraphOptions options;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    auto need = [&]() -> std::string {
-      if (i + 1 >= argc) {
-        std::cerr << "ascento graph: " << a << " needs a value\n";
-        std::exit(64);
-      }
-      return argv[++i];
-    };
-    if (a == "--summary") {
-      std::cout << "draw a deployment's processes, nodes and topics (SVG, PNG or DOT)\n";
-      return 0;
-    } else if (a == "-h" || a == "--help") {
-      usage();
-      return 0;
-    } else if (a == "-o") {
-      out = need();
-    } else if (a == "--show") {
-      options.hide.erase(need());
-    } else if (a == "--hide") {
-      options.hide.insert(need());
-    } else if (!a.empty() && a[0] == '-') {
-      std::cerr << "ascento graph: unknown option '" << a << "' (see --help)\n";
-      return 64;
-    } else if (file.empty()) {
-      file = a;
-    } else {
-      std::cerr << "ascento graph: one deployment file only (see --help)\n";
-      return 64;
-    }
-  }
-  if (file.empty()) {
-    usage();
-    return 64;
-  }
+  ascento::cli::Parser cli(
+      "ascento graph", "draw a deployment's processes, nodes and topics (SVG, PNG or DOT)", usage);
+  cli.value({"-o"}, "FILE", [&](const std::string& v) { out = v; })
+      .value({"--show"}, "TOPIC", [&](const std::string& v) { options.hide.erase(v); })
+      .value({"--hide"}, "TOPIC", [&](const std::string& v) { options.hide.insert(v); })
+      .positional("deployment file", [&](const std::string& v) { file = v; });
+  if (const int rc = cli.parse(argc, argv); rc >= 0) return rc;
   Deployment d;
   try {
     d = load_deployment(file, ASCENTO_SOURCE_ROOT);
@@ -81,7 +49,7 @@ int main(int argc, char** argv) {
   }
   std::string dot;
   try {
-    dot = to_dot(d.name, describe_deployment(d, self_dir()), options);
+    dot = to_dot(d.name, describe_deployment(d, ascento::cli::executable_dir()), options);
   } catch (const std::exception& e) {
     std::cerr << "ascento graph: " << e.what() << "\n";
     return 1;

@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <iostream>
 
+#include "ascento/framework/cli.hpp"
 #include "ascento/launch/launcher.hpp"
 #include "ascento/launch/systemd.hpp"
 
@@ -31,11 +32,6 @@ with one, 1 after a fatal failure, 2 for a bad deployment file.
 )";
 }
 
-std::string self_dir() {
-  std::error_code ec;
-  const auto p = fs::read_symlink("/proc/self/exe", ec);
-  return ec ? std::string(".") : p.parent_path().string();
-}
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -43,50 +39,22 @@ int main(int argc, char** argv) {
   std::vector<std::string> overrides;
   int domain = -1;
   bool print = false, quiet = false;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    auto need = [&]() -> std::string {
-      if (i + 1 >= argc) {
-        std::cerr << "ascento launch: " << a << " needs a value\n";
-        std::exit(64);
-      }
-      return argv[++i];
-    };
-    if (a == "--summary") {
-      std::cout << "run a deployment: processes, readiness, respawn, logs, clean shutdown\n";
-      return 0;
-    } else if (a == "-h" || a == "--help") {
-      usage();
-      return 0;
-    } else if (a == "--domain") {
-      domain = std::atoi(need().c_str());
-    } else if (a == "--host") {
-      host = need();
-    } else if (a == "--log-dir") {
-      log_dir = need();
-    } else if (a == "-p") {
-      overrides.push_back(need());
-    } else if (a == "--quiet") {
-      quiet = true;
-    } else if (a == "--print") {
-      print = true;
-    } else if (a == "--systemd-units") {
-      units_dir = need();
-    } else if (!a.empty() && a[0] == '-') {
-      std::cerr << "ascento launch: unknown option '" << a << "' (see --help)\n";
-      return 64;
-    } else if (file.empty()) {
-      file = a;
-    } else {
-      std::cerr << "ascento launch: one deployment file only\n";
-      return 64;
-    }
-  }
-  if (file.empty()) {
-    usage();
-    return 64;
-  }
-  const std::string bin = self_dir();
+  ascento::cli::Parser cli("ascento launch",
+                           "run a deployment: processes, readiness, respawn, logs, clean shutdown",
+                           usage);
+  cli.value({"--domain"}, "N",
+            [&](const std::string& v) {
+              domain = static_cast<int>(ascento::cli::to_integer(v, "--domain", 0, 232));
+            })
+      .value({"--host"}, "NAME", [&](const std::string& v) { host = v; })
+      .value({"--log-dir"}, "DIR", [&](const std::string& v) { log_dir = v; })
+      .value({"-p"}, "deployment.K=V", [&](const std::string& v) { overrides.push_back(v); })
+      .flag({"--quiet"}, [&] { quiet = true; })
+      .flag({"--print"}, [&] { print = true; })
+      .value({"--systemd-units"}, "DIR", [&](const std::string& v) { units_dir = v; })
+      .positional("deployment file", [&](const std::string& v) { file = v; });
+  if (const int rc = cli.parse(argc, argv); rc >= 0) return rc;
+  const std::string bin = ascento::cli::executable_dir();
   // The repository root: $ASCENTO_SOURCE_DIR, else the source tree this build came from.
   const char* src = std::getenv("ASCENTO_SOURCE_DIR");
   const std::string root = src && *src ? src : ASCENTO_SOURCE_ROOT;

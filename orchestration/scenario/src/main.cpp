@@ -2,12 +2,14 @@
 
 #include <unistd.h>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
 
+#include "ascento/framework/cli.hpp"
 #include "ascento/framework/context.hpp"
 #include "ascento/framework/params.hpp"
 #include "ascento/scenario/runner.hpp"
@@ -42,12 +44,6 @@ envelope  searches the boundary of the scenario's `envelope:` variable by bisect
 )";
 }
 
-std::string self_dir() {
-  std::error_code ec;
-  const auto p = fs::read_symlink("/proc/self/exe", ec);
-  return ec ? std::string(".") : p.parent_path().string();
-}
-
 std::string shell_quote(const std::string& s) {
   if (!s.empty() && s.find_first_not_of(
                         "abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_-./=:,") ==
@@ -78,7 +74,7 @@ std::string reproduce_line(const RunOptions& o, const Args& a, const Scenario& s
 RunOptions options(const Args& a, const std::string& root) {
   RunOptions o;
   o.source_root = root;
-  o.bin_dir = self_dir();
+  o.bin_dir = ascento::cli::executable_dir();
   // A run is a closed world (simulator, stack, recorder, operator); a second run or another
   // deployment on the machine's default domain 0 must not join it. ctest's DDS tests use the
   // domains from 1 up.
@@ -155,45 +151,32 @@ int envelope(const Args& a, const std::string& root) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  namespace cli = ascento::cli;
   Args a;
-  for (int i = 1; i < argc; ++i) {
-    const std::string s = argv[i];
-    auto need = [&]() -> std::string {
-      if (i + 1 >= argc) {
-        std::cerr << "ascento scenario: " << s << " needs a value\n";
-        std::exit(64);
-      }
-      return argv[++i];
-    };
-    if (s == "--summary") {
-      std::cout << "run sim scenarios in lockstep: criteria, report, plots, JUnit\n";
-      return 0;
-    } else if (s == "-h" || s == "--help") {
-      usage();
-      return 0;
-    } else if (s == "--out") {
-      a.out = need();
-    } else if (s == "--seed") {
-      a.seed = std::atoll(need().c_str());
-    } else if (s == "--set") {
-      a.sets.push_back(need());
-    } else if (s == "--keep") {
-      a.keep = true;
-    } else if (s == "--junit") {
-      a.junit = need();
-    } else if (s == "--domain") {
-      a.domain = std::atoi(need().c_str());
-    } else if (s == "--no-progress") {
-      a.progress = false;
-    } else if (!s.empty() && s[0] == '-') {
-      std::cerr << "ascento scenario: unknown option '" << s << "' (see --help)\n";
-      return 64;
-    } else if (a.command.empty()) {
-      a.command = s;
-    } else {
-      a.files.push_back(s);
-    }
-  }
+  cli::Parser p("ascento scenario", "run sim scenarios in lockstep: criteria, report, plots, JUnit",
+                usage);
+  p.value({"--out"}, "DIR", [&](const std::string& v) { a.out = v; })
+      .value({"--seed"}, "N",
+             [&](const std::string& v) { a.seed = cli::to_integer(v, "--seed", 0, INT64_MAX); })
+      .value({"--set"}, "KEY=VALUE", [&](const std::string& v) { a.sets.push_back(v); })
+      .flag({"--keep"}, [&] { a.keep = true; })
+      .value({"--junit"}, "FILE", [&](const std::string& v) { a.junit = v; })
+      .value({"--domain"}, "N",
+             [&](const std::string& v) {
+               a.domain = static_cast<int>(cli::to_integer(v, "--domain", 0, 232));
+             })
+      .flag({"--no-progress"}, [&] { a.progress = false; })
+      .positional(
+          "command",
+          [&](const std::string& v) {
+            if (a.command.empty()) {
+              a.command = v;
+            } else {
+              a.files.push_back(v);
+            }
+          },
+          0, 0);
+  if (const int rc = p.parse(argc, argv); rc >= 0) return rc;
   if (a.command != "run" && a.command != "check" && a.command != "envelope") {
     std::cerr << "ascento scenario: expected run, check or envelope (see --help)\n";
     return 64;

@@ -23,4 +23,8 @@ inline constexpr int kExitUsage = 64;
 
 int run_main(int argc, char** argv, const std::string& default_node_type);
 
+// The options of run_main that take a value ("--config FILE", "-p K=V", ...): for tools that
+// put their own options in front of run_main and pass the rest through.
+const std::vector<std::string>& options_with_value();
+
 }  // namespace ascento::fw
