@@ -26,7 +26,7 @@ ascento_add_test(NAME sim_physics_test
   LIBS ascento_sim_core LABELS sim TIMEOUT 120)
 ascento_add_test(NAME sim_alloc_test
   SOURCES test/alloc_test.cpp test/test_support.cpp
-  LIBS ascento_sim_core LABELS sim TIMEOUT 60)
+  LIBS ascento_sim_core ascento_alloc_counter LABELS sim TIMEOUT 60)
 
 # The DDS node.
 add_subdirectory(node)

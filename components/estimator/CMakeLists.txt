@@ -48,7 +48,7 @@ foreach(t estimator_core_test estimator_sync_test estimator_stages_test estimato
 endforeach()
 
 ascento_add_benchmark(NAME bench_estimator SOURCES bench/bench_estimator.cpp test/synthetic.cpp
-  LIBS ascento_estimator_core)
+  LIBS ascento_estimator_core ascento_alloc_counter)
 if(TARGET bench_estimator)
   target_compile_definitions(bench_estimator PRIVATE ${estimator_test_defs})
   target_include_directories(bench_estimator PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/test)

@@ -32,7 +32,8 @@ foreach(t lqr_dare_test lqr_schedule_test lqr_closed_loop_test lqr_stage_test
   endif()
 endforeach()
 
-ascento_add_benchmark(NAME bench_lqr SOURCES bench/bench_lqr.cpp LIBS ascento_lqr_core)
+ascento_add_benchmark(NAME bench_lqr SOURCES bench/bench_lqr.cpp
+  LIBS ascento_lqr_core ascento_alloc_counter)
 if(TARGET bench_lqr)
   target_compile_definitions(bench_lqr PRIVATE ASCENTO_BENCH_CONFIG_DIR="${ASCENTO_CONFIG_DIR}")
 endif()

@@ -4,34 +4,19 @@
 #include <LinearMath/btAlignedAllocator.h>
 #include <gtest/gtest.h>
 
-#include <atomic>
 #include <cstdlib>
-#include <new>
 
+#include "ascento/testing/alloc_counter.hpp"
 #include "test_support.hpp"
 
 namespace {
-std::atomic<long> g_allocs{0};
-std::atomic<bool> g_counting{false};
-
+// Bullet's own allocator, counted with operator new's allocations (ascento_alloc_counter).
 void* bullet_alloc(size_t size) {
-  if (g_counting) ++g_allocs;
+  ascento::testing::count_allocation();
   return std::malloc(size);
 }
 void bullet_free(void* p) { std::free(p); }
 }  // namespace
-
-// Replacing the global allocation functions: new and delete both use malloc/free, which GCC
-// cannot see across the replacement.
-#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
-
-void* operator new(std::size_t size) {
-  if (g_counting) ++g_allocs;
-  if (void* p = std::malloc(size ? size : 1)) return p;
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
 
 namespace ascento::sim {
 namespace {
@@ -48,10 +33,9 @@ TEST(Allocation, StepDoesNotAllocateOnceWarm) {
   push.vector = {5.0, 0.0, 0.0};
   ASSERT_TRUE(core->apply_disturbance(push));
   for (int i = 0; i < 500; ++i) core->step(ctrl.update(*core));  // contacts and caches settle
-  g_counting = true;
+  const long before = ascento::testing::allocations();
   for (int i = 0; i < 1000; ++i) core->step(ctrl.update(*core));
-  g_counting = false;
-  EXPECT_EQ(g_allocs.load(), 0);
+  EXPECT_EQ(ascento::testing::allocations() - before, 0);
   EXPECT_LT(std::abs(core->ground_truth().theta_rad), 0.3);
 }
 

@@ -1,33 +1,17 @@
 // bench_estimator: time of one estimator update (attitude EKF, velocity KF, odometry, legs,
 // contact, resting, status) and of one synchronizer round (three pushes), on a synthetic driving
-// stream, and the heap allocations per call, counted by replacing the global operator new.
+// stream, and the heap allocations per call, counted by ascento_alloc_counter.
 // Prints one JSON object on stdout; exit 1 if an update allocated.
 #include <algorithm>
-#include <atomic>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
-#include <new>
 #include <vector>
 
 #include "ascento/estimator/estimator.hpp"
 #include "ascento/estimator/synchronizer.hpp"
+#include "ascento/testing/alloc_counter.hpp"
 #include "synthetic.hpp"
-
-namespace {
-std::atomic<long> g_allocations{0};
-}
-
-void* operator new(std::size_t n) {
-  g_allocations.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(n ? n : 1)) return p;
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t n) { return operator new(n); }
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
 
 using Clock = std::chrono::steady_clock;
 
@@ -42,10 +26,10 @@ int main() {
     const auto steps = testing::simulate(c, sc, testing::SensorNoise{});
     const int n = static_cast<int>(steps.size());
 
-    const long c0 = g_allocations.load();
+    const long c0 = ascento::testing::allocations();
     int* volatile probe = new int(1);  // volatile: the pair may not be elided
     delete probe;
-    const bool counter_works = g_allocations.load() == c0 + 1;
+    const bool counter_works = ascento::testing::allocations() == c0 + 1;
 
     // Updates: median over repetitions of the mean time per call over the whole stream.
     std::vector<double> t_update, t_sync;
@@ -54,17 +38,17 @@ int main() {
     volatile double sink = 0;
     for (int rep = 0; rep < 9; ++rep) {
       Estimator est(c.robot, c.estimator);
-      const long a0 = g_allocations.load();
+      const long a0 = ascento::testing::allocations();
       const auto t0 = Clock::now();
       for (int i = 0; i < n; ++i)
         sink = sink + est.update(steps[static_cast<std::size_t>(i)].in).theta_rad;
       const auto t1 = Clock::now();
-      update_allocs += g_allocations.load() - a0;
+      update_allocs += ascento::testing::allocations() - a0;
       calls += n;
       t_update.push_back(std::chrono::duration<double, std::nano>(t1 - t0).count() / n);
 
       Synchronizer sync(c.estimator.sync);
-      const long b0 = g_allocations.load();
+      const long b0 = ascento::testing::allocations();
       const auto s0 = Clock::now();
       for (int i = 0; i < n; ++i) {
         const auto& in = steps[static_cast<std::size_t>(i)].in;
@@ -73,7 +57,7 @@ int main() {
         sink = sink + static_cast<double>(sync.push_wheel(in.wheel).count);
       }
       const auto s1 = Clock::now();
-      sync_allocs += g_allocations.load() - b0;
+      sync_allocs += ascento::testing::allocations() - b0;
       t_sync.push_back(std::chrono::duration<double, std::nano>(s1 - s0).count() / n);
     }
     std::sort(t_update.begin(), t_update.end());

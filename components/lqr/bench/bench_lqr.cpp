@@ -1,12 +1,10 @@
 // bench_lqr: time of one LQR update (gain interpolation, 2x4 product, saturation, finite checks)
-// and of one height-controller update, and the heap allocations each makes, counted by replacing
-// the global operator new. Prints one JSON object on stdout.
+// and of one height-controller update, and the heap allocations each makes, counted by
+// ascento_alloc_counter. Prints one JSON object on stdout.
 #include <algorithm>
-#include <atomic>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
-#include <new>
 #include <string>
 #include <vector>
 
@@ -14,21 +12,7 @@
 #include "ascento/lqr/gain_schedule.hpp"
 #include "ascento/lqr/height_controller.hpp"
 #include "ascento/lqr/lqr_controller.hpp"
-
-namespace {
-std::atomic<long> g_allocations{0};
-}
-
-void* operator new(std::size_t n) {
-  g_allocations.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(n ? n : 1)) return p;
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t n) { return operator new(n); }
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+#include "ascento/testing/alloc_counter.hpp"
 
 namespace {
 
@@ -80,10 +64,10 @@ int main(int argc, char** argv) {
       in.omega_ref_rad_s = 0.2;
     }
     // The counter must see an allocation, or a zero below would mean nothing.
-    const long c0 = g_allocations.load();
+    const long c0 = ascento::testing::allocations();
     int* volatile probe = new int(1);  // volatile: the pair may not be elided
     delete probe;
-    const bool counter_works = g_allocations.load() == c0 + 1;
+    const bool counter_works = ascento::testing::allocations() == c0 + 1;
     volatile double sink = 0;
     const int calls = 200000, reps = 9;
     auto lqr_call = [&](int i) {
@@ -91,18 +75,18 @@ int main(int argc, char** argv) {
       sink = sink + out.wheel_torque_nm[0];
     };
     for (int i = 0; i < 10000; ++i) lqr_call(i);  // warm-up
-    long a0 = g_allocations.load();
+    long a0 = ascento::testing::allocations();
     for (int i = 0; i < calls; ++i) lqr_call(i);
-    const double lqr_allocs = double(g_allocations.load() - a0) / calls;
+    const double lqr_allocs = double(ascento::testing::allocations() - a0) / calls;
     const double lqr_ns = median_ns(lqr_call, calls, reps);
 
     auto hc_call = [&](int i) {
       const auto t = hc.update((i & 4096) ? 0.66 : 0.31, 1e-3);
       sink = sink + t.position_rad[0];
     };
-    a0 = g_allocations.load();
+    a0 = ascento::testing::allocations();
     for (int i = 0; i < calls / 10; ++i) hc_call(i);
-    const double hc_allocs = double(g_allocations.load() - a0) / (calls / 10);
+    const double hc_allocs = double(ascento::testing::allocations() - a0) / (calls / 10);
     const double hc_ns = median_ns(hc_call, calls / 10, reps);
 
     std::printf(

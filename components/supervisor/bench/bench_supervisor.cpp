@@ -1,31 +1,15 @@
 // bench_supervisor: time of one supervisor step in the balancing mode (clock tick, estimate,
 // LQR proposal, decision with setpoint gating and the command out) and the heap allocations it
-// makes, counted by replacing the global operator new. Prints one JSON object on stdout.
+// makes, counted by ascento_alloc_counter. Prints one JSON object on stdout.
 #include <algorithm>
-#include <atomic>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
-#include <new>
 #include <string>
 #include <vector>
 
 #include "ascento/supervisor/supervisor.hpp"
-
-namespace {
-std::atomic<long> g_allocations{0};
-}
-
-void* operator new(std::size_t n) {
-  g_allocations.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(n ? n : 1)) return p;
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t n) { return operator new(n); }
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+#include "ascento/testing/alloc_counter.hpp"
 
 namespace {
 
@@ -91,14 +75,14 @@ int main(int argc, char** argv) {
   const int calls = 200000, reps = 7;
   std::vector<double> t;
   t.reserve(reps);
-  const long alloc_before = g_allocations.load();
+  const long alloc_before = ascento::testing::allocations();
   for (int r = 0; r < reps; ++r) {
     const auto t0 = std::chrono::steady_clock::now();
     for (int i = 0; i < calls; ++i) one_step();
     const auto t1 = std::chrono::steady_clock::now();
     t.push_back(std::chrono::duration<double, std::nano>(t1 - t0).count() / calls);
   }
-  const long allocations = g_allocations.load() - alloc_before;
+  const long allocations = ascento::testing::allocations() - alloc_before;
   std::sort(t.begin(), t.end());
   const bool balancing = sup.mode() == data::Mode::kBalancing;
   std::printf(
