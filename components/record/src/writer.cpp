@@ -6,6 +6,7 @@
 #include <stdexcept>
 
 #include <unistd.h>
+#include <type_traits>
 
 #include "ascento/mcap/encoding.hpp"
 
@@ -82,14 +83,16 @@ void Writer::open_file() {
   w.end_record(h);
   write_out(buf);
   // A split file must stand alone: it repeats everything registered so far.
-  for (const auto& s : schemas_) write_schema_record(s);
-  for (const auto& c : channels_) write_channel_record(c);
-  for (const auto& m : metadata_) write_metadata_record(m);
+  for (const auto& s : schemas_) write_record(s);
+  for (const auto& c : channels_) write_record(c);
+  for (const auto& m : metadata_) write_record(m);
 }
 
-void Writer::write_schema_record(const Schema& s) {
-  scratch_.clear();
-  ByteWriter w(scratch_);
+namespace {
+
+// One record each, as the MCAP specification lays them out; used in the data section and again
+// in the summary.
+void encode(ByteWriter& w, const Schema& s) {
   const auto r = w.begin_record(Opcode::kSchema);
   w.u16(s.id);
   w.str(s.name);
@@ -97,12 +100,9 @@ void Writer::write_schema_record(const Schema& s) {
   w.u32(static_cast<std::uint32_t>(s.data.size()));
   w.bytes(s.data);
   w.end_record(r);
-  write_out(scratch_);
 }
 
-void Writer::write_channel_record(const Channel& c) {
-  scratch_.clear();
-  ByteWriter w(scratch_);
+void encode(ByteWriter& w, const Channel& c) {
   const auto r = w.begin_record(Opcode::kChannel);
   w.u16(c.id);
   w.u16(c.schema_id);
@@ -110,17 +110,25 @@ void Writer::write_channel_record(const Channel& c) {
   w.str(c.message_encoding);
   w.string_map(c.metadata);
   w.end_record(r);
-  write_out(scratch_);
 }
 
-void Writer::write_metadata_record(const Metadata& m) {
-  scratch_.clear();
-  ByteWriter w(scratch_);
+void encode(ByteWriter& w, const Metadata& m) {
   const auto r = w.begin_record(Opcode::kMetadata);
   w.str(m.name);
   w.string_map(m.metadata);
   w.end_record(r);
-  metadata_index_.push_back({file_offset_, scratch_.size(), m.name});
+}
+
+}  // namespace
+
+template <class Record>
+void Writer::write_record(const Record& record) {
+  scratch_.clear();
+  ByteWriter w(scratch_);
+  encode(w, record);
+  if constexpr (std::is_same_v<Record, Metadata>) {
+    metadata_index_.push_back({file_offset_, scratch_.size(), record.name});
+  }
   write_out(scratch_);
 }
 
@@ -138,7 +146,7 @@ std::uint16_t Writer::add_schema(std::string_view name, std::string_view encodin
            std::string(encoding), std::vector<std::byte>(data.begin(), data.end())};
   if (!file_) open_file();  // open_file writes every schema, this one included
   schemas_.push_back(s);
-  write_schema_record(s);
+  write_record(s);
   return s.id;
 }
 
@@ -162,7 +170,7 @@ std::uint16_t Writer::add_channel(std::uint16_t schema_id, std::string_view topi
   channels_.push_back(c);
   next_sequence_.push_back(0);
   counters_[c.id];
-  write_channel_record(c);
+  write_record(c);
   return c.id;
 }
 
@@ -170,7 +178,7 @@ void Writer::add_metadata(std::string_view name, const StringMap& metadata) {
   if (closed_) throw std::invalid_argument("mcap writer: add_metadata after close");
   if (!file_) open_file();
   metadata_.push_back({std::string(name), metadata});
-  write_metadata_record(metadata_.back());
+  write_record(metadata_.back());
 }
 
 void Writer::write(std::uint16_t channel_id, std::uint64_t log_time_ns,
@@ -338,26 +346,10 @@ void Writer::finish_file_records() {
     if (buf.size() > begin) groups.push_back({op, summary_start + begin, buf.size() - begin});
   };
   group(Opcode::kSchema, [&] {
-    for (const auto& s : schemas_) {
-      const auto r = w.begin_record(Opcode::kSchema);
-      w.u16(s.id);
-      w.str(s.name);
-      w.str(s.encoding);
-      w.u32(static_cast<std::uint32_t>(s.data.size()));
-      w.bytes(s.data);
-      w.end_record(r);
-    }
+    for (const auto& s : schemas_) encode(w, s);
   });
   group(Opcode::kChannel, [&] {
-    for (const auto& c : channels_) {
-      const auto r = w.begin_record(Opcode::kChannel);
-      w.u16(c.id);
-      w.u16(c.schema_id);
-      w.str(c.topic);
-      w.str(c.message_encoding);
-      w.string_map(c.metadata);
-      w.end_record(r);
-    }
+    for (const auto& c : channels_) encode(w, c);
   });
   group(Opcode::kStatistics, [&] {
     const auto r = w.begin_record(Opcode::kStatistics);

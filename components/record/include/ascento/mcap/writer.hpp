@@ -130,9 +130,9 @@ class Writer {
   void finish_file();
   void finish_file_records();
   void write_out(std::span<const std::byte> bytes, bool in_data_section = true);
-  void write_schema_record(const Schema& s);
-  void write_channel_record(const Channel& c);
-  void write_metadata_record(const Metadata& m);
+  // A Schema, Channel or Metadata record into the data section (a Metadata one indexed too).
+  template <class Record>
+  void write_record(const Record& record);
   void close_chunk();
   std::filesystem::path file_path(std::size_t index) const;
 
