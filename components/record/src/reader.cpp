@@ -81,11 +81,31 @@ struct Reader::Impl {
     if (problem_set.emplace(offset, what).second) problems.push_back({offset, std::move(what)});
   }
 
+  // Where the summary section lies: [start, end) (end: the SummaryOffset records or the Footer).
+  struct SummaryRange {
+    std::uint64_t start, end;
+  };
+  // What the summary's records point at, read once the whole summary was found sound.
+  struct Summary {
+    std::vector<Block> chunks;
+    std::vector<std::pair<std::uint64_t, std::uint64_t>> metadata_at;  // offset, length
+  };
+
   void load();
   bool load_summary();
   bool try_summary();
+  std::optional<SummaryRange> read_footer();
+  bool summary_record(std::uint8_t op, ByteReader& c, std::uint64_t pos,
+                      std::uint64_t summary_start, Summary& out);
+  void read_statistics(ByteReader& c);
+  void read_indexed_metadata(const std::vector<std::pair<std::uint64_t, std::uint64_t>>& at);
   void check_footer(std::uint64_t pos, ByteReader& c);
   void scan_linear();
+  bool scan_record(std::uint8_t op, ByteReader& c, std::uint64_t pos, std::uint64_t after,
+                   bool& data_end);
+  Block scan_chunk(ByteReader& c, std::uint64_t pos);
+  void check_data_end(ByteReader& c, std::uint64_t pos);
+  static Metadata parse_metadata(ByteReader& c);
   void parse_header(std::uint64_t pos);
   void add_schema(Schema s, std::uint64_t offset);
   void add_channel(Channel c, std::uint64_t offset);
@@ -194,47 +214,145 @@ bool Reader::Impl::load_summary() {
   return false;
 }
 
-bool Reader::Impl::try_summary() {
+Metadata Reader::Impl::parse_metadata(ByteReader& c) {
+  Metadata m;
+  m.name = c.str("metadata.name");
+  m.metadata = c.string_map("metadata.metadata");
+  return m;
+}
+
+// The Footer at the end of the file, checked: where the summary is, or nullopt (reading linearly,
+// with the reason as a problem where the file is damaged; silently for a file without one).
+std::optional<Reader::Impl::SummaryRange> Reader::Impl::read_footer() {
   constexpr std::size_t kTail = kRecordPrefixBytes + kFooterContentBytes + 8;
-  if (data.size() < 8 + kTail) return false;
+  if (data.size() < 8 + kTail) return std::nullopt;
   const std::size_t footer = data.size() - kTail;
   for (std::size_t i = 0; i < 8; ++i) {
-    if (static_cast<std::uint8_t>(data[data.size() - 8 + i]) != kMagic[i]) return false;
+    if (static_cast<std::uint8_t>(data[data.size() - 8 + i]) != kMagic[i]) return std::nullopt;
   }
-  try {
-    ByteReader f(data.subspan(footer, kTail - 8), footer);
-    const std::uint8_t op = f.u8("footer opcode");
-    const std::uint64_t len = f.u64("footer length");
-    if (op != static_cast<std::uint8_t>(Opcode::kFooter) || len != kFooterContentBytes) {
-      problem(footer, "trailing magic present but no Footer record before it; reading linearly");
-      return false;
+  ByteReader f(data.subspan(footer, kTail - 8), footer);
+  const std::uint8_t op = f.u8("footer opcode");
+  const std::uint64_t len = f.u64("footer length");
+  if (op != static_cast<std::uint8_t>(Opcode::kFooter) || len != kFooterContentBytes) {
+    problem(footer, "trailing magic present but no Footer record before it; reading linearly");
+    return std::nullopt;
+  }
+  const std::uint64_t summary_start = f.u64("footer.summary_start");
+  const std::uint64_t summary_offset_start = f.u64("footer.summary_offset_start");
+  const std::uint32_t summary_crc = f.u32("footer.summary_crc");
+  if (summary_start == 0) return std::nullopt;  // valid file without a summary
+  if (summary_start < 8 || summary_start > footer ||
+      (summary_offset_start != 0 &&
+       (summary_offset_start < summary_start || summary_offset_start > footer))) {
+    problem(footer, "Footer summary offsets point outside the file; reading linearly");
+    return std::nullopt;
+  }
+  if (summary_crc != 0) {
+    const std::uint32_t crc =
+        crc32(data.subspan(summary_start, footer + kRecordPrefixBytes + 16 - summary_start));
+    if (crc != summary_crc) {
+      problem(footer, "summary CRC mismatch (stored " + hex(summary_crc) + ", computed " +
+                          hex(crc) + "); reading linearly");
+      return std::nullopt;
     }
-    const std::uint64_t summary_start = f.u64("footer.summary_start");
-    const std::uint64_t summary_offset_start = f.u64("footer.summary_offset_start");
-    const std::uint32_t summary_crc = f.u32("footer.summary_crc");
-    if (summary_start == 0) return false;  // valid file without a summary
-    if (summary_start < 8 || summary_start > footer ||
-        (summary_offset_start != 0 &&
-         (summary_offset_start < summary_start || summary_offset_start > footer))) {
-      problem(footer, "Footer summary offsets point outside the file; reading linearly");
-      return false;
-    }
-    if (summary_crc != 0) {
-      const std::uint32_t crc =
-          crc32(data.subspan(summary_start, footer + kRecordPrefixBytes + 16 - summary_start));
-      if (crc != summary_crc) {
-        problem(footer, "summary CRC mismatch (stored " + hex(summary_crc) + ", computed " +
-                            hex(crc) + "); reading linearly");
+  }
+  return SummaryRange{summary_start, summary_offset_start ? summary_offset_start : footer};
+}
+
+void Reader::Impl::read_statistics(ByteReader& c) {
+  have_statistics = true;
+  stat_messages = c.u64("statistics.message_count");
+  c.u16("statistics.schema_count");
+  c.u32("statistics.channel_count");
+  c.u32("statistics.attachment_count");
+  c.u32("statistics.metadata_count");
+  c.u32("statistics.chunk_count");
+  stat_start = c.u64("statistics.message_start_time");
+  stat_end = c.u64("statistics.message_end_time");
+  const std::uint32_t n = c.u32("statistics.channel_message_counts length");
+  ByteReader m(c.bytes(n, "statistics.channel_message_counts"), c.offset() - n);
+  while (m.remaining() > 0) {
+    const std::uint16_t id = m.u16("channel id");
+    stat_channel_counts[id] = m.u64("message count");
+  }
+}
+
+// One summary record. False when the summary cannot be trusted (a chunk index pointing outside
+// the data section): the caller then reads the file linearly.
+bool Reader::Impl::summary_record(std::uint8_t op, ByteReader& c, std::uint64_t pos,
+                                  std::uint64_t summary_start, Summary& out) {
+  switch (static_cast<Opcode>(op)) {
+    case Opcode::kSchema:
+      add_schema(parse_schema(c), pos);
+      break;
+    case Opcode::kChannel:
+      add_channel(parse_channel(c), pos);
+      break;
+    case Opcode::kStatistics:
+      read_statistics(c);
+      break;
+    case Opcode::kChunkIndex: {
+      Block b;
+      b.start_ns = c.u64("chunk_index.message_start_time");
+      b.end_ns = c.u64("chunk_index.message_end_time");
+      b.offset = c.u64("chunk_index.chunk_start_offset");
+      const std::uint64_t length = c.u64("chunk_index.chunk_length");
+      const std::uint32_t n = c.u32("chunk_index.message_index_offsets length");
+      c.bytes(n, "chunk_index.message_index_offsets");
+      c.u64("chunk_index.message_index_length");
+      b.compression = c.str("chunk_index.compression");
+      b.compressed_size = c.u64("chunk_index.compressed_size");
+      b.uncompressed_size = c.u64("chunk_index.uncompressed_size");
+      if (b.offset < 8 || b.offset > summary_start || length > summary_start - b.offset) {
+        problem(pos, "ChunkIndex points outside the data section; reading linearly");
         return false;
       }
+      out.chunks.push_back(b);
+      break;
     }
+    case Opcode::kMetadataIndex: {
+      const std::uint64_t off = c.u64("metadata_index.offset");
+      const std::uint64_t length = c.u64("metadata_index.length");
+      out.metadata_at.emplace_back(off, length);
+      break;
+    }
+    case Opcode::kAttachmentIndex:
+    case Opcode::kSummaryOffset:
+      break;
+    default:
+      if (op < 0x01 || op > 0x0F) ++unknown_skipped;
+      break;
+  }
+  return true;
+}
+
+// The Metadata records the summary's MetadataIndex points at; a bad pointer skips its record.
+void Reader::Impl::read_indexed_metadata(
+    const std::vector<std::pair<std::uint64_t, std::uint64_t>>& at) {
+  for (const auto& [off, length] : at) {
+    if (off < 8 || length < kRecordPrefixBytes || off > data.size() || length > data.size() - off) {
+      problem(off, "MetadataIndex points outside the file; record skipped");
+      continue;
+    }
+    ByteReader r(data.subspan(off, length), off);
+    if (r.u8("opcode") != static_cast<std::uint8_t>(Opcode::kMetadata)) {
+      problem(off, "MetadataIndex does not point at a Metadata record; skipped");
+      continue;
+    }
+    ByteReader c(r.bytes(r.u64("record length"), "metadata"), off + kRecordPrefixBytes);
+    metadata.push_back(parse_metadata(c));
+  }
+}
+
+bool Reader::Impl::try_summary() {
+  try {
+    const auto range = read_footer();
+    if (!range) return false;
     parse_header(8);
-    const std::uint64_t end = summary_offset_start ? summary_offset_start : footer;
-    std::uint64_t pos = summary_start;
-    std::vector<Block> chunks;
-    std::vector<std::pair<std::uint64_t, std::uint64_t>> metadata_at;
-    while (pos < end) {
-      ByteReader r(data.subspan(pos, end - pos), pos);
+    Summary summary;
+    std::uint64_t pos = range->start;
+    while (pos < range->end) {
+      ByteReader r(data.subspan(pos, range->end - pos), pos);
       const std::uint8_t op = r.u8("opcode");
       const std::uint64_t len = r.u64("record length");
       if (len > r.remaining()) {
@@ -242,92 +360,112 @@ bool Reader::Impl::try_summary() {
         return false;
       }
       ByteReader c(r.bytes(len, "record"), pos + kRecordPrefixBytes);
-      switch (static_cast<Opcode>(op)) {
-        case Opcode::kSchema:
-          add_schema(parse_schema(c), pos);
-          break;
-        case Opcode::kChannel:
-          add_channel(parse_channel(c), pos);
-          break;
-        case Opcode::kStatistics: {
-          have_statistics = true;
-          stat_messages = c.u64("statistics.message_count");
-          c.u16("statistics.schema_count");
-          c.u32("statistics.channel_count");
-          c.u32("statistics.attachment_count");
-          c.u32("statistics.metadata_count");
-          c.u32("statistics.chunk_count");
-          stat_start = c.u64("statistics.message_start_time");
-          stat_end = c.u64("statistics.message_end_time");
-          const std::uint32_t n = c.u32("statistics.channel_message_counts length");
-          ByteReader m(c.bytes(n, "statistics.channel_message_counts"), c.offset() - n);
-          while (m.remaining() > 0) {
-            const std::uint16_t id = m.u16("channel id");
-            stat_channel_counts[id] = m.u64("message count");
-          }
-          break;
-        }
-        case Opcode::kChunkIndex: {
-          Block b;
-          b.start_ns = c.u64("chunk_index.message_start_time");
-          b.end_ns = c.u64("chunk_index.message_end_time");
-          b.offset = c.u64("chunk_index.chunk_start_offset");
-          const std::uint64_t length = c.u64("chunk_index.chunk_length");
-          const std::uint32_t n = c.u32("chunk_index.message_index_offsets length");
-          c.bytes(n, "chunk_index.message_index_offsets");
-          c.u64("chunk_index.message_index_length");
-          b.compression = c.str("chunk_index.compression");
-          b.compressed_size = c.u64("chunk_index.compressed_size");
-          b.uncompressed_size = c.u64("chunk_index.uncompressed_size");
-          if (b.offset < 8 || b.offset > summary_start || length > summary_start - b.offset) {
-            problem(pos, "ChunkIndex points outside the data section; reading linearly");
-            return false;
-          }
-          chunks.push_back(b);
-          break;
-        }
-        case Opcode::kMetadataIndex: {
-          const std::uint64_t off = c.u64("metadata_index.offset");
-          const std::uint64_t length = c.u64("metadata_index.length");
-          metadata_at.emplace_back(off, length);
-          break;
-        }
-        case Opcode::kAttachmentIndex:
-        case Opcode::kSummaryOffset:
-          break;
-        default:
-          if (op < 0x01 || op > 0x0F) ++unknown_skipped;
-          break;
-      }
+      if (!summary_record(op, c, pos, range->start, summary)) return false;
       pos += kRecordPrefixBytes + len;
     }
     // Messages outside chunks are only found by a scan: summaries index chunks only.
-    if (chunks.empty() && have_statistics && stat_messages > 0) return false;
-    for (const auto& [off, length] : metadata_at) {
-      if (off < 8 || length < kRecordPrefixBytes || off > data.size() ||
-          length > data.size() - off) {
-        problem(off, "MetadataIndex points outside the file; record skipped");
-        continue;
-      }
-      ByteReader r(data.subspan(off, length), off);
-      if (r.u8("opcode") != static_cast<std::uint8_t>(Opcode::kMetadata)) {
-        problem(off, "MetadataIndex does not point at a Metadata record; skipped");
-        continue;
-      }
-      ByteReader c(r.bytes(r.u64("record length"), "metadata"), off + kRecordPrefixBytes);
-      Metadata m;
-      m.name = c.str("metadata.name");
-      m.metadata = c.string_map("metadata.metadata");
-      metadata.push_back(std::move(m));
-    }
-    std::sort(chunks.begin(), chunks.end(),
+    if (summary.chunks.empty() && have_statistics && stat_messages > 0) return false;
+    read_indexed_metadata(summary.metadata_at);
+    std::sort(summary.chunks.begin(), summary.chunks.end(),
               [](const Block& a, const Block& b) { return a.offset < b.offset; });
-    blocks = std::move(chunks);
+    blocks = std::move(summary.chunks);
     return true;
   } catch (const FormatError& e) {
     problem(e.offset(), std::string("malformed summary: ") + e.what() + "; reading linearly");
   }
   return false;
+}
+
+// A Chunk record found by the scan: checked now (decompressed, its CRC compared), and the
+// schemas and channels defined inside it learnt.
+Block Reader::Impl::scan_chunk(ByteReader& c, std::uint64_t pos) {
+  Block b;
+  b.offset = pos;
+  b.start_ns = c.u64("chunk.message_start_time");
+  b.end_ns = c.u64("chunk.message_end_time");
+  b.uncompressed_size = c.u64("chunk.uncompressed_size");
+  c.u32("chunk.uncompressed_crc");
+  b.compression = c.str("chunk.compression");
+  b.compressed_size = c.u64("chunk.records length");
+  c.bytes(b.compressed_size, "chunk.records");
+  std::vector<std::byte> storage;
+  const auto records = chunk_records(b, storage);
+  if (records) {
+    walk_chunk(b, *records, true, [](std::uint64_t, ByteReader&) {});
+  } else {
+    b.bad = true;
+  }
+  return b;
+}
+
+void Reader::Impl::check_data_end(ByteReader& c, std::uint64_t pos) {
+  const std::uint32_t stored = c.u32("data_end.data_section_crc");
+  if (stored == 0) return;
+  const std::uint32_t crc = crc32(data.subspan(0, pos));
+  if (crc != stored) {
+    problem(pos,
+            "data section CRC mismatch (stored " + hex(stored) + ", computed " + hex(crc) + ")");
+  }
+}
+
+// One record of the linear scan. False after the Footer: the scan is over.
+bool Reader::Impl::scan_record(std::uint8_t op, ByteReader& c, std::uint64_t pos,
+                               std::uint64_t after, bool& data_end) {
+  switch (static_cast<Opcode>(op)) {
+    case Opcode::kHeader:
+      profile = c.str("header.profile");
+      library = c.str("header.library");
+      break;
+    case Opcode::kSchema:
+      add_schema(parse_schema(c), pos);
+      break;
+    case Opcode::kChannel:
+      add_channel(parse_channel(c), pos);
+      break;
+    case Opcode::kMessage: {
+      Block b;
+      b.is_chunk = false;
+      b.offset = pos;
+      c.u16("message.channel_id");
+      c.u32("message.sequence");
+      b.start_ns = b.end_ns = c.u64("message.log_time");
+      c.u64("message.publish_time");
+      blocks.push_back(b);
+      break;
+    }
+    case Opcode::kChunk:
+      blocks.push_back(scan_chunk(c, pos));
+      break;
+    case Opcode::kMetadata:
+      metadata.push_back(parse_metadata(c));
+      break;
+    case Opcode::kDataEnd:
+      check_data_end(c, pos);
+      data_end = true;
+      break;
+    case Opcode::kFooter: {
+      if (!data_end) problem(pos, "Footer reached without a DataEnd record before it");
+      check_footer(pos, c);
+      bool magic_ok = data.size() - after >= 8;
+      for (std::size_t i = 0; magic_ok && i < 8; ++i) {
+        magic_ok = static_cast<std::uint8_t>(data[after + i]) == kMagic[i];
+      }
+      if (!magic_ok) problem(after, "Footer not followed by the closing magic");
+      return false;
+    }
+    case Opcode::kMessageIndex:
+    case Opcode::kChunkIndex:
+    case Opcode::kAttachment:
+    case Opcode::kAttachmentIndex:
+    case Opcode::kStatistics:
+    case Opcode::kMetadataIndex:
+    case Opcode::kSummaryOffset:
+      break;
+    default:
+      ++unknown_skipped;
+      break;
+  }
+  return true;
 }
 
 void Reader::Impl::scan_linear() {
@@ -363,92 +501,7 @@ void Reader::Impl::scan_linear() {
     }
     first = false;
     try {
-      switch (static_cast<Opcode>(op)) {
-        case Opcode::kHeader:
-          profile = c.str("header.profile");
-          library = c.str("header.library");
-          break;
-        case Opcode::kSchema:
-          add_schema(parse_schema(c), pos);
-          break;
-        case Opcode::kChannel:
-          add_channel(parse_channel(c), pos);
-          break;
-        case Opcode::kMessage: {
-          Block b;
-          b.is_chunk = false;
-          b.offset = pos;
-          c.u16("message.channel_id");
-          c.u32("message.sequence");
-          b.start_ns = b.end_ns = c.u64("message.log_time");
-          c.u64("message.publish_time");
-          blocks.push_back(b);
-          break;
-        }
-        case Opcode::kChunk: {
-          Block b;
-          b.offset = pos;
-          b.start_ns = c.u64("chunk.message_start_time");
-          b.end_ns = c.u64("chunk.message_end_time");
-          b.uncompressed_size = c.u64("chunk.uncompressed_size");
-          c.u32("chunk.uncompressed_crc");
-          b.compression = c.str("chunk.compression");
-          b.compressed_size = c.u64("chunk.records length");
-          c.bytes(b.compressed_size, "chunk.records");
-          // Check it now and learn the schemas and channels defined inside it.
-          std::vector<std::byte> storage;
-          const auto records = chunk_records(b, storage);
-          if (records) {
-            walk_chunk(b, *records, true, [](std::uint64_t, ByteReader&) {});
-          } else {
-            b.bad = true;
-          }
-          blocks.push_back(b);
-          break;
-        }
-        case Opcode::kMetadata: {
-          Metadata m;
-          m.name = c.str("metadata.name");
-          m.metadata = c.string_map("metadata.metadata");
-          metadata.push_back(std::move(m));
-          break;
-        }
-        case Opcode::kDataEnd: {
-          const std::uint32_t stored = c.u32("data_end.data_section_crc");
-          if (stored != 0) {
-            const std::uint32_t crc = crc32(data.subspan(0, pos));
-            if (crc != stored) {
-              problem(pos, "data section CRC mismatch (stored " + hex(stored) + ", computed " +
-                               hex(crc) + ")");
-            }
-          }
-          data_end = true;
-          break;
-        }
-        case Opcode::kFooter: {
-          if (!data_end) problem(pos, "Footer reached without a DataEnd record before it");
-          check_footer(pos, c);
-          const std::uint64_t after = content_at + len;
-          const std::uint64_t tail = data.size() - after;
-          bool magic_ok = tail >= 8;
-          for (std::size_t i = 0; magic_ok && i < 8; ++i) {
-            magic_ok = static_cast<std::uint8_t>(data[after + i]) == kMagic[i];
-          }
-          if (!magic_ok) problem(after, "Footer not followed by the closing magic");
-          return;
-        }
-        case Opcode::kMessageIndex:
-        case Opcode::kChunkIndex:
-        case Opcode::kAttachment:
-        case Opcode::kAttachmentIndex:
-        case Opcode::kStatistics:
-        case Opcode::kMetadataIndex:
-        case Opcode::kSummaryOffset:
-          break;
-        default:
-          ++unknown_skipped;
-          break;
-      }
+      if (!scan_record(op, c, pos, content_at + len, data_end)) return;
     } catch (const FormatError& e) {
       // The record's framing is intact, only its content is bad: skip it, keep scanning.
       problem(e.offset(), std::string("malformed ") + opcode_name(op) + " record at offset " +
