@@ -203,75 +203,60 @@ Compression parse_compression(std::string_view name) {
   throw std::invalid_argument("unsupported chunk compression '" + std::string(name) + "'");
 }
 
-std::vector<std::byte> decompress(std::string_view compression, std::span<const std::byte> in,
-                                  std::uint64_t uncompressed_size) {
-  const Compression c = parse_compression(compression);
-  std::vector<std::byte> out;
-  if (c == Compression::kNone) {
-    if (in.size() != uncompressed_size) {
-      throw std::runtime_error("uncompressed chunk holds " + std::to_string(in.size()) +
-                               " bytes, its uncompressed_size says " +
-                               std::to_string(uncompressed_size));
-    }
-    out.assign(in.begin(), in.end());
-    return out;
+namespace {
+
+std::string size_mismatch(const char* what, std::uint64_t holds, std::uint64_t declared) {
+  return std::string(what) + " holds " + std::to_string(holds) +
+         " bytes, the chunk's uncompressed_size says " + std::to_string(declared);
+}
+
+// Checks the declared size against what a zstd frame itself says, before allocating: a corrupt
+// size field must cost an error message, not a multi-gigabyte zero-filled buffer.
+void check_zstd_frame(std::span<const std::byte> in, std::uint64_t uncompressed_size) {
+  const unsigned long long frame_size = ZSTD_getFrameContentSize(in.data(), in.size());
+  if (frame_size == ZSTD_CONTENTSIZE_ERROR) {
+    throw std::runtime_error("zstd decompression failed: not a zstd frame");
   }
-  // The declared size sizes the buffer: refuse absurd values instead of trying to allocate them
-  // (a corrupt length must not take the process down).
-  constexpr std::uint64_t kMaxChunk = std::uint64_t{1} << 30;
-  if (uncompressed_size > kMaxChunk) {
-    throw std::runtime_error("chunk uncompressed_size " + std::to_string(uncompressed_size) +
-                             " is implausibly large");
+  if (frame_size != ZSTD_CONTENTSIZE_UNKNOWN && frame_size != uncompressed_size) {
+    throw std::runtime_error(size_mismatch("zstd frame", frame_size, uncompressed_size));
   }
-  // Check the declared size against what the frame itself says before allocating: a corrupt
-  // size field must cost an error message, not a multi-gigabyte zero-filled buffer.
-  if (c == Compression::kZstd) {
-    const unsigned long long frame_size = ZSTD_getFrameContentSize(in.data(), in.size());
-    if (frame_size == ZSTD_CONTENTSIZE_ERROR) {
-      throw std::runtime_error("zstd decompression failed: not a zstd frame");
-    }
-    if (frame_size != ZSTD_CONTENTSIZE_UNKNOWN && frame_size != uncompressed_size) {
-      throw std::runtime_error("zstd frame holds " + std::to_string(frame_size) +
-                               " bytes, the chunk's uncompressed_size says " +
-                               std::to_string(uncompressed_size));
-    }
-  } else {
-    LZ4F_dctx* probe = nullptr;
-    if (LZ4F_isError(LZ4F_createDecompressionContext(&probe, LZ4F_VERSION))) {
-      throw std::runtime_error("lz4: cannot create a decompression context");
-    }
-    LZ4F_frameInfo_t fi{};
-    std::size_t consumed = in.size();
-    const std::size_t r = LZ4F_getFrameInfo(probe, &fi, in.data(), &consumed);
-    LZ4F_freeDecompressionContext(probe);
-    if (LZ4F_isError(r)) {
-      throw std::runtime_error(std::string("lz4 decompression failed: ") + LZ4F_getErrorName(r));
-    }
-    if (fi.contentSize != 0 && fi.contentSize != uncompressed_size) {
-      throw std::runtime_error("lz4 frame holds " + std::to_string(fi.contentSize) +
-                               " bytes, the chunk's uncompressed_size says " +
-                               std::to_string(uncompressed_size));
-    }
-    // LZ4 cannot expand by much more than 255:1.
-    if (uncompressed_size > 256 * static_cast<std::uint64_t>(in.size()) + 1024) {
-      throw std::runtime_error("lz4 chunk of " + std::to_string(in.size()) +
-                               " bytes cannot hold the " + std::to_string(uncompressed_size) +
-                               " bytes its uncompressed_size says");
-    }
+}
+
+void check_lz4_frame(std::span<const std::byte> in, std::uint64_t uncompressed_size) {
+  LZ4F_dctx* probe = nullptr;
+  if (LZ4F_isError(LZ4F_createDecompressionContext(&probe, LZ4F_VERSION))) {
+    throw std::runtime_error("lz4: cannot create a decompression context");
   }
-  out.resize(uncompressed_size);
-  if (c == Compression::kZstd) {
-    const std::size_t n = ZSTD_decompress(out.data(), out.size(), in.data(), in.size());
-    if (ZSTD_isError(n)) {
-      throw std::runtime_error(std::string("zstd decompression failed: ") + ZSTD_getErrorName(n));
-    }
-    if (n != uncompressed_size) {
-      throw std::runtime_error("zstd chunk decompressed to " + std::to_string(n) +
-                               " bytes, its uncompressed_size says " +
-                               std::to_string(uncompressed_size));
-    }
-    return out;
+  LZ4F_frameInfo_t fi{};
+  std::size_t consumed = in.size();
+  const std::size_t r = LZ4F_getFrameInfo(probe, &fi, in.data(), &consumed);
+  LZ4F_freeDecompressionContext(probe);
+  if (LZ4F_isError(r)) {
+    throw std::runtime_error(std::string("lz4 decompression failed: ") + LZ4F_getErrorName(r));
   }
+  if (fi.contentSize != 0 && fi.contentSize != uncompressed_size) {
+    throw std::runtime_error(size_mismatch("lz4 frame", fi.contentSize, uncompressed_size));
+  }
+  // LZ4 cannot expand by much more than 255:1.
+  if (uncompressed_size > 256 * static_cast<std::uint64_t>(in.size()) + 1024) {
+    throw std::runtime_error("lz4 chunk of " + std::to_string(in.size()) +
+                             " bytes cannot hold the " + std::to_string(uncompressed_size) +
+                             " bytes its uncompressed_size says");
+  }
+}
+
+void zstd_into(std::span<const std::byte> in, std::vector<std::byte>& out) {
+  const std::size_t n = ZSTD_decompress(out.data(), out.size(), in.data(), in.size());
+  if (ZSTD_isError(n)) {
+    throw std::runtime_error(std::string("zstd decompression failed: ") + ZSTD_getErrorName(n));
+  }
+  if (n != out.size()) {
+    throw std::runtime_error("zstd chunk decompressed to " + std::to_string(n) +
+                             " bytes, its uncompressed_size says " + std::to_string(out.size()));
+  }
+}
+
+void lz4_into(std::span<const std::byte> in, std::vector<std::byte>& out) {
   LZ4F_dctx* ctx = nullptr;
   if (LZ4F_isError(LZ4F_createDecompressionContext(&ctx, LZ4F_VERSION))) {
     throw std::runtime_error("lz4: cannot create a decompression context");
@@ -293,10 +278,44 @@ std::vector<std::byte> decompress(std::string_view compression, std::span<const 
   }
   LZ4F_freeDecompressionContext(ctx);
   if (hint != 0) throw std::runtime_error("lz4 frame is incomplete");
-  if (done_out != uncompressed_size) {
+  if (done_out != out.size()) {
     throw std::runtime_error("lz4 chunk decompressed to " + std::to_string(done_out) +
-                             " bytes, its uncompressed_size says " +
-                             std::to_string(uncompressed_size));
+                             " bytes, its uncompressed_size says " + std::to_string(out.size()));
+  }
+}
+
+}  // namespace
+
+std::vector<std::byte> decompress(std::string_view compression, std::span<const std::byte> in,
+                                  std::uint64_t uncompressed_size) {
+  const Compression c = parse_compression(compression);
+  std::vector<std::byte> out;
+  if (c == Compression::kNone) {
+    if (in.size() != uncompressed_size) {
+      throw std::runtime_error("uncompressed chunk holds " + std::to_string(in.size()) +
+                               " bytes, its uncompressed_size says " +
+                               std::to_string(uncompressed_size));
+    }
+    out.assign(in.begin(), in.end());
+    return out;
+  }
+  // The declared size sizes the buffer: refuse absurd values instead of trying to allocate them
+  // (a corrupt length must not take the process down).
+  constexpr std::uint64_t kMaxChunk = std::uint64_t{1} << 30;
+  if (uncompressed_size > kMaxChunk) {
+    throw std::runtime_error("chunk uncompressed_size " + std::to_string(uncompressed_size) +
+                             " is implausibly large");
+  }
+  if (c == Compression::kZstd) {
+    check_zstd_frame(in, uncompressed_size);
+  } else {
+    check_lz4_frame(in, uncompressed_size);
+  }
+  out.resize(uncompressed_size);
+  if (c == Compression::kZstd) {
+    zstd_into(in, out);
+  } else {
+    lz4_into(in, out);
   }
   return out;
 }

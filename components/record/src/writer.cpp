@@ -319,6 +319,47 @@ void Writer::finish_file() {
   }
 }
 
+void Writer::encode_statistics(ByteWriter& w) const {
+  const auto r = w.begin_record(Opcode::kStatistics);
+  w.u64(file_messages_);
+  w.u16(static_cast<std::uint16_t>(schemas_.size()));
+  w.u32(static_cast<std::uint32_t>(channels_.size()));
+  w.u32(0);  // attachments
+  w.u32(static_cast<std::uint32_t>(metadata_.size()));
+  w.u32(static_cast<std::uint32_t>(chunk_index_.size()));
+  w.u64(file_start_ns_);
+  w.u64(file_end_ns_);
+  const std::size_t at = w.buffer().size();
+  w.u32(0);
+  for (const auto& [channel, n] : file_channel_counts_) {
+    w.u16(channel);
+    w.u64(n);
+  }
+  const auto len = static_cast<std::uint32_t>(w.buffer().size() - at - 4);
+  for (int i = 0; i < 4; ++i) w.buffer()[at + i] = static_cast<std::byte>(len >> (8 * i));
+  w.end_record(r);
+}
+
+void Writer::encode_chunk_indexes(ByteWriter& w) const {
+  for (const auto& e : chunk_index_) {
+    const auto r = w.begin_record(Opcode::kChunkIndex);
+    w.u64(e.start_ns);
+    w.u64(e.end_ns);
+    w.u64(e.offset);
+    w.u64(e.length);
+    w.u32(static_cast<std::uint32_t>(e.index_offsets.size() * 10));
+    for (const auto& [channel, off] : e.index_offsets) {
+      w.u16(channel);
+      w.u64(off);
+    }
+    w.u64(e.index_length);
+    w.str(compression_name(options_.compression));
+    w.u64(e.compressed_size);
+    w.u64(e.uncompressed_size);
+    w.end_record(r);
+  }
+}
+
 void Writer::finish_file_records() {
   // close_chunk may split (and so re-enter here) only when the file is large: prevent it.
   const auto split = options_.split_size_bytes;
@@ -351,26 +392,7 @@ void Writer::finish_file_records() {
   group(Opcode::kChannel, [&] {
     for (const auto& c : channels_) encode(w, c);
   });
-  group(Opcode::kStatistics, [&] {
-    const auto r = w.begin_record(Opcode::kStatistics);
-    w.u64(file_messages_);
-    w.u16(static_cast<std::uint16_t>(schemas_.size()));
-    w.u32(static_cast<std::uint32_t>(channels_.size()));
-    w.u32(0);  // attachments
-    w.u32(static_cast<std::uint32_t>(metadata_.size()));
-    w.u32(static_cast<std::uint32_t>(chunk_index_.size()));
-    w.u64(file_start_ns_);
-    w.u64(file_end_ns_);
-    const std::size_t at = buf.size();
-    w.u32(0);
-    for (const auto& [channel, n] : file_channel_counts_) {
-      w.u16(channel);
-      w.u64(n);
-    }
-    const auto len = static_cast<std::uint32_t>(buf.size() - at - 4);
-    for (int i = 0; i < 4; ++i) buf[at + i] = static_cast<std::byte>(len >> (8 * i));
-    w.end_record(r);
-  });
+  group(Opcode::kStatistics, [&] { encode_statistics(w); });
   group(Opcode::kMetadataIndex, [&] {
     for (const auto& m : metadata_index_) {
       const auto r = w.begin_record(Opcode::kMetadataIndex);
@@ -380,25 +402,7 @@ void Writer::finish_file_records() {
       w.end_record(r);
     }
   });
-  group(Opcode::kChunkIndex, [&] {
-    for (const auto& e : chunk_index_) {
-      const auto r = w.begin_record(Opcode::kChunkIndex);
-      w.u64(e.start_ns);
-      w.u64(e.end_ns);
-      w.u64(e.offset);
-      w.u64(e.length);
-      w.u32(static_cast<std::uint32_t>(e.index_offsets.size() * 10));
-      for (const auto& [channel, off] : e.index_offsets) {
-        w.u16(channel);
-        w.u64(off);
-      }
-      w.u64(e.index_length);
-      w.str(compression_name(options_.compression));
-      w.u64(e.compressed_size);
-      w.u64(e.uncompressed_size);
-      w.end_record(r);
-    }
-  });
+  group(Opcode::kChunkIndex, [&] { encode_chunk_indexes(w); });
   const std::uint64_t summary_offset_start = summary_start + buf.size();
   for (const auto& g : groups) {
     const auto r = w.begin_record(Opcode::kSummaryOffset);

@@ -34,6 +34,8 @@
 
 namespace ascento::mcap {
 
+class ByteWriter;
+
 struct WriterOptions {
   std::string profile;                   // Header.profile: "" for the stack (no ROS profile)
   std::string library = "ascento_mcap";  // Header.library
@@ -129,6 +131,8 @@ class Writer {
   void open_file();
   void finish_file();
   void finish_file_records();
+  void encode_statistics(ByteWriter& w) const;
+  void encode_chunk_indexes(ByteWriter& w) const;
   void write_out(std::span<const std::byte> bytes, bool in_data_section = true);
   // A Schema, Channel or Metadata record into the data section (a Metadata one indexed too).
   template <class Record>
