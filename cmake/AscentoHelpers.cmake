@@ -137,12 +137,14 @@ function(ascento_add_benchmark)
   set_target_properties(${A_NAME} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bench)
 endfunction()
 
-# ascento_node_executable(NAME <exe> NODES <object libraries...> [DEFAULT <node type>])
+# ascento_node_executable(NAME <exe> NODES <object libraries...> [DEFAULT <node type>] [TEST_ONLY])
 # A process hosting nodes: by default the one node type named DEFAULT (or the executable's name
 # without the "ascento_" prefix); `--node TYPE[:NAME]` and `--compose FILE` choose others among the
-# linked ones, so the same binary also serves as a container.
+# linked ones, so the same binary also serves as a container. TEST_ONLY nodes (stand-ins, test
+# publishers, examples) go into ascento_test_container, never into the production
+# ascento_container.
 function(ascento_node_executable)
-  cmake_parse_arguments(A "" "NAME;DEFAULT" "NODES" ${ARGN})
+  cmake_parse_arguments(A "TEST_ONLY" "NAME;DEFAULT" "NODES" ${ARGN})
   if(NOT A_DEFAULT)
     string(REGEX REPLACE "^ascento_" "" A_DEFAULT ${A_NAME})
   endif()
@@ -153,7 +155,11 @@ function(ascento_node_executable)
     target_link_libraries(${A_NAME} PRIVATE ${lib})
   endforeach()
   target_link_libraries(${A_NAME} PRIVATE ascento_framework)
-  set_property(GLOBAL APPEND PROPERTY ASCENTO_NODE_LIBRARIES ${A_NODES})
+  if(A_TEST_ONLY)
+    set_property(GLOBAL APPEND PROPERTY ASCENTO_TEST_NODE_LIBRARIES ${A_NODES})
+  else()
+    set_property(GLOBAL APPEND PROPERTY ASCENTO_NODE_LIBRARIES ${A_NODES})
+  endif()
 endfunction()
 
 # ascento_add_children(): add every child folder of the current source folder that has a

@@ -23,3 +23,11 @@ list(REMOVE_DUPLICATES node_libs)
 if(node_libs)
   ascento_node_executable(NAME ascento_container NODES ${node_libs} DEFAULT supervisor)
 endif()
+# The same with the test-only nodes too (stand-in controller, test publishers, ping/pong), for
+# composed tests and benchmarks.
+get_property(test_node_libs GLOBAL PROPERTY ASCENTO_TEST_NODE_LIBRARIES)
+list(REMOVE_DUPLICATES test_node_libs)
+if(test_node_libs)
+  ascento_node_executable(NAME ascento_test_container NODES ${node_libs} ${test_node_libs}
+                          DEFAULT supervisor TEST_ONLY)
+endif()

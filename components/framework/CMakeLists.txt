@@ -47,8 +47,8 @@ target_link_libraries(ascento_framework PUBLIC ascento_msgs ascento_manifest asc
 # The example nodes (ping / pong): the framework's own demo and its latency benchmark's peers.
 add_library(ascento_example_nodes OBJECT examples/ping_pong_nodes.cpp)
 target_link_libraries(ascento_example_nodes PUBLIC ascento_framework)
-ascento_node_executable(NAME ascento_ping NODES ascento_example_nodes)
-ascento_node_executable(NAME ascento_pong NODES ascento_example_nodes)
+ascento_node_executable(NAME ascento_ping NODES ascento_example_nodes TEST_ONLY)
+ascento_node_executable(NAME ascento_pong NODES ascento_example_nodes TEST_ONLY)
 
 add_subdirectory(testing)
 add_subdirectory(test)

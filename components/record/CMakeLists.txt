@@ -54,7 +54,7 @@ set_target_properties(ascento-record ascento-play ascento-topic ascento-info PRO
 # A publisher of many topics at a fixed rate for the recorder's tests and benchmark.
 add_library(record_test_publisher_node OBJECT test/test_publisher_node.cpp)
 target_link_libraries(record_test_publisher_node PUBLIC ascento_framework ascento_idl_cdr)
-ascento_node_executable(NAME ascento_record_test_publisher NODES record_test_publisher_node)
+ascento_node_executable(NAME ascento_record_test_publisher NODES record_test_publisher_node TEST_ONLY)
 
 ascento_add_test(NAME idl_cdr_test
   SOURCES test/idl_cdr_test.cpp

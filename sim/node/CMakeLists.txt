@@ -6,7 +6,7 @@ ascento_node_executable(NAME ascento_sim NODES sim_node DEFAULT simulator)
 # A stand-in controller for the simulator's tests and benchmarks (not deployed).
 add_library(sim_standin_node OBJECT standin_controller.cpp)
 target_link_libraries(sim_standin_node PUBLIC ascento_lqr_core ascento_framework)
-ascento_node_executable(NAME ascento_sim_standin NODES sim_standin_node DEFAULT standin_controller)
+ascento_node_executable(NAME ascento_sim_standin NODES sim_standin_node DEFAULT standin_controller TEST_ONLY)
 
 ascento_add_test(NAME sim_lockstep_test
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/lockstep_test.sh ${CMAKE_BINARY_DIR}/bin
@@ -15,5 +15,5 @@ ascento_add_test(NAME sim_lockstep_test
 ascento_add_test(NAME sim_disturbance_topic_test SOURCES disturbance_topic_test.cpp
   LIBS ascento_framework ascento_testing LABELS sim LOCKSTEP TIMEOUT 180)
 if(TARGET sim_disturbance_topic_test)
-  add_dependencies(sim_disturbance_topic_test ascento_container)
+  add_dependencies(sim_disturbance_topic_test ascento_test_container)
 endif()

@@ -25,7 +25,7 @@ class Harness : public fw::Node {
 }  // namespace
 
 TEST(SimDisturbanceTopic, PayloadAndPushApplyAtTheirSimTimes) {
-  std::vector<std::string> argv = {ascento::testing::bin_path("ascento_container"), "--node",
+  std::vector<std::string> argv = {ascento::testing::bin_path("ascento_test_container"), "--node",
                                    "simulator", "--node", "standin_controller"};
   for (const char* c :
        {"config/robot.yaml", "config/controllers.yaml", "config/sim.yaml", "config/simulator.yaml",

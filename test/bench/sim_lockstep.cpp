@@ -75,7 +75,7 @@ int main(int argc, char** argv) {
                         "standin_controller.mode=trivial"}) {
     c.push_back(x);
   }
-  c.insert(c.begin(), bin_path("ascento_container"));
+  c.insert(c.begin(), bin_path("ascento_test_container"));
   const std::string composed = run_sim(c, {"ASCENTO_QOS_VARIANT=reliable"});
 
   std::printf(
