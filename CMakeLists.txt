@@ -69,5 +69,11 @@ add_subdirectory(test)
 # Every tracked C++ file matches .clang-format (scripts/check_format.sh --fix formats them).
 ascento_add_test(NAME format_check COMMAND ${CMAKE_SOURCE_DIR}/scripts/check_format.sh
                  LABELS style TIMEOUT 300)
+# clang-tidy (.clang-tidy) on the sources a change touches (since $TIDY_BASE, default the last
+# commit), and over the whole tree as a labelled run (ctest -L tidy: many minutes on 2 cores).
+ascento_add_test(NAME tidy_changed COMMAND ${CMAKE_SOURCE_DIR}/scripts/tidy.sh ${CMAKE_BINARY_DIR}
+                 LABELS style TIMEOUT 900)
+ascento_add_test(NAME tidy_all COMMAND ${CMAKE_SOURCE_DIR}/scripts/tidy.sh --all ${CMAKE_BINARY_DIR}
+                 LABELS tidy TIMEOUT 7200)
 
 ascento_check_cores()

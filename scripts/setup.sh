@@ -17,6 +17,7 @@ packages=(
   gnuplot-nox  # scenario plots (PNG through the pngcairo terminal)
   graphviz     # `ascento graph` renders deployments with dot
   clang-format  # the format check (scripts/check_format.sh, ctest format_check)
+  clang-tidy  # static checks (.clang-tidy; scripts/tidy.sh, ctest tidy_changed and -L tidy)
   # recording compression, systemd integration
   libzstd-dev liblz4-dev libsystemd-dev systemd
   # networking and CAN tooling; QEMU and busybox boot a kernel with a real CAN stack for the

@@ -7,6 +7,7 @@ build=${ASCENTO_BUILD:-$root/build}
 bash "$root/scripts/build.sh"
 cd "$build"
 # Two cores: two tests at a time; lockstep simulations hold a resource lock of their own.
-# Left out: envelope searches (figures, ctest -L envelope) and scenarios that do not pass yet
-# (ctest -L known_failing; test/scenarios/CMakeLists.txt says which and why).
-ctest --output-on-failure -j2 --timeout 900 -LE "envelope|known_failing" "$@"
+# Left out: envelope searches (figures, ctest -L envelope), scenarios that do not pass yet
+# (ctest -L known_failing; test/scenarios/CMakeLists.txt says which and why) and clang-tidy over
+# the whole tree (ctest -L tidy; the files a change touches are checked by tidy_changed).
+ctest --output-on-failure -j2 --timeout 900 -LE "envelope|known_failing|tidy" "$@"

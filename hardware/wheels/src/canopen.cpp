@@ -134,19 +134,17 @@ std::uint16_t controlword_towards_enabled(Cia402State s) noexcept {
     case Cia402State::kSwitchOnDisabled:
       return kCwShutdown;  // transition 2
     case Cia402State::kReadyToSwitchOn:
-      return kCwSwitchOn;  // transition 3
-    case Cia402State::kSwitchedOn:
-      return kCwEnableOperation;  // transition 4
-    case Cia402State::kOperationEnabled:
-      return kCwEnableOperation;  // stay
+      return kCwSwitchOn;                 // transition 3
+    case Cia402State::kSwitchedOn:        // transition 4
+    case Cia402State::kOperationEnabled:  // stay
+      return kCwEnableOperation;
     case Cia402State::kFault:
       return kCwFaultReset;  // transition 15
-    // Leave quick stop through switch-on disabled (transition 12): works for every quick stop
-    // option code, where the direct return (transition 16) depends on it.
-    case Cia402State::kQuickStopActive:
-      return kCwDisableVoltage;
+    // Quick stop: leave it through switch-on disabled (transition 12), which works for every
+    // quick stop option code, where the direct return (transition 16) depends on it. Otherwise
+    // (not ready, fault reaction): wait with the output off.
     default:
-      return kCwDisableVoltage;  // wait (not ready, fault reaction) with the output off
+      return kCwDisableVoltage;
   }
 }
 

@@ -159,6 +159,7 @@ std::vector<std::string> Launcher::environment(const Child& c) const {
   env["ASCENTO_PROCESS_NAME"] = c.spec.name;
   for (const auto& [k, v] : c.spec.env) env[k] = v;
   std::vector<std::string> out;
+  out.reserve(env.size());
   for (const auto& [k, v] : env) out.push_back(k + "=" + v);
   return out;
 }

@@ -101,7 +101,7 @@ int envelope(const Args& a, const std::string& root) {
     std::vector<std::string> sets = a.sets;
     char b[64];
     std::snprintf(b, sizeof b, "%s=%.6g", e.variable.c_str(), v);
-    sets.push_back(b);
+    sets.emplace_back(b);
     Scenario s = load_scenario(a.files[0], root, sets);
     if (a.seed >= 0) s.seed = static_cast<std::uint64_t>(a.seed);
     o.out_dir =

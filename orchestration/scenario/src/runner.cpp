@@ -297,7 +297,7 @@ std::string write_deployment(const Scenario& s, const RunOptions& o) {
   dep["processes"] = ordered;
   YAML::Node out;
   out["deployment"] = dep;
-  const std::string file = dir + "/deployment.yaml";
+  std::string file = dir + "/deployment.yaml";
   write_yaml(file, out);
   return file;
 }
