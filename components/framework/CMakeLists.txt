@@ -38,7 +38,8 @@ add_library(ascento_framework STATIC
   src/registry.cpp
   src/runtime.cpp
   src/signals.cpp
-  src/shm_cleanup.cpp)
+  src/shm_cleanup.cpp
+  src/worker.cpp)
 target_include_directories(ascento_framework PUBLIC include)
 pkg_check_modules(SYSTEMD REQUIRED IMPORTED_TARGET libsystemd)
 target_link_libraries(ascento_framework PUBLIC ascento_msgs ascento_manifest ascento_params

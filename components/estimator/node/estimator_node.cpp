@@ -1,11 +1,9 @@
 // The estimator node: imu, wheel_state, hip_state in; one state_estimate per IMU sample out,
 // stamped with that sample's stamp. The synchronizer decides which samples belong together
 // (exact stamps in lockstep, latest within an age on hardware); the core does the rest.
-#include <atomic>
 #include <chrono>
 #include <cstdio>
 #include <mutex>
-#include <thread>
 
 #include "ascento/estimator/estimator.hpp"
 #include "ascento/estimator/synchronizer.hpp"
@@ -48,42 +46,29 @@ class EstimatorNode final : public fw::Node {
         [this](const data::Imu& m, const fw::SampleMeta&) { handle(sync_.push_imu(m)); },
         fw::SubscribeOptions::loop_driver());
   }
-  ~EstimatorNode() override { stop_timer(); }
 
  protected:
   void on_activate() override {
-    if (exact_) timer_ = std::thread([this] { run_timer(); });
+    if (exact_) start_wall_timer("dropout", std::chrono::milliseconds(2), [this] { check_wait(); });
   }
-  void on_shutdown() override { stop_timer(); }
 
  private:
   // Exact mode: an IMU sample that has waited exact_wait_s of wall time for its wheel or hip
   // sample is handed out without it (a dropout in lockstep: nothing else comes while it waits).
-  void run_timer() {
-    std::int64_t seen_stamp = 0;
-    auto seen_at = std::chrono::steady_clock::now();
-    while (!stop_.load()) {
-      std::this_thread::sleep_for(std::chrono::milliseconds(2));
-      // try_lock: shutdown joins this thread while it may hold the callback mutex.
-      std::unique_lock<std::recursive_mutex> lock(callback_mutex(), std::try_to_lock);
-      if (!lock.owns_lock()) continue;
-      // Waiting: an IMU sample for its wheel or hip sample, or (IMU dropout) a step's wheel or
-      // hip sample for its IMU sample.
-      const bool imu_waits = sync_.pending();
-      const std::int64_t waiting = imu_waits ? sync_.pending_stamp() : sync_.orphan_stamp();
-      if (waiting == 0) continue;
-      const auto now = std::chrono::steady_clock::now();
-      if (waiting != seen_stamp) {
-        seen_stamp = waiting;
-        seen_at = now;
-      } else if (std::chrono::duration<double>(now - seen_at).count() >= exact_wait_s_) {
-        handle(imu_waits ? sync_.resolve_pending() : sync_.resolve_missing_imu());
-      }
+  // Every 2 ms under the callback mutex (start_wall_timer).
+  void check_wait() {
+    // Waiting: an IMU sample for its wheel or hip sample, or (IMU dropout) a step's wheel or
+    // hip sample for its IMU sample.
+    const bool imu_waits = sync_.pending();
+    const std::int64_t waiting = imu_waits ? sync_.pending_stamp() : sync_.orphan_stamp();
+    if (waiting == 0) return;
+    const auto now = std::chrono::steady_clock::now();
+    if (waiting != seen_stamp_) {
+      seen_stamp_ = waiting;
+      seen_at_ = now;
+    } else if (std::chrono::duration<double>(now - seen_at_).count() >= exact_wait_s_) {
+      handle(imu_waits ? sync_.resolve_pending() : sync_.resolve_missing_imu());
     }
-  }
-  void stop_timer() {
-    stop_.store(true);
-    if (timer_.joinable()) timer_.join();
   }
 
   void handle(const Ready& ready) {
@@ -115,8 +100,8 @@ class EstimatorNode final : public fw::Node {
 
   const bool exact_ = true;
   const double exact_wait_s_ = 0.02;
-  std::atomic<bool> stop_{false};
-  std::thread timer_;
+  std::int64_t seen_stamp_ = 0;  // the stamp check_wait() saw waiting, since seen_at_
+  std::chrono::steady_clock::time_point seen_at_;
   Synchronizer sync_;
   Estimator core_;
   fw::Publisher<data::StateEstimate>& pub_;

@@ -10,7 +10,6 @@
 #include <atomic>
 #include <cmath>
 #include <cstdio>
-#include <thread>
 #include <vector>
 
 #include "ascento/framework/registry.hpp"
@@ -53,14 +52,10 @@ class PingNode final : public fw::Node {
         [this](const data::StateEstimate& s, const fw::SampleMeta&) { on_pong(s); },
         fw::SubscribeOptions::loop_driver());
   }
-  ~PingNode() override {
-    stop_.store(true);
-    if (driver_.joinable()) driver_.join();
-  }
 
  protected:
   void on_activate() override {
-    driver_ = std::thread([this] { drive(); });
+    start_worker("drive", [this](fw::Worker& w) { drive(w); });
   }
 
  private:
@@ -91,19 +86,19 @@ class PingNode final : public fw::Node {
     if (n == p_.warmup + p_.count) finish();
   }
 
-  void drive() {
+  void drive(fw::Worker& w) {
     // Wait until pong listens, so no sample is sent into the void.
     const std::int64_t start = fw::monotonic_ns();
-    while (!stop_.load() && pub_.matched_readers() < 1) {
+    while (!w.stop_requested() && pub_.matched_readers() < 1) {
       if (fw::monotonic_ns() - start > static_cast<std::int64_t>(p_.timeout_s * 1e9)) {
         std::fprintf(stderr, "[%s] no reader of imu after %.1f s\n", name().c_str(), p_.timeout_s);
         context().request_shutdown(1);
         return;
       }
-      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+      w.wait_for(std::chrono::milliseconds(5));
     }
     // Matching is seen by the writer first; give the reader's side a moment to complete.
-    std::this_thread::sleep_for(std::chrono::milliseconds(200));
+    w.wait_for(std::chrono::milliseconds(200));
     last_answer_ns_.store(fw::monotonic_ns());
     const int total = p_.warmup + p_.count;
     if (p_.mode == "pingpong") {
@@ -112,13 +107,13 @@ class PingNode final : public fw::Node {
     } else {
       const auto period = static_cast<std::int64_t>(1e9 / p_.rate_hz);
       std::int64_t next = fw::monotonic_ns();
-      for (int i = 0; i < total && !stop_.load(); ++i) {
+      for (int i = 0; i < total && !w.stop_requested(); ++i) {
         send(static_cast<std::uint32_t>(i));
         next += period;
-        std::this_thread::sleep_for(std::chrono::nanoseconds(next - fw::monotonic_ns()));
+        w.wait_for(std::chrono::nanoseconds(next - fw::monotonic_ns()));
       }
     }
-    while (!stop_.load() && !done_.load()) {
+    while (!w.stop_requested() && !done_.load()) {
       if (fw::monotonic_ns() - last_answer_ns_.load() >
           static_cast<std::int64_t>(p_.timeout_s * 1e9)) {
         std::fprintf(stderr, "[%s] no answer for %.1f s after %d of %d round trips\n",
@@ -127,7 +122,7 @@ class PingNode final : public fw::Node {
         context().request_shutdown(1);
         return;
       }
-      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+      w.wait_for(std::chrono::milliseconds(10));
     }
   }
 
@@ -168,9 +163,7 @@ class PingNode final : public fw::Node {
   int order_errors_ = 0;
   bool have_last_ = false;
   std::uint32_t last_counter_ = 0;
-  std::atomic<bool> stop_{false};
   std::atomic<bool> done_{false};
-  std::thread driver_;
 };
 
 class PongNode final : public fw::Node {

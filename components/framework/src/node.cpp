@@ -33,6 +33,7 @@ Node::Node(Context& context, std::string name)
 }
 
 Node::~Node() {
+  workers_.clear();  // joined before anything they may use goes
   context_.unregister_node(this);
   active_.store(false);
   // Readers first (their listeners are the subscriptions), then writers.
@@ -61,12 +62,32 @@ void Node::activate() {
 
 void Node::shutdown() {
   state_.store(data::NodeState::kShuttingDown);
+  // Stop first, join after: a worker's last step (a timer tick waiting for the callback mutex)
+  // sees the stop and does nothing after on_shutdown's safe command.
+  for (auto& w : workers_) w->request_stop();
   {
     std::lock_guard<std::recursive_mutex> lock(callback_mutex_);
     active_.store(false, std::memory_order_release);
     on_shutdown();
   }
+  for (auto& w : workers_) w->stop();
   publish_heartbeat();
+}
+
+Worker& Node::start_worker(std::string name, Worker::Body body) {
+  workers_.push_back(std::make_unique<Worker>(name_ + "/" + name, std::move(body)));
+  return *workers_.back();
+}
+
+Worker& Node::start_wall_timer(std::string name, std::chrono::nanoseconds period,
+                               std::function<void()> tick) {
+  return start_worker(std::move(name), [this, period, tick = std::move(tick)](Worker& w) {
+    while (w.wait_for(period)) {
+      std::lock_guard<std::recursive_mutex> lock(callback_mutex_);
+      if (w.stop_requested()) break;
+      tick();
+    }
+  });
 }
 
 const TopicInfo& Node::checked_topic(std::string_view topic, const char* idl_name) const {

@@ -228,7 +228,18 @@ int run_main(int argc, char** argv, const std::string& default_node_type) {
       std::cout << describe(args.ctx.process_name, nodes) << std::endl;
       return kExitOk;
     }
-    for (auto& n : nodes) n->activate();
+    // A node whose activation was begun is shut down even if a later one fails, so its workers
+    // are stopped while it still exists.
+    std::size_t begun = 0;
+    try {
+      for (auto& n : nodes) {
+        ++begun;
+        n->activate();
+      }
+    } catch (...) {
+      for (std::size_t i = begun; i-- > 0;) nodes[i]->shutdown();
+      throw;
+    }
     ctx.start_heartbeats();
     // Under systemd (Type=notify): ready now; the heartbeat thread sends WATCHDOG=1.
     sd_notify(0, "READY=1");

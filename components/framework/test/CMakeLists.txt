@@ -1,10 +1,10 @@
 ascento_add_test(NAME framework_unit_test
-  SOURCES params_test.cpp manifest_clock_test.cpp
-  LIBS ascento_params ascento_manifest ascento_clock ascento_msgs ascento_testing
+  SOURCES params_test.cpp manifest_clock_test.cpp tools_test.cpp
+  LIBS ascento_params ascento_manifest ascento_clock ascento_msgs ascento_testing ascento_cli_args
   LABELS framework)
 
 ascento_add_test(NAME framework_dds_functional_test
-  SOURCES dds_functional_test.cpp
+  SOURCES dds_functional_test.cpp worker_test.cpp
   LIBS ascento_framework ascento_testing
   LABELS framework DDS PRIVATE_SHM TIMEOUT 180)
 add_dependencies(framework_dds_functional_test ascento_ping ascento_pong)

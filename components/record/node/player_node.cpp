@@ -8,7 +8,6 @@
 #include <fastdds/dds/publisher/qos/DataWriterQos.hpp>
 
 #include <cstdio>
-#include <thread>
 
 #include "ascento/framework/registry.hpp"
 #include "ascento/mcap/reader.hpp"
@@ -115,7 +114,7 @@ class PlayerNode final : public fw::Node {
       o.writer = publisher_->create_datawriter_with_profile(o.topic, profile);
       if (!o.writer) throw std::runtime_error("player: could not create a writer on " + o.dds_name);
     }
-    thread_ = std::thread([this] { play(); });
+    player_ = &start_worker("play", [this](fw::Worker& w) { play(w); });
   }
 
   void on_shutdown() override { stop(); }
@@ -128,11 +127,11 @@ class PlayerNode final : public fw::Node {
     std::uint64_t published = 0;
   };
 
-  bool wait_readers() {
+  bool wait_readers(fw::Worker& w) {
     if (p_.wait_for_readers <= 0) return true;
     const std::int64_t end =
         fw::monotonic_ns() + static_cast<std::int64_t>(p_.wait_timeout_s * 1e9);
-    while (!stop_.load()) {
+    while (!w.stop_requested()) {
       bool all = true;
       for (auto& [id, o] : outs_) {
         fdds::PublicationMatchedStatus st;
@@ -141,7 +140,7 @@ class PlayerNode final : public fw::Node {
       }
       if (all) {
         // The writer sees the match first; give the reader's side a moment to complete.
-        std::this_thread::sleep_for(std::chrono::milliseconds(200));
+        w.wait_for(std::chrono::milliseconds(200));
         return true;
       }
       if (fw::monotonic_ns() > end) {
@@ -149,13 +148,13 @@ class PlayerNode final : public fw::Node {
                      p_.wait_for_readers, p_.wait_timeout_s);
         return false;
       }
-      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+      w.wait_for(std::chrono::milliseconds(5));
     }
     return false;
   }
 
-  void play() {
-    if (!wait_readers()) {
+  void play(fw::Worker& w) {
+    if (!wait_readers(w)) {
       context().request_shutdown(1);
       return;
     }
@@ -172,7 +171,7 @@ class PlayerNode final : public fw::Node {
       std::uint64_t last_clock = 0;
       bool first = true;
       while (const mcap::MessageView* m = it.next()) {
-        if (stop_.load()) break;
+        if (w.stop_requested()) break;
         auto out = outs_.find(m->channel->id);
         if (out == outs_.end()) continue;
         if (first) {
@@ -182,7 +181,7 @@ class PlayerNode final : public fw::Node {
         }
         if (const auto due = playback_due_ns(wall0, log0, m->log_time_ns, p_.rate)) {
           const std::int64_t wait = *due - fw::monotonic_ns();
-          if (wait > 0) std::this_thread::sleep_for(std::chrono::nanoseconds(wait));
+          if (wait > 0) w.wait_for(std::chrono::nanoseconds(wait));
         }
         if (clock_ && (m->log_time_ns != last_clock || step == 0)) {
           data::Clock c;
@@ -201,7 +200,7 @@ class PlayerNode final : public fw::Node {
           ++failed_;
         }
       }
-    } while (p_.loop && !stop_.load());
+    } while (p_.loop && !w.stop_requested());
     for (const auto& p : reader_.problems()) {
       std::fprintf(stderr, "[%s] %s: %s\n", name().c_str(), p_.input.c_str(), to_string(p).c_str());
     }
@@ -211,13 +210,13 @@ class PlayerNode final : public fw::Node {
         name().c_str(), p_.input.c_str(), static_cast<unsigned long long>(total),
         static_cast<unsigned long long>(failed_), reader_.problems().size());
     std::fflush(stdout);
-    if (!stop_.load())
+    if (!w.stop_requested())
       context().request_shutdown(reader_.problems().empty() && failed_ == 0 ? 0 : 1);
   }
 
+  // The playing worker first (it writes with the writers deleted below).
   void stop() {
-    stop_.store(true);
-    if (thread_.joinable()) thread_.join();
+    if (player_) player_->stop();
     if (participant_) {
       for (auto& [id, o] : outs_) {
         if (o.writer) publisher_->delete_datawriter(o.writer);
@@ -238,8 +237,7 @@ class PlayerNode final : public fw::Node {
   std::map<std::uint16_t, Out> outs_;
   fdds::DomainParticipant* participant_ = nullptr;
   fdds::Publisher* publisher_ = nullptr;
-  std::thread thread_;
-  std::atomic<bool> stop_{false};
+  fw::Worker* player_ = nullptr;
   std::uint64_t failed_ = 0;
 };
 

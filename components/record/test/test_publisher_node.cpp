@@ -5,7 +5,6 @@
 // Prints one JSON line when done.
 #include <cmath>
 #include <cstdio>
-#include <thread>
 
 #include <tuple>
 
@@ -82,14 +81,10 @@ class TestPublisherNode final : public fw::Node {
       }
     }
   }
-  ~TestPublisherNode() override {
-    stop_.store(true);
-    if (thread_.joinable()) thread_.join();
-  }
 
  protected:
   void on_activate() override {
-    thread_ = std::thread([this] { run(); });
+    start_worker("publish", [this](fw::Worker& w) { run(w); });
   }
 
  private:
@@ -108,29 +103,29 @@ class TestPublisherNode final : public fw::Node {
     senders_.push_back(std::make_unique<TypedSender<T>>(create_publisher<T>(topic)));
   }
 
-  void run() {
+  void run(fw::Worker& w) {
     const std::int64_t deadline =
         fw::monotonic_ns() + static_cast<std::int64_t>(p_.timeout_s * 1e9);
     for (const auto& s : senders_) {
-      while (!stop_.load() && s->matched() < p_.wait_for_readers) {
+      while (!w.stop_requested() && s->matched() < p_.wait_for_readers) {
         if (fw::monotonic_ns() > deadline) {
           std::fprintf(stderr, "[%s] not enough readers after %.1f s\n", name().c_str(),
                        p_.timeout_s);
           context().request_shutdown(1);
           return;
         }
-        std::this_thread::sleep_for(std::chrono::milliseconds(5));
+        w.wait_for(std::chrono::milliseconds(5));
       }
     }
     // Writers see a match before the readers' side is complete.
-    std::this_thread::sleep_for(std::chrono::milliseconds(300));
+    w.wait_for(std::chrono::milliseconds(300));
     const auto period = static_cast<std::int64_t>(1e9 / p_.rate_hz);
     const auto base = static_cast<std::int64_t>(p_.stamp_base_ns);
     std::int64_t next = fw::monotonic_ns();
     std::int64_t late_max = 0;
     int resyncs = 0;
     const std::int64_t t0 = next;
-    for (int i = 0; i < p_.count && !stop_.load(); ++i) {
+    for (int i = 0; i < p_.count && !w.stop_requested(); ++i) {
       for (auto& s : senders_) s->send(static_cast<std::uint32_t>(i), base + i * period);
       next += period;
       const std::int64_t now = fw::monotonic_ns();
@@ -141,7 +136,7 @@ class TestPublisherNode final : public fw::Node {
         next = now;
         ++resyncs;
       }
-      if (next > now) std::this_thread::sleep_for(std::chrono::nanoseconds(next - now));
+      if (next > now) w.wait_for(std::chrono::nanoseconds(next - now));
     }
     const double elapsed = (fw::monotonic_ns() - t0) * 1e-9;
     std::printf(
@@ -150,14 +145,12 @@ class TestPublisherNode final : public fw::Node {
         name().c_str(), senders_.size(), p_.count, elapsed, late_max * 1e-6, resyncs);
     std::fflush(stdout);
     // Let the last samples leave before the writers go.
-    std::this_thread::sleep_for(std::chrono::milliseconds(300));
+    w.wait_for(std::chrono::milliseconds(300));
     context().request_shutdown(0);
   }
 
   Params p_;
   std::vector<std::unique_ptr<Sender>> senders_;
-  std::thread thread_;
-  std::atomic<bool> stop_{false};
 };
 
 }  // namespace

@@ -4,12 +4,11 @@
 //      heartbeat (IDL hashes of the peers), clock (sim steps, when a simulator runs).
 // Out: actuator_command and setpoint (one each per answered step, stamped with the step),
 //      robot_mode (on change, on a first rejection, every 100 steps).
-// A timer thread bounds waiting on the wall clock (lockstep: seconds; real time: milliseconds)
-// and, in real time, detects a silent estimator; the `rt` QoS variant's Deadline hook does too.
-#include <atomic>
+// A wall timer (fw::Node::start_wall_timer) bounds waiting on the wall clock (lockstep: seconds;
+// real time: milliseconds) and, in real time, detects a silent estimator; the `rt` QoS variant's
+// Deadline hook does too.
 #include <chrono>
 #include <cstdio>
-#include <thread>
 
 #include "ascento/framework/registry.hpp"
 #include "ascento/msg/idl_info.hpp"
@@ -58,7 +57,8 @@ class SupervisorNode final : public fw::Node {
     fw::SubscribeOptions est = fw::SubscribeOptions::loop_driver();
     est.on_deadline_missed = [this](const std::string&, std::uint32_t) {
       std::lock_guard<std::recursive_mutex> l(callback_mutex());
-      if (!lockstep_ && !stop_.load()) wall_timeout();  // lockstep counts steps, not wall time
+      // Lockstep counts steps, not wall time; a stopping node has said its last word.
+      if (!lockstep_ && state() == data::NodeState::kActive) wall_timeout();
     };
     subscribe(
         topics::kStateEstimate,
@@ -78,20 +78,14 @@ class SupervisorNode final : public fw::Node {
     });
   }
 
-  ~SupervisorNode() override {
-    stop_.store(true);
-    if (timer_.joinable()) timer_.join();
-  }
-
  protected:
   void on_activate() override {
     last_estimate_wall_ns_ = fw::monotonic_ns();
-    timer_ = std::thread([this] { run_timer(); });
+    start_wall_timer("watchdog", std::chrono::milliseconds(2), [this] { check_wall_time(); });
   }
 
   // Safe stop is the default: the last word to the drives is the safe command.
   void on_shutdown() override {
-    stop_.store(true);
     data::ActuatorCommand safe = core_.shutdown_command();
     cmd_pub_.publish(safe);
   }
@@ -133,21 +127,17 @@ class SupervisorNode final : public fw::Node {
     after_input();
   }
 
-  void run_timer() {
-    while (!stop_.load()) {
-      std::this_thread::sleep_for(std::chrono::milliseconds(2));
-      std::lock_guard<std::recursive_mutex> l(callback_mutex());
-      if (stop_.load()) break;
-      const std::int64_t now = fw::monotonic_ns();
-      const double bound_s = lockstep_ ? p_.core.lockstep_timeout_s : p_.core.realtime_timeout_s;
-      const auto bound_ns = static_cast<std::int64_t>(bound_s * 1e9);
-      if (core_.waiting() && now - wait_since_ns_ > bound_ns) {
-        wall_timeout();
-      } else if (!lockstep_ && core_.has_estimate() && now - last_estimate_wall_ns_ > bound_ns) {
-        // Real time: the estimator went silent. Re-arms, so the safe command repeats every bound.
-        last_estimate_wall_ns_ = now;
-        wall_timeout();
-      }
+  // Every 2 ms under the callback mutex (start_wall_timer).
+  void check_wall_time() {
+    const std::int64_t now = fw::monotonic_ns();
+    const double bound_s = lockstep_ ? p_.core.lockstep_timeout_s : p_.core.realtime_timeout_s;
+    const auto bound_ns = static_cast<std::int64_t>(bound_s * 1e9);
+    if (core_.waiting() && now - wait_since_ns_ > bound_ns) {
+      wall_timeout();
+    } else if (!lockstep_ && core_.has_estimate() && now - last_estimate_wall_ns_ > bound_ns) {
+      // Real time: the estimator went silent. Re-arms, so the safe command repeats every bound.
+      last_estimate_wall_ns_ = now;
+      wall_timeout();
     }
   }
 
@@ -163,8 +153,6 @@ class SupervisorNode final : public fw::Node {
   bool was_waiting_ = false;
   std::int64_t wait_since_ns_ = 0;
   std::int64_t last_estimate_wall_ns_ = 0;
-  std::atomic<bool> stop_{false};
-  std::thread timer_;
 };
 
 }  // namespace

@@ -30,6 +30,7 @@
 
 #include "ascento/framework/context.hpp"
 #include "ascento/framework/loop_stats.hpp"
+#include "ascento/framework/worker.hpp"
 #include "ascento/msg/convert.hpp"
 #include "ascento/msg/msg_traits.hpp"
 #include "ascento/msg/system.h"
@@ -205,7 +206,8 @@ class Node {
   // disabled and enabled here, so no writer matches them (or sends them samples) before; samples
   // that still arrive before activation are dropped (counted in dropped_before_active()).
   void activate();
-  // Called by the runtime before entities are deleted; runs on_shutdown() first.
+  // Called by the runtime before entities are deleted: asks the workers to stop, runs
+  // on_shutdown() under the callback mutex, then joins the workers.
   void shutdown();
   std::uint64_t dropped_before_active() const { return dropped_inactive_.load(); }
 
@@ -256,6 +258,13 @@ class Node {
   // Write stop commands here (safe stop is the default): the writers still exist.
   virtual void on_shutdown() {}
   std::recursive_mutex& callback_mutex() { return callback_mutex_; }
+  // A thread of the node's own (worker.hpp), asked to stop before on_shutdown() and joined after
+  // it (and by ~Node). Start it in on_activate().
+  Worker& start_worker(std::string name, Worker::Body body);
+  // Every `period` of wall time, `tick()` under the callback mutex, so never beside a
+  // subscription callback or on_shutdown(); once the node is stopping, no tick runs.
+  Worker& start_wall_timer(std::string name, std::chrono::nanoseconds period,
+                           std::function<void()> tick);
   // For a node with readers or writers of its own outside the typed API (the recorder, the
   // player): the manifest topics they carry, so the deployment graph shows them.
   void declare_raw_topics(std::vector<std::string> publishes, std::vector<std::string> subscribes);
@@ -284,6 +293,7 @@ class Node {
   std::vector<fdds::DataWriter*> writers_;
   std::vector<std::string> raw_publications_, raw_subscriptions_;
   std::recursive_mutex callback_mutex_;
+  std::vector<std::unique_ptr<Worker>> workers_;
   LoopStats loop_stats_;
   Publisher<data::Heartbeat>* heartbeat_ = nullptr;
   std::uint32_t heartbeat_seq_ = 0;
