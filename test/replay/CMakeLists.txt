@@ -1,13 +1,17 @@
-# Replay regression of the estimator and LQR cores on a committed closed-loop recording
-# (no DDS), the recorder as an expected reader of a lockstep run, and replay throughput.
-if(NOT (TARGET ascento_estimator_core AND TARGET ascento_lqr_core AND TARGET ascento_replay))
+# Replay regression of the estimator, LQR, jump, recovery and supervisor cores on committed
+# closed-loop recordings (no DDS), the recorder as an expected reader of a lockstep run, and
+# replay throughput.
+if(NOT (TARGET ascento_estimator_core AND TARGET ascento_lqr_core AND TARGET ascento_jump_core
+        AND TARGET ascento_recovery_core AND TARGET ascento_supervisor_core
+        AND TARGET ascento_replay))
   return()
 endif()
 
 add_library(ascento_replay_check STATIC replay_check.cpp)
 target_include_directories(ascento_replay_check PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(ascento_replay_check PUBLIC ascento_replay ascento_idl_cdr
-  ascento_estimator_core ascento_lqr_core ascento_msgs ascento_params)
+  ascento_estimator_core ascento_lqr_core ascento_jump_core ascento_recovery_core
+  ascento_supervisor_core ascento_msgs ascento_params)
 
 set(replay_reference ${CMAKE_CURRENT_SOURCE_DIR}/data/closed_loop_reference.mcap)
 

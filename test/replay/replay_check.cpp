@@ -4,22 +4,31 @@
 #include <fastcdr/FastBuffer.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstring>
+#include <map>
+#include <set>
 #include <sstream>
 #include <stdexcept>
 
 #include "ascento/estimator/estimator.hpp"
 #include "ascento/estimator/synchronizer.hpp"
+#include "ascento/jump/jump_controller.hpp"
 #include "ascento/lqr/lqr_stage.hpp"
 #include "ascento/model/leg_kinematics.hpp"
 #include "ascento/msg/convert.hpp"
+#include "ascento/msg/idl_info.hpp"
 #include "ascento/record/cdr.hpp"
 #include "ascento/record/replay.hpp"
+#include "ascento/recovery/recovery_controller.hpp"
+#include "ascento/supervisor/supervisor.hpp"
 
 namespace ascento::replay {
 namespace {
 
-// Serialized as the generated PubSubType does for DDS: CDR, encapsulation header first.
+// Serialized as the generated PubSubType does for DDS: CDR, encapsulation header first; and as
+// a reader receives it: zero-padded to a multiple of 4 bytes (RTPS aligns the serialized data
+// of a DATA submessage; a string-ending type such as ManeuverStatus shows it).
 template <class T>
 std::vector<std::byte> serialize(const T& m) {
   std::vector<char> buf(T::getMaxCdrSerializedSize() + 8);
@@ -29,22 +38,27 @@ std::vector<std::byte> serialize(const T& m) {
   ser.serialize_encapsulation();
   m.serialize(ser);
   const auto* p = reinterpret_cast<const std::byte*>(buf.data());
-  return {p, p + ser.getSerializedDataLength()};
-}
-
-template <class T>
-std::vector<Recorded<T>> load_topic(const mcap::Reader& reader, const std::string& topic,
-                                    const std::string& what) {
-  std::vector<Recorded<T>> out;
-  record::for_each<T>(reader, topic, [&](const T& m, const mcap::MessageView& v) {
-    out.push_back({m, {v.data.begin(), v.data.end()}, v.log_time_ns});
-  });
-  if (out.empty()) throw std::runtime_error(what + ": no message on " + topic);
+  std::vector<std::byte> out(p, p + ser.getSerializedDataLength());
+  out.resize((out.size() + 3) / 4 * 4, std::byte{0});
   return out;
 }
 
+// Every message of `topic`, in log-time order; none is an error if `required`.
+template <class T>
+std::vector<Recorded<T>> load_topic(const mcap::Reader& reader, std::string_view topic,
+                                    const std::string& what, bool required = true) {
+  std::vector<Recorded<T>> out;
+  record::for_each<T>(reader, std::string(topic), [&](const T& m, const mcap::MessageView& v) {
+    out.push_back({m, {v.data.begin(), v.data.end()}, v.log_time_ns, v.publish_time_ns});
+  });
+  if (required && out.empty())
+    throw std::runtime_error(what + ": no message on " + std::string(topic));
+  return out;
+}
+
+// The file's schema record of `type` parsed; nullptr if the file has none and it is optional.
 std::shared_ptr<const idl::Schema> schema_of(const mcap::Reader& reader, const std::string& type,
-                                             const std::string& what) {
+                                             const std::string& what, bool required) {
   for (const auto& [id, s] : reader.schemas()) {
     if (s.name != type) continue;
     if (s.encoding != "omgidl") {
@@ -54,7 +68,8 @@ std::shared_ptr<const idl::Schema> schema_of(const mcap::Reader& reader, const s
     const std::string text(reinterpret_cast<const char*>(s.data.data()), s.data.size());
     return std::make_shared<const idl::Schema>(idl::Schema::parse(text, what + ": " + type));
   }
-  throw std::runtime_error(what + ": no schema " + type);
+  if (required) throw std::runtime_error(what + ": no schema " + type);
+  return nullptr;
 }
 
 std::string scalar_text(const YAML::Node& n) {
@@ -95,49 +110,130 @@ std::int64_t stamp_of(const Recorded<T>& r) {
   return r.msg.header().stamp_ns();
 }
 
-// Compares one replayed output with recorded output `index` and fills the report.
 template <class T>
-bool check_output(CoreReport& rep, std::string_view topic, const std::string& type,
-                  const idl::Schema& schema, const std::vector<Recorded<T>>& recorded, T replayed) {
-  const std::size_t index = rep.outputs++;
-  if (rep.first_difference) return false;
-  if (index >= recorded.size()) {
-    rep.first_difference =
-        Difference{std::string(topic),
-                   index,
-                   replayed.header().stamp_ns(),
-                   "(message not recorded)",
-                   "nothing after " + std::to_string(recorded.size()) + " messages",
-                   "a message"};
-    return false;
+std::string idl_name() {
+  return msg::PubSubTypeOf<T>::kIdlName;
+}
+
+// A core's outputs on one topic, compared in order with the recorded messages: all of the
+// topic's, or those a filter keeps (a maneuver's own statuses, the supervisor's covered steps;
+// a difference still names the message by its index among all of the topic's). The first
+// difference of the core, over all its topics, is the report's.
+template <class T>
+class TopicCheck {
+ public:
+  template <class Keep>
+  TopicCheck(CoreReport& rep, std::string_view topic, const Recording& r,
+             const std::vector<Recorded<T>>& recorded, Keep keep)
+      : rep_(rep), topic_(topic), type_(idl_name<T>()), recorded_(recorded) {
+    const auto it = r.schemas.find(type_);
+    if (it == r.schemas.end() || !it->second) {
+      throw std::invalid_argument("the recording has no schema " + type_);
+    }
+    schema_ = it->second.get();
+    for (std::size_t i = 0; i < recorded.size(); ++i) {
+      if (keep(recorded[i].msg)) selected_.push_back(i);
+    }
   }
-  const auto& rec = recorded[index];
-  replayed.header().seq(rec.msg.header().seq());
-  replayed.header().source_id(rec.msg.header().source_id());
-  const auto bytes = serialize(replayed);
-  if (auto d = compare_payloads(schema, type, rec.payload, bytes)) {
-    d->topic = std::string(topic);
-    d->index = index;
-    d->stamp_ns = stamp_of(rec);
-    rep.first_difference = *d;
-    return false;
+  TopicCheck(CoreReport& rep, std::string_view topic, const Recording& r,
+             const std::vector<Recorded<T>>& recorded)
+      : TopicCheck(rep, topic, r, recorded, [](const T&) { return true; }) {}
+
+  // The core's next output on the topic.
+  void check(T replayed) {
+    const std::size_t n = outputs_++;
+    if (rep_.first_difference) return;
+    if (n >= selected_.size()) {
+      const std::size_t index = selected_.empty() ? 0 : selected_.back() + 1;
+      rep_.first_difference =
+          Difference{std::string(topic_),
+                     index,
+                     replayed.header().stamp_ns(),
+                     "(message not recorded)",
+                     "nothing after " + std::to_string(selected_.size()) + " messages",
+                     "a message"};
+      return;
+    }
+    const auto& rec = recorded_[selected_[n]];
+    replayed.header().seq(rec.msg.header().seq());
+    replayed.header().source_id(rec.msg.header().source_id());
+    const auto bytes = serialize(replayed);
+    if (auto d = compare_payloads(*schema_, type_, rec.payload, bytes)) {
+      d->topic = std::string(topic_);
+      d->index = selected_[n];
+      d->stamp_ns = stamp_of(rec);
+      rep_.first_difference = *d;
+      return;
+    }
+    ++matched_;
   }
-  ++rep.matched;
-  return true;
+
+  // After the last output: a recorded message never replayed is a difference too.
+  void finish() {
+    if (!rep_.first_difference && outputs_ < selected_.size()) {
+      const auto& r = recorded_[selected_[outputs_]];
+      rep_.first_difference = Difference{
+          std::string(topic_), selected_[outputs_],
+          stamp_of(r),         "(message not replayed)",
+          "a message",         "nothing after " + std::to_string(outputs_) + " messages"};
+    }
+    rep_.outputs += outputs_;
+    rep_.recorded += selected_.size();
+    rep_.matched += matched_;
+    rep_.topics.push_back({std::string(topic_), outputs_, selected_.size(), matched_});
+  }
+
+ private:
+  CoreReport& rep_;
+  std::string_view topic_;
+  std::string type_;
+  const idl::Schema* schema_ = nullptr;
+  const std::vector<Recorded<T>>& recorded_;
+  std::vector<std::size_t> selected_;
+  std::size_t outputs_ = 0, matched_ = 0;
+};
+
+template <class T>
+void require(const std::vector<Recorded<T>>& v, std::string_view topic, const char* core) {
+  if (v.empty()) {
+    throw std::invalid_argument(std::string(core) + " replay: the recording has no " +
+                                std::string(topic));
+  }
 }
 
 template <class T>
-void check_all_replayed(CoreReport& rep, std::string_view topic,
-                        const std::vector<Recorded<T>>& rec) {
-  rep.recorded = rec.size();
-  if (!rep.first_difference && rep.outputs < rec.size()) {
-    const auto& r = rec[rep.outputs];
-    rep.first_difference = Difference{
-        std::string(topic), rep.outputs,
-        stamp_of(r),        "(message not replayed)",
-        "a message",        "nothing after " + std::to_string(rep.outputs) + " messages"};
+const T& require(const std::optional<T>& c, const char* section) {
+  if (!c) {
+    throw std::invalid_argument(std::string(section) + " replay: the configuration has no `" +
+                                section + "` section");
   }
+  return *c;
 }
+
+// Feeds, before each recorded state estimate, the recorded samples of another input that the
+// node had received by then: those `before(sample, estimate)` says came first, in order.
+template <class T>
+class Feed {
+ public:
+  explicit Feed(const std::vector<Recorded<T>>& v) : v_(v) {}
+  template <class Before, class Fn>
+  void until(const Recorded<msg::StateEstimate>& e, CoreReport& rep, Before before, Fn fn) {
+    while (next_ < v_.size() && before(v_[next_], e)) {
+      fn(msg::from_wire(v_[next_++].msg));
+      ++rep.inputs;
+    }
+  }
+
+ private:
+  const std::vector<Recorded<T>>& v_;
+  std::size_t next_ = 0;
+};
+
+// In lockstep, what the supervisor published for step k-1 (setpoint, robot_mode) reached the
+// controllers before step k's estimate: stamped before it.
+constexpr auto kStampedBefore = [](const auto& sample, const Recorded<msg::StateEstimate>& e) {
+  return stamp_of(sample) < stamp_of(e);
+};
 
 }  // namespace
 
@@ -148,6 +244,13 @@ StackConfig load_stack_config(const params::Tree& tree) {
   c.lqr = lqr::load_lqr_config(tree.section("lqr"), c.robot);
   c.schedule = std::make_shared<const lqr::GainSchedule>(
       lqr::GainSchedule::design(c.robot, model::make_leg_kinematics(c.robot), c.lqr));
+  if (tree.has_section("jump")) c.jump = jump::load_jump_config(tree.section("jump"), c.robot);
+  if (tree.has_section("recovery")) {
+    c.recovery = recovery::load_recovery_config(tree.section("recovery"), c.robot);
+  }
+  if (tree.has_section("supervisor")) {
+    c.supervisor = supervisor::load_supervisor_params(tree, "supervisor");
+  }
   return c;
 }
 
@@ -158,20 +261,33 @@ StackConfig load_stack_config(const std::vector<std::string>& files,
 
 Recording load_recording(const mcap::Reader& reader, const std::string& what) {
   Recording r;
-  r.imu = load_topic<msg::Imu>(reader, std::string(kImuTopic), what);
-  r.wheel = load_topic<msg::WheelState>(reader, std::string(kWheelTopic), what);
-  r.hip = load_topic<msg::HipState>(reader, std::string(kHipTopic), what);
-  r.estimate = load_topic<msg::StateEstimate>(reader, std::string(kEstimateTopic), what);
-  r.setpoint = load_topic<msg::Setpoint>(reader, std::string(kSetpointTopic), what);
-  r.mode = load_topic<msg::RobotMode>(reader, std::string(kModeTopic), what);
-  r.lqr = load_topic<msg::ControlProposal>(reader, std::string(kLqrTopic), what);
+  r.imu = load_topic<msg::Imu>(reader, kImuTopic, what);
+  r.wheel = load_topic<msg::WheelState>(reader, kWheelTopic, what);
+  r.hip = load_topic<msg::HipState>(reader, kHipTopic, what);
+  r.estimate = load_topic<msg::StateEstimate>(reader, kEstimateTopic, what);
+  r.setpoint = load_topic<msg::Setpoint>(reader, kSetpointTopic, what);
+  r.mode = load_topic<msg::RobotMode>(reader, kModeTopic, what);
+  r.lqr = load_topic<msg::ControlProposal>(reader, kLqrTopic, what);
+  r.tof = load_topic<msg::Tof>(reader, kTofTopic, what, false);
+  r.jump_params = load_topic<msg::JumpParams>(reader, kJumpParamsTopic, what, false);
+  r.jump = load_topic<msg::ControlProposal>(reader, kJumpTopic, what, false);
+  r.recovery = load_topic<msg::ControlProposal>(reader, kRecoveryTopic, what, false);
+  r.status = load_topic<msg::ManeuverStatus>(reader, kStatusTopic, what, false);
+  r.operator_command = load_topic<msg::OperatorCommand>(reader, kOperatorTopic, what, false);
+  r.command = load_topic<msg::ActuatorCommand>(reader, kCommandTopic, what, false);
   if (!reader.problems().empty()) {
     std::string s = what + ": damaged recording:";
     for (const auto& p : reader.problems()) s += " " + mcap::to_string(p) + ";";
     throw std::runtime_error(s);
   }
-  r.estimate_schema = schema_of(reader, "ascento::msg::StateEstimate", what);
-  r.proposal_schema = schema_of(reader, "ascento::msg::ControlProposal", what);
+  // The compared types; the first two every recording has.
+  const std::pair<std::string, bool> types[] = {
+      {idl_name<msg::StateEstimate>(), true},   {idl_name<msg::ControlProposal>(), true},
+      {idl_name<msg::ManeuverStatus>(), false}, {idl_name<msg::Setpoint>(), false},
+      {idl_name<msg::RobotMode>(), false},      {idl_name<msg::ActuatorCommand>(), false}};
+  for (const auto& [type, required] : types) {
+    if (auto s = schema_of(reader, type, what, required)) r.schemas[type] = std::move(s);
+  }
   return r;
 }
 
@@ -248,7 +364,7 @@ CoreReport replay_estimator(const Recording& r, const StackConfig& c) {
   estimator::Synchronizer sync(c.estimator.sync);
   estimator::Estimator core(c.robot, c.estimator);
   msg::StateEstimate out;
-  const std::string type = "ascento::msg::StateEstimate";
+  TopicCheck<msg::StateEstimate> estimates(rep, kEstimateTopic, r, r.estimate);
   // As the node: each sample converted from its wire form (what the framework hands the
   // node's callback), the estimate's message part converted back (what its publisher writes).
   for (const auto& e : events) {
@@ -264,10 +380,10 @@ CoreReport replay_estimator(const Recording& r, const StackConfig& c) {
       const estimator::Estimate& est = core.update(ready.items[static_cast<std::size_t>(i)]);
       if (!est.valid) continue;  // the node publishes nothing for it
       msg::to_wire(static_cast<const data::StateEstimate&>(est), out);
-      check_output(rep, kEstimateTopic, type, *r.estimate_schema, r.estimate, out);
+      estimates.check(out);
     }
   }
-  check_all_replayed(rep, kEstimateTopic, r.estimate);
+  estimates.finish();
   return rep;
 }
 
@@ -275,24 +391,234 @@ CoreReport replay_lqr(const Recording& r, const StackConfig& c) {
   CoreReport rep;
   rep.core = "lqr";
   lqr::LqrStage stage(c.robot, c.lqr, *c.schedule);
-  msg::ControlProposal out;
-  const std::string type = "ascento::msg::ControlProposal";
-  std::size_t next_setpoint = 0, next_mode = 0;
+  TopicCheck<msg::ControlProposal> proposals(rep, kLqrTopic, r, r.lqr);
+  Feed<msg::Setpoint> setpoints(r.setpoint);
+  Feed<msg::RobotMode> modes(r.mode);
   for (const auto& e : r.estimate) {
-    const std::int64_t t = stamp_of(e);
-    while (next_setpoint < r.setpoint.size() && stamp_of(r.setpoint[next_setpoint]) < t) {
-      stage.set_setpoint(msg::from_wire(r.setpoint[next_setpoint++].msg));
-      ++rep.inputs;
-    }
-    while (next_mode < r.mode.size() && stamp_of(r.mode[next_mode]) < t) {
-      stage.set_robot_mode(msg::from_wire(r.mode[next_mode++].msg));
-      ++rep.inputs;
-    }
+    setpoints.until(e, rep, kStampedBefore,
+                    [&](const data::Setpoint& s) { stage.set_setpoint(s); });
+    modes.until(e, rep, kStampedBefore, [&](const data::RobotMode& m) { stage.set_robot_mode(m); });
     ++rep.inputs;
-    msg::to_wire(lqr::control_proposal(stage.step(msg::from_wire(e.msg))), out);
-    check_output(rep, kLqrTopic, type, *r.proposal_schema, r.lqr, out);
+    proposals.check(msg::to_wire(lqr::control_proposal(stage.step(msg::from_wire(e.msg)))));
   }
-  check_all_replayed(rep, kLqrTopic, r.lqr);
+  proposals.finish();
+  return rep;
+}
+
+CoreReport replay_jump(const Recording& r, const StackConfig& c) {
+  const jump::JumpConfig& config = require(c.jump, "jump");
+  require(r.jump, kJumpTopic, "jump");
+  CoreReport rep;
+  rep.core = "jump";
+  jump::JumpController core(c.robot, config);
+  TopicCheck<msg::ControlProposal> proposals(rep, kJumpTopic, r, r.jump);
+  TopicCheck<msg::ManeuverStatus> statuses(rep, kStatusTopic, r, r.status, [](const auto& s) {
+    return s.maneuver() == msg::MANEUVER_JUMP;
+  });
+  // The node's inputs beside the estimate: the latest mode and ToF reading, and jump_params.
+  data::Mode mode = data::Mode::kStartup;
+  bool tof_valid = false;
+  double tof_distance_m = 0;
+  std::int64_t tof_stamp_ns = 0;
+  const auto tof_max_age_ns = static_cast<std::int64_t>(config.tof_max_age_s * 1e9);
+  Feed<msg::RobotMode> modes(r.mode);
+  Feed<msg::Tof> tofs(r.tof);
+  Feed<msg::JumpParams> params(r.jump_params);
+  // The simulator publishes a step's tof before its sensors; jump_params come from outside the
+  // loop, in the order they were published.
+  const auto tof_first = [](const auto& t, const auto& e) { return stamp_of(t) <= stamp_of(e); };
+  const auto published_first = [](const auto& p, const auto& e) {
+    return p.publish_time_ns < e.publish_time_ns;
+  };
+  for (const auto& e : r.estimate) {
+    modes.until(e, rep, kStampedBefore, [&](const data::RobotMode& m) { mode = m.mode; });
+    tofs.until(e, rep, tof_first, [&](const data::Tof& t) {
+      // The nearest valid reading of the sensors present, as the node takes it.
+      tof_valid = false;
+      const int n = std::min<int>(t.num_sensors, data::kTofMaxSensors);
+      for (int i = 0; i < n; ++i) {
+        const float d = t.distance_m[static_cast<std::size_t>(i)];
+        const bool ok = ((t.valid_mask >> i) & 1) != 0 && std::isfinite(d) && d >= 0;
+        if (ok && (!tof_valid || d < tof_distance_m)) {
+          tof_distance_m = d;
+          tof_valid = true;
+        }
+      }
+      if (!tof_valid) tof_distance_m = 0;
+      tof_stamp_ns = t.header.stamp_ns;
+    });
+    params.until(e, rep, published_first, [&](const data::JumpParams& p) { core.set_request(p); });
+    jump::JumpInput in;
+    in.estimate = msg::from_wire(e.msg);
+    in.mode = mode;
+    const std::int64_t age = in.estimate.header.stamp_ns - tof_stamp_ns;
+    in.tof_valid = tof_valid && age >= 0 && age <= tof_max_age_ns;
+    in.tof_distance_m = tof_distance_m;
+    ++rep.inputs;
+    const jump::JumpOutput o = core.update(in);
+    proposals.check(msg::to_wire(o.proposal));
+    if (o.has_status) statuses.check(msg::to_wire(o.status));
+  }
+  proposals.finish();
+  statuses.finish();
+  return rep;
+}
+
+CoreReport replay_recovery(const Recording& r, const StackConfig& c) {
+  const recovery::RecoveryConfig& config = require(c.recovery, "recovery");
+  require(r.recovery, kRecoveryTopic, "recovery");
+  CoreReport rep;
+  rep.core = "recovery";
+  recovery::RecoveryController core(c.robot, config);
+  TopicCheck<msg::ControlProposal> proposals(rep, kRecoveryTopic, r, r.recovery);
+  TopicCheck<msg::ManeuverStatus> statuses(rep, kStatusTopic, r, r.status, [](const auto& s) {
+    return s.maneuver() == msg::MANEUVER_STAND_UP || s.maneuver() == msg::MANEUVER_SIT_DOWN;
+  });
+  recovery::RecoveryInput in;
+  Feed<msg::RobotMode> modes(r.mode);
+  for (const auto& e : r.estimate) {
+    modes.until(e, rep, kStampedBefore, [&](const data::RobotMode& m) { in.mode = m.mode; });
+    in.estimate = msg::from_wire(e.msg);
+    ++rep.inputs;
+    const recovery::RecoveryOutput o = core.update(in);
+    proposals.check(msg::to_wire(o.proposal));
+    if (o.has_status) statuses.check(msg::to_wire(o.status));
+  }
+  proposals.finish();
+  statuses.finish();
+  return rep;
+}
+
+namespace {
+
+// The supervisor's inputs of one recording, each with the time it was published.
+struct SupervisorEvent {
+  enum Kind : std::uint8_t { kTick, kOperator, kEstimate, kProposal };
+  std::uint64_t published_ns;
+  Kind kind;
+  int slot;  // kProposal: the supervisor::Slot
+  std::size_t index;
+  std::int64_t stamp_ns;
+};
+
+template <class T>
+std::set<std::int64_t> stamps_of(const std::vector<Recorded<T>>& v) {
+  std::set<std::int64_t> s;
+  for (const auto& x : v) s.insert(stamp_of(x));
+  return s;
+}
+
+// The recording's steps in order (the simulator's sensor stamps), each with the publish time
+// of its first sensor sample: the simulator publishes the step's clock tick just before.
+std::map<std::int64_t, std::uint64_t> step_starts(const Recording& r) {
+  std::map<std::int64_t, std::uint64_t> steps;
+  auto add = [&](const auto& v) {
+    for (const auto& x : v) {
+      auto [it, added] = steps.emplace(stamp_of(x), x.publish_time_ns);
+      if (!added) it->second = std::min(it->second, x.publish_time_ns);
+    }
+  };
+  add(r.wheel);
+  add(r.hip);
+  add(r.imu);
+  return steps;
+}
+
+}  // namespace
+
+CoreReport replay_supervisor(const Recording& r, const StackConfig& c) {
+  const supervisor::SupervisorParams& config = require(c.supervisor, "supervisor");
+  require(r.command, kCommandTopic, "supervisor");
+  CoreReport rep;
+  rep.core = "supervisor";
+  const std::vector<Recorded<msg::ControlProposal>>* proposals[supervisor::kNumSlots] = {
+      &r.lqr, &r.jump, &r.recovery};
+
+  // The covered steps: from step 0 on, each with its estimate and every proposal topic's.
+  const auto steps = step_starts(r);
+  std::vector<std::set<std::int64_t>> needed = {stamps_of(r.estimate)};
+  for (const auto* p : proposals) {
+    if (!p->empty()) needed.push_back(stamps_of(*p));
+  }
+  std::int64_t last = -1;
+  rep.steps = steps.size();
+  for (const auto& [stamp, published] : steps) {
+    bool all = true;
+    for (const auto& s : needed) all = all && s.count(stamp) != 0;
+    if (!all) break;
+    last = stamp;
+    ++rep.covered_steps;
+  }
+  const bool every_step = rep.covered_steps == rep.steps;
+
+  // Its inputs, in the order they were published (ties: the order of the kinds above).
+  std::vector<SupervisorEvent> events;
+  for (const auto& [stamp, published] : steps) {
+    if (stamp <= last) events.push_back({published, SupervisorEvent::kTick, 0, 0, stamp});
+  }
+  auto add = [&](const auto& v, SupervisorEvent::Kind kind, int slot) {
+    for (std::size_t i = 0; i < v.size(); ++i) {
+      const std::int64_t stamp = stamp_of(v[i]);
+      if (stamp <= last) events.push_back({v[i].publish_time_ns, kind, slot, i, stamp});
+    }
+  };
+  add(r.operator_command, SupervisorEvent::kOperator, 0);
+  add(r.estimate, SupervisorEvent::kEstimate, 0);
+  for (int s = 0; s < supervisor::kNumSlots; ++s) add(*proposals[s], SupervisorEvent::kProposal, s);
+  for (const auto& e : events) {
+    if (e.kind != SupervisorEvent::kTick && e.published_ns == 0) {
+      throw std::invalid_argument("supervisor replay: a recorded input has no publish time");
+    }
+  }
+  std::stable_sort(events.begin(), events.end(), [](const auto& a, const auto& b) {
+    if (a.published_ns != b.published_ns) return a.published_ns < b.published_ns;
+    return a.kind < b.kind;
+  });
+
+  // Its outputs over the covered steps, and the shutdown command after the last.
+  const auto covered = [last](const auto& m) { return m.header().stamp_ns() <= last; };
+  TopicCheck<msg::Setpoint> setpoints(rep, kSetpointTopic, r, r.setpoint, covered);
+  TopicCheck<msg::ActuatorCommand> commands(
+      rep, kCommandTopic, r, r.command, [&](const auto& m) { return covered(m) || every_step; });
+  TopicCheck<msg::RobotMode> modes(rep, kModeTopic, r, r.mode, covered);
+  // As the node publishes an input's outputs: each answered step's setpoint, then its command;
+  // each robot_mode report.
+  auto put = [&](const supervisor::Output& out) {
+    for (const supervisor::Publication& p : out.publications()) {
+      if (p.kind == supervisor::Publication::Kind::kStep) {
+        setpoints.check(msg::to_wire(p.step.setpoint));
+        commands.check(msg::to_wire(p.step.command));
+      } else {
+        modes.check(msg::to_wire(p.mode));
+      }
+    }
+  };
+  supervisor::Supervisor core(config, msg::kIdlHash);
+  for (const auto& e : events) {
+    ++rep.inputs;
+    switch (e.kind) {
+      case SupervisorEvent::kTick:
+        put(core.on_clock(e.stamp_ns));
+        break;
+      case SupervisorEvent::kOperator:
+        put(core.on_operator(msg::from_wire(r.operator_command[e.index].msg)));
+        break;
+      case SupervisorEvent::kEstimate:
+        put(core.on_estimate(msg::from_wire(r.estimate[e.index].msg)));
+        break;
+      case SupervisorEvent::kProposal:
+        put(core.on_proposal(static_cast<supervisor::Slot>(e.slot),
+                             msg::from_wire((*proposals[e.slot])[e.index].msg)));
+        break;
+    }
+  }
+  // The node's last word on shutdown, if the recorder was still there to take it.
+  if (every_step && r.command.size() > rep.covered_steps) {
+    commands.check(msg::to_wire(core.shutdown_command()));
+  }
+  setpoints.finish();
+  commands.finish();
+  modes.finish();
   return rep;
 }
 

@@ -1,11 +1,13 @@
-// replay_check: replays a closed-loop recording into the estimator and LQR cores (no DDS) and
-// compares every output with the recorded one (test/replay/README.md).
+// replay_check: replays a closed-loop recording into the component cores (no DDS) and compares
+// every output with the recorded one (test/replay/README.md): the estimator and the LQR always,
+// the jump, recovery and supervisor cores when the recording holds their outputs.
 //
 //   replay_check FILE.mcap [--config FILE]... [-p section.key=value]...
-// Without --config: the files the recorded deployment gives both nodes, robot.yaml and
-// controllers.yaml of the source tree's config folder. Prints one JSON object. Exit status 0 when
-// both cores reproduce every recorded output bit for bit, 1 at the first difference (named on
-// stderr), 2 for a bad command line, an unreadable or damaged file or a bad parameter.
+// Without --config: the files the recorded deployments give the nodes, robot.yaml,
+// controllers.yaml, jump.yaml and recovery.yaml of the source tree's config folder. Prints one
+// JSON object. Exit status 0 when every core reproduces every recorded output bit for bit, 1 at
+// the first difference (named on stderr), 2 for a bad command line, an unreadable or damaged
+// file or a bad parameter.
 #include <cstdio>
 #include <exception>
 #include <string>
@@ -32,7 +34,16 @@ std::string json(const ascento::replay::CoreReport& r) {
   std::string s = "{\"inputs\": " + std::to_string(r.inputs) +
                   ", \"outputs\": " + std::to_string(r.outputs) +
                   ", \"recorded\": " + std::to_string(r.recorded) +
-                  ", \"matched\": " + std::to_string(r.matched) + ", \"first_difference\": ";
+                  ", \"matched\": " + std::to_string(r.matched);
+  if (r.steps != 0) {
+    s += ", \"steps\": " + std::to_string(r.steps) +
+         ", \"covered_steps\": " + std::to_string(r.covered_steps);
+  }
+  s += ", \"matched_per_topic\": {";
+  for (std::size_t i = 0; i < r.topics.size(); ++i) {
+    s += (i ? ", \"" : "\"") + r.topics[i].topic + "\": " + std::to_string(r.topics[i].matched);
+  }
+  s += "}, \"first_difference\": ";
   s += r.first_difference ? "\"" + json_escape(to_string(*r.first_difference)) + "\"" : "null";
   return s + "}";
 }
@@ -62,26 +73,34 @@ int main(int argc, char** argv) {
     return 2;
   }
   if (configs.empty()) {
-    configs = {std::string(ASCENTO_CONFIG_DIR) + "/robot.yaml",
-               std::string(ASCENTO_CONFIG_DIR) + "/controllers.yaml"};
+    for (const char* f : {"robot.yaml", "controllers.yaml", "jump.yaml", "recovery.yaml"}) {
+      configs.push_back(std::string(ASCENTO_CONFIG_DIR) + "/" + f);
+    }
   }
-  ascento::replay::CoreReport est, lqr;
+  std::vector<ascento::replay::CoreReport> reports;
   try {
-    const auto config = ascento::replay::load_stack_config(configs, overrides);
-    const auto rec = ascento::replay::load_recording(file);
-    est = ascento::replay::replay_estimator(rec, config);
-    lqr = ascento::replay::replay_lqr(rec, config);
+    using namespace ascento::replay;
+    const auto config = load_stack_config(configs, overrides);
+    const auto rec = load_recording(file);
+    reports.push_back(replay_estimator(rec, config));
+    reports.push_back(replay_lqr(rec, config));
+    if (!rec.jump.empty()) reports.push_back(replay_jump(rec, config));
+    if (!rec.recovery.empty()) reports.push_back(replay_recovery(rec, config));
+    if (!rec.command.empty()) reports.push_back(replay_supervisor(rec, config));
   } catch (const std::exception& e) {
     std::fprintf(stderr, "replay_check: %s\n", e.what());
     return 2;
   }
-  std::printf("{\"file\": \"%s\", \"estimator\": %s, \"lqr\": %s}\n", json_escape(file).c_str(),
-              json(est).c_str(), json(lqr).c_str());
-  for (const auto* r : {&est, &lqr}) {
-    if (r->first_difference) {
-      std::fprintf(stderr, "replay_check: %s differs: %s\n", r->core.c_str(),
-                   to_string(*r->first_difference).c_str());
+  std::string out = "{\"file\": \"" + json_escape(file) + "\"";
+  for (const auto& r : reports) out += ", \"" + r.core + "\": " + json(r);
+  std::printf("%s}\n", out.c_str());
+  bool ok = true;
+  for (const auto& r : reports) {
+    if (r.first_difference) {
+      std::fprintf(stderr, "replay_check: %s differs: %s\n", r.core.c_str(),
+                   to_string(*r.first_difference).c_str());
     }
+    ok = ok && r.ok();
   }
-  return est.ok() && lqr.ok() ? 0 : 1;
+  return ok ? 0 : 1;
 }
