@@ -35,10 +35,12 @@ deployment:
       executable: ascento_operator_script
       args: [--sim-time]
       params:
-        # Enable; stand up once resting is detected; jump on the spot once balancing settled.
+        # Enable; stand up once resting is detected (0.576 s); jump on the spot once balancing
+        # has settled (the stand-up hands over at 1.46 s). Fixed times, no `on_mode` waits: an
+        # operator reacting to robot_mode sees it before or after the next clock tick, as the
+        # machine's load decides, and the run would move by a step from one recording to the next.
         operator_script.timeline: >-
-          [{t: 0.0, enable: true}, {t: 0.0, on_mode: resting, request: stand_up},
-           {t: 0.0, on_mode: balancing}, {t: 1.7, request: jump}]
+          [{t: 0.0, enable: true}, {t: 0.6, request: stand_up}, {t: 1.72, request: jump}]
     # The recorder is ready once every topic it records from the controllers and the operator has
     # a matched writer; the simulator starts after it and waits for it on its own topics.
     - name: recorder
@@ -61,7 +63,7 @@ deployment:
       config: [config/robot.yaml, config/sim.yaml, config/simulator.yaml, sim/worlds/flat.yaml,
                sim/initial_states.yaml]
       params:
-        simulator.duration_s: "3.65"
+        simulator.duration_s: "3.67"
         simulator.seed: "1"
         simulator.initial_state: sitting
         # The estimator and the recorder on each sensor topic, the jump node and the recorder on

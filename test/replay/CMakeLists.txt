@@ -14,6 +14,7 @@ target_link_libraries(ascento_replay_check PUBLIC ascento_replay ascento_idl_cdr
   ascento_supervisor_core ascento_msgs ascento_params)
 
 set(replay_reference ${CMAKE_CURRENT_SOURCE_DIR}/data/closed_loop_reference.mcap)
+set(maneuvers_reference ${CMAKE_CURRENT_SOURCE_DIR}/data/maneuvers_reference.mcap)
 
 add_executable(replay_check replay_check_main.cpp)
 target_link_libraries(replay_check PRIVATE ascento_replay_check)
@@ -25,6 +26,14 @@ ascento_add_test(NAME replay_regression_test SOURCES replay_regression_test.cpp
 if(TARGET replay_regression_test)
   target_compile_definitions(replay_regression_test PRIVATE
     ASCENTO_REPLAY_REFERENCE="${replay_reference}" ASCENTO_TEST_CONFIG_DIR="${ASCENTO_CONFIG_DIR}")
+endif()
+
+ascento_add_test(NAME replay_maneuvers_test SOURCES replay_maneuvers_test.cpp
+  LIBS ascento_replay_check LABELS record TIMEOUT 120)
+if(TARGET replay_maneuvers_test)
+  target_compile_definitions(replay_maneuvers_test PRIVATE
+    ASCENTO_MANEUVERS_REFERENCE="${maneuvers_reference}"
+    ASCENTO_TEST_CONFIG_DIR="${ASCENTO_CONFIG_DIR}")
 endif()
 
 if(TARGET ascento_sim AND TARGET ascento_recorder AND TARGET ascento_operator_script)

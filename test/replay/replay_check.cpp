@@ -28,7 +28,7 @@ namespace {
 
 // Serialized as the generated PubSubType does for DDS: CDR, encapsulation header first; and as
 // a reader receives it: zero-padded to a multiple of 4 bytes (RTPS aligns the serialized data
-// of a DATA submessage; a string-ending type such as ManeuverStatus shows it).
+// of a DATA submessage: Setpoint's 54 bytes arrive as 56).
 template <class T>
 std::vector<std::byte> serialize(const T& m) {
   std::vector<char> buf(T::getMaxCdrSerializedSize() + 8);
@@ -49,6 +49,11 @@ std::vector<Recorded<T>> load_topic(const mcap::Reader& reader, std::string_view
                                     const std::string& what, bool required = true) {
   std::vector<Recorded<T>> out;
   record::for_each<T>(reader, std::string(topic), [&](const T& m, const mcap::MessageView& v) {
+    // The replays order a node's inputs by it: the recorder writes the DDS source timestamp.
+    if (v.publish_time_ns == 0) {
+      throw std::runtime_error(what + ": " + std::string(topic) + " at log time " +
+                               std::to_string(v.log_time_ns) + " has no publish time");
+    }
     out.push_back({m, {v.data.begin(), v.data.end()}, v.log_time_ns, v.publish_time_ns});
   });
   if (required && out.empty())
@@ -210,15 +215,20 @@ const T& require(const std::optional<T>& c, const char* section) {
   return *c;
 }
 
-// Feeds, before each recorded state estimate, the recorded samples of another input that the
-// node had received by then: those `before(sample, estimate)` says came first, in order.
+// Feeds a node's other input, before each recorded state estimate (what drives the node's
+// step), every recorded sample of it published before that estimate: the node had received them
+// by then. In lockstep that is what the loop's order gives (the supervisor answers step k-1,
+// setpoint and mode included, before step k's sensors exist; the simulator publishes a step's
+// tof before its sensors) and also holds when a writer was descheduled between two samples (a
+// robot_mode change leaving the supervisor after the next estimate reaches the controllers a
+// step late: the reference recording holds one).
 template <class T>
 class Feed {
  public:
   explicit Feed(const std::vector<Recorded<T>>& v) : v_(v) {}
-  template <class Before, class Fn>
-  void until(const Recorded<msg::StateEstimate>& e, CoreReport& rep, Before before, Fn fn) {
-    while (next_ < v_.size() && before(v_[next_], e)) {
+  template <class Fn>
+  void until(const Recorded<msg::StateEstimate>& e, CoreReport& rep, Fn fn) {
+    while (next_ < v_.size() && v_[next_].publish_time_ns < e.publish_time_ns) {
       fn(msg::from_wire(v_[next_++].msg));
       ++rep.inputs;
     }
@@ -227,12 +237,6 @@ class Feed {
  private:
   const std::vector<Recorded<T>>& v_;
   std::size_t next_ = 0;
-};
-
-// In lockstep, what the supervisor published for step k-1 (setpoint, robot_mode) reached the
-// controllers before step k's estimate: stamped before it.
-constexpr auto kStampedBefore = [](const auto& sample, const Recorded<msg::StateEstimate>& e) {
-  return stamp_of(sample) < stamp_of(e);
 };
 
 }  // namespace
@@ -395,9 +399,8 @@ CoreReport replay_lqr(const Recording& r, const StackConfig& c) {
   Feed<msg::Setpoint> setpoints(r.setpoint);
   Feed<msg::RobotMode> modes(r.mode);
   for (const auto& e : r.estimate) {
-    setpoints.until(e, rep, kStampedBefore,
-                    [&](const data::Setpoint& s) { stage.set_setpoint(s); });
-    modes.until(e, rep, kStampedBefore, [&](const data::RobotMode& m) { stage.set_robot_mode(m); });
+    setpoints.until(e, rep, [&](const data::Setpoint& s) { stage.set_setpoint(s); });
+    modes.until(e, rep, [&](const data::RobotMode& m) { stage.set_robot_mode(m); });
     ++rep.inputs;
     proposals.check(msg::to_wire(lqr::control_proposal(stage.step(msg::from_wire(e.msg)))));
   }
@@ -424,15 +427,9 @@ CoreReport replay_jump(const Recording& r, const StackConfig& c) {
   Feed<msg::RobotMode> modes(r.mode);
   Feed<msg::Tof> tofs(r.tof);
   Feed<msg::JumpParams> params(r.jump_params);
-  // The simulator publishes a step's tof before its sensors; jump_params come from outside the
-  // loop, in the order they were published.
-  const auto tof_first = [](const auto& t, const auto& e) { return stamp_of(t) <= stamp_of(e); };
-  const auto published_first = [](const auto& p, const auto& e) {
-    return p.publish_time_ns < e.publish_time_ns;
-  };
   for (const auto& e : r.estimate) {
-    modes.until(e, rep, kStampedBefore, [&](const data::RobotMode& m) { mode = m.mode; });
-    tofs.until(e, rep, tof_first, [&](const data::Tof& t) {
+    modes.until(e, rep, [&](const data::RobotMode& m) { mode = m.mode; });
+    tofs.until(e, rep, [&](const data::Tof& t) {
       // The nearest valid reading of the sensors present, as the node takes it.
       tof_valid = false;
       const int n = std::min<int>(t.num_sensors, data::kTofMaxSensors);
@@ -447,7 +444,7 @@ CoreReport replay_jump(const Recording& r, const StackConfig& c) {
       if (!tof_valid) tof_distance_m = 0;
       tof_stamp_ns = t.header.stamp_ns;
     });
-    params.until(e, rep, published_first, [&](const data::JumpParams& p) { core.set_request(p); });
+    params.until(e, rep, [&](const data::JumpParams& p) { core.set_request(p); });
     jump::JumpInput in;
     in.estimate = msg::from_wire(e.msg);
     in.mode = mode;
@@ -477,7 +474,7 @@ CoreReport replay_recovery(const Recording& r, const StackConfig& c) {
   recovery::RecoveryInput in;
   Feed<msg::RobotMode> modes(r.mode);
   for (const auto& e : r.estimate) {
-    modes.until(e, rep, kStampedBefore, [&](const data::RobotMode& m) { in.mode = m.mode; });
+    modes.until(e, rep, [&](const data::RobotMode& m) { in.mode = m.mode; });
     in.estimate = msg::from_wire(e.msg);
     ++rep.inputs;
     const recovery::RecoveryOutput o = core.update(in);
@@ -565,11 +562,6 @@ CoreReport replay_supervisor(const Recording& r, const StackConfig& c) {
   add(r.operator_command, SupervisorEvent::kOperator, 0);
   add(r.estimate, SupervisorEvent::kEstimate, 0);
   for (int s = 0; s < supervisor::kNumSlots; ++s) add(*proposals[s], SupervisorEvent::kProposal, s);
-  for (const auto& e : events) {
-    if (e.kind != SupervisorEvent::kTick && e.published_ns == 0) {
-      throw std::invalid_argument("supervisor replay: a recorded input has no publish time");
-    }
-  }
   std::stable_sort(events.begin(), events.end(), [](const auto& a, const auto& b) {
     if (a.published_ns != b.published_ns) return a.published_ns < b.published_ns;
     return a.kind < b.kind;
