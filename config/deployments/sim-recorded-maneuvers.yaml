@@ -2,12 +2,13 @@
 # (recovery), balances, jumps on the spot (jump) and lands. The simulator, estimator, LQR, jump,
 # recovery, supervisor and a scripted operator in lockstep, and the recorder as one more process
 # and an expected reader of the simulator's topics (step 0 waits for it, so the file holds every
-# step of every topic). The second reference recording of the replay regression test
+# step of every topic). The second reference recording of the replay tests
 # (test/replay/data/maneuvers_reference.mcap) is made with it (test/replay/data/regenerate.sh
-# maneuvers); anyone can record the same run:
+# BUILD maneuvers); anyone can record the same run:
 #   cd /tmp/somewhere && /path/to/build/bin/ascento launch /path/to/config/deployments/sim-recorded-maneuvers.yaml
 # writes sim-recorded-maneuvers.mcap into the working folder (config paths resolve against the
-# repository). The replay reads the parameters from the same files (test/replay/README.md).
+# repository). The replay reads the parameters from the same files and takes the supervisor's
+# overrides below (test/replay/README.md).
 deployment:
   name: sim-recorded-maneuvers
   qos_variant: reliable          # lockstep: every sample is a step of the loop
@@ -42,7 +43,9 @@ deployment:
         operator_script.timeline: >-
           [{t: 0.0, enable: true}, {t: 0.6, request: stand_up}, {t: 1.72, request: jump}]
     # The recorder is ready once every topic it records from the controllers and the operator has
-    # a matched writer; the simulator starts after it and waits for it on its own topics.
+    # a matched writer; the simulator starts after it and waits for it on its own topics. Not
+    # recorded: clock (the supervisor's replay takes each step's tick from its sensors' stamps)
+    # and heartbeat.
     - name: recorder
       executable: ascento_recorder
       after: [estimator, lqr, jump, recovery, supervisor, operator]

@@ -6,18 +6,20 @@
 // Estimator: per step (sample stamp), the recorded wheel_state, hip_state and imu samples in the
 // simulator's publishing order go through the Synchronizer; each fused input updates the
 // Estimator; each valid estimate is the next state_estimate the node published.
+// The order of a node's inputs is the order they were published (publish time, the DDS source
+// timestamp the recorder keeps: one host, one clock).
 // LQR: each recorded state_estimate (what the LQR node received) goes through LqrStage after
-// every recorded setpoint and robot_mode stamped before it (in lockstep the supervisor answers
-// step k-1, setpoint and mode included, before step k's sensors exist); each proposal is the
-// next ctrl/lqr the node published.
-// Jump and recovery: likewise each recorded state_estimate after every robot_mode stamped before
-// it (the jump also after every tof stamped at or before it: the simulator publishes a step's
-// tof before its sensors, and every jump_params published before the estimate); each proposal
-// is the next ctrl/jump (ctrl/recovery), each status the next maneuver_status of that maneuver.
+// every recorded setpoint and robot_mode published before it (in lockstep the supervisor
+// answers step k-1, setpoint and mode included, before step k's sensors exist); each proposal
+// is the next ctrl/lqr the node published.
+// Jump and recovery: likewise each recorded state_estimate after every robot_mode (the jump
+// also every tof and jump_params) published before it; each proposal is the next ctrl/jump
+// (ctrl/recovery), each status the next maneuver_status of that maneuver.
 // Supervisor: every recorded input (operator_command, state_estimate, ctrl/lqr, ctrl/jump,
-// ctrl/recovery, and the simulator's clock tick of each step) in the order it was published
-// (publish time, the DDS source timestamp: one host, one clock), over the steps whose inputs all
-// arrived; its setpoints, actuator_commands and robot_modes are the recorded ones.
+// ctrl/recovery, and the simulator's clock tick of each step, which the recording does not hold:
+// its stamp is the step's, published just before the step's sensors) in the order it was
+// published, over the steps whose inputs all arrived; its setpoints, actuator_commands and
+// robot_modes are the recorded ones.
 // Comparison: the replayed message (header seq and source_id taken from the recorded one: they
 // are the publisher's) serialized as DDS does (CDR, Fast CDR) must equal the recorded payload
 // byte for byte. The first difference is named: topic, index, stamp, field, both values.
@@ -163,7 +165,9 @@ CoreReport replay_recovery(const Recording& r, const StackConfig& c);
 // of every recorded controller topic for it (so the live supervisor decided the step on its
 // inputs, not on a wall-clock time-out, which a replay cannot reproduce). Outputs stamped after
 // the last covered step are not compared; the final shutdown command (stamped 1 ns after the
-// last answered step) is, when every step is covered.
+// last answered step) is, when every step is covered. Heartbeats are not fed: they reach the
+// core only through an IDL hash or a node request, and a run of one build without requests has
+// neither to act on.
 CoreReport replay_supervisor(const Recording& r, const StackConfig& c);
 
 // The first differing field of two payloads of `type` (decoded with the IDL schema), nullopt
