@@ -306,6 +306,21 @@ std::string to_string(const Difference& d) {
   return s.str();
 }
 
+std::string summary(const CoreReport& r) {
+  std::string s = r.core + ":";
+  for (std::size_t i = 0; i < r.topics.size(); ++i) {
+    const TopicReport& t = r.topics[i];
+    s += (i ? ", " : " ") + t.topic + " " + std::to_string(t.matched) + " of " +
+         std::to_string(t.recorded) + " reproduced (" + std::to_string(t.outputs) + " replayed)";
+  }
+  if (r.steps != 0) {
+    s += "; " + std::to_string(r.covered_steps) + " of " + std::to_string(r.steps) +
+         " steps covered";
+  }
+  if (r.first_difference) s += "; first difference: " + to_string(*r.first_difference);
+  return s;
+}
+
 std::optional<Difference> compare_payloads(const idl::Schema& schema, const std::string& type,
                                            const std::vector<std::byte>& recorded,
                                            const std::vector<std::byte>& replayed) {
@@ -408,16 +423,36 @@ CoreReport replay_lqr(const Recording& r, const StackConfig& c) {
   return rep;
 }
 
+namespace {
+
+// A maneuver controller (jump, recovery): per recorded estimate, `step(estimate, report)` feeds
+// the node's other inputs and returns the core's output, whose proposal is the next recorded on
+// `topic` and whose status (when a phase changed) the next maneuver_status that `mine` keeps.
+template <class Mine, class Step>
+CoreReport replay_maneuver(const Recording& r, const char* core, std::string_view topic,
+                           const std::vector<Recorded<msg::ControlProposal>>& recorded, Mine mine,
+                           Step step) {
+  require(recorded, topic, core);
+  CoreReport rep;
+  rep.core = core;
+  TopicCheck<msg::ControlProposal> proposals(rep, topic, r, recorded);
+  TopicCheck<msg::ManeuverStatus> statuses(rep, kStatusTopic, r, r.status, mine);
+  for (const auto& e : r.estimate) {
+    const auto o = step(e, rep);
+    ++rep.inputs;
+    proposals.check(msg::to_wire(o.proposal));
+    if (o.has_status) statuses.check(msg::to_wire(o.status));
+  }
+  proposals.finish();
+  statuses.finish();
+  return rep;
+}
+
+}  // namespace
+
 CoreReport replay_jump(const Recording& r, const StackConfig& c) {
   const jump::JumpConfig& config = require(c.jump, "jump");
-  require(r.jump, kJumpTopic, "jump");
-  CoreReport rep;
-  rep.core = "jump";
   jump::JumpController core(c.robot, config);
-  TopicCheck<msg::ControlProposal> proposals(rep, kJumpTopic, r, r.jump);
-  TopicCheck<msg::ManeuverStatus> statuses(rep, kStatusTopic, r, r.status, [](const auto& s) {
-    return s.maneuver() == msg::MANEUVER_JUMP;
-  });
   // The node's inputs beside the estimate: the latest mode and ToF reading, and jump_params.
   data::Mode mode = data::Mode::kStartup;
   bool tof_valid = false;
@@ -427,7 +462,8 @@ CoreReport replay_jump(const Recording& r, const StackConfig& c) {
   Feed<msg::RobotMode> modes(r.mode);
   Feed<msg::Tof> tofs(r.tof);
   Feed<msg::JumpParams> params(r.jump_params);
-  for (const auto& e : r.estimate) {
+  const auto mine = [](const auto& s) { return s.maneuver() == msg::MANEUVER_JUMP; };
+  return replay_maneuver(r, "jump", kJumpTopic, r.jump, mine, [&](const auto& e, auto& rep) {
     modes.until(e, rep, [&](const data::RobotMode& m) { mode = m.mode; });
     tofs.until(e, rep, [&](const data::Tof& t) {
       // The nearest valid reading of the sensors present, as the node takes it.
@@ -451,39 +487,23 @@ CoreReport replay_jump(const Recording& r, const StackConfig& c) {
     const std::int64_t age = in.estimate.header.stamp_ns - tof_stamp_ns;
     in.tof_valid = tof_valid && age >= 0 && age <= tof_max_age_ns;
     in.tof_distance_m = tof_distance_m;
-    ++rep.inputs;
-    const jump::JumpOutput o = core.update(in);
-    proposals.check(msg::to_wire(o.proposal));
-    if (o.has_status) statuses.check(msg::to_wire(o.status));
-  }
-  proposals.finish();
-  statuses.finish();
-  return rep;
+    return core.update(in);
+  });
 }
 
 CoreReport replay_recovery(const Recording& r, const StackConfig& c) {
-  const recovery::RecoveryConfig& config = require(c.recovery, "recovery");
-  require(r.recovery, kRecoveryTopic, "recovery");
-  CoreReport rep;
-  rep.core = "recovery";
-  recovery::RecoveryController core(c.robot, config);
-  TopicCheck<msg::ControlProposal> proposals(rep, kRecoveryTopic, r, r.recovery);
-  TopicCheck<msg::ManeuverStatus> statuses(rep, kStatusTopic, r, r.status, [](const auto& s) {
-    return s.maneuver() == msg::MANEUVER_STAND_UP || s.maneuver() == msg::MANEUVER_SIT_DOWN;
-  });
+  recovery::RecoveryController core(c.robot, require(c.recovery, "recovery"));
   recovery::RecoveryInput in;
   Feed<msg::RobotMode> modes(r.mode);
-  for (const auto& e : r.estimate) {
-    modes.until(e, rep, [&](const data::RobotMode& m) { in.mode = m.mode; });
-    in.estimate = msg::from_wire(e.msg);
-    ++rep.inputs;
-    const recovery::RecoveryOutput o = core.update(in);
-    proposals.check(msg::to_wire(o.proposal));
-    if (o.has_status) statuses.check(msg::to_wire(o.status));
-  }
-  proposals.finish();
-  statuses.finish();
-  return rep;
+  const auto mine = [](const auto& s) {
+    return s.maneuver() == msg::MANEUVER_STAND_UP || s.maneuver() == msg::MANEUVER_SIT_DOWN;
+  };
+  return replay_maneuver(r, "recovery", kRecoveryTopic, r.recovery, mine,
+                         [&](const auto& e, auto& rep) {
+                           modes.until(e, rep, [&](const data::RobotMode& m) { in.mode = m.mode; });
+                           in.estimate = msg::from_wire(e.msg);
+                           return core.update(in);
+                         });
 }
 
 namespace {

@@ -155,6 +155,10 @@ struct CoreReport {
   bool ok() const { return !first_difference && outputs == recorded && matched == recorded; }
 };
 
+// One line: per topic what was reproduced, the supervisor's covered steps, the first difference.
+// "jump: rt/ctrl/jump 3670 of 3670 reproduced (3670 replayed), rt/maneuver_status 6 of 6 ..."
+std::string summary(const CoreReport& r);
+
 CoreReport replay_estimator(const Recording& r, const StackConfig& c);
 CoreReport replay_lqr(const Recording& r, const StackConfig& c);
 // These three throw std::invalid_argument if `c` lacks the core's section or `r` the topics of

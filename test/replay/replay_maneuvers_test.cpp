@@ -36,25 +36,9 @@ const Recording& reference() {
 }
 
 std::string describe(const CoreReport& r) {
-  std::string s = r.core + ": " + std::to_string(r.matched) + " of " + std::to_string(r.recorded) +
-                  " recorded outputs reproduced (" + std::to_string(r.outputs) + " replayed)";
-  if (r.first_difference) s += "; first difference: " + to_string(*r.first_difference);
-  return s +
+  return summary(r) +
          "\n  (a core changed behaviour: fix it, or regenerate the recording on purpose with "
          "test/replay/data/regenerate.sh BUILD maneuvers and say why in the commit)";
-}
-
-// Prints what was compared: "supervisor: rt/setpoint 3670 of 3670 ...".
-void print_counts(const CoreReport& r) {
-  std::string s = r.core + ":";
-  for (const auto& t : r.topics) {
-    s += " " + t.topic + " " + std::to_string(t.matched) + " of " + std::to_string(t.recorded);
-  }
-  if (r.steps != 0) {
-    s += " (" + std::to_string(r.covered_steps) + " of " + std::to_string(r.steps) +
-         " steps covered)";
-  }
-  std::printf("%s\n", s.c_str());
 }
 
 template <class T>
@@ -130,7 +114,7 @@ TEST(ReplayManeuvers, EveryCoreReproducesEveryRecordedOutput) {
   for (const auto& rep : {replay_estimator(reference(), config), replay_lqr(reference(), config),
                           replay_jump(reference(), config), replay_recovery(reference(), config),
                           replay_supervisor(reference(), config)}) {
-    print_counts(rep);
+    std::printf("%s\n", summary(rep).c_str());
     EXPECT_TRUE(rep.ok()) << describe(rep);
     EXPECT_GT(rep.matched, 0u) << rep.core;
   }
