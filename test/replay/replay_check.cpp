@@ -4,6 +4,7 @@
 #include <fastcdr/FastBuffer.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstring>
 #include <map>
@@ -541,18 +542,16 @@ std::map<std::int64_t, std::uint64_t> step_starts(const Recording& r) {
   return steps;
 }
 
-}  // namespace
+// The supervisor's proposal topics, in its slot order.
+using SlotTopics =
+    std::array<const std::vector<Recorded<msg::ControlProposal>>*, supervisor::kNumSlots>;
 
-CoreReport replay_supervisor(const Recording& r, const StackConfig& c) {
-  const supervisor::SupervisorParams& config = require(c.supervisor, "supervisor");
-  require(r.command, kCommandTopic, "supervisor");
-  CoreReport rep;
-  rep.core = "supervisor";
-  const std::vector<Recorded<msg::ControlProposal>>* proposals[supervisor::kNumSlots] = {
-      &r.lqr, &r.jump, &r.recovery};
-
-  // The covered steps: from step 0 on, each with its estimate and every proposal topic's.
-  const auto steps = step_starts(r);
+// The covered steps: from step 0 on, each with its estimate and every recorded proposal topic's.
+// Counts the steps and the covered ones in `rep`; returns the last covered one's stamp (-1:
+// none).
+std::int64_t last_covered_step(const Recording& r, const SlotTopics& proposals,
+                               const std::map<std::int64_t, std::uint64_t>& steps,
+                               CoreReport& rep) {
   std::vector<std::set<std::int64_t>> needed = {stamps_of(r.estimate)};
   for (const auto* p : proposals) {
     if (!p->empty()) needed.push_back(stamps_of(*p));
@@ -566,9 +565,13 @@ CoreReport replay_supervisor(const Recording& r, const StackConfig& c) {
     last = stamp;
     ++rep.covered_steps;
   }
-  const bool every_step = rep.covered_steps == rep.steps;
+  return last;
+}
 
-  // Its inputs, in the order they were published (ties: the order of the kinds above).
+// The inputs stamped up to `last`, in the order they were published (ties: the kinds' order).
+std::vector<SupervisorEvent> supervisor_inputs(const Recording& r, const SlotTopics& proposals,
+                                               const std::map<std::int64_t, std::uint64_t>& steps,
+                                               std::int64_t last) {
   std::vector<SupervisorEvent> events;
   for (const auto& [stamp, published] : steps) {
     if (stamp <= last) events.push_back({published, SupervisorEvent::kTick, 0, 0, stamp});
@@ -586,6 +589,20 @@ CoreReport replay_supervisor(const Recording& r, const StackConfig& c) {
     if (a.published_ns != b.published_ns) return a.published_ns < b.published_ns;
     return a.kind < b.kind;
   });
+  return events;
+}
+
+}  // namespace
+
+CoreReport replay_supervisor(const Recording& r, const StackConfig& c) {
+  const supervisor::SupervisorParams& config = require(c.supervisor, "supervisor");
+  require(r.command, kCommandTopic, "supervisor");
+  CoreReport rep;
+  rep.core = "supervisor";
+  const SlotTopics proposals = {&r.lqr, &r.jump, &r.recovery};
+  const auto steps = step_starts(r);
+  const std::int64_t last = last_covered_step(r, proposals, steps, rep);
+  const bool every_step = rep.covered_steps == rep.steps;
 
   // Its outputs over the covered steps, and the shutdown command after the last.
   const auto covered = [last](const auto& m) { return m.header().stamp_ns() <= last; };
@@ -606,7 +623,7 @@ CoreReport replay_supervisor(const Recording& r, const StackConfig& c) {
     }
   };
   supervisor::Supervisor core(config, msg::kIdlHash);
-  for (const auto& e : events) {
+  for (const auto& e : supervisor_inputs(r, proposals, steps, last)) {
     ++rep.inputs;
     switch (e.kind) {
       case SupervisorEvent::kTick:
