@@ -119,7 +119,8 @@ inline constexpr std::string_view kCommandTopic = topics::kActuatorCommand.dds_n
 
 // Reads every message of the topics above. Throws std::runtime_error naming the file and what is
 // wrong: a damaged file (the reader's problems), one of the first seven topics missing, a
-// payload that does not deserialise, a schema that does not parse.
+// payload that does not deserialise, a message without a publish time (the replays order a
+// node's inputs by it), a schema that does not parse.
 Recording load_recording(const mcap::Reader& reader, const std::string& what);
 Recording load_recording(const std::string& path);
 
