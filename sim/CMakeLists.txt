@@ -3,7 +3,7 @@ pkg_check_modules(BULLET REQUIRED IMPORTED_TARGET bullet-float64)
 
 ascento_core_library(NAME ascento_sim_core
   SOURCES src/config.cpp src/actuators.cpp src/closure_constraint.cpp src/disturbance_queue.cpp
-          src/sim_core.cpp
+          src/disturbance_injector.cpp src/robot_builder.cpp src/sensor_models.cpp src/sim_core.cpp
           src/setup.cpp
   LIBS ascento_data ascento_model ascento_params PkgConfig::BULLET Eigen3::Eigen)
 target_compile_definitions(ascento_sim_core PUBLIC
