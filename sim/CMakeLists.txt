@@ -15,6 +15,10 @@ ascento_add_test(NAME sim_core_test
 ascento_add_test(NAME sim_disturbance_queue_test
   SOURCES test/disturbance_queue_test.cpp
   LIBS ascento_sim_core LABELS sim TIMEOUT 30)
+ascento_add_test(NAME sim_stages_test
+  SOURCES test/robot_builder_test.cpp test/sensor_models_test.cpp test/disturbance_injector_test.cpp
+          test/test_support.cpp
+  LIBS ascento_sim_core LABELS sim TIMEOUT 60)
 ascento_add_test(NAME sim_config_test
   SOURCES test/config_test.cpp
   LIBS ascento_sim_core LABELS sim TIMEOUT 30)
