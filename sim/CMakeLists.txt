@@ -3,9 +3,10 @@ pkg_check_modules(BULLET REQUIRED IMPORTED_TARGET bullet-float64)
 
 ascento_core_library(NAME ascento_sim_core
   SOURCES src/config.cpp src/actuators.cpp src/closure_constraint.cpp src/disturbance_queue.cpp
-          src/disturbance_injector.cpp src/robot_builder.cpp src/sensor_models.cpp src/sim_core.cpp
-          src/setup.cpp
-  LIBS ascento_data ascento_model ascento_params PkgConfig::BULLET Eigen3::Eigen)
+          src/disturbance_injector.cpp src/disturbances.cpp src/robot_builder.cpp
+          src/sensor_models.cpp src/sim_core.cpp src/setup.cpp
+  LIBS ascento_data ascento_model ascento_params ascento_operator_script_core PkgConfig::BULLET
+       Eigen3::Eigen)
 target_compile_definitions(ascento_sim_core PUBLIC
   ASCENTO_SIM_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
 
@@ -20,7 +21,7 @@ ascento_add_test(NAME sim_stages_test
           test/test_support.cpp
   LIBS ascento_sim_core LABELS sim TIMEOUT 60)
 ascento_add_test(NAME sim_config_test
-  SOURCES test/config_test.cpp
+  SOURCES test/config_test.cpp test/disturbances_test.cpp
   LIBS ascento_sim_core LABELS sim TIMEOUT 30)
 
 ascento_add_benchmark(NAME bench_sim SOURCES bench/bench_sim.cpp test/test_support.cpp

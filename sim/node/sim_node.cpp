@@ -29,6 +29,7 @@
 #include "ascento/framework/registry.hpp"
 #include "ascento/model/robot_params.hpp"
 #include "ascento/sim/config.hpp"
+#include "ascento/sim/disturbances.hpp"
 #include "ascento/sim/sim_core.hpp"
 #include "ascento/topics.hpp"
 
@@ -66,43 +67,6 @@ class SimNode final : public fw::Node {
     std::vector<data::Disturbance> scripted;  // applied from the start: deterministic timelines
   };
 
-  // simulator.disturbances: [{kind: impulse, start_s: 2.0, vector: [0, 3, 0], point_body_m: [...]}]
-  // Kind and sensor are the IDL's names (DISTURBANCE_*, SENSOR_* in lower case).
-  static std::vector<data::Disturbance> load_disturbances(const params::Node& n) {
-    std::vector<data::Disturbance> out;
-    if (!n.has("disturbances")) {
-      n.get<int>("disturbances", 0);
-      return out;
-    }
-    std::uint32_t id = 1;
-    for (const auto& d : n.require_children("disturbances")) {
-      data::Disturbance x;
-      x.id = id++;
-      const auto kind = d.require<std::string>("kind");
-      if (!data::from_string(kind, x.kind))
-        d.fail("kind", "unknown disturbance kind '" + kind + "'");
-      const auto sensor = d.get<std::string>("sensor", "imu");
-      if (!data::from_string(sensor, x.sensor))
-        d.fail("sensor", "must be imu, wheel, hip or tof (got '" + sensor + "')");
-      x.start_ns =
-          static_cast<std::int64_t>(d.require<double>("start_s", params::non_negative()) * 1e9);
-      x.duration_ns =
-          static_cast<std::int64_t>(d.get<double>("duration_s", 0, params::non_negative()) * 1e9);
-      if (d.has("vector"))
-        x.vector = d.require_array<double, 3>("vector");
-      else
-        d.get<int>("vector", 0);
-      if (d.has("point_body_m"))
-        x.point_body_m = d.require_array<double, 3>("point_body_m");
-      else
-        d.get<int>("point_body_m", 0);
-      x.magnitude = d.get<double>("magnitude", 0.0);
-      d.reject_unknown_keys();
-      out.push_back(x);
-    }
-    return out;
-  }
-
   static Params load_params(const params::Tree& tree, const std::string& name) {
     Params p;
     p.robot = model::load_robot_params(tree.section("robot"));
@@ -139,7 +103,7 @@ class SimNode final : public fw::Node {
     const auto rt = n.child("realtime");
     p.rate_factor = rt.get<double>("rate_factor", 1.0, params::in_range(0.01, 100));
     rt.reject_unknown_keys();
-    p.scripted = load_disturbances(n);
+    p.scripted = load_disturbances(n);  // simulator.disturbances (ascento/sim/disturbances.hpp)
     n.reject_unknown_keys();
     return p;
   }

@@ -14,6 +14,7 @@
 #include "ascento/framework/params.hpp"
 #include "ascento/operator_script/script.hpp"
 #include "ascento/sim/config.hpp"
+#include "ascento/sim/disturbances.hpp"
 
 namespace fs = std::filesystem;
 
@@ -120,30 +121,6 @@ Criterion read_criterion(const params::Node& c) {
   x.unit = c.get<std::string>("unit", "");
   c.reject_unknown_keys();
   return x;
-}
-
-void check_disturbances(const params::Node& s) {
-  using operator_script::require_name;
-  for (const auto& d : s.require_children("disturbances")) {
-    const std::string k(
-        data::to_string(require_name<data::DisturbanceKind>(d, "kind", "disturbance kind")));
-    require_name(d, "sensor", "sensor", std::optional(data::Sensor::kImu));
-    d.require<double>("start_s", params::non_negative());
-    d.get<double>("duration_s", 0, params::non_negative());
-    if (d.has("vector"))
-      d.require_array<double, 3>("vector");
-    else
-      d.get<int>("vector", 0);
-    if (d.has("point_body_m"))
-      d.require_array<double, 3>("point_body_m");
-    else
-      d.get<int>("point_body_m", 0);
-    d.get<double>("magnitude", 0.0);
-    if ((k == "force" || k == "sensor_dropout") && d.require<double>("duration_s") <= 0) {
-      d.fail("duration_s", "a " + k + " needs a duration > 0");
-    }
-    d.reject_unknown_keys();
-  }
 }
 
 }  // namespace
@@ -291,12 +268,10 @@ Scenario load_scenario(const std::string& file, const std::string& source_root,
   } else {
     s.child("operator");
   }
-  if (s.has("disturbances")) {
-    check_disturbances(s);
-    sc.disturbances = YAML::Clone(s.yaml()["disturbances"]);
-  } else {
-    s.get<int>("disturbances", 0);
-  }
+  // The simulator's own loader, so its errors name this file's lines; lockstep runs need every
+  // dropout to end.
+  sim::load_disturbances(s, {.dropouts_end = true});
+  if (s.has("disturbances")) sc.disturbances = YAML::Clone(s.yaml()["disturbances"]);
   sc.stack_params = string_map(s, "stack_params");
   sc.sim_params = string_map(s, "sim_params");
   if (s.has("events")) {
