@@ -201,8 +201,7 @@ bool HipDriver::set_command(const data::ActuatorTargets& cmd, std::int64_t now_n
     cmd_.hip_kd_nm_s_rad[i] = clampd(cmd.hip_kd_nm_s_rad[i], 0, c_.max_kd_nm_s_rad, clamped);
   }
   if (clamped) ++counters_.clamped;
-  cmd_ns_ = now_ns;
-  cmd_seen_ = true;
+  watchdog_.accept(now_ns);
   return true;
 }
 
@@ -263,6 +262,107 @@ void HipDriver::fault_reset(std::int64_t now_ns) noexcept {
   enabled_sent_ = false;  // enable again (clears the latched fault) at the next step
 }
 
+void HipDriver::enable_both(std::int64_t now_ns, can::OutQueue& out) noexcept {
+  for (int i = 0; i < 2; ++i) proto_.set_enabled(c_.actuator_id[i], true, out);
+  enabled_sent_ = true;
+  enable_sent_ns_ = now_ns;
+}
+
+void HipDriver::emit_safe_damping(int i, can::OutQueue& out) noexcept {
+  emit(i, data::HipMode::kDamping, 0, 0, 0, 0, c_.safe_damping_nm_s_rad, out);
+}
+
+void HipDriver::identify_step(std::int64_t now_ns, can::OutQueue& out) noexcept {
+  if (identified_[0] && identified_[1]) {
+    enable_both(now_ns, out);
+    if (c_.zeroing == ZeroingMethod::kOffset) {
+      offset_ = c_.zero_offset_rad;
+      zeroed_ = {true, true};
+      phase_ = HipPhase::kReady;
+    } else {
+      offset_ = {0.0, 0.0};
+      phase_ = HipPhase::kZeroing;
+    }
+    phase_since_ns_ = now_ns;
+    return;
+  }
+  if (now_ns - phase_since_ns_ > c_.identify_timeout_ns) {
+    fail(HipPhase::kFailed, "actuator %u: no identity reply",
+         static_cast<unsigned>(c_.actuator_id[identified_[0] ? 1 : 0]));
+    return;
+  }
+  // Ask every 50 ms until both answered.
+  if (identify_sent_ns_ < 0 || now_ns - identify_sent_ns_ >= 50'000'000) {
+    identify_sent_ns_ = now_ns;
+    for (int i = 0; i < 2; ++i) {
+      if (!identified_[i]) proto_.request_identity(c_.actuator_id[i], out);
+    }
+  }
+}
+
+void HipDriver::check_feedback(std::int64_t now_ns) noexcept {
+  for (int i = 0; i < 2; ++i) {
+    const std::int64_t ref = feedback_seen_[i] ? last_feedback_ns_[i] : phase_since_ns_;
+    if (now_ns - ref > c_.feedback_timeout_ns) {
+      fail(HipPhase::kFault, "actuator %u: no feedback for %lld ms",
+           static_cast<unsigned>(c_.actuator_id[i]),
+           static_cast<long long>((now_ns - ref) / 1'000'000));
+      state_.drive_state[i] = data::DriveState::kOffline;
+    }
+  }
+}
+
+void HipDriver::zeroing_phase_step(std::int64_t now_ns, can::OutQueue& out) noexcept {
+  for (int i = 0; i < 2; ++i) {
+    if (zeroed_[i]) {
+      emit_safe_damping(i, out);
+    } else {
+      zeroing_step(i, now_ns, out);
+    }
+  }
+  if (zeroed()) {
+    phase_ = HipPhase::kReady;
+  } else if (now_ns - phase_since_ns_ > c_.zeroing_timeout_ns) {
+    fail(HipPhase::kFailed, "zeroing timed out (left %s, right %s)",
+         zeroed_[0] ? "done" : "not done", zeroed_[1] ? "done" : "not done");
+  }
+}
+
+void HipDriver::emit_command(int i, can::OutQueue& out) noexcept {
+  const auto mode = cmd_.hip_mode[i];
+  switch (mode) {
+    case data::HipMode::kDisabled:
+      emit(i, mode, 0, 0, 0, 0, 0, out);
+      break;
+    case data::HipMode::kPosition:
+      emit(i, mode, cmd_.hip_position_rad[i], cmd_.hip_velocity_rad_s[i], 0, c_.position_kp_nm_rad,
+           c_.position_kd_nm_s_rad, out);
+      break;
+    case data::HipMode::kTorque:
+      emit(i, mode, 0, 0, cmd_.hip_torque_ff_nm[i], 0, 0, out);
+      break;
+    case data::HipMode::kImpedance:
+      emit(i, mode, cmd_.hip_position_rad[i], cmd_.hip_velocity_rad_s[i], cmd_.hip_torque_ff_nm[i],
+           cmd_.hip_kp_nm_rad[i], cmd_.hip_kd_nm_s_rad[i], out);
+      break;
+    case data::HipMode::kDamping:
+      emit(i, mode, 0, 0, 0, 0, cmd_.hip_kd_nm_s_rad[i], out);
+      break;
+  }
+}
+
+void HipDriver::ready_step(std::int64_t now_ns, can::OutQueue& out) noexcept {
+  const bool fresh = watchdog_.check(now_ns, c_.command_timeout_ns);
+  if (watchdog_.tripped()) ++counters_.watchdog_trips;
+  for (int i = 0; i < 2; ++i) {
+    if (fresh) {
+      emit_command(i, out);
+    } else {
+      emit_safe_damping(i, out);
+    }
+  }
+}
+
 void HipDriver::step(std::int64_t now_ns, can::OutQueue& out) noexcept {
   ++cycles_since_gains_;
   switch (phase_) {
@@ -270,110 +370,28 @@ void HipDriver::step(std::int64_t now_ns, can::OutQueue& out) noexcept {
     case HipPhase::kStopped:
     case HipPhase::kIdentityMismatch:
       return;
-    case HipPhase::kIdentifying: {
-      if (identified_[0] && identified_[1]) {
-        for (int i = 0; i < 2; ++i) proto_.set_enabled(c_.actuator_id[i], true, out);
-        enabled_sent_ = true;
-        enable_sent_ns_ = now_ns;
-        if (c_.zeroing == ZeroingMethod::kOffset) {
-          offset_ = c_.zero_offset_rad;
-          zeroed_ = {true, true};
-          phase_ = HipPhase::kReady;
-        } else {
-          offset_ = {0.0, 0.0};
-          phase_ = HipPhase::kZeroing;
-        }
-        phase_since_ns_ = now_ns;
-        return;
-      }
-      if (now_ns - phase_since_ns_ > c_.identify_timeout_ns) {
-        fail(HipPhase::kFailed, "actuator %u: no identity reply",
-             static_cast<unsigned>(c_.actuator_id[identified_[0] ? 1 : 0]));
-        return;
-      }
-      // Ask every 50 ms until both answered.
-      if (identify_sent_ns_ < 0 || now_ns - identify_sent_ns_ >= 50'000'000) {
-        identify_sent_ns_ = now_ns;
-        for (int i = 0; i < 2; ++i) {
-          if (!identified_[i]) proto_.request_identity(c_.actuator_id[i], out);
-        }
-      }
+    case HipPhase::kIdentifying:
+      identify_step(now_ns, out);
       return;
-    }
     default:
       break;
   }
-  if (!enabled_sent_ && (phase_ == HipPhase::kReady || phase_ == HipPhase::kZeroing)) {
-    for (int i = 0; i < 2; ++i) proto_.set_enabled(c_.actuator_id[i], true, out);
-    enabled_sent_ = true;
-    enable_sent_ns_ = now_ns;
-  }
-  if (phase_ == HipPhase::kZeroing || phase_ == HipPhase::kReady) {
-    for (int i = 0; i < 2; ++i) {
-      const std::int64_t ref = feedback_seen_[i] ? last_feedback_ns_[i] : phase_since_ns_;
-      if (now_ns - ref > c_.feedback_timeout_ns) {
-        fail(HipPhase::kFault, "actuator %u: no feedback for %lld ms",
-             static_cast<unsigned>(c_.actuator_id[i]),
-             static_cast<long long>((now_ns - ref) / 1'000'000));
-        state_.drive_state[i] = data::DriveState::kOffline;
-      }
-    }
-  }
+  const bool running = phase_ == HipPhase::kReady || phase_ == HipPhase::kZeroing;
+  if (!enabled_sent_ && running) enable_both(now_ns, out);
+  if (running) check_feedback(now_ns);
   if (phase_ == HipPhase::kZeroing) {
-    for (int i = 0; i < 2; ++i) {
-      if (zeroed_[i]) {
-        emit(i, data::HipMode::kDamping, 0, 0, 0, 0, c_.safe_damping_nm_s_rad, out);
-      } else {
-        zeroing_step(i, now_ns, out);
-      }
-    }
-    if (zeroed()) {
-      phase_ = HipPhase::kReady;
-    } else if (now_ns - phase_since_ns_ > c_.zeroing_timeout_ns) {
-      fail(HipPhase::kFailed, "zeroing timed out (left %s, right %s)",
-           zeroed_[0] ? "done" : "not done", zeroed_[1] ? "done" : "not done");
-    }
+    zeroing_phase_step(now_ns, out);
   } else if (phase_ == HipPhase::kReady) {
-    const bool fresh = cmd_seen_ && now_ns - cmd_ns_ <= c_.command_timeout_ns;
-    if (!fresh && !watchdog_active_) ++counters_.watchdog_trips;
-    watchdog_active_ = !fresh;
-    for (int i = 0; i < 2; ++i) {
-      if (!fresh) {
-        emit(i, data::HipMode::kDamping, 0, 0, 0, 0, c_.safe_damping_nm_s_rad, out);
-        continue;
-      }
-      const auto mode = cmd_.hip_mode[i];
-      switch (mode) {
-        case data::HipMode::kDisabled:
-          emit(i, mode, 0, 0, 0, 0, 0, out);
-          break;
-        case data::HipMode::kPosition:
-          emit(i, mode, cmd_.hip_position_rad[i], cmd_.hip_velocity_rad_s[i], 0,
-               c_.position_kp_nm_rad, c_.position_kd_nm_s_rad, out);
-          break;
-        case data::HipMode::kTorque:
-          emit(i, mode, 0, 0, cmd_.hip_torque_ff_nm[i], 0, 0, out);
-          break;
-        case data::HipMode::kImpedance:
-          emit(i, mode, cmd_.hip_position_rad[i], cmd_.hip_velocity_rad_s[i],
-               cmd_.hip_torque_ff_nm[i], cmd_.hip_kp_nm_rad[i], cmd_.hip_kd_nm_s_rad[i], out);
-          break;
-        case data::HipMode::kDamping:
-          emit(i, mode, 0, 0, 0, 0, cmd_.hip_kd_nm_s_rad[i], out);
-          break;
-      }
-    }
+    ready_step(now_ns, out);
   } else if ((phase_ == HipPhase::kFault || phase_ == HipPhase::kFailed) && enabled_sent_) {
-    for (int i = 0; i < 2; ++i)
-      emit(i, data::HipMode::kDamping, 0, 0, 0, 0, c_.safe_damping_nm_s_rad, out);
+    for (int i = 0; i < 2; ++i) emit_safe_damping(i, out);
   }
   if (cycles_since_gains_ >= c_.gains_refresh_cycles) cycles_since_gains_ = 0;
 }
 
 void HipDriver::shutdown(can::OutQueue& out) noexcept {
   if (enabled_sent_) {
-    for (int i = 0; i < 2; ++i)
-      emit(i, data::HipMode::kDamping, 0, 0, 0, 0, c_.safe_damping_nm_s_rad, out);
+    for (int i = 0; i < 2; ++i) emit_safe_damping(i, out);
   }
   for (int i = 0; i < 2; ++i) proto_.set_enabled(c_.actuator_id[i], false, out);
   enabled_sent_ = false;

@@ -195,8 +195,7 @@ bool Epos4Driver::set_command(const data::ActuatorTargets& cmd, std::int64_t now
     }
   }
   command_ = cmd;
-  command_ns_ = now_ns;
-  command_seen_ = true;
+  watchdog_.accept(now_ns);
   return true;
 }
 
@@ -388,9 +387,8 @@ std::int16_t Epos4Driver::torque_to_permille(const Motor& m, double torque_nm, i
 }
 
 void Epos4Driver::emit_cyclic(std::int64_t now_ns, can::OutQueue& out) noexcept {
-  const bool fresh = command_seen_ && now_ns - command_ns_ <= config_.command_timeout_ns;
-  if (!fresh && !watchdog_active_ && phase_ == Phase::kOperational) ++counters_.watchdog_trips;
-  watchdog_active_ = !fresh;
+  const bool fresh = watchdog_.check(now_ns, config_.command_timeout_ns);
+  if (watchdog_.tripped() && phase_ == Phase::kOperational) ++counters_.watchdog_trips;
   for (int i = 0; i < 2; ++i) {
     Motor& m = motors_[i];
     double torque = 0.0;

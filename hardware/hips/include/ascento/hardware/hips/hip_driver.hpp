@@ -23,6 +23,7 @@
 #include "ascento/data/actuator.hpp"
 #include "ascento/data/sensors.hpp"
 #include "ascento/hardware/can/frame.hpp"
+#include "ascento/hardware/command_watchdog.hpp"
 #include "ascento/hardware/hips/hip_protocol.hpp"
 #include "ascento/hardware/supply_monitor.hpp"
 
@@ -105,7 +106,7 @@ class HipDriver {
   // Low battery (supply_monitor.hpp): held until the supply recovered.
   bool sit_down_requested() const noexcept { return supply_.requested(); }
   const char* sit_down_reason() const noexcept { return supply_.reason(); }
-  bool watchdog_active() const noexcept { return watchdog_active_; }
+  bool watchdog_active() const noexcept { return watchdog_.active(); }
   const HipCounters& counters() const noexcept { return counters_; }
   const char* error() const noexcept { return error_; }
   // The setpoint last sent to actuator i (actuator frame) and its gains.
@@ -117,6 +118,15 @@ class HipDriver {
   void emit(int i, data::HipMode mode, double pos, double vel, double tau, double kp, double kd,
             can::OutQueue& out) noexcept;
   void zeroing_step(int i, std::int64_t now_ns, can::OutQueue& out) noexcept;
+  // The stages of step(): ask for and check the identities, then enable; fail on silent
+  // actuators; drive the end-stop search; send the command (or damping once it is stale).
+  void identify_step(std::int64_t now_ns, can::OutQueue& out) noexcept;
+  void check_feedback(std::int64_t now_ns) noexcept;
+  void zeroing_phase_step(std::int64_t now_ns, can::OutQueue& out) noexcept;
+  void ready_step(std::int64_t now_ns, can::OutQueue& out) noexcept;
+  void emit_command(int i, can::OutQueue& out) noexcept;  // cmd_ of actuator i, by its mode
+  void emit_safe_damping(int i, can::OutQueue& out) noexcept;
+  void enable_both(std::int64_t now_ns, can::OutQueue& out) noexcept;
 
   HipConfig c_;
   HipProtocol& proto_;
@@ -137,9 +147,7 @@ class HipDriver {
   std::int64_t identify_sent_ns_ = -1;
   std::int64_t enable_sent_ns_ = 0;
   data::ActuatorTargets cmd_{};
-  std::int64_t cmd_ns_ = 0;
-  bool cmd_seen_ = false;
-  bool watchdog_active_ = true;
+  CommandWatchdog watchdog_;
   SupplyMonitor supply_;
   bool enabled_sent_ = false;
   HipCounters counters_;

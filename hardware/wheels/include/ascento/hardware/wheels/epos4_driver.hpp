@@ -36,6 +36,7 @@
 #include "ascento/data/actuator.hpp"
 #include "ascento/data/sensors.hpp"
 #include "ascento/hardware/can/frame.hpp"
+#include "ascento/hardware/command_watchdog.hpp"
 #include "ascento/hardware/supply_monitor.hpp"
 #include "ascento/hardware/wheels/canopen.hpp"
 
@@ -142,7 +143,7 @@ class Epos4Driver {
   bool sit_down_requested() const noexcept { return supply_.requested(); }
   // Why ("wheel supply 38.9 V below 39.6 V for 2.0 s (left)"), "" when not requested.
   const char* sit_down_reason() const noexcept { return supply_.reason(); }
-  bool watchdog_active() const noexcept { return watchdog_active_; }
+  bool watchdog_active() const noexcept { return watchdog_.active(); }
   const Epos4Counters& counters() const noexcept { return counters_; }
   // Why the driver is in kFault/kFailed/kIdentityMismatch ("" otherwise); fixed buffer.
   const char* error() const noexcept { return error_; }
@@ -199,9 +200,7 @@ class Epos4Driver {
   Phase phase_ = Phase::kIdle;
   std::int64_t phase_since_ns_ = 0;
   data::ActuatorTargets command_{};
-  std::int64_t command_ns_ = 0;
-  bool command_seen_ = false;
-  bool watchdog_active_ = true;
+  CommandWatchdog watchdog_;
   bool quick_stop_ = false;
   bool nmt_started_ = false;
   bool needs_bring_up_ = false;
