@@ -15,6 +15,38 @@ namespace data = ascento::data;
 using Clock = std::chrono::steady_clock;
 constexpr std::int64_t kMs = 1'000'000;
 
+// The driver's side of one cycle at t on `host`: frames in, the command, step, frames out.
+// Returns the wall time of the work before sending (receive + command + step), ns.
+template <class Driver>
+double driver_cycle(can::FakeBus::Endpoint& host, Driver& drv, const data::ActuatorTargets& cmd,
+                    std::int64_t t) {
+  const auto a = Clock::now();
+  can::StampedFrame f;
+  while (host.receive(f)) drv.on_frame(f);
+  drv.set_command(cmd, t);
+  can::OutQueue q;
+  drv.step(t, q);
+  const auto b = Clock::now();
+  can::send_all(host, q);
+  return std::chrono::duration<double, std::nano>(b - a).count();
+}
+
+// The devices' side: every frame on `dev` offered to each emulator (`offer(emulator, frame, out)`),
+// then each emulator polled (`poll(emulator, out)`), their answers sent.
+template <class Emulator, class Offer, class Poll>
+void devices_cycle(can::FakeBus::Endpoint& dev, Emulator& e1, Emulator& e2, Offer offer,
+                   Poll poll) {
+  can::StampedFrame f;
+  can::OutQueue dq;
+  while (dev.receive(f)) {
+    offer(e1, f.frame, dq);
+    offer(e2, f.frame, dq);
+  }
+  poll(e1, dq);
+  poll(e2, dq);
+  can::send_all(dev, dq);
+}
+
 int main() {
   // Wheels: bring up, then time driver-side work only (receive + command + step).
   can::FakeBus bus;
@@ -36,25 +68,16 @@ int main() {
   cmd.wheel_torque_nm = {0.2, 0.2};
   for (std::int64_t k = 0, t = 0; k < 21000; ++k, t += kMs) {
     bus.set_time(t);
-    const auto a = Clock::now();
-    can::StampedFrame f;
-    while (host.receive(f)) drv.on_frame(f);
-    drv.set_command(cmd, t);
-    can::OutQueue q;
-    drv.step(t, q);
-    const auto b = Clock::now();
-    can::send_all(host, q);
-    can::OutQueue dq;
-    while (dev.receive(f)) {
-      e1.on_frame(f.frame, t, dq);
-      e2.on_frame(f.frame, t, dq);
-    }
-    e1.poll(t, dq);
-    e2.poll(t, dq);
-    can::send_all(dev, dq);
+    const double ns = driver_cycle(host, drv, cmd, t);
+    devices_cycle(
+        dev, e1, e2,
+        [t](wheels::Epos4Emulator& e, const can::Frame& fr, can::OutQueue& out) {
+          e.on_frame(fr, t, out);
+        },
+        [t](wheels::Epos4Emulator& e, can::OutQueue& out) { e.poll(t, out); });
     if (k == 1000) bus.clear_log();
     if (k > 1000 && drv.phase() == wheels::Phase::kOperational) {
-      driver_ns += std::chrono::duration<double, std::nano>(b - a).count();
+      driver_ns += ns;
       ++timed;
     }
   }
@@ -82,24 +105,13 @@ int main() {
   long hip_timed = 0;
   for (std::int64_t k = 0, t = 0; k < 20000; ++k, t += kMs) {
     hbus.set_time(t);
-    const auto a = Clock::now();
-    can::StampedFrame f;
-    while (hh.receive(f)) hdrv.on_frame(f);
-    hdrv.set_command(hcmd, t);
-    can::OutQueue q;
-    hdrv.step(t, q);
-    const auto b = Clock::now();
-    can::send_all(hh, q);
-    can::OutQueue dq;
-    while (hd.receive(f)) {
-      h1.on_frame(f.frame, dq);
-      h2.on_frame(f.frame, dq);
-    }
-    h1.poll(t + kMs, dq);
-    h2.poll(t + kMs, dq);
-    can::send_all(hd, dq);
+    const double ns = driver_cycle(hh, hdrv, hcmd, t);
+    devices_cycle(
+        hd, h1, h2,
+        [](hips::HipEmulator& e, const can::Frame& fr, can::OutQueue& out) { e.on_frame(fr, out); },
+        [t](hips::HipEmulator& e, can::OutQueue& out) { e.poll(t + kMs, out); });
     if (hdrv.phase() == hips::HipPhase::kReady) {
-      hip_ns += std::chrono::duration<double, std::nano>(b - a).count();
+      hip_ns += ns;
       ++hip_timed;
     }
   }

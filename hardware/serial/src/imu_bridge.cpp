@@ -63,16 +63,12 @@ void ImuParser::feed(const std::uint8_t* data, std::size_t n, std::int64_t stamp
 
 bool ImuParser::next(data::Imu& out) noexcept {
   for (;;) {
-    const std::uint8_t* p = buf_.data();
-    const std::size_t n = buf_.size();
-    // Skip to the next sync pair.
-    std::size_t skip = 0;
-    while (skip < n && !(p[skip] == 0xA5 && (skip + 1 >= n || p[skip + 1] == 0x5A))) ++skip;
-    if (skip > 0) {
-      counters_.garbage_bytes += skip;
-      buf_.consume(skip);
+    if (const std::size_t skipped = buf_.skip_to_sync(0xA5, 0x5A)) {
+      counters_.garbage_bytes += skipped;
       continue;
     }
+    const std::uint8_t* p = buf_.data();
+    const std::size_t n = buf_.size();
     if (n < 3) return false;
     if (p[2] != kImuPayloadSize) {
       ++counters_.corrupt_frames;

@@ -38,15 +38,12 @@ void MultiflexParser::feed(const std::uint8_t* data, std::size_t n,
 
 bool MultiflexParser::next(data::Tof& out) noexcept {
   for (;;) {
-    const std::uint8_t* p = buf_.data();
-    const std::size_t n = buf_.size();
-    std::size_t skip = 0;
-    while (skip < n && !(p[skip] == 'M' && (skip + 1 >= n || p[skip + 1] == 'F'))) ++skip;
-    if (skip > 0) {
-      counters_.garbage_bytes += skip;
-      buf_.consume(skip);
+    if (const std::size_t skipped = buf_.skip_to_sync('M', 'F')) {
+      counters_.garbage_bytes += skipped;
       continue;
     }
+    const std::uint8_t* p = buf_.data();
+    const std::size_t n = buf_.size();
     if (n < kMultiflexFrameSize) return false;
     if (crc8(p, 19) != p[19]) {
       ++counters_.corrupt_frames;

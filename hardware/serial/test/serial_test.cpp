@@ -11,6 +11,7 @@
 #include <random>
 #include <vector>
 
+#include "ascento/hardware/serial/byte_buffer.hpp"
 #include "ascento/hardware/serial/crc.hpp"
 #include "ascento/hardware/serial/imu_bridge.hpp"
 #include "ascento/hardware/serial/imu_calibration.hpp"
@@ -47,6 +48,23 @@ ImuRaw raw_sample(std::uint32_t counter) {
 
 void append(Bytes& b, const std::array<std::uint8_t, kImuFrameSize>& f) {
   b.insert(b.end(), f.begin(), f.end());
+}
+
+TEST(ByteBuffer, SkipsToTheNextSyncPairKeepingAPartialOne) {
+  ByteBuffer<16> b;
+  const std::uint8_t in[] = {1, 0xA5, 2, 0xA5, 0x5A, 7};
+  ASSERT_EQ(b.append(in, sizeof in), sizeof in);
+  EXPECT_EQ(b.skip_to_sync(0xA5, 0x5A), 3u);  // a lone 0xA5 is not a sync
+  ASSERT_EQ(b.size(), 3u);
+  EXPECT_EQ(b.data()[0], 0xA5);
+  EXPECT_EQ(b.skip_to_sync(0xA5, 0x5A), 0u);  // already at one
+  b.consume(2);
+  EXPECT_EQ(b.skip_to_sync(0xA5, 0x5A), 1u);  // no sync: everything goes
+  EXPECT_EQ(b.size(), 0u);
+  const std::uint8_t tail[] = {9, 0xA5};
+  b.append(tail, sizeof tail);
+  EXPECT_EQ(b.skip_to_sync(0xA5, 0x5A), 1u);  // the last byte may start a pair
+  EXPECT_EQ(b.size(), 1u);
 }
 
 TEST(ImuBridge, FrameLayoutAndUnits) {

@@ -26,6 +26,17 @@ class ByteBuffer {
     std::memmove(buf_, buf_ + n, size_ - n);
     size_ -= n;
   }
+  // Drops the bytes before the first sync pair `first`, `second` (a `first` as the last byte
+  // counts: its pair may be on the way); returns how many were dropped.
+  std::size_t skip_to_sync(std::uint8_t first, std::uint8_t second) noexcept {
+    std::size_t skip = 0;
+    while (skip < size_ &&
+           !(buf_[skip] == first && (skip + 1 >= size_ || buf_[skip + 1] == second))) {
+      ++skip;
+    }
+    consume(skip);
+    return skip;
+  }
   const std::uint8_t* data() const noexcept { return buf_; }
   std::size_t size() const noexcept { return size_; }
   std::size_t space() const noexcept { return N - size_; }
