@@ -1,6 +1,7 @@
 // Hip driver core against two emulated actuators on a fake bus.
 #include <gtest/gtest.h>
 
+#include <array>
 #include <ascento/framework/params.hpp>
 #include <cmath>
 
@@ -49,6 +50,14 @@ struct Rig {
     for (auto& x : e) x.poll(t + kMs, dq);
     can::send_all(dev, dq);
     t += kMs;
+  }
+  void cycles(int n) {
+    for (int i = 0; i < n; ++i) cycle();
+  }
+  // Both hips in torque mode with feed-forward `nm` (the command offered while `command`).
+  void torque_mode(std::array<double, 2> nm) {
+    cmd.hip_mode = {data::HipMode::kTorque, data::HipMode::kTorque};
+    cmd.hip_torque_ff_nm = nm;
   }
   bool run_until(HipPhase p, int max_cycles) {
     for (int i = 0; i < max_cycles && drv.phase() != p; ++i) cycle();
@@ -138,7 +147,7 @@ TEST(HipDriver, PositionModeTracksTheTargetOnBothSides) {
   ReadyRig rig;
   rig.cmd.hip_mode = {HipMode::kPosition, HipMode::kPosition};
   rig.cmd.hip_position_rad = {0.8, 0.6};
-  for (int i = 0; i < 1500; ++i) rig.cycle();
+  rig.cycles(1500);
   EXPECT_NEAR(rig.drv.state().position_rad[0], 0.8, 0.02);
   EXPECT_NEAR(rig.drv.state().position_rad[1], 0.6, 0.02);
   EXPECT_EQ(rig.e[0].mode(), data::HipMode::kPosition);
@@ -149,9 +158,8 @@ TEST(HipDriver, PositionModeTracksTheTargetOnBothSides) {
 
 TEST(HipDriver, TorqueAndImpedanceModes) {
   ReadyRig rig;
-  rig.cmd.hip_mode = {HipMode::kTorque, HipMode::kTorque};
-  rig.cmd.hip_torque_ff_nm = {1.5, 1.5};
-  for (int i = 0; i < 3; ++i) rig.cycle();
+  rig.torque_mode({1.5, 1.5});
+  rig.cycles(3);
   EXPECT_NEAR(rig.e[0].torque_nm(), 1.5, 1e-9);
   EXPECT_NEAR(rig.e[1].torque_nm(), -1.5, 1e-9);  // mirrored actuator
   rig.cmd.hip_mode = {HipMode::kImpedance, HipMode::kImpedance};
@@ -160,7 +168,7 @@ TEST(HipDriver, TorqueAndImpedanceModes) {
   rig.cmd.hip_kd_nm_s_rad = {1.0, 1.5};
   rig.cmd.hip_torque_ff_nm = {0.0, 0.0};
   const auto gen = rig.e[1].gains().generation;
-  for (int i = 0; i < 1500; ++i) rig.cycle();
+  rig.cycles(1500);
   EXPECT_DOUBLE_EQ(rig.e[1].gains().kp_nm_rad, 60.0);
   EXPECT_DOUBLE_EQ(rig.e[1].gains().kd_nm_s_rad, 1.5);
   EXPECT_EQ(rig.e[1].gains().generation, static_cast<std::uint8_t>(gen + 1));
@@ -182,26 +190,25 @@ TEST(HipDriver, LostGainsFrameNeverRunsNewTargetsWithOldGains) {
   rig.cmd.hip_position_rad = {0.3, 0.3};
   rig.cmd.hip_kp_nm_rad = {20.0, 20.0};
   rig.cmd.hip_kd_nm_s_rad = {1.0, 1.0};
-  for (int i = 0; i < 10; ++i) rig.cycle();
+  rig.cycles(10);
   rig.cmd.hip_kp_nm_rad = {80.0, 20.0};  // new gains for the left hip only
   rig.bus.drop_next(1);                  // ... and its gains frame is lost
   rig.cycle();
   EXPECT_EQ(rig.e[0].generation_mismatches(), 1u);
   EXPECT_EQ(rig.e[0].mode(), data::HipMode::kDamping);
-  for (int i = 0; i < 150; ++i) rig.cycle();  // the periodic gains refresh repairs it
+  rig.cycles(150);  // the periodic gains refresh repairs it
   EXPECT_DOUBLE_EQ(rig.e[0].gains().kp_nm_rad, 80.0);
   EXPECT_EQ(rig.e[0].mode(), data::HipMode::kImpedance);
 }
 
 TEST(HipDriver, WatchdogFallsBackToDamping) {
   ReadyRig rig;
-  rig.cmd.hip_mode = {HipMode::kTorque, HipMode::kTorque};
-  rig.cmd.hip_torque_ff_nm = {2.0, 2.0};
-  for (int i = 0; i < 5; ++i) rig.cycle();
+  rig.torque_mode({2.0, 2.0});
+  rig.cycles(5);
   rig.command = false;
-  for (int i = 0; i < 19; ++i) rig.cycle();
+  rig.cycles(19);
   EXPECT_EQ(rig.e[0].mode(), data::HipMode::kTorque) << "tripped before 20 ms";
-  for (int i = 0; i < 3; ++i) rig.cycle();
+  rig.cycles(3);
   EXPECT_TRUE(rig.drv.watchdog_active());
   EXPECT_EQ(rig.e[0].mode(), data::HipMode::kDamping);
   EXPECT_EQ(rig.e[1].mode(), data::HipMode::kDamping);
@@ -211,9 +218,8 @@ TEST(HipDriver, WatchdogFallsBackToDamping) {
 
 TEST(HipDriver, MalformedCommandsAreRejected) {
   ReadyRig rig;
-  rig.cmd.hip_mode = {HipMode::kTorque, HipMode::kTorque};
-  rig.cmd.hip_torque_ff_nm = {1.0, 1.0};
-  for (int i = 0; i < 3; ++i) rig.cycle();
+  rig.torque_mode({1.0, 1.0});
+  rig.cycles(3);
   rig.command = false;
   data::ActuatorTargets bad = rig.cmd;
   bad.hip_torque_ff_nm[1] = NAN;
@@ -233,7 +239,7 @@ TEST(HipDriver, IdentityMismatchNeverEnables) {
   auto b = emu(2);
   b.identity.product = 0x0041;
   Rig rig(emu(1), b);
-  for (int i = 0; i < 300; ++i) rig.cycle();
+  rig.cycles(300);
   EXPECT_EQ(rig.drv.phase(), HipPhase::kIdentityMismatch);
   EXPECT_NE(std::string(rig.drv.error()).find("actuator 2"), std::string::npos) << rig.drv.error();
   for (const auto& l : rig.bus.log()) {
@@ -246,9 +252,8 @@ TEST(HipDriver, IdentityMismatchNeverEnables) {
 
 TEST(HipDriver, SilentActuatorFaultsAndDampsTheOther) {
   ReadyRig rig;
-  rig.cmd.hip_mode = {HipMode::kTorque, HipMode::kTorque};
-  rig.cmd.hip_torque_ff_nm = {2.0, 2.0};
-  for (int i = 0; i < 5; ++i) rig.cycle();
+  rig.torque_mode({2.0, 2.0});
+  rig.cycles(5);
   rig.e[1].set_silent(true);
   ASSERT_TRUE(rig.run_until(HipPhase::kFault, 30));
   EXPECT_EQ(rig.drv.state().drive_state[1], data::DriveState::kOffline);
@@ -256,7 +261,7 @@ TEST(HipDriver, SilentActuatorFaultsAndDampsTheOther) {
   EXPECT_EQ(rig.e[0].mode(), data::HipMode::kDamping);
   rig.e[1].set_silent(false);
   rig.drv.fault_reset(rig.t);
-  for (int i = 0; i < 5; ++i) rig.cycle();
+  rig.cycles(5);
   EXPECT_EQ(rig.drv.phase(), HipPhase::kReady);
   EXPECT_EQ(rig.e[1].mode(), data::HipMode::kTorque);
 }
@@ -265,14 +270,14 @@ TEST(HipDriver, ActuatorResetFaultsAndIsZeroedAgain) {
   ReadyRig rig;
   rig.cmd.hip_mode = {HipMode::kDamping, HipMode::kDamping};
   rig.cmd.hip_kd_nm_s_rad = {1.0, 1.0};
-  for (int i = 0; i < 5; ++i) rig.cycle();
+  rig.cycles(5);
   can::OutQueue ignored;
   rig.e[0].on_frame(make_frame(0x161, {0x03}), ignored);  // the actuator drops out (reset)
   ASSERT_TRUE(rig.run_until(HipPhase::kFault, 30));
   EXPECT_NE(std::string(rig.drv.error()).find("disabled itself"), std::string::npos);
   EXPECT_FALSE(rig.drv.zeroed());
   rig.drv.fault_reset(rig.t);
-  for (int i = 0; i < 3; ++i) rig.cycle();
+  rig.cycles(3);
   EXPECT_EQ(rig.drv.phase(), HipPhase::kZeroing);
   ASSERT_TRUE(rig.run_until(HipPhase::kReady, 8000)) << rig.drv.error();
   EXPECT_NEAR(rig.drv.zero_offset_rad(0), -0.9, 0.01);
@@ -283,23 +288,23 @@ TEST(HipDriver, LowVoltageRequestsSitDownAndShutdownDisables) {
   rig.cmd.hip_mode = {HipMode::kDamping, HipMode::kDamping};
   rig.cmd.hip_kd_nm_s_rad = {1.0, 1.0};
   rig.e[0].set_bus_voltage(37.0);  // status frames at 10 Hz
-  for (int i = 0; i < 1800; ++i) rig.cycle();
+  rig.cycles(1800);
   EXPECT_FALSE(rig.drv.sit_down_requested()) << "the default 2 s have not passed";
-  for (int i = 0; i < 400; ++i) rig.cycle();
+  rig.cycles(400);
   ASSERT_TRUE(rig.drv.sit_down_requested());
   EXPECT_STREQ(rig.drv.sit_down_reason(), "hip supply 37.0 V below 39.6 V for 2.0 s (left)");
   EXPECT_EQ(rig.drv.phase(), HipPhase::kReady) << "low battery is a request, not a fault";
   // Recovered to rest voltage between the thresholds: held; at 46 V on both for 5 s: withdrawn.
   rig.e[0].set_bus_voltage(43.0);
-  for (int i = 0; i < 2000; ++i) rig.cycle();
+  rig.cycles(2000);
   EXPECT_TRUE(rig.drv.sit_down_requested());
   rig.e[0].set_bus_voltage(46.0);
   rig.e[1].set_bus_voltage(46.0);
-  for (int i = 0; i < 5300; ++i) rig.cycle();
+  rig.cycles(5300);
   EXPECT_FALSE(rig.drv.sit_down_requested());
   EXPECT_STREQ(rig.drv.sit_down_reason(), "");
   rig.e[0].set_bus_voltage(37.0);
-  for (int i = 0; i < 2200; ++i) rig.cycle();
+  rig.cycles(2200);
   EXPECT_TRUE(rig.drv.sit_down_requested());
   can::OutQueue q;
   rig.drv.shutdown(q);

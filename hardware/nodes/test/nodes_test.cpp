@@ -161,6 +161,13 @@ serial::ImuRaw imu_raw(std::uint32_t k) {
   return r;
 }
 
+// The IMU driver reading `pty`, calibrating over its first `calibration_samples` samples.
+ChildProcess spawn_imu_driver(const Pty& pty, int calibration_samples) {
+  return ChildProcess::spawn(node_argv(
+      "ascento_imu_driver", {"-p", "imu.device=" + pty.slave, "-p",
+                             "imu.calibration_samples=" + std::to_string(calibration_samples)}));
+}
+
 std::string file_with(const std::string& dir, const std::string& name, const std::string& text) {
   const std::string f = dir + "/" + name;
   std::ofstream(f) << text;
@@ -174,9 +181,7 @@ TEST(ImuDriverNode, PublishesEveryValidFrameWithCountersAndGapsAndCountsCorruptO
 
   Pty pty;
   // A calibration window longer than the run: every sample goes out uncalibrated, as decoded.
-  auto node =
-      ChildProcess::spawn(node_argv("ascento_imu_driver", {"-p", "imu.device=" + pty.slave, "-p",
-                                                           "imu.calibration_samples=100000"}));
+  auto node = spawn_imu_driver(pty, 100000);
   ASSERT_TRUE(wait_until([&] { return rx.sub.matched_writers() >= 1; }, 20)) << node.stderr_text();
   // Valid frames until the first sample arrives, then the counted stream continues the counter.
   std::uint32_t base = 0;
@@ -255,9 +260,7 @@ TEST(ImuDriverNode, PublishesEveryValidFrameWithCountersAndGapsAndCountsCorruptO
 TEST(ImuDriverNode, CalibratesAtStandstillThenRemovesTheGyroBias) {
   Received<data::Imu> rx(topics::kImu);
   Pty pty;
-  auto node =
-      ChildProcess::spawn(node_argv("ascento_imu_driver", {"-p", "imu.device=" + pty.slave, "-p",
-                                                           "imu.calibration_samples=100"}));
+  auto node = spawn_imu_driver(pty, 100);
   ASSERT_TRUE(wait_until([&] { return rx.sub.matched_writers() >= 1; }, 20)) << node.stderr_text();
   std::uint32_t k = 0;
   auto send = [&] {

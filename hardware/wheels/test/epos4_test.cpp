@@ -4,6 +4,7 @@
 // from the emulator.
 #include <gtest/gtest.h>
 
+#include <array>
 #include <ascento/framework/params.hpp>
 #include <cmath>
 #include <vector>
@@ -80,6 +81,16 @@ struct Rig {
     }
     for (auto& e : emu) e.poll(t, dq);
     can::send_all(dev, dq);
+  }
+  void cycles(int n) {
+    for (int i = 0; i < n; ++i) cycle();
+  }
+  // From now on the driver is offered torque mode with `nm` every cycle; runs `n` cycles.
+  void command_torque(std::array<double, 2> nm, int n) {
+    command = true;
+    cmd.wheel_mode = data::WheelMode::kTorque;
+    cmd.wheel_torque_nm = nm;
+    cycles(n);
   }
   bool run_until(Phase p, int max_cycles = 3000) {
     for (int i = 0; i < max_cycles && drv.phase() != p; ++i) cycle();
@@ -256,10 +267,7 @@ TEST(Epos4Driver, BringUpFramesArePinnedByteForByte) {
 TEST(Epos4Driver, TorqueCommandsReachTheDrivesScaledAndSigned) {
   Rig rig;
   ASSERT_TRUE(rig.run_until(Phase::kOperational)) << rig.drv.error();
-  rig.command = true;
-  rig.cmd.wheel_mode = data::WheelMode::kTorque;
-  rig.cmd.wheel_torque_nm = {0.5, 0.25};
-  for (int i = 0; i < 200; ++i) rig.cycle();
+  rig.command_torque({0.5, 0.25}, 200);
   // Rated torque 1 Nm: 0.5 Nm is 500 per mille; the right motor is mounted mirrored.
   EXPECT_EQ(rig.emu[0].target_torque_permille(), 500);
   EXPECT_EQ(rig.emu[1].target_torque_permille(), -250);
@@ -285,10 +293,7 @@ TEST(Epos4Driver, TorqueCommandsReachTheDrivesScaledAndSigned) {
 TEST(Epos4Driver, DampingModeOpposesWheelVelocity) {
   Rig rig;
   ASSERT_TRUE(rig.run_until(Phase::kOperational));
-  rig.command = true;
-  rig.cmd.wheel_mode = data::WheelMode::kTorque;
-  rig.cmd.wheel_torque_nm = {0.5, 0.5};
-  for (int i = 0; i < 100; ++i) rig.cycle();
+  rig.command_torque({0.5, 0.5}, 100);
   rig.cmd.wheel_mode = data::WheelMode::kDamping;
   rig.cmd.wheel_damping_nm_s_rad = 0.05;
   rig.cycle();
@@ -308,7 +313,7 @@ TEST(Epos4Driver, IdentityMismatchNeverEnablesAnyMotor) {
     else
       e2.product_code = 0x61500000;  // another product on node 2
     Rig rig(e1, e2);
-    for (int i = 0; i < 500; ++i) rig.cycle();
+    rig.cycles(500);
     EXPECT_EQ(rig.drv.phase(), Phase::kIdentityMismatch);
     EXPECT_NE(std::string(rig.drv.error()).find(which == 0 ? "vendor" : "product"),
               std::string::npos)
@@ -329,16 +334,13 @@ TEST(Epos4Driver, IdentityMismatchNeverEnablesAnyMotor) {
 TEST(Epos4Driver, WatchdogZeroesTorqueWhenCommandsStop) {
   Rig rig;
   ASSERT_TRUE(rig.run_until(Phase::kOperational));
-  rig.command = true;
-  rig.cmd.wheel_mode = data::WheelMode::kTorque;
-  rig.cmd.wheel_torque_nm = {1.0, 1.0};
-  for (int i = 0; i < 10; ++i) rig.cycle();
+  rig.command_torque({1.0, 1.0}, 10);
   EXPECT_FALSE(rig.drv.watchdog_active());
   EXPECT_EQ(rig.emu[0].target_torque_permille(), 1000);
   rig.command = false;  // the supervisor goes silent
-  for (int i = 0; i < 19; ++i) rig.cycle();
+  rig.cycles(19);
   EXPECT_EQ(rig.emu[0].target_torque_permille(), 1000) << "tripped before 20 ms";
-  for (int i = 0; i < 3; ++i) rig.cycle();
+  rig.cycles(3);
   EXPECT_TRUE(rig.drv.watchdog_active());
   EXPECT_EQ(rig.emu[0].target_torque_permille(), 0);
   EXPECT_EQ(rig.emu[1].target_torque_permille(), 0);
@@ -357,7 +359,7 @@ TEST(Epos4Driver, MalformedCommandsAreRejected) {
   good.wheel_mode = data::WheelMode::kTorque;
   good.wheel_torque_nm = {0.3, 0.3};
   ASSERT_TRUE(rig.drv.set_command(good, rig.t));
-  for (int i = 0; i < 3; ++i) rig.cycle();
+  rig.cycles(3);
   EXPECT_EQ(rig.emu[0].target_torque_permille(), 300);
   auto nan = good;
   nan.wheel_torque_nm[1] = std::nan("");
@@ -380,10 +382,7 @@ TEST(Epos4Driver, MalformedCommandsAreRejected) {
 TEST(Epos4Driver, HeartbeatLossFaultsAndZeroesTorque) {
   Rig rig;
   ASSERT_TRUE(rig.run_until(Phase::kOperational));
-  rig.command = true;
-  rig.cmd.wheel_mode = data::WheelMode::kTorque;
-  rig.cmd.wheel_torque_nm = {1.0, 1.0};
-  for (int i = 0; i < 5; ++i) rig.cycle();
+  rig.command_torque({1.0, 1.0}, 5);
   rig.emu[1].set_silent(true);  // node 2 dies
   ASSERT_TRUE(rig.run_until(Phase::kFault, 400));
   EXPECT_NE(std::string(rig.drv.error()).find("node 2"), std::string::npos) << rig.drv.error();
@@ -432,7 +431,7 @@ TEST(Epos4Driver, QuickStopAndReEnable) {
   EXPECT_EQ(rig.emu[0].cia_state(), canopen::Cia402State::kQuickStopActive);
   EXPECT_EQ(rig.drv.phase(), Phase::kOperational);
   rig.drv.enable_after_stop();
-  for (int i = 0; i < 10; ++i) rig.cycle();
+  rig.cycles(10);
   EXPECT_EQ(rig.drv.phase(), Phase::kOperational);
   EXPECT_EQ(rig.emu[0].cia_state(), canopen::Cia402State::kOperationEnabled);
 }
@@ -465,28 +464,28 @@ TEST(Epos4Driver, LowSupplyVoltageRequestsSitDownWithAReasonAndClearsWithHystere
   dc.supply.clear_time_ns = 1000 * kMs;
   Rig rig(emu_config(1), emu_config(2), dc);
   ASSERT_TRUE(rig.run_until(Phase::kOperational));
-  for (int i = 0; i < 1000; ++i) rig.cycle();
+  rig.cycles(1000);
   EXPECT_FALSE(rig.drv.sit_down_requested());
   EXPECT_STREQ(rig.drv.sit_down_reason(), "");
   EXPECT_NEAR(rig.drv.state().bus_voltage_v[0], 44.4, 1e-9);  // 0x2200:01 in TPDO3, 0.1 V
   // A sag shorter than the time (a jump) does not request anything.
   rig.emu[1].set_supply_voltage(36.5);
-  for (int i = 0; i < 1500; ++i) rig.cycle();
+  rig.cycles(1500);
   rig.emu[1].set_supply_voltage(44.0);
-  for (int i = 0; i < 300; ++i) rig.cycle();
+  rig.cycles(300);
   EXPECT_FALSE(rig.drv.sit_down_requested()) << "a 1.5 s sag must not request a sit-down";
   // The right drive reports 38.0 V (TPDO3 every 100 SYNCs): requested 2 s after the first low one.
   rig.emu[1].set_supply_voltage(38.0);
-  for (int i = 0; i < 1800; ++i) rig.cycle();
+  rig.cycles(1800);
   EXPECT_FALSE(rig.drv.sit_down_requested()) << "must be debounced";
-  for (int i = 0; i < 400; ++i) rig.cycle();
+  rig.cycles(400);
   ASSERT_TRUE(rig.drv.sit_down_requested());
   EXPECT_STREQ(rig.drv.sit_down_reason(), "wheel supply 38.0 V below 39.6 V for 2.0 s (right)");
   EXPECT_NEAR(rig.drv.state().bus_voltage_v[1], 38.0, 1e-9);
   EXPECT_EQ(rig.drv.phase(), Phase::kOperational) << "low battery is a request, not a fault";
   // At rest between the thresholds: held.
   rig.emu[1].set_supply_voltage(43.0);
-  for (int i = 0; i < 3000; ++i) rig.cycle();
+  rig.cycles(3000);
   EXPECT_TRUE(rig.drv.sit_down_requested());
   // Held across a restart of the bring-up (the battery did not recover by it).
   rig.drv.restart(rig.t);
@@ -495,9 +494,9 @@ TEST(Epos4Driver, LowSupplyVoltageRequestsSitDownWithAReasonAndClearsWithHystere
   // Both drives at 46 V for the clear time: withdrawn.
   rig.emu[0].set_supply_voltage(46.0);
   rig.emu[1].set_supply_voltage(46.0);
-  for (int i = 0; i < 800; ++i) rig.cycle();
+  rig.cycles(800);
   EXPECT_TRUE(rig.drv.sit_down_requested());
-  for (int i = 0; i < 500; ++i) rig.cycle();
+  rig.cycles(500);
   EXPECT_FALSE(rig.drv.sit_down_requested());
   EXPECT_STREQ(rig.drv.sit_down_reason(), "");
 }
@@ -516,12 +515,9 @@ TEST(Epos4Driver, SdoTimeoutFailsBringUp) {
 TEST(Epos4Driver, BusLoadAtOneKilohertzIsWithinBudget) {
   Rig rig;
   ASSERT_TRUE(rig.run_until(Phase::kOperational));
-  rig.command = true;
-  rig.cmd.wheel_mode = data::WheelMode::kTorque;
-  rig.cmd.wheel_torque_nm = {0.1, 0.1};
-  for (int i = 0; i < 100; ++i) rig.cycle();
+  rig.command_torque({0.1, 0.1}, 100);
   rig.bus.clear_log();
-  for (int i = 0; i < 1000; ++i) rig.cycle();  // one second at 1 kHz
+  rig.cycles(1000);  // one second at 1 kHz
   long bits = 0;
   int syncs = 0, tpdo1 = 0;
   for (const auto& l : rig.bus.log()) {
