@@ -34,6 +34,7 @@
 #include "ascento/hardware/hips/hip_emulator.hpp"
 #include "ascento/hardware/wheels/epos4_driver.hpp"
 #include "ascento/hardware/wheels/epos4_emulator.hpp"
+#include "guest_report.hpp"
 
 namespace {
 
@@ -42,7 +43,6 @@ namespace data = ascento::data;
 
 constexpr std::int64_t kMs = 1'000'000;
 constexpr std::uint32_t kProduct = 0x65520000;
-int failures = 0;
 
 std::int64_t now_ns() {
   timespec ts{};
@@ -56,16 +56,11 @@ void sleep_until(std::int64_t t) {
   }
 }
 
+ascento::hardware::qemu::GuestReport report("");
 void check(const char* name, bool ok, const std::string& detail = "") {
-  std::printf("CHECK %s %s %s\n", name, ok ? "PASS" : "FAIL", detail.c_str());
-  std::fflush(stdout);
-  if (!ok) ++failures;
+  report.check(name, ok, detail);
 }
-
-void result(const char* name, double v) {
-  std::printf("RESULT %s %.3f\n", name, v);
-  std::fflush(stdout);
-}
+void result(const char* name, double v) { report.result(name, v); }
 
 // Frames a device could not hand to the kernel yet (ENOBUFS: the emulated controller has one
 // transmit buffer and the guest's interrupt latency is long). A real drive queues them in its
@@ -94,13 +89,27 @@ void on_signal(int) { g_stop = 1; }
 volatile sig_atomic_t g_supply = 0;  // 0: unchanged, 1: node 2 low, 2: both recovered
 void on_supply_signal(int sig) { g_supply = sig == SIGUSR1 ? 1 : 2; }
 
+// Applies a supply switch signalled since the last call, `low()` after SIGUSR1 and
+// `recovered()` (every channel at 46.0 V) after SIGUSR2, and says so on stdout:
+// "<tag> <low_text>" or "<tag> 46.0V".
+template <class Low, class Recovered>
+void follow_supply_signal(int& applied, const char* tag, const char* low_text, Low low,
+                          Recovered recovered) {
+  if (g_supply == applied) return;
+  applied = g_supply;
+  if (applied == 1) low();
+  if (applied == 2) recovered();
+  std::printf("%s %s\n", tag, applied == 1 ? low_text : "46.0V");
+  std::fflush(stdout);
+}
+
 int cmd_link(const std::string& itf, std::uint32_t bitrate, std::uint32_t restart_ms) {
   can::set_link_up(itf, false);
   int e = can::set_bitrate(itf, bitrate, restart_ms);
   check("link_bitrate", e == 0, itf + " " + std::strerror(e));
   e = can::set_link_up(itf, true);
   check("link_up", e == 0, itf + " " + std::strerror(e));
-  return failures == 0 ? 0 : 1;
+  return report.exit_status();
 }
 
 int cmd_emulator(const std::string& itf, double seconds, std::uint32_t product, bool dds) {
@@ -129,16 +138,12 @@ int cmd_emulator(const std::string& itf, double seconds, std::uint32_t product, 
   double max_torque_nm = 0.0;
   int supply_applied = 0;
   while (!g_stop && now_ns() < end) {
-    if (g_supply != supply_applied) {
-      supply_applied = g_supply;
-      if (supply_applied == 1) b.set_supply_voltage(38.0);
-      if (supply_applied == 2) {
-        a.set_supply_voltage(46.0);
-        b.set_supply_voltage(46.0);
-      }
-      std::printf("EMULATOR_SUPPLY %s\n", supply_applied == 1 ? "node2=38.0V" : "46.0V");
-      std::fflush(stdout);
-    }
+    follow_supply_signal(
+        supply_applied, "EMULATOR_SUPPLY", "node2=38.0V", [&] { b.set_supply_voltage(38.0); },
+        [&] {
+          a.set_supply_voltage(46.0);
+          b.set_supply_voltage(46.0);
+        });
     bus.wait_readable(backlog.frames.empty() ? kMs : kMs / 5);
     can::StampedFrame f;
     q.clear();
@@ -260,7 +265,7 @@ int cmd_driver(const std::string& itf, const std::string& expect, bool link_cycl
   if (expect == "mismatch") {
     check("identity_mismatch_refused", drv.phase() == wheels::Phase::kIdentityMismatch,
           drv.error());
-    return failures == 0 ? 0 : 1;
+    return report.exit_status();
   }
   check("bring_up_operational", drv.phase() == wheels::Phase::kOperational, drv.error());
   result("bring_up_ms", (now_ns() - t0) / 1e6);
@@ -359,7 +364,7 @@ int cmd_driver(const std::string& itf, const std::string& expect, bool link_cycl
   can::OutQueue q;
   drv.shutdown(q);
   check("shutdown_sent", can::send_all(bus, q) == static_cast<int>(q.size()));
-  return failures == 0 ? 0 : 1;
+  return report.exit_status();
 }
 
 int cmd_hip_emulator(const std::string& itf, double seconds, bool dds) {
@@ -377,16 +382,12 @@ int cmd_hip_emulator(const std::string& itf, double seconds, bool dds) {
   const std::int64_t end = now_ns() + static_cast<std::int64_t>(seconds * 1e9);
   int supply_applied = 0;
   while (!g_stop && now_ns() < end) {
-    if (g_supply != supply_applied) {
-      supply_applied = g_supply;
-      if (supply_applied == 1) a.set_bus_voltage(37.0);
-      if (supply_applied == 2) {
-        a.set_bus_voltage(46.0);
-        b.set_bus_voltage(46.0);
-      }
-      std::printf("HIP_EMULATOR_SUPPLY %s\n", supply_applied == 1 ? "actuator1=37.0V" : "46.0V");
-      std::fflush(stdout);
-    }
+    follow_supply_signal(
+        supply_applied, "HIP_EMULATOR_SUPPLY", "actuator1=37.0V", [&] { a.set_bus_voltage(37.0); },
+        [&] {
+          a.set_bus_voltage(46.0);
+          b.set_bus_voltage(46.0);
+        });
     bus.wait_readable(kMs);
     can::OutQueue q;
     can::StampedFrame f;
@@ -466,7 +467,7 @@ int cmd_hip_driver(const std::string& itf) {
   can::OutQueue q;
   drv.shutdown(q);
   check("hip_shutdown_sent", can::send_all(bus, q) == static_cast<int>(q.size()));
-  return failures == 0 ? 0 : 1;
+  return report.exit_status();
 }
 
 int raw_socket(const std::string& itf) {
@@ -536,7 +537,7 @@ int cmd_errors(const std::string& itf) {
   check("loopback_1000_frames", n == 1000, std::to_string(n));
   result("loopback_mean_us", n ? total / 1e3 / n : 0);
   close(inj);
-  return failures == 0 ? 0 : 1;
+  return report.exit_status();
 }
 
 }  // namespace

@@ -32,6 +32,7 @@
 #include "ascento/framework/context.hpp"
 #include "ascento/framework/node.hpp"
 #include "ascento/topics.hpp"
+#include "guest_report.hpp"
 
 namespace {
 
@@ -44,7 +45,6 @@ constexpr auto kDriveEnabled = data::DriveState::kEnabled;
 // 200 Hz, not the supervisor's 1 kHz: the guest's CPU is emulated and shared with the node, the
 // emulator and the kernel; the node's watchdog in the guest is set to match (see guest_init.sh).
 constexpr std::int64_t kCommandPeriodNs = 5 * kMs;
-int failures = 0;
 
 std::int64_t now_ns() {
   timespec ts{};
@@ -52,16 +52,11 @@ std::int64_t now_ns() {
   return std::int64_t{ts.tv_sec} * 1'000'000'000 + ts.tv_nsec;
 }
 
+ascento::hardware::qemu::GuestReport report("dds_");
 void check(const char* name, bool ok, const std::string& detail = "") {
-  std::printf("CHECK dds_%s %s %s\n", name, ok ? "PASS" : "FAIL", detail.c_str());
-  std::fflush(stdout);
-  if (!ok) ++failures;
+  report.check(name, ok, detail);
 }
-
-void result(const char* name, double v) {
-  std::printf("RESULT dds_%s %.3f\n", name, v);
-  std::fflush(stdout);
-}
+void result(const char* name, double v) { report.result(name, v); }
 
 std::string fmt(const char* f, double a, double b = 0, double c = 0, double d = 0) {
   char buf[160];
@@ -148,6 +143,67 @@ std::int64_t publish_for(fw::Publisher<data::ActuatorCommand>& pub, data::Actuat
   return last;
 }
 
+// Discovery: the node's command reader and state writer matched (30 s at most).
+template <class State>
+bool wait_matched(Seen<State>& seen, fw::Publisher<data::ActuatorCommand>& pub,
+                  fw::Subscription<State>& state_sub) {
+  return wait_for(seen, 30'000 * kMs,
+                  [&] { return pub.matched_readers() >= 1 && state_sub.matched_writers() >= 1; });
+}
+
+// The low-battery phase: SIGUSR1 to the emulator makes one channel report a low supply; the
+// node's heartbeat must then request a sit-down no sooner than low_time_ns after the signal,
+// with a reason that starts with `head` and ends with `tail`; SIGUSR2 recovers every channel and
+// the request must be withdrawn no sooner than clear_time_ns after it. Checks and results are
+// named with `prefix`.
+struct SupplyPhase {
+  std::string prefix, head, tail;
+  std::int64_t low_time_ns = 0, clear_time_ns = 0;
+  std::function<void(std::int64_t)> on_low;  // after SIGUSR1 (its time), before the wait
+  std::function<void()> while_requested;     // more checks with the request (mutex held)
+  bool reason_cleared = false;               // the withdrawal also empties the reason
+};
+
+template <class State>
+void run_supply_phase(Seen<State>& seen, pid_t emulator, const SupplyPhase& p) {
+  auto name = [&](const char* n) { return p.prefix + n; };
+  kill(emulator, SIGUSR1);
+  const std::int64_t tl = now_ns();
+  if (p.on_low) p.on_low(tl);
+  const bool requested = wait_for(seen, p.low_time_ns + 15000 * kMs, [&] {
+    return seen.heartbeat.request == data::NodeRequest::kSitDown;
+  });
+  // From the signal: the first low reading follows it, so the request cannot come sooner than
+  // low_voltage_time after it.
+  const std::int64_t req_after = now_ns() - tl;
+  result(name("sit_down_request_after_s").c_str(), req_after * 1e-9);
+  {
+    std::lock_guard<std::mutex> l(seen.m);
+    const std::string reason = seen.heartbeat.request_reason.c_str();
+    check(name("sit_down_requested").c_str(), requested && req_after >= p.low_time_ns,
+          fmt("%.2f s after the supply dropped (low_voltage_time %.1f s)", req_after * 1e-9,
+              p.low_time_ns * 1e-9));
+    check(name("sit_down_reason").c_str(),
+          reason.compare(0, p.head.size(), p.head) == 0 && reason.size() >= p.tail.size() &&
+              reason.compare(reason.size() - p.tail.size(), p.tail.size(), p.tail) == 0,
+          "'" + reason + "'");
+    if (p.while_requested) p.while_requested();
+  }
+  // Charged pack: every channel at 46.0 V for the clear time withdraws the request.
+  kill(emulator, SIGUSR2);
+  const std::int64_t tr = now_ns();
+  const bool withdrawn = wait_for(seen, p.clear_time_ns + 15000 * kMs, [&] {
+    return seen.heartbeat.request == data::NodeRequest::kNone;
+  });
+  const std::int64_t wd_after = now_ns() - tr;
+  result(name("request_withdrawn_after_s").c_str(), wd_after * 1e-9);
+  std::lock_guard<std::mutex> l(seen.m);
+  const bool cleared = !p.reason_cleared || seen.heartbeat.request_reason.view().empty();
+  check(name("sit_down_withdrawn").c_str(), withdrawn && wd_after >= p.clear_time_ns && cleared,
+        fmt("%.2f s after the recovery (clear time %.1f s)", wd_after * 1e-9,
+            p.clear_time_ns * 1e-9));
+}
+
 int run_wheels(pid_t emulator, std::int64_t command_timeout_ns, std::int64_t low_time_ns,
                std::int64_t clear_time_ns) {
   // Declared before the participant: DDS callbacks may run until the node is destroyed.
@@ -169,9 +225,7 @@ int run_wheels(pid_t emulator, std::int64_t command_timeout_ns, std::int64_t low
   const std::int64_t t0 = now_ns();
 
   // 1. Discovery and the node's bring-up over the kernel CAN bus, seen in wheel_state.
-  const bool matched = wait_for(seen, 30'000 * kMs, [&] {
-    return pub.matched_readers() >= 1 && state_sub.matched_writers() >= 1;
-  });
+  const bool matched = wait_matched(seen, pub, state_sub);
   check("discovery", matched, "actuator_command readers " + std::to_string(pub.matched_readers()));
   result("discovery_s", (now_ns() - t0) * 1e-9);
   const bool enabled = wait_for(seen, 30'000 * kMs, [&] {
@@ -328,52 +382,23 @@ int run_wheels(pid_t emulator, std::int64_t command_timeout_ns, std::int64_t low
   }
 
   // 5. Low battery: the right drive reports 38.0 V -> the heartbeat carries a sit-down request.
-  kill(emulator, SIGUSR1);
-  const std::int64_t tl = now_ns();
-  const bool low_seen = wait_for(
-      seen, 3000 * kMs, [&] { return std::fabs(seen.state.bus_voltage_v[1] - 38.0) < 0.05; });
-  const std::int64_t low_reported = now_ns();
-  check("low_voltage_in_wheel_state", low_seen, fmt("%.1f V", seen.state.bus_voltage_v[1]));
-  const bool requested = wait_for(seen, low_time_ns + 15000 * kMs, [&] {
-    return seen.heartbeat.request == data::NodeRequest::kSitDown;
-  });
-  // From the signal: the first low reading follows it, so the request cannot come sooner than
-  // low_voltage_time after it.
-  const std::int64_t req_after = now_ns() - tl;
-  result("sit_down_request_after_s", req_after * 1e-9);
-  result("low_voltage_seen_after_s", (low_reported - tl) * 1e-9);
-  {
-    std::lock_guard<std::mutex> l(seen.m);
-    const std::string reason = seen.heartbeat.request_reason.c_str();
-    const std::string head = "wheel supply 38.0 V below 39.6 V for ";
-    check("sit_down_requested", requested && req_after >= low_time_ns,
-          fmt("%.2f s after the supply dropped (low_voltage_time %.1f s)", req_after * 1e-9,
-              low_time_ns * 1e-9));
-    check("sit_down_reason",
-          reason.compare(0, head.size(), head) == 0 && reason.size() >= 7 &&
-              reason.compare(reason.size() - 7, 7, "(right)") == 0,
-          "'" + reason + "'");
+  SupplyPhase phase{"", "wheel supply 38.0 V below 39.6 V for ", "(right)", low_time_ns,
+                    clear_time_ns};
+  phase.on_low = [&](std::int64_t since) {
+    const bool low_seen = wait_for(
+        seen, 3000 * kMs, [&] { return std::fabs(seen.state.bus_voltage_v[1] - 38.0) < 0.05; });
+    result("low_voltage_seen_after_s", (now_ns() - since) * 1e-9);
+    check("low_voltage_in_wheel_state", low_seen, fmt("%.1f V", seen.state.bus_voltage_v[1]));
+  };
+  phase.while_requested = [&] {
     check("sit_down_keeps_enabled",
           seen.state.drive_state[0] == kDriveEnabled && seen.state.drive_state[1] == kDriveEnabled);
-  }
-  // Charged pack: both at 46.0 V for the clear time withdraws the request.
-  kill(emulator, SIGUSR2);
-  const std::int64_t tr = now_ns();
-  const bool withdrawn = wait_for(seen, clear_time_ns + 15000 * kMs, [&] {
-    return seen.heartbeat.request == data::NodeRequest::kNone;
-  });
-  const std::int64_t wd_after = now_ns() - tr;
-  result("request_withdrawn_after_s", wd_after * 1e-9);
-  {
-    std::lock_guard<std::mutex> l(seen.m);
-    check("sit_down_withdrawn",
-          withdrawn && wd_after >= clear_time_ns && seen.heartbeat.request_reason.view().empty(),
-          fmt("%.2f s after the recovery (clear time %.1f s)", wd_after * 1e-9,
-              clear_time_ns * 1e-9));
-  }
+  };
+  phase.reason_cleared = true;
+  run_supply_phase(seen, emulator, phase);
   result("peer_wall_s", (now_ns() - t0) * 1e-9);
   peer.shutdown();
-  return failures == 0 ? 0 : 1;
+  return report.exit_status();
 }
 
 data::ActuatorCommand hip_command(data::HipMode mode, std::array<double, 2> position,
@@ -400,9 +425,7 @@ int run_hips(pid_t emulator, std::int64_t command_timeout_ns, std::int64_t low_t
   auto& pub = peer.create_publisher(topics::kActuatorCommand);
   peer.activate();
   const std::int64_t t0 = now_ns();
-  const bool matched = wait_for(seen, 30'000 * kMs, [&] {
-    return pub.matched_readers() >= 1 && state_sub.matched_writers() >= 1;
-  });
+  const bool matched = wait_matched(seen, pub, state_sub);
   check("hip_discovery", matched,
         "actuator_command readers " + std::to_string(pub.matched_readers()));
   if (!matched) return 1;
@@ -501,38 +524,12 @@ int run_hips(pid_t emulator, std::int64_t command_timeout_ns, std::int64_t low_t
   }
 
   // Low battery: actuator 1 reports 37.0 V (status frame, 10 Hz).
-  kill(emulator, SIGUSR1);
-  const std::int64_t tl = now_ns();
-  const bool requested = wait_for(seen, low_time_ns + 15000 * kMs, [&] {
-    return seen.heartbeat.request == data::NodeRequest::kSitDown;
-  });
-  const std::int64_t req_after = now_ns() - tl;
-  result("hip_sit_down_request_after_s", req_after * 1e-9);
-  {
-    std::lock_guard<std::mutex> l(seen.m);
-    const std::string reason = seen.heartbeat.request_reason.c_str();
-    const std::string head = "hip supply 37.0 V below 39.6 V for ";
-    check("hip_sit_down_requested", requested && req_after >= low_time_ns,
-          fmt("%.2f s after the supply dropped (low_voltage_time %.1f s)", req_after * 1e-9,
-              low_time_ns * 1e-9));
-    check("hip_sit_down_reason",
-          reason.compare(0, head.size(), head) == 0 && reason.size() >= 6 &&
-              reason.compare(reason.size() - 6, 6, "(left)") == 0,
-          "'" + reason + "'");
-  }
-  kill(emulator, SIGUSR2);
-  const std::int64_t tr = now_ns();
-  const bool withdrawn = wait_for(seen, clear_time_ns + 15000 * kMs, [&] {
-    return seen.heartbeat.request == data::NodeRequest::kNone;
-  });
-  const std::int64_t wd_after = now_ns() - tr;
-  result("hip_request_withdrawn_after_s", wd_after * 1e-9);
-  check(
-      "hip_sit_down_withdrawn", withdrawn && wd_after >= clear_time_ns,
-      fmt("%.2f s after the recovery (clear time %.1f s)", wd_after * 1e-9, clear_time_ns * 1e-9));
+  run_supply_phase(seen, emulator,
+                   SupplyPhase{"hip_", "hip supply 37.0 V below 39.6 V for ", "(left)", low_time_ns,
+                               clear_time_ns});
   result("hip_peer_wall_s", (now_ns() - t0) * 1e-9);
   peer.shutdown();
-  return failures == 0 ? 0 : 1;
+  return report.exit_status();
 }
 }  // namespace
 

@@ -153,18 +153,22 @@ TEST(Canopen, FramesMatchTheSpecification) {
 TEST(Canopen, StatuswordMasksFollowCia402) {
   using canopen::Cia402State;
   using canopen::decode_statusword;
-  EXPECT_EQ(decode_statusword(0x0000), Cia402State::kNotReadyToSwitchOn);
-  EXPECT_EQ(decode_statusword(0x0040), Cia402State::kSwitchOnDisabled);
-  EXPECT_EQ(decode_statusword(0x0250), Cia402State::kSwitchOnDisabled);
-  EXPECT_EQ(decode_statusword(0x0021), Cia402State::kReadyToSwitchOn);
-  EXPECT_EQ(decode_statusword(0x0231), Cia402State::kReadyToSwitchOn);
-  EXPECT_EQ(decode_statusword(0x0023), Cia402State::kSwitchedOn);
-  EXPECT_EQ(decode_statusword(0x0027), Cia402State::kOperationEnabled);
-  EXPECT_EQ(decode_statusword(0x0637), Cia402State::kOperationEnabled);
-  EXPECT_EQ(decode_statusword(0x0007), Cia402State::kQuickStopActive);
-  EXPECT_EQ(decode_statusword(0x000F), Cia402State::kFaultReactionActive);
-  EXPECT_EQ(decode_statusword(0x0008), Cia402State::kFault);
-  EXPECT_EQ(decode_statusword(0x0218), Cia402State::kFault);
+  const std::pair<std::uint16_t, Cia402State> words[] = {
+      {0x0000, Cia402State::kNotReadyToSwitchOn},
+      {0x0040, Cia402State::kSwitchOnDisabled},
+      {0x0250, Cia402State::kSwitchOnDisabled},
+      {0x0021, Cia402State::kReadyToSwitchOn},
+      {0x0231, Cia402State::kReadyToSwitchOn},
+      {0x0023, Cia402State::kSwitchedOn},
+      {0x0027, Cia402State::kOperationEnabled},
+      {0x0637, Cia402State::kOperationEnabled},
+      {0x0007, Cia402State::kQuickStopActive},
+      {0x000F, Cia402State::kFaultReactionActive},
+      {0x0008, Cia402State::kFault},
+      {0x0218, Cia402State::kFault}};
+  for (const auto& [word, state] : words) {
+    EXPECT_EQ(decode_statusword(word), state) << "statusword 0x" << std::hex << word;
+  }
   EXPECT_EQ(canopen::controlword_towards_enabled(Cia402State::kSwitchOnDisabled), 0x0006);
   EXPECT_EQ(canopen::controlword_towards_enabled(Cia402State::kReadyToSwitchOn), 0x0007);
   EXPECT_EQ(canopen::controlword_towards_enabled(Cia402State::kSwitchedOn), 0x000F);
@@ -533,6 +537,16 @@ TEST(Epos4Driver, BusLoadAtOneKilohertzIsWithinBudget) {
   RecordProperty("bus_load_worst_case", std::to_string(load));
 }
 
+// What loading the `wheels` section of `yaml` (file "w.yaml") throws ("" if it loads).
+std::string load_error(const std::string& yaml) {
+  try {
+    wheels::load_epos4_config(ascento::params::Tree::from_string(yaml, "w.yaml").section("wheels"));
+  } catch (const ascento::params::ConfigError& e) {
+    return e.what();
+  }
+  return "";
+}
+
 TEST(Epos4Config, LoadsAndNamesBadKeys) {
   using ascento::params::ConfigError;
   using ascento::params::Tree;
@@ -542,21 +556,15 @@ TEST(Epos4Config, LoadsAndNamesBadKeys) {
   const auto c = wheels::load_epos4_config(tree.section("wheels"));
   EXPECT_EQ(c.product_code, 0x65520000u);
   EXPECT_EQ(c.command_timeout_ns, 15 * kMs);
-  const auto typo = Tree::from_string(
-      "wheels:\n  node_id: [1, 2]\n  product_code: 1\n  comand_timeout_ms: 15\n", "w.yaml");
-  try {
-    wheels::load_epos4_config(typo.section("wheels"));
-    FAIL() << "unknown key accepted";
-  } catch (const ConfigError& e) {
-    EXPECT_NE(std::string(e.what()).find("w.yaml:4"), std::string::npos) << e.what();
-    EXPECT_NE(std::string(e.what()).find("comand_timeout_ms"), std::string::npos) << e.what();
-  }
+  const std::string typo =
+      load_error("wheels:\n  node_id: [1, 2]\n  product_code: 1\n  comand_timeout_ms: 15\n");
+  EXPECT_NE(typo.find("w.yaml:4"), std::string::npos) << typo;
+  EXPECT_NE(typo.find("comand_timeout_ms"), std::string::npos) << typo;
   const auto same = Tree::from_string("wheels:\n  node_id: [3, 3]\n  product_code: 1\n", "w.yaml");
   EXPECT_THROW(wheels::load_epos4_config(same.section("wheels")), ConfigError);
 }
 
 TEST(Epos4Config, LowVoltageKeysLoadAndAClearThresholdWithoutHysteresisIsRefusedAtItsLine) {
-  using ascento::params::ConfigError;
   using ascento::params::Tree;
   const auto tree = Tree::from_string(
       "wheels:\n  node_id: [1, 2]\n  product_code: 1\n  low_voltage_v: 21.0\n"
@@ -568,17 +576,12 @@ TEST(Epos4Config, LowVoltageKeysLoadAndAClearThresholdWithoutHysteresisIsRefused
   EXPECT_EQ(c.supply.low_time_ns, 1500 * kMs);
   EXPECT_DOUBLE_EQ(c.supply.clear_v, 22.8);
   EXPECT_EQ(c.supply.clear_time_ns, 3000 * kMs);
-  const auto bad = Tree::from_string(
+  // A clear threshold below the request threshold.
+  const std::string bad = load_error(
       "wheels:\n  node_id: [1, 2]\n  product_code: 1\n  low_voltage_v: 40.0\n"
-      "  low_voltage_clear_v: 39.0\n",
-      "w.yaml");
-  try {
-    wheels::load_epos4_config(bad.section("wheels"));
-    FAIL() << "a clear threshold below the request threshold was accepted";
-  } catch (const ConfigError& e) {
-    EXPECT_NE(std::string(e.what()).find("w.yaml:5"), std::string::npos) << e.what();
-    EXPECT_NE(std::string(e.what()).find("low_voltage_clear_v"), std::string::npos) << e.what();
-  }
+      "  low_voltage_clear_v: 39.0\n");
+  EXPECT_NE(bad.find("w.yaml:5"), std::string::npos) << bad;
+  EXPECT_NE(bad.find("low_voltage_clear_v"), std::string::npos) << bad;
 }
 
 }  // namespace
