@@ -55,20 +55,18 @@ TEST(SimDisturbanceTopic, PayloadAndPushApplyAtTheirSimTimes) {
   h.activate();
   ASSERT_TRUE(ascento::testing::wait_until([&] { return pub.matched_readers() >= 1; }, 30))
       << sim.stderr_text();
-  data::Disturbance payload;
-  payload.id = 1;
-  payload.kind = data::DisturbanceKind::kPayload;
-  payload.start_ns = 1'000'000'000;
-  payload.magnitude = 2.0;
-  payload.point_body_m = {0.0, 0.0, 0.05};
+  data::Disturbance payload{.id = 1,
+                            .kind = data::DisturbanceKind::kPayload,
+                            .start_ns = 1'000'000'000,
+                            .point_body_m = {0.0, 0.0, 0.05},
+                            .magnitude = 2.0};
   pub.publish(payload);
-  data::Disturbance push;
-  push.id = 2;
-  push.kind = data::DisturbanceKind::kForce;
-  push.start_ns = 1'500'000'000;
-  push.duration_ns = 500'000'000;
-  push.vector = {3.0, 0.0, 0.0};
-  push.point_body_m = {0.0, 0.0, 0.1};
+  data::Disturbance push{.id = 2,
+                         .kind = data::DisturbanceKind::kForce,
+                         .start_ns = 1'500'000'000,
+                         .duration_ns = 500'000'000,
+                         .vector = {3.0, 0.0, 0.0},
+                         .point_body_m = {0.0, 0.0, 0.1}};
   pub.publish(push);
 
   const auto rc = sim.wait_for_exit(120);

@@ -41,11 +41,10 @@ TEST(Allocation, StepDoesNotAllocateOnceWarm) {
   const SimSetup s = test::setup("standing");
   auto core = test::make_core(s, 2);
   test::StandInBalancer ctrl(*core, core->leg(0).hip_angle_rad);
-  data::Disturbance push;
-  push.kind = data::DisturbanceKind::kForce;
-  push.start_ns = 600'000'000;
-  push.duration_ns = 200'000'000;
-  push.vector = {5.0, 0.0, 0.0};
+  data::Disturbance push{.kind = data::DisturbanceKind::kForce,
+                         .start_ns = 600'000'000,
+                         .duration_ns = 200'000'000,
+                         .vector = {5.0, 0.0, 0.0}};
   ASSERT_TRUE(core->apply_disturbance(push));
   for (int i = 0; i < 500; ++i) core->step(ctrl.update(*core));  // contacts and caches settle
   g_counting = true;

@@ -42,13 +42,11 @@ struct Recorder final : DisturbanceTarget {
 
 data::Disturbance make(Kind kind, std::int64_t start_ns, std::int64_t duration_ns,
                        Eigen::Vector3d v = Eigen::Vector3d::Zero(), double magnitude = 0) {
-  data::Disturbance d;
-  d.kind = kind;
-  d.start_ns = start_ns;
-  d.duration_ns = duration_ns;
-  d.vector = {v.x(), v.y(), v.z()};
-  d.magnitude = magnitude;
-  return d;
+  return {.kind = kind,
+          .start_ns = start_ns,
+          .duration_ns = duration_ns,
+          .vector = {v.x(), v.y(), v.z()},
+          .magnitude = magnitude};
 }
 
 const Eigen::Vector3d kCom(0.01, 0, 0.05);  // body CoM in B

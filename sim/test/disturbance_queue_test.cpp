@@ -14,13 +14,11 @@ using data::Sensor;
 
 data::Disturbance make(Kind kind, std::int64_t start_ns, std::int64_t duration_ns,
                        double magnitude = 0, Sensor sensor = Sensor::kImu) {
-  data::Disturbance d;
-  d.kind = kind;
-  d.sensor = sensor;
-  d.start_ns = start_ns;
-  d.duration_ns = duration_ns;
-  d.magnitude = magnitude;
-  return d;
+  return {.kind = kind,
+          .sensor = sensor,
+          .start_ns = start_ns,
+          .duration_ns = duration_ns,
+          .magnitude = magnitude};
 }
 
 TEST(DisturbanceQueue, RefusesMalformedEntries) {

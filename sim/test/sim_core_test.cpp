@@ -26,11 +26,10 @@ std::uint64_t balanced_run(std::uint64_t seed, int steps, double* max_tilt = nul
   const SimSetup s = setup("standing");
   auto core = make_core(s, seed);
   StandInBalancer ctrl(*core, core->leg(0).hip_angle_rad);
-  data::Disturbance hit;
-  hit.kind = data::DisturbanceKind::kImpulse;
-  hit.start_ns = 1'000'000'000;
-  hit.vector = {2.0, 0.5, 0.0};
-  hit.point_body_m = {0.1, 0.0, 0.1};
+  data::Disturbance hit{.kind = data::DisturbanceKind::kImpulse,
+                        .start_ns = 1'000'000'000,
+                        .vector = {2.0, 0.5, 0.0},
+                        .point_body_m = {0.1, 0.0, 0.1}};
   EXPECT_TRUE(core->apply_disturbance(hit));
   std::uint64_t h = 1469598103934665603ull;
   double tilt = 0;
@@ -274,16 +273,14 @@ TEST(Disturbances, ImpulseAndForceChangeMomentumAsStated) {
   auto core = make_core(s, 1);
   const double m = core->total_mass();
   const data::ActuatorTargets hold = hold_hips(core->leg(0).hip_angle_rad);
-  data::Disturbance imp;
-  imp.kind = data::DisturbanceKind::kImpulse;
-  imp.start_ns = 20'000'000;
-  imp.vector = {3.0, 0.0, 0.0};
-  imp.point_body_m = {0.0, 0.0, 0.1};
-  data::Disturbance push;
-  push.kind = data::DisturbanceKind::kForce;
-  push.start_ns = 100'000'000;
-  push.duration_ns = 100'000'000;
-  push.vector = {0.0, 20.0, 0.0};
+  data::Disturbance imp{.kind = data::DisturbanceKind::kImpulse,
+                        .start_ns = 20'000'000,
+                        .vector = {3.0, 0.0, 0.0},
+                        .point_body_m = {0.0, 0.0, 0.1}};
+  data::Disturbance push{.kind = data::DisturbanceKind::kForce,
+                         .start_ns = 100'000'000,
+                         .duration_ns = 100'000'000,
+                         .vector = {0.0, 20.0, 0.0}};
   ASSERT_TRUE(core->apply_disturbance(imp));
   ASSERT_TRUE(core->apply_disturbance(push));
   Eigen::Vector3d c_prev = core->center_of_mass();
@@ -323,11 +320,10 @@ TEST(Disturbances, PayloadAddsMassAtItsPoint) {
   auto core = make_core(s, 1);
   const double m0 = core->total_mass();
   const Eigen::Vector3d c0 = core->center_of_mass();
-  data::Disturbance p;
-  p.kind = data::DisturbanceKind::kPayload;
-  p.start_ns = 5'000'000;
-  p.magnitude = 2.0;
-  p.point_body_m = {0.1, 0.0, 0.1};
+  data::Disturbance p{.kind = data::DisturbanceKind::kPayload,
+                      .start_ns = 5'000'000,
+                      .point_body_m = {0.1, 0.0, 0.1},
+                      .magnitude = 2.0};
   ASSERT_TRUE(core->apply_disturbance(p));
   const data::ActuatorTargets hold = hold_hips(core->leg(0).hip_angle_rad);
   for (int i = 0; i < 10; ++i) core->step(hold);
@@ -345,17 +341,15 @@ TEST(Disturbances, SensorFaults) {
   const SimSetup s = setup("standing");
   auto core = make_core(s, 1);
   const data::ActuatorTargets hold = hold_hips(core->leg(0).hip_angle_rad);
-  data::Disturbance drop;
-  drop.kind = data::DisturbanceKind::kSensorDropout;
-  drop.sensor = data::Sensor::kWheel;
-  drop.start_ns = 10'000'000;
-  drop.duration_ns = 5'000'000;
-  data::Disturbance bias;
-  bias.kind = data::DisturbanceKind::kSensorBias;
-  bias.sensor = data::Sensor::kImu;
-  bias.start_ns = 20'000'000;
-  bias.duration_ns = 10'000'000;
-  bias.vector = {0.0, 0.5, 0.0};
+  data::Disturbance drop{.kind = data::DisturbanceKind::kSensorDropout,
+                         .sensor = data::Sensor::kWheel,
+                         .start_ns = 10'000'000,
+                         .duration_ns = 5'000'000};
+  data::Disturbance bias{.kind = data::DisturbanceKind::kSensorBias,
+                         .sensor = data::Sensor::kImu,
+                         .start_ns = 20'000'000,
+                         .duration_ns = 10'000'000,
+                         .vector = {0.0, 0.5, 0.0}};
   ASSERT_TRUE(core->apply_disturbance(drop));
   ASSERT_TRUE(core->apply_disturbance(bias));
   for (int i = 0; i < 40; ++i) {
@@ -372,12 +366,11 @@ TEST(Disturbances, SensorFaults) {
       EXPECT_NEAR(gyro_y - truth, 0.0, 0.02) << t;
     }
   }
-  data::Disturbance noise;
-  noise.kind = data::DisturbanceKind::kSensorNoise;
-  noise.sensor = data::Sensor::kHip;
-  noise.start_ns = core->time_ns();
-  noise.duration_ns = 100'000'000;
-  noise.magnitude = 0.2;
+  data::Disturbance noise{.kind = data::DisturbanceKind::kSensorNoise,
+                          .sensor = data::Sensor::kHip,
+                          .start_ns = core->time_ns(),
+                          .duration_ns = 100'000'000,
+                          .magnitude = 0.2};
   ASSERT_TRUE(core->apply_disturbance(noise));
   double sq = 0;
   for (int i = 0; i < 100; ++i) {
@@ -392,15 +385,12 @@ TEST(Disturbances, CommandDropHoldsAndDelayShifts) {
   const SimSetup s = setup("airborne", {"sim.fixed_base=true"});
   auto core = make_core(s, 1);
   const double q = core->leg(0).hip_angle_rad;
-  data::Disturbance drop;
-  drop.kind = data::DisturbanceKind::kCommandDrop;
-  drop.start_ns = 5'000'000;
-  drop.duration_ns = 5'000'000;
-  data::Disturbance delay;
-  delay.kind = data::DisturbanceKind::kCommandDelay;
-  delay.start_ns = 20'000'000;
-  delay.duration_ns = 10'000'000;
-  delay.magnitude = 3;
+  data::Disturbance drop{
+      .kind = data::DisturbanceKind::kCommandDrop, .start_ns = 5'000'000, .duration_ns = 5'000'000};
+  data::Disturbance delay{.kind = data::DisturbanceKind::kCommandDelay,
+                          .start_ns = 20'000'000,
+                          .duration_ns = 10'000'000,
+                          .magnitude = 3};
   ASSERT_TRUE(core->apply_disturbance(drop));
   ASSERT_TRUE(core->apply_disturbance(delay));
   for (int k = 0; k < 35; ++k) {
@@ -420,8 +410,7 @@ TEST(Disturbances, CommandDropHoldsAndDelayShifts) {
 
 TEST(Disturbances, MalformedOnesAreRefused) {
   auto core = make_core(setup("standing"), 1);
-  data::Disturbance d;
-  d.kind = static_cast<data::DisturbanceKind>(42);
+  data::Disturbance d{.kind = static_cast<data::DisturbanceKind>(42)};
   EXPECT_FALSE(core->apply_disturbance(d));
   d.kind = data::DisturbanceKind::kForce;
   d.duration_ns = 0;  // a force needs a duration

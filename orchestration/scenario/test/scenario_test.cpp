@@ -126,26 +126,18 @@ std::string write_recording(const std::string& dir, std::uint64_t lost) {
 
 Criterion signal(const std::string& s, Reduce r, Compare c, double bound, double from = 0,
                  double to = INFINITY, double threshold = 0) {
-  Criterion x;
-  x.name = s;
-  x.signal = s;
-  x.reduce = r;
-  x.compare = c;
-  x.bound = bound;
-  x.from_s = from;
-  x.to_s = to;
-  x.threshold = threshold;
-  return x;
+  return {.name = s,
+          .signal = s,
+          .reduce = r,
+          .threshold = threshold,
+          .compare = c,
+          .bound = bound,
+          .from_s = from,
+          .to_s = to};
 }
 
 Criterion mode(const std::string& m, ModeWhen w, double from = 0, double to = INFINITY) {
-  Criterion x;
-  x.name = m;
-  x.mode = m;
-  x.when = w;
-  x.from_s = from;
-  x.to_s = to;
-  return x;
+  return {.name = m, .mode = m, .when = w, .from_s = from, .to_s = to};
 }
 
 }  // namespace
@@ -189,40 +181,42 @@ TEST(ScenarioFile, BadFilesNameFileLineAndKey) {
     EXPECT_TRUE(std::regex_search(err, std::regex(pattern)))
         << "error: '" << err << "'\nwanted: " << pattern;
   };
-  expect(error_of(replace(g, "  seed: 11", "  seed: 11\n  sede: 3")),
-         R"(bad\.yaml:10: scenario\.sede: unknown key)");
-  expect(error_of(replace(g, "signal: theta_deg", "signal: thetta")),
-         R"(bad\.yaml:20: scenario\.criteria\[0\]\.signal: unknown signal 'thetta')");
-  expect(error_of(replace(g, "mode: balancing", "mode: flying")),
-         R"(bad\.yaml:21: .*mode: unknown robot mode 'flying')");
-  expect(error_of(replace(g, "{t: 1.0, v: 0.5}", "{t: -1.0, v: 0.5}")),
-         R"(bad\.yaml:15: .*timeline.*\.t: .*>= 0)");
-  expect(error_of(replace(g, "{t: 1.0, v: 0.5}", "{t: 1.0, on_mode: landing, v: 0.5}")),
-         R"(bad\.yaml:15: .*timeline\[1\]\.on_mode: unknown robot mode 'landing')");
+  // Each edit of the good file and the error it must give.
+  const struct {
+    const char* from;
+    const char* to;
+    const char* error;
+  } edits[] = {
+      {"  seed: 11", "  seed: 11\n  sede: 3", R"(bad\.yaml:10: scenario\.sede: unknown key)"},
+      {"signal: theta_deg", "signal: thetta",
+       R"(bad\.yaml:20: scenario\.criteria\[0\]\.signal: unknown signal 'thetta')"},
+      {"mode: balancing", "mode: flying", R"(bad\.yaml:21: .*mode: unknown robot mode 'flying')"},
+      {"{t: 1.0, v: 0.5}", "{t: -1.0, v: 0.5}", R"(bad\.yaml:15: .*timeline.*\.t: .*>= 0)"},
+      {"{t: 1.0, v: 0.5}", "{t: 1.0, on_mode: landing, v: 0.5}",
+       R"(bad\.yaml:15: .*timeline\[1\]\.on_mode: unknown robot mode 'landing')"},
+      {"{t: 0.0, enable: true}", "{t: 2.0, enable: true}",
+       R"(bad\.yaml:15: .*timeline\[1\]\.t: the timeline must be sorted by t)"},
+      {"vector: [${impulse}, 0, 0]", "vector: [${impuls}, 0, 0]",
+       R"(bad\.yaml:17: \$\{impuls\}: no such variable)"},
+      {"world: flat", "world: moon", R"(bad\.yaml:7: scenario\.world: no world 'moon'.*flat)"},
+      {"initial_state: standing", "initial_state: hovering",
+       R"(bad\.yaml:8: scenario\.initial_state: no initial state 'hovering')"},
+      {"kind: impulse", "kind: earthquake", R"(bad\.yaml:17: .*kind: unknown disturbance kind)"},
+      // The simulator's loader: what the simulator would refuse, and a dropout that never ends.
+      {"kind: impulse", "kind: payload",
+       R"(bad\.yaml.*disturbances\[0\]\.magnitude: a payload needs a mass > 0)"},
+      {"kind: impulse", "kind: sensor_dropout",
+       R"(bad\.yaml.*disturbances\[0\]\.duration_s: a sensor_dropout needs a duration > 0)"},
+      {"reduce: max_abs", "reduce: median", R"(bad\.yaml:20: .*reduce: must be)"},
+      {"below: 15", "below: 15, above: 1", R"(bad\.yaml:20: .*exactly one of below)"},
+      {"below: 15", "below: fifteen", R"(bad\.yaml:20: .*below: expected a number)"},
+      {"plots: [stick_hit]", "plots: [fireworks]", R"(bad\.yaml:18: .*plots\[0\]: unknown plot)"},
+      {"deployment: composed", "deployment: config/deployments/nowhere.yaml",
+       R"(bad\.yaml:6: scenario\.deployment: no deployment file)"},
+      {"duration_s: 4", "duration_s: 0.5", R"(bad\.yaml:20: .*from_s is not before the end)"},
+  };
+  for (const auto& e : edits) expect(error_of(replace(g, e.from, e.to)), e.error);
   EXPECT_EQ(error_of(replace(g, "{t: 1.0, v: 0.5}", "{t: 1.0, on_mode: balancing, v: 0.5}")), "");
-  expect(error_of(replace(g, "{t: 0.0, enable: true}", "{t: 2.0, enable: true}")),
-         R"(bad\.yaml:15: .*timeline\[1\]\.t: the timeline must be sorted by t)");
-  expect(error_of(replace(g, "vector: [${impulse}, 0, 0]", "vector: [${impuls}, 0, 0]")),
-         R"(bad\.yaml:17: \$\{impuls\}: no such variable)");
-  expect(error_of(replace(g, "world: flat", "world: moon")),
-         R"(bad\.yaml:7: scenario\.world: no world 'moon'.*flat)");
-  expect(error_of(replace(g, "initial_state: standing", "initial_state: hovering")),
-         R"(bad\.yaml:8: scenario\.initial_state: no initial state 'hovering')");
-  expect(error_of(replace(g, "kind: impulse", "kind: earthquake")),
-         R"(bad\.yaml:17: .*kind: unknown disturbance kind)");
-  expect(error_of(replace(g, "reduce: max_abs", "reduce: median")),
-         R"(bad\.yaml:20: .*reduce: must be)");
-  expect(error_of(replace(g, "below: 15", "below: 15, above: 1")),
-         R"(bad\.yaml:20: .*exactly one of below)");
-  expect(error_of(replace(g, "below: 15", "below: fifteen")),
-         R"(bad\.yaml:20: .*below: expected a number)");
-  expect(error_of(replace(g, "plots: [stick_hit]", "plots: [fireworks]")),
-         R"(bad\.yaml:18: .*plots\[0\]: unknown plot)");
-  expect(
-      error_of(replace(g, "deployment: composed", "deployment: config/deployments/nowhere.yaml")),
-      R"(bad\.yaml:6: scenario\.deployment: no deployment file)");
-  expect(error_of(replace(g, "duration_s: 4", "duration_s: 0.5")),
-         R"(bad\.yaml:20: .*from_s is not before the end)");
   expect(error_of(g, {"impulse"}), R"(--set impulse.*expected NAME=VALUE)");
   expect(error_of(g, {"speed=3"}), R"(--set speed=3.*not a variable)");
   expect(error_of("scenario: [1, 2]\n"), R"(bad\.yaml)");
