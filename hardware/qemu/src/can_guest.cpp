@@ -235,6 +235,106 @@ struct Loop {
   }
 };
 
+// 1 kHz torque commands (`cmd`) for two seconds: the loop's rate and stamps, the torques' round
+// trip through the drives.
+void driver_torque_phase(Loop& loop, const data::ActuatorTargets& cmd) {
+  const std::int64_t c0 = loop.cycles, o0 = loop.overruns, ts0 = now_ns();
+  const std::uint64_t hb0 = loop.drv.counters().heartbeats;
+  while (now_ns() - ts0 < 2000 * kMs) loop.cycle(&cmd);
+  const double secs = (now_ns() - ts0) * 1e-9;
+  const double rate = (loop.cycles - c0) / secs;
+  result("cycle_rate_hz", rate);
+  result("overrun_cycles", static_cast<double>(loop.overruns - o0));
+  result("max_stamp_age_us", loop.max_stamp_age_ns / 1e3);
+  result("heartbeats_per_s", (loop.drv.counters().heartbeats - hb0) / secs);
+  const auto& s = loop.drv.state();
+  check("torque_round_trip",
+        std::fabs(s.torque_nm[0] - 0.5) < 1e-6 && std::fabs(s.torque_nm[1] - 0.25) < 1e-6,
+        std::to_string(s.torque_nm[0]) + " " + std::to_string(s.torque_nm[1]));
+  check("wheels_turn_forward",
+        s.velocity_rad_s[0] > 1.0 && s.velocity_rad_s[1] > 0.5 && s.position_rad[0] > 0,
+        std::to_string(s.velocity_rad_s[0]) + " " + std::to_string(s.velocity_rad_s[1]));
+  check("operational_throughout", loop.drv.phase() == wheels::Phase::kOperational,
+        loop.drv.error());
+  result("max_stamp_inversion_us", loop.max_inversion_ns / 1e3);
+  check("receive_stamps_not_in_future", loop.stamps_ok);
+  check("receive_stamps_recent", loop.max_stamp_age_ns < 300 * kMs);
+  // Not asserted: with two vCPUs the controller interrupt may land on either CPU, and frames
+  // queued on different CPUs can reach the socket out of stamp order (a kernel property).
+  check("rx_no_overflow", loop.bus.stats().rx_overflows == 0,
+        std::to_string(loop.bus.stats().rx_overflows));
+}
+
+// A NaN command after `cmd`: rejected, `cmd` stays.
+void driver_malformed_phase(Loop& loop, const data::ActuatorTargets& cmd) {
+  data::ActuatorTargets bad = cmd;
+  bad.wheel_torque_nm[0] = NAN;
+  bool kept = true;
+  for (int i = 0; i < 5; ++i) {
+    loop.cycle(&cmd, &bad);
+    kept = kept && std::fabs(loop.drv.torque_sent_nm(0) - 0.5) < 1e-3;
+  }
+  check("nan_command_rejected", loop.rejected_ == 5, std::to_string(loop.rejected_));
+  check("nan_command_not_sent", kept);
+}
+
+// Watchdog: commands stop; after 20 ms the driver sends zero torque and, a few cycles later,
+// the drives report it; they stay enabled.
+void driver_watchdog_phase(Loop& loop) {
+  const auto& s = loop.drv.state();
+  result("watchdog_trips_while_commanded", static_cast<double>(loop.drv.counters().watchdog_trips));
+  const std::int64_t tw = now_ns();
+  while (now_ns() - tw < 25 * kMs) loop.cycle(nullptr);
+  // One more cycle: its step runs at least 25 ms after the last command even when the guest
+  // stalled in the previous cycle's sleep (the loop above may end without a step that late).
+  loop.cycle(nullptr);
+  check("watchdog_zero_torque_sent", loop.drv.watchdog_active() &&
+                                         loop.drv.torque_sent_nm(0) == 0.0 &&
+                                         loop.drv.torque_sent_nm(1) == 0.0);
+  // The drives' TPDOs confirm it; the guest's emulated CPU decides how long the trip takes.
+  while (now_ns() - tw < 2000 * kMs && (s.torque_nm[0] != 0.0 || s.torque_nm[1] != 0.0))
+    loop.cycle(nullptr);
+  result("watchdog_zero_reported_after_ms", (now_ns() - tw) / 1e6);
+  check("watchdog_zero_torque_reported", s.torque_nm[0] == 0.0 && s.torque_nm[1] == 0.0,
+        std::to_string(s.torque_nm[0]));
+  check("watchdog_keeps_enabled", loop.drv.phase() == wheels::Phase::kOperational);
+}
+
+// Recovery from a controller that leaves the bus, commanding `cmd`: link down, the driver faults
+// (TPDOs stop), link up, fault reset, operational again. The emulated SJA1000 cannot be driven
+// bus-off.
+void driver_link_cycle_phase(Loop& loop, const std::string& itf, const data::ActuatorTargets& cmd) {
+  const int restart_err = loop.bus.restart();
+  result("restart_when_not_bus_off_errno", restart_err);
+  check("restart_refused_when_active", restart_err != 0, std::strerror(restart_err));
+  check("link_down", can::set_link_up(itf, false) == 0);
+  const std::int64_t td = now_ns();
+  const std::uint64_t failed_before = loop.bus.stats().tx_failed;
+  std::int64_t detected = -1;
+  while (now_ns() - td < 3000 * kMs &&
+         (loop.drv.phase() != wheels::Phase::kFault || now_ns() - td < 50 * kMs)) {
+    loop.cycle(&cmd);
+    if (detected < 0 && loop.drv.phase() == wheels::Phase::kFault) detected = now_ns();
+  }
+  result("link_down_detected_ms", detected < 0 ? -1.0 : (detected - td) / 1e6);
+  check("link_down_faults_driver", loop.drv.phase() == wheels::Phase::kFault, loop.drv.error());
+  check("link_down_send_fails", loop.bus.stats().tx_failed > failed_before,
+        std::to_string(loop.bus.stats().tx_failed - failed_before));
+  std::printf("fault: %s, bus state %s\n", loop.drv.error(), can::to_string(loop.bus.state()));
+  check("link_up", can::set_link_up(itf, true) == 0);
+  for (int i = 0; i < 20; ++i) loop.cycle(nullptr);
+  loop.drv.fault_reset(now_ns());
+  const std::int64_t tr = now_ns();
+  while (now_ns() - tr < 2000 * kMs && loop.drv.phase() != wheels::Phase::kOperational)
+    loop.cycle(&cmd);
+  check("recovered_after_link_cycle", loop.drv.phase() == wheels::Phase::kOperational,
+        loop.drv.error());
+  result("recovery_ms", (now_ns() - tr) / 1e6);
+  const std::int64_t ta = now_ns();
+  while (now_ns() - ta < 100 * kMs) loop.cycle(&cmd);
+  check("torque_after_recovery", std::fabs(loop.drv.state().torque_nm[0] - 0.5) < 1e-6);
+}
+
 int cmd_driver(const std::string& itf, const std::string& expect, bool link_cycle) {
   // Only frames of nodes 1 and 2 (every function code): exercises CAN_RAW_FILTER.
   can::SocketCanBus bus(itf, {{0x001, 0x07F}, {0x002, 0x07F}});
@@ -271,95 +371,14 @@ int cmd_driver(const std::string& itf, const std::string& expect, bool link_cycl
   result("bring_up_ms", (now_ns() - t0) / 1e6);
   if (drv.phase() != wheels::Phase::kOperational) return 1;
 
-  // 1 kHz torque commands for two seconds.
+  // 1 kHz torque commands, then the error paths.
   data::ActuatorTargets cmd;
   cmd.wheel_mode = data::WheelMode::kTorque;
   cmd.wheel_torque_nm = {0.5, 0.25};
-  const std::int64_t c0 = loop.cycles, o0 = loop.overruns, ts0 = now_ns();
-  const std::uint64_t hb0 = drv.counters().heartbeats;
-  while (now_ns() - ts0 < 2000 * kMs) loop.cycle(&cmd);
-  const double secs = (now_ns() - ts0) * 1e-9;
-  const double rate = (loop.cycles - c0) / secs;
-  result("cycle_rate_hz", rate);
-  result("overrun_cycles", static_cast<double>(loop.overruns - o0));
-  result("max_stamp_age_us", loop.max_stamp_age_ns / 1e3);
-  result("heartbeats_per_s", (drv.counters().heartbeats - hb0) / secs);
-  const auto& s = drv.state();
-  check("torque_round_trip",
-        std::fabs(s.torque_nm[0] - 0.5) < 1e-6 && std::fabs(s.torque_nm[1] - 0.25) < 1e-6,
-        std::to_string(s.torque_nm[0]) + " " + std::to_string(s.torque_nm[1]));
-  check("wheels_turn_forward",
-        s.velocity_rad_s[0] > 1.0 && s.velocity_rad_s[1] > 0.5 && s.position_rad[0] > 0,
-        std::to_string(s.velocity_rad_s[0]) + " " + std::to_string(s.velocity_rad_s[1]));
-  check("operational_throughout", drv.phase() == wheels::Phase::kOperational, drv.error());
-  result("max_stamp_inversion_us", loop.max_inversion_ns / 1e3);
-  check("receive_stamps_not_in_future", loop.stamps_ok);
-  check("receive_stamps_recent", loop.max_stamp_age_ns < 300 * kMs);
-  // Not asserted: with two vCPUs the controller interrupt may land on either CPU, and frames
-  // queued on different CPUs can reach the socket out of stamp order (a kernel property).
-  check("rx_no_overflow", bus.stats().rx_overflows == 0, std::to_string(bus.stats().rx_overflows));
-
-  // Malformed command: rejected, the previous one stays.
-  data::ActuatorTargets bad = cmd;
-  bad.wheel_torque_nm[0] = NAN;
-  bool kept = true;
-  for (int i = 0; i < 5; ++i) {
-    loop.cycle(&cmd, &bad);
-    kept = kept && std::fabs(drv.torque_sent_nm(0) - 0.5) < 1e-3;
-  }
-  check("nan_command_rejected", loop.rejected_ == 5, std::to_string(loop.rejected_));
-  check("nan_command_not_sent", kept);
-
-  // Watchdog: commands stop; after 20 ms the driver sends zero torque and, a few cycles
-  // later, the drives report it.
-  result("watchdog_trips_while_commanded", static_cast<double>(drv.counters().watchdog_trips));
-  const std::int64_t tw = now_ns();
-  while (now_ns() - tw < 25 * kMs) loop.cycle(nullptr);
-  // One more cycle: its step runs at least 25 ms after the last command even when the guest
-  // stalled in the previous cycle's sleep (the loop above may end without a step that late).
-  loop.cycle(nullptr);
-  check("watchdog_zero_torque_sent",
-        drv.watchdog_active() && drv.torque_sent_nm(0) == 0.0 && drv.torque_sent_nm(1) == 0.0);
-  // The drives' TPDOs confirm it; the guest's emulated CPU decides how long the trip takes.
-  while (now_ns() - tw < 2000 * kMs && (s.torque_nm[0] != 0.0 || s.torque_nm[1] != 0.0))
-    loop.cycle(nullptr);
-  result("watchdog_zero_reported_after_ms", (now_ns() - tw) / 1e6);
-  check("watchdog_zero_torque_reported", s.torque_nm[0] == 0.0 && s.torque_nm[1] == 0.0,
-        std::to_string(s.torque_nm[0]));
-  check("watchdog_keeps_enabled", drv.phase() == wheels::Phase::kOperational);
-
-  if (link_cycle) {
-    // Recovery from a controller that leaves the bus: link down, the driver faults (TPDOs stop),
-    // link up, fault reset, operational again. The emulated SJA1000 cannot be driven bus-off.
-    const int restart_err = bus.restart();
-    result("restart_when_not_bus_off_errno", restart_err);
-    check("restart_refused_when_active", restart_err != 0, std::strerror(restart_err));
-    check("link_down", can::set_link_up(itf, false) == 0);
-    const std::int64_t td = now_ns();
-    const std::uint64_t failed_before = bus.stats().tx_failed;
-    std::int64_t detected = -1;
-    while (now_ns() - td < 3000 * kMs &&
-           (drv.phase() != wheels::Phase::kFault || now_ns() - td < 50 * kMs)) {
-      loop.cycle(&cmd);
-      if (detected < 0 && drv.phase() == wheels::Phase::kFault) detected = now_ns();
-    }
-    result("link_down_detected_ms", detected < 0 ? -1.0 : (detected - td) / 1e6);
-    check("link_down_faults_driver", drv.phase() == wheels::Phase::kFault, drv.error());
-    check("link_down_send_fails", bus.stats().tx_failed > failed_before,
-          std::to_string(bus.stats().tx_failed - failed_before));
-    std::printf("fault: %s, bus state %s\n", drv.error(), can::to_string(bus.state()));
-    check("link_up", can::set_link_up(itf, true) == 0);
-    for (int i = 0; i < 20; ++i) loop.cycle(nullptr);
-    drv.fault_reset(now_ns());
-    const std::int64_t tr = now_ns();
-    while (now_ns() - tr < 2000 * kMs && drv.phase() != wheels::Phase::kOperational)
-      loop.cycle(&cmd);
-    check("recovered_after_link_cycle", drv.phase() == wheels::Phase::kOperational, drv.error());
-    result("recovery_ms", (now_ns() - tr) / 1e6);
-    const std::int64_t ta = now_ns();
-    while (now_ns() - ta < 100 * kMs) loop.cycle(&cmd);
-    check("torque_after_recovery", std::fabs(drv.state().torque_nm[0] - 0.5) < 1e-6);
-  }
+  driver_torque_phase(loop, cmd);
+  driver_malformed_phase(loop, cmd);
+  driver_watchdog_phase(loop);
+  if (link_cycle) driver_link_cycle_phase(loop, itf, cmd);
 
   can::OutQueue q;
   drv.shutdown(q);
