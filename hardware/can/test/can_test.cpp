@@ -8,6 +8,7 @@
 
 #include "ascento/hardware/can/fake_bus.hpp"
 #include "ascento/hardware/can/socketcan_bus.hpp"
+#include "ascento/hardware/command_watchdog.hpp"
 #include "ascento/hardware/supply_monitor.hpp"
 
 namespace {
@@ -85,6 +86,27 @@ TEST(SocketCanBus, MissingInterfaceIsNamedInTheError) {
     EXPECT_NE(std::string(e.what()).find("can_nosuch7"), std::string::npos) << e.what();
   }
   EXPECT_THROW(SocketCanBus("an_interface_name_too_long"), std::system_error);
+}
+
+// ---- stale commands: the watchdog both CAN drivers use ----
+
+TEST(CommandWatchdog, StaleBeforeTheFirstCommandAndAfterTheTimeoutTrippingOnce) {
+  ascento::hardware::CommandWatchdog w;
+  constexpr std::int64_t kTimeout = 20'000'000;
+  EXPECT_TRUE(w.active());
+  EXPECT_FALSE(w.check(0, kTimeout));  // nothing accepted yet: stale, but not a trip
+  EXPECT_FALSE(w.tripped());
+  w.accept(1'000'000);
+  EXPECT_TRUE(w.check(1'000'000 + kTimeout, kTimeout));  // fresh up to the timeout itself
+  EXPECT_FALSE(w.active());
+  EXPECT_FALSE(w.check(1'000'001 + kTimeout, kTimeout));
+  EXPECT_TRUE(w.tripped());  // the check at which it went stale
+  EXPECT_TRUE(w.active());
+  EXPECT_FALSE(w.check(2'000'000 + kTimeout, kTimeout));
+  EXPECT_FALSE(w.tripped());  // still stale: no second trip
+  w.accept(50'000'000);
+  EXPECT_TRUE(w.check(50'000'000, kTimeout));
+  EXPECT_FALSE(w.active());
 }
 
 }  // namespace
