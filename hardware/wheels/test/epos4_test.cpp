@@ -4,6 +4,7 @@
 // from the emulator.
 #include <gtest/gtest.h>
 
+#include <array>
 #include <ascento/framework/params.hpp>
 #include <cmath>
 #include <vector>
@@ -81,6 +82,16 @@ struct Rig {
     for (auto& e : emu) e.poll(t, dq);
     can::send_all(dev, dq);
   }
+  void cycles(int n) {
+    for (int i = 0; i < n; ++i) cycle();
+  }
+  // From now on the driver is offered torque mode with `nm` every cycle; runs `n` cycles.
+  void command_torque(std::array<double, 2> nm, int n) {
+    command = true;
+    cmd.wheel_mode = data::WheelMode::kTorque;
+    cmd.wheel_torque_nm = nm;
+    cycles(n);
+  }
   bool run_until(Phase p, int max_cycles = 3000) {
     for (int i = 0; i < max_cycles && drv.phase() != p; ++i) cycle();
     return drv.phase() == p;
@@ -142,18 +153,22 @@ TEST(Canopen, FramesMatchTheSpecification) {
 TEST(Canopen, StatuswordMasksFollowCia402) {
   using canopen::Cia402State;
   using canopen::decode_statusword;
-  EXPECT_EQ(decode_statusword(0x0000), Cia402State::kNotReadyToSwitchOn);
-  EXPECT_EQ(decode_statusword(0x0040), Cia402State::kSwitchOnDisabled);
-  EXPECT_EQ(decode_statusword(0x0250), Cia402State::kSwitchOnDisabled);
-  EXPECT_EQ(decode_statusword(0x0021), Cia402State::kReadyToSwitchOn);
-  EXPECT_EQ(decode_statusword(0x0231), Cia402State::kReadyToSwitchOn);
-  EXPECT_EQ(decode_statusword(0x0023), Cia402State::kSwitchedOn);
-  EXPECT_EQ(decode_statusword(0x0027), Cia402State::kOperationEnabled);
-  EXPECT_EQ(decode_statusword(0x0637), Cia402State::kOperationEnabled);
-  EXPECT_EQ(decode_statusword(0x0007), Cia402State::kQuickStopActive);
-  EXPECT_EQ(decode_statusword(0x000F), Cia402State::kFaultReactionActive);
-  EXPECT_EQ(decode_statusword(0x0008), Cia402State::kFault);
-  EXPECT_EQ(decode_statusword(0x0218), Cia402State::kFault);
+  const std::pair<std::uint16_t, Cia402State> words[] = {
+      {0x0000, Cia402State::kNotReadyToSwitchOn},
+      {0x0040, Cia402State::kSwitchOnDisabled},
+      {0x0250, Cia402State::kSwitchOnDisabled},
+      {0x0021, Cia402State::kReadyToSwitchOn},
+      {0x0231, Cia402State::kReadyToSwitchOn},
+      {0x0023, Cia402State::kSwitchedOn},
+      {0x0027, Cia402State::kOperationEnabled},
+      {0x0637, Cia402State::kOperationEnabled},
+      {0x0007, Cia402State::kQuickStopActive},
+      {0x000F, Cia402State::kFaultReactionActive},
+      {0x0008, Cia402State::kFault},
+      {0x0218, Cia402State::kFault}};
+  for (const auto& [word, state] : words) {
+    EXPECT_EQ(decode_statusword(word), state) << "statusword 0x" << std::hex << word;
+  }
   EXPECT_EQ(canopen::controlword_towards_enabled(Cia402State::kSwitchOnDisabled), 0x0006);
   EXPECT_EQ(canopen::controlword_towards_enabled(Cia402State::kReadyToSwitchOn), 0x0007);
   EXPECT_EQ(canopen::controlword_towards_enabled(Cia402State::kSwitchedOn), 0x000F);
@@ -256,10 +271,7 @@ TEST(Epos4Driver, BringUpFramesArePinnedByteForByte) {
 TEST(Epos4Driver, TorqueCommandsReachTheDrivesScaledAndSigned) {
   Rig rig;
   ASSERT_TRUE(rig.run_until(Phase::kOperational)) << rig.drv.error();
-  rig.command = true;
-  rig.cmd.wheel_mode = data::WheelMode::kTorque;
-  rig.cmd.wheel_torque_nm = {0.5, 0.25};
-  for (int i = 0; i < 200; ++i) rig.cycle();
+  rig.command_torque({0.5, 0.25}, 200);
   // Rated torque 1 Nm: 0.5 Nm is 500 per mille; the right motor is mounted mirrored.
   EXPECT_EQ(rig.emu[0].target_torque_permille(), 500);
   EXPECT_EQ(rig.emu[1].target_torque_permille(), -250);
@@ -285,10 +297,7 @@ TEST(Epos4Driver, TorqueCommandsReachTheDrivesScaledAndSigned) {
 TEST(Epos4Driver, DampingModeOpposesWheelVelocity) {
   Rig rig;
   ASSERT_TRUE(rig.run_until(Phase::kOperational));
-  rig.command = true;
-  rig.cmd.wheel_mode = data::WheelMode::kTorque;
-  rig.cmd.wheel_torque_nm = {0.5, 0.5};
-  for (int i = 0; i < 100; ++i) rig.cycle();
+  rig.command_torque({0.5, 0.5}, 100);
   rig.cmd.wheel_mode = data::WheelMode::kDamping;
   rig.cmd.wheel_damping_nm_s_rad = 0.05;
   rig.cycle();
@@ -308,7 +317,7 @@ TEST(Epos4Driver, IdentityMismatchNeverEnablesAnyMotor) {
     else
       e2.product_code = 0x61500000;  // another product on node 2
     Rig rig(e1, e2);
-    for (int i = 0; i < 500; ++i) rig.cycle();
+    rig.cycles(500);
     EXPECT_EQ(rig.drv.phase(), Phase::kIdentityMismatch);
     EXPECT_NE(std::string(rig.drv.error()).find(which == 0 ? "vendor" : "product"),
               std::string::npos)
@@ -329,16 +338,13 @@ TEST(Epos4Driver, IdentityMismatchNeverEnablesAnyMotor) {
 TEST(Epos4Driver, WatchdogZeroesTorqueWhenCommandsStop) {
   Rig rig;
   ASSERT_TRUE(rig.run_until(Phase::kOperational));
-  rig.command = true;
-  rig.cmd.wheel_mode = data::WheelMode::kTorque;
-  rig.cmd.wheel_torque_nm = {1.0, 1.0};
-  for (int i = 0; i < 10; ++i) rig.cycle();
+  rig.command_torque({1.0, 1.0}, 10);
   EXPECT_FALSE(rig.drv.watchdog_active());
   EXPECT_EQ(rig.emu[0].target_torque_permille(), 1000);
   rig.command = false;  // the supervisor goes silent
-  for (int i = 0; i < 19; ++i) rig.cycle();
+  rig.cycles(19);
   EXPECT_EQ(rig.emu[0].target_torque_permille(), 1000) << "tripped before 20 ms";
-  for (int i = 0; i < 3; ++i) rig.cycle();
+  rig.cycles(3);
   EXPECT_TRUE(rig.drv.watchdog_active());
   EXPECT_EQ(rig.emu[0].target_torque_permille(), 0);
   EXPECT_EQ(rig.emu[1].target_torque_permille(), 0);
@@ -357,7 +363,7 @@ TEST(Epos4Driver, MalformedCommandsAreRejected) {
   good.wheel_mode = data::WheelMode::kTorque;
   good.wheel_torque_nm = {0.3, 0.3};
   ASSERT_TRUE(rig.drv.set_command(good, rig.t));
-  for (int i = 0; i < 3; ++i) rig.cycle();
+  rig.cycles(3);
   EXPECT_EQ(rig.emu[0].target_torque_permille(), 300);
   auto nan = good;
   nan.wheel_torque_nm[1] = std::nan("");
@@ -380,10 +386,7 @@ TEST(Epos4Driver, MalformedCommandsAreRejected) {
 TEST(Epos4Driver, HeartbeatLossFaultsAndZeroesTorque) {
   Rig rig;
   ASSERT_TRUE(rig.run_until(Phase::kOperational));
-  rig.command = true;
-  rig.cmd.wheel_mode = data::WheelMode::kTorque;
-  rig.cmd.wheel_torque_nm = {1.0, 1.0};
-  for (int i = 0; i < 5; ++i) rig.cycle();
+  rig.command_torque({1.0, 1.0}, 5);
   rig.emu[1].set_silent(true);  // node 2 dies
   ASSERT_TRUE(rig.run_until(Phase::kFault, 400));
   EXPECT_NE(std::string(rig.drv.error()).find("node 2"), std::string::npos) << rig.drv.error();
@@ -432,7 +435,7 @@ TEST(Epos4Driver, QuickStopAndReEnable) {
   EXPECT_EQ(rig.emu[0].cia_state(), canopen::Cia402State::kQuickStopActive);
   EXPECT_EQ(rig.drv.phase(), Phase::kOperational);
   rig.drv.enable_after_stop();
-  for (int i = 0; i < 10; ++i) rig.cycle();
+  rig.cycles(10);
   EXPECT_EQ(rig.drv.phase(), Phase::kOperational);
   EXPECT_EQ(rig.emu[0].cia_state(), canopen::Cia402State::kOperationEnabled);
 }
@@ -465,28 +468,28 @@ TEST(Epos4Driver, LowSupplyVoltageRequestsSitDownWithAReasonAndClearsWithHystere
   dc.supply.clear_time_ns = 1000 * kMs;
   Rig rig(emu_config(1), emu_config(2), dc);
   ASSERT_TRUE(rig.run_until(Phase::kOperational));
-  for (int i = 0; i < 1000; ++i) rig.cycle();
+  rig.cycles(1000);
   EXPECT_FALSE(rig.drv.sit_down_requested());
   EXPECT_STREQ(rig.drv.sit_down_reason(), "");
   EXPECT_NEAR(rig.drv.state().bus_voltage_v[0], 44.4, 1e-9);  // 0x2200:01 in TPDO3, 0.1 V
   // A sag shorter than the time (a jump) does not request anything.
   rig.emu[1].set_supply_voltage(36.5);
-  for (int i = 0; i < 1500; ++i) rig.cycle();
+  rig.cycles(1500);
   rig.emu[1].set_supply_voltage(44.0);
-  for (int i = 0; i < 300; ++i) rig.cycle();
+  rig.cycles(300);
   EXPECT_FALSE(rig.drv.sit_down_requested()) << "a 1.5 s sag must not request a sit-down";
   // The right drive reports 38.0 V (TPDO3 every 100 SYNCs): requested 2 s after the first low one.
   rig.emu[1].set_supply_voltage(38.0);
-  for (int i = 0; i < 1800; ++i) rig.cycle();
+  rig.cycles(1800);
   EXPECT_FALSE(rig.drv.sit_down_requested()) << "must be debounced";
-  for (int i = 0; i < 400; ++i) rig.cycle();
+  rig.cycles(400);
   ASSERT_TRUE(rig.drv.sit_down_requested());
   EXPECT_STREQ(rig.drv.sit_down_reason(), "wheel supply 38.0 V below 39.6 V for 2.0 s (right)");
   EXPECT_NEAR(rig.drv.state().bus_voltage_v[1], 38.0, 1e-9);
   EXPECT_EQ(rig.drv.phase(), Phase::kOperational) << "low battery is a request, not a fault";
   // At rest between the thresholds: held.
   rig.emu[1].set_supply_voltage(43.0);
-  for (int i = 0; i < 3000; ++i) rig.cycle();
+  rig.cycles(3000);
   EXPECT_TRUE(rig.drv.sit_down_requested());
   // Held across a restart of the bring-up (the battery did not recover by it).
   rig.drv.restart(rig.t);
@@ -495,9 +498,9 @@ TEST(Epos4Driver, LowSupplyVoltageRequestsSitDownWithAReasonAndClearsWithHystere
   // Both drives at 46 V for the clear time: withdrawn.
   rig.emu[0].set_supply_voltage(46.0);
   rig.emu[1].set_supply_voltage(46.0);
-  for (int i = 0; i < 800; ++i) rig.cycle();
+  rig.cycles(800);
   EXPECT_TRUE(rig.drv.sit_down_requested());
-  for (int i = 0; i < 500; ++i) rig.cycle();
+  rig.cycles(500);
   EXPECT_FALSE(rig.drv.sit_down_requested());
   EXPECT_STREQ(rig.drv.sit_down_reason(), "");
 }
@@ -516,12 +519,9 @@ TEST(Epos4Driver, SdoTimeoutFailsBringUp) {
 TEST(Epos4Driver, BusLoadAtOneKilohertzIsWithinBudget) {
   Rig rig;
   ASSERT_TRUE(rig.run_until(Phase::kOperational));
-  rig.command = true;
-  rig.cmd.wheel_mode = data::WheelMode::kTorque;
-  rig.cmd.wheel_torque_nm = {0.1, 0.1};
-  for (int i = 0; i < 100; ++i) rig.cycle();
+  rig.command_torque({0.1, 0.1}, 100);
   rig.bus.clear_log();
-  for (int i = 0; i < 1000; ++i) rig.cycle();  // one second at 1 kHz
+  rig.cycles(1000);  // one second at 1 kHz
   long bits = 0;
   int syncs = 0, tpdo1 = 0;
   for (const auto& l : rig.bus.log()) {
@@ -537,6 +537,16 @@ TEST(Epos4Driver, BusLoadAtOneKilohertzIsWithinBudget) {
   RecordProperty("bus_load_worst_case", std::to_string(load));
 }
 
+// What loading the `wheels` section of `yaml` (file "w.yaml") throws ("" if it loads).
+std::string load_error(const std::string& yaml) {
+  try {
+    wheels::load_epos4_config(ascento::params::Tree::from_string(yaml, "w.yaml").section("wheels"));
+  } catch (const ascento::params::ConfigError& e) {
+    return e.what();
+  }
+  return "";
+}
+
 TEST(Epos4Config, LoadsAndNamesBadKeys) {
   using ascento::params::ConfigError;
   using ascento::params::Tree;
@@ -546,21 +556,15 @@ TEST(Epos4Config, LoadsAndNamesBadKeys) {
   const auto c = wheels::load_epos4_config(tree.section("wheels"));
   EXPECT_EQ(c.product_code, 0x65520000u);
   EXPECT_EQ(c.command_timeout_ns, 15 * kMs);
-  const auto typo = Tree::from_string(
-      "wheels:\n  node_id: [1, 2]\n  product_code: 1\n  comand_timeout_ms: 15\n", "w.yaml");
-  try {
-    wheels::load_epos4_config(typo.section("wheels"));
-    FAIL() << "unknown key accepted";
-  } catch (const ConfigError& e) {
-    EXPECT_NE(std::string(e.what()).find("w.yaml:4"), std::string::npos) << e.what();
-    EXPECT_NE(std::string(e.what()).find("comand_timeout_ms"), std::string::npos) << e.what();
-  }
+  const std::string typo =
+      load_error("wheels:\n  node_id: [1, 2]\n  product_code: 1\n  comand_timeout_ms: 15\n");
+  EXPECT_NE(typo.find("w.yaml:4"), std::string::npos) << typo;
+  EXPECT_NE(typo.find("comand_timeout_ms"), std::string::npos) << typo;
   const auto same = Tree::from_string("wheels:\n  node_id: [3, 3]\n  product_code: 1\n", "w.yaml");
   EXPECT_THROW(wheels::load_epos4_config(same.section("wheels")), ConfigError);
 }
 
 TEST(Epos4Config, LowVoltageKeysLoadAndAClearThresholdWithoutHysteresisIsRefusedAtItsLine) {
-  using ascento::params::ConfigError;
   using ascento::params::Tree;
   const auto tree = Tree::from_string(
       "wheels:\n  node_id: [1, 2]\n  product_code: 1\n  low_voltage_v: 21.0\n"
@@ -572,17 +576,12 @@ TEST(Epos4Config, LowVoltageKeysLoadAndAClearThresholdWithoutHysteresisIsRefused
   EXPECT_EQ(c.supply.low_time_ns, 1500 * kMs);
   EXPECT_DOUBLE_EQ(c.supply.clear_v, 22.8);
   EXPECT_EQ(c.supply.clear_time_ns, 3000 * kMs);
-  const auto bad = Tree::from_string(
+  // A clear threshold below the request threshold.
+  const std::string bad = load_error(
       "wheels:\n  node_id: [1, 2]\n  product_code: 1\n  low_voltage_v: 40.0\n"
-      "  low_voltage_clear_v: 39.0\n",
-      "w.yaml");
-  try {
-    wheels::load_epos4_config(bad.section("wheels"));
-    FAIL() << "a clear threshold below the request threshold was accepted";
-  } catch (const ConfigError& e) {
-    EXPECT_NE(std::string(e.what()).find("w.yaml:5"), std::string::npos) << e.what();
-    EXPECT_NE(std::string(e.what()).find("low_voltage_clear_v"), std::string::npos) << e.what();
-  }
+      "  low_voltage_clear_v: 39.0\n");
+  EXPECT_NE(bad.find("w.yaml:5"), std::string::npos) << bad;
+  EXPECT_NE(bad.find("low_voltage_clear_v"), std::string::npos) << bad;
 }
 
 }  // namespace
