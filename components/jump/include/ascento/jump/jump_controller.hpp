@@ -25,6 +25,8 @@
 // non-finite one turns the step into an abort).
 #pragma once
 
+#include <optional>
+
 #include "ascento/jump/jump_config.hpp"
 #include "ascento/jump/takeoff_model.hpp"
 #include "ascento/jump/types.hpp"
@@ -59,7 +61,70 @@ class JumpController {
   };
   TofHit tof_hit(const JumpInput& in) const noexcept;
 
+  // ---- The stages of update(), in its order; public so that each is tested on its own. ----
+  // A phase change that a phase's check decides: the phase entered and its maneuver_status
+  // (result, value, detail; detail is a string literal).
+  struct Transition {
+    std::uint8_t next = data::JumpPhase::kIdle;
+    data::ManeuverResult result = data::ManeuverResult::kInProgress;
+    double value = 0;
+    const char* detail = "";
+  };
+  // The mode and safety checks that run before the phase's own: the mode leaving JUMPING
+  // aborts (then IDLE), the mode entering it starts a jump or refuses it (start_jump), a
+  // non-finite estimate or |theta| > abort_tilt_rad outside FLIGHT aborts.
+  void check_mode(const JumpInput& in, data::Mode previous_mode, bool finite,
+                  JumpOutput& out) noexcept;
+  // Why a jump may not start from this step ("" if it may): the previous mode not BALANCING, a
+  // non-finite estimate, no ground contact or resting, |theta| > start_tilt_max_rad.
+  void refusal(const JumpInput& in, data::Mode previous_mode, bool finite,
+               char (&why)[96]) const noexcept;
+  // Onto a step, in RETRACT and TRIGGER: the step's distance, from a ToF reading that hit the
+  // face (the nearest so far) or carried on by the distance driven (v >= 0 over dt_s).
+  void watch_step(const JumpInput& in, double dt_s) noexcept;
+  // Each phase's check, `since_s` after the phase was entered; nullopt: the phase goes on.
+  //   RETRACT  TRIGGER once retract_duration_s has run and both hips are within tolerance of the
+  //            crouch; aborted retract_timeout_s after the trajectory's end.
+  //   TRIGGER  EXTRACT (value = extraction scale) once v is within the tolerance of the preset's
+  //            and, onto a step, the step is within the trigger distance; trigger_timeout_s
+  //            aborts.
+  //   EXTRACT  FLIGHT (value = predicted apex) once the mean hip angle reaches the take-off
+  //            height's; extract_timeout_s aborts.
+  //   FLIGHT   LAND once the mean hip torque exceeds contact_torque_nm, not before
+  //            contact_min_flight_s; flight_timeout_s aborts.
+  //   LAND     DONE (succeeded) after land_duration_s.
+  std::optional<Transition> check_retract(const data::StateEstimate& in,
+                                          double since_s) const noexcept;
+  std::optional<Transition> check_trigger(const data::StateEstimate& in,
+                                          double since_s) const noexcept;
+  std::optional<Transition> check_extract(const data::StateEstimate& in,
+                                          double since_s) const noexcept;
+  std::optional<Transition> check_flight(const data::StateEstimate& in,
+                                         double since_s) const noexcept;
+  std::optional<Transition> check_land(double since_s) const noexcept;
+  // Each phase's hip targets, `since_s` after the phase was entered (impedance unless said).
+  //   RETRACT  the quintic from the hips' mean at the start to the crouch, held there after
+  //            retract_duration_s (velocity 0); hold gains.
+  //   TRIGGER  the crouch, hold gains.
+  //   EXTRACT  torque mode: scale x the envelope at each hip's speed +- the synchronising PID on
+  //            the left-right difference (integrated over dt_s), clipped to the envelope.
+  //   FLIGHT   the tucked flight angle, flight gains.  LAND, DONE: the landing angle, land gains.
+  //   IDLE, ABORTED: hips disabled, positions the measured ones (0 if non-finite) in range.
+  data::ActuatorTargets retract_targets(double since_s) const noexcept;
+  data::ActuatorTargets trigger_targets() const noexcept;
+  data::ActuatorTargets extract_targets(const data::StateEstimate& in, double dt_s) noexcept;
+  data::ActuatorTargets flight_targets() const noexcept;
+  data::ActuatorTargets land_targets() const noexcept;
+  data::ActuatorTargets idle_targets(const data::StateEstimate& in) const noexcept;
+  // The proposal of the current phase: its targets, active with OWN_HIPS in RETRACT..DONE
+  // (request_balance in DONE), inactive with OWN_NONE in IDLE and ABORTED. Not yet stamped.
+  data::ControlProposal phase_proposal(const data::StateEstimate& in, double dt_s) noexcept;
+
  private:
+  std::optional<Transition> check_phase(const data::StateEstimate& in,
+                                        double since_s) const noexcept;
+  void start_jump(const JumpInput& in, JumpOutput& out) noexcept;
+  double step_dt(std::int64_t stamp_ns) noexcept;
   void enter(std::uint8_t next, const JumpInput& in, JumpOutput& out, data::ManeuverResult result,
              double value, const char* detail) noexcept;
   void abort(const JumpInput& in, JumpOutput& out, const char* detail) noexcept;
