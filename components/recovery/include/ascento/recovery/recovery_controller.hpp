@@ -24,6 +24,7 @@
 #pragma once
 
 #include <cstdint>
+#include <optional>
 
 #include "ascento/data/control.hpp"
 #include "ascento/data/estimate.hpp"
@@ -102,7 +103,67 @@ class RecoveryController {
   // climb to upright, for the crouched robot at tilt theta and rate theta_dot (>= 0).
   double energy_ratio(double theta_rad, double theta_dot_rad_s) const noexcept;
 
+  // ---- The stages of update(), in its order; public so that each is tested on its own. ----
+  // A phase change that a phase's check decides: the phase entered, its maneuver_status result
+  // and detail (a string literal).
+  struct Transition {
+    std::uint8_t next = data::RecoveryPhase::kIdle;
+    data::ManeuverResult result = data::ManeuverResult::kInProgress;
+    const char* detail = "";
+  };
+  // The mode and safety checks that run before the phase's own: the mode leaving the
+  // maneuver's aborts a running phase (then IDLE); from IDLE the mode becoming STANDING_UP or
+  // SITTING_DOWN starts that maneuver or refuses it (start_maneuver); a running phase aborts on
+  // a non-finite estimate or |roll| > roll_limit_rad.
+  void check_mode(const RecoveryInput& in, data::Mode previous_mode, bool finite,
+                  RecoveryOutput& out) noexcept;
+  // Each phase's check, `since_s` after the phase was entered; nullopt: the phase goes on.
+  //   RETRACT        once retract_duration_s has run and the mean hip angle is within tolerance
+  //                  of the crouch: CONTROLLED_EXTRACTION from laying, else APPLY_TORQUE;
+  //                  aborted retract_timeout_s after the trajectory's end.
+  //   CONTROLLED_EXTRACTION  APPLY_TORQUE once out and in again (extraction_duration_s +
+  //                  retract_duration_s) and |theta| < sitting_tilt_rad; aborted
+  //                  extraction_timeout_s after the extraction's end.
+  //   APPLY_TORQUE   HANDOVER (succeeded) at |theta| < handover_tilt_rad; aborted when skidding
+  //                  (|v| > apply_max_speed_m_s, the body not rising) or after apply_timeout_s.
+  //   SIT_DOWN       DONE (succeeded) in a resting position with |theta_dot| < rest_rate_rad_s;
+  //                  aborted after sit_timeout_s.
+  std::optional<Transition> check_retract(const data::StateEstimate& in,
+                                          double since_s) const noexcept;
+  std::optional<Transition> check_extraction(const data::StateEstimate& in,
+                                             double since_s) const noexcept;
+  std::optional<Transition> check_apply_torque(const data::StateEstimate& in,
+                                               double since_s) const noexcept;
+  std::optional<Transition> check_sit_down(const data::StateEstimate& in,
+                                           double since_s) const noexcept;
+  // Each phase's targets, `since_s` after the phase was entered (hips: impedance along a
+  // quintic from where the phase found them; wheel torques not yet clipped to the peak).
+  //   RETRACT        hips to the crouch, wheels damped.
+  //   CONTROLLED_EXTRACTION  hips out to the extraction height, then in to the crouch; wheels
+  //                  damped.
+  //   APPLY_TORQUE   hips to the crouch; once they are in, the stand-up torque in the stand-up
+  //                  direction, falling off above max_rise_rate_rad_s, none for good once the
+  //                  body has the energy to reach upright (coasting) and none below
+  //                  coast_tilt_rad.
+  //   SIT_DOWN       hips to the crouch; sit_torque_nm toward the chosen side, less the brake
+  //                  once the body falls faster than max_fall_rate_rad_s.
+  //   HANDOVER, DONE hips held where they are, no wheel torque.
+  data::ActuatorTargets retract_targets(double since_s) const noexcept;
+  data::ActuatorTargets extraction_targets(double since_s) const noexcept;
+  data::ActuatorTargets apply_torque_targets(const data::StateEstimate& in,
+                                             double since_s) noexcept;
+  data::ActuatorTargets sit_down_targets(const data::StateEstimate& in,
+                                         double since_s) const noexcept;
+  data::ActuatorTargets hold_targets(const data::StateEstimate& in) const noexcept;
+  // The proposal of the current phase: active with OWN_BOTH (request_balance in HANDOVER),
+  // wheel torques clipped to the motor's peak; inactive in IDLE and ABORTED. Not yet stamped.
+  data::ControlProposal phase_proposal(const data::StateEstimate& in) noexcept;
+
  private:
+  std::optional<Transition> check_phase(const data::StateEstimate& in,
+                                        double since_s) const noexcept;
+  void start_maneuver(const data::StateEstimate& in, data::Mode mode, data::Mode previous_mode,
+                      bool finite, RecoveryOutput& out) noexcept;
   void enter(std::uint8_t next, const data::StateEstimate& in, RecoveryOutput& out,
              data::ManeuverResult result, const char* detail) noexcept;
   void start_stand_up(const data::StateEstimate& in, RecoveryOutput& out) noexcept;
