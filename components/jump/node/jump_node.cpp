@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "ascento/framework/controller_node.hpp"
 #include "ascento/framework/registry.hpp"
 #include "ascento/jump/jump_controller.hpp"
 #include "ascento/model/robot_params.hpp"
@@ -18,69 +19,55 @@ namespace ascento::jump {
 
 namespace {
 
-class JumpNode final : public fw::Node {
+class JumpNode final : public fw::ControllerNode {
  public:
-  struct Params {
-    model::RobotParams robot;
-    JumpConfig config;
-  };
+  using Params = fw::RobotAndConfig<model::RobotParams, JumpConfig>;
 
   static Params load_params(const params::Tree& tree, const std::string& name) {
-    Params p;
-    p.robot = model::load_robot_params(tree.section("robot"));
-    p.config = load_jump_config(tree.section(name == "jump" ? "jump" : name), p.robot);
-    return p;
+    return Params::load(tree, name, model::load_robot_params, load_jump_config);
   }
 
   JumpNode(fw::Context& ctx, std::string name, const Params& p)
-      : Node(ctx, std::move(name)),
+      : ControllerNode(ctx, std::move(name), topics::kCtrlJump, kWithManeuverStatus),
         core_(p.robot, p.config),
-        tof_max_age_ns_(static_cast<std::int64_t>(p.config.tof_max_age_s * 1e9)),
-        out_(create_publisher(topics::kCtrlJump)),
-        status_out_(create_publisher(topics::kManeuverStatus)) {
-    subscribe(topics::kRobotMode,
-              [this](const data::RobotMode& m, const fw::SampleMeta&) { mode_ = m.mode; });
+        tof_max_age_ns_(static_cast<std::int64_t>(p.config.tof_max_age_s * 1e9)) {
+    subscribe_robot_mode();
     subscribe(topics::kJumpParams, [this](const data::JumpParams& j, const fw::SampleMeta&) {
       if (!core_.set_request(j)) count_rejected_input();
     });
-    subscribe(topics::kTof, [this](const data::Tof& t, const fw::SampleMeta&) {
-      float nearest = 0;
-      bool any = false;
-      const int n = std::min<int>(t.num_sensors, data::kTofMaxSensors);
-      for (int i = 0; i < n; ++i) {
-        const float d = t.distance_m[i];
-        if ((t.valid_mask >> i & 1) && std::isfinite(d) && d >= 0 && (!any || d < nearest)) {
-          nearest = d;
-          any = true;
-        }
-      }
-      tof_valid_ = any;
-      tof_distance_m_ = nearest;
-      tof_stamp_ns_ = t.header.stamp_ns;
-    });
-    subscribe(
-        topics::kStateEstimate,
-        [this](const data::StateEstimate& e, const fw::SampleMeta&) { step(e); },
-        fw::SubscribeOptions::loop_driver());
+    subscribe(topics::kTof, [this](const data::Tof& t, const fw::SampleMeta&) { on_tof(t); });
+    drive_by_estimates(&JumpNode::step);
   }
 
  private:
-  void step(const data::StateEstimate& e) {
+  // The nearest valid, finite, non-negative distance of the sample's sensors.
+  void on_tof(const data::Tof& t) {
+    float nearest = 0;
+    bool any = false;
+    const int n = std::min<int>(t.num_sensors, data::kTofMaxSensors);
+    for (int i = 0; i < n; ++i) {
+      const float d = t.distance_m[i];
+      if ((t.valid_mask >> i & 1) && std::isfinite(d) && d >= 0 && (!any || d < nearest)) {
+        nearest = d;
+        any = true;
+      }
+    }
+    tof_valid_ = any;
+    tof_distance_m_ = nearest;
+    tof_stamp_ns_ = t.header.stamp_ns;
+  }
+
+  JumpOutput step(const data::StateEstimate& e) {
     in_.estimate = e;
-    in_.mode = mode_;
+    in_.mode = mode();
     const std::int64_t age = e.header.stamp_ns - tof_stamp_ns_;
     in_.tof_valid = tof_valid_ && age >= 0 && age <= tof_max_age_ns_;
     in_.tof_distance_m = tof_distance_m_;
-    JumpOutput o = core_.update(in_);
-    out_.publish(o.proposal);
-    if (o.has_status) status_out_.publish(o.status);
+    return core_.update(in_);
   }
 
   JumpController core_;
   std::int64_t tof_max_age_ns_;
-  fw::Publisher<data::ControlProposal>& out_;
-  fw::Publisher<data::ManeuverStatus>& status_out_;
-  data::Mode mode_ = data::Mode::kStartup;
   bool tof_valid_ = false;
   float tof_distance_m_ = 0;
   std::int64_t tof_stamp_ns_ = 0;

@@ -11,6 +11,7 @@
 // update is ~40 ns, a thread hop would cost a thousand times that.
 #include <memory>
 
+#include "ascento/framework/controller_node.hpp"
 #include "ascento/framework/registry.hpp"
 #include "ascento/lqr/gain_schedule.hpp"
 #include "ascento/lqr/lqr_config.hpp"
@@ -21,7 +22,7 @@
 namespace ascento::lqr {
 namespace {
 
-class LqrNode final : public fw::Node {
+class LqrNode final : public fw::ControllerNode {
  public:
   struct Params {
     model::RobotParams robot;
@@ -32,7 +33,7 @@ class LqrNode final : public fw::Node {
   static Params load_params(const params::Tree& tree, const std::string& name) {
     Params p;
     p.robot = model::load_robot_params(tree.section("robot"));
-    p.config = load_lqr_config(tree.section(name == "lqr" ? "lqr" : name), p.robot);
+    p.config = load_lqr_config(tree.section(name), p.robot);
     const auto legs = model::make_leg_kinematics(p.robot);
     p.schedule =
         std::make_shared<const GainSchedule>(GainSchedule::design(p.robot, legs, p.config));
@@ -40,31 +41,26 @@ class LqrNode final : public fw::Node {
   }
 
   LqrNode(fw::Context& ctx, std::string name, const Params& p)
-      : Node(ctx, std::move(name)),
-        stage_(p.robot, p.config, *p.schedule),
-        out_(create_publisher(topics::kCtrlLqr)) {
+      : ControllerNode(ctx, std::move(name), topics::kCtrlLqr, kProposalOnly),
+        stage_(p.robot, p.config, *p.schedule) {
     subscribe(topics::kSetpoint, [this](const data::Setpoint& s, const fw::SampleMeta&) {
       if (!stage_.set_setpoint(s)) count_rejected_input();
     });
     subscribe(topics::kRobotMode, [this](const data::RobotMode& m, const fw::SampleMeta&) {
       stage_.set_robot_mode(m);
     });
-    subscribe(
-        topics::kStateEstimate,
-        [this](const data::StateEstimate& e, const fw::SampleMeta&) { step(e); },
-        fw::SubscribeOptions::loop_driver());
+    drive_by_estimates(&LqrNode::step);
   }
 
  private:
-  void step(const data::StateEstimate& e) {
+  data::ControlProposal& step(const data::StateEstimate& e) {
     const StageProposal& p = stage_.step(e);
     if (!p.active) count_rejected_input();
     proposal_ = control_proposal(p);
-    out_.publish(proposal_);
+    return proposal_;
   }
 
   LqrStage stage_;
-  fw::Publisher<data::ControlProposal>& out_;
   data::ControlProposal proposal_;
 };
 
