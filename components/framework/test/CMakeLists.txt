@@ -12,3 +12,8 @@ add_dependencies(framework_dds_functional_test ascento_ping ascento_pong)
 ascento_add_test(NAME framework_cli_test
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh ${CMAKE_BINARY_DIR}/bin
   LABELS framework DDS TIMEOUT 60)
+
+ascento_add_test(NAME framework_controller_node_test
+  SOURCES controller_node_test.cpp
+  LIBS ascento_framework ascento_testing
+  LABELS framework DDS TIMEOUT 60)
