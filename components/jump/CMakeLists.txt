@@ -3,10 +3,10 @@ ascento_core_library(NAME ascento_jump_core
   SOURCES src/jump_config.cpp src/takeoff_model.cpp src/jump_controller.cpp
   LIBS ascento_model ascento_data)
 
-ascento_add_test(NAME jump_core_test SOURCES test/jump_core_test.cpp LIBS ascento_jump_core
-  LABELS jump TIMEOUT 60)
-ascento_add_test(NAME jump_takeoff_test SOURCES test/takeoff_test.cpp LIBS ascento_jump_core
-  LABELS jump TIMEOUT 60)
+ascento_add_test(NAME jump_core_test SOURCES test/jump_core_test.cpp
+  LIBS ascento_jump_core ascento_testing LABELS jump TIMEOUT 60)
+ascento_add_test(NAME jump_takeoff_test SOURCES test/takeoff_test.cpp
+  LIBS ascento_jump_core ascento_testing LABELS jump TIMEOUT 60)
 foreach(t jump_core_test jump_takeoff_test)
   if(TARGET ${t})
     target_compile_definitions(${t} PRIVATE ASCENTO_TEST_CONFIG_DIR="${ASCENTO_CONFIG_DIR}")

@@ -3,8 +3,9 @@ ascento_core_library(NAME ascento_recovery_core
   SOURCES src/recovery_config.cpp src/recovery_controller.cpp
   LIBS ascento_model ascento_data)
 
-ascento_add_test(NAME recovery_core_test SOURCES test/recovery_core_test.cpp LIBS ascento_recovery_core
-  LABELS recovery TIMEOUT 60)
+ascento_add_test(NAME recovery_core_test
+  SOURCES test/recovery_core_test.cpp
+  LIBS ascento_recovery_core ascento_testing LABELS recovery TIMEOUT 60)
 if(TARGET recovery_core_test)
   target_compile_definitions(recovery_core_test PRIVATE ASCENTO_TEST_CONFIG_DIR="${ASCENTO_CONFIG_DIR}")
 endif()

@@ -13,30 +13,19 @@
 namespace ascento::jump {
 namespace {
 
-class JumpCore : public ::testing::Test {
+class JumpCore : public ascento::testing::ManeuverCoreTest<JumpInput, JumpOutput> {
  protected:
   JumpCore()
       : c_(testing::load_configs()),
         legs_(model::make_leg_kinematics(c_.robot)),
-        core_(c_.robot, c_.jump) {
+        core_(c_.robot, c_.config) {
     in_.estimate.hip_position_rad = {legs_.hip_angle_for_height(0.45),
                                      legs_.hip_angle_for_height(0.45)};
     in_.estimate.ground_contact = true;
   }
 
   // One 1 ms step in `mode`; collects status events.
-  JumpOutput step(data::Mode mode) {
-    stamp_ += 1'000'000;
-    in_.estimate.header.stamp_ns = stamp_;
-    in_.mode = mode;
-    JumpOutput o = core_.update(in_);
-    if (o.has_status) {
-      EXPECT_EQ(o.status.header.stamp_ns, stamp_);
-      EXPECT_EQ(o.status.phase, o.proposal.phase);
-      events_.push_back(o.status);
-    }
-    return o;
-  }
+  JumpOutput step(data::Mode mode) { return step_core(core_, in_, mode); }
   // Steps until the phase is `want` (the hips following position targets), at most n steps.
   JumpOutput run_until(std::uint8_t want, int n, bool follow = true) {
     JumpOutput o;
@@ -54,6 +43,16 @@ class JumpCore : public ::testing::Test {
     step(data::Mode::kBalancing);
     const JumpOutput o = step(data::Mode::kJumping);
     ASSERT_EQ(o.proposal.phase, data::JumpPhase::kRetract);
+  }
+  // A while-driving jump at `v_m_s`, waiting in TRIGGER.
+  void to_while_driving_trigger(double v_m_s) {
+    data::JumpParams r;
+    r.preset = data::JumpPreset::kWhileDriving;
+    r.forward_velocity_m_s = v_m_s;
+    ASSERT_TRUE(core_.set_request(r));
+    start();
+    if (::testing::Test::HasFatalFailure()) return;
+    run_until(data::JumpPhase::kTrigger, 2000);
   }
   // An onto-step jump at 0.8 m/s with a 0.3 m trigger distance, started (RETRACT).
   void start_onto_step() {
@@ -79,7 +78,7 @@ class JumpCore : public ::testing::Test {
   Ray tof_ray() const {
     const Eigen::Matrix3d R =
         Eigen::AngleAxisd(in_.estimate.theta_rad, Eigen::Vector3d::UnitY()).matrix();
-    const auto& t = c_.jump;
+    const auto& t = c_.config;
     const Eigen::Vector2d w = 0.5 * (legs_.pose(in_.estimate.hip_position_rad[0]).wheel_w +
                                      legs_.pose(in_.estimate.hip_position_rad[1]).wheel_w);
     const Eigen::Vector3d contact =
@@ -106,7 +105,7 @@ class JumpCore : public ::testing::Test {
   void to_flight() {
     start();
     run_until(data::JumpPhase::kExtract, 2000);
-    const double q = legs_.hip_angle_for_height(c_.jump.takeoff_height_m + 0.005);
+    const double q = legs_.hip_angle_for_height(c_.config.takeoff_height_m + 0.005);
     in_.estimate.hip_position_rad = {q, q};
     ASSERT_EQ(step(data::Mode::kJumping).proposal.phase, data::JumpPhase::kFlight);
   }
@@ -115,8 +114,6 @@ class JumpCore : public ::testing::Test {
   model::LegKinematics legs_;
   JumpController core_;
   JumpInput in_;
-  std::int64_t stamp_ = 0;
-  std::vector<data::ManeuverStatus> events_;
 };
 
 TEST_F(JumpCore, InactiveWhileBalancing) {
@@ -134,7 +131,8 @@ TEST_F(JumpCore, FullJumpThroughEveryPhase) {
   auto o = run_until(data::JumpPhase::kTrigger, 2000);
   // The retraction reached the crouch while the hips followed the trajectory.
   EXPECT_NEAR(in_.estimate.hip_position_rad[0],
-              legs_.hip_angle_for_height(c_.jump.retract_height_m), c_.jump.retract_tolerance_rad);
+              legs_.hip_angle_for_height(c_.config.retract_height_m),
+              c_.config.retract_tolerance_rad);
   EXPECT_EQ(o.proposal.ownership, data::Own::kHips);
   o = step(data::Mode::kJumping);  // on the spot: triggers at once
   ASSERT_EQ(o.proposal.phase, data::JumpPhase::kExtract);
@@ -145,7 +143,7 @@ TEST_F(JumpCore, FullJumpThroughEveryPhase) {
   }
   // Still below the take-off height: extracting.
   EXPECT_EQ(step(data::Mode::kJumping).proposal.phase, data::JumpPhase::kExtract);
-  const double q = legs_.hip_angle_for_height(c_.jump.takeoff_height_m + 0.005);
+  const double q = legs_.hip_angle_for_height(c_.config.takeoff_height_m + 0.005);
   in_.estimate.hip_position_rad = {q, q};
   o = step(data::Mode::kJumping);
   ASSERT_EQ(o.proposal.phase, data::JumpPhase::kFlight);
@@ -154,12 +152,12 @@ TEST_F(JumpCore, FullJumpThroughEveryPhase) {
   EXPECT_EQ(o.proposal.ownership, data::Own::kHips);  // wheels: the supervisor's zero torque
   EXPECT_EQ(o.proposal.targets.hip_mode[0], data::HipMode::kImpedance);
   EXPECT_NEAR(o.proposal.targets.hip_position_rad[0],
-              legs_.hip_angle_for_height(c_.jump.flight_height_m), 1e-9);
+              legs_.hip_angle_for_height(c_.config.flight_height_m), 1e-9);
   in_.estimate.hip_torque_nm = {-5, -5};  // tucking in flight
   for (int k = 0; k < 100; ++k)
     EXPECT_EQ(step(data::Mode::kJumping).proposal.phase, data::JumpPhase::kFlight);
-  in_.estimate.hip_torque_nm = {c_.jump.contact_torque_nm + 2,
-                                c_.jump.contact_torque_nm + 2};  // touchdown
+  in_.estimate.hip_torque_nm = {c_.config.contact_torque_nm + 2,
+                                c_.config.contact_torque_nm + 2};  // touchdown
   o = step(data::Mode::kJumping);
   ASSERT_EQ(o.proposal.phase, data::JumpPhase::kLand);
   EXPECT_FALSE(o.proposal.request_balance);
@@ -222,7 +220,7 @@ TEST_F(JumpCore, LandingNotDetectedEndsInactiveAborted) {
   EXPECT_EQ(o.status.result, data::ManeuverResult::kAborted);
   EXPECT_NE(std::string(o.status.detail.view()).find("landing"), std::string::npos);
   EXPECT_NEAR(1e-9 * static_cast<double>(o.status.header.stamp_ns - takeoff),
-              c_.jump.flight_timeout_s, 0.0015);
+              c_.config.flight_timeout_s, 0.0015);
   EXPECT_FALSE(o.proposal.active);
   EXPECT_EQ(o.proposal.phase, data::JumpPhase::kAborted);
   EXPECT_EQ(o.proposal.ownership, data::Own::kNone);
@@ -234,18 +232,14 @@ TEST_F(JumpCore, LandingNotDetectedEndsInactiveAborted) {
 TEST_F(JumpCore, TakeOffTorqueIsNotTakenForTouchdown) {
   to_flight();
   in_.estimate.hip_torque_nm = {30, 30};
-  const int early = static_cast<int>(c_.jump.contact_min_flight_s / 1e-3) - 2;
+  const int early = static_cast<int>(c_.config.contact_min_flight_s / 1e-3) - 2;
   for (int k = 0; k < early; ++k)
     EXPECT_EQ(step(data::Mode::kJumping).proposal.phase, data::JumpPhase::kFlight) << k;
 }
 
 TEST_F(JumpCore, WhileDrivingWaitsForTheVelocity) {
-  data::JumpParams r;
-  r.preset = data::JumpPreset::kWhileDriving;
-  r.forward_velocity_m_s = 1.0;
-  ASSERT_TRUE(core_.set_request(r));
-  start();
-  run_until(data::JumpPhase::kTrigger, 2000);
+  to_while_driving_trigger(1.0);
+  if (HasFatalFailure()) return;
   in_.estimate.v_m_s = 0.5;
   for (int k = 0; k < 200; ++k)
     EXPECT_EQ(step(data::Mode::kJumping).proposal.phase, data::JumpPhase::kTrigger);
@@ -254,22 +248,18 @@ TEST_F(JumpCore, WhileDrivingWaitsForTheVelocity) {
 }
 
 TEST_F(JumpCore, TriggerTimesOutWithoutVelocity) {
-  data::JumpParams r;
-  r.preset = data::JumpPreset::kWhileDriving;
-  r.forward_velocity_m_s = 1.5;
-  ASSERT_TRUE(core_.set_request(r));
-  start();
-  run_until(data::JumpPhase::kTrigger, 2000);
-  const auto o =
-      run_until(data::JumpPhase::kAborted, static_cast<int>(c_.jump.trigger_timeout_s * 1000) + 10);
+  to_while_driving_trigger(1.5);
+  if (HasFatalFailure()) return;
+  const auto o = run_until(data::JumpPhase::kAborted,
+                           static_cast<int>(c_.config.trigger_timeout_s * 1000) + 10);
   EXPECT_FALSE(o.proposal.active);
   EXPECT_EQ(events_.back().result, data::ManeuverResult::kAborted);
   EXPECT_NE(std::string(events_.back().detail.view()).find("velocity"), std::string::npos);
 }
 
 TEST_F(JumpCore, TofTellsTheFloorFromAStepAtAnyLean) {
-  in_.estimate.hip_position_rad = {legs_.hip_angle_for_height(c_.jump.retract_height_m),
-                                   legs_.hip_angle_for_height(c_.jump.retract_height_m)};
+  in_.estimate.hip_position_rad = {legs_.hip_angle_for_height(c_.config.retract_height_m),
+                                   legs_.hip_angle_for_height(c_.config.retract_height_m)};
   in_.tof_valid = true;
   // Leaning 0.15 rad forward the floor reads 0.50 m crouched, upright 0.70 m: no fixed range
   // threshold separates the floor from a 0.05 m step's face (0.56 to 0.70 m upright).
@@ -360,7 +350,7 @@ TEST_F(JumpCore, NonFiniteEstimateAborts) {
 
 TEST_F(JumpCore, TiltOnTheGroundAborts) {
   start();
-  in_.estimate.theta_rad = c_.jump.abort_tilt_rad + 0.05;
+  in_.estimate.theta_rad = c_.config.abort_tilt_rad + 0.05;
   const auto o = step(data::Mode::kJumping);
   EXPECT_EQ(o.proposal.phase, data::JumpPhase::kAborted);
   EXPECT_FALSE(o.proposal.active);
@@ -381,7 +371,7 @@ TEST_F(JumpCore, ExtractionTimesOut) {
   start();
   run_until(data::JumpPhase::kExtract, 2000);
   const auto o = run_until(data::JumpPhase::kAborted,
-                           static_cast<int>(c_.jump.extract_timeout_s * 1000) + 5, false);
+                           static_cast<int>(c_.config.extract_timeout_s * 1000) + 5, false);
   EXPECT_NE(std::string(events_.back().detail.view()).find("extract"), std::string::npos);
   EXPECT_FALSE(o.proposal.active);
 }
@@ -400,9 +390,9 @@ TEST(JumpCoreScale, MinimumScaleFloorsTheExtractionAndThePrediction) {
   // A low jump's scale from the take-off model is below the floor: the floor is used and the
   // predicted apex is the floor's, so the status reports what the robot will really do.
   auto c = testing::load_configs({"jump.extract.min_scale=0.0"});
-  JumpController free_core(c.robot, c.jump);
+  JumpController free_core(c.robot, c.config);
   c = testing::load_configs({"jump.extract.min_scale=0.5"});
-  JumpController floored(c.robot, c.jump);
+  JumpController floored(c.robot, c.config);
   const auto legs = model::make_leg_kinematics(c.robot);
   JumpInput in;
   in.estimate.ground_contact = true;
@@ -425,7 +415,7 @@ TEST_F(JumpCore, BadRequestsKeepThePreviousOne) {
   data::JumpParams r;
   r.height_m = std::nan("");
   EXPECT_FALSE(core_.set_request(r));
-  r.height_m = c_.jump.max_height_m + 0.1;
+  r.height_m = c_.config.max_height_m + 0.1;
   EXPECT_FALSE(core_.set_request(r));
   r.height_m = 0.2;
   r.preset = static_cast<data::JumpPreset>(7);

@@ -30,7 +30,7 @@ struct Simulated {
 // at the average of the motor's corner and no-load speeds; the wheels rise by the moving mass's
 // share of the tuck (the CoM does not move).
 Simulated simulate(const testing::Configs& c, double apex_m) {
-  JumpController core(c.robot, c.jump);
+  JumpController core(c.robot, c.config);
   const auto legs = model::make_leg_kinematics(c.robot);
   data::JumpParams r;
   r.preset = data::JumpPreset::kOnSpot;
@@ -130,7 +130,7 @@ TEST(JumpTakeoff, ExtractionReachesTheRequestedApex) {
 
 TEST(JumpTakeoff, HigherRequestsUseMoreTorque) {
   const auto c = testing::load_configs();
-  const JumpController core(c.robot, c.jump);
+  const JumpController core(c.robot, c.config);
   const auto& m = core.takeoff_model();
   EXPECT_LT(m.scale_for_apex(0.1), m.scale_for_apex(0.4));
   EXPECT_GT(m.scale_for_apex(0.4), 0.0);

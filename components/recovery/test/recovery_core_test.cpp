@@ -4,53 +4,30 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <cstdlib>
 #include <string>
 #include <vector>
 
 #include "ascento/model/pendulum.hpp"
 #include "ascento/recovery/recovery_controller.hpp"
+#include "ascento/testing/core_test_util.hpp"
 
 namespace ascento::recovery {
 namespace {
 
-std::string config_dir() {
-  const char* d = std::getenv("ASCENTO_CONFIG_DIR");
-  return d ? d : ASCENTO_TEST_CONFIG_DIR;
+// config/robot.yaml and config/recovery.yaml with `overrides` ("recovery.key=value").
+auto load(const std::vector<std::string>& overrides = {}) {
+  return ascento::testing::load_robot_and_config(
+      "recovery.yaml", "recovery", model::load_robot_params, load_recovery_config, overrides);
 }
+using Loaded = decltype(load());
 
-struct Loaded {
-  model::RobotParams robot;
-  RecoveryConfig cfg;
-};
-
-Loaded load(const std::vector<std::string>& overrides = {}) {
-  const auto tree = params::Tree::load(
-      {config_dir() + "/robot.yaml", config_dir() + "/recovery.yaml"}, overrides);
-  Loaded l;
-  l.robot = model::load_robot_params(tree.section("robot"));
-  l.cfg = load_recovery_config(tree.section("recovery"), l.robot);
-  return l;
-}
-
-class RecoveryCore : public ::testing::Test {
+class RecoveryCore : public ascento::testing::ManeuverCoreTest<RecoveryInput, RecoveryOutput> {
  protected:
   RecoveryCore()
-      : l_(load()), legs_(model::make_leg_kinematics(l_.robot)), core_(l_.robot, l_.cfg) {
+      : l_(load()), legs_(model::make_leg_kinematics(l_.robot)), core_(l_.robot, l_.config) {
     in_.estimate.hip_position_rad = {0.5, 0.5};
   }
-  RecoveryOutput step(data::Mode mode) {
-    stamp_ += 1'000'000;
-    in_.estimate.header.stamp_ns = stamp_;
-    in_.mode = mode;
-    RecoveryOutput o = core_.update(in_);
-    if (o.has_status) {
-      EXPECT_EQ(o.status.header.stamp_ns, stamp_);
-      EXPECT_EQ(o.status.phase, o.proposal.phase);
-      events_.push_back(o.status);
-    }
-    return o;
-  }
+  RecoveryOutput step(data::Mode mode) { return step_core(core_, in_, mode); }
   // Resting at `r` and tilt `theta`, then the mode turns STANDING_UP: the first output.
   RecoveryOutput request_stand_up(data::Resting r, double theta) {
     in_.estimate.resting_position = r;
@@ -74,8 +51,6 @@ class RecoveryCore : public ::testing::Test {
   model::LegKinematics legs_;
   RecoveryController core_;
   RecoveryInput in_;
-  std::int64_t stamp_ = 0;
-  std::vector<data::ManeuverStatus> events_;
 };
 
 TEST_F(RecoveryCore, InactiveOutsideItsModes) {
@@ -102,25 +77,26 @@ TEST_F(RecoveryCore, FromSittingRetractThenBackwardTorqueThenHandover) {
   EXPECT_EQ(o.proposal.targets.wheel_torque_nm[0], 0.0);
   // The wheels are damped while the legs come in, so the robot does not roll away.
   EXPECT_EQ(o.proposal.targets.wheel_mode, data::WheelMode::kDamping);
-  EXPECT_EQ(o.proposal.targets.wheel_damping_nm_s_rad, l_.cfg.retract_wheel_damping_nm_s_rad);
+  EXPECT_EQ(o.proposal.targets.wheel_damping_nm_s_rad, l_.config.retract_wheel_damping_nm_s_rad);
   o = run_until(data::RecoveryPhase::kApplyTorque, data::Mode::kStandingUp, 3000);
   EXPECT_EQ(o.proposal.targets.wheel_mode, data::WheelMode::kTorque);
-  EXPECT_NEAR(in_.estimate.hip_position_rad[0], legs_.hip_angle_for_height(l_.cfg.crouch_height_m),
-              l_.cfg.retract_tolerance_rad);
+  EXPECT_NEAR(in_.estimate.hip_position_rad[0],
+              legs_.hip_angle_for_height(l_.config.crouch_height_m),
+              l_.config.retract_tolerance_rad);
   EXPECT_LT(o.proposal.targets.wheel_torque_nm[0], 0.0);
-  EXPECT_NEAR(o.proposal.targets.wheel_torque_nm[1], -l_.cfg.stand_torque_nm, 1e-12);
+  EXPECT_NEAR(o.proposal.targets.wheel_torque_nm[1], -l_.config.stand_torque_nm, 1e-12);
   // Rising, but not yet with the energy to reach upright: the torque stays on.
   in_.estimate.resting_position = data::Resting::kNone;
   in_.estimate.theta_rad = -0.8;
   in_.estimate.theta_dot_rad_s = 0.5;
   ASSERT_LT(core_.energy_ratio(in_.estimate.theta_rad, in_.estimate.theta_dot_rad_s),
-            l_.cfg.energy_margin);
+            l_.config.energy_margin);
   o = step(data::Mode::kStandingUp);
-  EXPECT_NEAR(o.proposal.targets.wheel_torque_nm[0], -l_.cfg.stand_torque_nm, 1e-12);
+  EXPECT_NEAR(o.proposal.targets.wheel_torque_nm[0], -l_.config.stand_torque_nm, 1e-12);
   // Enough energy: the body coasts up, and keeps coasting as it slows on the way.
   in_.estimate.theta_dot_rad_s = 6.0;
   ASSERT_GE(core_.energy_ratio(in_.estimate.theta_rad, in_.estimate.theta_dot_rad_s),
-            l_.cfg.energy_margin);
+            l_.config.energy_margin);
   o = step(data::Mode::kStandingUp);
   EXPECT_EQ(o.proposal.phase, data::RecoveryPhase::kApplyTorque);
   EXPECT_EQ(o.proposal.targets.wheel_torque_nm[0], 0.0);
@@ -143,7 +119,7 @@ TEST_F(RecoveryCore, NoTorqueBelowTheCoastTilt) {
   request_stand_up(data::Resting::kSitting, -1.0);
   run_until(data::RecoveryPhase::kApplyTorque, data::Mode::kStandingUp, 3000);
   in_.estimate.resting_position = data::Resting::kNone;
-  in_.estimate.theta_rad = -(l_.cfg.coast_tilt_rad - 0.01);
+  in_.estimate.theta_rad = -(l_.config.coast_tilt_rad - 0.01);
   in_.estimate.theta_dot_rad_s = 0.0;  // no energy at all, but already inside the coast tilt
   EXPECT_EQ(step(data::Mode::kStandingUp).proposal.targets.wheel_torque_nm[0], 0.0);
 }
@@ -157,7 +133,7 @@ TEST_F(RecoveryCore, EnergyRatioOfTheCrouchedPendulum) {
   EXPECT_NEAR(core_.energy_ratio(-0.7, -2.0), 4.0 * r1, 1e-9 * r1);
   EXPECT_GT(core_.energy_ratio(-0.4, 1.0), r1);
   // Against the pendulum's own figures: 1/2 J w^2 = M g l (1 - cos(theta - theta_eq)).
-  const model::PendulumParams p = model::make_pendulum(l_.robot, legs_, l_.cfg.crouch_height_m);
+  const model::PendulumParams p = model::make_pendulum(l_.robot, legs_, l_.config.crouch_height_m);
   const double j = p.inertia_kg_m2(1, 1) + p.mass_kg * p.com_distance_m * p.com_distance_m;
   const double theta = 0.75;
   const double w = std::sqrt(2 * p.mass_kg * p.gravity_m_s2 * p.com_distance_m *
@@ -187,14 +163,15 @@ TEST_F(RecoveryCore, FromLayingRetractExtractThenTorque) {
   ASSERT_EQ(o.proposal.phase, data::RecoveryPhase::kRetract);
   EXPECT_EQ(o.proposal.targets.wheel_torque_nm[0], 0.0);
   o = run_until(data::RecoveryPhase::kControlledExtraction, data::Mode::kStandingUp, 3000);
-  EXPECT_NEAR(in_.estimate.hip_position_rad[0], legs_.hip_angle_for_height(l_.cfg.crouch_height_m),
-              l_.cfg.retract_tolerance_rad);
+  EXPECT_NEAR(in_.estimate.hip_position_rad[0],
+              legs_.hip_angle_for_height(l_.config.crouch_height_m),
+              l_.config.retract_tolerance_rad);
   // Extraction moves the hips out along the trajectory while the robot is still laying ...
-  const int out_steps = static_cast<int>(l_.cfg.extraction_duration_s * 1000);
+  const int out_steps = static_cast<int>(l_.config.extraction_duration_s * 1000);
   for (int k = 0; k < out_steps; ++k)
     o = run_until(data::RecoveryPhase::kControlledExtraction, data::Mode::kStandingUp, 1);
   EXPECT_NEAR(o.proposal.targets.hip_position_rad[0],
-              legs_.hip_angle_for_height(l_.cfg.extraction_height_m), 0.02);
+              legs_.hip_angle_for_height(l_.config.extraction_height_m), 0.02);
   EXPECT_EQ(o.proposal.targets.wheel_torque_nm[0], 0.0);
   // ... then in again; tipped onto the wheels (sitting) the torque phase starts once they are.
   in_.estimate.resting_position = data::Resting::kSitting;
@@ -202,9 +179,9 @@ TEST_F(RecoveryCore, FromLayingRetractExtractThenTorque) {
   o = step(data::Mode::kStandingUp);
   EXPECT_EQ(o.proposal.phase, data::RecoveryPhase::kControlledExtraction);
   o = run_until(data::RecoveryPhase::kApplyTorque, data::Mode::kStandingUp,
-                static_cast<int>(l_.cfg.retract_duration_s * 1000) + 5);
-  EXPECT_NEAR(in_.estimate.hip_position_rad[0], legs_.hip_angle_for_height(l_.cfg.crouch_height_m),
-              0.02);
+                static_cast<int>(l_.config.retract_duration_s * 1000) + 5);
+  EXPECT_NEAR(in_.estimate.hip_position_rad[0],
+              legs_.hip_angle_for_height(l_.config.crouch_height_m), 0.02);
   EXPECT_LT(o.proposal.targets.wheel_torque_nm[0], 0.0);  // as from sitting
   const std::vector<std::uint8_t> want{data::RecoveryPhase::kRetract,
                                        data::RecoveryPhase::kControlledExtraction,
@@ -218,7 +195,8 @@ TEST_F(RecoveryCore, ExtractionThatDoesNotTipAborts) {
   run_until(data::RecoveryPhase::kControlledExtraction, data::Mode::kStandingUp, 3000);
   const auto o = run_until(
       data::RecoveryPhase::kAborted, data::Mode::kStandingUp,
-      static_cast<int>((l_.cfg.extraction_duration_s + l_.cfg.extraction_timeout_s) * 1000) + 5);
+      static_cast<int>((l_.config.extraction_duration_s + l_.config.extraction_timeout_s) * 1000) +
+          5);
   EXPECT_FALSE(o.proposal.active);
   EXPECT_EQ(events_.back().result, data::ManeuverResult::kAborted);
   EXPECT_NE(std::string(events_.back().detail.view()).find("not sitting"), std::string::npos);
@@ -243,7 +221,7 @@ TEST_F(RecoveryCore, StandUpTimesOut) {
   request_stand_up(data::Resting::kSitting, -1.0);
   run_until(data::RecoveryPhase::kApplyTorque, data::Mode::kStandingUp, 3000);
   const auto o = run_until(data::RecoveryPhase::kAborted, data::Mode::kStandingUp,
-                           static_cast<int>(l_.cfg.apply_timeout_s * 1000) + 5);
+                           static_cast<int>(l_.config.apply_timeout_s * 1000) + 5);
   EXPECT_FALSE(o.proposal.active);
   EXPECT_EQ(events_.back().result, data::ManeuverResult::kAborted);
 }
@@ -253,9 +231,9 @@ TEST_F(RecoveryCore, SkiddingInsteadOfRisingAborts) {
   // its body does not come up is stopped (the simulator's planking robot skidded 10 m).
   request_stand_up(data::Resting::kPlanking, 1.0);
   run_until(data::RecoveryPhase::kApplyTorque, data::Mode::kStandingUp, 3000);
-  in_.estimate.v_m_s = l_.cfg.apply_max_speed_m_s - 0.01;
+  in_.estimate.v_m_s = l_.config.apply_max_speed_m_s - 0.01;
   EXPECT_EQ(step(data::Mode::kStandingUp).proposal.phase, data::RecoveryPhase::kApplyTorque);
-  in_.estimate.v_m_s = l_.cfg.apply_max_speed_m_s + 0.01;
+  in_.estimate.v_m_s = l_.config.apply_max_speed_m_s + 0.01;
   const auto o = step(data::Mode::kStandingUp);
   EXPECT_EQ(o.proposal.phase, data::RecoveryPhase::kAborted);
   EXPECT_FALSE(o.proposal.active);
@@ -275,7 +253,7 @@ TEST_F(RecoveryCore, NonFiniteAndRollAbort) {
   step(data::Mode::kResting);
   in_.estimate.theta_dot_rad_s = 0;
   step(data::Mode::kStandingUp);
-  in_.estimate.roll_rad = l_.cfg.roll_limit_rad + 0.1;
+  in_.estimate.roll_rad = l_.config.roll_limit_rad + 0.1;
   o = step(data::Mode::kStandingUp);
   EXPECT_EQ(o.proposal.phase, data::RecoveryPhase::kAborted);
   EXPECT_NE(std::string(o.status.detail.view()).find("roll"), std::string::npos);
@@ -297,17 +275,17 @@ TEST_F(RecoveryCore, SitDownSmallTorqueUntilResting) {
   EXPECT_TRUE(o.proposal.active);
   EXPECT_EQ(o.proposal.ownership, data::Own::kBoth);
   // Backward: a small forward wheel torque pitches the body back.
-  EXPECT_NEAR(o.proposal.targets.wheel_torque_nm[0], l_.cfg.sit_torque_nm, 1e-12);
+  EXPECT_NEAR(o.proposal.targets.wheel_torque_nm[0], l_.config.sit_torque_nm, 1e-12);
   EXPECT_LT(o.proposal.targets.wheel_torque_nm[0], l_.robot.wheel_motor.peak_torque_nm / 2);
   // Falling back faster than the limit: the wheels run backward under the body to brake it.
   in_.estimate.theta_rad = -0.4;
-  in_.estimate.theta_dot_rad_s = -(l_.cfg.max_fall_rate_rad_s + 0.1);
+  in_.estimate.theta_dot_rad_s = -(l_.config.max_fall_rate_rad_s + 0.1);
   o = step(data::Mode::kSittingDown);
   EXPECT_NEAR(o.proposal.targets.wheel_torque_nm[0],
-              l_.cfg.sit_torque_nm - 0.1 * l_.cfg.rate_gain_nm_s_rad, 1e-9);
+              l_.config.sit_torque_nm - 0.1 * l_.config.rate_gain_nm_s_rad, 1e-9);
   EXPECT_LT(o.proposal.targets.wheel_torque_nm[1], 0.0);
   in_.estimate.theta_dot_rad_s =
-      -(l_.cfg.max_fall_rate_rad_s + 10.0);  // braking saturates at the peak
+      -(l_.config.max_fall_rate_rad_s + 10.0);  // braking saturates at the peak
   EXPECT_NEAR(step(data::Mode::kSittingDown).proposal.targets.wheel_torque_nm[0],
               -l_.robot.wheel_motor.peak_torque_nm, 1e-12);
   in_.estimate.theta_rad = -0.8;
@@ -315,7 +293,7 @@ TEST_F(RecoveryCore, SitDownSmallTorqueUntilResting) {
   in_.estimate.resting_position = data::Resting::kSitting;  // still falling: not done
   o = step(data::Mode::kSittingDown);
   EXPECT_EQ(o.proposal.phase, data::RecoveryPhase::kSitDown);
-  EXPECT_NEAR(o.proposal.targets.wheel_torque_nm[0], l_.cfg.sit_torque_nm, 1e-12);
+  EXPECT_NEAR(o.proposal.targets.wheel_torque_nm[0], l_.config.sit_torque_nm, 1e-12);
   in_.estimate.theta_dot_rad_s = 0.0;
   o = step(data::Mode::kSittingDown);
   ASSERT_EQ(o.proposal.phase, data::RecoveryPhase::kDone);
@@ -325,7 +303,7 @@ TEST_F(RecoveryCore, SitDownSmallTorqueUntilResting) {
 }
 
 TEST_F(RecoveryCore, SitDownFrontDirectionAndTimeout) {
-  RecoveryConfig cfg = l_.cfg;
+  RecoveryConfig cfg = l_.config;
   cfg.sit_backward = false;
   RecoveryController core(l_.robot, cfg);
   RecoveryInput in;
