@@ -386,6 +386,218 @@ TEST_F(JumpCore, SynchronisingPidPullsTheLegsTogether) {
   EXPECT_LT(o.proposal.targets.hip_torque_ff_nm[0], o.proposal.targets.hip_torque_ff_nm[1]);
 }
 
+// ---- The stages of update(), each on its own ----
+
+TEST_F(JumpCore, RetractCheckHoldsTheCrouchUntilItsTimeThenTriggers) {
+  const double q = legs_.hip_angle_for_height(c_.config.retract_height_m);
+  data::StateEstimate e = in_.estimate;
+  e.hip_position_rad = {q, q};
+  const double t = c_.config.retract_duration_s;
+  EXPECT_FALSE(core_.check_retract(e, 0.5 * t));  // there, but the trajectory still runs
+  EXPECT_FALSE(core_.check_retract(e, t - 1e-6));
+  const auto next = core_.check_retract(e, t);
+  ASSERT_TRUE(next);
+  EXPECT_EQ(next->next, data::JumpPhase::kTrigger);
+  EXPECT_EQ(next->result, data::ManeuverResult::kInProgress);
+  // One hip short of the crouch: waits, and aborts only past the time-out.
+  e.hip_position_rad[1] = q + 2 * c_.config.retract_tolerance_rad;
+  EXPECT_FALSE(core_.check_retract(e, t + c_.config.retract_timeout_s));
+  const auto late = core_.check_retract(e, t + c_.config.retract_timeout_s + 1e-3);
+  ASSERT_TRUE(late);
+  EXPECT_EQ(late->next, data::JumpPhase::kAborted);
+  EXPECT_EQ(late->result, data::ManeuverResult::kAborted);
+  EXPECT_NE(std::string(late->detail).find("retract"), std::string::npos);
+}
+
+TEST_F(JumpCore, TriggerCheckWaitsForTheTakeOffVelocity) {
+  // A fresh core: the on-spot preset, 0 m/s.
+  data::StateEstimate e = in_.estimate;
+  e.v_m_s = c_.config.velocity_tolerance_m_s + 0.05;
+  EXPECT_FALSE(core_.check_trigger(e, 0.1));
+  e.v_m_s = c_.config.velocity_tolerance_m_s - 0.01;
+  const auto next = core_.check_trigger(e, 0.1);
+  ASSERT_TRUE(next);
+  EXPECT_EQ(next->next, data::JumpPhase::kExtract);
+  EXPECT_EQ(next->value, core_.extraction_scale());  // the status reports the scale
+  e.v_m_s = 1.0;
+  const auto late = core_.check_trigger(e, c_.config.trigger_timeout_s + 1e-3);
+  ASSERT_TRUE(late);
+  EXPECT_EQ(late->next, data::JumpPhase::kAborted);
+  EXPECT_NE(std::string(late->detail).find("velocity"), std::string::npos);
+}
+
+TEST_F(JumpCore, ExtractCheckEndsTheThrustAtTheTakeOffHeight) {
+  const double q_takeoff = legs_.hip_angle_for_height(c_.config.takeoff_height_m);
+  data::StateEstimate e = in_.estimate;
+  e.hip_position_rad = {q_takeoff - 0.02, q_takeoff - 0.02};
+  EXPECT_FALSE(core_.check_extract(e, 0.1));
+  // The mean counts: one hip past the height, the other short of it by less.
+  e.hip_position_rad = {q_takeoff + 0.01, q_takeoff - 0.005};
+  const auto next = core_.check_extract(e, 0.1);
+  ASSERT_TRUE(next);
+  EXPECT_EQ(next->next, data::JumpPhase::kFlight);
+  EXPECT_EQ(next->value, core_.predicted_apex_m());
+  e.hip_position_rad = {q_takeoff - 0.02, q_takeoff - 0.02};
+  const auto late = core_.check_extract(e, c_.config.extract_timeout_s + 1e-3);
+  ASSERT_TRUE(late);
+  EXPECT_EQ(late->next, data::JumpPhase::kAborted);
+  EXPECT_NE(std::string(late->detail).find("extract"), std::string::npos);
+}
+
+TEST_F(JumpCore, FlightCheckLandsOnContactTorqueAfterTheMinimumFlight) {
+  data::StateEstimate e = in_.estimate;
+  const double touch = c_.config.contact_torque_nm + 1;
+  e.hip_torque_nm = {touch, touch};
+  EXPECT_FALSE(core_.check_flight(e, 0.5 * c_.config.contact_min_flight_s));  // take-off push
+  const auto next = core_.check_flight(e, c_.config.contact_min_flight_s);
+  ASSERT_TRUE(next);
+  EXPECT_EQ(next->next, data::JumpPhase::kLand);
+  e.hip_torque_nm = {touch + 4, c_.config.contact_torque_nm - 2};  // the mean is over it
+  EXPECT_TRUE(core_.check_flight(e, c_.config.contact_min_flight_s));
+  e.hip_torque_nm = {-5, -5};  // tucking
+  EXPECT_FALSE(core_.check_flight(e, c_.config.flight_timeout_s));
+  const auto late = core_.check_flight(e, c_.config.flight_timeout_s + 1e-3);
+  ASSERT_TRUE(late);
+  EXPECT_EQ(late->next, data::JumpPhase::kAborted);
+  EXPECT_NE(std::string(late->detail).find("landing"), std::string::npos);
+}
+
+TEST_F(JumpCore, LandCheckSucceedsAfterTheLandingTime) {
+  EXPECT_FALSE(core_.check_land(c_.config.land_duration_s - 1e-6));
+  const auto next = core_.check_land(c_.config.land_duration_s);
+  ASSERT_TRUE(next);
+  EXPECT_EQ(next->next, data::JumpPhase::kDone);
+  EXPECT_EQ(next->result, data::ManeuverResult::kSucceeded);
+}
+
+TEST_F(JumpCore, RetractTargetsRunFromTheStartToTheCrouchAndHoldThere) {
+  start();  // from 0.45 m
+  const double q0 = legs_.hip_angle_for_height(0.45);
+  const double q1 = legs_.hip_angle_for_height(c_.config.retract_height_m);
+  const double t = c_.config.retract_duration_s;
+  auto at = core_.retract_targets(0);
+  EXPECT_NEAR(at.hip_position_rad[0], q0, 1e-12);
+  EXPECT_NEAR(at.hip_velocity_rad_s[0], 0, 1e-12);  // no kick at the start
+  at = core_.retract_targets(0.5 * t);
+  EXPECT_NEAR(at.hip_position_rad[1], 0.5 * (q0 + q1), 1e-9);  // symmetric quintic
+  EXPECT_GT(at.hip_velocity_rad_s[1] * (q1 - q0), 0.0);        // toward the crouch
+  for (double since : {t, 2 * t}) {
+    at = core_.retract_targets(since);
+    EXPECT_NEAR(at.hip_position_rad[0], q1, 1e-12);
+    EXPECT_EQ(at.hip_velocity_rad_s[0], 0.0);
+  }
+  for (int i = 0; i < 2; ++i) {
+    EXPECT_EQ(at.hip_mode[i], data::HipMode::kImpedance);
+    EXPECT_EQ(at.hip_kp_nm_rad[i], c_.config.hold_kp_nm_rad);
+    EXPECT_EQ(at.hip_kd_nm_s_rad[i], c_.config.hold_kd_nm_s_rad);
+    EXPECT_EQ(at.hip_torque_ff_nm[i], 0.0);
+  }
+  const auto hold = core_.trigger_targets();
+  EXPECT_NEAR(hold.hip_position_rad[0], q1, 1e-12);
+  EXPECT_EQ(hold.hip_velocity_rad_s[0], 0.0);
+}
+
+TEST_F(JumpCore, ExtractTargetsPushBothHipsWithinTheEnvelope) {
+  data::StateEstimate e = in_.estimate;
+  e.hip_velocity_rad_s = {4.0, 4.0};
+  const double avail = c_.robot.hip_motor.available_torque(4.0);
+  const auto t = core_.extract_targets(e, 1e-3);
+  for (int i = 0; i < 2; ++i) {
+    EXPECT_EQ(t.hip_mode[i], data::HipMode::kTorque);
+    // Together: no synchronising torque, the scaled envelope on both.
+    EXPECT_NEAR(t.hip_torque_ff_nm[i], core_.extraction_scale() * avail, 1e-9);
+    EXPECT_LE(std::abs(t.hip_torque_ff_nm[i]), avail);
+    EXPECT_EQ(t.hip_kp_nm_rad[i], 0.0);
+    EXPECT_EQ(t.hip_kd_nm_s_rad[i], 0.0);
+  }
+  // Far apart the PID saturates, still within the envelope on each side.
+  e.hip_position_rad[0] += 0.5;
+  const auto apart = core_.extract_targets(e, 1e-3);
+  EXPECT_LT(apart.hip_torque_ff_nm[0], apart.hip_torque_ff_nm[1]);
+  for (int i = 0; i < 2; ++i) EXPECT_LE(std::abs(apart.hip_torque_ff_nm[i]), avail + 1e-12);
+}
+
+TEST_F(JumpCore, FlightTargetsTuckTheLegsAndLandingTargetsAbsorb) {
+  const double q_takeoff = legs_.hip_angle_for_height(c_.config.takeoff_height_m);
+  const auto f = core_.flight_targets();
+  const auto l = core_.land_targets();
+  for (int i = 0; i < 2; ++i) {
+    EXPECT_EQ(f.hip_mode[i], data::HipMode::kImpedance);
+    EXPECT_LT(f.hip_position_rad[i], q_takeoff);  // pulled in from the take-off extension
+    EXPECT_NEAR(f.hip_position_rad[i], legs_.hip_angle_for_height(c_.config.flight_height_m),
+                1e-12);
+    EXPECT_EQ(f.hip_kp_nm_rad[i], c_.config.flight_kp_nm_rad);
+    EXPECT_NEAR(l.hip_position_rad[i], legs_.hip_angle_for_height(c_.config.land_height_m), 1e-12);
+    EXPECT_EQ(l.hip_kp_nm_rad[i], c_.config.land_kp_nm_rad);
+    EXPECT_EQ(l.hip_kd_nm_s_rad[i], c_.config.land_kd_nm_s_rad);
+  }
+}
+
+TEST_F(JumpCore, IdleTargetsDisableTheHipsAtAnInRangePosition) {
+  data::StateEstimate e = in_.estimate;
+  e.hip_position_rad = {std::nan(""), 100.0};
+  const auto t = core_.idle_targets(e);
+  for (int i = 0; i < 2; ++i) {
+    EXPECT_EQ(t.hip_mode[i], data::HipMode::kDisabled);
+    EXPECT_TRUE(std::isfinite(t.hip_position_rad[i]));
+    EXPECT_GE(t.hip_position_rad[i], legs_.hip_angle_min());
+    EXPECT_LE(t.hip_position_rad[i], legs_.hip_angle_max());
+  }
+  EXPECT_EQ(t.hip_position_rad[1], legs_.hip_angle_max());
+  const auto p = core_.phase_proposal(e, 1e-3);  // idle: inactive, asking nothing
+  EXPECT_FALSE(p.active);
+  EXPECT_EQ(p.ownership, data::Own::kNone);
+  EXPECT_FALSE(p.request_balance);
+}
+
+TEST_F(JumpCore, ModeCheckStartsOnlyFromBalancingAndAbortsWhenTheModeLeaves) {
+  JumpOutput out;
+  in_.mode = data::Mode::kJumping;
+  core_.check_mode(in_, data::Mode::kResting, true, out);
+  ASSERT_TRUE(out.has_status);
+  EXPECT_EQ(out.status.result, data::ManeuverResult::kRefused);
+  char why[96] = {0};
+  core_.refusal(in_, data::Mode::kBalancing, true, why);
+  EXPECT_STREQ(why, "");
+  core_.refusal(in_, data::Mode::kBalancing, false, why);
+  EXPECT_NE(std::string(why).find("non-finite"), std::string::npos);
+  out = JumpOutput{};
+  core_.check_mode(in_, data::Mode::kBalancing, true, out);
+  ASSERT_TRUE(out.has_status);
+  EXPECT_EQ(out.status.phase, data::JumpPhase::kRetract);
+  EXPECT_EQ(out.status.value, core_.predicted_apex_m());
+  // Mid-jump: the mode leaving JUMPING aborts with the reason; the next check idles.
+  out = JumpOutput{};
+  in_.mode = data::Mode::kBalancing;
+  core_.check_mode(in_, data::Mode::kJumping, true, out);
+  ASSERT_TRUE(out.has_status);
+  EXPECT_EQ(out.status.phase, data::JumpPhase::kAborted);
+  EXPECT_NE(std::string(out.status.detail.view()).find("mode left"), std::string::npos);
+  out = JumpOutput{};
+  core_.check_mode(in_, data::Mode::kBalancing, true, out);
+  EXPECT_FALSE(out.has_status);
+  EXPECT_EQ(core_.phase(), data::JumpPhase::kIdle);
+}
+
+TEST_F(JumpCore, StepWatchCarriesTheDistanceOnByTheDistanceDriven) {
+  to_onto_step_trigger();
+  if (HasFatalFailure()) return;
+  data::StateEstimate e = in_.estimate;
+  // The face 0.4 m ahead: beyond the 0.3 m trigger distance.
+  in_.tof_valid = true;
+  in_.tof_distance_m = face_reading(0.4);
+  core_.watch_step(in_, 1e-3);
+  EXPECT_FALSE(core_.check_trigger(e, 0.1));
+  // Out of view; 0.8 m/s for 0.1 s brings it to 0.32 m, 0.05 s more to 0.28 m.
+  in_.tof_valid = false;
+  core_.watch_step(in_, 0.1);
+  EXPECT_FALSE(core_.check_trigger(e, 0.1));
+  core_.watch_step(in_, 0.05);
+  const auto next = core_.check_trigger(e, 0.1);
+  ASSERT_TRUE(next);
+  EXPECT_EQ(next->next, data::JumpPhase::kExtract);
+}
+
 TEST(JumpCoreScale, MinimumScaleFloorsTheExtractionAndThePrediction) {
   // A low jump's scale from the take-off model is below the floor: the floor is used and the
   // predicted apex is the floor's, so the status reports what the robot will really do.
