@@ -333,6 +333,198 @@ TEST_F(RecoveryCore, SitDownRefusedUnlessBalancing) {
   EXPECT_EQ(o.status.result, data::ManeuverResult::kRefused);
 }
 
+// ---- The stages of update(), each on its own ----
+
+TEST_F(RecoveryCore, RetractCheckWaitsForTheCrouchThenGoesOnByTheStartingPosition) {
+  const double q = legs_.hip_angle_for_height(l_.config.crouch_height_m);
+  const double t = l_.config.retract_duration_s;
+  data::StateEstimate e = in_.estimate;
+  e.hip_position_rad = {q, q};
+  EXPECT_FALSE(core_.check_retract(e, t - 1e-6));
+  auto next = core_.check_retract(e, t);  // from sitting or planking: the torque phase
+  ASSERT_TRUE(next);
+  EXPECT_EQ(next->next, data::RecoveryPhase::kApplyTorque);
+  request_stand_up(data::Resting::kLaying, -1.6);  // from laying: the extraction first
+  next = core_.check_retract(e, t);
+  ASSERT_TRUE(next);
+  EXPECT_EQ(next->next, data::RecoveryPhase::kControlledExtraction);
+  e.hip_position_rad = {q + 0.3, q + 0.3};
+  EXPECT_FALSE(core_.check_retract(e, t + l_.config.retract_timeout_s));
+  next = core_.check_retract(e, t + l_.config.retract_timeout_s + 1e-3);
+  ASSERT_TRUE(next);
+  EXPECT_EQ(next->next, data::RecoveryPhase::kAborted);
+  EXPECT_EQ(next->result, data::ManeuverResult::kAborted);
+}
+
+TEST_F(RecoveryCore, ExtractionCheckWaitsForOutAndInAgainThenSitting) {
+  const double out_in = l_.config.extraction_duration_s + l_.config.retract_duration_s;
+  data::StateEstimate e = in_.estimate;
+  e.theta_rad = -(l_.config.sitting_tilt_rad - 0.1);  // tipped onto the wheels
+  EXPECT_FALSE(core_.check_extraction(e, out_in - 1e-3));
+  const auto next = core_.check_extraction(e, out_in);
+  ASSERT_TRUE(next);
+  EXPECT_EQ(next->next, data::RecoveryPhase::kApplyTorque);
+  e.theta_rad = -1.6;  // still laying
+  const double limit = l_.config.extraction_duration_s + l_.config.extraction_timeout_s;
+  EXPECT_FALSE(core_.check_extraction(e, limit));
+  const auto late = core_.check_extraction(e, limit + 1e-3);
+  ASSERT_TRUE(late);
+  EXPECT_EQ(late->next, data::RecoveryPhase::kAborted);
+  EXPECT_NE(std::string(late->detail).find("not sitting"), std::string::npos);
+}
+
+TEST_F(RecoveryCore, ApplyTorqueCheckHandsOverUprightAndAbortsWhenSkiddingOrLate) {
+  request_stand_up(data::Resting::kSitting, -1.0);  // backward torque, rising: theta_dot > 0
+  data::StateEstimate e = in_.estimate;
+  e.theta_rad = -(l_.config.handover_tilt_rad - 0.01);
+  auto next = core_.check_apply_torque(e, 0.5);
+  ASSERT_TRUE(next);
+  EXPECT_EQ(next->next, data::RecoveryPhase::kHandover);
+  EXPECT_EQ(next->result, data::ManeuverResult::kSucceeded);
+  e.theta_rad = -0.8;
+  e.v_m_s = l_.config.apply_max_speed_m_s + 0.1;
+  e.theta_dot_rad_s = 1.0;  // fast, but the body rises: not skidding
+  EXPECT_FALSE(core_.check_apply_torque(e, 0.5));
+  e.theta_dot_rad_s = 0.0;
+  next = core_.check_apply_torque(e, 0.5);
+  ASSERT_TRUE(next);
+  EXPECT_EQ(next->next, data::RecoveryPhase::kAborted);
+  EXPECT_NE(std::string(next->detail).find("skidding"), std::string::npos);
+  e.v_m_s = 0;
+  EXPECT_FALSE(core_.check_apply_torque(e, l_.config.apply_timeout_s));
+  next = core_.check_apply_torque(e, l_.config.apply_timeout_s + 1e-3);
+  ASSERT_TRUE(next);
+  EXPECT_NE(std::string(next->detail).find("not upright"), std::string::npos);
+}
+
+TEST_F(RecoveryCore, SitDownCheckIsDoneAtRestInARestingPosition) {
+  data::StateEstimate e = in_.estimate;
+  e.resting_position = data::Resting::kSitting;
+  e.theta_dot_rad_s = -(l_.config.rest_rate_rad_s + 0.1);  // still falling
+  EXPECT_FALSE(core_.check_sit_down(e, 1.0));
+  e.theta_dot_rad_s = 0;
+  const auto next = core_.check_sit_down(e, 1.0);
+  ASSERT_TRUE(next);
+  EXPECT_EQ(next->next, data::RecoveryPhase::kDone);
+  EXPECT_EQ(next->result, data::ManeuverResult::kSucceeded);
+  e.resting_position = data::Resting::kNone;  // at rest, but not resting on anything
+  EXPECT_FALSE(core_.check_sit_down(e, l_.config.sit_timeout_s));
+  const auto late = core_.check_sit_down(e, l_.config.sit_timeout_s + 1e-3);
+  ASSERT_TRUE(late);
+  EXPECT_EQ(late->next, data::RecoveryPhase::kAborted);
+}
+
+TEST_F(RecoveryCore, RetractAndExtractionTargetsMoveTheHipsWithTheWheelsDamped) {
+  in_.estimate.hip_position_rad = {0.8, 0.8};
+  request_stand_up(data::Resting::kLaying, -1.6);  // the trajectories start at 0.8 rad
+  const double q_crouch = legs_.hip_angle_for_height(l_.config.crouch_height_m);
+  const double q_out = legs_.hip_angle_for_height(l_.config.extraction_height_m);
+  const double t_in = l_.config.retract_duration_s, t_out = l_.config.extraction_duration_s;
+  EXPECT_NEAR(core_.retract_targets(0).hip_position_rad[0], 0.8, 1e-12);
+  const auto in = core_.retract_targets(t_in);
+  EXPECT_NEAR(in.hip_position_rad[0], q_crouch, 1e-12);
+  EXPECT_EQ(in.hip_velocity_rad_s[1], 0.0);
+  const auto out = core_.extraction_targets(t_out - 1e-9);
+  EXPECT_NEAR(out.hip_position_rad[0], q_out, 1e-6);
+  const auto back = core_.extraction_targets(t_out + t_in);
+  EXPECT_NEAR(back.hip_position_rad[1], q_crouch, 1e-12);
+  for (const auto& t : {in, out, back}) {
+    EXPECT_EQ(t.wheel_mode, data::WheelMode::kDamping);
+    EXPECT_EQ(t.wheel_damping_nm_s_rad, l_.config.retract_wheel_damping_nm_s_rad);
+    EXPECT_EQ(t.wheel_torque_nm[0], 0.0);
+    EXPECT_EQ(t.hip_mode[0], data::HipMode::kImpedance);
+    EXPECT_EQ(t.hip_kp_nm_rad[1], l_.config.hip_kp_nm_rad);
+  }
+}
+
+TEST_F(RecoveryCore, ApplyTorqueTargetsPushOnlyWithTheLegsInAndStopForGoodWhenCoasting) {
+  request_stand_up(data::Resting::kSitting, -1.0);  // direction: backward (negative)
+  data::StateEstimate e = in_.estimate;
+  e.hip_position_rad = {0.8, 0.8};  // legs still out, trajectory not done: no torque yet
+  EXPECT_EQ(core_.apply_torque_targets(e, 0.1).wheel_torque_nm[0], 0.0);
+  const double q_crouch = legs_.hip_angle_for_height(l_.config.crouch_height_m);
+  e.hip_position_rad = {q_crouch, q_crouch};
+  auto t = core_.apply_torque_targets(e, 0.1);
+  EXPECT_EQ(t.wheel_mode, data::WheelMode::kTorque);
+  EXPECT_NEAR(t.wheel_torque_nm[0], -l_.config.stand_torque_nm, 1e-12);
+  EXPECT_EQ(t.wheel_torque_nm[0], t.wheel_torque_nm[1]);
+  // Rising faster than the limit: less torque.
+  e.theta_dot_rad_s = l_.config.max_rise_rate_rad_s + 0.1;
+  ASSERT_LT(core_.energy_ratio(e.theta_rad, e.theta_dot_rad_s), l_.config.energy_margin);
+  t = core_.apply_torque_targets(e, 0.1);
+  EXPECT_LT(std::abs(t.wheel_torque_nm[0]), l_.config.stand_torque_nm);
+  // Below the coast tilt: none.
+  e.theta_dot_rad_s = 0;
+  e.theta_rad = -(l_.config.coast_tilt_rad - 0.01);
+  EXPECT_EQ(core_.apply_torque_targets(e, 0.1).wheel_torque_nm[0], 0.0);
+  // Enough energy once: none from then on, even with the energy gone.
+  e.theta_rad = -0.8;
+  e.theta_dot_rad_s = 6.0;
+  ASSERT_GE(core_.energy_ratio(e.theta_rad, e.theta_dot_rad_s), l_.config.energy_margin);
+  EXPECT_EQ(core_.apply_torque_targets(e, 0.1).wheel_torque_nm[0], 0.0);
+  e.theta_dot_rad_s = 0;
+  EXPECT_EQ(core_.apply_torque_targets(e, 0.1).wheel_torque_nm[0], 0.0);
+}
+
+TEST_F(RecoveryCore, SitDownTargetsTipTheChosenWayAndBrakeAFastFall) {
+  step(data::Mode::kBalancing);
+  step(data::Mode::kSittingDown);  // backward: positive wheel torque
+  data::StateEstimate e = in_.estimate;
+  EXPECT_NEAR(core_.sit_down_targets(e, 0.1).wheel_torque_nm[0], l_.config.sit_torque_nm, 1e-12);
+  e.theta_dot_rad_s = -(l_.config.max_fall_rate_rad_s - 0.1);  // falling, within the limit
+  EXPECT_NEAR(core_.sit_down_targets(e, 0.1).wheel_torque_nm[1], l_.config.sit_torque_nm, 1e-12);
+  e.theta_dot_rad_s = -(l_.config.max_fall_rate_rad_s + 1.0);
+  EXPECT_NEAR(core_.sit_down_targets(e, 0.1).wheel_torque_nm[0],
+              l_.config.sit_torque_nm - l_.config.rate_gain_nm_s_rad, 1e-9);
+  // Not clipped here; the proposal clips to the motor's peak.
+  e.theta_dot_rad_s = -(l_.config.max_fall_rate_rad_s + 10.0);
+  in_.estimate = e;
+  EXPECT_LT(core_.sit_down_targets(e, 0.1).wheel_torque_nm[0],
+            -l_.robot.wheel_motor.peak_torque_nm);
+  const auto p = core_.phase_proposal(e);
+  EXPECT_EQ(p.targets.wheel_torque_nm[0], -l_.robot.wheel_motor.peak_torque_nm);
+  EXPECT_TRUE(p.active);
+  EXPECT_EQ(p.ownership, data::Own::kBoth);
+}
+
+TEST_F(RecoveryCore, HoldTargetsKeepTheHipsWhereTheyAreWithoutWheelTorque) {
+  data::StateEstimate e = in_.estimate;
+  e.hip_position_rad = {0.6, 0.7};
+  const auto t = core_.hold_targets(e);
+  for (int i = 0; i < 2; ++i) {
+    EXPECT_NEAR(t.hip_position_rad[i], 0.65, 1e-12);
+    EXPECT_EQ(t.hip_velocity_rad_s[i], 0.0);
+    EXPECT_EQ(t.wheel_torque_nm[i], 0.0);
+  }
+  EXPECT_EQ(t.wheel_mode, data::WheelMode::kTorque);
+  const auto idle = core_.phase_proposal(e);  // idle: inactive, asking nothing
+  EXPECT_FALSE(idle.active);
+  EXPECT_EQ(idle.ownership, data::Own::kNone);
+}
+
+TEST_F(RecoveryCore, ModeCheckStartsFromItsModeAndAbortsWhenTheModeLeaves) {
+  RecoveryOutput out;
+  in_.estimate.resting_position = data::Resting::kSitting;
+  in_.mode = data::Mode::kStandingUp;
+  core_.check_mode(in_, data::Mode::kResting, true, out);
+  ASSERT_TRUE(out.has_status);
+  EXPECT_EQ(out.status.phase, data::RecoveryPhase::kRetract);
+  EXPECT_EQ(core_.maneuver(), data::Maneuver::kStandUp);
+  out = RecoveryOutput{};
+  core_.check_mode(in_, data::Mode::kStandingUp, false, out);  // running: non-finite aborts
+  ASSERT_TRUE(out.has_status);
+  EXPECT_EQ(out.status.phase, data::RecoveryPhase::kAborted);
+  out = RecoveryOutput{};
+  in_.mode = data::Mode::kResting;
+  core_.check_mode(in_, data::Mode::kStandingUp, true, out);  // ended: idle again
+  EXPECT_FALSE(out.has_status);
+  EXPECT_EQ(core_.phase(), data::RecoveryPhase::kIdle);
+  in_.mode = data::Mode::kSittingDown;
+  core_.check_mode(in_, data::Mode::kResting, true, out);
+  ASSERT_TRUE(out.has_status);
+  EXPECT_EQ(out.status.result, data::ManeuverResult::kRefused);  // only from balancing
+}
+
 TEST(RecoveryConfig, BadValues) {
   const auto robot = load().robot;
   const auto tree =
