@@ -4,29 +4,27 @@
 // active, both).
 #include <gtest/gtest.h>
 
-#include <string>
-
-#include "ascento/testing/maneuver_node_run.hpp"
-#include "ascento/testing/process.hpp"
+#include "ascento/testing/maneuver_node_checks.hpp"
 
 namespace data = ascento::data;
 namespace topics = ascento::topics;
-using ascento::testing::ChildProcess;
+using ascento::testing::expect_bad_parameter_stops;
+using ascento::testing::expect_refused_then_started;
+using ascento::testing::kRefusedThenStartedMark;
+using ascento::testing::ManeuverNodeRun;
+using ascento::testing::refused_then_started_modes;
+using ascento::testing::run_maneuver_node;
 
 namespace {
 
 TEST(RecoveryNode, OneProposalPerEstimateActiveOnlyInItsMode) {
-  // Modes by step: BALANCING, STANDING_UP while sideways (refused), RESTING, STANDING_UP sitting.
-  auto mode_at = [](int k) -> data::Mode {
-    if (k < 40) return data::Mode::kBalancing;
-    if (k < 80) return data::Mode::kStandingUp;
-    if (k < 120) return data::Mode::kResting;
-    return data::Mode::kStandingUp;
-  };
+  // BALANCING, STANDING_UP while sideways (refused), RESTING, STANDING_UP sitting (started).
   constexpr int kSteps = 200;
-  ascento::testing::ManeuverNodeRun r;
-  ascento::testing::run_maneuver_node(
-      "ascento_recovery", "config/recovery.yaml", topics::kCtrlRecovery, kSteps, mode_at,
+  ManeuverNodeRun r;
+  run_maneuver_node(
+      "ascento_recovery", "config/recovery.yaml", topics::kCtrlRecovery, kSteps,
+      refused_then_started_modes(data::Mode::kBalancing, data::Mode::kStandingUp,
+                                 data::Mode::kResting),
       [](int k, data::StateEstimate& e) {
         e.h_m = 0.45;
         e.hip_position_rad = {0.3, 0.3};
@@ -37,43 +35,27 @@ TEST(RecoveryNode, OneProposalPerEstimateActiveOnlyInItsMode) {
                              : k < 80 ? data::Resting::kSideways
                                       : data::Resting::kSitting;
       },
-      79, r);
+      kRefusedThenStartedMark, r);
   if (HasFatalFailure()) return;
-  ASSERT_EQ(r.proposals.size(), static_cast<std::size_t>(kSteps));
-  for (int k = 0; k < kSteps; ++k) {
-    const auto& p = r.proposals.at(1'000'000LL * (k + 1));
-    EXPECT_EQ(p.controller, data::Controller::kRecovery);
-    if (k < 120) {
-      EXPECT_FALSE(p.active) << k;
-    } else {
-      EXPECT_TRUE(p.active) << k;
-      // From sitting the legs come in first, the wheels damped (paper Fig. 6).
-      EXPECT_EQ(p.phase, data::RecoveryPhase::kRetract) << k;
-      EXPECT_EQ(p.ownership, data::Own::kBoth) << k;
-      EXPECT_EQ(p.targets.wheel_mode, data::WheelMode::kDamping) << k;
-      EXPECT_GT(p.targets.wheel_damping_nm_s_rad, 0.0) << k;
-      EXPECT_EQ(p.targets.wheel_torque_nm[0], 0.0) << k;
-    }
-  }
-  EXPECT_EQ(r.proposals.at(1'000'000LL * 41).phase, data::RecoveryPhase::kAborted);
-  ASSERT_GE(r.status.size(), 2u);
-  EXPECT_EQ(r.status_after_mark, 1u);
-  EXPECT_EQ(r.status[0].result, data::ManeuverResult::kRefused);
-  EXPECT_EQ(r.status[0].header.stamp_ns, 1'000'000LL * 41);
-  EXPECT_NE(std::string(r.status[0].detail.view()).find("not recoverable"), std::string::npos);
+  // From sitting the legs come in first, the wheels damped (paper Fig. 6).
+  expect_refused_then_started(r, kSteps,
+                              {.controller = data::Controller::kRecovery,
+                               .refused_phase = data::RecoveryPhase::kAborted,
+                               .started_phase = data::RecoveryPhase::kRetract,
+                               .ownership = data::Own::kBoth,
+                               .refusal = "not recoverable"},
+                              [](int k, const data::ControlProposal& p) {
+                                EXPECT_EQ(p.targets.wheel_mode, data::WheelMode::kDamping) << k;
+                                EXPECT_GT(p.targets.wheel_damping_nm_s_rad, 0.0) << k;
+                                EXPECT_EQ(p.targets.wheel_torque_nm[0], 0.0) << k;
+                              });
+  if (HasFatalFailure()) return;
   EXPECT_EQ(r.status[0].maneuver, data::Maneuver::kStandUp);
-  EXPECT_EQ(r.status[1].phase, data::RecoveryPhase::kRetract);
-  EXPECT_EQ(r.status[1].header.stamp_ns, 1'000'000LL * 121);
 }
 
 TEST(RecoveryNode, BadParameterStopsTheNodeWithFileAndLine) {
-  auto node = ChildProcess::spawn({ascento::testing::bin_path("ascento_recovery"), "--config",
-                                   ascento::testing::source_path("config/robot.yaml"), "--config",
-                                   ascento::testing::source_path("config/recovery.yaml"), "-p",
-                                   "recovery.crouch_height_m=0.1"});
-  ASSERT_EQ(node.wait_for_exit(20), 2);
-  EXPECT_NE(node.stderr_text().find("recovery.crouch_height_m"), std::string::npos)
-      << node.stderr_text();
+  expect_bad_parameter_stops("ascento_recovery", "config/recovery.yaml",
+                             "recovery.crouch_height_m=0.1");
 }
 
 }  // namespace
