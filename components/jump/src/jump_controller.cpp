@@ -160,7 +160,7 @@ JumpOutput JumpController::update(const JumpInput& step) noexcept {
   watch_step(step, dt);
   // Phase transitions of the step, then the targets of the (possibly new) phase.
   const double since = 1e-9 * static_cast<double>(stamp_ns - phase_start_ns_);
-  if (const std::optional<Transition> next = check_phase(in, since)) {
+  if (const Next next = check_phase(in, since)) {
     enter(next->next, step, out, next->result, next->value, next->detail);
   }
   out.proposal = phase_proposal(in, dt);
@@ -253,8 +253,8 @@ void JumpController::watch_step(const JumpInput& step, double dt) noexcept {
   }
 }
 
-std::optional<JumpController::Transition> JumpController::check_phase(const data::StateEstimate& in,
-                                                                      double since) const noexcept {
+JumpController::Next JumpController::check_phase(const data::StateEstimate& in,
+                                                 double since) const noexcept {
   switch (phase_) {
     case data::JumpPhase::kRetract:
       return check_retract(in, since);
@@ -271,8 +271,8 @@ std::optional<JumpController::Transition> JumpController::check_phase(const data
   }
 }
 
-std::optional<JumpController::Transition> JumpController::check_retract(
-    const data::StateEstimate& in, double since) const noexcept {
+JumpController::Next JumpController::check_retract(const data::StateEstimate& in,
+                                                   double since) const noexcept {
   const bool there = std::abs(in.hip_position_rad[0] - q_retract_) < cfg_.retract_tolerance_rad &&
                      std::abs(in.hip_position_rad[1] - q_retract_) < cfg_.retract_tolerance_rad;
   if (since >= cfg_.retract_duration_s && there) {
@@ -284,8 +284,8 @@ std::optional<JumpController::Transition> JumpController::check_retract(
   return std::nullopt;
 }
 
-std::optional<JumpController::Transition> JumpController::check_trigger(
-    const data::StateEstimate& in, double since) const noexcept {
+JumpController::Next JumpController::check_trigger(const data::StateEstimate& in,
+                                                   double since) const noexcept {
   const bool speed_ok =
       std::abs(in.v_m_s - active_.forward_velocity_m_s) <= cfg_.velocity_tolerance_m_s;
   const bool needs_step = request_.preset == data::JumpPreset::kOntoStep;
@@ -301,8 +301,8 @@ std::optional<JumpController::Transition> JumpController::check_trigger(
   return std::nullopt;
 }
 
-std::optional<JumpController::Transition> JumpController::check_extract(
-    const data::StateEstimate& in, double since) const noexcept {
+JumpController::Next JumpController::check_extract(const data::StateEstimate& in,
+                                                   double since) const noexcept {
   const double q_mean = 0.5 * (in.hip_position_rad[0] + in.hip_position_rad[1]);
   if (q_mean >= q_takeoff_) {
     return Transition{data::JumpPhase::kFlight, data::ManeuverResult::kInProgress, predicted_apex_,
@@ -313,8 +313,8 @@ std::optional<JumpController::Transition> JumpController::check_extract(
   return std::nullopt;
 }
 
-std::optional<JumpController::Transition> JumpController::check_flight(
-    const data::StateEstimate& in, double since) const noexcept {
+JumpController::Next JumpController::check_flight(const data::StateEstimate& in,
+                                                  double since) const noexcept {
   const double tau = 0.5 * (in.hip_torque_nm[0] + in.hip_torque_nm[1]);
   if (since >= cfg_.contact_min_flight_s && tau > cfg_.contact_torque_nm) {
     return Transition{data::JumpPhase::kLand, data::ManeuverResult::kInProgress, 0, ""};
@@ -323,7 +323,7 @@ std::optional<JumpController::Transition> JumpController::check_flight(
   return std::nullopt;
 }
 
-std::optional<JumpController::Transition> JumpController::check_land(double since) const noexcept {
+JumpController::Next JumpController::check_land(double since) const noexcept {
   if (since >= cfg_.land_duration_s) {
     return Transition{data::JumpPhase::kDone, data::ManeuverResult::kSucceeded, 0, ""};
   }

@@ -184,14 +184,8 @@ TEST_F(JumpCore, FullJumpThroughEveryPhase) {
 
 TEST_F(JumpCore, RefusedWhenNotBalancing) {
   step(data::Mode::kResting);
-  auto o = step(data::Mode::kJumping);
-  EXPECT_FALSE(o.proposal.active);
-  EXPECT_EQ(o.proposal.phase, data::JumpPhase::kAborted);
-  ASSERT_TRUE(o.has_status);
-  EXPECT_EQ(o.status.result, data::ManeuverResult::kRefused);
-  EXPECT_NE(std::string(o.status.detail.view()).find("not balancing"), std::string::npos);
-  for (int k = 0; k < 100; ++k) EXPECT_FALSE(step(data::Mode::kJumping).proposal.active);
-  EXPECT_EQ(events_.size(), 1u);
+  expect_refused_for_good(core_, in_, data::Mode::kJumping, data::JumpPhase::kAborted,
+                          "not balancing", 100);
 }
 
 TEST_F(JumpCore, RefusedWhenTiltedOrAirborne) {

@@ -137,7 +137,7 @@ RecoveryOutput RecoveryController::update(const RecoveryInput& step) noexcept {
   // Transitions of the running phase.
   const double since = 1e-9 * static_cast<double>(in.header.stamp_ns - phase_start_ns_);
   if (!out.has_status) {
-    if (const std::optional<Transition> next = check_phase(in, since)) {
+    if (const Next next = check_phase(in, since)) {
       enter(next->next, in, out, next->result, next->detail);
     }
   }
@@ -212,8 +212,8 @@ void RecoveryController::start_maneuver(const data::StateEstimate& in, data::Mod
   }
 }
 
-std::optional<RecoveryController::Transition> RecoveryController::check_phase(
-    const data::StateEstimate& in, double since) const noexcept {
+RecoveryController::Next RecoveryController::check_phase(const data::StateEstimate& in,
+                                                         double since) const noexcept {
   switch (phase_) {
     case data::RecoveryPhase::kRetract:
       return check_retract(in, since);
@@ -228,8 +228,8 @@ std::optional<RecoveryController::Transition> RecoveryController::check_phase(
   }
 }
 
-std::optional<RecoveryController::Transition> RecoveryController::check_retract(
-    const data::StateEstimate& in, double since) const noexcept {
+RecoveryController::Next RecoveryController::check_retract(const data::StateEstimate& in,
+                                                           double since) const noexcept {
   const double q_mean = 0.5 * (in.hip_position_rad[0] + in.hip_position_rad[1]);
   if (since >= cfg_.retract_duration_s &&
       std::abs(q_mean - q_crouch_) < cfg_.retract_tolerance_rad) {
@@ -243,8 +243,8 @@ std::optional<RecoveryController::Transition> RecoveryController::check_retract(
   return std::nullopt;
 }
 
-std::optional<RecoveryController::Transition> RecoveryController::check_extraction(
-    const data::StateEstimate& in, double since) const noexcept {
+RecoveryController::Next RecoveryController::check_extraction(const data::StateEstimate& in,
+                                                              double since) const noexcept {
   // Extending moves the centre of mass over the edge the robot lies on, onto the wheels;
   // retracting again brings it to the crouched sitting posture (paper IV-C). Judged by the
   // tilt alone: with the legs out the estimator calls a robot on its back sitting.
@@ -258,8 +258,8 @@ std::optional<RecoveryController::Transition> RecoveryController::check_extracti
   return std::nullopt;
 }
 
-std::optional<RecoveryController::Transition> RecoveryController::check_apply_torque(
-    const data::StateEstimate& in, double since) const noexcept {
+RecoveryController::Next RecoveryController::check_apply_torque(const data::StateEstimate& in,
+                                                                double since) const noexcept {
   if (std::abs(in.theta_rad) < cfg_.handover_tilt_rad) {
     return Transition{data::RecoveryPhase::kHandover, data::ManeuverResult::kSucceeded, ""};
   }
@@ -271,8 +271,8 @@ std::optional<RecoveryController::Transition> RecoveryController::check_apply_to
   return std::nullopt;
 }
 
-std::optional<RecoveryController::Transition> RecoveryController::check_sit_down(
-    const data::StateEstimate& in, double since) const noexcept {
+RecoveryController::Next RecoveryController::check_sit_down(const data::StateEstimate& in,
+                                                            double since) const noexcept {
   if (resting_of(in) != data::Resting::kNone &&
       std::abs(in.theta_dot_rad_s) < cfg_.rest_rate_rad_s) {
     return Transition{data::RecoveryPhase::kDone, data::ManeuverResult::kSucceeded, ""};

@@ -207,14 +207,8 @@ TEST_F(RecoveryCore, SidewaysRefused) {
   in_.estimate.theta_rad = 0.2;
   in_.estimate.roll_rad = 1.4;
   step(data::Mode::kResting);
-  const auto o = step(data::Mode::kStandingUp);
-  EXPECT_FALSE(o.proposal.active);
-  EXPECT_EQ(o.proposal.phase, data::RecoveryPhase::kAborted);
-  ASSERT_TRUE(o.has_status);
-  EXPECT_EQ(o.status.result, data::ManeuverResult::kRefused);
-  EXPECT_NE(std::string(o.status.detail.view()).find("not recoverable"), std::string::npos);
-  for (int k = 0; k < 50; ++k) EXPECT_FALSE(step(data::Mode::kStandingUp).proposal.active);
-  EXPECT_EQ(events_.size(), 1u);
+  expect_refused_for_good(core_, in_, data::Mode::kStandingUp, data::RecoveryPhase::kAborted,
+                          "not recoverable", 50);
 }
 
 TEST_F(RecoveryCore, StandUpTimesOut) {

@@ -70,6 +70,7 @@ class JumpController {
     double value = 0;
     const char* detail = "";
   };
+  using Next = std::optional<Transition>;  // the phase change, if any
   // The mode and safety checks that run before the phase's own: the mode leaving JUMPING
   // aborts (then IDLE), the mode entering it starts a jump or refuses it (start_jump), a
   // non-finite estimate or |theta| > abort_tilt_rad outside FLIGHT aborts.
@@ -93,15 +94,11 @@ class JumpController {
   //   FLIGHT   LAND once the mean hip torque exceeds contact_torque_nm, not before
   //            contact_min_flight_s; flight_timeout_s aborts.
   //   LAND     DONE (succeeded) after land_duration_s.
-  std::optional<Transition> check_retract(const data::StateEstimate& in,
-                                          double since_s) const noexcept;
-  std::optional<Transition> check_trigger(const data::StateEstimate& in,
-                                          double since_s) const noexcept;
-  std::optional<Transition> check_extract(const data::StateEstimate& in,
-                                          double since_s) const noexcept;
-  std::optional<Transition> check_flight(const data::StateEstimate& in,
-                                         double since_s) const noexcept;
-  std::optional<Transition> check_land(double since_s) const noexcept;
+  Next check_retract(const data::StateEstimate& in, double since_s) const noexcept;
+  Next check_trigger(const data::StateEstimate& in, double since_s) const noexcept;
+  Next check_extract(const data::StateEstimate& in, double since_s) const noexcept;
+  Next check_flight(const data::StateEstimate& in, double since_s) const noexcept;
+  Next check_land(double since_s) const noexcept;
   // Each phase's hip targets, `since_s` after the phase was entered (impedance unless said).
   //   RETRACT  the quintic from the hips' mean at the start to the crouch, held there after
   //            retract_duration_s (velocity 0); hold gains.
@@ -121,8 +118,7 @@ class JumpController {
   data::ControlProposal phase_proposal(const data::StateEstimate& in, double dt_s) noexcept;
 
  private:
-  std::optional<Transition> check_phase(const data::StateEstimate& in,
-                                        double since_s) const noexcept;
+  Next check_phase(const data::StateEstimate& in, double since_s) const noexcept;
   void start_jump(const JumpInput& in, JumpOutput& out) noexcept;
   double step_dt(std::int64_t stamp_ns) noexcept;
   void enter(std::uint8_t next, const JumpInput& in, JumpOutput& out, data::ManeuverResult result,

@@ -111,6 +111,7 @@ class RecoveryController {
     data::ManeuverResult result = data::ManeuverResult::kInProgress;
     const char* detail = "";
   };
+  using Next = std::optional<Transition>;  // the phase change, if any
   // The mode and safety checks that run before the phase's own: the mode leaving the
   // maneuver's aborts a running phase (then IDLE); from IDLE the mode becoming STANDING_UP or
   // SITTING_DOWN starts that maneuver or refuses it (start_maneuver); a running phase aborts on
@@ -128,14 +129,10 @@ class RecoveryController {
   //                  (|v| > apply_max_speed_m_s, the body not rising) or after apply_timeout_s.
   //   SIT_DOWN       DONE (succeeded) in a resting position with |theta_dot| < rest_rate_rad_s;
   //                  aborted after sit_timeout_s.
-  std::optional<Transition> check_retract(const data::StateEstimate& in,
-                                          double since_s) const noexcept;
-  std::optional<Transition> check_extraction(const data::StateEstimate& in,
-                                             double since_s) const noexcept;
-  std::optional<Transition> check_apply_torque(const data::StateEstimate& in,
-                                               double since_s) const noexcept;
-  std::optional<Transition> check_sit_down(const data::StateEstimate& in,
-                                           double since_s) const noexcept;
+  Next check_retract(const data::StateEstimate& in, double since_s) const noexcept;
+  Next check_extraction(const data::StateEstimate& in, double since_s) const noexcept;
+  Next check_apply_torque(const data::StateEstimate& in, double since_s) const noexcept;
+  Next check_sit_down(const data::StateEstimate& in, double since_s) const noexcept;
   // Each phase's targets, `since_s` after the phase was entered (hips: impedance along a
   // quintic from where the phase found them; wheel torques not yet clipped to the peak).
   //   RETRACT        hips to the crouch, wheels damped.
@@ -160,8 +157,7 @@ class RecoveryController {
   data::ControlProposal phase_proposal(const data::StateEstimate& in) noexcept;
 
  private:
-  std::optional<Transition> check_phase(const data::StateEstimate& in,
-                                        double since_s) const noexcept;
+  Next check_phase(const data::StateEstimate& in, double since_s) const noexcept;
   void start_maneuver(const data::StateEstimate& in, data::Mode mode, data::Mode previous_mode,
                       bool finite, RecoveryOutput& out) noexcept;
   void enter(std::uint8_t next, const data::StateEstimate& in, RecoveryOutput& out,

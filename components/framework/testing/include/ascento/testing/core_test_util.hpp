@@ -67,6 +67,22 @@ class ManeuverCoreTest : public ::testing::Test {
     return o;
   }
 
+  // The first step in `mode` is refused for good: inactive in `aborted_phase`, the status
+  // REFUSED with `reason` in its detail and the only one so far; `hold_steps` more steps in
+  // `mode` stay inactive without another status.
+  template <class Core>
+  void expect_refused_for_good(Core& core, Input& in, data::Mode mode, std::uint8_t aborted_phase,
+                               const std::string& reason, int hold_steps) {
+    const Output o = step_core(core, in, mode);
+    EXPECT_FALSE(o.proposal.active);
+    EXPECT_EQ(o.proposal.phase, aborted_phase);
+    ASSERT_TRUE(o.has_status);
+    EXPECT_EQ(o.status.result, data::ManeuverResult::kRefused);
+    EXPECT_NE(std::string(o.status.detail.view()).find(reason), std::string::npos);
+    for (int k = 0; k < hold_steps; ++k) EXPECT_FALSE(step_core(core, in, mode).proposal.active);
+    EXPECT_EQ(events_.size(), 1u);
+  }
+
   std::int64_t stamp_ = 0;
   std::vector<data::ManeuverStatus> events_;
 };
