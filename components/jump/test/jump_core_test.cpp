@@ -13,30 +13,19 @@
 namespace ascento::jump {
 namespace {
 
-class JumpCore : public ::testing::Test {
+class JumpCore : public ascento::testing::ManeuverCoreTest<JumpInput, JumpOutput> {
  protected:
   JumpCore()
       : c_(testing::load_configs()),
         legs_(model::make_leg_kinematics(c_.robot)),
-        core_(c_.robot, c_.jump) {
+        core_(c_.robot, c_.config) {
     in_.estimate.hip_position_rad = {legs_.hip_angle_for_height(0.45),
                                      legs_.hip_angle_for_height(0.45)};
     in_.estimate.ground_contact = true;
   }
 
   // One 1 ms step in `mode`; collects status events.
-  JumpOutput step(data::Mode mode) {
-    stamp_ += 1'000'000;
-    in_.estimate.header.stamp_ns = stamp_;
-    in_.mode = mode;
-    JumpOutput o = core_.update(in_);
-    if (o.has_status) {
-      EXPECT_EQ(o.status.header.stamp_ns, stamp_);
-      EXPECT_EQ(o.status.phase, o.proposal.phase);
-      events_.push_back(o.status);
-    }
-    return o;
-  }
+  JumpOutput step(data::Mode mode) { return step_core(core_, in_, mode); }
   // Steps until the phase is `want` (the hips following position targets), at most n steps.
   JumpOutput run_until(std::uint8_t want, int n, bool follow = true) {
     JumpOutput o;
@@ -54,6 +43,16 @@ class JumpCore : public ::testing::Test {
     step(data::Mode::kBalancing);
     const JumpOutput o = step(data::Mode::kJumping);
     ASSERT_EQ(o.proposal.phase, data::JumpPhase::kRetract);
+  }
+  // A while-driving jump at `v_m_s`, waiting in TRIGGER.
+  void to_while_driving_trigger(double v_m_s) {
+    data::JumpParams r;
+    r.preset = data::JumpPreset::kWhileDriving;
+    r.forward_velocity_m_s = v_m_s;
+    ASSERT_TRUE(core_.set_request(r));
+    start();
+    if (::testing::Test::HasFatalFailure()) return;
+    run_until(data::JumpPhase::kTrigger, 2000);
   }
   // An onto-step jump at 0.8 m/s with a 0.3 m trigger distance, started (RETRACT).
   void start_onto_step() {
@@ -79,7 +78,7 @@ class JumpCore : public ::testing::Test {
   Ray tof_ray() const {
     const Eigen::Matrix3d R =
         Eigen::AngleAxisd(in_.estimate.theta_rad, Eigen::Vector3d::UnitY()).matrix();
-    const auto& t = c_.jump;
+    const auto& t = c_.config;
     const Eigen::Vector2d w = 0.5 * (legs_.pose(in_.estimate.hip_position_rad[0]).wheel_w +
                                      legs_.pose(in_.estimate.hip_position_rad[1]).wheel_w);
     const Eigen::Vector3d contact =
@@ -106,7 +105,7 @@ class JumpCore : public ::testing::Test {
   void to_flight() {
     start();
     run_until(data::JumpPhase::kExtract, 2000);
-    const double q = legs_.hip_angle_for_height(c_.jump.takeoff_height_m + 0.005);
+    const double q = legs_.hip_angle_for_height(c_.config.takeoff_height_m + 0.005);
     in_.estimate.hip_position_rad = {q, q};
     ASSERT_EQ(step(data::Mode::kJumping).proposal.phase, data::JumpPhase::kFlight);
   }
@@ -115,8 +114,6 @@ class JumpCore : public ::testing::Test {
   model::LegKinematics legs_;
   JumpController core_;
   JumpInput in_;
-  std::int64_t stamp_ = 0;
-  std::vector<data::ManeuverStatus> events_;
 };
 
 TEST_F(JumpCore, InactiveWhileBalancing) {
@@ -134,7 +131,8 @@ TEST_F(JumpCore, FullJumpThroughEveryPhase) {
   auto o = run_until(data::JumpPhase::kTrigger, 2000);
   // The retraction reached the crouch while the hips followed the trajectory.
   EXPECT_NEAR(in_.estimate.hip_position_rad[0],
-              legs_.hip_angle_for_height(c_.jump.retract_height_m), c_.jump.retract_tolerance_rad);
+              legs_.hip_angle_for_height(c_.config.retract_height_m),
+              c_.config.retract_tolerance_rad);
   EXPECT_EQ(o.proposal.ownership, data::Own::kHips);
   o = step(data::Mode::kJumping);  // on the spot: triggers at once
   ASSERT_EQ(o.proposal.phase, data::JumpPhase::kExtract);
@@ -145,7 +143,7 @@ TEST_F(JumpCore, FullJumpThroughEveryPhase) {
   }
   // Still below the take-off height: extracting.
   EXPECT_EQ(step(data::Mode::kJumping).proposal.phase, data::JumpPhase::kExtract);
-  const double q = legs_.hip_angle_for_height(c_.jump.takeoff_height_m + 0.005);
+  const double q = legs_.hip_angle_for_height(c_.config.takeoff_height_m + 0.005);
   in_.estimate.hip_position_rad = {q, q};
   o = step(data::Mode::kJumping);
   ASSERT_EQ(o.proposal.phase, data::JumpPhase::kFlight);
@@ -154,12 +152,12 @@ TEST_F(JumpCore, FullJumpThroughEveryPhase) {
   EXPECT_EQ(o.proposal.ownership, data::Own::kHips);  // wheels: the supervisor's zero torque
   EXPECT_EQ(o.proposal.targets.hip_mode[0], data::HipMode::kImpedance);
   EXPECT_NEAR(o.proposal.targets.hip_position_rad[0],
-              legs_.hip_angle_for_height(c_.jump.flight_height_m), 1e-9);
+              legs_.hip_angle_for_height(c_.config.flight_height_m), 1e-9);
   in_.estimate.hip_torque_nm = {-5, -5};  // tucking in flight
   for (int k = 0; k < 100; ++k)
     EXPECT_EQ(step(data::Mode::kJumping).proposal.phase, data::JumpPhase::kFlight);
-  in_.estimate.hip_torque_nm = {c_.jump.contact_torque_nm + 2,
-                                c_.jump.contact_torque_nm + 2};  // touchdown
+  in_.estimate.hip_torque_nm = {c_.config.contact_torque_nm + 2,
+                                c_.config.contact_torque_nm + 2};  // touchdown
   o = step(data::Mode::kJumping);
   ASSERT_EQ(o.proposal.phase, data::JumpPhase::kLand);
   EXPECT_FALSE(o.proposal.request_balance);
@@ -186,14 +184,8 @@ TEST_F(JumpCore, FullJumpThroughEveryPhase) {
 
 TEST_F(JumpCore, RefusedWhenNotBalancing) {
   step(data::Mode::kResting);
-  auto o = step(data::Mode::kJumping);
-  EXPECT_FALSE(o.proposal.active);
-  EXPECT_EQ(o.proposal.phase, data::JumpPhase::kAborted);
-  ASSERT_TRUE(o.has_status);
-  EXPECT_EQ(o.status.result, data::ManeuverResult::kRefused);
-  EXPECT_NE(std::string(o.status.detail.view()).find("not balancing"), std::string::npos);
-  for (int k = 0; k < 100; ++k) EXPECT_FALSE(step(data::Mode::kJumping).proposal.active);
-  EXPECT_EQ(events_.size(), 1u);
+  expect_refused_for_good(core_, in_, data::Mode::kJumping, data::JumpPhase::kAborted,
+                          "not balancing", 100);
 }
 
 TEST_F(JumpCore, RefusedWhenTiltedOrAirborne) {
@@ -222,7 +214,7 @@ TEST_F(JumpCore, LandingNotDetectedEndsInactiveAborted) {
   EXPECT_EQ(o.status.result, data::ManeuverResult::kAborted);
   EXPECT_NE(std::string(o.status.detail.view()).find("landing"), std::string::npos);
   EXPECT_NEAR(1e-9 * static_cast<double>(o.status.header.stamp_ns - takeoff),
-              c_.jump.flight_timeout_s, 0.0015);
+              c_.config.flight_timeout_s, 0.0015);
   EXPECT_FALSE(o.proposal.active);
   EXPECT_EQ(o.proposal.phase, data::JumpPhase::kAborted);
   EXPECT_EQ(o.proposal.ownership, data::Own::kNone);
@@ -234,18 +226,14 @@ TEST_F(JumpCore, LandingNotDetectedEndsInactiveAborted) {
 TEST_F(JumpCore, TakeOffTorqueIsNotTakenForTouchdown) {
   to_flight();
   in_.estimate.hip_torque_nm = {30, 30};
-  const int early = static_cast<int>(c_.jump.contact_min_flight_s / 1e-3) - 2;
+  const int early = static_cast<int>(c_.config.contact_min_flight_s / 1e-3) - 2;
   for (int k = 0; k < early; ++k)
     EXPECT_EQ(step(data::Mode::kJumping).proposal.phase, data::JumpPhase::kFlight) << k;
 }
 
 TEST_F(JumpCore, WhileDrivingWaitsForTheVelocity) {
-  data::JumpParams r;
-  r.preset = data::JumpPreset::kWhileDriving;
-  r.forward_velocity_m_s = 1.0;
-  ASSERT_TRUE(core_.set_request(r));
-  start();
-  run_until(data::JumpPhase::kTrigger, 2000);
+  to_while_driving_trigger(1.0);
+  if (HasFatalFailure()) return;
   in_.estimate.v_m_s = 0.5;
   for (int k = 0; k < 200; ++k)
     EXPECT_EQ(step(data::Mode::kJumping).proposal.phase, data::JumpPhase::kTrigger);
@@ -254,22 +242,18 @@ TEST_F(JumpCore, WhileDrivingWaitsForTheVelocity) {
 }
 
 TEST_F(JumpCore, TriggerTimesOutWithoutVelocity) {
-  data::JumpParams r;
-  r.preset = data::JumpPreset::kWhileDriving;
-  r.forward_velocity_m_s = 1.5;
-  ASSERT_TRUE(core_.set_request(r));
-  start();
-  run_until(data::JumpPhase::kTrigger, 2000);
-  const auto o =
-      run_until(data::JumpPhase::kAborted, static_cast<int>(c_.jump.trigger_timeout_s * 1000) + 10);
+  to_while_driving_trigger(1.5);
+  if (HasFatalFailure()) return;
+  const auto o = run_until(data::JumpPhase::kAborted,
+                           static_cast<int>(c_.config.trigger_timeout_s * 1000) + 10);
   EXPECT_FALSE(o.proposal.active);
   EXPECT_EQ(events_.back().result, data::ManeuverResult::kAborted);
   EXPECT_NE(std::string(events_.back().detail.view()).find("velocity"), std::string::npos);
 }
 
 TEST_F(JumpCore, TofTellsTheFloorFromAStepAtAnyLean) {
-  in_.estimate.hip_position_rad = {legs_.hip_angle_for_height(c_.jump.retract_height_m),
-                                   legs_.hip_angle_for_height(c_.jump.retract_height_m)};
+  in_.estimate.hip_position_rad = {legs_.hip_angle_for_height(c_.config.retract_height_m),
+                                   legs_.hip_angle_for_height(c_.config.retract_height_m)};
   in_.tof_valid = true;
   // Leaning 0.15 rad forward the floor reads 0.50 m crouched, upright 0.70 m: no fixed range
   // threshold separates the floor from a 0.05 m step's face (0.56 to 0.70 m upright).
@@ -360,7 +344,7 @@ TEST_F(JumpCore, NonFiniteEstimateAborts) {
 
 TEST_F(JumpCore, TiltOnTheGroundAborts) {
   start();
-  in_.estimate.theta_rad = c_.jump.abort_tilt_rad + 0.05;
+  in_.estimate.theta_rad = c_.config.abort_tilt_rad + 0.05;
   const auto o = step(data::Mode::kJumping);
   EXPECT_EQ(o.proposal.phase, data::JumpPhase::kAborted);
   EXPECT_FALSE(o.proposal.active);
@@ -381,7 +365,7 @@ TEST_F(JumpCore, ExtractionTimesOut) {
   start();
   run_until(data::JumpPhase::kExtract, 2000);
   const auto o = run_until(data::JumpPhase::kAborted,
-                           static_cast<int>(c_.jump.extract_timeout_s * 1000) + 5, false);
+                           static_cast<int>(c_.config.extract_timeout_s * 1000) + 5, false);
   EXPECT_NE(std::string(events_.back().detail.view()).find("extract"), std::string::npos);
   EXPECT_FALSE(o.proposal.active);
 }
@@ -396,13 +380,225 @@ TEST_F(JumpCore, SynchronisingPidPullsTheLegsTogether) {
   EXPECT_LT(o.proposal.targets.hip_torque_ff_nm[0], o.proposal.targets.hip_torque_ff_nm[1]);
 }
 
+// ---- The stages of update(), each on its own ----
+
+TEST_F(JumpCore, RetractCheckHoldsTheCrouchUntilItsTimeThenTriggers) {
+  const double q = legs_.hip_angle_for_height(c_.config.retract_height_m);
+  data::StateEstimate e = in_.estimate;
+  e.hip_position_rad = {q, q};
+  const double t = c_.config.retract_duration_s;
+  EXPECT_FALSE(core_.check_retract(e, 0.5 * t));  // there, but the trajectory still runs
+  EXPECT_FALSE(core_.check_retract(e, t - 1e-6));
+  const auto next = core_.check_retract(e, t);
+  ASSERT_TRUE(next);
+  EXPECT_EQ(next->next, data::JumpPhase::kTrigger);
+  EXPECT_EQ(next->result, data::ManeuverResult::kInProgress);
+  // One hip short of the crouch: waits, and aborts only past the time-out.
+  e.hip_position_rad[1] = q + 2 * c_.config.retract_tolerance_rad;
+  EXPECT_FALSE(core_.check_retract(e, t + c_.config.retract_timeout_s));
+  const auto late = core_.check_retract(e, t + c_.config.retract_timeout_s + 1e-3);
+  ASSERT_TRUE(late);
+  EXPECT_EQ(late->next, data::JumpPhase::kAborted);
+  EXPECT_EQ(late->result, data::ManeuverResult::kAborted);
+  EXPECT_NE(std::string(late->detail).find("retract"), std::string::npos);
+}
+
+TEST_F(JumpCore, TriggerCheckWaitsForTheTakeOffVelocity) {
+  // A fresh core: the on-spot preset, 0 m/s.
+  data::StateEstimate e = in_.estimate;
+  e.v_m_s = c_.config.velocity_tolerance_m_s + 0.05;
+  EXPECT_FALSE(core_.check_trigger(e, 0.1));
+  e.v_m_s = c_.config.velocity_tolerance_m_s - 0.01;
+  const auto next = core_.check_trigger(e, 0.1);
+  ASSERT_TRUE(next);
+  EXPECT_EQ(next->next, data::JumpPhase::kExtract);
+  EXPECT_EQ(next->value, core_.extraction_scale());  // the status reports the scale
+  e.v_m_s = 1.0;
+  const auto late = core_.check_trigger(e, c_.config.trigger_timeout_s + 1e-3);
+  ASSERT_TRUE(late);
+  EXPECT_EQ(late->next, data::JumpPhase::kAborted);
+  EXPECT_NE(std::string(late->detail).find("velocity"), std::string::npos);
+}
+
+TEST_F(JumpCore, ExtractCheckEndsTheThrustAtTheTakeOffHeight) {
+  const double q_takeoff = legs_.hip_angle_for_height(c_.config.takeoff_height_m);
+  data::StateEstimate e = in_.estimate;
+  e.hip_position_rad = {q_takeoff - 0.02, q_takeoff - 0.02};
+  EXPECT_FALSE(core_.check_extract(e, 0.1));
+  // The mean counts: one hip past the height, the other short of it by less.
+  e.hip_position_rad = {q_takeoff + 0.01, q_takeoff - 0.005};
+  const auto next = core_.check_extract(e, 0.1);
+  ASSERT_TRUE(next);
+  EXPECT_EQ(next->next, data::JumpPhase::kFlight);
+  EXPECT_EQ(next->value, core_.predicted_apex_m());
+  e.hip_position_rad = {q_takeoff - 0.02, q_takeoff - 0.02};
+  const auto late = core_.check_extract(e, c_.config.extract_timeout_s + 1e-3);
+  ASSERT_TRUE(late);
+  EXPECT_EQ(late->next, data::JumpPhase::kAborted);
+  EXPECT_NE(std::string(late->detail).find("extract"), std::string::npos);
+}
+
+TEST_F(JumpCore, FlightCheckLandsOnContactTorqueAfterTheMinimumFlight) {
+  data::StateEstimate e = in_.estimate;
+  const double touch = c_.config.contact_torque_nm + 1;
+  e.hip_torque_nm = {touch, touch};
+  EXPECT_FALSE(core_.check_flight(e, 0.5 * c_.config.contact_min_flight_s));  // take-off push
+  const auto next = core_.check_flight(e, c_.config.contact_min_flight_s);
+  ASSERT_TRUE(next);
+  EXPECT_EQ(next->next, data::JumpPhase::kLand);
+  e.hip_torque_nm = {touch + 4, c_.config.contact_torque_nm - 2};  // the mean is over it
+  EXPECT_TRUE(core_.check_flight(e, c_.config.contact_min_flight_s));
+  e.hip_torque_nm = {-5, -5};  // tucking
+  EXPECT_FALSE(core_.check_flight(e, c_.config.flight_timeout_s));
+  const auto late = core_.check_flight(e, c_.config.flight_timeout_s + 1e-3);
+  ASSERT_TRUE(late);
+  EXPECT_EQ(late->next, data::JumpPhase::kAborted);
+  EXPECT_NE(std::string(late->detail).find("landing"), std::string::npos);
+}
+
+TEST_F(JumpCore, LandCheckSucceedsAfterTheLandingTime) {
+  EXPECT_FALSE(core_.check_land(c_.config.land_duration_s - 1e-6));
+  const auto next = core_.check_land(c_.config.land_duration_s);
+  ASSERT_TRUE(next);
+  EXPECT_EQ(next->next, data::JumpPhase::kDone);
+  EXPECT_EQ(next->result, data::ManeuverResult::kSucceeded);
+}
+
+TEST_F(JumpCore, RetractTargetsRunFromTheStartToTheCrouchAndHoldThere) {
+  start();  // from 0.45 m
+  const double q0 = legs_.hip_angle_for_height(0.45);
+  const double q1 = legs_.hip_angle_for_height(c_.config.retract_height_m);
+  const double t = c_.config.retract_duration_s;
+  auto at = core_.retract_targets(0);
+  EXPECT_NEAR(at.hip_position_rad[0], q0, 1e-12);
+  EXPECT_NEAR(at.hip_velocity_rad_s[0], 0, 1e-12);  // no kick at the start
+  at = core_.retract_targets(0.5 * t);
+  EXPECT_NEAR(at.hip_position_rad[1], 0.5 * (q0 + q1), 1e-9);  // symmetric quintic
+  EXPECT_GT(at.hip_velocity_rad_s[1] * (q1 - q0), 0.0);        // toward the crouch
+  for (double since : {t, 2 * t}) {
+    at = core_.retract_targets(since);
+    EXPECT_NEAR(at.hip_position_rad[0], q1, 1e-12);
+    EXPECT_EQ(at.hip_velocity_rad_s[0], 0.0);
+  }
+  for (int i = 0; i < 2; ++i) {
+    EXPECT_EQ(at.hip_mode[i], data::HipMode::kImpedance);
+    EXPECT_EQ(at.hip_kp_nm_rad[i], c_.config.hold_kp_nm_rad);
+    EXPECT_EQ(at.hip_kd_nm_s_rad[i], c_.config.hold_kd_nm_s_rad);
+    EXPECT_EQ(at.hip_torque_ff_nm[i], 0.0);
+  }
+  const auto hold = core_.trigger_targets();
+  EXPECT_NEAR(hold.hip_position_rad[0], q1, 1e-12);
+  EXPECT_EQ(hold.hip_velocity_rad_s[0], 0.0);
+}
+
+TEST_F(JumpCore, ExtractTargetsPushBothHipsWithinTheEnvelope) {
+  data::StateEstimate e = in_.estimate;
+  e.hip_velocity_rad_s = {4.0, 4.0};
+  const double avail = c_.robot.hip_motor.available_torque(4.0);
+  const auto t = core_.extract_targets(e, 1e-3);
+  for (int i = 0; i < 2; ++i) {
+    EXPECT_EQ(t.hip_mode[i], data::HipMode::kTorque);
+    // Together: no synchronising torque, the scaled envelope on both.
+    EXPECT_NEAR(t.hip_torque_ff_nm[i], core_.extraction_scale() * avail, 1e-9);
+    EXPECT_LE(std::abs(t.hip_torque_ff_nm[i]), avail);
+    EXPECT_EQ(t.hip_kp_nm_rad[i], 0.0);
+    EXPECT_EQ(t.hip_kd_nm_s_rad[i], 0.0);
+  }
+  // Far apart the PID saturates, still within the envelope on each side.
+  e.hip_position_rad[0] += 0.5;
+  const auto apart = core_.extract_targets(e, 1e-3);
+  EXPECT_LT(apart.hip_torque_ff_nm[0], apart.hip_torque_ff_nm[1]);
+  for (int i = 0; i < 2; ++i) EXPECT_LE(std::abs(apart.hip_torque_ff_nm[i]), avail + 1e-12);
+}
+
+TEST_F(JumpCore, FlightTargetsTuckTheLegsAndLandingTargetsAbsorb) {
+  const double q_takeoff = legs_.hip_angle_for_height(c_.config.takeoff_height_m);
+  const auto f = core_.flight_targets();
+  const auto l = core_.land_targets();
+  for (int i = 0; i < 2; ++i) {
+    EXPECT_EQ(f.hip_mode[i], data::HipMode::kImpedance);
+    EXPECT_LT(f.hip_position_rad[i], q_takeoff);  // pulled in from the take-off extension
+    EXPECT_NEAR(f.hip_position_rad[i], legs_.hip_angle_for_height(c_.config.flight_height_m),
+                1e-12);
+    EXPECT_EQ(f.hip_kp_nm_rad[i], c_.config.flight_kp_nm_rad);
+    EXPECT_NEAR(l.hip_position_rad[i], legs_.hip_angle_for_height(c_.config.land_height_m), 1e-12);
+    EXPECT_EQ(l.hip_kp_nm_rad[i], c_.config.land_kp_nm_rad);
+    EXPECT_EQ(l.hip_kd_nm_s_rad[i], c_.config.land_kd_nm_s_rad);
+  }
+}
+
+TEST_F(JumpCore, IdleTargetsDisableTheHipsAtAnInRangePosition) {
+  data::StateEstimate e = in_.estimate;
+  e.hip_position_rad = {std::nan(""), 100.0};
+  const auto t = core_.idle_targets(e);
+  for (int i = 0; i < 2; ++i) {
+    EXPECT_EQ(t.hip_mode[i], data::HipMode::kDisabled);
+    EXPECT_TRUE(std::isfinite(t.hip_position_rad[i]));
+    EXPECT_GE(t.hip_position_rad[i], legs_.hip_angle_min());
+    EXPECT_LE(t.hip_position_rad[i], legs_.hip_angle_max());
+  }
+  EXPECT_EQ(t.hip_position_rad[1], legs_.hip_angle_max());
+  const auto p = core_.phase_proposal(e, 1e-3);  // idle: inactive, asking nothing
+  EXPECT_FALSE(p.active);
+  EXPECT_EQ(p.ownership, data::Own::kNone);
+  EXPECT_FALSE(p.request_balance);
+}
+
+TEST_F(JumpCore, ModeCheckStartsOnlyFromBalancingAndAbortsWhenTheModeLeaves) {
+  JumpOutput out;
+  in_.mode = data::Mode::kJumping;
+  core_.check_mode(in_, data::Mode::kResting, true, out);
+  ASSERT_TRUE(out.has_status);
+  EXPECT_EQ(out.status.result, data::ManeuverResult::kRefused);
+  char why[96] = {0};
+  core_.refusal(in_, data::Mode::kBalancing, true, why);
+  EXPECT_STREQ(why, "");
+  core_.refusal(in_, data::Mode::kBalancing, false, why);
+  EXPECT_NE(std::string(why).find("non-finite"), std::string::npos);
+  out = JumpOutput{};
+  core_.check_mode(in_, data::Mode::kBalancing, true, out);
+  ASSERT_TRUE(out.has_status);
+  EXPECT_EQ(out.status.phase, data::JumpPhase::kRetract);
+  EXPECT_EQ(out.status.value, core_.predicted_apex_m());
+  // Mid-jump: the mode leaving JUMPING aborts with the reason; the next check idles.
+  out = JumpOutput{};
+  in_.mode = data::Mode::kBalancing;
+  core_.check_mode(in_, data::Mode::kJumping, true, out);
+  ASSERT_TRUE(out.has_status);
+  EXPECT_EQ(out.status.phase, data::JumpPhase::kAborted);
+  EXPECT_NE(std::string(out.status.detail.view()).find("mode left"), std::string::npos);
+  out = JumpOutput{};
+  core_.check_mode(in_, data::Mode::kBalancing, true, out);
+  EXPECT_FALSE(out.has_status);
+  EXPECT_EQ(core_.phase(), data::JumpPhase::kIdle);
+}
+
+TEST_F(JumpCore, StepWatchCarriesTheDistanceOnByTheDistanceDriven) {
+  to_onto_step_trigger();
+  if (HasFatalFailure()) return;
+  data::StateEstimate e = in_.estimate;
+  // The face 0.4 m ahead: beyond the 0.3 m trigger distance.
+  in_.tof_valid = true;
+  in_.tof_distance_m = face_reading(0.4);
+  core_.watch_step(in_, 1e-3);
+  EXPECT_FALSE(core_.check_trigger(e, 0.1));
+  // Out of view; 0.8 m/s for 0.1 s brings it to 0.32 m, 0.05 s more to 0.28 m.
+  in_.tof_valid = false;
+  core_.watch_step(in_, 0.1);
+  EXPECT_FALSE(core_.check_trigger(e, 0.1));
+  core_.watch_step(in_, 0.05);
+  const auto next = core_.check_trigger(e, 0.1);
+  ASSERT_TRUE(next);
+  EXPECT_EQ(next->next, data::JumpPhase::kExtract);
+}
+
 TEST(JumpCoreScale, MinimumScaleFloorsTheExtractionAndThePrediction) {
   // A low jump's scale from the take-off model is below the floor: the floor is used and the
   // predicted apex is the floor's, so the status reports what the robot will really do.
   auto c = testing::load_configs({"jump.extract.min_scale=0.0"});
-  JumpController free_core(c.robot, c.jump);
+  JumpController free_core(c.robot, c.config);
   c = testing::load_configs({"jump.extract.min_scale=0.5"});
-  JumpController floored(c.robot, c.jump);
+  JumpController floored(c.robot, c.config);
   const auto legs = model::make_leg_kinematics(c.robot);
   JumpInput in;
   in.estimate.ground_contact = true;
@@ -425,7 +621,7 @@ TEST_F(JumpCore, BadRequestsKeepThePreviousOne) {
   data::JumpParams r;
   r.height_m = std::nan("");
   EXPECT_FALSE(core_.set_request(r));
-  r.height_m = c_.jump.max_height_m + 0.1;
+  r.height_m = c_.config.max_height_m + 0.1;
   EXPECT_FALSE(core_.set_request(r));
   r.height_m = 0.2;
   r.preset = static_cast<data::JumpPreset>(7);
