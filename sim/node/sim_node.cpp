@@ -13,7 +13,6 @@
 
 #include <algorithm>
 #include <array>
-#include <atomic>
 #include <cmath>
 #include <condition_variable>
 #include <cstdio>
@@ -23,7 +22,6 @@
 #include <mutex>
 #include <stdexcept>
 #include <string>
-#include <thread>
 #include <vector>
 
 #include "ascento/framework/registry.hpp"
@@ -137,25 +135,26 @@ class SimNode final : public fw::Node {
     });
   }
 
-  ~SimNode() override { stop_thread(); }
-
  protected:
   void on_activate() override {
-    thread_ = std::thread([this] { run(); });
+    start_worker("step", [this](fw::Worker& w) {
+      worker_ = &w;
+      run();
+    });
   }
-  void on_shutdown() override { stop_thread(); }
+  // The framework has asked the stepping worker to stop; wake it where it waits for a command.
+  void on_shutdown() override {
+    { std::lock_guard<std::mutex> l(mutex_); }
+    cv_.notify_all();
+  }
 
  private:
-  void stop_thread() {
-    stop_.store(true);
-    cv_.notify_all();
-    if (thread_.joinable() && thread_.get_id() != std::this_thread::get_id()) thread_.join();
-  }
+  bool stopping() const { return worker_->stop_requested(); }
 
   void fail(int code, const std::string& why) {
     std::fprintf(stderr, "[%s] %s\n", name().c_str(), why.c_str());
     context().request_shutdown(code);
-    stop_.store(true);
+    worker_->request_stop();
   }
 
   bool wait_for_peers() {
@@ -168,7 +167,7 @@ class SimNode final : public fw::Node {
       }
       return 0;
     };
-    while (!stop_.load()) {
+    while (!stopping()) {
       bool ok = command_sub_->matched_writers() >= p_.expect_command_writers;
       for (const auto& [t, n] : p_.expect_readers) ok = ok && readers(t) >= n;
       if (ok) {
@@ -176,8 +175,8 @@ class SimNode final : public fw::Node {
         // in between reaches nobody (a recorder then misses step 0). Give the readers a moment.
         const auto settle_end =
             fw::monotonic_ns() + static_cast<std::int64_t>(p_.match_settle_s * 1e9);
-        while (!stop_.load() && fw::monotonic_ns() < settle_end) {
-          std::this_thread::sleep_for(std::chrono::milliseconds(10));
+        while (!stopping() && fw::monotonic_ns() < settle_end) {
+          worker_->wait_for(std::chrono::milliseconds(10));
         }
         return true;
       }
@@ -192,7 +191,7 @@ class SimNode final : public fw::Node {
              "lockstep: peers missing after " + std::to_string(p_.ready_timeout_s) + " s: " + what);
         return false;
       }
-      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+      worker_->wait_for(std::chrono::milliseconds(10));
     }
     return false;
   }
@@ -252,7 +251,7 @@ class SimNode final : public fw::Node {
     const auto period_ns = static_cast<std::int64_t>(1e9 / p_.sim.control_rate_hz);
     data::ActuatorTargets cmd;  // disabled until the first command
     std::uint64_t steps = 0;
-    while (!stop_.load()) {
+    while (!stopping()) {
       const std::int64_t t = core_.time_ns();
       if (end_ns > 0 && t >= end_ns) {
         const double wall = (fw::monotonic_ns() - wall0) / 1e9;
@@ -271,8 +270,8 @@ class SimNode final : public fw::Node {
         // writers: they stay up a while before the process ends.
         const auto linger_end =
             fw::monotonic_ns() + static_cast<std::int64_t>(p_.end_linger_s * 1e9);
-        while (!stop_.load() && fw::monotonic_ns() < linger_end)
-          std::this_thread::sleep_for(std::chrono::milliseconds(10));
+        while (!stopping() && fw::monotonic_ns() < linger_end)
+          worker_->wait_for(std::chrono::milliseconds(10));
         context().request_shutdown(0);
         return;
       }
@@ -281,7 +280,7 @@ class SimNode final : public fw::Node {
       if (p_.mode == Mode::kLockstep) {
         std::unique_lock<std::mutex> l(mutex_);
         auto answered_now = [&] {
-          return stop_.load() || (have_latest_ && latest_.header.stamp_ns == t);
+          return stopping() || (have_latest_ && latest_.header.stamp_ns == t);
         };
         bool answered = false;
         if (steps == 0) {
@@ -301,7 +300,7 @@ class SimNode final : public fw::Node {
           answered =
               cv_.wait_for(l, std::chrono::duration<double>(p_.answer_timeout_s), answered_now);
         }
-        if (stop_.load()) return;
+        if (stopping()) return;
         if (!answered) {
           l.unlock();
           fail(3, "lockstep: no actuator_command answering step " +
@@ -348,8 +347,7 @@ class SimNode final : public fw::Node {
   data::ActuatorCommand latest_;
   bool have_latest_ = false;
   std::deque<data::Disturbance> disturbances_;
-  std::atomic<bool> stop_{false};
-  std::thread thread_;
+  fw::Worker* worker_ = nullptr;  // the stepping thread (on_activate)
   double rtf_ = 0;
   double max_abs_theta_ = 0;
   int step0_repeats_ = 0;

@@ -16,13 +16,11 @@
 //   sample_ids(c), describe_modes(targets, buf, n), ready_detail(driver, buf, n).
 #pragma once
 
-#include <atomic>
 #include <cstdio>
 #include <memory>
 #include <mutex>
 #include <stdexcept>
 #include <string>
-#include <thread>
 #include <type_traits>
 #include <utility>
 #include <vector>
@@ -67,13 +65,14 @@ class CanDriverNode final : public fw::Node {
               [this](const data::ActuatorCommand& c, const fw::SampleMeta&) { on_command(c); });
   }
 
-  ~CanDriverNode() override { stop_thread(); }
-
  protected:
   void on_activate() override {
-    thread_ = std::thread([this] { run(); });
+    bus_worker_ = &start_worker("bus", [this](fw::Worker& w) { run(w); });
   }
-  void on_shutdown() override { stop_thread(); }
+  // The bus loop's stop frames are the drivers' last word: sent before on_shutdown returns.
+  void on_shutdown() override {
+    if (bus_worker_) bus_worker_->stop();
+  }
 
  private:
   // Without a complete sample the state still goes out this often.
@@ -110,9 +109,9 @@ class CanDriverNode final : public fw::Node {
     }
   }
 
-  void run() {
+  void run(fw::Worker& w) {
     run_bus_loop(
-        *bus_, cycle_, mutex_, stop_,
+        *bus_, cycle_, mutex_, [&w] { return w.stop_requested(); },
         [](can::SocketCanBus& b, std::int64_t t) { b.wait_readable(t); },
         [this](const State& s, std::int64_t now) {
           msg_ = s;  // stamped by the core: the receive time of the sample's frames
@@ -180,19 +179,13 @@ class CanDriverNode final : public fw::Node {
     }
   }
 
-  void stop_thread() {
-    stop_.store(true);
-    if (thread_.joinable()) thread_.join();
-  }
-
   typename Spec::Core core_;
   hardware::SupplyLimits supply_;
   std::unique_ptr<can::SocketCanBus> bus_;
   BusCycle<Driver> cycle_;
   fw::Publisher<State>& state_pub_;
   std::mutex mutex_;  // guards core_ (bus thread vs command callback)
-  std::atomic<bool> stop_{false};
-  std::thread thread_;
+  fw::Worker* bus_worker_ = nullptr;
   BringupRetry retry_;
   State msg_;
   State status_;

@@ -17,7 +17,6 @@
 
 #include <poll.h>
 
-#include <atomic>
 #include <cerrno>
 #include <cstdint>
 #include <cstdio>
@@ -25,7 +24,6 @@
 #include <memory>
 #include <stdexcept>
 #include <string>
-#include <thread>
 
 #include "ascento/framework/node.hpp"
 #include "ascento/hardware/nodes/bus_loop.hpp"
@@ -58,13 +56,13 @@ class SerialDriverNode final : public fw::Node {
       loop_stats().set_expected_period_ns(Device::kExpectedPeriodNs);
   }
 
-  ~SerialDriverNode() override { stop_thread(); }
-
  protected:
   void on_activate() override {
-    thread_ = std::thread([this] { run(); });
+    port_worker_ = &start_worker("port", [this](fw::Worker& w) { run(w); });
   }
-  void on_shutdown() override { stop_thread(); }
+  void on_shutdown() override {
+    if (port_worker_) port_worker_->stop();
+  }
 
  private:
   static std::unique_ptr<serial::SerialPort> open_port(const std::string& node, const Config& c) {
@@ -76,12 +74,12 @@ class SerialDriverNode final : public fw::Node {
     }
   }
 
-  void run() {
+  void run(fw::Worker& w) {
     std::uint8_t buf[1024];
     std::int64_t last_data_ns = monotonic_now_ns();
     bool silent_logged = false;
     std::uint64_t corrupt_seen = 0;
-    while (!stop_.load(std::memory_order_relaxed)) {
+    while (!w.stop_requested()) {
       pollfd p{port_->fd(), POLLIN, 0};
       const int r = ::poll(&p, 1, 20);
       const std::int64_t now = monotonic_now_ns();
@@ -124,16 +122,10 @@ class SerialDriverNode final : public fw::Node {
     context().request_shutdown(1);
   }
 
-  void stop_thread() {
-    stop_.store(true);
-    if (thread_.joinable() && thread_.get_id() != std::this_thread::get_id()) thread_.join();
-  }
-
   std::unique_ptr<serial::SerialPort> port_;
   Device device_;
   fw::Publisher<typename Device::Sample>& pub_;
-  std::atomic<bool> stop_{false};
-  std::thread thread_;
+  fw::Worker* port_worker_ = nullptr;
   typename Device::Sample sample_;
 };
 

@@ -109,7 +109,7 @@ struct HipRig {
   void run(OnSample on_sample, OnCycle on_cycle) {
     loop = std::thread([this, on_sample, on_cycle] {
       nodes::run_bus_loop(
-          d.host, cycle, mutex, stop,
+          d.host, cycle, mutex, [&] { return stop.load(); },
           [this](can::FakeBus::Endpoint&, std::int64_t t) {
             d.pump([](hips::HipEmulator& e, const can::Frame& f, std::int64_t,
                       can::OutQueue& q) { e.on_frame(f, q); },
@@ -170,7 +170,7 @@ TEST(BusLoop, WheelDriverRunsBringUpCommandsWatchdogAndShutdownOnItsThread) {
 
   std::thread loop([&] {
     nodes::run_bus_loop(
-        d.host, cycle, mutex, stop,
+        d.host, cycle, mutex, [&] { return stop.load(); },
         [&](can::FakeBus::Endpoint&, std::int64_t t) {
           d.pump([](wheels::Epos4Emulator& e, const can::Frame& f, std::int64_t now,
                     can::OutQueue& q) { e.on_frame(f, now, q); },

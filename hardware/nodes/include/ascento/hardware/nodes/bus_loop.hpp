@@ -17,7 +17,6 @@
 #include <time.h>
 
 #include <array>
-#include <atomic>
 #include <cstdint>
 #include <mutex>
 #include <type_traits>
@@ -102,23 +101,22 @@ class BusCycle {
   std::uint64_t cycles_ = 0, samples_ = 0, overruns_ = 0;
 };
 
-// The node's bus thread body: runs `cycle` on `bus` until `stop` is set, then sends the driver's
+// The node's bus thread body: runs `cycle` on `bus` until `stop()` is true, then sends the driver's
 // stop frames (shutdown()). `wait(bus, timeout_ns)` blocks until the bus is readable or the time
 // passes (SocketCanBus::wait_readable). The driver is only touched with `mutex` held, so another
 // thread may offer commands meanwhile. With the mutex released:
 //   on_sample(state, now)  a state sample completed (copy of driver.state())
 //   on_cycle(now)          after each cycle's frames were sent (logging, slow status)
-template <class Driver, class BusT, class Wait, class OnSample, class OnCycle>
-void run_bus_loop(BusT& bus, BusCycle<Driver>& cycle, std::mutex& mutex,
-                  const std::atomic<bool>& stop, Wait wait, OnSample on_sample,
-                  OnCycle on_cycle) noexcept {
+template <class Driver, class BusT, class Stop, class Wait, class OnSample, class OnCycle>
+void run_bus_loop(BusT& bus, BusCycle<Driver>& cycle, std::mutex& mutex, Stop stop, Wait wait,
+                  OnSample on_sample, OnCycle on_cycle) noexcept {
   can::OutQueue out;
   can::StampedFrame f;
   {
     std::lock_guard<std::mutex> l(mutex);
     cycle.start(monotonic_now_ns());
   }
-  while (!stop.load(std::memory_order_relaxed)) {
+  while (!stop()) {
     const std::int64_t wait_ns = cycle.next_cycle_ns() - monotonic_now_ns();
     if (wait_ns > 0) wait(bus, wait_ns);
     bool sample = false, ran = false;
