@@ -82,8 +82,9 @@ endfunction()
 
 # ascento_add_test(NAME <name> LABELS <area>... (SOURCES ... [LIBS ...] | COMMAND ...)
 #                  [DDS] [LOCKSTEP] [PRIVATE_SHM] [TIMEOUT s] [ENV VAR=value...]
-#                  [WORKING_DIRECTORY dir])
-# SOURCES builds a GoogleTest executable; COMMAND registers an arbitrary command.
+#                  [WORKING_DIRECTORY dir] [DEPENDS target...])
+# SOURCES builds a GoogleTest executable; COMMAND registers an arbitrary command. DEPENDS: the
+# executables the test starts (built before the test executable).
 # DDS gives the test its own ASCENTO_DOMAIN_ID; LOCKSTEP takes the `lockstep` resource lock so two
 # lockstep simulations never share the two cores. PRIVATE_SHM runs the test with a /dev/shm of
 # its own (cmake/private_shm.sh), so it can check that nothing is left behind.
@@ -97,6 +98,9 @@ function(ascento_add_test)
     add_executable(${A_NAME} ${A_SOURCES})
     target_link_libraries(${A_NAME} PRIVATE ${A_LIBS} GTest::gtest GTest::gtest_main Threads::Threads)
     set_target_properties(${A_NAME} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/test_bin)
+    if(A_DEPENDS)
+      add_dependencies(${A_NAME} ${A_DEPENDS})
+    endif()
     set(cmd $<TARGET_FILE:${A_NAME}>)
   else()
     set(cmd ${A_COMMAND})

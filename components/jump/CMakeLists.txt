@@ -20,7 +20,4 @@ target_link_libraries(jump_node PUBLIC ascento_jump_core ascento_framework)
 ascento_node_executable(NAME ascento_jump NODES jump_node DEFAULT jump)
 
 ascento_add_test(NAME jump_node_test SOURCES test/jump_node_test.cpp
-  LIBS ascento_framework ascento_testing LABELS jump DDS TIMEOUT 120)
-if(TARGET jump_node_test)
-  add_dependencies(jump_node_test ascento_jump)
-endif()
+  LIBS ascento_framework ascento_testing LABELS jump DDS TIMEOUT 120 DEPENDS ascento_jump)

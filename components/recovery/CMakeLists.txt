@@ -16,7 +16,4 @@ target_link_libraries(recovery_node PUBLIC ascento_recovery_core ascento_framewo
 ascento_node_executable(NAME ascento_recovery NODES recovery_node DEFAULT recovery)
 
 ascento_add_test(NAME recovery_node_test SOURCES test/recovery_node_test.cpp
-  LIBS ascento_framework ascento_testing LABELS recovery DDS TIMEOUT 120)
-if(TARGET recovery_node_test)
-  add_dependencies(recovery_node_test ascento_recovery)
-endif()
+  LIBS ascento_framework ascento_testing LABELS recovery DDS TIMEOUT 120 DEPENDS ascento_recovery)
