@@ -24,16 +24,6 @@
 namespace ascento {
 namespace {
 
-template <class T>
-struct IsArray : std::false_type {};
-template <class T, std::size_t N>
-struct IsArray<std::array<T, N>> : std::true_type {};
-
-template <class T>
-struct IsBoundedString : std::false_type {};
-template <std::size_t N>
-struct IsBoundedString<data::BoundedString<N>> : std::true_type {};
-
 // Sets every leaf to a value of its own (a running counter), so a member copied into the wrong
 // wire member, or not copied at all, shows.
 struct Filler {
@@ -47,9 +37,9 @@ struct Filler {
     ++k;
     if constexpr (data::Message<V>) {
       data::for_each_field(v, *this);
-    } else if constexpr (IsArray<V>::value) {
+    } else if constexpr (data::is_std_array_v<V>) {
       for (auto& e : v) leaf(e);
-    } else if constexpr (IsBoundedString<V>::value) {
+    } else if constexpr (data::is_bounded_string_v<V>) {
       v = "s" + std::to_string(k);
     } else if constexpr (std::is_same_v<V, bool>) {
       v = (k % 2) == 1;
@@ -78,13 +68,13 @@ struct Checker {
       Checker inner{n, where + "."};
       data::for_each_field(v, inner);
       EXPECT_EQ(n.size(), std::tuple_size_v<decltype(data::MessageTraits<V>::kFields)>) << where;
-    } else if constexpr (IsArray<V>::value) {
+    } else if constexpr (data::is_std_array_v<V>) {
       ASSERT_TRUE(n.IsSequence()) << where;
       ASSERT_EQ(n.size(), v.size()) << where;
       for (std::size_t i = 0; i < v.size(); ++i) {
         check(n[i], v[i], where + "[" + std::to_string(i) + "]");
       }
-    } else if constexpr (IsBoundedString<V>::value) {
+    } else if constexpr (data::is_bounded_string_v<V>) {
       EXPECT_EQ(n.as<std::string>(), v.view()) << where;
     } else if constexpr (std::is_same_v<V, bool>) {
       EXPECT_EQ(n.as<bool>(), v) << where;

@@ -39,15 +39,6 @@ namespace {
 namespace data = ascento::data;
 namespace msg = ascento::msg;
 
-template <class T>
-struct IsArray : std::false_type {};
-template <class T, std::size_t N>
-struct IsArray<std::array<T, N>> : std::true_type {};
-template <class T>
-struct IsBounded : std::false_type {};
-template <std::size_t N>
-struct IsBounded<data::BoundedString<N>> : std::true_type {};
-
 // Fills every member of a message, through the generated field visitor, with deterministic
 // pseudo-random values spanning each type's range.
 class Filler {
@@ -63,9 +54,9 @@ class Filler {
   void value(V& v) {
     if constexpr (data::Message<V>) {
       data::for_each_field(v, *this);
-    } else if constexpr (IsArray<V>::value) {
+    } else if constexpr (data::is_std_array_v<V>) {
       for (auto& e : v) value(e);
-    } else if constexpr (IsBounded<V>::value) {
+    } else if constexpr (data::is_bounded_string_v<V>) {
       static const char kChars[] =
           "abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789 _-./:\"\\{}[],";
       const std::size_t len = rng_() % (V::kCapacity + 1);

@@ -20,15 +20,6 @@ namespace ascento::data {
 
 namespace json_detail {
 
-template <class T>
-struct IsArray : std::false_type {};
-template <class T, std::size_t N>
-struct IsArray<std::array<T, N>> : std::true_type {};
-template <class T>
-struct IsBounded : std::false_type {};
-template <std::size_t N>
-struct IsBounded<BoundedString<N>> : std::true_type {};
-
 inline void string(std::string& out, std::string_view s) {
   out += '"';
   for (char c : s) {
@@ -59,14 +50,14 @@ void value(std::string& out, const V& v, std::string_view where) {
       value(out, member, f.name);
     });
     out += '}';
-  } else if constexpr (IsArray<V>::value) {
+  } else if constexpr (is_std_array_v<V>) {
     out += '[';
     for (std::size_t i = 0; i < v.size(); ++i) {
       if (i) out += ',';
       value(out, v[i], where);
     }
     out += ']';
-  } else if constexpr (IsBounded<V>::value || std::is_same_v<V, std::string>) {
+  } else if constexpr (is_bounded_string_v<V> || std::is_same_v<V, std::string>) {
     string(out, std::string_view(v));
   } else if constexpr (std::is_same_v<V, bool>) {
     out += v ? "true" : "false";

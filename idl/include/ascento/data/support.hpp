@@ -43,6 +43,17 @@ class BoundedString {
   std::size_t size_ = 0;
 };
 
+// What a member's type is, for code that walks messages with for_each_field (JSON, the interop
+// and message-layer tests): a fixed array, a bounded string.
+template <class T>
+inline constexpr bool is_std_array_v = false;
+template <class T, std::size_t N>
+inline constexpr bool is_std_array_v<std::array<T, N>> = true;
+template <class T>
+inline constexpr bool is_bounded_string_v = false;
+template <std::size_t N>
+inline constexpr bool is_bounded_string_v<BoundedString<N>> = true;
+
 // One member of a generated struct, as the IDL declares it.
 struct FieldInfo {
   std::string_view name;      // member name, e.g. "angular_velocity_rad_s"
