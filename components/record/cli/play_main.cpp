@@ -12,22 +12,24 @@ namespace {
 const char* kSummary = "play an MCAP recording back onto DDS (and publish its clock)";
 
 void help() {
-  std::cout
-      << "usage: ascento play FILE [options]\n"
-      << kSummary << ".\n\n"
-      << "  -r, --rate F              recorded seconds per wall second (default 1)\n"
-      << "      --fast                as fast as possible (same as --rate 0)\n"
-      << "  -l, --loop                start again at the end, until SIGINT\n"
-      << "  -t, --topics LIST         comma-separated names or globs; default all\n"
-      << "  -x, --exclude LIST        names or globs to leave out\n"
-      << "      --start-offset S      skip the first S seconds of the recording\n"
-      << "      --no-clock            do not publish `clock` (CLOCK_MODE_REPLAY)\n"
-      << "      --wait-readers N      first wait until every topic has N readers\n"
-      << "      --wait-timeout S      ... at most S seconds (default 10)\n"
-      << "      --domain N            DDS domain (default $ASCENTO_DOMAIN_ID or 0)\n"
-      << "Components started with --sim-time follow the published clock; when looping, the\n"
-      << "clock jumps back and a SimClock ignores it until it passes the old time again.\n"
-      << "Exit status: 0 done, 1 runtime error or damaged file, 2 configuration error, 64 usage.\n";
+  std::cout << R"(usage: ascento play FILE [options]
+)" << kSummary
+            << R"(.
+
+  -r, --rate F              recorded seconds per wall second (default 1)
+      --fast                as fast as possible (same as --rate 0)
+  -l, --loop                start again at the end, until SIGINT
+  -t, --topics LIST         comma-separated names or globs; default all
+  -x, --exclude LIST        names or globs to leave out
+      --start-offset S      skip the first S seconds of the recording
+      --no-clock            do not publish `clock` (CLOCK_MODE_REPLAY)
+      --wait-readers N      first wait until every topic has N readers
+      --wait-timeout S      ... at most S seconds (default 10)
+      --domain N            DDS domain (default $ASCENTO_DOMAIN_ID or 0)
+Components started with --sim-time follow the published clock; when looping, the
+clock jumps back and a SimClock ignores it until it passes the old time again.
+Exit status: 0 done, 1 runtime error or damaged file, 2 configuration error, 64 usage.
+)";
 }
 
 }  // namespace

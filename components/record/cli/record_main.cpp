@@ -12,25 +12,27 @@ namespace {
 const char* kSummary = "record DDS topics into an MCAP file";
 
 void help() {
-  std::cout
-      << "usage: ascento record [-o FILE] [-t NAMES] [-x NAMES] [options]\n"
-      << kSummary << " (raw CDR payloads, schema omgidl, log time = sample stamp).\n\n"
-      << "  -o, --output FILE         file to write (default recording.mcap)\n"
-      << "  -t, --topics LIST         comma-separated names or globs (imu,ctrl/*); default all\n"
-      << "  -x, --exclude LIST        names or globs to leave out\n"
-      << "      --telemetry           also record the tm/ telemetry copies\n"
-      << "      --compression C       zstd (default), lz4 or none\n"
-      << "      --chunk-kb N          chunk size [KiB] (default 1024)\n"
-      << "      --split-size MB       start a new file every MB MiB\n"
-      << "      --split-duration S    start a new file every S seconds of log time\n"
-      << "      --duration S          stop after S seconds (default: on SIGINT/SIGTERM)\n"
-      << "      --queue N             samples buffered for the writer thread (default 16384)\n"
-      << "      --domain N            DDS domain (default $ASCENTO_DOMAIN_ID or 0)\n"
-      << "Framework options (--config, -p, --qos, --participant-profile, --name) pass through.\n"
-      << "Prints \"[recorder] ready: ...\" once its readers exist, and a JSON summary at the end\n"
-      << "(received, written, dds_lost, seq_gaps, queue_drops, lost_total), also stored in the\n"
-      << "file's metadata record \"ascento.recorder_summary\".\n"
-      << "Exit status: 0 done, 1 runtime error, 2 configuration error, 64 usage.\n";
+  std::cout << R"(usage: ascento record [-o FILE] [-t NAMES] [-x NAMES] [options]
+)" << kSummary
+            << R"( (raw CDR payloads, schema omgidl, log time = sample stamp).
+
+  -o, --output FILE         file to write (default recording.mcap)
+  -t, --topics LIST         comma-separated names or globs (imu,ctrl/*); default all
+  -x, --exclude LIST        names or globs to leave out
+      --telemetry           also record the tm/ telemetry copies
+      --compression C       zstd (default), lz4 or none
+      --chunk-kb N          chunk size [KiB] (default 1024)
+      --split-size MB       start a new file every MB MiB
+      --split-duration S    start a new file every S seconds of log time
+      --duration S          stop after S seconds (default: on SIGINT/SIGTERM)
+      --queue N             samples buffered for the writer thread (default 16384)
+      --domain N            DDS domain (default $ASCENTO_DOMAIN_ID or 0)
+Framework options (--config, -p, --qos, --participant-profile, --name) pass through.
+Prints "[recorder] ready: ..." once its readers exist, and a JSON summary at the end
+(received, written, dds_lost, seq_gaps, queue_drops, lost_total), also stored in the
+file's metadata record "ascento.recorder_summary".
+Exit status: 0 done, 1 runtime error, 2 configuration error, 64 usage.
+)";
 }
 
 }  // namespace

@@ -10,6 +10,7 @@
 #include <fastdds/dds/subscriber/SampleInfo.hpp>
 #include <fastdds/dds/subscriber/Subscriber.hpp>
 
+#include <climits>
 #include <cmath>
 #include <csignal>
 #include <cstdio>
@@ -20,6 +21,7 @@
 #include <set>
 #include <thread>
 
+#include "ascento/framework/cli.hpp"
 #include "ascento/framework/context.hpp"
 #include "ascento/framework/node.hpp"
 #include "ascento/record/cdr.hpp"
@@ -29,6 +31,7 @@ namespace {
 
 namespace fdds = eprosima::fastdds::dds;
 namespace fw = ascento::fw;
+namespace cli = ascento::cli;
 using ascento::record::RawSample;
 using ascento::record::RawType;
 using ascento::record::TypeCatalog;
@@ -74,71 +77,56 @@ struct Options {
   double wait_readers_s = 5;
 };
 
-[[noreturn]] void usage_error(const std::string& what) {
-  std::cerr << "ascento topic: " << what << " (see --help)\n";
-  std::exit(64);
-}
-
-Options parse(int argc, char** argv) {
-  Options o;
+// Reads the command line into `o`; -1 to go on, else the exit status (cli::Parser::parse).
+int parse(int argc, char** argv, Options& o) {
   std::vector<std::string> positional;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    auto value = [&]() -> std::string {
-      if (i + 1 >= argc) usage_error(a + " needs a value");
-      return argv[++i];
-    };
-    auto number = [&]() -> double {
-      const std::string v = value();
-      char* end = nullptr;
-      const double d = std::strtod(v.c_str(), &end);
-      if (v.empty() || *end || !std::isfinite(d) || d < 0)
-        usage_error(a + ": expected a number >= 0, got '" + v + "'");
-      return d;
-    };
-    if (a == "--domain") {
-      const double d = number();
-      if (d > 232 || d != std::floor(d)) usage_error("--domain: expected 0..232");
-      o.domain = static_cast<int>(d);
-    } else if (a == "--qos") {
-      o.qos_file = value();
-    } else if (a == "--participant-profile") {
-      o.participant_profile = value();
-    } else if (a == "--wait") {
-      o.wait_s = number();
-    } else if (a == "--timeout") {
-      o.timeout_s = number();
-    } else if (a == "--rate" || a == "-r") {
-      o.rate_hz = number();
-    } else if (a == "--count" || a == "-n") {
-      o.count = static_cast<long>(number());
-    } else if (a == "--window") {
-      o.window = std::max(2, static_cast<int>(number()));
-    } else if (a == "--wait-readers") {
-      o.wait_readers = static_cast<int>(number());
-    } else if (a == "--wait-timeout") {
-      o.wait_readers_s = number();
-    } else if (a.size() > 1 && a[0] == '-' && positional.size() < 2) {
-      usage_error("unknown option '" + a + "'");
-    } else {
-      positional.push_back(a);
-    }
-  }
-  if (positional.empty()) usage_error("no command (list, echo, hz, pub)");
+  auto number = [](const std::string& v, const char* option) {
+    const double d = cli::to_number(v, option);
+    if (d < 0) throw std::invalid_argument(std::string(option) + " '" + v + "': expected >= 0");
+    return d;
+  };
+  cli::Parser p("ascento topic", kSummary, help);
+  p.value({"--domain"}, "N",
+          [&](const std::string& v) {
+            o.domain = static_cast<int>(cli::to_integer(v, "--domain", 0, 232));
+          })
+      .value({"--qos"}, "FILE", [&](const std::string& v) { o.qos_file = v; })
+      .value({"--participant-profile"}, "P",
+             [&](const std::string& v) { o.participant_profile = v; })
+      .value({"--wait"}, "S", [&](const std::string& v) { o.wait_s = number(v, "--wait"); })
+      .value({"--timeout"}, "S",
+             [&](const std::string& v) { o.timeout_s = number(v, "--timeout"); })
+      .value({"-r", "--rate"}, "HZ", [&](const std::string& v) { o.rate_hz = number(v, "--rate"); })
+      .value({"-n", "--count"}, "N",
+             [&](const std::string& v) { o.count = cli::to_integer(v, "--count", 0, LONG_MAX); })
+      .value({"--window"}, "N",
+             [&](const std::string& v) {
+               o.window = static_cast<int>(cli::to_integer(v, "--window", 2, 1'000'000));
+             })
+      .value({"--wait-readers"}, "N",
+             [&](const std::string& v) {
+               o.wait_readers = static_cast<int>(cli::to_integer(v, "--wait-readers", 0, 1000));
+             })
+      .value({"--wait-timeout"}, "S",
+             [&](const std::string& v) { o.wait_readers_s = number(v, "--wait-timeout"); })
+      .positional(
+          "command (list, echo, hz, pub)", [&](const std::string& v) { positional.push_back(v); },
+          1, 3);
+  if (const int rc = p.parse(argc, argv); rc >= 0) return rc;
   o.command = positional[0];
   if (o.command == "list") {
-    if (positional.size() != 1) usage_error("list takes no argument");
+    if (positional.size() != 1) return p.usage_error("list takes no argument");
   } else if (o.command == "echo" || o.command == "hz") {
-    if (positional.size() != 2) usage_error(o.command + " takes one topic NAME");
+    if (positional.size() != 2) return p.usage_error(o.command + " takes one topic NAME");
     o.name = positional[1];
   } else if (o.command == "pub") {
-    if (positional.size() != 3) usage_error("pub takes a topic NAME and a YAML value");
+    if (positional.size() != 3) return p.usage_error("pub takes a topic NAME and a YAML value");
     o.name = positional[1];
     o.yaml = positional[2];
   } else {
-    usage_error("unknown command '" + o.command + "'");
+    return p.usage_error("unknown command '" + o.command + "'");
   }
-  return o;
+  return -1;
 }
 
 // The manifest topic and wire name for NAME.
@@ -442,18 +430,8 @@ int list(fw::Context& ctx, const Options& o) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    if (a == "--summary") {
-      std::cout << kSummary << "\n";
-      return 0;
-    }
-    if (a == "--help" || a == "-h") {
-      help();
-      return 0;
-    }
-  }
-  const Options o = parse(argc, argv);
+  Options o;
+  if (const int rc = parse(argc, argv, o); rc >= 0) return rc;
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
   try {

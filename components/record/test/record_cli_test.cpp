@@ -15,21 +15,15 @@
 #include "ascento/record/cdr.hpp"
 #include "ascento/record/raw_dds.hpp"
 #include "ascento/testing/process.hpp"
+#include "dds_test_util.hpp"
 
 namespace ascento::record {
 namespace {
 
 using testing::ChildProcess;
 
-// Other build trees' tests take DDS domains from 1 up as this one's do: move to a range of our
-// own (120 + ctest's domain) so a neighbour's run never shows up in these checks.
-int test_domain() { return 120 + ascento::fw::resolve_domain_id(0) % 100; }
-
-ChildProcess spawn_dds(std::vector<std::string> argv) {
-  argv.push_back("--domain");
-  argv.push_back(std::to_string(test_domain()));
-  return ChildProcess::spawn(argv);
-}
+using test::spawn_dds;
+using test::test_domain;
 
 std::vector<std::byte> payload(const std::string& type, const std::string& yaml) {
   return cdr::encode(*TypeCatalog::embedded().at(type).type, YAML::Load(yaml));

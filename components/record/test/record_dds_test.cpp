@@ -20,21 +20,15 @@
 #include "ascento/record/cdr.hpp"
 #include "ascento/record/replay.hpp"
 #include "ascento/testing/process.hpp"
+#include "dds_test_util.hpp"
 
 namespace ascento::record {
 namespace {
 
 using testing::ChildProcess;
 
-// Other build trees' tests take DDS domains from 1 up as this one's do: move to a range of our
-// own (120 + ctest's domain) so a neighbour's run never shows up in these checks.
-int test_domain() { return 120 + ascento::fw::resolve_domain_id(0) % 100; }
-
-ChildProcess spawn_dds(std::vector<std::string> argv) {
-  argv.push_back("--domain");
-  argv.push_back(std::to_string(test_domain()));
-  return ChildProcess::spawn(argv);
-}
+using test::spawn_dds;
+using test::test_domain;
 
 std::int64_t realtime_ns() {
   timespec ts{};
@@ -177,10 +171,7 @@ class Player : public ::testing::Test {
 
   // Plays the file at `rate` into a Sink; returns the sink's reception span [s].
   double play(const std::string& rate) {
-    fw::ContextOptions o;
-    o.process_name = "player_test";
-    o.domain_id = test_domain();
-    fw::Context ctx(o);
+    fw::Context ctx(test::context_options("player_test"));
     Sink sink(ctx);
     sink.activate();
     auto player = spawn_dds(
@@ -239,10 +230,7 @@ TEST_F(Player, ReplaysAtARateFactor) { std::cout << "{\"rate_2_span_s\": " << pl
 TEST_F(Player, ReplaysAsFastAsPossible) { std::cout << "{\"fast_span_s\": " << play("0") << "}\n"; }
 
 TEST_F(Player, StartOffsetAndTopicFilter) {
-  fw::ContextOptions o;
-  o.process_name = "player_test";
-  o.domain_id = test_domain();
-  fw::Context ctx(o);
+  fw::Context ctx(test::context_options("player_test"));
   Sink sink(ctx);
   sink.activate();
   // 0.25 s into a recording of samples 5 ms apart: samples 50..99.
@@ -269,10 +257,7 @@ TEST_F(Player, StartOffsetAndTopicFilter) {
 }
 
 TEST_F(Player, LoopsUntilStopped) {
-  fw::ContextOptions o;
-  o.process_name = "player_test";
-  o.domain_id = test_domain();
-  fw::Context ctx(o);
+  fw::Context ctx(test::context_options("player_test"));
   Sink sink(ctx);
   sink.activate();
   auto player = spawn_dds(
