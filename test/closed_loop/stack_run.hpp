@@ -63,25 +63,9 @@ struct RunOptions {
 class Watcher : public fw::Node {
  public:
   Watcher(fw::Context& ctx) : Node(ctx, "closed_loop_test") {
-    subscribe(topics::kGroundTruth, [this](const data::GroundTruth& g, const fw::SampleMeta&) {
-      std::lock_guard<std::mutex> l(mu);
-      auto& s = steps[g.header.stamp_ns];
-      s.truth = g;
-      s.has_truth = true;
-    });
-    subscribe(topics::kStateEstimate, [this](const data::StateEstimate& e, const fw::SampleMeta&) {
-      std::lock_guard<std::mutex> l(mu);
-      auto& s = steps[e.header.stamp_ns];
-      s.estimate = e;
-      s.has_estimate = true;
-    });
-    subscribe(topics::kActuatorCommand,
-              [this](const data::ActuatorCommand& c, const fw::SampleMeta&) {
-                std::lock_guard<std::mutex> l(mu);
-                auto& s = steps[c.header.stamp_ns];
-                s.command = c;
-                s.has_command = true;
-              });
+    keep_per_step(topics::kGroundTruth, &Sample::truth, &Sample::has_truth);
+    keep_per_step(topics::kStateEstimate, &Sample::estimate, &Sample::has_estimate);
+    keep_per_step(topics::kActuatorCommand, &Sample::command, &Sample::has_command);
     subscribe(topics::kRobotMode, [this](const data::RobotMode& m, const fw::SampleMeta&) {
       std::lock_guard<std::mutex> l(mu);
       modes.push_back(m);
@@ -102,6 +86,17 @@ class Watcher : public fw::Node {
   }
 
  private:
+  // Each sample of `topic` into steps[its stamp].
+  template <class T>
+  void keep_per_step(const data::Topic<T>& topic, T Sample::*value, bool Sample::*has) {
+    subscribe(topic, [this, value, has](const T& m, const fw::SampleMeta&) {
+      std::lock_guard<std::mutex> l(mu);
+      Sample& s = steps[m.header.stamp_ns];
+      s.*value = m;
+      s.*has = true;
+    });
+  }
+
   fw::Publisher<data::JumpParams>* jump_params_ = nullptr;
 };
 

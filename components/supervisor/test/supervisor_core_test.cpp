@@ -69,32 +69,32 @@ data::StateEstimate est(int k, double theta = 0.0, Resting resting = Resting::kN
   return e;
 }
 
-data::ControlProposal lqr(int k, double tau = 1.25, Own own = Own::kBoth) {
+// A proposal for step k: wheel torques, and the hips in `hip_mode` at `hip_rad`.
+data::ControlProposal proposal(int k, std::uint32_t source, Controller controller, bool active,
+                               std::uint8_t phase, Own own, std::array<double, 2> tau,
+                               HipMode hip_mode, std::array<double, 2> hip_rad) {
   data::ControlProposal p;
   p.header.stamp_ns = stamp(k);
-  p.header.source_id = kLqrSrc;
-  p.controller = Controller::kLqr;
-  p.active = true;
-  p.ownership = own;
-  p.targets.wheel_mode = WheelMode::kTorque;
-  p.targets.wheel_torque_nm = {tau, tau + 0.5};
-  p.targets.hip_mode = {HipMode::kPosition, HipMode::kPosition};
-  p.targets.hip_position_rad = {0.31, 0.32};
-  return p;
-}
-
-data::ControlProposal jump(int k, bool active, std::uint8_t phase, Own own = Own::kHips) {
-  data::ControlProposal p;
-  p.header.stamp_ns = stamp(k);
-  p.header.source_id = kJumpSrc;
-  p.controller = Controller::kJump;
+  p.header.source_id = source;
+  p.controller = controller;
   p.active = active;
   p.phase = phase;
   p.ownership = own;
   p.targets.wheel_mode = WheelMode::kTorque;
-  p.targets.wheel_torque_nm = {-0.7, -0.7};
-  p.targets.hip_mode = {HipMode::kImpedance, HipMode::kImpedance};
-  p.targets.hip_position_rad = {0.8, 0.8};
+  p.targets.wheel_torque_nm = tau;
+  p.targets.hip_mode = {hip_mode, hip_mode};
+  p.targets.hip_position_rad = hip_rad;
+  return p;
+}
+
+data::ControlProposal lqr(int k, double tau = 1.25, Own own = Own::kBoth) {
+  return proposal(k, kLqrSrc, Controller::kLqr, true, 0, own, {tau, tau + 0.5}, HipMode::kPosition,
+                  {0.31, 0.32});
+}
+
+data::ControlProposal jump(int k, bool active, std::uint8_t phase, Own own = Own::kHips) {
+  data::ControlProposal p = proposal(k, kJumpSrc, Controller::kJump, active, phase, own,
+                                     {-0.7, -0.7}, HipMode::kImpedance, {0.8, 0.8});
   p.targets.hip_kp_nm_rad = {200, 200};
   p.targets.hip_kd_nm_s_rad = {5, 5};
   p.targets.hip_torque_ff_nm = {30, 30};
@@ -102,18 +102,8 @@ data::ControlProposal jump(int k, bool active, std::uint8_t phase, Own own = Own
 }
 
 data::ControlProposal rec(int k, bool active, std::uint8_t phase, Own own = Own::kBoth) {
-  data::ControlProposal p;
-  p.header.stamp_ns = stamp(k);
-  p.header.source_id = kRecSrc;
-  p.controller = Controller::kRecovery;
-  p.active = active;
-  p.phase = phase;
-  p.ownership = own;
-  p.targets.wheel_mode = WheelMode::kTorque;
-  p.targets.wheel_torque_nm = {-2.0, -2.0};
-  p.targets.hip_mode = {HipMode::kPosition, HipMode::kPosition};
-  p.targets.hip_position_rad = {-0.2, -0.2};
-  return p;
+  return proposal(k, kRecSrc, Controller::kRecovery, active, phase, own, {-2.0, -2.0},
+                  HipMode::kPosition, {-0.2, -0.2});
 }
 
 data::OperatorCommand op(bool enable, double v = 0, double omega = 0, double h = 0.45,
