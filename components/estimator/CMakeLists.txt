@@ -1,7 +1,8 @@
 # The state estimator: Kalman filters on the IMU, wheel and hip encoders (pure core), the
 # input synchronizer (exact stamp match for lockstep, latest-within-age for hardware) and the node.
 ascento_core_library(NAME ascento_estimator_core
-  SOURCES src/estimator_params.cpp src/estimator.cpp src/synchronizer.cpp src/resting.cpp
+  SOURCES src/estimator_params.cpp src/estimator.cpp src/stages.cpp src/attitude.cpp
+    src/synchronizer.cpp src/resting.cpp
   LIBS ascento_model ascento_params ascento_data)
 
 add_library(estimator_node OBJECT node/estimator_node.cpp)

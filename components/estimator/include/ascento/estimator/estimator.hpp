@@ -1,7 +1,7 @@
 // The state estimator core (paper II-C, IV-A): Kalman filters on the IMU, the wheel encoders and
 // the hip encoders, giving what the LQR, the jump and the recovery controllers need.
 //
-// Filters (details and reasons in src/estimator.cpp):
+// Filters (stages.hpp; details and reasons in src/attitude.cpp, src/stages.cpp):
 //  - Attitude EKF, state [u (3), b (3)]: u is the world's up direction in the body frame (unit
 //    vector), b the gyro bias (rad/s). Gyro propagation; accelerometer measurement of g u after
 //    removing the IMU's kinematic acceleration, used only when in contact and when the
@@ -26,13 +26,12 @@
 
 #include <Eigen/Core>
 
-#include <array>
 #include <cstdint>
 
 #include "ascento/estimator/estimator_params.hpp"
 #include "ascento/estimator/resting.hpp"
+#include "ascento/estimator/stages.hpp"
 #include "ascento/estimator/types.hpp"
-#include "ascento/model/leg_kinematics.hpp"
 #include "ascento/model/robot_params.hpp"
 
 namespace ascento::estimator {
@@ -56,82 +55,37 @@ class Estimator {
   std::uint32_t rejected_inputs() const noexcept { return rejected_; }
 
  private:
-  using Vector3 = Eigen::Vector3d;
-  using Vector6 = Eigen::Matrix<double, 6, 1>;
-  using Matrix3 = Eigen::Matrix3d;
-  using Matrix6 = Eigen::Matrix<double, 6, 6>;
+  struct Step;  // what one step's stages hand each other (estimator.cpp)
 
-  // Which gyro axes are clipped at full scale, which of them got a substitute rate, and the tilt
-  // random walk (rad/sqrt(s)) each adds to the prediction.
-  struct GyroSaturation {
-    bool any = false;
-    std::array<bool, 3> clipped{};
-    std::array<bool, 3> substituted{};
-    std::array<double, 3> walk_rad_sqrt_s{};
-  };
+  // The stages, in the order update() calls them.
+  bool pass_time_gate(const FusedInput& in, Step& s) noexcept;
+  void read_imu(const data::Imu& imu, Step& s) const noexcept;
+  void legs_and_contact(const FusedInput& in, Step& s) noexcept;
+  void attitude(const FusedInput& in, Step& s) noexcept;
+  void velocity(Step& s) noexcept;
+  void write_outputs(const Step& s) noexcept;  // attitude, velocity, odometry, covariances
+  std::uint16_t status(const FusedInput& in, const Step& s) const noexcept;
+  void finish(const data::Imu& imu, std::uint16_t status) noexcept;
 
-  void initialize(const data::Imu& imu) noexcept;
-  void predict_attitude(const Vector3& gyro, double dt,
-                        const GyroSaturation* sat = nullptr) noexcept;
-  // Axes of `value` at the full scale `range` (within `margin` when the status bit `flagged`).
-  static std::array<bool, 3> clipped_axes(const Vector3& value, bool flagged, double range,
-                                          double margin) noexcept;
-  // Replaces gyro.y by the pitch rate from the wheels and the inertial velocity (bias added back);
-  // returns that rate's variance, 0 when it cannot be formed (gyro unchanged then).
-  double substitute_pitch_rate(Vector3& gyro, const Vector3& f, const data::WheelState& wh,
-                               const Vector3& d, const Vector3& d_dot, double dt) const noexcept;
-  void update_gravity(const Vector3& z, double sigma) noexcept;
-  void update_yaw_rate(const Vector3& gyro, double omega_wheels) noexcept;
-  void update_contact(bool hip_ok, double accel_norm, double dt) noexcept;
+  void start_filters(const data::Imu& imu) noexcept;
+  void count_rejected(Step& s) noexcept;
 
   model::RobotParams robot_;
   EstimatorParams p_;
-  model::LegKinematics legs_;
-  double standing_load_n_ = 0;  // both legs' load standing still
 
-  // Time.
-  bool started_ = false;
-  std::int64_t last_stamp_ = 0;
-  std::int64_t init_stamp_ = 0;
-  std::int64_t last_gap_stamp_ = 0;
-  bool had_gap_ = false;
-  bool gap_candidate_ = false;
-  std::int64_t gap_candidate_stamp_ = 0;
+  TimeGate time_;
+  Legs legs_;
+  ContactDetector contact_;
+  AttitudeFilter attitude_;
+  VelocityFilter velocity_;
+  Odometry odometry_;
+  RestingClassifier resting_;
 
-  // Attitude EKF.
-  Vector3 u_ = Vector3::UnitZ();
-  Vector3 bias_ = Vector3::Zero();
-  Matrix6 P_ = Matrix6::Identity();
-  Vector3 last_gyro_ = Vector3::Zero();
-  double since_clip_s_ = 0;   // time since the last sample with a clipped gyro or accel axis
-  bool recovering_ = false;   // the tilt covariance is still grown from a clip
-  double known_accel_s_ = 0;  // ... and the wheels' acceleration has been known this long
-
-  // Velocity KF and its helpers.
-  double w_ = 0, Pw_ = 1;
-  double slip_time_ = 0;
-  double kin_h_prev_ = 0, kin_v_prev_ = 0;  // kinematic IMU velocity, horizontal and vertical
-  bool kin_prev_ok_ = false;
-  // Low-passed specific force, known kinematic acceleration and up vector (tilt measurement).
-  bool lp_started_ = false;
-  Vector3 f_lp_ = Vector3::Zero(), a_lp_ = Vector3::Zero(), u_lp_ = Vector3::UnitZ();
-
-  // Odometry.
-  double x_ = 0, y_ = 0, gamma_ = 0, s_ = 0;
-  Matrix3 P_odo_ = Matrix3::Zero();
-
-  // Legs.
-  double h_ = 0, beta_ = 0, var_h_ = 1;
-  double hip_q_mean_ = 0, hip_qd_mean_ = 0;
+  // The last good gyro reading (a malformed or missing sample is predicted from it).
+  Eigen::Vector3d last_gyro_ = Eigen::Vector3d::Zero();
+  // Input freshness (DEGRADED after input_timeout_s without a usable sample).
   std::int64_t last_hip_stamp_ = 0, last_wheel_stamp_ = 0;
   bool hip_seen_ = false, wheel_seen_ = false;
-
-  // Contact and resting.
-  double contact_p_ = 1;
-  double contact_evidence_ = 1;  // this sample's contact evidence, unsmoothed
-  bool contact_ = true;
-  double load_ratio_ = 1;
-  RestingClassifier resting_;
 
   bool rejected_pending_ = false;
   std::uint32_t rejected_ = 0;
