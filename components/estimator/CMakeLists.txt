@@ -18,7 +18,8 @@ ascento_add_test(NAME estimator_core_test
 ascento_add_test(NAME estimator_sync_test
   SOURCES test/synchronizer_test.cpp test/params_test.cpp test/synthetic.cpp
   LIBS ascento_estimator_core LABELS estimator TIMEOUT 30)
-ascento_add_test(NAME estimator_stages_test SOURCES test/resting_test.cpp
+ascento_add_test(NAME estimator_stages_test
+  SOURCES test/stages_test.cpp test/resting_test.cpp test/synthetic.cpp
   LIBS ascento_estimator_core LABELS estimator TIMEOUT 30)
 ascento_add_test(NAME estimator_replay_test
   SOURCES test/replay_test.cpp test/synthetic.cpp
