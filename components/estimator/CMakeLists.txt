@@ -21,9 +21,11 @@ ascento_add_test(NAME estimator_sync_test
 ascento_add_test(NAME estimator_stages_test
   SOURCES test/stages_test.cpp test/resting_test.cpp test/synthetic.cpp
   LIBS ascento_estimator_core LABELS estimator TIMEOUT 30)
+# Recorded to and read from MCAP as the recorder does (the record component's writer, reader and
+# embedded IDL schemas; no DDS at run time).
 ascento_add_test(NAME estimator_replay_test
   SOURCES test/replay_test.cpp test/synthetic.cpp
-  LIBS ascento_estimator_core LABELS estimator TIMEOUT 60)
+  LIBS ascento_estimator_core ascento_replay ascento_record_dds LABELS estimator TIMEOUT 60)
 
 # The node over DDS, fed by a stand-in sensor process.
 if(ASCENTO_BUILD_TESTS)

@@ -1,147 +1,129 @@
-// Replay: a sensor stream is written to a file in a small binary format of its own (one record
-// per arriving sample, in arrival order across topics), read back and fed through the
-// synchronizer and the estimator twice. Both runs, and the estimates recorded from the first run,
-// must agree bit for bit: the estimator is deterministic for a given input stream.
+// Replay: a sensor stream is recorded as the recorder records one (MCAP, a channel per topic
+// under its DDS name with the IDL type's schema, each sample in CDR, in arrival order across
+// topics), read back and fed through the synchronizer and the estimator twice. The first run's
+// estimates are recorded the same way. Both runs, and the recorded estimates, must agree bit for
+// bit: the estimator is deterministic for a given input stream.
 #include <gtest/gtest.h>
 
 #include <unistd.h>
+#include <algorithm>
 #include <cmath>
-#include <cstring>
 #include <filesystem>
-#include <fstream>
+#include <map>
 #include <random>
+#include <variant>
 #include <vector>
 
 #include "ascento/estimator/estimator.hpp"
 #include "ascento/estimator/synchronizer.hpp"
+#include "ascento/mcap/reader.hpp"
+#include "ascento/mcap/writer.hpp"
+#include "ascento/msg/convert.hpp"
+#include "ascento/record/raw_dds.hpp"
+#include "ascento/record/replay.hpp"
+#include "ascento/topics.hpp"
 #include "synthetic.hpp"
 
 namespace ascento::estimator {
 namespace {
 
-constexpr char kMagic[8] = {'A', 'S', 'C', 'S', 'E', 'N', 'S', '1'};
-enum class Topic : std::uint8_t { kImu = 1, kWheel = 2, kHip = 3 };
+// One sample as it arrived.
+using Arrival = std::variant<data::Imu, data::WheelState, data::HipState>;
+using Payload = std::vector<std::byte>;
 
-// A record: topic byte, then the sample's fields in declaration order (little-endian doubles
-// and integers as the machine writes them; the file is read back on the machine that wrote it).
-struct Event {
-  Topic topic;
-  data::Imu imu;
-  data::WheelState wheel;
-  data::HipState hip;
+// The sample as DDS puts it on the wire: the generated type support's CDR, encapsulation first.
+template <class Data>
+Payload to_cdr(const Data& sample) {
+  typename msg::WireOf<Data>::type wire;
+  msg::to_wire(sample, wire);
+  typename msg::PubSubTypeOf<decltype(wire)>::type support;
+  eprosima::fastrtps::rtps::SerializedPayload_t cdr(support.m_typeSize);
+  if (!support.serialize(&wire, &cdr)) throw std::runtime_error("cannot serialise");
+  return {reinterpret_cast<const std::byte*>(cdr.data),
+          reinterpret_cast<const std::byte*>(cdr.data) + cdr.length};
+}
+
+template <class Data>
+Data from_cdr(std::span<const std::byte> payload, const std::string& what) {
+  typename msg::WireOf<Data>::type wire;
+  record::deserialize_payload(payload, wire, what);
+  Data sample;
+  msg::from_wire(wire, sample);
+  return sample;
+}
+
+// Writes samples the way the recorder does: a channel per topic on first use.
+class Recording {
+ public:
+  explicit Recording(const std::filesystem::path& path) : writer_(path) {}
+
+  template <class Data>
+  void write(const data::Topic<Data>& topic, const Data& sample, std::uint64_t log_time_ns) {
+    const std::string name(topic.dds_name);
+    auto channel = channels_.find(name);
+    if (channel == channels_.end()) {
+      const auto& type = record::TypeCatalog::embedded().at(std::string(topic.idl_type()));
+      const auto schema = writer_.add_schema(type.idl_name, "omgidl", type.flattened);
+      channel = channels_.emplace(name, writer_.add_channel(schema, name, "cdr")).first;
+    }
+    writer_.write(channel->second, log_time_ns, log_time_ns, to_cdr(sample));
+  }
+  void close() { writer_.close(); }
+
+ private:
+  mcap::Writer writer_;
+  std::map<std::string, std::uint16_t> channels_;
 };
 
-template <class T>
-void put(std::ofstream& f, const T& v) {
-  f.write(reinterpret_cast<const char*>(&v), sizeof(T));
-}
-template <class T>
-void get(std::ifstream& f, T& v) {
-  f.read(reinterpret_cast<char*>(&v), sizeof(T));
-  if (!f) throw std::runtime_error("truncated stream");
-}
-
-void write_stream(const std::string& path, const std::vector<Event>& events) {
-  std::ofstream f(path, std::ios::binary);
-  f.write(kMagic, sizeof(kMagic));
-  put(f, static_cast<std::uint64_t>(events.size()));
-  for (const auto& e : events) {
-    put(f, e.topic);
-    switch (e.topic) {
-      case Topic::kImu:
-        put(f, e.imu.header.stamp_ns), put(f, e.imu.angular_velocity_rad_s),
-            put(f, e.imu.linear_acceleration_m_s2), put(f, e.imu.status);
-        break;
-      case Topic::kWheel:
-        put(f, e.wheel.header.stamp_ns), put(f, e.wheel.position_rad),
-            put(f, e.wheel.velocity_rad_s);
-        put(f, e.wheel.torque_nm), put(f, e.wheel.drive_state);
-        break;
-      case Topic::kHip:
-        put(f, e.hip.header.stamp_ns), put(f, e.hip.position_rad), put(f, e.hip.velocity_rad_s);
-        put(f, e.hip.torque_nm), put(f, e.hip.drive_state);
-        break;
+// The sensor samples of a recording in arrival order (log time: the arrival index).
+std::vector<Arrival> read_sensors(const std::filesystem::path& path) {
+  const auto reader = mcap::Reader::open(path);
+  std::vector<Arrival> arrivals;
+  auto it = reader.messages();
+  while (const mcap::MessageView* m = it.next()) {
+    const std::string& topic = m->channel->topic;
+    if (topic == topics::kImu.dds_name) {
+      arrivals.emplace_back(from_cdr<data::Imu>(m->data, topic));
+    } else if (topic == topics::kWheelState.dds_name) {
+      arrivals.emplace_back(from_cdr<data::WheelState>(m->data, topic));
+    } else if (topic == topics::kHipState.dds_name) {
+      arrivals.emplace_back(from_cdr<data::HipState>(m->data, topic));
+    } else {
+      throw std::runtime_error("unexpected topic " + topic);
     }
   }
+  return arrivals;
 }
 
-std::vector<Event> read_stream(const std::string& path) {
-  std::ifstream f(path, std::ios::binary);
-  char magic[8];
-  f.read(magic, sizeof(magic));
-  if (!f || std::memcmp(magic, kMagic, sizeof(magic)) != 0)
-    throw std::runtime_error("not a sensor stream");
-  std::uint64_t n = 0;
-  get(f, n);
-  std::vector<Event> events(n);
-  for (auto& e : events) {
-    get(f, e.topic);
-    switch (e.topic) {
-      case Topic::kImu:
-        get(f, e.imu.header.stamp_ns), get(f, e.imu.angular_velocity_rad_s),
-            get(f, e.imu.linear_acceleration_m_s2), get(f, e.imu.status);
-        break;
-      case Topic::kWheel:
-        get(f, e.wheel.header.stamp_ns), get(f, e.wheel.position_rad),
-            get(f, e.wheel.velocity_rad_s);
-        get(f, e.wheel.torque_nm), get(f, e.wheel.drive_state);
-        break;
-      case Topic::kHip:
-        get(f, e.hip.header.stamp_ns), get(f, e.hip.position_rad), get(f, e.hip.velocity_rad_s);
-        get(f, e.hip.torque_nm), get(f, e.hip.drive_state);
-        break;
-      default:
-        throw std::runtime_error("bad topic byte");
-    }
-  }
-  return events;
-}
+Ready push(Synchronizer& sync, const data::Imu& m) { return sync.push_imu(m); }
+Ready push(Synchronizer& sync, const data::WheelState& m) { return sync.push_wheel(m); }
+Ready push(Synchronizer& sync, const data::HipState& m) { return sync.push_hip(m); }
 
-// The numbers of an estimate that leave the node, as raw bytes for a bitwise comparison.
-std::vector<double> numbers(const Estimate& e) {
-  std::vector<double> v = {static_cast<double>(e.header.stamp_ns),
-                           e.theta_rad,
-                           e.theta_dot_rad_s,
-                           e.v_m_s,
-                           e.omega_rad_s,
-                           e.h_m,
-                           e.beta_rad,
-                           e.roll_rad,
-                           e.x_m,
-                           e.y_m,
-                           e.gamma_rad,
-                           e.s_m,
-                           e.contact_probability,
-                           static_cast<double>(e.ground_contact),
-                           static_cast<double>(e.resting_position),
-                           static_cast<double>(e.status),
-                           static_cast<double>(e.rejected_inputs)};
-  for (double c : e.covariance_diag) v.push_back(c);
-  for (double h : e.hip_position_rad) v.push_back(h);
-  for (double w : e.wheel_velocity_rad_s) v.push_back(w);
-  return v;
-}
+struct Replayed {
+  std::vector<Payload> estimates;  // each published estimate's CDR, in order
+  double last_x_m = 0;
+};
 
-std::vector<double> replay(const testing::Config& c, const std::vector<Event>& events,
-                           int* estimates) {
+// Feeds the arrivals through the synchronizer and the estimator as the node does; records the
+// estimates to `out` if given.
+Replayed replay(const testing::Config& c, const std::vector<Arrival>& arrivals, Recording* out) {
   Synchronizer sync(c.estimator.sync);
   Estimator est(c.robot, c.estimator);
-  std::vector<double> out;
-  *estimates = 0;
-  for (const auto& e : events) {
-    Ready r;
-    if (e.topic == Topic::kImu) r = sync.push_imu(e.imu);
-    if (e.topic == Topic::kWheel) r = sync.push_wheel(e.wheel);
-    if (e.topic == Topic::kHip) r = sync.push_hip(e.hip);
+  Replayed run;
+  for (const auto& a : arrivals) {
+    const Ready r = std::visit([&](const auto& sample) { return push(sync, sample); }, a);
     for (int i = 0; i < r.count; ++i) {
       const Estimate& x = est.update(r.items[static_cast<std::size_t>(i)]);
       if (!x.valid) continue;
-      ++*estimates;
-      const auto n = numbers(x);
-      out.insert(out.end(), n.begin(), n.end());
+      const data::StateEstimate& message = x;
+      run.estimates.push_back(to_cdr(message));
+      run.last_x_m = x.x_m;
+      if (out != nullptr) {
+        out->write(topics::kStateEstimate, message, static_cast<std::uint64_t>(x.header.stamp_ns));
+      }
     }
   }
-  return out;
+  return run;
 }
 
 TEST(Replay, RecordedStreamGivesBitIdenticalEstimates) {
@@ -154,67 +136,64 @@ TEST(Replay, RecordedStreamGivesBitIdenticalEstimates) {
   noise.gyro_bias_rad_s = {0.003, -0.002, 0.004};
   const auto steps = testing::simulate(c, sc, noise);
 
-  // Arrival order shuffled across topics per step; a few wheel and hip samples lost; one NaN.
-  std::mt19937 rng(21);
-  std::vector<Event> events;
-  int imu_samples = 0;
-  for (std::size_t k = 0; k < steps.size(); ++k) {
-    std::array<int, 3> order{0, 1, 2};
-    std::shuffle(order.begin(), order.end(), rng);
-    for (int t : order) {
-      Event e{};
-      if (t == 0) {
-        e.topic = Topic::kImu;
-        e.imu = steps[k].in.imu;
-        if (k == 2500) e.imu.angular_velocity_rad_s[2] = std::nan("");
-        ++imu_samples;
-      } else if (t == 1) {
-        if (k % 397 == 5) continue;
-        e.topic = Topic::kWheel;
-        e.wheel = steps[k].in.wheel;
-      } else {
-        if (k % 511 == 7) continue;
-        e.topic = Topic::kHip;
-        e.hip = steps[k].in.hip;
-      }
-      events.push_back(e);
-    }
-  }
-
   const auto dir =
       std::filesystem::temp_directory_path() / ("estimator_replay_" + std::to_string(::getpid()));
   std::filesystem::create_directories(dir);
-  const std::string stream = (dir / "sensors.bin").string();
-  write_stream(stream, events);
-  const auto read = read_stream(stream);
-  ASSERT_EQ(read.size(), events.size());
+  const auto sensors = dir / "sensors.mcap";
 
-  int n1 = 0, n2 = 0;
-  const auto first = replay(c, read, &n1);
+  // Arrival order shuffled across topics per step; a few wheel and hip samples lost; one NaN.
+  std::mt19937 rng(21);
+  std::vector<Arrival> arrivals;
+  int imu_samples = 0;
+  {
+    Recording rec(sensors);
+    std::uint64_t arrival = 0;
+    for (std::size_t k = 0; k < steps.size(); ++k) {
+      std::array<int, 3> order{0, 1, 2};
+      std::shuffle(order.begin(), order.end(), rng);
+      for (int t : order) {
+        if (t == 0) {
+          data::Imu imu = steps[k].in.imu;
+          if (k == 2500) imu.angular_velocity_rad_s[2] = std::nan("");
+          rec.write(topics::kImu, imu, ++arrival);
+          arrivals.emplace_back(imu);
+          ++imu_samples;
+        } else if (t == 1 && k % 397 != 5) {
+          rec.write(topics::kWheelState, steps[k].in.wheel, ++arrival);
+          arrivals.emplace_back(steps[k].in.wheel);
+        } else if (t == 2 && k % 511 != 7) {
+          rec.write(topics::kHipState, steps[k].in.hip, ++arrival);
+          arrivals.emplace_back(steps[k].in.hip);
+        }
+      }
+    }
+    rec.close();
+  }
+  const auto read = read_sensors(sensors);
+  ASSERT_EQ(read.size(), arrivals.size());
+
   // Record the first run's estimates, then read them back for the comparison.
-  const std::string recorded = (dir / "estimates.bin").string();
+  const auto estimates = dir / "estimates.mcap";
+  Replayed first;
   {
-    std::ofstream f(recorded, std::ios::binary);
-    f.write(reinterpret_cast<const char*>(first.data()),
-            static_cast<std::streamsize>(first.size() * sizeof(double)));
+    Recording rec(estimates);
+    first = replay(c, read, &rec);
+    rec.close();
   }
-  std::vector<double> from_file(first.size());
-  {
-    std::ifstream f(recorded, std::ios::binary);
-    f.read(reinterpret_cast<char*>(from_file.data()),
-           static_cast<std::streamsize>(from_file.size() * sizeof(double)));
-    ASSERT_TRUE(f);
-  }
-  const auto second = replay(c, read_stream(stream), &n2);
+  std::vector<Payload> recorded;
+  record::for_each<msg::StateEstimate>(mcap::Reader::open(estimates),
+                                       std::string(topics::kStateEstimate.dds_name),
+                                       [&](const msg::StateEstimate&, const mcap::MessageView& m) {
+                                         recorded.emplace_back(m.data.begin(), m.data.end());
+                                       });
+  const Replayed second = replay(c, read_sensors(sensors), nullptr);
 
-  EXPECT_EQ(n1, imu_samples) << "one estimate per IMU sample";
-  EXPECT_EQ(n1, n2);
-  ASSERT_EQ(first.size(), second.size());
-  EXPECT_EQ(std::memcmp(first.data(), second.data(), first.size() * sizeof(double)), 0);
-  EXPECT_EQ(std::memcmp(from_file.data(), second.data(), first.size() * sizeof(double)), 0);
+  EXPECT_EQ(first.estimates.size(), static_cast<std::size_t>(imu_samples))
+      << "one estimate per IMU sample";
+  EXPECT_TRUE(first.estimates == second.estimates) << "two runs differ";
+  EXPECT_TRUE(recorded == second.estimates) << "the recorded estimates differ from a rerun";
   // The stream is not trivial: the robot drove and the estimate moved with it.
-  const std::size_t per = first.size() / static_cast<std::size_t>(n1);
-  EXPECT_GT(std::abs(first[(static_cast<std::size_t>(n1) - 1) * per + 8]), 1.0);  // x_m
+  EXPECT_GT(std::abs(first.last_x_m), 1.0);
   std::filesystem::remove_all(dir);
 }
 
