@@ -38,8 +38,7 @@ Synchronizer::Synchronizer(const SyncParams& params) noexcept : params_(params) 
 Ready Synchronizer::push_imu(const data::Imu& s) noexcept {
   Ready out;
   if (have_imu_ && s.header.stamp_ns <= last_imu_stamp_) {
-    ++rejected_since_;
-    ++rejected_total_;
+    count_rejected();
     return out;
   }
   have_imu_ = true;
@@ -61,29 +60,25 @@ Ready Synchronizer::push_imu(const data::Imu& s) noexcept {
   return out;
 }
 
-Ready Synchronizer::push_wheel(const data::WheelState& s) noexcept {
+// Wheel and hip samples alike: stamps must increase per topic; in exact mode a new one may
+// complete the waiting step.
+template <class S>
+Ready Synchronizer::push_encoder(RingBuffer<S>& ring, const S& s) noexcept {
   Ready out;
-  if (wheels_.any && s.header.stamp_ns <= wheels_.newest) {
-    ++rejected_since_;
-    ++rejected_total_;
+  if (ring.any && s.header.stamp_ns <= ring.newest) {
+    count_rejected();
     return out;
   }
-  wheels_.push(s);
+  ring.push(s);
   if (params_.match == MatchMode::kExact && has_pending_) try_resolve(out, false);
   return out;
 }
 
-Ready Synchronizer::push_hip(const data::HipState& s) noexcept {
-  Ready out;
-  if (hips_.any && s.header.stamp_ns <= hips_.newest) {
-    ++rejected_since_;
-    ++rejected_total_;
-    return out;
-  }
-  hips_.push(s);
-  if (params_.match == MatchMode::kExact && has_pending_) try_resolve(out, false);
-  return out;
+Ready Synchronizer::push_wheel(const data::WheelState& s) noexcept {
+  return push_encoder(wheels_, s);
 }
+
+Ready Synchronizer::push_hip(const data::HipState& s) noexcept { return push_encoder(hips_, s); }
 
 Ready Synchronizer::resolve_pending() noexcept {
   Ready out;

@@ -9,23 +9,32 @@
 #include "ascento/estimator/estimator.hpp"
 #include "synthetic.hpp"
 
-namespace ascento::estimator {
+// In the test helpers' namespace: Scenario, SensorNoise, Step, kDeg as they are.
+namespace ascento::estimator::testing {
 namespace {
-
-using testing::Scenario;
-using testing::SensorNoise;
-using testing::Step;
-
-constexpr double kDeg = M_PI / 180.0;
 
 struct Errors {
   double theta_rms = 0, v_rms = 0, theta_dot_rms = 0, omega_rms = 0, h_max = 0;
   int n = 0;
 };
 
+// Driving scenario shared by the tests below.
+Scenario driving(double duration_s) {
+  Scenario sc;
+  sc.duration_s = duration_s;
+  sc.v_ref = [](double t) { return t < 1 ? 0.0 : 1.0; };
+  sc.omega_ref = [](double t) { return t > 4 ? 0.3 : 0.0; };
+  return sc;
+}
+
 class EstimatorTest : public ::testing::Test {
  protected:
   testing::Config c = testing::load_config();
+
+  // The sensor steps of driving(duration_s) with the default noise.
+  std::vector<Step> drive(double duration_s) const {
+    return simulate(c, driving(duration_s), SensorNoise{});
+  }
 
   // Runs the steps through a fresh estimator; errors over steps at or after `from_s`.
   Errors run(Estimator& est, const std::vector<Step>& steps, double from_s) {
@@ -101,15 +110,6 @@ TEST_F(EstimatorTest, DrivingThetaAndVelocityErrors) {
   EXPECT_NEAR(testing::wrap(est.last().gamma_rad - last.truth.gamma), 0, 0.05);
 }
 
-// Driving scenario shared by the tests below.
-Scenario driving(double duration_s) {
-  Scenario sc;
-  sc.duration_s = duration_s;
-  sc.v_ref = [](double t) { return t < 1 ? 0.0 : 1.0; };
-  sc.omega_ref = [](double t) { return t > 4 ? 0.3 : 0.0; };
-  return sc;
-}
-
 bool finite(const Estimate& e) {
   bool ok = std::isfinite(e.theta_rad) && std::isfinite(e.theta_dot_rad_s) &&
             std::isfinite(e.v_m_s) && std::isfinite(e.omega_rad_s) && std::isfinite(e.h_m) &&
@@ -163,7 +163,7 @@ TEST_F(EstimatorTest, GyroBiasConverges) {
 }
 
 TEST_F(EstimatorTest, DropoutsAreFlaggedDegradeGracefullyAndRecover) {
-  const auto steps = testing::simulate(c, driving(8), SensorNoise{});
+  const auto steps = drive(8);
   Estimator est(c.robot, c.estimator);
   const auto in_window = [](double t, double a, double b) { return t >= a && t < b; };
   double v_err_wheel_gap = 0, theta_err_imu_gap = 0, v_err_after = 0;
@@ -222,7 +222,7 @@ TEST_F(EstimatorTest, DropoutsAreFlaggedDegradeGracefullyAndRecover) {
 
 TEST_F(EstimatorTest, StepsWithoutTheirImuSampleArePredictedFlaggedAndNotCountedAsRejected) {
   // Lockstep IMU dropout: 20 steps whose wheel and hip samples came without their IMU sample.
-  const auto steps = testing::simulate(c, driving(4), SensorNoise{});
+  const auto steps = drive(4);
   Estimator est(c.robot, c.estimator);
   double theta_err = 0;
   for (std::size_t i = 0; i < steps.size(); ++i) {
@@ -256,7 +256,7 @@ TEST_F(EstimatorTest, StepsWithoutTheirImuSampleArePredictedFlaggedAndNotCounted
 TEST_F(EstimatorTest, FlightPhaseStopsOdometryAndIsDetected) {
   // Drive at 1 m/s, then 0.3 s of ballistic flight: the accelerometer reads free fall, the legs
   // carry nothing, and the unloaded wheels spin up to 30 rad/s (which would read as 3 m/s).
-  const auto ground = testing::simulate(c, driving(6), SensorNoise{});
+  const auto ground = drive(6);
   const std::size_t k0 = 3000, n_flight = 300;
   std::mt19937_64 rng(5);
   std::normal_distribution<double> gauss(0.0, 1.0);
@@ -323,7 +323,7 @@ TEST_F(EstimatorTest, FlightPhaseStopsOdometryAndIsDetected) {
 }
 
 TEST_F(EstimatorTest, WheelSlipIsDetectedAndKeptOutOfTheVelocity) {
-  const auto steps = testing::simulate(c, driving(7), SensorNoise{});
+  const auto steps = drive(7);
   Estimator est(c.robot, c.estimator);
   int slip_both = 0, slip_one = 0;
   double v_err = 0;
@@ -437,7 +437,7 @@ TEST_F(EstimatorTest, RestingHasHysteresisAndEndsWithMotion) {
 }
 
 TEST_F(EstimatorTest, MalformedInputIsRejectedCountedAndNeverPropagated) {
-  const auto steps = testing::simulate(c, driving(3), SensorNoise{});
+  const auto steps = drive(3);
   Estimator est(c.robot, c.estimator);
   const double nan = std::numeric_limits<double>::quiet_NaN();
   const double inf = std::numeric_limits<double>::infinity();
@@ -537,4 +537,4 @@ TEST_F(EstimatorTest, MalformedInputIsRejectedCountedAndNeverPropagated) {
 }
 
 }  // namespace
-}  // namespace ascento::estimator
+}  // namespace ascento::estimator::testing

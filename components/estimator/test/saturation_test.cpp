@@ -10,14 +10,9 @@
 #include "ascento/estimator/estimator.hpp"
 #include "synthetic.hpp"
 
-namespace ascento::estimator {
+// In the test helpers' namespace: Scenario, SensorNoise, Step, kDeg as they are.
+namespace ascento::estimator::testing {
 namespace {
-
-using testing::Scenario;
-using testing::SensorNoise;
-using testing::Step;
-
-constexpr double kDeg = M_PI / 180.0;
 constexpr double kRange = 1.745;  // config/sim.yaml imu.gyro_range_rad_s
 
 struct HitRun {
@@ -36,13 +31,11 @@ class SaturationTest : public ::testing::Test {
   // A push at the top of the body: the pitch rate grows by 4.5 rad/s over 20 ms, beyond full
   // scale for about 0.1 s while the truth's LQR catches it.
   static Scenario push() {
-    Scenario sc;
-    sc.duration_s = 4;
-    sc.disturbance_nm = 0.1;
-    sc.kick_at_s = 1.5;
-    sc.kick_rad_s = 4.5;
-    sc.kick_duration_s = 0.02;
-    return sc;
+    return {.duration_s = 4,
+            .disturbance_nm = 0.1,
+            .kick_at_s = 1.5,
+            .kick_rad_s = 4.5,
+            .kick_duration_s = 0.02};
   }
   // The ADIS16460's ranges: +-100 deg/s, +-5 g (the push's tangential acceleration clips too).
   static SensorNoise clipping_imu(double accel_range_m_s2 = 49.0) {
@@ -181,4 +174,4 @@ TEST_F(SaturationTest, StatusBitAloneMarksTheLargestAxisClipped) {
 }
 
 }  // namespace
-}  // namespace ascento::estimator
+}  // namespace ascento::estimator::testing

@@ -13,7 +13,7 @@
 namespace ascento::estimator {
 namespace {
 
-constexpr double kDeg = M_PI / 180.0;
+using testing::kDeg;
 constexpr std::int64_t kMs = 1'000'000;
 
 // ---- time gate ----

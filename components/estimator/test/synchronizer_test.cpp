@@ -5,6 +5,9 @@
 #include <algorithm>
 #include <array>
 #include <random>
+#include <sstream>
+#include <string>
+#include <string_view>
 #include <vector>
 
 #include "ascento/estimator/synchronizer.hpp"
@@ -36,6 +39,36 @@ data::HipState hip(std::int64_t k) {
 std::vector<FusedInput> collect(std::vector<FusedInput>& out, const Ready& r) {
   for (int i = 0; i < r.count; ++i) out.push_back(r.items[static_cast<std::size_t>(i)]);
   return out;
+}
+
+// Step k was handed out with its wheel and hip samples or without them.
+void expect_step(const FusedInput& f, std::int64_t k, bool with_wheel, bool with_hip) {
+  EXPECT_EQ(f.imu.header.stamp_ns, k * kMs);
+  EXPECT_EQ(f.has_wheel, with_wheel) << "step " << k;
+  EXPECT_EQ(f.has_hip, with_hip) << "step " << k;
+}
+
+// Samples arriving in the order of `script`, each the topic's letter and the step: "i1 w1 h1"
+// is step 1's IMU, wheel and hip sample. What the synchronizer hands out is appended to `out`.
+void arrive(Synchronizer& sync, std::vector<FusedInput>& out, std::string_view script) {
+  std::istringstream in{std::string(script)};
+  std::string token;
+  while (in >> token) {
+    const std::int64_t k = std::stoll(token.substr(1));
+    switch (token[0]) {
+      case 'i':
+        collect(out, sync.push_imu(imu(k)));
+        break;
+      case 'w':
+        collect(out, sync.push_wheel(wheel(k)));
+        break;
+      case 'h':
+        collect(out, sync.push_hip(hip(k)));
+        break;
+      default:
+        ADD_FAILURE() << "bad arrival " << token;
+    }
+  }
 }
 
 TEST(Synchronizer, ExactMatchesEveryStepInAnyArrivalOrder) {
@@ -84,33 +117,25 @@ TEST(Synchronizer, MissingSampleIsDecidedByTheNextStamp) {
   Synchronizer sync(SyncParams{});
   std::vector<FusedInput> out;
   // Step 1 has no wheel sample; the hip sample came.
-  collect(out, sync.push_imu(imu(1)));
-  collect(out, sync.push_hip(hip(1)));
+  arrive(sync, out, "i1 h1");
   EXPECT_TRUE(out.empty());  // the wheel sample might still come
   EXPECT_TRUE(sync.pending());
   // The next IMU stamp decides: step 1 goes out without a wheel sample, never with step 2's.
-  collect(out, sync.push_wheel(wheel(2)));
+  arrive(sync, out, "w2");
   ASSERT_EQ(out.size(), 1u) << "a later wheel stamp already settles step 1";
-  EXPECT_EQ(out[0].imu.header.stamp_ns, 1 * kMs);
-  EXPECT_FALSE(out[0].has_wheel);
-  EXPECT_TRUE(out[0].has_hip);
-  collect(out, sync.push_hip(hip(2)));
-  collect(out, sync.push_imu(imu(2)));
+  expect_step(out[0], 1, false, true);
+  arrive(sync, out, "h2 i2");
   ASSERT_EQ(out.size(), 2u);
   EXPECT_TRUE(out[1].has_wheel && out[1].has_hip);
   // Step 3: neither arrives; step 4's IMU sample forces step 3 out, then step 4 completes.
-  collect(out, sync.push_imu(imu(3)));
-  collect(out, sync.push_imu(imu(4)));
+  arrive(sync, out, "i3 i4");
   ASSERT_EQ(out.size(), 3u);
-  EXPECT_EQ(out[2].imu.header.stamp_ns, 3 * kMs);
-  EXPECT_FALSE(out[2].has_wheel || out[2].has_hip);
-  collect(out, sync.push_wheel(wheel(4)));
-  collect(out, sync.push_hip(hip(4)));
+  expect_step(out[2], 3, false, false);
+  arrive(sync, out, "w4 h4");
   ASSERT_EQ(out.size(), 4u);
-  EXPECT_EQ(out[3].imu.header.stamp_ns, 4 * kMs);
-  EXPECT_TRUE(out[3].has_wheel && out[3].has_hip);
+  expect_step(out[3], 4, true, true);
   // Step 5 waits for its own samples.
-  collect(out, sync.push_imu(imu(5)));
+  arrive(sync, out, "i5");
   EXPECT_EQ(out.size(), 4u);
 }
 
@@ -121,27 +146,22 @@ TEST(Synchronizer, GivingUpOnAWaitingStepHandsItOutWithWhatCame) {
   std::vector<FusedInput> out;
   collect(out, sync.resolve_pending());
   EXPECT_TRUE(out.empty()) << "nothing waiting: nothing to hand out";
-  collect(out, sync.push_imu(imu(1)));
-  collect(out, sync.push_hip(hip(1)));
+  arrive(sync, out, "i1 h1");
   ASSERT_TRUE(sync.pending());
   EXPECT_EQ(sync.pending_stamp(), 1 * kMs);
   collect(out, sync.resolve_pending());
   ASSERT_EQ(out.size(), 1u);
-  EXPECT_EQ(out[0].imu.header.stamp_ns, 1 * kMs);
-  EXPECT_FALSE(out[0].has_wheel);
-  EXPECT_TRUE(out[0].has_hip);
+  expect_step(out[0], 1, false, true);
   EXPECT_FALSE(sync.pending());
-  collect(out, sync.push_wheel(wheel(1)));  // late
-  collect(out, sync.push_imu(imu(2)));
-  collect(out, sync.push_hip(hip(2)));
+  arrive(sync, out, "w1 i2 h2");  // w1: late
   EXPECT_EQ(out.size(), 1u) << "step 2 waits for its own wheel sample";
-  collect(out, sync.push_wheel(wheel(2)));
+  arrive(sync, out, "w2");
   ASSERT_EQ(out.size(), 2u);
   EXPECT_EQ(out[1].wheel.header.stamp_ns, 2 * kMs);
   // Latest mode never waits, so there is nothing to give up on.
   Synchronizer latest(SyncParams{MatchMode::kLatest, 0.005});
   std::vector<FusedInput> l;
-  collect(l, latest.push_imu(imu(1)));
+  arrive(latest, l, "i1");
   collect(l, latest.resolve_pending());
   EXPECT_EQ(l.size(), 1u);
 }
@@ -160,69 +180,55 @@ TEST(Synchronizer, AStepWhoseImuSampleNeverCameGoesOutMarkedMissing) {
   EXPECT_EQ(sync.orphan_stamp(), 2 * kMs);
   collect(out, sync.resolve_missing_imu());
   ASSERT_EQ(out.size(), 2u);
-  EXPECT_EQ(out[1].imu.header.stamp_ns, 2 * kMs);
+  expect_step(out[1], 2, true, true);
   EXPECT_TRUE(out[1].imu_missing);
-  EXPECT_TRUE(out[1].has_wheel && out[1].has_hip);
   EXPECT_EQ(out[1].wheel.header.stamp_ns, 2 * kMs);
   EXPECT_EQ(sync.orphan_stamp(), 0);
   // The IMU sample of step 2 after all: too late, rejected and counted; step 3 is normal.
-  collect(out, sync.push_imu(imu(2)));
+  arrive(sync, out, "i2");
   EXPECT_EQ(sync.rejected_total(), 1u);
-  collect(out, sync.push_wheel(wheel(3)));
-  collect(out, sync.push_hip(hip(3)));
-  collect(out, sync.push_imu(imu(3)));
+  arrive(sync, out, "w3 h3 i3");
   ASSERT_EQ(out.size(), 3u);
   EXPECT_FALSE(out[2].imu_missing);
   EXPECT_EQ(out[2].imu.header.stamp_ns, 3 * kMs);
   // Latest mode (hardware) never gives up on an IMU sample: nothing is orphaned.
   Synchronizer latest(SyncParams{MatchMode::kLatest, 0.005});
-  collect(out, latest.push_wheel(wheel(1)));
+  arrive(latest, out, "w1");
   EXPECT_EQ(latest.orphan_stamp(), 0);
 }
 
 TEST(Synchronizer, SamplesGoingBackwardsAreRejectedAndCounted) {
   Synchronizer sync(SyncParams{});
   std::vector<FusedInput> out;
-  collect(out, sync.push_imu(imu(5)));
-  collect(out, sync.push_wheel(wheel(5)));
-  collect(out, sync.push_hip(hip(5)));
+  arrive(sync, out, "i5 w5 h5");
   ASSERT_EQ(out.size(), 1u);
-  collect(out, sync.push_imu(imu(4)));      // backwards
-  collect(out, sync.push_imu(imu(5)));      // repeated
-  collect(out, sync.push_wheel(wheel(5)));  // repeated
-  collect(out, sync.push_hip(hip(3)));      // backwards
+  arrive(sync, out, "i4 i5 w5 h3");  // i4: backwards; i5: repeated; w5: repeated; h3: backwards
   EXPECT_EQ(out.size(), 1u);
   EXPECT_EQ(sync.rejected_total(), 4u);
-  collect(out, sync.push_imu(imu(6)));
-  collect(out, sync.push_wheel(wheel(6)));
-  collect(out, sync.push_hip(hip(6)));
+  arrive(sync, out, "i6 w6 h6");
   ASSERT_EQ(out.size(), 2u);
   EXPECT_EQ(out[1].rejected, 4u);  // handed to the estimator with the next input, once
-  collect(out, sync.push_imu(imu(7)));
-  collect(out, sync.push_wheel(wheel(7)));
-  collect(out, sync.push_hip(hip(7)));
+  arrive(sync, out, "i7 w7 h7");
   EXPECT_EQ(out[2].rejected, 0u);
 }
 
 TEST(Synchronizer, LatestModeTakesTheNewestSampleWithinItsAge) {
   Synchronizer sync(SyncParams{MatchMode::kLatest, 0.003});
   std::vector<FusedInput> out;
-  collect(out, sync.push_wheel(wheel(10)));
-  collect(out, sync.push_hip(hip(9)));
-  collect(out, sync.push_imu(imu(11)));  // handed out at once
+  arrive(sync, out, "w10 h9 i11");  // i11: handed out at once
   ASSERT_EQ(out.size(), 1u);
   EXPECT_TRUE(out[0].has_wheel && out[0].wheel_new);
   EXPECT_EQ(out[0].wheel.header.stamp_ns, 10 * kMs);
   EXPECT_TRUE(out[0].has_hip);
-  collect(out, sync.push_imu(imu(12)));  // same samples again: present, not new
+  arrive(sync, out, "i12");  // i12: same samples again: present, not new
   ASSERT_EQ(out.size(), 2u);
   EXPECT_TRUE(out[1].has_wheel && !out[1].wheel_new);
   EXPECT_TRUE(out[1].has_hip && !out[1].hip_new);
-  collect(out, sync.push_imu(imu(13)));  // hip 9 is now 4 ms old: too old
+  arrive(sync, out, "i13");  // i13: hip 9 is now 4 ms old: too old
   ASSERT_EQ(out.size(), 3u);
   EXPECT_TRUE(out[2].has_wheel);
   EXPECT_FALSE(out[2].has_hip);
-  collect(out, sync.push_imu(imu(14)));  // wheel 10 is 4 ms old too
+  arrive(sync, out, "i14");  // i14: wheel 10 is 4 ms old too
   EXPECT_FALSE(out[3].has_wheel);
 }
 

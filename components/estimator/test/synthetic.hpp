@@ -13,6 +13,7 @@
 
 #include <Eigen/Core>
 
+#include <cmath>
 #include <cstdint>
 #include <functional>
 #include <random>
@@ -24,6 +25,8 @@
 #include "ascento/model/robot_params.hpp"
 
 namespace ascento::estimator::testing {
+
+inline constexpr double kDeg = M_PI / 180.0;  // rad per degree
 
 struct Config {
   model::RobotParams robot;
@@ -42,12 +45,14 @@ struct Step {
   FusedInput in;
 };
 
+// White noise as standard deviations per sample (1 kHz), a constant gyro bias and the seed of
+// the draws.
 struct SensorNoise {
-  double gyro_rad_s = 0.003;
-  double accel_m_s2 = 0.05;
-  double wheel_rad_s = 0.02;
-  double hip_rad = 0.0005;
-  double hip_torque_nm = 0.2;
+  double gyro_rad_s = 0.003;   // each axis
+  double accel_m_s2 = 0.05;    // each axis
+  double wheel_rad_s = 0.02;   // each wheel
+  double hip_rad = 0.0005;     // each hip angle
+  double hip_torque_nm = 0.2;  // each hip torque
   Eigen::Vector3d gyro_bias_rad_s = Eigen::Vector3d::Zero();
   std::uint64_t seed = 1;
   // Gyro full scale: readings beyond it are clipped and flagged IMU_STATUS_GYRO_SATURATED, as the

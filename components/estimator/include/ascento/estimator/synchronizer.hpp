@@ -68,6 +68,12 @@ class Synchronizer {
     const S* latest() const noexcept;
   };
 
+  template <class S>
+  Ready push_encoder(RingBuffer<S>& ring, const S& s) noexcept;
+  void count_rejected() noexcept {
+    ++rejected_since_;
+    ++rejected_total_;
+  }
   void try_resolve(Ready& out, bool force) noexcept;
   void emit(Ready& out) noexcept;
 
