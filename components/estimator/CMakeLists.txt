@@ -1,7 +1,8 @@
 # The state estimator: Kalman filters on the IMU, wheel and hip encoders (pure core), the
 # input synchronizer (exact stamp match for lockstep, latest-within-age for hardware) and the node.
 ascento_core_library(NAME ascento_estimator_core
-  SOURCES src/estimator_params.cpp src/estimator.cpp src/synchronizer.cpp src/resting.cpp
+  SOURCES src/estimator_params.cpp src/estimator.cpp src/stages.cpp src/attitude.cpp
+    src/synchronizer.cpp src/resting.cpp
   LIBS ascento_model ascento_params ascento_data)
 
 add_library(estimator_node OBJECT node/estimator_node.cpp)
@@ -17,11 +18,14 @@ ascento_add_test(NAME estimator_core_test
 ascento_add_test(NAME estimator_sync_test
   SOURCES test/synchronizer_test.cpp test/params_test.cpp test/synthetic.cpp
   LIBS ascento_estimator_core LABELS estimator TIMEOUT 30)
-ascento_add_test(NAME estimator_stages_test SOURCES test/resting_test.cpp
+ascento_add_test(NAME estimator_stages_test
+  SOURCES test/stages_test.cpp test/resting_test.cpp test/synthetic.cpp
   LIBS ascento_estimator_core LABELS estimator TIMEOUT 30)
+# Recorded to and read from MCAP as the recorder does (the record component's writer, reader and
+# embedded IDL schemas; no DDS at run time).
 ascento_add_test(NAME estimator_replay_test
   SOURCES test/replay_test.cpp test/synthetic.cpp
-  LIBS ascento_estimator_core LABELS estimator TIMEOUT 60)
+  LIBS ascento_estimator_core ascento_replay ascento_record_dds LABELS estimator TIMEOUT 60)
 
 # The node over DDS, fed by a stand-in sensor process.
 if(ASCENTO_BUILD_TESTS)
