@@ -128,6 +128,23 @@ function(ascento_add_test)
   endif()
 endfunction()
 
+# ascento_target_setup(TARGETS <tests or benchmarks...> [DEFINES ...] [INCLUDES ...])
+# Compile definitions and include folders for several tests (or benchmarks) at once; targets
+# not built in this configuration (tests or benchmarks off) are skipped.
+function(ascento_target_setup)
+  cmake_parse_arguments(A "" "" "TARGETS;DEFINES;INCLUDES" ${ARGN})
+  foreach(t ${A_TARGETS})
+    if(TARGET ${t})
+      if(A_DEFINES)
+        target_compile_definitions(${t} PRIVATE ${A_DEFINES})
+      endif()
+      if(A_INCLUDES)
+        target_include_directories(${t} PRIVATE ${A_INCLUDES})
+      endif()
+    endif()
+  endforeach()
+endfunction()
+
 # ascento_add_benchmark(NAME <name> SOURCES ... [LIBS ...])
 # A benchmark executable in bin/bench; `cmake --build . --target bench` runs them all. Each prints
 # one JSON object of named figures on stdout.

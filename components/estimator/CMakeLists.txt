@@ -43,13 +43,9 @@ if(TARGET estimator_node_dds_test)
     ASCENTO_STAND_IN="$<TARGET_FILE:estimator_sensor_stand_in>")
 endif()
 
-foreach(t estimator_core_test estimator_sync_test estimator_stages_test estimator_replay_test
-        estimator_node_dds_test)
-  if(TARGET ${t})
-    target_compile_definitions(${t} PRIVATE ${estimator_test_defs})
-    target_include_directories(${t} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/test)
-  endif()
-endforeach()
+ascento_target_setup(TARGETS estimator_core_test estimator_sync_test estimator_stages_test
+                     estimator_replay_test estimator_node_dds_test
+                     DEFINES ${estimator_test_defs} INCLUDES ${CMAKE_CURRENT_SOURCE_DIR}/test)
 
 ascento_add_benchmark(NAME bench_estimator SOURCES bench/bench_estimator.cpp test/synthetic.cpp
   LIBS ascento_estimator_core ascento_alloc_counter)

@@ -7,12 +7,9 @@ ascento_add_test(NAME jump_core_test SOURCES test/jump_core_test.cpp
   LIBS ascento_jump_core ascento_testing LABELS jump TIMEOUT 60)
 ascento_add_test(NAME jump_takeoff_test SOURCES test/takeoff_test.cpp
   LIBS ascento_jump_core ascento_testing LABELS jump TIMEOUT 60)
-foreach(t jump_core_test jump_takeoff_test)
-  if(TARGET ${t})
-    target_compile_definitions(${t} PRIVATE ASCENTO_TEST_CONFIG_DIR="${ASCENTO_CONFIG_DIR}")
-    target_include_directories(${t} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/test)
-  endif()
-endforeach()
+ascento_target_setup(TARGETS jump_core_test jump_takeoff_test
+                     DEFINES ASCENTO_TEST_CONFIG_DIR="${ASCENTO_CONFIG_DIR}"
+                     INCLUDES ${CMAKE_CURRENT_SOURCE_DIR}/test)
 
 # The node: state_estimate, robot_mode, jump_params, tof in; ctrl/jump, maneuver_status out.
 add_library(jump_node OBJECT node/jump_node.cpp)

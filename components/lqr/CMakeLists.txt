@@ -24,19 +24,13 @@ ascento_add_test(NAME lqr_design_tool_test
           -DOUT=${CMAKE_CURRENT_BINARY_DIR}/lqr_design_test.yaml
           -P ${CMAKE_CURRENT_SOURCE_DIR}/test/design_tool_test.cmake
   LABELS lqr TIMEOUT 30)
-foreach(t lqr_dare_test lqr_schedule_test lqr_closed_loop_test lqr_stage_test
-        lqr_integral_test)
-  if(TARGET ${t})
-    target_compile_definitions(${t} PRIVATE ${lqr_test_defs})
-    target_include_directories(${t} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/test)
-  endif()
-endforeach()
+ascento_target_setup(TARGETS lqr_dare_test lqr_schedule_test lqr_closed_loop_test lqr_stage_test
+                     lqr_integral_test
+                     DEFINES ${lqr_test_defs} INCLUDES ${CMAKE_CURRENT_SOURCE_DIR}/test)
 
 ascento_add_benchmark(NAME bench_lqr SOURCES bench/bench_lqr.cpp
   LIBS ascento_lqr_core ascento_alloc_counter)
-if(TARGET bench_lqr)
-  target_compile_definitions(bench_lqr PRIVATE ASCENTO_BENCH_CONFIG_DIR="${ASCENTO_CONFIG_DIR}")
-endif()
+ascento_target_setup(TARGETS bench_lqr DEFINES ASCENTO_BENCH_CONFIG_DIR="${ASCENTO_CONFIG_DIR}")
 
 # The node: state_estimate + setpoint in, ctrl/lqr out.
 add_library(lqr_node OBJECT node/lqr_node.cpp)

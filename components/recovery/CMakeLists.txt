@@ -6,9 +6,7 @@ ascento_core_library(NAME ascento_recovery_core
 ascento_add_test(NAME recovery_core_test
   SOURCES test/recovery_core_test.cpp
   LIBS ascento_recovery_core ascento_testing LABELS recovery TIMEOUT 60)
-if(TARGET recovery_core_test)
-  target_compile_definitions(recovery_core_test PRIVATE ASCENTO_TEST_CONFIG_DIR="${ASCENTO_CONFIG_DIR}")
-endif()
+ascento_target_setup(TARGETS recovery_core_test DEFINES ASCENTO_TEST_CONFIG_DIR="${ASCENTO_CONFIG_DIR}")
 
 # The node: state_estimate, robot_mode in; ctrl/recovery, maneuver_status out.
 add_library(recovery_node OBJECT node/recovery_node.cpp)

@@ -35,6 +35,5 @@ endif()
 
 ascento_add_benchmark(NAME bench_supervisor SOURCES bench/bench_supervisor.cpp
   LIBS ascento_supervisor_core ascento_alloc_counter)
-if(TARGET bench_supervisor)
-  target_compile_definitions(bench_supervisor PRIVATE ASCENTO_BENCH_CONFIG_DIR="${ASCENTO_CONFIG_DIR}")
-endif()
+ascento_target_setup(TARGETS bench_supervisor
+                     DEFINES ASCENTO_BENCH_CONFIG_DIR="${ASCENTO_CONFIG_DIR}")
