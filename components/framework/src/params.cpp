@@ -17,32 +17,71 @@ std::string fmt(double x) {
   s << x;
   return s.str();
 }
+
+// A finite x passing `ok`, else "must be <what> (got x)"; `what` is also the table's range.
+Rule<double> rule(const std::string& what, bool (*ok)(double)) {
+  return {[what, ok](const double& x) -> std::optional<std::string> {
+            if (std::isfinite(x) && ok(x)) return std::nullopt;
+            return "must be " + what + " (got " + fmt(x) + ")";
+          },
+          what};
+}
 }  // namespace
 
-Check<double> positive() {
-  return [](const double& x) -> std::optional<std::string> {
-    if (std::isfinite(x) && x > 0) return std::nullopt;
-    return "must be > 0 (got " + fmt(x) + ")";
-  };
+std::string Bound::text() const { return ref_ ? name_ : fmt(value_); }
+std::string Bound::described() const {
+  return ref_ ? name_ + " (" + fmt(*ref_) + ")" : fmt(value_);
 }
-Check<double> non_negative() {
-  return [](const double& x) -> std::optional<std::string> {
-    if (std::isfinite(x) && x >= 0) return std::nullopt;
-    return "must be >= 0 (got " + fmt(x) + ")";
-  };
+
+Rule<double> positive() {
+  return rule("> 0", [](double x) { return x > 0; });
 }
-Check<double> in_range(double lo, double hi) {
-  return [lo, hi](const double& x) -> std::optional<std::string> {
-    if (std::isfinite(x) && x >= lo && x <= hi) return std::nullopt;
-    return "must be in [" + fmt(lo) + ", " + fmt(hi) + "] (got " + fmt(x) + ")";
-  };
+Rule<double> non_negative() {
+  return rule(">= 0", [](double x) { return x >= 0; });
 }
-Check<int> int_in_range(int lo, int hi) {
-  return [lo, hi](const int& x) -> std::optional<std::string> {
-    if (x >= lo && x <= hi) return std::nullopt;
-    return "must be in [" + std::to_string(lo) + ", " + std::to_string(hi) + "] (got " +
-           std::to_string(x) + ")";
-  };
+Rule<double> in_range(Bound lo, Bound hi) {
+  std::string range = "[" + lo.text() + ", " + hi.text() + "]";
+  return {[lo = std::move(lo), hi = std::move(hi)](const double& x) -> std::optional<std::string> {
+            if (std::isfinite(x) && x >= lo.value() && x <= hi.value()) return std::nullopt;
+            return "must be in [" + lo.described() + ", " + hi.described() + "] (got " + fmt(x) +
+                   ")";
+          },
+          std::move(range)};
+}
+Rule<double> up_to(Bound hi) {
+  return {[hi](const double& x) -> std::optional<std::string> {
+            if (std::isfinite(x) && x > 0 && x <= hi.value()) return std::nullopt;
+            return "must be > 0 and <= " + hi.described() + " (got " + fmt(x) + ")";
+          },
+          "(0, " + hi.text() + "]"};
+}
+Rule<int> int_in_range(int lo, int hi) {
+  return {[lo, hi](const int& x) -> std::optional<std::string> {
+            if (x >= lo && x <= hi) return std::nullopt;
+            return "must be in [" + std::to_string(lo) + ", " + std::to_string(hi) + "] (got " +
+                   std::to_string(x) + ")";
+          },
+          "[" + std::to_string(lo) + ", " + std::to_string(hi) + "]"};
+}
+
+namespace detail {
+std::string number_text(double x) { return fmt(x); }
+}  // namespace detail
+
+void fail_path(const Node& node, std::string_view key, const std::string& reason) {
+  const auto dot = key.find('.');
+  if (dot == std::string_view::npos) node.fail(key, reason);
+  fail_path(node.child(key.substr(0, dot)), key.substr(dot + 1), reason);
+}
+
+std::string markdown_table(const std::vector<Row>& rows) {
+  std::string out = "| key | type | default | range | unit | meaning |\n";
+  out += "| --- | --- | --- | --- | --- | --- |\n";
+  for (const Row& r : rows) {
+    out += "| `" + r.key + "` | " + r.type + " | " + r.default_value + " | " + r.range + " | " +
+           r.unit + " | " + r.meaning + " |\n";
+  }
+  return out;
 }
 
 Node::Node(YAML::Node node, std::string path, std::shared_ptr<const std::string> file,
