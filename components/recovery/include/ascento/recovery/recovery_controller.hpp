@@ -27,51 +27,10 @@
 
 #include "ascento/data/control.hpp"
 #include "ascento/data/estimate.hpp"
-#include "ascento/framework/params.hpp"
 #include "ascento/model/robot_params.hpp"
+#include "ascento/recovery/recovery_config.hpp"
 
 namespace ascento::recovery {
-
-struct RecoveryConfig {
-  double period_s = 0.001;
-  double hip_kp_nm_rad = 120, hip_kd_nm_s_rad = 4;  // impedance of every hip target
-  double crouch_height_m = 0.31;                    // legs in, low CoM
-  double retract_duration_s = 0.5;
-  double retract_timeout_s = 2.0;  // after the trajectory ends
-  double retract_tolerance_rad = 0.08;
-  // Wheels damped while the legs move (retract, extraction): the robot stays where it lay
-  // instead of rolling as the wheels are pulled in (0.24 m from sitting, measured).
-  double retract_wheel_damping_nm_s_rad = 2.0;
-  double extraction_height_m = 0.60;  // controlled extraction target
-  double extraction_duration_s = 1.5;
-  double extraction_timeout_s = 3.0;  // after the trajectory ends
-  double sitting_tilt_rad = 1.1;      // |theta| below this after extraction = sitting
-  double stand_torque_nm = 3.0;       // per wheel, <= the motor's peak
-  double coast_tilt_rad = 0.45;       // no torque below this tilt
-  // The torque stops once the body's rotational energy about the axle reaches this multiple of
-  // the potential energy still to climb to upright (paper IV-C: "until the robot has enough
-  // rotational energy to reach zero tilt angle").
-  double energy_margin = 1.0;
-  // The body rises at most this fast: the wheel torque falls off above it by rate_gain per
-  // wheel (the paper's IMU, an ADIS16460, saturates at 100 deg/s = 1.75 rad/s, and the tilt
-  // estimate with it).
-  double max_rise_rate_rad_s = 1.2;
-  double rate_gain_nm_s_rad = 10.0;
-  double handover_tilt_rad = 0.2;
-  double apply_timeout_s = 4.0;
-  double apply_max_speed_m_s = 1.5;  // faster while the torque is on: skidding, not rising (abort)
-  double roll_limit_rad = 0.6;
-  double sit_torque_nm = 0.6;  // per wheel
-  bool sit_backward = true;    // sit (lean back) rather than plank
-  double sit_timeout_s = 5.0;
-  // Falling faster than this, the wheels move under the body to brake it (rate_gain_nm_s_rad
-  // per rad/s above it): the fall ends on the bumper, not with a slam.
-  double max_fall_rate_rad_s = 2.0;
-  double rest_rate_rad_s = 0.2;  // |theta_dot| below this = at rest
-};
-
-// Reads `recovery:`; heights inside the robot's range, torques within the wheel motor's.
-RecoveryConfig load_recovery_config(const params::Node& node, const model::RobotParams& robot);
 
 // One step's inputs: the state estimate (its header.stamp_ns stamps the step and everything the
 // step outputs; a resting position the IDL does not name is taken as none, so refused unless
