@@ -115,7 +115,8 @@ std::string Node::location_of(const YAML::Node& n, std::string_view key) const {
       return "command line (-p " + o + ")";
     }
   }
-  const YAML::Mark m = n.IsDefined() ? n.Mark() : node_.Mark();
+  // A key that is absent (or a value built in code) has no mark: the mapping's line stands in.
+  const YAML::Mark m = n.IsDefined() && n.Mark().line >= 0 ? n.Mark() : node_.Mark();
   if (m.line < 0) return *file_;
   return *file_ + ":" + std::to_string(m.line + 1);
 }

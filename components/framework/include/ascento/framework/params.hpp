@@ -252,13 +252,15 @@ class Tree {
 // which starts as the struct's initialisers), refuses unknown keys, and `markdown_table<T>()`
 // renders `| key | type | default | range | unit | meaning |`. Items:
 //   field(key, member, [rule,] unit, meaning)   a value: number, integer, bool, string, or a
-//                                               std::array of them (each element checked)
+//                                               std::array or fixed Eigen vector of them (each
+//                                               element checked)
 //   field(key, at(array_member, i), ...)        one element of a std::array member
 //   choice(key, member, {{"name", value}...}, meaning)  a name in the file, a value in the struct
 //   group(key, items...)                        a nested mapping of the same struct's members
 //   section(key, member [, items...])           a nested struct (its own describe, or `items`)
 //   section(key, at(array_member, i))           one element of an array of structs
-// `.required()` on a field, group or section makes the key mandatory (table default:
+//   list(key, vector_member)                    a sequence of mappings, one struct each
+// `.required()` on a field, group, section or list makes the key mandatory (table default:
 // "required"); `.if_present(flag)` on a section reads it only if the file has it and sets the
 // bool member `flag` of the section's struct then.
 // describe may take `const T& self` (ranges bounded by a key read before it: `ref(self.x, "x")`)
@@ -288,6 +290,25 @@ struct Traits<std::array<E, N>> {
   using Elem = E;
   static constexpr std::size_t kSize = N;
 };
+// A fixed-size vector type of another library (Eigen::Vector3d: Scalar, SizeAtCompileTime).
+template <class M>
+requires requires {
+  typename M::Scalar;
+  M::SizeAtCompileTime;
+}
+struct Traits<M> {
+  using Elem = typename M::Scalar;
+  static constexpr std::size_t kSize = static_cast<std::size_t>(M::SizeAtCompileTime);
+};
+
+template <class M, class E, std::size_t N>
+void assign(M& out, const std::array<E, N>& a) {
+  if constexpr (std::is_same_v<M, std::array<E, N>>) {
+    out = a;
+  } else {
+    for (std::size_t i = 0; i < N; ++i) out[i] = a[i];
+  }
+}
 
 std::string number_text(double x);
 template <class V>
@@ -302,7 +323,7 @@ std::string text_of(const V& v) {
     return "`" + v + "`";
   } else {
     std::string out = "[";
-    for (std::size_t i = 0; i < v.size(); ++i) out += (i ? ", " : "") + text_of(v[i]);
+    for (std::size_t i = 0; i < Traits<V>::kSize; ++i) out += (i ? ", " : "") + text_of(v[i]);
     return out + "]";
   }
 }
@@ -323,6 +344,17 @@ std::string type_of() {
 // One row of a parameter table.
 struct Row {
   std::string key, type, default_value, range, unit, meaning;
+};
+
+// `.required()` of every item: a copy with the key (or mapping) mandatory.
+template <class Item>
+struct Requirable {
+  bool mandatory = false;
+  Item required() const {
+    Item item = static_cast<const Item&>(*this);
+    item.mandatory = true;
+    return item;
+  }
 };
 
 // How an item reaches its value inside the owning struct: a member, or one element of an array
@@ -346,30 +378,23 @@ ElementAt<Owner, E, N> at(std::array<E, N> Owner::*member, std::size_t index) {
 }
 
 template <class Owner, class M, class Get>
-struct Field {
+struct Field : Requirable<Field<Owner, M, Get>> {
   using OwnerType = Owner;
   std::string_view key;
   Get get;
   Rule<typename detail::Traits<M>::Elem> rule;
   std::string_view unit, meaning;
-  bool mandatory = false;
-
-  Field required() const {
-    Field f = *this;
-    f.mandatory = true;
-    return f;
-  }
   template <class... Ctx>
   void load(const Node& n, Owner& o, const Ctx&...) const {
     using E = typename detail::Traits<M>::Elem;
     constexpr std::size_t kN = detail::Traits<M>::kSize;
     if constexpr (kN > 0) {
-      if (mandatory || n.has(key)) {
-        get(o) = n.require_array<E, kN>(key, rule);
+      if (this->mandatory || n.has(key)) {
+        detail::assign(get(o), n.require_array<E, kN>(key, rule));
       } else {
         (void)n.get<E>(key, E{});  // absent: marks the key as known
       }
-    } else if (mandatory) {
+    } else if (this->mandatory) {
       get(o) = n.require<M>(key, rule);
     } else {
       get(o) = n.get<M>(key, get(o), rule);
@@ -378,30 +403,30 @@ struct Field {
   template <class... Ctx>
   void rows(std::vector<Row>& out, const std::string& prefix, const Owner& d, const Ctx&...) const {
     out.push_back({prefix + std::string(key), detail::type_of<M>(),
-                   mandatory ? "required" : detail::text_of(get(d)), rule.text, std::string(unit),
-                   std::string(meaning)});
+                   this->mandatory ? "required" : detail::text_of(get(d)), rule.text,
+                   std::string(unit), std::string(meaning)});
   }
 };
 
 template <class Owner, class M>
 auto field(std::string_view key, M Owner::*member, Rule<typename detail::Traits<M>::Elem> rule,
            std::string_view unit, std::string_view meaning) {
-  return Field<Owner, M, MemberAt<Owner, M>>{key, {member}, std::move(rule), unit, meaning};
+  return Field<Owner, M, MemberAt<Owner, M>>{{}, key, {member}, std::move(rule), unit, meaning};
 }
 template <class Owner, class M>
 auto field(std::string_view key, M Owner::*member, std::string_view unit,
            std::string_view meaning) {
-  return Field<Owner, M, MemberAt<Owner, M>>{key, {member}, {}, unit, meaning};
+  return Field<Owner, M, MemberAt<Owner, M>>{{}, key, {member}, {}, unit, meaning};
 }
 template <class Owner, class E, std::size_t N>
 auto field(std::string_view key, ElementAt<Owner, E, N> element, Rule<E> rule,
            std::string_view unit, std::string_view meaning) {
-  return Field<Owner, E, ElementAt<Owner, E, N>>{key, element, std::move(rule), unit, meaning};
+  return Field<Owner, E, ElementAt<Owner, E, N>>{{}, key, element, std::move(rule), unit, meaning};
 }
 template <class Owner, class E, std::size_t N>
 auto field(std::string_view key, ElementAt<Owner, E, N> element, std::string_view unit,
            std::string_view meaning) {
-  return Field<Owner, E, ElementAt<Owner, E, N>>{key, element, {}, unit, meaning};
+  return Field<Owner, E, ElementAt<Owner, E, N>>{{}, key, element, {}, unit, meaning};
 }
 
 // A value chosen by name: "must be a, b or c (got 'x')" for any other name.
@@ -502,20 +527,14 @@ void rows_of(std::vector<Row>& out, const std::string& prefix, const T& d, const
 
 // A nested mapping of the owner's own members.
 template <class Owner, class... Items>
-struct Group {
+struct Group : Requirable<Group<Owner, Items...>> {
   using OwnerType = Owner;
   std::string_view key;
   std::tuple<Items...> items;
-  bool mandatory = false;
 
-  Group required() const {
-    Group g = *this;
-    g.mandatory = true;
-    return g;
-  }
   template <class... Ctx>
   void load(const Node& n, Owner& o, const Ctx&... ctx) const {
-    const Node g = mandatory ? n.require_child(key) : n.child(key);
+    const Node g = this->mandatory ? n.require_child(key) : n.child(key);
     std::apply([&](const auto&... item) { (item.load(g, o, ctx...), ...); }, items);
     g.reject_unknown_keys();
   }
@@ -528,24 +547,18 @@ struct Group {
 template <class First, class... Items>
 auto group(std::string_view key, First first, Items... items) {
   using Owner = std::remove_cvref_t<decltype(first)>::OwnerType;
-  return Group<Owner, First, Items...>{key, {std::move(first), std::move(items)...}};
+  return Group<Owner, First, Items...>{{}, key, {std::move(first), std::move(items)...}};
 }
 
 // A nested struct: read with its own declaration, or with `items` given here.
 template <class Owner, class Sub, class Get, class Items = void>
-struct Section {
+struct Section : Requirable<Section<Owner, Sub, Get, Items>> {
   using OwnerType = Owner;
   std::string_view key;
   Get get;
-  bool mandatory = false;
   bool Sub::*present_flag = nullptr;
   std::conditional_t<std::is_void_v<Items>, std::tuple<>, Items> items{};
 
-  Section required() const {
-    Section s = *this;
-    s.mandatory = true;
-    return s;
-  }
   Section if_present(bool Sub::*flag) const {
     Section s = *this;
     s.present_flag = flag;
@@ -562,7 +575,7 @@ struct Section {
   template <class... Ctx>
   void load(const Node& n, Owner& o, const Ctx&... ctx) const {
     if (present_flag && !n.has(key)) return;
-    const Node s = mandatory || present_flag ? n.require_child(key) : n.child(key);
+    const Node s = this->mandatory || present_flag ? n.require_child(key) : n.child(key);
     Sub& sub = get(o);
     if (present_flag) sub.*present_flag = true;
     load_items(s, sub, declared(sub, ctx...), ctx...);
@@ -576,21 +589,52 @@ struct Section {
 };
 template <class Owner, class Sub>
 auto section(std::string_view key, Sub Owner::*member) {
-  return Section<Owner, Sub, MemberAt<Owner, Sub>>{key, {member}};
+  return Section<Owner, Sub, MemberAt<Owner, Sub>>{{}, key, {member}};
 }
 template <class Owner, class Sub, std::size_t N>
 auto section(std::string_view key, ElementAt<Owner, Sub, N> element) {
-  return Section<Owner, Sub, ElementAt<Owner, Sub, N>>{key, element};
+  return Section<Owner, Sub, ElementAt<Owner, Sub, N>>{{}, key, element};
 }
 template <class Owner, class Sub, std::size_t N, class... Items>
 auto section(std::string_view key, ElementAt<Owner, Sub, N> element, std::tuple<Items...> items) {
   return Section<Owner, Sub, ElementAt<Owner, Sub, N>, std::tuple<Items...>>{
-      key, element, false, nullptr, std::move(items)};
+      {}, key, element, nullptr, std::move(items)};
 }
 template <class Owner, class Sub, class... Items>
 auto section(std::string_view key, Sub Owner::*member, std::tuple<Items...> items) {
   return Section<Owner, Sub, MemberAt<Owner, Sub>, std::tuple<Items...>>{
-      key, {member}, false, nullptr, std::move(items)};
+      {}, key, {member}, nullptr, std::move(items)};
+}
+
+// A sequence of mappings, each read into a default `Sub` with Sub's declaration. Absent (unless
+// required): the member keeps its default.
+template <class Owner, class Sub>
+struct List : Requirable<List<Owner, Sub>> {
+  using OwnerType = Owner;
+  std::string_view key;
+  std::vector<Sub> Owner::*member;
+
+  template <class... Ctx>
+  void load(const Node& n, Owner& o, const Ctx&... ctx) const {
+    if (!this->mandatory && !n.has(key)) return;
+    std::vector<Sub> out;
+    for (const Node& e : n.require_children(key)) {
+      Sub sub{};
+      load_items(e, sub, declaration(sub, ctx...), ctx...);
+      out.push_back(std::move(sub));
+    }
+    o.*member = std::move(out);
+  }
+  template <class... Ctx>
+  void rows(std::vector<Row>& out, const std::string& prefix, const Owner&,
+            const Ctx&... ctx) const {
+    const Sub d{};
+    rows_of(out, prefix + std::string(key) + "[].", d, declaration(d, ctx...), ctx...);
+  }
+};
+template <class Owner, class Sub>
+auto list(std::string_view key, std::vector<Sub> Owner::*member) {
+  return List<Owner, Sub>{{}, key, member};
 }
 
 // The parameter table of T (defaults: T's initialisers), one row per key, nested keys dotted.
