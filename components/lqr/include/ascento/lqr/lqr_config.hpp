@@ -1,6 +1,10 @@
 // The LQR component's parameters: section `lqr:` of config/controllers.yaml.
 #pragma once
 
+#include <optional>
+#include <string>
+#include <tuple>
+
 #include "ascento/framework/params.hpp"
 #include "ascento/model/robot_params.hpp"
 
@@ -14,6 +18,13 @@ struct LqrWeights {
   double q_theta = 0, q_theta_dot = 0, q_v = 0, q_omega = 0;
   double r_left = 0, r_right = 0;
   double q_position = 0;  // used by the integral design only
+
+  std::optional<params::Invalid> validate() const {
+    // Without a weight on the tilt the design would not be asked to stay upright.
+    if (!(q_theta > 0))
+      return params::Invalid{"q_theta", "must be > 0 (the tilt must be weighted)"};
+    return std::nullopt;
+  }
 };
 
 // Integral action while balancing (section `integral`, optional: without it the paper's
@@ -21,17 +32,27 @@ struct LqrWeights {
 // force takes a stiffer loop than the paper's weights give, and the paper's design stays in use
 // where the integral does not run (jumping: wheels in the air).
 struct IntegralConfig {
-  bool enabled = false;
+  bool enabled = false;  // the file has the section
   LqrWeights weights;    // all seven, q_position > 0
-  double limit_m = 0.6;  // [0.001, 5]: |p| is clamped to this (m)
-  // [0, 10] m/s^2: while the filtered reference accelerates faster than this, p is held: the
-  // feed-forward and the state feedback track a manoeuvre, the integral is for what persists.
+  double limit_m = 0.6;
+  // While the filtered reference accelerates faster than this, p is held: the feed-forward and
+  // the state feedback track a manoeuvre, the integral is for what persists.
   double hold_above_accel_m_s2 = 0.05;
+
+  std::optional<params::Invalid> validate() const {
+    // Unweighted, the integral state's mode at 1 would be left undamped: no stabilising design.
+    if (!(weights.q_position > 0)) {
+      return params::Invalid{"weights.q_position",
+                             "must be > 0 (the integral state must be weighted; leave out the "
+                             "section `integral` for no integral action)"};
+    }
+    return std::nullopt;
+  }
 };
 
 struct HeightControllerConfig {
-  double height_rate_m_s = 0.2;  // (0, 2]: rate limit of the commanded leg height
-  double hip_rate_rad_s = 3.0;   // (0, hip max speed]: rate limit of the hip targets
+  double height_rate_m_s = 0.2;
+  double hip_rate_rad_s = 3.0;
 };
 
 // The velocity reference the LQR tracks: the setpoint's v through a critically damped
@@ -39,26 +60,95 @@ struct HeightControllerConfig {
 // accel_max_m_s2; that acceleration is fed forward as the lean and torque that accelerate the
 // linear model at that rate (GainPoint::accel_feedforward).
 struct ReferenceConfig {
-  double smoothing_s = 0.15;    // [0.05, 2] s
-  double accel_max_m_s2 = 2.0;  // [0.1, 10] m/s^2; above the supervisor's ramp (1.5)
+  double smoothing_s = 0.15;
+  double accel_max_m_s2 = 2.0;  // above the supervisor's ramp (1.5)
 };
 
 struct LqrConfig {
-  double period_s = 0.001;  // control period (0, 0.05]: ZOH discretisation step
-  int heights = 10;         // [2, 64] design heights, equally spaced over the range
+  double period_s = 0.001;  // ZOH discretisation step
+  int heights = 10;         // design heights, equally spaced over the range
   LqrWeights weights;
   IntegralConfig integral;
   ReferenceConfig reference;
-  double torque_limit_nm = 3.5;  // (0, wheel motor peak]: per-wheel saturation
+  double torque_limit_nm = 3.5;  // default: the robot's wheel motor peak
   HeightControllerConfig height;
 };
 
-// Reads and validates `lqr`. Throws ascento::params::ConfigError ("file:line: lqr.key: reason")
-// for a missing/unknown key, a negative Q weight, an R weight <= 0 (R not positive definite),
-// a torque limit above the robot's wheel motor peak, a hip rate above its speed limit or an
-// integral limit outside [0.001, 5] m, an integral.weights.q_position <= 0, a reference smoothing
-// outside [0.05, 2] s or a reference acceleration limit outside [0.1, 10] m/s^2. The sections
-// integral and reference are optional.
+// The weights' keys, all required: the six of the paper's design, and with the integral design
+// q_position too.
+inline auto weight_fields() {
+  using W = LqrWeights;
+  using params::field;
+  const params::Rule<double> r_weight(
+      [](const double& v) -> std::optional<std::string> {
+        if (v > 0) return std::nullopt;
+        return "must be > 0: R must be positive definite (got " + std::to_string(v) + ")";
+      },
+      "> 0");
+  const auto q = params::non_negative();
+  return params::fields(
+      field("q_theta", &W::q_theta, q, "1/rad^2", "tilt error, > 0").required(),
+      field("q_theta_dot", &W::q_theta_dot, q, "s^2/rad^2", "tilt rate").required(),
+      field("q_v", &W::q_v, q, "s^2/m^2", "velocity error").required(),
+      field("q_omega", &W::q_omega, q, "s^2/rad^2", "yaw rate error").required(),
+      field("r_left", &W::r_left, r_weight, "1/Nm^2", "left wheel torque").required(),
+      field("r_right", &W::r_right, r_weight, "1/Nm^2", "right wheel torque").required());
+}
+inline auto integral_weight_fields() {
+  return std::tuple_cat(
+      weight_fields(),
+      params::fields(params::field("q_position", &LqrWeights::q_position, params::non_negative(),
+                                   "1/m^2", "integral of the velocity error, > 0")
+                         .required()));
+}
+
+inline auto describe(params::Tag<IntegralConfig>) {
+  using I = IntegralConfig;
+  return params::fields(
+      params::section("weights", &I::weights, integral_weight_fields()).required(),
+      params::field("limit_m", &I::limit_m, params::in_range(1e-3, 5.0), "m",
+                    "\\|p\\| is clamped to this"),
+      params::field("hold_above_accel_m_s2", &I::hold_above_accel_m_s2, params::in_range(0.0, 10.0),
+                    "m/s^2", "p is held while the reference accelerates faster"));
+}
+
+inline auto describe(params::Tag<LqrConfig>, const model::RobotParams& robot) {
+  using C = LqrConfig;
+  using params::field;
+  using params::in_range;
+  return params::fields(
+      field("period_s", &C::period_s, in_range(1e-5, 0.05), "s",
+            "control period: ZOH discretisation step"),
+      field("heights", &C::heights, params::int_in_range(2, 64), "",
+            "design heights, equally spaced over the leg's range"),
+      params::section("weights", &C::weights, weight_fields()).required(),
+      field("torque_limit_nm", &C::torque_limit_nm,
+            params::up_to(
+                params::ref(robot.wheel_motor.peak_torque_nm, "robot.wheel_motor.peak_torque_nm")),
+            "Nm", "per-wheel saturation (default: the robot's peak)"),
+      params::section("integral", &C::integral).if_present(&IntegralConfig::enabled),
+      params::section(
+          "reference", &C::reference,
+          params::fields(
+              field("smoothing_s", &ReferenceConfig::smoothing_s, in_range(0.05, 2.0), "s",
+                    "time constant of the velocity reference filter"),
+              field("accel_max_m_s2", &ReferenceConfig::accel_max_m_s2, in_range(0.1, 10.0),
+                    "m/s^2", "acceleration limit of the reference, fed forward"))),
+      params::section(
+          "height", &C::height,
+          params::fields(
+              field("height_rate_m_s", &HeightControllerConfig::height_rate_m_s,
+                    in_range(1e-3, 2.0), "m/s", "rate limit of the commanded leg height"),
+              field("hip_rate_rad_s", &HeightControllerConfig::hip_rate_rad_s,
+                    params::up_to(params::ref(robot.hip_motor.max_speed_rad_s,
+                                              "robot.hip_motor.max_speed_rad_s")),
+                    "rad/s", "rate limit of the hip targets"))));
+}
+
+// Reads and validates `lqr` as declared above. Throws ascento::params::ConfigError
+// ("file:line: lqr.key: reason") for a missing/unknown key, a value out of its range, a
+// q_theta <= 0 or an integral.weights.q_position <= 0. The sections integral and reference are
+// optional.
 LqrConfig load_lqr_config(const ascento::params::Node& lqr, const model::RobotParams& robot);
 
 }  // namespace ascento::lqr

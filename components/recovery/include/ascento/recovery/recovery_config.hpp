@@ -60,10 +60,6 @@ inline auto describe(params::Tag<RecoveryConfig>, const model::RobotParams& robo
   using params::field;
   using params::group;
   using params::in_range;
-  const auto heights = [&] {
-    return in_range(params::ref(robot.height_min_m, "robot.leg.height_min_m"),
-                    params::ref(robot.height_max_m, "robot.leg.height_max_m"));
-  };
   const auto wheel_torque = [&](double lo) {
     return in_range(
         lo, params::ref(robot.wheel_motor.peak_torque_nm, "robot.wheel_motor.peak_torque_nm"));
@@ -74,7 +70,8 @@ inline auto describe(params::Tag<RecoveryConfig>, const model::RobotParams& robo
             "stiffness of every hip target"),
       field("hip_kd_nm_s_rad", &C::hip_kd_nm_s_rad, in_range(0.0, 50.0), "Nm s/rad",
             "damping of every hip target"),
-      field("crouch_height_m", &C::crouch_height_m, heights(), "m", "legs in, low CoM"),
+      field("crouch_height_m", &C::crouch_height_m, model::height_range(robot), "m",
+            "legs in, low CoM"),
       field("roll_limit_rad", &C::roll_limit_rad, in_range(0.05, 1.5), "rad",
             "\\|roll\\| beyond this: aborted"),
       group("retract",
@@ -87,7 +84,8 @@ inline auto describe(params::Tag<RecoveryConfig>, const model::RobotParams& robo
             field("wheel_damping_nm_s_rad", &C::retract_wheel_damping_nm_s_rad, in_range(0.0, 5.0),
                   "Nm s/rad", "wheels damped while the legs move")),
       group("controlled_extraction",
-            field("height_m", &C::extraction_height_m, heights(), "m", "extraction target"),
+            field("height_m", &C::extraction_height_m, model::height_range(robot), "m",
+                  "extraction target"),
             field("duration_s", &C::extraction_duration_s, in_range(0.05, 10.0), "s",
                   "duration of the hip trajectory"),
             field("timeout_s", &C::extraction_timeout_s, in_range(0.01, 10.0), "s",
