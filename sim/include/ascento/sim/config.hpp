@@ -9,6 +9,7 @@
 #include <Eigen/Core>
 
 #include <array>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -18,23 +19,75 @@ namespace ascento::sim {
 
 struct ImuConfig {
   Eigen::Vector3d position_body_m = Eigen::Vector3d::Zero();
-  double gyro_noise_std_rad_s = 0;         // white noise per sample
-  double gyro_bias_std_rad_s = 0;          // initial bias left after calibration, per axis
-  double gyro_bias_walk_rad_s_sqrt_s = 0;  // bias random walk
+  double gyro_noise_std_rad_s = 0;
+  double gyro_bias_std_rad_s = 0;
+  double gyro_bias_walk_rad_s_sqrt_s = 0;
   double accel_noise_std_m_s2 = 0;
   double accel_bias_std_m_s2 = 0;
   double accel_bias_walk_m_s2_sqrt_s = 0;
-  double gyro_range_rad_s = 0;  // saturation (> 0)
+  double gyro_range_rad_s = 0;
   double accel_range_m_s2 = 0;
   double temperature_c = 25;
 };
+inline auto describe(params::Tag<ImuConfig>) {
+  using I = ImuConfig;
+  using params::field;
+  using params::non_negative;
+  return params::fields(field("position_body_m", &I::position_body_m, "m", "the IMU in B"),
+                        field("gyro_noise_std_rad_s", &I::gyro_noise_std_rad_s, non_negative(),
+                              "rad/s", "gyro white noise per sample")
+                            .required(),
+                        field("gyro_bias_std_rad_s", &I::gyro_bias_std_rad_s, non_negative(),
+                              "rad/s", "initial gyro bias left after calibration, per axis")
+                            .required(),
+                        field("gyro_bias_walk_rad_s_sqrt_s", &I::gyro_bias_walk_rad_s_sqrt_s,
+                              non_negative(), "rad/s/sqrt(s)", "gyro bias random walk")
+                            .required(),
+                        field("accel_noise_std_m_s2", &I::accel_noise_std_m_s2, non_negative(),
+                              "m/s^2", "accelerometer white noise per sample")
+                            .required(),
+                        field("accel_bias_std_m_s2", &I::accel_bias_std_m_s2, non_negative(),
+                              "m/s^2", "initial accelerometer bias, per axis")
+                            .required(),
+                        field("accel_bias_walk_m_s2_sqrt_s", &I::accel_bias_walk_m_s2_sqrt_s,
+                              non_negative(), "m/s^2/sqrt(s)", "accelerometer bias random walk")
+                            .required(),
+                        field("gyro_range_rad_s", &I::gyro_range_rad_s, params::positive(), "rad/s",
+                              "gyro saturation")
+                            .required(),
+                        field("accel_range_m_s2", &I::accel_range_m_s2, params::positive(), "m/s^2",
+                              "accelerometer saturation")
+                            .required(),
+                        field("temperature_c", &I::temperature_c, "degC", "reported temperature"));
+}
 
 struct WheelEncoderConfig {
-  int counts_per_rev = 0;         // after quadrature decoding (> 0)
+  int counts_per_rev = 0;         // after quadrature decoding
   int velocity_window_steps = 1;  // velocity = quantised position difference over this window
   double torque_noise_std_nm = 0;
-  double bus_voltage_v = 0;
+  double bus_voltage_v = 44.4;
 };
+inline params::Rule<int> positive_int() {
+  return {[](const int& v) -> std::optional<std::string> {
+            if (v > 0) return std::nullopt;
+            return "must be > 0 (got " + std::to_string(v) + ")";
+          },
+          "> 0"};
+}
+inline auto describe(params::Tag<WheelEncoderConfig>) {
+  using W = WheelEncoderConfig;
+  using params::field;
+  return params::fields(
+      field("counts_per_rev", &W::counts_per_rev, positive_int(), "",
+            "encoder counts per wheel turn, after quadrature decoding")
+          .required(),
+      field("velocity_window_steps", &W::velocity_window_steps, params::int_in_range(1, 64),
+            "steps", "velocity = quantised position difference over this window"),
+      field("torque_noise_std_nm", &W::torque_noise_std_nm, params::non_negative(), "Nm",
+            "noise of the reported torque"),
+      field("bus_voltage_v", &W::bus_voltage_v, params::positive(), "V",
+            "reported supply voltage"));
+}
 
 struct HipSensorConfig {
   int counts_per_rev = 0;
@@ -42,50 +95,146 @@ struct HipSensorConfig {
   double torque_noise_std_nm = 0;
   double temperature_c = 35;
 };
+inline auto describe(params::Tag<HipSensorConfig>) {
+  using H = HipSensorConfig;
+  using params::field;
+  return params::fields(
+      field("counts_per_rev", &H::counts_per_rev, positive_int(), "", "encoder counts per hip turn")
+          .required(),
+      field("velocity_noise_std_rad_s", &H::velocity_noise_std_rad_s, params::non_negative(),
+            "rad/s", "noise of the reported velocity"),
+      field("torque_noise_std_nm", &H::torque_noise_std_nm, params::non_negative(), "Nm",
+            "noise of the reported torque"),
+      field("temperature_c", &H::temperature_c, "degC", "reported temperature"));
+}
 
 struct TofSensorConfig {
   Eigen::Vector3d position_body_m = Eigen::Vector3d::Zero();
   Eigen::Vector3d direction_body = Eigen::Vector3d::UnitX();  // normalised on load
+
+  std::optional<params::Invalid> validate() const {
+    if (!(direction_body.norm() > 1e-9))
+      return params::Invalid{"direction_body", "must not be zero"};
+    return std::nullopt;
+  }
 };
+inline auto describe(params::Tag<TofSensorConfig>) {
+  using T = TofSensorConfig;
+  return params::fields(
+      params::field("position_body_m", &T::position_body_m, "m", "the sensor in B"),
+      params::field("direction_body", &T::direction_body, "",
+                    "where it looks, in B (normalised; not zero)"));
+}
 
 struct TofConfig {
-  double rate_hz = 0;      // must divide the control rate
-  double min_range_m = 0;  // readings outside [min, max] are invalid
+  double rate_hz = 0;
+  double min_range_m = 0;
   double max_range_m = 0;
   double noise_std_m = 0;
-  std::vector<TofSensorConfig> sensors;  // at most 8; [0] left, [1] right
+  std::vector<TofSensorConfig> sensors;  // [0] left, [1] right
+
+  std::optional<params::Invalid> validate() const {
+    if (max_range_m <= min_range_m) return params::Invalid{"max_range_m", "must be > min_range_m"};
+    if (sensors.size() > 8) return params::Invalid{"sensors", "at most 8 sensors"};
+    return std::nullopt;
+  }
 };
+inline auto describe(params::Tag<TofConfig>) {
+  using T = TofConfig;
+  using params::field;
+  return params::fields(
+      field("rate_hz", &T::rate_hz, params::positive(), "Hz", "must divide the control rate")
+          .required(),
+      field("min_range_m", &T::min_range_m, params::non_negative(), "m",
+            "readings outside [min, max] are invalid")
+          .required(),
+      field("max_range_m", &T::max_range_m, params::positive(), "m", "> min_range_m").required(),
+      field("noise_std_m", &T::noise_std_m, params::non_negative(), "m", "range noise"),
+      params::list("sensors", &T::sensors).required());
+}
 
 // Collision geometry and drive figures that config/robot.yaml does not hold: assumptions of the
 // simulator, named as such in config/sim.yaml.
 struct SimGeometry {
   Eigen::Vector3d body_box_size_m{0.25, 0.32, 0.18};
   Eigen::Vector3d body_box_center_m{-0.019, 0.0, 0.02};  // in B
-  double leg_plane_y_m = 0.17;                           // |y| of the leg linkage planes
-  double wheel_width_m = 0.03;        // tyre width (wheel centre at +-track_width/2)
-  double tyre_edge_radius_m = 0.012;  // rounding of the tyre's profile
-  double link_thickness_m = 0.025;    // collision cross-section of the leg bars
-  double body_friction = 0.6;         // body and leg bars on the floor
+  double leg_plane_y_m = 0.17;
+  double wheel_width_m = 0.03;  // wheel centre at +-track_width/2
+  double tyre_edge_radius_m = 0.012;
+  double link_thickness_m = 0.025;
+  double body_friction = 0.6;
   // Bumpers: boxes fixed to the body (part of its collider, massless), in B. They decide which
   // tilt the robot rests at when it falls forward or back (sim/README.md, "Resting positions").
   struct Box {
     Eigen::Vector3d center_m = Eigen::Vector3d::Zero();
     Eigen::Vector3d size_m = Eigen::Vector3d::Zero();
+
+    std::optional<params::Invalid> validate() const {
+      if (!(size_m.minCoeff() > 0)) return params::Invalid{"size_m", "every edge must be > 0"};
+      return std::nullopt;
+    }
   };
   std::vector<Box> bumpers;
+
+  std::optional<params::Invalid> validate() const {
+    if (tyre_edge_radius_m > 0.5 * wheel_width_m) {
+      return params::Invalid{"tyre_edge_radius_m", "must be <= wheel_width_m / 2"};
+    }
+    if (bumpers.size() > 8) return params::Invalid{"bumpers", "at most 8 bumpers"};
+    return std::nullopt;
+  }
 };
+inline auto describe(params::Tag<SimGeometry::Box>) {
+  using B = SimGeometry::Box;
+  return params::fields(params::field("center_m", &B::center_m, "m", "box centre in B"),
+                        params::field("size_m", &B::size_m, "m", "full extents, each > 0"));
+}
+inline auto describe(params::Tag<SimGeometry>) {
+  using G = SimGeometry;
+  using params::field;
+  using params::positive;
+  return params::fields(
+      field("body_box_size_m", &G::body_box_size_m, "m", "collision box of the body"),
+      field("body_box_center_m", &G::body_box_center_m, "m", "its centre in B"),
+      field("leg_plane_y_m", &G::leg_plane_y_m, positive(), "m",
+            "\\|y\\| of the leg linkage planes"),
+      field("wheel_width_m", &G::wheel_width_m, positive(), "m", "tyre width"),
+      field("tyre_edge_radius_m", &G::tyre_edge_radius_m, positive(), "m",
+            "rounding of the tyre's profile, <= wheel_width_m / 2"),
+      field("link_thickness_m", &G::link_thickness_m, positive(), "m",
+            "collision cross-section of the leg bars"),
+      field("body_friction", &G::body_friction, params::non_negative(), "",
+            "body and leg bars on the floor"),
+      params::list("bumpers", &G::bumpers));
+}
 
 struct HipDriveConfig {
-  double position_kp_nm_rad = 0;  // the drive's own gains in HIP_MODE_POSITION
-  double position_kd_nm_s_rad = 0;
+  double position_kp_nm_rad = 150;  // the drive's own gains in HIP_MODE_POSITION
+  double position_kd_nm_s_rad = 3;
   // First-order lag of the delivered torque behind the demand (s), the drive's torque
   // bandwidth; 0 = instantaneous. Limits apply to the lagged torque too.
   double torque_time_constant_s = 0;
 };
+inline auto describe(params::Tag<HipDriveConfig>) {
+  using H = HipDriveConfig;
+  using params::field;
+  return params::fields(
+      field("position_kp_nm_rad", &H::position_kp_nm_rad, params::positive(), "Nm/rad",
+            "the drive's own stiffness in HIP_MODE_POSITION"),
+      field("position_kd_nm_s_rad", &H::position_kd_nm_s_rad, params::non_negative(), "Nm s/rad",
+            "its damping"),
+      field("torque_time_constant_s", &H::torque_time_constant_s, params::in_range(0.0, 0.05), "s",
+            "lag of the delivered torque behind the demand; 0: none"));
+}
 
 struct WheelDriveConfig {
   double torque_time_constant_s = 0;  // as HipDriveConfig's
 };
+inline auto describe(params::Tag<WheelDriveConfig>) {
+  return params::fields(params::field(
+      "torque_time_constant_s", &WheelDriveConfig::torque_time_constant_s,
+      params::in_range(0.0, 0.05), "s", "lag of the delivered torque behind the demand; 0: none"));
+}
 
 struct SimConfig {
   double control_rate_hz = 1000;  // SimCore::step period
@@ -107,7 +256,28 @@ struct SimConfig {
   int substeps() const { return static_cast<int>(physics_rate_hz / control_rate_hz + 0.5); }
   double control_dt() const { return 1.0 / control_rate_hz; }
   double physics_dt() const { return 1.0 / physics_rate_hz; }
+  std::optional<params::Invalid> validate() const;
 };
+inline auto describe(params::Tag<SimConfig>) {
+  using S = SimConfig;
+  using params::field;
+  using params::section;
+  return params::fields(
+      field("control_rate_hz", &S::control_rate_hz, params::positive(), "Hz", "SimCore::step rate"),
+      field("physics_rate_hz", &S::physics_rate_hz, params::positive(), "Hz",
+            "physics steps, an integer multiple of control_rate_hz"),
+      field("solver_iterations", &S::solver_iterations, params::int_in_range(1, 1000), "",
+            "constraint solver iterations per physics step"),
+      field("linkage_erp", &S::linkage_erp, params::in_range(0.01, 1.0), "",
+            "linkage closure error corrected per physics step"),
+      field("fixed_base", &S::fixed_base, "", "test rigs only: the body is fixed in the world"),
+      field("rolling_resistance_smooth_m_s", &S::rolling_resistance_smooth_m_s, params::positive(),
+            "m/s", "rolling resistance ramps in over this speed (tanh)"),
+      section("geometry", &S::geometry), section("hip_drive", &S::hip_drive),
+      section("wheel_drive", &S::wheel_drive), section("imu", &S::imu).required(),
+      section("wheel_encoder", &S::wheel_encoder).required(),
+      section("hip_sensor", &S::hip_sensor).required(), section("tof", &S::tof).required());
+}
 
 enum class ObstacleKind { kBox, kStep, kWall, kSlope };
 
