@@ -1,34 +1,16 @@
 #include <ascento/framework/params.hpp>
 
-#include <cstdio>
-
 #include "ascento/hardware/hips/hip_driver.hpp"
 #include "ascento/hardware/supply_params.hpp"
 
 namespace ascento::hardware::hips {
-
-namespace {
-std::int64_t ms_to_ns(double ms) { return static_cast<std::int64_t>(ms * 1e6); }
-}  // namespace
 
 HipConfig load_hip_config(const params::Node& n) {
   using params::in_range;
   using params::int_in_range;
   using params::positive;
   HipConfig c;
-  c.interface = n.get<std::string>("interface", c.interface);
-  if (c.interface.empty() || c.interface.size() > 15)
-    n.fail("interface", "expected an interface name of 1..15 characters");
-  const auto ids = n.require_array<int, 2>("actuator_id", int_in_range(1, 31));
-  if (ids[0] == ids[1]) n.fail("actuator_id", "the two actuators must have different ids");
-  const auto dir = n.get<std::vector<int>>("direction", {1, -1});
-  if (dir.size() != 2 || (dir[0] != 1 && dir[0] != -1) || (dir[1] != 1 && dir[1] != -1)) {
-    n.fail("direction", "expected two values, each +1 or -1");
-  }
-  for (int i = 0; i < 2; ++i) {
-    c.actuator_id[i] = static_cast<std::uint8_t>(ids[i]);
-    c.direction[i] = dir[i];
-  }
+  load_device_pair(n, c.interface, "actuator_id", 31, "actuators", c.actuator_id, c.direction);
   c.vendor = static_cast<std::uint32_t>(n.get<long long>("vendor", c.vendor));
   c.product = static_cast<std::uint16_t>(n.get<int>("product", c.product, int_in_range(0, 65535)));
   c.min_angle_rad = n.get<double>("min_angle_rad", c.min_angle_rad, in_range(-3.2, 3.2));

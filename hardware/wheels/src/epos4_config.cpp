@@ -1,34 +1,16 @@
 #include <ascento/framework/params.hpp>
 
-#include <cstdio>
-
 #include "ascento/hardware/supply_params.hpp"
 #include "ascento/hardware/wheels/epos4_driver.hpp"
 
 namespace ascento::hardware::wheels {
-
-namespace {
-std::int64_t ms_to_ns(double ms) { return static_cast<std::int64_t>(ms * 1e6); }
-}  // namespace
 
 Epos4Config load_epos4_config(const params::Node& n) {
   using params::in_range;
   using params::int_in_range;
   using params::positive;
   Epos4Config c;
-  c.interface = n.get<std::string>("interface", c.interface);
-  if (c.interface.empty() || c.interface.size() > 15)
-    n.fail("interface", "expected an interface name of 1..15 characters");
-  const auto ids = n.require_array<int, 2>("node_id", int_in_range(1, 127));
-  if (ids[0] == ids[1]) n.fail("node_id", "the two nodes must have different ids");
-  const auto dir = n.get<std::vector<int>>("direction", {1, -1});
-  if (dir.size() != 2 || (dir[0] != 1 && dir[0] != -1) || (dir[1] != 1 && dir[1] != -1)) {
-    n.fail("direction", "expected two values, each +1 or -1");
-  }
-  for (int i = 0; i < 2; ++i) {
-    c.node_id[i] = static_cast<std::uint8_t>(ids[i]);
-    c.direction[i] = dir[i];
-  }
+  load_device_pair(n, c.interface, "node_id", 127, "nodes", c.node_id, c.direction);
   c.vendor_id = static_cast<std::uint32_t>(n.get<long long>("vendor_id", c.vendor_id));
   c.product_code = static_cast<std::uint32_t>(n.require<long long>("product_code"));
   c.product_code_mask =

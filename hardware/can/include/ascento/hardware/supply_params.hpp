@@ -1,19 +1,45 @@
-// The low-battery keys of a CAN driver's hardware.yaml section (supply_monitor.hpp), shared by the
-// wheel and hip configurations: thresholds in V, times in ms. Header-only; include it only where
-// the params library is linked (the drivers' config loaders).
+// The keys a CAN driver's hardware.yaml section shares with the other's (wheels and hips): the
+// interface, the two device ids and directions, and the low-battery keys (supply_monitor.hpp):
+// thresholds in V, times in ms. Header-only; include it only where the params library is linked
+// (the drivers' config loaders).
 #pragma once
 
 #include <ascento/framework/params.hpp>
 
+#include <array>
 #include <cstdint>
 #include <cstdio>
+#include <string>
+#include <vector>
 
 #include "ascento/hardware/supply_monitor.hpp"
 
 namespace ascento::hardware {
 
+inline std::int64_t ms_to_ns(double ms) { return static_cast<std::int64_t>(ms * 1e6); }
+
+// `interface` (1..15 characters, default `interface`), two distinct ids under `id_key` in
+// [1, max_id] ([left, right]; `devices` names them in the error), and `direction` (two values,
+// each +1 or -1; default [1, -1]).
+inline void load_device_pair(const params::Node& n, std::string& interface, const char* id_key,
+                             int max_id, const std::string& devices,
+                             std::array<std::uint8_t, 2>& ids, std::array<int, 2>& direction) {
+  interface = n.get<std::string>("interface", interface);
+  if (interface.empty() || interface.size() > 15)
+    n.fail("interface", "expected an interface name of 1..15 characters");
+  const auto id = n.require_array<int, 2>(id_key, params::int_in_range(1, max_id));
+  if (id[0] == id[1]) n.fail(id_key, "the two " + devices + " must have different ids");
+  const auto dir = n.get<std::vector<int>>("direction", {1, -1});
+  if (dir.size() != 2 || (dir[0] != 1 && dir[0] != -1) || (dir[1] != 1 && dir[1] != -1)) {
+    n.fail("direction", "expected two values, each +1 or -1");
+  }
+  for (int i = 0; i < 2; ++i) {
+    ids[i] = static_cast<std::uint8_t>(id[i]);
+    direction[i] = dir[i];
+  }
+}
+
 inline SupplyLimits load_supply_limits(const params::Node& n) {
-  auto ms_to_ns = [](double ms) { return static_cast<std::int64_t>(ms * 1e6); };
   SupplyLimits l;
   l.low_v = n.get<double>("low_voltage_v", l.low_v, params::in_range(0.0, 100.0));
   l.low_time_ns =
