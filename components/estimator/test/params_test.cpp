@@ -37,26 +37,32 @@ TEST(EstimatorParams, DefaultsAndOverrides) {
   EXPECT_DOUBLE_EQ(p.noise.gyro_rad_s, NoiseParams{}.gyro_rad_s);
 }
 
+// Each file's error contains its text: "file:line: key: reason".
+struct BadFile {
+  const char* yaml;
+  const char* error;
+};
+
+void expect_errors(std::initializer_list<BadFile> cases) {
+  for (const BadFile& c : cases) {
+    const std::string e = error_of(c.yaml);
+    EXPECT_NE(e.find(c.error), std::string::npos) << c.yaml << "gave: " << e;
+  }
+}
+
 TEST(EstimatorParams, BadValuesNameFileLineAndKey) {
-  EXPECT_NE(
-      error_of("estimator:\n  period_s: -1\n").find("test.yaml:2: estimator.period_s: must be in"),
-      std::string::npos);
-  EXPECT_NE(
-      error_of("estimator:\n  sync:\n    match: sometimes\n")
-          .find("test.yaml:3: estimator.sync.match: must be exact or latest (got 'sometimes')"),
-      std::string::npos);
-  EXPECT_NE(error_of("estimator:\n  noise:\n    gyro_rad_ss: 0.1\n")
-                .find("estimator.noise.gyro_rad_ss: unknown key"),
-            std::string::npos);
-  EXPECT_NE(error_of("estimator:\n  contact:\n    enter: 0.3\n    leave: 0.5\n")
-                .find("estimator.contact.enter: must be > leave"),
-            std::string::npos);
-  EXPECT_NE(error_of("estimator:\n  imu_position_m: [0, 0]\n")
-                .find("estimator.imu_position_m: expected a sequence of 3"),
-            std::string::npos);
-  EXPECT_NE(error_of("estimator:\n  resting:\n    laying_theta_rad: -0.5\n")
-                .find("laying_theta_rad: must be < sitting_theta_rad"),
-            std::string::npos);
+  expect_errors({
+      {"estimator:\n  period_s: -1\n", "test.yaml:2: estimator.period_s: must be in"},
+      {"estimator:\n  sync:\n    match: sometimes\n",
+       "test.yaml:3: estimator.sync.match: must be exact or latest (got 'sometimes')"},
+      {"estimator:\n  noise:\n    gyro_rad_ss: 0.1\n", "estimator.noise.gyro_rad_ss: unknown key"},
+      {"estimator:\n  contact:\n    enter: 0.3\n    leave: 0.5\n",
+       "estimator.contact.enter: must be > leave"},
+      {"estimator:\n  imu_position_m: [0, 0]\n",
+       "estimator.imu_position_m: expected a sequence of 3"},
+      {"estimator:\n  resting:\n    laying_theta_rad: -0.5\n",
+       "laying_theta_rad: must be < sitting_theta_rad"},
+  });
 }
 
 TEST(EstimatorParams, SaturationMatchesTheSimulatedImuAndBadValuesAreErrors) {
@@ -64,29 +70,23 @@ TEST(EstimatorParams, SaturationMatchesTheSimulatedImuAndBadValuesAreErrors) {
   const auto c = testing::load_config();
   EXPECT_DOUBLE_EQ(c.estimator.saturation.gyro_range_rad_s, 1.745);
   EXPECT_DOUBLE_EQ(c.estimator.saturation.accel_range_m_s2, 49.0);
-  EXPECT_NE(error_of("estimator:\n  saturation:\n    gyro_range_rad_s: 0\n")
-                .find("test.yaml:3: estimator.saturation.gyro_range_rad_s: must be in"),
-            std::string::npos);
-  EXPECT_NE(error_of("estimator:\n  saturation:\n    held_tilt_walk_rad_sqrt_s: -0.1\n")
-                .find("test.yaml:3: estimator.saturation.held_tilt_walk_rad_sqrt_s: must be in"),
-            std::string::npos);
-  EXPECT_NE(error_of("estimator:\n  saturation:\n    tilt_resume_s: 2\n")
-                .find("estimator.saturation.tilt_resume_s: must be in"),
-            std::string::npos);
-  // A full scale above the malformed-sample limit: every clipped sample would be rejected.
-  EXPECT_NE(error_of("estimator:\n  saturation:\n    gyro_range_rad_s: 50\n")
-                .find("estimator.saturation.gyro_range_rad_s: must be <= limits.gyro_max_rad_s"),
-            std::string::npos);
-  EXPECT_NE(error_of("estimator:\n  saturation:\n    accel_range_m_s2: 400\n")
-                .find("estimator.saturation.accel_range_m_s2: must be <= limits.accel_max_m_s2"),
-            std::string::npos);
-  EXPECT_NE(error_of("estimator:\n  saturation:\n    range_margin_rad_s: 0.4\n"
-                     "    gyro_range_rad_s: 0.5\n")
-                .find("estimator.saturation.range_margin_rad_s: must be < gyro_range_rad_s / 2"),
-            std::string::npos);
-  EXPECT_NE(error_of("estimator:\n  saturation:\n    gyro_range: 1.7\n")
-                .find("estimator.saturation.gyro_range: unknown key"),
-            std::string::npos);
+  expect_errors({
+      {"estimator:\n  saturation:\n    gyro_range_rad_s: 0\n",
+       "test.yaml:3: estimator.saturation.gyro_range_rad_s: must be in"},
+      {"estimator:\n  saturation:\n    held_tilt_walk_rad_sqrt_s: -0.1\n",
+       "test.yaml:3: estimator.saturation.held_tilt_walk_rad_sqrt_s: must be in"},
+      {"estimator:\n  saturation:\n    tilt_resume_s: 2\n",
+       "estimator.saturation.tilt_resume_s: must be in"},
+      // A full scale above the malformed-sample limit: every clipped sample would be rejected.
+      {"estimator:\n  saturation:\n    gyro_range_rad_s: 50\n",
+       "estimator.saturation.gyro_range_rad_s: must be <= limits.gyro_max_rad_s"},
+      {"estimator:\n  saturation:\n    accel_range_m_s2: 400\n",
+       "estimator.saturation.accel_range_m_s2: must be <= limits.accel_max_m_s2"},
+      {"estimator:\n  saturation:\n    range_margin_rad_s: 0.4\n    gyro_range_rad_s: 0.5\n",
+       "estimator.saturation.range_margin_rad_s: must be < gyro_range_rad_s / 2"},
+      {"estimator:\n  saturation:\n    gyro_range: 1.7\n",
+       "estimator.saturation.gyro_range: unknown key"},
+  });
 }
 
 }  // namespace

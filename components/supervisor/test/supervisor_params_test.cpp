@@ -1,8 +1,6 @@
 // The supervisor's parameters: the shipped files load, and bad values stop with file:line: key.
 #include <gtest/gtest.h>
 
-#include <fstream>
-#include <sstream>
 #include <string>
 
 #include "ascento/supervisor/supervisor_params.hpp"
@@ -12,14 +10,9 @@ namespace params = ascento::params;
 
 namespace {
 
-std::string read(const std::string& path) {
-  std::ifstream f(path);
-  std::stringstream s;
-  s << f.rdbuf();
-  return s.str();
-}
-
-const std::string kRobot = read(std::string(ASCENTO_TEST_CONFIG_DIR) + "/robot.yaml");
+// The committed robot section as text, to be followed by a supervisor section under test.
+const std::string kRobot =
+    YAML::Dump(YAML::LoadFile(std::string(ASCENTO_TEST_CONFIG_DIR) + "/robot.yaml"));
 
 std::string error_of(const std::string& supervisor_yaml) {
   try {
