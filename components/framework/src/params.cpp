@@ -207,18 +207,30 @@ void Tree::add(const YAML::Node& doc, const std::string& file) {
   }
 }
 
+namespace {
+// The document `load` returns; a syntax error in it is "name:line: <syntax>: message".
+template <class Load>
+YAML::Node parse(const std::string& name, Load load) {
+  try {
+    return load();
+  } catch (const YAML::ParserException& e) {
+    throw ConfigError(name + ":" + std::to_string(e.mark.line + 1), "<syntax>", e.msg);
+  }
+}
+}  // namespace
+
 Tree Tree::load(const std::vector<std::string>& files, const std::vector<std::string>& overrides) {
   Tree t;
   for (const auto& f : files) {
-    YAML::Node doc;
-    try {
-      doc = YAML::LoadFile(f);
-    } catch (const YAML::BadFile&) {
-      throw ConfigError(f, "<file>", "cannot be read");
-    } catch (const YAML::ParserException& e) {
-      throw ConfigError(f + ":" + std::to_string(e.mark.line + 1), "<syntax>", e.msg);
-    }
-    t.add(doc, f);
+    t.add(parse(f,
+                [&] {
+                  try {
+                    return YAML::LoadFile(f);
+                  } catch (const YAML::BadFile&) {
+                    throw ConfigError(f, "<file>", "cannot be read");
+                  }
+                }),
+          f);
     t.files_.push_back(f);
   }
   for (const auto& o : overrides) t.apply_override(o);
@@ -228,13 +240,7 @@ Tree Tree::load(const std::vector<std::string>& files, const std::vector<std::st
 Tree Tree::from_string(const std::string& yaml_text, const std::string& name,
                        const std::vector<std::string>& overrides) {
   Tree t;
-  YAML::Node doc;
-  try {
-    doc = YAML::Load(yaml_text);
-  } catch (const YAML::ParserException& e) {
-    throw ConfigError(name + ":" + std::to_string(e.mark.line + 1), "<syntax>", e.msg);
-  }
-  t.add(doc, name);
+  t.add(parse(name, [&] { return YAML::Load(yaml_text); }), name);
   t.files_.push_back(name);
   for (const auto& o : overrides) t.apply_override(o);
   return t;
