@@ -1,0 +1,17 @@
+# The parameter tables in the components' READMEs are rendered from the parameter declarations
+# (params::describe): param_tables_test fails when a README's table differs from its
+# declaration, `cmake --build build --target update_param_tables` rewrites the tables.
+if(NOT TARGET ascento_estimator_core OR NOT TARGET ascento_supervisor_core
+   OR NOT TARGET ascento_jump_core OR NOT TARGET ascento_recovery_core
+   OR NOT TARGET ascento_lqr_core OR NOT TARGET ascento_sim_core)
+  return()
+endif()
+add_executable(param_tables param_tables.cpp)
+target_link_libraries(param_tables PRIVATE ascento_estimator_core ascento_supervisor_core
+  ascento_jump_core ascento_recovery_core ascento_lqr_core ascento_model ascento_sim_core)
+set_target_properties(param_tables PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+ascento_add_test(NAME param_tables_test
+  COMMAND $<TARGET_FILE:param_tables> --check ${CMAKE_SOURCE_DIR} LABELS params TIMEOUT 30)
+add_custom_target(update_param_tables
+  COMMAND $<TARGET_FILE:param_tables> --write ${CMAKE_SOURCE_DIR}
+  DEPENDS param_tables COMMENT "Rewriting the parameter tables in the READMEs")
