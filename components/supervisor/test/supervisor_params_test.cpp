@@ -1,6 +1,8 @@
 // The supervisor's parameters: the shipped files load, and bad values stop with file:line: key.
 #include <gtest/gtest.h>
 
+#include <fstream>
+#include <sstream>
 #include <string>
 
 #include "ascento/supervisor/supervisor_params.hpp"
@@ -10,9 +12,14 @@ namespace params = ascento::params;
 
 namespace {
 
-// The committed robot section as text, to be followed by a supervisor section under test.
-const std::string kRobot =
-    YAML::Dump(YAML::LoadFile(std::string(ASCENTO_TEST_CONFIG_DIR) + "/robot.yaml"));
+std::string read(const std::string& path) {
+  std::ifstream f(path);
+  std::stringstream s;
+  s << f.rdbuf();
+  return s.str();
+}
+
+const std::string kRobot = read(std::string(ASCENTO_TEST_CONFIG_DIR) + "/robot.yaml");
 
 std::string error_of(const std::string& supervisor_yaml) {
   try {
