@@ -4,6 +4,7 @@
 
 #include <array>
 #include <optional>
+#include <tuple>
 
 #include "ascento/framework/params.hpp"
 #include "ascento/jump/types.hpp"
@@ -74,79 +75,14 @@ struct JumpConfig {
   std::optional<params::Invalid> validate() const;
 };
 
-// The keys of `jump:`; heights within the robot's range, torques within its hip motor's.
-inline auto describe(params::Tag<JumpConfig>, const JumpConfig& self,
-                     const model::RobotParams& robot) {
+// The keys of the phases after take-off: flight and land.
+inline auto after_takeoff_keys(const model::RobotParams& robot) {
   using J = JumpConfig;
   using params::field;
   using params::group;
   using params::in_range;
-  const auto preset = [&] {
-    using P = PresetConfig;
-    return params::fields(
-        field("height_m", &P::height_m,
-              in_range(0.01, params::ref(self.max_height_m, "max_height_m")), "m", "wheel apex"),
-        field("forward_velocity_m_s", &P::forward_velocity_m_s, in_range(-2.2, 2.2), "m/s",
-              "forward velocity at take-off"),
-        field("trigger_distance_m", &P::trigger_distance_m, in_range(0.0, 5.0), "m",
-              "onto a step: the step's face ahead of the wheels' front at the trigger"));
-  };
   const auto gain = [](double hi) { return in_range(0.0, hi); };
   return params::fields(
-      field("period_s", &J::period_s, in_range(1e-4, 0.1), "s",
-            "nominal step, used for the first step and after gaps"),
-      field("max_height_m", &J::max_height_m, in_range(0.01, 1.5), "m",
-            "largest wheel apex accepted"),
-      group("presets", params::section("on_spot", params::at(&J::presets, 0), preset()),
-            params::section("while_driving", params::at(&J::presets, 1), preset()),
-            params::section("onto_step", params::at(&J::presets, 2), preset())),
-      field("start_tilt_max_rad", &J::start_tilt_max_rad, in_range(0.0, 0.5), "rad",
-            "\\|theta\\| at most this for a jump to start"),
-      field("abort_tilt_rad", &J::abort_tilt_rad, in_range(0.05, 1.5), "rad",
-            "\\|theta\\| beyond this in a ground phase aborts"),
-      group(
-          "retract",
-          field("height_m", &J::retract_height_m, model::height_range(robot), "m", "crouch height"),
-          field("duration_s", &J::retract_duration_s, in_range(0.01, 5.0), "s",
-                "duration of the hip trajectory to the crouch"),
-          field("tolerance_rad", &J::retract_tolerance_rad, in_range(0.001, 0.5), "rad",
-                "hip angles within this of the crouch: retracted"),
-          field("timeout_s", &J::retract_timeout_s, in_range(0.01, 10.0), "s",
-                "not retracted this long after the trajectory: aborted"),
-          field("kp_nm_rad", &J::hold_kp_nm_rad, gain(1000.0), "Nm/rad",
-                "hip stiffness in retract and trigger"),
-          field("kd_nm_s_rad", &J::hold_kd_nm_s_rad, gain(50.0), "Nm s/rad",
-                "hip damping in retract and trigger")),
-      group("trigger",
-            field("velocity_tolerance_m_s", &J::velocity_tolerance_m_s, params::positive(), "m/s",
-                  "velocity within this of the preset's: triggered"),
-            field("timeout_s", &J::trigger_timeout_s, in_range(0.01, 60.0), "s",
-                  "velocity or step not reached by then: aborted"),
-            field("tof_max_age_s", &J::tof_max_age_s, in_range(0.001, 1.0), "s",
-                  "oldest ToF reading used"),
-            field("tof_position_body_m", &J::tof_position_body_m, in_range(-1.0, 1.0), "m",
-                  "the ToF sensors in the body frame")
-                .required(),
-            field("tof_direction_body", &J::tof_direction_body, in_range(-1.0, 1.0), "",
-                  "where they look: a unit vector in the body frame, x > 0.1")
-                .required(),
-            field("tof_floor_margin_m", &J::tof_floor_margin_m, in_range(0.005, 1.0), "m",
-                  "a reading this much shorter than the floor's: an obstacle")),
-      group("extract",
-            field("takeoff_height_m", &J::takeoff_height_m, model::height_range(robot), "m",
-                  "extraction ends at this height's hip angle, > retract.height_m + 0.05"),
-            field("sync_kp_nm_rad", &J::sync_kp_nm_rad, gain(2000.0), "Nm/rad",
-                  "PID keeping the hips together: P"),
-            field("sync_ki_nm_rad_s", &J::sync_ki_nm_rad_s, gain(20000.0), "Nm/(rad s)", "I"),
-            field("sync_kd_nm_s_rad", &J::sync_kd_nm_s_rad, gain(50.0), "Nm s/rad", "D"),
-            field("timeout_s", &J::extract_timeout_s, in_range(0.01, 5.0), "s",
-                  "extraction not done by then: aborted"),
-            field("apex_margin_m", &J::apex_margin_m, in_range(0.0, 0.5), "m",
-                  "added to the requested apex when choosing the profile"),
-            field("predict_dt_s", &J::predict_dt_s, in_range(1e-6, 1e-3), "s",
-                  "integration step of the take-off prediction"),
-            field("min_scale", &J::min_scale, in_range(0.0, 1.0), "",
-                  "smallest extraction torque scale (keeps the ground phase brief)")),
       group("flight",
             field("height_m", &J::flight_height_m, model::height_range(robot), "m",
                   "tucked posture in flight"),
@@ -169,6 +105,83 @@ inline auto describe(params::Tag<JumpConfig>, const JumpConfig& self,
             field("kd_nm_s_rad", &J::land_kd_nm_s_rad, gain(50.0), "Nm s/rad", "hip damping"),
             field("duration_s", &J::land_duration_s, in_range(0.001, 5.0), "s",
                   "then balancing resumes")));
+}
+
+// The keys of `jump:`; heights within the robot's range, torques within its hip motor's.
+inline auto describe(params::Tag<JumpConfig>, const JumpConfig& self,
+                     const model::RobotParams& robot) {
+  using J = JumpConfig;
+  using params::field;
+  using params::group;
+  using params::in_range;
+  const auto preset = [&] {
+    using P = PresetConfig;
+    return params::fields(
+        field("height_m", &P::height_m,
+              in_range(0.01, params::ref(self.max_height_m, "max_height_m")), "m", "wheel apex"),
+        field("forward_velocity_m_s", &P::forward_velocity_m_s, in_range(-2.2, 2.2), "m/s",
+              "forward velocity at take-off"),
+        field("trigger_distance_m", &P::trigger_distance_m, in_range(0.0, 5.0), "m",
+              "onto a step: the step's face ahead of the wheels' front at the trigger"));
+  };
+  const auto gain = [](double hi) { return in_range(0.0, hi); };
+  return std::tuple_cat(
+      params::fields(
+          field("period_s", &J::period_s, in_range(1e-4, 0.1), "s",
+                "nominal step, used for the first step and after gaps"),
+          field("max_height_m", &J::max_height_m, in_range(0.01, 1.5), "m",
+                "largest wheel apex accepted"),
+          group("presets", params::section("on_spot", params::at(&J::presets, 0), preset()),
+                params::section("while_driving", params::at(&J::presets, 1), preset()),
+                params::section("onto_step", params::at(&J::presets, 2), preset())),
+          field("start_tilt_max_rad", &J::start_tilt_max_rad, in_range(0.0, 0.5), "rad",
+                "\\|theta\\| at most this for a jump to start"),
+          field("abort_tilt_rad", &J::abort_tilt_rad, in_range(0.05, 1.5), "rad",
+                "\\|theta\\| beyond this in a ground phase aborts"),
+          group("retract",
+                field("height_m", &J::retract_height_m, model::height_range(robot), "m",
+                      "crouch height"),
+                field("duration_s", &J::retract_duration_s, in_range(0.01, 5.0), "s",
+                      "duration of the hip trajectory to the crouch"),
+                field("tolerance_rad", &J::retract_tolerance_rad, in_range(0.001, 0.5), "rad",
+                      "hip angles within this of the crouch: retracted"),
+                field("timeout_s", &J::retract_timeout_s, in_range(0.01, 10.0), "s",
+                      "not retracted this long after the trajectory: aborted"),
+                field("kp_nm_rad", &J::hold_kp_nm_rad, gain(1000.0), "Nm/rad",
+                      "hip stiffness in retract and trigger"),
+                field("kd_nm_s_rad", &J::hold_kd_nm_s_rad, gain(50.0), "Nm s/rad",
+                      "hip damping in retract and trigger")),
+          group("trigger",
+                field("velocity_tolerance_m_s", &J::velocity_tolerance_m_s, params::positive(),
+                      "m/s", "velocity within this of the preset's: triggered"),
+                field("timeout_s", &J::trigger_timeout_s, in_range(0.01, 60.0), "s",
+                      "velocity or step not reached by then: aborted"),
+                field("tof_max_age_s", &J::tof_max_age_s, in_range(0.001, 1.0), "s",
+                      "oldest ToF reading used"),
+                field("tof_position_body_m", &J::tof_position_body_m, in_range(-1.0, 1.0), "m",
+                      "the ToF sensors in the body frame")
+                    .required(),
+                field("tof_direction_body", &J::tof_direction_body, in_range(-1.0, 1.0), "",
+                      "where they look: a unit vector in the body frame, x > 0.1")
+                    .required(),
+                field("tof_floor_margin_m", &J::tof_floor_margin_m, in_range(0.005, 1.0), "m",
+                      "a reading this much shorter than the floor's: an obstacle")),
+          group("extract",
+                field("takeoff_height_m", &J::takeoff_height_m, model::height_range(robot), "m",
+                      "extraction ends at this height's hip angle, > retract.height_m + 0.05"),
+                field("sync_kp_nm_rad", &J::sync_kp_nm_rad, gain(2000.0), "Nm/rad",
+                      "PID keeping the hips together: P"),
+                field("sync_ki_nm_rad_s", &J::sync_ki_nm_rad_s, gain(20000.0), "Nm/(rad s)", "I"),
+                field("sync_kd_nm_s_rad", &J::sync_kd_nm_s_rad, gain(50.0), "Nm s/rad", "D"),
+                field("timeout_s", &J::extract_timeout_s, in_range(0.01, 5.0), "s",
+                      "extraction not done by then: aborted"),
+                field("apex_margin_m", &J::apex_margin_m, in_range(0.0, 0.5), "m",
+                      "added to the requested apex when choosing the profile"),
+                field("predict_dt_s", &J::predict_dt_s, in_range(1e-6, 1e-3), "s",
+                      "integration step of the take-off prediction"),
+                field("min_scale", &J::min_scale, in_range(0.0, 1.0), "",
+                      "smallest extraction torque scale (keeps the ground phase brief)"))),
+      after_takeoff_keys(robot));
 }
 
 // Reads `jump:` and checks ranges against the robot (heights inside its 0.31..0.66 m range,
