@@ -53,12 +53,7 @@ HipConfig load_hip_config(const params::Node& n) {
   c.identify_timeout_ns = ms_to_ns(n.get<double>("identify_timeout_ms", 500, in_range(10, 10000)));
   c.gains_refresh_cycles =
       n.get<int>("gains_refresh_cycles", c.gains_refresh_cycles, int_in_range(1, 10000));
-  n.reject_unknown_keys();
-  try {
-    validate(c);
-  } catch (const std::invalid_argument& e) {
-    n.fail("zeroing", e.what());
-  }
+  finish_config(n, c, "zeroing");
   return c;
 }
 

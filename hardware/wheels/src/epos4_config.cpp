@@ -32,12 +32,7 @@ Epos4Config load_epos4_config(const params::Node& n) {
       ms_to_ns(n.get<double>("enable_timeout_ms", 2000.0, in_range(1.0, 60000.0)));
   c.slow_pdo_divider = n.get<int>("slow_pdo_divider", c.slow_pdo_divider, int_in_range(1, 240));
   c.max_fault_resets = n.get<int>("max_fault_resets", c.max_fault_resets, int_in_range(0, 100));
-  n.reject_unknown_keys();
-  try {
-    validate(c);
-  } catch (const std::invalid_argument& e) {
-    n.fail("", e.what());
-  }
+  finish_config(n, c, "");
   return c;
 }
 

@@ -9,6 +9,7 @@
 #include <array>
 #include <cstdint>
 #include <cstdio>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -36,6 +37,18 @@ inline void load_device_pair(const params::Node& n, std::string& interface, cons
   for (int i = 0; i < 2; ++i) {
     ids[i] = static_cast<std::uint8_t>(id[i]);
     direction[i] = dir[i];
+  }
+}
+
+// After every key is read: unknown keys refused, then the driver's own validate(config) (which
+// throws std::invalid_argument) reported as a configuration error at `key`.
+template <class Config>
+void finish_config(const params::Node& n, const Config& config, const char* key) {
+  n.reject_unknown_keys();
+  try {
+    validate(config);
+  } catch (const std::invalid_argument& e) {
+    n.fail(key, e.what());
   }
 }
 
