@@ -32,14 +32,7 @@ namespace {
 // of a DATA submessage: Setpoint's 54 bytes arrive as 56).
 template <class T>
 std::vector<std::byte> serialize(const T& m) {
-  std::vector<char> buf(T::getMaxCdrSerializedSize() + 8);
-  eprosima::fastcdr::FastBuffer fb(buf.data(), buf.size());
-  eprosima::fastcdr::Cdr ser(fb, eprosima::fastcdr::Cdr::DEFAULT_ENDIAN,
-                             eprosima::fastcdr::Cdr::DDS_CDR);
-  ser.serialize_encapsulation();
-  m.serialize(ser);
-  const auto* p = reinterpret_cast<const std::byte*>(buf.data());
-  std::vector<std::byte> out(p, p + ser.getSerializedDataLength());
+  std::vector<std::byte> out = record::serialize_payload(m);
   out.resize((out.size() + 3) / 4 * 4, std::byte{0});
   return out;
 }

@@ -148,14 +148,8 @@ void check_type(std::set<std::string>& covered) {
     expect_same(value, cdr::decode(*entry.type, theirs), name);
     EXPECT_LE(theirs.size(), entry.max_payload);
     // Big endian, as written by Fast CDR, decodes to the same values.
-    std::vector<char> buf(entry.max_payload);
-    eprosima::fastcdr::FastBuffer fb(buf.data(), buf.size());
-    eprosima::fastcdr::Cdr be(fb, eprosima::fastcdr::Cdr::BIG_ENDIANNESS,
-                              eprosima::fastcdr::Cdr::DDS_CDR);
-    be.serialize_encapsulation();
-    obj.serialize(be);
-    const auto* p = reinterpret_cast<const std::byte*>(buf.data());
-    const std::vector<std::byte> big(p, p + be.getSerializedDataLength());
+    const std::vector<std::byte> big =
+        serialize_payload(obj, eprosima::fastcdr::Cdr::BIG_ENDIANNESS);
     ASSERT_EQ(big[1], std::byte{cdr::kCdrBe});
     expect_same(value, cdr::decode(*entry.type, big), name + " (big endian)");
   }

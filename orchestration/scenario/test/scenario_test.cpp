@@ -15,6 +15,7 @@
 #include "ascento/msg/control.h"
 #include "ascento/msg/sensors.h"
 #include "ascento/msg/sim.h"
+#include "ascento/record/replay.hpp"
 #include "ascento/scenario/evaluate.hpp"
 #include "ascento/scenario/report.hpp"
 #include "ascento/scenario/scenario.hpp"
@@ -77,14 +78,7 @@ std::string replace(std::string s, const std::string& from, const std::string& t
 
 template <class T>
 std::vector<std::byte> cdr_bytes(const T& m) {
-  std::vector<char> buf(T::getMaxCdrSerializedSize() + 8);
-  eprosima::fastcdr::FastBuffer fb(buf.data(), buf.size());
-  eprosima::fastcdr::Cdr cdr(fb, eprosima::fastcdr::Cdr::DEFAULT_ENDIAN,
-                             eprosima::fastcdr::Cdr::DDS_CDR);
-  cdr.serialize_encapsulation();
-  m.serialize(cdr);
-  const auto* p = reinterpret_cast<const std::byte*>(buf.data());
-  return {p, p + cdr.getSerializedDataLength()};
+  return ascento::record::serialize_payload(m);
 }
 
 // A recording as the recorder writes it: 5 s of ground truth at 1 kHz in which theta is

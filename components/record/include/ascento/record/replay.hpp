@@ -19,11 +19,26 @@
 #include <stdexcept>
 #include <string>
 #include <type_traits>
+#include <vector>
 
 #include "ascento/mcap/reader.hpp"
 #include "ascento/msg/msg_traits.hpp"
 
 namespace ascento::record {
+
+// One message as the CDR payload a recording holds for it (encapsulation header first), with the
+// generated code. `endianness`: Fast CDR's, little endian on every host here by default.
+template <class T>
+std::vector<std::byte> serialize_payload(const T& m, eprosima::fastcdr::Cdr::Endianness endianness =
+                                                         eprosima::fastcdr::Cdr::DEFAULT_ENDIAN) {
+  std::vector<char> buf(T::getMaxCdrSerializedSize() + 8);
+  eprosima::fastcdr::FastBuffer fb(buf.data(), buf.size());
+  eprosima::fastcdr::Cdr cdr(fb, endianness, eprosima::fastcdr::Cdr::DDS_CDR);
+  cdr.serialize_encapsulation();
+  m.serialize(cdr);
+  const auto* p = reinterpret_cast<const std::byte*>(buf.data());
+  return {p, p + cdr.getSerializedDataLength()};
+}
 
 // Deserialises one CDR payload (encapsulation header included) into `out` with the generated
 // code. Throws std::runtime_error naming `what` if the payload is too short or not CDR.
