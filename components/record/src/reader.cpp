@@ -98,6 +98,7 @@ struct Reader::Impl {
   bool summary_record(std::uint8_t op, ByteReader& c, std::uint64_t pos,
                       std::uint64_t summary_start, Summary& out);
   void read_statistics(ByteReader& c);
+  bool definition_record(std::uint8_t op, ByteReader& c, std::uint64_t pos);
   void read_indexed_metadata(const std::vector<std::pair<std::uint64_t, std::uint64_t>>& at);
   void check_footer(std::uint64_t pos, ByteReader& c);
   void scan_linear();
@@ -277,17 +278,24 @@ void Reader::Impl::read_statistics(ByteReader& c) {
   }
 }
 
+// A Schema or Channel record, in the summary or the data section: learnt. False for any other.
+bool Reader::Impl::definition_record(std::uint8_t op, ByteReader& c, std::uint64_t pos) {
+  if (op == static_cast<std::uint8_t>(Opcode::kSchema)) {
+    add_schema(parse_schema(c), pos);
+  } else if (op == static_cast<std::uint8_t>(Opcode::kChannel)) {
+    add_channel(parse_channel(c), pos);
+  } else {
+    return false;
+  }
+  return true;
+}
+
 // One summary record. False when the summary cannot be trusted (a chunk index pointing outside
 // the data section): the caller then reads the file linearly.
 bool Reader::Impl::summary_record(std::uint8_t op, ByteReader& c, std::uint64_t pos,
                                   std::uint64_t summary_start, Summary& out) {
+  if (definition_record(op, c, pos)) return true;
   switch (static_cast<Opcode>(op)) {
-    case Opcode::kSchema:
-      add_schema(parse_schema(c), pos);
-      break;
-    case Opcode::kChannel:
-      add_channel(parse_channel(c), pos);
-      break;
     case Opcode::kStatistics:
       read_statistics(c);
       break;
@@ -411,16 +419,11 @@ void Reader::Impl::check_data_end(ByteReader& c, std::uint64_t pos) {
 // One record of the linear scan. False after the Footer: the scan is over.
 bool Reader::Impl::scan_record(std::uint8_t op, ByteReader& c, std::uint64_t pos,
                                std::uint64_t after, bool& data_end) {
+  if (definition_record(op, c, pos)) return true;
   switch (static_cast<Opcode>(op)) {
     case Opcode::kHeader:
       profile = c.str("header.profile");
       library = c.str("header.library");
-      break;
-    case Opcode::kSchema:
-      add_schema(parse_schema(c), pos);
-      break;
-    case Opcode::kChannel:
-      add_channel(parse_channel(c), pos);
       break;
     case Opcode::kMessage: {
       Block b;
