@@ -17,13 +17,6 @@ namespace data = ascento::data;
 namespace topics = ascento::topics;
 using ascento::testing::ChildProcess;
 
-namespace {
-class Harness : public fw::Node {
- public:
-  using Node::Node;
-};
-}  // namespace
-
 TEST(SimDisturbanceTopic, PayloadAndPushApplyAtTheirSimTimes) {
   std::vector<std::string> argv = {ascento::testing::bin_path("ascento_test_container"), "--node",
                                    "simulator", "--node", "standin_controller"};
@@ -44,7 +37,7 @@ TEST(SimDisturbanceTopic, PayloadAndPushApplyAtTheirSimTimes) {
   fw::ContextOptions co{.process_name = "harness", .domain_id = fw::resolve_domain_id()};
   co.qos_variant = "reliable";
   fw::Context ctx(co);
-  Harness h(ctx, "harness");
+  fw::Node h(ctx, "harness");
   std::mutex mu;
   std::map<std::int64_t, std::pair<double, double>> truth;  // stamp -> (payload, force x)
   h.subscribe(topics::kGroundTruth, [&](const data::GroundTruth& g, const fw::SampleMeta&) {

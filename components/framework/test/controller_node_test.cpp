@@ -69,17 +69,12 @@ class FakeProposalNode final : public fw::ControllerNode {
   data::ControlProposal proposal_;
 };
 
-class Peer : public fw::Node {
- public:
-  using Node::Node;
-};
-
 TEST(ControllerNode, PublishesEachStepsProposalAndOnlyTheStatusesOfPhaseChanges) {
   fw::Context ctx(fw::ContextOptions{.process_name = "controller_node_test",
                                      .domain_id = fw::resolve_domain_id()});
   FakeManeuverNode maneuver(ctx, "maneuver");
   FakeProposalNode proposal_only(ctx, "proposal_only");
-  Peer peer(ctx, "peer");
+  fw::Node peer(ctx, "peer");
   std::mutex m;
   std::vector<data::ControlProposal> jump, lqr;
   std::vector<data::ManeuverStatus> status;

@@ -53,11 +53,6 @@ double json_number(const std::string& json, const std::string& key) {
   return std::stod(m[1]);
 }
 
-class TestNode : public fw::Node {
- public:
-  using Node::Node;
-};
-
 }  // namespace
 
 TEST(DdsFunctional, TwoProcessesExchangeTypedTopicsInOrderAndShutDownCleanly) {
@@ -67,7 +62,7 @@ TEST(DdsFunctional, TwoProcessesExchangeTypedTopicsInOrderAndShutDownCleanly) {
   {
     fw::Context ctx(
         fw::ContextOptions{.process_name = "observer", .domain_id = fw::resolve_domain_id()});
-    TestNode observer(ctx, "observer");
+    fw::Node observer(ctx, "observer");
     observer.subscribe(topics::kHeartbeat, [&](const data::Heartbeat& hb, const fw::SampleMeta&) {
       std::lock_guard<std::mutex> l(beats_mutex);
       beats.push_back(hb);
@@ -140,7 +135,7 @@ TEST(DdsFunctional, PausedReaderDoesNotSlowAControlPathWriter) {
   auto pong = ChildProcess::spawn({bin_path("ascento_pong")});
   fw::Context ctx(
       fw::ContextOptions{.process_name = "flood", .domain_id = fw::resolve_domain_id()});
-  TestNode node(ctx, "flood");
+  fw::Node node(ctx, "flood");
   auto& pub = node.create_publisher(topics::kImu);
   node.activate();
   ASSERT_TRUE(wait_until([&] { return pub.matched_readers() >= 1; }, 20)) << "pong never matched";
@@ -222,8 +217,8 @@ TEST(DdsFunctional, CleanupLeavesTheSegmentsOfLiveProcessesAlone) {
 TEST(DdsFunctional, TelemetryCopiesAreDownsampled) {
   // imu: 1000 Hz with a 50 Hz telemetry copy (manifest): every 20th sample goes to tm/imu.
   fw::Context ctx(fw::ContextOptions{.process_name = "tm", .domain_id = fw::resolve_domain_id()});
-  TestNode writer(ctx, "writer");
-  TestNode remote(ctx, "remote");
+  fw::Node writer(ctx, "writer");
+  fw::Node remote(ctx, "remote");
   std::atomic<int> full{0}, tm{0};
   std::vector<std::uint32_t> tm_counters;
   std::mutex mu;
@@ -262,8 +257,8 @@ TEST(DdsFunctional, DeadlineMissedReportsAStoppedInput) {
   fw::ContextOptions co{.process_name = "deadline", .domain_id = fw::resolve_domain_id()};
   co.qos_variant = "rt";
   fw::Context ctx(co);
-  TestNode writer(ctx, "writer");
-  TestNode reader(ctx, "reader");
+  fw::Node writer(ctx, "writer");
+  fw::Node reader(ctx, "reader");
   std::atomic<int> received{0};
   std::atomic<std::uint32_t> missed{0};
   std::string missed_topic;
@@ -299,7 +294,7 @@ TEST(DdsFunctional, SimTimeFollowsTheClockTopic) {
   auto pong = ChildProcess::spawn({bin_path("ascento_pong"), "--sim-time"});
   fw::Context ctx(
       fw::ContextOptions{.process_name = "clocksrc", .domain_id = fw::resolve_domain_id()});
-  TestNode src(ctx, "clocksrc");
+  fw::Node src(ctx, "clocksrc");
   std::mutex mu;
   std::vector<std::int64_t> beat_stamps;
   src.subscribe(topics::kHeartbeat, [&](const data::Heartbeat& hb, const fw::SampleMeta&) {
@@ -330,7 +325,7 @@ TEST(DdsFunctional, SimTimeFollowsTheClockTopic) {
 TEST(DdsFunctional, NodeRequestIsCarriedByEveryHeartbeatUntilCleared) {
   fw::Context ctx(
       fw::ContextOptions{.process_name = "requester", .domain_id = fw::resolve_domain_id()});
-  TestNode node(ctx, "requester");
+  fw::Node node(ctx, "requester");
   EXPECT_EQ(node.make_heartbeat().request, data::NodeRequest::kNone);
   node.set_request(data::NodeRequest::kSitDown, "wheel bus voltage 19.8 V below 21.0 V for 2 s");
   for (int i = 0; i < 2; ++i) {

@@ -21,13 +21,6 @@ namespace data = ascento::data;
 namespace topics = ascento::topics;
 using ascento::testing::ChildProcess;
 
-namespace {
-class Peer : public fw::Node {
- public:
-  using Node::Node;
-};
-}  // namespace
-
 TEST(LqrNode, OneProposalPerEstimateWithTheCoresTorques) {
   const std::string robot_yaml = ascento::testing::source_path("config/robot.yaml");
   const std::string ctrl_yaml = ascento::testing::source_path("config/controllers.yaml");
@@ -42,7 +35,7 @@ TEST(LqrNode, OneProposalPerEstimateWithTheCoresTorques) {
       {ascento::testing::bin_path("ascento_lqr"), "--config", robot_yaml, "--config", ctrl_yaml});
   fw::Context ctx(
       fw::ContextOptions{.process_name = "lqr_test", .domain_id = fw::resolve_domain_id()});
-  Peer peer(ctx, "estimator");
+  fw::Node peer(ctx, "estimator");
   std::mutex m;
   std::map<std::int64_t, data::ControlProposal> got;
   int count = 0;

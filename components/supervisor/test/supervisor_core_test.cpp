@@ -11,16 +11,7 @@
 
 namespace sv = ascento::supervisor;
 namespace data = ascento::data;
-using data::Controller;
-using data::HipMode;
-using data::JumpPhase;
-using data::Mode;
-using data::Own;
-using data::Reason;
-using data::RecoveryPhase;
-using data::Request;
-using data::Resting;
-using data::WheelMode;
+using namespace ascento::data;  // the messages and their constant groups, unqualified
 using sv::Slot;
 
 namespace {

@@ -234,6 +234,25 @@ bool is_safe(const data::ActuatorCommand& c) {
          c.targets.hip_mode[1] == data::HipMode::kDamping;
 }
 
+// Steps the simulator on from step k for `steps` steps (0.3 s without an answer each): every
+// answer is the safe command, and once one came every later step is answered. Returns the first
+// safe step (-1: none); k ends after the last step.
+int step_to_safe_state(Peers& peers, int& k, int steps) {
+  const int end = k + steps;
+  int first_safe = -1;
+  for (; k < end; ++k) {
+    peers.tick(k);
+    const auto c = peers.command(k, 0.3);
+    if (c.has_value()) {
+      EXPECT_TRUE(is_safe(*c)) << k;
+      if (first_safe < 0) first_safe = k;
+    } else {
+      EXPECT_LT(first_safe, 0) << "a step after the safe state was not answered: " << k;
+    }
+  }
+  return first_safe;
+}
+
 }  // namespace
 
 TEST(SupervisorNode, AnswersEachStepWithTheLqrRefusesRogueAndMismatchedPeersAndStopsSafely) {
@@ -294,17 +313,7 @@ TEST(SupervisorNode, AnswersEachStepWithTheLqrRefusesRogueAndMismatchedPeersAndS
 
   // 3. The estimator dies at step 300; the simulator keeps stepping.
   const int killed = k;
-  int first_safe = -1;
-  for (; k < killed + 20; ++k) {
-    peers.tick(k);
-    const auto c = peers.command(k, 0.3);
-    if (c.has_value()) {
-      EXPECT_TRUE(is_safe(*c)) << k;
-      if (first_safe < 0) first_safe = k;
-    } else {
-      EXPECT_LT(first_safe, 0) << "a step after the safe state was not answered: " << k;
-    }
-  }
+  const int first_safe = step_to_safe_state(peers, k, 20);
   ASSERT_GE(first_safe, 0) << sup.stderr_text();
   EXPECT_LE(first_safe - killed, 10);
   ASSERT_TRUE(wait_until([&] { return peers.mode().mode == data::Mode::kSafeStop; }, 2));
@@ -337,17 +346,7 @@ TEST(SupervisorNode, KilledEstimatorProcessLeadsToTheSafeStateWithinTenSteps) {
   peer.send_signal(SIGKILL);
   ASSERT_TRUE(peer.wait_for_exit(5).has_value());
   const int killed = k;
-  int first_safe = -1;
-  for (; k < killed + 15; ++k) {
-    peers.tick(k);
-    const auto c = peers.command(k, 0.3);  // the simulator steps on after 0.3 s without answer
-    if (c.has_value()) {
-      EXPECT_TRUE(is_safe(*c)) << k;
-      if (first_safe < 0) first_safe = k;
-    } else {
-      EXPECT_LT(first_safe, 0) << "a step after the safe state was not answered: " << k;
-    }
-  }
+  const int first_safe = step_to_safe_state(peers, k, 15);
   ASSERT_GE(first_safe, 0) << sup.stderr_text();
   EXPECT_LE(first_safe - killed, 10);
   sup.send_signal(SIGTERM);
