@@ -78,23 +78,23 @@ TEST(DisturbanceTimeline, RefusalsNameFileLineAndKey) {
   };
   const std::string ok = "    - {kind: impulse, start_s: 1}\n";
   EXPECT_EQ(error_of(ok), "");
-  // Each refused entry as the second of a list: its line (4) where the key is given, and the
-  // key path and the reason always.
+  // Each refused entry as the second of a list: its line (4), the key path and the reason (a
+  // missing key: the line of the entry that lacks it).
   const std::vector<std::pair<std::string, std::string>> bad = {
       {"{kind: earthquake, start_s: 1}",
        R"(:4: simulator\.disturbances\[1\]\.kind: unknown disturbance kind 'earthquake' \(.*impulse, force)"},
       {"{kind: sensor_noise, sensor: lidar, start_s: 1}",
        R"(:4: simulator\.disturbances\[1\]\.sensor: unknown sensor 'lidar' \(sensors: imu, wheel, hip, tof\))"},
-      {"{kind: impulse}", R"(: .*disturbances\[1\]\.start_s: missing)"},
+      {"{kind: impulse}", R"(:4: simulator\.disturbances\[1\]\.start_s: missing)"},
       {"{kind: impulse, start_s: -1}", R"(:4: simulator\.disturbances\[1\]\.start_s: .*>= 0)"},
       {"{kind: impulse, start_s: 1, duration_s: -1}",
        R"(:4: simulator\.disturbances\[1\]\.duration_s: .*>= 0)"},
       {"{kind: force, start_s: 1, vector: [1, 0, 0]}",
-       R"(: .*disturbances\[1\]\.duration_s: a force needs a duration > 0)"},
+       R"(:4: simulator\.disturbances\[1\]\.duration_s: a force needs a duration > 0)"},
       {"{kind: force, start_s: 1, duration_s: 0}",
        R"(:4: simulator\.disturbances\[1\]\.duration_s: a force needs a duration > 0)"},
       {"{kind: payload, start_s: 1}",
-       R"(: .*disturbances\[1\]\.magnitude: a payload needs a mass > 0)"},
+       R"(:4: simulator\.disturbances\[1\]\.magnitude: a payload needs a mass > 0)"},
       {"{kind: impulse, start_s: 1, vector: [1, 0]}",
        R"(:4: simulator\.disturbances\[1\]\.vector: )"},
       {"{kind: impulse, start_s: 1, vector: [1, .nan, 0]}",
