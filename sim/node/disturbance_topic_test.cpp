@@ -23,14 +23,14 @@ TEST(SimDisturbanceTopic, PayloadAndPushApplyAtTheirSimTimes) {
   for (const char* c :
        {"config/robot.yaml", "config/controllers.yaml", "config/sim.yaml", "config/simulator.yaml",
         "sim/worlds/flat.yaml", "sim/initial_states.yaml"}) {
-    argv.push_back("--config");
+    argv.emplace_back("--config");
     argv.push_back(ascento::testing::source_path(c));
   }
   for (const char* p : {"simulator.duration_s=3", "simulator.lockstep.expect_readers.wheel_state=0",
                         "simulator.lockstep.expect_readers.hip_state=0",
                         "simulator.lockstep.expect_readers.ground_truth=2"}) {
-    argv.push_back("-p");
-    argv.push_back(p);
+    argv.emplace_back("-p");
+    argv.emplace_back(p);
   }
   auto sim = ChildProcess::spawn(argv, {"ASCENTO_QOS_VARIANT=reliable"});
 

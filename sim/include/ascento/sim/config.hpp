@@ -9,6 +9,7 @@
 #include <Eigen/Core>
 
 #include <array>
+#include <cmath>
 #include <optional>
 #include <string>
 #include <vector>
@@ -253,7 +254,7 @@ struct SimConfig {
   HipSensorConfig hip_sensor;
   TofConfig tof;
 
-  int substeps() const { return static_cast<int>(physics_rate_hz / control_rate_hz + 0.5); }
+  int substeps() const { return static_cast<int>(std::lround(physics_rate_hz / control_rate_hz)); }
   double control_dt() const { return 1.0 / control_rate_hz; }
   double physics_dt() const { return 1.0 / physics_rate_hz; }
   std::optional<params::Invalid> validate() const;

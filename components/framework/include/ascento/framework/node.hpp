@@ -223,8 +223,8 @@ class Node {
   template <class T>
   Subscription<T>& subscribe(const data::Topic<T>& topic,
                              typename Subscription<T>::Callback callback,
-                             SubscribeOptions options = {}) {
-    return subscribe<T>(topic.name, std::move(callback), std::move(options));
+                             const SubscribeOptions& options = {}) {
+    return subscribe<T>(topic.name, std::move(callback), options);
   }
 
   // By name, for tools whose topics come from their command line: T must be the manifest's type
@@ -234,7 +234,7 @@ class Node {
   Publisher<T>& create_publisher(std::string_view topic);
   template <class T>
   Subscription<T>& subscribe(std::string_view topic, typename Subscription<T>::Callback callback,
-                             SubscribeOptions options = {});
+                             const SubscribeOptions& options = {});
 
   // What this node asks the supervisor for (msg::NODE_REQUEST_*), carried by every heartbeat
   // from now on until changed; `reason` (at most 63 characters kept) becomes the mode detail.
@@ -327,13 +327,13 @@ Publisher<T>& Node::create_publisher(std::string_view topic) {
 template <class T>
 Subscription<T>& Node::subscribe(std::string_view topic,
                                  typename Subscription<T>::Callback callback,
-                                 SubscribeOptions options) {
+                                 const SubscribeOptions& options) {
   using Traits = msg::PubSubTypeOf<wire_t<T>>;
   const TopicInfo& info = checked_topic(topic, Traits::kIdlName);
   auto sub = std::make_unique<Subscription<T>>();
   sub->node_ = this;
   sub->topic_ = info.name;
-  sub->options_ = std::move(options);
+  sub->options_ = options;
   sub->callback_ = std::move(callback);
   if (sub->options_.drives_loop && info.rate_hz > 0) {
     loop_stats_.set_expected_period_ns(static_cast<std::int64_t>(1e9 / info.rate_hz));

@@ -546,7 +546,7 @@ struct Group : Requirable<Group<Owner, Items...>> {
 };
 template <class First, class... Items>
 auto group(std::string_view key, First first, Items... items) {
-  using Owner = std::remove_cvref_t<decltype(first)>::OwnerType;
+  using Owner = typename std::remove_cvref_t<decltype(first)>::OwnerType;
   return Group<Owner, First, Items...>{{}, key, {std::move(first), std::move(items)...}};
 }
 
