@@ -30,6 +30,7 @@ void report(int fd, char kind, const char* what, int err) noexcept {
 }
 
 // Opens what a stream redirects to, in the child. Returns the fd to dup2, or -1 to leave it.
+// Close-on-exec: only the dup2 copy (0, 1, 2) reaches the program, no stray descriptor.
 int open_target(const Stream& s, int pipe_write_end, int status_fd) noexcept {
   switch (s.kind) {
     case Stream::Kind::kInherit:
@@ -37,9 +38,9 @@ int open_target(const Stream& s, int pipe_write_end, int status_fd) noexcept {
     case Stream::Kind::kPipe:
       return pipe_write_end;
     case Stream::Kind::kNull:
-      return open("/dev/null", O_WRONLY);
+      return open("/dev/null", O_WRONLY | O_CLOEXEC);
     case Stream::Kind::kFile: {
-      const int fd = open(s.path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+      const int fd = open(s.path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
       if (fd < 0) report(status_fd, 'W', s.path.c_str(), errno);
       return fd;
     }
@@ -64,7 +65,7 @@ int open_target(const Stream& s, int pipe_write_end, int status_fd) noexcept {
   if (out >= 0) dup2(out, 1);
   if (err >= 0) dup2(err, 2);
   if (spec.stdin_null) {
-    const int devnull = open("/dev/null", O_RDONLY);
+    const int devnull = open("/dev/null", O_RDONLY | O_CLOEXEC);
     if (devnull >= 0) dup2(devnull, 0);
   }
   if (!spec.cpus.empty()) {
