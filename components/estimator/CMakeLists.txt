@@ -3,7 +3,7 @@
 ascento_core_library(NAME ascento_estimator_core
   SOURCES src/estimator_params.cpp src/estimator.cpp src/stages.cpp src/attitude.cpp
     src/synchronizer.cpp src/resting.cpp
-  LIBS ascento_model ascento_params ascento_data)
+  LIBS ascento_model ascento_params ascento_data ascento_stamp_ring)
 
 add_library(estimator_node OBJECT node/estimator_node.cpp)
 target_link_libraries(estimator_node PUBLIC ascento_framework ascento_estimator_core)

@@ -12,6 +12,9 @@ target_link_libraries(ascento_process PUBLIC Threads::Threads)
 add_library(ascento_cli_args STATIC src/cli.cpp)
 target_include_directories(ascento_cli_args PUBLIC include)
 
+# Matching samples of several topics by stamp (estimator, supervisor): header only, no DDS.
+ascento_core_library(NAME ascento_stamp_ring)
+
 # Time sources and loop statistics: no DDS either.
 ascento_core_library(NAME ascento_clock SOURCES src/clock.cpp src/loop_stats.cpp)
 

@@ -2,7 +2,7 @@
 # actuators, setpoint gating and the safe state. Pure core plus the DDS node.
 ascento_core_library(NAME ascento_supervisor_core
   SOURCES src/supervisor.cpp src/supervisor_params.cpp
-  LIBS ascento_data ascento_model ascento_params)
+  LIBS ascento_data ascento_model ascento_params ascento_stamp_ring)
 
 add_library(supervisor_node OBJECT node/supervisor_node.cpp)
 target_link_libraries(supervisor_node PUBLIC ascento_framework ascento_supervisor_core)

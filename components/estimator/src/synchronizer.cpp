@@ -6,33 +6,6 @@
 
 namespace ascento::estimator {
 
-template <class S>
-void Synchronizer::RingBuffer<S>::push(const S& s) noexcept {
-  if (size == kRing) {
-    head = (head + 1) % kRing;
-    --size;
-  }
-  items[(head + size) % kRing] = s;
-  ++size;
-  any = true;
-  newest = s.header.stamp_ns;
-}
-
-template <class S>
-const S* Synchronizer::RingBuffer<S>::find(std::int64_t stamp) const noexcept {
-  for (int i = size - 1; i >= 0; --i) {
-    const S& s = items[(head + i) % kRing];
-    if (s.header.stamp_ns == stamp) return &s;
-    if (s.header.stamp_ns < stamp) return nullptr;  // stamps increase along the ring
-  }
-  return nullptr;
-}
-
-template <class S>
-const S* Synchronizer::RingBuffer<S>::latest() const noexcept {
-  return size > 0 ? &items[(head + size - 1) % kRing] : nullptr;
-}
-
 Synchronizer::Synchronizer(const SyncParams& params) noexcept : params_(params) {}
 
 Ready Synchronizer::push_imu(const data::Imu& s) noexcept {
@@ -63,13 +36,12 @@ Ready Synchronizer::push_imu(const data::Imu& s) noexcept {
 // Wheel and hip samples alike: stamps must increase per topic; in exact mode a new one may
 // complete the waiting step.
 template <class S>
-Ready Synchronizer::push_encoder(RingBuffer<S>& ring, const S& s) noexcept {
+Ready Synchronizer::push_encoder(Ring<S>& ring, const S& s) noexcept {
   Ready out;
-  if (ring.any && s.header.stamp_ns <= ring.newest) {
+  if (ring.push(s.header.stamp_ns, s) != Ring<S>::Push::kStored) {
     count_rejected();
     return out;
   }
-  ring.push(s);
   if (params_.match == MatchMode::kExact && has_pending_) try_resolve(out, false);
   return out;
 }
@@ -89,8 +61,8 @@ Ready Synchronizer::resolve_pending() noexcept {
 std::int64_t Synchronizer::orphan_stamp() const noexcept {
   if (params_.match != MatchMode::kExact || has_pending_) return 0;
   std::int64_t s = 0;
-  if (wheels_.any) s = wheels_.newest;
-  if (hips_.any) s = std::max(s, hips_.newest);
+  if (wheels_.any()) s = wheels_.newest();
+  if (hips_.any()) s = std::max(s, hips_.newest());
   return (s != 0 && (!have_imu_ || s > last_imu_stamp_)) ? s : 0;
 }
 
@@ -111,10 +83,7 @@ Ready Synchronizer::resolve_missing_imu() noexcept {
 
 void Synchronizer::try_resolve(Ready& out, bool force) noexcept {
   const std::int64_t k = pending_imu_.header.stamp_ns;
-  // A topic is settled for step k when its sample k is here or a later stamp came (in order).
-  const bool wheel_settled = wheels_.find(k) != nullptr || (wheels_.any && wheels_.newest > k);
-  const bool hip_settled = hips_.find(k) != nullptr || (hips_.any && hips_.newest > k);
-  if (force || (wheel_settled && hip_settled)) emit(out);
+  if (force || (wheels_.settled(k) && hips_.settled(k))) emit(out);
 }
 
 void Synchronizer::emit(Ready& out) noexcept {

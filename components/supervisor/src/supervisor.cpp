@@ -291,16 +291,12 @@ const Output& Supervisor::on_proposal(Slot slot, const data::ControlProposal& p)
                kSlotName[s], static_cast<long long>(stamp_ns));
     return out_;
   }
-  if (find(s, stamp_ns) != nullptr) {
-    ++counters_.late_inputs;  // a duplicate: the first one stands
+  if (sd.ring.push(stamp_ns, Entry{valid, p}) != Ring::Push::kStored) {
+    ++counters_.late_inputs;  // a duplicate (the first one stands) or out of order
     return out_;
   }
-  Entry& e = sd.ring[sd.next];
-  sd.next = (sd.next + 1) % kRing;
-  e.stamp_ns = stamp_ns;
-  e.valid = valid;
-  e.p = p;
-  if (has_pending_ && stamp_ns == pending_.header.stamp_ns) try_decide();
+  // A later stamp settles the waiting step as well (the slot's proposal for it will not come).
+  if (has_pending_ && stamp_ns >= pending_.header.stamp_ns) try_decide();
   return out_;
 }
 
@@ -384,17 +380,10 @@ const Output& Supervisor::on_wall_timeout(std::int64_t now_ns) noexcept {
 
 // ---- decisions ----
 
-const Supervisor::Entry* Supervisor::find(int slot, std::int64_t stamp) const noexcept {
-  for (const Entry& e : slots_[slot].ring) {
-    if (e.stamp_ns == stamp) return &e;
-  }
-  return nullptr;
-}
-
 void Supervisor::try_decide() noexcept {
   if (!has_pending_) return;
   for (int s = 0; s < kNumSlots; ++s) {
-    if (slots_[s].waited && find(s, pending_.header.stamp_ns) == nullptr) return;
+    if (slots_[s].waited && !slots_[s].ring.settled(pending_.header.stamp_ns)) return;
   }
   decide();
 }
@@ -407,7 +396,7 @@ void Supervisor::decide() noexcept {
   StepView v;
   for (int s = 0; s < kNumSlots; ++s) {
     SlotData& sd = slots_[s];
-    if (const Entry* en = find(s, stamp_ns)) {
+    if (const Entry* en = sd.ring.find(stamp_ns)) {
       v.state[s] = en->valid ? SlotState::kValid : SlotState::kInvalid;
       v.p[s] = &en->p;
       sd.idl_refused_open = false;

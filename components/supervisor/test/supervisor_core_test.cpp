@@ -331,6 +331,34 @@ TEST_F(SupervisorTest, NextEstimateClosesTheStepAndAMissingOwnerLeadsToSafeStop)
   EXPECT_EQ(rec_.steps[2].command.header.stamp_ns, stamp(2));
 }
 
+TEST_F(SupervisorTest, ALaterProposalOfTheWaitedControllerClosesTheStepAtOnce) {
+  start_balancing();
+  rec_.take(sup_->on_estimate(est(1)));
+  EXPECT_TRUE(sup_->waiting());
+  // The LQR writes in order: its proposal for step 2 says step 1's will not come.
+  rec_.take(sup_->on_proposal(Slot::kLqr, lqr(2, 0.4)));
+  ASSERT_EQ(rec_.steps.size(), 2u);
+  EXPECT_EQ(rec_.steps[1].command.header.stamp_ns, stamp(1));
+  expect_safe(rec_.steps[1]);
+  EXPECT_EQ(sup_->report().reason, Reason::kProposalStale);
+  EXPECT_EQ(sup_->counters().stale_proposals, 1u);
+  rec_.take(sup_->on_proposal(Slot::kLqr, lqr(1, 0.9)));  // too late: answered
+  EXPECT_EQ(rec_.steps.size(), 2u);
+  EXPECT_EQ(sup_->counters().late_inputs, 1u);
+}
+
+TEST_F(SupervisorTest, ProposalOlderThanItsSlotsNewestIsRefusedAsLate) {
+  rec_.take(sup_->on_operator(op(true)));
+  rec_.take(sup_->on_proposal(Slot::kLqr, lqr(2, 0.7)));
+  rec_.take(sup_->on_proposal(Slot::kLqr, lqr(1, 0.9)));  // out of order: refused
+  EXPECT_EQ(sup_->counters().late_inputs, 1u);
+  rec_.take(sup_->on_proposal(Slot::kLqr, lqr(2, 0.1)));  // a duplicate: the first stands
+  EXPECT_EQ(sup_->counters().late_inputs, 2u);
+  rec_.take(sup_->on_estimate(est(2)));
+  ASSERT_EQ(rec_.steps.size(), 1u);
+  EXPECT_EQ(last().command.targets.wheel_torque_nm[0], 0.7);
+}
+
 TEST_F(SupervisorTest, ClockTickOrWallTimeoutClosesAStepLikewise) {
   start_balancing();
   rec_.take(sup_->on_estimate(est(1)));

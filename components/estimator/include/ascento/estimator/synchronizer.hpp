@@ -13,7 +13,9 @@
 // the filter has seen that sample before.
 //
 // Rejected (counted, FusedInput::rejected): samples whose stamp does not increase on their topic
-// (time going backwards or a duplicate). Nothing here allocates or throws after construction.
+// (time going backwards or a duplicate). The wheel and hip samples are kept in fw::StampRing,
+// whose matching rule (a topic is settled for step k when sample k or a later one is here) the
+// supervisor shares. Nothing here allocates or throws after construction.
 #pragma once
 
 #include <array>
@@ -21,6 +23,7 @@
 
 #include "ascento/estimator/estimator_params.hpp"
 #include "ascento/estimator/types.hpp"
+#include "ascento/framework/stamp_ring.hpp"
 
 namespace ascento::estimator {
 
@@ -58,18 +61,10 @@ class Synchronizer {
  private:
   static constexpr int kRing = 16;  // wheel/hip samples kept for matching (16 steps)
   template <class S>
-  struct RingBuffer {
-    std::array<S, kRing> items{};
-    int size = 0, head = 0;  // head: index of the oldest
-    bool any = false;
-    std::int64_t newest = 0;
-    void push(const S& s) noexcept;
-    const S* find(std::int64_t stamp) const noexcept;
-    const S* latest() const noexcept;
-  };
+  using Ring = fw::StampRing<S, kRing>;
 
   template <class S>
-  Ready push_encoder(RingBuffer<S>& ring, const S& s) noexcept;
+  Ready push_encoder(Ring<S>& ring, const S& s) noexcept;
   void count_rejected() noexcept {
     ++rejected_since_;
     ++rejected_total_;
@@ -78,8 +73,8 @@ class Synchronizer {
   void emit(Ready& out) noexcept;
 
   SyncParams params_;
-  RingBuffer<data::WheelState> wheels_;
-  RingBuffer<data::HipState> hips_;
+  Ring<data::WheelState> wheels_;
+  Ring<data::HipState> hips_;
   data::Imu pending_imu_{};
   bool pending_missing_ = false;  // pending_imu_ stands for a sample that never came
   bool has_pending_ = false;

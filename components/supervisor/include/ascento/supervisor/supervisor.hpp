@@ -12,12 +12,14 @@
 //
 // Fusion (ARCHITECTURE.md, "Time and the lockstep simulation"): step k is decided from the
 // estimate stamped k and the proposals stamped k alone, once the estimate and the proposal of
-// every controller waited for have arrived. A controller is waited for from step 0 if the
-// parameters say so (the LQR), else once it has published; one that misses a step is not waited
-// for again until it publishes again. If step k cannot complete (the next estimate or clock tick
-// arrives first, or the node reports a wall-clock time-out) it is decided with what is there and
-// the missing proposals count as stale. Inputs for a step already answered are late and ignored:
-// every step gets exactly one command.
+// every controller waited for have arrived, or a later one of that controller (each writes in
+// order: fw::StampRing's rule, shared with the estimator). A controller is waited for from step 0
+// if the parameters say so (the LQR), else once it has published; one that misses a step is not
+// waited for again until it publishes again. If step k cannot complete (the next estimate or
+// clock tick arrives first, or the node reports a wall-clock time-out) it is decided with what is
+// there and the missing proposals count as stale. Inputs for a step already answered, duplicates
+// and proposals older than their slot's newest are late and ignored: every step gets exactly one
+// command.
 //
 // Ownership (paper IV-B, IV-C), per mode, from the step-k proposals:
 //   BALANCING     wheels and hips: LQR (hips held by the supervisor if the LQR asks only wheels)
@@ -44,6 +46,7 @@
 #include "ascento/data/estimate.hpp"
 #include "ascento/data/operator.hpp"
 #include "ascento/data/system.hpp"
+#include "ascento/framework/stamp_ring.hpp"
 #include "ascento/supervisor/supervisor_params.hpp"
 #include "ascento/supervisor/types.hpp"
 
@@ -104,19 +107,19 @@ class Supervisor {
 
  private:
   enum class SlotState : std::uint8_t { kAbsent, kValid, kInvalid, kStale };
+  // A proposal as the slot keeps it for its step (fw::StampRing: the estimator's matching rule).
   struct Entry {
-    std::int64_t stamp_ns = -1;
     bool valid = false;
     data::ControlProposal p;
   };
   static constexpr int kRing = 8;
+  using Ring = fw::StampRing<Entry, kRing>;
   struct SlotData {
     bool waited = false;   // alive: expected for the open step
     bool latched = false;  // writer known
     std::uint32_t source = 0;
     bool idl_refused_open = false;  // refused for IDL mismatch since the last decision
-    std::array<Entry, kRing> ring{};
-    int next = 0;
+    Ring ring;
   };
   struct StepView {
     std::array<SlotState, kNumSlots> state{};
@@ -133,7 +136,6 @@ class Supervisor {
 
   bool idl_ok(std::uint32_t source) const noexcept;
   bool validate(Slot slot, const data::ControlProposal& p, char* why, std::size_t n) const noexcept;
-  const Entry* find(int slot, std::int64_t stamp) const noexcept;
   void try_decide() noexcept;
   void decide() noexcept;
   void answer_without_estimate(std::int64_t stamp, const char* why) noexcept;
