@@ -1,11 +1,11 @@
 # The jump controller (paper IV-B): pure core (phase machine, take-off model) and the DDS node.
 ascento_core_library(NAME ascento_jump_core
-  SOURCES src/jump_config.cpp src/takeoff_model.cpp src/jump_controller.cpp
+  SOURCES src/jump_config.cpp src/takeoff_model.cpp src/jump_controller.cpp src/tof_input.cpp
   LIBS ascento_model ascento_data)
 
 ascento_add_test(NAME jump_core_test SOURCES test/jump_core_test.cpp
   LIBS ascento_jump_core ascento_testing LABELS jump TIMEOUT 60)
-ascento_add_test(NAME jump_takeoff_test SOURCES test/takeoff_test.cpp
+ascento_add_test(NAME jump_takeoff_test SOURCES test/takeoff_test.cpp test/tof_input_test.cpp
   LIBS ascento_jump_core ascento_testing LABELS jump TIMEOUT 60)
 ascento_target_setup(TARGETS jump_core_test jump_takeoff_test
                      DEFINES ASCENTO_TEST_CONFIG_DIR="${ASCENTO_CONFIG_DIR}"

@@ -15,6 +15,7 @@
 #include "ascento/estimator/estimator.hpp"
 #include "ascento/estimator/synchronizer.hpp"
 #include "ascento/jump/jump_controller.hpp"
+#include "ascento/jump/tof_input.hpp"
 #include "ascento/lqr/lqr_stage.hpp"
 #include "ascento/model/leg_kinematics.hpp"
 #include "ascento/msg/convert.hpp"
@@ -449,38 +450,19 @@ CoreReport replay_jump(const Recording& r, const StackConfig& c) {
   jump::JumpController core(c.robot, config);
   // The node's inputs beside the estimate: the latest mode and ToF reading, and jump_params.
   data::Mode mode = data::Mode::kStartup;
-  bool tof_valid = false;
-  double tof_distance_m = 0;
-  std::int64_t tof_stamp_ns = 0;
-  const auto tof_max_age_ns = static_cast<std::int64_t>(config.tof_max_age_s * 1e9);
+  jump::TofInput tof(config.tof_max_age_s);
   Feed<msg::RobotMode> modes(r.mode);
   Feed<msg::Tof> tofs(r.tof);
   Feed<msg::JumpParams> params(r.jump_params);
   const auto mine = [](const auto& s) { return s.maneuver() == msg::MANEUVER_JUMP; };
   return replay_maneuver(r, "jump", kJumpTopic, r.jump, mine, [&](const auto& e, auto& rep) {
     modes.until(e, rep, [&](const data::RobotMode& m) { mode = m.mode; });
-    tofs.until(e, rep, [&](const data::Tof& t) {
-      // The nearest valid reading of the sensors present, as the node takes it.
-      tof_valid = false;
-      const int n = std::min<int>(t.num_sensors, data::kTofMaxSensors);
-      for (int i = 0; i < n; ++i) {
-        const float d = t.distance_m[static_cast<std::size_t>(i)];
-        const bool ok = ((t.valid_mask >> i) & 1) != 0 && std::isfinite(d) && d >= 0;
-        if (ok && (!tof_valid || d < tof_distance_m)) {
-          tof_distance_m = d;
-          tof_valid = true;
-        }
-      }
-      if (!tof_valid) tof_distance_m = 0;
-      tof_stamp_ns = t.header.stamp_ns;
-    });
+    tofs.until(e, rep, [&](const data::Tof& t) { tof.take(t); });
     params.until(e, rep, [&](const data::JumpParams& p) { core.set_request(p); });
     jump::JumpInput in;
     in.estimate = msg::from_wire(e.msg);
     in.mode = mode;
-    const std::int64_t age = in.estimate.header.stamp_ns - tof_stamp_ns;
-    in.tof_valid = tof_valid && age >= 0 && age <= tof_max_age_ns;
-    in.tof_distance_m = tof_distance_m;
+    tof.apply(in.estimate.header.stamp_ns, in);
     return core.update(in);
   });
 }
