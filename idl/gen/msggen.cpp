@@ -713,6 +713,8 @@ int main(int argc, char** argv) {
     std::cerr << "ascento_msggen: " << e.what() << "\n";
   } catch (const YAML::Exception& e) {
     std::cerr << "ascento_msggen: " << e.what() << "\n";
+  } catch (const std::exception& e) {
+    std::cerr << "ascento_msggen: " << e.what() << "\n";
   }
   return 1;
 }

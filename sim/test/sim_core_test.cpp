@@ -286,7 +286,7 @@ TEST(Disturbances, ImpulseAndForceChangeMomentumAsStated) {
   Eigen::Vector3d c_prev = core->center_of_mass();
   auto com_velocity = [&](Eigen::Vector3d& prev) {
     const Eigen::Vector3d c = core->center_of_mass();
-    const Eigen::Vector3d v = (c - prev) / s.sim.control_dt();
+    Eigen::Vector3d v = (c - prev) / s.sim.control_dt();
     prev = c;
     return v;
   };

@@ -13,6 +13,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <exception>
 #include <mutex>
 #include <string>
 #include <thread>
@@ -42,7 +43,7 @@ struct Received {
 
 }  // namespace
 
-int main(int argc, char** argv) {
+static int run(int argc, char** argv) {
   int steps = 200, drop_wheel = -1, duplicate_imu = -1;
   for (int i = 1; i + 1 < argc; i += 2) {
     const std::string a = argv[i];
@@ -156,4 +157,13 @@ int main(int argc, char** argv) {
   std::printf("{\"steps\": %d, \"warmup_steps\": %d, \"estimates\": %zu, \"timeouts\": %d}\n",
               steps, warmup, received.size(), timeouts);
   return timeouts == 0 ? 0 : 1;
+}
+
+int main(int argc, char** argv) {
+  try {
+    return run(argc, argv);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "sensor_stand_in: %s\n", e.what());
+    return 1;
+  }
 }

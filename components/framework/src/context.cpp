@@ -103,7 +103,7 @@ Context::~Context() {
   }
 }
 
-fdds::Topic* Context::topic(const std::string& dds_name, fdds::TypeSupport type) {
+fdds::Topic* Context::topic(const std::string& dds_name, const fdds::TypeSupport& type) {
   std::lock_guard<std::mutex> l(topics_mutex_);
   auto it = topics_.find(dds_name);
   if (it != topics_.end()) {
@@ -134,22 +134,23 @@ bool Context::has_profile(const std::string& name, bool writer) const {
   return xml::XMLProfileManager::fillSubscriberAttributes(name, a, false) == xml::XMLP_ret::XML_OK;
 }
 
-std::string Context::writer_profile(const std::string& family) const {
+std::string Context::profile(const std::string& family, bool writer) const {
+  const char* end = writer ? ".writer" : ".reader";
   if (!options_.qos_variant.empty()) {
-    const std::string v = family + "." + options_.qos_variant + ".writer";
-    if (has_profile(v, true)) return v;
+    std::string v = family + "." + options_.qos_variant + end;
+    if (has_profile(v, writer)) return v;
   }
-  const std::string p = family + ".writer";
-  return has_profile(p, true) ? p : std::string();
+  std::string p = family + end;
+  if (has_profile(p, writer)) return p;
+  return {};
+}
+
+std::string Context::writer_profile(const std::string& family) const {
+  return profile(family, true);
 }
 
 std::string Context::reader_profile(const std::string& family) const {
-  if (!options_.qos_variant.empty()) {
-    const std::string v = family + "." + options_.qos_variant + ".reader";
-    if (has_profile(v, false)) return v;
-  }
-  const std::string p = family + ".reader";
-  return has_profile(p, false) ? p : std::string();
+  return profile(family, false);
 }
 
 void Context::request_shutdown(int exit_code) {

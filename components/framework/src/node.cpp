@@ -74,14 +74,14 @@ void Node::shutdown() {
   publish_heartbeat();
 }
 
-Worker& Node::start_worker(std::string name, Worker::Body body) {
+Worker& Node::start_worker(const std::string& name, Worker::Body body) {
   workers_.push_back(std::make_unique<Worker>(name_ + "/" + name, std::move(body)));
   return *workers_.back();
 }
 
-Worker& Node::start_wall_timer(std::string name, std::chrono::nanoseconds period,
+Worker& Node::start_wall_timer(const std::string& name, std::chrono::nanoseconds period,
                                std::function<void()> tick) {
-  return start_worker(std::move(name), [this, period, tick = std::move(tick)](Worker& w) {
+  return start_worker(name, [this, period, tick = std::move(tick)](Worker& w) {
     while (w.wait_for(period)) {
       std::lock_guard<std::recursive_mutex> lock(callback_mutex_);
       if (w.stop_requested()) break;
@@ -104,7 +104,7 @@ const TopicInfo& Node::checked_topic(std::string_view topic, const char* idl_nam
 }
 
 fdds::DataWriter* Node::make_writer(const TopicInfo& info, const std::string& dds_name,
-                                    const std::string& family, fdds::TypeSupport type) {
+                                    const std::string& family, const fdds::TypeSupport& type) {
   fdds::Topic* topic = context_.topic(dds_name, type);
   const std::string profile = context_.writer_profile(family);
   if (profile.empty()) {
@@ -118,7 +118,7 @@ fdds::DataWriter* Node::make_writer(const TopicInfo& info, const std::string& dd
 }
 
 fdds::DataReader* Node::make_reader(const TopicInfo& info, const std::string& dds_name,
-                                    const std::string& family, fdds::TypeSupport type,
+                                    const std::string& family, const fdds::TypeSupport& type,
                                     fdds::DataReaderListener* listener) {
   fdds::Topic* topic = context_.topic(dds_name, type);
   const std::string profile = context_.reader_profile(family);

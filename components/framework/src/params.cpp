@@ -49,11 +49,12 @@ Rule<double> in_range(Bound lo, Bound hi) {
           std::move(range)};
 }
 Rule<double> up_to(Bound hi) {
-  return {[hi](const double& x) -> std::optional<std::string> {
+  std::string range = "(0, " + hi.text() + "]";
+  return {[hi = std::move(hi)](const double& x) -> std::optional<std::string> {
             if (std::isfinite(x) && x > 0 && x <= hi.value()) return std::nullopt;
             return "must be > 0 and <= " + hi.described() + " (got " + fmt(x) + ")";
           },
-          "(0, " + hi.text() + "]"};
+          std::move(range)};
 }
 Rule<int> int_in_range(int lo, int hi) {
   return {[lo, hi](const int& x) -> std::optional<std::string> {
@@ -84,9 +85,9 @@ std::string markdown_table(const std::vector<Row>& rows) {
   return out;
 }
 
-Node::Node(YAML::Node node, std::string path, std::shared_ptr<const std::string> file,
+Node::Node(const YAML::Node& node, std::string path, std::shared_ptr<const std::string> file,
            std::shared_ptr<const std::set<std::string>> overridden)
-    : node_(std::move(node)),
+    : node_(node),
       path_(std::move(path)),
       file_(std::move(file)),
       overridden_(std::move(overridden)),

@@ -14,7 +14,7 @@ namespace p = ascento::params;
 
 namespace {
 std::string write_file(const std::string& dir, const std::string& name, const std::string& text) {
-  const std::string path = dir + "/" + name;
+  std::string path = dir + "/" + name;
   std::ofstream(path) << text;
   return path;
 }

@@ -85,6 +85,7 @@ struct Tool {
   int parse(std::vector<std::string> argv, int max_args = 1) {
     argv.insert(argv.begin(), "prog");
     std::vector<char*> c;
+    c.reserve(argv.size());
     for (auto& a : argv) c.push_back(a.data());
     cli::Parser p("prog", "does a thing", [this] { ++help_calls; });
     p.flag({"-v", "--verbose"}, [this] { verbose = true; })
@@ -134,6 +135,7 @@ TEST(CliParser, PassThroughKeepsUnknownOptionsAndTheirValues) {
   std::string file;
   std::vector<std::string> argv = {"prog", "--config", "a.yaml", "f.mcap", "--sim-time"};
   std::vector<char*> c;
+  c.reserve(argv.size());
   for (auto& a : argv) c.push_back(a.data());
   cli::Parser p("prog", "", [] {});
   p.positional("FILE", [&](const std::string& v) {

@@ -86,7 +86,7 @@ int main(int argc, char** argv) {
     };
     a0 = ascento::testing::allocations();
     for (int i = 0; i < calls / 10; ++i) hc_call(i);
-    const double hc_allocs = double(ascento::testing::allocations() - a0) / (calls / 10);
+    const double hc_allocs = double(ascento::testing::allocations() - a0) / double(calls / 10);
     const double hc_ns = median_ns(hc_call, calls / 10, reps);
 
     std::printf(

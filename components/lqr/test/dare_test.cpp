@@ -20,7 +20,7 @@ MatrixXd riccati_recursion(const MatrixXd& F, const MatrixXd& G, const MatrixXd&
   MatrixXd S = Q;
   for (int k = 0; k < max_steps; ++k) {
     const MatrixXd gs = G.transpose() * S;
-    const MatrixXd next =
+    MatrixXd next =
         F.transpose() * S * F - F.transpose() * S * G * (R + gs * G).inverse() * gs * F + Q;
     if ((next - S).norm() < 1e-14 * next.norm()) return next;
     S = 0.5 * (next + next.transpose());

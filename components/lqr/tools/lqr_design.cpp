@@ -46,7 +46,7 @@ int main(int argc, char** argv) {
     } else if (a == "--out" && i + 1 < argc) {
       out_path = argv[++i];
     } else if (a == "-p" && i + 1 < argc) {
-      overrides.push_back(argv[++i]);
+      overrides.emplace_back(argv[++i]);
     } else {
       std::fprintf(stderr,
                    "usage: ascento_lqr_design [--config-dir DIR] [--out FILE] [-p key=value]\n");

@@ -8,6 +8,7 @@
 #include <chrono>
 #include <csignal>
 #include <cstdio>
+#include <exception>
 #include <filesystem>
 #include <string>
 
@@ -43,7 +44,7 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
 
 }  // namespace
 
-int main(int, char** argv) {
+static int run(char** argv) {
   namespace fs = std::filesystem;
   if (!std::getenv("ASCENTO_BUILD_DIR")) {
     setenv("ASCENTO_BUILD_DIR", fs::canonical(argv[0]).parent_path().parent_path().c_str(), 1);
@@ -128,4 +129,13 @@ int main(int, char** argv) {
       100.0 * recorder_cpu / recorder_life_s, static_cast<double>(file_bytes) / 1e6, n,
       static_cast<double>(n) / typed_s, static_cast<double>(dynamic_n) / dynamic_s, checksum);
   return field(summary, "lost_total") == "0" ? 0 : 1;
+}
+
+int main(int, char** argv) {
+  try {
+    return run(argv);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "bench_recorder: %s\n", e.what());
+    return 1;
+  }
 }

@@ -37,7 +37,7 @@ Exit status: 0 done, 1 runtime error or damaged file, 2 configuration error, 64 
 int main(int argc, char** argv) {
   std::vector<std::string> args = {argv[0], "--node", "player:player"};
   auto param = [&](const std::string& kv) {
-    args.push_back("-p");
+    args.emplace_back("-p");
     args.push_back("player." + kv);
   };
   auto to_param = [&](const char* key) {

@@ -41,7 +41,7 @@ int main(int argc, char** argv) {
   std::vector<std::string> args = {argv[0], "--node", "recorder:recorder"};
   auto to_param = [&](const char* key) {
     return [&args, key](const std::string& v) {
-      args.push_back("-p");
+      args.emplace_back("-p");
       args.push_back(std::string("recorder.") + key + "=" + v);
     };
   };

@@ -430,11 +430,11 @@ int list(fw::Context& ctx, const Options& o) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  Options o;
-  if (const int rc = parse(argc, argv, o); rc >= 0) return rc;
-  std::signal(SIGINT, on_signal);
-  std::signal(SIGTERM, on_signal);
   try {
+    Options o;
+    if (const int rc = parse(argc, argv, o); rc >= 0) return rc;
+    std::signal(SIGINT, on_signal);
+    std::signal(SIGTERM, on_signal);
     fw::ContextOptions c;
     c.process_name = "ascento-topic";
     c.domain_id = o.domain >= 0 ? o.domain : fw::resolve_domain_id(0);

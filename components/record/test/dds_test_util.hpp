@@ -16,7 +16,7 @@ inline int test_domain() { return 120 + ascento::fw::resolve_domain_id(0) % 100;
 
 // `argv` started on test_domain().
 inline ascento::testing::ChildProcess spawn_dds(std::vector<std::string> argv) {
-  argv.push_back("--domain");
+  argv.emplace_back("--domain");
   argv.push_back(std::to_string(test_domain()));
   return ascento::testing::ChildProcess::spawn(argv);
 }

@@ -36,7 +36,7 @@ class Cli : public ::testing::Test {
 
   // imu_n Imu and se_n StateEstimate messages, 1 ms apart, in small chunks.
   std::string write_file(const std::string& name, int imu_n, int se_n, mcap::Compression c) {
-    const std::string path = dir_ + "/" + name;
+    std::string path = dir_ + "/" + name;
     mcap::WriterOptions o;
     o.compression = c;
     o.chunk_size_bytes = 2000;

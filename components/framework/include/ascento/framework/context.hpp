@@ -63,7 +63,7 @@ class Context {
 
   // The DDS topic of `dds_name` with type `type` registered once per participant.
   // Throws std::runtime_error if creation fails.
-  fdds::Topic* topic(const std::string& dds_name, fdds::TypeSupport type);
+  fdds::Topic* topic(const std::string& dds_name, const fdds::TypeSupport& type);
   // Profile names for a QoS family, honouring the variant; empty if the XML lacks them.
   std::string writer_profile(const std::string& family) const;
   std::string reader_profile(const std::string& family) const;
@@ -84,6 +84,8 @@ class Context {
  private:
   void heartbeat_loop();
   bool has_profile(const std::string& name, bool writer) const;
+  // family.VARIANT.writer (or .reader) if the QoS file has it, else family.writer, else "".
+  std::string profile(const std::string& family, bool writer) const;
 
   ContextOptions options_;
   std::unique_ptr<TopicManifest> manifest_;

@@ -260,10 +260,10 @@ class Node {
   std::recursive_mutex& callback_mutex() { return callback_mutex_; }
   // A thread of the node's own (worker.hpp), asked to stop before on_shutdown() and joined after
   // it (and by ~Node). Start it in on_activate().
-  Worker& start_worker(std::string name, Worker::Body body);
+  Worker& start_worker(const std::string& name, Worker::Body body);
   // Every `period` of wall time, `tick()` under the callback mutex, so never beside a
   // subscription callback or on_shutdown(); once the node is stopping, no tick runs.
-  Worker& start_wall_timer(std::string name, std::chrono::nanoseconds period,
+  Worker& start_wall_timer(const std::string& name, std::chrono::nanoseconds period,
                            std::function<void()> tick);
   // For a node with readers or writers of its own outside the typed API (the recorder, the
   // player): the manifest topics they carry, so the deployment graph shows them.
@@ -274,9 +274,9 @@ class Node {
   friend class Subscription;
   const TopicInfo& checked_topic(std::string_view topic, const char* idl_name) const;
   fdds::DataWriter* make_writer(const TopicInfo& info, const std::string& dds_name,
-                                const std::string& family, fdds::TypeSupport type);
+                                const std::string& family, const fdds::TypeSupport& type);
   fdds::DataReader* make_reader(const TopicInfo& info, const std::string& dds_name,
-                                const std::string& family, fdds::TypeSupport type,
+                                const std::string& family, const fdds::TypeSupport& type,
                                 fdds::DataReaderListener* listener);
   bool accepts_samples() const { return active_.load(std::memory_order_acquire); }
 

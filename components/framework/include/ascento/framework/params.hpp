@@ -77,7 +77,7 @@ Rule<int> int_in_range(int lo, int hi);
 // not silently leave a default in place).
 class Node {
  public:
-  Node(YAML::Node node, std::string path, std::shared_ptr<const std::string> file,
+  Node(const YAML::Node& node, std::string path, std::shared_ptr<const std::string> file,
        std::shared_ptr<const std::set<std::string>> overridden);
 
   bool has(std::string_view key) const;
