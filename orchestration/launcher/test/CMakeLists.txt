@@ -28,3 +28,8 @@ if(TARGET ascento_sim)
     COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/graph_test.sh ${CMAKE_BINARY_DIR}/bin ${PROJECT_SOURCE_DIR}
     LABELS orchestration TIMEOUT 120)
 endif()
+
+ascento_add_test(NAME overlay_test
+  SOURCES overlay_test.cpp
+  LIBS ascento_launch_overlay ascento_launch ascento_testing
+  LABELS orchestration TIMEOUT 60)
