@@ -10,7 +10,8 @@ target_link_libraries(ascento_scenario PUBLIC ascento_params ascento_data ascent
   ascento_replay ascento_sim_core yaml-cpp)
 
 add_executable(ascento-scenario src/main.cpp src/runner.cpp)
-target_link_libraries(ascento-scenario PRIVATE ascento_scenario ascento_framework ascento_process ascento_cli_args Threads::Threads)
+target_link_libraries(ascento-scenario PRIVATE ascento_scenario ascento_launch_overlay ascento_framework ascento_process
+  ascento_cli_args Threads::Threads)
 target_compile_definitions(ascento-scenario PRIVATE ASCENTO_SOURCE_ROOT="${PROJECT_SOURCE_DIR}")
 
 ascento_add_test(NAME scenario_runner_test SOURCES test/scenario_test.cpp

@@ -19,48 +19,14 @@
 
 #include "ascento/framework/context.hpp"
 #include "ascento/framework/node.hpp"
-#include "ascento/framework/params.hpp"
 #include "ascento/framework/process.hpp"
+#include "ascento/launch/overlay.hpp"
 #include "ascento/topics.hpp"
 
 namespace fs = std::filesystem;
 
 namespace ascento::scenario {
 namespace {
-
-void write_yaml(const std::string& file, const YAML::Node& n) {
-  YAML::Emitter e;
-  e << n;
-  std::ofstream out(file);
-  out << "# Written by `ascento scenario run` for one run; not to be edited.\n"
-      << e.c_str() << "\n";
-  if (!out) throw std::runtime_error("cannot write " + file);
-}
-
-std::string absolute(const std::string& root, const std::string& p) {
-  return fs::path(p).is_absolute() ? p : (fs::path(root) / p).string();
-}
-
-// The base deployment's processes: the simulator (executable ascento_sim) and the rest.
-bool is_simulator(const YAML::Node& p) {
-  return p["executable"] && p["executable"].as<std::string>() == "ascento_sim";
-}
-
-// Whether process `p` hosts the node whose parameter section is `section` (a container lists its
-// node types; a single-node executable is named ascento_<type>).
-bool hosts(const YAML::Node& p, const std::string& section) {
-  if (p["nodes"]) {
-    for (const auto& n : p["nodes"]) {
-      const auto v = n.as<std::string>();
-      const auto colon = v.find(':');
-      if (v.substr(0, colon) == section ||
-          (colon != std::string::npos && v.substr(colon + 1) == section))
-        return true;
-    }
-    return false;
-  }
-  return p["executable"] && p["executable"].as<std::string>() == "ascento_" + section;
-}
 
 // Watches robot_mode for the progress line and the timing of events.
 class Watcher final : public fw::Node {
@@ -135,171 +101,51 @@ double json_number(const std::string& json, const std::string& key, double fallb
 }  // namespace
 
 std::string write_deployment(const Scenario& s, const RunOptions& o) {
-  const std::string& root = o.source_root;
-  const std::string dir = o.out_dir;
-  YAML::Node base = YAML::LoadFile(absolute(root, s.deployment));
-  YAML::Node dep = base["deployment"];
-  if (!dep || !dep["processes"] || !dep["processes"].IsSequence())
-    throw params::ConfigError(s.file, "scenario.deployment",
-                              s.deployment + " has no deployment.processes");
-  dep["name"] = "scenario-" + s.name;
-  dep["qos_variant"] = "reliable";  // lockstep: every sample is a step of the loop
+  const bool with_operator = s.operator_section && !s.operator_section.IsNull();
+  launch::DeploymentOverlay d;
+  d.base = s.deployment;
+  d.base_origin = {s.file, "scenario.deployment"};
+  d.name = "scenario-" + s.name;
   // A run's processes have nothing to save but the recorder (which ends at once on SIGINT):
   // a process slow to stop costs the suite time, not data.
-  if (!dep["shutdown"]) {
-    dep["shutdown"]["sigint_timeout_s"] = 3;
-    dep["shutdown"]["sigterm_timeout_s"] = 1;
-  }
-
-  // The world and the simulator's scenario settings.
-  std::string world = absolute(root, s.world_file);
-  if (s.world_file.empty()) {
-    YAML::Node w;
-    w["world"] = s.world_inline;
-    world = dir + "/world.yaml";
-    write_yaml(world, w);
-  }
-  YAML::Node simfile = YAML::LoadFile(absolute(root, "config/simulator.yaml"));
-  YAML::Node sim = simfile["simulator"];
-  sim["mode"] = "lockstep";
-  sim["seed"] = s.seed;
-  sim["initial_state"] = s.initial_state;
-  sim["duration_s"] = s.duration_s;
-  // The recorder may be behind at the last step: the simulator's writers stay up for it.
-  sim["lockstep"]["end_linger_s"] = 1.0;
-  if (s.disturbances && s.disturbances.IsSequence()) sim["disturbances"] = s.disturbances;
-
-  std::set<std::string> names;
-  std::vector<std::string> components;
-  YAML::Node procs = dep["processes"];
-  YAML::Node sim_proc;
-  for (std::size_t i = 0; i < procs.size(); ++i) {
-    YAML::Node p = procs[i];
-    const auto name = p["name"].as<std::string>();
-    names.insert(name);
-    if (is_simulator(p)) {
-      sim_proc = p;
-      continue;
-    }
-    components.push_back(name);
-    for (const auto& [k, v] : s.stack_params)
-      if (hosts(p, k.substr(0, k.find('.')))) p["params"][k] = v;
-    // Without an operator the supervisor enables itself (sim scenarios of the controllers alone).
-    if (!s.operator_section && hosts(p, "supervisor"))
-      p["params"]["supervisor.setpoint.enable_on_start"] = "true";
-  }
-  if (!sim_proc)
-    throw params::ConfigError(s.file, "scenario.deployment",
-                              s.deployment + " has no ascento_sim process");
-  for (const auto& e : s.events) {
-    if (e.kill.empty()) continue;
-    if (!names.count(e.kill)) {
-      std::string have;
-      for (const auto& n : names) have += (have.empty() ? "" : ", ") + n;
-      throw params::ConfigError(e.location, "scenario.events.kill",
-                                "the deployment " + s.deployment + " has no process '" + e.kill +
-                                    "' (processes: " + have + ")");
-    }
-    for (std::size_t i = 0; i < procs.size(); ++i)
-      if (procs[i]["name"].as<std::string>() == e.kill) procs[i]["fatal"] = false;
-  }
-
-  // The recorder is an expected reader of every sensor topic and the ground truth: the
-  // simulator does not take step 0 before it has matched, so the recording starts at step 0.
-  // Counts the base deployment sets in the simulator's params are raised there.
-  YAML::Node er = sim["lockstep"]["expect_readers"];
-  std::map<std::string, int> expect;
-  for (const auto& kv : er) expect[kv.first.as<std::string>()] = kv.second.as<int>();
-  for (const auto t : {topics::kImu.name, topics::kWheelState.name, topics::kHipState.name}) {
-    expect.emplace(t, 0);
-  }
-  expect.emplace(topics::kGroundTruth.name, 0);
-  std::map<std::string, int> in_params;
-  if (sim_proc["params"]) {
-    for (const auto& kv : sim_proc["params"]) {
-      const auto k = kv.first.as<std::string>();
-      const std::string prefix = "simulator.lockstep.expect_readers.";
-      if (k.rfind(prefix, 0) == 0)
-        in_params[k.substr(prefix.size())] = std::stoi(kv.second.as<std::string>());
-    }
-  }
-  // The clock's readers: the supervisor (its step ticks), the operator and the recorder; the
-  // ToF's: the jump controller and the recorder. Counting them all makes step 0 wait for each.
-  int supervisors = 0, jumps = 0;
-  for (std::size_t i = 0; i < procs.size(); ++i) {
-    supervisors += hosts(procs[i], "supervisor") ? 1 : 0;
-    jumps += hosts(procs[i], "jump") ? 1 : 0;
-  }
-  const std::string clock(topics::kClock.name), tof(topics::kTof.name);
-  expect[clock] =
-      std::max(expect.count(clock) ? expect[clock] : 0, supervisors + (s.operator_section ? 1 : 0));
-  expect[tof] = std::max(expect.count(tof) ? expect[tof] : 0, jumps);
-  for (auto& [t, n] : expect) {
-    if (in_params.count(t))
-      sim_proc["params"]["simulator.lockstep.expect_readers." + t] =
-          std::to_string(in_params[t] + 1);
-    else
-      er[t] = n + 1;
-  }
-  // The scenario's values win over the base deployment's overrides of the same keys.
-  if (sim_proc["params"]) {
-    for (const char* k :
-         {"simulator.seed", "simulator.initial_state", "simulator.duration_s", "simulator.mode"})
-      sim_proc["params"].remove(k);
-  }
-  for (const auto& [k, v] : s.sim_params) sim_proc["params"][k] = v;
-  YAML::Node sim_out;
-  sim_out["simulator"] = sim;
-  write_yaml(dir + "/simulator.yaml", sim_out);
-  YAML::Node cfg(YAML::NodeType::Sequence);
-  for (const auto& c : sim_proc["config"]) {
-    const auto path = c.as<std::string>();
-    if (path == "config/simulator.yaml")
-      cfg.push_back(dir + "/simulator.yaml");
-    else if (path.rfind("sim/worlds/", 0) == 0)
-      cfg.push_back(world);
-    else
-      cfg.push_back(absolute(root, path));
-  }
-  sim_proc["config"] = cfg;
-  // The simulator does not end the deployment itself: the runner stops it once the recorder
-  // has had time to take the last steps (a recorder stopped at once loses the tail in flight).
-  sim_proc["ends_deployment"] = false;
-  YAML::Node after(YAML::NodeType::Sequence);
-  for (const auto& c : components) after.push_back(c);
-  after.push_back("recorder");
-
-  // The recorder, and the scripted operator.
+  d.shutdown = launch::ShutdownTimeouts{.sigint_timeout_s = 3, .sigterm_timeout_s = 1};
+  d.params.assign(s.stack_params.begin(), s.stack_params.end());
+  // Without an operator the supervisor enables itself (sim scenarios of the controllers alone).
+  if (!with_operator) d.params.emplace_back("supervisor.setpoint.enable_on_start", "true");
+  for (const auto& e : s.events)
+    if (!e.kill.empty()) d.non_fatal.push_back({e.kill, {e.location, "scenario.events.kill"}});
   YAML::Node rec;
   rec["name"] = "recorder";
   rec["executable"] = "ascento_recorder";
-  rec["params"]["recorder.output"] = dir + "/recording.mcap";
+  rec["params"]["recorder.output"] = o.out_dir + "/recording.mcap";
   rec["params"]["recorder.compression"] = "zstd";
-  procs.push_back(rec);
-  if (s.operator_section) {
-    YAML::Node op;
-    op["operator_script"] = s.operator_section;
-    write_yaml(dir + "/operator.yaml", op);
-    YAML::Node p;
-    p["name"] = "operator";
-    p["executable"] = "ascento_operator_script";
-    p["args"].push_back("--sim-time");
-    p["config"].push_back(dir + "/operator.yaml");
-    procs.push_back(p);
-    after.push_back("operator");
-  }
-  sim_proc["after"] = after;
-  // The simulator last: the launcher starts processes in dependency order anyway.
-  YAML::Node ordered(YAML::NodeType::Sequence);
-  for (std::size_t i = 0; i < procs.size(); ++i)
-    if (!is_simulator(procs[i])) ordered.push_back(procs[i]);
-  ordered.push_back(sim_proc);
-  dep["processes"] = ordered;
-  YAML::Node out;
-  out["deployment"] = dep;
-  std::string file = dir + "/deployment.yaml";
-  write_yaml(file, out);
-  return file;
+  d.processes.push_back({.entry = rec});
+  if (with_operator) d.operator_script = s.operator_section;
+
+  launch::LockstepSimulator& sim = d.simulator;
+  sim.seed = s.seed;
+  sim.initial_state = s.initial_state;
+  sim.duration_s = s.duration_s;
+  // The recorder may be behind at the last step: the simulator's writers stay up for it.
+  sim.end_linger_s = 1.0;
+  sim.disturbances = s.disturbances;
+  sim.world_file = s.world_file;
+  sim.world = s.world_inline;
+  // The recorder is an expected reader of every sensor topic and the ground truth: the
+  // simulator does not take step 0 before it has matched, so the recording starts at step 0.
+  // The clock's readers: the supervisor (its step ticks), the operator and the recorder; the
+  // ToF's: the jump controller and the recorder. Counting them all makes step 0 wait for each.
+  for (const auto t : {topics::kImu.name, topics::kWheelState.name, topics::kHipState.name,
+                       topics::kGroundTruth.name, topics::kClock.name, topics::kTof.name})
+    sim.extra_readers[std::string(t)] = 1;
+  sim.count_readers[std::string(topics::kClock.name)] = {"supervisor", "operator_script"};
+  sim.count_readers[std::string(topics::kTof.name)] = {"jump"};
+  sim.params.assign(s.sim_params.begin(), s.sim_params.end());
+  // The simulator does not end the deployment itself: the runner stops it once the recorder
+  // has had time to take the last steps (a recorder stopped at once loses the tail in flight).
+  sim.ends_deployment = false;
+  d.note = "Written by `ascento scenario run` for one run; not to be edited.";
+  return launch::write_overlaid_deployment(d, o.source_root, o.out_dir);
 }
 
 Outcome run_scenario(const Scenario& s, const RunOptions& o) {

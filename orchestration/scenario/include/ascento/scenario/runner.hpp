@@ -21,9 +21,13 @@ struct RunOptions {
   std::string command_line;  // how this run was asked for, for the reproduce line
 };
 
-// The deployment file the run launches (written into out_dir with its generated configs).
-// Throws params::ConfigError naming the scenario file for an event naming no process of the
-// deployment, std::runtime_error if a file cannot be written.
+// The deployment file the run launches (written into out_dir with its generated configs): the
+// scenario's base deployment with the overlay of a scenario run (launch::apply_overlay): the
+// recorder and the scripted operator added, the simulator's settings, stack_params and
+// sim_params, killed processes non-fatal. Throws params::ConfigError naming the scenario file
+// (key scenario.deployment) for a base without processes or simulator, or naming the event's
+// line (scenario.events.kill) for an event naming no process of the base; std::runtime_error if
+// a file cannot be written.
 std::string write_deployment(const Scenario& s, const RunOptions& o);
 
 // Runs it to the end. Never throws for a failure of the stack: that is a failed outcome.
