@@ -12,10 +12,7 @@
 #include "ascento/testing/process.hpp"
 
 namespace fs = std::filesystem;
-using ascento::launch::apply_overlay;
-using ascento::launch::DeploymentOverlay;
-using ascento::launch::hosts;
-using ascento::launch::OverlaidDeployment;
+using namespace ascento::launch;
 using ascento::params::ConfigError;
 
 namespace {
@@ -205,7 +202,7 @@ deployment:
 )");
   DeploymentOverlay o;
   o.base = "b.yaml";
-  o.shutdown = ascento::launch::ShutdownTimeouts{.sigint_timeout_s = 3, .sigterm_timeout_s = 1};
+  o.shutdown = ShutdownTimeouts{.sigint_timeout_s = 3, .sigterm_timeout_s = 1};
   o.simulator.world = YAML::Load("{name: slippery, ground_friction: 0.3}");
   o.simulator.extra_readers = {{"imu", 1}};
   const OverlaidDeployment d = apply_overlay(base, o, root(), kOut);
@@ -257,7 +254,7 @@ TEST(DeploymentOverlay, ErrorsNameWhoAskedAndWhatTheBaseLacks) {
 
   // Without an origin the errors name the base itself.
   o.base_origin = {};
-  e = error_of([&] { ascento::launch::write_overlaid_deployment(o, root(), "/nonexistent"); });
+  e = error_of([&] { write_overlaid_deployment(o, root(), "/nonexistent"); });
   EXPECT_EQ(e.location(), "bases/x.yaml");
   EXPECT_EQ(e.key(), "deployment.processes");
   EXPECT_EQ(e.reason(), "bases/x.yaml cannot be read");
@@ -267,12 +264,12 @@ TEST(DeploymentOverlay, ErrorsNameWhoAskedAndWhatTheBaseLacks) {
 TEST(DeploymentOverlay, WrittenDeploymentLoadsInTheLauncher) {
   const std::string dir = ascento::testing::make_temp_dir("overlay");
   const DeploymentOverlay o = split_run();
-  const std::string file = ascento::launch::write_overlaid_deployment(o, root(), dir);
+  const std::string file = write_overlaid_deployment(o, root(), dir);
   EXPECT_EQ(file, dir + "/deployment.yaml");
   for (const char* f : {"deployment.yaml", "simulator.yaml", "operator.yaml"})
     EXPECT_EQ(ascento::testing::read_text_file(dir + "/" + f).rfind("# " + o.note + "\n", 0), 0u)
         << f;
-  const auto d = ascento::launch::load_deployment(file, root());
+  const auto d = load_deployment(file, root());
   ASSERT_EQ(d.processes.size(), 9u);
   EXPECT_EQ(d.processes.back().name, "simulator");
   EXPECT_EQ(d.qos_variant, "reliable");
