@@ -78,9 +78,10 @@ TEST(EstimatorClosedLoop, TiltAndVelocityWhileBalancingAndDriving) {
 TEST(EstimatorClosedLoop, WheelDropoutIsFlaggedAndTheEstimateRecovers) {
   StackRun run(RunOptions{.name = "dropout",
                           .duration_s = 5,
-                          .sim_params = {"simulator.disturbances: \"[{kind: sensor_dropout, "
-                                         "sensor: wheel, start_s: 2.0, duration_s: 0.1}]\"",
-                                         "simulator.lockstep.expect_readers.wheel_state: \"1\""}});
+                          .sim_params = {{"simulator.disturbances",
+                                          "[{kind: sensor_dropout, sensor: wheel, start_s: 2.0, "
+                                          "duration_s: 0.1}]"},
+                                         {"simulator.lockstep.expect_readers.wheel_state", "1"}}});
   ASSERT_EQ(run.run(), 0) << run.launch_log();
   auto& w = run.watcher();
   std::lock_guard<std::mutex> l(w.mu);

@@ -1,6 +1,8 @@
 // A closed-loop run of the stack against the simulator, started by the launcher, watched from
 // the test process over DDS (ground truth, estimates, commands, modes), for the closed-loop tests
-// of the estimator, the supervisor and the controllers.
+// of the estimator, the supervisor and the controllers. The run's deployment is a committed base
+// (config/deployments: base_deployment()) with the run's overlay (run_overlay(),
+// launch/overlay.hpp), as the scenario runner makes its own.
 #pragma once
 
 #include <signal.h>
@@ -9,12 +11,14 @@
 #include <map>
 #include <mutex>
 #include <regex>
-#include <sstream>
 #include <string>
 #include <vector>
 
+#include <yaml-cpp/yaml.h>
+
 #include "ascento/framework/context.hpp"
 #include "ascento/framework/node.hpp"
+#include "ascento/launch/overlay.hpp"
 #include "ascento/testing/process.hpp"
 #include "ascento/topics.hpp"
 
@@ -23,6 +27,7 @@ namespace ascento::closed_loop {
 namespace fw = ascento::fw;
 namespace data = ascento::data;
 namespace topics = ascento::topics;
+namespace launch = ascento::launch;
 
 struct Sample {
   data::GroundTruth truth;
@@ -47,18 +52,53 @@ struct RunOptions {
   double duration_s = 10;
   std::string initial_state = "standing";
   std::uint64_t seed = 1;
-  std::vector<std::string> sim_params;       // "key: value" lines for the simulator process
-  std::vector<std::string> stack_params;     // for every component process
-  std::string operator_timeline;             // YAML flow sequence; empty: no operator
-  bool enable_without_operator = true;       // supervisor.setpoint.enable_on_start
-  bool estimator_fatal = true;               // its death brings the deployment down
-  std::vector<std::string> extra_processes;  // YAML process entries, already indented
+  launch::ParamList sim_params;         // {key, value}: -p on the simulator process
+  launch::ParamList stack_params;       // {section.key, value}: to the process hosting the section
+  std::string operator_timeline;        // YAML flow sequence; empty: no operator
+  bool enable_without_operator = true;  // supervisor.setpoint.enable_on_start
+  bool estimator_fatal = true;          // its death brings the deployment down
+  std::vector<YAML::Node> extra_processes;  // process entries; the simulator does not wait
   // The maneuver controllers (jump, recovery) deployed too, each its own process (or node of the
   // container when composed); the supervisor then waits for their proposals every step.
   bool maneuvers = false;
   std::string world = "flat";  // sim/worlds/<world>.yaml
   JumpParamsOption jump_params;
 };
+
+// The committed deployment a run starts from: with the maneuver controllers or the balancing
+// stack alone, the components one process each or composed into one container.
+inline std::string base_deployment(const RunOptions& o) {
+  if (o.maneuvers)
+    return o.composed ? "config/deployments/sim-composed.yaml" : "config/deployments/sim.yaml";
+  return o.composed ? "config/deployments/sim-balance-composed.yaml"
+                    : "config/deployments/sim-balance.yaml";
+}
+
+// What a run changes in its base deployment (launch/overlay.hpp): the simulator's settings, the
+// supervisor enabled without an operator, the scripted operator, the extra processes.
+inline launch::DeploymentOverlay run_overlay(const RunOptions& o) {
+  launch::DeploymentOverlay d;
+  d.base = base_deployment(o);
+  d.name = o.name;
+  const bool enable = o.operator_timeline.empty() && o.enable_without_operator;
+  d.params = {{"supervisor.setpoint.enable_on_start", enable ? "true" : "false"}};
+  d.params.insert(d.params.end(), o.stack_params.begin(), o.stack_params.end());
+  if (!o.estimator_fatal)
+    d.non_fatal.push_back({"estimator", {"test/closed_loop/stack_run.hpp", "estimator_fatal"}});
+  for (const auto& e : o.extra_processes) d.processes.push_back({e, false});
+  if (!o.operator_timeline.empty()) d.operator_script["timeline"] = YAML::Load(o.operator_timeline);
+  launch::LockstepSimulator& sim = d.simulator;
+  sim.seed = o.seed;
+  sim.initial_state = o.initial_state;
+  sim.duration_s = o.duration_s;
+  sim.world_file = "sim/worlds/" + o.world + ".yaml";
+  // The test's watcher reads the ground truth: step 0 waits for it too.
+  sim.extra_readers[std::string(topics::kGroundTruth.name)] = 1;
+  sim.params = o.sim_params;
+  sim.ends_deployment = true;
+  d.note = "Written by a closed-loop test (test/closed_loop/stack_run.hpp) for one run.";
+  return d;
+}
 
 class Watcher : public fw::Node {
  public:
@@ -100,75 +140,13 @@ class Watcher : public fw::Node {
   fw::Publisher<data::JumpParams>* jump_params_ = nullptr;
 };
 
-// Writes the deployment, starts the launcher; the caller waits for `launcher` to exit.
+// Writes the run's deployment (its base and overlay) into a temporary folder; run() launches it.
 class StackRun {
  public:
   explicit StackRun(const RunOptions& o) : o_(o) {
     dir_ = ascento::testing::make_temp_dir("closed-loop-" + o.name);
-    std::ostringstream y;
-    const std::string stack_cfg =
-        o.maneuvers && o.composed
-            ? "[config/robot.yaml, config/controllers.yaml, config/jump.yaml, config/recovery.yaml]"
-            : "[config/robot.yaml, config/controllers.yaml]";
-    y << "deployment:\n  name: " << o.name << "\n  qos_variant: reliable\n  processes:\n";
-    auto params = [&](const std::vector<std::string>& v) {
-      std::string s =
-          "      params:\n        supervisor.setpoint.enable_on_start: \"" +
-          std::string(o.operator_timeline.empty() && o.enable_without_operator ? "true" : "false") +
-          "\"\n";
-      if (o.maneuvers) {
-        s += "        supervisor.fusion.wait_for_jump: \"true\"\n";
-        s += "        supervisor.fusion.wait_for_recovery: \"true\"\n";
-      }
-      for (const auto& p : v) s += "        " + p + "\n";
-      return s;
-    };
-    std::string after;
-    if (o.composed) {
-      y << "    - name: stack\n      executable: ascento_container\n      nodes: [estimator, lqr, "
-           "supervisor"
-        << (o.maneuvers ? ", jump, recovery" : "") << "]\n"
-        << "      config: " << stack_cfg << "\n"
-        << params(o.stack_params);
-      after = "[stack";
-    } else {
-      for (const char* n : {"estimator", "lqr", "supervisor"}) {
-        y << "    - name: " << n << "\n      executable: ascento_" << n
-          << "\n      config: " << stack_cfg << "\n";
-        if (std::string(n) == "estimator" && !o.estimator_fatal) y << "      fatal: false\n";
-        if (std::string(n) == "supervisor") y << params(o.stack_params);
-      }
-      after = "[estimator, lqr, supervisor";
-      if (o.maneuvers) {
-        for (const char* n : {"jump", "recovery"}) {
-          y << "    - name: " << n << "\n      executable: ascento_" << n
-            << "\n      config: [config/robot.yaml, config/" << n << ".yaml]\n";
-        }
-        after += ", jump, recovery";
-      }
-    }
-    if (!o.operator_timeline.empty()) {
-      std::ofstream(dir_ + "/operator.yaml")
-          << "operator_script:\n  timeline: " << o.operator_timeline << "\n";
-      y << "    - name: operator\n      executable: ascento_operator_script\n      args: "
-           "[--sim-time]\n"
-        << "      config: [" << dir_ << "/operator.yaml]\n";
-      after += ", operator";
-    }
-    for (const auto& e : o.extra_processes) y << e;
-    y << "    - name: simulator\n      executable: ascento_sim\n      after: " << after << "]\n"
-      << "      ends_deployment: true\n"
-      << "      config: [config/robot.yaml, config/sim.yaml, config/simulator.yaml, sim/worlds/"
-      << o.world << ".yaml, sim/initial_states.yaml]\n"
-      << "      params:\n"
-      << "        simulator.duration_s: \"" << o.duration_s << "\"\n"
-      << "        simulator.seed: \"" << o.seed << "\"\n"
-      << "        simulator.initial_state: " << o.initial_state << "\n"
-      << "        simulator.lockstep.expect_readers.ground_truth: \"1\"\n"
-      << "        simulator.lockstep.expect_readers.imu: \"1\"\n";
-    for (const auto& p : o.sim_params) y << "        " << p << "\n";
-    file_ = dir_ + "/deployment.yaml";
-    std::ofstream(file_) << y.str();
+    file_ =
+        launch::write_overlaid_deployment(run_overlay(o), ascento::testing::source_path(""), dir_);
   }
 
   // Starts the launcher and the in-test watcher; blocks until the deployment ends.

@@ -125,8 +125,8 @@ TEST(SupervisorClosedLoop, RogueProposalsAreRejectedAndChangeNothing) {
       .name = "rogue",
       .duration_s = 3,
       .extra_processes = {
-          "    - {name: rogue, executable: " + std::string(std::getenv("ASCENTO_BUILD_DIR")) +
-          "/test_bin/closed_loop_rogue, ready: heartbeat, fatal: false}\n"}});
+          YAML::Load("{name: rogue, executable: " + std::string(std::getenv("ASCENTO_BUILD_DIR")) +
+                     "/test_bin/closed_loop_rogue, ready: heartbeat, fatal: false}")}});
   ASSERT_EQ(rogue.run(), 0) << rogue.launch_log();
   const std::string h1 = clean.figure("state_hash"), h2 = rogue.figure("state_hash");
   std::uint32_t rejected = 0;
