@@ -13,10 +13,7 @@
 #include "ascento/testing/process.hpp"
 
 namespace fs = std::filesystem;
-using ascento::testing::bin_path;
-using ascento::testing::ChildProcess;
-using ascento::testing::read_text_file;
-using ascento::testing::wait_until;
+using namespace ascento::testing;  // child processes, their files, waits
 
 namespace {
 
