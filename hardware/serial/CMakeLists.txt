@@ -5,7 +5,7 @@ ascento_core_library(NAME ascento_serial_protocols SOURCES src/crc.cpp src/imu_b
 add_library(ascento_serial_port STATIC src/serial_port.cpp)
 target_include_directories(ascento_serial_port PUBLIC include)
 ascento_core_library(NAME ascento_serial_config SOURCES src/serial_config.cpp
-                     LIBS ascento_serial_protocols ascento_serial_port ascento_params)
+                     LIBS ascento_serial_protocols ascento_serial_port ascento_hardware_params)
 
 ascento_add_test(NAME hardware_serial_test SOURCES test/serial_test.cpp
-                 LIBS ascento_serial_config util LABELS hardware TIMEOUT 30)
+                 LIBS ascento_serial_config util ascento_hardware_params_testing LABELS hardware TIMEOUT 30)

@@ -9,6 +9,12 @@ endif()
 add_executable(param_tables param_tables.cpp)
 target_link_libraries(param_tables PRIVATE ascento_estimator_core ascento_supervisor_core
   ascento_jump_core ascento_recovery_core ascento_lqr_core ascento_model ascento_sim_core)
+# The hardware drivers' tables (hardware/README.md) when the drivers are built.
+if(TARGET ascento_epos4_config AND TARGET ascento_hips_config AND TARGET ascento_serial_config)
+  target_link_libraries(param_tables PRIVATE ascento_epos4_config ascento_hips_config
+    ascento_serial_config)
+  target_compile_definitions(param_tables PRIVATE ASCENTO_PARAM_TABLES_HARDWARE=1)
+endif()
 set_target_properties(param_tables PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 ascento_add_test(NAME param_tables_test
   COMMAND $<TARGET_FILE:param_tables> --check ${CMAKE_SOURCE_DIR} LABELS params TIMEOUT 30)

@@ -16,6 +16,11 @@
 #include "ascento/recovery/recovery_config.hpp"
 #include "ascento/sim/config.hpp"
 #include "ascento/supervisor/supervisor_params.hpp"
+#if ASCENTO_PARAM_TABLES_HARDWARE
+#include "ascento/hardware/hips/hip_config.hpp"
+#include "ascento/hardware/serial/serial_config.hpp"
+#include "ascento/hardware/wheels/epos4_config.hpp"
+#endif
 
 namespace {
 
@@ -32,7 +37,7 @@ const ascento::model::RobotParams kRobot{};
 
 std::vector<Table> tables() {
   using namespace ascento;
-  return {
+  std::vector<Table> out = {
       {"components/estimator/README.md", "estimator",
        [] { return p::markdown_table<estimator::EstimatorParams>(); }},
       {"components/supervisor/README.md", "supervisor",
@@ -46,6 +51,19 @@ std::vector<Table> tables() {
        [] { return p::markdown_table<model::RobotParams>(); }},
       {"sim/README.md", "sim", [] { return p::markdown_table<sim::SimConfig>(); }},
   };
+#if ASCENTO_PARAM_TABLES_HARDWARE
+  namespace hw = ascento::hardware;
+  const std::vector<Table> drivers = {
+      {"hardware/README.md", "wheels", [] { return p::markdown_table<hw::wheels::Epos4Config>(); }},
+      {"hardware/README.md", "hips", [] { return p::markdown_table<hw::hips::HipConfig>(); }},
+      {"hardware/README.md", "imu",
+       [] { return p::markdown_table<hw::serial::ImuDriverConfig>(); }},
+      {"hardware/README.md", "tof",
+       [] { return p::markdown_table<hw::serial::TofDriverConfig>(); }},
+  };
+  out.insert(out.end(), drivers.begin(), drivers.end());
+#endif
+  return out;
 }
 
 std::vector<std::string> lines_of(const std::string& text) {

@@ -5,8 +5,10 @@
 #include <cstdlib>
 #include <string>
 
+#include "ascento/hardware/hips/hip_config.hpp"
 #include "ascento/hardware/hips/hip_driver.hpp"
 #include "ascento/hardware/serial/serial_config.hpp"
+#include "ascento/hardware/wheels/epos4_config.hpp"
 #include "ascento/hardware/wheels/epos4_driver.hpp"
 
 namespace {

@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "ascento/hardware/can/fake_bus.hpp"
+#include "ascento/hardware/hips/hip_config.hpp"
 #include "ascento/hardware/hips/hip_driver.hpp"
 #include "ascento/hardware/hips/hip_emulator.hpp"
 

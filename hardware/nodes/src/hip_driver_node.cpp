@@ -8,6 +8,7 @@
 #include <cstdio>
 
 #include "ascento/framework/registry.hpp"
+#include "ascento/hardware/hips/hip_config.hpp"
 #include "ascento/hardware/hips/hip_driver.hpp"
 #include "ascento/hardware/hips/hip_protocol.hpp"
 #include "can_driver_node.hpp"

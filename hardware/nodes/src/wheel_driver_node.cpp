@@ -7,6 +7,7 @@
 #include <cstdio>
 
 #include "ascento/framework/registry.hpp"
+#include "ascento/hardware/wheels/epos4_config.hpp"
 #include "ascento/hardware/wheels/epos4_driver.hpp"
 #include "can_driver_node.hpp"
 

@@ -11,6 +11,7 @@
 
 #include "ascento/hardware/can/fake_bus.hpp"
 #include "ascento/hardware/wheels/canopen.hpp"
+#include "ascento/hardware/wheels/epos4_config.hpp"
 #include "ascento/hardware/wheels/epos4_driver.hpp"
 #include "ascento/hardware/wheels/epos4_emulator.hpp"
 

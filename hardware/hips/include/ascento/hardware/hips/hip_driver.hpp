@@ -27,10 +27,6 @@
 #include "ascento/hardware/hips/hip_protocol.hpp"
 #include "ascento/hardware/supply_monitor.hpp"
 
-namespace ascento::params {
-class Node;
-}
-
 namespace ascento::hardware::hips {
 
 enum class ZeroingMethod : std::uint8_t { kEndStop, kOffset };
@@ -62,8 +58,8 @@ struct HipConfig {
   int gains_refresh_cycles = 100;  // resend gains this often
 };
 
-HipConfig load_hip_config(const params::Node& node);  // throws params::ConfigError
-void validate(const HipConfig& c);                    // throws std::invalid_argument
+// The `hips:` keys and their loader: hip_config.hpp.
+void validate(const HipConfig& c);  // throws std::invalid_argument
 
 enum class HipPhase : std::uint8_t {
   kIdle,

@@ -40,10 +40,6 @@
 #include "ascento/hardware/supply_monitor.hpp"
 #include "ascento/hardware/wheels/canopen.hpp"
 
-namespace ascento::params {
-class Node;
-}
-
 namespace ascento::hardware::wheels {
 
 inline constexpr double kBusLoadBudget = 0.75;
@@ -77,8 +73,7 @@ struct Epos4Config {
   int max_fault_resets = 3;                         // automatic fault resets during bring-up
 };
 
-// Reads section `node` (see hardware/README.md); throws params::ConfigError.
-Epos4Config load_epos4_config(const params::Node& node);
+// The `wheels:` keys and their loader: epos4_config.hpp.
 // Checks ranges and cross-field rules; throws std::invalid_argument naming the field.
 void validate(const Epos4Config& c);
 
