@@ -9,6 +9,7 @@
 #include "ascento/hardware/hips/hip_config.hpp"
 #include "ascento/hardware/hips/hip_driver.hpp"
 #include "ascento/hardware/hips/hip_emulator.hpp"
+#include "config_refusals.hpp"
 
 namespace {
 
@@ -337,7 +338,56 @@ TEST(HipConfig, LoadsAndRejects) {
     FAIL();
   } catch (const ConfigError& e) {
     EXPECT_NE(std::string(e.what()).find("h.yaml:3"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("hips.zeroing: must be endstop or offset (got 'magic')"),
+              std::string::npos)
+        << e.what();
   }
+}
+
+// Each text (file "h.yaml") refused with exactly its error ("" for one that must load).
+void expect_refusals(std::initializer_list<loader_test::Refusal> refusals) {
+  loader_test::expect_refusals(hips::load_hip_config, "h.yaml", "hips", refusals);
+}
+
+TEST(HipConfig, ZeroOffsetBelongsToOffsetZeroingOnly) {
+  expect_refusals({
+      {"hips:\n  actuator_id: [1, 2]\n  zeroing: offset\n",
+       "h.yaml:2: hips.zero_offset_rad: missing (required)"},
+      {"hips:\n  actuator_id: [1, 2]\n  zero_offset_rad: [0.1, 0.2]\n",
+       "h.yaml:3: hips.zero_offset_rad: unknown key (misspelt?)"},
+      {"hips:\n  actuator_id: [1, 2]\n  zeroing: offset\n"
+       "  zero_offset_rad: [0.1, 7]\n",
+       "h.yaml:4: hips.zero_offset_rad[1]: must be in [-6.3, 6.3] (got 7)"},
+  });
+}
+
+TEST(HipConfig, BadValuesAndKeysAcrossOthersAreNamedAtTheirLine) {
+  const std::string base = "hips:\n  actuator_id: [1, 2]\n";
+  expect_refusals({
+      {base + "  max_kp_nm_rad: 50\n  position_kp_nm_rad: 51\n",
+       "h.yaml:4: hips.position_kp_nm_rad: must be in [0, max_kp_nm_rad (50)] (got 51)"},
+      // A lowered limit bounds the defaults below it too (safe damping 3 above 2.5).
+      {base + "  max_kd_nm_s_rad: 2.5\n",
+       "h.yaml:2: hips.safe_damping_nm_s_rad: must not exceed max_kd_nm_s_rad (2.5)"},
+      {base + "  search_velocity_rad_s: 0\n",
+       "h.yaml:3: hips.search_velocity_rad_s: must exceed 0.01 rad/s in magnitude "
+       "(zeroing: endstop)"},
+      {base + "  endstop_angle_rad: 2.6\n",
+       "h.yaml:3: hips.endstop_angle_rad: must lie within 0.5 rad of [min_angle_rad, "
+       "max_angle_rad]"},
+      {base + "  min_angle_rad: 2.0\n", "h.yaml:2: hips.max_angle_rad: must exceed min_angle_rad"},
+      {"hips:\n  actuator_id: [2, 2]\n",
+       "h.yaml:2: hips.actuator_id: the two actuators must have different ids"},
+      {base + "  stall_time_ms: 0.5\n",
+       "h.yaml:3: hips.stall_time_ms: must be in [1, 5000] (got 0.5)"},
+      {base + "  low_voltage_clear_v: 30\n",
+       "h.yaml:3: hips.low_voltage_clear_v: must exceed low_voltage_v (39.60 V): the "
+       "hysteresis"},
+      // Offset zeroing does not search: the search keys' cross checks do not apply.
+      {base + "  zeroing: offset\n  zero_offset_rad: [0, 0]\n"
+              "  search_velocity_rad_s: 0\n",
+       ""},
+  });
 }
 
 }  // namespace

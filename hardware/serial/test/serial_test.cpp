@@ -19,6 +19,7 @@
 #include "ascento/hardware/serial/multiflex.hpp"
 #include "ascento/hardware/serial/serial_config.hpp"
 #include "ascento/hardware/serial/serial_port.hpp"
+#include "config_refusals.hpp"
 
 #include <ascento/framework/params.hpp>
 
@@ -470,6 +471,24 @@ TEST(SerialConfig, LoadsAndNamesErrors) {
     EXPECT_NE(std::string(e.what()).find("s.yaml:2: imu.baud"), std::string::npos) << e.what();
   }
   EXPECT_THROW(load_tof_config(bad.section("tof")), ConfigError);
+}
+
+TEST(SerialConfig, BadValuesAndKeysAcrossOthersAreNamedAtTheirLine) {
+  using ascento::hardware::loader_test::expect_refusals;
+  expect_refusals(
+      load_tof_config, "s.yaml", "tof",
+      {{"tof:\n  channels: [2, 2]\n",
+        "s.yaml:2: tof.channels: the left and right sensors must be different channels"},
+       {"tof:\n  channels: [0, 8]\n", "s.yaml:2: tof.channels[1]: must be in [0, 7] (got 8)"},
+       {"tof:\n  channels: [0, 1]\n  min_range_m: 3\n",
+        "s.yaml:2: tof.max_range_m: must exceed min_range_m"},
+       {"tof:\n  channels: [0, 1]\n  device: tty0\n",
+        "s.yaml:3: tof.device: expected an absolute device path, got 'tty0'"}});
+  expect_refusals(load_imu_config, "s.yaml", "imu",
+                  {{"imu:\n  calibration_max_tilt_rad: 2\n",
+                    "s.yaml:2: imu.calibration_max_tilt_rad: must be in [0, 1.6] (got 2)"},
+                   {"imu:\n  calibration_sample: 2000\n",
+                    "s.yaml:2: imu.calibration_sample: unknown key (misspelt?)"}});
 }
 
 }  // namespace

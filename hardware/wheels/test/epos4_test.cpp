@@ -14,6 +14,7 @@
 #include "ascento/hardware/wheels/epos4_config.hpp"
 #include "ascento/hardware/wheels/epos4_driver.hpp"
 #include "ascento/hardware/wheels/epos4_emulator.hpp"
+#include "config_refusals.hpp"
 
 namespace {
 
@@ -540,12 +541,10 @@ TEST(Epos4Driver, BusLoadAtOneKilohertzIsWithinBudget) {
 
 // What loading the `wheels` section of `yaml` (file "w.yaml") throws ("" if it loads).
 std::string load_error(const std::string& yaml) {
-  try {
-    wheels::load_epos4_config(ascento::params::Tree::from_string(yaml, "w.yaml").section("wheels"));
-  } catch (const ascento::params::ConfigError& e) {
-    return e.what();
-  }
-  return "";
+  return loader_test::load_error(wheels::load_epos4_config, yaml, "w.yaml", "wheels");
+}
+void expect_refusals(std::initializer_list<loader_test::Refusal> refusals) {
+  loader_test::expect_refusals(wheels::load_epos4_config, "w.yaml", "wheels", refusals);
 }
 
 TEST(Epos4Config, LoadsAndNamesBadKeys) {
@@ -563,6 +562,74 @@ TEST(Epos4Config, LoadsAndNamesBadKeys) {
   EXPECT_NE(typo.find("comand_timeout_ms"), std::string::npos) << typo;
   const auto same = Tree::from_string("wheels:\n  node_id: [3, 3]\n  product_code: 1\n", "w.yaml");
   EXPECT_THROW(wheels::load_epos4_config(same.section("wheels")), ConfigError);
+}
+
+// Keys read across others: the key that is off is named, at its line when the file gives it (else
+// at the section's).
+TEST(Epos4Config, TimeoutsShorterThanTheCyclesTheyWatchAreNamed) {
+  const std::string base = "wheels:\n  node_id: [1, 2]\n  product_code: 1\n  cycle_ms: 10\n";
+  expect_refusals({
+      {base + "  command_timeout_ms: 5\n  pdo_timeout_ms: 20\n",
+       "w.yaml:5: wheels.command_timeout_ms: must be >= cycle_ms (10 ms)"},
+      {base + "  pdo_timeout_ms: 19.5\n",
+       "w.yaml:5: wheels.pdo_timeout_ms: must be >= two cycles (2 x cycle_ms = 20 ms)"},
+      // The default pdo_timeout_ms (10) against a 10 ms cycle: no line of its own.
+      {base, "w.yaml:2: wheels.pdo_timeout_ms: must be >= two cycles (2 x cycle_ms = 20 ms)"},
+      {"wheels:\n  node_id: [1, 2]\n  product_code: 1\n"
+       "  heartbeat_period_ms: 400\n  heartbeat_timeout_ms: 400\n",
+       "w.yaml:5: wheels.heartbeat_timeout_ms: must exceed heartbeat_period_ms (400 ms)"},
+      {base + "  pdo_timeout_ms: 20\n", ""},
+  });
+}
+
+TEST(Epos4Config, BadValuesAreNamedAtTheirLine) {
+  const std::string base = "wheels:\n  node_id: [1, 2]\n  product_code: 1\n";
+  expect_refusals({
+      {base + "  max_torque_nm: 25\n",
+       "w.yaml:4: wheels.max_torque_nm: must be in [0.01, 20] (got 25)"},
+      {base + "  cycle_ms: 1.5\n", "w.yaml:4: wheels.cycle_ms: expected an integer, got '1.5'"},
+      {base + "  direction: [1, 0]\n", "w.yaml:4: wheels.direction[1]: must be +1 or -1 (got 0)"},
+      {base + "  interface: can_wheels_far_too_long\n",
+       "w.yaml:4: wheels.interface: expected an interface name of 1..15 characters"},
+      {base + "  heartbeat_period_ms: 0\n",
+       "w.yaml:4: wheels.heartbeat_period_ms: must be in [1, 10000] (got 0)"},
+      {"wheels:\n  node_id: [1, 128]\n  product_code: 1\n",
+       "w.yaml:2: wheels.node_id[1]: must be in [1, 127] (got 128)"},
+      // An identity code is 32 bits: a negative or wider value is refused, not wrapped.
+      {base + "  vendor_id: -1\n", "w.yaml:4: wheels.vendor_id: expected an integer, got '-1'"},
+      {base + "  product_code_mask: 0x1FFFFFFFF\n",
+       "w.yaml:4: wheels.product_code_mask: expected an integer, got '0x1FFFFFFFF'"},
+      {"wheels:\n  node_id: [1, 2]\n", "w.yaml:2: wheels.product_code: missing (required)"},
+  });
+}
+
+// Milliseconds in the file, nanoseconds in the config; the table shows the file's unit.
+TEST(Epos4Config, DurationsAreReadInMillisecondsAndTabledSo) {
+  const auto tree = ascento::params::Tree::from_string(
+      "wheels:\n  node_id: [1, 2]\n  product_code: 0xFFFFFFFF\n  cycle_ms: 2\n"
+      "  heartbeat_timeout_ms: 350.5\n  low_voltage_clear_time_ms: 0.25\n",
+      "w.yaml");
+  const auto c = wheels::load_epos4_config(tree.section("wheels"));
+  EXPECT_EQ(c.product_code, 0xFFFFFFFFu);
+  EXPECT_EQ(c.cycle_ns, 2 * kMs);
+  EXPECT_EQ(c.heartbeat_timeout_ns, 350'500'000);
+  EXPECT_EQ(c.supply.clear_time_ns, 250'000);
+  EXPECT_EQ(c.pdo_timeout_ns, wheels::Epos4Config{}.pdo_timeout_ns);  // absent: the default
+  bool seen_timeout = false, seen_vendor = false;
+  for (const auto& r : ascento::params::table_rows<wheels::Epos4Config>()) {
+    if (r.key == "command_timeout_ms") {
+      seen_timeout = true;
+      EXPECT_EQ(r.type, "number");
+      EXPECT_EQ(r.default_value, "20");
+      EXPECT_EQ(r.range, "[1, 1000]");
+      EXPECT_EQ(r.unit, "ms");
+    }
+    if (r.key == "vendor_id") {
+      seen_vendor = true;
+      EXPECT_EQ(r.default_value, "0x000000FB");
+    }
+  }
+  EXPECT_TRUE(seen_timeout && seen_vendor);
 }
 
 TEST(Epos4Config, LowVoltageKeysLoadAndAClearThresholdWithoutHysteresisIsRefusedAtItsLine) {
