@@ -141,10 +141,15 @@ TEST(EstimatorClosedLoop, RestingPositionsAndTiltInEachOfThem) {
     // The robot really lies in that posture (what touches the floor, as in sim_core_test).
     const bool w0 = s->truth.wheel_contact[0], w1 = s->truth.wheel_contact[1];
     EXPECT_TRUE(s->truth.body_contact) << state;
-    if (expected == data::Resting::kLaying) EXPECT_TRUE(!w0 && !w1) << state;
-    if (expected == data::Resting::kSitting || expected == data::Resting::kPlanking)
+    if (expected == data::Resting::kLaying) {
+      EXPECT_TRUE(!w0 && !w1) << state;
+    }
+    if (expected == data::Resting::kSitting || expected == data::Resting::kPlanking) {
       EXPECT_TRUE(w0 && w1) << state;
-    if (expected == data::Resting::kSideways) EXPECT_NE(w0, w1) << state;
+    }
+    if (expected == data::Resting::kSideways) {
+      EXPECT_NE(w0, w1) << state;
+    }
     EXPECT_EQ(s->estimate.resting_position, expected) << state;
     EXPECT_LT(tilt_error_rad(s->estimate, s->truth) * 180 / M_PI, 3.0) << state;
   }

@@ -57,6 +57,7 @@ SocketCanBus::SocketCanBus(const std::string& interface, const std::vector<Filte
   };
   if (!filters.empty()) {
     std::vector<can_filter> kf;
+    kf.reserve(filters.size());
     for (const Filter& f : filters) kf.push_back({f.id, f.mask});
     setopt(SOL_CAN_RAW, CAN_RAW_FILTER, kf.data(),
            static_cast<socklen_t>(kf.size() * sizeof(can_filter)), "CAN_RAW_FILTER");

@@ -29,8 +29,8 @@ hips::HipEmulatorConfig emu(std::uint8_t id) {
 }
 
 struct Rig {
-  explicit Rig(hips::HipEmulatorConfig a = emu(1), hips::HipEmulatorConfig b = emu(2),
-               hips::HipConfig c = hips::HipConfig{})
+  explicit Rig(const hips::HipEmulatorConfig& a = emu(1), const hips::HipEmulatorConfig& b = emu(2),
+               const hips::HipConfig& c = hips::HipConfig{})
       : host(bus.add_endpoint()),
         dev(bus.add_endpoint()),
         e{hips::HipEmulator(a), hips::HipEmulator(b)},

@@ -169,7 +169,7 @@ ChildProcess spawn_imu_driver(const Pty& pty, int calibration_samples) {
 }
 
 std::string file_with(const std::string& dir, const std::string& name, const std::string& text) {
-  const std::string f = dir + "/" + name;
+  std::string f = dir + "/" + name;
   std::ofstream(f) << text;
   return f;
 }

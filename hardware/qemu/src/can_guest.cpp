@@ -494,7 +494,10 @@ int raw_socket(const std::string& itf) {
   sockaddr_can a{};
   a.can_family = AF_CAN;
   a.can_ifindex = static_cast<int>(if_nametoindex(itf.c_str()));
-  bind(fd, reinterpret_cast<sockaddr*>(&a), sizeof(a));
+  if (bind(fd, reinterpret_cast<sockaddr*>(&a), sizeof(a)) != 0) {
+    close(fd);
+    return -1;
+  }
   return fd;
 }
 

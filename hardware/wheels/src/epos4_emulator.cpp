@@ -163,9 +163,11 @@ std::uint32_t Epos4Emulator::write_check(std::uint16_t i, std::uint8_t s,
     if ((object(comm, 1) & kPdoCobIdInvalid) == 0) return kAbortDeviceState;
     if (s == 0) {
       // Enabling a mapping: every entry must be a known, mappable object, 8 bytes at most.
+      // More than 8 entries is refused before they are walked (a sub-index is one byte).
+      if (v > 8) return kAbortNotMappable;
       int bits = 0;
-      for (std::uint8_t e = 1; e <= v; ++e) {
-        const std::uint32_t m = object(i, e);
+      for (std::uint32_t e = 1; e <= v; ++e) {
+        const std::uint32_t m = object(i, static_cast<std::uint8_t>(e));
         const auto oi = static_cast<std::uint16_t>(m >> 16);
         const auto os = static_cast<std::uint8_t>((m >> 8) & 0xFF);
         auto it = od_.find(key(oi, os));
@@ -173,7 +175,7 @@ std::uint32_t Epos4Emulator::write_check(std::uint16_t i, std::uint8_t s,
           return kAbortNotMappable;
         bits += m & 0xFF;
       }
-      if (v > 8 || bits > 64) return kAbortNotMappable;
+      if (bits > 64) return kAbortNotMappable;
     }
   }
   if (i == 0x6060 && s == 0) {

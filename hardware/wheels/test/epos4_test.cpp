@@ -52,9 +52,9 @@ wheels::Epos4EmulatorConfig emu_config(std::uint8_t node) {
 }
 
 struct Rig {
-  explicit Rig(wheels::Epos4EmulatorConfig e1 = emu_config(1),
-               wheels::Epos4EmulatorConfig e2 = emu_config(2),
-               wheels::Epos4Config dc = driver_config())
+  explicit Rig(const wheels::Epos4EmulatorConfig& e1 = emu_config(1),
+               const wheels::Epos4EmulatorConfig& e2 = emu_config(2),
+               const wheels::Epos4Config& dc = driver_config())
       : host(bus.add_endpoint()),
         dev(bus.add_endpoint()),
         emu{wheels::Epos4Emulator(e1), wheels::Epos4Emulator(e2)},
@@ -650,6 +650,29 @@ TEST(Epos4Config, LowVoltageKeysLoadAndAClearThresholdWithoutHysteresisIsRefused
       "  low_voltage_clear_v: 39.0\n");
   EXPECT_NE(bad.find("w.yaml:5"), std::string::npos) << bad;
   EXPECT_NE(bad.find("low_voltage_clear_v"), std::string::npos) << bad;
+}
+
+// A mapping may hold 8 entries (8 bytes): a count beyond, up to the byte's 255, is refused at once
+// rather than walked.
+TEST(Epos4Emulator, MappingCountBeyondEightIsRefused) {
+  wheels::Epos4Emulator emu(emu_config(1));
+  can::OutQueue out;
+  emu.power_on(0, out);
+  auto write = [&](std::uint16_t index, std::uint8_t sub, std::uint32_t value, int size) {
+    out.clear();
+    emu.on_frame(canopen::sdo_download(1, index, sub, value, size), 0, out);
+    for (const can::Frame& f : out) {
+      if (f.id == 0x581) return canopen::parse_sdo(f, false);
+    }
+    return canopen::SdoMessage{};
+  };
+  // The RPDO is disabled first: its mapping is writable only then.
+  ASSERT_EQ(write(0x1400, 0x01, 0x80000201u, 4).kind, canopen::SdoMessage::Kind::kDownloadAck);
+  for (std::uint32_t n : {9u, 200u, 255u}) {
+    const auto reply = write(0x1600, 0x00, n, 1);
+    EXPECT_EQ(reply.kind, canopen::SdoMessage::Kind::kAbort) << n;
+    EXPECT_EQ(reply.value, canopen::kAbortNotMappable) << n;
+  }
 }
 
 }  // namespace

@@ -179,15 +179,15 @@ std::vector<std::string> command_line(const ProcessSpec& p, const std::string& b
   argv.push_back(p.executable.find('/') == std::string::npos ? bin_dir + "/" + p.executable
                                                              : p.executable);
   for (const auto& n : p.nodes) {
-    argv.push_back("--node");
+    argv.emplace_back("--node");
     argv.push_back(n);
   }
   for (const auto& c : p.config) {
-    argv.push_back("--config");
+    argv.emplace_back("--config");
     argv.push_back(c);
   }
   for (const auto& [k, v] : p.params) {
-    argv.push_back("-p");
+    argv.emplace_back("-p");
     argv.push_back(k + "=" + v);
   }
   argv.insert(argv.end(), p.args.begin(), p.args.end());
