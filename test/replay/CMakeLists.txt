@@ -48,5 +48,6 @@ endif()
 ascento_add_benchmark(NAME bench_replay SOURCES bench_replay.cpp LIBS ascento_replay_check)
 if(TARGET bench_replay)
   target_compile_definitions(bench_replay PRIVATE ASCENTO_REPLAY_REFERENCE="${replay_reference}"
+    ASCENTO_MANEUVERS_REFERENCE="${maneuvers_reference}"
     ASCENTO_BENCH_CONFIG_DIR="${ASCENTO_CONFIG_DIR}")
 endif()

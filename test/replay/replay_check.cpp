@@ -258,6 +258,15 @@ StackConfig load_stack_config(const std::vector<std::string>& files,
   return load_stack_config(params::Tree::load(files, overrides));
 }
 
+StackConfig load_maneuvers_config(const std::string& config_dir,
+                                  std::vector<std::string> overrides) {
+  overrides.insert(overrides.begin(), {"supervisor.fusion.wait_for_jump=true",
+                                       "supervisor.fusion.wait_for_recovery=true"});
+  return load_stack_config({config_dir + "/robot.yaml", config_dir + "/controllers.yaml",
+                            config_dir + "/jump.yaml", config_dir + "/recovery.yaml"},
+                           overrides);
+}
+
 Recording load_recording(const mcap::Reader& reader, const std::string& what) {
   Recording r;
   r.imu = load_topic<msg::Imu>(reader, kImuTopic, what);

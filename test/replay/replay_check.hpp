@@ -69,6 +69,11 @@ struct StackConfig {
 StackConfig load_stack_config(const params::Tree& tree);
 StackConfig load_stack_config(const std::vector<std::string>& files,
                               const std::vector<std::string>& overrides = {});
+// What config/deployments/sim-recorded-maneuvers.yaml gives the nodes (the maneuvers reference):
+// each node's files from `config_dir` (their sections do not overlap), the supervisor's two
+// overrides, then `overrides`.
+StackConfig load_maneuvers_config(const std::string& config_dir,
+                                  std::vector<std::string> overrides = {});
 
 template <class T>
 struct Recorded {

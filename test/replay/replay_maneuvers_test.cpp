@@ -11,6 +11,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <set>
+#include <utility>
 
 #include "replay_check.hpp"
 
@@ -19,15 +20,8 @@ namespace {
 
 const std::string kReference = ASCENTO_MANEUVERS_REFERENCE;
 
-// What config/deployments/sim-recorded-maneuvers.yaml gives the nodes: each node's files (their
-// sections do not overlap) and the supervisor's two overrides.
 StackConfig deployment_config(std::vector<std::string> overrides = {}) {
-  const std::string dir = ASCENTO_TEST_CONFIG_DIR;
-  overrides.insert(overrides.begin(), {"supervisor.fusion.wait_for_jump=true",
-                                       "supervisor.fusion.wait_for_recovery=true"});
-  return load_stack_config(
-      {dir + "/robot.yaml", dir + "/controllers.yaml", dir + "/jump.yaml", dir + "/recovery.yaml"},
-      overrides);
+  return load_maneuvers_config(ASCENTO_TEST_CONFIG_DIR, std::move(overrides));
 }
 
 const Recording& reference() {
