@@ -38,6 +38,7 @@ std::string describe(const CoreReport& r) {
 template <class T>
 std::vector<std::int64_t> stamps(const std::vector<Recorded<T>>& v) {
   std::vector<std::int64_t> out;
+  out.reserve(v.size());
   for (const auto& x : v) out.push_back(x.msg.header().stamp_ns());
   return out;
 }
