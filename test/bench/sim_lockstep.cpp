@@ -25,20 +25,21 @@ std::vector<std::string> sim_args(const std::string& mode, double duration) {
   for (const char* c :
        {"config/robot.yaml", "config/controllers.yaml", "config/sim.yaml", "config/simulator.yaml",
         "sim/worlds/flat.yaml", "sim/initial_states.yaml"}) {
-    a.push_back("--config");
+    a.emplace_back("--config");
     a.push_back(ascento::testing::source_path(c));
   }
   for (const std::string& p :
        {"simulator.mode=" + mode, "simulator.duration_s=" + std::to_string(duration),
         std::string("simulator.lockstep.expect_readers.wheel_state=0"),
         std::string("simulator.lockstep.expect_readers.hip_state=0")}) {
-    a.push_back("-p");
+    a.emplace_back("-p");
     a.push_back(p);
   }
   return a;
 }
 
-std::string run_sim(std::vector<std::string> argv, std::vector<std::string> env = {}) {
+std::string run_sim(const std::vector<std::string>& argv,
+                    const std::vector<std::string>& env = {}) {
   auto p = ChildProcess::spawn(argv, env);
   if (!p.wait_for_exit(600)) return "";
   return p.stdout_text();
@@ -60,7 +61,7 @@ int main(int argc, char** argv) {
         {bin_path("ascento_sim_standin"), "-p", "standin_controller.mode=trivial"}, env);
     auto b = sim_args("lockstep", seconds);
     b.insert(b.begin(), bin_path("ascento_sim"));
-    const std::string out = run_sim(b, env);
+    std::string out = run_sim(b, env);
     ctrl.send_signal(2);
     ctrl.wait_for_exit(10);
     return out;
@@ -73,7 +74,7 @@ int main(int argc, char** argv) {
   auto c = sim_args("lockstep", seconds);
   for (const char* x : {"--node", "simulator", "--node", "standin_controller", "-p",
                         "standin_controller.mode=trivial"}) {
-    c.push_back(x);
+    c.emplace_back(x);
   }
   c.insert(c.begin(), bin_path("ascento_test_container"));
   const std::string composed = run_sim(c, {"ASCENTO_QOS_VARIANT=reliable"});

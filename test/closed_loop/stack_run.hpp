@@ -200,7 +200,7 @@ class StackRun {
   // One line per step (ground truth, estimate, command) in dir()/trace.csv, to look at a failed
   // run; returns the path. The caller holds watcher().mu.
   std::string write_trace() const {
-    const std::string path = dir_ + "/trace.csv";
+    std::string path = dir_ + "/trace.csv";
     std::ofstream f(path);
     f << "t_s,mode,theta,theta_est,theta_dot,v,v_est,x,axle_z,h,q0,q1,q0_est,tau0_est,tau1_est,"
          "contact_l,"

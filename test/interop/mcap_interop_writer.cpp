@@ -14,6 +14,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <exception>
 #include <filesystem>
 #include <fstream>
 #include <limits>
@@ -163,7 +164,7 @@ std::unique_ptr<TopicBase> topic(const data::Topic<T>& handle) {
 
 }  // namespace
 
-int main(int argc, char** argv) {
+static int run(int argc, char** argv) {
   if (argc != 2) {
     std::fprintf(stderr, "usage: %s OUT_DIR\n", argv[0]);
     return 2;
@@ -245,4 +246,13 @@ int main(int argc, char** argv) {
   std::printf("wrote %zu messages on %zu topics into 3 files in %s\n", samples.size(),
               topics.size(), out.c_str());
   return 0;
+}
+
+int main(int argc, char** argv) {
+  try {
+    return run(argc, argv);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "mcap_interop_writer: %s\n", e.what());
+    return 1;
+  }
 }

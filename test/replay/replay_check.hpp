@@ -122,6 +122,15 @@ inline constexpr std::string_view kStatusTopic = topics::kManeuverStatus.dds_nam
 inline constexpr std::string_view kOperatorTopic = topics::kOperatorCommand.dds_name;
 inline constexpr std::string_view kCommandTopic = topics::kActuatorCommand.dds_name;
 
+// The stamps of a recorded topic, in recording order.
+template <class T>
+std::vector<std::int64_t> stamps(const std::vector<Recorded<T>>& v) {
+  std::vector<std::int64_t> out;
+  out.reserve(v.size());
+  for (const auto& x : v) out.push_back(x.msg.header().stamp_ns());
+  return out;
+}
+
 // Reads every message of the topics above. Throws std::runtime_error naming the file and what is
 // wrong: a damaged file (the reader's problems), one of the first seven topics missing, a
 // payload that does not deserialise, a message without a publish time (the replays order a

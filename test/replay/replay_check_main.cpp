@@ -56,7 +56,7 @@ int main(int argc, char** argv) {
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if ((a == "--config" || a == "-p") && i + 1 < argc) {
-      (a == "-p" ? overrides : configs).push_back(argv[++i]);
+      (a == "-p" ? overrides : configs).emplace_back(argv[++i]);
     } else if (a == "-h" || a == "--help") {
       std::printf("usage: replay_check FILE.mcap [--config FILE]... [-p section.key=value]...\n");
       return 0;

@@ -35,14 +35,6 @@ std::string describe(const CoreReport& r) {
          "test/replay/data/regenerate.sh BUILD maneuvers and say why in the commit)";
 }
 
-template <class T>
-std::vector<std::int64_t> stamps(const std::vector<Recorded<T>>& v) {
-  std::vector<std::int64_t> out;
-  out.reserve(v.size());
-  for (const auto& x : v) out.push_back(x.msg.header().stamp_ns());
-  return out;
-}
-
 // The stamp of the first recorded maneuver_status of `maneuver` entering `phase`; -1 if none.
 std::int64_t status_stamp(std::uint8_t maneuver, std::uint8_t phase) {
   for (const auto& s : reference().status) {

@@ -95,13 +95,6 @@ void expect_named_difference(const CoreReport& rep, const std::string& topic,
       << text;
 }
 
-template <class T>
-std::vector<std::int64_t> stamps(const std::vector<Recorded<T>>& v) {
-  std::vector<std::int64_t> out;
-  for (const auto& x : v) out.push_back(x.msg.header().stamp_ns());
-  return out;
-}
-
 TEST(ReplayRegression, PerturbedEstimatorNoiseIsCaught) {
   const auto config = load_stack_config(deployment_configs(), {"estimator.noise.accel_m_s2=0.81"});
   expect_named_difference(replay_estimator(reference(), config), "rt/state_estimate",

@@ -53,7 +53,7 @@ scenario:
 )";
 
 std::string write(const std::string& dir, const std::string& name, const std::string& text) {
-  const std::string p = dir + "/" + name;
+  std::string p = dir + "/" + name;
   std::ofstream(p) << text;
   return p;
 }
@@ -85,7 +85,7 @@ std::vector<std::byte> cdr_bytes(const T& m) {
 // 10 deg * exp(-(t - 1)) after a hit at t = 1 s (0 before), v = 0.2 m/s from 1 s to 2.5 s then 0,
 // the axle moving 0.1 m/s along x; robot_mode BALANCING, SAFE_STOP at 3 s, BALANCING at 3.5 s.
 std::string write_recording(const std::string& dir, std::uint64_t lost) {
-  const std::string f = dir + "/rec.mcap";
+  std::string f = dir + "/rec.mcap";
   ascento::mcap::Writer w(f);
   const auto gt_schema = w.add_schema("ascento::msg::GroundTruth", "omgidl",
                                       std::string_view("struct GroundTruth {};"));
@@ -333,7 +333,7 @@ TEST(Report, TextJsonAndJunitSayWhatFailedAndHowToRepeatIt) {
 TEST(Plots, PngFilesAreWritten) {
   const auto dir = ascento::testing::make_temp_dir("scenario-plots");
   auto s = load_scenario(write(dir, "good.yaml", kGood), kRoot);
-  s.plots.push_back("jump");
+  s.plots.emplace_back("jump");
   const RunData run = read_recording(write_recording(dir, 0));
   std::vector<std::string> errors;
   const auto pngs = write_plots(s, run, dir, errors);
