@@ -112,6 +112,24 @@ int cmd_link(const std::string& itf, std::uint32_t bitrate, std::uint32_t restar
   return report.exit_status();
 }
 
+// With `dds`, at the emulators' exit: the wheel_driver node stopped both drives (its shutdown())
+// and its torque commands reached them.
+void check_node_stopped_drives(const wheels::Epos4Emulator& a, const wheels::Epos4Emulator& b,
+                               double max_torque_nm) {
+  // The node's shutdown(): zero torque, controlword 0x06 (output stage off), NMT pre-operational.
+  const bool stopped = a.nmt_state() == canopen::NmtState::kPreOperational &&
+                       b.nmt_state() == canopen::NmtState::kPreOperational &&
+                       a.cia_state() != canopen::Cia402State::kOperationEnabled &&
+                       b.cia_state() != canopen::Cia402State::kOperationEnabled &&
+                       a.applied_torque_nm() == 0.0 && b.applied_torque_nm() == 0.0;
+  check("dds_node_stopped_drives", stopped,
+        "nmt " + std::to_string(static_cast<int>(a.nmt_state())) + "/" +
+            std::to_string(static_cast<int>(b.nmt_state())) + " cia " +
+            std::to_string(static_cast<int>(a.cia_state())) + "/" +
+            std::to_string(static_cast<int>(b.cia_state())));
+  check("dds_torque_reached_emulator", max_torque_nm > 0.3, std::to_string(max_torque_nm) + " Nm");
+}
+
 int cmd_emulator(const std::string& itf, double seconds, std::uint32_t product, bool dds) {
   signal(SIGTERM, on_signal);
   signal(SIGINT, on_signal);
@@ -179,21 +197,7 @@ int cmd_emulator(const std::string& itf, double seconds, std::uint32_t product, 
   result("emu_final_cia_state_node1", static_cast<double>(a.cia_state()));
   result("emu_tx_failed", static_cast<double>(bus.stats().tx_failed));
   result("emu_max_applied_torque_nm", max_torque_nm);
-  if (dds) {
-    // The node's shutdown(): zero torque, controlword 0x06 (output stage off), NMT pre-operational.
-    const bool stopped = a.nmt_state() == canopen::NmtState::kPreOperational &&
-                         b.nmt_state() == canopen::NmtState::kPreOperational &&
-                         a.cia_state() != canopen::Cia402State::kOperationEnabled &&
-                         b.cia_state() != canopen::Cia402State::kOperationEnabled &&
-                         a.applied_torque_nm() == 0.0 && b.applied_torque_nm() == 0.0;
-    check("dds_node_stopped_drives", stopped,
-          "nmt " + std::to_string(static_cast<int>(a.nmt_state())) + "/" +
-              std::to_string(static_cast<int>(b.nmt_state())) + " cia " +
-              std::to_string(static_cast<int>(a.cia_state())) + "/" +
-              std::to_string(static_cast<int>(b.cia_state())));
-    check("dds_torque_reached_emulator", max_torque_nm > 0.3,
-          std::to_string(max_torque_nm) + " Nm");
-  }
+  if (dds) check_node_stopped_drives(a, b, max_torque_nm);
   return 0;
 }
 
