@@ -84,10 +84,11 @@ int main(int argc, char** argv) {
       const auto t = hc.update((i & 4096) ? 0.66 : 0.31, 1e-3);
       sink = sink + t.position_rad[0];
     };
+    const int hc_calls = calls / 10;
     a0 = ascento::testing::allocations();
-    for (int i = 0; i < calls / 10; ++i) hc_call(i);
-    const double hc_allocs = double(ascento::testing::allocations() - a0) / double(calls / 10);
-    const double hc_ns = median_ns(hc_call, calls / 10, reps);
+    for (int i = 0; i < hc_calls; ++i) hc_call(i);
+    const double hc_allocs = double(ascento::testing::allocations() - a0) / hc_calls;
+    const double hc_ns = median_ns(hc_call, hc_calls, reps);
 
     std::printf(
         "{\"benchmark\": \"bench_lqr\", \"lqr_update_ns\": %.1f, "

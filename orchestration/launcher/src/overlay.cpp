@@ -97,7 +97,8 @@ void expect_readers(YAML::Node sim, YAML::Node sim_proc, const LockstepSimulator
         in_params[k.substr(prefix.size())] = std::stoi(kv.second.as<std::string>());
     }
   }
-  for (const auto& [t, sections] : run.count_readers) {
+  for (const auto& [t, topic_sections] : run.count_readers) {
+    const auto& sections = topic_sections;  // a lambda may not capture a structured binding
     int readers = 0;
     auto count = [&](const YAML::Node& p) {
       readers += std::any_of(sections.begin(), sections.end(),
@@ -236,7 +237,7 @@ std::string write_overlaid_deployment(const DeploymentOverlay& o, const std::str
     if (!f) throw std::runtime_error("cannot write " + file);
   };
   for (const auto& c : d.configs) write(c.path, c.content);
-  const std::string file = out_dir + "/deployment.yaml";
+  std::string file = out_dir + "/deployment.yaml";
   write(file, d.file);
   return file;
 }
