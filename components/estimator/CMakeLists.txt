@@ -30,7 +30,7 @@ ascento_add_test(NAME estimator_replay_test
 # The node over DDS, fed by a stand-in sensor process.
 if(ASCENTO_BUILD_TESTS)
   add_executable(estimator_sensor_stand_in test/sensor_stand_in.cpp)
-  target_link_libraries(estimator_sensor_stand_in PRIVATE ascento_framework)
+  target_link_libraries(estimator_sensor_stand_in PRIVATE ascento_framework ascento_cli_args)
   set_target_properties(estimator_sensor_stand_in PROPERTIES
     RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/test_bin)
 endif()

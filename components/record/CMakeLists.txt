@@ -72,4 +72,4 @@ ascento_add_test(NAME record_cli_test
   LABELS record DDS TIMEOUT 120)
 
 ascento_add_benchmark(NAME bench_recorder SOURCES bench/bench_recorder.cpp
-  LIBS ascento_record_dds ascento_replay ascento_testing)
+  LIBS ascento_record_dds ascento_replay ascento_testing ascento_cli_args)

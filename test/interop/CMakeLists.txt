@@ -11,7 +11,7 @@ find_program(ASCENTO_NODE node)
 find_program(ASCENTO_NPM npm)
 
 add_executable(mcap_interop_writer mcap_interop_writer.cpp)
-target_link_libraries(mcap_interop_writer PRIVATE ascento_mcap ascento_msgs)
+target_link_libraries(mcap_interop_writer PRIVATE ascento_mcap ascento_msgs ascento_cli_args)
 add_executable(mcap_interop_reader mcap_interop_reader.cpp)
 target_link_libraries(mcap_interop_reader PRIVATE ascento_mcap)
 # The C++ side of a recording made by the recorder from live DDS: every message as the generated

@@ -14,7 +14,6 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
-#include <exception>
 #include <filesystem>
 #include <fstream>
 #include <limits>
@@ -29,6 +28,7 @@
 
 #include "ascento/data/all.hpp"
 #include "ascento/data/json.hpp"
+#include "ascento/framework/cli.hpp"
 #include "ascento/mcap/writer.hpp"
 #include "ascento/msg/convert.hpp"
 #include "ascento/msg/idl_util.hpp"
@@ -249,10 +249,5 @@ static int run(int argc, char** argv) {
 }
 
 int main(int argc, char** argv) {
-  try {
-    return run(argc, argv);
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "mcap_interop_writer: %s\n", e.what());
-    return 1;
-  }
+  return ascento::cli::guarded_main("mcap_interop_writer", [&] { return run(argc, argv); });
 }

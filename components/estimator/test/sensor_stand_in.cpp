@@ -13,12 +13,12 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
-#include <exception>
 #include <mutex>
 #include <string>
 #include <thread>
 #include <vector>
 
+#include "ascento/framework/cli.hpp"
 #include "ascento/framework/context.hpp"
 #include "ascento/framework/node.hpp"
 #include "ascento/topics.hpp"
@@ -160,10 +160,5 @@ static int run(int argc, char** argv) {
 }
 
 int main(int argc, char** argv) {
-  try {
-    return run(argc, argv);
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "sensor_stand_in: %s\n", e.what());
-    return 1;
-  }
+  return ascento::cli::guarded_main("sensor_stand_in", [&] { return run(argc, argv); });
 }

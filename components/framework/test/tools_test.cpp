@@ -3,6 +3,7 @@
 #include <signal.h>
 #include <unistd.h>
 
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -144,6 +145,18 @@ TEST(CliParser, PassThroughKeepsUnknownOptionsAndTheirValues) {
   EXPECT_EQ(p.parse(static_cast<int>(c.size()), c.data()), -1);
   EXPECT_EQ(file, "f.mcap");
   EXPECT_EQ(passed, (std::vector<std::string>{"--config", "a.yaml", "--sim-time"}));
+}
+
+TEST(CliGuardedMain, ReturnsTheBodysStatusAndTurnsAnEscapingExceptionIntoOne) {
+  EXPECT_EQ(cli::guarded_main("prog", [] { return 7; }), 7);
+  testing::internal::CaptureStderr();
+  const int rc = cli::guarded_main("prog", []() -> int { throw std::runtime_error("bad file"); });
+  const std::string err = testing::internal::GetCapturedStderr();
+  EXPECT_EQ(rc, 1);
+  EXPECT_EQ(err, "prog: bad file\n");
+  testing::internal::CaptureStderr();
+  EXPECT_EQ(cli::guarded_main("prog", []() -> int { throw 42; }), 1);
+  EXPECT_EQ(testing::internal::GetCapturedStderr(), "prog: unknown exception\n");
 }
 
 }  // namespace

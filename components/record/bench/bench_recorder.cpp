@@ -8,10 +8,10 @@
 #include <chrono>
 #include <csignal>
 #include <cstdio>
-#include <exception>
 #include <filesystem>
 #include <string>
 
+#include "ascento/framework/cli.hpp"
 #include "ascento/mcap/reader.hpp"
 #include "ascento/msg/estimate.h"
 #include "ascento/msg/sensors.h"
@@ -132,10 +132,5 @@ static int run(char** argv) {
 }
 
 int main(int, char** argv) {
-  try {
-    return run(argv);
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "bench_recorder: %s\n", e.what());
-    return 1;
-  }
+  return ascento::cli::guarded_main("bench_recorder", [&] { return run(argv); });
 }

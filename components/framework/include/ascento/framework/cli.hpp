@@ -9,6 +9,8 @@
 //   if (const int rc = p.parse(argc, argv); rc >= 0) return rc;
 #pragma once
 
+#include <cstdio>
+#include <exception>
 #include <functional>
 #include <initializer_list>
 #include <string>
@@ -76,5 +78,20 @@ std::string executable_dir();
 // `args` as a null-terminated argv (pointing into `args`), for a tool that translates its own
 // options into another command line (a node's parameters for fw::run_main).
 std::vector<char*> c_argv(std::vector<std::string>& args);
+
+// A program's main(): `return cli::guarded_main("NAME", [&] { return run(argc, argv); });`.
+// Returns body()'s exit status; an exception escaping it becomes "NAME: what" on stderr and
+// exit status 1, never a std::terminate.
+template <class Body>
+int guarded_main(const char* program, Body&& body) noexcept {
+  try {
+    return body();
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "%s: %s\n", program, e.what());
+  } catch (...) {
+    std::fprintf(stderr, "%s: unknown exception\n", program);
+  }
+  return 1;
+}
 
 }  // namespace ascento::cli
