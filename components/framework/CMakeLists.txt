@@ -18,6 +18,15 @@ ascento_core_library(NAME ascento_stamp_ring)
 # Time sources and loop statistics: no DDS either.
 ascento_core_library(NAME ascento_clock SOURCES src/clock.cpp src/loop_stats.cpp)
 
+# The per-step timeline of a process (ASCENTO_TRACE) and its reader: no DDS.
+add_library(ascento_trace STATIC src/trace.cpp)
+target_include_directories(ascento_trace PUBLIC include)
+target_link_libraries(ascento_trace PUBLIC Threads::Threads)
+add_library(ascento_timeline STATIC src/timeline.cpp)
+target_link_libraries(ascento_timeline PUBLIC ascento_trace)
+add_executable(ascento-timeline tools/timeline_main.cpp)
+target_link_libraries(ascento-timeline PRIVATE ascento_timeline ascento_cli_args)
+
 # The topic manifest (config/topics.yaml), embedded at build time so a deployed node needs no path
 # to find it; `--manifest FILE` still overrides it.
 set(embedded ${CMAKE_CURRENT_BINARY_DIR}/embedded_config.cpp)
@@ -46,7 +55,7 @@ add_library(ascento_framework STATIC
 target_include_directories(ascento_framework PUBLIC include)
 pkg_check_modules(SYSTEMD REQUIRED IMPORTED_TARGET libsystemd)
 target_link_libraries(ascento_framework PUBLIC ascento_msgs ascento_manifest ascento_params
-                      ascento_clock fastrtps fastcdr Threads::Threads PkgConfig::SYSTEMD)
+                      ascento_clock ascento_trace fastrtps fastcdr Threads::Threads PkgConfig::SYSTEMD)
 
 # The example nodes (ping / pong): the framework's own demo and its latency benchmark's peers.
 add_library(ascento_example_nodes OBJECT examples/ping_pong_nodes.cpp)

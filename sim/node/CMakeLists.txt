@@ -17,3 +17,11 @@ ascento_add_test(NAME sim_disturbance_topic_test SOURCES disturbance_topic_test.
 if(TARGET sim_disturbance_topic_test)
   add_dependencies(sim_disturbance_topic_test ascento_test_container)
 endif()
+
+# The per-step timeline (ASCENTO_TRACE, `ascento timeline`) of short lockstep runs.
+ascento_add_test(NAME sim_timeline_test SOURCES timeline_test.cpp
+  LIBS ascento_testing LABELS sim LOCKSTEP TIMEOUT 300)
+if(TARGET sim_timeline_test)
+  add_dependencies(sim_timeline_test ascento_test_container ascento_sim ascento_sim_standin
+                   ascento-timeline)
+endif()

@@ -115,7 +115,9 @@ class SimNode final : public fw::Node {
         hip_pub_(create_publisher(topics::kHipState)),
         tof_pub_(create_publisher(topics::kTof)),
         truth_pub_(create_publisher(topics::kGroundTruth)),
-        clock_pub_(create_publisher(topics::kClock)) {
+        clock_pub_(create_publisher(topics::kClock)),
+        trace_physics_(fw::trace::label("physics")),
+        trace_wait_(fw::trace::label("wait actuator_command")) {
     command_sub_ = &subscribe(topics::kActuatorCommand,
                               [this](const data::ActuatorCommand& c, const fw::SampleMeta&) {
                                 std::lock_guard<std::mutex> l(mutex_);
@@ -231,14 +233,17 @@ class SimNode final : public fw::Node {
 
   void run() {
     if (p_.mode == Mode::kLockstep) {
-      const char* v = std::getenv("ASCENTO_QOS_VARIANT");
-      if (!v || std::string(v) != "reliable") {
-        std::fprintf(
-            stderr,
-            "[%s] warning: lockstep without the reliable QoS variant: a lost sample ends the run\n",
-            name().c_str());
-      }
       if (!wait_for_peers()) return;
+      // Between processes a best-effort sample may be lost; within one, delivery is a call.
+      const char* v = std::getenv("ASCENTO_QOS_VARIANT");
+      const bool reliable = v && std::string(v) == "reliable";
+      if (!reliable &&
+          command_sub_->matched_writers_in_process() < command_sub_->matched_writers()) {
+        std::fprintf(stderr,
+                     "[%s] warning: lockstep between processes without the reliable QoS variant: "
+                     "a lost sample ends the run\n",
+                     name().c_str());
+      }
     }
     std::fprintf(stderr, "[%s] %s from '%s', seed %llu\n", name().c_str(),
                  p_.mode == Mode::kLockstep   ? "lockstep"
@@ -278,6 +283,7 @@ class SimNode final : public fw::Node {
       take_disturbances();
       publish_step();
       if (p_.mode == Mode::kLockstep) {
+        const fw::trace::Span waiting(trace_label(), trace_wait_, t);
         std::unique_lock<std::mutex> l(mutex_);
         auto answered_now = [&] {
           return stopping() || (have_latest_ && latest_.header.stamp_ns == t);
@@ -313,7 +319,10 @@ class SimNode final : public fw::Node {
         std::lock_guard<std::mutex> l(mutex_);
         if (have_latest_) cmd = latest_.targets;
       }
-      core_.step(cmd);
+      {
+        const fw::trace::Span physics(trace_label(), trace_physics_, t);
+        core_.step(cmd);
+      }
       ++steps;
       max_abs_theta_ = std::max(max_abs_theta_, std::abs(core_.ground_truth().theta_rad));
       body_contact_steps_ += core_.ground_truth().body_contact ? 1 : 0;
@@ -341,6 +350,7 @@ class SimNode final : public fw::Node {
   fw::Publisher<data::Tof>& tof_pub_;
   fw::Publisher<data::GroundTruth>& truth_pub_;
   fw::Publisher<data::Clock>& clock_pub_;
+  std::uint16_t trace_physics_, trace_wait_;
   fw::SubscriptionBase* command_sub_ = nullptr;
   std::mutex mutex_;
   std::condition_variable cv_;

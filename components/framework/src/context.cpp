@@ -1,5 +1,7 @@
 #include "ascento/framework/context.hpp"
 
+#include "ascento/framework/trace.hpp"
+
 #include <fastrtps/xmlparser/XMLProfileManager.h>
 #include <systemd/sd-daemon.h>
 #include <unistd.h>
@@ -91,6 +93,7 @@ Context::Context(ContextOptions options) : options_(std::move(options)) {
 
 Context::~Context() {
   stop_heartbeats();
+  trace::write(options_.process_name);
   if (participant_) {
     {
       std::lock_guard<std::mutex> l(topics_mutex_);

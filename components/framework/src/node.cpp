@@ -2,6 +2,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <stdexcept>
 
 #include "ascento/msg/idl_info.hpp"
@@ -18,7 +19,10 @@ std::uint32_t source_id_of(std::string_view node_name) {
 }
 
 Node::Node(Context& context, std::string name)
-    : context_(context), name_(std::move(name)), source_id_(source_id_of(name_)) {
+    : context_(context),
+      name_(std::move(name)),
+      source_id_(source_id_of(name_)),
+      trace_label_(trace::label(name_)) {
   publisher_ = context_.participant()->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
   // Readers are created disabled and enabled by activate(): a writer that sees a reader matched
   // knows the node behind it takes samples (the lockstep simulator's step 0 relies on this).
@@ -30,6 +34,30 @@ Node::Node(Context& context, std::string name)
   }
   heartbeat_ = &create_publisher(topics::kHeartbeat);
   context_.register_node(this);
+}
+
+void SubscriptionBase::on_subscription_matched(fdds::DataReader*,
+                                               const fdds::SubscriptionMatchedStatus& s) {
+  {
+    std::lock_guard<std::mutex> l(matched_mutex_);
+    auto& v = matched_handles_;
+    if (s.current_count_change > 0) {
+      v.push_back(s.last_publication_handle);
+    } else if (s.current_count_change < 0) {
+      v.erase(std::remove(v.begin(), v.end(), s.last_publication_handle), v.end());
+    }
+  }
+  matched_.store(s.current_count);
+}
+
+int SubscriptionBase::matched_writers_in_process() const {
+  if (!node_) return 0;
+  const auto own = node_->context().participant()->guid().guidPrefix;
+  std::lock_guard<std::mutex> l(matched_mutex_);
+  int n = 0;
+  for (const auto& w : matched_handles_)
+    n += eprosima::fastrtps::rtps::iHandle2GUID(w).guidPrefix == own ? 1 : 0;
+  return n;
 }
 
 Node::~Node() {

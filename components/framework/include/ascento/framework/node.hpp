@@ -30,6 +30,7 @@
 
 #include "ascento/framework/context.hpp"
 #include "ascento/framework/loop_stats.hpp"
+#include "ascento/framework/trace.hpp"
 #include "ascento/framework/worker.hpp"
 #include "ascento/msg/convert.hpp"
 #include "ascento/msg/msg_traits.hpp"
@@ -121,7 +122,21 @@ class Publisher final : public PublisherBase {
  private:
   friend class Node;
   bool write(wire_t<T>& msg) {
+    const bool traced = trace::enabled();
+    const std::int64_t t0 = traced ? trace::now_ns() : 0;
     const bool ok = writer_->write(&msg);
+    if (traced) {
+      const std::int64_t t1 = trace::now_ns();
+      trace::record({.t0_ns = t0,
+                     .tm_ns = t1,
+                     .t1_ns = t1,
+                     .stamp_ns = msg.header().stamp_ns(),
+                     .seq = msg.header().seq(),
+                     .source_id = msg.header().source_id(),
+                     .node = trace_node_,
+                     .what = trace_topic_,
+                     .kind = trace::Kind::kPublish});
+    }
     if (telemetry_writer_ && ++since_telemetry_ >= decimation_) {
       since_telemetry_ = 0;
       telemetry_writer_->write(&msg);
@@ -138,6 +153,7 @@ class Publisher final : public PublisherBase {
   std::uint32_t since_telemetry_ = 0;
   std::uint32_t seq_ = 0;
   std::uint32_t source_id_ = 0;
+  std::uint16_t trace_node_ = 0, trace_topic_ = 0;
   std::atomic<std::uint64_t> failed_{0};
 };
 
@@ -145,15 +161,17 @@ class SubscriptionBase : public fdds::DataReaderListener {
  public:
   ~SubscriptionBase() override = default;
   int matched_writers() const { return matched_.load(); }
+  // Of those, the writers of this process's participant (intra-process delivery).
+  int matched_writers_in_process() const;
   const std::string& topic() const { return topic_; }
   std::uint64_t received() const { return received_.load(std::memory_order_relaxed); }
 
  protected:
   friend class Node;
+  // Counts the matched writers and keeps their handles (Fast DDS 2.9 has no
+  // get_matched_publications).
   void on_subscription_matched(fdds::DataReader*,
-                               const fdds::SubscriptionMatchedStatus& s) override {
-    matched_.store(s.current_count);
-  }
+                               const fdds::SubscriptionMatchedStatus& s) override;
   void on_requested_deadline_missed(fdds::DataReader*,
                                     const fdds::RequestedDeadlineMissedStatus& s) override {
     if (options_.on_deadline_missed) options_.on_deadline_missed(topic_, s.total_count);
@@ -168,8 +186,11 @@ class SubscriptionBase : public fdds::DataReaderListener {
   std::string topic_;
   SubscribeOptions options_;
   fdds::DataReader* reader_ = nullptr;
+  std::uint16_t trace_node_ = 0, trace_topic_ = 0;
   std::atomic<int> matched_{0};
   std::atomic<std::uint64_t> received_{0};
+  mutable std::mutex matched_mutex_;
+  std::vector<fdds::InstanceHandle_t> matched_handles_;
 };
 
 template <class T>
@@ -248,6 +269,9 @@ class Node {
   std::vector<std::string> publications() const;
   std::vector<std::string> subscriptions() const;
 
+  // This node's label in the process's trace (trace.hpp; 0 when tracing is off).
+  std::uint16_t trace_label() const { return trace_label_; }
+
   // The heartbeat sample this node would publish now.
   data::Heartbeat make_heartbeat();
   void publish_heartbeat();
@@ -283,6 +307,7 @@ class Node {
   Context& context_;
   std::string name_;
   std::uint32_t source_id_;
+  std::uint16_t trace_label_;
   std::atomic<data::NodeState> state_{data::NodeState::kConfiguring};
   std::atomic<bool> active_{false};
   std::atomic<std::uint64_t> dropped_inactive_{0};
@@ -311,6 +336,8 @@ Publisher<T>& Node::create_publisher(std::string_view topic) {
   auto pub = std::make_unique<Publisher<T>>();
   pub->topic_ = info.name;
   pub->source_id_ = source_id_;
+  pub->trace_node_ = trace_label_;
+  pub->trace_topic_ = trace::label(info.name);
   pub->writer_ =
       make_writer(info, info.dds_name, info.qos, fdds::TypeSupport(new typename Traits::type()));
   if (!info.telemetry_dds_name.empty()) {
@@ -335,6 +362,8 @@ Subscription<T>& Node::subscribe(std::string_view topic,
   sub->topic_ = info.name;
   sub->options_ = options;
   sub->callback_ = std::move(callback);
+  sub->trace_node_ = trace_label_;
+  sub->trace_topic_ = trace::label(sub->options_.telemetry ? "tm/" + info.name : info.name);
   if (sub->options_.drives_loop && info.rate_hz > 0) {
     loop_stats_.set_expected_period_ns(static_cast<std::int64_t>(1e9 / info.rate_hz));
   }
@@ -363,15 +392,34 @@ void Subscription<T>::on_data_available(fdds::DataReader* reader) {
     SampleMeta meta;
     meta.source_timestamp_ns = info.source_timestamp.to_ns();
     meta.reception_timestamp_ns = info.reception_timestamp.to_ns();
+    const bool traced = trace::enabled();
+    const std::int64_t taken = traced ? trace::now_ns() : 0;
     std::lock_guard<std::recursive_mutex> lock(node_->callback_mutex_);
-    const std::int64_t start = options_.drives_loop ? monotonic_ns() : 0;
+    const std::int64_t start = options_.drives_loop || traced ? monotonic_ns() : 0;
+    // The header before the callback: a callback may publish on an intra-process path that
+    // takes into this very sample buffer again.
+    const std::int64_t stamp = traced ? sample_.header().stamp_ns() : 0;
+    const std::uint32_t seq = traced ? sample_.header().seq() : 0;
+    const std::uint32_t source = traced ? sample_.header().source_id() : 0;
     if constexpr (data::Message<T>) {
       msg::from_wire(sample_, plain_);
       callback_(plain_, meta);
     } else {
       callback_(sample_, meta);
     }
-    if (options_.drives_loop) node_->loop_stats_.record(start, monotonic_ns());
+    const std::int64_t end = options_.drives_loop || traced ? monotonic_ns() : 0;
+    if (options_.drives_loop) node_->loop_stats_.record(start, end);
+    if (traced) {
+      trace::record({.t0_ns = taken,
+                     .tm_ns = start,
+                     .t1_ns = end,
+                     .stamp_ns = stamp,
+                     .seq = seq,
+                     .source_id = source,
+                     .node = trace_node_,
+                     .what = trace_topic_,
+                     .kind = trace::Kind::kCallback});
+    }
   }
 }
 
