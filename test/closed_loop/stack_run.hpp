@@ -146,7 +146,8 @@ class StackRun {
   explicit StackRun(const RunOptions& o) : o_(o) {
     dir_ = ascento::testing::make_temp_dir("closed-loop-" + o.name);
     file_ =
-        launch::write_overlaid_deployment(run_overlay(o), ascento::testing::source_path(""), dir_);
+        launch::write_overlaid_deployment(run_overlay(o), ascento::testing::source_path(""), dir_)
+            .file;
   }
 
   // Starts the launcher and the in-test watcher; blocks until the deployment ends.

@@ -36,10 +36,15 @@ namespace {
 
 double now_s() { return static_cast<double>(fw::monotonic_ns()) / 1e9; }
 
+// Local time with milliseconds: start-up and shutdown take fractions of a second.
 std::string timestamp() {
   char buf[32];
-  const std::time_t t = std::time(nullptr);
-  std::strftime(buf, sizeof(buf), "%H:%M:%S", std::localtime(&t));
+  timespec ts{};
+  clock_gettime(CLOCK_REALTIME, &ts);
+  std::tm tm{};
+  localtime_r(&ts.tv_sec, &tm);
+  const std::size_t n = std::strftime(buf, sizeof(buf), "%H:%M:%S", &tm);
+  std::snprintf(buf + n, sizeof(buf) - n, ".%03ld", ts.tv_nsec / 1'000'000);
   return buf;
 }
 

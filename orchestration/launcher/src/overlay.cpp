@@ -20,8 +20,12 @@ std::string absolute(const std::string& root, const std::string& p) {
   return fs::path(p).is_absolute() ? p : (fs::path(root) / p).string();
 }
 
-bool is_simulator(const YAML::Node& p) {
+bool is_sim_executable(const YAML::Node& p) {
   return p["executable"] && p["executable"].as<std::string>() == "ascento_sim";
+}
+// The simulator's own executable, or a container hosting node `simulator`.
+bool runs_simulator(const YAML::Node& p) {
+  return is_sim_executable(p) || (p["nodes"] && hosts(p, "simulator"));
 }
 
 bool has(const YAML::Node& n) { return n.IsDefined() && !n.IsNull(); }
@@ -44,7 +48,7 @@ std::vector<AddedProcess> added_processes(const DeploymentOverlay& o, const std:
   p["executable"] = "ascento_operator_script";
   p["args"].push_back("--sim-time");
   p["config"].push_back(out_dir + "/operator.yaml");
-  added.push_back({p, true});
+  added.push_back({.entry = p, .simulator_after = true, .composable = true});
   return added;
 }
 
@@ -55,16 +59,17 @@ YAML::Node overlay_base_processes(YAML::Node procs, const DeploymentOverlay& o) 
   for (std::size_t i = 0; i < procs.size(); ++i) {
     YAML::Node p = procs[i];
     names.insert(p["name"].as<std::string>());
-    if (is_simulator(p)) {
-      sim_proc = p;
-      continue;
-    }
+    if (runs_simulator(p)) sim_proc = p;
+    if (is_sim_executable(p)) continue;
     for (const auto& [k, v] : o.params)
       if (hosts(p, k.substr(0, k.find('.')))) p["params"][k] = v;
   }
   if (!has(sim_proc)) {
     const OverlayOrigin at = base_origin(o);
-    throw params::ConfigError(at.location, at.key, o.base + " has no ascento_sim process");
+    throw params::ConfigError(at.location, at.key,
+                              o.base +
+                                  " has no ascento_sim process nor a container hosting node "
+                                  "simulator");
   }
   for (const auto& named : o.non_fatal) {
     if (!names.count(named.name)) {
@@ -115,6 +120,36 @@ void expect_readers(YAML::Node sim, YAML::Node sim_proc, const LockstepSimulator
     else
       er[t] = n + extra;
   }
+}
+
+// The composable added processes into the simulator's container (if it is one): node, config,
+// params and args; the rest stay processes of their own. Fills host_of.
+std::vector<AddedProcess> compose_into_simulator(YAML::Node sim_proc,
+                                                 const std::vector<AddedProcess>& added,
+                                                 std::map<std::string, std::string>& host_of) {
+  const auto host = sim_proc["name"].as<std::string>();
+  std::vector<AddedProcess> separate;
+  const std::string prefix = "ascento_";
+  for (const AddedProcess& a : added) {
+    const auto name = a.entry["name"].as<std::string>();
+    const auto exe = a.entry["executable"] ? a.entry["executable"].as<std::string>() : "";
+    if (!sim_proc["nodes"] || !a.composable || exe.rfind(prefix, 0) != 0) {
+      host_of[name] = name;
+      separate.push_back(a);
+      continue;
+    }
+    host_of[name] = host;
+    sim_proc["nodes"].push_back(exe.substr(prefix.size()));
+    for (const auto& c : a.entry["config"]) sim_proc["config"].push_back(c.as<std::string>());
+    for (const auto& kv : a.entry["params"]) sim_proc["params"][kv.first] = kv.second;
+    for (const auto& arg : a.entry["args"]) {
+      const auto v = arg.as<std::string>();
+      bool have = false;
+      for (const auto& x : sim_proc["args"]) have = have || x.as<std::string>() == v;
+      if (!have) sim_proc["args"].push_back(v);
+    }
+  }
+  return separate;
 }
 
 // The simulator section of the run: config/simulator.yaml with the run's settings.
@@ -185,16 +220,19 @@ OverlaidDeployment apply_overlay(const YAML::Node& base_file, const DeploymentOv
     throw params::ConfigError(at.location, at.key, o.base + " has no deployment.processes");
   }
   dep["name"] = o.name;
-  dep["qos_variant"] = o.qos_variant;
+  if (o.qos_variant) dep["qos_variant"] = *o.qos_variant;
   if (!dep["shutdown"] && o.shutdown) {
     dep["shutdown"]["sigint_timeout_s"] = o.shutdown->sigint_timeout_s;
     dep["shutdown"]["sigterm_timeout_s"] = o.shutdown->sigterm_timeout_s;
   }
   YAML::Node procs = dep["processes"];
   YAML::Node sim_proc = overlay_base_processes(procs, o);
-  const std::vector<AddedProcess> added = added_processes(o, out_dir, out.configs);
+  const std::vector<AddedProcess> all_added = added_processes(o, out_dir, out.configs);
   YAML::Node sim = simulator_section(root, o.simulator);
-  expect_readers(sim, sim_proc, o.simulator, procs, added);
+  // Readers are counted per hosting process before composition (a composed one still reads).
+  expect_readers(sim, sim_proc, o.simulator, procs, all_added);
+  out.simulator_process = sim_proc["name"].as<std::string>();
+  const std::vector<AddedProcess> added = compose_into_simulator(sim_proc, all_added, out.host_of);
   overlay_simulator(sim_proc, o.simulator, root, out_dir, out.configs);
   YAML::Node sim_out;
   sim_out["simulator"] = sim;
@@ -204,7 +242,7 @@ OverlaidDeployment apply_overlay(const YAML::Node& base_file, const DeploymentOv
   // dependency order anyway); the simulator after every one it waits for.
   YAML::Node ordered(YAML::NodeType::Sequence), after(YAML::NodeType::Sequence);
   for (std::size_t i = 0; i < procs.size(); ++i) {
-    if (is_simulator(procs[i])) continue;
+    if (runs_simulator(procs[i])) continue;
     ordered.push_back(procs[i]);
     after.push_back(procs[i]["name"].as<std::string>());
   }
@@ -212,15 +250,18 @@ OverlaidDeployment apply_overlay(const YAML::Node& base_file, const DeploymentOv
     ordered.push_back(a.entry);
     if (a.simulator_after) after.push_back(a.entry["name"].as<std::string>());
   }
-  sim_proc["after"] = after;
+  if (after.size() > 0)
+    sim_proc["after"] = after;
+  else
+    sim_proc.remove("after");
   ordered.push_back(sim_proc);
   dep["processes"] = ordered;
   out.file["deployment"] = dep;
   return out;
 }
 
-std::string write_overlaid_deployment(const DeploymentOverlay& o, const std::string& root,
-                                      const std::string& out_dir) {
+WrittenDeployment write_overlaid_deployment(const DeploymentOverlay& o, const std::string& root,
+                                            const std::string& out_dir) {
   YAML::Node base;
   try {
     base = YAML::LoadFile(absolute(root, o.base));
@@ -239,7 +280,7 @@ std::string write_overlaid_deployment(const DeploymentOverlay& o, const std::str
   for (const auto& c : d.configs) write(c.path, c.content);
   std::string file = out_dir + "/deployment.yaml";
   write(file, d.file);
-  return file;
+  return {.file = file, .simulator_process = d.simulator_process, .host_of = d.host_of};
 }
 
 }  // namespace ascento::launch

@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
 
 #include "ascento/framework/params.hpp"
@@ -182,6 +183,44 @@ TEST(DeploymentOverlay, ParametersGoToTheContainerHostingTheirNode) {
   EXPECT_EQ(er["tof"].as<int>(), 1) << "the container hosts the jump node";
 }
 
+// A base running the simulator in the stack's container (sim-single.yaml): the composable added
+// processes (the recorder, the operator) become nodes of it, the others stay processes; the
+// base's best-effort variant stays.
+TEST(DeploymentOverlay, SingleProcessBaseTakesTheComposableProcessesIn) {
+  DeploymentOverlay o = split_run();
+  o.base = "config/deployments/sim-single.yaml";
+  o.non_fatal.clear();
+  o.processes[0].composable = true;  // the recorder
+  o.processes[0].entry["params"]["recorder.output"] = "/run/out/recording.mcap";
+  o.simulator.ends_deployment = true;
+  const OverlaidDeployment d =
+      apply_overlay(load_base("config/deployments/sim-single.yaml"), o, root(), kOut);
+  EXPECT_FALSE(d.file["deployment"]["qos_variant"]) << "the base sets none";
+  EXPECT_EQ(process_names(d), (std::vector<std::string>{"rogue", "simulator"}));
+  EXPECT_EQ(d.simulator_process, "simulator");
+  EXPECT_EQ(d.host_of.at("recorder"), "simulator");
+  EXPECT_EQ(d.host_of.at("operator"), "simulator");
+  EXPECT_EQ(d.host_of.at("rogue"), "rogue");
+  const YAML::Node p = process(d, "simulator");
+  EXPECT_EQ(names(p["nodes"]),
+            (std::vector<std::string>{"simulator", "estimator", "lqr", "jump", "recovery",
+                                      "supervisor", "recorder", "operator_script"}));
+  EXPECT_EQ(names(p["args"]), std::vector<std::string>{"--sim-time"});
+  const std::vector<std::string> cfg = names(p["config"]);
+  EXPECT_EQ(cfg.back(), kOut + "/operator.yaml");
+  EXPECT_EQ(std::count(cfg.begin(), cfg.end(), kOut + "/simulator.yaml"), 1);
+  EXPECT_EQ(std::count(cfg.begin(), cfg.end(), root() + "sim/worlds/step_10cm.yaml"), 1);
+  EXPECT_EQ(p["params"]["recorder.output"].as<std::string>(), "/run/out/recording.mcap");
+  EXPECT_EQ(p["params"]["supervisor.setpoint.enable_on_start"].as<std::string>(), "true");
+  EXPECT_EQ(p["params"]["supervisor.fusion.wait_for_jump"].as<std::string>(), "true");
+  EXPECT_FALSE(p["after"]) << "nothing it waits for runs beside it (rogue: not simulator_after)";
+  EXPECT_TRUE(p["ends_deployment"].as<bool>());
+  const YAML::Node er =
+      config(d, kOut + "/simulator.yaml")["simulator"]["lockstep"]["expect_readers"];
+  EXPECT_EQ(er["tof"].as<int>(), 1) << "the container hosts the jump node";
+  EXPECT_GE(er["clock"].as<int>(), 2) << "supervisor and operator";
+}
+
 // The run's settings win over the base's simulator params; a count of readers the base sets
 // there is raised there; an inline world is written beside the deployment.
 TEST(DeploymentOverlay, BaseOverridesOfTheRunsSettingsGiveWay) {
@@ -242,7 +281,8 @@ TEST(DeploymentOverlay, ErrorsNameWhoAskedAndWhatTheBaseLacks) {
                   root(), kOut);
   });
   EXPECT_EQ(e.location(), "scenario.yaml");
-  EXPECT_EQ(e.reason(), "bases/x.yaml has no ascento_sim process");
+  EXPECT_EQ(e.reason(),
+            "bases/x.yaml has no ascento_sim process nor a container hosting node simulator");
 
   o.non_fatal = {{"estimatr", {"scenario.yaml:12", "scenario.events.kill"}}};
   e = error_of([&] { apply_overlay(load_base("config/deployments/sim.yaml"), o, root(), kOut); });
@@ -264,8 +304,12 @@ TEST(DeploymentOverlay, ErrorsNameWhoAskedAndWhatTheBaseLacks) {
 TEST(DeploymentOverlay, WrittenDeploymentLoadsInTheLauncher) {
   const std::string dir = ascento::testing::make_temp_dir("overlay");
   const DeploymentOverlay o = split_run();
-  const std::string file = write_overlaid_deployment(o, root(), dir);
+  const WrittenDeployment w = write_overlaid_deployment(o, root(), dir);
+  const std::string& file = w.file;
   EXPECT_EQ(file, dir + "/deployment.yaml");
+  EXPECT_EQ(w.simulator_process, "simulator");
+  EXPECT_EQ(w.log_of("operator"), "operator");
+  EXPECT_EQ(w.log_of("estimator"), "estimator");
   for (const char* f : {"deployment.yaml", "simulator.yaml", "operator.yaml"})
     EXPECT_EQ(ascento::testing::read_text_file(dir + "/" + f).rfind("# " + o.note + "\n", 0), 0u)
         << f;

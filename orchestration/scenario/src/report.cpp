@@ -90,8 +90,10 @@ std::string text_report(const Outcome& o) {
                 s.initial_state.c_str(), static_cast<unsigned long long>(s.seed));
   r << line;
   std::snprintf(line, sizeof line,
-                "  simulated %.2f s in %.1f s wall (simulator real-time factor %.2f)\n", o.sim_s,
-                o.wall_s, o.real_time_factor);
+                "  simulated %.2f s in %.1f s wall (simulator real-time factor %.2f; deployment "
+                "%.2f s, of which stepping %.2f s; recording and criteria %.2f s; plots %.2f s)\n",
+                o.sim_s, o.wall_s, o.real_time_factor, o.launch_s, o.stepping_s, o.evaluate_s,
+                o.plots_s);
   r << line;
   for (const auto& c : o.results) {
     std::snprintf(line, sizeof line, "  %s  %-34s %-28s (want %s)\n", c.pass ? "PASS" : "FAIL",
@@ -119,7 +121,11 @@ std::string json_report(const Outcome& o) {
   j << "{\"scenario\": \"" << json_escape(s.name) << "\", \"pass\": " << (o.pass ? "true" : "false")
     << ", \"deployment\": \"" << s.deployment_kind << "\", \"seed\": " << s.seed
     << ", \"sim_s\": " << num(o.sim_s) << ", \"wall_s\": " << num(o.wall_s)
-    << ", \"real_time_factor\": " << num(o.real_time_factor) << ", \"criteria\": [";
+    << ", \"real_time_factor\": " << num(o.real_time_factor)
+    << ", \"wall_phases_s\": {\"deployment\": " << num(o.launch_s)
+    << ", \"stepping\": " << num(o.stepping_s)
+    << ", \"recording_and_criteria\": " << num(o.evaluate_s) << ", \"plots\": " << num(o.plots_s)
+    << "}, \"criteria\": [";
   for (std::size_t i = 0; i < o.results.size(); ++i) {
     const auto& c = o.results[i];
     j << (i ? ", " : "") << "{\"name\": \"" << json_escape(c.name)

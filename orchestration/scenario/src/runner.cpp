@@ -100,7 +100,26 @@ double json_number(const std::string& json, const std::string& key, double fallb
 
 }  // namespace
 
-std::string write_deployment(const Scenario& s, const RunOptions& o) {
+// Whether the base deployment runs the simulator as a node of a container (sim-single.yaml),
+// and its QoS variant.
+struct BaseShape {
+  bool simulator_composed = false;
+  std::string qos_variant;
+};
+BaseShape base_shape(const Scenario& s, const RunOptions& o) {
+  const fs::path p = fs::path(s.deployment).is_absolute() ? fs::path(s.deployment)
+                                                          : fs::path(o.source_root) / s.deployment;
+  const YAML::Node dep = YAML::LoadFile(p.string())["deployment"];
+  BaseShape b;
+  if (dep["qos_variant"]) b.qos_variant = dep["qos_variant"].as<std::string>();
+  for (const auto& proc : dep["processes"])
+    b.simulator_composed =
+        b.simulator_composed || (proc["nodes"] && launch::hosts(proc, "simulator"));
+  return b;
+}
+
+launch::WrittenDeployment write_deployment(const Scenario& s, const RunOptions& o,
+                                           const BaseShape& base) {
   const bool with_operator = s.operator_section && !s.operator_section.IsNull();
   launch::DeploymentOverlay d;
   d.base = s.deployment;
@@ -119,15 +138,17 @@ std::string write_deployment(const Scenario& s, const RunOptions& o) {
   rec["executable"] = "ascento_recorder";
   rec["params"]["recorder.output"] = o.out_dir + "/recording.mcap";
   rec["params"]["recorder.compression"] = "zstd";
-  d.processes.push_back({.entry = rec});
+  d.processes.push_back({.entry = rec, .composable = true});
   if (with_operator) d.operator_script = s.operator_section;
 
   launch::LockstepSimulator& sim = d.simulator;
   sim.seed = s.seed;
   sim.initial_state = s.initial_state;
   sim.duration_s = s.duration_s;
-  // The recorder may be behind at the last step: the simulator's writers stay up for it.
-  sim.end_linger_s = 1.0;
+  // The recorder may be behind at the last step: the simulator's writers stay up for it. In one
+  // process it has every sample once the last step's publish returns, and the process's end
+  // (the end of the deployment) drains its queue.
+  sim.end_linger_s = base.simulator_composed ? 0.0 : 1.0;
   sim.disturbances = s.disturbances;
   sim.world_file = s.world_file;
   sim.world = s.world_inline;
@@ -143,7 +164,8 @@ std::string write_deployment(const Scenario& s, const RunOptions& o) {
   sim.params.assign(s.sim_params.begin(), s.sim_params.end());
   // The simulator does not end the deployment itself: the runner stops it once the recorder
   // has had time to take the last steps (a recorder stopped at once loses the tail in flight).
-  sim.ends_deployment = false;
+  // Composed with the recorder, its end is the deployment's.
+  sim.ends_deployment = base.simulator_composed;
   d.note = "Written by `ascento scenario run` for one run; not to be edited.";
   return launch::write_overlaid_deployment(d, o.source_root, o.out_dir);
 }
@@ -157,20 +179,27 @@ Outcome run_scenario(const Scenario& s, const RunOptions& o) {
   std::error_code ec;
   fs::remove_all(o.out_dir, ec);
   fs::create_directories(o.out_dir + "/log");
-  std::string deployment;
+  launch::WrittenDeployment written;
+  BaseShape base;
   try {
-    deployment = write_deployment(s, o);
+    base = base_shape(s, o);
+    written = write_deployment(s, o, base);
   } catch (const std::exception& e) {
     out.errors.push_back(std::string("deployment: ") + e.what());
     return out;
   }
+  const std::string& deployment = written.file;
+  auto log_file = [&](const std::string& process) {
+    return o.out_dir + "/log/" + written.log_of(process) + ".log";
+  };
 
   fw::ContextOptions co{.process_name = "scenario_runner", .domain_id = o.domain};
-  co.qos_variant = "reliable";
+  co.qos_variant = base.qos_variant;  // the deployment's: a reliable reader takes no best effort
   auto ctx = std::make_unique<fw::Context>(co);
   auto watcher = std::make_unique<Watcher>(*ctx);
   watcher->activate();
 
+  const auto launched = std::chrono::steady_clock::now();
   const pid_t launcher =
       spawn({o.bin_dir + "/ascento-launch", deployment, "--log-dir", o.out_dir + "/log", "--quiet",
              "--domain", std::to_string(o.domain)},
@@ -180,7 +209,8 @@ Outcome run_scenario(const Scenario& s, const RunOptions& o) {
   std::size_t next_event = 0;
   int status = -1, sim_status = -1;
   std::chrono::steady_clock::time_point sim_exit_seen;
-  static const std::regex sim_exit(R"(\] simulator \(pid [0-9]+\) exited with status ([0-9]+))");
+  const std::regex sim_exit("\\] " + written.simulator_process +
+                            R"( \(pid [0-9]+\) exited with status ([0-9]+))");
   bool timed_out = false;
   const bool tty = isatty(2);
   auto last_print = std::chrono::steady_clock::now() - std::chrono::seconds(10);
@@ -247,16 +277,22 @@ Outcome run_scenario(const Scenario& s, const RunOptions& o) {
     std::this_thread::sleep_for(std::chrono::milliseconds(50));
   }
   if (o.progress && tty) std::fprintf(stderr, "\n");
+  auto since = [](std::chrono::steady_clock::time_point t) {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
+  };
+  out.launch_s = since(launched);
   watcher->shutdown();
   watcher.reset();
   ctx.reset();
 
   // What the processes said at the end.
   const std::string sim_json =
-      json_line(process::read_text_file(o.out_dir + "/log/simulator.log"), "sim_time_s");
+      json_line(process::read_text_file(log_file(written.simulator_process)), "sim_time_s");
   const std::string rec_json =
-      json_line(process::read_text_file(o.out_dir + "/log/recorder.log"), "lost_total");
+      json_line(process::read_text_file(log_file("recorder")), "lost_total");
   out.real_time_factor = json_number(sim_json, "real_time_factor", 0);
+  out.stepping_s = json_number(sim_json, "wall_s", 0);
+  const auto evaluating = std::chrono::steady_clock::now();
   const double sim_end = json_number(sim_json, "sim_time_s", 0);
   Result done{.name = "run completed",
               .why = "the simulator ran the whole duration and the launcher ended cleanly",
@@ -283,7 +319,7 @@ Outcome run_scenario(const Scenario& s, const RunOptions& o) {
       if (std::regex_search(line, m, exited) && m[2] != "0" && m[2] != "130" &&
           !reported.count(m[1])) {
         reported.insert(m[1]);
-        std::istringstream log(process::read_text_file(o.out_dir + "/log/" + m[1].str() + ".log"));
+        std::istringstream log(process::read_text_file(log_file(m[1].str())));
         std::string l, last;
         while (std::getline(log, l))
           if (!l.empty()) last = l;
@@ -314,9 +350,12 @@ Outcome run_scenario(const Scenario& s, const RunOptions& o) {
     }
   }
   // Lockstep recordings must be whole: a lost sample would make the criteria lie.
-  Result lossless{.name = "recording complete",
-                  .why = "the recorder lost no sample and has every step (lockstep, reliable QoS)",
-                  .location = s.file};
+  Result lossless{
+      .name = "recording complete",
+      .why =
+          "the recorder lost no sample and has every step (lockstep: reliable QoS between "
+          "processes, synchronous delivery within one)",
+      .location = s.file};
   const auto lt = run.recorder_summary.find("lost_total");
   if (lt != run.recorder_summary.end()) {
     // Every step from 0 to the last one (stamped one period before the duration), and no
@@ -358,12 +397,15 @@ Outcome run_scenario(const Scenario& s, const RunOptions& o) {
   out.results.push_back(done);
   out.results.push_back(lossless);
 
+  out.evaluate_s = since(evaluating);
+  const auto plotting = std::chrono::steady_clock::now();
   if (have_recording) {
     fs::create_directories(o.out_dir + "/plots");
     std::vector<std::string> plot_errors;
     out.plots = write_plots(s, run, o.out_dir + "/plots", plot_errors);
     for (const auto& e : plot_errors) out.errors.push_back(e);
   }
+  out.plots_s = since(plotting);
   out.pass = out.errors.empty();
   for (const auto& r : out.results) out.pass = out.pass && r.pass;
   out.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();

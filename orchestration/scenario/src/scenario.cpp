@@ -219,8 +219,11 @@ Scenario load_scenario(const std::string& file, const std::string& source_root,
   sc.description = s.require<std::string>("description");
   const auto dep = s.get<std::string>("deployment", "composed");
   if (dep == "composed") {
-    sc.deployment = "config/deployments/sim-composed.yaml";
+    sc.deployment = "config/deployments/sim-single.yaml";
     sc.deployment_kind = "composed";
+  } else if (dep == "container") {
+    sc.deployment = "config/deployments/sim-composed.yaml";
+    sc.deployment_kind = "container";
   } else if (dep == "split") {
     sc.deployment = "config/deployments/sim.yaml";
     sc.deployment_kind = "split";

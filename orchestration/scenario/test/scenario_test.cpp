@@ -140,7 +140,16 @@ TEST(ScenarioFile, ReadsEveryPart) {
   const auto dir = ascento::testing::make_temp_dir("scenario-good");
   const auto s = load_scenario(write(dir, "good.yaml", kGood), kRoot);
   EXPECT_EQ(s.name, "unit-check");
-  EXPECT_EQ(s.deployment, "config/deployments/sim-composed.yaml");
+  EXPECT_EQ(s.deployment, "config/deployments/sim-single.yaml");
+  EXPECT_EQ(s.deployment_kind, "composed");
+  for (const auto& [kind, file] :
+       {std::pair<std::string, std::string>{"container", "sim-composed"}, {"split", "sim"}}) {
+    std::string text = kGood;
+    text.replace(text.find("deployment: composed"), 20, "deployment: " + kind);
+    const auto other = load_scenario(write(dir, kind + ".yaml", text), kRoot);
+    EXPECT_EQ(other.deployment, "config/deployments/" + file + ".yaml");
+    EXPECT_EQ(other.deployment_kind, kind);
+  }
   EXPECT_EQ(s.world_file, "sim/worlds/flat.yaml");
   EXPECT_EQ(s.seed, 11u);
   EXPECT_DOUBLE_EQ(s.duration_s, 4);

@@ -4,15 +4,21 @@
 // deployments here, so what a run changes in a base is written once. YAML in, YAML out: no DDS.
 //
 // What apply_overlay does to the base's `deployment:` mapping; every other key of the base stays:
-//  - `name`, `qos_variant`; `shutdown` if the base has none and the overlay gives one.
-//  - `params`: each "SECTION.key" is set on every process of the base, but the simulator, that
-//    hosts node SECTION (a process with `nodes:` lists it as TYPE or TYPE:NAME; one without is
-//    the executable ascento_SECTION), over the base's value of the same key. In order: a later
-//    entry wins.
+//  - `name`; `qos_variant` if the overlay sets one (else the base's stays); `shutdown` if the
+//    base has none and the overlay gives one.
+//  - `params`: each "SECTION.key" is set on every process of the base, but a simulator process
+//    (executable ascento_sim), that hosts node SECTION (a process with `nodes:` lists it as TYPE or
+//    TYPE:NAME; one without is the executable ascento_SECTION), over the base's value of the same
+//    key. In order: a later entry wins.
 //  - `non_fatal`: each named process of the base gets `fatal: false` (a run that kills it).
 //  - added processes: the overlay's `processes`, then the scripted operator (`operator_script`),
-//    after the base's; the simulator last.
-//  - the simulator (the base's process with executable ascento_sim):
+//    after the base's; the simulator last. Where the simulator is a node of a container (a
+//    process with `nodes:` listing `simulator`), every added process marked `composable` (the
+//    operator is) joins that container instead: its node type (its executable without
+//    `ascento_`) is added to `nodes`, its `config` files to the container's, its `params` and
+//    `args` to the container's. OverlaidDeployment::host_of says where each added process runs.
+//  - the simulator (the base's process with executable ascento_sim, or the container hosting
+//    node `simulator`):
 //      its `simulator` section is config/simulator.yaml with the run's settings (mode lockstep,
 //      seed, initial_state, duration_s, lockstep.end_linger_s, disturbances, expect_readers),
 //      written as OUT/simulator.yaml, which takes that file's place in the process's `config:`;
@@ -53,6 +59,8 @@ using ParamList = std::vector<std::pair<std::string, std::string>>;  // "section
 struct AddedProcess {
   YAML::Node entry;             // a process entry as in a deployment file
   bool simulator_after = true;  // the simulator starts once it is ready
+  // A node executable (ascento_NODE) that may run as node NODE in the simulator's container.
+  bool composable = false;
 };
 
 // A process of the base the overlay names.
@@ -88,7 +96,9 @@ struct DeploymentOverlay {
   // Who chose the base, for errors about it; empty: the base file and key deployment.processes.
   OverlayOrigin base_origin;
   std::string name;
-  std::string qos_variant = "reliable";      // lockstep: every sample is a step of the loop
+  // Unset: the base's (the lockstep bases between processes say `reliable`: every sample is a
+  // step of the loop; the single-process one keeps best effort, see sim-single.yaml).
+  std::optional<std::string> qos_variant;
   std::optional<ShutdownTimeouts> shutdown;  // if the base sets none
   ParamList params;                          // to the processes hosting each key's section
   std::vector<NamedProcess> non_fatal;       // processes of the base: fatal: false
@@ -108,6 +118,21 @@ struct GeneratedFile {
 struct OverlaidDeployment {
   YAML::Node file;  // {deployment: ...}
   std::vector<GeneratedFile> configs;
+  std::string simulator_process;  // the name of the process that runs the simulator
+  // Added process name -> the process that runs it (itself, or the simulator's container).
+  std::map<std::string, std::string> host_of;
+};
+
+// What write_overlaid_deployment wrote.
+struct WrittenDeployment {
+  std::string file;  // OUT/deployment.yaml
+  std::string simulator_process;
+  std::map<std::string, std::string> host_of;
+  // The process whose log holds what `process` (a base or added process name) prints.
+  std::string log_of(const std::string& process) const {
+    const auto it = host_of.find(process);
+    return it == host_of.end() ? process : it->second;
+  }
 };
 
 // The base (a parsed deployment file) with the overlay applied; `root` is the repository root
@@ -120,11 +145,11 @@ OverlaidDeployment apply_overlay(const YAML::Node& base, const DeploymentOverlay
                                  const std::string& root, const std::string& out_dir);
 
 // Loads the base, applies the overlay and writes the generated configs and
-// OUT/deployment.yaml; returns that file's path. Throws as apply_overlay, params::ConfigError
-// naming the base's origin for a base that cannot be read, std::runtime_error for a file that
-// cannot be written.
-std::string write_overlaid_deployment(const DeploymentOverlay& overlay, const std::string& root,
-                                      const std::string& out_dir);
+// OUT/deployment.yaml; returns that file's path and where the processes run. Throws as
+// apply_overlay, params::ConfigError naming the base's origin for a base that cannot be read,
+// std::runtime_error for a file that cannot be written.
+WrittenDeployment write_overlaid_deployment(const DeploymentOverlay& overlay,
+                                            const std::string& root, const std::string& out_dir);
 
 // Whether a process entry hosts the node whose parameter section is `section` (see above).
 bool hosts(const YAML::Node& process, const std::string& section);

@@ -16,6 +16,9 @@ struct Outcome {
   double wall_s = 0;            // whole run, launch to report
   double sim_s = 0;             // simulated seconds recorded
   double real_time_factor = 0;  // the simulator's own figure (sim s per wall s of stepping)
+  // Where the wall time went: the deployment from launch to its end, of which the simulator's
+  // stepping (its own figure); reading the recording and the criteria; the plots.
+  double launch_s = 0, stepping_s = 0, evaluate_s = 0, plots_s = 0;
   std::string out_dir;
   std::string recording;            // kept on failure (and with --keep)
   std::string reproduce;            // one-line command that repeats the run

@@ -5,7 +5,7 @@
 //   scenario:
 //     name: stick_hit
 //     description: why this scenario, with the paper's numbers
-//     deployment: composed            # composed | split | a deployment file (repository-relative)
+//     deployment: composed            # composed | container | split | a deployment file
 //     world: flat                     # a name of sim/worlds, or an inline `world:` mapping
 //     initial_state: standing         # a name of sim/initial_states.yaml
 //     seed: 7
@@ -90,7 +90,7 @@ struct Scenario {
   std::string name;
   std::string description;
   std::string deployment;       // resolved file path (repository-relative or absolute)
-  std::string deployment_kind;  // composed | split | file
+  std::string deployment_kind;  // composed | container | split | file
   std::string world_file;       // repository-relative, or empty when inline
   YAML::Node world_inline;      // the `world:` mapping when inline
   std::string initial_state = "standing";
