@@ -65,8 +65,8 @@ double hop_n(const std::string& j, const std::string& topic, const std::string& 
                        "\", \"reader\": \"" + reader + "\", \"latency\": \\{\"n\": ([0-9]+)");
 }
 double per_step(const std::string& j, const std::string& node, const std::string& what) {
-  return number(j, "\"node\": \"" + node + "\", \"what\": \"" + what +
-                       "\", \"per_step_us\": ([-0-9.]+)");
+  return number(
+      j, "\"node\": \"" + node + "\", \"what\": \"" + what + "\", \"per_step_us\": ([-0-9.]+)");
 }
 
 void check(const std::string& j) {
@@ -82,8 +82,8 @@ void check(const std::string& j) {
 
 TEST(Timeline, ComposedRunStepByStep) {
   const std::string dir = ascento::testing::make_temp_dir("timeline-composed");
-  auto sim = ChildProcess::spawn(sim_args("ascento_test_container", true),
-                                 {"ASCENTO_TRACE=" + dir});
+  auto sim =
+      ChildProcess::spawn(sim_args("ascento_test_container", true), {"ASCENTO_TRACE=" + dir});
   ASSERT_EQ(sim.wait_for_exit(120), 0) << sim.stderr_text();
   const std::string j = timeline_json(dir);
   check(j);

@@ -122,8 +122,8 @@ Summary analyse(const std::vector<trace::File>& files, std::size_t skip_steps) {
       walls.push_back(static_cast<double>(physics[i].second - physics[i - 1].second) / 1e3);
     out.step_wall = stats_of(walls);
     if (physics.size() > 1 && out.step_wall.mean_us > 0) {
-      const double period_us = static_cast<double>(to - from) / 1e3 /
-                               static_cast<double>(physics.size() - 1);
+      const double period_us =
+          static_cast<double>(to - from) / 1e3 / static_cast<double>(physics.size() - 1);
       out.real_time_factor = period_us / out.step_wall.mean_us;
     }
   }
@@ -132,7 +132,7 @@ Summary analyse(const std::vector<trace::File>& files, std::size_t skip_steps) {
   using Key = std::tuple<std::string, std::string, std::string>;  // process, node, what
   std::map<Key, std::vector<double>> occurrences;
   using SampleKey = std::tuple<std::uint32_t, std::string, std::uint32_t>;  // source, topic, seq
-  std::map<SampleKey, std::pair<std::string, std::int64_t>> writes;  // -> writer node, t0
+  std::map<SampleKey, std::pair<std::string, std::int64_t>> writes;         // -> writer node, t0
   for (const auto& f : files) {
     for (const Timed& t : with_exclusive_times(f)) {
       const trace::Event& e = *t.e;
@@ -197,8 +197,8 @@ std::string text(const Summary& s, std::size_t max_rows) {
     std::snprintf(b, sizeof b,
                   "%zu steps (stamps %.3f to %.3f s): wall per step mean %.1f us, p50 %.1f, p99 "
                   "%.1f, max %.1f; real-time factor %.2f\n",
-                  s.steps, s.first_stamp_s, s.last_stamp_s, s.step_wall.mean_us,
-                  s.step_wall.p50_us, s.step_wall.p99_us, s.step_wall.max_us, s.real_time_factor);
+                  s.steps, s.first_stamp_s, s.last_stamp_s, s.step_wall.mean_us, s.step_wall.p50_us,
+                  s.step_wall.p99_us, s.step_wall.max_us, s.real_time_factor);
     o << b;
   } else {
     o << "no physics spans (no simulator traced): activities per occurrence only\n";
@@ -244,15 +244,15 @@ std::string json(const Summary& s) {
   for (std::size_t i = 0; i < s.activities.size(); ++i) {
     const auto& a = s.activities[i];
     std::snprintf(b, sizeof b, "%.3f", a.per_step_us);
-    o << (i ? ", " : "") << "{\"process\": " << quoted(a.process) << ", \"node\": "
-      << quoted(a.node) << ", \"what\": " << quoted(a.what) << ", \"per_step_us\": " << b
-      << ", \"each\": " << stats_json(a.each) << "}";
+    o << (i ? ", " : "") << "{\"process\": " << quoted(a.process)
+      << ", \"node\": " << quoted(a.node) << ", \"what\": " << quoted(a.what)
+      << ", \"per_step_us\": " << b << ", \"each\": " << stats_json(a.each) << "}";
   }
   o << "], \"hops\": [";
   for (std::size_t i = 0; i < s.hops.size(); ++i) {
     const auto& h = s.hops[i];
-    o << (i ? ", " : "") << "{\"topic\": " << quoted(h.topic) << ", \"writer\": "
-      << quoted(h.writer) << ", \"reader\": " << quoted(h.reader)
+    o << (i ? ", " : "") << "{\"topic\": " << quoted(h.topic)
+      << ", \"writer\": " << quoted(h.writer) << ", \"reader\": " << quoted(h.reader)
       << ", \"latency\": " << stats_json(h.latency) << "}";
   }
   o << "]}}";
@@ -278,10 +278,10 @@ std::string chrome_trace(const std::vector<trace::File>& files) {
       std::snprintf(b, sizeof b, "\"ts\": %.3f, \"dur\": %.3f, \"pid\": %d, \"tid\": %u",
                     static_cast<double>(e.t0_ns - origin) / 1e3,
                     static_cast<double>(e.t1_ns - e.t0_ns) / 1e3, f.pid, e.tid);
-      o << ",\n{\"ph\": \"X\", \"name\": " << quoted(name) << ", \"cat\": "
-        << quoted(f.labels[e.node]) << ", " << b << ", \"args\": {\"stamp_ns\": " << e.stamp_ns
-        << ", \"seq\": " << e.seq << ", \"lock_us\": "
-        << static_cast<double>(e.tm_ns - e.t0_ns) / 1e3 << "}}";
+      o << ",\n{\"ph\": \"X\", \"name\": " << quoted(name)
+        << ", \"cat\": " << quoted(f.labels[e.node]) << ", " << b
+        << ", \"args\": {\"stamp_ns\": " << e.stamp_ns << ", \"seq\": " << e.seq
+        << ", \"lock_us\": " << static_cast<double>(e.tm_ns - e.t0_ns) / 1e3 << "}}";
     }
   }
   o << "\n]}\n";

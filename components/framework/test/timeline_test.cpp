@@ -33,25 +33,63 @@ std::vector<trace::File> two_processes(int steps) {
   for (int k = 0; k < steps; ++k) {
     const std::int64_t t = 1000 * kUs * k, stamp = 1'000'000LL * k;
     const auto seq = static_cast<std::uint32_t>(k);
-    sim.events.push_back({.t0_ns = t, .tm_ns = t + 10 * kUs, .t1_ns = t + 10 * kUs,
-                          .stamp_ns = stamp, .seq = seq, .source_id = 111, .tid = 1, .node = 1,
-                          .what = 2, .kind = Kind::kPublish});
-    sim.events.push_back({.t0_ns = t + 10 * kUs, .tm_ns = t + 10 * kUs, .t1_ns = t + 310 * kUs,
-                          .stamp_ns = stamp, .tid = 1, .node = 1, .what = 3, .kind = Kind::kSpan});
+    sim.events.push_back({.t0_ns = t,
+                          .tm_ns = t + 10 * kUs,
+                          .t1_ns = t + 10 * kUs,
+                          .stamp_ns = stamp,
+                          .seq = seq,
+                          .source_id = 111,
+                          .tid = 1,
+                          .node = 1,
+                          .what = 2,
+                          .kind = Kind::kPublish});
+    sim.events.push_back({.t0_ns = t + 10 * kUs,
+                          .tm_ns = t + 10 * kUs,
+                          .t1_ns = t + 310 * kUs,
+                          .stamp_ns = stamp,
+                          .tid = 1,
+                          .node = 1,
+                          .what = 3,
+                          .kind = Kind::kSpan});
     // The command arrives on the simulator's DDS thread (tid 2) during the wait.
-    sim.events.push_back({.t0_ns = t + 120 * kUs, .tm_ns = t + 121 * kUs,
-                          .t1_ns = t + 125 * kUs, .stamp_ns = stamp, .seq = seq,
-                          .source_id = 222, .tid = 2, .node = 1, .what = 5,
+    sim.events.push_back({.t0_ns = t + 120 * kUs,
+                          .tm_ns = t + 121 * kUs,
+                          .t1_ns = t + 125 * kUs,
+                          .stamp_ns = stamp,
+                          .seq = seq,
+                          .source_id = 222,
+                          .tid = 2,
+                          .node = 1,
+                          .what = 5,
                           .kind = Kind::kCallback});
-    sim.events.push_back({.t0_ns = t + 310 * kUs, .tm_ns = t + 310 * kUs,
-                          .t1_ns = t + 410 * kUs, .stamp_ns = stamp, .tid = 1, .node = 1,
-                          .what = 4, .kind = Kind::kSpan});
-    ctrl.events.push_back({.t0_ns = t + 40 * kUs, .tm_ns = t + 45 * kUs, .t1_ns = t + 95 * kUs,
-                           .stamp_ns = stamp, .seq = seq, .source_id = 111, .tid = 7, .node = 2,
-                           .what = 3, .kind = Kind::kCallback});
-    ctrl.events.push_back({.t0_ns = t + 70 * kUs, .tm_ns = t + 90 * kUs, .t1_ns = t + 90 * kUs,
-                           .stamp_ns = stamp, .seq = seq, .source_id = 222, .tid = 7, .node = 2,
-                           .what = 1, .kind = Kind::kPublish});
+    sim.events.push_back({.t0_ns = t + 310 * kUs,
+                          .tm_ns = t + 310 * kUs,
+                          .t1_ns = t + 410 * kUs,
+                          .stamp_ns = stamp,
+                          .tid = 1,
+                          .node = 1,
+                          .what = 4,
+                          .kind = Kind::kSpan});
+    ctrl.events.push_back({.t0_ns = t + 40 * kUs,
+                           .tm_ns = t + 45 * kUs,
+                           .t1_ns = t + 95 * kUs,
+                           .stamp_ns = stamp,
+                           .seq = seq,
+                           .source_id = 111,
+                           .tid = 7,
+                           .node = 2,
+                           .what = 3,
+                           .kind = Kind::kCallback});
+    ctrl.events.push_back({.t0_ns = t + 70 * kUs,
+                           .tm_ns = t + 90 * kUs,
+                           .t1_ns = t + 90 * kUs,
+                           .stamp_ns = stamp,
+                           .seq = seq,
+                           .source_id = 222,
+                           .tid = 7,
+                           .node = 2,
+                           .what = 1,
+                           .kind = Kind::kPublish});
   }
   return {sim, ctrl};
 }

@@ -49,7 +49,8 @@ int main(int argc, char** argv) {
                [&](const std::string& v) { skip = cli::to_integer(v, "--skip", 0, 1LL << 40); })
         .value({"--rows"}, "N",
                [&](const std::string& v) { rows = cli::to_integer(v, "--rows", 1, 100000); })
-        .positional("DIR|FILE", [&](const std::string& v) { paths.push_back(v); }, 1, 0);
+        .positional(
+            "DIR|FILE", [&](const std::string& v) { paths.push_back(v); }, 1, 0);
     if (const int rc = p.parse(argc, argv); rc >= 0) return rc;
     std::vector<fw::trace::File> files;
     for (const auto& path : paths) {

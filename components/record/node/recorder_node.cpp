@@ -177,8 +177,11 @@ class RecorderNode final : public fw::Node {
                                                 {"include", p_.include},
                                                 {"exclude", p_.exclude},
                                                 {"topics", std::to_string(readers_.size())}});
+    // One arena for every queued payload, allocated once and left untouched: its pages are
+    // only backed as the ring reaches them (16384 reserved vectors took 0.16 s to make).
     ring_.resize(static_cast<std::size_t>(p_.queue_capacity));
-    for (auto& slot : ring_) slot.payload.reserve(max_payload);
+    slot_bytes_ = max_payload;
+    arena_.reset(new std::byte[ring_.size() * slot_bytes_]);
   }
 
   ~RecorderNode() override { stop_all(); }
@@ -188,7 +191,7 @@ class RecorderNode final : public fw::Node {
     r.received.fetch_add(1, std::memory_order_relaxed);
     const auto header = cdr::read_header(s.bytes);
     const std::int64_t source_ns = info.source_timestamp.to_ns();
-    bool drop = false;
+    bool drop = false, wake = false;
     {
       std::lock_guard<std::mutex> l(queue_mutex_);
       if (!header || header->stamp_ns < 0) ++bad_headers_;
@@ -197,19 +200,27 @@ class RecorderNode final : public fw::Node {
       if (count_ == ring_.size()) {
         ++queue_drops_;
         drop = true;
+      } else if (s.bytes.size() > slot_bytes_) {
+        ++bad_headers_;  // larger than the type's bound: not a sample of this topic
+        drop = true;
       } else {
-        auto& slot = ring_[(head_ + count_) % ring_.size()];
+        const std::size_t i = (head_ + count_) % ring_.size();
+        auto& slot = ring_[i];
         slot.channel_id = r.channel;
         slot.log_time_ns = static_cast<std::uint64_t>(header && header->stamp_ns >= 0
                                                           ? header->stamp_ns
                                                           : std::max<std::int64_t>(source_ns, 0));
         slot.publish_time_ns = static_cast<std::uint64_t>(std::max<std::int64_t>(source_ns, 0));
-        slot.payload.assign(s.bytes.begin(), s.bytes.end());
+        slot.size = static_cast<std::uint32_t>(s.bytes.size());
+        std::copy_n(s.bytes.begin(), slot.size, arena_.get() + i * slot_bytes_);
         ++count_;
         max_depth_ = std::max(max_depth_, count_);
+        // The writer sleeps between batches (at most kWriterNap): waking it per sample cost a
+        // futex call and a context switch per sample.
+        wake = writer_waiting_ && count_ >= kWakeBatch;
       }
     }
-    if (!drop) queue_cv_.notify_one();
+    if (wake) queue_cv_.notify_one();
   }
 
  protected:
@@ -329,8 +340,9 @@ class RecorderNode final : public fw::Node {
       std::size_t first = 0, n = 0;
       {
         std::unique_lock<std::mutex> l(queue_mutex_);
-        queue_cv_.wait_for(l, std::chrono::milliseconds(100),
-                           [&] { return count_ > 0 || stop_writer_; });
+        writer_waiting_ = true;
+        queue_cv_.wait_for(l, kWriterNap, [&] { return count_ >= kWakeBatch || stop_writer_; });
+        writer_waiting_ = false;
         if (count_ == 0 && stop_writer_) return;
         first = head_;
         n = count_;
@@ -338,7 +350,10 @@ class RecorderNode final : public fw::Node {
       // Producers only fill slots past head_ + count_, so these are ours until released.
       for (std::size_t k = 0; k < n; ++k) {
         try {
-          writer_->write(ring_[(first + k) % ring_.size()]);
+          const std::size_t i = (first + k) % ring_.size();
+          const Slot& m = ring_[i];
+          writer_->write(m.channel_id, m.log_time_ns, m.publish_time_ns,
+                         {arena_.get() + i * slot_bytes_, m.size});
         } catch (const std::exception& e) {
           if (!write_failed_.exchange(true)) {
             std::fprintf(stderr, "[%s] write failed: %s\n", name().c_str(), e.what());
@@ -475,9 +490,19 @@ class RecorderNode final : public fw::Node {
 
   std::mutex queue_mutex_;
   std::condition_variable queue_cv_;
-  std::vector<mcap::QueuedMessage> ring_;
+  // A queued sample: its payload is slot_bytes_ at its index in arena_.
+  struct Slot {
+    std::uint16_t channel_id = 0;
+    std::uint32_t size = 0;
+    std::uint64_t log_time_ns = 0, publish_time_ns = 0;
+  };
+  static constexpr std::size_t kWakeBatch = 256;
+  static constexpr auto kWriterNap = std::chrono::milliseconds(20);
+  std::vector<Slot> ring_;
+  std::unique_ptr<std::byte[]> arena_;
+  std::size_t slot_bytes_ = 0;
   std::size_t head_ = 0, count_ = 0, max_depth_ = 0;
-  bool stop_writer_ = false;
+  bool stop_writer_ = false, writer_waiting_ = false;
   std::uint64_t queue_drops_ = 0;
   std::uint64_t bad_headers_ = 0;
   SequenceTracker sequences_;

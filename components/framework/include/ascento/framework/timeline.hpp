@@ -38,10 +38,10 @@ struct Hop {
 };
 
 struct Summary {
-  std::size_t steps = 0;          // physics spans
+  std::size_t steps = 0;  // physics spans
   double first_stamp_s = 0, last_stamp_s = 0;
-  Stats step_wall;                // between consecutive physics starts
-  double real_time_factor = 0;    // step period (from the stamps) / mean step wall time
+  Stats step_wall;                   // between consecutive physics starts
+  double real_time_factor = 0;       // step period (from the stamps) / mean step wall time
   std::vector<Activity> activities;  // by per_step_us, largest first
   std::vector<Hop> hops;             // by p50, largest first
   std::uint64_t dropped_events = 0;
