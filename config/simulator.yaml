@@ -21,5 +21,8 @@ simulator:
     # Between the last expected match and step 0 (wall time): a writer sees a match before the
     # reader has matched it back, and a sample sent in between reaches nobody.
     match_settle_s: 0.25
+    # At most this many sim seconds per wall second (a lockstep run paced for people, or to show
+    # that the pace changes nothing); 0: as fast as the machine allows.
+    max_rate_factor: 0
   realtime:
     rate_factor: 1.0         # sim seconds per wall second

@@ -61,6 +61,7 @@ class SimNode final : public fw::Node {
     double answer_timeout_s = 10;
     double end_linger_s = 0;       // lockstep: wall time the writers stay up after the last step
     double match_settle_s = 0.25;  // lockstep: wall time between the last match and step 0
+    double max_rate_factor = 0;    // lockstep: at most this fast (sim s per wall s); 0: no bound
     double rate_factor = 1.0;
     std::vector<data::Disturbance> scripted;  // applied from the start: deterministic timelines
   };
@@ -97,6 +98,7 @@ class SimNode final : public fw::Node {
     p.answer_timeout_s = ls.get<double>("answer_timeout_s", 10, params::positive());
     p.end_linger_s = ls.get<double>("end_linger_s", 0, params::in_range(0, 60));
     p.match_settle_s = ls.get<double>("match_settle_s", 0.25, params::in_range(0, 10));
+    p.max_rate_factor = ls.get<double>("max_rate_factor", 0, params::in_range(0, 1000));
     ls.reject_unknown_keys();
     const auto rt = n.child("realtime");
     p.rate_factor = rt.get<double>("rate_factor", 1.0, params::in_range(0.01, 100));
@@ -333,8 +335,11 @@ class SimNode final : public fw::Node {
       }
       const double wall = (fw::monotonic_ns() - wall0) / 1e9;
       rtf_ = wall > 0 ? core_.time_ns() / 1e9 / wall : 0;
-      if (p_.mode == Mode::kRealtime) {
-        next_wall += static_cast<std::int64_t>(period_ns / p_.rate_factor);
+      const double pace = p_.mode == Mode::kRealtime   ? p_.rate_factor
+                          : p_.mode == Mode::kLockstep ? p_.max_rate_factor
+                                                       : 0.0;
+      if (pace > 0) {
+        next_wall += static_cast<std::int64_t>(period_ns / pace);
         timespec ts{static_cast<time_t>(next_wall / 1'000'000'000),
                     static_cast<long>(next_wall % 1'000'000'000)};
         clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr);

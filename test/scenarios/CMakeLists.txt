@@ -71,6 +71,11 @@ if(skipped)
   message(STATUS "scenarios waiting for jump/recovery in their deployment: ${skipped}")
 endif()
 
+# The same trajectory at any pace: as fast as possible, paced at real time, under load.
+ascento_add_test(NAME scenario_pace_test
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/pace_test.sh ${CMAKE_BINARY_DIR}/bin ${PROJECT_SOURCE_DIR}
+  LABELS scenario LOCKSTEP TIMEOUT 600)
+
 # Envelope searches: figures, not pass criteria (each prints one JSON object).
 foreach(f stick_hit.yaml payload.yaml jump_onto_step.yaml envelope/jump_runup.yaml)
   get_filename_component(name ${f} NAME_WE)
