@@ -7,5 +7,6 @@ if(TARGET bench_hop_latency)
 endif()
 if(TARGET ascento_sim)
   ascento_add_benchmark(NAME bench_sim_lockstep SOURCES sim_lockstep.cpp LIBS ascento_testing)
-  add_dependencies(bench_sim_lockstep bench_sim ascento_sim ascento_sim_standin ascento_test_container)
+  add_dependencies(bench_sim_lockstep bench_sim ascento_sim ascento_sim_standin ascento_test_container
+                   ascento-scenario ascento-launch ascento_container ascento_cli)
 endif()

@@ -1,11 +1,16 @@
 // The simulator's speed in one run: bare physics and SimCore control steps per second (the core
 // benchmark bench_sim, run as a child), the simulator node's steps per second with every sensor
 // topic published and nobody to wait for (free run), and the real-time factor of a lockstep loop
-// with a trivial controller in another process and with it composed into the same process. These
+// with a trivial controller in another process and with it composed into the same process; and
+// the real stack on a scenario (stick_hit: balancing, a hit, the recorder and the scripted
+// operator) per deployment: every node and the simulator in one process (the CI scenarios'),
+// the stack in one container beside the simulator, every component its own process. These
 // figures size the scenario suite's CI budget. Prints one JSON object.
 #include <cstdio>
 #include <cstdlib>
+#include <fstream>
 #include <regex>
+#include <sstream>
 #include <string>
 
 #include "ascento/testing/process.hpp"
@@ -36,6 +41,32 @@ std::vector<std::string> sim_args(const std::string& mode, double duration) {
     a.push_back(p);
   }
   return a;
+}
+
+// stick_hit in deployment `kind`: the report's real-time factor and wall phases as JSON.
+std::string scenario_run(const std::string& kind, const std::string& dir) {
+  std::ifstream in(ascento::testing::source_path("test/scenarios/stick_hit.yaml"));
+  std::stringstream text;
+  text << in.rdbuf();
+  std::string s = std::regex_replace(text.str(), std::regex("\n  deployment: [a-z]+"),
+                                     "\n  deployment: " + kind);
+  s = std::regex_replace(s, std::regex("\n  name: stick_hit"), "\n  name: bench_" + kind);
+  const std::string file = dir + "/bench_" + kind + ".yaml";
+  std::ofstream(file) << s;
+  auto p = ChildProcess::spawn(
+      {bin_path("ascento"), "scenario", "run", file, "--out", dir, "--no-progress"});
+  if (!p.wait_for_exit(600)) return "null";
+  std::ifstream rep(dir + "/bench_" + kind + "/report.json");
+  std::stringstream r;
+  r << rep.rdbuf();
+  const std::string j = r.str();
+  std::smatch m;
+  std::string phases = "null";
+  if (std::regex_search(j, m, std::regex("\"wall_phases_s\": (\\{[^}]*\\})"))) phases = m[1];
+  return "{\"real_time_factor\": " + field(j, "real_time_factor") +
+         ", \"wall_s\": " + field(j, "wall_s") + ", \"pass\": " +
+         (j.find("\"pass\": true") != std::string::npos ? "true" : "false") +
+         ", \"wall_phases_s\": " + phases + "}";
 }
 
 std::string run_sim(const std::vector<std::string>& argv,
@@ -79,17 +110,25 @@ int main(int argc, char** argv) {
   c.insert(c.begin(), bin_path("ascento_test_container"));
   const std::string composed = run_sim(c, {"ASCENTO_QOS_VARIANT=reliable"});
 
+  const std::string dir = ascento::testing::make_temp_dir("bench-sim-lockstep");
+  const std::string stack_single = scenario_run("composed", dir);
+  const std::string stack_container = scenario_run("container", dir);
+  const std::string stack_split = scenario_run("split", dir);
+
   std::printf(
       "{\"benchmark\": \"sim\", \"sim_seconds\": %.1f, \"physics_steps_per_s\": %s, "
       "\"core_control_steps_per_s\": %s, "
       "\"node_freerun_steps_per_s\": %s, \"lockstep_two_process_steps_per_s\": %s, "
       "\"lockstep_two_process_real_time_factor\": %s, \"lockstep_composed_steps_per_s\": %s, "
       "\"lockstep_composed_real_time_factor\": %s, "
-      "\"lockstep_two_process_best_effort_steps_per_s\": %s}\n",
+      "\"lockstep_two_process_best_effort_steps_per_s\": %s, \"stack_stick_hit\": {"
+      "\"single_process\": %s, \"container_and_simulator\": %s, \"every_component_a_process\": "
+      "%s}}\n",
       seconds, field(core, "physics_steps_per_s").c_str(),
       field(core, "control_steps_per_s").c_str(), field(freerun, "steps_per_s").c_str(),
       field(lockstep, "steps_per_s").c_str(), field(lockstep, "real_time_factor").c_str(),
       field(composed, "steps_per_s").c_str(), field(composed, "real_time_factor").c_str(),
-      field(lockstep_be, "steps_per_s").c_str());
+      field(lockstep_be, "steps_per_s").c_str(), stack_single.c_str(), stack_container.c_str(),
+      stack_split.c_str());
   return 0;
 }
