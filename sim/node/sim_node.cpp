@@ -24,6 +24,7 @@
 #include <string>
 #include <vector>
 
+#include "ascento/framework/latency_histogram.hpp"
 #include "ascento/framework/registry.hpp"
 #include "ascento/model/robot_params.hpp"
 #include "ascento/sim/config.hpp"
@@ -119,10 +120,17 @@ class SimNode final : public fw::Node {
         truth_pub_(create_publisher(topics::kGroundTruth)),
         clock_pub_(create_publisher(topics::kClock)),
         trace_physics_(fw::trace::label("physics")),
-        trace_wait_(fw::trace::label("wait actuator_command")) {
+        trace_wait_(fw::trace::label("wait actuator_command")),
+        period_ns_(static_cast<std::int64_t>(1e9 / p.sim.control_rate_hz)) {
     command_sub_ = &subscribe(topics::kActuatorCommand,
                               [this](const data::ActuatorCommand& c, const fw::SampleMeta&) {
                                 std::lock_guard<std::mutex> l(mutex_);
+                                // The control path: this step's imu written -> its command here.
+                                const auto& sent = imu_sent_[slot_of(c.header.stamp_ns)];
+                                if (sent.first == c.header.stamp_ns && sent.second > 0) {
+                                  control_path_.record(fw::monotonic_ns() - sent.second);
+                                  imu_sent_[slot_of(c.header.stamp_ns)].second = 0;
+                                }
                                 latest_ = c;
                                 have_latest_ = true;
                                 cv_.notify_all();
@@ -215,7 +223,13 @@ class SimNode final : public fw::Node {
       publish_copy(tof_pub_, core_.tof());
     if (core_.sensor_available(data::Sensor::kWheel)) publish_copy(wheel_pub_, core_.wheel_state());
     if (core_.sensor_available(data::Sensor::kHip)) publish_copy(hip_pub_, core_.hip_state());
-    if (core_.sensor_available(data::Sensor::kImu)) publish_copy(imu_pub_, core_.imu());
+    if (core_.sensor_available(data::Sensor::kImu)) {
+      {
+        std::lock_guard<std::mutex> l(mutex_);
+        imu_sent_[slot_of(t)] = {t, fw::monotonic_ns()};
+      }
+      publish_copy(imu_pub_, core_.imu());
+    }
   }
 
   void take_disturbances() {
@@ -267,11 +281,12 @@ class SimNode final : public fw::Node {
             "{\"sim_time_s\": %.3f, \"wall_s\": %.3f, \"steps\": %llu, \"real_time_factor\": %.3f, "
             "\"steps_per_s\": %.1f, \"state_hash\": \"%016llx\", \"final_theta_rad\": %.5f, "
             "\"max_abs_theta_rad\": %.5f, \"final_x_m\": %.4f, \"body_contact_steps\": %llu, "
-            "\"step0_repeats\": %d}\n",
+            "\"step0_repeats\": %d, \"control_path\": %s}\n",
             t / 1e9, wall, static_cast<unsigned long long>(steps), t / 1e9 / wall, steps / wall,
             static_cast<unsigned long long>(core_.state_hash()), core_.ground_truth().theta_rad,
             max_abs_theta_, core_.ground_truth().axle_midpoint_m[0],
-            static_cast<unsigned long long>(body_contact_steps_), step0_repeats_);
+            static_cast<unsigned long long>(body_contact_steps_), step0_repeats_,
+            control_path_json().c_str());
         std::fflush(stdout);
         // A reader still taking the last steps (a recorder) reads them from this process's
         // writers: they stay up a while before the process ends.
@@ -355,7 +370,20 @@ class SimNode final : public fw::Node {
   fw::Publisher<data::Tof>& tof_pub_;
   fw::Publisher<data::GroundTruth>& truth_pub_;
   fw::Publisher<data::Clock>& clock_pub_;
+  std::size_t slot_of(std::int64_t stamp_ns) const {
+    return static_cast<std::size_t>(stamp_ns / period_ns_) % imu_sent_.size();
+  }
+  std::string control_path_json() {
+    std::lock_guard<std::mutex> l(mutex_);
+    return control_path_.json();
+  }
+
   std::uint16_t trace_physics_, trace_wait_;
+  // The wall time each recent step's imu was written (by stamp), and the histogram of imu
+  // written -> actuator_command of the same stamp received: sample to command through the stack.
+  std::int64_t period_ns_;
+  std::array<std::pair<std::int64_t, std::int64_t>, 64> imu_sent_{};
+  fw::LatencyHistogram control_path_;
   fw::SubscriptionBase* command_sub_ = nullptr;
   std::mutex mutex_;
   std::condition_variable cv_;

@@ -10,3 +10,8 @@ if(TARGET ascento_sim)
   add_dependencies(bench_sim_lockstep bench_sim ascento_sim ascento_sim_standin ascento_test_container
                    ascento-scenario ascento-launch ascento_container ascento_cli)
 endif()
+if(TARGET ascento_sim)
+  ascento_add_benchmark(NAME bench_control_path SOURCES control_path.cpp LIBS ascento_testing)
+  add_dependencies(bench_control_path ascento-launch ascento_sim ascento_container
+                   ascento_estimator ascento_lqr ascento_supervisor)
+endif()
