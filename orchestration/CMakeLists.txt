@@ -30,4 +30,7 @@ list(REMOVE_DUPLICATES test_node_libs)
 if(test_node_libs)
   ascento_node_executable(NAME ascento_test_container NODES ${node_libs} ${test_node_libs}
                           DEFAULT supervisor TEST_ONLY)
+  # Counted allocations: the simulator reports its step thread's (the whole chain's when
+  # every node is composed with it).
+  target_link_libraries(ascento_test_container PRIVATE ascento_alloc_counter)
 endif()

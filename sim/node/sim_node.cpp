@@ -32,6 +32,10 @@
 #include "ascento/sim/sim_core.hpp"
 #include "ascento/topics.hpp"
 
+// Present only where ascento_alloc_counter is linked (ascento_test_container): the calling
+// thread's operator new calls so far.
+extern "C" long ascento_thread_allocations() noexcept __attribute__((weak));
+
 namespace ascento::sim {
 namespace {
 
@@ -232,10 +236,14 @@ class SimNode final : public fw::Node {
     }
   }
 
+  // Every step: the live disturbances into the core. The buffers swap (a default-constructed
+  // deque allocates its map, one a step before).
   void take_disturbances() {
-    std::deque<data::Disturbance> d;
+    std::deque<data::Disturbance>& d = taken_disturbances_;
+    d.clear();
     {
       std::lock_guard<std::mutex> l(mutex_);
+      if (disturbances_.empty()) return;
       d.swap(disturbances_);
     }
     for (const auto& x : d) {
@@ -281,12 +289,12 @@ class SimNode final : public fw::Node {
             "{\"sim_time_s\": %.3f, \"wall_s\": %.3f, \"steps\": %llu, \"real_time_factor\": %.3f, "
             "\"steps_per_s\": %.1f, \"state_hash\": \"%016llx\", \"final_theta_rad\": %.5f, "
             "\"max_abs_theta_rad\": %.5f, \"final_x_m\": %.4f, \"body_contact_steps\": %llu, "
-            "\"step0_repeats\": %d, \"control_path\": %s}\n",
+            "\"step0_repeats\": %d, \"control_path\": %s, \"step_thread_allocations\": %s}\n",
             t / 1e9, wall, static_cast<unsigned long long>(steps), t / 1e9 / wall, steps / wall,
             static_cast<unsigned long long>(core_.state_hash()), core_.ground_truth().theta_rad,
             max_abs_theta_, core_.ground_truth().axle_midpoint_m[0],
             static_cast<unsigned long long>(body_contact_steps_), step0_repeats_,
-            control_path_json().c_str());
+            control_path_json().c_str(), allocations_json(steps).c_str());
         std::fflush(stdout);
         // A reader still taking the last steps (a recorder) reads them from this process's
         // writers: they stay up a while before the process ends.
@@ -341,6 +349,8 @@ class SimNode final : public fw::Node {
         core_.step(cmd);
       }
       ++steps;
+      if (steps == kWarmupSteps && ascento_thread_allocations)
+        allocations_at_warmup_ = ascento_thread_allocations();
       max_abs_theta_ = std::max(max_abs_theta_, std::abs(core_.ground_truth().theta_rad));
       body_contact_steps_ += core_.ground_truth().body_contact ? 1 : 0;
       if (!core_.state_finite()) {
@@ -373,6 +383,16 @@ class SimNode final : public fw::Node {
   std::size_t slot_of(std::int64_t stamp_ns) const {
     return static_cast<std::size_t>(stamp_ns / period_ns_) % imu_sent_.size();
   }
+  // Operator new calls of this thread (stepping, publishing and, composed, every callback of
+  // the chain) after the warm-up steps; null where allocations are not counted.
+  static constexpr std::uint64_t kWarmupSteps = 1000;
+  std::string allocations_json(std::uint64_t steps) const {
+    if (!ascento_thread_allocations || steps <= kWarmupSteps) return "null";
+    return "{\"steps\": " + std::to_string(steps - kWarmupSteps) + ", \"allocations\": " +
+           std::to_string(ascento_thread_allocations() - allocations_at_warmup_) + "}";
+  }
+  long allocations_at_warmup_ = 0;
+
   std::string control_path_json() {
     std::lock_guard<std::mutex> l(mutex_);
     return control_path_.json();
@@ -389,7 +409,7 @@ class SimNode final : public fw::Node {
   std::condition_variable cv_;
   data::ActuatorCommand latest_;
   bool have_latest_ = false;
-  std::deque<data::Disturbance> disturbances_;
+  std::deque<data::Disturbance> disturbances_, taken_disturbances_;
   fw::Worker* worker_ = nullptr;  // the stepping thread (on_activate)
   double rtf_ = 0;
   double max_abs_theta_ = 0;

@@ -28,3 +28,8 @@ if(TARGET ascento_jump AND TARGET ascento_recovery)
     LIBS ${closed_loop_libs} LABELS recovery LOCKSTEP TIMEOUT 600)
   add_dependencies(recovery_closed_loop_test ${closed_loop_deps} ascento_jump ascento_recovery)
 endif()
+
+# No allocation on the 1 kHz path: the stack composed and split, counted per thread.
+ascento_add_test(NAME stack_allocation_test SOURCES allocation_test.cpp
+  LIBS ascento_testing LABELS framework LOCKSTEP TIMEOUT 600)
+add_dependencies(stack_allocation_test ascento_test_container)

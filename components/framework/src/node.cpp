@@ -3,6 +3,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cstdio>
 #include <stdexcept>
 
 #include "ascento/msg/idl_info.hpp"
@@ -100,6 +101,14 @@ void Node::shutdown() {
   }
   for (auto& w : workers_) w->stop();
   publish_heartbeat();
+  if (ascento_thread_allocations && deliveries_.load() > 0) {
+    std::fprintf(stderr,
+                 "[%s] receive path: %ld allocations in %llu control-topic deliveries after the "
+                 "first %.0f s of stamps\n",
+                 name_.c_str(), receive_allocations_.load(),
+                 static_cast<unsigned long long>(deliveries_.load()),
+                 static_cast<double>(kAllocationWarmupNs) / 1e9);
+  }
 }
 
 Worker& Node::start_worker(const std::string& name, Worker::Body body) {

@@ -1,6 +1,6 @@
 ascento_add_test(NAME framework_unit_test
   SOURCES params_test.cpp manifest_clock_test.cpp tools_test.cpp stamp_ring_test.cpp
-    timeline_test.cpp
+    timeline_test.cpp latency_histogram_test.cpp
   LIBS ascento_params ascento_manifest ascento_clock ascento_msgs ascento_testing ascento_cli_args
     ascento_stamp_ring ascento_timeline
   LABELS framework)

@@ -517,7 +517,9 @@ class RecorderNode final : public fw::Node {
 void TopicReader::on_data_available(fdds::DataReader* r) {
   std::lock_guard<std::mutex> l(take_mutex);
   fdds::SampleInfo info;
-  while (r->take_next_sample(&sample, &info) == ReturnCode_t::RETCODE_OK) {
+  // Read, not taken: a taken sample leaves the instance empty, and Fast DDS 2.9 allocates each
+  // time an instance fills again (framework/README, "Allocation and locks").
+  while (r->read_next_sample(&sample, &info) == ReturnCode_t::RETCODE_OK) {
     if (!info.valid_data) continue;
     owner->enqueue(*this, sample, info);
   }

@@ -6,9 +6,11 @@
 
 namespace {
 std::atomic<long> g_allocations{0};
+thread_local long t_allocations = 0;
 
 void* counted_malloc(std::size_t n) {
   g_allocations.fetch_add(1, std::memory_order_relaxed);
+  ++t_allocations;
   if (void* p = std::malloc(n ? n : 1)) return p;
   throw std::bad_alloc();
 }
@@ -16,6 +18,7 @@ void* counted_malloc(std::size_t n) {
 
 namespace ascento::testing {
 long allocations() noexcept { return g_allocations.load(std::memory_order_relaxed); }
+long thread_allocations() noexcept { return t_allocations; }
 void count_allocation() noexcept { g_allocations.fetch_add(1, std::memory_order_relaxed); }
 }  // namespace ascento::testing
 
@@ -25,8 +28,11 @@ void count_allocation() noexcept { g_allocations.fetch_add(1, std::memory_order_
 
 void* operator new(std::size_t n) { return counted_malloc(n); }
 void* operator new[](std::size_t n) { return counted_malloc(n); }
+extern "C" long ascento_thread_allocations() noexcept { return t_allocations; }
+
 void* operator new(std::size_t n, const std::nothrow_t&) noexcept {
   g_allocations.fetch_add(1, std::memory_order_relaxed);
+  ++t_allocations;
   return std::malloc(n ? n : 1);
 }
 void* operator new[](std::size_t n, const std::nothrow_t&) noexcept {

@@ -41,16 +41,36 @@ class LatencyHistogram {
     }
     return max_us();
   }
-  // {"n": .., "mean_us": .., "p50_us": .., "p99_us": .., "p999_us": .., "max_us": .., "over_20ms": ..}
+  // Counts in [edges[i], edges[i+1]) us for the plot of a distribution: 25 us wide to 1 ms, then
+  // 1-2, 2-5, 5-20 ms (the last bin also holds everything beyond 20 ms).
+  static constexpr std::array<int, 45> kPlotEdgesUs = {
+      0,   25,  50,  75,  100, 125, 150, 175, 200, 225, 250,  275,  300,  325,   350,
+      375, 400, 425, 450, 475, 500, 525, 550, 575, 600, 625,  650,  675,  700,   725,
+      750, 775, 800, 825, 850, 875, 900, 925, 950, 975, 1000, 2000, 5000, 20000, 1000000};
+  // {"n": .., "mean_us": .., "p50_us": .., "p99_us": .., "p999_us": .., "max_us": ..,
+  //  "over_20ms": .., "bins_us": [[from, count], ...]} (bins with a count only)
   std::string json() const {
     char b[256];
     std::snprintf(b, sizeof b,
                   "{\"n\": %llu, \"mean_us\": %.1f, \"p50_us\": %.0f, \"p99_us\": %.0f, "
-                  "\"p999_us\": %.0f, \"max_us\": %.1f, \"over_20ms\": %llu}",
+                  "\"p999_us\": %.0f, \"max_us\": %.1f, \"over_20ms\": %llu, \"bins_us\": [",
                   static_cast<unsigned long long>(count_), mean_us(), percentile_us(0.5),
                   percentile_us(0.99), percentile_us(0.999), max_us(),
                   static_cast<unsigned long long>(beyond_));
-    return b;
+    std::string out = b;
+    bool first = true;
+    for (std::size_t e = 0; e + 1 < kPlotEdgesUs.size(); ++e) {
+      std::uint64_t n = 0;
+      for (int us = kPlotEdgesUs[e]; us < kPlotEdgesUs[e + 1] && us < static_cast<int>(kBuckets);
+           ++us)
+        n += buckets_[static_cast<std::size_t>(us)];
+      if (e + 2 == kPlotEdgesUs.size()) n += beyond_;
+      if (n == 0) continue;
+      out +=
+          (first ? "[" : ", [") + std::to_string(kPlotEdgesUs[e]) + ", " + std::to_string(n) + "]";
+      first = false;
+    }
+    return out + "]}";
   }
 
  private:

@@ -1,6 +1,10 @@
 // A node binds a component's core to topics: typed publishers and subscriptions by manifest name,
 // a heartbeat, loop statistics and a lifecycle (configuring -> active -> shutting down).
 //
+// Samples are read, not taken: they stay in the reader's KEEP_LAST history until newer ones
+// replace them. Fast DDS 2.9 allocates a map node each time a reader's instance goes from
+// empty to holding data, so taking every sample cost one allocation per sample received.
+//
 // Delivery: a subscription's callback runs on the DDS receive thread that got the sample (the
 // data-sharing or shared-memory listener thread between processes, the writer's own thread for
 // intra-process delivery in a container). Nothing is queued in between: every extra thread
@@ -19,6 +23,7 @@
 #include <fastdds/dds/subscriber/Subscriber.hpp>
 
 #include <atomic>
+#include <climits>
 #include <cmath>
 #include <cstdint>
 #include <functional>
@@ -36,6 +41,10 @@
 #include "ascento/msg/msg_traits.hpp"
 #include "ascento/msg/system.h"
 #include "ascento/topics.hpp"
+
+// Present only in executables that count allocations (ascento_alloc_counter, linked into
+// ascento_test_container): the calling thread's operator new calls so far.
+extern "C" long ascento_thread_allocations() noexcept __attribute__((weak));
 
 namespace ascento::fw {
 
@@ -187,6 +196,7 @@ class SubscriptionBase : public fdds::DataReaderListener {
   SubscribeOptions options_;
   fdds::DataReader* reader_ = nullptr;
   std::uint16_t trace_node_ = 0, trace_topic_ = 0;
+  bool control_topic_ = false;  // of the `control` QoS family: the 1 kHz path
   std::atomic<int> matched_{0};
   std::atomic<std::uint64_t> received_{0};
   mutable std::mutex matched_mutex_;
@@ -231,6 +241,21 @@ class Node {
   // on_shutdown() under the callback mutex, then joins the workers.
   void shutdown();
   std::uint64_t dropped_before_active() const { return dropped_inactive_.load(); }
+  // Where allocations are counted (ascento_thread_allocations): those of the receive path (read
+  // and callbacks) of the control topics (QoS family `control`, the 1 kHz path) for samples
+  // stamped kAllocationWarmupNs or more after the first one (the simulator's warm-up is the
+  // same second), printed at shutdown.
+  static constexpr std::int64_t kAllocationWarmupNs = 1'000'000'000;
+  void count_receive_allocations(long n, std::int64_t stamp_ns) {
+    std::int64_t first = first_stamp_ns_.load(std::memory_order_relaxed);
+    if (first == INT64_MIN) {
+      first_stamp_ns_.compare_exchange_strong(first, stamp_ns);
+      first = first_stamp_ns_.load(std::memory_order_relaxed);
+    }
+    if (stamp_ns - first < kAllocationWarmupNs) return;
+    deliveries_.fetch_add(1, std::memory_order_relaxed);
+    receive_allocations_.fetch_add(n, std::memory_order_relaxed);
+  }
 
   // A writer on a manifest topic (ascento/topics.hpp: topics::kImu, ...), carrying its plain
   // struct. Throws std::invalid_argument (the run-time manifest lacks it) or std::runtime_error
@@ -311,6 +336,9 @@ class Node {
   std::atomic<data::NodeState> state_{data::NodeState::kConfiguring};
   std::atomic<bool> active_{false};
   std::atomic<std::uint64_t> dropped_inactive_{0};
+  std::atomic<std::uint64_t> deliveries_{0};
+  std::atomic<std::int64_t> first_stamp_ns_{INT64_MIN};
+  std::atomic<long> receive_allocations_{0};
   fdds::Publisher* publisher_ = nullptr;
   fdds::Subscriber* subscriber_ = nullptr;
   std::vector<std::unique_ptr<PublisherBase>> publishers_;
@@ -363,6 +391,7 @@ Subscription<T>& Node::subscribe(std::string_view topic,
   sub->options_ = options;
   sub->callback_ = std::move(callback);
   sub->trace_node_ = trace_label_;
+  sub->control_topic_ = info.qos == "control";
   sub->trace_topic_ = trace::label(sub->options_.telemetry ? "tm/" + info.name : info.name);
   if (sub->options_.drives_loop && info.rate_hz > 0) {
     loop_stats_.set_expected_period_ns(static_cast<std::int64_t>(1e9 / info.rate_hz));
@@ -381,8 +410,10 @@ Subscription<T>& Node::subscribe(std::string_view topic,
 
 template <class T>
 void Subscription<T>::on_data_available(fdds::DataReader* reader) {
+  const bool counting = control_topic_ && ascento_thread_allocations != nullptr;
+  const long allocations_before = counting ? ascento_thread_allocations() : 0;
   fdds::SampleInfo info;
-  while (reader->take_next_sample(&sample_, &info) == ReturnCode_t::RETCODE_OK) {
+  while (reader->read_next_sample(&sample_, &info) == ReturnCode_t::RETCODE_OK) {
     if (!info.valid_data) continue;
     received_.fetch_add(1, std::memory_order_relaxed);
     if (!node_->accepts_samples()) {
@@ -420,6 +451,10 @@ void Subscription<T>::on_data_available(fdds::DataReader* reader) {
                      .what = trace_topic_,
                      .kind = trace::Kind::kCallback});
     }
+  }
+  if (counting) {
+    node_->count_receive_allocations(ascento_thread_allocations() - allocations_before,
+                                     sample_.header().stamp_ns());
   }
 }
 
