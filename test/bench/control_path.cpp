@@ -5,8 +5,9 @@
 // composed in one container, each without and with real-time settings for the stack
 // (SCHED_FIFO, mlockall, pinned to core 1). The simulator stands in for the drivers and keeps the
 // default scheduling: its physics runs right after it writes a step's sensors, and pinned at a
-// real-time priority it kept its own receive thread from taking the answer (a 100 us hop). Figures: p50, p99, p99.9 and the
-// maximum of every step of the run (default 600 s each: a labelled benchmark, not CI).
+// real-time priority it kept its own receive thread from taking the answer (a 100 us hop). Figures:
+// p50, p99, p99.9 and the maximum of every step of the run (default 600 s each: a labelled
+// benchmark, not CI).
 //   bench_control_path [SECONDS]
 // Prints one JSON object. On a virtual machine with a non-preemptive kernel the tail (p99.9,
 // maximum) mostly measures the hypervisor and the scheduler tick; `kernel` says which kernel ran.

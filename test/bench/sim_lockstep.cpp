@@ -64,8 +64,8 @@ std::string scenario_run(const std::string& kind, const std::string& dir) {
   std::string phases = "null";
   if (std::regex_search(j, m, std::regex("\"wall_phases_s\": (\\{[^}]*\\})"))) phases = m[1];
   return "{\"real_time_factor\": " + field(j, "real_time_factor") +
-         ", \"wall_s\": " + field(j, "wall_s") + ", \"pass\": " +
-         (j.find("\"pass\": true") != std::string::npos ? "true" : "false") +
+         ", \"wall_s\": " + field(j, "wall_s") +
+         ", \"pass\": " + (j.find("\"pass\": true") != std::string::npos ? "true" : "false") +
          ", \"wall_phases_s\": " + phases + "}";
 }
 
