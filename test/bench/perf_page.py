@@ -75,7 +75,7 @@ def main():
     seconds = cp.get("seconds_each", 0)
     gp = os.path.join(tmp, "page.gp")
     with open(gp, "w") as f:
-        f.write(f"""set terminal pngcairo size 1400,560 font ",10"
+        f.write(f"""set terminal pngcairo size 1400,560 font ",10" noenhanced
 set output '{out}'
 set multiplot layout 1,2 title "Ascento stack on this machine ({cp.get('kernel', '')})"
 set title "control path: imu written -> actuator_command back, 1 kHz real time, {seconds:.0f} s each"
