@@ -4,9 +4,10 @@
 // thread carries the whole chain (sensors, estimator, LQR, jump, recovery, supervisor, recorder:
 // intra-process delivery is a call on the writer's thread), and it must make no allocation over
 // 10,000 steps; each node's receive path (its reads and callbacks) is counted too. Between
-// processes Fast DDS's own path allocates (bench_sim_lockstep's figures, README). robot_mode goes out on change only here: its 10 Hz copy is a
-// reliable write whose bookkeeping allocates inside Fast DDS, and its `detail` string is
-// allocated by every reader's deserialization (README, "Allocation and locks on the 1 kHz path").
+// processes Fast DDS's own path allocates (bench_sim_lockstep's figures, README). robot_mode goes
+// out on change only here: its 10 Hz copy is a reliable write whose bookkeeping allocates inside
+// Fast DDS, and its `detail` string is allocated by every reader's deserialization (README,
+// "Allocation and locks on the 1 kHz path").
 #include <gtest/gtest.h>
 
 #include <regex>
@@ -28,10 +29,9 @@ std::vector<std::string> container(const std::vector<std::string>& nodes,
     a.emplace_back("--node");
     a.push_back(n);
   }
-  for (const char* c :
-       {"config/robot.yaml", "config/controllers.yaml", "config/jump.yaml", "config/recovery.yaml",
-        "config/sim.yaml", "config/simulator.yaml", "sim/worlds/flat.yaml",
-        "sim/initial_states.yaml"}) {
+  for (const char* c : {"config/robot.yaml", "config/controllers.yaml", "config/jump.yaml",
+                        "config/recovery.yaml", "config/sim.yaml", "config/simulator.yaml",
+                        "sim/worlds/flat.yaml", "sim/initial_states.yaml"}) {
     a.emplace_back("--config");
     a.push_back(source_path(c));
   }
@@ -80,9 +80,8 @@ TEST(Allocation, OneProcessStackStepsWithoutAllocating) {
   const std::string dir = ascento::testing::make_temp_dir("alloc-single");
   const std::vector<std::string> params =
       kSim + kSupervisor + std::vector<std::string>{"recorder.output=" + dir + "/run.mcap"};
-  auto p = ChildProcess::spawn(
-      container({"simulator", "estimator", "lqr", "jump", "recovery", "supervisor", "recorder"},
-                params));
+  auto p = ChildProcess::spawn(container(
+      {"simulator", "estimator", "lqr", "jump", "recovery", "supervisor", "recorder"}, params));
   ASSERT_EQ(p.wait_for_exit(300), 0) << p.stderr_text();
   const auto [steps, allocations] = step_thread(p.stdout_text());
   EXPECT_EQ(steps, 10000);

@@ -41,7 +41,7 @@ State* make_state() {
     const unsigned long long v = std::strtoull(n, &end, 10);
     if (end && *end == '\0' && v > 0) s->capacity = static_cast<std::size_t>(v);
   }
-  s->events.reset(new Event[s->capacity]);
+  s->events = std::make_unique_for_overwrite<Event[]>(s->capacity);
   return s;
 }
 
@@ -163,7 +163,7 @@ File read(const std::string& path) {
       next("the events' end");
       std::istringstream ls(line);
       int kind = -1;
-      Event e;
+      Event e{};
       ls >> kind >> e.node >> e.what >> e.t0_ns >> e.tm_ns >> e.t1_ns >> e.stamp_ns >> e.seq >>
           e.source_id >> e.tid;
       if (!ls || kind < 0 || kind > 2) fail("malformed event '" + line + "'");

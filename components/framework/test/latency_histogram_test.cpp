@@ -9,7 +9,7 @@ TEST(LatencyHistogram, PercentilesMaximumAndPlotBins) {
   LatencyHistogram h;
   EXPECT_EQ(h.percentile_us(0.5), 0);
   for (int us = 0; us < 1000; ++us) h.record(us * 1000 + 500);  // 0.5, 1.5, ... 999.5 us
-  h.record(30'000'000);                                          // 30 ms: past the buckets
+  h.record(30'000'000);                                         // 30 ms: past the buckets
   EXPECT_EQ(h.count(), 1001u);
   EXPECT_EQ(h.beyond(), 1u);
   EXPECT_DOUBLE_EQ(h.percentile_us(0.5), 500);  // the 500th sample lies in bucket [499, 500)

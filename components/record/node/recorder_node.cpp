@@ -191,7 +191,7 @@ class RecorderNode final : public fw::Node {
     r.received.fetch_add(1, std::memory_order_relaxed);
     const auto header = cdr::read_header(s.bytes);
     const std::int64_t source_ns = info.source_timestamp.to_ns();
-    bool drop = false, wake = false;
+    bool wake = false;
     {
       std::lock_guard<std::mutex> l(queue_mutex_);
       if (!header || header->stamp_ns < 0) ++bad_headers_;
@@ -199,10 +199,8 @@ class RecorderNode final : public fw::Node {
       if (header && !r.telemetry) sequences_.observe(r.channel, header->source_id, header->seq);
       if (count_ == ring_.size()) {
         ++queue_drops_;
-        drop = true;
       } else if (s.bytes.size() > slot_bytes_) {
         ++bad_headers_;  // larger than the type's bound: not a sample of this topic
-        drop = true;
       } else {
         const std::size_t i = (head_ + count_) % ring_.size();
         auto& slot = ring_[i];
@@ -217,7 +215,7 @@ class RecorderNode final : public fw::Node {
         max_depth_ = std::max(max_depth_, count_);
         // The writer sleeps between batches (at most kWriterNap): waking it per sample cost a
         // futex call and a context switch per sample.
-        wake = writer_waiting_ && count_ >= kWakeBatch;
+        wake = writer_waiting_ && count_ >= wake_batch();
       }
     }
     if (wake) queue_cv_.notify_one();
@@ -341,7 +339,7 @@ class RecorderNode final : public fw::Node {
       {
         std::unique_lock<std::mutex> l(queue_mutex_);
         writer_waiting_ = true;
-        queue_cv_.wait_for(l, kWriterNap, [&] { return count_ >= kWakeBatch || stop_writer_; });
+        queue_cv_.wait_for(l, kWriterNap, [&] { return count_ >= wake_batch() || stop_writer_; });
         writer_waiting_ = false;
         if (count_ == 0 && stop_writer_) return;
         first = head_;
@@ -497,6 +495,9 @@ class RecorderNode final : public fw::Node {
     std::uint64_t log_time_ns = 0, publish_time_ns = 0;
   };
   static constexpr std::size_t kWakeBatch = 256;
+  std::size_t wake_batch() const {
+    return std::min(kWakeBatch, std::max<std::size_t>(1, ring_.size() / 2));
+  }
   static constexpr auto kWriterNap = std::chrono::milliseconds(20);
   std::vector<Slot> ring_;
   std::unique_ptr<std::byte[]> arena_;

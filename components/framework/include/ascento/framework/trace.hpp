@@ -27,17 +27,19 @@ enum class Kind : std::uint8_t {
   kSpan = 2,      // t0..t1: a marked span (physics, a wait)
 };
 
+// Trivially constructible, so the buffer's pages stay untouched until used; members a
+// designated initializer leaves out are zero.
 struct Event {
-  std::int64_t t0_ns = 0;
-  std::int64_t tm_ns = 0;
-  std::int64_t t1_ns = 0;
-  std::int64_t stamp_ns = 0;    // the sample's stamp (sim or robot time); a span's step stamp
-  std::uint32_t seq = 0;        // the sample's header sequence number
-  std::uint32_t source_id = 0;  // the writing node's source id
-  std::uint32_t tid = 0;        // the recording thread
-  std::uint16_t node = 0;       // label of the node
-  std::uint16_t what = 0;       // label of the topic or the span
-  Kind kind = Kind::kSpan;
+  std::int64_t t0_ns;
+  std::int64_t tm_ns;
+  std::int64_t t1_ns;
+  std::int64_t stamp_ns;    // the sample's stamp (sim or robot time); a span's step stamp
+  std::uint32_t seq;        // the sample's header sequence number
+  std::uint32_t source_id;  // the writing node's source id
+  std::uint32_t tid;        // the recording thread
+  std::uint16_t node;       // label of the node
+  std::uint16_t what;       // label of the topic or the span
+  Kind kind;
 };
 
 // Whether tracing is on for this process (ASCENTO_TRACE set to a folder).
