@@ -33,63 +33,27 @@ std::vector<trace::File> two_processes(int steps) {
   for (int k = 0; k < steps; ++k) {
     const std::int64_t t = 1000 * kUs * k, stamp = 1'000'000LL * k;
     const auto seq = static_cast<std::uint32_t>(k);
-    sim.events.push_back({.t0_ns = t,
-                          .tm_ns = t + 10 * kUs,
-                          .t1_ns = t + 10 * kUs,
+    // kind, node, what, t0 / tm / t1 (us after the step's start), writer source id, thread.
+    auto at = [&](trace::File& f, Kind kind, std::uint16_t node, std::uint16_t what, int t0, int tm,
+                  int t1, std::uint32_t source, std::uint32_t tid) {
+      f.events.push_back({.t0_ns = t + t0 * kUs,
+                          .tm_ns = t + tm * kUs,
+                          .t1_ns = t + t1 * kUs,
                           .stamp_ns = stamp,
-                          .seq = seq,
-                          .source_id = 111,
-                          .tid = 1,
-                          .node = 1,
-                          .what = 2,
-                          .kind = Kind::kPublish});
-    sim.events.push_back({.t0_ns = t + 10 * kUs,
-                          .tm_ns = t + 10 * kUs,
-                          .t1_ns = t + 310 * kUs,
-                          .stamp_ns = stamp,
-                          .tid = 1,
-                          .node = 1,
-                          .what = 3,
-                          .kind = Kind::kSpan});
+                          .seq = kind == Kind::kSpan ? 0 : seq,
+                          .source_id = source,
+                          .tid = tid,
+                          .node = node,
+                          .what = what,
+                          .kind = kind});
+    };
+    at(sim, Kind::kPublish, 1, 2, 0, 10, 10, 111, 1);  // imu
+    at(sim, Kind::kSpan, 1, 3, 10, 10, 310, 0, 1);     // the wait
     // The command arrives on the simulator's DDS thread (tid 2) during the wait.
-    sim.events.push_back({.t0_ns = t + 120 * kUs,
-                          .tm_ns = t + 121 * kUs,
-                          .t1_ns = t + 125 * kUs,
-                          .stamp_ns = stamp,
-                          .seq = seq,
-                          .source_id = 222,
-                          .tid = 2,
-                          .node = 1,
-                          .what = 5,
-                          .kind = Kind::kCallback});
-    sim.events.push_back({.t0_ns = t + 310 * kUs,
-                          .tm_ns = t + 310 * kUs,
-                          .t1_ns = t + 410 * kUs,
-                          .stamp_ns = stamp,
-                          .tid = 1,
-                          .node = 1,
-                          .what = 4,
-                          .kind = Kind::kSpan});
-    ctrl.events.push_back({.t0_ns = t + 40 * kUs,
-                           .tm_ns = t + 45 * kUs,
-                           .t1_ns = t + 95 * kUs,
-                           .stamp_ns = stamp,
-                           .seq = seq,
-                           .source_id = 111,
-                           .tid = 7,
-                           .node = 2,
-                           .what = 3,
-                           .kind = Kind::kCallback});
-    ctrl.events.push_back({.t0_ns = t + 70 * kUs,
-                           .tm_ns = t + 90 * kUs,
-                           .t1_ns = t + 90 * kUs,
-                           .stamp_ns = stamp,
-                           .seq = seq,
-                           .source_id = 222,
-                           .tid = 7,
-                           .node = 2,
-                           .what = 1,
-                           .kind = Kind::kPublish});
+    at(sim, Kind::kCallback, 1, 5, 120, 121, 125, 222, 2);
+    at(sim, Kind::kSpan, 1, 4, 310, 310, 410, 0, 1);  // physics
+    at(ctrl, Kind::kCallback, 2, 3, 40, 45, 95, 111, 7);
+    at(ctrl, Kind::kPublish, 2, 1, 70, 90, 90, 222, 7);  // actuator_command
   }
   return {sim, ctrl};
 }
