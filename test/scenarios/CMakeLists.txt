@@ -6,7 +6,7 @@ if(NOT TARGET ascento-scenario)
 endif()
 
 # Scenarios that need the jump and recovery controllers run once the deployment they use
-# contains them (issue 8 adds them to sim.yaml and sim-composed.yaml).
+# contains them (sim-single.yaml, sim-composed.yaml and sim.yaml all do).
 set(needs_jump jump_on_spot jump_while_driving jump_onto_step showcase)
 set(needs_recovery stand_up_laying stand_up_sitting stand_up_planking sit_down showcase)
 # Scenarios that do not pass on the current stack: their criteria stand; they carry the label
@@ -15,11 +15,14 @@ set(needs_recovery stand_up_laying stand_up_sitting stand_up_planking sit_down s
 set(known_failing)
 set(deployment_dir ${PROJECT_SOURCE_DIR}/config/deployments)
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS
-             ${deployment_dir}/sim.yaml ${deployment_dir}/sim-composed.yaml)
+             ${deployment_dir}/sim.yaml ${deployment_dir}/sim-composed.yaml
+             ${deployment_dir}/sim-single.yaml)
 function(_deployment_has kind node out)
-  set(file ${deployment_dir}/sim-composed.yaml)
+  set(file ${deployment_dir}/sim-single.yaml)
   if(kind STREQUAL "split")
     set(file ${deployment_dir}/sim.yaml)
+  elseif(kind STREQUAL "container")
+    set(file ${deployment_dir}/sim-composed.yaml)
   endif()
   file(READ ${file} text)
   # A container's `nodes: [..., jump, ...]` or a process running ascento_jump.
@@ -40,6 +43,8 @@ foreach(f ${scenario_files})
   set(kind composed)
   if(text MATCHES "\n  deployment: split")
     set(kind split)
+  elseif(text MATCHES "\n  deployment: container")
+    set(kind container)
   endif()
   string(REGEX MATCH "\n  duration_s: ([0-9]+)" _ "${text}")
   math(EXPR duration "${CMAKE_MATCH_1} + 1")
