@@ -21,7 +21,7 @@ ascento_core_library(NAME ascento_clock SOURCES src/clock.cpp src/loop_stats.cpp
 # The per-step timeline of a process (ASCENTO_TRACE) and its reader: no DDS.
 add_library(ascento_trace STATIC src/trace.cpp)
 target_include_directories(ascento_trace PUBLIC include)
-target_link_libraries(ascento_trace PUBLIC Threads::Threads)
+target_link_libraries(ascento_trace PUBLIC ascento_clock Threads::Threads)
 add_library(ascento_timeline STATIC src/timeline.cpp)
 target_link_libraries(ascento_timeline PUBLIC ascento_trace)
 add_executable(ascento-timeline tools/timeline_main.cpp)

@@ -32,10 +32,6 @@
 #include "ascento/sim/sim_core.hpp"
 #include "ascento/topics.hpp"
 
-// Present only where ascento_alloc_counter is linked (ascento_test_container): the calling
-// thread's operator new calls so far.
-extern "C" long ascento_thread_allocations() noexcept __attribute__((weak));
-
 namespace ascento::sim {
 namespace {
 
@@ -130,10 +126,10 @@ class SimNode final : public fw::Node {
                               [this](const data::ActuatorCommand& c, const fw::SampleMeta&) {
                                 std::lock_guard<std::mutex> l(mutex_);
                                 // The control path: this step's imu written -> its command here.
-                                const auto& sent = imu_sent_[slot_of(c.header.stamp_ns)];
+                                auto& sent = imu_sent_[slot_of(c.header.stamp_ns)];
                                 if (sent.first == c.header.stamp_ns && sent.second > 0) {
                                   control_path_.record(fw::monotonic_ns() - sent.second);
-                                  imu_sent_[slot_of(c.header.stamp_ns)].second = 0;
+                                  sent.second = 0;
                                 }
                                 latest_ = c;
                                 have_latest_ = true;

@@ -17,7 +17,6 @@
 #include <cstdlib>
 #include <fstream>
 #include <regex>
-#include <sstream>
 #include <string>
 
 #include "ascento/testing/process.hpp"
@@ -27,13 +26,6 @@ using ascento::testing::ChildProcess;
 using ascento::testing::source_path;
 
 namespace {
-
-std::string read(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
 
 std::string deployment(bool composed, bool realtime, double seconds) {
   const std::string rt_stack =
@@ -77,13 +69,13 @@ std::string run(bool composed, bool realtime, double seconds, const std::string&
   auto p = ChildProcess::spawn(
       {bin_path("ascento-launch"), file, "--log-dir", dir + "/" + name, "--quiet"});
   if (!p.wait_for_exit(seconds + 120)) return "null";
-  const std::string sim = read(dir + "/" + name + "/simulator.log");
+  const std::string sim = ascento::process::read_text_file(dir + "/" + name + "/simulator.log");
   std::smatch m;
   std::string path = "null";
   if (std::regex_search(sim, m, std::regex("\"control_path\": (\\{[^}]*\\})"))) path = m[1];
   std::string all_logs;
   for (const char* n : {"simulator", "stack", "estimator", "lqr", "supervisor", "launch"})
-    all_logs += read(dir + "/" + name + "/" + n + ".log");
+    all_logs += ascento::process::read_text_file(dir + "/" + name + "/" + n + ".log");
   const bool refused = all_logs.find("refused") != std::string::npos ||
                        all_logs.find("Operation not permitted") != std::string::npos;
   return "{\"control_path\": " + path + ", \"realtime_settings\": \"" +

@@ -10,7 +10,6 @@
 #include <cstdlib>
 #include <fstream>
 #include <regex>
-#include <sstream>
 #include <string>
 
 #include "ascento/testing/process.hpp"
@@ -45,21 +44,17 @@ std::vector<std::string> sim_args(const std::string& mode, double duration) {
 
 // stick_hit in deployment `kind`: the report's real-time factor and wall phases as JSON.
 std::string scenario_run(const std::string& kind, const std::string& dir) {
-  std::ifstream in(ascento::testing::source_path("test/scenarios/stick_hit.yaml"));
-  std::stringstream text;
-  text << in.rdbuf();
-  std::string s = std::regex_replace(text.str(), std::regex("\n  deployment: [a-z]+"),
-                                     "\n  deployment: " + kind);
+  std::string s =
+      std::regex_replace(ascento::process::read_text_file(
+                             ascento::testing::source_path("test/scenarios/stick_hit.yaml")),
+                         std::regex("\n  deployment: [a-z]+"), "\n  deployment: " + kind);
   s = std::regex_replace(s, std::regex("\n  name: stick_hit"), "\n  name: bench_" + kind);
   const std::string file = dir + "/bench_" + kind + ".yaml";
   std::ofstream(file) << s;
   auto p = ChildProcess::spawn(
       {bin_path("ascento"), "scenario", "run", file, "--out", dir, "--no-progress"});
   if (!p.wait_for_exit(600)) return "null";
-  std::ifstream rep(dir + "/bench_" + kind + "/report.json");
-  std::stringstream r;
-  r << rep.rdbuf();
-  const std::string j = r.str();
+  const std::string j = ascento::process::read_text_file(dir + "/bench_" + kind + "/report.json");
   std::smatch m;
   std::string phases = "null";
   if (std::regex_search(j, m, std::regex("\"wall_phases_s\": (\\{[^}]*\\})"))) phases = m[1];

@@ -5,7 +5,6 @@
 
 #include <atomic>
 #include <cstdlib>
-#include <ctime>
 #include <fstream>
 #include <memory>
 #include <mutex>
@@ -56,12 +55,6 @@ thread_local const std::uint32_t t_tid = static_cast<std::uint32_t>(::syscall(SY
 
 bool enabled() noexcept { return state() != nullptr; }
 
-std::int64_t now_ns() noexcept {
-  timespec ts{};
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
-}
-
 std::uint16_t label(std::string_view text) {
   State* s = state();
   if (!s) return 0;
@@ -88,7 +81,7 @@ void record(const Event& e) noexcept {
 
 Span::~Span() {
   if (!on_) return;
-  const std::int64_t t1 = now_ns();
+  const std::int64_t t1 = monotonic_ns();
   record(Event{.t0_ns = t0_,
                .tm_ns = t0_,
                .t1_ns = t1,

@@ -132,10 +132,10 @@ class Publisher final : public PublisherBase {
   friend class Node;
   bool write(wire_t<T>& msg) {
     const bool traced = trace::enabled();
-    const std::int64_t t0 = traced ? trace::now_ns() : 0;
+    const std::int64_t t0 = traced ? monotonic_ns() : 0;
     const bool ok = writer_->write(&msg);
     if (traced) {
-      const std::int64_t t1 = trace::now_ns();
+      const std::int64_t t1 = monotonic_ns();
       trace::record({.t0_ns = t0,
                      .tm_ns = t1,
                      .t1_ns = t1,
@@ -424,7 +424,7 @@ void Subscription<T>::on_data_available(fdds::DataReader* reader) {
     meta.source_timestamp_ns = info.source_timestamp.to_ns();
     meta.reception_timestamp_ns = info.reception_timestamp.to_ns();
     const bool traced = trace::enabled();
-    const std::int64_t taken = traced ? trace::now_ns() : 0;
+    const std::int64_t taken = traced ? monotonic_ns() : 0;
     std::lock_guard<std::recursive_mutex> lock(node_->callback_mutex_);
     const std::int64_t start = options_.drives_loop || traced ? monotonic_ns() : 0;
     // The header before the callback: a callback may publish on an intra-process path that

@@ -19,6 +19,8 @@
 #include <string_view>
 #include <vector>
 
+#include "ascento/framework/clock.hpp"
+
 namespace ascento::fw::trace {
 
 enum class Kind : std::uint8_t {
@@ -46,16 +48,14 @@ struct Event {
 bool enabled() noexcept;
 // The id of a label (node, topic or span name); interned once, thread-safe. 0 when off.
 std::uint16_t label(std::string_view text);
-// Appends an event (no-op when off or full).
+// Appends an event (no-op when off or full). Times are fw::monotonic_ns() (clock.hpp).
 void record(const Event& e) noexcept;
-// CLOCK_MONOTONIC now, ns.
-std::int64_t now_ns() noexcept;
 
 // A span of the calling thread, recorded when it ends.
 class Span {
  public:
   Span(std::uint16_t node, std::uint16_t what, std::int64_t stamp_ns) noexcept
-      : on_(enabled()), node_(node), what_(what), stamp_(stamp_ns), t0_(on_ ? now_ns() : 0) {}
+      : on_(enabled()), node_(node), what_(what), stamp_(stamp_ns), t0_(on_ ? monotonic_ns() : 0) {}
   ~Span();
   Span(const Span&) = delete;
   Span& operator=(const Span&) = delete;
