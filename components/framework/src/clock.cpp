@@ -10,6 +10,12 @@ std::int64_t monotonic_ns() {
   return static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000LL + ts.tv_nsec;
 }
 
+std::int64_t system_ns() {
+  timespec ts{};
+  clock_gettime(CLOCK_REALTIME, &ts);
+  return static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000LL + ts.tv_nsec;
+}
+
 std::int64_t SteadyClock::now_ns() const { return monotonic_ns(); }
 
 bool SimClock::update(std::int64_t stamp_ns) {

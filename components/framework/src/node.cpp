@@ -217,7 +217,47 @@ data::Heartbeat Node::make_heartbeat() {
     hb.request = request_;
     hb.request_reason = request_reason_;
   }
+  // Subscriptions are made before activation; from then on the list no longer changes.
+  if (hb.state != data::NodeState::kConfiguring) fill_latency(hb);
   return hb;
+}
+
+namespace {
+// The heartbeat's bin edges (system.idl, LatencyStats.bins).
+constexpr std::array<int, 13> kHeartbeatEdgesUs = {0,    10,   20,   50,    100,   200,    500,
+                                                   1000, 2000, 5000, 10000, 20000, 1000000};
+
+void fill_entry(data::LatencyStats& e, std::string_view topic, data::Latency kind,
+                const LiveLatencyHistogram& h) {
+  e.topic.assign(topic.substr(0, 31));
+  e.kind = kind;
+  e.count = h.count();
+  constexpr std::array<double, 3> kP = {0.5, 0.99, 0.999};
+  std::array<double, 3> q{};
+  h.percentiles_us(kP, q);
+  e.p50_us = static_cast<float>(q[0]);
+  e.p99_us = static_cast<float>(q[1]);
+  e.p999_us = static_cast<float>(q[2]);
+  e.max_us = static_cast<float>(h.max_us());
+  std::array<std::uint64_t, kHeartbeatEdgesUs.size() - 1> bins{};
+  h.bin_counts(kHeartbeatEdgesUs, bins);
+  for (std::size_t i = 0; i < bins.size(); ++i) e.bins[i] = static_cast<std::uint32_t>(bins[i]);
+}
+}  // namespace
+
+void Node::fill_latency(data::Heartbeat& hb) const {
+  std::size_t n = 0;
+  for (const auto& s : subscriptions_) {
+    if (!s->options_.drives_loop) continue;
+    fill_entry(hb.latency[n++], s->topic_, data::Latency::kCallback, loop_callback_);
+    break;
+  }
+  for (const auto& s : subscriptions_) {
+    if (n == hb.latency.size()) break;
+    fill_entry(hb.latency[n++], s->options_.telemetry ? "tm/" + s->topic_ : s->topic_,
+               data::Latency::kDelivery, s->delivery_);
+  }
+  hb.latency_count = static_cast<std::uint8_t>(n);
 }
 
 void Node::set_request(data::NodeRequest request, std::string_view reason) {

@@ -78,6 +78,15 @@ TEST(DdsFunctional, TwoProcessesExchangeTypedTopicsInOrderAndShutDownCleanly) {
     EXPECT_EQ(json_number(report, "round_trips"), 3000) << report;
     EXPECT_EQ(json_number(report, "content_errors"), 0) << report;
     EXPECT_EQ(json_number(report, "order_errors"), 0) << report;
+    // pong's next heartbeat counts every round trip in its latency histograms (since activation).
+    EXPECT_TRUE(wait_until(
+        [&] {
+          std::lock_guard<std::mutex> l(beats_mutex);
+          return std::any_of(beats.begin(), beats.end(), [](const data::Heartbeat& hb) {
+            return hb.name == "pong" && hb.latency_count >= 2 && hb.latency[1].count >= 3000;
+          });
+        },
+        5));
 
     pong.send_signal(SIGINT);
     const auto pong_rc = pong.wait_for_exit(10);
@@ -97,6 +106,31 @@ TEST(DdsFunctional, TwoProcessesExchangeTypedTopicsInOrderAndShutDownCleanly) {
   }
   EXPECT_TRUE(saw_ping);
   EXPECT_TRUE(saw_pong_active);
+  // Latency histograms since activation, in pong's last heartbeat (after every round trip): its
+  // loop callback on `imu`, then the delivery of each subscription.
+  const data::Heartbeat* last_pong = nullptr;
+  for (const auto& hb : beats) {
+    if (hb.name == "pong") last_pong = &hb;
+  }
+  ASSERT_NE(last_pong, nullptr);
+  ASSERT_GE(last_pong->latency_count, 2) << "pong's heartbeat carries no latency histograms";
+  const auto& cb = last_pong->latency[0];
+  const auto& delivery = last_pong->latency[1];
+  EXPECT_EQ(cb.kind, data::Latency::kCallback);
+  EXPECT_EQ(cb.topic, "imu");
+  EXPECT_EQ(delivery.kind, data::Latency::kDelivery);
+  EXPECT_EQ(delivery.topic, "imu");
+  for (const data::LatencyStats* l : {&cb, &delivery}) {
+    EXPECT_GE(l->count, 3000u) << l->topic.view();
+    std::uint64_t binned = 0;
+    for (auto b : l->bins) binned += b;
+    EXPECT_EQ(binned, l->count) << l->topic.view();
+    EXPECT_GT(l->p50_us, 0.0F);
+    EXPECT_LE(l->p50_us, l->p99_us);
+    EXPECT_LE(l->p99_us, l->p999_us);
+    EXPECT_LE(l->p999_us, l->max_us + 1);  // a percentile is its 1 us bucket's upper edge
+  }
+  EXPECT_EQ(delivery.count, cb.count);
   if (!shared_shm()) {
     EXPECT_EQ(joined(fastdds_shm_files()), "") << "shared-memory files left behind";
   }

@@ -26,6 +26,7 @@
 #include "ascento/framework/node.hpp"
 #include "ascento/record/cdr.hpp"
 #include "ascento/record/raw_dds.hpp"
+#include "ascento/record/replay.hpp"
 
 namespace {
 
@@ -47,6 +48,7 @@ void help() {
       << "       ascento topic echo NAME [--count N] [--timeout S]\n"
       << "       ascento topic hz NAME [--window N] [--count N] [--timeout S]\n"
       << "       ascento topic pub NAME YAML [--rate HZ] [--count N] [--wait-readers N]\n"
+      << "       ascento topic latency [--wait S]\n"
       << kSummary << ".\n\n"
       << "NAME is a manifest name (imu, ctrl/lqr) or a DDS name (rt/imu, tm/imu).\n"
       << "  list   manifest topics (type, rate, QoS) with the writers and readers DDS discovery\n"
@@ -62,6 +64,11 @@ void help() {
       << "         (with --rate, sample i is stamped stamp + i/HZ: its due time)\n"
       << "         once, or --rate HZ for --count N samples (0: until SIGINT); first waits up to\n"
       << "         --wait-timeout S (default 5) for --wait-readers readers (default 1)\n"
+      << "  latency  the latency histograms every node's heartbeat carries (since its\n"
+      << "         activation): its loop callback's run time, and per subscription the delivery\n"
+      << "         from the writer's write() to the callback's start (DDS source timestamp, "
+         "system\n"
+      << "         clock); the last heartbeat of each node heard within --wait S (default 1.5)\n"
       << "Common: --domain N, --qos FILE, --participant-profile P, --timeout S (echo/hz: give up\n"
       << "after S s without a sample, exit 1).\n"
       << "Exit status: 0 ok, 1 runtime error or time-out, 64 usage.\n";
@@ -75,6 +82,7 @@ struct Options {
   long count = -1;
   int window = 1000, wait_readers = 1;
   double wait_readers_s = 5;
+  double listen_s = 0;  // take_samples stops after this long (0: no limit)
 };
 
 // Reads the command line into `o`; -1 to go on, else the exit status (cli::Parser::parse).
@@ -110,12 +118,12 @@ int parse(int argc, char** argv, Options& o) {
       .value({"--wait-timeout"}, "S",
              [&](const std::string& v) { o.wait_readers_s = number(v, "--wait-timeout"); })
       .positional(
-          "command (list, echo, hz, pub)", [&](const std::string& v) { positional.push_back(v); },
-          1, 3);
+          "command (list, echo, hz, pub, latency)",
+          [&](const std::string& v) { positional.push_back(v); }, 1, 3);
   if (const int rc = p.parse(argc, argv); rc >= 0) return rc;
   o.command = positional[0];
-  if (o.command == "list") {
-    if (positional.size() != 1) return p.usage_error("list takes no argument");
+  if (o.command == "list" || o.command == "latency") {
+    if (positional.size() != 1) return p.usage_error(o.command + " takes no argument");
   } else if (o.command == "echo" || o.command == "hz") {
     if (positional.size() != 2) return p.usage_error(o.command + " takes one topic NAME");
     o.name = positional[1];
@@ -192,6 +200,8 @@ int take_samples(fw::Context& ctx, const Options& o, const Resolved& r, Fn fn) {
   int rc = 0;
   while (!g_stop.load() && !listener.done.load()) {
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    if (o.listen_s > 0 && fw::monotonic_ns() - start > static_cast<std::int64_t>(o.listen_s * 1e9))
+      break;
     if (o.timeout_s > 0 && listener.n.load() == 0 &&
         fw::monotonic_ns() - start > static_cast<std::int64_t>(o.timeout_s * 1e9)) {
       std::cerr << "ascento topic: no sample on " << r.dds_name << " within " << o.timeout_s
@@ -427,6 +437,52 @@ int list(fw::Context& ctx, const Options& o) {
   return 0;
 }
 
+// The latest heartbeat of every node heard within --wait, as a table of its latency histograms.
+int latency(fw::Context& ctx, const Options& o) {
+  Options wait = o;
+  wait.count = -1;
+  wait.timeout_s = o.wait_s;
+  wait.listen_s = o.wait_s;
+  const Resolved r = resolve(ctx.manifest(), "heartbeat");
+  std::mutex m;
+  std::map<std::string, ascento::data::Heartbeat> last;
+  std::size_t undecodable = 0;
+  const int rc = take_samples(ctx, wait, r, [&](const RawSample& s, std::int64_t) {
+    std::lock_guard<std::mutex> l(m);
+    ascento::msg::Heartbeat wire;
+    try {
+      ascento::record::deserialize_payload(s.bytes, wire, "heartbeat");
+      ascento::msg::from_wire(wire, last[std::string(wire.name())]);
+    } catch (const std::exception&) {
+      ++undecodable;
+    }
+    return true;
+  });
+  if (rc != 0) return rc;
+  std::lock_guard<std::mutex> l(m);
+  if (last.empty()) {
+    std::cerr << "ascento topic: no heartbeat within " << o.wait_s << " s\n";
+    return 1;
+  }
+  std::printf("%-16s %-8s %-20s %10s %9s %9s %9s %10s\n", "node", "kind", "topic", "count",
+              "p50_us", "p99_us", "p99.9_us", "max_us");
+  for (const auto& [name, hb] : last) {
+    if (hb.latency_count == 0) {
+      std::printf("%-16s (no histograms: %s)\n", name.c_str(),
+                  hb.state == ascento::data::NodeState::kActive ? "none subscribed" : "not active");
+    }
+    for (std::size_t i = 0; i < hb.latency_count && i < hb.latency.size(); ++i) {
+      const auto& e = hb.latency[i];
+      std::printf("%-16s %-8s %-20s %10llu %9.0f %9.0f %9.0f %10.1f\n", name.c_str(),
+                  std::string(ascento::data::to_string(e.kind)).c_str(), e.topic.c_str(),
+                  static_cast<unsigned long long>(e.count), e.p50_us, e.p99_us, e.p999_us,
+                  e.max_us);
+    }
+  }
+  if (undecodable > 0) std::printf("(%zu undecodable heartbeats)\n", undecodable);
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -444,6 +500,7 @@ int main(int argc, char** argv) {
     if (o.command == "list") return list(ctx, o);
     if (o.command == "echo") return echo(ctx, o);
     if (o.command == "hz") return hz(ctx, o);
+    if (o.command == "latency") return latency(ctx, o);
     return pub(ctx, o);
   } catch (const std::exception& e) {
     std::cerr << "ascento topic: " << e.what() << "\n";

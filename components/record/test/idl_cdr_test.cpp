@@ -166,7 +166,7 @@ TEST(IdlCdr, EveryMessageTypeAgreesWithFastddsgen) {
               msg::RobotMode, msg::ManeuverStatus, msg::StateEstimate, msg::Header,
               msg::OperatorCommand, msg::JumpParams, msg::Goal, msg::Path, msg::Imu,
               msg::WheelState, msg::HipState, msg::Tof, msg::GroundTruth, msg::Disturbance,
-              msg::LoopStats, msg::Heartbeat, msg::Clock>(covered);
+              msg::LoopStats, msg::LatencyStats, msg::Heartbeat, msg::Clock>(covered);
   // A struct added to the IDL must be added above.
   std::set<std::string> all;
   for (const auto& [name, e] : TypeCatalog::embedded().entries()) all.insert(name);

@@ -181,6 +181,38 @@ TEST_F(Cli, TopicHzAndList) {
   EXPECT_EQ(pub.wait_for_exit(10), 0);
 }
 
+// `topic latency` prints the histograms a node's heartbeats carry: pong's loop callback on imu and
+// the delivery of imu to it, counted since its activation.
+TEST_F(Cli, TopicLatencyTablesEveryNodesHistograms) {
+  auto pong = spawn_dds({testing::bin_path("ascento_pong")});
+  auto pub = spawn_dds({testing::bin_path("ascento-topic"), "pub", "imu", "{}", "--rate", "200",
+                        "--count", "0", "--wait-readers", "1", "--wait-timeout", "30"});
+  std::string out;
+  const std::regex row(R"(\npong +callback +imu +(\d+) +(\d+) +(\d+) +(\d+) +[0-9.]+\n)");
+  const std::regex delivery(R"(\npong +delivery +imu +(\d+) )");
+  std::smatch m;
+  // Until pong has taken samples (discovery first); each call listens 1 s.
+  for (int attempt = 0; attempt < 20; ++attempt) {
+    auto lat = spawn_dds({testing::bin_path("ascento-topic"), "latency", "--wait", "1"});
+    ASSERT_EQ(lat.wait_for_exit(20), 0) << lat.stderr_text();
+    out = lat.stdout_text();
+    if (std::regex_search(out, m, row) && std::stol(m[1]) > 0) break;
+  }
+  ASSERT_TRUE(std::regex_search(out, m, row)) << out;
+  EXPECT_GT(std::stol(m[1]), 0) << out;
+  EXPECT_LE(std::stol(m[2]), std::stol(m[3])) << out;  // p50 <= p99 <= p99.9
+  EXPECT_LE(std::stol(m[3]), std::stol(m[4])) << out;
+  EXPECT_TRUE(std::regex_search(out, m, delivery)) << out;
+  EXPECT_NE(out.find("node "), std::string::npos) << out;
+  pub.send_signal(SIGINT);
+  EXPECT_EQ(pub.wait_for_exit(10), 0);
+  pong.send_signal(SIGINT);
+  EXPECT_EQ(pong.wait_for_exit(10), 0) << pong.stderr_text();
+  auto none = spawn_dds({testing::bin_path("ascento-topic"), "latency", "--wait", "0.3"});
+  EXPECT_EQ(none.wait_for_exit(20), 1);
+  EXPECT_NE(none.stderr_text().find("no heartbeat"), std::string::npos) << none.stderr_text();
+}
+
 TEST_F(Cli, RecordCommandRecordsTheChosenTopics) {
   const std::string file = dir_ + "/cli.mcap";
   auto rec = spawn_dds({testing::bin_path("ascento-record"), "-o", file, "-t", "imu",

@@ -45,5 +45,7 @@ class SimClock final : public Clock {
 
 // Monotonic machine time [ns] for measurements (latency, loop statistics), never for control.
 std::int64_t monotonic_ns();
+// The system clock [ns since the epoch]: DDS source timestamps are on it (delivery latency).
+std::int64_t system_ns();
 
 }  // namespace ascento::fw

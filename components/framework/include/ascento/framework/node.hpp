@@ -33,7 +33,9 @@
 #include <string_view>
 #include <vector>
 
+#include "ascento/framework/clock.hpp"
 #include "ascento/framework/context.hpp"
+#include "ascento/framework/latency_histogram.hpp"
 #include "ascento/framework/loop_stats.hpp"
 #include "ascento/framework/trace.hpp"
 #include "ascento/framework/worker.hpp"
@@ -174,6 +176,9 @@ class SubscriptionBase : public fdds::DataReaderListener {
   int matched_writers_in_process() const;
   const std::string& topic() const { return topic_; }
   std::uint64_t received() const { return received_.load(std::memory_order_relaxed); }
+  // Write (DDS source timestamp) to the start of this node's callback, since activation
+  // (heartbeat LATENCY_DELIVERY).
+  const LiveLatencyHistogram& delivery_latency() const { return delivery_; }
 
  protected:
   friend class Node;
@@ -199,6 +204,7 @@ class SubscriptionBase : public fdds::DataReaderListener {
   bool control_topic_ = false;  // of the `control` QoS family: the 1 kHz path
   std::atomic<int> matched_{0};
   std::atomic<std::uint64_t> received_{0};
+  LiveLatencyHistogram delivery_;
   mutable std::mutex matched_mutex_;
   std::vector<fdds::InstanceHandle_t> matched_handles_;
 };
@@ -328,6 +334,7 @@ class Node {
                                 const std::string& family, const fdds::TypeSupport& type,
                                 fdds::DataReaderListener* listener);
   bool accepts_samples() const { return active_.load(std::memory_order_acquire); }
+  void fill_latency(data::Heartbeat& hb) const;
 
   Context& context_;
   std::string name_;
@@ -348,6 +355,7 @@ class Node {
   std::recursive_mutex callback_mutex_;
   std::vector<std::unique_ptr<Worker>> workers_;
   LoopStats loop_stats_;
+  LiveLatencyHistogram loop_callback_;  // the loop-driving callback's run time (heartbeat)
   Publisher<data::Heartbeat>* heartbeat_ = nullptr;
   std::uint32_t heartbeat_seq_ = 0;
   mutable std::mutex request_mutex_;
@@ -423,6 +431,7 @@ void Subscription<T>::on_data_available(fdds::DataReader* reader) {
     SampleMeta meta;
     meta.source_timestamp_ns = info.source_timestamp.to_ns();
     meta.reception_timestamp_ns = info.reception_timestamp.to_ns();
+    delivery_.record(system_ns() - meta.source_timestamp_ns);
     const bool traced = trace::enabled();
     const std::int64_t taken = traced ? monotonic_ns() : 0;
     std::lock_guard<std::recursive_mutex> lock(node_->callback_mutex_);
@@ -439,7 +448,10 @@ void Subscription<T>::on_data_available(fdds::DataReader* reader) {
       callback_(sample_, meta);
     }
     const std::int64_t end = options_.drives_loop || traced ? monotonic_ns() : 0;
-    if (options_.drives_loop) node_->loop_stats_.record(start, end);
+    if (options_.drives_loop) {
+      node_->loop_stats_.record(start, end);
+      node_->loop_callback_.record(end - start);
+    }
     if (traced) {
       trace::record({.t0_ns = taken,
                      .tm_ns = start,
