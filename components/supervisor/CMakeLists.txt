@@ -30,7 +30,7 @@ if(TARGET supervisor_node_test)
                  test/test_peer_node.cpp)
   target_compile_definitions(supervisor_test_peer PRIVATE ASCENTO_DEFAULT_NODE="supervisor_test_peer")
   target_link_libraries(supervisor_test_peer PRIVATE ascento_framework)
-  add_dependencies(supervisor_node_test ascento_supervisor supervisor_test_peer)
+  add_dependencies(supervisor_node_test ascento_supervisor supervisor_test_peer ascento-topic)
 endif()
 
 ascento_add_benchmark(NAME bench_supervisor SOURCES bench/bench_supervisor.cpp

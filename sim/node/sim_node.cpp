@@ -122,19 +122,22 @@ class SimNode final : public fw::Node {
         trace_physics_(fw::trace::label("physics")),
         trace_wait_(fw::trace::label("wait actuator_command")),
         period_ns_(static_cast<std::int64_t>(1e9 / p.sim.control_rate_hz)) {
-    command_sub_ = &subscribe(topics::kActuatorCommand,
-                              [this](const data::ActuatorCommand& c, const fw::SampleMeta&) {
-                                std::lock_guard<std::mutex> l(mutex_);
-                                // The control path: this step's imu written -> its command here.
-                                auto& sent = imu_sent_[slot_of(c.header.stamp_ns)];
-                                if (sent.first == c.header.stamp_ns && sent.second > 0) {
-                                  control_path_.record(fw::monotonic_ns() - sent.second);
-                                  sent.second = 0;
-                                }
-                                latest_ = c;
-                                have_latest_ = true;
-                                cv_.notify_all();
-                              });
+    command_sub_ = &subscribe(
+        topics::kActuatorCommand,
+        [this](const data::ActuatorCommand& c, const fw::SampleMeta&) {
+          std::lock_guard<std::mutex> l(mutex_);
+          // The control path: this step's imu written -> its command here.
+          auto& sent = imu_sent_[slot_of(c.header.stamp_ns)];
+          if (sent.first == c.header.stamp_ns && sent.second > 0) {
+            control_path_.record(fw::monotonic_ns() - sent.second);
+            sent.second = 0;
+          }
+          latest_ = c;
+          have_latest_ = true;
+          cv_.notify_all();
+        },
+        // As the drivers: the first writer heard, until it leaves.
+        fw::SubscribeOptions::one_writer());
     for (const auto& d : p.scripted) {
       if (!core_.apply_disturbance(d)) {
         throw std::invalid_argument("simulator.disturbances: entry " + std::to_string(d.id) +

@@ -132,8 +132,13 @@ TEST(SupervisorClosedLoop, RogueProposalsAreRejectedAndChangeNothing) {
   std::uint32_t rejected = 0;
   {
     std::lock_guard<std::mutex> l(rogue.watcher().mu);
-    for (const auto& m : rogue.watcher().modes) rejected = std::max(rejected, m.rejected_proposals);
-    EXPECT_EQ(rogue.watcher().modes.back().safety_trips, 0u);
+    std::string changes;  // what the supervisor said, for a failure's message
+    for (const auto& m : rogue.watcher().modes) {
+      rejected = std::max(rejected, m.rejected_proposals);
+      changes += std::to_string(m.header.stamp_ns) + " " +
+                 std::string(ascento::data::to_string(m.mode)) + ": " + m.detail.c_str() + "\n";
+    }
+    EXPECT_EQ(rogue.watcher().modes.back().safety_trips, 0u) << changes << rogue.launch_log();
   }
   std::printf("rogue: %u proposals rejected; trajectory hash %s (clean %s)\n", rejected, h2.c_str(),
               h1.c_str());

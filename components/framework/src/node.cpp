@@ -46,9 +46,40 @@ void SubscriptionBase::on_subscription_matched(fdds::DataReader*,
       v.push_back(s.last_publication_handle);
     } else if (s.current_count_change < 0) {
       v.erase(std::remove(v.begin(), v.end(), s.last_publication_handle), v.end());
+      // The accepted writer left: the next writer's first sample is accepted.
+      std::uint64_t gone = writer_key(s.last_publication_handle);
+      latched_writer_.compare_exchange_strong(gone, 0);
     }
   }
   matched_.store(s.current_count);
+}
+
+namespace {
+// FNV-1a 64 of the first `n` bytes of a GUID (an instance handle of a publication); never 0.
+std::uint64_t guid_hash(const fdds::InstanceHandle_t& handle, std::size_t n) {
+  const auto& v = handle.value;  // read access only (operator[] const)
+  std::uint64_t x = 0xcbf29ce484222325ULL;
+  for (std::size_t i = 0; i < n; ++i) x = (x ^ static_cast<std::uint8_t>(v[i])) * 0x100000001b3ULL;
+  return x == 0 ? 1 : x;  // 0 means "none"
+}
+}  // namespace
+
+std::uint64_t writer_key(const fdds::InstanceHandle_t& handle) { return guid_hash(handle, 16); }
+std::uint64_t participant_key(const fdds::InstanceHandle_t& handle) {
+  return guid_hash(handle, 12);  // the GUID prefix
+}
+
+bool SubscriptionBase::from_accepted_writer(std::uint64_t key) {
+  std::uint64_t latched = latched_writer_.load(std::memory_order_acquire);
+  if (latched == 0 && latched_writer_.compare_exchange_strong(latched, key)) return true;
+  if (latched == key) return true;
+  if (refused_writer_samples_.fetch_add(1, std::memory_order_relaxed) == 0) {
+    std::fprintf(stderr,
+                 "[%s] %s: samples of a second writer refused (one writer only: the first one "
+                 "heard, until it leaves)\n",
+                 node_ ? node_->name().c_str() : "?", topic_.c_str());
+  }
+  return false;
 }
 
 int SubscriptionBase::matched_writers_in_process() const {

@@ -3,10 +3,13 @@
 #include <signal.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <memory>
 #include <regex>
+#include <thread>
 
 #include "ascento/framework/context.hpp"
 #include "ascento/framework/node.hpp"
@@ -373,4 +376,62 @@ TEST(DdsFunctional, NodeRequestIsCarriedByEveryHeartbeatUntilCleared) {
   node.set_request(data::NodeRequest::kNone, "");
   EXPECT_EQ(node.make_heartbeat().request, data::NodeRequest::kNone);
   EXPECT_EQ(node.make_heartbeat().request_reason, "");
+}
+
+// SubscribeOptions::single_writer (what the drivers and the simulator do with actuator_command):
+// the first writer heard is the only one, a second writer's samples are refused and counted;
+// once the first writer leaves (its participant gone), the next one is heard.
+TEST(DdsFunctional, SingleWriterSubscriptionHearsTheFirstWriterUntilItLeaves) {
+  const int domain = fw::resolve_domain_id();
+  fw::Context rctx(fw::ContextOptions{.process_name = "listener", .domain_id = domain});
+  fw::Node listener(rctx, "listener");
+  std::atomic<int> from_first{0}, from_second{0};
+  auto& sub = listener.subscribe(
+      topics::kImu,
+      [&](const data::Imu& m, const fw::SampleMeta&) {
+        (m.temperature_c == 1.0 ? from_first : from_second).fetch_add(1);
+      },
+      fw::SubscribeOptions::one_writer());
+  auto first_ctx = std::make_unique<fw::Context>(
+      fw::ContextOptions{.process_name = "first", .domain_id = domain});
+  auto first = std::make_unique<fw::Node>(*first_ctx, "first");
+  fw::Context second_ctx(fw::ContextOptions{.process_name = "second", .domain_id = domain});
+  fw::Node second(second_ctx, "second");
+  auto& pub1 = first->create_publisher(topics::kImu);
+  auto& pub2 = second.create_publisher(topics::kImu);
+  listener.activate();
+  first->activate();
+  second.activate();
+  ASSERT_TRUE(wait_until(
+      [&] {
+        return pub1.matched_readers() >= 1 && pub2.matched_readers() >= 1 &&
+               sub.matched_writers() >= 2;
+      },
+      20));
+  data::Imu a, b;
+  a.temperature_c = 1.0;
+  b.temperature_c = 2.0;
+  for (int i = 0; i < 50; ++i) {
+    a.header.stamp_ns = b.header.stamp_ns = i * 1'000'000LL;
+    pub1.publish(a);
+    pub2.publish(b);
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  }
+  ASSERT_TRUE(wait_until([&] { return from_first.load() >= 50; }, 5)) << from_first.load();
+  EXPECT_EQ(from_second.load(), 0);
+  EXPECT_GE(sub.refused_writer_samples(), 50u);
+  EXPECT_GE(listener.make_heartbeat().loop.rejected_inputs, 50u);
+  // The first writer's participant leaves: the second writer is heard from its next sample on.
+  first->shutdown();
+  first.reset();
+  first_ctx.reset();
+  ASSERT_TRUE(wait_until([&] { return sub.matched_writers() == 1; }, 20));
+  ASSERT_TRUE(wait_until(
+      [&] {
+        pub2.publish(b);
+        return from_second.load() > 0;
+      },
+      5));
+  second.shutdown();
+  listener.shutdown();
 }

@@ -4,7 +4,10 @@
 
 namespace ascento::operator_script {
 
-ScriptPlayer::ScriptPlayer(Script script) : p_(std::move(script)) { cmd_.h_m = p_.initial_h_m; }
+ScriptPlayer::ScriptPlayer(Script script) : p_(std::move(script)) {
+  cmd_.h_m = p_.initial_h_m;
+  cmd_.control = p_.control;
+}
 
 void ScriptPlayer::on_mode(const data::RobotMode& m) {
   if (have_mode_ && m.mode != mode_) entered_ns_[m.mode] = m.header.stamp_ns;
@@ -26,6 +29,7 @@ const data::OperatorCommand* ScriptPlayer::on_time(std::int64_t t_ns) {
     if (e.omega) cmd_.omega_rad_s = *e.omega;
     if (e.h) cmd_.h_m = *e.h;
     if (e.beta) cmd_.beta_rad = *e.beta;
+    if (e.control) cmd_.control = *e.control;
     if (e.request != data::Request::kNone) {
       cmd_.request = e.request;
       cmd_.request_id = cmd_.request_id + 1;

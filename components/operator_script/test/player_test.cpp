@@ -42,6 +42,24 @@ TEST(ScriptPlayer, SendsAtTheScriptRateFromTheFirstStep) {
   ASSERT_NE(c, nullptr);
   EXPECT_EQ(c->h_m, 0.4);  // the initial height until the timeline sets one
   EXPECT_FALSE(c->enable);
+  EXPECT_EQ(c->control, data::Control::kTakeOver);  // a script insists on control by default
+}
+
+TEST(ScriptPlayer, ControlFollowsTheScriptThenItsEntries) {
+  Script s;
+  s.rate_hz = 10;
+  s.control = data::Control::kKeep;
+  s.timeline = {{.t_s = 0.0, .enable = true},
+                {.t_s = 0.1, .control = data::Control::kTakeOver},
+                {.t_s = 0.2, .control = data::Control::kRelease}};
+  ScriptPlayer player(s);
+  const std::vector<data::Control> want{data::Control::kKeep, data::Control::kTakeOver,
+                                        data::Control::kRelease, data::Control::kRelease};
+  for (int i = 0; i < 4; ++i) {
+    const auto* c = player.on_time(i * 100 * kMs);
+    ASSERT_NE(c, nullptr);
+    EXPECT_EQ(c->control, want[static_cast<std::size_t>(i)]) << i;
+  }
 }
 
 TEST(ScriptPlayer, AppliesEntriesFromTheirTimeAndSendsARequestAtOnce) {

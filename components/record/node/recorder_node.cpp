@@ -196,7 +196,9 @@ class RecorderNode final : public fw::Node {
       std::lock_guard<std::mutex> l(queue_mutex_);
       if (!header || header->stamp_ns < 0) ++bad_headers_;
       // tm/ copies carry every n-th seq of the full-rate topic: gaps there are by design.
-      if (header && !r.telemetry) sequences_.observe(r.channel, header->source_id, header->seq);
+      if (header && !r.telemetry) {
+        sequences_.observe(r.channel, fw::writer_key(info.publication_handle), header->seq);
+      }
       if (count_ == ring_.size()) {
         ++queue_drops_;
       } else if (s.bytes.size() > slot_bytes_) {

@@ -48,9 +48,9 @@ std::vector<std::string> split_list(const std::string& text) {
   return out;
 }
 
-std::uint64_t SequenceTracker::observe(std::uint32_t channel, std::uint32_t source_id,
+std::uint64_t SequenceTracker::observe(std::uint32_t channel, std::uint64_t writer,
                                        std::uint32_t seq) {
-  const auto key = std::make_pair(channel, source_id);
+  const auto key = std::make_pair(channel, writer);
   auto it = last_.find(key);
   if (it == last_.end()) {
     last_.emplace(key, seq);

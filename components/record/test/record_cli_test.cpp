@@ -2,11 +2,16 @@
 // hz / list over DDS, ascento-record's options.
 #include <gtest/gtest.h>
 #include <yaml-cpp/yaml.h>
+#include <fastdds/dds/domain/DomainParticipant.hpp>
+#include <fastdds/dds/publisher/DataWriter.hpp>
+#include <fastdds/dds/publisher/Publisher.hpp>
 
 #include <csignal>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <regex>
+#include <thread>
 
 #include "ascento/framework/context.hpp"
 #include "ascento/mcap/reader.hpp"
@@ -21,6 +26,7 @@ namespace ascento::record {
 namespace {
 
 using testing::ChildProcess;
+namespace fdds = eprosima::fastdds::dds;
 
 using test::spawn_dds;
 using test::test_domain;
@@ -261,31 +267,73 @@ TEST_F(Cli, RecorderReportsSequenceGapsOfAWriter) {
   ASSERT_TRUE(
       testing::wait_until([&] { return rec.stdout_text().find("ready") != std::string::npos; }, 20))
       << rec.stderr_text();
-  // One writer id (ascento-topic's) whose seq runs 5..9, then 20..24: 10..19 are missing.
-  for (const char* seq : {"5", "20"}) {
-    auto pub = spawn_dds({testing::bin_path("ascento-topic"), "pub", "jump_params",
-                          std::string("{header: {seq: ") + seq + "}}", "--rate", "50", "--count",
-                          "5", "--wait-timeout", "30"});
-    ASSERT_EQ(pub.wait_for_exit(20), 0) << pub.stderr_text();
+  // Two DDS writers of one participant with one header source_id (a second operator tool, or a
+  // forged header): writer A's seq runs 5..9, then 20..24 (10..19 are missing); writer B's runs
+  // 0..9 in between. Gaps are counted per DDS writer: 10, none from the interleaving.
+  {
+    fw::Context ctx(test::context_options("gap_writers"));
+    const auto& info = ctx.manifest().at("jump_params");
+    const auto& entry = TypeCatalog::embedded().at(info.type);
+    auto* topic =
+        ctx.topic(info.dds_name, fdds::TypeSupport(new RawType(info.dds_type, entry.max_payload)));
+    auto* publisher = ctx.participant()->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
+    auto* a = publisher->create_datawriter_with_profile(topic, ctx.writer_profile(info.qos));
+    auto* b = publisher->create_datawriter_with_profile(topic, ctx.writer_profile(info.qos));
+    ASSERT_TRUE(a && b);
+    ASSERT_TRUE(testing::wait_until(
+        [&] {
+          fdds::PublicationMatchedStatus sa, sb;
+          a->get_publication_matched_status(sa);
+          b->get_publication_matched_status(sb);
+          return sa.current_count >= 1 && sb.current_count >= 1;
+        },
+        20));
+    std::this_thread::sleep_for(std::chrono::milliseconds(300));  // the reader's side matches too
+    auto sample = [](int seq, double height) {
+      RawSample s;
+      s.bytes = payload("ascento::msg::JumpParams",
+                        "{header: {stamp_ns: 1, source_id: 77, seq: " + std::to_string(seq) +
+                            "}, height_m: " + std::to_string(height) + "}");
+      return s;
+    };
+    for (int i = 0; i < 10; ++i) {
+      RawSample sa = sample(i < 5 ? 5 + i : 15 + i, 0.1), sb = sample(i, 0.2);
+      ASSERT_TRUE(a->write(&sa));
+      ASSERT_TRUE(b->write(&sb));
+    }
+    a->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(5, 0));
+    b->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(5, 0));
+    publisher->delete_datawriter(a);
+    publisher->delete_datawriter(b);
+    ctx.participant()->delete_publisher(publisher);
   }
-  ASSERT_TRUE(testing::wait_until([&] { return true; }, 0.3));
   rec.send_signal(SIGINT);
   ASSERT_EQ(rec.wait_for_exit(20), 0) << rec.stderr_text();
   const std::string out = rec.stdout_text();
   // What the summary must say follows from what reached the file (a sample lost on the way
   // adds to the gaps, and is counted too).
+  // Writer A's samples carry height 0.1, B's 0.2: the file says which writer wrote each.
   const auto reader = mcap::Reader::open(file);
-  std::vector<std::uint32_t> seqs;
+  std::map<bool, std::vector<std::uint32_t>> seqs;
+  std::size_t total = 0;
   auto it = reader.messages();
-  while (const auto* m = it.next()) seqs.push_back(cdr::read_header(m->data)->seq);
-  ASSERT_GE(seqs.size(), 2u);
+  while (const auto* m = it.next()) {
+    const YAML::Node v =
+        cdr::decode(*TypeCatalog::embedded().at("ascento::msg::JumpParams").type, m->data);
+    seqs[v["height_m"].as<double>() < 0.15].push_back(cdr::read_header(m->data)->seq);
+    ++total;
+  }
+  ASSERT_EQ(seqs[true].size() + seqs[false].size(), total);
   std::uint64_t gaps = 0;
-  for (std::size_t i = 1; i < seqs.size(); ++i) {
-    ASSERT_GT(seqs[i], seqs[i - 1]);
-    gaps += seqs[i] - seqs[i - 1] - 1;
+  for (const auto& [is_a, s] : seqs) {
+    ASSERT_GE(s.size(), 2u);
+    for (std::size_t i = 1; i < s.size(); ++i) {
+      ASSERT_GT(s[i], s[i - 1]);
+      gaps += s[i] - s[i - 1] - 1;
+    }
   }
   EXPECT_GE(gaps, 10u);
-  const std::string n = std::to_string(seqs.size()), g = std::to_string(gaps);
+  const std::string n = std::to_string(total), g = std::to_string(gaps);
   EXPECT_NE(out.find("\"written\": " + n + ","), std::string::npos) << out;
   EXPECT_NE(out.find("\"seq_gaps\": " + g + ","), std::string::npos) << out;
   EXPECT_NE(out.find("\"lost_total\": " + g + "}"), std::string::npos) << out;

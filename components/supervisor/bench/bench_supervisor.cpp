@@ -57,6 +57,7 @@ int main(int argc, char** argv) {
   op.enable = true;
   op.v_m_s = 1.0;
   op.h_m = 0.5;
+  op.control = data::Control::kTakeOver;
 
   std::int64_t k = 0;
   auto one_step = [&] {

@@ -39,9 +39,13 @@ class SupervisorNode final : public fw::Node {
     subscribe(topics::kHeartbeat, [this](const data::Heartbeat& hb, const fw::SampleMeta&) {
       put(core_.on_heartbeat(hb));
     });
+    // The source of a command, for the one-in-control rule: the writer's DDS participant (no
+    // header can forge it) and the node within that process (header.source_id).
     subscribe(topics::kOperatorCommand,
-              [this](const data::OperatorCommand& c, const fw::SampleMeta&) {
-                put(core_.on_operator(c));
+              [this](const data::OperatorCommand& c, const fw::SampleMeta& m) {
+                const std::uint64_t source =
+                    m.participant ^ (std::uint64_t{c.header.source_id} * 0x9E3779B97F4A7C15ULL);
+                put(core_.on_operator(c, source));
                 after_input();
               });
     const data::Topic<data::ControlProposal> proposals[kNumSlots] = {

@@ -48,6 +48,7 @@ enum : int {
   kEvEstimateLate,
   kEvOperatorIdl,
   kEvOperatorInvalid,
+  kEvOperatorNotInControl,
   kEvRequestRefused,
   kEvHashTableFull,
 };
@@ -152,6 +153,11 @@ bool Supervisor::idl_ok(std::uint32_t source) const noexcept {
 }
 
 const Output& Supervisor::on_operator(const data::OperatorCommand& cmd) noexcept {
+  return on_operator(cmd, cmd.header.source_id);
+}
+
+const Output& Supervisor::on_operator(const data::OperatorCommand& cmd,
+                                      std::uint64_t source) noexcept {
   out_.clear();
   const std::uint32_t source_id = cmd.header.source_id;
   if (!idl_ok(source_id)) {
@@ -171,10 +177,42 @@ const Output& Supervisor::on_operator(const data::OperatorCommand& cmd) noexcept
     bad = "beta_rad";
   else if (!data::is_known(cmd.request))
     bad = "request";
+  else if (!data::is_known(cmd.control))
+    bad = "control";
   if (bad) {
     ++counters_.refused_operator;
     event_once(kEvOperatorInvalid, "operator_command from 0x%08x refused: %s invalid", source_id,
                bad);
+    return out_;
+  }
+  // One source in control (operator.idl, CONTROL_*): a take-over always succeeds; anything else
+  // from a source not in control is refused.
+  const bool holds = has_holder_ && holder_ == source;
+  if (cmd.control == data::Control::kTakeOver && !holds) {
+    const std::uint32_t previous = report_.control_source;
+    has_holder_ = true;
+    holder_ = source;
+    report_.control_source = source_id;
+    if (previous != 0) {
+      control_event("control taken over by 0x%08x from 0x%08x", source_id, previous);
+    } else {
+      control_event("control taken by 0x%08x", source_id);
+    }
+  } else if (!holds) {
+    ++counters_.refused_commands;
+    report_.refused_commands = counters_.refused_commands;
+    if (has_holder_) {
+      event_once(kEvOperatorNotInControl,
+                 "operator_command from 0x%08x refused: 0x%08x is in control", source_id,
+                 report_.control_source);
+    } else {
+      event_once(kEvOperatorNotInControl,
+                 "operator_command from 0x%08x refused: nobody in control (take over first)",
+                 source_id);
+    }
+    return out_;
+  } else if (cmd.control == data::Control::kRelease) {
+    release_control(false);
     return out_;
   }
   have_operator_ = true;
@@ -411,6 +449,7 @@ void Supervisor::decide() noexcept {
     }
   }
   ++steps_since_operator_;
+  lose_silent_holder();
   data::ActuatorTargets cmd;
   held_this_step_ = false;
   run_modes(e, v, cmd);
@@ -433,6 +472,7 @@ void Supervisor::answer_without_estimate(std::int64_t stamp, const char* why) no
   report_.hip_owner = Controller::kSupervisor;
   report_.phase = 0;
   ++steps_since_operator_;
+  lose_silent_holder();
   update_setpoint(nullptr, stamp);
   tick_open_ = false;
   emit(stamp, cmd);
@@ -890,6 +930,8 @@ void Supervisor::emit(std::int64_t stamp, const data::ActuatorTargets& cmd_in) n
 void Supervisor::publish_mode() noexcept {
   report_.rejected_proposals = counters_.rejected_proposals;
   report_.safety_trips = counters_.safety_trips;
+  report_.refused_commands = counters_.refused_commands;
+  report_.control_changes = counters_.control_changes;
   if (Publication* p = out_.add(Publication::Kind::kMode)) p->mode = report_;
 }
 
@@ -935,6 +977,45 @@ void Supervisor::event_once(int kind, const char* fmt, ...) noexcept {
     mode_dirty_ = true;
   } else {
     publish_mode();
+  }
+}
+
+void Supervisor::control_event(const char* fmt, ...) noexcept {
+  ++counters_.control_changes;
+  report_.control_changes = counters_.control_changes;
+  std::va_list args;
+  va_start(args, fmt);
+  std::vsnprintf(scratch_.data(), scratch_.size(), fmt, args);
+  va_end(args);
+  report_.detail = std::string_view(scratch_.data());
+  report_.reason = Reason::kControl;
+  if (Output::Line* line = out_.add_line()) {
+    std::snprintf(line->data(), line->size(), "%s", scratch_.data());
+  }
+  if (in_decision_) {
+    mode_dirty_ = true;
+  } else {
+    publish_mode();
+  }
+}
+
+void Supervisor::release_control(bool silent) noexcept {
+  const std::uint32_t was = report_.control_source;
+  has_holder_ = false;
+  holder_ = 0;
+  report_.control_source = 0;
+  have_operator_ = false;  // nothing fresh: the references ramp to zero
+  if (silent) {
+    control_event("control lost: 0x%08x silent for %d steps; velocity ramps to zero, balancing",
+                  was, steps_since_operator_);
+  } else {
+    control_event("control released by 0x%08x: velocity ramps to zero, balancing", was);
+  }
+}
+
+void Supervisor::lose_silent_holder() noexcept {
+  if (has_holder_ && steps_since_operator_ > p_.operator_stale_steps) {
+    release_control(true);
   }
 }
 

@@ -107,6 +107,7 @@ data::OperatorCommand op(bool enable, double v = 0, double omega = 0, double h =
   o.h_m = h;
   o.request = request;
   o.request_id = id;
+  o.control = data::Control::kTakeOver;  // the one source of most tests insists on control
   return o;
 }
 
@@ -1118,6 +1119,121 @@ TEST_F(SupervisorTest, SilentOperatorRampsVelocityReferencesToZero) {
   EXPECT_EQ(sup_->mode(), Mode::kBalancing);
 }
 
+// ---- one source in control (operator.idl, CONTROL_*) ----
+
+// Two sources: the second is refused (counted, logged once, published) until it takes over; a
+// take-over hands control at once and the former holder is refused in turn.
+TEST_F(SupervisorTest, OneSourceInControlOthersRefusedUntilATakeOver) {
+  constexpr std::uint64_t kConsole = 0xC0, kTeleop = 0x7E;
+  auto from = [](std::uint32_t source_id, bool enable, double v, data::Control c) {
+    auto o = op(enable, v);
+    o.header.source_id = source_id;
+    o.control = c;
+    return o;
+  };
+  // Nobody in control: a plain command is refused, it must take over.
+  rec_.take(sup_->on_operator(from(0x11, true, 0.5, data::Control::kKeep), kConsole));
+  EXPECT_EQ(sup_->counters().refused_commands, 1u);
+  EXPECT_EQ(rec_.logs_containing("nobody in control"), 1);
+  step(est(0), {{Slot::kLqr, lqr(0)}});
+  EXPECT_EQ(sup_->mode(), Mode::kStartup);  // its enable did not count
+  // The console takes over: in control, published at once with the reason.
+  const std::size_t modes_before = rec_.modes.size();
+  rec_.take(sup_->on_operator(from(0x11, true, 0.5, data::Control::kTakeOver), kConsole));
+  ASSERT_EQ(rec_.modes.size(), modes_before + 1);
+  EXPECT_EQ(rec_.modes.back().control_source, 0x11u);
+  EXPECT_EQ(rec_.modes.back().reason, Reason::kControl);
+  EXPECT_EQ(rec_.modes.back().control_changes, 1u);
+  int k = 1;
+  for (; k < 200; ++k) step(est(k), {{Slot::kLqr, lqr(k)}});
+  EXPECT_EQ(sup_->mode(), Mode::kBalancing);
+  EXPECT_GT(last().setpoint.v_m_s, 0.1);
+  // The teleop sends without taking over: refused, counted, changes nothing.
+  for (int i = 0; i < 5; ++i) {
+    rec_.take(sup_->on_operator(from(0x22, false, -1.0, data::Control::kKeep), kTeleop));
+  }
+  EXPECT_EQ(sup_->counters().refused_commands, 6u);
+  EXPECT_EQ(rec_.logs_containing("0x00000022 refused: 0x00000011 is in control"), 1);
+  step(est(k), {{Slot::kLqr, lqr(k)}});
+  ++k;
+  EXPECT_TRUE(last().setpoint.enabled);
+  EXPECT_GT(last().setpoint.v_m_s, 0.1);
+  // A forged header (the console's source_id from the teleop's participant) is another source.
+  rec_.take(sup_->on_operator(from(0x11, false, 0, data::Control::kKeep), kTeleop ^ 0x11));
+  EXPECT_EQ(sup_->counters().refused_commands, 7u);
+  step(est(k), {{Slot::kLqr, lqr(k)}});
+  ++k;
+  EXPECT_TRUE(last().setpoint.enabled);
+  // The teleop takes over: its command applies; the console is refused from now on.
+  rec_.take(sup_->on_operator(from(0x22, true, -0.5, data::Control::kTakeOver), kTeleop));
+  EXPECT_EQ(sup_->report().control_source, 0x22u);
+  EXPECT_EQ(sup_->counters().control_changes, 2u);
+  EXPECT_EQ(rec_.logs_containing("control taken over by 0x00000022 from 0x00000011"), 1);
+  rec_.take(sup_->on_operator(from(0x11, true, 1.0, data::Control::kKeep), kConsole));
+  EXPECT_EQ(sup_->counters().refused_commands, 8u);
+  for (int i = 0; i < 300; ++i, ++k) {
+    if (i % 20 == 0) {
+      rec_.take(sup_->on_operator(from(0x22, true, -0.5, data::Control::kKeep), kTeleop));
+    }
+    step(est(k), {{Slot::kLqr, lqr(k)}});
+  }
+  EXPECT_LT(last().setpoint.v_m_s, -0.1);  // from +0.3 toward the teleop's -0.5 m/s
+  EXPECT_EQ(sup_->counters().control_changes, 2u);
+}
+
+// A silent holder loses control after operator_stale_steps: velocity ramps to zero, the robot
+// keeps balancing, and nobody is in control until a take-over; a release does the same at once.
+TEST_F(SupervisorTest, SilentHolderLosesControlAndTheRobotKeepsBalancing) {
+  start_balancing();
+  rec_.take(sup_->on_operator(op(true, 1.0)));
+  EXPECT_EQ(sup_->report().control_source, kOpSrc);
+  int k = 1;
+  for (; k <= params_.operator_stale_steps; ++k) step(est(k), {{Slot::kLqr, lqr(k)}});
+  EXPECT_EQ(sup_->report().control_source, kOpSrc);
+  const std::size_t modes_before = rec_.modes.size();
+  step(est(k), {{Slot::kLqr, lqr(k)}});
+  ++k;
+  EXPECT_EQ(sup_->report().control_source, 0u);
+  ASSERT_GT(rec_.modes.size(), modes_before);  // published with that step
+  EXPECT_EQ(rec_.modes.back().reason, Reason::kControl);
+  EXPECT_EQ(rec_.logs_containing("control lost: 0x"), 1);
+  for (int i = 0; i < 1000; ++i, ++k) step(est(k), {{Slot::kLqr, lqr(k)}});
+  EXPECT_EQ(last().setpoint.v_m_s, 0.0);
+  EXPECT_TRUE(last().setpoint.enabled);
+  EXPECT_EQ(sup_->mode(), Mode::kBalancing);  // never a safe stop
+  EXPECT_EQ(sup_->counters().safety_trips, 0u);
+  // The former holder's plain command is refused now; its take-over is heard.
+  auto keep = op(true, 1.0);
+  keep.control = data::Control::kKeep;
+  rec_.take(sup_->on_operator(keep));
+  EXPECT_EQ(sup_->counters().refused_commands, 1u);
+  rec_.take(sup_->on_operator(op(true, 1.0)));
+  EXPECT_EQ(sup_->report().control_source, kOpSrc);
+  // A release: nobody in control at once, the references ramp to zero, still balancing.
+  for (int i = 0; i < 300; ++i, ++k) {
+    if (i % 20 == 0) rec_.take(sup_->on_operator(keep));
+    step(est(k), {{Slot::kLqr, lqr(k)}});
+  }
+  EXPECT_GT(last().setpoint.v_m_s, 0.2);
+  auto release = op(true, 1.0);
+  release.control = data::Control::kRelease;
+  rec_.take(sup_->on_operator(release));
+  EXPECT_EQ(sup_->report().control_source, 0u);
+  EXPECT_EQ(rec_.logs_containing("control released by"), 1);
+  step(est(k), {{Slot::kLqr, lqr(k)}});
+  ++k;
+  EXPECT_EQ(last().setpoint.source, data::SetpointSource::kNone);
+  for (int i = 0; i < 1000; ++i, ++k) step(est(k), {{Slot::kLqr, lqr(k)}});
+  EXPECT_EQ(last().setpoint.v_m_s, 0.0);
+  EXPECT_EQ(sup_->mode(), Mode::kBalancing);
+  // A control value the IDL does not name is refused as invalid.
+  auto bad = op(true);
+  bad.control = static_cast<data::Control>(9);
+  rec_.take(sup_->on_operator(bad));
+  EXPECT_EQ(sup_->counters().refused_operator, 1u);
+  EXPECT_EQ(sup_->report().control_source, 0u);
+}
+
 TEST_F(SupervisorTest, NoMotionReferencesOutsideBalancingAndNonFiniteOperatorRefused) {
   rec_.take(sup_->on_operator(op(false, 1.0, 1.0)));
   step(est(0, 0.3), {{Slot::kLqr, lqr(0)}});
@@ -1200,9 +1316,12 @@ TEST_F(SupervisorTest, LqrGoingInactiveWhileBalancingTrips) {
 TEST_F(SupervisorTest, OutputsComeInTheOrderTheyWereDecided) {
   using Kind = sv::Publication::Kind;
   rec_.take(sup_->on_operator(op(true)));
+  // The operator's take-over (outside a step) goes out at once.
+  EXPECT_EQ(rec_.order, (std::vector<Kind>{Kind::kMode}));
+  EXPECT_EQ(rec_.modes.back().reason, Reason::kControl);
   ASSERT_EQ(step(est(0), {{Slot::kLqr, lqr(0)}}), 1u);
   // A mode change decided in a step goes out after that step's command, stamped with it.
-  EXPECT_EQ(rec_.order, (std::vector<Kind>{Kind::kStep, Kind::kMode}));
+  EXPECT_EQ(rec_.order, (std::vector<Kind>{Kind::kMode, Kind::kStep, Kind::kMode}));
   EXPECT_EQ(rec_.modes.back().mode, Mode::kBalancing);
   EXPECT_EQ(rec_.modes.back().header.stamp_ns, stamp(0));
 
@@ -1234,7 +1353,8 @@ TEST_F(SupervisorTest, OutputsComeInTheOrderTheyWereDecided) {
 TEST_F(SupervisorTest, ModeIsPublishedOnChangeAndEveryPeriodOfSteps) {
   start_balancing();
   const std::size_t after_change = rec_.modes.size();
-  for (int k = 1; k <= 250; ++k) step(est(k), {{Slot::kLqr, lqr(k)}});
+  // 240 steps: the operator, silent since step 0, keeps control (250 steps) throughout.
+  for (int k = 1; k <= 240; ++k) step(est(k), {{Slot::kLqr, lqr(k)}});
   EXPECT_EQ(rec_.modes.size() - after_change, 2u);  // at 100 and 200 steps after the change
   EXPECT_EQ(rec_.modes.back().header.stamp_ns, stamp(200));
 }

@@ -14,6 +14,7 @@
 
 #include <cmath>
 #include <condition_variable>
+#include <functional>
 #include <map>
 #include <mutex>
 #include <optional>
@@ -150,11 +151,13 @@ class Peers {
     }
     rogue_pub_.publish(p);
   }
-  void operator_command(bool old, bool enable, double v) {
+  void operator_command(bool old, bool enable, double v,
+                        data::Control control = data::Control::kTakeOver) {
     data::OperatorCommand c;
     c.enable = enable;
     c.v_m_s = v;
     c.h_m = 0.45;
+    c.control = control;
     (old ? old_op_pub_ : good_op_pub_).publish(c);
   }
   void old_heartbeat() {
@@ -327,6 +330,86 @@ TEST(SupervisorNode, AnswersEachStepWithTheLqrRefusesRogueAndMismatchedPeersAndS
   ASSERT_TRUE(rc.has_value());
   EXPECT_EQ(*rc, 0) << sup.stderr_text();
   std::printf("{\"first_safe_step_after_kill\": %d}\n", first_safe - killed);
+}
+
+// One operator in control, identified by its DDS participant: another process forging the
+// holder's header.source_id is refused; its take-over is heard; when it falls silent, control is
+// lost after the staleness time and the robot keeps balancing with the velocity ramped to zero.
+TEST(SupervisorNode, OneOperatorInControlIdentifiedByItsDdsParticipant) {
+  Peers peers;
+  auto sup = spawn_supervisor({});
+  ASSERT_TRUE(peers.matched()) << sup.stderr_text();
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  int k = 0;
+  // Steps paced at most 1 kHz of wall time: a publisher at 100 Hz speaks every ~10 steps, far
+  // inside the 250-step staleness time however the machine is loaded.
+  auto run_steps = [&](int n, const std::function<void()>& each) {
+    for (const int end = k + n; k < end; ++k) {
+      peers.tick(k);
+      peers.estimate(k);
+      peers.lqr(k);
+      if (each) each();
+      const auto c = peers.command(k, 5.0);
+      ASSERT_TRUE(c.has_value()) << "no command for step " << k << "\n" << sup.stderr_text();
+      ASSERT_EQ(mode_of(*c), data::Mode::kBalancing) << k << "\n" << sup.stderr_text();
+      std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    }
+  };
+  // This process's operator takes over and drives forward.
+  peers.operator_command(false, true, 1.0, data::Control::kTakeOver);
+  run_steps(100, [&] {
+    if (k % 10 == 0) peers.operator_command(false, true, 1.0, data::Control::kKeep);
+  });
+  const std::uint32_t holder = fw::source_id_of("operator");
+  ASSERT_TRUE(wait_until([&] { return peers.mode().control_source == holder; }, 2));
+  // Another process forges the holder's source_id: refused, counted; the robot drives on.
+  const std::string domain = std::to_string(fw::resolve_domain_id());
+  auto forger = ChildProcess::spawn(
+      {bin_path("ascento-topic"), "pub", "operator_command",
+       "{header: {source_id: " + std::to_string(holder) + "}, enable: false, v_m_s: -1.0}",
+       "--rate", "100", "--count", "0", "--wait-readers", "1", "--domain", domain});
+  ASSERT_TRUE(wait_until([&] { return peers.mode().refused_commands > 0; }, 10))
+      << forger.stderr_text() << sup.stderr_text();
+  run_steps(100, [&] {
+    if (k % 10 == 0) peers.operator_command(false, true, 1.0, data::Control::kKeep);
+  });
+  ASSERT_TRUE(wait_until([&] { return peers.setpoint().header.stamp_ns == stamp(k - 1); }, 2));
+  EXPECT_TRUE(peers.setpoint().enabled);
+  EXPECT_GT(peers.setpoint().v_m_s, 0.2);
+  EXPECT_EQ(peers.mode().control_source, holder);
+  forger.send_signal(SIGINT);
+  EXPECT_EQ(forger.wait_for_exit(10), 0);
+  // A take-over from that other process (its own source_id) is heard at once.
+  const std::string take_over =
+      "{header: {source_id: 4660}, enable: true, v_m_s: -0.5, control: 1}";
+  auto teleop = ChildProcess::spawn({bin_path("ascento-topic"), "pub", "operator_command",
+                                     take_over, "--rate", "100", "--count", "0", "--wait-readers",
+                                     "1", "--domain", domain});
+  ASSERT_TRUE(wait_until([&] { return peers.mode().control_source == 4660u; }, 10))
+      << teleop.stderr_text() << sup.stderr_text();
+  run_steps(600, nullptr);
+  ASSERT_TRUE(wait_until([&] { return peers.setpoint().header.stamp_ns == stamp(k - 1); }, 2));
+  EXPECT_LT(peers.setpoint().v_m_s, -0.4);  // ramped from +0.3 toward -0.5 m/s
+  // ... and this process's operator is refused now (robot_mode says so every 100 steps).
+  const auto refused = peers.mode().refused_commands;
+  peers.operator_command(false, true, 1.0, data::Control::kKeep);
+  std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  run_steps(200, nullptr);
+  ASSERT_TRUE(wait_until([&] { return peers.mode().refused_commands > refused; }, 5));
+  // The holder falls silent: control lost after 250 steps, velocity ramps to zero, balancing.
+  teleop.send_signal(SIGINT);
+  EXPECT_EQ(teleop.wait_for_exit(10), 0);
+  run_steps(1000, nullptr);
+  ASSERT_TRUE(wait_until([&] { return peers.setpoint().header.stamp_ns == stamp(k - 1); }, 2));
+  EXPECT_EQ(peers.mode().control_source, 0u);
+  EXPECT_EQ(peers.mode().mode, data::Mode::kBalancing);
+  EXPECT_EQ(peers.mode().safety_trips, 0u);
+  EXPECT_EQ(peers.setpoint().v_m_s, 0.0);
+  EXPECT_TRUE(peers.setpoint().enabled);
+  EXPECT_NE(sup.stderr_text().find("control lost: 0x00001234 silent"), std::string::npos)
+      << sup.stderr_text();
+  sup.send_signal(SIGTERM);
+  EXPECT_EQ(sup.wait_for_exit(10), 0);
 }
 
 TEST(SupervisorNode, KilledEstimatorProcessLeadsToTheSafeStateWithinTenSteps) {

@@ -61,8 +61,12 @@ class CanDriverNode final : public fw::Node {
         state_pub_(create_publisher(Spec::kStateTopic)) {
     // The heartbeat's loop statistics are the bus cycle's (period, jitter, overruns).
     loop_stats().set_expected_period_ns(Spec::cycle_ns(p.config));
-    subscribe(topics::kActuatorCommand,
-              [this](const data::ActuatorCommand& c, const fw::SampleMeta&) { on_command(c); });
+    // One supervisor only: the first writer heard, until it leaves (a second writer, before DDS
+    // Security or without it, cannot move a motor).
+    subscribe(
+        topics::kActuatorCommand,
+        [this](const data::ActuatorCommand& c, const fw::SampleMeta&) { on_command(c); },
+        fw::SubscribeOptions::one_writer());
   }
 
  protected:

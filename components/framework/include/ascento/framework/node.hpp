@@ -65,11 +65,18 @@ using wire_t = typename WireType<T>::type;
 
 // FNV-1a 32-bit hash: a node's source_id in every header it writes.
 std::uint32_t source_id_of(std::string_view node_name);
+// A DDS writer's identity: FNV-1a 64-bit hash of its GUID (the instance handle of its
+// publication), never 0. Unlike header.source_id, no participant can write it.
+std::uint64_t writer_key(const fdds::InstanceHandle_t& handle);
+// The same of the writer's participant (the GUID prefix: one per process and domain).
+std::uint64_t participant_key(const fdds::InstanceHandle_t& handle);
 
 // What DDS says about a received sample, beside the sample's own header.
 struct SampleMeta {
   std::int64_t source_timestamp_ns = 0;     // writer's clock at write()
   std::int64_t reception_timestamp_ns = 0;  // reader's clock at reception
+  std::uint64_t writer = 0;                 // writer_key of the DDS writer
+  std::uint64_t participant = 0;            // participant_key of the writer's participant
 };
 
 struct SubscribeOptions {
@@ -82,11 +89,21 @@ struct SubscribeOptions {
   std::function<void(const std::string& topic)> on_liveliness_lost;
   // Take "tm/<name>" (the telemetry copy) instead of the full-rate topic: remote readers.
   bool telemetry = false;
+  // Hear one DDS writer only: the first whose sample arrives, for as long as it stays matched;
+  // samples of any other writer are dropped before the callback and counted (rejected inputs,
+  // refused_writer_samples()). What the drivers and the simulator do with actuator_command.
+  bool single_writer = false;
 
   // The options of the topic that drives the node's loop.
   static SubscribeOptions loop_driver() {
     SubscribeOptions o;
     o.drives_loop = true;
+    return o;
+  }
+  // One writer heard (single_writer).
+  static SubscribeOptions one_writer() {
+    SubscribeOptions o;
+    o.single_writer = true;
     return o;
   }
 };
@@ -179,6 +196,10 @@ class SubscriptionBase : public fdds::DataReaderListener {
   // Write (DDS source timestamp) to the start of this node's callback, since activation
   // (heartbeat LATENCY_DELIVERY).
   const LiveLatencyHistogram& delivery_latency() const { return delivery_; }
+  // With SubscribeOptions::single_writer: samples of other writers than the accepted one.
+  std::uint64_t refused_writer_samples() const {
+    return refused_writer_samples_.load(std::memory_order_relaxed);
+  }
 
  protected:
   friend class Node;
@@ -186,6 +207,8 @@ class SubscriptionBase : public fdds::DataReaderListener {
   // get_matched_publications).
   void on_subscription_matched(fdds::DataReader*,
                                const fdds::SubscriptionMatchedStatus& s) override;
+  // single_writer: whether a sample of `writer` is heard (latches the first writer).
+  bool from_accepted_writer(std::uint64_t writer);
   void on_requested_deadline_missed(fdds::DataReader*,
                                     const fdds::RequestedDeadlineMissedStatus& s) override {
     if (options_.on_deadline_missed) options_.on_deadline_missed(topic_, s.total_count);
@@ -205,6 +228,8 @@ class SubscriptionBase : public fdds::DataReaderListener {
   std::atomic<int> matched_{0};
   std::atomic<std::uint64_t> received_{0};
   LiveLatencyHistogram delivery_;
+  std::atomic<std::uint64_t> latched_writer_{0};  // single_writer: writer_key, 0 for none yet
+  std::atomic<std::uint64_t> refused_writer_samples_{0};
   mutable std::mutex matched_mutex_;
   std::vector<fdds::InstanceHandle_t> matched_handles_;
 };
@@ -431,6 +456,12 @@ void Subscription<T>::on_data_available(fdds::DataReader* reader) {
     SampleMeta meta;
     meta.source_timestamp_ns = info.source_timestamp.to_ns();
     meta.reception_timestamp_ns = info.reception_timestamp.to_ns();
+    meta.writer = writer_key(info.publication_handle);
+    meta.participant = participant_key(info.publication_handle);
+    if (options_.single_writer && !from_accepted_writer(meta.writer)) {
+      node_->count_rejected_input();
+      continue;
+    }
     delivery_.record(system_ns() - meta.source_timestamp_ns);
     const bool traced = trace::enabled();
     const std::int64_t taken = traced ? monotonic_ns() : 0;

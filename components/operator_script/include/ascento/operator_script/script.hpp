@@ -5,12 +5,16 @@
 //     rate_hz: 50                     # 1..1000
 //     initial_h_m: 0.45               # > 0, leg height sent before the first h
 //     end_s: 0                        # after this sim time, stop publishing (0: never)
+//     control: take_over              # OperatorCommand.control sent (data::Control name:
+//                                     # take_over, the default, insists on control in every
+//                                     # command; keep, release); an entry may change it
 //     timeline:                       # sorted by t [s]; each entry changes what is sent from t on
 //       - {t: 0.0, enable: true}
 //       - {t: 1.0, v: 0.5}            # v, omega in -5..5 (m/s, rad/s), h in 0.1..1.0 m,
 //       - {t: 4.0, v: 0.0, omega: 0.8}  # beta in -1..1 rad
 //       - {t: 6.0, request: jump}     # a data::Request name: sent once, with a new id
 //       - {t: 6.5, on_mode: balancing, v: 0.0}  # from t on, once robot_mode changes into it
+//       - {t: 9.0, control: release}  # from t on
 #pragma once
 
 #include <optional>
@@ -30,12 +34,14 @@ struct Entry {
   std::optional<double> v, omega, h, beta;  // OperatorCommand v_m_s, omega_rad_s, h_m, beta_rad
   data::Request request = data::Request::kNone;
   std::optional<data::Mode> on_mode;  // waits for robot_mode to change into it at or after t
+  std::optional<data::Control> control;
 };
 
 struct Script {
   double rate_hz = 50;
   double end_s = 0;
   double initial_h_m = 0.45;
+  data::Control control = data::Control::kTakeOver;
   std::vector<Entry> timeline;
 };
 

@@ -59,6 +59,8 @@ struct SupervisorCounters {
   std::uint32_t late_inputs = 0;         // estimates or proposals for a step already answered
   std::uint32_t rejected_estimates = 0;  // non-finite or from a mismatched peer
   std::uint32_t refused_operator = 0;    // non-finite or from a mismatched peer
+  std::uint32_t refused_commands = 0;    // valid, from a source not in control
+  std::uint32_t control_changes = 0;     // take-overs, releases, losses by silence
   std::uint32_t safety_trips = 0;        // entries into SAFE_STOP or FAULT
   std::uint32_t answered_steps = 0;
 };
@@ -78,8 +80,17 @@ class Supervisor {
   // to a controlled sit-down (a jump finishes first) and refuses stand-ups; a safe-stop request,
   // or a value the IDL does not name, stops from any mode.
   const Output& on_heartbeat(const data::Heartbeat& hb) noexcept;
-  // Refused (counted) if non-finite, with a request the IDL does not name, or from a peer with
-  // another IDL hash. h_m <= 0 is "no height request".
+  // Refused (counted) if non-finite, with a request or control the IDL does not name, or from a
+  // peer with another IDL hash. h_m <= 0 is "no height request".
+  // Arbitration (operator.idl, CONTROL_*): `source` identifies the sender as DDS does (the node
+  // hashes the writer's participant with header.source_id); one source is in control, set by
+  // CONTROL_TAKE_OVER and ended by CONTROL_RELEASE or by operator_stale_steps steps of silence
+  // (velocity and yaw rate then ramp to zero: the robot keeps balancing). A command of a source
+  // not in control is refused and counted (refused_commands, robot_mode). Every change of the
+  // source in control is published at once (robot_mode, REASON_CONTROL).
+  const Output& on_operator(const data::OperatorCommand& cmd, std::uint64_t source) noexcept;
+  // The source is header.source_id alone: replays (recordings do not keep DDS writers) and
+  // tests.
   const Output& on_operator(const data::OperatorCommand& cmd) noexcept;
   // The proposal on `slot`'s topic; header.stamp_ns is the estimate it answers. Refused
   // (counted) if its controller is not the slot's, any enum or phase is one the IDL does not
@@ -190,6 +201,11 @@ class Supervisor {
   void set_mode(data::Mode m, data::Reason r, const char* fmt, ...) noexcept;
   void emit(std::int64_t stamp, const data::ActuatorTargets& cmd) noexcept;
   void event_once(int kind, const char* fmt, ...) noexcept;
+  // A change of the source in control: counted, logged and published.
+  void control_event(const char* fmt, ...) noexcept __attribute__((format(printf, 2, 3)));
+  // Nobody in control any more: released by the holder, or (silent) lost by its silence.
+  void release_control(bool silent) noexcept;
+  void lose_silent_holder() noexcept;
   void publish_mode() noexcept;
   void fill_safe(data::ActuatorTargets& t) const noexcept;
   // Hips at a latched angle: taken from the estimate when a hold starts, kept while it lasts
@@ -231,6 +247,8 @@ class Supervisor {
   bool request_seen_ = false;
   data::Request request_ = data::Request::kNone;  // pending one-shot request
   bool refused_operator_logged_ = false;
+  bool has_holder_ = false;  // a source is in control
+  std::uint64_t holder_ = 0;
 
   // Maneuver bookkeeping.
   bool maneuver_started_ = false;
