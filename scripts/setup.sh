@@ -23,6 +23,8 @@ packages=(
   # networking and CAN tooling; QEMU and busybox boot a kernel with a real CAN stack for the
   # hardware tests (this machine's own kernel has none)
   iproute2 can-utils qemu-system-x86 busybox-static
+  # the operator bridge (ascento bridge): WebSocket/HTTP and JSON
+  libboost1.74-dev nlohmann-json3-dev
 )
 
 missing=()

@@ -1,0 +1,19 @@
+# `ascento bridge`: the Foxglove WebSocket protocol over the stack's DDS topics, samples forwarded
+# as the raw CDR they are (components/record's RawType and IDL catalogue). Boost.Beast (header
+# only) serves HTTP and WebSocket, nlohmann-json reads and writes the protocol's JSON.
+find_package(Boost 1.74 REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+
+add_executable(ascento-bridge src/bridge_main.cpp)
+target_link_libraries(ascento-bridge PRIVATE ascento_record_dds ascento_cli_args Boost::headers
+                      nlohmann_json::nlohmann_json Threads::Threads)
+set_target_properties(ascento-bridge PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+
+# The real bridge process and `ascento-topic pub` over Fast DDS, a Beast WebSocket client here.
+ascento_add_test(NAME bridge_test
+  SOURCES test/bridge_test.cpp
+  LIBS ascento_record_dds ascento_testing Boost::headers nlohmann_json::nlohmann_json
+  LABELS bridge DDS TIMEOUT 180
+  DEPENDS ascento-bridge ascento-topic)
+ascento_target_setup(TARGETS bridge_test
+  INCLUDES ${PROJECT_SOURCE_DIR}/components/record/test)

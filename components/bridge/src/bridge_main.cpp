@@ -1,0 +1,867 @@
+// `ascento bridge`: the stack's DDS topics over the Foxglove WebSocket protocol
+// (foxglove.websocket.v1), so Foxglove or a browser can watch the robot and, when allowed,
+// command it. Samples are forwarded as the CDR bytes DDS delivered (RawType), never decoded on
+// the way; each channel carries its flattened IDL as an omgidl schema so the client decodes.
+//
+// Threads: Fast DDS listener threads take samples and append frames to the bounded queues of
+// the clients subscribed to them; one io_context thread (main) does all socket I/O, the JSON
+// protocol and the client publishing.
+#include <fastdds/dds/publisher/DataWriter.hpp>
+#include <fastdds/dds/publisher/Publisher.hpp>
+#include <fastdds/dds/subscriber/DataReader.hpp>
+#include <fastdds/dds/subscriber/DataReaderListener.hpp>
+#include <fastdds/dds/subscriber/SampleInfo.hpp>
+#include <fastdds/dds/subscriber/Subscriber.hpp>
+
+// Boost 1.74's Asio uses std::exchange without including <utility> (fails with g++ 12).
+#include <utility>
+
+#include <boost/asio.hpp>
+#include <boost/beast/core.hpp>
+#include <boost/beast/http.hpp>
+#include <boost/beast/websocket.hpp>
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <atomic>
+#include <cctype>
+#include <chrono>
+#include <climits>
+#include <cstdint>
+#include <cstdio>
+#include <cstring>
+#include <deque>
+#include <iostream>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "ascento/framework/cli.hpp"
+#include "ascento/framework/context.hpp"
+#include "ascento/record/cdr.hpp"
+#include "ascento/record/raw_dds.hpp"
+
+namespace {
+
+namespace fdds = eprosima::fastdds::dds;
+namespace fw = ascento::fw;
+namespace cli = ascento::cli;
+namespace asio = boost::asio;
+namespace beast = boost::beast;
+namespace http = beast::http;
+namespace websocket = beast::websocket;
+using tcp = asio::ip::tcp;
+using json = nlohmann::json;
+using ascento::record::RawSample;
+using ascento::record::RawType;
+using ascento::record::TypeCatalog;
+
+const char* kSummary = "serve the DDS topics to Foxglove over WebSocket (foxglove.websocket.v1)";
+const char* kSubprotocol = "foxglove.websocket.v1";
+
+// The topics a client may publish on (clientPublish, with --allow-commands only): the
+// operator's inputs, which the supervisor arbitrates anyway.
+const std::set<std::string> kCommandTopics = {"operator_command", "jump_params", "goal"};
+
+// Per client: frames waiting for the socket. Beyond either bound the oldest message-data
+// frames are dropped (a slow client loses samples, never the bridge's memory).
+constexpr std::size_t kMaxQueuedFrames = 1024;
+constexpr std::size_t kMaxQueuedBytes = 8u << 20;
+// Control frames (JSON replies) are never dropped; a client that makes this many of them pile
+// up without reading is disconnected.
+constexpr std::size_t kMaxQueuedControlFrames = 4096;
+// Client publishing: at most this many samples per channel and second.
+constexpr int kMaxClientRateHz = 100;
+// Time frames (sim clock): at most one per this much sim time.
+constexpr std::int64_t kTimeFramePeriodNs = 10'000'000;
+
+void help() {
+  std::cout
+      << "usage: ascento bridge [--bind ADDR] [--port N] [--full-rate] [--domain N]\n"
+      << "                      [--allow-commands --token T] [--max-message-bytes N]\n"
+      << kSummary << ".\n\n"
+      << "One HTTP and WebSocket port: GET / is a page listing the channels; a WebSocket client\n"
+      << "(Foxglove: Open connection, Foxglove WebSocket, ws://ADDR:PORT) gets one channel per\n"
+      << "manifest topic, encoding cdr, schema the flattened IDL (omgidl).\n"
+      << "  --bind ADDR        address to listen on (default 127.0.0.1: this machine only)\n"
+      << "  --port N           port (default 8765; 0: any free port)\n"
+      << "  --full-rate        read the full-rate topics (rt/...) instead of the telemetry\n"
+      << "                     copies (tm/...) where the manifest has them\n"
+      << "  --allow-commands   let clients publish (clientPublish) on operator_command,\n"
+      << "                     jump_params and goal; needs --token\n"
+      << "  --token T          the secret clients give as ws://ADDR:PORT/?token=T (else 401)\n"
+      << "  --max-message-bytes N  largest client message (default 65536)\n"
+      << "  --domain N, --qos FILE, --participant-profile P: the DDS side, as other tools\n"
+      << "Prints 'ascento bridge: listening on ADDR:PORT' once listening. SIGINT/SIGTERM stop.\n"
+      << "Exit status: 0 ok, 1 runtime error, 64 usage.\n";
+}
+
+struct Options {
+  int domain = -1;
+  std::string qos_file, participant_profile = "ascento.participant";
+  std::string bind = "127.0.0.1";
+  int port = 8765;
+  bool full_rate = false, allow_commands = false;
+  std::string token;
+  std::size_t max_message_bytes = 64 * 1024;
+};
+
+int parse(int argc, char** argv, Options& o) {
+  cli::Parser p("ascento bridge", kSummary, help);
+  p.value({"--domain"}, "N",
+          [&](const std::string& v) {
+            o.domain = static_cast<int>(cli::to_integer(v, "--domain", 0, 232));
+          })
+      .value({"--qos"}, "FILE", [&](const std::string& v) { o.qos_file = v; })
+      .value({"--participant-profile"}, "P",
+             [&](const std::string& v) { o.participant_profile = v; })
+      .value({"--bind"}, "ADDR", [&](const std::string& v) { o.bind = v; })
+      .value({"--port"}, "N",
+             [&](const std::string& v) {
+               o.port = static_cast<int>(cli::to_integer(v, "--port", 0, 65535));
+             })
+      .flag({"--full-rate"}, [&] { o.full_rate = true; })
+      .flag({"--allow-commands"}, [&] { o.allow_commands = true; })
+      .value({"--token"}, "T", [&](const std::string& v) { o.token = v; })
+      .value({"--max-message-bytes"}, "N", [&](const std::string& v) {
+        o.max_message_bytes =
+            static_cast<std::size_t>(cli::to_integer(v, "--max-message-bytes", 16, 64 << 20));
+      });
+  if (const int rc = p.parse(argc, argv); rc >= 0) return rc;
+  if (o.allow_commands && o.token.empty())
+    return p.usage_error("--allow-commands needs --token T (clients must present it)");
+  if (!o.allow_commands && !o.token.empty())
+    return p.usage_error("--token is only used with --allow-commands");
+  return -1;
+}
+
+std::int64_t realtime_ns() {
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(
+             std::chrono::system_clock::now().time_since_epoch())
+      .count();
+}
+
+void put_u32(std::string& s, std::uint32_t v) {
+  for (int i = 0; i < 4; ++i) s.push_back(static_cast<char>((v >> (8 * i)) & 0xff));
+}
+void put_u64(std::string& s, std::uint64_t v) {
+  for (int i = 0; i < 8; ++i) s.push_back(static_cast<char>((v >> (8 * i)) & 0xff));
+}
+std::uint32_t get_u32(const std::uint8_t* p) {
+  return std::uint32_t{p[0]} | std::uint32_t{p[1]} << 8 | std::uint32_t{p[2]} << 16 |
+         std::uint32_t{p[3]} << 24;
+}
+
+std::string html_escape(const std::string& s) {
+  std::string out;
+  for (char c : s) {
+    if (c == '<')
+      out += "&lt;";
+    else if (c == '>')
+      out += "&gt;";
+    else if (c == '&')
+      out += "&amp;";
+    else
+      out += c;
+  }
+  return out;
+}
+
+// The value of `key` in the query of an HTTP target ("/?token=abc&x=1"), percent-decoded.
+std::optional<std::string> query_param(std::string_view target, const std::string& key) {
+  const auto q = target.find('?');
+  if (q == std::string_view::npos) return std::nullopt;
+  std::string_view rest = target.substr(q + 1);
+  while (!rest.empty()) {
+    const auto amp = rest.find('&');
+    const std::string_view kv = rest.substr(0, amp);
+    rest = amp == std::string_view::npos ? std::string_view{} : rest.substr(amp + 1);
+    const auto eq = kv.find('=');
+    if (kv.substr(0, eq) != key) continue;
+    const std::string_view raw = eq == std::string_view::npos ? "" : kv.substr(eq + 1);
+    std::string v;
+    for (std::size_t i = 0; i < raw.size(); ++i) {
+      if (raw[i] == '%' && i + 2 < raw.size() && std::isxdigit(raw[i + 1]) &&
+          std::isxdigit(raw[i + 2])) {
+        v.push_back(static_cast<char>(std::stoi(std::string(raw.substr(i + 1, 2)), nullptr, 16)));
+        i += 2;
+      } else {
+        v.push_back(raw[i] == '+' ? ' ' : raw[i]);
+      }
+    }
+    return v;
+  }
+  return std::nullopt;
+}
+
+// Compares without an early exit, so the time taken says nothing about the token.
+bool same_secret(const std::string& a, const std::string& b) {
+  unsigned char diff = a.size() == b.size() ? 0 : 1;
+  for (std::size_t i = 0; i < a.size(); ++i)
+    diff |= static_cast<unsigned char>(a[i] ^ (i < b.size() ? b[i] : 0));
+  return diff == 0;
+}
+
+struct Channel {
+  std::uint32_t id = 0;
+  const fw::TopicInfo* info = nullptr;
+  std::string dds_name, family;
+  const TypeCatalog::Entry* entry = nullptr;
+  bool is_clock = false;
+};
+
+struct Frame {
+  bool binary = false;
+  bool droppable = false;  // message data: dropped first when the queue is full
+  std::string data;
+};
+
+class Server;
+
+// One WebSocket client. Its subscriptions and send queue are shared with the DDS threads under
+// `m_`; everything else is the io thread's.
+class Session : public std::enable_shared_from_this<Session> {
+ public:
+  Session(Server& server, tcp::socket socket) : server_(server), ws_(std::move(socket)) {}
+  void start(const http::request<http::string_body>& req);
+  // Any thread: queue a frame and make sure the io thread sends it.
+  void enqueue(Frame f);
+  // DDS threads: the subscription of `channel`, if any.
+  std::optional<std::uint32_t> subscription_of(std::uint32_t channel) {
+    std::lock_guard<std::mutex> l(m_);
+    const auto it = by_channel_.find(channel);
+    if (it == by_channel_.end()) return std::nullopt;
+    return it->second;
+  }
+  void close();
+  std::uint64_t dropped() const { return dropped_.load(); }
+
+ private:
+  struct ClientChannel {
+    const fw::TopicInfo* info = nullptr;
+    const TypeCatalog::Entry* entry = nullptr;
+    fdds::DataWriter* writer = nullptr;
+    std::int64_t window_start_ns = 0;
+    int in_window = 0;
+    std::uint64_t rate_dropped = 0;
+  };
+  void read();
+  void on_text(const std::string& text);
+  void on_binary(const std::uint8_t* p, std::size_t n);
+  void on_subscribe(const json& msg);
+  void on_unsubscribe(const json& msg);
+  void on_client_advertise(const json& msg);
+  void on_client_unadvertise(const json& msg);
+  void status(int level, const std::string& message);
+  void write_next();
+
+  Server& server_;
+  websocket::stream<beast::tcp_stream> ws_;
+  beast::flat_buffer buffer_;
+  std::mutex m_;
+  std::map<std::uint32_t, std::uint32_t> by_channel_;       // channel -> subscription
+  std::map<std::uint32_t, std::uint32_t> by_subscription_;  // subscription -> channel
+  std::deque<Frame> queue_;
+  std::size_t queued_bytes_ = 0, queued_control_ = 0;
+  std::atomic<bool> write_posted_{false};
+  bool writing_ = false, closed_ = false;
+  Frame current_;
+  std::atomic<std::uint64_t> dropped_{0};
+  std::map<std::uint32_t, ClientChannel> client_channels_;
+};
+
+class Server {
+ public:
+  Server(fw::Context& ctx, asio::io_context& ioc, const Options& o)
+      : ctx_(ctx), ioc_(ioc), o_(o), acceptor_(ioc) {
+    for (const auto& t : ctx.manifest().topics()) {
+      Channel c;
+      c.id = static_cast<std::uint32_t>(channels_.size() + 1);
+      c.info = &t;
+      const bool telemetry = !o.full_rate && !t.telemetry_dds_name.empty();
+      c.dds_name = telemetry ? t.telemetry_dds_name : t.dds_name;
+      c.family = telemetry ? "telemetry" : t.qos;
+      c.entry = &TypeCatalog::embedded().at(t.type);
+      c.is_clock = t.name == "clock";
+      channels_.push_back(c);
+    }
+    if (o.allow_commands) {
+      publisher_ = ctx.participant()->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
+      for (const std::string& name : kCommandTopics) {
+        const fw::TopicInfo& t = ctx.manifest().at(name);
+        const auto& entry = TypeCatalog::embedded().at(t.type);
+        fdds::DataWriter* w = publisher_->create_datawriter_with_profile(
+            ctx.topic(t.dds_name, fdds::TypeSupport(new RawType(t.dds_type, entry.max_payload))),
+            ctx.writer_profile(t.qos));
+        if (!w) throw std::runtime_error("could not create a writer on " + t.dds_name);
+        writers_[name] = w;
+      }
+    }
+  }
+  ~Server() { stop_dds(); }
+
+  // Readers last: a sample may reach a client as soon as they exist.
+  void start_readers() {
+    subscriber_ = ctx_.participant()->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT);
+    for (auto& c : channels_) {
+      auto l = std::make_unique<ReaderListener>();
+      l->server = this;
+      l->channel = &c;
+      fdds::DataReader* r = subscriber_->create_datareader_with_profile(
+          ctx_.topic(c.dds_name,
+                     fdds::TypeSupport(new RawType(c.info->dds_type, c.entry->max_payload))),
+          ctx_.reader_profile(c.family), l.get(), fdds::StatusMask::data_available());
+      if (!r) throw std::runtime_error("could not create a reader on " + c.dds_name);
+      readers_.push_back(r);
+      listeners_.push_back(std::move(l));
+    }
+  }
+
+  void stop_dds() {
+    for (auto* r : readers_) {
+      r->set_listener(nullptr);
+      subscriber_->delete_datareader(r);
+    }
+    readers_.clear();
+    if (subscriber_) ctx_.participant()->delete_subscriber(subscriber_);
+    subscriber_ = nullptr;
+    for (auto& [name, w] : writers_) publisher_->delete_datawriter(w);
+    writers_.clear();
+    if (publisher_) ctx_.participant()->delete_publisher(publisher_);
+    publisher_ = nullptr;
+  }
+
+  void listen() {
+    const tcp::endpoint ep(asio::ip::make_address(o_.bind), static_cast<unsigned short>(o_.port));
+    acceptor_.open(ep.protocol());
+    acceptor_.set_option(asio::socket_base::reuse_address(true));
+    acceptor_.bind(ep);
+    acceptor_.listen(asio::socket_base::max_listen_connections);
+    const auto local = acceptor_.local_endpoint();
+    std::cout << "ascento bridge: listening on " << local.address().to_string() << ":"
+              << local.port() << std::endl;
+    accept();
+  }
+
+  // io thread: close the port and every client; run() returns once their handlers are done.
+  void stop() {
+    beast::error_code ec;
+    acceptor_.close(ec);
+    std::vector<std::shared_ptr<Session>> all;
+    {
+      std::lock_guard<std::mutex> l(sessions_m_);
+      all.swap(sessions_);
+    }
+    for (auto& s : all) s->close();
+  }
+
+  void add(const std::shared_ptr<Session>& s) {
+    std::lock_guard<std::mutex> l(sessions_m_);
+    sessions_.push_back(s);
+  }
+  void remove(const Session* s) {
+    std::lock_guard<std::mutex> l(sessions_m_);
+    std::erase_if(sessions_, [&](const auto& p) { return p.get() == s; });
+  }
+
+  json server_info() const {
+    json caps = json::array();
+    if (o_.allow_commands) caps.push_back("clientPublish");
+    if (sim_time_ns_.load() != INT64_MIN) caps.push_back("time");
+    return {{"op", "serverInfo"},
+            {"name", "ascento bridge"},
+            {"capabilities", caps},
+            {"supportedEncodings", json::array({"cdr"})},
+            {"metadata", {{"domain", std::to_string(ctx_.participant()->get_domain_id())}}},
+            {"sessionId", std::to_string(realtime_ns())}};
+  }
+  json advertise() const {
+    json list = json::array();
+    for (const auto& c : channels_) {
+      list.push_back({{"id", c.id},
+                      {"topic", c.dds_name},
+                      {"encoding", "cdr"},
+                      {"schemaName", c.entry->idl_name},
+                      {"schema", c.entry->flattened},
+                      {"schemaEncoding", "omgidl"}});
+    }
+    return {{"op", "advertise"}, {"channels", list}};
+  }
+  std::string page() const {
+    std::string s =
+        "<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>ascento bridge</title>"
+        "</head><body>\n<h1>ascento bridge</h1>\n<p>Foxglove WebSocket protocol (" +
+        std::string(kSubprotocol) +
+        ") on this port: in Foxglove, open a Foxglove WebSocket connection to this address.</p>\n"
+        "<table><tr><th>id</th><th>topic</th><th>schema</th></tr>\n";
+    for (const auto& c : channels_) {
+      s += "<tr><td>" + std::to_string(c.id) + "</td><td>" + html_escape(c.dds_name) + "</td><td>" +
+           html_escape(c.entry->idl_name) + "</td></tr>\n";
+    }
+    return s + "</table>\n</body></html>\n";
+  }
+
+  const Channel* channel(std::uint32_t id) const {
+    return id >= 1 && id <= channels_.size() ? &channels_[id - 1] : nullptr;
+  }
+  const Options& options() const { return o_; }
+  fdds::DataWriter* writer(const std::string& topic) const {
+    const auto it = writers_.find(topic);
+    return it == writers_.end() ? nullptr : it->second;
+  }
+  // The stamp a client's sample gets: the sim clock when one is heard, else CLOCK_MONOTONIC
+  // (the stack's time base either way).
+  std::int64_t stamp_now() const {
+    const std::int64_t sim = sim_time_ns_.load();
+    return sim != INT64_MIN ? sim : fw::monotonic_ns();
+  }
+  fw::TopicManifest const& manifest() const { return ctx_.manifest(); }
+  asio::io_context& ioc() { return ioc_; }
+
+ private:
+  struct ReaderListener : fdds::DataReaderListener {
+    Server* server = nullptr;
+    const Channel* channel = nullptr;
+    std::mutex m;
+    RawSample s;
+    void on_data_available(fdds::DataReader* reader) override {
+      std::lock_guard<std::mutex> l(m);
+      fdds::SampleInfo info;
+      while (reader->take_next_sample(&s, &info) == ReturnCode_t::RETCODE_OK) {
+        if (info.valid_data) server->forward(*channel, s);
+      }
+    }
+  };
+
+  // DDS thread: one sample to every client subscribed to its channel.
+  void forward(const Channel& c, const RawSample& s) {
+    std::int64_t sim = sim_time_ns_.load();
+    if (c.is_clock) {
+      if (const auto h = ascento::cdr::read_header(s.bytes)) {
+        sim = h->stamp_ns;
+        sim_time_ns_.store(sim);
+        if (sim - last_time_frame_ns_ >= kTimeFramePeriodNs || sim < last_time_frame_ns_) {
+          last_time_frame_ns_ = sim;
+          Frame t{true, true, {}};
+          t.data.push_back(0x02);
+          put_u64(t.data, static_cast<std::uint64_t>(sim));
+          broadcast(t);
+        }
+      }
+    }
+    // The receive time in the clock the client is told about: sim time when a simulation
+    // runs ("time" capability), else the wall clock Foxglove shows.
+    const std::int64_t stamp = sim != INT64_MIN ? sim : realtime_ns();
+    std::vector<std::shared_ptr<Session>> targets;
+    {
+      std::lock_guard<std::mutex> l(sessions_m_);
+      targets = sessions_;
+    }
+    for (auto& session : targets) {
+      const auto sub = session->subscription_of(c.id);
+      if (!sub) continue;
+      Frame f{true, true, {}};
+      f.data.reserve(13 + s.bytes.size());
+      f.data.push_back(0x01);
+      put_u32(f.data, *sub);
+      put_u64(f.data, static_cast<std::uint64_t>(stamp));
+      f.data.append(reinterpret_cast<const char*>(s.bytes.data()), s.bytes.size());
+      session->enqueue(std::move(f));
+    }
+  }
+  void broadcast(const Frame& f) {
+    std::lock_guard<std::mutex> l(sessions_m_);
+    for (auto& session : sessions_) session->enqueue(f);
+  }
+
+  void accept() {
+    acceptor_.async_accept([this](beast::error_code ec, tcp::socket socket) {
+      if (ec) return;  // closed by stop()
+      handle_http(std::make_shared<beast::tcp_stream>(std::move(socket)));
+      accept();
+    });
+  }
+
+  // Reads one request: a WebSocket upgrade becomes a Session; GET / gets the page.
+  void handle_http(const std::shared_ptr<beast::tcp_stream>& stream) {
+    auto buffer = std::make_shared<beast::flat_buffer>();
+    auto req = std::make_shared<http::request<http::string_body>>();
+    stream->expires_after(std::chrono::seconds(30));
+    http::async_read(*stream, *buffer, *req,
+                     [this, stream, buffer, req](beast::error_code ec, std::size_t) {
+                       if (ec) return;
+                       on_request(stream, *req);
+                     });
+  }
+
+  void on_request(const std::shared_ptr<beast::tcp_stream>& stream,
+                  const http::request<http::string_body>& req) {
+    auto reply = [stream](http::status status, const std::string& type, std::string body) {
+      auto res = std::make_shared<http::response<http::string_body>>(status, 11);
+      res->set(http::field::server, "ascento bridge");
+      res->set(http::field::content_type, type);
+      res->body() = std::move(body);
+      res->keep_alive(false);
+      res->prepare_payload();
+      http::async_write(*stream, *res, [stream, res](beast::error_code, std::size_t) {
+        beast::error_code ignored;
+        stream->socket().shutdown(tcp::socket::shutdown_send, ignored);
+      });
+    };
+    if (websocket::is_upgrade(req)) {
+      if (o_.allow_commands) {
+        const auto token =
+            query_param(std::string_view(req.target().data(), req.target().size()), "token");
+        if (!token || !same_secret(*token, o_.token)) {
+          beast::error_code ec;
+          const auto peer = stream->socket().remote_endpoint(ec);
+          std::cerr << "ascento bridge: refused a WebSocket client from "
+                    << (ec ? std::string("?") : peer.address().to_string())
+                    << (token ? ": wrong token\n" : ": no token\n");
+          return reply(http::status::unauthorized, "text/plain",
+                       token ? "wrong token\n" : "this bridge needs ?token=T in the URL\n");
+        }
+      }
+      const std::string offered(req[http::field::sec_websocket_protocol]);
+      if (offered.find(kSubprotocol) == std::string::npos) {
+        return reply(http::status::bad_request, "text/plain",
+                     std::string("WebSocket subprotocol ") + kSubprotocol + " required\n");
+      }
+      stream->expires_never();
+      auto session = std::make_shared<Session>(*this, stream->release_socket());
+      session->start(req);
+      return;
+    }
+    const std::string path(req.target().substr(0, req.target().find('?')));
+    if (req.method() == http::verb::get && (path == "/" || path == "/index.html"))
+      return reply(http::status::ok, "text/html; charset=utf-8", page());
+    return reply(http::status::not_found, "text/plain", "not found: " + path + "\n");
+  }
+
+  fw::Context& ctx_;
+  asio::io_context& ioc_;
+  const Options& o_;
+  tcp::acceptor acceptor_;
+  std::vector<Channel> channels_;
+  fdds::Subscriber* subscriber_ = nullptr;
+  fdds::Publisher* publisher_ = nullptr;
+  std::vector<fdds::DataReader*> readers_;
+  std::vector<std::unique_ptr<ReaderListener>> listeners_;
+  std::map<std::string, fdds::DataWriter*> writers_;
+  std::mutex sessions_m_;
+  std::vector<std::shared_ptr<Session>> sessions_;
+  std::atomic<std::int64_t> sim_time_ns_{INT64_MIN};
+  std::int64_t last_time_frame_ns_ = INT64_MIN / 2;  // the clock reader's thread only
+};
+
+void Session::start(const http::request<http::string_body>& req) {
+  ws_.set_option(websocket::stream_base::timeout::suggested(beast::role_type::server));
+  ws_.set_option(websocket::stream_base::decorator([](websocket::response_type& res) {
+    res.set(http::field::sec_websocket_protocol, kSubprotocol);
+    res.set(http::field::server, "ascento bridge");
+  }));
+  // Beast refuses larger messages by closing; up to this bound the bridge reads them and answers
+  // with a status naming the limit.
+  ws_.read_message_max(server_.options().max_message_bytes * 4 + 4096);
+  ws_.async_accept(req, [self = shared_from_this()](beast::error_code ec) {
+    if (ec) return;
+    self->server_.add(self);
+    self->enqueue({false, false, self->server_.server_info().dump()});
+    self->enqueue({false, false, self->server_.advertise().dump()});
+    self->read();
+  });
+}
+
+void Session::close() {
+  asio::post(ws_.get_executor(), [self = shared_from_this()] {
+    self->closed_ = true;
+    beast::error_code ec;
+    beast::get_lowest_layer(self->ws_).socket().shutdown(tcp::socket::shutdown_both, ec);
+    beast::get_lowest_layer(self->ws_).close();
+  });
+}
+
+void Session::enqueue(Frame f) {
+  {
+    std::lock_guard<std::mutex> l(m_);
+    if (!f.droppable) ++queued_control_;
+    queued_bytes_ += f.data.size();
+    queue_.push_back(std::move(f));
+    // Beyond the bounds, drop the oldest samples; control frames stay.
+    while (queue_.size() > kMaxQueuedFrames || queued_bytes_ > kMaxQueuedBytes) {
+      auto it =
+          std::find_if(queue_.begin(), queue_.end(), [](const Frame& x) { return x.droppable; });
+      if (it == queue_.end()) break;
+      queued_bytes_ -= it->data.size();
+      queue_.erase(it);
+      dropped_.fetch_add(1);
+    }
+  }
+  if (!write_posted_.exchange(true))
+    asio::post(ws_.get_executor(), [self = shared_from_this()] { self->write_next(); });
+}
+
+void Session::write_next() {
+  write_posted_.store(false);
+  if (writing_ || closed_) return;
+  {
+    std::lock_guard<std::mutex> l(m_);
+    if (queued_control_ > kMaxQueuedControlFrames) {
+      std::cerr << "ascento bridge: disconnecting a client that does not read its replies\n";
+      closed_ = true;
+    }
+    if (queue_.empty() || closed_) {
+      if (closed_) beast::get_lowest_layer(ws_).close();
+      return;
+    }
+    current_ = std::move(queue_.front());
+    queue_.pop_front();
+    queued_bytes_ -= current_.data.size();
+    if (!current_.droppable) --queued_control_;
+  }
+  writing_ = true;
+  ws_.binary(current_.binary);
+  ws_.async_write(asio::buffer(current_.data),
+                  [self = shared_from_this()](beast::error_code ec, std::size_t) {
+                    self->writing_ = false;
+                    if (ec) {
+                      self->closed_ = true;
+                      return;
+                    }
+                    self->write_next();
+                  });
+}
+
+void Session::read() {
+  ws_.async_read(buffer_, [self = shared_from_this()](beast::error_code ec, std::size_t n) {
+    if (ec) {
+      // Gone (closed, reset, or a message over Beast's own bound): forget the client.
+      if (ec != websocket::error::closed && ec != asio::error::operation_aborted &&
+          ec != asio::error::eof)
+        std::cerr << "ascento bridge: client connection ended: " << ec.message() << "\n";
+      self->closed_ = true;
+      self->server_.remove(self.get());
+      const std::uint64_t d = self->dropped();
+      if (d > 0) std::cerr << "ascento bridge: a client closed; " << d << " frame(s) dropped\n";
+      return;
+    }
+    const auto data = self->buffer_.cdata();
+    const auto* p = static_cast<const std::uint8_t*>(data.data());
+    const std::size_t limit = self->server_.options().max_message_bytes;
+    if (n > limit) {
+      self->status(2, "message of " + std::to_string(n) +
+                          " bytes refused: over --max-message-bytes " + std::to_string(limit));
+    } else if (self->ws_.got_text()) {
+      self->on_text(std::string(reinterpret_cast<const char*>(p), n));
+    } else {
+      self->on_binary(p, n);
+    }
+    self->buffer_.consume(self->buffer_.size());
+    self->read();
+  });
+}
+
+void Session::status(int level, const std::string& message) {
+  enqueue({false, false, json{{"op", "status"}, {"level", level}, {"message", message}}.dump()});
+}
+
+void Session::on_text(const std::string& text) {
+  const json msg = json::parse(text, nullptr, false);
+  if (msg.is_discarded()) return status(2, "malformed JSON message refused");
+  if (!msg.is_object() || !msg.contains("op") || !msg["op"].is_string())
+    return status(2, "message refused: not a JSON object with a string 'op'");
+  const std::string op = msg["op"];
+  try {
+    if (op == "subscribe") return on_subscribe(msg);
+    if (op == "unsubscribe") return on_unsubscribe(msg);
+    if (op == "advertise") return on_client_advertise(msg);
+    if (op == "unadvertise") return on_client_unadvertise(msg);
+  } catch (const json::exception& e) {
+    return status(2, op + ": malformed message: " + e.what());
+  }
+  status(2, "unknown op '" + op + "'");
+}
+
+void Session::on_subscribe(const json& msg) {
+  for (const auto& s : msg.at("subscriptions")) {
+    const std::uint32_t id = s.at("id").get<std::uint32_t>();
+    const std::uint32_t channel = s.at("channelId").get<std::uint32_t>();
+    if (!server_.channel(channel)) {
+      status(2, "subscribe: unknown channel id " + std::to_string(channel));
+      continue;
+    }
+    bool taken = false;
+    {
+      std::lock_guard<std::mutex> l(m_);
+      taken = by_subscription_.count(id) || by_channel_.count(channel);
+      if (!taken) {
+        by_subscription_[id] = channel;
+        by_channel_[channel] = id;
+      }
+    }
+    if (taken) {
+      status(2, "subscribe: subscription id " + std::to_string(id) + " or channel " +
+                    std::to_string(channel) + " already subscribed");
+    }
+  }
+}
+
+void Session::on_unsubscribe(const json& msg) {
+  for (const auto& j : msg.at("subscriptionIds")) {
+    const std::uint32_t id = j.get<std::uint32_t>();
+    bool known = false;
+    {
+      std::lock_guard<std::mutex> l(m_);
+      const auto it = by_subscription_.find(id);
+      if (it != by_subscription_.end()) {
+        known = true;
+        by_channel_.erase(it->second);
+        by_subscription_.erase(it);
+      }
+    }
+    if (!known) status(2, "unsubscribe: unknown subscription id " + std::to_string(id));
+  }
+}
+
+void Session::on_client_advertise(const json& msg) {
+  for (const auto& c : msg.at("channels")) {
+    const std::uint32_t id = c.at("id").get<std::uint32_t>();
+    const std::string topic = c.at("topic").get<std::string>();
+    const std::string encoding = c.value("encoding", "");
+    const std::string what = "advertise: channel " + std::to_string(id) + " ('" + topic + "')";
+    if (!server_.options().allow_commands) {
+      status(2, what +
+                    " refused: this bridge does not accept commands (clientPublish is off; "
+                    "start it with --allow-commands --token T)");
+      continue;
+    }
+    const fw::TopicInfo* info = server_.manifest().find(topic);
+    if (!info) {
+      info = server_.manifest().find_dds(topic);
+      if (info && topic != info->dds_name) info = nullptr;  // never the telemetry copy
+    }
+    if (!info || !kCommandTopics.count(info->name)) {
+      std::string allowed;
+      for (const auto& t : kCommandTopics) allowed += (allowed.empty() ? "" : ", ") + t;
+      status(2, what + " refused: clients may publish on " + allowed + " only");
+      continue;
+    }
+    if (encoding != "cdr") {
+      status(2, what + " refused: encoding '" + encoding + "', expected cdr");
+      continue;
+    }
+    if (client_channels_.count(id)) {
+      status(2, what + " refused: channel id already advertised");
+      continue;
+    }
+    ClientChannel cc;
+    cc.info = info;
+    cc.entry = &TypeCatalog::embedded().at(info->type);
+    cc.writer = server_.writer(info->name);
+    client_channels_[id] = cc;
+  }
+}
+
+void Session::on_client_unadvertise(const json& msg) {
+  for (const auto& j : msg.at("channelIds")) {
+    const std::uint32_t id = j.get<std::uint32_t>();
+    const auto it = client_channels_.find(id);
+    if (it == client_channels_.end()) {
+      status(2, "unadvertise: unknown client channel id " + std::to_string(id));
+      continue;
+    }
+    if (it->second.rate_dropped > 0)
+      std::cerr << "ascento bridge: client channel " << id << " on " << it->second.info->name
+                << ": " << it->second.rate_dropped << " sample(s) over " << kMaxClientRateHz
+                << "/s dropped\n";
+    client_channels_.erase(it);
+  }
+}
+
+void Session::on_binary(const std::uint8_t* p, std::size_t n) {
+  if (n < 5)
+    return status(2, "binary message of " + std::to_string(n) + " bytes refused: too short");
+  if (p[0] != 0x01)
+    return status(2, "binary message refused: unknown opcode " + std::to_string(p[0]));
+  if (!server_.options().allow_commands)
+    return status(2, "client message refused: this bridge does not accept commands");
+  const std::uint32_t id = get_u32(p + 1);
+  const auto it = client_channels_.find(id);
+  if (it == client_channels_.end())
+    return status(2, "client message refused: unknown client channel id " + std::to_string(id));
+  ClientChannel& cc = it->second;
+  const std::size_t size = n - 5;
+  const std::string what =
+      "client message on channel " + std::to_string(id) + " (" + cc.info->name + ")";
+  if (size > cc.entry->max_payload) {
+    return status(2, what + " refused: " + std::to_string(size) + " bytes, " + cc.entry->idl_name +
+                         " takes at most " + std::to_string(cc.entry->max_payload));
+  }
+  RawSample s;
+  s.bytes.resize(size);
+  std::memcpy(s.bytes.data(), p + 5, size);
+  try {
+    (void)ascento::cdr::decode(*cc.entry->type, s.bytes);
+  } catch (const ascento::cdr::CdrError& e) {
+    return status(2, what + " refused: not a " + cc.entry->idl_name + ": " + e.what());
+  }
+  const std::int64_t now = fw::monotonic_ns();
+  if (now - cc.window_start_ns >= 1'000'000'000) {
+    cc.window_start_ns = now;
+    cc.in_window = 0;
+  }
+  if (++cc.in_window > kMaxClientRateHz) {
+    if (cc.rate_dropped++ == 0 || cc.in_window == kMaxClientRateHz + 1)
+      status(1, what + ": over " + std::to_string(kMaxClientRateHz) + " samples/s, dropping (" +
+                    std::to_string(cc.rate_dropped) + " so far)");
+    return;
+  }
+  // Re-stamp header.stamp_ns (bytes 4..11, in the encapsulation's byte order): the stack judges
+  // freshness by it, and a remote client's clock is not the robot's.
+  const bool little = static_cast<std::uint8_t>(s.bytes[1]) == ascento::cdr::kCdrLe;
+  const auto stamp = static_cast<std::uint64_t>(server_.stamp_now());
+  for (int i = 0; i < 8; ++i) {
+    const int shift = little ? 8 * i : 8 * (7 - i);
+    s.bytes[4 + i] = static_cast<std::byte>((stamp >> shift) & 0xff);
+  }
+  if (!cc.writer->write(&s)) status(2, what + ": DDS write failed");
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  try {
+    Options o;
+    if (const int rc = parse(argc, argv, o); rc >= 0) return rc;
+    fw::ContextOptions c;
+    c.process_name = "bridge";
+    c.domain_id = o.domain >= 0 ? o.domain : fw::resolve_domain_id(0);
+    c.qos_file = o.qos_file;
+    c.participant_profile = o.participant_profile;
+    fw::Context ctx(c);
+    asio::io_context ioc(1);
+    asio::signal_set signals(ioc, SIGINT, SIGTERM);
+    Server server(ctx, ioc, o);
+    server.listen();
+    server.start_readers();
+    // Clients close at once; a half-read HTTP request would hold run() for its time-out, so
+    // the loop ends after a grace period whatever is still pending.
+    asio::steady_timer grace(ioc);
+    signals.async_wait([&](beast::error_code ec, int) {
+      if (ec) return;
+      server.stop();
+      grace.expires_after(std::chrono::seconds(1));
+      grace.async_wait([&](beast::error_code) { ioc.stop(); });
+    });
+    ioc.run();
+    server.stop_dds();
+    return 0;
+  } catch (const std::exception& e) {
+    std::cerr << "ascento bridge: " << e.what() << "\n";
+    return 1;
+  }
+}

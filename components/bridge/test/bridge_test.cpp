@@ -1,0 +1,521 @@
+// The real `ascento-bridge` process over Fast DDS with a Beast WebSocket client in this process:
+// serverInfo and advertise, subscriptions fed by `ascento-topic pub`, the status errors of bad
+// input, and clientPublish with its token reaching a DDS reader here.
+#include <gtest/gtest.h>
+#include <yaml-cpp/yaml.h>
+
+// Boost 1.74's Asio uses std::exchange without including <utility> (fails with g++ 12).
+#include <utility>
+
+#include <boost/asio.hpp>
+#include <boost/beast/core.hpp>
+#include <boost/beast/http.hpp>
+#include <boost/beast/websocket.hpp>
+#include <nlohmann/json.hpp>
+
+#include <csignal>
+#include <cstring>
+#include <deque>
+#include <mutex>
+#include <optional>
+#include <regex>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "ascento/framework/context.hpp"
+#include "ascento/framework/node.hpp"
+#include "ascento/record/cdr.hpp"
+#include "ascento/record/raw_dds.hpp"
+#include "ascento/testing/process.hpp"
+#include "ascento/topics.hpp"
+#include "dds_test_util.hpp"
+
+namespace {
+
+namespace asio = boost::asio;
+namespace beast = boost::beast;
+namespace http = beast::http;
+namespace websocket = beast::websocket;
+namespace fw = ascento::fw;
+namespace data = ascento::data;
+namespace topics = ascento::topics;
+using tcp = asio::ip::tcp;
+using json = nlohmann::json;
+using ascento::record::TypeCatalog;
+using ascento::record::test::spawn_dds;
+using ascento::record::test::test_domain;
+using ascento::testing::bin_path;
+using ascento::testing::ChildProcess;
+using ascento::testing::wait_until;
+
+constexpr double kTimeout = 30;  // [s] generous: the machine may be busy
+
+// The bridge on test_domain() and any free port; the port is read from its first line.
+struct Bridge {
+  explicit Bridge(std::vector<std::string> args) {
+    std::vector<std::string> argv = {bin_path("ascento-bridge"), "--port", "0"};
+    argv.insert(argv.end(), args.begin(), args.end());
+    process.emplace(spawn_dds(argv));
+    const std::regex line("ascento bridge: listening on ([0-9.]+):([0-9]+)\n");
+    std::smatch m;
+    const bool up = wait_until(
+        [&] {
+          const std::string out = process->stdout_text();
+          return std::regex_search(out, m, line) || !process->running();
+        },
+        kTimeout);
+    const std::string out = process->stdout_text();
+    if (up && std::regex_search(out, m, line)) port = static_cast<unsigned short>(std::stoi(m[2]));
+  }
+  ~Bridge() {
+    if (process && process->running()) {
+      process->send_signal(SIGINT);
+      process->wait_for_exit(kTimeout);
+    }
+  }
+  std::optional<ChildProcess> process;
+  unsigned short port = 0;
+};
+
+// One HTTP request; the status and body.
+std::pair<int, std::string> http_get(unsigned short port, const std::string& target) {
+  asio::io_context ioc;
+  beast::tcp_stream s(ioc);
+  s.connect(tcp::endpoint(asio::ip::make_address("127.0.0.1"), port));
+  http::request<http::empty_body> req(http::verb::get, target, 11);
+  req.set(http::field::host, "127.0.0.1");
+  http::write(s, req);
+  beast::flat_buffer b;
+  http::response<http::string_body> res;
+  http::read(s, b, res);
+  return {static_cast<int>(res.result_int()), res.body()};
+}
+
+// The HTTP status a WebSocket upgrade request for `target` gets (101: upgraded).
+int upgrade_status(unsigned short port, const std::string& target) {
+  asio::io_context ioc;
+  beast::tcp_stream s(ioc);
+  s.connect(tcp::endpoint(asio::ip::make_address("127.0.0.1"), port));
+  http::request<http::empty_body> req(http::verb::get, target, 11);
+  req.set(http::field::host, "127.0.0.1");
+  req.set(http::field::connection, "Upgrade");
+  req.set(http::field::upgrade, "websocket");
+  req.set(http::field::sec_websocket_key, "dGhlIHNhbXBsZSBub25jZQ==");
+  req.set(http::field::sec_websocket_version, "13");
+  req.set(http::field::sec_websocket_protocol, "foxglove.websocket.v1");
+  http::write(s, req);
+  beast::flat_buffer b;
+  http::response_parser<http::empty_body> res;
+  res.skip(true);  // a 101 has no body; a refusal's body is not read either
+  http::read_header(s, b, res);
+  return static_cast<int>(res.get().result_int());
+}
+
+struct Frame {
+  bool binary = false;
+  std::string data;
+};
+
+// A WebSocket client: handshake in the constructor, then its own io thread reads every frame
+// into `frames` and sends what send() posts.
+class Client {
+ public:
+  // `status` is 101 when upgraded, else 0.
+  Client(unsigned short port, const std::string& target = "/",
+         const std::string& subprotocol = "foxglove.websocket.v1")
+      : ws_(ioc_) {
+    beast::get_lowest_layer(ws_).connect(tcp::endpoint(asio::ip::make_address("127.0.0.1"), port));
+    ws_.set_option(websocket::stream_base::decorator([subprotocol](websocket::request_type& r) {
+      if (!subprotocol.empty()) r.set(http::field::sec_websocket_protocol, subprotocol);
+    }));
+    websocket::response_type res;
+    beast::error_code ec;
+    ws_.handshake(res, "127.0.0.1", target, ec);
+    status = ec ? 0 : static_cast<int>(res.result_int());
+    subprotocol_answer = std::string(res[http::field::sec_websocket_protocol]);
+    if (ec) return;
+    ws_.read_message_max(64 << 20);
+    read();
+    thread_ = std::thread([this] { ioc_.run(); });
+  }
+  ~Client() {
+    asio::post(ioc_, [this] {
+      beast::error_code ec;
+      beast::get_lowest_layer(ws_).socket().close(ec);
+    });
+    if (thread_.joinable()) thread_.join();
+  }
+  bool connected() const { return status == 101; }
+
+  void send_text(const std::string& s) { send(false, s); }
+  void send_json(const json& j) { send(false, j.dump()); }
+  void send_binary(const std::string& s) { send(true, s); }
+
+  std::size_t count() {
+    std::lock_guard<std::mutex> l(m_);
+    return frames_.size();
+  }
+  std::vector<Frame> frames() {
+    std::lock_guard<std::mutex> l(m_);
+    return frames_;
+  }
+  // The first text frame at or after `from` whose op is `op`.
+  std::optional<json> wait_op(const std::string& op, std::size_t from = 0,
+                              std::size_t* index = nullptr) {
+    std::optional<json> found;
+    wait_until(
+        [&] {
+          std::lock_guard<std::mutex> l(m_);
+          for (std::size_t i = from; i < frames_.size(); ++i) {
+            if (frames_[i].binary) continue;
+            json j = json::parse(frames_[i].data, nullptr, false);
+            if (j.is_object() && j.value("op", "") == op) {
+              found = j;
+              if (index) *index = i;
+              return true;
+            }
+          }
+          return false;
+        },
+        kTimeout);
+    return found;
+  }
+  // The next status after frame `from` (so earlier ones are not mistaken for it).
+  std::string next_error(std::size_t from) {
+    const auto s = wait_op("status", from);
+    if (!s) return "(no status)";
+    EXPECT_EQ((*s)["level"], 2) << s->dump();
+    return (*s)["message"];
+  }
+
+  int status = 0;
+  std::string subprotocol_answer;
+
+ private:
+  void send(bool binary, std::string s) {
+    asio::post(ioc_, [this, binary, s = std::move(s)]() mutable {
+      outgoing_.push_back({binary, std::move(s)});
+      if (outgoing_.size() == 1) write();
+    });
+  }
+  void write() {
+    ws_.binary(outgoing_.front().binary);
+    ws_.async_write(asio::buffer(outgoing_.front().data),
+                    [this](beast::error_code ec, std::size_t) {
+                      if (ec) return;
+                      outgoing_.pop_front();
+                      if (!outgoing_.empty()) write();
+                    });
+  }
+  void read() {
+    ws_.async_read(buffer_, [this](beast::error_code ec, std::size_t) {
+      if (ec) return;
+      {
+        std::lock_guard<std::mutex> l(m_);
+        frames_.push_back({ws_.got_binary(), beast::buffers_to_string(buffer_.cdata())});
+      }
+      buffer_.consume(buffer_.size());
+      read();
+    });
+  }
+
+  asio::io_context ioc_;
+  websocket::stream<beast::tcp_stream> ws_;
+  beast::flat_buffer buffer_;
+  std::deque<Frame> outgoing_;
+  std::mutex m_;
+  std::vector<Frame> frames_;
+  std::thread thread_;
+};
+
+std::uint32_t u32(const std::string& s, std::size_t at) {
+  std::uint32_t v = 0;
+  for (int i = 3; i >= 0; --i) v = v << 8 | static_cast<std::uint8_t>(s[at + i]);
+  return v;
+}
+
+// The channel id the advertise gives `topic`, or 0.
+std::uint32_t channel_id(const json& advertise, const std::string& topic) {
+  for (const auto& c : advertise["channels"])
+    if (c["topic"] == topic) return c["id"];
+  return 0;
+}
+
+// Client Message Data: opcode 0x01, uint32 LE channel id, payload.
+std::string client_message(std::uint32_t channel, const std::vector<std::byte>& payload) {
+  std::string s(1, '\x01');
+  for (int i = 0; i < 4; ++i) s.push_back(static_cast<char>((channel >> (8 * i)) & 0xff));
+  s.append(reinterpret_cast<const char*>(payload.data()), payload.size());
+  return s;
+}
+
+TEST(Bridge, AnswersSummaryAndHelp) {
+  auto s = ChildProcess::spawn({bin_path("ascento-bridge"), "--summary"});
+  ASSERT_EQ(s.wait_for_exit(kTimeout), 0);
+  const std::string out = s.stdout_text();
+  EXPECT_EQ(std::count(out.begin(), out.end(), '\n'), 1) << out;
+  auto h = ChildProcess::spawn({bin_path("ascento-bridge"), "--help"});
+  ASSERT_EQ(h.wait_for_exit(kTimeout), 0);
+  EXPECT_NE(h.stdout_text().find("usage: ascento bridge"), std::string::npos);
+  auto bad = ChildProcess::spawn({bin_path("ascento-bridge"), "--allow-commands"});
+  EXPECT_EQ(bad.wait_for_exit(kTimeout), 64) << "--allow-commands without --token";
+}
+
+TEST(Bridge, AdvertisesEveryManifestTopicWithItsIdl) {
+  Bridge bridge({});
+  ASSERT_NE(bridge.port, 0) << bridge.process->stderr_text();
+
+  const auto [code, page] = http_get(bridge.port, "/");
+  EXPECT_EQ(code, 200);
+  EXPECT_NE(page.find("tm/imu"), std::string::npos) << page;
+  EXPECT_EQ(http_get(bridge.port, "/nowhere").first, 404);
+
+  Client refused(bridge.port, "/", "");
+  EXPECT_FALSE(refused.connected()) << "no foxglove.websocket.v1 subprotocol offered";
+
+  Client c(bridge.port);
+  ASSERT_TRUE(c.connected()) << c.status;
+  EXPECT_EQ(c.subprotocol_answer, "foxglove.websocket.v1");
+  const auto info = c.wait_op("serverInfo");
+  ASSERT_TRUE(info);
+  EXPECT_EQ((*info)["supportedEncodings"], json::array({"cdr"}));
+  for (const auto& cap : (*info)["capabilities"]) EXPECT_NE(cap, "clientPublish");
+  const auto adv = c.wait_op("advertise");
+  ASSERT_TRUE(adv);
+  const auto& manifest = fw::TopicManifest::embedded();
+  ASSERT_EQ((*adv)["channels"].size(), manifest.topics().size());
+  std::set<std::uint32_t> ids;
+  for (const auto& t : manifest.topics()) {
+    const std::string dds = t.telemetry_dds_name.empty() ? t.dds_name : t.telemetry_dds_name;
+    const std::uint32_t id = channel_id(*adv, dds);
+    ASSERT_NE(id, 0u) << dds << " not advertised";
+    ids.insert(id);
+    for (const auto& ch : (*adv)["channels"]) {
+      if (ch["id"] != id) continue;
+      const auto& entry = TypeCatalog::embedded().at(t.type);
+      EXPECT_EQ(ch["encoding"], "cdr") << dds;
+      EXPECT_EQ(ch["schemaEncoding"], "omgidl") << dds;
+      EXPECT_EQ(ch["schemaName"], entry.idl_name) << dds;
+      EXPECT_EQ(ch["schema"], entry.flattened) << dds;
+    }
+  }
+  EXPECT_EQ(ids.size(), manifest.topics().size()) << "channel ids are unique";
+}
+
+TEST(Bridge, ForwardsSubscribedSamplesUntilUnsubscribed) {
+  Bridge bridge({"--full-rate"});
+  ASSERT_NE(bridge.port, 0) << bridge.process->stderr_text();
+  Client c(bridge.port);
+  ASSERT_TRUE(c.connected());
+  const auto adv = c.wait_op("advertise");
+  ASSERT_TRUE(adv);
+  const std::uint32_t imu = channel_id(*adv, "rt/imu");
+  ASSERT_NE(imu, 0u);
+  c.send_json({{"op", "subscribe"}, {"subscriptions", {{{"id", 7}, {"channelId", imu}}}}});
+
+  auto pub = spawn_dds({bin_path("ascento-topic"), "pub", "imu", "{temperature_c: 42.5}", "--rate",
+                        "50", "--count", "0"});
+  const auto& imu_type = *TypeCatalog::embedded().at("ascento::msg::Imu").type;
+  // Message Data frames of subscription `sub` from frame `from` on.
+  auto samples = [&](std::uint32_t sub, std::size_t from) {
+    std::vector<std::string> out;
+    const auto f = c.frames();
+    for (std::size_t i = from; i < f.size(); ++i)
+      if (f[i].binary && f[i].data.size() > 13 && f[i].data[0] == 0x01 && u32(f[i].data, 1) == sub)
+        out.push_back(f[i].data);
+    return out;
+  };
+  ASSERT_TRUE(wait_until([&] { return samples(7, 0).size() >= 3; }, kTimeout))
+      << bridge.process->stderr_text() << pub.stderr_text();
+  for (const auto& s : samples(7, 0)) {
+    std::vector<std::byte> payload(s.size() - 13);
+    std::memcpy(payload.data(), s.data() + 13, payload.size());
+    const YAML::Node v = ascento::cdr::decode(imu_type, payload);
+    EXPECT_DOUBLE_EQ(v["temperature_c"].as<double>(), 42.5);
+  }
+
+  // Unsubscribe, then subscribe again under a new id: the bridge handles a client's messages in
+  // order, so once id 8's samples arrive, none of id 7 may follow the status that marks the
+  // point where the unsubscribe was handled.
+  c.send_json({{"op", "unsubscribe"}, {"subscriptionIds", {7}}});
+  c.send_json({{"op", "no_such_op_marker"}});
+  std::size_t mark = 0;
+  ASSERT_TRUE(c.wait_op("status", 0, &mark));
+  c.send_json({{"op", "subscribe"}, {"subscriptions", {{{"id", 8}, {"channelId", imu}}}}});
+  ASSERT_TRUE(wait_until([&] { return samples(8, mark).size() >= 5; }, kTimeout));
+  EXPECT_TRUE(samples(7, mark).empty());
+  pub.send_signal(SIGINT);
+  EXPECT_EQ(pub.wait_for_exit(kTimeout), 0);
+  bridge.process->send_signal(SIGTERM);
+  EXPECT_EQ(bridge.process->wait_for_exit(kTimeout), 0) << bridge.process->stderr_text();
+}
+
+TEST(Bridge, SimClockGivesTimeFramesAndTheTimeCapability) {
+  Bridge bridge({});
+  ASSERT_NE(bridge.port, 0) << bridge.process->stderr_text();
+  auto pub = spawn_dds({bin_path("ascento-topic"), "pub", "clock",
+                        "{header: {stamp_ns: 5000000000}}", "--rate", "100", "--count", "0"});
+  Client c(bridge.port);
+  ASSERT_TRUE(c.connected());
+  // Time frames: opcode 0x02, uint64 LE sim time [ns], from the clock's stamps (5 s onwards).
+  ASSERT_TRUE(wait_until(
+      [&] {
+        for (const auto& f : c.frames()) {
+          if (!f.binary || f.data.size() != 9 || f.data[0] != 0x02) continue;
+          const std::uint64_t t = u32(f.data, 1) | std::uint64_t{u32(f.data, 5)} << 32;
+          if (t >= 5'000'000'000ull) return true;
+        }
+        return false;
+      },
+      kTimeout))
+      << bridge.process->stderr_text() << pub.stderr_text();
+  Client later(bridge.port);
+  ASSERT_TRUE(later.connected());
+  const auto info = later.wait_op("serverInfo");
+  ASSERT_TRUE(info);
+  EXPECT_NE((*info)["capabilities"].dump().find("\"time\""), std::string::npos) << info->dump();
+  pub.send_signal(SIGINT);
+  EXPECT_EQ(pub.wait_for_exit(kTimeout), 0);
+}
+
+TEST(Bridge, BadInputGetsAStatusError) {
+  Bridge bridge({"--max-message-bytes", "4096"});
+  ASSERT_NE(bridge.port, 0) << bridge.process->stderr_text();
+  Client c(bridge.port);
+  ASSERT_TRUE(c.connected());
+  ASSERT_TRUE(c.wait_op("advertise"));
+  struct Case {
+    std::function<void()> send;
+    std::string expect;
+  };
+  const std::vector<Case> cases = {
+      {[&] { c.send_text("{not json"); }, "malformed JSON"},
+      {[&] { c.send_text("[1, 2]"); }, "'op'"},
+      {[&] {
+         c.send_json({{"op", "frobnicate"}});
+       },
+       "unknown op 'frobnicate'"},
+      {[&] {
+         c.send_json({{"op", "subscribe"}, {"subscriptions", "x"}});
+       },
+       "subscribe: malformed"},
+      {[&] {
+         c.send_json({{"op", "subscribe"}, {"subscriptions", {{{"id", 1}, {"channelId", 9999}}}}});
+       },
+       "unknown channel id 9999"},
+      {[&] {
+         c.send_json({{"op", "unsubscribe"}, {"subscriptionIds", {424242}}});
+       },
+       "unknown subscription id 424242"},
+      {[&] {
+         c.send_json({{"op", "advertise"},
+                      {"channels",
+                       {{{"id", 1},
+                         {"topic", "operator_command"},
+                         {"encoding", "cdr"},
+                         {"schemaName", "ascento::msg::OperatorCommand"}}}}});
+       },
+       "does not accept commands"},
+      {[&] { c.send_binary(client_message(1, std::vector<std::byte>(40))); },
+       "does not accept commands"},
+      {[&] { c.send_text(std::string(5000, ' ')); }, "over --max-message-bytes 4096"},
+  };
+  for (const auto& k : cases) {
+    const std::size_t from = c.count();
+    k.send();
+    EXPECT_NE(c.next_error(from).find(k.expect), std::string::npos) << k.expect;
+  }
+  EXPECT_TRUE(bridge.process->running()) << bridge.process->stderr_text();
+}
+
+// A reader of operator_command in this process.
+struct CommandListener : fw::Node {
+  explicit CommandListener(fw::Context& ctx) : fw::Node(ctx, "bridge_test_listener") {
+    subscribe(topics::kOperatorCommand,
+              [this](const data::OperatorCommand& c, const fw::SampleMeta&) {
+                std::lock_guard<std::mutex> l(m);
+                received.push_back(c);
+              });
+  }
+  std::vector<data::OperatorCommand> commands() {
+    std::lock_guard<std::mutex> l(m);
+    return received;
+  }
+  std::mutex m;
+  std::vector<data::OperatorCommand> received;
+};
+
+TEST(Bridge, ClientPublishNeedsTheTokenAndIsRestamped) {
+  fw::Context ctx(ascento::record::test::context_options("bridge_test"));
+  CommandListener listener(ctx);
+  listener.activate();
+
+  Bridge bridge({"--allow-commands", "--token", "s3cret", "--max-message-bytes", "4096"});
+  ASSERT_NE(bridge.port, 0) << bridge.process->stderr_text();
+  EXPECT_EQ(upgrade_status(bridge.port, "/"), 401) << "no token";
+  EXPECT_EQ(upgrade_status(bridge.port, "/?token=wrong"), 401);
+  EXPECT_FALSE(Client(bridge.port, "/?token=wrong").connected());
+  Client c(bridge.port, "/?token=s3cret");
+  ASSERT_TRUE(c.connected()) << c.status;
+  const auto info = c.wait_op("serverInfo");
+  ASSERT_TRUE(info);
+  EXPECT_NE(info->dump().find("clientPublish"), std::string::npos) << info->dump();
+  ASSERT_TRUE(c.wait_op("advertise"));
+
+  // Refused advertisements and messages: each a status, nothing published.
+  std::size_t from = c.count();
+  c.send_json(
+      {{"op", "advertise"}, {"channels", {{{"id", 5}, {"topic", "imu"}, {"encoding", "cdr"}}}}});
+  EXPECT_NE(c.next_error(from).find("may publish on"), std::string::npos);
+  from = c.count();
+  c.send_json({{"op", "advertise"},
+               {"channels", {{{"id", 6}, {"topic", "operator_command"}, {"encoding", "json"}}}}});
+  EXPECT_NE(c.next_error(from).find("expected cdr"), std::string::npos);
+  c.send_json({{"op", "advertise"},
+               {"channels",
+                {{{"id", 1},
+                  {"topic", "operator_command"},
+                  {"encoding", "cdr"},
+                  {"schemaName", "ascento::msg::OperatorCommand"}}}}});
+  const auto& type = TypeCatalog::embedded().at("ascento::msg::OperatorCommand");
+  from = c.count();
+  c.send_binary(client_message(99, std::vector<std::byte>(40)));
+  EXPECT_NE(c.next_error(from).find("unknown client channel id 99"), std::string::npos);
+  from = c.count();
+  c.send_binary(client_message(1, std::vector<std::byte>(type.max_payload + 1)));
+  EXPECT_NE(c.next_error(from).find("at most"), std::string::npos);
+  from = c.count();
+  c.send_binary(client_message(
+      1, {std::byte{0}, std::byte{1}, std::byte{0}, std::byte{0}, std::byte{1}, std::byte{2}}));
+  EXPECT_NE(c.next_error(from).find("not a ascento::msg::OperatorCommand"), std::string::npos);
+  from = c.count();
+  c.send_binary(std::string("\x07\x01\x00\x00\x00", 5));
+  EXPECT_NE(c.next_error(from).find("unknown opcode 7"), std::string::npos);
+
+  // A good one, stamped by the bridge on this machine's monotonic clock. The bridge's writer may
+  // not have discovered this reader yet (samples written before that reach nobody): send until
+  // one arrives.
+  const std::int64_t before = fw::monotonic_ns();
+  const auto good = client_message(
+      1,
+      ascento::cdr::encode(*type.type, YAML::Load("{header: {stamp_ns: 1, seq: 3}, v_m_s: 0.25}")));
+  ASSERT_TRUE(wait_until(
+      [&] {
+        if (!listener.commands().empty()) return true;
+        c.send_binary(good);
+        return wait_until([&] { return !listener.commands().empty(); }, 0.5);
+      },
+      kTimeout))
+      << bridge.process->stderr_text();
+  const std::int64_t after = fw::monotonic_ns();
+  for (const auto& got : listener.commands()) {
+    EXPECT_DOUBLE_EQ(got.v_m_s, 0.25) << "only the good sample is published";
+    EXPECT_EQ(got.header.seq, 3u);
+    EXPECT_GE(got.header.stamp_ns, before);
+    EXPECT_LE(got.header.stamp_ns, after);
+  }
+  listener.shutdown();
+}
+
+}  // namespace
