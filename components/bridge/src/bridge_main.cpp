@@ -29,6 +29,7 @@
 #include <climits>
 #include <cstdint>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <deque>
 #include <iostream>
@@ -42,6 +43,7 @@
 
 #include "ascento/framework/cli.hpp"
 #include "ascento/framework/context.hpp"
+#include "ascento/framework/node.hpp"
 #include "ascento/record/cdr.hpp"
 #include "ascento/record/raw_dds.hpp"
 
@@ -93,7 +95,8 @@ void help() {
       << "                     copies (tm/...) where the manifest has them\n"
       << "  --allow-commands   let clients publish (clientPublish) on operator_command,\n"
       << "                     jump_params and goal; needs --token\n"
-      << "  --token T          the secret clients give as ws://ADDR:PORT/?token=T (else 401)\n"
+      << "  --token T          the secret clients give as ws://ADDR:PORT/?token=T (else 401);\n"
+      << "                     default $ASCENTO_BRIDGE_TOKEN (not visible to ps)\n"
       << "  --max-message-bytes N  largest client message (default 65536)\n"
       << "  --domain N, --qos FILE, --participant-profile P: the DDS side, as other tools\n"
       << "Prints 'ascento bridge: listening on ADDR:PORT' once listening. SIGINT/SIGTERM stop.\n"
@@ -132,6 +135,9 @@ int parse(int argc, char** argv, Options& o) {
             static_cast<std::size_t>(cli::to_integer(v, "--max-message-bytes", 16, 64 << 20));
       });
   if (const int rc = p.parse(argc, argv); rc >= 0) return rc;
+  // A command line is visible to every user of the machine (ps); the environment is not.
+  if (const char* env = std::getenv("ASCENTO_BRIDGE_TOKEN"); o.token.empty() && env && *env)
+    o.token = env;
   if (o.allow_commands && o.token.empty())
     return p.usage_error("--allow-commands needs --token T (clients must present it)");
   if (!o.allow_commands && !o.token.empty())
@@ -226,7 +232,8 @@ class Server;
 // `m_`; everything else is the io thread's.
 class Session : public std::enable_shared_from_this<Session> {
  public:
-  Session(Server& server, tcp::socket socket) : server_(server), ws_(std::move(socket)) {}
+  Session(Server& server, tcp::socket socket, std::uint32_t source_id)
+      : server_(server), ws_(std::move(socket)), source_id_(source_id) {}
   void start(const http::request<http::string_body>& req);
   // Any thread: queue a frame and make sure the io thread sends it.
   void enqueue(Frame f);
@@ -261,6 +268,9 @@ class Session : public std::enable_shared_from_this<Session> {
 
   Server& server_;
   websocket::stream<beast::tcp_stream> ws_;
+  // header.source_id of everything this client publishes: the bridge, not the client, says who
+  // sent a command (the supervisor's one-source-in-control rule tells the bridge's clients apart).
+  std::uint32_t source_id_;
   beast::flat_buffer buffer_;
   std::mutex m_;
   std::map<std::uint32_t, std::uint32_t> by_channel_;       // channel -> subscription
@@ -368,7 +378,7 @@ class Server {
     std::erase_if(sessions_, [&](const auto& p) { return p.get() == s; });
   }
 
-  json server_info() const {
+  json server_info(std::uint32_t source_id) const {
     json caps = json::array();
     if (o_.allow_commands) caps.push_back("clientPublish");
     if (sim_time_ns_.load() != INT64_MIN) caps.push_back("time");
@@ -376,7 +386,11 @@ class Server {
             {"name", "ascento bridge"},
             {"capabilities", caps},
             {"supportedEncodings", json::array({"cdr"})},
-            {"metadata", {{"domain", std::to_string(ctx_.participant()->get_domain_id())}}},
+            {"metadata",
+             {{"domain", std::to_string(ctx_.participant()->get_domain_id())},
+              // This client's header.source_id in what the bridge publishes for it (RobotMode's
+              // control_source names the client in control).
+              {"source_id", std::to_string(source_id)}}},
             {"sessionId", std::to_string(realtime_ns())}};
   }
   json advertise() const {
@@ -409,6 +423,9 @@ class Server {
     return id >= 1 && id <= channels_.size() ? &channels_[id - 1] : nullptr;
   }
   const Options& options() const { return o_; }
+  // header.seq of the next sample on `topic`'s writer (io thread): one sequence per DDS writer
+  // whatever the clients write.
+  std::uint32_t next_seq(const std::string& topic) { return next_seq_[topic]++; }
   fdds::DataWriter* writer(const std::string& topic) const {
     const auto it = writers_.find(topic);
     return it == writers_.end() ? nullptr : it->second;
@@ -532,7 +549,9 @@ class Server {
                      std::string("WebSocket subprotocol ") + kSubprotocol + " required\n");
       }
       stream->expires_never();
-      auto session = std::make_shared<Session>(*this, stream->release_socket());
+      const std::uint32_t source_id =
+          fw::source_id_of("bridge client " + std::to_string(++clients_));
+      auto session = std::make_shared<Session>(*this, stream->release_socket(), source_id);
       session->start(req);
       return;
     }
@@ -552,6 +571,8 @@ class Server {
   std::vector<fdds::DataReader*> readers_;
   std::vector<std::unique_ptr<ReaderListener>> listeners_;
   std::map<std::string, fdds::DataWriter*> writers_;
+  std::map<std::string, std::uint32_t> next_seq_;  // per writer: header.seq of its next sample
+  std::uint64_t clients_ = 0;                      // connections so far (io thread)
   std::mutex sessions_m_;
   std::vector<std::shared_ptr<Session>> sessions_;
   std::atomic<std::int64_t> sim_time_ns_{INT64_MIN};
@@ -570,7 +591,7 @@ void Session::start(const http::request<http::string_body>& req) {
   ws_.async_accept(req, [self = shared_from_this()](beast::error_code ec) {
     if (ec) return;
     self->server_.add(self);
-    self->enqueue({false, false, self->server_.server_info().dump()});
+    self->enqueue({false, false, self->server_.server_info(self->source_id_).dump()});
     self->enqueue({false, false, self->server_.advertise().dump()});
     self->read();
   });
@@ -820,14 +841,19 @@ void Session::on_binary(const std::uint8_t* p, std::size_t n) {
                     std::to_string(cc.rate_dropped) + " so far)");
     return;
   }
-  // Re-stamp header.stamp_ns (bytes 4..11, in the encapsulation's byte order): the stack judges
-  // freshness by it, and a remote client's clock is not the robot's.
+  // The header is the bridge's (bytes 4..19, in the encapsulation's byte order): stamp_ns, since
+  // the stack judges freshness by it and a remote client's clock is not the robot's; seq, one
+  // sequence per DDS writer; source_id, this client's.
   const bool little = static_cast<std::uint8_t>(s.bytes[1]) == ascento::cdr::kCdrLe;
-  const auto stamp = static_cast<std::uint64_t>(server_.stamp_now());
-  for (int i = 0; i < 8; ++i) {
-    const int shift = little ? 8 * i : 8 * (7 - i);
-    s.bytes[4 + i] = static_cast<std::byte>((stamp >> shift) & 0xff);
-  }
+  auto put = [&](std::size_t at, std::uint64_t v, int bytes) {
+    for (int i = 0; i < bytes; ++i) {
+      const int shift = little ? 8 * i : 8 * (bytes - 1 - i);
+      s.bytes[at + static_cast<std::size_t>(i)] = static_cast<std::byte>((v >> shift) & 0xff);
+    }
+  };
+  put(4, static_cast<std::uint64_t>(server_.stamp_now()), 8);
+  put(12, server_.next_seq(cc.info->name), 4);
+  put(16, source_id_, 4);
   if (!cc.writer->write(&s)) status(2, what + ": DDS write failed");
 }
 

@@ -509,12 +509,24 @@ TEST(Bridge, ClientPublishNeedsTheTokenAndIsRestamped) {
       kTimeout))
       << bridge.process->stderr_text();
   const std::int64_t after = fw::monotonic_ns();
+  // The header is the bridge's: its stamp, its sequence for the writer, and the source id it gave
+  // this client (serverInfo's metadata), whatever the client wrote there.
+  const std::string source_id = info->at("metadata").at("source_id").get<std::string>();
+  std::int64_t last_seq = -1;
   for (const auto& got : listener.commands()) {
     EXPECT_DOUBLE_EQ(got.v_m_s, 0.25) << "only the good sample is published";
-    EXPECT_EQ(got.header.seq, 3u);
+    EXPECT_EQ(std::to_string(got.header.source_id), source_id);
+    EXPECT_GT(static_cast<std::int64_t>(got.header.seq), last_seq);
+    last_seq = got.header.seq;
     EXPECT_GE(got.header.stamp_ns, before);
     EXPECT_LE(got.header.stamp_ns, after);
   }
+  // Another client is another source.
+  Client other(bridge.port, "/?token=s3cret");
+  ASSERT_TRUE(other.connected()) << other.status;
+  const auto other_info = other.wait_op("serverInfo");
+  ASSERT_TRUE(other_info);
+  EXPECT_NE(other_info->at("metadata").at("source_id").get<std::string>(), source_id);
   listener.shutdown();
 }
 
