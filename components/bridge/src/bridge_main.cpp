@@ -104,8 +104,7 @@ void help() {
 }
 
 struct Options {
-  int domain = -1;
-  std::string qos_file, participant_profile = "ascento.participant";
+  cli::DdsOptions dds;
   std::string bind = "127.0.0.1";
   int port = 8765;
   bool full_rate = false, allow_commands = false;
@@ -115,13 +114,7 @@ struct Options {
 
 int parse(int argc, char** argv, Options& o) {
   cli::Parser p("ascento bridge", kSummary, help);
-  p.value({"--domain"}, "N",
-          [&](const std::string& v) {
-            o.domain = static_cast<int>(cli::to_integer(v, "--domain", 0, 232));
-          })
-      .value({"--qos"}, "FILE", [&](const std::string& v) { o.qos_file = v; })
-      .value({"--participant-profile"}, "P",
-             [&](const std::string& v) { o.participant_profile = v; })
+  p.dds_options(o.dds)
       .value({"--bind"}, "ADDR", [&](const std::string& v) { o.bind = v; })
       .value({"--port"}, "N",
              [&](const std::string& v) {
@@ -865,9 +858,9 @@ int main(int argc, char** argv) {
     if (const int rc = parse(argc, argv, o); rc >= 0) return rc;
     fw::ContextOptions c;
     c.process_name = "bridge";
-    c.domain_id = o.domain >= 0 ? o.domain : fw::resolve_domain_id(0);
-    c.qos_file = o.qos_file;
-    c.participant_profile = o.participant_profile;
+    c.domain_id = o.dds.domain >= 0 ? o.dds.domain : fw::resolve_domain_id(0);
+    c.qos_file = o.dds.qos_file;
+    c.participant_profile = o.dds.participant_profile;
     fw::Context ctx(c);
     asio::io_context ioc(1);
     asio::signal_set signals(ioc, SIGINT, SIGTERM);

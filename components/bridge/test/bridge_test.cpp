@@ -250,6 +250,16 @@ std::string client_message(std::uint32_t channel, const std::vector<std::byte>& 
   return s;
 }
 
+// A client's advertisement of one operator_command channel.
+json advertise_operator_command(int id) {
+  return {{"op", "advertise"},
+          {"channels",
+           {{{"id", id},
+             {"topic", "operator_command"},
+             {"encoding", "cdr"},
+             {"schemaName", "ascento::msg::OperatorCommand"}}}}};
+}
+
 TEST(Bridge, AnswersSummaryAndHelp) {
   auto s = ChildProcess::spawn({bin_path("ascento-bridge"), "--summary"});
   ASSERT_EQ(s.wait_for_exit(kTimeout), 0);
@@ -408,15 +418,7 @@ TEST(Bridge, BadInputGetsAStatusError) {
          c.send_json({{"op", "unsubscribe"}, {"subscriptionIds", {424242}}});
        },
        "unknown subscription id 424242"},
-      {[&] {
-         c.send_json({{"op", "advertise"},
-                      {"channels",
-                       {{{"id", 1},
-                         {"topic", "operator_command"},
-                         {"encoding", "cdr"},
-                         {"schemaName", "ascento::msg::OperatorCommand"}}}}});
-       },
-       "does not accept commands"},
+      {[&] { c.send_json(advertise_operator_command(1)); }, "does not accept commands"},
       {[&] { c.send_binary(client_message(1, std::vector<std::byte>(40))); },
        "does not accept commands"},
       {[&] { c.send_text(std::string(5000, ' ')); }, "over --max-message-bytes 4096"},
@@ -472,12 +474,7 @@ TEST(Bridge, ClientPublishNeedsTheTokenAndIsRestamped) {
   c.send_json({{"op", "advertise"},
                {"channels", {{{"id", 6}, {"topic", "operator_command"}, {"encoding", "json"}}}}});
   EXPECT_NE(c.next_error(from).find("expected cdr"), std::string::npos);
-  c.send_json({{"op", "advertise"},
-               {"channels",
-                {{{"id", 1},
-                  {"topic", "operator_command"},
-                  {"encoding", "cdr"},
-                  {"schemaName", "ascento::msg::OperatorCommand"}}}}});
+  c.send_json(advertise_operator_command(1));
   const auto& type = TypeCatalog::embedded().at("ascento::msg::OperatorCommand");
   from = c.count();
   c.send_binary(client_message(99, std::vector<std::byte>(40)));

@@ -22,6 +22,16 @@ Parser& Parser::value(std::initializer_list<const char*> names, std::string what
   return *this;
 }
 
+Parser& Parser::dds_options(DdsOptions& o) {
+  return value({"--domain"}, "N",
+               [&o](const std::string& v) {
+                 o.domain = static_cast<int>(to_integer(v, "--domain", 0, 232));
+               })
+      .value({"--qos"}, "FILE", [&o](const std::string& v) { o.qos_file = v; })
+      .value({"--participant-profile"}, "P",
+             [&o](const std::string& v) { o.participant_profile = v; });
+}
+
 Parser& Parser::positional(std::string what, OnValue on, int min, int max) {
   positional_what_ = std::move(what);
   on_positional_ = std::move(on);

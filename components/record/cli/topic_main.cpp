@@ -76,8 +76,7 @@ void help() {
 
 struct Options {
   std::string command, name, yaml;
-  int domain = -1;
-  std::string qos_file, participant_profile = "ascento.participant";
+  cli::DdsOptions dds;
   double wait_s = 1.5, timeout_s = 0, rate_hz = 0;
   long count = -1;
   int window = 1000, wait_readers = 1;
@@ -94,13 +93,7 @@ int parse(int argc, char** argv, Options& o) {
     return d;
   };
   cli::Parser p("ascento topic", kSummary, help);
-  p.value({"--domain"}, "N",
-          [&](const std::string& v) {
-            o.domain = static_cast<int>(cli::to_integer(v, "--domain", 0, 232));
-          })
-      .value({"--qos"}, "FILE", [&](const std::string& v) { o.qos_file = v; })
-      .value({"--participant-profile"}, "P",
-             [&](const std::string& v) { o.participant_profile = v; })
+  p.dds_options(o.dds)
       .value({"--wait"}, "S", [&](const std::string& v) { o.wait_s = number(v, "--wait"); })
       .value({"--timeout"}, "S",
              [&](const std::string& v) { o.timeout_s = number(v, "--timeout"); })
@@ -403,7 +396,7 @@ int list(fw::Context& ctx, const Options& o) {
   // A participant of its own, so the listener is in place before discovery starts.
   auto* factory = fdds::DomainParticipantFactory::get_instance();
   fdds::DomainParticipant* p = factory->create_participant_with_profile(
-      ctx.participant()->get_domain_id(), o.participant_profile, &listener,
+      ctx.participant()->get_domain_id(), o.dds.participant_profile, &listener,
       fdds::StatusMask::all());
   if (!p) throw std::runtime_error("could not create a discovery participant");
   const std::int64_t end = fw::monotonic_ns() + static_cast<std::int64_t>(o.wait_s * 1e9);
@@ -493,9 +486,9 @@ int main(int argc, char** argv) {
     std::signal(SIGTERM, on_signal);
     fw::ContextOptions c;
     c.process_name = "ascento-topic";
-    c.domain_id = o.domain >= 0 ? o.domain : fw::resolve_domain_id(0);
-    c.qos_file = o.qos_file;
-    c.participant_profile = o.participant_profile;
+    c.domain_id = o.dds.domain >= 0 ? o.dds.domain : fw::resolve_domain_id(0);
+    c.qos_file = o.dds.qos_file;
+    c.participant_profile = o.dds.participant_profile;
     fw::Context ctx(c);
     if (o.command == "list") return list(ctx, o);
     if (o.command == "echo") return echo(ctx, o);

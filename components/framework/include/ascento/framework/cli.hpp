@@ -20,6 +20,13 @@ namespace ascento::cli {
 
 constexpr int kUsageError = 64;
 
+// What a tool that joins the DDS domain takes on its command line (Parser::dds_options).
+struct DdsOptions {
+  int domain = -1;  // -1: $ASCENTO_DOMAIN_ID, else 0 (fw::resolve_domain_id)
+  std::string qos_file;
+  std::string participant_profile = "ascento.participant";
+};
+
 class Parser {
  public:
   using OnFlag = std::function<void()>;
@@ -31,6 +38,8 @@ class Parser {
   Parser& flag(std::initializer_list<const char*> names, OnFlag on);
   // An option followed by its value ("-o FILE"); `what` names the value in errors.
   Parser& value(std::initializer_list<const char*> names, std::string what, OnValue on);
+  // --domain N (0..232), --qos FILE, --participant-profile P into `o`.
+  Parser& dds_options(DdsOptions& o);
   // Arguments that are not options, in order: at most `max` (0: any number), at least
   // `min`. `what` names them in errors ("one deployment file only", "no FILE given").
   Parser& positional(std::string what, OnValue on, int min = 1, int max = 1);
