@@ -23,8 +23,10 @@ packages=(
   # networking and CAN tooling; QEMU and busybox boot a kernel with a real CAN stack for the
   # hardware tests (this machine's own kernel has none)
   iproute2 can-utils qemu-system-x86 busybox-static
-  # the operator bridge (ascento bridge): WebSocket/HTTP and JSON
-  libboost1.74-dev nlohmann-json3-dev
+  # the operator bridge (ascento bridge): WebSocket/HTTP and JSON; the console's browser tests
+  libboost1.74-dev nlohmann-json3-dev chromium
+  # ascento teleop: game controllers (SDL2's GameController API), the SpaceMouse (libspnav)
+  libsdl2-dev libspnav-dev
 )
 
 missing=()
@@ -41,7 +43,7 @@ if [ ${#missing[@]} -gt 0 ]; then
   $SUDO apt-get update -qq
   DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
 fi
-# Node.js and npm run the MCAP interoperability test. A machine may carry a Node.js build of its
+# Node.js and npm bundle the operator console and run the MCAP interoperability test. A machine may carry a Node.js build of its
 # own that bundles npm; Debian's npm package would conflict with it, so install only if absent.
 if ! command -v node >/dev/null 2>&1 || ! command -v npm >/dev/null 2>&1; then
   echo "setup: installing nodejs npm"

@@ -4,7 +4,7 @@
 find_package(Boost 1.74 REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 
-add_executable(ascento-bridge src/bridge_main.cpp)
+add_executable(ascento-bridge src/bridge_main.cpp src/foxglove_scene.cpp)
 target_link_libraries(ascento-bridge PRIVATE ascento_record_dds ascento_cli_args Boost::headers
                       nlohmann_json::nlohmann_json Threads::Threads)
 set_target_properties(ascento-bridge PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)

@@ -27,17 +27,21 @@
 #include <cctype>
 #include <chrono>
 #include <climits>
+#include <cmath>
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <deque>
+#include <filesystem>
+#include <fstream>
 #include <iostream>
 #include <map>
 #include <memory>
 #include <mutex>
 #include <optional>
 #include <set>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -46,6 +50,7 @@
 #include "ascento/framework/node.hpp"
 #include "ascento/record/cdr.hpp"
 #include "ascento/record/raw_dds.hpp"
+#include "foxglove_scene.hpp"
 
 namespace {
 
@@ -86,11 +91,13 @@ void help() {
       << "usage: ascento bridge [--bind ADDR] [--port N] [--full-rate] [--domain N]\n"
       << "                      [--allow-commands --token T] [--max-message-bytes N]\n"
       << kSummary << ".\n\n"
-      << "One HTTP and WebSocket port: GET / is a page listing the channels; a WebSocket client\n"
+      << "One HTTP and WebSocket port: GET / is the operator console (GET /channels lists the\n"
+      << "channels); a WebSocket client\n"
       << "(Foxglove: Open connection, Foxglove WebSocket, ws://ADDR:PORT) gets one channel per\n"
       << "manifest topic, encoding cdr, schema the flattened IDL (omgidl).\n"
-      << "  --bind ADDR        address to listen on (default 127.0.0.1: this machine only)\n"
-      << "  --port N           port (default 8765; 0: any free port)\n"
+      << "  --bind ADDR        address to listen on (default $ASCENTO_BRIDGE_BIND, else\n"
+      << "                     127.0.0.1: this machine only)\n"
+      << "  --port N           port (default $ASCENTO_BRIDGE_PORT, else 8765; 0: any free port)\n"
       << "  --full-rate        read the full-rate topics (rt/...) instead of the telemetry\n"
       << "                     copies (tm/...) where the manifest has them\n"
       << "  --allow-commands   let clients publish (clientPublish) on operator_command,\n"
@@ -98,6 +105,7 @@ void help() {
       << "  --token T          the secret clients give as ws://ADDR:PORT/?token=T (else 401);\n"
       << "                     default $ASCENTO_BRIDGE_TOKEN (not visible to ps)\n"
       << "  --max-message-bytes N  largest client message (default 65536)\n"
+      << "  --web-root DIR     the console's files (default: share/ascento/console beside bin/)\n"
       << "  --domain N, --qos FILE, --participant-profile P: the DDS side, as other tools\n"
       << "Prints 'ascento bridge: listening on ADDR:PORT' once listening. SIGINT/SIGTERM stop.\n"
       << "Exit status: 0 ok, 1 runtime error, 64 usage.\n";
@@ -110,7 +118,16 @@ struct Options {
   bool full_rate = false, allow_commands = false;
   std::string token;
   std::size_t max_message_bytes = 64 * 1024;
+  std::string web_root;  // the console's files; empty: beside the executable (default_web_root)
 };
+
+// build/bin/ascento-bridge serves build/share/ascento/console (the console page the build
+// bundles), an installed bin/ascento-bridge serves share/ascento/console.
+std::string default_web_root() {
+  return (std::filesystem::path(cli::executable_dir()).parent_path() / "share" / "ascento" /
+          "console")
+      .string();
+}
 
 int parse(int argc, char** argv, Options& o) {
   cli::Parser p("ascento bridge", kSummary, help);
@@ -123,10 +140,21 @@ int parse(int argc, char** argv, Options& o) {
       .flag({"--full-rate"}, [&] { o.full_rate = true; })
       .flag({"--allow-commands"}, [&] { o.allow_commands = true; })
       .value({"--token"}, "T", [&](const std::string& v) { o.token = v; })
+      .value({"--web-root"}, "DIR", [&](const std::string& v) { o.web_root = v; })
       .value({"--max-message-bytes"}, "N", [&](const std::string& v) {
         o.max_message_bytes =
             static_cast<std::size_t>(cli::to_integer(v, "--max-message-bytes", 16, 64 << 20));
       });
+  // Defaults from the environment (a deployment file sets them per machine), the command line
+  // wins.
+  if (const char* env = std::getenv("ASCENTO_BRIDGE_BIND"); env && *env) o.bind = env;
+  if (const char* env = std::getenv("ASCENTO_BRIDGE_PORT"); env && *env) {
+    try {
+      o.port = static_cast<int>(cli::to_integer(env, "$ASCENTO_BRIDGE_PORT", 0, 65535));
+    } catch (const std::exception& e) {
+      return p.usage_error(e.what());
+    }
+  }
   if (const int rc = p.parse(argc, argv); rc >= 0) return rc;
   // A command line is visible to every user of the machine (ps); the environment is not.
   if (const char* env = std::getenv("ASCENTO_BRIDGE_TOKEN"); o.token.empty() && env && *env)
@@ -135,6 +163,11 @@ int parse(int argc, char** argv, Options& o) {
     return p.usage_error("--allow-commands needs --token T (clients must present it)");
   if (!o.allow_commands && !o.token.empty())
     return p.usage_error("--token is only used with --allow-commands");
+  if (o.web_root.empty()) {
+    o.web_root = default_web_root();
+  } else if (!std::filesystem::is_regular_file(std::filesystem::path(o.web_root) / "index.html")) {
+    return p.usage_error("--web-root " + o.web_root + ": no index.html there");
+  }
   return -1;
 }
 
@@ -197,6 +230,26 @@ std::optional<std::string> query_param(std::string_view target, const std::strin
   return std::nullopt;
 }
 
+// The path of the first number of a decoded sample that is NaN or infinite, "" if none (the
+// command types carry no strings, so every scalar is a number).
+std::string non_finite_field(const YAML::Node& node, const std::string& path) {
+  if (node.IsMap()) {
+    for (const auto& kv : node) {
+      const std::string key = kv.first.as<std::string>();
+      if (auto f = non_finite_field(kv.second, path.empty() ? key : path + "." + key); !f.empty())
+        return f;
+    }
+  } else if (node.IsSequence()) {
+    for (std::size_t i = 0; i < node.size(); ++i)
+      if (auto f = non_finite_field(node[i], path + "[" + std::to_string(i) + "]"); !f.empty())
+        return f;
+  } else if (node.IsScalar()) {
+    double v = 0;
+    if (YAML::convert<double>::decode(node, v) && !std::isfinite(v)) return path;
+  }
+  return "";
+}
+
 // Compares without an early exit, so the time taken says nothing about the token.
 bool same_secret(const std::string& a, const std::string& b) {
   unsigned char diff = a.size() == b.size() ? 0 : 1;
@@ -205,13 +258,37 @@ bool same_secret(const std::string& a, const std::string& b) {
   return diff == 0;
 }
 
+// A channel is a DDS topic forwarded as its CDR, or a Foxglove-native one (JSON) the bridge
+// derives from such a topic (foxglove_scene.hpp).
+enum class Derived { kNone, kTransforms, kScene };
+
 struct Channel {
   std::uint32_t id = 0;
-  const fw::TopicInfo* info = nullptr;
+  const fw::TopicInfo* info = nullptr;  // the DDS topic (derived: the one it is derived from)
   std::string dds_name, family;
   const TypeCatalog::Entry* entry = nullptr;
   bool is_clock = false;
+  Derived derived = Derived::kNone;
+  std::string topic;            // derived: the channel's own topic name
+  bool truth = false;           // derived from ground_truth (else state_estimate)
+  std::uint64_t forwarded = 0;  // derived: source samples seen (the scene is decimated)
 };
+
+// Foxglove-native channels: the frame tree and the robot's shape, from the estimate and, in a
+// simulation, from the ground truth.
+struct DerivedSpec {
+  const char* topic;
+  const char* source;
+  Derived kind;
+};
+constexpr DerivedSpec kDerived[] = {
+    {"foxglove/tf", "state_estimate", Derived::kTransforms},
+    {"foxglove/scene", "state_estimate", Derived::kScene},
+    {"foxglove/tf_truth", "ground_truth", Derived::kTransforms},
+    {"foxglove/scene_truth", "ground_truth", Derived::kScene},
+};
+// The scene changes with the leg height only: one update per this many source samples.
+constexpr std::uint64_t kSceneDecimation = 5;
 
 struct Frame {
   bool binary = false;
@@ -225,8 +302,9 @@ class Server;
 // `m_`; everything else is the io thread's.
 class Session : public std::enable_shared_from_this<Session> {
  public:
-  Session(Server& server, tcp::socket socket, std::uint32_t source_id)
-      : server_(server), ws_(std::move(socket)), source_id_(source_id) {}
+  // `may_publish`: the client gave the bridge's token (an operator); else it only watches.
+  Session(Server& server, tcp::socket socket, std::uint32_t source_id, bool may_publish)
+      : server_(server), ws_(std::move(socket)), source_id_(source_id), may_publish_(may_publish) {}
   void start(const http::request<http::string_body>& req);
   // Any thread: queue a frame and make sure the io thread sends it.
   void enqueue(Frame f);
@@ -264,6 +342,7 @@ class Session : public std::enable_shared_from_this<Session> {
   // header.source_id of everything this client publishes: the bridge, not the client, says who
   // sent a command (the supervisor's one-source-in-control rule tells the bridge's clients apart).
   std::uint32_t source_id_;
+  bool may_publish_;
   beast::flat_buffer buffer_;
   std::mutex m_;
   std::map<std::uint32_t, std::uint32_t> by_channel_;       // channel -> subscription
@@ -292,6 +371,24 @@ class Server {
       c.is_clock = t.name == "clock";
       channels_.push_back(c);
     }
+    raw_channels_ = channels_.size();
+    for (const auto& d : kDerived) {
+      const auto source = std::find_if(channels_.begin(), channels_.begin() + raw_channels_,
+                                       [&](const Channel& c) { return c.info->name == d.source; });
+      if (source == channels_.begin() + static_cast<std::ptrdiff_t>(raw_channels_)) continue;
+      Channel c = *source;
+      c.id = static_cast<std::uint32_t>(channels_.size() + 1);
+      c.is_clock = false;
+      c.derived = d.kind;
+      c.topic = d.topic;
+      c.truth = std::string(d.source) == "ground_truth";
+      channels_.push_back(c);
+    }
+    for (std::size_t i = 0; i < raw_channels_; ++i) {
+      for (std::size_t j = raw_channels_; j < channels_.size(); ++j) {
+        if (channels_[j].info == channels_[i].info) derived_of_[i].push_back(j);
+      }
+    }
     if (o.allow_commands) {
       publisher_ = ctx.participant()->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
       for (const std::string& name : kCommandTopics) {
@@ -310,7 +407,8 @@ class Server {
   // Readers last: a sample may reach a client as soon as they exist.
   void start_readers() {
     subscriber_ = ctx_.participant()->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT);
-    for (auto& c : channels_) {
+    for (std::size_t i = 0; i < raw_channels_; ++i) {
+      Channel& c = channels_[i];
       auto l = std::make_unique<ReaderListener>();
       l->server = this;
       l->channel = &c;
@@ -371,9 +469,9 @@ class Server {
     std::erase_if(sessions_, [&](const auto& p) { return p.get() == s; });
   }
 
-  json server_info(std::uint32_t source_id) const {
+  json server_info(std::uint32_t source_id, bool may_publish) const {
     json caps = json::array();
-    if (o_.allow_commands) caps.push_back("clientPublish");
+    if (may_publish) caps.push_back("clientPublish");
     if (sim_time_ns_.load() != INT64_MIN) caps.push_back("time");
     return {{"op", "serverInfo"},
             {"name", "ascento bridge"},
@@ -383,12 +481,25 @@ class Server {
              {{"domain", std::to_string(ctx_.participant()->get_domain_id())},
               // This client's header.source_id in what the bridge publishes for it (RobotMode's
               // control_source names the client in control).
-              {"source_id", std::to_string(source_id)}}},
+              {"source_id", std::to_string(source_id)},
+              // operator: may publish commands (gave the token); observer: watches only.
+              {"role", may_publish ? "operator" : "observer"}}},
             {"sessionId", std::to_string(realtime_ns())}};
   }
   json advertise() const {
     json list = json::array();
     for (const auto& c : channels_) {
+      if (c.derived != Derived::kNone) {
+        const bool tf = c.derived == Derived::kTransforms;
+        list.push_back({{"id", c.id},
+                        {"topic", c.topic},
+                        {"encoding", "json"},
+                        {"schemaName", tf ? "foxglove.FrameTransforms" : "foxglove.SceneUpdate"},
+                        {"schema", tf ? ascento::bridge::frame_transforms_schema()
+                                      : ascento::bridge::scene_update_schema()},
+                        {"schemaEncoding", "jsonschema"}});
+        continue;
+      }
       list.push_back({{"id", c.id},
                       {"topic", c.dds_name},
                       {"encoding", "cdr"},
@@ -406,8 +517,14 @@ class Server {
         ") on this port: in Foxglove, open a Foxglove WebSocket connection to this address.</p>\n"
         "<table><tr><th>id</th><th>topic</th><th>schema</th></tr>\n";
     for (const auto& c : channels_) {
-      s += "<tr><td>" + std::to_string(c.id) + "</td><td>" + html_escape(c.dds_name) + "</td><td>" +
-           html_escape(c.entry->idl_name) + "</td></tr>\n";
+      const bool derived = c.derived != Derived::kNone;
+      const std::string schema = !derived ? c.entry->idl_name
+                                 : c.derived == Derived::kTransforms
+                                     ? "foxglove.FrameTransforms (from " + c.dds_name + ")"
+                                     : "foxglove.SceneUpdate (from " + c.dds_name + ")";
+      s += "<tr><td>" + std::to_string(c.id) + "</td><td>" +
+           html_escape(derived ? c.topic : c.dds_name) + "</td><td>" + html_escape(schema) +
+           "</td></tr>\n";
     }
     return s + "</table>\n</body></html>\n";
   }
@@ -482,6 +599,46 @@ class Server {
       f.data.append(reinterpret_cast<const char*>(s.bytes.data()), s.bytes.size());
       session->enqueue(std::move(f));
     }
+    if (const auto d = derived_of_.find(c.id - 1); d != derived_of_.end())
+      forward_derived(d->second, c, s, stamp, targets);
+  }
+
+  // DDS thread of the source topic: the Foxglove-native channels derived from one sample, for the
+  // clients subscribed to them (decoded only then).
+  void forward_derived(const std::vector<std::size_t>& derived, const Channel& source,
+                       const RawSample& s, std::int64_t stamp,
+                       const std::vector<std::shared_ptr<Session>>& targets) {
+    std::optional<YAML::Node> decoded;
+    for (const std::size_t j : derived) {
+      Channel& c = channels_[j];
+      const bool scene = c.derived == Derived::kScene;
+      if (scene && c.forwarded++ % kSceneDecimation != 0) continue;
+      std::string text;
+      for (auto& session : targets) {
+        const auto sub = session->subscription_of(c.id);
+        if (!sub) continue;
+        if (text.empty()) {
+          try {
+            if (!decoded) decoded = ascento::cdr::decode(*source.entry->type, s.bytes);
+            text = (scene ? ascento::bridge::scene_update(*decoded, c.truth, stamp)
+                          : ascento::bridge::frame_transforms(*decoded, c.truth, stamp))
+                       .dump();
+          } catch (const std::exception& e) {
+            if (!derive_error_reported_.exchange(true))
+              std::cerr << "ascento bridge: " << c.topic << " not derived from a sample of "
+                        << source.dds_name << ": " << e.what() << "\n";
+            return;
+          }
+        }
+        Frame f{true, true, {}};
+        f.data.reserve(13 + text.size());
+        f.data.push_back(0x01);
+        put_u32(f.data, *sub);
+        put_u64(f.data, static_cast<std::uint64_t>(stamp));
+        f.data += text;
+        session->enqueue(std::move(f));
+      }
+    }
   }
   void broadcast(const Frame& f) {
     std::lock_guard<std::mutex> l(sessions_m_);
@@ -523,18 +680,24 @@ class Server {
       });
     };
     if (websocket::is_upgrade(req)) {
-      if (o_.allow_commands) {
-        const auto token =
-            query_param(std::string_view(req.target().data(), req.target().size()), "token");
-        if (!token || !same_secret(*token, o_.token)) {
+      // Without a token a client watches (an observer); with the right one it may publish
+      // commands (an operator, --allow-commands only); a wrong one is refused outright.
+      bool may_publish = false;
+      const auto token =
+          query_param(std::string_view(req.target().data(), req.target().size()), "token");
+      if (token && !token->empty()) {
+        if (!o_.allow_commands || !same_secret(*token, o_.token)) {
           beast::error_code ec;
           const auto peer = stream->socket().remote_endpoint(ec);
           std::cerr << "ascento bridge: refused a WebSocket client from "
                     << (ec ? std::string("?") : peer.address().to_string())
-                    << (token ? ": wrong token\n" : ": no token\n");
+                    << (o_.allow_commands ? ": wrong token\n" : ": token given, commands off\n");
           return reply(http::status::unauthorized, "text/plain",
-                       token ? "wrong token\n" : "this bridge needs ?token=T in the URL\n");
+                       o_.allow_commands ? "wrong token\n"
+                                         : "this bridge does not accept commands: connect "
+                                           "without a token to watch\n");
         }
+        may_publish = true;
       }
       const std::string offered(req[http::field::sec_websocket_protocol]);
       if (offered.find(kSubprotocol) == std::string::npos) {
@@ -544,14 +707,49 @@ class Server {
       stream->expires_never();
       const std::uint32_t source_id =
           fw::source_id_of("bridge client " + std::to_string(++clients_));
-      auto session = std::make_shared<Session>(*this, stream->release_socket(), source_id);
+      auto session =
+          std::make_shared<Session>(*this, stream->release_socket(), source_id, may_publish);
       session->start(req);
       return;
     }
     const std::string path(req.target().substr(0, req.target().find('?')));
-    if (req.method() == http::verb::get && (path == "/" || path == "/index.html"))
+    if (req.method() != http::verb::get)
+      return reply(http::status::method_not_allowed, "text/plain", "GET only\n");
+    if (path == "/channels") return reply(http::status::ok, "text/html; charset=utf-8", page());
+    if (auto file = static_file(path)) return reply(http::status::ok, file->type, file->body);
+    if (path == "/" || path == "/index.html")  // no console built: the channel list
       return reply(http::status::ok, "text/html; charset=utf-8", page());
     return reply(http::status::not_found, "text/plain", "not found: " + path + "\n");
+  }
+
+  struct StaticFile {
+    std::string type, body;
+  };
+  // A file of the web root: plain names below it only (no "..", no hidden files), read at each
+  // request (the console is a few files, and a rebuilt bundle is served without a restart).
+  std::optional<StaticFile> static_file(std::string path) const {
+    if (o_.web_root.empty()) return std::nullopt;
+    if (path == "/") path = "/index.html";
+    if (path.find("/.") != std::string::npos || path.find('\\') != std::string::npos ||
+        path.find('\0') != std::string::npos)
+      return std::nullopt;
+    static const std::map<std::string, std::string> kTypes = {
+        {".html", "text/html; charset=utf-8"},
+        {".js", "text/javascript; charset=utf-8"},
+        {".css", "text/css; charset=utf-8"},
+        {".json", "application/json"},
+        {".map", "application/json"},
+        {".svg", "image/svg+xml"},
+        {".png", "image/png"},
+        {".woff2", "font/woff2"}};
+    const std::filesystem::path file = std::filesystem::path(o_.web_root) / path.substr(1);
+    const auto type = kTypes.find(file.extension().string());
+    if (type == kTypes.end() || !std::filesystem::is_regular_file(file)) return std::nullopt;
+    std::ifstream in(file, std::ios::binary);
+    std::ostringstream body;
+    body << in.rdbuf();
+    if (!in && !in.eof()) return std::nullopt;
+    return StaticFile{type->second, body.str()};
   }
 
   fw::Context& ctx_;
@@ -559,6 +757,9 @@ class Server {
   const Options& o_;
   tcp::acceptor acceptor_;
   std::vector<Channel> channels_;
+  std::size_t raw_channels_ = 0;                                // channels_[0, raw): DDS topics
+  std::map<std::size_t, std::vector<std::size_t>> derived_of_;  // raw index -> derived indices
+  std::atomic<bool> derive_error_reported_{false};
   fdds::Subscriber* subscriber_ = nullptr;
   fdds::Publisher* publisher_ = nullptr;
   std::vector<fdds::DataReader*> readers_;
@@ -584,7 +785,8 @@ void Session::start(const http::request<http::string_body>& req) {
   ws_.async_accept(req, [self = shared_from_this()](beast::error_code ec) {
     if (ec) return;
     self->server_.add(self);
-    self->enqueue({false, false, self->server_.server_info(self->source_id_).dump()});
+    self->enqueue(
+        {false, false, self->server_.server_info(self->source_id_, self->may_publish_).dump()});
     self->enqueue({false, false, self->server_.advertise().dump()});
     self->read();
   });
@@ -747,10 +949,12 @@ void Session::on_client_advertise(const json& msg) {
     const std::string topic = c.at("topic").get<std::string>();
     const std::string encoding = c.value("encoding", "");
     const std::string what = "advertise: channel " + std::to_string(id) + " ('" + topic + "')";
-    if (!server_.options().allow_commands) {
-      status(2, what +
-                    " refused: this bridge does not accept commands (clientPublish is off; "
-                    "start it with --allow-commands --token T)");
+    if (!may_publish_) {
+      status(2, what + (server_.options().allow_commands
+                            ? " refused: this connection is an observer (connect with ?token=T "
+                              "to command)"
+                            : " refused: this bridge does not accept commands (clientPublish is "
+                              "off; start it with --allow-commands --token T)"));
       continue;
     }
     const fw::TopicInfo* info = server_.manifest().find(topic);
@@ -803,6 +1007,8 @@ void Session::on_binary(const std::uint8_t* p, std::size_t n) {
     return status(2, "binary message refused: unknown opcode " + std::to_string(p[0]));
   if (!server_.options().allow_commands)
     return status(2, "client message refused: this bridge does not accept commands");
+  if (!may_publish_)
+    return status(2, "client message refused: this connection may not publish commands");
   const std::uint32_t id = get_u32(p + 1);
   const auto it = client_channels_.find(id);
   if (it == client_channels_.end())
@@ -819,7 +1025,10 @@ void Session::on_binary(const std::uint8_t* p, std::size_t n) {
   s.bytes.resize(size);
   std::memcpy(s.bytes.data(), p + 5, size);
   try {
-    (void)ascento::cdr::decode(*cc.entry->type, s.bytes);
+    const YAML::Node decoded = ascento::cdr::decode(*cc.entry->type, s.bytes);
+    // Bounded here as well as in the supervisor: a NaN or an infinity is never forwarded.
+    if (const std::string field = non_finite_field(decoded, ""); !field.empty())
+      return status(2, what + " refused: " + field + " is not a finite number");
   } catch (const ascento::cdr::CdrError& e) {
     return status(2, what + " refused: not a " + cc.entry->idl_name + ": " + e.what());
   }

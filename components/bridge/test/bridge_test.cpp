@@ -13,9 +13,13 @@
 #include <boost/beast/websocket.hpp>
 #include <nlohmann/json.hpp>
 
+#include <cmath>
 #include <csignal>
 #include <cstring>
 #include <deque>
+#include <filesystem>
+#include <fstream>
+#include <map>
 #include <mutex>
 #include <optional>
 #include <regex>
@@ -37,6 +41,7 @@ namespace asio = boost::asio;
 namespace beast = boost::beast;
 namespace http = beast::http;
 namespace websocket = beast::websocket;
+namespace fs = std::filesystem;
 namespace fw = ascento::fw;
 namespace data = ascento::data;
 namespace topics = ascento::topics;
@@ -272,11 +277,38 @@ TEST(Bridge, AnswersSummaryAndHelp) {
   EXPECT_EQ(bad.wait_for_exit(kTimeout), 64) << "--allow-commands without --token";
 }
 
+TEST(Bridge, ServesTheWebRootsFilesAndNothingBeyondIt) {
+  const fs::path root = fs::path(::testing::TempDir()) / "bridge_web_root";
+  fs::create_directories(root / "assets");
+  std::ofstream(root / "index.html") << "<!DOCTYPE html><title>console</title>";
+  std::ofstream(root / "assets" / "app.js") << "console.log(1);";
+  std::ofstream(root / ".secret.js") << "hidden";
+  std::ofstream(root / "notes.txt") << "no type served";
+  const fs::path outside = root.parent_path() / "outside.js";
+  std::ofstream(outside) << "outside";
+
+  Bridge bridge({"--web-root", root.string()});
+  ASSERT_NE(bridge.port, 0) << bridge.process->stderr_text();
+  EXPECT_EQ(http_get(bridge.port, "/").second, "<!DOCTYPE html><title>console</title>");
+  EXPECT_EQ(http_get(bridge.port, "/index.html?token=x").first, 200);
+  EXPECT_EQ(http_get(bridge.port, "/assets/app.js").second, "console.log(1);");
+  EXPECT_EQ(http_get(bridge.port, "/.secret.js").first, 404);
+  EXPECT_EQ(http_get(bridge.port, "/notes.txt").first, 404) << "only known file types";
+  EXPECT_EQ(http_get(bridge.port, "/../outside.js").first, 404);
+  EXPECT_EQ(http_get(bridge.port, "/assets/../../outside.js").first, 404);
+  EXPECT_EQ(http_get(bridge.port, "/channels").first, 200) << "the channel list stays";
+
+  auto bad = spawn_dds(
+      {bin_path("ascento-bridge"), "--port", "0", "--web-root", (root / "assets").string()});
+  EXPECT_EQ(bad.wait_for_exit(kTimeout), 64);
+  EXPECT_NE(bad.stderr_text().find("no index.html"), std::string::npos) << bad.stderr_text();
+}
+
 TEST(Bridge, AdvertisesEveryManifestTopicWithItsIdl) {
   Bridge bridge({});
   ASSERT_NE(bridge.port, 0) << bridge.process->stderr_text();
 
-  const auto [code, page] = http_get(bridge.port, "/");
+  const auto [code, page] = http_get(bridge.port, "/channels");
   EXPECT_EQ(code, 200);
   EXPECT_NE(page.find("tm/imu"), std::string::npos) << page;
   EXPECT_EQ(http_get(bridge.port, "/nowhere").first, 404);
@@ -294,7 +326,24 @@ TEST(Bridge, AdvertisesEveryManifestTopicWithItsIdl) {
   const auto adv = c.wait_op("advertise");
   ASSERT_TRUE(adv);
   const auto& manifest = fw::TopicManifest::embedded();
-  ASSERT_EQ((*adv)["channels"].size(), manifest.topics().size());
+  // Every manifest topic, and the four Foxglove-native channels derived from the estimate and
+  // the ground truth.
+  ASSERT_EQ((*adv)["channels"].size(), manifest.topics().size() + 4);
+  for (const auto& [topic, schema] : std::vector<std::pair<std::string, std::string>>{
+           {"foxglove/tf", "foxglove.FrameTransforms"},
+           {"foxglove/scene", "foxglove.SceneUpdate"},
+           {"foxglove/tf_truth", "foxglove.FrameTransforms"},
+           {"foxglove/scene_truth", "foxglove.SceneUpdate"}}) {
+    const std::uint32_t id = channel_id(*adv, topic);
+    ASSERT_NE(id, 0u) << topic;
+    for (const auto& ch : (*adv)["channels"]) {
+      if (ch["id"] != id) continue;
+      EXPECT_EQ(ch["encoding"], "json") << topic;
+      EXPECT_EQ(ch["schemaEncoding"], "jsonschema") << topic;
+      EXPECT_EQ(ch["schemaName"], schema) << topic;
+      EXPECT_EQ(json::parse(ch["schema"].get<std::string>())["title"], schema) << topic;
+    }
+  }
   std::set<std::uint32_t> ids;
   for (const auto& t : manifest.topics()) {
     const std::string dds = t.telemetry_dds_name.empty() ? t.dds_name : t.telemetry_dds_name;
@@ -359,6 +408,54 @@ TEST(Bridge, ForwardsSubscribedSamplesUntilUnsubscribed) {
   EXPECT_EQ(pub.wait_for_exit(kTimeout), 0);
   bridge.process->send_signal(SIGTERM);
   EXPECT_EQ(bridge.process->wait_for_exit(kTimeout), 0) << bridge.process->stderr_text();
+}
+
+// foxglove/tf and foxglove/scene follow the estimate: the frame tree odom -> base_link -> body
+// at the estimated pose and tilt, the body box at the leg height.
+TEST(Bridge, FoxgloveNativeChannelsFollowTheEstimate) {
+  Bridge bridge({"--full-rate"});
+  ASSERT_NE(bridge.port, 0) << bridge.process->stderr_text();
+  Client c(bridge.port);
+  ASSERT_TRUE(c.connected());
+  const auto adv = c.wait_op("advertise");
+  ASSERT_TRUE(adv);
+  c.send_json({{"op", "subscribe"},
+               {"subscriptions",
+                {{{"id", 1}, {"channelId", channel_id(*adv, "foxglove/tf")}},
+                 {{"id", 2}, {"channelId", channel_id(*adv, "foxglove/scene")}}}}});
+  auto pub = spawn_dds({bin_path("ascento-topic"), "pub", "state_estimate",
+                        "{theta_rad: 0.2, x_m: 1.5, y_m: -0.5, gamma_rad: 0.3, h_m: 0.45}",
+                        "--rate", "50", "--count", "0"});
+  auto latest = [&](std::uint32_t sub) -> std::optional<json> {
+    const auto f = c.frames();
+    for (auto it = f.rbegin(); it != f.rend(); ++it)
+      if (it->binary && it->data.size() > 13 && it->data[0] == 0x01 && u32(it->data, 1) == sub)
+        return json::parse(it->data.substr(13));
+    return std::nullopt;
+  };
+  ASSERT_TRUE(wait_until([&] { return latest(1) && latest(2); }, kTimeout))
+      << bridge.process->stderr_text() << pub.stderr_text();
+  std::map<std::string, json> frames;
+  const json tf = *latest(1);
+  for (const auto& t : tf["transforms"]) frames[t["child_frame_id"].get<std::string>()] = t;
+  ASSERT_TRUE(frames.count("base_link") && frames.count("body") && frames.count("wheel_left"))
+      << tf.dump();
+  EXPECT_EQ(frames["base_link"]["parent_frame_id"], "odom");
+  EXPECT_DOUBLE_EQ(frames["base_link"]["translation"]["x"].get<double>(), 1.5);
+  EXPECT_DOUBLE_EQ(frames["base_link"]["translation"]["y"].get<double>(), -0.5);
+  EXPECT_NEAR(frames["base_link"]["rotation"]["z"].get<double>(), std::sin(0.15), 1e-12);
+  EXPECT_EQ(frames["body"]["parent_frame_id"], "base_link");
+  EXPECT_NEAR(frames["body"]["rotation"]["y"].get<double>(), std::sin(0.1), 1e-12);
+  EXPECT_NEAR(frames["body"]["rotation"]["w"].get<double>(), std::cos(0.1), 1e-12);
+  EXPECT_NEAR(frames["wheel_left"]["translation"]["y"].get<double>(), 0.2, 1e-12);
+  const json scene = *latest(2);
+  ASSERT_EQ(scene["entities"].size(), 2u);
+  EXPECT_EQ(scene["entities"][0]["frame_id"], "body");
+  EXPECT_NEAR(scene["entities"][0]["cubes"][0]["pose"]["position"]["z"].get<double>(), 0.45 + 0.06,
+              1e-12);
+  EXPECT_EQ(scene["entities"][1]["cylinders"].size(), 2u);
+  pub.send_signal(SIGINT);
+  EXPECT_EQ(pub.wait_for_exit(kTimeout), 0);
 }
 
 TEST(Bridge, SimClockGivesTimeFramesAndTheTimeCapability) {
@@ -455,14 +552,28 @@ TEST(Bridge, ClientPublishNeedsTheTokenAndIsRestamped) {
 
   Bridge bridge({"--allow-commands", "--token", "s3cret", "--max-message-bytes", "4096"});
   ASSERT_NE(bridge.port, 0) << bridge.process->stderr_text();
-  EXPECT_EQ(upgrade_status(bridge.port, "/"), 401) << "no token";
   EXPECT_EQ(upgrade_status(bridge.port, "/?token=wrong"), 401);
   EXPECT_FALSE(Client(bridge.port, "/?token=wrong").connected());
+  // Without a token a client watches: no clientPublish, its advertisements refused.
+  Client observer(bridge.port, "/");
+  ASSERT_TRUE(observer.connected()) << observer.status;
+  const auto observer_info = observer.wait_op("serverInfo");
+  ASSERT_TRUE(observer_info);
+  EXPECT_EQ(observer_info->at("capabilities").dump().find("clientPublish"), std::string::npos);
+  EXPECT_EQ(observer_info->at("metadata").at("role"), "observer");
+  ASSERT_TRUE(observer.wait_op("advertise"));
+  std::size_t observed = observer.count();
+  observer.send_json(advertise_operator_command(1));
+  EXPECT_NE(observer.next_error(observed).find("is an observer"), std::string::npos);
+  observed = observer.count();
+  observer.send_binary(client_message(1, std::vector<std::byte>(40)));
+  EXPECT_NE(observer.next_error(observed).find("may not publish"), std::string::npos);
   Client c(bridge.port, "/?token=s3cret");
   ASSERT_TRUE(c.connected()) << c.status;
   const auto info = c.wait_op("serverInfo");
   ASSERT_TRUE(info);
   EXPECT_NE(info->dump().find("clientPublish"), std::string::npos) << info->dump();
+  EXPECT_EQ(info->at("metadata").at("role"), "operator");
   ASSERT_TRUE(c.wait_op("advertise"));
 
   // Refused advertisements and messages: each a status, nothing published.
@@ -486,6 +597,13 @@ TEST(Bridge, ClientPublishNeedsTheTokenAndIsRestamped) {
   c.send_binary(client_message(
       1, {std::byte{0}, std::byte{1}, std::byte{0}, std::byte{0}, std::byte{1}, std::byte{2}}));
   EXPECT_NE(c.next_error(from).find("not a ascento::msg::OperatorCommand"), std::string::npos);
+  from = c.count();
+  c.send_binary(client_message(1, ascento::cdr::encode(*type.type, YAML::Load("{v_m_s: .nan}"))));
+  EXPECT_NE(c.next_error(from).find("v_m_s is not a finite number"), std::string::npos);
+  from = c.count();
+  c.send_binary(
+      client_message(1, ascento::cdr::encode(*type.type, YAML::Load("{omega_rad_s: -.inf}"))));
+  EXPECT_NE(c.next_error(from).find("omega_rad_s is not a finite number"), std::string::npos);
   from = c.count();
   c.send_binary(std::string("\x07\x01\x00\x00\x00", 5));
   EXPECT_NE(c.next_error(from).find("unknown opcode 7"), std::string::npos);

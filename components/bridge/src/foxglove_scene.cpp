@@ -1,0 +1,215 @@
+#include "foxglove_scene.hpp"
+
+#include <cmath>
+
+namespace ascento::bridge {
+namespace {
+
+using json = nlohmann::json;
+
+json time_of(std::int64_t ns) {
+  // Foxglove's time: whole seconds and the nanoseconds within (both non-negative).
+  std::int64_t sec = ns / 1'000'000'000;
+  std::int64_t nsec = ns % 1'000'000'000;
+  if (nsec < 0) {
+    nsec += 1'000'000'000;
+    --sec;
+  }
+  return {{"sec", sec}, {"nsec", nsec}};
+}
+json vec(double x, double y, double z) { return {{"x", x}, {"y", y}, {"z", z}}; }
+json quat(double x, double y, double z, double w) {
+  return {{"x", x}, {"y", y}, {"z", z}, {"w", w}};
+}
+json yaw(double gamma) { return quat(0, 0, std::sin(gamma / 2), std::cos(gamma / 2)); }
+// Pitch theta about y after roll about x (body tilted forward by theta, sideways by roll).
+json pitch_roll(double theta, double roll) {
+  const double cy = std::cos(theta / 2), sy = std::sin(theta / 2);
+  const double cx = std::cos(roll / 2), sx = std::sin(roll / 2);
+  return quat(cy * sx, sy * cx, -sy * sx, cy * cx);
+}
+json pose(const json& position, const json& orientation) {
+  return {{"position", position}, {"orientation", orientation}};
+}
+json color(double r, double g, double b, double a) {
+  return {{"r", r}, {"g", g}, {"b", b}, {"a", a}};
+}
+json transform(std::int64_t ns, const std::string& parent, const std::string& child,
+               const json& translation, const json& rotation) {
+  return {{"timestamp", time_of(ns)},
+          {"parent_frame_id", parent},
+          {"child_frame_id", child},
+          {"translation", translation},
+          {"rotation", rotation}};
+}
+json entity(std::int64_t ns, const std::string& frame, const std::string& id) {
+  return {{"timestamp", time_of(ns)},   {"frame_id", frame},      {"id", id},
+          {"lifetime", time_of(0)},     {"frame_locked", true},   {"metadata", json::array()},
+          {"arrows", json::array()},    {"cubes", json::array()}, {"spheres", json::array()},
+          {"cylinders", json::array()}, {"lines", json::array()}, {"triangles", json::array()},
+          {"texts", json::array()},     {"models", json::array()}};
+}
+
+const json kTimeSchema = {{"type", "object"},
+                          {"properties",
+                           {{"sec", {{"type", "integer"}, {"minimum", 0}}},
+                            {"nsec", {{"type", "integer"}, {"minimum", 0}}}}}};
+json xyz_schema(const std::vector<std::string>& keys) {
+  json props = json::object();
+  for (const auto& k : keys) props[k] = {{"type", "number"}};
+  return {{"type", "object"}, {"properties", props}};
+}
+
+}  // namespace
+
+const std::string& frame_transforms_schema() {
+  static const std::string s =
+      json{{"title", "foxglove.FrameTransforms"},
+           {"description", "An array of FrameTransform messages"},
+           {"$comment", "Derived by ascento bridge from state_estimate and ground_truth"},
+           {"type", "object"},
+           {"properties",
+            {{"transforms",
+              {{"type", "array"},
+               {"items",
+                {{"title", "foxglove.FrameTransform"},
+                 {"type", "object"},
+                 {"properties",
+                  {{"timestamp", kTimeSchema},
+                   {"parent_frame_id", {{"type", "string"}}},
+                   {"child_frame_id", {{"type", "string"}}},
+                   {"translation", xyz_schema({"x", "y", "z"})},
+                   {"rotation", xyz_schema({"x", "y", "z", "w"})}}}}}}}}}}
+          .dump();
+  return s;
+}
+
+const std::string& scene_update_schema() {
+  const json pose_schema = {{"type", "object"},
+                            {"properties",
+                             {{"position", xyz_schema({"x", "y", "z"})},
+                              {"orientation", xyz_schema({"x", "y", "z", "w"})}}}};
+  const json color_schema = xyz_schema({"r", "g", "b", "a"});
+  const json any_array = {{"type", "array"}};
+  static const std::string s =
+      json{{"title", "foxglove.SceneUpdate"},
+           {"description", "An update to the entities of a 3D scene"},
+           {"$comment", "Derived by ascento bridge from state_estimate and ground_truth"},
+           {"type", "object"},
+           {"properties",
+            {{"deletions", any_array},
+             {"entities",
+              {{"type", "array"},
+               {"items",
+                {{"title", "foxglove.SceneEntity"},
+                 {"type", "object"},
+                 {"properties",
+                  {{"timestamp", kTimeSchema},
+                   {"frame_id", {{"type", "string"}}},
+                   {"id", {{"type", "string"}}},
+                   {"lifetime", kTimeSchema},
+                   {"frame_locked", {{"type", "boolean"}}},
+                   {"metadata", any_array},
+                   {"arrows", any_array},
+                   {"cubes",
+                    {{"type", "array"},
+                     {"items",
+                      {{"type", "object"},
+                       {"properties",
+                        {{"pose", pose_schema},
+                         {"size", xyz_schema({"x", "y", "z"})},
+                         {"color", color_schema}}}}}}},
+                   {"spheres", any_array},
+                   {"cylinders",
+                    {{"type", "array"},
+                     {"items",
+                      {{"type", "object"},
+                       {"properties",
+                        {{"pose", pose_schema},
+                         {"size", xyz_schema({"x", "y", "z"})},
+                         {"bottom_scale", {{"type", "number"}}},
+                         {"top_scale", {{"type", "number"}}},
+                         {"color", color_schema}}}}}}},
+                   {"lines",
+                    {{"type", "array"},
+                     {"items",
+                      {{"type", "object"},
+                       {"properties",
+                        {{"type", {{"type", "integer"}}},
+                         {"pose", pose_schema},
+                         {"thickness", {{"type", "number"}}},
+                         {"scale_invariant", {{"type", "boolean"}}},
+                         {"points", {{"type", "array"}, {"items", xyz_schema({"x", "y", "z"})}}},
+                         {"color", color_schema},
+                         {"colors", any_array},
+                         {"indices", any_array}}}}}}},
+                   {"triangles", any_array},
+                   {"texts", any_array},
+                   {"models", any_array}}}}}}}}}}
+          .dump();
+  return s;
+}
+
+json frame_transforms(const YAML::Node& d, bool truth, std::int64_t ns, const RobotShape& shape) {
+  const double theta = d["theta_rad"].as<double>();
+  const double roll = d["roll_rad"].as<double>();
+  const double gamma = d["gamma_rad"].as<double>();
+  json list = json::array();
+  const std::string prefix = truth ? "truth/" : "";
+  if (truth) {
+    const YAML::Node axle = d["axle_midpoint_m"];
+    list.push_back(transform(ns, "world", "truth/base_link",
+                             vec(axle[0].as<double>(), axle[1].as<double>(), axle[2].as<double>()),
+                             yaw(gamma)));
+  } else {
+    list.push_back(transform(
+        ns, "odom", "base_link",
+        vec(d["x_m"].as<double>(), d["y_m"].as<double>(), shape.wheel_radius_m), yaw(gamma)));
+  }
+  list.push_back(
+      transform(ns, prefix + "base_link", prefix + "body", vec(0, 0, 0), pitch_roll(theta, roll)));
+  list.push_back(transform(ns, prefix + "base_link", prefix + "wheel_left",
+                           vec(0, shape.track_width_m / 2, 0), quat(0, 0, 0, 1)));
+  list.push_back(transform(ns, prefix + "base_link", prefix + "wheel_right",
+                           vec(0, -shape.track_width_m / 2, 0), quat(0, 0, 0, 1)));
+  return {{"transforms", list}};
+}
+
+json scene_update(const YAML::Node& d, bool truth, std::int64_t ns, const RobotShape& shape) {
+  const double h = d["h_m"].as<double>();
+  const std::string prefix = truth ? "truth/" : "";
+  const json body_color = truth ? color(1, 1, 1, 0.3) : color(0.30, 0.56, 0.88, 1);
+  json body = entity(ns, prefix + "body", prefix + "robot/body");
+  body["cubes"].push_back(
+      {{"pose", pose(vec(0, 0, h + shape.body_height_m / 2), quat(0, 0, 0, 1))},
+       {"size", vec(shape.body_depth_m, shape.body_width_m, shape.body_height_m)},
+       {"color", body_color}});
+  // The legs: from each wheel's axle to the hip at the body's side, h above the axle.
+  json points = json::array();
+  for (const double side : {1.0, -1.0}) {
+    points.push_back(vec(0, side * (shape.track_width_m / 2 - shape.wheel_width_m), 0));
+    points.push_back(vec(0, side * shape.body_width_m / 2, h));
+  }
+  body["lines"].push_back({{"type", 2},  // LINE_LIST: pairs of points
+                           {"pose", pose(vec(0, 0, 0), quat(0, 0, 0, 1))},
+                           {"thickness", 0.02},
+                           {"scale_invariant", false},
+                           {"points", points},
+                           {"color", truth ? color(1, 1, 1, 0.3) : color(0.8, 0.84, 0.88, 1)},
+                           {"colors", json::array()},
+                           {"indices", json::array()}});
+  json wheels = entity(ns, prefix + "base_link", prefix + "robot/wheels");
+  const double c45 = std::sqrt(0.5);
+  for (const double side : {1.0, -1.0}) {
+    // A cylinder's axis is its z: turned onto y, the axle.
+    wheels["cylinders"].push_back(
+        {{"pose", pose(vec(0, side * shape.track_width_m / 2, 0), quat(c45, 0, 0, c45))},
+         {"size", vec(2 * shape.wheel_radius_m, 2 * shape.wheel_radius_m, shape.wheel_width_m)},
+         {"bottom_scale", 1.0},
+         {"top_scale", 1.0},
+         {"color", truth ? color(1, 1, 1, 0.3) : color(0.15, 0.15, 0.17, 1)}});
+  }
+  return {{"deletions", json::array()}, {"entities", json::array({body, wheels})}};
+}
+
+}  // namespace ascento::bridge
