@@ -1,0 +1,289 @@
+// The operator console in a real browser against the simulated robot: Debian's Chromium, driven
+// by playwright-core, opens the page `ascento bridge` serves in the interactive simulation
+// (config/deployments/sim-interactive.yaml: the simulator and the stack in lockstep paced to at
+// most 1x wall time, and the bridge). Checks, with a second client of the bridge watching the
+// simulation's ground truth (a @foxglove/ws-protocol client, as Foxglove itself connects):
+//   - the page's 3D view tilts as the simulated robot does;
+//   - the velocity pad drives the robot forward;
+//   - a click on "Jump" makes it jump (robot mode JUMPING, the wheels' lowest point above 0.1 m);
+//   - after the page closes while commanding a forward velocity, no non-zero command reaches
+//     the supervisor and the robot comes to rest, still balancing.
+// Every bound is in sim time (sample stamps), never in wall time: a loaded machine only slows the
+// run down. A screenshot of the page is kept in ARTEFACTS.
+//
+// Usage: node console_browser_test.mjs BUILD_DIR SOURCE_DIR NODE_DIR ARTEFACTS
+import { spawn } from "node:child_process";
+import { createRequire } from "node:module";
+import fs from "node:fs";
+import net from "node:net";
+import path from "node:path";
+import crypto from "node:crypto";
+
+const [buildDir, sourceDir, nodeDir, artefacts] = process.argv.slice(2);
+if (!artefacts) {
+  console.error("usage: node console_browser_test.mjs BUILD_DIR SOURCE_DIR NODE_DIR ARTEFACTS");
+  process.exit(2);
+}
+const req = createRequire(path.join(path.resolve(nodeDir), "package.json"));
+const { chromium } = req("playwright-core");
+const { FoxgloveClient } = req("@foxglove/ws-protocol");
+const WebSocket = req("ws");
+const { parseIDL } = req("@foxglove/omgidl-parser");
+const { MessageReader } = req("@foxglove/omgidl-serialization");
+
+const WALL_LIMIT_MS = 240_000; // only if the simulation stops altogether
+const failures = [];
+function check(ok, what) {
+  console.log(`${ok ? "ok  " : "FAIL"} ${what}`);
+  if (!ok) failures.push(what);
+  return ok;
+}
+const sleep = (ms) => new Promise((r) => setTimeout(r, ms));
+
+function freePort() {
+  return new Promise((resolve, reject) => {
+    const s = net.createServer();
+    s.once("error", reject);
+    s.listen(0, "127.0.0.1", () => {
+      const { port } = s.address();
+      s.close(() => resolve(port));
+    });
+  });
+}
+
+// ---- the simulation and the bridge ----
+const port = await freePort();
+const token = crypto.randomBytes(16).toString("hex");
+let launchLog = "";
+const launch = spawn(path.join(buildDir, "bin", "ascento"),
+  ["launch", path.join(sourceDir, "config/deployments/sim-interactive.yaml")], {
+    cwd: sourceDir,
+    env: { ...process.env, ASCENTO_BRIDGE_PORT: String(port), ASCENTO_BRIDGE_TOKEN: token },
+    stdio: ["ignore", "pipe", "pipe"],
+    detached: true,
+  });
+launch.stdout.on("data", (d) => (launchLog += d));
+launch.stderr.on("data", (d) => (launchLog += d));
+let launchExited = false;
+launch.on("exit", () => (launchExited = true));
+
+let browser = null;
+let watcher = null;
+async function finish() {
+  try {
+    if (browser) await browser.close();
+  } catch { /* closed already */ }
+  try {
+    watcher?.close();
+  } catch { /* closed already */ }
+  if (!launchExited) {
+    process.kill(-launch.pid, "SIGINT");
+    for (let i = 0; i < 100 && !launchExited; i++) await sleep(100);
+    if (!launchExited) process.kill(-launch.pid, "SIGKILL");
+  }
+  if (failures.length) {
+    console.log(`--- launch log (last 6000 characters) ---\n${launchLog.slice(-6000)}`);
+    console.log(`${failures.length} check(s) failed`);
+    process.exit(1);
+  }
+  console.log("all checks passed");
+  process.exit(0);
+}
+process.on("uncaughtException", (e) => {
+  failures.push(`exception: ${e.stack ?? e}`);
+  console.log(`FAIL exception: ${e.stack ?? e}`);
+  finish();
+});
+
+// The watcher: the simulation as a Foxglove client sees it, by sim time.
+const seen = { robot_mode: [], ground_truth: [], operator_command: [], state_estimate: [] };
+let simNs = null;
+const consts = new Map();
+async function watch() {
+  const deadline = Date.now() + WALL_LIMIT_MS;
+  for (;;) {
+    try {
+      const c = await new Promise((resolve, reject) => {
+        const ws = new WebSocket(`ws://127.0.0.1:${port}/`, [FoxgloveClient.SUPPORTED_SUBPROTOCOL]);
+        ws.once("error", reject);
+        ws.once("open", () => resolve(new FoxgloveClient({ ws })));
+      });
+      return c;
+    } catch {
+      if (Date.now() > deadline || launchExited) throw new Error("the bridge never answered");
+      await sleep(200);
+    }
+  }
+}
+watcher = await watch();
+// Every advertised channel is subscribed and every sample decoded, as Foxglove Studio does: CDR
+// with the channel's omgidl schema, JSON for the Foxglove-native channels.
+const subs = new Map();
+const decoded = new Map(); // channel topic -> samples decoded
+const decodeErrors = [];
+let advertised = [];
+watcher.on("advertise", (channels) => {
+  advertised = channels;
+  for (const ch of channels) {
+    let reader;
+    if (ch.encoding === "cdr" && ch.schemaEncoding === "omgidl") {
+      for (const m of ch.schema.matchAll(/const\s+\w+\s+(\w+)\s*=\s*(-?\d+)\s*;/g)) consts.set(m[1], Number(m[2]));
+      const r = new MessageReader(ch.schemaName, parseIDL(ch.schema));
+      reader = (bytes) => r.readMessage(bytes);
+    } else if (ch.encoding === "json" && ch.schemaEncoding === "jsonschema") {
+      JSON.parse(ch.schema);
+      reader = (bytes) => JSON.parse(new TextDecoder().decode(bytes));
+    } else {
+      decodeErrors.push(`${ch.topic}: unexpected encoding ${ch.encoding} / ${ch.schemaEncoding}`);
+      continue;
+    }
+    decoded.set(ch.topic, 0);
+    const id = watcher.subscribe(ch.id);
+    subs.set(id, { id, channel: ch.topic, topic: ch.topic.replace(/^(rt|tm)\//, ""), reader });
+  }
+});
+watcher.on("time", (t) => (simNs = Number(t.timestamp)));
+watcher.on("message", (m) => {
+  const s = subs.get(m.subscriptionId);
+  if (!s) return;
+  let msg;
+  try {
+    msg = s.reader(new Uint8Array(m.data.buffer, m.data.byteOffset, m.data.byteLength));
+  } catch (e) {
+    if (decodeErrors.length < 20) decodeErrors.push(`${s.channel}: ${e.message}`);
+    return;
+  }
+  decoded.set(s.channel, decoded.get(s.channel) + 1);
+  if (!(s.topic in seen)) {
+    // Decoded a few: enough to know it decodes (the full-rate ones would only load the machine).
+    if (decoded.get(s.channel) === 20) watcher.unsubscribe(s.id);
+    return;
+  }
+  const ns = Number(msg.header.stamp_ns);
+  seen[s.topic].push({ ns, msg });
+});
+const last = (topic) => seen[topic][seen[topic].length - 1];
+
+// Waits until `pred()` holds or `simS` seconds of sim time have passed; true if it held.
+async function waitSim(pred, simS, what) {
+  const wallDeadline = Date.now() + WALL_LIMIT_MS;
+  while (simNs === null) {
+    if (Date.now() > wallDeadline || launchExited) throw new Error(`no sim time while waiting for ${what}`);
+    await sleep(50);
+  }
+  const end = simNs + simS * 1e9;
+  for (;;) {
+    if (pred()) return true;
+    if (simNs >= end) return false;
+    if (Date.now() > wallDeadline || launchExited) throw new Error(`simulation stalled waiting for ${what}`);
+    await sleep(20);
+  }
+}
+const modeIs = (name) => last("robot_mode")?.msg.mode === consts.get(name);
+
+// ---- the page ----
+browser = await chromium.launch({
+  executablePath: process.env.ASCENTO_CHROMIUM ?? "/usr/bin/chromium",
+  args: ["--no-sandbox", "--disable-gpu", "--use-angle=swiftshader", "--enable-unsafe-swiftshader",
+    "--disable-quic", "--no-first-run", "--disable-background-networking", "--disable-component-update",
+    "--disable-sync"],
+});
+const page = await browser.newPage({ viewport: { width: 1400, height: 900 } });
+const pageErrors = [];
+page.on("pageerror", (e) => pageErrors.push(String(e)));
+page.on("console", (m) => m.type() === "error" && pageErrors.push(m.text()));
+await page.goto(`http://127.0.0.1:${port}/?token=${token}`);
+await page.waitForFunction(() => window.consoleState?.link === "connected", null, { timeout: WALL_LIMIT_MS });
+check(await page.evaluate(() => document.getElementById("role").textContent) === "operator", "the page connects as the operator");
+check(await waitSim(() => last("state_estimate") !== undefined, 10, "the estimate"), "the simulation runs");
+
+// The robot starts sitting (config/deployments/sim-interactive.yaml). Enable takes control;
+// Stand up brings it up balancing.
+check(await waitSim(() => modeIs("MODE_RESTING"), 10, "resting"), "the robot rests before anyone commands it");
+await page.click("#enable");
+await waitSim(() => false, 0.5, "the take-over");
+await page.click("#stand-up");
+check(await waitSim(() => modeIs("MODE_BALANCING"), 15, "balancing"), "enabled and stood up from the page, the robot balances");
+const mySource = Number(await page.evaluate(() => window.consoleState.commander.conn.sourceId));
+check(await waitSim(() => last("robot_mode")?.msg.control_source === mySource, 2, "control"), "the page holds control");
+
+// The velocity pad: hold the dot 40 % of the way up (0.4 x 2.2 m/s).
+const pad = await page.locator("#pad").boundingBox();
+const cx = pad.x + pad.width / 2;
+const cy = pad.y + pad.height / 2;
+await page.mouse.move(cx, cy);
+await page.mouse.down();
+await page.mouse.move(cx, cy - 0.4 * (pad.height / 2), { steps: 4 });
+const tilt = [];
+const driven = await waitSim(() => {
+  const g = last("ground_truth");
+  return g && g.msg.v_m_s > 0.6;
+}, 8, "forward velocity");
+check(driven, `the pad drives the robot forward (ground truth v ${last("ground_truth")?.msg.v_m_s.toFixed(2)} m/s)`);
+// The tilt the page shows against the ground truth of the same stamp, while driving and braking.
+async function sampleTilt(n) {
+  for (let i = 0; i < n; i++) {
+    const v = await page.evaluate(() => window.consoleState.view);
+    if (v && v.stampNs !== null) tilt.push(v);
+    await sleep(60);
+  }
+}
+await sampleTilt(15);
+await page.mouse.up();
+await sampleTilt(25);
+let compared = 0;
+let worst = 0;
+let lo = Infinity;
+let hi = -Infinity;
+for (const v of tilt) {
+  const g = seen.ground_truth.find((s) => Math.abs(s.ns - v.stampNs) <= 10e6);
+  if (!g) continue;
+  compared++;
+  worst = Math.max(worst, Math.abs(v.pitch - g.msg.theta_rad));
+  lo = Math.min(lo, g.msg.theta_rad);
+  hi = Math.max(hi, g.msg.theta_rad);
+}
+check(compared >= 10, `the page's tilt compared with the ground truth at ${compared} stamps`);
+check(hi - lo > 0.03, `the robot tilted while driving and braking (${lo.toFixed(3)}..${hi.toFixed(3)} rad)`);
+check(worst < 0.03, `the page's tilt follows the simulated robot's (worst difference ${worst.toFixed(4)} rad)`);
+
+// Jump from rest.
+check(await waitSim(() => Math.abs(last("ground_truth")?.msg.v_m_s ?? 1) < 0.1, 8, "rest"), "the robot comes to rest");
+const beforeJump = simNs;
+await page.click("#jump");
+check(await waitSim(() => modeIs("MODE_JUMPING"), 3, "jumping"), "a click on Jump: robot mode JUMPING");
+await waitSim(() => modeIs("MODE_BALANCING") && simNs > beforeJump + 1.5e9, 6, "landing");
+const apex = Math.max(...seen.ground_truth.filter((s) => s.ns > beforeJump).map((s) => s.msg.lowest_point_z_m));
+check(apex > 0.1, `the robot jumped: the wheels' lowest point reached ${apex.toFixed(3)} m`);
+check(modeIs("MODE_BALANCING"), "balancing again after the landing");
+// Jump parameters from the page reach the DDS topic (the watcher reads them back).
+await page.fill("#jump-height", "0.12");
+await page.click("#jump-apply");
+fs.mkdirSync(artefacts, { recursive: true });
+await page.screenshot({ path: path.join(artefacts, "console.png") });
+
+// Close the page while it commands 0.4 x 2.2 m/s forward.
+await page.mouse.move(cx, cy);
+await page.mouse.down();
+await page.mouse.move(cx, cy - 0.4 * (pad.height / 2), { steps: 4 });
+check(await waitSim(() => (last("ground_truth")?.msg.v_m_s ?? 0) > 0.4, 6, "driving"), "driving again before the page closes");
+const commandsBefore = seen.operator_command.length;
+check(seen.operator_command.slice(-5).some((c) => c.msg.v_m_s > 0.5), "the page was commanding a forward velocity");
+await page.close();
+const closedNs = simNs;
+check(await waitSim(() => Math.abs(last("ground_truth")?.msg.v_m_s ?? 1) < 0.05 && simNs > closedNs + 1e9, 6, "rest after close"),
+  `after the page closes the robot comes to rest (ground truth v ${last("ground_truth")?.msg.v_m_s.toFixed(3)} m/s)`);
+const late = seen.operator_command.slice(commandsBefore).filter((c) => c.ns > closedNs + 0.2e9);
+check(late.length === 0, `no command reaches the supervisor 0.2 s after the page closed (${late.length} did)`);
+check(modeIs("MODE_BALANCING") && !last("ground_truth").msg.body_contact, "still balancing, the body off the ground");
+// What Foxglove would see: every channel decodes, and every topic this deployment publishes
+// came through (nothing publishes path, goal or disturbance here).
+await waitSim(() => (decoded.get("rt/jump_params") ?? 0) > 0, 2, "jump parameters");
+const silent = advertised.map((c) => c.topic).filter((t) => decoded.get(t) === 0
+  && !["rt/path", "rt/goal", "rt/disturbance"].includes(t));
+check(advertised.length >= 24, `${advertised.length} channels advertised`);
+check(decodeErrors.length === 0, `every sample of every channel decodes${decodeErrors.length ? ": " + decodeErrors.join("; ") : ""}`);
+check(silent.length === 0, `every published topic reached the Foxglove client${silent.length ? "; silent: " + silent.join(", ") : ""}`);
+console.log(`decoded: ${[...decoded].map(([t, n]) => `${t} ${n}`).join(", ")}`);
+check(pageErrors.length === 0, `no errors in the page${pageErrors.length ? ": " + pageErrors.join("; ") : ""}`);
+await finish();

@@ -1,0 +1,99 @@
+// What the page commands: one OperatorCommand state, sent at a fixed rate while this page is the
+// source in control (or taking over), never faster, always within the robot's limits. The
+// supervisor arbitrates (one source in control, a silent holder loses it) and the bridge bounds
+// and re-stamps what it forwards; the page bounds what it sends as well.
+
+export const LIMITS = { v: 2.2, omega: 1.1, hMin: 0.31, hMax: 0.66 };
+export const SEND_PERIOD_MS = 50; // 20 Hz; the bridge forwards at most 100 samples/s a channel
+
+const CONTROL_KEEP = 0;
+const CONTROL_TAKE_OVER = 1;
+const CONTROL_RELEASE = 2;
+
+function clamp(x, lo, hi) {
+  return Number.isFinite(x) ? Math.min(hi, Math.max(lo, x)) : 0;
+}
+
+export class Commander {
+  constructor(connection) {
+    this.conn = connection;
+    this.active = false; // sending: this page holds control or is taking it
+    this.control = CONTROL_KEEP; // the next command's control field
+    this.enable = false;
+    this.v = 0;
+    this.omega = 0;
+    this.h = 0.45;
+    this.request = 0;
+    // A fresh page must not repeat the id of an earlier page's request.
+    this.requestId = Math.floor(Math.random() * 1e9);
+    this.sent = 0;
+    this.lostControlTo = 0;
+    this.timer = setInterval(() => this.tick(), SEND_PERIOD_MS);
+  }
+
+  takeOver(currentHeight) {
+    if (Number.isFinite(currentHeight)) this.h = clamp(currentHeight, LIMITS.hMin, LIMITS.hMax);
+    this.active = true;
+    this.lostControlTo = 0;
+    this.control = CONTROL_TAKE_OVER;
+  }
+
+  release() {
+    if (!this.active) return;
+    this.v = 0;
+    this.omega = 0;
+    this.control = CONTROL_RELEASE;
+  }
+
+  setEnable(on) {
+    this.enable = on;
+    if (!on) this.stopMotion();
+  }
+
+  stopMotion() {
+    this.v = 0;
+    this.omega = 0;
+  }
+
+  setVelocity(v, omega) {
+    this.v = clamp(v, -LIMITS.v, LIMITS.v);
+    this.omega = clamp(omega, -LIMITS.omega, LIMITS.omega);
+  }
+
+  setHeight(h) {
+    this.h = clamp(h, LIMITS.hMin, LIMITS.hMax);
+  }
+
+  // REQUEST_* once: the supervisor acts on each request id once.
+  ask(request) {
+    this.request = request;
+    this.requestId += 1;
+  }
+
+  // robot_mode says who holds control: another source took it from this page.
+  onControlSource(source, mine) {
+    if (this.active && this.control === CONTROL_KEEP && source !== 0 && source !== mine) {
+      this.active = false;
+      this.lostControlTo = source;
+    }
+  }
+
+  tick() {
+    if (!this.active || !this.conn.mayPublish) return;
+    const msg = {
+      header: { stamp_ns: 0n, seq: 0, source_id: 0 }, // the bridge writes the header
+      v_m_s: this.v,
+      omega_rad_s: this.omega,
+      h_m: this.h,
+      beta_rad: 0,
+      enable: this.enable,
+      request: this.request,
+      request_id: this.requestId,
+      control: this.control,
+    };
+    if (!this.conn.publish("operator_command", msg)) return;
+    this.sent += 1;
+    if (this.control === CONTROL_RELEASE) this.active = false;
+    this.control = CONTROL_KEEP;
+  }
+}

@@ -1,0 +1,390 @@
+// The operator console: watches the robot through `ascento bridge` and, with the bridge's token,
+// commands it. Opened as http://BRIDGE:PORT/ (observer) or http://BRIDGE:PORT/?token=T (operator).
+import { Connection } from "./connection.js";
+import { Commander, LIMITS } from "./commands.js";
+import { Plots } from "./plots.js";
+import { RobotView } from "./robot3d.js";
+
+const STALE_NS = 500e6; // a value older than this (robot time) is greyed
+// The telemetry copies and the slow topics only: robot time comes with the bridge's Time frames,
+// never from the 1 kHz clock topic.
+const TOPICS = ["robot_mode", "state_estimate", "ground_truth", "actuator_command", "setpoint", "wheel_state",
+  "hip_state", "heartbeat", "maneuver_status"];
+const $ = (id) => document.getElementById(id);
+
+const params = new URLSearchParams(location.search);
+const token = params.get("token");
+const wsUrl = `${location.protocol === "https:" ? "wss" : "ws"}://${location.host}/${token ? `?token=${encodeURIComponent(token)}` : ""}`;
+
+// Everything the page knows, latest first; exposed as window.consoleState for inspection.
+const state = {
+  link: "connecting",
+  nowNs: null, // robot time: the sim clock (Time frames) or the bridge's receive time
+  nowAtMs: 0, // performance.now() when nowNs was set
+  latest: new Map(), // topic -> {msg, ns}
+  nodes: new Map(), // heartbeat name -> {msg, ns}
+  log: [],
+  view: null,
+  commander: null,
+  refusedSeen: 0,
+};
+window.consoleState = state;
+
+function robotNow() {
+  if (state.nowNs === null) return null;
+  return state.nowNs + (performance.now() - state.nowAtMs) * 1e6;
+}
+function setNow(ns) {
+  if (state.nowNs === null || ns >= state.nowNs || ns < state.nowNs - 5e9) {
+    state.nowNs = ns;
+    state.nowAtMs = performance.now();
+  }
+}
+
+let consts = new Map();
+function name(prefix, value) {
+  for (const [k, v] of consts) if (k.startsWith(prefix) && v === value) return k.slice(prefix.length).toLowerCase();
+  return String(value);
+}
+
+function log(text, cls = "") {
+  const t = robotNow();
+  state.log.push({ t, text, cls });
+  const li = document.createElement("li");
+  li.className = cls;
+  li.textContent = `${t === null ? "" : (t / 1e9).toFixed(2) + " s  "}${text}`;
+  const ol = $("log");
+  ol.insertBefore(li, ol.firstChild);
+  while (ol.children.length > 200) ol.removeChild(ol.lastChild);
+}
+
+const conn = new Connection(wsUrl, {
+  onState(s) {
+    state.link = s;
+    if (s === "connected" && conn.serverInfo) log(`connected as ${conn.role} (source ${conn.sourceId})`);
+    if (s === "disconnected") log("disconnected from the bridge", "error");
+    for (const t of TOPICS) conn.subscribe(t);
+  },
+  onChannels() {
+    consts = conn.constants;
+  },
+  onTime(ns) {
+    setNow(ns);
+  },
+  onStatus(level, text) {
+    log(`bridge: ${text}`, level >= 2 ? "error" : level === 1 ? "warning" : "");
+  },
+  onMessage(topic, msg, ns) {
+    setNow(ns);
+    const prev = state.latest.get(topic);
+    state.latest.set(topic, { msg, ns });
+    if (topic === "robot_mode") onMode(msg, prev?.msg);
+    else if (topic === "maneuver_status") onManeuver(msg);
+    else if (topic === "heartbeat") state.nodes.set(msg.name, { msg, ns });
+    feedPlots(topic, msg, ns);
+  },
+});
+const commander = new Commander(conn);
+state.commander = commander;
+
+function onMode(m, prev) {
+  commander.onControlSource(m.control_source, conn.sourceId);
+  if (!prev || prev.mode !== m.mode) {
+    log(`mode ${name("MODE_", m.mode)}: ${name("REASON_", m.reason)}${m.detail ? " (" + m.detail + ")" : ""}`);
+  }
+  if (prev && m.refused_commands > prev.refused_commands) {
+    log(`${m.refused_commands - prev.refused_commands} operator command(s) of a source not in control refused`, "refused");
+  }
+  if (prev && m.control_changes !== prev.control_changes) {
+    log(`control: ${m.control_source === 0 ? "nobody" : m.control_source === conn.sourceId ? "this console" : "source " + m.control_source}`);
+  }
+  if (prev && m.rejected_proposals > prev.rejected_proposals) log("controller proposals rejected", "warning");
+  if (prev && m.safety_trips > prev.safety_trips) log(`safety trip: ${m.detail}`, "error");
+}
+
+function onManeuver(s) {
+  const result = name("MANEUVER_RESULT_", s.result);
+  const cls = result === "refused" || result === "aborted" ? "refused" : "";
+  const value = s.value ? `, ${s.value.toFixed(3)}` : "";
+  log(`${name("MANEUVER_", s.maneuver)} phase ${s.phase}: ${result}${s.detail ? " (" + s.detail + ")" : ""}${value}`, cls);
+}
+
+let plots = null;
+let view = null;
+function feedPlots(topic, m, ns) {
+  if (!plots) return;
+  const t = ns / 1e9;
+  if (topic === "state_estimate") {
+    plots.tilt.push(t, [m.theta_rad, m.theta_dot_rad_s]);
+    const sp = state.latest.get("setpoint")?.msg;
+    plots.velocity.push(t, [m.v_m_s, m.omega_rad_s, sp ? sp.v_m_s : NaN]);
+    plots.height.push(t, [m.h_m, sp ? sp.h_m : NaN]);
+  } else if (topic === "actuator_command") {
+    const hip = state.latest.get("hip_state")?.msg;
+    plots.torque.push(t, [m.targets.wheel_torque_nm[0], m.targets.wheel_torque_nm[1],
+      hip ? hip.torque_nm[0] : NaN, hip ? hip.torque_nm[1] : NaN]);
+  }
+}
+
+// ---- the page's widgets ----
+
+function ageOf(ns) {
+  const now = robotNow();
+  return now === null || ns === undefined ? Infinity : now - ns;
+}
+function fmtAge(a) {
+  if (!Number.isFinite(a)) return "never";
+  return a < 1e9 ? `${(a / 1e6).toFixed(0)} ms` : `${(a / 1e9).toFixed(1)} s`;
+}
+function setText(id, text, stale) {
+  const el = $(id);
+  el.textContent = text;
+  el.classList.toggle("stale", Boolean(stale));
+}
+
+const ESTIMATE_ROWS = [
+  ["theta", "theta_rad", "rad", 3], ["theta_dot", "theta_dot_rad_s", "rad/s", 3], ["v", "v_m_s", "m/s", 2],
+  ["omega", "omega_rad_s", "rad/s", 2], ["h", "h_m", "m", 3], ["roll", "roll_rad", "rad", 3], ["x", "x_m", "m", 2],
+  ["y", "y_m", "m", 2], ["gamma", "gamma_rad", "rad", 2], ["contact", "contact_probability", "", 2],
+];
+function buildEstimateTable() {
+  const t = $("estimate-table");
+  for (const [label, , unit] of ESTIMATE_ROWS) {
+    const tr = t.insertRow();
+    tr.innerHTML = `<th>${label}${unit ? " [" + unit + "]" : ""}</th><td class="num" id="est-${label}">-</td>`;
+  }
+  const tr = t.insertRow();
+  tr.innerHTML = `<th>age</th><td class="age" id="est-age">-</td>`;
+}
+
+function renderMode() {
+  const e = state.latest.get("robot_mode");
+  const a = ageOf(e?.ns);
+  const stale = a > STALE_NS;
+  if (e) {
+    const m = e.msg;
+    setText("mode", name("MODE_", m.mode), stale);
+    setText("phase", String(m.phase), stale);
+    setText("wheel-owner", name("CONTROLLER_", m.wheel_owner), stale);
+    setText("hip-owner", name("CONTROLLER_", m.hip_owner), stale);
+    setText("reason", name("REASON_", m.reason), stale);
+    setText("detail", m.detail || "-", stale);
+    setText("counters", `${m.refused_commands} / ${m.rejected_proposals} / ${m.safety_trips}`, stale);
+    const holder = m.control_source === 0 ? "nobody" : m.control_source === conn.sourceId ? "this console" : `source ${m.control_source}`;
+    setText("holder", holder, stale);
+  }
+  setText("mode-age", fmtAge(a), stale);
+}
+
+function renderEstimate() {
+  const e = state.latest.get("state_estimate");
+  const a = ageOf(e?.ns);
+  const stale = a > STALE_NS;
+  if (e) for (const [label, field, , digits] of ESTIMATE_ROWS) setText(`est-${label}`, e.msg[field].toFixed(digits), stale);
+  setText("est-age", fmtAge(a), stale);
+}
+
+function renderDrives() {
+  const w = state.latest.get("wheel_state");
+  const h = state.latest.get("hip_state");
+  const rows = [];
+  const cell = (v, stale) => `<td class="num${stale ? " stale" : ""}">${v}</td>`;
+  rows.push("<tr><th></th><th>state</th><th>bus V / temp</th><th>error</th><th>age</th></tr>");
+  for (const [label, e, kind] of [["wheel L", w, 0], ["wheel R", w, 1], ["hip L", h, 0], ["hip R", h, 1]]) {
+    if (!e) {
+      rows.push(`<tr><th>${label}</th><td colspan="4" class="stale">no data</td></tr>`);
+      continue;
+    }
+    const a = ageOf(e.ns);
+    const stale = a > STALE_NS;
+    const ds = name("DRIVE_STATE_", e.msg.drive_state[kind]);
+    const cls = ds === "enabled" ? "ok-text" : ds === "fault" || ds === "offline" ? "bad-text" : "warn-text";
+    const extra = e.msg.bus_voltage_v ? `${e.msg.bus_voltage_v[kind].toFixed(1)} V` : `${e.msg.temperature_c[kind].toFixed(0)} C`;
+    const err = e.msg.error_code[kind];
+    rows.push(`<tr><th>${label}</th><td class="${stale ? "stale" : cls}">${ds}</td>${cell(extra, stale)}${cell(err ? "0x" + err.toString(16) : "-", stale)}<td class="age">${fmtAge(a)}</td></tr>`);
+  }
+  $("drives").innerHTML = rows.join("");
+}
+
+function renderNodes() {
+  const rows = ["<tr><th>node</th><th>state</th><th>loop p99</th><th>age</th></tr>"];
+  for (const [n, e] of [...state.nodes].sort()) {
+    const a = ageOf(e.ns);
+    const stale = a > 1.5e9; // heartbeats come at 10 Hz; the launcher's own timeout is 2 s
+    const st = name("NODE_STATE_", e.msg.state);
+    const p99 = e.msg.latency_count > 0 ? `${e.msg.latency[0].p99_us.toFixed(0)} us` : "-";
+    const cls = stale || st === "error" ? "bad-text" : st === "active" ? "ok-text" : "warn-text";
+    rows.push(`<tr><td>${n}</td><td class="${cls}">${stale ? "silent" : st}</td><td class="num">${p99}</td><td class="age">${fmtAge(a)}</td></tr>`);
+  }
+  $("nodes").innerHTML = rows.join("");
+}
+
+function renderBar() {
+  const link = $("link");
+  link.textContent = state.link;
+  link.className = `pill ${state.link === "connected" ? "ok" : "bad"}`;
+  const role = $("role");
+  role.textContent = conn.open ? conn.role : "-";
+  role.className = `pill ${conn.role === "operator" ? "warn" : ""}`;
+  const now = robotNow();
+  $("clock").textContent = now === null ? "-" : `${(now / 1e9).toFixed(2)} s`;
+  const may = conn.mayPublish;
+  for (const id of ["take-over", "enable", "disable", "stop", "jump", "stand-up", "sit-down", "jump-apply", "height"]) $(id).disabled = !may;
+  $("release").disabled = !may || !commander.active;
+  $("sending").textContent = !may ? "observer: watching only (open the page with ?token=T to command)"
+    : commander.active ? `sending at 20 Hz (${commander.sent} sent)${commander.enable ? ", enabled" : ", disabled"}`
+      : commander.lostControlTo ? `control taken by source ${commander.lostControlTo}: press Take over to command`
+        : "not sending: press Take over or Enable";
+  $("v-ref").textContent = commander.v.toFixed(2);
+  $("omega-ref").textContent = commander.omega.toFixed(2);
+  $("h-value").textContent = commander.h.toFixed(2);
+}
+
+function renderView() {
+  const e = state.latest.get("state_estimate");
+  if (!view || !e) return;
+  const truth = state.latest.get("ground_truth");
+  view.update(e.msg, truth && ageOf(truth.ns) < STALE_NS ? truth.msg : null, e.msg.header.stamp_ns);
+  state.view = view.shown;
+  const a = ageOf(e.ns);
+  $("view-age").textContent = a > STALE_NS ? `stale (${fmtAge(a)})` : "";
+  view.render();
+}
+
+// ---- inputs ----
+
+// The height a take-over starts from: the robot's own while it balances (nothing moves), else
+// the middle of the range (a resting robot's legs say nothing about the height to stand up to).
+function currentHeight() {
+  const mode = state.latest.get("robot_mode")?.msg.mode;
+  return mode === consts.get("MODE_BALANCING") ? state.latest.get("state_estimate")?.msg.h_m : 0.45;
+}
+function wire() {
+  const REQ = (n) => consts.get(n);
+  $("take-over").onclick = () => {
+    commander.takeOver(currentHeight());
+    $("height").value = commander.h;
+    log("take over");
+  };
+  $("release").onclick = () => {
+    commander.release();
+    log("release control");
+  };
+  $("enable").onclick = () => {
+    if (!commander.active) commander.takeOver(currentHeight());
+    $("height").value = commander.h;
+    commander.setEnable(true);
+    log("enable");
+  };
+  $("disable").onclick = () => {
+    commander.setEnable(false);
+    log("disable");
+  };
+  $("stop").onclick = () => {
+    commander.stopMotion();
+    resetPad();
+    log("stop: velocity and yaw rate zero");
+  };
+  $("jump").onclick = () => {
+    commander.ask(REQ("REQUEST_JUMP"));
+    log("jump requested");
+  };
+  $("stand-up").onclick = () => {
+    commander.ask(REQ("REQUEST_STAND_UP"));
+    log("stand up requested");
+  };
+  $("sit-down").onclick = () => {
+    commander.ask(REQ("REQUEST_SIT_DOWN"));
+    log("sit down requested");
+  };
+  $("height").oninput = (ev) => commander.setHeight(Number(ev.target.value));
+  $("jump-apply").onclick = () => {
+    const num = (id, lo, hi) => Math.min(hi, Math.max(lo, Number($(id).value) || 0));
+    const msg = {
+      header: { stamp_ns: 0n, seq: 0, source_id: 0 },
+      preset: Number($("jump-preset").value),
+      height_m: num("jump-height", 0.05, 0.5),
+      forward_velocity_m_s: num("jump-speed", 0, LIMITS.v),
+      trigger_distance_m: num("jump-trigger", 0, 2),
+    };
+    if (conn.publish("jump_params", msg)) log(`jump parameters: preset ${msg.preset}, ${msg.height_m} m, ${msg.forward_velocity_m_s} m/s`);
+  };
+
+  // The velocity pad: up is forward, left turns left (positive yaw rate); letting go is zero.
+  const pad = $("pad");
+  const dot = $("pad-dot");
+  let dragging = false;
+  const move = (ev) => {
+    const r = pad.getBoundingClientRect();
+    const fx = Math.min(1, Math.max(-1, ((ev.clientX - r.left) / r.width) * 2 - 1));
+    const fy = Math.min(1, Math.max(-1, ((ev.clientY - r.top) / r.height) * 2 - 1));
+    dot.style.left = `${(fx + 1) * 50}%`;
+    dot.style.top = `${(fy + 1) * 50}%`;
+    commander.setVelocity(-fy * LIMITS.v, -fx * LIMITS.omega);
+  };
+  pad.onpointerdown = (ev) => {
+    dragging = true;
+    pad.setPointerCapture(ev.pointerId);
+    move(ev);
+  };
+  pad.onpointermove = (ev) => dragging && move(ev);
+  pad.onpointerup = pad.onpointercancel = () => {
+    dragging = false;
+    resetPad();
+    commander.setVelocity(0, 0);
+  };
+}
+function resetPad() {
+  $("pad-dot").style.left = "50%";
+  $("pad-dot").style.top = "50%";
+}
+
+// The browser's Gamepad API: left stick forward/back for v, right stick for the yaw rate, LB
+// (button 4) the dead-man: released, the page commands zero velocity; A jumps.
+const DEADZONE = 0.12;
+let gamepadButtons = [];
+function pollGamepad() {
+  const pads = navigator.getGamepads ? [...navigator.getGamepads()].filter(Boolean) : [];
+  const gp = pads[0];
+  if (!gp) {
+    $("gamepad").textContent = "none: press a button on a game controller";
+    return;
+  }
+  const held = gp.buttons[4]?.pressed;
+  $("gamepad").textContent = `${gp.id.slice(0, 40)}: dead-man ${held ? "held" : "released"}`;
+  if (!$("gamepad-use").checked) return;
+  const dz = (x) => (Math.abs(x) < DEADZONE ? 0 : (x - Math.sign(x) * DEADZONE) / (1 - DEADZONE));
+  if (held) commander.setVelocity(-dz(gp.axes[1] ?? 0) * LIMITS.v, -dz(gp.axes[2] ?? 0) * LIMITS.omega);
+  else commander.setVelocity(0, 0);
+  const pressed = (i) => gp.buttons[i]?.pressed && !gamepadButtons[i];
+  if (held && pressed(0)) $("jump").click();
+  gamepadButtons = gp.buttons.map((b) => b.pressed);
+}
+
+// ---- start ----
+
+window.addEventListener("DOMContentLoaded", () => {
+  buildEstimateTable();
+  wire();
+  try {
+    view = new RobotView($("view"));
+  } catch (e) {
+    $("view").textContent = `no 3D view: ${e.message}`;
+  }
+  plots = new Plots($("plots"));
+  const frame = () => {
+    pollGamepad();
+    renderBar();
+    renderMode();
+    renderEstimate();
+    renderView();
+    plots.draw();
+    requestAnimationFrame(frame);
+  };
+  requestAnimationFrame(frame);
+  // Tables that change slowly: a few times a second is enough.
+  setInterval(() => {
+    renderDrives();
+    renderNodes();
+  }, 250);
+});
