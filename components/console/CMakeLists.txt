@@ -20,6 +20,14 @@ add_custom_command(
   VERBATIM)
 add_custom_target(ascento_console ALL DEPENDS ${ASCENTO_CONSOLE_DIR}/console.js)
 
+# The bridge's benchmark (latency to the browser, CPU, close-to-silence, hop with and without the
+# bridge): a wrapper in bench/ so that `cmake --build build --target bench` runs it with the rest.
+if(ASCENTO_BUILD_BENCHMARKS)
+  file(GENERATE OUTPUT ${CMAKE_BINARY_DIR}/bench/bench_bridge
+    CONTENT "#!/bin/sh\n# ascento bridge with the console open (components/console/bench/bench_bridge.mjs)\nexec ${ASCENTO_NODE} ${CMAKE_CURRENT_SOURCE_DIR}/bench/bench_bridge.mjs ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR} ${ASCENTO_CONSOLE_NODE_DIR} \"$@\"\n"
+    FILE_PERMISSIONS OWNER_READ OWNER_WRITE OWNER_EXECUTE GROUP_READ GROUP_EXECUTE WORLD_READ WORLD_EXECUTE)
+endif()
+
 if(NOT ASCENTO_BUILD_TESTS)
   return()
 endif()

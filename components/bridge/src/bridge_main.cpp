@@ -559,13 +559,14 @@ class Server {
       std::lock_guard<std::mutex> l(m);
       fdds::SampleInfo info;
       while (reader->take_next_sample(&s, &info) == ReturnCode_t::RETCODE_OK) {
-        if (info.valid_data) server->forward(*channel, s);
+        if (info.valid_data) server->forward(*channel, s, info.source_timestamp.to_ns());
       }
     }
   };
 
   // DDS thread: one sample to every client subscribed to its channel.
-  void forward(const Channel& c, const RawSample& s) {
+  // `written_ns`: the DDS source timestamp, the writer's wall clock at write().
+  void forward(const Channel& c, const RawSample& s, std::int64_t written_ns) {
     std::int64_t sim = sim_time_ns_.load();
     if (c.is_clock) {
       if (const auto h = ascento::cdr::read_header(s.bytes)) {
@@ -580,9 +581,10 @@ class Server {
         }
       }
     }
-    // The receive time in the clock the client is told about: sim time when a simulation
-    // runs ("time" capability), else the wall clock Foxglove shows.
-    const std::int64_t stamp = sim != INT64_MIN ? sim : realtime_ns();
+    // The message's time in the clock the client is told about: sim time when a simulation runs
+    // ("time" capability), else the wall clock Foxglove shows: when the writer wrote it, so a
+    // client on the same clock reads the whole way's latency off it.
+    const std::int64_t stamp = sim != INT64_MIN ? sim : written_ns;
     std::vector<std::shared_ptr<Session>> targets;
     {
       std::lock_guard<std::mutex> l(sessions_m_);

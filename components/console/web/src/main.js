@@ -58,6 +58,9 @@ function log(text, cls = "") {
   while (ol.children.length > 200) ol.removeChild(ol.lastChild);
 }
 
+// The link class, for scripts run in the page (the bridge benchmark measures with it).
+window.AscentoConnection = Connection;
+
 const conn = new Connection(wsUrl, {
   onState(s) {
     state.link = s;
