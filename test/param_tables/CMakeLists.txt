@@ -3,12 +3,14 @@
 # declaration, `cmake --build build --target update_param_tables` rewrites the tables.
 if(NOT TARGET ascento_estimator_core OR NOT TARGET ascento_supervisor_core
    OR NOT TARGET ascento_jump_core OR NOT TARGET ascento_recovery_core
-   OR NOT TARGET ascento_lqr_core OR NOT TARGET ascento_sim_core)
+   OR NOT TARGET ascento_lqr_core OR NOT TARGET ascento_sim_core
+   OR NOT TARGET ascento_teleop_core)
   return()
 endif()
 add_executable(param_tables param_tables.cpp)
 target_link_libraries(param_tables PRIVATE ascento_estimator_core ascento_supervisor_core
-  ascento_jump_core ascento_recovery_core ascento_lqr_core ascento_model ascento_sim_core)
+  ascento_jump_core ascento_recovery_core ascento_lqr_core ascento_model ascento_sim_core
+  ascento_teleop_core)
 # The hardware drivers' tables (hardware/README.md) when the drivers are built.
 if(TARGET ascento_epos4_config AND TARGET ascento_hips_config AND TARGET ascento_serial_config)
   target_link_libraries(param_tables PRIVATE ascento_epos4_config ascento_hips_config

@@ -16,6 +16,7 @@
 #include "ascento/recovery/recovery_config.hpp"
 #include "ascento/sim/config.hpp"
 #include "ascento/supervisor/supervisor_params.hpp"
+#include "ascento/teleop/teleop_config.hpp"
 #if ASCENTO_PARAM_TABLES_HARDWARE
 #include "ascento/hardware/hips/hip_config.hpp"
 #include "ascento/hardware/serial/serial_config.hpp"
@@ -50,6 +51,8 @@ std::vector<Table> tables() {
       {"components/model/README.md", "robot",
        [] { return p::markdown_table<model::RobotParams>(); }},
       {"sim/README.md", "sim", [] { return p::markdown_table<sim::SimConfig>(); }},
+      {"components/teleop/README.md", "teleop",
+       [] { return p::markdown_table<teleop::TeleopConfig>(); }},
   };
 #if ASCENTO_PARAM_TABLES_HARDWARE
   namespace hw = ascento::hardware;
