@@ -5,15 +5,16 @@ find_package(Boost 1.74 REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 
 add_executable(ascento-bridge src/bridge_main.cpp src/foxglove_scene.cpp)
-target_link_libraries(ascento-bridge PRIVATE ascento_record_dds ascento_cli_args Boost::headers
+target_link_libraries(ascento-bridge PRIVATE ascento_record_dds ascento_cli_args ascento_process Boost::headers
                       nlohmann_json::nlohmann_json Threads::Threads)
+add_dependencies(ascento-bridge ascento-record)  # POST /api/record/start runs it
 set_target_properties(ascento-bridge PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 
 # The real bridge process and `ascento-topic pub` over Fast DDS, a Beast WebSocket client here.
 ascento_add_test(NAME bridge_test
   SOURCES test/bridge_test.cpp
-  LIBS ascento_record_dds ascento_testing Boost::headers nlohmann_json::nlohmann_json
+  LIBS ascento_record_dds ascento_testing ascento_process Boost::headers nlohmann_json::nlohmann_json
   LABELS bridge DDS TIMEOUT 180
-  DEPENDS ascento-bridge ascento-topic)
+  DEPENDS ascento-bridge ascento-topic ascento-record ascento-info)
 ascento_target_setup(TARGETS bridge_test
   INCLUDES ${PROJECT_SOURCE_DIR}/components/record/test)

@@ -28,13 +28,16 @@
 #include <chrono>
 #include <climits>
 #include <cmath>
+#include <csignal>
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <ctime>
 #include <deque>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <iostream>
 #include <map>
 #include <memory>
@@ -48,6 +51,7 @@
 #include "ascento/framework/cli.hpp"
 #include "ascento/framework/context.hpp"
 #include "ascento/framework/node.hpp"
+#include "ascento/framework/process.hpp"
 #include "ascento/record/cdr.hpp"
 #include "ascento/record/raw_dds.hpp"
 #include "foxglove_scene.hpp"
@@ -106,6 +110,8 @@ void help() {
       << "                     default $ASCENTO_BRIDGE_TOKEN (not visible to ps)\n"
       << "  --max-message-bytes N  largest client message (default 65536)\n"
       << "  --web-root DIR     the console's files (default: share/ascento/console beside bin/)\n"
+      << "  --record-dir DIR   where operators' recordings go (POST /api/record/start; default\n"
+      << "                     log/bridge)\n"
       << "  --domain N, --qos FILE, --participant-profile P: the DDS side, as other tools\n"
       << "Prints 'ascento bridge: listening on ADDR:PORT' once listening. SIGINT/SIGTERM stop.\n"
       << "Exit status: 0 ok, 1 runtime error, 64 usage.\n";
@@ -119,6 +125,7 @@ struct Options {
   std::string token;
   std::size_t max_message_bytes = 64 * 1024;
   std::string web_root;  // the console's files; empty: beside the executable (default_web_root)
+  std::string record_dir = "log/bridge";  // where operators' recordings go
 };
 
 // build/bin/ascento-bridge serves build/share/ascento/console (the console page the build
@@ -141,6 +148,7 @@ int parse(int argc, char** argv, Options& o) {
       .flag({"--allow-commands"}, [&] { o.allow_commands = true; })
       .value({"--token"}, "T", [&](const std::string& v) { o.token = v; })
       .value({"--web-root"}, "DIR", [&](const std::string& v) { o.web_root = v; })
+      .value({"--record-dir"}, "DIR", [&](const std::string& v) { o.record_dir = v; })
       .value({"--max-message-bytes"}, "N", [&](const std::string& v) {
         o.max_message_bytes =
             static_cast<std::size_t>(cli::to_integer(v, "--max-message-bytes", 16, 64 << 20));
@@ -294,6 +302,100 @@ struct Frame {
   bool binary = false;
   bool droppable = false;  // message data: dropped first when the queue is full
   std::string data;
+};
+
+// An operator's recording: `ascento record` (the project's recorder, a child process) on the
+// topics the bridge serves, started and stopped over HTTP (POST /api/record/start|stop with the
+// token). One at a time. io thread only.
+class Recording {
+ public:
+  explicit Recording(const Options& o) : o_(o) {}
+  ~Recording() { stop(5.0); }
+
+  bool running() {
+    if (pid_ > 0) {
+      if (const auto code = ascento::process::wait_for_exit(pid_, 0)) {
+        pid_ = -1;
+        last_status_ = *code;
+      }
+    }
+    return pid_ > 0;
+  }
+  nlohmann::json status() {
+    const bool on = running();
+    json j = {{"recording", on}, {"file", file_}};
+    if (!on && last_status_) j["exit_status"] = *last_status_;
+    return j;
+  }
+  // The recorder started on a new file, or why not.
+  std::string start(int domain) {
+    if (running()) return "a recording is running already: " + file_;
+    std::error_code ec;
+    std::filesystem::create_directories(o_.record_dir, ec);
+    if (ec) return "cannot create " + o_.record_dir + ": " + ec.message();
+    char stamp[32];
+    const std::time_t now = std::time(nullptr);
+    std::tm tm{};
+    localtime_r(&now, &tm);
+    std::strftime(stamp, sizeof stamp, "%Y%m%d-%H%M%S", &tm);
+    file_ = (std::filesystem::path(o_.record_dir) / ("console-" + std::string(stamp) + ".mcap"))
+                .string();
+    ascento::process::SpawnSpec spec;
+    spec.argv = {cli::executable_dir() + "/ascento-record", "-o", file_, "--domain",
+                 std::to_string(domain)};
+    if (!o_.full_rate) {
+      // What the bridge serves by default: the telemetry copies and the slow topics.
+      spec.argv.insert(spec.argv.end(), {"-t",
+                                         "tm/*,robot_mode,maneuver_status,heartbeat,"
+                                         "operator_command,jump_params,goal,path,disturbance",
+                                         "--telemetry"});
+    }
+    if (!o_.dds.qos_file.empty()) spec.argv.insert(spec.argv.end(), {"--qos", o_.dds.qos_file});
+    spec.out = ascento::process::Stream::file(file_ + ".log");
+    spec.err_to_out = true;
+    spec.stdin_null = true;
+    spec.die_with_parent = true;
+    const auto spawned = ascento::process::spawn(spec);
+    if (!spawned.started()) return "cannot start the recorder: " + spawned.error;
+    pid_ = spawned.pid;
+    last_status_.reset();
+    std::cerr << "ascento bridge: recording to " << file_ << " (pid " << pid_ << ")\n";
+    return "";
+  }
+  // Asks the recorder to finish (SIGINT: it writes its summary and closes the file); `stopped`
+  // then says when it has, killing it once `timeout_s` has passed. Never blocks: the io thread
+  // carries every client's commands.
+  void request_stop(double timeout_s) {
+    if (!running()) return;
+    ::kill(pid_, SIGINT);
+    stop_deadline_ns_ = fw::monotonic_ns() + static_cast<std::int64_t>(timeout_s * 1e9);
+  }
+  bool stopped() {
+    if (!running()) return true;
+    if (fw::monotonic_ns() > stop_deadline_ns_) stop(1.0);
+    return !running();
+  }
+  // The same, waiting (at shutdown).
+  void stop(double timeout_s) {
+    if (!running()) return;
+    ::kill(pid_, SIGINT);
+    auto code = ascento::process::wait_for_exit(pid_, timeout_s);
+    if (!code) {
+      ::kill(pid_, SIGKILL);
+      code = ascento::process::wait_for_exit(pid_, 1.0);
+    }
+    last_status_ = code.value_or(-1);
+    std::cerr << "ascento bridge: recording " << file_ << " ended with status " << *last_status_
+              << "\n";
+    pid_ = -1;
+  }
+
+ private:
+  const Options& o_;
+  pid_t pid_ = -1;
+  std::string file_;
+  std::optional<int> last_status_;
+  std::int64_t stop_deadline_ns_ = 0;
 };
 
 class Server;
@@ -450,6 +552,7 @@ class Server {
 
   // io thread: close the port and every client; run() returns once their handlers are done.
   void stop() {
+    recording_.stop(5.0);
     beast::error_code ec;
     acceptor_.close(ec);
     std::vector<std::shared_ptr<Session>> all;
@@ -715,6 +818,7 @@ class Server {
       return;
     }
     const std::string path(req.target().substr(0, req.target().find('?')));
+    if (path.rfind("/api/record", 0) == 0) return on_record_request(req, path, reply);
     if (req.method() != http::verb::get)
       return reply(http::status::method_not_allowed, "text/plain", "GET only\n");
     if (path == "/channels") return reply(http::status::ok, "text/html; charset=utf-8", page());
@@ -722,6 +826,52 @@ class Server {
     if (path == "/" || path == "/index.html")  // no console built: the channel list
       return reply(http::status::ok, "text/html; charset=utf-8", page());
     return reply(http::status::not_found, "text/plain", "not found: " + path + "\n");
+  }
+
+  // GET /api/record: the recording's state, for anyone. POST /api/record/start and
+  // /api/record/stop: operators only (the token, commands allowed).
+  template <class Reply>
+  void on_record_request(const http::request<http::string_body>& req, const std::string& path,
+                         Reply& reply) {
+    const auto answer = [&](http::status st, const json& body) {
+      reply(st, "application/json", body.dump() + "\n");
+    };
+    if (req.method() == http::verb::get && path == "/api/record")
+      return answer(http::status::ok, recording_.status());
+    if (req.method() != http::verb::post ||
+        (path != "/api/record/start" && path != "/api/record/stop"))
+      return answer(http::status::not_found, {{"error",
+                                               "GET /api/record, POST /api/record/start "
+                                               "or /api/record/stop"}});
+    const auto token =
+        query_param(std::string_view(req.target().data(), req.target().size()), "token");
+    if (!o_.allow_commands)
+      return answer(http::status::forbidden, {{"error", "this bridge does not accept commands"}});
+    if (!token || !same_secret(*token, o_.token))
+      return answer(http::status::unauthorized, {{"error", token ? "wrong token" : "no token"}});
+    if (path == "/api/record/start") {
+      if (const std::string why = recording_.start(ctx_.participant()->get_domain_id());
+          !why.empty())
+        return answer(http::status::conflict, {{"error", why}});
+      return answer(http::status::ok, recording_.status());
+    }
+    // Answered once the recorder has closed its file (well under a second), without holding up
+    // the io thread meanwhile.
+    recording_.request_stop(10.0);
+    auto timer = std::make_shared<asio::steady_timer>(ioc_);
+    auto poll = std::make_shared<std::function<void()>>();
+    *poll = [this, timer, poll, reply]() mutable {
+      if (recording_.stopped()) {
+        reply(http::status::ok, "application/json", recording_.status().dump() + "\n");
+        asio::post(ioc_, [poll] { *poll = nullptr; });  // breaks the cycle, once this returned
+        return;
+      }
+      timer->expires_after(std::chrono::milliseconds(20));
+      timer->async_wait([poll](beast::error_code ec) {
+        if (!ec && *poll) (*poll)();
+      });
+    };
+    (*poll)();
   }
 
   struct StaticFile {
@@ -758,6 +908,7 @@ class Server {
   asio::io_context& ioc_;
   const Options& o_;
   tcp::acceptor acceptor_;
+  Recording recording_{o_};
   std::vector<Channel> channels_;
   std::size_t raw_channels_ = 0;                                // channels_[0, raw): DDS topics
   std::map<std::size_t, std::vector<std::size_t>> derived_of_;  // raw index -> derived indices

@@ -29,6 +29,7 @@
 
 #include "ascento/framework/context.hpp"
 #include "ascento/framework/node.hpp"
+#include "ascento/framework/process.hpp"
 #include "ascento/record/cdr.hpp"
 #include "ascento/record/raw_dds.hpp"
 #include "ascento/testing/process.hpp"
@@ -84,17 +85,24 @@ struct Bridge {
 };
 
 // One HTTP request; the status and body.
-std::pair<int, std::string> http_get(unsigned short port, const std::string& target) {
+std::pair<int, std::string> http_request(unsigned short port, http::verb verb,
+                                         const std::string& target) {
   asio::io_context ioc;
   beast::tcp_stream s(ioc);
   s.connect(tcp::endpoint(asio::ip::make_address("127.0.0.1"), port));
-  http::request<http::empty_body> req(http::verb::get, target, 11);
+  http::request<http::empty_body> req(verb, target, 11);
   req.set(http::field::host, "127.0.0.1");
   http::write(s, req);
   beast::flat_buffer b;
   http::response<http::string_body> res;
   http::read(s, b, res);
   return {static_cast<int>(res.result_int()), res.body()};
+}
+std::pair<int, std::string> http_get(unsigned short port, const std::string& target) {
+  return http_request(port, http::verb::get, target);
+}
+std::pair<int, std::string> http_post(unsigned short port, const std::string& target) {
+  return http_request(port, http::verb::post, target);
 }
 
 // The HTTP status a WebSocket upgrade request for `target` gets (101: upgraded).
@@ -302,6 +310,50 @@ TEST(Bridge, ServesTheWebRootsFilesAndNothingBeyondIt) {
       {bin_path("ascento-bridge"), "--port", "0", "--web-root", (root / "assets").string()});
   EXPECT_EQ(bad.wait_for_exit(kTimeout), 64);
   EXPECT_NE(bad.stderr_text().find("no index.html"), std::string::npos) << bad.stderr_text();
+}
+
+// An operator's recording: the project's recorder on what the bridge serves, started and stopped
+// over HTTP with the token; its state for anyone.
+TEST(Bridge, OperatorsRecordWhatTheBridgeServes) {
+  Bridge watching({});
+  ASSERT_NE(watching.port, 0) << watching.process->stderr_text();
+  EXPECT_EQ(http_post(watching.port, "/api/record/start").first, 403) << "commands off";
+  EXPECT_EQ(json::parse(http_get(watching.port, "/api/record").second)["recording"], false);
+
+  const fs::path dir = fs::path(::testing::TempDir()) / "bridge_recordings";
+  fs::remove_all(dir);
+  Bridge bridge({"--allow-commands", "--token", "s3cret", "--record-dir", dir.string()});
+  ASSERT_NE(bridge.port, 0) << bridge.process->stderr_text();
+  EXPECT_EQ(http_post(bridge.port, "/api/record/start").first, 401) << "no token";
+  EXPECT_EQ(http_post(bridge.port, "/api/record/start?token=wrong").first, 401);
+  EXPECT_EQ(http_get(bridge.port, "/api/record/start?token=s3cret").first, 404) << "GET";
+  const auto [code, started] = http_post(bridge.port, "/api/record/start?token=s3cret");
+  ASSERT_EQ(code, 200) << started;
+  const json on = json::parse(started);
+  EXPECT_EQ(on["recording"], true);
+  const fs::path file = on["file"].get<std::string>();
+  EXPECT_EQ(file.parent_path(), dir);
+  EXPECT_EQ(http_post(bridge.port, "/api/record/start?token=s3cret").first, 409) << "one at a time";
+  EXPECT_EQ(json::parse(http_get(bridge.port, "/api/record").second)["recording"], true);
+  // robot_mode is among the recorded topics; the recorder reports "ready" in its log first.
+  ASSERT_TRUE(wait_until(
+      [&] {
+        return ascento::process::read_text_file(file.string() + ".log").find("ready") !=
+               std::string::npos;
+      },
+      kTimeout))
+      << ascento::process::read_text_file(file.string() + ".log");
+  auto pub = spawn_dds({bin_path("ascento-topic"), "pub", "robot_mode", "{mode: 3}", "--rate", "50",
+                        "--count", "25"});
+  EXPECT_EQ(pub.wait_for_exit(kTimeout), 0) << pub.stderr_text();
+  const auto [stop_code, stopped] = http_post(bridge.port, "/api/record/stop?token=s3cret");
+  ASSERT_EQ(stop_code, 200) << stopped;
+  const json off = json::parse(stopped);
+  EXPECT_EQ(off["recording"], false);
+  EXPECT_EQ(off["exit_status"], 0) << ascento::process::read_text_file(file.string() + ".log");
+  auto info = ChildProcess::spawn({bin_path("ascento-info"), file.string()});
+  ASSERT_EQ(info.wait_for_exit(kTimeout), 0) << info.stderr_text();
+  EXPECT_NE(info.stdout_text().find("robot_mode"), std::string::npos) << info.stdout_text();
 }
 
 TEST(Bridge, AdvertisesEveryManifestTopicWithItsIdl) {

@@ -12,7 +12,7 @@
 // run down. A screenshot of the page is kept in ARTEFACTS.
 //
 // Usage: node console_browser_test.mjs BUILD_DIR SOURCE_DIR NODE_DIR ARTEFACTS
-import { spawn } from "node:child_process";
+import { spawn, spawnSync } from "node:child_process";
 import { createRequire } from "node:module";
 import fs from "node:fs";
 import net from "node:net";
@@ -188,6 +188,21 @@ browser = await chromium.launch({
     "--disable-quic", "--no-first-run", "--disable-background-networking", "--disable-component-update",
     "--disable-sync"],
 });
+check(await waitSim(() => modeIs("MODE_RESTING"), 15, "resting"), "the robot rests before anyone commands it");
+
+// An observer page (no token) watches the same robot and can command nothing.
+const observer = await browser.newPage();
+await observer.goto(`http://127.0.0.1:${port}/`);
+await observer.waitForFunction(() => window.consoleState?.link === "connected" && window.consoleState.latest.has("robot_mode"), null, { timeout: WALL_LIMIT_MS });
+const observed = await observer.evaluate(() => ({
+  role: document.getElementById("role").textContent,
+  disabled: ["take-over", "enable", "jump", "record-start"].every((id) => document.getElementById(id).disabled),
+  mode: document.getElementById("mode").textContent,
+}));
+check(observed.role === "observer" && observed.disabled, `a page without the token is an observer with every command disabled (${JSON.stringify(observed)})`);
+check(observed.mode === "resting", "the observer sees the robot resting");
+await observer.close();
+
 const page = await browser.newPage({ viewport: { width: 1400, height: 900 } });
 const pageErrors = [];
 page.on("pageerror", (e) => pageErrors.push(String(e)));
@@ -199,13 +214,17 @@ check(await waitSim(() => last("state_estimate") !== undefined, 10, "the estimat
 
 // The robot starts sitting (config/deployments/sim-interactive.yaml). Enable takes control;
 // Stand up brings it up balancing.
-check(await waitSim(() => modeIs("MODE_RESTING"), 10, "resting"), "the robot rests before anyone commands it");
 await page.click("#enable");
 await waitSim(() => false, 0.5, "the take-over");
 await page.click("#stand-up");
 check(await waitSim(() => modeIs("MODE_BALANCING"), 15, "balancing"), "enabled and stood up from the page, the robot balances");
 const mySource = Number(await page.evaluate(() => window.consoleState.commander.conn.sourceId));
 check(await waitSim(() => last("robot_mode")?.msg.control_source === mySource, 2, "control"), "the page holds control");
+
+// The operator records what follows.
+await page.click("#record-start");
+await page.waitForFunction(() => window.consoleState.recording.on, null, { timeout: 20000 });
+const recordFile = await page.evaluate(() => window.consoleState.recording.file);
 
 // The velocity pad: hold the dot 40 % of the way up (0.4 x 2.2 m/s).
 const pad = await page.locator("#pad").boundingBox();
@@ -261,6 +280,14 @@ await page.fill("#jump-height", "0.12");
 await page.click("#jump-apply");
 fs.mkdirSync(artefacts, { recursive: true });
 await page.screenshot({ path: path.join(artefacts, "console.png") });
+await page.click("#record-stop");
+await page.waitForFunction(() => !window.consoleState.recording.on, null, { timeout: 20000 });
+{
+  const info = spawnSync(path.join(buildDir, "bin", "ascento"), ["info", path.resolve(sourceDir, recordFile)], { encoding: "utf8" });
+  const line = (info.stdout ?? "").split("\n").find((l) => l.includes("tm/state_estimate")) ?? "";
+  const count = Number((line.match(/(\d+) msgs/) ?? [])[1] ?? 0);
+  check(info.status === 0 && count > 100, `the console's recording ${recordFile} holds the drive and the jump (tm/state_estimate: ${line.trim() || info.stderr})`);
+}
 
 // Close the page while it commands 0.4 x 2.2 m/s forward.
 await page.mouse.move(cx, cy);

@@ -27,14 +27,16 @@ export class Commander {
     // A fresh page must not repeat the id of an earlier page's request.
     this.requestId = Math.floor(Math.random() * 1e9);
     this.sent = 0;
-    this.lostControlTo = 0;
+    this.confirmed = false; // robot_mode has named this page the source in control
+    this.lostControl = null; // why this page stopped sending: {to: source id, 0 when it was silent}
     this.timer = setInterval(() => this.tick(), SEND_PERIOD_MS);
   }
 
   takeOver(currentHeight) {
     if (Number.isFinite(currentHeight)) this.h = clamp(currentHeight, LIMITS.hMin, LIMITS.hMax);
     this.active = true;
-    this.lostControlTo = 0;
+    this.confirmed = false;
+    this.lostControl = null;
     this.control = CONTROL_TAKE_OVER;
   }
 
@@ -70,12 +72,20 @@ export class Commander {
     this.requestId += 1;
   }
 
-  // robot_mode says who holds control: another source took it from this page.
+  // robot_mode says who holds control. Once it has named this page, anything else means the
+  // page lost it: another source took over, or the supervisor heard nothing from the page for
+  // its staleness time (a throttled tab, a slow link). The page then stops sending until its
+  // operator takes over again, rather than sending commands the supervisor refuses.
   onControlSource(source, mine) {
-    if (this.active && this.control === CONTROL_KEEP && source !== 0 && source !== mine) {
-      this.active = false;
-      this.lostControlTo = source;
+    if (!this.active) return;
+    if (source === mine) {
+      this.confirmed = true;
+      return;
     }
+    if (this.control !== CONTROL_KEEP || !this.confirmed) return; // a take-over on its way
+    this.active = false;
+    this.confirmed = false;
+    this.lostControl = { to: source };
   }
 
   tick() {

@@ -236,7 +236,9 @@ function renderBar() {
   $("release").disabled = !may || !commander.active;
   $("sending").textContent = !may ? "observer: watching only (open the page with ?token=T to command)"
     : commander.active ? `sending at 20 Hz (${commander.sent} sent)${commander.enable ? ", enabled" : ", disabled"}`
-      : commander.lostControlTo ? `control taken by source ${commander.lostControlTo}: press Take over to command`
+      : commander.lostControl ? (commander.lostControl.to === 0
+        ? "control lost: the supervisor heard nothing from this page for its staleness time; press Take over"
+        : `control taken by source ${commander.lostControl.to}: press Take over to command`)
         : "not sending: press Take over or Enable";
   $("v-ref").textContent = commander.v.toFixed(2);
   $("omega-ref").textContent = commander.omega.toFixed(2);
@@ -301,6 +303,8 @@ function wire() {
     log("sit down requested");
   };
   $("height").oninput = (ev) => commander.setHeight(Number(ev.target.value));
+  $("record-start").onclick = () => recordRequest("POST", "/start");
+  $("record-stop").onclick = () => recordRequest("POST", "/stop");
   $("jump-apply").onclick = () => {
     const num = (id, lo, hi) => Math.min(hi, Math.max(lo, Number($(id).value) || 0));
     const msg = {
@@ -337,6 +341,37 @@ function wire() {
     commander.setVelocity(0, 0);
   };
 }
+// Recording: the bridge runs the project's recorder on what it serves (POST /api/record/...,
+// operators only); GET /api/record says whether one runs, for every page.
+const recording = { on: false, file: "", error: "" };
+state.recording = recording;
+async function recordRequest(method, what) {
+  try {
+    const r = await fetch(`/api/record${what}${token ? `?token=${encodeURIComponent(token)}` : ""}`, { method });
+    const body = await r.json();
+    if (!r.ok) {
+      recording.error = body.error ?? `HTTP ${r.status}`;
+      log(`recording: ${recording.error}`, "error");
+      return;
+    }
+    recording.error = "";
+    if (body.recording !== recording.on || body.file !== recording.file) {
+      if (method === "POST") log(body.recording ? `recording to ${body.file}` : `recording ${body.file} done (status ${body.exit_status})`);
+    }
+    recording.on = body.recording;
+    recording.file = body.file;
+  } catch (e) {
+    recording.error = String(e);
+  }
+}
+function renderRecording() {
+  const may = conn.mayPublish;
+  $("record-start").disabled = !may || recording.on;
+  $("record-stop").disabled = !may || !recording.on;
+  $("record-state").textContent = recording.on ? `recording to ${recording.file}`
+    : recording.file ? `last: ${recording.file}` : recording.error || "not recording";
+}
+
 function resetPad() {
   $("pad-dot").style.left = "50%";
   $("pad-dot").style.top = "50%";
@@ -389,5 +424,8 @@ window.addEventListener("DOMContentLoaded", () => {
   setInterval(() => {
     renderDrives();
     renderNodes();
+    renderRecording();
   }, 250);
+  recordRequest("GET", "");
+  setInterval(() => recordRequest("GET", ""), 2000);
 });
