@@ -510,6 +510,78 @@ TEST(Bridge, FoxgloveNativeChannelsFollowTheEstimate) {
   EXPECT_EQ(pub.wait_for_exit(kTimeout), 0);
 }
 
+// The bridge's resident memory [kB] (VmRSS), 0 if unreadable.
+long rss_kb(pid_t pid) {
+  std::ifstream in("/proc/" + std::to_string(pid) + "/status");
+  for (std::string line; std::getline(in, line);)
+    if (line.rfind("VmRSS:", 0) == 0) return std::stol(line.substr(6));
+  return 0;
+}
+
+// A client that stops reading loses the oldest samples once its queue is full: the bridge's
+// memory stays bounded, and a client beside it that reads keeps getting the samples (most of
+// them: on a loaded machine the DDS reader itself may lose some of a 2 kHz burst).
+TEST(Bridge, AClientThatStopsReadingLosesSamplesNotTheBridgesMemory) {
+  Bridge bridge({"--full-rate"});
+  ASSERT_NE(bridge.port, 0) << bridge.process->stderr_text();
+  Client reader(bridge.port);
+  ASSERT_TRUE(reader.connected());
+  const auto adv = reader.wait_op("advertise");
+  ASSERT_TRUE(adv);
+  const std::uint32_t path = channel_id(*adv, "rt/path");
+  ASSERT_NE(path, 0u);
+  const std::string subscribe =
+      json{{"op", "subscribe"}, {"subscriptions", {{{"id", 1}, {"channelId", path}}}}}.dump();
+  reader.send_text(subscribe);
+
+  // The stalled client: subscribes, then never reads again.
+  asio::io_context ioc;
+  websocket::stream<tcp::socket> stalled(ioc);
+  stalled.next_layer().connect(tcp::endpoint(asio::ip::make_address("127.0.0.1"), bridge.port));
+  stalled.set_option(websocket::stream_base::decorator([](websocket::request_type& r) {
+    r.set(http::field::sec_websocket_protocol, "foxglove.websocket.v1");
+  }));
+  stalled.handshake("127.0.0.1", "/");
+  stalled.write(asio::buffer(subscribe));
+  // The subscriptions are in once the bridge has answered a later message of the reader (one io
+  // thread takes both sockets' messages as they come).
+  reader.send_json({{"op", "no_such_op_marker"}});
+  ASSERT_TRUE(reader.wait_op("status"));
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));
+
+  const long rss_before = rss_kb(bridge.process->pid());
+  // 10,000 paths of 3 kB at 2 kHz: 31 MB, several times what the socket buffers and the queue
+  // (1024 frames or 8 MiB) hold.
+  auto pub = spawn_dds({bin_path("ascento-topic"), "pub", "path", "{num_points: 128}", "--rate",
+                        "2000", "--count", "10000"});
+  EXPECT_EQ(pub.wait_for_exit(kTimeout * 4), 0) << pub.stderr_text();
+  const long rss_after = rss_kb(bridge.process->pid());
+  EXPECT_LT(rss_after - rss_before, 48 * 1024) << "kB grown: " << rss_before << " -> " << rss_after;
+  std::size_t got = 0;
+  ASSERT_TRUE(wait_until(
+      [&] {
+        got = 0;
+        for (const auto& f : reader.frames())
+          if (f.binary && f.data.size() > 13 && f.data[0] == 0x01 && u32(f.data, 1) == 1) ++got;
+        return got >= 7000;
+      },
+      kTimeout))
+      << "the reading client got " << got << " of 10000";
+  beast::error_code ec;
+  stalled.next_layer().close(ec);
+  const std::regex dropped("a client closed; ([0-9]+) frame\\(s\\) dropped");
+  std::smatch m;
+  std::string err;
+  ASSERT_TRUE(wait_until(
+      [&] {
+        err = bridge.process->stderr_text();
+        return std::regex_search(err, m, dropped);
+      },
+      kTimeout))
+      << err;
+  EXPECT_GT(std::stoll(m[1]), 1000) << err;
+}
+
 TEST(Bridge, SimClockGivesTimeFramesAndTheTimeCapability) {
   Bridge bridge({});
   ASSERT_NE(bridge.port, 0) << bridge.process->stderr_text();
