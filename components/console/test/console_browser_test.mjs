@@ -204,6 +204,18 @@ check(observed.mode === "resting", "the observer sees the robot resting");
 await observer.close();
 
 const page = await browser.newPage({ viewport: { width: 1400, height: 900 } });
+// A game controller for the Gamepad API (headless Chromium has no devices): the page polls
+// navigator.getGamepads() as it would a real one; the test moves its sticks and buttons.
+await page.addInitScript(() => {
+  const pad = { id: "test controller (STANDARD GAMEPAD)", index: 0, connected: true, mapping: "standard",
+    axes: [0, 0, 0, 0], buttons: Array.from({ length: 17 }, () => ({ pressed: false, value: 0 })), timestamp: 0 };
+  window.testGamepad = pad;
+  navigator.getGamepads = () => [pad];
+});
+const setPad = (axes, lb) => page.evaluate(([a, b]) => {
+  window.testGamepad.axes = a;
+  window.testGamepad.buttons[4] = { pressed: b, value: b ? 1 : 0 };
+}, [axes, lb]);
 const pageErrors = [];
 page.on("pageerror", (e) => pageErrors.push(String(e)));
 page.on("console", (m) => m.type() === "error" && pageErrors.push(m.text()));
@@ -280,6 +292,21 @@ await page.fill("#jump-height", "0.12");
 await page.click("#jump-apply");
 fs.mkdirSync(artefacts, { recursive: true });
 await page.screenshot({ path: path.join(artefacts, "console.png") });
+// The game controller: the left stick forward without the dead-man commands nothing; with LB
+// held the robot drives; released, the page commands zero again.
+await page.check("#gamepad-use");
+await setPad([0, -0.6, 0, 0], false);
+await waitSim(() => false, 0.5, "the stick alone");
+const noDeadMan = await page.evaluate(() => window.consoleState.commander.v);
+check(noDeadMan === 0, `the stick without the dead-man commands v ${noDeadMan}`);
+await setPad([0, -0.6, 0, 0], true);
+check(await waitSim(() => (last("ground_truth")?.msg.v_m_s ?? 0) > 0.4, 6, "gamepad driving"),
+  `with the dead-man held the game controller drives the robot (ground truth v ${last("ground_truth")?.msg.v_m_s.toFixed(2)} m/s)`);
+await setPad([0, -0.6, 0, 0], false);
+await waitSim(() => false, 0.2, "the release");
+check(await page.evaluate(() => window.consoleState.commander.v) === 0, "releasing the dead-man commands zero velocity");
+check(await waitSim(() => Math.abs(last("ground_truth")?.msg.v_m_s ?? 1) < 0.1, 8, "rest"), "the robot comes to rest after the release");
+await page.uncheck("#gamepad-use");
 await page.click("#record-stop");
 await page.waitForFunction(() => !window.consoleState.recording.on, null, { timeout: 20000 });
 {
