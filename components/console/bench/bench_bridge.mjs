@@ -8,10 +8,12 @@
 //     at 1x (config/deployments/sim-interactive.yaml) with the console open and commanding.
 //   close_to_last_command_ms: from the page's close to the last operator_command the bridge
 //     forwards for it (seen by a second client of the bridge); goal under 200 ms.
-//   hop_*: the control path's round trip (ascento_ping / ascento_pong: Imu out, StateEstimate
-//     back) without the bridge, with the bridge as deployed (the telemetry copies tm/*) and with
-//     a --full-rate bridge, a client of it subscribed to both topics, interleaved over rounds;
-//     the ratios to the run without (goal for the deployed bridge: within 1.05).
+//   hop_*, hop_1khz_*: the control path's round trip (ascento_ping / ascento_pong: Imu out,
+//     StateEstimate back), back to back and at the control loop's 1 kHz, without the bridge,
+//     with the bridge as deployed (the telemetry copies tm/*) and with a --full-rate bridge, a
+//     client of it (a process of its own, standing for the operator's browser) subscribed to both
+//     topics, interleaved over rounds; the ratios to the run without (goal for the deployed
+//     bridge: within 1.05).
 //
 // Usage: node bench_bridge.mjs BUILD_DIR SOURCE_DIR NODE_DIR [seconds per latency run, 5] [rounds, 3]
 import { spawn, spawnSync } from "node:child_process";
@@ -19,6 +21,28 @@ import { createRequire } from "node:module";
 import fs from "node:fs";
 import path from "node:path";
 
+// `--client NODE_DIR PORT TOPIC...`: this script as the bridge's client in a process of its own
+// (the hop runs: it stands for the operator's browser).
+if (process.argv[2] === "--client") {
+  const [nodeModules, clientPort, ...topics] = process.argv.slice(3);
+  const r = createRequire(path.join(path.resolve(nodeModules), "package.json"));
+  const { FoxgloveClient: Client } = r("@foxglove/ws-protocol");
+  const Ws = r("ws");
+  const ws = new Ws(`ws://127.0.0.1:${clientPort}/`, [Client.SUPPORTED_SUBPROTOCOL]);
+  ws.on("open", () => {
+    const c = new Client({ ws });
+    c.on("advertise", (chs) => {
+      for (const ch of chs) if (topics.includes(ch.topic)) c.subscribe(ch.id);
+    });
+    c.on("message", () => {});
+    console.log("client subscribed");
+  });
+  ws.on("close", () => process.exit(0));
+} else {
+  await main();
+}
+
+async function main() {
 const [buildDir, sourceDir, nodeDir, secondsArg, roundsArg] = process.argv.slice(2);
 if (!nodeDir) {
   console.error("usage: node bench_bridge.mjs BUILD_DIR SOURCE_DIR NODE_DIR [seconds] [rounds]");
@@ -165,45 +189,45 @@ try {
   // ---- the control path's hop with and without the bridge ----
   {
     // withBridge: "" (none), "tm" (the default bridge: the telemetry copies), "rt" (--full-rate).
-    const hop = async (withBridge) => {
+    // rate: "" back-to-back round trips, else pings at that rate (the control loop's 1 kHz).
+    const hop = async (withBridge, rate) => {
       let bridge = null;
       let client = null;
       if (withBridge) {
         bridge = await startBridge(withBridge === "rt" ? ["--full-rate"] : []);
-        client = await wsClient(bridge.port);
-        const wanted = [`${withBridge}/imu`, `${withBridge}/state_estimate`];
-        client.on("advertise", (chs) => {
-          for (const ch of chs) if (wanted.includes(ch.topic)) client.subscribe(ch.id);
-        });
-        client.on("message", () => {});
+        client = start([process.execPath, new URL(import.meta.url).pathname, "--client",
+          nodeDir, String(bridge.port), `${withBridge}/imu`, `${withBridge}/state_estimate`]);
+        await waitFor(() => client.out.includes("client subscribed") || client.exited, 20000, "the client");
       }
       const pong = start([bin("ascento_pong")]);
       await sleep(500);
-      const ping = start([bin("ascento_ping"), "-p", "ping.count=3000", "-p", "ping.warmup=200"]);
+      const mode = rate ? ["-p", "ping.mode=rate", "-p", `ping.rate_hz=${rate}`] : [];
+      const ping = start([bin("ascento_ping"), "-p", "ping.count=3000", "-p", "ping.warmup=200", ...mode]);
       await waitFor(() => ping.exited, 120000, "ascento_ping");
       await stop(pong);
-      if (client) client.close();
+      if (client) await stop(client);
       if (bridge) await stop(bridge);
-      const num = (k) => Number((ping.out.match(new RegExp(`"${k}": ([-0-9.]+)`)) ?? [])[1]);
+      const num = (k) => Number((ping.out.match(new RegExp(`"${k}": ([-0-9.]+)`)) ?? [])[1] ?? NaN);
+      if (!Number.isFinite(num("rtt_p50_us"))) log(`ascento_ping gave no figures: ${ping.out.slice(-400)}`);
       return { p50: num("rtt_p50_us"), p99: num("rtt_p99_us") };
     };
-    const runs = { without: [], tm: [], rt: [] };
-    for (let r = 0; r < rounds; r++) {
-      runs.without.push(await hop(""));
-      runs.tm.push(await hop("tm"));
-      runs.rt.push(await hop("rt"));
-      log(`hop round ${r + 1}: p50/p99 without ${runs.without[r].p50}/${runs.without[r].p99}, bridge on the telemetry copies ${runs.tm[r].p50}/${runs.tm[r].p99}, full-rate bridge ${runs.rt[r].p50}/${runs.rt[r].p99} us`);
-    }
-    out.hop_rounds = rounds;
-    for (const [k, name] of [["without", "without_bridge"], ["tm", "with_bridge"], ["rt", "with_full_rate_bridge"]]) {
-      out[`hop_${name}_p50_us`] = median(runs[k].map((x) => x.p50));
-      out[`hop_${name}_p99_us`] = median(runs[k].map((x) => x.p99));
-    }
     const ratio = (a, b) => Number((a / b).toFixed(3));
-    out.hop_with_over_without_p50 = ratio(out.hop_with_bridge_p50_us, out.hop_without_bridge_p50_us);
-    out.hop_with_over_without_p99 = ratio(out.hop_with_bridge_p99_us, out.hop_without_bridge_p99_us);
-    out.hop_full_rate_over_without_p50 = ratio(out.hop_with_full_rate_bridge_p50_us, out.hop_without_bridge_p50_us);
-    out.hop_full_rate_over_without_p99 = ratio(out.hop_with_full_rate_bridge_p99_us, out.hop_without_bridge_p99_us);
+    out.hop_rounds = rounds;
+    for (const [prefix, rate] of [["hop", ""], ["hop_1khz", 1000]]) {
+      const runs = { without: [], tm: [], rt: [] };
+      for (let r = 0; r < rounds; r++) {
+        for (const k of ["without", "tm", "rt"]) runs[k].push(await hop(k === "without" ? "" : k, rate));
+        log(`${prefix} round ${r + 1}: p50/p99 without ${runs.without[r].p50}/${runs.without[r].p99}, bridge on the telemetry copies ${runs.tm[r].p50}/${runs.tm[r].p99}, full-rate bridge ${runs.rt[r].p50}/${runs.rt[r].p99} us`);
+      }
+      for (const [k, name] of [["without", "without_bridge"], ["tm", "with_bridge"], ["rt", "with_full_rate_bridge"]]) {
+        out[`${prefix}_${name}_p50_us`] = median(runs[k].map((x) => x.p50));
+        out[`${prefix}_${name}_p99_us`] = median(runs[k].map((x) => x.p99));
+      }
+      out[`${prefix}_with_over_without_p50`] = ratio(out[`${prefix}_with_bridge_p50_us`], out[`${prefix}_without_bridge_p50_us`]);
+      out[`${prefix}_with_over_without_p99`] = ratio(out[`${prefix}_with_bridge_p99_us`], out[`${prefix}_without_bridge_p99_us`]);
+      out[`${prefix}_full_rate_over_without_p50`] = ratio(out[`${prefix}_with_full_rate_bridge_p50_us`], out[`${prefix}_without_bridge_p50_us`]);
+      out[`${prefix}_full_rate_over_without_p99`] = ratio(out[`${prefix}_with_full_rate_bridge_p99_us`], out[`${prefix}_without_bridge_p99_us`]);
+    }
   }
 } finally {
   await browser.close();
@@ -211,3 +235,4 @@ try {
 }
 console.log(JSON.stringify(out));
 process.exit(0);
+}
