@@ -50,103 +50,88 @@ json entity(std::int64_t ns, const std::string& frame, const std::string& id) {
           {"texts", json::array()},     {"models", json::array()}};
 }
 
-const json kTimeSchema = {{"type", "object"},
-                          {"properties",
-                           {{"sec", {{"type", "integer"}, {"minimum", 0}}},
-                            {"nsec", {{"type", "integer"}, {"minimum", 0}}}}}};
-json xyz_schema(const std::vector<std::string>& keys) {
+// JSON Schema pieces: an object of `properties`, an array of `items`, a scalar of `type`.
+json object_of(json properties) {
+  return {{"type", "object"}, {"properties", std::move(properties)}};
+}
+json array_of(json items) { return {{"type", "array"}, {"items", std::move(items)}}; }
+json scalar(const char* type) { return {{"type", type}}; }
+json numbers(const std::vector<std::string>& keys) {
   json props = json::object();
-  for (const auto& k : keys) props[k] = {{"type", "number"}};
-  return {{"type", "object"}, {"properties", props}};
+  for (const auto& k : keys) props[k] = scalar("number");
+  return object_of(props);
+}
+json time_schema() {
+  const json whole = {{"type", "integer"}, {"minimum", 0}};
+  return object_of({{"sec", whole}, {"nsec", whole}});
+}
+json titled(const char* title, const char* description, json schema) {
+  schema["title"] = title;
+  if (description) schema["description"] = description;
+  return schema;
 }
 
 }  // namespace
 
 const std::string& frame_transforms_schema() {
-  static const std::string s =
-      json{{"title", "foxglove.FrameTransforms"},
-           {"description", "An array of FrameTransform messages"},
-           {"$comment", "Derived by ascento bridge from state_estimate and ground_truth"},
-           {"type", "object"},
-           {"properties",
-            {{"transforms",
-              {{"type", "array"},
-               {"items",
-                {{"title", "foxglove.FrameTransform"},
-                 {"type", "object"},
-                 {"properties",
-                  {{"timestamp", kTimeSchema},
-                   {"parent_frame_id", {{"type", "string"}}},
-                   {"child_frame_id", {{"type", "string"}}},
-                   {"translation", xyz_schema({"x", "y", "z"})},
-                   {"rotation", xyz_schema({"x", "y", "z", "w"})}}}}}}}}}}
-          .dump();
+  static const std::string s = [] {
+    const json time = time_schema();
+    json schema = titled(
+        "foxglove.FrameTransforms", "An array of FrameTransform messages",
+        object_of({{"transforms",
+                    array_of(titled("foxglove.FrameTransform", nullptr,
+                                    object_of({{"timestamp", time},
+                                               {"parent_frame_id", scalar("string")},
+                                               {"child_frame_id", scalar("string")},
+                                               {"translation", numbers({"x", "y", "z"})},
+                                               {"rotation", numbers({"x", "y", "z", "w"})}})))}}));
+    schema["$comment"] = "Derived by ascento bridge from state_estimate and ground_truth";
+    return schema.dump();
+  }();
   return s;
 }
 
 const std::string& scene_update_schema() {
-  const json pose_schema = {{"type", "object"},
-                            {"properties",
-                             {{"position", xyz_schema({"x", "y", "z"})},
-                              {"orientation", xyz_schema({"x", "y", "z", "w"})}}}};
-  const json color_schema = xyz_schema({"r", "g", "b", "a"});
-  const json any_array = {{"type", "array"}};
-  static const std::string s =
-      json{{"title", "foxglove.SceneUpdate"},
-           {"description", "An update to the entities of a 3D scene"},
-           {"$comment", "Derived by ascento bridge from state_estimate and ground_truth"},
-           {"type", "object"},
-           {"properties",
-            {{"deletions", any_array},
-             {"entities",
-              {{"type", "array"},
-               {"items",
-                {{"title", "foxglove.SceneEntity"},
-                 {"type", "object"},
-                 {"properties",
-                  {{"timestamp", kTimeSchema},
-                   {"frame_id", {{"type", "string"}}},
-                   {"id", {{"type", "string"}}},
-                   {"lifetime", kTimeSchema},
-                   {"frame_locked", {{"type", "boolean"}}},
-                   {"metadata", any_array},
-                   {"arrows", any_array},
-                   {"cubes",
-                    {{"type", "array"},
-                     {"items",
-                      {{"type", "object"},
-                       {"properties",
-                        {{"pose", pose_schema},
-                         {"size", xyz_schema({"x", "y", "z"})},
-                         {"color", color_schema}}}}}}},
-                   {"spheres", any_array},
-                   {"cylinders",
-                    {{"type", "array"},
-                     {"items",
-                      {{"type", "object"},
-                       {"properties",
-                        {{"pose", pose_schema},
-                         {"size", xyz_schema({"x", "y", "z"})},
-                         {"bottom_scale", {{"type", "number"}}},
-                         {"top_scale", {{"type", "number"}}},
-                         {"color", color_schema}}}}}}},
-                   {"lines",
-                    {{"type", "array"},
-                     {"items",
-                      {{"type", "object"},
-                       {"properties",
-                        {{"type", {{"type", "integer"}}},
-                         {"pose", pose_schema},
-                         {"thickness", {{"type", "number"}}},
-                         {"scale_invariant", {{"type", "boolean"}}},
-                         {"points", {{"type", "array"}, {"items", xyz_schema({"x", "y", "z"})}}},
-                         {"color", color_schema},
-                         {"colors", any_array},
-                         {"indices", any_array}}}}}}},
-                   {"triangles", any_array},
-                   {"texts", any_array},
-                   {"models", any_array}}}}}}}}}}
-          .dump();
+  static const std::string s = [] {
+    const json time = time_schema();
+    const json pose = object_of(
+        {{"position", numbers({"x", "y", "z"})}, {"orientation", numbers({"x", "y", "z", "w"})}});
+    const json color = numbers({"r", "g", "b", "a"});
+    const json size = numbers({"x", "y", "z"});
+    const json any_array = scalar("array");
+    const json entity = titled(
+        "foxglove.SceneEntity", nullptr,
+        object_of(
+            {{"timestamp", time},
+             {"frame_id", scalar("string")},
+             {"id", scalar("string")},
+             {"lifetime", time},
+             {"frame_locked", scalar("boolean")},
+             {"metadata", any_array},
+             {"arrows", any_array},
+             {"cubes", array_of(object_of({{"pose", pose}, {"size", size}, {"color", color}}))},
+             {"spheres", any_array},
+             {"cylinders", array_of(object_of({{"pose", pose},
+                                               {"size", size},
+                                               {"bottom_scale", scalar("number")},
+                                               {"top_scale", scalar("number")},
+                                               {"color", color}}))},
+             {"lines", array_of(object_of({{"type", scalar("integer")},
+                                           {"pose", pose},
+                                           {"thickness", scalar("number")},
+                                           {"scale_invariant", scalar("boolean")},
+                                           {"points", array_of(size)},
+                                           {"color", color},
+                                           {"colors", any_array},
+                                           {"indices", any_array}}))},
+             {"triangles", any_array},
+             {"texts", any_array},
+             {"models", any_array}}));
+    json schema = titled("foxglove.SceneUpdate", "An update to the entities of a 3D scene",
+                         object_of({{"deletions", any_array}, {"entities", array_of(entity)}}));
+    schema["$comment"] = "Derived by ascento bridge from state_estimate and ground_truth";
+    return schema.dump();
+  }();
   return s;
 }
 
