@@ -21,6 +21,9 @@ jump:
     velocity_tolerance_m_s: 0.15
     timeout_s: 6.0
     tof_max_age_s: 0.1
+    # The trigger reads sensors 0 and 1 of each `tof` sample (the pair next to the wheels that looks
+    # down at the floor ahead); the level ones after them serve the planner's map (config/sim.yaml).
+    tof_sensors: 2
     # Where the ToF sensors sit in the body frame and where they look: the simulator's mount
     # (config/sim.yaml sim.tof.sensors, both sensors share x and z); set to the robot's on hardware.
     tof_position_body_m: [0.12, 0.0, -0.07]

@@ -31,7 +31,10 @@ manifest:
     - {name: operator_command, type: ascento::msg::OperatorCommand, rate_hz: 50,   qos: command}
     - {name: jump_params,      type: ascento::msg::JumpParams,      rate_hz: 0,    qos: state}
     - {name: goal,             type: ascento::msg::Goal,            rate_hz: 0,    qos: state}
-    - {name: path,             type: ascento::msg::Path,            rate_hz: 10,   qos: state}
+    # the planner
+    - {name: path,             type: ascento::msg::Path,            rate_hz: 1,    qos: state}
+    - {name: navigation_status, type: ascento::msg::NavigationStatus, rate_hz: 5,  qos: state}
+    - {name: map,              type: ascento::msg::MapTile,         rate_hz: 0,    qos: event}
     # system
     - {name: heartbeat,        type: ascento::msg::Heartbeat,       rate_hz: 10,   qos: event}
     - {name: clock,            type: ascento::msg::Clock,           rate_hz: 1000, qos: control}

@@ -15,7 +15,8 @@ SensorModels::SensorModels(const SimConfig& sim, double gravity_m_s2, std::uint6
       gravity_m_s2_(gravity_m_s2),
       dt_(1e-9 * static_cast<double>(std::llround(1e9 / sim.control_rate_hz))),
       tof_every_(std::max(1, static_cast<int>(std::lround(sim.control_rate_hz / sim.tof.rate_hz)))),
-      rng_(seed) {
+      rng_(seed),
+      mapping_rng_(seed ^ 0x746f662d6d6170ULL) {
   for (int i = 0; i < 3; ++i) {
     gyro_bias_[i] = rng_.normal(sim.imu.gyro_bias_std_rad_s);
     accel_bias_[i] = rng_.normal(sim.imu.accel_bias_std_m_s2);
@@ -161,8 +162,9 @@ void SensorModels::update_tof(const TrueState& x, const DisturbanceQueue::Sensor
     const double hit = rays.cast(from, to);
     // Noise is drawn for every sensor every sample so the random sequence does not depend on
     // what the rays hit.
+    Rng& rng = i < 2 ? rng_ : mapping_rng_;
     const double noise =
-        rng_.normal(cfg_.tof.noise_std_m) + rng_.normal(extra_noise[sensor_index(Sensor::kTof)]);
+        rng.normal(cfg_.tof.noise_std_m) + rng.normal(extra_noise[sensor_index(Sensor::kTof)]);
     tof_.distance_m[i] = 0;
     if (hit >= 0) {
       const double d = hit * cfg_.tof.max_range_m + noise +

@@ -85,6 +85,9 @@ class SensorModels {
   double dt_;  // control period, s
   int tof_every_;
   Rng rng_;
+  // Noise of the ToF sensors past the first two (the mapping ones): a stream of its own, so
+  // adding sensors to the mount leaves every other sensor's noise as it was.
+  Rng mapping_rng_;
   Eigen::Vector3d gyro_bias_ = Eigen::Vector3d::Zero(), accel_bias_ = Eigen::Vector3d::Zero();
   Eigen::Vector3d imu_vel_prev_ = Eigen::Vector3d::Zero();
   bool imu_dropout_prev_ = false;

@@ -401,6 +401,10 @@ void SimCore::Impl::update_contacts() {
       if (m->getContactPoint(k).getDistance() < 1e-3) touching = true;
     }
     if (!touching) continue;
+    // statics[0] is the floor; every other static object is an obstacle of the world.
+    for (std::size_t k = 1; k < statics.size(); ++k)
+      if (m->getBody0() == statics[k].get() || m->getBody1() == statics[k].get())
+        cs.obstacle = true;
     for (const btCollisionObject* o : {m->getBody0(), m->getBody1()}) {
       if (o == base_collider) {
         cs.body = true;
@@ -450,6 +454,7 @@ void SimCore::Impl::update_ground_truth() {
   g.v_m_s = axle_v.dot(fwd);
   g.h_m = 0.5 * (kin.height(hip_q(0)) + kin.height(hip_q(1)));
   g.body_contact = body_contact;
+  g.obstacle_contact = cs.obstacle;
   lowest_highest(g.lowest_point_z_m, g.highest_point_z_m);
   const Eigen::Vector3d fmean = dist.force_sum() / substeps;
   for (int i = 0; i < 3; ++i) g.external_force_n[i] = fmean[i];

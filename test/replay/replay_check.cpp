@@ -459,7 +459,7 @@ CoreReport replay_jump(const Recording& r, const StackConfig& c) {
   jump::JumpController core(c.robot, config);
   // The node's inputs beside the estimate: the latest mode and ToF reading, and jump_params.
   data::Mode mode = data::Mode::kStartup;
-  jump::TofInput tof(config.tof_max_age_s);
+  jump::TofInput tof(config.tof_max_age_s, config.tof_sensors);
   Feed<msg::RobotMode> modes(r.mode);
   Feed<msg::Tof> tofs(r.tof);
   Feed<msg::JumpParams> params(r.jump_params);

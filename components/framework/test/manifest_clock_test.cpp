@@ -34,7 +34,9 @@ TEST(Manifest, EmbeddedManifestHasTheTopicGraph) {
                         "clock",
                         "disturbance",
                         "goal",
-                        "path"}) {
+                        "path",
+                        "navigation_status",
+                        "map"}) {
     EXPECT_NE(m.find(t), nullptr) << t;
   }
   const auto& imu = m.at("imu");

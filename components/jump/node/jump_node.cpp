@@ -29,7 +29,7 @@ class JumpNode final : public fw::ControllerNode {
   JumpNode(fw::Context& ctx, std::string name, const Params& p)
       : ControllerNode(ctx, std::move(name), topics::kCtrlJump, kWithManeuverStatus),
         core_(p.robot, p.config),
-        tof_(p.config.tof_max_age_s) {
+        tof_(p.config.tof_max_age_s, p.config.tof_sensors) {
     subscribe_robot_mode();
     subscribe(topics::kJumpParams, [this](const data::JumpParams& j, const fw::SampleMeta&) {
       if (!core_.set_request(j)) count_rejected_input();

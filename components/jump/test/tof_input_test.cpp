@@ -28,7 +28,7 @@ JumpInput seen(const TofInput& f, std::int64_t stamp_ns) {
 }
 
 TEST(TofInput, NearestOfTheValidSensors) {
-  TofInput f(0.1);
+  TofInput f(0.1, 8);
   f.take(tof(10 * kMs, {0.9F, 0.4F, 0.7F}, 0b101));  // 0.4 is masked out
   const JumpInput in = seen(f, 10 * kMs);
   EXPECT_TRUE(in.tof_valid);
@@ -36,7 +36,7 @@ TEST(TofInput, NearestOfTheValidSensors) {
 }
 
 TEST(TofInput, NonFiniteNegativeAndAbsentSensorsAreIgnored) {
-  TofInput f(0.1);
+  TofInput f(0.1, 8);
   const float nan = std::numeric_limits<float>::quiet_NaN();
   const float inf = std::numeric_limits<float>::infinity();
   data::Tof t = tof(0, {nan, -0.2F, inf, 1.5F}, 0xff);
@@ -49,18 +49,26 @@ TEST(TofInput, NonFiniteNegativeAndAbsentSensorsAreIgnored) {
   EXPECT_FLOAT_EQ(static_cast<float>(seen(f, 0).tof_distance_m), 0.1F);
 }
 
+TEST(TofInput, OnlyTheFirstSensorsAreRead) {
+  TofInput f(0.1, 2);  // the forward pair; a mapping sensor's wall at 0.3 m is not a step
+  f.take(tof(0, {0.9F, 0.8F, 0.3F}, 0b111));
+  EXPECT_FLOAT_EQ(static_cast<float>(seen(f, 0).tof_distance_m), 0.8F);
+  f.take(tof(0, {0.9F, 0.8F, 0.3F}, 0b100));
+  EXPECT_FALSE(seen(f, 0).tof_valid);
+}
+
 TEST(TofInput, NoValidReadingIsInvalidWithZeroDistance) {
-  TofInput f(0.1);
+  TofInput f(0.1, 8);
   f.take(tof(0, {0.5F}, 0b1));
   f.take(tof(kMs, {0.5F, 0.6F}, 0));
   const JumpInput in = seen(f, kMs);
   EXPECT_FALSE(in.tof_valid);
   EXPECT_EQ(in.tof_distance_m, 0.0);
-  EXPECT_FALSE(seen(TofInput(0.1), 0).tof_valid);  // nothing received yet
+  EXPECT_FALSE(seen(TofInput(0.1, 8), 0).tof_valid);  // nothing received yet
 }
 
 TEST(TofInput, ValidWhileNoOlderThanTheMaximumAgeAndNotFromTheFuture) {
-  TofInput f(0.1);
+  TofInput f(0.1, 8);
   f.take(tof(1000 * kMs, {0.5F}, 0b1));
   EXPECT_TRUE(seen(f, 1000 * kMs).tof_valid);
   EXPECT_TRUE(seen(f, 1100 * kMs).tof_valid);       // exactly the maximum age

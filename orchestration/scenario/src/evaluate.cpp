@@ -10,6 +10,7 @@
 #include "ascento/msg/actuator.h"
 #include "ascento/msg/control.h"
 #include "ascento/msg/estimate.h"
+#include "ascento/msg/navigation.h"
 #include "ascento/msg/sensors.h"
 #include "ascento/msg/sim.h"
 #include "ascento/record/replay.hpp"
@@ -52,8 +53,10 @@ std::string default_unit(const std::string& signal, Reduce r) {
   if (signal == "v" || signal == "estimate_v") return "m/s";
   if (signal.find("torque") != std::string::npos) return "Nm";
   if (signal.find("hip_angle") != std::string::npos) return "rad";
+  if (signal == "gamma") return "rad";
   if (signal == "h" || signal == "x" || signal == "y" || signal == "z" || signal == "distance" ||
-      signal == "excursion" || signal == "lowest_z" || signal == "highest_z")
+      signal == "goal_distance" || signal == "excursion" || signal == "lowest_z" ||
+      signal == "highest_z")
     return "m";
   return "";
 }
@@ -73,6 +76,16 @@ const std::vector<std::string>& signal_names() {
                                              "lowest_z",
                                              "highest_z",
                                              "body_contact",
+                                             "obstacle_contact",
+                                             "gamma",
+                                             "goal_distance",
+                                             "goal_heading_error_deg",
+                                             "nav_state",
+                                             "nav_result",
+                                             "nav_goal_id",
+                                             "nav_replans",
+                                             "nav_refused",
+                                             "nav_recoveries",
                                              "wheels_on_ground",
                                              "distance",
                                              "excursion",
@@ -86,6 +99,8 @@ const std::vector<std::string>& signal_names() {
                                              "command_wheel_torque_right",
                                              "estimate_theta_deg",
                                              "estimate_v",
+                                             "estimate_x",
+                                             "estimate_y",
                                              "mode"};
   return n;
 }
@@ -117,6 +132,8 @@ RunData read_recording(const std::string& file, std::vector<std::string>* proble
         add("lowest_z", t, g.lowest_point_z_m());
         add("highest_z", t, g.highest_point_z_m());
         add("body_contact", t, g.body_contact() ? 1 : 0);
+        add("obstacle_contact", t, g.obstacle_contact() ? 1 : 0);
+        add("gamma", t, g.gamma_rad());
         add("wheels_on_ground", t, (g.wheel_contact()[0] ? 1 : 0) + (g.wheel_contact()[1] ? 1 : 0));
         const double x = g.axle_midpoint_m()[0], y = g.axle_midpoint_m()[1];
         if (!first) dist += std::hypot(x - px, y - py);
@@ -161,7 +178,49 @@ RunData read_recording(const std::string& file, std::vector<std::string>* proble
                                          const double t = e.header().stamp_ns() / 1e9;
                                          add("estimate_theta_deg", t, e.theta_rad() * kDeg);
                                          add("estimate_v", t, e.v_m_s());
+                                         add("estimate_x", t, e.x_m());
+                                         add("estimate_y", t, e.y_m());
                                        });
+  record::for_each<msg::MapTile>(
+      reader, std::string(topics::kMap.dds_name),
+      [&](const msg::MapTile& m, const mcap::MessageView&) {
+        MapSnapshot& map = run.map;
+        if (map.width != m.width_cells() || map.height != m.height_cells()) {
+          map.width = m.width_cells();
+          map.height = m.height_cells();
+          map.cells.assign(static_cast<std::size_t>(map.width) * map.height, -1);
+        }
+        map.resolution_m = m.resolution_m();
+        map.origin_x_m = m.origin_x_m();
+        map.origin_y_m = m.origin_y_m();
+        constexpr int kN = msg::MAP_TILE_CELLS;
+        for (int j = 0; j < kN; ++j) {
+          for (int i = 0; i < kN; ++i) {
+            const int x = m.tile_x() * kN + i, y = m.tile_y() * kN + j;
+            if (x < map.width && y < map.height)
+              map.cells[static_cast<std::size_t>(y) * map.width + x] = m.cells()[j * kN + i];
+          }
+        }
+      });
+  record::for_each<msg::Path>(reader, std::string(topics::kPath.dds_name),
+                              [&](const msg::Path& p, const mcap::MessageView&) {
+                                if (p.num_points() == 0) return;
+                                run.path.clear();
+                                for (int k = 0;
+                                     k < std::min<int>(p.num_points(), msg::PATH_MAX_POINTS); ++k)
+                                  run.path.push_back({p.x_m()[k], p.y_m()[k]});
+                              });
+  record::for_each<msg::NavigationStatus>(
+      reader, std::string(topics::kNavigationStatus.dds_name),
+      [&](const msg::NavigationStatus& n, const mcap::MessageView&) {
+        const double t = n.header().stamp_ns() / 1e9;
+        add("nav_state", t, n.state());
+        add("nav_result", t, n.result());
+        add("nav_goal_id", t, n.goal_id());
+        add("nav_replans", t, n.replans());
+        add("nav_refused", t, n.refused_goals());
+        add("nav_recoveries", t, n.recoveries());
+      });
   record::for_each<msg::RobotMode>(
       reader, std::string(topics::kRobotMode.dds_name),
       [&](const msg::RobotMode& m, const mcap::MessageView&) {
@@ -320,9 +379,45 @@ Result evaluate(const Criterion& c, const RunData& run) {
   return r;
 }
 
+// The ground truth against the goals the runner sent (events): the distance of the axle
+// midpoint to the last waypoint of the goal in force, and the heading error to its final
+// heading (when it has one). A cancelled goal is no goal; before the first there is none.
+void add_goal_signals(const Scenario& s, RunData& run) {
+  const auto xs = run.signals.find("x"), ys = run.signals.find("y"), gs = run.signals.find("gamma");
+  if (xs == run.signals.end() || ys == run.signals.end() || gs == run.signals.end()) return;
+  std::vector<const Event*> goals;
+  for (const auto& e : s.events)
+    if (e.goal) goals.push_back(&e);
+  if (goals.empty()) return;
+  Series& dist = run.signals["goal_distance"];
+  Series& head = run.signals["goal_heading_error_deg"];
+  std::size_t k = 0;
+  const Event* active = nullptr;
+  for (std::size_t i = 0; i < xs->second.t.size(); ++i) {
+    const double t = xs->second.t[i];
+    while (k < goals.size() && goals[k]->t_s <= t) {
+      const data::Goal& g = *goals[k]->goal;
+      if (g.command == data::GoalCommand::kGo) active = goals[k];
+      if (g.command != data::GoalCommand::kGo) active = nullptr;
+      ++k;
+    }
+    if (active == nullptr) continue;
+    const data::Goal& g = *active->goal;
+    const std::size_t last = g.num_waypoints - 1U;
+    dist.t.push_back(t);
+    dist.x.push_back(std::hypot(xs->second.x[i] - g.x_m[last], ys->second.x[i] - g.y_m[last]));
+    if (g.use_final_heading) {
+      head.t.push_back(t);
+      head.x.push_back(std::abs(std::remainder(gs->second.x[i] - g.gamma_rad, 2 * M_PI)) * kDeg);
+    }
+  }
+}
+
 std::vector<Result> evaluate(const Scenario& s, const RunData& run) {
+  RunData with_goals = run;
+  add_goal_signals(s, with_goals);
   std::vector<Result> out;
-  for (const auto& c : s.criteria) out.push_back(evaluate(c, run));
+  for (const auto& c : s.criteria) out.push_back(evaluate(c, with_goals));
   return out;
 }
 

@@ -56,7 +56,8 @@ std::string quoted(const std::string& s) {
 }  // namespace
 
 const std::vector<std::string>& plot_kinds() {
-  static const std::vector<std::string> k = {"overview", "stick_hit", "jump", "stand_up"};
+  static const std::vector<std::string> k = {"overview", "stick_hit", "jump", "stand_up",
+                                             "navigation"};
   return k;
 }
 
@@ -73,6 +74,73 @@ bool is_png(const std::string& file, int min_w, int min_h) {
   return w >= min_w && h >= min_h;
 }
 
+// The planner's plot: its last map (grey free, black occupied, white unknown), its last path,
+// the driven track (ground truth) and the estimator's track, in the map frame, equal axes.
+bool write_navigation_plot(const Scenario& s, const RunData& run, const std::string& base,
+                           std::vector<std::string>& errors) {
+  const MapSnapshot& m = run.map;
+  const auto gx = run.signals.find("x"), gy = run.signals.find("y");
+  const auto ex = run.signals.find("estimate_x"), ey = run.signals.find("estimate_y");
+  if (m.cells.empty()) {
+    errors.push_back("plot navigation: no map tiles recorded");
+    return false;
+  }
+  std::ofstream dat(base + ".dat");
+  // Block 0: the map as x y value rows, one scan line per block row (gnuplot `with image`).
+  for (int j = 0; j < m.height; ++j) {
+    for (int i = 0; i < m.width; ++i) {
+      const int v = m.cells[static_cast<std::size_t>(j) * m.width + i];
+      dat << m.origin_x_m + (i + 0.5) * m.resolution_m << " "
+          << m.origin_y_m + (j + 0.5) * m.resolution_m << " "
+          << (v < 0    ? 0
+              : v == 0 ? 1
+                       : 2)
+          << "\n";
+    }
+    dat << "\n";
+  }
+  dat << "\n";
+  auto track = [&](const Series& xs, const Series& ys) {
+    for (std::size_t i = 0; i < xs.t.size() && i < ys.t.size(); i += 20)
+      dat << xs.x[i] << " " << ys.x[i] << "\n";
+    dat << "\n\n";
+  };
+  for (const auto& p : run.path) dat << p[0] << " " << p[1] << "\n";
+  dat << "\n\n";
+  int blocks = 2;
+  std::ostringstream gp;
+  gp << "set terminal pngcairo size 1000,800 font 'sans,10'\n"
+     << "set output '" << base << ".png'\nset termoption noenhanced\n"
+     << "set title "
+     << quoted(s.name + ": the planner's map, path and the driven track (seed " +
+               std::to_string(s.seed) + ")")
+     << "\nset size ratio -1\nset xlabel 'x [m]'\nset ylabel 'y [m]'\nunset colorbox\n"
+     << "set palette defined (0 '#ffffff', 1 '#d0d0d0', 2 '#000000')\nset cbrange [0:2]\n"
+     << "set key outside right top\n"
+     << "plot '" << base << ".dat' index 0 using 1:2:3 with image notitle, '" << base
+     << ".dat' index 1 using 1:2 with linespoints lw 2 pt 7 ps 0.4 lc rgb '#1f77b4' title 'path'";
+  if (gx != run.signals.end() && gy != run.signals.end()) {
+    track(gx->second, gy->second);
+    gp << ", '" << base << ".dat' index " << blocks++
+       << " using 1:2 with lines lw 2 lc rgb '#d62728' title 'driven (ground truth)'";
+  }
+  if (ex != run.signals.end() && ey != run.signals.end()) {
+    track(ex->second, ey->second);
+    gp << ", '" << base << ".dat' index " << blocks++
+       << " using 1:2 with lines lw 1 dt 2 lc rgb '#2ca02c' title 'estimated'";
+  }
+  gp << "\n";
+  dat.close();
+  std::ofstream(base + ".gp") << gp.str();
+  const std::string cmd = "gnuplot '" + base + ".gp' > '" + base + ".gnuplot.log' 2>&1";
+  const int rc = std::system(cmd.c_str());
+  if (rc != 0 || !is_png(base + ".png", 100, 100)) {
+    errors.push_back("plot navigation: gnuplot failed (see " + base + ".gnuplot.log)");
+    return false;
+  }
+  return true;
+}
+
 std::vector<std::string> write_plots(const Scenario& s, const RunData& run, const std::string& dir,
                                      std::vector<std::string>& errors) {
   std::vector<std::string> kinds = {"overview"};
@@ -80,6 +148,11 @@ std::vector<std::string> write_plots(const Scenario& s, const RunData& run, cons
     if (k != "overview") kinds.push_back(k);
   std::vector<std::string> out;
   for (const auto& kind : kinds) {
+    if (kind == "navigation") {
+      if (write_navigation_plot(s, run, dir + "/" + kind, errors))
+        out.push_back(dir + "/" + kind + ".png");
+      continue;
+    }
     const PlotSpec p = spec(kind);
     const std::string base = dir + "/" + kind;
     std::ofstream dat(base + ".dat");

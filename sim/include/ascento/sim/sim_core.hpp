@@ -53,6 +53,7 @@ struct LegDebug {
 struct ContactSet {
   bool body = false;  // the body box
   std::array<bool, 2> thigh{}, shank{}, coupler{}, wheel{};
+  bool obstacle = false;  // some part touches a world obstacle (a box, wall, step or slope)
   bool legs() const {
     return thigh[0] || thigh[1] || shank[0] || shank[1] || coupler[0] || coupler[1];
   }

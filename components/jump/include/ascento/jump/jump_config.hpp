@@ -39,6 +39,7 @@ struct JumpConfig {
   double velocity_tolerance_m_s = 0.15;
   double trigger_timeout_s = 6.0;  // velocity or step not reached: aborted
   double tof_max_age_s = 0.1;
+  int tof_sensors = 2;  // the first sensors of the `tof` sample that look ahead at the floor
   // Onto a step: where the ToF sensors sit on the body and where they look (body frame B: x
   // forward, z up, origin at the hip axis; both sensors share x and z). A reading shorter than
   // the flat floor's range from that pose (theta, leg height) by more than the margin hit an
@@ -158,6 +159,8 @@ inline auto describe(params::Tag<JumpConfig>, const JumpConfig& self,
                       "velocity or step not reached by then: aborted"),
                 field("tof_max_age_s", &J::tof_max_age_s, in_range(0.001, 1.0), "s",
                       "oldest ToF reading used"),
+                field("tof_sensors", &J::tof_sensors, params::int_in_range(1, 8), "",
+                      "the first sensors of a tof sample the trigger reads"),
                 field("tof_position_body_m", &J::tof_position_body_m, in_range(-1.0, 1.0), "m",
                       "the ToF sensors in the body frame")
                     .required(),

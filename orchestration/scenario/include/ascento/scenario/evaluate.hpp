@@ -12,6 +12,8 @@
 //   state_estimate: estimate_theta_deg, estimate_v; robot_mode: mode (MODE_* number).
 #pragma once
 
+#include <array>
+#include <cstdint>
 #include <map>
 #include <string>
 #include <vector>
@@ -31,8 +33,18 @@ struct ModeSample {
   std::string detail;
 };
 
+// The planner's map as its last tiles on `map` left it (-1 unknown, 0 free, 100 occupied;
+// cell (i, j) at cells[j * width + i]), and its last path.
+struct MapSnapshot {
+  double resolution_m = 0, origin_x_m = 0, origin_y_m = 0;
+  int width = 0, height = 0;
+  std::vector<std::int8_t> cells;
+};
+
 struct RunData {
   std::map<std::string, Series> signals;
+  MapSnapshot map;
+  std::vector<std::array<double, 2>> path;
   std::vector<ModeSample> modes;                        // robot_mode samples in time order
   std::map<std::string, std::string> recorder_summary;  // ascento.recorder_summary metadata
   double start_s = 0, end_s = 0;                        // first and last ground-truth stamps

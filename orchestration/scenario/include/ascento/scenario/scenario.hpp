@@ -12,7 +12,8 @@
 //     duration_s: 6
 //     operator: {initial_h_m: 0.45, timeline: [{t: 0, enable: true}]}
 //     disturbances: [{kind: impulse, start_s: 2, vector: [4, 0, 0], point_body_m: [0, 0, 0.1]}]
-//     events: [{t: 2.0, kill: estimator}, {t: 0.5, jump_params: {preset: onto_step}}]
+//     events: [{t: 2.0, kill: estimator}, {t: 0.5, jump_params: {preset: onto_step}},
+//              {t: 1.0, goal: {id: 1, waypoints: [{x: 6, y: 1.5}], heading: 0}}]
 //     plots: [stick_hit]
 //     criteria:
 //       - {name: tilt, why: ..., signal: theta_deg, reduce: max_abs, from_s: 2, below: 15}
@@ -31,6 +32,7 @@
 #include <string>
 #include <vector>
 
+#include "ascento/data/navigation.hpp"
 #include "ascento/data/operator.hpp"
 
 namespace ascento::scenario {
@@ -73,7 +75,8 @@ struct Event {
   double t_s = 0;
   std::string kill;  // process of the deployment to SIGKILL at sim time t, or
   std::optional<data::JumpParams>
-      jump_params;  // a jump_params sample to publish then (0: the preset's)
+      jump_params;                 // a jump_params sample to publish then (0: the preset's), or
+  std::optional<data::Goal> goal;  // a goal for the planner
   std::string location;
 };
 
