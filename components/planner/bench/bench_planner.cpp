@@ -1,0 +1,144 @@
+// bench_planner: the planner core's costs on the machine. Plan time (median and max of N runs)
+// in the 10 m x 8 m test room at 0.05 m, corner to corner on a 400 x 400 field of boxes and
+// walls with gaps (a winding path), and for an unreachable goal there; the costmap rebuild of
+// the 400 x 400 grid; integrate_ray per ray; heap allocations per plan after the first, per
+// ray and per rebuild (ascento_alloc_counter). Prints one JSON object on stdout; exits 1 if a
+// plan fails or a ray allocates.
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <random>
+#include <vector>
+
+#include "ascento/planner/astar.hpp"
+#include "ascento/testing/alloc_counter.hpp"
+#include "planner_test_util.hpp"
+
+namespace {
+
+namespace pl = ascento::planner;
+using pl::Occupancy;
+using pl::testing::fill;
+
+// 20 m x 20 m: a seeded field of boxes, and three long walls with 1.2 m gaps at alternating
+// ends, so the path from (0.5, 0.5) to (19.5, 19.5) winds. A closed box at (10, 17.5) holds the
+// unreachable goal.
+pl::OccupancyGrid field() {
+  pl::OccupancyGrid g = pl::testing::walled(20, 20);
+  std::mt19937 rng(42);
+  std::uniform_real_distribution<double> pos(0.5, 19.5), size(0.2, 0.8);
+  for (int b = 0; b < 120; ++b) {
+    const double x = pos(rng), y = pos(rng), w = size(rng), h = size(rng);
+    if (std::hypot(x - 0.5, y - 0.5) < 1.5 || std::hypot(x - 19.5, y - 19.5) < 1.5) continue;
+    fill(g, x, y, x + w, y + h, Occupancy::kOccupied);
+  }
+  for (int k = 0; k < 3; ++k) {
+    const double y = 5.0 * (k + 1);
+    fill(g, 0, y, 20, y + 0.15, Occupancy::kOccupied);
+    const double gap_x = k % 2 == 0 ? 18.2 : 0.6;
+    fill(g, gap_x - 0.5, y - 1.0, gap_x + 1.7, y + 1.2, Occupancy::kFree);  // the gap, cleared
+    fill(g, gap_x - 0.5, y, gap_x - 0.35, y + 0.15, Occupancy::kOccupied);
+  }
+  fill(g, 9.0, 17.0, 11.0, 18.0, Occupancy::kOccupied);
+  fill(g, 9.1, 17.1, 10.9, 17.9, Occupancy::kFree);
+  return g;
+}
+
+struct Stats {
+  double median = 0, max = 0;
+  double allocations = 0;  // heap allocations per run
+};
+template <class F>
+Stats time_ms(int runs, F&& f) {
+  std::vector<double> t;
+  t.reserve(static_cast<std::size_t>(runs));
+  const long before = ascento::testing::allocations();
+  for (int r = 0; r < runs; ++r) {
+    const auto t0 = std::chrono::steady_clock::now();
+    f();
+    t.push_back(
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+  }
+  const long allocations = ascento::testing::allocations() - before;
+  std::sort(t.begin(), t.end());
+  return {t[t.size() / 2], t.back(), static_cast<double>(allocations) / runs};
+}
+
+}  // namespace
+
+int main() {
+  const int runs = 31;
+  bool ok = true;
+  pl::GridPlanner planner;
+  const pl::PlanParams params;
+
+  const pl::OccupancyGrid room = pl::testing::room();
+  const pl::Costmap room_map = pl::testing::costmap_of(room);
+  pl::PlanResult room_plan = planner.plan(room_map, {0.6, 0.6}, {9.4, 7.4}, params);
+  ok &= room_plan.status == pl::PlanStatus::kOk;
+  const Stats room_t = time_ms(runs, [&] {
+    room_plan = planner.plan(room_map, {0.6, 0.6}, {9.4, 7.4}, params);
+  });
+
+  const pl::OccupancyGrid grid = field();
+  pl::Costmap costmap({});
+  costmap.update(grid);
+  const Stats update_t = time_ms(runs, [&] { costmap.update(grid); });
+
+  const Eigen::Vector2d start(0.5, 0.5), goal(19.5, 19.5), boxed(10.0, 17.5);
+  pl::PlanResult plan = planner.plan(costmap, start, goal, params);  // sizes the buffers
+  ok &= plan.status == pl::PlanStatus::kOk;
+  const Stats field_t = time_ms(runs, [&] { plan = planner.plan(costmap, start, goal, params); });
+  pl::PlanParams raw = params;
+  raw.smooth = false;
+  pl::PlanResult raw_plan;
+  const Stats raw_t = time_ms(runs, [&] { raw_plan = planner.plan(costmap, start, goal, raw); });
+
+  pl::PlanResult unreachable;
+  const Stats unreachable_t =
+      time_ms(runs, [&] { unreachable = planner.plan(costmap, start, boxed, params); });
+  ok &= unreachable.status == pl::PlanStatus::kUnreachable;
+
+  // Rays as the ToF sensors give them: from around the robot, 0.1 .. 2 m, a third without hit.
+  pl::OccupancyGrid map(pl::GridInfo{0.05, -10, -10, 400, 400});
+  std::mt19937 rng(1);
+  std::uniform_real_distribution<double> angle(-M_PI, M_PI), length(0.1, 2.0), xy(-8, 8);
+  constexpr int kRays = 200000;
+  std::vector<Eigen::Vector2d> from(kRays), to(kRays);
+  for (int k = 0; k < kRays; ++k) {
+    const double a = angle(rng), l = length(rng);
+    from[k] = {xy(rng), xy(rng)};
+    to[k] = from[k] + l * Eigen::Vector2d(std::cos(a), std::sin(a));
+  }
+  long changed = 0;
+  const long before = ascento::testing::allocations();
+  const auto t0 = std::chrono::steady_clock::now();
+  for (int k = 0; k < kRays; ++k) changed += map.integrate_ray(from[k], to[k], k % 3 != 0);
+  const double ray_ns =
+      std::chrono::duration<double, std::nano>(std::chrono::steady_clock::now() - t0).count() /
+      kRays;
+  const long ray_allocs = ascento::testing::allocations() - before;
+  ok &= ray_allocs == 0;
+
+  std::printf(
+      "{\"benchmark\": \"planner\", \"runs\": %d, "
+      "\"room_plan_ms_median\": %.3f, \"room_plan_ms_max\": %.3f, \"room_expanded\": %d, "
+      "\"room_length_m\": %.2f, "
+      "\"field_plan_ms_median\": %.3f, \"field_plan_ms_max\": %.3f, \"field_expanded\": %d, "
+      "\"field_length_m\": %.2f, \"field_points\": %zu, "
+      "\"field_plan_unsmoothed_ms_median\": %.3f, \"field_unsmoothed_length_m\": %.2f, "
+      "\"unreachable_plan_ms_median\": %.4f, \"unreachable_plan_ms_max\": %.4f, "
+      "\"unreachable_expanded\": %d, "
+      "\"costmap_update_400x400_ms_median\": %.3f, \"costmap_update_400x400_ms_max\": %.3f, "
+      "\"integrate_ray_ns\": %.1f, \"cells_changed\": %ld, "
+      "\"allocations_per_plan\": %.3f, \"allocations_per_unreachable_plan\": %.3f, "
+      "\"allocations_per_ray\": %.6f, \"allocations_per_costmap_update\": %.3f, \"ok\": %s}\n",
+      runs, room_t.median, room_t.max, room_plan.expanded, room_plan.length_m, field_t.median,
+      field_t.max, plan.expanded, plan.length_m, plan.points.size(), raw_t.median,
+      raw_plan.length_m, unreachable_t.median, unreachable_t.max, unreachable.expanded,
+      update_t.median, update_t.max, ray_ns, changed, field_t.allocations,
+      unreachable_t.allocations, static_cast<double>(ray_allocs) / kRays, update_t.allocations,
+      ok ? "true" : "false");
+  return ok ? 0 : 1;
+}

@@ -1,0 +1,588 @@
+#include "ascento/planner/navigator.hpp"
+
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
+#include "ascento/planner/frontier.hpp"
+
+namespace ascento::planner {
+
+namespace {
+
+constexpr std::int64_t kNs = 1'000'000'000;
+constexpr std::int64_t kStatusPeriodNs = 200'000'000;  // navigation_status at 5 Hz
+constexpr std::int64_t kPathPeriodNs = 1'000'000'000;  // path at 1 Hz besides on change
+constexpr std::int64_t kTofMaxAgeNs = 300'000'000;     // older range readings: nothing seen
+constexpr std::int64_t kTakeOverTimeoutNs = 2'000'000'000;
+
+CostmapParams costmap_params(const PlannerConfig& c) {
+  CostmapParams p;
+  p.inscribed_radius_m = c.inscribed_radius_m;
+  p.inflation_radius_m = c.inflation_radius_m;
+  p.cost_scaling = c.cost_scaling;
+  p.allow_unknown = c.allow_unknown;
+  return p;
+}
+
+MapperParams mapper_params(const PlannerConfig& c) {
+  MapperParams p;
+  p.max_range_m = c.max_range_m;
+  p.min_range_m = c.min_range_m;
+  p.floor_margin_m = c.floor_margin_m;
+  p.ceiling_m = c.ceiling_m;
+  return p;
+}
+
+bool finite_goal(const data::Goal& g) {
+  if (!std::isfinite(g.gamma_rad) || !std::isfinite(g.max_speed_m_s)) return false;
+  const int n = std::min<int>(g.num_waypoints, data::kGoalMaxWaypoints);
+  for (int i = 0; i < n; ++i)
+    if (!std::isfinite(g.x_m[static_cast<std::size_t>(i)]) ||
+        !std::isfinite(g.y_m[static_cast<std::size_t>(i)]))
+      return false;
+  return true;
+}
+
+}  // namespace
+
+Navigator::Navigator(const PlannerConfig& c, const model::RobotParams& robot, OccupancyGrid grid,
+                     std::uint32_t source_id)
+    : c_(c),
+      legs_(model::make_leg_kinematics(robot)),
+      grid_(std::move(grid)),
+      costmap_(costmap_params(c)),
+      mapper_(mapper_params(c)),
+      follower_(c),
+      smoother_(c),
+      source_id_(source_id) {
+  std::vector<KeepOut> zones;
+  for (const KeepOutZone& z : c.keep_out)
+    zones.push_back({z.min_m[0], z.min_m[1], z.max_m[0], z.max_m[1]});
+  costmap_.set_keep_out(std::move(zones));
+  map_x_ = c.initial_pose[0];
+  map_y_ = c.initial_pose[1];
+  map_yaw_ = c.initial_pose[2];
+  costmap_.update(grid_);
+  route_.reserve(PathFollower::kMaxPoints);
+  route_speed_.reserve(PathFollower::kMaxPoints);
+  waypoints_.reserve(data::kGoalMaxWaypoints);
+}
+
+Eigen::Vector2d Navigator::odom_to_map(double x, double y) const noexcept {
+  const double c = std::cos(map_yaw_), s = std::sin(map_yaw_);
+  return {map_x_ + c * x - s * y, map_y_ + s * x + c * y};
+}
+
+void Navigator::on_goal(const data::Goal& g) { pending_ = g; }
+
+void Navigator::on_mode(const data::RobotMode& m) noexcept {
+  mode_ = m;
+  have_mode_ = true;
+}
+
+void Navigator::on_tof(const data::Tof& t) noexcept {
+  if (!have_estimate_) return;
+  const data::StateEstimate& e = est_;
+  if (!std::isfinite(e.theta_rad) || !std::isfinite(e.roll_rad)) return;
+  // The body's attitude in the map frame: heading, then forward tilt about the axle, then roll.
+  const Eigen::Matrix3d R = (Eigen::AngleAxisd(pose_.yaw, Eigen::Vector3d::UnitZ()) *
+                             Eigen::AngleAxisd(e.theta_rad, Eigen::Vector3d::UnitY()) *
+                             Eigen::AngleAxisd(e.roll_rad, Eigen::Vector3d::UnitX()))
+                                .toRotationMatrix();
+  // The body frame's origin (the hip axis) from the wheel axle: the axle at the wheel radius
+  // above the floor, where the legs put it in the body frame (the mean of the two legs' axles
+  // from the hip angles, as the jump's trigger places its rays).
+  Eigen::Vector2d axle_b = Eigen::Vector2d::Zero();
+  for (int s = 0; s < 2; ++s) {
+    const double q = e.hip_position_rad[static_cast<std::size_t>(s)];
+    if (!std::isfinite(q)) return;
+    axle_b += 0.5 * legs_.pose(std::clamp(q, legs_.hip_angle_min(), legs_.hip_angle_max())).wheel_w;
+  }
+  const Eigen::Vector3d axle(pose_.x, pose_.y, c_.wheel_radius_m);
+  const Eigen::Vector3d hip = axle - R * Eigen::Vector3d(axle_b.x(), 0, axle_b.y());
+  const Eigen::Vector2d fwd(std::cos(pose_.yaw), std::sin(pose_.yaw));
+  double nearest = 0;
+  const int n = std::min<int>(
+      {t.num_sensors, static_cast<int>(c_.sensors.size()), static_cast<int>(data::kTofMaxSensors)});
+  for (int i = 0; i < n; ++i) {
+    const TofMount& m = c_.sensors[static_cast<std::size_t>(i)];
+    RangeRay ray;
+    ray.origin_w = hip + R * m.position_body_m;
+    ray.direction_w = R * m.direction_body;
+    const float d = t.distance_m[static_cast<std::size_t>(i)];
+    ray.valid = ((t.valid_mask >> i) & 1) != 0 && std::isfinite(d);
+    ray.range_m = ray.valid ? d : 0.0;
+    if (c_.mapping) mapper_.integrate(grid_, ray);
+    if (!ray.valid || ray.range_m < c_.min_range_m || ray.range_m > c_.max_range_m) continue;
+    const Eigen::Vector3d hit = ray.origin_w + ray.range_m * ray.direction_w;
+    if (hit.z() <= c_.floor_margin_m || hit.z() > c_.ceiling_m) continue;
+    // In the corridor the robot sweeps driving straight on: ahead and within its radius.
+    const Eigen::Vector2d rel(hit.x() - pose_.x, hit.y() - pose_.y);
+    const double along = rel.dot(fwd);
+    const double lateral = std::abs(fwd.x() * rel.y() - fwd.y() * rel.x());
+    if (along <= 0 || lateral > c_.inscribed_radius_m) continue;
+    if (nearest == 0 || along < nearest) nearest = along;
+  }
+  nearest_ahead_m_ = nearest;
+  nearest_stamp_ns_ = t.header.stamp_ns;
+}
+
+const NavOutput* Navigator::on_estimate(const data::StateEstimate& e) {
+  if (!std::isfinite(e.x_m) || !std::isfinite(e.y_m) || !std::isfinite(e.gamma_rad) ||
+      !std::isfinite(e.v_m_s))
+    return nullptr;
+  est_ = e;
+  have_estimate_ = true;
+  const Eigen::Vector2d p = odom_to_map(e.x_m, e.y_m);
+  pose_ = {p.x(), p.y(), wrap_angle(e.gamma_rad + map_yaw_)};
+  const std::int64_t t = e.header.stamp_ns;
+  const std::int64_t period = static_cast<std::int64_t>(1e9 / c_.rate_hz);
+  if (next_update_ns_ >= 0 && t < next_update_ns_) return nullptr;
+  next_update_ns_ = (next_update_ns_ < 0 ? t : next_update_ns_) + period;
+  if (next_update_ns_ <= t) next_update_ns_ = t + period;  // a gap in the stamps
+  out_ = NavOutput{};
+  update(t);
+  return &out_;
+}
+
+void Navigator::refresh_costmap() {
+  if (costmap_.grid_revision() != grid_.revision()) costmap_.update(grid_);
+}
+
+void Navigator::set_state(data::NavState s, const char* detail) {
+  if (s == state_ && (detail == nullptr || detail_ == detail)) return;
+  state_ = s;
+  if (detail) detail_ = detail;
+  last_status_ns_ = -1;  // publish now
+}
+
+void Navigator::event(std::uint8_t result, const char* detail, std::int64_t t_ns) {
+  if (out_.events >= static_cast<int>(out_.event.size())) return;
+  data::ManeuverStatus& m = out_.event[static_cast<std::size_t>(out_.events++)];
+  m = data::ManeuverStatus{};
+  m.header.stamp_ns = t_ns;
+  m.maneuver = data::Maneuver::kNavigate;
+  m.phase = data::to_underlying(state_);
+  m.result = static_cast<data::ManeuverResult>(result);
+  m.value = static_cast<double>(goal_.goal_id);
+  m.detail = detail;
+  last_status_ns_ = -1;  // the status follows every event
+}
+
+void Navigator::finish(std::uint8_t result, const char* detail, std::int64_t t_ns) {
+  result_ = result;
+  event(result, detail, t_ns);
+}
+
+void Navigator::send(const Twist& tw, std::int64_t t_ns) {
+  if (!controlling_) return;
+  data::OperatorCommand& c = out_.command;
+  c = data::OperatorCommand{};
+  c.header.stamp_ns = t_ns;
+  c.v_m_s = tw.v;
+  c.omega_rad_s = tw.omega;
+  c.h_m = 0;  // no height request: the operator's height stays
+  c.beta_rad = 0;
+  c.enable = true;
+  c.request = data::Request::kNone;
+  c.control = control_confirmed_ ? data::Control::kKeep : data::Control::kTakeOver;
+  out_.has_command = true;
+}
+
+bool Navigator::path_blocked() const noexcept {
+  const auto& pts = follower_.points();
+  if (pts.empty()) return false;
+  for (const Eigen::Vector2d& q : pts) {
+    const auto cell = costmap_.info().width > 0 ? grid_.cell_at(q.x(), q.y()) : std::nullopt;
+    if (cell && !costmap_.traversable(*cell)) return true;
+  }
+  return false;
+}
+
+// Plans from the robot through the remaining waypoints; on success the follower has the route.
+bool Navigator::plan_route(std::int64_t t_ns, const char** why) {
+  refresh_costmap();
+  route_.clear();
+  route_speed_.clear();
+  Eigen::Vector2d from(pose_.x, pose_.y);
+  PlanParams pp;
+  pp.max_points = 1024;
+  for (std::size_t w = waypoint_; w < waypoints_.size(); ++w) {
+    scratch_ = planner_.plan(costmap_, from, waypoints_[w], pp);
+    if (scratch_.status != PlanStatus::kOk) {
+      std::snprintf(plan_why_, sizeof plan_why_, "waypoint %zu: %s", w + 1,
+                    std::string(to_string(scratch_.status)).c_str());
+      *why = plan_why_;
+      return false;
+    }
+    for (std::size_t k = route_.empty() ? 0 : 1; k < scratch_.points.size(); ++k) {
+      if (route_.size() >= PathFollower::kMaxPoints) break;
+      const Eigen::Vector2d& q = scratch_.points[k];
+      route_.push_back(q);
+      const auto cell = grid_.cell_at(q.x(), q.y());
+      const double cost = cell ? std::min<double>(costmap_.cost(*cell), kMaxNonObstacle) : 0.0;
+      route_speed_.push_back(c_.max_speed_m_s * (1 - c_.cost_slowdown * cost / kMaxNonObstacle));
+    }
+    from = waypoints_[w];
+  }
+  follower_.set_path(route_, route_speed_);
+  planned_revision_ = grid_.revision();
+  last_plan_ns_ = t_ns;
+  path_changed_ = true;
+  return true;
+}
+
+bool Navigator::explore_next(std::int64_t t_ns) {
+  refresh_costmap();
+  const std::vector<Frontier> fs =
+      find_frontiers(grid_, costmap_, {pose_.x, pose_.y}, c_.frontier_min_cells);
+  waypoints_.clear();
+  waypoint_ = 0;
+  for (const Frontier& f : fs) {
+    waypoints_.assign(1, f.target);
+    const char* why = nullptr;
+    if (plan_route(t_ns, &why)) return true;
+  }
+  waypoints_.clear();
+  follower_.clear();
+  return false;
+}
+
+void Navigator::start_goal(const data::Goal& g, std::int64_t t_ns) {
+  const char* bad = nullptr;
+  const int n = g.num_waypoints;
+  const bool balancing = have_mode_ && mode_.mode == data::Mode::kBalancing;
+  if (g.command == data::GoalCommand::kCancel) {
+    if (state_ == data::NavState::kIdle || (g.goal_id != 0 && g.goal_id != goal_.goal_id)) {
+      ++refused_;
+      const data::Goal keep = goal_;
+      goal_.goal_id = g.goal_id;
+      event(data::to_underlying(data::ManeuverResult::kRefused), "cancel: no such goal", t_ns);
+      goal_ = keep;
+      return;
+    }
+    // Stop and hold the pose where braking at the smoother's deceleration ends (still in
+    // control).
+    follower_.clear();
+    exploring_ = false;
+    const double v = est_.v_m_s;
+    const double ahead = v * c_.response_time_s + v * std::abs(v) / (2 * c_.decel_m_s2);
+    hold_ = {pose_.x + ahead * std::cos(pose_.yaw), pose_.y + ahead * std::sin(pose_.yaw),
+             pose_.yaw};
+    hold_heading_ = true;
+    set_state(controlling_ ? data::NavState::kHolding : data::NavState::kIdle, "cancelled");
+    finish(data::to_underlying(data::ManeuverResult::kAborted), "cancelled", t_ns);
+    path_changed_ = true;
+    return;
+  }
+  if (g.goal_id == 0) {
+    bad = "goal_id 0";
+  } else if (!data::is_known(g.command)) {
+    bad = "unknown command";
+  } else if (!finite_goal(g)) {
+    bad = "a value is not finite";
+  } else if (g.max_speed_m_s < 0 || g.max_speed_m_s > 10) {
+    bad = "max_speed_m_s out of range (0..10, 0: the planner's)";
+  } else if (g.command == data::GoalCommand::kGo &&
+             (n < 1 || n > static_cast<int>(data::kGoalMaxWaypoints))) {
+    bad = "num_waypoints must be 1..16";
+  } else if (!balancing) {
+    bad = "the robot is not balancing";
+  }
+  data::Goal previous = goal_;
+  goal_ = g;
+  if (bad) {
+    ++refused_;
+    event(data::to_underlying(data::ManeuverResult::kRefused), bad, t_ns);
+    goal_ = previous;
+    return;
+  }
+  refresh_costmap();
+  waypoints_.clear();
+  waypoint_ = 0;
+  if (g.command == data::GoalCommand::kGo) {
+    for (int i = 0; i < n && !bad; ++i) {
+      const Eigen::Vector2d w(g.x_m[static_cast<std::size_t>(i)],
+                              g.y_m[static_cast<std::size_t>(i)]);
+      const auto cell = grid_.cell_at(w.x(), w.y());
+      if (!cell) {
+        std::snprintf(goal_why_, sizeof goal_why_, "waypoint %d (%.2f, %.2f) is outside the map",
+                      i + 1, w.x(), w.y());
+        bad = goal_why_;
+      } else if (!costmap_.traversable(*cell)) {
+        std::snprintf(goal_why_, sizeof goal_why_,
+                      "waypoint %d (%.2f, %.2f) is in an obstacle or keep-out zone (cost %d)",
+                      i + 1, w.x(), w.y(), static_cast<int>(costmap_.cost(*cell)));
+        bad = goal_why_;
+      }
+      waypoints_.push_back(w);
+    }
+    const char* why = nullptr;
+    if (!bad && !plan_route(t_ns, &why)) {
+      std::snprintf(goal_why_, sizeof goal_why_, "no path: %s", why);
+      bad = goal_why_;
+    }
+    exploring_ = false;
+  } else {
+    exploring_ = true;
+    if (!explore_next(t_ns)) bad = "nothing to explore: no reachable frontier";
+  }
+  if (bad) {
+    ++refused_;
+    event(data::to_underlying(data::ManeuverResult::kRefused), bad, t_ns);
+    goal_ = previous;
+    waypoints_.clear();
+    if (state_ != data::NavState::kDriving && state_ != data::NavState::kExploring)
+      follower_.clear();
+    return;
+  }
+  if (!controlling_) {
+    controlling_ = true;
+    control_confirmed_ = false;
+    take_over_since_ns_ = t_ns;
+    smoother_.reset({est_.v_m_s, est_.omega_rad_s});
+  }
+  result_ = data::to_underlying(data::ManeuverResult::kInProgress);
+  goal_recoveries_ = 0;
+  progress_ns_ = t_ns;
+  progress_best_m_ = 1e9;
+  hold_ = {waypoints_.back().x(), waypoints_.back().y(), g.gamma_rad};
+  hold_heading_ = g.use_final_heading && !exploring_;
+  set_state(exploring_ ? data::NavState::kExploring : data::NavState::kDriving, "goal accepted");
+  event(result_, "accepted", t_ns);
+}
+
+void Navigator::update(std::int64_t t_ns) {
+  if (pending_) {
+    const data::Goal g = *pending_;
+    pending_.reset();
+    start_goal(g, t_ns);
+  }
+  // Control: confirmed once robot_mode names this source; lost when it names another.
+  if (controlling_ && have_mode_) {
+    if (mode_.control_source == source_id_) {
+      control_confirmed_ = true;
+    } else if (control_confirmed_ || t_ns - take_over_since_ns_ > kTakeOverTimeoutNs) {
+      controlling_ = false;
+      follower_.clear();
+      set_state(data::NavState::kPaused, "another source took control");
+      if (result_ == data::to_underlying(data::ManeuverResult::kInProgress))
+        finish(data::to_underlying(data::ManeuverResult::kAborted),
+               "another source took control of the robot", t_ns);
+    }
+    if (controlling_ && mode_.mode != data::Mode::kBalancing) {
+      controlling_ = false;
+      follower_.clear();
+      set_state(data::NavState::kIdle, "the robot left balancing");
+      if (result_ == data::to_underlying(data::ManeuverResult::kInProgress))
+        finish(data::to_underlying(data::ManeuverResult::kAborted), "the robot left balancing",
+               t_ns);
+    }
+  }
+  if (controlling_) drive(t_ns);
+
+  // Status and path.
+  if (last_status_ns_ < 0 || t_ns - last_status_ns_ >= kStatusPeriodNs) {
+    last_status_ns_ = t_ns;
+    data::NavigationStatus& s = out_.status;
+    s = data::NavigationStatus{};
+    s.header.stamp_ns = t_ns;
+    s.goal_id = goal_.goal_id;
+    s.state = state_;
+    s.result = result_;
+    s.waypoint = static_cast<std::uint16_t>(waypoint_);
+    const FollowResult probe =
+        follower_.has_path() ? follower_.update(pose_, est_.v_m_s, 0) : FollowResult{};
+    s.distance_remaining_m = follower_.has_path() ? probe.remaining_m : 0;
+    s.time_remaining_s = s.distance_remaining_m / std::max(0.1, c_.max_speed_m_s);
+    s.speed_limit_m_s = speed_for_free_distance(
+        c_, nearest_ahead_m_ > 0 ? nearest_ahead_m_ : c_.max_range_m + c_.front_offset_m);
+    s.nearest_obstacle_m = nearest_ahead_m_;
+    s.x_m = pose_.x;
+    s.y_m = pose_.y;
+    s.gamma_rad = pose_.yaw;
+    s.replans = replans_;
+    s.recoveries = recoveries_;
+    s.refused_goals = refused_;
+    s.map_revision = static_cast<std::uint32_t>(grid_.revision());
+    s.map_frame = !c_.map_file.empty();
+    s.detail = detail_.view();
+    out_.has_status = true;
+  }
+  if (path_changed_ || (follower_.has_path() && t_ns - last_path_ns_ >= kPathPeriodNs)) {
+    path_changed_ = false;
+    last_path_ns_ = t_ns;
+    data::Path& p = out_.path;
+    p = data::Path{};
+    p.header.stamp_ns = t_ns;
+    p.goal_id = goal_.goal_id;
+    const auto& pts = follower_.points();
+    const std::size_t n = pts.size();
+    const std::size_t m = std::min<std::size_t>(n, data::kPathMaxPoints);
+    for (std::size_t k = 0; k < m; ++k) {
+      // Every point if they fit, else evenly picked ones with the last kept.
+      const std::size_t src = m < 2 ? k : k * (n - 1) / (m - 1);
+      p.x_m[k] = pts[src].x();
+      p.y_m[k] = pts[src].y();
+      p.speed_m_s[k] = c_.max_speed_m_s;
+    }
+    p.num_points = static_cast<std::uint16_t>(m);
+    out_.has_path = true;
+  }
+}
+
+void Navigator::drive(std::int64_t t_ns) {
+  const double dt = 1.0 / c_.rate_hz;
+  const bool tof_fresh = c_.sensors.empty() || (t_ns - nearest_stamp_ns_ >= 0 &&
+                                                t_ns - nearest_stamp_ns_ <= kTofMaxAgeNs);
+  // What the range sensors allow: the free distance ahead, or their range if nothing is there.
+  const double free_m =
+      nearest_ahead_m_ > 0 ? nearest_ahead_m_ : c_.max_range_m + c_.front_offset_m;
+  double cap = tof_fresh ? speed_for_free_distance(c_, free_m) : 0.0;
+  if (goal_.max_speed_m_s > 0) cap = std::min(cap, goal_.max_speed_m_s);
+  const bool moving_goal = state_ == data::NavState::kDriving ||
+                           state_ == data::NavState::kExploring ||
+                           state_ == data::NavState::kBlocked;
+
+  if (state_ == data::NavState::kRecovering) {
+    const double moved = std::hypot(pose_.x - backup_from_.x, pose_.y - backup_from_.y);
+    if (moved >= c_.backup_m || t_ns - progress_ns_ > 3 * kNs) {
+      const char* why = nullptr;
+      progress_ns_ = t_ns;
+      progress_best_m_ = 1e9;
+      if (exploring_ ? explore_next(t_ns) : plan_route(t_ns, &why)) {
+        ++replans_;
+        set_state(exploring_ ? data::NavState::kExploring : data::NavState::kDriving,
+                  "recovered: replanned");
+      } else {
+        set_state(data::NavState::kBlocked, "no path after recovery");
+      }
+    }
+    send(smoother_.update({-c_.backup_speed_m_s, 0}, dt), t_ns);
+    return;
+  }
+
+  if (moving_goal) {
+    refresh_costmap();
+    const bool map_changed = grid_.revision() != planned_revision_;
+    const bool blocked = map_changed && path_blocked();
+    if (blocked || (map_changed &&
+                    t_ns - last_plan_ns_ >= static_cast<std::int64_t>(c_.replan_period_s * 1e9))) {
+      const char* why = nullptr;
+      const bool ok = exploring_ ? explore_next(t_ns) : plan_route(t_ns, &why);
+      ++replans_;
+      if (!ok) {
+        if (exploring_) {
+          follower_.clear();
+          hold_ = pose_;
+          hold_heading_ = false;
+          set_state(data::NavState::kHolding, "exploration done: no reachable frontier left");
+          finish(data::to_underlying(data::ManeuverResult::kSucceeded),
+                 "exploration done: no reachable frontier left", t_ns);
+        } else {
+          set_state(data::NavState::kBlocked, "no path on the current map");
+          planned_revision_ = grid_.revision();
+        }
+      } else if (state_ == data::NavState::kBlocked) {
+        set_state(exploring_ ? data::NavState::kExploring : data::NavState::kDriving, "replanned");
+      }
+    }
+  }
+
+  if (state_ == data::NavState::kHolding || state_ == data::NavState::kPaused ||
+      state_ == data::NavState::kIdle) {
+    const HoldResult h = hold_pose(c_, pose_, hold_, hold_heading_);
+    Twist tw = h.twist;
+    if (tw.v > 0) tw.v = std::min(tw.v, cap);
+    send(smoother_.update(tw, dt), t_ns);
+    return;
+  }
+
+  if (!follower_.has_path()) {
+    send(smoother_.update({0, 0}, dt, true), t_ns);
+    return;
+  }
+  const FollowResult f = follower_.update(pose_, est_.v_m_s, cap);
+  // Progress: the distance left must shrink by progress_m within progress.timeout_s.
+  if (f.remaining_m < progress_best_m_ - c_.progress_m) {
+    progress_best_m_ = f.remaining_m;
+    progress_ns_ = t_ns;
+  } else if (t_ns - progress_ns_ > static_cast<std::int64_t>(c_.progress_timeout_s * 1e9)) {
+    if (goal_recoveries_ >= static_cast<std::uint32_t>(c_.max_recoveries)) {
+      follower_.clear();
+      hold_ = pose_;
+      hold_heading_ = false;
+      set_state(data::NavState::kHolding, "given up: no progress");
+      finish(data::to_underlying(data::ManeuverResult::kAborted),
+             "given up: no progress after the recoveries", t_ns);
+      return;
+    }
+    ++goal_recoveries_;
+    ++recoveries_;
+    backup_from_ = pose_;
+    progress_ns_ = t_ns;
+    set_state(data::NavState::kRecovering, "no progress: backing off");
+    send(smoother_.update({0, 0}, dt), t_ns);
+    return;
+  }
+  if (f.at_end) {
+    if (exploring_) {
+      if (!explore_next(t_ns)) {
+        hold_ = pose_;
+        hold_heading_ = false;
+        set_state(data::NavState::kHolding, "exploration done: no reachable frontier left");
+        finish(data::to_underlying(data::ManeuverResult::kSucceeded),
+               "exploration done: no reachable frontier left", t_ns);
+      }
+      send(smoother_.update({0, 0}, dt), t_ns);
+      return;
+    }
+    waypoint_ = waypoints_.size();
+    set_state(data::NavState::kHolding, "arrived");
+    finish(data::to_underlying(data::ManeuverResult::kSucceeded), "arrived", t_ns);
+    send(smoother_.update(hold_pose(c_, pose_, hold_, hold_heading_).twist, dt), t_ns);
+    return;
+  }
+  // The waypoint being driven to: the first not yet passed within the tolerance band.
+  while (waypoint_ + 1 < waypoints_.size() &&
+         (waypoints_[waypoint_] - Eigen::Vector2d(pose_.x, pose_.y)).norm() < 0.3)
+    ++waypoint_;
+  const bool braking = f.twist.v < smoother_.last().v - 1e-9 && cap < smoother_.last().v;
+  if (tof_fresh && cap < c_.min_speed_m_s && !f.turning_in_place) {
+    set_state(data::NavState::kBlocked, "obstacle ahead within the stopping distance");
+  } else if (state_ == data::NavState::kBlocked) {
+    set_state(exploring_ ? data::NavState::kExploring : data::NavState::kDriving, "path clear");
+  }
+  if (!tof_fresh) set_state(data::NavState::kBlocked, "no range readings: stopped");
+  send(smoother_.update(f.twist, dt, braking), t_ns);
+}
+
+void Navigator::cut_tile(int index, std::int64_t stamp_ns, data::MapTile& out) const noexcept {
+  const GridInfo& g = grid_.info();
+  const int tx = index % grid_.tiles_x(), ty = index / grid_.tiles_x();
+  out.header.stamp_ns = stamp_ns;
+  out.revision = static_cast<std::uint32_t>(grid_.revision());
+  out.resolution_m = g.resolution_m;
+  out.origin_x_m = g.origin_x_m;
+  out.origin_y_m = g.origin_y_m;
+  out.width_cells = static_cast<std::uint16_t>(g.width);
+  out.height_cells = static_cast<std::uint16_t>(g.height);
+  out.tile_x = static_cast<std::uint16_t>(tx);
+  out.tile_y = static_cast<std::uint16_t>(ty);
+  constexpr int kN = data::kMapTileCells;
+  for (int j = 0; j < kN; ++j) {
+    for (int i = 0; i < kN; ++i) {
+      const Cell c{tx * kN + i, ty * kN + j};
+      std::int8_t v = -1;
+      if (grid_.contains(c)) {
+        const Occupancy o = grid_.state(c);
+        v = o == Occupancy::kFree ? 0 : o == Occupancy::kOccupied ? 100 : -1;
+      }
+      out.cells[static_cast<std::size_t>(j * kN + i)] = v;
+    }
+  }
+}
+
+}  // namespace ascento::planner

@@ -1,0 +1,303 @@
+// The navigator core: goals refused with their reasons and nothing driven, the control rule
+// (take over, keep, paused by an operator), a goal reached around a wall by a robot that
+// follows the references with the balancing robot's lag, the stop for an obstacle the range
+// sensors see, cancel, and no allocation per update while driving.
+#include "ascento/planner/navigator.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+
+#include "ascento/testing/alloc_counter.hpp"
+
+namespace ascento::planner {
+namespace {
+
+constexpr std::uint32_t kMe = 0xAB12;
+constexpr std::int64_t kMs = 1'000'000;
+
+model::RobotParams robot_params() {
+  static const model::RobotParams r = model::load_robot_params(
+      params::Tree::load({std::string(ASCENTO_TEST_CONFIG_DIR) + "/robot.yaml"}).section("robot"));
+  return r;
+}
+
+PlannerConfig config() {
+  PlannerConfig c;
+  c.wheel_radius_m = 0.1;
+  // One level sensor looking ahead (the stop), like the simulator's sensor 2.
+  c.sensors.push_back({Eigen::Vector3d(0.11, 0, 0.05), Eigen::Vector3d::UnitX()});
+  return c;
+}
+
+OccupancyGrid room(bool wall) {
+  GridInfo g;
+  g.resolution_m = 0.05;
+  g.width = 160;
+  g.height = 120;
+  g.origin_x_m = -2;
+  g.origin_y_m = -3;
+  OccupancyGrid grid(g);
+  // Known free everywhere, a wall across x = 2 m from y = -3 to 1 m (a gap above).
+  for (int j = 0; j < g.height; ++j)
+    for (int i = 0; i < g.width; ++i) grid.set({i, j}, Occupancy::kFree);
+  if (wall) {
+    for (int j = 0; j < 80; ++j)
+      for (int i = 80; i < 82; ++i) grid.set({i, j}, Occupancy::kOccupied);
+  }
+  return grid;
+}
+
+data::RobotMode mode(std::uint32_t holder, data::Mode m = data::Mode::kBalancing) {
+  data::RobotMode r;
+  r.mode = m;
+  r.control_source = holder;
+  return r;
+}
+
+data::Goal go(std::uint32_t id, double x, double y, double heading = NAN) {
+  data::Goal g;
+  g.goal_id = id;
+  g.command = data::GoalCommand::kGo;
+  g.num_waypoints = 1;
+  g.x_m[0] = x;
+  g.y_m[0] = y;
+  g.use_final_heading = std::isfinite(heading);
+  g.gamma_rad = std::isfinite(heading) ? heading : 0;
+  return g;
+}
+
+// A robot that follows v and omega with a first-order lag (the LQR's, about 0.3 s), on the
+// navigator's own pose: enough to close the loop of the follower.
+struct Unicycle {
+  double x = 0, y = 0, yaw = 0, v = 0, omega = 0;
+  void step(const data::OperatorCommand& c, double dt) {
+    const double a = dt / 0.3;
+    v += a * (c.v_m_s - v);
+    omega += a * (c.omega_rad_s - omega);
+    x += v * std::cos(yaw) * dt;
+    y += v * std::sin(yaw) * dt;
+    yaw += omega * dt;
+  }
+  data::StateEstimate estimate(std::int64_t t) const {
+    data::StateEstimate e;
+    e.header.stamp_ns = t;
+    e.x_m = x;
+    e.y_m = y;
+    e.gamma_rad = yaw;
+    e.v_m_s = v;
+    e.omega_rad_s = omega;
+    e.h_m = 0.45;
+    e.hip_position_rad = {0.6, 0.6};
+    return e;
+  }
+};
+
+data::Tof tof(std::int64_t t, float ahead_m) {
+  data::Tof s;
+  s.header.stamp_ns = t;
+  s.num_sensors = 1;
+  s.distance_m[0] = ahead_m;
+  s.valid_mask = ahead_m > 0 ? 1 : 0;
+  return s;
+}
+
+struct Drive {
+  Navigator nav;
+  Unicycle robot;
+  std::int64_t t = 0;
+  data::OperatorCommand last;
+  int commands = 0;
+  std::vector<data::ManeuverStatus> events;
+  data::NavigationStatus status;
+  std::uint32_t holder = 0;
+
+  explicit Drive(OccupancyGrid g) : nav(config(), robot_params(), std::move(g), kMe) {
+    nav.on_mode(mode(0));
+  }
+  // One millisecond of stamps; the navigator updates every 50.
+  void tick(float ahead_m = 0) {
+    t += kMs;
+    if (t % (10 * kMs) == 0) nav.on_tof(tof(t, ahead_m));
+    const NavOutput* out = nav.on_estimate(robot.estimate(t));
+    if (out) {
+      if (out->has_command) {
+        last = out->command;
+        ++commands;
+        // The supervisor: a take-over gives control, and robot_mode names the holder.
+        if (last.control == data::Control::kTakeOver) holder = kMe;
+        nav.on_mode(mode(holder));
+      }
+      for (int i = 0; i < out->events; ++i)
+        events.push_back(out->event[static_cast<std::size_t>(i)]);
+      if (out->has_status) status = out->status;
+    }
+    if (holder == kMe) robot.step(last, 1e-3);
+  }
+  void run_s(double s, float ahead_m = 0) {
+    for (int i = 0; i < static_cast<int>(s * 1000); ++i) tick(ahead_m);
+  }
+  const data::ManeuverStatus* last_event() const {
+    return events.empty() ? nullptr : &events.back();
+  }
+};
+
+void expect_refused(Drive& r, const data::Goal& g, const std::string& reason_part) {
+  const std::size_t before = r.events.size();
+  r.nav.on_goal(g);
+  r.run_s(0.1);
+  ASSERT_EQ(r.events.size(), before + 1) << reason_part;
+  const data::ManeuverStatus& e = r.events.back();
+  EXPECT_EQ(e.maneuver, data::Maneuver::kNavigate);
+  EXPECT_EQ(e.result, data::ManeuverResult::kRefused);
+  EXPECT_NE(std::string(e.detail.view()).find(reason_part), std::string::npos)
+      << "detail: " << e.detail.view();
+  EXPECT_EQ(r.commands, 0) << "nothing is driven for a refused goal";
+}
+
+TEST(Navigator, BadGoalsAreRefusedWithTheirReasonAndNothingIsDriven) {
+  Drive r(room(true));
+  r.run_s(0.1);
+  expect_refused(r, go(1, NAN, 0), "not finite");
+  expect_refused(r, go(2, 1, std::numeric_limits<double>::infinity()), "not finite");
+  expect_refused(r, go(0, 1, 0), "goal_id 0");
+  data::Goal none = go(3, 1, 0);
+  none.num_waypoints = 0;
+  expect_refused(r, none, "num_waypoints");
+  data::Goal many = go(4, 1, 0);
+  many.num_waypoints = 17;
+  expect_refused(r, many, "num_waypoints");
+  expect_refused(r, go(5, 40, 0), "outside the map");
+  expect_refused(r, go(6, 2.02, -1.0), "in an obstacle");
+  expect_refused(r, go(7, 2.3, -1.0), "in an obstacle");  // within the robot's radius of the wall
+  data::Goal odd = go(8, 1, 0);
+  odd.command = static_cast<data::GoalCommand>(9);
+  expect_refused(r, odd, "unknown command");
+  EXPECT_EQ(r.status.refused_goals, 9U);
+}
+
+TEST(Navigator, AnEnclosedGoalIsUnreachable) {
+  OccupancyGrid g = room(false);
+  // A closed box of wall around (3, 1.5).
+  for (int i = 90; i <= 110; ++i) {
+    g.set({i, 80}, Occupancy::kOccupied);
+    g.set({i, 100}, Occupancy::kOccupied);
+  }
+  for (int j = 80; j <= 100; ++j) {
+    g.set({90, j}, Occupancy::kOccupied);
+    g.set({110, j}, Occupancy::kOccupied);
+  }
+  Drive r(std::move(g));
+  r.run_s(0.1);
+  expect_refused(r, go(1, 3.0, 1.5), "no path");
+}
+
+TEST(Navigator, NotBalancingIsRefused) {
+  Drive r(room(false));
+  r.nav.on_mode(mode(0, data::Mode::kResting));
+  r.run_s(0.1);
+  r.nav.on_goal(go(1, 1, 0));
+  r.run_s(0.1);
+  ASSERT_FALSE(r.events.empty());
+  EXPECT_EQ(r.events.back().result, data::ManeuverResult::kRefused);
+  EXPECT_EQ(r.commands, 0);
+}
+
+TEST(Navigator, ReachesAGoalAroundAWallAndHoldsIt) {
+  Drive r(room(true));
+  r.run_s(0.1);
+  r.nav.on_goal(go(1, 4.0, -2.0, -1.5));
+  r.tick();
+  r.run_s(0.1);
+  ASSERT_GE(r.commands, 1);
+  EXPECT_EQ(r.events.front().result, data::ManeuverResult::kInProgress);
+  double closest_to_wall = 1e9;
+  double max_v = 0;
+  for (int i = 0; i < 40000 && r.nav.state() != data::NavState::kHolding; ++i) {
+    r.tick();
+    // The wall is x in [2.0, 2.1], y < 1.0: the robot's centre keeps out of its radius.
+    const double dx = std::max({2.0 - r.robot.x, 0.0, r.robot.x - 2.1});
+    const double dy = std::max(0.0, r.robot.y - 1.0);
+    closest_to_wall = std::min(closest_to_wall, std::hypot(dx, dy));
+    max_v = std::max(max_v, r.last.v_m_s);
+  }
+  ASSERT_EQ(r.nav.state(), data::NavState::kHolding) << r.status.detail.view();
+  r.run_s(3);  // the final heading
+  EXPECT_LT(std::hypot(r.robot.x - 4.0, r.robot.y + 2.0), 0.10);
+  EXPECT_LT(std::abs(wrap_angle(r.robot.yaw + 1.5)), 0.1);
+  EXPECT_GT(closest_to_wall, config().inscribed_radius_m);
+  EXPECT_LE(max_v, config().max_speed_m_s + 1e-9);
+  EXPECT_EQ(r.last.control, data::Control::kKeep);
+  bool arrived = false;
+  for (const auto& e : r.events) arrived = arrived || e.result == data::ManeuverResult::kSucceeded;
+  EXPECT_TRUE(arrived);
+}
+
+TEST(Navigator, TakesControlThenKeepsItAndPausesWhenAnOperatorTakesOver) {
+  Drive r(room(false));
+  r.run_s(0.1);
+  r.nav.on_goal(go(1, 5.0, 0.0));
+  r.run_s(0.06);
+  ASSERT_GE(r.commands, 1);
+  r.run_s(0.2);
+  EXPECT_EQ(r.last.control, data::Control::kKeep);
+  // An operator takes over: robot_mode names it.
+  r.holder = 0x5555;
+  r.nav.on_mode(mode(r.holder));
+  const int sent = r.commands;
+  r.run_s(0.2);
+  EXPECT_EQ(r.nav.state(), data::NavState::kPaused);
+  ASSERT_FALSE(r.events.empty());
+  EXPECT_EQ(r.events.back().result, data::ManeuverResult::kAborted);
+  // Paused: nothing more is sent (the test's supervisor relays mode on commands only).
+  r.nav.on_mode(mode(r.holder));
+  r.run_s(1.0);
+  EXPECT_EQ(r.commands, sent);
+}
+
+TEST(Navigator, StopsForAnObstacleTheSensorsSeeAhead) {
+  Drive r(room(false));
+  r.run_s(0.1);
+  r.nav.on_goal(go(1, 5.5, 0.0));
+  r.run_s(4);  // up to speed
+  const double v0 = r.robot.v;
+  ASSERT_GT(v0, 0.5);
+  // A box appears 1.0 m ahead of the sensor (not in the map yet).
+  r.run_s(0.5, 1.0F);
+  for (int i = 0; i < 3000; ++i) r.tick(static_cast<float>(std::max(0.05, 1.0 - (r.robot.x - 0))));
+  EXPECT_LT(std::abs(r.last.v_m_s), 0.15);
+  EXPECT_TRUE(r.status.nearest_obstacle_m > 0);
+}
+
+TEST(Navigator, CancelHoldsThePose) {
+  Drive r(room(false));
+  r.run_s(0.1);
+  r.nav.on_goal(go(7, 5.0, 0.0));
+  r.run_s(2);
+  data::Goal cancel;
+  cancel.goal_id = 7;
+  cancel.command = data::GoalCommand::kCancel;
+  r.nav.on_goal(cancel);
+  r.run_s(0.1);
+  EXPECT_EQ(r.nav.state(), data::NavState::kHolding);
+  ASSERT_FALSE(r.events.empty());
+  EXPECT_EQ(r.events.back().result, data::ManeuverResult::kAborted);
+  r.run_s(4);
+  EXPECT_LT(std::abs(r.robot.v), 0.05);
+  EXPECT_LT(r.robot.x, 4.0);
+}
+
+TEST(Navigator, NoAllocationPerUpdateWhileDriving) {
+  Drive r(room(false));
+  r.run_s(0.1);
+  r.nav.on_goal(go(1, 5.5, 0.5));
+  r.run_s(1);
+  const long before = testing::allocations();
+  r.run_s(2);
+  EXPECT_EQ(testing::allocations() - before, 0);
+  EXPECT_EQ(r.nav.state(), data::NavState::kDriving);
+}
+
+}  // namespace
+}  // namespace ascento::planner
