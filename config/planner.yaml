@@ -68,7 +68,7 @@ planner:
   progress:
     replan_period_s: 1.0
     timeout_s: 6.0
-    distance_m: 0.1
+    distance_m: 0.25               # moved this far within timeout_s: progress (nav2: 0.5 m, 10 s)
     backup_m: 0.3
     backup_speed_m_s: 0.15
     max_recoveries: 3

@@ -74,6 +74,7 @@ sim:
       # [A] Next to the wheels at the body's front bottom, looking forward, 20 deg down: crouched
       # for a jump (sensors 0.24 m up) they see a 0.10 m step's face 0.38 to 0.66 m ahead; at
       # 10 deg only 0.79 to 1.36 m ahead, and the paper's 0.9 m run-up starts closer than that.
+      - {position_body_m: [0.12, 0.15, -0.07], direction_body: [0.940, 0.0, -0.342]}
       - {position_body_m: [0.12, -0.15, -0.07], direction_body: [0.940, 0.0, -0.342]}
       # [A] Six more channels of the Multiflex (it takes eight) on the body, level in B, for the
       # planner's map (components/planner): ahead, 35 and 75 deg to each side, and behind. At
@@ -86,4 +87,3 @@ sim:
       - {position_body_m: [0.05, 0.16, 0.05], direction_body: [0.259, 0.966, 0.0]}
       - {position_body_m: [0.05, -0.16, 0.05], direction_body: [0.259, -0.966, 0.0]}
       - {position_body_m: [-0.31, 0.0, 0.05], direction_body: [-1.0, 0.0, 0.0]}
-      - {position_body_m: [0.12, -0.15, -0.07], direction_body: [0.940, 0.0, -0.342]}

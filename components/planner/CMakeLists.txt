@@ -36,7 +36,7 @@ add_library(planner_node OBJECT node/planner_node.cpp)
 target_link_libraries(planner_node PUBLIC ascento_planner_nav ascento_framework)
 ascento_node_executable(NAME ascento_planner NODES planner_node DEFAULT planner)
 ascento_add_test(NAME planner_navigator_test
-  SOURCES test/follower_test.cpp test/navigator_test.cpp
-  LIBS ascento_planner_nav ascento_alloc_counter LABELS planner TIMEOUT 60)
+  SOURCES test/follower_test.cpp test/navigator_test.cpp test/mount_test.cpp
+  LIBS ascento_planner_nav ascento_alloc_counter yaml-cpp LABELS planner TIMEOUT 60)
 ascento_target_setup(TARGETS planner_navigator_test
                      DEFINES ASCENTO_TEST_CONFIG_DIR="${ASCENTO_CONFIG_DIR}")

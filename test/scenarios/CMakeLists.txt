@@ -11,12 +11,8 @@ set(needs_jump jump_on_spot jump_while_driving jump_onto_step showcase)
 set(needs_recovery stand_up_laying stand_up_sitting stand_up_planking sit_down showcase)
 # Scenarios that do not pass on the current stack: their criteria stand; they carry the label
 # known_failing as well, which scripts/test.sh leaves out (run them with ctest -L known_failing).
-# Each entry names its measured values and why beside it.
-# - nav_room_goal: the planner maps the room and plans, but stops again and again near (1.0,
-#   -0.4) m with "obstacle ahead within the stopping distance" although nothing of the world is
-#   within 0.5 m ahead there; after 31 s it is still 4.9 m from the goal (seed 41). The range
-#   readings counted as in the way (Navigator::on_tof) are the lead.
-set(known_failing nav_room_goal)
+# Each entry names its measured values and why beside it. None at the moment.
+set(known_failing)
 set(deployment_dir ${PROJECT_SOURCE_DIR}/config/deployments)
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS
              ${deployment_dir}/sim.yaml ${deployment_dir}/sim-composed.yaml

@@ -22,8 +22,7 @@ scenario:
       # The operator hands the robot over: the goal's planner takes control (one source in
       # control at a time; an operator's take-over would pause the goal).
       - {t: 0.9, control: release}
-  events:
-    - {t: 1.0, goal: {id: 1, waypoints: [{x: 6.0, y: -0.5}], heading: 0.0}}
+      - {t: 1.0, goal: {id: 1, waypoints: [{x: 6.0, y: -0.5}], heading: 0.0}}
   plots: [navigation]
   criteria:
     - name: arrives within 0.10 m

@@ -21,13 +21,21 @@ class OperatorScriptNode final : public fw::Node {
   }
 
   OperatorScriptNode(fw::Context& ctx, std::string name, const Params& p)
-      : Node(ctx, std::move(name)), player_(p), pub_(create_publisher(topics::kOperatorCommand)) {
+      : Node(ctx, std::move(name)),
+        player_(p),
+        pub_(create_publisher(topics::kOperatorCommand)),
+        goal_pub_(create_publisher(topics::kGoal)) {
     subscribe(topics::kRobotMode,
               [this](const data::RobotMode& m, const fw::SampleMeta&) { player_.on_mode(m); });
     subscribe(
         topics::kClock,
         [this](const data::Clock& c, const fw::SampleMeta&) {
-          if (const data::OperatorCommand* due = player_.on_time(c.header.stamp_ns)) {
+          const data::OperatorCommand* due = player_.on_time(c.header.stamp_ns);
+          if (const data::Goal* g = player_.due_goal()) {
+            goal_ = *g;
+            goal_pub_.publish(goal_);
+          }
+          if (due) {
             cmd_ = *due;
             pub_.publish(cmd_);
           }
@@ -38,6 +46,8 @@ class OperatorScriptNode final : public fw::Node {
  private:
   ScriptPlayer player_;
   fw::Publisher<data::OperatorCommand>& pub_;
+  fw::Publisher<data::Goal>& goal_pub_;
+  data::Goal goal_;
   data::OperatorCommand cmd_;  // the player's, with the publisher's seq and source id
 };
 

@@ -16,6 +16,7 @@ void ScriptPlayer::on_mode(const data::RobotMode& m) {
 }
 
 const data::OperatorCommand* ScriptPlayer::on_time(std::int64_t t_ns) {
+  goal_due_ = false;
   if (p_.end_s > 0 && t_ns > static_cast<std::int64_t>(p_.end_s * 1e9)) return nullptr;
   bool new_request = false;
   while (next_ < p_.timeline.size()) {
@@ -30,6 +31,11 @@ const data::OperatorCommand* ScriptPlayer::on_time(std::int64_t t_ns) {
     if (e.h) cmd_.h_m = *e.h;
     if (e.beta) cmd_.beta_rad = *e.beta;
     if (e.control) cmd_.control = *e.control;
+    if (e.goal) {
+      goal_ = *e.goal;
+      goal_.header.stamp_ns = t_ns;
+      goal_due_ = true;
+    }
     if (e.request != data::Request::kNone) {
       cmd_.request = e.request;
       cmd_.request_id = cmd_.request_id + 1;

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "ascento/operator_script/player.hpp"
+#include "ascento/operator_script/script.hpp"
 
 namespace ascento::operator_script {
 namespace {
@@ -117,6 +118,47 @@ TEST(ScriptPlayer, SilentAfterTheEnd) {
   s.end_s = 0.01;
   ScriptPlayer player(s);
   EXPECT_EQ(sent_ms(player, 0, 20).size(), 11u);  // 0 .. 10 ms
+}
+
+TEST(ScriptPlayer, SendsAGoalOnceAtItsTime) {
+  data::Goal g;
+  g.goal_id = 3;
+  g.num_waypoints = 1;
+  g.x_m[0] = 2.0;
+  Script s;
+  s.rate_hz = 10;
+  s.timeline = {{.t_s = 0.0, .enable = true}, {.t_s = 0.25, .goal = g}};
+  ScriptPlayer player(s);
+  std::vector<std::int64_t> goals;
+  for (int k = 0; k <= 600; ++k) {
+    player.on_time(k * kMs);
+    if (const data::Goal* due = player.due_goal()) {
+      EXPECT_EQ(due->goal_id, 3U);
+      EXPECT_EQ(due->header.stamp_ns, k * kMs);
+      goals.push_back(k);
+    }
+  }
+  EXPECT_EQ(goals, std::vector<std::int64_t>{250});
+}
+
+TEST(LoadGoal, ReadsWaypointsAndRefusesBadOnes) {
+  const auto load = [](const std::string& text) {
+    const params::Tree t = params::Tree::from_string(text, "goal.yaml");
+    return load_goal(t.section("goal"));
+  };
+  const data::Goal g =
+      load("goal: {id: 4, waypoints: [{x: 1.5, y: -2}, {x: 3, y: 0}], heading: 1.0}");
+  EXPECT_EQ(g.goal_id, 4U);
+  EXPECT_EQ(g.command, data::GoalCommand::kGo);
+  EXPECT_EQ(g.num_waypoints, 2);
+  EXPECT_DOUBLE_EQ(g.x_m[1], 3.0);
+  EXPECT_TRUE(g.use_final_heading);
+  EXPECT_EQ(load("goal: {id: 5, command: explore}").command, data::GoalCommand::kExplore);
+  EXPECT_THROW(load("goal: {id: 0, waypoints: [{x: 1, y: 0}]}"), params::ConfigError);
+  EXPECT_THROW(load("goal: {id: 1}"), params::ConfigError);  // go needs waypoints
+  EXPECT_THROW(load("goal: {id: 1, waypoints: [{x: 1}]}"), params::ConfigError);
+  EXPECT_THROW(load("goal: {id: 1, command: fly, waypoints: [{x: 1, y: 0}]}"), params::ConfigError);
+  EXPECT_THROW(load("goal: {id: 1, waypoints: [{x: 1, y: 0}], speed: 3}"), params::ConfigError);
 }
 
 }  // namespace

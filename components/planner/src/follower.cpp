@@ -142,6 +142,12 @@ FollowResult PathFollower::update(const Pose2& pose, double v_now, double speed_
   v = std::min(v, std::sqrt(c_.decel_m_s2 * std::max(0.0, d_eff)));
   v = std::max(v, std::min(c_.min_speed_m_s, speed_cap));
   double omega = v * k;
+  if (v < c_.min_speed_m_s) {
+    // Held back by what the sensors see: no speed to steer with, so turn toward the carrot on
+    // the spot (a path bending away from the obstacle then opens the way).
+    omega = std::clamp(c_.heading_gain * angle, -c_.max_yaw_rate_rad_s, c_.max_yaw_rate_rad_s);
+    r.turning_in_place = v <= 0;
+  }
   if (std::abs(omega) > c_.max_yaw_rate_rad_s) {
     omega = std::copysign(c_.max_yaw_rate_rad_s, omega);
     v = c_.max_yaw_rate_rad_s / std::abs(k);

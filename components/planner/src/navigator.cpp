@@ -347,7 +347,7 @@ void Navigator::start_goal(const data::Goal& g, std::int64_t t_ns) {
   result_ = data::to_underlying(data::ManeuverResult::kInProgress);
   goal_recoveries_ = 0;
   progress_ns_ = t_ns;
-  progress_best_m_ = 1e9;
+  progress_at_ = pose_;
   hold_ = {waypoints_.back().x(), waypoints_.back().y(), g.gamma_rad};
   hold_heading_ = g.use_final_heading && !exploring_;
   set_state(exploring_ ? data::NavState::kExploring : data::NavState::kDriving, "goal accepted");
@@ -451,7 +451,7 @@ void Navigator::drive(std::int64_t t_ns) {
     if (moved >= c_.backup_m || t_ns - progress_ns_ > 3 * kNs) {
       const char* why = nullptr;
       progress_ns_ = t_ns;
-      progress_best_m_ = 1e9;
+      progress_at_ = pose_;
       if (exploring_ ? explore_next(t_ns) : plan_route(t_ns, &why)) {
         ++replans_;
         set_state(exploring_ ? data::NavState::kExploring : data::NavState::kDriving,
@@ -505,9 +505,10 @@ void Navigator::drive(std::int64_t t_ns) {
     return;
   }
   const FollowResult f = follower_.update(pose_, est_.v_m_s, cap);
-  // Progress: the distance left must shrink by progress_m within progress.timeout_s.
-  if (f.remaining_m < progress_best_m_ - c_.progress_m) {
-    progress_best_m_ = f.remaining_m;
+  // Progress as nav2's progress checker sees it: the robot moved progress.distance_m from
+  // where it was within progress.timeout_s (a replanned route may be longer than the last).
+  if (std::hypot(pose_.x - progress_at_.x, pose_.y - progress_at_.y) >= c_.progress_m) {
+    progress_at_ = pose_;
     progress_ns_ = t_ns;
   } else if (t_ns - progress_ns_ > static_cast<std::int64_t>(c_.progress_timeout_s * 1e9)) {
     if (goal_recoveries_ >= static_cast<std::uint32_t>(c_.max_recoveries)) {

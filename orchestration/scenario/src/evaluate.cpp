@@ -379,30 +379,28 @@ Result evaluate(const Criterion& c, const RunData& run) {
   return r;
 }
 
-// The ground truth against the goals the runner sent (events): the distance of the axle
+// The ground truth against the goals the operator script sent: the distance of the axle
 // midpoint to the last waypoint of the goal in force, and the heading error to its final
 // heading (when it has one). A cancelled goal is no goal; before the first there is none.
 void add_goal_signals(const Scenario& s, RunData& run) {
   const auto xs = run.signals.find("x"), ys = run.signals.find("y"), gs = run.signals.find("gamma");
   if (xs == run.signals.end() || ys == run.signals.end() || gs == run.signals.end()) return;
-  std::vector<const Event*> goals;
-  for (const auto& e : s.events)
-    if (e.goal) goals.push_back(&e);
+  const auto& goals = s.goals;
   if (goals.empty()) return;
   Series& dist = run.signals["goal_distance"];
   Series& head = run.signals["goal_heading_error_deg"];
   std::size_t k = 0;
-  const Event* active = nullptr;
+  const data::Goal* active = nullptr;
   for (std::size_t i = 0; i < xs->second.t.size(); ++i) {
     const double t = xs->second.t[i];
-    while (k < goals.size() && goals[k]->t_s <= t) {
-      const data::Goal& g = *goals[k]->goal;
-      if (g.command == data::GoalCommand::kGo) active = goals[k];
+    while (k < goals.size() && goals[k].t_s <= t) {
+      const data::Goal& g = goals[k].goal;
+      if (g.command == data::GoalCommand::kGo) active = &g;
       if (g.command != data::GoalCommand::kGo) active = nullptr;
       ++k;
     }
     if (active == nullptr) continue;
-    const data::Goal& g = *active->goal;
+    const data::Goal& g = *active;
     const std::size_t last = g.num_waypoints - 1U;
     dist.t.push_back(t);
     dist.x.push_back(std::hypot(xs->second.x[i] - g.x_m[last], ys->second.x[i] - g.y_m[last]));

@@ -32,9 +32,7 @@ namespace {
 class Watcher final : public fw::Node {
  public:
   explicit Watcher(fw::Context& ctx)
-      : Node(ctx, "scenario_runner"),
-        jump_params_(create_publisher(topics::kJumpParams)),
-        goal_(create_publisher(topics::kGoal)) {
+      : Node(ctx, "scenario_runner"), jump_params_(create_publisher(topics::kJumpParams)) {
     subscribe(topics::kRobotMode, [this](const data::RobotMode& m, const fw::SampleMeta&) {
       std::lock_guard<std::mutex> l(mu_);
       t_ns_ = std::max(t_ns_, m.header.stamp_ns);
@@ -45,10 +43,6 @@ class Watcher final : public fw::Node {
     j.header.stamp_ns = t_ns;
     jump_params_.publish(j);
   }
-  void publish(data::Goal g, std::int64_t t_ns) {
-    g.header.stamp_ns = t_ns;
-    goal_.publish(g);
-  }
   std::pair<std::int64_t, int> latest() {
     std::lock_guard<std::mutex> l(mu_);
     return {t_ns_, mode_};
@@ -56,7 +50,6 @@ class Watcher final : public fw::Node {
 
  private:
   fw::Publisher<data::JumpParams>& jump_params_;
-  fw::Publisher<data::Goal>& goal_;
   std::mutex mu_;
   std::int64_t t_ns_ = -1;
   int mode_ = -1;
@@ -251,10 +244,6 @@ Outcome run_scenario(const Scenario& s, const RunOptions& o) {
       const auto& e = s.events[next_event++];
       if (e.jump_params) {
         watcher->publish(*e.jump_params, t_ns);
-        continue;
-      }
-      if (e.goal) {
-        watcher->publish(*e.goal, t_ns);
         continue;
       }
       const pid_t victim = pid_in_launch_log(o.out_dir + "/log/launch.log", e.kill);

@@ -266,7 +266,10 @@ Scenario load_scenario(const std::string& file, const std::string& source_root,
   sc.seed = static_cast<std::uint64_t>(s.require<long long>("seed"));
   sc.duration_s = s.require<double>("duration_s", params::in_range(0.1, 600));
   if (s.has("operator")) {
-    operator_script::load_script(s.require_child("operator"));
+    const operator_script::Script script =
+        operator_script::load_script(s.require_child("operator"));
+    for (const auto& entry : script.timeline)
+      if (entry.goal) sc.goals.push_back({entry.t_s, *entry.goal});
     sc.operator_section = YAML::Clone(s.yaml()["operator"]);
   } else {
     s.child("operator");
@@ -285,43 +288,11 @@ Scenario load_scenario(const std::string& file, const std::string& source_root,
       ev.t_s = e.require<double>("t", params::non_negative());
       if (ev.t_s < last) e.fail("t", "events must be sorted by t");
       last = ev.t_s;
-      if (int{e.has("kill")} + int{e.has("jump_params")} + int{e.has("goal")} != 1)
-        e.fail("kill", "an event is one of kill: PROCESS, jump_params: {...} or goal: {...}");
+      if (e.has("kill") == e.has("jump_params"))
+        e.fail("kill", "an event is either kill: PROCESS or jump_params: {...}");
       if (e.has("kill")) {
         ev.kill = e.require<std::string>("kill");
-      } else if (e.has("goal")) {
-        const auto g = e.require_child("goal");
-        data::Goal goal;
-        goal.goal_id =
-            static_cast<std::uint32_t>(g.require<int>("id", params::int_in_range(1, 1 << 30)));
-        const std::string command = g.get<std::string>("command", "go");
-        if (command == "go") {
-          goal.command = data::GoalCommand::kGo;
-        } else if (command == "cancel") {
-          goal.command = data::GoalCommand::kCancel;
-        } else if (command == "explore") {
-          goal.command = data::GoalCommand::kExplore;
-        } else {
-          g.fail("command", "must be go, cancel or explore (got '" + command + "')");
-        }
-        if (goal.command == data::GoalCommand::kGo) {
-          const auto w = g.require_children("waypoints");
-          if (w.empty() || w.size() > data::kGoalMaxWaypoints)
-            g.fail("waypoints", "a list of 1 to 16 points {x, y} (m) is needed for go");
-          for (std::size_t k = 0; k < w.size(); ++k) {
-            goal.x_m[k] = w[k].require<double>("x", params::in_range(-1e4, 1e4));
-            goal.y_m[k] = w[k].require<double>("y", params::in_range(-1e4, 1e4));
-            w[k].reject_unknown_keys();
-          }
-          goal.num_waypoints = static_cast<std::uint16_t>(w.size());
-        } else {
-          g.child("waypoints");
-        }
-        goal.use_final_heading = g.has("heading");
-        goal.gamma_rad = g.get<double>("heading", 0.0, params::in_range(-7, 7));
-        goal.max_speed_m_s = g.get<double>("max_speed", 0.0, params::in_range(0, 2.2));
-        g.reject_unknown_keys();
-        ev.goal = goal;
+        e.child("jump_params");
       } else {
         e.get<std::string>("kill", "");
         const auto j = e.require_child("jump_params");

@@ -26,6 +26,9 @@ class ScriptPlayer {
   // when at least one period (1 / rate_hz) has passed since the last one sent; nullptr when
   // nothing is due, or after end_s (> 0). The pointer stays valid until the next call.
   const data::OperatorCommand* on_time(std::int64_t t_ns);
+  // The goal an entry applied by the last on_time() sends (stamped with that time), once;
+  // nullptr if none.
+  const data::Goal* due_goal() const { return goal_due_ ? &goal_ : nullptr; }
 
  private:
   Script p_;
@@ -35,6 +38,8 @@ class ScriptPlayer {
   data::Mode mode_ = data::Mode::kStartup;
   std::map<data::Mode, std::int64_t> entered_ns_;  // stamp of the latest change into each mode
   std::int64_t last_sent_ns_ = -1;
+  data::Goal goal_;
+  bool goal_due_ = false;
 };
 
 }  // namespace ascento::operator_script

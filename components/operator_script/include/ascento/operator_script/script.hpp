@@ -15,6 +15,9 @@
 //       - {t: 6.0, request: jump}     # a data::Request name: sent once, with a new id
 //       - {t: 6.5, on_mode: balancing, v: 0.0}  # from t on, once robot_mode changes into it
 //       - {t: 9.0, control: release}  # from t on
+//       - {t: 9.5, goal: {id: 1, waypoints: [{x: 6, y: 1.5}], heading: 0}}  # a `goal` sample
+//                                     # for the planner, once: command go (the default),
+//                                     # cancel or explore; heading optional; max_speed m/s
 #pragma once
 
 #include <optional>
@@ -23,6 +26,7 @@
 #include <vector>
 
 #include "ascento/data/control.hpp"
+#include "ascento/data/navigation.hpp"
 #include "ascento/data/operator.hpp"
 #include "ascento/framework/params.hpp"
 
@@ -35,6 +39,7 @@ struct Entry {
   data::Request request = data::Request::kNone;
   std::optional<data::Mode> on_mode;  // waits for robot_mode to change into it at or after t
   std::optional<data::Control> control;
+  std::optional<data::Goal> goal;  // published once at t
 };
 
 struct Script {
@@ -44,6 +49,10 @@ struct Script {
   data::Control control = data::Control::kTakeOver;
   std::vector<Entry> timeline;
 };
+
+// A goal for the planner from its mapping ({id, command, waypoints: [{x, y}...], heading,
+// max_speed}); throws params::ConfigError for a bad or missing value.
+data::Goal load_goal(const params::Node& node);
 
 // Reads a script from its mapping; a bad value or an unknown key throws params::ConfigError
 // (file:line: key: reason).

@@ -129,7 +129,7 @@ class Navigator {
   std::int64_t last_plan_ns_ = 0;
   std::uint64_t planned_revision_ = 0;
   std::int64_t progress_ns_ = 0;
-  double progress_best_m_ = 0;
+  Pose2 progress_at_;
   std::int64_t take_over_since_ns_ = 0;
   Pose2 backup_from_;
   std::uint32_t replans_ = 0, recoveries_ = 0, refused_ = 0, goal_recoveries_ = 0;

@@ -109,7 +109,7 @@ struct PlannerConfig {
   // Progress and recovery.
   double replan_period_s = 1.0;
   double progress_timeout_s = 6.0;
-  double progress_m = 0.1;
+  double progress_m = 0.25;
   double backup_m = 0.3;
   double backup_speed_m_s = 0.15;
   int max_recoveries = 3;

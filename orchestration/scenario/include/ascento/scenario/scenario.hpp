@@ -12,8 +12,7 @@
 //     duration_s: 6
 //     operator: {initial_h_m: 0.45, timeline: [{t: 0, enable: true}]}
 //     disturbances: [{kind: impulse, start_s: 2, vector: [4, 0, 0], point_body_m: [0, 0, 0.1]}]
-//     events: [{t: 2.0, kill: estimator}, {t: 0.5, jump_params: {preset: onto_step}},
-//              {t: 1.0, goal: {id: 1, waypoints: [{x: 6, y: 1.5}], heading: 0}}]
+//     events: [{t: 2.0, kill: estimator}, {t: 0.5, jump_params: {preset: onto_step}}]
 //     plots: [stick_hit]
 //     criteria:
 //       - {name: tilt, why: ..., signal: theta_deg, reduce: max_abs, from_s: 2, below: 15}
@@ -104,6 +103,12 @@ struct Scenario {
   std::map<std::string, std::string> stack_params;  // -p for every component process
   std::map<std::string, std::string> sim_params;    // -p for the simulator process
   std::vector<Event> events;
+  // The goals the operator script sends (its timeline's `goal:` entries), for the criteria.
+  struct TimedGoal {
+    double t_s = 0;
+    data::Goal goal;
+  };
+  std::vector<TimedGoal> goals;
   std::vector<std::string> plots;
   std::vector<Criterion> criteria;
   std::map<std::string, std::string> variables;  // after --set
