@@ -73,3 +73,5 @@ planner:
     backup_speed_m_s: 0.15
     max_recoveries: 3
     frontier_min_cells: 6
+    frontier_max_cost: 128         # targets 0.53 m or more from obstacles (the sensors see 2 m)
+    cost_weight: 3.0               # A* keeps paths off walls: 1 m at cost 252 weighs 4 m

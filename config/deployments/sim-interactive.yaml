@@ -11,8 +11,9 @@ deployment:
   processes:
     - name: simulator
       executable: ascento_container
-      nodes: [simulator, estimator, lqr, jump, recovery, supervisor]
+      nodes: [simulator, estimator, lqr, jump, recovery, supervisor, planner]
       config: [config/robot.yaml, config/controllers.yaml, config/jump.yaml, config/recovery.yaml,
+               config/planner.yaml,
                config/sim.yaml, config/simulator.yaml, sim/worlds/flat.yaml,
                sim/initial_states.yaml]
       params:

@@ -28,7 +28,7 @@ TEST(SimConfig, RepositoryFilesLoad) {
   }
   const SimSetup s = load_sim_setup({}, "standing");
   EXPECT_EQ(s.sim.substeps(), 4);
-  EXPECT_EQ(s.sim.tof.sensors.size(), 2u);
+  EXPECT_EQ(s.sim.tof.sensors.size(), 8u);  // the Multiflex's eight: the jump's pair, six to map
   EXPECT_EQ(s.sim.geometry.bumpers.size(), 3u);
   EXPECT_NEAR(s.sim.tof.sensors[0].direction_body.norm(), 1.0, 1e-12);
 }
@@ -42,7 +42,11 @@ TEST(SimConfig, ControllersMountTheSensorsWhereTheSimulatorDoes) {
   const auto trigger = tree.section("jump").child("trigger");
   const auto p = trigger.require_array<double, 3>("tof_position_body_m");
   const auto d = trigger.require_array<double, 3>("tof_direction_body");
-  for (const auto& sensor : s.sim.tof.sensors) {
+  // The trigger reads the first tof_sensors (the forward pair); the others are the planner's.
+  const int n = trigger.require<int>("tof_sensors");
+  ASSERT_LE(n, static_cast<int>(s.sim.tof.sensors.size()));
+  for (int k = 0; k < n; ++k) {
+    const auto& sensor = s.sim.tof.sensors[static_cast<std::size_t>(k)];
     EXPECT_NEAR(sensor.position_body_m.x(), p[0], 1e-9);
     EXPECT_NEAR(sensor.position_body_m.z(), p[2], 1e-9);
     EXPECT_NEAR(sensor.direction_body.x(), d[0], 1e-3);  // the simulator normalises

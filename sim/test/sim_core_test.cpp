@@ -224,7 +224,10 @@ TEST(Sensors, TofSeesTheStepAtItsGeometricDistance) {
   auto core = make_core(s, 9);
   ASSERT_TRUE(core->tof_due());
   const data::Tof& t = core->tof();
-  ASSERT_EQ(t.num_sensors, 2);
+  ASSERT_EQ(t.num_sensors, 8);
+  // The level sensors (2..7: the planner's) pass over the 0.10 m step's face: only the
+  // forward pair that looks down sees it.
+  EXPECT_EQ(t.valid_mask & 0b100, 0) << "the level sensor ahead sees nothing within 2 m";
   // Hand calculation: the ray from the sensor, down its axis, meets the floor before the step,
   // the step's face (x = 1.5) or its top (z = 0.10).
   const data::GroundTruth& g = core->ground_truth();

@@ -10,7 +10,7 @@ endif()
 add_executable(param_tables param_tables.cpp)
 target_link_libraries(param_tables PRIVATE ascento_estimator_core ascento_supervisor_core
   ascento_jump_core ascento_recovery_core ascento_lqr_core ascento_model ascento_sim_core
-  ascento_teleop_core)
+  ascento_teleop_core ascento_planner_nav)
 # The hardware drivers' tables (hardware/README.md) when the drivers are built.
 if(TARGET ascento_epos4_config AND TARGET ascento_hips_config AND TARGET ascento_serial_config)
   target_link_libraries(param_tables PRIVATE ascento_epos4_config ascento_hips_config

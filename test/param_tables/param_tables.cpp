@@ -13,6 +13,7 @@
 #include "ascento/jump/jump_config.hpp"
 #include "ascento/lqr/lqr_config.hpp"
 #include "ascento/model/robot_params.hpp"
+#include "ascento/planner/planner_config.hpp"
 #include "ascento/recovery/recovery_config.hpp"
 #include "ascento/sim/config.hpp"
 #include "ascento/supervisor/supervisor_params.hpp"
@@ -53,6 +54,8 @@ std::vector<Table> tables() {
       {"sim/README.md", "sim", [] { return p::markdown_table<sim::SimConfig>(); }},
       {"components/teleop/README.md", "teleop",
        [] { return p::markdown_table<teleop::TeleopConfig>(); }},
+      {"components/planner/README.md", "planner",
+       [] { return p::markdown_table<planner::PlannerConfig>(); }},
   };
 #if ASCENTO_PARAM_TABLES_HARDWARE
   namespace hw = ascento::hardware;

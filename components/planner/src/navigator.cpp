@@ -209,6 +209,7 @@ bool Navigator::plan_route(std::int64_t t_ns, const char** why) {
   Eigen::Vector2d from(pose_.x, pose_.y);
   PlanParams pp;
   pp.max_points = 1024;
+  pp.cost_weight = c_.cost_weight;
   for (std::size_t w = waypoint_; w < waypoints_.size(); ++w) {
     scratch_ = planner_.plan(costmap_, from, waypoints_[w], pp);
     if (scratch_.status != PlanStatus::kOk) {
@@ -241,6 +242,8 @@ bool Navigator::explore_next(std::int64_t t_ns) {
   waypoints_.clear();
   waypoint_ = 0;
   for (const Frontier& f : fs) {
+    const auto cell = grid_.cell_at(f.target.x(), f.target.y());
+    if (!cell || costmap_.cost(*cell) > c_.frontier_max_cost) continue;
     waypoints_.assign(1, f.target);
     const char* why = nullptr;
     if (plan_route(t_ns, &why)) return true;
@@ -311,9 +314,15 @@ void Navigator::start_goal(const data::Goal& g, std::int64_t t_ns) {
         std::snprintf(goal_why_, sizeof goal_why_, "waypoint %d (%.2f, %.2f) is outside the map",
                       i + 1, w.x(), w.y());
         bad = goal_why_;
+      } else if (costmap_.cost(*cell) == kNoInformation) {
+        std::snprintf(goal_why_, sizeof goal_why_,
+                      "waypoint %d (%.2f, %.2f) is in unknown space (the map is taken as complete)",
+                      i + 1, w.x(), w.y());
+        bad = goal_why_;
       } else if (!costmap_.traversable(*cell)) {
         std::snprintf(goal_why_, sizeof goal_why_,
-                      "waypoint %d (%.2f, %.2f) is in an obstacle or keep-out zone (cost %d)",
+                      "waypoint %d (%.2f, %.2f): obstacle, keep-out zone or within the robot "
+                      "radius (cost %d)",
                       i + 1, w.x(), w.y(), static_cast<int>(costmap_.cost(*cell)));
         bad = goal_why_;
       }

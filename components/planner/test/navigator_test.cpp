@@ -169,8 +169,9 @@ TEST(Navigator, BadGoalsAreRefusedWithTheirReasonAndNothingIsDriven) {
   many.num_waypoints = 17;
   expect_refused(r, many, "num_waypoints");
   expect_refused(r, go(5, 40, 0), "outside the map");
-  expect_refused(r, go(6, 2.02, -1.0), "in an obstacle");
-  expect_refused(r, go(7, 2.3, -1.0), "in an obstacle");  // within the robot's radius of the wall
+  expect_refused(r, go(6, 2.02, -1.0), "obstacle, keep-out zone");
+  expect_refused(r, go(7, 2.3, -1.0),
+                 "obstacle, keep-out zone");  // within the robot's radius of the wall
   data::Goal odd = go(8, 1, 0);
   odd.command = static_cast<data::GoalCommand>(9);
   expect_refused(r, odd, "unknown command");

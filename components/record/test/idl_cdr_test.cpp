@@ -165,9 +165,9 @@ TEST(IdlCdr, EveryMessageTypeAgreesWithFastddsgen) {
   check_types<msg::ActuatorTargets, msg::ActuatorCommand, msg::ControlProposal, msg::Setpoint,
               msg::RobotMode, msg::ManeuverStatus, msg::StateEstimate, msg::Header,
               msg::OperatorCommand, msg::JumpParams, msg::Goal, msg::Path, msg::NavigationStatus,
-              msg::MapTile, msg::Imu,
-              msg::WheelState, msg::HipState, msg::Tof, msg::GroundTruth, msg::Disturbance,
-              msg::LoopStats, msg::LatencyStats, msg::Heartbeat, msg::Clock>(covered);
+              msg::MapTile, msg::Imu, msg::WheelState, msg::HipState, msg::Tof, msg::GroundTruth,
+              msg::Disturbance, msg::LoopStats, msg::LatencyStats, msg::Heartbeat, msg::Clock>(
+      covered);
   // A struct added to the IDL must be added above.
   std::set<std::string> all;
   for (const auto& [name, e] : TypeCatalog::embedded().entries()) all.insert(name);

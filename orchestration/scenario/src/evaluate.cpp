@@ -54,6 +54,7 @@ std::string default_unit(const std::string& signal, Reduce r) {
   if (signal.find("torque") != std::string::npos) return "Nm";
   if (signal.find("hip_angle") != std::string::npos) return "rad";
   if (signal == "gamma") return "rad";
+  if (signal.size() > 4 && signal.compare(signal.size() - 4, 4, "_pct") == 0) return "%";
   if (signal == "h" || signal == "x" || signal == "y" || signal == "z" || signal == "distance" ||
       signal == "goal_distance" || signal == "excursion" || signal == "lowest_z" ||
       signal == "highest_z")
@@ -86,6 +87,10 @@ const std::vector<std::string>& signal_names() {
                                              "nav_replans",
                                              "nav_refused",
                                              "nav_recoveries",
+                                             "map_coverage_pct",
+                                             "map_wrong_pct",
+                                             "map_wrong_cells",
+                                             "map_known_cells",
                                              "wheels_on_ground",
                                              "distance",
                                              "excursion",
@@ -411,9 +416,90 @@ void add_goal_signals(const Scenario& s, RunData& run) {
   }
 }
 
+// The planner's last map against the world, at the end of the run (one sample each):
+//   map_coverage_pct  known-free share of the free space the robot can reach: cells whose centre
+//                     is farther than kRobotRadiusM from every obstacle, 8-connected to the start
+//   map_wrong_pct     share of the map's known cells that contradict the world: free where an
+//                     obstacle stands, or occupied where there is none, a cell's width of the
+//                     boundaries not counted (a boundary cell is both)
+//   map_wrong_cells   their number
+// Obstacles are the world's boxes, walls, steps and slopes as their footprints on the floor.
+void add_map_signals(const Scenario& s, RunData& run) {
+  const MapSnapshot& m = run.map;
+  const auto xs = run.signals.find("x"), ys = run.signals.find("y");
+  if (m.cells.empty() || xs == run.signals.end() || xs->second.x.empty()) return;
+  constexpr double kRobotRadiusM = 0.36;  // config/planner.yaml costmap.inscribed_radius_m
+  // Distance from a point to an obstacle's footprint (0 inside, negative depth inside).
+  auto signed_distance = [](const sim::Obstacle& o, double px, double py) {
+    const double c = std::cos(o.yaw_rad), sn = std::sin(o.yaw_rad);
+    const double dx = px - o.center_m.x(), dy = py - o.center_m.y();
+    const double lx = c * dx + sn * dy, ly = -sn * dx + c * dy;
+    const double hx = 0.5 * o.size_m.x() * std::abs(std::cos(o.pitch_rad)), hy = 0.5 * o.size_m.y();
+    const double qx = std::abs(lx) - hx, qy = std::abs(ly) - hy;
+    const double outside = std::hypot(std::max(qx, 0.0), std::max(qy, 0.0));
+    return outside > 0 ? outside : std::max(qx, qy);
+  };
+  const int w = m.width, h = m.height;
+  std::vector<double> dist(static_cast<std::size_t>(w) * h, 1e9);
+  for (int j = 0; j < h; ++j) {
+    for (int i = 0; i < w; ++i) {
+      const double px = m.origin_x_m + (i + 0.5) * m.resolution_m;
+      const double py = m.origin_y_m + (j + 0.5) * m.resolution_m;
+      double d = 1e9;
+      for (const auto& o : s.world.obstacles) d = std::min(d, signed_distance(o, px, py));
+      dist[static_cast<std::size_t>(j) * w + i] = d;
+    }
+  }
+  const double band = m.resolution_m;
+  std::size_t known = 0, wrong = 0;
+  for (std::size_t k = 0; k < dist.size(); ++k) {
+    const int v = m.cells[k];
+    if (v < 0) continue;
+    ++known;
+    if ((v == 0 && dist[k] < -band) || (v > 0 && dist[k] > band)) ++wrong;
+  }
+  // Reachable free space: flood fill from the start over cells the robot's centre may be on.
+  const int si = static_cast<int>(std::floor((xs->second.x.front() - m.origin_x_m) / m.resolution_m));
+  const int sj = static_cast<int>(std::floor((ys->second.x.front() - m.origin_y_m) / m.resolution_m));
+  std::vector<char> seen(dist.size(), 0);
+  std::vector<int> queue;
+  std::size_t reachable = 0, covered = 0;
+  if (si >= 0 && sj >= 0 && si < w && sj < h) {
+    queue.push_back(sj * w + si);
+    seen[static_cast<std::size_t>(sj * w + si)] = 1;
+  }
+  while (!queue.empty()) {
+    const int k = queue.back();
+    queue.pop_back();
+    ++reachable;
+    if (m.cells[static_cast<std::size_t>(k)] == 0) ++covered;
+    const int i = k % w, j = k / w;
+    for (int dj = -1; dj <= 1; ++dj) {
+      for (int di = -1; di <= 1; ++di) {
+        const int ni = i + di, nj = j + dj;
+        if ((di == 0 && dj == 0) || ni < 0 || nj < 0 || ni >= w || nj >= h) continue;
+        const auto n = static_cast<std::size_t>(nj * w + ni);
+        if (seen[n] || dist[n] <= kRobotRadiusM) continue;
+        seen[n] = 1;
+        queue.push_back(static_cast<int>(n));
+      }
+    }
+  }
+  const double t = run.end_s;
+  auto one = [&](const char* name, double v) {
+    run.signals[name].t.push_back(t);
+    run.signals[name].x.push_back(v);
+  };
+  one("map_coverage_pct", reachable ? 100.0 * static_cast<double>(covered) / reachable : 0.0);
+  one("map_wrong_pct", known ? 100.0 * static_cast<double>(wrong) / known : 0.0);
+  one("map_wrong_cells", static_cast<double>(wrong));
+  one("map_known_cells", static_cast<double>(known));
+}
+
 std::vector<Result> evaluate(const Scenario& s, const RunData& run) {
   RunData with_goals = run;
   add_goal_signals(s, with_goals);
+  add_map_signals(s, with_goals);
   std::vector<Result> out;
   for (const auto& c : s.criteria) out.push_back(evaluate(c, with_goals));
   return out;

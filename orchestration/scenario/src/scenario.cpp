@@ -204,6 +204,8 @@ Scenario load_scenario(const std::string& file, const std::string& source_root,
     }
     values[name] = set.substr(eq + 1);
   }
+  // ${source_root}: the repository, for files the stack reads (a saved map, planner.map.file).
+  if (!values.count("source_root")) values["source_root"] = fs::absolute(source_root).string();
   const auto tree = params::Tree::from_string(substitute_variables(raw, file, values), file);
   const auto s = tree.section("scenario");
   Scenario sc;
@@ -240,7 +242,7 @@ Scenario load_scenario(const std::string& file, const std::string& source_root,
   if (s.has("world") && s.yaml()["world"].IsMap()) {
     sc.world_inline = YAML::Clone(s.yaml()["world"]);
     // The simulator's own reader checks it, so its errors name this file's lines.
-    sim::load_world_config(s.require_child("world"));
+    sc.world = sim::load_world_config(s.require_child("world"));
   } else {
     const auto name = s.get<std::string>("world", "flat");
     sc.world_file = "sim/worlds/" + name + ".yaml";
@@ -251,6 +253,8 @@ Scenario load_scenario(const std::string& file, const std::string& source_root,
       std::sort(have.begin(), have.end());
       s.fail("world", "no world '" + name + "' in sim/worlds (worlds: " + join(have) + ")");
     }
+    const params::Tree w = params::Tree::load({(fs::path(source_root) / sc.world_file).string()});
+    sc.world = sim::load_world_config(w.section("world"));
   }
   sc.initial_state = s.get<std::string>("initial_state", "standing");
   {

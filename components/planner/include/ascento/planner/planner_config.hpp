@@ -114,6 +114,8 @@ struct PlannerConfig {
   double backup_speed_m_s = 0.15;
   int max_recoveries = 3;
   int frontier_min_cells = 6;
+  int frontier_max_cost = 128;   // frontier targets closer to obstacles are not driven to
+  double cost_weight = 3.0;      // A*: edge length x (1 + this x cost / 252)
 
   std::optional<params::Invalid> validate() const;
 };
@@ -205,7 +207,11 @@ inline auto describe(params::Tag<PlannerConfig>) {
             field("max_recoveries", &C::max_recoveries, params::int_in_range(0, 100), "",
                   "then the goal is given up"),
             field("frontier_min_cells", &C::frontier_min_cells, params::int_in_range(1, 10000), "",
-                  "smaller frontiers are not explored")));
+                  "smaller frontiers are not explored"),
+            field("frontier_max_cost", &C::frontier_max_cost, params::int_in_range(0, 252), "",
+                  "frontier targets costlier (nearer obstacles) are not driven to"),
+            field("cost_weight", &C::cost_weight, in_range(0, 100), "",
+                  "A*: edge length x (1 + this x cost/252): paths keep off obstacles")));
 }
 
 // Reads `planner:` (the wheel radius from the robot's parameters); throws params::ConfigError

@@ -17,7 +17,8 @@
 //     criteria:
 //       - {name: tilt, why: ..., signal: theta_deg, reduce: max_abs, from_s: 2, below: 15}
 //       - {name: up at the end, mode: balancing, when: final}
-//     variables: {impulse: 4}         # ${impulse} anywhere in the file is replaced (envelope)
+//     variables: {impulse: 4}         # ${impulse} anywhere in the file is replaced (envelope);
+//                                     # ${source_root} is the repository
 //     envelope: {variable: impulse, low: 2, high: 20, passes: low, resolution: 0.5, figure: ...}
 //
 // This library has no DDS: the runner binds it to the launcher and the recording.
@@ -32,6 +33,7 @@
 #include <vector>
 
 #include "ascento/data/navigation.hpp"
+#include "ascento/sim/config.hpp"
 #include "ascento/data/operator.hpp"
 
 namespace ascento::scenario {
@@ -95,6 +97,7 @@ struct Scenario {
   std::string deployment_kind;  // composed | container | split | file
   std::string world_file;       // repository-relative, or empty when inline
   YAML::Node world_inline;      // the `world:` mapping when inline
+  sim::WorldConfig world;       // the world either way (the map criteria compare with it)
   std::string initial_state = "standing";
   std::uint64_t seed = 1;
   double duration_s = 0;
