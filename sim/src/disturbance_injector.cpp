@@ -40,6 +40,12 @@ std::uint32_t DisturbanceInjector::apply(std::int64_t t, const Eigen::Matrix3d& 
         slot.used = false;
       }
       if (on) acted |= kind_bit(d.kind);
+    } else if (d.kind == Kind::kObstacle) {
+      if (t >= d.start_ns && !slot.applied) {
+        target.place_obstacle(v, p, d.magnitude);
+        slot.applied = true;
+        acted |= kind_bit(d.kind);
+      }
     }
     if (f.squaredNorm() > 0) {
       target.add_body_force(f, (R * (p - com_b)).cross(f));

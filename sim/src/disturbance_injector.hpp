@@ -25,6 +25,10 @@ class DisturbanceTarget {
   virtual void place_payload(double mass_kg, double inertia_kg_m2,
                              const Eigen::Vector3d& offset_b) = 0;
   virtual void remove_payload() = 0;
+  // A static box of `size_m` (full extents) centred at `centre_w`, turned by `yaw_rad` about
+  // W z, into the world for good (rays and contacts see it from the next substep).
+  virtual void place_obstacle(const Eigen::Vector3d& centre_w, const Eigen::Vector3d& size_m,
+                              double yaw_rad) = 0;
 
  protected:
   ~DisturbanceTarget() = default;

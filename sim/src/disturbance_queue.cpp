@@ -12,7 +12,10 @@ bool is_sensor_fault(Kind k) { return k >= Kind::kSensorDropout && k <= Kind::kS
 }  // namespace
 
 bool DisturbanceQueue::add(const data::Disturbance& d) noexcept {
-  if (d.kind > Kind::kCommandDelay) return false;
+  if (d.kind > Kind::kObstacle) return false;
+  if (d.kind == Kind::kObstacle &&
+      !(d.point_body_m[0] > 0 && d.point_body_m[1] > 0 && d.point_body_m[2] > 0))
+    return false;
   for (double v : d.vector)
     if (!std::isfinite(v)) return false;
   for (double v : d.point_body_m)
@@ -80,7 +83,8 @@ void DisturbanceQueue::expire(std::int64_t t) noexcept {
   for (auto& slot : slots_) {
     if (!slot.used) continue;
     const data::Disturbance& d = slot.d;
-    const bool once = d.kind == Kind::kImpulse || d.kind == Kind::kPayload;
+    const bool once =
+        d.kind == Kind::kImpulse || d.kind == Kind::kPayload || d.kind == Kind::kObstacle;
     if (once ? (slot.applied && d.duration_ns <= 0)
              : (d.duration_ns > 0 && t >= d.start_ns + d.duration_ns)) {
       slot.used = false;

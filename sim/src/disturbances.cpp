@@ -33,6 +33,15 @@ data::Disturbance read_entry(const params::Node& d, const DisturbanceRules& rule
       static_cast<std::int64_t>(d.require<double>("start_s", params::non_negative()) * 1e9);
   x.duration_ns =
       static_cast<std::int64_t>(d.get<double>("duration_s", 0, params::non_negative()) * 1e9);
+  if (x.kind == Kind::kObstacle) {
+    // A box that appears: its centre, size and yaw by name (carried in vector, point_body_m
+    // and magnitude of the Disturbance).
+    x.vector = d.require_array<double, 3>("center_m", params::in_range(-1e4, 1e4));
+    x.point_body_m = d.require_array<double, 3>("size_m", params::in_range(0.01, 100));
+    x.magnitude = d.get<double>("yaw_rad", 0.0, params::in_range(-7, 7));
+    d.reject_unknown_keys();
+    return x;
+  }
   x.vector = optional_vector(d, "vector");
   x.point_body_m = optional_vector(d, "point_body_m");
   x.magnitude = d.get<double>("magnitude", 0.0);

@@ -43,7 +43,25 @@ void fnv_d(std::uint64_t& h, double v) { fnv(h, &v, sizeof v); }
 // The disturbance injector's forces and payload, on the multibody's base and payload link.
 class MultibodyTarget final : public DisturbanceTarget {
  public:
-  explicit MultibodyTarget(btMultiBody& mb) : mb_(mb) {}
+  explicit MultibodyTarget(BulletRobot& r) : r_(r), mb_(*r.mb) {}
+  void place_obstacle(const Eigen::Vector3d& centre_w, const Eigen::Vector3d& size_m,
+                      double yaw_rad) override {
+    // Like build_world's obstacles: one static box, kept with the world's statics.
+    r_.shapes.push_back(std::make_unique<btBoxShape>(bt(0.5 * size_m)));
+    r_.shapes.back()->setMargin(0.002);
+    btTransform tr;
+    tr.setIdentity();
+    tr.setOrigin(bt(centre_w));
+    tr.setRotation(btQuaternion(btVector3(0, 0, 1), yaw_rad));
+    auto obj = std::make_unique<btCollisionObject>();
+    obj->setCollisionShape(r_.shapes.back().get());
+    obj->setWorldTransform(tr);
+    obj->setFriction(r_.statics.front()->getFriction());
+    obj->setRestitution(0);
+    r_.world->addCollisionObject(obj.get(), btBroadphaseProxy::StaticFilter,
+                                 btBroadphaseProxy::AllFilter ^ btBroadphaseProxy::StaticFilter);
+    r_.statics.push_back(std::move(obj));
+  }
   void add_body_force(const Eigen::Vector3d& f, const Eigen::Vector3d& torque) override {
     mb_.addBaseForce(bt(f));
     mb_.addBaseTorque(bt(torque));
@@ -60,6 +78,7 @@ class MultibodyTarget final : public DisturbanceTarget {
   }
 
  private:
+  BulletRobot& r_;
   btMultiBody& mb_;
 };
 
@@ -291,7 +310,7 @@ void SimCore::Impl::substep(const data::ActuatorTargets& cmd) {
   update_closure_targets();
   apply_drive_torques(cmd);
   apply_rolling_resistance();
-  MultibodyTarget target(*mb);
+  MultibodyTarget target(*this);
   step_active |= dist.apply(t_ns, base_rot(), com_b, dt_sub, target);
   world->stepSimulation(dt_sub, 0, dt_sub);
   // Normal forces of this substep, for the next one's rolling resistance.

@@ -25,7 +25,14 @@ struct Recorder final : DisturbanceTarget {
   double payload_kg = 0, payload_inertia = 0;
   Eigen::Vector3d payload_at = Eigen::Vector3d::Zero();
   int removed = 0;
+  int obstacles = 0;
+  Eigen::Vector3d obstacle_at = Eigen::Vector3d::Zero(), obstacle_size = Eigen::Vector3d::Zero();
   std::int64_t now = 0;
+  void place_obstacle(const Eigen::Vector3d& c, const Eigen::Vector3d& size, double) override {
+    ++obstacles;
+    obstacle_at = c;
+    obstacle_size = size;
+  }
   void add_body_force(const Eigen::Vector3d& f, const Eigen::Vector3d& tau) override {
     pushes.push_back({now, f, tau});
   }
@@ -153,6 +160,27 @@ TEST(DisturbanceInjector, PermanentPayloadStaysAndSensorFaultsAreNotForces) {
   EXPECT_EQ(rec.payload_kg, 1.0);
   EXPECT_EQ(rec.removed, 0);
   EXPECT_TRUE(rec.pushes.empty());
+}
+
+TEST(DisturbanceInjector, AnObstacleAppearsOnceAtItsStart) {
+  DisturbanceInjector inj;
+  data::Disturbance d;
+  d.kind = Kind::kObstacle;
+  d.start_ns = 2 * kSubNs;
+  d.vector = {4.4, -0.4, 0.45};
+  d.point_body_m = {0.4, 0.4, 0.9};
+  ASSERT_TRUE(inj.queue().add(d));
+  data::Disturbance flat = d;
+  flat.point_body_m = {0.4, 0.0, 0.9};  // no size: refused
+  EXPECT_FALSE(inj.queue().add(flat));
+  Recorder rec;
+  for (int k = 0; k < 6; ++k) {
+    rec.now = k * kSubNs;
+    inj.apply(rec.now, Eigen::Matrix3d::Identity(), Eigen::Vector3d::Zero(), kDt, rec);
+    EXPECT_EQ(rec.obstacles, k >= 2 ? 1 : 0) << k;
+  }
+  EXPECT_DOUBLE_EQ(rec.obstacle_at.x(), 4.4);
+  EXPECT_DOUBLE_EQ(rec.obstacle_size.z(), 0.9);
 }
 
 }  // namespace

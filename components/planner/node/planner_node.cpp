@@ -59,7 +59,8 @@ class PlannerNode final : public fw::Node {
         map_pub_(create_publisher(topics::kMap)),
         event_pub_(create_publisher(topics::kManeuverStatus)) {
     core_.grid().mark_all_dirty();
-    dirty_.reserve(static_cast<std::size_t>(core_.grid().tiles_x() * core_.grid().tiles_y()));
+    dirty_.reserve(static_cast<std::size_t>(core_.grid().tiles_x()) *
+                   static_cast<std::size_t>(core_.grid().tiles_y()));
     subscribe(topics::kRobotMode,
               [this](const data::RobotMode& m, const fw::SampleMeta&) { core_.on_mode(m); });
     subscribe(topics::kGoal,

@@ -590,7 +590,7 @@ void Navigator::cut_tile(int index, std::int64_t stamp_ns, data::MapTile& out) c
         const Occupancy o = grid_.state(c);
         v = o == Occupancy::kFree ? 0 : o == Occupancy::kOccupied ? 100 : -1;
       }
-      out.cells[static_cast<std::size_t>(j * kN + i)] = v;
+      out.cells[static_cast<std::size_t>(j) * kN + static_cast<std::size_t>(i)] = v;
     }
   }
 }

@@ -453,20 +453,22 @@ void add_map_signals(const Scenario& s, RunData& run) {
   const double band = m.resolution_m;
   std::size_t known = 0, wrong = 0;
   for (std::size_t k = 0; k < dist.size(); ++k) {
-    const int v = m.cells[k];
+    const std::int8_t v = m.cells[k];
     if (v < 0) continue;
     ++known;
     if ((v == 0 && dist[k] < -band) || (v > 0 && dist[k] > band)) ++wrong;
   }
   // Reachable free space: flood fill from the start over cells the robot's centre may be on.
-  const int si = static_cast<int>(std::floor((xs->second.x.front() - m.origin_x_m) / m.resolution_m));
-  const int sj = static_cast<int>(std::floor((ys->second.x.front() - m.origin_y_m) / m.resolution_m));
+  const int si =
+      static_cast<int>(std::floor((xs->second.x.front() - m.origin_x_m) / m.resolution_m));
+  const int sj =
+      static_cast<int>(std::floor((ys->second.x.front() - m.origin_y_m) / m.resolution_m));
   std::vector<char> seen(dist.size(), 0);
   std::vector<int> queue;
   std::size_t reachable = 0, covered = 0;
   if (si >= 0 && sj >= 0 && si < w && sj < h) {
     queue.push_back(sj * w + si);
-    seen[static_cast<std::size_t>(sj * w + si)] = 1;
+    seen[static_cast<std::size_t>(sj) * w + static_cast<std::size_t>(si)] = 1;
   }
   while (!queue.empty()) {
     const int k = queue.back();
@@ -478,7 +480,7 @@ void add_map_signals(const Scenario& s, RunData& run) {
       for (int di = -1; di <= 1; ++di) {
         const int ni = i + di, nj = j + dj;
         if ((di == 0 && dj == 0) || ni < 0 || nj < 0 || ni >= w || nj >= h) continue;
-        const auto n = static_cast<std::size_t>(nj * w + ni);
+        const std::size_t n = static_cast<std::size_t>(nj) * w + static_cast<std::size_t>(ni);
         if (seen[n] || dist[n] <= kRobotRadiusM) continue;
         seen[n] = 1;
         queue.push_back(static_cast<int>(n));

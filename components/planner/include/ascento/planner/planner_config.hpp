@@ -114,8 +114,8 @@ struct PlannerConfig {
   double backup_speed_m_s = 0.15;
   int max_recoveries = 3;
   int frontier_min_cells = 6;
-  int frontier_max_cost = 128;   // frontier targets closer to obstacles are not driven to
-  double cost_weight = 3.0;      // A*: edge length x (1 + this x cost / 252)
+  int frontier_max_cost = 128;  // frontier targets closer to obstacles are not driven to
+  double cost_weight = 3.0;     // A*: edge length x (1 + this x cost / 252)
 
   std::optional<params::Invalid> validate() const;
 };

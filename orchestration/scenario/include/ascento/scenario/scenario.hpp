@@ -33,8 +33,8 @@
 #include <vector>
 
 #include "ascento/data/navigation.hpp"
-#include "ascento/sim/config.hpp"
 #include "ascento/data/operator.hpp"
+#include "ascento/sim/config.hpp"
 
 namespace ascento::scenario {
 
