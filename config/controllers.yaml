@@ -35,6 +35,30 @@ lqr:
   height:
     height_rate_m_s: 0.2   # commanded height changes at most this fast
     hip_rate_rad_s: 3.0    # hip targets move at most this fast (ANYdrive limit 12 rad/s)
+  # Lean (components/lqr/README.md, "Lean"): the legs at h +- (track/2) tan(beta) roll the body by
+  # beta (+ left side up, the estimator's convention) about the commanded height.
+  lean:
+    # command: the operator's beta (Setpoint.beta_rad, gated by supervisor.setpoint.beta_*);
+    # auto: into the turn, beta = -atan(v_ref omega_ref / g); off: level. No client sends a beta
+    # today (teleop and the console send 0), so `command` changes no run.
+    mode: command
+    # |beta| at most (rad), from any source; the legs' range about h limits it further (0 at 0.31
+    # and 0.66 m, 0.61 rad at 0.45 m, 0.50 at 0.55 m). 0.1 rad under supervisor.safety.roll_limit_rad
+    # (0.5: SAFE_STOP) for the roll the hips' compliance adds or takes. The auto lean asks for it
+    # at 4.1 m/s^2; the paper's limits (2.2 m/s x 1.1 rad/s) ask for 0.24 rad.
+    max_rad: 0.4
+    # The limited beta goes through a critically damped filter (poles at -1/smoothing_s): a step
+    # in the legs' speeds would have to roll the body (~2 kg m^2 about the axle line) at once and
+    # lifts the wheel whose leg retracts instead (seen in the sim). A ramp of r rad/s then starts
+    # and ends with at most r / (e smoothing_s) of roll acceleration: 1.2 rad/s^2 for the
+    # supervisor's 0.5 rad/s beta ramp, 2.2 for the auto lean of a 3 m/s turn whose yaw rate
+    # ramps at 3 rad/s^2. Rolling inward costs the inner wheel load, so the lean has to be built
+    # before the lateral acceleration is: at 3 m/s the lean holds a yaw ramp of 2 rad/s^2, not
+    # 2.5 (test/scenarios/turn_lean.yaml ramps at 1.5).
+    smoothing_s: 0.15
+    # Roll rate limit of the filtered reference (rad/s): 1 rad/s moves each leg at 0.20-0.24 m/s,
+    # about the height rate, which bounds each leg too.
+    rate_max_rad_s: 1.0
 
 # State estimator (components/estimator, README there): Kalman filters on imu, wheel_state and
 # hip_state. Every key is optional (defaults in estimator_params.hpp); units SI, noise figures are
@@ -144,6 +168,11 @@ supervisor:
     yaw_accel_max_rad_s2: 3.0
     height_rate_m_s: 0.2
     height_default_m: 0.45   # within robot.leg.height_min_m..height_max_m
+    # The operator's lean (lqr.lean.mode command) is a static lean: nothing balances it, so it
+    # keeps half the track of margin (0.2 rad moves the CoM 0.09-0.10 m inward at 0.45-0.60 m; at
+    # lqr.lean.max_rad 0.4 a standing robot at 0.55 m would tip over its inner wheel at 0.7 m/s^2
+    # of push). The auto lean does not pass here: it is computed in the LQR from the gated v and
+    # omega, balanced by the turn that asks for it, and capped by lqr.lean.max_rad.
     beta_max_rad: 0.2
     beta_rate_rad_s: 0.5
   safety:

@@ -19,13 +19,15 @@ ascento_add_test(NAME lqr_stage_test SOURCES test/stage_test.cpp LIBS ascento_lq
   LABELS lqr TIMEOUT 30)
 ascento_add_test(NAME lqr_integral_test SOURCES test/integral_test.cpp LIBS ascento_lqr_core
   LABELS lqr TIMEOUT 60)
+ascento_add_test(NAME lqr_lean_test SOURCES test/lean_test.cpp LIBS ascento_lqr_core
+  LABELS lqr TIMEOUT 30)
 ascento_add_test(NAME lqr_design_tool_test
   COMMAND ${CMAKE_COMMAND} -DTOOL=$<TARGET_FILE:ascento_lqr_design> -DCONFIG=${ASCENTO_CONFIG_DIR}
           -DOUT=${CMAKE_CURRENT_BINARY_DIR}/lqr_design_test.yaml
           -P ${CMAKE_CURRENT_SOURCE_DIR}/test/design_tool_test.cmake
   LABELS lqr TIMEOUT 30)
 ascento_target_setup(TARGETS lqr_dare_test lqr_schedule_test lqr_closed_loop_test lqr_stage_test
-                     lqr_integral_test
+                     lqr_integral_test lqr_lean_test
                      DEFINES ${lqr_test_defs} INCLUDES ${CMAKE_CURRENT_SOURCE_DIR}/test)
 
 ascento_add_benchmark(NAME bench_lqr SOURCES bench/bench_lqr.cpp

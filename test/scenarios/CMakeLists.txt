@@ -89,3 +89,15 @@ foreach(f stick_hit.yaml payload.yaml jump_onto_step.yaml envelope/jump_runup.ya
             --out ${CMAKE_BINARY_DIR}/envelope --no-progress
     LABELS envelope LOCKSTEP TIMEOUT 1800)
 endforeach()
+# One file, two searches: the wheel-lift speed of a fast turn with and without the lean.
+foreach(kind lean upright)
+  set(mode auto)
+  if(kind STREQUAL "upright")
+    set(mode off)
+  endif()
+  ascento_add_test(NAME envelope_turn_lift_${kind}
+    COMMAND ${CMAKE_BINARY_DIR}/bin/ascento scenario envelope
+            ${CMAKE_CURRENT_SOURCE_DIR}/envelope/turn_lift.yaml --set lean=${mode}
+            --out ${CMAKE_BINARY_DIR}/envelope --no-progress
+    LABELS envelope LOCKSTEP TIMEOUT 1800)
+endforeach()

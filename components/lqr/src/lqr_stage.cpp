@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "ascento/model/lean.hpp"
 #include "ascento/model/leg_kinematics.hpp"
 
 namespace ascento::lqr {
@@ -47,11 +48,15 @@ LqrStage::LqrStage(const model::RobotParams& robot, const LqrConfig& config,
     : controller_(schedule, config.torque_limit_nm),
       // Each leg carries half of body and legs standing: the hip feed-forward holds that.
       height_(model::make_leg_kinematics(robot), config.height,
-              0.5 * (robot.total_mass_kg - 2 * robot.wheel_mass_kg) * robot.gravity_m_s2),
+              0.5 * (robot.total_mass_kg - 2 * robot.wheel_mass_kg) * robot.gravity_m_s2,
+              RollConfig{robot.track_width_m, config.lean.max_rad, config.lean.smoothing_s,
+                         config.lean.rate_max_rad_s}),
       integrator_(config.integral.limit_m),
       period_s_(config.period_s),
       reference_(config.reference),
-      hold_above_accel_m_s2_(config.integral.hold_above_accel_m_s2) {}
+      hold_above_accel_m_s2_(config.integral.hold_above_accel_m_s2),
+      lean_mode_(config.lean.mode),
+      gravity_m_s2_(robot.gravity_m_s2) {}
 
 void LqrStage::set_integral_mode(IntegralMode m) noexcept {
   integral_mode_ = m;
@@ -64,11 +69,33 @@ void LqrStage::set_robot_mode(const data::RobotMode& m) noexcept {
 }
 
 bool LqrStage::set_setpoint(const data::Setpoint& s) noexcept {
-  if (!std::isfinite(s.v_m_s) || !std::isfinite(s.omega_rad_s) || !std::isfinite(s.h_m)) {
+  if (!std::isfinite(s.v_m_s) || !std::isfinite(s.omega_rad_s) || !std::isfinite(s.h_m) ||
+      !std::isfinite(s.beta_rad)) {
     return false;
   }
   setpoint_ = s;
   return true;
+}
+
+double LqrStage::lean_reference(const LqrInput& in) const noexcept {
+  // Level until this controller holds the height (the supervisor zeroes Setpoint.beta_rad then
+  // too): the hand-over starts from the measured, level legs.
+  if (!in_charge_ || !setpoint_) return 0.0;
+  switch (lean_mode_) {
+    case LeanMode::kCommand:
+      return setpoint_->beta_rad;
+    case LeanMode::kAuto:
+      // From the references the LQR tracks, not the estimate: they are smooth (the estimate's
+      // v and omega carry sensor noise, which the legs would turn into a roll jitter), they lead
+      // the motion by the tracking lag, which the legs' rate limit needs to build the lean in
+      // time, and they do not feed the roll back into itself (the gyro's yaw rate in a rolled
+      // body). What they miss is a turn the robot does not follow (slip, saturation): then the
+      // lean is the one the asked-for turn would need.
+      return model::lean_for_lateral_accel(in.v_ref_m_s * in.omega_ref_rad_s, gravity_m_s2_);
+    case LeanMode::kOff:
+    default:
+      return 0.0;
+  }
 }
 
 const StageProposal& LqrStage::step(const data::StateEstimate& e) noexcept {
@@ -107,7 +134,7 @@ const StageProposal& LqrStage::step(const data::StateEstimate& e) noexcept {
   }
   const double h_ref = setpoint_ && in_charge_ ? setpoint_->h_m : height_.commanded_height();
   const double h_before = height_.commanded_height();
-  const HipTargets hips = height_.update(h_ref, dt);
+  const HipTargets hips = height_.update(h_ref, lean_reference(in), dt);
   // The wheel line is straight only to a few mm (the linkage), so a height change moves the
   // body's CoM over the wheels and the robot has to roll to follow it: a commanded motion the
   // integral must not fight, so it is held meanwhile (faster than 1 mm/s).

@@ -1,6 +1,7 @@
 // The LQR component's parameters: section `lqr:` of config/controllers.yaml.
 #pragma once
 
+#include <cstdint>
 #include <optional>
 #include <string>
 #include <tuple>
@@ -55,6 +56,24 @@ struct HeightControllerConfig {
   double hip_rate_rad_s = 3.0;
 };
 
+// Where the body's roll (the legs at different heights, HeightController) comes from.
+enum class LeanMode : std::uint8_t {
+  kOff = 0,      // never: both legs at the mean height (Setpoint.beta_rad ignored)
+  kCommand = 1,  // the setpoint's beta_rad (the operator's, gated by the supervisor)
+  kAuto = 2,     // into the turn: beta = -atan(v_ref omega_ref / g) from the tracked references
+};
+
+// The lean: its source, the largest |beta| commanded whatever the source (the legs' range about
+// the commanded height limits it further, model::max_roll_rad), and how the legs move to it: the
+// limited beta through a critically damped filter (both poles at -1/smoothing_s) whose roll rate
+// is limited to rate_max_rad_s, so the legs start and stop rolling the body smoothly.
+struct LeanConfig {
+  LeanMode mode = LeanMode::kCommand;
+  double max_rad = 0.4;
+  double smoothing_s = 0.15;
+  double rate_max_rad_s = 1.0;
+};
+
 // The velocity reference the LQR tracks: the setpoint's v through a critically damped
 // second-order filter (both poles at -1/smoothing_s) whose acceleration is limited to
 // accel_max_m_s2; that acceleration is fed forward as the lean and torque that accelerate the
@@ -72,6 +91,7 @@ struct LqrConfig {
   ReferenceConfig reference;
   double torque_limit_nm = 3.5;  // default: the robot's wheel motor peak
   HeightControllerConfig height;
+  LeanConfig lean;
 };
 
 // The weights' keys, all required: the six of the paper's design, and with the integral design
@@ -142,13 +162,28 @@ inline auto describe(params::Tag<LqrConfig>, const model::RobotParams& robot) {
               field("hip_rate_rad_s", &HeightControllerConfig::hip_rate_rad_s,
                     params::up_to(params::ref(robot.hip_motor.max_speed_rad_s,
                                               "robot.hip_motor.max_speed_rad_s")),
-                    "rad/s", "rate limit of the hip targets"))));
+                    "rad/s", "rate limit of the hip targets"))),
+      params::section(
+          "lean", &C::lean,
+          params::fields(
+              params::choice("mode", &LeanConfig::mode,
+                             {{"off", LeanMode::kOff},
+                              {"command", LeanMode::kCommand},
+                              {"auto", LeanMode::kAuto}},
+                             "roll source: off (none), command (Setpoint.beta_rad), auto "
+                             "(-atan(v_ref omega_ref / g))"),
+              field("max_rad", &LeanConfig::max_rad, in_range(0.0, 0.8), "rad",
+                    "largest \\|beta\\| commanded (the legs' range limits it further)"),
+              field("smoothing_s", &LeanConfig::smoothing_s, in_range(0.02, 2.0), "s",
+                    "time constant of the roll reference filter"),
+              field("rate_max_rad_s", &LeanConfig::rate_max_rad_s, in_range(0.05, 5.0), "rad/s",
+                    "roll rate limit of the filtered reference"))));
 }
 
 // Reads and validates `lqr` as declared above. Throws ascento::params::ConfigError
 // ("file:line: lqr.key: reason") for a missing/unknown key, a value out of its range, a
-// q_theta <= 0 or an integral.weights.q_position <= 0. The sections integral and reference are
-// optional.
+// q_theta <= 0 or an integral.weights.q_position <= 0. The sections integral, reference and lean
+// are optional.
 LqrConfig load_lqr_config(const ascento::params::Node& lqr, const model::RobotParams& robot);
 
 }  // namespace ascento::lqr

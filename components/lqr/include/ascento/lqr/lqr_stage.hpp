@@ -62,8 +62,8 @@ class LqrStage {
   // Throws std::invalid_argument for a bad height-controller configuration (configure time).
   LqrStage(const model::RobotParams& robot, const LqrConfig& config, const GainSchedule& schedule);
 
-  // The latest setpoint (v_m_s, omega_rad_s, h_m are used). A non-finite one is refused
-  // (returns false) and the previous one kept.
+  // The latest setpoint (v_m_s, omega_rad_s, h_m, and beta_rad with lean.mode command, are
+  // used). A non-finite one is refused (returns false) and the previous one kept.
   bool set_setpoint(const data::Setpoint& s) noexcept;
   // Balancing or jumping: the height follows the setpoint. Otherwise it follows the measured
   // height, so taking the hips back causes no jump in the targets.
@@ -81,10 +81,16 @@ class LqrStage {
   // than 1 mm/s). The velocity reference is the
   // setpoint's v through the ReferenceFilter (its acceleration fed forward); outside kIntegrate
   // the filter sits at the setpoint, so a hand-over starts without a transient.
+  // The hips: the setpoint's h (in charge) rolled by the lean reference (lean.mode: off 0;
+  // command Setpoint.beta_rad; auto -atan(v_ref omega_ref / g), the filtered velocity reference
+  // and the setpoint's yaw rate), limited by lean.max_rad and the legs' range
+  // (HeightController::update); level while not in charge.
   // Of the estimate, header.stamp_ns, theta, theta_dot, v, omega and h are used.
   const StageProposal& step(const data::StateEstimate& e) noexcept;
 
  private:
+  double lean_reference(const LqrInput& in) const noexcept;
+
   LqrController controller_;
   HeightController height_;
   VelocityIntegrator integrator_;
@@ -92,6 +98,8 @@ class LqrStage {
   double period_s_;
   ReferenceFilter reference_;
   double hold_above_accel_m_s2_;
+  LeanMode lean_mode_;
+  double gravity_m_s2_;
   std::optional<data::Setpoint> setpoint_;
   bool in_charge_ = false;
   bool height_started_ = false;
