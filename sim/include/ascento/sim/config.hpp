@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "ascento/framework/params.hpp"
+#include "ascento/model/tof_mount.hpp"
 
 namespace ascento::sim {
 
@@ -109,23 +110,8 @@ inline auto describe(params::Tag<HipSensorConfig>) {
       field("temperature_c", &H::temperature_c, "degC", "reported temperature"));
 }
 
-struct TofSensorConfig {
-  Eigen::Vector3d position_body_m = Eigen::Vector3d::Zero();
-  Eigen::Vector3d direction_body = Eigen::Vector3d::UnitX();  // normalised on load
-
-  std::optional<params::Invalid> validate() const {
-    if (!(direction_body.norm() > 1e-9))
-      return params::Invalid{"direction_body", "must not be zero"};
-    return std::nullopt;
-  }
-};
-inline auto describe(params::Tag<TofSensorConfig>) {
-  using T = TofSensorConfig;
-  return params::fields(
-      params::field("position_body_m", &T::position_body_m, "m", "the sensor in B"),
-      params::field("direction_body", &T::direction_body, "",
-                    "where it looks, in B (normalised; not zero)"));
-}
+// A ToF sensor's mount (ascento/model/tof_mount.hpp), shared with the planner.
+using TofSensorConfig = model::TofMount;
 
 struct TofConfig {
   double rate_hz = 0;

@@ -12,25 +12,11 @@
 
 #include "ascento/framework/params.hpp"
 #include "ascento/model/robot_params.hpp"
+#include "ascento/model/tof_mount.hpp"
 
 namespace ascento::planner {
 
-struct TofMount {
-  Eigen::Vector3d position_body_m = Eigen::Vector3d::Zero();
-  Eigen::Vector3d direction_body = Eigen::Vector3d::UnitX();  // normalised on load
-
-  std::optional<params::Invalid> validate() const {
-    if (!(direction_body.norm() > 1e-9))
-      return params::Invalid{"direction_body", "must not be zero"};
-    return std::nullopt;
-  }
-};
-inline auto describe(params::Tag<TofMount>) {
-  using T = TofMount;
-  return params::fields(
-      params::field("position_body_m", &T::position_body_m, "m", "the sensor in B"),
-      params::field("direction_body", &T::direction_body, "", "where it looks, in B"));
-}
+using model::TofMount;
 
 struct KeepOutZone {
   std::array<double, 2> min_m{0, 0};
