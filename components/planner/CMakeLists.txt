@@ -22,7 +22,7 @@ ascento_add_test(NAME planner_astar_test
   LIBS ascento_planner_core ascento_alloc_counter LABELS planner TIMEOUT 60)
 
 ascento_add_benchmark(NAME bench_planner SOURCES bench/bench_planner.cpp
-  LIBS ascento_planner_core ascento_alloc_counter)
+  LIBS ascento_planner_nav ascento_alloc_counter)
 ascento_target_setup(TARGETS bench_planner INCLUDES ${CMAKE_CURRENT_SOURCE_DIR}/test)
 
 # The node (navigator, follower, DDS binding): below.

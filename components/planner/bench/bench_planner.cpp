@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "ascento/planner/astar.hpp"
+#include "ascento/planner/follower.hpp"
 #include "ascento/testing/alloc_counter.hpp"
 #include "planner_test_util.hpp"
 
@@ -121,8 +122,30 @@ int main() {
   const long ray_allocs = ascento::testing::allocations() - before;
   ok &= ray_allocs == 0;
 
+  // The follower's update on the room's path, from poses along it (what the navigator calls at
+  // its 20 Hz), with the allocations it makes.
+  const pl::PlannerConfig follow_config;
+  pl::PathFollower follower(follow_config);
+  follower.set_path(room_plan.points, {});
+  constexpr int kFollows = 200000;
+  double sink = 0;
+  const long follow_before = ascento::testing::allocations();
+  const auto f0 = std::chrono::steady_clock::now();
+  for (int k = 0; k < kFollows; ++k) {
+    const auto& q = room_plan.points[static_cast<std::size_t>(k) % room_plan.points.size()];
+    if (k % static_cast<int>(room_plan.points.size()) == 0) follower.set_path(room_plan.points, {});
+    const pl::FollowResult f = follower.update({q.x() + 0.05, q.y() - 0.03, 0.2}, 0.8, 2.0);
+    sink += f.twist.v + f.twist.omega;
+  }
+  const double follow_ns =
+      std::chrono::duration<double, std::nano>(std::chrono::steady_clock::now() - f0).count() /
+      kFollows;
+  const long follow_allocs = ascento::testing::allocations() - follow_before;
+  ok &= follow_allocs == 0 && std::isfinite(sink);
+
   std::printf(
-      "{\"benchmark\": \"planner\", \"runs\": %d, "
+      "{\"benchmark\": \"planner\", \"runs\": %d, \"follower_update_ns\": %.1f, "
+      "\"allocations_per_follower_update\": %.6f, "
       "\"room_plan_ms_median\": %.3f, \"room_plan_ms_max\": %.3f, \"room_expanded\": %d, "
       "\"room_length_m\": %.2f, "
       "\"field_plan_ms_median\": %.3f, \"field_plan_ms_max\": %.3f, \"field_expanded\": %d, "
@@ -134,11 +157,11 @@ int main() {
       "\"integrate_ray_ns\": %.1f, \"cells_changed\": %ld, "
       "\"allocations_per_plan\": %.3f, \"allocations_per_unreachable_plan\": %.3f, "
       "\"allocations_per_ray\": %.6f, \"allocations_per_costmap_update\": %.3f, \"ok\": %s}\n",
-      runs, room_t.median, room_t.max, room_plan.expanded, room_plan.length_m, field_t.median,
-      field_t.max, plan.expanded, plan.length_m, plan.points.size(), raw_t.median,
-      raw_plan.length_m, unreachable_t.median, unreachable_t.max, unreachable.expanded,
-      update_t.median, update_t.max, ray_ns, changed, field_t.allocations,
-      unreachable_t.allocations, static_cast<double>(ray_allocs) / kRays, update_t.allocations,
-      ok ? "true" : "false");
+      runs, follow_ns, static_cast<double>(follow_allocs) / kFollows, room_t.median, room_t.max,
+      room_plan.expanded, room_plan.length_m, field_t.median, field_t.max, plan.expanded,
+      plan.length_m, plan.points.size(), raw_t.median, raw_plan.length_m, unreachable_t.median,
+      unreachable_t.max, unreachable.expanded, update_t.median, update_t.max, ray_ns, changed,
+      field_t.allocations, unreachable_t.allocations, static_cast<double>(ray_allocs) / kRays,
+      update_t.allocations, ok ? "true" : "false");
   return ok ? 0 : 1;
 }
