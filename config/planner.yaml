@@ -55,7 +55,6 @@ planner:
     heading_tolerance_rad: 0.04
     hold_gain: 0.8
     hold_max_speed_m_s: 0.2
-    rehome_distance_m: 0.15
   safety:
     # Braking of the balancing robot: it must lean back before it decelerates. brake_delay_s and
     # brake_decel_m_s2 give 2.2 m/s -> 1.87 m (over the 1.5 m that braking from 8 km/h takes),

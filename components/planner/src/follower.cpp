@@ -146,7 +146,6 @@ FollowResult PathFollower::update(const Pose2& pose, double v_now, double speed_
     // Held back by what the sensors see: no speed to steer with, so turn toward the carrot on
     // the spot (a path bending away from the obstacle then opens the way).
     omega = std::clamp(c_.heading_gain * angle, -c_.max_yaw_rate_rad_s, c_.max_yaw_rate_rad_s);
-    r.turning_in_place = v <= 0;
   }
   if (std::abs(omega) > c_.max_yaw_rate_rad_s) {
     omega = std::copysign(c_.max_yaw_rate_rad_s, omega);

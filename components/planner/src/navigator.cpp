@@ -195,7 +195,7 @@ bool Navigator::path_blocked() const noexcept {
   const auto& pts = follower_.points();
   if (pts.empty()) return false;
   for (const Eigen::Vector2d& q : pts) {
-    const auto cell = costmap_.info().width > 0 ? grid_.cell_at(q.x(), q.y()) : std::nullopt;
+    const auto cell = grid_.cell_at(q.x(), q.y());
     if (cell && !costmap_.traversable(*cell)) return true;
   }
   return false;
@@ -402,12 +402,10 @@ void Navigator::update(std::int64_t t_ns) {
     s.state = state_;
     s.result = result_;
     s.waypoint = static_cast<std::uint16_t>(waypoint_);
-    const FollowResult probe =
-        follower_.has_path() ? follower_.update(pose_, est_.v_m_s, 0) : FollowResult{};
-    s.distance_remaining_m = follower_.has_path() ? probe.remaining_m : 0;
+    // The distance left as this update's follower step found it.
+    s.distance_remaining_m = follower_.has_path() ? remaining_m_ : 0;
     s.time_remaining_s = s.distance_remaining_m / std::max(0.1, c_.max_speed_m_s);
-    s.speed_limit_m_s = speed_for_free_distance(
-        c_, nearest_ahead_m_ > 0 ? nearest_ahead_m_ : c_.max_range_m + c_.front_offset_m);
+    s.speed_limit_m_s = speed_cap(t_ns);
     s.nearest_obstacle_m = nearest_ahead_m_;
     s.x_m = pose_.x;
     s.y_m = pose_.y;
@@ -435,22 +433,31 @@ void Navigator::update(std::int64_t t_ns) {
       const std::size_t src = m < 2 ? k : k * (n - 1) / (m - 1);
       p.x_m[k] = pts[src].x();
       p.y_m[k] = pts[src].y();
-      p.speed_m_s[k] = c_.max_speed_m_s;
+      p.speed_m_s[k] = src < route_speed_.size() ? route_speed_[src] : c_.max_speed_m_s;
     }
     p.num_points = static_cast<std::uint16_t>(m);
     out_.has_path = true;
   }
 }
 
-void Navigator::drive(std::int64_t t_ns) {
-  const double dt = 1.0 / c_.rate_hz;
-  const bool tof_fresh = c_.sensors.empty() || (t_ns - nearest_stamp_ns_ >= 0 &&
-                                                t_ns - nearest_stamp_ns_ <= kTofMaxAgeNs);
+bool Navigator::tof_fresh(std::int64_t t_ns) const noexcept {
+  return c_.sensors.empty() ||
+         (t_ns - nearest_stamp_ns_ >= 0 && t_ns - nearest_stamp_ns_ <= kTofMaxAgeNs);
+}
+
+double Navigator::speed_cap(std::int64_t t_ns) const noexcept {
   // What the range sensors allow: the free distance ahead, or their range if nothing is there.
   const double free_m =
       nearest_ahead_m_ > 0 ? nearest_ahead_m_ : c_.max_range_m + c_.front_offset_m;
-  double cap = tof_fresh ? speed_for_free_distance(c_, free_m) : 0.0;
+  double cap = tof_fresh(t_ns) ? speed_for_free_distance(c_, free_m) : 0.0;
   if (goal_.max_speed_m_s > 0) cap = std::min(cap, goal_.max_speed_m_s);
+  return cap;
+}
+
+void Navigator::drive(std::int64_t t_ns) {
+  const double dt = 1.0 / c_.rate_hz;
+  const bool tof_fresh = this->tof_fresh(t_ns);
+  const double cap = speed_cap(t_ns);
   const bool moving_goal = state_ == data::NavState::kDriving ||
                            state_ == data::NavState::kExploring ||
                            state_ == data::NavState::kBlocked;
@@ -514,6 +521,7 @@ void Navigator::drive(std::int64_t t_ns) {
     return;
   }
   const FollowResult f = follower_.update(pose_, est_.v_m_s, cap);
+  remaining_m_ = f.remaining_m;
   // Progress as nav2's progress checker sees it: the robot moved progress.distance_m from
   // where it was within progress.timeout_s (a replanned route may be longer than the last).
   if (std::hypot(pose_.x - progress_at_.x, pose_.y - progress_at_.y) >= c_.progress_m) {

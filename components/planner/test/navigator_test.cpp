@@ -113,7 +113,8 @@ struct Drive {
   data::NavigationStatus status;
   std::uint32_t holder = 0;
 
-  explicit Drive(OccupancyGrid g) : nav(config(), robot_params(), std::move(g), kMe) {
+  explicit Drive(OccupancyGrid g, const PlannerConfig& c = config())
+      : nav(c, robot_params(), std::move(g), kMe) {
     nav.on_mode(mode(0));
   }
   // One millisecond of stamps; the navigator updates every 50.
@@ -258,17 +259,26 @@ TEST(Navigator, TakesControlThenKeepsItAndPausesWhenAnOperatorTakesOver) {
 }
 
 TEST(Navigator, StopsForAnObstacleTheSensorsSeeAhead) {
-  Drive r(room(false));
+  // The stop alone: the reading is not mapped, so no replan steers round it.
+  PlannerConfig c = config();
+  c.mapping = false;
+  Drive r(room(false), c);
   r.run_s(0.1);
   r.nav.on_goal(go(1, 5.5, 0.0));
-  r.run_s(4);  // up to speed
-  const double v0 = r.robot.v;
-  ASSERT_GT(v0, 0.5);
-  // A box appears 1.0 m ahead of the sensor (not in the map yet).
-  r.run_s(0.5, 1.0F);
-  for (int i = 0; i < 3000; ++i) r.tick(static_cast<float>(std::max(0.05, 1.0 - (r.robot.x - 0))));
-  EXPECT_LT(std::abs(r.last.v_m_s), 0.15);
-  EXPECT_TRUE(r.status.nearest_obstacle_m > 0);
+  r.run_s(3);  // up to speed along y = 0
+  ASSERT_GT(r.robot.v, 0.5);
+  // A box appears 1.6 m ahead of the level sensor (at x + 0.11 m): more than the 1.05 m that
+  // stopping from 1 m/s, the robot's front and the margin take.
+  const double box_x = r.robot.x + 0.11 + 1.6;
+  double closest = 1e9;
+  for (int i = 0; i < 4000; ++i) {
+    r.tick(static_cast<float>(std::max(0.0, box_x - (r.robot.x + 0.11))));
+    closest = std::min(closest, box_x - (r.robot.x + c.front_offset_m));
+  }
+  EXPECT_LT(std::abs(r.robot.v), 0.05);
+  EXPECT_GT(closest, 0.0) << "the robot's front reached the box";
+  EXPECT_EQ(r.nav.state(), data::NavState::kBlocked);
+  EXPECT_GT(r.status.nearest_obstacle_m, 0);
 }
 
 TEST(Navigator, CancelHoldsThePose) {

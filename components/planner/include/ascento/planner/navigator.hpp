@@ -86,6 +86,9 @@ class Navigator {
   void send(const Twist& t, std::int64_t t_ns);
   void refresh_costmap();
   bool path_blocked() const noexcept;
+  bool tof_fresh(std::int64_t t_ns) const noexcept;
+  // The follower's speed cap now: what the range sensors see, and the goal's max_speed_m_s.
+  double speed_cap(std::int64_t t_ns) const noexcept;
   Eigen::Vector2d odom_to_map(double x, double y) const noexcept;
   bool explore_next(std::int64_t t_ns);
 
@@ -130,6 +133,7 @@ class Navigator {
   std::uint64_t planned_revision_ = 0;
   std::int64_t progress_ns_ = 0;
   Pose2 progress_at_;
+  double remaining_m_ = 0;  // along the path, at the last follower step
   std::int64_t take_over_since_ns_ = 0;
   Pose2 backup_from_;
   std::uint32_t replans_ = 0, recoveries_ = 0, refused_ = 0, goal_recoveries_ = 0;

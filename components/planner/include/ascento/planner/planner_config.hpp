@@ -84,7 +84,6 @@ struct PlannerConfig {
   double heading_tolerance_rad = 0.04;
   double hold_gain = 0.8;  // 1/s, velocity per m of position error when holding
   double hold_max_speed_m_s = 0.2;
-  double rehome_distance_m = 0.15;  // drifted this far from the held goal: drive back
 
   // Safety stop from the range readings.
   double brake_decel_m_s2 = 2.0;  // the balancing robot's braking, lean-back included
@@ -170,9 +169,7 @@ inline auto describe(params::Tag<PlannerConfig>) {
           field("heading_tolerance_rad", &C::heading_tolerance_rad, in_range(0.005, 1), "rad",
                 "final heading reached"),
           field("hold_gain", &C::hold_gain, in_range(0.05, 10), "1/s", "position hold"),
-          field("hold_max_speed_m_s", &C::hold_max_speed_m_s, in_range(0.01, 1), "m/s", ""),
-          field("rehome_distance_m", &C::rehome_distance_m, in_range(0.02, 2), "m",
-                "drifted off the held goal: drive back")),
+          field("hold_max_speed_m_s", &C::hold_max_speed_m_s, in_range(0.01, 1), "m/s", "")),
       group("safety",
             field("brake_decel_m_s2", &C::brake_decel_m_s2, in_range(0.1, 10), "m/s^2",
                   "braking once leaning back"),
