@@ -45,6 +45,7 @@ target_link_libraries(ascento_manifest PUBLIC ascento_params ascento_data)
 
 # The DDS node runtime.
 add_library(ascento_framework STATIC
+  src/callback_gate.cpp
   src/context.cpp
   src/node.cpp
   src/registry.cpp

@@ -304,8 +304,13 @@ class SimNode final : public fw::Node {
         context().request_shutdown(0);
         return;
       }
-      take_disturbances();
-      publish_step();
+      {
+        // As a callback would: in a container the step's chain (estimator, controllers,
+        // supervisor, recorder) runs on this thread, under the gate, within the publishes.
+        std::scoped_lock gate(callback_mutex());
+        take_disturbances();
+        publish_step();
+      }
       if (p_.mode == Mode::kLockstep) {
         const fw::trace::Span waiting(trace_label(), trace_wait_, t);
         std::unique_lock<std::mutex> l(mutex_);
@@ -322,7 +327,10 @@ class SimNode final : public fw::Node {
           while (!(answered = cv_.wait_for(l, std::chrono::milliseconds(500), answered_now)) &&
                  fw::monotonic_ns() < until) {
             l.unlock();
-            publish_step();
+            {
+              std::scoped_lock gate(callback_mutex());
+              publish_step();
+            }
             ++step0_repeats_;
             l.lock();
           }

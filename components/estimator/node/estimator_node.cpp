@@ -55,7 +55,7 @@ class EstimatorNode final : public fw::Node {
  private:
   // Exact mode: an IMU sample that has waited exact_wait_s of wall time for its wheel or hip
   // sample is handed out without it (a dropout in lockstep: nothing else comes while it waits).
-  // Every 2 ms under the callback mutex (start_wall_timer).
+  // Every 2 ms under the callback gate (start_wall_timer).
   void check_wait() {
     // Waiting: an IMU sample for its wheel or hip sample, or (IMU dropout) a step's wheel or
     // hip sample for its IMU sample.

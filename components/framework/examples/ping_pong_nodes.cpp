@@ -102,7 +102,7 @@ class PingNode final : public fw::Node {
     last_answer_ns_.store(fw::monotonic_ns());
     const int total = p_.warmup + p_.count;
     if (p_.mode == "pingpong") {
-      std::lock_guard<std::recursive_mutex> l(callback_mutex());
+      std::scoped_lock l(callback_mutex());
       send(0);
     } else {
       const auto period = static_cast<std::int64_t>(1e9 / p_.rate_hz);

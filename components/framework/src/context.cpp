@@ -200,6 +200,9 @@ void Context::heartbeat_loop() {
   const bool watchdog = sd_watchdog_enabled(0, &watchdog_usec) > 0;
   while (heartbeats_running_.load()) {
     {
+      // Under the callback gate, as a timer tick: the heartbeat readers of this process (the
+      // supervisor's, a recorder's) get them on this thread, not on a control thread's.
+      std::scoped_lock gate(callback_gate_);
       std::lock_guard<std::mutex> l(nodes_mutex_);
       for (Node* n : nodes_) n->publish_heartbeat();
     }

@@ -92,14 +92,42 @@ int SubscriptionBase::matched_writers_in_process() const {
   return n;
 }
 
+void SubscriptionBase::on_requested_deadline_missed(fdds::DataReader*,
+                                                    const fdds::RequestedDeadlineMissedStatus& s) {
+  if (!options_.on_deadline_missed || !node_) return;
+  deadline_total_.store(static_cast<std::uint32_t>(s.total_count), std::memory_order_relaxed);
+  node_->context().callback_gate().run_or_defer(deadline_event_);
+}
+
+void SubscriptionBase::on_liveliness_changed(fdds::DataReader*,
+                                             const fdds::LivelinessChangedStatus& s) {
+  if (s.not_alive_count_change <= 0 || !options_.on_liveliness_lost || !node_) return;
+  node_->context().callback_gate().run_or_defer(liveliness_event_);
+}
+
+void SubscriptionBase::run_event(bool deadline) {
+  if (deadline) {
+    options_.on_deadline_missed(topic_, deadline_total_.load(std::memory_order_relaxed));
+  } else {
+    options_.on_liveliness_lost(topic_);
+  }
+}
+
 Node::~Node() {
   workers_.clear();  // joined before anything they may use goes
   context_.unregister_node(this);
   active_.store(false);
-  // Readers first (their listeners are the subscriptions), then writers.
-  for (auto& s : subscriptions_) {
-    if (s->reader_) subscriber_->delete_datareader(s->reader_);
-    s->reader_ = nullptr;
+  // Readers first (their listeners are the subscriptions), then writers. Under the gate, so no
+  // other thread is running a subscription's queued work while it goes.
+  {
+    std::scoped_lock gate(context_.callback_gate());
+    for (auto& s : subscriptions_) {
+      if (s->reader_) subscriber_->delete_datareader(s->reader_);
+      s->reader_ = nullptr;
+      context_.callback_gate().forget(*s);
+      context_.callback_gate().forget(s->deadline_event_);
+      context_.callback_gate().forget(s->liveliness_event_);
+    }
   }
   subscriptions_.clear();
   for (auto* w : writers_) publisher_->delete_datawriter(w);
@@ -122,11 +150,11 @@ void Node::activate() {
 
 void Node::shutdown() {
   state_.store(data::NodeState::kShuttingDown);
-  // Stop first, join after: a worker's last step (a timer tick waiting for the callback mutex)
+  // Stop first, join after: a worker's last step (a timer tick waiting for the callback gate)
   // sees the stop and does nothing after on_shutdown's safe command.
   for (auto& w : workers_) w->request_stop();
   {
-    std::lock_guard<std::recursive_mutex> lock(callback_mutex_);
+    std::scoped_lock lock(callback_mutex());
     active_.store(false, std::memory_order_release);
     on_shutdown();
   }
@@ -151,7 +179,7 @@ Worker& Node::start_wall_timer(const std::string& name, std::chrono::nanoseconds
                                std::function<void()> tick) {
   return start_worker(name, [this, period, tick = std::move(tick)](Worker& w) {
     while (w.wait_for(period)) {
-      std::lock_guard<std::recursive_mutex> lock(callback_mutex_);
+      std::scoped_lock lock(callback_mutex());
       if (w.stop_requested()) break;
       tick();
     }

@@ -6,7 +6,7 @@ ascento_add_test(NAME framework_unit_test
   LABELS framework)
 
 ascento_add_test(NAME framework_dds_functional_test
-  SOURCES dds_functional_test.cpp worker_test.cpp
+  SOURCES dds_functional_test.cpp worker_test.cpp callback_gate_test.cpp
   LIBS ascento_framework ascento_testing
   LABELS framework DDS PRIVATE_SHM TIMEOUT 180)
 add_dependencies(framework_dds_functional_test ascento_ping ascento_pong)

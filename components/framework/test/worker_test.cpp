@@ -30,7 +30,7 @@ TEST(Worker, WaitEndsAtOnceOnceAStopIsRequested) {
   EXPECT_EQ(rounds.load(), after);
 }
 
-// A node whose wall timer counts ticks under the callback mutex and whose on_shutdown() notes
+// A node whose wall timer counts ticks under the callback gate and whose on_shutdown() notes
 // the count it leaves with.
 class TimerNode : public fw::Node {
  public:
@@ -42,7 +42,7 @@ class TimerNode : public fw::Node {
  protected:
   void on_activate() override {
     start_wall_timer("tick", 1ms, [this] {
-      // Under the callback mutex: a second thread cannot hold it now.
+      // Under the callback gate: a second thread cannot hold it now.
       tick_beside_callback = tick_beside_callback || in_callback_;
       ++ticks;
     });
@@ -51,7 +51,7 @@ class TimerNode : public fw::Node {
 
  public:
   void pretend_callback() {
-    std::lock_guard<std::recursive_mutex> l(callback_mutex());
+    std::scoped_lock l(callback_mutex());
     in_callback_ = true;
     std::this_thread::sleep_for(5ms);
     in_callback_ = false;

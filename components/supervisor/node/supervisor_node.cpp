@@ -60,8 +60,8 @@ class SupervisorNode final : public fw::Node {
     }
     fw::SubscribeOptions est = fw::SubscribeOptions::loop_driver();
     est.on_deadline_missed = [this](const std::string&, std::uint32_t) {
-      std::lock_guard<std::recursive_mutex> l(callback_mutex());
-      // Lockstep counts steps, not wall time; a stopping node has said its last word.
+      // Under the callback gate, as every callback. Lockstep counts steps, not wall time; a
+      // stopping node has said its last word.
       if (!lockstep_ && state() == data::NodeState::kActive) wall_timeout();
     };
     subscribe(
@@ -119,7 +119,7 @@ class SupervisorNode final : public fw::Node {
     std::fflush(stderr);
   }
 
-  // Called under the callback mutex after every input: starts the wall clock of a wait.
+  // Called under the callback gate after every input: starts the wall clock of a wait.
   void after_input() {
     const bool w = core_.waiting();
     if (w && !was_waiting_) wait_since_ns_ = fw::monotonic_ns();
@@ -131,7 +131,7 @@ class SupervisorNode final : public fw::Node {
     after_input();
   }
 
-  // Every 2 ms under the callback mutex (start_wall_timer).
+  // Every 2 ms under the callback gate (start_wall_timer).
   void check_wall_time() {
     const std::int64_t now = fw::monotonic_ns();
     const double bound_s = lockstep_ ? p_.core.lockstep_timeout_s : p_.core.realtime_timeout_s;

@@ -15,6 +15,7 @@
 #include <thread>
 #include <vector>
 
+#include "ascento/framework/callback_gate.hpp"
 #include "ascento/framework/clock.hpp"
 #include "ascento/framework/manifest.hpp"
 
@@ -60,6 +61,8 @@ class Context {
   Clock& clock() { return *clock_; }
   // The sim clock when use_sim_time, else nullptr.
   SimClock* sim_clock() { return sim_clock_; }
+  // What every callback of every node of this process runs under (callback_gate.hpp).
+  CallbackGate& callback_gate() { return callback_gate_; }
 
   // The DDS topic of `dds_name` with type `type` registered once per participant.
   // Throws std::runtime_error if creation fails.
@@ -91,6 +94,7 @@ class Context {
   std::unique_ptr<TopicManifest> manifest_;
   std::unique_ptr<Clock> clock_;
   SimClock* sim_clock_ = nullptr;
+  CallbackGate callback_gate_;
   fdds::DomainParticipant* participant_ = nullptr;
   std::mutex topics_mutex_;
   std::map<std::string, fdds::Topic*> topics_;

@@ -9,8 +9,11 @@
 // data-sharing or shared-memory listener thread between processes, the writer's own thread for
 // intra-process delivery in a container). Nothing is queued in between: every extra thread
 // wake-up costs tens of microseconds on a 2-core machine, more than the whole hop otherwise.
-// Callbacks of one node are serialised by the node's callback mutex, so a core sees one input at
-// a time even when its topics arrive on different DDS threads.
+// Every callback of the process runs under the context's callback gate (callback_gate.hpp), so
+// a core sees one input at a time even when its topics arrive on different DDS threads, and
+// nodes composed in one process publish into each other without a lock-order deadlock. A sample
+// that arrives while another thread holds the gate is left in its reader and read by that
+// thread before it lets the gate go.
 #pragma once
 
 #include <fastdds/dds/core/status/DeadlineMissedStatus.hpp>
@@ -185,7 +188,7 @@ class Publisher final : public PublisherBase {
   std::atomic<std::uint64_t> failed_{0};
 };
 
-class SubscriptionBase : public fdds::DataReaderListener {
+class SubscriptionBase : public fdds::DataReaderListener, public CallbackGate::Deferred {
  public:
   ~SubscriptionBase() override = default;
   int matched_writers() const { return matched_.load(); }
@@ -209,15 +212,28 @@ class SubscriptionBase : public fdds::DataReaderListener {
                                const fdds::SubscriptionMatchedStatus& s) override;
   // single_writer: whether a sample of `writer` is heard (latches the first writer).
   bool from_accepted_writer(std::uint64_t writer);
+  // DDS events: the handlers run under the callback gate like a sample's callback (Fast DDS
+  // calls these holding the reader's lock, so they must not wait for the gate either).
   void on_requested_deadline_missed(fdds::DataReader*,
-                                    const fdds::RequestedDeadlineMissedStatus& s) override {
-    if (options_.on_deadline_missed) options_.on_deadline_missed(topic_, s.total_count);
-  }
-  void on_liveliness_changed(fdds::DataReader*, const fdds::LivelinessChangedStatus& s) override {
-    if (s.not_alive_count_change > 0 && options_.on_liveliness_lost) {
-      options_.on_liveliness_lost(topic_);
-    }
-  }
+                                    const fdds::RequestedDeadlineMissedStatus& s) override;
+  void on_liveliness_changed(fdds::DataReader*, const fdds::LivelinessChangedStatus& s) override;
+  // Reads and delivers what the reader holds (the gate held).
+  void run_deferred() override { drain(); }
+  virtual void drain() = 0;
+
+  // A DDS event, handed to the gate.
+  class Event final : public CallbackGate::Deferred {
+   public:
+    Event(SubscriptionBase& owner, bool deadline) : owner_(owner), deadline_(deadline) {}
+    void run_deferred() override { owner_.run_event(deadline_); }
+
+   private:
+    SubscriptionBase& owner_;
+    bool deadline_;
+  };
+  void run_event(bool deadline);
+  Event deadline_event_{*this, true}, liveliness_event_{*this, false};
+  std::atomic<std::uint32_t> deadline_total_{0};
 
   Node* node_ = nullptr;
   std::string topic_;
@@ -242,6 +258,7 @@ class Subscription final : public SubscriptionBase {
  private:
   friend class Node;
   void on_data_available(fdds::DataReader* reader) override;
+  void drain() override;
   Callback callback_;
   wire_t<T> sample_{};  // taken into, so the callback path does not allocate
   struct Empty {};
@@ -269,7 +286,7 @@ class Node {
   // that still arrive before activation are dropped (counted in dropped_before_active()).
   void activate();
   // Called by the runtime before entities are deleted: asks the workers to stop, runs
-  // on_shutdown() under the callback mutex, then joins the workers.
+  // on_shutdown() under the callback gate, then joins the workers.
   void shutdown();
   std::uint64_t dropped_before_active() const { return dropped_inactive_.load(); }
   // Where allocations are counted (ascento_thread_allocations): those of the receive path (read
@@ -337,11 +354,13 @@ class Node {
   virtual void on_activate() {}
   // Write stop commands here (safe stop is the default): the writers still exist.
   virtual void on_shutdown() {}
-  std::recursive_mutex& callback_mutex() { return callback_mutex_; }
+  // The process's callback gate (a Lockable): lock it around code of a thread of the node's
+  // own that must not run beside a callback. Callbacks and timer ticks already hold it.
+  CallbackGate& callback_mutex() { return context_.callback_gate(); }
   // A thread of the node's own (worker.hpp), asked to stop before on_shutdown() and joined after
   // it (and by ~Node). Start it in on_activate().
   Worker& start_worker(const std::string& name, Worker::Body body);
-  // Every `period` of wall time, `tick()` under the callback mutex, so never beside a
+  // Every `period` of wall time, `tick()` under the callback gate, so never beside a
   // subscription callback or on_shutdown(); once the node is stopping, no tick runs.
   Worker& start_wall_timer(const std::string& name, std::chrono::nanoseconds period,
                            std::function<void()> tick);
@@ -377,7 +396,6 @@ class Node {
   std::vector<std::unique_ptr<SubscriptionBase>> subscriptions_;
   std::vector<fdds::DataWriter*> writers_;
   std::vector<std::string> raw_publications_, raw_subscriptions_;
-  std::recursive_mutex callback_mutex_;
   std::vector<std::unique_ptr<Worker>> workers_;
   LoopStats loop_stats_;
   LiveLatencyHistogram loop_callback_;  // the loop-driving callback's run time (heartbeat)
@@ -442,7 +460,14 @@ Subscription<T>& Node::subscribe(std::string_view topic,
 }
 
 template <class T>
-void Subscription<T>::on_data_available(fdds::DataReader* reader) {
+void Subscription<T>::on_data_available(fdds::DataReader*) {
+  node_->context().callback_gate().run_or_defer(*this);
+}
+
+template <class T>
+void Subscription<T>::drain() {
+  fdds::DataReader* reader = reader_;
+  if (reader == nullptr) return;
   const bool counting = control_topic_ && ascento_thread_allocations != nullptr;
   const long allocations_before = counting ? ascento_thread_allocations() : 0;
   fdds::SampleInfo info;
@@ -465,7 +490,6 @@ void Subscription<T>::on_data_available(fdds::DataReader* reader) {
     delivery_.record(system_ns() - meta.source_timestamp_ns);
     const bool traced = trace::enabled();
     const std::int64_t taken = traced ? monotonic_ns() : 0;
-    std::lock_guard<std::recursive_mutex> lock(node_->callback_mutex_);
     const std::int64_t start = options_.drives_loop || traced ? monotonic_ns() : 0;
     // The header before the callback: a callback may publish on an intra-process path that
     // takes into this very sample buffer again.

@@ -25,7 +25,7 @@ namespace ascento::fw::trace {
 
 enum class Kind : std::uint8_t {
   kPublish = 0,   // t0..t1: the writer's write call
-  kCallback = 1,  // t0: sample taken, tm: callback mutex held, t1: callback returned
+  kCallback = 1,  // t0: sample taken, tm: callback started, t1: callback returned
   kSpan = 2,      // t0..t1: a marked span (physics, a wait)
 };
 
