@@ -28,6 +28,12 @@
   state:     latest-value topics (mode, jump parameters, goal): reliable, transient local, so a
              late joiner gets the current value.
   event:     heartbeats, maneuver status, disturbances: reliable, a longer history.
+  Reliable writers announce what they hold every 50 ms (control, command) or 100 ms (state,
+  event) instead of Fast DDS's default 3 s: a reader repairs a lost datagram only after such an
+  announcement, and holds back every later sample of that writer until then (in-order delivery),
+  so with 3 s one datagram dropped by a full socket buffer on a loaded machine (seen: 22 in one
+  console test beside four busy loops) could silence the operator's commands or a node's
+  heartbeats for up to 3 s.
   telemetry: downsampled copies "tm/<name>" for remote readers on WiFi: best effort, latest only.
   Reliable writers block for at most 1 ms (max_blocking_time) and then drop the sample.
 
@@ -149,6 +155,9 @@
         <publishMode><kind>SYNCHRONOUS</kind></publishMode>
         <data_sharing><kind>OFF</kind></data_sharing>
       </qos>
+      <times>
+        <heartbeatPeriod><sec>0</sec><nanosec>50000000</nanosec></heartbeatPeriod>
+      </times>
     </data_writer>
     <data_reader profile_name="control.reliable.reader">
       <topic>
@@ -175,6 +184,9 @@
         <publishMode><kind>SYNCHRONOUS</kind></publishMode>
         <data_sharing><kind>OFF</kind></data_sharing>
       </qos>
+      <times>
+        <heartbeatPeriod><sec>0</sec><nanosec>50000000</nanosec></heartbeatPeriod>
+      </times>
     </data_writer>
     <data_reader profile_name="command.reader">
       <topic>
@@ -201,6 +213,9 @@
         <publishMode><kind>SYNCHRONOUS</kind></publishMode>
         <data_sharing><kind>OFF</kind></data_sharing>
       </qos>
+      <times>
+        <heartbeatPeriod><sec>0</sec><nanosec>100000000</nanosec></heartbeatPeriod>
+      </times>
     </data_writer>
     <data_reader profile_name="state.reader">
       <topic>
@@ -227,6 +242,9 @@
         <publishMode><kind>SYNCHRONOUS</kind></publishMode>
         <data_sharing><kind>OFF</kind></data_sharing>
       </qos>
+      <times>
+        <heartbeatPeriod><sec>0</sec><nanosec>100000000</nanosec></heartbeatPeriod>
+      </times>
     </data_writer>
     <data_reader profile_name="event.reader">
       <topic>
