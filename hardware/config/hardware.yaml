@@ -58,9 +58,12 @@ imu:                          # ADIS16460 through the microcontroller bridge
   calibration_samples: 2000
   calibration_reference_pitch_rad: 0.0
 
-tof:                          # TeraRanger Multiflex, two forward sensors
+tof:                          # TeraRanger Multiflex, eight sensors
   device: /dev/ascento-tof
   baud: 115200
-  channels: [0, 1]            # board channels of the [left, right] sensors
+  # The board channel of each sensor of the mount, in config/planner.yaml's mapping.sensors
+  # order: the forward pair the jump reads (left, right), then ahead, +-35 deg, +-75 deg, behind
+  # (-1 where a position has no sensor fitted; the pair must be).
+  channels: [0, 1, 2, 3, 4, 5, 6, 7]
   min_range_m: 0.05
   max_range_m: 2.0

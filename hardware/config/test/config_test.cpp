@@ -40,6 +40,28 @@ TEST(HardwareYaml, EverySectionLoads) {
   EXPECT_NO_THROW(validate(h));
 }
 
+// The robot's wiring fits a sensor at every position of the ToF mount the planner maps with
+// (config/planner.yaml mapping.sensors, the simulator's sim.tof.sensors): tof publishes them in
+// that order, so the map of the real robot places each reading as the simulated one does.
+TEST(HardwareYaml, TofChannelsCoverThePlannersMount) {
+  const char* src = std::getenv("ASCENTO_SOURCE_DIR");
+  const auto planner =
+      ascento::params::Tree::load({std::string(src ? src : ".") + "/config/planner.yaml"});
+  const auto mount =
+      planner.section("planner").require_child("mapping").require_children("sensors");
+  const auto tof =
+      serial::load_tof_config(ascento::params::Tree::load({config_file()}).section("tof"));
+  ASSERT_LE(mount.size(), tof.tof.channel.size());
+  for (std::size_t k = 0; k < tof.tof.channel.size(); ++k) {
+    if (k < mount.size()) {
+      EXPECT_NE(tof.tof.channel[k], serial::kTofNotFitted) << "mount position " << k;
+    } else {
+      EXPECT_EQ(tof.tof.channel[k], serial::kTofNotFitted) << "position " << k << " not mounted";
+    }
+  }
+  EXPECT_NO_THROW(serial::MultiflexParser{tof.tof});
+}
+
 // The values the file sets, as the drivers get them (milliseconds become nanoseconds).
 TEST(HardwareYaml, SectionsLoadToTheFilesValues) {
   constexpr std::int64_t kMs = 1'000'000;
@@ -144,8 +166,8 @@ INSTANTIATE_TEST_SUITE_P(
         BadValue{"hips", "feedback_timeout_ms", "0", "must be in [1, 1000] (got 0)"},
         BadValue{"imu", "baud", "1000001", "not a standard baud rate (got 1000001)"},
         BadValue{"imu", "calibration_samples", "50", "must be in [100, 100000] (got 50)"},
-        BadValue{"tof", "channels", "[1, 1]",
-                 "the left and right sensors must be different channels"},
+        BadValue{"tof", "channels", "[1, 1, 2, 3, 4, 5, 6, 7]",
+                 "board channel 1 is given to sensors 0 and 1"},
         BadValue{"tof", "max_range_m", "0.01", "must exceed min_range_m"}),
     [](const ::testing::TestParamInfo<BadValue>& i) {
       return std::string(i.param.section) + "_" + i.param.key;

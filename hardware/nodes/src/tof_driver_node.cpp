@@ -1,6 +1,6 @@
-// tof_driver: the TeraRanger Multiflex serial stream behind the `tof` topic ([0] left, [1] right
-// of the configured board channels; consumers take the latest sample up to a maximum age); the
-// node is serial_driver_node.hpp.
+// tof_driver: the TeraRanger Multiflex serial stream behind the `tof` topic (the sensors in the
+// mount's order from their configured board channels; consumers take the latest sample up to a
+// maximum age); the node is serial_driver_node.hpp.
 #include <cstdio>
 
 #include "ascento/framework/registry.hpp"

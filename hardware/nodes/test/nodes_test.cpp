@@ -301,7 +301,8 @@ TEST(TofDriverNode, PublishesBothSensorsWithValidityAndDropsBadCrcFrames) {
   Pty pty;
   // Left sensor on board channel 5, right on channel 2; range 0.05..2.0 m (hardware.yaml).
   auto node = ChildProcess::spawn(node_argv(
-      "ascento_tof_driver", {"-p", "tof.device=" + pty.slave, "-p", "tof.channels=[5, 2]"}));
+      "ascento_tof_driver",
+      {"-p", "tof.device=" + pty.slave, "-p", "tof.channels=[5, 2, -1, -1, -1, -1, -1, -1]"}));
   ASSERT_TRUE(wait_until([&] { return rx.sub.matched_writers() >= 1; }, 20)) << node.stderr_text();
   // Frames until the first sample arrives (see the IMU test), then the counted stream.
   ASSERT_TRUE(
@@ -370,8 +371,9 @@ TEST(SerialDriverNodes, MalformedPortConfigurationExitsTwoWithFileAndLine) {
   EXPECT_NE(a.stderr_text().find(imu + ":3:"), std::string::npos) << a.stderr_text();
   EXPECT_NE(a.stderr_text().find("device"), std::string::npos) << a.stderr_text();
 
-  const auto tof = file_with(dir, "tof.yaml",
-                             "tof:\n  device: /dev/ttyACM0\n  channels: [0, 1]\n  baud: 12345\n");
+  const auto tof = file_with(
+      dir, "tof.yaml",
+      "tof:\n  device: /dev/ttyACM0\n  channels: [0, 1, 2, 3, 4, 5, 6, 7]\n  baud: 12345\n");
   auto b = ChildProcess::spawn({bin_path("ascento_tof_driver"), "--config", tof});
   ASSERT_EQ(b.wait_for_exit(20), 2) << b.stderr_text();
   EXPECT_NE(b.stderr_text().find(tof + ":4:"), std::string::npos) << b.stderr_text();

@@ -21,11 +21,18 @@ std::array<std::uint8_t, kMultiflexFrameSize> encode_multiflex_frame(
 }
 
 MultiflexParser::MultiflexParser(const TofConfig& c) : c_(c) {
-  for (int ch : c.channel) {
-    if (ch < 0 || ch > 7) throw std::invalid_argument("tof: channel must be 0..7");
+  std::uint8_t used = 0;
+  for (std::size_t k = 0; k < c.channel.size(); ++k) {
+    const int ch = c.channel[k];
+    if (ch == kTofNotFitted) {
+      if (k < 2) throw std::invalid_argument("tof: sensors 0 and 1 (the jump's) must be fitted");
+      continue;
+    }
+    if (ch < 0 || ch > 7) throw std::invalid_argument("tof: channel must be 0..7 or -1");
+    if (used >> ch & 1) throw std::invalid_argument("tof: a board channel is listed twice");
+    used = static_cast<std::uint8_t>(used | 1u << ch);
+    sensors_ = static_cast<int>(k) + 1;
   }
-  if (c.channel[0] == c.channel[1])
-    throw std::invalid_argument("tof: the two channels must differ");
   if (!(c.min_range_m >= 0 && c.min_range_m < c.max_range_m && c.max_range_m <= 65.0))
     throw std::invalid_argument("tof: need 0 <= min_range_m < max_range_m <= 65");
 }
@@ -57,9 +64,10 @@ bool MultiflexParser::next(data::Tof& out) noexcept {
     ++counters_.frames;
     out = data::Tof{};
     out.header.stamp_ns = stamp_ns_;
-    out.num_sensors = 2;
-    for (int k = 0; k < 2; ++k) {
+    out.num_sensors = static_cast<std::uint8_t>(sensors_);
+    for (int k = 0; k < sensors_; ++k) {
       const int ch = c_.channel[k];
+      if (ch == kTofNotFitted) continue;
       const double d = raw_[ch] * 1e-3;
       out.distance_m[k] = static_cast<float>(d);
       if ((raw_mask_ >> ch & 1) && d >= c_.min_range_m && d <= c_.max_range_m) {

@@ -384,7 +384,7 @@ TEST(Multiflex, FrameLayoutAndCrc) {
 
 TEST(Multiflex, TwoSensorsMappedAndValidated) {
   TofConfig cfg;
-  cfg.channel = {2, 5};
+  cfg.channel = {2, 5, -1, -1, -1, -1, -1, -1};
   MultiflexParser p(cfg);
   std::array<std::uint16_t, 8> mm{};
   mm[2] = 850;
@@ -406,7 +406,47 @@ TEST(Multiflex, TwoSensorsMappedAndValidated) {
   ASSERT_TRUE(p.next(s));
   EXPECT_EQ(s.valid_mask, 0x03);
   EXPECT_FLOAT_EQ(s.distance_m[1], 1.2f);
-  EXPECT_THROW(MultiflexParser(TofConfig{{3, 3}, 0.05, 2.0}), std::invalid_argument);
+  EXPECT_THROW(MultiflexParser(TofConfig{{3, 3, -1, -1, -1, -1, -1, -1}, 0.05, 2.0}),
+               std::invalid_argument);
+  EXPECT_THROW(MultiflexParser(TofConfig{{0, 1, 2, 3, 4, 5, 6, 0}, 0.05, 2.0}),
+               std::invalid_argument);
+  EXPECT_THROW(MultiflexParser(TofConfig{{0, -1, 2, 3, 4, 5, 6, 7}, 0.05, 2.0}),
+               std::invalid_argument);
+}
+
+// The whole mount (config/planner.yaml's order) wired to the board in another order, with one
+// position left empty: each position gets its own channel's reading, the empty one none.
+TEST(Multiflex, EveryMountPositionFromItsBoardChannel) {
+  TofConfig cfg;
+  cfg.channel = {3, 6, 0, 7, -1, 1, 2, 5};
+  MultiflexParser p(cfg);
+  std::array<std::uint16_t, 8> mm{};
+  for (int ch = 0; ch < 8; ++ch) mm[ch] = static_cast<std::uint16_t>(100 * (ch + 1));  // 0.1..0.8 m
+  mm[4] = 500;                                  // the unused channel reports too: nobody reads it
+  const std::uint8_t mask = 0xFF & ~(1u << 2);  // channel 2 (position 6) not reporting
+  auto f = encode_multiflex_frame(mm, mask);
+  p.feed(f.data(), f.size(), 9);
+  data::Tof s;
+  ASSERT_TRUE(p.next(s));
+  EXPECT_EQ(s.num_sensors, 8);
+  for (int k = 0; k < 8; ++k) {
+    const int ch = cfg.channel[static_cast<std::size_t>(k)];
+    const bool valid = (s.valid_mask >> k & 1) != 0;
+    if (ch < 0) {
+      EXPECT_FALSE(valid) << "position " << k << " has no sensor";
+      EXPECT_FLOAT_EQ(s.distance_m[k], 0.0f) << "position " << k;
+      continue;
+    }
+    EXPECT_FLOAT_EQ(s.distance_m[k], 0.1f * static_cast<float>(ch + 1)) << "position " << k;
+    EXPECT_EQ(valid, ch != 2) << "position " << k;
+  }
+  // Fitted up to position 5 only: the count ends there.
+  cfg.channel = {3, 6, 0, -1, -1, 1, -1, -1};
+  MultiflexParser q(cfg);
+  q.feed(f.data(), f.size(), 10);
+  ASSERT_TRUE(q.next(s));
+  EXPECT_EQ(s.num_sensors, 6);
+  EXPECT_EQ(s.valid_mask, 0b100111);
 }
 
 TEST(Multiflex, StreamWithDamageThroughAPty) {
@@ -456,14 +496,15 @@ TEST(SerialConfig, LoadsAndNamesErrors) {
   using ascento::params::Tree;
   const auto t = Tree::from_string(
       "imu:\n  device: /dev/ttyACM0\n  calibration_reference_pitch_rad: 0.1\n"
-      "tof:\n  channels: [0, 4]\n",
+      "tof:\n  channels: [0, 4, -1, -1, -1, -1, -1, -1]\n",
       "s.yaml");
   const auto imu = load_imu_config(t.section("imu"));
   EXPECT_EQ(imu.device, "/dev/ttyACM0");
   EXPECT_EQ(imu.baud, 1000000);
   EXPECT_DOUBLE_EQ(imu.calibration.reference_pitch_rad, 0.1);
   EXPECT_EQ(load_tof_config(t.section("tof")).tof.channel[1], 4);
-  const auto bad = Tree::from_string("imu:\n  baud: 1234\ntof:\n  channels: [2, 2]\n", "s.yaml");
+  const auto bad = Tree::from_string(
+      "imu:\n  baud: 1234\ntof:\n  channels: [2, 2, -1, -1, -1, -1, -1, -1]\n", "s.yaml");
   try {
     load_imu_config(bad.section("imu"));
     FAIL();
@@ -477,12 +518,17 @@ TEST(SerialConfig, BadValuesAndKeysAcrossOthersAreNamedAtTheirLine) {
   using ascento::hardware::loader_test::expect_refusals;
   expect_refusals(
       load_tof_config, "s.yaml", "tof",
-      {{"tof:\n  channels: [2, 2]\n",
-        "s.yaml:2: tof.channels: the left and right sensors must be different channels"},
-       {"tof:\n  channels: [0, 8]\n", "s.yaml:2: tof.channels[1]: must be in [0, 7] (got 8)"},
-       {"tof:\n  channels: [0, 1]\n  min_range_m: 3\n",
+      {{"tof:\n  channels: [2, 1, 3, 4, 5, 6, 7, 2]\n",
+        "s.yaml:2: tof.channels: board channel 2 is given to sensors 0 and 7"},
+       {"tof:\n  channels: [0, -1, 2, 3, 4, 5, 6, 7]\n",
+        "s.yaml:2: tof.channels: sensors 0 and 1 (the jump's forward pair) must be fitted (got -1 "
+        "at [1])"},
+       {"tof:\n  channels: [0, 8, 2, 3, 4, 5, 6, 7]\n",
+        "s.yaml:2: tof.channels[1]: must be in [-1, 7] (got 8)"},
+       {"tof:\n  channels: [0, 1]\n", "s.yaml:2: tof.channels: expected a sequence of 8 values"},
+       {"tof:\n  channels: [0, 1, 2, 3, 4, 5, 6, 7]\n  min_range_m: 3\n",
         "s.yaml:2: tof.max_range_m: must exceed min_range_m"},
-       {"tof:\n  channels: [0, 1]\n  device: tty0\n",
+       {"tof:\n  channels: [0, 1, 2, 3, 4, 5, 6, 7]\n  device: tty0\n",
         "s.yaml:3: tof.device: expected an absolute device path, got 'tty0'"}});
   expect_refusals(load_imu_config, "s.yaml", "imu",
                   {{"imu:\n  calibration_max_tilt_rad: 2\n",

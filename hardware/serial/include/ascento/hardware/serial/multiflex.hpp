@@ -1,8 +1,10 @@
 // TeraRanger Multiflex serial stream (115200 baud 8N1, binary output mode). Each frame is 20
 // bytes: 'M' 'F', eight distances as uint16 big-endian [mm] (channel 0 first), a mask byte
 // (bit i set: sensor i connected and reporting), and a CRC-8 (polynomial 0x07, initial 0) over
-// the 19 bytes before it. The robot uses two of the eight channels: the two forward-looking
-// sensors beside the wheels, published as [0] left and [1] right.
+// the 19 bytes before it. `tof` carries the sensors in the order of the robot's mount
+// (config/planner.yaml and config/sim.yaml `tof.sensors`): [0] and [1] the forward pair beside
+// the wheels that the jump reads, [2] to [7] the level ones the planner maps with. Which board
+// channel feeds which mount position is the wiring's (hardware.yaml `tof.channels`).
 #pragma once
 
 #include <array>
@@ -19,9 +21,13 @@ inline constexpr std::size_t kMultiflexFrameSize = 20;
 std::array<std::uint8_t, kMultiflexFrameSize> encode_multiflex_frame(
     const std::array<std::uint16_t, 8>& mm, std::uint8_t mask) noexcept;
 
+inline constexpr int kTofNotFitted = -1;
+
 struct TofConfig {
-  std::array<int, 2> channel{0, 1};  // board channels of the [left, right] sensors, 0..7, distinct
-  double min_range_m = 0.05;         // readings outside [min, max] are not valid
+  // The board channel (0..7) of each mount position, kTofNotFitted where none is fitted; [0] and
+  // [1] (the jump's pair) must be fitted; fitted channels distinct.
+  std::array<int, 8> channel{0, 1, 2, 3, 4, 5, 6, 7};
+  double min_range_m = 0.05;  // readings outside [min, max] are not valid
   double max_range_m = 2.0;
 };
 
@@ -33,8 +39,9 @@ class MultiflexParser {
  public:
   explicit MultiflexParser(const TofConfig& c = {});  // throws std::invalid_argument
   void feed(const std::uint8_t* data, std::size_t n, std::int64_t stamp_ns) noexcept;
-  // Takes the next valid frame: header.stamp_ns = the read's stamp, [0] left and [1] right of the
-  // configured channels, num_sensors = 2, valid_mask bit i for a valid reading in range.
+  // Takes the next valid frame: header.stamp_ns = the read's stamp, distance_m[k] of mount
+  // position k from its configured channel, num_sensors = the last fitted position + 1,
+  // valid_mask bit k for a fitted sensor reporting a reading in range.
   bool next(data::Tof& out) noexcept;
   const TofParserCounters& counters() const noexcept { return counters_; }
   // The raw distances [mm] and mask of the last valid frame (all eight channels).
@@ -43,6 +50,7 @@ class MultiflexParser {
 
  private:
   TofConfig c_;
+  int sensors_ = 0;  // the last fitted mount position + 1
   ByteBuffer<1024> buf_;
   std::int64_t stamp_ns_ = 0;
   std::array<std::uint16_t, 8> raw_{};

@@ -48,8 +48,10 @@ inline auto describe(params::Tag<ImuDriverConfig>) {
 
 inline auto describe(params::Tag<TofConfig>) {
   using T = TofConfig;
-  return params::fields(field("channels", &T::channel, int_in_range(0, 7), "",
-                              "board channels of the [left, right] sensors, distinct")
+  return params::fields(field("channels", &T::channel, int_in_range(-1, 7), "",
+                              "board channel of each mount position (config/planner.yaml "
+                              "`mapping.sensors` order; [0], [1] the jump's pair), -1: none "
+                              "fitted there")
                             .required(),
                         field("min_range_m", &T::min_range_m, in_range(0.0, 60.0), "m",
                               "shorter readings are not valid"),
@@ -63,8 +65,22 @@ struct TofDriverConfig {
   TofConfig tof;
 
   std::optional<params::Invalid> validate() const {
-    if (tof.channel[0] == tof.channel[1]) {
-      return params::Invalid{"channels", "the left and right sensors must be different channels"};
+    for (std::size_t k = 0; k < 2; ++k) {
+      if (tof.channel[k] == kTofNotFitted) {
+        return params::Invalid{"channels",
+                               "sensors 0 and 1 (the jump's forward pair) must be "
+                               "fitted (got -1 at [" +
+                                   std::to_string(k) + "])"};
+      }
+    }
+    for (std::size_t i = 0; i < tof.channel.size(); ++i) {
+      for (std::size_t j = i + 1; j < tof.channel.size(); ++j) {
+        if (tof.channel[i] != kTofNotFitted && tof.channel[i] == tof.channel[j]) {
+          return params::Invalid{"channels", "board channel " + std::to_string(tof.channel[i]) +
+                                                 " is given to sensors " + std::to_string(i) +
+                                                 " and " + std::to_string(j)};
+        }
+      }
     }
     if (!(tof.min_range_m < tof.max_range_m)) {
       return params::Invalid{"max_range_m", "must exceed min_range_m"};
