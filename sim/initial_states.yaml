@@ -7,6 +7,8 @@ initial_states:
   standing_high:   {kind: standing, height_m: 0.62}
   # The paper's step jump (V-B, sim/worlds/step_10cm.yaml): the axle 0.9 m before the step's edge.
   before_step_10cm: {kind: standing, height_m: 0.45, position_xy_m: [0.579, 0.0]}
+  # In the east half of sim/worlds/room.yaml, facing west (test/scenarios/nav_on_saved_map.yaml).
+  room_east: {kind: standing, height_m: 0.45, position_xy_m: [6.2, -0.3], yaw_rad: 3.14159265}
   # Where they settle with config/sim.yaml's bumpers: sim/README.md, "Resting positions".
   # Laying: on its back on the rear plate, legs retracted, wheels off the floor.
   laying:          {kind: resting, pitch_rad: -1.6, height_m: 0.33, drop_height_m: 0.01, settle_s: 2.0}
