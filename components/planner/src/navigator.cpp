@@ -293,6 +293,10 @@ void Navigator::start_goal(const data::Goal& g, std::int64_t t_ns) {
     bad = "num_waypoints must be 1..16";
   } else if (!balancing) {
     bad = "the robot is not balancing";
+  } else if (g.header.stamp_ns < started_ns_) {
+    // `goal` keeps its last sample for late readers (transient local): a planner that restarts
+    // would otherwise drive off to the goal its predecessor had.
+    bad = "stamped before this planner started: a goal from before a restart is not driven";
   }
   data::Goal previous = goal_;
   goal_ = g;
@@ -364,6 +368,7 @@ void Navigator::start_goal(const data::Goal& g, std::int64_t t_ns) {
 }
 
 void Navigator::update(std::int64_t t_ns) {
+  if (started_ns_ < 0) started_ns_ = t_ns;
   if (pending_) {
     const data::Goal g = *pending_;
     pending_.reset();

@@ -136,6 +136,11 @@ struct Drive {
     }
     if (holder == kMe) robot.step(last, 1e-3);
   }
+  // A goal as the operator sends it, stamped now.
+  void send(data::Goal g) {
+    g.header.stamp_ns = t;
+    nav.on_goal(g);
+  }
   void run_s(double s, float ahead_m = 0) {
     for (int i = 0; i < static_cast<int>(s * 1000); ++i) tick(ahead_m);
   }
@@ -146,7 +151,7 @@ struct Drive {
 
 void expect_refused(Drive& r, const data::Goal& g, const std::string& reason_part) {
   const std::size_t before = r.events.size();
-  r.nav.on_goal(g);
+  r.send(g);
   r.run_s(0.1);
   ASSERT_EQ(r.events.size(), before + 1) << reason_part;
   const data::ManeuverStatus& e = r.events.back();
@@ -179,6 +184,28 @@ TEST(Navigator, BadGoalsAreRefusedWithTheirReasonAndNothingIsDriven) {
   EXPECT_EQ(r.status.refused_goals, 9U);
 }
 
+// `goal` is transient local: a planner that starts (or restarts) gets the last goal sent before
+// it, which it must not drive to.
+TEST(Navigator, AGoalStampedBeforeThePlannerStartedIsRefused) {
+  Drive r(room(true));
+  r.t = 5000 * kMs;  // the planner starts 5 s into the run
+  data::Goal old = go(1, 3.0, 0.0);
+  old.header.stamp_ns = 4000 * kMs;  // sent a second before it started
+  r.nav.on_goal(old);
+  r.run_s(0.1);
+  ASSERT_EQ(r.events.size(), 1U);
+  EXPECT_EQ(r.events.back().result, data::ManeuverResult::kRefused);
+  EXPECT_NE(std::string(r.events.back().detail.view()).find("before this planner started"),
+            std::string::npos)
+      << r.events.back().detail.view();
+  EXPECT_EQ(r.commands, 0);
+  // The same goal sent again now is driven.
+  r.send(go(2, 3.0, 0.0));
+  r.run_s(0.5);
+  EXPECT_EQ(r.events.back().result, data::ManeuverResult::kInProgress);
+  EXPECT_GT(r.commands, 0);
+}
+
 TEST(Navigator, AnEnclosedGoalIsUnreachable) {
   OccupancyGrid g = room(false);
   // A closed box of wall around (3, 1.5).
@@ -199,7 +226,7 @@ TEST(Navigator, NotBalancingIsRefused) {
   Drive r(room(false));
   r.nav.on_mode(mode(0, data::Mode::kResting));
   r.run_s(0.1);
-  r.nav.on_goal(go(1, 1, 0));
+  r.send(go(1, 1, 0));
   r.run_s(0.1);
   ASSERT_FALSE(r.events.empty());
   EXPECT_EQ(r.events.back().result, data::ManeuverResult::kRefused);
@@ -209,7 +236,7 @@ TEST(Navigator, NotBalancingIsRefused) {
 TEST(Navigator, ReachesAGoalAroundAWallAndHoldsIt) {
   Drive r(room(true));
   r.run_s(0.1);
-  r.nav.on_goal(go(1, 4.0, -2.0, -1.5));
+  r.send(go(1, 4.0, -2.0, -1.5));
   r.tick();
   r.run_s(0.1);
   ASSERT_GE(r.commands, 1);
@@ -239,7 +266,7 @@ TEST(Navigator, ReachesAGoalAroundAWallAndHoldsIt) {
 TEST(Navigator, TakesControlThenKeepsItAndPausesWhenAnOperatorTakesOver) {
   Drive r(room(false));
   r.run_s(0.1);
-  r.nav.on_goal(go(1, 5.0, 0.0));
+  r.send(go(1, 5.0, 0.0));
   r.run_s(0.06);
   ASSERT_GE(r.commands, 1);
   r.run_s(0.2);
@@ -264,7 +291,7 @@ TEST(Navigator, StopsForAnObstacleTheSensorsSeeAhead) {
   c.mapping = false;
   Drive r(room(false), c);
   r.run_s(0.1);
-  r.nav.on_goal(go(1, 5.5, 0.0));
+  r.send(go(1, 5.5, 0.0));
   r.run_s(3);  // up to speed along y = 0
   ASSERT_GT(r.robot.v, 0.5);
   // A box appears 1.6 m ahead of the level sensor (at x + 0.11 m): more than the 1.05 m that
@@ -284,12 +311,12 @@ TEST(Navigator, StopsForAnObstacleTheSensorsSeeAhead) {
 TEST(Navigator, CancelHoldsThePose) {
   Drive r(room(false));
   r.run_s(0.1);
-  r.nav.on_goal(go(7, 5.0, 0.0));
+  r.send(go(7, 5.0, 0.0));
   r.run_s(2);
   data::Goal cancel;
   cancel.goal_id = 7;
   cancel.command = data::GoalCommand::kCancel;
-  r.nav.on_goal(cancel);
+  r.send(cancel);
   r.run_s(0.1);
   EXPECT_EQ(r.nav.state(), data::NavState::kHolding);
   ASSERT_FALSE(r.events.empty());
@@ -302,7 +329,7 @@ TEST(Navigator, CancelHoldsThePose) {
 TEST(Navigator, NoAllocationPerUpdateWhileDriving) {
   Drive r(room(false));
   r.run_s(0.1);
-  r.nav.on_goal(go(1, 5.5, 0.5));
+  r.send(go(1, 5.5, 0.5));
   r.run_s(1);
   const long before = testing::allocations();
   r.run_s(2);

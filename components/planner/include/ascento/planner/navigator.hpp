@@ -138,6 +138,7 @@ class Navigator {
   Pose2 backup_from_;
   std::uint32_t replans_ = 0, recoveries_ = 0, refused_ = 0, goal_recoveries_ = 0;
   std::int64_t last_status_ns_ = -1;
+  std::int64_t started_ns_ = -1;  // the first update's stamp: goals stamped before are stale
   std::int64_t last_path_ns_ = 0;
   char plan_why_[96] = {};
   char goal_why_[96] = {};
