@@ -4,7 +4,7 @@
 find_package(Boost 1.74 REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 
-add_executable(ascento-bridge src/bridge_main.cpp src/foxglove_scene.cpp)
+add_executable(ascento-bridge src/bridge_main.cpp src/foxglove_scene.cpp src/foxglove_map.cpp)
 target_link_libraries(ascento-bridge PRIVATE ascento_record_dds ascento_cli_args ascento_process Boost::headers
                       nlohmann_json::nlohmann_json Threads::Threads)
 add_dependencies(ascento-bridge ascento-record)  # POST /api/record/start runs it
@@ -18,3 +18,10 @@ ascento_add_test(NAME bridge_test
   DEPENDS ascento-bridge ascento-topic ascento-record ascento-info)
 ascento_target_setup(TARGETS bridge_test
   INCLUDES ${PROJECT_SOURCE_DIR}/components/record/test)
+
+# The map, the planner's pose and path in Foxglove's schemas, from decoded samples (no DDS).
+ascento_add_test(NAME bridge_map_test
+  SOURCES test/foxglove_map_test.cpp ${CMAKE_CURRENT_SOURCE_DIR}/src/foxglove_map.cpp
+  LIBS yaml-cpp nlohmann_json::nlohmann_json
+  LABELS bridge)
+ascento_target_setup(TARGETS bridge_map_test INCLUDES ${CMAKE_CURRENT_SOURCE_DIR}/src)

@@ -54,6 +54,7 @@
 #include "ascento/framework/process.hpp"
 #include "ascento/record/cdr.hpp"
 #include "ascento/record/raw_dds.hpp"
+#include "foxglove_map.hpp"
 #include "foxglove_scene.hpp"
 
 namespace {
@@ -268,7 +269,7 @@ bool same_secret(const std::string& a, const std::string& b) {
 
 // A channel is a DDS topic forwarded as its CDR, or a Foxglove-native one (JSON) the bridge
 // derives from such a topic (foxglove_scene.hpp).
-enum class Derived { kNone, kTransforms, kScene };
+enum class Derived { kNone, kTransforms, kScene, kGrid, kPlannerPose, kPath };
 
 struct Channel {
   std::uint32_t id = 0;
@@ -277,9 +278,11 @@ struct Channel {
   const TypeCatalog::Entry* entry = nullptr;
   bool is_clock = false;
   Derived derived = Derived::kNone;
-  std::string topic;            // derived: the channel's own topic name
-  bool truth = false;           // derived from ground_truth (else state_estimate)
-  std::uint64_t forwarded = 0;  // derived: source samples seen (the scene is decimated)
+  std::string topic;                      // derived: the channel's own topic name
+  bool truth = false;                     // derived from ground_truth (else state_estimate)
+  std::uint64_t forwarded = 0;            // derived: source samples seen (the scene is decimated)
+  std::int64_t last_sent_ns = INT64_MIN;  // the grid: when it went out last
+  std::size_t last_subscribers = 0;       // the grid: to how many clients
 };
 
 // Foxglove-native channels: the frame tree and the robot's shape, from the estimate and, in a
@@ -294,7 +297,40 @@ constexpr DerivedSpec kDerived[] = {
     {"foxglove/scene", "state_estimate", Derived::kScene},
     {"foxglove/tf_truth", "ground_truth", Derived::kTransforms},
     {"foxglove/scene_truth", "ground_truth", Derived::kScene},
+    {"foxglove/map", "map", Derived::kGrid},
+    {"foxglove/tf_map", "navigation_status", Derived::kPlannerPose},
+    {"foxglove/path", "path", Derived::kPath},
 };
+// The whole map goes out at most once a second (sim time in a simulation), when it changed or a
+// client subscribed since: tiles arrive at 2 Hz and more, and the map is up to 100 KB.
+constexpr std::int64_t kGridPeriodNs = 1'000'000'000;
+
+const char* schema_name(Derived d) {
+  switch (d) {
+    case Derived::kTransforms:
+    case Derived::kPlannerPose:
+      return "foxglove.FrameTransforms";
+    case Derived::kScene:
+    case Derived::kPath:
+      return "foxglove.SceneUpdate";
+    case Derived::kGrid:
+      return "foxglove.Grid";
+    case Derived::kNone:
+      break;
+  }
+  return "";
+}
+const std::string& schema_of(Derived d) {
+  switch (d) {
+    case Derived::kTransforms:
+    case Derived::kPlannerPose:
+      return ascento::bridge::frame_transforms_schema();
+    case Derived::kGrid:
+      return ascento::bridge::grid_schema();
+    default:
+      return ascento::bridge::scene_update_schema();
+  }
+}
 // The scene changes with the leg height only: one update per this many source samples.
 constexpr std::uint64_t kSceneDecimation = 5;
 
@@ -593,13 +629,11 @@ class Server {
     json list = json::array();
     for (const auto& c : channels_) {
       if (c.derived != Derived::kNone) {
-        const bool tf = c.derived == Derived::kTransforms;
         list.push_back({{"id", c.id},
                         {"topic", c.topic},
                         {"encoding", "json"},
-                        {"schemaName", tf ? "foxglove.FrameTransforms" : "foxglove.SceneUpdate"},
-                        {"schema", tf ? ascento::bridge::frame_transforms_schema()
-                                      : ascento::bridge::scene_update_schema()},
+                        {"schemaName", schema_name(c.derived)},
+                        {"schema", schema_of(c.derived)},
                         {"schemaEncoding", "jsonschema"}});
         continue;
       }
@@ -621,10 +655,9 @@ class Server {
         "<table><tr><th>id</th><th>topic</th><th>schema</th></tr>\n";
     for (const auto& c : channels_) {
       const bool derived = c.derived != Derived::kNone;
-      const std::string schema = !derived ? c.entry->idl_name
-                                 : c.derived == Derived::kTransforms
-                                     ? "foxglove.FrameTransforms (from " + c.dds_name + ")"
-                                     : "foxglove.SceneUpdate (from " + c.dds_name + ")";
+      const std::string schema =
+          !derived ? c.entry->idl_name
+                   : std::string(schema_name(c.derived)) + " (from " + c.dds_name + ")";
       s += "<tr><td>" + std::to_string(c.id) + "</td><td>" +
            html_escape(derived ? c.topic : c.dds_name) + "</td><td>" + html_escape(schema) +
            "</td></tr>\n";
@@ -718,6 +751,29 @@ class Server {
       Channel& c = channels_[j];
       const bool scene = c.derived == Derived::kScene;
       if (scene && c.forwarded++ % kSceneDecimation != 0) continue;
+      if (c.derived == Derived::kGrid) {
+        // Every tile goes into the map, whoever listens: a client that subscribes later gets
+        // the whole map.
+        try {
+          if (!decoded) decoded = ascento::cdr::decode(*source.entry->type, s.bytes);
+          if (!map_.add(*decoded) && !map_error_reported_.exchange(true))
+            std::cerr << "ascento bridge: a map tile that does not fit the map was left out\n";
+        } catch (const std::exception& e) {
+          if (!derive_error_reported_.exchange(true))
+            std::cerr << "ascento bridge: " << c.topic << " not derived from a sample of "
+                      << source.dds_name << ": " << e.what() << "\n";
+          return;
+        }
+        std::size_t subscribers = 0;
+        for (auto& session : targets) subscribers += session->subscription_of(c.id) ? 1 : 0;
+        const bool more = subscribers > c.last_subscribers;
+        c.last_subscribers = subscribers;
+        if (subscribers == 0 || !(map_.changed() || more) ||
+            (!more && c.last_sent_ns != INT64_MIN && stamp - c.last_sent_ns < kGridPeriodNs &&
+             stamp >= c.last_sent_ns))
+          continue;
+        c.last_sent_ns = stamp;
+      }
       std::string text;
       for (auto& session : targets) {
         const auto sub = session->subscription_of(c.id);
@@ -725,9 +781,22 @@ class Server {
         if (text.empty()) {
           try {
             if (!decoded) decoded = ascento::cdr::decode(*source.entry->type, s.bytes);
-            text = (scene ? ascento::bridge::scene_update(*decoded, c.truth, stamp)
-                          : ascento::bridge::frame_transforms(*decoded, c.truth, stamp))
-                       .dump();
+            switch (c.derived) {
+              case Derived::kScene:
+                text = ascento::bridge::scene_update(*decoded, c.truth, stamp).dump();
+                break;
+              case Derived::kGrid:
+                text = map_.grid(stamp).dump();
+                break;
+              case Derived::kPlannerPose:
+                text = ascento::bridge::planner_pose_transform(*decoded, stamp).dump();
+                break;
+              case Derived::kPath:
+                text = ascento::bridge::path_scene(*decoded, stamp).dump();
+                break;
+              default:
+                text = ascento::bridge::frame_transforms(*decoded, c.truth, stamp).dump();
+            }
           } catch (const std::exception& e) {
             if (!derive_error_reported_.exchange(true))
               std::cerr << "ascento bridge: " << c.topic << " not derived from a sample of "
@@ -913,6 +982,8 @@ class Server {
   std::size_t raw_channels_ = 0;                                // channels_[0, raw): DDS topics
   std::map<std::size_t, std::vector<std::size_t>> derived_of_;  // raw index -> derived indices
   std::atomic<bool> derive_error_reported_{false};
+  std::atomic<bool> map_error_reported_{false};
+  ascento::bridge::MapAssembler map_;  // the `map` topic's DDS thread only
   fdds::Subscriber* subscriber_ = nullptr;
   fdds::Publisher* publisher_ = nullptr;
   std::vector<fdds::DataReader*> readers_;

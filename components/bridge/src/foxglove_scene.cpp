@@ -2,76 +2,11 @@
 
 #include <cmath>
 
+#include "foxglove_json.hpp"
+
 namespace ascento::bridge {
-namespace {
 
-using json = nlohmann::json;
-
-json time_of(std::int64_t ns) {
-  // Foxglove's time: whole seconds and the nanoseconds within (both non-negative).
-  std::int64_t sec = ns / 1'000'000'000;
-  std::int64_t nsec = ns % 1'000'000'000;
-  if (nsec < 0) {
-    nsec += 1'000'000'000;
-    --sec;
-  }
-  return {{"sec", sec}, {"nsec", nsec}};
-}
-json vec(double x, double y, double z) { return {{"x", x}, {"y", y}, {"z", z}}; }
-json quat(double x, double y, double z, double w) {
-  return {{"x", x}, {"y", y}, {"z", z}, {"w", w}};
-}
-json yaw(double gamma) { return quat(0, 0, std::sin(gamma / 2), std::cos(gamma / 2)); }
-// Pitch theta about y after roll about x (body tilted forward by theta, sideways by roll).
-json pitch_roll(double theta, double roll) {
-  const double cy = std::cos(theta / 2), sy = std::sin(theta / 2);
-  const double cx = std::cos(roll / 2), sx = std::sin(roll / 2);
-  return quat(cy * sx, sy * cx, -sy * sx, cy * cx);
-}
-json pose(const json& position, const json& orientation) {
-  return {{"position", position}, {"orientation", orientation}};
-}
-json color(double r, double g, double b, double a) {
-  return {{"r", r}, {"g", g}, {"b", b}, {"a", a}};
-}
-json transform(std::int64_t ns, const std::string& parent, const std::string& child,
-               const json& translation, const json& rotation) {
-  return {{"timestamp", time_of(ns)},
-          {"parent_frame_id", parent},
-          {"child_frame_id", child},
-          {"translation", translation},
-          {"rotation", rotation}};
-}
-json entity(std::int64_t ns, const std::string& frame, const std::string& id) {
-  return {{"timestamp", time_of(ns)},   {"frame_id", frame},      {"id", id},
-          {"lifetime", time_of(0)},     {"frame_locked", true},   {"metadata", json::array()},
-          {"arrows", json::array()},    {"cubes", json::array()}, {"spheres", json::array()},
-          {"cylinders", json::array()}, {"lines", json::array()}, {"triangles", json::array()},
-          {"texts", json::array()},     {"models", json::array()}};
-}
-
-// JSON Schema pieces: an object of `properties`, an array of `items`, a scalar of `type`.
-json object_of(json properties) {
-  return {{"type", "object"}, {"properties", std::move(properties)}};
-}
-json array_of(json items) { return {{"type", "array"}, {"items", std::move(items)}}; }
-json scalar(const char* type) { return {{"type", type}}; }
-json numbers(const std::vector<std::string>& keys) {
-  json props = json::object();
-  for (const auto& k : keys) props[k] = scalar("number");
-  return object_of(props);
-}
-json time_schema() {
-  const json whole = {{"type", "integer"}, {"minimum", 0}};
-  return object_of({{"sec", whole}, {"nsec", whole}});
-}
-json titled(const char* title, const char* description, json schema) {
-  schema["title"] = title;
-  if (description) schema["description"] = description;
-  return schema;
-}
-
-}  // namespace
+using namespace fox;  // NOLINT(google-build-using-namespace): the JSON pieces
 
 const std::string& frame_transforms_schema() {
   static const std::string s = [] {

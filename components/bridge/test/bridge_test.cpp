@@ -378,14 +378,17 @@ TEST(Bridge, AdvertisesEveryManifestTopicWithItsIdl) {
   const auto adv = c.wait_op("advertise");
   ASSERT_TRUE(adv);
   const auto& manifest = fw::TopicManifest::embedded();
-  // Every manifest topic, and the four Foxglove-native channels derived from the estimate and
-  // the ground truth.
-  ASSERT_EQ((*adv)["channels"].size(), manifest.topics().size() + 4);
+  // Every manifest topic, and the Foxglove-native channels derived from the estimate, the ground
+  // truth and the planner's map, pose and path.
+  ASSERT_EQ((*adv)["channels"].size(), manifest.topics().size() + 7);
   for (const auto& [topic, schema] : std::vector<std::pair<std::string, std::string>>{
            {"foxglove/tf", "foxglove.FrameTransforms"},
            {"foxglove/scene", "foxglove.SceneUpdate"},
            {"foxglove/tf_truth", "foxglove.FrameTransforms"},
-           {"foxglove/scene_truth", "foxglove.SceneUpdate"}}) {
+           {"foxglove/scene_truth", "foxglove.SceneUpdate"},
+           {"foxglove/map", "foxglove.Grid"},
+           {"foxglove/tf_map", "foxglove.FrameTransforms"},
+           {"foxglove/path", "foxglove.SceneUpdate"}}) {
     const std::uint32_t id = channel_id(*adv, topic);
     ASSERT_NE(id, 0u) << topic;
     for (const auto& ch : (*adv)["channels"]) {
@@ -508,6 +511,79 @@ TEST(Bridge, FoxgloveNativeChannelsFollowTheEstimate) {
   EXPECT_EQ(scene["entities"][1]["cylinders"].size(), 2u);
   pub.send_signal(SIGINT);
   EXPECT_EQ(pub.wait_for_exit(kTimeout), 0);
+}
+
+// foxglove/map assembles the planner's map tiles into one foxglove.Grid, including the tiles sent
+// before the client subscribed; foxglove/tf_map places the planner's pose in frame `map`.
+TEST(Bridge, FoxgloveGridFromTheMapTilesAndThePlannersPose) {
+  Bridge bridge({"--full-rate"});
+  ASSERT_NE(bridge.port, 0) << bridge.process->stderr_text();
+  Client c(bridge.port);
+  ASSERT_TRUE(c.connected());
+  const auto adv = c.wait_op("advertise");
+  ASSERT_TRUE(adv);
+  // A 64 x 64 map at 5 cm with its corner at (-1, -2): tile (1, 0) free (cells left 0), sent
+  // before anyone subscribes to the grid.
+  const std::string free_tile =
+      "{revision: 1, resolution_m: 0.05, origin_x_m: -1.0, origin_y_m: -2.0, width_cells: 64, "
+      "height_cells: 64, tile_x: 1, tile_y: 0}";
+  auto tile = spawn_dds({bin_path("ascento-topic"), "pub", "map", free_tile, "--count", "1"});
+  // It exits once the bridge's reader has acknowledged the sample.
+  ASSERT_EQ(tile.wait_for_exit(kTimeout), 0) << tile.stderr_text();
+  c.send_json({{"op", "subscribe"},
+               {"subscriptions",
+                {{{"id", 1}, {"channelId", channel_id(*adv, "foxglove/map")}},
+                 {{"id", 2}, {"channelId", channel_id(*adv, "foxglove/tf_map")}}}}});
+  // The next tile, (0, 1), occupied (cells 100), reaches a subscribed client as the whole map.
+  std::string occupied = "[";
+  for (int k = 0; k < 1024; ++k) occupied += k ? ", 100" : "100";
+  occupied += "]";
+  auto pub = spawn_dds({bin_path("ascento-topic"), "pub", "map",
+                        "{revision: 2, resolution_m: 0.05, origin_x_m: -1.0, origin_y_m: -2.0, "
+                        "width_cells: 64, height_cells: 64, tile_x: 0, tile_y: 1, cells: " +
+                            occupied + "}",
+                        "--rate", "5", "--count", "0"});
+  auto status = spawn_dds({bin_path("ascento-topic"), "pub", "navigation_status",
+                           "{x_m: 2.5, y_m: -1.0, gamma_rad: 1.0}", "--rate", "5", "--count", "0"});
+  auto latest = [&](std::uint32_t sub) -> std::optional<json> {
+    const auto f = c.frames();
+    for (auto it = f.rbegin(); it != f.rend(); ++it)
+      if (it->binary && it->data.size() > 13 && it->data[0] == 0x01 && u32(it->data, 1) == sub)
+        return json::parse(it->data.substr(13));
+    return std::nullopt;
+  };
+  ASSERT_TRUE(wait_until([&] { return latest(1) && latest(2); }, kTimeout))
+      << bridge.process->stderr_text() << pub.stderr_text();
+  const json g = *latest(1);  // the first grid sent: the earlier tile was in it already
+  EXPECT_EQ(g["frame_id"], "map");
+  EXPECT_EQ(g["column_count"], 64);  // both tiles seen: the whole 64 x 64 map
+  EXPECT_DOUBLE_EQ(g["pose"]["position"]["x"].get<double>(), -1.0);
+  EXPECT_DOUBLE_EQ(g["pose"]["position"]["y"].get<double>(), -2.0);
+  // base64 of 64 x 64 INT8 cells: row 0 is tiles (0, 0) unknown (-1) and (1, 0) free (0); row
+  // 32 begins with tile (0, 1), occupied (100).
+  const std::string data = g["data"];
+  EXPECT_EQ(data.size(), (64u * 64u + 2) / 3 * 4);
+  const std::string a = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+  auto byte = [&](std::size_t k) {  // the k-th decoded byte, as a signed cell
+    const std::size_t q = k / 3 * 4;
+    const std::uint32_t v = static_cast<std::uint32_t>(a.find(data[q])) << 18 |
+                            static_cast<std::uint32_t>(a.find(data[q + 1])) << 12 |
+                            static_cast<std::uint32_t>(a.find(data[q + 2])) << 6 |
+                            static_cast<std::uint32_t>(a.find(data[q + 3]));
+    return static_cast<int>(static_cast<std::int8_t>(v >> (16 - 8 * (k % 3)) & 0xFF));
+  };
+  EXPECT_EQ(byte(0), -1);
+  EXPECT_EQ(byte(40), 0);
+  EXPECT_EQ(byte(32 * 64 + 5), 100);
+  EXPECT_EQ(byte(32 * 64 + 40), -1);
+  const json t = (*latest(2))["transforms"][0];
+  EXPECT_EQ(t["parent_frame_id"], "map");
+  EXPECT_EQ(t["child_frame_id"], "planner/base_link");
+  EXPECT_DOUBLE_EQ(t["translation"]["x"].get<double>(), 2.5);
+  for (auto* p : {&pub, &status}) {
+    p->send_signal(SIGINT);
+    EXPECT_EQ(p->wait_for_exit(kTimeout), 0);
+  }
 }
 
 // The bridge's resident memory [kB] (VmRSS), 0 if unreadable.
