@@ -465,6 +465,15 @@ TEST(Bridge, ForwardsSubscribedSamplesUntilUnsubscribed) {
   EXPECT_EQ(bridge.process->wait_for_exit(kTimeout), 0) << bridge.process->stderr_text();
 }
 
+// The last JSON message data frame of subscription `sub` that client `c` got, if any.
+std::optional<json> latest_json(Client& c, std::uint32_t sub) {
+  const auto f = c.frames();
+  for (auto it = f.rbegin(); it != f.rend(); ++it)
+    if (it->binary && it->data.size() > 13 && it->data[0] == 0x01 && u32(it->data, 1) == sub)
+      return json::parse(it->data.substr(13));
+  return std::nullopt;
+}
+
 // foxglove/tf and foxglove/scene follow the estimate: the frame tree odom -> base_link -> body
 // at the estimated pose and tilt, the body box at the leg height.
 TEST(Bridge, FoxgloveNativeChannelsFollowTheEstimate) {
@@ -481,13 +490,7 @@ TEST(Bridge, FoxgloveNativeChannelsFollowTheEstimate) {
   auto pub = spawn_dds({bin_path("ascento-topic"), "pub", "state_estimate",
                         "{theta_rad: 0.2, x_m: 1.5, y_m: -0.5, gamma_rad: 0.3, h_m: 0.45}",
                         "--rate", "50", "--count", "0"});
-  auto latest = [&](std::uint32_t sub) -> std::optional<json> {
-    const auto f = c.frames();
-    for (auto it = f.rbegin(); it != f.rend(); ++it)
-      if (it->binary && it->data.size() > 13 && it->data[0] == 0x01 && u32(it->data, 1) == sub)
-        return json::parse(it->data.substr(13));
-    return std::nullopt;
-  };
+  auto latest = [&](std::uint32_t sub) { return latest_json(c, sub); };
   ASSERT_TRUE(wait_until([&] { return latest(1) && latest(2); }, kTimeout))
       << bridge.process->stderr_text() << pub.stderr_text();
   std::map<std::string, json> frames;
@@ -545,13 +548,7 @@ TEST(Bridge, FoxgloveGridFromTheMapTilesAndThePlannersPose) {
                         "--rate", "5", "--count", "0"});
   auto status = spawn_dds({bin_path("ascento-topic"), "pub", "navigation_status",
                            "{x_m: 2.5, y_m: -1.0, gamma_rad: 1.0}", "--rate", "5", "--count", "0"});
-  auto latest = [&](std::uint32_t sub) -> std::optional<json> {
-    const auto f = c.frames();
-    for (auto it = f.rbegin(); it != f.rend(); ++it)
-      if (it->binary && it->data.size() > 13 && it->data[0] == 0x01 && u32(it->data, 1) == sub)
-        return json::parse(it->data.substr(13));
-    return std::nullopt;
-  };
+  auto latest = [&](std::uint32_t sub) { return latest_json(c, sub); };
   ASSERT_TRUE(wait_until([&] { return latest(1) && latest(2); }, kTimeout))
       << bridge.process->stderr_text() << pub.stderr_text();
   const json g = *latest(1);  // the first grid sent: the earlier tile was in it already
