@@ -6,10 +6,13 @@
 //   - the page's 3D view tilts as the simulated robot does;
 //   - the velocity pad drives the robot forward;
 //   - a click on "Jump" makes it jump (robot mode JUMPING, the wheels' lowest point above 0.1 m);
+//   - the map panel assembles the planner's map tiles (free cells around the robot), and after
+//     Release a click on the map 1 m ahead sends a goal the planner takes and drives the robot to
+//     (ground truth within 0.15 m);
 //   - after the page closes while commanding a forward velocity, no non-zero command reaches
 //     the supervisor and the robot comes to rest, still balancing.
 // Every bound is in sim time (sample stamps), never in wall time: a loaded machine only slows the
-// run down. A screenshot of the page is kept in ARTEFACTS.
+// run down. Screenshots of the page are kept in ARTEFACTS.
 //
 // Usage: node console_browser_test.mjs BUILD_DIR SOURCE_DIR NODE_DIR ARTEFACTS
 import { spawn, spawnSync } from "node:child_process";
@@ -96,7 +99,7 @@ process.on("uncaughtException", (e) => {
 });
 
 // The watcher: the simulation as a Foxglove client sees it, by sim time.
-const seen = { robot_mode: [], ground_truth: [], operator_command: [], state_estimate: [] };
+const seen = { robot_mode: [], ground_truth: [], operator_command: [], state_estimate: [], goal: [], navigation_status: [] };
 let simNs = null;
 const consts = new Map();
 async function watch() {
@@ -164,7 +167,8 @@ watcher.on("message", (m) => {
 });
 const last = (topic) => seen[topic][seen[topic].length - 1];
 
-// Waits until `pred()` holds or `simS` seconds of sim time have passed; true if it held.
+// Waits until `pred()` (or the promise it returns) holds or `simS` seconds of sim time have
+// passed; true if it held.
 async function waitSim(pred, simS, what) {
   const wallDeadline = Date.now() + WALL_LIMIT_MS;
   while (simNs === null) {
@@ -173,7 +177,7 @@ async function waitSim(pred, simS, what) {
   }
   const end = simNs + simS * 1e9;
   for (;;) {
-    if (pred()) return true;
+    if (await pred()) return true;
     if (simNs >= end) return false;
     if (Date.now() > wallDeadline || launchExited) throw new Error(`simulation stalled waiting for ${what}`);
     await sleep(20);
@@ -196,7 +200,8 @@ await observer.goto(`http://127.0.0.1:${port}/`);
 await observer.waitForFunction(() => window.consoleState?.link === "connected" && window.consoleState.latest.has("robot_mode"), null, { timeout: WALL_LIMIT_MS });
 const observed = await observer.evaluate(() => ({
   role: document.getElementById("role").textContent,
-  disabled: ["take-over", "enable", "jump", "record-start"].every((id) => document.getElementById(id).disabled),
+  disabled: ["take-over", "enable", "jump", "record-start", "map-cancel"].every((id) => document.getElementById(id).disabled)
+    && document.getElementById("map").classList.contains("disabled") && !window.consoleState.mapView.enabled,
   mode: document.getElementById("mode").textContent,
 }));
 check(observed.role === "observer" && observed.disabled, `a page without the token is an observer with every command disabled (${JSON.stringify(observed)})`);
@@ -316,6 +321,147 @@ await page.waitForFunction(() => !window.consoleState.recording.on, null, { time
   check(info.status === 0 && count > 100, `the console's recording ${recordFile} holds the drive and the jump (tm/state_estimate: ${line.trim() || info.stderr})`);
 }
 
+// The map panel. The planner maps what the ToF rays see (flat floor: free cells along the rays
+// up to their 2 m range) and publishes changed tiles at 2 Hz plus 4 tiles in turn; the page joined
+// well over one sweep of its 100 tiles (12.5 s) ago, and the robot's own surroundings are the
+// tiles changed as it drove. The page assembles them: free cells around the robot, drawn in the
+// free colour on the canvas.
+const mapAround = () => page.evaluate(([colour]) => {
+  const s = window.consoleState;
+  const v = s.mapView;
+  const p = v.pose;
+  if (!p || !s.map || !s.map.resolution) return null;
+  const r = s.map.resolution;
+  let cells = 0;
+  let free = 0;
+  for (let dx = -1; dx <= 1; dx += r) {
+    for (let dy = -1; dy <= 1; dy += r) {
+      if (dx * dx + dy * dy > 1) continue;
+      cells++;
+      if (v.cell(p.x + dx, p.y + dy) === 0) free++;
+    }
+  }
+  // The canvas's pixels in the ring 0.4..1 m around the robot (outside its arrow).
+  const c = document.getElementById("map");
+  const k = c.width / c.getBoundingClientRect().width;
+  const o = v.toScreen(p.x, p.y);
+  const rpx = v.scale * k;
+  const x0 = Math.round(o.x * k - rpx);
+  const y0 = Math.round(o.y * k - rpx);
+  const n = Math.round(2 * rpx);
+  const img = c.getContext("2d").getImageData(x0, y0, n, n).data;
+  let shown = 0;
+  for (let j = 0; j < n; j++) {
+    for (let i = 0; i < n; i++) {
+      const d = Math.hypot(i - rpx, j - rpx) / rpx;
+      const q = (j * n + i) * 4;
+      if (d >= 0.4 && d <= 1 && img[q] === colour[0] && img[q + 1] === colour[1] && img[q + 2] === colour[2]) shown++;
+    }
+  }
+  return { ...s.map, cells, free, shown, pose: p };
+}, [[86, 98, 122]]); // MAP_COLOURS.free (web/src/map_view.js)
+let around = null;
+await waitSim(async () => {
+  around = await mapAround();
+  return around && around.free > 0.2 * around.cells && around.shown > 200;
+}, 3, "the map around the robot");
+check(around && around.tiles > 0 && around.free > 0.2 * around.cells && around.shown > 200,
+  `the map panel holds the planner's map around the robot: ${around?.tiles} tiles received (${around?.tilesHeld} of `
+  + `${around ? Math.ceil(around.width / 32) * Math.ceil(around.height / 32) : "?"} held), ${around?.known} cells known, `
+  + `${around?.width} x ${around?.height} cells of ${around?.resolution} m from (${around?.origin}); within 1 m of the robot `
+  + `${around?.free} of ${around?.cells} cells free, ${around?.shown} pixels of the free colour drawn there`);
+
+// The operator hands the robot to the planner (Release: control to nobody), then clicks on the
+// map 1 m ahead of the robot.
+await page.click("#release");
+check(await waitSim(() => last("robot_mode")?.msg.control_source === 0, 1, "the release"), "Release: nobody holds control");
+const mapCanvas = page.locator("#map");
+await mapCanvas.scrollIntoViewIfNeeded();
+const aim = await page.evaluate(() => {
+  const v = window.consoleState.mapView;
+  const p = v.pose;
+  const x = p.x + Math.cos(p.yaw);
+  const y = p.y + Math.sin(p.yaw);
+  return { x, y, screen: v.toScreen(x, y), pose: p };
+});
+const box = await mapCanvas.boundingBox();
+const clickNs = simNs;
+const estAtClick = last("state_estimate").msg;
+const truthAtClick = last("ground_truth").msg;
+await page.mouse.click(box.x + aim.screen.x, box.y + aim.screen.y);
+const sent = await page.evaluate(() => window.consoleState.lastGoal);
+const res = around?.resolution ?? 0.05;
+let goalSeen = null;
+check(await waitSim(() => (goalSeen = seen.goal.find((g) => g.msg.goal_id === sent?.goal_id)) !== undefined, 1, "the goal"),
+  `a click on the map sends goal ${sent?.goal_id} (the watcher reads it on the goal channel)`);
+const gx = goalSeen?.msg.x_m[0];
+const gy = goalSeen?.msg.y_m[0];
+check(goalSeen?.msg.command === consts.get("GOAL_COMMAND_GO") && goalSeen?.msg.num_waypoints === 1
+  && Math.hypot(gx - aim.x, gy - aim.y) < 2 * res,
+  `the goal is GO to the clicked point: (${gx?.toFixed(3)}, ${gy?.toFixed(3)}) for (${aim.x.toFixed(3)}, ${aim.y.toFixed(3)}), `
+  + `${(Math.hypot(gx - aim.x, gy - aim.y) * 100).toFixed(1)} cm off`);
+const navOf = (id) => seen.navigation_status.filter((s) => s.msg.goal_id === id);
+check(await waitSim(() => navOf(sent?.goal_id).some((s) => s.msg.state === consts.get("NAV_STATE_DRIVING")), 1, "driving"),
+  "the planner takes the goal: navigation_status DRIVING");
+const plannerSource = navOf(sent?.goal_id)[0]?.msg.header.source_id;
+check(await waitSim(() => last("robot_mode")?.msg.control_source === plannerSource, 1, "the planner's control"),
+  `the planner (source ${plannerSource}) holds control`);
+// What the page shows of it (its render loop may lag the watcher a little on a loaded machine).
+let shown = null;
+await waitSim(async () => {
+  shown = await page.evaluate(() => ({ path: window.consoleState.mapView.path?.length ?? 0,
+    goal: window.consoleState.mapView.goal, nav: document.getElementById("nav-state").textContent,
+    detail: document.getElementById("nav-detail").textContent, holder: document.getElementById("holder").textContent }));
+  return shown.path >= 2 && shown.goal?.id === sent?.goal_id && shown.nav === "driving" && shown.holder === "planner";
+}, 0.5, "the page's navigation panel");
+check(shown.path >= 2 && shown.goal?.id === sent?.goal_id && shown.nav === "driving" && shown.holder === "planner",
+  `the page shows the path (${shown.path} points), the goal, navigation "${shown.nav}" (${shown.detail}), control "${shown.holder}"`);
+// 1 m from rest at the planner's 0.6 m/s^2 (a triangle under its 1.0 m/s): 2.6 s, plus its
+// 0.3 s response and the approach to its 0.05 m tolerance: 6 s of sim time is twice that.
+// The goal is in the odometry frame (the planner's map frame here), the ground truth in the
+// world's: the estimate's drift since the start (the jump, the drives) is taken out as it was
+// at the click, the goal placed in the world as it lay from the estimated pose then.
+const drift = [truthAtClick.axle_midpoint_m[0] - estAtClick.x_m, truthAtClick.axle_midpoint_m[1] - estAtClick.y_m,
+  truthAtClick.gamma_rad - estAtClick.gamma_rad];
+const goalWorld = (() => {
+  const dx = gx - estAtClick.x_m;
+  const dy = gy - estAtClick.y_m;
+  const c = Math.cos(drift[2]);
+  const s = Math.sin(drift[2]);
+  return [truthAtClick.axle_midpoint_m[0] + c * dx - s * dy, truthAtClick.axle_midpoint_m[1] + s * dx + c * dy];
+})();
+const errorOf = (truth) => Math.hypot(truth.axle_midpoint_m[0] - goalWorld[0], truth.axle_midpoint_m[1] - goalWorld[1]);
+const goalError = () => errorOf(last("ground_truth").msg);
+const estError = () => Math.hypot(last("state_estimate").msg.x_m - gx, last("state_estimate").msg.y_m - gy);
+const arrived = await waitSim(() => goalError() < 0.15, 6, "arrival");
+const arrivalNs = last("ground_truth").ns;
+const arrivalS = (arrivalNs - clickNs) / 1e9;
+check(arrived, `the robot arrives: ground truth ${goalError().toFixed(3)} m from the goal ${arrivalS.toFixed(2)} s (sim) after the click `
+  + `(odometry drift at the click ${Math.hypot(drift[0], drift[1]).toFixed(3)} m, ${drift[2].toFixed(3)} rad)`);
+await waitSim(() => navOf(sent?.goal_id).some((s) => s.msg.state === consts.get("NAV_STATE_HOLDING")), 2, "holding");
+const held = navOf(sent?.goal_id).find((s) => s.msg.state === consts.get("NAV_STATE_HOLDING"));
+check(held?.msg.result === consts.get("MANEUVER_RESULT_SUCCEEDED"),
+  `the planner reports the arrival: holding, ${held ? ((held.ns - clickNs) / 1e9).toFixed(2) : NaN} s after the click (${held?.msg.detail}); `
+  + `ground truth ${goalError().toFixed(3)} m from the goal, the estimate ${estError().toFixed(3)} m`);
+// The follower calls the goal reached within 10 cm on its last segment, still rolling at about
+// 0.3 m/s; its position controller then pulls the robot back onto the point: it overshoots by
+// 0.1 m or more and settles within 1 cm some 3 s later (the planner's behaviour, not the
+// console's: reported, not checked).
+await waitSim(() => false, 1, "the hold");
+const holdNs = held?.ns ?? arrivalNs;
+const afterArrival = seen.ground_truth.filter((g) => g.ns >= holdNs).map((g) => errorOf(g.msg));
+console.log(`info the planner's hold: ground truth at most ${Math.max(...afterArrival).toFixed(3)} m from the goal `
+  + `over the ${((last("ground_truth").ns - holdNs) / 1e9).toFixed(1)} s after its arrival, ${goalError().toFixed(3)} m at the end `
+  + `(the estimate ${estError().toFixed(3)} m)`);
+await page.screenshot({ path: path.join(artefacts, "console_map.png") });
+// Cancel: GOAL_COMMAND_CANCEL reaches the planner, which holds where it is.
+await page.click("#map-cancel");
+check(await waitSim(() => seen.goal.some((g) => g.msg.command === consts.get("GOAL_COMMAND_CANCEL")), 1, "the cancel"),
+  "Cancel goal sends GOAL_COMMAND_CANCEL");
+// The operator takes the robot back for what follows.
+await page.click("#take-over");
+check(await waitSim(() => last("robot_mode")?.msg.control_source === mySource, 1, "the take-over"), "Take over: the page holds control again");
+
 // Close the page while it commands 0.4 x 2.2 m/s forward.
 await page.mouse.move(cx, cy);
 await page.mouse.down();
@@ -331,10 +477,10 @@ const late = seen.operator_command.slice(commandsBefore).filter((c) => c.ns > cl
 check(late.length === 0, `no command reaches the supervisor 0.2 s after the page closed (${late.length} did)`);
 check(modeIs("MODE_BALANCING") && !last("ground_truth").msg.body_contact, "still balancing, the body off the ground");
 // What Foxglove would see: every channel decodes, and every topic this deployment publishes
-// came through (nothing publishes path, goal or disturbance here).
+// came through (nothing publishes a disturbance here).
 await waitSim(() => (decoded.get("rt/jump_params") ?? 0) > 0, 2, "jump parameters");
 const silent = advertised.map((c) => c.topic).filter((t) => decoded.get(t) === 0
-  && !["rt/path", "rt/goal", "rt/disturbance"].includes(t));
+  && !["rt/disturbance"].includes(t));
 check(advertised.length >= 24, `${advertised.length} channels advertised`);
 check(decodeErrors.length === 0, `every sample of every channel decodes${decodeErrors.length ? ": " + decodeErrors.join("; ") : ""}`);
 check(silent.length === 0, `every published topic reached the Foxglove client${silent.length ? "; silent: " + silent.join(", ") : ""}`);

@@ -29,10 +29,12 @@ export class Commander {
     this.sent = 0;
     this.confirmed = false; // robot_mode has named this page the source in control
     this.lostControl = null; // why this page stopped sending: {to: source id, 0 when it was silent}
+    this.afterRelease = null; // what runs once a release has been sent (releaseThen)
     this.timer = setInterval(() => this.tick(), SEND_PERIOD_MS);
   }
 
   takeOver(currentHeight) {
+    this.afterRelease = null;
     if (Number.isFinite(currentHeight)) this.h = clamp(currentHeight, LIMITS.hMin, LIMITS.hMax);
     this.active = true;
     this.confirmed = false;
@@ -45,6 +47,17 @@ export class Commander {
     this.v = 0;
     this.omega = 0;
     this.control = CONTROL_RELEASE;
+  }
+
+  // Hands the robot over (a goal for the planner): `then` runs once this page's CONTROL_RELEASE
+  // has gone out, at once when the page is not sending.
+  releaseThen(then) {
+    if (!this.active) {
+      then();
+      return;
+    }
+    this.release();
+    this.afterRelease = then;
   }
 
   setEnable(on) {
@@ -103,7 +116,12 @@ export class Commander {
     };
     if (!this.conn.publish("operator_command", msg)) return;
     this.sent += 1;
-    if (this.control === CONTROL_RELEASE) this.active = false;
+    const released = this.control === CONTROL_RELEASE;
     this.control = CONTROL_KEEP;
+    if (!released) return;
+    this.active = false;
+    const then = this.afterRelease;
+    this.afterRelease = null;
+    if (then) then();
   }
 }

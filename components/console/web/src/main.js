@@ -4,12 +4,13 @@ import { Connection } from "./connection.js";
 import { Commander, LIMITS } from "./commands.js";
 import { Plots } from "./plots.js";
 import { RobotView } from "./robot3d.js";
+import { MapView } from "./map_view.js";
 
 const STALE_NS = 500e6; // a value older than this (robot time) is greyed
 // The telemetry copies and the slow topics only: robot time comes with the bridge's Time frames,
 // never from the 1 kHz clock topic.
 const TOPICS = ["robot_mode", "state_estimate", "ground_truth", "actuator_command", "setpoint", "wheel_state",
-  "hip_state", "heartbeat", "maneuver_status"];
+  "hip_state", "heartbeat", "maneuver_status", "map", "path", "navigation_status", "goal"];
 const $ = (id) => document.getElementById(id);
 
 const params = new URLSearchParams(location.search);
@@ -27,6 +28,9 @@ const state = {
   view: null,
   commander: null,
   refusedSeen: 0,
+  map: null, // the map panel: tiles received, known cells, size, resolution, origin (MapView.summary)
+  mapView: null,
+  lastGoal: null, // the last goal this page sent: {goal_id, command, x, y, heading, max_speed, ns}
 };
 window.consoleState = state;
 
@@ -84,6 +88,8 @@ const conn = new Connection(wsUrl, {
     if (topic === "robot_mode") onMode(msg, prev?.msg);
     else if (topic === "maneuver_status") onManeuver(msg);
     else if (topic === "heartbeat") state.nodes.set(msg.name, { msg, ns });
+    else if (topic === "navigation_status") onNavigation(msg, prev?.msg);
+    if (MAP_TOPICS.includes(topic)) feedMap(topic, msg);
     feedPlots(topic, msg, ns);
   },
 });
@@ -98,11 +104,22 @@ function onMode(m, prev) {
   if (prev && m.refused_commands > prev.refused_commands) {
     log(`${m.refused_commands - prev.refused_commands} operator command(s) of a source not in control refused`, "refused");
   }
-  if (prev && m.control_changes !== prev.control_changes) {
-    log(`control: ${m.control_source === 0 ? "nobody" : m.control_source === conn.sourceId ? "this console" : "source " + m.control_source}`);
-  }
+  if (prev && m.control_changes !== prev.control_changes) log(`control: ${sourceName(m.control_source)}`);
   if (prev && m.rejected_proposals > prev.rejected_proposals) log("controller proposals rejected", "warning");
   if (prev && m.safety_trips > prev.safety_trips) log(`safety trip: ${m.detail}`, "error");
+}
+
+// Who a header.source_id is: this page, a node that sends heartbeats (the planner), or a number.
+function sourceName(id) {
+  if (id === 0) return "nobody";
+  if (id === conn.sourceId) return "this console";
+  for (const [n, e] of state.nodes) if (e.msg.header.source_id === id) return n;
+  return `source ${id}`;
+}
+
+function onNavigation(s, prev) {
+  if (prev && prev.state === s.state && prev.goal_id === s.goal_id && prev.detail === s.detail) return;
+  log(`navigation ${name("NAV_STATE_", s.state)}${s.goal_id ? ", goal " + s.goal_id : ""}${s.detail ? " (" + s.detail + ")" : ""}`);
 }
 
 function onManeuver(s) {
@@ -173,8 +190,7 @@ function renderMode() {
     setText("reason", name("REASON_", m.reason), stale);
     setText("detail", m.detail || "-", stale);
     setText("counters", `${m.refused_commands} / ${m.rejected_proposals} / ${m.safety_trips}`, stale);
-    const holder = m.control_source === 0 ? "nobody" : m.control_source === conn.sourceId ? "this console" : `source ${m.control_source}`;
-    setText("holder", holder, stale);
+    setText("holder", sourceName(m.control_source), stale);
   }
   setText("mode-age", fmtAge(a), stale);
 }
@@ -222,6 +238,9 @@ function renderNodes() {
   $("nodes").innerHTML = rows.join("");
 }
 
+function holderId() {
+  return state.latest.get("robot_mode")?.msg.control_source ?? 0;
+}
 function renderBar() {
   const link = $("link");
   link.textContent = state.link;
@@ -238,8 +257,9 @@ function renderBar() {
     : commander.active ? `sending at 20 Hz (${commander.sent} sent)${commander.enable ? ", enabled" : ", disabled"}`
       : commander.lostControl ? (commander.lostControl.to === 0
         ? "control lost: the supervisor heard nothing from this page for its staleness time; press Take over"
-        : `control taken by source ${commander.lostControl.to}: press Take over to command`)
-        : "not sending: press Take over or Enable";
+        : `control taken by ${sourceName(commander.lostControl.to)}: press Take over to command`)
+        : holderId() ? `not sending: ${sourceName(holderId())} holds control; press Take over to command`
+          : "not sending: press Take over or Enable";
   $("v-ref").textContent = commander.v.toFixed(2);
   $("omega-ref").textContent = commander.omega.toFixed(2);
   $("h-value").textContent = commander.h.toFixed(2);
@@ -254,6 +274,120 @@ function renderView() {
   const a = ageOf(e.ns);
   $("view-age").textContent = a > STALE_NS ? `stale (${fmtAge(a)})` : "";
   view.render();
+}
+
+// ---- the map ----
+
+// The planner's map, path, goal and navigation status, and the robot on them, in the planner's
+// map frame: the odometry frame of state_estimate unless the planner loaded a map file
+// (NavigationStatus.map_frame), in which case the robot is drawn at the planner's own pose.
+const MAP_TOPICS = ["map", "path", "goal", "state_estimate", "navigation_status"];
+let mapView = null;
+const earlyTiles = []; // tiles that came before the page was built
+function feedMap(topic, m) {
+  if (!mapView) {
+    if (topic === "map" && earlyTiles.length < 1024) earlyTiles.push(m);
+    return;
+  }
+  if (topic === "map") {
+    mapView.onTile(m);
+  } else if (topic === "path") {
+    const n = Math.min(m.num_points, m.x_m.length);
+    mapView.setPath(Array.from({ length: n }, (_, k) => [m.x_m[k], m.y_m[k]]));
+  } else if (topic === "goal") {
+    if (m.command === consts.get("GOAL_COMMAND_GO") && m.num_waypoints > 0) {
+      const n = Math.min(m.num_waypoints, m.x_m.length);
+      mapView.setGoal({ id: m.goal_id, x: m.x_m.slice(0, n), y: m.y_m.slice(0, n), heading: m.use_final_heading ? m.gamma_rad : null });
+    } else if (m.command === consts.get("GOAL_COMMAND_CANCEL") && (m.goal_id === 0 || m.goal_id === mapView.goal?.id)) {
+      mapView.setGoal(null);
+    }
+  } else if (topic === "state_estimate") {
+    if (!state.latest.get("navigation_status")?.msg.map_frame) mapView.setPose({ x: m.x_m, y: m.y_m, yaw: m.gamma_rad });
+  } else if (topic === "navigation_status") {
+    if (m.map_frame) mapView.setPose({ x: m.x_m, y: m.y_m, yaw: m.gamma_rad });
+  }
+}
+
+// A new goal id per goal: a fresh page must not repeat an earlier page's.
+let goalId = Math.floor(Math.random() * 1e9);
+function nextGoalId() {
+  goalId = (goalId % 0xfffffffe) + 1; // 1 .. 2^32 - 1: 0 is no goal
+  return goalId;
+}
+function goalMsg(command, id, points, heading) {
+  const x = new Array(16).fill(0); // double x_m[16]: the writer needs every element
+  const y = new Array(16).fill(0);
+  points.forEach(([px, py], k) => {
+    x[k] = px;
+    y[k] = py;
+  });
+  const speed = Math.min(LIMITS.v, Math.max(0, Number($("map-speed").value) || 0));
+  return {
+    header: { stamp_ns: 0n, seq: 0, source_id: 0 }, // the bridge writes the header
+    goal_id: id,
+    command,
+    num_waypoints: points.length,
+    x_m: x,
+    y_m: y,
+    use_final_heading: heading !== null,
+    gamma_rad: heading ?? 0,
+    max_speed_m_s: speed,
+  };
+}
+
+// A click on the map: GO to that point (with the dragged heading). The planner drives only a
+// robot nobody else holds (its take-over would be taken back by an operator's): a page holding
+// control releases it first, and the goal follows the release.
+function pickGoal(x, y, heading) {
+  if (!conn.mayPublish) return;
+  if (mapView.cell(x, y) === null) {
+    log(`goal (${x.toFixed(2)}, ${y.toFixed(2)}) is outside the map: not sent`, "refused");
+    return;
+  }
+  const id = nextGoalId();
+  const msg = goalMsg(consts.get("GOAL_COMMAND_GO"), id, [[x, y]], heading);
+  const send = () => {
+    if (!conn.publish("goal", msg)) {
+      log("goal not sent: the bridge takes no goals from this page", "error");
+      return;
+    }
+    state.lastGoal = { goal_id: id, command: msg.command, x, y, heading, max_speed: msg.max_speed_m_s, ns: robotNow() };
+    log(`goal ${id}: go to (${x.toFixed(2)}, ${y.toFixed(2)})${heading === null ? "" : ` heading ${heading.toFixed(2)} rad`}`);
+  };
+  if (commander.active) log("release control to the planner");
+  commander.releaseThen(send);
+}
+
+function cancelGoal() {
+  const msg = goalMsg(consts.get("GOAL_COMMAND_CANCEL"), 0, [], null); // goal_id 0: any goal
+  if (!conn.publish("goal", msg)) return;
+  state.lastGoal = { goal_id: 0, command: msg.command, x: null, y: null, heading: null, max_speed: 0, ns: robotNow() };
+  log("goal cancelled");
+}
+
+function renderMap() {
+  if (!mapView) return;
+  const may = conn.mayPublish;
+  mapView.setEnabled(may);
+  $("map-cancel").disabled = !may;
+  $("map-speed").disabled = !may;
+  state.map = mapView.summary();
+  const mp = state.map;
+  $("map-info").textContent = mp.width ? `${mp.width} x ${mp.height} cells of ${(mp.resolution * 100).toFixed(0)} cm, ${mp.tilesHeld} tiles, ${mp.known} cells known`
+    : "no map yet";
+  const tile = state.latest.get("map");
+  $("map-age").textContent = tile ? `tile ${fmtAge(ageOf(tile.ns))} ago` : "";
+  const e = state.latest.get("navigation_status");
+  const a = ageOf(e?.ns);
+  const stale = a > STALE_NS;
+  if (e) {
+    const s = e.msg;
+    setText("nav-state", name("NAV_STATE_", s.state), stale);
+    const left = s.goal_id ? `${s.distance_remaining_m.toFixed(2)} m left, goal ${s.goal_id} ${name("MANEUVER_RESULT_", s.result)}` : "no goal";
+    setText("nav-detail", `${left}${s.detail ? ": " + s.detail : ""}`, stale);
+  }
+  setText("nav-age", fmtAge(a), stale);
+  mapView.render(performance.now());
 }
 
 // ---- inputs ----
@@ -303,6 +437,12 @@ function wire() {
     log("sit down requested");
   };
   $("height").oninput = (ev) => commander.setHeight(Number(ev.target.value));
+  $("map-cancel").onclick = cancelGoal;
+  $("map-follow").onchange = (ev) => mapView?.setFollow(ev.target.checked);
+  $("map-fit").onclick = () => {
+    mapView?.fit();
+    $("map-follow").checked = false;
+  };
   $("record-start").onclick = () => recordRequest("POST", "/start");
   $("record-stop").onclick = () => recordRequest("POST", "/stop");
   $("jump-apply").onclick = () => {
@@ -410,12 +550,16 @@ window.addEventListener("DOMContentLoaded", () => {
     $("view").textContent = `no 3D view: ${e.message}`;
   }
   plots = new Plots($("plots"));
+  mapView = new MapView($("map"), pickGoal);
+  state.mapView = mapView;
+  for (const m of earlyTiles.splice(0)) mapView.onTile(m);
   const frame = () => {
     pollGamepad();
     renderBar();
     renderMode();
     renderEstimate();
     renderView();
+    renderMap();
     plots.draw();
     requestAnimationFrame(frame);
   };
