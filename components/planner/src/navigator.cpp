@@ -407,8 +407,11 @@ void Navigator::update(std::int64_t t_ns) {
     s.state = state_;
     s.result = result_;
     s.waypoint = static_cast<std::uint16_t>(waypoint_);
-    // The distance left as this update's follower step found it.
-    s.distance_remaining_m = follower_.has_path() ? remaining_m_ : 0;
+    // The distance left as this update's follower step found it; holding, to the held pose.
+    s.distance_remaining_m = state_ == data::NavState::kHolding
+                                 ? std::hypot(hold_.x - pose_.x, hold_.y - pose_.y)
+                             : follower_.has_path() ? remaining_m_
+                                                    : 0;
     s.time_remaining_s = s.distance_remaining_m / std::max(0.1, c_.max_speed_m_s);
     s.speed_limit_m_s = speed_cap(t_ns);
     s.nearest_obstacle_m = nearest_ahead_m_;

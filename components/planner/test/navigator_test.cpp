@@ -254,6 +254,10 @@ TEST(Navigator, ReachesAGoalAroundAWallAndHoldsIt) {
   ASSERT_EQ(r.nav.state(), data::NavState::kHolding) << r.status.detail.view();
   r.run_s(3);  // the final heading
   EXPECT_LT(std::hypot(r.robot.x - 4.0, r.robot.y + 2.0), 0.10);
+  // Holding, the distance left is to the held pose (the goal), as the pose the planner uses
+  // says: not the last figure the follower left.
+  EXPECT_NEAR(r.status.distance_remaining_m, std::hypot(4.0 - r.status.x_m, -2.0 - r.status.y_m),
+              1e-9);
   EXPECT_LT(std::abs(wrap_angle(r.robot.yaw + 1.5)), 0.1);
   EXPECT_GT(closest_to_wall, config().inscribed_radius_m);
   EXPECT_LE(max_v, config().max_speed_m_s + 1e-9);
