@@ -99,7 +99,6 @@ bool MapAssembler::add(const YAML::Node& t) {
   const std::size_t tile = tile_index(tx, ty);
   changed_ = changed_ || !seen_[tile];
   seen_[tile] = true;
-  revision_ = std::max(revision_, t["revision"].as<std::uint32_t>());
   return true;
 }
 

@@ -32,7 +32,6 @@ class MapAssembler {
   bool changed() const { return changed_; }
   // The map as a foxglove.Grid, cropped to the tiles seen (clears changed()).
   nlohmann::json grid(std::int64_t stamp_ns);
-  std::uint32_t revision() const { return revision_; }
 
  private:
   std::size_t tile_index(int tx, int ty) const {
@@ -41,7 +40,6 @@ class MapAssembler {
   }
   int width_ = 0, height_ = 0;  // cells
   double resolution_ = 0, origin_x_ = 0, origin_y_ = 0;
-  std::uint32_t revision_ = 0;
   std::vector<std::int8_t> cells_;
   std::vector<bool> seen_;  // per tile
   int tiles_x_ = 0, tiles_y_ = 0;
