@@ -225,8 +225,10 @@ const pageErrors = [];
 page.on("pageerror", (e) => pageErrors.push(String(e)));
 page.on("console", (m) => m.type() === "error" && pageErrors.push(m.text()));
 await page.goto(`http://127.0.0.1:${port}/?token=${token}`);
-await page.waitForFunction(() => window.consoleState?.link === "connected", null, { timeout: WALL_LIMIT_MS });
-check(await page.evaluate(() => document.getElementById("role").textContent) === "operator", "the page connects as the operator");
+// The bar is drawn on the next animation frame after the handshake: wait for it to show a role.
+await page.waitForFunction(() => window.consoleState?.link === "connected" && document.getElementById("role").textContent !== "-", null, { timeout: WALL_LIMIT_MS });
+const role = await page.evaluate(() => document.getElementById("role").textContent);
+check(role === "operator", `the page connects as the operator (${role})`);
 check(await waitSim(() => last("state_estimate") !== undefined, 10, "the estimate"), "the simulation runs");
 
 // The robot starts sitting (config/deployments/sim-interactive.yaml). Enable takes control;

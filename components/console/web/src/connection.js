@@ -51,9 +51,11 @@ export class Connection {
     ws.binaryType = "arraybuffer";
     const client = new FoxgloveClient({ ws });
     this.client = client;
+    // The socket is open before the bridge has said who this page is (serverInfo carries the
+    // role and the source id): the link is "connected" only once it has.
     client.on("open", () => {
       this.open = true;
-      this.h.onState("connected");
+      this.h.onState("handshake");
     });
     client.on("close", () => {
       this.open = false;

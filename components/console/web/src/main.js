@@ -246,7 +246,7 @@ function renderBar() {
   link.textContent = state.link;
   link.className = `pill ${state.link === "connected" ? "ok" : "bad"}`;
   const role = $("role");
-  role.textContent = conn.open ? conn.role : "-";
+  role.textContent = conn.open && conn.serverInfo ? conn.role : "-";
   role.className = `pill ${conn.role === "operator" ? "warn" : ""}`;
   const now = robotNow();
   $("clock").textContent = now === null ? "-" : `${(now / 1e9).toFixed(2)} s`;
