@@ -37,6 +37,8 @@ envelope  searches the boundary of the scenario's `envelope:` variable by bisect
   --seed N         the simulator's seed instead of the file's
   --set NAME=V     a value for a variable of the file (${NAME})
   --keep           keep the recording and logs of passing runs too
+  --signals        also write every signal the criteria read into OUT/NAME/signals/SIGNAL.csv
+                   (t_s,value per sample: for fits and plots of one's own)
   --junit FILE     also write every run's results into FILE (JUnit XML)
   --domain N       DDS domain (default $ASCENTO_DOMAIN_ID, else one of 150..229 from the
                    process id: runs side by side on one machine do not hear each other)
@@ -59,7 +61,7 @@ struct Args {
   std::vector<std::string> files, sets;
   std::string out = "log/scenarios", junit;
   long long seed = -1;
-  bool keep = false, progress = true;
+  bool keep = false, signals = false, progress = true;
   int domain = -1;
 };
 
@@ -81,6 +83,7 @@ RunOptions options(const Args& a, const std::string& root) {
   o.domain = a.domain >= 0 ? a.domain
                            : ascento::fw::resolve_domain_id(150 + static_cast<int>(getpid() % 80));
   o.keep = a.keep;
+  o.signals = a.signals;
   o.progress = a.progress;
   return o;
 }
@@ -160,6 +163,7 @@ int main(int argc, char** argv) {
              [&](const std::string& v) { a.seed = cli::to_integer(v, "--seed", 0, INT64_MAX); })
       .value({"--set"}, "KEY=VALUE", [&](const std::string& v) { a.sets.push_back(v); })
       .flag({"--keep"}, [&] { a.keep = true; })
+      .flag({"--signals"}, [&] { a.signals = true; })
       .value({"--junit"}, "FILE", [&](const std::string& v) { a.junit = v; })
       .value({"--domain"}, "N",
              [&](const std::string& v) {

@@ -98,6 +98,25 @@ double json_number(const std::string& json, const std::string& key, double fallb
   return fallback;
 }
 
+// Every signal of the run as DIR/NAME.csv (`t_s,value`, full precision): the series the criteria
+// read, for fits and plots outside the runner (the jump's calibration reads them).
+void write_signals(const RunData& run, const std::string& dir, std::vector<std::string>& errors) {
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  for (const auto& [name, series] : run.signals) {
+    const std::string file = dir + "/" + name + ".csv";
+    std::FILE* f = std::fopen(file.c_str(), "w");
+    if (f == nullptr) {
+      errors.push_back(file + ": cannot be written");
+      return;
+    }
+    std::fprintf(f, "t_s,%s\n", name.c_str());
+    for (std::size_t i = 0; i < series.t.size(); ++i)
+      std::fprintf(f, "%.6f,%.9g\n", series.t[i], series.x[i]);
+    if (std::fclose(f) != 0) errors.push_back(file + ": write failed");
+  }
+}
+
 }  // namespace
 
 // Whether the base deployment runs the simulator as a node of a container (sim-single.yaml),
@@ -397,6 +416,7 @@ Outcome run_scenario(const Scenario& s, const RunOptions& o) {
   out.results.push_back(done);
   out.results.push_back(lossless);
 
+  if (have_recording && o.signals) write_signals(run, o.out_dir + "/signals", out.errors);
   out.evaluate_s = since(evaluating);
   const auto plotting = std::chrono::steady_clock::now();
   if (have_recording) {

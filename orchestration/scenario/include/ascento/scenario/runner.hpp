@@ -17,6 +17,7 @@ struct RunOptions {
   std::string out_dir;       // emptied, then holds everything the run writes
   int domain = 0;            // DDS domain of the run
   bool keep = false;         // keep the recording and logs of a passing run too
+  bool signals = false;      // also write every signal as signals/NAME.csv (t_s,value)
   bool progress = true;      // a progress line on stderr
   std::string command_line;  // how this run was asked for, for the reproduce line
 };
