@@ -82,6 +82,7 @@ estimator:
                                    # the gyro at standstill (residual ~0.001 rad/s, 0.05 deg/s)
     accel_m_s2: 0.8            # tilt measurement noise incl. unmodelled motion (m/s^2)
     accel_gate_m_s2: 2.0       # | |f - a_known| - g | above this: no tilt from the accelerometer
+    accel_gate_leg_speed_m_s: 0.5  # the legs move the IMU faster (a jump; balancing: 0.2 m/s): no tilt
     accel_process_m_s2: 0.5    # velocity prediction noise (m/s^2 per sqrt(Hz))
     wheel_rad_s: 0.05          # wheel speed noise (rad/s)
     yaw_rate_rad_s: 0.05       # yaw rate from the wheels (rad/s)

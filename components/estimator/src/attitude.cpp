@@ -210,7 +210,7 @@ void AttitudeFilter::note_known_acceleration(bool known, double dt) noexcept {
 }
 
 Vector3 AttitudeFilter::measure_tilt(const Vector3& f, const Vector3& a_known, const ImuClip& clip,
-                                     bool imu_ok, double dt) noexcept {
+                                     bool imu_ok, double dt, bool legs_fast) noexcept {
   // f = g u + a holds sample by sample, but a differentiated velocity is noisy. The same
   // first-order low-pass on f, on the known a and on u keeps the relation exact between the
   // filtered signals (linear, all in the body frame) while the noise averages out; the innovation
@@ -254,7 +254,11 @@ Vector3 AttitudeFilter::measure_tilt(const Vector3& f, const Vector3& a_known, c
     // then the tilt stays on the (in range) gyro.
     const bool resumed = since_clip_s_ >= sat_.tilt_resume_s &&
                          (!recovering_ || known_accel_s_ >= sat_.tilt_resume_s);
-    if (!clip.gyro_any && resumed && dev < noise_.accel_gate_m_s2 &&
+    // Fast legs: the compensation's lever-arm acceleration is a derivative of the hip rates
+    // through the rigid linkage, while the tyres compress and the links flex; in a jump's
+    // extension its error has the length test's size (about 0.3 m/s^2, 2 deg of tilt over 0.3 s
+    // when used) but not its look. The gyro carries the tilt through (a few tenths of a second).
+    if (!clip.gyro_any && resumed && !legs_fast && dev < noise_.accel_gate_m_s2 &&
         std::abs(f.norm() - g) < 0.5 * g) {
       // What the compensation leaves over shows as |z| != g: trust it less the more there is.
       update_gravity(z + g * (u_ - u_lp_),

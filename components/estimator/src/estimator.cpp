@@ -192,7 +192,8 @@ void Estimator::attitude(const FusedInput& in, Step& s) noexcept {
   const auto known = velocity_.known_acceleration(s.speeds.v_m_s + s.hd.lever_h, s.hd.lever_v,
                                                   s.wheels_usable, attitude_.u(), rate, s.hd, s.dt);
   attitude_.note_known_acceleration(known.known, s.dt);
-  s.f_used = attitude_.measure_tilt(s.f, known.a, s.clip, s.imu_ok, s.dt);
+  const bool legs_fast = s.arm.d_dot.norm() > p_.noise.accel_gate_leg_speed_m_s;
+  s.f_used = attitude_.measure_tilt(s.f, known.a, s.clip, s.imu_ok, s.dt, legs_fast);
 }
 
 void Estimator::velocity(Step& s) noexcept {

@@ -181,6 +181,28 @@ TEST_F(AttitudeTest, AcceleratingIsNotTakenForTiltWhenTheAccelerationIsKnown) {
   EXPECT_LT(blind.angles(Vector3::Zero()).theta_rad, -0.5 * std::atan(2.0 / g));
 }
 
+TEST_F(AttitudeTest, NoTiltFromTheAccelerometerWhileTheLegsMoveFast) {
+  // A compensation 0.35 m/s^2 short (what a jump's extension leaves, about 2 deg of tilt) for
+  // 0.3 s: with the legs slow it is taken for tilt, with them fast the gyro carries the tilt.
+  const ImuClip none;
+  const Vector3 missed(-0.35, 0, 0);
+  auto run = [&](bool legs_fast) {
+    AttitudeFilter f(c.estimator, g, c.robot.wheel_radius_m);
+    f.initialize(Vector3(0, 0, g));
+    for (int i = 0; i < 1000; ++i) {  // settled upright first
+      f.predict(Vector3::Zero(), dt);
+      f.measure_tilt(Vector3(0, 0, g), Vector3::Zero(), none, true, dt);
+    }
+    for (int i = 0; i < 300; ++i) {
+      f.predict(Vector3::Zero(), dt);
+      f.measure_tilt(Vector3(0, 0, g) + missed, Vector3::Zero(), none, true, dt, legs_fast);
+    }
+    return f.angles(Vector3::Zero()).theta_rad;
+  };
+  EXPECT_GT(std::abs(run(false)), 0.5 * kDeg);
+  EXPECT_NEAR(run(true), 0.0, 1e-9);
+}
+
 TEST_F(AttitudeTest, ClippedAxesFromTheValueAndTheStatusBit) {
   const double range = 1.745, margin = 0.005;
   using A = std::array<bool, 3>;

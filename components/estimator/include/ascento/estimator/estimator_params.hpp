@@ -44,6 +44,7 @@ struct NoiseParams {
   double gyro_bias_initial_rad_s = 0.05;
   double accel_m_s2 = 0.8;
   double accel_gate_m_s2 = 2.0;
+  double accel_gate_leg_speed_m_s = 0.5;
   double accel_process_m_s2 = 0.5;
   double wheel_rad_s = 0.05;
   double yaw_rate_rad_s = 0.05;
@@ -65,6 +66,8 @@ inline auto describe(params::Tag<NoiseParams>) {
             "accelerometer tilt measurement noise, unmodelled motion included"),
       field("accel_gate_m_s2", &N::accel_gate_m_s2, in_range(0.01, 50), "m/s^2",
             "| \\|f - a_known\\| - g | above this: tilt not measured"),
+      field("accel_gate_leg_speed_m_s", &N::accel_gate_leg_speed_m_s, in_range(0.01, 50), "m/s",
+            "the legs moving the IMU faster than this relative to the axle: tilt not measured"),
       field("accel_process_m_s2", &N::accel_process_m_s2, in_range(1e-4, 100), "m/s^2",
             "horizontal acceleration noise of the velocity prediction"),
       field("wheel_rad_s", &N::wheel_rad_s, in_range(1e-5, 10), "rad/s", "wheel speed noise"),

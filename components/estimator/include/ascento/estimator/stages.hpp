@@ -210,9 +210,11 @@ class AttitudeFilter {
   // The accelerometer's tilt. A clipped axis of f is replaced by its prediction g u + a_known
   // (returned: f_used, also the velocity's input); then the low-pass on f_used, a_known and u,
   // and, unless a sensor clipped or the tilt is not yet resumed after a clip, the gated update
-  // from the filtered relation (|f| within g/2 of g, |z| within accel_gate_m_s2 of g).
+  // from the filtered relation (|f| within g/2 of g, |z| within accel_gate_m_s2 of g), not
+  // while `legs_fast` (the legs move the IMU faster than balancing ever does: a jump's extension
+  // or landing, whose acceleration the kinematics know worst).
   Vector3 measure_tilt(const Vector3& f, const Vector3& a_known, const ImuClip& clip, bool imu_ok,
-                       double dt) noexcept;
+                       double dt, bool legs_fast = false) noexcept;
   // Measurement z = g u + noise (sigma, m/s^2), chi-square gated.
   void update_gravity(const Vector3& z, double sigma) noexcept;
   // The wheels' yaw rate against u . (gyro - b).
