@@ -7,7 +7,9 @@ jump:
   presets:                       # JumpParams.preset; a request's non-zero fields override these
     on_spot: {height_m: 0.10, forward_velocity_m_s: 0.0}
     while_driving: {height_m: 0.10, forward_velocity_m_s: 1.0}
-    onto_step: {height_m: 0.15, forward_velocity_m_s: 0.65, trigger_distance_m: 0.18}  # face 0.18 m ahead of the wheels
+    # The step's face 0.18 m ahead of the wheels at the trigger; the apex 0.10 m above the paper's
+    # 0.10 m step (the wheels pass over its edge on the way up).
+    onto_step: {height_m: 0.20, forward_velocity_m_s: 0.65, trigger_distance_m: 0.18}
   start_tilt_max_rad: 0.15       # a jump needs |theta| below this when it starts
   abort_tilt_rad: 0.6            # |theta| beyond this on the ground aborts
   retract:
@@ -39,10 +41,12 @@ jump:
     sync_ki_nm_rad_s: 400
     sync_kd_nm_s_rad: 5
     timeout_s: 0.5
-    apex_margin_m: 0.10          # added to the requested apex: what the take-off model leaves out
-                                 # (series spring, leg inertia, the pick-up): closed loop the apex
-                                 # fell short of the model's by 0.095 m at min_scale, 0.11 m at 0.45 m
-    min_scale: 0.27              # floor of the torque scale: extraction in ~0.2 s (simulator runs)
+    # The take-off model's calibration (components/jump/README.md "Calibration"): what the rigid
+    # model leaves out (series spring, leg inertia, transmission), fitted to jumps in the
+    # simulator by components/jump/calibration/calibrate.sh.
+    torque_efficiency: 1.006
+    torque_offset_nm: 0.74
+    liftoff_ratio: 0.776
     predict_dt_s: 1.0e-4
   flight:
     height_m: 0.40               # tucked posture (virtual spring-damper target)
@@ -51,6 +55,8 @@ jump:
     contact_min_flight_s: 0.05
     contact_torque_nm: 0.5       # mean hip torque toward extension that means touchdown
     timeout_s: 1.2               # no touchdown by then: aborted
+    tuck_share: 0.614            # calibration: the tuck's wheel lift reached by the apex
+    tuck_time_s: 0.130
   land:
     height_m: 0.45               # the balancing height: the LQR's hip targets take over smoothly
     kp_nm_rad: 80

@@ -7,7 +7,9 @@ build=${ASCENTO_BUILD:-$root/build}
 bash "$root/scripts/build.sh"
 cd "$build"
 # Two cores: two tests at a time; lockstep simulations hold a resource lock of their own.
-# Left out: envelope searches (figures, ctest -L envelope), scenarios that do not pass yet
-# (ctest -L known_failing; test/scenarios/CMakeLists.txt says which and why) and clang-tidy over
-# the whole tree (ctest -L tidy; the files a change touches are checked by tidy_changed).
-ctest --output-on-failure -j2 --timeout 900 -LE "envelope|known_failing|tidy" "$@"
+# Left out: envelope searches (figures, ctest -L envelope), the jump's calibration run (ctest
+# -L calibration: its fit and held-out heights, components/jump/README.md), scenarios that do
+# not pass yet (ctest -L known_failing; test/scenarios/CMakeLists.txt says which and why) and
+# clang-tidy over the whole tree (ctest -L tidy; the files a change touches are checked by
+# tidy_changed).
+ctest --output-on-failure -j2 --timeout 900 -LE "envelope|calibration|known_failing|tidy" "$@"

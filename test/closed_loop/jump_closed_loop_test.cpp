@@ -2,11 +2,11 @@
 // lockstep and every component its own process over Fast DDS. The operator's client (this test)
 // sets `jump_params` and a scripted operator sends the jump request; the figures are measured on
 // the simulator's ground truth:
-//   - on the spot: apex clearance of the wheels' lowest point >= 0.10 m, printed beside the
-//     take-off model's prediction (maneuver_status at take-off); balancing again, |theta| < 5 deg
-//     one second after touchdown;
-//   - while driving at 1 m/s: the same landing criterion, the estimator's theta error through the
-//     jump < 2 deg;
+//   - on the spot: apex clearance of the wheels' lowest point within 0.03 m of the 0.10 m asked
+//     (the calibrated take-off model's tolerance), printed beside its prediction (maneuver_status
+//     at take-off); balancing again, |theta| < 5 deg one second after touchdown;
+//   - while driving at 1 m/s: the same apex and landing criteria, the estimator's theta error
+//     through the jump < 2 deg;
 //   - onto the 0.10 m step with 0.9 m of run-up and 0.9 m of room after it: both wheels on the
 //     step for >= 3 s, no body contact with the step, |theta| < 5 deg one second after landing,
 //     the estimator's theta error < 2 deg; run-up and landing distances printed.
@@ -167,8 +167,8 @@ TEST(JumpClosedLoop, OnTheSpotClearsTenCentimetresAndBalancesAfterLanding) {
       "touchdown %.3f s, |theta| 1 s after touchdown %.2f deg, theta error %.2f deg\n",
       f.apex_m, f.predicted_apex_m, f.takeoff_ns / 1e9, f.touchdown_ns / 1e9,
       std::abs(f.theta_1s_after_rad) / kDeg, f.max_theta_error_rad / kDeg);
-  EXPECT_GE(f.apex_m, 0.10);
-  EXPECT_GT(f.predicted_apex_m, 0.0);
+  EXPECT_NEAR(f.apex_m, 0.10, 0.03);
+  EXPECT_NEAR(f.predicted_apex_m, 0.10, 0.005);
   EXPECT_LT(std::abs(f.theta_1s_after_rad), 5 * kDeg);
   expect_balancing_after(w);
 }
@@ -204,7 +204,7 @@ TEST(JumpClosedLoop, WhileDrivingAtOneMetrePerSecondLandsAndBalances) {
       v_takeoff, f.apex_m, f.predicted_apex_m, f.touchdown_x_m - f.takeoff_x_m,
       std::abs(f.theta_1s_after_rad) / kDeg, f.max_theta_error_rad / kDeg);
   EXPECT_NEAR(v_takeoff, 1.0, 0.2);
-  EXPECT_GT(f.apex_m, 0.0);
+  EXPECT_NEAR(f.apex_m, 0.10, 0.03);
   EXPECT_LT(std::abs(f.theta_1s_after_rad), 5 * kDeg);
   EXPECT_LT(f.max_theta_error_rad, 2 * kDeg);
   expect_balancing_after(w);

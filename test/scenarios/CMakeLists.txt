@@ -76,6 +76,15 @@ if(skipped)
   message(STATUS "scenarios waiting for jump/recovery in their deployment: ${skipped}")
 endif()
 
+# The jump on the spot at two more of the heights it promises (the file itself asks 0.40 m).
+foreach(apex 0.10 0.25)
+  ascento_add_test(NAME scenario_jump_on_spot_${apex}
+    COMMAND ${CMAKE_BINARY_DIR}/bin/ascento scenario run ${CMAKE_CURRENT_SOURCE_DIR}/jump_on_spot.yaml
+            --set apex_m=${apex} --out ${CMAKE_BINARY_DIR}/scenarios/jump_on_spot_${apex}
+            --junit ${CMAKE_BINARY_DIR}/scenarios/jump_on_spot_${apex}.junit.xml
+    LABELS scenario jump LOCKSTEP TIMEOUT 220)
+endforeach()
+
 # The same trajectory at any pace: as fast as possible, paced at real time, under load.
 ascento_add_test(NAME scenario_pace_test
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/pace_test.sh ${CMAKE_BINARY_DIR}/bin ${PROJECT_SOURCE_DIR}

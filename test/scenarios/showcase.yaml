@@ -57,12 +57,18 @@ scenario:
       mode: jumping
       when: ever
       from_s: 11.5
-    - name: clears 0.10 m
-      why: the on_spot preset's apex
+    - name: apex within 0.03 m of the on_spot preset's 0.10 m
+      why: the jump's height as asked (config/jump.yaml presets.on_spot), from below
       signal: lowest_z
       reduce: max
       from_s: 11.5
-      at_least: 0.10
+      at_least: 0.07
+    - name: and from above
+      why: no higher than asked
+      signal: lowest_z
+      reduce: max
+      from_s: 11.5
+      at_most: 0.13
     - name: balancing at the end
       why: back on its wheels, held by the LQR
       mode: balancing

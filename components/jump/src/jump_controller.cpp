@@ -48,7 +48,7 @@ JumpController::JumpController(const model::RobotParams& robot, const JumpConfig
       cfg_(config),
       legs_(model::make_leg_kinematics(robot)),
       takeoff_(robot, legs_, config.retract_height_m, config.takeoff_height_m,
-               config.flight_height_m, config.predict_dt_s),
+               config.flight_height_m, config.predict_dt_s, config.calibration()),
       q_retract_(legs_.hip_angle_for_height(config.retract_height_m)),
       q_takeoff_(legs_.hip_angle_for_height(config.takeoff_height_m)),
       q_flight_(legs_.hip_angle_for_height(config.flight_height_m)),
@@ -217,15 +217,21 @@ void JumpController::refusal(const JumpInput& step, data::Mode previous_mode, bo
   } else if (std::abs(in.theta_rad) > cfg_.start_tilt_max_rad) {
     std::snprintf(why, sizeof why, "not balancing: tilt %.3f rad above %.3f", in.theta_rad,
                   cfg_.start_tilt_max_rad);
+  } else if (const double asked = resolve(request_).height_m;
+             cfg_.calibration_scale == 0 && asked > takeoff_.max_apex_m()) {
+    // A lower jump than asked may land on what it was to clear: refused, not shortened.
+    std::snprintf(why, sizeof why, "apex %.3f m asked, the hips give at most %.3f m", asked,
+                  takeoff_.max_apex_m());
   }
 }
 
 void JumpController::start_jump(const JumpInput& step, JumpOutput& out) noexcept {
   const data::StateEstimate& in = step.estimate;
   active_ = resolve(request_);
-  // The margin covers what the model leaves out (series spring, leg inertia, the pick-up
-  // impact).
-  scale_ = std::max(cfg_.min_scale, takeoff_.scale_for_apex(active_.height_m + cfg_.apex_margin_m));
+  // The calibrated take-off model's smallest scale for the apex asked (README "Calibration").
+  scale_ = cfg_.calibration_scale > 0
+               ? cfg_.calibration_scale
+               : std::max(cfg_.min_scale, takeoff_.scale_for_apex(active_.height_m));
   predicted_apex_ = takeoff_.apex_for_scale(scale_);
   retract_from_[0] = in.hip_position_rad[0];
   retract_from_[1] = in.hip_position_rad[1];

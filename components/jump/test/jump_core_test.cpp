@@ -617,6 +617,54 @@ TEST(JumpCoreScale, MinimumScaleFloorsTheExtractionAndThePrediction) {
   EXPECT_NEAR(floored.predicted_apex_m(), floored.takeoff_model().apex_for_scale(0.5), 1e-9);
 }
 
+TEST(JumpCoreScale, AnApexBeyondTheHipsIsRefusedNotShortened) {
+  auto c = testing::load_configs({"jump.max_height_m=1.0"});
+  JumpController core(c.robot, c.config);
+  const auto legs = model::make_leg_kinematics(c.robot);
+  data::JumpParams r;
+  r.preset = data::JumpPreset::kOnSpot;
+  r.height_m = core.takeoff_model().max_apex_m() + 0.05;
+  ASSERT_TRUE(core.set_request(r));
+  JumpInput in;
+  in.estimate.ground_contact = true;
+  in.estimate.hip_position_rad = {legs.hip_angle_for_height(0.45), legs.hip_angle_for_height(0.45)};
+  in.estimate.header.stamp_ns = 1'000'000;
+  in.mode = data::Mode::kBalancing;
+  core.update(in);
+  in.estimate.header.stamp_ns = 2'000'000;
+  in.mode = data::Mode::kJumping;
+  const JumpOutput o = core.update(in);
+  ASSERT_TRUE(o.has_status);
+  EXPECT_EQ(o.status.result, data::ManeuverResult::kRefused);
+  EXPECT_NE(std::string(o.status.detail.view()).find("the hips give at most"), std::string::npos)
+      << o.status.detail.view();
+  EXPECT_FALSE(o.proposal.active);
+}
+
+TEST(JumpCoreScale, CalibrationScaleOverridesTheRequest) {
+  // The calibration's runs: the same scale whatever the request, its prediction reported.
+  auto c = testing::load_configs({"jump.extract.calibration_scale=0.35"});
+  JumpController core(c.robot, c.config);
+  const auto legs = model::make_leg_kinematics(c.robot);
+  JumpInput in;
+  in.estimate.ground_contact = true;
+  in.estimate.hip_position_rad = {legs.hip_angle_for_height(0.45), legs.hip_angle_for_height(0.45)};
+  for (const double asked : {0.1, 0.45}) {
+    data::JumpParams r;
+    r.preset = data::JumpPreset::kOnSpot;
+    r.height_m = asked;
+    ASSERT_TRUE(core.set_request(r));
+    in.estimate.header.stamp_ns += 1'000'000;
+    in.mode = data::Mode::kBalancing;
+    core.update(in);
+    in.estimate.header.stamp_ns += 1'000'000;
+    in.mode = data::Mode::kJumping;
+    ASSERT_EQ(core.update(in).proposal.phase, data::JumpPhase::kRetract);
+    EXPECT_DOUBLE_EQ(core.extraction_scale(), 0.35);
+    EXPECT_NEAR(core.predicted_apex_m(), core.takeoff_model().apex_for_scale(0.35), 1e-12);
+  }
+}
+
 TEST_F(JumpCore, BadRequestsKeepThePreviousOne) {
   data::JumpParams r;
   r.height_m = std::nan("");

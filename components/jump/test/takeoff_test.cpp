@@ -1,13 +1,17 @@
 // The extraction the jump core commands, integrated through the model's leg kinematics on a
 // vertical mass-spring-leg (body and legs on the two legs, wheels on the floor, torque within
-// the envelope), gives a take-off speed whose wheel apex reaches the requested height. Prints
-// the apex for 0.1 m and 0.4 m beside the model's jump budget.
+// the envelope; the plant's torque, pick-up and tuck as config/jump.yaml's calibration says),
+// gives a take-off speed whose wheel apex is the requested height. Prints the apex for 0.1 m
+// and 0.4 m beside the model's jump budget. The fit of the calibration is tested in
+// calibration_test.cpp; the calibrated model against the simulator by the jump_on_spot and
+// jump_while_driving scenarios (0.10, 0.25, 0.40 m on the spot, 0.30 m at 1 m/s).
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cmath>
 #include <iostream>
 
+#include "ascento/jump/calibration.hpp"
 #include "ascento/jump/jump_controller.hpp"
 #include "ascento/model/budget.hpp"
 #include "jump_test_util.hpp"
@@ -25,10 +29,11 @@ struct Simulated {
 };
 
 // Drives the core from balancing at 0.45 m through a jump on the spot. Retract: the hips follow
-// the commanded position. Extract: the commanded torques act on the vertical plant at 20 us
-// substeps. Flight: the CoM flies ballistically while the hips tuck toward the commanded target
-// at the average of the motor's corner and no-load speeds; the wheels rise by the moving mass's
-// share of the tuck (the CoM does not move).
+// the commanded position. Extract: the commanded torques, times the calibrated efficiency plus
+// its offset, act on the vertical plant at 20 us substeps. Flight: the CoM flies ballistically
+// at the calibrated share of the take-off speed while the hips tuck toward the commanded target;
+// the wheels rise by the calibrated share of the moving mass's share of the tuck, reached in the
+// calibrated tuck time (the CoM does not move).
 Simulated simulate(const testing::Configs& c, double apex_m) {
   JumpController core(c.robot, c.config);
   const auto legs = model::make_leg_kinematics(c.robot);
@@ -63,14 +68,12 @@ Simulated simulate(const testing::Configs& c, double apex_m) {
       s.takeoff_speed_m_s = hd;
       s.predicted_apex_m = o.status.value;
       EXPECT_TRUE(o.has_status);
-      const double v_lift = m * hd / c.robot.total_mass_kg;
+      const double v_lift = c.config.liftoff_ratio * hd;
       const double t_apex = v_lift / g;
       const double q_tuck = p.targets.hip_position_rad[0];
-      const double speed =
-          0.5 * (c.robot.hip_motor.corner_speed_rad_s + c.robot.hip_motor.max_speed_rad_s);
       const double q0 = in.estimate.hip_position_rad[0];
-      const double q_apex = std::max(q_tuck, q0 - speed * t_apex);
-      const double tuck = legs.height(q0) - legs.height(q_apex);
+      const double tuck = c.config.tuck_share * (legs.height(q0) - legs.height(q_tuck)) *
+                          std::min(1.0, t_apex / c.config.tuck_time_s);
       s.wheel_apex_m = v_lift * v_lift / (2 * g) + tuck * m / c.robot.total_mass_kg;
       return s;
     }
@@ -90,7 +93,9 @@ Simulated simulate(const testing::Configs& c, double apex_m) {
       double force = 0;
       for (int i = 0; i < 2; ++i) {
         const double lim = c.robot.hip_motor.available_torque(qd);
-        const double tau = std::clamp(p.targets.hip_torque_ff_nm[i], -lim, lim);
+        const double tau =
+            c.config.torque_efficiency * std::clamp(p.targets.hip_torque_ff_nm[i], -lim, lim) +
+            c.config.torque_offset_nm;
         force +=
             (tau + legs.spring_hip_torque(q) - c.robot.hip_motor.viscous_damping_nm_s_rad * qd) /
             ratio;
@@ -119,10 +124,10 @@ TEST(JumpTakeoff, ExtractionReachesTheRequestedApex) {
               << " Nm; model budget (full envelope " << budget.start_height_m << "->"
               << budget.takeoff_height_m << " m): take-off " << budget.takeoff_speed_m_s
               << " m/s, wheel clearance " << budget.wheel_clearance_m << " m\n";
-    EXPECT_GE(s.wheel_apex_m, apex);
-    EXPECT_GE(s.predicted_apex_m, apex);
-    // The core's table and this independent integration agree within 10 %.
-    EXPECT_NEAR(s.wheel_apex_m, s.predicted_apex_m, 0.1 * s.predicted_apex_m);
+    // No margin: the core predicts the apex asked, and this independent integration of what it
+    // commands (the sync PID and the table's interpolation included) lands within 1 cm of it.
+    EXPECT_NEAR(s.predicted_apex_m, apex, 0.005);
+    EXPECT_NEAR(s.wheel_apex_m, apex, 0.01);
     // Never more than the full-envelope budget.
     EXPECT_LE(s.wheel_apex_m, budget.wheel_clearance_m + 1e-6);
   }
@@ -137,9 +142,10 @@ TEST(JumpTakeoff, HigherRequestsUseMoreTorque) {
   EXPECT_LE(m.scale_for_apex(0.4), 1.0);
   EXPECT_GE(m.apex_for_scale(m.scale_for_apex(0.1)), 0.1);
   EXPECT_GE(m.apex_for_scale(m.scale_for_apex(0.4)), 0.4);
-  // Full envelope from this crouch to this take-off height: below the budget's 0.31->0.66 m.
+  // Full envelope from this crouch to this take-off height, on the rigid model (no calibration):
+  // below the budget's 0.31->0.66 m.
   const auto budget = model::jump_budget(c.robot, model::make_leg_kinematics(c.robot));
-  const auto full = m.predict(1.0);
+  const auto full = make_takeoff_model(c.robot, c.config, {}).predict(1.0);
   EXPECT_LE(full.takeoff_speed_m_s, budget.takeoff_speed_m_s);
   EXPECT_GT(full.takeoff_speed_m_s, 0.9 * budget.takeoff_speed_m_s);
   // Beyond what the hips can give, the scale saturates.

@@ -5,7 +5,7 @@ scenario:
     A ${step_m} m step starts ${runup_m} m in front of the wheels' front (wheel radius 0.1 m)
     and is 0.9 m deep. The operator sets the onto_step preset (take-off at 0.65 +- 0.15 m/s,
     extension once the ToF sensors put the step's face 0.18 m ahead of the wheels) with an apex
-    5 cm above the step, drives at the preset's 0.65 m/s and requests a jump at once; once the
+    0.10 m above the step, drives at the preset's 0.65 m/s and requests a jump at once; once the
     jump has ended (balancing again) the operator stops, and the robot must come to rest within
     the 0.9 m of landing room.
   deployment: composed
@@ -19,7 +19,7 @@ scenario:
   duration_s: 6
   variables: {step_m: 0.10, runup_m: 0.9}
   events:
-    - {t: 0.2, jump_params: {preset: onto_step, height_m: ${step_m+0.05}}}
+    - {t: 0.2, jump_params: {preset: onto_step, height_m: ${step_m+0.10}}}
   operator:
     timeline:
       - {t: 0.0, enable: true}

@@ -7,6 +7,7 @@
 #include <tuple>
 
 #include "ascento/framework/params.hpp"
+#include "ascento/jump/takeoff_model.hpp"
 #include "ascento/jump/types.hpp"
 #include "ascento/model/robot_params.hpp"
 
@@ -54,12 +55,21 @@ struct JumpConfig {
   double takeoff_height_m = 0.65;  // extraction ends when the mean hip angle reaches this height's
   double sync_kp_nm_rad = 200, sync_ki_nm_rad_s = 400, sync_kd_nm_s_rad = 5;
   double extract_timeout_s = 0.5;
-  double apex_margin_m = 0.10;  // added to the requested apex when choosing the profile
   // Smallest extraction torque scale, [0, 1]: a short extraction keeps the ground phase, in which
   // the hips' reaction pitches the body and the accelerometer's tilt is disturbed, brief. A low
   // jump is then higher than asked for (the predicted apex says by how much).
   double min_scale = 0.0;
+  // In (0, 1]: every jump extends at this torque scale whatever height it asks for (the
+  // calibration's runs); 0: the scale comes from the request through the take-off model.
+  double calibration_scale = 0.0;
   double predict_dt_s = 1e-4;  // integration step of the take-off prediction
+  // The take-off model's calibration (TakeoffCalibration, README "Calibration"): measured in
+  // the simulator by components/jump/calibration/calibrate.sh.
+  double torque_efficiency = 1.0, torque_offset_nm = 0.0, liftoff_ratio = 0.0;
+  double tuck_share = 1.0, tuck_time_s = 0.0;
+  TakeoffCalibration calibration() const noexcept {
+    return {torque_efficiency, torque_offset_nm, liftoff_ratio, tuck_share, tuck_time_s};
+  }
 
   // Flight: spring-damper toward the tucked posture.
   double flight_height_m = 0.35;
@@ -98,7 +108,11 @@ inline auto after_takeoff_keys(const model::RobotParams& robot) {
                                             "robot.hip_motor.peak_torque_nm")),
                   "Nm", "mean measured hip torque toward extension: touchdown"),
             field("timeout_s", &J::flight_timeout_s, in_range(0.05, 5.0), "s",
-                  "no touchdown by then: aborted (safe state), > contact_min_flight_s")),
+                  "no touchdown by then: aborted (safe state), > contact_min_flight_s"),
+            field("tuck_share", &J::tuck_share, in_range(0.0, 1.0), "",
+                  "calibration: share of the tuck's geometric wheel lift reached in flight"),
+            field("tuck_time_s", &J::tuck_time_s, in_range(0.0, 1.0), "s",
+                  "calibration: time the tuck takes to reach it; 0: from the hips' speed")),
       group("land",
             field("height_m", &J::land_height_m, model::height_range(robot), "m",
                   "leg height absorbing the impact"),
@@ -178,12 +192,20 @@ inline auto describe(params::Tag<JumpConfig>, const JumpConfig& self,
                 field("sync_kd_nm_s_rad", &J::sync_kd_nm_s_rad, gain(50.0), "Nm s/rad", "D"),
                 field("timeout_s", &J::extract_timeout_s, in_range(0.01, 5.0), "s",
                       "extraction not done by then: aborted"),
-                field("apex_margin_m", &J::apex_margin_m, in_range(0.0, 0.5), "m",
-                      "added to the requested apex when choosing the profile"),
                 field("predict_dt_s", &J::predict_dt_s, in_range(1e-6, 1e-3), "s",
                       "integration step of the take-off prediction"),
                 field("min_scale", &J::min_scale, in_range(0.0, 1.0), "",
-                      "smallest extraction torque scale (keeps the ground phase brief)"))),
+                      "smallest extraction torque scale (keeps the ground phase brief)"),
+                field("calibration_scale", &J::calibration_scale, in_range(0.0, 1.0), "",
+                      "in (0, 1]: every jump at this torque scale, whatever it asks (calibration "
+                      "runs); 0: from the request"),
+                field("torque_efficiency", &J::torque_efficiency, in_range(0.3, 1.5), "",
+                      "calibration: share of the commanded hip torque that extends the legs"),
+                field("torque_offset_nm", &J::torque_offset_nm, in_range(-5.0, 5.0), "Nm",
+                      "calibration: constant hip torque the take-off model misses"),
+                field("liftoff_ratio", &J::liftoff_ratio, in_range(0.0, 1.0), "",
+                      "calibration: CoM speed after the wheels' pick-up per take-off speed; 0: "
+                      "the mass ratio"))),
       after_takeoff_keys(robot));
 }
 
