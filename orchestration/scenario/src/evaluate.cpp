@@ -62,6 +62,26 @@ std::string default_unit(const std::string& signal, Reduce r) {
   return "";
 }
 
+// `name` = a - b at the stamps both have (the estimate and the ground truth of one step share
+// its stamp); nothing where either has no sample.
+void add_difference(RunData& run, const std::string& a, const std::string& b,
+                    const std::string& name) {
+  const auto sa = run.signals.find(a), sb = run.signals.find(b);
+  if (sa == run.signals.end() || sb == run.signals.end()) return;
+  const Series& x = sa->second;
+  const Series& y = sb->second;
+  Series d;
+  std::size_t j = 0;
+  for (std::size_t i = 0; i < x.t.size(); ++i) {
+    while (j < y.t.size() && y.t[j] < x.t[i] - 5e-7) ++j;
+    if (j < y.t.size() && std::abs(y.t[j] - x.t[i]) <= 5e-7) {
+      d.t.push_back(x.t[i]);
+      d.x.push_back(x.x[i] - y.x[j]);
+    }
+  }
+  run.signals[name] = std::move(d);
+}
+
 }  // namespace
 
 const std::vector<std::string>& signal_names() {
@@ -104,6 +124,8 @@ const std::vector<std::string>& signal_names() {
                                              "command_wheel_torque_right",
                                              "estimate_theta_deg",
                                              "estimate_v",
+                                             "estimate_error_theta_deg",
+                                             "estimate_error_v",
                                              "estimate_x",
                                              "estimate_y",
                                              "mode"};
@@ -241,6 +263,8 @@ RunData read_recording(const std::string& file, std::vector<std::string>* proble
   if (problems) {
     for (const auto& p : reader.problems()) problems->push_back(mcap::to_string(p));
   }
+  add_difference(run, "estimate_theta_deg", "theta_deg", "estimate_error_theta_deg");
+  add_difference(run, "estimate_v", "v", "estimate_error_v");
   return run;
 }
 
@@ -380,6 +404,15 @@ Result evaluate(const Criterion& c, const RunData& run) {
     case Compare::kAtLeast:
       r.pass = v >= c.bound;
       break;
+  }
+  // The margin to the bound: a criterion far inside it on every run tests little.
+  r.margin =
+      c.compare == Compare::kBelow || c.compare == Compare::kAtMost ? c.bound - v : v - c.bound;
+  r.margin_text = fmt(std::abs(r.margin), unit) + (r.margin >= 0 ? " inside" : " beyond");
+  if (std::isfinite(r.margin) && c.bound != 0) {
+    char pct[48];
+    std::snprintf(pct, sizeof pct, " (%.0f %% of the bound)", 100 * std::abs(r.margin / c.bound));
+    r.margin_text += pct;
   }
   return r;
 }

@@ -84,7 +84,7 @@ std::string text_report(const Outcome& o) {
   const auto& s = o.scenario;
   r << "scenario " << s.name << ": " << (o.pass ? "PASS" : "FAIL") << "\n";
   r << "  " << one_line(s.description) << "\n";
-  char line[256];
+  char line[512];
   std::snprintf(line, sizeof line, "  deployment %s, world %s, initial state %s, seed %llu\n",
                 s.deployment_kind.c_str(), s.world_file.empty() ? "(inline)" : s.world_file.c_str(),
                 s.initial_state.c_str(), static_cast<unsigned long long>(s.seed));
@@ -96,8 +96,9 @@ std::string text_report(const Outcome& o) {
                 o.plots_s);
   r << line;
   for (const auto& c : o.results) {
-    std::snprintf(line, sizeof line, "  %s  %-34s %-28s (want %s)\n", c.pass ? "PASS" : "FAIL",
-                  c.name.c_str(), c.measured.c_str(), c.expected.c_str());
+    std::snprintf(line, sizeof line, "  %s  %-34s %-28s (want %s%s%s)\n", c.pass ? "PASS" : "FAIL",
+                  c.name.c_str(), c.measured.c_str(), c.expected.c_str(),
+                  c.margin_text.empty() ? "" : "; ", c.margin_text.c_str());
     r << line;
     if (!c.why.empty()) r << "        why: " << one_line(c.why) << "\n";
   }
@@ -131,7 +132,7 @@ std::string json_report(const Outcome& o) {
     j << (i ? ", " : "") << "{\"name\": \"" << json_escape(c.name)
       << "\", \"pass\": " << (c.pass ? "true" : "false") << ", \"value\": " << num(c.value)
       << ", \"measured\": \"" << json_escape(c.measured) << "\", \"expected\": \""
-      << json_escape(c.expected) << "\"}";
+      << json_escape(c.expected) << "\", \"margin\": " << num(c.margin) << "}";
   }
   j << "], \"errors\": [";
   for (std::size_t i = 0; i < o.errors.size(); ++i)

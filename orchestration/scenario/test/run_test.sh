@@ -76,7 +76,7 @@ rc=$?
 cat "$work/fail.txt"
 [ $rc -eq 1 ] || fail "failing scenario exited $rc, not 1"
 grep -q '^scenario runner-fail: FAIL' "$work/fail.txt" || fail "no FAIL line"
-grep -Eq 'FAIL  drives 5 m +-?[0-9.e-]+ m +\(want > 5 m\)' "$work/fail.txt" || fail "failed criterion not reported with its value"
+grep -Eq 'FAIL  drives 5 m +-?[0-9.e-]+ m +\(want > 5 m; [0-9.e-]+ m beyond \([0-9]+ % of the bound\)\)' "$work/fail.txt" || fail "failed criterion not reported with its value and how far beyond its bound"
 grep -Eq 'PASS  upright' "$work/fail.txt" || fail "the other criteria are not reported"
 grep -q "seed 5; kept in $work/out/runner-fail" "$work/fail.txt" || fail "seed and folder not named"
 out=$work/out/runner-fail

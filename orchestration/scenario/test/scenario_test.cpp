@@ -13,6 +13,7 @@
 #include "ascento/framework/params.hpp"
 #include "ascento/mcap/writer.hpp"
 #include "ascento/msg/control.h"
+#include "ascento/msg/estimate.h"
 #include "ascento/msg/sensors.h"
 #include "ascento/msg/sim.h"
 #include "ascento/record/replay.hpp"
@@ -20,6 +21,7 @@
 #include "ascento/scenario/report.hpp"
 #include "ascento/scenario/scenario.hpp"
 #include "ascento/testing/process.hpp"
+#include "ascento/topics.hpp"
 
 namespace fs = std::filesystem;
 using namespace ascento::scenario;
@@ -83,7 +85,8 @@ std::vector<std::byte> cdr_bytes(const T& m) {
 
 // A recording as the recorder writes it: 5 s of ground truth at 1 kHz in which theta is
 // 10 deg * exp(-(t - 1)) after a hit at t = 1 s (0 before), v = 0.2 m/s from 1 s to 2.5 s then 0,
-// the axle moving 0.1 m/s along x; robot_mode BALANCING, SAFE_STOP at 3 s, BALANCING at 3.5 s.
+// the axle moving 0.1 m/s along x; robot_mode BALANCING, SAFE_STOP at 3 s, BALANCING at 3.5 s;
+// state_estimate every 10 ms, its theta 0.5 deg above the truth's from 2 s on, its v 0.01 m/s.
 std::string write_recording(const std::string& dir, std::uint64_t lost) {
   std::string f = dir + "/rec.mcap";
   ascento::mcap::Writer w(f);
@@ -93,6 +96,10 @@ std::string write_recording(const std::string& dir, std::uint64_t lost) {
       w.add_schema("ascento::msg::RobotMode", "omgidl", std::string_view("struct RobotMode {};"));
   const auto gt = w.add_channel(gt_schema, "rt/ground_truth", "cdr");
   const auto mode = w.add_channel(mode_schema, "rt/robot_mode", "cdr");
+  const auto est_schema = w.add_schema("ascento::msg::StateEstimate", "omgidl",
+                                       std::string_view("struct StateEstimate {};"));
+  const auto est =
+      w.add_channel(est_schema, std::string(ascento::topics::kStateEstimate.dds_name), "cdr");
   for (int k = 0; k <= 5000; ++k) {
     const double t = k / 1000.0;
     msg::GroundTruth g;
@@ -104,6 +111,14 @@ std::string write_recording(const std::string& dir, std::uint64_t lost) {
     g.body_contact(t >= 4.0 && t < 4.25);
     const auto b = cdr_bytes(g);
     w.write(gt, g.header().stamp_ns(), g.header().stamp_ns(), b);
+    if (k % 10 == 0) {
+      msg::StateEstimate e;
+      e.header().stamp_ns(g.header().stamp_ns());
+      e.theta_rad(g.theta_rad() + (t >= 2 ? 0.5 * M_PI / 180 : 0.0));
+      e.v_m_s(g.v_m_s() + 0.01);
+      const auto eb = cdr_bytes(e);
+      w.write(est, e.header().stamp_ns(), e.header().stamp_ns(), eb);
+    }
     if (k % 100 == 0) {
       msg::RobotMode m;
       m.header().stamp_ns(g.header().stamp_ns());
@@ -241,6 +256,14 @@ TEST(Criteria, MeasuredOnARecording) {
   EXPECT_NEAR(value(signal("theta_deg", Reduce::kMaxAbs, Compare::kBelow, 15, 1.0)), 10.0, 1e-9);
   EXPECT_NEAR(value(signal("theta_deg", Reduce::kMaxAbs, Compare::kBelow, 15, 0, 0.999)), 0.0,
               1e-12);
+  // The estimate against the ground truth of the same stamps: one error sample per estimate.
+  ASSERT_EQ(run.signals.at("estimate_error_theta_deg").t.size(), 501u);
+  EXPECT_NEAR(
+      value(signal("estimate_error_theta_deg", Reduce::kMaxAbs, Compare::kBelow, 1, 0, 1.99)), 0.0,
+      1e-9);
+  EXPECT_NEAR(value(signal("estimate_error_theta_deg", Reduce::kMin, Compare::kBelow, 1, 2.0)), 0.5,
+              1e-9);
+  EXPECT_NEAR(value(signal("estimate_error_v", Reduce::kMean, Compare::kBelow, 1)), 0.01, 1e-12);
   // |theta| < 0.5 deg from ln(20) = 3.0 s after the hit.
   EXPECT_NEAR(
       value(signal("theta_deg", Reduce::kSettleTime, Compare::kBelow, 3.5, 1.0, INFINITY, 0.5)),
@@ -304,10 +327,15 @@ TEST(Report, TextJsonAndJunitSayWhatFailedAndHowToRepeatIt) {
   o.reproduce = "build/bin/ascento scenario run good.yaml --seed 11 --keep";
   const auto text = text_report(o);
   EXPECT_NE(text.find("scenario unit-check: FAIL"), std::string::npos) << text;
-  EXPECT_TRUE(std::regex_search(text, std::regex(R"(PASS  tilt +10 deg +\(want < 15 deg\))")))
+  // The margin to the bound: inside for a pass, beyond for a failure, also as a share of it.
+  EXPECT_TRUE(std::regex_search(
+      text,
+      std::regex(R"(PASS  tilt +10 deg +\(want < 15 deg; 5 deg inside \(33 % of the bound\)\))")))
       << text;
-  EXPECT_TRUE(
-      std::regex_search(text, std::regex(R"(FAIL  tilt <tight> .* +10 deg +\(want < 5 deg\))")))
+  EXPECT_TRUE(std::regex_search(
+      text,
+      std::regex(
+          R"(FAIL  tilt <tight> .* +10 deg +\(want < 5 deg; 5 deg beyond \(100 % of the bound\)\))")))
       << text;
   EXPECT_NE(text.find("why: paper V-A"), std::string::npos);
   EXPECT_NE(text.find("seed 11; kept in " + dir), std::string::npos) << text;
@@ -317,6 +345,8 @@ TEST(Report, TextJsonAndJunitSayWhatFailedAndHowToRepeatIt) {
   const auto json = json_report(o);
   EXPECT_NE(json.find("\"pass\": false"), std::string::npos);
   EXPECT_NE(json.find("\"value\": 10,"), std::string::npos) << json;
+  EXPECT_NE(json.find("\"margin\": 5}"), std::string::npos) << json;
+  EXPECT_NE(json.find("\"margin\": -5}"), std::string::npos) << json;
 
   const auto xml = junit_xml({o});
   EXPECT_NE(xml.find("<testsuites name=\"ascento scenarios\" tests=\"3\" failures=\"1\""),

@@ -9,10 +9,12 @@
 //     body_contact (0/1), wheels_on_ground (0..2), distance (m of path of the axle midpoint)
 //   wheel_state: wheel_torque_left/right (Nm, measured); hip_state: hip_angle_left/right (rad),
 //   hip_torque_left/right (Nm, measured); actuator_command: command_wheel_torque_left/right;
-//   state_estimate: estimate_theta_deg, estimate_v; robot_mode: mode (MODE_* number).
+//   state_estimate: estimate_theta_deg, estimate_v, and its errors against the ground truth of
+//     the same stamp: estimate_error_theta_deg, estimate_error_v; robot_mode: mode (MODE_*).
 #pragma once
 
 #include <array>
+#include <cmath>
 #include <cstdint>
 #include <map>
 #include <string>
@@ -57,9 +59,11 @@ RunData read_recording(const std::string& mcap_file, std::vector<std::string>* p
 struct Result {
   std::string name, why, location;
   bool pass = false;
-  double value = 0;      // the measured value (NaN for a mode criterion)
-  std::string measured;  // the measured value as text, with its unit
-  std::string expected;  // the bound as text ("< 15 deg")
+  double value = 0;         // the measured value (NaN for a mode criterion)
+  double margin = NAN;      // how far inside its bound (+) or beyond it (-), in the value's unit
+  std::string margin_text;  // "0.012 m inside (30 % of the bound)", empty for a mode criterion
+  std::string measured;     // the measured value as text, with its unit
+  std::string expected;     // the bound as text ("< 15 deg")
 };
 
 // One criterion. A signal with no sample in the window fails with "no samples".
