@@ -40,11 +40,17 @@ scenario:
       reduce: max_abs
       below: 0.1
     - name: keeps its height
-      why: the height controller holds the commanded 0.33 m within 1.5 cm
+      why: the height controller holds the commanded 0.33 m within 1.5 cm, every sample after 1 s
       signal: h
-      reduce: mean
+      reduce: min
       from_s: 1.0
       at_least: 0.315
+    - name: and no higher
+      why: within 1.5 cm from above too
+      signal: h
+      reduce: max
+      from_s: 1.0
+      at_most: 0.345
     - name: body never touches
       why: only the wheels may touch the floor
       signal: body_contact

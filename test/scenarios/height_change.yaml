@@ -19,25 +19,48 @@ scenario:
       - {t: 4.5, h: 0.45}
   plots: [stand_up]
   criteria:
-    - name: reaches 0.31 m
-      why: the lowest height within 1.5 cm, 0.8 s after the 0.7 s ramp
-      signal: h
-      reduce: min
-      from_s: 0.5
-      to_s: 2.0
-      at_most: 0.325
-    - name: reaches 0.66 m
-      why: the highest height within 1.5 cm, 0.7 s after the 1.75 s ramp
+    # Each height held over the last 0.5 s before the next request (the 0.2 m/s ramps take 0.7
+    # and 1.75 s), every sample within 1.5 cm: a single sample touching the target is no hold.
+    - name: holds 0.31 m
+      why: the lowest height (Table II), from above
       signal: h
       reduce: max
-      from_s: 2.0
+      from_s: 1.5
+      to_s: 2.0
+      at_most: 0.325
+    - name: holds 0.31 m, from below
+      why: the legs' stop is 0.31 m; 1.5 cm below it would mean a controller fighting the stop
+      signal: h
+      reduce: min
+      from_s: 1.5
+      to_s: 2.0
+      at_least: 0.295
+    - name: holds 0.66 m
+      why: the highest height (Table II), from below
+      signal: h
+      reduce: min
+      from_s: 4.0
       to_s: 4.5
       at_least: 0.645
-    - name: back at 0.45 m
-      why: the final height within 1.5 cm
+    - name: holds 0.66 m, from above
+      why: and no higher than 1.5 cm above it
       signal: h
-      reduce: final
+      reduce: max
+      from_s: 4.0
+      to_s: 4.5
+      at_most: 0.675
+    - name: back at 0.45 m
+      why: the last request, held over the last second
+      signal: h
+      reduce: min
+      from_s: 6.0
       at_least: 0.435
+    - name: back at 0.45 m, from above
+      why: within 1.5 cm from above too
+      signal: h
+      reduce: max
+      from_s: 6.0
+      at_most: 0.465
     - name: tilt stays under 10 deg
       why: moving the body up and down shifts the centre of mass vertically only
       signal: theta_deg

@@ -35,9 +35,18 @@ scenario:
       reduce: max_abs
       from_s: 1.0
       below: 0.05
-    - name: estimate follows the truth
-      why: the estimated tilt stays within 3 deg of zero as the true one does
-      signal: estimate_theta_deg
+    # Against the ground truth of each step (estimate minus truth at the same stamp): the
+    # estimator predicts through both gaps (measured 0.06 deg and 0.007 m/s at most).
+    - name: tilt estimate within 0.3 deg of the truth
+      why: a tenth of the balance bound; a gap ridden through must not leave the LQR a tilt error
+      signal: estimate_error_theta_deg
       reduce: max_abs
       from_s: 0.5
-      below: 3
+      below: 0.3
+    - name: velocity estimate within 0.02 m/s of the truth
+      why: 15 ms without wheels predicted from the accelerometer; 0.02 m/s is what 1.3 m/s^2 of
+        unmodelled acceleration would leave over the gap
+      signal: estimate_error_v
+      reduce: max_abs
+      from_s: 0.5
+      below: 0.02

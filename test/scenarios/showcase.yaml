@@ -46,10 +46,10 @@ scenario:
       to_s: 9.0
       above: 1.5
     - name: turns at 0.9 rad/s
-      why: within 10 % of the commanded 1 rad/s after the ramp
+      why: within 10 % of the commanded 1 rad/s, every sample after the 0.5 s ramp until the stop
       signal: omega
-      reduce: max
-      from_s: 9.0
+      reduce: min
+      from_s: 9.5
       to_s: 10.5
       above: 0.9
     - name: jumps

@@ -31,6 +31,13 @@ scenario:
       signal: theta_dot
       reduce: max_abs
       below: 5
+    - name: sits back as asked
+      why: >
+        recovery.sit_down.direction is back: the robot ends sitting, about -44 deg; a fall the
+        other way ends planking at about +60 deg, upright is 0
+      signal: theta_deg
+      reduce: final
+      below: -20
     - name: no safe stop
       why: a requested sit-down is not a failure
       mode: safe_stop
