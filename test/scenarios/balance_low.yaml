@@ -1,16 +1,17 @@
-# Balance at standstill, leg height 0.33 m (paper V-A; heights span 0.31 to 0.66 m, Table II).
+# Balance at standstill at the bottom of the leg heights, 0.31 m (paper V-A; Table II: 0.31-0.66 m).
 scenario:
   name: balance_low
   description: >
-    The robot starts upright at a leg height of 0.33 m with the operator enabled and no other
-    command. The LQR must hold it still: this is the equilibrium every other scenario leaves from.
+    The robot starts upright at a leg height of 0.33 m (initial state standing_low); the operator
+    enables it and asks for 0.31 m, the lower end of the legs' range, and nothing else. The LQR must
+    hold it still there.
   deployment: composed
   world: flat
   initial_state: standing_low
   seed: 101
   duration_s: 3
   operator:
-    initial_h_m: 0.33
+    initial_h_m: 0.31
     timeline:
       - {t: 0.0, enable: true}
   plots: [stick_hit]
@@ -40,17 +41,17 @@ scenario:
       reduce: max_abs
       below: 0.1
     - name: keeps its height
-      why: the height controller holds the commanded 0.33 m within 1.5 cm, every sample after 1 s
+      why: the height controller holds the commanded 0.31 m within 1.5 cm, every sample after 1 s
       signal: h
       reduce: min
       from_s: 1.0
-      at_least: 0.315
+      at_least: 0.295
     - name: and no higher
       why: within 1.5 cm from above too
       signal: h
       reduce: max
       from_s: 1.0
-      at_most: 0.345
+      at_most: 0.325
     - name: body never touches
       why: only the wheels may touch the floor
       signal: body_contact
