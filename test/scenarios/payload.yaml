@@ -37,11 +37,12 @@ scenario:
       below: 3.0
     - name: leans back to carry it
       why: >
-        the load ahead moves the centre of mass 1.6 cm forward: at rest the robot must lean back
-        (measured -2.5 deg); upright it would have to keep accelerating forward
+        the load ahead moves the centre of mass forward (1.6 cm at 5 kg): at rest the robot must
+        lean back, about 0.5 deg per kg of it (measured -2.5 deg at 5 kg), here at least 0.2 deg
+        per kg; upright it would have to keep accelerating forward
       signal: theta_deg
       reduce: final
-      below: -1.0
+      below: -${payload_kg*0.2}
     - name: stays within 0.3 m
       why: finding the new equilibrium costs a roll forward (measured 0.14 m), not a drive away
       signal: x
