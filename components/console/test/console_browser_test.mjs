@@ -1,11 +1,12 @@
 // The operator console in a real browser against the simulated robot: Debian's Chromium, driven
 // by playwright-core, opens the page `ascento bridge` serves in the interactive simulation
-// (config/deployments/sim-interactive.yaml: the simulator and the stack in lockstep paced to at
-// most 1x wall time, and the bridge). Checks, with a second client of the bridge watching the
+// (config/deployments/sim-interactive.yaml: the simulator and the stack in lockstep, here paced to
+// at most 0.5x wall time, and the bridge). Checks, with a second client of the bridge watching the
 // simulation's ground truth (a @foxglove/ws-protocol client, as Foxglove itself connects):
 //   - the page's 3D view tilts as the simulated robot does;
 //   - the velocity pad drives the robot forward;
-//   - a click on "Jump" makes it jump (robot mode JUMPING, the wheels' lowest point above 0.1 m);
+//   - a click on "Jump" makes it jump (robot mode JUMPING, the wheels' lowest point within 0.03 m
+//     of the on_spot preset's 0.10 m);
 //   - the map panel assembles the planner's map tiles (free cells around the robot), and after
 //     Release a click on the map 1 m ahead sends a goal the planner takes and drives the robot to
 //     (ground truth within 0.15 m);
@@ -58,8 +59,17 @@ function freePort() {
 const port = await freePort();
 const token = crypto.randomBytes(16).toString("hex");
 let launchLog = "";
+// The interactive deployment as people run it, paced to half real time: the supervisor drops an
+// operator silent for 250 steps, and a browser starved beside a loaded CI machine's other tests
+// stalled that long at 1x (0.25 s). Every bound here is in sim time, so the pace changes none.
+const deploymentDir = fs.mkdtempSync(path.join(process.env.TMPDIR ?? "/tmp", "console-test-"));
+const deploymentText = fs.readFileSync(path.join(sourceDir, "config/deployments/sim-interactive.yaml"), "utf8");
+const paced = deploymentText.replace('simulator.lockstep.max_rate_factor: "1.0"', 'simulator.lockstep.max_rate_factor: "0.5"');
+if (paced === deploymentText) throw new Error("sim-interactive.yaml no longer sets simulator.lockstep.max_rate_factor \"1.0\"");
+const deploymentFile = path.join(deploymentDir, "sim-interactive.yaml");
+fs.writeFileSync(deploymentFile, paced);
 const launch = spawn(path.join(buildDir, "bin", "ascento"),
-  ["launch", path.join(sourceDir, "config/deployments/sim-interactive.yaml")], {
+  ["launch", deploymentFile], {
     cwd: sourceDir,
     env: { ...process.env, ASCENTO_BRIDGE_PORT: String(port), ASCENTO_BRIDGE_TOKEN: token },
     stdio: ["ignore", "pipe", "pipe"],
@@ -84,6 +94,7 @@ async function finish() {
     for (let i = 0; i < 100 && !launchExited; i++) await sleep(100);
     if (!launchExited) process.kill(-launch.pid, "SIGKILL");
   }
+  fs.rmSync(deploymentDir, { recursive: true, force: true });
   if (failures.length) {
     console.log(`--- launch log (last 6000 characters) ---\n${launchLog.slice(-6000)}`);
     console.log(`${failures.length} check(s) failed`);
@@ -292,7 +303,8 @@ await page.click("#jump");
 check(await waitSim(() => modeIs("MODE_JUMPING"), 3, "jumping"), "a click on Jump: robot mode JUMPING");
 await waitSim(() => modeIs("MODE_BALANCING") && simNs > beforeJump + 1.5e9, 6, "landing");
 const apex = Math.max(...seen.ground_truth.filter((s) => s.ns > beforeJump).map((s) => s.msg.lowest_point_z_m));
-check(apex > 0.1, `the robot jumped: the wheels' lowest point reached ${apex.toFixed(3)} m`);
+// The on_spot preset asks 0.10 m (config/jump.yaml); the jump promises +-0.03 m.
+check(Math.abs(apex - 0.1) < 0.03, `the robot jumped as high as the preset asks: the wheels' lowest point reached ${apex.toFixed(3)} m (0.10 +- 0.03 m)`);
 check(modeIs("MODE_BALANCING"), "balancing again after the landing");
 // Jump parameters from the page reach the DDS topic (the watcher reads them back).
 await page.fill("#jump-height", "0.12");
