@@ -87,3 +87,16 @@ sim:
       - {position_body_m: [0.05, 0.16, 0.05], direction_body: [0.259, 0.966, 0.0]}
       - {position_body_m: [0.05, -0.16, 0.05], direction_body: [0.259, -0.966, 0.0]}
       - {position_body_m: [-0.31, 0.0, 0.05], direction_body: [-1.0, 0.0, 0.0]}
+
+  # The simulated robot made different from robot.yaml, the model every controller keeps: for
+  # robustness draws and "what if" runs (-p sim.model_error.KEY=VALUE, a scenario's sim_params).
+  # Neutral here: the same trajectory as without it, bit for bit.
+  model_error:
+    body_mass_scale: 1.0          # the body's mass over robot.yaml's (the total follows)
+    body_inertia_scale: 1.0       # its principal inertias
+    body_com_offset_m: [0.0, 0.0, 0.0]   # added to its centre of mass, body frame
+    friction_scale: 1.0           # tyre (robot.yaml) and body (above) friction
+    sensor_noise_scale: 1.0       # every noise figure above
+    actuator_delay_steps: 0       # commands executed this many 1 ms steps late
+    gyro_bias_rad_s: [0.0, 0.0, 0.0]     # added to the bias drawn from imu.gyro_bias_std_rad_s
+    accel_bias_m_s2: [0.0, 0.0, 0.0]

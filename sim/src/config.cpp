@@ -18,6 +18,39 @@ Eigen::Vector3d vec3(const Node& n, const char* key, const Eigen::Vector3d& def)
 
 }  // namespace
 
+bool ModelErrorConfig::neutral() const noexcept {
+  const auto zero = [](const std::array<double, 3>& a) {
+    return a[0] == 0 && a[1] == 0 && a[2] == 0;
+  };
+  return body_mass_scale == 1 && body_inertia_scale == 1 && zero(body_com_offset_m) &&
+         friction_scale == 1 && sensor_noise_scale == 1 && actuator_delay_steps == 0 &&
+         zero(gyro_bias_rad_s) && zero(accel_bias_m_s2);
+}
+
+model::RobotParams with_model_error(model::RobotParams r, const ModelErrorConfig& e) {
+  // The whole robot's mass follows the body's: robot.yaml's parts add up to it.
+  const double added = (e.body_mass_scale - 1) * r.body_mass_kg;
+  r.body_mass_kg *= e.body_mass_scale;
+  r.total_mass_kg += added;
+  r.body_inertia_kg_m2 *= e.body_inertia_scale;
+  for (int i = 0; i < 3; ++i) r.body_com_m[i] += e.body_com_offset_m[i];
+  r.wheel_friction_coefficient *= e.friction_scale;
+  return r;
+}
+
+SimConfig SimConfig::with_model_error() const {
+  SimConfig c = *this;
+  const double k = model_error.sensor_noise_scale;
+  c.imu.gyro_noise_std_rad_s *= k;
+  c.imu.accel_noise_std_m_s2 *= k;
+  c.wheel_encoder.torque_noise_std_nm *= k;
+  c.hip_sensor.velocity_noise_std_rad_s *= k;
+  c.hip_sensor.torque_noise_std_nm *= k;
+  c.tof.noise_std_m *= k;
+  c.geometry.body_friction *= model_error.friction_scale;
+  return c;
+}
+
 std::optional<params::Invalid> SimConfig::validate() const {
   const double ratio = physics_rate_hz / control_rate_hz;
   if (ratio < 1 || std::abs(ratio - std::round(ratio)) > 1e-9) {

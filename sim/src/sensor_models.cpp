@@ -18,8 +18,8 @@ SensorModels::SensorModels(const SimConfig& sim, double gravity_m_s2, std::uint6
       rng_(seed),
       mapping_rng_(seed ^ 0x746f662d6d6170ULL) {
   for (int i = 0; i < 3; ++i) {
-    gyro_bias_[i] = rng_.normal(sim.imu.gyro_bias_std_rad_s);
-    accel_bias_[i] = rng_.normal(sim.imu.accel_bias_std_m_s2);
+    gyro_bias_[i] = rng_.normal(sim.imu.gyro_bias_std_rad_s) + sim.model_error.gyro_bias_rad_s[i];
+    accel_bias_[i] = rng_.normal(sim.imu.accel_bias_std_m_s2) + sim.model_error.accel_bias_m_s2[i];
   }
 }
 

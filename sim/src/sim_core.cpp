@@ -139,12 +139,13 @@ struct SimCore::Impl : BulletRobot {
   btAlignedObjectArray<btVector3> scratch_v;
   std::array<btVector3, kNumLinks + 1> link_omega{}, link_vel{};
 
+  // The simulated robot is robot.yaml's with the configuration's model error (neutral: the same).
   Impl(const model::RobotParams& r, const SimConfig& c, const WorldConfig& w, std::uint64_t seed)
-      : robot(r),
-        cfg(c),
+      : robot(with_model_error(r, c.model_error)),
+        cfg(c.with_model_error()),
         world_cfg(w),
-        kin(model::make_leg_kinematics(r)),
-        sensors(c, r.gravity_m_s2, seed) {}
+        kin(model::make_leg_kinematics(robot)),
+        sensors(cfg, robot.gravity_m_s2, seed) {}
 
   // ---- construction
   void place(const InitialState& init);
@@ -512,15 +513,16 @@ SimCore::SimCore(const model::RobotParams& robot, const SimConfig& sim, const Wo
                  const InitialState& initial, std::uint64_t seed)
     : impl_(std::make_unique<Impl>(robot, sim, world, seed)) {
   Impl& m = *impl_;
-  m.substeps = sim.substeps();
-  m.dt_sub = sim.physics_dt();
-  m.hip_lag_gain = m.dt_sub / (sim.hip_drive.torque_time_constant_s + m.dt_sub);
-  m.wheel_lag_gain = m.dt_sub / (sim.wheel_drive.torque_time_constant_s + m.dt_sub);
-  m.control_dt_ns = std::llround(1e9 / sim.control_rate_hz);
+  const SimConfig& cfg = m.cfg;
+  m.substeps = cfg.substeps();
+  m.dt_sub = cfg.physics_dt();
+  m.hip_lag_gain = m.dt_sub / (cfg.hip_drive.torque_time_constant_s + m.dt_sub);
+  m.wheel_lag_gain = m.dt_sub / (cfg.wheel_drive.torque_time_constant_s + m.dt_sub);
+  m.control_dt_ns = std::llround(1e9 / cfg.control_rate_hz);
   m.scratch_q.resize(kNumLinks + 1);
   m.scratch_v.resize(kNumLinks + 1);
-  build_world(m, robot, sim, world, m.dt_sub);
-  build_robot(m, robot, sim, m.kin);
+  build_world(m, m.robot, cfg, world, m.dt_sub);
+  build_robot(m, m.robot, cfg, m.kin);
   m.place(initial);
   if (initial.settle_s > 0) {
     // Resting states settle with the hips holding their angle and the wheels free.
@@ -545,12 +547,13 @@ void SimCore::step(const data::ActuatorTargets& cmd) noexcept {
   // Command faults active at this step decide what the drives execute.
   const DisturbanceQueue::CommandFaults faults = m.dist.queue().command_faults(m.t_ns);
   const bool drop = faults.drop;
-  const int delay = faults.delay_steps;
+  // A delay disturbance adds to the model error's actuator latency (ground truth flags only it).
+  const int delay = faults.delay_steps + m.cfg.model_error.actuator_delay_steps;
   m.step_active = 0;
   if (drop) {
     m.step_active |= kind_bit(Kind::kCommandDrop);  // the drives keep the last command
   } else if (delay > 0) {
-    m.step_active |= kind_bit(Kind::kCommandDelay);
+    if (faults.delay_steps > 0) m.step_active |= kind_bit(Kind::kCommandDelay);
     if (m.history_count > static_cast<std::uint64_t>(delay)) {
       m.applied = m.history[(m.history_count - 1 - delay) % kCommandHistory];
     }

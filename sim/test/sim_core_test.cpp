@@ -433,3 +433,74 @@ TEST(Commands, NonFiniteCommandsGiveZeroTorque) {
 
 }  // namespace
 }  // namespace ascento::sim
+
+namespace ascento::sim {
+namespace {
+
+// ---- model error: the simulated robot made different from the controllers' robot.yaml ----
+
+TEST(ModelError, NeutralIsTheSameTrajectory) {
+  // Written out, a neutral model error changes nothing: not one step's state.
+  const SimSetup plain = setup("standing");
+  const SimSetup neutral = setup("standing", {"sim.model_error.body_mass_scale=1.0",
+                                              "sim.model_error.actuator_delay_steps=0"});
+  EXPECT_TRUE(neutral.sim.model_error.neutral());
+  auto a = make_core(plain, 4);
+  auto b = make_core(neutral, 4);
+  StandInBalancer ca(*a, a->leg(0).hip_angle_rad), cb(*b, b->leg(0).hip_angle_rad);
+  for (int i = 0; i < 500; ++i) {
+    a->step(ca.update(*a));
+    b->step(cb.update(*b));
+    ASSERT_EQ(a->state_hash(), b->state_hash()) << "step " << i;
+  }
+}
+
+TEST(ModelError, HeavierBodyHeavierRobot) {
+  const SimSetup s = setup("standing", {"sim.model_error.body_mass_scale=1.1",
+                                        "sim.model_error.body_com_offset_m=[0.0, 0.0, 0.02]",
+                                        "sim.model_error.body_inertia_scale=0.9"});
+  auto core = make_core(s, 1);
+  EXPECT_NEAR(core->robot().body_mass_kg, 1.1 * s.robot.body_mass_kg, 1e-12);
+  EXPECT_NEAR(core->robot().total_mass_kg, s.robot.total_mass_kg + 0.1 * s.robot.body_mass_kg,
+              1e-12);
+  EXPECT_NEAR(core->robot().body_com_m.z(), s.robot.body_com_m.z() + 0.02, 1e-12);
+  EXPECT_NEAR(core->robot().body_inertia_kg_m2.y(), 0.9 * s.robot.body_inertia_kg_m2.y(), 1e-12);
+  // The Bullet robot is built from it: its mass is the heavier one, the plain one's is not.
+  const auto plain = make_core(setup("standing"), 1);
+  EXPECT_NEAR(core->total_mass() - plain->total_mass(), 0.1 * s.robot.body_mass_kg, 1e-9);
+}
+
+TEST(ModelError, CommandsAreExecutedLate) {
+  const SimSetup s = setup("standing", {"sim.model_error.actuator_delay_steps=2"});
+  auto core = make_core(s, 1);
+  data::ActuatorTargets cmd = hold_hips(core->leg(0).hip_angle_rad);
+  for (int i = 0; i < 5; ++i) {
+    cmd.wheel_torque_nm = {0.1 * i, 0.1 * i};
+    core->step(cmd);
+    // Step i executes the command of step i - 2 (the first two keep the drives' initial one).
+    EXPECT_DOUBLE_EQ(core->applied_command().wheel_torque_nm[0], i >= 2 ? 0.1 * (i - 2) : 0.0) << i;
+  }
+  // Latency is a property of the robot, not a disturbance: the ground truth flags none.
+  EXPECT_EQ(core->ground_truth().active_disturbances, 0u);
+}
+
+TEST(ModelError, ImuBiasAndNoiseScale) {
+  // Without noise (scale 0) the gyro at rest reads the drawn bias plus the added one, exactly
+  // the same every sample; the drawn bias is the same as without the added one.
+  const SimSetup quiet = setup("laying", {"sim.model_error.sensor_noise_scale=0"});
+  const SimSetup biased = setup("laying", {"sim.model_error.sensor_noise_scale=0",
+                                           "sim.model_error.gyro_bias_rad_s=[0.0, 0.01, 0.0]"});
+  auto a = make_core(quiet, 5);
+  auto b = make_core(biased, 5);
+  data::ActuatorTargets hold = hold_hips(a->leg(0).hip_angle_rad);
+  hold.wheel_mode = data::WheelMode::kDisabled;
+  for (int i = 0; i < 50; ++i) {
+    a->step(hold);
+    b->step(hold);
+  }
+  EXPECT_NEAR(b->imu().angular_velocity_rad_s[1] - a->imu().angular_velocity_rad_s[1], 0.01, 1e-6);
+  EXPECT_NEAR(b->imu().angular_velocity_rad_s[0], a->imu().angular_velocity_rad_s[0], 1e-9);
+}
+
+}  // namespace
+}  // namespace ascento::sim

@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "ascento/framework/params.hpp"
+#include "ascento/model/robot_params.hpp"
 #include "ascento/model/tof_mount.hpp"
 
 namespace ascento::sim {
@@ -223,6 +224,46 @@ inline auto describe(params::Tag<WheelDriveConfig>) {
       params::in_range(0.0, 0.05), "s", "lag of the delivered torque behind the demand; 0: none"));
 }
 
+// The simulated robot made different from robot.yaml, the model every controller keeps: a
+// robustness draw (ascento scenario robustness) or a hand-made "what if". Neutral by default
+// (scales 1, offsets 0), and then bit-identical to a run without it.
+struct ModelErrorConfig {
+  double body_mass_scale = 1.0;                      // the body's mass
+  double body_inertia_scale = 1.0;                   // its principal inertias
+  std::array<double, 3> body_com_offset_m{0, 0, 0};  // added to its centre of mass (B)
+  double friction_scale = 1.0;                       // tyre and body friction
+  double sensor_noise_scale = 1.0;                   // every sensor noise figure
+  int actuator_delay_steps = 0;                      // commands executed this many steps late
+  std::array<double, 3> gyro_bias_rad_s{0, 0, 0};    // added to the drawn gyro bias
+  std::array<double, 3> accel_bias_m_s2{0, 0, 0};    // added to the drawn accelerometer bias
+  bool neutral() const noexcept;
+};
+inline auto describe(params::Tag<ModelErrorConfig>) {
+  using M = ModelErrorConfig;
+  using params::field;
+  using params::in_range;
+  return params::fields(
+      field("body_mass_scale", &M::body_mass_scale, in_range(0.5, 2.0), "",
+            "the simulated body's mass over robot.yaml's"),
+      field("body_inertia_scale", &M::body_inertia_scale, in_range(0.5, 2.0), "",
+            "its inertias over robot.yaml's"),
+      field("body_com_offset_m", &M::body_com_offset_m, in_range(-0.1, 0.1), "m",
+            "added to its centre of mass (body frame)"),
+      field("friction_scale", &M::friction_scale, in_range(0.1, 3.0), "",
+            "tyre and body friction over the configured"),
+      field("sensor_noise_scale", &M::sensor_noise_scale, in_range(0.0, 10.0), "",
+            "every sensor noise figure over the configured"),
+      field("actuator_delay_steps", &M::actuator_delay_steps, params::int_in_range(0, 20), "steps",
+            "commands executed this many control steps late"),
+      field("gyro_bias_rad_s", &M::gyro_bias_rad_s, in_range(-0.1, 0.1), "rad/s",
+            "added to the drawn gyro bias"),
+      field("accel_bias_m_s2", &M::accel_bias_m_s2, in_range(-1.0, 1.0), "m/s^2",
+            "added to the drawn accelerometer bias"));
+}
+
+// The robot and the simulator's configuration the model error makes of them.
+model::RobotParams with_model_error(model::RobotParams robot, const ModelErrorConfig& e);
+
 struct SimConfig {
   double control_rate_hz = 1000;  // SimCore::step period
   double physics_rate_hz = 4000;  // integer multiple of control_rate_hz
@@ -239,7 +280,10 @@ struct SimConfig {
   WheelEncoderConfig wheel_encoder;
   HipSensorConfig hip_sensor;
   TofConfig tof;
+  ModelErrorConfig model_error;
 
+  // This configuration with the model error's sensor noise and friction applied.
+  SimConfig with_model_error() const;
   int substeps() const { return static_cast<int>(std::lround(physics_rate_hz / control_rate_hz)); }
   double control_dt() const { return 1.0 / control_rate_hz; }
   double physics_dt() const { return 1.0 / physics_rate_hz; }
@@ -263,7 +307,8 @@ inline auto describe(params::Tag<SimConfig>) {
       section("geometry", &S::geometry), section("hip_drive", &S::hip_drive),
       section("wheel_drive", &S::wheel_drive), section("imu", &S::imu).required(),
       section("wheel_encoder", &S::wheel_encoder).required(),
-      section("hip_sensor", &S::hip_sensor).required(), section("tof", &S::tof).required());
+      section("hip_sensor", &S::hip_sensor).required(), section("tof", &S::tof).required(),
+      section("model_error", &S::model_error));
 }
 
 enum class ObstacleKind { kBox, kStep, kWall, kSlope };
