@@ -1,4 +1,10 @@
 # The real-kernel CAN test: static guest programs booted in QEMU (see README.md, "QEMU test").
+# A sanitizer build leaves it out: the sanitizers' runtimes are shared libraries, and a -static
+# guest cannot link them (nor the sanitized libraries it is built from).
+if(ASCENTO_SANITIZE)
+  message(STATUS "ASCENTO_SANITIZE: the QEMU CAN guest and hardware_qemu_can_test are left out")
+  return()
+endif()
 add_executable(ascento_can_guest src/can_guest.cpp)
 target_link_libraries(ascento_can_guest PRIVATE ascento_socketcan ascento_epos4 ascento_epos4_emulator
                       ascento_hips ascento_hip_emulator)

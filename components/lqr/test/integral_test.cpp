@@ -257,7 +257,7 @@ PushResult run_push(const testing::Configs& c, const GainSchedule& schedule, dou
   for (int k = 0; k < static_cast<int>(8.0 / dt); ++k) {
     const double t = k * dt;
     data::StateEstimate e;
-    e.header.stamp_ns = k * 1'000'000;
+    e.header.stamp_ns = static_cast<std::int64_t>(k) * 1'000'000;  // 8 s of ns overflows int
     e.theta_rad = x(0);
     e.theta_dot_rad_s = x(3);
     e.v_m_s = x(4);
