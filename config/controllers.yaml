@@ -59,6 +59,11 @@ lqr:
     # Roll rate limit of the filtered reference (rad/s): 1 rad/s moves each leg at 0.20-0.24 m/s,
     # about the height rate, which bounds each leg too.
     rate_max_rad_s: 1.0
+  # The jump's extraction: the legs' thrust pitches the body up to lift-off (0.7 rad/s at a 0.40 m
+  # jump on the spot without this, landing at 22 deg and falling); the wheels damp it, per wheel
+  # this x theta_dot on top of the LQR (components/lqr/README.md, "Take-off").
+  takeoff:
+    pitch_damping_nm_s_rad: 15.0
 
 # State estimator (components/estimator, README there): Kalman filters on imu, wheel_state and
 # hip_state. Every key is optional (defaults in estimator_params.hpp); units SI, noise figures are

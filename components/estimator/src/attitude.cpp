@@ -149,11 +149,14 @@ void AttitudeFilter::predict(const Vector3& gyro, double dt, const ImuClip* sat)
 }
 
 double AttitudeFilter::substitute_pitch_rate(Vector3& gyro, const Vector3& f,
-                                             const data::WheelState& wh, const LeverArm& arm,
-                                             double w, double var_w_filter,
+                                             const data::WheelState& wh,
+                                             const std::array<double, 2>& shank_rate,
+                                             const LeverArm& arm, double w, double var_w_filter,
                                              double dt) const noexcept {
   // Rolling without slip ties the pitch rate to the IMU's horizontal velocity w:
   //   w = r (mean wheel rate relative to the body + rate_y) + lever(rate),
+  // the wheel rate relative to the body being the encoders' (relative to the shanks) plus the
+  // shanks' own rate (wheel_speeds),
   // the lever arm velocity of the IMU about the axle being linear in the body rate. w itself is
   // predicted from the accelerometer (the velocity filter without its wheel update), so
   //   rate_y = (w - r wheel - lever(rate with rate_y = 0)) / (r + dlever/drate_y).
@@ -177,7 +180,8 @@ double AttitudeFilter::substitute_pitch_rate(Vector3& gyro, const Vector3& f,
   const double denom = r + dl;
   if (std::abs(denom) < 0.5 * r) return 0;  // ill-conditioned (the IMU near the axle's height)
   const double w_pred = w + f.dot(e_f) * dt;
-  const double wheel = 0.5 * (wh.velocity_rad_s[0] + wh.velocity_rad_s[1]);
+  const double wheel =
+      0.5 * (wh.velocity_rad_s[0] + wh.velocity_rad_s[1] + shank_rate[0] + shank_rate[1]);
   double rate_y = (w_pred - r * wheel - l0) / denom;
   // The clip is information too: the true reading is beyond full scale, in its direction.
   const double at_clip = gyro.y() - bias_.y();

@@ -171,8 +171,8 @@ void Estimator::attitude(const FusedInput& in, Step& s) noexcept {
   // The substitute needs the accelerometer's velocity: not from a clipped sample.
   if (s.clip.gyro_any && s.clip.gyro[1] && !s.clip.accel_any && s.wheel_ok && in.wheel_new &&
       contact_.on_ground() && !velocity_.slipping()) {
-    s.clip.var_pitch_rate = attitude_.substitute_pitch_rate(s.gyro, s.f, in.wheel, s.arm,
-                                                            velocity_.w(), velocity_.var_w(), s.dt);
+    s.clip.var_pitch_rate = attitude_.substitute_pitch_rate(
+        s.gyro, s.f, in.wheel, legs_.shank_rates(), s.arm, velocity_.w(), velocity_.var_w(), s.dt);
     if (s.clip.var_pitch_rate > 0) s.clip.substituted[1] = true;
   }
   attitude_.note_clip(s.clip, s.dt);
@@ -183,7 +183,8 @@ void Estimator::attitude(const FusedInput& in, Step& s) noexcept {
   const Vector3 rate = s.gyro - attitude_.bias();
   s.hd = heading(attitude_.u(), rate, s.arm);
   if (s.wheel_ok) {
-    s.speeds = wheel_speeds(in.wheel, rate.y(), robot_.wheel_radius_m, robot_.track_width_m);
+    s.speeds = wheel_speeds(in.wheel, rate.y(), legs_.shank_rates(), robot_.wheel_radius_m,
+                            robot_.track_width_m);
   }
   // The smoothed contact flag lags by a few ms; the wheels of a robot whose sensors say "flight"
   // right now are kept out at once (they spin up freely as soon as the load is gone).

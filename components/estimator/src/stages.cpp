@@ -131,6 +131,7 @@ void Legs::reset() noexcept {
   var_h_ = 1;
   hip_q_mean_ = legs_.hip_angle_min();
   hip_qd_mean_ = 0;
+  shank_rate_ = {0, 0};
   load_ratio_ = 1;
 }
 
@@ -158,6 +159,10 @@ bool Legs::update(const data::HipState* hip, double dt) noexcept {
       double load = 0;
       for (int i = 0; i < 2; ++i) {
         const double q = hip->position_rad[static_cast<std::size_t>(i)];
+        const auto jac_i = legs_.jacobian(q);
+        shank_rate_[static_cast<std::size_t>(i)] =
+            jac_i.valid ? hip->velocity_rad_s[static_cast<std::size_t>(i)] * (1 + jac_i.dknee_dq)
+                        : 0.0;
         double tau = hip->torque_nm[static_cast<std::size_t>(i)];
         if (add_knee_spring_) tau += legs_.spring_hip_torque(q);
         const double force = legs_.vertical_force_from_hip_torque(q, tau);
@@ -171,6 +176,7 @@ bool Legs::update(const data::HipState* hip, double dt) noexcept {
   // and assume the legs hold still for the lever arm.
   var_h_ = std::min(var_h_ + 0.01 * dt, 1.0);
   hip_qd_mean_ = 0;
+  shank_rate_ = {0, 0};
   return false;
 }
 
@@ -215,14 +221,19 @@ void ContactDetector::update(bool legs_ok, double load_ratio, double accel_norm,
 
 // ---- velocity and odometry ----
 
-WheelSpeeds wheel_speeds(const data::WheelState& wh, double rate_y, double r,
+WheelSpeeds wheel_speeds(const data::WheelState& wh, double rate_y,
+                         const std::array<double, 2>& shank_rate, double r,
                          double track_m) noexcept {
-  // Each wheel turns relative to the body, which itself turns about the axle direction (body y)
-  // at rate_y: absolute spin = wheel rate + rate_y, and rolling without slip gives
-  // v_i = r (wheel_i + rate_y); v is the mean, omega = (v_right - v_left) / track.
+  // Each wheel turns relative to its shank, the shank relative to the body (the legs moving),
+  // the body about the axle direction (body y) at rate_y: absolute spin = wheel rate + shank
+  // rate + rate_y, and rolling without slip gives v_i = r (wheel_i + shank_i + rate_y); v is the
+  // mean, omega = (v_right - v_left) / track. Leaving the shank out read a jump's extension
+  // (the shanks turning at several rad/s) as 0.8 m/s of forward speed that was not there.
+  const double v_l = r * (wh.velocity_rad_s[0] + shank_rate[0] + rate_y);
+  const double v_r = r * (wh.velocity_rad_s[1] + shank_rate[1] + rate_y);
   WheelSpeeds s;
-  s.v_m_s = 0.5 * r * (wh.velocity_rad_s[0] + wh.velocity_rad_s[1]) + r * rate_y;
-  s.omega_rad_s = r / track_m * (wh.velocity_rad_s[1] - wh.velocity_rad_s[0]);
+  s.v_m_s = 0.5 * (v_l + v_r);
+  s.omega_rad_s = (v_r - v_l) / track_m;
   return s;
 }
 

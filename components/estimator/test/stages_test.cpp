@@ -226,21 +226,24 @@ TEST_F(AttitudeTest, PitchRateFromTheWheelsWhileTheGyroClips) {
   wh.velocity_rad_s = {2.0, 2.0};
   const double w = r * (2.0 + q) + H * q;
   Vector3 gyro(0, 1.745, 0);  // clipped
-  const double var = att.substitute_pitch_rate(gyro, Vector3(0, 0, g), wh, arm, w, 1e-4, dt);
+  const double var =
+      att.substitute_pitch_rate(gyro, Vector3(0, 0, g), wh, {0.0, 0.0}, arm, w, 1e-4, dt);
   EXPECT_NEAR(gyro.y(), q, 1e-9);
   EXPECT_GT(var, 0);
   // A velocity below what the clip says: the rate is at least the clip, in its direction.
   Vector3 low(0, 1.745, 0);
-  att.substitute_pitch_rate(low, Vector3(0, 0, g), wh, arm, r * 2.0, 1e-4, dt);
+  att.substitute_pitch_rate(low, Vector3(0, 0, g), wh, {0.0, 0.0}, arm, r * 2.0, 1e-4, dt);
   EXPECT_DOUBLE_EQ(low.y(), 1.745);
   Vector3 neg(0, -1.745, 0);
-  att.substitute_pitch_rate(neg, Vector3(0, 0, g), wh, arm, r * (2.0 - q) - H * q, 1e-4, dt);
+  att.substitute_pitch_rate(neg, Vector3(0, 0, g), wh, {0.0, 0.0}, arm, r * (2.0 - q) - H * q, 1e-4,
+                            dt);
   EXPECT_NEAR(neg.y(), -q, 1e-9);
   // Lying on the side there is no forward velocity to take it from.
   AttitudeFilter side(c.estimator, g, r);
   side.initialize(Vector3(0, g, 0));
   Vector3 held(0, 1.745, 0);
-  EXPECT_EQ(side.substitute_pitch_rate(held, Vector3(0, g, 0), wh, arm, w, 1e-4, dt), 0.0);
+  EXPECT_EQ(side.substitute_pitch_rate(held, Vector3(0, g, 0), wh, {0.0, 0.0}, arm, w, 1e-4, dt),
+            0.0);
   EXPECT_EQ(held.y(), 1.745);
 }
 
@@ -262,14 +265,27 @@ TEST(Heading, LeverArmVelocityOfAPitchingBody) {
 
 TEST(WheelSpeeds, GroundSpeedIsRadiusTimesAbsoluteWheelSpin) {
   const double r = 0.1, track = 0.4;
-  const auto s = wheel_speeds(data::WheelState{.velocity_rad_s = {4.0, 6.0}}, 0.5, r, track);
+  const auto s =
+      wheel_speeds(data::WheelState{.velocity_rad_s = {4.0, 6.0}}, 0.5, {0.0, 0.0}, r, track);
   EXPECT_NEAR(s.v_m_s, r * (5.0 + 0.5), 1e-12);
   EXPECT_NEAR(s.omega_rad_s, r * (6.0 - 4.0) / track, 1e-12);
   // Pitching in place: the wheels turn back relative to the body by the pitch rate, the robot
   // does not move.
-  const auto still = wheel_speeds(data::WheelState{.velocity_rad_s = {-1.5, -1.5}}, 1.5, r, track);
+  const auto still =
+      wheel_speeds(data::WheelState{.velocity_rad_s = {-1.5, -1.5}}, 1.5, {0.0, 0.0}, r, track);
   EXPECT_NEAR(still.v_m_s, 0.0, 1e-12);
   EXPECT_NEAR(still.omega_rad_s, 0.0, 1e-12);
+  // The legs extending: the shanks (which carry the wheel motors) turn relative to the body and
+  // the encoders read the wheels turning back against them; the robot does not move.
+  const auto extending =
+      wheel_speeds(data::WheelState{.velocity_rad_s = {-3.0, -2.5}}, 0.0, {3.0, 2.5}, r, track);
+  EXPECT_NEAR(extending.v_m_s, 0.0, 1e-12);
+  EXPECT_NEAR(extending.omega_rad_s, 0.0, 1e-12);
+  // Driving while they extend: the shanks' rate is added to each wheel's.
+  const auto both =
+      wheel_speeds(data::WheelState{.velocity_rad_s = {7.0, 7.0}}, 0.0, {3.0, 1.0}, r, track);
+  EXPECT_NEAR(both.v_m_s, r * 9.0, 1e-12);
+  EXPECT_NEAR(both.omega_rad_s, r * (8.0 - 10.0) / track, 1e-12);
 }
 
 class VelocityTest : public ::testing::Test {
@@ -409,6 +425,33 @@ TEST_F(LegsTest, WithoutASampleTheHeightIsHeldAndItsVarianceGrows) {
   EXPECT_EQ(legs.hip_rate_mean(), 0.0) << "taken as still";
   for (int i = 0; i < 200; ++i) legs.update(nullptr, 1.0);
   EXPECT_EQ(legs.var_h(), 1.0) << "bounded";
+}
+
+TEST_F(LegsTest, ShankRatesFollowTheLinkage) {
+  // The shank's direction (knee to axle) in the body's sagittal plane, as an angle about +y:
+  // its rate against the body is what the wheel encoders turn with.
+  const auto& k = legs.kinematics();
+  const auto shank_angle = [&](double q) {
+    const auto p = k.pose(q);
+    const Eigen::Vector2d d = p.wheel_w - p.knee_b;  // (x, z)
+    return std::atan2(-d.y(), d.x());
+  };
+  for (double q : {k.hip_angle_min() + 0.05, 0.5 * (k.hip_angle_min() + k.hip_angle_max()),
+                   k.hip_angle_max() - 0.05}) {
+    data::HipState hip = at(q, q + 0.02);
+    hip.velocity_rad_s = {8.0, -3.0};  // a jump's extension on the left, the right folding
+    ASSERT_TRUE(legs.update(&hip, 0.001));
+    const double dq = 1e-5;
+    for (int i = 0; i < 2; ++i) {
+      const double qi = hip.position_rad[static_cast<std::size_t>(i)];
+      const double slope = (shank_angle(qi + dq) - shank_angle(qi - dq)) / (2 * dq);
+      EXPECT_NEAR(legs.shank_rates()[static_cast<std::size_t>(i)],
+                  hip.velocity_rad_s[static_cast<std::size_t>(i)] * slope, 1e-4)
+          << "q " << qi;
+    }
+  }
+  EXPECT_FALSE(legs.update(nullptr, 0.001));
+  EXPECT_EQ(legs.shank_rates()[0], 0.0) << "legs unknown: taken as still";
 }
 
 TEST_F(LegsTest, RefusesNonFiniteAndOutOfRangeAngles) {

@@ -56,7 +56,9 @@ LqrStage::LqrStage(const model::RobotParams& robot, const LqrConfig& config,
       reference_(config.reference),
       hold_above_accel_m_s2_(config.integral.hold_above_accel_m_s2),
       lean_mode_(config.lean.mode),
-      gravity_m_s2_(robot.gravity_m_s2) {}
+      gravity_m_s2_(robot.gravity_m_s2),
+      takeoff_damping_nm_s_rad_(config.takeoff.pitch_damping_nm_s_rad),
+      torque_limit_nm_(config.torque_limit_nm) {}
 
 void LqrStage::set_integral_mode(IntegralMode m) noexcept {
   integral_mode_ = m;
@@ -66,6 +68,7 @@ void LqrStage::set_integral_mode(IntegralMode m) noexcept {
 void LqrStage::set_robot_mode(const data::RobotMode& m) noexcept {
   set_in_charge(lqr_in_charge(m.mode));
   set_integral_mode(lqr_integral_mode(m.mode, m.phase));
+  extracting_ = m.mode == data::Mode::kJumping && m.phase == data::JumpPhase::kExtract;
 }
 
 bool LqrStage::set_setpoint(const data::Setpoint& s) noexcept {
@@ -152,7 +155,14 @@ const StageProposal& LqrStage::step(const data::StateEstimate& e) noexcept {
   out_.position_error_m = in.position_error_m;
   out_.v_ref_m_s = in.v_ref_m_s;
   out_.a_ref_m_s2 = in.a_ref_m_s2;
-  out_.wheel_torque_nm = {ok ? u.wheel_torque_nm[0] : 0.0, ok ? u.wheel_torque_nm[1] : 0.0};
+  // The extraction's pitch-up damped by the wheels (their torque's reaction on the body).
+  const double damping = extracting_ && std::isfinite(e.theta_dot_rad_s)
+                             ? takeoff_damping_nm_s_rad_ * e.theta_dot_rad_s
+                             : 0.0;
+  for (std::size_t i = 0; i < 2; ++i) {
+    out_.wheel_torque_nm[i] =
+        ok ? std::clamp(u.wheel_torque_nm[i] + damping, -torque_limit_nm_, torque_limit_nm_) : 0.0;
+  }
   out_.hips = hips;
   return out_;
 }

@@ -108,6 +108,45 @@ TEST(LqrIntegralMode, FollowsTheModeAndTheJumpPhase) {
 
 // The published proposal: the LQR asks for wheels and hips, torque and position modes while
 // active, both disabled otherwise; the phase says whether a torque was limited.
+TEST(LqrStage, TheJumpsExtractionDampsThePitchRateWithTheWheels) {
+  Fixture f;
+  const double k = f.c.lqr.takeoff.pitch_damping_nm_s_rad;
+  ASSERT_GT(k, 0) << "config/controllers.yaml lqr.takeoff";
+  LqrConfig undamped = f.c.lqr;
+  undamped.takeoff.pitch_damping_nm_s_rad = 0;
+  const auto torque_in = [&](const LqrConfig& cfg, data::Mode mode, std::uint8_t phase,
+                             double theta_dot) {
+    LqrStage stage(f.c.robot, cfg, f.schedule);
+    stage.set_setpoint(testing::setpoint(0.0, 0.0, 0.31));
+    data::RobotMode m;
+    m.mode = mode;
+    m.phase = phase;
+    stage.set_robot_mode(m);
+    data::StateEstimate e = upright(0, 0.31);
+    e.theta_dot_rad_s = theta_dot;
+    return stage.step(e).wheel_torque_nm;
+  };
+  using data::JumpPhase;
+  using data::Mode;
+  // Pitching up (theta_dot > 0, forward) at 0.1 rad/s: in the extraction each wheel adds
+  // k x 0.1 (its reaction pitches the body back); in every other phase and mode nothing.
+  const auto plain = torque_in(undamped, Mode::kJumping, JumpPhase::kExtract, 0.1);
+  const auto damped = torque_in(f.c.lqr, Mode::kJumping, JumpPhase::kExtract, 0.1);
+  for (std::size_t i = 0; i < 2; ++i) EXPECT_NEAR(damped[i] - plain[i], k * 0.1, 1e-9);
+  for (const std::uint8_t phase : {JumpPhase::kIdle, JumpPhase::kRetract, JumpPhase::kTrigger,
+                                   JumpPhase::kFlight, JumpPhase::kLand, JumpPhase::kDone}) {
+    EXPECT_EQ(torque_in(f.c.lqr, Mode::kJumping, phase, 0.1),
+              torque_in(undamped, Mode::kJumping, phase, 0.1))
+        << int(phase);
+  }
+  EXPECT_EQ(torque_in(f.c.lqr, Mode::kBalancing, JumpPhase::kExtract, 0.1),
+            torque_in(undamped, Mode::kBalancing, JumpPhase::kExtract, 0.1))
+      << "a jump phase outside jumping is nothing";
+  // Within the torque limit.
+  for (double w : torque_in(f.c.lqr, Mode::kJumping, JumpPhase::kExtract, 5.0))
+    EXPECT_NEAR(w, f.c.lqr.torque_limit_nm, 1e-12);
+}
+
 TEST(LqrStage, ProposalAsksForBothOwnershipsAndDisablesEverythingWhenInactive) {
   StageProposal p;
   p.stamp_ns = 42;

@@ -106,6 +106,10 @@ class Legs {
   double var_h() const noexcept { return var_h_; }
   double hip_angle_mean() const noexcept { return hip_q_mean_; }
   double hip_rate_mean() const noexcept { return hip_qd_mean_; }
+  // Each shank's rotation rate relative to the body (rad/s about body +y): the thigh's hip rate
+  // plus the knee's, q_dot (1 + dpsi/dq). The wheel encoders measure against the shanks. Zero
+  // while the legs are unknown.
+  const std::array<double, 2>& shank_rates() const noexcept { return shank_rate_; }
   // Both legs' vertical load over the standing load (everything but the wheels): 1 standing.
   double load_ratio() const noexcept { return load_ratio_; }
   const model::LegKinematics& kinematics() const noexcept { return legs_; }
@@ -117,6 +121,7 @@ class Legs {
   double standing_load_n_;
   double h_ = 0, beta_ = 0, var_h_ = 1;
   double hip_q_mean_ = 0, hip_qd_mean_ = 0;
+  std::array<double, 2> shank_rate_{0, 0};
   double load_ratio_ = 1;
 };
 
@@ -201,8 +206,8 @@ class AttitudeFilter {
   // var_w_m_s) rolling without slip; returns that rate's variance, 0 when it cannot be formed
   // (gyro unchanged then). The result is at least the clip, in its direction.
   double substitute_pitch_rate(Vector3& gyro, const Vector3& f, const data::WheelState& wheel,
-                               const LeverArm& arm, double w_m_s, double var_w_m_s,
-                               double dt) const noexcept;
+                               const std::array<double, 2>& shank_rate_rad_s, const LeverArm& arm,
+                               double w_m_s, double var_w_m_s, double dt) const noexcept;
   // Sets the clipped axes' walks and the time since the last clip (a clip starts a recovery).
   void note_clip(ImuClip& clip, double dt) noexcept;
   // While recovering: how long the wheels' acceleration has been known without a break.
@@ -252,13 +257,16 @@ class AttitudeFilter {
 };
 
 // ---- velocity ----
-// The wheels' ground speed: v = r (mean wheel rate + rate_y) (each wheel turns relative to the
-// body, which turns about the axle at rate_y), omega = r / track (right - left).
+// The wheels' ground speed: v = r (mean wheel rate + rate_y + mean shank rate), omega = r /
+// track (right - left). Each wheel's encoder turns with the shank that carries its motor; the
+// shank turns relative to the body at shank_rate (Legs::shank_rates: the hips moving the
+// linkage) and the body about the axle at rate_y.
 struct WheelSpeeds {
   double v_m_s = 0;
   double omega_rad_s = 0;
 };
-WheelSpeeds wheel_speeds(const data::WheelState& wheel, double rate_y, double wheel_radius_m,
+WheelSpeeds wheel_speeds(const data::WheelState& wheel, double rate_y,
+                         const std::array<double, 2>& shank_rate_rad_s, double wheel_radius_m,
                          double track_m) noexcept;
 
 // Velocity KF, state w: the IMU's forward horizontal velocity, predicted with the accelerometer,

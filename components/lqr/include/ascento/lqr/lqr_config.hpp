@@ -83,6 +83,15 @@ struct ReferenceConfig {
   double accel_max_m_s2 = 2.0;  // above the supervisor's ramp (1.5)
 };
 
+// The jump's extraction (JUMP_PHASE_EXTRACT, some 50 ms of full hip torque): the legs' thrust
+// does not pass exactly through the centre of mass and pitches the body up to lift-off faster
+// than the LQR's design (for a robot at rest on its legs) answers; the wheels damp that pitch
+// rate, each with pitch_damping_nm_s_rad x theta_dot on top of the LQR's torque, within the
+// torque limit. The body leaves the ground with the pitch rate it will keep in flight.
+struct TakeoffConfig {
+  double pitch_damping_nm_s_rad = 0.0;
+};
+
 struct LqrConfig {
   double period_s = 0.001;  // ZOH discretisation step
   int heights = 10;         // design heights, equally spaced over the range
@@ -92,6 +101,7 @@ struct LqrConfig {
   double torque_limit_nm = 3.5;  // default: the robot's wheel motor peak
   HeightControllerConfig height;
   LeanConfig lean;
+  TakeoffConfig takeoff;
 };
 
 // The weights' keys, all required: the six of the paper's design, and with the integral design
@@ -177,13 +187,18 @@ inline auto describe(params::Tag<LqrConfig>, const model::RobotParams& robot) {
               field("smoothing_s", &LeanConfig::smoothing_s, in_range(0.02, 2.0), "s",
                     "time constant of the roll reference filter"),
               field("rate_max_rad_s", &LeanConfig::rate_max_rad_s, in_range(0.05, 5.0), "rad/s",
-                    "roll rate limit of the filtered reference"))));
+                    "roll rate limit of the filtered reference"))),
+      params::section(
+          "takeoff", &C::takeoff,
+          params::fields(field("pitch_damping_nm_s_rad", &TakeoffConfig::pitch_damping_nm_s_rad,
+                               in_range(0.0, 50.0), "Nm s/rad",
+                               "per wheel, on theta_dot during the jump's extraction"))));
 }
 
 // Reads and validates `lqr` as declared above. Throws ascento::params::ConfigError
 // ("file:line: lqr.key: reason") for a missing/unknown key, a value out of its range, a
-// q_theta <= 0 or an integral.weights.q_position <= 0. The sections integral, reference and lean
-// are optional.
+// q_theta <= 0 or an integral.weights.q_position <= 0. The sections integral, reference, lean and
+// takeoff are optional.
 LqrConfig load_lqr_config(const ascento::params::Node& lqr, const model::RobotParams& robot);
 
 }  // namespace ascento::lqr

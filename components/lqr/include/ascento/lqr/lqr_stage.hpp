@@ -85,6 +85,8 @@ class LqrStage {
   // command Setpoint.beta_rad; auto -atan(v_ref omega_ref / g), the filtered velocity reference
   // and the setpoint's yaw rate), limited by lean.max_rad and the legs' range
   // (HeightController::update); level while not in charge.
+  // During the jump's extraction (set_robot_mode: jumping, JUMP_PHASE_EXTRACT) each wheel adds
+  // takeoff.pitch_damping_nm_s_rad x theta_dot, the sum within the torque limit.
   // Of the estimate, header.stamp_ns, theta, theta_dot, v, omega and h are used.
   const StageProposal& step(const data::StateEstimate& e) noexcept;
 
@@ -100,6 +102,8 @@ class LqrStage {
   double hold_above_accel_m_s2_;
   LeanMode lean_mode_;
   double gravity_m_s2_;
+  double takeoff_damping_nm_s_rad_, torque_limit_nm_;
+  bool extracting_ = false;
   std::optional<data::Setpoint> setpoint_;
   bool in_charge_ = false;
   bool height_started_ = false;
