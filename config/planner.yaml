@@ -29,9 +29,11 @@ planner:
       - {position_body_m: [0.05, -0.16, 0.05], direction_body: [0.259, -0.966, 0.0]}
       - {position_body_m: [-0.31, 0.0, 0.05], direction_body: [-1.0, 0.0, 0.0]}
   costmap:
-    # The footprint's circumscribed radius: bumpers to x +-0.30 m, wheels to y +-0.20 m
-    # (config/sim.yaml geometry): sqrt(0.30^2 + 0.20^2) = 0.36 m.
-    inscribed_radius_m: 0.36
+    # The circle the robot sweeps turning on the spot: the corners of safety.footprint_m,
+    # sqrt(0.35^2 + 0.25^2) = 0.43 m, and a map cell's half diagonal: 0.45 m. On every path the
+    # planner gives the robot can turn on the spot (it does not where it strays closer: it
+    # moves clear first).
+    inscribed_radius_m: 0.45
     inflation_radius_m: 0.8
     cost_scaling: 4.0
     allow_unknown: true            # unknown space is planned through (and mapped on the way)
@@ -47,6 +49,10 @@ planner:
     lookahead_max_m: 1.0
     min_turn_radius_m: 0.8
     min_speed_m_s: 0.1
+    # A route through space no ray has cleared was planned blind: enter it no faster than this,
+    # so a wall found there still leaves room to stop (stopping_distance(0.6) + stop_margin_m
+    # = 0.65 m; the level sensors at +-35 deg see a wall across the way 1.6 m ahead).
+    unknown_speed_m_s: 0.6
     response_time_s: 0.3           # the LQR's lag behind a velocity reference (the arrival)
     rotate_to_heading_rad: 0.9
     heading_gain: 1.5
@@ -56,14 +62,21 @@ planner:
     hold_gain: 0.8
     hold_max_speed_m_s: 0.2
   safety:
-    # Braking of the balancing robot: it must lean back before it decelerates. brake_delay_s and
-    # brake_decel_m_s2 give 2.2 m/s -> 1.87 m (over the 1.5 m that braking from 8 km/h takes),
-    # so with the sensors' 2 m the speed cap from what they see is about 2.0 m/s.
-    brake_decel_m_s2: 2.0
-    brake_delay_s: 0.3
+    # Braking of the balancing robot: it leans back before it decelerates, and the supervisor
+    # ramps the reference at 1.5 m/s^2. Measured in the closed loop (test/scenarios/
+    # braking_distance.yaml, whose bound is stopping_distance(1.0 m/s) from these two):
+    # 0.845 m from 1.0 m/s, 2.70 m from 2.19 m/s; the model gives 0.883 and 2.82 m (and 1.85 m
+    # from 1.64 m/s, the cap with nothing seen in the sensors' 2 m).
+    brake_decel_m_s2: 1.5
+    brake_delay_s: 0.55
+    # The footprint swept along the follower's arc must stop this far short of an obstacle of
+    # the map or a range reading.
     stop_margin_m: 0.2
-    front_offset_m: 0.3            # readings ahead within inscribed_radius_m of
-                                   # the heading line are in the way
+    # The footprint swept along the follower's arc (half-length, half-width): the bumpers at
+    # +-0.30 m and 5 cm more for the body's sway ahead of or behind the axle as the robot leans
+    # to speed up or brake; the wheels' outer faces at +-0.215 m (config/sim.yaml geometry) and
+    # half a map cell (an obstacle is where its cells' centres are, to 2.5 cm).
+    footprint_m: [0.35, 0.25]
   progress:
     replan_period_s: 1.0
     timeout_s: 6.0
@@ -72,5 +85,5 @@ planner:
     backup_speed_m_s: 0.15
     max_recoveries: 3
     frontier_min_cells: 6
-    frontier_max_cost: 128         # targets 0.53 m or more from obstacles (the sensors see 2 m)
+    frontier_max_cost: 128         # targets 0.62 m or more from obstacles (the sensors see 2 m)
     cost_weight: 3.0               # A* keeps paths off walls: 1 m at cost 252 weighs 4 m

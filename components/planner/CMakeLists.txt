@@ -37,6 +37,8 @@ target_link_libraries(planner_node PUBLIC ascento_planner_nav ascento_framework)
 ascento_node_executable(NAME ascento_planner NODES planner_node DEFAULT planner)
 ascento_add_test(NAME planner_navigator_test
   SOURCES test/follower_test.cpp test/navigator_test.cpp test/mount_test.cpp
+          test/braking_bound_test.cpp
   LIBS ascento_planner_nav ascento_alloc_counter yaml-cpp LABELS planner TIMEOUT 60)
 ascento_target_setup(TARGETS planner_navigator_test
-                     DEFINES ASCENTO_TEST_CONFIG_DIR="${ASCENTO_CONFIG_DIR}")
+                     DEFINES ASCENTO_TEST_CONFIG_DIR="${ASCENTO_CONFIG_DIR}"
+                             ASCENTO_TEST_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/test/scenarios")

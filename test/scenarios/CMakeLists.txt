@@ -11,12 +11,8 @@ set(needs_jump jump_on_spot jump_while_driving jump_onto_step showcase)
 set(needs_recovery stand_up_laying stand_up_sitting stand_up_planking sit_down showcase)
 # Scenarios that do not pass on the current stack: their criteria stand; they carry the label
 # known_failing as well, which scripts/test.sh leaves out (run them with ctest -L known_failing).
-# Each entry names its measured values and why beside it.
-#   braking_distance: the robot stops in 0.84 m from 1.0 m/s, the planner's stopping model says
-#     0.55 m (config/planner.yaml safety: 0.3 s, 2.0 m/s^2; measured: about 0.5 s and the
-#     supervisor's 1.5 m/s^2). With the measured model four nav scenarios do not pass yet
-#     (components/planner/README.md, "Stopping distance").
-set(known_failing braking_distance)
+# Each entry names its measured values and why beside it. None today.
+set(known_failing)
 set(deployment_dir ${PROJECT_SOURCE_DIR}/config/deployments)
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS
              ${deployment_dir}/sim.yaml ${deployment_dir}/sim-composed.yaml

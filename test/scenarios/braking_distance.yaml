@@ -5,12 +5,14 @@ scenario:
   name: braking_distance
   description: >
     The operator asks for 1.0 m/s (the planner's top speed) and, at 4 s, for 0. The planner
-    caps its speed by the free distance ahead with stopping_distance(v) = v brake_delay_s + v^2
-    / (2 brake_decel_m_s2), config/planner.yaml safety: 0.3 s and 2.0 m/s^2 give 0.55 m from
-    1.0 m/s. The robot has to lean back before it brakes and the supervisor ramps the reference
-    at 1.5 m/s^2, so it runs further: 0.84 m measured (from 2.3 m/s: 2.91 m against the model's
-    2.01 m, drive_8kmh). This scenario fails until the model and the robot agree; it is labelled
-    known_failing (test/scenarios/CMakeLists.txt).
+    caps its speed so that stopping_distance(v) = v brake_delay_s + v^2 / (2 brake_decel_m_s2)
+    and a margin fit in the free travel its sensors and map show; config/planner.yaml safety
+    (0.55 s, 1.5 m/s^2) gives 0.883 m from 1.0 m/s. The robot leans back before it brakes (for
+    about half a second, gaining a little speed) and the supervisor ramps the reference at 1.5
+    m/s^2: measured 0.845 m (from 2.19 m/s, the supervisor's cap: 2.70 m against the model's
+    2.82 m). The bound is the model's (a unit test, planner_navigator_test
+    BrakingScenario.*, keeps it equal to config/planner.yaml), so a robot that outruns its
+    planner's model fails here.
   deployment: composed
   world: flat
   initial_state: standing
@@ -31,13 +33,13 @@ scenario:
       at_least: 0.97
     - name: stops within the planner's stopping distance
       why: >
-        the planner's stopping_distance(1.0 m/s) with config/planner.yaml safety (0.3 s, 2.0
-        m/s^2) is 0.55 m; a robot that runs further meets what its speed cap was meant to stop
-        it before (nav_explore met a wall this way once the trajectory changed a little)
+        the planner's stopping_distance(1.0 m/s) with config/planner.yaml safety (0.55 s, 1.5
+        m/s^2) is 0.883 m; a robot that runs further meets what its speed cap was meant to stop
+        it before (with a 0.55 m model, nav_explore met a wall once the trajectory changed)
       signal: x
       reduce: delta
       from_s: 4.0
-      below: 0.55
+      below: 0.88
     - name: at rest at the end
       why: the LQR holds the robot where it stopped
       signal: v

@@ -3,8 +3,8 @@ scenario:
   name: nav_cancel_replace
   description: >
     In the unknown room, a goal at (6.0, -0.5) is sent at 1 s and cancelled at 4 s while the
-    robot drives toward it: the planner stops where braking at 0.6 m/s^2 ends and holds that
-    pose. At 6 s a new goal at (-0.3, 1.8) with heading pi/2 replaces it; the robot turns, drives
+    robot drives toward it: the planner brakes as its safety stop does (the reference ramped
+    down at 1.5 m/s^2) and holds the pose where the robot comes to rest. At 6 s a new goal at (-0.3, 1.8) with heading pi/2 replaces it; the robot turns, drives
     there and holds it. From where the cancel leaves it (about 2 m out) the new goal is about
     3 m away: at the planner's 1.0 m/s that is 3 s; the turn, the arrival and the final heading
     are allowed 3 x: within 10 s.
@@ -23,7 +23,9 @@ scenario:
   plots: [navigation]
   criteria:
     - name: stops after the cancel
-      why: the planner holds the pose where braking ends; the LQR settles within 1.5 s
+      why: >
+        braking from about 0.9 m/s ends 1.2 s after the cancel (the lean-back, then 1.5 m/s^2;
+        braking_distance) and the planner holds the pose there; the LQR settles within 1.5 s
       signal: v
       reduce: max_abs
       from_s: 5.5

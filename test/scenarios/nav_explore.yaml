@@ -8,7 +8,9 @@ scenario:
     reachable frontier is left, and then holds its pose. The room's 42 m^2 of free space seen
     through the sensors' 4 m wide swath takes about 11 m of driving, the doorway there and back
     6 m more: 17 m, at the planner's 1.0 m/s and half that near obstacles and in turns about
-    35 s; done within 60 s of simulated time is the bound.
+    35 s; done within 60 s of simulated time is the bound (measured: 24.2 m driven, done 49.4 s
+    after the goal: nearest-frontier exploration goes back for frontiers it passed, and it
+    enters unknown space at 0.6 m/s).
   deployment: config/deployments/sim-nav.yaml
   world: room
   initial_state: standing

@@ -5,7 +5,7 @@ scenario:
     The planner loads the room's saved map (config/maps/room.yaml, from nav_explore) with the
     robot placed at its start, takes it as complete (unknown space is not planned through) and
     has a keep-out zone across the doorway. Four goals follow: one at (-0.85, 0), 0.15 m from the
-    west wall (the robot's 0.36 m radius would be in it), one outside the map at (20, 0), one in the east half at (6.0, -0.5) that the
+    west wall (the robot's 0.45 m radius would be in it), one outside the map at (20, 0), one in the east half at (6.0, -0.5) that the
     keep-out zone cuts off, and one at (-2.5, 0) behind the west wall, never seen. Each is
     refused on maneuver_status with its reason and nothing is driven: the planner never takes
     control, and the robot keeps balancing where it stands.

@@ -10,7 +10,9 @@ scenario:
     The shortest collision-free route is about 8.3 m (origin -> doorway at (3, 1.5) -> round the
     cabinet at (5, 1) -> goal); at the planner's 1.0 m/s that is 8.3 s, and a first plan straight
     at the partition, a turn back to the doorway and slowing near walls and for the arrival
-    (0.6 m/s^2) are allowed 3 x that: arrival within 25 s of the goal.
+    (0.6 m/s^2) are allowed 3 x that: arrival within 25 s of the goal. (Measured: the first
+    plan goes round the partition's unseen south end, a dead end where the robot brakes, moves
+    clear and turns; 11.5 m driven, arrival 22.0 s after the goal.)
   deployment: config/deployments/sim-nav.yaml
   world: room
   initial_state: standing

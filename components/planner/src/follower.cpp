@@ -27,7 +27,7 @@ double stopping_distance(const PlannerConfig& c, double v) noexcept {
 
 double speed_for_free_distance(const PlannerConfig& c, double free_m) noexcept {
   // Solve v t + v^2 / (2 a) = d for v >= 0.
-  const double d = free_m - c.stop_margin_m - c.front_offset_m;
+  const double d = free_m - c.stop_margin_m;
   if (!(d > 0)) return 0;
   const double a = c.brake_decel_m_s2, t = c.brake_delay_s;
   return a * (-t + std::sqrt(t * t + 2 * d / a));

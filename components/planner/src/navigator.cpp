@@ -16,6 +16,7 @@ constexpr std::int64_t kStatusPeriodNs = 200'000'000;  // navigation_status at 5
 constexpr std::int64_t kPathPeriodNs = 1'000'000'000;  // path at 1 Hz besides on change
 constexpr std::int64_t kTofMaxAgeNs = 300'000'000;     // older range readings: nothing seen
 constexpr std::int64_t kTakeOverTimeoutNs = 2'000'000'000;
+constexpr double kFrontierKeepM = 0.5;  // a replanned frontier target this close is the same
 
 CostmapParams costmap_params(const PlannerConfig& c) {
   CostmapParams p;
@@ -104,6 +105,7 @@ void Navigator::on_tof(const data::Tof& t) noexcept {
   const Eigen::Vector3d hip = axle - R * Eigen::Vector3d(axle_b.x(), 0, axle_b.y());
   const Eigen::Vector2d fwd(std::cos(pose_.yaw), std::sin(pose_.yaw));
   double nearest = 0;
+  num_hits_ = 0;
   const int n = std::min<int>(
       {t.num_sensors, static_cast<int>(c_.sensors.size()), static_cast<int>(data::kTofMaxSensors)});
   for (int i = 0; i < n; ++i) {
@@ -118,7 +120,8 @@ void Navigator::on_tof(const data::Tof& t) noexcept {
     if (!ray.valid || ray.range_m < c_.min_range_m || ray.range_m > c_.max_range_m) continue;
     const Eigen::Vector3d hit = ray.origin_w + ray.range_m * ray.direction_w;
     if (hit.z() <= c_.floor_margin_m || hit.z() > c_.ceiling_m) continue;
-    // In the corridor the robot sweeps driving straight on: ahead and within its radius.
+    hits_[static_cast<std::size_t>(num_hits_++)] = hit.head<2>();
+    // The nearest ahead for the status: in the corridor the robot sweeps driving straight on.
     const Eigen::Vector2d rel(hit.x() - pose_.x, hit.y() - pose_.y);
     const double along = rel.dot(fwd);
     const double lateral = std::abs(fwd.x() * rel.y() - fwd.y() * rel.x());
@@ -235,10 +238,26 @@ bool Navigator::plan_route(std::int64_t t_ns, const char** why) {
   return true;
 }
 
-bool Navigator::explore_next(std::int64_t t_ns) {
+bool Navigator::explore_next(std::int64_t t_ns, bool keep_target) {
   refresh_costmap();
   const std::vector<Frontier> fs =
       find_frontiers(grid_, costmap_, {pose_.x, pose_.y}, c_.frontier_min_cells);
+  if (keep_target && waypoints_.size() == 1) {
+    // A replan on the way: the frontier being driven to, if it is still one (its target moves
+    // as the rays clear its cells). Taking the nearest frontier afresh at every replan makes a
+    // robot turning on the spot swing between two frontiers behind one another.
+    const Eigen::Vector2d target = waypoints_[0];
+    for (const Frontier& f : fs) {
+      const auto cell = grid_.cell_at(f.target.x(), f.target.y());
+      if ((f.target - target).norm() > kFrontierKeepM || !cell ||
+          costmap_.cost(*cell) > c_.frontier_max_cost)
+        continue;
+      waypoints_.assign(1, f.target);
+      waypoint_ = 0;
+      const char* why = nullptr;
+      if (plan_route(t_ns, &why)) return true;
+    }
+  }
   waypoints_.clear();
   waypoint_ = 0;
   for (const Frontier& f : fs) {
@@ -266,14 +285,12 @@ void Navigator::start_goal(const data::Goal& g, std::int64_t t_ns) {
       goal_ = keep;
       return;
     }
-    // Stop and hold the pose where braking at the smoother's deceleration ends (still in
-    // control).
+    // Stop as the safety stop does (the reference ramps down at brake_decel_m_s2), then hold
+    // the pose where the robot came to rest (still in control).
     follower_.clear();
     exploring_ = false;
-    const double v = est_.v_m_s;
-    const double ahead = v * c_.response_time_s + v * std::abs(v) / (2 * c_.decel_m_s2);
-    hold_ = {pose_.x + ahead * std::cos(pose_.yaw), pose_.y + ahead * std::sin(pose_.yaw),
-             pose_.yaw};
+    stopping_ = true;
+    hold_ = pose_;
     hold_heading_ = true;
     set_state(controlling_ ? data::NavState::kHolding : data::NavState::kIdle, "cancelled");
     finish(data::to_underlying(data::ManeuverResult::kAborted), "cancelled", t_ns);
@@ -358,6 +375,7 @@ void Navigator::start_goal(const data::Goal& g, std::int64_t t_ns) {
     smoother_.reset({est_.v_m_s, est_.omega_rad_s});
   }
   result_ = data::to_underlying(data::ManeuverResult::kInProgress);
+  stopping_ = false;
   goal_recoveries_ = 0;
   progress_ns_ = t_ns;
   progress_at_ = pose_;
@@ -413,7 +431,7 @@ void Navigator::update(std::int64_t t_ns) {
                              : follower_.has_path() ? remaining_m_
                                                     : 0;
     s.time_remaining_s = s.distance_remaining_m / std::max(0.1, c_.max_speed_m_s);
-    s.speed_limit_m_s = speed_cap(t_ns);
+    s.speed_limit_m_s = controlling_ ? cap_m_s_ : speed_cap(t_ns, 0, 1);
     s.nearest_obstacle_m = nearest_ahead_m_;
     s.x_m = pose_.x;
     s.y_m = pose_.y;
@@ -453,26 +471,221 @@ bool Navigator::tof_fresh(std::int64_t t_ns) const noexcept {
          (t_ns - nearest_stamp_ns_ >= 0 && t_ns - nearest_stamp_ns_ <= kTofMaxAgeNs);
 }
 
-double Navigator::speed_cap(std::int64_t t_ns) const noexcept {
-  // What the range sensors allow: the free distance ahead, or their range if nothing is there.
-  const double free_m =
-      nearest_ahead_m_ > 0 ? nearest_ahead_m_ : c_.max_range_m + c_.front_offset_m;
-  double cap = tof_fresh(t_ns) ? speed_for_free_distance(c_, free_m) : 0.0;
+namespace {
+
+// A point in the footprint rectangle (half-extents hl along the heading, hw across) of a robot
+// at p heading (cos, sin) = (c, s).
+bool in_rect(const Eigen::Vector2d& q, const Eigen::Vector2d& p, double c, double s, double hl,
+             double hw) noexcept {
+  const Eigen::Vector2d d = q - p;
+  return std::abs(c * d.x() + s * d.y()) <= hl && std::abs(-s * d.x() + c * d.y()) <= hw;
+}
+
+}  // namespace
+
+bool Navigator::map_contact(const Eigen::Vector2d& p, double yaw) const noexcept {
+  const double hl = c_.footprint_m[0], hw = c_.footprint_m[1];
+  const double reach = std::hypot(hl, hw);
+  const auto cell = grid_.cell_at(p.x(), p.y());
+  if (!cell || !costmap_.contains(*cell)) return true;  // the map's edge is a wall
+  if (costmap_.obstacle_distance_m(*cell) > reach + grid_.info().resolution_m) return false;
+  // Near an obstacle: the lethal cells within reach, each tested against the rectangle here
+  // and against the rectangle where the robot stands now (overlapping there already, as when
+  // the map gained a box beside the robot, only a cell it newly meets counts).
+  const double c = std::cos(yaw), s = std::sin(yaw);
+  const double c0 = std::cos(pose_.yaw), s0 = std::sin(pose_.yaw);
+  const Eigen::Vector2d p0(pose_.x, pose_.y);
+  const int n = static_cast<int>(std::ceil(reach / grid_.info().resolution_m));
+  for (int dj = -n; dj <= n; ++dj) {
+    for (int di = -n; di <= n; ++di) {
+      const Cell q{cell->i + di, cell->j + dj};
+      if (!costmap_.contains(q) || costmap_.cost(q) != kLethal) continue;
+      const Eigen::Vector2d qc = grid_.centre(q);
+      if (in_rect(qc, p, c, s, hl, hw) && !in_rect(qc, p0, c0, s0, hl, hw)) return true;
+    }
+  }
+  return false;
+}
+
+double Navigator::free_along_arc(double curvature, double direction) const noexcept {
+  // The robot's footprint (footprint_m: the bumpers and the wheels, with what the body sways
+  // ahead of or behind the axle) swept along the arc: the travel to the first pose where it
+  // meets an obstacle of the map or a range reading of the last sample. One that it overlaps
+  // where it stands (a reading off the floor, a box mapped beside it) is not counted.
+  const double hl = c_.footprint_m[0], hw = c_.footprint_m[1];
+  const double step = grid_.info().resolution_m;
+  const Eigen::Vector2d p0(pose_.x, pose_.y);
+  const double cy = std::cos(pose_.yaw), sy = std::sin(pose_.yaw);
+  std::array<bool, data::kTofMaxSensors> counted{};
+  for (int i = 0; i < num_hits_; ++i)
+    counted[static_cast<std::size_t>(i)] =
+        !in_rect(hits_[static_cast<std::size_t>(i)], p0, cy, sy, hl, hw);
+  for (double s = step; s <= c_.max_range_m; s += step) {
+    // The pose after s of travel at constant curvature; forwards or backwards, the lateral
+    // offset has the same sign (the heading turns with v k).
+    const double ks = curvature * s;
+    const double ax = std::abs(ks) < 1e-6 ? s : std::sin(ks) / curvature;
+    const double ay =
+        std::abs(ks) < 1e-6 ? 0.5 * curvature * s * s : (1 - std::cos(ks)) / curvature;
+    const double lx = direction * ax;
+    const Eigen::Vector2d p(p0.x() + cy * lx - sy * ay, p0.y() + sy * lx + cy * ay);
+    const double yaw = pose_.yaw + direction * ks;
+    const double c = std::cos(yaw), sn = std::sin(yaw);
+    if (map_contact(p, yaw)) return s - step;
+    for (int i = 0; i < num_hits_; ++i)
+      if (counted[static_cast<std::size_t>(i)] &&
+          in_rect(hits_[static_cast<std::size_t>(i)], p, c, sn, hl, hw))
+        return s - step;
+  }
+  return c_.max_range_m - hl;  // beyond the sensors' range nothing is known
+}
+
+bool Navigator::footprint_overlaps(Eigen::Vector2d* nearest_local) const noexcept {
+  // Turning on the spot sweeps the circle through the footprint's corners: blocked by an
+  // obstacle of the map or a range reading inside it. The costmap's inscribed radius is that
+  // circle, so the planner's paths leave room to turn everywhere; the robot comes closer only
+  // where it strays from them (braking into a dead end, a box pushed in beside it).
+  const double hl = c_.footprint_m[0], hw = c_.footprint_m[1];
+  const double reach = std::hypot(hl, hw);
+  const Eigen::Vector2d p0(pose_.x, pose_.y);
+  double best = reach;
+  Eigen::Vector2d best_d = Eigen::Vector2d::Zero();
+  const auto consider = [&](const Eigen::Vector2d& q) {
+    const Eigen::Vector2d d = q - p0;
+    const double n = d.norm();
+    if (n < best) {
+      best = n;
+      best_d = d;
+    }
+  };
+  for (int i = 0; i < num_hits_; ++i) consider(hits_[static_cast<std::size_t>(i)]);
+  const auto cell = grid_.cell_at(p0.x(), p0.y());
+  if (!cell || !costmap_.contains(*cell)) return true;
+  if (costmap_.obstacle_distance_m(*cell) < reach) {
+    const int n = static_cast<int>(std::ceil(reach / grid_.info().resolution_m));
+    for (int dj = -n; dj <= n; ++dj)
+      for (int di = -n; di <= n; ++di) {
+        const Cell q{cell->i + di, cell->j + dj};
+        if (costmap_.contains(q) && costmap_.cost(q) == kLethal) consider(grid_.centre(q));
+      }
+  }
+  if (best >= reach) return false;
+  if (nearest_local) {
+    const double c = std::cos(pose_.yaw), s = std::sin(pose_.yaw);
+    *nearest_local = {c * best_d.x() + s * best_d.y(), -s * best_d.x() + c * best_d.y()};
+  }
+  return true;
+}
+
+Twist Navigator::clearing_twist() const noexcept {
+  // Room to turn on the spot, made by moving away from the nearest obstacle: straight back
+  // from one ahead, straight on from one behind, and from one beside backwards on an arc that
+  // takes the centre away from it (the heading turning toward its side meanwhile). Nothing if
+  // that way has no room either.
+  Eigen::Vector2d q = Eigen::Vector2d::Zero();
+  if (!footprint_overlaps(&q)) return {};
+  const double v = c_.backup_speed_m_s;
+  const double need = stopping_distance(c_, v) + c_.stop_margin_m;
+  const double hw = c_.footprint_m[1];
+  Twist t;
+  if (std::abs(q.y()) <= hw) {
+    t.v = q.x() > 0 ? -v : v;
+  } else {
+    constexpr double kRadiusM = 0.6;
+    const double k =
+        (q.y() > 0 ? -1.0 : 1.0) / kRadiusM;  // backwards: the centre moves to -k's side
+    t = {-v, -v * k};
+  }
+  const double k = std::abs(t.v) > 0 ? t.omega / t.v : 0.0;
+  return free_along_arc(k, t.v > 0 ? 1 : -1) >= need ? t : Twist{};
+}
+
+double Navigator::unknown_ahead_cap(std::size_t closest) const noexcept {
+  // Along the route from the robot: the first point in space no ray has cleared. The route
+  // through it was planned blind (unknown space is planned through), so the robot enters it
+  // no faster than follower.unknown_speed_m_s, slowing down beforehand as braking allows.
+  const auto& pts = follower_.points();
+  double s = 0;
+  for (std::size_t i = closest; i < pts.size() && s < c_.max_range_m; ++i) {
+    if (i > closest) s += (pts[i] - pts[i - 1]).norm();
+    const auto cell = grid_.cell_at(pts[i].x(), pts[i].y());
+    if (cell && grid_.state(*cell) == Occupancy::kUnknown)
+      return std::max(c_.unknown_speed_m_s, speed_for_free_distance(c_, s));
+  }
+  return c_.max_speed_m_s;
+}
+
+double Navigator::speed_cap(std::int64_t t_ns, double curvature, double direction) const noexcept {
+  double cap =
+      tof_fresh(t_ns) ? speed_for_free_distance(c_, free_along_arc(curvature, direction)) : 0.0;
   if (goal_.max_speed_m_s > 0) cap = std::min(cap, goal_.max_speed_m_s);
   return cap;
+}
+
+Twist Navigator::guarded(const Twist& wanted, double dt, bool brake) {
+  // The smoother's step, then the arc that step drives checked as the speed cap checks the
+  // follower's: the robot must be able to stop along it. The smoother lags the follower (a
+  // turn on the spot asked at speed, or a replanned path behind the robot, sweeps a wide arc
+  // while the speed comes down), so this check is on what is actually sent. If the arc does
+  // not leave room to stop, a gentler turn the same way round that does is taken; if none
+  // does, the robot brakes along the one with the most room.
+  const Twist before = smoother_.last();
+  const Twist out = smoother_.update(wanted, dt, brake);
+  if (std::abs(out.v) < 0.5 * c_.min_speed_m_s) {
+    // Turning on the spot sweeps the circle through the footprint's corners: not with an
+    // obstacle inside it (stopped close to a wall, the corners of a body that tilts and sways
+    // as it stops would meet it); move clear of it first, if there is room, else stand.
+    if (std::abs(out.omega) < 1e-3 || !footprint_overlaps(nullptr)) return out;
+    const Twist clear = clearing_twist();
+    smoother_.reset(before);
+    return smoother_.update(clear, dt, clear.v == 0);
+  }
+  const double dir = out.v > 0 ? 1.0 : -1.0;
+  // The robot answers the reference with a lag (it leans before it speeds up or brakes): the
+  // stop is from the faster of the two speeds, and the arc it drives meanwhile, at its own
+  // curvature, must leave the room too.
+  const double v_robot = est_.v_m_s * dir > 0 ? std::abs(est_.v_m_s) : 0.0;
+  const double need = stopping_distance(c_, std::max(std::abs(out.v), v_robot)) + c_.stop_margin_m;
+  const double k = out.omega / out.v;
+  const double robot_free =
+      v_robot > c_.min_speed_m_s ? free_along_arc(est_.omega_rad_s / est_.v_m_s, dir) : 1e9;
+  double best_k = k, best_free = -1;
+  constexpr int kSteps = 4;
+  for (int i = 0; i <= kSteps; ++i) {
+    const double ki = k * (1.0 - static_cast<double>(i) / kSteps);
+    const double free = std::min(free_along_arc(ki, dir), robot_free);
+    if (free >= need) {
+      if (i == 0) return out;
+      const Twist gentler{out.v, ki * out.v};
+      smoother_.reset(gentler);
+      return gentler;
+    }
+    if (free > best_free) {
+      best_free = free;
+      best_k = ki;
+    }
+  }
+  smoother_.reset(before);
+  Twist stop = smoother_.update({0, 0}, dt, true);
+  stop.omega = best_k * stop.v;
+  smoother_.reset(stop);
+  return stop;
 }
 
 void Navigator::drive(std::int64_t t_ns) {
   const double dt = 1.0 / c_.rate_hz;
   const bool tof_fresh = this->tof_fresh(t_ns);
-  const double cap = speed_cap(t_ns);
+  refresh_costmap();
   const bool moving_goal = state_ == data::NavState::kDriving ||
                            state_ == data::NavState::kExploring ||
                            state_ == data::NavState::kBlocked;
 
   if (state_ == data::NavState::kRecovering) {
+    // Backing off straight, capped by what is behind (the rear sensor and the map).
+    cap_m_s_ = speed_cap(t_ns, 0, -1);
     const double moved = std::hypot(pose_.x - backup_from_.x, pose_.y - backup_from_.y);
-    if (moved >= c_.backup_m || t_ns - progress_ns_ > 3 * kNs) {
+    const bool no_room = cap_m_s_ < c_.min_speed_m_s;
+    if (moved >= c_.backup_m || no_room || t_ns - progress_ns_ > 3 * kNs) {
       const char* why = nullptr;
       progress_ns_ = t_ns;
       progress_at_ = pose_;
@@ -484,18 +697,20 @@ void Navigator::drive(std::int64_t t_ns) {
         set_state(data::NavState::kBlocked, "no path after recovery");
       }
     }
-    send(smoother_.update({-c_.backup_speed_m_s, 0}, dt), t_ns);
+    const double back = state_ == data::NavState::kRecovering && !no_room
+                            ? std::min(c_.backup_speed_m_s, cap_m_s_)
+                            : 0.0;
+    send(guarded({-back, 0}, dt, no_room), t_ns);
     return;
   }
 
   if (moving_goal) {
-    refresh_costmap();
     const bool map_changed = grid_.revision() != planned_revision_;
     const bool blocked = map_changed && path_blocked();
     if (blocked || (map_changed &&
                     t_ns - last_plan_ns_ >= static_cast<std::int64_t>(c_.replan_period_s * 1e9))) {
       const char* why = nullptr;
-      const bool ok = exploring_ ? explore_next(t_ns) : plan_route(t_ns, &why);
+      const bool ok = exploring_ ? explore_next(t_ns, true) : plan_route(t_ns, &why);
       ++replans_;
       if (!ok) {
         if (exploring_) {
@@ -517,18 +732,39 @@ void Navigator::drive(std::int64_t t_ns) {
 
   if (state_ == data::NavState::kHolding || state_ == data::NavState::kPaused ||
       state_ == data::NavState::kIdle) {
+    if (stopping_) {
+      // A cancel: the reference ramps to rest at the braking rate; the pose is held where the
+      // robot stands once it is down to the follower's slowest speed.
+      cap_m_s_ = 0;
+      const Twist tw = guarded({0, 0}, dt, true);
+      if (tw.v == 0 && tw.omega == 0 && std::abs(est_.v_m_s) < 0.5 * c_.min_speed_m_s) {
+        stopping_ = false;
+        hold_ = pose_;
+      }
+      send(tw, t_ns);
+      return;
+    }
     const HoldResult h = hold_pose(c_, pose_, hold_, hold_heading_);
     Twist tw = h.twist;
-    if (tw.v > 0) tw.v = std::min(tw.v, cap);
-    send(smoother_.update(tw, dt), t_ns);
+    const double k = std::abs(tw.v) > 1e-3 ? tw.omega / tw.v : 0.0;
+    cap_m_s_ = speed_cap(t_ns, k, tw.v >= 0 ? 1 : -1);
+    tw.v = std::clamp(tw.v, -cap_m_s_, cap_m_s_);
+    send(guarded(tw, dt, false), t_ns);
     return;
   }
 
   if (!follower_.has_path()) {
-    send(smoother_.update({0, 0}, dt, true), t_ns);
+    cap_m_s_ = 0;
+    send(guarded({0, 0}, dt, true), t_ns);
     return;
   }
-  const FollowResult f = follower_.update(pose_, est_.v_m_s, cap);
+  // The follower's arc, then the speed its footprint may take along that arc (nav2's
+  // regulated pure pursuit checks the same projected arc against its costmap).
+  const double goal_cap = goal_.max_speed_m_s > 0 ? goal_.max_speed_m_s : c_.max_speed_m_s;
+  FollowResult f = follower_.update(pose_, est_.v_m_s, tof_fresh ? goal_cap : 0.0);
+  const double cap = std::min(speed_cap(t_ns, f.curvature, 1), unknown_ahead_cap(f.closest));
+  cap_m_s_ = cap;
+  if (f.twist.v > cap) f = follower_.update(pose_, est_.v_m_s, cap);
   remaining_m_ = f.remaining_m;
   // Progress as nav2's progress checker sees it: the robot moved progress.distance_m from
   // where it was within progress.timeout_s (a replanned route may be longer than the last).
@@ -550,7 +786,7 @@ void Navigator::drive(std::int64_t t_ns) {
     backup_from_ = pose_;
     progress_ns_ = t_ns;
     set_state(data::NavState::kRecovering, "no progress: backing off");
-    send(smoother_.update({0, 0}, dt), t_ns);
+    send(guarded({0, 0}, dt, false), t_ns);
     return;
   }
   if (f.at_end) {
@@ -562,13 +798,13 @@ void Navigator::drive(std::int64_t t_ns) {
         finish(data::to_underlying(data::ManeuverResult::kSucceeded),
                "exploration done: no reachable frontier left", t_ns);
       }
-      send(smoother_.update({0, 0}, dt), t_ns);
+      send(guarded({0, 0}, dt, false), t_ns);
       return;
     }
     waypoint_ = waypoints_.size();
     set_state(data::NavState::kHolding, "arrived");
     finish(data::to_underlying(data::ManeuverResult::kSucceeded), "arrived", t_ns);
-    send(smoother_.update(hold_pose(c_, pose_, hold_, hold_heading_).twist, dt), t_ns);
+    send(guarded(hold_pose(c_, pose_, hold_, hold_heading_).twist, dt, false), t_ns);
     return;
   }
   // The waypoint being driven to: the first not yet passed within the tolerance band.
@@ -582,7 +818,7 @@ void Navigator::drive(std::int64_t t_ns) {
     set_state(exploring_ ? data::NavState::kExploring : data::NavState::kDriving, "path clear");
   }
   if (!tof_fresh) set_state(data::NavState::kBlocked, "no range readings: stopped");
-  send(smoother_.update(f.twist, dt, braking), t_ns);
+  send(guarded(f.twist, dt, braking), t_ns);
 }
 
 void Navigator::cut_tile(int index, std::int64_t stamp_ns, data::MapTile& out) const noexcept {

@@ -14,14 +14,14 @@ TEST(Stopping, BrakingFromTopSpeedTakesMoreThanOnePointFiveMetres) {
   EXPECT_GT(stopping_distance(c, 2.2), 1.5);  // the figure, lean-back included
   EXPECT_DOUBLE_EQ(stopping_distance(c, 0), 0);
   EXPECT_DOUBLE_EQ(stopping_distance(c, -1.0), stopping_distance(c, 1.0));
-  // speed_for_free_distance inverts it, after the margin and the robot's front.
-  for (double free : {0.6, 1.0, 2.3, 5.0}) {
+  // speed_for_free_distance inverts it, after the margin.
+  for (double free : {0.3, 1.0, 2.0, 5.0}) {
     const double v = speed_for_free_distance(c, free);
-    EXPECT_NEAR(stopping_distance(c, v) + c.stop_margin_m + c.front_offset_m, free, 1e-9);
+    EXPECT_NEAR(stopping_distance(c, v) + c.stop_margin_m, free, 1e-9);
   }
-  EXPECT_EQ(speed_for_free_distance(c, 0.4), 0.0);  // inside the margin: stand still
+  EXPECT_EQ(speed_for_free_distance(c, 0.15), 0.0);  // inside the margin: stand still
   // With the 2 m sensors and nothing seen, the cap stays under 8 km/h.
-  EXPECT_LT(speed_for_free_distance(c, c.max_range_m + c.front_offset_m), 2.2);
+  EXPECT_LT(speed_for_free_distance(c, c.max_range_m), 2.2);
 }
 
 TEST(Smoother, LimitsAccelerationDecelerationAndYawAcceleration) {
@@ -36,9 +36,10 @@ TEST(Smoother, LimitsAccelerationDecelerationAndYawAcceleration) {
   s.reset({1.0, 0});
   EXPECT_NEAR(s.update({0, 0}, 0.1).v, 0.9, 1e-12);
   s.reset({1.0, 0});
-  EXPECT_NEAR(s.update({0, 0}, 0.1, true).v, 1.0 - 0.1 * c.brake_decel_m_s2, 1e-12);
+  const double braked = 1.0 - 0.1 * c.brake_decel_m_s2;
+  EXPECT_NEAR(s.update({0, 0}, 0.1, true).v, braked, 1e-12);
   // Non-finite references are ignored: the last output stays.
-  EXPECT_NEAR(s.update({NAN, 0}, 0.1).v, 0.8, 1e-12);
+  EXPECT_NEAR(s.update({NAN, 0}, 0.1).v, braked, 1e-12);
 }
 
 std::vector<Eigen::Vector2d> line(double x0, double x1, double y) {

@@ -304,7 +304,7 @@ TEST(Navigator, StopsForAnObstacleTheSensorsSeeAhead) {
   double closest = 1e9;
   for (int i = 0; i < 4000; ++i) {
     r.tick(static_cast<float>(std::max(0.0, box_x - (r.robot.x + 0.11))));
-    closest = std::min(closest, box_x - (r.robot.x + c.front_offset_m));
+    closest = std::min(closest, box_x - (r.robot.x + 0.30));  // the bumpers
   }
   EXPECT_LT(std::abs(r.robot.v), 0.05);
   EXPECT_GT(closest, 0.0) << "the robot's front reached the box";
@@ -328,6 +328,121 @@ TEST(Navigator, CancelHoldsThePose) {
   r.run_s(4);
   EXPECT_LT(std::abs(r.robot.v), 0.05);
   EXPECT_LT(r.robot.x, 4.0);
+}
+
+// The robot's body (bumpers +-0.30 m, wheels +-0.20 m) at the unicycle's pose overlaps the box
+// [x0, x1] x [y0, y1] (tested on points 2 cm apart over the body).
+bool body_meets(const Unicycle& u, double x0, double y0, double x1, double y1) {
+  const double c = std::cos(u.yaw), s = std::sin(u.yaw);
+  for (double a = -0.30; a <= 0.30 + 1e-9; a += 0.02) {
+    for (double b = -0.20; b <= 0.20 + 1e-9; b += 0.02) {
+      const double x = u.x + c * a - s * b, y = u.y + s * a + c * b;
+      if (x >= x0 && x <= x1 && y >= y0 && y <= y1) return true;
+    }
+  }
+  return false;
+}
+// The lowest x any corner of the body reaches.
+double body_min_x(const Unicycle& u) {
+  return u.x - 0.30 * std::abs(std::cos(u.yaw)) - 0.20 * std::abs(std::sin(u.yaw));
+}
+
+void occupy(OccupancyGrid& g, double x0, double y0, double x1, double y1) {
+  for (double y = y0; y < y1; y += 0.025)
+    for (double x = x0; x < x1; x += 0.025)
+      if (const auto c = g.cell_at(x, y)) g.set(*c, Occupancy::kOccupied);
+}
+
+TEST(Navigator, TurnsBackAtSpeedWithoutSweepingIntoTheWallBeside) {
+  // Driving east at 1 m/s along a wall 0.55 m to the north, the robot is sent to a goal behind
+  // it on the wall's side. The follower turns on the spot toward it, but the robot is still
+  // fast: the turn would sweep an arc of about the speed over the yaw rate into the wall. The
+  // arc is checked, so it brakes or turns gentler first; stopped beside the wall, it backs out
+  // on an arc away from it before it turns on the spot.
+  OccupancyGrid g = room(false);
+  occupy(g, 0.5, 0.55, 4.5, 0.65);
+  PlannerConfig c = config();
+  c.cost_slowdown = 0;  // straight and at full speed beside the wall
+  c.cost_weight = 0;
+  Drive r(std::move(g), c);
+  r.run_s(0.1);
+  r.send(go(1, 5.5, 0.0));
+  double top = 0;
+  for (int i = 0; i < 6000 && r.robot.x < 2.0; ++i) {
+    r.tick();
+    top = std::max(top, r.robot.v);
+  }
+  ASSERT_GT(top, 0.9) << "up to speed before the turn";
+  r.send(go(2, -1.0, 0.6));
+  bool met = false;
+  for (int i = 0; i < 14000; ++i) {
+    r.tick();
+    met = met || body_meets(r.robot, 0.5, 0.55, 4.5, 0.65);
+  }
+  EXPECT_FALSE(met) << "the body met the wall";
+  EXPECT_LT(r.robot.x, 1.0) << "on its way back";
+}
+
+TEST(Navigator, CancelBrakesAndHoldsWhereItStopped) {
+  Drive r(room(false));
+  r.run_s(0.1);
+  r.send(go(7, 5.0, 0.0));
+  r.run_s(2.5);
+  const double v0 = r.robot.v, x0 = r.robot.x;
+  ASSERT_GT(v0, 0.8);
+  data::Goal cancel;
+  cancel.goal_id = 7;
+  cancel.command = data::GoalCommand::kCancel;
+  r.send(cancel);
+  r.run_s(2.5);
+  const double x_rest = r.robot.x;
+  EXPECT_LT(std::abs(r.robot.v), 0.05);
+  // It brakes as the safety stop does: within the planner's stopping distance, and it does not
+  // creep on to a point ahead afterwards.
+  EXPECT_LT(x_rest - x0, stopping_distance(config(), v0));
+  r.run_s(3);
+  EXPECT_NEAR(r.robot.x, x_rest, 0.03);
+  EXPECT_EQ(r.nav.state(), data::NavState::kHolding);
+}
+
+TEST(Navigator, BacksOffOnlyAsFarAsTheRearAllows) {
+  // Blocked ahead by a reading 0.35 m away that is not mapped, with a wall 0.45 m behind: no
+  // progress makes it recover, and the back-off finds no room behind (the rear bumper is at
+  // 0.30 m) instead of backing 0.3 m into the wall.
+  PlannerConfig c = config();
+  c.mapping = false;
+  OccupancyGrid g = room(false);
+  occupy(g, -0.55, -1.0, -0.45, 1.0);
+  Drive r(std::move(g), c);
+  r.run_s(0.1);
+  r.send(go(1, 4.0, 0.0));
+  double lowest = 1e9;
+  std::uint32_t recoveries = 0;
+  for (int i = 0; i < 9000; ++i) {
+    r.tick(0.35f);
+    lowest = std::min(lowest, body_min_x(r.robot));
+    recoveries = std::max(recoveries, r.status.recoveries);
+  }
+  EXPECT_GE(recoveries, 1u) << "no progress: a recovery ran";
+  EXPECT_GT(lowest, -0.45) << "backed into the wall";
+}
+
+TEST(Navigator, EntersUnknownSpaceNoFasterThanTheUnknownSpeed) {
+  PlannerConfig c = config();
+  c.mapping = false;  // the space ahead stays unknown
+  OccupancyGrid g = room(false);
+  for (int j = 0; j < g.info().height; ++j)
+    for (int i = 80; i < g.info().width; ++i) g.set({i, j}, Occupancy::kUnknown);  // x >= 2 m
+  Drive r(std::move(g), c);
+  r.run_s(0.1);
+  r.send(go(1, 5.0, 0.0));
+  double top = 0;
+  while (r.robot.x < 2.0 && r.t < 20'000 * kMs) {
+    r.tick();
+    top = std::max(top, r.robot.v);
+  }
+  EXPECT_GT(top, c.unknown_speed_m_s + 0.1) << "faster in known space";
+  EXPECT_LT(r.robot.v, c.unknown_speed_m_s + 0.05) << "at the border of unknown space";
 }
 
 TEST(Navigator, NoAllocationPerUpdateWhileDriving) {

@@ -462,7 +462,7 @@ void add_map_signals(const Scenario& s, RunData& run) {
   const MapSnapshot& m = run.map;
   const auto xs = run.signals.find("x"), ys = run.signals.find("y");
   if (m.cells.empty() || xs == run.signals.end() || xs->second.x.empty()) return;
-  constexpr double kRobotRadiusM = 0.36;  // config/planner.yaml costmap.inscribed_radius_m
+  constexpr double kRobotRadiusM = 0.45;  // config/planner.yaml costmap.inscribed_radius_m
   // Distance from a point to an obstacle's footprint (0 inside, negative depth inside).
   auto signed_distance = [](const sim::Obstacle& o, double px, double py) {
     const double c = std::cos(o.yaw_rad), sn = std::sin(o.yaw_rad);

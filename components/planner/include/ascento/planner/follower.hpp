@@ -31,8 +31,8 @@ struct Twist {
 // Distance the balancing robot needs to stop from speed v: the lean-back delay at v, then
 // braking at brake_decel (m).
 double stopping_distance(const PlannerConfig& c, double v) noexcept;
-// The highest speed whose stopping distance plus the margin and the robot's front fits in
-// `free_m` of free space ahead (0 if none).
+// The highest speed whose stopping distance plus stop_margin_m fits in `free_m`, the travel
+// left before the robot's footprint touches an obstacle (0 if none).
 double speed_for_free_distance(const PlannerConfig& c, double free_m) noexcept;
 
 // Acceleration limits between successive references (the supervisor ramps again at its own,

@@ -84,13 +84,32 @@ class Navigator {
   void event(std::uint8_t result, const char* detail, std::int64_t t_ns);
   void set_state(data::NavState s, const char* detail);
   void send(const Twist& t, std::int64_t t_ns);
+  // The smoother's next reference toward `wanted`, on an arc the robot can stop along.
+  Twist guarded(const Twist& wanted, double dt, bool brake);
   void refresh_costmap();
   bool path_blocked() const noexcept;
   bool tof_fresh(std::int64_t t_ns) const noexcept;
-  // The follower's speed cap now: what the range sensors see, and the goal's max_speed_m_s.
-  double speed_cap(std::int64_t t_ns) const noexcept;
+  // How far the footprint (safety.footprint_m) travels along the arc of `curvature` (1/m),
+  // `direction` +1 forwards or -1 backwards, before it touches an obstacle of the map or a
+  // range reading; at most the sensors' range less the footprint's front.
+  double free_along_arc(double curvature, double direction) const noexcept;
+  // The speed cap along that arc: the stopping distance and the margin fit in the free travel
+  // (0 when the range readings are stale), and the goal's max_speed_m_s.
+  double speed_cap(std::int64_t t_ns, double curvature, double direction) const noexcept;
+  // The speed cap from the route ahead of point `closest` entering unknown space.
+  double unknown_ahead_cap(std::size_t closest) const noexcept;
+  // An obstacle of the map or a range reading within the circle the footprint's corners sweep:
+  // no turning on the spot. `nearest_local`: the nearest one in
+  // the robot's frame (x ahead, y left), if not null.
+  bool footprint_overlaps(Eigen::Vector2d* nearest_local) const noexcept;
+  // A slow move that makes room to turn on the spot (zero if there is no room for it).
+  Twist clearing_twist() const noexcept;
+  // The footprint at (p, yaw) meets a lethal cell it does not overlap at the robot's pose.
+  bool map_contact(const Eigen::Vector2d& p, double yaw) const noexcept;
   Eigen::Vector2d odom_to_map(double x, double y) const noexcept;
-  bool explore_next(std::int64_t t_ns);
+  // The route to the nearest reachable frontier; with `keep_target`, to the one being driven
+  // to while it remains a frontier.
+  bool explore_next(std::int64_t t_ns, bool keep_target = false);
 
   PlannerConfig c_;
   model::LegKinematics legs_;
@@ -114,6 +133,8 @@ class Navigator {
   std::optional<data::Goal> pending_;
   double nearest_ahead_m_ = 0;  // 0: nothing seen ahead
   std::int64_t nearest_stamp_ns_ = 0;
+  std::array<Eigen::Vector2d, data::kTofMaxSensors> hits_{};  // the last sample's, map frame
+  int num_hits_ = 0;
 
   // The goal.
   data::NavState state_ = data::NavState::kIdle;
@@ -128,6 +149,8 @@ class Navigator {
   bool controlling_ = false;  // commands are sent
   Pose2 hold_;
   bool hold_heading_ = false;
+  bool stopping_ = false;  // cancelled: braking to rest before the pose is held
+  double cap_m_s_ = 0;     // the last speed cap (status)
   std::int64_t next_update_ns_ = -1;
   std::int64_t last_plan_ns_ = 0;
   std::uint64_t planned_revision_ = 0;

@@ -59,7 +59,7 @@ struct PlannerConfig {
   std::vector<TofMount> sensors;
 
   // Costmap.
-  double inscribed_radius_m = 0.36;
+  double inscribed_radius_m = 0.45;
   double inflation_radius_m = 0.8;
   double cost_scaling = 4.0;
   bool allow_unknown = true;
@@ -76,6 +76,7 @@ struct PlannerConfig {
   double lookahead_max_m = 1.0;
   double min_turn_radius_m = 0.8;  // tighter curvature: speed scaled down (nav2 RPP)
   double min_speed_m_s = 0.1;
+  double unknown_speed_m_s = 0.6;      // entering space no ray has cleared (planned through blind)
   double response_time_s = 0.3;        // the balancing robot's lag behind a velocity reference
   double rotate_to_heading_rad = 0.9;  // heading error to the carrot beyond: turn on the spot
   double heading_gain = 1.5;           // 1/s, yaw rate per rad of heading error
@@ -86,10 +87,12 @@ struct PlannerConfig {
   double hold_max_speed_m_s = 0.2;
 
   // Safety stop from the range readings.
-  double brake_decel_m_s2 = 2.0;  // the balancing robot's braking, lean-back included
-  double brake_delay_s = 0.3;     // time to lean back before braking decelerates
-  double stop_margin_m = 0.2;     // kept between the robot's front and an obstacle
-  double front_offset_m = 0.3;    // the robot's front ahead of the axle (bumpers)
+  double brake_decel_m_s2 = 1.5;  // the balancing robot's braking once leaning back
+  double brake_delay_s = 0.55;    // time to lean back before braking decelerates
+  double stop_margin_m = 0.2;     // kept between the robot's footprint and an obstacle
+  // Half-length (ahead of and behind the axle) and half-width of the footprint the speed cap
+  // sweeps along the arc.
+  std::array<double, 2> footprint_m{0.35, 0.25};
 
   // Progress and recovery.
   double replan_period_s = 1.0;
@@ -158,6 +161,8 @@ inline auto describe(params::Tag<PlannerConfig>) {
           field("min_turn_radius_m", &C::min_turn_radius_m, in_range(0.01, 10), "m",
                 "tighter: speed scaled down"),
           field("min_speed_m_s", &C::min_speed_m_s, in_range(0.01, 1), "m/s", "regulation floor"),
+          field("unknown_speed_m_s", &C::unknown_speed_m_s, in_range(0.05, 10), "m/s",
+                "entering unknown space on the route"),
           field("response_time_s", &C::response_time_s, in_range(0, 3), "s",
                 "the robot's lag behind a velocity reference (arrival profile)"),
           field("rotate_to_heading_rad", &C::rotate_to_heading_rad, in_range(0.1, 3.2), "rad",
@@ -177,8 +182,8 @@ inline auto describe(params::Tag<PlannerConfig>) {
                   "the lean-back before braking"),
             field("stop_margin_m", &C::stop_margin_m, in_range(0, 2), "m",
                   "kept to an obstacle ahead"),
-            field("front_offset_m", &C::front_offset_m, in_range(0, 2), "m",
-                  "the robot's front ahead of the axle")),
+            field("footprint_m", &C::footprint_m, in_range(0.05, 2), "m",
+                  "half-length and half-width swept along the arc")),
       group("progress",
             field("replan_period_s", &C::replan_period_s, in_range(0.05, 60), "s",
                   "replanned this often while the map changes"),
