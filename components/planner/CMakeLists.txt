@@ -23,7 +23,8 @@ ascento_add_test(NAME planner_astar_test
 
 ascento_add_benchmark(NAME bench_planner SOURCES bench/bench_planner.cpp
   LIBS ascento_planner_nav ascento_alloc_counter)
-ascento_target_setup(TARGETS bench_planner INCLUDES ${CMAKE_CURRENT_SOURCE_DIR}/test)
+ascento_target_setup(TARGETS bench_planner INCLUDES ${CMAKE_CURRENT_SOURCE_DIR}/test
+                     DEFINES ASCENTO_BENCH_CONFIG_DIR="${ASCENTO_CONFIG_DIR}")
 
 # The node (navigator, follower, DDS binding): below.
 # The navigator: goals, control, the follower and the safety stop over the core above (still no

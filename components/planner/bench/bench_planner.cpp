@@ -2,17 +2,23 @@
 // in the 10 m x 8 m test room at 0.05 m, corner to corner on a 400 x 400 field of boxes and
 // walls with gaps (a winding path), and for an unreachable goal there; the costmap rebuild of
 // the 400 x 400 grid; integrate_ray per ray; heap allocations per plan after the first, per
-// ray and per rebuild (ascento_alloc_counter). Prints one JSON object on stdout; exits 1 if a
-// plan fails or a ray allocates.
+// ray and per rebuild (ascento_alloc_counter); the follower's update; the navigator's whole
+// 20 Hz update (follower, the footprint swept along the arcs against the map, the check of what
+// is sent) while it drives the room corner to corner beside its walls, with its allocations
+// after start-up. Prints one JSON object on stdout; exits 1 if a plan fails, the drive does not
+// arrive, or a ray, a follower update or a navigator update allocates.
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <random>
+#include <string>
 #include <vector>
 
+#include "ascento/framework/params.hpp"
 #include "ascento/planner/astar.hpp"
 #include "ascento/planner/follower.hpp"
+#include "ascento/planner/navigator.hpp"
 #include "ascento/testing/alloc_counter.hpp"
 #include "planner_test_util.hpp"
 
@@ -143,8 +149,89 @@ int main() {
   const long follow_allocs = ascento::testing::allocations() - follow_before;
   ok &= follow_allocs == 0 && std::isfinite(sink);
 
+  // The navigator driving the room from (0.6, 0.6) to (9.4, 7.4): a robot that follows the
+  // references with the LQR's lag of about 0.3 s, estimates at 1 kHz, ToF samples (no return)
+  // at 100 Hz, the map known. Each update that ran is timed.
+  const ascento::model::RobotParams robot = ascento::model::load_robot_params(
+      ascento::params::Tree::load({std::string(ASCENTO_BENCH_CONFIG_DIR) + "/robot.yaml"})
+          .section("robot"));
+  pl::PlannerConfig nav_config;
+  nav_config.wheel_radius_m = robot.wheel_radius_m;
+  nav_config.mapping = false;
+  nav_config.sensors.push_back({Eigen::Vector3d(0.11, 0, 0.05), Eigen::Vector3d::UnitX()});
+  pl::Navigator nav(nav_config, robot, pl::testing::room(), 1);
+  ascento::data::RobotMode mode;
+  mode.mode = ascento::data::Mode::kBalancing;
+  mode.control_source = 1;
+  nav.on_mode(mode);
+  double x = 0.6, y = 0.6, yaw = 0, v = 0, omega = 0, v_ref = 0, omega_ref = 0;
+  std::vector<double> nav_us;
+  nav_us.reserve(4096);
+  long nav_allocs = 0, nav_updates_counted = 0;
+  bool arrived = false;
+  constexpr std::int64_t kMs = 1'000'000;
+  for (std::int64_t t = kMs; t <= 60'000 * kMs && !arrived; t += kMs) {
+    if (t == 100 * kMs) {
+      ascento::data::Goal g;
+      g.header.stamp_ns = t;
+      g.goal_id = 1;
+      g.command = ascento::data::GoalCommand::kGo;
+      g.num_waypoints = 1;
+      g.x_m[0] = 9.4;
+      g.y_m[0] = 7.4;
+      nav.on_goal(g);
+    }
+    if (t % (10 * kMs) == 0) {
+      ascento::data::Tof tof;
+      tof.header.stamp_ns = t;
+      tof.num_sensors = 1;
+      nav.on_tof(tof);
+    }
+    ascento::data::StateEstimate e;
+    e.header.stamp_ns = t;
+    e.x_m = x;
+    e.y_m = y;
+    e.gamma_rad = yaw;
+    e.v_m_s = v;
+    e.omega_rad_s = omega;
+    e.h_m = 0.45;
+    e.hip_position_rad = {0.6, 0.6};
+    const long a0 = ascento::testing::allocations();
+    const auto n0 = std::chrono::steady_clock::now();
+    const pl::NavOutput* out = nav.on_estimate(e);
+    const double us =
+        std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - n0).count();
+    if (out) {
+      if (t > 2'000 * kMs) {  // after start-up (the goal's plan sizes the buffers)
+        nav_us.push_back(us);
+        nav_allocs += ascento::testing::allocations() - a0;
+        ++nav_updates_counted;
+      }
+      if (out->has_command) {
+        v_ref = out->command.v_m_s;
+        omega_ref = out->command.omega_rad_s;
+      }
+      arrived = nav.state() == ascento::data::NavState::kHolding;
+    }
+    const double a = 1e-3 / 0.3;
+    v += a * (v_ref - v);
+    omega += a * (omega_ref - omega);
+    x += v * std::cos(yaw) * 1e-3;
+    y += v * std::sin(yaw) * 1e-3;
+    yaw += omega * 1e-3;
+  }
+  ok &= arrived && nav_allocs == 0 && !nav_us.empty();
+  std::sort(nav_us.begin(), nav_us.end());
+  const double nav_median = nav_us.empty() ? 0 : nav_us[nav_us.size() / 2];
+  const double nav_p99 = nav_us.empty() ? 0 : nav_us[nav_us.size() * 99 / 100];
+  const double nav_max = nav_us.empty() ? 0 : nav_us.back();
+
   std::printf(
-      "{\"benchmark\": \"planner\", \"runs\": %d, \"follower_update_ns\": %.1f, "
+      "{\"benchmark\": \"planner\", \"runs\": %d, "
+      "\"navigator_update_us_median\": %.1f, \"navigator_update_us_p99\": %.1f, "
+      "\"navigator_update_us_max\": %.1f, \"navigator_updates\": %ld, "
+      "\"navigator_arrived\": %s, \"allocations_per_navigator_update\": %.6f, "
+      "\"follower_update_ns\": %.1f, "
       "\"allocations_per_follower_update\": %.6f, "
       "\"room_plan_ms_median\": %.3f, \"room_plan_ms_max\": %.3f, \"room_expanded\": %d, "
       "\"room_length_m\": %.2f, "
@@ -157,7 +244,9 @@ int main() {
       "\"integrate_ray_ns\": %.1f, \"cells_changed\": %ld, "
       "\"allocations_per_plan\": %.3f, \"allocations_per_unreachable_plan\": %.3f, "
       "\"allocations_per_ray\": %.6f, \"allocations_per_costmap_update\": %.3f, \"ok\": %s}\n",
-      runs, follow_ns, static_cast<double>(follow_allocs) / kFollows, room_t.median, room_t.max,
+      runs, nav_median, nav_p99, nav_max, nav_updates_counted, arrived ? "true" : "false",
+      nav_updates_counted > 0 ? static_cast<double>(nav_allocs) / nav_updates_counted : 0.0,
+      follow_ns, static_cast<double>(follow_allocs) / kFollows, room_t.median, room_t.max,
       room_plan.expanded, room_plan.length_m, field_t.median, field_t.max, plan.expanded,
       plan.length_m, plan.points.size(), raw_t.median, raw_plan.length_m, unreachable_t.median,
       unreachable_t.max, unreachable.expanded, update_t.median, update_t.max, ray_ns, changed,
