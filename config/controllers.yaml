@@ -78,8 +78,9 @@ estimator:
   sync:
     match: exact               # exact (lockstep sim: same stamp) | latest (hardware)
     max_age_s: 0.005           # latest: wheel/hip samples at most this far from the IMU stamp (s)
-    exact_wait_s: 0.02         # exact: an IMU sample waits this much wall time for its wheel and
-                               # hip samples, then goes without (a dropout in lockstep) (s)
+    exact_wait_s: 0.02         # exact, with no clock saying what the step carries (a player):
+                               # an IMU sample waits this much wall time for its wheel and hip
+                               # samples, then goes without (the simulator's clock says it) (s)
   noise:
     gyro_rad_s: 0.005          # per-sample gyro noise at period_s (rad/s)
     gyro_bias_walk_rad_s2: 0.0002  # bias random walk (rad/s per sqrt(s))

@@ -219,14 +219,22 @@ class SimNode final : public fw::Node {
     clock.mode =
         p_.mode == Mode::kLockstep ? data::ClockMode::kLockstep : data::ClockMode::kRealtime;
     clock.real_time_factor = rtf_;
+    // What this step publishes, said before it is published (a dropout is then known at once).
+    const bool tof = core_.tof_due() && core_.sensor_available(data::Sensor::kTof);
+    const bool wheel = core_.sensor_available(data::Sensor::kWheel);
+    const bool hip = core_.sensor_available(data::Sensor::kHip);
+    const bool imu = core_.sensor_available(data::Sensor::kImu);
+    using CS = data::ClockSensors;
+    clock.sensors =
+        static_cast<std::uint8_t>(CS::kStated | (imu ? CS::kImu : 0) | (wheel ? CS::kWheel : 0) |
+                                  (hip ? CS::kHip : 0) | (tof ? CS::kTof : 0));
     clock_pub_.publish(clock);
     publish_copy(truth_pub_, core_.ground_truth());
     // The sensors last: their arrival starts the control chain.
-    if (core_.tof_due() && core_.sensor_available(data::Sensor::kTof))
-      publish_copy(tof_pub_, core_.tof());
-    if (core_.sensor_available(data::Sensor::kWheel)) publish_copy(wheel_pub_, core_.wheel_state());
-    if (core_.sensor_available(data::Sensor::kHip)) publish_copy(hip_pub_, core_.hip_state());
-    if (core_.sensor_available(data::Sensor::kImu)) {
+    if (tof) publish_copy(tof_pub_, core_.tof());
+    if (wheel) publish_copy(wheel_pub_, core_.wheel_state());
+    if (hip) publish_copy(hip_pub_, core_.hip_state());
+    if (imu) {
       {
         std::lock_guard<std::mutex> l(mutex_);
         imu_sent_[slot_of(t)] = {t, fw::monotonic_ns()};

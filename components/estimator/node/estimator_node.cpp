@@ -45,6 +45,13 @@ class EstimatorNode final : public fw::Node {
         topics::kImu,
         [this](const data::Imu& m, const fw::SampleMeta&) { handle(sync_.push_imu(m)); },
         fw::SubscribeOptions::loop_driver());
+    if (exact_) {
+      // The simulator's clock says, before a step's samples, which of them the step carries:
+      // a dropout is then decided in sim steps, whatever the machine's load.
+      subscribe(topics::kClock, [this](const data::Clock& m, const fw::SampleMeta&) {
+        handle(sync_.expect(m.header.stamp_ns, m.sensors));
+      });
+    }
   }
 
  protected:
@@ -54,8 +61,10 @@ class EstimatorNode final : public fw::Node {
 
  private:
   // Exact mode: an IMU sample that has waited exact_wait_s of wall time for its wheel or hip
-  // sample is handed out without it (a dropout in lockstep: nothing else comes while it waits).
-  // Every 2 ms under the callback gate (start_wall_timer).
+  // sample is handed out without it (a dropout in lockstep: nothing else comes while it waits),
+  // unless the simulator's clock announced the step: then what is missing was announced and is
+  // late (a stall of the machine), and only kAnnouncedWaitS gives up on it, saying so. Every 2 ms
+  // under the callback gate (start_wall_timer).
   void check_wait() {
     // Waiting: an IMU sample for its wheel or hip sample, or (IMU dropout) a step's wheel or
     // hip sample for its IMU sample.
@@ -66,10 +75,21 @@ class EstimatorNode final : public fw::Node {
     if (waiting != seen_stamp_) {
       seen_stamp_ = waiting;
       seen_at_ = now;
-    } else if (std::chrono::duration<double>(now - seen_at_).count() >= exact_wait_s_) {
-      handle(imu_waits ? sync_.resolve_pending() : sync_.resolve_missing_imu());
+      return;
     }
+    const bool announced = sync_.announced(waiting);
+    if (std::chrono::duration<double>(now - seen_at_).count() <
+        (announced ? kAnnouncedWaitS : exact_wait_s_))
+      return;
+    if (announced) {
+      std::fprintf(stderr,
+                   "[%s] step %lld: a sample the clock announced did not come in %.0f s of wall "
+                   "time: handed out without it\n",
+                   name().c_str(), static_cast<long long>(waiting), kAnnouncedWaitS);
+    }
+    handle(imu_waits ? sync_.resolve_pending() : sync_.resolve_missing_imu());
   }
+  static constexpr double kAnnouncedWaitS = 2.0;
 
   void handle(const Ready& ready) {
     for (int i = 0; i < ready.count; ++i) {

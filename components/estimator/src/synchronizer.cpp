@@ -42,7 +42,12 @@ Ready Synchronizer::push_encoder(Ring<S>& ring, const S& s) noexcept {
     count_rejected();
     return out;
   }
-  if (params_.match == MatchMode::kExact && has_pending_) try_resolve(out, false);
+  if (params_.match == MatchMode::kExact) {
+    if (has_pending_)
+      try_resolve(out, false);
+    else
+      try_missing_imu(out);
+  }
   return out;
 }
 
@@ -81,9 +86,43 @@ Ready Synchronizer::resolve_missing_imu() noexcept {
   return out;
 }
 
+Ready Synchronizer::expect(std::int64_t stamp, std::uint8_t sensors) noexcept {
+  Ready out;
+  using CS = data::ClockSensors;
+  if (params_.match != MatchMode::kExact || (sensors & CS::kStated) == 0 || stamp <= 0) return out;
+  if (stamp <= announced_stamp_) return out;  // in order, once per step
+  announced_stamp_ = stamp;
+  announced_ = sensors;
+  if (has_pending_)
+    try_resolve(out, false);
+  else
+    try_missing_imu(out);
+  return out;
+}
+
+void Synchronizer::try_missing_imu(Ready& out) noexcept {
+  using CS = data::ClockSensors;
+  const std::int64_t k = announced_stamp_;
+  if (k == 0 || carries(k, CS::kImu) || has_pending_ || (have_imu_ && k <= last_imu_stamp_)) return;
+  const bool wheel = !carries(k, CS::kWheel) || wheels_.find(k) != nullptr;
+  const bool hip = !carries(k, CS::kHip) || hips_.find(k) != nullptr;
+  if (!wheel || !hip || (!carries(k, CS::kWheel) && !carries(k, CS::kHip))) return;
+  data::Imu missing;
+  missing.header.stamp_ns = k;
+  have_imu_ = true;
+  last_imu_stamp_ = k;
+  pending_imu_ = missing;
+  pending_missing_ = true;
+  has_pending_ = true;
+  emit(out);
+}
+
 void Synchronizer::try_resolve(Ready& out, bool force) noexcept {
+  using CS = data::ClockSensors;
   const std::int64_t k = pending_imu_.header.stamp_ns;
-  if (force || (wheels_.settled(k) && hips_.settled(k))) emit(out);
+  const bool wheel = wheels_.settled(k) || !carries(k, CS::kWheel);
+  const bool hip = hips_.settled(k) || !carries(k, CS::kHip);
+  if (force || (wheel && hip)) emit(out);
 }
 
 void Synchronizer::emit(Ready& out) noexcept {

@@ -197,6 +197,52 @@ TEST(Synchronizer, AStepWhoseImuSampleNeverCameGoesOutMarkedMissing) {
   EXPECT_EQ(latest.orphan_stamp(), 0);
 }
 
+TEST(Synchronizer, TheClocksAnnouncementDecidesADropoutWithoutWaiting) {
+  // Lockstep with the simulator's clock: it announces what a step carries before the samples.
+  // A sample the step does not carry is settled at once, whatever order the rest arrives in; a
+  // sample it does carry is waited for however late it is (a stall of the machine, not a
+  // dropout), and nothing needs the wall clock.
+  using CS = data::ClockSensors;
+  const std::uint8_t all = CS::kStated | CS::kImu | CS::kWheel | CS::kHip;
+  Synchronizer sync(SyncParams{});
+  std::vector<FusedInput> out;
+  collect(out, sync.expect(1 * kMs, all & ~CS::kHip));  // step 1: no hip sample
+  arrive(sync, out, "i1");
+  EXPECT_TRUE(out.empty()) << "the wheel sample is announced: waited for";
+  EXPECT_TRUE(sync.announced(1 * kMs));
+  arrive(sync, out, "w1");
+  ASSERT_EQ(out.size(), 1u) << "complete once what was announced is here";
+  expect_step(out[0], 1, true, false);
+  // Step 2 carries everything; the hip sample is late: still waited for.
+  collect(out, sync.expect(2 * kMs, all));
+  arrive(sync, out, "w2 i2");
+  EXPECT_EQ(out.size(), 1u);
+  EXPECT_TRUE(sync.pending());
+  arrive(sync, out, "h2");
+  ASSERT_EQ(out.size(), 2u);
+  expect_step(out[1], 2, true, true);
+  // Step 3 has no IMU sample: handed out marked missing once its wheel and hip samples came.
+  collect(out, sync.expect(3 * kMs, all & ~CS::kImu));
+  arrive(sync, out, "h3");
+  EXPECT_EQ(out.size(), 2u);
+  arrive(sync, out, "w3");
+  ASSERT_EQ(out.size(), 3u);
+  expect_step(out[2], 3, true, true);
+  EXPECT_TRUE(out[2].imu_missing);
+  // The announcement may also come after the samples (delivery across topics is unordered).
+  arrive(sync, out, "i4 w4");
+  EXPECT_EQ(out.size(), 3u);
+  collect(out, sync.expect(4 * kMs, all & ~CS::kHip));
+  ASSERT_EQ(out.size(), 4u);
+  expect_step(out[3], 4, true, false);
+  // Without kStated (a player of an old recording) nothing is said: the old rules decide.
+  collect(out, sync.expect(5 * kMs, CS::kImu));
+  arrive(sync, out, "i5 w5");
+  EXPECT_EQ(out.size(), 4u) << "the hip sample is not known to be missing";
+  EXPECT_FALSE(sync.announced(5 * kMs));
+  EXPECT_EQ(sync.rejected_total(), 0u);
+}
+
 TEST(Synchronizer, SamplesGoingBackwardsAreRejectedAndCounted) {
   Synchronizer sync(SyncParams{});
   std::vector<FusedInput> out;

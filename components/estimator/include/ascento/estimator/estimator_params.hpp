@@ -20,9 +20,11 @@ enum class MatchMode {
 struct SyncParams {
   MatchMode match = MatchMode::kExact;
   double max_age_s = 0.005;
-  // Exact mode: an IMU sample still waiting for its wheel or hip sample after this much wall
-  // time is handed out without it (the node's timer). In lockstep nothing else arrives while a
-  // step waits, so a sensor dropout would otherwise stall the loop.
+  // Exact mode without the simulator's announcement of the step (Clock.sensors; a player's
+  // clock): an IMU sample still waiting for its wheel or hip sample after this much wall time
+  // is handed out without it (the node's timer). In lockstep nothing else arrives while a step
+  // waits, so a sensor dropout would otherwise stall the loop. With the announcement the
+  // dropout is decided at once and an announced sample is waited for (2 s).
   double exact_wait_s = 0.02;
 };
 inline auto describe(params::Tag<SyncParams>) {
@@ -34,7 +36,7 @@ inline auto describe(params::Tag<SyncParams>) {
       params::field("max_age_s", &S::max_age_s, params::in_range(1e-5, 1), "s",
                     "latest mode: largest |imu stamp - sample stamp|"),
       params::field("exact_wait_s", &S::exact_wait_s, params::in_range(1e-4, 10), "s",
-                    "exact mode: wall time an IMU sample waits for its wheel and hip samples"));
+                    "exact mode, step not announced: wall time an IMU sample waits"));
 }
 
 // Every noise figure is a standard deviation.

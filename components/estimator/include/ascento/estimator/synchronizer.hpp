@@ -5,8 +5,10 @@
 // samples of stamp k have arrived, in whatever order the three came. Whether one of them is
 // missing is decided when it can no longer come: a later stamp of that topic arrived (each topic
 // is delivered in order), or the next IMU sample arrived. Then k is handed out with what is there
-// (has_wheel / has_hip false), or when the caller gives up on it (resolve_pending: in lockstep
-// nothing else arrives while a step waits). Step k is never matched with a sample of another step.
+// (has_wheel / has_hip false), or when the simulator's clock said the step does not carry it
+// (expect: the clock goes out before the step's samples, so a dropout is decided in sim steps),
+// or when the caller gives up on it (resolve_pending: in lockstep nothing else arrives while a
+// step waits). Step k is never matched with a sample of another step.
 //
 // Latest mode (hardware): every IMU sample is handed out at once with the latest wheel and hip
 // samples whose stamps lie within max_age_s of it (either side); wheel_new / hip_new say whether
@@ -21,6 +23,7 @@
 #include <array>
 #include <cstdint>
 
+#include "ascento/data/system.hpp"
 #include "ascento/estimator/estimator_params.hpp"
 #include "ascento/estimator/types.hpp"
 #include "ascento/framework/stamp_ring.hpp"
@@ -57,6 +60,16 @@ class Synchronizer {
   // Hands that step out with its IMU sample marked missing (FusedInput::imu_missing): the caller
   // decided it will not come. An IMU sample of that stamp arriving later is rejected (counted).
   Ready resolve_missing_imu() noexcept;
+  // Exact mode: what the step of `stamp` publishes (data::ClockSensors bits of the simulator's
+  // clock, kStated set; otherwise ignored). A topic the step does not carry is settled for it at
+  // once; a step without its IMU sample goes out (imu_missing) once the samples it does carry
+  // are here. Only the newest step's announcement is kept.
+  Ready expect(std::int64_t stamp, std::uint8_t sensors) noexcept;
+  // An announcement for the waiting step (or the orphaned one) has come: whatever is still
+  // missing was announced and is late, not dropped.
+  bool announced(std::int64_t stamp) const noexcept {
+    return announced_stamp_ != 0 && announced_stamp_ == stamp;
+  }
 
  private:
   static constexpr int kRing = 16;  // wheel/hip samples kept for matching (16 steps)
@@ -70,6 +83,11 @@ class Synchronizer {
     ++rejected_total_;
   }
   void try_resolve(Ready& out, bool force) noexcept;
+  // The announced step carries no IMU sample and its wheel and hip samples are here.
+  void try_missing_imu(Ready& out) noexcept;
+  bool carries(std::int64_t k, std::uint8_t bit) const noexcept {
+    return announced_stamp_ != k || (announced_ & bit) != 0;
+  }
   void emit(Ready& out) noexcept;
 
   SyncParams params_;
@@ -83,6 +101,8 @@ class Synchronizer {
   std::int64_t last_used_wheel_ = INT64_MIN, last_used_hip_ = INT64_MIN;
   std::uint32_t rejected_since_ = 0;
   std::uint32_t rejected_total_ = 0;
+  std::int64_t announced_stamp_ = 0;  // the newest step the clock announced
+  std::uint8_t announced_ = 0;        // its data::ClockSensors bits
 };
 
 }  // namespace ascento::estimator
