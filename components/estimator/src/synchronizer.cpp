@@ -74,16 +74,19 @@ std::int64_t Synchronizer::orphan_stamp() const noexcept {
 Ready Synchronizer::resolve_missing_imu() noexcept {
   Ready out;
   const std::int64_t s = orphan_stamp();
-  if (s == 0) return out;
+  if (s != 0) emit_missing_imu(out, s);
+  return out;
+}
+
+void Synchronizer::emit_missing_imu(Ready& out, std::int64_t k) noexcept {
   data::Imu missing;
-  missing.header.stamp_ns = s;
+  missing.header.stamp_ns = k;
   have_imu_ = true;
-  last_imu_stamp_ = s;
+  last_imu_stamp_ = k;
   pending_imu_ = missing;
   pending_missing_ = true;
   has_pending_ = true;
   emit(out);
-  return out;
 }
 
 Ready Synchronizer::expect(std::int64_t stamp, std::uint8_t sensors) noexcept {
@@ -107,14 +110,7 @@ void Synchronizer::try_missing_imu(Ready& out) noexcept {
   const bool wheel = !carries(k, CS::kWheel) || wheels_.find(k) != nullptr;
   const bool hip = !carries(k, CS::kHip) || hips_.find(k) != nullptr;
   if (!wheel || !hip || (!carries(k, CS::kWheel) && !carries(k, CS::kHip))) return;
-  data::Imu missing;
-  missing.header.stamp_ns = k;
-  have_imu_ = true;
-  last_imu_stamp_ = k;
-  pending_imu_ = missing;
-  pending_missing_ = true;
-  has_pending_ = true;
-  emit(out);
+  emit_missing_imu(out, k);
 }
 
 void Synchronizer::try_resolve(Ready& out, bool force) noexcept {

@@ -164,7 +164,10 @@ int main() {
   mode.mode = ascento::data::Mode::kBalancing;
   mode.control_source = 1;
   nav.on_mode(mode);
-  double x = 0.6, y = 0.6, yaw = 0, v = 0, omega = 0, v_ref = 0, omega_ref = 0;
+  pl::testing::Unicycle robot_pose;
+  robot_pose.x = 0.6;
+  robot_pose.y = 0.6;
+  double v_ref = 0, omega_ref = 0;
   std::vector<double> nav_us;
   nav_us.reserve(4096);
   long nav_allocs = 0, nav_updates_counted = 0;
@@ -187,15 +190,7 @@ int main() {
       tof.num_sensors = 1;
       nav.on_tof(tof);
     }
-    ascento::data::StateEstimate e;
-    e.header.stamp_ns = t;
-    e.x_m = x;
-    e.y_m = y;
-    e.gamma_rad = yaw;
-    e.v_m_s = v;
-    e.omega_rad_s = omega;
-    e.h_m = 0.45;
-    e.hip_position_rad = {0.6, 0.6};
+    const ascento::data::StateEstimate e = robot_pose.estimate(t);
     const long a0 = ascento::testing::allocations();
     const auto n0 = std::chrono::steady_clock::now();
     const pl::NavOutput* out = nav.on_estimate(e);
@@ -213,12 +208,7 @@ int main() {
       }
       arrived = nav.state() == ascento::data::NavState::kHolding;
     }
-    const double a = 1e-3 / 0.3;
-    v += a * (v_ref - v);
-    omega += a * (omega_ref - omega);
-    x += v * std::cos(yaw) * 1e-3;
-    y += v * std::sin(yaw) * 1e-3;
-    yaw += omega * 1e-3;
+    robot_pose.step(v_ref, omega_ref, 1e-3);
   }
   ok &= arrived && nav_allocs == 0 && !nav_us.empty();
   std::sort(nav_us.begin(), nav_us.end());

@@ -10,6 +10,7 @@
 #include <limits>
 
 #include "ascento/testing/alloc_counter.hpp"
+#include "planner_test_util.hpp"
 
 namespace ascento::planner {
 namespace {
@@ -68,31 +69,7 @@ data::Goal go(std::uint32_t id, double x, double y, double heading = NAN) {
   return g;
 }
 
-// A robot that follows v and omega with a first-order lag (the LQR's, about 0.3 s), on the
-// navigator's own pose: enough to close the loop of the follower.
-struct Unicycle {
-  double x = 0, y = 0, yaw = 0, v = 0, omega = 0;
-  void step(const data::OperatorCommand& c, double dt) {
-    const double a = dt / 0.3;
-    v += a * (c.v_m_s - v);
-    omega += a * (c.omega_rad_s - omega);
-    x += v * std::cos(yaw) * dt;
-    y += v * std::sin(yaw) * dt;
-    yaw += omega * dt;
-  }
-  data::StateEstimate estimate(std::int64_t t) const {
-    data::StateEstimate e;
-    e.header.stamp_ns = t;
-    e.x_m = x;
-    e.y_m = y;
-    e.gamma_rad = yaw;
-    e.v_m_s = v;
-    e.omega_rad_s = omega;
-    e.h_m = 0.45;
-    e.hip_position_rad = {0.6, 0.6};
-    return e;
-  }
-};
+using planner::testing::Unicycle;
 
 data::Tof tof(std::int64_t t, float ahead_m) {
   data::Tof s;
@@ -450,9 +427,9 @@ TEST(Navigator, NoAllocationPerUpdateWhileDriving) {
   r.run_s(0.1);
   r.send(go(1, 5.5, 0.5));
   r.run_s(1);
-  const long before = testing::allocations();
+  const long before = ascento::testing::allocations();
   r.run_s(2);
-  EXPECT_EQ(testing::allocations() - before, 0);
+  EXPECT_EQ(ascento::testing::allocations() - before, 0);
   EXPECT_EQ(r.nav.state(), data::NavState::kDriving);
 }
 

@@ -1,8 +1,10 @@
-// Grids drawn for the planner's tests.
+// Grids drawn for the planner's tests, and a robot that follows the navigator's references.
 #pragma once
 
 #include <cmath>
 
+#include "ascento/data/estimate.hpp"
+#include "ascento/data/operator.hpp"
 #include "ascento/planner/costmap.hpp"
 #include "ascento/planner/grid.hpp"
 
@@ -47,5 +49,32 @@ inline Costmap costmap_of(const OccupancyGrid& g, CostmapParams p = {}) {
   m.update(g);
   return m;
 }
+
+// A robot that follows v and omega with a first-order lag (the LQR's, about 0.3 s), on the
+// navigator's own pose: enough to close the loop of the follower (tests and the benchmark).
+struct Unicycle {
+  double x = 0, y = 0, yaw = 0, v = 0, omega = 0;
+  void step(double v_ref, double omega_ref, double dt) {
+    const double a = dt / 0.3;
+    v += a * (v_ref - v);
+    omega += a * (omega_ref - omega);
+    x += v * std::cos(yaw) * dt;
+    y += v * std::sin(yaw) * dt;
+    yaw += omega * dt;
+  }
+  void step(const data::OperatorCommand& c, double dt) { step(c.v_m_s, c.omega_rad_s, dt); }
+  data::StateEstimate estimate(std::int64_t t) const {
+    data::StateEstimate e;
+    e.header.stamp_ns = t;
+    e.x_m = x;
+    e.y_m = y;
+    e.gamma_rad = yaw;
+    e.v_m_s = v;
+    e.omega_rad_s = omega;
+    e.h_m = 0.45;
+    e.hip_position_rad = {0.6, 0.6};
+    return e;
+  }
+};
 
 }  // namespace ascento::planner::testing

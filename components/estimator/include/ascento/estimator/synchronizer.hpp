@@ -85,6 +85,8 @@ class Synchronizer {
   void try_resolve(Ready& out, bool force) noexcept;
   // The announced step carries no IMU sample and its wheel and hip samples are here.
   void try_missing_imu(Ready& out) noexcept;
+  // Step k out with its IMU sample marked missing.
+  void emit_missing_imu(Ready& out, std::int64_t k) noexcept;
   bool carries(std::int64_t k, std::uint8_t bit) const noexcept {
     return announced_stamp_ != k || (announced_ & bit) != 0;
   }
