@@ -520,7 +520,10 @@ double Navigator::free_along_arc(double curvature, double direction) const noexc
   for (int i = 0; i < num_hits_; ++i)
     counted[static_cast<std::size_t>(i)] =
         !in_rect(hits_[static_cast<std::size_t>(i)], p0, cy, sy, hl, hw);
-  for (double s = step; s <= c_.max_range_m; s += step) {
+  // Beyond the sensors' range less the footprint's front nothing is known: a contact found
+  // further would give more room than seeing nothing.
+  const double horizon = c_.max_range_m - hl;
+  for (double s = step; s <= horizon; s += step) {
     // The pose after s of travel at constant curvature; forwards or backwards, the lateral
     // offset has the same sign (the heading turns with v k).
     const double ks = curvature * s;
@@ -537,7 +540,7 @@ double Navigator::free_along_arc(double curvature, double direction) const noexc
           in_rect(hits_[static_cast<std::size_t>(i)], p, c, sn, hl, hw))
         return s - step;
   }
-  return c_.max_range_m - hl;  // beyond the sensors' range nothing is known
+  return horizon;
 }
 
 bool Navigator::footprint_overlaps(Eigen::Vector2d* nearest_local) const noexcept {
