@@ -98,10 +98,23 @@ bool Node::has(std::string_view key) const {
   return static_cast<bool>(node_[std::string(key)]);
 }
 
+namespace {
+// A mapping's key as text; YAML also allows a mapping or a list as a key (`? a: b`), which no
+// parameter is: refused at its line.
+std::string key_text(const YAML::Node& key, const std::string& file, const std::string& path) {
+  if (!key.IsScalar()) {
+    throw ConfigError(file + ":" + std::to_string(key.Mark().line + 1),
+                      path.empty() ? "<key>" : path,
+                      "a key must be a plain name, not a mapping or a list");
+  }
+  return key.Scalar();
+}
+}  // namespace
+
 std::vector<std::string> Node::keys() const {
   std::vector<std::string> out;
   if (!node_.IsMap()) return out;
-  for (const auto& kv : node_) out.push_back(kv.first.as<std::string>());
+  for (const auto& kv : node_) out.push_back(key_text(kv.first, *file_, path_));
   return out;
 }
 
@@ -180,7 +193,7 @@ std::vector<Node> Node::require_children(std::string_view key) const {
 void Node::reject_unknown_keys() const {
   if (!node_.IsMap()) return;
   for (const auto& kv : node_) {
-    const std::string k = kv.first.as<std::string>();
+    const std::string k = key_text(kv.first, *file_, path_);
     if (!read_->count(k)) {
       throw ConfigError(location_of(kv.first, k), key_path(k), "unknown key (misspelt?)");
     }
@@ -197,7 +210,7 @@ void Tree::add(const YAML::Node& doc, const std::string& file) {
                       "expected a mapping of sections");
   }
   for (const auto& kv : doc) {
-    const std::string key = kv.first.as<std::string>();
+    const std::string key = key_text(kv.first, file, "");
     for (const auto& [k, s] : sections_) {
       if (k == key) {
         throw ConfigError(file + ":" + std::to_string(kv.first.Mark().line + 1), key,

@@ -121,6 +121,12 @@ class Decoder {
         }
         const char* p = reinterpret_cast<const char*>(body_.data() + offset_);
         if (p[len - 1] != '\0') throw CdrError(path + ": string is not NUL-terminated");
+        // A CDR string holds no NUL before its end (encode() refuses one just as well).
+        if (const void* nul = std::memchr(p, '\0', len - 1)) {
+          throw CdrError(path + ": string holds a NUL at character " +
+                         std::to_string(static_cast<const char*>(nul) - p) + " of " +
+                         std::to_string(len - 1));
+        }
         offset_ += len;
         return YAML::Node(std::string(p, len - 1));
       }
@@ -147,7 +153,9 @@ class Encoder {
     }
     if (v && v.IsMap()) {
       for (const auto& kv : v) {
-        const auto key = kv.first.as<std::string>();
+        if (!kv.first.IsScalar())
+          throw CdrError((path.empty() ? s.name : path) + ": a member name must be a plain name");
+        const auto key = kv.first.Scalar();
         bool known = false;
         for (const auto& f : s.fields) known = known || f.name == key;
         if (!known) {

@@ -52,7 +52,8 @@ ProcessSpec read_process(const params::Node& p, const std::string& root) {
   s.args = strings(p, "args");
   for (const auto& c : strings(p, "config")) {
     const fs::path path = fs::path(c).is_absolute() ? fs::path(c) : fs::path(root) / c;
-    if (!fs::exists(path)) p.fail("config", "no file " + path.string());
+    std::error_code ec;  // a name the file system refuses (too long, say) is no file either
+    if (!fs::exists(path, ec)) p.fail("config", "no file " + path.string());
     s.config.push_back(path.string());
   }
   for (const auto& [k, v] : string_map(p, "params")) s.params.emplace_back(k, v);

@@ -238,7 +238,8 @@ Scenario load_scenario(const std::string& file, const std::string& source_root,
     const fs::path p = fs::path(sc.deployment).is_absolute()
                            ? fs::path(sc.deployment)
                            : fs::path(source_root) / sc.deployment;
-    if (!fs::exists(p)) s.fail("deployment", "no deployment file " + p.string());
+    std::error_code ec;  // a name the file system refuses (too long, say) is not there either
+    if (!fs::exists(p, ec)) s.fail("deployment", "no deployment file " + p.string());
   }
   if (s.has("world") && s.yaml()["world"].IsMap()) {
     sc.world_inline = YAML::Clone(s.yaml()["world"]);
@@ -247,7 +248,9 @@ Scenario load_scenario(const std::string& file, const std::string& source_root,
   } else {
     const auto name = s.get<std::string>("world", "flat");
     sc.world_file = "sim/worlds/" + name + ".yaml";
-    if (!fs::exists(fs::path(source_root) / sc.world_file)) {
+    std::error_code ec;  // a name the file system refuses (too long, say) is no world either
+    if (name.empty() || name.find('/') != std::string::npos ||
+        !fs::exists(fs::path(source_root) / sc.world_file, ec)) {
       std::vector<std::string> have;
       for (const auto& e : fs::directory_iterator(fs::path(source_root) / "sim/worlds"))
         if (e.path().extension() == ".yaml") have.push_back(e.path().stem().string());
