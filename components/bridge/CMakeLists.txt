@@ -4,8 +4,14 @@
 find_package(Boost 1.74 REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 
+# One client's protocol messages, checked without sockets or DDS (also the fuzz target's).
+add_library(ascento_bridge_client STATIC src/client_messages.cpp)
+target_include_directories(ascento_bridge_client PUBLIC src)
+target_link_libraries(ascento_bridge_client PUBLIC ascento_record_dds ascento_idl_cdr
+                      nlohmann_json::nlohmann_json)
+
 add_executable(ascento-bridge src/bridge_main.cpp src/foxglove_scene.cpp src/foxglove_map.cpp)
-target_link_libraries(ascento-bridge PRIVATE ascento_record_dds ascento_cli_args ascento_process Boost::headers
+target_link_libraries(ascento-bridge PRIVATE ascento_bridge_client ascento_record_dds ascento_cli_args ascento_process Boost::headers
                       nlohmann_json::nlohmann_json Threads::Threads)
 add_dependencies(ascento-bridge ascento-record)  # POST /api/record/start runs it
 set_target_properties(ascento-bridge PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)

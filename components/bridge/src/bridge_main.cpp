@@ -54,6 +54,7 @@
 #include "ascento/framework/process.hpp"
 #include "ascento/record/cdr.hpp"
 #include "ascento/record/raw_dds.hpp"
+#include "client_messages.hpp"
 #include "foxglove_map.hpp"
 #include "foxglove_scene.hpp"
 
@@ -75,9 +76,7 @@ using ascento::record::TypeCatalog;
 const char* kSummary = "serve the DDS topics to Foxglove over WebSocket (foxglove.websocket.v1)";
 const char* kSubprotocol = "foxglove.websocket.v1";
 
-// The topics a client may publish on (clientPublish, with --allow-commands only): the
-// operator's inputs, which the supervisor arbitrates anyway.
-const std::set<std::string> kCommandTopics = {"operator_command", "jump_params", "goal"};
+using ascento::bridge::kCommandTopics;
 
 // Per client: frames waiting for the socket. Beyond either bound the oldest message-data
 // frames are dropped (a slow client loses samples, never the bridge's memory).
@@ -86,8 +85,6 @@ constexpr std::size_t kMaxQueuedBytes = 8u << 20;
 // Control frames (JSON replies) are never dropped; a client that makes this many of them pile
 // up without reading is disconnected.
 constexpr std::size_t kMaxQueuedControlFrames = 4096;
-// Client publishing: at most this many samples per channel and second.
-constexpr int kMaxClientRateHz = 100;
 // Time frames (sim clock): at most one per this much sim time.
 constexpr std::int64_t kTimeFramePeriodNs = 10'000'000;
 
@@ -192,11 +189,6 @@ void put_u32(std::string& s, std::uint32_t v) {
 void put_u64(std::string& s, std::uint64_t v) {
   for (int i = 0; i < 8; ++i) s.push_back(static_cast<char>((v >> (8 * i)) & 0xff));
 }
-std::uint32_t get_u32(const std::uint8_t* p) {
-  return std::uint32_t{p[0]} | std::uint32_t{p[1]} << 8 | std::uint32_t{p[2]} << 16 |
-         std::uint32_t{p[3]} << 24;
-}
-
 std::string html_escape(const std::string& s) {
   std::string out;
   for (char c : s) {
@@ -237,26 +229,6 @@ std::optional<std::string> query_param(std::string_view target, const std::strin
     return v;
   }
   return std::nullopt;
-}
-
-// The path of the first number of a decoded sample that is NaN or infinite, "" if none (the
-// command types carry no strings, so every scalar is a number).
-std::string non_finite_field(const YAML::Node& node, const std::string& path) {
-  if (node.IsMap()) {
-    for (const auto& kv : node) {
-      const std::string key = kv.first.as<std::string>();
-      if (auto f = non_finite_field(kv.second, path.empty() ? key : path + "." + key); !f.empty())
-        return f;
-    }
-  } else if (node.IsSequence()) {
-    for (std::size_t i = 0; i < node.size(); ++i)
-      if (auto f = non_finite_field(node[i], path + "[" + std::to_string(i) + "]"); !f.empty())
-        return f;
-  } else if (node.IsScalar()) {
-    double v = 0;
-    if (YAML::convert<double>::decode(node, v) && !std::isfinite(v)) return path;
-  }
-  return "";
 }
 
 // Compares without an early exit, so the time taken says nothing about the token.
@@ -438,42 +410,29 @@ class Server;
 
 // One WebSocket client. Its subscriptions and send queue are shared with the DDS threads under
 // `m_`; everything else is the io thread's.
-class Session : public std::enable_shared_from_this<Session> {
+class Session : public std::enable_shared_from_this<Session>, ascento::bridge::ClientHost {
  public:
   // `may_publish`: the client gave the bridge's token (an operator); else it only watches.
-  Session(Server& server, tcp::socket socket, std::uint32_t source_id, bool may_publish)
-      : server_(server), ws_(std::move(socket)), source_id_(source_id), may_publish_(may_publish) {}
+  Session(Server& server, tcp::socket socket, std::uint32_t source_id, bool may_publish);
   void start(const http::request<http::string_body>& req);
   // Any thread: queue a frame and make sure the io thread sends it.
   void enqueue(Frame f);
   // DDS threads: the subscription of `channel`, if any.
   std::optional<std::uint32_t> subscription_of(std::uint32_t channel) {
-    std::lock_guard<std::mutex> l(m_);
-    const auto it = by_channel_.find(channel);
-    if (it == by_channel_.end()) return std::nullopt;
-    return it->second;
+    return messages_.subscription_of(channel);
   }
   void close();
   std::uint64_t dropped() const { return dropped_.load(); }
 
  private:
-  struct ClientChannel {
-    const fw::TopicInfo* info = nullptr;
-    const TypeCatalog::Entry* entry = nullptr;
-    fdds::DataWriter* writer = nullptr;
-    std::int64_t window_start_ns = 0;
-    int in_window = 0;
-    std::uint64_t rate_dropped = 0;
-  };
   void read();
-  void on_text(const std::string& text);
-  void on_binary(const std::uint8_t* p, std::size_t n);
-  void on_subscribe(const json& msg);
-  void on_unsubscribe(const json& msg);
-  void on_client_advertise(const json& msg);
-  void on_client_unadvertise(const json& msg);
-  void status(int level, const std::string& message);
   void write_next();
+  // ClientHost: what the client's messages act on (client_messages.hpp).
+  bool has_channel(std::uint32_t id) const override;
+  void status(int level, const std::string& message) override;
+  bool publish(const std::string& topic, const RawSample& sample) override;
+  std::int64_t stamp_now() override;
+  std::uint32_t next_seq(const std::string& topic) override;
 
   Server& server_;
   websocket::stream<beast::tcp_stream> ws_;
@@ -482,16 +441,14 @@ class Session : public std::enable_shared_from_this<Session> {
   std::uint32_t source_id_;
   bool may_publish_;
   beast::flat_buffer buffer_;
-  std::mutex m_;
-  std::map<std::uint32_t, std::uint32_t> by_channel_;       // channel -> subscription
-  std::map<std::uint32_t, std::uint32_t> by_subscription_;  // subscription -> channel
+  ascento::bridge::ClientMessages messages_;
+  std::mutex m_;  // the send queue
   std::deque<Frame> queue_;
   std::size_t queued_bytes_ = 0, queued_control_ = 0;
   std::atomic<bool> write_posted_{false};
   bool writing_ = false, closed_ = false;
   Frame current_;
   std::atomic<std::uint64_t> dropped_{0};
-  std::map<std::uint32_t, ClientChannel> client_channels_;
 };
 
 class Server {
@@ -1096,9 +1053,9 @@ void Session::read() {
       self->status(2, "message of " + std::to_string(n) +
                           " bytes refused: over --max-message-bytes " + std::to_string(limit));
     } else if (self->ws_.got_text()) {
-      self->on_text(std::string(reinterpret_cast<const char*>(p), n));
+      self->messages_.on_text(std::string(reinterpret_cast<const char*>(p), n));
     } else {
-      self->on_binary(p, n);
+      self->messages_.on_binary(p, n, fw::monotonic_ns());
     }
     self->buffer_.consume(self->buffer_.size());
     self->read();
@@ -1109,179 +1066,24 @@ void Session::status(int level, const std::string& message) {
   enqueue({false, false, json{{"op", "status"}, {"level", level}, {"message", message}}.dump()});
 }
 
-void Session::on_text(const std::string& text) {
-  const json msg = json::parse(text, nullptr, false);
-  if (msg.is_discarded()) return status(2, "malformed JSON message refused");
-  if (!msg.is_object() || !msg.contains("op") || !msg["op"].is_string())
-    return status(2, "message refused: not a JSON object with a string 'op'");
-  const std::string op = msg["op"];
-  try {
-    if (op == "subscribe") return on_subscribe(msg);
-    if (op == "unsubscribe") return on_unsubscribe(msg);
-    if (op == "advertise") return on_client_advertise(msg);
-    if (op == "unadvertise") return on_client_unadvertise(msg);
-  } catch (const json::exception& e) {
-    return status(2, op + ": malformed message: " + e.what());
-  }
-  status(2, "unknown op '" + op + "'");
+Session::Session(Server& server, tcp::socket socket, std::uint32_t source_id, bool may_publish)
+    : server_(server),
+      ws_(std::move(socket)),
+      source_id_(source_id),
+      may_publish_(may_publish),
+      messages_(server.manifest(), {server.options().allow_commands, may_publish, source_id},
+                *this) {}
+
+bool Session::has_channel(std::uint32_t id) const { return server_.channel(id) != nullptr; }
+
+bool Session::publish(const std::string& topic, const RawSample& sample) {
+  fdds::DataWriter* w = server_.writer(topic);
+  return w && w->write(const_cast<RawSample*>(&sample));
 }
 
-void Session::on_subscribe(const json& msg) {
-  for (const auto& s : msg.at("subscriptions")) {
-    const std::uint32_t id = s.at("id").get<std::uint32_t>();
-    const std::uint32_t channel = s.at("channelId").get<std::uint32_t>();
-    if (!server_.channel(channel)) {
-      status(2, "subscribe: unknown channel id " + std::to_string(channel));
-      continue;
-    }
-    bool taken = false;
-    {
-      std::lock_guard<std::mutex> l(m_);
-      taken = by_subscription_.count(id) || by_channel_.count(channel);
-      if (!taken) {
-        by_subscription_[id] = channel;
-        by_channel_[channel] = id;
-      }
-    }
-    if (taken) {
-      status(2, "subscribe: subscription id " + std::to_string(id) + " or channel " +
-                    std::to_string(channel) + " already subscribed");
-    }
-  }
-}
+std::int64_t Session::stamp_now() { return server_.stamp_now(); }
 
-void Session::on_unsubscribe(const json& msg) {
-  for (const auto& j : msg.at("subscriptionIds")) {
-    const std::uint32_t id = j.get<std::uint32_t>();
-    bool known = false;
-    {
-      std::lock_guard<std::mutex> l(m_);
-      const auto it = by_subscription_.find(id);
-      if (it != by_subscription_.end()) {
-        known = true;
-        by_channel_.erase(it->second);
-        by_subscription_.erase(it);
-      }
-    }
-    if (!known) status(2, "unsubscribe: unknown subscription id " + std::to_string(id));
-  }
-}
-
-void Session::on_client_advertise(const json& msg) {
-  for (const auto& c : msg.at("channels")) {
-    const std::uint32_t id = c.at("id").get<std::uint32_t>();
-    const std::string topic = c.at("topic").get<std::string>();
-    const std::string encoding = c.value("encoding", "");
-    const std::string what = "advertise: channel " + std::to_string(id) + " ('" + topic + "')";
-    if (!may_publish_) {
-      status(2, what + (server_.options().allow_commands
-                            ? " refused: this connection is an observer (connect with ?token=T "
-                              "to command)"
-                            : " refused: this bridge does not accept commands (clientPublish is "
-                              "off; start it with --allow-commands --token T)"));
-      continue;
-    }
-    const fw::TopicInfo* info = server_.manifest().find(topic);
-    if (!info) {
-      info = server_.manifest().find_dds(topic);
-      if (info && topic != info->dds_name) info = nullptr;  // never the telemetry copy
-    }
-    if (!info || !kCommandTopics.count(info->name)) {
-      std::string allowed;
-      for (const auto& t : kCommandTopics) allowed += (allowed.empty() ? "" : ", ") + t;
-      status(2, what + " refused: clients may publish on " + allowed + " only");
-      continue;
-    }
-    if (encoding != "cdr") {
-      status(2, what + " refused: encoding '" + encoding + "', expected cdr");
-      continue;
-    }
-    if (client_channels_.count(id)) {
-      status(2, what + " refused: channel id already advertised");
-      continue;
-    }
-    ClientChannel cc;
-    cc.info = info;
-    cc.entry = &TypeCatalog::embedded().at(info->type);
-    cc.writer = server_.writer(info->name);
-    client_channels_[id] = cc;
-  }
-}
-
-void Session::on_client_unadvertise(const json& msg) {
-  for (const auto& j : msg.at("channelIds")) {
-    const std::uint32_t id = j.get<std::uint32_t>();
-    const auto it = client_channels_.find(id);
-    if (it == client_channels_.end()) {
-      status(2, "unadvertise: unknown client channel id " + std::to_string(id));
-      continue;
-    }
-    if (it->second.rate_dropped > 0)
-      std::cerr << "ascento bridge: client channel " << id << " on " << it->second.info->name
-                << ": " << it->second.rate_dropped << " sample(s) over " << kMaxClientRateHz
-                << "/s dropped\n";
-    client_channels_.erase(it);
-  }
-}
-
-void Session::on_binary(const std::uint8_t* p, std::size_t n) {
-  if (n < 5)
-    return status(2, "binary message of " + std::to_string(n) + " bytes refused: too short");
-  if (p[0] != 0x01)
-    return status(2, "binary message refused: unknown opcode " + std::to_string(p[0]));
-  if (!server_.options().allow_commands)
-    return status(2, "client message refused: this bridge does not accept commands");
-  if (!may_publish_)
-    return status(2, "client message refused: this connection may not publish commands");
-  const std::uint32_t id = get_u32(p + 1);
-  const auto it = client_channels_.find(id);
-  if (it == client_channels_.end())
-    return status(2, "client message refused: unknown client channel id " + std::to_string(id));
-  ClientChannel& cc = it->second;
-  const std::size_t size = n - 5;
-  const std::string what =
-      "client message on channel " + std::to_string(id) + " (" + cc.info->name + ")";
-  if (size > cc.entry->max_payload) {
-    return status(2, what + " refused: " + std::to_string(size) + " bytes, " + cc.entry->idl_name +
-                         " takes at most " + std::to_string(cc.entry->max_payload));
-  }
-  RawSample s;
-  s.bytes.resize(size);
-  std::memcpy(s.bytes.data(), p + 5, size);
-  try {
-    const YAML::Node decoded = ascento::cdr::decode(*cc.entry->type, s.bytes);
-    // Bounded here as well as in the supervisor: a NaN or an infinity is never forwarded.
-    if (const std::string field = non_finite_field(decoded, ""); !field.empty())
-      return status(2, what + " refused: " + field + " is not a finite number");
-  } catch (const ascento::cdr::CdrError& e) {
-    return status(2, what + " refused: not a " + cc.entry->idl_name + ": " + e.what());
-  }
-  const std::int64_t now = fw::monotonic_ns();
-  if (now - cc.window_start_ns >= 1'000'000'000) {
-    cc.window_start_ns = now;
-    cc.in_window = 0;
-  }
-  if (++cc.in_window > kMaxClientRateHz) {
-    if (cc.rate_dropped++ == 0 || cc.in_window == kMaxClientRateHz + 1)
-      status(1, what + ": over " + std::to_string(kMaxClientRateHz) + " samples/s, dropping (" +
-                    std::to_string(cc.rate_dropped) + " so far)");
-    return;
-  }
-  // The header is the bridge's (bytes 4..19, in the encapsulation's byte order): stamp_ns, since
-  // the stack judges freshness by it and a remote client's clock is not the robot's; seq, one
-  // sequence per DDS writer; source_id, this client's.
-  const bool little = static_cast<std::uint8_t>(s.bytes[1]) == ascento::cdr::kCdrLe;
-  auto put = [&](std::size_t at, std::uint64_t v, int bytes) {
-    for (int i = 0; i < bytes; ++i) {
-      const int shift = little ? 8 * i : 8 * (bytes - 1 - i);
-      s.bytes[at + static_cast<std::size_t>(i)] = static_cast<std::byte>((v >> shift) & 0xff);
-    }
-  };
-  put(4, static_cast<std::uint64_t>(server_.stamp_now()), 8);
-  put(12, server_.next_seq(cc.info->name), 4);
-  put(16, source_id_, 4);
-  if (!cc.writer->write(&s)) status(2, what + ": DDS write failed");
-}
+std::uint32_t Session::next_seq(const std::string& topic) { return server_.next_seq(topic); }
 
 }  // namespace
 
