@@ -16,6 +16,11 @@ if(TARGET supervisor_core_test)
   target_compile_definitions(supervisor_core_test PRIVATE
     ASCENTO_TEST_CONFIG_DIR="${ASCENTO_CONFIG_DIR}")
 endif()
+# Every member of every input message, malformed in turn: refused and counted, or clamped.
+ascento_add_test(NAME supervisor_refusal_property_test
+  SOURCES test/supervisor_refusal_property_test.cpp
+  LIBS ascento_supervisor_core
+  LABELS supervisor TIMEOUT 30)
 
 # Functional: the real node process against stand-in peers over DDS; a private /dev/shm takes
 # what the SIGKILLed peer leaves behind.

@@ -366,11 +366,15 @@ const Output& Supervisor::on_estimate(const data::StateEstimate& e) noexcept {
                       std::isfinite(e.v_m_s) && std::isfinite(e.omega_rad_s) &&
                       std::isfinite(e.h_m) && std::isfinite(e.roll_rad) &&
                       finite2(e.hip_position_rad) && finite2(e.hip_velocity_rad_s);
-  if (!finite) {
+  // A resting code the IDL does not name would read as "resting": an upright robot taken for one
+  // lying down, and a stand-up started from there. Refused like a non-finite estimate.
+  const bool known = data::is_known(e.resting_position);
+  if (!finite || !known) {
     ++counters_.rejected_estimates;
-    event_once(kEvEstimateInvalid, "state_estimate %lld non-finite",
-               static_cast<long long>(stamp_ns));
-    answer_without_estimate(stamp_ns, "state_estimate non-finite");
+    event_once(kEvEstimateInvalid, "state_estimate %lld %s", static_cast<long long>(stamp_ns),
+               finite ? "with an unknown resting_position" : "non-finite");
+    answer_without_estimate(
+        stamp_ns, finite ? "state_estimate resting_position unknown" : "state_estimate non-finite");
     return out_;
   }
   pending_ = e;

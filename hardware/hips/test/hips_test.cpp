@@ -4,7 +4,12 @@
 #include <array>
 #include <ascento/framework/params.hpp>
 #include <cmath>
+#include <limits>
+#include <string>
+#include <type_traits>
+#include <vector>
 
+#include "actuator_members.hpp"
 #include "ascento/hardware/can/fake_bus.hpp"
 #include "ascento/hardware/hips/hip_config.hpp"
 #include "ascento/hardware/hips/hip_driver.hpp"
@@ -235,6 +240,154 @@ TEST(HipDriver, MalformedCommandsAreRejected) {
   rig.cycle();
   EXPECT_NEAR(rig.e[1].torque_nm(), -1.0, 1e-9);
   EXPECT_EQ(rig.drv.counters().commands_rejected, 3u);
+}
+
+using ascento::hardware::testing::for_each_double;
+using ascento::hardware::testing::set_member;
+
+// A valid command with every member non-zero; impedance, the mode that sends every hip member.
+data::ActuatorTargets valid_command() {
+  data::ActuatorTargets c;
+  c.wheel_mode = data::WheelMode::kTorque;
+  c.wheel_torque_nm = {0.3, -0.2};
+  c.wheel_damping_nm_s_rad = 0.05;
+  c.hip_mode = {HipMode::kImpedance, HipMode::kImpedance};
+  c.hip_position_rad = {0.5, 0.6};
+  c.hip_velocity_rad_s = {0.2, -0.3};
+  c.hip_torque_ff_nm = {1.5, -2.0};
+  c.hip_kp_nm_rad = {50.0, 60.0};
+  c.hip_kd_nm_s_rad = {1.0, 1.5};
+  return c;
+}
+
+// Two rigs brought up alike (offset zeroing: ready at once) and offered `good` every cycle; then
+// each is offered a command of its own every cycle, and what they send is compared frame by
+// frame (for fewer cycles than the watchdog's timeout, so a rejected command leaves the last
+// valid one in force).
+struct HipRigPair {
+  static hips::HipConfig config() {
+    hips::HipConfig c;
+    c.zeroing = hips::ZeroingMethod::kOffset;
+    c.zero_offset_rad = {0.1, -0.2};
+    return c;
+  }
+  HipRigPair() : ref(emu(1), emu(2), config()), bad(emu(1), emu(2), config()) {
+    for (Rig* r : {&ref, &bad}) {
+      EXPECT_TRUE(r->run_until(HipPhase::kReady, 100)) << r->drv.error();
+      r->command = true;
+      r->cmd = valid_command();
+      r->cycles(5);
+      r->bus.clear_log();
+    }
+  }
+  // Offers the commands at once (their answers: set_command's) and from then on every cycle.
+  std::pair<bool, bool> offer(const data::ActuatorTargets& to_ref,
+                              const data::ActuatorTargets& to_bad) {
+    ref.cmd = to_ref;
+    bad.cmd = to_bad;
+    return {ref.drv.set_command(to_ref, ref.t), bad.drv.set_command(to_bad, bad.t)};
+  }
+  void expect_same_frames_for(int n) {
+    ASSERT_LT(n * kMs, config().command_timeout_ns);
+    ref.cycles(n);
+    bad.cycles(n);
+    const auto host_frames = [](const Rig& r) {
+      std::vector<can::Frame> v;
+      for (const auto& l : r.bus.log()) {
+        if (l.sender == 0) v.push_back(l.frame);
+      }
+      return v;
+    };
+    const auto want = host_frames(ref);
+    const auto got = host_frames(bad);
+    ASSERT_FALSE(want.empty());
+    ASSERT_EQ(got.size(), want.size());
+    for (std::size_t i = 0; i < got.size(); ++i) EXPECT_EQ(got[i], want[i]) << "frame " << i;
+    for (int i = 0; i < 2; ++i) {
+      EXPECT_EQ(bad.drv.setpoint_sent(i).position_rad, ref.drv.setpoint_sent(i).position_rad);
+      EXPECT_EQ(bad.drv.setpoint_sent(i).velocity_rad_s, ref.drv.setpoint_sent(i).velocity_rad_s);
+      EXPECT_EQ(bad.drv.setpoint_sent(i).torque_ff_nm, ref.drv.setpoint_sent(i).torque_ff_nm);
+      EXPECT_EQ(bad.drv.gains_sent(i).kp_nm_rad, ref.drv.gains_sent(i).kp_nm_rad);
+      EXPECT_EQ(bad.drv.gains_sent(i).kd_nm_s_rad, ref.drv.gains_sent(i).kd_nm_s_rad);
+    }
+  }
+  Rig ref, bad;
+};
+
+// Every member non-finite in turn: a hip member is rejected and counted; a wheel member is not
+// read (set_command reads the hip members only). Either way every frame sent is the one of a run
+// offered the valid command instead.
+TEST(HipDriver, EveryNonFiniteMemberIsRejectedOrIgnoredAndNothingSentChanges) {
+  std::vector<std::string> paths;
+  data::ActuatorTargets probe;
+  for_each_double(probe, [&](const std::string& p, double&) { paths.push_back(p); });
+  ASSERT_GE(paths.size(), 13u);  // the walk reaches every member of actuator.idl
+  const std::pair<const char*, double> values[] = {
+      {"nan", std::numeric_limits<double>::quiet_NaN()},
+      {"plus_inf", std::numeric_limits<double>::infinity()},
+      {"minus_inf", -std::numeric_limits<double>::infinity()}};
+  for (const std::string& path : paths) {
+    for (const auto& [name, value] : values) {
+      SCOPED_TRACE(path + " " + name);
+      HipRigPair pair;
+      data::ActuatorTargets spoiled = valid_command();
+      set_member(spoiled, path, value);
+      const bool hip = path.rfind("hip_", 0) == 0;
+      EXPECT_EQ(pair.offer(valid_command(), spoiled).second, !hip);
+      pair.expect_same_frames_for(5);
+      if (hip) {
+        EXPECT_GT(pair.bad.drv.counters().commands_rejected, 0u);
+      } else {
+        EXPECT_EQ(pair.bad.drv.counters().commands_rejected, 0u);
+      }
+    }
+  }
+}
+
+// Every hip member just and far beyond its limit: what is sent is what the limit itself sends,
+// and the clamp is counted; a negative gain is rejected instead.
+TEST(HipDriver, EveryMemberBeyondItsLimitSendsTheLimitAndNegativeGainsAreRejected) {
+  const hips::HipConfig c = HipRigPair::config();
+  const double kJointSpeed = 12.0;  // rad/s, hip_driver.cpp's kMaxJointSpeed
+  struct Limit {
+    const char* member;
+    double lo, hi;
+    bool lo_rejects;  // below lo: rejected (a negative gain), not clamped
+  };
+  const Limit limits[] = {
+      {"hip_position_rad", c.min_angle_rad, c.max_angle_rad, false},
+      {"hip_velocity_rad_s", -kJointSpeed, kJointSpeed, false},
+      {"hip_torque_ff_nm", -c.max_torque_nm, c.max_torque_nm, false},
+      {"hip_kp_nm_rad", 0, c.max_kp_nm_rad, true},
+      {"hip_kd_nm_s_rad", 0, c.max_kd_nm_s_rad, true},
+  };
+  const auto just = [](double x, double dir) {
+    return x + dir * std::max(1e-6, 1e-6 * std::abs(x));
+  };
+  for (const Limit& l : limits) {
+    for (int i = 0; i < 2; ++i) {
+      const std::string path = std::string(l.member) + "[" + std::to_string(i) + "]";
+      const std::pair<double, double> cases[] = {
+          {l.hi, just(l.hi, 1)}, {l.hi, 1e9}, {l.lo, just(l.lo, -1)}, {l.lo, -1e9}};
+      for (const auto& [at_limit, beyond] : cases) {
+        SCOPED_TRACE(path + " = " + std::to_string(beyond));
+        HipRigPair pair;
+        data::ActuatorTargets at = valid_command();
+        set_member(at, path, at_limit);
+        data::ActuatorTargets over = valid_command();
+        set_member(over, path, beyond);
+        if (l.lo_rejects && beyond < l.lo) {
+          EXPECT_EQ(pair.offer(valid_command(), over), std::pair(true, false));
+          pair.expect_same_frames_for(5);
+          EXPECT_GT(pair.bad.drv.counters().commands_rejected, 0u);
+        } else {
+          EXPECT_EQ(pair.offer(at, over), std::pair(true, true));
+          pair.expect_same_frames_for(5);
+          EXPECT_GT(pair.bad.drv.counters().clamped, pair.ref.drv.counters().clamped);
+        }
+      }
+    }
+  }
 }
 
 TEST(HipDriver, IdentityMismatchNeverEnables) {

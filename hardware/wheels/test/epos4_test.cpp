@@ -7,8 +7,12 @@
 #include <array>
 #include <ascento/framework/params.hpp>
 #include <cmath>
+#include <limits>
+#include <string>
+#include <type_traits>
 #include <vector>
 
+#include "actuator_members.hpp"
 #include "ascento/hardware/can/fake_bus.hpp"
 #include "ascento/hardware/wheels/canopen.hpp"
 #include "ascento/hardware/wheels/epos4_config.hpp"
@@ -383,6 +387,123 @@ TEST(Epos4Driver, MalformedCommandsAreRejected) {
     EXPECT_EQ(rig.emu[1].target_torque_permille(), -300);
   }
   EXPECT_EQ(rig.drv.counters().commands_rejected, 4u);
+}
+
+using ascento::hardware::testing::for_each_double;
+using ascento::hardware::testing::set_member;
+
+// A valid command with every member non-zero, in the mode that reads `path`.
+data::ActuatorTargets valid_command(const std::string& path) {
+  data::ActuatorTargets c;
+  c.wheel_mode =
+      path.rfind("wheel_damping", 0) == 0 ? data::WheelMode::kDamping : data::WheelMode::kTorque;
+  c.wheel_torque_nm = {0.3, -0.2};
+  c.wheel_damping_nm_s_rad = 0.05;
+  c.hip_mode = {data::HipMode::kImpedance, data::HipMode::kImpedance};
+  for (auto* a : {&c.hip_position_rad, &c.hip_velocity_rad_s, &c.hip_torque_ff_nm, &c.hip_kp_nm_rad,
+                  &c.hip_kd_nm_s_rad}) {
+    *a = {0.5, 0.25};
+  }
+  return c;
+}
+
+// Two rigs brought up alike and offered `good` every cycle; then each is offered a command of its
+// own every cycle, and what they send is compared frame by frame (for fewer cycles than the
+// watchdog's timeout, so a rejected command leaves the last valid one in force).
+struct RigPair {
+  explicit RigPair(const data::ActuatorTargets& good) {
+    for (Rig* r : {&ref, &bad}) {
+      EXPECT_TRUE(r->run_until(Phase::kOperational)) << r->drv.error();
+      r->command_torque({0.5, 0.5}, 100);  // the wheels turn: damping has a velocity to act on
+      r->cmd = good;
+      r->cycles(2);
+      r->bus.clear_log();
+    }
+  }
+  // Offers the commands at once (their answers: set_command's) and from then on every cycle.
+  std::pair<bool, bool> offer(const data::ActuatorTargets& to_ref,
+                              const data::ActuatorTargets& to_bad) {
+    ref.cmd = to_ref;
+    bad.cmd = to_bad;
+    return {ref.drv.set_command(to_ref, ref.t), bad.drv.set_command(to_bad, bad.t)};
+  }
+  void expect_same_frames_for(int n) {
+    ASSERT_LT(n * kMs, driver_config().command_timeout_ns);
+    ASSERT_GT(std::fabs(ref.drv.state().velocity_rad_s[0]), 0.5);
+    ref.cycles(n);
+    bad.cycles(n);
+    const auto want = ref.host_frames();
+    const auto got = bad.host_frames();
+    ASSERT_FALSE(want.empty());
+    ASSERT_EQ(got.size(), want.size());
+    for (std::size_t i = 0; i < got.size(); ++i) EXPECT_EQ(got[i], want[i]) << "frame " << i;
+    for (int m = 0; m < 2; ++m) EXPECT_EQ(bad.drv.torque_sent_nm(m), ref.drv.torque_sent_nm(m));
+  }
+  Rig ref, bad;
+};
+
+// Every member non-finite in turn: a wheel member is rejected and counted; a hip member is not
+// read (set_command reads the wheel members only). Either way every frame sent is the one of a
+// run offered the valid command instead.
+TEST(Epos4Driver, EveryNonFiniteMemberIsRejectedOrIgnoredAndNothingSentChanges) {
+  std::vector<std::string> paths;
+  data::ActuatorTargets probe;
+  for_each_double(probe, [&](const std::string& p, double&) { paths.push_back(p); });
+  ASSERT_GE(paths.size(), 13u);  // the walk reaches every member of actuator.idl
+  const std::pair<const char*, double> values[] = {
+      {"nan", std::numeric_limits<double>::quiet_NaN()},
+      {"plus_inf", std::numeric_limits<double>::infinity()},
+      {"minus_inf", -std::numeric_limits<double>::infinity()}};
+  for (const std::string& path : paths) {
+    for (const auto& [name, value] : values) {
+      SCOPED_TRACE(path + " " + name);
+      const data::ActuatorTargets good = valid_command(path);
+      RigPair pair(good);
+      data::ActuatorTargets spoiled = good;
+      set_member(spoiled, path, value);
+      const bool wheel = path.rfind("wheel_", 0) == 0;
+      EXPECT_EQ(pair.offer(good, spoiled).second, !wheel);
+      pair.expect_same_frames_for(5);
+      if (wheel) {
+        EXPECT_GT(pair.bad.drv.counters().commands_rejected, 0u);
+      } else {
+        EXPECT_EQ(pair.bad.drv.counters().commands_rejected, 0u);
+      }
+    }
+  }
+}
+
+// Beyond the torque limit (just and far): what is sent is what the limit itself sends, and the
+// clamp is counted. A negative damping is rejected.
+TEST(Epos4Driver, TorqueBeyondTheLimitSendsTheLimitAndNegativeDampingIsRejected) {
+  const double limit = driver_config().max_torque_nm;
+  for (int m = 0; m < 2; ++m) {
+    for (double sign : {1.0, -1.0}) {
+      for (double over : {limit * (1 + 1e-6), 1e9}) {
+        SCOPED_TRACE("wheel_torque_nm[" + std::to_string(m) + "] = " + std::to_string(sign * over));
+        RigPair pair(valid_command("wheel_torque_nm"));
+        data::ActuatorTargets at = valid_command("wheel_torque_nm");
+        at.wheel_torque_nm[m] = sign * limit;
+        data::ActuatorTargets beyond = at;
+        beyond.wheel_torque_nm[m] = sign * over;
+        EXPECT_EQ(pair.offer(at, beyond), std::pair(true, true));
+        pair.expect_same_frames_for(5);
+        EXPECT_GT(pair.bad.drv.counters().torque_clamped, pair.ref.drv.counters().torque_clamped);
+        EXPECT_EQ(pair.bad.emu[m].target_torque_permille(),
+                  static_cast<int>(sign * driver_config().direction[m] * limit * 1000));
+      }
+    }
+  }
+  for (double d : {-1e-9, -1e9}) {
+    SCOPED_TRACE("wheel_damping_nm_s_rad = " + std::to_string(d));
+    const data::ActuatorTargets good = valid_command("wheel_damping_nm_s_rad");
+    RigPair pair(good);
+    data::ActuatorTargets spoiled = good;
+    spoiled.wheel_damping_nm_s_rad = d;
+    EXPECT_EQ(pair.offer(good, spoiled), std::pair(true, false));
+    pair.expect_same_frames_for(5);
+    EXPECT_GT(pair.bad.drv.counters().commands_rejected, 0u);
+  }
 }
 
 TEST(Epos4Driver, HeartbeatLossFaultsAndZeroesTorque) {

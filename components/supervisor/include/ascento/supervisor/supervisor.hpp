@@ -57,11 +57,12 @@ struct SupervisorCounters {
   std::uint32_t rejected_proposals = 0;  // invalid, second writer or IDL mismatch
   std::uint32_t stale_proposals = 0;     // a controller waited for missed a step
   std::uint32_t late_inputs = 0;         // estimates or proposals for a step already answered
-  std::uint32_t rejected_estimates = 0;  // non-finite or from a mismatched peer
-  std::uint32_t refused_operator = 0;    // non-finite or from a mismatched peer
-  std::uint32_t refused_commands = 0;    // valid, from a source not in control
-  std::uint32_t control_changes = 0;     // take-overs, releases, losses by silence
-  std::uint32_t safety_trips = 0;        // entries into SAFE_STOP or FAULT
+  std::uint32_t rejected_estimates =
+      0;                               // non-finite, an unknown resting code, or a mismatched peer
+  std::uint32_t refused_operator = 0;  // non-finite or from a mismatched peer
+  std::uint32_t refused_commands = 0;  // valid, from a source not in control
+  std::uint32_t control_changes = 0;   // take-overs, releases, losses by silence
+  std::uint32_t safety_trips = 0;      // entries into SAFE_STOP or FAULT
   std::uint32_t answered_steps = 0;
 };
 
