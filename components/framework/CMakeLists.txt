@@ -50,6 +50,7 @@ add_library(ascento_framework STATIC
   src/node.cpp
   src/registry.cpp
   src/runtime.cpp
+  src/security.cpp
   src/signals.cpp
   src/shm_cleanup.cpp
   src/worker.cpp)

@@ -22,3 +22,8 @@ target_link_libraries(ascento-graph PRIVATE ascento_graph ascento_cli_args)
 target_compile_definitions(ascento-graph PRIVATE ASCENTO_SOURCE_ROOT="${PROJECT_SOURCE_DIR}")
 
 add_subdirectory(test)
+
+# `ascento security`: DDS Security identities, permissions and governance for deployments.
+add_executable(ascento-security src/security_main.cpp)
+target_link_libraries(ascento-security PRIVATE ascento_graph ascento_cli_args)
+target_compile_definitions(ascento-security PRIVATE ASCENTO_SOURCE_ROOT="${PROJECT_SOURCE_DIR}")

@@ -158,6 +158,24 @@ int main(int argc, char** argv) {
   if (have_cyclone)
     configs.push_back(
         {"cyclone_ddsperf", "Cyclone DDS ddsperf -T OU ping/pong", Config::kCyclone, {}, {}});
+  // DDS Security (authenticated, access-controlled, discovery encrypted): the data encrypted
+  // (AES-GCM, as the stack's commands always are), or access control alone. Both with
+  // credentials made here by `ascento security init`.
+  const std::string tmp = ascento::testing::make_temp_dir("hop-security");
+  for (const char* protection : {"encrypt", "none"}) {
+    const std::string dir = tmp + "/" + protection;
+    auto init = ChildProcess::spawn({bin_path("ascento"), "security", "init", dir, "--identity",
+                                     "bench", "--days", "1", "--data-protection", protection});
+    if (init.wait_for_exit(60).value_or(-1) != 0) {
+      std::fprintf(stderr, "ascento security init failed: %s\n", init.stderr_text().c_str());
+      return 1;
+    }
+    configs.push_back({std::string("framework_secure_") + protection,
+                       std::string("framework, DDS Security, data protection ") + protection,
+                       Config::kFramework,
+                       {"ASCENTO_SECURITY_DIR=" + dir, "ASCENTO_SECURITY_IDENTITY=bench"},
+                       {}});
+  }
 
   std::map<std::string, std::vector<Figures>> results;
   for (int r = 0; r < rounds; ++r) {
@@ -185,6 +203,12 @@ int main(int argc, char** argv) {
   std::printf(", \"framework_over_raw_p50\": %.3f, \"framework_over_raw_p99\": %.3f",
               med["framework"].p50 / med["raw_fastdds"].p50,
               med["framework"].p99 / med["raw_fastdds"].p99);
+  std::printf(
+      ", \"secure_encrypt_over_framework_p50\": %.3f, "
+      "\"secure_encrypt_over_framework_p99\": %.3f, \"secure_none_over_framework_p50\": %.3f",
+      med["framework_secure_encrypt"].p50 / med["framework"].p50,
+      med["framework_secure_encrypt"].p99 / med["framework"].p99,
+      med["framework_secure_none"].p50 / med["framework"].p50);
   if (have_cyclone) {
     std::printf(", \"framework_over_cyclone_p50\": %.3f",
                 med["framework"].p50 / med["cyclone_ddsperf"].p50);

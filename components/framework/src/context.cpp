@@ -11,6 +11,7 @@
 #include <stdexcept>
 
 #include "ascento/framework/node.hpp"
+#include "ascento/framework/security.hpp"
 
 namespace ascento::fw {
 
@@ -84,10 +85,19 @@ Context::Context(ContextOptions options) : options_(std::move(options)) {
                              "' is not in the QoS profiles");
   }
   pqos.name(options_.process_name);
+  // DDS Security when the deployment turns it on ($ASCENTO_SECURITY_DIR); a missing file is
+  // named here, before any participant exists.
+  const auto security = security_from_environment(options_.process_name);
+  if (security) apply_security(pqos, *security);
   participant_ = factory->create_participant(options_.domain_id, pqos);
   if (!participant_) {
-    throw std::runtime_error("could not create a DDS participant on domain " +
-                             std::to_string(options_.domain_id));
+    throw std::runtime_error(
+        "could not create a DDS participant on domain " + std::to_string(options_.domain_id) +
+        (security ? " with DDS Security as '" + security->identity +
+                        "': Fast DDS refused its certificate, key, governance or permissions "
+                        "(expired, revoked, not signed by the CA, or not this identity's; its "
+                        "error above says which)"
+                  : ""));
   }
 }
 

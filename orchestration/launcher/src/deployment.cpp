@@ -110,6 +110,18 @@ Deployment load_deployment(const std::string& file, const std::string& root,
   out.domain = d.get<int>("domain", -1, params::int_in_range(-1, 232));
   out.participant_profile = d.get<std::string>("participant_profile", out.participant_profile);
   out.qos_variant = d.get<std::string>("qos_variant", "");
+  if (d.has("security")) {
+    // Every process runs with DDS Security as the identity named like it.
+    const fs::path dir = d.require<std::string>("security");
+    const fs::path abs = dir.is_absolute() ? dir : fs::path(root) / dir;
+    std::error_code ec;
+    if (!fs::is_directory(abs, ec))
+      d.fail("security", "no folder " + abs.string() + " (ascento security init makes it)");
+    out.security_dir = abs.string();
+    // Fast DDS's data-sharing bypasses the security plugins.
+    if (out.qos_variant == "ds")
+      d.fail("security", "DDS Security does not work with the ds (data-sharing) QoS variant");
+  }
   const auto disc = d.child("discovery");
   const auto mode = disc.get<std::string>("mode", "multicast");
   if (mode == "multicast") {

@@ -162,6 +162,10 @@ std::vector<std::string> Launcher::environment(const Child& c) const {
   if (!o_.qos_file.empty()) env["ASCENTO_QOS_FILE"] = o_.qos_file;
   if (c.spec.realtime.mlockall) env["ASCENTO_MLOCKALL"] = "1";
   env["ASCENTO_PROCESS_NAME"] = c.spec.name;
+  if (!d_.security_dir.empty()) {
+    env["ASCENTO_SECURITY_DIR"] = d_.security_dir;
+    env["ASCENTO_SECURITY_IDENTITY"] = c.spec.name;
+  }
   for (const auto& [k, v] : c.spec.env) env[k] = v;
   std::vector<std::string> out;
   out.reserve(env.size());
@@ -449,6 +453,10 @@ int Launcher::run() {
   fw::ContextOptions co;
   co.process_name = "launcher";
   co.domain_id = domain_;
+  if (!d_.security_dir.empty()) {  // the launcher's own participant reads the heartbeats
+    ::setenv("ASCENTO_SECURITY_DIR", d_.security_dir.c_str(), 1);
+    ::setenv("ASCENTO_SECURITY_IDENTITY", "launcher", 1);
+  }
   co.qos_file = o_.qos_file;
   co.participant_profile = d_.participant_profile;
   auto ctx = std::make_unique<fw::Context>(co);

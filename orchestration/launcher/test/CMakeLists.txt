@@ -33,3 +33,20 @@ ascento_add_test(NAME overlay_test
   SOURCES overlay_test.cpp
   LIBS ascento_launch_overlay ascento_launch ascento_testing
   LABELS orchestration TIMEOUT 60)
+
+# DDS Security with real processes and real credentials (openssl): who may command the robot.
+# The whole sim deployment under security is label `security_deployment`, not in the suite: in 1
+# of 3 runs on this VM the simulator's secured endpoints did not all match within 40 s (README,
+# "Security").
+if(TARGET ascento_supervisor)
+  ascento_add_test(NAME security_test
+    SOURCES security_test.cpp
+    LIBS ascento_testing
+    LABELS orchestration security DDS TIMEOUT 300)
+  add_dependencies(security_test ascento-security ascento-topic ascento_supervisor ascento_estimator
+                   ascento_lqr ascento_jump ascento_recovery ascento_sim)
+  ascento_add_test(NAME security_deployment_test
+    COMMAND $<TARGET_FILE:security_test> --gtest_filter=SecureDeployment.*
+    ENV ASCENTO_SECURITY_DEPLOYMENT=1
+    LABELS security_deployment LOCKSTEP TIMEOUT 300)
+endif()

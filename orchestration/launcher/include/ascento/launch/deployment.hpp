@@ -6,6 +6,8 @@
 //     domain: 0                       # optional; else --domain, else $ASCENTO_DOMAIN_ID, else 0
 //     participant_profile: ascento.participant
 //     qos_variant: ""                 # e.g. rt
+//     security: build/security        # optional: DDS Security for every process, each as the
+//                                     # identity named like it (`ascento security init`)
 //     discovery: {mode: multicast}    # or {mode: initial_peers, peers: [10.0.0.2]}
 //                                     # or {mode: server, server: "10.0.0.1:11811"}
 //     environment: {NAME: value}
@@ -86,6 +88,8 @@ struct Deployment {
   int domain = -1;  // -1: not set in the file
   std::string participant_profile = "ascento.participant";
   std::string qos_variant;
+  // DDS Security: the folder `ascento security init` wrote (absolute); "" = off.
+  std::string security_dir;
   Discovery discovery;
   std::map<std::string, std::string> env;
   double sigint_timeout_s = 5;
