@@ -13,6 +13,7 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
 endif()
 
 option(ASCENTO_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(ASCENTO_FUZZ "Build the fuzz targets (test/fuzz) with libFuzzer, ASan and UBSan (clang)" OFF)
 option(ASCENTO_BUILD_TESTS "Build the tests" ON)
 option(ASCENTO_BUILD_BENCHMARKS "Build the benchmarks under test/bench" ON)
 option(ASCENTO_BUILD_HARDWARE "Build the hardware drivers" ON)
@@ -28,6 +29,15 @@ set(ASCENTO_CONFIG_DIR ${CMAKE_SOURCE_DIR}/config)
 add_compile_options(-Wall -Wextra -Wno-missing-field-initializers)
 if(ASCENTO_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+if(ASCENTO_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "ASCENTO_FUZZ needs clang (libFuzzer): scripts/fuzz.sh configures it")
+  endif()
+  # Every library the targets link is instrumented for coverage, so the fuzzer sees inside it.
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer
+                      -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
 endif()
 

@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# Installs every Debian package the build, the main job and the tests need.
+# Installs every Debian package the build, the main job and the tests need, and the extra ones
+# given as arguments (scripts/fuzz.sh asks for clang's).
 # Idempotent: packages already present are not touched, and apt-get update runs once, only when
 # something is missing.
 set -euo pipefail
@@ -27,6 +28,7 @@ packages=(
   libboost1.74-dev nlohmann-json3-dev chromium
   # ascento teleop: game controllers (SDL2's GameController API), the SpaceMouse (libspnav)
   libsdl2-dev libspnav-dev
+  "$@"
 )
 
 missing=()

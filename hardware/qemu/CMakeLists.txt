@@ -1,8 +1,8 @@
 # The real-kernel CAN test: static guest programs booted in QEMU (see README.md, "QEMU test").
 # A sanitizer build leaves it out: the sanitizers' runtimes are shared libraries, and a -static
 # guest cannot link them (nor the sanitized libraries it is built from).
-if(ASCENTO_SANITIZE)
-  message(STATUS "ASCENTO_SANITIZE: the QEMU CAN guest and hardware_qemu_can_test are left out")
+if(ASCENTO_SANITIZE OR ASCENTO_FUZZ)
+  message(STATUS "ASCENTO_SANITIZE/ASCENTO_FUZZ: the QEMU CAN guest and hardware_qemu_can_test are left out")
   return()
 endif()
 add_executable(ascento_can_guest src/can_guest.cpp)

@@ -1,0 +1,147 @@
+# The Ascento robot's physical parameters, SI units. Read by ascento::model::load_robot_params
+# (components/model). Frames: body frame B, x forward, y left, z up, origin at the hip axis centre.
+# Sources: [P] the paper (Klemm et al., ICRA 2019); [A] an assumption, with its reasoning.
+# A change here changes every controller and the simulator: justify it physically in the commit.
+robot:
+  gravity_m_s2: 9.81
+  total_mass_kg: 10.4                  # [P] Table II; the parts below must add up (1 %)
+
+  body:
+    # [A] Housing, NUC (~0.5 kg), 4 x 3S 5000 mAh + 1 x 4S 2200 mAh LiPo (~1.85 kg), two ANYdrive
+    # hip actuators (~1.1 kg each, on the hip axis), IMU, CAN adapters, frame: the remainder of
+    # 10.4 kg after the legs and wheels.
+    mass_kg: 7.88
+    # [A] CoM slightly behind and above the hip axis. x is chosen so that the whole robot's CoM
+    # (legs included, which sit forward of the hip) lies on the wheel's vertical line x = 0, as
+    # the paper's leg design requires (II-A).
+    com_m: [-0.019, 0.0, 0.02]
+    # [A] Uniform box 0.25 (x) by 0.32 (y) by 0.18 (z) m of 7.88 kg, rounded up slightly for the
+    # hip actuators at the sides: Ixx = m (y^2 + z^2) / 12 etc.
+    inertia_kg_m2: [0.090, 0.063, 0.110]
+
+  leg:
+    # [A] Topology-optimised PA12 bars (paper II-A); modelled as slender rods between the joints.
+    thigh_mass_kg: 0.12                # 0.28 m bar with two bearings
+    shank_mass_kg: 0.28                # 0.48 m bar incl. knee torsion spring and wheel mount
+    coupler_mass_kg: 0.06              # 0.23 m bar
+    # Six design parameters of the linkage (paper II-A: optimised for least squared error to a
+    # vertical line through the CoM). Found by `ascento_linkage_design --branch -1` (defaults:
+    # h 0.31-0.66 m, wheel radius 0.1 m, line x = 0, coupler pivot within the body, dh/dq between
+    # 0.12 and 0.35 m/rad): rms deviation 1.4 mm, max 4.6 mm over the height range.
+    linkage:
+      thigh_length_m: 0.2842           # hip axis A to knee B
+      shank_length_m: 0.3939           # knee B to wheel axle W
+      shank_extension_m: 0.0837        # knee B to coupler joint C (beyond the knee)
+      coupler_length_m: 0.2275         # body pivot D to C
+      coupler_pivot_x_m: 0.1172        # D in the body frame
+      coupler_pivot_z_m: 0.0603
+      branch: -1                       # assembly mode of the closed chain
+    # [A] Mechanical hip range (leg-model angle, increasing extends the leg): slightly beyond
+    # the working height range so the stops are not hit in normal use.
+    hip_angle_min_rad: -0.30
+    hip_angle_max_rad: 0.87
+    height_min_m: 0.31                 # [P] height 31 to 66 cm (taken as hip axis above ground)
+    height_max_m: 0.66                 # [P]
+    knee_spring:
+      # [A] Sized to carry most of the weight while standing (paper II-A: springs counteract the
+      # weight and add jump energy): at h = 0.48 m the spring supplies ~12 of the ~14 Nm per hip;
+      # it stores ~13 J per leg from 0.31 m to full extension.
+      stiffness_nm_rad: 7.0
+      preload_nm: 4.0                  # knee torque at full extension
+
+  wheel:
+    # [A] EC90 frameless hub motor (stator and rotor ~0.45 kg) with rim and rubber tyre (~0.35 kg).
+    mass_kg: 0.80
+    radius_m: 0.10                     # [A] 0.2 m diameter wheels
+    # [A] Tyre and rim 0.35 kg at ~0.085 m (0.0025) plus rotor 0.2 kg at ~0.04 m (0.0003).
+    spin_inertia_kg_m2: 0.0028
+    tilt_inertia_kg_m2: 0.0016         # [A] whole assembly about a diameter
+    friction_coefficient: 0.8          # [A] rubber on a dry indoor floor (0.6-1.0)
+    rolling_resistance_m: 0.002        # [A] soft rubber tyre on a hard floor
+  track_width_m: 0.40                  # [A] wheel contact points; body 0.32 m wide + wheels
+
+  wheel_motor:
+    # Maxon EC90 frameless, direct drive, EPOS4 torque mode.
+    peak_torque_nm: 3.5                # [P] II-B
+    # [A] Winding for torque at 12S LiPo (44 V): full torque up to 35 rad/s, no-load 70 rad/s
+    # (7 m/s at the rim; the paper's 8 km/h = 22 rad/s is well inside).
+    corner_speed_rad_s: 35.0
+    max_speed_rad_s: 70.0
+    viscous_damping_nm_s_rad: 0.005    # [A] bearing and iron losses of a frameless EC motor
+  hip_motor:
+    # ANYdrive series-elastic actuator, position and torque control.
+    peak_torque_nm: 40.0               # [P] II-B
+    # [A] Joint speed about 12 rad/s (ANYdrive data, architecture notes): full torque up to 8 rad/s,
+    # falling linearly to zero at 12 rad/s (back-EMF at the supply voltage).
+    corner_speed_rad_s: 8.0
+    max_speed_rad_s: 12.0
+    viscous_damping_nm_s_rad: 0.1      # [A] gearbox and series-elastic joint friction
+# Hardware driver parameters of the robot (NUC). Units in the key names; ranges in
+# hardware/README.md. Interfaces and devices are stable udev names.
+
+wheels:                       # Maxon EPOS4 Compact over CANopen, cyclic synchronous torque
+  interface: can_wheels       # the wheel bus (ixxat USB-to-CAN V2)
+  node_id: [1, 2]             # [left, right]
+  direction: [1, -1]          # mirrored mounting: both positive = forward
+  vendor_id: 0x000000FB       # 0x1018:01, Maxon Motor
+  # 0x1018:02 compared under the mask. Confirm on the robot's drives before the first run
+  # (`cansend can_wheels 601#4018100200000000`, answer on 0x581): a wrong value refuses to enable.
+  product_code: 0x65520000
+  product_code_mask: 0xFFFF0000
+  increments_per_rev: 20000   # AEDL-5810-Z12, 5000 lines, quadrature
+  max_torque_nm: 3.5          # EC90 frameless peak (paper II-B)
+  # Low battery -> sit-down request (Heartbeat.request; the supervisor sits the robot down and
+  # refuses stand-ups while it is held). The motor pack is four 3S LiPos in series (paper II-B,
+  # 12S: 50.4 V full, 44.4 V nominal), read from the drives' 0x2200:01 at 10 Hz.
+  #  - 39.6 V = 3.3 V per cell under load: the knee of the discharge curve, with the margin a
+  #    sit-down (about 2 s) needs before the 3.0 V per cell damage limit.
+  #  - 2000 ms: a jump or a hard acceleration draws the peak current of four motors and sags the
+  #    pack for a fraction of a second; only a sustained sag is an empty battery.
+  #  - cleared at 45.6 V = 3.8 V per cell for 5000 ms: a pack that sagged to 3.3 V under load
+  #    recovers to about 3.6-3.7 V per cell at rest once the robot sits, which must not clear the
+  #    request (stand up, sag, sit down again); only a charged or exchanged pack does.
+  low_voltage_v: 39.6
+  low_voltage_time_ms: 2000
+  low_voltage_clear_v: 45.6
+  low_voltage_clear_time_ms: 5000
+  cycle_ms: 1
+  command_timeout_ms: 20
+  heartbeat_period_ms: 100
+  heartbeat_timeout_ms: 350
+  pdo_timeout_ms: 10
+
+hips:                         # series-elastic hip actuators on their own bus
+  interface: can_hips         # the hip bus (Lawicel CANUSB)
+  actuator_id: [1, 2]
+  direction: [1, -1]
+  min_angle_rad: -0.2
+  max_angle_rad: 2.0
+  max_torque_nm: 40.0         # ANYdrive peak (paper II-B)
+  safe_damping_nm_s_rad: 3.0
+  zeroing: endstop
+  endstop_angle_rad: -0.1     # leg fully retracted against the stop
+  search_velocity_rad_s: -0.3
+  search_torque_nm: 4.0
+  command_timeout_ms: 20
+  feedback_timeout_ms: 10
+  # Same 12S motor pack as the wheels (bus voltage from the status frame, 10 Hz): same limits.
+  low_voltage_v: 39.6
+  low_voltage_time_ms: 2000
+  low_voltage_clear_v: 45.6
+  low_voltage_clear_time_ms: 5000
+
+imu:                          # ADIS16460 through the microcontroller bridge
+  device: /dev/ascento-imu
+  baud: 1000000
+  calibration_samples: 2000
+  calibration_reference_pitch_rad: 0.0
+
+tof:                          # TeraRanger Multiflex, eight sensors
+  device: /dev/ascento-tof
+  baud: 115200
+  # The board channel of each sensor of the mount, in config/planner.yaml's mapping.sensors
+  # order: the forward pair the jump reads (left, right), then ahead, +-35 deg, +-75 deg, behind
+  # (-1 where a position has no sensor fitted; the pair must be).
+  channels: [0, 1, 2, 3, 4, 5, 6, 7]
+  min_range_m: 0.05
+  max_range_m: 2.0
