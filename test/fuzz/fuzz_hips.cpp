@@ -121,10 +121,16 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
         break;
       }
       case 5:
-        if (in.byte() % 2)
-          rig.drv.fault_reset(rig.t);
-        else
-          rig.emu[in.byte() % 2].set_bus_voltage(in.byte() * 0.25);
+        switch (in.byte() % 3) {
+          case 0:
+            rig.emu[in.byte() % 2].set_bus_voltage(in.byte() * 0.25);
+            break;
+          case 1:
+            rig.drv.fault_reset(rig.t);
+            break;
+          default:  // a bring-up retry
+            rig.drv.start(rig.t);
+        }
         break;
       default:
         rig.corrupt.arm(in);

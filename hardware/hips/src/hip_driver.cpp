@@ -92,6 +92,9 @@ void HipDriver::fail(HipPhase p, const char* fmt, ...) noexcept {
 }
 
 void HipDriver::start(std::int64_t now_ns) noexcept {
+  // A restart with the actuators enabled (a bring-up retry): they would hold their last setpoint
+  // through identification and zeroing. Damping goes out first.
+  stop_first_ = enabled_sent_;
   phase_ = HipPhase::kIdentifying;
   phase_since_ns_ = now_ns;
   identified_ = {};
@@ -360,6 +363,10 @@ void HipDriver::step(std::int64_t now_ns, can::OutQueue& out) noexcept {
     case HipPhase::kIdentityMismatch:
       return;
     case HipPhase::kIdentifying:
+      if (stop_first_) {
+        for (int i = 0; i < 2; ++i) emit_safe_damping(i, out);
+        stop_first_ = false;
+      }
       identify_step(now_ns, out);
       return;
     default:

@@ -191,6 +191,22 @@ TEST(HipDriver, TorqueAndImpedanceModes) {
   EXPECT_NEAR(rig.drv.setpoint_sent(0).position_rad, 2.0 + rig.drv.zero_offset_rad(0), 1e-9);
 }
 
+// A restart (a bring-up retry) with the actuators enabled: before identifying again, they are
+// put in damping, so they do not hold the last command through identification and zeroing.
+TEST(HipDriver, RestartWithTheActuatorsEnabledDampsThemFirst) {
+  ReadyRig rig;
+  rig.torque_mode({5.0, 5.0});
+  rig.cycles(3);
+  ASSERT_NEAR(rig.e[0].torque_nm(), 5.0, 1e-9);
+  rig.command = false;
+  rig.drv.start(rig.t);
+  rig.cycles(2);
+  for (int i = 0; i < 2; ++i) {
+    EXPECT_EQ(rig.e[i].mode(), HipMode::kDamping) << i;
+    EXPECT_EQ(rig.drv.setpoint_sent(i).mode, HipMode::kDamping) << i;
+  }
+}
+
 TEST(HipDriver, LostGainsFrameNeverRunsNewTargetsWithOldGains) {
   ReadyRig rig;
   rig.cmd.hip_mode = {HipMode::kImpedance, HipMode::kImpedance};

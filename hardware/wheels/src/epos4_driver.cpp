@@ -145,6 +145,10 @@ void Epos4Driver::fail(Phase p, const char* fmt, ...) noexcept {
 }
 
 void Epos4Driver::start(std::int64_t now_ns) noexcept {
+  // A restart from operation (a reboot, a bring-up retry): the drives hold their last target
+  // torque until told otherwise, and pre-operational stops them hearing PDOs. Zero torque and
+  // shutdown go out first.
+  stop_first_ = nmt_started_;
   for (Motor& m : motors_) {
     m.step = 0;
     m.sdo_pending = false;
@@ -437,6 +441,12 @@ void Epos4Driver::step(std::int64_t now_ns, can::OutQueue& out) noexcept {
     case Phase::kIdentifying:
     case Phase::kConfiguring: {
       if (!preop_sent_) {
+        if (stop_first_) {
+          for (const Motor& m : motors_)
+            out.push(can::make_frame(kRpdo1Base + m.node, {0x06, 0x00, 0x00, 0x00}));
+          out.push(sync_frame());
+          stop_first_ = false;
+        }
         for (const Motor& m : motors_)
           out.push(nmt_frame(NmtCommand::kEnterPreOperational, m.node));
         preop_sent_ = true;

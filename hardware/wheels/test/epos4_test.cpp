@@ -548,6 +548,23 @@ TEST(Epos4Driver, PersistentFaultFailsBringUp) {
       << rig.drv.error();
 }
 
+// A restart from operation (a bring-up retry, a reboot of the host side): the drives hold their
+// last target torque, and pre-operational stops them hearing PDOs, so zero torque and shutdown
+// go out first. Found by fuzz_epos4 (test/fuzz/regressions/epos4/restart-keeps-torque.bin).
+TEST(Epos4Driver, RestartFromOperationStopsTheDrivesFirst) {
+  Rig rig;
+  ASSERT_TRUE(rig.run_until(Phase::kOperational)) << rig.drv.error();
+  rig.command_torque({2.0, 2.0}, 5);
+  ASSERT_NEAR(rig.emu[1].applied_torque_nm(), -2.0, 1e-9);
+  rig.command = false;
+  rig.drv.restart(rig.t);
+  rig.cycles(3);
+  for (int m = 0; m < 2; ++m) {
+    EXPECT_EQ(rig.emu[m].applied_torque_nm(), 0.0) << m;
+    EXPECT_NE(rig.emu[m].cia_state(), canopen::Cia402State::kOperationEnabled) << m;
+  }
+}
+
 TEST(Epos4Driver, QuickStopAndReEnable) {
   Rig rig;
   ASSERT_TRUE(rig.run_until(Phase::kOperational));

@@ -146,6 +146,7 @@ class HipDriver {
   CommandWatchdog watchdog_;
   SupplyMonitor supply_;
   bool enabled_sent_ = false;
+  bool stop_first_ = false;  // a restart with the actuators enabled: damping before identifying
   HipCounters counters_;
   data::HipState state_{};
   char error_[160] = "";

@@ -201,6 +201,7 @@ class Epos4Driver {
   bool needs_bring_up_ = false;
   SupplyMonitor supply_;
   bool preop_sent_ = false;
+  bool stop_first_ = false;  // a restart from operation: zero torque and shutdown before pre-op
   Epos4Counters counters_;
   data::WheelState state_{};
   char error_[160] = "";
