@@ -2,8 +2,8 @@
 // indexed and linear, every message in both orders, each decoded through its channel's
 // `omgidl` schema as `ascento topic echo` would.
 // Invariants: opening bytes never throws (damage is a Problem); messages in log-time order come
-// in ascending log time; a schema or payload that does not decode is refused with idl::IdlError
-// or cdr::CdrError, nothing else.
+// in ascending log time unless the reader has reported damage; a schema or payload that does
+// not decode is refused with idl::IdlError or cdr::CdrError, nothing else.
 #include <cstdint>
 #include <cstring>
 #include <exception>
@@ -42,7 +42,8 @@ void read_all(const std::vector<std::byte>& bytes, bool use_summary) {
     int n = 0;
     while (const mcap::MessageView* m = it.next()) {
       if (order == mcap::ReadOrder::kLogTime) {
-        ASCENTO_FUZZ_CHECK(m->log_time_ns >= last, "log time %llu after %llu",
+        ASCENTO_FUZZ_CHECK(m->log_time_ns >= last || !reader->problems().empty(),
+                           "log time %llu after %llu with no problem reported",
                            static_cast<unsigned long long>(m->log_time_ns),
                            static_cast<unsigned long long>(last));
         last = m->log_time_ns;

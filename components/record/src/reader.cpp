@@ -732,6 +732,15 @@ void MessageIterator::State::load(std::size_t slot) {
       }
       return;
     }
+    // Log-time order rests on each block's declared time range (chunk header, chunk index): a
+    // message outside it is damage that can put messages out of order, and is said so.
+    if (v.log_time_ns < b.start_ns || v.log_time_ns > b.end_ns) {
+      impl->problem(chunk_offset, "message at log time " + std::to_string(v.log_time_ns) +
+                                      " outside its block's declared range [" +
+                                      std::to_string(b.start_ns) + ", " +
+                                      std::to_string(b.end_ns) +
+                                      "]: log-time order is not guaranteed past it");
+    }
     if (v.log_time_ns < filter.start_ns || v.log_time_ns > filter.end_ns) return;
     const Channel& ch = impl->channels.at(channel_id);
     v.channel = &ch;
