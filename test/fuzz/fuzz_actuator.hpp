@@ -12,8 +12,8 @@ inline data::ActuatorTargets take_targets(Input& in) {
   for (auto& x : t.wheel_torque_nm) x = in.take<double>();
   t.wheel_damping_nm_s_rad = in.take<double>();
   for (auto& m : t.hip_mode) m = in.take<data::HipMode>();
-  for (auto* a : {&t.hip_position_rad, &t.hip_velocity_rad_s, &t.hip_torque_ff_nm,
-                  &t.hip_kp_nm_rad, &t.hip_kd_nm_s_rad})
+  for (auto* a : {&t.hip_position_rad, &t.hip_velocity_rad_s, &t.hip_torque_ff_nm, &t.hip_kp_nm_rad,
+                  &t.hip_kd_nm_s_rad})
     for (auto& x : *a) x = in.take<double>();
   return t;
 }

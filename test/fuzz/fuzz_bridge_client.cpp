@@ -45,7 +45,7 @@ bool all_finite(const YAML::Node& n) {
 struct Host : bridge::ClientHost {
   bridge::ClientRights rights;
   std::int64_t now_ns = 0;
-  std::uint32_t channel = 0;                                      // of the message in hand
+  std::uint32_t channel = 0;                                    // of the message in hand
   std::map<std::uint32_t, std::deque<std::int64_t>> published;  // client channel -> times
   std::map<std::string, std::uint32_t> seq;
 
@@ -57,8 +57,7 @@ struct Host : bridge::ClientHost {
   bool publish(const std::string& topic, const ascento::record::RawSample& s) override {
     ASCENTO_FUZZ_CHECK(rights.allow_commands && rights.may_publish,
                        "published on %s without the right to", topic.c_str());
-    ASCENTO_FUZZ_CHECK(bridge::kCommandTopics.count(topic) == 1, "published on %s",
-                       topic.c_str());
+    ASCENTO_FUZZ_CHECK(bridge::kCommandTopics.count(topic) == 1, "published on %s", topic.c_str());
     const auto& info = ascento::fw::TopicManifest::embedded().at(topic);
     const auto& entry = ascento::record::TypeCatalog::embedded().at(info.type);
     ASCENTO_FUZZ_CHECK(s.bytes.size() <= entry.max_payload, "%zu bytes on %s", s.bytes.size(),

@@ -41,8 +41,8 @@ void refused_or_loaded(const char* what, F&& load) {
     load();
   } catch (const params::ConfigError&) {
   } catch (const std::exception& e) {
-    ASCENTO_FUZZ_CHECK(false, "%s: %s escaped instead of a ConfigError: %s", what,
-                       typeid(e).name(), e.what());
+    ASCENTO_FUZZ_CHECK(false, "%s: %s escaped instead of a ConfigError: %s", what, typeid(e).name(),
+                       e.what());
   }
 }
 
@@ -71,18 +71,21 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     if (tree.has_section(section))
       refused_or_loaded(section, [&] { (void)load(tree.section(section)); });
   };
-  each("estimator", [](const params::Node& n) { return ascento::estimator::load_estimator_params(n); });
+  each("estimator",
+       [](const params::Node& n) { return ascento::estimator::load_estimator_params(n); });
   each("lqr", [&](const params::Node& n) { return ascento::lqr::load_lqr_config(n, robot); });
   each("jump", [&](const params::Node& n) { return ascento::jump::load_jump_config(n, robot); });
   each("recovery",
        [&](const params::Node& n) { return ascento::recovery::load_recovery_config(n, robot); });
   each("planner",
        [&](const params::Node& n) { return ascento::planner::load_planner_config(n, robot); });
-  each("wheels", [](const params::Node& n) { return ascento::hardware::wheels::load_epos4_config(n); });
+  each("wheels",
+       [](const params::Node& n) { return ascento::hardware::wheels::load_epos4_config(n); });
   each("hips", [](const params::Node& n) { return ascento::hardware::hips::load_hip_config(n); });
   each("imu", [](const params::Node& n) { return ascento::hardware::serial::load_imu_config(n); });
   each("tof", [](const params::Node& n) { return ascento::hardware::serial::load_tof_config(n); });
   if (tree.has_section("supervisor") && tree.has_section("robot"))
-    refused_or_loaded("supervisor", [&] { (void)ascento::supervisor::load_supervisor_params(tree); });
+    refused_or_loaded("supervisor",
+                      [&] { (void)ascento::supervisor::load_supervisor_params(tree); });
   return 0;
 }

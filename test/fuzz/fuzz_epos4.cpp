@@ -59,8 +59,8 @@ struct Rig {
         last_pm[m] = pm;
         const double nm = std::abs(pm * drv.rated_torque_nm(m) / 1000.0);
         ASCENTO_FUZZ_CHECK(nm <= c.max_torque_nm + drv.rated_torque_nm(m) / 1000.0,
-                           "motor %d sent %.4f Nm (%d per mille of %.4f Nm), limit %.4f", m, nm,
-                           pm, drv.rated_torque_nm(m), c.max_torque_nm);
+                           "motor %d sent %.4f Nm (%d per mille of %.4f Nm), limit %.4f", m, nm, pm,
+                           drv.rated_torque_nm(m), c.max_torque_nm);
       }
     }
   }
@@ -79,8 +79,7 @@ struct Rig {
     const auto& s = drv.state();
     for (int m = 0; m < 2; ++m) {
       ASCENTO_FUZZ_CHECK(std::isfinite(s.torque_nm[m]) && std::isfinite(s.velocity_rad_s[m]) &&
-                             std::isfinite(s.position_rad[m]) &&
-                             std::isfinite(s.bus_voltage_v[m]),
+                             std::isfinite(s.position_rad[m]) && std::isfinite(s.bus_voltage_v[m]),
                          "wheel %d state not finite", m);
     }
     t += kMs;
@@ -100,7 +99,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     switch (in.byte() % 8) {
       case 0:
         // Mostly on the devices' own ids, sometimes any.
-        rig.to_driver.push(ascento::fuzz::take_frame(in, {0x080, 0x180, 0x280, 0x380, 0x580, 0x700, 0x000}, 0x7F));
+        rig.to_driver.push(
+            ascento::fuzz::take_frame(in, {0x080, 0x180, 0x280, 0x380, 0x580, 0x700, 0x000}, 0x7F));
         break;
       case 1:
         for (int i = 1 + in.byte() % 32; i > 0; --i) rig.cycle();
@@ -142,7 +142,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   const int quiet = static_cast<int>(rig.drv.config().command_timeout_ns / kMs) + 3;
   for (int i = 0; i < quiet; ++i) rig.cycle();
   for (int m = 0; m < 2; ++m)
-    ASCENTO_FUZZ_CHECK(rig.last_pm[m] == 0, "motor %d still sent %d per mille %d ms after the last command",
-                       m, rig.last_pm[m], quiet);
+    ASCENTO_FUZZ_CHECK(rig.last_pm[m] == 0,
+                       "motor %d still sent %d per mille %d ms after the last command", m,
+                       rig.last_pm[m], quiet);
   return 0;
 }

@@ -19,8 +19,8 @@ namespace {
 
 using namespace ascento::hardware;
 using ascento::data::HipMode;
-using ascento::hardware::hips::HipPhase;
 using ascento::fuzz::Input;
+using ascento::hardware::hips::HipPhase;
 
 constexpr std::int64_t kMs = 1'000'000;
 
@@ -50,7 +50,6 @@ struct Rig {
   can::OutQueue to_driver;
   std::int64_t t = 0;
   ascento::fuzz::Corruption corrupt;  // of the devices' next frames
-
 
   void check_sent() const {
     for (int i = 0; i < 2; ++i) {
@@ -104,7 +103,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     switch (in.byte() % 7) {
       case 0:
         // Mostly on the devices' own ids, sometimes any.
-        rig.to_driver.push(ascento::fuzz::take_frame(in, {0x180, 0x1C0, 0x1E0, 0x100, 0x140, 0x160}, 0x1F));
+        rig.to_driver.push(
+            ascento::fuzz::take_frame(in, {0x180, 0x1C0, 0x1E0, 0x100, 0x140, 0x160}, 0x1F));
         break;
       case 1:
         for (int i = 1 + in.byte() % 32; i > 0; --i) rig.cycle();

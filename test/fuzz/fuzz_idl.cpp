@@ -28,8 +28,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     }
   } catch (const idl::IdlError&) {
   } catch (const std::exception& e) {
-    ASCENTO_FUZZ_CHECK(false, "%s escaped instead of an IdlError: %s", typeid(e).name(),
-                       e.what());
+    ASCENTO_FUZZ_CHECK(false, "%s escaped instead of an IdlError: %s", typeid(e).name(), e.what());
   }
   return 0;
 }

@@ -42,14 +42,14 @@ class Input {
 };
 
 // A broken invariant is a finding: say which and stop, as libFuzzer expects of a crash.
-#define ASCENTO_FUZZ_CHECK(cond, ...)                                       \
-  do {                                                                     \
-    if (!(cond)) {                                                         \
+#define ASCENTO_FUZZ_CHECK(cond, ...)                                                   \
+  do {                                                                                  \
+    if (!(cond)) {                                                                      \
       std::fprintf(stderr, "%s:%d: invariant broken: %s: ", __FILE__, __LINE__, #cond); \
-      std::fprintf(stderr, __VA_ARGS__);                                   \
-      std::fprintf(stderr, "\n");                                          \
-      std::abort();                                                        \
-    }                                                                      \
+      std::fprintf(stderr, __VA_ARGS__);                                                \
+      std::fprintf(stderr, "\n");                                                       \
+      std::abort();                                                                     \
+    }                                                                                   \
   } while (0)
 
 }  // namespace ascento::fuzz

@@ -61,8 +61,7 @@ void read_all(const std::vector<std::byte>& bytes, bool use_summary) {
       } catch (const ascento::idl::IdlError&) {
       } catch (const ascento::cdr::CdrError&) {
       } catch (const std::exception& e) {
-        ASCENTO_FUZZ_CHECK(false, "decoding a message: %s escaped: %s", typeid(e).name(),
-                           e.what());
+        ASCENTO_FUZZ_CHECK(false, "decoding a message: %s escaped: %s", typeid(e).name(), e.what());
       }
     }
   }

@@ -13,8 +13,9 @@ namespace ascento::fuzz {
 
 inline std::string input_file(const char* name, const std::uint8_t* data, std::size_t size) {
   static const std::string dir = [] {
-    const std::filesystem::path base =
-        std::filesystem::is_directory("/dev/shm") ? "/dev/shm" : std::filesystem::temp_directory_path();
+    const std::filesystem::path base = std::filesystem::is_directory("/dev/shm")
+                                           ? "/dev/shm"
+                                           : std::filesystem::temp_directory_path();
     const auto d = base / ("ascento-fuzz-" + std::to_string(::getpid()));
     std::filesystem::create_directories(d);
     return d.string();

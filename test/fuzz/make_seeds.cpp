@@ -8,10 +8,10 @@
 #include <cstdint>
 #include <cstdio>
 #include <cstring>
-#include <initializer_list>
-#include <limits>
 #include <filesystem>
 #include <fstream>
+#include <initializer_list>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -176,7 +176,8 @@ int main(int argc, char** argv) {
               R"("encoding":"cdr","schemaName":"ascento::msg::OperatorCommand"},)"
               R"({"id":2,"topic":"rt/jump_params","encoding":"cdr"}]})");
       message(in, true, 1, R"({"op":"subscribe","subscriptions":[{"id":7,"channelId":3}]})");
-      for (int i = 0; i < 4; ++i) message(in, false, 5, command("ascento::msg::OperatorCommand", 1));
+      for (int i = 0; i < 4; ++i)
+        message(in, false, 5, command("ascento::msg::OperatorCommand", 1));
       message(in, false, 5, command("ascento::msg::JumpParams", 2));
       message(in, true, 1, R"({"op":"unsubscribe","subscriptionIds":[7]})");
       message(in, true, 1, R"({"op":"unadvertise","channelIds":[1,2]})");

@@ -125,8 +125,7 @@ void mutate_once(std::vector<std::uint8_t>& b, Rng& r) {
     case 8:  // copy a range over another
       if (b.size() > 1) {
         const std::size_t from = r.below(b.size()), to = r.below(b.size());
-        const std::size_t n = 1 + r.below(std::min<std::size_t>(
-                                      64, b.size() - std::max(from, to)));
+        const std::size_t n = 1 + r.below(std::min<std::size_t>(64, b.size() - std::max(from, to)));
         std::memmove(b.data() + to, b.data() + from, n);
       }
       break;
@@ -249,8 +248,8 @@ int main(int argc, char** argv) {
     const auto b = mutated(inputs[0], seed, static_cast<std::size_t>(only));
     std::ofstream(save, std::ios::binary)
         .write(reinterpret_cast<const char*>(b.data()), static_cast<std::streamsize>(b.size()));
-    std::printf("fuzz replay: wrote variant %ld of %s (%zu bytes) to %s\n", only,
-                files[0].c_str(), b.size(), save.c_str());
+    std::printf("fuzz replay: wrote variant %ld of %s (%zu bytes) to %s\n", only, files[0].c_str(),
+                b.size(), save.c_str());
     return 0;
   }
   std::size_t runs = 0;

@@ -19,9 +19,8 @@ std::string env(const char* name) {
 std::string checked(const std::filesystem::path& p, const std::string& identity) {
   std::ifstream in(p);
   if (!in) {
-    throw std::runtime_error("DDS Security: " + p.string() +
-                             ": missing or unreadable (identity '" + identity +
-                             "'; `ascento security init` writes it)");
+    throw std::runtime_error("DDS Security: " + p.string() + ": missing or unreadable (identity '" +
+                             identity + "'; `ascento security init` writes it)");
   }
   return "file://" + std::filesystem::absolute(p).string();
 }

@@ -737,8 +737,7 @@ void MessageIterator::State::load(std::size_t slot) {
     if (v.log_time_ns < b.start_ns || v.log_time_ns > b.end_ns) {
       impl->problem(chunk_offset, "message at log time " + std::to_string(v.log_time_ns) +
                                       " outside its block's declared range [" +
-                                      std::to_string(b.start_ns) + ", " +
-                                      std::to_string(b.end_ns) +
+                                      std::to_string(b.start_ns) + ", " + std::to_string(b.end_ns) +
                                       "]: log-time order is not guaranteed past it");
     }
     if (v.log_time_ns < filter.start_ns || v.log_time_ns > filter.end_ns) return;

@@ -12,8 +12,8 @@
 // `--identity NAME` (publishes and reads everything: for tools and benchmarks on a bench); the
 // governance: no unauthenticated participant, discovery encrypted, every topic
 // access-controlled, commands encrypted and signed, every other topic encrypted (or, with
-// --data-protection none, access-controlled only). revoke: the identity's certificate into the CRL every
-// participant loads (DIR/crl.pem); processes started after it refuse that identity.
+// --data-protection none, access-controlled only). revoke: the identity's certificate into the CRL
+// every participant loads (DIR/crl.pem); processes started after it refuse that identity.
 #include <sys/stat.h>
 
 #include <chrono>
@@ -50,7 +50,8 @@ const std::set<std::string> kEncrypted = {"operator_command", "jump_params", "go
 const std::set<std::string> kOperatorWrites = {"operator_command", "jump_params", "goal"};
 
 void usage() {
-  std::cout << R"(usage: ascento security init DIR --deployment FILE... [--identity NAME]... [--days N]
+  std::cout
+      << R"(usage: ascento security init DIR --deployment FILE... [--identity NAME]... [--days N]
                              [--data-protection encrypt|none]
        ascento security revoke DIR NAME
 DDS Security (authentication, access control, encryption) for deployments: init writes a CA,
@@ -126,19 +127,27 @@ std::string topics_xml(const std::set<std::string>& topics) {
   return s;
 }
 
-std::string permissions_xml(const std::string& name, const std::string& subject,
-                            const Identity& id, int days) {
+std::string permissions_xml(const std::string& name, const std::string& subject, const Identity& id,
+                            int days) {
   const auto now = std::chrono::system_clock::now();
   std::string s =
       "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n"
       "<dds xmlns:xsi=\"http://www.w3.org/2001/XMLSchema-instance\" "
       "xsi:noNamespaceSchemaLocation=\"omg_shared_ca_permissions.xsd\">\n"
       "  <permissions>\n"
-      "    <grant name=\"" + name + "\">\n"
-      "      <subject_name>" + subject + "</subject_name>\n"
+      "    <grant name=\"" +
+      name +
+      "\">\n"
+      "      <subject_name>" +
+      subject +
+      "</subject_name>\n"
       "      <validity>\n"
-      "        <not_before>" + iso_utc(now - std::chrono::hours(1)) + "</not_before>\n"
-      "        <not_after>" + iso_utc(now + std::chrono::hours(24) * days) + "</not_after>\n"
+      "        <not_before>" +
+      iso_utc(now - std::chrono::hours(1)) +
+      "</not_before>\n"
+      "        <not_after>" +
+      iso_utc(now + std::chrono::hours(24) * days) +
+      "</not_after>\n"
       "      </validity>\n"
       "      <allow_rule>\n"
       "        <domains><id_range><min>0</min><max>232</max></id_range></domains>\n";
@@ -148,30 +157,35 @@ std::string permissions_xml(const std::string& name, const std::string& subject,
   if (!id.subscribe.empty())
     s += "        <subscribe>\n          <topics>\n" + topics_xml(id.subscribe) +
          "          </topics>\n        </subscribe>\n";
-  s +=
-      "      </allow_rule>\n"
-      "      <default>DENY</default>\n"
-      "    </grant>\n"
-      "  </permissions>\n"
-      "</dds>\n";
+  s += "      </allow_rule>\n"
+       "      <default>DENY</default>\n"
+       "    </grant>\n"
+       "  </permissions>\n"
+       "</dds>\n";
   return s;
 }
 
 std::string governance_xml(const ascento::fw::TopicManifest& m, bool encrypt_all) {
   std::string rules;
   auto rule = [&](const std::string& expr, bool encrypt) {
-    rules += "        <topic_rule>\n"
-             "          <topic_expression>" + expr + "</topic_expression>\n"
-             "          <enable_discovery_protection>" + (encrypt ? "true" : "false") +
-             "</enable_discovery_protection>\n"
-             "          <enable_liveliness_protection>false</enable_liveliness_protection>\n"
-             "          <enable_read_access_control>true</enable_read_access_control>\n"
-             "          <enable_write_access_control>true</enable_write_access_control>\n"
-             "          <metadata_protection_kind>" + (encrypt ? "SIGN" : "NONE") +
-             "</metadata_protection_kind>\n"
-             "          <data_protection_kind>" + (encrypt || encrypt_all ? "ENCRYPT" : "NONE") +
-             "</data_protection_kind>\n"
-             "        </topic_rule>\n";
+    rules +=
+        "        <topic_rule>\n"
+        "          <topic_expression>" +
+        expr +
+        "</topic_expression>\n"
+        "          <enable_discovery_protection>" +
+        (encrypt ? "true" : "false") +
+        "</enable_discovery_protection>\n"
+        "          <enable_liveliness_protection>false</enable_liveliness_protection>\n"
+        "          <enable_read_access_control>true</enable_read_access_control>\n"
+        "          <enable_write_access_control>true</enable_write_access_control>\n"
+        "          <metadata_protection_kind>" +
+        (encrypt ? "SIGN" : "NONE") +
+        "</metadata_protection_kind>\n"
+        "          <data_protection_kind>" +
+        (encrypt || encrypt_all ? "ENCRYPT" : "NONE") +
+        "</data_protection_kind>\n"
+        "        </topic_rule>\n";
   };
   for (const auto& t : m.topics())
     if (kEncrypted.count(t.name)) rule(t.dds_name, true);
@@ -206,16 +220,23 @@ std::string dds_name_of(const ascento::fw::TopicManifest& m, const std::string& 
 }
 
 void ca_config(const fs::path& ca, int days) {
-  write(ca / "openssl.cnf",
-        "[ ca ]\ndefault_ca = ascento\n"
-        "[ ascento ]\n"
-        "dir = " + ca.string() + "\n"
-        "database = $dir/index.txt\nserial = $dir/serial\ncrlnumber = $dir/crlnumber\n"
-        "new_certs_dir = $dir/issued\ncertificate = $dir/../ca.pem\nprivate_key = $dir/ca.key\n"
-        "default_md = sha256\ndefault_days = " + std::to_string(days) + "\n"
-        "default_crl_days = " + std::to_string(days) + "\n"
-        "policy = any\nunique_subject = no\ncopy_extensions = none\n"
-        "[ any ]\ncommonName = supplied\norganizationName = optional\ncountryName = optional\n");
+  write(
+      ca / "openssl.cnf",
+      "[ ca ]\ndefault_ca = ascento\n"
+      "[ ascento ]\n"
+      "dir = " +
+          ca.string() +
+          "\n"
+          "database = $dir/index.txt\nserial = $dir/serial\ncrlnumber = $dir/crlnumber\n"
+          "new_certs_dir = $dir/issued\ncertificate = $dir/../ca.pem\nprivate_key = $dir/ca.key\n"
+          "default_md = sha256\ndefault_days = " +
+          std::to_string(days) +
+          "\n"
+          "default_crl_days = " +
+          std::to_string(days) +
+          "\n"
+          "policy = any\nunique_subject = no\ncopy_extensions = none\n"
+          "[ any ]\ncommonName = supplied\norganizationName = optional\ncountryName = optional\n");
 }
 
 int init(const fs::path& dir, const std::vector<std::string>& deployments,
@@ -265,20 +286,23 @@ int init(const fs::path& dir, const std::vector<std::string>& deployments,
     write(ca / "index.txt", "");
     write(ca / "serial", "1000\n");
     write(ca / "crlnumber", "1000\n");
-    openssl({"ecparam", "-name", "prime256v1", "-genkey", "-noout", "-out", (ca / "ca.key").string()},
-            log);
+    openssl(
+        {"ecparam", "-name", "prime256v1", "-genkey", "-noout", "-out", (ca / "ca.key").string()},
+        log);
     openssl({"req", "-x509", "-new", "-key", (ca / "ca.key").string(), "-sha256", "-days",
              std::to_string(days), "-subj", "/C=CH/O=Ascento/CN=Ascento CA", "-out",
              (dir / "ca.pem").string()},
             log);
-    std::cout << "ascento security: a new CA in " << ca.string() << " (keep ca.key off the robot)\n";
+    std::cout << "ascento security: a new CA in " << ca.string()
+              << " (keep ca.key off the robot)\n";
   }
   const std::string cnf = (ca / "openssl.cnf").string();
   for (const auto& [name, id] : ids) {
     const fs::path d = dir / "identities" / name;
     fs::create_directories(d);
-    openssl({"ecparam", "-name", "prime256v1", "-genkey", "-noout", "-out", (d / "key.pem").string()},
-            log);
+    openssl(
+        {"ecparam", "-name", "prime256v1", "-genkey", "-noout", "-out", (d / "key.pem").string()},
+        log);
     ::chmod((d / "key.pem").c_str(), 0600);
     openssl({"req", "-new", "-key", (d / "key.pem").string(), "-subj", subject_of(name), "-out",
              (d / "request.csr").string()},
@@ -313,7 +337,8 @@ int revoke(const fs::path& dir, const std::string& name) {
   if (!fs::exists(cert)) throw std::runtime_error("no identity '" + name + "': " + cert.string());
   const std::string cnf = (ca / "openssl.cnf").string();
   openssl({"ca", "-config", cnf, "-revoke", cert.string()}, ca / "openssl.log");
-  openssl({"ca", "-config", cnf, "-gencrl", "-out", (dir / "crl.pem").string()}, ca / "openssl.log");
+  openssl({"ca", "-config", cnf, "-gencrl", "-out", (dir / "crl.pem").string()},
+          ca / "openssl.log");
   std::cout << "ascento security: '" << name << "' revoked (" << (dir / "crl.pem").string()
             << "); participants started from now on refuse it\n";
   return 0;
@@ -338,8 +363,9 @@ int main(int argc, char** argv) {
                const long n = std::strtol(v.c_str(), &end, 10);
                days = (*end || n < 1 || n > 36500) ? -1 : static_cast<int>(n);
              })
-      .positional("init DIR or revoke DIR NAME",
-                  [&](const std::string& v) { positional.push_back(v); }, 2, 3);
+      .positional(
+          "init DIR or revoke DIR NAME", [&](const std::string& v) { positional.push_back(v); }, 2,
+          3);
   if (const int rc = cli.parse(argc, argv); rc >= 0) return rc;
   try {
     if (days < 1) return cli.usage_error("--days takes a whole number of days, 1..36500");

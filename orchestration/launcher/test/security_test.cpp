@@ -52,9 +52,9 @@ class Security : public ::testing::Test {
     g_rogue = ascento::testing::make_temp_dir("security-rogue");
     g_stale = ascento::testing::make_temp_dir("security-stale");
     const std::string ascento = bin_path("ascento");
-    Ran r = run({ascento, "security", "init", g_dir, "--deployment",
-                 source_path("config/deployments/sim.yaml"), "--identity", "revoked",
-                 "--days", "2"});
+    Ran r =
+        run({ascento, "security", "init", g_dir, "--deployment",
+             source_path("config/deployments/sim.yaml"), "--identity", "revoked", "--days", "2"});
     ASSERT_EQ(r.code, 0) << r.out << r.err;
     // A CA of its own, with an `operator` the robot's CA never signed.
     r = run({ascento, "security", "init", g_rogue, "--identity", "intruder", "--days", "2"});
@@ -67,10 +67,10 @@ class Security : public ::testing::Test {
   }
 
   void SetUp() override {
-    supervisor_.emplace(ChildProcess::spawn({bin_path("ascento_supervisor"), "--config",
-                                       source_path("config/robot.yaml"), "--config",
-                                       source_path("config/controllers.yaml")},
-                                      as(g_dir, "supervisor")));
+    supervisor_.emplace(ChildProcess::spawn(
+        {bin_path("ascento_supervisor"), "--config", source_path("config/robot.yaml"), "--config",
+         source_path("config/controllers.yaml")},
+        as(g_dir, "supervisor")));
   }
   void TearDown() override {
     supervisor_->send_signal(SIGINT);
@@ -79,17 +79,16 @@ class Security : public ::testing::Test {
 
   // Publishes 20 operator commands as `env` says; the command's result.
   static Ran command(const std::vector<std::string>& env) {
-    return run({bin_path("ascento"), "topic", "pub", "operator_command",
-                "{control: 1, v_m_s: 0.5}", "--rate", "50", "--count", "20", "--wait-readers",
-                "1", "--wait-timeout", "4"},
+    return run({bin_path("ascento"), "topic", "pub", "operator_command", "{control: 1, v_m_s: 0.5}",
+                "--rate", "50", "--count", "20", "--wait-readers", "1", "--wait-timeout", "4"},
                env);
   }
 
   // How many operator commands the supervisor's subscription delivered since it started, as
   // its heartbeat says; -1 if no heartbeat was heard.
   static long delivered() {
-    const Ran r = run({bin_path("ascento"), "topic", "latency", "--wait", "4"},
-                      as(g_dir, "observer"));
+    const Ran r =
+        run({bin_path("ascento"), "topic", "latency", "--wait", "4"}, as(g_dir, "observer"));
     std::smatch m;
     static const std::regex line(R"(supervisor\s+delivery\s+operator_command\s+(\d+))");
     if (!std::regex_search(r.out, m, line)) return -1;
@@ -129,15 +128,14 @@ TEST_F(Security, WithoutCredentialsNothingIsReadEither) {
   // The supervisor's heartbeats: the observer reads them; a participant without credentials
   // does not (the governance admits no unauthenticated participant).
   ASSERT_GE(delivered(), 0) << "the observer heard no heartbeat";
-  Ran r = run({bin_path("ascento"), "topic", "echo", "heartbeat", "--count", "1", "--timeout",
-               "4"},
+  Ran r = run({bin_path("ascento"), "topic", "echo", "heartbeat", "--count", "1", "--timeout", "4"},
               {"ASCENTO_SECURITY_DIR="});
   EXPECT_EQ(r.out.find("idl_hash"), std::string::npos) << r.out;
   EXPECT_NE(r.code, 0);
   // A certificate whose permissions do not cover operator_command cannot read it.
-  r = run({bin_path("ascento"), "topic", "echo", "operator_command", "--count", "1",
-           "--timeout", "4"},
-          as(g_dir, "launcher"));
+  r = run(
+      {bin_path("ascento"), "topic", "echo", "operator_command", "--count", "1", "--timeout", "4"},
+      as(g_dir, "launcher"));
   EXPECT_NE(r.code, 0);
   EXPECT_NE(r.err.find("operator_command"), std::string::npos) << r.err;
 }
@@ -201,8 +199,8 @@ TEST_F(SecureDeployment, TheSimDeploymentRunsAndBalancesWithEveryProcessAuthenti
     std::fputs(text.c_str(), f);
     std::fclose(f);
   }
-  auto launch = ChildProcess::spawn(
-      {bin_path("ascento"), "launch", file, "--log-dir", tmp + "/log"});
+  auto launch =
+      ChildProcess::spawn({bin_path("ascento"), "launch", file, "--log-dir", tmp + "/log"});
   ASSERT_TRUE(ascento::testing::wait_until(
       [&] {
         return launch.stdout_text().find("all processes ready") != std::string::npos ||
@@ -216,9 +214,9 @@ TEST_F(SecureDeployment, TheSimDeploymentRunsAndBalancesWithEveryProcessAuthenti
   Ran mode;
   bool balancing = false;
   for (int i = 0; i < 8 && !balancing && launch.running(); ++i) {
-    mode = run({bin_path("ascento"), "topic", "echo", "robot_mode", "--count", "2", "--timeout",
-                "5"},
-               as(g_dir, "observer"));
+    mode =
+        run({bin_path("ascento"), "topic", "echo", "robot_mode", "--count", "2", "--timeout", "5"},
+            as(g_dir, "observer"));
     balancing = mode.out.find("mode: 3") != std::string::npos;  // MODE_BALANCING
   }
   EXPECT_TRUE(balancing) << mode.out << mode.err << launch.stdout_text();
