@@ -35,14 +35,16 @@ ascento_add_test(NAME overlay_test
   LABELS orchestration TIMEOUT 60)
 
 # DDS Security with real processes and real credentials (openssl): who may command the robot.
-# The whole sim deployment under security is label `security_deployment`, not in the suite: in 1
+# LOCKSTEP: its authentication handshakes load both cores for seconds, and the lockstep
+# closed-loop tests still give way to load (their wall-time bounds; see the stop notes), so it
+# never runs beside them. The whole sim deployment under security is label `security_deployment`, not in the suite: in 1
 # of 3 runs on this VM the simulator's secured endpoints did not all match within 40 s (README,
 # "Security").
 if(TARGET ascento_supervisor)
   ascento_add_test(NAME security_test
     SOURCES security_test.cpp
     LIBS ascento_testing
-    LABELS orchestration security DDS TIMEOUT 300)
+    LABELS orchestration security LOCKSTEP TIMEOUT 300)
   add_dependencies(security_test ascento-security ascento-topic ascento_supervisor ascento_estimator
                    ascento_lqr ascento_jump ascento_recovery ascento_sim)
   ascento_add_test(NAME security_deployment_test
