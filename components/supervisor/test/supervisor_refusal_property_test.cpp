@@ -590,30 +590,45 @@ TEST(ProposalLimits, ValuesAtTheLimitsArePassedOn) {
 
 // ---- operator_command ----
 
-struct OperatorCase {
+// A message spoiled one way, named after the member and the value.
+template <class Msg>
+struct SpoilCase {
   std::string name;
-  std::function<void(data::OperatorCommand&)> spoil;
+  std::function<void(Msg&)> spoil;
 };
 
-std::string OperatorName(const testing::TestParamInfo<OperatorCase>& info) {
+template <class Msg>
+std::string spoil_name(const testing::TestParamInfo<SpoilCase<Msg>>& info) {
   return case_name(info.param.name);
 }
 
-std::vector<OperatorCase> operator_refusal_cases() {
-  std::vector<OperatorCase> out;
-  for (const std::string& path : double_paths<data::OperatorCommand>()) {
+// Each double member that `take(path)` selects, made non-finite each way; with `codes`, each
+// code member given each code the IDL does not name.
+template <class Msg, class Take>
+std::vector<SpoilCase<Msg>> spoil_cases(Take take, bool codes) {
+  std::vector<SpoilCase<Msg>> out;
+  for (const std::string& path : double_paths<Msg>()) {
+    if (!take(path)) continue;
     for (const Bad& b : non_finite()) {
-      out.push_back({path + " " + b.name,
-                     [path, v = b.value](data::OperatorCommand& o) { set_double(o, path, v); }});
+      out.push_back({path + " " + b.name, [path, v = b.value](Msg& m) { set_double(m, path, v); }});
     }
   }
-  for (const std::string& path : code_paths<data::OperatorCommand>()) {
-    for (unsigned code : unknown_codes<data::OperatorCommand>(path)) {
-      out.push_back({path + " " + std::to_string(code),
-                     [path, code](data::OperatorCommand& o) { set_code(o, path, code); }});
+  if (codes) {
+    for (const std::string& path : code_paths<Msg>()) {
+      for (unsigned code : unknown_codes<Msg>(path)) {
+        out.push_back(
+            {path + " " + std::to_string(code), [path, code](Msg& m) { set_code(m, path, code); }});
+      }
     }
   }
   return out;
+}
+
+using OperatorCase = SpoilCase<data::OperatorCommand>;
+constexpr auto OperatorName = spoil_name<data::OperatorCommand>;
+
+std::vector<OperatorCase> operator_refusal_cases() {
+  return spoil_cases<data::OperatorCommand>([](const std::string&) { return true; }, true);
 }
 
 // A malformed command of the source in control, sent after its good one of the step: refused
@@ -735,33 +750,14 @@ const std::set<std::string> kEstimateRead = {
     "hip_velocity_rad_s[1]",
 };
 
-struct EstimateCase {
-  std::string name;
-  std::function<void(data::StateEstimate&)> spoil;
-};
+using EstimateCase = SpoilCase<data::StateEstimate>;
+constexpr auto EstimateName = spoil_name<data::StateEstimate>;
 
-std::string EstimateName(const testing::TestParamInfo<EstimateCase>& info) {
-  return case_name(info.param.name);
-}
-
+// The members the supervisor reads (read) or does not (!read); unknown codes only among the
+// read ones.
 std::vector<EstimateCase> estimate_cases(bool read) {
-  std::vector<EstimateCase> out;
-  for (const std::string& path : double_paths<data::StateEstimate>()) {
-    if (kEstimateRead.contains(path) != read) continue;
-    for (const Bad& b : non_finite()) {
-      out.push_back({path + " " + b.name,
-                     [path, v = b.value](data::StateEstimate& e) { set_double(e, path, v); }});
-    }
-  }
-  if (read) {
-    for (const std::string& path : code_paths<data::StateEstimate>()) {
-      for (unsigned code : unknown_codes<data::StateEstimate>(path)) {
-        out.push_back({path + " " + std::to_string(code),
-                       [path, code](data::StateEstimate& e) { set_code(e, path, code); }});
-      }
-    }
-  }
-  return out;
+  return spoil_cases<data::StateEstimate>(
+      [read](const std::string& path) { return kEstimateRead.contains(path) == read; }, read);
 }
 
 // A malformed estimate: refused and counted, its step answered with the safe command (the

@@ -6,8 +6,11 @@
 #include <gtest/gtest.h>
 
 #include <cstddef>
+#include <limits>
 #include <string>
 #include <type_traits>
+#include <utility>
+#include <vector>
 
 #include "ascento/data/actuator.hpp"
 
@@ -36,5 +39,19 @@ inline void set_member(data::ActuatorTargets& t, const std::string& path, double
   });
   ASSERT_EQ(found, 1) << path;
 }
+
+// Every floating-point member's path, in the IDL's order.
+inline std::vector<std::string> member_paths() {
+  std::vector<std::string> paths;
+  data::ActuatorTargets probe;
+  for_each_double(probe, [&](const std::string& p, double&) { paths.push_back(p); });
+  return paths;
+}
+
+// The values no member may take, by name.
+inline constexpr std::pair<const char*, double> kNonFinite[] = {
+    {"nan", std::numeric_limits<double>::quiet_NaN()},
+    {"plus_inf", std::numeric_limits<double>::infinity()},
+    {"minus_inf", -std::numeric_limits<double>::infinity()}};
 
 }  // namespace ascento::hardware::testing

@@ -258,7 +258,8 @@ TEST(HipDriver, MalformedCommandsAreRejected) {
   EXPECT_EQ(rig.drv.counters().commands_rejected, 3u);
 }
 
-using ascento::hardware::testing::for_each_double;
+using ascento::hardware::testing::kNonFinite;
+using ascento::hardware::testing::member_paths;
 using ascento::hardware::testing::set_member;
 
 // A valid command with every member non-zero; impedance, the mode that sends every hip member.
@@ -334,16 +335,10 @@ struct HipRigPair {
 // read (set_command reads the hip members only). Either way every frame sent is the one of a run
 // offered the valid command instead.
 TEST(HipDriver, EveryNonFiniteMemberIsRejectedOrIgnoredAndNothingSentChanges) {
-  std::vector<std::string> paths;
-  data::ActuatorTargets probe;
-  for_each_double(probe, [&](const std::string& p, double&) { paths.push_back(p); });
+  const std::vector<std::string> paths = member_paths();
   ASSERT_GE(paths.size(), 13u);  // the walk reaches every member of actuator.idl
-  const std::pair<const char*, double> values[] = {
-      {"nan", std::numeric_limits<double>::quiet_NaN()},
-      {"plus_inf", std::numeric_limits<double>::infinity()},
-      {"minus_inf", -std::numeric_limits<double>::infinity()}};
   for (const std::string& path : paths) {
-    for (const auto& [name, value] : values) {
+    for (const auto& [name, value] : kNonFinite) {
       SCOPED_TRACE(path + " " + name);
       HipRigPair pair;
       data::ActuatorTargets spoiled = valid_command();

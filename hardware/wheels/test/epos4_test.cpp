@@ -389,7 +389,8 @@ TEST(Epos4Driver, MalformedCommandsAreRejected) {
   EXPECT_EQ(rig.drv.counters().commands_rejected, 4u);
 }
 
-using ascento::hardware::testing::for_each_double;
+using ascento::hardware::testing::kNonFinite;
+using ascento::hardware::testing::member_paths;
 using ascento::hardware::testing::set_member;
 
 // A valid command with every member non-zero, in the mode that reads `path`.
@@ -446,16 +447,10 @@ struct RigPair {
 // read (set_command reads the wheel members only). Either way every frame sent is the one of a
 // run offered the valid command instead.
 TEST(Epos4Driver, EveryNonFiniteMemberIsRejectedOrIgnoredAndNothingSentChanges) {
-  std::vector<std::string> paths;
-  data::ActuatorTargets probe;
-  for_each_double(probe, [&](const std::string& p, double&) { paths.push_back(p); });
+  const std::vector<std::string> paths = member_paths();
   ASSERT_GE(paths.size(), 13u);  // the walk reaches every member of actuator.idl
-  const std::pair<const char*, double> values[] = {
-      {"nan", std::numeric_limits<double>::quiet_NaN()},
-      {"plus_inf", std::numeric_limits<double>::infinity()},
-      {"minus_inf", -std::numeric_limits<double>::infinity()}};
   for (const std::string& path : paths) {
-    for (const auto& [name, value] : values) {
+    for (const auto& [name, value] : kNonFinite) {
       SCOPED_TRACE(path + " " + name);
       const data::ActuatorTargets good = valid_command(path);
       RigPair pair(good);
