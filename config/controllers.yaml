@@ -163,6 +163,7 @@ supervisor:
     wait_for_lqr: true       # waited for from step 0 (determinism in lockstep); others once seen
     wait_for_jump: false
     wait_for_recovery: false
+    wait_for_operator: false # lockstep: each step waits for the operator's command of that step
     estimate_stale_steps: 5  # clock ticks whose estimate never came before SAFE_STOP (1..9)
     realtime_timeout_s: 0.02 # wall bound on a step's inputs in real time / on hardware
     lockstep_timeout_s: 2.0  # wall bound in lockstep (a loaded 2-core machine stalls for 100s of ms)

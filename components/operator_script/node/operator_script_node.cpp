@@ -1,6 +1,7 @@
-// A scripted operator: publishes `operator_command` at a fixed rate on sim (or replayed) time,
-// following a timeline of set-points and requests from its parameters. The main job, scenario
-// runs and tests drive the stack through it, exactly as a remote operator's client would.
+// A scripted operator: publishes `operator_command` at a fixed rate on sim (or replayed) time
+// (on every step of a lockstep clock), following a timeline of set-points and requests from its
+// parameters. The main job, scenario runs and tests drive the stack through it, exactly as a remote
+// operator's client would.
 //
 // Parameters: `operator_script:` as ascento/operator_script/script.hpp describes (rate_hz,
 // initial_h_m, end_s, timeline of set-points, requests and waits for a robot mode).
@@ -30,7 +31,10 @@ class OperatorScriptNode final : public fw::Node {
     subscribe(
         topics::kClock,
         [this](const data::Clock& c, const fw::SampleMeta&) {
-          const data::OperatorCommand* due = player_.on_time(c.header.stamp_ns);
+          // In lockstep a command on every step: a supervisor with fusion.wait_for_operator
+          // waits for it, so it acts in the step it was sent for, whatever the load.
+          const bool every_step = c.mode == data::ClockMode::kLockstep;
+          const data::OperatorCommand* due = player_.on_time(c.header.stamp_ns, every_step);
           if (const data::Goal* g = player_.due_goal()) {
             goal_ = *g;
             goal_pub_.publish(goal_);

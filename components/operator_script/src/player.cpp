@@ -15,7 +15,7 @@ void ScriptPlayer::on_mode(const data::RobotMode& m) {
   have_mode_ = true;
 }
 
-const data::OperatorCommand* ScriptPlayer::on_time(std::int64_t t_ns) {
+const data::OperatorCommand* ScriptPlayer::on_time(std::int64_t t_ns, bool every_step) {
   goal_due_ = false;
   if (p_.end_s > 0 && t_ns > static_cast<std::int64_t>(p_.end_s * 1e9)) return nullptr;
   bool new_request = false;
@@ -43,7 +43,8 @@ const data::OperatorCommand* ScriptPlayer::on_time(std::int64_t t_ns) {
     }
   }
   const auto period = static_cast<std::int64_t>(1e9 / p_.rate_hz);
-  if (!new_request && last_sent_ns_ >= 0 && t_ns - last_sent_ns_ < period) return nullptr;
+  if (!every_step && !new_request && last_sent_ns_ >= 0 && t_ns - last_sent_ns_ < period)
+    return nullptr;
   cmd_.header.stamp_ns = t_ns;
   last_sent_ns_ = t_ns;
   return &cmd_;

@@ -75,7 +75,7 @@ class SupervisorNode final : public fw::Node {
     subscribe(topics::kClock, [this](const data::Clock& c, const fw::SampleMeta&) {
       lockstep_ = c.mode == data::ClockMode::kLockstep;
       if (auto* sc = context().sim_clock()) sc->update(c.header.stamp_ns);
-      put(core_.on_clock(c.header.stamp_ns));
+      put(core_.on_clock(c.header.stamp_ns, lockstep_));
       after_input();
       // A new step started: a wait for its inputs starts now.
       if (core_.waiting()) wait_since_ns_ = fw::monotonic_ns();

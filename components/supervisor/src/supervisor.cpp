@@ -51,6 +51,7 @@ enum : int {
   kEvOperatorNotInControl,
   kEvRequestRefused,
   kEvHashTableFull,
+  kEvOperatorStale,
 };
 
 // The IDL's name of `m` in capitals, as the log lines write modes ("SAFE_STOP").
@@ -95,6 +96,7 @@ bool owns_hips(Own own) { return own == Own::kHips || own == Own::kBoth; }
 Supervisor::Supervisor(const SupervisorParams& params, std::uint64_t idl_hash)
     : p_(params), idl_hash_(idl_hash) {
   for (int s = 0; s < kNumSlots; ++s) slots_[s].waited = p_.wait_for[s];
+  operator_waited_ = p_.wait_for_operator;
   enabled_ = p_.enable_on_start;
   report_.mode = Mode::kStartup;
   report_.reason = Reason::kStartup;
@@ -159,12 +161,23 @@ const Output& Supervisor::on_operator(const data::OperatorCommand& cmd) noexcept
 const Output& Supervisor::on_operator(const data::OperatorCommand& cmd,
                                       std::uint64_t source) noexcept {
   out_.clear();
+  apply_operator(cmd, source);
+  // Whatever became of it, the operator has spoken for its step: a step waiting for it is
+  // settled (and waits for the operator again from now on, after a miss).
+  const std::int64_t stamp_ns = cmd.header.stamp_ns;
+  if (stamp_ns > last_operator_stamp_) last_operator_stamp_ = stamp_ns;
+  operator_waited_ = p_.wait_for_operator;
+  if (has_pending_ && stamp_ns >= pending_.header.stamp_ns) try_decide();
+  return out_;
+}
+
+void Supervisor::apply_operator(const data::OperatorCommand& cmd, std::uint64_t source) noexcept {
   const std::uint32_t source_id = cmd.header.source_id;
   if (!idl_ok(source_id)) {
     ++counters_.refused_operator;
     event_once(kEvOperatorIdl, "operator_command from 0x%08x built from another IDL: refused",
                source_id);
-    return out_;
+    return;
   }
   const char* bad = nullptr;
   if (!std::isfinite(cmd.v_m_s))
@@ -183,7 +196,7 @@ const Output& Supervisor::on_operator(const data::OperatorCommand& cmd,
     ++counters_.refused_operator;
     event_once(kEvOperatorInvalid, "operator_command from 0x%08x refused: %s invalid", source_id,
                bad);
-    return out_;
+    return;
   }
   // One source in control (operator.idl, CONTROL_*): a take-over always succeeds; anything else
   // from a source not in control is refused.
@@ -210,10 +223,10 @@ const Output& Supervisor::on_operator(const data::OperatorCommand& cmd,
                  "operator_command from 0x%08x refused: nobody in control (take over first)",
                  source_id);
     }
-    return out_;
+    return;
   } else if (cmd.control == data::Control::kRelease) {
     release_control(false);
-    return out_;
+    return;
   }
   have_operator_ = true;
   steps_since_operator_ = 0;
@@ -233,7 +246,7 @@ const Output& Supervisor::on_operator(const data::OperatorCommand& cmd,
     request_seen_ = true;
     last_request_id_ = cmd.request_id;
   }
-  return out_;
+  return;
 }
 
 bool Supervisor::validate(Slot slot, const data::ControlProposal& p, char* why,
@@ -386,10 +399,11 @@ const Output& Supervisor::on_estimate(const data::StateEstimate& e) noexcept {
   return out_;
 }
 
-const Output& Supervisor::on_clock(std::int64_t stamp_ns) noexcept {
+const Output& Supervisor::on_clock(std::int64_t stamp_ns, bool lockstep) noexcept {
   out_.clear();
   if (stamp_ns <= last_tick_) return out_;
   last_tick_ = stamp_ns;
+  lockstep_ = lockstep;
   if (has_pending_ && stamp_ns > pending_.header.stamp_ns) decide();
   // The previous tick's step never got an estimate before this one started.
   if (tick_open_) ++missed_steps_;
@@ -422,11 +436,16 @@ const Output& Supervisor::on_wall_timeout(std::int64_t now_ns) noexcept {
 
 // ---- decisions ----
 
+bool Supervisor::operator_due(std::int64_t stamp_ns) const noexcept {
+  return lockstep_ && operator_waited_ && last_operator_stamp_ < stamp_ns;
+}
+
 void Supervisor::try_decide() noexcept {
   if (!has_pending_) return;
   for (int s = 0; s < kNumSlots; ++s) {
     if (slots_[s].waited && !slots_[s].ring.settled(pending_.header.stamp_ns)) return;
   }
+  if (operator_due(pending_.header.stamp_ns)) return;
   decide();
 }
 
@@ -451,6 +470,12 @@ void Supervisor::decide() noexcept {
     } else {
       v.state[s] = sd.idl_refused_open ? SlotState::kStale : SlotState::kAbsent;
     }
+  }
+  if (operator_due(stamp_ns)) {
+    operator_waited_ = false;  // waited for again once it publishes
+    ++counters_.stale_operator;
+    event_once(kEvOperatorStale, "operator: no operator_command for step %lld",
+               static_cast<long long>(stamp_ns));
   }
   ++steps_since_operator_;
   lose_silent_holder();

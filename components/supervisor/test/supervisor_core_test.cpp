@@ -415,6 +415,60 @@ TEST_F(SupervisorTest, ConfiguredControllersAreWaitedForFromStepZero) {
   EXPECT_EQ(rec_.steps.size(), 1u);
 }
 
+TEST_F(SupervisorTest, InLockstepAStepWaitsForTheOperatorsCommandOfThatStep) {
+  sv::SupervisorParams p;
+  p.wait_for_operator = true;
+  make(p);
+  auto op_at = [](int k, bool enable, double v = 0) {
+    data::OperatorCommand o = op(enable, v);
+    o.header.stamp_ns = stamp(k);
+    return o;
+  };
+  // Step 0: the estimate and the LQR are in, the operator's enable is not yet: no answer. When
+  // it comes, it acts in step 0 (balancing at once), not in whichever step was open.
+  rec_.take(sup_->on_clock(stamp(0), true));
+  rec_.take(sup_->on_estimate(est(0)));
+  rec_.take(sup_->on_proposal(Slot::kLqr, lqr(0)));
+  EXPECT_TRUE(rec_.steps.empty());
+  EXPECT_TRUE(sup_->waiting());
+  rec_.take(sup_->on_operator(op_at(0, true)));
+  ASSERT_EQ(rec_.steps.size(), 1u);
+  EXPECT_EQ(mode_of(last()), Mode::kBalancing);
+  // A command for the step that came before its estimate settles it too.
+  rec_.take(sup_->on_operator(op_at(1, true, 0.5)));
+  rec_.take(sup_->on_clock(stamp(1), true));
+  EXPECT_EQ(step(est(1), {{Slot::kLqr, lqr(1)}}), 1u);
+  EXPECT_GT(last().setpoint.v_m_s, 0.0);  // the v step acted in step 1
+  // An operator that misses a step: the wall bound closes it, counted; not waited for again
+  // until it publishes.
+  rec_.take(sup_->on_clock(stamp(2), true));
+  rec_.take(sup_->on_estimate(est(2)));
+  rec_.take(sup_->on_proposal(Slot::kLqr, lqr(2)));
+  EXPECT_EQ(rec_.steps.size(), 2u);
+  rec_.take(sup_->on_wall_timeout(0));
+  ASSERT_EQ(rec_.steps.size(), 3u);
+  EXPECT_EQ(sup_->counters().stale_operator, 1u);
+  EXPECT_EQ(sup_->mode(), Mode::kBalancing);  // a late operator is no fault of the robot
+  rec_.take(sup_->on_clock(stamp(3), true));
+  EXPECT_EQ(step(est(3), {{Slot::kLqr, lqr(3)}}), 1u);
+  rec_.take(sup_->on_operator(op_at(4, true)));  // back: waited for from now on
+  rec_.take(sup_->on_clock(stamp(5), true));
+  EXPECT_EQ(step(est(5), {{Slot::kLqr, lqr(5)}}), 0u);
+  rec_.take(sup_->on_operator(op_at(5, true)));
+  EXPECT_EQ(rec_.steps.size(), 5u);
+}
+
+TEST_F(SupervisorTest, OutsideLockstepTheOperatorIsNeverWaitedFor) {
+  sv::SupervisorParams p;
+  p.wait_for_operator = true;
+  make(p);
+  rec_.take(sup_->on_operator(op(true)));
+  rec_.take(sup_->on_clock(stamp(0), false));  // a real-time clock (or none)
+  EXPECT_EQ(step(est(0), {{Slot::kLqr, lqr(0)}}), 1u);
+  EXPECT_EQ(step(est(1), {{Slot::kLqr, lqr(1)}}), 1u);  // the operator spoke for step 0 only
+  EXPECT_EQ(sup_->counters().stale_operator, 0u);
+}
+
 // ---- jump (paper IV-B) ----
 
 TEST_F(SupervisorTest, JumpPhasesGrantOwnershipStepExactly) {

@@ -150,6 +150,10 @@ launch::WrittenDeployment write_deployment(const Scenario& s, const RunOptions& 
   d.params.assign(s.stack_params.begin(), s.stack_params.end());
   // Without an operator the supervisor enables itself (sim scenarios of the controllers alone).
   if (!with_operator) d.params.emplace_back("supervisor.setpoint.enable_on_start", "true");
+  // The scripted operator publishes on every lockstep step and the supervisor waits for it: a
+  // command acts in the step it was sent for, however late the operator's process ran (a
+  // stopped or slow operator stalls the loop, it does not move the run by a step).
+  if (with_operator) d.params.emplace_back("supervisor.fusion.wait_for_operator", "true");
   for (const auto& e : s.events)
     if (!e.kill.empty()) d.non_fatal.push_back({e.kill, {e.location, "scenario.events.kill"}});
   YAML::Node rec;

@@ -23,9 +23,11 @@ class ScriptPlayer {
   // The time `t_ns` (ns of sim time). Applies, in order, every entry whose time has come and
   // whose mode wait is met (the first one not ready holds the ones after it). Returns the
   // command to send now, stamped `t_ns`: when an entry made a new request (request_id + 1), or
-  // when at least one period (1 / rate_hz) has passed since the last one sent; nullptr when
-  // nothing is due, or after end_s (> 0). The pointer stays valid until the next call.
-  const data::OperatorCommand* on_time(std::int64_t t_ns);
+  // when at least one period (1 / rate_hz) has passed since the last one sent, or at every call
+  // with `every_step` (a lockstep clock: the supervisor may wait for each step's command);
+  // nullptr when nothing is due, or after end_s (> 0). The pointer stays valid until the next
+  // call.
+  const data::OperatorCommand* on_time(std::int64_t t_ns, bool every_step = false);
   // The goal an entry applied by the last on_time() sends (stamped with that time), once;
   // nullptr if none.
   const data::Goal* due_goal() const { return goal_due_ ? &goal_ : nullptr; }

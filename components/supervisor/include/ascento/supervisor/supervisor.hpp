@@ -56,6 +56,7 @@ namespace ascento::supervisor {
 struct SupervisorCounters {
   std::uint32_t rejected_proposals = 0;  // invalid, second writer or IDL mismatch
   std::uint32_t stale_proposals = 0;     // a controller waited for missed a step
+  std::uint32_t stale_operator = 0;      // fusion.wait_for_operator: the operator missed a step
   std::uint32_t late_inputs = 0;         // estimates or proposals for a step already answered
   std::uint32_t rejected_estimates =
       0;                               // non-finite, an unknown resting code, or a mismatched peer
@@ -100,8 +101,10 @@ class Supervisor {
   // Opens the step header.stamp_ns. Read: theta, theta_dot, v, omega, h, roll, hip positions
   // and velocities, resting_position and status (EstimateStatus::kInitializing).
   const Output& on_estimate(const data::StateEstimate& e) noexcept;
-  // A clock tick of the simulator (Clock topic): a step has started at `stamp_ns`.
-  const Output& on_clock(std::int64_t stamp_ns) noexcept;
+  // A clock tick of the simulator (Clock topic): a step has started at `stamp_ns`. `lockstep`:
+  // the simulator waits for each step's command (ClockMode::kLockstep); then, with
+  // fusion.wait_for_operator, a step waits for the operator's command of that step too.
+  const Output& on_clock(std::int64_t stamp_ns, bool lockstep = false) noexcept;
   // The node's wall-clock bound ran out (or the Deadline QoS fired) while waiting for a step or
   // for any estimate; `now_ns` stamps a safe command when no step is open.
   const Output& on_wall_timeout(std::int64_t now_ns) noexcept;
@@ -147,6 +150,9 @@ class Supervisor {
   const HashEntry* node_request() const noexcept;
 
   bool idl_ok(std::uint32_t source) const noexcept;
+  void apply_operator(const data::OperatorCommand& cmd, std::uint64_t source) noexcept;
+  // fusion.wait_for_operator in lockstep, and the operator has not spoken for step `stamp_ns`.
+  bool operator_due(std::int64_t stamp_ns) const noexcept;
   bool validate(Slot slot, const data::ControlProposal& p, char* why, std::size_t n) const noexcept;
   void try_decide() noexcept;
   void decide() noexcept;
@@ -250,6 +256,9 @@ class Supervisor {
   bool refused_operator_logged_ = false;
   bool has_holder_ = false;  // a source is in control
   std::uint64_t holder_ = 0;
+  bool lockstep_ = false;                  // the latest clock tick was a lockstep one
+  bool operator_waited_ = false;           // fusion.wait_for_operator: expected for the open step
+  std::int64_t last_operator_stamp_ = -1;  // the latest stamp of any operator_command
 
   // Maneuver bookkeeping.
   bool maneuver_started_ = false;

@@ -18,6 +18,11 @@ struct SupervisorParams {
   // waited for once they publish. A controller that misses a step is not waited for again until
   // it publishes again.
   std::array<bool, 3> wait_for{true, false, false};
+  // Lockstep only: each step also waits for an operator_command stamped at or after it (a
+  // scripted operator publishes on every clock tick), so the step a command acts in is the one it
+  // was sent for, whatever the machine's load. Like a slot, an operator that misses a step is
+  // waited for again once it publishes.
+  bool wait_for_operator = false;
   int estimate_stale_steps = 5;
   // Wall-clock bound on waiting for a step's inputs: real time (no lockstep clock) and lockstep.
   double realtime_timeout_s = 0.02;
@@ -87,6 +92,8 @@ inline auto describe(params::Tag<SupervisorParams>, const SupervisorParams& self
           field("wait_for_jump", params::at(&S::wait_for, 1), "", "wait for jump from step 0"),
           field("wait_for_recovery", params::at(&S::wait_for, 2), "",
                 "wait for recovery from step 0"),
+          field("wait_for_operator", &S::wait_for_operator, "",
+                "lockstep: wait for the operator's command of every step from step 0"),
           field("estimate_stale_steps", &S::estimate_stale_steps, int_in_range(1, 9), "steps",
                 "clock ticks without an estimate before SAFE_STOP"),
           field("realtime_timeout_s", &S::realtime_timeout_s, up_to(10), "s",
