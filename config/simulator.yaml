@@ -24,5 +24,8 @@ simulator:
     # At most this many sim seconds per wall second (a lockstep run paced for people, or to show
     # that the pace changes nothing); 0: as fast as the machine allows.
     max_rate_factor: 0
+    # Sim times before whose steps the process stops itself (SIGSTOP) until a harness continues
+    # it (SIGCONT): a fault injected then lands between two given steps. Empty: never.
+    pause_at_s: []
   realtime:
     rate_factor: 1.0         # sim seconds per wall second

@@ -10,6 +10,7 @@
 // Real time (people): steps on the wall clock at rate_factor, applying the latest command.
 // The stepping runs on the node's own thread; the command subscription only hands over samples.
 #include <time.h>
+#include <csignal>
 
 #include <algorithm>
 #include <array>
@@ -63,6 +64,10 @@ class SimNode final : public fw::Node {
     double end_linger_s = 0;       // lockstep: wall time the writers stay up after the last step
     double match_settle_s = 0.25;  // lockstep: wall time between the last match and step 0
     double max_rate_factor = 0;    // lockstep: at most this fast (sim s per wall s); 0: no bound
+    // Lockstep: before the first step at or after each of these sim times the process stops
+    // itself (SIGSTOP), so a harness acts between two steps (a process killed exactly there)
+    // and continues it (SIGCONT). Ascending.
+    std::vector<std::int64_t> pause_at_ns;
     double rate_factor = 1.0;
     std::vector<data::Disturbance> scripted;  // applied from the start: deterministic timelines
   };
@@ -100,6 +105,14 @@ class SimNode final : public fw::Node {
     p.end_linger_s = ls.get<double>("end_linger_s", 0, params::in_range(0, 60));
     p.match_settle_s = ls.get<double>("match_settle_s", 0.25, params::in_range(0, 10));
     p.max_rate_factor = ls.get<double>("max_rate_factor", 0, params::in_range(0, 1000));
+    if (ls.has("pause_at_s")) {
+      for (const double t : ls.require_vector<double>("pause_at_s", 0, params::non_negative())) {
+        const auto ns = static_cast<std::int64_t>(std::llround(t * 1e9));
+        if (!p.pause_at_ns.empty() && ns < p.pause_at_ns.back())
+          ls.fail("pause_at_s", "must be in ascending order");
+        p.pause_at_ns.push_back(ns);
+      }
+    }
     ls.reject_unknown_keys();
     const auto rt = n.child("realtime");
     p.rate_factor = rt.get<double>("rate_factor", 1.0, params::in_range(0.01, 100));
@@ -312,6 +325,17 @@ class SimNode final : public fw::Node {
         context().request_shutdown(0);
         return;
       }
+      if (p_.mode == Mode::kLockstep && next_pause_ < p_.pause_at_ns.size() &&
+          t >= p_.pause_at_ns[next_pause_]) {
+        // Between step k-1's command and step k's sensors: whatever the harness does now
+        // happens at exactly this step, however long it takes.
+        while (next_pause_ < p_.pause_at_ns.size() && t >= p_.pause_at_ns[next_pause_])
+          ++next_pause_;
+        std::fprintf(stderr, "[%s] pause before step %llu (t = %.3f s): stopped until continued\n",
+                     name().c_str(), static_cast<unsigned long long>(core_.step_count()), t / 1e9);
+        std::fflush(stderr);
+        ::raise(SIGSTOP);
+      }
       {
         // As a callback would: in a container the step's chain (estimator, controllers,
         // supervisor, recorder) runs on this thread, under the gate, within the publishes.
@@ -417,6 +441,7 @@ class SimNode final : public fw::Node {
   // The wall time each recent step's imu was written (by stamp), and the histogram of imu
   // written -> actuator_command of the same stamp received: sample to command through the stack.
   std::int64_t period_ns_;
+  std::size_t next_pause_ = 0;  // into p_.pause_at_ns
   std::array<std::pair<std::int64_t, std::int64_t>, 64> imu_sent_{};
   fw::LatencyHistogram control_path_;
   fw::SubscriptionBase* command_sub_ = nullptr;

@@ -3,7 +3,8 @@ scenario:
   name: estimator_crash
   description: >
     On the fully split deployment the estimator process is killed (SIGKILL) at 1.5 s of sim
-    time while the robot balances. No estimate comes any more, so the supervisor must switch
+    time while the robot balances: the simulator stops itself before that step and the runner
+    kills, so the kill lands between the same two steps in every run. No estimate comes any more, so the supervisor must switch
     to its safe state (wheels damped, hips at a safe impedance) and keep answering every step
     of the simulator; the robot then falls softly into a resting position.
   deployment: split
@@ -22,7 +23,16 @@ scenario:
       mode: balancing
       when: throughout
       from_s: 0.5
-      to_s: 1.4
+      to_s: 1.499
+    - name: safe within 10 ms of the kill
+      why: >
+        the step at 1.5 s gets no estimate; at the fifth tick without one
+        (supervisor.fusion.estimate_stale_steps) the supervisor answers with the safe command,
+        at 1.505 s; 10 ms is the bound of the reliability issue (actuators safe within 10 ms of
+        sim time of a fault being detectable)
+      mode: safe_stop
+      when: throughout
+      from_s: 1.51
     - name: safe stop at the end
       why: a stale estimate (5 steps) means SAFE_STOP, and nothing may leave it without an estimate
       mode: safe_stop

@@ -63,6 +63,13 @@ YAML::Node overlay_base_processes(YAML::Node procs, const DeploymentOverlay& o) 
     if (is_sim_executable(p)) continue;
     for (const auto& [k, v] : o.params)
       if (hosts(p, k.substr(0, k.find('.')))) p["params"][k] = v;
+    // The scripted operator publishes on every lockstep step; the supervisor waits for it, so a
+    // command acts in the step it was sent for however late the operator's process runs (a
+    // stopped or slow operator stalls the loop, it does not move the run by a step). The
+    // overlay's own params may still say otherwise.
+    constexpr const char* kWait = "supervisor.fusion.wait_for_operator";
+    if (has(o.operator_script) && hosts(p, "supervisor") && !p["params"][kWait])
+      p["params"][kWait] = "true";
   }
   if (!has(sim_proc)) {
     const OverlayOrigin at = base_origin(o);
@@ -161,6 +168,11 @@ YAML::Node simulator_section(const std::string& root, const LockstepSimulator& r
   sim["initial_state"] = run.initial_state;
   sim["duration_s"] = run.duration_s;
   sim["lockstep"]["end_linger_s"] = run.end_linger_s;
+  if (!run.pause_at_s.empty()) {
+    YAML::Node pauses(YAML::NodeType::Sequence);
+    for (const double t : run.pause_at_s) pauses.push_back(t);
+    sim["lockstep"]["pause_at_s"] = pauses;
+  }
   if (run.disturbances && run.disturbances.IsSequence()) sim["disturbances"] = run.disturbances;
   return sim;
 }

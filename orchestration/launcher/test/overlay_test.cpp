@@ -73,6 +73,7 @@ DeploymentOverlay split_run() {
   sim.initial_state = "sitting";
   sim.duration_s = 2.5;
   sim.end_linger_s = 1;
+  sim.pause_at_s = {1.5, 2.0};
   sim.disturbances =
       YAML::Load("[{kind: force, start_s: 1.0, duration_s: 0.1, vector: [20, 0, 0]}]");
   sim.world_file = "sim/worlds/step_10cm.yaml";
@@ -102,6 +103,8 @@ TEST(DeploymentOverlay, SplitBaseTakesTheRunsProcessesAndParameters) {
   const YAML::Node sup = process(d, "supervisor")["params"];
   EXPECT_EQ(sup["supervisor.setpoint.enable_on_start"].as<std::string>(), "true");
   EXPECT_EQ(sup["supervisor.fusion.wait_for_jump"].as<std::string>(), "true");
+  // With the scripted operator each lockstep step waits for its command.
+  EXPECT_EQ(sup["supervisor.fusion.wait_for_operator"].as<std::string>(), "true");
   EXPECT_FALSE(sup["jump.max_height_m"]);
   EXPECT_EQ(process(d, "jump")["params"]["jump.max_height_m"].as<std::string>(), "0.4");
   EXPECT_FALSE(process(d, "lqr")["params"]);
@@ -140,6 +143,8 @@ TEST(DeploymentOverlay, SimulatorRunsTheRunsSettingsAndWaitsForItsReaders) {
   EXPECT_EQ(sim["initial_state"].as<std::string>(), "sitting");
   EXPECT_EQ(sim["duration_s"].as<double>(), 2.5);
   EXPECT_EQ(sim["lockstep"]["end_linger_s"].as<double>(), 1.0);
+  EXPECT_EQ(sim["lockstep"]["pause_at_s"].as<std::vector<double>>(),
+            (std::vector<double>{1.5, 2.0}));
   EXPECT_EQ(sim["disturbances"][0]["kind"].as<std::string>(), "force");
   // Untouched settings stay those of config/simulator.yaml.
   const YAML::Node file = YAML::LoadFile(root() + "config/simulator.yaml")["simulator"];
@@ -259,6 +264,8 @@ deployment:
   EXPECT_FALSE(process(d, "simulator")["ends_deployment"].as<bool>());
   EXPECT_EQ(process_names(d), (std::vector<std::string>{"supervisor", "simulator"}))
       << "no operator without an operator_script";
+  EXPECT_FALSE(process(d, "supervisor")["params"]["supervisor.fusion.wait_for_operator"])
+      << "nothing to wait for without an operator";
 
   YAML::Node unset = YAML::Clone(base);
   unset["deployment"].remove("shutdown");

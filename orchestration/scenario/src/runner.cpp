@@ -78,6 +78,25 @@ pid_t pid_in_launch_log(const std::string& log, const std::string& process) {
   return pid;
 }
 
+// True once `pid` is stopped by a signal (state T in /proc/PID/stat).
+bool process_stopped(pid_t pid) {
+  const std::string stat = process::read_text_file("/proc/" + std::to_string(pid) + "/stat");
+  const auto paren = stat.rfind(')');
+  return paren != std::string::npos && paren + 2 < stat.size() && stat[paren + 2] == 'T';
+}
+
+// Until `pid` has died (a zombie or reaped), at most 2 s: a killed process answers no more.
+void wait_gone(pid_t pid) {
+  for (int i = 0; i < 200; ++i) {
+    const std::string stat = process::read_text_file("/proc/" + std::to_string(pid) + "/stat");
+    const auto paren = stat.rfind(')');
+    if (paren == std::string::npos || paren + 2 >= stat.size() || stat[paren + 2] == 'Z' ||
+        stat[paren + 2] == 'X')
+      return;
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+}
+
 // The last JSON object line of a log holding `key`.
 std::string json_line(const std::string& text, const std::string& key) {
   std::string found;
@@ -150,12 +169,13 @@ launch::WrittenDeployment write_deployment(const Scenario& s, const RunOptions& 
   d.params.assign(s.stack_params.begin(), s.stack_params.end());
   // Without an operator the supervisor enables itself (sim scenarios of the controllers alone).
   if (!with_operator) d.params.emplace_back("supervisor.setpoint.enable_on_start", "true");
-  // The scripted operator publishes on every lockstep step and the supervisor waits for it: a
-  // command acts in the step it was sent for, however late the operator's process ran (a
-  // stopped or slow operator stalls the loop, it does not move the run by a step).
-  if (with_operator) d.params.emplace_back("supervisor.fusion.wait_for_operator", "true");
-  for (const auto& e : s.events)
-    if (!e.kill.empty()) d.non_fatal.push_back({e.kill, {e.location, "scenario.events.kill"}});
+  for (const auto& e : s.events) {
+    if (e.kill.empty()) continue;
+    d.non_fatal.push_back({e.kill, {e.location, "scenario.events.kill"}});
+    // The simulator stops itself before the kill's step; the runner kills, then continues it.
+    if (d.simulator.pause_at_s.empty() || d.simulator.pause_at_s.back() != e.t_s)
+      d.simulator.pause_at_s.push_back(e.t_s);
+  }
   YAML::Node rec;
   rec["name"] = "recorder";
   rec["executable"] = "ascento_recorder";
@@ -230,6 +250,12 @@ Outcome run_scenario(const Scenario& s, const RunOptions& o) {
   // Generous: a loaded 2-core machine runs the split stack at about real time.
   const double wall_limit_s = 90 + 20 * s.duration_s;
   std::size_t next_event = 0;
+  std::vector<const Event*> kills;
+  for (const auto& e : s.events)
+    if (!e.kill.empty()) kills.push_back(&e);
+  std::size_t next_kill = 0;
+  pid_t sim_pid = -1;
+  const std::string launch_log = o.out_dir + "/log/launch.log";
   int status = -1, sim_status = -1;
   std::chrono::steady_clock::time_point sim_exit_seen;
   const std::regex sim_exit("\\] " + written.simulator_process +
@@ -263,21 +289,31 @@ Outcome run_scenario(const Scenario& s, const RunOptions& o) {
     }
     const auto [t_ns, mode] = watcher->latest();
     const double t = t_ns / 1e9;
+    // Kills happen while the simulator has stopped itself before their step (pause_at_s): at
+    // that step exactly, however late this loop looks.
+    if (next_kill < kills.size()) {
+      if (sim_pid <= 0) sim_pid = pid_in_launch_log(launch_log, written.simulator_process);
+      if (sim_pid > 0 && process_stopped(sim_pid)) {
+        const double at = kills[next_kill]->t_s;
+        for (; next_kill < kills.size() && kills[next_kill]->t_s == at; ++next_kill) {
+          const Event& e = *kills[next_kill];
+          const pid_t victim = pid_in_launch_log(launch_log, e.kill);
+          if (victim > 0) {
+            ::kill(victim, SIGKILL);
+            wait_gone(victim);
+            std::fprintf(stderr, "%s[%s] t = %.3f s: killed %s (pid %d) before that step\n",
+                         tty ? "\n" : "", s.name.c_str(), e.t_s, e.kill.c_str(), victim);
+          } else {
+            out.errors.push_back("event at " + std::to_string(e.t_s) + " s: no pid of '" + e.kill +
+                                 "' in the launch log");
+          }
+        }
+        ::kill(sim_pid, SIGCONT);
+      }
+    }
     while (next_event < s.events.size() && t_ns >= 0 && t >= s.events[next_event].t_s) {
       const auto& e = s.events[next_event++];
-      if (e.jump_params) {
-        watcher->publish(*e.jump_params, t_ns);
-        continue;
-      }
-      const pid_t victim = pid_in_launch_log(o.out_dir + "/log/launch.log", e.kill);
-      if (victim > 0) {
-        ::kill(victim, SIGKILL);
-        std::fprintf(stderr, "%s[%s] t = %.2f s: killed %s (pid %d)\n", tty ? "\n" : "",
-                     s.name.c_str(), t, e.kill.c_str(), victim);
-      } else {
-        out.errors.push_back("event at " + std::to_string(e.t_s) + " s: no pid of '" + e.kill +
-                             "' in the launch log");
-      }
+      if (e.jump_params) watcher->publish(*e.jump_params, t_ns);
     }
     if (o.progress && (tty || now - last_print > std::chrono::seconds(10))) {
       char line[200];

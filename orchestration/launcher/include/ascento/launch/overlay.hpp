@@ -17,6 +17,9 @@
 //    operator is) joins that container instead: its node type (its executable without
 //    `ascento_`) is added to `nodes`, its `config` files to the container's, its `params` and
 //    `args` to the container's. OverlaidDeployment::host_of says where each added process runs.
+//    With a scripted operator, every process hosting the supervisor gets
+//    supervisor.fusion.wait_for_operator = true unless it sets the key itself (the operator
+//    publishes on every lockstep step: each step waits for its command).
 //  - the simulator (the base's process with executable ascento_sim, or the container hosting
 //    node `simulator`):
 //      its `simulator` section is config/simulator.yaml with the run's settings (mode lockstep,
@@ -87,6 +90,9 @@ struct LockstepSimulator {
   std::map<std::string, std::vector<std::string>> count_readers;
   // ...and readers the deployment's nodes do not show (a recorder, a test's own participant).
   std::map<std::string, int> extra_readers;
+  // Sim times before whose steps the simulator stops itself (SIGSTOP) for a harness to act and
+  // continue it (simulator.lockstep.pause_at_s); ascending.
+  std::vector<double> pause_at_s;
   ParamList params;              // -p on the simulator, set last
   bool ends_deployment = false;  // its exit ends the deployment
 };
