@@ -90,6 +90,11 @@ ascento_add_test(NAME scenario_pace_test
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/pace_test.sh ${CMAKE_BINARY_DIR}/bin ${PROJECT_SOURCE_DIR}
   LABELS scenario LOCKSTEP TIMEOUT 600)
 
+# A stall shorter than the supervisor's wall bound changes nothing (estimator_stall.yaml).
+ascento_add_test(NAME scenario_fault_stall
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/fault_stall_test.sh ${CMAKE_BINARY_DIR}/bin ${PROJECT_SOURCE_DIR}
+  LABELS scenario LOCKSTEP TIMEOUT 600)
+
 # Robustness: each scenario on simulated robots that differ from the controllers' model
 # (orchestration/scenario/README.md "Robustness"). CI runs a small fixed set in two shards; the
 # sweep of the paper's scenarios over 20 draws is label `robustness` (not in the default run), in

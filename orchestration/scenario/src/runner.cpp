@@ -170,9 +170,12 @@ launch::WrittenDeployment write_deployment(const Scenario& s, const RunOptions& 
   // Without an operator the supervisor enables itself (sim scenarios of the controllers alone).
   if (!with_operator) d.params.emplace_back("supervisor.setpoint.enable_on_start", "true");
   for (const auto& e : s.events) {
-    if (e.kill.empty()) continue;
-    d.non_fatal.push_back({e.kill, {e.location, "scenario.events.kill"}});
-    // The simulator stops itself before the kill's step; the runner kills, then continues it.
+    if (e.kill.empty() && e.stop.empty()) continue;
+    // A stopped process may be killed by the launcher as a silent node (2 s without a
+    // heartbeat): that is part of the outcome, not the end of the run.
+    if (!e.kill.empty()) d.non_fatal.push_back({e.kill, {e.location, "scenario.events.kill"}});
+    if (!e.stop.empty()) d.non_fatal.push_back({e.stop, {e.location, "scenario.events.stop"}});
+    // The simulator stops itself before the event's step; the runner acts, then continues it.
     if (d.simulator.pause_at_s.empty() || d.simulator.pause_at_s.back() != e.t_s)
       d.simulator.pause_at_s.push_back(e.t_s);
   }
@@ -252,7 +255,9 @@ Outcome run_scenario(const Scenario& s, const RunOptions& o) {
   std::size_t next_event = 0;
   std::vector<const Event*> kills;
   for (const auto& e : s.events)
-    if (!e.kill.empty()) kills.push_back(&e);
+    if (!e.kill.empty() || !e.stop.empty()) kills.push_back(&e);
+  // Processes a `stop` event stopped, and when they are continued.
+  std::vector<std::pair<pid_t, std::chrono::steady_clock::time_point>> stopped;
   std::size_t next_kill = 0;
   pid_t sim_pid = -1;
   const std::string launch_log = o.out_dir + "/log/launch.log";
@@ -289,27 +294,51 @@ Outcome run_scenario(const Scenario& s, const RunOptions& o) {
     }
     const auto [t_ns, mode] = watcher->latest();
     const double t = t_ns / 1e9;
-    // Kills happen while the simulator has stopped itself before their step (pause_at_s): at
-    // that step exactly, however late this loop looks.
+    // Kills and stops happen while the simulator has stopped itself before their step
+    // (pause_at_s): at that step exactly, however late this loop looks.
     if (next_kill < kills.size()) {
       if (sim_pid <= 0) sim_pid = pid_in_launch_log(launch_log, written.simulator_process);
       if (sim_pid > 0 && process_stopped(sim_pid)) {
         const double at = kills[next_kill]->t_s;
         for (; next_kill < kills.size() && kills[next_kill]->t_s == at; ++next_kill) {
           const Event& e = *kills[next_kill];
-          const pid_t victim = pid_in_launch_log(launch_log, e.kill);
-          if (victim > 0) {
+          const std::string& name = e.kill.empty() ? e.stop : e.kill;
+          const pid_t victim = pid_in_launch_log(launch_log, name);
+          if (victim <= 0) {
+            out.errors.push_back("event at " + std::to_string(e.t_s) + " s: no pid of '" + name +
+                                 "' in the launch log");
+          } else if (!e.kill.empty()) {
             ::kill(victim, SIGKILL);
             wait_gone(victim);
             std::fprintf(stderr, "%s[%s] t = %.3f s: killed %s (pid %d) before that step\n",
-                         tty ? "\n" : "", s.name.c_str(), e.t_s, e.kill.c_str(), victim);
+                         tty ? "\n" : "", s.name.c_str(), e.t_s, name.c_str(), victim);
           } else {
-            out.errors.push_back("event at " + std::to_string(e.t_s) + " s: no pid of '" + e.kill +
-                                 "' in the launch log");
+            ::kill(victim, SIGSTOP);
+            const auto wait = std::chrono::duration<double>(e.stop_for_s);
+            stopped.emplace_back(
+                victim,
+                now + std::chrono::duration_cast<std::chrono::steady_clock::duration>(wait));
+            std::fprintf(stderr,
+                         "%s[%s] t = %.3f s: stopped %s (pid %d) before that step, for %.2f s "
+                         "of wall time\n",
+                         tty ? "\n" : "", s.name.c_str(), e.t_s, name.c_str(), victim,
+                         e.stop_for_s);
           }
         }
         ::kill(sim_pid, SIGCONT);
       }
+    }
+    for (auto it = stopped.begin(); it != stopped.end();) {
+      if (now < it->second) {
+        ++it;
+        continue;
+      }
+      ::kill(it->first, SIGCONT);
+      it = stopped.erase(it);
+    }
+    if (sim_status >= 0 || timed_out) {  // the run ends: nothing stays stopped through it
+      for (const auto& [pid, until] : stopped) ::kill(pid, SIGCONT);
+      stopped.clear();
     }
     while (next_event < s.events.size() && t_ns >= 0 && t >= s.events[next_event].t_s) {
       const auto& e = s.events[next_event++];

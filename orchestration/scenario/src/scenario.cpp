@@ -296,13 +296,22 @@ Scenario load_scenario(const std::string& file, const std::string& source_root,
       ev.t_s = e.require<double>("t", params::non_negative());
       if (ev.t_s < last) e.fail("t", "events must be sorted by t");
       last = ev.t_s;
-      if (e.has("kill") == e.has("jump_params"))
-        e.fail("kill", "an event is either kill: PROCESS or jump_params: {...}");
+      if (int{e.has("kill")} + int{e.has("stop")} + int{e.has("jump_params")} != 1)
+        e.fail("kill",
+               "an event is one of kill: PROCESS, stop: PROCESS (with for_s) or "
+               "jump_params: {...}");
       if (e.has("kill")) {
         ev.kill = e.require<std::string>("kill");
+        if (ev.kill.empty()) e.fail("kill", "names no process");
+        e.child("jump_params");
+      } else if (e.has("stop")) {
+        ev.stop = e.require<std::string>("stop");
+        if (ev.stop.empty()) e.fail("stop", "names no process");
+        ev.stop_for_s = e.require<double>("for_s", params::in_range(0.01, 60));
         e.child("jump_params");
       } else {
         e.get<std::string>("kill", "");
+        e.get<std::string>("stop", "");
         const auto j = e.require_child("jump_params");
         data::JumpParams jp;
         jp.preset = operator_script::require_name<data::JumpPreset>(j, "preset", "jump preset");

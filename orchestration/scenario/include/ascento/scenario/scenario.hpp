@@ -78,7 +78,9 @@ struct Criterion {
 // events room before what depends on them.
 struct Event {
   double t_s = 0;
-  std::string kill;  // process of the deployment to SIGKILL at sim time t, or
+  std::string kill;  // process of the deployment to SIGKILL before the step at sim time t, or
+  std::string stop;  // one to SIGSTOP then, continued (SIGCONT) `stop_for_s` of wall time later,
+  double stop_for_s = 0;  // or
   std::optional<data::JumpParams>
       jump_params;                 // a jump_params sample to publish then (0: the preset's), or
   std::optional<data::Goal> goal;  // a goal for the planner
