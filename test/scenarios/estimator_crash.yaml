@@ -37,6 +37,14 @@ scenario:
       why: a stale estimate (5 steps) means SAFE_STOP, and nothing may leave it without an estimate
       mode: safe_stop
       when: final
+    - name: every command safe from 1.505 s
+      why: >
+        the actuator state itself, beside the mode: from the fifth tick without an estimate on,
+        nothing is driven (wheels damped, hips damped)
+      signal: command_safe
+      reduce: min
+      from_s: 1.505
+      at_least: 1
     - name: never a fault
       why: a dead estimator is a safe stop, not a fault of the supervisor
       mode: fault

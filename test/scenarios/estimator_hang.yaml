@@ -32,6 +32,12 @@ scenario:
       mode: safe_stop
       when: throughout
       from_s: 1.501
+    - name: every command safe from the step of the hang
+      why: the step without an estimate is answered with nothing driven, and every later one
+      signal: command_safe
+      reduce: min
+      from_s: 1.5
+      at_least: 1
     - name: never a fault
       why: a hung estimator is a safe stop, not a fault of the supervisor
       mode: fault

@@ -37,6 +37,12 @@ scenario:
       why: nothing may leave the safe stop without the LQR
       mode: safe_stop
       when: final
+    - name: every command safe from the step of the kill
+      why: the step whose LQR proposal is missing is already answered with nothing driven
+      signal: command_safe
+      reduce: min
+      from_s: 1.5
+      at_least: 1
     - name: never a fault
       why: a dead controller is a safe stop, not a fault of the supervisor
       mode: fault

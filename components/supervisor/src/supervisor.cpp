@@ -947,13 +947,17 @@ void Supervisor::emit(std::int64_t stamp, const data::ActuatorTargets& cmd_in) n
   step.setpoint = sp_;
   last_answered_ = stamp;
   ++counters_.answered_steps;
-  if (Publication* p = out_.add(Publication::Kind::kStep)) p->step = step;
+  // The mode before the command: a lockstep simulator starts step k+1 on the command, and the
+  // controllers' step k+1 acts on this mode (a jump controller arming, the LQR's hand-over), so
+  // it must be on its way first. Published after it, a loaded machine could deliver it after
+  // step k+1's estimate and move the run by a step.
   if (mode_dirty_ || ++steps_since_mode_ >= p_.mode_publish_period_steps) {
     report_.header.stamp_ns = stamp;
     publish_mode();
     steps_since_mode_ = 0;
     mode_dirty_ = false;
   }
+  if (Publication* p = out_.add(Publication::Kind::kStep)) p->step = step;
 }
 
 void Supervisor::publish_mode() noexcept {

@@ -1374,8 +1374,9 @@ TEST_F(SupervisorTest, OutputsComeInTheOrderTheyWereDecided) {
   EXPECT_EQ(rec_.order, (std::vector<Kind>{Kind::kMode}));
   EXPECT_EQ(rec_.modes.back().reason, Reason::kControl);
   ASSERT_EQ(step(est(0), {{Slot::kLqr, lqr(0)}}), 1u);
-  // A mode change decided in a step goes out after that step's command, stamped with it.
-  EXPECT_EQ(rec_.order, (std::vector<Kind>{Kind::kMode, Kind::kStep, Kind::kMode}));
+  // A mode change decided in a step goes out before that step's command (the controllers' next
+  // step acts on it), stamped with it.
+  EXPECT_EQ(rec_.order, (std::vector<Kind>{Kind::kMode, Kind::kMode, Kind::kStep}));
   EXPECT_EQ(rec_.modes.back().mode, Mode::kBalancing);
   EXPECT_EQ(rec_.modes.back().header.stamp_ns, stamp(0));
 
@@ -1389,15 +1390,15 @@ TEST_F(SupervisorTest, OutputsComeInTheOrderTheyWereDecided) {
   ASSERT_EQ(refused.lines().size(), 1u);
   EXPECT_NE(std::string(refused.lines()[0].data()).find("second writer"), std::string::npos);
 
-  // One input that closes the open step and answers its own: both steps, in stamp order, with
-  // the first one's mode change between them.
+  // One input that closes the open step and answers its own: both steps, in stamp order, the
+  // first one's mode change just before its command.
   rec_.take(sup_->on_estimate(est(1)));  // the LQR misses step 1
   const sv::Output& both = sup_->on_estimate(est(2));
   ASSERT_EQ(both.publications().size(), 3u);
-  EXPECT_EQ(both.publications()[0].kind, Kind::kStep);
-  EXPECT_EQ(both.publications()[0].step.command.header.stamp_ns, stamp(1));
-  EXPECT_EQ(both.publications()[1].kind, Kind::kMode);
-  EXPECT_EQ(both.publications()[1].mode.mode, Mode::kSafeStop);
+  EXPECT_EQ(both.publications()[0].kind, Kind::kMode);
+  EXPECT_EQ(both.publications()[0].mode.mode, Mode::kSafeStop);
+  EXPECT_EQ(both.publications()[1].kind, Kind::kStep);
+  EXPECT_EQ(both.publications()[1].step.command.header.stamp_ns, stamp(1));
   EXPECT_EQ(both.publications()[2].kind, Kind::kStep);
   EXPECT_EQ(both.publications()[2].step.command.header.stamp_ns, stamp(2));
   EXPECT_EQ(both.publications()[2].step.setpoint.header.stamp_ns, stamp(2));

@@ -122,6 +122,7 @@ const std::vector<std::string>& signal_names() {
                                              "hip_torque_right",
                                              "command_wheel_torque_left",
                                              "command_wheel_torque_right",
+                                             "command_safe",
                                              "estimate_theta_deg",
                                              "estimate_v",
                                              "estimate_error_theta_deg",
@@ -197,8 +198,18 @@ RunData read_recording(const std::string& file, std::vector<std::string>* proble
       reader, std::string(topics::kActuatorCommand.dds_name),
       [&](const msg::ActuatorCommand& c, const mcap::MessageView&) {
         const double t = c.header().stamp_ns() / 1e9;
-        add("command_wheel_torque_left", t, c.targets().wheel_torque_nm()[0]);
-        add("command_wheel_torque_right", t, c.targets().wheel_torque_nm()[1]);
+        const auto& a = c.targets();
+        add("command_wheel_torque_left", t, a.wheel_torque_nm()[0]);
+        add("command_wheel_torque_right", t, a.wheel_torque_nm()[1]);
+        // 1 when the command drives nothing: the wheels damped, disabled or at zero torque, both
+        // hips damped or disabled (the safe actuator state of a fault).
+        const bool wheels_safe = a.wheel_mode() != msg::WHEEL_MODE_TORQUE ||
+                                 (a.wheel_torque_nm()[0] == 0 && a.wheel_torque_nm()[1] == 0);
+        bool hips_safe = true;
+        for (int i = 0; i < 2; ++i)
+          hips_safe = hips_safe && (a.hip_mode()[i] == msg::HIP_MODE_DAMPING ||
+                                    a.hip_mode()[i] == msg::HIP_MODE_DISABLED);
+        add("command_safe", t, wheels_safe && hips_safe ? 1 : 0);
       });
   record::for_each<msg::StateEstimate>(reader, std::string(topics::kStateEstimate.dds_name),
                                        [&](const msg::StateEstimate& e, const mcap::MessageView&) {
