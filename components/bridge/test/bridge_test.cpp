@@ -629,7 +629,17 @@ TEST(Bridge, AClientThatStopsReadingLosesSamplesNotTheBridgesMemory) {
                         "2000", "--count", "10000"});
   EXPECT_EQ(pub.wait_for_exit(kTimeout * 4), 0) << pub.stderr_text();
   const long rss_after = rss_kb(bridge.process->pid());
-  EXPECT_LT(rss_after - rss_before, 48 * 1024) << "kB grown: " << rss_before << " -> " << rss_after;
+#if defined(__SANITIZE_ADDRESS__)
+  // AddressSanitizer keeps freed blocks in its quarantine (256 MB): the RSS says nothing about
+  // the bridge's queue in that build. The plain build checks the bound.
+  constexpr bool kRssBounded = false;
+#else
+  constexpr bool kRssBounded = true;
+#endif
+  if (kRssBounded) {
+    EXPECT_LT(rss_after - rss_before, 48 * 1024)
+        << "kB grown: " << rss_before << " -> " << rss_after;
+  }
   std::size_t got = 0;
   ASSERT_TRUE(wait_until(
       [&] {

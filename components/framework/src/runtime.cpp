@@ -98,6 +98,19 @@ const std::vector<std::string>& options_with_value() {
 
 namespace {
 
+// VmLck of this process in kB (/proc/self/status); -1 if it cannot be read.
+long locked_kb() {
+  std::FILE* f = std::fopen("/proc/self/status", "r");
+  if (!f) return -1;
+  char line[256];
+  long kb = -1;
+  while (std::fgets(line, sizeof line, f)) {
+    if (std::sscanf(line, "VmLck: %ld kB", &kb) == 1) break;
+  }
+  std::fclose(f);
+  return kb;
+}
+
 Args parse(int argc, char** argv, const std::string& def) {
   Args a;
   a.ctx.process_name = def;
@@ -212,6 +225,13 @@ int run_main(int argc, char** argv, const std::string& default_node_type) {
     if (mlockall(MCL_CURRENT | MCL_FUTURE) != 0) {
       std::fprintf(stderr, "[%s] realtime: mlockall refused: %s\n", args.ctx.process_name.c_str(),
                    std::strerror(errno));
+    } else if (locked_kb() == 0) {
+      // Accepted yet nothing locked: a sanitizer's runtime makes mlockall a no-op (its shadow
+      // memory cannot be locked). Said as a refusal: the deployment asked for locked memory.
+      std::fprintf(stderr,
+                   "[%s] realtime: mlockall refused: it returned 0 but VmLck is 0 kB (a "
+                   "sanitizer build ignores it)\n",
+                   args.ctx.process_name.c_str());
     }
   }
 

@@ -106,6 +106,9 @@ class Daemon {
         std::perror("fake_spacenavd: poll");
         return 1;
       }
+      // The connections polled are the first ones of each list: one accepted below is polled
+      // from the next round on (reading fds past the polled ones overran it).
+      const std::size_t polled_clients = clients_.size(), polled_controls = controls_.size();
       if ((fds[0].revents & POLLIN) != 0) accept_client(listener);
       if ((fds[1].revents & POLLIN) != 0) {
         const int c = ::accept4(control, nullptr, nullptr, SOCK_CLOEXEC);
@@ -113,12 +116,14 @@ class Daemon {
       }
       std::size_t k = 2;
       std::vector<int> dead_clients, dead_controls;
-      for (Client& c : clients_) {
+      for (std::size_t i = 0; i < polled_clients; ++i) {
+        Client& c = clients_[i];
         if ((fds[k++].revents & (POLLIN | POLLHUP | POLLERR)) != 0 && !read_client(c)) {
           dead_clients.push_back(c.fd);
         }
       }
-      for (int c : controls_) {
+      for (std::size_t i = 0; i < polled_controls; ++i) {
+        const int c = controls_[i];
         if ((fds[k++].revents & (POLLIN | POLLHUP | POLLERR)) != 0 && !read_control(c)) {
           dead_controls.push_back(c);
         }
