@@ -13,6 +13,7 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
 endif()
 
 option(ASCENTO_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(ASCENTO_TSAN "Build with ThreadSanitizer (scripts/sanitize.sh tsan)" OFF)
 option(ASCENTO_FUZZ "Build the fuzz targets (test/fuzz) with libFuzzer, ASan and UBSan (clang)" OFF)
 option(ASCENTO_BUILD_TESTS "Build the tests" ON)
 option(ASCENTO_BUILD_BENCHMARKS "Build the benchmarks under test/bench" ON)
@@ -31,6 +32,13 @@ if(ASCENTO_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
 endif()
+if(ASCENTO_TSAN)
+  if(ASCENTO_SANITIZE OR ASCENTO_FUZZ)
+    message(FATAL_ERROR "ASCENTO_TSAN cannot be combined with ASCENTO_SANITIZE or ASCENTO_FUZZ")
+  endif()
+  add_compile_options(-fsanitize=thread -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=thread)
+endif()
 if(ASCENTO_FUZZ)
   if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
     message(FATAL_ERROR "ASCENTO_FUZZ needs clang (libFuzzer): scripts/fuzz.sh configures it")
@@ -40,6 +48,14 @@ if(ASCENTO_FUZZ)
                       -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
 endif()
+
+# What the sanitizer runs report, and what they do not (test/sanitizers/README.md gives the
+# reason for each exception): Fast DDS 2.9.1 frees every RTPSReader through a base pointer with a
+# size its sized delete does not match (new_delete_type_mismatch, inside the library).
+set(ASCENTO_ASAN_OPTIONS "new_delete_type_mismatch=0:detect_leaks=1:halt_on_error=1")
+set(ASCENTO_UBSAN_OPTIONS "print_stacktrace=1:halt_on_error=1")
+set(ASCENTO_TSAN_OPTIONS
+    "suppressions=${CMAKE_SOURCE_DIR}/test/sanitizers/tsan.supp:halt_on_error=1:second_deadlock_stack=1")
 
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_SOURCE_DIR}/cmake)
 include(AscentoHelpers)

@@ -114,6 +114,14 @@ function(ascento_add_test)
   add_test(NAME ${A_NAME} COMMAND ${cmd} WORKING_DIRECTORY ${A_WORKING_DIRECTORY})
   set(env "ASCENTO_BUILD_DIR=${CMAKE_BINARY_DIR}" "ASCENTO_SOURCE_DIR=${CMAKE_SOURCE_DIR}"
           "ASCENTO_CONFIG_DIR=${CMAKE_SOURCE_DIR}/config" "SKIP_DEFAULT_XML_FILE=1" ${A_ENV})
+  # The sanitizer runs' options (scripts/sanitize.sh), inherited by every process a test starts.
+  if(ASCENTO_SANITIZE)
+    list(APPEND env "ASAN_OPTIONS=${ASCENTO_ASAN_OPTIONS}" "UBSAN_OPTIONS=${ASCENTO_UBSAN_OPTIONS}"
+         "LSAN_OPTIONS=suppressions=${PROJECT_SOURCE_DIR}/test/sanitizers/lsan.supp")
+  endif()
+  if(ASCENTO_TSAN)
+    list(APPEND env "TSAN_OPTIONS=${ASCENTO_TSAN_OPTIONS}")
+  endif()
   if(A_DDS OR A_LOCKSTEP)
     ascento_next_domain(domain)
     list(APPEND env "ASCENTO_DOMAIN_ID=${domain}")

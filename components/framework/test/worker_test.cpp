@@ -37,13 +37,13 @@ class TimerNode : public fw::Node {
   using Node::Node;
   std::atomic<int> ticks{0};
   int ticks_at_shutdown = -1;
-  bool tick_beside_callback = false;
+  std::atomic<bool> tick_beside_callback{false};  // written by the timer, read by the test
 
  protected:
   void on_activate() override {
     start_wall_timer("tick", 1ms, [this] {
       // Under the callback gate: a second thread cannot hold it now.
-      tick_beside_callback = tick_beside_callback || in_callback_;
+      if (in_callback_) tick_beside_callback = true;
       ++ticks;
     });
   }
@@ -68,7 +68,7 @@ TEST(NodeWallTimer, NoTickBesideACallbackAndNoneAfterOnShutdown) {
   node.activate();
   ASSERT_TRUE(wait_until([&] { return node.ticks.load() > 3; }, 30));
   for (int i = 0; i < 20; ++i) node.pretend_callback();
-  EXPECT_FALSE(node.tick_beside_callback);
+  EXPECT_FALSE(node.tick_beside_callback.load());
   node.shutdown();
   EXPECT_GT(node.ticks_at_shutdown, 0);
   EXPECT_EQ(node.ticks.load(), node.ticks_at_shutdown);
