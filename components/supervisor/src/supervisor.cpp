@@ -246,7 +246,6 @@ void Supervisor::apply_operator(const data::OperatorCommand& cmd, std::uint64_t 
     request_seen_ = true;
     last_request_id_ = cmd.request_id;
   }
-  return;
 }
 
 bool Supervisor::validate(Slot slot, const data::ControlProposal& p, char* why,

@@ -78,21 +78,18 @@ pid_t pid_in_launch_log(const std::string& log, const std::string& process) {
   return pid;
 }
 
-// True once `pid` is stopped by a signal (state T in /proc/PID/stat).
-bool process_stopped(pid_t pid) {
+// The state letter of `pid` in /proc/PID/stat (T stopped, Z zombie, ...); 0 once it is gone.
+char process_state(pid_t pid) {
   const std::string stat = process::read_text_file("/proc/" + std::to_string(pid) + "/stat");
   const auto paren = stat.rfind(')');
-  return paren != std::string::npos && paren + 2 < stat.size() && stat[paren + 2] == 'T';
+  return paren != std::string::npos && paren + 2 < stat.size() ? stat[paren + 2] : '\0';
 }
 
 // Until `pid` has died (a zombie or reaped), at most 2 s: a killed process answers no more.
 void wait_gone(pid_t pid) {
   for (int i = 0; i < 200; ++i) {
-    const std::string stat = process::read_text_file("/proc/" + std::to_string(pid) + "/stat");
-    const auto paren = stat.rfind(')');
-    if (paren == std::string::npos || paren + 2 >= stat.size() || stat[paren + 2] == 'Z' ||
-        stat[paren + 2] == 'X')
-      return;
+    const char state = process_state(pid);
+    if (state == '\0' || state == 'Z' || state == 'X') return;
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
   }
 }
@@ -253,12 +250,12 @@ Outcome run_scenario(const Scenario& s, const RunOptions& o) {
   // Generous: a loaded 2-core machine runs the split stack at about real time.
   const double wall_limit_s = 90 + 20 * s.duration_s;
   std::size_t next_event = 0;
-  std::vector<const Event*> kills;
+  std::vector<const Event*> signals;  // kill and stop events, in time order
   for (const auto& e : s.events)
-    if (!e.kill.empty() || !e.stop.empty()) kills.push_back(&e);
+    if (!e.kill.empty() || !e.stop.empty()) signals.push_back(&e);
   // Processes a `stop` event stopped, and when they are continued.
   std::vector<std::pair<pid_t, std::chrono::steady_clock::time_point>> stopped;
-  std::size_t next_kill = 0;
+  std::size_t next_signal = 0;
   pid_t sim_pid = -1;
   const std::string launch_log = o.out_dir + "/log/launch.log";
   int status = -1, sim_status = -1;
@@ -296,12 +293,12 @@ Outcome run_scenario(const Scenario& s, const RunOptions& o) {
     const double t = t_ns / 1e9;
     // Kills and stops happen while the simulator has stopped itself before their step
     // (pause_at_s): at that step exactly, however late this loop looks.
-    if (next_kill < kills.size()) {
+    if (next_signal < signals.size()) {
       if (sim_pid <= 0) sim_pid = pid_in_launch_log(launch_log, written.simulator_process);
-      if (sim_pid > 0 && process_stopped(sim_pid)) {
-        const double at = kills[next_kill]->t_s;
-        for (; next_kill < kills.size() && kills[next_kill]->t_s == at; ++next_kill) {
-          const Event& e = *kills[next_kill];
+      if (sim_pid > 0 && process_state(sim_pid) == 'T') {
+        const double at = signals[next_signal]->t_s;
+        for (; next_signal < signals.size() && signals[next_signal]->t_s == at; ++next_signal) {
+          const Event& e = *signals[next_signal];
           const std::string& name = e.kill.empty() ? e.stop : e.kill;
           const pid_t victim = pid_in_launch_log(launch_log, name);
           if (victim <= 0) {
