@@ -15,6 +15,14 @@ simulator:
     # run with status 3: never hung on, never silently replaced (a loaded 2-core machine stalls
     # for hundreds of milliseconds now and then, so this is generous).
     answer_timeout_s: 10
+    # What that step does instead: fail (the run ends with status 3: a lockstep test never
+    # replaces a command silently) or drivers_watchdog (a supervisor killed on purpose: the
+    # drives act as the drivers' command watchdog makes them, hardware/config/hardware.yaml:
+    # the last command held until command_timeout_ms old, then zero wheel torque with the drives
+    # enabled and the hips damped; no command is waited for again, and a later one, from a
+    # respawned supervisor, is not taken, so the run still repeats).
+    missing_command: fail
+    drivers_watchdog: {command_timeout_ms: 20, safe_damping_nm_s_rad: 3.0}
     # After the last step the writers stay up this long (wall time) before the process ends, so
     # that a recorder still behind takes every step (scenario runs set it).
     end_linger_s: 0

@@ -3,7 +3,8 @@
 # the launcher: a 10 s closed-loop run with sensor noise and an impulse at the top of the body
 # gives the same trajectory hash twice (the second time with the other core loaded); another seed
 # gives another hash; the robot stays up through the hit; a controller that stops answering is
-# reported and ends the run with status 3 (never hung on, never silently replaced).
+# reported and ends the run with status 3 (never hung on, never silently replaced), or, with the
+# drivers' watchdog modelled, the drives hold its last command for 20 ms and then go safe.
 set -u
 bin=$1
 work=$(mktemp -d)
@@ -85,6 +86,33 @@ pkill -CONT -f "ascento_sim_standin.*$work/d" 2>/dev/null
 grep -q "lockstep: no actuator_command answering step" "$work/d/sim.log" || { cat "$work/d.out"; fail "missing answer not reported"; }
 [ $rc = 3 ] || fail "launcher exited $rc, want the sim's 3"
 echo "stalled controller: $(grep -o 'lockstep: no actuator_command.*' "$work/d/sim.log")"
+# The same stall with the drivers' watchdog modelled: the run goes on to its end, the drives
+# hold the last command for the watchdog's 20 ms and then execute the safe command.
+( sleep 1.5; pkill -STOP -f "ascento_sim_standin.*$work/w" || true ) &
+# The launcher kills the stopped controller as a silent node after 2 s: not fatal here.
+sed -e "s#$work/d#$work/w#" -e 's/name: d$/name: w/' -e 's/{name: controller,/{name: controller, fatal: false,/' \
+    -e 's/answer_timeout_s: "1",/answer_timeout_s: "1", simulator.lockstep.missing_command: drivers_watchdog, simulator.duration_s: "6",/' \
+    "$work/d.yaml" > "$work/w.yaml"
+"$bin/ascento-launch" "$work/w.yaml" --log-dir "$work/w" --quiet > "$work/w.out" 2>&1
+rc=$?
+pkill -CONT -f "ascento_sim_standin.*$work/w" 2>/dev/null
+[ $rc = 0 ] || { cat "$work/w.out" "$work/w/sim.log"; fail "drivers_watchdog run exited $rc"; }
+w=$(grep -o '{"sim_time_s".*}' "$work/w/sim.log")
+echo "stalled controller, drivers' watchdog: $(grep -o "drivers' watchdog: .*" "$work/w/sim.log")"
+[ "$(field "$w" steps)" = 6000 ] || fail "the watchdog run did not step on to its end: $w"
+at=$(echo "$w" | grep -o '"drivers_watchdog_safe_at_s": [0-9.]*' | sed 's/.*: //')
+last=$(grep -o 'no actuator_command answering step [0-9]*' "$work/w/sim.log" | grep -o '[0-9]*$')
+[ -n "$at" ] && [ -n "$last" ] || fail "no watchdog figure: $w"
+# The last answered step is last-1; its command is stale once more than 20 ms old.
+awk -v a="$at" -v l="$last" 'BEGIN { exit !(a * 1000 > l - 1 + 20 - 0.5 && a * 1000 < l - 1 + 21 + 0.5) }' ||
+  fail "watchdog command from $at s, the last answer at step $((last - 1)): want 21 ms later"
+# Its figures are the drivers': one source, kept equal here.
+root=$(cd "$(dirname "$0")/../.." && pwd)
+hw_timeout=$(grep -m1 'command_timeout_ms:' "$root/hardware/config/hardware.yaml" | grep -o '[0-9.]*' | head -1)
+hw_damp=$(grep -m1 'safe_damping_nm_s_rad:' "$root/hardware/config/hardware.yaml" | grep -o '[0-9.]*' | head -1)
+sim_wd=$(grep 'drivers_watchdog: {' "$root/config/simulator.yaml")
+echo "$sim_wd" | grep -q "command_timeout_ms: $hw_timeout," || fail "simulator.yaml's watchdog timeout is not hardware.yaml's $hw_timeout ms"
+echo "$sim_wd" | grep -q "safe_damping_nm_s_rad: $hw_damp}" || fail "simulator.yaml's hip damping is not hardware.yaml's $hw_damp"
 # Real time: the same loop on the wall clock never runs ahead of it.
 cat > "$work/rt.yaml" <<YAML
 deployment:

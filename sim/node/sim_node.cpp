@@ -61,6 +61,13 @@ class SimNode final : public fw::Node {
     int expect_command_writers = 1;
     double ready_timeout_s = 60;
     double answer_timeout_s = 10;
+    // Lockstep: a step without an answer after answer_timeout_s ends the run (false), or from
+    // then on the drives act as the drivers' command watchdog makes them (true): the last
+    // command held until it is watchdog_timeout_ns old, then zero wheel torque (the drives stay
+    // enabled) and damped hips, the simulator stepping on without waiting for a command again.
+    bool drivers_watchdog = false;
+    std::int64_t watchdog_timeout_ns = 20'000'000;
+    double watchdog_hip_damping_nm_s_rad = 3.0;
     double end_linger_s = 0;       // lockstep: wall time the writers stay up after the last step
     double match_settle_s = 0.25;  // lockstep: wall time between the last match and step 0
     double max_rate_factor = 0;    // lockstep: at most this fast (sim s per wall s); 0: no bound
@@ -102,6 +109,16 @@ class SimNode final : public fw::Node {
         ls.get<int>("expect_command_writers", 1, params::int_in_range(0, 10));
     p.ready_timeout_s = ls.get<double>("ready_timeout_s", 60, params::positive());
     p.answer_timeout_s = ls.get<double>("answer_timeout_s", 10, params::positive());
+    const auto missing = ls.get<std::string>("missing_command", "fail");
+    if (missing != "fail" && missing != "drivers_watchdog")
+      ls.fail("missing_command", "must be fail or drivers_watchdog (got '" + missing + "')");
+    p.drivers_watchdog = missing == "drivers_watchdog";
+    const auto wd = ls.child("drivers_watchdog");
+    p.watchdog_timeout_ns = static_cast<std::int64_t>(
+        wd.get<double>("command_timeout_ms", 20, params::in_range(1, 1000)) * 1e6);
+    p.watchdog_hip_damping_nm_s_rad =
+        wd.get<double>("safe_damping_nm_s_rad", 3.0, params::in_range(0, 100));
+    wd.reject_unknown_keys();
     p.end_linger_s = ls.get<double>("end_linger_s", 0, params::in_range(0, 60));
     p.match_settle_s = ls.get<double>("match_settle_s", 0.25, params::in_range(0, 10));
     p.max_rate_factor = ls.get<double>("max_rate_factor", 0, params::in_range(0, 1000));
@@ -309,11 +326,13 @@ class SimNode final : public fw::Node {
             "{\"sim_time_s\": %.3f, \"wall_s\": %.3f, \"steps\": %llu, \"real_time_factor\": %.3f, "
             "\"steps_per_s\": %.1f, \"state_hash\": \"%016llx\", \"final_theta_rad\": %.5f, "
             "\"max_abs_theta_rad\": %.5f, \"final_x_m\": %.4f, \"body_contact_steps\": %llu, "
-            "\"step0_repeats\": %d, \"control_path\": %s, \"step_thread_allocations\": %s}\n",
+            "\"step0_repeats\": %d, \"drivers_watchdog_safe_at_s\": %s, \"control_path\": %s, "
+            "\"step_thread_allocations\": %s}\n",
             t / 1e9, wall, static_cast<unsigned long long>(steps), t / 1e9 / wall, steps / wall,
             static_cast<unsigned long long>(core_.state_hash()), core_.ground_truth().theta_rad,
             max_abs_theta_, core_.ground_truth().axle_midpoint_m[0],
             static_cast<unsigned long long>(body_contact_steps_), step0_repeats_,
+            watchdog_safe_ns_ < 0 ? "null" : std::to_string(watchdog_safe_ns_ / 1e9).c_str(),
             control_path_json().c_str(), allocations_json(steps).c_str());
         std::fflush(stdout);
         // A reader still taking the last steps (a recorder) reads them from this process's
@@ -343,7 +362,20 @@ class SimNode final : public fw::Node {
         take_disturbances();
         publish_step();
       }
-      if (p_.mode == Mode::kLockstep) {
+      if (p_.mode == Mode::kLockstep && watchdog_) {
+        // The supervisor is gone: the drivers hold its last command until it is stale.
+        if (t - last_command_ns_ > p_.watchdog_timeout_ns) {
+          if (watchdog_safe_ns_ < 0) {
+            watchdog_safe_ns_ = t;
+            std::fprintf(stderr,
+                         "[%s] drivers' watchdog: the last command is %.0f ms old at step %llu "
+                         "(t = %.3f s): zero wheel torque, hips damped\n",
+                         name().c_str(), (t - last_command_ns_) / 1e6,
+                         static_cast<unsigned long long>(core_.step_count()), t / 1e9);
+          }
+          cmd = watchdog_command();
+        }
+      } else if (p_.mode == Mode::kLockstep) {
         const fw::trace::Span waiting(trace_label(), trace_wait_, t);
         std::unique_lock<std::mutex> l(mutex_);
         auto answered_now = [&] {
@@ -371,14 +403,28 @@ class SimNode final : public fw::Node {
               cv_.wait_for(l, std::chrono::duration<double>(p_.answer_timeout_s), answered_now);
         }
         if (stopping()) return;
-        if (!answered) {
+        if (!answered && p_.drivers_watchdog && steps > 0) {
+          // A dead supervisor, not a slow one (answer_timeout_s is far beyond any stall): from
+          // here on the drives act as the drivers' watchdog makes them. A later command (a
+          // respawned supervisor) is not taken: where it would start depends on the load.
+          watchdog_ = true;
+          std::fprintf(stderr,
+                       "[%s] lockstep: no actuator_command answering step %llu (t = %.3f s) "
+                       "after %.1f s wall: the drivers' watchdog from here on\n",
+                       name().c_str(), static_cast<unsigned long long>(core_.step_count()), t / 1e9,
+                       p_.answer_timeout_s);
+          std::fflush(stderr);
+        } else if (!answered) {
           l.unlock();
           fail(3, "lockstep: no actuator_command answering step " +
                       std::to_string(core_.step_count()) + " (t = " + std::to_string(t / 1e9) +
                       " s) after " + std::to_string(p_.answer_timeout_s) + " s wall");
           return;
         }
-        cmd = latest_.targets;
+        if (answered) {
+          cmd = latest_.targets;
+          last_command_ns_ = t;
+        }
       } else {
         std::lock_guard<std::mutex> l(mutex_);
         if (have_latest_) cmd = latest_.targets;
@@ -399,9 +445,12 @@ class SimNode final : public fw::Node {
       }
       const double wall = (fw::monotonic_ns() - wall0) / 1e9;
       rtf_ = wall > 0 ? core_.time_ns() / 1e9 / wall : 0;
-      const double pace = p_.mode == Mode::kRealtime   ? p_.rate_factor
-                          : p_.mode == Mode::kLockstep ? p_.max_rate_factor
-                                                       : 0.0;
+      double pace = p_.mode == Mode::kRealtime   ? p_.rate_factor
+                    : p_.mode == Mode::kLockstep ? p_.max_rate_factor
+                                                 : 0.0;
+      // Nothing paces a lockstep run without its supervisor: real time at most, so the
+      // recorder and the other readers keep up.
+      if (watchdog_ && pace == 0) pace = 1.0;
       if (pace > 0) {
         next_wall += static_cast<std::int64_t>(period_ns / pace);
         timespec ts{static_cast<time_t>(next_wall / 1'000'000'000),
@@ -451,6 +500,21 @@ class SimNode final : public fw::Node {
   bool have_latest_ = false;
   std::deque<data::Disturbance> disturbances_, taken_disturbances_;
   fw::Worker* worker_ = nullptr;  // the stepping thread (on_activate)
+  // What the drives do once the drivers' watchdog has tripped (hardware/can: EPOS4 torque
+  // zero and enabled, hips in damping).
+  data::ActuatorTargets watchdog_command() const {
+    data::ActuatorTargets c;
+    c.wheel_mode = data::WheelMode::kTorque;
+    for (int s = 0; s < 2; ++s) {
+      c.wheel_torque_nm[s] = 0;
+      c.hip_mode[s] = data::HipMode::kDamping;
+      c.hip_kd_nm_s_rad[s] = p_.watchdog_hip_damping_nm_s_rad;
+    }
+    return c;
+  }
+  bool watchdog_ = false;               // lockstep: no supervisor any more (drivers_watchdog)
+  std::int64_t last_command_ns_ = 0;    // stamp of the step the last command answered
+  std::int64_t watchdog_safe_ns_ = -1;  // first step with the watchdog's command
   double rtf_ = 0;
   double max_abs_theta_ = 0;
   int step0_repeats_ = 0;

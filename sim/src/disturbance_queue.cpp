@@ -8,11 +8,14 @@ namespace {
 using Kind = data::DisturbanceKind;
 using data::Sensor;
 
-bool is_sensor_fault(Kind k) { return k >= Kind::kSensorDropout && k <= Kind::kSensorNoise; }
+bool is_sensor_fault(Kind k) {
+  return (k >= Kind::kSensorDropout && k <= Kind::kSensorNoise) ||
+         (k >= Kind::kSensorStuck && k <= Kind::kSensorSpike);
+}
 }  // namespace
 
 bool DisturbanceQueue::add(const data::Disturbance& d) noexcept {
-  if (d.kind > Kind::kObstacle) return false;
+  if (d.kind > Kind::kSensorSpike) return false;
   if (d.kind == Kind::kObstacle &&
       !(d.point_body_m[0] > 0 && d.point_body_m[1] > 0 && d.point_body_m[2] > 0))
     return false;
@@ -49,7 +52,8 @@ DisturbanceQueue::CommandFaults DisturbanceQueue::command_faults(std::int64_t t)
   return f;
 }
 
-DisturbanceQueue::SensorFaults DisturbanceQueue::sensor_faults(std::int64_t t) const noexcept {
+DisturbanceQueue::SensorFaults DisturbanceQueue::sensor_faults(
+    std::int64_t t, std::int64_t period_ns) const noexcept {
   SensorFaults f;
   for (auto& b : f.bias_vector) b.setZero();
   for (const auto& slot : slots_) {
@@ -65,6 +69,18 @@ DisturbanceQueue::SensorFaults DisturbanceQueue::sensor_faults(std::int64_t t) c
       f.bias_magnitude[s] += d.magnitude;
     }
     if (d.kind == Kind::kSensorNoise) f.extra_noise[s] = std::max(f.extra_noise[s], d.magnitude);
+    if (d.kind == Kind::kSensorStuck) f.stuck[s] = true;
+    if (d.kind == Kind::kSensorZero) f.zero[s] = true;
+  }
+  // A spike is one sample: the first at or after its start (active() would give it a whole
+  // duration; a start between two samples belongs to the next).
+  for (const auto& slot : slots_) {
+    const data::Disturbance& d = slot.d;
+    if (slot.used && d.kind == Kind::kSensorSpike && d.sensor <= Sensor::kTof && t >= d.start_ns &&
+        t < d.start_ns + std::max<std::int64_t>(period_ns, 1)) {
+      f.spike[data::to_underlying(d.sensor)] += d.magnitude;
+      f.active_kinds |= 1u << data::to_underlying(d.kind);
+    }
   }
   return f;
 }
@@ -83,6 +99,11 @@ void DisturbanceQueue::expire(std::int64_t t) noexcept {
   for (auto& slot : slots_) {
     if (!slot.used) continue;
     const data::Disturbance& d = slot.d;
+    if (d.kind == Kind::kSensorSpike) {
+      // Its one sample is behind it once the next has come.
+      if (t > d.start_ns + kMaxPeriodNs) slot.used = false;
+      continue;
+    }
     const bool once =
         d.kind == Kind::kImpulse || d.kind == Kind::kPayload || d.kind == Kind::kObstacle;
     if (once ? (slot.applied && d.duration_ns <= 0)

@@ -38,6 +38,9 @@ class DisturbanceQueue {
     std::array<Eigen::Vector3d, kSensors> bias_vector{};  // sum of SENSOR_BIAS vectors
     std::array<double, kSensors> bias_magnitude{};        // sum of SENSOR_BIAS magnitudes
     bool imu_dropped = false;                             // SENSOR_DROPOUT of the IMU
+    std::array<bool, kSensors> stuck{};                   // SENSOR_STUCK: values frozen
+    std::array<bool, kSensors> zero{};                    // SENSOR_ZERO: every channel 0
+    std::array<double, kSensors> spike{};                 // SENSOR_SPIKE: added this sample
     std::uint32_t active_kinds = 0;  // bit (1 << kind) per active sensor fault kind
   };
 
@@ -52,7 +55,11 @@ class DisturbanceQueue {
   }
 
   CommandFaults command_faults(std::int64_t t) const noexcept;
-  SensorFaults sensor_faults(std::int64_t t) const noexcept;
+  // The sensor faults of the sample at t; `period_ns` (the control period) is the window of a
+  // SENSOR_SPIKE, which falls on the first sample at or after its start.
+  SensorFaults sensor_faults(std::int64_t t, std::int64_t period_ns = 1'000'000) const noexcept;
+  // A spike is freed once this much past its start (longer than any control period).
+  static constexpr std::int64_t kMaxPeriodNs = 1'000'000'000;
   // False while a SENSOR_DROPOUT of `sensor` is active at t.
   bool sensor_available(data::Sensor sensor, std::int64_t t) const noexcept;
 

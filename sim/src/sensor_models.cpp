@@ -56,6 +56,9 @@ void SensorModels::update_imu(const TrueState& x, const DisturbanceQueue::Sensor
       accel_bias_[i] += rng_.normal(cfg_.imu.accel_bias_walk_m_s2_sqrt_s * sq);
     }
   }
+  const auto held_gyro = imu_.angular_velocity_rad_s;
+  const auto held_accel = imu_.linear_acceleration_m_s2;
+  const std::size_t si = sensor_index(Sensor::kImu);
   imu_.header.stamp_ns = x.t_ns;
   imu_.header.seq = x.seq;
   // The first sample after a dropout tells the reader that samples were lost.
@@ -69,6 +72,8 @@ void SensorModels::update_imu(const TrueState& x, const DisturbanceQueue::Sensor
     double a = f[i] + accel_bias_[i] + rng_.normal(cfg_.imu.accel_noise_std_m_s2) +
                bias_mag[sensor_index(Sensor::kImu)] +
                rng_.normal(extra_noise[sensor_index(Sensor::kImu)]);
+    g += faults.spike[si];
+    a += faults.spike[si];
     if (std::abs(g) > cfg_.imu.gyro_range_rad_s) {
       g = std::copysign(cfg_.imu.gyro_range_rad_s, g);
       imu_.status |= data::ImuStatus::kGyroSaturated;
@@ -79,6 +84,19 @@ void SensorModels::update_imu(const TrueState& x, const DisturbanceQueue::Sensor
     }
     imu_.angular_velocity_rad_s[i] = g;
     imu_.linear_acceleration_m_s2[i] = a;
+  }
+  // A hung sensor repeats its last reading, a dead one reads zeros; the noise above is drawn
+  // all the same, so the random sequence does not depend on the faults.
+  if (faults.stuck[si] || faults.zero[si]) {
+    imu_.status &= static_cast<std::uint16_t>(
+        ~(data::ImuStatus::kGyroSaturated | data::ImuStatus::kAccelSaturated));
+    if (faults.zero[si]) {
+      imu_.angular_velocity_rad_s = {};
+      imu_.linear_acceleration_m_s2 = {};
+    } else {
+      imu_.angular_velocity_rad_s = held_gyro;
+      imu_.linear_acceleration_m_s2 = held_accel;
+    }
   }
   imu_.temperature_c = cfg_.imu.temperature_c;
   imu_.sample_counter = static_cast<std::uint32_t>(x.step);
@@ -92,21 +110,27 @@ void SensorModels::update_wheels(const TrueState& x, const DisturbanceQueue::Sen
   const double dt = dt_;
   const double res = 2 * kPi / cfg_.wheel_encoder.counts_per_rev;
   const int win = cfg_.wheel_encoder.velocity_window_steps;
+  const std::size_t si = sensor_index(Sensor::kWheel);
   wheel_.header.stamp_ns = x.t_ns;
   wheel_.header.seq = x.seq;
   for (int s = 0; s < 2; ++s) {
     const double angle = x.wheel_angle_rad[s];
-    const double quant = std::floor(angle / res) * res;
     auto& h = enc_hist_[s];
+    // An encoder that stops counting keeps its last count: the velocity from it falls to 0 as
+    // the window passes.
+    const double quant = faults.stuck[si] && new_step ? h[0] : std::floor(angle / res) * res;
     if (!new_step) h.fill(quant);
     for (int i = win; i > 0; --i) h[i] = h[i - 1];
     h[0] = quant;
     const double vel = (h[0] - h[win]) / (win * dt);
     const double n = extra_noise[sensor_index(Sensor::kWheel)];
-    wheel_.position_rad[s] = quant + rng_.normal(n);
-    wheel_.velocity_rad_s[s] = vel + bias_vec[sensor_index(Sensor::kWheel)][s] + rng_.normal(n);
+    wheel_.position_rad[s] = quant + rng_.normal(n) + faults.spike[si];
+    wheel_.velocity_rad_s[s] =
+        vel + bias_vec[sensor_index(Sensor::kWheel)][s] + rng_.normal(n) + faults.spike[si];
     wheel_.torque_nm[s] =
         x.wheel_torque_nm[s] + rng_.normal(cfg_.wheel_encoder.torque_noise_std_nm);
+    if (faults.zero[si])
+      wheel_.position_rad[s] = wheel_.velocity_rad_s[s] = wheel_.torque_nm[s] = 0;
     wheel_.bus_voltage_v[s] = cfg_.wheel_encoder.bus_voltage_v;
     const bool enabled = x.applied.wheel_mode != data::WheelMode::kDisabled;
     wheel_.drive_state[s] = enabled ? data::DriveState::kEnabled : data::DriveState::kDisabled;
@@ -121,6 +145,8 @@ void SensorModels::update_hips(const TrueState& x,
   const auto& extra_noise = faults.extra_noise;
   const auto& bias_vec = faults.bias_vector;
   const double res = 2 * kPi / cfg_.hip_sensor.counts_per_rev;
+  const std::size_t si = sensor_index(Sensor::kHip);
+  const auto held_q = hip_.position_rad, held_dq = hip_.velocity_rad_s, held_tau = hip_.torque_nm;
   hip_.header.stamp_ns = x.t_ns;
   hip_.header.seq = x.seq;
   for (int s = 0; s < 2; ++s) {
@@ -131,6 +157,15 @@ void SensorModels::update_hips(const TrueState& x,
                              rng_.normal(cfg_.hip_sensor.velocity_noise_std_rad_s) + rng_.normal(n);
     hip_.torque_nm[s] =
         x.hip_torque_nm[s] + rng_.normal(cfg_.hip_sensor.torque_noise_std_nm) + rng_.normal(n);
+    hip_.position_rad[s] += faults.spike[si];
+    hip_.velocity_rad_s[s] += faults.spike[si];
+    hip_.torque_nm[s] += faults.spike[si];
+    if (faults.stuck[si]) {
+      hip_.position_rad[s] = held_q[s];
+      hip_.velocity_rad_s[s] = held_dq[s];
+      hip_.torque_nm[s] = held_tau[s];
+    }
+    if (faults.zero[si]) hip_.position_rad[s] = hip_.velocity_rad_s[s] = hip_.torque_nm[s] = 0;
     hip_.temperature_c[s] = cfg_.hip_sensor.temperature_c;
     hip_.error_code[s] = 0;
     // HipState.mode is the integer of the mode executed; an unknown commanded mode acts as
@@ -150,6 +185,9 @@ void SensorModels::update_tof(const TrueState& x, const DisturbanceQueue::Sensor
   const auto& extra_noise = faults.extra_noise;
   const auto& bias_vec = faults.bias_vector;
   const Eigen::Matrix3d& R = x.body_to_world;
+  const std::size_t si = sensor_index(Sensor::kTof);
+  const auto held_d = tof_.distance_m;
+  const auto held_mask = tof_.valid_mask;
   tof_.header.stamp_ns = x.t_ns;
   tof_.header.seq = static_cast<std::uint32_t>(x.step / tof_every_);
   tof_.num_sensors = static_cast<std::uint8_t>(cfg_.tof.sensors.size());
@@ -168,12 +206,21 @@ void SensorModels::update_tof(const TrueState& x, const DisturbanceQueue::Sensor
     tof_.distance_m[i] = 0;
     if (hit >= 0) {
       const double d = hit * cfg_.tof.max_range_m + noise +
-                       (i < 3 ? bias_vec[sensor_index(Sensor::kTof)][i] : 0.0);
+                       (i < 3 ? bias_vec[sensor_index(Sensor::kTof)][i] : 0.0) + faults.spike[si];
       if (d >= cfg_.tof.min_range_m && d <= cfg_.tof.max_range_m) {
         tof_.distance_m[i] = static_cast<float>(d);
         tof_.valid_mask |= static_cast<std::uint8_t>(1u << i);
       }
     }
+  }
+  if (faults.stuck[si]) {
+    tof_.distance_m = held_d;
+    tof_.valid_mask = held_mask;
+  }
+  // A reading of 0 is below the range: the driver publishes it as no return (multiflex.cpp).
+  if (faults.zero[si]) {
+    tof_.distance_m = {};
+    tof_.valid_mask = 0;
   }
 }
 

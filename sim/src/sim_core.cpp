@@ -485,7 +485,7 @@ void SimCore::Impl::update_ground_truth() {
 
 void SimCore::Impl::update_sensors(bool new_step) {
   // Sensor faults active at this sample time.
-  const DisturbanceQueue::SensorFaults faults = dist.queue().sensor_faults(t_ns);
+  const DisturbanceQueue::SensorFaults faults = dist.queue().sensor_faults(t_ns, control_dt_ns);
   step_active |= faults.active_kinds;
   TrueState x;
   x.t_ns = t_ns;

@@ -134,4 +134,33 @@ TEST(DisturbanceQueue, ExpiryFreesFinishedSlotsOnly) {
 }
 
 }  // namespace
+
+// Stuck and zero last their duration (0: for good); a spike is the one sample at or after its
+// start, and is freed once behind.
+TEST(DisturbanceQueue, StuckZeroAndSpikeSensorFaults) {
+  DisturbanceQueue q;
+  ASSERT_TRUE(q.add(make(Kind::kSensorStuck, 10, 0, 0, Sensor::kImu)));
+  ASSERT_TRUE(q.add(make(Kind::kSensorZero, 10, 5, 0, Sensor::kTof)));
+  ASSERT_TRUE(q.add(make(Kind::kSensorSpike, 1'500'000, 0, 2.0, Sensor::kImu)));
+  EXPECT_FALSE(q.sensor_faults(9).stuck[0]);
+  EXPECT_TRUE(q.sensor_faults(10).stuck[0]);
+  EXPECT_TRUE(q.sensor_faults(1'000'000'000).stuck[0]);
+  EXPECT_TRUE(q.sensor_faults(12).zero[3]);
+  EXPECT_FALSE(q.sensor_faults(15).zero[3]);
+  // The start falls between the samples at 1 and 2 ms: the 2 ms one gets it, no other.
+  EXPECT_EQ(q.sensor_faults(1'000'000, 1'000'000).spike[0], 0.0);
+  EXPECT_EQ(q.sensor_faults(2'000'000, 1'000'000).spike[0], 2.0);
+  EXPECT_EQ(q.sensor_faults(3'000'000, 1'000'000).spike[0], 0.0);
+  const auto bit = [](Kind k) { return 1u << data::to_underlying(k); };
+  EXPECT_EQ(q.sensor_faults(2'000'000, 1'000'000).active_kinds,
+            bit(Kind::kSensorStuck) | bit(Kind::kSensorSpike));
+  // A sensor the IDL does not name is refused.
+  EXPECT_FALSE(q.add(make(Kind::kSensorSpike, 0, 0, 1.0, static_cast<Sensor>(9))));
+  q.expire(3'000'000);
+  EXPECT_EQ(q.sensor_faults(2'000'000, 1'000'000).spike[0], 2.0);  // kept a while
+  q.expire(2'000'000'000);
+  EXPECT_EQ(q.sensor_faults(2'000'000, 1'000'000).spike[0], 0.0);  // freed
+  EXPECT_TRUE(q.sensor_faults(2'000'000'000).stuck[0]);            // permanent
+}
+
 }  // namespace ascento::sim::detail

@@ -33,7 +33,7 @@ class FixedRays final : public RayCaster {
  public:
   explicit FixedRays(double fraction) : fraction_(fraction) {}
   double cast(const Eigen::Vector3d& from, const Eigen::Vector3d& to) const override {
-    rays.push_back({from, to});
+    rays.emplace_back(from, to);
     return fraction_;
   }
   mutable std::vector<std::pair<Eigen::Vector3d, Eigen::Vector3d>> rays;
@@ -277,4 +277,69 @@ TEST(SensorModels, RandomSequenceDoesNotDependOnWhatTheRaysHit) {
 }
 
 }  // namespace
+
+// A hung sensor repeats its last reading while stamps and counters go on, a dead one reads 0, a
+// spike lands on one sample; the random sequence is the same as without them (the sample after
+// the fault equals the unfaulted model's).
+TEST(SensorModels, StuckZeroAndSpikeFaultsKeepTheRandomSequence) {
+  SimConfig c = test::setup("standing").sim;  // with its noise: a live sensor never repeats
+  FixedRays rays(0.1);
+  SensorModels a(c, kG, 5), b(c, kG, 5);
+  auto moving = [](std::uint64_t k) {
+    TrueState x = at_rest(k);
+    x.wheel_angle_rad = {0.01 * static_cast<double>(k), 0.01 * static_cast<double>(k)};
+    x.hip_angle_rad = {0.3 + 0.001 * static_cast<double>(k), 0.3};
+    return x;
+  };
+  for (std::uint64_t k = 0; k < 40; ++k) {
+    a.update(moving(k), no_faults(), k > 0, rays);
+    b.update(moving(k), no_faults(), k > 0, rays);
+  }
+  const data::Imu held = b.imu();
+  const data::WheelState held_wheel = b.wheel();
+  const data::HipState held_hip = b.hip();
+  Faults stuck = no_faults();
+  for (std::size_t s = 0; s < stuck.stuck.size(); ++s) stuck.stuck[s] = true;
+  for (std::uint64_t k = 40; k < 60; ++k) {
+    a.update(moving(k), no_faults(), true, rays);
+    b.update(moving(k), stuck, true, rays);
+    EXPECT_EQ(b.imu().angular_velocity_rad_s, held.angular_velocity_rad_s) << k;
+    EXPECT_EQ(b.imu().linear_acceleration_m_s2, held.linear_acceleration_m_s2) << k;
+    EXPECT_EQ(b.imu().header.stamp_ns, moving(k).t_ns);
+    EXPECT_EQ(b.imu().sample_counter, k);
+    EXPECT_EQ(b.hip().position_rad, held_hip.position_rad) << k;
+    // The encoder stopped counting: its position is the last count, its velocity from it 0
+    // once the window has passed.
+    EXPECT_EQ(b.wheel().position_rad, held_wheel.position_rad) << k;
+  }
+  EXPECT_EQ(b.wheel().velocity_rad_s[0], 0.0);
+  EXPECT_NE(a.wheel().velocity_rad_s[0], 0.0);
+  // Zeros; a ToF reading 0 is no return.
+  Faults zero = no_faults();
+  for (std::size_t s = 0; s < zero.zero.size(); ++s) zero.zero[s] = true;
+  a.update(moving(60), no_faults(), true, rays);
+  b.update(moving(60), zero, true, rays);
+  EXPECT_EQ(b.imu().angular_velocity_rad_s, (std::array<double, 3>{0, 0, 0}));
+  EXPECT_EQ(b.imu().linear_acceleration_m_s2, (std::array<double, 3>{0, 0, 0}));
+  EXPECT_EQ(b.hip().position_rad, (std::array<double, 2>{0, 0}));
+  EXPECT_EQ(b.tof().valid_mask, 0);
+  EXPECT_NE(a.tof().valid_mask, 0);
+  // A spike adds to the one sample.
+  Faults spike = no_faults();
+  spike.spike[data::to_underlying(data::Sensor::kImu)] = 0.5;
+  a.update(moving(61), no_faults(), true, rays);
+  b.update(moving(61), spike, true, rays);
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_NEAR(b.imu().angular_velocity_rad_s[i] - a.imu().angular_velocity_rad_s[i], 0.5, 1e-12);
+    EXPECT_NEAR(b.imu().linear_acceleration_m_s2[i] - a.imu().linear_acceleration_m_s2[i], 0.5,
+                1e-12);
+  }
+  // After the faults the two models are one again: the same draws were made.
+  a.update(moving(62), no_faults(), true, rays);
+  b.update(moving(62), no_faults(), true, rays);
+  EXPECT_EQ(b.imu().angular_velocity_rad_s, a.imu().angular_velocity_rad_s);
+  EXPECT_EQ(b.imu().linear_acceleration_m_s2, a.imu().linear_acceleration_m_s2);
+  EXPECT_EQ(b.hip().position_rad, a.hip().position_rad);
+}
+
 }  // namespace ascento::sim::detail
