@@ -154,6 +154,14 @@ estimator:
     wheel_speed_max_rad_s: 200.0
     hip_margin_rad: 0.3        # hip angle this far beyond the mechanical range: malformed
     max_gap_s: 0.5             # IMU stamps further apart: rejected as an absurd gap
+    # Samples equal to the one before on all six channels, this many in a row: a hung IMU (its
+    # noise, hundreds of counts of its resolution, never repeats); rejected until they move.
+    imu_frozen_repeats: 2
+    # Steps in a row without a usable IMU sample (missing, malformed, frozen) still published,
+    # predicted from the last rates; later ones are not: dead reckoning is no estimate to balance
+    # on, and the supervisor's missing-estimate rule (fusion) takes over. 4 rides through the
+    # short gaps of a serial line (3 ms in test/scenarios/sensor_dropout.yaml).
+    imu_predict_steps: 4
 
 # The supervisor (components/supervisor): modes, ownership, setpoint gating, safety. Steps are
 # control steps (one per state estimate); times in s, angles in rad.
@@ -194,8 +202,12 @@ supervisor:
     hip_kd_max_nm_s_rad: 20.0
     wheel_damping_max_nm_s_rad: 5.0
   safe_state:
-    wheels: damping          # damping or zero_torque
+    wheels: damping          # damping or zero_torque (startup, resting)
     wheel_damping_nm_s_rad: 0.3
+    # SAFE_STOP and FAULT, a robot that falls: zero torque, as the drivers' watchdog leaves the
+    # wheels. Damped wheels tip a falling robot over its head (test/faults, docs/faults.md).
+    stop_wheels: zero_torque
+    stop_wheel_damping_nm_s_rad: 0.0
     hip_damping_nm_s_rad: 2.0
     hold_hip_kp_nm_rad: 60.0   # hips held while the LQR asks only for the wheels
     hold_hip_kd_nm_s_rad: 2.0

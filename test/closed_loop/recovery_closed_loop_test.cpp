@@ -150,10 +150,17 @@ TEST(RecoveryClosedLoop, SidewaysIsRefusedAsNotRecoverable) {
   EXPECT_FALSE(standing_up);
   ASSERT_FALSE(w.modes.empty());
   EXPECT_EQ(w.modes.back().mode, data::Mode::kResting);
-  // Nothing drove the wheels: the safe state's damping all along.
+  // Nothing drove the wheels: the resting safe state's damping all along (and the supervisor's
+  // shutdown command at the end, stamped 1 ns after its last step: zero torque).
   for (const auto& [t, s] : w.steps) {
-    if (s.has_command) {
-      ASSERT_NE(s.command.targets.wheel_mode, data::WheelMode::kTorque) << t;
+    if (!s.has_command) continue;
+    const auto& c = s.command.targets;
+    if (t % 1'000'000 == 0) {
+      ASSERT_NE(c.wheel_mode, data::WheelMode::kTorque) << t;
+    } else {
+      ASSERT_TRUE(c.wheel_mode != data::WheelMode::kTorque ||
+                  (c.wheel_torque_nm[0] == 0.0 && c.wheel_torque_nm[1] == 0.0))
+          << t;
     }
   }
 }

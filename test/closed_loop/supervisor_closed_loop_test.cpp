@@ -107,10 +107,13 @@ TEST(SupervisorClosedLoop, KilledEstimatorLeadsToTheSafeStateWithinTenSteps) {
       "killed estimator at sim %.3f s: last estimate %.3f s, safe command %.3f s (%.0f steps)\n",
       killed_at_sim / 1e9, last_estimate / 1e9, first_safe / 1e9, steps);
   EXPECT_LE(steps, 10);
-  // Wheels damped or unpowered, hips damped.
+  // Nothing driven: the wheels at zero torque (a falling robot's, safe_state.stop_wheels) or
+  // damped, the hips damped.
   const auto& c = w.steps.at(first_safe).command.targets;
-  EXPECT_NE(c.wheel_mode, ascento::data::WheelMode::kTorque);
+  EXPECT_TRUE(c.wheel_mode != ascento::data::WheelMode::kTorque ||
+              (c.wheel_torque_nm[0] == 0.0 && c.wheel_torque_nm[1] == 0.0));
   EXPECT_EQ(c.hip_mode[0], ascento::data::HipMode::kDamping);
+  EXPECT_EQ(c.hip_mode[1], ascento::data::HipMode::kDamping);
   bool reported = false;
   for (const auto& m : w.modes)
     reported = reported || (m.mode == ascento::data::Mode::kSafeStop &&

@@ -49,6 +49,9 @@ void Estimator::reset() noexcept {
   time_.reset();
   attitude_.reset();
   last_gyro_.setZero();
+  last_imu_stamp_ = -1;
+  imu_repeats_ = 0;
+  steps_without_imu_ = 0;
   velocity_.reset();
   odometry_.reset();
   legs_.reset();
@@ -69,7 +72,7 @@ const Estimate& Estimator::update(const FusedInput& in) noexcept {
     rejected_ += in.rejected;
     s.rejected_now = true;
   }
-  s.imu_ok = !in.imu_missing && imu_values_ok(in.imu, p_.limits);
+  s.imu_ok = !in.imu_missing && imu_values_ok(in.imu, p_.limits) && !imu_frozen(in);
   if (!pass_time_gate(in, s)) return out_;
   read_imu(in.imu, s);
   legs_and_contact(in, s);
@@ -79,7 +82,27 @@ const Estimate& Estimator::update(const FusedInput& in) noexcept {
   out_.resting_position = resting_.update(out_.theta_rad, out_.roll_rad, legs_.h_m(),
                                           (s.gyro - attitude_.bias()).norm(), s.dt);
   finish(in.imu, status(in, s));
+  // Dead reckoning beyond a short gap is not published: no controller balances on it, and the
+  // supervisor counts the step as one without an estimate.
+  steps_without_imu_ = s.imu_ok ? 0 : steps_without_imu_ + 1;
+  if (steps_without_imu_ > p_.limits.imu_predict_steps) out_.valid = false;
   return out_;
+}
+
+// A live IMU never repeats all six channels bit for bit (its noise alone is hundreds of counts
+// of its resolution): a sample equal to the one before, limits.imu_frozen_repeats times in a row,
+// comes from a sensor or a bridge that hangs. Those samples are refused like malformed ones (the
+// filter predicts, IMU_DROPOUT is set) until the values move again. A repeated stamp is the same
+// sample again, not a repeat.
+bool Estimator::imu_frozen(const FusedInput& in) noexcept {
+  if (in.imu_missing || in.imu.header.stamp_ns == last_imu_stamp_) return false;
+  const auto& g = in.imu.angular_velocity_rad_s;
+  const auto& a = in.imu.linear_acceleration_m_s2;
+  const std::array<double, 6> v{g[0], g[1], g[2], a[0], a[1], a[2]};
+  imu_repeats_ = last_imu_stamp_ >= 0 && v == last_imu_values_ ? imu_repeats_ + 1 : 0;
+  last_imu_values_ = v;
+  last_imu_stamp_ = in.imu.header.stamp_ns;
+  return p_.limits.imu_frozen_repeats > 0 && imu_repeats_ >= p_.limits.imu_frozen_repeats;
 }
 
 void Estimator::count_rejected(Step& s) noexcept {

@@ -162,6 +162,45 @@ TEST_F(EstimatorTest, GyroBiasConverges) {
   EXPECT_NEAR(testing::wrap(est.last().gamma_rad - steps.back().truth.gamma), 0, 0.03);
 }
 
+// A hung IMU keeps sending its last reading: the second repeat and every later one are refused
+// (IMU_DROPOUT, counted), the first is taken; after limits.imu_predict_steps predicted steps no
+// estimate is published (dead reckoning); once the values move again the IMU is used again.
+TEST_F(EstimatorTest, AFrozenImuIsRefusedFromItsSecondRepeat) {
+  const auto steps = drive(3);
+  Estimator est(c.robot, c.estimator);
+  const std::size_t from = 1000, to = 1100;  // frozen over [1.0, 1.1) s
+  const auto frozen = steps[from - 1].in.imu;
+  std::uint32_t rejected_before = 0;
+  for (std::size_t i = 0; i < steps.size(); ++i) {
+    FusedInput in = steps[i].in;
+    if (i >= from && i < to) {
+      in.imu.angular_velocity_rad_s = frozen.angular_velocity_rad_s;
+      in.imu.linear_acceleration_m_s2 = frozen.linear_acceleration_m_s2;
+    }
+    const auto& out = est.update(in);
+    const std::size_t refused = i > from && i < to ? i - from : 0;  // 1 for the second repeat
+    EXPECT_EQ(out.valid, refused <= static_cast<std::size_t>(c.estimator.limits.imu_predict_steps))
+        << i;
+    const bool no_imu = (out.status & data::EstimateStatus::kImuDropout) != 0;
+    if (i == from - 1) rejected_before = out.rejected_inputs;
+    if (i < from || i == from) {
+      EXPECT_FALSE(no_imu) << i;  // a first repeat is taken
+    } else if (i < to) {
+      EXPECT_TRUE(no_imu) << i;
+    } else if (i > to + 1) {
+      EXPECT_FALSE(no_imu) << i;
+    }
+    if (i == to - 1) EXPECT_EQ(out.rejected_inputs, rejected_before + (to - from - 1));
+  }
+  // A repeated stamp is the same sample again, not a frozen one.
+  Estimator again(c.robot, c.estimator);
+  for (std::size_t i = 0; i < 200; ++i) {
+    again.update(steps[i].in);
+    const auto& out = again.update(steps[i].in);
+    EXPECT_EQ(out.status & data::EstimateStatus::kImuDropout, 0) << i;
+  }
+}
+
 TEST_F(EstimatorTest, DropoutsAreFlaggedDegradeGracefullyAndRecover) {
   const auto steps = drive(8);
   Estimator est(c.robot, c.estimator);
@@ -222,8 +261,13 @@ TEST_F(EstimatorTest, DropoutsAreFlaggedDegradeGracefullyAndRecover) {
 
 TEST_F(EstimatorTest, StepsWithoutTheirImuSampleArePredictedFlaggedAndNotCountedAsRejected) {
   // Lockstep IMU dropout: 20 steps whose wheel and hip samples came without their IMU sample.
+  // The predictor's accuracy over them, with the publishing limit (limits.imu_predict_steps, 4:
+  // later steps are not published) lifted; the limit itself:
+  // AFrozenImuIsRefusedFromItsSecondRepeat.
   const auto steps = drive(4);
-  Estimator est(c.robot, c.estimator);
+  EstimatorParams p = c.estimator;
+  p.limits.imu_predict_steps = 1000;
+  Estimator est(c.robot, p);
   double theta_err = 0;
   for (std::size_t i = 0; i < steps.size(); ++i) {
     const double t = static_cast<double>(i) * 1e-3;

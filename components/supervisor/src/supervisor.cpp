@@ -815,6 +815,14 @@ Supervisor::ModeStep Supervisor::standing_up_step(const StepContext& c) noexcept
   if (stopped(c)) return safe_step();
   ModeStep d = safe_step();
   if (slot_fault(c.v, kRecoverySlot, "standing up")) return d;
+  // A stand-up ends by handing the robot to the LQR: without one (gone stale: its process died
+  // or hangs) it would end in a fall from upright. Stopped now, the body falls back from where
+  // it is, lower (the fault suite: the LQR killed halfway up). A single refused proposal of the
+  // LQR changes nothing here: the hand-over checks it again.
+  if (c.v.state[kLqrSlot] == SlotState::kStale) {
+    slot_fault(c.v, kLqrSlot, "standing up, no LQR to hand over to");
+    return d;
+  }
   const data::ControlProposal& r = *c.v.p[kRecoverySlot];
   const bool going = r.active && r.phase != RecoveryPhase::kIdle;
   const bool handover =
@@ -936,9 +944,9 @@ void Supervisor::emit(std::int64_t stamp, const data::ActuatorTargets& cmd_in) n
   step.command.targets = cmd_in;
   if (!targets_finite(step.command.targets)) {
     // Cannot happen with validated proposals and parameters; if it does, the command is not sent.
-    fill_safe(step.command.targets);
     set_mode(Mode::kFault, Reason::kProposalInvalid, "non-finite command at step %lld",
              static_cast<long long>(stamp));
+    fill_safe(step.command.targets);
     report_.wheel_owner = report_.hip_owner = Controller::kSupervisor;
   }
   step.command.header.stamp_ns = stamp;
@@ -1051,18 +1059,41 @@ void Supervisor::lose_silent_holder() noexcept {
   }
 }
 
-void Supervisor::fill_safe(data::ActuatorTargets& t) const noexcept {
+namespace {
+// Nothing driven: the wheels damped (`damping` > 0 asked) or at zero torque, both hips damped.
+void safe_targets(data::ActuatorTargets& t, bool wheels_damped, double wheel_damping,
+                  double hip_damping) noexcept {
   t = data::ActuatorTargets{};
-  if (p_.safe_wheel_damping) {
+  if (wheels_damped) {
     t.wheel_mode = WheelMode::kDamping;
-    t.wheel_damping_nm_s_rad = p_.safe_wheel_damping_nm_s_rad;
+    t.wheel_damping_nm_s_rad = wheel_damping;
   } else {
     t.wheel_mode = WheelMode::kTorque;
   }
   for (int i = 0; i < 2; ++i) {
     t.hip_mode[i] = HipMode::kDamping;
-    t.hip_kd_nm_s_rad[i] = p_.safe_hip_damping_nm_s_rad;
+    t.hip_kd_nm_s_rad[i] = hip_damping;
   }
+}
+}  // namespace
+
+void Supervisor::fill_safe(data::ActuatorTargets& t) const noexcept {
+  if (report_.mode == Mode::kSafeStop || report_.mode == Mode::kFault) {
+    fill_stop(t);
+    return;
+  }
+  safe_targets(t, p_.safe_wheel_damping, p_.safe_wheel_damping_nm_s_rad,
+               p_.safe_hip_damping_nm_s_rad);
+}
+
+// A robot that falls: wheels damped against the leg couple the wheel to the body, and a body
+// tipping over then carries the wheels with it (measured in the fault suite: a balancing robot
+// whose estimator died rolled over its head, |theta| 180 deg and 1.25 m of travel, with
+// 0.3 Nm s/rad; 75 deg and 0.42 m with zero torque). Zero torque is also what the drivers'
+// command watchdog leaves, so the robot falls the same way whoever detects the fault.
+void Supervisor::fill_stop(data::ActuatorTargets& t) const noexcept {
+  safe_targets(t, p_.stop_wheel_damping, p_.stop_wheel_damping_nm_s_rad,
+               p_.safe_hip_damping_nm_s_rad);
 }
 
 void Supervisor::fill_hold(data::ActuatorTargets& t, const data::StateEstimate& e) noexcept {
@@ -1101,7 +1132,7 @@ void Supervisor::take_hips(data::ActuatorTargets& t, const data::ControlProposal
 data::ActuatorCommand Supervisor::shutdown_command() const noexcept {
   data::ActuatorCommand c;
   c.header.stamp_ns = last_answered_ + 1;
-  fill_safe(c.targets);
+  fill_stop(c.targets);
   c.mode = data::to_underlying(Mode::kSafeStop);
   return c;
 }

@@ -150,10 +150,21 @@ class SupervisorTest : public ::testing::Test {
     ASSERT_EQ(step(est(0), {{Slot::kLqr, lqr(0)}}), 1u);
     ASSERT_EQ(sup_->mode(), Mode::kBalancing);
   }
+  // The safe command: nothing driven, the hips damped; the wheels at zero torque in a safe stop
+  // or a fault (a robot that falls, as the drivers' watchdog leaves them; safe_state.stop_wheels),
+  // damped while starting or resting (safe_state.wheels).
   void expect_safe(const sv::StepOutput& o) {
-    EXPECT_EQ(o.command.targets.wheel_mode, WheelMode::kDamping);
-    EXPECT_DOUBLE_EQ(o.command.targets.wheel_damping_nm_s_rad, params_.safe_wheel_damping_nm_s_rad);
+    const Mode m = mode_of(o);
+    if (m == Mode::kSafeStop || m == Mode::kFault) {
+      EXPECT_EQ(o.command.targets.wheel_mode, WheelMode::kTorque);
+      EXPECT_EQ(o.command.targets.wheel_damping_nm_s_rad, 0.0);
+    } else {
+      EXPECT_EQ(o.command.targets.wheel_mode, WheelMode::kDamping);
+      EXPECT_DOUBLE_EQ(o.command.targets.wheel_damping_nm_s_rad,
+                       params_.safe_wheel_damping_nm_s_rad);
+    }
     EXPECT_EQ(o.command.targets.wheel_torque_nm[0], 0.0);
+    EXPECT_EQ(o.command.targets.wheel_torque_nm[1], 0.0);
     EXPECT_EQ(o.command.targets.hip_mode[0], HipMode::kDamping);
     EXPECT_EQ(o.command.targets.hip_mode[1], HipMode::kDamping);
     EXPECT_DOUBLE_EQ(o.command.targets.hip_kd_nm_s_rad[0], params_.safe_hip_damping_nm_s_rad);
@@ -705,6 +716,41 @@ TEST_F(SupervisorTest, StandUpHandOverWithoutLqrLeadsToSafeStop) {
        {{Slot::kLqr, bad}, {Slot::kRecovery, rec(2, true, RecoveryPhase::kHandover)}});
   EXPECT_EQ(sup_->mode(), Mode::kSafeStop);
   expect_safe(last());
+}
+
+// Halfway up, the LQR that the stand-up would hand the robot to goes missing: the stand-up stops
+// at once rather than ending in a fall from upright.
+TEST_F(SupervisorTest, StandUpWithoutAnLqrToHandOverToStopsAtOnce) {
+  rec_.take(sup_->on_operator(op(true)));
+  step(est(0, -1.3, Resting::kSitting),
+       {{Slot::kLqr, lqr(0)}, {Slot::kRecovery, rec(0, false, 0)}});
+  rec_.take(sup_->on_operator(op(true, 0, 0, 0.45, Request::kStandUp, 1)));
+  step(est(1, -1.3, Resting::kSitting),
+       {{Slot::kLqr, lqr(1)}, {Slot::kRecovery, rec(1, true, RecoveryPhase::kApplyTorque)}});
+  ASSERT_EQ(sup_->mode(), Mode::kStandingUp);
+  EXPECT_EQ(sup_->report().wheel_owner, Controller::kRecovery);
+  // Step 2: the recovery controller proposes, the LQR does not (dead); step 3's estimate closes
+  // step 2 with the LQR stale.
+  rec_.take(sup_->on_clock(stamp(2)));
+  rec_.take(sup_->on_estimate(est(2, -0.7)));
+  rec_.take(sup_->on_proposal(Slot::kRecovery, rec(2, true, RecoveryPhase::kApplyTorque)));
+  rec_.take(sup_->on_estimate(est(3, -0.7)));
+  ASSERT_GE(rec_.steps.size(), 3u);
+  const auto& s2 = rec_.steps[2];
+  EXPECT_EQ(s2.command.header.stamp_ns, stamp(2));
+  EXPECT_EQ(mode_of(s2), Mode::kSafeStop);
+  expect_safe(s2);
+  EXPECT_EQ(sup_->report().reason, Reason::kProposalStale);
+}
+
+// Startup and resting keep the wheels damped (safe_state.wheels): a robot lying or held does not
+// roll away; only a safe stop, a robot that falls, leaves them at zero torque.
+TEST_F(SupervisorTest, RestingKeepsTheWheelsDampedASafeStopLeavesThemFree) {
+  step(est(0, -1.3, Resting::kLaying), {{Slot::kLqr, lqr(0)}});
+  ASSERT_NE(sup_->mode(), Mode::kSafeStop);
+  EXPECT_EQ(last().command.targets.wheel_mode, WheelMode::kDamping);
+  EXPECT_DOUBLE_EQ(last().command.targets.wheel_damping_nm_s_rad,
+                   params_.safe_wheel_damping_nm_s_rad);
 }
 
 TEST_F(SupervisorTest, StandUpAbortedOrRecoveryStoppingReturnsToResting) {

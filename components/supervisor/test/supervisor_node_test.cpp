@@ -232,8 +232,9 @@ ChildProcess spawn_supervisor(const std::vector<std::string>& extra) {
 data::Mode mode_of(const data::ActuatorCommand& c) { return static_cast<data::Mode>(c.mode); }
 
 bool is_safe(const data::ActuatorCommand& c) {
-  return mode_of(c) == data::Mode::kSafeStop && c.targets.wheel_mode == data::WheelMode::kDamping &&
-         c.targets.wheel_torque_nm[0] == 0.0 && c.targets.hip_mode[0] == data::HipMode::kDamping &&
+  return mode_of(c) == data::Mode::kSafeStop && c.targets.wheel_mode == data::WheelMode::kTorque &&
+         c.targets.wheel_torque_nm[0] == 0.0 && c.targets.wheel_torque_nm[1] == 0.0 &&
+         c.targets.hip_mode[0] == data::HipMode::kDamping &&
          c.targets.hip_mode[1] == data::HipMode::kDamping;
 }
 

@@ -26,6 +26,7 @@
 
 #include <Eigen/Core>
 
+#include <array>
 #include <cstdint>
 
 #include "ascento/estimator/estimator_params.hpp"
@@ -83,6 +84,12 @@ class Estimator {
 
   // The last good gyro reading (a malformed or missing sample is predicted from it).
   Eigen::Vector3d last_gyro_ = Eigen::Vector3d::Zero();
+  // A hung IMU: samples equal to the one before on all six channels (imu_frozen).
+  bool imu_frozen(const FusedInput& in) noexcept;
+  std::array<double, 6> last_imu_values_{};
+  std::int64_t last_imu_stamp_ = -1;
+  int imu_repeats_ = 0;
+  int steps_without_imu_ = 0;  // in a row, predicted without a usable IMU sample
   // Input freshness (DEGRADED after input_timeout_s without a usable sample).
   std::int64_t last_hip_stamp_ = 0, last_wheel_stamp_ = 0;
   bool hip_seen_ = false, wheel_seen_ = false;

@@ -244,6 +244,8 @@ struct LimitParams {
   double wheel_speed_max_rad_s = 200.0;
   double hip_margin_rad = 0.3;
   double max_gap_s = 0.5;
+  int imu_frozen_repeats = 2;
+  int imu_predict_steps = 4;
 };
 inline auto describe(params::Tag<LimitParams>) {
   using L = LimitParams;
@@ -258,7 +260,13 @@ inline auto describe(params::Tag<LimitParams>) {
       field("hip_margin_rad", &L::hip_margin_rad, params::in_range(0, 3), "rad",
             "hip angle beyond the mechanical range by this: malformed"),
       field("max_gap_s", &L::max_gap_s, params::in_range(0.001, 3600), "s",
-            "IMU stamps further apart: rejected (absurd gap), > 2 period_s"));
+            "IMU stamps further apart: rejected (absurd gap), > 2 period_s"),
+      field("imu_frozen_repeats", &L::imu_frozen_repeats, params::int_in_range(0, 1000), "",
+            "IMU samples in a row equal to the one before on all six channels: the IMU hangs, "
+            "they are rejected (0: never)"),
+      field("imu_predict_steps", &L::imu_predict_steps, params::int_in_range(0, 1000), "",
+            "steps in a row predicted without a usable IMU sample (missing, malformed, frozen) "
+            "that are still published; later ones are not (dead reckoning)"));
 }
 
 struct EstimatorParams {

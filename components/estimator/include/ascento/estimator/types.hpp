@@ -44,7 +44,9 @@ struct FusedInput {
 struct Estimate : data::StateEstimate {
   Estimate() noexcept { status = data::EstimateStatus::kInitializing; }
 
-  bool valid = false;  // false: the IMU sample was rejected; nothing to publish for it
+  // false: nothing to publish for this step: its IMU sample was rejected for its stamp, or more
+  // than limits.imu_predict_steps steps in a row had no usable IMU sample (dead reckoning)
+  bool valid = false;
   // Diagnostics (not in the message).
   std::array<double, 3> gyro_bias_rad_s{};
 };

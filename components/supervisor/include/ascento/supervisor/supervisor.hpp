@@ -214,7 +214,10 @@ class Supervisor {
   void release_control(bool silent) noexcept;
   void lose_silent_holder() noexcept;
   void publish_mode() noexcept;
+  // The safe command: wheels as safe_state.wheels (startup, resting) or, in SAFE_STOP and FAULT
+  // and for the shutdown command, as safe_state.stop_wheels; hips damped.
   void fill_safe(data::ActuatorTargets& t) const noexcept;
+  void fill_stop(data::ActuatorTargets& t) const noexcept;
   // Hips at a latched angle: taken from the estimate when a hold starts, kept while it lasts
   // (every step that calls fill_hold), so the legs do not creep under load.
   void fill_hold(data::ActuatorTargets& t, const data::StateEstimate& e) noexcept;

@@ -62,6 +62,10 @@ struct SupervisorParams {
   // The safe state.
   bool safe_wheel_damping = true;
   double safe_wheel_damping_nm_s_rad = 0.3;
+  // The wheels in SAFE_STOP and FAULT (a robot that falls): zero torque, as the drivers'
+  // command watchdog leaves them, unless `stop_wheels: damping`.
+  bool stop_wheel_damping = false;
+  double stop_wheel_damping_nm_s_rad = 0.0;
   double safe_hip_damping_nm_s_rad = 2.0;
   // Hips while balancing if the LQR asks only for the wheels: impedance at the measured angles.
   double hold_hip_kp_nm_rad = 60.0;
@@ -155,6 +159,13 @@ inline auto describe(params::Tag<SupervisorParams>, const SupervisorParams& self
                 in_range(0,
                          ref(self.wheel_damping_max_nm_s_rad, "safety.wheel_damping_max_nm_s_rad")),
                 "Nm s/rad", "wheel damping in the safe state"),
+          params::choice("stop_wheels", &S::stop_wheel_damping,
+                         {{"damping", true}, {"zero_torque", false}},
+                         "wheels in SAFE_STOP and FAULT (the robot falls): damped or zero torque"),
+          field("stop_wheel_damping_nm_s_rad", &S::stop_wheel_damping_nm_s_rad,
+                in_range(0,
+                         ref(self.wheel_damping_max_nm_s_rad, "safety.wheel_damping_max_nm_s_rad")),
+                "Nm s/rad", "wheel damping then, with stop_wheels: damping"),
           field("hip_damping_nm_s_rad", &S::safe_hip_damping_nm_s_rad,
                 in_range(0, ref(self.hip_kd_max_nm_s_rad, "safety.hip_kd_max_nm_s_rad")),
                 "Nm s/rad", "hip damping in the safe state"),
