@@ -26,7 +26,7 @@ case "$kind" in
     # closed-loop tests, for minutes each), the style checks, the corpus replays (scripts/fuzz.sh
     # runs those instrumented) and the labelled runs.
     ctest --test-dir "$build" -j2 --output-on-failure --timeout 1800 \
-      -LE "scenario|envelope|calibration|robustness|known_failing|tidy|style|fuzz|mutation|security_deployment" \
+      -LE "scenario|envelope|calibration|robustness|faults|known_failing|tidy|style|fuzz|mutation|security_deployment" \
       "$@"
     ;;
   tsan)

@@ -16,4 +16,4 @@ cd "$build"
 # the sim deployment under DDS Security (ctest -L security_deployment: not yet reliable, see
 # orchestration/launcher/README.md, "Security").
 ctest --output-on-failure -j2 --timeout 900 \
-  -LE "envelope|calibration|robustness|known_failing|tidy|mutation|security_deployment" "$@"
+  -LE "envelope|calibration|robustness|faults|known_failing|tidy|mutation|security_deployment" "$@"

@@ -6,7 +6,7 @@ endif()
 # Scenario files, criteria over recordings, reports and plots: no DDS.
 find_package(nlohmann_json 3 REQUIRED)
 add_library(ascento_scenario STATIC src/scenario.cpp src/evaluate.cpp src/report.cpp src/plots.cpp
-  src/robustness.cpp)
+  src/robustness.cpp src/faults.cpp)
 target_include_directories(ascento_scenario PUBLIC include)
 target_link_libraries(ascento_scenario PUBLIC ascento_params ascento_data ascento_operator_script_core
   ascento_replay ascento_sim_core yaml-cpp PRIVATE nlohmann_json::nlohmann_json)
@@ -19,6 +19,8 @@ target_compile_definitions(ascento-scenario PRIVATE ASCENTO_SOURCE_ROOT="${PROJE
 ascento_add_test(NAME scenario_runner_test SOURCES test/scenario_test.cpp
   LIBS ascento_scenario ascento_testing LABELS scenario TIMEOUT 60)
 add_dependencies(scenario_runner_test ascento-scenario)
+ascento_add_test(NAME scenario_faults_test SOURCES test/faults_test.cpp
+  LIBS ascento_scenario ascento_testing LABELS scenario TIMEOUT 60)
 ascento_add_test(NAME scenario_robustness_test SOURCES test/robustness_test.cpp
   LIBS ascento_scenario ascento_testing LABELS scenario TIMEOUT 60)
 

@@ -11,8 +11,11 @@ set(needs_jump jump_on_spot jump_while_driving jump_onto_step showcase)
 set(needs_recovery stand_up_laying stand_up_sitting stand_up_planking sit_down showcase)
 # Scenarios that do not pass on the current stack: their criteria stand; they carry the label
 # known_failing as well, which scripts/test.sh leaves out (run them with ctest -L known_failing).
-# Each entry names its measured values and why beside it. None today.
-set(known_failing)
+# Each entry names its measured values and why beside it.
+#  - encoder_stuck_driving: both encoders stop counting at 1 m/s; the estimate believes the robot
+#    stopped and the LQR accelerates it (ground truth 4.5 m/s at 3.75 s, then |theta| 180 deg):
+#    nothing checks the wheels' odometry against the IMU yet.
+set(known_failing encoder_stuck_driving)
 set(deployment_dir ${PROJECT_SOURCE_DIR}/config/deployments)
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS
              ${deployment_dir}/sim.yaml ${deployment_dir}/sim-composed.yaml

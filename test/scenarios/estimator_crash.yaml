@@ -26,10 +26,12 @@ scenario:
       to_s: 1.499
     - name: safe within 10 ms of the kill
       why: >
-        the step at 1.5 s gets no estimate; at the fifth tick without one
-        (supervisor.fusion.estimate_stale_steps) the supervisor answers with the safe command,
-        at 1.505 s; 10 ms is the bound of the reliability issue (actuators safe within 10 ms of
-        sim time of a fault being detectable)
+        the step at 1.5 s gets no estimate; once the supervisor's wall bound on the open step
+        runs out (lockstep: fusion.lockstep_timeout_s) it answers that step with the safe
+        command, and every later one at once (measured: safe from 1.500 s; on the robot the
+        bound is 20 ms and the fifth tick without an estimate, estimate_stale_steps, trips it);
+        10 ms is the bound of the reliability issue (actuators safe within 10 ms of sim time of
+        a fault being detectable)
       mode: safe_stop
       when: throughout
       from_s: 1.51
@@ -37,13 +39,13 @@ scenario:
       why: a stale estimate (5 steps) means SAFE_STOP, and nothing may leave it without an estimate
       mode: safe_stop
       when: final
-    - name: every command safe from 1.505 s
+    - name: every command safe from the step of the kill
       why: >
-        the actuator state itself, beside the mode: from the fifth tick without an estimate on,
-        nothing is driven (wheels damped, hips damped)
+        the actuator state itself, beside the mode: from the step without an estimate on,
+        nothing is driven (wheels at zero torque, hips damped)
       signal: command_safe
       reduce: min
-      from_s: 1.505
+      from_s: 1.5
       at_least: 1
     - name: never a fault
       why: a dead estimator is a safe stop, not a fault of the supervisor

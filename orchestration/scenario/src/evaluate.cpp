@@ -123,6 +123,7 @@ const std::vector<std::string>& signal_names() {
                                              "command_wheel_torque_left",
                                              "command_wheel_torque_right",
                                              "command_safe",
+                                             "drives_safe",
                                              "estimate_theta_deg",
                                              "estimate_v",
                                              "estimate_error_theta_deg",
@@ -550,6 +551,28 @@ std::vector<Result> evaluate(const Scenario& s, const RunData& run) {
   std::vector<Result> out;
   for (const auto& c : s.criteria) out.push_back(evaluate(c, with_goals));
   return out;
+}
+
+void add_drives_safe(RunData& run, double watchdog_safe_at_s) {
+  const auto truth = run.signals.find("theta_deg");
+  if (truth == run.signals.end()) return;
+  const Series* commands = nullptr;
+  if (const auto c = run.signals.find("command_safe"); c != run.signals.end())
+    commands = &c->second;
+  Series out;
+  std::size_t k = 0;
+  double held = 0;  // the drives are disabled until the first command
+  for (const double t : truth->second.t) {
+    // The command of the step stamped t, if one came; else the drives hold the last one. The
+    // simulator takes a command only for a step's stamp: one stamped between steps (the
+    // supervisor's shutdown command, 1 ns after its last answer) drives nothing here.
+    while (commands && k < commands->t.size() && commands->t[k] < t - 1e-10) ++k;
+    if (commands && k < commands->t.size() && std::abs(commands->t[k] - t) <= 1e-10)
+      held = commands->x[k++];
+    out.t.push_back(t);
+    out.x.push_back(std::isfinite(watchdog_safe_at_s) && t >= watchdog_safe_at_s - 1e-7 ? 1 : held);
+  }
+  run.signals["drives_safe"] = std::move(out);
 }
 
 }  // namespace ascento::scenario

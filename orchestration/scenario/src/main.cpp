@@ -15,6 +15,7 @@
 #include "ascento/framework/cli.hpp"
 #include "ascento/framework/context.hpp"
 #include "ascento/framework/params.hpp"
+#include "ascento/scenario/faults.hpp"
 #include "ascento/scenario/robustness.hpp"
 #include "ascento/scenario/runner.hpp"
 
@@ -30,6 +31,8 @@ void usage() {
        ascento scenario robustness FILE... [--draws N] [--seed S] [--draw I | --shard K/N]
                                            [--json FILE] [options]
        ascento scenario merge SHARD.json... [--json FILE]
+       ascento scenario faults SUITE.yaml [--only PHASE/PROCESS/SIGNAL]... [--json FILE]
+                                          [--markdown FILE] [options]
 
 run       launches each scenario's deployment with the simulator in lockstep, plays its timeline,
           records everything to MCAP, evaluates its criteria and writes into OUT/NAME/:
@@ -47,6 +50,11 @@ robustness  runs each scenario over N draws of the simulated robot around robot.
           criteria left out, their spread shown), the worst draw and how to repeat it; runs go
           to OUT/NAME/draw-I. Exit 0 if every draw passed, 1 if one failed.
 merge     joins robustness JSON files of one sweep (same seed, draws and ranges) and reports.
+faults    the fault-injection suite (test/faults/suite.yaml): each phase's scenario once as it
+          is, then with every process of the suite killed (SIGKILL) and stopped (SIGSTOP) before
+          the phase's step, each case judged against its expected reaction (safe within its
+          steps, or the trajectory unchanged). Prints the outcome table (Markdown; --markdown,
+          --json also write it). Exit 0 if every case reacted as expected, 1 if one did not.
 
   --out DIR        where the runs write (default log/scenarios)
   --seed N         the simulator's seed instead of the file's (robustness: the draws' seed,
@@ -54,7 +62,9 @@ merge     joins robustness JSON files of one sweep (same seed, draws and ranges)
   --draws N        robustness: draws per scenario (default 20)
   --draw I         robustness: only draw I (0-based)
   --shard K/N      robustness: the draws I with I % N == K - 1
-  --json FILE      robustness, merge: also write the sweep as JSON
+  --json FILE      robustness, merge: also write the sweep as JSON (faults: the outcomes)
+  --markdown FILE  faults: also write the outcome table into FILE
+  --only ID        faults: only this case (PHASE/PROCESS/SIGNAL; repeatable)
   --set NAME=V     a value for a variable of the file (${NAME})
   --keep           keep the recording and logs of passing runs too
   --signals        also write every signal the criteria read into OUT/NAME/signals/SIGNAL.csv
@@ -79,7 +89,8 @@ std::string shell_quote(const std::string& s) {
 struct Args {
   std::string command;
   std::vector<std::string> files, sets;
-  std::string out = "log/scenarios", junit, json;
+  std::string out = "log/scenarios", junit, json, markdown;
+  std::vector<std::string> only;
   long long seed = -1, draws = 20, draw = -1;
   std::string shard;
   bool keep = false, signals = false, progress = true;
@@ -236,6 +247,75 @@ int robustness(const Args& a, const std::string& root) {
                                                                                               : 1;
 }
 
+int faults(const Args& a, const std::string& root) {
+  const FaultSuite suite = load_fault_suite(a.files[0], root);
+  std::vector<FaultCase> cases = expand(suite);
+  for (const auto& id : a.only) {
+    if (std::none_of(cases.begin(), cases.end(),
+                     [&](const FaultCase& c) { return c.id() == id; })) {
+      std::cerr << "ascento scenario faults: --only " << id << ": no such case (PHASE/PROCESS/"
+                << "SIGNAL of " << a.files[0] << ")\n";
+      return 64;
+    }
+  }
+  if (!a.only.empty())
+    std::erase_if(cases, [&](const FaultCase& c) {
+      return std::find(a.only.begin(), a.only.end(), c.id()) == a.only.end();
+    });
+  RunOptions o = options(a, root);
+  o.keep_data = true;
+  const std::string out = fs::absolute(a.out).string() + "/faults";
+  std::map<std::string, std::string> healthy;
+  bool all = true;
+  for (const auto& ph : suite.phases) {
+    if (std::none_of(cases.begin(), cases.end(),
+                     [&](const FaultCase& c) { return c.phase == ph.name; }))
+      continue;
+    // The phase without a fault: its own criteria must hold, and its hash is the reference of
+    // the cases expected to leave the trajectory unchanged.
+    const Scenario s = load_scenario(ph.scenario_file, root);
+    o.out_dir = out + "/" + s.name;
+    o.command_line = reproduce_line(o, a, s);
+    const Outcome r = run_scenario(s, o);
+    healthy[ph.name] = r.state_hash;
+    std::fprintf(stderr, "[faults] %s without a fault: %s (state hash %s, %.1f s)\n",
+                 ph.name.c_str(), r.pass ? "pass" : "FAIL", r.state_hash.c_str(), r.wall_s);
+    if (!r.pass) {
+      std::cout << text_report(r) << std::flush;
+      all = false;
+    }
+  }
+  std::vector<FaultOutcome> outcomes;
+  for (const auto& c : cases) {
+    const auto ph = std::find_if(suite.phases.begin(), suite.phases.end(),
+                                 [&](const FaultPhase& p) { return p.name == c.phase; });
+    const Scenario s = case_scenario(load_scenario(ph->scenario_file, root), c, suite);
+    o.out_dir = out + "/" + s.name;
+    o.command_line = shell_quote(o.bin_dir + "/ascento") + " scenario faults " +
+                     shell_quote(fs::absolute(a.files[0]).string()) + " --only " +
+                     shell_quote(c.id()) + " --out " + shell_quote(fs::absolute(a.out).string()) +
+                     " --keep";
+    const Outcome r = run_scenario(s, o);
+    std::string launch_log;
+    {
+      std::ifstream in(o.out_dir + "/log/launch.log");
+      std::stringstream t;
+      t << in.rdbuf();
+      launch_log = t.str();
+    }
+    outcomes.push_back(judge(c, suite, r, healthy[c.phase], launch_log));
+    const auto& x = outcomes.back();
+    std::fprintf(stderr, "[faults] %s: %s: %s (%.1f s)\n", c.id().c_str(),
+                 x.pass ? "as expected" : "NOT AS EXPECTED", x.verdict.c_str(), r.wall_s);
+    all = all && x.pass;
+  }
+  const std::string md = faults_markdown(suite, outcomes, healthy);
+  std::cout << md << std::flush;
+  if (!a.markdown.empty() && !write_file(a.markdown, md)) return 1;
+  if (!a.json.empty() && !write_file(a.json, faults_json(suite, outcomes, healthy))) return 1;
+  return all ? 0 : 1;
+}
+
 int merge(const Args& a) {
   std::vector<Sweep> shards;
   for (const auto& f : a.files) {
@@ -275,6 +355,8 @@ int main(int argc, char** argv) {
       .flag({"--signals"}, [&] { a.signals = true; })
       .value({"--junit"}, "FILE", [&](const std::string& v) { a.junit = v; })
       .value({"--json"}, "FILE", [&](const std::string& v) { a.json = v; })
+      .value({"--markdown"}, "FILE", [&](const std::string& v) { a.markdown = v; })
+      .value({"--only"}, "ID", [&](const std::string& v) { a.only.push_back(v); })
       .value({"--draws"}, "N",
              [&](const std::string& v) { a.draws = cli::to_integer(v, "--draws", 1, 1000000); })
       .value({"--draw"}, "I",
@@ -297,15 +379,18 @@ int main(int argc, char** argv) {
           0, 0);
   if (const int rc = p.parse(argc, argv); rc >= 0) return rc;
   if (a.command != "run" && a.command != "check" && a.command != "envelope" &&
-      a.command != "robustness" && a.command != "merge") {
-    std::cerr << "ascento scenario: expected run, check, envelope, robustness or merge (see "
-                 "--help)\n";
+      a.command != "robustness" && a.command != "merge" && a.command != "faults") {
+    std::cerr << "ascento scenario: expected run, check, envelope, robustness, merge or faults "
+                 "(see --help)\n";
     return 64;
   }
-  if (a.files.empty() || (a.command == "envelope" && a.files.size() != 1)) {
+  if (a.files.empty() ||
+      ((a.command == "envelope" || a.command == "faults") && a.files.size() != 1)) {
     std::cerr << "ascento scenario " << a.command << ": expected "
-              << (a.command == "envelope" ? "one" : "a")
-              << (a.command == "merge" ? " robustness JSON file\n" : " scenario file\n");
+              << (a.command == "envelope" || a.command == "faults" ? "one" : "a")
+              << (a.command == "merge"    ? " robustness JSON file\n"
+                  : a.command == "faults" ? " fault suite file\n"
+                                          : " scenario file\n");
     return 64;
   }
   if (a.draw >= 0 && !a.shard.empty()) {
@@ -332,6 +417,7 @@ int main(int argc, char** argv) {
     if (a.command == "envelope") return envelope(a, root);
     if (a.command == "robustness") return robustness(a, root);
     if (a.command == "merge") return merge(a);
+    if (a.command == "faults") return faults(a, root);
     // Read every file first: a bad one stops the run before anything starts.
     std::vector<Scenario> scenarios;
     for (const auto& f : a.files) {

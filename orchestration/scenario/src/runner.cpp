@@ -5,6 +5,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -140,6 +141,7 @@ void write_signals(const RunData& run, const std::string& dir, std::vector<std::
 struct BaseShape {
   bool simulator_composed = false;
   std::string qos_variant;
+  std::string supervisor_process;  // the process hosting the supervisor (the command writer)
 };
 BaseShape base_shape(const Scenario& s, const RunOptions& o) {
   const fs::path p = fs::path(s.deployment).is_absolute() ? fs::path(s.deployment)
@@ -150,6 +152,8 @@ BaseShape base_shape(const Scenario& s, const RunOptions& o) {
   for (const auto& proc : dep["processes"])
     b.simulator_composed =
         b.simulator_composed || (proc["nodes"] && launch::hosts(proc, "simulator"));
+  for (const auto& proc : dep["processes"])
+    if (launch::hosts(proc, "supervisor")) b.supervisor_process = proc["name"].as<std::string>();
   return b;
 }
 
@@ -170,8 +174,11 @@ launch::WrittenDeployment write_deployment(const Scenario& s, const RunOptions& 
     if (e.kill.empty() && e.stop.empty()) continue;
     // A stopped process may be killed by the launcher as a silent node (2 s without a
     // heartbeat): that is part of the outcome, not the end of the run.
-    if (!e.kill.empty()) d.non_fatal.push_back({e.kill, {e.location, "scenario.events.kill"}});
-    if (!e.stop.empty()) d.non_fatal.push_back({e.stop, {e.location, "scenario.events.stop"}});
+    // The recorder is the runner's own process, not the base's.
+    if (!e.kill.empty() && e.kill != "recorder")
+      d.non_fatal.push_back({e.kill, {e.location, "scenario.events.kill"}});
+    if (!e.stop.empty() && e.stop != "recorder")
+      d.non_fatal.push_back({e.stop, {e.location, "scenario.events.stop"}});
     // The simulator stops itself before the event's step; the runner acts, then continues it.
     if (d.simulator.pause_at_s.empty() || d.simulator.pause_at_s.back() != e.t_s)
       d.simulator.pause_at_s.push_back(e.t_s);
@@ -181,6 +188,9 @@ launch::WrittenDeployment write_deployment(const Scenario& s, const RunOptions& 
   rec["executable"] = "ascento_recorder";
   rec["params"]["recorder.output"] = o.out_dir + "/recording.mcap";
   rec["params"]["recorder.compression"] = "zstd";
+  if (std::any_of(s.events.begin(), s.events.end(),
+                  [](const Event& e) { return e.kill == "recorder" || e.stop == "recorder"; }))
+    rec["fatal"] = false;
   d.processes.push_back({.entry = rec, .composable = true});
   if (with_operator) d.operator_script = s.operator_section;
 
@@ -205,6 +215,20 @@ launch::WrittenDeployment write_deployment(const Scenario& s, const RunOptions& 
   sim.count_readers[std::string(topics::kClock.name)] = {"supervisor", "operator_script"};
   sim.count_readers[std::string(topics::kTof.name)] = {"jump"};
   sim.params.assign(s.sim_params.begin(), s.sim_params.end());
+  // The supervisor killed or stopped on purpose: the drives do what the drivers' watchdog
+  // makes them do (simulator.yaml, missing_command), once its step has gone unanswered for
+  // longer than the launcher's silent-node bound (2 s); the scenario's own sim_params win.
+  const bool supervisor_fault = std::any_of(s.events.begin(), s.events.end(), [&](const Event& e) {
+    return !base.supervisor_process.empty() &&
+           (e.kill == base.supervisor_process || e.stop == base.supervisor_process);
+  });
+  auto set_default = [&](const std::string& key, const std::string& value) {
+    if (!s.sim_params.count(key)) sim.params.emplace_back(key, value);
+  };
+  if (supervisor_fault) {
+    set_default("simulator.lockstep.missing_command", "drivers_watchdog");
+    set_default("simulator.lockstep.answer_timeout_s", "2.5");
+  }
   // The simulator does not end the deployment itself: the runner stops it once the recorder
   // has had time to take the last steps (a recorder stopped at once loses the tail in flight).
   // Composed with the recorder, its end is the deployment's.
@@ -390,6 +414,12 @@ Outcome run_scenario(const Scenario& s, const RunOptions& o) {
   std::snprintf(b, sizeof b, "%.2f s, status 0", s.duration_s);
   done.expected = b;
   done.pass = status == 0 && sim_status == 0 && !sim_json.empty() && sim_end >= s.duration_s - 1e-6;
+  out.completed = done.pass;
+  {
+    static const std::regex hash(R"re("state_hash": "([0-9a-f]+)")re");
+    std::smatch m;
+    if (std::regex_search(sim_json, m, hash)) out.state_hash = m[1];
+  }
   if (!done.pass) {
     const std::string launch_log = process::read_text_file(o.out_dir + "/log/launch.log");
     std::istringstream in(launch_log);
@@ -420,11 +450,13 @@ Outcome run_scenario(const Scenario& s, const RunOptions& o) {
     std::vector<std::string> problems;
     run = read_recording(o.out_dir + "/recording.mcap", &problems);
     for (const auto& p : problems) out.errors.push_back("recording: " + p);
+    add_drives_safe(run, json_number(sim_json, "drivers_watchdog_safe_at_s"));
     have_recording = true;
   } catch (const std::exception& e) {
     out.errors.push_back(std::string("recording: ") + e.what());
   }
   out.sim_s = run.end_s;
+  if (o.keep_data && have_recording) out.data = std::make_shared<const RunData>(run);
   out.results = have_recording ? evaluate(s, run) : std::vector<Result>{};
   if (!have_recording) {
     for (const auto& c : s.criteria) {

@@ -10,7 +10,10 @@
 //   wheel_state: wheel_torque_left/right (Nm, measured); hip_state: hip_angle_left/right (rad),
 //   hip_torque_left/right (Nm, measured); actuator_command: command_wheel_torque_left/right;
 //   state_estimate: estimate_theta_deg, estimate_v, and its errors against the ground truth of
-//     the same stamp: estimate_error_theta_deg, estimate_error_v; robot_mode: mode (MODE_*).
+//     the same stamp: estimate_error_theta_deg, estimate_error_v; robot_mode: mode (MODE_*);
+//   command_safe (0/1: the command drives nothing, wheels at zero torque, damped or disabled,
+//     hips damped or disabled); drives_safe (0/1 per step: what the drives executed was safe,
+//     a step without a command holding the last one, add_drives_safe).
 #pragma once
 
 #include <array>
@@ -55,6 +58,12 @@ struct RunData {
 // Reads a recording written by the recorder. Throws std::runtime_error naming the file if it
 // cannot be read or holds no ground truth; damage the reader reports is returned in `problems`.
 RunData read_recording(const std::string& mcap_file, std::vector<std::string>* problems = nullptr);
+
+// Adds the signal drives_safe: per ground-truth step, whether what the simulated drives executed
+// was safe (command_safe of that step's command; a step without one holds the last, disabled
+// before the first). From `watchdog_safe_at_s` on (the simulator's drivers_watchdog_safe_at_s,
+// NaN if it never tripped) the drivers' watchdog command, which is safe.
+void add_drives_safe(RunData& run, double watchdog_safe_at_s);
 
 struct Result {
   std::string name, why, location;

@@ -1,6 +1,7 @@
 // A scenario run's outcome as a text report, a JSON object and JUnit XML; its plots as PNG.
 #pragma once
 
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -20,10 +21,13 @@ struct Outcome {
   // stepping (its own figure); reading the recording and the criteria; the plots.
   double launch_s = 0, stepping_s = 0, evaluate_s = 0, plots_s = 0;
   std::string out_dir;
-  std::string recording;            // kept on failure (and with --keep)
-  std::string reproduce;            // one-line command that repeats the run
-  std::vector<std::string> plots;   // PNG files written
-  std::vector<std::string> errors;  // what went wrong outside the criteria
+  std::string recording;                // kept on failure (and with --keep)
+  std::string reproduce;                // one-line command that repeats the run
+  std::vector<std::string> plots;       // PNG files written
+  std::vector<std::string> errors;      // what went wrong outside the criteria
+  std::string state_hash;               // the simulator's trajectory hash ("" if it printed none)
+  bool completed = false;               // the simulator ran the whole duration, the launcher ended
+  std::shared_ptr<const RunData> data;  // the recorded signals (RunOptions::keep_data)
 };
 
 // Human-readable: one line per criterion with PASS/FAIL, the measured value and the bound, the

@@ -19,6 +19,7 @@ struct RunOptions {
   bool keep = false;         // keep the recording and logs of a passing run too
   bool signals = false;      // also write every signal as signals/NAME.csv (t_s,value)
   bool progress = true;      // a progress line on stderr
+  bool keep_data = false;    // keep the recorded signals in Outcome::data
   std::string command_line;  // how this run was asked for, for the reproduce line
 };
 
