@@ -316,6 +316,10 @@ std::string faults_json(const FaultSuite& suite, const std::vector<FaultOutcome>
     j["phases"].push_back(p);
   }
   j["cases"] = nlohmann::ordered_json::array();
+  // A figure that could not be measured (-1) is null.
+  const auto figure = [](double x) {
+    return x < 0 ? nlohmann::ordered_json() : nlohmann::ordered_json(x);
+  };
   for (const auto& o : outcomes) {
     nlohmann::ordered_json c;
     c["id"] = o.c.id();
@@ -326,14 +330,10 @@ std::string faults_json(const FaultSuite& suite, const std::vector<FaultOutcome>
     c["expect"] = reaction_name(o.c.expect);
     c["safe_within_steps"] = o.c.safe_within_steps;
     c["completed"] = o.ran;
-    c["safe_after_steps"] = o.safe_after_steps < 0 ? nlohmann::ordered_json()
-                                                   : nlohmann::ordered_json(o.safe_after_steps);
-    c["travel_after_m"] =
-        o.travel_after_m < 0 ? nlohmann::ordered_json() : nlohmann::ordered_json(o.travel_after_m);
-    c["final_speed_m_s"] = o.final_speed_m_s < 0 ? nlohmann::ordered_json()
-                                                 : nlohmann::ordered_json(o.final_speed_m_s);
-    c["max_tilt_deg"] =
-        o.max_tilt_deg < 0 ? nlohmann::ordered_json() : nlohmann::ordered_json(o.max_tilt_deg);
+    c["safe_after_steps"] = figure(o.safe_after_steps);
+    c["travel_after_m"] = figure(o.travel_after_m);
+    c["final_speed_m_s"] = figure(o.final_speed_m_s);
+    c["max_tilt_deg"] = figure(o.max_tilt_deg);
     c["body_contact"] = o.body_contact;
     c["final_mode"] = o.final_mode;
     c["last_mode_s"] = o.last_mode_s;

@@ -15,6 +15,7 @@
 #include "ascento/framework/cli.hpp"
 #include "ascento/framework/context.hpp"
 #include "ascento/framework/params.hpp"
+#include "ascento/framework/process.hpp"
 #include "ascento/scenario/faults.hpp"
 #include "ascento/scenario/robustness.hpp"
 #include "ascento/scenario/runner.hpp"
@@ -266,6 +267,7 @@ int faults(const Args& a, const std::string& root) {
   o.keep_data = true;
   const std::string out = fs::absolute(a.out).string() + "/faults";
   std::map<std::string, std::string> healthy;
+  std::map<std::string, Scenario> phases;  // read once, each case is one of them with its fault
   bool all = true;
   for (const auto& ph : suite.phases) {
     if (std::none_of(cases.begin(), cases.end(),
@@ -273,7 +275,7 @@ int faults(const Args& a, const std::string& root) {
       continue;
     // The phase without a fault: its own criteria must hold, and its hash is the reference of
     // the cases expected to leave the trajectory unchanged.
-    const Scenario s = load_scenario(ph.scenario_file, root);
+    const Scenario& s = phases[ph.name] = load_scenario(ph.scenario_file, root);
     o.out_dir = out + "/" + s.name;
     o.command_line = reproduce_line(o, a, s);
     const Outcome r = run_scenario(s, o);
@@ -287,23 +289,15 @@ int faults(const Args& a, const std::string& root) {
   }
   std::vector<FaultOutcome> outcomes;
   for (const auto& c : cases) {
-    const auto ph = std::find_if(suite.phases.begin(), suite.phases.end(),
-                                 [&](const FaultPhase& p) { return p.name == c.phase; });
-    const Scenario s = case_scenario(load_scenario(ph->scenario_file, root), c, suite);
+    const Scenario s = case_scenario(phases.at(c.phase), c, suite);
     o.out_dir = out + "/" + s.name;
     o.command_line = shell_quote(o.bin_dir + "/ascento") + " scenario faults " +
                      shell_quote(fs::absolute(a.files[0]).string()) + " --only " +
                      shell_quote(c.id()) + " --out " + shell_quote(fs::absolute(a.out).string()) +
                      " --keep";
     const Outcome r = run_scenario(s, o);
-    std::string launch_log;
-    {
-      std::ifstream in(o.out_dir + "/log/launch.log");
-      std::stringstream t;
-      t << in.rdbuf();
-      launch_log = t.str();
-    }
-    outcomes.push_back(judge(c, suite, r, healthy[c.phase], launch_log));
+    outcomes.push_back(judge(c, suite, r, healthy[c.phase],
+                             ascento::process::read_text_file(o.out_dir + "/log/launch.log")));
     const auto& x = outcomes.back();
     std::fprintf(stderr, "[faults] %s: %s: %s (%.1f s)\n", c.id().c_str(),
                  x.pass ? "as expected" : "NOT AS EXPECTED", x.verdict.c_str(), r.wall_s);
