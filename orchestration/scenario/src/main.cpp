@@ -275,7 +275,8 @@ int faults(const Args& a, const std::string& root) {
       continue;
     // The phase without a fault: its own criteria must hold, and its hash is the reference of
     // the cases expected to leave the trajectory unchanged.
-    const Scenario& s = phases[ph.name] = load_scenario(ph.scenario_file, root);
+    const Scenario& s =
+        phases.emplace(ph.name, load_scenario(ph.scenario_file, root)).first->second;
     o.out_dir = out + "/" + s.name;
     o.command_line = reproduce_line(o, a, s);
     const Outcome r = run_scenario(s, o);
